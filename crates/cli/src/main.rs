@@ -1,0 +1,36 @@
+//! `skyfront`: the command-line tool of the skyfront workspace.
+//!
+//! Each subcommand lives in its own module with its own clap `Args` struct and a `run` function.
+#![allow(clippy::print_stdout, clippy::print_stderr)]
+
+use clap::{Parser, Subcommand};
+
+mod optimize;
+
+/// Multi-objective UAV trajectory planning under uncertainty.
+#[derive(Debug, Parser)]
+#[command(name = "skyfront", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Optimise a test problem and write its feasible non-dominated set as CSV.
+    Optimize(optimize::Args),
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Optimize(args) => optimize::run(args),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

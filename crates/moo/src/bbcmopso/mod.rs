@@ -1,0 +1,2 @@
+//! BB-CMOPSO: the bare-bones constrained multi-objective particle swarm optimiser of the paper
+//! (Section 5).

@@ -1,0 +1,1 @@
+//! Quality indicators of approximation fronts.

@@ -1,0 +1,381 @@
+//! The [`Problem`] trait: what an optimiser needs to know about a constrained multi-objective
+//! minimisation problem, and [`Bounds`], its validated box.
+//!
+//! Conventions, shared by every algorithm of the crate:
+//! - all objectives are minimised;
+//! - the constraint buffer holds the inequality constraints `g_i(x) <= 0` first, then the
+//!   equality constraints `h_j(x) = 0`, which count as satisfied when `|h_j(x)| <= delta`
+//!   ([`Problem::equality_tolerance`]);
+//! - the violation of one constraint is `max(0, g_i)` or `max(0, |h_j| - delta)`
+//!   ([`constraint_violation`]), and the total violation is their sum ([`total_violation`]).
+
+use crate::error::{MooError, Result};
+
+/// A validated box `lower[i] <= x[i] <= upper[i]`: finite values, `lower <= upper`, at least one
+/// variable.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(try_from = "RawBounds", into = "RawBounds"))]
+pub struct Bounds {
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+}
+
+#[cfg(feature = "serde")]
+#[derive(serde::Serialize, serde::Deserialize)]
+struct RawBounds {
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<RawBounds> for Bounds {
+    type Error = MooError;
+    fn try_from(raw: RawBounds) -> Result<Self> {
+        Bounds::new(raw.lower, raw.upper)
+    }
+}
+
+#[cfg(feature = "serde")]
+impl From<Bounds> for RawBounds {
+    fn from(b: Bounds) -> Self {
+        RawBounds {
+            lower: b.lower,
+            upper: b.upper,
+        }
+    }
+}
+
+impl Bounds {
+    /// Builds a box from its lower and upper corners.
+    ///
+    /// # Errors
+    /// [`MooError::BoundsLengthMismatch`], [`MooError::NoVariables`], or
+    /// [`MooError::InvalidBound`] for a NaN or infinite value or `lower > upper`.
+    pub fn new(lower: Vec<f64>, upper: Vec<f64>) -> Result<Self> {
+        if lower.len() != upper.len() {
+            return Err(MooError::BoundsLengthMismatch {
+                lower: lower.len(),
+                upper: upper.len(),
+            });
+        }
+        if lower.is_empty() {
+            return Err(MooError::NoVariables);
+        }
+        for (index, (&l, &u)) in lower.iter().zip(&upper).enumerate() {
+            if !l.is_finite() || !u.is_finite() || l > u {
+                return Err(MooError::InvalidBound {
+                    index,
+                    lower: l,
+                    upper: u,
+                });
+            }
+        }
+        Ok(Self { lower, upper })
+    }
+
+    /// The same interval `[lower, upper]` for each of `n` variables.
+    ///
+    /// # Errors
+    /// As [`Bounds::new`].
+    pub fn uniform(n: usize, lower: f64, upper: f64) -> Result<Self> {
+        Self::new(vec![lower; n], vec![upper; n])
+    }
+
+    /// Number of variables.
+    pub fn len(&self) -> usize {
+        self.lower.len()
+    }
+
+    /// Always false: a box has at least one variable.
+    pub fn is_empty(&self) -> bool {
+        self.lower.is_empty()
+    }
+
+    /// Lower corner.
+    pub fn lower(&self) -> &[f64] {
+        &self.lower
+    }
+
+    /// Upper corner.
+    pub fn upper(&self) -> &[f64] {
+        &self.upper
+    }
+
+    /// Whether `x` lies inside the box (bounds included).
+    pub fn contains(&self, x: &[f64]) -> bool {
+        x.len() == self.len()
+            && x.iter()
+                .zip(self.lower.iter().zip(&self.upper))
+                .all(|(&v, (&l, &u))| v >= l && v <= u)
+    }
+
+    /// Clamps every coordinate of `x` into the box (the paper's Remark 3).
+    pub fn clamp(&self, x: &mut [f64]) {
+        for (v, (&l, &u)) in x.iter_mut().zip(self.lower.iter().zip(&self.upper)) {
+            *v = v.clamp(l, u);
+        }
+    }
+}
+
+/// A constrained multi-objective minimisation problem.
+///
+/// Implementors fill caller-provided buffers, so that evaluation allocates nothing. The trait is
+/// object safe; `Sync` lets batch evaluation run on several threads.
+///
+/// ```
+/// use skyfront_moo::{Bounds, Problem, Result};
+///
+/// /// Minimise (x^2, (x - 2)^2) subject to x >= 0.5.
+/// struct Schaffer { bounds: Bounds }
+///
+/// impl Problem for Schaffer {
+///     fn bounds(&self) -> &Bounds { &self.bounds }
+///     fn num_objectives(&self) -> usize { 2 }
+///     fn num_inequality_constraints(&self) -> usize { 1 }
+///     fn evaluate(&self, x: &[f64], objectives: &mut [f64], constraints: &mut [f64]) -> Result<()> {
+///         objectives[0] = x[0] * x[0];
+///         objectives[1] = (x[0] - 2.0).powi(2);
+///         constraints[0] = 0.5 - x[0]; // g(x) <= 0
+///         Ok(())
+///     }
+/// }
+///
+/// let p = Schaffer { bounds: Bounds::uniform(1, -10.0, 10.0)? };
+/// let (mut f, mut g) = ([0.0; 2], [0.0; 1]);
+/// p.evaluate(&[1.0], &mut f, &mut g)?;
+/// assert_eq!(f, [1.0, 1.0]);
+/// # Ok::<(), skyfront_moo::MooError>(())
+/// ```
+pub trait Problem: Sync {
+    /// The box of the decision variables; its length is the number of variables.
+    fn bounds(&self) -> &Bounds;
+
+    /// Number of objectives (all minimised).
+    fn num_objectives(&self) -> usize;
+
+    /// Number of inequality constraints `g_i(x) <= 0`.
+    fn num_inequality_constraints(&self) -> usize {
+        0
+    }
+
+    /// Number of equality constraints `h_j(x) = 0`.
+    fn num_equality_constraints(&self) -> usize {
+        0
+    }
+
+    /// Tolerance `delta` within which an equality constraint counts as satisfied.
+    fn equality_tolerance(&self) -> f64 {
+        1e-4
+    }
+
+    /// A short name for reports.
+    fn name(&self) -> &str {
+        "problem"
+    }
+
+    /// Evaluates `x` into `objectives` (length [`Problem::num_objectives`]) and `constraints`
+    /// (the inequality values then the equality values; length [`Problem::num_constraints`]).
+    ///
+    /// # Errors
+    /// Whatever the problem reports; [`MooError::Evaluation`] for failures of its own.
+    fn evaluate(&self, x: &[f64], objectives: &mut [f64], constraints: &mut [f64]) -> Result<()>;
+
+    /// Number of variables (the length of [`Problem::bounds`]).
+    fn num_variables(&self) -> usize {
+        self.bounds().len()
+    }
+
+    /// Total number of constraints, inequality then equality.
+    fn num_constraints(&self) -> usize {
+        self.num_inequality_constraints() + self.num_equality_constraints()
+    }
+}
+
+/// Checks that a problem is usable by an optimiser: at least one variable and one objective,
+/// and a finite, non-negative equality tolerance.
+///
+/// # Errors
+/// [`MooError::NoVariables`], [`MooError::NoObjectives`] or [`MooError::InvalidParameter`].
+pub fn validate_problem<P: Problem + ?Sized>(problem: &P) -> Result<()> {
+    if problem.num_variables() == 0 {
+        return Err(MooError::NoVariables);
+    }
+    if problem.num_objectives() == 0 {
+        return Err(MooError::NoObjectives);
+    }
+    let delta = problem.equality_tolerance();
+    if !delta.is_finite() || delta < 0.0 {
+        return Err(MooError::InvalidParameter {
+            name: "equality_tolerance",
+            reason: format!("must be finite and >= 0, got {delta}"),
+        });
+    }
+    Ok(())
+}
+
+/// The violation of constraint `index` with value `value`: `max(0, g)` for an inequality
+/// (`index < num_inequality`), `max(0, |h| - delta)` for an equality.
+#[inline]
+pub fn constraint_violation(index: usize, value: f64, num_inequality: usize, delta: f64) -> f64 {
+    if index < num_inequality {
+        value.max(0.0)
+    } else {
+        (value.abs() - delta).max(0.0)
+    }
+}
+
+/// The total constraint violation: the sum of [`constraint_violation`] over all constraints
+/// (zero exactly when the point is feasible).
+#[inline]
+pub fn total_violation(constraints: &[f64], num_inequality: usize, delta: f64) -> f64 {
+    constraints
+        .iter()
+        .enumerate()
+        .map(|(i, &c)| constraint_violation(i, c, num_inequality, delta))
+        .sum()
+}
+
+/// Evaluates `x` and checks the outputs: buffer lengths and finiteness of every value.
+///
+/// # Errors
+/// [`MooError::DimensionMismatch`] for wrong buffer lengths, the problem's own error, or
+/// [`MooError::NonFiniteEvaluation`] when it returns NaN or an infinity.
+pub fn evaluate_checked<P: Problem + ?Sized>(
+    problem: &P,
+    x: &[f64],
+    objectives: &mut [f64],
+    constraints: &mut [f64],
+) -> Result<()> {
+    let check = |what, expected, actual| {
+        if expected == actual {
+            Ok(())
+        } else {
+            Err(MooError::DimensionMismatch {
+                what,
+                expected,
+                actual,
+            })
+        }
+    };
+    check("decision vector", problem.num_variables(), x.len())?;
+    check(
+        "objective buffer",
+        problem.num_objectives(),
+        objectives.len(),
+    )?;
+    check(
+        "constraint buffer",
+        problem.num_constraints(),
+        constraints.len(),
+    )?;
+    problem.evaluate(x, objectives, constraints)?;
+    if let Some((index, &value)) = objectives.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(MooError::NonFiniteEvaluation {
+            what: "objective",
+            index,
+            value,
+        });
+    }
+    if let Some((index, &value)) = constraints.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(MooError::NonFiniteEvaluation {
+            what: "constraint",
+            index,
+            value,
+        });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bounds_reject_lower_above_upper() {
+        assert_eq!(
+            Bounds::new(vec![0.0, 2.0], vec![1.0, 1.0]),
+            Err(MooError::InvalidBound {
+                index: 1,
+                lower: 2.0,
+                upper: 1.0
+            })
+        );
+    }
+
+    #[test]
+    fn bounds_reject_nan() {
+        assert!(matches!(
+            Bounds::new(vec![f64::NAN], vec![1.0]),
+            Err(MooError::InvalidBound { index: 0, .. })
+        ));
+    }
+
+    #[test]
+    fn bounds_reject_length_mismatch_and_empty() {
+        assert_eq!(
+            Bounds::new(vec![0.0], vec![1.0, 2.0]),
+            Err(MooError::BoundsLengthMismatch { lower: 1, upper: 2 })
+        );
+        assert_eq!(Bounds::new(vec![], vec![]), Err(MooError::NoVariables));
+    }
+
+    #[test]
+    fn clamp_moves_points_onto_the_box() {
+        let b = Bounds::new(vec![0.0, -1.0], vec![1.0, 1.0]).unwrap();
+        let mut x = [2.0, -3.0];
+        b.clamp(&mut x);
+        assert_eq!(x, [1.0, -1.0]);
+        assert!(b.contains(&x));
+    }
+
+    #[test]
+    fn violation_counts_equality_beyond_tolerance_only() {
+        // g = 0.5 violated by 0.5; g = -1 satisfied; h = 0.3 with delta 0.1 violated by 0.2.
+        let v = total_violation(&[0.5, -1.0, -0.3], 2, 0.1);
+        assert!((v - 0.7).abs() < 1e-15);
+        assert_eq!(total_violation(&[-0.5, 0.05], 1, 0.1), 0.0);
+    }
+
+    struct Nan(Bounds);
+    impl Problem for Nan {
+        fn bounds(&self) -> &Bounds {
+            &self.0
+        }
+        fn num_objectives(&self) -> usize {
+            1
+        }
+        fn evaluate(&self, _: &[f64], f: &mut [f64], _: &mut [f64]) -> Result<()> {
+            f[0] = f64::NAN;
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn nan_objective_is_reported() {
+        let p = Nan(Bounds::uniform(1, 0.0, 1.0).unwrap());
+        let mut f = [0.0];
+        assert!(matches!(
+            evaluate_checked(&p, &[0.5], &mut f, &mut []),
+            Err(MooError::NonFiniteEvaluation {
+                what: "objective",
+                index: 0,
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn wrong_buffer_length_is_reported() {
+        let p = Nan(Bounds::uniform(1, 0.0, 1.0).unwrap());
+        let mut f = [0.0; 2];
+        assert_eq!(
+            evaluate_checked(&p, &[0.5], &mut f, &mut []),
+            Err(MooError::DimensionMismatch {
+                what: "objective buffer",
+                expected: 1,
+                actual: 2
+            })
+        );
+    }
+}

@@ -1,0 +1,3 @@
+//! # skyfront-uncertain
+//!
+//! Liu's uncertainty theory. (Crate documentation is completed as the modules land.)
