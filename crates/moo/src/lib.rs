@@ -9,6 +9,7 @@ pub mod error;
 pub mod indicators;
 pub mod problem;
 pub mod problems;
+pub mod stats;
 
 pub use error::{MooError, Result};
 pub use problem::{
