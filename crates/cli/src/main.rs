@@ -6,6 +6,7 @@
 use clap::{Parser, Subcommand};
 
 mod optimize;
+mod plan;
 
 /// Multi-objective UAV trajectory planning under uncertainty.
 #[derive(Debug, Parser)]
@@ -19,12 +20,15 @@ struct Cli {
 enum Command {
     /// Optimise a test problem and write its feasible non-dominated set as CSV.
     Optimize(optimize::Args),
+    /// Plan UAV trajectories on a scenario: Pareto set, chosen trajectories, files and pictures.
+    Plan(plan::Args),
 }
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Optimize(args) => optimize::run(args),
+        Command::Plan(args) => plan::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -1,10 +1,143 @@
-//! `skyfront optimize`: run an optimiser on a named test problem.
+//! `skyfront optimize`: run an optimiser on a named test problem and write the feasible
+//! non-dominated set as CSV (`f1,f2,...,x1,x2,...`, one row per solution).
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::PathBuf;
+
+use anyhow::Context;
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use skyfront_moo::{
+    Evaluation, Nsga2, Nsga2Params, Optimizer, Population, Problem, RunStatus, Termination,
+    problems,
+};
+
+/// The random number generator of every `skyfront optimize` run.
+type CliRng = Xoshiro256PlusPlus;
+
+/// An optimiser chosen at run time.
+type BoxedOptimizer = Box<dyn Optimizer<dyn Problem, CliRng>>;
+
+/// The optimisers `--algorithm` accepts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum AlgorithmName {
+    /// NSGA-II (Deb et al. 2002) with pymoo's operator defaults.
+    Nsga2,
+    // New algorithms: add a variant here (e.g. `#[value(name = "bb-cmopso")] BbCmopso`) and a
+    // match arm in `build_optimizer`.
+}
+
+/// How offspring batches are evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum EvaluationMode {
+    /// On the calling thread (fastest for the cheap test problems).
+    Serial,
+    /// On rayon's thread pool (same results).
+    Parallel,
+}
 
 /// Options of `skyfront optimize`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Test problem: bnh, bnh-paper, osy, srn, tnk, constr, zdt1, zdt2, zdt3, zdt4, zdt6,
+    /// dtlz1, dtlz2.
+    #[arg(long)]
+    pub problem: String,
+    /// Optimiser.
+    #[arg(long, value_enum, default_value_t = AlgorithmName::Nsga2)]
+    pub algorithm: AlgorithmName,
+    /// Population size.
+    #[arg(long, default_value_t = 100)]
+    pub population: usize,
+    /// Number of generations, the initial population being the first [default: 250].
+    #[arg(long, conflicts_with = "evaluations")]
+    pub generations: Option<usize>,
+    /// Evaluation budget instead of a number of generations (the initial population counts).
+    #[arg(long)]
+    pub evaluations: Option<usize>,
+    /// Seed of the random number generator (Xoshiro256++).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Serial or parallel evaluation.
+    #[arg(long, value_enum, default_value_t = EvaluationMode::Serial)]
+    pub evaluation: EvaluationMode,
+    /// Output CSV file.
+    #[arg(long)]
+    pub output: PathBuf,
+}
+
+/// Builds the chosen optimiser.
+fn build_optimizer(args: &Args) -> anyhow::Result<BoxedOptimizer> {
+    let evaluation = match args.evaluation {
+        EvaluationMode::Serial => Evaluation::Serial,
+        EvaluationMode::Parallel => Evaluation::Parallel,
+    };
+    Ok(match args.algorithm {
+        AlgorithmName::Nsga2 => Box::new(Nsga2::new(Nsga2Params {
+            population_size: args.population,
+            evaluation,
+            ..Nsga2Params::default()
+        })?),
+    })
+}
 
 /// Runs the subcommand.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("skyfront optimize is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let problem = problems::by_name(&args.problem)?;
+    let problem: &dyn Problem = &*problem;
+    let termination = match args.evaluations {
+        Some(evaluations) => Termination::Evaluations(evaluations),
+        None => Termination::Generations(args.generations.unwrap_or(250)),
+    };
+    termination.validate()?;
+    let mut optimizer = build_optimizer(&args)?;
+    // Open the output before the run so that an unwritable path fails at once.
+    let file = File::create(&args.output)
+        .with_context(|| format!("cannot create {}", args.output.display()))?;
+    let mut rng = CliRng::seed_from_u64(args.seed);
+    let result = skyfront_moo::run(&mut *optimizer, problem, &mut rng, &termination)?;
+    write_csv(BufWriter::new(file), &result.front)
+        .with_context(|| format!("cannot write {}", args.output.display()))?;
+    println!("algorithm: {}", result.algorithm);
+    println!("problem: {}", args.problem);
+    println!("evaluations: {}", result.evaluations);
+    println!("generations: {}", result.generations);
+    println!("wall time: {:.3} ms", result.elapsed.as_secs_f64() * 1e3);
+    match result.status {
+        RunStatus::Feasible => println!(
+            "front: {} feasible non-dominated solutions written to {}",
+            result.front.len(),
+            args.output.display()
+        ),
+        _ => println!(
+            "front: no feasible solution found; the {} least-violating solutions (violation {}) written to {}",
+            result.front.len(),
+            result.front.min_violation().unwrap_or(f64::NAN),
+            args.output.display()
+        ),
+    }
+    Ok(())
+}
+
+/// Writes `front` as CSV: header `f1,...,fm,x1,...,xn`, one row per solution.
+fn write_csv<W: Write>(writer: W, front: &Population) -> anyhow::Result<()> {
+    let mut csv = csv::Writer::from_writer(writer);
+    let header: Vec<String> = (1..=front.num_objectives())
+        .map(|k| format!("f{k}"))
+        .chain((1..=front.num_variables()).map(|k| format!("x{k}")))
+        .collect();
+    csv.write_record(&header)?;
+    for solution in front.iter() {
+        // `{:?}` prints the shortest representation that reads back to the same f64.
+        let row: Vec<String> = solution
+            .objectives
+            .iter()
+            .chain(solution.variables)
+            .map(|v| format!("{v:?}"))
+            .collect();
+        csv.write_record(&row)?;
+    }
+    csv.flush()?;
+    Ok(())
 }

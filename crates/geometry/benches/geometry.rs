@@ -1,10 +1,137 @@
-//! Criterion benches of this crate (filled in as the crate lands).
-#![allow(missing_docs)]
-use criterion::{Criterion, criterion_group, criterion_main};
+//! Criterion benches: height lookups, exact clearance of a 15-node trajectory on a
+//! 1000 x 1000 grid, and distances from 80 sample points to the paper's 6 threats.
+#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
-fn placeholder(c: &mut Criterion) {
-    c.bench_function("noop", |b| b.iter(|| std::hint::black_box(1u64) + 1));
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use skyfront_geometry::{
+    CellSampling, Cube, Cylinder, Equipartition, GridSpec, HeightGrid, HeightLookup, Point2,
+    Point3, PointSource, RandomTerrainParams, Threat, ThreatShape,
+};
+
+const LOOKUPS: usize = 1024;
+
+fn lookups(c: &mut Criterion) {
+    let grid = HeightGrid::paper_default();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+    let points: Vec<(f64, f64)> = (0..LOOKUPS)
+        .map(|_| (rng.random_range(0.0..100.0), rng.random_range(0.0..100.0)))
+        .collect();
+    let mut group = c.benchmark_group("height_lookup");
+    group.throughput(Throughput::Elements(LOOKUPS as u64));
+    for lookup in [HeightLookup::Cell, HeightLookup::Bilinear] {
+        group.bench_function(format!("height_at_{lookup:?}"), |b| {
+            b.iter(|| {
+                let mut sum = 0.0;
+                for &(x, y) in &points {
+                    sum += grid.height_at(black_box(x), black_box(y), lookup).unwrap();
+                }
+                sum
+            });
+        });
+        group.bench_function(format!("height_clamped_{lookup:?}"), |b| {
+            b.iter(|| {
+                let mut sum = 0.0;
+                for &(x, y) in &points {
+                    sum += grid.height_clamped(black_box(x), black_box(y), lookup);
+                }
+                sum
+            });
+        });
+    }
+    group.finish();
 }
 
-criterion_group!(benches, placeholder);
+/// Start, 15 intermediate nodes wandering around the diagonal, target.
+fn trajectory(rng: &mut Xoshiro256PlusPlus) -> Vec<Point3<f64>> {
+    let mut nodes = vec![Point3::new(0.0, 0.0, 0.5)];
+    for i in 1..=15 {
+        let s = f64::from(i) / 16.0 * 100.0;
+        nodes.push(Point3::new(
+            (s + rng.random_range(-8.0..8.0)).clamp(0.0, 100.0),
+            (s + rng.random_range(-8.0..8.0)).clamp(0.0, 100.0),
+            rng.random_range(0.5..4.0),
+        ));
+    }
+    nodes.push(Point3::new(100.0, 100.0, 0.5));
+    nodes
+}
+
+fn clearance(c: &mut Criterion) {
+    let params = RandomTerrainParams {
+        grid: GridSpec {
+            columns: 1000,
+            rows: 1000,
+            cell_size_x: 0.1,
+            cell_size_y: 0.1,
+            ..GridSpec::default()
+        },
+        sampling: CellSampling::Centre,
+        ..RandomTerrainParams::default()
+    };
+    let grid = params.generate_seeded(11).unwrap();
+    let nodes = trajectory(&mut Xoshiro256PlusPlus::seed_from_u64(5));
+    let mut group = c.benchmark_group("clearance_15_nodes_1000x1000");
+    for lookup in [HeightLookup::Cell, HeightLookup::Bilinear] {
+        group.bench_function(format!("exact_{lookup:?}"), |b| {
+            b.iter(|| {
+                let mut lowest = f64::INFINITY;
+                for pair in nodes.windows(2) {
+                    let clearance = grid.exact_clearance(&pair[0], &pair[1], lookup).unwrap();
+                    lowest = lowest.min(clearance.minimum);
+                }
+                black_box(lowest)
+            });
+        });
+        group.bench_function(format!("sampled_k10_{lookup:?}"), |b| {
+            b.iter(|| {
+                let mut lowest = f64::INFINITY;
+                for pair in nodes.windows(2) {
+                    let clearance = grid.sampled_clearance(&pair[0], &pair[1], 10, lookup).unwrap();
+                    lowest = lowest.min(clearance.minimum);
+                }
+                black_box(lowest)
+            });
+        });
+    }
+    group.finish();
+}
+
+fn threat_distances(c: &mut Criterion) {
+    // The paper's six threats (Table 3).
+    let threats: Vec<Threat> = vec![
+        Cylinder::new(Point2::new(65.13, 22.19)).unwrap().into(),
+        Cylinder::new(Point2::new(69.85, 76.07)).unwrap().into(),
+        Cube::new(Point3::new(46.04, 53.06, 6.36)).unwrap().into(),
+        Cube::new(Point3::new(16.70, 89.69, 5.34)).unwrap().into(),
+        PointSource::new(Point3::new(28.31, 16.25, 6.63)).unwrap().into(),
+        PointSource::new(Point3::new(83.06, 45.41, 8.46)).unwrap().into(),
+    ];
+    let nodes = trajectory(&mut Xoshiro256PlusPlus::seed_from_u64(5));
+    let parts = Equipartition::default();
+    let mut group = c.benchmark_group("threat_distances");
+    // 16 segments x 5 inner points = 80 sample points, to 6 threats.
+    group.throughput(Throughput::Elements(80 * 6));
+    group.bench_function("80_points_6_threats", |b| {
+        let mut buffer = [0.0; 5];
+        b.iter(|| {
+            let mut sum = 0.0;
+            for pair in nodes.windows(2) {
+                for threat in &threats {
+                    threat
+                        .segment_distances(&pair[0], &pair[1], parts, &mut buffer)
+                        .unwrap();
+                    sum += buffer.iter().map(|d| 1.0 / d.max(1e-3)).sum::<f64>();
+                }
+            }
+            black_box(sum)
+        });
+    });
+    group.finish();
+}
+
+criterion_group!(benches, lookups, clearance, threat_distances);
 criterion_main!(benches);

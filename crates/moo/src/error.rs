@@ -67,11 +67,82 @@ pub enum MooError {
         /// Why it is invalid, with the value.
         reason: String,
     },
+    /// An input value (objective, coordinate, parameter) is NaN or infinite.
+    #[error("non-finite {what} at index {index} ({value})")]
+    NonFinite {
+        /// What held the value.
+        what: &'static str,
+        /// Index of the value in its flat buffer.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A flat buffer's length is not a multiple of its row width.
+    #[error("{what} has {len} values, not a multiple of the row width {width}")]
+    RaggedBuffer {
+        /// What the buffer holds.
+        what: &'static str,
+        /// Its length.
+        len: usize,
+        /// The row width it should be a multiple of.
+        width: usize,
+    },
+    /// An optimiser used more evaluations than its budget allowed (a bug in the optimiser).
+    #[error("optimiser used {used} evaluations, more than the {allowed} allowed")]
+    BudgetExceeded {
+        /// Evaluations allowed.
+        allowed: usize,
+        /// Evaluations used.
+        used: usize,
+    },
+    /// An optimiser was stepped before `init`.
+    #[error("optimiser {algorithm} was stepped before init")]
+    NotInitialized {
+        /// The optimiser's name.
+        algorithm: &'static str,
+    },
+    /// The problem's dimensions do not suit the optimiser (e.g. a problem changed between
+    /// `init` and `step`).
+    #[error("problem does not match the optimiser's state: {reason}")]
+    ProblemMismatch {
+        /// What differs.
+        reason: String,
+    },
     /// An indicator or routine was given an empty set where it needs points.
     #[error("{what} is empty")]
     Empty {
         /// What was empty.
         what: &'static str,
+    },
+    /// A test problem was asked for by a name that is not in the registry.
+    #[error("unknown problem {name:?}; valid names: {}", .valid.join(", "))]
+    UnknownProblem {
+        /// The name given.
+        name: String,
+        /// The names the registry knows.
+        valid: &'static [&'static str],
+    },
+    /// A set has fewer points than a routine needs.
+    #[error("{what} has {actual} points, needs at least {needed}")]
+    TooFewPoints {
+        /// What had too few points.
+        what: &'static str,
+        /// The minimum number of points.
+        needed: usize,
+        /// The number given.
+        actual: usize,
+    },
+    /// A point given to an indicator has a NaN or infinite coordinate.
+    #[error("{what} point {index} has a non-finite coordinate {coordinate} ({value})")]
+    NonFinitePoint {
+        /// Which set the point belongs to.
+        what: &'static str,
+        /// Index of the point in its set.
+        index: usize,
+        /// Index of the coordinate.
+        coordinate: usize,
+        /// The value found.
+        value: f64,
     },
 }
 

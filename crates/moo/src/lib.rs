@@ -1,17 +1,111 @@
 //! # skyfront-moo
 //!
-//! A generic constrained multi-objective optimiser.
+//! A generic constrained multi-objective optimiser: a [`Problem`] trait, fast building blocks
+//! (flat [`Population`] storage, Pareto and Deb's constrained dominance, non-dominated sorting,
+//! crowding distance, an unbounded non-dominated archive), NSGA-II ([`Nsga2`]) and the
+//! paper's BB-CMOPSO ([`bbcmopso`]), test problems with analytic reference fronts
+//! ([`problems`]) and quality indicators ([`indicators`]).
 //!
-//! (Crate documentation is completed as the modules land.)
+//! Conventions: every objective is minimised; constraints are `g_i(x) <= 0` (inequalities,
+//! first) and `h_j(x) = 0` within a tolerance `delta` (equalities, after them); the total
+//! violation is the sum of the individual violations, zero exactly when feasible.
+//!
+//! ## Solving your own problem
+//!
+//! Implement [`Problem`] (evaluation writes into caller buffers, so nothing allocates per
+//! evaluation), pick an optimiser and a seeded random number generator, and [`run`] it until a
+//! [`Termination`] criterion holds:
+//!
+//! ```
+//! use rand::SeedableRng;
+//! use rand_xoshiro::Xoshiro256PlusPlus;
+//! use skyfront_moo::{Bounds, Nsga2, Nsga2Params, Problem, Result, RunStatus, Termination, run};
+//!
+//! /// Minimise (x1, (1 + x2) / x1) subject to x2 + 9 x1 >= 6 (Deb's CONSTR, one constraint).
+//! struct MyProblem {
+//!     bounds: Bounds,
+//! }
+//!
+//! impl Problem for MyProblem {
+//!     fn bounds(&self) -> &Bounds {
+//!         &self.bounds
+//!     }
+//!     fn num_objectives(&self) -> usize {
+//!         2
+//!     }
+//!     fn num_inequality_constraints(&self) -> usize {
+//!         1
+//!     }
+//!     fn evaluate(&self, x: &[f64], objectives: &mut [f64], constraints: &mut [f64]) -> Result<()> {
+//!         objectives[0] = x[0];
+//!         objectives[1] = (1.0 + x[1]) / x[0];
+//!         constraints[0] = 6.0 - (x[1] + 9.0 * x[0]); // g(x) <= 0
+//!         Ok(())
+//!     }
+//! }
+//!
+//! let problem = MyProblem { bounds: Bounds::new(vec![0.1, 0.0], vec![1.0, 5.0])? };
+//! let mut nsga2 = Nsga2::new(Nsga2Params { population_size: 40, ..Nsga2Params::default() })?;
+//! let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+//! let result = run(&mut nsga2, &problem, &mut rng, &Termination::Evaluations(4_000))?;
+//!
+//! assert_eq!(result.status, RunStatus::Feasible);
+//! assert_eq!(result.evaluations, 4_000);
+//! for solution in result.front.iter() {
+//!     assert!(solution.is_feasible());
+//!     assert!(solution.variables[1] + 9.0 * solution.variables[0] >= 6.0);
+//! }
+//! # Ok::<(), skyfront_moo::MooError>(())
+//! ```
+//!
+//! ## Runs
+//!
+//! The runner ([`run`], [`run_with_observer`]) owns the loop: termination by generations,
+//! evaluations or wall time ([`Termination`], combinable with `AnyOf`), an observer called
+//! after every generation with a [`Progress`] that may stop the run, and a serde-serialisable
+//! [`RunResult`] (final population, feasible non-dominated set, evaluations, generations). A
+//! run that never finds a feasible solution returns the least-violating solutions with
+//! [`RunStatus::NoFeasibleSolution`], never an empty success. Evaluations are counted the same
+//! way for every algorithm, the initial population included; the last generation is partial
+//! if the budget requires.
+//!
+//! ## Determinism and parallelism
+//!
+//! Every stochastic routine takes `&mut R where R: rand::Rng + ?Sized`; all draws happen on the
+//! calling thread. Batch evaluation ([`evaluate_population`]) runs on rayon when
+//! [`Evaluation::Parallel`] is chosen (feature `parallel`, on by default) and gives
+//! bit-identical results at any thread count.
+//!
+//! ## Writing an optimiser
+//!
+//! Implement [`Optimizer`] (`init`, `step`, and accessors); the runner, observers and results
+//! then work unchanged. `dyn Optimizer<dyn Problem, R>` lets a program choose the algorithm at
+//! run time.
 
+pub mod algorithm;
+pub mod archive;
 pub mod bbcmopso;
+pub mod crowding;
+pub mod dominance;
 pub mod error;
+pub mod evaluate;
 pub mod indicators;
+pub mod nsga2;
+pub mod operators;
+pub mod population;
 pub mod problem;
 pub mod problems;
+pub mod runner;
+pub mod sorting;
 pub mod stats;
 
+pub use algorithm::{Budget, Optimizer, StepOutcome};
+pub use archive::NonDominatedArchive;
 pub use error::{MooError, Result};
+pub use evaluate::{Evaluation, evaluate_population};
+pub use nsga2::{Nsga2, Nsga2Params};
+pub use population::{Population, SolutionRef};
 pub use problem::{
     Bounds, Problem, constraint_violation, evaluate_checked, total_violation, validate_problem,
 };
+pub use runner::{Progress, RunResult, RunStatus, StopReason, Termination, run, run_with_observer};

@@ -1,0 +1,224 @@
+//! The plain data every file writer and picture of `skyfront plan` works from.
+//!
+//! These structs hold numbers only (no library types), so that the writers and the pictures can
+//! be tested on hand-made data and do not change when a library type does. [`super::build`]
+//! fills them from a finished run.
+
+use serde::Serialize;
+
+/// The six objectives of the E-sigma model, in the order of the paper's Table 4 and of the
+/// weights of its Figure 7.
+pub const OBJECTIVE_NAMES: [&str; 6] = ["E f1", "sigma f1", "E f2", "sigma f2", "E f3", "sigma f3"];
+
+/// Column-friendly names of [`OBJECTIVE_NAMES`] (CSV headers, GeoJSON properties).
+pub const OBJECTIVE_KEYS: [&str; 6] = [
+    "e_f1", "sigma_f1", "e_f2", "sigma_f2", "e_f3", "sigma_f3",
+];
+
+/// Everything one `skyfront plan` run produced, as plain numbers.
+#[derive(Debug, Clone)]
+pub struct PlanReport {
+    /// Version of the skyfront tool that made the run.
+    pub version: String,
+    /// Name of the scenario.
+    pub scenario_name: String,
+    /// The scenario exactly as solved, serialised (so that `front.json` reproduces the run).
+    pub scenario: serde_json::Value,
+    /// The settings of the run.
+    pub settings: RunSettings,
+    /// Terrain, threats, start and target.
+    pub map: MapData,
+    /// The feasible Pareto trajectories, in the order of the files.
+    pub front: Vec<ParetoTrajectory>,
+    /// The decision makers' choices (Figures 7 and 8 by default).
+    pub choices: Vec<ChoiceOutcome>,
+    /// Altitude profiles of the chosen trajectories, one per distinct chosen trajectory.
+    pub profiles: Vec<AltitudeProfile>,
+    /// One record per iteration of the optimiser.
+    pub convergence: Vec<ConvergenceRecord>,
+    /// Where the planar coordinates sit on the Earth, when the scenario says.
+    pub geographic_origin: Option<GeographicOrigin>,
+}
+
+/// The settings that, with the scenario, reproduce a run (the thread count is left out on
+/// purpose: results do not depend on it).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunSettings {
+    /// Optimiser name as given on the command line (`bb-cmopso`, `nsga2`).
+    pub algorithm: String,
+    /// Population (swarm) size M.
+    pub population: usize,
+    /// Number of iterations T.
+    pub iterations: usize,
+    /// Seed of the random number generator.
+    pub seed: u64,
+    /// Capacity of the archive(s).
+    pub archive_capacity: usize,
+    /// Objective evaluations the run used.
+    pub evaluations: u64,
+}
+
+/// The map: terrain heights on a regular grid, threats, start and target (scenario unit).
+#[derive(Debug, Clone)]
+pub struct MapData {
+    /// `heights[row][column]`: row 0 is the southern (smallest y) row, column 0 the western.
+    /// Cell `(row, column)` covers `x_range.0 + column * dx ..` and `y_range.0 + row * dy ..`.
+    pub heights: Vec<Vec<f64>>,
+    /// Western and eastern edge of the grid (scenario unit).
+    pub x_range: (f64, f64),
+    /// Southern and northern edge of the grid (scenario unit).
+    pub y_range: (f64, f64),
+    /// The threats with their uncertain extents.
+    pub threats: Vec<ThreatFootprint>,
+    /// Start point (x, y, h) in the scenario's unit.
+    pub start: [f64; 3],
+    /// Target point (x, y, h) in the scenario's unit.
+    pub target: [f64; 3],
+    /// Minimum clearance h_min above the terrain (scenario unit).
+    pub minimum_clearance: f64,
+    /// The scenario's length unit as written on axes ("km", "m", "ft").
+    pub unit_label: String,
+    /// Metres in one length unit (1000 for km).
+    pub metres_per_unit: f64,
+}
+
+/// What kind of threat a footprint belongs to (sets its colour and its shape in plan view).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ThreatKind {
+    /// Thunderstorm or hail: a vertical cylinder, a disc in plan view.
+    Storm,
+    /// Fog or cloud: a cube, a square in plan view.
+    Cloud,
+    /// Radar: a sphere, a disc (its largest cross-section) in plan view.
+    Radar,
+}
+
+impl ThreatKind {
+    /// Whether the plan-view footprint is a square (else a disc).
+    pub fn is_square(self) -> bool {
+        matches!(self, ThreatKind::Cloud)
+    }
+
+    /// A short human name.
+    pub fn label(self) -> &'static str {
+        match self {
+            ThreatKind::Storm => "thunderstorm / hail",
+            ThreatKind::Cloud => "fog / cloud",
+            ThreatKind::Radar => "radar",
+        }
+    }
+}
+
+/// A threat with its horizontal extent at several belief degrees.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ThreatFootprint {
+    /// Name, e.g. "radar I".
+    pub name: String,
+    /// Kind of threat.
+    pub kind: ThreatKind,
+    /// Centre (x, y, h) in the scenario's unit.
+    pub centre: [f64; 3],
+    /// `(belief degree alpha, half-extent in the scenario's unit)`: the radius of a disc or half the side of a
+    /// square at which the threat's uncertain size is `Phi^-1(alpha)`.
+    pub extents: Vec<(f64, f64)>,
+}
+
+/// One feasible Pareto trajectory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParetoTrajectory {
+    /// Start, the N intermediate nodes and the target, (x, y, h) in the scenario's unit.
+    pub waypoints: Vec<[f64; 3]>,
+    /// The six objectives in the order of [`OBJECTIVE_NAMES`].
+    pub objectives: [f64; 6],
+}
+
+/// The outcome of one decision rule on the front.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChoiceOutcome {
+    /// Short label, e.g. "7a".
+    pub label: String,
+    /// The rule in words, e.g. "weights (0.5, 0.1, 0.1, 0.1, 0.1, 0.1)".
+    pub rule: String,
+    /// Index into the front of the chosen trajectory; `None` when no trajectory satisfies the
+    /// rule's bounds.
+    pub index: Option<usize>,
+}
+
+/// The altitude profile of one chosen trajectory over the terrain under it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AltitudeProfile {
+    /// Labels of the choices that picked this trajectory, e.g. "7a, 8b".
+    pub label: String,
+    /// Index into the front.
+    pub index: usize,
+    /// Samples along the horizontal path, in order.
+    pub samples: Vec<ProfileSample>,
+}
+
+/// One sample of an altitude profile.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProfileSample {
+    /// Horizontal distance flown from the start (scenario unit).
+    pub distance: f64,
+    /// Altitude of the trajectory (scenario unit).
+    pub altitude: f64,
+    /// Terrain height under the trajectory (scenario unit).
+    pub terrain: f64,
+}
+
+/// The state of the run after one iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ConvergenceRecord {
+    /// Iteration number (1-based).
+    pub iteration: usize,
+    /// Objective evaluations so far.
+    pub evaluations: u64,
+    /// Size of the feasible archive.
+    pub archive_size: usize,
+    /// Hypervolume of the feasible archive (normalised objectives, see docs/plan.md); `None`
+    /// while the archive is empty.
+    pub hypervolume: Option<f64>,
+}
+
+/// A geographic anchor of the planar coordinates.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+pub struct GeographicOrigin {
+    /// WGS84 latitude of the planar point (0, 0), degrees.
+    pub latitude: f64,
+    /// WGS84 longitude of the planar point (0, 0), degrees.
+    pub longitude: f64,
+    /// Altitude above mean sea level of the planar height 0, metres.
+    pub altitude: f64,
+}
+
+impl PlanReport {
+    /// For each trajectory of the front, the labels of the choices that picked it.
+    pub fn chosen_labels(&self) -> Vec<Vec<&str>> {
+        let mut labels = vec![Vec::new(); self.front.len()];
+        for choice in &self.choices {
+            if let Some(index) = choice.index
+                && let Some(slot) = labels.get_mut(index)
+            {
+                slot.push(choice.label.as_str());
+            }
+        }
+        labels
+    }
+
+    /// The distinct chosen trajectories in order of first choice, with the joined labels.
+    pub fn distinct_chosen(&self) -> Vec<(usize, String)> {
+        let mut distinct: Vec<(usize, String)> = Vec::new();
+        for choice in &self.choices {
+            let Some(index) = choice.index else { continue };
+            match distinct.iter_mut().find(|(i, _)| *i == index) {
+                Some((_, label)) => {
+                    label.push_str(", ");
+                    label.push_str(&choice.label);
+                }
+                None => distinct.push((index, choice.label.clone())),
+            }
+        }
+        distinct
+    }
+}

@@ -1,0 +1,173 @@
+//! Integration tests of `skyfront optimize`.
+
+use std::process::{Command, Output};
+
+fn skyfront(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_skyfront"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn read_rows(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn bnh_front_is_written_as_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("front.csv");
+    let output = skyfront(&[
+        "optimize",
+        "--problem",
+        "bnh",
+        "--algorithm",
+        "nsga2",
+        "--population",
+        "100",
+        "--generations",
+        "250",
+        "--seed",
+        "1",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{output:?}");
+    let stdout = String::from_utf8(output.stdout).unwrap();
+    assert!(stdout.contains("evaluations: 25000"), "{stdout}");
+    assert!(stdout.contains("wall time:"), "{stdout}");
+    let (header, rows) = read_rows(&out);
+    assert_eq!(header, ["f1", "f2", "x1", "x2"]);
+    assert!(rows.len() >= 50 && rows.len() <= 100, "{} rows", rows.len());
+    for row in &rows {
+        let (x1, x2) = (row[2], row[3]);
+        // The objectives are those of the decision vector, and it is feasible.
+        assert!((row[0] - (4.0 * x1 * x1 + 4.0 * x2 * x2)).abs() < 1e-9);
+        assert!((x1 - 5.0).powi(2) + x2 * x2 <= 25.0 + 1e-12);
+        assert!((x1 - 8.0).powi(2) + (x2 + 3.0).powi(2) >= 7.7 - 1e-12);
+    }
+}
+
+#[test]
+fn evaluation_budget_is_respected_and_runs_repeat() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("a.csv");
+    let b = dir.path().join("b.csv");
+    for (path, mode) in [(&a, "serial"), (&b, "parallel")] {
+        let output = skyfront(&[
+            "optimize",
+            "--problem",
+            "osy",
+            "--evaluations",
+            "2550",
+            "--population",
+            "50",
+            "--seed",
+            "9",
+            "--evaluation",
+            mode,
+            "--output",
+            path.to_str().unwrap(),
+        ]);
+        assert!(output.status.success(), "{output:?}");
+        let stdout = String::from_utf8(output.stdout).unwrap();
+        assert!(stdout.contains("evaluations: 2550"), "{stdout}");
+    }
+    let (header, _) = read_rows(&a);
+    assert_eq!(header, ["f1", "f2", "x1", "x2", "x3", "x4", "x5", "x6"]);
+    assert_eq!(
+        std::fs::read_to_string(&a).unwrap(),
+        std::fs::read_to_string(&b).unwrap()
+    );
+}
+
+fn assert_clean_failure(args: &[&str], expected: &str) {
+    let output = skyfront(args);
+    assert!(!output.status.success());
+    let stderr = String::from_utf8(output.stderr).unwrap();
+    assert!(stderr.contains(expected), "stderr: {stderr}");
+    assert!(!stderr.contains("panicked"), "stderr: {stderr}");
+}
+
+#[test]
+fn bad_input_fails_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("f.csv");
+    let out = out.to_str().unwrap();
+    assert_clean_failure(
+        &["optimize", "--problem", "nope", "--output", out],
+        "nope",
+    );
+    assert_clean_failure(
+        &[
+            "optimize",
+            "--problem",
+            "bnh",
+            "--algorithm",
+            "simplex",
+            "--output",
+            out,
+        ],
+        "simplex",
+    );
+    assert_clean_failure(
+        &[
+            "optimize",
+            "--problem",
+            "bnh",
+            "--generations",
+            "ten",
+            "--output",
+            out,
+        ],
+        "ten",
+    );
+    assert_clean_failure(
+        &[
+            "optimize",
+            "--problem",
+            "bnh",
+            "--generations",
+            "0",
+            "--output",
+            out,
+        ],
+        "generations",
+    );
+    assert_clean_failure(
+        &[
+            "optimize",
+            "--problem",
+            "bnh",
+            "--population",
+            "1",
+            "--output",
+            out,
+        ],
+        "population_size",
+    );
+    let unwritable = dir.path().join("missing-dir").join("f.csv");
+    assert_clean_failure(
+        &[
+            "optimize",
+            "--problem",
+            "bnh",
+            "--generations",
+            "2",
+            "--output",
+            unwritable.to_str().unwrap(),
+        ],
+        "cannot create",
+    );
+}

@@ -1,0 +1,253 @@
+//! `skyfront plan` end to end: a small run on a small scenario, its files checked against each
+//! other and against the library (every trajectory re-evaluated from the scenario stored in
+//! `front.json`), determinism across thread counts, and bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use skyfront_trajectory::{Scenario, TrajectoryProblem};
+
+/// A small scenario: the paper's, with fewer nodes and a geographic origin (so the
+/// QGroundControl missions are written too) and one extra choice rule.
+const SMALL_SCENARIO: &str = r#"
+name = "small test"
+nodes = 6
+
+[plan]
+geographic_origin = { latitude = 47.0, longitude = 8.0, altitude = 400.0 }
+
+[[plan.choices]]
+rule = "weighted"
+label = "fast"
+weights = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+
+[[plan.choices]]
+rule = "knee"
+label = "knee"
+"#;
+
+const OBJECTIVE_KEYS: [&str; 6] = ["e_f1", "sigma_f1", "e_f2", "sigma_f2", "e_f3", "sigma_f3"];
+
+fn skyfront() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_skyfront"))
+}
+
+fn plan(scenario: &Path, out: &Path, threads: usize) -> Output {
+    skyfront()
+        .args(["plan", "--population", "40", "--iterations", "25", "--seed", "3"])
+        .arg("--threads")
+        .arg(threads.to_string())
+        .arg("--scenario")
+        .arg(scenario)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+fn assert_success(output: &Output) {
+    assert!(
+        output.status.success(),
+        "skyfront plan failed:\nstdout: {}\nstderr: {}",
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
+fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+struct Run {
+    _root: tempfile::TempDir,
+    out: PathBuf,
+    scenario: PathBuf,
+    stdout: String,
+}
+
+fn small_run(threads: usize) -> Run {
+    let root = tempfile::tempdir().unwrap();
+    let scenario = root.path().join("small.toml");
+    std::fs::write(&scenario, SMALL_SCENARIO).unwrap();
+    let out = root.path().join("out");
+    let output = plan(&scenario, &out, threads);
+    assert_success(&output);
+    Run {
+        stdout: String::from_utf8(output.stdout).unwrap(),
+        _root: root,
+        out,
+        scenario,
+    }
+}
+
+#[test]
+fn the_files_are_parseable_consistent_and_feasible() {
+    let run = small_run(2);
+    let front = read_json(&run.out.join("front.json"));
+    assert_eq!(front["format"], "skyfront-plan-front");
+    assert_eq!(front["seed"], 3);
+    assert_eq!(front["settings"]["population"], 40);
+    let trajectories = front["trajectories"].as_array().unwrap();
+    assert!(!trajectories.is_empty());
+
+    // The scenario stored in front.json rebuilds the problem: every trajectory is feasible and
+    // has the objectives the files give.
+    let scenario: Scenario = serde_json::from_value(front["scenario"].clone()).unwrap();
+    assert_eq!(scenario.nodes, 6);
+    let problem = TrajectoryProblem::new(scenario).unwrap();
+    let mut points = Vec::new();
+    for trajectory in trajectories {
+        let waypoints: Vec<[f64; 3]> =
+            serde_json::from_value(trajectory["waypoints"].clone()).unwrap();
+        assert_eq!(waypoints.len(), 8);
+        let x: Vec<f64> = waypoints[1..7].iter().flatten().copied().collect();
+        let evaluation = problem.evaluate_decision(&x).unwrap();
+        assert!(evaluation.feasible, "trajectory {} infeasible", trajectory["index"]);
+        for (value, key) in evaluation.moments.e_sigma().iter().zip(OBJECTIVE_KEYS) {
+            let stored = trajectory["objectives"][key].as_f64().unwrap();
+            assert!((value - stored).abs() <= 1e-9 * value.abs().max(1.0), "{key}");
+        }
+        points.push(waypoints);
+    }
+
+    // front.csv: same rows, same objectives, same waypoints, chosen flags as front.json says.
+    let choices = front["choices"].as_array().unwrap();
+    let labels: Vec<&str> = choices.iter().map(|c| c["label"].as_str().unwrap()).collect();
+    assert_eq!(labels, ["fast", "knee"]);
+    let mut reader = csv::Reader::from_path(run.out.join("front.csv")).unwrap();
+    let headers = reader.headers().unwrap().clone();
+    assert_eq!(&headers[1..7], &OBJECTIVE_KEYS);
+    assert_eq!(&headers[7], "chosen_fast");
+    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), trajectories.len());
+    for (index, (row, trajectory)) in rows.iter().zip(trajectories).enumerate() {
+        assert_eq!(row[0].parse::<usize>().unwrap(), index);
+        for (k, key) in OBJECTIVE_KEYS.iter().enumerate() {
+            let value: f64 = row[1 + k].parse().unwrap();
+            assert_eq!(value, trajectory["objectives"][key].as_f64().unwrap());
+        }
+        for (c, choice) in choices.iter().enumerate() {
+            let chosen = choice["index"].as_u64() == Some(index as u64);
+            assert_eq!(&row[7 + c], if chosen { "1" } else { "0" });
+        }
+        let coordinates: Vec<f64> = (9..row.len()).map(|i| row[i].parse().unwrap()).collect();
+        let flat: Vec<f64> = points[index].iter().flatten().copied().collect();
+        assert_eq!(coordinates, flat);
+    }
+
+    // GeoJSON: one LineString per trajectory, WGS84 near the origin, the same chosen labels.
+    let geojson = read_json(&run.out.join("trajectories.geojson"));
+    assert_eq!(geojson["type"], "FeatureCollection");
+    let lines: Vec<&serde_json::Value> = geojson["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| f["geometry"]["type"] == "LineString")
+        .collect();
+    assert_eq!(lines.len(), trajectories.len());
+    for (line, trajectory) in lines.iter().zip(trajectories) {
+        assert_eq!(line["properties"]["chosen"], trajectory["chosen"]);
+        for position in line["geometry"]["coordinates"].as_array().unwrap() {
+            let (longitude, latitude) = (position[0].as_f64().unwrap(), position[1].as_f64().unwrap());
+            assert!((8.0..9.4).contains(&longitude) && (47.0..48.0).contains(&latitude));
+        }
+    }
+
+    // One QGroundControl mission per choice, flying the chosen trajectory's nodes.
+    for choice in choices {
+        let label = choice["label"].as_str().unwrap();
+        let index = choice["index"].as_u64().unwrap() as usize;
+        let mission = read_json(&run.out.join(format!("mission_{label}.plan")));
+        assert_eq!(mission["fileType"], "Plan");
+        let items = mission["mission"]["items"].as_array().unwrap();
+        assert_eq!(items.len(), points[index].len());
+        for (item, point) in items.iter().zip(&points[index]) {
+            assert_eq!(item["command"], 16);
+            let altitude = item["params"][6].as_f64().unwrap();
+            assert!((altitude - (400.0 + point[2] * 1000.0)).abs() < 1e-6);
+        }
+    }
+
+    // The pictures are SVG documents, and the summary shows the table and the choices.
+    for picture in ["map.svg", "front.svg", "profile.svg", "convergence.svg"] {
+        let text = std::fs::read_to_string(run.out.join(picture)).unwrap();
+        assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"), "{picture}");
+    }
+    assert!(run.stdout.contains("Pareto trajectories"));
+    assert!(run.stdout.contains("fast"));
+    assert!(run.scenario.exists());
+}
+
+#[test]
+fn the_same_seed_gives_the_same_files_whatever_the_thread_count() {
+    let one = small_run(1);
+    let two = small_run(2);
+    let mut names: Vec<String> = std::fs::read_dir(&one.out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert!(names.len() >= 9, "{names:?}");
+    for name in names {
+        let a = std::fs::read(one.out.join(&name)).unwrap();
+        let b = std::fs::read(two.out.join(&name)).unwrap();
+        assert!(a == b, "{name} differs between 1 and 2 threads");
+    }
+}
+
+fn assert_clean_failure(output: &Output, expected: &str) {
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains(expected), "{stderr}");
+}
+
+#[test]
+fn bad_input_is_one_clear_line_and_leaves_nothing() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("out");
+
+    let missing = root.path().join("missing.toml");
+    assert_clean_failure(&plan(&missing, &out, 1), "missing.toml");
+
+    let malformed = root.path().join("malformed.toml");
+    std::fs::write(&malformed, "nodes = [1,\n").unwrap();
+    assert_clean_failure(&plan(&malformed, &out, 1), "malformed.toml");
+
+    let unknown = root.path().join("unknown.toml");
+    std::fs::write(&unknown, "no_such_field = 1\n").unwrap();
+    assert_clean_failure(&plan(&unknown, &out, 1), "unknown.toml");
+
+    let output = skyfront()
+        .args(["plan", "--population", "0", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_clean_failure(&output, "--population");
+
+    let output = skyfront()
+        .args(["plan", "--weights", "1,2,3", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_clean_failure(&output, "6");
+
+    // An output path below a file cannot be written.
+    let file = root.path().join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let output = skyfront()
+        .args(["plan", "--population", "10", "--iterations", "1", "--out"])
+        .arg(file.join("out"))
+        .output()
+        .unwrap();
+    assert_clean_failure(&output, "a-file");
+
+    // Nothing was left behind: no output directory, no staging directory.
+    let mut left: Vec<String> = std::fs::read_dir(root.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["a-file", "malformed.toml", "unknown.toml"]);
+}

@@ -1,0 +1,283 @@
+//! The crate's error type.
+
+use std::path::PathBuf;
+
+/// A horizontal axis of a grid, named in errors.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Axis {
+    /// The x axis (east, grid columns).
+    X,
+    /// The y axis (north, grid rows).
+    Y,
+}
+
+impl std::fmt::Display for Axis {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Axis::X => f.write_str("x"),
+            Axis::Y => f.write_str("y"),
+        }
+    }
+}
+
+/// Everything that can go wrong in `skyfront-geometry`.
+///
+/// Messages are lowercase; every variant carries the values that caused it.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A grid needs at least one column and one row.
+    #[error("empty grid: {columns} columns x {rows} rows (both must be at least 1)")]
+    EmptyGrid {
+        /// Requested number of columns.
+        columns: usize,
+        /// Requested number of rows.
+        rows: usize,
+    },
+    /// The number of cells does not fit in memory addressing.
+    #[error("grid too large: {columns} columns x {rows} rows")]
+    GridTooLarge {
+        /// Requested number of columns.
+        columns: usize,
+        /// Requested number of rows.
+        rows: usize,
+    },
+    /// A cell size is zero, negative or not finite.
+    #[error("invalid cell size along {axis}: {value} (must be finite and positive)")]
+    InvalidCellSize {
+        /// The axis of the offending size.
+        axis: Axis,
+        /// The offending size.
+        value: f64,
+    },
+    /// The grid origin is not finite, or the far corner of the extent overflows.
+    #[error("invalid grid extent: origin ({x}, {y}) with far corner ({x_max}, {y_max})")]
+    InvalidExtent {
+        /// Origin x.
+        x: f64,
+        /// Origin y.
+        y: f64,
+        /// Far corner x.
+        x_max: f64,
+        /// Far corner y.
+        y_max: f64,
+    },
+    /// The number of heights given does not match the grid size.
+    #[error("height count mismatch: expected {expected} values, found {found}")]
+    HeightCountMismatch {
+        /// columns x rows.
+        expected: usize,
+        /// Number of values given.
+        found: usize,
+    },
+    /// A height is NaN or infinite.
+    #[error("non-finite height {value} at column {column}, row {row}")]
+    NonFiniteHeight {
+        /// Column of the cell (0 = west).
+        column: usize,
+        /// Row of the cell (0 = south).
+        row: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// A cell holds no data and the no-data policy is [`NoDataPolicy::Error`](crate::NoDataPolicy::Error).
+    #[error("no data at column {column}, row {row} (no-data policy is error)")]
+    NoData {
+        /// Column of the cell (0 = west).
+        column: usize,
+        /// Row of the cell (0 = south).
+        row: usize,
+    },
+    /// Every cell holds no data, so no fill value can be derived from the data.
+    #[error("every cell of the grid holds no data")]
+    AllNoData,
+    /// A fill or outside value is not finite.
+    #[error("invalid {what} value {value} (must be finite)")]
+    NonFiniteValue {
+        /// What the value is for (e.g. "no-data fill", "outside-extent").
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// A query coordinate is NaN or infinite.
+    #[error("non-finite coordinate ({x}, {y})")]
+    NonFiniteCoordinate {
+        /// Query x.
+        x: f64,
+        /// Query y.
+        y: f64,
+    },
+    /// A segment end point is NaN or infinite.
+    #[error("non-finite point ({x}, {y}, {z})")]
+    NonFinitePoint {
+        /// Point x.
+        x: f64,
+        /// Point y.
+        y: f64,
+        /// Point altitude.
+        z: f64,
+    },
+    /// A query point lies outside the grid extent and the policy is
+    /// [`OutsidePolicy::Error`](crate::OutsidePolicy::Error).
+    #[error(
+        "point ({x}, {y}) lies outside the grid extent [{x_min}, {x_max}] x [{y_min}, {y_max}]"
+    )]
+    OutsideExtent {
+        /// Query x.
+        x: f64,
+        /// Query y.
+        y: f64,
+        /// Extent west edge.
+        x_min: f64,
+        /// Extent east edge.
+        x_max: f64,
+        /// Extent south edge.
+        y_min: f64,
+        /// Extent north edge.
+        y_max: f64,
+    },
+    /// A number of equal parts is zero.
+    #[error("invalid number of parts {parts} (must be at least {minimum})")]
+    InvalidParts {
+        /// The offending number.
+        parts: usize,
+        /// The least accepted number.
+        minimum: usize,
+    },
+    /// An output buffer has the wrong length.
+    #[error("buffer length mismatch: expected {expected}, found {found}")]
+    BufferLength {
+        /// Required length.
+        expected: usize,
+        /// Given length.
+        found: usize,
+    },
+    /// A path has fewer than two nodes.
+    #[error("a path needs at least 2 nodes, found {found}")]
+    TooFewNodes {
+        /// Number of nodes given.
+        found: usize,
+    },
+    /// A parameter is out of its domain.
+    #[error("invalid parameter {name} = {value}: {expected}")]
+    InvalidParameter {
+        /// Name of the parameter (the struct field).
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+        /// What is required of it.
+        expected: &'static str,
+    },
+    /// A threat shape coordinate is not finite.
+    #[error("non-finite threat coordinate in {shape}")]
+    NonFiniteThreat {
+        /// The shape kind.
+        shape: &'static str,
+    },
+    /// Reading or writing a file failed.
+    #[error("i/o error on {}: {source}", path.as_ref().map_or_else(|| "a stream".to_owned(), |p| p.display().to_string()))]
+    Io {
+        /// The file, if known.
+        path: Option<PathBuf>,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// An ESRI ASCII grid header is malformed.
+    #[error("malformed esri ascii header at line {line}: {problem}")]
+    AscHeader {
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong.
+        problem: AscHeaderProblem,
+    },
+    /// An ESRI ASCII grid ends before all `ncols x nrows` values were read.
+    #[error("esri ascii grid too short: expected {expected} values, found {found}")]
+    AscShortFile {
+        /// ncols x nrows.
+        expected: usize,
+        /// Values found.
+        found: usize,
+    },
+    /// An ESRI ASCII grid holds more values than `ncols x nrows`.
+    #[error("esri ascii grid has more than the expected {expected} values")]
+    AscTooManyValues {
+        /// ncols x nrows.
+        expected: usize,
+    },
+    /// An ESRI ASCII grid value is not a number.
+    #[error("invalid esri ascii value {text:?} at line {line} (value {index} of the data)")]
+    AscInvalidValue {
+        /// 1-based line number.
+        line: usize,
+        /// 0-based index of the value in file order (north row first).
+        index: usize,
+        /// The offending text (truncated to 32 characters).
+        text: String,
+    },
+    /// A TIFF file could not be decoded.
+    #[error("tiff decoding failed: {source}")]
+    Tiff {
+        /// The underlying error.
+        #[source]
+        source: tiff::TiffError,
+    },
+    /// A TIFF file is valid but not a DEM this crate reads.
+    #[error("unsupported geotiff: {reason}")]
+    GeoTiffUnsupported {
+        /// Why it is not supported.
+        reason: String,
+    },
+    /// A GeoTIFF has no usable georeference (ModelPixelScale and ModelTiepoint tags).
+    #[error("geotiff has no georeference: {reason}")]
+    GeoTiffGeoreference {
+        /// What is missing or wrong.
+        reason: String,
+    },
+}
+
+/// What is wrong with an ESRI ASCII header, see [`Error::AscHeader`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum AscHeaderProblem {
+    /// A required key is missing.
+    #[error("missing key {key}")]
+    MissingKey {
+        /// The key (lowercase).
+        key: &'static str,
+    },
+    /// A key appears twice (or both the corner and the centre form are given).
+    #[error("duplicate key {key}")]
+    DuplicateKey {
+        /// The key as written.
+        key: String,
+    },
+    /// A header line has a key this reader does not know.
+    #[error("unknown key {key:?}")]
+    UnknownKey {
+        /// The key as written (truncated to 32 characters).
+        key: String,
+    },
+    /// A header line has no value or more than one.
+    #[error("key {key} needs exactly one value")]
+    MissingValue {
+        /// The key as written.
+        key: String,
+    },
+    /// A header value is not a valid number for its key.
+    #[error("invalid value {value:?} for key {key}")]
+    InvalidValue {
+        /// The key as written.
+        key: String,
+        /// The value as written (truncated to 32 characters).
+        value: String,
+    },
+}
+
+/// Shorthand for results of this crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Truncate user text kept in an error so that a corrupt file cannot make huge messages.
+pub(crate) fn truncated(text: &str) -> String {
+    text.chars().take(32).collect()
+}

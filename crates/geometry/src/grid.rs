@@ -1,0 +1,754 @@
+//! The terrain height grid (the paper's matrix Q, Section 3.1.1) and its lookups.
+
+use nalgebra::Point2;
+#[cfg(feature = "serde")]
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Axis, Error, Result};
+
+/// The length unit of a grid's coordinates and heights (one unit for x, y and h).
+///
+/// The paper works in kilometres throughout (`h_min = 0.05 km`); DEM files are usually in
+/// metres. Convert with [`HeightGrid::to_unit`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(rename_all = "snake_case")
+)]
+#[non_exhaustive]
+pub enum LengthUnit {
+    /// Kilometres (the paper's unit).
+    #[default]
+    Kilometre,
+    /// Metres.
+    Metre,
+    /// International feet (0.3048 m).
+    Foot,
+}
+
+impl LengthUnit {
+    /// How many metres one unit is.
+    #[must_use]
+    pub fn metres(self) -> f64 {
+        match self {
+            LengthUnit::Kilometre => 1000.0,
+            LengthUnit::Metre => 1.0,
+            LengthUnit::Foot => 0.3048,
+        }
+    }
+
+    /// The factor that converts a length in `self` into a length in `target`.
+    #[must_use]
+    pub fn factor_to(self, target: LengthUnit) -> f64 {
+        if self == target {
+            1.0
+        } else {
+            self.metres() / target.metres()
+        }
+    }
+}
+
+/// How a height is read from the grid at a point (x, y).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(rename_all = "snake_case")
+)]
+pub enum HeightLookup {
+    /// The value of the cell that contains the point: the paper's reading, since each entry of
+    /// Q is "the highest value of the terrain" in its cell (Section 3.1.1). Cells are half-open
+    /// `[x_i, x_{i+1}) x [y_j, y_{j+1})`; the last column and row also hold the east and north
+    /// edges of the extent, so a point on an inner cell edge belongs to the cell east / north of
+    /// the edge.
+    #[default]
+    Cell,
+    /// Bilinear interpolation between cell centres, reading each value as a point sample at its
+    /// cell centre (the natural reading of DEM files). Between the extent edge and the outermost
+    /// centres (the outer half cell) the height is extended constantly along the axis that runs
+    /// out of centres.
+    Bilinear,
+}
+
+/// What a height lookup does at a point outside the grid extent.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(rename_all = "snake_case")
+)]
+pub enum OutsidePolicy {
+    /// Return [`Error::OutsideExtent`] (the default: a trajectory outside the terrain is a bug
+    /// or a constraint violation, never silently accepted).
+    #[default]
+    Error,
+    /// Use the height at the nearest point of the extent (clamp the coordinates).
+    Clamp,
+    /// Use this constant height outside (must be finite).
+    Value(f64),
+}
+
+impl OutsidePolicy {
+    /// Check that a [`OutsidePolicy::Value`] is finite.
+    ///
+    /// # Errors
+    /// [`Error::NonFiniteValue`] for a NaN or infinite value.
+    pub fn validate(&self) -> Result<()> {
+        match *self {
+            OutsidePolicy::Value(value) if !value.is_finite() => Err(Error::NonFiniteValue {
+                what: "outside-extent",
+                value,
+            }),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// What a grid constructor does with cells that hold no data.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(rename_all = "snake_case")
+)]
+pub enum NoDataPolicy {
+    /// Refuse the grid with [`Error::NoData`] naming the first such cell.
+    #[default]
+    Error,
+    /// Fill no-data cells with this height (must be finite).
+    Fill(f64),
+    /// Fill with the lowest height of the cells that hold data (e.g. sea).
+    FillMinimum,
+    /// Fill with the highest height of the cells that hold data (conservative for clearance).
+    FillMaximum,
+}
+
+/// The geometry of a grid: size, origin, cell sizes and unit.
+///
+/// Cell `(column, row)` covers `[x0 + column dx, x0 + (column + 1) dx) x
+/// [y0 + row dy, y0 + (row + 1) dy)`, with `(x0, y0)` the lower-left (south-west) corner of the
+/// extent. Row 0 is the southern row (y grows with the row index), unlike raster files whose
+/// first row is the northern one; the readers flip rows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+pub struct GridSpec {
+    /// Number of columns (cells along x), the paper's n.
+    pub columns: usize,
+    /// Number of rows (cells along y), the paper's m.
+    pub rows: usize,
+    /// The lower-left (south-west) corner of the extent.
+    pub origin: Point2<f64>,
+    /// Cell size along x (dx), positive.
+    pub cell_size_x: f64,
+    /// Cell size along y (dy), positive.
+    pub cell_size_y: f64,
+    /// The unit of coordinates and heights.
+    pub unit: LengthUnit,
+}
+
+impl Default for GridSpec {
+    /// The paper scenario's grid: 100 km x 100 km from (0, 0) in 500 x 500 cells of 0.2 km.
+    fn default() -> Self {
+        GridSpec {
+            columns: 500,
+            rows: 500,
+            origin: Point2::new(0.0, 0.0),
+            cell_size_x: 0.2,
+            cell_size_y: 0.2,
+            unit: LengthUnit::Kilometre,
+        }
+    }
+}
+
+impl GridSpec {
+    /// A grid of `columns x rows` cells covering `[x_min, x_max] x [y_min, y_max]`.
+    ///
+    /// # Errors
+    /// As [`GridSpec::validate`].
+    pub fn covering(
+        columns: usize,
+        rows: usize,
+        min_corner: Point2<f64>,
+        max_corner: Point2<f64>,
+        unit: LengthUnit,
+    ) -> Result<Self> {
+        let spec = GridSpec {
+            columns,
+            rows,
+            origin: min_corner,
+            cell_size_x: (max_corner.x - min_corner.x) / columns as f64,
+            cell_size_y: (max_corner.y - min_corner.y) / rows as f64,
+            unit,
+        };
+        spec.validate()?;
+        Ok(spec)
+    }
+
+    /// Check sizes, cell sizes and extent.
+    ///
+    /// # Errors
+    /// [`Error::EmptyGrid`], [`Error::GridTooLarge`], [`Error::InvalidCellSize`],
+    /// [`Error::InvalidExtent`].
+    pub fn validate(&self) -> Result<()> {
+        let (columns, rows) = (self.columns, self.rows);
+        if columns == 0 || rows == 0 {
+            return Err(Error::EmptyGrid { columns, rows });
+        }
+        // Indices go through f64; 2^31 cells per axis is far beyond any DEM.
+        let too_large = columns
+            .checked_mul(rows)
+            .is_none_or(|n| n > isize::MAX as usize / 8)
+            || columns > (1 << 31)
+            || rows > (1 << 31);
+        if too_large {
+            return Err(Error::GridTooLarge { columns, rows });
+        }
+        for (axis, value) in [(Axis::X, self.cell_size_x), (Axis::Y, self.cell_size_y)] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(Error::InvalidCellSize { axis, value });
+            }
+        }
+        let max = self.max_corner();
+        if !(self.origin.x.is_finite()
+            && self.origin.y.is_finite()
+            && max.x.is_finite()
+            && max.y.is_finite())
+        {
+            return Err(Error::InvalidExtent {
+                x: self.origin.x,
+                y: self.origin.y,
+                x_max: max.x,
+                y_max: max.y,
+            });
+        }
+        Ok(())
+    }
+
+    /// Number of cells, `columns x rows`.
+    #[must_use]
+    pub fn cell_count(&self) -> usize {
+        self.columns.saturating_mul(self.rows)
+    }
+
+    /// The upper-right (north-east) corner of the extent.
+    #[must_use]
+    pub fn max_corner(&self) -> Point2<f64> {
+        Point2::new(
+            self.origin.x + self.columns as f64 * self.cell_size_x,
+            self.origin.y + self.rows as f64 * self.cell_size_y,
+        )
+    }
+
+    /// The centre of cell `(column, row)` (not checked against the size).
+    #[must_use]
+    pub fn cell_centre(&self, column: usize, row: usize) -> Point2<f64> {
+        Point2::new(
+            self.origin.x + (column as f64 + 0.5) * self.cell_size_x,
+            self.origin.y + (row as f64 + 0.5) * self.cell_size_y,
+        )
+    }
+
+    /// The same grid expressed in another unit (origin and cell sizes scaled).
+    #[must_use]
+    pub fn to_unit(&self, unit: LengthUnit) -> GridSpec {
+        let factor = self.unit.factor_to(unit);
+        GridSpec {
+            origin: Point2::new(self.origin.x * factor, self.origin.y * factor),
+            cell_size_x: self.cell_size_x * factor,
+            cell_size_y: self.cell_size_y * factor,
+            unit,
+            ..*self
+        }
+    }
+}
+
+/// Summary statistics of a grid's heights.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+pub struct HeightStats {
+    /// The lowest cell height.
+    pub min: f64,
+    /// The highest cell height.
+    pub max: f64,
+    /// The mean cell height, the paper's h_avg (Section 3.3.2).
+    pub mean: f64,
+}
+
+/// A terrain height grid: the paper's m x n matrix Q of heights over a rectangular extent.
+///
+/// Built only through validated constructors, so every height is finite, the grid is not empty
+/// and the cell sizes are positive. Cells that held no data in the source were filled according
+/// to a [`NoDataPolicy`]; [`HeightGrid::is_no_data`] still tells them apart.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeightGrid {
+    spec: GridSpec,
+    /// Row-major, row 0 south, `heights[row * columns + column]`.
+    heights: Vec<f64>,
+    /// Same layout as `heights`; empty when every cell held data.
+    no_data: Vec<bool>,
+    no_data_count: usize,
+    outside: OutsidePolicy,
+    stats: HeightStats,
+    // Precomputed for the hot lookups.
+    x_max: f64,
+    y_max: f64,
+    inv_dx: f64,
+    inv_dy: f64,
+}
+
+impl HeightGrid {
+    /// A grid from its spec and `columns x rows` heights, row-major with the southern row first.
+    ///
+    /// # Errors
+    /// [`GridSpec::validate`]'s errors, [`Error::HeightCountMismatch`],
+    /// [`Error::NonFiniteHeight`].
+    pub fn new(spec: GridSpec, heights: Vec<f64>) -> Result<Self> {
+        spec.validate()?;
+        check_count(&spec, heights.len())?;
+        if let Some(index) = heights.iter().position(|h| !h.is_finite()) {
+            return Err(Error::NonFiniteHeight {
+                column: index % spec.columns,
+                row: index / spec.columns,
+                value: heights[index],
+            });
+        }
+        Ok(Self::assemble(spec, heights, Vec::new(), 0))
+    }
+
+    /// A grid whose cells may hold no data (`None`), filled according to `policy`.
+    ///
+    /// # Errors
+    /// As [`HeightGrid::new`], plus [`Error::NoData`] under [`NoDataPolicy::Error`],
+    /// [`Error::AllNoData`] when a fill from the data has no data to use, and
+    /// [`Error::NonFiniteValue`] for a non-finite fill.
+    pub fn from_samples(
+        spec: GridSpec,
+        samples: Vec<Option<f64>>,
+        policy: NoDataPolicy,
+    ) -> Result<Self> {
+        spec.validate()?;
+        check_count(&spec, samples.len())?;
+        let columns = spec.columns;
+        let mut low = f64::INFINITY;
+        let mut high = f64::NEG_INFINITY;
+        let mut missing = 0usize;
+        for (index, sample) in samples.iter().enumerate() {
+            match *sample {
+                Some(value) if !value.is_finite() => {
+                    return Err(Error::NonFiniteHeight {
+                        column: index % columns,
+                        row: index / columns,
+                        value,
+                    });
+                }
+                Some(value) => {
+                    low = low.min(value);
+                    high = high.max(value);
+                }
+                None => {
+                    if policy == NoDataPolicy::Error {
+                        return Err(Error::NoData {
+                            column: index % columns,
+                            row: index / columns,
+                        });
+                    }
+                    missing += 1;
+                }
+            }
+        }
+        let fill = match policy {
+            NoDataPolicy::Error => 0.0, // unreachable with missing > 0; unused otherwise
+            NoDataPolicy::Fill(value) if !value.is_finite() => {
+                return Err(Error::NonFiniteValue {
+                    what: "no-data fill",
+                    value,
+                });
+            }
+            NoDataPolicy::Fill(value) => value,
+            NoDataPolicy::FillMinimum | NoDataPolicy::FillMaximum if missing == samples.len() => {
+                return Err(Error::AllNoData);
+            }
+            NoDataPolicy::FillMinimum => low,
+            NoDataPolicy::FillMaximum => high,
+        };
+        let mask = if missing > 0 {
+            samples.iter().map(Option::is_none).collect()
+        } else {
+            Vec::new()
+        };
+        let heights = samples.into_iter().map(|s| s.unwrap_or(fill)).collect();
+        Ok(Self::assemble(spec, heights, mask, missing))
+    }
+
+    /// A grid whose cell values are `height(centre)` at every cell centre.
+    ///
+    /// # Errors
+    /// As [`HeightGrid::new`] (a non-finite value from `height` is an error).
+    pub fn from_fn(spec: GridSpec, mut height: impl FnMut(Point2<f64>) -> f64) -> Result<Self> {
+        spec.validate()?;
+        let mut heights = Vec::with_capacity(spec.cell_count());
+        for row in 0..spec.rows {
+            for column in 0..spec.columns {
+                heights.push(height(spec.cell_centre(column, row)));
+            }
+        }
+        Self::new(spec, heights)
+    }
+
+    /// A grid from heights the crate computed itself from validated inputs (finite, right count).
+    pub(crate) fn from_trusted(spec: GridSpec, heights: Vec<f64>) -> Self {
+        debug_assert_eq!(heights.len(), spec.cell_count());
+        debug_assert!(heights.iter().all(|h| h.is_finite()));
+        Self::assemble(spec, heights, Vec::new(), 0)
+    }
+
+    fn assemble(
+        spec: GridSpec,
+        heights: Vec<f64>,
+        no_data: Vec<bool>,
+        no_data_count: usize,
+    ) -> Self {
+        let stats = compute_stats(&heights);
+        let max = spec.max_corner();
+        HeightGrid {
+            x_max: max.x,
+            y_max: max.y,
+            inv_dx: 1.0 / spec.cell_size_x,
+            inv_dy: 1.0 / spec.cell_size_y,
+            spec,
+            heights,
+            no_data,
+            no_data_count,
+            outside: OutsidePolicy::Error,
+            stats,
+        }
+    }
+
+    /// The grid's geometry.
+    #[must_use]
+    pub fn spec(&self) -> &GridSpec {
+        &self.spec
+    }
+
+    /// Number of columns (cells along x).
+    #[must_use]
+    pub fn columns(&self) -> usize {
+        self.spec.columns
+    }
+
+    /// Number of rows (cells along y).
+    #[must_use]
+    pub fn rows(&self) -> usize {
+        self.spec.rows
+    }
+
+    /// The unit of coordinates and heights.
+    #[must_use]
+    pub fn unit(&self) -> LengthUnit {
+        self.spec.unit
+    }
+
+    /// The lower-left (south-west) corner of the extent.
+    #[must_use]
+    pub fn min_corner(&self) -> Point2<f64> {
+        self.spec.origin
+    }
+
+    /// The upper-right (north-east) corner of the extent.
+    #[must_use]
+    pub fn max_corner(&self) -> Point2<f64> {
+        Point2::new(self.x_max, self.y_max)
+    }
+
+    /// Whether `(x, y)` lies in the closed extent.
+    #[must_use]
+    pub fn contains(&self, x: f64, y: f64) -> bool {
+        x >= self.spec.origin.x && x <= self.x_max && y >= self.spec.origin.y && y <= self.y_max
+    }
+
+    /// All heights, row-major with the southern row first (`heights()[row * columns + column]`).
+    #[must_use]
+    pub fn heights(&self) -> &[f64] {
+        &self.heights
+    }
+
+    /// The value of cell `(column, row)`, `None` outside the grid.
+    #[must_use]
+    pub fn cell_height(&self, column: usize, row: usize) -> Option<f64> {
+        (column < self.spec.columns && row < self.spec.rows)
+            .then(|| self.heights[row * self.spec.columns + column])
+    }
+
+    /// The cell `(column, row)` that holds `(x, y)` by the edge rule of [`HeightLookup::Cell`],
+    /// `None` outside the extent or for a non-finite coordinate.
+    #[must_use]
+    pub fn cell_of(&self, x: f64, y: f64) -> Option<(usize, usize)> {
+        self.contains(x, y)
+            .then(|| (self.column_of(x), self.row_of(y)))
+    }
+
+    /// Whether cell `(column, row)` held no data in its source (and was filled).
+    #[must_use]
+    pub fn is_no_data(&self, column: usize, row: usize) -> bool {
+        column < self.spec.columns
+            && row < self.spec.rows
+            && self
+                .no_data
+                .get(row * self.spec.columns + column)
+                .copied()
+                .unwrap_or(false)
+    }
+
+    /// How many cells held no data in the source.
+    #[must_use]
+    pub fn no_data_count(&self) -> usize {
+        self.no_data_count
+    }
+
+    /// The outside-extent policy of the lookups ([`OutsidePolicy::Error`] unless changed).
+    #[must_use]
+    pub fn outside_policy(&self) -> OutsidePolicy {
+        self.outside
+    }
+
+    /// Set the outside-extent policy.
+    ///
+    /// # Errors
+    /// [`Error::NonFiniteValue`] for a non-finite [`OutsidePolicy::Value`].
+    pub fn set_outside_policy(&mut self, policy: OutsidePolicy) -> Result<()> {
+        policy.validate()?;
+        self.outside = policy;
+        Ok(())
+    }
+
+    /// The grid with another outside-extent policy.
+    ///
+    /// # Errors
+    /// As [`HeightGrid::set_outside_policy`].
+    pub fn with_outside_policy(mut self, policy: OutsidePolicy) -> Result<Self> {
+        self.set_outside_policy(policy)?;
+        Ok(self)
+    }
+
+    /// Min, max and mean of the cell heights (computed once at construction).
+    #[must_use]
+    pub fn stats(&self) -> HeightStats {
+        self.stats
+    }
+
+    /// The mean cell height: the paper's h_avg, "the average height of the planning space"
+    /// (Section 3.3.2). Filled no-data cells count with their fill value.
+    #[must_use]
+    pub fn mean_height(&self) -> f64 {
+        self.stats.mean
+    }
+
+    /// The highest cell height.
+    #[must_use]
+    pub fn max_height(&self) -> f64 {
+        self.stats.max
+    }
+
+    /// The lowest cell height.
+    #[must_use]
+    pub fn min_height(&self) -> f64 {
+        self.stats.min
+    }
+
+    /// The same terrain in another unit: origin, cell sizes and heights scaled.
+    #[must_use]
+    pub fn to_unit(&self, unit: LengthUnit) -> HeightGrid {
+        let factor = self.spec.unit.factor_to(unit);
+        let heights = self.heights.iter().map(|h| h * factor).collect();
+        let mut grid = Self::assemble(
+            self.spec.to_unit(unit),
+            heights,
+            self.no_data.clone(),
+            self.no_data_count,
+        );
+        grid.outside = match self.outside {
+            OutsidePolicy::Value(v) => OutsidePolicy::Value(v * factor),
+            other => other,
+        };
+        grid
+    }
+
+    /// The terrain height at `(x, y)` by `lookup`, applying the outside-extent policy.
+    ///
+    /// # Errors
+    /// [`Error::NonFiniteCoordinate`]; [`Error::OutsideExtent`] outside the extent under
+    /// [`OutsidePolicy::Error`].
+    #[inline]
+    pub fn height_at(&self, x: f64, y: f64, lookup: HeightLookup) -> Result<f64> {
+        if self.contains(x, y) {
+            return Ok(self.height_clamped(x, y, lookup));
+        }
+        if !(x.is_finite() && y.is_finite()) {
+            return Err(Error::NonFiniteCoordinate { x, y });
+        }
+        match self.outside {
+            OutsidePolicy::Error => Err(self.outside_error(x, y)),
+            OutsidePolicy::Clamp => Ok(self.height_clamped(x, y, lookup)),
+            OutsidePolicy::Value(value) => Ok(value),
+        }
+    }
+
+    /// [`HeightGrid::height_at`] at a point.
+    ///
+    /// # Errors
+    /// As [`HeightGrid::height_at`].
+    #[inline]
+    pub fn height_at_point(&self, point: &Point2<f64>, lookup: HeightLookup) -> Result<f64> {
+        self.height_at(point.x, point.y, lookup)
+    }
+
+    /// The fast lookup: the height at `(x, y)` with the coordinates clamped to the extent, no
+    /// policy and no `Result`. Equal to [`HeightGrid::height_at`] for every point inside the
+    /// extent; for points known to be inside, this is the hot path. A NaN coordinate gives some
+    /// height of the grid (unspecified), never a panic.
+    #[inline]
+    #[must_use]
+    pub fn height_clamped(&self, x: f64, y: f64, lookup: HeightLookup) -> f64 {
+        match lookup {
+            HeightLookup::Cell => self.cell_value_clamped(x, y),
+            HeightLookup::Bilinear => self.bilinear_clamped(x, y),
+        }
+    }
+
+    /// The cell lookup with clamped coordinates (see [`HeightGrid::height_clamped`]).
+    #[inline]
+    #[must_use]
+    pub fn cell_value_clamped(&self, x: f64, y: f64) -> f64 {
+        let column = self.column_of(x);
+        let row = self.row_of(y);
+        self.heights[row * self.spec.columns + column]
+    }
+
+    /// The bilinear lookup with clamped coordinates (see [`HeightGrid::height_clamped`]).
+    #[inline]
+    #[must_use]
+    pub fn bilinear_clamped(&self, x: f64, y: f64) -> f64 {
+        let (i0, i1, fx) = node_pair((x - self.spec.origin.x) * self.inv_dx, self.spec.columns);
+        let (j0, j1, fy) = node_pair((y - self.spec.origin.y) * self.inv_dy, self.spec.rows);
+        let columns = self.spec.columns;
+        let h00 = self.heights[j0 * columns + i0];
+        let h10 = self.heights[j0 * columns + i1];
+        let h01 = self.heights[j1 * columns + i0];
+        let h11 = self.heights[j1 * columns + i1];
+        let south = h00 + fx * (h10 - h00);
+        let north = h01 + fx * (h11 - h01);
+        south + fy * (north - south)
+    }
+
+    /// Column index by the half-open edge rule, clamped to the grid (saturating casts make NaN 0).
+    #[inline]
+    pub(crate) fn column_of(&self, x: f64) -> usize {
+        cell_index(
+            x,
+            self.spec.origin.x,
+            self.spec.cell_size_x,
+            self.inv_dx,
+            self.spec.columns,
+        )
+    }
+
+    /// Row index by the half-open edge rule, clamped to the grid.
+    #[inline]
+    pub(crate) fn row_of(&self, y: f64) -> usize {
+        cell_index(
+            y,
+            self.spec.origin.y,
+            self.spec.cell_size_y,
+            self.inv_dy,
+            self.spec.rows,
+        )
+    }
+
+    pub(crate) fn outside_error(&self, x: f64, y: f64) -> Error {
+        Error::OutsideExtent {
+            x,
+            y,
+            x_min: self.spec.origin.x,
+            x_max: self.x_max,
+            y_min: self.spec.origin.y,
+            y_max: self.y_max,
+        }
+    }
+
+    pub(crate) fn inv_cell_sizes(&self) -> (f64, f64) {
+        (self.inv_dx, self.inv_dy)
+    }
+}
+
+/// The position of the `k`-th cell edge along an axis, `origin + k spacing` as computed in
+/// floating point. Both the cell lookup and the exact clearance traversal use this one formula,
+/// so they agree on which side of an edge a point lies.
+#[inline]
+pub(crate) fn edge(origin: f64, spacing: f64, k: usize) -> f64 {
+    origin + k as f64 * spacing
+}
+
+/// The cell index of coordinate `v` along an axis, clamped to `0..count`: the `i` with
+/// `edge(i) <= v < edge(i + 1)`. The reciprocal gives a first guess that one step corrects, so
+/// the rule holds exactly against [`edge`] (a float-to-int `as` cast saturates and maps NaN to 0).
+#[inline]
+pub(crate) fn cell_index(
+    v: f64,
+    origin: f64,
+    spacing: f64,
+    inv_spacing: f64,
+    count: usize,
+) -> usize {
+    let guess = (((v - origin) * inv_spacing).floor() as usize).min(count - 1);
+    if guess > 0 && v < edge(origin, spacing, guess) {
+        guess - 1
+    } else if guess + 1 < count && v >= edge(origin, spacing, guess + 1) {
+        guess + 1
+    } else {
+        guess
+    }
+}
+
+/// For bilinear: the two node indices along one axis and the fraction between them, with the
+/// coordinate `u` in cell units measured from the extent edge (nodes sit at `u = i + 0.5`).
+#[inline]
+pub(crate) fn node_pair(u: f64, count: usize) -> (usize, usize, f64) {
+    let last = (count - 1) as f64;
+    let v = (u - 0.5).clamp(0.0, last); // NaN passes through clamp, then casts to 0
+    let i0 = (v.floor() as usize).min(count - 1);
+    let i1 = (i0 + 1).min(count - 1);
+    let fraction = if i1 == i0 { 0.0 } else { v - i0 as f64 };
+    (i0, i1, fraction)
+}
+
+fn check_count(spec: &GridSpec, found: usize) -> Result<()> {
+    let expected = spec.cell_count();
+    if found == expected {
+        Ok(())
+    } else {
+        Err(Error::HeightCountMismatch { expected, found })
+    }
+}
+
+fn compute_stats(heights: &[f64]) -> HeightStats {
+    let mut min = f64::INFINITY;
+    let mut max = f64::NEG_INFINITY;
+    // Kahan-Babuska (Neumaier) summation: a million cells of similar heights lose no digits.
+    let mut sum = 0.0_f64;
+    let mut compensation = 0.0_f64;
+    for &h in heights {
+        min = min.min(h);
+        max = max.max(h);
+        let t = sum + h;
+        if sum.abs() >= h.abs() {
+            compensation += (sum - t) + h;
+        } else {
+            compensation += (h - t) + sum;
+        }
+        sum = t;
+    }
+    // Rounding cannot push the mean outside [min, max].
+    let mean = ((sum + compensation) / heights.len().max(1) as f64).clamp(min, max);
+    HeightStats { min, max, mean }
+}

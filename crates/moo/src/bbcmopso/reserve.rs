@@ -1,0 +1,652 @@
+//! The feasible and infeasible reserve sets of Section 5.1.3.
+//!
+//! Both are bounded sets of solutions (rows of a [`Population`]); both are truncated by the
+//! crowding distance of NSGA-II ([`crate::crowding`]: per objective, the side of the cuboid of
+//! the two neighbours normalised by the objective's range in the set, boundary points infinite;
+//! the paper's "average side length" differs only by the factor `1 / M`, which changes no
+//! comparison). Truncation keeps the `capacity` members of largest crowding distance computed
+//! once on the whole set, as the paper says ("calculates the crowding distance of each particle
+//! and retains the `N_a` most sparsely distributed"); ties go to the member that came first
+//! (older members before new candidates), so the result is deterministic.
+
+use crate::crowding::crowding_distance_unchecked;
+use crate::dominance::pareto_dominates;
+use crate::error::Result;
+use crate::population::Population;
+use crate::sorting::NonDominatedSorting;
+
+use super::params::DuplicateObjectives;
+
+/// Scratch buffers shared by the reserve-set updates, so that an iteration allocates little.
+#[derive(Debug, Clone)]
+pub struct ReserveScratch {
+    merged: Population,
+    sorting: NonDominatedSorting,
+    indices: Vec<usize>,
+    distances: Vec<f64>,
+    order: Vec<usize>,
+}
+
+impl Default for ReserveScratch {
+    fn default() -> Self {
+        Self {
+            merged: Population::new(0, 0, 0),
+            sorting: NonDominatedSorting::new(),
+            indices: Vec::new(),
+            distances: Vec::new(),
+            order: Vec::new(),
+        }
+    }
+}
+
+/// Whether rows `a` of `pa` and `b` of `pb` are copies: same objective vector and, so that two
+/// infeasible points with equal objectives but different violations both count, same
+/// constraint values.
+fn is_copy(pa: &Population, a: usize, pb: &Population, b: usize) -> bool {
+    pa.objectives(a) == pb.objectives(b) && pa.constraints(a) == pb.constraints(b)
+}
+
+/// Removes from `indices` (rows of `set`, in increasing order) every row that copies an
+/// earlier one. Sorting the rows lexicographically by (objectives, constraints, index) puts
+/// copies next to each other with the earliest first: `O(k log k)`.
+fn discard_copies(set: &Population, indices: &mut Vec<usize>, order: &mut Vec<usize>) {
+    let lexicographic = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| x.total_cmp(y))
+            .find(|o| o.is_ne())
+            .unwrap_or(std::cmp::Ordering::Equal)
+    };
+    order.clear();
+    order.extend(0..indices.len());
+    order.sort_unstable_by(|&a, &b| {
+        let (ra, rb) = (indices[a], indices[b]);
+        lexicographic(set.objectives(ra), set.objectives(rb))
+            .then_with(|| lexicographic(set.constraints(ra), set.constraints(rb)))
+            .then(a.cmp(&b))
+    });
+    let mut keep = vec![true; indices.len()];
+    for pair in order.windows(2) {
+        if is_copy(set, indices[pair[0]], set, indices[pair[1]]) {
+            keep[pair[1]] = false;
+        }
+    }
+    let mut slot = 0;
+    indices.retain(|_| {
+        slot += 1;
+        keep[slot - 1]
+    });
+}
+
+/// Keeps in `indices` (rows of `set`, increasing) the `capacity` rows of largest crowding
+/// distance within `indices`, ties to the earlier row, and leaves them in increasing order.
+fn truncate_by_crowding(
+    set: &Population,
+    indices: &mut Vec<usize>,
+    capacity: usize,
+    distances: &mut Vec<f64>,
+    order: &mut Vec<usize>,
+) {
+    if indices.len() <= capacity {
+        return;
+    }
+    distances.clear();
+    distances.resize(indices.len(), 0.0);
+    crowding_distance_unchecked(
+        set.all_objectives(),
+        set.num_objectives(),
+        indices,
+        distances,
+        order,
+    );
+    let mut ranking: Vec<usize> = (0..indices.len()).collect();
+    ranking.sort_by(|&a, &b| distances[b].total_cmp(&distances[a]).then(a.cmp(&b)));
+    ranking.truncate(capacity);
+    ranking.sort_unstable();
+    for (slot, &position) in ranking.iter().enumerate() {
+        indices[slot] = indices[position];
+    }
+    indices.truncate(capacity);
+}
+
+/// Section 5.1.3 (1): merges the feasible rows `rows` of `candidates` into the feasible
+/// reserve set `reserve`: the union's Pareto non-dominated members are kept (copies per
+/// `duplicates`), then, above `capacity`, the most crowded are dropped.
+///
+/// # Errors
+/// [`crate::MooError::DimensionMismatch`] when the populations differ in shape,
+/// [`crate::MooError::NonFinite`] for a NaN objective.
+pub fn update_feasible_reserve(
+    reserve: &mut Population,
+    candidates: &Population,
+    rows: &[usize],
+    capacity: usize,
+    duplicates: DuplicateObjectives,
+    scratch: &mut ReserveScratch,
+) -> Result<()> {
+    let merged = &mut scratch.merged;
+    merged.clone_from(reserve);
+    for &i in rows {
+        merged.push_from(candidates, i)?;
+    }
+    scratch
+        .sorting
+        .sort(merged.all_objectives(), merged.num_objectives())?;
+    scratch.indices.clear();
+    if scratch.sorting.num_fronts() > 0 {
+        scratch.indices.extend_from_slice(scratch.sorting.front(0));
+    }
+    scratch.indices.sort_unstable();
+    if duplicates == DuplicateObjectives::Discard {
+        discard_copies(merged, &mut scratch.indices, &mut scratch.order);
+    }
+    truncate_by_crowding(
+        merged,
+        &mut scratch.indices,
+        capacity,
+        &mut scratch.distances,
+        &mut scratch.order,
+    );
+    reserve.assign_rows(merged, &scratch.indices);
+    Ok(())
+}
+
+/// The crowding distance that a point with objective vector `candidate` would have if it were
+/// added (as the last row) to a set whose objective values, sorted per objective, are
+/// `sorted_columns` (`sorted_columns[k]` holds the set's values of objective `k` in increasing
+/// order, all columns the same length `n`).
+///
+/// Equal to [`crate::crowding::crowding_distances`] of the set with the point appended, read at
+/// the point (the tests check this, ties included): per objective the point is a boundary
+/// (infinite) when it lies strictly below the set's minimum or at or above its maximum (ties
+/// are ordered by position, and the point comes last), otherwise it adds
+/// `(next - previous) / range`, `previous` the largest set value `<=` the point's and `next`
+/// the smallest `>` it. A set of fewer than two points makes every point a boundary.
+pub fn insertion_crowding_distance(sorted_columns: &[Vec<f64>], candidate: &[f64]) -> f64 {
+    let n = sorted_columns.first().map_or(0, Vec::len);
+    if n < 2 {
+        return f64::INFINITY;
+    }
+    let mut distance = 0.0;
+    for (column, &value) in sorted_columns.iter().zip(candidate) {
+        let (low, high) = (column[0], column[n - 1]);
+        if value < low || value >= high {
+            return f64::INFINITY;
+        }
+        // Number of set values <= value: at least 1 (value >= low) and below n (value < high).
+        let at_or_below = column.partition_point(|&v| v <= value);
+        let previous = column[at_or_below - 1];
+        let next = column[at_or_below];
+        distance += (next - previous) / (high - low);
+    }
+    distance
+}
+
+/// The feasible reserve set prepared for the sparse-area test of rule (b): its objective
+/// columns sorted, and the mean of its members' finite crowding distances.
+#[derive(Debug, Clone, Default)]
+pub struct SparseAreaTest {
+    sorted_columns: Vec<Vec<f64>>,
+    mean_finite_distance: Option<f64>,
+    threshold_factor: f64,
+}
+
+impl SparseAreaTest {
+    /// Prepares the test for the feasible reserve set `feasible` and the factor `lambda_1`.
+    pub fn new(feasible: &Population, sparse_factor: f64, scratch: &mut ReserveScratch) -> Self {
+        let m = feasible.num_objectives();
+        let n = feasible.len();
+        let sorted_columns = (0..m)
+            .map(|k| {
+                let mut column: Vec<f64> = (0..n).map(|i| feasible.objectives(i)[k]).collect();
+                column.sort_by(f64::total_cmp);
+                column
+            })
+            .collect();
+        scratch.indices.clear();
+        scratch.indices.extend(0..n);
+        scratch.distances.clear();
+        scratch.distances.resize(n, 0.0);
+        crowding_distance_unchecked(
+            feasible.all_objectives(),
+            m,
+            &scratch.indices,
+            &mut scratch.distances,
+            &mut scratch.order,
+        );
+        let finite: Vec<f64> = scratch
+            .distances
+            .iter()
+            .copied()
+            .filter(|d| d.is_finite())
+            .collect();
+        let mean_finite_distance =
+            (!finite.is_empty()).then(|| finite.iter().sum::<f64>() / finite.len() as f64);
+        Self {
+            sorted_columns,
+            mean_finite_distance,
+            threshold_factor: sparse_factor,
+        }
+    }
+
+    /// The mean finite crowding distance of the feasible reserve set (`None` when every member
+    /// is a boundary point, as in a set of at most two).
+    pub fn mean_finite_distance(&self) -> Option<f64> {
+        self.mean_finite_distance
+    }
+
+    /// Whether a point with objective vector `candidate` lies in a sparse area: its insertion
+    /// crowding distance is at least `lambda_1` times the set's mean finite crowding distance.
+    /// With no finite distance to compare against (a set of at most two points, or an empty
+    /// one), every point counts as sparse.
+    pub fn is_sparse(&self, candidate: &[f64]) -> bool {
+        match self.mean_finite_distance {
+            None => true,
+            Some(mean) => {
+                insertion_crowding_distance(&self.sorted_columns, candidate)
+                    >= self.threshold_factor * mean
+            }
+        }
+    }
+}
+
+/// Why a candidate of the infeasible reserve set is kept or dropped (Section 5.1.3 (2)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InfeasibleVerdict {
+    /// Rule (a): it Pareto-dominates a member of the feasible reserve set.
+    DominatesFeasible,
+    /// Rule (b): no feasible member dominates it and it lies in a sparse area.
+    SparseAndNotDominated,
+    /// A feasible member dominates it.
+    Dominated,
+    /// Not dominated, but in a crowded area.
+    Crowded,
+}
+
+impl InfeasibleVerdict {
+    /// Whether the candidate stays in the infeasible reserve set.
+    pub fn is_kept(self) -> bool {
+        matches!(self, Self::DominatesFeasible | Self::SparseAndNotDominated)
+    }
+}
+
+/// Rules (a) and (b) of Section 5.1.3 (2) for one infeasible candidate, against the feasible
+/// reserve set `feasible` (already updated this iteration) and its prepared `sparse` test.
+/// Dominance here is Pareto dominance in objective space only.
+pub fn judge_infeasible_candidate(
+    candidate: &[f64],
+    feasible: &Population,
+    sparse: &SparseAreaTest,
+) -> InfeasibleVerdict {
+    let mut dominated = false;
+    for j in 0..feasible.len() {
+        let member = feasible.objectives(j);
+        if pareto_dominates(candidate, member) {
+            // The feasible set is mutually non-dominated, so no member can dominate a
+            // candidate that dominates a member (transitivity).
+            return InfeasibleVerdict::DominatesFeasible;
+        }
+        if !dominated && pareto_dominates(member, candidate) {
+            dominated = true;
+        }
+    }
+    if dominated {
+        InfeasibleVerdict::Dominated
+    } else if sparse.is_sparse(candidate) {
+        InfeasibleVerdict::SparseAndNotDominated
+    } else {
+        InfeasibleVerdict::Crowded
+    }
+}
+
+/// Section 5.1.3 (2): merges the infeasible rows `rows` of `candidates` into the infeasible
+/// reserve set `reserve`, keeps the members of the union that pass rule (a) or (b) against the
+/// (already updated) feasible reserve set `feasible`, and above `capacity` keeps those of
+/// largest crowding distance among themselves (objective space).
+///
+/// Members already in the set are judged again: the feasible set has moved since they entered.
+///
+/// # Errors
+/// [`crate::MooError::DimensionMismatch`] when the populations differ in shape.
+#[allow(clippy::too_many_arguments)]
+pub fn update_infeasible_reserve(
+    reserve: &mut Population,
+    candidates: &Population,
+    rows: &[usize],
+    feasible: &Population,
+    capacity: usize,
+    sparse_factor: f64,
+    duplicates: DuplicateObjectives,
+    scratch: &mut ReserveScratch,
+) -> Result<()> {
+    let sparse = SparseAreaTest::new(feasible, sparse_factor, scratch);
+    let mut merged = std::mem::replace(&mut scratch.merged, Population::new(0, 0, 0));
+    merged.clone_from(reserve);
+    for &i in rows {
+        merged.push_from(candidates, i)?;
+    }
+    scratch.indices.clear();
+    scratch.indices.extend(
+        (0..merged.len())
+            .filter(|&i| judge_infeasible_candidate(merged.objectives(i), feasible, &sparse).is_kept()),
+    );
+    if duplicates == DuplicateObjectives::Discard {
+        discard_copies(&merged, &mut scratch.indices, &mut scratch.order);
+    }
+    truncate_by_crowding(
+        &merged,
+        &mut scratch.indices,
+        capacity,
+        &mut scratch.distances,
+        &mut scratch.order,
+    );
+    reserve.assign_rows(&merged, &scratch.indices);
+    scratch.merged = merged;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::crowding::crowding_distances;
+    use proptest::prelude::*;
+
+    /// A population of points with 1 variable (the point's index), 2 objectives, 1 constraint.
+    fn points(objectives: &[[f64; 2]], violation: f64) -> Population {
+        let mut p = Population::new(1, 2, 1);
+        for (i, f) in objectives.iter().enumerate() {
+            p.push(&[i as f64], f, &[violation], violation).unwrap();
+        }
+        p
+    }
+
+    fn objective_rows(p: &Population) -> Vec<[f64; 2]> {
+        (0..p.len())
+            .map(|i| [p.objectives(i)[0], p.objectives(i)[1]])
+            .collect()
+    }
+
+    #[test]
+    fn feasible_merge_keeps_the_non_dominated() {
+        let mut reserve = points(&[[0.0, 4.0], [2.0, 2.0]], 0.0);
+        // (1, 1) dominates (2, 2); (3, 3) is dominated; (4, 0) is new.
+        let candidates = points(&[[1.0, 1.0], [3.0, 3.0], [4.0, 0.0]], 0.0);
+        let mut scratch = ReserveScratch::default();
+        update_feasible_reserve(
+            &mut reserve,
+            &candidates,
+            &[0, 1, 2],
+            10,
+            DuplicateObjectives::Discard,
+            &mut scratch,
+        )
+        .unwrap();
+        assert_eq!(
+            objective_rows(&reserve),
+            vec![[0.0, 4.0], [1.0, 1.0], [4.0, 0.0]]
+        );
+    }
+
+    #[test]
+    fn feasible_merge_only_takes_the_given_rows() {
+        let mut reserve = points(&[[2.0, 2.0]], 0.0);
+        let candidates = points(&[[1.0, 1.0], [3.0, 0.0]], 0.0);
+        let mut scratch = ReserveScratch::default();
+        update_feasible_reserve(
+            &mut reserve,
+            &candidates,
+            &[1],
+            10,
+            DuplicateObjectives::Discard,
+            &mut scratch,
+        )
+        .unwrap();
+        assert_eq!(objective_rows(&reserve), vec![[2.0, 2.0], [3.0, 0.0]]);
+    }
+
+    #[test]
+    fn copies_are_discarded_or_kept() {
+        let candidates = points(&[[1.0, 1.0], [1.0, 1.0], [0.0, 2.0]], 0.0);
+        let mut scratch = ReserveScratch::default();
+        let mut reserve = points(&[[1.0, 1.0]], 0.0);
+        update_feasible_reserve(
+            &mut reserve,
+            &candidates,
+            &[0, 1, 2],
+            10,
+            DuplicateObjectives::Discard,
+            &mut scratch,
+        )
+        .unwrap();
+        assert_eq!(objective_rows(&reserve), vec![[1.0, 1.0], [0.0, 2.0]]);
+        // The member that stays is the older one (variable 0 of the reserve).
+        assert_eq!(reserve.variables(0), &[0.0]);
+        let mut reserve = points(&[[1.0, 1.0]], 0.0);
+        update_feasible_reserve(
+            &mut reserve,
+            &candidates,
+            &[0, 1, 2],
+            10,
+            DuplicateObjectives::Keep,
+            &mut scratch,
+        )
+        .unwrap();
+        assert_eq!(reserve.len(), 4);
+    }
+
+    /// Five points on f1 + f2 = 4 at f1 = 0, 1, 1.5, 3, 4; capacity 4. Crowding (ranges 4):
+    /// f1 = 1: (1.5 - 0)/4 * 2 = 0.75; f1 = 1.5: (3 - 1)/4 * 2 = 1.0; f1 = 3: (4 - 1.5)/4 * 2
+    /// = 1.25. The point at f1 = 1 is dropped.
+    #[test]
+    fn truncation_drops_the_most_crowded() {
+        let mut reserve = Population::new(1, 2, 1);
+        let line = [[0.0, 4.0], [1.0, 3.0], [1.5, 2.5], [3.0, 1.0], [4.0, 0.0]];
+        let candidates = points(&line, 0.0);
+        let mut scratch = ReserveScratch::default();
+        update_feasible_reserve(
+            &mut reserve,
+            &candidates,
+            &[0, 1, 2, 3, 4],
+            4,
+            DuplicateObjectives::Discard,
+            &mut scratch,
+        )
+        .unwrap();
+        assert_eq!(
+            objective_rows(&reserve),
+            vec![[0.0, 4.0], [1.5, 2.5], [3.0, 1.0], [4.0, 0.0]]
+        );
+        // Capacity 2: only the two boundary points remain.
+        update_feasible_reserve(
+            &mut reserve,
+            &candidates,
+            &[],
+            2,
+            DuplicateObjectives::Discard,
+            &mut scratch,
+        )
+        .unwrap();
+        assert_eq!(objective_rows(&reserve), vec![[0.0, 4.0], [4.0, 0.0]]);
+    }
+
+    fn columns(set: &[[f64; 2]]) -> Vec<Vec<f64>> {
+        (0..2)
+            .map(|k| {
+                let mut c: Vec<f64> = set.iter().map(|p| p[k]).collect();
+                c.sort_by(f64::total_cmp);
+                c
+            })
+            .collect()
+    }
+
+    fn appended_crowding(set: &[[f64; 2]], candidate: [f64; 2]) -> f64 {
+        let flat: Vec<f64> = set
+            .iter()
+            .chain(std::iter::once(&candidate))
+            .flatten()
+            .copied()
+            .collect();
+        *crowding_distances(&flat, 2).unwrap().last().unwrap()
+    }
+
+    #[test]
+    fn insertion_crowding_hand_computed() {
+        let set = [[0.0, 4.0], [2.0, 2.0], [4.0, 0.0]];
+        // (1, 3): f1 neighbours 0 and 2 -> 2/4; f2 neighbours 2 and 4 -> 2/4.
+        assert_eq!(insertion_crowding_distance(&columns(&set), &[1.0, 3.0]), 1.0);
+        // Beyond the range in f1: boundary.
+        assert_eq!(
+            insertion_crowding_distance(&columns(&set), &[5.0, -1.0]),
+            f64::INFINITY
+        );
+        // Sets of fewer than two points make every candidate a boundary.
+        assert_eq!(
+            insertion_crowding_distance(&columns(&set[..1]), &[1.0, 3.0]),
+            f64::INFINITY
+        );
+    }
+
+    #[test]
+    fn insertion_crowding_matches_moocore_on_ties() {
+        let set = [[0.0, 4.0], [2.0, 2.0], [2.0, 2.0], [4.0, 0.0]];
+        for candidate in [[2.0, 2.0], [0.0, 4.0], [4.0, 0.0], [2.0, 3.0], [0.0, 1.0]] {
+            assert_eq!(
+                insertion_crowding_distance(&columns(&set), &candidate),
+                appended_crowding(&set, candidate),
+                "candidate {candidate:?}"
+            );
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(128))]
+        #[test]
+        fn insertion_crowding_matches_moocore(
+            set in proptest::collection::vec((0u8..8, 0u8..8), 0..12),
+            candidate in (0u8..8, 0u8..8),
+        ) {
+            // Small integer grids make ties frequent.
+            let set: Vec<[f64; 2]> = set.iter().map(|&(a, b)| [a as f64, b as f64]).collect();
+            let candidate = [candidate.0 as f64, candidate.1 as f64];
+            prop_assert_eq!(
+                insertion_crowding_distance(&columns(&set), &candidate),
+                appended_crowding(&set, candidate)
+            );
+        }
+    }
+
+    /// Feasible set on f1 + f2 = 4 at f1 = 0, 1, 2, 4: crowding inf, 1.0, 1.5, inf; mean
+    /// finite 1.25.
+    fn feasible_line() -> Population {
+        points(&[[0.0, 4.0], [1.0, 3.0], [2.0, 2.0], [4.0, 0.0]], 0.0)
+    }
+
+    #[test]
+    fn sparse_area_uses_lambda_times_mean() {
+        let feasible = feasible_line();
+        let mut scratch = ReserveScratch::default();
+        let test = SparseAreaTest::new(&feasible, 1.0, &mut scratch);
+        assert_eq!(test.mean_finite_distance(), Some(1.25));
+        // (3, 1.5) between 2 and 4 in f1 (2/4) and between 0 and 2 in f2 (2/4): 1.0 < 1.25.
+        assert!(!test.is_sparse(&[3.0, 1.5]));
+        // With lambda_1 = 0.8 the threshold is 1.0: sparse.
+        let loose = SparseAreaTest::new(&feasible, 0.8, &mut scratch);
+        assert!(loose.is_sparse(&[3.0, 1.5]));
+        // A boundary point is always sparse.
+        assert!(test.is_sparse(&[-1.0, 5.0]));
+        // Too few feasible points to compare: sparse.
+        let tiny = points(&[[0.0, 1.0], [1.0, 0.0]], 0.0);
+        assert!(SparseAreaTest::new(&tiny, 1.0, &mut scratch).is_sparse(&[0.5, 0.5]));
+    }
+
+    #[test]
+    fn rules_a_and_b() {
+        let feasible = feasible_line();
+        let mut scratch = ReserveScratch::default();
+        let test = SparseAreaTest::new(&feasible, 1.0, &mut scratch);
+        // (0.5, 2.5) dominates (1, 3): rule (a).
+        assert_eq!(
+            judge_infeasible_candidate(&[0.5, 2.5], &feasible, &test),
+            InfeasibleVerdict::DominatesFeasible
+        );
+        // (3, 3) is dominated by (2, 2).
+        assert_eq!(
+            judge_infeasible_candidate(&[3.0, 3.0], &feasible, &test),
+            InfeasibleVerdict::Dominated
+        );
+        // (3, 1.5): non-dominated, crowding 1.0 < 1.25: crowded.
+        assert_eq!(
+            judge_infeasible_candidate(&[3.0, 1.5], &feasible, &test),
+            InfeasibleVerdict::Crowded
+        );
+        // (5, -0.5) is non-dominated and a boundary in both objectives: sparse.
+        assert_eq!(
+            judge_infeasible_candidate(&[5.0, -0.5], &feasible, &test),
+            InfeasibleVerdict::SparseAndNotDominated
+        );
+        // (5, 0.5) is dominated by (4, 0).
+        assert_eq!(
+            judge_infeasible_candidate(&[5.0, 0.5], &feasible, &test),
+            InfeasibleVerdict::Dominated
+        );
+    }
+
+    #[test]
+    fn infeasible_update_filters_and_truncates() {
+        let feasible = feasible_line();
+        let mut reserve = points(&[[3.0, 3.0]], 1.0); // now dominated: leaves
+        let candidates = points(
+            &[[0.5, 2.5], [3.0, 1.5], [5.0, -0.5], [0.2, 3.5], [0.5, 2.5]],
+            1.0,
+        );
+        let mut scratch = ReserveScratch::default();
+        update_infeasible_reserve(
+            &mut reserve,
+            &candidates,
+            &[0, 1, 2, 3, 4],
+            &feasible,
+            10,
+            1.0,
+            DuplicateObjectives::Discard,
+            &mut scratch,
+        )
+        .unwrap();
+        // (0.2, 3.5) dominates (1, 3)? 0.2 < 1 and 3.5 > 3: no; it does not dominate (0, 4)
+        // either, and is not dominated; in f1 between 0 and 1 (1/4), in f2 between 3 and 4
+        // (1/4): 0.5 < 1.25, crowded. The copy of (0.5, 2.5) is discarded.
+        assert_eq!(objective_rows(&reserve), vec![[0.5, 2.5], [5.0, -0.5]]);
+        // Capacity 1 keeps one of them (both are boundary in a set of two: the first).
+        update_infeasible_reserve(
+            &mut reserve,
+            &candidates,
+            &[],
+            &feasible,
+            1,
+            1.0,
+            DuplicateObjectives::Discard,
+            &mut scratch,
+        )
+        .unwrap();
+        assert_eq!(objective_rows(&reserve), vec![[0.5, 2.5]]);
+    }
+
+    #[test]
+    fn empty_feasible_set_keeps_every_infeasible_candidate() {
+        let feasible = Population::new(1, 2, 1);
+        let mut reserve = Population::new(1, 2, 1);
+        let candidates = points(&[[1.0, 1.0], [2.0, 2.0], [0.0, 3.0]], 1.0);
+        let mut scratch = ReserveScratch::default();
+        update_infeasible_reserve(
+            &mut reserve,
+            &candidates,
+            &[0, 1, 2],
+            &feasible,
+            10,
+            1.0,
+            DuplicateObjectives::Discard,
+            &mut scratch,
+        )
+        .unwrap();
+        assert_eq!(reserve.len(), 3);
+    }
+}

@@ -1,0 +1,270 @@
+//! Tests of the optimiser as a whole, on problems defined here (so that they do not depend on
+//! the test-problem module).
+
+use super::*;
+use crate::dominance::pareto_dominates;
+use crate::evaluate::Evaluation;
+use crate::problem::Bounds;
+use crate::runner::{Termination, run};
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+/// BNH (Binh and Korn) in the paper's box [-15, 30]^2 (Section 5.3.1).
+struct Bnh {
+    bounds: Bounds,
+}
+
+impl Bnh {
+    fn paper() -> Self {
+        Self {
+            bounds: Bounds::uniform(2, -15.0, 30.0).unwrap(),
+        }
+    }
+}
+
+impl Problem for Bnh {
+    fn bounds(&self) -> &Bounds {
+        &self.bounds
+    }
+    fn num_objectives(&self) -> usize {
+        2
+    }
+    fn num_inequality_constraints(&self) -> usize {
+        2
+    }
+    fn evaluate(&self, x: &[f64], f: &mut [f64], g: &mut [f64]) -> Result<()> {
+        f[0] = 4.0 * x[0] * x[0] + 4.0 * x[1] * x[1];
+        f[1] = (x[0] - 5.0).powi(2) + (x[1] - 5.0).powi(2);
+        g[0] = (x[0] - 5.0).powi(2) + x[1] * x[1] - 25.0;
+        g[1] = 7.7 - (x[0] - 8.0).powi(2) - (x[1] + 3.0).powi(2);
+        Ok(())
+    }
+}
+
+/// Distance from an objective vector of BNH to its true front `x1 = x2 = s in [0, 5]`, i.e.
+/// `(8 s^2, 2 (s - 5)^2)`, by dense sampling.
+fn distance_to_bnh_front(f: &[f64]) -> f64 {
+    (0..=20_000)
+        .map(|k| {
+            let s = 5.0 * k as f64 / 20_000.0;
+            let (a, b) = (8.0 * s * s, 2.0 * (s - 5.0).powi(2));
+            ((f[0] - a).powi(2) + (f[1] - b).powi(2)).sqrt()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn small_params() -> BbCmopsoParams {
+    BbCmopsoParams {
+        swarm_size: 40,
+        feasible_capacity: 40,
+        infeasible_capacity: 40,
+        ..BbCmopsoParams::default()
+    }
+}
+
+fn run_bnh(params: BbCmopsoParams, seed: u64, evaluations: usize) -> crate::RunResult {
+    let mut optimizer = BbCmopso::new(params).unwrap();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    run(
+        &mut optimizer,
+        &Bnh::paper(),
+        &mut rng,
+        &Termination::Evaluations(evaluations),
+    )
+    .unwrap()
+}
+
+#[test]
+fn step_before_init_is_an_error() {
+    let mut optimizer = BbCmopso::new(BbCmopsoParams::default()).unwrap();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+    let result = Optimizer::<Bnh, _>::step(
+        &mut optimizer,
+        &Bnh::paper(),
+        &mut rng,
+        &Budget::evaluations(100),
+    );
+    assert_eq!(
+        result,
+        Err(MooError::NotInitialized {
+            algorithm: "bb-cmopso"
+        })
+    );
+    assert_eq!(Optimizer::<Bnh, Xoshiro256PlusPlus>::evaluations(&optimizer), 0);
+}
+
+#[test]
+fn invalid_parameters_are_rejected_at_construction() {
+    assert!(matches!(
+        BbCmopso::new(BbCmopsoParams {
+            swarm_size: 0,
+            ..BbCmopsoParams::default()
+        }),
+        Err(MooError::InvalidParameter {
+            name: "swarm_size",
+            ..
+        })
+    ));
+}
+
+#[test]
+fn wall_time_only_run_needs_a_fixed_horizon() {
+    let mut optimizer = BbCmopso::new(small_params()).unwrap();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+    let termination = Termination::WallTime(std::time::Duration::from_millis(50));
+    assert!(matches!(
+        run(&mut optimizer, &Bnh::paper(), &mut rng, &termination),
+        Err(MooError::InvalidParameter {
+            name: "horizon",
+            ..
+        })
+    ));
+    let mut fixed = BbCmopso::new(BbCmopsoParams {
+        horizon: IterationHorizon::Iterations(10),
+        ..small_params()
+    })
+    .unwrap();
+    let result = run(&mut fixed, &Bnh::paper(), &mut rng, &termination).unwrap();
+    assert!(result.evaluations >= 40);
+}
+
+#[test]
+fn evaluations_are_counted_exactly_with_a_partial_last_iteration() {
+    let result = run_bnh(small_params(), 3, 1_030);
+    assert_eq!(result.evaluations, 1_030);
+    let result = run_bnh(small_params(), 3, 1_000);
+    assert_eq!(result.evaluations, 1_000);
+    // 1000 = 40 + 24 iterations of 40.
+    assert_eq!(result.generations, 25);
+}
+
+#[test]
+fn schedule_reaches_the_horizon() {
+    let params = small_params();
+    let mut optimizer = BbCmopso::new(params).unwrap();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
+    run(
+        &mut optimizer,
+        &Bnh::paper(),
+        &mut rng,
+        &Termination::Evaluations(2_000),
+    )
+    .unwrap();
+    // T_max = floor((2000 - 40) / 40) = 49 iterations, all done.
+    assert_eq!(optimizer.schedule(), Some((49, 49)));
+}
+
+#[test]
+fn reserve_sets_keep_their_invariants() {
+    let params = small_params();
+    let mut optimizer = BbCmopso::new(params).unwrap();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(9);
+    let problem = Bnh::paper();
+    let budget = Budget::evaluations(usize::MAX);
+    let budget = Budget {
+        run_evaluations: Some(4_000),
+        ..budget
+    };
+    optimizer.init(&problem, &mut rng, &budget).unwrap();
+    for _ in 0..30 {
+        Optimizer::<Bnh, _>::step(&mut optimizer, &problem, &mut rng, &budget).unwrap();
+        let feasible = optimizer.feasible_reserve().unwrap();
+        let infeasible = optimizer.infeasible_reserve().unwrap();
+        assert!(feasible.len() <= params.feasible_capacity);
+        assert!(infeasible.len() <= params.infeasible_capacity);
+        assert!((0..feasible.len()).all(|i| feasible.is_feasible(i)));
+        assert!((0..infeasible.len()).all(|i| !infeasible.is_feasible(i)));
+        for a in 0..feasible.len() {
+            for b in 0..feasible.len() {
+                assert!(!pareto_dominates(feasible.objectives(a), feasible.objectives(b)));
+                if a != b {
+                    assert_ne!(feasible.objectives(a), feasible.objectives(b), "a copy");
+                }
+            }
+            assert!(problem.bounds().contains(feasible.variables(a)));
+        }
+        // No infeasible member is dominated by a feasible one (rules (a) and (b) both imply it).
+        for i in 0..infeasible.len() {
+            assert!(
+                (0..feasible.len())
+                    .all(|j| !pareto_dominates(feasible.objectives(j), infeasible.objectives(i)))
+            );
+        }
+        let swarm = Optimizer::<Bnh, Xoshiro256PlusPlus>::population(&optimizer);
+        assert!((0..swarm.len()).all(|i| problem.bounds().contains(swarm.variables(i))));
+    }
+}
+
+#[test]
+fn same_seed_same_bits_and_different_seed_differs() {
+    let a = run_bnh(small_params(), 11, 2_000);
+    let b = run_bnh(small_params(), 11, 2_000);
+    assert_eq!(a.front, b.front);
+    assert_eq!(a.population, b.population);
+    let c = run_bnh(small_params(), 12, 2_000);
+    assert_ne!(a.front, c.front);
+}
+
+#[cfg(feature = "parallel")]
+#[test]
+fn parallel_evaluation_is_bit_identical_at_any_thread_count() {
+    let serial = run_bnh(small_params(), 21, 3_000);
+    let parallel_params = BbCmopsoParams {
+        evaluation: Evaluation::Parallel,
+        ..small_params()
+    };
+    for threads in [1, 3, 8] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let parallel = pool.install(|| run_bnh(parallel_params, 21, 3_000));
+        assert_eq!(parallel.front, serial.front, "{threads} threads");
+        assert_eq!(parallel.population, serial.population, "{threads} threads");
+    }
+}
+
+#[test]
+fn normalised_angles_and_kept_copies_also_run() {
+    for params in [
+        BbCmopsoParams {
+            angle_space: AngleSpace::Normalised,
+            ..small_params()
+        },
+        BbCmopsoParams {
+            duplicates: DuplicateObjectives::Keep,
+            ..small_params()
+        },
+    ] {
+        let result = run_bnh(params, 4, 2_000);
+        assert_eq!(result.status, crate::RunStatus::Feasible);
+        assert!(!result.front.is_empty());
+    }
+}
+
+/// The paper's setting (swarm 100, 25,000 evaluations) on BNH in the paper's box reaches the
+/// true front: every point of the front within 0.5 in objective space, and the paper's GD
+/// (Definition 18, sqrt(sum d_i^2) / k) below the paper's mean 0.00384 x 10.
+#[test]
+fn reaches_the_bnh_front_at_the_papers_budget() {
+    let result = run_bnh(BbCmopsoParams::default(), 2024, 25_000);
+    assert_eq!(result.status, crate::RunStatus::Feasible);
+    let k = result.front.len();
+    assert!(k >= 50, "front of {k} points");
+    let distances: Vec<f64> = result
+        .front
+        .iter()
+        .map(|s| distance_to_bnh_front(s.objectives))
+        .collect();
+    let worst = distances.iter().copied().fold(0.0, f64::max);
+    let gd = distances.iter().map(|d| d * d).sum::<f64>().sqrt() / k as f64;
+    assert!(worst < 0.5, "worst distance {worst}");
+    assert!(gd < 0.0384, "GD {gd}");
+    // The front spans most of the true front's f1 range [0, 200].
+    let f1_max = result
+        .front
+        .iter()
+        .map(|s| s.objectives[0])
+        .fold(0.0, f64::max);
+    assert!(f1_max > 150.0, "f1 reaches {f1_max}");
+}

@@ -1,0 +1,248 @@
+//! Crowding distance (Deb et al. 2002, Section III-B, Fig. 4).
+//!
+//! For a set of `l` points, for each objective `m`: sort the set by `f_m`; the two boundary
+//! points get an infinite distance; every interior point `i` adds
+//! `(f_m[i+1] - f_m[i-1]) / (f_m^max - f_m^min)`, the side of the cuboid formed by its
+//! neighbours, normalised by the objective's range within the set. An objective with zero
+//! range adds nothing (Deb's formula would divide 0 by 0). Ties in `f_m` are broken by position
+//! in the set, so the result is deterministic.
+
+use crate::error::{MooError, Result};
+use crate::sorting::{check_points, total_order_key};
+
+/// Crowding distances of the points `members` (indices of rows of `objectives`, `n` rows of
+/// `num_objectives` values) within that set; `distances[j]` is the distance of `members[j]`.
+/// `order` is a scratch buffer, reused to avoid allocating.
+///
+/// ```
+/// use skyfront_moo::crowding::crowding_distance;
+///
+/// // Three points on the line f1 + f2 = 2: the middle one's cuboid spans the full range.
+/// let objectives = [0.0, 2.0, 1.0, 1.0, 2.0, 0.0];
+/// let mut distances = [0.0; 3];
+/// crowding_distance(&objectives, 2, &[0, 1, 2], &mut distances, &mut Vec::new())?;
+/// assert_eq!(distances, [f64::INFINITY, 2.0, f64::INFINITY]);
+/// # Ok::<(), skyfront_moo::MooError>(())
+/// ```
+///
+/// # Errors
+/// [`MooError::NoObjectives`], [`MooError::RaggedBuffer`], [`MooError::NonFinite`],
+/// [`MooError::DimensionMismatch`] when `distances` and `members` differ in length, or
+/// [`MooError::InvalidParameter`] for a member index out of range.
+pub fn crowding_distance(
+    objectives: &[f64],
+    num_objectives: usize,
+    members: &[usize],
+    distances: &mut [f64],
+    order: &mut Vec<usize>,
+) -> Result<()> {
+    let n = check_points(objectives, num_objectives)?;
+    if distances.len() != members.len() {
+        return Err(MooError::DimensionMismatch {
+            what: "crowding distance buffer",
+            expected: members.len(),
+            actual: distances.len(),
+        });
+    }
+    if let Some(&bad) = members.iter().find(|&&i| i >= n) {
+        return Err(MooError::InvalidParameter {
+            name: "members",
+            reason: format!("index {bad} out of range for {n} points"),
+        });
+    }
+    crowding_distance_unchecked(objectives, num_objectives, members, distances, order);
+    Ok(())
+}
+
+/// Crowding distances of all rows of `objectives` (convenience wrapper).
+///
+/// # Errors
+/// As [`crowding_distance`].
+pub fn crowding_distances(objectives: &[f64], num_objectives: usize) -> Result<Vec<f64>> {
+    let n = check_points(objectives, num_objectives)?;
+    let members: Vec<usize> = (0..n).collect();
+    let mut distances = vec![0.0; n];
+    crowding_distance(
+        objectives,
+        num_objectives,
+        &members,
+        &mut distances,
+        &mut Vec::new(),
+    )?;
+    Ok(distances)
+}
+
+/// [`crowding_distance`] on inputs the crate has already checked.
+pub(crate) fn crowding_distance_unchecked(
+    objectives: &[f64],
+    m: usize,
+    members: &[usize],
+    distances: &mut [f64],
+    order: &mut Vec<usize>,
+) {
+    crowding_distance_with_buffer(objectives, m, members, distances, order, |k, out| {
+        let value = |j: usize| objectives[members[j] * m + k];
+        out.clear();
+        out.extend(0..members.len());
+        out.sort_unstable_by(|&a, &b| value(a).total_cmp(&value(b)).then(a.cmp(&b)));
+    });
+}
+
+/// Reusable buffers for [`crowding_distance_keyed`].
+#[derive(Debug, Clone, Default)]
+pub(crate) struct CrowdingScratch {
+    keyed: Vec<(u64, usize)>,
+    order: Vec<usize>,
+}
+
+/// As [`crowding_distance_unchecked`], sorting integer keys held next to the positions (the
+/// same order, several times faster); the hot path of NSGA-II's survival.
+pub(crate) fn crowding_distance_keyed(
+    objectives: &[f64],
+    m: usize,
+    members: &[usize],
+    distances: &mut [f64],
+    scratch: &mut CrowdingScratch,
+) {
+    let CrowdingScratch { keyed, order } = scratch;
+    let mut order_buffer = std::mem::take(order);
+    crowding_distance_with_buffer(objectives, m, members, distances, &mut order_buffer, |k, out| {
+        keyed.clear();
+        keyed.extend(
+            members
+                .iter()
+                .enumerate()
+                .map(|(j, &i)| (total_order_key(objectives[i * m + k]), j)),
+        );
+        keyed.sort_unstable();
+        out.clear();
+        out.extend(keyed.iter().map(|&(_, j)| j));
+    });
+    *order = order_buffer;
+}
+
+/// The accumulation of Deb's Fig. 4, given a routine that fills `order` with the positions
+/// `0..members.len()` sorted by objective `k` (ties by position).
+fn crowding_distance_with_buffer(
+    objectives: &[f64],
+    m: usize,
+    members: &[usize],
+    distances: &mut [f64],
+    order: &mut Vec<usize>,
+    mut sort_by_objective: impl FnMut(usize, &mut Vec<usize>),
+) {
+    let l = members.len();
+    distances.fill(0.0);
+    if l <= 2 {
+        distances.fill(f64::INFINITY);
+        return;
+    }
+    for k in 0..m {
+        sort_by_objective(k, order);
+        let value = |j: usize| objectives[members[j] * m + k];
+        let first = order[0];
+        let last = order[l - 1];
+        distances[first] = f64::INFINITY;
+        distances[last] = f64::INFINITY;
+        let range = value(last) - value(first);
+        if range <= 0.0 {
+            continue;
+        }
+        for w in order.windows(3) {
+            let (previous, current, next) = (w[0], w[1], w[2]);
+            // inf + finite stays inf, so boundary points of other objectives stay infinite.
+            distances[current] += (value(next) - value(previous)) / range;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn hand_computed_four_points() {
+        // f1 = 0, 1, 3, 4 and f2 = 4, 3, 1, 0: ranges 4 and 4.
+        // Point 1: (3 - 0)/4 + (4 - 1)/4 = 1.5; point 2: (4 - 1)/4 + (3 - 0)/4 = 1.5.
+        let objectives = [0.0, 4.0, 1.0, 3.0, 3.0, 1.0, 4.0, 0.0];
+        let d = crowding_distances(&objectives, 2).unwrap();
+        assert_eq!(d, vec![f64::INFINITY, 1.5, 1.5, f64::INFINITY]);
+    }
+
+    #[test]
+    fn uneven_spacing() {
+        // f1 = 0, 1, 4 (range 4), f2 = 4, 1, 0 (range 4): middle (4 - 0)/4 + (4 - 0)/4 = 2.
+        // Add a fourth at (2, 0.5): order by f1 = 0,1,2,4 and by f2 = 0,0.5,1,4.
+        let objectives = [0.0, 4.0, 1.0, 1.0, 4.0, 0.0, 2.0, 0.5];
+        let d = crowding_distances(&objectives, 2).unwrap();
+        // Point 1 (1, 1): f1 neighbours 0 and 2 -> 2/4; f2 neighbours 0.5 and 4 -> 3.5/4.
+        assert!((d[1] - (0.5 + 0.875)).abs() < 1e-15);
+        // Point 3 (2, 0.5): f1 neighbours 1 and 4 -> 3/4; f2 neighbours 0 and 1 -> 1/4.
+        assert!((d[3] - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn small_sets_are_all_boundary() {
+        assert_eq!(
+            crowding_distances(&[1.0, 2.0, 3.0, 4.0], 2).unwrap(),
+            vec![f64::INFINITY; 2]
+        );
+        assert!(crowding_distances(&[], 2).unwrap().is_empty());
+    }
+
+    #[test]
+    fn bad_members_are_rejected() {
+        let mut d = [0.0; 1];
+        assert!(matches!(
+            crowding_distance(&[1.0, 2.0], 2, &[3], &mut d, &mut Vec::new()),
+            Err(MooError::InvalidParameter { .. })
+        ));
+        assert!(matches!(
+            crowding_distance(&[1.0, 2.0], 2, &[0], &mut [], &mut Vec::new()),
+            Err(MooError::DimensionMismatch { .. })
+        ));
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(128))]
+
+        #[test]
+        fn properties(
+            objectives in proptest::collection::vec(-10.0f64..10.0, 9..90)
+                .prop_map(|mut v| { v.truncate(v.len() / 3 * 3); v }),
+            scale in 0.1f64..10.0,
+            shift in -5.0f64..5.0,
+        ) {
+            let m = 3;
+            let n = objectives.len() / m;
+            let d = crowding_distances(&objectives, m).unwrap();
+            // Non-negative.
+            prop_assert!(d.iter().all(|&x| x >= 0.0));
+            // The minimiser and maximiser of every objective (first by position on ties) are
+            // infinite.
+            for k in 0..m {
+                let values: Vec<f64> = (0..n).map(|i| objectives[i * m + k]).collect();
+                let argmin = (0..n).min_by(|&a, &b| values[a].total_cmp(&values[b]).then(a.cmp(&b))).unwrap();
+                let argmax = (0..n).max_by(|&a, &b| values[a].total_cmp(&values[b]).then(a.cmp(&b))).unwrap();
+                prop_assert!(d[argmin].is_infinite() && d[argmax].is_infinite());
+            }
+            // Interior points: at most m (each objective adds at most its full range).
+            prop_assert!(d.iter().filter(|x| x.is_finite()).all(|&x| x <= m as f64 + 1e-12));
+            // Invariant under a positive affine change of one objective (normalisation).
+            let moved: Vec<f64> = objectives
+                .iter()
+                .enumerate()
+                .map(|(j, &v)| if j % m == 1 { v * scale + shift } else { v })
+                .collect();
+            let members: Vec<usize> = (0..n).collect();
+            let mut keyed = vec![0.0; n];
+            crowding_distance_keyed(&objectives, m, &members, &mut keyed, &mut CrowdingScratch::default());
+            prop_assert_eq!(&keyed, &d);
+            let d2 = crowding_distances(&moved, m).unwrap();
+            for (a, b) in d.iter().zip(&d2) {
+                prop_assert!(a == b || (a - b).abs() < 1e-9);
+            }
+        }
+    }
+}

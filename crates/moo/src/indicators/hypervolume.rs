@@ -1,0 +1,576 @@
+//! Hypervolume: exact for two objectives (sort and sweep, O(N log N)), three objectives (the
+//! 3-D sweep of Beume, Fonseca, Lopez-Ibanez, Paquete and Vahrenhold, 2009, with a balanced
+//! tree, O(N log N)) and any number (WFG, While, Bradstreet and Barone, 2012), and a seeded
+//! Monte Carlo estimate.
+//!
+//! The hypervolume of a set is the Lebesgue measure of the region it dominates and that
+//! dominates the reference point `r`: the union of the boxes `[p, r]`. Points that do not
+//! strictly dominate `r` (some `p_m >= r_m`) add nothing and are ignored.
+
+use super::{validate_point, validate_set};
+use crate::error::{MooError, Result};
+use rand::Rng;
+use std::cmp::Ordering;
+use std::collections::BTreeMap;
+
+/// Validates a front and its reference point; returns the points strictly better than the
+/// reference point in every objective, as a flat row-major buffer, and the dimension.
+fn prepare<P: AsRef<[f64]>>(front: &[P], reference_point: &[f64]) -> Result<(Vec<f64>, usize)> {
+    let dimension = validate_set("front", front, None)?;
+    validate_point("reference point", 0, reference_point, dimension)?;
+    let mut flat = Vec::with_capacity(front.len() * dimension);
+    for p in front {
+        let p = p.as_ref();
+        if p.iter().zip(reference_point).all(|(a, r)| a < r) {
+            flat.extend_from_slice(p);
+        }
+    }
+    Ok((flat, dimension))
+}
+
+fn expect_dimension(actual: usize, expected: usize) -> Result<()> {
+    if actual == expected {
+        Ok(())
+    } else {
+        Err(MooError::DimensionMismatch {
+            what: "front point",
+            expected,
+            actual,
+        })
+    }
+}
+
+/// The exact hypervolume of `front` with respect to `reference_point`, by the fastest exact
+/// method for its dimension: [`hypervolume_2d`], [`hypervolume_3d`], or [`hypervolume_wfg`]
+/// for four objectives and more.
+///
+/// # Errors
+/// See the [module documentation](super); the reference point must have the dimension of the
+/// points.
+pub fn hypervolume<P: AsRef<[f64]>>(front: &[P], reference_point: &[f64]) -> Result<f64> {
+    let (flat, dimension) = prepare(front, reference_point)?;
+    Ok(exact(flat, dimension, reference_point, Base::Fast))
+}
+
+/// The exact hypervolume of a two-objective front: sort by `f1` and sweep, O(N log N).
+///
+/// # Errors
+/// [`MooError::DimensionMismatch`] unless the points have two objectives; otherwise see
+/// [`hypervolume`].
+pub fn hypervolume_2d<P: AsRef<[f64]>>(front: &[P], reference_point: &[f64]) -> Result<f64> {
+    let (flat, dimension) = prepare(front, reference_point)?;
+    expect_dimension(dimension, 2)?;
+    Ok(sweep_2d(&flat, reference_point))
+}
+
+/// The exact hypervolume of a three-objective front by the 3-D sweep (Beume et al., 2009):
+/// points in increasing `f3`, the 2-D non-dominated staircase of the points seen so far kept
+/// in a balanced tree (`BTreeMap`) with its area updated on each insertion; O(N log N).
+///
+/// # Errors
+/// [`MooError::DimensionMismatch`] unless the points have three objectives; otherwise see
+/// [`hypervolume`].
+pub fn hypervolume_3d<P: AsRef<[f64]>>(front: &[P], reference_point: &[f64]) -> Result<f64> {
+    let (flat, dimension) = prepare(front, reference_point)?;
+    expect_dimension(dimension, 3)?;
+    Ok(sweep_3d(&flat, reference_point))
+}
+
+/// The exact hypervolume by WFG (While, Bradstreet and Barone, 2012) for any number of
+/// objectives: the sum of exclusive contributions of the points sorted by their last
+/// objective, each computed from the non-dominated "limit set" one dimension down, with the
+/// 2-D and 3-D sweeps as base cases. Exponential in the number of objectives in the worst case.
+///
+/// # Errors
+/// See [`hypervolume`].
+pub fn hypervolume_wfg<P: AsRef<[f64]>>(front: &[P], reference_point: &[f64]) -> Result<f64> {
+    let (flat, dimension) = prepare(front, reference_point)?;
+    Ok(wfg(flat, dimension, reference_point, Base::Fast))
+}
+
+/// A Monte Carlo estimate of the hypervolume with its standard error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct HypervolumeEstimate {
+    /// The estimate: the volume of the sampling box times the fraction of dominated samples.
+    pub value: f64,
+    /// Its standard error, `V sqrt(p (1 - p) / n)` for box volume `V` and dominated fraction
+    /// `p`.
+    pub standard_error: f64,
+    /// The number of samples drawn.
+    pub samples: usize,
+}
+
+/// A Monte Carlo estimate of the hypervolume: `samples` points drawn uniformly in the box
+/// between the ideal point of the set (the componentwise minimum of the points that dominate
+/// the reference point) and `reference_point`, each counted when some point of the set weakly
+/// dominates it. Every draw comes from `rng`, so the same seed gives the same estimate.
+///
+/// # Errors
+/// [`MooError::InvalidParameter`] when `samples` is 0; otherwise see [`hypervolume`].
+pub fn hypervolume_monte_carlo<P, R>(
+    front: &[P],
+    reference_point: &[f64],
+    samples: usize,
+    rng: &mut R,
+) -> Result<HypervolumeEstimate>
+where
+    P: AsRef<[f64]>,
+    R: Rng + ?Sized,
+{
+    if samples == 0 {
+        return Err(MooError::InvalidParameter {
+            name: "samples",
+            reason: "a Monte Carlo estimate needs at least one sample, got 0".into(),
+        });
+    }
+    let (flat, dimension) = prepare(front, reference_point)?;
+    if flat.is_empty() {
+        return Ok(HypervolumeEstimate {
+            value: 0.0,
+            standard_error: 0.0,
+            samples,
+        });
+    }
+    let mut ideal = reference_point.to_vec();
+    for p in flat.chunks_exact(dimension) {
+        for (lo, &v) in ideal.iter_mut().zip(p) {
+            *lo = lo.min(v);
+        }
+    }
+    let volume: f64 = ideal
+        .iter()
+        .zip(reference_point)
+        .map(|(lo, hi)| hi - lo)
+        .product();
+    let mut sample = vec![0.0; dimension];
+    let mut hits = 0usize;
+    for _ in 0..samples {
+        for ((s, lo), hi) in sample.iter_mut().zip(&ideal).zip(reference_point) {
+            *s = lo + (hi - lo) * rng.random::<f64>();
+        }
+        let dominated = flat
+            .chunks_exact(dimension)
+            .any(|p| p.iter().zip(&sample).all(|(a, s)| a <= s));
+        if dominated {
+            hits += 1;
+        }
+    }
+    let fraction = hits as f64 / samples as f64;
+    Ok(HypervolumeEstimate {
+        value: volume * fraction,
+        standard_error: volume * (fraction * (1.0 - fraction) / samples as f64).sqrt(),
+        samples,
+    })
+}
+
+/// The hypervolume of `front` relative to that of `reference_front` (normally a dense sample
+/// of the true front) with the same reference point: 1 for a front as good as the reference.
+///
+/// # Errors
+/// [`MooError::InvalidParameter`] when the reference front has zero hypervolume (no point
+/// dominates the reference point); otherwise see [`hypervolume`] (for either set).
+pub fn normalized_hypervolume<P: AsRef<[f64]>, Q: AsRef<[f64]>>(
+    front: &[P],
+    reference_front: &[Q],
+    reference_point: &[f64],
+) -> Result<f64> {
+    let reference_volume = hypervolume(reference_front, reference_point).map_err(|e| match e {
+        MooError::Empty { .. } => MooError::Empty {
+            what: "reference front",
+        },
+        other => other,
+    })?;
+    let volume = hypervolume(front, reference_point)?;
+    if reference_volume <= 0.0 {
+        return Err(MooError::InvalidParameter {
+            name: "reference_point",
+            reason: "no point of the reference front dominates the reference point, so its \
+                     hypervolume is 0"
+                .into(),
+        });
+    }
+    Ok(volume / reference_volume)
+}
+
+/// Base cases of the exact recursion: the fast sweeps, or (for cross-checks in tests) plain
+/// WFG down to one objective.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Base {
+    Fast,
+    #[cfg(test)]
+    OneDimensional,
+}
+
+fn exact(flat: Vec<f64>, dimension: usize, reference: &[f64], base: Base) -> f64 {
+    match (dimension, base) {
+        (2, Base::Fast) => sweep_2d(&flat, reference),
+        (3, Base::Fast) => sweep_3d(&flat, reference),
+        _ => wfg(flat, dimension, reference, base),
+    }
+}
+
+/// Area dominated by 2-D points (all strictly better than `reference`), by a sweep in `f1`.
+fn sweep_2d(flat: &[f64], reference: &[f64]) -> f64 {
+    let mut points: Vec<[f64; 2]> = flat.chunks_exact(2).map(|p| [p[0], p[1]]).collect();
+    points.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    let mut area = 0.0;
+    let mut level = reference[1];
+    for [x, y] in points {
+        if y < level {
+            area += (reference[0] - x) * (level - y);
+            level = y;
+        }
+    }
+    area
+}
+
+/// A finite `f64` ordered by `total_cmp`, for the keys of the staircase.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Key(f64);
+
+impl Eq for Key {}
+
+impl PartialOrd for Key {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Key {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
+/// Volume dominated by 3-D points (all strictly better than `reference`).
+///
+/// Sweeping `f3` upwards, the cross-section at height `z` is the area dominated (within
+/// `[.., r1] x [.., r2]`) by the projections of the points with `f3 <= z`. The projections'
+/// non-dominated staircase is kept in a `BTreeMap` from `f1` to `f2` (increasing `f1`,
+/// decreasing `f2`); inserting a point removes the steps it dominates and adds exactly the area
+/// it uncovers, so each point costs O(log N) amortised.
+fn sweep_3d(flat: &[f64], reference: &[f64]) -> f64 {
+    let mut points: Vec<[f64; 3]> = flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect();
+    points.sort_by(|a, b| a[2].total_cmp(&b[2]));
+    let (r1, r2, r3) = (reference[0], reference[1], reference[2]);
+    let mut staircase: BTreeMap<Key, f64> = BTreeMap::new();
+    let mut area = 0.0;
+    let mut volume = 0.0;
+    let mut dominated_steps: Vec<(f64, f64)> = Vec::new();
+    for (i, &[x, y, z]) in points.iter().enumerate() {
+        area += insert_step(&mut staircase, &mut dominated_steps, x, y, r1, r2);
+        let next_z = points.get(i + 1).map_or(r3, |p| p[2]);
+        volume += area * (next_z - z);
+    }
+    volume
+}
+
+/// Inserts `(x, y)` into the staircase and returns the area it adds (0 when it is weakly
+/// dominated by a step).
+fn insert_step(
+    staircase: &mut BTreeMap<Key, f64>,
+    dominated_steps: &mut Vec<(f64, f64)>,
+    x: f64,
+    y: f64,
+    r1: f64,
+    r2: f64,
+) -> f64 {
+    // The step with the largest f1 <= x covers the point when its f2 <= y.
+    if let Some((_, &step_y)) = staircase.range(..=Key(x)).next_back() {
+        if step_y <= y {
+            return 0.0;
+        }
+    }
+    // The height of the staircase just left of x (r2 when nothing is to the left).
+    let left_level = staircase
+        .range(..Key(x))
+        .next_back()
+        .map_or(r2, |(_, &v)| v);
+    // Steps at f1 >= x with f2 >= y are dominated by the new point; they are contiguous.
+    dominated_steps.clear();
+    let mut right_edge = r1;
+    for (&Key(step_x), &step_y) in staircase.range(Key(x)..) {
+        if step_y >= y {
+            dominated_steps.push((step_x, step_y));
+        } else {
+            right_edge = step_x;
+            break;
+        }
+    }
+    // Area between the old staircase and the level y over [x, right_edge].
+    let mut added = 0.0;
+    let mut from = x;
+    let mut level = left_level;
+    for &(step_x, step_y) in dominated_steps.iter() {
+        added += (step_x - from) * (level - y);
+        from = step_x;
+        level = step_y;
+    }
+    added += (right_edge - from) * (level - y);
+    for &(step_x, _) in dominated_steps.iter() {
+        staircase.remove(&Key(step_x));
+    }
+    staircase.insert(Key(x), y);
+    added
+}
+
+/// Keeps the points (rows of `flat`) that no other point weakly dominates, dropping
+/// duplicates. O(N^2 M), after sorting so that a point can only be dominated by earlier ones.
+fn non_dominated(flat: &[f64], dimension: usize) -> Vec<f64> {
+    let mut rows: Vec<&[f64]> = flat.chunks_exact(dimension).collect();
+    rows.sort_by(|a, b| {
+        let sa: f64 = a.iter().sum();
+        let sb: f64 = b.iter().sum();
+        sa.total_cmp(&sb)
+    });
+    let mut kept: Vec<&[f64]> = Vec::with_capacity(rows.len());
+    for row in rows {
+        // With rows in increasing coordinate sum, a dominator (sum <= ours) comes first.
+        let covered = kept
+            .iter()
+            .any(|k| k.iter().zip(row).all(|(a, b)| a <= b));
+        if !covered {
+            kept.push(row);
+        }
+    }
+    kept.concat()
+}
+
+/// WFG: `HV(S) = sum_i excl(p_i)`, points sorted by decreasing last objective, where the
+/// exclusive volume of `p_i` with respect to the later points is
+/// `(r_M - p_iM) * (inclhv(p_i') - HV(nds({max(p_i', p_j') : j > i})))` in the first `M - 1`
+/// objectives (the later points are no worse than `p_i` in objective `M`, so every limit point
+/// shares `p_iM`, and the slab factorises).
+fn wfg(flat: Vec<f64>, dimension: usize, reference: &[f64], base: Base) -> f64 {
+    if flat.is_empty() {
+        return 0.0;
+    }
+    if dimension == 1 {
+        let best = flat.iter().copied().fold(f64::INFINITY, f64::min);
+        return reference[0] - best;
+    }
+    if base == Base::Fast && dimension <= 3 {
+        return exact(flat, dimension, reference, base);
+    }
+    let reduced = dimension - 1;
+    let points = non_dominated(&flat, dimension);
+    let mut rows: Vec<&[f64]> = points.chunks_exact(dimension).collect();
+    rows.sort_by(|a, b| b[reduced].total_cmp(&a[reduced]));
+    let inclusive = |p: &[f64]| -> f64 {
+        p.iter()
+            .zip(reference)
+            .map(|(a, r)| r - a)
+            .product::<f64>()
+    };
+    let mut total = 0.0;
+    let mut limit = Vec::new();
+    for (i, p) in rows.iter().enumerate() {
+        let height = reference[reduced] - p[reduced];
+        limit.clear();
+        for q in &rows[i + 1..] {
+            limit.extend(p[..reduced].iter().zip(&q[..reduced]).map(|(a, b)| a.max(*b)));
+        }
+        let limit_volume = if limit.is_empty() {
+            0.0
+        } else {
+            wfg(
+                non_dominated(&limit, reduced),
+                reduced,
+                &reference[..reduced],
+                base,
+            )
+        };
+        total += height * (inclusive(&p[..reduced]) - limit_volume);
+    }
+    total
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use rand::SeedableRng;
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    /// Plain WFG down to one objective, with no sweeps: an independent exact method.
+    fn plain_wfg(front: &[Vec<f64>], reference: &[f64]) -> f64 {
+        let (flat, dimension) = prepare(front, reference).unwrap();
+        wfg(flat, dimension, reference, Base::OneDimensional)
+    }
+
+    #[test]
+    fn two_dimensional_hand_computed() {
+        // Staircase (1, 3), (2, 2), (3, 1) with r = (4, 4): 3*1 + 2*1 + 1*1 ... by columns:
+        // x in [1, 2): height 4 - 3 = 1; [2, 3): 2; [3, 4): 3. Total 6.
+        let front = [[1.0, 3.0], [2.0, 2.0], [3.0, 1.0]];
+        assert_eq!(hypervolume_2d(&front, &[4.0, 4.0]).unwrap(), 6.0);
+        // Adding a dominated point and a point outside the reference box changes nothing.
+        let more = [[1.0, 3.0], [2.0, 2.0], [3.0, 1.0], [2.5, 2.5], [5.0, 0.0], [4.0, 0.5]];
+        assert_eq!(hypervolume(&more, &[4.0, 4.0]).unwrap(), 6.0);
+        // No point dominates the reference point: 0.
+        assert_eq!(hypervolume(&[[5.0, 5.0]], &[4.0, 4.0]).unwrap(), 0.0);
+    }
+
+    #[test]
+    fn three_dimensional_hand_computed() {
+        // Unit cube corner (0, 0, 0) with r = (1, 1, 1): 1. Two boxes [0,1]x[0,1]x[0.5,1]
+        // from (0, 0, 0.5) and [0.5,1]^2 x [0,1] from (0.5, 0.5, 0): 0.5 + 0.25 - 0.125.
+        assert_eq!(hypervolume_3d(&[[0.0, 0.0, 0.0]], &[1.0, 1.0, 1.0]).unwrap(), 1.0);
+        let two = [[0.0, 0.0, 0.5], [0.5, 0.5, 0.0]];
+        assert_eq!(hypervolume_3d(&two, &[1.0, 1.0, 1.0]).unwrap(), 0.625);
+        // The three unit boxes of the axes' "L": (0,1,1)-corners style.
+        let axes = [[0.0, 0.5, 0.5], [0.5, 0.0, 0.5], [0.5, 0.5, 0.0]];
+        // Each box has volume 0.25; pairwise overlaps 0.125; triple overlap 0.125:
+        // 0.75 - 0.375 + 0.125 = 0.5.
+        assert_eq!(hypervolume_3d(&axes, &[1.0, 1.0, 1.0]).unwrap(), 0.5);
+        assert_eq!(hypervolume_wfg(&axes, &[1.0, 1.0, 1.0]).unwrap(), 0.5);
+    }
+
+    /// Values computed once with pymoo 0.6.2 (`pymoo.indicators.hv.HV`, by
+    /// `crates/moo/benches/compare/problems_pymoo_indicators.py`).
+    #[test]
+    fn agrees_with_pymoo() {
+        let f3 = [
+            [0.1, 0.8, 0.5],
+            [0.4, 0.4, 0.4],
+            [0.9, 0.1, 0.2],
+            [0.5, 0.6, 0.1],
+            [0.2, 0.2, 0.9],
+        ];
+        let hv3 = hypervolume(&f3, &[1.0, 1.0, 1.0]).unwrap();
+        assert!((hv3 - 0.356).abs() < 1e-14, "{hv3}");
+        let f4 = [
+            [0.1, 0.8, 0.5, 0.3],
+            [0.4, 0.4, 0.4, 0.4],
+            [0.9, 0.1, 0.2, 0.6],
+            [0.5, 0.6, 0.1, 0.2],
+            [0.2, 0.2, 0.9, 0.7],
+            [0.3, 0.5, 0.6, 0.1],
+        ];
+        let hv4 = hypervolume(&f4, &[1.0; 4]).unwrap();
+        assert!((hv4 - 0.2721).abs() < 1e-14, "{hv4}");
+    }
+
+    #[test]
+    fn front_of_zdt1_matches_the_integral() {
+        // Area above f2 = 1 - sqrt(f1) within [0, 1]^2 with r = (1, 1): the integral of
+        // sqrt(f1) over [0, 1] is 2/3. A dense sample approaches it from below.
+        let front: Vec<[f64; 2]> = (0..=20_000)
+            .map(|i| {
+                let f1 = i as f64 / 20_000.0;
+                [f1, 1.0 - f1.sqrt()]
+            })
+            .collect();
+        let hv = hypervolume(&front, &[1.0, 1.0]).unwrap();
+        assert!(hv < 2.0 / 3.0 && hv > 2.0 / 3.0 - 1e-4, "{hv}");
+    }
+
+    #[test]
+    fn wrong_dimension_for_the_specialised_sweeps() {
+        assert!(matches!(
+            hypervolume_2d(&[[0.0, 0.0, 0.0]], &[1.0, 1.0, 1.0]),
+            Err(MooError::DimensionMismatch { expected: 2, actual: 3, .. })
+        ));
+        assert!(matches!(
+            hypervolume_3d(&[[0.0, 0.0]], &[1.0, 1.0]),
+            Err(MooError::DimensionMismatch { expected: 3, actual: 2, .. })
+        ));
+        assert!(matches!(
+            hypervolume(&[[0.0, 0.0]], &[1.0, 1.0, 1.0]),
+            Err(MooError::DimensionMismatch { what: "reference point", .. })
+        ));
+    }
+
+    #[test]
+    fn normalized_hypervolume_is_one_for_the_reference_and_errors_for_a_useless_point() {
+        let reference = [[0.0, 1.0], [0.5, 0.5], [1.0, 0.0]];
+        assert_eq!(normalized_hypervolume(&reference, &reference, &[2.0, 2.0]).unwrap(), 1.0);
+        let half = normalized_hypervolume(&[[1.0, 1.0]], &[[0.0, 0.0]], &[2.0, 2.0]).unwrap();
+        assert_eq!(half, 0.25);
+        assert!(matches!(
+            normalized_hypervolume(&reference, &reference, &[0.0, 0.0]),
+            Err(MooError::InvalidParameter { name: "reference_point", .. })
+        ));
+        let empty: [[f64; 2]; 0] = [];
+        assert_eq!(
+            normalized_hypervolume(&reference, &empty, &[2.0, 2.0]),
+            Err(MooError::Empty { what: "reference front" })
+        );
+    }
+
+    #[test]
+    fn monte_carlo_is_seeded_and_close() {
+        let front = [[0.0, 0.0, 0.5], [0.5, 0.5, 0.0]];
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+        let a = hypervolume_monte_carlo(&front, &[1.0, 1.0, 1.0], 20_000, &mut rng).unwrap();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+        let b = hypervolume_monte_carlo(&front, &[1.0, 1.0, 1.0], 20_000, &mut rng).unwrap();
+        assert_eq!(a, b);
+        assert!((a.value - 0.625).abs() < 4.0 * a.standard_error, "{a:?}");
+        assert!(a.standard_error > 0.0 && a.standard_error < 0.01);
+        assert!(matches!(
+            hypervolume_monte_carlo(&front, &[1.0, 1.0, 1.0], 0, &mut rng),
+            Err(MooError::InvalidParameter { name: "samples", .. })
+        ));
+    }
+
+    fn front_strategy(dimension: usize, max: usize) -> impl Strategy<Value = Vec<Vec<f64>>> {
+        prop::collection::vec(prop::collection::vec(0.0..1.0f64, dimension), 1..max)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(96))]
+
+        #[test]
+        fn exact_methods_agree(front2 in front_strategy(2, 40), front3 in front_strategy(3, 40), front4 in front_strategy(4, 14)) {
+            let r2 = [1.0, 1.0];
+            let a = hypervolume_2d(&front2, &r2).unwrap();
+            let b = plain_wfg(&front2, &r2);
+            prop_assert!((a - b).abs() <= 1e-12, "{} vs {}", a, b);
+            let r3 = [1.0, 1.0, 1.0];
+            let a = hypervolume_3d(&front3, &r3).unwrap();
+            let b = plain_wfg(&front3, &r3);
+            prop_assert!((a - b).abs() <= 1e-12, "{} vs {}", a, b);
+            let r4 = [1.0; 4];
+            let a = hypervolume(&front4, &r4).unwrap();
+            let b = plain_wfg(&front4, &r4);
+            prop_assert!((a - b).abs() <= 1e-12, "{} vs {}", a, b);
+        }
+
+        #[test]
+        fn adding_a_point_never_decreases_and_a_dominated_one_changes_nothing(
+            front in front_strategy(3, 30),
+            extra in prop::collection::vec(0.0..1.0f64, 3),
+            shift in prop::collection::vec(0.0..0.5f64, 3),
+            pick in 0usize..30,
+        ) {
+            let r = [1.0, 1.0, 1.0];
+            let base = hypervolume(&front, &r).unwrap();
+            let mut more = front.clone();
+            more.push(extra);
+            prop_assert!(hypervolume(&more, &r).unwrap() >= base - 1e-12);
+            // A point dominated by a member of the set.
+            let member = &front[pick % front.len()];
+            let dominated: Vec<f64> = member.iter().zip(&shift).map(|(a, s)| a + s).collect();
+            let mut with_dominated = front.clone();
+            with_dominated.push(dominated);
+            let after = hypervolume(&with_dominated, &r).unwrap();
+            prop_assert!((after - base).abs() <= 1e-12, "{} vs {}", after, base);
+        }
+
+        #[test]
+        fn monte_carlo_agrees_within_its_error(front in front_strategy(3, 12), seed in 0u64..1000) {
+            let r = [1.0, 1.0, 1.0];
+            let exact = hypervolume(&front, &r).unwrap();
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+            let estimate = hypervolume_monte_carlo(&front, &r, 4000, &mut rng).unwrap();
+            // Five standard errors (plus a floor for a near-degenerate box): fails about once in
+            // 10^6 cases when the estimator is right.
+            prop_assert!(
+                (estimate.value - exact).abs() <= 5.0 * estimate.standard_error + 1e-9,
+                "{:?} vs {}", estimate, exact
+            );
+        }
+    }
+}

@@ -1,0 +1,642 @@
+//! NSGA-II (Deb, Pratap, Agarwal, Meyarivan 2002), with Deb's constrained dominance
+//! (Section VI of the paper).
+//!
+//! One generation, from a parent population `P_t` of size `N` ranked and crowded:
+//! 1. mating: binary tournaments on the crowded-comparison operator `<_n` (smaller constrained
+//!    rank wins; equal ranks, the larger crowding distance; a full tie, a fair coin);
+//! 2. variation: SBX on each pair of winners, then polynomial mutation of each child
+//!    ([`crate::operators`]), giving the offspring `Q_t` of size `N`;
+//! 3. (mu + lambda) survival: `R_t = P_t ∪ Q_t` is sorted into fronts by constrained
+//!    non-dominated sorting; fronts enter `P_{t+1}` whole while they fit, and the front that
+//!    does not fit is cut by decreasing crowding distance (Section III-C).
+//!
+//! Buffers live in the optimiser and are reused every generation; a generation allocates
+//! nothing. Differences from pymoo's NSGA-II, which otherwise has the same defaults: pymoo
+//! removes duplicate offspring and compares feasible tournament pairs by dominance instead
+//! of rank (Deb 2002 uses rank); ties in the crowding cut are broken by index here, at random
+//! in pymoo.
+
+use rand::Rng;
+
+use crate::algorithm::{Budget, Optimizer, StepOutcome};
+use crate::crowding::{CrowdingScratch, crowding_distance_keyed};
+use crate::error::{MooError, Result};
+use crate::evaluate::{Evaluation, evaluate_population};
+use crate::operators::{PolynomialMutation, PolynomialMutationParams, Sbx, SbxParams};
+use crate::population::Population;
+use crate::problem::{Problem, validate_problem};
+use crate::sorting::NonDominatedSorting;
+
+/// Parameters of NSGA-II. Defaults are Deb 2002's algorithm with pymoo's operator settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
+pub struct Nsga2Params {
+    /// Population size `N` (also the number of offspring per generation). Default 100.
+    pub population_size: usize,
+    /// Simulated binary crossover.
+    pub crossover: SbxParams,
+    /// Polynomial mutation.
+    pub mutation: PolynomialMutationParams,
+    /// Serial or parallel evaluation of each generation's offspring.
+    pub evaluation: Evaluation,
+}
+
+impl Default for Nsga2Params {
+    fn default() -> Self {
+        Self {
+            population_size: 100,
+            crossover: SbxParams::default(),
+            mutation: PolynomialMutationParams::default(),
+            evaluation: Evaluation::default(),
+        }
+    }
+}
+
+impl Nsga2Params {
+    /// Checks the parameters: a population of at least 2 and valid operators.
+    ///
+    /// # Errors
+    /// [`MooError::InvalidParameter`] naming the field.
+    pub fn validate(&self) -> Result<()> {
+        if self.population_size < 2 {
+            return Err(MooError::InvalidParameter {
+                name: "population_size",
+                reason: format!("must be at least 2, got {}", self.population_size),
+            });
+        }
+        self.crossover.validate()?;
+        self.mutation.validate()
+    }
+}
+
+/// The NSGA-II optimiser; drive it with [`crate::run`] or by hand through [`Optimizer`].
+#[derive(Debug, Clone)]
+pub struct Nsga2 {
+    params: Nsga2Params,
+    crossover: Sbx,
+    mutation: PolynomialMutation,
+    initialized: bool,
+    evaluations: usize,
+    /// Parents `P_t`, with their constrained rank and crowding distance in `R_{t-1}`.
+    population: Population,
+    ranks: Vec<usize>,
+    crowding: Vec<f64>,
+    /// Offspring `Q_t` and the union `R_t`.
+    offspring: Population,
+    merged: Population,
+    // Scratch buffers reused every generation.
+    sorting: NonDominatedSorting,
+    survivors: Vec<usize>,
+    survivor_ranks: Vec<usize>,
+    survivor_crowding: Vec<f64>,
+    front_crowding: Vec<f64>,
+    front_order: Vec<usize>,
+    crowding_scratch: CrowdingScratch,
+    child1: Vec<f64>,
+    child2: Vec<f64>,
+    feasible_front_len: usize,
+}
+
+impl Nsga2 {
+    /// Builds the optimiser.
+    ///
+    /// # Errors
+    /// As [`Nsga2Params::validate`].
+    pub fn new(params: Nsga2Params) -> Result<Self> {
+        params.validate()?;
+        Ok(Self {
+            params,
+            crossover: Sbx::new(params.crossover)?,
+            mutation: PolynomialMutation::new(params.mutation)?,
+            initialized: false,
+            evaluations: 0,
+            population: Population::new(0, 0, 0),
+            ranks: Vec::new(),
+            crowding: Vec::new(),
+            offspring: Population::new(0, 0, 0),
+            merged: Population::new(0, 0, 0),
+            sorting: NonDominatedSorting::new(),
+            survivors: Vec::new(),
+            survivor_ranks: Vec::new(),
+            survivor_crowding: Vec::new(),
+            front_crowding: Vec::new(),
+            front_order: Vec::new(),
+            crowding_scratch: CrowdingScratch::default(),
+            child1: Vec::new(),
+            child2: Vec::new(),
+            feasible_front_len: 0,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &Nsga2Params {
+        &self.params
+    }
+
+    /// Constrained non-domination rank of each member of the current population.
+    pub fn ranks(&self) -> &[usize] {
+        &self.ranks
+    }
+
+    /// Crowding distance of each member of the current population, within its front.
+    pub fn crowding_distances(&self) -> &[f64] {
+        &self.crowding
+    }
+
+    fn check_problem<P: Problem + ?Sized>(&self, problem: &P) -> Result<()> {
+        let shape = (
+            problem.num_variables(),
+            problem.num_objectives(),
+            problem.num_constraints(),
+        );
+        let mine = (
+            self.population.num_variables(),
+            self.population.num_objectives(),
+            self.population.num_constraints(),
+        );
+        if shape == mine {
+            Ok(())
+        } else {
+            Err(MooError::ProblemMismatch {
+                reason: format!(
+                    "initialised for (variables, objectives, constraints) = {mine:?}, got {shape:?}"
+                ),
+            })
+        }
+    }
+
+    /// Binary tournament on the crowded-comparison operator (Deb 2002, Section III-C).
+    fn tournament<R: Rng + ?Sized>(&self, rng: &mut R) -> usize {
+        let n = self.population.len();
+        let a = rng.random_range(0..n);
+        let b = rng.random_range(0..n);
+        match self.ranks[a].cmp(&self.ranks[b]) {
+            std::cmp::Ordering::Less => a,
+            std::cmp::Ordering::Greater => b,
+            std::cmp::Ordering::Equal => {
+                if self.crowding[a] > self.crowding[b] {
+                    a
+                } else if self.crowding[b] > self.crowding[a] {
+                    b
+                } else if rng.random::<bool>() {
+                    a
+                } else {
+                    b
+                }
+            }
+        }
+    }
+
+    /// (mu + lambda) survival of `merged` into `population`, keeping at most `N` rows and
+    /// recording their ranks and crowding distances.
+    fn survive(&mut self) -> Result<()> {
+        let capacity = self.params.population_size;
+        let m = self.merged.num_objectives();
+        self.sorting.sort_constrained(
+            self.merged.all_objectives(),
+            m,
+            self.merged.violations(),
+        )?;
+        self.survivors.clear();
+        self.survivor_ranks.clear();
+        self.survivor_crowding.clear();
+        for (rank, front) in self.sorting.fronts().enumerate() {
+            let room = capacity - self.survivors.len();
+            self.front_crowding.resize(front.len(), 0.0);
+            crowding_distance_keyed(
+                self.merged.all_objectives(),
+                m,
+                front,
+                &mut self.front_crowding,
+                &mut self.crowding_scratch,
+            );
+            if front.len() <= room {
+                self.survivors.extend_from_slice(front);
+                self.survivor_ranks.extend(std::iter::repeat_n(rank, front.len()));
+                self.survivor_crowding
+                    .extend_from_slice(&self.front_crowding);
+            } else {
+                // The last front that does not fit: keep its least crowded members.
+                self.front_order.clear();
+                self.front_order.extend(0..front.len());
+                let crowding = &self.front_crowding;
+                self.front_order.sort_unstable_by(|&a, &b| {
+                    crowding[b].total_cmp(&crowding[a]).then(a.cmp(&b))
+                });
+                for &j in &self.front_order[..room] {
+                    self.survivors.push(front[j]);
+                    self.survivor_ranks.push(rank);
+                    self.survivor_crowding.push(self.front_crowding[j]);
+                }
+            }
+            if self.survivors.len() == capacity {
+                break;
+            }
+        }
+        self.population.assign_rows(&self.merged, &self.survivors);
+        std::mem::swap(&mut self.ranks, &mut self.survivor_ranks);
+        std::mem::swap(&mut self.crowding, &mut self.survivor_crowding);
+        self.feasible_front_len = (0..self.population.len())
+            .filter(|&i| self.ranks[i] == 0 && self.population.is_feasible(i))
+            .count();
+        Ok(())
+    }
+}
+
+impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for Nsga2 {
+    fn name(&self) -> &str {
+        "nsga2"
+    }
+
+    fn init(&mut self, problem: &P, rng: &mut R, budget: &Budget) -> Result<()> {
+        validate_problem(problem)?;
+        let n = self.params.population_size;
+        let bounds = problem.bounds();
+        self.population = Population::for_problem(problem, n);
+        self.offspring = Population::for_problem(problem, n);
+        self.merged = Population::for_problem(problem, 2 * n);
+        self.child1 = vec![0.0; problem.num_variables()];
+        self.child2 = vec![0.0; problem.num_variables()];
+        self.evaluations = 0;
+        // Uniform sampling in the box, partial when the budget is smaller than N.
+        let initial = n.min(budget.max_evaluations);
+        self.merged.resize(initial);
+        for i in 0..initial {
+            for (v, (&l, &u)) in self
+                .merged
+                .variables_mut(i)
+                .iter_mut()
+                .zip(bounds.lower().iter().zip(bounds.upper()))
+            {
+                *v = l + rng.random::<f64>() * (u - l);
+            }
+        }
+        evaluate_population(problem, &mut self.merged, 0, self.params.evaluation)?;
+        self.evaluations = initial;
+        self.survive()?;
+        self.initialized = true;
+        Ok(())
+    }
+
+    fn step(&mut self, problem: &P, rng: &mut R, budget: &Budget) -> Result<StepOutcome> {
+        if !self.initialized {
+            return Err(MooError::NotInitialized { algorithm: "nsga2" });
+        }
+        self.check_problem(problem)?;
+        let count = self.params.population_size.min(budget.max_evaluations);
+        if count == 0 || self.population.is_empty() {
+            return Ok(StepOutcome::Finished);
+        }
+        let bounds = problem.bounds();
+        self.offspring.resize(count);
+        let mut i = 0;
+        while i < count {
+            let a = self.tournament(rng);
+            let b = self.tournament(rng);
+            self.crossover.crossover_unchecked(
+                bounds,
+                self.population.variables(a),
+                self.population.variables(b),
+                &mut self.child1,
+                &mut self.child2,
+                rng,
+            );
+            self.mutation.mutate_unchecked(bounds, &mut self.child1, rng);
+            self.offspring.variables_mut(i).copy_from_slice(&self.child1);
+            i += 1;
+            if i < count {
+                self.mutation.mutate_unchecked(bounds, &mut self.child2, rng);
+                self.offspring.variables_mut(i).copy_from_slice(&self.child2);
+                i += 1;
+            }
+        }
+        evaluate_population(problem, &mut self.offspring, 0, self.params.evaluation)?;
+        self.evaluations += count;
+        self.merged.clear();
+        self.merged.extend_from(&self.population)?;
+        self.merged.extend_from(&self.offspring)?;
+        self.survive()?;
+        Ok(StepOutcome::Continue)
+    }
+
+    fn population(&self) -> &Population {
+        &self.population
+    }
+
+    fn evaluations(&self) -> usize {
+        self.evaluations
+    }
+
+    /// The feasible members of the first front, duplicates (equal objective vectors) removed.
+    fn feasible_front(&self) -> Population {
+        let mut members: Vec<usize> = (0..self.population.len())
+            .filter(|&i| self.ranks[i] == 0 && self.population.is_feasible(i))
+            .collect();
+        let objectives = |i: usize| self.population.objectives(i);
+        members.sort_by(|&a, &b| {
+            objectives(a)
+                .iter()
+                .zip(objectives(b))
+                .map(|(x, y)| x.total_cmp(y))
+                .find(|o| o.is_ne())
+                .unwrap_or(std::cmp::Ordering::Equal)
+                .then(a.cmp(&b))
+        });
+        members.dedup_by(|a, b| objectives(*a) == objectives(*b));
+        self.population.select(&members)
+    }
+
+    fn archive_len(&self) -> usize {
+        self.feasible_front_len
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::problem::Bounds;
+    use crate::runner::{RunStatus, StopReason, Termination, run, run_with_observer};
+    use rand::SeedableRng;
+    use rand_xoshiro::Xoshiro256PlusPlus;
+    use std::ops::ControlFlow;
+
+    /// BNH on its usual box [0, 5] x [0, 3] (Binh and Korn 1997), written out here so that
+    /// the optimiser's tests do not depend on the problem suite.
+    struct Bnh(Bounds);
+    impl Problem for Bnh {
+        fn bounds(&self) -> &Bounds {
+            &self.0
+        }
+        fn num_objectives(&self) -> usize {
+            2
+        }
+        fn num_inequality_constraints(&self) -> usize {
+            2
+        }
+        fn evaluate(&self, x: &[f64], f: &mut [f64], g: &mut [f64]) -> Result<()> {
+            f[0] = 4.0 * x[0] * x[0] + 4.0 * x[1] * x[1];
+            f[1] = (x[0] - 5.0).powi(2) + (x[1] - 5.0).powi(2);
+            g[0] = (x[0] - 5.0).powi(2) + x[1] * x[1] - 25.0;
+            g[1] = 7.7 - (x[0] - 8.0).powi(2) - (x[1] + 3.0).powi(2);
+            Ok(())
+        }
+    }
+
+    fn bnh() -> Bnh {
+        Bnh(Bounds::new(vec![0.0, 0.0], vec![5.0, 3.0]).unwrap())
+    }
+
+    /// The analytic BNH front: x1 = x2 = s for s in [0, 3], then x2 = 3, x1 in [3, 5].
+    fn bnh_front(n: usize) -> Vec<[f64; 2]> {
+        let p = bnh();
+        (0..n)
+            .map(|i| {
+                let t = 5.0 * i as f64 / (n - 1) as f64;
+                let x = if t <= 3.0 { [t, t] } else { [t, 3.0] };
+                let (mut f, mut g) = ([0.0; 2], [0.0; 2]);
+                p.evaluate(&x, &mut f, &mut g).unwrap();
+                f
+            })
+            .collect()
+    }
+
+    /// IGD: mean distance from each reference point to its nearest obtained point.
+    fn igd(reference: &[[f64; 2]], front: &Population) -> f64 {
+        reference
+            .iter()
+            .map(|r| {
+                front
+                    .iter()
+                    .map(|s| ((s.objectives[0] - r[0]).powi(2) + (s.objectives[1] - r[1]).powi(2)).sqrt())
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .sum::<f64>()
+            / reference.len() as f64
+    }
+
+    fn run_bnh(seed: u64, params: Nsga2Params, termination: Termination) -> crate::RunResult {
+        let mut optimizer = Nsga2::new(params).unwrap();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        run(&mut optimizer, &bnh(), &mut rng, &termination).unwrap()
+    }
+
+    #[test]
+    fn defaults_and_validation() {
+        let p = Nsga2Params::default();
+        assert_eq!(p.population_size, 100);
+        assert!(p.validate().is_ok());
+        let bad = Nsga2Params {
+            population_size: 1,
+            ..p
+        };
+        assert!(matches!(
+            Nsga2::new(bad),
+            Err(MooError::InvalidParameter {
+                name: "population_size",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn step_before_init_is_an_error() {
+        let mut optimizer = Nsga2::new(Nsga2Params::default()).unwrap();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(0);
+        let result = Optimizer::<Bnh, _>::step(
+            &mut optimizer,
+            &bnh(),
+            &mut rng,
+            &Budget::evaluations(100),
+        );
+        assert_eq!(
+            result,
+            Err(MooError::NotInitialized { algorithm: "nsga2" })
+        );
+    }
+
+    #[test]
+    fn reaches_the_bnh_front() {
+        let result = run_bnh(1, Nsga2Params::default(), Termination::Generations(250));
+        assert_eq!(result.evaluations, 25_000);
+        assert_eq!(result.generations, 250);
+        assert_eq!(result.status, RunStatus::Feasible);
+        assert_eq!(result.stop_reason, StopReason::Generations);
+        assert!(result.front.iter().all(|s| s.is_feasible()));
+        let value = igd(&bnh_front(2001), &result.front);
+        // Against this 2,001-point front pymoo 0.6.2's NSGA-II gives 0.50-0.55 (seeds 1-3);
+        // a perfectly even 100-point front would give about 0.4.
+        assert!(value < 0.6, "IGD {value}");
+    }
+
+    #[test]
+    fn evaluation_budget_is_never_exceeded() {
+        let result = run_bnh(2, Nsga2Params::default(), Termination::Evaluations(1050));
+        assert_eq!(result.evaluations, 1050);
+        // Generation 1 = 100 initial, 2..=10 = 900 more, 11 = a partial generation of 50.
+        assert_eq!(result.generations, 11);
+        assert_eq!(result.stop_reason, StopReason::Evaluations);
+        // A budget below the population size evaluates a partial initial population.
+        let small = run_bnh(2, Nsga2Params::default(), Termination::Evaluations(30));
+        assert_eq!((small.evaluations, small.generations), (30, 1));
+        assert_eq!(small.population.len(), 30);
+    }
+
+    #[test]
+    fn serial_and_parallel_runs_are_bit_identical() {
+        let serial = run_bnh(3, Nsga2Params::default(), Termination::Generations(30));
+        let parallel = run_bnh(
+            3,
+            Nsga2Params {
+                evaluation: Evaluation::Parallel,
+                ..Nsga2Params::default()
+            },
+            Termination::Generations(30),
+        );
+        assert_eq!(serial.population, parallel.population);
+        assert_eq!(serial.front, parallel.front);
+    }
+
+    #[test]
+    fn observer_sees_every_generation_and_can_stop() {
+        let mut seen = Vec::new();
+        let mut optimizer = Nsga2::new(Nsga2Params::default()).unwrap();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(4);
+        let result = run_with_observer(
+            &mut optimizer,
+            &bnh(),
+            &mut rng,
+            &Termination::Generations(100),
+            |p| {
+                seen.push((p.generation, p.evaluations));
+                assert!(p.archive_len <= p.feasible_count);
+                if p.generation == 3 {
+                    ControlFlow::Break(())
+                } else {
+                    ControlFlow::Continue(())
+                }
+            },
+        )
+        .unwrap();
+        assert_eq!(seen, vec![(1, 100), (2, 200), (3, 300)]);
+        assert_eq!(result.stop_reason, StopReason::Observer);
+        assert_eq!(result.generations, 3);
+    }
+
+    /// Never feasible: g(x) = 1 + (x - 0.3)^2 > 0; objectives x and 1 - x.
+    struct Infeasible(Bounds);
+    impl Problem for Infeasible {
+        fn bounds(&self) -> &Bounds {
+            &self.0
+        }
+        fn num_objectives(&self) -> usize {
+            2
+        }
+        fn num_inequality_constraints(&self) -> usize {
+            1
+        }
+        fn evaluate(&self, x: &[f64], f: &mut [f64], g: &mut [f64]) -> Result<()> {
+            f[0] = x[0];
+            f[1] = 1.0 - x[0];
+            g[0] = 1.0 + (x[0] - 0.3).powi(2);
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_never_feasible_run_returns_the_least_violating_solutions() {
+        let problem = Infeasible(Bounds::uniform(1, 0.0, 1.0).unwrap());
+        let mut optimizer = Nsga2::new(Nsga2Params::default()).unwrap();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
+        let result = run(
+            &mut optimizer,
+            &problem,
+            &mut rng,
+            &Termination::Generations(50),
+        )
+        .unwrap();
+        assert_eq!(result.status, RunStatus::NoFeasibleSolution);
+        assert!(!result.front.is_empty());
+        let best = result.front.violation(0);
+        assert!(best >= 1.0 && best < 1.0 + 1e-6, "violation {best}");
+        assert_eq!(result.population.min_violation(), Some(best));
+    }
+
+    /// NaN objective for x > 0.9.
+    struct Nan(Bounds);
+    impl Problem for Nan {
+        fn bounds(&self) -> &Bounds {
+            &self.0
+        }
+        fn num_objectives(&self) -> usize {
+            2
+        }
+        fn evaluate(&self, x: &[f64], f: &mut [f64], _: &mut [f64]) -> Result<()> {
+            f[0] = x[0];
+            f[1] = if x[0] > 0.9 { f64::NAN } else { 1.0 - x[0] };
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn nan_objectives_stop_the_run_with_a_typed_error() {
+        let problem = Nan(Bounds::uniform(1, 0.0, 1.0).unwrap());
+        let mut optimizer = Nsga2::new(Nsga2Params::default()).unwrap();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(6);
+        let error = run(
+            &mut optimizer,
+            &problem,
+            &mut rng,
+            &Termination::Generations(10),
+        )
+        .unwrap_err();
+        assert!(matches!(
+            error,
+            MooError::NonFiniteEvaluation {
+                what: "objective",
+                index: 1,
+                ..
+            }
+        ));
+    }
+
+    #[test]
+    fn wall_time_stops_after_the_first_generation_that_ends_late() {
+        let result = run_bnh(
+            7,
+            Nsga2Params::default(),
+            Termination::AnyOf(vec![
+                Termination::WallTime(std::time::Duration::from_nanos(1)),
+                Termination::Generations(1000),
+            ]),
+        );
+        assert_eq!(result.stop_reason, StopReason::WallTime);
+        assert_eq!(result.generations, 1);
+    }
+
+    #[test]
+    fn a_changed_problem_is_rejected() {
+        let mut optimizer = Nsga2::new(Nsga2Params::default()).unwrap();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(0);
+        let budget = Budget::evaluations(100);
+        Optimizer::<dyn Problem, _>::init(&mut optimizer, &bnh(), &mut rng, &budget).unwrap();
+        let other = Nan(Bounds::uniform(1, 0.0, 1.0).unwrap());
+        assert!(matches!(
+            Optimizer::<dyn Problem, _>::step(&mut optimizer, &other, &mut rng, &budget),
+            Err(MooError::ProblemMismatch { .. })
+        ));
+    }
+
+    #[test]
+    fn pinned_values_for_seed_42() {
+        // Value stability: any change to the random stream, the operators or survival changes
+        // these bits. Update them only for a deliberate, documented change.
+        let result = run_bnh(42, Nsga2Params::default(), Termination::Generations(20));
+        let first = result.population.get(0);
+        let sum: f64 = result.population.all_objectives().iter().sum();
+        assert_eq!(first.variables, &[0.013047870212164359, 0.00928505741250163]);
+        assert_eq!(first.objectives, &[0.0010258368329077497, 49.77692718296157]);
+        assert_eq!(sum, 6805.304095649553);
+        assert_eq!(result.front.len(), 97);
+    }
+}

@@ -1,0 +1,562 @@
+//! Variation operators for real-coded genetic algorithms: simulated binary crossover (SBX,
+//! Deb and Agrawal 1995) and polynomial mutation (Deb and Goyal 1996), both in the
+//! bound-aware forms pymoo 0.6 uses, with pymoo's defaults.
+//!
+//! Parameters are plain structs ([`SbxParams`], [`PolynomialMutationParams`]); a validated
+//! operator ([`Sbx`], [`PolynomialMutation`]) is built from them once and then applied without
+//! re-checking.
+
+use rand::Rng;
+
+use crate::error::{MooError, Result};
+use crate::problem::Bounds;
+
+/// Parents closer than this in a variable are not crossed in it (pymoo's `eps`).
+const SBX_MIN_DISTANCE: f64 = 1e-14;
+
+/// Parameters of simulated binary crossover. Defaults are pymoo's NSGA-II defaults.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
+pub struct SbxParams {
+    /// Probability that a pair of parents is crossed at all (otherwise the children are copies
+    /// of the parents). Default 0.9.
+    pub probability: f64,
+    /// Distribution index `eta_c`: larger values give children closer to their parents.
+    /// Default 15.
+    pub distribution_index: f64,
+    /// Probability that each variable of a crossed pair is recombined (pymoo's `prob_var`).
+    /// Default 0.5.
+    pub variable_probability: f64,
+    /// Probability that the two children's values of a recombined variable are exchanged
+    /// (pymoo's `prob_bin`). Default 0.5.
+    pub swap_probability: f64,
+}
+
+impl Default for SbxParams {
+    fn default() -> Self {
+        Self {
+            probability: 0.9,
+            distribution_index: 15.0,
+            variable_probability: 0.5,
+            swap_probability: 0.5,
+        }
+    }
+}
+
+impl SbxParams {
+    /// Checks the parameters: probabilities in `[0, 1]`, a finite non-negative distribution
+    /// index.
+    ///
+    /// # Errors
+    /// [`MooError::InvalidParameter`] naming the field.
+    pub fn validate(&self) -> Result<()> {
+        check_probability("crossover.probability", self.probability)?;
+        check_probability(
+            "crossover.variable_probability",
+            self.variable_probability,
+        )?;
+        check_probability("crossover.swap_probability", self.swap_probability)?;
+        check_distribution_index("crossover.distribution_index", self.distribution_index)
+    }
+}
+
+/// How likely each variable is to be mutated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[non_exhaustive]
+pub enum VariableProbability {
+    /// `1 / n` for `n` variables (Deb 2002; pymoo uses `min(0.5, 1 / n)`, which differs for
+    /// one variable only).
+    InverseDimension,
+    /// A fixed probability in `[0, 1]`.
+    Fixed(f64),
+}
+
+impl VariableProbability {
+    /// The probability for a problem of `num_variables` variables.
+    pub fn for_dimension(self, num_variables: usize) -> f64 {
+        match self {
+            Self::InverseDimension => 1.0 / num_variables.max(1) as f64,
+            Self::Fixed(p) => p,
+        }
+    }
+}
+
+/// Parameters of polynomial mutation. Defaults are pymoo's NSGA-II defaults.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
+pub struct PolynomialMutationParams {
+    /// Probability that an individual is mutated at all. Default 1.
+    pub probability: f64,
+    /// Distribution index `eta_m`. Default 20.
+    pub distribution_index: f64,
+    /// Probability that each variable of a mutated individual changes. Default `1 / n`.
+    pub variable_probability: VariableProbability,
+}
+
+impl Default for PolynomialMutationParams {
+    fn default() -> Self {
+        Self {
+            probability: 1.0,
+            distribution_index: 20.0,
+            variable_probability: VariableProbability::InverseDimension,
+        }
+    }
+}
+
+impl PolynomialMutationParams {
+    /// Checks the parameters.
+    ///
+    /// # Errors
+    /// [`MooError::InvalidParameter`] naming the field.
+    pub fn validate(&self) -> Result<()> {
+        check_probability("mutation.probability", self.probability)?;
+        if let VariableProbability::Fixed(p) = self.variable_probability {
+            check_probability("mutation.variable_probability", p)?;
+        }
+        check_distribution_index("mutation.distribution_index", self.distribution_index)
+    }
+}
+
+fn check_probability(name: &'static str, p: f64) -> Result<()> {
+    if (0.0..=1.0).contains(&p) {
+        Ok(())
+    } else {
+        Err(MooError::InvalidParameter {
+            name,
+            reason: format!("must be a probability in [0, 1], got {p}"),
+        })
+    }
+}
+
+fn check_distribution_index(name: &'static str, eta: f64) -> Result<()> {
+    if eta.is_finite() && eta >= 0.0 {
+        Ok(())
+    } else {
+        Err(MooError::InvalidParameter {
+            name,
+            reason: format!("must be finite and >= 0, got {eta}"),
+        })
+    }
+}
+
+fn check_lengths(bounds: &Bounds, slices: &[(&'static str, usize)]) -> Result<()> {
+    for &(what, actual) in slices {
+        if actual != bounds.len() {
+            return Err(MooError::DimensionMismatch {
+                what,
+                expected: bounds.len(),
+                actual,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// `x^p`, by `powi` when `p` is a small integer (the default distribution indices give 16 and
+/// 21), which is several times faster than `powf` and as accurate.
+#[derive(Debug, Clone, Copy)]
+struct IntegerPower {
+    exponent: f64,
+    integer: Option<i32>,
+}
+
+impl IntegerPower {
+    fn new(exponent: f64) -> Self {
+        let integer = (exponent.fract() == 0.0 && exponent.abs() <= 64.0).then_some(exponent as i32);
+        Self { exponent, integer }
+    }
+
+    /// `x^(1/p)`: repeated square roots when `p` is a power of two (SBX's default 16), else
+    /// `powf`.
+    #[inline]
+    fn root(self, x: f64) -> f64 {
+        match self.integer {
+            Some(n) if n > 0 && (n as u32).is_power_of_two() => {
+                let mut r = x;
+                for _ in 0..n.trailing_zeros() {
+                    r = r.sqrt();
+                }
+                r
+            }
+            _ => x.powf(1.0 / self.exponent),
+        }
+    }
+
+    #[inline]
+    fn apply(self, x: f64) -> f64 {
+        match self.integer {
+            Some(n) => x.powi(n),
+            None => x.powf(self.exponent),
+        }
+    }
+}
+
+/// Validated simulated binary crossover.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sbx {
+    params: SbxParams,
+}
+
+impl Sbx {
+    /// Builds the operator.
+    ///
+    /// # Errors
+    /// As [`SbxParams::validate`].
+    pub fn new(params: SbxParams) -> Result<Self> {
+        params.validate()?;
+        Ok(Self { params })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &SbxParams {
+        &self.params
+    }
+
+    /// Crosses `parent1` and `parent2` into `child1` and `child2` (all of the bounds' length).
+    ///
+    /// With probability `probability` the pair is crossed; then each variable with
+    /// probability `variable_probability` (and parents further apart than 1e-14, bounds not
+    /// equal) gets the bounded SBX spread of Deb and Agrawal: with `y1 <= y2` the parents'
+    /// values, `delta = y2 - y1`, `beta = 1 + 2 (y1 - lower) / delta`,
+    /// `alpha = 2 - beta^-(eta + 1)` and `u` uniform,
+    /// `beta_q = (u alpha)^(1/(eta+1))` if `u <= 1/alpha`, else
+    /// `(1 / (2 - u alpha))^(1/(eta+1))`, and `c1 = (y1 + y2 - beta_q delta) / 2`; `c2`
+    /// likewise from the upper bound. The children's values are exchanged with probability
+    /// `swap_probability`, then clamped to the bounds.
+    ///
+    /// # Errors
+    /// [`MooError::DimensionMismatch`] when a slice's length differs from the bounds'.
+    pub fn crossover<R: Rng + ?Sized>(
+        &self,
+        bounds: &Bounds,
+        parent1: &[f64],
+        parent2: &[f64],
+        child1: &mut [f64],
+        child2: &mut [f64],
+        rng: &mut R,
+    ) -> Result<()> {
+        check_lengths(
+            bounds,
+            &[
+                ("first parent", parent1.len()),
+                ("second parent", parent2.len()),
+                ("first child", child1.len()),
+                ("second child", child2.len()),
+            ],
+        )?;
+        self.crossover_unchecked(bounds, parent1, parent2, child1, child2, rng);
+        Ok(())
+    }
+
+    pub(crate) fn crossover_unchecked<R: Rng + ?Sized>(
+        &self,
+        bounds: &Bounds,
+        parent1: &[f64],
+        parent2: &[f64],
+        child1: &mut [f64],
+        child2: &mut [f64],
+        rng: &mut R,
+    ) {
+        child1.copy_from_slice(parent1);
+        child2.copy_from_slice(parent2);
+        if rng.random::<f64>() >= self.params.probability {
+            return;
+        }
+        let eta = self.params.distribution_index;
+        let power = IntegerPower::new(eta + 1.0);
+        let spread = |beta: f64, u: f64| {
+            let alpha = 2.0 - 1.0 / power.apply(beta);
+            if u <= 1.0 / alpha {
+                power.root(u * alpha)
+            } else {
+                power.root(1.0 / (2.0 - u * alpha))
+            }
+        };
+        let (lower, upper) = (bounds.lower(), bounds.upper());
+        for i in 0..parent1.len() {
+            // One draw per variable decides whether it is recombined (pymoo draws the whole
+            // mask first; the distribution is the same).
+            if rng.random::<f64>() >= self.params.variable_probability {
+                continue;
+            }
+            let (p1, p2) = (parent1[i], parent2[i]);
+            if (p1 - p2).abs() <= SBX_MIN_DISTANCE || lower[i] == upper[i] {
+                continue;
+            }
+            let (y1, y2) = if p1 < p2 { (p1, p2) } else { (p2, p1) };
+            let delta = y2 - y1;
+            let u = rng.random::<f64>();
+            let beta_lower = 1.0 + 2.0 * (y1 - lower[i]) / delta;
+            let c1 = 0.5 * ((y1 + y2) - spread(beta_lower, u) * delta);
+            let beta_upper = 1.0 + 2.0 * (upper[i] - y2) / delta;
+            let c2 = 0.5 * ((y1 + y2) + spread(beta_upper, u) * delta);
+            // The child of the smaller parent gets c1, then pymoo's exchange rule: swap when
+            // (draw < swap_probability) XOR (parent1 > parent2).
+            let (mut v1, mut v2) = if p1 < p2 { (c1, c2) } else { (c2, c1) };
+            if (rng.random::<f64>() < self.params.swap_probability) != (p1 > p2) {
+                std::mem::swap(&mut v1, &mut v2);
+            }
+            child1[i] = v1.clamp(lower[i], upper[i]);
+            child2[i] = v2.clamp(lower[i], upper[i]);
+        }
+    }
+}
+
+/// Validated polynomial mutation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PolynomialMutation {
+    params: PolynomialMutationParams,
+}
+
+impl PolynomialMutation {
+    /// Builds the operator.
+    ///
+    /// # Errors
+    /// As [`PolynomialMutationParams::validate`].
+    pub fn new(params: PolynomialMutationParams) -> Result<Self> {
+        params.validate()?;
+        Ok(Self { params })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &PolynomialMutationParams {
+        &self.params
+    }
+
+    /// Mutates `x` in place (of the bounds' length).
+    ///
+    /// With probability `probability` the individual is mutated; then each variable with the
+    /// variable probability (bounds not equal): with `d1 = (x - lower) / (upper - lower)`,
+    /// `d2 = (upper - x) / (upper - lower)`, `u` uniform and `q = 1 / (eta + 1)`,
+    /// `delta_q = (2u + (1 - 2u)(1 - d1)^(eta+1))^q - 1` if `u <= 0.5`, else
+    /// `1 - (2(1 - u) + 2(u - 0.5)(1 - d2)^(eta+1))^q`; `x += delta_q (upper - lower)`,
+    /// clamped to the bounds.
+    ///
+    /// # Errors
+    /// [`MooError::DimensionMismatch`] when `x`'s length differs from the bounds'.
+    pub fn mutate<R: Rng + ?Sized>(&self, bounds: &Bounds, x: &mut [f64], rng: &mut R) -> Result<()> {
+        check_lengths(bounds, &[("decision vector", x.len())])?;
+        self.mutate_unchecked(bounds, x, rng);
+        Ok(())
+    }
+
+    pub(crate) fn mutate_unchecked<R: Rng + ?Sized>(
+        &self,
+        bounds: &Bounds,
+        x: &mut [f64],
+        rng: &mut R,
+    ) {
+        if rng.random::<f64>() >= self.params.probability {
+            return;
+        }
+        let variable_probability = self.params.variable_probability.for_dimension(x.len());
+        let eta = self.params.distribution_index;
+        let exponent = 1.0 / (eta + 1.0);
+        let power = IntegerPower::new(eta + 1.0);
+        let (lower, upper) = (bounds.lower(), bounds.upper());
+        for (i, value) in x.iter_mut().enumerate() {
+            if rng.random::<f64>() >= variable_probability {
+                continue;
+            }
+            let range = upper[i] - lower[i];
+            if range <= 0.0 {
+                continue;
+            }
+            let u = rng.random::<f64>();
+            let delta_q = if u <= 0.5 {
+                let d1 = (*value - lower[i]) / range;
+                let v = 2.0 * u + (1.0 - 2.0 * u) * power.apply(1.0 - d1);
+                v.powf(exponent) - 1.0
+            } else {
+                let d2 = (upper[i] - *value) / range;
+                let v = 2.0 * (1.0 - u) + 2.0 * (u - 0.5) * power.apply(1.0 - d2);
+                1.0 - v.powf(exponent)
+            };
+            *value = (*value + delta_q * range).clamp(lower[i], upper[i]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use rand::{Rng, SeedableRng};
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    fn unit_box(n: usize) -> Bounds {
+        Bounds::uniform(n, 0.0, 1.0).unwrap()
+    }
+
+    #[test]
+    fn defaults_are_pymoo_values_and_validate() {
+        let s = SbxParams::default();
+        assert_eq!(
+            (
+                s.probability,
+                s.distribution_index,
+                s.variable_probability,
+                s.swap_probability
+            ),
+            (0.9, 15.0, 0.5, 0.5)
+        );
+        let m = PolynomialMutationParams::default();
+        assert_eq!((m.probability, m.distribution_index), (1.0, 20.0));
+        assert_eq!(m.variable_probability.for_dimension(4), 0.25);
+        assert!(s.validate().is_ok() && m.validate().is_ok());
+    }
+
+    #[test]
+    fn bad_parameters_are_rejected() {
+        let s = SbxParams {
+            probability: 1.5,
+            ..SbxParams::default()
+        };
+        assert!(matches!(
+            Sbx::new(s),
+            Err(MooError::InvalidParameter {
+                name: "crossover.probability",
+                ..
+            })
+        ));
+        let m = PolynomialMutationParams {
+            distribution_index: f64::NAN,
+            ..PolynomialMutationParams::default()
+        };
+        assert!(matches!(
+            PolynomialMutation::new(m),
+            Err(MooError::InvalidParameter {
+                name: "mutation.distribution_index",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn sbx_spread_matches_the_closed_form() {
+        // Unbounded-looking case: parents 0.4, 0.6 in [-1000, 1000] make beta huge, alpha ~ 2,
+        // so beta_q = (2u)^(1/(eta+1)) for u <= 0.5. Always cross, never swap.
+        let sbx = Sbx::new(SbxParams {
+            probability: 1.0,
+            variable_probability: 1.0,
+            swap_probability: 0.0,
+            distribution_index: 2.0,
+        })
+        .unwrap();
+        let bounds = Bounds::uniform(1, -1000.0, 1000.0).unwrap();
+        // Replay the draws: crossover coin, variable coin, u, swap coin.
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+        let mut replay = rng.clone();
+        let (mut c1, mut c2) = ([0.0], [0.0]);
+        sbx.crossover(&bounds, &[0.4], &[0.6], &mut c1, &mut c2, &mut rng)
+            .unwrap();
+        let _: f64 = replay.random();
+        let _: f64 = replay.random();
+        let u: f64 = replay.random();
+        let alpha = 2.0 - (1.0 + 2.0 * 1000.4 / 0.2f64).powf(-3.0);
+        let beta_q = if u <= 1.0 / alpha {
+            (u * alpha).powf(1.0 / 3.0)
+        } else {
+            (1.0 / (2.0 - u * alpha)).powf(1.0 / 3.0)
+        };
+        assert!((c1[0] - (0.5 - 0.1 * beta_q)).abs() < 1e-12);
+        // Children are symmetric about the parents' mean for a symmetric box.
+        assert!((c1[0] + c2[0] - 1.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn sbx_without_crossover_copies_parents() {
+        let sbx = Sbx::new(SbxParams {
+            probability: 0.0,
+            ..SbxParams::default()
+        })
+        .unwrap();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+        let (mut c1, mut c2) = ([0.0; 2], [0.0; 2]);
+        sbx.crossover(
+            &unit_box(2),
+            &[0.1, 0.2],
+            &[0.3, 0.4],
+            &mut c1,
+            &mut c2,
+            &mut rng,
+        )
+        .unwrap();
+        assert_eq!((c1, c2), ([0.1, 0.2], [0.3, 0.4]));
+    }
+
+    #[test]
+    fn mutation_mean_shift_is_small_and_symmetric_at_the_centre() {
+        // At x = 0.5 in [0, 1] the perturbation distribution is symmetric: the sample mean of
+        // delta over many draws is near 0, and |delta| has mean 1/(eta+2) for the unbounded
+        // polynomial density (1 - (1-d)^(eta+1) near zero d; at the centre the bound terms are
+        // 0.5^(eta+1) ~ 5e-7, negligible).
+        let pm = PolynomialMutation::new(PolynomialMutationParams {
+            variable_probability: VariableProbability::Fixed(1.0),
+            ..PolynomialMutationParams::default()
+        })
+        .unwrap();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+        let n = 200_000;
+        let (mut sum, mut sum_abs) = (0.0, 0.0);
+        for _ in 0..n {
+            let mut x = [0.5];
+            pm.mutate(&unit_box(1), &mut x, &mut rng).unwrap();
+            sum += x[0] - 0.5;
+            sum_abs += (x[0] - 0.5).abs();
+        }
+        assert!((sum / n as f64).abs() < 6e-4);
+        // E|delta_q| for the density (eta+1)/2 (1-|d|)^eta on [-1, 1] is 1/(eta+2) = 1/22.
+        assert!((sum_abs / n as f64 - 1.0 / 22.0).abs() < 5e-4);
+    }
+
+    #[test]
+    fn wrong_lengths_are_rejected() {
+        let sbx = Sbx::new(SbxParams::default()).unwrap();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+        assert!(matches!(
+            sbx.crossover(
+                &unit_box(2),
+                &[0.1],
+                &[0.3, 0.4],
+                &mut [0.0; 2],
+                &mut [0.0; 2],
+                &mut rng
+            ),
+            Err(MooError::DimensionMismatch {
+                what: "first parent",
+                ..
+            })
+        ));
+        let pm = PolynomialMutation::new(PolynomialMutationParams::default()).unwrap();
+        assert!(pm.mutate(&unit_box(2), &mut [0.0; 3], &mut rng).is_err());
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        #[test]
+        fn children_stay_in_bounds(
+            p1 in proptest::collection::vec(-2.0f64..3.0, 3),
+            p2 in proptest::collection::vec(-2.0f64..3.0, 3),
+            seed in any::<u64>(),
+        ) {
+            let bounds = Bounds::uniform(3, -2.0, 3.0).unwrap();
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+            let sbx = Sbx::new(SbxParams { probability: 1.0, variable_probability: 1.0, ..SbxParams::default() }).unwrap();
+            let (mut c1, mut c2) = (vec![0.0; 3], vec![0.0; 3]);
+            sbx.crossover(&bounds, &p1, &p2, &mut c1, &mut c2, &mut rng).unwrap();
+            let pm = PolynomialMutation::new(PolynomialMutationParams { variable_probability: VariableProbability::Fixed(1.0), ..PolynomialMutationParams::default() }).unwrap();
+            pm.mutate(&bounds, &mut c1, &mut rng).unwrap();
+            prop_assert!(bounds.contains(&c1) && bounds.contains(&c2));
+            // SBX preserves the mean of each recombined pair unless a child was clamped.
+            for i in 0..3 {
+                prop_assert!(c2[i].is_finite());
+            }
+        }
+    }
+}

@@ -1,0 +1,539 @@
+//! [`Population`]: flat, contiguous storage of solutions (decision vectors, objectives,
+//! constraint values and total violations), shared by every algorithm of the crate.
+//!
+//! The storage is "structure of arrays": one `Vec<f64>` of `len * num_variables` values, one of
+//! `len * num_objectives`, one of `len * num_constraints` and one of `len` violations. Rows are
+//! addressed by index. Algorithms keep their populations between generations and reuse the
+//! buffers ([`Population::clear`], [`Population::resize`]), so the main loop allocates nothing.
+
+use crate::error::{MooError, Result};
+
+/// A set of solutions stored row by row in flat buffers.
+///
+/// Invariant: every buffer holds exactly `len` rows of its width. The violation of row `i` is
+/// the total violation of its constraint values ([`crate::total_violation`]) once the row has
+/// been evaluated; [`Population::push`] stores whatever violation it is given.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "RawPopulation", into = "RawPopulation")
+)]
+pub struct Population {
+    num_variables: usize,
+    num_objectives: usize,
+    num_constraints: usize,
+    len: usize,
+    variables: Vec<f64>,
+    objectives: Vec<f64>,
+    constraints: Vec<f64>,
+    violations: Vec<f64>,
+}
+
+#[cfg(feature = "serde")]
+#[derive(serde::Serialize, serde::Deserialize)]
+struct RawPopulation {
+    num_variables: usize,
+    num_objectives: usize,
+    num_constraints: usize,
+    variables: Vec<f64>,
+    objectives: Vec<f64>,
+    constraints: Vec<f64>,
+    violations: Vec<f64>,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<RawPopulation> for Population {
+    type Error = MooError;
+    fn try_from(raw: RawPopulation) -> Result<Self> {
+        let len = raw.violations.len();
+        let check = |what, width: usize, actual: usize| {
+            if width * len == actual {
+                Ok(())
+            } else {
+                Err(MooError::DimensionMismatch {
+                    what,
+                    expected: width * len,
+                    actual,
+                })
+            }
+        };
+        check("variables", raw.num_variables, raw.variables.len())?;
+        check("objectives", raw.num_objectives, raw.objectives.len())?;
+        check("constraints", raw.num_constraints, raw.constraints.len())?;
+        Ok(Self {
+            num_variables: raw.num_variables,
+            num_objectives: raw.num_objectives,
+            num_constraints: raw.num_constraints,
+            len,
+            variables: raw.variables,
+            objectives: raw.objectives,
+            constraints: raw.constraints,
+            violations: raw.violations,
+        })
+    }
+}
+
+#[cfg(feature = "serde")]
+impl From<Population> for RawPopulation {
+    fn from(p: Population) -> Self {
+        Self {
+            num_variables: p.num_variables,
+            num_objectives: p.num_objectives,
+            num_constraints: p.num_constraints,
+            variables: p.variables,
+            objectives: p.objectives,
+            constraints: p.constraints,
+            violations: p.violations,
+        }
+    }
+}
+
+/// A borrowed view of one row of a [`Population`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolutionRef<'a> {
+    /// The decision vector `x`.
+    pub variables: &'a [f64],
+    /// The objective values `f(x)` (minimised).
+    pub objectives: &'a [f64],
+    /// The constraint values: inequalities `g(x)` then equalities `h(x)`.
+    pub constraints: &'a [f64],
+    /// The total constraint violation (zero when feasible).
+    pub violation: f64,
+}
+
+impl SolutionRef<'_> {
+    /// Whether the solution satisfies every constraint (total violation zero).
+    pub fn is_feasible(&self) -> bool {
+        self.violation <= 0.0
+    }
+}
+
+impl Population {
+    /// An empty population for problems of the given dimensions.
+    pub fn new(num_variables: usize, num_objectives: usize, num_constraints: usize) -> Self {
+        Self::with_capacity(num_variables, num_objectives, num_constraints, 0)
+    }
+
+    /// An empty population with room for `capacity` rows before it reallocates.
+    pub fn with_capacity(
+        num_variables: usize,
+        num_objectives: usize,
+        num_constraints: usize,
+        capacity: usize,
+    ) -> Self {
+        Self {
+            num_variables,
+            num_objectives,
+            num_constraints,
+            len: 0,
+            variables: Vec::with_capacity(capacity * num_variables),
+            objectives: Vec::with_capacity(capacity * num_objectives),
+            constraints: Vec::with_capacity(capacity * num_constraints),
+            violations: Vec::with_capacity(capacity),
+        }
+    }
+
+    /// An empty population shaped for `problem`.
+    pub fn for_problem<P: crate::Problem + ?Sized>(problem: &P, capacity: usize) -> Self {
+        Self::with_capacity(
+            problem.num_variables(),
+            problem.num_objectives(),
+            problem.num_constraints(),
+            capacity,
+        )
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether the population has no rows.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Number of decision variables per row.
+    pub fn num_variables(&self) -> usize {
+        self.num_variables
+    }
+
+    /// Number of objectives per row.
+    pub fn num_objectives(&self) -> usize {
+        self.num_objectives
+    }
+
+    /// Number of constraint values per row.
+    pub fn num_constraints(&self) -> usize {
+        self.num_constraints
+    }
+
+    /// Decision vector of row `i`. Panics if `i >= len` (an index the caller controls).
+    pub fn variables(&self, i: usize) -> &[f64] {
+        &self.variables[i * self.num_variables..(i + 1) * self.num_variables]
+    }
+
+    /// Mutable decision vector of row `i` (for operators writing offspring in place).
+    pub fn variables_mut(&mut self, i: usize) -> &mut [f64] {
+        &mut self.variables[i * self.num_variables..(i + 1) * self.num_variables]
+    }
+
+    /// Objective vector of row `i`.
+    pub fn objectives(&self, i: usize) -> &[f64] {
+        &self.objectives[i * self.num_objectives..(i + 1) * self.num_objectives]
+    }
+
+    /// Constraint values of row `i`.
+    pub fn constraints(&self, i: usize) -> &[f64] {
+        &self.constraints[i * self.num_constraints..(i + 1) * self.num_constraints]
+    }
+
+    /// Total violation of row `i`.
+    pub fn violation(&self, i: usize) -> f64 {
+        self.violations[i]
+    }
+
+    /// Whether row `i` is feasible (total violation zero).
+    pub fn is_feasible(&self, i: usize) -> bool {
+        self.violations[i] <= 0.0
+    }
+
+    /// A borrowed view of row `i`.
+    pub fn get(&self, i: usize) -> SolutionRef<'_> {
+        SolutionRef {
+            variables: self.variables(i),
+            objectives: self.objectives(i),
+            constraints: self.constraints(i),
+            violation: self.violations[i],
+        }
+    }
+
+    /// Iterates over the rows in order.
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = SolutionRef<'_>> + '_ {
+        (0..self.len).map(move |i| self.get(i))
+    }
+
+    /// All decision vectors, row after row (`len * num_variables` values).
+    pub fn all_variables(&self) -> &[f64] {
+        &self.variables
+    }
+
+    /// All objective vectors, row after row (`len * num_objectives` values): the layout the
+    /// sorting and crowding routines take.
+    pub fn all_objectives(&self) -> &[f64] {
+        &self.objectives
+    }
+
+    /// All constraint values, row after row.
+    pub fn all_constraints(&self) -> &[f64] {
+        &self.constraints
+    }
+
+    /// All total violations, one per row.
+    pub fn violations(&self) -> &[f64] {
+        &self.violations
+    }
+
+    /// Number of feasible rows.
+    pub fn feasible_count(&self) -> usize {
+        self.violations.iter().filter(|&&v| v <= 0.0).count()
+    }
+
+    /// The smallest total violation over the rows (`None` when empty).
+    pub fn min_violation(&self) -> Option<f64> {
+        self.violations.iter().copied().reduce(f64::min)
+    }
+
+    /// Removes every row, keeping the buffers' capacity.
+    pub fn clear(&mut self) {
+        self.len = 0;
+        self.variables.clear();
+        self.objectives.clear();
+        self.constraints.clear();
+        self.violations.clear();
+    }
+
+    /// Keeps the first `len` rows (no effect if the population is not longer).
+    pub fn truncate(&mut self, len: usize) {
+        if len < self.len {
+            self.len = len;
+            self.variables.truncate(len * self.num_variables);
+            self.objectives.truncate(len * self.num_objectives);
+            self.constraints.truncate(len * self.num_constraints);
+            self.violations.truncate(len);
+        }
+    }
+
+    /// Grows or shrinks to `len` rows; new rows are zero-filled, to be written by an operator
+    /// ([`Population::variables_mut`]) and then evaluated.
+    pub fn resize(&mut self, len: usize) {
+        self.len = len;
+        self.variables.resize(len * self.num_variables, 0.0);
+        self.objectives.resize(len * self.num_objectives, 0.0);
+        self.constraints.resize(len * self.num_constraints, 0.0);
+        self.violations.resize(len, 0.0);
+    }
+
+    /// Appends a row.
+    ///
+    /// # Errors
+    /// [`MooError::DimensionMismatch`] when a slice has the wrong length.
+    pub fn push(
+        &mut self,
+        variables: &[f64],
+        objectives: &[f64],
+        constraints: &[f64],
+        violation: f64,
+    ) -> Result<()> {
+        let check = |what, expected: usize, actual: usize| {
+            if expected == actual {
+                Ok(())
+            } else {
+                Err(MooError::DimensionMismatch {
+                    what,
+                    expected,
+                    actual,
+                })
+            }
+        };
+        check("decision vector", self.num_variables, variables.len())?;
+        check("objective vector", self.num_objectives, objectives.len())?;
+        check("constraint vector", self.num_constraints, constraints.len())?;
+        self.push_unchecked(variables, objectives, constraints, violation);
+        Ok(())
+    }
+
+    /// Appends a row whose slices the crate has already checked.
+    pub(crate) fn push_unchecked(
+        &mut self,
+        variables: &[f64],
+        objectives: &[f64],
+        constraints: &[f64],
+        violation: f64,
+    ) {
+        self.variables.extend_from_slice(variables);
+        self.objectives.extend_from_slice(objectives);
+        self.constraints.extend_from_slice(constraints);
+        self.violations.push(violation);
+        self.len += 1;
+    }
+
+    /// Appends row `i` of `other`, which must have the same dimensions.
+    ///
+    /// # Errors
+    /// [`MooError::DimensionMismatch`] when the dimensions differ.
+    pub fn push_from(&mut self, other: &Population, i: usize) -> Result<()> {
+        self.check_same_shape(other)?;
+        self.push_row_of(other, i);
+        Ok(())
+    }
+
+    /// Appends every row of `other`, which must have the same dimensions.
+    ///
+    /// # Errors
+    /// [`MooError::DimensionMismatch`] when the dimensions differ.
+    pub fn extend_from(&mut self, other: &Population) -> Result<()> {
+        self.check_same_shape(other)?;
+        self.variables.extend_from_slice(&other.variables);
+        self.objectives.extend_from_slice(&other.objectives);
+        self.constraints.extend_from_slice(&other.constraints);
+        self.violations.extend_from_slice(&other.violations);
+        self.len += other.len;
+        Ok(())
+    }
+
+    /// A new population holding the given rows of `self`, in that order.
+    pub fn select(&self, indices: &[usize]) -> Population {
+        let mut out = Population::with_capacity(
+            self.num_variables,
+            self.num_objectives,
+            self.num_constraints,
+            indices.len(),
+        );
+        for &i in indices {
+            out.push_row_of(self, i);
+        }
+        out
+    }
+
+    /// Clears `self` and fills it with the given rows of `source` (same dimensions), reusing
+    /// `self`'s buffers.
+    pub(crate) fn assign_rows(&mut self, source: &Population, indices: &[usize]) {
+        self.clear();
+        for &i in indices {
+            self.push_row_of(source, i);
+        }
+    }
+
+    pub(crate) fn push_row_of(&mut self, other: &Population, i: usize) {
+        self.push_unchecked(
+            other.variables(i),
+            other.objectives(i),
+            other.constraints(i),
+            other.violations[i],
+        );
+    }
+
+    /// Keeps the rows for which `keep(i)` is true, in order, compacting in place.
+    pub fn retain(&mut self, mut keep: impl FnMut(usize) -> bool) {
+        let (nv, no, nc) = (
+            self.num_variables,
+            self.num_objectives,
+            self.num_constraints,
+        );
+        let mut kept = 0;
+        for i in 0..self.len {
+            if keep(i) {
+                if kept != i {
+                    self.variables.copy_within(i * nv..(i + 1) * nv, kept * nv);
+                    self.objectives.copy_within(i * no..(i + 1) * no, kept * no);
+                    self.constraints.copy_within(i * nc..(i + 1) * nc, kept * nc);
+                    self.violations[kept] = self.violations[i];
+                }
+                kept += 1;
+            }
+        }
+        self.truncate(kept);
+    }
+
+    pub(crate) fn check_same_shape(&self, other: &Population) -> Result<()> {
+        for (what, mine, theirs) in [
+            ("variables per row", self.num_variables, other.num_variables),
+            ("objectives per row", self.num_objectives, other.num_objectives),
+            (
+                "constraints per row",
+                self.num_constraints,
+                other.num_constraints,
+            ),
+        ] {
+            if mine != theirs {
+                return Err(MooError::DimensionMismatch {
+                    what,
+                    expected: mine,
+                    actual: theirs,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Mutable views of rows `start..start + count`, for the evaluation routines.
+    pub(crate) fn rows_mut(
+        &mut self,
+        start: usize,
+    ) -> (
+        &[f64],
+        &mut [f64],
+        &mut [f64],
+        &mut [f64],
+        (usize, usize, usize),
+    ) {
+        let (nv, no, nc) = (
+            self.num_variables,
+            self.num_objectives,
+            self.num_constraints,
+        );
+        (
+            &self.variables[start * nv..],
+            &mut self.objectives[start * no..],
+            &mut self.constraints[start * nc..],
+            &mut self.violations[start..],
+            (nv, no, nc),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Population {
+        let mut p = Population::new(2, 2, 1);
+        p.push(&[1.0, 2.0], &[3.0, 4.0], &[0.5], 0.5).unwrap();
+        p.push(&[5.0, 6.0], &[7.0, 8.0], &[-1.0], 0.0).unwrap();
+        p
+    }
+
+    #[test]
+    fn rows_are_addressed_by_index() {
+        let p = sample();
+        assert_eq!(p.len(), 2);
+        assert_eq!(p.variables(1), &[5.0, 6.0]);
+        assert_eq!(p.objectives(0), &[3.0, 4.0]);
+        assert_eq!(p.constraints(1), &[-1.0]);
+        assert!(!p.is_feasible(0) && p.is_feasible(1));
+        assert_eq!(p.feasible_count(), 1);
+        assert_eq!(p.min_violation(), Some(0.0));
+    }
+
+    #[test]
+    fn push_rejects_wrong_lengths() {
+        let mut p = Population::new(2, 2, 1);
+        assert_eq!(
+            p.push(&[1.0], &[3.0, 4.0], &[0.5], 0.5),
+            Err(MooError::DimensionMismatch {
+                what: "decision vector",
+                expected: 2,
+                actual: 1
+            })
+        );
+        assert!(p.is_empty());
+    }
+
+    #[test]
+    fn select_copies_rows_in_order() {
+        let p = sample();
+        let q = p.select(&[1, 0, 1]);
+        assert_eq!(q.len(), 3);
+        assert_eq!(q.objectives(0), &[7.0, 8.0]);
+        assert_eq!(q.objectives(1), &[3.0, 4.0]);
+    }
+
+    #[test]
+    fn extend_rejects_other_shapes() {
+        let mut p = sample();
+        let q = Population::new(3, 2, 1);
+        assert!(matches!(
+            p.extend_from(&q),
+            Err(MooError::DimensionMismatch { .. })
+        ));
+        let r = sample();
+        p.extend_from(&r).unwrap();
+        assert_eq!(p.len(), 4);
+        assert_eq!(p.variables(3), &[5.0, 6.0]);
+    }
+
+    #[test]
+    fn truncate_and_resize_keep_the_invariant() {
+        let mut p = sample();
+        p.truncate(1);
+        assert_eq!(p.len(), 1);
+        assert_eq!(p.all_objectives().len(), 2);
+        p.resize(3);
+        assert_eq!(p.all_variables().len(), 6);
+        assert_eq!(p.violations().len(), 3);
+    }
+
+    #[test]
+    fn retain_compacts_in_order() {
+        let mut p = sample();
+        p.extend_from(&sample()).unwrap();
+        p.retain(|i| i % 2 == 1);
+        assert_eq!(p.len(), 2);
+        assert_eq!(p.variables(0), &[5.0, 6.0]);
+        assert_eq!(p.variables(1), &[5.0, 6.0]);
+        assert_eq!(p.violations(), &[0.0, 0.0]);
+    }
+
+    #[cfg(feature = "serde")]
+    #[test]
+    fn serde_round_trip_and_validation() {
+        let p = sample();
+        let json = serde_json::to_string(&p).unwrap();
+        let back: Population = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, p);
+        let bad = json.replace("\"violations\":[0.5,0.0]", "\"violations\":[0.5]");
+        assert!(serde_json::from_str::<Population>(&bad).is_err());
+    }
+}

@@ -1,0 +1,519 @@
+//! Non-dominated sorting: the partition of a point set into Pareto fronts `F_1, F_2, ...`
+//! (Deb et al. 2002, Section III-A), plain or under Deb's constrained dominance.
+//!
+//! Points are given as one flat slice of `n * num_objectives` objective values, row after row
+//! (the layout of [`crate::Population::all_objectives`]). The rank of a point is the index of
+//! its front (0 for the non-dominated points).
+//!
+//! Algorithms (chosen automatically, same ranks):
+//! - two objectives: a sweep in lexicographic order with a binary search over the fronts'
+//!   last members, `O(N log N)` (Jensen 2003);
+//! - more objectives: the Efficient Non-dominated Sort with Sequential Search, ENS-SS
+//!   (Zhang, Tian, Cheng, Jin 2015): points in lexicographic order, each placed in the first
+//!   front none of whose members dominates it; `O(M N^2)` worst case, far less in practice;
+//! - [`naive_non_dominated_ranks`]: the textbook `O(M N^2)` definition, kept as the reference
+//!   the property tests compare against.
+//!
+//! Constrained sorting ranks feasible points first (their Pareto fronts), then infeasible points
+//! by increasing total violation; infeasible points of equal violation are Pareto-sorted among
+//! themselves. This is exactly the front structure of [`crate::dominance::constrained_compare`].
+
+use std::cmp::Ordering;
+
+use crate::dominance::{constrained_dominates, pareto_dominates};
+use crate::error::{MooError, Result};
+
+/// Reusable non-dominated sorter: keeps its buffers between calls, so sorting every
+/// generation allocates nothing once the buffers have grown.
+///
+/// ```
+/// use skyfront_moo::sorting::NonDominatedSorting;
+///
+/// // Four points with two objectives: (1,4), (2,2), (3,3), (4,1).
+/// let objectives = [1.0, 4.0, 2.0, 2.0, 3.0, 3.0, 4.0, 1.0];
+/// let mut sorting = NonDominatedSorting::new();
+/// sorting.sort(&objectives, 2)?;
+/// assert_eq!(sorting.ranks(), &[0, 0, 1, 0]);
+/// assert_eq!(sorting.num_fronts(), 2);
+/// assert_eq!(sorting.front(1), &[2]);
+/// # Ok::<(), skyfront_moo::MooError>(())
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct NonDominatedSorting {
+    ranks: Vec<usize>,
+    order: Vec<usize>,
+    front_starts: Vec<usize>,
+    work: Vec<usize>,
+    tails: Vec<usize>,
+    fronts: Vec<Vec<usize>>,
+    keyed: Vec<(u64, u64, usize)>,
+    tail_values: Vec<(f64, f64)>,
+}
+
+impl NonDominatedSorting {
+    /// An empty sorter.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Sorts `objectives` (`n` rows of `num_objectives` values) by Pareto dominance.
+    ///
+    /// # Errors
+    /// [`MooError::NoObjectives`], [`MooError::RaggedBuffer`] or [`MooError::NonFinite`].
+    pub fn sort(&mut self, objectives: &[f64], num_objectives: usize) -> Result<()> {
+        let n = check_points(objectives, num_objectives)?;
+        self.reset(n);
+        self.work.extend(0..n);
+        let mut work = std::mem::take(&mut self.work);
+        self.sort_subset(objectives, num_objectives, &mut work, 0);
+        self.work = work;
+        self.group_by_rank();
+        Ok(())
+    }
+
+    /// Sorts by Deb's constrained dominance, given each point's total violation.
+    ///
+    /// # Errors
+    /// As [`NonDominatedSorting::sort`], plus [`MooError::DimensionMismatch`] when
+    /// `violations` does not have one value per point and [`MooError::NonFinite`] for a NaN or
+    /// negative-infinite violation.
+    pub fn sort_constrained(
+        &mut self,
+        objectives: &[f64],
+        num_objectives: usize,
+        violations: &[f64],
+    ) -> Result<()> {
+        let n = check_points(objectives, num_objectives)?;
+        check_violations(violations, n)?;
+        self.reset(n);
+        let mut work = std::mem::take(&mut self.work);
+        work.extend((0..n).filter(|&i| violations[i] <= 0.0));
+        let mut next_rank = self.sort_subset(objectives, num_objectives, &mut work, 0);
+        work.clear();
+        work.extend((0..n).filter(|&i| violations[i] > 0.0));
+        work.sort_unstable_by(|&a, &b| violations[a].total_cmp(&violations[b]).then(a.cmp(&b)));
+        let mut start = 0;
+        while start < work.len() {
+            let level = violations[work[start]];
+            let mut end = start + 1;
+            while end < work.len() && violations[work[end]] == level {
+                end += 1;
+            }
+            next_rank = self.sort_subset(
+                objectives,
+                num_objectives,
+                &mut work[start..end],
+                next_rank,
+            );
+            start = end;
+        }
+        self.work = work;
+        self.group_by_rank();
+        Ok(())
+    }
+
+    /// Rank (front index, 0 = non-dominated) of every point.
+    pub fn ranks(&self) -> &[usize] {
+        &self.ranks
+    }
+
+    /// Number of fronts.
+    pub fn num_fronts(&self) -> usize {
+        self.front_starts.len().saturating_sub(1)
+    }
+
+    /// Indices of the points of front `k`, in increasing order. Panics if
+    /// `k >= num_fronts()`.
+    pub fn front(&self, k: usize) -> &[usize] {
+        &self.order[self.front_starts[k]..self.front_starts[k + 1]]
+    }
+
+    /// The fronts in order.
+    pub fn fronts(&self) -> impl ExactSizeIterator<Item = &[usize]> + '_ {
+        (0..self.num_fronts()).map(move |k| self.front(k))
+    }
+
+    fn reset(&mut self, n: usize) {
+        self.ranks.clear();
+        self.ranks.resize(n, 0);
+        self.order.clear();
+        self.front_starts.clear();
+        self.work.clear();
+    }
+
+    /// Ranks the points of `subset` among themselves, writing ranks `first_rank..`; returns
+    /// the first rank after the subset's fronts.
+    fn sort_subset(
+        &mut self,
+        objectives: &[f64],
+        m: usize,
+        subset: &mut [usize],
+        first_rank: usize,
+    ) -> usize {
+        if subset.is_empty() {
+            return first_rank;
+        }
+        let row = |i: usize| &objectives[i * m..(i + 1) * m];
+        // Lexicographic order: a point can only be dominated by points before it.
+        if m <= 2 {
+            // Sorting integer keys held next to the index is several times faster than
+            // comparing through the index (`total_order_key` orders as `f64::total_cmp`).
+            self.keyed.clear();
+            self.keyed.extend(subset.iter().map(|&i| {
+                let second = if m == 2 { objectives[2 * i + 1] } else { 0.0 };
+                (
+                    total_order_key(objectives[i * m]),
+                    total_order_key(second),
+                    i,
+                )
+            }));
+            self.keyed.sort_unstable();
+            for (slot, &(_, _, i)) in subset.iter_mut().zip(&self.keyed) {
+                *slot = i;
+            }
+        } else {
+            subset.sort_unstable_by(|&a, &b| lexicographic(row(a), row(b)));
+        }
+        if m <= 2 {
+            // Each front's last member has the smallest last objective of its front, and
+            // "front k's last member dominates p" is monotone in k, so binary search works.
+            // The tails' objective pairs are kept in `tail_values`; with lexicographic order
+            // `tail <= p`, "tail dominates p" is `tail_2 <= p_2` and `tail != p`.
+            self.tail_values.clear();
+            for &p in subset.iter() {
+                let point = (objectives[p * m], if m == 2 { objectives[p * m + 1] } else { 0.0 });
+                let k = self
+                    .tail_values
+                    .partition_point(|&tail| tail.1 <= point.1 && tail != point);
+                if k == self.tail_values.len() {
+                    self.tail_values.push(point);
+                } else {
+                    self.tail_values[k] = point;
+                }
+                self.ranks[p] = first_rank + k;
+            }
+            first_rank + self.tail_values.len()
+        } else {
+            // ENS-SS: scan the fronts in order; within a front, check the most recently added
+            // members first (they are the likeliest dominators).
+            let mut used = 0;
+            for &p in subset.iter() {
+                let x = row(p);
+                let k = (0..used)
+                    .find(|&k| {
+                        !self.fronts[k]
+                            .iter()
+                            .rev()
+                            .any(|&q| pareto_dominates(row(q), x))
+                    })
+                    .unwrap_or(used);
+                if k == used {
+                    if self.fronts.len() == used {
+                        self.fronts.push(Vec::new());
+                    }
+                    self.fronts[used].clear();
+                    used += 1;
+                }
+                self.fronts[k].push(p);
+                self.ranks[p] = first_rank + k;
+            }
+            first_rank + used
+        }
+    }
+
+    /// Fills `order` and `front_starts` from `ranks` (counting sort, indices increasing within
+    /// a front).
+    fn group_by_rank(&mut self) {
+        let num_fronts = self.ranks.iter().copied().max().map_or(0, |r| r + 1);
+        self.front_starts.resize(num_fronts + 1, 0);
+        for &r in &self.ranks {
+            self.front_starts[r + 1] += 1;
+        }
+        for k in 0..num_fronts {
+            self.front_starts[k + 1] += self.front_starts[k];
+        }
+        self.order.resize(self.ranks.len(), 0);
+        // Use `tails` as the running insertion cursor of each front.
+        self.tails.clear();
+        self.tails.extend_from_slice(&self.front_starts[..num_fronts]);
+        for (i, &r) in self.ranks.iter().enumerate() {
+            self.order[self.tails[r]] = i;
+            self.tails[r] += 1;
+        }
+    }
+}
+
+/// A `u64` whose unsigned order is the order of [`f64::total_cmp`] (flip all bits of
+/// negative values, the sign bit of positive ones).
+#[inline]
+pub(crate) fn total_order_key(x: f64) -> u64 {
+    let bits = x.to_bits();
+    if bits >> 63 == 1 {
+        !bits
+    } else {
+        bits | (1 << 63)
+    }
+}
+
+fn lexicographic(a: &[f64], b: &[f64]) -> Ordering {
+    for (x, y) in a.iter().zip(b) {
+        match x.total_cmp(y) {
+            Ordering::Equal => continue,
+            other => return other,
+        }
+    }
+    Ordering::Equal
+}
+
+/// Checks a flat objective buffer; returns the number of points.
+pub(crate) fn check_points(objectives: &[f64], num_objectives: usize) -> Result<usize> {
+    if num_objectives == 0 {
+        return Err(MooError::NoObjectives);
+    }
+    if objectives.len() % num_objectives != 0 {
+        return Err(MooError::RaggedBuffer {
+            what: "objective buffer",
+            len: objectives.len(),
+            width: num_objectives,
+        });
+    }
+    if let Some((index, &value)) = objectives.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(MooError::NonFinite {
+            what: "objective",
+            index,
+            value,
+        });
+    }
+    Ok(objectives.len() / num_objectives)
+}
+
+fn check_violations(violations: &[f64], n: usize) -> Result<()> {
+    if violations.len() != n {
+        return Err(MooError::DimensionMismatch {
+            what: "violations",
+            expected: n,
+            actual: violations.len(),
+        });
+    }
+    if let Some((index, &value)) = violations
+        .iter()
+        .enumerate()
+        .find(|(_, v)| v.is_nan() || **v == f64::NEG_INFINITY)
+    {
+        return Err(MooError::NonFinite {
+            what: "violation",
+            index,
+            value,
+        });
+    }
+    Ok(())
+}
+
+/// Pareto ranks of the points (convenience wrapper around [`NonDominatedSorting::sort`]).
+///
+/// # Errors
+/// As [`NonDominatedSorting::sort`].
+pub fn non_dominated_ranks(objectives: &[f64], num_objectives: usize) -> Result<Vec<usize>> {
+    let mut sorting = NonDominatedSorting::new();
+    sorting.sort(objectives, num_objectives)?;
+    Ok(sorting.ranks)
+}
+
+/// Indices of the non-dominated points (rank 0), in increasing order.
+///
+/// # Errors
+/// As [`NonDominatedSorting::sort`].
+pub fn non_dominated_indices(objectives: &[f64], num_objectives: usize) -> Result<Vec<usize>> {
+    let mut sorting = NonDominatedSorting::new();
+    sorting.sort(objectives, num_objectives)?;
+    Ok(if sorting.num_fronts() == 0 {
+        Vec::new()
+    } else {
+        sorting.front(0).to_vec()
+    })
+}
+
+/// The reference `O(M N^2)` sort straight from the definition: a point's rank is one more
+/// than the largest rank of the points dominating it (0 when none does). Slow; for tests.
+///
+/// # Errors
+/// As [`NonDominatedSorting::sort`].
+pub fn naive_non_dominated_ranks(objectives: &[f64], num_objectives: usize) -> Result<Vec<usize>> {
+    let n = check_points(objectives, num_objectives)?;
+    naive_ranks(n, |a, b| {
+        pareto_dominates(
+            &objectives[a * num_objectives..(a + 1) * num_objectives],
+            &objectives[b * num_objectives..(b + 1) * num_objectives],
+        )
+    })
+}
+
+/// The reference `O(M N^2)` sort under Deb's constrained dominance. Slow; for tests.
+///
+/// # Errors
+/// As [`NonDominatedSorting::sort_constrained`].
+pub fn naive_constrained_ranks(
+    objectives: &[f64],
+    num_objectives: usize,
+    violations: &[f64],
+) -> Result<Vec<usize>> {
+    let n = check_points(objectives, num_objectives)?;
+    check_violations(violations, n)?;
+    let row = |i: usize| &objectives[i * num_objectives..(i + 1) * num_objectives];
+    naive_ranks(n, |a, b| {
+        constrained_dominates(row(a), violations[a], row(b), violations[b])
+    })
+}
+
+fn naive_ranks(n: usize, dominates: impl Fn(usize, usize) -> bool) -> Result<Vec<usize>> {
+    // Peel fronts: the points dominated by no remaining point form the next front.
+    let mut ranks = vec![usize::MAX; n];
+    let mut remaining: Vec<usize> = (0..n).collect();
+    let mut rank = 0;
+    while !remaining.is_empty() {
+        let front: Vec<usize> = remaining
+            .iter()
+            .copied()
+            .filter(|&p| !remaining.iter().any(|&q| dominates(q, p)))
+            .collect();
+        for &p in &front {
+            ranks[p] = rank;
+        }
+        remaining.retain(|p| ranks[*p] == usize::MAX);
+        rank += 1;
+    }
+    Ok(ranks)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn hand_computed_three_objectives() {
+        // (0,0,0) dominates all; (1,2,3) and (3,2,1) are incomparable; (3,3,3) is dominated by
+        // both; (1,2,3) duplicated shares its rank.
+        let objectives = [
+            1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 3.0, 2.0, 1.0, 3.0, 3.0, 3.0, 1.0, 2.0, 3.0,
+        ];
+        let ranks = non_dominated_ranks(&objectives, 3).unwrap();
+        assert_eq!(ranks, vec![1, 0, 1, 2, 1]);
+    }
+
+    #[test]
+    fn constrained_puts_feasible_first_then_by_violation() {
+        // Point 0 infeasible but best objectives; 1 and 2 feasible; 3 and 4 share a violation.
+        let objectives = [0.0, 0.0, 1.0, 2.0, 2.0, 1.0, 5.0, 5.0, 4.0, 6.0];
+        let violations = [0.5, 0.0, 0.0, 0.1, 0.1];
+        let mut sorting = NonDominatedSorting::new();
+        sorting
+            .sort_constrained(&objectives, 2, &violations)
+            .unwrap();
+        assert_eq!(sorting.ranks(), &[2, 0, 0, 1, 1]);
+        assert_eq!(sorting.front(0), &[1, 2]);
+        assert_eq!(sorting.front(2), &[0]);
+    }
+
+    #[test]
+    fn total_order_key_orders_like_total_cmp() {
+        let values = [f64::NEG_INFINITY, -2.5, -0.0, 0.0, 1e-300, 3.0, f64::INFINITY];
+        for a in values {
+            for b in values {
+                assert_eq!(total_order_key(a).cmp(&total_order_key(b)), a.total_cmp(&b));
+            }
+        }
+    }
+
+    #[test]
+    fn empty_input_has_no_fronts() {
+        let mut sorting = NonDominatedSorting::new();
+        sorting.sort(&[], 2).unwrap();
+        assert_eq!(sorting.num_fronts(), 0);
+        assert!(sorting.ranks().is_empty());
+    }
+
+    #[test]
+    fn bad_input_is_rejected() {
+        assert_eq!(
+            non_dominated_ranks(&[1.0, 2.0, 3.0], 2),
+            Err(MooError::RaggedBuffer {
+                what: "objective buffer",
+                len: 3,
+                width: 2
+            })
+        );
+        assert_eq!(non_dominated_ranks(&[1.0], 0), Err(MooError::NoObjectives));
+        assert!(matches!(
+            non_dominated_ranks(&[1.0, f64::NAN], 2),
+            Err(MooError::NonFinite { index: 1, .. })
+        ));
+        let mut sorting = NonDominatedSorting::new();
+        assert!(matches!(
+            sorting.sort_constrained(&[1.0, 2.0], 2, &[0.0, 1.0]),
+            Err(MooError::DimensionMismatch { .. })
+        ));
+    }
+
+    fn points(max_objectives: usize) -> impl Strategy<Value = (usize, Vec<f64>)> {
+        (1..=max_objectives, 0usize..60).prop_flat_map(|(m, n)| {
+            // Small integer grid: many ties and duplicates, the hard cases.
+            (
+                Just(m),
+                proptest::collection::vec((0i32..6).prop_map(f64::from), n * m),
+            )
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        #[test]
+        fn fast_sort_equals_naive_sort((m, objectives) in points(6)) {
+            let fast = non_dominated_ranks(&objectives, m).unwrap();
+            let naive = naive_non_dominated_ranks(&objectives, m).unwrap();
+            prop_assert_eq!(fast, naive);
+        }
+
+        #[test]
+        fn continuous_two_objective_sort_equals_naive(
+            objectives in proptest::collection::vec(-1.0f64..1.0, 0..400)
+                .prop_map(|mut v| { v.truncate(v.len() / 2 * 2); v })
+        ) {
+            let fast = non_dominated_ranks(&objectives, 2).unwrap();
+            let naive = naive_non_dominated_ranks(&objectives, 2).unwrap();
+            prop_assert_eq!(fast, naive);
+        }
+
+        #[test]
+        fn constrained_sort_equals_naive(
+            (m, objectives) in points(4),
+            seeds in proptest::collection::vec(0u8..5, 60)
+        ) {
+            let n = objectives.len() / m;
+            let violations: Vec<f64> =
+                seeds[..n].iter().map(|&s| if s < 2 { 0.0 } else { f64::from(s) * 0.25 }).collect();
+            let mut sorting = NonDominatedSorting::new();
+            sorting.sort_constrained(&objectives, m, &violations).unwrap();
+            let naive = naive_constrained_ranks(&objectives, m, &violations).unwrap();
+            prop_assert_eq!(sorting.ranks(), naive.as_slice());
+        }
+
+        #[test]
+        fn fronts_partition_the_points((m, objectives) in points(3)) {
+            let mut sorting = NonDominatedSorting::new();
+            sorting.sort(&objectives, m).unwrap();
+            let n = objectives.len() / m;
+            let mut seen = vec![false; n];
+            for (k, front) in sorting.fronts().enumerate() {
+                prop_assert!(!front.is_empty());
+                for &i in front {
+                    prop_assert!(!seen[i]);
+                    seen[i] = true;
+                    prop_assert_eq!(sorting.ranks()[i], k);
+                }
+            }
+            prop_assert!(seen.iter().all(|&s| s));
+        }
+    }
+}

@@ -1,0 +1,274 @@
+//! The six constraint families of Section 3.2.2, as `g <= 0` values with graded violations.
+//!
+//! Every constraint of the paper is written as a value `g` that is `<= 0` when the constraint
+//! holds; its violation is `max(0, g)`, in the constraint's own unit (km or radians):
+//!
+//! | family | per | `g` | unit |
+//! |---|---|---|---|
+//! | [`ConstraintFamily::MaxLength`] | trajectory | `sum_i L_i - L_max` | km |
+//! | [`ConstraintFamily::MinSegmentLength`] | segment `i = 1..N+1` | `L_min - L_i` | km |
+//! | [`ConstraintFamily::MaxTurningAngle`] | node `i = 1..N` | `angle(a_i, a_{i+1}) - alpha_max` | rad |
+//! | [`ConstraintFamily::MaxClimbAngle`] | segment | `|h_i - h_{i-1}| - tan(theta_max) |a_i|` | km |
+//! | [`ConstraintFamily::MinAltitude`] | segment | `max_q (terrain(P_q) + h_min - h(P_q))` | km |
+//! | [`ConstraintFamily::ApproachAngle`] | last segment | angular distance outside `[phi_min, phi_max]` | rad |
+//!
+//! The turning angle is `atan2(|a_i x a_{i+1}|, a_i . a_{i+1})`, in `[0, pi]`; a segment whose
+//! horizontal projection has zero length counts as no turn (the notes' reading). The altitude
+//! check samples each segment at `k` equal parts, end points included (`k + 1` points per
+//! segment, `k (N + 1) + 1` distinct points in all), and reports the worst point of each
+//! segment. The approach angle `phi = atan2(y_{N+1} - y_N, x_{N+1} - x_N)` is compared with the
+//! window on the circle: `g = |wrap(phi - c)| - w` with `c` the centre and `w` the half-width of
+//! the window, which is `<= 0` exactly when `phi` is inside `[phi_min, phi_max]` (the paper's
+//! constraint) and otherwise the angle to the nearest edge of the window.
+//!
+//! For the optimiser the values are aggregated into one value per family (six values), so
+//! that the 161 altitude checks of the paper's scenario do not swamp the average violation of
+//! Section 5.1.1: when some constraint of the family is violated the aggregate is the sum of
+//! the family's violations (> 0); otherwise it is the largest `g` of the family (<= 0, the
+//! tightest margin). The aggregate is continuous, zero on the boundary, and positive exactly
+//! when the family is violated. The full list of values is the [`ConstraintReport`].
+
+use serde::Serialize;
+
+/// One of the six constraint families of Section 3.2.2 of the paper.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConstraintFamily {
+    /// (1) Maximum flight distance: `sum_i L_i <= L_max`.
+    MaxLength,
+    /// (3) Minimum trajectory segment: `L_i >= L_min` for every segment.
+    MinSegmentLength,
+    /// (2) Maximum turning angle between consecutive horizontal projections.
+    MaxTurningAngle,
+    /// (4) Maximum climb/dive angle: `|h_i - h_{i-1}| <= tan(theta_max) |a_i|`.
+    MaxClimbAngle,
+    /// (5) Minimum flight altitude above the terrain at `k` equal parts of every segment.
+    MinAltitude,
+    /// (6) Approach angle of the target within `[phi_min, phi_max]`.
+    ApproachAngle,
+}
+
+impl ConstraintFamily {
+    /// The six families in the order of the problem's constraint buffer.
+    pub const ALL: [ConstraintFamily; 6] = [
+        ConstraintFamily::MaxLength,
+        ConstraintFamily::MinSegmentLength,
+        ConstraintFamily::MaxTurningAngle,
+        ConstraintFamily::MaxClimbAngle,
+        ConstraintFamily::MinAltitude,
+        ConstraintFamily::ApproachAngle,
+    ];
+
+    /// The family's name, as in reports (`max_length`, `min_segment_length`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            ConstraintFamily::MaxLength => "max_length",
+            ConstraintFamily::MinSegmentLength => "min_segment_length",
+            ConstraintFamily::MaxTurningAngle => "max_turning_angle",
+            ConstraintFamily::MaxClimbAngle => "max_climb_angle",
+            ConstraintFamily::MinAltitude => "min_altitude",
+            ConstraintFamily::ApproachAngle => "approach_angle",
+        }
+    }
+
+    /// Position of the family in [`ConstraintFamily::ALL`] and in the problem's buffer.
+    pub fn index(self) -> usize {
+        match self {
+            ConstraintFamily::MaxLength => 0,
+            ConstraintFamily::MinSegmentLength => 1,
+            ConstraintFamily::MaxTurningAngle => 2,
+            ConstraintFamily::MaxClimbAngle => 3,
+            ConstraintFamily::MinAltitude => 4,
+            ConstraintFamily::ApproachAngle => 5,
+        }
+    }
+}
+
+/// One constraint value of a trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ConstraintEntry {
+    /// The family.
+    #[serde(rename = "name")]
+    pub family: ConstraintFamily,
+    /// The segment (1-based, segment `i` joins `P_{i-1}` and `P_i`) the value belongs to; for
+    /// the turning angle, the segment before the turn (node `i` between segments `i` and
+    /// `i + 1`); for the total length, 0 (the whole trajectory).
+    pub segment: usize,
+    /// The value `g` (`<= 0` when satisfied), in km or radians.
+    pub value: f64,
+    /// The violation `max(0, g)`.
+    pub violation: f64,
+}
+
+/// Every constraint value of a trajectory, in family order then segment order.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+#[serde(transparent)]
+pub struct ConstraintReport {
+    /// The entries.
+    pub entries: Vec<ConstraintEntry>,
+}
+
+impl ConstraintReport {
+    /// Whether every constraint holds.
+    pub fn is_feasible(&self) -> bool {
+        self.entries.iter().all(|e| e.violation == 0.0)
+    }
+
+    /// The violated entries.
+    pub fn violated(&self) -> impl Iterator<Item = &ConstraintEntry> {
+        self.entries.iter().filter(|e| e.violation > 0.0)
+    }
+
+    /// The six aggregated values, as the problem gives them to an optimiser.
+    pub fn aggregated(&self) -> [f64; 6] {
+        let mut aggregate = FamilyAggregate::default();
+        for entry in &self.entries {
+            aggregate.push(entry.family, entry.segment, entry.value);
+        }
+        aggregate.values()
+    }
+}
+
+/// Where the evaluation puts constraint values: an aggregate for optimisers, a full report
+/// for users. Generic so that the optimiser's path compiles to plain arithmetic.
+pub(crate) trait ConstraintSink {
+    /// Records value `g` of `family` at `segment`.
+    fn push(&mut self, family: ConstraintFamily, segment: usize, value: f64);
+}
+
+/// The per-family aggregate described in the module docs.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FamilyAggregate {
+    violation_sum: [f64; 6],
+    largest: [f64; 6],
+}
+
+impl Default for FamilyAggregate {
+    fn default() -> Self {
+        Self {
+            violation_sum: [0.0; 6],
+            largest: [f64::NEG_INFINITY; 6],
+        }
+    }
+}
+
+impl FamilyAggregate {
+    /// The six aggregated values: the sum of violations when positive, otherwise the largest
+    /// value (a family without entries, possible only for the turning angle with no
+    /// intermediate node, gives 0).
+    pub(crate) fn values(&self) -> [f64; 6] {
+        std::array::from_fn(|f| {
+            if self.violation_sum[f] > 0.0 {
+                self.violation_sum[f]
+            } else if self.largest[f] == f64::NEG_INFINITY {
+                0.0
+            } else {
+                self.largest[f]
+            }
+        })
+    }
+}
+
+impl ConstraintSink for FamilyAggregate {
+    #[inline(always)]
+    fn push(&mut self, family: ConstraintFamily, _segment: usize, value: f64) {
+        let f = family.index();
+        self.violation_sum[f] += value.max(0.0);
+        self.largest[f] = self.largest[f].max(value);
+    }
+}
+
+impl ConstraintSink for ConstraintReport {
+    fn push(&mut self, family: ConstraintFamily, segment: usize, value: f64) {
+        self.entries.push(ConstraintEntry {
+            family,
+            segment,
+            value,
+            violation: value.max(0.0),
+        });
+    }
+}
+
+/// The approach-angle value `|wrap(phi - c)| - w` for a window `[phi_min, phi_max]` with
+/// centre `c` and half-width `w`: `<= 0` inside the window, otherwise the angle to the nearest
+/// edge (see the module docs).
+#[inline]
+pub(crate) fn approach_angle_value(phi: f64, centre: f64, half_width: f64) -> f64 {
+    let mut offset = (phi - centre) % std::f64::consts::TAU;
+    if offset > std::f64::consts::PI {
+        offset -= std::f64::consts::TAU;
+    } else if offset < -std::f64::consts::PI {
+        offset += std::f64::consts::TAU;
+    }
+    offset.abs() - half_width
+}
+
+/// The turning angle in `[0, pi]` between two horizontal vectors; 0 when either has zero
+/// length (no turn).
+#[inline]
+pub(crate) fn turning_angle(ax: f64, ay: f64, bx: f64, by: f64) -> f64 {
+    let cross = ax * by - ay * bx;
+    let dot = ax * bx + ay * by;
+    if cross == 0.0 && dot == 0.0 {
+        0.0
+    } else {
+        cross.abs().atan2(dot)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_3, FRAC_PI_4, FRAC_PI_6, PI};
+
+    #[test]
+    fn turning_angle_of_known_vectors() {
+        assert_eq!(turning_angle(1.0, 0.0, 1.0, 0.0), 0.0);
+        assert!((turning_angle(1.0, 0.0, 0.0, 2.0) - FRAC_PI_2).abs() < 1e-15);
+        assert!((turning_angle(1.0, 0.0, -1.0, 1e-300) - PI).abs() < 1e-15);
+        assert!((turning_angle(1.0, 1.0, 0.0, -1.0) - 3.0 * FRAC_PI_4).abs() < 1e-15);
+        // A zero-length projection is no turn.
+        assert_eq!(turning_angle(0.0, 0.0, 1.0, 0.0), 0.0);
+    }
+
+    #[test]
+    fn approach_angle_inside_and_outside_the_window() {
+        let (centre, half) = ((FRAC_PI_6 + FRAC_PI_2) / 2.0, (FRAC_PI_2 - FRAC_PI_6) / 2.0);
+        // 45 degrees: inside, margin to the nearest edge is 15 degrees.
+        assert!((approach_angle_value(FRAC_PI_4, centre, half) + PI / 12.0).abs() < 1e-15);
+        // 0: 30 degrees below the window.
+        assert!((approach_angle_value(0.0, centre, half) - FRAC_PI_6).abs() < 1e-15);
+        // 180 degrees: 90 degrees above phi_max.
+        assert!((approach_angle_value(PI, centre, half) - FRAC_PI_2).abs() < 1e-15);
+        // -150 degrees: the nearest edge is phi_max = 90 degrees, 120 degrees away through 180.
+        assert!((approach_angle_value(-5.0 * FRAC_PI_6, centre, half) - 2.0 * FRAC_PI_3).abs() < 1e-14);
+        // On the edges: zero.
+        assert!(approach_angle_value(FRAC_PI_6, centre, half).abs() < 1e-15);
+        assert!(approach_angle_value(FRAC_PI_2, centre, half).abs() < 1e-15);
+    }
+
+    #[test]
+    fn aggregate_sums_violations_or_keeps_the_tightest_margin() {
+        let mut report = ConstraintReport::default();
+        report.push(ConstraintFamily::MinAltitude, 1, -0.3);
+        report.push(ConstraintFamily::MinAltitude, 2, 0.2);
+        report.push(ConstraintFamily::MinAltitude, 3, 0.5);
+        report.push(ConstraintFamily::MaxLength, 0, -4.0);
+        report.push(ConstraintFamily::MinSegmentLength, 1, -1.0);
+        report.push(ConstraintFamily::MinSegmentLength, 2, -0.25);
+        let aggregated = report.aggregated();
+        assert!((aggregated[ConstraintFamily::MinAltitude.index()] - 0.7).abs() < 1e-15);
+        assert_eq!(aggregated[ConstraintFamily::MaxLength.index()], -4.0);
+        assert_eq!(aggregated[ConstraintFamily::MinSegmentLength.index()], -0.25);
+        assert_eq!(aggregated[ConstraintFamily::ApproachAngle.index()], 0.0);
+        assert!(!report.is_feasible());
+        assert_eq!(report.violated().count(), 2);
+    }
+
+    #[test]
+    fn family_indices_follow_all() {
+        for (i, family) in ConstraintFamily::ALL.iter().enumerate() {
+            assert_eq!(family.index(), i);
+        }
+    }
+}

@@ -1,0 +1,267 @@
+//! The error type of skyfront-trajectory.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in skyfront-trajectory.
+///
+/// Scenario errors name the offending field with its path in the scenario file (for example
+/// `threats.radars[1].radius`), so that a user can find it; messages are lowercase.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum TrajectoryError {
+    /// A numeric field of a scenario or a parameter struct is out of its domain.
+    #[error("invalid {field} = {value}: {reason}")]
+    InvalidField {
+        /// The field's path in the scenario, e.g. `uav.min_segment_length`.
+        field: String,
+        /// The rejected value.
+        value: f64,
+        /// What the value must satisfy.
+        reason: String,
+    },
+    /// A choice of the scenario cannot be used (an option that contradicts another, an
+    /// objective listed twice).
+    #[error("invalid {field}: {reason}")]
+    InvalidOption {
+        /// The field's path.
+        field: String,
+        /// Why.
+        reason: String,
+    },
+    /// A count (number of nodes, sample points) is too small.
+    #[error("invalid {field} = {value}: must be at least {minimum}")]
+    InvalidCount {
+        /// The field's path.
+        field: String,
+        /// The rejected value.
+        value: usize,
+        /// The least accepted value.
+        minimum: usize,
+    },
+    /// A distribution of the scenario is rejected by skyfront-uncertain (for example a
+    /// negative sigma or `a >= b`).
+    #[error("invalid distribution {field}: {source}")]
+    InvalidDistribution {
+        /// The field's path.
+        field: String,
+        /// Why skyfront-uncertain rejected it.
+        #[source]
+        source: skyfront_uncertain::Error,
+    },
+    /// A distribution is valid but cannot be used where it stands (for example the lognormal
+    /// LOGN(12.31, 2.17) of Section 6 for the extra fuel, whose expected value is infinite).
+    #[error("unsupported distribution {field}: {reason}")]
+    UnsupportedDistribution {
+        /// The field's path.
+        field: String,
+        /// Why.
+        reason: String,
+    },
+    /// The start or target point lies outside the planning space.
+    #[error("{field} = ({x}, {y}, {h}) lies outside the planning space")]
+    PointOutsideSpace {
+        /// `start` or `target`.
+        field: &'static str,
+        /// x of the point.
+        x: f64,
+        /// y of the point.
+        y: f64,
+        /// Altitude of the point.
+        h: f64,
+    },
+    /// The start or target point lies below the terrain plus the minimum flight altitude.
+    #[error("{field} altitude {altitude} is below the terrain {terrain} plus h_min {min_altitude}")]
+    EndpointBelowTerrain {
+        /// `start` or `target`.
+        field: &'static str,
+        /// The point's altitude.
+        altitude: f64,
+        /// The terrain height below it.
+        terrain: f64,
+        /// The minimum flight altitude `h_min`.
+        min_altitude: f64,
+    },
+    /// `L_max` is below the straight-line distance from start to target: no trajectory is
+    /// feasible.
+    #[error("uav.max_length = {max_length} is below the straight-line distance {straight_line} from start to target")]
+    MaxLengthTooShort {
+        /// `L_max`.
+        max_length: f64,
+        /// The distance from start to target.
+        straight_line: f64,
+    },
+    /// The terrain grid does not cover the planning space.
+    #[error("the terrain extent [{x_min}, {x_max}] x [{y_min}, {y_max}] does not cover the planning space")]
+    TerrainDoesNotCoverSpace {
+        /// West edge of the terrain.
+        x_min: f64,
+        /// East edge of the terrain.
+        x_max: f64,
+        /// South edge of the terrain.
+        y_min: f64,
+        /// North edge of the terrain.
+        y_max: f64,
+    },
+    /// A scenario file could not be parsed (syntax, a wrong type or an unknown key: the message
+    /// names it).
+    #[error("cannot parse the {format} scenario: {message}")]
+    Parse {
+        /// `toml` or `json`.
+        format: &'static str,
+        /// The parser's message, naming the field.
+        message: String,
+    },
+    /// A scenario could not be written as TOML or JSON.
+    #[error("cannot serialise the scenario as {format}: {message}")]
+    Serialise {
+        /// `toml` or `json`.
+        format: &'static str,
+        /// The serialiser's message.
+        message: String,
+    },
+    /// A scenario file has an extension other than `.toml` or `.json`.
+    #[error("unknown scenario format for {path}: expected a .toml or .json file")]
+    UnknownFormat {
+        /// The file.
+        path: PathBuf,
+    },
+    /// Reading a file failed.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A decision vector or path has the wrong length.
+    #[error("{what} has length {actual}, expected {expected}")]
+    DimensionMismatch {
+        /// What had the wrong length.
+        what: &'static str,
+        /// The expected length.
+        expected: usize,
+        /// The length given.
+        actual: usize,
+    },
+    /// A path's first or last point is not the scenario's start or target.
+    #[error("the path's {which} point ({x}, {y}, {h}) is not the scenario's {which} ({expected_x}, {expected_y}, {expected_h})")]
+    EndpointMismatch {
+        /// `start` or `target`.
+        which: &'static str,
+        /// x of the path's point.
+        x: f64,
+        /// y of the path's point.
+        y: f64,
+        /// Altitude of the path's point.
+        h: f64,
+        /// x of the scenario's point.
+        expected_x: f64,
+        /// y of the scenario's point.
+        expected_y: f64,
+        /// Altitude of the scenario's point.
+        expected_h: f64,
+    },
+    /// A path point is NaN or infinite.
+    #[error("path point {index} = ({x}, {y}, {h}) is not finite")]
+    NonFinitePoint {
+        /// Index of the point (0 = start).
+        index: usize,
+        /// x.
+        x: f64,
+        /// y.
+        y: f64,
+        /// Altitude.
+        h: f64,
+    },
+    /// A decision-making routine got an empty front.
+    #[error("the front is empty")]
+    EmptyFront,
+    /// The members of a front do not all have the same number of objectives.
+    #[error("front member {member} has {actual} objectives, expected {expected}")]
+    RaggedFront {
+        /// Index of the member.
+        member: usize,
+        /// The number of objectives of the first member.
+        expected: usize,
+        /// This member's number.
+        actual: usize,
+    },
+    /// A front holds a NaN or infinite objective value.
+    #[error("front member {member} has the non-finite objective {objective} = {value}")]
+    NonFiniteFront {
+        /// Index of the member.
+        member: usize,
+        /// Index of the objective.
+        objective: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The weights of a weighted choice are invalid.
+    #[error("invalid weights: {reason}")]
+    InvalidWeights {
+        /// Why.
+        reason: String,
+    },
+    /// An objective index is beyond the number of objectives.
+    #[error("objective index {index} is out of range for {num_objectives} objectives")]
+    ObjectiveOutOfRange {
+        /// The index given.
+        index: usize,
+        /// The number of objectives.
+        num_objectives: usize,
+    },
+    /// A bound of a constrained choice is NaN.
+    #[error("the bound on objective {objective} is {value}")]
+    InvalidBound {
+        /// The objective.
+        objective: usize,
+        /// The bound.
+        value: f64,
+    },
+    /// An error of skyfront-uncertain outside a scenario field.
+    #[error(transparent)]
+    Uncertain(#[from] skyfront_uncertain::Error),
+    /// An error of skyfront-geometry (terrain files, lookups).
+    #[error(transparent)]
+    Geometry(#[from] skyfront_geometry::Error),
+    /// An error of skyfront-moo.
+    #[error(transparent)]
+    Moo(#[from] skyfront_moo::MooError),
+}
+
+/// Result alias of skyfront-trajectory.
+pub type Result<T, E = TrajectoryError> = std::result::Result<T, E>;
+
+impl From<TrajectoryError> for skyfront_moo::MooError {
+    /// Evaluation failures reach an optimiser as [`skyfront_moo::MooError::Evaluation`].
+    fn from(error: TrajectoryError) -> Self {
+        match error {
+            TrajectoryError::Moo(inner) => inner,
+            other => skyfront_moo::MooError::Evaluation {
+                message: other.to_string(),
+            },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn error_is_send_sync_static() {
+        fn assert_bounds<T: Send + Sync + 'static + std::error::Error>() {}
+        assert_bounds::<TrajectoryError>();
+    }
+
+    #[test]
+    fn messages_name_the_field() {
+        let e = TrajectoryError::InvalidCount {
+            field: "nodes".to_owned(),
+            value: 0,
+            minimum: 1,
+        };
+        assert_eq!(e.to_string(), "invalid nodes = 0: must be at least 1");
+    }
+}

@@ -1,0 +1,678 @@
+//! [`TrajectoryProblem`]: a validated scenario compiled for fast evaluation, and the
+//! skyfront-moo [`Problem`] it implements.
+//!
+//! # How an evaluation goes
+//!
+//! The decision vector is decoded into the points `P_0..P_{N+1}` (a thread-local scratch
+//! buffer, so nothing is allocated), then one pass over the `N + 1` segments computes:
+//!
+//! - the constraint values of Section 3.2.2 (see [`crate::constraint`]);
+//! - `sum_i L_i` and `sum_i H_i`, `H_i = (h_{i-1} + h_i) / 2`;
+//! - for every threat `j`, the coefficient
+//!   `A_j = K_j sum_i (1/n) sum_{k=1..n} w_j(max(d_j(P_{i,k}), d_floor))` over the `n` inner
+//!   equipartition points of each segment, with `w_j(d) = 1/d` (thunderstorm), `1/(2d)` (cloud,
+//!   option `1/d`) and `1/d^4` (radar).
+//!
+//! The criteria are then the monotone sums of skyfront-uncertain's fast path, with the Gram
+//! matrix of each precomputed once per scenario:
+//!
+//! ```text
+//! f1 = xi_fl * (sum L_i)  + xi'_fl * 1
+//! f2 = xi_hg * (sum H_i)  + xi'_hg * h_avg
+//! f3 = sum_j A_j g_j(xi_j),  g_j = max(x, 0) (thunderstorm, cloud),  max(x, 0)^4 (radar)
+//! ```
+//!
+//! All variables of one criterion sit at the same belief level (Theorem 1, every coefficient
+//! is non-negative), so `E f = sum_j A_j m_j` and `sigma f = sqrt(A^T G A)`: variances do not
+//! add.
+
+use std::cell::RefCell;
+
+use nalgebra::Point3;
+use serde::Serialize;
+use skyfront_geometry::{
+    ClearanceMethod, Cube, Cylinder, Equipartition, HeightGrid, HeightLookup, PointSource,
+    ThreatShape,
+};
+use skyfront_moo::{Bounds, Problem};
+use skyfront_uncertain::{MonotoneSum, Transform, Transformed};
+
+use crate::constraint::{
+    ConstraintFamily, ConstraintReport, ConstraintSink, FamilyAggregate, approach_angle_value,
+    turning_angle,
+};
+use crate::encoding::{CartesianNodes, Encoding};
+use crate::error::{Result, TrajectoryError};
+use crate::objective::{CriteriaMoments, Criterion, Objective};
+use crate::scenario::{AltitudeCheck, CloudTerm, RadarTerm, RadiusForm, Scenario};
+use crate::terrain::load_terrain;
+
+/// The UMOTP of a scenario, ready for an optimiser.
+///
+/// ```
+/// use skyfront_moo::Problem;
+/// use skyfront_trajectory::{Scenario, TrajectoryProblem};
+/// let problem = TrajectoryProblem::new(Scenario::paper())?;
+/// assert_eq!(problem.num_variables(), 45);
+/// assert_eq!(problem.num_objectives(), 6);
+/// assert_eq!(problem.num_constraints(), 6);
+/// # Ok::<(), skyfront_trajectory::TrajectoryError>(())
+/// ```
+#[derive(Debug)]
+pub struct TrajectoryProblem {
+    scenario: Scenario,
+    terrain: HeightGrid,
+    lookup: HeightLookup,
+    clearance: ClearanceMethod,
+    encoding: Box<dyn Encoding>,
+    mean_height: f64,
+    limits: Limits,
+    fuel: MonotoneSum,
+    concealment: MonotoneSum,
+    threat: MonotoneSum,
+    cylinders: Vec<(Cylinder, f64)>,
+    cubes: Vec<(Cube, f64)>,
+    radars: Vec<(PointSource, f64)>,
+    cloud_scale: f64,
+    parts: Equipartition,
+    distance_floor: f64,
+    objectives: Vec<Objective>,
+    needs_threat: bool,
+    name: String,
+}
+
+/// The constraint limits, precomputed.
+#[derive(Debug, Clone, Copy)]
+struct Limits {
+    max_length: f64,
+    min_segment_length: f64,
+    max_turning_angle: f64,
+    tan_climb: f64,
+    min_altitude: f64,
+    approach_centre: f64,
+    approach_half_width: f64,
+}
+
+/// Everything the model says about one trajectory.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Evaluation {
+    /// Expected values and standard deviations of f1, f2, f3.
+    pub moments: CriteriaMoments,
+    /// The problem's objective values, in the order of [`TrajectoryProblem::objectives`].
+    pub objectives: Vec<f64>,
+    /// Every constraint value, family by family, segment by segment.
+    pub constraints: ConstraintReport,
+    /// The six aggregated constraint values given to optimisers.
+    pub aggregated_constraints: [f64; 6],
+    /// Whether every constraint holds.
+    pub feasible: bool,
+    /// The total length `sum_i L_i`.
+    pub length: f64,
+    /// `sum_i H_i`, the concealment coefficient of `xi_hg`.
+    pub altitude_sum: f64,
+    /// The threat coefficients `A_j` (thunderstorms, then clouds, then radars).
+    pub threat_coefficients: Vec<f64>,
+}
+
+/// The sums one pass over the segments produces.
+struct PathSums {
+    length: f64,
+    altitude: f64,
+}
+
+/// Scratch buffers of one thread.
+#[derive(Default)]
+struct Scratch {
+    path: Vec<Point3<f64>>,
+    coefficients: Vec<f64>,
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+}
+
+impl TrajectoryProblem {
+    /// Validates the scenario, loads its terrain and precomputes the Gram matrices, with the
+    /// paper's encoding ([`CartesianNodes`]).
+    ///
+    /// # Errors
+    /// [`Scenario::validate`]'s errors; terrain loading errors; terrain checks
+    /// ([`TrajectoryError::TerrainDoesNotCoverSpace`], [`TrajectoryError::EndpointBelowTerrain`],
+    /// a negative mean terrain height); [`TrajectoryError::InvalidDistribution`] when a moment
+    /// of a transformed term cannot be computed.
+    pub fn new(scenario: Scenario) -> Result<Self> {
+        scenario.validate()?;
+        let encoding =
+            CartesianNodes::new(scenario.start, scenario.target, scenario.nodes, &scenario.space)?;
+        Self::with_encoding(scenario, Box::new(encoding))
+    }
+
+    /// As [`TrajectoryProblem::new`] with another decision encoding. The encoding must produce
+    /// trajectories with the scenario's number of nodes.
+    ///
+    /// # Errors
+    /// As [`TrajectoryProblem::new`]; [`TrajectoryError::DimensionMismatch`] when the encoding's
+    /// number of nodes differs from the scenario's.
+    pub fn with_encoding(scenario: Scenario, encoding: Box<dyn Encoding>) -> Result<Self> {
+        scenario.validate()?;
+        if encoding.num_nodes() != scenario.nodes {
+            return Err(TrajectoryError::DimensionMismatch {
+                what: "encoding's nodes",
+                expected: scenario.nodes,
+                actual: encoding.num_nodes(),
+            });
+        }
+        let terrain = load_terrain(&scenario)?;
+        let lookup = scenario.terrain.lookup();
+        let (min, max) = (terrain.min_corner(), terrain.max_corner());
+        let space = &scenario.space;
+        if min.x > space.x[0] || min.y > space.y[0] || max.x < space.x[1] || max.y < space.y[1] {
+            return Err(TrajectoryError::TerrainDoesNotCoverSpace {
+                x_min: min.x,
+                x_max: max.x,
+                y_min: min.y,
+                y_max: max.y,
+            });
+        }
+        let mean_height = terrain.mean_height();
+        if mean_height < 0.0 {
+            return Err(TrajectoryError::InvalidField {
+                field: "terrain".to_owned(),
+                value: mean_height,
+                reason: "the mean terrain height h_avg must be >= 0 (it is the coefficient of \
+                         xi'_hg, Theorem 1); shift the datum"
+                    .to_owned(),
+            });
+        }
+        let uav = &scenario.uav;
+        for (field, point) in [("start", &scenario.start), ("target", &scenario.target)] {
+            let ground = terrain.height_at(point.x, point.y, lookup)?;
+            if point.z < ground + uav.min_altitude {
+                return Err(TrajectoryError::EndpointBelowTerrain {
+                    field,
+                    altitude: point.z,
+                    terrain: ground,
+                    min_altitude: uav.min_altitude,
+                });
+            }
+        }
+        let [phi_min, phi_max] = uav.approach_angle;
+        let limits = Limits {
+            max_length: uav.max_length,
+            min_segment_length: uav.min_segment_length,
+            max_turning_angle: uav.max_turning_angle,
+            tan_climb: uav.max_climb_angle.tan(),
+            min_altitude: uav.min_altitude,
+            approach_centre: 0.5 * (phi_min + phi_max),
+            approach_half_width: 0.5 * (phi_max - phi_min),
+        };
+
+        let term = |field: &str, t: std::result::Result<Transformed, skyfront_uncertain::Error>| {
+            t.map_err(|source| TrajectoryError::InvalidDistribution {
+                field: field.to_owned(),
+                source,
+            })
+        };
+        let sum = |field: &str, terms: Vec<Transformed>| {
+            MonotoneSum::new(terms).map_err(|source| TrajectoryError::InvalidDistribution {
+                field: field.to_owned(),
+                source,
+            })
+        };
+        let fuel = sum(
+            "fuel",
+            vec![
+                Transformed::identity(scenario.fuel.per_length.clone()),
+                Transformed::identity(scenario.fuel.extra.clone()),
+            ],
+        )?;
+        let concealment = sum(
+            "concealment",
+            vec![
+                Transformed::identity(scenario.concealment.per_altitude.clone()),
+                Transformed::identity(scenario.concealment.per_mean_height.clone()),
+            ],
+        )?;
+        // g_j of the radius or side: max(x, 0) by default (PAPER-NOTES), x as written with the
+        // literal form; the radar's fourth power sits in g_j for K (xi/d)^4.
+        let readings = scenario.readings;
+        let linear = match readings.radius {
+            RadiusForm::Clamped => Transform::ClampedPower { exponent: 1.0 },
+            RadiusForm::Literal => Transform::Identity,
+        };
+        let radar_transform = match readings.radar_term {
+            RadarTerm::RatioFourthPower => Transform::ClampedPower { exponent: 4.0 },
+            RadarTerm::RadiusOverFourthPower => linear,
+        };
+        let threats = &scenario.threats;
+        let mut terms = Vec::with_capacity(threats.len());
+        for (j, t) in threats.thunderstorms.iter().enumerate() {
+            let field = format!("threats.thunderstorms[{j}].radius");
+            terms.push(term(&field, Transformed::new(t.radius.clone(), linear))?);
+        }
+        for (j, t) in threats.clouds.iter().enumerate() {
+            let field = format!("threats.clouds[{j}].side");
+            terms.push(term(&field, Transformed::new(t.side.clone(), linear))?);
+        }
+        for (j, t) in threats.radars.iter().enumerate() {
+            let field = format!("threats.radars[{j}].radius");
+            terms.push(term(&field, Transformed::new(t.radius.clone(), radar_transform))?);
+        }
+        let threat = sum("threats", terms)?;
+
+        let cylinders = threats
+            .thunderstorms
+            .iter()
+            .map(|t| Ok((Cylinder::new(t.centre)?, t.k)))
+            .collect::<Result<Vec<_>>>()?;
+        let cubes = threats
+            .clouds
+            .iter()
+            .map(|t| Ok((Cube::new(t.centre)?, t.k)))
+            .collect::<Result<Vec<_>>>()?;
+        let radars = threats
+            .radars
+            .iter()
+            .map(|t| Ok((PointSource::new(t.centre)?, t.k)))
+            .collect::<Result<Vec<_>>>()?;
+        let parts = Equipartition::new(scenario.sampling.threat_points_per_segment + 1)?;
+        let clearance = match scenario.sampling.altitude_check {
+            AltitudeCheck::Sampled => ClearanceMethod::Sampled {
+                parts: scenario.sampling.terrain_checks_per_segment,
+            },
+            AltitudeCheck::Exact => ClearanceMethod::Exact,
+        };
+        let objectives = scenario.objectives.objectives().to_vec();
+        let needs_threat = objectives
+            .iter()
+            .any(|o| o.criterion() == Criterion::Threat);
+        let name = if scenario.name.is_empty() {
+            "umotp".to_owned()
+        } else {
+            format!("umotp ({})", scenario.name)
+        };
+        Ok(Self {
+            cloud_scale: match readings.cloud_term {
+                CloudTerm::HalfSide => 0.5,
+                CloudTerm::Side => 1.0,
+            },
+            distance_floor: readings.distance_floor,
+            terrain,
+            lookup,
+            clearance,
+            encoding,
+            mean_height,
+            limits,
+            fuel,
+            concealment,
+            threat,
+            cylinders,
+            cubes,
+            radars,
+            parts,
+            objectives,
+            needs_threat,
+            name,
+            scenario,
+        })
+    }
+
+    /// The scenario this problem was built from.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The terrain grid, in the scenario's unit.
+    pub fn terrain(&self) -> &HeightGrid {
+        &self.terrain
+    }
+
+    /// The height lookup used for the altitude constraint.
+    pub fn lookup(&self) -> HeightLookup {
+        self.lookup
+    }
+
+    /// How the minimum-altitude constraint is checked along a segment.
+    pub fn clearance_method(&self) -> ClearanceMethod {
+        self.clearance
+    }
+
+    /// The decision encoding.
+    pub fn encoding(&self) -> &dyn Encoding {
+        self.encoding.as_ref()
+    }
+
+    /// The objectives, in the order of the objective buffer.
+    pub fn objectives(&self) -> &[Objective] {
+        &self.objectives
+    }
+
+    /// The number `N` of intermediate nodes.
+    pub fn num_nodes(&self) -> usize {
+        self.scenario.nodes
+    }
+
+    /// `h_avg`, the mean terrain height.
+    pub fn mean_height(&self) -> f64 {
+        self.mean_height
+    }
+
+    /// The precomputed monotone sum of a criterion (its means and Gram matrix).
+    pub fn criterion_sum(&self, criterion: Criterion) -> &MonotoneSum {
+        match criterion {
+            Criterion::Fuel => &self.fuel,
+            Criterion::Concealment => &self.concealment,
+            Criterion::Threat => &self.threat,
+        }
+    }
+
+    /// The trajectory `P_0..P_{N+1}` of a decision vector.
+    ///
+    /// # Errors
+    /// As [`Encoding::decode`].
+    pub fn path_of(&self, x: &[f64]) -> Result<Vec<Point3<f64>>> {
+        let mut path = vec![Point3::origin(); self.num_nodes() + 2];
+        self.encoding.decode(x, &mut path)?;
+        Ok(path)
+    }
+
+    /// The decision vector of a trajectory of `N + 2` points.
+    ///
+    /// # Errors
+    /// As [`Encoding::encode`].
+    pub fn decision_of(&self, path: &[Point3<f64>]) -> Result<Vec<f64>> {
+        let mut x = vec![0.0; self.encoding.bounds().len()];
+        self.encoding.encode(path, &mut x)?;
+        Ok(x)
+    }
+
+    /// The full evaluation of a decision vector.
+    ///
+    /// # Errors
+    /// As [`TrajectoryProblem::evaluate_path`].
+    pub fn evaluate_decision(&self, x: &[f64]) -> Result<Evaluation> {
+        self.evaluate_path(&self.path_of(x)?)
+    }
+
+    /// The full evaluation of a trajectory `P_0..P_{N+1}`: every criterion's moments, the
+    /// objective values and the per-constraint report. The path may have any number of points
+    /// (at least 2), but its ends must be the scenario's start and target (to 1e-9).
+    ///
+    /// # Errors
+    /// [`TrajectoryError::DimensionMismatch`] for fewer than 2 points,
+    /// [`TrajectoryError::NonFinitePoint`], [`TrajectoryError::EndpointMismatch`]; terrain
+    /// lookup errors for points outside the terrain.
+    pub fn evaluate_path(&self, path: &[Point3<f64>]) -> Result<Evaluation> {
+        if path.len() < 2 {
+            return Err(TrajectoryError::DimensionMismatch {
+                what: "path",
+                expected: self.num_nodes() + 2,
+                actual: path.len(),
+            });
+        }
+        for (index, p) in path.iter().enumerate() {
+            if !p.iter().all(|c| c.is_finite()) {
+                return Err(TrajectoryError::NonFinitePoint {
+                    index,
+                    x: p.x,
+                    y: p.y,
+                    h: p.z,
+                });
+            }
+        }
+        let ends = [
+            ("start", path[0], self.scenario.start),
+            ("target", path[path.len() - 1], self.scenario.target),
+        ];
+        for (which, found, expected) in ends {
+            if (found - expected).norm() > 1e-9 {
+                return Err(TrajectoryError::EndpointMismatch {
+                    which,
+                    x: found.x,
+                    y: found.y,
+                    h: found.z,
+                    expected_x: expected.x,
+                    expected_y: expected.y,
+                    expected_h: expected.z,
+                });
+            }
+        }
+        let mut report = ConstraintReport::default();
+        let mut coefficients = vec![0.0; self.threat.len()];
+        let sums = self.visit_path(path, &mut coefficients, true, &mut report)?;
+        // Family order, then segment order (the pass produces them segment by segment).
+        report.entries.sort_by_key(|e| (e.family.index(), e.segment));
+        let moments = self.criteria_moments(&sums, &coefficients)?;
+        let objectives = self.objectives.iter().map(|o| o.value(&moments)).collect();
+        Ok(Evaluation {
+            moments,
+            objectives,
+            aggregated_constraints: report.aggregated(),
+            feasible: report.is_feasible(),
+            constraints: report,
+            length: sums.length,
+            altitude_sum: sums.altitude,
+            threat_coefficients: coefficients,
+        })
+    }
+
+    /// The objectives and the six aggregated constraint values of a trajectory
+    /// `P_0..P_{N+1}`, into caller buffers (the optimiser's path, without allocation).
+    ///
+    /// # Errors
+    /// [`TrajectoryError::DimensionMismatch`] for wrong buffer lengths; terrain lookup errors;
+    /// invalid coefficients (a negative altitude sum from a path below altitude 0).
+    pub fn evaluate_path_into(
+        &self,
+        path: &[Point3<f64>],
+        objectives: &mut [f64],
+        constraints: &mut [f64],
+    ) -> Result<()> {
+        SCRATCH.with(|cell| match cell.try_borrow_mut() {
+            Ok(mut scratch) => {
+                let coefficients = &mut scratch.coefficients;
+                coefficients.clear();
+                coefficients.resize(self.threat.len(), 0.0);
+                self.evaluate_with(path, coefficients, objectives, constraints)
+            }
+            // Re-entrant use on one thread (not expected): fall back to a fresh buffer.
+            Err(_) => {
+                let mut coefficients = vec![0.0; self.threat.len()];
+                self.evaluate_with(path, &mut coefficients, objectives, constraints)
+            }
+        })
+    }
+
+    fn evaluate_with(
+        &self,
+        path: &[Point3<f64>],
+        coefficients: &mut [f64],
+        objectives: &mut [f64],
+        constraints: &mut [f64],
+    ) -> Result<()> {
+        if objectives.len() != self.objectives.len() {
+            return Err(TrajectoryError::DimensionMismatch {
+                what: "objective buffer",
+                expected: self.objectives.len(),
+                actual: objectives.len(),
+            });
+        }
+        if constraints.len() != ConstraintFamily::ALL.len() {
+            return Err(TrajectoryError::DimensionMismatch {
+                what: "constraint buffer",
+                expected: ConstraintFamily::ALL.len(),
+                actual: constraints.len(),
+            });
+        }
+        if path.len() < 2 {
+            return Err(TrajectoryError::DimensionMismatch {
+                what: "path",
+                expected: self.num_nodes() + 2,
+                actual: path.len(),
+            });
+        }
+        let mut aggregate = FamilyAggregate::default();
+        let sums = self.visit_path(path, coefficients, self.needs_threat, &mut aggregate)?;
+        constraints.copy_from_slice(&aggregate.values());
+        let moments = self.criteria_moments(&sums, coefficients)?;
+        for (slot, objective) in objectives.iter_mut().zip(&self.objectives) {
+            *slot = objective.value(&moments);
+        }
+        Ok(())
+    }
+
+    /// Moments of the three criteria from the path sums (fast path of skyfront-uncertain).
+    fn criteria_moments(&self, sums: &PathSums, coefficients: &[f64]) -> Result<CriteriaMoments> {
+        let fuel = self.fuel.moments(&[sums.length, 1.0], 0.0)?;
+        let concealment = self
+            .concealment
+            .moments(&[sums.altitude, self.mean_height], 0.0)?;
+        let threat = if self.needs_threat || coefficients.iter().any(|&a| a != 0.0) {
+            self.threat.moments(coefficients, 0.0)?
+        } else {
+            skyfront_uncertain::Moments::default()
+        };
+        let sd = |m: &skyfront_uncertain::Moments| m.variance.max(0.0).sqrt();
+        Ok(CriteriaMoments {
+            expected_value: [
+                fuel.expected_value,
+                concealment.expected_value,
+                threat.expected_value,
+            ],
+            standard_deviation: [sd(&fuel), sd(&concealment), sd(&threat)],
+        })
+    }
+
+    /// One pass over the segments: constraint values into `sink`, threat coefficients into
+    /// `coefficients` (when `threats` is set), and the length and altitude sums.
+    fn visit_path<S: ConstraintSink>(
+        &self,
+        path: &[Point3<f64>],
+        coefficients: &mut [f64],
+        threats: bool,
+        sink: &mut S,
+    ) -> Result<PathSums> {
+        let limits = &self.limits;
+        let mut length = 0.0;
+        let mut altitude = 0.0;
+        let mut previous_projection: Option<(f64, f64)> = None;
+        coefficients.iter_mut().for_each(|a| *a = 0.0);
+        for (i, pair) in path.windows(2).enumerate() {
+            let segment = i + 1;
+            let (from, to) = (&pair[0], &pair[1]);
+            let (dx, dy, dh) = (to.x - from.x, to.y - from.y, to.z - from.z);
+            let horizontal = dx.hypot(dy);
+            let segment_length = horizontal.hypot(dh);
+            length += segment_length;
+            altitude += 0.5 * (from.z + to.z);
+            sink.push(
+                ConstraintFamily::MinSegmentLength,
+                segment,
+                limits.min_segment_length - segment_length,
+            );
+            if let Some((px, py)) = previous_projection {
+                sink.push(
+                    ConstraintFamily::MaxTurningAngle,
+                    segment - 1,
+                    turning_angle(px, py, dx, dy) - limits.max_turning_angle,
+                );
+            }
+            previous_projection = Some((dx, dy));
+            sink.push(
+                ConstraintFamily::MaxClimbAngle,
+                segment,
+                dh.abs() - limits.tan_climb * horizontal,
+            );
+            let clearance =
+                self.terrain
+                    .segment_clearance(from, to, self.clearance, self.lookup)?;
+            sink.push(
+                ConstraintFamily::MinAltitude,
+                segment,
+                limits.min_altitude - clearance.minimum,
+            );
+            if threats {
+                self.accumulate_threats(from, to, coefficients);
+            }
+        }
+        sink.push(ConstraintFamily::MaxLength, 0, length - limits.max_length);
+        let last = path.len() - 1;
+        let (from, to) = (&path[last - 1], &path[last]);
+        let phi = (to.y - from.y).atan2(to.x - from.x);
+        sink.push(
+            ConstraintFamily::ApproachAngle,
+            last,
+            approach_angle_value(phi, limits.approach_centre, limits.approach_half_width),
+        );
+        Ok(PathSums { length, altitude })
+    }
+
+    /// Adds one segment's contribution `K_j (1/n) sum_k w_j(d)` to every threat coefficient.
+    #[inline]
+    fn accumulate_threats(&self, from: &Point3<f64>, to: &Point3<f64>, coefficients: &mut [f64]) {
+        let floor = self.distance_floor;
+        let weight = 1.0 / self.parts.inner_point_count() as f64;
+        let (storms, rest) = coefficients.split_at_mut(self.cylinders.len());
+        let (clouds, radars) = rest.split_at_mut(self.cubes.len());
+        for point in self.parts.points(from, to) {
+            for (a, (shape, k)) in storms.iter_mut().zip(&self.cylinders) {
+                *a += k * weight / shape.distance_to(&point).max(floor);
+            }
+            for (a, (shape, k)) in clouds.iter_mut().zip(&self.cubes) {
+                *a += k * weight / (self.cloud_scale * shape.distance_to(&point).max(floor));
+            }
+            for (a, (shape, k)) in radars.iter_mut().zip(&self.radars) {
+                // Both radar terms divide by d^4; they differ in g_j (see `with_encoding`).
+                let d = shape.distance_to(&point).max(floor);
+                let d2 = d * d;
+                *a += k * weight / (d2 * d2);
+            }
+        }
+    }
+}
+
+impl Problem for TrajectoryProblem {
+    fn bounds(&self) -> &Bounds {
+        self.encoding.bounds()
+    }
+
+    fn num_objectives(&self) -> usize {
+        self.objectives.len()
+    }
+
+    /// The six aggregated constraint families (see [`crate::constraint`]).
+    fn num_inequality_constraints(&self) -> usize {
+        ConstraintFamily::ALL.len()
+    }
+
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn evaluate(
+        &self,
+        x: &[f64],
+        objectives: &mut [f64],
+        constraints: &mut [f64],
+    ) -> skyfront_moo::Result<()> {
+        SCRATCH
+            .with(|cell| {
+                let mut owned;
+                let mut guard = cell.try_borrow_mut();
+                let scratch: &mut Scratch = match guard.as_deref_mut() {
+                    Ok(scratch) => scratch,
+                    Err(_) => {
+                        owned = Scratch::default();
+                        &mut owned
+                    }
+                };
+                scratch.path.resize(self.num_nodes() + 2, Point3::origin());
+                self.encoding.decode(x, &mut scratch.path)?;
+                scratch.coefficients.clear();
+                scratch.coefficients.resize(self.threat.len(), 0.0);
+                let Scratch { path, coefficients } = scratch;
+                self.evaluate_with(path, coefficients, objectives, constraints)
+            })
+            .map_err(Into::into)
+    }
+}

@@ -1,0 +1,870 @@
+//! Scenarios: the planning space, the terrain, the UAV, the uncertain parameters and the
+//! threats of one planning problem, as a TOML or JSON file describes them
+//! (`docs/scenario.md` documents every field).
+//!
+//! Every field is optional; a missing field takes the value of [`Scenario::paper`], the
+//! paper's scenario (Tables 2 and 3, Section 6). Inside a `[threats]` table a missing kind is an
+//! empty list, so a file that lists two thunderstorms has exactly those two threats. Unknown
+//! keys are errors. Bad values are typed errors naming the field ([`Scenario::validate`]);
+//! distributions are checked while they are parsed (a negative `sigma` or `a >= b` is a parse
+//! error at its line).
+
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_6, PI};
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Point2, Point3};
+use serde::{Deserialize, Serialize};
+use skyfront_geometry::{CellSampling, GridSpec, HeightLookup, LengthUnit, PeakTerrain};
+use skyfront_uncertain::{
+    Distribution, Exponential, Linear, Normal, UncertaintyDistribution,
+};
+
+use crate::error::{Result, TrajectoryError};
+use crate::objective::ObjectiveSet;
+
+/// One planning problem: everything the UMOTP of Section 3 needs.
+///
+/// ```
+/// use skyfront_trajectory::Scenario;
+/// let paper = Scenario::paper();
+/// let text = paper.to_toml_string()?;
+/// assert_eq!(Scenario::from_toml_str(&text)?, paper);
+/// let edited = Scenario::from_toml_str("nodes = 30\n[uav]\nmax_length = 250.0")?;
+/// assert_eq!((edited.nodes, edited.uav.max_length), (30, 250.0));
+/// # Ok::<(), skyfront_trajectory::TrajectoryError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scenario {
+    /// A free-form name for reports.
+    pub name: String,
+    /// The unit of every length of the scenario (coordinates, altitudes, lengths, radii,
+    /// distances). The paper works in kilometres; terrain files in another unit are converted.
+    pub unit: LengthUnit,
+    /// The planning space: the box the trajectory nodes live in.
+    pub space: PlanningSpace,
+    /// The terrain and its height lookup.
+    pub terrain: TerrainSource,
+    /// The start point `P_0 = (x, y, h)`.
+    pub start: Point3<f64>,
+    /// The target point `P_{N+1} = (x, y, h)`.
+    pub target: Point3<f64>,
+    /// The UAV's manoeuvrability limits (Table 2).
+    pub uav: UavLimits,
+    /// The number `N` of intermediate trajectory nodes (the decision vector has `3 N`
+    /// coordinates, the trajectory `N + 1` segments).
+    pub nodes: usize,
+    /// The uncertain fuel parameters of f1 (Section 3.3.1).
+    pub fuel: FuelModel,
+    /// The uncertain concealment parameters of f2 (Section 3.3.2).
+    pub concealment: ConcealmentModel,
+    /// The uncertain threats of f3 (Sections 3.2.1 and 3.3.3, Table 3).
+    #[serde(default = "Threats::paper")]
+    pub threats: Threats,
+    /// Sampling of the segments for the threat degree and the terrain check.
+    pub sampling: Sampling,
+    /// The readings of the paper's formulas where the text is ambiguous (PAPER-NOTES).
+    pub readings: Readings,
+    /// The deterministic model to minimise (default: the six objectives of the E-sigma model).
+    pub objectives: ObjectiveSet,
+    /// The directory that relative terrain paths start from (the scenario file's directory
+    /// when read with [`Scenario::from_path`]; the working directory otherwise).
+    #[serde(skip)]
+    pub base_dir: Option<PathBuf>,
+}
+
+impl Default for Scenario {
+    /// The paper's scenario, [`Scenario::paper`].
+    fn default() -> Self {
+        Self::paper()
+    }
+}
+
+/// The planning space `[x_min, x_max] x [y_min, y_max] x [h_min, h_max]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlanningSpace {
+    /// `[x_min, x_max]`.
+    pub x: [f64; 2],
+    /// `[y_min, y_max]`.
+    pub y: [f64; 2],
+    /// `[h_min, h_max]`, absolute altitudes. The lower end must be `>= 0`: the concealment
+    /// coefficient `sum_i H_i` must be non-negative for Theorem 1 to hold.
+    pub h: [f64; 2],
+}
+
+impl Default for PlanningSpace {
+    /// The paper's 100 km x 100 km x 7 km space.
+    fn default() -> Self {
+        Self {
+            x: [0.0, 100.0],
+            y: [0.0, 100.0],
+            h: [0.0, 7.0],
+        }
+    }
+}
+
+impl PlanningSpace {
+    /// Whether `point` lies in the closed box.
+    pub fn contains(&self, point: &Point3<f64>) -> bool {
+        let inside = |v: f64, [low, high]: [f64; 2]| v >= low && v <= high;
+        inside(point.x, self.x) && inside(point.y, self.y) && inside(point.z, self.h)
+    }
+}
+
+/// Where the terrain comes from, and how heights are read from it.
+///
+/// In a file, a table with a `source` key: `"peaks"`, `"random"`, `"file"` or `"inline"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "source", rename_all = "snake_case", deny_unknown_fields)]
+pub enum TerrainSource {
+    /// The built-in generator: Gaussian peaks over an undulating base
+    /// ([`PeakTerrain`]), rasterised on a grid. The paper's default terrain is one.
+    Peaks {
+        /// The height lookup (default: the cell's value, the paper's reading of Q).
+        #[serde(default)]
+        lookup: HeightLookup,
+        /// The grid the surface is rasterised on.
+        grid: GridSpec,
+        /// How a cell's value is taken from the surface (default: its highest point).
+        #[serde(default)]
+        sampling: CellSampling,
+        /// The analytic surface.
+        surface: PeakTerrain,
+    },
+    /// A random multi-peak terrain drawn from a seed.
+    Random {
+        /// The height lookup.
+        #[serde(default)]
+        lookup: HeightLookup,
+        /// The generator's parameters (grid included).
+        params: skyfront_geometry::RandomTerrainParams,
+        /// The seed of the generator (same seed, same terrain).
+        seed: u64,
+    },
+    /// An ESRI ASCII grid (`.asc`) or a GeoTIFF (`.tif`, `.tiff`) DEM, by path (relative to the
+    /// scenario file's directory).
+    File {
+        /// The height lookup (bilinear is the natural choice for DEM point samples).
+        #[serde(default)]
+        lookup: HeightLookup,
+        /// The file.
+        path: PathBuf,
+        /// The unit of the file's coordinates and heights (converted to the scenario's unit).
+        #[serde(default)]
+        unit: LengthUnit,
+    },
+    /// A grid given in the scenario itself.
+    Inline {
+        /// The height lookup.
+        #[serde(default)]
+        lookup: HeightLookup,
+        /// The grid's geometry.
+        grid: GridSpec,
+        /// `columns x rows` heights, row-major, the southern row first.
+        heights: Vec<f64>,
+    },
+}
+
+impl Default for TerrainSource {
+    /// The paper scenario's terrain ([`PeakTerrain::paper`] on the 500 x 500 grid of
+    /// 0.2 km cells, each cell its highest point, cell lookup).
+    fn default() -> Self {
+        TerrainSource::Peaks {
+            lookup: HeightLookup::Cell,
+            grid: GridSpec::default(),
+            sampling: CellSampling::Maximum,
+            surface: PeakTerrain::paper(),
+        }
+    }
+}
+
+impl TerrainSource {
+    /// The height lookup of this terrain.
+    pub fn lookup(&self) -> HeightLookup {
+        match self {
+            TerrainSource::Peaks { lookup, .. }
+            | TerrainSource::Random { lookup, .. }
+            | TerrainSource::File { lookup, .. }
+            | TerrainSource::Inline { lookup, .. } => *lookup,
+        }
+    }
+}
+
+/// The UAV's manoeuvrability (Table 2 of the paper). Lengths in the scenario's unit, angles in
+/// radians.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct UavLimits {
+    /// `L_max`, the maximum trajectory length (212.13 km).
+    pub max_length: f64,
+    /// `L_min`, the shortest segment (1.5 km).
+    pub min_segment_length: f64,
+    /// `alpha_max`, the maximum turning angle (2 pi / 3).
+    pub max_turning_angle: f64,
+    /// `theta_max`, the maximum climb/dive angle (pi / 9).
+    pub max_climb_angle: f64,
+    /// `h_min`, the minimum flight altitude above the terrain (50 m = 0.05 km).
+    pub min_altitude: f64,
+    /// `[phi_min, phi_max]`, the window of the target approach angle ([pi / 6, pi / 2]).
+    pub approach_angle: [f64; 2],
+}
+
+impl Default for UavLimits {
+    /// Table 2 of the paper.
+    fn default() -> Self {
+        Self {
+            max_length: 212.13,
+            min_segment_length: 1.5,
+            max_turning_angle: 2.0 * PI / 3.0,
+            max_climb_angle: PI / 9.0,
+            min_altitude: 0.05,
+            approach_angle: [FRAC_PI_6, FRAC_PI_2],
+        }
+    }
+}
+
+/// The uncertain parameters of the fuel consumption
+/// `f1 = xi_fl * sum_i L_i + xi'_fl` (Section 3.3.1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FuelModel {
+    /// `xi_fl`, the fuel per unit length: linear L(4.36, 7.59).
+    pub per_length: Distribution,
+    /// `xi'_fl`, the extra fuel of other uncertain factors, added once: normal N(12.31, 2.17).
+    /// Section 6 calls it lognormal, but LOGN(12.31, 2.17) has an infinite expected value;
+    /// Sections 3.3.1 and 4 use the normal (PAPER-NOTES). A lognormal whose moments are
+    /// infinite is rejected.
+    pub extra: Distribution,
+}
+
+impl Default for FuelModel {
+    /// Section 6 of the paper (with the normal extra fuel of Sections 3.3.1 and 4).
+    fn default() -> Self {
+        Self {
+            per_length: paper_linear(4.36, 7.59),
+            extra: paper_normal(12.31, 2.17),
+        }
+    }
+}
+
+/// The uncertain parameters of the concealment
+/// `f2 = xi_hg * sum_i H_i + xi'_hg * h_avg` (Section 3.3.2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ConcealmentModel {
+    /// `xi_hg`, the concealment cost per unit of mean segment altitude: normal N(5.32, 2.13).
+    pub per_altitude: Distribution,
+    /// `xi'_hg`, the cost per unit of the planning space's mean terrain height `h_avg`:
+    /// exponential E(0.27).
+    pub per_mean_height: Distribution,
+}
+
+impl Default for ConcealmentModel {
+    /// Section 6 of the paper.
+    fn default() -> Self {
+        Self {
+            per_altitude: paper_normal(5.32, 2.13),
+            per_mean_height: paper_exponential(0.27),
+        }
+    }
+}
+
+/// A thunderstorm or hail area: a vertical cylinder with an uncertain radius.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThunderstormThreat {
+    /// A name for reports.
+    #[serde(default)]
+    pub name: String,
+    /// The axis `(x_th, y_th)`.
+    pub centre: Point2<f64>,
+    /// `xi_th`, the uncertain radius.
+    pub radius: Distribution,
+    /// `K_th`, the threat parameter (the "Parameters" column of Table 3).
+    pub k: f64,
+}
+
+/// A fog or cloud area: an axis-aligned cube with an uncertain side length.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CloudThreat {
+    /// A name for reports.
+    #[serde(default)]
+    pub name: String,
+    /// The centre `(x_cl, y_cl, h_cl)`.
+    pub centre: Point3<f64>,
+    /// `xi_cl`, the uncertain side length.
+    pub side: Distribution,
+    /// `K_cl`, the threat parameter.
+    pub k: f64,
+}
+
+/// A radar: a point source with an uncertain threat radius.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RadarThreat {
+    /// A name for reports.
+    #[serde(default)]
+    pub name: String,
+    /// The position `(x_rd, y_rd, h_rd)`.
+    pub centre: Point3<f64>,
+    /// `xi_rd`, the uncertain radius.
+    pub radius: Distribution,
+    /// `K_rd`, the threat parameter.
+    pub k: f64,
+}
+
+/// The threats of a scenario, any number of each kind.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Threats {
+    /// Thunderstorm and hail areas.
+    #[serde(default)]
+    pub thunderstorms: Vec<ThunderstormThreat>,
+    /// Fog and cloud areas.
+    #[serde(default)]
+    pub clouds: Vec<CloudThreat>,
+    /// Radars.
+    #[serde(default)]
+    pub radars: Vec<RadarThreat>,
+}
+
+impl Threats {
+    /// The threats of Table 3 and Section 6, with radar II's mean radius 7.54 of Section 6
+    /// (Table 3 prints 7.45, a digit swap; PAPER-NOTES).
+    pub fn paper() -> Self {
+        let storm = |name: &str, x, y, e, sigma, k| ThunderstormThreat {
+            name: name.to_owned(),
+            centre: Point2::new(x, y),
+            radius: paper_normal(e, sigma),
+            k,
+        };
+        let cloud = |name: &str, x, y, h, a, b, k| CloudThreat {
+            name: name.to_owned(),
+            centre: Point3::new(x, y, h),
+            side: paper_linear(a, b),
+            k,
+        };
+        let radar = |name: &str, x, y, h, e, sigma, k| RadarThreat {
+            name: name.to_owned(),
+            centre: Point3::new(x, y, h),
+            radius: paper_normal(e, sigma),
+            k,
+        };
+        Self {
+            thunderstorms: vec![
+                storm("thunderstorm I", 65.13, 22.19, 5.98, 2.29, 1.28),
+                storm("thunderstorm II", 69.85, 76.07, 4.02, 1.59, 0.98),
+            ],
+            clouds: vec![
+                cloud("cloud I", 46.04, 53.06, 6.36, 6.86, 9.48, 1.19),
+                cloud("cloud II", 16.70, 89.69, 5.34, 5.42, 8.22, 1.02),
+            ],
+            radars: vec![
+                radar("radar I", 28.31, 16.25, 6.63, 4.39, 1.23, 0.94),
+                radar("radar II", 83.06, 45.41, 8.46, 7.54, 2.03, 1.12),
+            ],
+        }
+    }
+
+    /// The total number of threats.
+    pub fn len(&self) -> usize {
+        self.thunderstorms.len() + self.clouds.len() + self.radars.len()
+    }
+
+    /// Whether there is no threat at all (f3 is then identically 0).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// How segments are sampled.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Sampling {
+    /// The number of inner points per segment at which threats are evaluated and averaged
+    /// (the paper cuts each segment into 6 equal parts and uses the 5 inner points: 5).
+    pub threat_points_per_segment: usize,
+    /// `k`, the number of equal parts of each segment at whose end points the minimum altitude
+    /// is checked, segment ends included (10).
+    pub terrain_checks_per_segment: usize,
+    /// How the minimum altitude is checked: at the `k + 1` sample points (the paper's) or
+    /// exactly over every terrain cell the segment crosses.
+    pub altitude_check: AltitudeCheck,
+}
+
+/// How the minimum-altitude constraint is checked along a segment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AltitudeCheck {
+    /// At the end points of `k` equal parts (Section 3.2.2 (5)). The default.
+    #[default]
+    Sampled,
+    /// Exactly, over every grid cell the segment's ground projection crosses (beyond the
+    /// paper: a sampled check can miss a narrow peak between two samples).
+    Exact,
+}
+
+impl Default for Sampling {
+    /// 5 threat points and 10 terrain parts per segment.
+    fn default() -> Self {
+        Self {
+            threat_points_per_segment: 5,
+            terrain_checks_per_segment: 10,
+            altitude_check: AltitudeCheck::Sampled,
+        }
+    }
+}
+
+/// The fog/cloud threat term (PAPER-NOTES, Section 3.3.3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CloudTerm {
+    /// `K xi / (2 d)`: Section 3.3.3's formula; the threat is worth exactly `K` on the cube's
+    /// boundary (`d = xi / 2`). The default.
+    #[default]
+    HalfSide,
+    /// `K xi / d`: Section 4's formulas, which drop the 2.
+    Side,
+}
+
+/// The radar threat term (PAPER-NOTES, Section 3.3.3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RadarTerm {
+    /// `K (xi / d)^4`, the radar equation's fourth power of the radius ratio. The default.
+    #[default]
+    RatioFourthPower,
+    /// `K xi / d^4`.
+    RadiusOverFourthPower,
+}
+
+/// How an uncertain radius or side enters the threat terms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RadiusForm {
+    /// `max(xi, 0)`: a radius cannot be negative, and `x^4` is monotone only on `x >= 0`, so
+    /// Theorem 1 holds. The default (the effect on `E f3` is below 0.1 %).
+    #[default]
+    Clamped,
+    /// `xi` as written. Available for the linear terms (thunderstorm, cloud, and radar with
+    /// [`RadarTerm::RadiusOverFourthPower`]); `xi^4` of an unclamped radius is not a monotone
+    /// function, so [`RadarTerm::RatioFourthPower`] with this form is rejected.
+    Literal,
+}
+
+/// The readings of the paper's formulas that have an option, with PAPER-NOTES' defaults.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Readings {
+    /// The cloud term.
+    pub cloud_term: CloudTerm,
+    /// The radar term.
+    pub radar_term: RadarTerm,
+    /// The radius clamp.
+    pub radius: RadiusForm,
+    /// The floor on every threat distance, in the scenario's unit (1e-3 km): a point on a
+    /// threat's centre gives a large finite value, never an infinity.
+    pub distance_floor: f64,
+}
+
+impl Default for Readings {
+    /// PAPER-NOTES' defaults.
+    fn default() -> Self {
+        Self {
+            cloud_term: CloudTerm::HalfSide,
+            radar_term: RadarTerm::RatioFourthPower,
+            radius: RadiusForm::Clamped,
+            distance_floor: 1e-3,
+        }
+    }
+}
+
+// The paper's parameters are valid constants, not user input: a failure here is a bug in this
+// file, caught by the tests of `Scenario::paper`.
+#[allow(clippy::expect_used)]
+fn paper_normal(e: f64, sigma: f64) -> Distribution {
+    Normal::new(e, sigma)
+        .expect("the paper's normal parameters are valid")
+        .into()
+}
+
+#[allow(clippy::expect_used)]
+fn paper_linear(a: f64, b: f64) -> Distribution {
+    Linear::new(a, b)
+        .expect("the paper's linear parameters are valid")
+        .into()
+}
+
+#[allow(clippy::expect_used)]
+fn paper_exponential(lambda: f64) -> Distribution {
+    Exponential::new(lambda)
+        .expect("the paper's exponential parameter is valid")
+        .into()
+}
+
+impl Scenario {
+    /// The paper's scenario: Table 2 (UAV limits), Table 3 and Section 6 (threats, uncertain
+    /// parameters), N = 15, with the project's readings of what the paper leaves out
+    /// (PAPER-NOTES): start (0, 0, 0.5) and target (100, 100, 0.5) km, our synthetic terrain
+    /// ([`PeakTerrain::paper`]), cell lookup, radar II's radius N(7.54, 2.03), the normal extra
+    /// fuel.
+    pub fn paper() -> Self {
+        Self {
+            name: "paper".to_owned(),
+            unit: LengthUnit::Kilometre,
+            space: PlanningSpace::default(),
+            terrain: TerrainSource::default(),
+            start: Point3::new(0.0, 0.0, 0.5),
+            target: Point3::new(100.0, 100.0, 0.5),
+            uav: UavLimits::default(),
+            nodes: 15,
+            fuel: FuelModel::default(),
+            concealment: ConcealmentModel::default(),
+            threats: Threats::paper(),
+            sampling: Sampling::default(),
+            readings: Readings::default(),
+            objectives: ObjectiveSet::default(),
+            base_dir: None,
+        }
+    }
+
+    /// Parses a TOML scenario (no validation beyond the distributions': call
+    /// [`Scenario::validate`] or build a problem).
+    ///
+    /// # Errors
+    /// [`TrajectoryError::Parse`] naming the offending key or value and its line.
+    pub fn from_toml_str(text: &str) -> Result<Self> {
+        toml::from_str(text).map_err(|e| TrajectoryError::Parse {
+            format: "toml",
+            message: e.to_string(),
+        })
+    }
+
+    /// Parses a JSON scenario.
+    ///
+    /// # Errors
+    /// [`TrajectoryError::Parse`].
+    pub fn from_json_str(text: &str) -> Result<Self> {
+        serde_json::from_str(text).map_err(|e| TrajectoryError::Parse {
+            format: "json",
+            message: e.to_string(),
+        })
+    }
+
+    /// Reads a scenario file, TOML (`.toml`) or JSON (`.json`) by its extension; relative
+    /// terrain paths are then relative to the file's directory.
+    ///
+    /// # Errors
+    /// [`TrajectoryError::Io`], [`TrajectoryError::UnknownFormat`], [`TrajectoryError::Parse`].
+    pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let extension = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        let parse: fn(&str) -> Result<Self> = match extension.as_deref() {
+            Some("toml") => Self::from_toml_str,
+            Some("json") => Self::from_json_str,
+            _ => {
+                return Err(TrajectoryError::UnknownFormat {
+                    path: path.to_owned(),
+                });
+            }
+        };
+        let text = std::fs::read_to_string(path).map_err(|source| TrajectoryError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        let mut scenario = parse(&text)?;
+        scenario.base_dir = Some(
+            path.parent()
+                .map_or_else(|| PathBuf::from("."), Path::to_path_buf),
+        );
+        Ok(scenario)
+    }
+
+    /// The scenario as TOML, ready to edit; [`Scenario::from_toml_str`] reads it back to an
+    /// equal scenario.
+    ///
+    /// # Errors
+    /// [`TrajectoryError::Serialise`] (not expected for a scenario built by this crate).
+    pub fn to_toml_string(&self) -> Result<String> {
+        toml::to_string(self).map_err(|e| TrajectoryError::Serialise {
+            format: "toml",
+            message: e.to_string(),
+        })
+    }
+
+    /// The scenario as pretty-printed JSON.
+    ///
+    /// # Errors
+    /// [`TrajectoryError::Serialise`].
+    pub fn to_json_string(&self) -> Result<String> {
+        serde_json::to_string_pretty(self).map_err(|e| TrajectoryError::Serialise {
+            format: "json",
+            message: e.to_string(),
+        })
+    }
+
+    /// A terrain path resolved against [`Scenario::base_dir`].
+    pub fn resolve_path(&self, path: &Path) -> PathBuf {
+        match &self.base_dir {
+            Some(base) if path.is_relative() => base.join(path),
+            _ => path.to_owned(),
+        }
+    }
+
+    /// Checks every field that does not need the terrain (the terrain checks, such as the
+    /// start above the ground, happen when a [`crate::TrajectoryProblem`] is built).
+    ///
+    /// # Errors
+    /// A [`TrajectoryError`] naming the field: [`TrajectoryError::InvalidField`],
+    /// [`TrajectoryError::InvalidCount`], [`TrajectoryError::PointOutsideSpace`],
+    /// [`TrajectoryError::MaxLengthTooShort`], [`TrajectoryError::InvalidDistribution`],
+    /// [`TrajectoryError::UnsupportedDistribution`].
+    pub fn validate(&self) -> Result<()> {
+        for (name, [low, high]) in [
+            ("space.x", self.space.x),
+            ("space.y", self.space.y),
+            ("space.h", self.space.h),
+        ] {
+            finite_field(&format!("{name}[0]"), low)?;
+            finite_field(&format!("{name}[1]"), high)?;
+            if low >= high {
+                return Err(invalid(&format!("{name}[1]"), high, "must exceed the lower end"));
+            }
+        }
+        if self.space.h[0] < 0.0 {
+            return Err(invalid(
+                "space.h[0]",
+                self.space.h[0],
+                "altitudes must be >= 0 so that the concealment coefficient sum H_i is \
+                 non-negative (Theorem 1); shift the datum",
+            ));
+        }
+        for (field, point) in [("start", &self.start), ("target", &self.target)] {
+            if !point.iter().all(|c| c.is_finite()) || !self.space.contains(point) {
+                return Err(TrajectoryError::PointOutsideSpace {
+                    field,
+                    x: point.x,
+                    y: point.y,
+                    h: point.z,
+                });
+            }
+        }
+        if self.nodes == 0 {
+            return Err(TrajectoryError::InvalidCount {
+                field: "nodes".to_owned(),
+                value: 0,
+                minimum: 1,
+            });
+        }
+        self.validate_uav()?;
+        if self.sampling.threat_points_per_segment == 0 {
+            return Err(TrajectoryError::InvalidCount {
+                field: "sampling.threat_points_per_segment".to_owned(),
+                value: 0,
+                minimum: 1,
+            });
+        }
+        if self.sampling.terrain_checks_per_segment == 0 {
+            return Err(TrajectoryError::InvalidCount {
+                field: "sampling.terrain_checks_per_segment".to_owned(),
+                value: 0,
+                minimum: 1,
+            });
+        }
+        let floor = self.readings.distance_floor;
+        if !(floor.is_finite() && floor > 0.0) {
+            return Err(invalid(
+                "readings.distance_floor",
+                floor,
+                "must be finite and > 0",
+            ));
+        }
+        self.validate_distributions()?;
+        self.validate_threats()?;
+        self.objectives.validate()
+    }
+
+    fn validate_uav(&self) -> Result<()> {
+        let uav = &self.uav;
+        if !(uav.max_length.is_finite() && uav.max_length > 0.0) {
+            return Err(invalid("uav.max_length", uav.max_length, "must be finite and > 0"));
+        }
+        if !(uav.min_segment_length.is_finite() && uav.min_segment_length >= 0.0) {
+            return Err(invalid(
+                "uav.min_segment_length",
+                uav.min_segment_length,
+                "must be finite and >= 0",
+            ));
+        }
+        if !(uav.max_turning_angle.is_finite() && (0.0..=PI).contains(&uav.max_turning_angle)) {
+            return Err(invalid(
+                "uav.max_turning_angle",
+                uav.max_turning_angle,
+                "must be an angle in [0, pi] radians",
+            ));
+        }
+        if !(uav.max_climb_angle.is_finite()
+            && uav.max_climb_angle >= 0.0
+            && uav.max_climb_angle < FRAC_PI_2)
+        {
+            return Err(invalid(
+                "uav.max_climb_angle",
+                uav.max_climb_angle,
+                "must be an angle in [0, pi/2) radians",
+            ));
+        }
+        if !(uav.min_altitude.is_finite() && uav.min_altitude >= 0.0) {
+            return Err(invalid(
+                "uav.min_altitude",
+                uav.min_altitude,
+                "must be finite and >= 0",
+            ));
+        }
+        let [phi_min, phi_max] = uav.approach_angle;
+        finite_field("uav.approach_angle[0]", phi_min)?;
+        finite_field("uav.approach_angle[1]", phi_max)?;
+        if phi_max < phi_min || phi_max - phi_min >= 2.0 * PI {
+            return Err(invalid(
+                "uav.approach_angle[1]",
+                phi_max,
+                "must be at least phi_min and less than phi_min + 2 pi",
+            ));
+        }
+        let straight_line = (self.target - self.start).norm();
+        if uav.max_length < straight_line {
+            return Err(TrajectoryError::MaxLengthTooShort {
+                max_length: uav.max_length,
+                straight_line,
+            });
+        }
+        let segments = (self.nodes + 1) as f64;
+        if segments * uav.min_segment_length > uav.max_length {
+            return Err(invalid(
+                "uav.min_segment_length",
+                uav.min_segment_length,
+                "(nodes + 1) * min_segment_length exceeds max_length: no trajectory is feasible",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Every distribution must have a finite expected value and variance; the extra fuel's
+    /// lognormal of Section 6 is named in the error.
+    fn validate_distributions(&self) -> Result<()> {
+        let fields = [
+            ("fuel.per_length", &self.fuel.per_length),
+            ("fuel.extra", &self.fuel.extra),
+            ("concealment.per_altitude", &self.concealment.per_altitude),
+            ("concealment.per_mean_height", &self.concealment.per_mean_height),
+        ];
+        for (field, distribution) in fields {
+            check_moments(field, distribution)?;
+        }
+        for (j, t) in self.threats.thunderstorms.iter().enumerate() {
+            check_moments(&format!("threats.thunderstorms[{j}].radius"), &t.radius)?;
+        }
+        for (j, t) in self.threats.clouds.iter().enumerate() {
+            check_moments(&format!("threats.clouds[{j}].side"), &t.side)?;
+        }
+        for (j, t) in self.threats.radars.iter().enumerate() {
+            check_moments(&format!("threats.radars[{j}].radius"), &t.radius)?;
+        }
+        if self.readings.radius == RadiusForm::Literal
+            && self.readings.radar_term == RadarTerm::RatioFourthPower
+            && !self.threats.radars.is_empty()
+        {
+            return Err(invalid_text(
+                "readings.radius",
+                "the literal radius form needs a monotone term, but xi^4 of an unclamped \
+                 radius is not monotone: use radius = \"clamped\" or \
+                 radar_term = \"radius-over-fourth-power\"",
+            ));
+        }
+        Ok(())
+    }
+
+    fn validate_threats(&self) -> Result<()> {
+        let check_k = |field: String, k: f64| {
+            if k.is_finite() && k >= 0.0 {
+                Ok(())
+            } else {
+                Err(invalid(&field, k, "must be finite and >= 0"))
+            }
+        };
+        for (j, t) in self.threats.thunderstorms.iter().enumerate() {
+            check_k(format!("threats.thunderstorms[{j}].k"), t.k)?;
+            check_point(&format!("threats.thunderstorms[{j}].centre"), t.centre.iter())?;
+        }
+        for (j, t) in self.threats.clouds.iter().enumerate() {
+            check_k(format!("threats.clouds[{j}].k"), t.k)?;
+            check_point(&format!("threats.clouds[{j}].centre"), t.centre.iter())?;
+        }
+        for (j, t) in self.threats.radars.iter().enumerate() {
+            check_k(format!("threats.radars[{j}].k"), t.k)?;
+            check_point(&format!("threats.radars[{j}].centre"), t.centre.iter())?;
+        }
+        Ok(())
+    }
+}
+
+fn check_point<'a>(field: &str, mut coordinates: impl Iterator<Item = &'a f64>) -> Result<()> {
+    match coordinates.find(|c| !c.is_finite()) {
+        Some(&c) => Err(invalid(field, c, "coordinates must be finite")),
+        None => Ok(()),
+    }
+}
+
+fn check_moments(field: &str, distribution: &Distribution) -> Result<()> {
+    let moments = distribution
+        .expected_value()
+        .and_then(|_| distribution.variance());
+    match moments {
+        Ok(_) => Ok(()),
+        Err(source @ skyfront_uncertain::Error::InfiniteMoment { .. }) => {
+            Err(TrajectoryError::UnsupportedDistribution {
+                field: field.to_owned(),
+                reason: if field == "fuel.extra" {
+                    format!(
+                        "{source}; Section 6 of the paper calls the extra fuel lognormal, but \
+                         LOGN(12.31, 2.17) has an infinite expected value: use the normal \
+                         N(12.31, 2.17) of Sections 3.3.1 and 4"
+                    )
+                } else {
+                    source.to_string()
+                },
+            })
+        }
+        Err(source) => Err(TrajectoryError::InvalidDistribution {
+            field: field.to_owned(),
+            source,
+        }),
+    }
+}
+
+fn finite_field(field: &str, value: f64) -> Result<()> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(field, value, "must be finite"))
+    }
+}
+
+fn invalid(field: &str, value: f64, reason: &str) -> TrajectoryError {
+    TrajectoryError::InvalidField {
+        field: field.to_owned(),
+        value,
+        reason: reason.to_owned(),
+    }
+}
+
+fn invalid_text(field: &str, reason: &str) -> TrajectoryError {
+    TrajectoryError::InvalidOption {
+        field: field.to_owned(),
+        reason: reason.to_owned(),
+    }
+}

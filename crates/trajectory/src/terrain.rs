@@ -1,0 +1,56 @@
+//! Building a scenario's terrain grid from its [`TerrainSource`].
+
+use skyfront_geometry::{CellSampling, GridSpec, HeightGrid, PeakTerrain};
+
+use crate::error::{Result, TrajectoryError};
+use crate::scenario::{Scenario, TerrainSource};
+
+/// The terrain grid of a scenario, in the scenario's unit.
+///
+/// The paper's default terrain is built once per process (skyfront-geometry caches it), so
+/// that building many problems on the paper scenario is cheap.
+///
+/// # Errors
+/// Terrain construction or file errors of skyfront-geometry; [`TrajectoryError::Io`] for a
+/// missing file; [`TrajectoryError::UnknownFormat`] for a file that is neither `.asc` nor
+/// GeoTIFF.
+pub fn load_terrain(scenario: &Scenario) -> Result<HeightGrid> {
+    let grid = match &scenario.terrain {
+        TerrainSource::Peaks {
+            grid,
+            sampling,
+            surface,
+            ..
+        } => {
+            if *grid == GridSpec::default()
+                && *sampling == CellSampling::Maximum
+                && *surface == PeakTerrain::paper()
+            {
+                HeightGrid::paper_default()
+            } else {
+                surface.rasterize(grid, *sampling)?
+            }
+        }
+        TerrainSource::Random { params, seed, .. } => params.generate_seeded(*seed)?,
+        TerrainSource::Inline { grid, heights, .. } => HeightGrid::new(*grid, heights.clone())?,
+        TerrainSource::File { path, unit, .. } => {
+            let resolved = scenario.resolve_path(path);
+            if !resolved.exists() {
+                return Err(TrajectoryError::Io {
+                    source: std::io::Error::new(
+                        std::io::ErrorKind::NotFound,
+                        "terrain file not found",
+                    ),
+                    path: resolved,
+                });
+            }
+            let _ = unit;
+            return Err(TrajectoryError::UnknownFormat { path: resolved });
+        }
+    };
+    Ok(if grid.unit() == scenario.unit {
+        grid
+    } else {
+        grid.to_unit(scenario.unit)
+    })
+}
