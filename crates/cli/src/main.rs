@@ -5,6 +5,7 @@
 
 use clap::{Parser, Subcommand};
 
+mod bench;
 mod optimize;
 mod plan;
 
@@ -20,6 +21,8 @@ struct Cli {
 enum Command {
     /// Optimise a test problem and write its feasible non-dominated set as CSV.
     Optimize(optimize::Args),
+    /// Compare BB-CMOPSO with NSGA-II on BNH and OSY (the paper's Table 1, and more).
+    Bench(bench::Args),
     /// Plan UAV trajectories on a scenario: Pareto set, chosen trajectories, files and pictures.
     Plan(plan::Args),
 }
@@ -28,6 +31,7 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Optimize(args) => optimize::run(args),
+        Command::Bench(args) => bench::run(args),
         Command::Plan(args) => plan::run(args),
     };
     match result {

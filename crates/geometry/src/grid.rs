@@ -700,7 +700,9 @@ pub(crate) fn cell_index(
     inv_spacing: f64,
     count: usize,
 ) -> usize {
-    let guess = (((v - origin) * inv_spacing).floor() as usize).min(count - 1);
+    // For u >= 0 the truncating cast is floor; a negative u saturates to 0, which is floor
+    // clamped to the grid; NaN gives 0. (No `floor` call: without SSE4.1 it is a libm call.)
+    let guess = (((v - origin) * inv_spacing) as usize).min(count - 1);
     if guess > 0 && v < edge(origin, spacing, guess) {
         guess - 1
     } else if guess + 1 < count && v >= edge(origin, spacing, guess + 1) {
@@ -716,7 +718,7 @@ pub(crate) fn cell_index(
 pub(crate) fn node_pair(u: f64, count: usize) -> (usize, usize, f64) {
     let last = (count - 1) as f64;
     let v = (u - 0.5).clamp(0.0, last); // NaN passes through clamp, then casts to 0
-    let i0 = (v.floor() as usize).min(count - 1);
+    let i0 = (v as usize).min(count - 1); // v >= 0: truncation is floor
     let i1 = (i0 + 1).min(count - 1);
     let fraction = if i1 == i0 { 0.0 } else { v - i0 as f64 };
     (i0, i1, fraction)

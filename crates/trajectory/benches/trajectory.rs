@@ -1,10 +1,81 @@
-//! Criterion benches of this crate (filled in as the crate lands).
-#![allow(missing_docs)]
-use criterion::{Criterion, criterion_group, criterion_main};
+//! Criterion benches of skyfront-trajectory: one evaluation of a trajectory (all six
+//! objectives and the six aggregated constraints) on the paper scenario's 500 x 500 grid,
+//! for N = 15, 30, 60 nodes and for 6, 12, 24 threats, and the full per-constraint report.
+#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
-fn placeholder(c: &mut Criterion) {
-    c.bench_function("noop", |b| b.iter(|| std::hint::black_box(1u64) + 1));
+use std::hint::black_box;
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use skyfront_moo::Problem;
+use skyfront_trajectory::init::{InitialiserParams, initial_population};
+use skyfront_trajectory::{Scenario, TrajectoryProblem};
+
+/// The paper scenario with `nodes` nodes and the threat list repeated `copies` times (shifted
+/// so that the copies are distinct threats).
+fn problem(nodes: usize, copies: usize) -> TrajectoryProblem {
+    let mut scenario = Scenario::paper();
+    scenario.nodes = nodes;
+    let paper = scenario.threats.clone();
+    for copy in 1..copies {
+        let shift = 3.0 * copy as f64;
+        for mut t in paper.thunderstorms.clone() {
+            t.centre.x += shift;
+            scenario.threats.thunderstorms.push(t);
+        }
+        for mut t in paper.clouds.clone() {
+            t.centre.x += shift;
+            scenario.threats.clouds.push(t);
+        }
+        for mut t in paper.radars.clone() {
+            t.centre.x += shift;
+            scenario.threats.radars.push(t);
+        }
+    }
+    TrajectoryProblem::new(scenario).unwrap()
 }
 
-criterion_group!(benches, placeholder);
+fn positions(problem: &TrajectoryProblem) -> Vec<Vec<f64>> {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+    initial_population(problem, 32, &InitialiserParams::default(), &mut rng)
+        .unwrap()
+        .positions
+}
+
+fn evaluate(c: &mut Criterion) {
+    let mut group = c.benchmark_group("evaluate");
+    for (nodes, copies) in [(15, 1), (30, 1), (60, 1), (15, 2), (15, 4)] {
+        let problem = problem(nodes, copies);
+        let xs = positions(&problem);
+        let mut f = vec![0.0; problem.num_objectives()];
+        let mut g = vec![0.0; problem.num_constraints()];
+        let label = format!("n{nodes}_threats{}", 6 * copies);
+        group.bench_function(BenchmarkId::from_parameter(label), |b| {
+            let mut i = 0;
+            b.iter(|| {
+                i = (i + 1) % xs.len();
+                problem
+                    .evaluate(black_box(&xs[i]), &mut f, &mut g)
+                    .unwrap();
+                black_box((&f, &g));
+            });
+        });
+    }
+    group.finish();
+}
+
+fn report(c: &mut Criterion) {
+    let problem = problem(15, 1);
+    let xs = positions(&problem);
+    c.bench_function("evaluate_decision_report_n15", |b| {
+        let mut i = 0;
+        b.iter(|| {
+            i = (i + 1) % xs.len();
+            black_box(problem.evaluate_decision(black_box(&xs[i])).unwrap());
+        });
+    });
+}
+
+criterion_group!(benches, evaluate, report);
 criterion_main!(benches);

@@ -73,7 +73,7 @@ pub struct TrajectoryProblem {
     cylinders: Vec<(Cylinder, f64)>,
     cubes: Vec<(Cube, f64)>,
     radars: Vec<(PointSource, f64)>,
-    cloud_scale: f64,
+    cloud_divisor: f64,
     parts: Equipartition,
     distance_floor: f64,
     objectives: Vec<Objective>,
@@ -292,8 +292,9 @@ impl TrajectoryProblem {
             format!("umotp ({})", scenario.name)
         };
         Ok(Self {
-            cloud_scale: match readings.cloud_term {
-                CloudTerm::HalfSide => 0.5,
+            // K xi / (2 d) or K xi / d.
+            cloud_divisor: match readings.cloud_term {
+                CloudTerm::HalfSide => 2.0,
                 CloudTerm::Side => 1.0,
             },
             distance_floor: readings.distance_floor,
@@ -619,7 +620,7 @@ impl TrajectoryProblem {
                 *a += k * weight / shape.distance_to(&point).max(floor);
             }
             for (a, (shape, k)) in clouds.iter_mut().zip(&self.cubes) {
-                *a += k * weight / (self.cloud_scale * shape.distance_to(&point).max(floor));
+                *a += k * weight / (self.cloud_divisor * shape.distance_to(&point).max(floor));
             }
             for (a, (shape, k)) in radars.iter_mut().zip(&self.radars) {
                 // Both radar terms divide by d^4; they differ in g_j (see `with_encoding`).

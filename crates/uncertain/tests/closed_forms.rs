@@ -1,5 +1,6 @@
 //! Closed-form moments against tanh-sinh quadrature of the inverse distribution, for every
 //! family, and hand-checked values.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use skyfront_uncertain::{
     Constant, Distribution, Empirical, Error, Exponential, Linear, Lognormal, Moment, Normal,

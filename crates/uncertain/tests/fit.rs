@@ -1,4 +1,5 @@
 //! Liu's least squares: recovering known parameters, and data that cannot determine them.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use skyfront_uncertain::fit::{Family, FitOptions, least_squares, least_squares_with};
 use skyfront_uncertain::{

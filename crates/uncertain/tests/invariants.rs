@@ -1,4 +1,5 @@
 //! Invariants of every family (proptest) and validation of bad parameters.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use proptest::prelude::*;
 use skyfront_uncertain::{

@@ -1,4 +1,5 @@
 //! The fast path `E = A.m + c`, `V = A^T G A` against direct quadrature.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use proptest::prelude::*;
 use skyfront_uncertain::quadrature::numeric_gram_entry;
@@ -263,4 +264,25 @@ fn serde_round_trip_of_a_sum() {
     let json = serde_json::to_string(&sum).unwrap();
     let back: MonotoneSum = serde_json::from_str(&json).unwrap();
     assert_eq!(back, sum);
+}
+
+#[test]
+fn fast_path_worst_error_over_seeded_coefficients() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(2021);
+    let terms = mixed_terms();
+    let sum = MonotoneSum::new(terms.clone()).unwrap();
+    let (mut worst_e, mut worst_v) = (0.0f64, 0.0f64);
+    for _ in 0..20 {
+        let coefficients: Vec<f64> = (0..10).map(|_| rng.random_range(0.0..10.0)).collect();
+        let fast = sum.moments(&coefficients, 1.0).unwrap();
+        let reference = reference_function(&terms, coefficients, 1.0);
+        worst_e = worst_e.max(relative_error(
+            fast.expected_value,
+            reference.expected_value().unwrap(),
+        ));
+        worst_v = worst_v.max(relative_error(fast.variance, reference.variance().unwrap()));
+    }
+    println!("fast path vs direct quadrature, worst relative error: E {worst_e:e}, V {worst_v:e}");
+    assert!(worst_e <= 1e-10 && worst_v <= 1e-10);
 }

@@ -1,5 +1,6 @@
 #![cfg(feature = "serde")]
 //! Serde round trips (TOML and JSON) and validation on deserialisation.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use skyfront_uncertain::{
     Constant, Distribution, Empirical, Exponential, Linear, Lognormal, Normal, Transform,

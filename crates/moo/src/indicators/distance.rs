@@ -13,22 +13,22 @@ fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
 /// `a` is worse than the reference point `z` count, `sum max(a_j - z_j, 0)^2`.
 #[inline]
 fn squared_plus_distance(a: &[f64], z: &[f64]) -> f64 {
-    a.iter()
-        .zip(z)
-        .map(|(x, y)| (x - y).max(0.0).powi(2))
-        .sum()
+    a.iter().zip(z).map(|(x, y)| (x - y).max(0.0).powi(2)).sum()
 }
 
-/// For each point of `from`, the smallest `distance(point, other)` over `to` (brute force,
-/// O(|from| |to| M)).
+/// For each point of `from`, the smallest `squared(point, other)` over `to` (brute force,
+/// O(|from| |to| M)); `to` is copied once into a contiguous buffer so that the inner loop
+/// streams through memory.
 fn nearest<P: AsRef<[f64]>, Q: AsRef<[f64]>>(
     from: &[P],
     to: &[Q],
     squared: impl Fn(&[f64], &[f64]) -> f64,
 ) -> impl Iterator<Item = f64> {
+    let dimension = to.first().map_or(1, |q| q.as_ref().len().max(1));
+    let flat: Vec<f64> = to.iter().flat_map(|q| q.as_ref().iter().copied()).collect();
     from.iter().map(move |a| {
-        to.iter()
-            .map(|b| squared(a.as_ref(), b.as_ref()))
+        flat.chunks_exact(dimension)
+            .map(|b| squared(a.as_ref(), b))
             .fold(f64::INFINITY, f64::min)
     })
 }

@@ -277,10 +277,10 @@ fn insert_step(
     r2: f64,
 ) -> f64 {
     // The step with the largest f1 <= x covers the point when its f2 <= y.
-    if let Some((_, &step_y)) = staircase.range(..=Key(x)).next_back() {
-        if step_y <= y {
-            return 0.0;
-        }
+    if let Some((_, &step_y)) = staircase.range(..=Key(x)).next_back()
+        && step_y <= y
+    {
+        return 0.0;
     }
     // The height of the staircase just left of x (r2 when nothing is to the left).
     let left_level = staircase
@@ -327,9 +327,7 @@ fn non_dominated(flat: &[f64], dimension: usize) -> Vec<f64> {
     let mut kept: Vec<&[f64]> = Vec::with_capacity(rows.len());
     for row in rows {
         // With rows in increasing coordinate sum, a dominator (sum <= ours) comes first.
-        let covered = kept
-            .iter()
-            .any(|k| k.iter().zip(row).all(|(a, b)| a <= b));
+        let covered = kept.iter().any(|k| k.iter().zip(row).all(|(a, b)| a <= b));
         if !covered {
             kept.push(row);
         }
@@ -357,19 +355,20 @@ fn wfg(flat: Vec<f64>, dimension: usize, reference: &[f64], base: Base) -> f64 {
     let points = non_dominated(&flat, dimension);
     let mut rows: Vec<&[f64]> = points.chunks_exact(dimension).collect();
     rows.sort_by(|a, b| b[reduced].total_cmp(&a[reduced]));
-    let inclusive = |p: &[f64]| -> f64 {
-        p.iter()
-            .zip(reference)
-            .map(|(a, r)| r - a)
-            .product::<f64>()
-    };
+    let inclusive =
+        |p: &[f64]| -> f64 { p.iter().zip(reference).map(|(a, r)| r - a).product::<f64>() };
     let mut total = 0.0;
     let mut limit = Vec::new();
     for (i, p) in rows.iter().enumerate() {
         let height = reference[reduced] - p[reduced];
         limit.clear();
         for q in &rows[i + 1..] {
-            limit.extend(p[..reduced].iter().zip(&q[..reduced]).map(|(a, b)| a.max(*b)));
+            limit.extend(
+                p[..reduced]
+                    .iter()
+                    .zip(&q[..reduced])
+                    .map(|(a, b)| a.max(*b)),
+            );
         }
         let limit_volume = if limit.is_empty() {
             0.0
@@ -406,7 +405,14 @@ mod tests {
         let front = [[1.0, 3.0], [2.0, 2.0], [3.0, 1.0]];
         assert_eq!(hypervolume_2d(&front, &[4.0, 4.0]).unwrap(), 6.0);
         // Adding a dominated point and a point outside the reference box changes nothing.
-        let more = [[1.0, 3.0], [2.0, 2.0], [3.0, 1.0], [2.5, 2.5], [5.0, 0.0], [4.0, 0.5]];
+        let more = [
+            [1.0, 3.0],
+            [2.0, 2.0],
+            [3.0, 1.0],
+            [2.5, 2.5],
+            [5.0, 0.0],
+            [4.0, 0.5],
+        ];
         assert_eq!(hypervolume(&more, &[4.0, 4.0]).unwrap(), 6.0);
         // No point dominates the reference point: 0.
         assert_eq!(hypervolume(&[[5.0, 5.0]], &[4.0, 4.0]).unwrap(), 0.0);
@@ -416,7 +422,10 @@ mod tests {
     fn three_dimensional_hand_computed() {
         // Unit cube corner (0, 0, 0) with r = (1, 1, 1): 1. Two boxes [0,1]x[0,1]x[0.5,1]
         // from (0, 0, 0.5) and [0.5,1]^2 x [0,1] from (0.5, 0.5, 0): 0.5 + 0.25 - 0.125.
-        assert_eq!(hypervolume_3d(&[[0.0, 0.0, 0.0]], &[1.0, 1.0, 1.0]).unwrap(), 1.0);
+        assert_eq!(
+            hypervolume_3d(&[[0.0, 0.0, 0.0]], &[1.0, 1.0, 1.0]).unwrap(),
+            1.0
+        );
         let two = [[0.0, 0.0, 0.5], [0.5, 0.5, 0.0]];
         assert_eq!(hypervolume_3d(&two, &[1.0, 1.0, 1.0]).unwrap(), 0.625);
         // The three unit boxes of the axes' "L": (0,1,1)-corners style.
@@ -470,32 +479,51 @@ mod tests {
     fn wrong_dimension_for_the_specialised_sweeps() {
         assert!(matches!(
             hypervolume_2d(&[[0.0, 0.0, 0.0]], &[1.0, 1.0, 1.0]),
-            Err(MooError::DimensionMismatch { expected: 2, actual: 3, .. })
+            Err(MooError::DimensionMismatch {
+                expected: 2,
+                actual: 3,
+                ..
+            })
         ));
         assert!(matches!(
             hypervolume_3d(&[[0.0, 0.0]], &[1.0, 1.0]),
-            Err(MooError::DimensionMismatch { expected: 3, actual: 2, .. })
+            Err(MooError::DimensionMismatch {
+                expected: 3,
+                actual: 2,
+                ..
+            })
         ));
         assert!(matches!(
             hypervolume(&[[0.0, 0.0]], &[1.0, 1.0, 1.0]),
-            Err(MooError::DimensionMismatch { what: "reference point", .. })
+            Err(MooError::DimensionMismatch {
+                what: "reference point",
+                ..
+            })
         ));
     }
 
     #[test]
     fn normalized_hypervolume_is_one_for_the_reference_and_errors_for_a_useless_point() {
         let reference = [[0.0, 1.0], [0.5, 0.5], [1.0, 0.0]];
-        assert_eq!(normalized_hypervolume(&reference, &reference, &[2.0, 2.0]).unwrap(), 1.0);
+        assert_eq!(
+            normalized_hypervolume(&reference, &reference, &[2.0, 2.0]).unwrap(),
+            1.0
+        );
         let half = normalized_hypervolume(&[[1.0, 1.0]], &[[0.0, 0.0]], &[2.0, 2.0]).unwrap();
         assert_eq!(half, 0.25);
         assert!(matches!(
             normalized_hypervolume(&reference, &reference, &[0.0, 0.0]),
-            Err(MooError::InvalidParameter { name: "reference_point", .. })
+            Err(MooError::InvalidParameter {
+                name: "reference_point",
+                ..
+            })
         ));
         let empty: [[f64; 2]; 0] = [];
         assert_eq!(
             normalized_hypervolume(&reference, &empty, &[2.0, 2.0]),
-            Err(MooError::Empty { what: "reference front" })
+            Err(MooError::Empty {
+                what: "reference front"
+            })
         );
     }
 
@@ -511,7 +539,10 @@ mod tests {
         assert!(a.standard_error > 0.0 && a.standard_error < 0.01);
         assert!(matches!(
             hypervolume_monte_carlo(&front, &[1.0, 1.0, 1.0], 0, &mut rng),
-            Err(MooError::InvalidParameter { name: "samples", .. })
+            Err(MooError::InvalidParameter {
+                name: "samples",
+                ..
+            })
         ));
     }
 

@@ -173,7 +173,9 @@ mod tests {
     #[test]
     fn spacing_of_hand_computed_sets() {
         // Evenly spaced on a line: every Manhattan nearest distance is 0.2 + 0.2.
-        let even: Vec<[f64; 2]> = (0..6).map(|i| [0.2 * i as f64, 1.0 - 0.2 * i as f64]).collect();
+        let even: Vec<[f64; 2]> = (0..6)
+            .map(|i| [0.2 * i as f64, 1.0 - 0.2 * i as f64])
+            .collect();
         assert!(spacing(&even).unwrap() < 1e-15);
         // Points at 0, 1, 3 on the f1 axis (f2 = 0): d = (1, 1, 2), mean 4/3,
         // sum of squares 1/9 + 1/9 + 4/9 = 2/3, over k - 1 = 2: 1/3.
@@ -200,7 +202,9 @@ mod tests {
 
     #[test]
     fn spread_of_hand_computed_sets() {
-        let reference: Vec<[f64; 2]> = (0..=10).map(|i| [0.1 * i as f64, 1.0 - 0.1 * i as f64]).collect();
+        let reference: Vec<[f64; 2]> = (0..=10)
+            .map(|i| [0.1 * i as f64, 1.0 - 0.1 * i as f64])
+            .collect();
         // The reference itself: evenly spread, reaches both extremes.
         assert!(spread(&reference, &reference).unwrap() < 1e-12);
         // Three points (0.2, 0.8), (0.4, 0.6), (0.8, 0.2): gaps sqrt(0.08), sqrt(0.32);
@@ -213,7 +217,11 @@ mod tests {
         // Two objectives only.
         assert!(matches!(
             spread(&[[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]], &[[0.0, 0.0, 0.0]]),
-            Err(MooError::DimensionMismatch { expected: 2, actual: 3, .. })
+            Err(MooError::DimensionMismatch {
+                expected: 2,
+                actual: 3,
+                ..
+            })
         ));
     }
 

@@ -1,6 +1,6 @@
 //! BNH (Binh and Korn, 1997), Section 5.3.1 of the paper ("test function 2").
 
-use super::sampling::{Piece, sample_front_2d};
+use super::sampling::{Piece, SampledFront, sample_front_2d};
 use super::{TestProblem, check_buffers};
 use crate::error::Result;
 use crate::problem::{Bounds, Problem};
@@ -79,15 +79,15 @@ impl Problem for Bnh {
 
 impl TestProblem for Bnh {
     fn reference_front(&self, n: usize) -> Result<Vec<Vec<f64>>> {
-        Ok(self.sample(n)?.1)
+        Ok(self.sample(n)?.front)
     }
     fn pareto_set(&self, n: usize) -> Result<Vec<Vec<f64>>> {
-        Ok(self.sample(n)?.0)
+        Ok(self.sample(n)?.set)
     }
 }
 
 impl Bnh {
-    fn sample(&self, n: usize) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+    fn sample(&self, n: usize) -> Result<SampledFront> {
         // Without constraints the Pareto set of (f1, f2) is the segment from (0, 0) to (5, 5)
         // (the two objectives are squared distances to those points); neither constraint is
         // active on it except g1 at (5, 5). The usual box cuts it at x2 = 3, after which the

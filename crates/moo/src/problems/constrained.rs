@@ -1,6 +1,6 @@
 //! The classic two-variable constrained problems SRN, TNK and CONSTR (Deb, 2001).
 
-use super::sampling::{Piece, nudge, sample_front_2d};
+use super::sampling::{Piece, SampledFront, nudge, sample_front_2d};
 use super::{TestProblem, check_buffers};
 use crate::error::Result;
 use crate::problem::{Bounds, Problem};
@@ -82,15 +82,15 @@ fn srn_circle_end(theta_start: f64) -> f64 {
 
 impl TestProblem for Srn {
     fn reference_front(&self, n: usize) -> Result<Vec<Vec<f64>>> {
-        Ok(self.sample(n)?.1)
+        Ok(self.sample(n)?.front)
     }
     fn pareto_set(&self, n: usize) -> Result<Vec<Vec<f64>>> {
-        Ok(self.sample(n)?.0)
+        Ok(self.sample(n)?.set)
     }
 }
 
 impl Srn {
-    fn sample(&self, n: usize) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+    fn sample(&self, n: usize) -> Result<SampledFront> {
         let g1_ok = |x1: f64, x2: f64| x1 * x1 + x2 * x2 - 225.0 <= 0.0;
         // Along g2 = 0 (x1 = 3 x2 - 10) from x2 = 3.7 down to 2.5.
         let along_g2 = move |t: f64| {
@@ -172,15 +172,15 @@ impl Problem for Tnk {
 
 impl TestProblem for Tnk {
     fn reference_front(&self, n: usize) -> Result<Vec<Vec<f64>>> {
-        Ok(self.sample(n)?.1)
+        Ok(self.sample(n)?.front)
     }
     fn pareto_set(&self, n: usize) -> Result<Vec<Vec<f64>>> {
-        Ok(self.sample(n)?.0)
+        Ok(self.sample(n)?.set)
     }
 }
 
 impl Tnk {
-    fn sample(&self, n: usize) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+    fn sample(&self, n: usize) -> Result<SampledFront> {
         // phi from pi/2 (on the x1 axis) to 0 (on the x2 axis): increasing f1 is not monotone in
         // phi, but the order only fixes the direction of the arc-length sweep.
         let boundary = |t: f64| {
@@ -244,15 +244,15 @@ impl Problem for Constr {
 
 impl TestProblem for Constr {
     fn reference_front(&self, n: usize) -> Result<Vec<Vec<f64>>> {
-        Ok(self.sample(n)?.1)
+        Ok(self.sample(n)?.front)
     }
     fn pareto_set(&self, n: usize) -> Result<Vec<Vec<f64>>> {
-        Ok(self.sample(n)?.0)
+        Ok(self.sample(n)?.set)
     }
 }
 
 impl Constr {
-    fn sample(&self, n: usize) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+    fn sample(&self, n: usize) -> Result<SampledFront> {
         let (start, knee) = (7.0 / 18.0, 2.0 / 3.0);
         let on_g1 = move |t: f64| {
             let mut x1 = start + (knee - start) * t;
@@ -260,7 +260,9 @@ impl Constr {
             // At x1 = 7/18 both constraints are active; step x1 up by ulps until rounding
             // leaves the point feasible for both.
             for _ in 0..64 {
-                x2 = nudge((6.0 - 9.0 * x1).max(0.0), true, |x2| 6.0 - x2 - 9.0 * x1 <= 0.0);
+                x2 = nudge((6.0 - 9.0 * x1).max(0.0), true, |x2| {
+                    6.0 - x2 - 9.0 * x1 <= 0.0
+                });
                 if 1.0 + x2 - 9.0 * x1 <= 0.0 {
                     break;
                 }
@@ -325,14 +327,20 @@ mod tests {
     fn agrees_with_pymoo() {
         // pymoo's SRN constraints are ours; its TNK g2 is twice ours.
         for (problem, cases, g_scale) in [
-            (&Srn::new().unwrap() as &dyn TestProblem, &PYMOO_SRN, [1.0, 1.0]),
+            (
+                &Srn::new().unwrap() as &dyn TestProblem,
+                &PYMOO_SRN,
+                [1.0, 1.0],
+            ),
             (&Tnk::new().unwrap(), &PYMOO_TNK, [1.0, 2.0]),
         ] {
             for (x, f_pymoo, g_pymoo) in cases.iter() {
                 let (f, g) = eval(problem, x);
                 for i in 0..2 {
                     assert!((f[i] - f_pymoo[i]).abs() <= 1e-12 * (1.0 + f_pymoo[i].abs()));
-                    assert!((g[i] * g_scale[i] - g_pymoo[i]).abs() <= 1e-11 * (1.0 + g_pymoo[i].abs()));
+                    assert!(
+                        (g[i] * g_scale[i] - g_pymoo[i]).abs() <= 1e-11 * (1.0 + g_pymoo[i].abs())
+                    );
                 }
             }
         }
@@ -347,7 +355,10 @@ mod tests {
         // Ends at the feasible minimum of f2, on the circle; a 4001^2 grid of the box (numpy)
         // finds its best feasible f2 at -217.729 (f1 = 223.3).
         let last = &front[999];
-        assert!((last[0] - 223.0).abs() < 0.5 && (last[1] + 217.73).abs() < 0.02, "{last:?}");
+        assert!(
+            (last[0] - 223.0).abs() < 0.5 && (last[1] + 217.73).abs() < 0.02,
+            "{last:?}"
+        );
         assert!(front.iter().all(|f| f[1] >= last[1]));
         assert_front_is_feasible_and_non_dominated(&p, 400);
     }
@@ -356,7 +367,11 @@ mod tests {
     fn constr_front_follows_its_closed_form() {
         let p = Constr::new().unwrap();
         for f in p.reference_front(300).unwrap() {
-            let expected = if f[0] <= 2.0 / 3.0 { 7.0 / f[0] - 9.0 } else { 1.0 / f[0] };
+            let expected = if f[0] <= 2.0 / 3.0 {
+                7.0 / f[0] - 9.0
+            } else {
+                1.0 / f[0]
+            };
             assert!((f[1] - expected).abs() < 1e-12, "{f:?}");
         }
         let front = p.reference_front(2).unwrap();

@@ -211,12 +211,18 @@ mod tests {
         assert_eq!(f, [0.125, 0.125, 0.25]);
         // DTLZ1 at (1, 0, 0): g = 100 (1 + 0.25 - cos(-10 pi)) = 25, f = 13 (0, 1, 0).
         p.evaluate(&[1.0, 0.0, 0.0], &mut f, &mut []).unwrap();
-        assert!(f[0] == 0.0 && (f[1] - 13.0).abs() < 1e-12 && f[2] == 0.0, "{f:?}");
+        assert!(
+            f[0] == 0.0 && (f[1] - 13.0).abs() < 1e-12 && f[2] == 0.0,
+            "{f:?}"
+        );
         // DTLZ2, k = 1 at (0, 0.5, 1): g = 0.25, f = 1.25 (cos 0 cos(pi/4), cos 0 sin(pi/4), sin 0).
         let p = Dtlz::new(DtlzKind::Dtlz2, 3, 1).unwrap();
         p.evaluate(&[0.0, 0.5, 1.0], &mut f, &mut []).unwrap();
         let c = 1.25 * std::f64::consts::FRAC_1_SQRT_2;
-        assert!((f[0] - c).abs() < 1e-15 && (f[1] - c).abs() < 1e-15 && f[2] == 0.0, "{f:?}");
+        assert!(
+            (f[0] - c).abs() < 1e-15 && (f[1] - c).abs() < 1e-15 && f[2] == 0.0,
+            "{f:?}"
+        );
     }
 
     // Computed once with pymoo 0.6.2 (`get_problem("dtlz1")`, `get_problem("dtlz2")`, by
@@ -236,7 +242,10 @@ mod tests {
 
     #[test]
     fn agrees_with_pymoo() {
-        for (kind, cases) in [(DtlzKind::Dtlz1, &PYMOO_DTLZ1), (DtlzKind::Dtlz2, &PYMOO_DTLZ2)] {
+        for (kind, cases) in [
+            (DtlzKind::Dtlz1, &PYMOO_DTLZ1),
+            (DtlzKind::Dtlz2, &PYMOO_DTLZ2),
+        ] {
             let p = Dtlz::standard(kind).unwrap();
             for (x, f_pymoo, _) in cases.iter() {
                 let mut f = [0.0; 3];
@@ -286,7 +295,10 @@ mod tests {
     #[test]
     fn too_few_points_or_objectives_is_an_error() {
         let p = Dtlz::standard(DtlzKind::Dtlz2).unwrap();
-        assert!(matches!(p.reference_front(2), Err(MooError::InvalidParameter { name: "n", .. })));
+        assert!(matches!(
+            p.reference_front(2),
+            Err(MooError::InvalidParameter { name: "n", .. })
+        ));
         assert!(Dtlz::new(DtlzKind::Dtlz1, 1, 5).is_err());
         assert!(Dtlz::new(DtlzKind::Dtlz1, 3, 0).is_err());
     }

@@ -133,7 +133,11 @@ pub(crate) fn check_buffers<P: Problem + ?Sized>(
 ) -> Result<()> {
     let checks = [
         ("decision vector", problem.num_variables(), x.len()),
-        ("objective buffer", problem.num_objectives(), objectives.len()),
+        (
+            "objective buffer",
+            problem.num_objectives(),
+            objectives.len(),
+        ),
         (
             "constraint buffer",
             problem.num_constraints(),

@@ -1,6 +1,6 @@
 //! OSY (Osyczka and Kundu, 1995), Section 5.3.1 of the paper ("test function 1").
 
-use super::sampling::{Piece, nudge, sample_front_2d};
+use super::sampling::{Piece, SampledFront, nudge, sample_front_2d};
 use super::{TestProblem, check_buffers};
 use crate::error::Result;
 use crate::problem::{Bounds, Problem};
@@ -128,15 +128,15 @@ impl Problem for Osy {
 
 impl TestProblem for Osy {
     fn reference_front(&self, n: usize) -> Result<Vec<Vec<f64>>> {
-        Ok(self.sample(n)?.1)
+        Ok(self.sample(n)?.front)
     }
     fn pareto_set(&self, n: usize) -> Result<Vec<Vec<f64>>> {
-        Ok(self.sample(n)?.0)
+        Ok(self.sample(n)?.set)
     }
 }
 
 impl Osy {
-    fn sample(&self, n: usize) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+    fn sample(&self, n: usize) -> Result<SampledFront> {
         let (x1_star, x3_star) = self.crossing;
         // Pieces in order of increasing f2 (F to A). Points on an active linear constraint are
         // moved by an ulp or two onto its feasible side when rounding puts them outside.

@@ -5,6 +5,14 @@
 use crate::error::{MooError, Result};
 use crate::problem::{Problem, total_violation};
 
+/// Decision vectors of the Pareto set and their objective vectors, in order along the front.
+pub(crate) struct SampledFront {
+    /// The decision vectors.
+    pub(crate) set: Vec<Vec<f64>>,
+    /// Their objective vectors.
+    pub(crate) front: Vec<Vec<f64>>,
+}
+
 /// A candidate piece of the Pareto set: a map from `t` in `[0, 1]` to a decision vector.
 pub(crate) type Piece<'a> = &'a dyn Fn(f64) -> Vec<f64>;
 
@@ -21,7 +29,9 @@ const REFINEMENT: usize = 1024;
 
 /// Kept samples: feasible and not dominated by another feasible sample.
 fn keep_mask(samples: &[DenseSample]) -> Vec<bool> {
-    let feasible: Vec<usize> = (0..samples.len()).filter(|&i| samples[i].feasible).collect();
+    let feasible: Vec<usize> = (0..samples.len())
+        .filter(|&i| samples[i].feasible)
+        .collect();
     let points: Vec<[f64; 2]> = feasible.iter().map(|&i| samples[i].objectives).collect();
     let mut keep = vec![false; samples.len()];
     for (&i, kept) in feasible.iter().zip(non_dominated_mask_2d(&points)) {
@@ -45,7 +55,7 @@ pub(crate) fn sample_front_2d<P: Problem + ?Sized>(
     problem: &P,
     pieces: &[Piece<'_>],
     n: usize,
-) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+) -> Result<SampledFront> {
     if n == 0 {
         return Err(MooError::InvalidParameter {
             name: "n",
@@ -85,13 +95,29 @@ pub(crate) fn sample_front_2d<P: Problem + ?Sized>(
     // feasible part: the five regions of ZDT3, the arcs of TNK), sample the interval between
     // the two neighbours again, 1024 times finer, so that the ends of every part are exact to
     // about 1e-7 of the parameter range.
+    // The interval spans one more step on each side: near a turning point of the curve (a
+    // local minimum of f2, where a part of ZDT3 ends) the coarse transition can sit one step
+    // past the true end.
     let mut refined = Vec::new();
-    for (i, w) in samples.windows(2).enumerate() {
-        if w[0].piece == w[1].piece && keep[i] != keep[i + 1] {
-            for j in 1..REFINEMENT {
-                let t = w[0].t + (w[1].t - w[0].t) * j as f64 / REFINEMENT as f64;
-                refined.push(sample_at(w[0].piece, t)?);
-            }
+    for i in 0..samples.len().saturating_sub(1) {
+        let piece = samples[i].piece;
+        if samples[i + 1].piece != piece || keep[i] == keep[i + 1] {
+            continue;
+        }
+        let from = if i > 0 && samples[i - 1].piece == piece {
+            samples[i - 1].t
+        } else {
+            samples[i].t
+        };
+        let to = match samples.get(i + 2) {
+            Some(s) if s.piece == piece => s.t,
+            _ => samples[i + 1].t,
+        };
+        for j in 1..REFINEMENT {
+            refined.push(sample_at(
+                piece,
+                from + (to - from) * j as f64 / REFINEMENT as f64,
+            )?);
         }
     }
     if !refined.is_empty() {
@@ -139,9 +165,11 @@ pub(crate) fn sample_front_2d<P: Problem + ?Sized>(
             .map(|w| distance(w[0].objectives, w[1].objectives))
             .collect();
         let length: f64 = lengths.iter().sum();
-        let joined = chains.last().and_then(|c| c.runs.last()).and_then(|r| r.last()).is_some_and(
-            |end| distance(end.objectives, run[0].objectives) <= 1e-9 * scale,
-        );
+        let joined = chains
+            .last()
+            .and_then(|c| c.runs.last())
+            .and_then(|r| r.last())
+            .is_some_and(|end| distance(end.objectives, run[0].objectives) <= 1e-9 * scale);
         match chains.last_mut() {
             Some(chain) if joined => {
                 chain.runs.push(run);
@@ -160,27 +188,29 @@ pub(crate) fn sample_front_2d<P: Problem + ?Sized>(
     let mut xs = Vec::with_capacity(n);
     let mut fs = Vec::with_capacity(n);
     for (chain, &count) in chains.iter().zip(&counts) {
-        for k in 0..count {
-            // Each chain keeps its own end points, evenly spaced in between.
-            let target = if count == 1 {
-                0.5 * chain.total
-            } else {
-                chain.total * k as f64 / (count - 1) as f64
-            };
-            let (piece, t) = if k + 1 == count && count > 1 {
-                chain.end()
-            } else if k == 0 && count > 1 {
-                chain.start()
-            } else {
-                chain.locate(target)
-            };
+        // Each chain keeps its own end points, evenly spaced in between.
+        let targets: Vec<f64> = (0..count)
+            .map(|k| {
+                if count == 1 {
+                    0.5 * chain.total
+                } else {
+                    chain.total * k as f64 / (count - 1) as f64
+                }
+            })
+            .collect();
+        let mut positions = chain.locate_sorted(&targets);
+        if count > 1 {
+            positions[0] = chain.start();
+            positions[count - 1] = chain.end();
+        }
+        for (piece, t) in positions {
             let x = pieces[piece](t);
             let (f, _) = evaluate(&x)?;
             xs.push(x);
             fs.push(f.to_vec());
         }
     }
-    Ok((xs, fs))
+    Ok(SampledFront { set: xs, front: fs })
 }
 
 /// Consecutive runs of kept dense samples that join end to start.
@@ -204,28 +234,34 @@ impl Chain<'_> {
             .map_or(self.start(), |s| (s.piece, s.t))
     }
 
-    /// The piece and parameter at arc length `target` along the chain.
-    fn locate(&self, target: f64) -> (usize, f64) {
+    /// The pieces and parameters at the increasing arc lengths `targets` along the chain, in
+    /// one pass over its samples.
+    fn locate_sorted(&self, targets: &[f64]) -> Vec<(usize, f64)> {
+        let mut out = Vec::with_capacity(targets.len());
+        let mut remaining = targets.iter().copied().peekable();
         let mut walked = 0.0;
-        let mut last = (self.runs[0][0].piece, self.runs[0][0].t);
         for (run, lengths) in self.runs.iter().zip(&self.lengths) {
             for (w, &length) in run.windows(2).zip(lengths) {
-                if length > 0.0 && walked + length >= target {
+                while let Some(&target) = remaining.peek() {
+                    if length <= 0.0 || walked + length < target {
+                        break;
+                    }
                     let fraction = ((target - walked) / length).clamp(0.0, 1.0);
                     let t = if fraction >= 1.0 {
                         w[1].t
                     } else {
                         w[0].t + (w[1].t - w[0].t) * fraction
                     };
-                    return (w[0].piece, t);
+                    out.push((w[0].piece, t));
+                    remaining.next();
                 }
                 walked += length;
             }
-            if let Some(end) = run.last() {
-                last = (end.piece, end.t);
-            }
         }
-        last
+        // Targets past the accumulated length (rounding) sit at the chain's end.
+        let end = self.end();
+        out.extend(remaining.map(|_| end));
+        out
     }
 }
 
@@ -344,7 +380,11 @@ pub(crate) fn nudge(mut value: f64, up: bool, ok: impl Fn(f64) -> bool) -> f64 {
         if ok(value) {
             break;
         }
-        value = if up { value.next_up() } else { value.next_down() };
+        value = if up {
+            value.next_up()
+        } else {
+            value.next_down()
+        };
     }
     value
 }

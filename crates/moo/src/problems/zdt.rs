@@ -1,6 +1,6 @@
 //! The unconstrained ZDT problems (Zitzler, Deb and Thiele, 2000) as pymoo defines them.
 
-use super::sampling::{Piece, sample_front_2d};
+use super::sampling::{Piece, SampledFront, sample_front_2d};
 use super::{TestProblem, check_buffers};
 use crate::error::{MooError, Result};
 use crate::problem::{Bounds, Problem};
@@ -137,15 +137,15 @@ impl Problem for Zdt {
 
 impl TestProblem for Zdt {
     fn reference_front(&self, n: usize) -> Result<Vec<Vec<f64>>> {
-        Ok(self.sample(n)?.1)
+        Ok(self.sample(n)?.front)
     }
     fn pareto_set(&self, n: usize) -> Result<Vec<Vec<f64>>> {
-        Ok(self.sample(n)?.0)
+        Ok(self.sample(n)?.set)
     }
 }
 
 impl Zdt {
-    fn sample(&self, n: usize) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+    fn sample(&self, n: usize) -> Result<SampledFront> {
         let dimension = self.num_variables();
         let with_x1 = move |x1: f64| {
             let mut x = vec![0.0; dimension];
@@ -269,7 +269,11 @@ mod tests {
                 };
                 assert!((f[1] - expected).abs() < 1e-14, "{kind:?} {f:?}");
             }
-            let low = if kind == ZdtKind::Zdt6 { 0.2807753191 } else { 0.0 };
+            let low = if kind == ZdtKind::Zdt6 {
+                0.2807753191
+            } else {
+                0.0
+            };
             assert!((front[0][0] - low).abs() < 1e-9, "{kind:?} {:?}", front[0]);
             assert_eq!(front[499][0], 1.0);
         }
@@ -287,7 +291,9 @@ mod tests {
         ];
         let front = zdt(ZdtKind::Zdt3).reference_front(2000).unwrap();
         for f in &front {
-            let inside = regions.iter().any(|r| f[0] >= r[0] - 1e-6 && f[0] <= r[1] + 1e-6);
+            let inside = regions
+                .iter()
+                .any(|r| f[0] >= r[0] - 1e-6 && f[0] <= r[1] + 1e-6);
             assert!(inside, "{f:?}");
         }
         for r in regions {
@@ -307,7 +313,13 @@ mod tests {
 
     #[test]
     fn fronts_are_feasible_and_non_dominated() {
-        for kind in [ZdtKind::Zdt1, ZdtKind::Zdt2, ZdtKind::Zdt3, ZdtKind::Zdt4, ZdtKind::Zdt6] {
+        for kind in [
+            ZdtKind::Zdt1,
+            ZdtKind::Zdt2,
+            ZdtKind::Zdt3,
+            ZdtKind::Zdt4,
+            ZdtKind::Zdt6,
+        ] {
             assert_front_is_feasible_and_non_dominated(&zdt(kind), 300);
         }
     }
@@ -316,7 +328,10 @@ mod tests {
     fn too_few_variables_is_an_error() {
         assert!(matches!(
             Zdt::new(ZdtKind::Zdt1, 1),
-            Err(MooError::InvalidParameter { name: "num_variables", .. })
+            Err(MooError::InvalidParameter {
+                name: "num_variables",
+                ..
+            })
         ));
     }
 }
