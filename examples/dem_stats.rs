@@ -30,7 +30,10 @@ fn main() -> anyhow::Result<()> {
     }
     let options = ReadOptions::new(unit, NoDataPolicy::FillMinimum);
     let (name, grid) = match path.as_deref() {
-        Some("paper") => ("paper scenario terrain".to_owned(), HeightGrid::paper_default()),
+        Some("paper") => (
+            "paper scenario terrain".to_owned(),
+            HeightGrid::paper_default(),
+        ),
         Some(path) => (path.to_owned(), load(PathBuf::from(path), &options)?),
         None => {
             let fixture = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -61,8 +64,16 @@ fn print_stats(name: &str, grid: &HeightGrid) -> anyhow::Result<()> {
     println!("  size      {} columns x {} rows", spec.columns, spec.rows);
     println!("  unit      {:?}", spec.unit);
     println!("  cell      {} x {}", spec.cell_size_x, spec.cell_size_y);
-    println!("  extent    x [{}, {}], y [{}, {}]", min.x, max.x, min.y, max.y);
-    println!("  height    min {:.3}, mean (h_avg) {:.3}, max {:.3}", grid.min_height(), grid.mean_height(), grid.max_height());
+    println!(
+        "  extent    x [{}, {}], y [{}, {}]",
+        min.x, max.x, min.y, max.y
+    );
+    println!(
+        "  height    min {:.3}, mean (h_avg) {:.3}, max {:.3}",
+        grid.min_height(),
+        grid.mean_height(),
+        grid.max_height()
+    );
     println!("  no data   {} cells", grid.no_data_count());
     let centre = midpoint(min.x, max.x, min.y, max.y);
     println!(

@@ -695,10 +695,13 @@ fn plot(report: &Report, problem: &str, reference: &[Vec<f64>], path: &Path) -> 
             .y_label_area_size(60)
             .build_cartesian_2d(range(0), range(1))?;
         chart.configure_mesh().x_desc("f1").y_desc("f2").draw()?;
+        // At most about 800 dots of the reference front keep the file small.
+        let stride = reference.len().div_ceil(800).max(1);
         chart
             .draw_series(
                 reference
                     .iter()
+                    .step_by(stride)
                     .map(|p| Circle::new((p[0], p[1]), 1, RGBColor(150, 150, 150).filled())),
             )?
             .label("true front")

@@ -30,6 +30,7 @@ use skyfront_moo::{
     Budget, Evaluation, Nsga2, Nsga2Params, Optimizer, Population, Problem, Progress, RunResult,
     RunStatus, StepOutcome, Termination, run_with_observer,
 };
+use skyfront_trajectory::init::{InitialiserParams, initial_population};
 use skyfront_trajectory::{Scenario, TrajectoryProblem};
 
 use choice::ChoiceRule;
@@ -37,7 +38,10 @@ use report::{PlanReport, RunSettings};
 
 /// Iterations of the default run (after the initial swarm). The paper does not state its
 /// iteration count; this one keeps the default run under 10 s on a 2-core machine.
-pub const DEFAULT_ITERATIONS: usize = 100;
+pub const DEFAULT_ITERATIONS: usize = 200;
+
+/// At most this many archives of the history get their (exact) hypervolume computed.
+const HYPERVOLUME_CHECKPOINTS: usize = 200;
 
 /// Particles (population) of the default run: the paper's M = 500.
 pub const DEFAULT_POPULATION: usize = 500;
@@ -199,7 +203,7 @@ fn progress_bar(iterations: usize) -> indicatif::ProgressBar {
 fn solve<O>(
     optimizer: O,
     problem: &TrajectoryProblem,
-    seed: u64,
+    rng: &mut Xoshiro256PlusPlus,
     iterations: usize,
 ) -> anyhow::Result<Solved>
 where
@@ -209,13 +213,12 @@ where
         inner: optimizer,
         archives: Vec::new(),
     };
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     let mut progress = Vec::new();
     let bar = progress_bar(iterations);
     let result = run_with_observer(
         &mut recording,
         problem,
-        &mut rng,
+        rng,
         &Termination::Generations(iterations + 1),
         |p| {
             progress.push(*p);
@@ -276,6 +279,19 @@ fn plan_report(args: &Args, plan: &Plan) -> anyhow::Result<(PlanReport, std::tim
         .build()
         .context("cannot start the worker threads")?;
     let started = Instant::now();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
+    // The paper starts its particles in the feasible region (Section 5.2, Step 2):
+    // skyfront-trajectory's feasible-biased initialiser, drawn from the run's generator.
+    let initial = pool
+        .install(|| {
+            initial_population(
+                &problem,
+                args.population,
+                &InitialiserParams::default(),
+                &mut rng,
+            )
+        })
+        .context("building the initial population")?;
     let solved = pool.install(|| match args.algorithm {
         Algorithm::BbCmopso => {
             let params = BbCmopsoParams {
@@ -285,8 +301,9 @@ fn plan_report(args: &Args, plan: &Plan) -> anyhow::Result<(PlanReport, std::tim
                 evaluation: Evaluation::Parallel,
                 ..BbCmopsoParams::default()
             };
-            let optimizer = BbCmopso::new(params).context("invalid BB-CMOPSO settings")?;
-            solve(optimizer, &problem, args.seed, args.iterations)
+            let mut optimizer = BbCmopso::new(params).context("invalid BB-CMOPSO settings")?;
+            optimizer.initial_positions = initial.positions.clone();
+            solve(optimizer, &problem, &mut rng, args.iterations)
         }
         Algorithm::Nsga2 => {
             let params = Nsga2Params {
@@ -295,7 +312,7 @@ fn plan_report(args: &Args, plan: &Plan) -> anyhow::Result<(PlanReport, std::tim
                 ..Nsga2Params::default()
             };
             let optimizer = Nsga2::new(params).context("invalid NSGA-II settings")?;
-            solve(optimizer, &problem, args.seed, args.iterations)
+            solve(optimizer, &problem, &mut rng, args.iterations)
         }
     })?;
     let elapsed = started.elapsed();
@@ -307,7 +324,13 @@ fn plan_report(args: &Args, plan: &Plan) -> anyhow::Result<(PlanReport, std::tim
         );
     }
     let front = build::pareto_trajectories(&problem, &solved.result.front)?;
-    let hypervolumes = vec![None; solved.archives.len()];
+    let hypervolumes = pool.install(|| {
+        build::hypervolume_history(
+            &solved.archives,
+            &solved.result.front,
+            HYPERVOLUME_CHECKPOINTS,
+        )
+    })?;
     let convergence = build::convergence(&solved.progress, &hypervolumes);
     let settings = RunSettings {
         algorithm: args.algorithm.name().to_string(),
@@ -355,12 +378,32 @@ fn output_files(report: &PlanReport, rules: &[ChoiceRule]) -> anyhow::Result<Vec
     Ok(outputs)
 }
 
-/// Runs the subcommand.
+/// An error as one line: the chain joined by ": " (as `{:#}` does), with the source snippets
+/// some parsers add (TOML's `  |` lines) left out and the remaining lines joined.
+fn one_line(error: &anyhow::Error) -> String {
+    let text = format!("{error:#}");
+    let is_snippet = |line: &str| {
+        let rest = line.trim_start().trim_start_matches(|c: char| c.is_ascii_digit());
+        rest.trim_start().starts_with('|')
+    };
+    text.lines()
+        .filter(|line| !line.trim().is_empty() && !is_snippet(line))
+        .map(str::trim)
+        .collect::<Vec<_>>()
+        .join(": ")
+}
+
+/// Runs the subcommand; any error comes back as one line naming the problem.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    execute(args).map_err(|error| anyhow::anyhow!(one_line(&error)))
+}
+
+fn execute(args: Args) -> anyhow::Result<()> {
+    let started = Instant::now();
     let plan = prepare(&args)?;
     // Fail on an unwritable DIR before spending the optimiser's time.
     let mut staging = output::Staging::create(&args.out)?;
-    let (report, elapsed) = plan_report(&args, &plan)?;
+    let (report, optimisation) = plan_report(&args, &plan)?;
     let outputs = output_files(&report, &plan.rules)?;
     for (name, bytes) in &outputs {
         staging.write(name, bytes)?;
@@ -369,9 +412,32 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let names: Vec<&str> = outputs.iter().map(|(name, _)| name.as_str()).collect();
     print!(
         "{}",
-        summary::summary(&report, elapsed, plan.threads, &args.out, &names)
+        summary::summary(
+            &report,
+            summary::Timings {
+                optimisation,
+                total: started.elapsed(),
+            },
+            plan.threads,
+            &args.out,
+            &names
+        )
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn errors_become_one_line_without_source_snippets() {
+        let parse: Result<toml::Table, _> = toml::from_str("nodes = [1,\n");
+        let error = anyhow::Error::from(parse.unwrap_err()).context("scenario file s.toml");
+        let line = super::one_line(&error);
+        assert!(!line.contains('\n'), "{line}");
+        assert!(line.starts_with("scenario file s.toml: TOML parse error at line 1"), "{line}");
+        assert!(line.contains("unclosed array"), "{line}");
+        assert!(!line.contains("nodes = [1,"), "{line}");
+    }
 }
 
 #[cfg(test)]

@@ -105,10 +105,7 @@ fn bad_input_fails_cleanly() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("f.csv");
     let out = out.to_str().unwrap();
-    assert_clean_failure(
-        &["optimize", "--problem", "nope", "--output", out],
-        "nope",
-    );
+    assert_clean_failure(&["optimize", "--problem", "nope", "--output", out], "nope");
     assert_clean_failure(
         &[
             "optimize",

@@ -90,49 +90,74 @@ fn the_files_are_parseable_consistent_and_feasible() {
     let trajectories = front["trajectories"].as_array().unwrap();
     assert!(!trajectories.is_empty());
 
-    // The scenario stored in front.json rebuilds the problem: every trajectory is feasible and
-    // has the objectives the files give.
-    let scenario: Scenario = serde_json::from_value(front["scenario"].clone()).unwrap();
-    assert_eq!(scenario.nodes, 6);
-    let problem = TrajectoryProblem::new(scenario).unwrap();
-    let mut points = Vec::new();
-    for trajectory in trajectories {
-        let waypoints: Vec<[f64; 3]> =
-            serde_json::from_value(trajectory["waypoints"].clone()).unwrap();
-        assert_eq!(waypoints.len(), 8);
-        let x: Vec<f64> = waypoints[1..7].iter().flatten().copied().collect();
-        let evaluation = problem.evaluate_decision(&x).unwrap();
-        assert!(evaluation.feasible, "trajectory {} infeasible", trajectory["index"]);
-        for (value, key) in evaluation.moments.e_sigma().iter().zip(OBJECTIVE_KEYS) {
-            let stored = trajectory["objectives"][key].as_f64().unwrap();
-            assert!((value - stored).abs() <= 1e-9 * value.abs().max(1.0), "{key}");
-        }
-        points.push(waypoints);
-    }
-
-    // front.csv: same rows, same objectives, same waypoints, chosen flags as front.json says.
+    // front.csv: one row per trajectory, numbers read back exactly (Rust's parser rounds
+    // correctly; serde_json's default float parser may be off by an ulp, so front.json is
+    // compared within a few ulps).
     let choices = front["choices"].as_array().unwrap();
     let labels: Vec<&str> = choices.iter().map(|c| c["label"].as_str().unwrap()).collect();
     assert_eq!(labels, ["fast", "knee"]);
     let mut reader = csv::Reader::from_path(run.out.join("front.csv")).unwrap();
     let headers = reader.headers().unwrap().clone();
-    assert_eq!(&headers[1..7], &OBJECTIVE_KEYS);
+    let objective_headers: Vec<&str> = (1..7).map(|i| &headers[i]).collect();
+    assert_eq!(objective_headers, OBJECTIVE_KEYS);
     assert_eq!(&headers[7], "chosen_fast");
+    assert_eq!(&headers[9], "x0");
     let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
     assert_eq!(rows.len(), trajectories.len());
+    let close = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * a.abs().max(1.0);
+    let mut points: Vec<Vec<[f64; 3]>> = Vec::new();
+    let mut objectives: Vec<[f64; 6]> = Vec::new();
     for (index, (row, trajectory)) in rows.iter().zip(trajectories).enumerate() {
         assert_eq!(row[0].parse::<usize>().unwrap(), index);
-        for (k, key) in OBJECTIVE_KEYS.iter().enumerate() {
-            let value: f64 = row[1 + k].parse().unwrap();
-            assert_eq!(value, trajectory["objectives"][key].as_f64().unwrap());
+        assert_eq!(trajectory["index"], index);
+        let values: [f64; 6] = std::array::from_fn(|k| row[1 + k].parse().unwrap());
+        for (value, key) in values.iter().zip(OBJECTIVE_KEYS) {
+            assert!(close(*value, trajectory["objectives"][key].as_f64().unwrap()), "{key}");
         }
+        objectives.push(values);
         for (c, choice) in choices.iter().enumerate() {
             let chosen = choice["index"].as_u64() == Some(index as u64);
             assert_eq!(&row[7 + c], if chosen { "1" } else { "0" });
+            let listed = trajectory["chosen"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|l| l == &choice["label"]);
+            assert_eq!(listed, chosen);
         }
         let coordinates: Vec<f64> = (9..row.len()).map(|i| row[i].parse().unwrap()).collect();
-        let flat: Vec<f64> = points[index].iter().flatten().copied().collect();
-        assert_eq!(coordinates, flat);
+        let waypoints: Vec<[f64; 3]> = coordinates.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+        let stored: Vec<[f64; 3]> =
+            serde_json::from_value(trajectory["waypoints"].clone()).unwrap();
+        assert_eq!(waypoints.len(), 8);
+        assert_eq!(stored.len(), 8);
+        for (a, b) in waypoints.iter().flatten().zip(stored.iter().flatten()) {
+            assert!(close(*a, *b));
+        }
+        points.push(waypoints);
+    }
+
+    // Every trajectory is feasible for the scenario file and has the objectives the files give.
+    let mut table: toml::Table = toml::from_str(SMALL_SCENARIO).unwrap();
+    table.remove("plan");
+    let scenario = Scenario::from_toml_str(&toml::to_string(&table).unwrap()).unwrap();
+    let problem = TrajectoryProblem::new(scenario).unwrap();
+    for (index, (waypoints, values)) in points.iter().zip(&objectives).enumerate() {
+        let x: Vec<f64> = waypoints[1..7].iter().flatten().copied().collect();
+        let evaluation = problem.evaluate_decision(&x).unwrap();
+        assert!(evaluation.feasible, "trajectory {index} infeasible");
+        for (value, stored) in evaluation.moments.e_sigma().iter().zip(values) {
+            assert!((value - stored).abs() <= 1e-9 * value.abs().max(1.0));
+        }
+    }
+    // The scenario stored in front.json rebuilds the same problem.
+    let stored: Scenario = serde_json::from_value(front["scenario"].clone()).unwrap();
+    assert_eq!(stored.nodes, 6);
+    let rebuilt = TrajectoryProblem::new(stored).unwrap();
+    let x: Vec<f64> = points[0][1..7].iter().flatten().copied().collect();
+    let again = rebuilt.evaluate_decision(&x).unwrap().moments.e_sigma();
+    for (value, stored) in again.iter().zip(&objectives[0]) {
+        assert!((value - stored).abs() <= 1e-9 * value.abs().max(1.0));
     }
 
     // GeoJSON: one LineString per trajectory, WGS84 near the origin, the same chosen labels.

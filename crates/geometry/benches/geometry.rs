@@ -90,7 +90,9 @@ fn clearance(c: &mut Criterion) {
             b.iter(|| {
                 let mut lowest = f64::INFINITY;
                 for pair in nodes.windows(2) {
-                    let clearance = grid.sampled_clearance(&pair[0], &pair[1], 10, lookup).unwrap();
+                    let clearance = grid
+                        .sampled_clearance(&pair[0], &pair[1], 10, lookup)
+                        .unwrap();
                     lowest = lowest.min(clearance.minimum);
                 }
                 black_box(lowest)
@@ -107,8 +109,12 @@ fn threat_distances(c: &mut Criterion) {
         Cylinder::new(Point2::new(69.85, 76.07)).unwrap().into(),
         Cube::new(Point3::new(46.04, 53.06, 6.36)).unwrap().into(),
         Cube::new(Point3::new(16.70, 89.69, 5.34)).unwrap().into(),
-        PointSource::new(Point3::new(28.31, 16.25, 6.63)).unwrap().into(),
-        PointSource::new(Point3::new(83.06, 45.41, 8.46)).unwrap().into(),
+        PointSource::new(Point3::new(28.31, 16.25, 6.63))
+            .unwrap()
+            .into(),
+        PointSource::new(Point3::new(83.06, 45.41, 8.46))
+            .unwrap()
+            .into(),
     ];
     let nodes = trajectory(&mut Xoshiro256PlusPlus::seed_from_u64(5));
     let parts = Equipartition::default();

@@ -754,3 +754,37 @@ fn compute_stats(heights: &[f64]) -> HeightStats {
     let mean = ((sum + compensation) / heights.len().max(1) as f64).clamp(min, max);
     HeightStats { min, max, mean }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cell_index_clamps_and_maps_nan_to_zero() {
+        assert_eq!(cell_index(-3.0, 0.0, 1.0, 1.0, 4), 0);
+        assert_eq!(cell_index(9.0, 0.0, 1.0, 1.0, 4), 3);
+        assert_eq!(cell_index(4.0, 0.0, 1.0, 1.0, 4), 3);
+        assert_eq!(cell_index(f64::NAN, 0.0, 1.0, 1.0, 4), 0);
+        assert_eq!(cell_index(2.0, 0.0, 1.0, 1.0, 4), 2);
+    }
+
+    #[test]
+    fn cell_index_corrects_a_reciprocal_off_by_one() {
+        // A deliberately wrong reciprocal: the correction against edge() still finds the cell.
+        let inv = 1.0 / 0.3 * (1.0 + 1e-12);
+        let edge_3 = edge(0.0, 0.3, 3);
+        assert_eq!(cell_index(edge_3, 0.0, 0.3, inv, 10), 3);
+        let below = f64::from_bits(edge_3.to_bits() - 1);
+        assert_eq!(cell_index(below, 0.0, 0.3, inv, 10), 2);
+    }
+
+    #[test]
+    fn node_pair_fractions() {
+        // Nodes at u = 0.5, 1.5, 2.5.
+        assert_eq!(node_pair(0.0, 3), (0, 1, 0.0));
+        assert_eq!(node_pair(1.0, 3), (0, 1, 0.5));
+        assert_eq!(node_pair(2.5, 3), (2, 2, 0.0));
+        assert_eq!(node_pair(7.0, 1), (0, 0, 0.0));
+        assert_eq!(node_pair(f64::NAN, 3).0, 0);
+    }
+}

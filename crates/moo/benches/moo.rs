@@ -14,7 +14,13 @@ use skyfront_moo::{Nsga2, Nsga2Params, Problem, Termination, run};
 fn nsga2_run<P: Problem>(problem: &P, seed: u64) -> usize {
     let mut optimizer = Nsga2::new(Nsga2Params::default()).unwrap();
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-    let result = run(&mut optimizer, problem, &mut rng, &Termination::Generations(250)).unwrap();
+    let result = run(
+        &mut optimizer,
+        problem,
+        &mut rng,
+        &Termination::Generations(250),
+    )
+    .unwrap();
     assert_eq!(result.evaluations, 25_000);
     result.front.len()
 }

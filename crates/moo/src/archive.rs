@@ -64,9 +64,21 @@ impl NonDominatedArchive {
         violation: f64,
     ) -> Result<bool> {
         for (what, expected, actual) in [
-            ("decision vector", self.members.num_variables(), variables.len()),
-            ("objective vector", self.members.num_objectives(), objectives.len()),
-            ("constraint vector", self.members.num_constraints(), constraints.len()),
+            (
+                "decision vector",
+                self.members.num_variables(),
+                variables.len(),
+            ),
+            (
+                "objective vector",
+                self.members.num_objectives(),
+                objectives.len(),
+            ),
+            (
+                "constraint vector",
+                self.members.num_constraints(),
+                constraints.len(),
+            ),
         ] {
             if expected != actual {
                 return Err(crate::MooError::DimensionMismatch {
@@ -87,15 +99,16 @@ impl NonDominatedArchive {
         self.members.check_same_shape(population)?;
         Ok(population
             .iter()
-            .filter(|s| self.insert_unchecked(s.variables, s.objectives, s.constraints, s.violation))
+            .filter(|s| {
+                self.insert_unchecked(s.variables, s.objectives, s.constraints, s.violation)
+            })
             .count())
     }
 
     fn insert_unchecked(&mut self, x: &[f64], f: &[f64], g: &[f64], v: f64) -> bool {
         let mut dominated_members = false;
         for j in 0..self.members.len() {
-            match constrained_compare(self.members.objectives(j), self.members.violation(j), f, v)
-            {
+            match constrained_compare(self.members.objectives(j), self.members.violation(j), f, v) {
                 Dominance::FirstDominates => return false,
                 Dominance::SecondDominates => dominated_members = true,
                 Dominance::NonDominated => {

@@ -106,18 +106,25 @@ pub(crate) fn crowding_distance_keyed(
 ) {
     let CrowdingScratch { keyed, order } = scratch;
     let mut order_buffer = std::mem::take(order);
-    crowding_distance_with_buffer(objectives, m, members, distances, &mut order_buffer, |k, out| {
-        keyed.clear();
-        keyed.extend(
-            members
-                .iter()
-                .enumerate()
-                .map(|(j, &i)| (total_order_key(objectives[i * m + k]), j)),
-        );
-        keyed.sort_unstable();
-        out.clear();
-        out.extend(keyed.iter().map(|&(_, j)| j));
-    });
+    crowding_distance_with_buffer(
+        objectives,
+        m,
+        members,
+        distances,
+        &mut order_buffer,
+        |k, out| {
+            keyed.clear();
+            keyed.extend(
+                members
+                    .iter()
+                    .enumerate()
+                    .map(|(j, &i)| (total_order_key(objectives[i * m + k]), j)),
+            );
+            keyed.sort_unstable();
+            out.clear();
+            out.extend(keyed.iter().map(|&(_, j)| j));
+        },
+    );
     *order = order_buffer;
 }
 

@@ -131,8 +131,18 @@ mod tests {
 
     #[test]
     fn feasible_beats_infeasible_whatever_the_objectives() {
-        assert!(constrained_dominates(&[100.0, 100.0], 0.0, &[0.0, 0.0], 0.1));
-        assert!(!constrained_dominates(&[0.0, 0.0], 0.1, &[100.0, 100.0], 0.0));
+        assert!(constrained_dominates(
+            &[100.0, 100.0],
+            0.0,
+            &[0.0, 0.0],
+            0.1
+        ));
+        assert!(!constrained_dominates(
+            &[0.0, 0.0],
+            0.1,
+            &[100.0, 100.0],
+            0.0
+        ));
     }
 
     #[test]

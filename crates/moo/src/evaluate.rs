@@ -46,8 +46,7 @@ pub fn evaluate_population<P: Problem + ?Sized>(
     }
     let num_inequality = problem.num_inequality_constraints();
     let delta = problem.equality_tolerance();
-    let (variables, objectives, constraints, violations, (nv, no, nc)) =
-        population.rows_mut(start);
+    let (variables, objectives, constraints, violations, (nv, no, nc)) = population.rows_mut(start);
     let evaluate_row =
         |x: &[f64], f: &mut [f64], g: &mut [f64], violation: &mut f64| -> Result<()> {
             evaluate_checked(problem, x, f, g)?;

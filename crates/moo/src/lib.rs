@@ -103,7 +103,7 @@ pub use algorithm::{Budget, Optimizer, StepOutcome};
 pub use archive::NonDominatedArchive;
 pub use error::{MooError, Result};
 pub use evaluate::{Evaluation, evaluate_population};
-pub use nsga2::{Nsga2, Nsga2Params};
+pub use nsga2::{DuplicateOffspring, Nsga2, Nsga2Params};
 pub use population::{Population, SolutionRef};
 pub use problem::{
     Bounds, Problem, constraint_violation, evaluate_checked, total_violation, validate_problem,

@@ -11,10 +11,12 @@
 //!    does not fit is cut by decreasing crowding distance (Section III-C).
 //!
 //! Buffers live in the optimiser and are reused every generation; a generation allocates
-//! nothing. Differences from pymoo's NSGA-II, which otherwise has the same defaults: pymoo
-//! removes duplicate offspring and compares feasible tournament pairs by dominance instead
-//! of rank (Deb 2002 uses rank); ties in the crowding cut are broken by index here, at random
-//! in pymoo.
+//! nothing. One addition to Deb 2002, on by default: a pair whose child copies a parent is
+//! drawn again ([`DuplicateOffspring`]), as pymoo removes duplicate offspring. Remaining
+//! differences from pymoo's NSGA-II, which otherwise has the same defaults: pymoo compares
+//! feasible tournament pairs by dominance instead of rank (Deb 2002 uses rank), checks
+//! duplicates against the whole population, and breaks ties in the crowding cut at random
+//! (here by index).
 
 use rand::Rng;
 
@@ -26,6 +28,10 @@ use crate::operators::{PolynomialMutation, PolynomialMutationParams, Sbx, SbxPar
 use crate::population::Population;
 use crate::problem::{Problem, validate_problem};
 use crate::sorting::NonDominatedSorting;
+
+/// Redraws of a pair whose child copies a parent before the copy is accepted (pymoo's
+/// `n_max_iterations`).
+const MAX_REDRAWS: usize = 100;
 
 /// Parameters of NSGA-II. Defaults are Deb 2002's algorithm with pymoo's operator settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,6 +46,29 @@ pub struct Nsga2Params {
     pub mutation: PolynomialMutationParams,
     /// Serial or parallel evaluation of each generation's offspring.
     pub evaluation: Evaluation,
+    /// What to do with a child identical to one of its parents. Default
+    /// [`DuplicateOffspring::Redraw`].
+    pub duplicates: DuplicateOffspring,
+}
+
+/// Handling of offspring identical to a parent.
+///
+/// With pymoo's operator defaults about 8 % of children are exact copies of a parent (no
+/// crossover, or no variable recombined, and no mutation). Copies spend an evaluation and
+/// take a slot of the front, so Deb 2002's algorithm ([`DuplicateOffspring::Keep`]) ends with
+/// fewer distinct solutions than pymoo, which removes duplicates before evaluating.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[non_exhaustive]
+pub enum DuplicateOffspring {
+    /// Keep copies (Deb 2002 as published).
+    Keep,
+    /// Draw the pair again (new tournaments and variation), up to 100 times, when a child is
+    /// bit-identical to one of its parents (pymoo-like; pymoo also compares with the rest of
+    /// the population, which continuous operators almost never meet).
+    #[default]
+    Redraw,
 }
 
 impl Default for Nsga2Params {
@@ -49,6 +78,7 @@ impl Default for Nsga2Params {
             crossover: SbxParams::default(),
             mutation: PolynomialMutationParams::default(),
             evaluation: Evaluation::default(),
+            duplicates: DuplicateOffspring::default(),
         }
     }
 }
@@ -193,11 +223,8 @@ impl Nsga2 {
     fn survive(&mut self) -> Result<()> {
         let capacity = self.params.population_size;
         let m = self.merged.num_objectives();
-        self.sorting.sort_constrained(
-            self.merged.all_objectives(),
-            m,
-            self.merged.violations(),
-        )?;
+        self.sorting
+            .sort_constrained(self.merged.all_objectives(), m, self.merged.violations())?;
         self.survivors.clear();
         self.survivor_ranks.clear();
         self.survivor_crowding.clear();
@@ -213,7 +240,8 @@ impl Nsga2 {
             );
             if front.len() <= room {
                 self.survivors.extend_from_slice(front);
-                self.survivor_ranks.extend(std::iter::repeat_n(rank, front.len()));
+                self.survivor_ranks
+                    .extend(std::iter::repeat_n(rank, front.len()));
                 self.survivor_crowding
                     .extend_from_slice(&self.front_crowding);
             } else {
@@ -221,9 +249,8 @@ impl Nsga2 {
                 self.front_order.clear();
                 self.front_order.extend(0..front.len());
                 let crowding = &self.front_crowding;
-                self.front_order.sort_unstable_by(|&a, &b| {
-                    crowding[b].total_cmp(&crowding[a]).then(a.cmp(&b))
-                });
+                self.front_order
+                    .sort_unstable_by(|&a, &b| crowding[b].total_cmp(&crowding[a]).then(a.cmp(&b)));
                 for &j in &self.front_order[..room] {
                     self.survivors.push(front[j]);
                     self.survivor_ranks.push(rank);
@@ -292,22 +319,41 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for Nsga2 {
         self.offspring.resize(count);
         let mut i = 0;
         while i < count {
-            let a = self.tournament(rng);
-            let b = self.tournament(rng);
-            self.crossover.crossover_unchecked(
-                bounds,
-                self.population.variables(a),
-                self.population.variables(b),
-                &mut self.child1,
-                &mut self.child2,
-                rng,
-            );
-            self.mutation.mutate_unchecked(bounds, &mut self.child1, rng);
-            self.offspring.variables_mut(i).copy_from_slice(&self.child1);
+            let mut attempts = 0;
+            loop {
+                let a = self.tournament(rng);
+                let b = self.tournament(rng);
+                self.crossover.crossover_unchecked(
+                    bounds,
+                    self.population.variables(a),
+                    self.population.variables(b),
+                    &mut self.child1,
+                    &mut self.child2,
+                    rng,
+                );
+                self.mutation
+                    .mutate_unchecked(bounds, &mut self.child1, rng);
+                self.mutation
+                    .mutate_unchecked(bounds, &mut self.child2, rng);
+                attempts += 1;
+                let (pa, pb) = (self.population.variables(a), self.population.variables(b));
+                let is_copy = |child: &[f64]| child == pa || child == pb;
+                let copies = is_copy(&self.child1) || (i + 1 < count && is_copy(&self.child2));
+                if self.params.duplicates == DuplicateOffspring::Keep
+                    || !copies
+                    || attempts >= MAX_REDRAWS
+                {
+                    break;
+                }
+            }
+            self.offspring
+                .variables_mut(i)
+                .copy_from_slice(&self.child1);
             i += 1;
             if i < count {
-                self.mutation.mutate_unchecked(bounds, &mut self.child2, rng);
-                self.offspring.variables_mut(i).copy_from_slice(&self.child2);
+                self.offspring
+                    .variables_mut(i)
+                    .copy_from_slice(&self.child2);
                 i += 1;
             }
         }
@@ -408,7 +454,9 @@ mod tests {
             .map(|r| {
                 front
                     .iter()
-                    .map(|s| ((s.objectives[0] - r[0]).powi(2) + (s.objectives[1] - r[1]).powi(2)).sqrt())
+                    .map(|s| {
+                        ((s.objectives[0] - r[0]).powi(2) + (s.objectives[1] - r[1]).powi(2)).sqrt()
+                    })
                     .fold(f64::INFINITY, f64::min)
             })
             .sum::<f64>()
@@ -443,16 +491,9 @@ mod tests {
     fn step_before_init_is_an_error() {
         let mut optimizer = Nsga2::new(Nsga2Params::default()).unwrap();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(0);
-        let result = Optimizer::<Bnh, _>::step(
-            &mut optimizer,
-            &bnh(),
-            &mut rng,
-            &Budget::evaluations(100),
-        );
-        assert_eq!(
-            result,
-            Err(MooError::NotInitialized { algorithm: "nsga2" })
-        );
+        let result =
+            Optimizer::<Bnh, _>::step(&mut optimizer, &bnh(), &mut rng, &Budget::evaluations(100));
+        assert_eq!(result, Err(MooError::NotInitialized { algorithm: "nsga2" }));
     }
 
     #[test]
@@ -634,9 +675,9 @@ mod tests {
         let result = run_bnh(42, Nsga2Params::default(), Termination::Generations(20));
         let first = result.population.get(0);
         let sum: f64 = result.population.all_objectives().iter().sum();
-        assert_eq!(first.variables, &[0.013047870212164359, 0.00928505741250163]);
-        assert_eq!(first.objectives, &[0.0010258368329077497, 49.77692718296157]);
-        assert_eq!(sum, 6805.304095649553);
-        assert_eq!(result.front.len(), 97);
+        assert_eq!(first.variables, &[4.871116927045463, 2.999626917654277]);
+        assert_eq!(first.objectives, &[130.90216704825974, 4.018103315067533]);
+        assert_eq!(sum, 6732.463929737792);
+        assert_eq!(result.front.len(), 100);
     }
 }

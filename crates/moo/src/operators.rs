@@ -52,10 +52,7 @@ impl SbxParams {
     /// [`MooError::InvalidParameter`] naming the field.
     pub fn validate(&self) -> Result<()> {
         check_probability("crossover.probability", self.probability)?;
-        check_probability(
-            "crossover.variable_probability",
-            self.variable_probability,
-        )?;
+        check_probability("crossover.variable_probability", self.variable_probability)?;
         check_probability("crossover.swap_probability", self.swap_probability)?;
         check_distribution_index("crossover.distribution_index", self.distribution_index)
     }
@@ -166,7 +163,8 @@ struct IntegerPower {
 
 impl IntegerPower {
     fn new(exponent: f64) -> Self {
-        let integer = (exponent.fract() == 0.0 && exponent.abs() <= 64.0).then_some(exponent as i32);
+        let integer =
+            (exponent.fract() == 0.0 && exponent.abs() <= 64.0).then_some(exponent as i32);
         Self { exponent, integer }
     }
 
@@ -338,7 +336,12 @@ impl PolynomialMutation {
     ///
     /// # Errors
     /// [`MooError::DimensionMismatch`] when `x`'s length differs from the bounds'.
-    pub fn mutate<R: Rng + ?Sized>(&self, bounds: &Bounds, x: &mut [f64], rng: &mut R) -> Result<()> {
+    pub fn mutate<R: Rng + ?Sized>(
+        &self,
+        bounds: &Bounds,
+        x: &mut [f64],
+        rng: &mut R,
+    ) -> Result<()> {
         check_lengths(bounds, &[("decision vector", x.len())])?;
         self.mutate_unchecked(bounds, x, rng);
         Ok(())

@@ -388,7 +388,8 @@ impl Population {
                 if kept != i {
                     self.variables.copy_within(i * nv..(i + 1) * nv, kept * nv);
                     self.objectives.copy_within(i * no..(i + 1) * no, kept * no);
-                    self.constraints.copy_within(i * nc..(i + 1) * nc, kept * nc);
+                    self.constraints
+                        .copy_within(i * nc..(i + 1) * nc, kept * nc);
                     self.violations[kept] = self.violations[i];
                 }
                 kept += 1;
@@ -400,7 +401,11 @@ impl Population {
     pub(crate) fn check_same_shape(&self, other: &Population) -> Result<()> {
         for (what, mine, theirs) in [
             ("variables per row", self.num_variables, other.num_variables),
-            ("objectives per row", self.num_objectives, other.num_objectives),
+            (
+                "objectives per row",
+                self.num_objectives,
+                other.num_objectives,
+            ),
             (
                 "constraints per row",
                 self.num_constraints,

@@ -251,10 +251,7 @@ where
     let population = optimizer.population().clone();
     let feasible = optimizer.feasible_front();
     let (status, front) = if feasible.is_empty() {
-        (
-            RunStatus::NoFeasibleSolution,
-            least_violating(&population)?,
-        )
+        (RunStatus::NoFeasibleSolution, least_violating(&population)?)
     } else {
         (RunStatus::Feasible, feasible)
     };

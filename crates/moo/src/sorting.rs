@@ -99,12 +99,8 @@ impl NonDominatedSorting {
             while end < work.len() && violations[work[end]] == level {
                 end += 1;
             }
-            next_rank = self.sort_subset(
-                objectives,
-                num_objectives,
-                &mut work[start..end],
-                next_rank,
-            );
+            next_rank =
+                self.sort_subset(objectives, num_objectives, &mut work[start..end], next_rank);
             start = end;
         }
         self.work = work;
@@ -181,7 +177,10 @@ impl NonDominatedSorting {
             // `tail <= p`, "tail dominates p" is `tail_2 <= p_2` and `tail != p`.
             self.tail_values.clear();
             for &p in subset.iter() {
-                let point = (objectives[p * m], if m == 2 { objectives[p * m + 1] } else { 0.0 });
+                let point = (
+                    objectives[p * m],
+                    if m == 2 { objectives[p * m + 1] } else { 0.0 },
+                );
                 let k = self
                     .tail_values
                     .partition_point(|&tail| tail.1 <= point.1 && tail != point);
@@ -235,7 +234,8 @@ impl NonDominatedSorting {
         self.order.resize(self.ranks.len(), 0);
         // Use `tails` as the running insertion cursor of each front.
         self.tails.clear();
-        self.tails.extend_from_slice(&self.front_starts[..num_fronts]);
+        self.tails
+            .extend_from_slice(&self.front_starts[..num_fronts]);
         for (i, &r) in self.ranks.iter().enumerate() {
             self.order[self.tails[r]] = i;
             self.tails[r] += 1;
@@ -417,7 +417,15 @@ mod tests {
 
     #[test]
     fn total_order_key_orders_like_total_cmp() {
-        let values = [f64::NEG_INFINITY, -2.5, -0.0, 0.0, 1e-300, 3.0, f64::INFINITY];
+        let values = [
+            f64::NEG_INFINITY,
+            -2.5,
+            -0.0,
+            0.0,
+            1e-300,
+            3.0,
+            f64::INFINITY,
+        ];
         for a in values {
             for b in values {
                 assert_eq!(total_order_key(a).cmp(&total_order_key(b)), a.total_cmp(&b));

@@ -428,8 +428,8 @@ mod tests {
         let exact = rank_sum_test(&X, &y, RankSumMethod::Exact).unwrap();
         assert_eq!(exact.u, 58.0);
         assert_relative_eq!(exact.p_value, 0.13591114767585355, max_relative = 1e-12);
-        let small = rank_sum_test(&[0.1, 0.4, 0.7], &[0.2, 0.5, 0.8, 0.9], RankSumMethod::Auto)
-            .unwrap();
+        let small =
+            rank_sum_test(&[0.1, 0.4, 0.7], &[0.2, 0.5, 0.8, 0.9], RankSumMethod::Auto).unwrap();
         assert_eq!(small.method, RankSumPValue::Exact);
         assert_eq!(small.u, 3.0);
         assert_relative_eq!(small.p_value, 0.4, max_relative = 1e-14);

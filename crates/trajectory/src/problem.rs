@@ -70,11 +70,17 @@ pub struct TrajectoryProblem {
     fuel: MonotoneSum,
     concealment: MonotoneSum,
     threat: MonotoneSum,
+    /// Thunderstorm axes with their `K / n` (n inner points per segment).
     cylinders: Vec<(Cylinder, f64)>,
+    /// Cloud cubes with their `K / (n c)`, `c = 2` for `K xi / (2 d)`, `1` for `K xi / d`.
     cubes: Vec<(Cube, f64)>,
+    /// Radars with their `K / n`.
     radars: Vec<(PointSource, f64)>,
-    cloud_divisor: f64,
-    parts: Equipartition,
+    /// The weights `(k / n, (n - k) / n)` of the equipartition points
+    /// `P_{i,k} = (k P_{i-1} + (n - k) P_i) / n`, `k = 1..n-1` (Section 3.3.3).
+    point_weights: Vec<(f64, f64)>,
+    /// The inner parameters `q / k`, `q = 1..k-1`, of the sampled altitude check.
+    terrain_parameters: Vec<f64>,
     distance_floor: f64,
     objectives: Vec<Objective>,
     needs_threat: bool,
@@ -260,28 +266,40 @@ impl TrajectoryProblem {
         }
         let threat = sum("threats", terms)?;
 
+        // The averaging 1/n over the inner points and the cloud's divisor are folded into K.
+        let parts = Equipartition::new(scenario.sampling.threat_points_per_segment + 1)?;
+        let average = 1.0 / parts.inner_point_count() as f64;
+        let cloud_divisor = match readings.cloud_term {
+            CloudTerm::HalfSide => 2.0,
+            CloudTerm::Side => 1.0,
+        };
         let cylinders = threats
             .thunderstorms
             .iter()
-            .map(|t| Ok((Cylinder::new(t.centre)?, t.k)))
+            .map(|t| Ok((Cylinder::new(t.centre)?, t.k * average)))
             .collect::<Result<Vec<_>>>()?;
         let cubes = threats
             .clouds
             .iter()
-            .map(|t| Ok((Cube::new(t.centre)?, t.k)))
+            .map(|t| Ok((Cube::new(t.centre)?, t.k * average / cloud_divisor)))
             .collect::<Result<Vec<_>>>()?;
         let radars = threats
             .radars
             .iter()
-            .map(|t| Ok((PointSource::new(t.centre)?, t.k)))
+            .map(|t| Ok((PointSource::new(t.centre)?, t.k * average)))
             .collect::<Result<Vec<_>>>()?;
-        let parts = Equipartition::new(scenario.sampling.threat_points_per_segment + 1)?;
+        let n = parts.parts() as f64;
+        let point_weights = (1..parts.parts())
+            .map(|k| (k as f64 / n, (n - k as f64) / n))
+            .collect();
         let clearance = match scenario.sampling.altitude_check {
             AltitudeCheck::Sampled => ClearanceMethod::Sampled {
                 parts: scenario.sampling.terrain_checks_per_segment,
             },
             AltitudeCheck::Exact => ClearanceMethod::Exact,
         };
+        let k = scenario.sampling.terrain_checks_per_segment;
+        let terrain_parameters = (1..k).map(|q| q as f64 / k as f64).collect();
         let objectives = scenario.objectives.objectives().to_vec();
         let needs_threat = objectives
             .iter()
@@ -292,11 +310,6 @@ impl TrajectoryProblem {
             format!("umotp ({})", scenario.name)
         };
         Ok(Self {
-            // K xi / (2 d) or K xi / d.
-            cloud_divisor: match readings.cloud_term {
-                CloudTerm::HalfSide => 2.0,
-                CloudTerm::Side => 1.0,
-            },
             distance_floor: readings.distance_floor,
             terrain,
             lookup,
@@ -310,7 +323,8 @@ impl TrajectoryProblem {
             cylinders,
             cubes,
             radars,
-            parts,
+            point_weights,
+            terrain_parameters,
             objectives,
             needs_threat,
             name,
@@ -557,13 +571,17 @@ impl TrajectoryProblem {
         let mut length = 0.0;
         let mut altitude = 0.0;
         let mut previous_projection: Option<(f64, f64)> = None;
+        let mut start_clearance = path.first().and_then(|p| self.point_clearance(p));
         coefficients.iter_mut().for_each(|a| *a = 0.0);
         for (i, pair) in path.windows(2).enumerate() {
             let segment = i + 1;
             let (from, to) = (&pair[0], &pair[1]);
             let (dx, dy, dh) = (to.x - from.x, to.y - from.y, to.z - from.z);
-            let horizontal = dx.hypot(dy);
-            let segment_length = horizontal.hypot(dh);
+            // sqrt rather than hypot: km coordinates are far from overflow, and hypot is a
+            // slow libm call on the hot path.
+            let horizontal_squared = dx * dx + dy * dy;
+            let horizontal = horizontal_squared.sqrt();
+            let segment_length = (horizontal_squared + dh * dh).sqrt();
             length += segment_length;
             altitude += 0.5 * (from.z + to.z);
             sink.push(
@@ -584,13 +602,24 @@ impl TrajectoryProblem {
                 segment,
                 dh.abs() - limits.tan_climb * horizontal,
             );
-            let clearance =
-                self.terrain
-                    .segment_clearance(from, to, self.clearance, self.lookup)?;
+            let end_clearance = self.point_clearance(to);
+            let minimum = match (self.clearance, start_clearance, end_clearance) {
+                (ClearanceMethod::Sampled { parts }, Some(a), Some(b)) => {
+                    self.sampled_segment_clearance(from, to, parts, (a, b))
+                }
+                // The exact check, or a segment leaving the terrain: the grid's own method and
+                // outside policy (an error by default).
+                _ => {
+                    self.terrain
+                        .segment_clearance(from, to, self.clearance, self.lookup)?
+                        .minimum
+                }
+            };
+            start_clearance = end_clearance;
             sink.push(
                 ConstraintFamily::MinAltitude,
                 segment,
-                limits.min_altitude - clearance.minimum,
+                limits.min_altitude - minimum,
             );
             if threats {
                 self.accumulate_threats(from, to, coefficients);
@@ -608,27 +637,73 @@ impl TrajectoryProblem {
         Ok(PathSums { length, altitude })
     }
 
-    /// Adds one segment's contribution `K_j (1/n) sum_k w_j(d)` to every threat coefficient.
+    /// Adds one segment's contribution `K_j (1/n) sum_k w_j(d)` to every threat coefficient
+    /// (`K_j / n` and the cloud divisor are folded into the stored factors).
     #[inline]
     fn accumulate_threats(&self, from: &Point3<f64>, to: &Point3<f64>, coefficients: &mut [f64]) {
         let floor = self.distance_floor;
-        let weight = 1.0 / self.parts.inner_point_count() as f64;
+        let floor_squared = floor * floor;
         let (storms, rest) = coefficients.split_at_mut(self.cylinders.len());
         let (clouds, radars) = rest.split_at_mut(self.cubes.len());
-        for point in self.parts.points(from, to) {
-            for (a, (shape, k)) in storms.iter_mut().zip(&self.cylinders) {
-                *a += k * weight / shape.distance_to(&point).max(floor);
+        for &(w_from, w_to) in &self.point_weights {
+            // P_{i,k} = (k P_{i-1} + (n - k) P_i) / n with the weights precomputed.
+            let point = Point3::new(
+                w_from * from.x + w_to * to.x,
+                w_from * from.y + w_to * to.y,
+                w_from * from.z + w_to * to.z,
+            );
+            for (a, (shape, factor)) in storms.iter_mut().zip(&self.cylinders) {
+                // The cylinder's horizontal distance as `Cylinder::distance_to` defines it, with
+                // sqrt instead of its hypot (a libm call several times slower; coordinates are
+                // far from overflow). Tested against `distance_to`.
+                let axis = shape.axis();
+                let (dx, dy) = (point.x - axis.x, point.y - axis.y);
+                *a += factor / (dx * dx + dy * dy).sqrt().max(floor);
             }
-            for (a, (shape, k)) in clouds.iter_mut().zip(&self.cubes) {
-                *a += k * weight / (self.cloud_divisor * shape.distance_to(&point).max(floor));
+            for (a, (shape, factor)) in clouds.iter_mut().zip(&self.cubes) {
+                *a += factor / shape.distance_to(&point).max(floor);
             }
-            for (a, (shape, k)) in radars.iter_mut().zip(&self.radars) {
-                // Both radar terms divide by d^4; they differ in g_j (see `with_encoding`).
-                let d = shape.distance_to(&point).max(floor);
-                let d2 = d * d;
-                *a += k * weight / (d2 * d2);
+            for (a, (shape, factor)) in radars.iter_mut().zip(&self.radars) {
+                // 1 / max(d, floor)^4 from the squared distance of `PointSource::distance_to`
+                // (no square root needed). Both radar terms divide by d^4; they differ in g_j
+                // (see `with_encoding`).
+                let d2 = (point - shape.centre()).norm_squared().max(floor_squared);
+                *a += factor / (d2 * d2);
             }
         }
+    }
+
+    /// The lowest clearance (altitude minus terrain) of segment `from -> to`, given the
+    /// clearances at its two ends. The sampled check of the paper at the `k + 1` points
+    /// `from + (to - from) q / k` (the formula of skyfront-geometry's `sampled_clearance`, so
+    /// the result is the same number) with the grid's unchecked fast lookup: both ends are
+    /// inside the terrain extent, hence the whole segment.
+    #[inline]
+    fn sampled_segment_clearance(
+        &self,
+        from: &Point3<f64>,
+        to: &Point3<f64>,
+        parts: usize,
+        ends: (f64, f64),
+    ) -> f64 {
+        let _ = parts;
+        let mut lowest = ends.0.min(ends.1);
+        let step = to - from;
+        debug_assert_eq!(self.terrain_parameters.len() + 1, parts);
+        for &t in &self.terrain_parameters {
+            let p = from + step * t;
+            let clearance = p.z - self.terrain.height_clamped(p.x, p.y, self.lookup);
+            lowest = lowest.min(clearance);
+        }
+        lowest
+    }
+
+    /// The clearance `h - terrain(x, y)` of one point, `None` outside the terrain extent.
+    #[inline]
+    fn point_clearance(&self, p: &Point3<f64>) -> Option<f64> {
+        self.terrain
+            .contains(p.x, p.y)
+            .then(|| p.z - self.terrain.height_clamped(p.x, p.y, self.lookup))
     }
 }
 

@@ -41,6 +41,23 @@ fn fast_path(c: &mut Criterion) {
         b.iter(|| sum.moments_unchecked(black_box(&coefficients), black_box(3.0)))
     });
     c.bench_function("monotone_sum_10_terms_precompute", |b| b.iter(ten_terms));
+    // Calibration on a shared machine: 110 plain multiply-adds (the arithmetic of E + V
+    // for 10 terms) over fixed arrays, to compare the fast path with the floor.
+    let matrix: Vec<f64> = (0..100).map(|i| 1.0 + i as f64 * 1e-3).collect();
+    c.bench_function("calibration_110_multiply_adds", |b| {
+        b.iter(|| {
+            let a = black_box(&coefficients);
+            let g = black_box(&matrix);
+            let mut acc = [0.0f64; 10];
+            for (row, &x) in g.chunks_exact(10).zip(a) {
+                for (acc_k, &gk) in acc.iter_mut().zip(row) {
+                    *acc_k += x * gk;
+                }
+            }
+            acc.iter().zip(a).map(|(s, x)| s * x).sum::<f64>()
+                + a.iter().map(|x| x * 0.5).sum::<f64>()
+        })
+    });
 }
 
 fn quadrature(c: &mut Criterion) {

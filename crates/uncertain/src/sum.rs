@@ -203,7 +203,16 @@ impl MonotoneSum {
         &self.breakpoints
     }
 
+    #[inline]
     fn check(&self, coefficients: &[f64], constant: f64) -> Result<()> {
+        // Branch-free fast test first (vectorisable); the slow search for the offending
+        // index only runs on failure. `a <= f64::MAX` rejects +inf, and NaN fails both.
+        let valid = coefficients
+            .iter()
+            .fold(true, |ok, &a| ok & (a >= 0.0) & (a <= f64::MAX));
+        if valid && coefficients.len() == self.len() && constant.is_finite() {
+            return Ok(());
+        }
         if coefficients.len() != self.len() {
             return Err(Error::LengthMismatch {
                 what: "the coefficients",
@@ -218,13 +227,10 @@ impl MonotoneSum {
         {
             return Err(Error::InvalidCoefficient { index, value });
         }
-        if !constant.is_finite() {
-            return Err(Error::NonFiniteValue {
-                context: "the constant",
-                value: constant,
-            });
-        }
-        Ok(())
+        Err(Error::NonFiniteValue {
+            context: "the constant",
+            value: constant,
+        })
     }
 
     /// A validated view of the sum for one set of coefficients `A` and constant `c`; it
@@ -271,17 +277,13 @@ impl MonotoneSum {
                 variance: 0.0,
             };
         }
-        let mut expected_value = constant;
-        let mut variance = 0.0;
-        for (row, (&a, &m)) in self
-            .gram
-            .chunks_exact(n)
-            .zip(coefficients.iter().zip(&self.means))
-        {
-            expected_value += a * m;
-            let dot: f64 = row.iter().zip(coefficients).map(|(g, b)| g * b).sum();
-            variance += a * dot;
-        }
+        let expected_value = constant
+            + coefficients
+                .iter()
+                .zip(&self.means)
+                .map(|(a, m)| a * m)
+                .sum::<f64>();
+        let variance = quadratic_form(&self.gram, n, coefficients);
         Moments {
             expected_value,
             variance,
@@ -319,6 +321,61 @@ impl MonotoneSum {
     pub fn inverse(&self, coefficients: &[f64], constant: f64, alpha: f64) -> Result<f64> {
         self.weighted(coefficients, constant)?.inverse(alpha)
     }
+}
+
+/// `A^T G A` for a row-major `n x n` matrix `G`, as `A . (G A)`: `G A` is built row by row
+/// as independent multiply-adds per column (no long dependency chain, vectorisable). Sizes
+/// up to 16 dispatch to kernels with a fixed size, whose accumulators stay in registers.
+#[inline]
+fn quadratic_form(gram: &[f64], n: usize, coefficients: &[f64]) -> f64 {
+    macro_rules! dispatch {
+        ($($size:literal)*) => {
+            match n {
+                $($size => fixed_quadratic_form::<$size>(gram, coefficients),)*
+                _ => blocked_quadratic_form(gram, n, coefficients),
+            }
+        };
+    }
+    dispatch!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+}
+
+#[inline]
+fn fixed_quadratic_form<const N: usize>(gram: &[f64], coefficients: &[f64]) -> f64 {
+    let (Ok(a), true) = (<&[f64; N]>::try_from(coefficients), gram.len() == N * N) else {
+        // Only reachable through `moments_unchecked` with a wrong length.
+        return blocked_quadratic_form(gram, N, coefficients);
+    };
+    let mut acc = [0.0f64; N];
+    for (row, &x) in gram.chunks_exact(N).zip(a) {
+        for (acc_k, &g) in acc.iter_mut().zip(row) {
+            *acc_k += x * g;
+        }
+    }
+    acc.iter().zip(a).map(|(s, x)| s * x).sum()
+}
+
+/// Any `n`, in column blocks through a stack buffer (no allocation).
+fn blocked_quadratic_form(gram: &[f64], n: usize, coefficients: &[f64]) -> f64 {
+    const BLOCK: usize = 16;
+    let mut variance = 0.0;
+    let mut start = 0;
+    while start < n {
+        let width = (n - start).min(BLOCK);
+        let mut buffer = [0.0f64; BLOCK];
+        let acc = &mut buffer[..width];
+        for (row, &a) in gram.chunks_exact(n).zip(coefficients) {
+            if let Some(segment) = row.get(start..start + width) {
+                for (acc_k, &g) in acc.iter_mut().zip(segment) {
+                    *acc_k += a * g;
+                }
+            }
+        }
+        if let Some(block) = coefficients.get(start..start + width) {
+            variance += acc.iter().zip(block).map(|(s, b)| s * b).sum::<f64>();
+        }
+        start += width;
+    }
+    variance
 }
 
 /// [`MonotoneSum`] with its coefficients and constant: the uncertain variable

@@ -298,3 +298,99 @@ pub fn report(
         geographic_origin,
     })
 }
+
+/// Reference point of the history's hypervolume, in objectives normalised to the final front.
+pub const HYPERVOLUME_REFERENCE: f64 = 1.1;
+
+/// The hypervolume of each recorded archive, in the problem's objectives normalised by the
+/// final front's ideal and nadir points, against [`HYPERVOLUME_REFERENCE`] in every objective
+/// (docs/plan.md). `None` for an empty archive and for archives skipped to keep within
+/// `max_computed` exact computations (evenly spaced, the first and last always computed).
+pub fn hypervolume_history(
+    archives: &[Population],
+    final_front: &Population,
+    max_computed: usize,
+) -> anyhow::Result<Vec<Option<f64>>> {
+    let m = final_front.num_objectives();
+    let mut ideal = vec![f64::INFINITY; m];
+    let mut nadir = vec![f64::NEG_INFINITY; m];
+    for i in 0..final_front.len() {
+        for (k, &v) in final_front.objectives(i).iter().enumerate() {
+            ideal[k] = ideal[k].min(v);
+            nadir[k] = nadir[k].max(v);
+        }
+    }
+    let scale: Vec<f64> = ideal
+        .iter()
+        .zip(&nadir)
+        .map(|(lo, hi)| if hi > lo { hi - lo } else { 1.0 })
+        .collect();
+    let reference = vec![HYPERVOLUME_REFERENCE; m];
+    let mut computed = vec![false; archives.len()];
+    for k in super::summary::spread_indices(archives.len(), max_computed.max(2)) {
+        computed[k] = true;
+    }
+    // Each archive's hypervolume is independent and pure: computed in parallel, collected in
+    // order, so the values do not depend on the thread count.
+    use rayon::prelude::*;
+    archives
+        .par_iter()
+        .zip(computed)
+        .map(|(archive, compute)| {
+            if !compute || archive.is_empty() || final_front.is_empty() {
+                return Ok(None);
+            }
+            let points: Vec<Vec<f64>> = (0..archive.len())
+                .map(|i| {
+                    archive
+                        .objectives(i)
+                        .iter()
+                        .enumerate()
+                        .map(|(k, v)| (v - ideal[k]) / scale[k])
+                        .collect()
+                })
+                .collect();
+            Ok(Some(
+                skyfront_moo::indicators::hypervolume(&points, &reference)
+                    .context("hypervolume of the archive")?,
+            ))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn population(points: &[[f64; 2]]) -> Population {
+        let mut population = Population::new(1, 2, 0);
+        for p in points {
+            population.push(&[0.0], p, &[], 0.0).unwrap();
+        }
+        population
+    }
+
+    #[test]
+    fn the_history_hypervolume_is_normalised_by_the_final_front() {
+        // Final front (0, 2), (2, 0): ideal (0, 0), nadir (2, 2), so the points normalise to
+        // (0, 1), (1, 0) and the reference is (1.1, 1.1): 1.1 * 0.1 * 2 - 0.1 * 0.1 = 0.21.
+        let last = population(&[[0.0, 2.0], [2.0, 0.0]]);
+        // An earlier archive with only (2, 2) normalises to (1, 1): 0.1 * 0.1 = 0.01.
+        let first = population(&[[2.0, 2.0]]);
+        let empty = population(&[]);
+        let history =
+            hypervolume_history(&[empty, first, last.clone()], &last, 10).unwrap();
+        assert_eq!(history[0], None);
+        assert!((history[1].unwrap() - 0.01).abs() < 1e-12);
+        assert!((history[2].unwrap() - 0.21).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_history_computes_at_most_the_asked_number_plus_ends() {
+        let last = population(&[[0.0, 2.0], [2.0, 0.0]]);
+        let archives = vec![last.clone(); 50];
+        let history = hypervolume_history(&archives, &last, 5).unwrap();
+        assert_eq!(history.iter().filter(|h| h.is_some()).count(), 5);
+        assert!(history[0].is_some() && history[49].is_some());
+    }
+}

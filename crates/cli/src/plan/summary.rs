@@ -40,10 +40,19 @@ fn objective_row(out: &mut String, first: &str, width: usize, objectives: &[f64;
     out.push('\n');
 }
 
+/// Wall times of a run.
+#[derive(Debug, Clone, Copy)]
+pub struct Timings {
+    /// The optimiser's run (initial population included).
+    pub optimisation: Duration,
+    /// The whole command: reading, optimising, post-processing, writing.
+    pub total: Duration,
+}
+
 /// The summary text.
 pub fn summary(
     report: &PlanReport,
-    elapsed: Duration,
+    timings: Timings,
     threads: usize,
     out_dir: &Path,
     files: &[&str],
@@ -63,8 +72,9 @@ pub fn summary(
     );
     let _ = writeln!(
         out,
-        "run time {:.2} s, {} evaluations, {} Pareto trajectories (all feasible)",
-        elapsed.as_secs_f64(),
+        "run time {:.2} s (optimisation {:.2} s), {} evaluations, {} Pareto trajectories (all feasible)",
+        timings.total.as_secs_f64(),
+        timings.optimisation.as_secs_f64(),
         settings.evaluations,
         report.front.len()
     );
@@ -121,8 +131,12 @@ mod tests {
     #[test]
     fn the_summary_lists_ten_rows_and_every_choice() {
         let report = crate::plan::sample::sample_report(40, false);
-        let text = summary(&report, Duration::from_millis(1500), 2, Path::new("out"), &["a"]);
-        assert!(text.contains("run time 1.50 s"));
+        let timings = Timings {
+            optimisation: Duration::from_millis(1500),
+            total: Duration::from_millis(2000),
+        };
+        let text = summary(&report, timings, 2, Path::new("out"), &["a"]);
+        assert!(text.contains("run time 2.00 s (optimisation 1.50 s)"));
         assert!(text.contains("10 of the Pareto trajectories"));
         assert!(text.contains("8c           none satisfies the bounds"));
     }

@@ -102,7 +102,9 @@ def tnk_front(m=200000):
 
 
 def check(name, fun, lo, hi, front, starts=30, connected=True):
-    front = front[np.argsort(front[:, 0])]
+    front = front[np.lexsort((front[:, 1], front[:, 0]))]
+    # keep the non-dominated staircase (the sweeps above may run past the front's end)
+    front = front[front[:, 1] < np.minimum.accumulate(np.r_[np.inf, front[:-1, 1]])]
     levels = np.linspace(front[0, 0], front[-1, 0], 40)
     worst_gain, worst_abs = -np.inf, 0.0
     for level in levels:

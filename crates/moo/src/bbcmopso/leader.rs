@@ -263,7 +263,11 @@ pub fn select_leader_by_angle<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> Option<usize> {
     let mut candidates = AngleCandidates::default();
-    candidates.prepare(&AngleFrame::identity(num_objectives), members, num_objectives);
+    candidates.prepare(
+        &AngleFrame::identity(num_objectives),
+        members,
+        num_objectives,
+    );
     candidates.closest(particle, rng)
 }
 
@@ -312,7 +316,10 @@ mod tests {
             })
             .count();
         // Binomial(20000, 0.5): sd = 70.7; 5 sd either side.
-        assert!((replaced as i64 - 10_000).abs() < 354, "replaced {replaced}");
+        assert!(
+            (replaced as i64 - 10_000).abs() < 354,
+            "replaced {replaced}"
+        );
     }
 
     #[test]

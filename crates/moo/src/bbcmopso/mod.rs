@@ -89,6 +89,11 @@ const NAME: &str = "bb-cmopso";
 #[derive(Debug, Clone)]
 pub struct BbCmopso {
     params: BbCmopsoParams,
+    /// Positions for the first particles of the initial swarm (Step 2), for problems with a
+    /// feasible-biased initialiser of their own (the trajectory problem); the remaining
+    /// particles are drawn uniformly in the box. Empty by default. Checked by `init`: at most
+    /// `swarm_size` positions, each of the problem's dimension, finite and inside the box.
+    pub initial_positions: Vec<Vec<f64>>,
     state: Option<State>,
 }
 
@@ -131,6 +136,7 @@ impl BbCmopso {
         params.validate()?;
         Ok(Self {
             params,
+            initial_positions: Vec::new(),
             state: None,
         })
     }
@@ -256,10 +262,39 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for BbCmopso {
         }
         let bounds = problem.bounds();
         let n = problem.num_variables();
+        if self.initial_positions.len() > params.swarm_size {
+            return Err(MooError::InvalidParameter {
+                name: "initial_positions",
+                reason: format!(
+                    "{} positions for a swarm of {}",
+                    self.initial_positions.len(),
+                    params.swarm_size
+                ),
+            });
+        }
+        for (i, x) in self.initial_positions.iter().enumerate() {
+            if x.len() != n {
+                return Err(MooError::DimensionMismatch {
+                    what: "initial position",
+                    expected: n,
+                    actual: x.len(),
+                });
+            }
+            if !bounds.contains(x) {
+                return Err(MooError::InvalidParameter {
+                    name: "initial_positions",
+                    reason: format!("position {i} is not finite or lies outside the box"),
+                });
+            }
+        }
         let mut swarm = Population::for_problem(problem, size);
         swarm.resize(size);
+        let given = self.initial_positions.len().min(size);
+        for (i, x) in self.initial_positions.iter().take(given).enumerate() {
+            swarm.variables_mut(i).copy_from_slice(x);
+        }
         // Step 2: uniform in the box, particle by particle, dimension by dimension.
-        for i in 0..size {
+        for i in given..size {
             let x = swarm.variables_mut(i);
             for (j, value) in x.iter_mut().enumerate().take(n) {
                 let (low, high) = (bounds.lower()[j], bounds.upper()[j]);

@@ -139,7 +139,10 @@ impl BbCmopsoParams {
             ("sparse_factor", self.sparse_factor),
         ] {
             if !value.is_finite() || value < 0.0 {
-                return Err(invalid(name, format!("must be finite and >= 0, got {value}")));
+                return Err(invalid(
+                    name,
+                    format!("must be finite and >= 0, got {value}"),
+                ));
             }
         }
         let (start, decrease) = (
@@ -264,10 +267,7 @@ mod tests {
     fn bad_values_name_their_field() {
         let d = BbCmopsoParams::default();
         assert_eq!(
-            field_of(BbCmopsoParams {
-                swarm_size: 0,
-                ..d
-            }),
+            field_of(BbCmopsoParams { swarm_size: 0, ..d }),
             "swarm_size"
         );
         assert_eq!(

@@ -326,10 +326,9 @@ pub fn update_infeasible_reserve(
         merged.push_from(candidates, i)?;
     }
     scratch.indices.clear();
-    scratch.indices.extend(
-        (0..merged.len())
-            .filter(|&i| judge_infeasible_candidate(merged.objectives(i), feasible, &sparse).is_kept()),
-    );
+    scratch.indices.extend((0..merged.len()).filter(|&i| {
+        judge_infeasible_candidate(merged.objectives(i), feasible, &sparse).is_kept()
+    }));
     if duplicates == DuplicateObjectives::Discard {
         discard_copies(&merged, &mut scratch.indices, &mut scratch.order);
     }
@@ -493,7 +492,10 @@ mod tests {
     fn insertion_crowding_hand_computed() {
         let set = [[0.0, 4.0], [2.0, 2.0], [4.0, 0.0]];
         // (1, 3): f1 neighbours 0 and 2 -> 2/4; f2 neighbours 2 and 4 -> 2/4.
-        assert_eq!(insertion_crowding_distance(&columns(&set), &[1.0, 3.0]), 1.0);
+        assert_eq!(
+            insertion_crowding_distance(&columns(&set), &[1.0, 3.0]),
+            1.0
+        );
         // Beyond the range in f1: boundary.
         assert_eq!(
             insertion_crowding_distance(&columns(&set), &[5.0, -1.0]),

@@ -90,7 +90,10 @@ fn step_before_init_is_an_error() {
             algorithm: "bb-cmopso"
         })
     );
-    assert_eq!(Optimizer::<Bnh, Xoshiro256PlusPlus>::evaluations(&optimizer), 0);
+    assert_eq!(
+        Optimizer::<Bnh, Xoshiro256PlusPlus>::evaluations(&optimizer),
+        0
+    );
 }
 
 #[test]
@@ -176,7 +179,10 @@ fn reserve_sets_keep_their_invariants() {
         assert!((0..infeasible.len()).all(|i| !infeasible.is_feasible(i)));
         for a in 0..feasible.len() {
             for b in 0..feasible.len() {
-                assert!(!pareto_dominates(feasible.objectives(a), feasible.objectives(b)));
+                assert!(!pareto_dominates(
+                    feasible.objectives(a),
+                    feasible.objectives(b)
+                ));
                 if a != b {
                     assert_ne!(feasible.objectives(a), feasible.objectives(b), "a copy");
                 }
@@ -267,4 +273,34 @@ fn reaches_the_bnh_front_at_the_papers_budget() {
         .map(|s| s.objectives[0])
         .fold(0.0, f64::max);
     assert!(f1_max > 150.0, "f1 reaches {f1_max}");
+}
+
+#[test]
+fn initial_positions_seed_the_swarm_and_are_checked() {
+    let problem = Bnh::paper();
+    let mut optimizer = BbCmopso::new(small_params()).unwrap();
+    optimizer.initial_positions = vec![vec![1.0, 1.0], vec![2.0, 2.0]];
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+    let budget = Budget {
+        run_evaluations: Some(1_000),
+        ..Budget::evaluations(usize::MAX)
+    };
+    optimizer.init(&problem, &mut rng, &budget).unwrap();
+    let swarm = Optimizer::<Bnh, Xoshiro256PlusPlus>::population(&optimizer);
+    assert_eq!(swarm.variables(0), &[1.0, 1.0]);
+    assert_eq!(swarm.variables(1), &[2.0, 2.0]);
+    assert_eq!(swarm.len(), 40);
+    optimizer.initial_positions = vec![vec![1.0]];
+    assert!(matches!(
+        optimizer.init(&problem, &mut rng, &budget),
+        Err(MooError::DimensionMismatch { .. })
+    ));
+    optimizer.initial_positions = vec![vec![100.0, 0.0]];
+    assert!(matches!(
+        optimizer.init(&problem, &mut rng, &budget),
+        Err(MooError::InvalidParameter {
+            name: "initial_positions",
+            ..
+        })
+    ));
 }

@@ -400,7 +400,7 @@ mod tests {
 
     #[test]
     fn two_dimensional_hand_computed() {
-        // Staircase (1, 3), (2, 2), (3, 1) with r = (4, 4): 3*1 + 2*1 + 1*1 ... by columns:
+        // Staircase (1, 3), (2, 2), (3, 1) with r = (4, 4), by columns:
         // x in [1, 2): height 4 - 3 = 1; [2, 3): 2; [3, 4): 3. Total 6.
         let front = [[1.0, 3.0], [2.0, 2.0], [3.0, 1.0]];
         assert_eq!(hypervolume_2d(&front, &[4.0, 4.0]).unwrap(), 6.0);

@@ -22,7 +22,7 @@ use crate::problem::{Bounds, Problem};
 /// constraints by (2, 6, 2, 2, 4, 4), which changes no feasible set.
 ///
 /// The Pareto front has five pieces (Deb, *Multi-Objective Optimization Using Evolutionary
-/// Algorithms*, 2001, Section 8.x): with `x4 = x6 = 0` throughout,
+/// Algorithms*, 2001): with `x4 = x6 = 0` throughout,
 ///
 /// | piece | x1 | x2 | x3 | x5 |
 /// |---|---|---|---|---|

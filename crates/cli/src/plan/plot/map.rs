@@ -220,7 +220,8 @@ fn draw_map(area: &DrawingArea<SVGBackend<'_>, Shift>, report: &PlanReport) -> a
         )))?;
     }
 
-    // The Pareto set, faint.
+    // The Pareto set, faint: fainter the more there are, so a large front stays readable.
+    let faint = (2.2 / (report.front.len().max(1) as f64).sqrt()).clamp(0.08, 0.35);
     for trajectory in &report.front {
         chart.draw_series(std::iter::once(PathElement::new(
             trajectory
@@ -228,11 +229,11 @@ fn draw_map(area: &DrawingArea<SVGBackend<'_>, Shift>, report: &PlanReport) -> a
                 .iter()
                 .map(|p| (p[0], p[1]))
                 .collect::<Vec<_>>(),
-            RGBColor(30, 30, 30).mix(0.28).stroke_width(1),
+            RGBColor(30, 30, 30).mix(faint).stroke_width(1),
         )))?;
     }
 
-    // The chosen trajectories, bold on a white halo, nodes marked.
+    // The chosen trajectories, bold on a dark halo, nodes marked.
     for (k, (index, _)) in report.distinct_chosen().iter().enumerate() {
         let Some(trajectory) = report.front.get(*index) else {
             continue;
@@ -241,7 +242,7 @@ fn draw_map(area: &DrawingArea<SVGBackend<'_>, Shift>, report: &PlanReport) -> a
         let colour = choice_colour(k);
         chart.draw_series(std::iter::once(PathElement::new(
             points.clone(),
-            WHITE.mix(0.8).stroke_width(6),
+            BLACK.mix(0.55).stroke_width(6),
         )))?;
         chart.draw_series(std::iter::once(PathElement::new(
             points.clone(),

@@ -33,9 +33,9 @@ pub(crate) const CHOICE_COLOURS: [RGBColor; 6] = [
     RGBColor(31, 95, 214),
     RGBColor(255, 127, 0),
     RGBColor(231, 41, 138),
-    RGBColor(0, 170, 170),
-    RGBColor(20, 20, 20),
-    RGBColor(160, 200, 40),
+    RGBColor(0, 176, 176),
+    RGBColor(255, 225, 25),
+    RGBColor(150, 60, 230),
 ];
 
 /// Colour of the `k`-th distinct chosen trajectory.

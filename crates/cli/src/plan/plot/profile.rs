@@ -74,6 +74,7 @@ pub fn profile_svg(report: &PlanReport) -> anyhow::Result<String> {
                 .bold_line_style(RGBColor(220, 220, 220))
                 .x_desc(format!("horizontal distance flown ({})", report.map.unit_label))
                 .y_desc(format!("altitude ({})", report.map.unit_label))
+                .x_label_formatter(&|v| format!("{v:.0}"))
                 .y_label_formatter(&|v| tick_label(*v))
                 .label_style((FONT, 12))
                 .axis_desc_style((FONT, 14))
