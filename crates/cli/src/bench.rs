@@ -695,17 +695,35 @@ fn plot(report: &Report, problem: &str, reference: &[Vec<f64>], path: &Path) -> 
             .y_label_area_size(60)
             .build_cartesian_2d(range(0), range(1))?;
         chart.configure_mesh().x_desc("f1").y_desc("f2").draw()?;
-        // At most about 800 dots of the reference front keep the file small.
+        // The reference front as a grey polyline, broken where consecutive samples are far
+        // apart (a gap of a disconnected front), thinned to about 800 vertices.
         let stride = reference.len().div_ceil(800).max(1);
-        chart
-            .draw_series(
-                reference
-                    .iter()
-                    .step_by(stride)
-                    .map(|p| Circle::new((p[0], p[1]), 1, RGBColor(150, 150, 150).filled())),
-            )?
-            .label("true front")
-            .legend(|(x, y)| Circle::new((x + 10, y), 3, RGBColor(150, 150, 150).filled()));
+        let thinned: Vec<(f64, f64)> = reference
+            .iter()
+            .step_by(stride)
+            .map(|p| (p[0], p[1]))
+            .collect();
+        let gap = |a: (f64, f64), b: (f64, f64)| ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt();
+        let mut steps: Vec<f64> = thinned.windows(2).map(|w| gap(w[0], w[1])).collect();
+        steps.sort_by(f64::total_cmp);
+        let typical = steps.get(steps.len() / 2).copied().unwrap_or(0.0);
+        let grey = RGBColor(150, 150, 150);
+        let mut piece_start = 0;
+        for end in 1..=thinned.len() {
+            let breaks = end == thinned.len() || gap(thinned[end - 1], thinned[end]) > 10.0 * typical;
+            if breaks {
+                let series = chart.draw_series(LineSeries::new(
+                    thinned[piece_start..end].iter().copied(),
+                    grey.stroke_width(3),
+                ))?;
+                if piece_start == 0 {
+                    series
+                        .label("true front")
+                        .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], grey.stroke_width(3)));
+                }
+                piece_start = end;
+            }
+        }
         let styles = [RGBColor(31, 119, 180), RGBColor(214, 39, 40)];
         for (index, (algorithm, run)) in chosen.iter().enumerate() {
             let color = styles[index % styles.len()];

@@ -6,8 +6,10 @@
 use clap::{Parser, Subcommand};
 
 mod bench;
+mod eval;
 mod optimize;
 mod plan;
+mod scenario;
 
 /// Multi-objective UAV trajectory planning under uncertainty.
 #[derive(Debug, Parser)]
@@ -25,6 +27,10 @@ enum Command {
     Bench(bench::Args),
     /// Plan UAV trajectories on a scenario: Pareto set, chosen trajectories, files and pictures.
     Plan(plan::Args),
+    /// Evaluate one trajectory of a scenario and print objectives and constraints as JSON.
+    Eval(eval::Args),
+    /// Print a built-in scenario (TOML by default), ready to edit.
+    Scenario(scenario::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -33,6 +39,8 @@ fn main() -> std::process::ExitCode {
         Command::Optimize(args) => optimize::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Plan(args) => plan::run(args),
+        Command::Eval(args) => eval::run(args),
+        Command::Scenario(args) => scenario::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -105,7 +105,10 @@ pub struct Args {
 
 /// The decision rules: the command line's if it gives any, else the scenario file's, else the
 /// paper's six.
-fn decision_rules(args: &Args, from_file: Option<Vec<ChoiceRule>>) -> anyhow::Result<Vec<ChoiceRule>> {
+fn decision_rules(
+    args: &Args,
+    from_file: Option<Vec<ChoiceRule>>,
+) -> anyhow::Result<Vec<ChoiceRule>> {
     let mut rules = Vec::new();
     for (k, text) in args.weights.iter().enumerate() {
         rules.push(choice::parse_weights(text, format!("w{}", k + 1))?);
@@ -352,7 +355,10 @@ fn plan_report(args: &Args, plan: &Plan) -> anyhow::Result<(PlanReport, std::tim
 }
 
 /// The files of a report, by name, in the order they are written.
-fn output_files(report: &PlanReport, rules: &[ChoiceRule]) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
+fn output_files(
+    report: &PlanReport,
+    rules: &[ChoiceRule],
+) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
     let mut outputs = vec![
         ("front.csv".to_string(), files::front_csv(report)?),
         ("front.json".to_string(), files::front_json(report, rules)?),
@@ -361,8 +367,14 @@ fn output_files(report: &PlanReport, rules: &[ChoiceRule]) -> anyhow::Result<Vec
             files::trajectories_geojson(report)?,
         ),
         ("map.svg".to_string(), plot::map_svg(report)?.into_bytes()),
-        ("front.svg".to_string(), plot::front_svg(report)?.into_bytes()),
-        ("profile.svg".to_string(), plot::profile_svg(report)?.into_bytes()),
+        (
+            "front.svg".to_string(),
+            plot::front_svg(report)?.into_bytes(),
+        ),
+        (
+            "profile.svg".to_string(),
+            plot::profile_svg(report)?.into_bytes(),
+        ),
         (
             "convergence.svg".to_string(),
             plot::convergence_svg(report)?.into_bytes(),
@@ -383,7 +395,9 @@ fn output_files(report: &PlanReport, rules: &[ChoiceRule]) -> anyhow::Result<Vec
 fn one_line(error: &anyhow::Error) -> String {
     let text = format!("{error:#}");
     let is_snippet = |line: &str| {
-        let rest = line.trim_start().trim_start_matches(|c: char| c.is_ascii_digit());
+        let rest = line
+            .trim_start()
+            .trim_start_matches(|c: char| c.is_ascii_digit());
         rest.trim_start().starts_with('|')
     };
     text.lines()
@@ -434,7 +448,10 @@ mod tests {
         let error = anyhow::Error::from(parse.unwrap_err()).context("scenario file s.toml");
         let line = super::one_line(&error);
         assert!(!line.contains('\n'), "{line}");
-        assert!(line.starts_with("scenario file s.toml: TOML parse error at line 1"), "{line}");
+        assert!(
+            line.starts_with("scenario file s.toml: TOML parse error at line 1"),
+            "{line}"
+        );
         assert!(line.contains("unclosed array"), "{line}");
         assert!(!line.contains("nodes = [1,"), "{line}");
     }

@@ -1,6 +1,7 @@
 //! `skyfront plan` end to end: a small run on a small scenario, its files checked against each
 //! other and against the library (every trajectory re-evaluated from the scenario stored in
 //! `front.json`), determinism across thread counts, and bad input.
+#![allow(clippy::unwrap_used)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -34,7 +35,15 @@ fn skyfront() -> Command {
 
 fn plan(scenario: &Path, out: &Path, threads: usize) -> Output {
     skyfront()
-        .args(["plan", "--population", "40", "--iterations", "25", "--seed", "3"])
+        .args([
+            "plan",
+            "--population",
+            "40",
+            "--iterations",
+            "25",
+            "--seed",
+            "3",
+        ])
         .arg("--threads")
         .arg(threads.to_string())
         .arg("--scenario")
@@ -94,7 +103,10 @@ fn the_files_are_parseable_consistent_and_feasible() {
     // correctly; serde_json's default float parser may be off by an ulp, so front.json is
     // compared within a few ulps).
     let choices = front["choices"].as_array().unwrap();
-    let labels: Vec<&str> = choices.iter().map(|c| c["label"].as_str().unwrap()).collect();
+    let labels: Vec<&str> = choices
+        .iter()
+        .map(|c| c["label"].as_str().unwrap())
+        .collect();
     assert_eq!(labels, ["fast", "knee"]);
     let mut reader = csv::Reader::from_path(run.out.join("front.csv")).unwrap();
     let headers = reader.headers().unwrap().clone();
@@ -112,7 +124,10 @@ fn the_files_are_parseable_consistent_and_feasible() {
         assert_eq!(trajectory["index"], index);
         let values: [f64; 6] = std::array::from_fn(|k| row[1 + k].parse().unwrap());
         for (value, key) in values.iter().zip(OBJECTIVE_KEYS) {
-            assert!(close(*value, trajectory["objectives"][key].as_f64().unwrap()), "{key}");
+            assert!(
+                close(*value, trajectory["objectives"][key].as_f64().unwrap()),
+                "{key}"
+            );
         }
         objectives.push(values);
         for (c, choice) in choices.iter().enumerate() {
@@ -173,7 +188,8 @@ fn the_files_are_parseable_consistent_and_feasible() {
     for (line, trajectory) in lines.iter().zip(trajectories) {
         assert_eq!(line["properties"]["chosen"], trajectory["chosen"]);
         for position in line["geometry"]["coordinates"].as_array().unwrap() {
-            let (longitude, latitude) = (position[0].as_f64().unwrap(), position[1].as_f64().unwrap());
+            let (longitude, latitude) =
+                (position[0].as_f64().unwrap(), position[1].as_f64().unwrap());
             assert!((8.0..9.4).contains(&longitude) && (47.0..48.0).contains(&latitude));
         }
     }
@@ -196,7 +212,10 @@ fn the_files_are_parseable_consistent_and_feasible() {
     // The pictures are SVG documents, and the summary shows the table and the choices.
     for picture in ["map.svg", "front.svg", "profile.svg", "convergence.svg"] {
         let text = std::fs::read_to_string(run.out.join(picture)).unwrap();
-        assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"), "{picture}");
+        assert!(
+            text.starts_with("<svg") && text.trim_end().ends_with("</svg>"),
+            "{picture}"
+        );
     }
     assert!(run.stdout.contains("Pareto trajectories"));
     assert!(run.stdout.contains("fast"));

@@ -599,7 +599,7 @@ mod tests {
         assert_eq!(result.status, RunStatus::NoFeasibleSolution);
         assert!(!result.front.is_empty());
         let best = result.front.violation(0);
-        assert!(best >= 1.0 && best < 1.0 + 1e-6, "violation {best}");
+        assert!((1.0..1.0 + 1e-6).contains(&best), "violation {best}");
         assert_eq!(result.population.min_violation(), Some(best));
     }
 

@@ -556,10 +556,6 @@ mod tests {
             let pm = PolynomialMutation::new(PolynomialMutationParams { variable_probability: VariableProbability::Fixed(1.0), ..PolynomialMutationParams::default() }).unwrap();
             pm.mutate(&bounds, &mut c1, &mut rng).unwrap();
             prop_assert!(bounds.contains(&c1) && bounds.contains(&c2));
-            // SBX preserves the mean of each recombined pair unless a child was clamped.
-            for i in 0..3 {
-                prop_assert!(c2[i].is_finite());
-            }
         }
     }
 }

@@ -89,6 +89,15 @@ impl From<Population> for RawPopulation {
     }
 }
 
+/// Views of a range of rows handed to the evaluation routines (see `Population::rows_mut`).
+pub(crate) type RowsMut<'a> = (
+    &'a [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+    (usize, usize, usize),
+);
+
 /// A borrowed view of one row of a [`Population`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolutionRef<'a> {
@@ -423,17 +432,9 @@ impl Population {
         Ok(())
     }
 
-    /// Mutable views of rows `start..start + count`, for the evaluation routines.
-    pub(crate) fn rows_mut(
-        &mut self,
-        start: usize,
-    ) -> (
-        &[f64],
-        &mut [f64],
-        &mut [f64],
-        &mut [f64],
-        (usize, usize, usize),
-    ) {
+    /// Views of rows `start..`, for the evaluation routines: decision vectors, then mutable
+    /// objectives, constraint values and violations, and the three row widths.
+    pub(crate) fn rows_mut(&mut self, start: usize) -> RowsMut<'_> {
         let (nv, no, nc) = (
             self.num_variables,
             self.num_objectives,

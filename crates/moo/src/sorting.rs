@@ -270,7 +270,7 @@ pub(crate) fn check_points(objectives: &[f64], num_objectives: usize) -> Result<
     if num_objectives == 0 {
         return Err(MooError::NoObjectives);
     }
-    if objectives.len() % num_objectives != 0 {
+    if !objectives.len().is_multiple_of(num_objectives) {
         return Err(MooError::RaggedBuffer {
             what: "objective buffer",
             len: objectives.len(),

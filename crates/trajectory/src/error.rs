@@ -119,8 +119,9 @@ pub enum TrajectoryError {
         /// The serialiser's message.
         message: String,
     },
-    /// A scenario file has an extension other than `.toml` or `.json`.
-    #[error("unknown scenario format for {path}: expected a .toml or .json file")]
+    /// A scenario file has an extension other than `.toml` or `.json`, or a terrain file one
+    /// other than `.asc`, `.tif` or `.tiff`.
+    #[error("unknown file format for {path}: expected .toml or .json for a scenario, .asc, .tif or .tiff for a terrain")]
     UnknownFormat {
         /// The file.
         path: PathBuf,

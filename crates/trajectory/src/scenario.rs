@@ -14,7 +14,9 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Point2, Point3};
 use serde::{Deserialize, Serialize};
-use skyfront_geometry::{CellSampling, GridSpec, HeightLookup, LengthUnit, PeakTerrain};
+use skyfront_geometry::{
+    CellSampling, GridSpec, HeightLookup, LengthUnit, NoDataPolicy, PeakTerrain,
+};
 use skyfront_uncertain::{
     Distribution, Exponential, Linear, Normal, UncertaintyDistribution,
 };
@@ -150,9 +152,13 @@ pub enum TerrainSource {
         lookup: HeightLookup,
         /// The file.
         path: PathBuf,
-        /// The unit of the file's coordinates and heights (converted to the scenario's unit).
-        #[serde(default)]
+        /// The unit of the file's coordinates and heights, converted to the scenario's unit
+        /// (default: metres, the usual unit of DEMs).
+        #[serde(default = "metre")]
         unit: LengthUnit,
+        /// What to do with no-data cells (default: refuse the file).
+        #[serde(default)]
+        no_data: NoDataPolicy,
     },
     /// A grid given in the scenario itself.
     Inline {
@@ -164,6 +170,10 @@ pub enum TerrainSource {
         /// `columns x rows` heights, row-major, the southern row first.
         heights: Vec<f64>,
     },
+}
+
+fn metre() -> LengthUnit {
+    LengthUnit::Metre
 }
 
 impl Default for TerrainSource {

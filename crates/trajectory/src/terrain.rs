@@ -1,6 +1,6 @@
 //! Building a scenario's terrain grid from its [`TerrainSource`].
 
-use skyfront_geometry::{CellSampling, GridSpec, HeightGrid, PeakTerrain};
+use skyfront_geometry::{CellSampling, GridSpec, HeightGrid, PeakTerrain, ReadOptions};
 
 use crate::error::{Result, TrajectoryError};
 use crate::scenario::{Scenario, TerrainSource};
@@ -11,9 +11,9 @@ use crate::scenario::{Scenario, TerrainSource};
 /// that building many problems on the paper scenario is cheap.
 ///
 /// # Errors
-/// Terrain construction or file errors of skyfront-geometry; [`TrajectoryError::Io`] for a
-/// missing file; [`TrajectoryError::UnknownFormat`] for a file that is neither `.asc` nor
-/// GeoTIFF.
+/// Terrain construction or file errors of skyfront-geometry (a missing file is its i/o
+/// error); [`TrajectoryError::UnknownFormat`] for a file that is neither `.asc` nor `.tif` /
+/// `.tiff`.
 pub fn load_terrain(scenario: &Scenario) -> Result<HeightGrid> {
     let grid = match &scenario.terrain {
         TerrainSource::Peaks {
@@ -33,19 +33,23 @@ pub fn load_terrain(scenario: &Scenario) -> Result<HeightGrid> {
         }
         TerrainSource::Random { params, seed, .. } => params.generate_seeded(*seed)?,
         TerrainSource::Inline { grid, heights, .. } => HeightGrid::new(*grid, heights.clone())?,
-        TerrainSource::File { path, unit, .. } => {
+        TerrainSource::File {
+            path,
+            unit,
+            no_data,
+            ..
+        } => {
             let resolved = scenario.resolve_path(path);
-            if !resolved.exists() {
-                return Err(TrajectoryError::Io {
-                    source: std::io::Error::new(
-                        std::io::ErrorKind::NotFound,
-                        "terrain file not found",
-                    ),
-                    path: resolved,
-                });
+            let options = ReadOptions::new(*unit, *no_data);
+            let extension = resolved
+                .extension()
+                .and_then(|e| e.to_str())
+                .map(str::to_ascii_lowercase);
+            match extension.as_deref() {
+                Some("asc") => HeightGrid::load_asc(&resolved, &options)?,
+                Some("tif" | "tiff") => HeightGrid::load_geotiff(&resolved, &options)?,
+                _ => return Err(TrajectoryError::UnknownFormat { path: resolved }),
             }
-            let _ = unit;
-            return Err(TrajectoryError::UnknownFormat { path: resolved });
         }
     };
     Ok(if grid.unit() == scenario.unit {

@@ -209,7 +209,7 @@ impl MonotoneSum {
         // index only runs on failure. `a <= f64::MAX` rejects +inf, and NaN fails both.
         let valid = coefficients
             .iter()
-            .fold(true, |ok, &a| ok & (a >= 0.0) & (a <= f64::MAX));
+            .fold(true, |ok, a| ok & (0.0..=f64::MAX).contains(a));
         if valid && coefficients.len() == self.len() && constant.is_finite() {
             return Ok(());
         }

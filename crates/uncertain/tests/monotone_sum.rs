@@ -286,3 +286,39 @@ fn fast_path_worst_error_over_seeded_coefficients() {
     println!("fast path vs direct quadrature, worst relative error: E {worst_e:e}, V {worst_v:e}");
     assert!(worst_e <= 1e-10 && worst_v <= 1e-10);
 }
+
+#[test]
+fn every_size_of_normal_sum_gives_the_sum_of_sigmas() {
+    // Sums of normals are normal with sigma = sum A_j sigma_j (Theorem 1), for every size
+    // (fixed-size kernels up to 16, the blocked path beyond).
+    for n in 1..=40 {
+        let sigmas: Vec<f64> = (0..n).map(|j| 0.5 + 0.1 * j as f64).collect();
+        let means: Vec<f64> = (0..n).map(|j| j as f64 - 3.0).collect();
+        let sum = MonotoneSum::new(
+            sigmas
+                .iter()
+                .zip(&means)
+                .map(|(&s, &e)| Transformed::identity(Normal::new(e, s).unwrap())),
+        )
+        .unwrap();
+        let coefficients: Vec<f64> = (0..n).map(|j| 1.0 + (j % 3) as f64).collect();
+        let m = sum.moments(&coefficients, 2.5).unwrap();
+        let sigma: f64 = coefficients.iter().zip(&sigmas).map(|(a, s)| a * s).sum();
+        let mean: f64 = coefficients
+            .iter()
+            .zip(&means)
+            .map(|(a, e)| a * e)
+            .sum::<f64>()
+            + 2.5;
+        assert!(relative_error(m.std_dev(), sigma) < 1e-14, "n {n}");
+        assert!(
+            (m.expected_value - mean).abs() < 1e-12 * (1.0 + mean.abs()),
+            "n {n}"
+        );
+        assert_eq!(sum.moments_unchecked(&coefficients, 2.5), m);
+        // A wrong length through the unchecked path must not panic (release builds).
+        if !cfg!(debug_assertions) {
+            let _ = sum.moments_unchecked(&coefficients[..n - 1], 2.5);
+        }
+    }
+}

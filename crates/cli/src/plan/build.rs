@@ -8,8 +8,8 @@ use skyfront_uncertain::UncertaintyDistribution;
 
 use super::choice::ChoiceRule;
 use super::report::{
-    AltitudeProfile, ChoiceOutcome, ConvergenceRecord, GeographicOrigin, MapData,
-    ParetoTrajectory, PlanReport, ProfileSample, RunSettings, ThreatFootprint, ThreatKind,
+    AltitudeProfile, ChoiceOutcome, ConvergenceRecord, GeographicOrigin, MapData, ParetoTrajectory,
+    PlanReport, ProfileSample, RunSettings, ThreatFootprint, ThreatKind,
 };
 
 /// `[x, y, h]` of a nalgebra point (without naming nalgebra's types).
@@ -43,7 +43,8 @@ pub fn map_data(problem: &TrajectoryProblem) -> anyhow::Result<MapData> {
     let spec = grid.spec();
     // Crop the grid to the cells that meet the planning space, so the map shows the space.
     let cells = |low: f64, high: f64, origin: f64, size: f64, count: usize| {
-        let first = (((low - origin) / size).floor().max(0.0) as usize).min(count.saturating_sub(1));
+        let first =
+            (((low - origin) / size).floor().max(0.0) as usize).min(count.saturating_sub(1));
         let last = (((high - origin) / size).ceil().max(0.0) as usize).clamp(first + 1, count);
         (first, last)
     };
@@ -159,9 +160,7 @@ pub fn pareto_trajectories(
             .evaluate_decision(x)
             .with_context(|| format!("re-evaluating Pareto member {member}"))?;
         if !evaluation.feasible {
-            anyhow::bail!(
-                "internal error: Pareto member {member} is infeasible when re-evaluated"
-            );
+            anyhow::bail!("internal error: Pareto member {member} is infeasible when re-evaluated");
         }
         let waypoints = problem
             .path_of(x)
@@ -186,11 +185,17 @@ pub fn pareto_trajectories(
 }
 
 /// Applies every rule to the front.
-pub fn choices(rules: &[ChoiceRule], front: &[ParetoTrajectory]) -> anyhow::Result<Vec<ChoiceOutcome>> {
+pub fn choices(
+    rules: &[ChoiceRule],
+    front: &[ParetoTrajectory],
+) -> anyhow::Result<Vec<ChoiceOutcome>> {
     let objectives: Vec<[f64; 6]> = front.iter().map(|t| t.objectives).collect();
     rules
         .iter()
-        .map(|rule| rule.apply(&objectives).with_context(|| format!("choice {}", rule.label())))
+        .map(|rule| {
+            rule.apply(&objectives)
+                .with_context(|| format!("choice {}", rule.label()))
+        })
         .collect()
 }
 
@@ -378,8 +383,7 @@ mod tests {
         // An earlier archive with only (2, 2) normalises to (1, 1): 0.1 * 0.1 = 0.01.
         let first = population(&[[2.0, 2.0]]);
         let empty = population(&[]);
-        let history =
-            hypervolume_history(&[empty, first, last.clone()], &last, 10).unwrap();
+        let history = hypervolume_history(&[empty, first, last.clone()], &last, 10).unwrap();
         assert_eq!(history[0], None);
         assert!((history[1].unwrap() - 0.01).abs() < 1e-12);
         assert!((history[2].unwrap() - 0.21).abs() < 1e-12);

@@ -7,7 +7,9 @@
 
 use serde::{Deserialize, Serialize};
 use skyfront_trajectory::Objective;
-use skyfront_trajectory::decision::{ObjectiveBound, constrained_choice, knee_point, weighted_choice};
+use skyfront_trajectory::decision::{
+    ObjectiveBound, constrained_choice, knee_point, weighted_choice,
+};
 
 use super::report::ChoiceOutcome;
 
@@ -104,9 +106,7 @@ impl ChoiceRule {
                 .chars()
                 .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
         {
-            anyhow::bail!(
-                "choice label {label:?} must be non-empty letters, digits, '-' or '_'"
-            );
+            anyhow::bail!("choice label {label:?} must be non-empty letters, digits, '-' or '_'");
         }
         match self {
             ChoiceRule::Weighted { weights, .. } => {
@@ -139,7 +139,9 @@ impl ChoiceRule {
             None
         } else {
             match self {
-                ChoiceRule::Weighted { weights, .. } => Some(weighted_choice(front, weights)?.index),
+                ChoiceRule::Weighted { weights, .. } => {
+                    Some(weighted_choice(front, weights)?.index)
+                }
                 ChoiceRule::Bounded {
                     minimise, bounds, ..
                 } => {
@@ -219,7 +221,10 @@ pub fn parse_weights(text: &str, label: String) -> anyhow::Result<ChoiceRule> {
         .map(|v| parse_number(v, "--weights"))
         .collect::<anyhow::Result<_>>()?;
     let weights: [f64; 6] = values.as_slice().try_into().map_err(|_| {
-        anyhow::anyhow!("--weights {text:?}: needs 6 comma-separated weights, got {}", values.len())
+        anyhow::anyhow!(
+            "--weights {text:?}: needs 6 comma-separated weights, got {}",
+            values.len()
+        )
     })?;
     let rule = ChoiceRule::Weighted { label, weights };
     rule.validate()?;
@@ -260,7 +265,10 @@ mod tests {
         let labels: Vec<&str> = rules.iter().map(ChoiceRule::label).collect();
         assert_eq!(labels, ["7a", "7b", "7c", "8a", "8b", "8c"]);
         assert!(rules.iter().all(|r| r.validate().is_ok()));
-        assert_eq!(rules[3].describe(), "least E_f3 with E_f1 <= 1000, E_f2 <= 500");
+        assert_eq!(
+            rules[3].describe(),
+            "least E_f3 with E_f1 <= 1000, E_f2 <= 500"
+        );
     }
 
     #[test]
@@ -291,11 +299,17 @@ mod tests {
         assert_eq!(rule.describe(), "weights (1, 0, 0, 0, 0, 0)");
         let error = parse_weights("1,2", "w1".into()).unwrap_err().to_string();
         assert!(error.contains("needs 6"), "{error}");
-        let error = parse_weights("0,0,0,0,0,0", "w1".into()).unwrap_err().to_string();
+        let error = parse_weights("0,0,0,0,0,0", "w1".into())
+            .unwrap_err()
+            .to_string();
         assert!(error.contains("not all zero"), "{error}");
-        let error = parse_bounded("E_f9: E_f1<=3", "b1".into()).unwrap_err().to_string();
+        let error = parse_bounded("E_f9: E_f1<=3", "b1".into())
+            .unwrap_err()
+            .to_string();
         assert!(error.contains("unknown objective"), "{error}");
-        let error = parse_bounded("E_f1: E_f2=3", "b1".into()).unwrap_err().to_string();
+        let error = parse_bounded("E_f1: E_f2=3", "b1".into())
+            .unwrap_err()
+            .to_string();
         assert!(error.contains("OBJECTIVE<=VALUE"), "{error}");
     }
 

@@ -4,8 +4,8 @@
 
 use serde_json::{Map, Value, json};
 
-use super::geo::to_wgs84;
 use super::choice::ChoiceRule;
+use super::geo::to_wgs84;
 use super::report::{OBJECTIVE_KEYS, OBJECTIVE_NAMES, PlanReport, ThreatFootprint};
 
 /// Version of the layout of `front.json` (bumped when a field changes meaning).
@@ -114,7 +114,10 @@ pub fn footprint_outline(threat: &ThreatFootprint, half_extent: f64) -> Vec<[f64
         (0..DISC_VERTICES)
             .map(|k| {
                 let angle = std::f64::consts::TAU * k as f64 / DISC_VERTICES as f64;
-                [cx + half_extent * angle.cos(), cy + half_extent * angle.sin()]
+                [
+                    cx + half_extent * angle.cos(),
+                    cy + half_extent * angle.sin(),
+                ]
             })
             .collect()
     };

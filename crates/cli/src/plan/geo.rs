@@ -46,7 +46,11 @@ pub fn to_wgs84(origin: &GeographicOrigin, point: [f64; 3], metres_per_unit: f64
     let latitude = latitude0 + y / meridian_radius(latitude0);
     let longitude =
         origin.longitude.to_radians() + x / (prime_vertical_radius(latitude) * latitude.cos());
-    [longitude.to_degrees(), latitude.to_degrees(), origin.altitude + h]
+    [
+        longitude.to_degrees(),
+        latitude.to_degrees(),
+        origin.altitude + h,
+    ]
 }
 
 /// Checks that an origin can anchor a map: finite, latitude strictly inside (-89, 89) degrees

@@ -42,7 +42,10 @@ impl Staging {
         let staging = parent.join(format!(".{name}.skyfront-staging-{}", std::process::id()));
         if staging.exists() {
             std::fs::remove_dir_all(&staging).with_context(|| {
-                format!("cannot remove stale staging directory {}", staging.display())
+                format!(
+                    "cannot remove stale staging directory {}",
+                    staging.display()
+                )
             })?;
         }
         std::fs::create_dir(&staging).with_context(|| {
@@ -63,8 +66,7 @@ impl Staging {
     /// Writes one file into the staging directory.
     pub fn write(&mut self, name: &str, bytes: &[u8]) -> anyhow::Result<()> {
         let path = self.staging.join(name);
-        std::fs::write(&path, bytes)
-            .with_context(|| format!("cannot write {}", path.display()))?;
+        std::fs::write(&path, bytes).with_context(|| format!("cannot write {}", path.display()))?;
         self.names.push(name.to_string());
         Ok(())
     }
@@ -73,7 +75,10 @@ impl Staging {
     pub fn commit(mut self) -> anyhow::Result<()> {
         if !self.destination.exists() {
             std::fs::rename(&self.staging, &self.destination).with_context(|| {
-                format!("cannot create output directory {}", self.destination.display())
+                format!(
+                    "cannot create output directory {}",
+                    self.destination.display()
+                )
             })?;
             self.committed = true;
             return Ok(());
@@ -84,7 +89,10 @@ impl Staging {
             .map(|m| m.permissions().readonly())
             .unwrap_or(false)
         {
-            anyhow::bail!("output directory {} is read-only", self.destination.display());
+            anyhow::bail!(
+                "output directory {} is read-only",
+                self.destination.display()
+            );
         }
         for name in &self.names {
             let from = self.staging.join(name);
@@ -132,7 +140,10 @@ mod tests {
         staging.write("a.txt", b"new").unwrap();
         staging.commit().unwrap();
         assert_eq!(std::fs::read(root.path().join("a.txt")).unwrap(), b"new");
-        assert_eq!(std::fs::read(root.path().join("mine.txt")).unwrap(), b"keep");
+        assert_eq!(
+            std::fs::read(root.path().join("mine.txt")).unwrap(),
+            b"keep"
+        );
     }
 
     #[test]

@@ -11,9 +11,7 @@ use serde::Serialize;
 pub const OBJECTIVE_NAMES: [&str; 6] = ["E f1", "sigma f1", "E f2", "sigma f2", "E f3", "sigma f3"];
 
 /// Column-friendly names of [`OBJECTIVE_NAMES`] (CSV headers, GeoJSON properties).
-pub const OBJECTIVE_KEYS: [&str; 6] = [
-    "e_f1", "sigma_f1", "e_f2", "sigma_f2", "e_f3", "sigma_f3",
-];
+pub const OBJECTIVE_KEYS: [&str; 6] = ["e_f1", "sigma_f1", "e_f2", "sigma_f2", "e_f3", "sigma_f3"];
 
 /// Everything one `skyfront plan` run produced, as plain numbers.
 #[derive(Debug, Clone)]

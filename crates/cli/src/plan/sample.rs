@@ -37,17 +37,60 @@ pub(crate) fn sample_report(front_size: usize, geographic: bool) -> PlanReport {
             .map(|&a: &f64| {
                 let l = (a / (1.0 - a)).ln();
                 let r = e + s * 3f64.sqrt() / std::f64::consts::PI * l;
-                (a, if kind == ThreatKind::Cloud { r / 2.0 } else { r })
+                (
+                    a,
+                    if kind == ThreatKind::Cloud {
+                        r / 2.0
+                    } else {
+                        r
+                    },
+                )
             })
             .collect(),
     };
     let threats = vec![
-        threat("thunderstorm I", ThreatKind::Storm, [65.13, 22.19, 0.0], 5.98, 2.29),
-        threat("thunderstorm II", ThreatKind::Storm, [69.85, 76.07, 0.0], 4.02, 1.59),
-        threat("cloud I", ThreatKind::Cloud, [46.04, 53.06, 6.36], 8.17, 0.76),
-        threat("cloud II", ThreatKind::Cloud, [16.70, 89.69, 5.34], 6.82, 0.81),
-        threat("radar I", ThreatKind::Radar, [28.31, 16.25, 6.63], 4.39, 1.23),
-        threat("radar II", ThreatKind::Radar, [83.06, 45.41, 8.46], 7.54, 2.03),
+        threat(
+            "thunderstorm I",
+            ThreatKind::Storm,
+            [65.13, 22.19, 0.0],
+            5.98,
+            2.29,
+        ),
+        threat(
+            "thunderstorm II",
+            ThreatKind::Storm,
+            [69.85, 76.07, 0.0],
+            4.02,
+            1.59,
+        ),
+        threat(
+            "cloud I",
+            ThreatKind::Cloud,
+            [46.04, 53.06, 6.36],
+            8.17,
+            0.76,
+        ),
+        threat(
+            "cloud II",
+            ThreatKind::Cloud,
+            [16.70, 89.69, 5.34],
+            6.82,
+            0.81,
+        ),
+        threat(
+            "radar I",
+            ThreatKind::Radar,
+            [28.31, 16.25, 6.63],
+            4.39,
+            1.23,
+        ),
+        threat(
+            "radar II",
+            ThreatKind::Radar,
+            [83.06, 45.41, 8.46],
+            7.54,
+            2.03,
+        ),
     ];
     let nodes = 15;
     let front: Vec<ParetoTrajectory> = (0..front_size)

@@ -57,7 +57,10 @@ pub fn read_scenario_file(path: &Path) -> anyhow::Result<ScenarioFile> {
             match table.remove("plan") {
                 // Without a [plan] table the text goes through unchanged, so that errors
                 // point at the user's own lines.
-                None => (Scenario::from_toml_str(&text).with_context(context)?, PlanSection::default()),
+                None => (
+                    Scenario::from_toml_str(&text).with_context(context)?,
+                    PlanSection::default(),
+                ),
                 Some(plan) => {
                     let plan: PlanSection = plan.try_into().with_context(|| {
                         format!("[plan] table of scenario file {}", path.display())
@@ -129,7 +132,11 @@ mod tests {
     #[test]
     fn json_works_too() {
         let dir = tempfile::tempdir().unwrap();
-        let path = write(dir.path(), "s.json", r#"{"nodes": 9, "plan": {"choices": []}}"#);
+        let path = write(
+            dir.path(),
+            "s.json",
+            r#"{"nodes": 9, "plan": {"choices": []}}"#,
+        );
         let file = read_scenario_file(&path).unwrap();
         assert_eq!(file.scenario.nodes, 9);
         assert_eq!(file.plan.choices, Some(Vec::new()));

@@ -90,7 +90,12 @@ pub fn summary(
     );
     objective_header(&mut out, "#", 5);
     for &index in &shown {
-        objective_row(&mut out, &index.to_string(), 5, &report.front[index].objectives);
+        objective_row(
+            &mut out,
+            &index.to_string(),
+            5,
+            &report.front[index].objectives,
+        );
     }
     out.push('\n');
     let _ = writeln!(out, "Chosen trajectories:");
@@ -121,7 +126,10 @@ mod tests {
     #[test]
     fn spread_indices_cover_the_ends_evenly() {
         assert_eq!(spread_indices(3, 10), vec![0, 1, 2]);
-        assert_eq!(spread_indices(19, 10), vec![0, 2, 4, 6, 8, 10, 12, 14, 16, 18]);
+        assert_eq!(
+            spread_indices(19, 10),
+            vec![0, 2, 4, 6, 8, 10, 12, 14, 16, 18]
+        );
         let picked = spread_indices(500, 10);
         assert_eq!((picked[0], picked[9]), (0, 499));
         assert!(picked.windows(2).all(|w| w[1] > w[0]));

@@ -22,7 +22,12 @@ pub fn convergence_svg(report: &PlanReport) -> anyhow::Result<String> {
         )?;
         let (left, right) = root.split_horizontally(650);
 
-        let top_size = history.iter().map(|r| r.archive_size).max().unwrap_or(1).max(1) as f64;
+        let top_size = history
+            .iter()
+            .map(|r| r.archive_size)
+            .max()
+            .unwrap_or(1)
+            .max(1) as f64;
         let mut chart = ChartBuilder::on(&left)
             .caption("feasible archive size", (FONT, 16))
             .margin(14)
@@ -41,7 +46,9 @@ pub fn convergence_svg(report: &PlanReport) -> anyhow::Result<String> {
             .axis_desc_style((FONT, 15))
             .draw()?;
         chart.draw_series(LineSeries::new(
-            history.iter().map(|r| (r.iteration as f64, r.archive_size as f64)),
+            history
+                .iter()
+                .map(|r| (r.iteration as f64, r.archive_size as f64)),
             RGBColor(31, 95, 214).stroke_width(2),
         ))?;
 
@@ -53,7 +60,10 @@ pub fn convergence_svg(report: &PlanReport) -> anyhow::Result<String> {
         let (low, high) = finite_min_max(points.iter().map(|p| p.1)).unwrap_or((0.0, 1.0));
         let (low, high) = padded_range(low, high, 0.08);
         let mut chart = ChartBuilder::on(&right)
-            .caption("hypervolume of the feasible archive (normalised)", (FONT, 16))
+            .caption(
+                "hypervolume of the feasible archive (normalised)",
+                (FONT, 16),
+            )
             .margin(14)
             .x_label_area_size(45)
             .y_label_area_size(70)
@@ -69,7 +79,10 @@ pub fn convergence_svg(report: &PlanReport) -> anyhow::Result<String> {
             .label_style((FONT, 13))
             .axis_desc_style((FONT, 15))
             .draw()?;
-        chart.draw_series(LineSeries::new(points, RGBColor(214, 80, 20).stroke_width(2)))?;
+        chart.draw_series(LineSeries::new(
+            points,
+            RGBColor(214, 80, 20).stroke_width(2),
+        ))?;
         root.present()?;
     }
     Ok(svg)

@@ -10,9 +10,7 @@ use super::{FONT, choice_colour, finite_min_max, padded_range, tick_label};
 use crate::plan::report::{OBJECTIVE_NAMES, PlanReport};
 
 /// What each objective measures (Section 3.3 of the paper).
-const OBJECTIVE_MEANINGS: [&str; 6] = [
-    "fuel", "fuel", "altitude", "altitude", "threat", "threat",
-];
+const OBJECTIVE_MEANINGS: [&str; 6] = ["fuel", "fuel", "altitude", "altitude", "threat", "threat"];
 
 /// Draws the picture into an SVG string.
 pub fn front_svg(report: &PlanReport) -> anyhow::Result<String> {
@@ -37,7 +35,11 @@ fn objective_ranges(report: &PlanReport) -> [(f64, f64); 6] {
 
 /// `value` scaled to [0, 1] on `range`; the middle for a degenerate range.
 fn normalised(value: f64, (low, high): (f64, f64)) -> f64 {
-    if high > low { (value - low) / (high - low) } else { 0.5 }
+    if high > low {
+        (value - low) / (high - low)
+    } else {
+        0.5
+    }
 }
 
 fn draw_parallel_coordinates(
@@ -72,17 +74,26 @@ fn draw_parallel_coordinates(
             Text::new(
                 tick_label(high),
                 (x, 1.02),
-                (FONT, 14).into_font().color(&BLACK).pos(Pos::new(HPos::Center, VPos::Bottom)),
+                (FONT, 14)
+                    .into_font()
+                    .color(&BLACK)
+                    .pos(Pos::new(HPos::Center, VPos::Bottom)),
             ),
             Text::new(
                 tick_label(low),
                 (x, -0.02),
-                (FONT, 14).into_font().color(&BLACK).pos(Pos::new(HPos::Center, VPos::Top)),
+                (FONT, 14)
+                    .into_font()
+                    .color(&BLACK)
+                    .pos(Pos::new(HPos::Center, VPos::Top)),
             ),
             Text::new(
                 name.to_string(),
                 (x, -0.085),
-                (FONT, 16).into_font().color(&BLACK).pos(Pos::new(HPos::Center, VPos::Top)),
+                (FONT, 16)
+                    .into_font()
+                    .color(&BLACK)
+                    .pos(Pos::new(HPos::Center, VPos::Top)),
             ),
             Text::new(
                 format!("({})", OBJECTIVE_MEANINGS[m]),
@@ -119,7 +130,9 @@ fn draw_parallel_coordinates(
                 colour.stroke_width(3),
             )))?
             .label(labels.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3))
+            });
         chart.draw_series(line.into_iter().map(|p| Circle::new(p, 3, colour.filled())))?;
     }
     chart
@@ -133,7 +146,10 @@ fn draw_parallel_coordinates(
     Ok(())
 }
 
-fn draw_scatter(area: &DrawingArea<SVGBackend<'_>, Shift>, report: &PlanReport) -> anyhow::Result<()> {
+fn draw_scatter(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    report: &PlanReport,
+) -> anyhow::Result<()> {
     let ranges = objective_ranges(report);
     let (x_low, x_high) = padded_range(ranges[0].0, ranges[0].1, 0.06);
     let (y_low, y_high) = padded_range(ranges[4].0, ranges[4].1, 0.06);

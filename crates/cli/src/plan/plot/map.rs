@@ -74,9 +74,11 @@ fn hill_shade(grid: &[Vec<f64>], cell_width: f64, cell_height: f64) -> Vec<Vec<f
             (0..columns)
                 .map(|c| {
                     let dzdx = (at(r, c + 1) - at(r, c.saturating_sub(1)))
-                        / (cell_width * ((c + 1).min(columns - 1) - c.saturating_sub(1)).max(1) as f64);
+                        / (cell_width
+                            * ((c + 1).min(columns - 1) - c.saturating_sub(1)).max(1) as f64);
                     let dzdy = (at(r + 1, c) - at(r.saturating_sub(1), c))
-                        / (cell_height * ((r + 1).min(rows - 1) - r.saturating_sub(1)).max(1) as f64);
+                        / (cell_height
+                            * ((r + 1).min(rows - 1) - r.saturating_sub(1)).max(1) as f64);
                     let normal = [
                         -SHADING_EXAGGERATION * dzdx,
                         -SHADING_EXAGGERATION * dzdy,
@@ -95,7 +97,11 @@ fn hill_shade(grid: &[Vec<f64>], cell_width: f64, cell_height: f64) -> Vec<Vec<f
 /// The range of terrain heights drawn by the colour bar.
 pub(crate) fn height_range(map: &MapData) -> (f64, f64) {
     let (low, high) = finite_min_max(map.heights.iter().flatten().copied()).unwrap_or((0.0, 1.0));
-    if high > low { (low, high) } else { (low, low + 1.0) }
+    if high > low {
+        (low, high)
+    } else {
+        (low, low + 1.0)
+    }
 }
 
 /// Draws the picture into an SVG string.
@@ -166,7 +172,10 @@ fn draw_map(area: &DrawingArea<SVGBackend<'_>, Shift>, report: &PlanReport) -> a
                 chart.draw_series(std::iter::once(Rectangle::new(
                     [
                         (x0 + start as f64 * cell_width, y0 + r as f64 * cell_height),
-                        (x0 + end as f64 * cell_width, y0 + (r + 1) as f64 * cell_height),
+                        (
+                            x0 + end as f64 * cell_width,
+                            y0 + (r + 1) as f64 * cell_height,
+                        ),
                     ],
                     colours[start].filled(),
                 )))?;
@@ -194,7 +203,7 @@ fn draw_map(area: &DrawingArea<SVGBackend<'_>, Shift>, report: &PlanReport) -> a
             )))?;
             if *belief > 0.75 {
                 chart.draw_series(std::iter::once(DashedPathElement::new(
-                    outline.into_iter(),
+                    outline,
                     6,
                     4,
                     colour.mix(0.9).stroke_width(1),
@@ -248,11 +257,7 @@ fn draw_map(area: &DrawingArea<SVGBackend<'_>, Shift>, report: &PlanReport) -> a
             points.clone(),
             colour.stroke_width(3),
         )))?;
-        chart.draw_series(
-            points
-                .iter()
-                .map(|&p| Circle::new(p, 3, colour.filled())),
-        )?;
+        chart.draw_series(points.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
     }
 
     // Start and target.
@@ -269,7 +274,10 @@ fn draw_map(area: &DrawingArea<SVGBackend<'_>, Shift>, report: &PlanReport) -> a
         chart.draw_series(std::iter::once(Text::new(
             name,
             (p.0, p.1 + dy),
-            (FONT, 15).into_font().color(&BLACK).pos(Pos::new(anchor, v)),
+            (FONT, 15)
+                .into_font()
+                .color(&BLACK)
+                .pos(Pos::new(anchor, v)),
         )))?;
     }
     Ok(())
@@ -309,7 +317,10 @@ fn draw_colour_bar(
     Ok(())
 }
 
-fn draw_legend(area: &DrawingArea<SVGBackend<'_>, Shift>, report: &PlanReport) -> anyhow::Result<()> {
+fn draw_legend(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    report: &PlanReport,
+) -> anyhow::Result<()> {
     let text = |size: u32| (FONT, size).into_font();
     let mut y = 10;
     let x = 8;
@@ -334,7 +345,11 @@ fn draw_legend(area: &DrawingArea<SVGBackend<'_>, Shift>, report: &PlanReport) -
             vec![(x, y + 7), (x + 30, y + 7)],
             colour.stroke_width(3),
         ))?;
-        area.draw(&Text::new(format!("{labels}  (#{index})"), (x + 38, y), text(13)))?;
+        area.draw(&Text::new(
+            format!("{labels}  (#{index})"),
+            (x + 38, y),
+            text(13),
+        ))?;
         y += line;
     }
     for choice in &report.choices {
@@ -354,7 +369,11 @@ fn draw_legend(area: &DrawingArea<SVGBackend<'_>, Shift>, report: &PlanReport) -
     y += 10;
     area.draw(&Text::new("Threats (extent at belief", (x, y), text(13)))?;
     y += line - 2;
-    area.draw(&Text::new("degree 0.1 / 0.5 / 0.9 dashed):", (x, y), text(13)))?;
+    area.draw(&Text::new(
+        "degree 0.1 / 0.5 / 0.9 dashed):",
+        (x, y),
+        text(13),
+    ))?;
     y += line + 2;
     for kind in [ThreatKind::Storm, ThreatKind::Cloud, ThreatKind::Radar] {
         let colour = threat_colour(kind);
@@ -362,7 +381,10 @@ fn draw_legend(area: &DrawingArea<SVGBackend<'_>, Shift>, report: &PlanReport) -
             [(x, y + 1), (x + 30, y + 13)],
             colour.mix(0.35).filled(),
         ))?;
-        area.draw(&Rectangle::new([(x, y + 1), (x + 30, y + 13)], colour.stroke_width(2)))?;
+        area.draw(&Rectangle::new(
+            [(x, y + 1), (x + 30, y + 13)],
+            colour.stroke_width(2),
+        ))?;
         area.draw(&Text::new(kind.label(), (x + 38, y), text(13)))?;
         y += line;
     }
@@ -390,7 +412,12 @@ mod tests {
     #[test]
     fn flat_ground_has_relative_shade_one_and_sun_facing_slopes_are_brighter() {
         let flat = vec![vec![1.0; 3]; 3];
-        assert!(hill_shade(&flat, 1.0, 1.0).iter().flatten().all(|s| (s - 1.0).abs() < 1e-12));
+        assert!(
+            hill_shade(&flat, 1.0, 1.0)
+                .iter()
+                .flatten()
+                .all(|s| (s - 1.0).abs() < 1e-12)
+        );
         // Terrain falling towards the north-west faces the light.
         let facing: Vec<Vec<f64>> = (0..3)
             .map(|r| (0..3).map(|c| 0.1 * c as f64 - 0.1 * r as f64).collect())

@@ -56,7 +56,11 @@ const TERRAIN_STOPS: [(f64, [f64; 3]); 6] = [
 
 /// The terrain colour at relative height `t` in [0, 1] (clamped), scaled by `light` (1 = as is).
 pub(crate) fn terrain_colour(t: f64, light: f64) -> RGBColor {
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let mut colour = TERRAIN_STOPS[TERRAIN_STOPS.len() - 1].1;
     for pair in TERRAIN_STOPS.windows(2) {
         let (t0, c0) = pair[0];

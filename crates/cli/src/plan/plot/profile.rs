@@ -72,7 +72,10 @@ pub fn profile_svg(report: &PlanReport) -> anyhow::Result<String> {
                 .configure_mesh()
                 .light_line_style(WHITE.mix(0.0))
                 .bold_line_style(RGBColor(220, 220, 220))
-                .x_desc(format!("horizontal distance flown ({})", report.map.unit_label))
+                .x_desc(format!(
+                    "horizontal distance flown ({})",
+                    report.map.unit_label
+                ))
                 .y_desc(format!("altitude ({})", report.map.unit_label))
                 .x_label_formatter(&|v| format!("{v:.0}"))
                 .y_label_formatter(&|v| tick_label(*v))
@@ -87,19 +90,28 @@ pub fn profile_svg(report: &PlanReport) -> anyhow::Result<String> {
                 ))?
                 .label("terrain under the path")
                 .legend(|(x, y)| {
-                    Rectangle::new([(x, y - 5), (x + 24, y + 5)], RGBColor(176, 150, 110).filled())
+                    Rectangle::new(
+                        [(x, y - 5), (x + 24, y + 5)],
+                        RGBColor(176, 150, 110).filled(),
+                    )
                 });
             let clearance = report.map.minimum_clearance;
             chart
                 .draw_series(DashedLineSeries::new(
-                    profile.samples.iter().map(|s| (s.distance, s.terrain + clearance)),
+                    profile
+                        .samples
+                        .iter()
+                        .map(|s| (s.distance, s.terrain + clearance)),
                     5,
                     3,
                     RGBColor(200, 30, 30).stroke_width(1),
                 ))?
                 .label("terrain + h_min")
                 .legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 24, y)], RGBColor(200, 30, 30).stroke_width(1))
+                    PathElement::new(
+                        vec![(x, y), (x + 24, y)],
+                        RGBColor(200, 30, 30).stroke_width(1),
+                    )
                 });
             chart
                 .draw_series(LineSeries::new(
@@ -141,6 +153,10 @@ mod tests {
     fn no_choice_gives_a_note_not_an_error() {
         let mut report = crate::plan::sample::sample_report(5, false);
         report.profiles.clear();
-        assert!(profile_svg(&report).unwrap().contains("no trajectory was chosen"));
+        assert!(
+            profile_svg(&report)
+                .unwrap()
+                .contains("no trajectory was chosen")
+        );
     }
 }

@@ -1,0 +1,142 @@
+//! `skyfront bench` end to end: outputs, determinism across thread counts, and clear errors.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn bench(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_skyfront"))
+        .arg("bench")
+        .args(args)
+        .output()
+        .expect("the skyfront binary runs")
+}
+
+/// A small, fast configuration: 3 runs of 600 evaluations with a population of 20.
+fn small(out: &Path, threads: &str) -> Output {
+    bench(&[
+        "--runs",
+        "3",
+        "--evaluations",
+        "600",
+        "--population",
+        "20",
+        "--problems",
+        "bnh,osy",
+        "--reference-points",
+        "300",
+        "--threads",
+        threads,
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
+#[test]
+fn writes_the_table_csv_json_and_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("results");
+    let output = small(&out, "2");
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let stdout = String::from_utf8(output.stdout).unwrap();
+    assert!(stdout.contains("## bnh"));
+    assert!(stdout.contains("## osy"));
+    assert!(stdout.contains("| GD | mean |"));
+    assert!(stdout.contains("Wilcoxon rank-sum test"));
+    assert!(stdout.contains("| bb-cmopso | nsga2 |"));
+
+    let csv = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    // Header + 2 problems x 2 algorithms x 3 runs.
+    assert_eq!(lines.len(), 13);
+    assert!(lines[0].starts_with("problem,algorithm,run,seed,evaluations"));
+    assert!(lines[1].starts_with("bnh,bb-cmopso,0,1,600,"));
+
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap())
+            .unwrap();
+    let runs = json["run_records"].as_array().unwrap();
+    assert_eq!(runs.len(), 12);
+    for run in runs {
+        assert_eq!(run["evaluations"], 600);
+        if run["feasible"].as_bool().unwrap() {
+            assert!(run["gd"].as_f64().unwrap() >= 0.0);
+            assert_eq!(
+                run["front"].as_array().unwrap().len() as u64,
+                run["front_size"].as_u64().unwrap()
+            );
+        }
+    }
+    assert!(!json["tests"].as_array().unwrap().is_empty());
+
+    for problem in ["bnh", "osy"] {
+        let svg = std::fs::read_to_string(out.join(format!("{problem}.svg"))).unwrap();
+        assert!(svg.starts_with("<svg"));
+        assert!(svg.contains("true front"));
+        assert!(svg.contains("bb-cmopso"));
+    }
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let (serial, parallel) = (dir.path().join("serial"), dir.path().join("parallel"));
+    let a = small(&serial, "1");
+    let b = small(&parallel, "4");
+    assert!(a.status.success() && b.status.success());
+    assert_eq!(a.stdout, b.stdout);
+    for file in ["runs.csv", "results.json", "bnh.svg", "osy.svg"] {
+        assert_eq!(
+            std::fs::read(serial.join(file)).unwrap(),
+            std::fs::read(parallel.join(file)).unwrap(),
+            "{file}"
+        );
+    }
+}
+
+fn assert_one_line_error(output: &Output, needle: &str) {
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(stderr.contains(needle), "{stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+}
+
+#[test]
+fn unknown_problem_is_a_clear_error() {
+    let output = bench(&["--problems", "nope", "--runs", "1", "--quiet"]);
+    assert_one_line_error(&output, "unknown problem");
+}
+
+#[test]
+fn zero_runs_is_a_clear_error() {
+    let output = bench(&["--runs", "0", "--quiet"]);
+    assert_one_line_error(&output, "--runs must be at least 1");
+}
+
+#[test]
+fn unwritable_output_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, "not a directory").unwrap();
+    let output = bench(&[
+        "--runs",
+        "1",
+        "--evaluations",
+        "200",
+        "--population",
+        "20",
+        "--problems",
+        "bnh",
+        "--reference-points",
+        "100",
+        "--quiet",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert_one_line_error(&output, "cannot create output directory");
+}
