@@ -10,7 +10,7 @@ use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use skyfront_moo::bbcmopso::{BbCmopso, BbCmopsoParams};
 use skyfront_moo::indicators::{generational_distance_paper, inverted_generational_distance};
-use skyfront_moo::problems::{self, TestProblem};
+use skyfront_moo::problems;
 use skyfront_moo::stats::{RankSumMethod, rank_sum_test, summarize};
 use skyfront_moo::{Nsga2, Nsga2Params, RunResult, RunStatus, Termination, run};
 

@@ -288,9 +288,7 @@ fn prepare(name: &str, points: usize) -> Result<Prepared> {
             high[k] = high[k].max(p[k]);
         }
     }
-    let reference_point = (0..m)
-        .map(|k| high[k] + 0.1 * (high[k] - low[k]))
-        .collect();
+    let reference_point = (0..m).map(|k| high[k] + 0.1 * (high[k] - low[k])).collect();
     Ok(Prepared {
         name: name.to_owned(),
         problem,
@@ -514,6 +512,9 @@ fn format_value(v: Option<f64>) -> String {
     }
 }
 
+/// Reads one statistic of a summary (the flag says whether larger values are better).
+type Statistic = fn(&Summary, bool) -> Option<f64>;
+
 /// The Markdown report: per problem, a Table-1-like block and the rank-sum tests.
 pub fn markdown(report: &Report) -> String {
     let mut out = String::new();
@@ -552,9 +553,13 @@ pub fn markdown(report: &Report) -> String {
             } else {
                 ("best", "worst")
             };
-            let statistics: [(&str, fn(&Summary, bool) -> Option<f64>); 5] = [
-                (best, |s, larger| Some(if larger { s.maximum } else { s.minimum })),
-                (worst, |s, larger| Some(if larger { s.minimum } else { s.maximum })),
+            let statistics: [(&str, Statistic); 5] = [
+                (best, |s, larger| {
+                    Some(if larger { s.maximum } else { s.minimum })
+                }),
+                (worst, |s, larger| {
+                    Some(if larger { s.minimum } else { s.maximum })
+                }),
                 ("mean", |s, _| Some(s.mean)),
                 ("median", |s, _| Some(s.median)),
                 ("std dev", |s, _| s.standard_deviation),
@@ -673,9 +678,11 @@ fn plot(report: &Report, problem: &str, reference: &[Vec<f64>], path: &Path) -> 
         points.extend(r.front.iter().map(Vec::as_slice));
     }
     let range = |k: usize| {
-        let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(p[k]), hi.max(p[k]))
-        });
+        let (lo, hi) = points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p[k]), hi.max(p[k]))
+            });
         let pad = 0.05 * (hi - lo).max(1e-9);
         (lo - pad)..(hi + pad)
     };
@@ -710,16 +717,17 @@ fn plot(report: &Report, problem: &str, reference: &[Vec<f64>], path: &Path) -> 
         let grey = RGBColor(150, 150, 150);
         let mut piece_start = 0;
         for end in 1..=thinned.len() {
-            let breaks = end == thinned.len() || gap(thinned[end - 1], thinned[end]) > 10.0 * typical;
+            let breaks =
+                end == thinned.len() || gap(thinned[end - 1], thinned[end]) > 10.0 * typical;
             if breaks {
                 let series = chart.draw_series(LineSeries::new(
                     thinned[piece_start..end].iter().copied(),
                     grey.stroke_width(3),
                 ))?;
                 if piece_start == 0 {
-                    series
-                        .label("true front")
-                        .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], grey.stroke_width(3)));
+                    series.label("true front").legend(move |(x, y)| {
+                        PathElement::new([(x, y), (x + 20, y)], grey.stroke_width(3))
+                    });
                 }
                 piece_start = end;
             }
@@ -776,7 +784,12 @@ fn write_outputs(report: &Report, dir: &Path) -> Result<()> {
     for problem in &report.problems {
         let reference = problems::by_name(problem)?.reference_front(report.reference_points)?;
         if reference.first().is_some_and(|p| p.len() == 2) {
-            plot(report, problem, &reference, &dir.join(format!("{problem}.svg")))?;
+            plot(
+                report,
+                problem,
+                &reference,
+                &dir.join(format!("{problem}.svg")),
+            )?;
         }
     }
     Ok(())
@@ -793,9 +806,9 @@ pub fn run(args: Args) -> Result<()> {
         ProgressBar::hidden()
     } else {
         let bar = ProgressBar::new(0);
-        if let Ok(style) = ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {pos}/{len} runs, eta {eta}",
-        ) {
+        if let Ok(style) =
+            ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} runs, eta {eta}")
+        {
             bar.set_style(style.progress_chars("=> "));
         }
         bar
@@ -805,7 +818,10 @@ pub fn run(args: Args) -> Result<()> {
     print!("{}", markdown(&report));
     if let Some(dir) = &args.out {
         write_outputs(&report, dir)?;
-        eprintln!("wrote runs.csv, results.json and SVG plots to {}", dir.display());
+        eprintln!(
+            "wrote runs.csv, results.json and SVG plots to {}",
+            dir.display()
+        );
     }
     eprintln!(
         "{} runs in {:.1} s",

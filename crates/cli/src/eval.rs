@@ -78,10 +78,13 @@ fn read_trajectory(path: &Path) -> anyhow::Result<Vec<Point3<f64>>> {
     for (index, record) in reader.records().enumerate() {
         let row = index + 2; // 1-based, after the header
         let record = record.with_context(|| format!("{}: row {row}", path.display()))?;
-        let mut value = |column: usize, name: &str| -> anyhow::Result<f64> {
+        let value = |column: usize, name: &str| -> anyhow::Result<f64> {
             let text = record.get(column).unwrap_or_default();
             text.parse::<f64>().with_context(|| {
-                format!("{}: row {row}, column {name}: {text:?} is not a number", path.display())
+                format!(
+                    "{}: row {row}, column {name}: {text:?} is not a number",
+                    path.display()
+                )
             })
         };
         points.push(Point3::new(value(0, "x")?, value(1, "y")?, value(2, "h")?));

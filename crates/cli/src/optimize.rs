@@ -24,6 +24,10 @@ type BoxedOptimizer = Box<dyn Optimizer<dyn Problem, CliRng>>;
 pub enum AlgorithmName {
     /// NSGA-II (Deb et al. 2002) with pymoo's operator defaults.
     Nsga2,
+    /// BB-CMOPSO (Section 5 of the paper) with its default parameters; `--population` is the
+    /// swarm size and both reserve capacities.
+    #[value(name = "bb-cmopso")]
+    BbCmopso,
     // New algorithms: add a variant here (e.g. `#[value(name = "bb-cmopso")] BbCmopso`) and a
     // match arm in `build_optimizer`.
 }
@@ -79,6 +83,15 @@ fn build_optimizer(args: &Args) -> anyhow::Result<BoxedOptimizer> {
             evaluation,
             ..Nsga2Params::default()
         })?),
+        AlgorithmName::BbCmopso => Box::new(skyfront_moo::bbcmopso::BbCmopso::new(
+            skyfront_moo::bbcmopso::BbCmopsoParams {
+                swarm_size: args.population,
+                feasible_capacity: args.population,
+                infeasible_capacity: args.population,
+                evaluation,
+                ..skyfront_moo::bbcmopso::BbCmopsoParams::default()
+            },
+        )?),
     })
 }
 

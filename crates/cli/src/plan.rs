@@ -38,7 +38,7 @@ use report::{PlanReport, RunSettings};
 
 /// Iterations of the default run (after the initial swarm). The paper does not state its
 /// iteration count; this one keeps the default run under 10 s on a 2-core machine.
-pub const DEFAULT_ITERATIONS: usize = 200;
+pub const DEFAULT_ITERATIONS: usize = 500;
 
 /// At most this many archives of the history get their (exact) hypervolume computed.
 const HYPERVOLUME_CHECKPOINTS: usize = 200;
@@ -283,18 +283,6 @@ fn plan_report(args: &Args, plan: &Plan) -> anyhow::Result<(PlanReport, std::tim
         .context("cannot start the worker threads")?;
     let started = Instant::now();
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
-    // The paper starts its particles in the feasible region (Section 5.2, Step 2):
-    // skyfront-trajectory's feasible-biased initialiser, drawn from the run's generator.
-    let initial = pool
-        .install(|| {
-            initial_population(
-                &problem,
-                args.population,
-                &InitialiserParams::default(),
-                &mut rng,
-            )
-        })
-        .context("building the initial population")?;
     let solved = pool.install(|| match args.algorithm {
         Algorithm::BbCmopso => {
             let params = BbCmopsoParams {
@@ -305,9 +293,20 @@ fn plan_report(args: &Args, plan: &Plan) -> anyhow::Result<(PlanReport, std::tim
                 ..BbCmopsoParams::default()
             };
             let mut optimizer = BbCmopso::new(params).context("invalid BB-CMOPSO settings")?;
-            optimizer.initial_positions = initial.positions.clone();
+            // The paper starts its particles in the feasible region (Section 5.2, Step 2):
+            // skyfront-trajectory's feasible-biased initialiser, drawn from the run's generator.
+            optimizer.initial_positions = initial_population(
+                &problem,
+                args.population,
+                &InitialiserParams::default(),
+                &mut rng,
+            )
+            .context("building the initial swarm")?
+            .positions;
             solve(optimizer, &problem, &mut rng, args.iterations)
         }
+        // NSGA-II takes no initial population yet: it starts uniform in the box (and its
+        // constrained dominance finds feasible trajectories within a few dozen generations).
         Algorithm::Nsga2 => {
             let params = Nsga2Params {
                 population_size: args.population,

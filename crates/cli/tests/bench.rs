@@ -1,4 +1,5 @@
 //! `skyfront bench` end to end: outputs, determinism across thread counts, and clear errors.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -57,8 +58,7 @@ fn writes_the_table_csv_json_and_plots() {
     assert!(lines[1].starts_with("bnh,bb-cmopso,0,1,600,"));
 
     let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap())
-            .unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
     let runs = json["run_records"].as_array().unwrap();
     assert_eq!(runs.len(), 12);
     for run in runs {

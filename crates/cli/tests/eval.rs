@@ -1,4 +1,10 @@
 //! Integration tests of `skyfront eval` and `skyfront scenario`.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::type_complexity
+)]
 
 use std::process::{Command, Output};
 
@@ -23,7 +29,11 @@ fn straight_csv() -> String {
 #[test]
 fn scenario_paper_prints_toml_that_parses_back() {
     let output = skyfront(&["scenario", "paper"]);
-    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
     let text = String::from_utf8(output.stdout).unwrap();
     let parsed = skyfront_trajectory::Scenario::from_toml_str(&text).unwrap();
     assert_eq!(parsed, skyfront_trajectory::Scenario::paper());
@@ -39,8 +49,13 @@ fn eval_prints_the_specified_json() {
     let dir = tempfile::tempdir().unwrap();
     let scenario = dir.path().join("paper.toml");
     let trajectory = dir.path().join("straight.csv");
-    std::fs::write(&scenario, skyfront_trajectory::Scenario::paper().to_toml_string().unwrap())
-        .unwrap();
+    std::fs::write(
+        &scenario,
+        skyfront_trajectory::Scenario::paper()
+            .to_toml_string()
+            .unwrap(),
+    )
+    .unwrap();
     std::fs::write(&trajectory, straight_csv()).unwrap();
     let output = skyfront(&[
         "eval",
@@ -49,7 +64,11 @@ fn eval_prints_the_specified_json() {
         "--trajectory",
         trajectory.to_str().unwrap(),
     ]);
-    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
     let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     let object = json.as_object().unwrap();
     let mut keys: Vec<_> = object.keys().cloned().collect();
@@ -74,7 +93,10 @@ fn eval_prints_the_specified_json() {
         let mut fields: Vec<_> = entry.keys().cloned().collect();
         fields.sort();
         assert_eq!(fields, ["name", "segment", "value", "violation"]);
-        let (value, violation) = (c["value"].as_f64().unwrap(), c["violation"].as_f64().unwrap());
+        let (value, violation) = (
+            c["value"].as_f64().unwrap(),
+            c["violation"].as_f64().unwrap(),
+        );
         assert_eq!(violation, value.max(0.0));
     }
     assert_eq!(constraints[0]["name"], "max_length");

@@ -400,7 +400,10 @@ mod tests {
         assert_relative_eq!(normal_sf(5.0), 2.866515718791933e-07, max_relative = 1e-13);
     }
 
+    // 3.14 is data here, not an approximation of pi.
+    #[allow(clippy::approx_constant)]
     const X: [f64; 9] = [1.83, 0.50, 1.62, 2.48, 1.68, 1.88, 1.55, 3.06, 1.30];
+    #[allow(clippy::approx_constant)]
     const Y: [f64; 9] = [0.878, 0.647, 0.598, 2.05, 1.06, 1.29, 1.06, 3.14, 1.29];
 
     #[test]
@@ -422,6 +425,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::approx_constant)]
     fn exact_test_matches_scipy() {
         // Y without its two ties.
         let y = [0.878, 0.647, 0.598, 2.05, 1.06, 1.29, 1.07, 3.14, 1.28];

@@ -55,9 +55,7 @@ fn evaluate(c: &mut Criterion) {
             let mut i = 0;
             b.iter(|| {
                 i = (i + 1) % xs.len();
-                problem
-                    .evaluate(black_box(&xs[i]), &mut f, &mut g)
-                    .unwrap();
+                problem.evaluate(black_box(&xs[i]), &mut f, &mut g).unwrap();
                 black_box((&f, &g));
             });
         });

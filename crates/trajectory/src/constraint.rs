@@ -241,7 +241,9 @@ mod tests {
         // 180 degrees: 90 degrees above phi_max.
         assert!((approach_angle_value(PI, centre, half) - FRAC_PI_2).abs() < 1e-15);
         // -150 degrees: the nearest edge is phi_max = 90 degrees, 120 degrees away through 180.
-        assert!((approach_angle_value(-5.0 * FRAC_PI_6, centre, half) - 2.0 * FRAC_PI_3).abs() < 1e-14);
+        assert!(
+            (approach_angle_value(-5.0 * FRAC_PI_6, centre, half) - 2.0 * FRAC_PI_3).abs() < 1e-14
+        );
         // On the edges: zero.
         assert!(approach_angle_value(FRAC_PI_6, centre, half).abs() < 1e-15);
         assert!(approach_angle_value(FRAC_PI_2, centre, half).abs() < 1e-15);
@@ -259,7 +261,10 @@ mod tests {
         let aggregated = report.aggregated();
         assert!((aggregated[ConstraintFamily::MinAltitude.index()] - 0.7).abs() < 1e-15);
         assert_eq!(aggregated[ConstraintFamily::MaxLength.index()], -4.0);
-        assert_eq!(aggregated[ConstraintFamily::MinSegmentLength.index()], -0.25);
+        assert_eq!(
+            aggregated[ConstraintFamily::MinSegmentLength.index()],
+            -0.25
+        );
         assert_eq!(aggregated[ConstraintFamily::ApproachAngle.index()], 0.0);
         assert!(!report.is_feasible());
         assert_eq!(report.violated().count(), 2);

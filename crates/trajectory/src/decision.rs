@@ -166,8 +166,7 @@ pub fn weighted_choice<V: AsRef<[f64]>>(front: &[V], weights: &[f64]) -> Result<
 }
 
 /// An upper bound on one objective for [`constrained_choice`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[derive(serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ObjectiveBound {
     /// Index of the objective in the front's vectors.
     pub objective: usize,
@@ -265,10 +264,9 @@ pub fn knee_point<V: AsRef<[f64]>>(front: &[V]) -> Result<usize> {
         for point in front {
             let p = normalised(point.as_ref());
             let rest: f64 = p.iter().sum::<f64>() - p[k];
-            if best
-                .as_ref()
-                .is_none_or(|(value, others, _)| p[k] < *value || (p[k] == *value && rest < *others))
-            {
+            if best.as_ref().is_none_or(|(value, others, _)| {
+                p[k] < *value || (p[k] == *value && rest < *others)
+            }) {
                 best = Some((p[k], rest, p));
             }
         }
@@ -314,10 +312,12 @@ fn solve_linear(rows: &[Vec<f64>], rhs: &[f64]) -> Option<Vec<f64>> {
             return None;
         }
         a.swap(col, pivot);
-        for row in col + 1..n {
-            let factor = a[row][col] / a[col][col];
-            for c in col..=n {
-                a[row][c] -= factor * a[col][c];
+        let (upper, lower) = a.split_at_mut(col + 1);
+        let pivot_row = &upper[col];
+        for row in lower.iter_mut() {
+            let factor = row[col] / pivot_row[col];
+            for (value, &p) in row[col..].iter_mut().zip(&pivot_row[col..]) {
+                *value -= factor * p;
             }
         }
     }
@@ -401,7 +401,11 @@ mod tests {
 
     #[test]
     fn constrained_choice_respects_bounds() {
-        let front = [[900.0, 450.0, 800.0], [1100.0, 400.0, 700.0], [950.0, 520.0, 600.0]];
+        let front = [
+            [900.0, 450.0, 800.0],
+            [1100.0, 400.0, 700.0],
+            [950.0, 520.0, 600.0],
+        ];
         // Least threat (objective 2) with fuel <= 1000 and concealment <= 500.
         let bounds = [
             ObjectiveBound {

@@ -168,7 +168,8 @@ mod tests {
     fn decode_interleaves_nodes_between_fixed_ends() {
         let e = encoding();
         let mut path = [Point3::origin(); 4];
-        e.decode(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0], &mut path).unwrap();
+        e.decode(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0], &mut path)
+            .unwrap();
         assert_eq!(
             path,
             [
@@ -196,7 +197,11 @@ mod tests {
         let mut path = [Point3::origin(); 4];
         assert!(matches!(
             e.decode(&[0.0; 5], &mut path),
-            Err(TrajectoryError::DimensionMismatch { expected: 6, actual: 5, .. })
+            Err(TrajectoryError::DimensionMismatch {
+                expected: 6,
+                actual: 5,
+                ..
+            })
         ));
         let mut short = [Point3::origin(); 3];
         assert!(matches!(
@@ -204,7 +209,12 @@ mod tests {
             Err(TrajectoryError::DimensionMismatch { what: "path", .. })
         ));
         assert!(matches!(
-            CartesianNodes::new(Point3::origin(), Point3::origin(), 0, &PlanningSpace::default()),
+            CartesianNodes::new(
+                Point3::origin(),
+                Point3::origin(),
+                0,
+                &PlanningSpace::default()
+            ),
             Err(TrajectoryError::InvalidCount { .. })
         ));
     }

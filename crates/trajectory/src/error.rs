@@ -83,7 +83,9 @@ pub enum TrajectoryError {
     },
     /// `L_max` is below the straight-line distance from start to target: no trajectory is
     /// feasible.
-    #[error("uav.max_length = {max_length} is below the straight-line distance {straight_line} from start to target")]
+    #[error(
+        "uav.max_length = {max_length} is below the straight-line distance {straight_line} from start to target"
+    )]
     MaxLengthTooShort {
         /// `L_max`.
         max_length: f64,
@@ -91,7 +93,9 @@ pub enum TrajectoryError {
         straight_line: f64,
     },
     /// The terrain grid does not cover the planning space.
-    #[error("the terrain extent [{x_min}, {x_max}] x [{y_min}, {y_max}] does not cover the planning space")]
+    #[error(
+        "the terrain extent [{x_min}, {x_max}] x [{y_min}, {y_max}] does not cover the planning space"
+    )]
     TerrainDoesNotCoverSpace {
         /// West edge of the terrain.
         x_min: f64,
@@ -121,7 +125,9 @@ pub enum TrajectoryError {
     },
     /// A scenario file has an extension other than `.toml` or `.json`, or a terrain file one
     /// other than `.asc`, `.tif` or `.tiff`.
-    #[error("unknown file format for {path}: expected .toml or .json for a scenario, .asc, .tif or .tiff for a terrain")]
+    #[error(
+        "unknown file format for {path}: expected .toml or .json for a scenario, .asc, .tif or .tiff for a terrain"
+    )]
     UnknownFormat {
         /// The file.
         path: PathBuf,
@@ -146,7 +152,9 @@ pub enum TrajectoryError {
         actual: usize,
     },
     /// A path's first or last point is not the scenario's start or target.
-    #[error("the path's {which} point ({x}, {y}, {h}) is not the scenario's {which} ({expected_x}, {expected_y}, {expected_h})")]
+    #[error(
+        "the path's {which} point ({x}, {y}, {h}) is not the scenario's {which} ({expected_x}, {expected_y}, {expected_h})"
+    )]
     EndpointMismatch {
         /// `start` or `target`.
         which: &'static str,

@@ -315,7 +315,11 @@ mod tests {
         let initial =
             initial_population(&problem, 40, &InitialiserParams::default(), &mut rng).unwrap();
         assert_eq!(initial.positions.len(), 40);
-        assert!(!initial.fell_back(), "{} feasible", initial.feasible_count());
+        assert!(
+            !initial.fell_back(),
+            "{} feasible",
+            initial.feasible_count()
+        );
         for x in &initial.positions {
             assert!(problem.bounds().contains(x));
             assert!(problem.evaluate_decision(x).unwrap().feasible);
@@ -326,10 +330,20 @@ mod tests {
     fn same_seed_same_population() {
         let problem = TrajectoryProblem::new(Scenario::paper()).unwrap();
         let params = InitialiserParams::default();
-        let a = initial_population(&problem, 5, &params, &mut Xoshiro256PlusPlus::seed_from_u64(3))
-            .unwrap();
-        let b = initial_population(&problem, 5, &params, &mut Xoshiro256PlusPlus::seed_from_u64(3))
-            .unwrap();
+        let a = initial_population(
+            &problem,
+            5,
+            &params,
+            &mut Xoshiro256PlusPlus::seed_from_u64(3),
+        )
+        .unwrap();
+        let b = initial_population(
+            &problem,
+            5,
+            &params,
+            &mut Xoshiro256PlusPlus::seed_from_u64(3),
+        )
+        .unwrap();
         assert_eq!(a, b);
     }
 
@@ -344,9 +358,13 @@ mod tests {
             attempts_per_position: 2,
             ..InitialiserParams::default()
         };
-        let initial =
-            initial_population(&problem, 4, &params, &mut Xoshiro256PlusPlus::seed_from_u64(5))
-                .unwrap();
+        let initial = initial_population(
+            &problem,
+            4,
+            &params,
+            &mut Xoshiro256PlusPlus::seed_from_u64(5),
+        )
+        .unwrap();
         assert_eq!(initial.positions.len(), 4);
         assert!(initial.fell_back());
         assert_eq!(initial.attempts, 8);

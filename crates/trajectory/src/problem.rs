@@ -148,8 +148,12 @@ impl TrajectoryProblem {
     /// of a transformed term cannot be computed.
     pub fn new(scenario: Scenario) -> Result<Self> {
         scenario.validate()?;
-        let encoding =
-            CartesianNodes::new(scenario.start, scenario.target, scenario.nodes, &scenario.space)?;
+        let encoding = CartesianNodes::new(
+            scenario.start,
+            scenario.target,
+            scenario.nodes,
+            &scenario.space,
+        )?;
         Self::with_encoding(scenario, Box::new(encoding))
     }
 
@@ -262,7 +266,10 @@ impl TrajectoryProblem {
         }
         for (j, t) in threats.radars.iter().enumerate() {
             let field = format!("threats.radars[{j}].radius");
-            terms.push(term(&field, Transformed::new(t.radius.clone(), radar_transform))?);
+            terms.push(term(
+                &field,
+                Transformed::new(t.radius.clone(), radar_transform),
+            )?);
         }
         let threat = sum("threats", terms)?;
 
@@ -456,7 +463,9 @@ impl TrajectoryProblem {
         let mut coefficients = vec![0.0; self.threat.len()];
         let sums = self.visit_path(path, &mut coefficients, true, &mut report)?;
         // Family order, then segment order (the pass produces them segment by segment).
-        report.entries.sort_by_key(|e| (e.family.index(), e.segment));
+        report
+            .entries
+            .sort_by_key(|e| (e.family.index(), e.segment));
         let moments = self.criteria_moments(&sums, &coefficients)?;
         let objectives = self.objectives.iter().map(|o| o.value(&moments)).collect();
         Ok(Evaluation {

@@ -17,9 +17,7 @@ use serde::{Deserialize, Serialize};
 use skyfront_geometry::{
     CellSampling, GridSpec, HeightLookup, LengthUnit, NoDataPolicy, PeakTerrain,
 };
-use skyfront_uncertain::{
-    Distribution, Exponential, Linear, Normal, UncertaintyDistribution,
-};
+use skyfront_uncertain::{Distribution, Exponential, Linear, Normal, UncertaintyDistribution};
 
 use crate::error::{Result, TrajectoryError};
 use crate::objective::ObjectiveSet;
@@ -643,7 +641,11 @@ impl Scenario {
             finite_field(&format!("{name}[0]"), low)?;
             finite_field(&format!("{name}[1]"), high)?;
             if low >= high {
-                return Err(invalid(&format!("{name}[1]"), high, "must exceed the lower end"));
+                return Err(invalid(
+                    &format!("{name}[1]"),
+                    high,
+                    "must exceed the lower end",
+                ));
             }
         }
         if self.space.h[0] < 0.0 {
@@ -702,7 +704,11 @@ impl Scenario {
     fn validate_uav(&self) -> Result<()> {
         let uav = &self.uav;
         if !(uav.max_length.is_finite() && uav.max_length > 0.0) {
-            return Err(invalid("uav.max_length", uav.max_length, "must be finite and > 0"));
+            return Err(invalid(
+                "uav.max_length",
+                uav.max_length,
+                "must be finite and > 0",
+            ));
         }
         if !(uav.min_segment_length.is_finite() && uav.min_segment_length >= 0.0) {
             return Err(invalid(
@@ -770,7 +776,10 @@ impl Scenario {
             ("fuel.per_length", &self.fuel.per_length),
             ("fuel.extra", &self.fuel.extra),
             ("concealment.per_altitude", &self.concealment.per_altitude),
-            ("concealment.per_mean_height", &self.concealment.per_mean_height),
+            (
+                "concealment.per_mean_height",
+                &self.concealment.per_mean_height,
+            ),
         ];
         for (field, distribution) in fields {
             check_moments(field, distribution)?;
@@ -808,7 +817,10 @@ impl Scenario {
         };
         for (j, t) in self.threats.thunderstorms.iter().enumerate() {
             check_k(format!("threats.thunderstorms[{j}].k"), t.k)?;
-            check_point(&format!("threats.thunderstorms[{j}].centre"), t.centre.iter())?;
+            check_point(
+                &format!("threats.thunderstorms[{j}].centre"),
+                t.centre.iter(),
+            )?;
         }
         for (j, t) in self.threats.clouds.iter().enumerate() {
             check_k(format!("threats.clouds[{j}].k"), t.k)?;

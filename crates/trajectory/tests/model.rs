@@ -1,5 +1,11 @@
 //! The model against independent values: a hand-computed straight trajectory over flat
 //! terrain, and the moments against direct quadrature of the inverse distribution.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::type_complexity
+)]
 
 use std::f64::consts::PI;
 
@@ -91,10 +97,9 @@ fn straight_flat_trajectory_matches_hand_computation() {
     // f1: L = 100 km; xi_fl ~ L(4.36, 7.59), xi'_fl ~ N(12.31, 2.17).
     let (w, s) = (7.59 - 4.36, 2.17);
     let expected_f1 = 5.975 * 100.0 + 12.31;
-    let sigma_f1 = (100.0f64.powi(2) * w * w / 12.0
-        + 2.0 * 100.0 * w * s * 3f64.sqrt() / (2.0 * PI)
-        + s * s)
-        .sqrt();
+    let sigma_f1 =
+        (100.0f64.powi(2) * w * w / 12.0 + 2.0 * 100.0 * w * s * 3f64.sqrt() / (2.0 * PI) + s * s)
+            .sqrt();
     assert!(relative(e.length, 100.0) < 1e-15);
     assert!(relative(e.moments.expected_value[0], expected_f1) < 1e-13);
     assert!(relative(e.moments.standard_deviation[0], sigma_f1) < 1e-13);
@@ -117,7 +122,11 @@ fn straight_flat_trajectory_matches_hand_computation() {
     let a_storm = 1.28 * 2.0 / 5.0 * storm_d.iter().map(|d| 1.0 / d).sum::<f64>();
     let a_cloud = 1.19 * 2.0 / 5.0 * cloud_d.iter().map(|d| 1.0 / (2.0 * d)).sum::<f64>();
     let a_radar = 0.94 * 2.0 / 5.0 * storm_d.iter().map(|d| d.powi(-4)).sum::<f64>();
-    for (found, expected) in e.threat_coefficients.iter().zip([a_storm, a_cloud, a_radar]) {
+    for (found, expected) in e
+        .threat_coefficients
+        .iter()
+        .zip([a_storm, a_cloud, a_radar])
+    {
         assert!(relative(*found, expected) < 1e-13, "{found} vs {expected}");
     }
     let expected_f3 = a_storm * 5.98 + a_cloud * (6.86 + 9.48) / 2.0 + a_radar * 4.39;
@@ -173,7 +182,10 @@ fn check_against_quadrature(problem: &TrajectoryProblem, e: &Evaluation) {
     let clamp: fn(f64) -> f64 = |x| x.max(0.0);
     let fourth: fn(f64) -> f64 = |x| x.max(0.0).powi(4);
     let (mean, variance) = direct_moments(
-        &[(e.length, &s.fuel.per_length, identity), (1.0, &s.fuel.extra, identity)],
+        &[
+            (e.length, &s.fuel.per_length, identity),
+            (1.0, &s.fuel.extra, identity),
+        ],
         &[],
     );
     assert!(relative(e.moments.expected_value[0], mean) < 1e-9);
@@ -181,7 +193,11 @@ fn check_against_quadrature(problem: &TrajectoryProblem, e: &Evaluation) {
     let (mean, variance) = direct_moments(
         &[
             (e.altitude_sum, &s.concealment.per_altitude, identity),
-            (problem.mean_height(), &s.concealment.per_mean_height, identity),
+            (
+                problem.mean_height(),
+                &s.concealment.per_mean_height,
+                identity,
+            ),
         ],
         &[],
     );
@@ -206,7 +222,11 @@ fn check_against_quadrature(problem: &TrajectoryProblem, e: &Evaluation) {
         breaks.push(radar.radius.cdf(0.0));
     }
     let (mean, variance) = direct_moments(&terms, &breaks);
-    assert!(relative(e.moments.expected_value[2], mean) < 1e-9, "{} vs {mean}", e.moments.expected_value[2]);
+    assert!(
+        relative(e.moments.expected_value[2], mean) < 1e-9,
+        "{} vs {mean}",
+        e.moments.expected_value[2]
+    );
     assert!(relative(e.moments.standard_deviation[2], variance.sqrt()) < 1e-9);
 }
 
@@ -260,7 +280,12 @@ fn cloud_side_option_doubles_the_cloud_term() {
         .unwrap()
         .evaluate_path(&straight_path())
         .unwrap();
-    assert!(relative(full.moments.expected_value[2], 2.0 * half.moments.expected_value[2]) < 1e-14);
+    assert!(
+        relative(
+            full.moments.expected_value[2],
+            2.0 * half.moments.expected_value[2]
+        ) < 1e-14
+    );
 }
 
 #[test]
@@ -332,4 +357,62 @@ fn violations_are_reported_per_segment() {
     assert_eq!(turns.len(), 2);
     assert_eq!(turns[0].0, 1);
     assert!((turns[0].1 - PI / 3.0).abs() < 1e-6);
+}
+
+mod kernels {
+    //! The problem's inlined kernels against skyfront-geometry's own definitions.
+    use super::*;
+    use proptest::prelude::*;
+    use skyfront_geometry::{Cylinder, ThreatShape};
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// The thunderstorm term equals K / n sum_k 1 / Cylinder::distance_to (sqrt vs hypot).
+        #[test]
+        fn storm_coefficient_matches_geometry(cx in 0.0..100.0f64, cy in 0.0..100.0f64,
+                                              x in 1.0..99.0f64, y in 1.0..99.0f64, h in 0.5..6.0f64) {
+            let mut scenario = flat_scenario();
+            scenario.threats.thunderstorms[0].centre = Point2::new(cx, cy);
+            scenario.threats.clouds.clear();
+            scenario.threats.radars.clear();
+            let problem = TrajectoryProblem::new(scenario.clone()).unwrap();
+            let path = vec![scenario.start, Point3::new(x, y, h), scenario.target];
+            let e = problem.evaluate_path(&path).unwrap();
+            let cylinder = Cylinder::new(Point2::new(cx, cy)).unwrap();
+            let parts = skyfront_geometry::Equipartition::default();
+            let expected: f64 = path.windows(2).map(|w| {
+                parts.points(&w[0], &w[1]).map(|p| 1.28 / 5.0 / cylinder.distance_to(&p).max(1e-3)).sum::<f64>()
+            }).sum();
+            prop_assert!(relative(e.threat_coefficients[0], expected) < 1e-12);
+        }
+
+        /// The sampled altitude check equals skyfront-geometry's sampled_clearance.
+        #[test]
+        fn sampled_clearance_matches_geometry(x in 1.0..99.0f64, y in 1.0..99.0f64, h in 0.0..4.0f64) {
+            let problem = TrajectoryProblem::new(Scenario::paper()).unwrap();
+            let s = problem.scenario();
+            let path = vec![s.start, Point3::new(x, y, h), s.target];
+            let e = problem.evaluate_path(&path).unwrap();
+            for (i, w) in path.windows(2).enumerate() {
+                let c = problem.terrain().sampled_clearance(&w[0], &w[1], 10, HeightLookup::Cell).unwrap();
+                let entry = e.constraints.entries.iter()
+                    .find(|c| c.family == ConstraintFamily::MinAltitude && c.segment == i + 1).unwrap();
+                prop_assert_eq!(entry.value, 0.05 - c.minimum);
+            }
+        }
+
+        /// Aggregated constraints are positive exactly for infeasible paths, objectives finite.
+        #[test]
+        fn aggregate_agrees_with_the_report(x in proptest::collection::vec(0.0..1.0f64, 45)) {
+            let problem = TrajectoryProblem::new(Scenario::paper()).unwrap();
+            let b = problem.bounds();
+            let x: Vec<f64> = x.iter().enumerate()
+                .map(|(i, u)| b.lower()[i] + u * (b.upper()[i] - b.lower()[i])).collect();
+            let e = problem.evaluate_decision(&x).unwrap();
+            prop_assert_eq!(e.feasible, e.aggregated_constraints.iter().all(|&g| g <= 0.0));
+            prop_assert!(e.objectives.iter().all(|v| v.is_finite()));
+            prop_assert!(e.moments.standard_deviation.iter().all(|&s| s >= 0.0));
+        }
+    }
 }

@@ -1,23 +1,41 @@
 //! Scenario files: round trips, defaults, and one typed error per kind of bad value.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::type_complexity
+)]
 
 use skyfront_trajectory::{Scenario, TrajectoryError, TrajectoryProblem};
 
 fn parse_error(text: &str) -> String {
     match Scenario::from_toml_str(text) {
-        Err(TrajectoryError::Parse { format: "toml", message }) => message,
+        Err(TrajectoryError::Parse {
+            format: "toml",
+            message,
+        }) => message,
         other => panic!("expected a parse error, got {other:?}"),
     }
 }
 
 fn validation_error(text: &str) -> TrajectoryError {
-    Scenario::from_toml_str(text).unwrap().validate().unwrap_err()
+    Scenario::from_toml_str(text)
+        .unwrap()
+        .validate()
+        .unwrap_err()
 }
 
 #[test]
 fn paper_round_trips_through_toml_and_json() {
     let paper = Scenario::paper();
-    assert_eq!(Scenario::from_toml_str(&paper.to_toml_string().unwrap()).unwrap(), paper);
-    assert_eq!(Scenario::from_json_str(&paper.to_json_string().unwrap()).unwrap(), paper);
+    assert_eq!(
+        Scenario::from_toml_str(&paper.to_toml_string().unwrap()).unwrap(),
+        paper
+    );
+    assert_eq!(
+        Scenario::from_json_str(&paper.to_json_string().unwrap()).unwrap(),
+        paper
+    );
     paper.validate().unwrap();
 }
 
@@ -91,23 +109,38 @@ fn lognormal_extra_fuel_of_section_6_is_rejected() {
 #[test]
 fn start_outside_the_space_is_an_error() {
     let e = validation_error("start = [-1.0, 0.0, 0.5]\n");
-    assert!(matches!(e, TrajectoryError::PointOutsideSpace { field: "start", .. }));
+    assert!(matches!(
+        e,
+        TrajectoryError::PointOutsideSpace { field: "start", .. }
+    ));
     let e = validation_error("target = [100.0, 100.0, 8.0]\n");
-    assert!(matches!(e, TrajectoryError::PointOutsideSpace { field: "target", .. }));
+    assert!(matches!(
+        e,
+        TrajectoryError::PointOutsideSpace {
+            field: "target",
+            ..
+        }
+    ));
 }
 
 #[test]
 fn zero_nodes_is_an_error() {
     let e = validation_error("nodes = 0\n");
-    assert!(matches!(e, TrajectoryError::InvalidCount { ref field, value: 0, minimum: 1 } if field == "nodes"));
+    assert!(
+        matches!(e, TrajectoryError::InvalidCount { ref field, value: 0, minimum: 1 } if field == "nodes")
+    );
 }
 
 #[test]
 fn max_length_below_the_straight_line_is_an_error() {
     let e = validation_error("[uav]\nmax_length = 141.0\n");
-    assert!(matches!(e, TrajectoryError::MaxLengthTooShort { max_length, .. } if max_length == 141.0));
+    assert!(
+        matches!(e, TrajectoryError::MaxLengthTooShort { max_length, .. } if max_length == 141.0)
+    );
     let e = validation_error("[uav]\nmin_segment_length = 20.0\n");
-    assert!(matches!(e, TrajectoryError::InvalidField { ref field, .. } if field == "uav.min_segment_length"));
+    assert!(
+        matches!(e, TrajectoryError::InvalidField { ref field, .. } if field == "uav.min_segment_length")
+    );
 }
 
 #[test]
@@ -116,10 +149,16 @@ fn out_of_range_values_name_their_field() {
         ("[uav]\nmax_turning_angle = 4.0\n", "uav.max_turning_angle"),
         ("[uav]\nmax_climb_angle = 1.6\n", "uav.max_climb_angle"),
         ("[uav]\nmin_altitude = -0.05\n", "uav.min_altitude"),
-        ("[uav]\napproach_angle = [1.0, 0.5]\n", "uav.approach_angle[1]"),
+        (
+            "[uav]\napproach_angle = [1.0, 0.5]\n",
+            "uav.approach_angle[1]",
+        ),
         ("[space]\nx = [100.0, 0.0]\n", "space.x[1]"),
         ("[space]\nh = [-1.0, 7.0]\n", "space.h[0]"),
-        ("[readings]\ndistance_floor = 0.0\n", "readings.distance_floor"),
+        (
+            "[readings]\ndistance_floor = 0.0\n",
+            "readings.distance_floor",
+        ),
         (
             "[[threats.radars]]\ncentre = [1.0, 2.0, 3.0]\nradius = { type = \"normal\", e = 3.0, sigma = 1.0 }\nk = -1.0\n",
             "threats.radars[0].k",
@@ -132,11 +171,17 @@ fn out_of_range_values_name_their_field() {
         }
     }
     let e = validation_error("[sampling]\nthreat_points_per_segment = 0\n");
-    assert!(matches!(e, TrajectoryError::InvalidCount { ref field, .. } if field == "sampling.threat_points_per_segment"));
+    assert!(
+        matches!(e, TrajectoryError::InvalidCount { ref field, .. } if field == "sampling.threat_points_per_segment")
+    );
     let e = validation_error("objectives = [\"E_f1\", \"E_f1\"]\n");
-    assert!(matches!(e, TrajectoryError::InvalidOption { ref field, .. } if field == "objectives[1]"));
+    assert!(
+        matches!(e, TrajectoryError::InvalidOption { ref field, .. } if field == "objectives[1]")
+    );
     let e = validation_error("[readings]\nradius = \"literal\"\n");
-    assert!(matches!(e, TrajectoryError::InvalidOption { ref field, .. } if field == "readings.radius"));
+    assert!(
+        matches!(e, TrajectoryError::InvalidOption { ref field, .. } if field == "readings.radius")
+    );
 }
 
 #[test]
@@ -182,6 +227,45 @@ fn files_are_read_by_extension() {
     assert!(matches!(
         Scenario::from_path(dir.join("missing.toml")),
         Err(TrajectoryError::Io { .. })
+    ));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn terrain_files_are_read_relative_to_the_scenario() {
+    use skyfront_geometry::{GridSpec, HeightGrid, LengthUnit, Point2};
+    let dir = std::env::temp_dir().join(format!("skyfront-terrain-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("dem")).unwrap();
+    let spec = GridSpec {
+        columns: 20,
+        rows: 20,
+        origin: Point2::new(0.0, 0.0),
+        cell_size_x: 5000.0,
+        cell_size_y: 5000.0,
+        unit: LengthUnit::Metre,
+    };
+    let heights: Vec<f64> = (0..400).map(|i| 100.0 + f64::from(i % 7) * 10.0).collect();
+    let grid = HeightGrid::new(spec, heights).unwrap();
+    grid.save_asc(dir.join("dem/flat.asc")).unwrap();
+    let scenario_path = dir.join("s.toml");
+    std::fs::write(
+        &scenario_path,
+        "[terrain]\nsource = \"file\"\npath = \"dem/flat.asc\"\nunit = \"metre\"\nlookup = \"bilinear\"\n",
+    )
+    .unwrap();
+    let problem = TrajectoryProblem::new(Scenario::from_path(&scenario_path).unwrap()).unwrap();
+    // Metres converted to the scenario's kilometres.
+    assert_eq!(problem.terrain().columns(), 20);
+    assert!((problem.terrain().max_corner().x - 100.0).abs() < 1e-9);
+    assert!((problem.terrain().max_height() - 0.16).abs() < 1e-12);
+    std::fs::write(
+        &scenario_path,
+        "[terrain]\nsource = \"file\"\npath = \"dem/flat.xyz\"\n",
+    )
+    .unwrap();
+    assert!(matches!(
+        TrajectoryProblem::new(Scenario::from_path(&scenario_path).unwrap()),
+        Err(TrajectoryError::UnknownFormat { .. })
     ));
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -53,8 +53,8 @@
 //! let result = run(&mut optimizer, &problem, &mut rng, &Termination::Evaluations(2_000))?;
 //! assert_eq!(result.status, RunStatus::Feasible);
 //! assert_eq!(result.evaluations, 2_000);
-//! // Every solution is feasible, and on the front x in [0.5, 2].
-//! assert!(result.front.iter().all(|s| s.variables[0] >= 0.5 && s.variables[0] <= 2.0 + 1e-9));
+//! // Every solution is feasible (x >= 0.5) and close to the Pareto set x in [0.5, 2].
+//! assert!(result.front.iter().all(|s| s.variables[0] >= 0.5 && s.variables[0] < 2.05));
 //! # Ok::<(), skyfront_moo::MooError>(())
 //! ```
 

@@ -216,17 +216,8 @@ fn draw_map(area: &DrawingArea<SVGBackend<'_>, Shift>, report: &PlanReport) -> a
                 )))?;
             }
         }
-        let top = extents.first().map_or(0.0, |e| e.1);
         let [cx, cy, _] = threat.centre;
         chart.draw_series(std::iter::once(Circle::new((cx, cy), 2, colour.filled())))?;
-        chart.draw_series(std::iter::once(Text::new(
-            threat.name.clone(),
-            (cx, cy + top + 0.008 * (y1 - y0)),
-            (FONT, 13)
-                .into_font()
-                .color(&colour)
-                .pos(Pos::new(HPos::Center, VPos::Bottom)),
-        )))?;
     }
 
     // The Pareto set, faint: fainter the more there are, so a large front stays readable.
@@ -258,6 +249,26 @@ fn draw_map(area: &DrawingArea<SVGBackend<'_>, Shift>, report: &PlanReport) -> a
             colour.stroke_width(3),
         )))?;
         chart.draw_series(points.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
+    }
+
+    // Threat names last, on a light box, so that no trajectory hides them. Text widths are
+    // estimates (no font metrics in the SVG backend).
+    for threat in &map.threats {
+        let colour = threat_colour(threat.kind);
+        let top = threat.extents.iter().map(|e| e.1).fold(0.0, f64::max);
+        let [cx, cy, _] = threat.centre;
+        let width = (threat.name.chars().count() as i32 * 7 + 8) / 2;
+        let label = EmptyElement::at((cx, cy + top + 0.006 * (y1 - y0)))
+            + Rectangle::new([(-width, -18), (width, 0)], WHITE.mix(0.75).filled())
+            + Text::new(
+                threat.name.clone(),
+                (0, -9),
+                (FONT, 13)
+                    .into_font()
+                    .color(&colour)
+                    .pos(Pos::new(HPos::Center, VPos::Center)),
+            );
+        chart.draw_series(std::iter::once(label))?;
     }
 
     // Start and target.

@@ -34,7 +34,7 @@ pub(crate) const CHOICE_COLOURS: [RGBColor; 6] = [
     RGBColor(255, 127, 0),
     RGBColor(231, 41, 138),
     RGBColor(0, 176, 176),
-    RGBColor(255, 225, 25),
+    RGBColor(240, 190, 0),
     RGBColor(150, 60, 230),
 ];
 
