@@ -203,6 +203,20 @@ fn progress_bar(iterations: usize) -> indicatif::ProgressBar {
     bar
 }
 
+
+/// The initial population of either optimiser. The paper starts its particles in the feasible
+/// region (Section 5.2, Step 2): skyfront-trajectory's feasible-biased initialiser, drawn from
+/// the run's generator, so that the same seed gives the same start.
+fn feasible_start(
+    problem: &TrajectoryProblem,
+    count: usize,
+    rng: &mut Xoshiro256PlusPlus,
+) -> anyhow::Result<Vec<Vec<f64>>> {
+    Ok(initial_population(problem, count, &InitialiserParams::default(), rng)
+        .context("building the initial population")?
+        .positions)
+}
+
 fn solve<O>(
     optimizer: O,
     problem: &TrajectoryProblem,
@@ -293,27 +307,17 @@ fn plan_report(args: &Args, plan: &Plan) -> anyhow::Result<(PlanReport, std::tim
                 ..BbCmopsoParams::default()
             };
             let mut optimizer = BbCmopso::new(params).context("invalid BB-CMOPSO settings")?;
-            // The paper starts its particles in the feasible region (Section 5.2, Step 2):
-            // skyfront-trajectory's feasible-biased initialiser, drawn from the run's generator.
-            optimizer.initial_positions = initial_population(
-                &problem,
-                args.population,
-                &InitialiserParams::default(),
-                &mut rng,
-            )
-            .context("building the initial swarm")?
-            .positions;
+            optimizer.initial_positions = feasible_start(&problem, args.population, &mut rng)?;
             solve(optimizer, &problem, &mut rng, args.iterations)
         }
-        // NSGA-II takes no initial population yet: it starts uniform in the box (and its
-        // constrained dominance finds feasible trajectories within a few dozen generations).
         Algorithm::Nsga2 => {
             let params = Nsga2Params {
                 population_size: args.population,
                 evaluation: Evaluation::Parallel,
                 ..Nsga2Params::default()
             };
-            let optimizer = Nsga2::new(params).context("invalid NSGA-II settings")?;
+            let mut optimizer = Nsga2::new(params).context("invalid NSGA-II settings")?;
+            optimizer.initial_positions = feasible_start(&problem, args.population, &mut rng)?;
             solve(optimizer, &problem, &mut rng, args.iterations)
         }
     })?;

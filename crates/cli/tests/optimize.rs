@@ -1,4 +1,5 @@
 //! Integration tests of `skyfront optimize`.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::process::{Command, Output};
 

@@ -14,7 +14,7 @@
 
 use rand::Rng;
 
-use crate::error::Result;
+use crate::error::{MooError, Result};
 use crate::population::Population;
 use crate::problem::Problem;
 
@@ -94,4 +94,67 @@ pub trait Optimizer<P: Problem + ?Sized, R: Rng + ?Sized> {
     /// generation; an algorithm may count here duplicate objective vectors that
     /// [`Optimizer::feasible_front`] removes).
     fn archive_len(&self) -> usize;
+}
+
+/// Writes the first individuals of an initial population: the caller's `positions` go into
+/// rows `0..k` of `population` (already resized), and the remaining rows are drawn uniformly in
+/// the box, row by row, dimension by dimension. Returns `k`, the number of positions used.
+///
+/// Shared by every optimiser that accepts a seeded start (the trajectory problem's feasible
+/// initialiser, Section 5.2 Step 2 of the paper), so that they check and use positions the same
+/// way.
+///
+/// # Errors
+/// [`MooError::InvalidParameter`] when there are more positions than `capacity` (the
+/// algorithm's population size) or a position is not finite or outside the box;
+/// [`MooError::DimensionMismatch`] for a position of the wrong length.
+pub fn seed_initial_population<P: Problem + ?Sized, R: Rng + ?Sized>(
+    problem: &P,
+    positions: &[Vec<f64>],
+    capacity: usize,
+    population: &mut Population,
+    rng: &mut R,
+) -> Result<usize> {
+    let bounds = problem.bounds();
+    let n = problem.num_variables();
+    if positions.len() > capacity {
+        return Err(MooError::InvalidParameter {
+            name: "initial_positions",
+            reason: format!(
+                "{} positions for a population of {capacity}",
+                positions.len()
+            ),
+        });
+    }
+    for (i, x) in positions.iter().enumerate() {
+        if x.len() != n {
+            return Err(MooError::DimensionMismatch {
+                what: "initial position",
+                expected: n,
+                actual: x.len(),
+            });
+        }
+        if !bounds.contains(x) {
+            return Err(MooError::InvalidParameter {
+                name: "initial_positions",
+                reason: format!("position {i} is not finite or lies outside the box"),
+            });
+        }
+    }
+    let size = population.len();
+    let given = positions.len().min(size);
+    for (i, x) in positions.iter().take(given).enumerate() {
+        population.variables_mut(i).copy_from_slice(x);
+    }
+    for i in given..size {
+        for (value, (&low, &high)) in population
+            .variables_mut(i)
+            .iter_mut()
+            .zip(bounds.lower().iter().zip(bounds.upper()))
+        {
+            let u: f64 = rng.random();
+            *value = (low + (high - low) * u).clamp(low, high);
+        }
+    }
+    Ok(given)
 }

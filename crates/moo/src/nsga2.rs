@@ -20,7 +20,7 @@
 
 use rand::Rng;
 
-use crate::algorithm::{Budget, Optimizer, StepOutcome};
+use crate::algorithm::{Budget, Optimizer, StepOutcome, seed_initial_population};
 use crate::crowding::{CrowdingScratch, crowding_distance_keyed};
 use crate::error::{MooError, Result};
 use crate::evaluate::{Evaluation, evaluate_population};
@@ -103,6 +103,11 @@ impl Nsga2Params {
 /// The NSGA-II optimiser; drive it with [`crate::run`] or by hand through [`Optimizer`].
 #[derive(Debug, Clone)]
 pub struct Nsga2 {
+    /// Decision vectors for the first individuals of the initial population, for problems
+    /// with a feasible-biased initialiser of their own (the trajectory problem); the rest are
+    /// drawn uniformly in the box. Empty by default. Checked by `init`: at most
+    /// `population_size` positions, each of the problem's dimension, finite and in the box.
+    pub initial_positions: Vec<Vec<f64>>,
     params: Nsga2Params,
     crossover: Sbx,
     mutation: PolynomialMutation,
@@ -136,6 +141,7 @@ impl Nsga2 {
     pub fn new(params: Nsga2Params) -> Result<Self> {
         params.validate()?;
         Ok(Self {
+            initial_positions: Vec::new(),
             params,
             crossover: Sbx::new(params.crossover)?,
             mutation: PolynomialMutation::new(params.mutation)?,
@@ -279,26 +285,17 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for Nsga2 {
     fn init(&mut self, problem: &P, rng: &mut R, budget: &Budget) -> Result<()> {
         validate_problem(problem)?;
         let n = self.params.population_size;
-        let bounds = problem.bounds();
         self.population = Population::for_problem(problem, n);
         self.offspring = Population::for_problem(problem, n);
         self.merged = Population::for_problem(problem, 2 * n);
         self.child1 = vec![0.0; problem.num_variables()];
         self.child2 = vec![0.0; problem.num_variables()];
         self.evaluations = 0;
-        // Uniform sampling in the box, partial when the budget is smaller than N.
+        // The caller's positions first, then uniform sampling in the box; partial when the
+        // budget is smaller than N.
         let initial = n.min(budget.max_evaluations);
         self.merged.resize(initial);
-        for i in 0..initial {
-            for (v, (&l, &u)) in self
-                .merged
-                .variables_mut(i)
-                .iter_mut()
-                .zip(bounds.lower().iter().zip(bounds.upper()))
-            {
-                *v = l + rng.random::<f64>() * (u - l);
-            }
-        }
+        seed_initial_population(problem, &self.initial_positions, n, &mut self.merged, rng)?;
         evaluate_population(problem, &mut self.merged, 0, self.params.evaluation)?;
         self.evaluations = initial;
         self.survive()?;
@@ -508,6 +505,57 @@ mod tests {
         // Against this 2,001-point front pymoo 0.6.2's NSGA-II gives 0.50-0.55 (seeds 1-3);
         // a perfectly even 100-point front would give about 0.4.
         assert!(value < 0.6, "IGD {value}");
+    }
+
+    #[test]
+    fn initial_positions_seed_the_first_individuals() {
+        let problem = Bnh(Bounds::new(vec![0.0, 0.0], vec![5.0, 3.0]).unwrap());
+        let mut optimizer = Nsga2::new(Nsga2Params::default()).unwrap();
+        optimizer.initial_positions = vec![vec![1.0, 1.0], vec![2.5, 0.5]];
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+        let budget = Budget {
+            max_evaluations: 100,
+            run_evaluations: Some(100),
+            run_generations: None,
+        };
+        Optimizer::<Bnh, _>::init(&mut optimizer, &problem, &mut rng, &budget).unwrap();
+        // Survival reorders the population: look the seeded points up by value.
+        let population = Optimizer::<Bnh, Xoshiro256PlusPlus>::population(&optimizer);
+        for seed in [[1.0, 1.0], [2.5, 0.5]] {
+            assert!(
+                (0..population.len()).any(|i| population.variables(i) == seed),
+                "seeded point {seed:?} missing"
+            );
+        }
+    }
+
+    #[test]
+    fn initial_positions_are_checked() {
+        let problem = Bnh(Bounds::new(vec![0.0, 0.0], vec![5.0, 3.0]).unwrap());
+        let budget = Budget {
+            max_evaluations: 100,
+            run_evaluations: Some(100),
+            run_generations: None,
+        };
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+        let mut optimizer = Nsga2::new(Nsga2Params::default()).unwrap();
+        optimizer.initial_positions = vec![vec![1.0]];
+        assert!(matches!(
+            Optimizer::<Bnh, _>::init(&mut optimizer, &problem, &mut rng, &budget),
+            Err(MooError::DimensionMismatch {
+                what: "initial position",
+                expected: 2,
+                actual: 1
+            })
+        ));
+        optimizer.initial_positions = vec![vec![9.0, 1.0]];
+        assert!(matches!(
+            Optimizer::<Bnh, _>::init(&mut optimizer, &problem, &mut rng, &budget),
+            Err(MooError::InvalidParameter {
+                name: "initial_positions",
+                ..
+            })
+        ));
     }
 
     #[test]

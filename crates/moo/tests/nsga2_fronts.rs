@@ -3,6 +3,7 @@
 //! Each bound is stated against the dense exact front (`reference_front(5000)`) for seed 1,
 //! population 100 and 25,000 evaluations, with a margin over the 30-seed figures of
 //! `docs/benchmarks.md` (BNH mean 0.56; OSY median 2.6 with a long tail).
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stdout)]
 
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;

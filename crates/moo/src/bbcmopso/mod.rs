@@ -68,7 +68,7 @@ pub use params::{AngleSpace, BbCmopsoParams, DuplicateObjectives, IterationHoriz
 
 use rand::Rng;
 
-use crate::algorithm::{Budget, Optimizer, StepOutcome};
+use crate::algorithm::{Budget, Optimizer, StepOutcome, seed_initial_population};
 use crate::error::{MooError, Result};
 use crate::evaluate::evaluate_population;
 use crate::population::Population;
@@ -260,48 +260,17 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for BbCmopso {
                 reason: "no evaluation left for the initial swarm".to_owned(),
             });
         }
-        let bounds = problem.bounds();
-        let n = problem.num_variables();
-        if self.initial_positions.len() > params.swarm_size {
-            return Err(MooError::InvalidParameter {
-                name: "initial_positions",
-                reason: format!(
-                    "{} positions for a swarm of {}",
-                    self.initial_positions.len(),
-                    params.swarm_size
-                ),
-            });
-        }
-        for (i, x) in self.initial_positions.iter().enumerate() {
-            if x.len() != n {
-                return Err(MooError::DimensionMismatch {
-                    what: "initial position",
-                    expected: n,
-                    actual: x.len(),
-                });
-            }
-            if !bounds.contains(x) {
-                return Err(MooError::InvalidParameter {
-                    name: "initial_positions",
-                    reason: format!("position {i} is not finite or lies outside the box"),
-                });
-            }
-        }
         let mut swarm = Population::for_problem(problem, size);
         swarm.resize(size);
-        let given = self.initial_positions.len().min(size);
-        for (i, x) in self.initial_positions.iter().take(given).enumerate() {
-            swarm.variables_mut(i).copy_from_slice(x);
-        }
-        // Step 2: uniform in the box, particle by particle, dimension by dimension.
-        for i in given..size {
-            let x = swarm.variables_mut(i);
-            for (j, value) in x.iter_mut().enumerate().take(n) {
-                let (low, high) = (bounds.lower()[j], bounds.upper()[j]);
-                let u: f64 = rng.random();
-                *value = (low + (high - low) * u).clamp(low, high);
-            }
-        }
+        // Step 2: the caller's positions first, then uniform in the box, particle by particle,
+        // dimension by dimension.
+        seed_initial_population(
+            problem,
+            &self.initial_positions,
+            params.swarm_size,
+            &mut swarm,
+            rng,
+        )?;
         evaluate_population(problem, &mut swarm, 0, params.evaluation)?;
         let empty = Population::for_problem(problem, 0);
         let mut state = State {
@@ -322,7 +291,7 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for BbCmopso {
             feasible_angles: AngleCandidates::default(),
             infeasible_angles: AngleCandidates::default(),
             mapped_swarm: Vec::new(),
-            leader: vec![0.0; n],
+            leader: vec![0.0; problem.num_variables()],
             swarm,
         };
         state.update_reserves(&params, 0)?;
