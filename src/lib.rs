@@ -20,3 +20,8 @@ pub use skyfront_moo as moo;
 pub use skyfront_trajectory as trajectory;
 #[doc(inline)]
 pub use skyfront_uncertain as uncertain;
+
+/// The README's code snippets, compiled and run as doctests so that they stay true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

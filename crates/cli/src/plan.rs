@@ -203,7 +203,6 @@ fn progress_bar(iterations: usize) -> indicatif::ProgressBar {
     bar
 }
 
-
 /// The initial population of either optimiser. The paper starts its particles in the feasible
 /// region (Section 5.2, Step 2): skyfront-trajectory's feasible-biased initialiser, drawn from
 /// the run's generator, so that the same seed gives the same start.
@@ -212,9 +211,11 @@ fn feasible_start(
     count: usize,
     rng: &mut Xoshiro256PlusPlus,
 ) -> anyhow::Result<Vec<Vec<f64>>> {
-    Ok(initial_population(problem, count, &InitialiserParams::default(), rng)
-        .context("building the initial population")?
-        .positions)
+    Ok(
+        initial_population(problem, count, &InitialiserParams::default(), rng)
+            .context("building the initial population")?
+            .positions,
+    )
 }
 
 fn solve<O>(

@@ -11,7 +11,11 @@ use crate::grid::{HeightGrid, HeightLookup, OutsidePolicy, cell_index, edge};
 
 /// The lowest clearance (altitude minus terrain height) along a segment and where it occurs.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct SegmentClearance {
     /// The minimum of `altitude - terrain height` (negative: the segment is below the terrain).
     pub minimum: f64,
@@ -39,7 +43,11 @@ impl SegmentClearance {
 
 /// The lowest clearance along a path and the segment it lies on.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct PathClearance {
     /// 0-based index of the segment (segment `i` joins nodes `i` and `i + 1`).
     pub segment: usize,

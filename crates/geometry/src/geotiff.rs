@@ -24,7 +24,11 @@ use crate::source::ReadOptions;
 
 /// What a GeoTIFF file held, besides its heights.
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct GeoTiffInfo {
     /// Image width in pixels.
     pub columns: usize,

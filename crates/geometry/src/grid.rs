@@ -131,7 +131,11 @@ pub enum NoDataPolicy {
 /// extent. Row 0 is the southern row (y grows with the row index), unlike raster files whose
 /// first row is the northern one; the readers flip rows.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct GridSpec {
     /// Number of columns (cells along x), the paper's n.
     pub columns: usize,
@@ -265,7 +269,11 @@ impl GridSpec {
 
 /// Summary statistics of a grid's heights.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct HeightStats {
     /// The lowest cell height.
     pub min: f64,
@@ -691,7 +699,7 @@ pub(crate) fn edge(origin: f64, spacing: f64, k: usize) -> f64 {
 
 /// The cell index of coordinate `v` along an axis, clamped to `0..count`: the `i` with
 /// `edge(i) <= v < edge(i + 1)`. The reciprocal gives a first guess that one step corrects, so
-/// the rule holds exactly against [`edge`] (a float-to-int `as` cast saturates and maps NaN to 0).
+/// the rule holds exactly against [`edge`].
 #[inline]
 pub(crate) fn cell_index(
     v: f64,
@@ -700,9 +708,14 @@ pub(crate) fn cell_index(
     inv_spacing: f64,
     count: usize,
 ) -> usize {
-    // For u >= 0 the truncating cast is floor; a negative u saturates to 0, which is floor
-    // clamped to the grid; NaN gives 0. (No `floor` call: without SSE4.1 it is a libm call.)
-    let guess = (((v - origin) * inv_spacing) as usize).min(count - 1);
+    // A signed `as i64` cast (one cvttsd2si on x86-64, where `as usize` needs extra code for
+    // the upper half of u64) then integer clamping. Truncation is floor for u >= 0; for
+    // -1 < u < 0 it gives 0, which is floor clamped to the grid; far outside or NaN, the cast
+    // saturates (NaN to 0) and the clamp keeps the index in the grid. `count <= 2^31` (checked
+    // by `GridSpec::validate`), so `last` fits an i64. No `floor` call: without SSE4.1 it is a
+    // libm call.
+    let last = count as i64 - 1;
+    let guess = (((v - origin) * inv_spacing) as i64).clamp(0, last) as usize;
     if guess > 0 && v < edge(origin, spacing, guess) {
         guess - 1
     } else if guess + 1 < count && v >= edge(origin, spacing, guess + 1) {
@@ -766,6 +779,13 @@ mod tests {
         assert_eq!(cell_index(4.0, 0.0, 1.0, 1.0, 4), 3);
         assert_eq!(cell_index(f64::NAN, 0.0, 1.0, 1.0, 4), 0);
         assert_eq!(cell_index(2.0, 0.0, 1.0, 1.0, 4), 2);
+        // Beyond the range of i64 the cast saturates and the clamp keeps the index in the grid.
+        assert_eq!(cell_index(1e300, 0.0, 1.0, 1.0, 4), 3);
+        assert_eq!(cell_index(-1e300, 0.0, 1.0, 1.0, 4), 0);
+        assert_eq!(cell_index(f64::INFINITY, 0.0, 1.0, 1.0, 4), 3);
+        assert_eq!(cell_index(f64::NEG_INFINITY, 0.0, 1.0, 1.0, 4), 0);
+        // Just below the origin: truncation toward zero gives 0, the clamped floor.
+        assert_eq!(cell_index(-0.5, 0.0, 1.0, 1.0, 4), 0);
     }
 
     #[test]

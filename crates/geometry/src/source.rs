@@ -11,7 +11,11 @@ use crate::terrain::{CellSampling, PeakTerrain, RandomTerrainParams};
 
 /// Options for reading a DEM file.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(Serialize, Deserialize), serde(default))]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(default, deny_unknown_fields)
+)]
 pub struct ReadOptions {
     /// The unit of the file's coordinates and heights: files do not say it reliably, so the
     /// caller does. Default: metres, the usual unit of DEMs (not the paper's kilometres).
@@ -42,7 +46,7 @@ impl ReadOptions {
 #[cfg_attr(
     feature = "serde",
     derive(Serialize, Deserialize),
-    serde(rename_all = "snake_case")
+    serde(rename_all = "snake_case", deny_unknown_fields)
 )]
 pub enum TerrainSource {
     /// [`HeightGrid::paper_default`].

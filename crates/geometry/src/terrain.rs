@@ -15,7 +15,11 @@ use crate::grid::{GridSpec, HeightGrid};
 
 /// One Gaussian peak: `height exp(-(dx^2 / (2 spread_x^2) + dy^2 / (2 spread_y^2)))`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct GaussianPeak {
     /// The summit's horizontal position.
     pub centre: Point2<f64>,
@@ -74,7 +78,11 @@ pub enum CellSampling {
 /// + sum_k peak_k(x, y)` with `L = base_wavelength`, so the base lies in
 /// `[base_level, base_level + base_amplitude]`.
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct PeakTerrain {
     /// Lowest level of the base surface.
     pub base_level: f64,
@@ -241,7 +249,11 @@ impl HeightGrid {
 /// Peaks are drawn independently: centre uniform over the extent, height uniform in
 /// `[peak_height_min, peak_height_max]`, each spread uniform in `[spread_min, spread_max]`.
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct RandomTerrainParams {
     /// The grid to rasterise on.
     pub grid: GridSpec,

@@ -96,12 +96,14 @@ pub struct PointSource {
 
 #[cfg(feature = "serde")]
 #[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
 struct CylinderData {
     axis: Point2<f64>,
 }
 
 #[cfg(feature = "serde")]
 #[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
 struct PointData {
     centre: Point3<f64>,
 }
@@ -195,7 +197,12 @@ impl PointSource {
 impl ThreatShape for Cylinder {
     #[inline]
     fn distance_to(&self, point: &Point3<f64>) -> f64 {
-        (point.x - self.axis.x).hypot(point.y - self.axis.y)
+        // `sqrt(dx^2 + dy^2)` rather than `hypot`: hypot is a libm call several times slower,
+        // and it only guards against overflow or underflow of the squares, which needs
+        // coordinates beyond 1e154 or below 1e-154: far from any planning space (km or m).
+        // Elsewhere the two agree to within an ulp or two.
+        let (dx, dy) = (point.x - self.axis.x, point.y - self.axis.y);
+        (dx * dx + dy * dy).sqrt()
     }
 
     fn boundary_distance(&self, radius: f64) -> f64 {

@@ -219,3 +219,36 @@ fn terrain_sources_serialize() {
         HeightGrid::paper_default()
     );
 }
+
+/// A typo in any scenario-facing struct is an error that names the unknown key, never a
+/// silently ignored field.
+#[cfg(feature = "serde")]
+#[test]
+fn unknown_keys_are_rejected() {
+    use skyfront_geometry::TerrainSource;
+    let mut grid = serde_json::to_value(GridSpec::default()).unwrap();
+    grid["cell_sise_x"] = 0.5.into();
+    let error = serde_json::from_value::<GridSpec>(grid).unwrap_err();
+    assert!(error.to_string().contains("cell_sise_x"), "{error}");
+
+    let mut surface = serde_json::to_value(PeakTerrain::paper()).unwrap();
+    surface["base_levle"] = 0.5.into();
+    let error = serde_json::from_value::<PeakTerrain>(surface).unwrap_err();
+    assert!(error.to_string().contains("base_levle"), "{error}");
+
+    let mut peak = serde_json::to_value(PeakTerrain::paper().peaks[0]).unwrap();
+    peak["spread"] = 1.0.into();
+    let error = serde_json::from_value::<GaussianPeak>(peak).unwrap_err();
+    assert!(error.to_string().contains("spread"), "{error}");
+
+    let mut params = serde_json::to_value(RandomTerrainParams::default()).unwrap();
+    params["peaks"] = 3.into();
+    let error = serde_json::from_value::<RandomTerrainParams>(params).unwrap_err();
+    assert!(error.to_string().contains("peaks"), "{error}");
+
+    let error = serde_json::from_str::<TerrainSource>(
+        r#"{"esri_ascii": {"path": "dem.asc", "unti": "metre"}}"#,
+    )
+    .unwrap_err();
+    assert!(error.to_string().contains("unti"), "{error}");
+}

@@ -1,6 +1,8 @@
 //! Criterion benches of skyfront-trajectory: one evaluation of a trajectory (all six
 //! objectives and the six aggregated constraints) on the paper scenario's 500 x 500 grid,
-//! for N = 15, 30, 60 nodes and for 6, 12, 24 threats, and the full per-constraint report.
+//! for N = 15, 30, 60 nodes and for 6, 12, 24 threats, the full per-constraint report, and a
+//! whole paper-size BB-CMOPSO solve (swarm 500, reserve sets 500, 200 iterations, serial
+//! evaluation) seeded with the feasible initialiser.
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use std::hint::black_box;
@@ -8,7 +10,8 @@ use std::hint::black_box;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use skyfront_moo::Problem;
+use skyfront_moo::bbcmopso::{BbCmopso, BbCmopsoParams};
+use skyfront_moo::{Evaluation, Problem, Termination, run};
 use skyfront_trajectory::init::{InitialiserParams, initial_population};
 use skyfront_trajectory::{Scenario, TrajectoryProblem};
 
@@ -75,5 +78,51 @@ fn report(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, evaluate, report);
+/// The paper-size solve of issue 6: BB-CMOPSO with M = 500 particles and reserve sets of 500,
+/// 200 iterations after the initial swarm (201 generations, the initial swarm being the first),
+/// serial evaluation on one thread. The initial swarm is the feasible initialiser's (built once,
+/// outside the timing, and timed on its own in `initial_population_500`).
+fn paper_solve(c: &mut Criterion) {
+    let problem = problem(15, 1);
+    let params = BbCmopsoParams {
+        swarm_size: 500,
+        feasible_capacity: 500,
+        infeasible_capacity: 500,
+        evaluation: Evaluation::Serial,
+        ..BbCmopsoParams::default()
+    };
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(2);
+    let initial = initial_population(&problem, 500, &InitialiserParams::default(), &mut rng)
+        .unwrap()
+        .positions;
+    let mut group = c.benchmark_group("paper_solve");
+    group.sample_size(10);
+    group.bench_function("initial_population_500", |b| {
+        b.iter(|| {
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(2);
+            black_box(
+                initial_population(&problem, 500, &InitialiserParams::default(), &mut rng).unwrap(),
+            )
+        });
+    });
+    group.bench_function("bbcmopso_m500_t200_serial", |b| {
+        b.iter(|| {
+            let mut optimizer = BbCmopso::new(params).unwrap();
+            optimizer.initial_positions = initial.clone();
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+            black_box(
+                run(
+                    &mut optimizer,
+                    &problem,
+                    &mut rng,
+                    &Termination::Generations(201),
+                )
+                .unwrap(),
+            )
+        });
+    });
+    group.finish();
+}
+
+criterion_group!(benches, evaluate, report, paper_solve);
 criterion_main!(benches);

@@ -1,4 +1,5 @@
-//! The six constraint families of Section 3.2.2, as `g <= 0` values with graded violations.
+//! The six constraint families of Section 3.2.2, and the optional chance constraints on the
+//! threats, as `g <= 0` values with graded violations.
 //!
 //! Every constraint of the paper is written as a value `g` that is `<= 0` when the constraint
 //! holds; its violation is `max(0, g)`, in the constraint's own unit (km or radians):
@@ -11,6 +12,7 @@
 //! | [`ConstraintFamily::MaxClimbAngle`] | segment | `|h_i - h_{i-1}| - tan(theta_max) |a_i|` | km |
 //! | [`ConstraintFamily::MinAltitude`] | segment | `max_q (terrain(P_q) + h_min - h(P_q))` | km |
 //! | [`ConstraintFamily::ApproachAngle`] | last segment | angular distance outside `[phi_min, phi_max]` | rad |
+//! | [`ConstraintFamily::ThreatChance`] (optional) | threat `j` and segment | `b_j(Phi_j^-1(beta_j)) - d_min` | km |
 //!
 //! The turning angle is `atan2(|a_i x a_{i+1}|, a_i . a_{i+1})`, in `[0, pi]`; a segment whose
 //! horizontal projection has zero length counts as no turn (the notes' reading). The altitude
@@ -21,7 +23,16 @@
 //! the window, which is `<= 0` exactly when `phi` is inside `[phi_min, phi_max]` (the paper's
 //! constraint) and otherwise the angle to the nearest edge of the window.
 //!
-//! For the optimiser the values are aggregated into one value per family (six values), so
+//! The chance constraints (beyond the paper, off by default) ask that the trajectory stays
+//! outside threat `j` with belief degree at least `beta_j`: `M{xi_j <= boundary} >= beta_j`,
+//! i.e. `d_min >= b_j(Phi_j^-1(beta_j))` with `d_min` the threat's own distance measure
+//! minimised over the segment's sample points (its two ends and its inner equipartition
+//! points) and `b_j` the boundary distance of a threat of that size (the radius itself for
+//! cylinders and radars, half the side for cubes). Their entries name the threat
+//! ([`ConstraintEntry::threat`]).
+//!
+//! For the optimiser the values are aggregated into one value per family (six values, seven
+//! with the chance constraints on), so
 //! that the 161 altitude checks of the paper's scenario do not swamp the average violation of
 //! Section 5.1.1: when some constraint of the family is violated the aggregate is the sum of
 //! the family's violations (> 0); otherwise it is the largest `g` of the family (<= 0, the
@@ -46,11 +57,26 @@ pub enum ConstraintFamily {
     MinAltitude,
     /// (6) Approach angle of the target within `[phi_min, phi_max]`.
     ApproachAngle,
+    /// Beyond the paper, optional: the chance constraints on the threats (see the module
+    /// docs), one value per threat with a belief degree and per segment.
+    ThreatChance,
 }
 
 impl ConstraintFamily {
-    /// The six families in the order of the problem's constraint buffer.
-    pub const ALL: [ConstraintFamily; 6] = [
+    /// Every family in the order of the problem's constraint buffer (the chance constraints
+    /// last: the buffer has seven values when they are on, otherwise the first six).
+    pub const ALL: [ConstraintFamily; 7] = [
+        ConstraintFamily::MaxLength,
+        ConstraintFamily::MinSegmentLength,
+        ConstraintFamily::MaxTurningAngle,
+        ConstraintFamily::MaxClimbAngle,
+        ConstraintFamily::MinAltitude,
+        ConstraintFamily::ApproachAngle,
+        ConstraintFamily::ThreatChance,
+    ];
+
+    /// The six families of Section 3.2.2 of the paper.
+    pub const PAPER: [ConstraintFamily; 6] = [
         ConstraintFamily::MaxLength,
         ConstraintFamily::MinSegmentLength,
         ConstraintFamily::MaxTurningAngle,
@@ -68,6 +94,7 @@ impl ConstraintFamily {
             ConstraintFamily::MaxClimbAngle => "max_climb_angle",
             ConstraintFamily::MinAltitude => "min_altitude",
             ConstraintFamily::ApproachAngle => "approach_angle",
+            ConstraintFamily::ThreatChance => "threat_chance",
         }
     }
 
@@ -80,6 +107,7 @@ impl ConstraintFamily {
             ConstraintFamily::MaxClimbAngle => 3,
             ConstraintFamily::MinAltitude => 4,
             ConstraintFamily::ApproachAngle => 5,
+            ConstraintFamily::ThreatChance => 6,
         }
     }
 }
@@ -94,6 +122,11 @@ pub struct ConstraintEntry {
     /// the turning angle, the segment before the turn (node `i` between segments `i` and
     /// `i + 1`); for the total length, 0 (the whole trajectory).
     pub segment: usize,
+    /// For [`ConstraintFamily::ThreatChance`], the threat: its index in the order
+    /// thunderstorms, clouds, radars (the order of `Evaluation::threat_coefficients`); absent
+    /// (not serialised) for the other families.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub threat: Option<usize>,
     /// The value `g` (`<= 0` when satisfied), in km or radians.
     pub value: f64,
     /// The violation `max(0, g)`.
@@ -119,13 +152,17 @@ impl ConstraintReport {
         self.entries.iter().filter(|e| e.violation > 0.0)
     }
 
-    /// The six aggregated values, as the problem gives them to an optimiser.
-    pub fn aggregated(&self) -> [f64; 6] {
+    /// The aggregated values, as the problem gives them to an optimiser: six, or seven when
+    /// the report holds chance-constraint entries.
+    pub fn aggregated(&self) -> Vec<f64> {
         let mut aggregate = FamilyAggregate::default();
+        let mut chance = false;
         for entry in &self.entries {
             aggregate.push(entry.family, entry.segment, entry.value);
+            chance |= entry.family == ConstraintFamily::ThreatChance;
         }
-        aggregate.values()
+        let count = if chance { 7 } else { 6 };
+        aggregate.values()[..count].to_vec()
     }
 }
 
@@ -134,29 +171,36 @@ impl ConstraintReport {
 pub(crate) trait ConstraintSink {
     /// Records value `g` of `family` at `segment`.
     fn push(&mut self, family: ConstraintFamily, segment: usize, value: f64);
+
+    /// Records value `g` of a chance constraint on `threat` at `segment`.
+    #[inline(always)]
+    fn push_threat(&mut self, segment: usize, threat: usize, value: f64) {
+        let _ = threat;
+        self.push(ConstraintFamily::ThreatChance, segment, value);
+    }
 }
 
 /// The per-family aggregate described in the module docs.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct FamilyAggregate {
-    violation_sum: [f64; 6],
-    largest: [f64; 6],
+    violation_sum: [f64; 7],
+    largest: [f64; 7],
 }
 
 impl Default for FamilyAggregate {
     fn default() -> Self {
         Self {
-            violation_sum: [0.0; 6],
-            largest: [f64::NEG_INFINITY; 6],
+            violation_sum: [0.0; 7],
+            largest: [f64::NEG_INFINITY; 7],
         }
     }
 }
 
 impl FamilyAggregate {
-    /// The six aggregated values: the sum of violations when positive, otherwise the largest
-    /// value (a family without entries, possible only for the turning angle with no
-    /// intermediate node, gives 0).
-    pub(crate) fn values(&self) -> [f64; 6] {
+    /// The seven aggregated values: the sum of violations when positive, otherwise the
+    /// largest value (a family without entries, possible for the turning angle with no
+    /// intermediate node and for the chance constraints when they are off, gives 0).
+    pub(crate) fn values(&self) -> [f64; 7] {
         std::array::from_fn(|f| {
             if self.violation_sum[f] > 0.0 {
                 self.violation_sum[f]
@@ -183,6 +227,17 @@ impl ConstraintSink for ConstraintReport {
         self.entries.push(ConstraintEntry {
             family,
             segment,
+            threat: None,
+            value,
+            violation: value.max(0.0),
+        });
+    }
+
+    fn push_threat(&mut self, segment: usize, threat: usize, value: f64) {
+        self.entries.push(ConstraintEntry {
+            family: ConstraintFamily::ThreatChance,
+            segment,
+            threat: Some(threat),
             value,
             violation: value.max(0.0),
         });

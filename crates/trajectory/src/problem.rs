@@ -13,6 +13,10 @@
 //!   equipartition points of each segment, with `w_j(d) = 1/d` (thunderstorm), `1/(2d)` (cloud,
 //!   option `1/d`) and `1/d^4` (radar).
 //!
+//! With chance constraints on (beyond the paper), the same pass also records, for every
+//! threat with a belief degree and every segment, `b_j(Phi_j^-1(beta_j)) - d_min` (see
+//! [`crate::constraint`]).
+//!
 //! The criteria are then the monotone sums of skyfront-uncertain's fast path, with the Gram
 //! matrix of each precomputed once per scenario:
 //!
@@ -31,11 +35,13 @@ use std::cell::RefCell;
 use nalgebra::Point3;
 use serde::Serialize;
 use skyfront_geometry::{
-    ClearanceMethod, Cube, Cylinder, Equipartition, HeightGrid, HeightLookup, PointSource,
+    ClearanceMethod, Cube, Cylinder, Equipartition, HeightGrid, HeightLookup, PointSource, Threat,
     ThreatShape,
 };
 use skyfront_moo::{Bounds, Problem};
-use skyfront_uncertain::{MonotoneSum, Transform, Transformed};
+use skyfront_uncertain::{
+    Distribution, MonotoneSum, Transform, Transformed, UncertaintyDistribution,
+};
 
 use crate::constraint::{
     ConstraintFamily, ConstraintReport, ConstraintSink, FamilyAggregate, approach_angle_value,
@@ -55,7 +61,7 @@ use crate::terrain::load_terrain;
 /// let problem = TrajectoryProblem::new(Scenario::paper())?;
 /// assert_eq!(problem.num_variables(), 45);
 /// assert_eq!(problem.num_objectives(), 6);
-/// assert_eq!(problem.num_constraints(), 6);
+/// assert_eq!(problem.num_constraints(), 6); // 7 with chance constraints on
 /// # Ok::<(), skyfront_trajectory::TrajectoryError>(())
 /// ```
 #[derive(Debug)]
@@ -79,12 +85,27 @@ pub struct TrajectoryProblem {
     /// The weights `(k / n, (n - k) / n)` of the equipartition points
     /// `P_{i,k} = (k P_{i-1} + (n - k) P_i) / n`, `k = 1..n-1` (Section 3.3.3).
     point_weights: Vec<(f64, f64)>,
+    /// The chance constraints on the threats (empty when off).
+    chance: Vec<ChanceBound>,
+    /// The equipartition of the threat sample points.
+    parts: Equipartition,
     /// The inner parameters `q / k`, `q = 1..k-1`, of the sampled altitude check.
     terrain_parameters: Vec<f64>,
     distance_floor: f64,
     objectives: Vec<Objective>,
     needs_threat: bool,
     name: String,
+}
+
+/// One chance constraint: the trajectory keeps `d_j >= required` from `shape`.
+#[derive(Debug, Clone, Copy)]
+struct ChanceBound {
+    /// The threat's index in the order thunderstorms, clouds, radars.
+    threat: usize,
+    shape: Threat,
+    /// `b_j(Phi_j^-1(beta_j))`: the boundary distance of a threat whose size is its
+    /// `beta_j`-quantile.
+    required: f64,
 }
 
 /// The constraint limits, precomputed.
@@ -108,8 +129,9 @@ pub struct Evaluation {
     pub objectives: Vec<f64>,
     /// Every constraint value, family by family, segment by segment.
     pub constraints: ConstraintReport,
-    /// The six aggregated constraint values given to optimisers.
-    pub aggregated_constraints: [f64; 6],
+    /// The aggregated constraint values given to optimisers, one per family: six, or seven
+    /// with the chance constraints on.
+    pub aggregated_constraints: Vec<f64>,
     /// Whether every constraint holds.
     pub feasible: bool,
     /// The total length `sum_i L_i`.
@@ -305,6 +327,7 @@ impl TrajectoryProblem {
             },
             AltitudeCheck::Exact => ClearanceMethod::Exact,
         };
+        let chance = chance_bounds(&scenario)?;
         let k = scenario.sampling.terrain_checks_per_segment;
         let terrain_parameters = (1..k).map(|q| q as f64 / k as f64).collect();
         let objectives = scenario.objectives.objectives().to_vec();
@@ -331,6 +354,8 @@ impl TrajectoryProblem {
             cubes,
             radars,
             point_weights,
+            chance,
+            parts,
             terrain_parameters,
             objectives,
             needs_threat,
@@ -521,10 +546,11 @@ impl TrajectoryProblem {
                 actual: objectives.len(),
             });
         }
-        if constraints.len() != ConstraintFamily::ALL.len() {
+        let families = self.num_inequality_constraints();
+        if constraints.len() != families {
             return Err(TrajectoryError::DimensionMismatch {
                 what: "constraint buffer",
-                expected: ConstraintFamily::ALL.len(),
+                expected: families,
                 actual: constraints.len(),
             });
         }
@@ -537,7 +563,7 @@ impl TrajectoryProblem {
         }
         let mut aggregate = FamilyAggregate::default();
         let sums = self.visit_path(path, coefficients, self.needs_threat, &mut aggregate)?;
-        constraints.copy_from_slice(&aggregate.values());
+        constraints.copy_from_slice(&aggregate.values()[..families]);
         let moments = self.criteria_moments(&sums, coefficients)?;
         for (slot, objective) in objectives.iter_mut().zip(&self.objectives) {
             *slot = objective.value(&moments);
@@ -633,6 +659,15 @@ impl TrajectoryProblem {
             if threats {
                 self.accumulate_threats(from, to, coefficients);
             }
+            for bound in &self.chance {
+                let d_min = self
+                    .parts
+                    .points(from, to)
+                    .chain([*from, *to])
+                    .map(|p| bound.shape.distance_to(&p))
+                    .fold(f64::INFINITY, f64::min);
+                sink.push_threat(segment, bound.threat, bound.required - d_min);
+            }
         }
         sink.push(ConstraintFamily::MaxLength, 0, length - limits.max_length);
         let last = path.len() - 1;
@@ -655,27 +690,26 @@ impl TrajectoryProblem {
         let (storms, rest) = coefficients.split_at_mut(self.cylinders.len());
         let (clouds, radars) = rest.split_at_mut(self.cubes.len());
         for &(w_from, w_to) in &self.point_weights {
-            // P_{i,k} = (k P_{i-1} + (n - k) P_i) / n with the weights precomputed.
+            // P_{i,k} = (k P_{i-1} + (n - k) P_i) / n with the weights k / n, (n - k) / n
+            // precomputed: skyfront-geometry's `Equipartition::points` divides by n at every
+            // point (three divisions per point, 80 points per trajectory), the weights only
+            // multiply. The points differ from the iterator's by rounding only (tested).
             let point = Point3::new(
                 w_from * from.x + w_to * to.x,
                 w_from * from.y + w_to * to.y,
                 w_from * from.z + w_to * to.z,
             );
             for (a, (shape, factor)) in storms.iter_mut().zip(&self.cylinders) {
-                // The cylinder's horizontal distance as `Cylinder::distance_to` defines it, with
-                // sqrt instead of its hypot (a libm call several times slower; coordinates are
-                // far from overflow). Tested against `distance_to`.
-                let axis = shape.axis();
-                let (dx, dy) = (point.x - axis.x, point.y - axis.y);
-                *a += factor / (dx * dx + dy * dy).sqrt().max(floor);
+                *a += factor / shape.distance_to(&point).max(floor);
             }
             for (a, (shape, factor)) in clouds.iter_mut().zip(&self.cubes) {
                 *a += factor / shape.distance_to(&point).max(floor);
             }
             for (a, (shape, factor)) in radars.iter_mut().zip(&self.radars) {
-                // 1 / max(d, floor)^4 from the squared distance of `PointSource::distance_to`
-                // (no square root needed). Both radar terms divide by d^4; they differ in g_j
-                // (see `with_encoding`).
+                // 1 / max(d, floor)^4 from the squared distance d^2 of
+                // `PointSource::distance_to` rather than the distance itself: d^4 = (d^2)^2
+                // needs no square root at all, which the geometry's distance cannot avoid.
+                // Both radar terms divide by d^4; they differ in g_j (see `with_encoding`).
                 let d2 = (point - shape.centre()).norm_squared().max(floor_squared);
                 *a += factor / (d2 * d2);
             }
@@ -685,8 +719,12 @@ impl TrajectoryProblem {
     /// The lowest clearance (altitude minus terrain) of segment `from -> to`, given the
     /// clearances at its two ends. The sampled check of the paper at the `k + 1` points
     /// `from + (to - from) q / k` (the formula of skyfront-geometry's `sampled_clearance`, so
-    /// the result is the same number) with the grid's unchecked fast lookup: both ends are
-    /// inside the terrain extent, hence the whole segment.
+    /// the result is the same number, tested). Kept here rather than calling
+    /// `sampled_clearance` because it is genuinely cheaper on the hot path: each node's
+    /// clearance is computed once and shared by its two segments (`sampled_clearance` looks
+    /// both ends up again), the inner points use the grid's clamped lookup without a
+    /// `Result` or extent check (both ends are inside the extent, hence the whole segment),
+    /// and it does not track where the minimum occurs.
     #[inline]
     fn sampled_segment_clearance(
         &self,
@@ -725,9 +763,10 @@ impl Problem for TrajectoryProblem {
         self.objectives.len()
     }
 
-    /// The six aggregated constraint families (see [`crate::constraint`]).
+    /// The six aggregated constraint families of the paper, plus the chance constraints when
+    /// some threat has a belief degree (see [`crate::constraint`]).
     fn num_inequality_constraints(&self) -> usize {
-        ConstraintFamily::ALL.len()
+        ConstraintFamily::PAPER.len() + usize::from(!self.chance.is_empty())
     }
 
     fn name(&self) -> &str {
@@ -760,4 +799,65 @@ impl Problem for TrajectoryProblem {
             })
             .map_err(Into::into)
     }
+}
+
+/// The chance constraints of a scenario: one per threat with a belief degree (its own, else
+/// `chance_constraints.belief`), `required = b_j(Phi_j^-1(beta_j))`.
+fn chance_bounds(scenario: &Scenario) -> Result<Vec<ChanceBound>> {
+    let default = scenario.chance_constraints.belief;
+    let threats = &scenario.threats;
+    let mut bounds = Vec::new();
+    let mut add = |threat: usize,
+                   field: String,
+                   shape: Threat,
+                   size: &Distribution,
+                   belief: Option<f64>|
+     -> Result<()> {
+        if let Some(beta) = belief.or(default) {
+            let quantile = size
+                .inverse(beta)
+                .map_err(|source| TrajectoryError::InvalidDistribution { field, source })?;
+            bounds.push(ChanceBound {
+                threat,
+                shape,
+                required: shape.boundary_distance(quantile),
+            });
+        }
+        Ok(())
+    };
+    let mut index = 0;
+    for (j, t) in threats.thunderstorms.iter().enumerate() {
+        let shape = Cylinder::new(t.centre)?.into();
+        add(
+            index,
+            format!("threats.thunderstorms[{j}].radius"),
+            shape,
+            &t.radius,
+            t.belief,
+        )?;
+        index += 1;
+    }
+    for (j, t) in threats.clouds.iter().enumerate() {
+        let shape = Cube::new(t.centre)?.into();
+        add(
+            index,
+            format!("threats.clouds[{j}].side"),
+            shape,
+            &t.side,
+            t.belief,
+        )?;
+        index += 1;
+    }
+    for (j, t) in threats.radars.iter().enumerate() {
+        let shape = PointSource::new(t.centre)?.into();
+        add(
+            index,
+            format!("threats.radars[{j}].radius"),
+            shape,
+            &t.radius,
+            t.belief,
+        )?;
+        index += 1;
+    }
+    Ok(bounds)
 }

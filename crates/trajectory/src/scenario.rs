@@ -67,6 +67,8 @@ pub struct Scenario {
     pub readings: Readings,
     /// The deterministic model to minimise (default: the six objectives of the E-sigma model).
     pub objectives: ObjectiveSet,
+    /// Chance constraints on the threats, beyond the paper (off by default).
+    pub chance_constraints: ChanceConstraints,
     /// The directory that relative terrain paths start from (the scenario file's directory
     /// when read with [`Scenario::from_path`]; the working directory otherwise).
     #[serde(skip)]
@@ -291,6 +293,11 @@ pub struct ThunderstormThreat {
     pub radius: Distribution,
     /// `K_th`, the threat parameter (the "Parameters" column of Table 3).
     pub k: f64,
+    /// The belief degree `beta` of a chance constraint on this threat (beyond the paper):
+    /// the trajectory must stay outside it with belief at least `beta`, `0 < beta < 1`.
+    /// Overrides `chance_constraints.belief`; absent: that value (or no constraint).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub belief: Option<f64>,
 }
 
 /// A fog or cloud area: an axis-aligned cube with an uncertain side length.
@@ -306,6 +313,11 @@ pub struct CloudThreat {
     pub side: Distribution,
     /// `K_cl`, the threat parameter.
     pub k: f64,
+    /// The belief degree `beta` of a chance constraint on this threat (beyond the paper):
+    /// the trajectory must stay outside it with belief at least `beta`, `0 < beta < 1`.
+    /// Overrides `chance_constraints.belief`; absent: that value (or no constraint).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub belief: Option<f64>,
 }
 
 /// A radar: a point source with an uncertain threat radius.
@@ -321,6 +333,11 @@ pub struct RadarThreat {
     pub radius: Distribution,
     /// `K_rd`, the threat parameter.
     pub k: f64,
+    /// The belief degree `beta` of a chance constraint on this threat (beyond the paper):
+    /// the trajectory must stay outside it with belief at least `beta`, `0 < beta < 1`.
+    /// Overrides `chance_constraints.belief`; absent: that value (or no constraint).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub belief: Option<f64>,
 }
 
 /// The threats of a scenario, any number of each kind.
@@ -347,18 +364,21 @@ impl Threats {
             centre: Point2::new(x, y),
             radius: paper_normal(e, sigma),
             k,
+            belief: None,
         };
         let cloud = |name: &str, x, y, h, a, b, k| CloudThreat {
             name: name.to_owned(),
             centre: Point3::new(x, y, h),
             side: paper_linear(a, b),
             k,
+            belief: None,
         };
         let radar = |name: &str, x, y, h, e, sigma, k| RadarThreat {
             name: name.to_owned(),
             centre: Point3::new(x, y, h),
             radius: paper_normal(e, sigma),
             k,
+            belief: None,
         };
         Self {
             thunderstorms: vec![
@@ -385,6 +405,23 @@ impl Threats {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
+}
+
+/// Chance constraints on the threats (beyond the paper; off by default).
+///
+/// With a belief degree `beta` for threat `j` (its own `belief`, else this table's), the
+/// trajectory must stay outside the threat with belief at least `beta`: for every segment,
+/// `M{xi_j <= d_min} >= beta`, i.e. `d_min >= Phi_j^-1(beta)` (half of it for a cloud's side),
+/// with `d_min` the threat's own distance minimised over the segment's two ends and its inner
+/// equipartition points. They form a seventh constraint family
+/// ([`crate::ConstraintFamily::ThreatChance`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ChanceConstraints {
+    /// The belief degree `beta` for every threat without its own, `0 < beta < 1`; absent: no
+    /// chance constraint except on threats that set `belief` themselves.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub belief: Option<f64>,
 }
 
 /// How segments are sampled.
@@ -534,6 +571,7 @@ impl Scenario {
             sampling: Sampling::default(),
             readings: Readings::default(),
             objectives: ObjectiveSet::default(),
+            chance_constraints: ChanceConstraints::default(),
             base_dir: None,
         }
     }
@@ -815,6 +853,16 @@ impl Scenario {
                 Err(invalid(&field, k, "must be finite and >= 0"))
             }
         };
+        check_belief("chance_constraints.belief", self.chance_constraints.belief)?;
+        for (j, t) in self.threats.thunderstorms.iter().enumerate() {
+            check_belief(&format!("threats.thunderstorms[{j}].belief"), t.belief)?;
+        }
+        for (j, t) in self.threats.clouds.iter().enumerate() {
+            check_belief(&format!("threats.clouds[{j}].belief"), t.belief)?;
+        }
+        for (j, t) in self.threats.radars.iter().enumerate() {
+            check_belief(&format!("threats.radars[{j}].belief"), t.belief)?;
+        }
         for (j, t) in self.threats.thunderstorms.iter().enumerate() {
             check_k(format!("threats.thunderstorms[{j}].k"), t.k)?;
             check_point(
@@ -831,6 +879,18 @@ impl Scenario {
             check_point(&format!("threats.radars[{j}].centre"), t.centre.iter())?;
         }
         Ok(())
+    }
+}
+
+/// A belief degree must lie strictly between 0 and 1.
+fn check_belief(field: &str, belief: Option<f64>) -> Result<()> {
+    match belief {
+        Some(beta) if !(beta > 0.0 && beta < 1.0) => Err(invalid(
+            field,
+            beta,
+            "a belief degree must lie strictly between 0 and 1",
+        )),
+        _ => Ok(()),
     }
 }
 

@@ -56,18 +56,21 @@ fn flat_scenario() -> Scenario {
             centre: Point2::new(50.0, 80.0),
             radius: normal(5.98, 2.29),
             k: 1.28,
+            belief: None,
         }],
         clouds: vec![CloudThreat {
             name: "cloud".into(),
             centre: Point3::new(50.0, 20.0, 0.5),
             side: linear(6.86, 9.48),
             k: 1.19,
+            belief: None,
         }],
         radars: vec![RadarThreat {
             name: "radar".into(),
             centre: Point3::new(50.0, 50.0, 30.5),
             radius: normal(4.39, 1.23),
             k: 0.94,
+            belief: None,
         }],
     };
     s
@@ -368,7 +371,8 @@ mod kernels {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
 
-        /// The thunderstorm term equals K / n sum_k 1 / Cylinder::distance_to (sqrt vs hypot).
+        /// The thunderstorm term equals K / n sum_k 1 / Cylinder::distance_to at the points of
+        /// Equipartition::points (the problem's precomputed weights differ by rounding only).
         #[test]
         fn storm_coefficient_matches_geometry(cx in 0.0..100.0f64, cy in 0.0..100.0f64,
                                               x in 1.0..99.0f64, y in 1.0..99.0f64, h in 0.5..6.0f64) {

@@ -84,6 +84,26 @@ fn unknown_keys_are_errors_naming_the_key() {
     assert!(parse_error("[threats]\nmissiles = []\n").contains("missiles"));
 }
 
+/// Typos inside the terrain's grid and surface tables (skyfront-geometry's `GridSpec`,
+/// `PeakTerrain`, `GaussianPeak`) are rejected with the key named, not silently ignored.
+#[test]
+fn unknown_terrain_keys_are_errors_naming_the_key() {
+    let paper = Scenario::paper().to_toml_string().unwrap();
+    for (key, typo) in [
+        ("cell_size_x", "cell_sise_x"),
+        ("base_level", "base_levle"),
+        ("spread_x", "spred_x"),
+    ] {
+        assert!(
+            paper.contains(&format!("\n{key} = ")),
+            "{key} not in the paper TOML"
+        );
+        let edited = paper.replacen(&format!("\n{key} = "), &format!("\n{typo} = "), 1);
+        let message = parse_error(&edited);
+        assert!(message.contains(typo), "{typo}: {message}");
+    }
+}
+
 #[test]
 fn bad_distributions_are_parse_errors() {
     let negative_sigma = "[fuel]\nextra = { type = \"normal\", e = 12.31, sigma = -2.17 }\n";
