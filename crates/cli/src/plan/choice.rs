@@ -135,12 +135,13 @@ impl ChoiceRule {
 
     /// Applies the rule to a front of E-sigma vectors.
     pub fn apply(&self, front: &[[f64; 6]]) -> anyhow::Result<ChoiceOutcome> {
-        let index = if front.is_empty() {
-            None
+        let (index, fitness) = if front.is_empty() {
+            (None, None)
         } else {
             match self {
                 ChoiceRule::Weighted { weights, .. } => {
-                    Some(weighted_choice(front, weights)?.index)
+                    let choice = weighted_choice(front, weights)?;
+                    (Some(choice.index), Some(choice.fitness))
                 }
                 ChoiceRule::Bounded {
                     minimise, bounds, ..
@@ -152,15 +153,19 @@ impl ChoiceRule {
                             maximum: b.maximum,
                         })
                         .collect();
-                    constrained_choice(front, objective_index(*minimise), &bounds)?
+                    (
+                        constrained_choice(front, objective_index(*minimise), &bounds)?,
+                        None,
+                    )
                 }
-                ChoiceRule::Knee { .. } => Some(knee_point(front)?),
+                ChoiceRule::Knee { .. } => (Some(knee_point(front)?), None),
             }
         };
         Ok(ChoiceOutcome {
             label: self.label().to_string(),
             rule: self.describe(),
             index,
+            fitness,
         })
     }
 }
@@ -269,6 +274,21 @@ mod tests {
             rules[3].describe(),
             "least E_f3 with E_f1 <= 1000, E_f2 <= 500"
         );
+    }
+
+    #[test]
+    fn a_weighted_choice_reports_its_normalised_fitness() {
+        // Normalised over the front, member 0 is 0 in every objective but the sixth (1):
+        // its fitness under Figure 7a's weights is 0.1 / 1.0; member 1's is 0.9.
+        let front = [
+            [0.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+            [1.0, 1.0, 1.0, 1.0, 1.0, 0.0],
+        ];
+        let outcome = paper_choices()[0].apply(&front).unwrap();
+        assert_eq!(outcome.index, Some(0));
+        assert!((outcome.fitness.unwrap() - 0.1).abs() < 1e-12);
+        // Bounded rules have no fitness.
+        assert_eq!(paper_choices()[3].apply(&front).unwrap().fitness, None);
     }
 
     #[test]

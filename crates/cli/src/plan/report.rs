@@ -141,6 +141,9 @@ pub struct ChoiceOutcome {
     /// Index into the front of the chosen trajectory; `None` when no trajectory satisfies the
     /// rule's bounds.
     pub index: Option<usize>,
+    /// For a weighted rule, the chosen trajectory's normalised fitness
+    /// `sum_k w_k fhat_k / sum_k w_k` in `[0, 1]` (the paper reports 0.148 for Figure 7a).
+    pub fitness: Option<f64>,
 }
 
 /// The altitude profile of one chosen trajectory over the terrain under it.

@@ -129,31 +129,37 @@ pub(crate) fn sample_report(front_size: usize, geographic: bool) -> PlanReport {
             label: "7a".into(),
             rule: "weights (0.5, 0.1, 0.1, 0.1, 0.1, 0.1)".into(),
             index: Some(front_size * 2 / 5),
+            fitness: Some(0.25),
         },
         ChoiceOutcome {
             label: "7b".into(),
             rule: "weights (0.1, 0.1, 0.5, 0.1, 0.1, 0.1)".into(),
             index: Some(0),
+            fitness: Some(0.25),
         },
         ChoiceOutcome {
             label: "7c".into(),
             rule: "weights (0.1, 0.1, 0.1, 0.1, 0.5, 0.1)".into(),
             index: Some(front_size - 1),
+            fitness: Some(0.25),
         },
         ChoiceOutcome {
             label: "8a".into(),
             rule: "least E f3 with E f1 <= 1000, E f2 <= 500".into(),
             index: Some(front_size / 5),
+            fitness: None,
         },
         ChoiceOutcome {
             label: "8b".into(),
             rule: "least E f1 with E f3 <= 900, E f2 <= 500".into(),
             index: Some(0),
+            fitness: None,
         },
         ChoiceOutcome {
             label: "8c".into(),
             rule: "least E f2 with E f1 <= 970, E f3 <= 1000".into(),
             index: None,
+            fitness: None,
         },
     ];
     let mut report = PlanReport {

@@ -112,7 +112,18 @@ pub fn summary(
         }
     }
     for choice in &report.choices {
-        let _ = writeln!(out, "  {}: {}", choice.label, choice.rule);
+        match choice.fitness {
+            Some(fitness) => {
+                let _ = writeln!(
+                    out,
+                    "  {}: {} (normalised fitness {fitness:.3})",
+                    choice.label, choice.rule
+                );
+            }
+            None => {
+                let _ = writeln!(out, "  {}: {}", choice.label, choice.rule);
+            }
+        }
     }
     out.push('\n');
     let _ = writeln!(out, "wrote {}: {}", out_dir.display(), files.join(", "));
