@@ -45,8 +45,44 @@ fn main() -> std::process::ExitCode {
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("error: {error:#}");
+            eprintln!("error: {}", one_line(&error));
             std::process::ExitCode::FAILURE
         }
+    }
+}
+
+/// An error as one line: the chain joined by ": " (as `{:#}` does), with the source snippets
+/// some parsers add (TOML's `  |` lines) left out and the remaining lines joined.
+fn one_line(error: &anyhow::Error) -> String {
+    let text = format!("{error:#}");
+    let is_snippet = |line: &str| {
+        let rest = line
+            .trim_start()
+            .trim_start_matches(|c: char| c.is_ascii_digit());
+        rest.trim_start().starts_with('|')
+    };
+    text.lines()
+        .filter(|line| !line.trim().is_empty() && !is_snippet(line))
+        .map(str::trim)
+        .collect::<Vec<_>>()
+        .join(": ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn errors_become_one_line_without_source_snippets() {
+        let parse: Result<toml::Table, _> = toml::from_str("nodes = [1,\n");
+        let error = anyhow::Error::from(parse.unwrap_err()).context("scenario file s.toml");
+        let line = one_line(&error);
+        assert!(!line.contains('\n'), "{line}");
+        assert!(
+            line.starts_with("scenario file s.toml: TOML parse error at line 1"),
+            "{line}"
+        );
+        assert!(line.contains("unclosed array"), "{line}");
+        assert!(!line.contains("nodes = [1,"), "{line}");
     }
 }

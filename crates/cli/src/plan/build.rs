@@ -308,7 +308,8 @@ pub fn report(
 pub const HYPERVOLUME_REFERENCE: f64 = 1.1;
 
 /// The hypervolume of each recorded archive, in the problem's objectives normalised by the
-/// final front's ideal and nadir points, against [`HYPERVOLUME_REFERENCE`] in every objective
+/// final front's ideal and nadir points, against [`HYPERVOLUME_REFERENCE`] in every objective,
+/// as a fraction of the reference box `[0, 1.1]^m` so that every value lies in `[0, 1]`
 /// (docs/plan.md). `None` for an empty archive and for archives skipped to keep within
 /// `max_computed` exact computations (evenly spaced, the first and last always computed).
 pub fn hypervolume_history(
@@ -331,6 +332,7 @@ pub fn hypervolume_history(
         .map(|(lo, hi)| if hi > lo { hi - lo } else { 1.0 })
         .collect();
     let reference = vec![HYPERVOLUME_REFERENCE; m];
+    let box_volume = HYPERVOLUME_REFERENCE.powi(i32::try_from(m).unwrap_or(i32::MAX));
     let mut computed = vec![false; archives.len()];
     for k in super::summary::spread_indices(archives.len(), max_computed.max(2)) {
         computed[k] = true;
@@ -357,7 +359,8 @@ pub fn hypervolume_history(
                 .collect();
             Ok(Some(
                 skyfront_moo::indicators::hypervolume(&points, &reference)
-                    .context("hypervolume of the archive")?,
+                    .context("hypervolume of the archive")?
+                    / box_volume,
             ))
         })
         .collect()
@@ -385,8 +388,9 @@ mod tests {
         let empty = population(&[]);
         let history = hypervolume_history(&[empty, first, last.clone()], &last, 10).unwrap();
         assert_eq!(history[0], None);
-        assert!((history[1].unwrap() - 0.01).abs() < 1e-12);
-        assert!((history[2].unwrap() - 0.21).abs() < 1e-12);
+        // 0.01 and 0.21 of the box [0, 1.1]^2, whose area is 1.21.
+        assert!((history[1].unwrap() - 0.01 / 1.21).abs() < 1e-12);
+        assert!((history[2].unwrap() - 0.21 / 1.21).abs() < 1e-12);
     }
 
     #[test]
