@@ -224,7 +224,28 @@ impl AngleCandidates {
         if m == 0 || self.is_empty() {
             return None;
         }
+        // The same scan for every m; the common sizes get their own copy with m a constant, so
+        // the dot product unrolls (this scan is about half of a BB-CMOPSO iteration on BNH).
+        // The arithmetic is the same in every copy, so the choice is bit for bit the same.
+        match m {
+            2 => self.closest_scan(particle, 2, rng),
+            3 => self.closest_scan(particle, 3, rng),
+            6 => self.closest_scan(particle, 6, rng),
+            _ => self.closest_scan(particle, m, rng),
+        }
+    }
+
+    #[inline(always)]
+    fn closest_scan<R: Rng + ?Sized>(
+        &self,
+        particle: &[f64],
+        m: usize,
+        rng: &mut R,
+    ) -> Option<usize> {
         let particle_inverse_norm = inverse_norm(particle);
+        // A particle of length m in the optimiser; `get` keeps a shorter one (whose dot product
+        // the zip truncates) from panicking.
+        let particle = particle.get(..m).unwrap_or(particle);
         let mut best: Option<usize> = None;
         let mut best_cosine = f64::NEG_INFINITY;
         let mut ties = 0u32;
