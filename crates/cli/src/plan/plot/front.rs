@@ -135,14 +135,7 @@ fn draw_parallel_coordinates(
             });
         chart.draw_series(line.into_iter().map(|p| Circle::new(p, 3, colour.filled())))?;
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .margin(4)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(160, 160, 160))
-        .label_font((FONT, 13))
-        .draw()?;
+    super::draw_legend(&mut chart, 13)?;
     Ok(())
 }
 
@@ -193,14 +186,7 @@ fn draw_scatter(
             .legend(move |(x, y)| Circle::new((x + 10, y), 6, colour.filled()));
         chart.draw_series(std::iter::once(Circle::new(p, 7, BLACK.stroke_width(1))))?;
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .margin(4)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(160, 160, 160))
-        .label_font((FONT, 13))
-        .draw()?;
+    super::draw_legend(&mut chart, 13)?;
     Ok(())
 }
 

@@ -27,6 +27,27 @@ use plotters::style::RGBColor;
 /// Font family of every text.
 pub(crate) const FONT: &str = "sans-serif";
 
+/// Draws a chart's legend in the style every picture shares: upper right, on a translucent
+/// white box with a grey border, labels in [`FONT`] at `font_size`.
+pub(crate) fn draw_legend<'a, CT>(
+    chart: &mut plotters::chart::ChartContext<'a, plotters::prelude::SVGBackend<'a>, CT>,
+    font_size: u32,
+) -> anyhow::Result<()>
+where
+    CT: plotters::coord::CoordTranslate,
+{
+    use plotters::prelude::*;
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .margin(4)
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(160, 160, 160))
+        .label_font((FONT, font_size))
+        .draw()?;
+    Ok(())
+}
+
 /// Colours of the chosen trajectories, in the order of the distinct choices; chosen to stand
 /// out on the terrain colours and from the threat colours.
 pub(crate) const CHOICE_COLOURS: [RGBColor; 6] = [

@@ -122,14 +122,7 @@ pub fn profile_svg(report: &PlanReport) -> anyhow::Result<String> {
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3))
                 });
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .margin(4)
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(160, 160, 160))
-                .label_font((FONT, 12))
-                .draw()?;
+            super::draw_legend(&mut chart, 12)?;
         }
         root.present()?;
     }
