@@ -5,64 +5,21 @@
 
 use std::f64::consts::PI;
 
-use nalgebra::{Point2, Point3};
-use skyfront_geometry::{GridSpec, HeightLookup, LengthUnit};
+use nalgebra::Point3;
 use skyfront_moo::Problem;
-use skyfront_trajectory::scenario::{
-    CloudThreat, RadarThreat, TerrainSource, Threats, ThunderstormThreat,
-};
 use skyfront_trajectory::{ConstraintFamily, Scenario, TrajectoryError, TrajectoryProblem};
 use skyfront_uncertain::{Distribution, Linear, Normal};
 
-fn normal(e: f64, sigma: f64) -> Distribution {
-    Normal::new(e, sigma).unwrap().into()
+mod common;
+use common::flat_scenario;
+
+/// The cloud's side in these tests: L(50, 70), wide enough that its boundary lies near the path.
+fn cloud_side() -> Distribution {
+    Linear::new(50.0, 70.0).unwrap().into()
 }
 
-/// Flat terrain, start (0, 50, 0.5), node (50, 50, 0.5), target (100, 50, 0.5): the node is
-/// the nearest sample point to each threat, at distance exactly 30 (horizontal to the storm's
-/// axis, infinity norm to the cloud's centre, Euclidean to the radar).
-fn scenario(storm_radius: Distribution) -> Scenario {
-    let mut s = Scenario::paper();
-    s.terrain = TerrainSource::Inline {
-        lookup: HeightLookup::Cell,
-        grid: GridSpec {
-            columns: 10,
-            rows: 10,
-            origin: Point2::new(0.0, 0.0),
-            cell_size_x: 10.0,
-            cell_size_y: 10.0,
-            unit: LengthUnit::Kilometre,
-        },
-        heights: vec![0.2; 100],
-    };
-    s.start = Point3::new(0.0, 50.0, 0.5);
-    s.target = Point3::new(100.0, 50.0, 0.5);
-    s.nodes = 1;
-    s.uav.approach_angle = [-PI / 6.0, PI / 6.0];
-    s.threats = Threats {
-        thunderstorms: vec![ThunderstormThreat {
-            name: "storm".into(),
-            centre: Point2::new(50.0, 80.0),
-            radius: storm_radius,
-            k: 1.28,
-            belief: None,
-        }],
-        clouds: vec![CloudThreat {
-            name: "cloud".into(),
-            centre: Point3::new(50.0, 20.0, 0.5),
-            side: Linear::new(50.0, 70.0).unwrap().into(),
-            k: 1.19,
-            belief: None,
-        }],
-        radars: vec![RadarThreat {
-            name: "radar".into(),
-            centre: Point3::new(50.0, 50.0, 30.5),
-            radius: normal(4.39, 1.23),
-            k: 0.94,
-            belief: None,
-        }],
-    };
-    s
+fn normal(e: f64, sigma: f64) -> Distribution {
+    Normal::new(e, sigma).unwrap().into()
 }
 
 fn path(s: &Scenario) -> Vec<Point3<f64>> {
@@ -82,7 +39,7 @@ fn chance_entries(problem: &TrajectoryProblem, s: &Scenario) -> Vec<(usize, usiz
 
 #[test]
 fn off_by_default_six_families() {
-    let s = scenario(normal(29.0, 2.0));
+    let s = flat_scenario(normal(29.0, 2.0), cloud_side());
     let problem = TrajectoryProblem::new(s.clone()).unwrap();
     assert_eq!(problem.num_constraints(), 6);
     assert!(chance_entries(&problem, &s).is_empty());
@@ -98,7 +55,7 @@ fn off_by_default_six_families() {
 fn normal_radius_matches_the_hand_computed_quantile() {
     let (e, sd) = (29.0, 2.0);
     for beta in [0.5, 0.7, 0.9, 0.99] {
-        let mut s = scenario(normal(e, sd));
+        let mut s = flat_scenario(normal(e, sd), cloud_side());
         s.threats.thunderstorms[0].belief = Some(beta);
         let problem = TrajectoryProblem::new(s.clone()).unwrap();
         assert_eq!(problem.num_constraints(), 7);
@@ -114,7 +71,7 @@ fn normal_radius_matches_the_hand_computed_quantile() {
         }
     }
     // beta = 0.9: Phi^-1 = 29 + 2 sqrt(3)/pi ln 9 = 31.4227..., violated by 1.4227...
-    let mut s = scenario(normal(e, sd));
+    let mut s = flat_scenario(normal(e, sd), cloud_side());
     s.chance_constraints.belief = Some(0.9);
     let problem = TrajectoryProblem::new(s.clone()).unwrap();
     let e = problem.evaluate_path(&path(&s)).unwrap();
@@ -129,7 +86,7 @@ fn normal_radius_matches_the_hand_computed_quantile() {
 
 #[test]
 fn cube_and_radar_use_their_own_distance_and_boundary() {
-    let mut s = scenario(normal(29.0, 2.0));
+    let mut s = flat_scenario(normal(29.0, 2.0), cloud_side());
     s.chance_constraints.belief = Some(0.25);
     let problem = TrajectoryProblem::new(s.clone()).unwrap();
     let entries = chance_entries(&problem, &s);
@@ -160,7 +117,7 @@ fn cube_and_radar_use_their_own_distance_and_boundary() {
 #[test]
 fn bad_belief_degrees_name_their_field() {
     for beta in [0.0, 1.0, -0.1, 1.5, f64::NAN] {
-        let mut s = scenario(normal(29.0, 2.0));
+        let mut s = flat_scenario(normal(29.0, 2.0), cloud_side());
         s.threats.radars[0].belief = Some(beta);
         match s.validate() {
             Err(TrajectoryError::InvalidField { field, .. }) => {

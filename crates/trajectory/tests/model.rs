@@ -12,12 +12,10 @@ use std::f64::consts::PI;
 use nalgebra::{Point2, Point3};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use skyfront_geometry::{GridSpec, HeightLookup, LengthUnit};
+use skyfront_geometry::HeightLookup;
 use skyfront_moo::Problem;
 use skyfront_trajectory::init::{InitialiserParams, initial_population};
-use skyfront_trajectory::scenario::{
-    CloudThreat, RadarTerm, RadarThreat, RadiusForm, TerrainSource, Threats, ThunderstormThreat,
-};
+use skyfront_trajectory::scenario::{RadarTerm, RadiusForm};
 use skyfront_trajectory::{ConstraintFamily, Evaluation, Scenario, TrajectoryProblem};
 use skyfront_uncertain::quadrature::integrate;
 use skyfront_uncertain::{Distribution, Linear, Normal, UncertaintyDistribution};
@@ -30,50 +28,11 @@ fn linear(a: f64, b: f64) -> Distribution {
     Linear::new(a, b).unwrap().into()
 }
 
-/// Flat terrain at 0.2 km, start (0, 50, 0.5), target (100, 50, 0.5), one node at (50, 50, 0.5),
-/// one threat of each kind at a perpendicular distance of 30 km from the line.
+mod common;
+
+/// The shared flat fixture (tests/common) with the paper's thunderstorm I radius and cloud I side.
 fn flat_scenario() -> Scenario {
-    let mut s = Scenario::paper();
-    s.terrain = TerrainSource::Inline {
-        lookup: HeightLookup::Cell,
-        grid: GridSpec {
-            columns: 10,
-            rows: 10,
-            origin: Point2::new(0.0, 0.0),
-            cell_size_x: 10.0,
-            cell_size_y: 10.0,
-            unit: LengthUnit::Kilometre,
-        },
-        heights: vec![0.2; 100],
-    };
-    s.start = Point3::new(0.0, 50.0, 0.5);
-    s.target = Point3::new(100.0, 50.0, 0.5);
-    s.nodes = 1;
-    s.uav.approach_angle = [-PI / 6.0, PI / 6.0];
-    s.threats = Threats {
-        thunderstorms: vec![ThunderstormThreat {
-            name: "storm".into(),
-            centre: Point2::new(50.0, 80.0),
-            radius: normal(5.98, 2.29),
-            k: 1.28,
-            belief: None,
-        }],
-        clouds: vec![CloudThreat {
-            name: "cloud".into(),
-            centre: Point3::new(50.0, 20.0, 0.5),
-            side: linear(6.86, 9.48),
-            k: 1.19,
-            belief: None,
-        }],
-        radars: vec![RadarThreat {
-            name: "radar".into(),
-            centre: Point3::new(50.0, 50.0, 30.5),
-            radius: normal(4.39, 1.23),
-            k: 0.94,
-            belief: None,
-        }],
-    };
-    s
+    common::flat_scenario(normal(5.98, 2.29), linear(6.86, 9.48))
 }
 
 fn straight_path() -> Vec<Point3<f64>> {
