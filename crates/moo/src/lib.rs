@@ -89,6 +89,7 @@ pub mod crowding;
 pub mod dominance;
 pub mod error;
 pub mod evaluate;
+pub mod feasible_start;
 pub mod indicators;
 pub mod nsga2;
 pub mod operators;

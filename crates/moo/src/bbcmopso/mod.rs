@@ -15,8 +15,8 @@
 //! 4. the feasible reserve set takes the new feasible positions, then the infeasible reserve
 //!    set is updated against it with rules (a) and (b) (Section 5.1.3, [`reserve`]).
 //!
-//! The initial swarm is uniform in the box (Step 2 says "in the feasible region", which for
-//! BNH and OSY, with feasible rates near 3 %, cannot mean rejection sampling; PAPER-NOTES).
+//! The initial swarm is uniform in the box by default; Step 2's "in the feasible region" is
+//! offered as rejection sampling ([`InitialSwarm::Feasible`], every sample an evaluation).
 //! Each particle's personal best starts as itself and both reserve sets start empty; the
 //! initial swarm then fills them (Step 4).
 //!
@@ -64,13 +64,14 @@ pub mod params;
 pub mod reserve;
 pub mod violation;
 
-pub use params::{AngleSpace, BbCmopsoParams, DuplicateObjectives, IterationHorizon};
+pub use params::{AngleSpace, BbCmopsoParams, DuplicateObjectives, InitialSwarm, IterationHorizon};
 
 use rand::Rng;
 
 use crate::algorithm::{Budget, Optimizer, StepOutcome, seed_initial_population};
 use crate::error::{MooError, Result};
 use crate::evaluate::evaluate_population;
+use crate::feasible_start::rejection_sample;
 use crate::population::Population;
 use crate::problem::{Problem, validate_problem};
 
@@ -252,7 +253,8 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for BbCmopso {
         self.params.validate()?;
         validate_problem(problem)?;
         let params = self.params;
-        let horizon = params.iteration_horizon(budget.run_evaluations, budget.run_generations)?;
+        // Checked before any evaluation (a wall-time-only run needs a fixed horizon).
+        params.iteration_horizon(budget.run_evaluations, budget.run_generations)?;
         let size = params.swarm_size.min(budget.max_evaluations);
         if size == 0 {
             return Err(MooError::InvalidParameter {
@@ -263,15 +265,39 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for BbCmopso {
         let mut swarm = Population::for_problem(problem, size);
         swarm.resize(size);
         // Step 2: the caller's positions first, then uniform in the box, particle by particle,
-        // dimension by dimension.
-        seed_initial_population(
-            problem,
-            &self.initial_positions,
-            params.swarm_size,
-            &mut swarm,
-            rng,
+        // dimension by dimension, or feasible samples by rejection (each an evaluation).
+        let used = match params.initial_swarm {
+            InitialSwarm::Uniform => {
+                seed_initial_population(
+                    problem,
+                    &self.initial_positions,
+                    params.swarm_size,
+                    &mut swarm,
+                    rng,
+                )?;
+                evaluate_population(problem, &mut swarm, 0, params.evaluation)?;
+                size
+            }
+            InitialSwarm::Feasible { max_samples } => {
+                let bound = max_samples.min(budget.max_evaluations);
+                let positions = &self.initial_positions;
+                rejection_sample(
+                    problem,
+                    positions,
+                    bound,
+                    params.evaluation,
+                    &mut swarm,
+                    rng,
+                )?
+                .samples
+            }
+        };
+        // T_max from what the sampling left of the budget.
+        let extra = used - size;
+        let horizon = params.iteration_horizon(
+            budget.run_evaluations.map(|e| e.saturating_sub(extra)),
+            budget.run_generations,
         )?;
-        evaluate_population(problem, &mut swarm, 0, params.evaluation)?;
         let empty = Population::for_problem(problem, 0);
         let mut state = State {
             personal_bests: swarm.clone(),
@@ -279,7 +305,7 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for BbCmopso {
             infeasible: empty,
             iteration: 0,
             horizon,
-            evaluations: size,
+            evaluations: used,
             scale: ViolationScale::new(
                 problem.num_constraints(),
                 problem.num_inequality_constraints(),

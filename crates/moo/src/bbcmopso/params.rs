@@ -51,6 +51,33 @@ pub enum IterationHorizon {
     Iterations(usize),
 }
 
+/// How the initial swarm of Step 2 is placed. The paper says "initialise the swarm in the
+/// feasible region" without a method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum InitialSwarm {
+    /// Uniform in the box (the default): `M` evaluations, whatever the feasible rate.
+    #[default]
+    Uniform,
+    /// Rejection sampling ([`crate::feasible_start::rejection_sample`]): uniform samples of the
+    /// box are evaluated until `M` are feasible or `max_samples` have been drawn; every sample
+    /// is an evaluation of the budget, and `T_max` is derived from what is left of it. When
+    /// the bound is reached first the swarm is completed with the least-violating samples
+    /// (documented fallback, no error). `max_samples` is capped by the run's budget.
+    Feasible {
+        /// The most samples to draw (at least the swarm size).
+        max_samples: usize,
+    },
+}
+
+impl InitialSwarm {
+    /// Rejection sampling with a bound of 5,000 samples (a fifth of Table 1's 25,000
+    /// evaluations: BNH in the paper's box needs about 2,600 for 100 feasible particles, OSY
+    /// about 3,100).
+    pub const FEASIBLE: Self = Self::Feasible { max_samples: 5_000 };
+}
+
 /// The parameters of BB-CMOPSO (Section 5.2, Step 1). `Default` gives the paper's values where
 /// it states them and ours, documented on each field, where it does not.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -91,6 +118,8 @@ pub struct BbCmopsoParams {
     /// How each swarm is evaluated. Default [`Evaluation::Serial`] (the test problems cost
     /// less than waking threads); results are bit-identical either way.
     pub evaluation: Evaluation,
+    /// How the initial swarm is placed (Step 2). Default [`InitialSwarm::Uniform`].
+    pub initial_swarm: InitialSwarm,
 }
 
 impl Default for BbCmopsoParams {
@@ -108,6 +137,7 @@ impl Default for BbCmopsoParams {
             duplicates: DuplicateObjectives::Discard,
             horizon: IterationHorizon::FromTermination,
             evaluation: Evaluation::Serial,
+            initial_swarm: InitialSwarm::Uniform,
         }
     }
 }
@@ -117,12 +147,26 @@ fn invalid(name: &'static str, reason: String) -> MooError {
 }
 
 impl BbCmopsoParams {
+    /// The settings of the paper's Table 1 comparison (Sections 5.3.3 and 6): a swarm of 100
+    /// ("the initial population is set at the same potential" as NSGA-II's 100) and both
+    /// reserve sets of potential 500 (`M_a = 500`, the only value the paper gives); every other
+    /// field as [`Default`]. `Default` keeps reserves of 100, the swarm size.
+    pub fn paper_table1() -> Self {
+        Self {
+            swarm_size: 100,
+            feasible_capacity: 500,
+            infeasible_capacity: 500,
+            ..Self::default()
+        }
+    }
+
     /// Checks every field.
     ///
     /// # Errors
     /// [`MooError::InvalidParameter`] naming the first bad field: a swarm or capacity below 1,
     /// a NaN, infinite or negative `mutation_chi` or `sparse_factor`, probabilities outside
-    /// `0 <= p_sl2 < p_sl1 <= 1` or `gaussian_probability` outside `[0, 1]`, or
+    /// `0 <= p_sl2 < p_sl1 <= 1` or `gaussian_probability` outside `[0, 1]`, a feasible
+    /// initial swarm whose `max_samples` is below the swarm size, or
     /// `IterationHorizon::Iterations(0)`.
     pub fn validate(&self) -> Result<()> {
         for (name, value) in [
@@ -166,6 +210,17 @@ impl BbCmopsoParams {
             return Err(invalid(
                 "gaussian_probability",
                 format!("must lie in [0, 1], got {g}"),
+            ));
+        }
+        if let InitialSwarm::Feasible { max_samples } = self.initial_swarm
+            && max_samples < self.swarm_size
+        {
+            return Err(invalid(
+                "initial_swarm",
+                format!(
+                    "max_samples {max_samples} cannot fill a swarm of {}",
+                    self.swarm_size
+                ),
             ));
         }
         if self.horizon == IterationHorizon::Iterations(0) {
@@ -231,6 +286,18 @@ mod tests {
         assert_eq!(p.sparse_factor, 1.0);
         assert_eq!(p.gaussian_probability, 0.5);
         assert_eq!(p.validate(), Ok(()));
+    }
+
+    #[test]
+    fn table1_settings_are_the_papers() {
+        let p = BbCmopsoParams::paper_table1();
+        assert_eq!(p.swarm_size, 100);
+        assert_eq!(p.feasible_capacity, 500);
+        assert_eq!(p.infeasible_capacity, 500);
+        assert_eq!(p.angle_space, AngleSpace::Raw);
+        assert_eq!(p.validate(), Ok(()));
+        // The default keeps the reserve sets at the swarm size.
+        assert_eq!(BbCmopsoParams::default().feasible_capacity, 100);
     }
 
     #[test]
@@ -315,6 +382,13 @@ mod tests {
         );
         assert_eq!(
             field_of(BbCmopsoParams {
+                initial_swarm: InitialSwarm::Feasible { max_samples: 99 },
+                ..d
+            }),
+            "initial_swarm"
+        );
+        assert_eq!(
+            field_of(BbCmopsoParams {
                 horizon: IterationHorizon::Iterations(0),
                 ..d
             }),
@@ -328,6 +402,7 @@ mod tests {
         let p = BbCmopsoParams {
             angle_space: AngleSpace::Normalised,
             horizon: IterationHorizon::Iterations(10),
+            initial_swarm: InitialSwarm::FEASIBLE,
             ..BbCmopsoParams::default()
         };
         let text = serde_json::to_string(&p).unwrap();

@@ -16,6 +16,8 @@
 //! | Delta | [`spread`], [`generalized_spread`] | Deb et al. (2002); Zhou et al. (2006) |
 //! | HV | [`hypervolume`] and friends | exact (2-D sweep, 3-D sweep, WFG), Monte Carlo |
 //!
+//! [`crowding_truncation`] cuts a set to a given size first, for comparisons at equal size.
+//!
 //! ```
 //! use skyfront_moo::indicators::{generational_distance_paper, hypervolume, spacing};
 //!
@@ -33,6 +35,7 @@
 mod distance;
 mod hypervolume;
 mod spacing;
+mod truncation;
 
 pub use distance::{
     generational_distance, generational_distance_paper, generational_distance_plus,
@@ -43,6 +46,7 @@ pub use hypervolume::{
     hypervolume_wfg, normalized_hypervolume,
 };
 pub use spacing::{generalized_spread, spacing, spread};
+pub use truncation::crowding_truncation;
 
 use crate::error::{MooError, Result};
 
