@@ -26,9 +26,10 @@ use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
 use serde::Serialize;
-use skyfront_moo::bbcmopso::{AngleSpace, BbCmopso, BbCmopsoParams};
+use skyfront_moo::bbcmopso::{AngleSpace, BbCmopso, BbCmopsoParams, InitialSwarm};
 use skyfront_moo::indicators::{
-    generational_distance_paper, inverted_generational_distance, normalized_hypervolume, spacing,
+    crowding_truncation, generational_distance_paper, inverted_generational_distance,
+    normalized_hypervolume, spacing,
 };
 use skyfront_moo::nsga2::{Nsga2, Nsga2Params};
 use skyfront_moo::problems::{self, TestProblem};
@@ -64,6 +65,35 @@ pub enum AngleArg {
     Normalised,
 }
 
+/// BB-CMOPSO's initial swarm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InitialArg {
+    /// Uniform in the box.
+    Uniform,
+    /// Feasible, by rejection sampling.
+    Feasible,
+}
+
+/// One entry of `--set-sizes`: a size, or `none`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SetSize {
+    /// Skip the section.
+    None,
+    /// A set size of at least 2.
+    Size(usize),
+}
+
+fn parse_set_size(text: &str) -> std::result::Result<SetSize, String> {
+    if text == "none" {
+        return Ok(SetSize::None);
+    }
+    match text.parse::<usize>() {
+        Ok(k) if k >= 2 => Ok(SetSize::Size(k)),
+        _ => Err(format!("a set size is an integer of at least 2 or \"none\", got {text:?}")),
+    }
+}
+
 /// Options of `skyfront bench`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct Args {
@@ -79,9 +109,23 @@ pub struct Args {
     /// Algorithms, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "bb-cmopso,nsga2")]
     pub algorithms: Vec<Algorithm>,
-    /// Population (NSGA-II) and swarm size and reserve capacities (BB-CMOPSO).
+    /// Population (NSGA-II) and swarm size (BB-CMOPSO).
     #[arg(long, default_value_t = 100)]
     pub population: usize,
+    /// Capacity of both BB-CMOPSO reserve sets (the paper's potential `M_a`, Section 6).
+    #[arg(long, default_value_t = 500)]
+    pub reserve: usize,
+    /// BB-CMOPSO's initial swarm (Step 2): uniform in the box, or feasible by rejection
+    /// sampling (every sample an evaluation, at most `--initial-samples`).
+    #[arg(long, value_enum, default_value_t = InitialArg::Uniform)]
+    pub initial_swarm: InitialArg,
+    /// Bound on the rejection samples of `--initial-swarm feasible`.
+    #[arg(long, default_value_t = 5_000)]
+    pub initial_samples: usize,
+    /// Set sizes k of the GD-against-k section: BB-CMOPSO with reserves of k and NSGA-II with
+    /// a population of k, the other settings as above ("none" skips the section).
+    #[arg(long, value_delimiter = ',', default_value = "50,100,200,500,1000", value_parser = parse_set_size)]
+    pub set_sizes: Vec<SetSize>,
     /// Base seed: run r uses seed + r.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -156,6 +200,7 @@ pub enum Indicator {
 
 impl Indicator {
     const ALL: [Indicator; 4] = [Self::Gd, Self::Sp, Self::Igd, Self::Hv];
+    const EQUAL_SIZE: [Indicator; 3] = [Self::Gd, Self::Igd, Self::Hv];
 
     fn label(self) -> &'static str {
         match self {
@@ -214,6 +259,63 @@ pub struct TestRecord {
     pub better: Option<Algorithm>,
 }
 
+/// Section (b): one seed's pair of fronts cut to the same size.
+#[derive(Debug, Clone, Serialize)]
+pub struct EqualSizeRecord {
+    /// Problem name.
+    pub problem: String,
+    /// Run index (both algorithms ran with the same seed).
+    pub run: usize,
+    /// The common size both fronts were cut to.
+    pub size: usize,
+    /// BB-CMOPSO's indicators after the cut.
+    pub bb_cmopso: Indicators,
+    /// NSGA-II's indicators after the cut.
+    pub nsga2: Indicators,
+}
+
+/// Section (c): one run at set size `k`.
+#[derive(Debug, Clone, Serialize)]
+pub struct SetSizeRecord {
+    /// Problem name.
+    pub problem: String,
+    /// Algorithm.
+    pub algorithm: Algorithm,
+    /// k: BB-CMOPSO's reserve capacity or NSGA-II's population.
+    pub set_size: usize,
+    /// Run index.
+    pub run: usize,
+    /// Size of the final feasible non-dominated set.
+    pub front_size: usize,
+    /// GD of Definition 18.
+    pub gd: Option<f64>,
+    /// The root-mean-square distance to the front, `GD sqrt(k)`.
+    pub rms_distance: Option<f64>,
+    /// IGD.
+    pub igd: Option<f64>,
+}
+
+/// Section (c): the runs of one problem, algorithm and set size.
+#[derive(Debug, Clone, Serialize)]
+pub struct SetSizeSummary {
+    /// Problem name.
+    pub problem: String,
+    /// Algorithm.
+    pub algorithm: Algorithm,
+    /// k.
+    pub set_size: usize,
+    /// Runs with a feasible result.
+    pub feasible_runs: usize,
+    /// Mean size of the final feasible non-dominated set.
+    pub front_size: Option<f64>,
+    /// GD statistics.
+    pub gd: Option<Summary>,
+    /// Mean root-mean-square distance.
+    pub rms_distance: Option<f64>,
+    /// Mean IGD.
+    pub igd: Option<f64>,
+}
+
 /// Everything `skyfront bench` computes.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
@@ -223,6 +325,10 @@ pub struct Report {
     pub runs: usize,
     /// Population / swarm size.
     pub population: usize,
+    /// BB-CMOPSO's reserve capacities.
+    pub reserve: usize,
+    /// BB-CMOPSO's initial swarm.
+    pub initial_swarm: InitialArg,
     /// Base seed.
     pub seed: u64,
     /// Points of each reference front.
@@ -239,6 +345,16 @@ pub struct Report {
     pub summaries: Vec<SummaryRecord>,
     /// Rank-sum tests.
     pub tests: Vec<TestRecord>,
+    /// Section (b): the fronts cut to equal size, per problem and seed.
+    pub equal_size: Vec<EqualSizeRecord>,
+    /// Section (b): summaries.
+    pub equal_size_summaries: Vec<SummaryRecord>,
+    /// Section (b): rank-sum tests.
+    pub equal_size_tests: Vec<TestRecord>,
+    /// Section (c): every run.
+    pub set_size_records: Vec<SetSizeRecord>,
+    /// Section (c): summaries.
+    pub set_size_summaries: Vec<SetSizeSummary>,
 }
 
 fn check_args(args: &Args) -> Result<()> {
@@ -250,6 +366,16 @@ fn check_args(args: &Args) -> Result<()> {
     }
     if args.population < 2 {
         bail!("--population must be at least 2, got {}", args.population);
+    }
+    if args.reserve == 0 {
+        bail!("--reserve must be at least 1, got 0");
+    }
+    if args.initial_swarm == InitialArg::Feasible && args.initial_samples < args.population {
+        bail!(
+            "--initial-samples must be at least the population {}, got {}",
+            args.population,
+            args.initial_samples
+        );
     }
     if args.reference_points < 2 {
         bail!(
@@ -303,9 +429,38 @@ fn objective_rows(population: &Population) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// The sizes of one run: BB-CMOPSO's reserve capacity and NSGA-II's population (the swarm is
+/// always `--population`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Sizes {
+    reserve: usize,
+    population: usize,
+}
+
+/// BB-CMOPSO's parameters for `args` with reserve sets of `reserve`.
+fn bbcmopso_params(args: &Args, reserve: usize) -> BbCmopsoParams {
+    BbCmopsoParams {
+        swarm_size: args.population,
+        feasible_capacity: reserve,
+        infeasible_capacity: reserve,
+        angle_space: match args.angle_space {
+            AngleArg::Raw => AngleSpace::Raw,
+            AngleArg::Normalised => AngleSpace::Normalised,
+        },
+        initial_swarm: match args.initial_swarm {
+            InitialArg::Uniform => InitialSwarm::Uniform,
+            InitialArg::Feasible => InitialSwarm::Feasible {
+                max_samples: args.initial_samples,
+            },
+        },
+        ..BbCmopsoParams::paper_table1()
+    }
+}
+
 fn run_algorithm(
     algorithm: Algorithm,
     args: &Args,
+    sizes: Sizes,
     problem: &(dyn TestProblem + Send + Sync),
     seed: u64,
 ) -> Result<RunResult> {
@@ -313,22 +468,12 @@ fn run_algorithm(
     let termination = Termination::Evaluations(args.evaluations);
     Ok(match algorithm {
         Algorithm::BbCmopso => {
-            let params = BbCmopsoParams {
-                swarm_size: args.population,
-                feasible_capacity: args.population,
-                infeasible_capacity: args.population,
-                angle_space: match args.angle_space {
-                    AngleArg::Raw => AngleSpace::Raw,
-                    AngleArg::Normalised => AngleSpace::Normalised,
-                },
-                ..BbCmopsoParams::default()
-            };
-            let mut optimizer = BbCmopso::new(params)?;
+            let mut optimizer = BbCmopso::new(bbcmopso_params(args, sizes.reserve))?;
             skyfront_moo::run(&mut optimizer, problem, &mut rng, &termination)?
         }
         Algorithm::Nsga2 => {
             let params = Nsga2Params {
-                population_size: args.population,
+                population_size: sizes.population,
                 ..Nsga2Params::default()
             };
             let mut optimizer = Nsga2::new(params)?;
@@ -362,10 +507,11 @@ fn one_job(
     args: &Args,
     prepared: &Prepared,
     algorithm: Algorithm,
+    sizes: Sizes,
     run: usize,
 ) -> Result<RunRecord> {
     let seed = args.seed.wrapping_add(run as u64);
-    let result = run_algorithm(algorithm, args, prepared.problem.as_ref(), seed)
+    let result = run_algorithm(algorithm, args, sizes, prepared.problem.as_ref(), seed)
         .with_context(|| format!("{} on {} (run {run})", algorithm.name(), prepared.name))?;
     let feasible = result.status == RunStatus::Feasible;
     let front = if feasible {
@@ -387,6 +533,107 @@ fn one_job(
     })
 }
 
+/// Summaries of every indicator and algorithm, and the rank-sum tests of every pair, for one
+/// problem; `values(algorithm, indicator)` gives the sample, `feasible(algorithm)` the count
+/// of feasible runs.
+fn summarize_and_test(
+    problem: &str,
+    algorithms: &[Algorithm],
+    indicators: &[Indicator],
+    values: &dyn Fn(Algorithm, Indicator) -> Vec<f64>,
+    feasible: &dyn Fn(Algorithm) -> usize,
+) -> (Vec<SummaryRecord>, Vec<TestRecord>) {
+    let mut summaries = Vec::new();
+    let mut tests = Vec::new();
+    for &algorithm in algorithms {
+        for &indicator in indicators {
+            let sample = values(algorithm, indicator);
+            summaries.push(SummaryRecord {
+                problem: problem.to_owned(),
+                algorithm,
+                indicator,
+                feasible_runs: feasible(algorithm),
+                summary: summarize(&sample).ok(),
+            });
+        }
+    }
+    for (i, &first) in algorithms.iter().enumerate() {
+        for &second in &algorithms[i + 1..] {
+            for &indicator in indicators {
+                let (a, b) = (values(first, indicator), values(second, indicator));
+                let Ok(test) = rank_sum_test(&a, &b, RankSumMethod::Auto) else {
+                    continue;
+                };
+                let (Ok(ma), Ok(mb)) = (
+                    skyfront_moo::stats::median(&a),
+                    skyfront_moo::stats::median(&b),
+                ) else {
+                    continue;
+                };
+                let first_better = if indicator.larger_is_better() {
+                    ma > mb
+                } else {
+                    ma < mb
+                };
+                let better = if ma == mb {
+                    None
+                } else if first_better {
+                    Some(first)
+                } else {
+                    Some(second)
+                };
+                tests.push(TestRecord {
+                    problem: problem.to_owned(),
+                    indicator,
+                    first,
+                    second,
+                    u: test.u,
+                    p_value: test.p_value,
+                    better,
+                });
+            }
+        }
+    }
+    (summaries, tests)
+}
+
+/// Section (b): for every run index present for both algorithms with a feasible result, both
+/// fronts cut to `min(population, |A|, |B|)` points by [`crowding_truncation`] and measured.
+fn equal_size_records(
+    args: &Args,
+    prepared: &Prepared,
+    run_records: &[RunRecord],
+) -> Result<Vec<EqualSizeRecord>> {
+    let find = |algorithm: Algorithm, run: usize| {
+        run_records.iter().find(|r| {
+            r.problem == prepared.name && r.algorithm == algorithm && r.run == run && r.feasible
+        })
+    };
+    let mut records = Vec::new();
+    for run in 0..args.runs {
+        let (Some(a), Some(b)) = (find(Algorithm::BbCmopso, run), find(Algorithm::Nsga2, run))
+        else {
+            continue;
+        };
+        let size = args.population.min(a.front.len()).min(b.front.len());
+        let cut = |front: &[Vec<f64>]| -> Result<Vec<Vec<f64>>> {
+            Ok(crowding_truncation(front, size)?
+                .into_iter()
+                .map(|i| front[i].clone())
+                .collect())
+        };
+        let (cut_a, cut_b) = (cut(&a.front)?, cut(&b.front)?);
+        records.push(EqualSizeRecord {
+            problem: prepared.name.clone(),
+            run,
+            size,
+            bb_cmopso: indicators_of(&cut_a, prepared)?,
+            nsga2: indicators_of(&cut_b, prepared)?,
+        });
+    }
+    Ok(records)
+}
+
 /// Runs the whole benchmark and computes its statistics (no files, no printing).
 ///
 /// # Errors
@@ -398,25 +645,42 @@ pub fn compute(args: &Args, progress: &ProgressBar) -> Result<Report> {
         .iter()
         .map(|name| prepare(name, args.reference_points))
         .collect::<Result<_>>()?;
+    let main_sizes = Sizes {
+        reserve: args.reserve,
+        population: args.population,
+    };
+    let set_sizes = set_sizes(args);
+    // (problem, algorithm, sizes, run, set size of section (c) or None for the main runs)
     let mut jobs = Vec::new();
     for p in 0..prepared.len() {
         for &algorithm in &args.algorithms {
             for run in 0..args.runs {
-                jobs.push((p, algorithm, run));
+                jobs.push((p, algorithm, main_sizes, run, None));
+            }
+        }
+        for &k in &set_sizes {
+            let sizes = Sizes {
+                reserve: k,
+                population: k,
+            };
+            for &algorithm in &args.algorithms {
+                for run in 0..args.runs {
+                    jobs.push((p, algorithm, sizes, run, Some(k)));
+                }
             }
         }
     }
     progress.set_length(jobs.len() as u64);
-    let execute = || -> Result<Vec<RunRecord>> {
+    let execute = || -> Result<Vec<(Option<usize>, RunRecord)>> {
         jobs.par_iter()
-            .map(|&(p, algorithm, run)| {
-                let record = one_job(args, &prepared[p], algorithm, run);
+            .map(|&(p, algorithm, sizes, run, k)| {
+                let record = one_job(args, &prepared[p], algorithm, sizes, run);
                 progress.inc(1);
-                record
+                record.map(|r| (k, r))
             })
             .collect()
     };
-    let run_records = if args.threads == 0 {
+    let all_records = if args.threads == 0 {
         execute()?
     } else {
         rayon::ThreadPoolBuilder::new()
@@ -425,8 +689,33 @@ pub fn compute(args: &Args, progress: &ProgressBar) -> Result<Report> {
             .context("cannot start the worker threads")?
             .install(execute)?
     };
+    let mut run_records = Vec::new();
+    let mut set_size_records = Vec::new();
+    for (k, record) in all_records {
+        match k {
+            None => run_records.push(record),
+            Some(set_size) => set_size_records.push(SetSizeRecord {
+                problem: record.problem,
+                algorithm: record.algorithm,
+                set_size,
+                run: record.run,
+                front_size: record.front_size,
+                gd: record.indicators.gd,
+                rms_distance: record
+                    .indicators
+                    .gd
+                    .map(|gd| gd * (record.front_size as f64).sqrt()),
+                igd: record.indicators.igd,
+            }),
+        }
+    }
     let mut summaries = Vec::new();
     let mut tests = Vec::new();
+    let mut equal_size = Vec::new();
+    let mut equal_size_summaries = Vec::new();
+    let mut equal_size_tests = Vec::new();
+    let both = args.algorithms.contains(&Algorithm::BbCmopso)
+        && args.algorithms.contains(&Algorithm::Nsga2);
     for p in &prepared {
         let values = |algorithm: Algorithm, indicator: Indicator| -> Vec<f64> {
             run_records
@@ -435,64 +724,50 @@ pub fn compute(args: &Args, progress: &ProgressBar) -> Result<Report> {
                 .filter_map(|r| indicator.of(&r.indicators))
                 .collect()
         };
-        for &algorithm in &args.algorithms {
-            let feasible_runs = run_records
+        let feasible = |algorithm: Algorithm| {
+            run_records
                 .iter()
                 .filter(|r| r.problem == p.name && r.algorithm == algorithm && r.feasible)
-                .count();
-            for indicator in Indicator::ALL {
-                let sample = values(algorithm, indicator);
-                summaries.push(SummaryRecord {
-                    problem: p.name.clone(),
-                    algorithm,
-                    indicator,
-                    feasible_runs,
-                    summary: summarize(&sample).ok(),
-                });
-            }
-        }
-        for (i, &first) in args.algorithms.iter().enumerate() {
-            for &second in &args.algorithms[i + 1..] {
-                for indicator in Indicator::ALL {
-                    let (a, b) = (values(first, indicator), values(second, indicator));
-                    let Ok(test) = rank_sum_test(&a, &b, RankSumMethod::Auto) else {
-                        continue;
-                    };
-                    let (Ok(ma), Ok(mb)) = (
-                        skyfront_moo::stats::median(&a),
-                        skyfront_moo::stats::median(&b),
-                    ) else {
-                        continue;
-                    };
-                    let first_better = if indicator.larger_is_better() {
-                        ma > mb
-                    } else {
-                        ma < mb
-                    };
-                    let better = if ma == mb {
-                        None
-                    } else if first_better {
-                        Some(first)
-                    } else {
-                        Some(second)
-                    };
-                    tests.push(TestRecord {
-                        problem: p.name.clone(),
-                        indicator,
-                        first,
-                        second,
-                        u: test.u,
-                        p_value: test.p_value,
-                        better,
-                    });
-                }
-            }
+                .count()
+        };
+        let (s, t) =
+            summarize_and_test(&p.name, &args.algorithms, &Indicator::ALL, &values, &feasible);
+        summaries.extend(s);
+        tests.extend(t);
+        if both {
+            let records = equal_size_records(args, p, &run_records)?;
+            let pair = [Algorithm::BbCmopso, Algorithm::Nsga2];
+            let values = |algorithm: Algorithm, indicator: Indicator| -> Vec<f64> {
+                records
+                    .iter()
+                    .filter_map(|r| {
+                        indicator.of(match algorithm {
+                            Algorithm::BbCmopso => &r.bb_cmopso,
+                            Algorithm::Nsga2 => &r.nsga2,
+                        })
+                    })
+                    .collect()
+            };
+            let count = records.len();
+            let (s, t) = summarize_and_test(
+                &p.name,
+                &pair,
+                &Indicator::EQUAL_SIZE,
+                &values,
+                &|_| count,
+            );
+            equal_size_summaries.extend(s);
+            equal_size_tests.extend(t);
+            equal_size.extend(records);
         }
     }
+    let set_size_summaries = summarize_set_sizes(args, &set_sizes, &set_size_records);
     Ok(Report {
         evaluations: args.evaluations,
         runs: args.runs,
         population: args.population,
+        reserve: args.reserve,
+        initial_swarm: args.initial_swarm,
         seed: args.seed,
         reference_points: args.reference_points,
         angle_space: args.angle_space,
@@ -501,7 +776,62 @@ pub fn compute(args: &Args, progress: &ProgressBar) -> Result<Report> {
         run_records,
         summaries,
         tests,
+        equal_size,
+        equal_size_summaries,
+        equal_size_tests,
+        set_size_records,
+        set_size_summaries,
     })
+}
+
+/// The set sizes of section (c), in the order given, without `none`.
+fn set_sizes(args: &Args) -> Vec<usize> {
+    args.set_sizes
+        .iter()
+        .filter_map(|s| match s {
+            SetSize::Size(k) => Some(*k),
+            SetSize::None => None,
+        })
+        .collect()
+}
+
+fn summarize_set_sizes(
+    args: &Args,
+    set_sizes: &[usize],
+    records: &[SetSizeRecord],
+) -> Vec<SetSizeSummary> {
+    let mut out = Vec::new();
+    for problem in &args.problems {
+        for &set_size in set_sizes {
+            for &algorithm in &args.algorithms {
+                let runs: Vec<&SetSizeRecord> = records
+                    .iter()
+                    .filter(|r| {
+                        &r.problem == problem && r.algorithm == algorithm && r.set_size == set_size
+                    })
+                    .collect();
+                let sample = |f: fn(&SetSizeRecord) -> Option<f64>| -> Vec<f64> {
+                    runs.iter().filter_map(|r| f(r)).collect()
+                };
+                let sizes: Vec<f64> = runs
+                    .iter()
+                    .filter(|r| r.gd.is_some())
+                    .map(|r| r.front_size as f64)
+                    .collect();
+                out.push(SetSizeSummary {
+                    problem: problem.clone(),
+                    algorithm,
+                    set_size,
+                    feasible_runs: sizes.len(),
+                    front_size: skyfront_moo::stats::mean(&sizes).ok(),
+                    gd: summarize(&sample(|r| r.gd)).ok(),
+                    rms_distance: skyfront_moo::stats::mean(&sample(|r| r.rms_distance)).ok(),
+                    igd: skyfront_moo::stats::mean(&sample(|r| r.igd)).ok(),
+                });
+            }
+        }
+    }
+    out
 }
 
 fn format_value(v: Option<f64>) -> String {
@@ -515,92 +845,265 @@ fn format_value(v: Option<f64>) -> String {
 /// Reads one statistic of a summary (the flag says whether larger values are better).
 type Statistic = fn(&Summary, bool) -> Option<f64>;
 
-/// The Markdown report: per problem, a Table-1-like block and the rank-sum tests.
+/// The paper's Table 1 (GD only: its SP rows are a copy of its GD rows, PAPER-NOTES), for the
+/// problem the paper ran (`bnh-paper` is BNH in the paper's box) as (best, worst, mean).
+fn paper_gd(problem: &str, algorithm: Algorithm) -> Option<[f64; 3]> {
+    match (problem, algorithm) {
+        ("bnh-paper", Algorithm::BbCmopso) => Some([0.00028, 0.01038, 0.00384]),
+        ("bnh-paper", Algorithm::Nsga2) => Some([0.00739, 0.29284, 0.08374]),
+        ("osy", Algorithm::BbCmopso) => Some([0.02608, 0.06839, 0.03857]),
+        ("osy", Algorithm::Nsga2) => Some([0.03845, 0.81384, 0.28462]),
+        _ => None,
+    }
+}
+
+/// A statistics table (best, worst, mean, median, std dev per indicator, one column per
+/// algorithm) and its rank-sum tests.
+fn statistics_table(
+    out: &mut String,
+    problem: &str,
+    algorithms: &[Algorithm],
+    indicators: &[Indicator],
+    summaries: &[SummaryRecord],
+    tests: &[TestRecord],
+    runs_label: &str,
+) {
+    let mut header = String::from("| indicator | statistic |");
+    let mut rule = String::from("|---|---|");
+    for a in algorithms {
+        let _ = write!(header, " {} |", a.name());
+        rule.push_str("---:|");
+    }
+    let _ = writeln!(out, "{header}\n{rule}");
+    let find = |algorithm: Algorithm, indicator: Indicator| {
+        summaries.iter().find(|s| {
+            s.problem == problem && s.algorithm == algorithm && s.indicator == indicator
+        })
+    };
+    let mut row = format!("| runs | {runs_label} |");
+    for &a in algorithms {
+        let n = find(a, indicators[0]).map_or(0, |s| s.feasible_runs);
+        let _ = write!(row, " {n} |");
+    }
+    let _ = writeln!(out, "{row}");
+    for &indicator in indicators {
+        let (best, worst) = if indicator.larger_is_better() {
+            ("best (max)", "worst (min)")
+        } else {
+            ("best", "worst")
+        };
+        let statistics: [(&str, Statistic); 5] = [
+            (best, |s, larger| {
+                Some(if larger { s.maximum } else { s.minimum })
+            }),
+            (worst, |s, larger| {
+                Some(if larger { s.minimum } else { s.maximum })
+            }),
+            ("mean", |s, _| Some(s.mean)),
+            ("median", |s, _| Some(s.median)),
+            ("std dev", |s, _| s.standard_deviation),
+        ];
+        for (label, statistic) in statistics {
+            let mut row = format!("| {} | {label} |", indicator.label());
+            for &a in algorithms {
+                let value = find(a, indicator)
+                    .and_then(|s| s.summary.as_ref())
+                    .and_then(|s| statistic(s, indicator.larger_is_better()));
+                let _ = write!(row, " {} |", format_value(value));
+            }
+            let _ = writeln!(out, "{row}");
+        }
+    }
+    let tests: Vec<&TestRecord> = tests.iter().filter(|t| t.problem == problem).collect();
+    if !tests.is_empty() {
+        let _ = writeln!(
+            out,
+            "\nWilcoxon rank-sum test (two-sided):\n\n| indicator | pair | U | p | better median |\n|---|---|---:|---:|---|"
+        );
+        for t in tests {
+            let verdict = match t.better {
+                Some(a) if t.p_value < 0.05 => format!("{} (p < 0.05)", a.name()),
+                Some(a) => format!("{} (not significant)", a.name()),
+                None => "tie".to_owned(),
+            };
+            let _ = writeln!(
+                out,
+                "| {} | {} vs {} | {} | {} | {verdict} |",
+                t.indicator.label(),
+                t.first.name(),
+                t.second.name(),
+                t.u,
+                format_value(Some(t.p_value)),
+            );
+        }
+    }
+}
+
+/// Section (a)'s compact table: GD and SP best / worst / mean beside the paper's figures.
+fn table1(out: &mut String, report: &Report, problem: &str) {
+    let mut header = String::from("| indicator | statistic |");
+    let mut rule = String::from("|---|---|");
+    for a in &report.algorithms {
+        let _ = write!(header, " {} | paper |", a.name());
+        rule.push_str("---:|---:|");
+    }
+    let _ = writeln!(out, "{header}\n{rule}");
+    for indicator in [Indicator::Gd, Indicator::Sp] {
+        for (index, label) in ["best", "worst", "mean"].into_iter().enumerate() {
+            let mut row = format!("| {} | {label} |", indicator.label());
+            for &a in &report.algorithms {
+                let ours = report
+                    .summaries
+                    .iter()
+                    .find(|s| s.problem == problem && s.algorithm == a && s.indicator == indicator)
+                    .and_then(|s| s.summary.as_ref())
+                    .map(|s| [s.minimum, s.maximum, s.mean][index]);
+                let paper = match (indicator, paper_gd(problem, a)) {
+                    (Indicator::Gd, Some(figures)) => format_value(Some(figures[index])),
+                    (_, Some(_)) => "lost".to_owned(),
+                    _ => "-".to_owned(),
+                };
+                let _ = write!(row, " {} | {paper} |", format_value(ours));
+            }
+            let _ = writeln!(out, "{row}");
+        }
+    }
+    let _ = writeln!(
+        out,
+        "\n(The paper's SP rows repeat its GD rows digit for digit, so its SP figures are lost; \
+         `bnh-paper` is the paper's BNH box.)"
+    );
+}
+
+/// Section (c)'s table.
+fn set_size_table(out: &mut String, report: &Report, problem: &str) {
+    let mut header = String::from("| k |");
+    let mut rule = String::from("|---:|");
+    for a in &report.algorithms {
+        let _ = write!(
+            header,
+            " {0} GD mean | {0} GD median | {0} RMS distance | {0} IGD mean | {0} front size |",
+            a.name()
+        );
+        rule.push_str("---:|---:|---:|---:|---:|");
+    }
+    let _ = writeln!(out, "{header}\n{rule}");
+    let mut sizes: Vec<usize> = report
+        .set_size_summaries
+        .iter()
+        .filter(|s| s.problem == problem)
+        .map(|s| s.set_size)
+        .collect();
+    sizes.dedup();
+    for k in sizes {
+        let mut row = format!("| {k} |");
+        for &a in &report.algorithms {
+            let summary = report
+                .set_size_summaries
+                .iter()
+                .find(|s| s.problem == problem && s.algorithm == a && s.set_size == k);
+            let gd = summary.and_then(|s| s.gd.as_ref());
+            let _ = write!(
+                row,
+                " {} | {} | {} | {} | {} |",
+                format_value(gd.map(|g| g.mean)),
+                format_value(gd.map(|g| g.median)),
+                format_value(summary.and_then(|s| s.rms_distance)),
+                format_value(summary.and_then(|s| s.igd)),
+                summary
+                    .and_then(|s| s.front_size)
+                    .map_or("-".to_owned(), |n| format!("{n:.1}")),
+            );
+        }
+        let _ = writeln!(out, "{row}");
+    }
+}
+
+/// The Markdown report: per problem, (a) Table 1 as the paper ran it, (b) the equal-size
+/// comparison, (c) GD against the set size k.
 pub fn markdown(report: &Report) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "# BB-CMOPSO against NSGA-II: {} evaluations, {} runs, population {}, seeds {}..={}\n",
+        "# BB-CMOPSO against NSGA-II: {} evaluations, {} runs, seeds {}..={}\n",
         report.evaluations,
         report.runs,
-        report.population,
         report.seed,
         report.seed.wrapping_add(report.runs as u64 - 1)
     );
+    let _ = writeln!(
+        out,
+        "BB-CMOPSO: swarm {}, reserve sets of {}, {} initial swarm, {} angles; NSGA-II: \
+         population {}.\n",
+        report.population,
+        report.reserve,
+        match report.initial_swarm {
+            InitialArg::Uniform => "uniform",
+            InitialArg::Feasible => "feasible (rejection-sampled)",
+        },
+        match report.angle_space {
+            AngleArg::Raw => "raw",
+            AngleArg::Normalised => "normalised",
+        },
+        report.population,
+    );
     for problem in &report.problems {
         let _ = writeln!(out, "## {problem}\n");
-        let mut header = String::from("| indicator | statistic |");
-        let mut rule = String::from("|---|---|");
-        for a in &report.algorithms {
-            let _ = write!(header, " {} |", a.name());
-            rule.push_str("---:|");
-        }
-        let _ = writeln!(out, "{header}\n{rule}");
-        let find = |algorithm: Algorithm, indicator: Indicator| {
-            report.summaries.iter().find(|s| {
-                &s.problem == problem && s.algorithm == algorithm && s.indicator == indicator
-            })
-        };
-        let mut row = String::from("| runs | feasible |");
-        for &a in &report.algorithms {
-            let n = find(a, Indicator::Gd).map_or(0, |s| s.feasible_runs);
-            let _ = write!(row, " {n}/{} |", report.runs);
-        }
-        let _ = writeln!(out, "{row}");
-        for indicator in Indicator::ALL {
-            let (best, worst) = if indicator.larger_is_better() {
-                ("best (max)", "worst (min)")
-            } else {
-                ("best", "worst")
-            };
-            let statistics: [(&str, Statistic); 5] = [
-                (best, |s, larger| {
-                    Some(if larger { s.maximum } else { s.minimum })
-                }),
-                (worst, |s, larger| {
-                    Some(if larger { s.minimum } else { s.maximum })
-                }),
-                ("mean", |s, _| Some(s.mean)),
-                ("median", |s, _| Some(s.median)),
-                ("std dev", |s, _| s.standard_deviation),
-            ];
-            for (label, statistic) in statistics {
-                let mut row = format!("| {} | {label} |", indicator.label());
-                for &a in &report.algorithms {
-                    let value = find(a, indicator)
-                        .and_then(|s| s.summary.as_ref())
-                        .and_then(|s| statistic(s, indicator.larger_is_better()));
-                    let _ = write!(row, " {} |", format_value(value));
-                }
-                let _ = writeln!(out, "{row}");
-            }
-        }
-        let tests: Vec<&TestRecord> = report
-            .tests
-            .iter()
-            .filter(|t| &t.problem == problem)
-            .collect();
-        if !tests.is_empty() {
+        let _ = writeln!(
+            out,
+            "### (a) Table 1 as the paper ran it\n\nEach algorithm's own final feasible \
+             non-dominated set (BB-CMOPSO: up to {} points; NSGA-II: up to {}).\n",
+            report.reserve, report.population
+        );
+        table1(&mut out, report, problem);
+        let _ = writeln!(out, "\nAll indicators of these runs:\n");
+        statistics_table(
+            &mut out,
+            problem,
+            &report.algorithms,
+            &Indicator::ALL,
+            &report.summaries,
+            &report.tests,
+            &format!("feasible of {}", report.runs),
+        );
+        if report.equal_size.iter().any(|r| &r.problem == problem) {
+            let sizes: Vec<usize> = report
+                .equal_size
+                .iter()
+                .filter(|r| &r.problem == problem)
+                .map(|r| r.size)
+                .collect();
+            let (low, high) = (
+                sizes.iter().copied().min().unwrap_or(0),
+                sizes.iter().copied().max().unwrap_or(0),
+            );
             let _ = writeln!(
                 out,
-                "\nWilcoxon rank-sum test (two-sided):\n\n| indicator | pair | U | p | better median |\n|---|---|---:|---:|---|"
+                "\n### (b) Equal size\n\nPer seed, both final sets cut to the same size, \
+                 min({}, |BB-CMOPSO|, |NSGA-II|) (here {low} to {high} points), by the same \
+                 iterative crowding truncation.\n",
+                report.population
             );
-            for t in tests {
-                let verdict = match t.better {
-                    Some(a) if t.p_value < 0.05 => format!("{} (p < 0.05)", a.name()),
-                    Some(a) => format!("{} (not significant)", a.name()),
-                    None => "tie".to_owned(),
-                };
-                let _ = writeln!(
-                    out,
-                    "| {} | {} vs {} | {} | {} | {verdict} |",
-                    t.indicator.label(),
-                    t.first.name(),
-                    t.second.name(),
-                    t.u,
-                    format_value(Some(t.p_value)),
-                );
-            }
+            statistics_table(
+                &mut out,
+                problem,
+                &[Algorithm::BbCmopso, Algorithm::Nsga2],
+                &Indicator::EQUAL_SIZE,
+                &report.equal_size_summaries,
+                &report.equal_size_tests,
+                "seeds compared",
+            );
+        }
+        if report.set_size_summaries.iter().any(|s| &s.problem == problem) {
+            let _ = writeln!(
+                out,
+                "\n### (c) GD against the set size k\n\nBB-CMOPSO with both reserve sets of \
+                 k (swarm {}), NSGA-II with a population of k; RMS distance = GD sqrt(front \
+                 size), the root-mean-square distance to the true front (GD of Definition 18 \
+                 is RMS / sqrt(k)).\n",
+                report.population
+            );
+            set_size_table(&mut out, report, problem);
         }
         let _ = writeln!(out);
     }
@@ -773,6 +1276,108 @@ fn plot(report: &Report, problem: &str, reference: &[Vec<f64>], path: &Path) -> 
     draw().map_err(|e| anyhow::anyhow!("cannot draw {}: {e}", path.display()))
 }
 
+/// Section (c)'s picture: mean GD against k on log-log axes, one line per algorithm, with a
+/// `1 / sqrt(k)` line through BB-CMOPSO's first point (GD of sets of equal quality).
+fn plot_set_sizes(report: &Report, problem: &str, path: &Path) -> Result<()> {
+    use plotters::prelude::*;
+    let series: Vec<(Algorithm, Vec<(f64, f64)>)> = report
+        .algorithms
+        .iter()
+        .map(|&a| {
+            let points = report
+                .set_size_summaries
+                .iter()
+                .filter(|s| s.problem == problem && s.algorithm == a)
+                .filter_map(|s| s.gd.as_ref().map(|g| (s.set_size as f64, g.mean)))
+                .filter(|&(_, gd)| gd > 0.0)
+                .collect();
+            (a, points)
+        })
+        .collect();
+    let reference: Vec<(f64, f64)> = series
+        .first()
+        .and_then(|(_, points)| points.first().copied())
+        .map(|(k0, gd0)| {
+            series[0]
+                .1
+                .iter()
+                .map(|&(k, _)| (k, gd0 * (k0 / k).sqrt()))
+                .collect()
+        })
+        .unwrap_or_default();
+    let all: Vec<(f64, f64)> = series
+        .iter()
+        .flat_map(|(_, p)| p.iter().copied())
+        .chain(reference.iter().copied())
+        .collect();
+    if all.is_empty() {
+        return Ok(());
+    }
+    let (k_low, k_high) = all.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
+        (lo.min(p.0), hi.max(p.0))
+    });
+    let (g_low, g_high) = all.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
+        (lo.min(p.1), hi.max(p.1))
+    });
+    let draw = || -> std::result::Result<(), Box<dyn std::error::Error>> {
+        let root = SVGBackend::new(path, (800, 600)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!(
+                    "{problem}: mean GD (Definition 18) against the set size k ({} runs)",
+                    report.runs
+                ),
+                ("sans-serif", 20),
+            )
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(
+                ((k_low * 0.8)..(k_high * 1.25)).log_scale(),
+                ((g_low * 0.7)..(g_high * 1.4)).log_scale(),
+            )?;
+        chart
+            .configure_mesh()
+            .x_desc("k (reserve capacity / population)")
+            .y_desc("mean GD")
+            .y_label_formatter(&|v| format!("{v:.1e}"))
+            .draw()?;
+        let styles = [RGBColor(31, 119, 180), RGBColor(214, 39, 40)];
+        for (index, (algorithm, points)) in series.iter().enumerate() {
+            let color = styles[index % styles.len()];
+            chart
+                .draw_series(LineSeries::new(points.iter().copied(), color.stroke_width(2)))?
+                .label(algorithm.name())
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2)));
+            chart.draw_series(
+                points
+                    .iter()
+                    .map(|&p| Circle::new(p, 4, color.filled())),
+            )?;
+        }
+        let grey = RGBColor(120, 120, 120);
+        chart
+            .draw_series(DashedLineSeries::new(
+                reference.iter().copied(),
+                6,
+                4,
+                grey.stroke_width(1),
+            ))?
+            .label("1 / sqrt(k) through the first point")
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], grey.stroke_width(1)));
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()?;
+        root.present()?;
+        Ok(())
+    };
+    draw().map_err(|e| anyhow::anyhow!("cannot draw {}: {e}", path.display()))
+}
+
 fn write_outputs(report: &Report, dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create output directory {}", dir.display()))?;
@@ -790,6 +1395,9 @@ fn write_outputs(report: &Report, dir: &Path) -> Result<()> {
                 &reference,
                 &dir.join(format!("{problem}.svg")),
             )?;
+        }
+        if report.set_size_summaries.iter().any(|s| &s.problem == problem) {
+            plot_set_sizes(report, problem, &dir.join(format!("{problem}-gd-vs-k.svg")))?;
         }
     }
     Ok(())
@@ -819,7 +1427,7 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(dir) = &args.out {
         write_outputs(&report, dir)?;
         eprintln!(
-            "wrote runs.csv, results.json and SVG plots to {}",
+            "wrote runs.csv, results.json and SVG plots (fronts, GD against k) to {}",
             dir.display()
         );
     }

@@ -8,6 +8,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
+use skyfront_moo::bbcmopso::{BbCmopso, BbCmopsoParams};
 use skyfront_moo::{
     Evaluation, Nsga2, Nsga2Params, Optimizer, Population, Problem, RunStatus, Termination,
     problems,
@@ -24,8 +25,8 @@ type BoxedOptimizer = Box<dyn Optimizer<dyn Problem, CliRng>>;
 pub enum AlgorithmName {
     /// NSGA-II (Deb et al. 2002) with pymoo's operator defaults.
     Nsga2,
-    /// BB-CMOPSO (Section 5 of the paper) with its default parameters; `--population` is the
-    /// swarm size and both reserve capacities.
+    /// BB-CMOPSO (Section 5 of the paper) with the paper's Table 1 parameters; `--population`
+    /// is the swarm size, `--reserve` both reserve capacities.
     #[value(name = "bb-cmopso")]
     BbCmopso,
     // New algorithms: add a variant here (e.g. `#[value(name = "bb-cmopso")] BbCmopso`) and a
@@ -51,9 +52,13 @@ pub struct Args {
     /// Optimiser.
     #[arg(long, value_enum, default_value_t = AlgorithmName::Nsga2)]
     pub algorithm: AlgorithmName,
-    /// Population size.
+    /// Population size (BB-CMOPSO: the swarm size).
     #[arg(long, default_value_t = 100)]
     pub population: usize,
+    /// BB-CMOPSO only: capacity of both reserve sets (the paper's potential `M_a`)
+    /// [default: 500].
+    #[arg(long)]
+    pub reserve: Option<usize>,
     /// Number of generations, the initial population being the first [default: 250].
     #[arg(long, conflicts_with = "evaluations")]
     pub generations: Option<usize>,
@@ -77,21 +82,23 @@ fn build_optimizer(args: &Args) -> anyhow::Result<BoxedOptimizer> {
         EvaluationMode::Serial => Evaluation::Serial,
         EvaluationMode::Parallel => Evaluation::Parallel,
     };
+    if args.reserve.is_some() && args.algorithm != AlgorithmName::BbCmopso {
+        anyhow::bail!("--reserve applies to bb-cmopso only (NSGA-II has no reserve sets)");
+    }
+    let reserve = args.reserve.unwrap_or(BbCmopsoParams::paper_table1().feasible_capacity);
     Ok(match args.algorithm {
         AlgorithmName::Nsga2 => Box::new(Nsga2::new(Nsga2Params {
             population_size: args.population,
             evaluation,
             ..Nsga2Params::default()
         })?),
-        AlgorithmName::BbCmopso => Box::new(skyfront_moo::bbcmopso::BbCmopso::new(
-            skyfront_moo::bbcmopso::BbCmopsoParams {
-                swarm_size: args.population,
-                feasible_capacity: args.population,
-                infeasible_capacity: args.population,
-                evaluation,
-                ..skyfront_moo::bbcmopso::BbCmopsoParams::default()
-            },
-        )?),
+        AlgorithmName::BbCmopso => Box::new(BbCmopso::new(BbCmopsoParams {
+            swarm_size: args.population,
+            feasible_capacity: reserve,
+            infeasible_capacity: reserve,
+            evaluation,
+            ..BbCmopsoParams::paper_table1()
+        })?),
     })
 }
 

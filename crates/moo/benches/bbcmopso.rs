@@ -1,5 +1,7 @@
 //! One BB-CMOPSO run and one NSGA-II run on BNH (the usual box and the paper's), population
-//! 100, 25,000 evaluations, seeded. Target: BB-CMOPSO within 3 times NSGA-II's time.
+//! 100, 25,000 evaluations, seeded: BB-CMOPSO with reserve sets of 100 (`Default`) and of 500
+//! (the paper's Table 1, `BbCmopsoParams::paper_table1`). Targets: BB-CMOPSO within 3 times
+//! NSGA-II's time with reserves of 100, within 4 times with reserves of 500.
 //!
 //! `cargo bench -p skyfront-moo --bench bbcmopso -- --warm-up-time 1 --measurement-time 3`
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
@@ -19,6 +21,13 @@ fn runs(c: &mut Criterion) {
         group.bench_function("bb-cmopso", |b| {
             b.iter(|| {
                 let mut optimizer = BbCmopso::new(BbCmopsoParams::default()).unwrap();
+                let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+                run(&mut optimizer, problem.as_ref(), &mut rng, &termination).unwrap()
+            });
+        });
+        group.bench_function("bb-cmopso-reserve-500", |b| {
+            b.iter(|| {
+                let mut optimizer = BbCmopso::new(BbCmopsoParams::paper_table1()).unwrap();
                 let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
                 run(&mut optimizer, problem.as_ref(), &mut rng, &termination).unwrap()
             });

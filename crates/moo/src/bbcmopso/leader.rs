@@ -225,17 +225,69 @@ impl AngleCandidates {
             return None;
         }
         // The same scan for every m; the common sizes get their own copy with m a constant, so
-        // the dot product unrolls (this scan is about half of a BB-CMOPSO iteration on BNH).
-        // The arithmetic is the same in every copy, so the choice is bit for bit the same.
-        match m {
-            2 => self.closest_scan(particle, 2, rng),
-            3 => self.closest_scan(particle, 3, rng),
-            6 => self.closest_scan(particle, 6, rng),
+        // the dot product unrolls (this scan is about half of a BB-CMOPSO iteration on BNH,
+        // more with reserve sets of 500). The arithmetic is the same in every copy, so the
+        // choice is bit for bit the same.
+        match (m, particle.len() >= m) {
+            (2, true) => self.closest_fixed::<2, R>(particle, rng),
+            (3, true) => self.closest_fixed::<3, R>(particle, rng),
+            (6, true) => self.closest_fixed::<6, R>(particle, rng),
             _ => self.closest_scan(particle, m, rng),
         }
     }
 
-    #[inline(always)]
+    /// [`Self::closest`] for `M` objectives known at compile time: the cosines of a block of
+    /// members are computed first (a loop without branches, which the compiler unrolls and
+    /// vectorises), then the block is scanned for the running maximum. The arithmetic (dot
+    /// product summed in objective order, then `* |a|^-1 * |b|^-1`, clamped) and the order of
+    /// the comparisons and random draws are those of [`Self::closest_scan`], so the choice is
+    /// bit for bit the same.
+    fn closest_fixed<const M: usize, R: Rng + ?Sized>(
+        &self,
+        particle: &[f64],
+        rng: &mut R,
+    ) -> Option<usize> {
+        const BLOCK: usize = 64;
+        let particle_inverse_norm = inverse_norm(particle);
+        let mut point = [0.0; M];
+        point.copy_from_slice(&particle[..M]);
+        let mut best: Option<usize> = None;
+        let mut best_cosine = f64::NEG_INFINITY;
+        let mut ties = 0u32;
+        let mut cosines = [0.0; BLOCK];
+        for (block, (members, inverse_norms)) in self
+            .mapped
+            .chunks(BLOCK * M)
+            .zip(self.inverse_norms.chunks(BLOCK))
+            .enumerate()
+        {
+            for ((cosine, member), &member_inverse_norm) in cosines
+                .iter_mut()
+                .zip(members.chunks_exact(M))
+                .zip(inverse_norms)
+            {
+                let mut dot = -0.0;
+                for k in 0..M {
+                    dot += point[k] * member[k];
+                }
+                *cosine = (dot * particle_inverse_norm * member_inverse_norm).clamp(-1.0, 1.0);
+            }
+            for (offset, &cosine) in cosines[..inverse_norms.len()].iter().enumerate() {
+                if cosine > best_cosine {
+                    best_cosine = cosine;
+                    best = Some(block * BLOCK + offset);
+                    ties = 1;
+                } else if cosine == best_cosine {
+                    ties += 1;
+                    if rng.random_range(0..ties) == 0 {
+                        best = Some(block * BLOCK + offset);
+                    }
+                }
+            }
+        }
+        best
+    }
+
     fn closest_scan<R: Rng + ?Sized>(
         &self,
         particle: &[f64],
@@ -444,6 +496,31 @@ mod tests {
 
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(128))]
+        /// The blocked scan for a fixed m makes the same choice and the same random draws as
+        /// the generic scan, ties included (small integer coordinates make many exact ties;
+        /// more than 64 members cross a block boundary).
+        #[test]
+        fn fixed_size_scan_is_the_generic_scan(
+            m in proptest::sample::select(vec![2usize, 3, 6]),
+            particle in proptest::collection::vec(-2i32..3, 6),
+            members in proptest::collection::vec(proptest::collection::vec(-2i32..3, 6), 1..150),
+            seed in 0u64..1000,
+        ) {
+            let particle: Vec<f64> = particle[..m].iter().map(|&v| f64::from(v)).collect();
+            let flat: Vec<f64> = members
+                .iter()
+                .flat_map(|member| member[..m].iter().map(|&v| f64::from(v)))
+                .collect();
+            let mut candidates = AngleCandidates::default();
+            candidates.prepare(&AngleFrame::identity(m), &flat, m);
+            let mut fast_rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+            let mut slow_rng = fast_rng.clone();
+            let fast = candidates.closest(&particle, &mut fast_rng);
+            let slow = candidates.closest_scan(&particle, m, &mut slow_rng);
+            proptest::prop_assert_eq!(fast, slow);
+            proptest::prop_assert_eq!(fast_rng, slow_rng);
+        }
+
         #[test]
         fn closest_member_has_the_smallest_acos_angle(
             particle in proptest::collection::vec(-5.0f64..5.0, 3),

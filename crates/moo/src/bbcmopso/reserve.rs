@@ -9,11 +9,11 @@
 //! and retains the `N_a` most sparsely distributed"); ties go to the member that came first
 //! (older members before new candidates), so the result is deterministic.
 
-use crate::crowding::crowding_distance_unchecked;
+use crate::crowding::{CrowdingScratch, crowding_distance_keyed};
 use crate::dominance::pareto_dominates;
 use crate::error::Result;
 use crate::population::Population;
-use crate::sorting::NonDominatedSorting;
+use crate::sorting::{NonDominatedSorting, total_order_key};
 
 use super::params::DuplicateObjectives;
 
@@ -24,7 +24,9 @@ pub struct ReserveScratch {
     sorting: NonDominatedSorting,
     indices: Vec<usize>,
     distances: Vec<f64>,
-    order: Vec<usize>,
+    crowding: CrowdingScratch,
+    keyed: Vec<(u64, usize)>,
+    keep: Vec<bool>,
 }
 
 impl Default for ReserveScratch {
@@ -34,7 +36,9 @@ impl Default for ReserveScratch {
             sorting: NonDominatedSorting::new(),
             indices: Vec::new(),
             distances: Vec::new(),
-            order: Vec::new(),
+            crowding: CrowdingScratch::default(),
+            keyed: Vec::new(),
+            keep: Vec::new(),
         }
     }
 }
@@ -46,30 +50,56 @@ fn is_copy(pa: &Population, a: usize, pb: &Population, b: usize) -> bool {
     pa.objectives(a) == pb.objectives(b) && pa.constraints(a) == pb.constraints(b)
 }
 
+/// A 64-bit hash of a row's objective and constraint values, equal for copies (`-0.0` is read
+/// as `0.0`, so values equal under `==` hash alike).
+fn row_hash(set: &Population, i: usize) -> u64 {
+    set.objectives(i)
+        .iter()
+        .chain(set.constraints(i))
+        .fold(0x243F_6A88_85A3_08D3, |h: u64, &v| {
+            (h ^ (v + 0.0).to_bits())
+                .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                .rotate_left(29)
+        })
+}
+
 /// Removes from `indices` (rows of `set`, in increasing order) every row that copies an
-/// earlier one. Sorting the rows lexicographically by (objectives, constraints, index) puts
-/// copies next to each other with the earliest first: `O(k log k)`.
-fn discard_copies(set: &Population, indices: &mut Vec<usize>, order: &mut Vec<usize>) {
-    let lexicographic = |a: &[f64], b: &[f64]| {
-        a.iter()
-            .zip(b)
-            .map(|(x, y)| x.total_cmp(y))
-            .find(|o| o.is_ne())
-            .unwrap_or(std::cmp::Ordering::Equal)
-    };
-    order.clear();
-    order.extend(0..indices.len());
-    order.sort_unstable_by(|&a, &b| {
-        let (ra, rb) = (indices[a], indices[b]);
-        lexicographic(set.objectives(ra), set.objectives(rb))
-            .then_with(|| lexicographic(set.constraints(ra), set.constraints(rb)))
-            .then(a.cmp(&b))
-    });
-    let mut keep = vec![true; indices.len()];
-    for pair in order.windows(2) {
-        if is_copy(set, indices[pair[0]], set, indices[pair[1]]) {
-            keep[pair[1]] = false;
+/// earlier one ([`is_copy`]). Sorting the rows by (hash, position) puts copies next to each
+/// other with the earliest first; within a run of equal hashes each row is compared with the
+/// run's earlier kept rows (a run holds copies of one row unless two different rows share a
+/// 64-bit hash). `O(k log k)` integer sorting, no allocation once the buffers have grown.
+fn discard_copies(
+    set: &Population,
+    indices: &mut Vec<usize>,
+    keyed: &mut Vec<(u64, usize)>,
+    keep: &mut Vec<bool>,
+) {
+    keyed.clear();
+    keyed.extend(
+        indices
+            .iter()
+            .enumerate()
+            .map(|(position, &i)| (row_hash(set, i), position)),
+    );
+    keyed.sort_unstable();
+    keep.clear();
+    keep.resize(indices.len(), true);
+    let mut start = 0;
+    while start < keyed.len() {
+        let mut end = start + 1;
+        while end < keyed.len() && keyed[end].0 == keyed[start].0 {
+            end += 1;
         }
+        for a in start + 1..end {
+            let later = keyed[a].1;
+            if keyed[start..a]
+                .iter()
+                .any(|&(_, earlier)| keep[earlier] && is_copy(set, indices[later], set, indices[earlier]))
+            {
+                keep[later] = false;
+            }
+        }
+        start = end;
     }
     let mut slot = 0;
     indices.retain(|_| {
@@ -85,22 +115,29 @@ fn truncate_by_crowding(
     indices: &mut Vec<usize>,
     capacity: usize,
     distances: &mut Vec<f64>,
-    order: &mut Vec<usize>,
+    crowding: &mut CrowdingScratch,
 ) {
     if indices.len() <= capacity {
         return;
     }
     distances.clear();
     distances.resize(indices.len(), 0.0);
-    crowding_distance_unchecked(
+    crowding_distance_keyed(
         set.all_objectives(),
         set.num_objectives(),
         indices,
         distances,
-        order,
+        crowding,
     );
-    let mut ranking: Vec<usize> = (0..indices.len()).collect();
-    ranking.sort_by(|&a, &b| distances[b].total_cmp(&distances[a]).then(a.cmp(&b)));
+    // Largest distance first, ties to the earlier row: the same order as sorting by
+    // (distance descending, position), through integer keys.
+    let mut ranking: Vec<(u64, usize)> = distances
+        .iter()
+        .enumerate()
+        .map(|(j, d)| (!total_order_key(*d), j))
+        .collect();
+    ranking.sort_unstable();
+    let mut ranking: Vec<usize> = ranking.into_iter().map(|(_, j)| j).collect();
     ranking.truncate(capacity);
     ranking.sort_unstable();
     for (slot, &position) in ranking.iter().enumerate() {
@@ -138,14 +175,14 @@ pub fn update_feasible_reserve(
     }
     scratch.indices.sort_unstable();
     if duplicates == DuplicateObjectives::Discard {
-        discard_copies(merged, &mut scratch.indices, &mut scratch.order);
+        discard_copies(merged, &mut scratch.indices, &mut scratch.keyed, &mut scratch.keep);
     }
     truncate_by_crowding(
         merged,
         &mut scratch.indices,
         capacity,
         &mut scratch.distances,
-        &mut scratch.order,
+        &mut scratch.crowding,
     );
     reserve.assign_rows(merged, &scratch.indices);
     Ok(())
@@ -199,7 +236,8 @@ impl SparseAreaTest {
         let sorted_columns = (0..m)
             .map(|k| {
                 let mut column: Vec<f64> = (0..n).map(|i| feasible.objectives(i)[k]).collect();
-                column.sort_by(f64::total_cmp);
+                // Values equal under `total_cmp` are bitwise equal: no need for stability.
+                column.sort_unstable_by(f64::total_cmp);
                 column
             })
             .collect();
@@ -207,12 +245,12 @@ impl SparseAreaTest {
         scratch.indices.extend(0..n);
         scratch.distances.clear();
         scratch.distances.resize(n, 0.0);
-        crowding_distance_unchecked(
+        crowding_distance_keyed(
             feasible.all_objectives(),
             m,
             &scratch.indices,
             &mut scratch.distances,
-            &mut scratch.order,
+            &mut scratch.crowding,
         );
         let finite: Vec<f64> = scratch
             .distances
@@ -330,14 +368,14 @@ pub fn update_infeasible_reserve(
         judge_infeasible_candidate(merged.objectives(i), feasible, &sparse).is_kept()
     }));
     if duplicates == DuplicateObjectives::Discard {
-        discard_copies(&merged, &mut scratch.indices, &mut scratch.order);
+        discard_copies(&merged, &mut scratch.indices, &mut scratch.keyed, &mut scratch.keep);
     }
     truncate_by_crowding(
         &merged,
         &mut scratch.indices,
         capacity,
         &mut scratch.distances,
-        &mut scratch.order,
+        &mut scratch.crowding,
     );
     reserve.assign_rows(&merged, &scratch.indices);
     scratch.merged = merged;
