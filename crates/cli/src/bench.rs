@@ -119,6 +119,12 @@ pub struct Args {
     /// sampling (every sample an evaluation, at most `--initial-samples`).
     #[arg(long, value_enum, default_value_t = InitialArg::Uniform)]
     pub initial_swarm: InitialArg,
+    /// BB-CMOPSO: the probability of a Gaussian coordinate in Eq. (67) (the paper's 0.5).
+    #[arg(long, default_value_t = 0.5)]
+    pub gaussian_probability: f64,
+    /// BB-CMOPSO: `lambda_1` of rule (b)'s sparse-area test (the default 1).
+    #[arg(long, default_value_t = 1.0)]
+    pub sparse_factor: f64,
     /// Bound on the rejection samples of `--initial-swarm feasible`.
     #[arg(long, default_value_t = 5_000)]
     pub initial_samples: usize,
@@ -329,6 +335,10 @@ pub struct Report {
     pub reserve: usize,
     /// BB-CMOPSO's initial swarm.
     pub initial_swarm: InitialArg,
+    /// BB-CMOPSO's Eq. (67) probability.
+    pub gaussian_probability: f64,
+    /// BB-CMOPSO's `lambda_1`.
+    pub sparse_factor: f64,
     /// Base seed.
     pub seed: u64,
     /// Points of each reference front.
@@ -369,6 +379,13 @@ fn check_args(args: &Args) -> Result<()> {
     }
     if args.reserve == 0 {
         bail!("--reserve must be at least 1, got 0");
+    }
+    // The remaining BB-CMOPSO parameters are checked by `BbCmopsoParams::validate` (named
+    // field in the error); checked here too so that a bad value fails before any run.
+    if args.algorithms.contains(&Algorithm::BbCmopso) {
+        bbcmopso_params(args, args.reserve)
+            .validate()
+            .context("BB-CMOPSO parameters")?;
     }
     if args.initial_swarm == InitialArg::Feasible && args.initial_samples < args.population {
         bail!(
@@ -447,6 +464,8 @@ fn bbcmopso_params(args: &Args, reserve: usize) -> BbCmopsoParams {
             AngleArg::Raw => AngleSpace::Raw,
             AngleArg::Normalised => AngleSpace::Normalised,
         },
+        gaussian_probability: args.gaussian_probability,
+        sparse_factor: args.sparse_factor,
         initial_swarm: match args.initial_swarm {
             InitialArg::Uniform => InitialSwarm::Uniform,
             InitialArg::Feasible => InitialSwarm::Feasible {
@@ -768,6 +787,8 @@ pub fn compute(args: &Args, progress: &ProgressBar) -> Result<Report> {
         population: args.population,
         reserve: args.reserve,
         initial_swarm: args.initial_swarm,
+        gaussian_probability: args.gaussian_probability,
+        sparse_factor: args.sparse_factor,
         seed: args.seed,
         reference_points: args.reference_points,
         angle_space: args.angle_space,
@@ -1033,8 +1054,8 @@ pub fn markdown(report: &Report) -> String {
     );
     let _ = writeln!(
         out,
-        "BB-CMOPSO: swarm {}, reserve sets of {}, {} initial swarm, {} angles; NSGA-II: \
-         population {}.\n",
+        "BB-CMOPSO: swarm {}, reserve sets of {}, {} initial swarm, {} angles, Eq. (67) \
+         probability {}, lambda_1 {}; NSGA-II: population {}.\n",
         report.population,
         report.reserve,
         match report.initial_swarm {
@@ -1045,6 +1066,8 @@ pub fn markdown(report: &Report) -> String {
             AngleArg::Raw => "raw",
             AngleArg::Normalised => "normalised",
         },
+        report.gaussian_probability,
+        report.sparse_factor,
         report.population,
     );
     for problem in &report.problems {

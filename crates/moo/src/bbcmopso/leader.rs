@@ -272,7 +272,16 @@ impl AngleCandidates {
                 }
                 *cosine = (dot * particle_inverse_norm * member_inverse_norm).clamp(-1.0, 1.0);
             }
-            for (offset, &cosine) in cosines[..inverse_norms.len()].iter().enumerate() {
+            let cosines = &cosines[..inverse_norms.len()];
+            // A block whose largest cosine is below the running best changes nothing (no
+            // larger cosine, no tie, so no draw): skip its scan.
+            let block_max = cosines
+                .iter()
+                .fold(f64::NEG_INFINITY, |a, &b| if b > a { b } else { a });
+            if block_max < best_cosine {
+                continue;
+            }
+            for (offset, &cosine) in cosines.iter().enumerate() {
                 if cosine > best_cosine {
                     best_cosine = cosine;
                     best = Some(block * BLOCK + offset);

@@ -27,6 +27,8 @@ pub struct ReserveScratch {
     crowding: CrowdingScratch,
     keyed: Vec<(u64, usize)>,
     keep: Vec<bool>,
+    sorted_front: Vec<[f64; 2]>,
+    keyed_pairs: Vec<(u64, u64, usize)>,
 }
 
 impl Default for ReserveScratch {
@@ -39,6 +41,8 @@ impl Default for ReserveScratch {
             crowding: CrowdingScratch::default(),
             keyed: Vec::new(),
             keep: Vec::new(),
+            sorted_front: Vec::new(),
+            keyed_pairs: Vec::new(),
         }
     }
 }
@@ -166,12 +170,17 @@ pub fn update_feasible_reserve(
     for &i in rows {
         merged.push_from(candidates, i)?;
     }
-    scratch
-        .sorting
-        .sort(merged.all_objectives(), merged.num_objectives())?;
     scratch.indices.clear();
-    if scratch.sorting.num_fronts() > 0 {
-        scratch.indices.extend_from_slice(scratch.sorting.front(0));
+    if merged.num_objectives() == 2 && merged.all_objectives().iter().all(|v| v.is_finite()) {
+        // Only the first front is needed: one sort and a sweep for two objectives.
+        first_front_2d(merged, &mut scratch.indices, &mut scratch.keyed_pairs);
+    } else {
+        scratch
+            .sorting
+            .sort(merged.all_objectives(), merged.num_objectives())?;
+        if scratch.sorting.num_fronts() > 0 {
+            scratch.indices.extend_from_slice(scratch.sorting.front(0));
+        }
     }
     scratch.indices.sort_unstable();
     if duplicates == DuplicateObjectives::Discard {
@@ -316,21 +325,90 @@ pub fn judge_infeasible_candidate(
     feasible: &Population,
     sparse: &SparseAreaTest,
 ) -> InfeasibleVerdict {
+    dominance_verdict(candidate, feasible).unwrap_or_else(|| sparse_verdict(candidate, sparse))
+}
+
+/// The part of [`judge_infeasible_candidate`] that needs only dominance: `Some` verdict when
+/// the candidate dominates a feasible member or is dominated by one, `None` when the sparse
+/// test decides.
+fn dominance_verdict(candidate: &[f64], feasible: &Population) -> Option<InfeasibleVerdict> {
     let mut dominated = false;
     for j in 0..feasible.len() {
         let member = feasible.objectives(j);
         if pareto_dominates(candidate, member) {
             // The feasible set is mutually non-dominated, so no member can dominate a
             // candidate that dominates a member (transitivity).
-            return InfeasibleVerdict::DominatesFeasible;
+            return Some(InfeasibleVerdict::DominatesFeasible);
         }
         if !dominated && pareto_dominates(member, candidate) {
             dominated = true;
         }
     }
-    if dominated {
-        InfeasibleVerdict::Dominated
-    } else if sparse.is_sparse(candidate) {
+    dominated.then_some(InfeasibleVerdict::Dominated)
+}
+
+/// Appends to `front` the rows of the 2-objective population `set` (finite objectives) that
+/// no other row Pareto-dominates (copies included), in no particular order: the rows sorted by
+/// (`f1`, `f2`) in `f64::total_cmp` order and swept once against the last row kept, as
+/// [`NonDominatedSorting`] finds its first front (the same set, tested), without ranking the
+/// other fronts. `O(n log n)`.
+fn first_front_2d(set: &Population, front: &mut Vec<usize>, keyed: &mut Vec<(u64, u64, usize)>) {
+    keyed.clear();
+    keyed.extend((0..set.len()).map(|i| {
+        let f = set.objectives(i);
+        (total_order_key(f[0]), total_order_key(f[1]), i)
+    }));
+    keyed.sort_unstable();
+    // The test of `NonDominatedSorting` for its first front, whose last member ("tail") so far
+    // has the smallest f2 of the front: in this order the tail dominates p exactly when
+    // `tail_2 <= p_2` and `tail != p` (values), so the two agree bit for bit, -0.0 included.
+    let mut tail: Option<(f64, f64)> = None;
+    for &(_, _, i) in keyed.iter() {
+        let f = set.objectives(i);
+        let point = (f[0], f[1]);
+        if !tail.is_some_and(|t| t.1 <= point.1 && t != point) {
+            front.push(i);
+            tail = Some(point);
+        }
+    }
+}
+
+/// The objective vectors of a 2-objective population sorted by `f1`, then `f2`.
+fn sort_front_2d(set: &Population, sorted: &mut Vec<[f64; 2]>) {
+    sorted.clear();
+    sorted.extend((0..set.len()).map(|i| {
+        let f = set.objectives(i);
+        [f[0], f[1]]
+    }));
+    sorted.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+}
+
+/// [`dominance_verdict`] for two objectives, against a mutually non-dominated set sorted by
+/// [`sort_front_2d`] (a feasible reserve set). Along that order `f2` never increases, and
+/// members with equal `f1` have equal `f2`, so: the candidate dominates a member exactly when
+/// it dominates the first member with `f1 >= c1` (the largest `f2` there), and a member
+/// dominates the candidate exactly when the last member with `f1 <= c1` (the smallest `f2`
+/// there) does.
+fn dominance_verdict_2d(candidate: &[f64], sorted: &[[f64; 2]]) -> Option<InfeasibleVerdict> {
+    let (c1, c2) = (candidate[0], candidate[1]);
+    let start = sorted.partition_point(|b| b[0] < c1);
+    if let Some(b) = sorted.get(start)
+        && (b[1] > c2 || (b[1] == c2 && b[0] > c1))
+    {
+        return Some(InfeasibleVerdict::DominatesFeasible);
+    }
+    let end = sorted.partition_point(|b| b[0] <= c1);
+    if let Some(b) = end.checked_sub(1).map(|j| sorted[j])
+        && (b[1] < c2 || (b[1] == c2 && b[0] < c1))
+    {
+        return Some(InfeasibleVerdict::Dominated);
+    }
+    None
+}
+
+/// Rule (b)'s sparse-area part, for a candidate no feasible member dominates.
+fn sparse_verdict(candidate: &[f64], sparse: &SparseAreaTest) -> InfeasibleVerdict {
+    if sparse.is_sparse(candidate) {
         InfeasibleVerdict::SparseAndNotDominated
     } else {
         InfeasibleVerdict::Crowded
@@ -357,16 +435,43 @@ pub fn update_infeasible_reserve(
     duplicates: DuplicateObjectives,
     scratch: &mut ReserveScratch,
 ) -> Result<()> {
-    let sparse = SparseAreaTest::new(feasible, sparse_factor, scratch);
     let mut merged = std::mem::replace(&mut scratch.merged, Population::new(0, 0, 0));
     merged.clone_from(reserve);
     for &i in rows {
         merged.push_from(candidates, i)?;
     }
-    scratch.indices.clear();
-    scratch.indices.extend((0..merged.len()).filter(|&i| {
-        judge_infeasible_candidate(merged.objectives(i), feasible, &sparse).is_kept()
-    }));
+    // The sparse-area test costs a crowding computation of the feasible set: it is prepared
+    // only when some candidate reaches it (none, in iterations without infeasible points).
+    let mut sparse: Option<SparseAreaTest> = None;
+    let mut kept = std::mem::take(&mut scratch.indices);
+    kept.clear();
+    // Two objectives: the feasible set sorted by f1 answers both dominance questions by binary
+    // search (O(log n) per candidate instead of a scan of the set, which made this update
+    // quadratic on OSY with reserve sets of 500).
+    let two_objectives = feasible.num_objectives() == 2;
+    if two_objectives {
+        sort_front_2d(feasible, &mut scratch.sorted_front);
+    }
+    for i in 0..merged.len() {
+        let candidate = merged.objectives(i);
+        let dominance = if two_objectives {
+            dominance_verdict_2d(candidate, &scratch.sorted_front)
+        } else {
+            dominance_verdict(candidate, feasible)
+        };
+        let verdict = match dominance {
+            Some(verdict) => verdict,
+            None => {
+                let test = sparse
+                    .get_or_insert_with(|| SparseAreaTest::new(feasible, sparse_factor, scratch));
+                sparse_verdict(candidate, test)
+            }
+        };
+        if verdict.is_kept() {
+            kept.push(i);
+        }
+    }
+    scratch.indices = kept;
     if duplicates == DuplicateObjectives::Discard {
         discard_copies(&merged, &mut scratch.indices, &mut scratch.keyed, &mut scratch.keep);
     }
@@ -387,6 +492,54 @@ mod tests {
     use super::*;
     use crate::crowding::crowding_distances;
     use proptest::prelude::*;
+
+    proptest! {
+        /// The sweep finds the first front of the non-dominated sorting, copies and ties
+        /// included (small integer coordinates, with -0.0 among them).
+        #[test]
+        fn two_objective_first_front_is_the_sortings(
+            grid in proptest::collection::vec((-3i32..8, -3i32..8), 1..60),
+        ) {
+            let objectives: Vec<[f64; 2]> = grid
+                .iter()
+                .map(|&(a, b)| {
+                    let zero_sign = |v: i32| if v == -3 { -0.0 } else { f64::from(v) };
+                    [zero_sign(a), zero_sign(b)]
+                })
+                .collect();
+            let set = points(&objectives, 0.0);
+            let mut fast = Vec::new();
+            first_front_2d(&set, &mut fast, &mut Vec::new());
+            fast.sort_unstable();
+            let mut sorting = NonDominatedSorting::new();
+            sorting.sort(set.all_objectives(), 2).unwrap();
+            let mut slow = sorting.front(0).to_vec();
+            slow.sort_unstable();
+            prop_assert_eq!(fast, slow);
+        }
+
+        /// The binary-search verdict equals the scan's on a non-dominated set with copies and
+        /// a candidate on a small integer grid (so that ties in either objective are common).
+        #[test]
+        fn two_objective_dominance_verdict_is_the_scans(
+            grid in proptest::collection::vec((0i32..12, 0i32..12), 1..40),
+            candidate in (0i32..12, 0i32..12),
+        ) {
+            let all: Vec<[f64; 2]> =
+                grid.iter().map(|&(a, b)| [f64::from(a), f64::from(b)]).collect();
+            // Keep the non-dominated points (copies included) in their original order.
+            let front: Vec<[f64; 2]> = all
+                .iter()
+                .filter(|p| !all.iter().any(|q| pareto_dominates(q, &p[..])))
+                .copied()
+                .collect();
+            let set = points(&front, 0.0);
+            let mut sorted = Vec::new();
+            sort_front_2d(&set, &mut sorted);
+            let c = [f64::from(candidate.0), f64::from(candidate.1)];
+            prop_assert_eq!(dominance_verdict_2d(&c, &sorted), dominance_verdict(&c, &set));
+        }
+    }
 
     /// A population of points with 1 variable (the point's index), 2 objectives, 1 constraint.
     fn points(objectives: &[[f64; 2]], violation: f64) -> Population {
