@@ -1,5 +1,7 @@
-//! The paper's Table 1 in miniature: BB-CMOPSO against NSGA-II on BNH (the paper's box) and
-//! OSY, 25,000 evaluations per run, GD (Definition 18) and IGD with a Wilcoxon rank-sum test.
+//! The paper's Table 1 in miniature: BB-CMOPSO at the paper's settings (swarm 100, reserve sets
+//! of 500: `BbCmopsoParams::paper_table1`) against NSGA-II (population 100) on BNH (the paper's
+//! box) and OSY, 25,000 evaluations per run, GD (Definition 18) and IGD with a Wilcoxon
+//! rank-sum test. GD favours the larger set: `skyfront bench` adds the equal-size comparison.
 //!
 //! `cargo run --release --example bnh_osy_benchmark [RUNS]` (default 10 runs; `skyfront bench`
 //! is the full version with 30 runs, more indicators, files and plots).
@@ -43,7 +45,7 @@ fn main() -> Result<()> {
         let mut samples = [(Vec::new(), Vec::new()), (Vec::new(), Vec::new())];
         for seed in 1..=runs {
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-            let mut bb = BbCmopso::new(BbCmopsoParams::default())?;
+            let mut bb = BbCmopso::new(BbCmopsoParams::paper_table1())?;
             let result = run(&mut bb, problem.as_ref(), &mut rng, &termination)?;
             if let Some((gd, igd)) = indicators(&result, &reference)? {
                 samples[0].0.push(gd);

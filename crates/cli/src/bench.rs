@@ -1,13 +1,26 @@
 //! `skyfront bench`: the paper's Table 1 comparison (BB-CMOPSO against NSGA-II on BNH and OSY),
-//! with more statistics.
+//! in three sections per problem:
 //!
-//! Every (problem, algorithm, run) is an independent job: run `r` (0-based) of every problem
-//! and every algorithm is seeded with `Xoshiro256PlusPlus::seed_from_u64(seed + r)` (wrapping;
-//! `seed_from_u64` spreads neighbouring seeds through SplitMix64), so the two algorithms meet
-//! the same seeds ("the initial population is set at the same potential", Section 5.3.3) and
-//! any run can be repeated alone. Jobs run in parallel on rayon; each is a pure function of its
-//! seed and the results are collected in job order, so every output file is byte-identical to
-//! a serial run (`--threads 1`). Timings are printed on stderr only, for the same reason.
+//! - (a) Table 1 as the paper ran it: BB-CMOPSO with a swarm of `--population` and both
+//!   reserve sets of `--reserve` (the paper's 500), NSGA-II with a population of
+//!   `--population` (100); GD and SP best / worst / mean with the paper's figures beside ours,
+//!   then every indicator with its rank-sum tests;
+//! - (b) an equal-size comparison: per seed, both final sets cut to
+//!   `min(--population, |A|, |B|)` points by the same iterative crowding truncation
+//!   ([`crowding_truncation`]), then GD, IGD and normalised hypervolume with rank-sum tests
+//!   (GD of Definition 18 divides by the set size, so sets of 500 and 100 are not comparable);
+//! - (c) GD against the set size k (`--set-sizes`, default 50, 100, 200, 500, 1000):
+//!   BB-CMOPSO with reserves of k and NSGA-II with a population of k, with the mean
+//!   root-mean-square distance `GD sqrt(k)` beside the GD, in a table and an SVG.
+//!
+//! Every (problem, algorithm, size, run) is an independent job: run `r` (0-based) of every
+//! problem, algorithm and size is seeded with `Xoshiro256PlusPlus::seed_from_u64(seed + r)`
+//! (wrapping; `seed_from_u64` spreads neighbouring seeds through SplitMix64), so the two
+//! algorithms meet the same seeds ("the initial population is set at the same potential",
+//! Section 5.3.3) and any run can be repeated alone. Jobs run in parallel on rayon; each is a
+//! pure function of its seed and the results are collected in job order, so every output file
+//! is byte-identical to a serial run (`--threads 1`). Timings are printed on stderr only, for
+//! the same reason.
 //!
 //! Indicators, per run, of the run's feasible non-dominated set against `--reference-points`
 //! points of the problem's analytic front: GD of Definition 18 (`sqrt(sum d_i^2) / k`), SP of
@@ -1456,7 +1469,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     eprintln!(
         "{} runs in {:.1} s",
-        report.run_records.len(),
+        report.run_records.len() + report.set_size_records.len(),
         start.elapsed().as_secs_f64()
     );
     Ok(())

@@ -12,7 +12,8 @@ fn bench(args: &[&str]) -> Output {
         .expect("the skyfront binary runs")
 }
 
-/// A small, fast configuration: 3 runs of 600 evaluations with a population of 20.
+/// A small, fast configuration: 3 runs of 600 evaluations with a population of 20, reserve
+/// sets of 40, set sizes 10 and 30 for the GD-against-k section.
 fn small(out: &Path, threads: &str) -> Output {
     bench(&[
         "--runs",
@@ -21,6 +22,10 @@ fn small(out: &Path, threads: &str) -> Output {
         "600",
         "--population",
         "20",
+        "--reserve",
+        "40",
+        "--set-sizes",
+        "10,30",
         "--problems",
         "bnh,osy",
         "--reference-points",
@@ -49,6 +54,15 @@ fn writes_the_table_csv_json_and_plots() {
     assert!(stdout.contains("| GD | mean |"));
     assert!(stdout.contains("Wilcoxon rank-sum test"));
     assert!(stdout.contains("| bb-cmopso | nsga2 |"));
+    assert!(stdout.contains("reserve sets of 40"));
+    // The three sections, per problem.
+    assert_eq!(stdout.matches("### (a) Table 1 as the paper ran it").count(), 2);
+    assert_eq!(stdout.matches("### (b) Equal size").count(), 2);
+    assert_eq!(stdout.matches("### (c) GD against the set size k").count(), 2);
+    // Table 1 with the paper's figures beside ours (osy is one of the paper's problems).
+    assert!(stdout.contains("| bb-cmopso | paper | nsga2 | paper |"));
+    assert!(stdout.contains("| 0.03857 |"), "{stdout}");
+    assert!(stdout.contains("| 10 |") && stdout.contains("| 30 |"));
 
     let csv = std::fs::read_to_string(out.join("runs.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
@@ -72,12 +86,33 @@ fn writes_the_table_csv_json_and_plots() {
         }
     }
     assert!(!json["tests"].as_array().unwrap().is_empty());
+    assert_eq!(json["reserve"], 40);
+    // BB-CMOPSO's own sets may exceed the population (reserves of 40 > 20) ...
+    assert!(runs.iter().all(|r| r["front_size"].as_u64().unwrap() <= 40));
+    // ... and the equal-size comparison cuts both to the same size, at most the population.
+    let equal = json["equal_size"].as_array().unwrap();
+    assert!(!equal.is_empty());
+    for record in equal {
+        assert!(record["size"].as_u64().unwrap() <= 20);
+    }
+    assert!(!json["equal_size_tests"].as_array().unwrap().is_empty());
+    // GD against k: 2 problems x 2 sizes x 2 algorithms x 3 runs, the sizes as asked.
+    let sized = json["set_size_records"].as_array().unwrap();
+    assert_eq!(sized.len(), 24);
+    for record in sized {
+        let k = record["set_size"].as_u64().unwrap();
+        assert!(k == 10 || k == 30);
+        assert!(record["front_size"].as_u64().unwrap() <= k);
+    }
 
     for problem in ["bnh", "osy"] {
         let svg = std::fs::read_to_string(out.join(format!("{problem}.svg"))).unwrap();
         assert!(svg.starts_with("<svg"));
         assert!(svg.contains("true front"));
         assert!(svg.contains("bb-cmopso"));
+        let svg = std::fs::read_to_string(out.join(format!("{problem}-gd-vs-k.svg"))).unwrap();
+        assert!(svg.starts_with("<svg"));
+        assert!(svg.contains("1 / sqrt(k)"));
     }
 }
 
@@ -89,7 +124,13 @@ fn results_do_not_depend_on_the_thread_count() {
     let b = small(&parallel, "4");
     assert!(a.status.success() && b.status.success());
     assert_eq!(a.stdout, b.stdout);
-    for file in ["runs.csv", "results.json", "bnh.svg", "osy.svg"] {
+    for file in [
+        "runs.csv",
+        "results.json",
+        "bnh.svg",
+        "osy.svg",
+        "bnh-gd-vs-k.svg",
+    ] {
         assert_eq!(
             std::fs::read(serial.join(file)).unwrap(),
             std::fs::read(parallel.join(file)).unwrap(),
@@ -119,6 +160,17 @@ fn zero_runs_is_a_clear_error() {
 }
 
 #[test]
+fn bad_sizes_are_clear_errors() {
+    let output = bench(&["--reserve", "0", "--quiet"]);
+    assert_one_line_error(&output, "--reserve must be at least 1");
+    let output = bench(&["--set-sizes", "1", "--quiet"]);
+    assert!(!output.status.success());
+    assert!(String::from_utf8_lossy(&output.stderr).contains("at least 2"));
+    let output = bench(&["--gaussian-probability", "2", "--runs", "1", "--quiet"]);
+    assert_one_line_error(&output, "gaussian_probability");
+}
+
+#[test]
 fn unwritable_output_is_a_clear_error() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("a-file");
@@ -130,6 +182,8 @@ fn unwritable_output_is_a_clear_error() {
         "200",
         "--population",
         "20",
+        "--set-sizes",
+        "none",
         "--problems",
         "bnh",
         "--reference-points",

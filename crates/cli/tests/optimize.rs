@@ -93,6 +93,34 @@ fn evaluation_budget_is_respected_and_runs_repeat() {
     );
 }
 
+#[test]
+fn bb_cmopso_reserve_sets_default_to_the_papers_500() {
+    let dir = tempfile::tempdir().unwrap();
+    let (default, small) = (dir.path().join("a.csv"), dir.path().join("b.csv"));
+    for (path, reserve) in [(&default, None), (&small, Some("60"))] {
+        let mut args = vec![
+            "optimize",
+            "--problem",
+            "bnh",
+            "--algorithm",
+            "bb-cmopso",
+            "--evaluations",
+            "5000",
+            "--output",
+            path.to_str().unwrap(),
+        ];
+        if let Some(r) = reserve {
+            args.extend(["--reserve", r]);
+        }
+        let output = skyfront(&args);
+        assert!(output.status.success(), "{output:?}");
+    }
+    // BNH's front is a continuous curve: a run of 5,000 evaluations fills more than the swarm
+    // of 100 with reserve sets of 500, and exactly 60 with reserve sets of 60.
+    assert!(read_rows(&default).1.len() > 100);
+    assert_eq!(read_rows(&small).1.len(), 60);
+}
+
 fn assert_clean_failure(args: &[&str], expected: &str) {
     let output = skyfront(args);
     assert!(!output.status.success());
@@ -106,6 +134,24 @@ fn bad_input_fails_cleanly() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("f.csv");
     let out = out.to_str().unwrap();
+    assert_clean_failure(
+        &["optimize", "--problem", "bnh", "--reserve", "50", "--output", out],
+        "--reserve applies to bb-cmopso only",
+    );
+    assert_clean_failure(
+        &[
+            "optimize",
+            "--problem",
+            "bnh",
+            "--algorithm",
+            "bb-cmopso",
+            "--reserve",
+            "0",
+            "--output",
+            out,
+        ],
+        "feasible_capacity",
+    );
     assert_clean_failure(&["optimize", "--problem", "nope", "--output", out], "nope");
     assert_clean_failure(
         &[
