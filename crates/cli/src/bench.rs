@@ -103,7 +103,9 @@ fn parse_set_size(text: &str) -> std::result::Result<SetSize, String> {
     }
     match text.parse::<usize>() {
         Ok(k) if k >= 2 => Ok(SetSize::Size(k)),
-        _ => Err(format!("a set size is an integer of at least 2 or \"none\", got {text:?}")),
+        _ => Err(format!(
+            "a set size is an integer of at least 2 or \"none\", got {text:?}"
+        )),
     }
 }
 
@@ -762,8 +764,13 @@ pub fn compute(args: &Args, progress: &ProgressBar) -> Result<Report> {
                 .filter(|r| r.problem == p.name && r.algorithm == algorithm && r.feasible)
                 .count()
         };
-        let (s, t) =
-            summarize_and_test(&p.name, &args.algorithms, &Indicator::ALL, &values, &feasible);
+        let (s, t) = summarize_and_test(
+            &p.name,
+            &args.algorithms,
+            &Indicator::ALL,
+            &values,
+            &feasible,
+        );
         summaries.extend(s);
         tests.extend(t);
         if both {
@@ -781,13 +788,8 @@ pub fn compute(args: &Args, progress: &ProgressBar) -> Result<Report> {
                     .collect()
             };
             let count = records.len();
-            let (s, t) = summarize_and_test(
-                &p.name,
-                &pair,
-                &Indicator::EQUAL_SIZE,
-                &values,
-                &|_| count,
-            );
+            let (s, t) =
+                summarize_and_test(&p.name, &pair, &Indicator::EQUAL_SIZE, &values, &|_| count);
             equal_size_summaries.extend(s);
             equal_size_tests.extend(t);
             equal_size.extend(records);
@@ -910,9 +912,9 @@ fn statistics_table(
     }
     let _ = writeln!(out, "{header}\n{rule}");
     let find = |algorithm: Algorithm, indicator: Indicator| {
-        summaries.iter().find(|s| {
-            s.problem == problem && s.algorithm == algorithm && s.indicator == indicator
-        })
+        summaries
+            .iter()
+            .find(|s| s.problem == problem && s.algorithm == algorithm && s.indicator == indicator)
     };
     let mut row = format!("| runs | {runs_label} |");
     for &a in algorithms {
@@ -1130,7 +1132,11 @@ pub fn markdown(report: &Report) -> String {
                 "seeds compared",
             );
         }
-        if report.set_size_summaries.iter().any(|s| &s.problem == problem) {
+        if report
+            .set_size_summaries
+            .iter()
+            .any(|s| &s.problem == problem)
+        {
             let _ = writeln!(
                 out,
                 "\n### (c) GD against the set size k\n\nBB-CMOPSO with both reserve sets of \
@@ -1383,14 +1389,15 @@ fn plot_set_sizes(report: &Report, problem: &str, path: &Path) -> Result<()> {
         for (index, (algorithm, points)) in series.iter().enumerate() {
             let color = styles[index % styles.len()];
             chart
-                .draw_series(LineSeries::new(points.iter().copied(), color.stroke_width(2)))?
+                .draw_series(LineSeries::new(
+                    points.iter().copied(),
+                    color.stroke_width(2),
+                ))?
                 .label(algorithm.name())
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2)));
-            chart.draw_series(
-                points
-                    .iter()
-                    .map(|&p| Circle::new(p, 4, color.filled())),
-            )?;
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+            chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
         }
         let grey = RGBColor(120, 120, 120);
         chart
@@ -1432,7 +1439,11 @@ fn write_outputs(report: &Report, dir: &Path) -> Result<()> {
                 &dir.join(format!("{problem}.svg")),
             )?;
         }
-        if report.set_size_summaries.iter().any(|s| &s.problem == problem) {
+        if report
+            .set_size_summaries
+            .iter()
+            .any(|s| &s.problem == problem)
+        {
             plot_set_sizes(report, problem, &dir.join(format!("{problem}-gd-vs-k.svg")))?;
         }
     }

@@ -85,7 +85,9 @@ fn build_optimizer(args: &Args) -> anyhow::Result<BoxedOptimizer> {
     if args.reserve.is_some() && args.algorithm != AlgorithmName::BbCmopso {
         anyhow::bail!("--reserve applies to bb-cmopso only (NSGA-II has no reserve sets)");
     }
-    let reserve = args.reserve.unwrap_or(BbCmopsoParams::paper_table1().feasible_capacity);
+    let reserve = args
+        .reserve
+        .unwrap_or(BbCmopsoParams::paper_table1().feasible_capacity);
     Ok(match args.algorithm {
         AlgorithmName::Nsga2 => Box::new(Nsga2::new(Nsga2Params {
             population_size: args.population,

@@ -56,9 +56,17 @@ fn writes_the_table_csv_json_and_plots() {
     assert!(stdout.contains("| bb-cmopso | nsga2 |"));
     assert!(stdout.contains("reserve sets of 40"));
     // The three sections, per problem.
-    assert_eq!(stdout.matches("### (a) Table 1 as the paper ran it").count(), 2);
+    assert_eq!(
+        stdout
+            .matches("### (a) Table 1 as the paper ran it")
+            .count(),
+        2
+    );
     assert_eq!(stdout.matches("### (b) Equal size").count(), 2);
-    assert_eq!(stdout.matches("### (c) GD against the set size k").count(), 2);
+    assert_eq!(
+        stdout.matches("### (c) GD against the set size k").count(),
+        2
+    );
     // Table 1 with the paper's figures beside ours (osy is one of the paper's problems).
     assert!(stdout.contains("| bb-cmopso | paper | nsga2 | paper |"));
     assert!(stdout.contains("| 0.03857 |"), "{stdout}");

@@ -135,7 +135,15 @@ fn bad_input_fails_cleanly() {
     let out = dir.path().join("f.csv");
     let out = out.to_str().unwrap();
     assert_clean_failure(
-        &["optimize", "--problem", "bnh", "--reserve", "50", "--output", out],
+        &[
+            "optimize",
+            "--problem",
+            "bnh",
+            "--reserve",
+            "50",
+            "--output",
+            out,
+        ],
         "--reserve applies to bb-cmopso only",
     );
     assert_clean_failure(

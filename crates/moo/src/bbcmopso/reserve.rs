@@ -96,10 +96,9 @@ fn discard_copies(
         }
         for a in start + 1..end {
             let later = keyed[a].1;
-            if keyed[start..a]
-                .iter()
-                .any(|&(_, earlier)| keep[earlier] && is_copy(set, indices[later], set, indices[earlier]))
-            {
+            if keyed[start..a].iter().any(|&(_, earlier)| {
+                keep[earlier] && is_copy(set, indices[later], set, indices[earlier])
+            }) {
                 keep[later] = false;
             }
         }
@@ -184,7 +183,12 @@ pub fn update_feasible_reserve(
     }
     scratch.indices.sort_unstable();
     if duplicates == DuplicateObjectives::Discard {
-        discard_copies(merged, &mut scratch.indices, &mut scratch.keyed, &mut scratch.keep);
+        discard_copies(
+            merged,
+            &mut scratch.indices,
+            &mut scratch.keyed,
+            &mut scratch.keep,
+        );
     }
     truncate_by_crowding(
         merged,
@@ -473,7 +477,12 @@ pub fn update_infeasible_reserve(
     }
     scratch.indices = kept;
     if duplicates == DuplicateObjectives::Discard {
-        discard_copies(&merged, &mut scratch.indices, &mut scratch.keyed, &mut scratch.keep);
+        discard_copies(
+            &merged,
+            &mut scratch.indices,
+            &mut scratch.keyed,
+            &mut scratch.keep,
+        );
     }
     truncate_by_crowding(
         &merged,
