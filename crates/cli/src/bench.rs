@@ -1382,6 +1382,7 @@ fn plot_set_sizes(report: &Report, problem: &str, path: &Path) -> Result<()> {
         chart
             .configure_mesh()
             .x_desc("k (reserve capacity / population)")
+            .x_label_formatter(&|v| format!("{v:.0}"))
             .y_desc("mean GD")
             .y_label_formatter(&|v| format!("{v:.1e}"))
             .draw()?;
