@@ -234,6 +234,68 @@ pub enum Error {
         /// What is missing or wrong.
         reason: String,
     },
+    /// A coordinate reference system this crate does not read or transform.
+    #[error("unsupported crs {crs}: {reason}")]
+    UnsupportedCrs {
+        /// The CRS as named in the input (an EPSG code, a WKT name, GeoKeys).
+        crs: String,
+        /// Why, or what is supported.
+        reason: String,
+    },
+    /// A longitude/latitude pair out of range.
+    #[error(
+        "longitude/latitude ({longitude}, {latitude}) out of range (latitude in [-90, 90], \
+         longitude in [-360, 360])"
+    )]
+    GeographicOutOfRange {
+        /// Longitude in degrees.
+        longitude: f64,
+        /// Latitude in degrees.
+        latitude: f64,
+    },
+    /// A map projection failed for a point.
+    #[error("cannot project ({x}, {y}): {reason}")]
+    Projection {
+        /// Input x (longitude in degrees or easting).
+        x: f64,
+        /// Input y.
+        y: f64,
+        /// Why.
+        reason: String,
+    },
+    /// A DEM's own CRS and the one given for it differ.
+    #[error("crs mismatch: {file} says {found}, but {given} was given")]
+    CrsMismatch {
+        /// The file (or its sidecar).
+        file: PathBuf,
+        /// The CRS the file states.
+        found: String,
+        /// The CRS given by the caller.
+        given: String,
+    },
+    /// A DEM without a CRS is used where one is needed.
+    #[error(
+        "{what}: the dem has no coordinate reference system (give its crs, e.g. \"EPSG:4326\")"
+    )]
+    MissingCrs {
+        /// What needed it.
+        what: String,
+    },
+    /// A DEM file of an unknown type.
+    #[error("unknown dem format {}: expected .asc, .tif or .tiff", path.display())]
+    UnknownDemFormat {
+        /// The file.
+        path: PathBuf,
+    },
+    /// An error in a given file (a DEM or its `.prj` sidecar).
+    #[error("{}: {source}", path.display())]
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        #[source]
+        source: Box<Error>,
+    },
 }
 
 /// What is wrong with an ESRI ASCII header, see [`Error::AscHeader`].

@@ -3,9 +3,11 @@
 //! Supported: one gray band of int16 or float32 samples (also u8, i8, u16, u32, i32, f64),
 //! stored in strips or tiles with any compression the `tiff` crate decodes; the geotransform
 //! from `ModelPixelScaleTag` + `ModelTiepointTag` (or a `ModelTransformationTag` without
-//! rotation); `GTRasterTypeGeoKey` PixelIsArea (default) or PixelIsPoint; the `GDAL_NODATA` tag.
-//! NaN samples of a float DEM are no-data as well. The coordinate reference system is not
-//! interpreted: coordinates are taken as they are, in the unit the caller names.
+//! rotation), north-up or south-up; `GTRasterTypeGeoKey` PixelIsArea (default) or PixelIsPoint;
+//! the `GDAL_NODATA` tag. NaN samples of a float DEM are no-data as well. The GeoKeys give the
+//! coordinate reference system ([`GeoTiffInfo::crs`]): `GeographicTypeGeoKey` and
+//! `ProjectedCSTypeGeoKey` codes that [`Crs::from_epsg`] knows, or a user-defined geographic
+//! CRS on the WGS84 datum; anything else is [`Error::UnsupportedCrs`] naming it.
 
 use std::fs::File;
 use std::io::{BufReader, Read, Seek};
@@ -18,6 +20,7 @@ use tiff::ColorType;
 use tiff::decoder::{Decoder, DecodingResult};
 use tiff::tags::Tag;
 
+use crate::crs::Crs;
 use crate::error::{Error, Result};
 use crate::grid::{GridSpec, HeightGrid};
 use crate::source::ReadOptions;
@@ -44,6 +47,12 @@ pub struct GeoTiffInfo {
     pub no_data: Option<f64>,
     /// Number of pixels that held no data.
     pub no_data_count: usize,
+    /// The coordinate reference system of the GeoKeys (`None` without GeoKeys or a model
+    /// type).
+    pub crs: Option<Crs>,
+    /// Whether the first image row is the southern one (a positive y pixel size in a
+    /// ModelTransformation, a negative ModelPixelScale y).
+    pub south_up: bool,
 }
 
 fn tiff_error(source: tiff::TiffError) -> Error {
@@ -56,10 +65,24 @@ fn georeference(reason: impl Into<String>) -> Error {
     }
 }
 
+/// `GTModelTypeGeoKey`.
+const MODEL_TYPE_KEY: u16 = 1024;
 /// `GTRasterTypeGeoKey`.
 const RASTER_TYPE_KEY: u16 = 1025;
+/// `GeographicTypeGeoKey`.
+const GEOGRAPHIC_TYPE_KEY: u16 = 2048;
+/// `GeogGeodeticDatumGeoKey`.
+const GEODETIC_DATUM_KEY: u16 = 2050;
+/// `GeogAngularUnitsGeoKey`.
+const ANGULAR_UNITS_KEY: u16 = 2054;
+/// `ProjectedCSTypeGeoKey`.
+const PROJECTED_TYPE_KEY: u16 = 3072;
+/// `ProjLinearUnitsGeoKey`.
+const LINEAR_UNITS_KEY: u16 = 3076;
 /// `RasterPixelIsPoint`.
 const PIXEL_IS_POINT: u16 = 2;
+/// The GeoTIFF code of a user-defined value.
+const USER_DEFINED: u16 = 32767;
 
 impl HeightGrid {
     /// Read a single-band GeoTIFF DEM.
@@ -108,7 +131,13 @@ impl HeightGrid {
             .find_tag(Tag::TileWidth)
             .map_err(tiff_error)?
             .is_some();
-        let (origin_x, top_y, scale_x, scale_y, pixel_is_point) = read_geotransform(&mut decoder)?;
+        let keys = read_geokeys(&mut decoder)?;
+        let crs = keys.crs()?;
+        let pixel_is_point = keys.raster_type == Some(PIXEL_IS_POINT);
+        let (origin_x, edge_y, scale_x, scale_y) = read_geotransform(&mut decoder, pixel_is_point)?;
+        // scale_y > 0: the first row is the northern one (edge_y its north edge).
+        let south_up = scale_y < 0.0;
+        let scale_y = scale_y.abs();
         let no_data = match decoder.find_tag(Tag::GdalNodata).map_err(tiff_error)? {
             Some(value) => {
                 let text = value.into_string().map_err(tiff_error)?;
@@ -138,16 +167,28 @@ impl HeightGrid {
         let spec = GridSpec {
             columns,
             rows,
-            origin: Point2::new(origin_x, top_y - rows as f64 * scale_y),
+            origin: Point2::new(
+                origin_x,
+                if south_up {
+                    edge_y
+                } else {
+                    edge_y - rows as f64 * scale_y
+                },
+            ),
             cell_size_x: scale_x,
             cell_size_y: scale_y,
             unit: options.unit,
         };
         spec.validate()?;
-        // Image rows run north to south; the grid's south to north.
+        // Image rows run north to south (unless south-up); the grid's south to north.
         let mut samples = Vec::with_capacity(expected);
         let mut no_data_count = 0;
-        for image_row in (0..rows).rev() {
+        let order: Box<dyn Iterator<Item = usize>> = if south_up {
+            Box::new(0..rows)
+        } else {
+            Box::new((0..rows).rev())
+        };
+        for image_row in order {
             for &value in &values[image_row * columns..(image_row + 1) * columns] {
                 if is_no_data(value) {
                     no_data_count += 1;
@@ -166,16 +207,19 @@ impl HeightGrid {
             pixel_is_point,
             no_data,
             no_data_count,
+            crs,
+            south_up,
         };
         Ok((grid, info))
     }
 }
 
-/// The west edge, north edge, pixel sizes and raster type from the georeferencing tags.
+/// The west edge, the edge of the first row, and the pixel sizes (y positive when rows run
+/// southwards) from the georeferencing tags.
 fn read_geotransform<R: Read + Seek>(
     decoder: &mut Decoder<R>,
-) -> Result<(f64, f64, f64, f64, bool)> {
-    let pixel_is_point = raster_is_point(decoder)?;
+    pixel_is_point: bool,
+) -> Result<(f64, f64, f64, f64)> {
     let scale = decoder
         .find_tag(Tag::ModelPixelScaleTag)
         .map_err(tiff_error)?;
@@ -233,36 +277,134 @@ fn read_geotransform<R: Read + Seek>(
             ));
         }
     };
-    if scale_y <= 0.0 {
+    if !(scale_x > 0.0 && scale_y != 0.0 && scale_y.is_finite()) {
         return Err(Error::GeoTiffUnsupported {
-            reason: format!("pixel scale y = {scale_y} (only north-up images are read)"),
+            reason: format!(
+                "pixel size ({scale_x}, {scale_y}) (x must be positive: mirrored images are \
+                 not read; y must not be 0)"
+            ),
         });
     }
     // PixelIsPoint: raster coordinate (0, 0) is the centre of the first pixel.
     let shift = if pixel_is_point { 0.5 } else { 0.0 };
     let west = tie_x - (tie_i + shift) * scale_x;
-    let north = tie_y + (tie_j + shift) * scale_y;
-    Ok((west, north, scale_x, scale_y, pixel_is_point))
+    let first_edge = tie_y + (tie_j + shift) * scale_y;
+    Ok((west, first_edge, scale_x, scale_y))
 }
 
-/// Whether `GTRasterTypeGeoKey` says PixelIsPoint (absent keys mean PixelIsArea).
-fn raster_is_point<R: Read + Seek>(decoder: &mut Decoder<R>) -> Result<bool> {
+/// The GeoKeys this reader uses (inline SHORT values only; the others are not needed).
+#[derive(Debug, Default)]
+struct GeoKeys {
+    model_type: Option<u16>,
+    raster_type: Option<u16>,
+    geographic_type: Option<u16>,
+    geodetic_datum: Option<u16>,
+    angular_units: Option<u16>,
+    projected_type: Option<u16>,
+    linear_units: Option<u16>,
+}
+
+fn read_geokeys<R: Read + Seek>(decoder: &mut Decoder<R>) -> Result<GeoKeys> {
+    let mut keys = GeoKeys::default();
     let Some(directory) = decoder
         .find_tag(Tag::GeoKeyDirectoryTag)
         .map_err(tiff_error)?
     else {
-        return Ok(false);
+        return Ok(keys);
     };
-    let keys = directory.into_u16_vec().map_err(tiff_error)?;
+    let directory = directory.into_u16_vec().map_err(tiff_error)?;
     // Header: version, revision, minor revision, number of keys; then 4 shorts per key:
     // key id, tag location (0 = value inline), count, value.
-    let count = keys.get(3).copied().unwrap_or(0) as usize;
-    Ok(keys
+    let count = directory.get(3).copied().unwrap_or(0) as usize;
+    for key in directory
         .get(4..)
         .unwrap_or(&[])
         .chunks_exact(4)
         .take(count)
-        .any(|key| key[0] == RASTER_TYPE_KEY && key[1] == 0 && key[3] == PIXEL_IS_POINT))
+        .filter(|key| key[1] == 0)
+    {
+        let slot = match key[0] {
+            MODEL_TYPE_KEY => &mut keys.model_type,
+            RASTER_TYPE_KEY => &mut keys.raster_type,
+            GEOGRAPHIC_TYPE_KEY => &mut keys.geographic_type,
+            GEODETIC_DATUM_KEY => &mut keys.geodetic_datum,
+            ANGULAR_UNITS_KEY => &mut keys.angular_units,
+            PROJECTED_TYPE_KEY => &mut keys.projected_type,
+            LINEAR_UNITS_KEY => &mut keys.linear_units,
+            _ => continue,
+        };
+        *slot = Some(key[3]);
+    }
+    Ok(keys)
+}
+
+impl GeoKeys {
+    /// The CRS the keys describe.
+    fn crs(&self) -> Result<Option<Crs>> {
+        let shown = |key: &str, code: u16| format!("geotiff {key} {code}");
+        let geographic = || -> Result<Crs> {
+            if let Some(unit) = self.angular_units.filter(|&u| u != 9102) {
+                return Err(Error::UnsupportedCrs {
+                    crs: shown("GeogAngularUnitsGeoKey", unit),
+                    reason: "only degrees (9102) are read".to_owned(),
+                });
+            }
+            match self.geographic_type {
+                // A user-defined geographic CRS on the WGS84 datum (6326) is WGS 84.
+                Some(USER_DEFINED) | None if self.geodetic_datum == Some(6326) => Ok(Crs::WGS84),
+                Some(code) => Crs::from_epsg(u32::from(code)).map_err(|e| match e {
+                    Error::UnsupportedCrs { reason, .. } => Error::UnsupportedCrs {
+                        crs: shown("GeographicTypeGeoKey", code),
+                        reason,
+                    },
+                    other => other,
+                }),
+                None => Err(Error::UnsupportedCrs {
+                    crs: "geotiff geographic model".to_owned(),
+                    reason: "no GeographicTypeGeoKey nor a WGS84 datum".to_owned(),
+                }),
+            }
+        };
+        let projected = || -> Result<Crs> {
+            if let Some(unit) = self.linear_units.filter(|&u| u != 9001) {
+                return Err(Error::UnsupportedCrs {
+                    crs: shown("ProjLinearUnitsGeoKey", unit),
+                    reason: "only metres (9001) are read".to_owned(),
+                });
+            }
+            match self.projected_type {
+                Some(code) if code != USER_DEFINED => {
+                    Crs::from_epsg(u32::from(code)).map_err(|e| match e {
+                        Error::UnsupportedCrs { reason, .. } => Error::UnsupportedCrs {
+                            crs: shown("ProjectedCSTypeGeoKey", code),
+                            reason,
+                        },
+                        other => other,
+                    })
+                }
+                code => Err(Error::UnsupportedCrs {
+                    crs: format!(
+                        "geotiff ProjectedCSTypeGeoKey {}",
+                        code.map_or_else(|| "missing".to_owned(), |c| c.to_string())
+                    ),
+                    reason: "a user-defined projection is not read: give its epsg code".to_owned(),
+                }),
+            }
+        };
+        Ok(match self.model_type {
+            Some(1) => Some(projected()?),
+            Some(2) => Some(geographic()?),
+            Some(other) => {
+                return Err(Error::UnsupportedCrs {
+                    crs: shown("GTModelTypeGeoKey", other),
+                    reason: "only projected (1) and geographic (2) models are read".to_owned(),
+                });
+            }
+            None if self.projected_type.is_some() => Some(projected()?),
+            None if self.geographic_type.is_some() => Some(geographic()?),
+            None => None,
+        })
+    }
 }
 
 fn to_f64(image: DecodingResult) -> Result<(&'static str, Vec<f64>)> {

@@ -13,6 +13,12 @@
 //!   surface), ESRI ASCII grids ([`HeightGrid::read_asc`], [`HeightGrid::write_asc`]) and
 //!   single-band GeoTIFF DEMs ([`HeightGrid::read_geotiff`]); [`TerrainSource`] names any of them
 //!   in a scenario file.
+//! - Real places: coordinate reference systems ([`Crs`]: WGS84 longitude/latitude and the
+//!   datums within a metre of it, UTM, Web Mercator; from EPSG codes, GeoTIFF GeoKeys and
+//!   `.prj` WKT) with their transforms ([`CrsTransform`]); georeferenced DEMs ([`Dem`],
+//!   [`dem_info`]); the conformal local frame planning happens in ([`LocalFrame`], a
+//!   transverse Mercator centred on the planning space) and the one-time resampling of a DEM
+//!   into it ([`Dem::resample`]).
 //! - Clearance along a segment: the paper's sampled check ([`HeightGrid::sampled_clearance`],
 //!   Section 3.2.2 (5)) and an exact one that visits every cell the segment crosses
 //!   ([`HeightGrid::exact_clearance`]).
@@ -55,7 +61,10 @@
 
 mod asc;
 mod clearance;
+mod crs;
+mod dem;
 mod error;
+mod frame;
 mod geotiff;
 mod grid;
 mod source;
@@ -63,7 +72,10 @@ mod terrain;
 mod threat;
 
 pub use clearance::{ClearanceMethod, PathClearance, SegmentClearance};
+pub use crs::{Crs, CrsTransform, Hemisphere, check_geographic};
+pub use dem::{Dem, DemInfo, Extent, Resampling, dem_info};
 pub use error::{AscHeaderProblem, Axis, Error, Result};
+pub use frame::LocalFrame;
 pub use geotiff::GeoTiffInfo;
 pub use grid::{
     GridSpec, HeightGrid, HeightLookup, HeightStats, LengthUnit, NoDataPolicy, OutsidePolicy,

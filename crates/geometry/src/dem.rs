@@ -1,0 +1,527 @@
+//! Georeferenced DEMs: a height grid with its coordinate reference system, the figures a user
+//! checks before planning ([`DemInfo`]), and the one-time resampling into a [`LocalFrame`].
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::Point2;
+#[cfg(feature = "serde")]
+use serde::{Deserialize, Serialize};
+
+use crate::crs::{Crs, CrsTransform};
+use crate::error::{Error, Result};
+use crate::frame::LocalFrame;
+use crate::grid::{GridSpec, HeightGrid, HeightLookup, LengthUnit, NoDataPolicy};
+use crate::source::ReadOptions;
+
+/// An axis-aligned rectangle `[x_min, x_max] x [y_min, y_max]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(deny_unknown_fields)
+)]
+pub struct Extent {
+    /// West edge.
+    pub x_min: f64,
+    /// East edge.
+    pub x_max: f64,
+    /// South edge.
+    pub y_min: f64,
+    /// North edge.
+    pub y_max: f64,
+}
+
+impl Extent {
+    /// The centre.
+    #[must_use]
+    pub fn centre(&self) -> Point2<f64> {
+        Point2::new(
+            0.5 * (self.x_min + self.x_max),
+            0.5 * (self.y_min + self.y_max),
+        )
+    }
+
+    /// Whether the closed rectangle contains the point.
+    #[must_use]
+    pub fn contains(&self, x: f64, y: f64) -> bool {
+        x >= self.x_min && x <= self.x_max && y >= self.y_min && y <= self.y_max
+    }
+
+    /// The extent of a grid.
+    #[must_use]
+    pub fn of_grid(grid: &HeightGrid) -> Extent {
+        let (min, max) = (grid.min_corner(), grid.max_corner());
+        Extent {
+            x_min: min.x,
+            x_max: max.x,
+            y_min: min.y,
+            y_max: max.y,
+        }
+    }
+
+    /// `count + 1` points along each of the four edges, west, east, south, north (each from
+    /// its lower end), so that a transform of a whole edge can be followed.
+    pub(crate) fn edges(&self, count: usize) -> [Vec<Point2<f64>>; 4] {
+        let along = |a: f64, b: f64| {
+            (0..=count)
+                .map(move |k| a + (b - a) * k as f64 / count as f64)
+                .collect::<Vec<_>>()
+        };
+        let ys = along(self.y_min, self.y_max);
+        let xs = along(self.x_min, self.x_max);
+        [
+            ys.iter().map(|&y| Point2::new(self.x_min, y)).collect(),
+            ys.iter().map(|&y| Point2::new(self.x_max, y)).collect(),
+            xs.iter().map(|&x| Point2::new(x, self.y_min)).collect(),
+            xs.iter().map(|&x| Point2::new(x, self.y_max)).collect(),
+        ]
+    }
+}
+
+/// How a DEM is resampled into the local frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(rename_all = "snake_case")
+)]
+pub enum Resampling {
+    /// Each new cell holds the highest source cell its footprint touches: conservative for the
+    /// cell lookup (the paper's reading, each cell its highest terrain). The default.
+    #[default]
+    Maximum,
+    /// Each new cell holds the source's bilinear height at its centre (for the bilinear
+    /// lookup of DEM point samples).
+    Bilinear,
+}
+
+impl Resampling {
+    /// The resampling that keeps the meaning of a height lookup.
+    #[must_use]
+    pub fn for_lookup(lookup: HeightLookup) -> Resampling {
+        match lookup {
+            HeightLookup::Cell => Resampling::Maximum,
+            HeightLookup::Bilinear => Resampling::Bilinear,
+        }
+    }
+}
+
+/// A height grid with the coordinate reference system of its x and y.
+///
+/// With a CRS, x and y are in the CRS's units (degrees or metres) and the grid's
+/// [`LengthUnit`] is that of the heights only.
+#[derive(Debug, Clone)]
+pub struct Dem {
+    grid: HeightGrid,
+    crs: Option<Crs>,
+}
+
+/// What `skyfront dem info` prints: the figures to check before planning.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(deny_unknown_fields)
+)]
+pub struct DemInfo {
+    /// The file's CRS (`None`: a bare planar grid).
+    pub crs: Option<Crs>,
+    /// The CRS's name, e.g. `"WGS 84 / UTM zone 33N"`.
+    pub crs_name: Option<String>,
+    /// Columns (along x).
+    pub columns: usize,
+    /// Rows (along y).
+    pub rows: usize,
+    /// The extent in the file's coordinates.
+    pub extent: Extent,
+    /// The extent in WGS84 longitude/latitude (degrees): the bounds of the file's edges.
+    pub wgs84_extent: Option<Extent>,
+    /// The cell size in the file's coordinates (x, y).
+    pub cell_size: [f64; 2],
+    /// The cell size in metres (x, y) at the grid's centre.
+    pub cell_size_metres: [f64; 2],
+    /// The unit of the heights.
+    pub height_unit: LengthUnit,
+    /// The lowest height of the cells holding data.
+    pub min_height: f64,
+    /// The mean height of the cells holding data.
+    pub mean_height: f64,
+    /// The highest height of the cells holding data.
+    pub max_height: f64,
+    /// The number of cells holding no data.
+    pub no_data_count: usize,
+}
+
+/// Points per edge when an extent is followed through a transform.
+const EDGE_POINTS: usize = 64;
+
+impl Dem {
+    /// A DEM from a grid and its CRS.
+    #[must_use]
+    pub fn new(grid: HeightGrid, crs: Option<Crs>) -> Self {
+        Self { grid, crs }
+    }
+
+    /// Reads a DEM file by its extension: ESRI ASCII (`.asc`, with the CRS of a `.prj`
+    /// sidecar beside it if there is one) or GeoTIFF (`.tif`, `.tiff`, with the CRS of its
+    /// GeoKeys). `crs` names the CRS when the file does not; when both do they must agree.
+    ///
+    /// # Errors
+    /// [`Error::UnknownDemFormat`]; the readers' errors; [`Error::InFile`] around a sidecar's
+    /// [`Error::UnsupportedCrs`]; [`Error::CrsMismatch`].
+    pub fn load(path: impl AsRef<Path>, options: &ReadOptions, crs: Option<Crs>) -> Result<Self> {
+        let path = path.as_ref();
+        let extension = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        let (grid, file_crs, stated_by) = match extension.as_deref() {
+            Some("asc") => {
+                let grid = HeightGrid::load_asc(path, options)?;
+                let prj = sidecar(path);
+                let file_crs = match &prj {
+                    Some(prj) => {
+                        let text = std::fs::read_to_string(prj).map_err(|source| Error::Io {
+                            path: Some(prj.clone()),
+                            source,
+                        })?;
+                        Some(Crs::from_wkt(&text).map_err(|e| Error::InFile {
+                            path: prj.clone(),
+                            source: Box::new(e),
+                        })?)
+                    }
+                    None => None,
+                };
+                (grid, file_crs, prj.unwrap_or_else(|| path.to_owned()))
+            }
+            Some("tif" | "tiff") => {
+                let file = std::fs::File::open(path).map_err(|source| Error::Io {
+                    path: Some(path.to_owned()),
+                    source,
+                })?;
+                let (grid, info) =
+                    HeightGrid::read_geotiff_with_info(std::io::BufReader::new(file), options)
+                        .map_err(|e| Error::InFile {
+                            path: path.to_owned(),
+                            source: Box::new(e),
+                        })?;
+                (grid, info.crs, path.to_owned())
+            }
+            _ => {
+                return Err(Error::UnknownDemFormat {
+                    path: path.to_owned(),
+                });
+            }
+        };
+        let crs = match (file_crs, crs) {
+            (Some(found), Some(given)) if found != given => {
+                return Err(Error::CrsMismatch {
+                    file: stated_by,
+                    found: found.to_string(),
+                    given: given.to_string(),
+                });
+            }
+            (found, given) => found.or(given),
+        };
+        Ok(Self { grid, crs })
+    }
+
+    /// The grid, x and y in the CRS's units.
+    #[must_use]
+    pub fn grid(&self) -> &HeightGrid {
+        &self.grid
+    }
+
+    /// The grid, consuming the DEM.
+    #[must_use]
+    pub fn into_grid(self) -> HeightGrid {
+        self.grid
+    }
+
+    /// The CRS, if known.
+    #[must_use]
+    pub fn crs(&self) -> Option<Crs> {
+        self.crs
+    }
+
+    /// The grid's extent in its own coordinates.
+    #[must_use]
+    pub fn extent(&self) -> Extent {
+        Extent::of_grid(&self.grid)
+    }
+
+    /// The WGS84 bounds of the grid's extent (its edges followed through the transform).
+    ///
+    /// # Errors
+    /// [`Error::MissingCrs`]; the transform's errors.
+    pub fn wgs84_extent(&self) -> Result<Extent> {
+        let crs = self.crs.ok_or_else(|| Error::MissingCrs {
+            what: "wgs84 extent".to_owned(),
+        })?;
+        let transform = CrsTransform::new(crs)?;
+        let mut bounds = Extent {
+            x_min: f64::INFINITY,
+            x_max: f64::NEG_INFINITY,
+            y_min: f64::INFINITY,
+            y_max: f64::NEG_INFINITY,
+        };
+        for edge in self.extent().edges(EDGE_POINTS) {
+            for p in edge {
+                let q = transform.to_wgs84(p.x, p.y)?;
+                bounds.x_min = bounds.x_min.min(q.x);
+                bounds.x_max = bounds.x_max.max(q.x);
+                bounds.y_min = bounds.y_min.min(q.y);
+                bounds.y_max = bounds.y_max.max(q.y);
+            }
+        }
+        Ok(bounds)
+    }
+
+    /// The summary of [`DemInfo`]; statistics over the cells holding data.
+    ///
+    /// # Errors
+    /// [`Error::AllNoData`] when no cell holds data; the transform's errors.
+    pub fn info(&self) -> Result<DemInfo> {
+        let grid = &self.grid;
+        let spec = grid.spec();
+        let (mut min, mut max, mut sum, mut compensation, mut count) =
+            (f64::INFINITY, f64::NEG_INFINITY, 0.0_f64, 0.0_f64, 0usize);
+        for row in 0..spec.rows {
+            for column in 0..spec.columns {
+                if grid.is_no_data(column, row) {
+                    continue;
+                }
+                let h = grid.heights()[row * spec.columns + column];
+                min = min.min(h);
+                max = max.max(h);
+                // Kahan summation, as the grid's own mean.
+                let term = h - compensation;
+                let next = sum + term;
+                compensation = (next - sum) - term;
+                sum = next;
+                count += 1;
+            }
+        }
+        if count == 0 {
+            return Err(Error::AllNoData);
+        }
+        let cell_size_metres = match self.crs {
+            None => {
+                let m = grid.unit().metres();
+                [spec.cell_size_x * m, spec.cell_size_y * m]
+            }
+            Some(crs) => {
+                let centre = self.extent().centre();
+                let transform = CrsTransform::new(crs)?;
+                let c = transform.to_wgs84(centre.x, centre.y)?;
+                let frame = LocalFrame::new(c.x, c.y, LengthUnit::Metre)?;
+                let local = |x: f64, y: f64| -> Result<Point2<f64>> {
+                    let g = transform.to_wgs84(x, y)?;
+                    frame.from_wgs84(g.x, g.y)
+                };
+                let (hx, hy) = (0.5 * spec.cell_size_x, 0.5 * spec.cell_size_y);
+                let dx = (local(centre.x + hx, centre.y)? - local(centre.x - hx, centre.y)?).norm();
+                let dy = (local(centre.x, centre.y + hy)? - local(centre.x, centre.y - hy)?).norm();
+                [dx, dy]
+            }
+        };
+        Ok(DemInfo {
+            crs: self.crs,
+            crs_name: self.crs.map(|c| c.name()),
+            columns: spec.columns,
+            rows: spec.rows,
+            extent: self.extent(),
+            wgs84_extent: match self.crs {
+                Some(_) => Some(self.wgs84_extent()?),
+                None => None,
+            },
+            cell_size: [spec.cell_size_x, spec.cell_size_y],
+            cell_size_metres,
+            height_unit: grid.unit(),
+            min_height: min,
+            mean_height: sum / count as f64,
+            max_height: max,
+            no_data_count: grid.no_data_count(),
+        })
+    }
+
+    /// The source cell size in metres at the centre (the smaller of x and y): the natural
+    /// cell size of a resampled grid.
+    ///
+    /// # Errors
+    /// As [`Dem::info`].
+    pub fn cell_size_metres(&self) -> Result<f64> {
+        let info = self.info()?;
+        Ok(info.cell_size_metres[0].min(info.cell_size_metres[1]))
+    }
+
+    /// Resamples the DEM once onto a regular grid of `frame` covering `region` (frame
+    /// coordinates, in the frame's unit), with cells of about `cell_size` (frame unit; the
+    /// exact size divides the region evenly). Heights are converted to the frame's unit.
+    ///
+    /// The corners (maximum) or centres (bilinear) of the new cells go through
+    /// frame -> WGS84 -> the DEM's CRS once each; lookups on the result are then as fast as
+    /// on any grid.
+    ///
+    /// # Errors
+    /// [`Error::MissingCrs`]; [`Error::OutsideExtent`] (in the DEM's coordinates) when the
+    /// region reaches outside the DEM; [`Error::InvalidCellSize`]; the transforms' errors;
+    /// [`Error::GridTooLarge`].
+    pub fn resample(
+        &self,
+        frame: &LocalFrame,
+        region: &Extent,
+        cell_size: f64,
+        method: Resampling,
+    ) -> Result<HeightGrid> {
+        let crs = self.crs.ok_or_else(|| Error::MissingCrs {
+            what: "resampling into the local frame".to_owned(),
+        })?;
+        if !(cell_size.is_finite() && cell_size > 0.0) {
+            return Err(Error::InvalidCellSize {
+                axis: crate::error::Axis::X,
+                value: cell_size,
+            });
+        }
+        let (width, height) = (region.x_max - region.x_min, region.y_max - region.y_min);
+        if !(width.is_finite() && height.is_finite() && width > 0.0 && height > 0.0) {
+            return Err(Error::InvalidExtent {
+                x: region.x_min,
+                y: region.y_min,
+                x_max: region.x_max,
+                y_max: region.y_max,
+            });
+        }
+        let cells = |length: f64| -> Result<usize> {
+            let n = (length / cell_size).ceil().max(1.0);
+            if n > 1e8 {
+                return Err(Error::GridTooLarge {
+                    columns: usize::MAX,
+                    rows: usize::MAX,
+                });
+            }
+            Ok(n as usize)
+        };
+        let (columns, rows) = (cells(width)?, cells(height)?);
+        let spec = GridSpec {
+            columns,
+            rows,
+            origin: Point2::new(region.x_min, region.y_min),
+            cell_size_x: width / columns as f64,
+            cell_size_y: height / rows as f64,
+            unit: frame.unit(),
+        };
+        spec.validate()?;
+        let transform = CrsTransform::new(crs)?;
+        let to_source = |x: f64, y: f64| -> Result<Point2<f64>> {
+            let g = frame.to_wgs84(x, y)?;
+            transform.from_wgs84(g.x, g.y)
+        };
+        let factor = self.grid.unit().factor_to(frame.unit());
+        let mut heights = Vec::with_capacity(spec.cell_count());
+        match method {
+            Resampling::Bilinear => {
+                for row in 0..rows {
+                    for column in 0..columns {
+                        let c = spec.cell_centre(column, row);
+                        let s = to_source(c.x, c.y)?;
+                        heights
+                            .push(self.grid.height_at(s.x, s.y, HeightLookup::Bilinear)? * factor);
+                    }
+                }
+            }
+            Resampling::Maximum => {
+                // The corner lattice, row by row, each corner transformed once.
+                let corner = |k: usize, n: usize, low: f64, high: f64| {
+                    if k == n {
+                        high
+                    } else {
+                        low + (high - low) * k as f64 / n as f64
+                    }
+                };
+                let mut lattice = Vec::with_capacity((columns + 1) * (rows + 1));
+                for j in 0..=rows {
+                    let y = corner(j, rows, region.y_min, region.y_max);
+                    for i in 0..=columns {
+                        let x = corner(i, columns, region.x_min, region.x_max);
+                        lattice.push(to_source(x, y)?);
+                    }
+                }
+                let source = self.grid.spec();
+                let (sx0, sy0) = (source.origin.x, source.origin.y);
+                let extent = self.extent();
+                // A corner on the DEM's edge may land a rounding error outside it.
+                let slack_x = 1e-9 * source.cell_size_x;
+                let slack_y = 1e-9 * source.cell_size_y;
+                for row in 0..rows {
+                    for column in 0..columns {
+                        let k = row * (columns + 1) + column;
+                        let quad = [
+                            lattice[k],
+                            lattice[k + 1],
+                            lattice[k + columns + 1],
+                            lattice[k + columns + 2],
+                        ];
+                        let mut low = quad[0];
+                        let mut high = quad[0];
+                        for p in &quad[1..] {
+                            low = Point2::new(low.x.min(p.x), low.y.min(p.y));
+                            high = Point2::new(high.x.max(p.x), high.y.max(p.y));
+                        }
+                        for p in [low, high] {
+                            if p.x < extent.x_min - slack_x
+                                || p.x > extent.x_max + slack_x
+                                || p.y < extent.y_min - slack_y
+                                || p.y > extent.y_max + slack_y
+                                || !(p.x.is_finite() && p.y.is_finite())
+                            {
+                                return Err(Error::OutsideExtent {
+                                    x: p.x,
+                                    y: p.y,
+                                    x_min: extent.x_min,
+                                    x_max: extent.x_max,
+                                    y_min: extent.y_min,
+                                    y_max: extent.y_max,
+                                });
+                            }
+                        }
+                        let index = |v: f64, origin: f64, size: f64, n: usize| {
+                            (((v - origin) / size).floor().max(0.0) as usize).min(n - 1)
+                        };
+                        let c0 = index(low.x, sx0, source.cell_size_x, source.columns);
+                        let c1 = index(high.x, sx0, source.cell_size_x, source.columns);
+                        let r0 = index(low.y, sy0, source.cell_size_y, source.rows);
+                        let r1 = index(high.y, sy0, source.cell_size_y, source.rows);
+                        let mut highest = f64::NEG_INFINITY;
+                        for r in r0..=r1 {
+                            let start = r * source.columns;
+                            for &h in &self.grid.heights()[start + c0..=start + c1] {
+                                highest = highest.max(h);
+                            }
+                        }
+                        heights.push(highest * factor);
+                    }
+                }
+            }
+        }
+        HeightGrid::new(spec, heights)
+    }
+}
+
+/// The `.prj` beside an `.asc` (same stem, `.prj` or `.PRJ`), if it exists.
+fn sidecar(path: &Path) -> Option<PathBuf> {
+    ["prj", "PRJ"]
+        .iter()
+        .map(|extension| path.with_extension(extension))
+        .find(|candidate| candidate.is_file())
+}
+
+/// Reads a DEM file and summarises it (see [`Dem::load`], [`Dem::info`]); no-data cells are
+/// counted, not refused.
+///
+/// # Errors
+/// As [`Dem::load`] and [`Dem::info`].
+pub fn dem_info(path: impl AsRef<Path>, unit: LengthUnit, crs: Option<Crs>) -> Result<DemInfo> {
+    let options = ReadOptions::new(unit, NoDataPolicy::FillMinimum);
+    Dem::load(path, &options, crs)?.info()
+}

@@ -1,0 +1,488 @@
+//! Real places: CRSs, WKT, GeoKeys, the local frame against geodesics, the real DEM fixture,
+//! resampling.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::io::Cursor;
+use std::path::Path;
+
+use approx::assert_relative_eq;
+use geographiclib_rs::{Geodesic, InverseGeodesic};
+use proptest::prelude::*;
+use skyfront_geometry::{
+    Crs, CrsTransform, Dem, Error, Extent, GridSpec, HeightGrid, HeightLookup, Hemisphere,
+    LengthUnit, LocalFrame, NoDataPolicy, Point2, ReadOptions, Resampling, dem_info,
+};
+use tiff::encoder::{TiffEncoder, colortype};
+use tiff::tags::Tag;
+
+fn fixture(name: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(name)
+}
+
+#[test]
+fn epsg_codes_parse_and_print() {
+    assert_eq!("EPSG:4326".parse::<Crs>().unwrap(), Crs::WGS84);
+    assert_eq!(
+        " epsg:4258 ".parse::<Crs>().unwrap(),
+        Crs::Geographic { epsg: 4258 }
+    );
+    assert_eq!("OGC:CRS84".parse::<Crs>().unwrap(), Crs::WGS84);
+    assert_eq!(
+        "urn:ogc:def:crs:EPSG::32759".parse::<Crs>().unwrap(),
+        Crs::Utm {
+            epsg: 32759,
+            zone: 59,
+            hemisphere: Hemisphere::South
+        }
+    );
+    assert_eq!(
+        Crs::from_epsg(25832).unwrap().name(),
+        "ETRS89 / UTM zone 32N"
+    );
+    assert_eq!(Crs::from_epsg(3857).unwrap(), Crs::WebMercator);
+    assert_eq!(Crs::from_epsg(32633).unwrap().to_string(), "EPSG:32633");
+    for bad in ["EPSG:4267", "EPSG:32661", "EPSG:32600", "4326", "WGS84"] {
+        match bad.parse::<Crs>() {
+            Err(Error::UnsupportedCrs { crs, .. }) => {
+                assert!(
+                    bad.contains(crs.trim_start_matches("EPSG:")),
+                    "{bad} -> {crs}"
+                );
+            }
+            other => panic!("{bad}: {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn crs_serde_is_the_epsg_string() {
+    let crs: Crs = serde_json::from_str("\"EPSG:32633\"").unwrap();
+    assert_eq!(serde_json::to_string(&crs).unwrap(), "\"EPSG:32633\"");
+    assert!(serde_json::from_str::<Crs>("\"EPSG:27700\"").is_err());
+}
+
+#[test]
+fn common_wkt_cases_are_read() {
+    let cases = [
+        // ESRI .prj of a geographic grid.
+        (
+            r#"GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]]"#,
+            4326,
+        ),
+        // GDAL's WKT1 with authorities: the top-level one decides.
+        (
+            r#"PROJCS["WGS 84 / UTM zone 33N",GEOGCS["WGS 84",DATUM["WGS_1984",SPHEROID["WGS 84",6378137,298.257223563,AUTHORITY["EPSG","7030"]],AUTHORITY["EPSG","6326"]],PRIMEM["Greenwich",0],UNIT["degree",0.0174532925199433],AUTHORITY["EPSG","4326"]],PROJECTION["Transverse_Mercator"],PARAMETER["central_meridian",15],UNIT["metre",1],AUTHORITY["EPSG","32633"]]"#,
+            32633,
+        ),
+        // ESRI's UTM, no authority.
+        (
+            r#"PROJCS["WGS_1984_UTM_Zone_59S",GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]],PROJECTION["Transverse_Mercator"],PARAMETER["False_Easting",500000.0],PARAMETER["False_Northing",10000000.0],PARAMETER["Central_Meridian",171.0],PARAMETER["Scale_Factor",0.9996],PARAMETER["Latitude_Of_Origin",0.0],UNIT["Meter",1.0]]"#,
+            32759,
+        ),
+        (
+            r#"PROJCS["ETRS_1989_UTM_Zone_32N",GEOGCS["GCS_ETRS_1989",DATUM["D_ETRS_1989",SPHEROID["GRS_1980",6378137.0,298.257222101]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]],PROJECTION["Transverse_Mercator"],UNIT["Meter",1.0]]"#,
+            25832,
+        ),
+        (
+            r#"PROJCS["WGS_1984_Web_Mercator_Auxiliary_Sphere",GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]],PROJECTION["Mercator_Auxiliary_Sphere"],UNIT["Meter",1.0]]"#,
+            3857,
+        ),
+        // WKT2 with an ID.
+        (
+            r#"GEOGCRS["WGS 84",DATUM["World Geodetic System 1984",ELLIPSOID["WGS 84",6378137,298.257223563,LENGTHUNIT["metre",1]]],CS[ellipsoidal,2],AXIS["geodetic latitude (Lat)",north,ORDER[1]],AXIS["geodetic longitude (Lon)",east,ORDER[2]],ANGLEUNIT["degree",0.0174532925199433],ID["EPSG",4326]]"#,
+            4326,
+        ),
+    ];
+    for (wkt, epsg) in cases {
+        assert_eq!(Crs::from_wkt(wkt).unwrap().epsg(), epsg, "{wkt}");
+    }
+}
+
+#[test]
+fn unsupported_or_malformed_wkt_is_an_error_naming_it() {
+    let nad27 = r#"GEOGCS["GCS_North_American_1927",DATUM["D_North_American_1927",SPHEROID["Clarke_1866",6378206.4,294.9786982]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]]"#;
+    match Crs::from_wkt(nad27) {
+        Err(Error::UnsupportedCrs { crs, .. }) => assert!(crs.contains("GCS_North_American_1927")),
+        other => panic!("{other:?}"),
+    }
+    let osgb = r#"PROJCS["OSGB 1936 / British National Grid",GEOGCS["OSGB 1936"],AUTHORITY["EPSG","27700"]]"#;
+    match Crs::from_wkt(osgb) {
+        Err(Error::UnsupportedCrs { crs, .. }) => assert!(crs.contains("27700"), "{crs}"),
+        other => panic!("{other:?}"),
+    }
+    for bad in ["", "GEOGCS[", "GEOGCS[\"x\"", "[1,2]", "GEOGCS[\"a\"] junk"] {
+        assert!(
+            matches!(Crs::from_wkt(bad), Err(Error::UnsupportedCrs { .. })),
+            "{bad}"
+        );
+    }
+    let deep = "A[".repeat(10_000);
+    assert!(Crs::from_wkt(&deep).is_err());
+}
+
+proptest! {
+    #[test]
+    fn wkt_never_panics(text in ".{0,200}") {
+        let _ = Crs::from_wkt(&text);
+    }
+}
+
+/// Reference values from pyproj 3.7 (PROJ 9), `Transformer.from_crs(..., always_xy=True)`.
+#[test]
+fn utm_and_web_mercator_match_pyproj() {
+    let utm33 = CrsTransform::new(Crs::from_epsg(32633).unwrap()).unwrap();
+    let p = utm33.from_wgs84(15.0, 52.0).unwrap();
+    assert_relative_eq!(p.x, 500_000.0, epsilon = 1e-6);
+    assert_relative_eq!(p.y, 5_761_038.212_590_415, epsilon = 1e-6);
+    let p = utm33.from_wgs84(13.4, 52.52).unwrap();
+    assert_relative_eq!(p.x, 391_440.032_070_279_24, epsilon = 1e-6);
+    assert_relative_eq!(p.y, 5_820_079.666_872_611, epsilon = 1e-6);
+    let back = utm33.to_wgs84(p.x, p.y).unwrap();
+    assert_relative_eq!(back.x, 13.4, epsilon = 1e-10);
+    assert_relative_eq!(back.y, 52.52, epsilon = 1e-10);
+    let utm59s = CrsTransform::new(Crs::from_epsg(32759).unwrap()).unwrap();
+    let p = utm59s.from_wgs84(172.6, -43.5).unwrap();
+    assert_relative_eq!(p.x, 629_351.833_645_130_5, epsilon = 1e-6);
+    assert_relative_eq!(p.y, 5_182_415.220_092_040_5, epsilon = 1e-6);
+    let web = CrsTransform::new(Crs::WebMercator).unwrap();
+    let p = web.from_wgs84(8.5, 46.5).unwrap();
+    assert_relative_eq!(p.x, 946_215.671_742_825_4, epsilon = 1e-6);
+    assert_relative_eq!(p.y, 5_860_839.829_947_802, epsilon = 1e-6);
+    let back = web.to_wgs84(p.x, p.y).unwrap();
+    assert_relative_eq!(back.y, 46.5, epsilon = 1e-12);
+    assert!(matches!(
+        web.from_wgs84(0.0, 86.0),
+        Err(Error::Projection { .. })
+    ));
+    assert!(matches!(
+        utm33.from_wgs84(15.0, 91.0),
+        Err(Error::GeographicOutOfRange { .. })
+    ));
+}
+
+/// The frame's planar lengths against Karney's geodesics (geographiclib-rs): within 1e-4
+/// relative across a 100 km space, and the documented `x^2 / (2 R^2)` growth.
+#[test]
+fn local_frame_lengths_agree_with_geodesics() {
+    let geodesic = Geodesic::wgs84();
+    for (lon0, lat0) in [
+        (8.5, 46.5),
+        (-84.25, 36.59),
+        (150.0, -33.9),
+        (20.0, 69.0),
+        (0.0, 0.0),
+    ] {
+        let frame = LocalFrame::new(lon0, lat0, LengthUnit::Metre).unwrap();
+        let origin = frame.from_wgs84(lon0, lat0).unwrap();
+        assert!(origin.coords.norm() < 1e-6, "{origin:?}");
+        let mut worst: f64 = 0.0;
+        // Segments between points of a 100 km x 100 km box around the centre.
+        let corners = [
+            (-50e3, -50e3),
+            (50e3, -50e3),
+            (50e3, 50e3),
+            (-50e3, 50e3),
+            (0.0, 0.0),
+            (0.0, 50e3),
+            (25e3, -10e3),
+        ];
+        for (i, a) in corners.iter().enumerate() {
+            for b in &corners[i + 1..] {
+                let ga = frame.to_wgs84(a.0, a.1).unwrap();
+                let gb = frame.to_wgs84(b.0, b.1).unwrap();
+                let s: f64 = geodesic.inverse(ga.y, ga.x, gb.y, gb.x);
+                let planar = ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt();
+                worst = worst.max((planar / s - 1.0).abs());
+            }
+        }
+        assert!(worst < 1e-4, "({lon0}, {lat0}): {worst}");
+        assert!(worst <= frame.scale_error_at(50e3) * 1.05, "{worst}");
+    }
+}
+
+#[test]
+fn local_frame_units_and_round_trip() {
+    let km = LocalFrame::new(-84.25, 36.59, LengthUnit::Kilometre).unwrap();
+    let m = LocalFrame::new(-84.25, 36.59, LengthUnit::Metre).unwrap();
+    let (a, b) = (
+        km.from_wgs84(-84.1, 36.7).unwrap(),
+        m.from_wgs84(-84.1, 36.7).unwrap(),
+    );
+    assert_relative_eq!(a.x * 1000.0, b.x, max_relative = 1e-14);
+    assert_relative_eq!(a.y * 1000.0, b.y, max_relative = 1e-14);
+    let back = km.to_wgs84(a.x, a.y).unwrap();
+    assert_relative_eq!(back.x, -84.1, epsilon = 1e-12);
+    assert_relative_eq!(back.y, 36.7, epsilon = 1e-12);
+    assert!(LocalFrame::new(0.0, 89.5, LengthUnit::Metre).is_err());
+    assert!(matches!(
+        km.from_wgs84(0.0, f64::NAN),
+        Err(Error::GeographicOutOfRange { .. })
+    ));
+}
+
+/// The real DEM (matplotlib's Jacksboro fault sample, see fixtures/README.md).
+#[test]
+fn real_dem_fixture_reads_with_its_prj_and_figures() {
+    let info = dem_info(fixture("jacksboro_dem.asc"), LengthUnit::Metre, None).unwrap();
+    assert_eq!(info.crs, Some(Crs::WGS84));
+    assert_eq!((info.columns, info.rows), (403, 344));
+    assert_relative_eq!(info.extent.x_min, -84.41375, epsilon = 1e-12);
+    assert_relative_eq!(info.extent.y_max, 36.732_916_666_666_67, epsilon = 1e-9);
+    let wgs84 = info.wgs84_extent.unwrap();
+    assert_eq!(wgs84, info.extent);
+    // Printed by the conversion script from the npz.
+    assert_eq!((info.min_height, info.max_height), (236.0, 1076.0));
+    assert_relative_eq!(info.mean_height, 531.0312, epsilon = 1e-4);
+    assert_eq!(info.no_data_count, 0);
+    // One cell at the centre latitude, by geodesics (pyproj's Geod gives 74.573 m, 92.475 m).
+    let geodesic = Geodesic::wgs84();
+    let lat = info.extent.centre().y;
+    let s_x: f64 = geodesic.inverse(lat, -84.25, lat, -84.25 + 1.0 / 1200.0);
+    let s_y: f64 = geodesic.inverse(lat - 1.0 / 2400.0, -84.25, lat + 1.0 / 2400.0, -84.25);
+    assert_relative_eq!(info.cell_size_metres[0], s_x, max_relative = 1e-6);
+    assert_relative_eq!(info.cell_size_metres[1], s_y, max_relative = 1e-6);
+    assert_relative_eq!(s_x, 74.573, epsilon = 1e-3);
+    // A crs that contradicts the sidecar is refused, naming the sidecar.
+    match Dem::load(
+        fixture("jacksboro_dem.asc"),
+        &ReadOptions::default(),
+        Some(Crs::from_epsg(32616).unwrap()),
+    ) {
+        Err(Error::CrsMismatch { file, .. }) => assert!(file.ends_with("jacksboro_dem.prj")),
+        other => panic!("{other:?}"),
+    }
+}
+
+fn geo_grid(columns: usize, rows: usize, height: impl Fn(f64, f64) -> f64) -> HeightGrid {
+    let spec = GridSpec {
+        columns,
+        rows,
+        origin: Point2::new(8.0, 46.0),
+        cell_size_x: 0.01,
+        cell_size_y: 0.01,
+        unit: LengthUnit::Metre,
+    };
+    HeightGrid::from_fn(spec, |p| height(p.x, p.y)).unwrap()
+}
+
+#[test]
+fn bilinear_resampling_is_exact_on_a_plane_in_longitude_latitude() {
+    let plane = |lon: f64, lat: f64| 500.0 + 3000.0 * (lon - 8.0) + 1000.0 * (lat - 46.0);
+    let dem = Dem::new(geo_grid(60, 40, plane), Some(Crs::WGS84));
+    let frame = LocalFrame::new(8.3, 46.2, LengthUnit::Kilometre).unwrap();
+    let region = Extent {
+        x_min: -15.0,
+        x_max: 15.0,
+        y_min: -10.0,
+        y_max: 10.0,
+    };
+    let grid = dem
+        .resample(&frame, &region, 0.5, Resampling::Bilinear)
+        .unwrap();
+    assert_eq!((grid.columns(), grid.rows()), (60, 40));
+    assert_eq!(grid.unit(), LengthUnit::Kilometre);
+    for (column, row) in [(0, 0), (59, 39), (30, 7), (12, 33)] {
+        let c = grid.spec().cell_centre(column, row);
+        let g = frame.to_wgs84(c.x, c.y).unwrap();
+        // Heights in km now.
+        assert_relative_eq!(
+            grid.cell_height(column, row).unwrap(),
+            plane(g.x, g.y) / 1000.0,
+            max_relative = 1e-9
+        );
+    }
+}
+
+#[test]
+fn maximum_resampling_never_lies_below_the_terrain() {
+    let bumpy = |lon: f64, lat: f64| 800.0 + 300.0 * (40.0 * lon).sin() * (55.0 * lat).cos();
+    let source = geo_grid(60, 40, bumpy);
+    let dem = Dem::new(source.clone(), Some(Crs::WGS84));
+    let frame = LocalFrame::new(8.3, 46.2, LengthUnit::Metre).unwrap();
+    let region = Extent {
+        x_min: -15e3,
+        x_max: 15e3,
+        y_min: -10e3,
+        y_max: 10e3,
+    };
+    let grid = dem
+        .resample(&frame, &region, 400.0, Resampling::Maximum)
+        .unwrap();
+    // Every point of a new cell sees terrain (cell lookup) no higher than the cell's value.
+    let spec = *grid.spec();
+    for row in (0..spec.rows).step_by(3) {
+        for column in (0..spec.columns).step_by(3) {
+            let value = grid.cell_height(column, row).unwrap();
+            for (fx, fy) in [
+                (0.0, 0.0),
+                (0.999, 0.0),
+                (0.5, 0.5),
+                (0.0, 0.999),
+                (0.999, 0.999),
+            ] {
+                let x = spec.origin.x + (column as f64 + fx) * spec.cell_size_x;
+                let y = spec.origin.y + (row as f64 + fy) * spec.cell_size_y;
+                let g = frame.to_wgs84(x, y).unwrap();
+                let below = source.height_at(g.x, g.y, HeightLookup::Cell).unwrap();
+                assert!(value >= below, "({column}, {row}): {value} < {below}");
+            }
+        }
+    }
+    assert!(grid.max_height() <= source.max_height());
+}
+
+#[test]
+fn resampling_outside_the_dem_or_without_crs_is_an_error() {
+    let dem = Dem::new(geo_grid(10, 10, |_, _| 1.0), Some(Crs::WGS84));
+    let frame = LocalFrame::new(8.05, 46.05, LengthUnit::Metre).unwrap();
+    let too_big = Extent {
+        x_min: -10e3,
+        x_max: 10e3,
+        y_min: -1e3,
+        y_max: 1e3,
+    };
+    for method in [Resampling::Maximum, Resampling::Bilinear] {
+        assert!(matches!(
+            dem.resample(&frame, &too_big, 100.0, method),
+            Err(Error::OutsideExtent { .. })
+        ));
+    }
+    let bare = Dem::new(geo_grid(10, 10, |_, _| 1.0), None);
+    assert!(matches!(
+        bare.resample(&frame, &too_big, 100.0, Resampling::Maximum),
+        Err(Error::MissingCrs { .. })
+    ));
+}
+
+/// A 4 x 3 float32 GeoTIFF in memory with the given tags.
+fn tiff_with(
+    scale: Option<[f64; 3]>,
+    tiepoint: Option<[f64; 6]>,
+    transform: Option<[f64; 16]>,
+    keys: &[u16],
+) -> Vec<u8> {
+    let mut bytes = Cursor::new(Vec::new());
+    let mut tiff = TiffEncoder::new(&mut bytes).unwrap();
+    let mut image = tiff.new_image::<colortype::Gray32Float>(4, 3).unwrap();
+    let tags = image.encoder();
+    if let Some(scale) = scale {
+        tags.write_tag(Tag::ModelPixelScaleTag, &scale[..]).unwrap();
+    }
+    if let Some(tiepoint) = tiepoint {
+        tags.write_tag(Tag::ModelTiepointTag, &tiepoint[..])
+            .unwrap();
+    }
+    if let Some(transform) = transform {
+        tags.write_tag(Tag::ModelTransformationTag, &transform[..])
+            .unwrap();
+    }
+    if !keys.is_empty() {
+        let mut directory = vec![1u16, 1, 0, (keys.len() / 2) as u16];
+        for pair in keys.chunks(2) {
+            directory.extend_from_slice(&[pair[0], 0, 1, pair[1]]);
+        }
+        tags.write_tag(Tag::GeoKeyDirectoryTag, &directory[..])
+            .unwrap();
+    }
+    // Image row r, column c holds 10 r + c.
+    let data: Vec<f32> = (0..3)
+        .flat_map(|r| (0..4).map(move |c| (10 * r + c) as f32))
+        .collect();
+    image.write_data(&data).unwrap();
+    bytes.into_inner()
+}
+
+fn read(bytes: Vec<u8>) -> skyfront_geometry::Result<(HeightGrid, skyfront_geometry::GeoTiffInfo)> {
+    HeightGrid::read_geotiff_with_info(
+        Cursor::new(bytes),
+        &ReadOptions::new(LengthUnit::Metre, NoDataPolicy::Error),
+    )
+}
+
+#[test]
+fn geokeys_give_the_crs() {
+    let scale = Some([0.001, 0.001, 0.0]);
+    let tie = Some([0.0, 0.0, 0.0, -84.4, 36.7, 0.0]);
+    // Geographic 4326, PixelIsArea.
+    let (_, info) = read(tiff_with(scale, tie, None, &[1024, 2, 1025, 1, 2048, 4326])).unwrap();
+    assert_eq!(info.crs, Some(Crs::WGS84));
+    // A user-defined geographic CRS on the WGS84 datum.
+    let (_, info) = read(tiff_with(
+        scale,
+        tie,
+        None,
+        &[1024, 2, 2048, 32767, 2050, 6326],
+    ))
+    .unwrap();
+    assert_eq!(info.crs, Some(Crs::WGS84));
+    // UTM 33N with metres.
+    let (_, info) = read(tiff_with(
+        scale,
+        tie,
+        None,
+        &[1024, 1, 3072, 32633, 3076, 9001],
+    ))
+    .unwrap();
+    assert_eq!(info.crs, Some(Crs::from_epsg(32633).unwrap()));
+    // No GeoKeys: no crs.
+    let (_, info) = read(tiff_with(scale, tie, None, &[])).unwrap();
+    assert_eq!(info.crs, None);
+    // Unsupported: named.
+    for (keys, needle) in [
+        (&[1024u16, 1, 3072, 27700][..], "27700"),
+        (&[1024, 1, 3072, 32767][..], "ProjectedCSTypeGeoKey"),
+        (&[1024, 2, 2048, 4267][..], "4267"),
+        (&[1024, 1, 3072, 32633, 3076, 9002][..], "9002"),
+        (&[1024, 3][..], "GTModelTypeGeoKey"),
+    ] {
+        match read(tiff_with(scale, tie, None, keys)) {
+            Err(Error::UnsupportedCrs { crs, .. }) => assert!(crs.contains(needle), "{crs}"),
+            other => panic!("{keys:?}: {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn south_up_and_north_up_images_give_the_same_grid() {
+    // North-up: first image row at the top (y = 300), 100 m pixels.
+    let north = tiff_with(
+        None,
+        None,
+        Some([
+            100.0, 0.0, 0.0, 1000.0, 0.0, -100.0, 0.0, 300.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            1.0,
+        ]),
+        &[],
+    );
+    let (north_grid, info) = read(north).unwrap();
+    assert!(!info.south_up);
+    // South-up: first image row at the bottom (y = 0), so image row r is grid row r.
+    let south = tiff_with(
+        None,
+        None,
+        Some([
+            100.0, 0.0, 0.0, 1000.0, 0.0, 100.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+        ]),
+        &[],
+    );
+    let (south_grid, info) = read(south).unwrap();
+    assert!(info.south_up);
+    assert_eq!(north_grid.min_corner(), south_grid.min_corner());
+    assert_eq!(north_grid.max_corner(), Point2::new(1400.0, 300.0));
+    // The southern grid row: image row 2 north-up, image row 0 south-up.
+    assert_eq!(north_grid.cell_height(1, 0), Some(21.0));
+    assert_eq!(south_grid.cell_height(1, 0), Some(1.0));
+    // A negative ModelPixelScale y is south-up too.
+    let (grid, info) = read(tiff_with(
+        Some([100.0, -100.0, 0.0]),
+        Some([0.0, 0.0, 0.0, 1000.0, 0.0, 0.0]),
+        None,
+        &[],
+    ))
+    .unwrap();
+    assert!(info.south_up);
+    assert_eq!(grid.min_corner(), Point2::new(1000.0, 0.0));
+    assert_eq!(grid.cell_height(3, 2), Some(23.0));
+}
