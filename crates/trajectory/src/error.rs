@@ -237,6 +237,30 @@ pub enum TrajectoryError {
     /// An error of skyfront-moo.
     #[error(transparent)]
     Moo(#[from] skyfront_moo::MooError),
+    /// A point of a georeferenced scenario lies outside its DEM.
+    #[error("{field} = ({x}, {y}) lies outside the dem {} (extent {extent})", file.display())]
+    OutsideDem {
+        /// The field's path, e.g. `start` or `space` (a corner of it).
+        field: String,
+        /// The DEM file.
+        file: PathBuf,
+        /// x of the point in the scenario's crs (longitude in degrees, or easting).
+        x: f64,
+        /// y of the point (latitude in degrees, or northing).
+        y: f64,
+        /// The DEM's extent in the scenario's crs, as text.
+        extent: String,
+    },
+    /// A georeferenced coordinate cannot be mapped (latitude out of range, a point the
+    /// projection cannot take).
+    #[error("invalid {field}: {source}")]
+    InvalidCoordinate {
+        /// The field's path, e.g. `threats.radars[0].centre`.
+        field: String,
+        /// Why.
+        #[source]
+        source: skyfront_geometry::Error,
+    },
 }
 
 /// Result alias of skyfront-trajectory.

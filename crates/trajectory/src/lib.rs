@@ -58,6 +58,7 @@ pub mod constraint;
 pub mod decision;
 pub mod encoding;
 pub mod error;
+pub mod georef;
 pub mod init;
 pub mod objective;
 pub mod problem;
@@ -67,6 +68,7 @@ pub mod terrain;
 pub use constraint::{ConstraintEntry, ConstraintFamily, ConstraintReport};
 pub use encoding::{CartesianNodes, Encoding};
 pub use error::{Result, TrajectoryError};
+pub use georef::{Georeference, LocalScenario, SpaceExtent};
 pub use objective::{
     CriteriaMoments, Criterion, Objective, ObjectiveModel, ObjectiveSet, Statistic,
 };

@@ -49,6 +49,7 @@ use crate::constraint::{
 };
 use crate::encoding::{CartesianNodes, Encoding};
 use crate::error::{Result, TrajectoryError};
+use crate::georef::{Georeference, LocalScenario};
 use crate::objective::{CriteriaMoments, Criterion, Objective};
 use crate::scenario::{AltitudeCheck, CloudTerm, RadarTerm, RadiusForm, Scenario};
 use crate::terrain::load_terrain;
@@ -95,6 +96,8 @@ pub struct TrajectoryProblem {
     objectives: Vec<Objective>,
     needs_threat: bool,
     name: String,
+    /// How the planning frame maps to the scenario file's coordinates (georeferenced only).
+    georeference: Option<Georeference>,
 }
 
 /// One chance constraint: the trajectory keeps `d_j >= required` from `shape`.
@@ -168,7 +171,14 @@ impl TrajectoryProblem {
     /// ([`TrajectoryError::TerrainDoesNotCoverSpace`], [`TrajectoryError::EndpointBelowTerrain`],
     /// a negative mean terrain height); [`TrajectoryError::InvalidDistribution`] when a moment
     /// of a transformed term cannot be computed.
+    ///
+    /// A georeferenced scenario (with a `crs`) is first mapped into its planning frame
+    /// ([`Scenario::localize`]); [`TrajectoryProblem::scenario`] is then the planar one and
+    /// [`TrajectoryProblem::georeference`] maps its points back.
     pub fn new(scenario: Scenario) -> Result<Self> {
+        if scenario.crs.is_some() {
+            return Self::from_local(scenario.localize()?);
+        }
         scenario.validate()?;
         let encoding = CartesianNodes::new(
             scenario.start,
@@ -186,7 +196,57 @@ impl TrajectoryProblem {
     /// As [`TrajectoryProblem::new`]; [`TrajectoryError::DimensionMismatch`] when the encoding's
     /// number of nodes differs from the scenario's.
     pub fn with_encoding(scenario: Scenario, encoding: Box<dyn Encoding>) -> Result<Self> {
+        if scenario.crs.is_some() {
+            return Err(TrajectoryError::InvalidOption {
+                field: "crs".to_owned(),
+                reason: "an encoding is built in the planning frame: map the scenario with \
+                         Scenario::localize and use TrajectoryProblem::from_local_with_encoding"
+                    .to_owned(),
+            });
+        }
         scenario.validate()?;
+        let terrain = load_terrain(&scenario)?;
+        Self::build(scenario, encoding, terrain)
+    }
+
+    /// The problem of a scenario already mapped into its planning frame, with the paper's
+    /// encoding; keeps the georeference.
+    ///
+    /// # Errors
+    /// As [`TrajectoryProblem::new`].
+    pub fn from_local(local: LocalScenario) -> Result<Self> {
+        local.scenario.validate()?;
+        let scenario = &local.scenario;
+        let encoding = CartesianNodes::new(
+            scenario.start,
+            scenario.target,
+            scenario.nodes,
+            &scenario.space,
+        )?;
+        Self::from_local_with_encoding(local, Box::new(encoding))
+    }
+
+    /// As [`TrajectoryProblem::from_local`] with another encoding (in the planning frame).
+    ///
+    /// # Errors
+    /// As [`TrajectoryProblem::with_encoding`].
+    pub fn from_local_with_encoding(
+        local: LocalScenario,
+        encoding: Box<dyn Encoding>,
+    ) -> Result<Self> {
+        let LocalScenario {
+            scenario,
+            terrain,
+            georeference,
+        } = local;
+        scenario.validate()?;
+        let mut problem = Self::build(scenario, encoding, terrain)?;
+        problem.georeference = georeference;
+        Ok(problem)
+    }
+
+    /// The body of the constructors: everything after the terrain is known.
+    fn build(scenario: Scenario, encoding: Box<dyn Encoding>, terrain: HeightGrid) -> Result<Self> {
         if encoding.num_nodes() != scenario.nodes {
             return Err(TrajectoryError::DimensionMismatch {
                 what: "encoding's nodes",
@@ -194,7 +254,6 @@ impl TrajectoryProblem {
                 actual: encoding.num_nodes(),
             });
         }
-        let terrain = load_terrain(&scenario)?;
         let lookup = scenario.terrain.lookup();
         let (min, max) = (terrain.min_corner(), terrain.max_corner());
         let space = &scenario.space;
@@ -361,12 +420,20 @@ impl TrajectoryProblem {
             needs_threat,
             name,
             scenario,
+            georeference: None,
         })
     }
 
-    /// The scenario this problem was built from.
+    /// The scenario this problem was built from (for a georeferenced scenario, the planar
+    /// one in its planning frame, see [`TrajectoryProblem::georeference`]).
     pub fn scenario(&self) -> &Scenario {
         &self.scenario
+    }
+
+    /// How planned points map back to WGS84 and to the scenario file's coordinates; `None`
+    /// for a planar scenario.
+    pub fn georeference(&self) -> Option<&Georeference> {
+        self.georeference.as_ref()
     }
 
     /// The terrain grid, in the scenario's unit.

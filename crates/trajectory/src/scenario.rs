@@ -15,11 +15,12 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Point2, Point3};
 use serde::{Deserialize, Serialize};
 use skyfront_geometry::{
-    CellSampling, GridSpec, HeightLookup, LengthUnit, NoDataPolicy, PeakTerrain,
+    CellSampling, Crs, GridSpec, HeightLookup, LengthUnit, NoDataPolicy, PeakTerrain,
 };
 use skyfront_uncertain::{Distribution, Exponential, Linear, Normal, UncertaintyDistribution};
 
 use crate::error::{Result, TrajectoryError};
+use crate::georef::{SpaceExtent, space_extent_of};
 use crate::objective::ObjectiveSet;
 
 /// One planning problem: everything the UMOTP of Section 3 needs.
@@ -41,8 +42,18 @@ pub struct Scenario {
     /// The unit of every length of the scenario (coordinates, altitudes, lengths, radii,
     /// distances). The paper works in kilometres; terrain files in another unit are converted.
     pub unit: LengthUnit,
+    /// The coordinate reference system of every horizontal coordinate of the file (start,
+    /// target, threat centres, `[space] x` and `y`): `"EPSG:4326"` for longitude (x) and
+    /// latitude (y) in degrees, or a UTM code for metres. Absent: a bare planar frame in
+    /// `unit`. With a crs, planning happens in a local frame ([`Scenario::localize`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crs: Option<Crs>,
     /// The planning space: the box the trajectory nodes live in.
     pub space: PlanningSpace,
+    /// Whether the space's x and y are as written or the DEM's extent (a georeferenced file
+    /// that leaves them out); set by the file readers.
+    #[serde(skip)]
+    pub space_extent: SpaceExtent,
     /// The terrain and its height lookup.
     pub terrain: TerrainSource,
     /// The start point `P_0 = (x, y, h)`.
@@ -159,6 +170,10 @@ pub enum TerrainSource {
         /// What to do with no-data cells (default: refuse the file).
         #[serde(default)]
         no_data: NoDataPolicy,
+        /// The file's CRS, when the file does not state it (an `.asc` without a `.prj`); if
+        /// both do they must agree.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        crs: Option<Crs>,
     },
     /// A grid given in the scenario itself.
     Inline {
@@ -559,7 +574,9 @@ impl Scenario {
         Self {
             name: "paper".to_owned(),
             unit: LengthUnit::Kilometre,
+            crs: None,
             space: PlanningSpace::default(),
+            space_extent: SpaceExtent::Given,
             terrain: TerrainSource::default(),
             start: Point3::new(0.0, 0.0, 0.5),
             target: Point3::new(100.0, 100.0, 0.5),
@@ -582,10 +599,16 @@ impl Scenario {
     /// # Errors
     /// [`TrajectoryError::Parse`] naming the offending key or value and its line.
     pub fn from_toml_str(text: &str) -> Result<Self> {
-        toml::from_str(text).map_err(|e| TrajectoryError::Parse {
+        let parse_error = |e: toml::de::Error| TrajectoryError::Parse {
             format: "toml",
             message: e.to_string(),
-        })
+        };
+        let mut scenario: Self = toml::from_str(text).map_err(parse_error)?;
+        let table: toml::Table = toml::from_str(text).map_err(parse_error)?;
+        let space = table.get("space").and_then(toml::Value::as_table);
+        let has = |key| space.is_some_and(|t| t.contains_key(key));
+        scenario.space_extent = space_extent_of(scenario.crs.is_some(), has("x"), has("y"))?;
+        Ok(scenario)
     }
 
     /// Parses a JSON scenario.
@@ -593,10 +616,15 @@ impl Scenario {
     /// # Errors
     /// [`TrajectoryError::Parse`].
     pub fn from_json_str(text: &str) -> Result<Self> {
-        serde_json::from_str(text).map_err(|e| TrajectoryError::Parse {
+        let parse_error = |e: serde_json::Error| TrajectoryError::Parse {
             format: "json",
             message: e.to_string(),
-        })
+        };
+        let mut scenario: Self = serde_json::from_str(text).map_err(parse_error)?;
+        let value: serde_json::Value = serde_json::from_str(text).map_err(parse_error)?;
+        let has = |key| value.get("space").is_some_and(|t| t.get(key).is_some());
+        scenario.space_extent = space_extent_of(scenario.crs.is_some(), has("x"), has("y"))?;
+        Ok(scenario)
     }
 
     /// Reads a scenario file, TOML (`.toml`) or JSON (`.json`) by its extension; relative
@@ -637,10 +665,20 @@ impl Scenario {
     /// # Errors
     /// [`TrajectoryError::Serialise`] (not expected for a scenario built by this crate).
     pub fn to_toml_string(&self) -> Result<String> {
-        toml::to_string(self).map_err(|e| TrajectoryError::Serialise {
+        let error = |e: toml::ser::Error| TrajectoryError::Serialise {
             format: "toml",
             message: e.to_string(),
-        })
+        };
+        if self.space_extent == SpaceExtent::Terrain {
+            // The DEM's extent is written as no x and y, as it was read.
+            let mut table = toml::Table::try_from(self).map_err(error)?;
+            if let Some(space) = table.get_mut("space").and_then(toml::Value::as_table_mut) {
+                space.remove("x");
+                space.remove("y");
+            }
+            return toml::to_string(&table).map_err(error);
+        }
+        toml::to_string(self).map_err(error)
     }
 
     /// The scenario as pretty-printed JSON.
@@ -671,11 +709,17 @@ impl Scenario {
     /// [`TrajectoryError::MaxLengthTooShort`], [`TrajectoryError::InvalidDistribution`],
     /// [`TrajectoryError::UnsupportedDistribution`].
     pub fn validate(&self) -> Result<()> {
-        for (name, [low, high]) in [
+        // A georeferenced scenario's horizontal coordinates are checked when it is mapped
+        // into its planning frame (Scenario::localize), which validates the result again.
+        let planar = self.crs.is_none();
+        let ranges = [
             ("space.x", self.space.x),
             ("space.y", self.space.y),
             ("space.h", self.space.h),
-        ] {
+        ];
+        for (name, [low, high]) in ranges.into_iter().filter(|(name, _)| {
+            planar || self.space_extent == SpaceExtent::Given || *name == "space.h"
+        }) {
             finite_field(&format!("{name}[0]"), low)?;
             finite_field(&format!("{name}[1]"), high)?;
             if low >= high {
@@ -695,7 +739,8 @@ impl Scenario {
             ));
         }
         for (field, point) in [("start", &self.start), ("target", &self.target)] {
-            if !point.iter().all(|c| c.is_finite()) || !self.space.contains(point) {
+            let outside = planar && !self.space.contains(point);
+            if !point.iter().all(|c| c.is_finite()) || outside {
                 return Err(TrajectoryError::PointOutsideSpace {
                     field,
                     x: point.x,
@@ -790,7 +835,7 @@ impl Scenario {
             ));
         }
         let straight_line = (self.target - self.start).norm();
-        if uav.max_length < straight_line {
+        if self.crs.is_none() && uav.max_length < straight_line {
             return Err(TrajectoryError::MaxLengthTooShort {
                 max_length: uav.max_length,
                 straight_line,

@@ -1,6 +1,6 @@
 //! Building a scenario's terrain grid from its [`TerrainSource`].
 
-use skyfront_geometry::{CellSampling, GridSpec, HeightGrid, PeakTerrain, ReadOptions};
+use skyfront_geometry::{CellSampling, Dem, GridSpec, HeightGrid, PeakTerrain, ReadOptions};
 
 use crate::error::{Result, TrajectoryError};
 use crate::scenario::{Scenario, TerrainSource};
@@ -13,7 +13,9 @@ use crate::scenario::{Scenario, TerrainSource};
 /// # Errors
 /// Terrain construction or file errors of skyfront-geometry (a missing file is its i/o
 /// error); [`TrajectoryError::UnknownFormat`] for a file that is neither `.asc` nor `.tif` /
-/// `.tiff`.
+/// `.tiff`; [`TrajectoryError::InvalidOption`] for a DEM in longitude/latitude used by a
+/// scenario without a `crs` (its degrees would be read as lengths). A georeferenced scenario's
+/// terrain comes from [`Scenario::localize`] instead.
 pub fn load_terrain(scenario: &Scenario) -> Result<HeightGrid> {
     let grid = match &scenario.terrain {
         TerrainSource::Peaks {
@@ -37,6 +39,7 @@ pub fn load_terrain(scenario: &Scenario) -> Result<HeightGrid> {
             path,
             unit,
             no_data,
+            crs,
             ..
         } => {
             let resolved = scenario.resolve_path(path);
@@ -45,11 +48,22 @@ pub fn load_terrain(scenario: &Scenario) -> Result<HeightGrid> {
                 .extension()
                 .and_then(|e| e.to_str())
                 .map(str::to_ascii_lowercase);
-            match extension.as_deref() {
-                Some("asc") => HeightGrid::load_asc(&resolved, &options)?,
-                Some("tif" | "tiff") => HeightGrid::load_geotiff(&resolved, &options)?,
-                _ => return Err(TrajectoryError::UnknownFormat { path: resolved }),
+            if !matches!(extension.as_deref(), Some("asc" | "tif" | "tiff")) {
+                return Err(TrajectoryError::UnknownFormat { path: resolved });
             }
+            let dem = Dem::load(&resolved, &options, *crs)?;
+            if let Some(dem_crs) = dem.crs().filter(|c| c.is_geographic()) {
+                return Err(TrajectoryError::InvalidOption {
+                    field: "crs".to_owned(),
+                    reason: format!(
+                        "the dem {} is in {dem_crs} (longitude/latitude in degrees): set the \
+                         scenario's crs (e.g. crs = \"EPSG:4326\") and give coordinates in \
+                         degrees",
+                        resolved.display()
+                    ),
+                });
+            }
+            dem.into_grid()
         }
     };
     Ok(if grid.unit() == scenario.unit {
