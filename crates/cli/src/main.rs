@@ -6,6 +6,7 @@
 use clap::{Parser, Subcommand};
 
 mod bench;
+mod dem;
 mod eval;
 mod optimize;
 mod plan;
@@ -31,6 +32,8 @@ enum Command {
     Eval(eval::Args),
     /// Print a built-in scenario (TOML by default), ready to edit.
     Scenario(scenario::Args),
+    /// Inspect a DEM file: extent, CRS, size, cell size, heights.
+    Dem(dem::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -41,6 +44,7 @@ fn main() -> std::process::ExitCode {
         Command::Plan(args) => plan::run(args),
         Command::Eval(args) => eval::run(args),
         Command::Scenario(args) => scenario::run(args),
+        Command::Dem(args) => dem::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
