@@ -1,5 +1,7 @@
 //! Criterion benches: height lookups, exact clearance of a 15-node trajectory on a
-//! 1000 x 1000 grid, and distances from 80 sample points to the paper's 6 threats.
+//! 1000 x 1000 grid, distances from 80 sample points to the paper's 6 threats, and lookups on
+//! the real Jacksboro DEM (longitude/latitude) after its one-time resampling into a local
+//! frame, beside the resampling itself.
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use std::hint::black_box;
@@ -8,8 +10,9 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use skyfront_geometry::{
-    CellSampling, Cube, Cylinder, Equipartition, GridSpec, HeightGrid, HeightLookup, Point2,
-    Point3, PointSource, RandomTerrainParams, Threat, ThreatShape,
+    CellSampling, Cube, Cylinder, Dem, Equipartition, Extent, GridSpec, HeightGrid, HeightLookup,
+    LengthUnit, LocalFrame, Point2, Point3, PointSource, RandomTerrainParams, ReadOptions,
+    Resampling, Threat, ThreatShape,
 };
 
 const LOOKUPS: usize = 1024;
@@ -139,5 +142,73 @@ fn threat_distances(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, lookups, clearance, threat_distances);
+/// Lookups on the real DEM resampled into the local frame (km), against the same lookups on
+/// the source grid in degrees: resampling keeps lookups at the speed of any grid.
+fn resampled_lookups(c: &mut Criterion) {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/jacksboro_dem.asc");
+    let dem = Dem::load(&path, &ReadOptions::default(), None).unwrap();
+    let info = dem.info().unwrap();
+    let centre = info.extent.centre();
+    let frame = LocalFrame::new(centre.x, centre.y, LengthUnit::Kilometre).unwrap();
+    let region = Extent {
+        x_min: -14.0,
+        x_max: 14.0,
+        y_min: -15.0,
+        y_max: 15.0,
+    };
+    let cell = info.cell_size_metres[0].min(info.cell_size_metres[1]) / 1000.0;
+    let mut group = c.benchmark_group("real_dem");
+    group.sample_size(10);
+    for method in [Resampling::Maximum, Resampling::Bilinear] {
+        group.bench_function(format!("resample_once_{method:?}"), |b| {
+            b.iter(|| {
+                dem.resample(&frame, black_box(&region), cell, method)
+                    .unwrap()
+            });
+        });
+    }
+    group.finish();
+    let resampled = dem
+        .resample(&frame, &region, cell, Resampling::Maximum)
+        .unwrap();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(4);
+    let local: Vec<(f64, f64)> = (0..LOOKUPS)
+        .map(|_| (rng.random_range(-14.0..14.0), rng.random_range(-15.0..15.0)))
+        .collect();
+    let degrees: Vec<(f64, f64)> = local
+        .iter()
+        .map(|&(x, y)| {
+            let g = frame.to_wgs84(x, y).unwrap();
+            (g.x, g.y)
+        })
+        .collect();
+    let mut group = c.benchmark_group("real_dem_lookup");
+    group.throughput(Throughput::Elements(LOOKUPS as u64));
+    for lookup in [HeightLookup::Cell, HeightLookup::Bilinear] {
+        for (name, grid, points) in [
+            ("resampled_local_km", &resampled, &local),
+            ("source_degrees", dem.grid(), &degrees),
+        ] {
+            group.bench_function(format!("{name}_{lookup:?}"), |b| {
+                b.iter(|| {
+                    let mut sum = 0.0;
+                    for &(x, y) in points {
+                        sum += grid.height_at(black_box(x), black_box(y), lookup).unwrap();
+                    }
+                    sum
+                });
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    lookups,
+    clearance,
+    threat_distances,
+    resampled_lookups
+);
 criterion_main!(benches);

@@ -107,7 +107,7 @@ impl Crs {
         }
         let utm = |base: u32, hemisphere, zones: std::ops::RangeInclusive<u32>| {
             let zone = code.checked_sub(base)?;
-            zones.contains(&zone).then(|| Crs::Utm {
+            zones.contains(&zone).then_some(Crs::Utm {
                 epsg: code,
                 zone: zone as u8,
                 hemisphere,
