@@ -220,3 +220,58 @@ fn planar_scenarios_are_unchanged() {
     let problem = TrajectoryProblem::new(Scenario::paper()).unwrap();
     assert!(problem.georeference().is_none());
 }
+
+/// The synthetic UTM fixture (`dem_int16_strips.tif`, no GeoKeys for its CRS: named in the
+/// terrain table) under a scenario in UTM metres and one in longitude/latitude.
+fn utm_scenario(crs: &str, start: &str, target: &str) -> Scenario {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../geometry/tests/fixtures/dem_int16_strips.tif");
+    Scenario::from_toml_str(&format!(
+        r#"
+crs = "{crs}"
+start = {start}
+target = {target}
+nodes = 2
+[uav]
+min_segment_length = 0.1
+[threats]
+[terrain]
+source = "file"
+path = "{}"
+crs = "EPSG:32633"
+"#,
+        path.display()
+    ))
+    .unwrap()
+}
+
+#[test]
+fn a_utm_dem_serves_utm_and_geographic_scenarios() {
+    let utm = utm_scenario(
+        "EPSG:32633",
+        "[500100.0, 4098700.0, 1.7]",
+        "[501800.0, 4099900.0, 1.7]",
+    );
+    let local = utm.localize().unwrap();
+    let space = local.scenario.space;
+    // UTM's grid metres are 0.9996 ground metres near its central meridian (15 E): the
+    // planning frame is in ground km, so the 1920 m wide DEM is 1920 / 0.9996 m wide.
+    let width = space.x[1] - space.x[0];
+    assert!((width - 1.920 / 0.9996).abs() < 2e-4, "{width}");
+    let georeference = local.georeference.unwrap();
+    let back = georeference.to_scenario(&local.scenario.start).unwrap();
+    assert!((back.x - 500_100.0).abs() < 1e-6 && (back.y - 4_098_700.0).abs() < 1e-6);
+    // The same start in longitude/latitude lands on the same frame point.
+    let g = georeference.to_wgs84(&local.scenario.start).unwrap();
+    let target = georeference.to_wgs84(&local.scenario.target).unwrap();
+    let geographic = utm_scenario(
+        "EPSG:4326",
+        &format!("[{:?}, {:?}, 1.7]", g.x, g.y),
+        &format!("[{:?}, {:?}, 1.7]", target.x, target.y),
+    );
+    let local_g = geographic.localize().unwrap();
+    assert!((local_g.scenario.start - local.scenario.start).norm() < 1e-9);
+    // Resampled heights are the DEM's (806..1550 m), in km.
+    assert!(local.terrain.max_height() <= 1.550 && local.terrain.min_height() >= 0.806);
+    assert!(TrajectoryProblem::new(geographic).is_ok());
+}
