@@ -486,3 +486,33 @@ fn south_up_and_north_up_images_give_the_same_grid() {
     assert_eq!(grid.min_corner(), Point2::new(1000.0, 0.0));
     assert_eq!(grid.cell_height(3, 2), Some(23.0));
 }
+
+proptest! {
+    /// Frame -> WGS84 -> frame returns the point (to a micrometre) anywhere within 150 km of
+    /// centres up to 80 degrees of latitude.
+    #[test]
+    fn local_frame_round_trips(
+        lon0 in -180.0..180.0f64,
+        lat0 in -80.0..80.0f64,
+        x in -150e3..150e3f64,
+        y in -150e3..150e3f64,
+    ) {
+        let frame = LocalFrame::new(lon0, lat0, LengthUnit::Metre).unwrap();
+        let g = frame.to_wgs84(x, y).unwrap();
+        let back = frame.from_wgs84(g.x, g.y).unwrap();
+        prop_assert!((back.x - x).abs() < 1e-6 && (back.y - y).abs() < 1e-6, "{back:?}");
+    }
+
+    /// UTM -> WGS84 -> UTM returns the point within its zone.
+    #[test]
+    fn utm_round_trips(zone in 1u32..=60, south in any::<bool>(), dlon in -3.0..3.0f64, lat in 0.0..80.0f64) {
+        let code = if south { 32700 } else { 32600 } + zone;
+        let transform = CrsTransform::new(Crs::from_epsg(code).unwrap()).unwrap();
+        let lon = -180.0 + 6.0 * f64::from(zone - 1) + 3.0 + dlon;
+        let lat = if south { -lat } else { lat };
+        let p = transform.from_wgs84(lon, lat).unwrap();
+        let g = transform.to_wgs84(p.x, p.y).unwrap();
+        let lon_back = if g.x - lon > 180.0 { g.x - 360.0 } else if lon - g.x > 180.0 { g.x + 360.0 } else { g.x };
+        prop_assert!((lon_back - lon).abs() < 1e-9 && (g.y - lat).abs() < 1e-9, "{g:?}");
+    }
+}
