@@ -275,3 +275,37 @@ fn a_utm_dem_serves_utm_and_geographic_scenarios() {
     assert!(local.terrain.max_height() <= 1.550 && local.terrain.min_height() >= 0.806);
     assert!(TrajectoryProblem::new(geographic).is_ok());
 }
+
+/// What `front.csv` and `skyfront eval` will rely on: a planned path written in the file's
+/// longitude/latitude and read back through the georeference evaluates to the same objectives.
+#[test]
+fn a_path_in_file_coordinates_evaluates_back_to_the_same_objectives() {
+    let problem = TrajectoryProblem::new(scenario(SPACE, START).unwrap()).unwrap();
+    let georeference = problem.georeference().unwrap();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
+    let initial = initial_population(&problem, 4, &InitialiserParams::default(), &mut rng).unwrap();
+    for x in &initial.positions {
+        let path = problem.path_of(x).unwrap();
+        let written: Vec<_> = path
+            .iter()
+            .map(|p| georeference.to_scenario(p).unwrap())
+            .collect();
+        // Printed and parsed as text with full precision, as a CSV would hold it.
+        let read: Vec<_> = written
+            .iter()
+            .map(|p| {
+                let text = format!("{:?},{:?},{:?}", p.x, p.y, p.z);
+                let v: Vec<f64> = text.split(',').map(|t| t.parse().unwrap()).collect();
+                georeference
+                    .to_local(&nalgebra::Point3::new(v[0], v[1], v[2]))
+                    .unwrap()
+            })
+            .collect();
+        let a = problem.evaluate_path(&path).unwrap();
+        let b = problem.evaluate_path(&read).unwrap();
+        for (fa, fb) in a.objectives.iter().zip(&b.objectives) {
+            assert!((fa - fb).abs() <= 1e-9 * fa.abs().max(1.0), "{fa} vs {fb}");
+        }
+        assert_eq!(a.feasible, b.feasible);
+    }
+}
