@@ -11,6 +11,13 @@
 //! [`Budget`] whose `max_evaluations` they must not exceed; when it is smaller than a
 //! generation, the optimiser evaluates a partial generation. The runner checks this and returns
 //! [`crate::MooError::BudgetExceeded`] otherwise.
+//!
+//! **Ask and tell.** An optimiser that also implements [`AskTell`] can be driven by a caller
+//! that evaluates candidates itself (on a cluster, in another process or language):
+//! [`AskTell::ask_initial`] and [`AskTell::ask`] draw the next batch of decision vectors
+//! ([`Optimizer::pending_batch`]), and [`AskTell::tell`] takes their objective and constraint
+//! values. `init` and `step` are the same two halves with the crate's own evaluation in
+//! between, so that driving an optimiser by ask/tell gives the bit-identical run.
 
 use rand::Rng;
 
@@ -94,6 +101,156 @@ pub trait Optimizer<P: Problem + ?Sized, R: Rng + ?Sized> {
     /// generation; an algorithm may count here duplicate objective vectors that
     /// [`Optimizer::feasible_front`] removes).
     fn archive_len(&self) -> usize;
+
+    /// The batch of candidates drawn by [`AskTell::ask_initial`] or [`AskTell::ask`] and not
+    /// yet told, if any. [`Optimizer::step`] evaluates a pending batch instead of drawing a
+    /// new one, so that a run checkpointed between ask and tell resumes exactly. Optimisers
+    /// without ask/tell keep the default: never a pending batch.
+    fn pending_batch(&self) -> Option<Batch<'_>> {
+        None
+    }
+}
+
+/// Decision vectors of a batch of candidates, row after row, as asked by [`AskTell`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Batch<'a> {
+    variables: &'a [f64],
+    num_variables: usize,
+}
+
+impl<'a> Batch<'a> {
+    /// The first `rows` decision vectors of `population` from row `start`.
+    pub(crate) fn of(population: &'a Population, start: usize) -> Self {
+        let n = population.num_variables();
+        Self {
+            variables: &population.all_variables()[start * n..],
+            num_variables: n,
+        }
+    }
+
+    /// Number of candidates.
+    pub fn len(&self) -> usize {
+        self.variables
+            .len()
+            .checked_div(self.num_variables)
+            .unwrap_or(0)
+    }
+
+    /// Whether the batch has no candidate.
+    pub fn is_empty(&self) -> bool {
+        self.variables.is_empty()
+    }
+
+    /// Number of decision variables of each candidate.
+    pub fn num_variables(&self) -> usize {
+        self.num_variables
+    }
+
+    /// The decision vector of candidate `i`, if there is one.
+    pub fn get(&self, i: usize) -> Option<&'a [f64]> {
+        let n = self.num_variables;
+        self.variables.get(i * n..(i + 1) * n)
+    }
+
+    /// The candidates' decision vectors in order.
+    pub fn iter(&self) -> std::slice::ChunksExact<'a, f64> {
+        self.variables.chunks_exact(self.num_variables.max(1))
+    }
+
+    /// All decision vectors, row after row (`len * num_variables` values; with rayon,
+    /// `as_flat().par_chunks(num_variables())` evaluates them in parallel).
+    pub fn as_flat(&self) -> &'a [f64] {
+        self.variables
+    }
+}
+
+/// An optimiser that a caller can drive by evaluating its candidates itself (the ask/tell
+/// pattern of pymoo, Optuna and Nevergrad).
+///
+/// A generation is `ask` (draws the batch; every random draw happens here), the caller's
+/// evaluation, then `tell` (takes the values, updates the population and archives; no random
+/// draw). Asking again before telling returns the same pending batch and draws nothing. The
+/// evaluation budget is counted as in [`Optimizer`]: one evaluation per candidate told.
+/// [`crate::Run`] adds termination, counters and checkpoints on top.
+pub trait AskTell<P: Problem + ?Sized, R: Rng + ?Sized>: Optimizer<P, R> {
+    /// (Re)starts the optimiser and draws the initial population (at most
+    /// `budget.max_evaluations` candidates; `budget` also fixes schedules over the run).
+    /// Returns the number of candidates, readable with [`Optimizer::pending_batch`].
+    ///
+    /// # Errors
+    /// Invalid parameters or initial positions.
+    fn ask_initial(&mut self, problem: &P, rng: &mut R, budget: &Budget) -> Result<usize>;
+
+    /// Draws the next generation's candidates (at most `budget.max_evaluations`), or returns
+    /// the pending batch's size if one is pending. `Ok(0)`: the optimiser cannot go on.
+    ///
+    /// # Errors
+    /// [`MooError::NotInitialized`] before the initial population is told;
+    /// [`MooError::ProblemMismatch`] for a problem of another shape.
+    fn ask(&mut self, problem: &P, rng: &mut R, budget: &Budget) -> Result<usize>;
+
+    /// Takes the values of the pending batch: `objectives` holds `len * num_objectives`
+    /// values and `constraints` `len * num_constraints` (inequalities then equalities), both
+    /// row after row in the order asked. Total violations are computed here.
+    ///
+    /// # Errors
+    /// [`MooError::NothingAsked`] with no pending batch; [`MooError::DimensionMismatch`] for
+    /// a buffer of the wrong length; [`MooError::NonFiniteTold`] for a NaN or infinite value;
+    /// [`MooError::ProblemMismatch`] for a problem of another shape. On error the optimiser
+    /// is unchanged and the batch is still pending.
+    fn tell(&mut self, problem: &P, objectives: &[f64], constraints: &[f64]) -> Result<()>;
+}
+
+/// Checks told values for rows `start..` of `batch` and writes them with their total
+/// violations. Nothing is written unless every check passes.
+pub(crate) fn store_told<P: Problem + ?Sized>(
+    problem: &P,
+    batch: &mut Population,
+    start: usize,
+    objectives: &[f64],
+    constraints: &[f64],
+) -> Result<()> {
+    let rows = batch.len().saturating_sub(start);
+    let (m, nc) = (problem.num_objectives(), problem.num_constraints());
+    if (batch.num_objectives(), batch.num_constraints()) != (m, nc) {
+        return Err(MooError::ProblemMismatch {
+            reason: format!(
+                "the batch has {} objectives and {} constraints, the problem {m} and {nc}",
+                batch.num_objectives(),
+                batch.num_constraints()
+            ),
+        });
+    }
+    for (what, value_kind, width, values) in [
+        ("told objectives", "objective", m, objectives),
+        ("told constraints", "constraint", nc, constraints),
+    ] {
+        if values.len() != rows * width {
+            return Err(MooError::DimensionMismatch {
+                what,
+                expected: rows * width,
+                actual: values.len(),
+            });
+        }
+        if let Some((flat, &value)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(MooError::NonFiniteTold {
+                what: value_kind,
+                row: flat / width,
+                index: flat % width,
+                value,
+            });
+        }
+    }
+    let num_inequality = problem.num_inequality_constraints();
+    let delta = problem.equality_tolerance();
+    let (_, all_objectives, all_constraints, violations, _) = batch.rows_mut(start);
+    all_objectives.copy_from_slice(objectives);
+    all_constraints.copy_from_slice(constraints);
+    for (i, violation) in violations.iter_mut().enumerate() {
+        let g = &constraints[i * nc..(i + 1) * nc];
+        *violation = crate::problem::total_violation(g, num_inequality, delta);
+    }
+    Ok(())
 }
 
 /// Writes the first individuals of an initial population: the caller's `positions` go into

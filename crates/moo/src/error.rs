@@ -1,6 +1,76 @@
 //! The error type of skyfront-moo.
 
+use std::fmt;
+use std::sync::Arc;
+
 use thiserror::Error;
+
+/// An error from outside the crate (a problem's own evaluation failure, a file system error),
+/// kept whole so that callers can inspect it ([`SourceError::downcast_ref`]) and error reports
+/// can walk its chain ([`std::error::Error::source`]).
+///
+/// It is shared (an `Arc`), so that [`MooError`] stays `Clone`; two values are equal when they
+/// are the same shared error or print the same message.
+#[derive(Clone)]
+pub struct SourceError(Arc<dyn std::error::Error + Send + Sync + 'static>);
+
+impl SourceError {
+    /// Wraps an error.
+    pub fn new<E: std::error::Error + Send + Sync + 'static>(error: E) -> Self {
+        Self(Arc::new(error))
+    }
+
+    /// An error that is only a message (for failures with no error type of their own).
+    pub fn message(message: impl Into<String>) -> Self {
+        Self::new(Message(message.into()))
+    }
+
+    /// The wrapped error, if it is of type `E`.
+    pub fn downcast_ref<E: std::error::Error + 'static>(&self) -> Option<&E> {
+        self.0.downcast_ref::<E>()
+    }
+
+    /// The wrapped error.
+    pub fn inner(&self) -> &(dyn std::error::Error + Send + Sync + 'static) {
+        &*self.0
+    }
+}
+
+impl fmt::Debug for SourceError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(&*self.0, f)
+    }
+}
+
+impl fmt::Display for SourceError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Display::fmt(&*self.0, f)
+    }
+}
+
+impl std::error::Error for SourceError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        self.0.source()
+    }
+}
+
+impl PartialEq for SourceError {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0) || self.0.to_string() == other.0.to_string()
+    }
+}
+
+/// A plain message as an error.
+#[derive(Debug)]
+struct Message(String);
+
+impl fmt::Display for Message {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Message {}
 
 /// Everything that can go wrong in skyfront-moo.
 ///
@@ -53,11 +123,47 @@ pub enum MooError {
         /// The value returned.
         value: f64,
     },
-    /// The user's problem reported a failure of its own.
-    #[error("evaluation failed: {message}")]
+    /// The user's problem reported a failure of its own; the problem's error is kept as the
+    /// source (build it with [`MooError::evaluation`] or [`MooError::evaluation_message`]).
+    #[error("evaluation failed: {source}")]
     Evaluation {
-        /// The problem's description of the failure.
-        message: String,
+        /// The problem's error.
+        source: SourceError,
+    },
+    /// Values told to an optimiser ([`crate::AskTell::tell`]) contain a NaN or an infinity.
+    #[error("told {what} of candidate {row} at index {index} is not finite ({value})")]
+    NonFiniteTold {
+        /// "objective" or "constraint".
+        what: &'static str,
+        /// The candidate (row of the asked batch).
+        row: usize,
+        /// Index of the value within the candidate's vector.
+        index: usize,
+        /// The value told.
+        value: f64,
+    },
+    /// [`crate::AskTell::tell`] was called with no batch asked.
+    #[error("optimiser {algorithm} was told values but no batch was asked")]
+    NothingAsked {
+        /// The optimiser's name.
+        algorithm: &'static str,
+    },
+    /// A checkpoint cannot be read: not a checkpoint, truncated, corrupted, of another format
+    /// version, another algorithm, random number generator or problem.
+    #[error("invalid checkpoint: {reason}")]
+    InvalidCheckpoint {
+        /// What is wrong, with the values found and expected.
+        reason: String,
+    },
+    /// Reading or writing a file failed.
+    #[error("cannot {action} {path}: {source}")]
+    Io {
+        /// "read" or "write".
+        action: &'static str,
+        /// The file.
+        path: std::path::PathBuf,
+        /// The operating system's error.
+        source: SourceError,
     },
     /// A parameter of an algorithm, a termination criterion or an indicator is invalid.
     #[error("invalid parameter {name}: {reason}")]
@@ -146,6 +252,28 @@ pub enum MooError {
     },
 }
 
+impl MooError {
+    /// An evaluation failure carrying the problem's own error as its source.
+    pub fn evaluation<E: std::error::Error + Send + Sync + 'static>(error: E) -> Self {
+        Self::Evaluation {
+            source: SourceError::new(error),
+        }
+    }
+
+    /// An evaluation failure described by a message only.
+    pub fn evaluation_message(message: impl Into<String>) -> Self {
+        Self::Evaluation {
+            source: SourceError::message(message),
+        }
+    }
+
+    pub(crate) fn invalid_checkpoint(reason: impl Into<String>) -> Self {
+        Self::InvalidCheckpoint {
+            reason: reason.into(),
+        }
+    }
+}
+
 /// Result alias of skyfront-moo.
 pub type Result<T> = std::result::Result<T, MooError>;
 
@@ -157,5 +285,29 @@ mod tests {
     fn error_is_send_sync_static() {
         fn assert_bounds<T: Send + Sync + 'static + std::error::Error>() {}
         assert_bounds::<MooError>();
+    }
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("terrain lookup failed")]
+    struct Inner;
+
+    #[test]
+    fn evaluation_errors_keep_their_source() {
+        let error = MooError::evaluation(Inner);
+        assert_eq!(
+            error.to_string(),
+            "evaluation failed: terrain lookup failed"
+        );
+        let MooError::Evaluation { source } = &error else {
+            panic!("not an evaluation error")
+        };
+        assert!(source.downcast_ref::<Inner>().is_some());
+        let chained = std::error::Error::source(&error).map(ToString::to_string);
+        assert_eq!(chained.as_deref(), Some("terrain lookup failed"));
+        assert_eq!(error.clone(), error);
+        assert_eq!(
+            MooError::evaluation_message("terrain lookup failed"),
+            MooError::evaluation(Inner)
+        );
     }
 }

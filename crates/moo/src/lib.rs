@@ -85,10 +85,14 @@
 pub mod algorithm;
 pub mod archive;
 pub mod bbcmopso;
+pub mod checkpoint;
 pub mod crowding;
 pub mod dominance;
 pub mod error;
 pub mod evaluate;
+pub mod files;
+#[cfg(feature = "serde")]
+mod floats;
 pub mod indicators;
 pub mod nsga2;
 pub mod operators;
@@ -99,13 +103,20 @@ pub mod runner;
 pub mod sorting;
 pub mod stats;
 
-pub use algorithm::{Budget, Optimizer, StepOutcome};
+pub use algorithm::{AskTell, Batch, Budget, Optimizer, StepOutcome};
 pub use archive::NonDominatedArchive;
-pub use error::{MooError, Result};
+pub use checkpoint::ProblemShape;
+#[cfg(feature = "serde")]
+pub use checkpoint::{CheckpointEvery, CheckpointHeader, Checkpointable};
+pub use error::{MooError, Result, SourceError};
 pub use evaluate::{Evaluation, evaluate_population};
+pub use files::{write_atomically, write_bytes_atomically};
 pub use nsga2::{DuplicateOffspring, Nsga2, Nsga2Params};
 pub use population::{Population, SolutionRef};
 pub use problem::{
     Bounds, Problem, constraint_violation, evaluate_checked, total_violation, validate_problem,
 };
-pub use runner::{Progress, RunResult, RunStatus, StopReason, Termination, run, run_with_observer};
+pub use runner::{
+    Observer, Progress, ProgressFn, Run, RunResult, RunStatus, RunView, StopReason, Termination,
+    run, run_observed, run_with_observer,
+};

@@ -20,7 +20,9 @@
 
 use rand::Rng;
 
-use crate::algorithm::{Budget, Optimizer, StepOutcome, seed_initial_population};
+use crate::algorithm::{
+    AskTell, Batch, Budget, Optimizer, StepOutcome, seed_initial_population, store_told,
+};
 use crate::crowding::{CrowdingScratch, crowding_distance_keyed};
 use crate::error::{MooError, Result};
 use crate::evaluate::{Evaluation, evaluate_population};
@@ -100,7 +102,20 @@ impl Nsga2Params {
     }
 }
 
-/// The NSGA-II optimiser; drive it with [`crate::run`] or by hand through [`Optimizer`].
+/// Whether a batch is out between ask and tell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+enum Pending {
+    None,
+    /// The initial population.
+    Initial,
+    /// A generation's offspring.
+    Offspring,
+}
+
+/// The NSGA-II optimiser; drive it with [`crate::run`], a [`crate::Run`], by hand through
+/// [`Optimizer`], or by ask/tell ([`AskTell`]).
 #[derive(Debug, Clone)]
 pub struct Nsga2 {
     /// Decision vectors for the first individuals of the initial population, for problems
@@ -113,11 +128,13 @@ pub struct Nsga2 {
     mutation: PolynomialMutation,
     initialized: bool,
     evaluations: usize,
+    /// What the batch in `offspring` is, between ask and tell.
+    pending: Pending,
     /// Parents `P_t`, with their constrained rank and crowding distance in `R_{t-1}`.
     population: Population,
     ranks: Vec<usize>,
     crowding: Vec<f64>,
-    /// Offspring `Q_t` and the union `R_t`.
+    /// Offspring `Q_t` (the initial population while it is asked) and the union `R_t`.
     offspring: Population,
     merged: Population,
     // Scratch buffers reused every generation.
@@ -147,6 +164,7 @@ impl Nsga2 {
             mutation: PolynomialMutation::new(params.mutation)?,
             initialized: false,
             evaluations: 0,
+            pending: Pending::None,
             population: Population::new(0, 0, 0),
             ranks: Vec::new(),
             crowding: Vec::new(),
@@ -200,6 +218,79 @@ impl Nsga2 {
                 ),
             })
         }
+    }
+
+    /// Mating and variation: writes `count` offspring decision vectors into `offspring`.
+    fn draw_offspring<P: Problem + ?Sized, R: Rng + ?Sized>(
+        &mut self,
+        problem: &P,
+        count: usize,
+        rng: &mut R,
+    ) {
+        let bounds = problem.bounds();
+        self.offspring.resize(count);
+        let mut i = 0;
+        while i < count {
+            let mut attempts = 0;
+            loop {
+                let a = self.tournament(rng);
+                let b = self.tournament(rng);
+                self.crossover.crossover_unchecked(
+                    bounds,
+                    self.population.variables(a),
+                    self.population.variables(b),
+                    &mut self.child1,
+                    &mut self.child2,
+                    rng,
+                );
+                self.mutation
+                    .mutate_unchecked(bounds, &mut self.child1, rng);
+                self.mutation
+                    .mutate_unchecked(bounds, &mut self.child2, rng);
+                attempts += 1;
+                let (pa, pb) = (self.population.variables(a), self.population.variables(b));
+                let is_copy = |child: &[f64]| child == pa || child == pb;
+                let copies = is_copy(&self.child1) || (i + 1 < count && is_copy(&self.child2));
+                if self.params.duplicates == DuplicateOffspring::Keep
+                    || !copies
+                    || attempts >= MAX_REDRAWS
+                {
+                    break;
+                }
+            }
+            self.offspring
+                .variables_mut(i)
+                .copy_from_slice(&self.child1);
+            i += 1;
+            if i < count {
+                self.offspring
+                    .variables_mut(i)
+                    .copy_from_slice(&self.child2);
+                i += 1;
+            }
+        }
+    }
+
+    /// Takes the evaluated batch in `offspring`: the initial population, or `Q_t` merged with
+    /// `P_t`, then (mu + lambda) survival.
+    fn absorb(&mut self) -> Result<()> {
+        self.merged.clear();
+        match self.pending {
+            Pending::None => return Err(MooError::NothingAsked { algorithm: "nsga2" }),
+            Pending::Initial => {
+                self.merged.extend_from(&self.offspring)?;
+                self.evaluations = self.offspring.len();
+            }
+            Pending::Offspring => {
+                self.merged.extend_from(&self.population)?;
+                self.merged.extend_from(&self.offspring)?;
+                self.evaluations += self.offspring.len();
+            }
+        }
+        self.survive()?;
+        self.pending = Pending::None;
+        self.initialized = true;
+        Ok(())
     }
 
     /// Binary tournament on the crowded-comparison operator (Deb 2002, Section III-C).
@@ -283,83 +374,18 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for Nsga2 {
     }
 
     fn init(&mut self, problem: &P, rng: &mut R, budget: &Budget) -> Result<()> {
-        validate_problem(problem)?;
-        let n = self.params.population_size;
-        self.population = Population::for_problem(problem, n);
-        self.offspring = Population::for_problem(problem, n);
-        self.merged = Population::for_problem(problem, 2 * n);
-        self.child1 = vec![0.0; problem.num_variables()];
-        self.child2 = vec![0.0; problem.num_variables()];
-        self.evaluations = 0;
-        // The caller's positions first, then uniform sampling in the box; partial when the
-        // budget is smaller than N.
-        let initial = n.min(budget.max_evaluations);
-        self.merged.resize(initial);
-        seed_initial_population(problem, &self.initial_positions, n, &mut self.merged, rng)?;
-        evaluate_population(problem, &mut self.merged, 0, self.params.evaluation)?;
-        self.evaluations = initial;
-        self.survive()?;
-        self.initialized = true;
-        Ok(())
+        self.ask_initial(problem, rng, budget)?;
+        evaluate_population(problem, &mut self.offspring, 0, self.params.evaluation)?;
+        self.absorb()
     }
 
     fn step(&mut self, problem: &P, rng: &mut R, budget: &Budget) -> Result<StepOutcome> {
-        if !self.initialized {
-            return Err(MooError::NotInitialized { algorithm: "nsga2" });
-        }
-        self.check_problem(problem)?;
-        let count = self.params.population_size.min(budget.max_evaluations);
-        if count == 0 || self.population.is_empty() {
+        if self.pending == Pending::None && self.ask(problem, rng, budget)? == 0 {
             return Ok(StepOutcome::Finished);
         }
-        let bounds = problem.bounds();
-        self.offspring.resize(count);
-        let mut i = 0;
-        while i < count {
-            let mut attempts = 0;
-            loop {
-                let a = self.tournament(rng);
-                let b = self.tournament(rng);
-                self.crossover.crossover_unchecked(
-                    bounds,
-                    self.population.variables(a),
-                    self.population.variables(b),
-                    &mut self.child1,
-                    &mut self.child2,
-                    rng,
-                );
-                self.mutation
-                    .mutate_unchecked(bounds, &mut self.child1, rng);
-                self.mutation
-                    .mutate_unchecked(bounds, &mut self.child2, rng);
-                attempts += 1;
-                let (pa, pb) = (self.population.variables(a), self.population.variables(b));
-                let is_copy = |child: &[f64]| child == pa || child == pb;
-                let copies = is_copy(&self.child1) || (i + 1 < count && is_copy(&self.child2));
-                if self.params.duplicates == DuplicateOffspring::Keep
-                    || !copies
-                    || attempts >= MAX_REDRAWS
-                {
-                    break;
-                }
-            }
-            self.offspring
-                .variables_mut(i)
-                .copy_from_slice(&self.child1);
-            i += 1;
-            if i < count {
-                self.offspring
-                    .variables_mut(i)
-                    .copy_from_slice(&self.child2);
-                i += 1;
-            }
-        }
+        self.check_problem(problem)?;
         evaluate_population(problem, &mut self.offspring, 0, self.params.evaluation)?;
-        self.evaluations += count;
-        self.merged.clear();
-        self.merged.extend_from(&self.population)?;
-        self.merged.extend_from(&self.offspring)?;
-        self.survive()?;
+        self.absorb()?;
         Ok(StepOutcome::Continue)
     }
 
@@ -392,6 +418,190 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for Nsga2 {
 
     fn archive_len(&self) -> usize {
         self.feasible_front_len
+    }
+
+    fn pending_batch(&self) -> Option<Batch<'_>> {
+        (self.pending != Pending::None).then(|| Batch::of(&self.offspring, 0))
+    }
+}
+
+impl<P: Problem + ?Sized, R: Rng + ?Sized> AskTell<P, R> for Nsga2 {
+    fn ask_initial(&mut self, problem: &P, rng: &mut R, budget: &Budget) -> Result<usize> {
+        validate_problem(problem)?;
+        let n = self.params.population_size;
+        self.population = Population::for_problem(problem, n);
+        self.offspring = Population::for_problem(problem, n);
+        self.merged = Population::for_problem(problem, 2 * n);
+        self.ranks.clear();
+        self.crowding.clear();
+        self.child1 = vec![0.0; problem.num_variables()];
+        self.child2 = vec![0.0; problem.num_variables()];
+        self.evaluations = 0;
+        self.initialized = false;
+        self.feasible_front_len = 0;
+        self.pending = Pending::None;
+        // The caller's positions first, then uniform sampling in the box; partial when the
+        // budget is smaller than N.
+        let initial = n.min(budget.max_evaluations);
+        self.offspring.resize(initial);
+        seed_initial_population(
+            problem,
+            &self.initial_positions,
+            n,
+            &mut self.offspring,
+            rng,
+        )?;
+        self.pending = Pending::Initial;
+        Ok(initial)
+    }
+
+    fn ask(&mut self, problem: &P, rng: &mut R, budget: &Budget) -> Result<usize> {
+        if self.pending != Pending::None {
+            return Ok(self.offspring.len());
+        }
+        if !self.initialized {
+            return Err(MooError::NotInitialized { algorithm: "nsga2" });
+        }
+        self.check_problem(problem)?;
+        let count = self.params.population_size.min(budget.max_evaluations);
+        if count == 0 || self.population.is_empty() {
+            return Ok(0);
+        }
+        self.draw_offspring(problem, count, rng);
+        self.pending = Pending::Offspring;
+        Ok(count)
+    }
+
+    fn tell(&mut self, problem: &P, objectives: &[f64], constraints: &[f64]) -> Result<()> {
+        if self.pending == Pending::None {
+            return Err(MooError::NothingAsked { algorithm: "nsga2" });
+        }
+        if self.pending == Pending::Offspring {
+            self.check_problem(problem)?;
+        }
+        store_told(problem, &mut self.offspring, 0, objectives, constraints)?;
+        self.absorb()
+    }
+}
+
+/// Checkpoints: the state between generations (parameters, counters, parents with their
+/// ranks and crowding distances, a pending batch); scratch buffers are rebuilt.
+#[cfg(feature = "serde")]
+mod snapshot {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use super::{Nsga2, Nsga2Params, Pending};
+    use crate::checkpoint::Checkpointable;
+    use crate::error::{MooError, Result};
+    use crate::population::Population;
+
+    #[derive(Serialize)]
+    struct Nsga2Ref<'a> {
+        params: &'a Nsga2Params,
+        initial_positions: &'a [Vec<f64>],
+        initialized: bool,
+        evaluations: usize,
+        pending: Pending,
+        population: &'a Population,
+        ranks: &'a [usize],
+        #[serde(serialize_with = "crate::floats::serialize")]
+        crowding: &'a [f64],
+        batch: &'a Population,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Nsga2Owned {
+        params: Nsga2Params,
+        initial_positions: Vec<Vec<f64>>,
+        initialized: bool,
+        evaluations: usize,
+        pending: Pending,
+        population: Population,
+        ranks: Vec<usize>,
+        #[serde(deserialize_with = "crate::floats::deserialize")]
+        crowding: Vec<f64>,
+        batch: Population,
+    }
+
+    impl Serialize for Nsga2 {
+        fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+            Nsga2Ref {
+                params: &self.params,
+                initial_positions: &self.initial_positions,
+                initialized: self.initialized,
+                evaluations: self.evaluations,
+                pending: self.pending,
+                population: &self.population,
+                ranks: &self.ranks,
+                crowding: &self.crowding,
+                batch: &self.offspring,
+            }
+            .serialize(serializer)
+        }
+    }
+
+    impl<'de> Deserialize<'de> for Nsga2 {
+        fn deserialize<D: Deserializer<'de>>(
+            deserializer: D,
+        ) -> std::result::Result<Self, D::Error> {
+            let owned = Nsga2Owned::deserialize(deserializer)?;
+            restore(owned).map_err(serde::de::Error::custom)
+        }
+    }
+
+    impl Checkpointable for Nsga2 {
+        const ALGORITHM: &'static str = "nsga2";
+    }
+
+    fn restore(s: Nsga2Owned) -> Result<Nsga2> {
+        let inconsistent = |reason: String| MooError::InvalidCheckpoint {
+            reason: format!("nsga2 state: {reason}"),
+        };
+        let shape = |p: &Population| (p.num_variables(), p.num_objectives(), p.num_constraints());
+        let n = s.params.population_size;
+        if shape(&s.population) != shape(&s.batch) || s.population.num_variables() == 0 {
+            return Err(inconsistent(format!(
+                "population shape {:?} and batch shape {:?}",
+                shape(&s.population),
+                shape(&s.batch)
+            )));
+        }
+        if s.ranks.len() != s.population.len() || s.crowding.len() != s.population.len() {
+            return Err(inconsistent(format!(
+                "{} ranks and {} crowding distances for {} parents",
+                s.ranks.len(),
+                s.crowding.len(),
+                s.population.len()
+            )));
+        }
+        if s.population.len() > n || s.batch.len() > n {
+            return Err(inconsistent(format!(
+                "{} parents and {} candidates for a population of {n}",
+                s.population.len(),
+                s.batch.len()
+            )));
+        }
+        if !s.initialized && s.pending != Pending::Initial {
+            return Err(inconsistent("neither initialised nor asked".to_owned()));
+        }
+        let (nv, no, nc) = shape(&s.population);
+        let mut optimizer = Nsga2::new(s.params)?;
+        optimizer.initial_positions = s.initial_positions;
+        optimizer.initialized = s.initialized;
+        optimizer.evaluations = s.evaluations;
+        optimizer.pending = s.pending;
+        optimizer.feasible_front_len = (0..s.population.len())
+            .filter(|&i| s.ranks[i] == 0 && s.population.is_feasible(i))
+            .count();
+        optimizer.population = s.population;
+        optimizer.ranks = s.ranks;
+        optimizer.crowding = s.crowding;
+        optimizer.offspring = s.batch;
+        optimizer.merged = Population::with_capacity(nv, no, nc, 2 * n);
+        optimizer.child1 = vec![0.0; nv];
+        optimizer.child2 = vec![0.0; nv];
+        Ok(optimizer)
     }
 }
 

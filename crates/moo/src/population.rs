@@ -36,9 +36,14 @@ struct RawPopulation {
     num_variables: usize,
     num_objectives: usize,
     num_constraints: usize,
+    // Non-finite values (an overflowing violation) are written as strings: see crate::floats.
+    #[serde(with = "crate::floats")]
     variables: Vec<f64>,
+    #[serde(with = "crate::floats")]
     objectives: Vec<f64>,
+    #[serde(with = "crate::floats")]
     constraints: Vec<f64>,
+    #[serde(with = "crate::floats")]
     violations: Vec<f64>,
 }
 

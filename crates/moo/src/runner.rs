@@ -1,15 +1,24 @@
 //! The runner: drives an [`Optimizer`] until a [`Termination`] criterion holds, calls an
-//! observer every generation, and returns a serialisable [`RunResult`].
+//! [`Observer`] every generation, and returns a serialisable [`RunResult`].
+//!
+//! Two ways in: the functions [`run`], [`run_with_observer`] and [`run_observed`] borrow an
+//! optimiser and a random number generator for one call; a [`Run`] owns them, so that it can
+//! be driven generation by generation ([`Run::step`]), by ask/tell ([`Run::ask`],
+//! [`Run::tell`]) or to the end ([`Run::solve`]), and checkpointed and resumed
+//! ([`crate::checkpoint`]). Both share one loop, so they give the same bits.
 //!
 //! Generations are counted as pymoo counts them: the initial population is generation 1, so
-//! `Termination::Generations(250)` with a population of 100 is 25,000 evaluations for NSGA-II.
+//! `Termination::Generations(250)` with a population of 100 is 25,000 evaluations for NSGA-II;
+//! `Termination::Iterations(249)` is the same run counted in iterations after the initial
+//! population (the paper's `T_max`).
 
 use std::ops::ControlFlow;
 use std::time::{Duration, Instant};
 
 use rand::Rng;
 
-use crate::algorithm::{Budget, Optimizer, StepOutcome};
+use crate::algorithm::{AskTell, Batch, Budget, Optimizer, StepOutcome};
+use crate::checkpoint::ProblemShape;
 use crate::error::{MooError, Result};
 use crate::population::Population;
 use crate::problem::{Problem, validate_problem};
@@ -24,6 +33,9 @@ use crate::sorting::NonDominatedSorting;
 pub enum Termination {
     /// Stop after this many generations (the initial population is generation 1).
     Generations(usize),
+    /// Stop after this many iterations after the initial population (`Iterations(k)` is
+    /// `Generations(k + 1)`; `Iterations(0)` evaluates the initial population only).
+    Iterations(usize),
     /// Stop once this many evaluations are used (never more: the last generation may be
     /// partial).
     Evaluations(usize),
@@ -66,10 +78,11 @@ impl Termination {
         }
     }
 
-    /// The generation limit it implies, if any.
+    /// The generation limit it implies, if any (the initial population being generation 1).
     pub fn max_generations(&self) -> Option<usize> {
         match self {
             Self::Generations(g) => Some(*g),
+            Self::Iterations(k) => Some(k.saturating_add(1)),
             Self::AnyOf(list) => list.iter().filter_map(Self::max_generations).min(),
             _ => None,
         }
@@ -98,6 +111,7 @@ pub struct Progress {
     /// Size of the optimiser's feasible non-dominated set ([`Optimizer::archive_len`]).
     pub archive_len: usize,
     /// Smallest total violation in the current population (`None` if it is empty).
+    #[cfg_attr(feature = "serde", serde(with = "crate::floats::option"))]
     pub min_violation: Option<f64>,
     /// Wall time since the run started.
     pub elapsed: Duration,
@@ -109,7 +123,7 @@ pub struct Progress {
 #[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 #[non_exhaustive]
 pub enum StopReason {
-    /// The generation limit was reached.
+    /// The generation (or iteration) limit was reached.
     Generations,
     /// The evaluation budget was used up.
     Evaluations,
@@ -119,6 +133,8 @@ pub enum StopReason {
     Observer,
     /// The optimiser reported [`StepOutcome::Finished`], or a step used no evaluation.
     Optimizer,
+    /// The caller asked for the result before any criterion held (a [`Run`] driven by hand).
+    Caller,
 }
 
 /// Whether the run found a feasible solution.
@@ -172,13 +188,12 @@ where
     R: Rng + ?Sized,
     O: Optimizer<P, R> + ?Sized,
 {
-    run_with_observer(optimizer, problem, rng, termination, |_| {
-        ControlFlow::Continue(())
-    })
+    run_observed(optimizer, problem, rng, termination, &mut ())
 }
 
 /// Runs `optimizer` on `problem` until `termination` holds or `observer` breaks; `observer`
-/// is called after the initial population and after every generation.
+/// is called after the initial population and after every generation with the counters only
+/// (use [`run_observed`] for an observer that reads the optimiser).
 ///
 /// # Errors
 /// An invalid termination or problem, the optimiser's errors, or
@@ -188,7 +203,7 @@ pub fn run_with_observer<P, R, O, F>(
     problem: &P,
     rng: &mut R,
     termination: &Termination,
-    mut observer: F,
+    observer: F,
 ) -> Result<RunResult>
 where
     P: Problem + ?Sized,
@@ -196,75 +211,518 @@ where
     O: Optimizer<P, R> + ?Sized,
     F: FnMut(&Progress) -> ControlFlow<()>,
 {
-    termination.validate()?;
-    validate_problem(problem)?;
-    let start = Instant::now();
-    let max_evaluations = termination.max_evaluations();
-    let max_generations = termination.max_generations();
-    let max_wall_time = termination.max_wall_time();
-    let budget = |used: usize| Budget {
-        max_evaluations: max_evaluations.map_or(usize::MAX, |e| e.saturating_sub(used)),
-        run_evaluations: max_evaluations,
-        run_generations: max_generations,
-    };
-    let check_budget = |used: usize| match max_evaluations {
-        Some(allowed) if used > allowed => Err(MooError::BudgetExceeded { allowed, used }),
-        _ => Ok(()),
-    };
+    run_observed(
+        optimizer,
+        problem,
+        rng,
+        termination,
+        &mut ProgressFn(observer),
+    )
+}
 
-    optimizer.init(problem, rng, &budget(0))?;
-    check_budget(optimizer.evaluations())?;
-    let mut generation = 1;
-    let stop_reason = loop {
+/// Runs `optimizer` on `problem` until `termination` holds or `observer` breaks; `observer`
+/// sees the optimiser ([`RunView`]) after the initial population and after every generation.
+///
+/// # Errors
+/// As [`run_with_observer`], and the observer's errors.
+pub fn run_observed<P, R, O, B>(
+    optimizer: &mut O,
+    problem: &P,
+    rng: &mut R,
+    termination: &Termination,
+    observer: &mut B,
+) -> Result<RunResult>
+where
+    P: Problem + ?Sized,
+    R: Rng + ?Sized,
+    O: Optimizer<P, R> + ?Sized,
+    B: Observer<O, R> + ?Sized,
+{
+    let mut state = RunState::new(termination.clone())?;
+    drive(&mut state, optimizer, rng, problem, observer)?;
+    state.result(optimizer)
+}
+
+/// Watches a run: called after the initial population and after every generation, with read
+/// access to the optimiser, its random number generator and the run's counters (argmin's
+/// `observe_iter`). Returning `ControlFlow::Break` stops the run
+/// ([`StopReason::Observer`]); an error stops it and is returned by the runner.
+///
+/// `()` observes nothing; a pair `(A, B)` calls both (the run stops if either breaks).
+/// [`crate::checkpoint::CheckpointEvery`] writes checkpoints.
+pub trait Observer<O: ?Sized, R: ?Sized> {
+    /// Called after each generation.
+    ///
+    /// # Errors
+    /// Whatever the observer reports; the run stops with it.
+    fn observe(&mut self, run: &RunView<'_, O, R>) -> Result<ControlFlow<()>>;
+}
+
+impl<O: ?Sized, R: ?Sized> Observer<O, R> for () {
+    fn observe(&mut self, _: &RunView<'_, O, R>) -> Result<ControlFlow<()>> {
+        Ok(ControlFlow::Continue(()))
+    }
+}
+
+impl<O: ?Sized, R: ?Sized, A: Observer<O, R>, B: Observer<O, R>> Observer<O, R> for (A, B) {
+    fn observe(&mut self, run: &RunView<'_, O, R>) -> Result<ControlFlow<()>> {
+        let first = self.0.observe(run)?;
+        let second = self.1.observe(run)?;
+        Ok(if first.is_break() || second.is_break() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        })
+    }
+}
+
+impl<O: ?Sized, R: ?Sized, B: Observer<O, R> + ?Sized> Observer<O, R> for &mut B {
+    fn observe(&mut self, run: &RunView<'_, O, R>) -> Result<ControlFlow<()>> {
+        (**self).observe(run)
+    }
+}
+
+/// An observer of the counters only, from a closure (what [`run_with_observer`] takes).
+#[derive(Debug, Clone)]
+pub struct ProgressFn<F>(pub F);
+
+impl<O: ?Sized, R: ?Sized, F: FnMut(&Progress) -> ControlFlow<()>> Observer<O, R>
+    for ProgressFn<F>
+{
+    fn observe(&mut self, run: &RunView<'_, O, R>) -> Result<ControlFlow<()>> {
+        Ok((self.0)(run.progress()))
+    }
+}
+
+/// What an [`Observer`] sees: the optimiser, the random number generator and the counters of
+/// the run, borrowed (nothing is copied).
+#[derive(Debug)]
+pub struct RunView<'a, O: ?Sized, R: ?Sized> {
+    optimizer: &'a O,
+    rng: &'a R,
+    state: &'a RunState,
+    progress: &'a Progress,
+}
+
+impl<'a, O: ?Sized, R: ?Sized> RunView<'a, O, R> {
+    /// The optimiser (its population, archives and schedules through its own accessors).
+    pub fn optimizer(&self) -> &'a O {
+        self.optimizer
+    }
+
+    /// The random number generator, in its state after the generation.
+    pub fn rng(&self) -> &'a R {
+        self.rng
+    }
+
+    /// The counters after the generation.
+    pub fn progress(&self) -> &'a Progress {
+        self.progress
+    }
+
+    /// The run's termination criterion.
+    pub fn termination(&self) -> &'a Termination {
+        &self.state.termination
+    }
+
+    /// Whether a termination criterion holds: the run stops after this observer call.
+    pub fn is_last(&self) -> bool {
+        self.state.reached().is_some()
+    }
+
+    pub(crate) fn state(&self) -> &'a RunState {
+        self.state
+    }
+}
+
+/// The counters of a run between generations: everything the runner keeps besides the
+/// optimiser and the random number generator.
+#[derive(Debug, Clone)]
+pub(crate) struct RunState {
+    pub(crate) termination: Termination,
+    /// Generations completed (0 before the initial population).
+    pub(crate) generation: usize,
+    /// The counters after the last generation.
+    pub(crate) last: Option<Progress>,
+    /// Wall time of the sessions before a resume.
+    pub(crate) elapsed_before: Duration,
+    pub(crate) session_start: Instant,
+    pub(crate) stop_reason: Option<StopReason>,
+    /// The problem the run started on.
+    pub(crate) shape: Option<ProblemShape>,
+}
+
+impl RunState {
+    pub(crate) fn new(termination: Termination) -> Result<Self> {
+        termination.validate()?;
+        Ok(Self {
+            termination,
+            generation: 0,
+            last: None,
+            elapsed_before: Duration::ZERO,
+            session_start: Instant::now(),
+            stop_reason: None,
+            shape: None,
+        })
+    }
+
+    fn elapsed(&self) -> Duration {
+        self.elapsed_before + self.session_start.elapsed()
+    }
+
+    fn budget(&self, used: usize) -> Budget {
+        let max_evaluations = self.termination.max_evaluations();
+        Budget {
+            max_evaluations: max_evaluations.map_or(usize::MAX, |e| e.saturating_sub(used)),
+            run_evaluations: max_evaluations,
+            run_generations: self.termination.max_generations(),
+        }
+    }
+
+    /// The criterion that holds after the last generation, if any.
+    pub(crate) fn reached(&self) -> Option<StopReason> {
+        let progress = self.last.as_ref()?;
+        let t = &self.termination;
+        if t.max_generations()
+            .is_some_and(|g| progress.generation >= g)
+        {
+            Some(StopReason::Generations)
+        } else if t
+            .max_evaluations()
+            .is_some_and(|e| progress.evaluations >= e)
+        {
+            Some(StopReason::Evaluations)
+        } else if t.max_wall_time().is_some_and(|w| progress.elapsed >= w) {
+            Some(StopReason::WallTime)
+        } else {
+            None
+        }
+    }
+
+    /// Before a generation: whether the run goes on (stops it if a criterion holds), after
+    /// checking the problem.
+    fn begin<P: Problem + ?Sized>(&mut self, problem: &P) -> Result<bool> {
+        if self.stop_reason.is_some() {
+            return Ok(false);
+        }
+        match &self.shape {
+            None => {
+                validate_problem(problem)?;
+                self.shape = Some(ProblemShape::of(problem));
+            }
+            Some(shape) => shape.check(problem)?,
+        }
+        if let Some(reason) = self.reached() {
+            self.stop_reason = Some(reason);
+            return Ok(false);
+        }
+        Ok(true)
+    }
+
+    /// After a generation: checks the budget and records the counters.
+    fn complete<P, R, O>(&mut self, optimizer: &O) -> Result<Progress>
+    where
+        P: Problem + ?Sized,
+        R: Rng + ?Sized,
+        O: Optimizer<P, R> + ?Sized,
+    {
+        let used = optimizer.evaluations();
+        if let Some(allowed) = self.termination.max_evaluations()
+            && used > allowed
+        {
+            return Err(MooError::BudgetExceeded { allowed, used });
+        }
+        self.generation += 1;
         let population = optimizer.population();
         let progress = Progress {
-            generation,
-            evaluations: optimizer.evaluations(),
+            generation: self.generation,
+            evaluations: used,
             feasible_count: population.feasible_count(),
             archive_len: optimizer.archive_len(),
             min_violation: population.min_violation(),
-            elapsed: start.elapsed(),
+            elapsed: self.elapsed(),
         };
-        if observer(&progress).is_break() {
-            break StopReason::Observer;
-        }
-        if max_generations.is_some_and(|g| generation >= g) {
-            break StopReason::Generations;
-        }
-        if max_evaluations.is_some_and(|e| progress.evaluations >= e) {
-            break StopReason::Evaluations;
-        }
-        if max_wall_time.is_some_and(|t| progress.elapsed >= t) {
-            break StopReason::WallTime;
-        }
-        let before = optimizer.evaluations();
-        let outcome = optimizer.step(problem, rng, &budget(before))?;
-        let after = optimizer.evaluations();
-        check_budget(after)?;
-        // A step that evaluates nothing would loop forever under an evaluation budget.
-        if outcome == StepOutcome::Finished || after == before {
-            break StopReason::Optimizer;
-        }
-        generation += 1;
-    };
+        self.last = Some(progress);
+        Ok(progress)
+    }
 
-    let population = optimizer.population().clone();
-    let feasible = optimizer.feasible_front();
-    let (status, front) = if feasible.is_empty() {
-        (RunStatus::NoFeasibleSolution, least_violating(&population)?)
+    fn result<P, R, O>(&self, optimizer: &O) -> Result<RunResult>
+    where
+        P: Problem + ?Sized,
+        R: Rng + ?Sized,
+        O: Optimizer<P, R> + ?Sized,
+    {
+        if self.generation == 0 {
+            return Err(MooError::NotInitialized { algorithm: "run" });
+        }
+        let population = optimizer.population().clone();
+        let feasible = optimizer.feasible_front();
+        let (status, front) = if feasible.is_empty() {
+            (RunStatus::NoFeasibleSolution, least_violating(&population)?)
+        } else {
+            (RunStatus::Feasible, feasible)
+        };
+        Ok(RunResult {
+            algorithm: optimizer.name().to_owned(),
+            status,
+            stop_reason: self.stop_reason.unwrap_or(StopReason::Caller),
+            population,
+            front,
+            evaluations: optimizer.evaluations(),
+            generations: self.generation,
+            elapsed: self.elapsed(),
+        })
+    }
+}
+
+/// One generation by the optimiser's own evaluation: `init` first (or the told half of a
+/// pending initial batch), `step` after. `None` when the run has stopped.
+fn advance<P, R, O>(
+    state: &mut RunState,
+    optimizer: &mut O,
+    rng: &mut R,
+    problem: &P,
+) -> Result<Option<Progress>>
+where
+    P: Problem + ?Sized,
+    R: Rng + ?Sized,
+    O: Optimizer<P, R> + ?Sized,
+{
+    if !state.begin(problem)? {
+        return Ok(None);
+    }
+    let before = if state.generation == 0 {
+        0
     } else {
-        (RunStatus::Feasible, feasible)
+        optimizer.evaluations()
     };
-    Ok(RunResult {
-        algorithm: optimizer.name().to_owned(),
-        status,
-        stop_reason,
-        population,
-        front,
-        evaluations: optimizer.evaluations(),
-        generations: generation,
-        elapsed: start.elapsed(),
-    })
+    if state.generation == 0 && optimizer.pending_batch().is_none() {
+        optimizer.init(problem, rng, &state.budget(0))?;
+    } else {
+        let outcome = optimizer.step(problem, rng, &state.budget(before))?;
+        // A step that evaluates nothing would loop forever under an evaluation budget.
+        if outcome == StepOutcome::Finished || optimizer.evaluations() == before {
+            state.stop_reason = Some(StopReason::Optimizer);
+            return Ok(None);
+        }
+    }
+    state.complete(optimizer).map(Some)
+}
+
+/// Generations until the run stops, the observer called after each.
+fn drive<P, R, O, B>(
+    state: &mut RunState,
+    optimizer: &mut O,
+    rng: &mut R,
+    problem: &P,
+    observer: &mut B,
+) -> Result<()>
+where
+    P: Problem + ?Sized,
+    R: Rng + ?Sized,
+    O: Optimizer<P, R> + ?Sized,
+    B: Observer<O, R> + ?Sized,
+{
+    while let Some(progress) = advance(state, optimizer, rng, problem)? {
+        let view = RunView {
+            optimizer: &*optimizer,
+            rng: &*rng,
+            state: &*state,
+            progress: &progress,
+        };
+        if observer.observe(&view)?.is_break() {
+            state.stop_reason = Some(StopReason::Observer);
+        }
+    }
+    Ok(())
+}
+
+/// A run that owns its optimiser and random number generator: drive it generation by
+/// generation ([`Run::step`]), by ask/tell ([`Run::ask`] and [`Run::tell`], the caller
+/// evaluating), or to the end ([`Run::solve`]); checkpoint and resume it
+/// ([`crate::checkpoint`], feature `serde`). The same seed gives the same bits whichever way
+/// it is driven, and whether or not it was stopped and resumed in between.
+///
+/// ```
+/// use rand::SeedableRng;
+/// use rand_xoshiro::Xoshiro256PlusPlus;
+/// use skyfront_moo::problems::{Bnh, BnhBox};
+/// use skyfront_moo::{Nsga2, Nsga2Params, Problem, Run, Termination, evaluate_checked};
+///
+/// let problem = Bnh::new(BnhBox::Standard)?;
+/// let optimizer = Nsga2::new(Nsga2Params { population_size: 20, ..Default::default() })?;
+/// let rng = Xoshiro256PlusPlus::seed_from_u64(1);
+/// let mut run = Run::new(optimizer, rng, Termination::Iterations(10))?;
+/// let (m, nc) = (problem.num_objectives(), problem.num_constraints());
+/// while let Some(batch) = run.ask(&problem)? {
+///     // Evaluate anywhere (a cluster, another process); here, in place.
+///     let (mut f, mut g) = (vec![0.0; batch.len() * m], vec![0.0; batch.len() * nc]);
+///     for (i, x) in batch.iter().enumerate() {
+///         evaluate_checked(&problem, x, &mut f[i * m..(i + 1) * m], &mut g[i * nc..(i + 1) * nc])?;
+///     }
+///     run.tell(&problem, &f, &g)?;
+/// }
+/// let result = run.result(&problem)?;
+/// assert_eq!((result.generations, result.evaluations), (11, 220));
+/// # Ok::<(), skyfront_moo::MooError>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Run<O, R> {
+    pub(crate) optimizer: O,
+    pub(crate) rng: R,
+    pub(crate) state: RunState,
+}
+
+impl<O, R: Rng> Run<O, R> {
+    /// A run of `optimizer` with `rng` until `termination` holds. Nothing is evaluated yet.
+    ///
+    /// # Errors
+    /// [`MooError::InvalidParameter`] for an invalid termination.
+    pub fn new(optimizer: O, rng: R, termination: Termination) -> Result<Self> {
+        Ok(Self {
+            optimizer,
+            rng,
+            state: RunState::new(termination)?,
+        })
+    }
+
+    /// The optimiser.
+    pub fn optimizer(&self) -> &O {
+        &self.optimizer
+    }
+
+    /// The random number generator.
+    pub fn rng(&self) -> &R {
+        &self.rng
+    }
+
+    /// The termination criterion.
+    pub fn termination(&self) -> &Termination {
+        &self.state.termination
+    }
+
+    /// Generations completed (0 before the initial population is evaluated).
+    pub fn generation(&self) -> usize {
+        self.state.generation
+    }
+
+    /// The counters after the last generation (`None` before the first).
+    pub fn progress(&self) -> Option<&Progress> {
+        self.state.last.as_ref()
+    }
+
+    /// Why the run stopped, once it has.
+    pub fn stop_reason(&self) -> Option<StopReason> {
+        self.state.stop_reason
+    }
+
+    /// The optimiser and the random number generator, giving the run up.
+    pub fn into_parts(self) -> (O, R) {
+        (self.optimizer, self.rng)
+    }
+
+    /// Runs one generation with the optimiser's own evaluation (the initial population first,
+    /// or the pending batch of an ask). `Ok(None)` once the run has stopped: a criterion
+    /// holds, or the optimiser can go no further.
+    ///
+    /// # Errors
+    /// An invalid problem, or another problem than the run started on
+    /// ([`MooError::ProblemMismatch`]); the optimiser's errors.
+    pub fn step<P>(&mut self, problem: &P) -> Result<Option<Progress>>
+    where
+        P: Problem + ?Sized,
+        O: Optimizer<P, R>,
+    {
+        advance(&mut self.state, &mut self.optimizer, &mut self.rng, problem)
+    }
+
+    /// Runs generations until the run stops, calling `observer` after each, and returns the
+    /// result.
+    ///
+    /// # Errors
+    /// As [`Run::step`], and the observer's errors.
+    pub fn solve<P, B>(&mut self, problem: &P, observer: &mut B) -> Result<RunResult>
+    where
+        P: Problem + ?Sized,
+        O: Optimizer<P, R>,
+        B: Observer<O, R> + ?Sized,
+    {
+        drive(
+            &mut self.state,
+            &mut self.optimizer,
+            &mut self.rng,
+            problem,
+            observer,
+        )?;
+        self.result(problem)
+    }
+
+    /// The next batch of candidates to evaluate: the initial population first, then one
+    /// generation's offspring (or swarm) at a time; the same batch again while it is not told.
+    /// `Ok(None)` once the run has stopped.
+    ///
+    /// # Errors
+    /// As [`Run::step`].
+    pub fn ask<P>(&mut self, problem: &P) -> Result<Option<Batch<'_>>>
+    where
+        P: Problem + ?Sized,
+        O: AskTell<P, R>,
+    {
+        if self.optimizer.pending_batch().is_some() {
+            return Ok(self.optimizer.pending_batch());
+        }
+        if !self.state.begin(problem)? {
+            return Ok(None);
+        }
+        let count = if self.state.generation == 0 {
+            self.optimizer
+                .ask_initial(problem, &mut self.rng, &self.state.budget(0))?
+        } else {
+            let used = self.optimizer.evaluations();
+            self.optimizer
+                .ask(problem, &mut self.rng, &self.state.budget(used))?
+        };
+        if count == 0 {
+            self.state.stop_reason = Some(StopReason::Optimizer);
+            return Ok(None);
+        }
+        Ok(self.optimizer.pending_batch())
+    }
+
+    /// Takes the values of the batch [`Run::ask`] returned (see [`AskTell::tell`] for the
+    /// layout) and completes the generation.
+    ///
+    /// # Errors
+    /// As [`AskTell::tell`] (the run is then unchanged and the batch still pending), or
+    /// [`MooError::BudgetExceeded`].
+    pub fn tell<P>(
+        &mut self,
+        problem: &P,
+        objectives: &[f64],
+        constraints: &[f64],
+    ) -> Result<Progress>
+    where
+        P: Problem + ?Sized,
+        O: AskTell<P, R>,
+    {
+        self.optimizer.tell(problem, objectives, constraints)?;
+        self.state.complete(&self.optimizer)
+    }
+
+    /// The result so far: the final one once the run has stopped, else with
+    /// [`StopReason::Caller`].
+    ///
+    /// # Errors
+    /// [`MooError::NotInitialized`] before the initial population is evaluated;
+    /// [`MooError::NonFinite`] for a NaN objective.
+    pub fn result<P>(&self, problem: &P) -> Result<RunResult>
+    where
+        P: Problem + ?Sized,
+        O: Optimizer<P, R>,
+    {
+        let _ = problem;
+        self.state.result(&self.optimizer)
+    }
 }
 
 /// The first front of `population` under Deb's constrained dominance: its feasible

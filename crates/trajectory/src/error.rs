@@ -243,13 +243,12 @@ pub enum TrajectoryError {
 pub type Result<T, E = TrajectoryError> = std::result::Result<T, E>;
 
 impl From<TrajectoryError> for skyfront_moo::MooError {
-    /// Evaluation failures reach an optimiser as [`skyfront_moo::MooError::Evaluation`].
+    /// Evaluation failures reach an optimiser as [`skyfront_moo::MooError::Evaluation`] with
+    /// the trajectory error as its source (recover it with `SourceError::downcast_ref`).
     fn from(error: TrajectoryError) -> Self {
         match error {
             TrajectoryError::Moo(inner) => inner,
-            other => skyfront_moo::MooError::Evaluation {
-                message: other.to_string(),
-            },
+            other => skyfront_moo::MooError::evaluation(other),
         }
     }
 }
@@ -262,6 +261,26 @@ mod tests {
     fn error_is_send_sync_static() {
         fn assert_bounds<T: Send + Sync + 'static + std::error::Error>() {}
         assert_bounds::<TrajectoryError>();
+    }
+
+    #[test]
+    fn an_evaluation_failure_reaches_the_optimiser_with_its_source() {
+        let error = skyfront_moo::MooError::from(TrajectoryError::InvalidCount {
+            field: "nodes".to_owned(),
+            value: 0,
+            minimum: 1,
+        });
+        let skyfront_moo::MooError::Evaluation { source } = &error else {
+            panic!("expected an evaluation error, got {error:?}")
+        };
+        assert!(matches!(
+            source.downcast_ref::<TrajectoryError>(),
+            Some(TrajectoryError::InvalidCount { value: 0, .. })
+        ));
+        assert_eq!(
+            error.to_string(),
+            "evaluation failed: invalid nodes = 0: must be at least 1"
+        );
     }
 
     #[test]

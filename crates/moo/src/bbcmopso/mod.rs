@@ -68,7 +68,9 @@ pub use params::{AngleSpace, BbCmopsoParams, DuplicateObjectives, IterationHoriz
 
 use rand::Rng;
 
-use crate::algorithm::{Budget, Optimizer, StepOutcome, seed_initial_population};
+use crate::algorithm::{
+    AskTell, Batch, Budget, Optimizer, StepOutcome, seed_initial_population, store_told,
+};
 use crate::error::{MooError, Result};
 use crate::evaluate::evaluate_population;
 use crate::population::Population;
@@ -85,7 +87,8 @@ use violation::ViolationScale;
 const NAME: &str = "bb-cmopso";
 
 /// The BB-CMOPSO optimiser. Create it with [`BbCmopso::new`], then drive it with the runner
-/// ([`crate::run`]) or by hand ([`Optimizer::init`], [`Optimizer::step`]).
+/// ([`crate::run`], [`crate::Run`]), by hand ([`Optimizer::init`], [`Optimizer::step`]) or by
+/// ask/tell ([`AskTell`]).
 #[derive(Debug, Clone)]
 pub struct BbCmopso {
     params: BbCmopsoParams,
@@ -95,6 +98,16 @@ pub struct BbCmopso {
     /// `swarm_size` positions, each of the problem's dimension, finite and inside the box.
     pub initial_positions: Vec<Vec<f64>>,
     state: Option<State>,
+    /// The initial swarm between its ask and its tell.
+    initial: Option<InitialBatch>,
+}
+
+/// The initial swarm (Step 2) asked and not yet told, with the run's `T_max`.
+#[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+struct InitialBatch {
+    swarm: Population,
+    horizon: usize,
 }
 
 /// Everything a run carries between iterations.
@@ -125,6 +138,15 @@ struct State {
     mapped_swarm: Vec<f64>,
     /// The chosen global leader's decision vector.
     leader: Vec<f64>,
+    /// The moved particles' new positions `x_i(t + 1)` (rows `pending_from..` of the swarm),
+    /// between ask and tell.
+    candidates: Population,
+    /// The first moved particle while a batch is pending.
+    pending_from: Option<usize>,
+    /// The problem's number of inequality constraints and equality tolerance (for the
+    /// violation scale of Section 5.1.1).
+    num_inequality: usize,
+    equality_tolerance: f64,
 }
 
 impl BbCmopso {
@@ -138,6 +160,7 @@ impl BbCmopso {
             params,
             initial_positions: Vec::new(),
             state: None,
+            initial: None,
         })
     }
 
@@ -177,6 +200,39 @@ fn copy_row(target: &mut Population, i: usize, source: &Population, j: usize) {
 }
 
 impl State {
+    fn check_problem<P: Problem + ?Sized>(&self, problem: &P) -> Result<()> {
+        if problem.num_variables() != self.swarm.num_variables()
+            || problem.num_objectives() != self.swarm.num_objectives()
+            || problem.num_constraints() != self.swarm.num_constraints()
+        {
+            return Err(MooError::ProblemMismatch {
+                reason: format!(
+                    "the swarm has {} variables, {} objectives and {} constraints",
+                    self.swarm.num_variables(),
+                    self.swarm.num_objectives(),
+                    self.swarm.num_constraints()
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// Steps 7 and 3-4 after the moved particles' evaluation: their positions and values
+    /// enter the swarm and the reserve sets are updated.
+    fn absorb_moved(&mut self, params: &BbCmopsoParams) -> Result<()> {
+        let first_moving = self
+            .pending_from
+            .ok_or(MooError::NothingAsked { algorithm: NAME })?;
+        let moving = self.candidates.len();
+        for k in 0..moving {
+            copy_row(&mut self.swarm, first_moving + k, &self.candidates, k);
+        }
+        self.evaluations += moving;
+        self.iteration += 1;
+        self.pending_from = None;
+        self.update_reserves(params, first_moving)
+    }
+
     /// Step 4: sorts the rows `start..` of the swarm into feasible and infeasible and updates
     /// both reserve sets.
     fn update_reserves(&mut self, params: &BbCmopsoParams, start: usize) -> Result<()> {
@@ -243,35 +299,14 @@ impl State {
     }
 }
 
-impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for BbCmopso {
-    fn name(&self) -> &str {
-        NAME
-    }
-
-    fn init(&mut self, problem: &P, rng: &mut R, budget: &Budget) -> Result<()> {
-        self.params.validate()?;
-        validate_problem(problem)?;
-        let params = self.params;
-        let horizon = params.iteration_horizon(budget.run_evaluations, budget.run_generations)?;
-        let size = params.swarm_size.min(budget.max_evaluations);
-        if size == 0 {
-            return Err(MooError::InvalidParameter {
-                name: "budget",
-                reason: "no evaluation left for the initial swarm".to_owned(),
-            });
-        }
-        let mut swarm = Population::for_problem(problem, size);
-        swarm.resize(size);
-        // Step 2: the caller's positions first, then uniform in the box, particle by particle,
-        // dimension by dimension.
-        seed_initial_population(
-            problem,
-            &self.initial_positions,
-            params.swarm_size,
-            &mut swarm,
-            rng,
-        )?;
-        evaluate_population(problem, &mut swarm, 0, params.evaluation)?;
+impl BbCmopso {
+    /// Takes the evaluated initial swarm: personal bests are the particles themselves, and
+    /// the swarm fills both (empty) reserve sets (Step 4).
+    fn absorb_initial<P: Problem + ?Sized>(&mut self, problem: &P) -> Result<()> {
+        let Some(InitialBatch { swarm, horizon }) = self.initial.take() else {
+            return Err(MooError::NothingAsked { algorithm: NAME });
+        };
+        let size = swarm.len();
         let empty = Population::for_problem(problem, 0);
         let mut state = State {
             personal_bests: swarm.clone(),
@@ -292,36 +327,135 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for BbCmopso {
             infeasible_angles: AngleCandidates::default(),
             mapped_swarm: Vec::new(),
             leader: vec![0.0; problem.num_variables()],
+            candidates: Population::for_problem(problem, size),
+            pending_from: None,
+            num_inequality: problem.num_inequality_constraints(),
+            equality_tolerance: problem.equality_tolerance(),
             swarm,
         };
-        state.update_reserves(&params, 0)?;
+        state.update_reserves(&self.params, 0)?;
         self.state = Some(state);
         Ok(())
     }
+}
+
+impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for BbCmopso {
+    fn name(&self) -> &str {
+        NAME
+    }
+
+    fn init(&mut self, problem: &P, rng: &mut R, budget: &Budget) -> Result<()> {
+        self.ask_initial(problem, rng, budget)?;
+        if let Some(initial) = self.initial.as_mut() {
+            evaluate_population(problem, &mut initial.swarm, 0, self.params.evaluation)?;
+        }
+        self.absorb_initial(problem)
+    }
 
     fn step(&mut self, problem: &P, rng: &mut R, budget: &Budget) -> Result<StepOutcome> {
+        if let Some(initial) = self.initial.as_mut() {
+            // The initial swarm was asked (and checkpointed) but not told.
+            evaluate_population(problem, &mut initial.swarm, 0, self.params.evaluation)?;
+            self.absorb_initial(problem)?;
+            return Ok(StepOutcome::Continue);
+        }
+        let pending = self
+            .state
+            .as_ref()
+            .is_some_and(|s| s.pending_from.is_some());
+        if !pending && self.ask(problem, rng, budget)? == 0 {
+            return Ok(StepOutcome::Finished);
+        }
         let params = self.params;
         let state = self
             .state
             .as_mut()
             .ok_or(MooError::NotInitialized { algorithm: NAME })?;
-        if problem.num_variables() != state.swarm.num_variables()
-            || problem.num_objectives() != state.swarm.num_objectives()
-            || problem.num_constraints() != state.swarm.num_constraints()
-        {
-            return Err(MooError::ProblemMismatch {
-                reason: format!(
-                    "the swarm has {} variables, {} objectives and {} constraints",
-                    state.swarm.num_variables(),
-                    state.swarm.num_objectives(),
-                    state.swarm.num_constraints()
-                ),
+        state.check_problem(problem)?;
+        evaluate_population(problem, &mut state.candidates, 0, params.evaluation)?;
+        state.absorb_moved(&params)?;
+        Ok(StepOutcome::Continue)
+    }
+
+    fn population(&self) -> &Population {
+        static EMPTY: std::sync::OnceLock<Population> = std::sync::OnceLock::new();
+        match &self.state {
+            Some(state) => &state.swarm,
+            None => EMPTY.get_or_init(|| Population::new(0, 0, 0)),
+        }
+    }
+
+    fn evaluations(&self) -> usize {
+        self.state.as_ref().map_or(0, |s| s.evaluations)
+    }
+
+    fn feasible_front(&self) -> Population {
+        match &self.state {
+            Some(state) => state.feasible.clone(),
+            None => Population::new(0, 0, 0),
+        }
+    }
+
+    fn archive_len(&self) -> usize {
+        self.state.as_ref().map_or(0, |s| s.feasible.len())
+    }
+
+    fn pending_batch(&self) -> Option<Batch<'_>> {
+        if let Some(initial) = &self.initial {
+            return Some(Batch::of(&initial.swarm, 0));
+        }
+        let state = self.state.as_ref()?;
+        state.pending_from.map(|_| Batch::of(&state.candidates, 0))
+    }
+}
+
+impl<P: Problem + ?Sized, R: Rng + ?Sized> AskTell<P, R> for BbCmopso {
+    fn ask_initial(&mut self, problem: &P, rng: &mut R, budget: &Budget) -> Result<usize> {
+        self.params.validate()?;
+        validate_problem(problem)?;
+        let params = self.params;
+        let horizon = params.iteration_horizon(budget.run_evaluations, budget.run_generations)?;
+        let size = params.swarm_size.min(budget.max_evaluations);
+        if size == 0 {
+            return Err(MooError::InvalidParameter {
+                name: "budget",
+                reason: "no evaluation left for the initial swarm".to_owned(),
             });
         }
+        self.state = None;
+        self.initial = None;
+        let mut swarm = Population::for_problem(problem, size);
+        swarm.resize(size);
+        // Step 2: the caller's positions first, then uniform in the box, particle by particle,
+        // dimension by dimension.
+        seed_initial_population(
+            problem,
+            &self.initial_positions,
+            params.swarm_size,
+            &mut swarm,
+            rng,
+        )?;
+        self.initial = Some(InitialBatch { swarm, horizon });
+        Ok(size)
+    }
+
+    fn ask(&mut self, problem: &P, rng: &mut R, budget: &Budget) -> Result<usize> {
+        if let Some(initial) = &self.initial {
+            return Ok(initial.swarm.len());
+        }
+        let params = self.params;
+        let state = self
+            .state
+            .as_mut()
+            .ok_or(MooError::NotInitialized { algorithm: NAME })?;
+        if state.pending_from.is_some() {
+            return Ok(state.candidates.len());
+        }
+        state.check_problem(problem)?;
         let size = state.swarm.len();
         let moving = size.min(budget.max_evaluations);
         if moving == 0 {
-            return Ok(StepOutcome::Finished);
+            return Ok(0);
         }
         // A partial iteration (a budget smaller than the swarm) moves the last `moving`
         // particles, so that the rows to evaluate are contiguous.
@@ -345,8 +479,10 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for BbCmopso {
         let mutation = mutation_probability(params.mutation_chi, t, state.horizon);
         state.map_for_angles(params.angle_space);
         let swarm_len_flat = size * m;
+        state.candidates.resize(moving);
 
-        // Step 6, particle by particle.
+        // Step 6, particle by particle; the new positions go to `candidates` until told (no
+        // later particle reads an earlier one's new position).
         for i in first_moving..size {
             // (1) The global leader (Section 5.1.4).
             let source = choose_leader_source(
@@ -389,7 +525,7 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for BbCmopso {
                 copy_row(&mut state.personal_bests, i, &state.swarm, i);
             }
             // (3) Eq. (67) and (4) Algorithm 1, clamped to the box (Remark 3).
-            let position = state.swarm.variables_mut(i);
+            let position = state.candidates.variables_mut(i - first_moving);
             backbone_position(
                 state.personal_bests.variables(i),
                 &state.leader,
@@ -400,36 +536,213 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for BbCmopso {
             );
             time_varying_mutation(position, bounds, mutation, rng);
         }
-
-        // Steps 7 and 3-4: evaluate the moved particles and update the reserve sets.
-        evaluate_population(problem, &mut state.swarm, first_moving, params.evaluation)?;
-        state.evaluations += moving;
-        state.iteration += 1;
-        state.update_reserves(&params, first_moving)?;
-        Ok(StepOutcome::Continue)
+        state.pending_from = Some(first_moving);
+        Ok(moving)
     }
 
-    fn population(&self) -> &Population {
-        static EMPTY: std::sync::OnceLock<Population> = std::sync::OnceLock::new();
-        match &self.state {
-            Some(state) => &state.swarm,
-            None => EMPTY.get_or_init(|| Population::new(0, 0, 0)),
+    fn tell(&mut self, problem: &P, objectives: &[f64], constraints: &[f64]) -> Result<()> {
+        if let Some(initial) = self.initial.as_mut() {
+            store_told(problem, &mut initial.swarm, 0, objectives, constraints)?;
+            return self.absorb_initial(problem);
+        }
+        let params = self.params;
+        let state = self
+            .state
+            .as_mut()
+            .filter(|s| s.pending_from.is_some())
+            .ok_or(MooError::NothingAsked { algorithm: NAME })?;
+        state.check_problem(problem)?;
+        store_told(problem, &mut state.candidates, 0, objectives, constraints)?;
+        state.absorb_moved(&params)
+    }
+}
+
+/// Checkpoints: the swarm, personal bests, both reserve sets, the schedule's `t` and
+/// `T_max`, the counters and a pending batch; scratch buffers are rebuilt.
+#[cfg(feature = "serde")]
+mod snapshot {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use super::{BbCmopso, BbCmopsoParams, InitialBatch, State};
+    use crate::bbcmopso::leader::AngleCandidates;
+    use crate::bbcmopso::reserve::ReserveScratch;
+    use crate::bbcmopso::violation::ViolationScale;
+    use crate::checkpoint::Checkpointable;
+    use crate::error::{MooError, Result};
+    use crate::population::Population;
+
+    #[derive(Serialize)]
+    struct BbCmopsoRef<'a> {
+        params: &'a BbCmopsoParams,
+        initial_positions: &'a [Vec<f64>],
+        initial: Option<&'a InitialBatch>,
+        state: Option<StateRef<'a>>,
+    }
+
+    #[derive(Serialize)]
+    struct StateRef<'a> {
+        swarm: &'a Population,
+        personal_bests: &'a Population,
+        feasible: &'a Population,
+        infeasible: &'a Population,
+        iteration: usize,
+        horizon: usize,
+        evaluations: usize,
+        pending_from: Option<usize>,
+        candidates: &'a Population,
+        num_inequality: usize,
+        #[serde(with = "crate::floats::scalar")]
+        equality_tolerance: f64,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct BbCmopsoOwned {
+        params: BbCmopsoParams,
+        initial_positions: Vec<Vec<f64>>,
+        initial: Option<InitialBatch>,
+        state: Option<StateOwned>,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct StateOwned {
+        swarm: Population,
+        personal_bests: Population,
+        feasible: Population,
+        infeasible: Population,
+        iteration: usize,
+        horizon: usize,
+        evaluations: usize,
+        pending_from: Option<usize>,
+        candidates: Population,
+        num_inequality: usize,
+        #[serde(with = "crate::floats::scalar")]
+        equality_tolerance: f64,
+    }
+
+    impl Serialize for BbCmopso {
+        fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+            BbCmopsoRef {
+                params: &self.params,
+                initial_positions: &self.initial_positions,
+                initial: self.initial.as_ref(),
+                state: self.state.as_ref().map(|s| StateRef {
+                    swarm: &s.swarm,
+                    personal_bests: &s.personal_bests,
+                    feasible: &s.feasible,
+                    infeasible: &s.infeasible,
+                    iteration: s.iteration,
+                    horizon: s.horizon,
+                    evaluations: s.evaluations,
+                    pending_from: s.pending_from,
+                    candidates: &s.candidates,
+                    num_inequality: s.num_inequality,
+                    equality_tolerance: s.equality_tolerance,
+                }),
+            }
+            .serialize(serializer)
         }
     }
 
-    fn evaluations(&self) -> usize {
-        self.state.as_ref().map_or(0, |s| s.evaluations)
-    }
-
-    fn feasible_front(&self) -> Population {
-        match &self.state {
-            Some(state) => state.feasible.clone(),
-            None => Population::new(0, 0, 0),
+    impl<'de> Deserialize<'de> for BbCmopso {
+        fn deserialize<D: Deserializer<'de>>(
+            deserializer: D,
+        ) -> std::result::Result<Self, D::Error> {
+            let owned = BbCmopsoOwned::deserialize(deserializer)?;
+            restore(owned).map_err(serde::de::Error::custom)
         }
     }
 
-    fn archive_len(&self) -> usize {
-        self.state.as_ref().map_or(0, |s| s.feasible.len())
+    impl Checkpointable for BbCmopso {
+        const ALGORITHM: &'static str = super::NAME;
+    }
+
+    fn restore(owned: BbCmopsoOwned) -> Result<BbCmopso> {
+        let inconsistent = |reason: String| MooError::InvalidCheckpoint {
+            reason: format!("bb-cmopso state: {reason}"),
+        };
+        let mut optimizer = BbCmopso::new(owned.params)?;
+        optimizer.initial_positions = owned.initial_positions;
+        if owned.initial.is_some() == owned.state.is_some() {
+            return Err(inconsistent(
+                "needs exactly one of an initial batch and a swarm".to_owned(),
+            ));
+        }
+        if let Some(initial) = owned.initial {
+            if initial.swarm.is_empty() || initial.swarm.len() > owned.params.swarm_size {
+                return Err(inconsistent(format!(
+                    "initial swarm of {} for a swarm size of {}",
+                    initial.swarm.len(),
+                    owned.params.swarm_size
+                )));
+            }
+            optimizer.initial = Some(initial);
+        }
+        if let Some(s) = owned.state {
+            let shape =
+                |p: &Population| (p.num_variables(), p.num_objectives(), p.num_constraints());
+            let expected = shape(&s.swarm);
+            for (what, set) in [
+                ("personal bests", &s.personal_bests),
+                ("feasible reserve", &s.feasible),
+                ("infeasible reserve", &s.infeasible),
+                ("candidates", &s.candidates),
+            ] {
+                if shape(set) != expected {
+                    return Err(inconsistent(format!(
+                        "{what} have shape {:?}, the swarm {expected:?}",
+                        shape(set)
+                    )));
+                }
+            }
+            let size = s.swarm.len();
+            if size == 0 || size > owned.params.swarm_size || s.personal_bests.len() != size {
+                return Err(inconsistent(format!(
+                    "{size} particles and {} personal bests for a swarm size of {}",
+                    s.personal_bests.len(),
+                    owned.params.swarm_size
+                )));
+            }
+            match s.pending_from {
+                Some(first) if first + s.candidates.len() != size || s.candidates.is_empty() => {
+                    return Err(inconsistent(format!(
+                        "{} candidates from particle {first} in a swarm of {size}",
+                        s.candidates.len()
+                    )));
+                }
+                _ => {}
+            }
+            let (nv, _, nc) = expected;
+            if s.num_inequality > nc || !s.equality_tolerance.is_finite() {
+                return Err(inconsistent(format!(
+                    "{} inequality constraints of {nc}, equality tolerance {}",
+                    s.num_inequality, s.equality_tolerance
+                )));
+            }
+            optimizer.state = Some(State {
+                scale: ViolationScale::new(nc, s.num_inequality, s.equality_tolerance),
+                scratch: ReserveScratch::default(),
+                feasible_rows: Vec::with_capacity(size),
+                infeasible_rows: Vec::with_capacity(size),
+                feasible_angles: AngleCandidates::default(),
+                infeasible_angles: AngleCandidates::default(),
+                mapped_swarm: Vec::new(),
+                leader: vec![0.0; nv],
+                swarm: s.swarm,
+                personal_bests: s.personal_bests,
+                feasible: s.feasible,
+                infeasible: s.infeasible,
+                iteration: s.iteration,
+                horizon: s.horizon,
+                evaluations: s.evaluations,
+                pending_from: s.pending_from,
+                candidates: s.candidates,
+                num_inequality: s.num_inequality,
+                equality_tolerance: s.equality_tolerance,
+            });
+        }
+        Ok(optimizer)
     }
 }
 

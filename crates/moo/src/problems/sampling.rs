@@ -145,9 +145,9 @@ pub(crate) fn sample_front_2d<P: Problem + ?Sized>(
         previous = Some((sample.piece, index));
     }
     if runs.is_empty() {
-        return Err(MooError::Evaluation {
-            message: "no feasible point found on the analytic Pareto set".into(),
-        });
+        return Err(MooError::evaluation_message(
+            "no feasible point found on the analytic Pareto set",
+        ));
     }
 
     let distance =

@@ -1,0 +1,521 @@
+//! Checkpoints: the whole state of a [`Run`] (optimiser, archives, schedules, random number
+//! generator, counters) in one file, so that a run stopped after `k` generations and resumed
+//! gives the bit-identical result of an uninterrupted run.
+//!
+//! ## Format (version 1)
+//!
+//! A checkpoint is a one-line text header followed by a JSON body:
+//!
+//! ```text
+//! skyfront-moo-checkpoint 1 <algorithm> <body length in bytes> <FNV-1a 64 of the body, 16 hex digits>
+//! {"problem":{...},"run":{...},"rng":{...},"optimizer":{...}}
+//! ```
+//!
+//! - `problem`: the problem's name, numbers of variables, objectives, inequality and equality
+//!   constraints, equality tolerance and box; a resume on another problem is refused.
+//! - `run`: the termination, generations completed, the last [`Progress`], the wall time so far
+//!   and the stop reason.
+//! - `rng`: the generator's state as its serde implementation writes it (for
+//!   `Xoshiro256PlusPlus`, `{"s":[u64; 4]}`).
+//! - `optimizer`: the algorithm's state ([`Checkpointable`]), populations as
+//!   [`crate::Population`] writes them.
+//!
+//! Every `f64` round-trips bit for bit: finite values are JSON numbers written and read with
+//! shortest round-trip formatting (serde_json's `float_roundtrip`), `-0.0` and subnormals
+//! included; infinities (crowding distances of boundary points) and NaN are the strings
+//! `"inf"`, `"-inf"`, `"NaN"`.
+//!
+//! Reading checks, in order: the magic word, the format version, the algorithm, the body's
+//! length (a truncated file) and checksum (a corrupted one), the JSON, the problem. Each
+//! failure is one [`MooError::InvalidCheckpoint`] saying what was found and what was
+//! expected. Files are written atomically ([`crate::write_atomically`]): a crash or `kill -9`
+//! during a write leaves the previous checkpoint intact.
+//!
+//! ```
+//! use rand::SeedableRng;
+//! use rand_xoshiro::Xoshiro256PlusPlus;
+//! use skyfront_moo::problems::{Bnh, BnhBox};
+//! use skyfront_moo::{Nsga2, Nsga2Params, Run, Termination};
+//!
+//! let problem = Bnh::new(BnhBox::Standard)?;
+//! let params = Nsga2Params { population_size: 20, ..Default::default() };
+//! let new_run = || -> skyfront_moo::Result<_> {
+//!     let rng = Xoshiro256PlusPlus::seed_from_u64(7);
+//!     Run::new(Nsga2::new(params)?, rng, Termination::Iterations(30))
+//! };
+//! let uninterrupted = new_run()?.solve(&problem, &mut ())?;
+//!
+//! let mut first = new_run()?;
+//! for _ in 0..12 {
+//!     first.step(&problem)?;
+//! }
+//! let bytes = first.checkpoint()?; // or `first.save(path)`
+//! let mut resumed = Run::<Nsga2, Xoshiro256PlusPlus>::resume(&bytes, &problem)?;
+//! let result = resumed.solve(&problem, &mut ())?;
+//! assert_eq!(result.front, uninterrupted.front);
+//! assert_eq!(result.population, uninterrupted.population);
+//! # Ok::<(), skyfront_moo::MooError>(())
+//! ```
+
+use crate::error::{MooError, Result};
+use crate::problem::Problem;
+
+/// The dimensions and box of a problem, recorded by a run so that it cannot continue on (or
+/// resume with) another problem.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ProblemShape {
+    /// [`Problem::name`].
+    pub name: String,
+    /// Number of decision variables.
+    pub variables: usize,
+    /// Number of objectives.
+    pub objectives: usize,
+    /// Number of inequality constraints.
+    pub inequality_constraints: usize,
+    /// Number of equality constraints.
+    pub equality_constraints: usize,
+    /// The equality tolerance `delta`.
+    pub equality_tolerance: f64,
+    /// Lower corner of the box.
+    pub lower: Vec<f64>,
+    /// Upper corner of the box.
+    pub upper: Vec<f64>,
+}
+
+impl ProblemShape {
+    /// The shape of `problem`.
+    pub fn of<P: Problem + ?Sized>(problem: &P) -> Self {
+        Self {
+            name: problem.name().to_owned(),
+            variables: problem.num_variables(),
+            objectives: problem.num_objectives(),
+            inequality_constraints: problem.num_inequality_constraints(),
+            equality_constraints: problem.num_equality_constraints(),
+            equality_tolerance: problem.equality_tolerance(),
+            lower: problem.bounds().lower().to_vec(),
+            upper: problem.bounds().upper().to_vec(),
+        }
+    }
+
+    /// How `other` differs from this shape (`None` when they are the same, bit for bit).
+    pub fn difference(&self, other: &ProblemShape) -> Option<String> {
+        let counts = |s: &ProblemShape| {
+            (
+                s.variables,
+                s.objectives,
+                s.inequality_constraints,
+                s.equality_constraints,
+            )
+        };
+        if counts(self) != counts(other) {
+            let describe = |s: &ProblemShape| {
+                format!(
+                    "{} variables, {} objectives, {} inequality and {} equality constraints",
+                    s.variables, s.objectives, s.inequality_constraints, s.equality_constraints
+                )
+            };
+            return Some(format!(
+                "the run is on a problem with {}, this problem has {}",
+                describe(self),
+                describe(other)
+            ));
+        }
+        if self.name != other.name {
+            return Some(format!(
+                "the run is on problem {:?}, this problem is {:?}",
+                self.name, other.name
+            ));
+        }
+        if self.equality_tolerance.to_bits() != other.equality_tolerance.to_bits() {
+            return Some(format!(
+                "the run has equality tolerance {}, this problem {}",
+                self.equality_tolerance, other.equality_tolerance
+            ));
+        }
+        let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+        if let Some(i) = (0..self.variables).find(|&i| {
+            !same(&self.lower[i..=i], &other.lower[i..=i])
+                || !same(&self.upper[i..=i], &other.upper[i..=i])
+        }) {
+            return Some(format!(
+                "variable {i} of the run has bounds [{}, {}], of this problem [{}, {}]",
+                self.lower[i], self.upper[i], other.lower[i], other.upper[i]
+            ));
+        }
+        None
+    }
+
+    /// Checks that `problem` has this shape.
+    ///
+    /// # Errors
+    /// [`MooError::ProblemMismatch`] saying what differs.
+    pub fn check<P: Problem + ?Sized>(&self, problem: &P) -> Result<()> {
+        match self.difference(&Self::of(problem)) {
+            None => Ok(()),
+            Some(reason) => Err(MooError::ProblemMismatch { reason }),
+        }
+    }
+}
+
+#[cfg(feature = "serde")]
+pub use with_serde::*;
+
+#[cfg(feature = "serde")]
+mod with_serde {
+    use std::ops::ControlFlow;
+    use std::path::{Path, PathBuf};
+    use std::time::{Duration, Instant};
+
+    use serde::Serialize;
+    use serde::de::DeserializeOwned;
+
+    use super::ProblemShape;
+    use crate::error::{MooError, Result, SourceError};
+    use crate::files::write_bytes_atomically;
+    use crate::problem::Problem;
+    use crate::runner::{Observer, Progress, Run, RunState, RunView, StopReason, Termination};
+
+    /// The first word of every checkpoint.
+    pub const MAGIC: &str = "skyfront-moo-checkpoint";
+
+    /// The format version this build writes and reads.
+    pub const FORMAT_VERSION: u32 = 1;
+
+    /// An optimiser whose whole state serialises, so that a [`Run`] of it can be checkpointed.
+    pub trait Checkpointable: Serialize + DeserializeOwned {
+        /// The algorithm's name in checkpoint headers (its [`crate::Optimizer::name`]).
+        const ALGORITHM: &'static str;
+    }
+
+    /// The header line of a checkpoint.
+    #[derive(Debug, Clone, PartialEq, Eq)]
+    pub struct CheckpointHeader {
+        /// The format version.
+        pub version: u32,
+        /// The algorithm that wrote it ("nsga2", "bb-cmopso").
+        pub algorithm: String,
+        /// The body's length in bytes.
+        pub body_len: usize,
+        /// The FNV-1a 64 checksum of the body.
+        pub checksum: u64,
+    }
+
+    impl CheckpointHeader {
+        /// Reads the header of a checkpoint (to choose the optimiser type before
+        /// [`Run::resume`]); checks the magic word and the version only.
+        ///
+        /// # Errors
+        /// [`MooError::InvalidCheckpoint`].
+        pub fn parse(bytes: &[u8]) -> Result<(Self, &[u8])> {
+            let newline = bytes
+                .iter()
+                .take(256)
+                .position(|&b| b == b'\n')
+                .ok_or_else(|| {
+                    MooError::invalid_checkpoint("not a skyfront-moo checkpoint (no header line)")
+                })?;
+            let line = std::str::from_utf8(&bytes[..newline]).map_err(|_| {
+                MooError::invalid_checkpoint("not a skyfront-moo checkpoint (header is not text)")
+            })?;
+            let fields: Vec<&str> = line.split(' ').collect();
+            if fields.first() != Some(&MAGIC) {
+                return Err(MooError::invalid_checkpoint(
+                    "not a skyfront-moo checkpoint (no magic word)",
+                ));
+            }
+            let version: u32 = fields
+                .get(1)
+                .and_then(|v| v.parse().ok())
+                .ok_or_else(|| MooError::invalid_checkpoint("header has no format version"))?;
+            if version != FORMAT_VERSION {
+                return Err(MooError::invalid_checkpoint(format!(
+                    "format version {version}, this build reads version {FORMAT_VERSION}"
+                )));
+            }
+            let [_, _, algorithm, body_len, checksum] = fields[..] else {
+                return Err(MooError::invalid_checkpoint(format!(
+                    "header has {} fields, expected 5",
+                    fields.len()
+                )));
+            };
+            let body_len = body_len.parse().map_err(|_| {
+                MooError::invalid_checkpoint(format!(
+                    "header body length {body_len:?} is not a number"
+                ))
+            })?;
+            let checksum = u64::from_str_radix(checksum, 16).map_err(|_| {
+                MooError::invalid_checkpoint(format!(
+                    "header checksum {checksum:?} is not hexadecimal"
+                ))
+            })?;
+            Ok((
+                Self {
+                    version,
+                    algorithm: algorithm.to_owned(),
+                    body_len,
+                    checksum,
+                },
+                &bytes[newline + 1..],
+            ))
+        }
+
+        /// Reads the header of the checkpoint file at `path`.
+        ///
+        /// # Errors
+        /// [`MooError::Io`] or [`MooError::InvalidCheckpoint`].
+        pub fn read(path: &Path) -> Result<Self> {
+            let bytes = read(path)?;
+            Self::parse(&bytes).map(|(header, _)| header)
+        }
+    }
+
+    /// FNV-1a, 64 bits: detects accidental corruption (not tampering).
+    fn fnv1a64(bytes: &[u8]) -> u64 {
+        let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+        for &b in bytes {
+            hash ^= u64::from(b);
+            hash = hash.wrapping_mul(0x0100_0000_01b3);
+        }
+        hash
+    }
+
+    /// The run's counters as written in a checkpoint.
+    #[derive(serde::Serialize, serde::Deserialize)]
+    struct Counters {
+        termination: Termination,
+        generation: usize,
+        last: Option<Progress>,
+        elapsed: Duration,
+        stop_reason: Option<StopReason>,
+    }
+
+    #[derive(serde::Serialize)]
+    struct BodyRef<'a, O: ?Sized, R: ?Sized> {
+        problem: &'a ProblemShape,
+        run: Counters,
+        rng: &'a R,
+        optimizer: &'a O,
+    }
+
+    #[derive(serde::Deserialize)]
+    #[serde(bound(deserialize = "O: DeserializeOwned, R: DeserializeOwned"))]
+    struct Body<O, R> {
+        problem: ProblemShape,
+        run: Counters,
+        rng: R,
+        optimizer: O,
+    }
+
+    fn encode<O, R>(optimizer: &O, rng: &R, state: &RunState) -> Result<Vec<u8>>
+    where
+        O: Checkpointable,
+        R: Serialize + ?Sized,
+    {
+        let problem = state.shape.as_ref().ok_or_else(|| {
+            MooError::invalid_checkpoint("nothing to checkpoint before the first generation")
+        })?;
+        let body = BodyRef {
+            problem,
+            run: Counters {
+                termination: state.termination.clone(),
+                generation: state.generation,
+                last: state.last,
+                elapsed: state.elapsed_before + state.session_start.elapsed(),
+                stop_reason: state.stop_reason,
+            },
+            rng,
+            optimizer,
+        };
+        let json = serde_json::to_vec(&body)
+            .map_err(|e| MooError::invalid_checkpoint(format!("cannot serialise: {e}")))?;
+        let mut bytes = format!(
+            "{MAGIC} {FORMAT_VERSION} {} {} {:016x}\n",
+            O::ALGORITHM,
+            json.len(),
+            fnv1a64(&json)
+        )
+        .into_bytes();
+        bytes.extend_from_slice(&json);
+        Ok(bytes)
+    }
+
+    fn read(path: &Path) -> Result<Vec<u8>> {
+        std::fs::read(path).map_err(|e| MooError::Io {
+            action: "read",
+            path: path.to_owned(),
+            source: SourceError::new(e),
+        })
+    }
+
+    fn save_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
+        write_bytes_atomically(path, bytes).map_err(|e| MooError::Io {
+            action: "write",
+            path: path.to_owned(),
+            source: SourceError::new(e),
+        })
+    }
+
+    impl<O, R> Run<O, R>
+    where
+        O: Checkpointable,
+        R: rand::Rng + Serialize + DeserializeOwned,
+    {
+        /// The run's state as checkpoint bytes (format above).
+        ///
+        /// # Errors
+        /// [`MooError::InvalidCheckpoint`] before the first generation.
+        pub fn checkpoint(&self) -> Result<Vec<u8>> {
+            encode(&self.optimizer, &self.rng, &self.state)
+        }
+
+        /// Writes the checkpoint to `path` atomically.
+        ///
+        /// # Errors
+        /// As [`Run::checkpoint`], and [`MooError::Io`].
+        pub fn save(&self, path: &Path) -> Result<()> {
+            save_bytes(path, &self.checkpoint()?)
+        }
+
+        /// The run a checkpoint holds, to go on with on `problem`; its termination is the one
+        /// it was started with, its wall time goes on from the time recorded.
+        ///
+        /// # Errors
+        /// [`MooError::InvalidCheckpoint`] for a file that is not a checkpoint, is truncated or
+        /// corrupted, of another format version, algorithm or problem, or holds an
+        /// inconsistent state.
+        pub fn resume<P: Problem + ?Sized>(bytes: &[u8], problem: &P) -> Result<Self> {
+            let (header, body) = CheckpointHeader::parse(bytes)?;
+            if header.algorithm != O::ALGORITHM {
+                return Err(MooError::invalid_checkpoint(format!(
+                    "written by {}, cannot resume {}",
+                    header.algorithm,
+                    O::ALGORITHM
+                )));
+            }
+            if body.len() < header.body_len {
+                return Err(MooError::invalid_checkpoint(format!(
+                    "truncated: {} of {} body bytes",
+                    body.len(),
+                    header.body_len
+                )));
+            }
+            if body.len() > header.body_len {
+                return Err(MooError::invalid_checkpoint(format!(
+                    "{} bytes after the end of the body",
+                    body.len() - header.body_len
+                )));
+            }
+            let checksum = fnv1a64(body);
+            if checksum != header.checksum {
+                return Err(MooError::invalid_checkpoint(format!(
+                    "corrupted: checksum {checksum:016x}, header says {:016x}",
+                    header.checksum
+                )));
+            }
+            let body: Body<O, R> = serde_json::from_slice(body)
+                .map_err(|e| MooError::invalid_checkpoint(format!("malformed body: {e}")))?;
+            if let Some(reason) = body.problem.difference(&ProblemShape::of(problem)) {
+                return Err(MooError::invalid_checkpoint(format!(
+                    "another problem: {reason}"
+                )));
+            }
+            let run = body.run;
+            run.termination
+                .validate()
+                .map_err(|e| MooError::invalid_checkpoint(format!("termination: {e}")))?;
+            if run.generation == 0 {
+                return Err(MooError::invalid_checkpoint("no generation completed"));
+            }
+            Ok(Self {
+                optimizer: body.optimizer,
+                rng: body.rng,
+                state: RunState {
+                    termination: run.termination,
+                    generation: run.generation,
+                    last: run.last,
+                    elapsed_before: run.elapsed,
+                    session_start: Instant::now(),
+                    stop_reason: run.stop_reason,
+                    shape: Some(body.problem),
+                },
+            })
+        }
+
+        /// [`Run::resume`] from the file at `path`.
+        ///
+        /// # Errors
+        /// [`MooError::Io`], or as [`Run::resume`].
+        pub fn load<P: Problem + ?Sized>(path: &Path, problem: &P) -> Result<Self> {
+            Self::resume(&read(path)?, problem)
+        }
+    }
+
+    impl<O: Checkpointable, R: Serialize + ?Sized> RunView<'_, O, R> {
+        /// The run's state as checkpoint bytes, from inside an observer.
+        ///
+        /// # Errors
+        /// As [`Run::checkpoint`].
+        pub fn checkpoint(&self) -> Result<Vec<u8>> {
+            encode(self.optimizer(), self.rng(), self.state())
+        }
+
+        /// Writes the checkpoint to `path` atomically.
+        ///
+        /// # Errors
+        /// As [`Run::save`].
+        pub fn save(&self, path: &Path) -> Result<()> {
+            save_bytes(path, &self.checkpoint()?)
+        }
+    }
+
+    /// An observer that writes a checkpoint every `every` iterations (after generations
+    /// `every + 1`, `2 every + 1`, ...) and after the last generation, atomically.
+    #[derive(Debug, Clone)]
+    pub struct CheckpointEvery {
+        path: PathBuf,
+        every: usize,
+        written: usize,
+    }
+
+    impl CheckpointEvery {
+        /// Checkpoints to `path` every `every` iterations.
+        ///
+        /// # Errors
+        /// [`MooError::InvalidParameter`] when `every` is 0.
+        pub fn new(path: impl Into<PathBuf>, every: usize) -> Result<Self> {
+            if every == 0 {
+                return Err(MooError::InvalidParameter {
+                    name: "checkpoint_every",
+                    reason: "must be at least 1".to_owned(),
+                });
+            }
+            Ok(Self {
+                path: path.into(),
+                every,
+                written: 0,
+            })
+        }
+
+        /// The file written.
+        pub fn path(&self) -> &Path {
+            &self.path
+        }
+
+        /// Checkpoints written so far.
+        pub fn written(&self) -> usize {
+            self.written
+        }
+    }
+
+    impl<O: Checkpointable, R: Serialize + ?Sized> Observer<O, R> for CheckpointEvery {
+        fn observe(&mut self, run: &RunView<'_, O, R>) -> Result<ControlFlow<()>> {
+            let iteration = run.progress().generation - 1;
+            if (iteration > 0 && iteration % self.every == 0) || run.is_last() {
+                run.save(&self.path)?;
+                self.written += 1;
+            }
+            Ok(ControlFlow::Continue(()))
+        }
+    }
+}
