@@ -313,7 +313,7 @@ mod with_serde {
         R: Serialize + ?Sized,
     {
         let problem = state.shape.as_ref().ok_or_else(|| {
-            MooError::invalid_checkpoint("nothing to checkpoint before the first generation")
+            MooError::invalid_checkpoint("nothing to checkpoint before the first ask or step")
         })?;
         let body = BodyRef {
             problem,
@@ -364,7 +364,7 @@ mod with_serde {
         /// The run's state as checkpoint bytes (format above).
         ///
         /// # Errors
-        /// [`MooError::InvalidCheckpoint`] before the first generation.
+        /// [`MooError::InvalidCheckpoint`] before the first ask or step.
         pub fn checkpoint(&self) -> Result<Vec<u8>> {
             encode(&self.optimizer, &self.rng, &self.state)
         }
@@ -424,9 +424,6 @@ mod with_serde {
             run.termination
                 .validate()
                 .map_err(|e| MooError::invalid_checkpoint(format!("termination: {e}")))?;
-            if run.generation == 0 {
-                return Err(MooError::invalid_checkpoint("no generation completed"));
-            }
             Ok(Self {
                 optimizer: body.optimizer,
                 rng: body.rng,
