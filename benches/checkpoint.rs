@@ -16,7 +16,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use skyfront::moo::bbcmopso::{BbCmopso, BbCmopsoParams};
-use skyfront::moo::{Evaluation, Run, Termination};
+use skyfront::moo::{Evaluation, Problem, Run, Termination};
 use skyfront::trajectory::init::{InitialiserParams, initial_population};
 use skyfront::trajectory::{Scenario, TrajectoryProblem};
 
@@ -54,7 +54,7 @@ fn checkpoint(c: &mut Criterion) {
         "default plan checkpoint: {} bytes ({:.2} MB), {} variables per solution, reserves {reserves:?}",
         bytes.len(),
         bytes.len() as f64 / 1e6,
-        run.optimizer().population().num_variables(),
+        problem.num_variables(),
     );
     let dir = std::env::temp_dir().join(format!("skyfront-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -60,14 +60,23 @@
 //!
 //! ## Runs
 //!
-//! The runner ([`run`], [`run_with_observer`]) owns the loop: termination by generations,
-//! evaluations or wall time ([`Termination`], combinable with `AnyOf`), an observer called
-//! after every generation with a [`Progress`] that may stop the run, and a serde-serialisable
-//! [`RunResult`] (final population, feasible non-dominated set, evaluations, generations). A
-//! run that never finds a feasible solution returns the least-violating solutions with
-//! [`RunStatus::NoFeasibleSolution`], never an empty success. Evaluations are counted the same
-//! way for every algorithm, the initial population included; the last generation is partial
-//! if the budget requires.
+//! The runner ([`run`], [`run_with_observer`], [`run_observed`], or a [`Run`] that owns the
+//! optimiser and its generator) owns the loop: termination by generations, iterations,
+//! evaluations or wall time ([`Termination`], combinable with `AnyOf`), an [`Observer`] called
+//! after every generation with read access to the optimiser ([`RunView`]) that may stop the
+//! run, and a serde-serialisable [`RunResult`] (final population, feasible non-dominated set,
+//! evaluations, generations). A run that never finds a feasible solution returns the
+//! least-violating solutions with [`RunStatus::NoFeasibleSolution`], never an empty success.
+//! Evaluations are counted the same way for every algorithm, the initial population included;
+//! the last generation is partial if the budget requires.
+//!
+//! ## Ask/tell, checkpoints
+//!
+//! A [`Run`] can be driven by a caller that evaluates the candidates itself ([`Run::ask`],
+//! [`Run::tell`]; the optimisers implement [`AskTell`]), and checkpointed to a file and resumed
+//! ([`checkpoint`], feature `serde`); both give the bit-identical run of [`run`] with the same
+//! seed. Errors of a problem's own reach the caller whole, as the source of
+//! [`MooError::Evaluation`].
 //!
 //! ## Determinism and parallelism
 //!
