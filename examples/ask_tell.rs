@@ -74,7 +74,7 @@ fn main() -> anyhow::Result<()> {
         let (objectives, constraints) =
             evaluate_in_parallel(&problem, batch.as_flat(), batch.num_variables())?;
         let progress = run.tell(&problem, &objectives, &constraints)?;
-        if (progress.generation - 1) % 10 == 0 {
+        if (progress.generation - 1).is_multiple_of(10) {
             run.save(&checkpoint)?;
             println!(
                 "generation {:3}: {:6} evaluations, feasible reserve {:3}, checkpoint written",
@@ -83,7 +83,10 @@ fn main() -> anyhow::Result<()> {
         }
     }
     let result = run.result(&problem)?;
-    anyhow::ensure!(result.status == RunStatus::Feasible, "no feasible trajectory");
+    anyhow::ensure!(
+        result.status == RunStatus::Feasible,
+        "no feasible trajectory"
+    );
     println!(
         "{} Pareto trajectories after {} evaluations ({} generations, {:?})",
         result.front.len(),

@@ -508,7 +508,7 @@ mod with_serde {
     impl<O: Checkpointable, R: Serialize + ?Sized> Observer<O, R> for CheckpointEvery {
         fn observe(&mut self, run: &RunView<'_, O, R>) -> Result<ControlFlow<()>> {
             let iteration = run.progress().generation - 1;
-            if (iteration > 0 && iteration % self.every == 0) || run.is_last() {
+            if (iteration > 0 && iteration.is_multiple_of(self.every)) || run.is_last() {
                 run.save(&self.path)?;
                 self.written += 1;
             }

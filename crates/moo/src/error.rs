@@ -267,6 +267,7 @@ impl MooError {
         }
     }
 
+    #[cfg_attr(not(feature = "serde"), allow(dead_code))]
     pub(crate) fn invalid_checkpoint(reason: impl Into<String>) -> Self {
         Self::InvalidCheckpoint {
             reason: reason.into(),

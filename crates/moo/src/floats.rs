@@ -140,8 +140,6 @@ pub(crate) mod option {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
-
     #[derive(serde::Serialize, serde::Deserialize)]
     struct Wrapper(#[serde(with = "super")] Vec<f64>);
 
@@ -152,7 +150,7 @@ mod tests {
             -0.0,
             f64::MIN_POSITIVE,
             5e-324,
-            -2.2250738585072009e-308,
+            -f64::from_bits(0x000f_ffff_ffff_ffff), // the largest subnormal, negated
             f64::MAX,
             f64::MIN,
             0.1 + 0.2,

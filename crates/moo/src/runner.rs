@@ -330,6 +330,7 @@ impl<'a, O: ?Sized, R: ?Sized> RunView<'a, O, R> {
         self.state.reached().is_some()
     }
 
+    #[cfg_attr(not(feature = "serde"), allow(dead_code))]
     pub(crate) fn state(&self) -> &'a RunState {
         self.state
     }

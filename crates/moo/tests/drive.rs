@@ -1,6 +1,7 @@
 //! A run driven by ask/tell, or stopped, checkpointed and resumed, gives the bit-identical
 //! result of `run` with the same seed, for NSGA-II and BB-CMOPSO on BNH and OSY; bad values and
 //! bad checkpoints are refused with typed errors and leave the state unchanged.
+#![cfg(feature = "serde")]
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use std::ops::ControlFlow;
@@ -493,4 +494,65 @@ fn an_evaluation_error_reaches_the_caller_with_its_source() {
             .to_string()
             .starts_with("evaluation failed: simulator crashed at x = ")
     );
+}
+
+/// The child side of the next test: writes checkpoints of two different runs to the file in
+/// `SKYFRONT_KILL_CHILD` in a loop until it is killed.
+fn write_checkpoints_forever(path: &std::path::Path) -> ! {
+    let bnh = Bnh::new(BnhBox::Standard).unwrap();
+    let mut runs: Vec<Run<Nsga2, Rng>> = (0..2)
+        .map(|seed| {
+            Run::new(
+                nsga2(),
+                Rng::seed_from_u64(seed),
+                Termination::Iterations(5),
+            )
+            .unwrap()
+        })
+        .collect();
+    for run in &mut runs {
+        run.step(&bnh).unwrap();
+    }
+    loop {
+        for run in &runs {
+            run.save(path).unwrap();
+        }
+    }
+}
+
+#[test]
+fn kill_9_during_checkpoint_writes_leaves_a_valid_checkpoint() {
+    if let Some(path) = std::env::var_os("SKYFRONT_KILL_CHILD") {
+        write_checkpoints_forever(std::path::Path::new(&path));
+    }
+    let bnh = Bnh::new(BnhBox::Standard).unwrap();
+    let dir = std::env::temp_dir().join(format!("skyfront-moo-kill-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("run.checkpoint");
+    for round in 0..6u64 {
+        let mut child = std::process::Command::new(std::env::current_exe().unwrap())
+            .args([
+                "--exact",
+                "kill_9_during_checkpoint_writes_leaves_a_valid_checkpoint",
+                "--nocapture",
+            ])
+            .env("SKYFRONT_KILL_CHILD", &path)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        // Let it write for a while (the first write comes once the runs are set up), then
+        // SIGKILL it wherever it is.
+        let mut waited = 0;
+        while !path.exists() && waited < 200 {
+            std::thread::sleep(std::time::Duration::from_millis(10));
+            waited += 1;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20 + 13 * round));
+        child.kill().unwrap();
+        child.wait().unwrap();
+        let run = Run::<Nsga2, Rng>::load(&path, &bnh).unwrap();
+        assert_eq!(run.generation(), 1);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }

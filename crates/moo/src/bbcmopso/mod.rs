@@ -144,8 +144,10 @@ struct State {
     /// The first moved particle while a batch is pending.
     pending_from: Option<usize>,
     /// The problem's number of inequality constraints and equality tolerance (for the
-    /// violation scale of Section 5.1.1).
+    /// violation scale of Section 5.1.1, rebuilt from a checkpoint).
+    #[cfg_attr(not(feature = "serde"), allow(dead_code))]
     num_inequality: usize,
+    #[cfg_attr(not(feature = "serde"), allow(dead_code))]
     equality_tolerance: f64,
 }
 
