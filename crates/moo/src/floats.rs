@@ -168,6 +168,19 @@ mod tests {
         assert_eq!(bits(&back.0), bits(&values));
     }
 
+    proptest::proptest! {
+        /// Any non-NaN bit pattern (NaN cannot reach a state: evaluations reject it) survives
+        /// JSON exactly.
+        #[test]
+        fn any_non_nan_f64_round_trips(bits in proptest::prelude::any::<u64>()) {
+            let value = f64::from_bits(bits);
+            proptest::prop_assume!(!value.is_nan());
+            let json = serde_json::to_string(&Wrapper(vec![value])).unwrap();
+            let back: Wrapper = serde_json::from_str(&json).unwrap();
+            proptest::prop_assert_eq!(back.0[0].to_bits(), bits);
+        }
+    }
+
     #[test]
     fn an_unknown_string_is_refused() {
         assert!(serde_json::from_str::<Wrapper>(r#"["infinity"]"#).is_err());

@@ -556,3 +556,58 @@ fn kill_9_during_checkpoint_writes_leaves_a_valid_checkpoint() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+
+    /// For any seed, population size and stopping point, ask/tell and a resume (with or
+    /// without a batch out) give the bits of an uninterrupted run.
+    #[test]
+    fn any_seed_and_stopping_point_gives_the_same_run(
+        seed in 0u64..1_000,
+        size in 4usize..24,
+        k in 1usize..12,
+        mid_ask in proptest::prelude::any::<bool>(),
+        pso in proptest::prelude::any::<bool>(),
+    ) {
+        let bnh = Bnh::new(BnhBox::Standard).unwrap();
+        let termination = Termination::Iterations(12);
+        let check = |whole: RunResult, asked: RunResult, resumed: RunResult| {
+            assert_same(&asked, &whole);
+            assert_same(&resumed, &whole);
+        };
+        fn resume_at<O: AskTell<Bnh, Rng> + Checkpointable>(
+            optimizer: O, bnh: &Bnh, seed: u64, k: usize, mid_ask: bool,
+        ) -> RunResult {
+            let mut first = Run::new(optimizer, Rng::seed_from_u64(seed), Termination::Iterations(12)).unwrap();
+            for _ in 0..k {
+                first.step(bnh).unwrap();
+            }
+            if mid_ask {
+                first.ask(bnh).unwrap();
+            }
+            let bytes = first.checkpoint().unwrap();
+            Run::<O, Rng>::resume(&bytes, bnh).unwrap().solve(bnh, &mut ()).unwrap()
+        }
+        if pso {
+            let make = || BbCmopso::new(BbCmopsoParams {
+                swarm_size: size,
+                feasible_capacity: size,
+                infeasible_capacity: size,
+                ..BbCmopsoParams::default()
+            }).unwrap();
+            check(
+                by_run(make(), &bnh, seed, &termination),
+                by_ask_tell(make(), &bnh, seed, &termination),
+                resume_at(make(), &bnh, seed, k, mid_ask),
+            );
+        } else {
+            let make = || Nsga2::new(Nsga2Params { population_size: size, ..Nsga2Params::default() }).unwrap();
+            check(
+                by_run(make(), &bnh, seed, &termination),
+                by_ask_tell(make(), &bnh, seed, &termination),
+                resume_at(make(), &bnh, seed, k, mid_ask),
+            );
+        }
+    }
+}
