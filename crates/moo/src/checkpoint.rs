@@ -435,6 +435,8 @@ mod with_serde {
                     session_start: Instant::now(),
                     stop_reason: run.stop_reason,
                     shape: Some(body.problem),
+                    // A checkpoint before the first generation holds the asked initial batch.
+                    initial_asked: run.generation == 0,
                 },
             })
         }

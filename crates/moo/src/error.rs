@@ -143,9 +143,9 @@ pub enum MooError {
         value: f64,
     },
     /// [`crate::AskTell::tell`] was called with no batch asked.
-    #[error("optimiser {algorithm} was told values but no batch was asked")]
+    #[error("{algorithm}: values told but no batch asked")]
     NothingAsked {
-        /// The optimiser's name.
+        /// The optimiser's name, or "run" for a [`crate::Run`] that has asked nothing yet.
         algorithm: &'static str,
     },
     /// A checkpoint cannot be read: not a checkpoint, truncated, corrupted, of another format

@@ -351,6 +351,9 @@ pub(crate) struct RunState {
     pub(crate) stop_reason: Option<StopReason>,
     /// The problem the run started on.
     pub(crate) shape: Option<ProblemShape>,
+    /// Whether this run asked the initial population (so that its first generation tells
+    /// that batch instead of calling `init`, which would draw a new one).
+    pub(crate) initial_asked: bool,
 }
 
 impl RunState {
@@ -364,6 +367,7 @@ impl RunState {
             session_start: Instant::now(),
             stop_reason: None,
             shape: None,
+            initial_asked: false,
         })
     }
 
@@ -497,7 +501,8 @@ where
     } else {
         optimizer.evaluations()
     };
-    if state.generation == 0 && optimizer.pending_batch().is_none() {
+    if state.generation == 0 && !(state.initial_asked && optimizer.pending_batch().is_some()) {
+        // A fresh start (`init` restarts an optimiser whatever it held before).
         optimizer.init(problem, rng, &state.budget(0))?;
     } else {
         let outcome = optimizer.step(problem, rng, &state.budget(before))?;
@@ -669,13 +674,16 @@ impl<O, R: Rng> Run<O, R> {
         P: Problem + ?Sized,
         O: AskTell<P, R>,
     {
-        if self.optimizer.pending_batch().is_some() {
+        // A batch this run asked (not one an optimiser handed in already held).
+        let started = self.state.generation > 0 || self.state.initial_asked;
+        if started && self.optimizer.pending_batch().is_some() {
             return Ok(self.optimizer.pending_batch());
         }
         if !self.state.begin(problem)? {
             return Ok(None);
         }
         let count = if self.state.generation == 0 {
+            self.state.initial_asked = true;
             self.optimizer
                 .ask_initial(problem, &mut self.rng, &self.state.budget(0))?
         } else {
@@ -706,6 +714,9 @@ impl<O, R: Rng> Run<O, R> {
         P: Problem + ?Sized,
         O: AskTell<P, R>,
     {
+        if self.state.generation == 0 && !self.state.initial_asked {
+            return Err(MooError::NothingAsked { algorithm: "run" });
+        }
         self.optimizer.tell(problem, objectives, constraints)?;
         self.state.complete(&self.optimizer)
     }

@@ -207,6 +207,11 @@ fn a_bad_tell_is_refused_and_changes_nothing() {
     let mut run = Run::new(bbcmopso(), Rng::seed_from_u64(4), termination).unwrap();
     assert_eq!(
         run.tell(&bnh, &[], &[]).unwrap_err(),
+        MooError::NothingAsked { algorithm: "run" }
+    );
+    let mut optimizer = bbcmopso();
+    assert_eq!(
+        AskTell::<Bnh, Rng>::tell(&mut optimizer, &bnh, &[], &[]).unwrap_err(),
         MooError::NothingAsked {
             algorithm: "bb-cmopso"
         }
@@ -610,4 +615,33 @@ proptest::proptest! {
             );
         }
     }
+}
+
+#[test]
+fn a_new_run_restarts_an_optimizer_that_was_driven_before() {
+    let bnh = Bnh::new(BnhBox::Standard).unwrap();
+    let termination = Termination::Iterations(6);
+    let whole = by_run(nsga2(), &bnh, 8, &termination);
+    // An optimiser left with a batch out by an earlier run starts afresh in a new one.
+    let mut earlier = Run::new(nsga2(), Rng::seed_from_u64(3), termination.clone()).unwrap();
+    earlier.step(&bnh).unwrap();
+    earlier.ask(&bnh).unwrap();
+    let (optimizer, _) = earlier.into_parts();
+    assert!(Optimizer::<Bnh, Rng>::pending_batch(&optimizer).is_some());
+    let mut fresh = Run::new(
+        optimizer.clone(),
+        Rng::seed_from_u64(8),
+        termination.clone(),
+    )
+    .unwrap();
+    assert_eq!(
+        fresh.tell(&bnh, &[], &[]).unwrap_err(),
+        MooError::NothingAsked { algorithm: "run" }
+    );
+    assert_same(&fresh.solve(&bnh, &mut ()).unwrap(), &whole);
+    assert_same(
+        &by_ask_tell(optimizer.clone(), &bnh, 8, &termination),
+        &whole,
+    );
+    assert_same(&by_run(optimizer, &bnh, 8, &termination), &whole);
 }
