@@ -722,7 +722,7 @@ impl<O, R: Rng> Run<O, R> {
     }
 
     /// The result so far: the final one once the run has stopped, else with
-    /// [`StopReason::Caller`].
+    /// [`StopReason::Caller`]. `problem` (the run's) only fixes the optimiser's problem type.
     ///
     /// # Errors
     /// [`MooError::NotInitialized`] before the initial population is evaluated;
