@@ -130,3 +130,56 @@ fn bbcmopso_by_ask_tell_and_resumed_equals_run_on_the_trajectory_problem() {
     assert_same(&by_ask_tell(bbcmopso(&problem), &problem), &whole);
     assert_same(&resumed_after(bbcmopso(&problem), &problem, 4), &whole);
 }
+
+/// What `skyfront plan` needs for its convergence history, as an observer: the counters of
+/// every generation and a copy of the feasible front only at the generations it keeps (here
+/// every third), generic over the optimiser as the plan is.
+struct History {
+    progress: Vec<skyfront::moo::Progress>,
+    fronts: Vec<(usize, skyfront::moo::Population)>,
+}
+
+impl<O> skyfront::moo::Observer<O, Rng> for History
+where
+    O: Optimizer<TrajectoryProblem, Rng>,
+{
+    fn observe(
+        &mut self,
+        run: &skyfront::moo::RunView<'_, O, Rng>,
+    ) -> skyfront::moo::Result<std::ops::ControlFlow<()>> {
+        let progress = *run.progress();
+        if progress.generation.is_multiple_of(3) || run.is_last() {
+            self.fronts
+                .push((progress.generation, run.optimizer().feasible_front()));
+        }
+        self.progress.push(progress);
+        Ok(std::ops::ControlFlow::Continue(()))
+    }
+}
+
+#[test]
+fn a_history_observer_with_checkpoints_as_the_plan_would_use_them() {
+    let problem = problem();
+    let dir = std::env::temp_dir().join(format!("skyfront-history-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("plan.checkpoint");
+    let mut history = History {
+        progress: Vec::new(),
+        fronts: Vec::new(),
+    };
+    let mut checkpoints = skyfront::moo::CheckpointEvery::new(&path, 4).unwrap();
+    let mut run = Run::new(bbcmopso(&problem), Rng::seed_from_u64(SEED), termination()).unwrap();
+    let result = run
+        .solve(&problem, &mut (&mut history, &mut checkpoints))
+        .unwrap();
+    assert_same(&result, &uninterrupted(bbcmopso(&problem), &problem));
+    assert_eq!(history.progress.len(), 9);
+    let kept: Vec<usize> = history.fronts.iter().map(|f| f.0).collect();
+    assert_eq!(kept, [3, 6, 9]);
+    assert_eq!(history.fronts[2].1, result.front);
+    // Iterations 4 and 8 (the last).
+    assert_eq!(checkpoints.written(), 2);
+    let resumed = Run::<BbCmopso, Rng>::load(&path, &problem).unwrap();
+    assert_eq!(resumed.generation(), 9);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

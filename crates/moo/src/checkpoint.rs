@@ -1,4 +1,4 @@
-//! Checkpoints: the whole state of a [`Run`] (optimiser, archives, schedules, random number
+//! Checkpoints: the whole state of a [`Run`](crate::Run) (optimiser, archives, schedules, random number
 //! generator, counters) in one file, so that a run stopped after `k` generations and resumed
 //! gives the bit-identical result of an uninterrupted run.
 //!
@@ -13,7 +13,7 @@
 //!
 //! - `problem`: the problem's name, numbers of variables, objectives, inequality and equality
 //!   constraints, equality tolerance and box; a resume on another problem is refused.
-//! - `run`: the termination, generations completed, the last [`Progress`], the wall time so far
+//! - `run`: the termination, generations completed, the last [`Progress`](crate::Progress), the wall time so far
 //!   and the stop reason.
 //! - `rng`: the generator's state as its serde implementation writes it (for
 //!   `Xoshiro256PlusPlus`, `{"s":[u64; 4]}`).
