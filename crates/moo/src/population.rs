@@ -14,11 +14,8 @@ use crate::error::{MooError, Result};
 /// the total violation of its constraint values ([`crate::total_violation`]) once the row has
 /// been evaluated; [`Population::push`] stores whatever violation it is given.
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(
-    feature = "serde",
-    serde(try_from = "RawPopulation", into = "RawPopulation")
-)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(try_from = "RawPopulation"))]
 pub struct Population {
     num_variables: usize,
     num_objectives: usize,
@@ -30,8 +27,43 @@ pub struct Population {
     violations: Vec<f64>,
 }
 
+/// Serialised by reference (a checkpoint of large archives copies nothing), in the field
+/// order of [`RawPopulation`].
 #[cfg(feature = "serde")]
-#[derive(serde::Serialize, serde::Deserialize)]
+impl serde::Serialize for Population {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        #[derive(serde::Serialize)]
+        struct RawPopulationRef<'a> {
+            num_variables: usize,
+            num_objectives: usize,
+            num_constraints: usize,
+            #[serde(serialize_with = "crate::floats::serialize")]
+            variables: &'a [f64],
+            #[serde(serialize_with = "crate::floats::serialize")]
+            objectives: &'a [f64],
+            #[serde(serialize_with = "crate::floats::serialize")]
+            constraints: &'a [f64],
+            #[serde(serialize_with = "crate::floats::serialize")]
+            violations: &'a [f64],
+        }
+        RawPopulationRef {
+            num_variables: self.num_variables,
+            num_objectives: self.num_objectives,
+            num_constraints: self.num_constraints,
+            variables: &self.variables,
+            objectives: &self.objectives,
+            constraints: &self.constraints,
+            violations: &self.violations,
+        }
+        .serialize(serializer)
+    }
+}
+
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
 struct RawPopulation {
     num_variables: usize,
     num_objectives: usize,
@@ -76,21 +108,6 @@ impl TryFrom<RawPopulation> for Population {
             constraints: raw.constraints,
             violations: raw.violations,
         })
-    }
-}
-
-#[cfg(feature = "serde")]
-impl From<Population> for RawPopulation {
-    fn from(p: Population) -> Self {
-        Self {
-            num_variables: p.num_variables,
-            num_objectives: p.num_objectives,
-            num_constraints: p.num_constraints,
-            variables: p.variables,
-            objectives: p.objectives,
-            constraints: p.constraints,
-            violations: p.violations,
-        }
     }
 }
 

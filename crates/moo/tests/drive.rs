@@ -645,3 +645,21 @@ fn a_new_run_restarts_an_optimizer_that_was_driven_before() {
     );
     assert_same(&by_run(optimizer, &bnh, 8, &termination), &whole);
 }
+
+#[test]
+fn a_missing_checkpoint_file_is_an_io_error_naming_it() {
+    let bnh = Bnh::new(BnhBox::Standard).unwrap();
+    let path = std::env::temp_dir().join("skyfront-moo-no-such-dir/run.checkpoint");
+    let error = Run::<Nsga2, Rng>::load(&path, &bnh).unwrap_err();
+    assert!(matches!(&error, MooError::Io { action: "read", path: p, .. } if *p == path));
+    assert!(error.to_string().starts_with("cannot read "));
+    let mut run = Run::new(nsga2(), Rng::seed_from_u64(1), Termination::Iterations(2)).unwrap();
+    run.step(&bnh).unwrap();
+    assert!(matches!(
+        run.save(&path),
+        Err(MooError::Io {
+            action: "write",
+            ..
+        })
+    ));
+}
