@@ -60,14 +60,23 @@
 //!
 //! ## Runs
 //!
-//! The runner ([`run`], [`run_with_observer`]) owns the loop: termination by generations,
-//! evaluations or wall time ([`Termination`], combinable with `AnyOf`), an observer called
-//! after every generation with a [`Progress`] that may stop the run, and a serde-serialisable
-//! [`RunResult`] (final population, feasible non-dominated set, evaluations, generations). A
-//! run that never finds a feasible solution returns the least-violating solutions with
-//! [`RunStatus::NoFeasibleSolution`], never an empty success. Evaluations are counted the same
-//! way for every algorithm, the initial population included; the last generation is partial
-//! if the budget requires.
+//! The runner ([`run`], [`run_with_observer`], [`run_observed`], or a [`Run`] that owns the
+//! optimiser and its generator) owns the loop: termination by generations, iterations,
+//! evaluations or wall time ([`Termination`], combinable with `AnyOf`), an [`Observer`] called
+//! after every generation with read access to the optimiser ([`RunView`]) that may stop the
+//! run, and a serde-serialisable [`RunResult`] (final population, feasible non-dominated set,
+//! evaluations, generations). A run that never finds a feasible solution returns the
+//! least-violating solutions with [`RunStatus::NoFeasibleSolution`], never an empty success.
+//! Evaluations are counted the same way for every algorithm, the initial population included;
+//! the last generation is partial if the budget requires.
+//!
+//! ## Ask/tell, checkpoints
+//!
+//! A [`Run`] can be driven by a caller that evaluates the candidates itself ([`Run::ask`],
+//! [`Run::tell`]; the optimisers implement [`AskTell`]), and checkpointed to a file and resumed
+//! ([`checkpoint`], feature `serde`); both give the bit-identical run of [`run`] with the same
+//! seed. Errors of a problem's own reach the caller whole, as the source of
+//! [`MooError::Evaluation`].
 //!
 //! ## Determinism and parallelism
 //!
@@ -85,11 +94,15 @@
 pub mod algorithm;
 pub mod archive;
 pub mod bbcmopso;
+pub mod checkpoint;
 pub mod crowding;
 pub mod dominance;
 pub mod error;
 pub mod evaluate;
 pub mod feasible_start;
+pub mod files;
+#[cfg(feature = "serde")]
+mod floats;
 pub mod indicators;
 pub mod nsga2;
 pub mod operators;
@@ -100,13 +113,20 @@ pub mod runner;
 pub mod sorting;
 pub mod stats;
 
-pub use algorithm::{Budget, Optimizer, StepOutcome};
+pub use algorithm::{AskTell, Batch, Budget, Optimizer, StepOutcome};
 pub use archive::NonDominatedArchive;
-pub use error::{MooError, Result};
+pub use checkpoint::ProblemShape;
+#[cfg(feature = "serde")]
+pub use checkpoint::{CheckpointEvery, CheckpointHeader, Checkpointable};
+pub use error::{MooError, Result, SourceError};
 pub use evaluate::{Evaluation, evaluate_population};
+pub use files::{write_atomically, write_bytes_atomically};
 pub use nsga2::{DuplicateOffspring, Nsga2, Nsga2Params};
 pub use population::{Population, SolutionRef};
 pub use problem::{
     Bounds, Problem, constraint_violation, evaluate_checked, total_violation, validate_problem,
 };
-pub use runner::{Progress, RunResult, RunStatus, StopReason, Termination, run, run_with_observer};
+pub use runner::{
+    Observer, Progress, ProgressFn, Run, RunResult, RunStatus, RunView, StopReason, Termination,
+    run, run_observed, run_with_observer,
+};
