@@ -35,24 +35,8 @@ use skyfront_moo::problems::{self, TestProblem};
 use skyfront_moo::stats::{RankSumMethod, Summary, rank_sum_test, summarize};
 use skyfront_moo::{Population, RunResult, RunStatus, Termination};
 
-/// The algorithms `skyfront bench` can compare.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, clap::ValueEnum, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Algorithm {
-    /// BB-CMOPSO (Section 5 of the paper), default parameters.
-    BbCmopso,
-    /// NSGA-II (Deb et al. 2002), pymoo's operator settings.
-    Nsga2,
-}
-
-impl Algorithm {
-    fn name(self) -> &'static str {
-        match self {
-            Self::BbCmopso => "bb-cmopso",
-            Self::Nsga2 => "nsga2",
-        }
-    }
-}
+/// The algorithms `skyfront bench` can compare: the workspace's one optimiser enum.
+pub use skyfront_moo::AlgorithmKind as Algorithm;
 
 /// Frame of BB-CMOPSO's leader angle (Definition 16).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]

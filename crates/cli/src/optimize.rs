@@ -19,18 +19,8 @@ type CliRng = Xoshiro256PlusPlus;
 /// An optimiser chosen at run time.
 type BoxedOptimizer = Box<dyn Optimizer<dyn Problem, CliRng>>;
 
-/// The optimisers `--algorithm` accepts.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum AlgorithmName {
-    /// NSGA-II (Deb et al. 2002) with pymoo's operator defaults.
-    Nsga2,
-    /// BB-CMOPSO (Section 5 of the paper) with its default parameters; `--population` is the
-    /// swarm size and both reserve capacities.
-    #[value(name = "bb-cmopso")]
-    BbCmopso,
-    // New algorithms: add a variant here (e.g. `#[value(name = "bb-cmopso")] BbCmopso`) and a
-    // match arm in `build_optimizer`.
-}
+/// The optimisers `--algorithm` accepts: the workspace's one optimiser enum.
+use skyfront_moo::AlgorithmKind as AlgorithmName;
 
 /// How offspring batches are evaluated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

@@ -11,8 +11,8 @@
 //! - Terrain sources: [`HeightGrid::paper_default`] (our terrain for the paper's scenario, which
 //!   gives none), [`PeakTerrain`] and [`RandomTerrainParams`] (seeded Gaussian peaks over a base
 //!   surface), ESRI ASCII grids ([`HeightGrid::read_asc`], [`HeightGrid::write_asc`]) and
-//!   single-band GeoTIFF DEMs ([`HeightGrid::read_geotiff`]); [`TerrainSource`] names any of them
-//!   in a scenario file.
+//!   single-band GeoTIFF DEMs ([`HeightGrid::read_geotiff`]), read with [`ReadOptions`]
+//!   (skyfront-trajectory's `TerrainSource` names any of them in a scenario file).
 //! - Clearance along a segment: the paper's sampled check ([`HeightGrid::sampled_clearance`],
 //!   Section 3.2.2 (5)) and an exact one that visits every cell the segment crosses
 //!   ([`HeightGrid::exact_clearance`]).
@@ -68,7 +68,7 @@ pub use geotiff::GeoTiffInfo;
 pub use grid::{
     GridSpec, HeightGrid, HeightLookup, HeightStats, LengthUnit, NoDataPolicy, OutsidePolicy,
 };
-pub use source::{ReadOptions, TerrainSource};
+pub use source::ReadOptions;
 pub use terrain::{CellSampling, GaussianPeak, PeakTerrain, RandomTerrainParams};
 pub use threat::{
     Cube, Cylinder, Equipartition, EquipartitionPoints, PointSource, Threat, ThreatKind,

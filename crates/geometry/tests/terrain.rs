@@ -197,35 +197,11 @@ fn random_terrain_is_reproducible_by_seed() {
     );
 }
 
-#[cfg(feature = "serde")]
-#[test]
-fn terrain_sources_serialize() {
-    use skyfront_geometry::TerrainSource;
-    let source = TerrainSource::Random {
-        params: RandomTerrainParams::default(),
-        seed: 3,
-    };
-    let text = serde_json::to_string(&source).unwrap();
-    assert_eq!(
-        serde_json::from_str::<TerrainSource>(&text).unwrap(),
-        source
-    );
-    let file: TerrainSource =
-        serde_json::from_str(r#"{"esri_ascii": {"path": "dem.asc"}}"#).unwrap();
-    assert!(matches!(file, TerrainSource::EsriAscii { .. }));
-    let paper: TerrainSource = serde_json::from_str(r#""paper""#).unwrap();
-    assert_eq!(
-        paper.load(LengthUnit::Kilometre).unwrap(),
-        HeightGrid::paper_default()
-    );
-}
-
 /// A typo in any scenario-facing struct is an error that names the unknown key, never a
 /// silently ignored field.
 #[cfg(feature = "serde")]
 #[test]
 fn unknown_keys_are_rejected() {
-    use skyfront_geometry::TerrainSource;
     let mut grid = serde_json::to_value(GridSpec::default()).unwrap();
     grid["cell_sise_x"] = 0.5.into();
     let error = serde_json::from_value::<GridSpec>(grid).unwrap_err();
@@ -246,9 +222,7 @@ fn unknown_keys_are_rejected() {
     let error = serde_json::from_value::<RandomTerrainParams>(params).unwrap_err();
     assert!(error.to_string().contains("peaks"), "{error}");
 
-    let error = serde_json::from_str::<TerrainSource>(
-        r#"{"esri_ascii": {"path": "dem.asc", "unti": "metre"}}"#,
-    )
-    .unwrap_err();
+    let error =
+        serde_json::from_str::<skyfront_geometry::ReadOptions>(r#"{"unti": "metre"}"#).unwrap_err();
     assert!(error.to_string().contains("unti"), "{error}");
 }

@@ -83,6 +83,7 @@
 //! run time.
 
 pub mod algorithm;
+pub mod algorithm_kind;
 pub mod archive;
 pub mod bbcmopso;
 pub mod crowding;
@@ -100,6 +101,7 @@ pub mod sorting;
 pub mod stats;
 
 pub use algorithm::{Budget, Optimizer, StepOutcome};
+pub use algorithm_kind::AlgorithmKind;
 pub use archive::NonDominatedArchive;
 pub use error::{MooError, Result};
 pub use evaluate::{Evaluation, evaluate_population};

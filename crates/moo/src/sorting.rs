@@ -255,7 +255,9 @@ pub(crate) fn total_order_key(x: f64) -> u64 {
     }
 }
 
-fn lexicographic(a: &[f64], b: &[f64]) -> Ordering {
+/// The lexicographic order of two objective vectors by [`f64::total_cmp`], first objective
+/// first (NaN-safe; vectors of different lengths compare on their common prefix).
+pub fn lexicographic(a: &[f64], b: &[f64]) -> Ordering {
     for (x, y) in a.iter().zip(b) {
         match x.total_cmp(y) {
             Ordering::Equal => continue,

@@ -13,8 +13,311 @@
 //!   those whose other objectives stay within upper bounds.
 //! - [`knee_point`]: the member farthest below the hyperplane through the front's extreme points
 //!   in normalised space (Das's and Deb's knee, generalised to `m` objectives).
+//!
+//! On top of these routines, [`ChoiceRule`] is a decision rule as data, keyed by
+//! [`Objective`]: what a scenario's `[plan]` table lists under `[[plan.choices]]` and what
+//! `skyfront plan --weights/--bounded/--knee` builds. [`paper_choices`] are the paper's six
+//! (Figures 7a-c and 8a-c), defined here once.
+
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, TrajectoryError};
+use crate::objective::Objective;
+
+/// An upper bound on one objective, in a [`ChoiceRule::Bounded`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bound {
+    /// The bounded objective (`E_f1`, `sigma_f1`, ...).
+    pub objective: Objective,
+    /// Its largest acceptable value (inclusive, raw, not normalised).
+    pub maximum: f64,
+}
+
+/// One decision rule on a front of E-sigma trajectories.
+///
+/// In a file, a table with a `rule` key (`"weighted"`, `"bounded"` or `"knee"`) and a `label`:
+///
+/// ```
+/// use skyfront_trajectory::decision::ChoiceRule;
+/// use skyfront_trajectory::Objective;
+/// let rule: ChoiceRule = toml::from_str(
+///     "rule = \"bounded\"\nlabel = \"safe\"\nminimise = \"E_f3\"\n\
+///      bounds = [{ objective = \"e_f1\", maximum = 1000.0 }]",
+/// )?;
+/// let ChoiceRule::Bounded { minimise, bounds, .. } = &rule else { unreachable!() };
+/// assert_eq!((*minimise, bounds[0].objective), (Objective::ExpectedThreat, Objective::ExpectedFuel));
+/// // Member 1 is the least threatening of the members with E f1 <= 1000.
+/// let front = [[900.0, 1.0, 1.0, 1.0, 50.0, 1.0], [950.0, 1.0, 1.0, 1.0, 40.0, 1.0],
+///              [1100.0, 1.0, 1.0, 1.0, 10.0, 1.0]];
+/// assert_eq!(rule.apply(&front)?.index, Some(1));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "rule", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ChoiceRule {
+    /// The member with the smallest normalised weighted sum of the six objectives (Figure 7).
+    Weighted {
+        /// Label in the outputs (letters, digits, `-`, `_`: it names files).
+        label: String,
+        /// Weights of `E f1, sigma f1, E f2, sigma f2, E f3, sigma f3` (the order of
+        /// [`Objective::E_SIGMA`]).
+        weights: [f64; 6],
+    },
+    /// The member with the smallest `minimise` among those within every bound (Figure 8).
+    Bounded {
+        /// Label in the outputs.
+        label: String,
+        /// The objective to minimise.
+        minimise: Objective,
+        /// Upper bounds on objectives (raw values).
+        bounds: Vec<Bound>,
+    },
+    /// The knee of the front in normalised objective space ([`knee_point`]).
+    Knee {
+        /// Label in the outputs.
+        label: String,
+    },
+}
+
+/// The outcome of one [`ChoiceRule`] on a front.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChoiceOutcome {
+    /// The rule's label, e.g. "7a".
+    pub label: String,
+    /// The rule in words ([`ChoiceRule::describe`]).
+    pub rule: String,
+    /// Index into the front of the chosen trajectory; `None` when no trajectory satisfies the
+    /// rule's bounds (or the front is empty).
+    pub index: Option<usize>,
+    /// For a weighted rule, the chosen trajectory's normalised fitness
+    /// `sum_k w_k fhat_k / sum_k w_k` in `[0, 1]` (the paper reports 0.148 for Figure 7a).
+    pub fitness: Option<f64>,
+}
+
+fn format_list(values: &[f64]) -> String {
+    values
+        .iter()
+        .map(|v| v.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn parse_number(text: &str, label: &str) -> Result<f64> {
+    text.trim()
+        .parse::<f64>()
+        .map_err(|_| TrajectoryError::InvalidChoice {
+            label: label.to_owned(),
+            reason: format!("{text:?} is not a number"),
+        })
+}
+
+impl ChoiceRule {
+    /// The label of the rule.
+    pub fn label(&self) -> &str {
+        match self {
+            ChoiceRule::Weighted { label, .. }
+            | ChoiceRule::Bounded { label, .. }
+            | ChoiceRule::Knee { label } => label,
+        }
+    }
+
+    /// The rule in words, with the objectives' keys, e.g.
+    /// `least E_f3 with E_f1 <= 1000, E_f2 <= 500`.
+    pub fn describe(&self) -> String {
+        match self {
+            ChoiceRule::Weighted { weights, .. } => format!("weights ({})", format_list(weights)),
+            ChoiceRule::Bounded {
+                minimise, bounds, ..
+            } => {
+                let limits: Vec<String> = bounds
+                    .iter()
+                    .map(|b| format!("{} <= {}", b.objective.key(), b.maximum))
+                    .collect();
+                if limits.is_empty() {
+                    format!("least {}", minimise.key())
+                } else {
+                    format!("least {} with {}", minimise.key(), limits.join(", "))
+                }
+            }
+            ChoiceRule::Knee { .. } => "knee point".to_string(),
+        }
+    }
+
+    /// Checks the rule: a non-empty label of letters, digits, `-` and `_` (it names files);
+    /// weights finite, non-negative and not all zero; finite bounds.
+    ///
+    /// # Errors
+    /// [`TrajectoryError::InvalidChoice`] naming the label and the reason.
+    pub fn validate(&self) -> Result<()> {
+        let label = self.label();
+        let invalid = |reason: String| TrajectoryError::InvalidChoice {
+            label: label.to_owned(),
+            reason,
+        };
+        if label.is_empty()
+            || !label
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+        {
+            return Err(invalid(
+                "the label must be non-empty letters, digits, '-' or '_'".to_owned(),
+            ));
+        }
+        match self {
+            ChoiceRule::Weighted { weights, .. } => {
+                if weights.iter().any(|w| !w.is_finite() || *w < 0.0)
+                    || weights.iter().sum::<f64>() <= 0.0
+                {
+                    return Err(invalid(format!(
+                        "weights ({}) must be finite, >= 0 and not all zero",
+                        format_list(weights)
+                    )));
+                }
+            }
+            ChoiceRule::Bounded { bounds, .. } => {
+                if let Some(b) = bounds.iter().find(|b| !b.maximum.is_finite()) {
+                    return Err(invalid(format!(
+                        "the bound on {} must be finite, got {}",
+                        b.objective.key(),
+                        b.maximum
+                    )));
+                }
+            }
+            ChoiceRule::Knee { .. } => {}
+        }
+        Ok(())
+    }
+
+    /// Applies the rule to a front of E-sigma vectors (the order of [`Objective::E_SIGMA`]).
+    /// An empty front chooses nothing.
+    ///
+    /// # Errors
+    /// The errors of [`weighted_choice`], [`constrained_choice`] and [`knee_point`] (bad
+    /// weights, a non-finite front).
+    pub fn apply(&self, front: &[[f64; 6]]) -> Result<ChoiceOutcome> {
+        let (index, fitness) = if front.is_empty() {
+            (None, None)
+        } else {
+            match self {
+                ChoiceRule::Weighted { weights, .. } => {
+                    let choice = weighted_choice(front, weights)?;
+                    (Some(choice.index), Some(choice.fitness))
+                }
+                ChoiceRule::Bounded {
+                    minimise, bounds, ..
+                } => {
+                    let bounds: Vec<ObjectiveBound> = bounds
+                        .iter()
+                        .map(|b| ObjectiveBound {
+                            objective: b.objective.e_sigma_index(),
+                            maximum: b.maximum,
+                        })
+                        .collect();
+                    (
+                        constrained_choice(front, minimise.e_sigma_index(), &bounds)?,
+                        None,
+                    )
+                }
+                ChoiceRule::Knee { .. } => (Some(knee_point(front)?), None),
+            }
+        };
+        Ok(ChoiceOutcome {
+            label: self.label().to_string(),
+            rule: self.describe(),
+            index,
+            fitness,
+        })
+    }
+
+    /// A weighted rule from six comma-separated weights (`"0.5,0.1,0.1,0.1,0.1,0.1"`, the
+    /// syntax of `skyfront plan --weights`), validated.
+    ///
+    /// # Errors
+    /// [`TrajectoryError::InvalidChoice`]: not six numbers, or weights [`ChoiceRule::validate`]
+    /// refuses.
+    pub fn parse_weights(label: impl Into<String>, text: &str) -> Result<Self> {
+        let label = label.into();
+        let values: Vec<f64> = text
+            .split(',')
+            .map(|v| parse_number(v, &label))
+            .collect::<Result<_>>()?;
+        let weights: [f64; 6] =
+            values
+                .as_slice()
+                .try_into()
+                .map_err(|_| TrajectoryError::InvalidChoice {
+                    label: label.clone(),
+                    reason: format!(
+                        "weights {text:?}: needs 6 comma-separated weights, got {}",
+                        values.len()
+                    ),
+                })?;
+        let rule = ChoiceRule::Weighted { label, weights };
+        rule.validate()?;
+        Ok(rule)
+    }
+
+    /// A bounded rule from `"MINIMISED: OBJECTIVE<=VALUE, ..."` (the syntax of
+    /// `skyfront plan --bounded`, e.g. `"E_f3: E_f1<=1000, E_f2<=500"`; keys as
+    /// [`Objective::from_key`] reads them), validated.
+    ///
+    /// # Errors
+    /// [`TrajectoryError::UnknownObjective`], [`TrajectoryError::InvalidChoice`].
+    pub fn parse_bounded(label: impl Into<String>, text: &str) -> Result<Self> {
+        let label = label.into();
+        let (minimise, rest) = text.split_once(':').unwrap_or((text, ""));
+        let minimise = Objective::from_key(minimise)?;
+        let mut bounds = Vec::new();
+        for part in rest.split(',').filter(|p| !p.trim().is_empty()) {
+            let (objective, maximum) =
+                part.split_once("<=")
+                    .ok_or_else(|| TrajectoryError::InvalidChoice {
+                        label: label.clone(),
+                        reason: format!("bound {part:?} must read OBJECTIVE<=VALUE"),
+                    })?;
+            bounds.push(Bound {
+                objective: Objective::from_key(objective)?,
+                maximum: parse_number(maximum, &label)?,
+            });
+        }
+        let rule = ChoiceRule::Bounded {
+            label,
+            minimise,
+            bounds,
+        };
+        rule.validate()?;
+        Ok(rule)
+    }
+}
+
+/// The paper's six choices: the weight vectors of Figure 7 (a-c) and the bounded choices of
+/// Figure 8 (a-c), on the expected values as the paper's captions state them ("fuel
+/// consumption", "concealment", "threat degree"); labelled `7a` ... `8c`.
+pub fn paper_choices() -> Vec<ChoiceRule> {
+    let weighted = |label: &str, weights| ChoiceRule::Weighted {
+        label: label.to_string(),
+        weights,
+    };
+    let bound = |objective, maximum| Bound { objective, maximum };
+    let bounded = |label: &str, minimise, bounds| ChoiceRule::Bounded {
+        label: label.to_string(),
+        minimise,
+        bounds,
+    };
+    use Objective::{ExpectedConcealment as F2, ExpectedFuel as F1, ExpectedThreat as F3};
+    vec![
+        weighted("7a", [0.5, 0.1, 0.1, 0.1, 0.1, 0.1]),
+        weighted("7b", [0.1, 0.1, 0.5, 0.1, 0.1, 0.1]),
+        weighted("7c", [0.1, 0.1, 0.1, 0.1, 0.5, 0.1]),
+        // (a) least threat degree with fuel <= 1000 and concealment <= 500.
+        bounded("8a", F3, vec![bound(F1, 1000.0), bound(F2, 500.0)]),
+        // (b) least fuel with threat degree <= 900 and concealment <= 500.
+        bounded("8b", F1, vec![bound(F3, 900.0), bound(F2, 500.0)]),
+        // (c) best concealment with fuel <= 970 and threat degree <= 1000.
+        bounded("8c", F2, vec![bound(F1, 970.0), bound(F3, 1000.0)]),
+    ]
+}
 
 /// The normalisation of a front: minimum and range of each objective.
 #[derive(Debug, Clone, PartialEq)]
@@ -452,6 +755,110 @@ mod tests {
             [0.6, 0.5, 0.3],
         ];
         assert_eq!(knee_point(&front).unwrap(), 3);
+    }
+
+    #[test]
+    fn the_paper_choices_are_valid_and_named_after_the_figures() {
+        let rules = paper_choices();
+        let labels: Vec<&str> = rules.iter().map(ChoiceRule::label).collect();
+        assert_eq!(labels, ["7a", "7b", "7c", "8a", "8b", "8c"]);
+        assert!(rules.iter().all(|r| r.validate().is_ok()));
+        assert_eq!(
+            rules[3].describe(),
+            "least E_f3 with E_f1 <= 1000, E_f2 <= 500"
+        );
+    }
+
+    #[test]
+    fn a_weighted_rule_reports_its_normalised_fitness() {
+        // Normalised over the front, member 0 is 0 in every objective but the sixth (1):
+        // its fitness under Figure 7a's weights is 0.1 / 1.0; member 1's is 0.9.
+        let front = [
+            [0.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+            [1.0, 1.0, 1.0, 1.0, 1.0, 0.0],
+        ];
+        let outcome = paper_choices()[0].apply(&front).unwrap();
+        assert_eq!(outcome.index, Some(0));
+        assert!((outcome.fitness.unwrap() - 0.1).abs() < 1e-12);
+        assert_eq!(paper_choices()[3].apply(&front).unwrap().fitness, None);
+    }
+
+    #[test]
+    fn weighted_rules_prefer_the_weighted_objective() {
+        // Member 0 is best in E f1, member 1 in E f3.
+        let front = [
+            [900.0, 1.0, 500.0, 1.0, 900.0, 1.0],
+            [1000.0, 1.0, 500.0, 1.0, 700.0, 1.0],
+        ];
+        let rules = paper_choices();
+        assert_eq!(rules[0].apply(&front).unwrap().index, Some(0));
+        assert_eq!(rules[2].apply(&front).unwrap().index, Some(1));
+    }
+
+    #[test]
+    fn a_bounded_rule_reads_its_objectives_by_key_not_position() {
+        // Least sigma f3 (index 5) with E f2 (index 2) <= 10: only member 1 qualifies, though
+        // member 0 has the smaller first objective.
+        let front = [
+            [1.0, 1.0, 20.0, 1.0, 1.0, 1.0],
+            [2.0, 1.0, 5.0, 1.0, 1.0, 3.0],
+        ];
+        let rule = ChoiceRule::parse_bounded("b", "sigma_f3: E_f2 <= 10").unwrap();
+        assert_eq!(rule.apply(&front).unwrap().index, Some(1));
+    }
+
+    #[test]
+    fn a_bounded_rule_with_no_member_within_bounds_chooses_none() {
+        let front = [[2000.0, 1.0, 900.0, 1.0, 900.0, 1.0]];
+        let outcome = paper_choices()[3].apply(&front).unwrap();
+        assert_eq!((outcome.index, outcome.label.as_str()), (None, "8a"));
+    }
+
+    #[test]
+    fn rule_texts_parse_and_bad_ones_are_typed_errors() {
+        let rule = ChoiceRule::parse_bounded("b1", "E_f3: e_f1<=1000, E f2 <= 500").unwrap();
+        assert_eq!(rule.describe(), "least E_f3 with E_f1 <= 1000, E_f2 <= 500");
+        let rule = ChoiceRule::parse_weights("w1", "1,0,0,0,0,0").unwrap();
+        assert_eq!(rule.describe(), "weights (1, 0, 0, 0, 0, 0)");
+        let invalid = |r: Result<ChoiceRule>| match r {
+            Err(TrajectoryError::InvalidChoice { reason, .. }) => reason,
+            other => panic!("expected InvalidChoice, got {other:?}"),
+        };
+        assert!(invalid(ChoiceRule::parse_weights("w1", "1,2")).contains("needs 6"));
+        assert!(invalid(ChoiceRule::parse_weights("w1", "0,0,0,0,0,0")).contains("not all zero"));
+        assert!(invalid(ChoiceRule::parse_weights("w1", "1,x,0,0,0,0")).contains("not a number"));
+        assert!(
+            invalid(ChoiceRule::parse_bounded("b1", "E_f1: E_f2=3")).contains("OBJECTIVE<=VALUE")
+        );
+        assert!(matches!(
+            ChoiceRule::parse_bounded("b1", "E_f9: E_f1<=3"),
+            Err(TrajectoryError::UnknownObjective { name }) if name == "E_f9"
+        ));
+        let bad_label = ChoiceRule::Knee {
+            label: "a/b".into(),
+        };
+        assert!(invalid(bad_label.validate().map(|()| bad_label.clone())).contains("label"));
+    }
+
+    #[test]
+    fn unknown_objectives_in_a_file_are_errors_not_index_zero() {
+        let text = "rule = \"bounded\"\nlabel = \"x\"\nminimise = \"E_f7\"\nbounds = []";
+        let error = toml::from_str::<ChoiceRule>(text).unwrap_err().to_string();
+        assert!(error.contains("E_f7"), "{error}");
+    }
+
+    #[test]
+    fn rules_round_trip_through_toml() {
+        #[derive(Serialize, Deserialize)]
+        struct Wrapper {
+            choices: Vec<ChoiceRule>,
+        }
+        let text = toml::to_string(&Wrapper {
+            choices: paper_choices(),
+        })
+        .unwrap();
+        let back: Wrapper = toml::from_str(&text).unwrap();
+        assert_eq!(back.choices, paper_choices());
     }
 
     #[test]

@@ -9,6 +9,23 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum TrajectoryError {
+    /// An objective key that is none of `E_f1`, `sigma_f1`, `E_f2`, `sigma_f2`, `E_f3`,
+    /// `sigma_f3`.
+    #[error(
+        "unknown objective {name:?}: expected one of E_f1, sigma_f1, E_f2, sigma_f2, E_f3, sigma_f3"
+    )]
+    UnknownObjective {
+        /// The text given.
+        name: String,
+    },
+    /// A decision rule (a choice of `[plan]` or of the command line) cannot be used.
+    #[error("invalid choice {label:?}: {reason}")]
+    InvalidChoice {
+        /// The rule's label.
+        label: String,
+        /// Why.
+        reason: String,
+    },
     /// A numeric field of a scenario or a parameter struct is out of its domain.
     #[error("invalid {field} = {value}: {reason}")]
     InvalidField {

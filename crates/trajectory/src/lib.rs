@@ -71,4 +71,4 @@ pub use objective::{
     CriteriaMoments, Criterion, Objective, ObjectiveModel, ObjectiveSet, Statistic,
 };
 pub use problem::{Evaluation, TrajectoryProblem};
-pub use scenario::Scenario;
+pub use scenario::{GeographicOrigin, PlanTable, Scenario};

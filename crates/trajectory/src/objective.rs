@@ -34,24 +34,25 @@ pub enum Statistic {
     StandardDeviation,
 }
 
-/// One deterministic objective: a statistic of a criterion. Serialised as the keys of
-/// `skyfront eval`'s output: `E_f1`, `sigma_f1`, `E_f2`, `sigma_f2`, `E_f3`, `sigma_f3`.
+/// One deterministic objective: a statistic of a criterion. Serialised as its key, the one
+/// spelling of every skyfront file: `E_f1`, `sigma_f1`, `E_f2`, `sigma_f2`, `E_f3`, `sigma_f3`
+/// (the lowercase `e_f1`, `e_f2`, `e_f3` of earlier `front.csv` files are still read).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Objective {
     /// `E f1`, expected fuel consumption.
-    #[serde(rename = "E_f1")]
+    #[serde(rename = "E_f1", alias = "e_f1")]
     ExpectedFuel,
     /// `sigma f1`, standard deviation of the fuel consumption.
     #[serde(rename = "sigma_f1")]
     FuelDeviation,
     /// `E f2`, expected concealment cost.
-    #[serde(rename = "E_f2")]
+    #[serde(rename = "E_f2", alias = "e_f2")]
     ExpectedConcealment,
     /// `sigma f2`, standard deviation of the concealment cost.
     #[serde(rename = "sigma_f2")]
     ConcealmentDeviation,
     /// `E f3`, expected threat degree.
-    #[serde(rename = "E_f3")]
+    #[serde(rename = "E_f3", alias = "e_f3")]
     ExpectedThreat,
     /// `sigma f3`, standard deviation of the threat degree.
     #[serde(rename = "sigma_f3")]
@@ -85,6 +86,43 @@ impl Objective {
             Objective::ConcealmentDeviation => "sigma_f2",
             Objective::ExpectedThreat => "E_f3",
             Objective::ThreatDeviation => "sigma_f3",
+        }
+    }
+
+    /// The objective of a key: `E_f1`, `sigma_f1`, ... as [`Objective::key`] writes them,
+    /// read case-insensitively and with a space for the underscore (`e_f1`, `E f1`).
+    ///
+    /// ```
+    /// use skyfront_trajectory::Objective;
+    /// assert_eq!(Objective::from_key("e_f3")?, Objective::ExpectedThreat);
+    /// assert_eq!(Objective::from_key("sigma f1")?, Objective::FuelDeviation);
+    /// assert!(Objective::from_key("E_f9").is_err());
+    /// # Ok::<(), skyfront_trajectory::TrajectoryError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`TrajectoryError::UnknownObjective`] for any other text.
+    pub fn from_key(text: &str) -> Result<Self> {
+        let wanted = text.trim().replace(' ', "_").to_ascii_lowercase();
+        Objective::E_SIGMA
+            .iter()
+            .copied()
+            .find(|o| o.key().to_ascii_lowercase() == wanted)
+            .ok_or_else(|| TrajectoryError::UnknownObjective {
+                name: text.to_owned(),
+            })
+    }
+
+    /// The position of this objective among [`Objective::E_SIGMA`] (the order of the paper's
+    /// Table 4 and of Figure 7's weights).
+    pub fn e_sigma_index(self) -> usize {
+        match self {
+            Objective::ExpectedFuel => 0,
+            Objective::FuelDeviation => 1,
+            Objective::ExpectedConcealment => 2,
+            Objective::ConcealmentDeviation => 3,
+            Objective::ExpectedThreat => 4,
+            Objective::ThreatDeviation => 5,
         }
     }
 

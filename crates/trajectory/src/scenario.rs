@@ -15,10 +15,11 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Point2, Point3};
 use serde::{Deserialize, Serialize};
 use skyfront_geometry::{
-    CellSampling, GridSpec, HeightLookup, LengthUnit, NoDataPolicy, PeakTerrain,
+    CellSampling, GridSpec, HeightLookup, LengthUnit, NoDataPolicy, PeakTerrain, ThreatKind,
 };
 use skyfront_uncertain::{Distribution, Exponential, Linear, Normal, UncertaintyDistribution};
 
+use crate::decision::ChoiceRule;
 use crate::error::{Result, TrajectoryError};
 use crate::objective::ObjectiveSet;
 
@@ -69,6 +70,10 @@ pub struct Scenario {
     pub objectives: ObjectiveSet,
     /// Chance constraints on the threats, beyond the paper (off by default).
     pub chance_constraints: ChanceConstraints,
+    /// What `skyfront plan` (and `skyfront-mission`) does with the solved scenario: the
+    /// geographic anchor of the map and the decision rules. Absent from a file: empty.
+    #[serde(skip_serializing_if = "PlanTable::is_empty")]
+    pub plan: PlanTable,
     /// The directory that relative terrain paths start from (the scenario file's directory
     /// when read with [`Scenario::from_path`]; the working directory otherwise).
     #[serde(skip)]
@@ -79,6 +84,73 @@ impl Default for Scenario {
     /// The paper's scenario, [`Scenario::paper`].
     fn default() -> Self {
         Self::paper()
+    }
+}
+
+/// The `[plan]` table of a scenario file: how its solutions are placed on the Earth and chosen
+/// (docs/plan.md).
+///
+/// ```toml
+/// [plan]
+/// geographic_origin = { latitude = 47.37, longitude = 8.54, altitude = 400.0 }
+///
+/// [[plan.choices]]
+/// rule = "knee"
+/// label = "knee"
+/// ```
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlanTable {
+    /// WGS84 position of the planar origin; enables WGS84 GeoJSON and QGroundControl missions.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub geographic_origin: Option<GeographicOrigin>,
+    /// Decision rules replacing the paper's six ([`crate::decision::paper_choices`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub choices: Option<Vec<ChoiceRule>>,
+}
+
+impl PlanTable {
+    /// Whether the table sets nothing (then it is left out of written files).
+    pub fn is_empty(&self) -> bool {
+        self.geographic_origin.is_none() && self.choices.is_none()
+    }
+}
+
+/// A geographic anchor of the planar coordinates: the WGS84 position of the planar point
+/// `(0, 0)` and the altitude above mean sea level of the planar height 0.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeographicOrigin {
+    /// WGS84 latitude of the planar point (0, 0), degrees, strictly inside (-89, 89).
+    pub latitude: f64,
+    /// WGS84 longitude of the planar point (0, 0), degrees, in [-180, 180].
+    pub longitude: f64,
+    /// Altitude above mean sea level of the planar height 0, metres.
+    pub altitude: f64,
+}
+
+impl GeographicOrigin {
+    /// Checks that the origin can anchor a map: finite, latitude strictly inside (-89, 89)
+    /// degrees (the east-west scale blows up at the poles), longitude in [-180, 180].
+    ///
+    /// # Errors
+    /// [`TrajectoryError::InvalidField`] naming `plan.geographic_origin.<field>`.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.latitude.is_finite() && self.latitude.abs() < 89.0) {
+            return Err(invalid(
+                "plan.geographic_origin.latitude",
+                self.latitude,
+                "must lie strictly between -89 and 89 degrees",
+            ));
+        }
+        if !(self.longitude.is_finite() && self.longitude.abs() <= 180.0) {
+            return Err(invalid(
+                "plan.geographic_origin.longitude",
+                self.longitude,
+                "must lie in [-180, 180] degrees",
+            ));
+        }
+        finite_field("plan.geographic_origin.altitude", self.altitude)
     }
 }
 
@@ -405,6 +477,103 @@ impl Threats {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
+
+    /// Every threat, whatever its kind, in the order thunderstorms, clouds, radars (the order
+    /// of the threat coefficients `A_j`).
+    ///
+    /// ```
+    /// use skyfront_trajectory::scenario::Threats;
+    /// let names: Vec<String> = Threats::paper().iter().map(|t| t.field("k")).collect();
+    /// assert_eq!(names[0], "threats.thunderstorms[0].k");
+    /// assert_eq!(names[5], "threats.radars[1].k");
+    /// ```
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = ThreatEntry<'_>> + '_ {
+        let storms = self
+            .thunderstorms
+            .iter()
+            .enumerate()
+            .map(|(index, t)| ThreatEntry {
+                kind: ThreatKind::Cylinder,
+                index,
+                name: &t.name,
+                centre: Point3::new(t.centre.x, t.centre.y, 0.0),
+                size: &t.radius,
+                k: t.k,
+                belief: t.belief,
+            });
+        let clouds = self
+            .clouds
+            .iter()
+            .enumerate()
+            .map(|(index, t)| ThreatEntry {
+                kind: ThreatKind::Cube,
+                index,
+                name: &t.name,
+                centre: t.centre,
+                size: &t.side,
+                k: t.k,
+                belief: t.belief,
+            });
+        let radars = self
+            .radars
+            .iter()
+            .enumerate()
+            .map(|(index, t)| ThreatEntry {
+                kind: ThreatKind::PointSource,
+                index,
+                name: &t.name,
+                centre: t.centre,
+                size: &t.radius,
+                k: t.k,
+                belief: t.belief,
+            });
+        let all: Vec<ThreatEntry<'_>> = storms.chain(clouds).chain(radars).collect();
+        all.into_iter()
+    }
+}
+
+/// One threat of a scenario seen through [`Threats::iter`], whatever its kind.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThreatEntry<'a> {
+    /// The shape: [`ThreatKind::Cylinder`] for a thunderstorm, [`ThreatKind::Cube`] for a
+    /// cloud, [`ThreatKind::PointSource`] for a radar.
+    pub kind: ThreatKind,
+    /// Its index in its own list (`threats.clouds[index]`).
+    pub index: usize,
+    /// Its name (may be empty).
+    pub name: &'a str,
+    /// Its centre; a thunderstorm's axis at height 0.
+    pub centre: Point3<f64>,
+    /// The uncertain size: a thunderstorm's or radar's radius, a cloud's side.
+    pub size: &'a Distribution,
+    /// The threat parameter `K`.
+    pub k: f64,
+    /// The threat's own chance-constraint belief degree, if any.
+    pub belief: Option<f64>,
+}
+
+impl ThreatEntry<'_> {
+    /// The key of its list in a scenario file: `thunderstorms`, `clouds` or `radars`.
+    pub fn list_key(&self) -> &'static str {
+        match self.kind {
+            ThreatKind::Cylinder => "thunderstorms",
+            ThreatKind::Cube => "clouds",
+            ThreatKind::PointSource => "radars",
+        }
+    }
+
+    /// The key of its uncertain size: `side` for a cloud, `radius` otherwise.
+    pub fn size_key(&self) -> &'static str {
+        match self.kind {
+            ThreatKind::Cube => "side",
+            ThreatKind::Cylinder | ThreatKind::PointSource => "radius",
+        }
+    }
+
+    /// The path of one of its fields in a scenario file, e.g. `threats.radars[1].radius`.
+    pub fn field(&self, key: &str) -> String {
+        format!("threats.{}[{}].{key}", self.list_key(), self.index)
+    }
 }
 
 /// Chance constraints on the threats (beyond the paper; off by default).
@@ -572,6 +741,7 @@ impl Scenario {
             readings: Readings::default(),
             objectives: ObjectiveSet::default(),
             chance_constraints: ChanceConstraints::default(),
+            plan: PlanTable::default(),
             base_dir: None,
         }
     }
@@ -736,7 +906,26 @@ impl Scenario {
         }
         self.validate_distributions()?;
         self.validate_threats()?;
-        self.objectives.validate()
+        self.objectives.validate()?;
+        self.validate_plan()
+    }
+
+    /// The `[plan]` table: a usable geographic origin, valid choices with distinct labels.
+    fn validate_plan(&self) -> Result<()> {
+        if let Some(origin) = &self.plan.geographic_origin {
+            origin.validate()?;
+        }
+        let rules = self.plan.choices.as_deref().unwrap_or_default();
+        for (k, rule) in rules.iter().enumerate() {
+            rule.validate()?;
+            if rules[..k].iter().any(|r| r.label() == rule.label()) {
+                return Err(TrajectoryError::InvalidChoice {
+                    label: rule.label().to_owned(),
+                    reason: "plan.choices has two rules with this label".to_owned(),
+                });
+            }
+        }
+        Ok(())
     }
 
     fn validate_uav(&self) -> Result<()> {
@@ -822,14 +1011,8 @@ impl Scenario {
         for (field, distribution) in fields {
             check_moments(field, distribution)?;
         }
-        for (j, t) in self.threats.thunderstorms.iter().enumerate() {
-            check_moments(&format!("threats.thunderstorms[{j}].radius"), &t.radius)?;
-        }
-        for (j, t) in self.threats.clouds.iter().enumerate() {
-            check_moments(&format!("threats.clouds[{j}].side"), &t.side)?;
-        }
-        for (j, t) in self.threats.radars.iter().enumerate() {
-            check_moments(&format!("threats.radars[{j}].radius"), &t.radius)?;
+        for threat in self.threats.iter() {
+            check_moments(&threat.field(threat.size_key()), threat.size)?;
         }
         if self.readings.radius == RadiusForm::Literal
             && self.readings.radar_term == RadarTerm::RatioFourthPower
@@ -854,29 +1037,10 @@ impl Scenario {
             }
         };
         check_belief("chance_constraints.belief", self.chance_constraints.belief)?;
-        for (j, t) in self.threats.thunderstorms.iter().enumerate() {
-            check_belief(&format!("threats.thunderstorms[{j}].belief"), t.belief)?;
-        }
-        for (j, t) in self.threats.clouds.iter().enumerate() {
-            check_belief(&format!("threats.clouds[{j}].belief"), t.belief)?;
-        }
-        for (j, t) in self.threats.radars.iter().enumerate() {
-            check_belief(&format!("threats.radars[{j}].belief"), t.belief)?;
-        }
-        for (j, t) in self.threats.thunderstorms.iter().enumerate() {
-            check_k(format!("threats.thunderstorms[{j}].k"), t.k)?;
-            check_point(
-                &format!("threats.thunderstorms[{j}].centre"),
-                t.centre.iter(),
-            )?;
-        }
-        for (j, t) in self.threats.clouds.iter().enumerate() {
-            check_k(format!("threats.clouds[{j}].k"), t.k)?;
-            check_point(&format!("threats.clouds[{j}].centre"), t.centre.iter())?;
-        }
-        for (j, t) in self.threats.radars.iter().enumerate() {
-            check_k(format!("threats.radars[{j}].k"), t.k)?;
-            check_point(&format!("threats.radars[{j}].centre"), t.centre.iter())?;
+        for threat in self.threats.iter() {
+            check_belief(&threat.field("belief"), threat.belief)?;
+            check_k(threat.field("k"), threat.k)?;
+            check_point(&threat.field("centre"), threat.centre.iter())?;
         }
         Ok(())
     }

@@ -5,24 +5,11 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Duration;
 
-use super::report::{OBJECTIVE_NAMES, PlanReport};
+use skyfront_mission::build::spread_indices;
+use skyfront_mission::{OBJECTIVE_NAMES, PlanResult};
 
 /// Rows of the Table-4-like table.
 const TABLE_ROWS: usize = 10;
-
-/// `count` indices spread evenly over `0..len` (all of them when `len <= count`), first and
-/// last included.
-pub fn spread_indices(len: usize, count: usize) -> Vec<usize> {
-    if len <= count {
-        return (0..len).collect();
-    }
-    if count <= 1 {
-        return vec![0];
-    }
-    (0..count)
-        .map(|k| (k * (len - 1) + (count - 1) / 2) / (count - 1))
-        .collect()
-}
 
 fn objective_header(out: &mut String, first: &str, width: usize) {
     let _ = write!(out, "{first:>width$}");
@@ -50,14 +37,9 @@ pub struct Timings {
 }
 
 /// The summary text.
-pub fn summary(
-    report: &PlanReport,
-    timings: Timings,
-    threads: usize,
-    out_dir: &Path,
-    files: &[&str],
-) -> String {
+pub fn summary(report: &PlanResult, timings: Timings, out_dir: &Path, files: &[&str]) -> String {
     let settings = &report.settings;
+    let threads = report.threads;
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -135,28 +117,29 @@ mod tests {
     use super::*;
 
     #[test]
-    fn spread_indices_cover_the_ends_evenly() {
-        assert_eq!(spread_indices(3, 10), vec![0, 1, 2]);
-        assert_eq!(
-            spread_indices(19, 10),
-            vec![0, 2, 4, 6, 8, 10, 12, 14, 16, 18]
-        );
-        let picked = spread_indices(500, 10);
-        assert_eq!((picked[0], picked[9]), (0, 499));
-        assert!(picked.windows(2).all(|w| w[1] > w[0]));
-        assert_eq!(spread_indices(0, 10), Vec::<usize>::new());
-    }
-
-    #[test]
     fn the_summary_lists_ten_rows_and_every_choice() {
-        let report = crate::plan::sample::sample_report(40, false);
+        let mut scenario = skyfront_trajectory::Scenario::paper();
+        scenario.nodes = 4;
+        let config = skyfront_mission::PlanConfig {
+            population: 40,
+            iterations: 20,
+            threads: Some(2),
+            ..Default::default()
+        };
+        let report =
+            skyfront_mission::plan(&scenario, &config, |_| std::ops::ControlFlow::Continue(()))
+                .unwrap();
+        assert!(report.front.len() >= 10, "{}", report.front.len());
         let timings = Timings {
             optimisation: Duration::from_millis(1500),
             total: Duration::from_millis(2000),
         };
-        let text = summary(&report, timings, 2, Path::new("out"), &["a"]);
+        let text = summary(&report, timings, Path::new("out"), &["a"]);
         assert!(text.contains("run time 2.00 s (optimisation 1.50 s)"));
+        assert!(text.contains("2 threads"));
         assert!(text.contains("10 of the Pareto trajectories"));
-        assert!(text.contains("8c           none satisfies the bounds"));
+        for label in ["7a", "7b", "7c", "8a", "8b", "8c"] {
+            assert!(text.contains(&format!("\n  {label}: ")), "{text}");
+        }
     }
 }

@@ -7,13 +7,13 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::{FONT, choice_colour, finite_min_max, padded_range, tick_label};
-use crate::plan::report::{OBJECTIVE_NAMES, PlanReport};
+use crate::result::{OBJECTIVE_NAMES, PlanResult};
 
 /// What each objective measures (Section 3.3 of the paper).
 const OBJECTIVE_MEANINGS: [&str; 6] = ["fuel", "fuel", "altitude", "altitude", "threat", "threat"];
 
 /// Draws the picture into an SVG string.
-pub fn front_svg(report: &PlanReport) -> anyhow::Result<String> {
+pub fn front_svg(report: &PlanResult) -> crate::error::Result<String> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (1400, 600)).into_drawing_area();
@@ -27,7 +27,7 @@ pub fn front_svg(report: &PlanReport) -> anyhow::Result<String> {
 }
 
 /// Per objective, the range over the front (an empty front gives [0, 1]).
-fn objective_ranges(report: &PlanReport) -> [(f64, f64); 6] {
+fn objective_ranges(report: &PlanResult) -> [(f64, f64); 6] {
     std::array::from_fn(|m| {
         finite_min_max(report.front.iter().map(|t| t.objectives[m])).unwrap_or((0.0, 1.0))
     })
@@ -44,8 +44,8 @@ fn normalised(value: f64, (low, high): (f64, f64)) -> f64 {
 
 fn draw_parallel_coordinates(
     area: &DrawingArea<SVGBackend<'_>, Shift>,
-    report: &PlanReport,
-) -> anyhow::Result<()> {
+    report: &PlanResult,
+) -> crate::error::Result<()> {
     let ranges = objective_ranges(report);
     let mut chart = ChartBuilder::on(area)
         .caption(
@@ -141,8 +141,8 @@ fn draw_parallel_coordinates(
 
 fn draw_scatter(
     area: &DrawingArea<SVGBackend<'_>, Shift>,
-    report: &PlanReport,
-) -> anyhow::Result<()> {
+    report: &PlanResult,
+) -> crate::error::Result<()> {
     let ranges = objective_ranges(report);
     let (x_low, x_high) = padded_range(ranges[0].0, ranges[0].1, 0.06);
     let (y_low, y_high) = padded_range(ranges[4].0, ranges[4].1, 0.06);
@@ -204,7 +204,7 @@ mod tests {
 
     #[test]
     fn the_axes_carry_the_real_ranges() {
-        let report = crate::plan::sample::sample_report(20, false);
+        let report = crate::sample::sample_result(20, false);
         let svg = front_svg(&report).unwrap();
         let (low, high) = objective_ranges(&report)[2];
         assert!(svg.contains(&tick_label(low)) && svg.contains(&tick_label(high)));

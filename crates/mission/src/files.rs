@@ -1,23 +1,40 @@
-//! The data files of `skyfront plan`: `front.csv`, `front.json`, `trajectories.geojson` and the
-//! QGroundControl missions. Each writer returns the file's bytes; [`super::output`] puts them on
-//! disk. Formats are described in docs/plan.md.
+//! The data files of a plan: `front.csv`, `front.json`, `trajectories.geojson` and the
+//! QGroundControl missions. Each writer takes a [`PlanResult`] and any [`Write`]r, and can be
+//! used on its own; [`crate::output`] puts them all on disk atomically. Formats are described
+//! in docs/plan.md. Objectives are keyed `E_f1`, `sigma_f1`, ... everywhere
+//! ([`objective_keys`]).
+
+use std::io::Write;
 
 use serde_json::{Map, Value, json};
 
-use super::choice::ChoiceRule;
-use super::geo::to_wgs84;
-use super::report::{OBJECTIVE_KEYS, OBJECTIVE_NAMES, PlanReport, ThreatFootprint};
+use crate::error::{MissionError, Result};
+use crate::geo::to_wgs84;
+use crate::result::{OBJECTIVE_NAMES, PlanResult, ThreatFootprint, objective_keys};
 
-/// Version of the layout of `front.json` (bumped when a field changes meaning).
-pub const FRONT_JSON_FORMAT_VERSION: u32 = 1;
+/// Version of the layout of `front.json` (bumped when a field changes meaning or name): 2 since
+/// the objective keys are spelled `E_f1` (1 wrote `e_f1`).
+pub const FRONT_JSON_FORMAT_VERSION: u32 = 2;
+
+/// `value` as pretty JSON and a final newline.
+fn write_json(value: &Value, mut writer: impl Write) -> Result<()> {
+    serde_json::to_writer_pretty(&mut writer, value)?;
+    writer.write_all(b"\n")?;
+    writer.flush()?;
+    Ok(())
+}
 
 /// `front.csv`: a header, then one row per Pareto trajectory: `index`, the six objectives, one
-/// 0/1 column per choice (`chosen_<label>`), then the waypoints as `x0, y0, h0, x1, ...` (scenario unit).
-pub fn front_csv(report: &PlanReport) -> anyhow::Result<Vec<u8>> {
+/// 0/1 column per choice (`chosen_<label>`), then the waypoints as `x0, y0, h0, x1, ...`
+/// (scenario unit).
+///
+/// # Errors
+/// [`MissionError::RaggedTrajectories`], the writer's errors.
+pub fn write_front_csv(report: &PlanResult, writer: impl Write) -> Result<()> {
     let waypoint_count = report.front.first().map_or(0, |t| t.waypoints.len());
-    let mut writer = csv::Writer::from_writer(Vec::new());
+    let mut writer = csv::Writer::from_writer(writer);
     let mut header: Vec<String> = vec!["index".into()];
-    header.extend(OBJECTIVE_KEYS.iter().map(|k| (*k).to_string()));
+    header.extend(objective_keys().iter().map(|k| (*k).to_string()));
     header.extend(report.choices.iter().map(|c| format!("chosen_{}", c.label)));
     for point in 0..waypoint_count {
         for axis in ["x", "y", "h"] {
@@ -27,10 +44,11 @@ pub fn front_csv(report: &PlanReport) -> anyhow::Result<Vec<u8>> {
     writer.write_record(&header)?;
     for (index, trajectory) in report.front.iter().enumerate() {
         if trajectory.waypoints.len() != waypoint_count {
-            anyhow::bail!(
-                "trajectory {index} has {} waypoints, the first has {waypoint_count}",
-                trajectory.waypoints.len()
-            );
+            return Err(MissionError::RaggedTrajectories {
+                index,
+                waypoints: trajectory.waypoints.len(),
+                expected: waypoint_count,
+            });
         }
         let mut row: Vec<String> = vec![index.to_string()];
         row.extend(trajectory.objectives.iter().map(|v| v.to_string()));
@@ -45,12 +63,13 @@ pub fn front_csv(report: &PlanReport) -> anyhow::Result<Vec<u8>> {
         }
         writer.write_record(&row)?;
     }
-    Ok(writer.into_inner().map_err(|e| e.into_error())?)
+    writer.flush()?;
+    Ok(())
 }
 
 fn objectives_object(objectives: &[f64; 6]) -> Value {
     let mut object = Map::new();
-    for (key, value) in OBJECTIVE_KEYS.iter().zip(objectives) {
+    for (key, value) in objective_keys().iter().zip(objectives) {
         object.insert((*key).to_string(), json!(value));
     }
     Value::Object(object)
@@ -59,7 +78,10 @@ fn objectives_object(objectives: &[f64; 6]) -> Value {
 /// `front.json`: the front with the scenario, seed, settings and version (everything needed to
 /// reproduce the run), the choices and the convergence history. No timings, so that the same
 /// seed gives the same bytes.
-pub fn front_json(report: &PlanReport, rules: &[ChoiceRule]) -> anyhow::Result<Vec<u8>> {
+///
+/// # Errors
+/// The writer's errors.
+pub fn write_front_json(report: &PlanResult, writer: impl Write) -> Result<()> {
     let labels = report.chosen_labels();
     let trajectories: Vec<Value> = report
         .front
@@ -83,18 +105,16 @@ pub fn front_json(report: &PlanReport, rules: &[ChoiceRule]) -> anyhow::Result<V
         "seed": report.settings.seed,
         "settings": report.settings,
         "objective_names": OBJECTIVE_NAMES,
-        "objective_keys": OBJECTIVE_KEYS,
+        "objective_keys": objective_keys(),
         "length_unit": report.map.unit_label,
         "geographic_origin": report.geographic_origin,
-        "choice_rules": rules,
+        "choice_rules": report.choice_rules,
         "choices": report.choices,
         "trajectories": trajectories,
         "convergence": report.convergence,
         "scenario": report.scenario,
     });
-    let mut bytes = serde_json::to_vec_pretty(&document)?;
-    bytes.push(b'\n');
-    Ok(bytes)
+    write_json(&document, writer)
 }
 
 /// Number of vertices of a disc's outline in the GeoJSON threat polygons.
@@ -131,8 +151,12 @@ pub fn footprint_outline(threat: &ThreatFootprint, half_extent: f64) -> Vec<[f64
 /// (properties: index, the six objectives, `chosen` labels), Points for start and target, and
 /// one Polygon per threat and belief degree. Coordinates are `[longitude, latitude, metres above
 /// mean sea level]` when the scenario has a geographic origin, otherwise planar
-/// `[x, y, h]` in the scenario unit (the collection then says so in its `coordinate_system` member).
-pub fn trajectories_geojson(report: &PlanReport) -> anyhow::Result<Vec<u8>> {
+/// `[x, y, h]` in the scenario unit (the collection then says so in its `coordinate_system`
+/// member).
+///
+/// # Errors
+/// The writer's errors.
+pub fn write_trajectories_geojson(report: &PlanResult, writer: impl Write) -> Result<()> {
     let origin = report.geographic_origin;
     let position = |point: [f64; 3]| -> Value {
         match &origin {
@@ -146,7 +170,7 @@ pub fn trajectories_geojson(report: &PlanReport) -> anyhow::Result<Vec<u8>> {
         let mut properties = Map::new();
         properties.insert("kind".into(), json!("pareto_trajectory"));
         properties.insert("index".into(), json!(index));
-        for (key, value) in OBJECTIVE_KEYS.iter().zip(&trajectory.objectives) {
+        for (key, value) in objective_keys().iter().zip(&trajectory.objectives) {
             properties.insert((*key).to_string(), json!(value));
         }
         properties.insert("chosen".into(), json!(chosen));
@@ -205,9 +229,7 @@ pub fn trajectories_geojson(report: &PlanReport) -> anyhow::Result<Vec<u8>> {
         );
     }
     collection.insert("features".into(), Value::Array(features));
-    let mut bytes = serde_json::to_vec_pretty(&Value::Object(collection))?;
-    bytes.push(b'\n');
-    Ok(bytes)
+    write_json(&Value::Object(collection), writer)
 }
 
 /// MAVLink `MAV_CMD_NAV_WAYPOINT`.
@@ -224,12 +246,27 @@ const MAV_AUTOPILOT_GENERIC: u32 = 0;
 /// A QGroundControl `.plan` mission flying trajectory `index` of the front: one waypoint item
 /// (`MAV_CMD_NAV_WAYPOINT`, frame `MAV_FRAME_GLOBAL`, altitudes above mean sea level) per node,
 /// start and target included; the planned home position is the start. Take-off and landing are
-/// left to the operator. `None` without a geographic origin or for an index off the front.
-pub fn qgroundcontrol_plan(report: &PlanReport, index: usize) -> anyhow::Result<Option<Vec<u8>>> {
-    let (Some(origin), Some(trajectory)) = (&report.geographic_origin, report.front.get(index))
-    else {
-        return Ok(None);
-    };
+/// left to the operator.
+///
+/// # Errors
+/// [`MissionError::NoGeographicOrigin`] without the scenario's `plan.geographic_origin`,
+/// [`MissionError::TrajectoryOutOfRange`], the writer's errors.
+pub fn write_qgroundcontrol_plan(
+    report: &PlanResult,
+    index: usize,
+    writer: impl Write,
+) -> Result<()> {
+    let origin = report
+        .geographic_origin
+        .as_ref()
+        .ok_or(MissionError::NoGeographicOrigin)?;
+    let trajectory = report
+        .front
+        .get(index)
+        .ok_or(MissionError::TrajectoryOutOfRange {
+            index,
+            len: report.front.len(),
+        })?;
     let items: Vec<Value> = trajectory
         .waypoints
         .iter()
@@ -269,7 +306,5 @@ pub fn qgroundcontrol_plan(report: &PlanReport, index: usize) -> anyhow::Result<
         "rallyPoints": {"points": [], "version": 2},
         "version": 1,
     });
-    let mut bytes = serde_json::to_vec_pretty(&plan)?;
-    bytes.push(b'\n');
-    Ok(Some(bytes))
+    write_json(&plan, writer)
 }

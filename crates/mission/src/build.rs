@@ -1,15 +1,15 @@
-//! From a finished run (library types) to the plain [`PlanReport`] the writers draw from.
+//! From a finished run (library types) to the plain [`PlanResult`] the writers draw from.
+//! Each step is a public function, usable on its own.
 
-use anyhow::Context;
 use skyfront_geometry::LengthUnit;
 use skyfront_moo::{Population, Progress};
+use skyfront_trajectory::decision::{ChoiceOutcome, ChoiceRule};
 use skyfront_trajectory::{Scenario, TrajectoryProblem};
-use skyfront_uncertain::UncertaintyDistribution;
 
-use super::choice::ChoiceRule;
-use super::report::{
-    AltitudeProfile, ChoiceOutcome, ConvergenceRecord, GeographicOrigin, MapData, ParetoTrajectory,
-    PlanReport, ProfileSample, RunSettings, ThreatFootprint, ThreatKind,
+use crate::error::{MissionError, Result};
+use crate::result::{
+    AltitudeProfile, ConvergenceRecord, MapData, ParetoTrajectory, PlanResult, ProfileSample,
+    RunSettings, ThreatFootprint, ThreatKind,
 };
 
 /// `[x, y, h]` of a nalgebra point (without naming nalgebra's types).
@@ -37,7 +37,10 @@ pub fn unit_of(unit: LengthUnit) -> (String, f64) {
 }
 
 /// The terrain under the planning space, threats, start and target.
-pub fn map_data(problem: &TrajectoryProblem) -> anyhow::Result<MapData> {
+///
+/// # Errors
+/// A threat whose size distribution has no inverse at a belief degree.
+pub fn map_data(problem: &TrajectoryProblem) -> Result<MapData> {
     let scenario = problem.scenario();
     let grid = problem.terrain();
     let spec = grid.spec();
@@ -94,117 +97,110 @@ pub fn map_data(problem: &TrajectoryProblem) -> anyhow::Result<MapData> {
 /// Each threat's plan-view half-extent at the belief degrees of [`FOOTPRINT_BELIEF_DEGREES`]:
 /// the size `Phi^-1(alpha)` (radius of a storm cylinder or radar sphere, half the side of a
 /// cloud cube, where each threat's term equals K: PAPER-NOTES), floored at 0.
-pub fn threat_footprints(scenario: &Scenario) -> anyhow::Result<Vec<ThreatFootprint>> {
-    let extents = |distribution: &dyn UncertaintyDistribution, scale: f64, name: &str| {
-        FOOTPRINT_BELIEF_DEGREES
-            .iter()
-            .map(|&alpha| {
-                let size = distribution
-                    .inverse(alpha)
-                    .with_context(|| format!("size of threat {name:?} at belief degree {alpha}"))?;
-                Ok((alpha, (size * scale).max(0.0)))
+///
+/// # Errors
+/// [`MissionError::Uncertain`] when a size distribution has no inverse at a belief degree.
+pub fn threat_footprints(scenario: &Scenario) -> Result<Vec<ThreatFootprint>> {
+    scenario
+        .threats
+        .iter()
+        .map(|threat| {
+            let kind = ThreatKind::from(threat.kind);
+            // A cloud's footprint is half its side; a storm's or radar's its radius.
+            let scale = if kind.is_square() { 0.5 } else { 1.0 };
+            let extents = FOOTPRINT_BELIEF_DEGREES
+                .iter()
+                .map(|&alpha| {
+                    let size = threat.size.as_dyn().inverse(alpha)?;
+                    Ok((alpha, (size * scale).max(0.0)))
+                })
+                .collect::<Result<Vec<_>>>()?;
+            let name = if threat.name.is_empty() {
+                let noun = match kind {
+                    ThreatKind::Storm => "thunderstorm",
+                    ThreatKind::Cloud => "cloud",
+                    ThreatKind::Radar => "radar",
+                };
+                format!("{noun} {}", threat.index + 1)
+            } else {
+                threat.name.to_string()
+            };
+            Ok(ThreatFootprint {
+                name,
+                kind,
+                centre: point!(threat.centre),
+                extents,
             })
-            .collect::<anyhow::Result<Vec<_>>>()
-    };
-    let threats = &scenario.threats;
-    let mut footprints = Vec::with_capacity(threats.len());
-    for (k, storm) in threats.thunderstorms.iter().enumerate() {
-        let name = display_name(&storm.name, "thunderstorm", k);
-        footprints.push(ThreatFootprint {
-            extents: extents(storm.radius.as_dyn(), 1.0, &name)?,
-            name,
-            kind: ThreatKind::Storm,
-            centre: [storm.centre.x, storm.centre.y, 0.0],
-        });
-    }
-    for (k, cloud) in threats.clouds.iter().enumerate() {
-        let name = display_name(&cloud.name, "cloud", k);
-        footprints.push(ThreatFootprint {
-            extents: extents(cloud.side.as_dyn(), 0.5, &name)?,
-            name,
-            kind: ThreatKind::Cloud,
-            centre: point!(cloud.centre),
-        });
-    }
-    for (k, radar) in threats.radars.iter().enumerate() {
-        let name = display_name(&radar.name, "radar", k);
-        footprints.push(ThreatFootprint {
-            extents: extents(radar.radius.as_dyn(), 1.0, &name)?,
-            name,
-            kind: ThreatKind::Radar,
-            centre: point!(radar.centre),
-        });
-    }
-    Ok(footprints)
-}
-
-fn display_name(name: &str, kind: &str, index: usize) -> String {
-    if name.is_empty() {
-        format!("{kind} {}", index + 1)
-    } else {
-        name.to_string()
-    }
+        })
+        .collect()
 }
 
 /// The front's trajectories: each member decoded and re-evaluated with the full model (so the
 /// files carry all six E-sigma values whatever objectives the scenario minimises), infeasible
-/// members refused, sorted by their E-sigma vectors (E f1 first) so that files are stable.
+/// members refused, sorted lexicographically by their E-sigma vectors (E f1 first) so that
+/// files are stable.
+///
+/// # Errors
+/// The problem's evaluation errors; [`MissionError::InfeasibleMember`].
 pub fn pareto_trajectories(
     problem: &TrajectoryProblem,
     front: &Population,
-) -> anyhow::Result<Vec<ParetoTrajectory>> {
+) -> Result<Vec<ParetoTrajectory>> {
     let mut trajectories = Vec::with_capacity(front.len());
     for member in 0..front.len() {
         let x = front.variables(member);
-        let evaluation = problem
-            .evaluate_decision(x)
-            .with_context(|| format!("re-evaluating Pareto member {member}"))?;
+        let evaluation = problem.evaluate_decision(x)?;
         if !evaluation.feasible {
-            anyhow::bail!("internal error: Pareto member {member} is infeasible when re-evaluated");
+            return Err(MissionError::InfeasibleMember { member });
         }
-        let waypoints = problem
-            .path_of(x)
-            .with_context(|| format!("decoding Pareto member {member}"))?
-            .iter()
-            .map(|p| point!(p))
-            .collect();
+        let waypoints = problem.path_of(x)?.iter().map(|p| point!(p)).collect();
         trajectories.push(ParetoTrajectory {
             waypoints,
             objectives: evaluation.moments.e_sigma(),
         });
     }
-    trajectories.sort_by(|a, b| {
-        a.objectives
-            .iter()
-            .zip(&b.objectives)
-            .map(|(p, q)| p.total_cmp(q))
-            .find(|o| o.is_ne())
-            .unwrap_or(std::cmp::Ordering::Equal)
-    });
+    trajectories.sort_by(|a, b| skyfront_moo::sorting::lexicographic(&a.objectives, &b.objectives));
     Ok(trajectories)
 }
 
-/// Applies every rule to the front.
-pub fn choices(
-    rules: &[ChoiceRule],
-    front: &[ParetoTrajectory],
-) -> anyhow::Result<Vec<ChoiceOutcome>> {
+/// Applies every rule to the front, in order.
+///
+/// # Errors
+/// The rules' errors ([`ChoiceRule::apply`]).
+pub fn choices(rules: &[ChoiceRule], front: &[ParetoTrajectory]) -> Result<Vec<ChoiceOutcome>> {
     let objectives: Vec<[f64; 6]> = front.iter().map(|t| t.objectives).collect();
     rules
         .iter()
-        .map(|rule| {
-            rule.apply(&objectives)
-                .with_context(|| format!("choice {}", rule.label()))
-        })
+        .map(|rule| Ok(rule.apply(&objectives)?))
         .collect()
+}
+
+/// The distinct chosen trajectories in order of first choice, each with the labels of the
+/// choices that picked it joined by ", " (e.g. `(12, "7a, 8b")`).
+pub fn distinct_chosen(choices: &[ChoiceOutcome]) -> Vec<(usize, String)> {
+    let mut distinct: Vec<(usize, String)> = Vec::new();
+    for choice in choices {
+        let Some(index) = choice.index else { continue };
+        match distinct.iter_mut().find(|(i, _)| *i == index) {
+            Some((_, label)) => {
+                label.push_str(", ");
+                label.push_str(&choice.label);
+            }
+            None => distinct.push((index, choice.label.clone())),
+        }
+    }
+    distinct
 }
 
 /// The altitude profile of a trajectory: samples along each segment with the terrain height
 /// read by the scenario's lookup.
+///
+/// # Errors
+/// The terrain's lookup errors (a waypoint off the grid).
 pub fn altitude_profile(
     problem: &TrajectoryProblem,
     waypoints: &[[f64; 3]],
-) -> anyhow::Result<Vec<ProfileSample>> {
+) -> Result<Vec<ProfileSample>> {
     let terrain = problem.terrain();
     let lookup = problem.lookup();
     let mut samples = Vec::with_capacity(waypoints.len() * PROFILE_SAMPLES_PER_SEGMENT + 1);
@@ -228,24 +224,16 @@ pub fn altitude_profile(
     Ok(samples)
 }
 
-/// One profile per distinct chosen trajectory.
+/// One profile per distinct chosen trajectory ([`distinct_chosen`]).
+///
+/// # Errors
+/// As [`altitude_profile`].
 pub fn profiles(
     problem: &TrajectoryProblem,
     front: &[ParetoTrajectory],
     choices: &[ChoiceOutcome],
-) -> anyhow::Result<Vec<AltitudeProfile>> {
-    let mut distinct: Vec<(usize, String)> = Vec::new();
-    for choice in choices {
-        let Some(index) = choice.index else { continue };
-        match distinct.iter_mut().find(|(i, _)| *i == index) {
-            Some((_, label)) => {
-                label.push_str(", ");
-                label.push_str(&choice.label);
-            }
-            None => distinct.push((index, choice.label.clone())),
-        }
-    }
-    distinct
+) -> Result<Vec<AltitudeProfile>> {
+    distinct_chosen(choices)
         .into_iter()
         .filter_map(|(index, label)| front.get(index).map(|t| (index, label, t)))
         .map(|(index, label, trajectory)| {
@@ -273,35 +261,57 @@ pub fn convergence(progress: &[Progress], hypervolumes: &[Option<f64>]) -> Vec<C
         .collect()
 }
 
-/// Everything assembled.
-#[allow(clippy::too_many_arguments)]
-pub fn report(
+/// Everything assembled into a [`PlanResult`] (threads and optimisation time left at 1 and
+/// zero for the caller to fill). The scenario is recorded without its `[plan]` table, which the
+/// result holds as [`PlanResult::choice_rules`] and [`PlanResult::geographic_origin`].
+///
+/// # Errors
+/// The errors of [`choices`], [`profiles`] and [`map_data`].
+pub fn result(
     problem: &TrajectoryProblem,
     settings: RunSettings,
     front: Vec<ParetoTrajectory>,
-    rules: &[ChoiceRule],
+    rules: Vec<ChoiceRule>,
     convergence: Vec<ConvergenceRecord>,
-    geographic_origin: Option<GeographicOrigin>,
-) -> anyhow::Result<PlanReport> {
+) -> Result<PlanResult> {
     let scenario = problem.scenario();
-    let choices = choices(rules, &front)?;
+    let choices = choices(&rules, &front)?;
     let profiles = profiles(problem, &front, &choices)?;
-    Ok(PlanReport {
+    let mut recorded = scenario.clone();
+    recorded.plan = Default::default();
+    Ok(PlanResult {
         version: env!("CARGO_PKG_VERSION").to_string(),
         scenario_name: if scenario.name.is_empty() {
             "scenario".to_string()
         } else {
             scenario.name.clone()
         },
-        scenario: serde_json::to_value(scenario).context("serialising the scenario")?,
+        scenario: serde_json::to_value(&recorded)?,
         settings,
         map: map_data(problem)?,
         front,
+        choice_rules: rules,
         choices,
         profiles,
         convergence,
-        geographic_origin,
+        geographic_origin: scenario.plan.geographic_origin,
+        threads: 1,
+        optimisation_time: std::time::Duration::ZERO,
     })
+}
+
+/// `count` indices spread evenly over `0..len` (all of them when `len <= count`), first and
+/// last included.
+pub fn spread_indices(len: usize, count: usize) -> Vec<usize> {
+    if len <= count {
+        return (0..len).collect();
+    }
+    if count <= 1 {
+        return vec![0];
+    }
+    (0..count)
+        .map(|k| (k * (len - 1) + (count - 1) / 2) / (count - 1))
+        .collect()
 }
 
 /// Reference point of the history's hypervolume, in objectives normalised to the final front.
@@ -316,7 +326,7 @@ pub fn hypervolume_history(
     archives: &[Population],
     final_front: &Population,
     max_computed: usize,
-) -> anyhow::Result<Vec<Option<f64>>> {
+) -> Result<Vec<Option<f64>>> {
     let m = final_front.num_objectives();
     let mut ideal = vec![f64::INFINITY; m];
     let mut nadir = vec![f64::NEG_INFINITY; m];
@@ -334,7 +344,7 @@ pub fn hypervolume_history(
     let reference = vec![HYPERVOLUME_REFERENCE; m];
     let box_volume = HYPERVOLUME_REFERENCE.powi(i32::try_from(m).unwrap_or(i32::MAX));
     let mut computed = vec![false; archives.len()];
-    for k in super::summary::spread_indices(archives.len(), max_computed.max(2)) {
+    for k in spread_indices(archives.len(), max_computed.max(2)) {
         computed[k] = true;
     }
     // Each archive's hypervolume is independent and pure: computed in parallel, collected in
@@ -358,9 +368,7 @@ pub fn hypervolume_history(
                 })
                 .collect();
             Ok(Some(
-                skyfront_moo::indicators::hypervolume(&points, &reference)
-                    .context("hypervolume of the archive")?
-                    / box_volume,
+                skyfront_moo::indicators::hypervolume(&points, &reference)? / box_volume,
             ))
         })
         .collect()
@@ -391,6 +399,33 @@ mod tests {
         // 0.01 and 0.21 of the box [0, 1.1]^2, whose area is 1.21.
         assert!((history[1].unwrap() - 0.01 / 1.21).abs() < 1e-12);
         assert!((history[2].unwrap() - 0.21 / 1.21).abs() < 1e-12);
+    }
+
+    #[test]
+    fn spread_indices_cover_the_ends_evenly() {
+        assert_eq!(spread_indices(3, 10), vec![0, 1, 2]);
+        assert_eq!(
+            spread_indices(19, 10),
+            vec![0, 2, 4, 6, 8, 10, 12, 14, 16, 18]
+        );
+        let picked = spread_indices(500, 10);
+        assert_eq!((picked[0], picked[9]), (0, 499));
+        assert!(picked.windows(2).all(|w| w[1] > w[0]));
+        assert_eq!(spread_indices(0, 10), Vec::<usize>::new());
+    }
+
+    #[test]
+    fn the_paper_threats_get_three_growing_extents_each() {
+        let footprints = threat_footprints(&Scenario::paper()).unwrap();
+        let names: Vec<&str> = footprints.iter().map(|f| f.name.as_str()).collect();
+        assert_eq!(names[0], "thunderstorm I");
+        assert_eq!(names[5], "radar II");
+        assert_eq!(footprints[2].kind, ThreatKind::Cloud);
+        // Cloud I's side is linear L(6.86, 9.48): at belief 0.5 the side is 8.17, half 4.085.
+        assert!((footprints[2].extents[1].1 - 4.085).abs() < 1e-12);
+        for f in &footprints {
+            assert!(f.extents.windows(2).all(|w| w[1].1 >= w[0].1));
+        }
     }
 
     #[test]

@@ -6,8 +6,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::{FONT, choice_colour, finite_min_max, terrain_colour, tick_label};
-use crate::plan::files::footprint_outline;
-use crate::plan::report::{MapData, PlanReport, ThreatKind};
+use crate::files::footprint_outline;
+use crate::result::{MapData, PlanResult, ThreatKind};
 
 /// Width of the picture (pixels).
 const WIDTH: u32 = 1180;
@@ -105,7 +105,7 @@ pub(crate) fn height_range(map: &MapData) -> (f64, f64) {
 }
 
 /// Draws the picture into an SVG string.
-pub fn map_svg(report: &PlanReport) -> anyhow::Result<String> {
+pub fn map_svg(report: &PlanResult) -> crate::error::Result<String> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (WIDTH, HEIGHT)).into_drawing_area();
@@ -120,7 +120,10 @@ pub fn map_svg(report: &PlanReport) -> anyhow::Result<String> {
     Ok(svg)
 }
 
-fn draw_map(area: &DrawingArea<SVGBackend<'_>, Shift>, report: &PlanReport) -> anyhow::Result<()> {
+fn draw_map(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    report: &PlanResult,
+) -> crate::error::Result<()> {
     let map = &report.map;
     let (x0, x1) = map.x_range;
     let (y0, y1) = map.y_range;
@@ -298,7 +301,7 @@ fn draw_colour_bar(
     area: &DrawingArea<SVGBackend<'_>, Shift>,
     (low, high): (f64, f64),
     unit_label: &str,
-) -> anyhow::Result<()> {
+) -> crate::error::Result<()> {
     let area = area.margin(40, 10, 20, 170);
     let mut chart = ChartBuilder::on(&area)
         .y_label_area_size(50)
@@ -330,8 +333,8 @@ fn draw_colour_bar(
 
 fn draw_legend(
     area: &DrawingArea<SVGBackend<'_>, Shift>,
-    report: &PlanReport,
-) -> anyhow::Result<()> {
+    report: &PlanResult,
+) -> crate::error::Result<()> {
     let text = |size: u32| (FONT, size).into_font();
     let mut y = 10;
     let x = 8;
@@ -438,7 +441,7 @@ mod tests {
 
     #[test]
     fn the_map_names_every_threat_and_choice() {
-        let report = crate::plan::sample::sample_report(30, false);
+        let report = crate::sample::sample_result(30, false);
         let svg = map_svg(&report).unwrap();
         for threat in &report.map.threats {
             assert!(svg.contains(&threat.name), "{}", threat.name);

@@ -1,21 +1,31 @@
-//! The plain data every file writer and picture of `skyfront plan` works from.
+//! [`PlanResult`]: everything a plan produced, the plain data every writer and picture works
+//! from.
 //!
-//! These structs hold numbers only (no library types), so that the writers and the pictures can
-//! be tested on hand-made data and do not change when a library type does. [`super::build`]
-//! fills them from a finished run.
+//! These structs hold numbers (few library types), so that the writers and the pictures can be
+//! tested on hand-made data; [`crate::plan`] fills them from a finished run.
+
+use std::time::Duration;
 
 use serde::Serialize;
+use skyfront_moo::AlgorithmKind;
+pub use skyfront_trajectory::GeographicOrigin;
+use skyfront_trajectory::Objective;
+pub use skyfront_trajectory::decision::ChoiceOutcome;
+use skyfront_trajectory::decision::ChoiceRule;
 
 /// The six objectives of the E-sigma model, in the order of the paper's Table 4 and of the
 /// weights of its Figure 7.
 pub const OBJECTIVE_NAMES: [&str; 6] = ["E f1", "sigma f1", "E f2", "sigma f2", "E f3", "sigma f3"];
 
-/// Column-friendly names of [`OBJECTIVE_NAMES`] (CSV headers, GeoJSON properties).
-pub const OBJECTIVE_KEYS: [&str; 6] = ["e_f1", "sigma_f1", "e_f2", "sigma_f2", "e_f3", "sigma_f3"];
+/// The keys of [`OBJECTIVE_NAMES`] in every file ([`Objective::key`]: `E_f1`, `sigma_f1`, ...,
+/// the one spelling of CSV headers, JSON and GeoJSON properties and decision rules).
+pub fn objective_keys() -> [&'static str; 6] {
+    Objective::E_SIGMA.map(Objective::key)
+}
 
-/// Everything one `skyfront plan` run produced, as plain numbers.
+/// Everything one plan produced.
 #[derive(Debug, Clone)]
-pub struct PlanReport {
+pub struct PlanResult {
     /// Version of the skyfront tool that made the run.
     pub version: String,
     /// Name of the scenario.
@@ -28,7 +38,9 @@ pub struct PlanReport {
     pub map: MapData,
     /// The feasible Pareto trajectories, in the order of the files.
     pub front: Vec<ParetoTrajectory>,
-    /// The decision makers' choices (Figures 7 and 8 by default).
+    /// The decision rules applied, in order.
+    pub choice_rules: Vec<ChoiceRule>,
+    /// The decision makers' choices (Figures 7 and 8 by default), one per rule.
     pub choices: Vec<ChoiceOutcome>,
     /// Altitude profiles of the chosen trajectories, one per distinct chosen trajectory.
     pub profiles: Vec<AltitudeProfile>,
@@ -36,14 +48,18 @@ pub struct PlanReport {
     pub convergence: Vec<ConvergenceRecord>,
     /// Where the planar coordinates sit on the Earth, when the scenario says.
     pub geographic_origin: Option<GeographicOrigin>,
+    /// Worker threads of the run (results do not depend on it; written to no file).
+    pub threads: usize,
+    /// Wall time of the optimisation, initial population included (written to no file).
+    pub optimisation_time: Duration,
 }
 
 /// The settings that, with the scenario, reproduce a run (the thread count is left out on
 /// purpose: results do not depend on it).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunSettings {
-    /// Optimiser name as given on the command line (`bb-cmopso`, `nsga2`).
-    pub algorithm: String,
+    /// The optimiser (written as `bb-cmopso`, `nsga2`).
+    pub algorithm: AlgorithmKind,
     /// Population (swarm) size M.
     pub population: usize,
     /// Number of iterations T.
@@ -80,7 +96,8 @@ pub struct MapData {
     pub metres_per_unit: f64,
 }
 
-/// What kind of threat a footprint belongs to (sets its colour and its shape in plan view).
+/// What kind of threat a footprint belongs to (sets its colour and its shape in plan view;
+/// written `storm`, `cloud`, `radar`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ThreatKind {
@@ -90,6 +107,16 @@ pub enum ThreatKind {
     Cloud,
     /// Radar: a sphere, a disc (its largest cross-section) in plan view.
     Radar,
+}
+
+impl From<skyfront_geometry::ThreatKind> for ThreatKind {
+    fn from(kind: skyfront_geometry::ThreatKind) -> Self {
+        match kind {
+            skyfront_geometry::ThreatKind::Cylinder => ThreatKind::Storm,
+            skyfront_geometry::ThreatKind::Cube => ThreatKind::Cloud,
+            skyfront_geometry::ThreatKind::PointSource => ThreatKind::Radar,
+        }
+    }
 }
 
 impl ThreatKind {
@@ -131,21 +158,6 @@ pub struct ParetoTrajectory {
     pub objectives: [f64; 6],
 }
 
-/// The outcome of one decision rule on the front.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ChoiceOutcome {
-    /// Short label, e.g. "7a".
-    pub label: String,
-    /// The rule in words, e.g. "weights (0.5, 0.1, 0.1, 0.1, 0.1, 0.1)".
-    pub rule: String,
-    /// Index into the front of the chosen trajectory; `None` when no trajectory satisfies the
-    /// rule's bounds.
-    pub index: Option<usize>,
-    /// For a weighted rule, the chosen trajectory's normalised fitness
-    /// `sum_k w_k fhat_k / sum_k w_k` in `[0, 1]` (the paper reports 0.148 for Figure 7a).
-    pub fitness: Option<f64>,
-}
-
 /// The altitude profile of one chosen trajectory over the terrain under it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AltitudeProfile {
@@ -182,18 +194,7 @@ pub struct ConvergenceRecord {
     pub hypervolume: Option<f64>,
 }
 
-/// A geographic anchor of the planar coordinates.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
-pub struct GeographicOrigin {
-    /// WGS84 latitude of the planar point (0, 0), degrees.
-    pub latitude: f64,
-    /// WGS84 longitude of the planar point (0, 0), degrees.
-    pub longitude: f64,
-    /// Altitude above mean sea level of the planar height 0, metres.
-    pub altitude: f64,
-}
-
-impl PlanReport {
+impl PlanResult {
     /// For each trajectory of the front, the labels of the choices that picked it.
     pub fn chosen_labels(&self) -> Vec<Vec<&str>> {
         let mut labels = vec![Vec::new(); self.front.len()];
@@ -207,19 +208,9 @@ impl PlanReport {
         labels
     }
 
-    /// The distinct chosen trajectories in order of first choice, with the joined labels.
+    /// The distinct chosen trajectories in order of first choice, with the joined labels
+    /// ([`crate::build::distinct_chosen`]).
     pub fn distinct_chosen(&self) -> Vec<(usize, String)> {
-        let mut distinct: Vec<(usize, String)> = Vec::new();
-        for choice in &self.choices {
-            let Some(index) = choice.index else { continue };
-            match distinct.iter_mut().find(|(i, _)| *i == index) {
-                Some((_, label)) => {
-                    label.push_str(", ");
-                    label.push_str(&choice.label);
-                }
-                None => distinct.push((index, choice.label.clone())),
-            }
-        }
-        distinct
+        crate::build::distinct_chosen(&self.choices)
     }
 }

@@ -4,11 +4,11 @@
 use plotters::prelude::*;
 
 use super::{FONT, choice_colour, finite_min_max, tick_label};
-use crate::plan::report::PlanReport;
+use crate::result::PlanResult;
 
 /// Draws the picture into an SVG string: one panel per distinct chosen trajectory (one column up
 /// to three, two columns beyond), all on the same altitude scale.
-pub fn profile_svg(report: &PlanReport) -> anyhow::Result<String> {
+pub fn profile_svg(report: &PlanResult) -> crate::error::Result<String> {
     let panels = report.profiles.len();
     let columns = if panels > 3 { 2 } else { 1 };
     let rows = panels.div_ceil(columns).max(1);
@@ -135,7 +135,7 @@ mod tests {
 
     #[test]
     fn one_panel_per_distinct_chosen_trajectory() {
-        let report = crate::plan::sample::sample_report(20, false);
+        let report = crate::sample::sample_result(20, false);
         let svg = profile_svg(&report).unwrap();
         for profile in &report.profiles {
             assert!(svg.contains(&format!("(trajectory #{})", profile.index)));
@@ -144,7 +144,7 @@ mod tests {
 
     #[test]
     fn no_choice_gives_a_note_not_an_error() {
-        let mut report = crate::plan::sample::sample_report(5, false);
+        let mut report = crate::sample::sample_result(5, false);
         report.profiles.clear();
         assert!(
             profile_svg(&report)

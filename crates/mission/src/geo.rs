@@ -13,7 +13,7 @@
 //! M is taken at the origin, which over one degree of latitude (111 km) errs by less than 0.03 %.
 //! Heights: the planar height 0 is the origin's altitude above mean sea level.
 
-use super::report::GeographicOrigin;
+use skyfront_trajectory::GeographicOrigin;
 
 /// WGS84 semi-major axis (m).
 const WGS84_SEMI_MAJOR_AXIS: f64 = 6_378_137.0;
@@ -51,27 +51,6 @@ pub fn to_wgs84(origin: &GeographicOrigin, point: [f64; 3], metres_per_unit: f64
         latitude.to_degrees(),
         origin.altitude + h,
     ]
-}
-
-/// Checks that an origin can anchor a map: finite, latitude strictly inside (-89, 89) degrees
-/// (the east-west scale blows up at the poles), longitude in [-180, 180].
-pub fn validate_origin(origin: &GeographicOrigin) -> Result<(), String> {
-    if !(origin.latitude.is_finite() && origin.latitude.abs() < 89.0) {
-        return Err(format!(
-            "geographic origin latitude {} must lie strictly between -89 and 89 degrees",
-            origin.latitude
-        ));
-    }
-    if !(origin.longitude.is_finite() && origin.longitude.abs() <= 180.0) {
-        return Err(format!(
-            "geographic origin longitude {} must lie in [-180, 180] degrees",
-            origin.longitude
-        ));
-    }
-    if !origin.altitude.is_finite() {
-        return Err("geographic origin altitude must be finite".to_string());
-    }
-    Ok(())
 }
 
 #[cfg(test)]
@@ -115,9 +94,10 @@ mod tests {
 
     #[test]
     fn polar_and_non_finite_origins_are_rejected() {
-        assert!(validate_origin(&origin(89.5, 0.0)).is_err());
-        assert!(validate_origin(&origin(f64::NAN, 0.0)).is_err());
-        assert!(validate_origin(&origin(10.0, 200.0)).is_err());
-        assert!(validate_origin(&origin(10.0, -20.0)).is_ok());
+        // skyfront-trajectory checks the origin when the scenario is validated.
+        assert!(origin(89.5, 0.0).validate().is_err());
+        assert!(origin(f64::NAN, 0.0).validate().is_err());
+        assert!(origin(10.0, 200.0).validate().is_err());
+        assert!(origin(10.0, -20.0).validate().is_ok());
     }
 }

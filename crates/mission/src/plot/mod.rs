@@ -1,4 +1,5 @@
-//! The pictures of `skyfront plan`, drawn with plotters into SVG strings.
+//! The pictures of a plan (feature `plot`), drawn with plotters as SVG: each as a string
+//! (`map_svg`, ...) or into any writer (`write_map_svg`, ...).
 //!
 //! - `map.svg` ([`map_svg`]): shaded-relief terrain with a colour bar, the threats with their
 //!   uncertain extents, the Pareto trajectories (faint) and the chosen ones (bold);
@@ -22,7 +23,50 @@ pub use front::front_svg;
 pub use map::map_svg;
 pub use profile::profile_svg;
 
+use std::io::Write;
+
 use plotters::style::RGBColor;
+
+use crate::error::Result;
+use crate::result::PlanResult;
+
+fn write_svg(svg: &str, mut writer: impl Write) -> Result<()> {
+    writer.write_all(svg.as_bytes())?;
+    writer.flush()?;
+    Ok(())
+}
+
+/// Writes `map.svg` ([`map_svg`]) to `writer`.
+///
+/// # Errors
+/// Drawing or writing errors.
+pub fn write_map_svg(result: &PlanResult, writer: impl Write) -> Result<()> {
+    write_svg(&map_svg(result)?, writer)
+}
+
+/// Writes `front.svg` ([`front_svg`]) to `writer`.
+///
+/// # Errors
+/// Drawing or writing errors.
+pub fn write_front_svg(result: &PlanResult, writer: impl Write) -> Result<()> {
+    write_svg(&front_svg(result)?, writer)
+}
+
+/// Writes `profile.svg` ([`profile_svg`]) to `writer`.
+///
+/// # Errors
+/// Drawing or writing errors.
+pub fn write_profile_svg(result: &PlanResult, writer: impl Write) -> Result<()> {
+    write_svg(&profile_svg(result)?, writer)
+}
+
+/// Writes `convergence.svg` ([`convergence_svg`]) to `writer`.
+///
+/// # Errors
+/// Drawing or writing errors.
+pub fn write_convergence_svg(result: &PlanResult, writer: impl Write) -> Result<()> {
+    write_svg(&convergence_svg(result)?, writer)
+}
 
 /// Font family of every text.
 pub(crate) const FONT: &str = "sans-serif";
@@ -32,7 +76,7 @@ pub(crate) const FONT: &str = "sans-serif";
 pub(crate) fn draw_legend<'a, CT>(
     chart: &mut plotters::chart::ChartContext<'a, plotters::prelude::SVGBackend<'a>, CT>,
     font_size: u32,
-) -> anyhow::Result<()>
+) -> crate::error::Result<()>
 where
     CT: plotters::coord::CoordTranslate,
 {

@@ -3,10 +3,10 @@
 use plotters::prelude::*;
 
 use super::{FONT, finite_min_max, padded_range, tick_label};
-use crate::plan::report::PlanReport;
+use crate::result::PlanResult;
 
 /// Draws the picture into an SVG string: two panels side by side.
-pub fn convergence_svg(report: &PlanReport) -> anyhow::Result<String> {
+pub fn convergence_svg(report: &PlanResult) -> crate::error::Result<String> {
     let history = &report.convergence;
     let last_iteration = history.last().map_or(1, |r| r.iteration.max(1)) as f64;
     let mut svg = String::new();
@@ -94,7 +94,7 @@ mod tests {
 
     #[test]
     fn an_empty_history_still_draws() {
-        let mut report = crate::plan::sample::sample_report(5, false);
+        let mut report = crate::sample::sample_result(5, false);
         report.convergence.clear();
         assert!(convergence_svg(&report).unwrap().starts_with("<svg"));
     }

@@ -1,6 +1,7 @@
 //! A hand-made report shaped like a paper run, for the tests of the writers and pictures.
 
-use super::report::*;
+use crate::result::*;
+use skyfront_trajectory::decision::paper_choices;
 
 /// A smooth synthetic terrain: a low base and a few Gaussian peaks (km).
 fn height(x: f64, y: f64) -> f64 {
@@ -19,7 +20,7 @@ fn height(x: f64, y: f64) -> f64 {
 }
 
 /// A report with `front_size` trajectories of 17 waypoints.
-pub(crate) fn sample_report(front_size: usize, geographic: bool) -> PlanReport {
+pub(crate) fn sample_result(front_size: usize, geographic: bool) -> PlanResult {
     let cells = 100;
     let heights: Vec<Vec<f64>> = (0..cells)
         .map(|row| {
@@ -162,12 +163,12 @@ pub(crate) fn sample_report(front_size: usize, geographic: bool) -> PlanReport {
             fitness: None,
         },
     ];
-    let mut report = PlanReport {
+    let mut report = PlanResult {
         version: "0.1.0".into(),
         scenario_name: "sample".into(),
         scenario: serde_json::json!({"name": "sample"}),
         settings: RunSettings {
-            algorithm: "bb-cmopso".into(),
+            algorithm: skyfront_moo::AlgorithmKind::BbCmopso,
             population: 500,
             iterations: 60,
             seed: 7,
@@ -186,6 +187,7 @@ pub(crate) fn sample_report(front_size: usize, geographic: bool) -> PlanReport {
             metres_per_unit: 1000.0,
         },
         front,
+        choice_rules: paper_choices(),
         choices,
         profiles: Vec::new(),
         convergence: (1..=60)
@@ -201,6 +203,8 @@ pub(crate) fn sample_report(front_size: usize, geographic: bool) -> PlanReport {
             longitude: 8.0,
             altitude: 400.0,
         }),
+        threads: 1,
+        optimisation_time: std::time::Duration::ZERO,
     };
     report.profiles = report
         .distinct_chosen()

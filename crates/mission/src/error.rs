@@ -1,0 +1,151 @@
+//! The error type of skyfront-mission.
+
+use std::path::PathBuf;
+
+use skyfront_moo::AlgorithmKind;
+
+/// Everything that can go wrong while planning, choosing and writing.
+///
+/// The lower crates' errors come in unchanged ([`MissionError::Trajectory`] for a bad scenario
+/// or `[plan]` table, naming the field); messages are lowercase and name the field or file.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MissionError {
+    /// A field of a [`crate::PlanConfig`] is out of its domain.
+    #[error("invalid plan configuration {field}: {reason}")]
+    InvalidConfig {
+        /// The field, e.g. `population`.
+        field: &'static str,
+        /// What it must satisfy.
+        reason: String,
+    },
+    /// The optimiser ended without a feasible trajectory.
+    #[error(
+        "no feasible trajectory found in {iterations} iterations of {algorithm} (try more iterations or a larger population)"
+    )]
+    NoFeasibleTrajectory {
+        /// The optimiser.
+        algorithm: AlgorithmKind,
+        /// Its iterations.
+        iterations: usize,
+    },
+    /// A member of the final front is infeasible when re-evaluated (a bug, never user input).
+    #[error("internal error: pareto member {member} is infeasible when re-evaluated")]
+    InfeasibleMember {
+        /// Its index in the optimiser's front.
+        member: usize,
+    },
+    /// The worker threads could not be started.
+    #[error("cannot start {threads} worker threads: {message}")]
+    ThreadPool {
+        /// The threads asked for.
+        threads: usize,
+        /// The reason rayon gives.
+        message: String,
+    },
+    /// The trajectories of a result do not all have the same number of waypoints.
+    #[error("trajectory {index} has {waypoints} waypoints, the first has {expected}")]
+    RaggedTrajectories {
+        /// The first trajectory that differs.
+        index: usize,
+        /// Its waypoint count.
+        waypoints: usize,
+        /// The first trajectory's.
+        expected: usize,
+    },
+    /// A QGroundControl mission needs the `[plan]` table's `geographic_origin`.
+    #[error("a qgroundcontrol mission needs plan.geographic_origin in the scenario")]
+    NoGeographicOrigin,
+    /// A trajectory index beyond the front.
+    #[error("trajectory {index} is not on the front of {len} trajectories")]
+    TrajectoryOutOfRange {
+        /// The index asked for.
+        index: usize,
+        /// The front's size.
+        len: usize,
+    },
+    /// The output directory cannot be used.
+    #[error("output directory {}: {reason}", path.display())]
+    OutputDirectory {
+        /// The directory.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+    /// A file-system operation on the output failed.
+    #[error("cannot {action} {}: {source}", path.display())]
+    File {
+        /// What was tried (`write`, `create`, `move into place`).
+        action: &'static str,
+        /// The path.
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Writing to a caller's writer failed.
+    #[error("write failed: {0}")]
+    Write(#[from] std::io::Error),
+    /// The CSV writer failed.
+    #[error("csv: {0}")]
+    Csv(#[from] csv::Error),
+    /// JSON serialisation failed.
+    #[error("json: {0}")]
+    Json(#[from] serde_json::Error),
+    /// Drawing a picture failed.
+    #[cfg(feature = "plot")]
+    #[error("drawing a picture: {message}")]
+    Plot {
+        /// The reason plotters gives.
+        message: String,
+    },
+    /// A scenario, decision rule or `[plan]` table error of skyfront-trajectory.
+    #[error(transparent)]
+    Trajectory(#[from] skyfront_trajectory::TrajectoryError),
+    /// An optimiser or indicator error of skyfront-moo.
+    #[error(transparent)]
+    Moo(#[from] skyfront_moo::MooError),
+    /// A terrain error of skyfront-geometry.
+    #[error(transparent)]
+    Geometry(#[from] skyfront_geometry::Error),
+    /// A distribution error of skyfront-uncertain.
+    #[error(transparent)]
+    Uncertain(#[from] skyfront_uncertain::Error),
+}
+
+#[cfg(feature = "plot")]
+impl<E: std::error::Error + Send + Sync> From<plotters::drawing::DrawingAreaErrorKind<E>>
+    for MissionError
+{
+    fn from(error: plotters::drawing::DrawingAreaErrorKind<E>) -> Self {
+        MissionError::Plot {
+            message: error.to_string(),
+        }
+    }
+}
+
+/// Results of skyfront-mission.
+pub type Result<T, E = MissionError> = std::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn errors_are_send_sync_and_static() {
+        fn check<T: Send + Sync + 'static>() {}
+        check::<MissionError>();
+    }
+
+    #[test]
+    fn messages_name_the_field() {
+        let error = MissionError::InvalidConfig {
+            field: "population",
+            reason: "must be at least 1".into(),
+        };
+        assert_eq!(
+            error.to_string(),
+            "invalid plan configuration population: must be at least 1"
+        );
+    }
+}

@@ -1,0 +1,75 @@
+//! # skyfront-mission
+//!
+//! The main job of skyfront as library calls: everything `skyfront plan` does. Plan a
+//! [`Scenario`](skyfront_trajectory::Scenario) with the paper's BB-CMOPSO (or NSGA-II) from a
+//! feasible start, sort the feasible Pareto front, make the decision makers' choices (the
+//! paper's Figures 7 and 8, or the scenario's `[plan]` choices, or your own
+//! [`ChoiceRule`]s), and write every file a mission planner needs.
+//!
+//! - [`PlanConfig`]: the settings, a plain validated struct (`Default` = `skyfront plan` with
+//!   no options).
+//! - [`plan`]: `plan(&scenario, &config, observer) -> PlanResult`, the sorted Pareto
+//!   trajectories with their six E-sigma objectives, the choices and their outcomes, the
+//!   altitude profiles of the chosen trajectories, the map data and the convergence history.
+//! - Writers, each usable on its own, into any [`std::io::Write`]: [`write_front_csv`],
+//!   [`write_front_json`], [`write_trajectories_geojson`] (WGS84 when the scenario has a
+//!   `plan.geographic_origin`), [`write_qgroundcontrol_plan`]; with the default `plot`
+//!   feature the pictures [`plot::write_map_svg`], [`plot::write_front_svg`],
+//!   [`plot::write_profile_svg`], [`plot::write_convergence_svg`].
+//! - [`write_output_dir`]: the whole output folder, atomically (staged beside it, then
+//!   renamed; nothing half-written is left behind on error); [`output_files`] the same files
+//!   in memory.
+//! - [`build`]: the pipeline's steps as functions (footprints, profiles, hypervolume history).
+//!
+//! Objectives are keyed `E_f1`, `sigma_f1`, `E_f2`, `sigma_f2`, `E_f3`, `sigma_f3` in every
+//! file ([`Objective::key`](skyfront_trajectory::Objective::key)). The formats are described in
+//! `docs/plan.md`.
+//!
+//! ```
+//! use std::ops::ControlFlow;
+//! use skyfront_mission::{PlanConfig, plan, write_front_csv};
+//! use skyfront_trajectory::Scenario;
+//!
+//! // A small run of the paper's scenario with 5 nodes.
+//! let mut scenario = Scenario::paper();
+//! scenario.nodes = 5;
+//! let config = PlanConfig { population: 30, iterations: 10, seed: 7, ..PlanConfig::default() };
+//! let result = plan(&scenario, &config, |_| ControlFlow::Continue(()))?;
+//! assert!(!result.front.is_empty());
+//! assert_eq!(result.choices[3].label, "8a"); // the paper's six choices
+//!
+//! let mut csv = Vec::new();
+//! write_front_csv(&result, &mut csv)?;
+//! let header = String::from_utf8(csv)?.lines().next().unwrap_or_default().to_owned();
+//! assert!(header.starts_with("index,E_f1,sigma_f1,E_f2,sigma_f2,E_f3,sigma_f3,chosen_7a"));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+pub mod build;
+pub mod config;
+pub mod error;
+pub mod files;
+pub mod geo;
+pub mod output;
+mod plan;
+#[cfg(feature = "plot")]
+pub mod plot;
+pub mod result;
+#[cfg(test)]
+mod sample;
+
+pub use config::{DEFAULT_ITERATIONS, DEFAULT_POPULATION, PlanConfig};
+pub use error::{MissionError, Result};
+pub use files::{
+    FRONT_JSON_FORMAT_VERSION, write_front_csv, write_front_json, write_qgroundcontrol_plan,
+    write_trajectories_geojson,
+};
+pub use output::{OutputFile, StagedDir, output_files, write_output_dir};
+pub use plan::{HYPERVOLUME_CHECKPOINTS, plan};
+pub use result::{
+    AltitudeProfile, ConvergenceRecord, MapData, OBJECTIVE_NAMES, ParetoTrajectory, PlanResult,
+    ProfileSample, RunSettings, ThreatFootprint, ThreatKind, objective_keys,
+};
+pub use skyfront_moo::AlgorithmKind;
+pub use skyfront_trajectory::GeographicOrigin;
+pub use skyfront_trajectory::decision::{ChoiceOutcome, ChoiceRule, paper_choices};
