@@ -103,6 +103,40 @@ fn eval_prints_the_specified_json() {
     assert_eq!(json["feasible"], true);
 }
 
+/// A plan file is one thing everywhere: the file `skyfront plan` reads, `[plan]` table and
+/// all, is what `skyfront eval` reads too (and gives the same verdict as without the table).
+#[test]
+fn eval_accepts_the_plan_table_of_skyfront_plan() {
+    let dir = tempfile::tempdir().unwrap();
+    let plain = dir.path().join("plain.toml");
+    let with_plan = dir.path().join("with_plan.toml");
+    let trajectory = dir.path().join("straight.csv");
+    std::fs::write(&plain, "name = \"x\"\n").unwrap();
+    std::fs::write(
+        &with_plan,
+        "name = \"x\"\n[plan]\ngeographic_origin = { latitude = 47.0, longitude = 8.0, altitude = 400.0 }\n\
+         [[plan.choices]]\nrule = \"knee\"\nlabel = \"k\"\n",
+    )
+    .unwrap();
+    std::fs::write(&trajectory, straight_csv()).unwrap();
+    let eval = |scenario: &std::path::Path| {
+        let output = skyfront(&[
+            "eval",
+            "--scenario",
+            scenario.to_str().unwrap(),
+            "--trajectory",
+            trajectory.to_str().unwrap(),
+        ]);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        output.stdout
+    };
+    assert_eq!(eval(&plain), eval(&with_plan));
+}
+
 #[test]
 fn eval_reports_bad_input_without_panicking() {
     let dir = tempfile::tempdir().unwrap();

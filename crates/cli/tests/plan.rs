@@ -27,7 +27,8 @@ rule = "knee"
 label = "knee"
 "#;
 
-const OBJECTIVE_KEYS: [&str; 6] = ["e_f1", "sigma_f1", "e_f2", "sigma_f2", "e_f3", "sigma_f3"];
+/// The one spelling of the objective keys in every file (docs/plan.md).
+const OBJECTIVE_KEYS: [&str; 6] = ["E_f1", "sigma_f1", "E_f2", "sigma_f2", "E_f3", "sigma_f3"];
 
 fn skyfront() -> Command {
     Command::new(env!("CARGO_BIN_EXE_skyfront"))
@@ -152,10 +153,10 @@ fn the_files_are_parseable_consistent_and_feasible() {
         points.push(waypoints);
     }
 
-    // Every trajectory is feasible for the scenario file and has the objectives the files give.
-    let mut table: toml::Table = toml::from_str(SMALL_SCENARIO).unwrap();
-    table.remove("plan");
-    let scenario = Scenario::from_toml_str(&toml::to_string(&table).unwrap()).unwrap();
+    // Every trajectory is feasible for the scenario file (read by the library, [plan] table
+    // and all) and has the objectives the files give.
+    let scenario = Scenario::from_path(&run.scenario).unwrap();
+    assert_eq!(scenario.plan.choices.as_ref().map(Vec::len), Some(2));
     let problem = TrajectoryProblem::new(scenario).unwrap();
     for (index, (waypoints, values)) in points.iter().zip(&objectives).enumerate() {
         let x: Vec<f64> = waypoints[1..7].iter().flatten().copied().collect();
@@ -259,6 +260,25 @@ fn bad_input_is_one_clear_line_and_leaves_nothing() {
     std::fs::write(&malformed, "nodes = [1,\n").unwrap();
     assert_clean_failure(&plan(&malformed, &out, 1), "malformed.toml");
 
+    let bad_origin = root.path().join("origin.toml");
+    std::fs::write(
+        &bad_origin,
+        "[plan]\ngeographic_origin = { latitude = 95.0, longitude = 8.0, altitude = 0.0 }\n",
+    )
+    .unwrap();
+    assert_clean_failure(
+        &plan(&bad_origin, &out, 1),
+        "plan.geographic_origin.latitude",
+    );
+
+    let bad_rule = root.path().join("rule.toml");
+    std::fs::write(
+        &bad_rule,
+        "[[plan.choices]]\nrule = \"bounded\"\nlabel = \"x\"\nminimise = \"E_f9\"\nbounds = []\n",
+    )
+    .unwrap();
+    assert_clean_failure(&plan(&bad_rule, &out, 1), "E_f9");
+
     let unknown = root.path().join("unknown.toml");
     std::fs::write(&unknown, "no_such_field = 1\n").unwrap();
     assert_clean_failure(&plan(&unknown, &out, 1), "unknown.toml");
@@ -268,7 +288,7 @@ fn bad_input_is_one_clear_line_and_leaves_nothing() {
         .arg(&out)
         .output()
         .unwrap();
-    assert_clean_failure(&output, "--population");
+    assert_clean_failure(&output, "population");
 
     let output = skyfront()
         .args(["plan", "--weights", "1,2,3", "--out"])
@@ -293,5 +313,14 @@ fn bad_input_is_one_clear_line_and_leaves_nothing() {
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
     left.sort();
-    assert_eq!(left, ["a-file", "malformed.toml", "unknown.toml"]);
+    assert_eq!(
+        left,
+        [
+            "a-file",
+            "malformed.toml",
+            "origin.toml",
+            "rule.toml",
+            "unknown.toml"
+        ]
+    );
 }

@@ -1114,3 +1114,117 @@ fn invalid_text(field: &str, reason: &str) -> TrajectoryError {
         reason: reason.to_owned(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::objective::Objective;
+
+    const WITH_PLAN: &str = "nodes = 7\n[plan]\n\
+        geographic_origin = { latitude = 47.0, longitude = 8.0, altitude = 400.0 }\n\
+        [[plan.choices]]\nrule = \"knee\"\nlabel = \"k\"\n\
+        [[plan.choices]]\nrule = \"bounded\"\nlabel = \"b\"\nminimise = \"e_f3\"\n\
+        bounds = [{ objective = \"E_f1\", maximum = 900.0 }]\n";
+
+    #[test]
+    fn the_plan_table_is_a_typed_part_of_the_scenario() {
+        let scenario = Scenario::from_toml_str(WITH_PLAN).unwrap();
+        assert_eq!(scenario.nodes, 7);
+        let origin = scenario.plan.geographic_origin.unwrap();
+        assert_eq!((origin.latitude, origin.altitude), (47.0, 400.0));
+        let choices = scenario.plan.choices.as_ref().unwrap();
+        assert_eq!(choices[0].label(), "k");
+        // The old lowercase key is still read.
+        assert!(matches!(
+            &choices[1],
+            ChoiceRule::Bounded {
+                minimise: Objective::ExpectedThreat,
+                ..
+            }
+        ));
+        assert!(scenario.validate().is_ok());
+        // Written back (TOML and JSON) and read again, it is the same scenario.
+        let toml = scenario.to_toml_string().unwrap();
+        assert_eq!(Scenario::from_toml_str(&toml).unwrap(), scenario);
+        let json = scenario.to_json_string().unwrap();
+        assert_eq!(Scenario::from_json_str(&json).unwrap(), scenario);
+    }
+
+    #[test]
+    fn an_empty_plan_table_is_left_out_of_written_files() {
+        assert!(!Scenario::paper().to_toml_string().unwrap().contains("plan"));
+        assert!(Scenario::paper().plan.is_empty());
+    }
+
+    #[test]
+    fn unknown_plan_keys_are_parse_errors() {
+        let error = Scenario::from_toml_str("[plan]\nunknown = 1\n").unwrap_err();
+        assert!(error.to_string().contains("unknown"), "{error}");
+    }
+
+    #[test]
+    fn a_bad_origin_names_its_field() {
+        let mut scenario = Scenario::paper();
+        scenario.plan.geographic_origin = Some(GeographicOrigin {
+            latitude: 95.0,
+            longitude: 8.0,
+            altitude: 0.0,
+        });
+        match scenario.validate() {
+            Err(TrajectoryError::InvalidField { field, .. }) => {
+                assert_eq!(field, "plan.geographic_origin.latitude");
+            }
+            other => panic!("expected InvalidField, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn bad_or_duplicate_choices_are_invalid_choices() {
+        let mut scenario = Scenario::paper();
+        let knee = ChoiceRule::Knee { label: "k".into() };
+        scenario.plan.choices = Some(vec![knee.clone(), knee]);
+        assert!(matches!(
+            scenario.validate(),
+            Err(TrajectoryError::InvalidChoice { label, .. }) if label == "k"
+        ));
+        scenario.plan.choices = Some(vec![ChoiceRule::Weighted {
+            label: "w".into(),
+            weights: [0.0; 6],
+        }]);
+        assert!(matches!(
+            scenario.validate(),
+            Err(TrajectoryError::InvalidChoice { label, .. }) if label == "w"
+        ));
+    }
+
+    #[test]
+    fn the_threats_iterator_visits_every_threat_in_coefficient_order() {
+        let threats = Threats::paper();
+        let entries: Vec<ThreatEntry<'_>> = threats.iter().collect();
+        assert_eq!(entries.len(), threats.len());
+        let kinds: Vec<ThreatKind> = entries.iter().map(|t| t.kind).collect();
+        use ThreatKind::{Cube, Cylinder, PointSource};
+        assert_eq!(
+            kinds,
+            [Cylinder, Cylinder, Cube, Cube, PointSource, PointSource]
+        );
+        assert_eq!(
+            entries[2].field(entries[2].size_key()),
+            "threats.clouds[0].side"
+        );
+        assert_eq!(entries[1].centre, Point3::new(69.85, 76.07, 0.0));
+        assert_eq!((entries[5].name, entries[5].k), ("radar II", 1.12));
+    }
+
+    #[test]
+    fn a_bad_threat_names_its_own_field() {
+        let mut scenario = Scenario::paper();
+        scenario.threats.radars[1].k = -1.0;
+        match scenario.validate() {
+            Err(TrajectoryError::InvalidField { field, .. }) => {
+                assert_eq!(field, "threats.radars[1].k");
+            }
+            other => panic!("expected InvalidField, got {other:?}"),
+        }
+    }
+}
