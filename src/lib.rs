@@ -11,9 +11,12 @@
 //! | [`geometry`] | `skyfront-geometry` | terrain height grids, DEM files, clearance, threat shapes and distances |
 //! | [`moo`] | `skyfront-moo` | the constrained multi-objective optimiser: problems, BB-CMOPSO, NSGA-II, test problems, indicators |
 //! | [`trajectory`] | `skyfront-trajectory` | the uncertain trajectory problem (UMOTP, E-sigma model), scenarios, decision making |
+//! | [`mission`] | `skyfront-mission` | the plan pipeline of `skyfront plan`: plan, choose, write CSV/JSON/GeoJSON/QGroundControl files and pictures |
 
 #[doc(inline)]
 pub use skyfront_geometry as geometry;
+#[doc(inline)]
+pub use skyfront_mission as mission;
 #[doc(inline)]
 pub use skyfront_moo as moo;
 #[doc(inline)]

@@ -240,6 +240,34 @@ fn the_same_seed_gives_the_same_files_whatever_the_thread_count() {
     }
 }
 
+/// The command line is a thin shell: `skyfront plan` writes exactly the files the library
+/// call `skyfront_mission::plan` + `output_files` makes for the same settings.
+#[test]
+fn the_command_writes_the_files_of_the_library_call() {
+    let root = tempfile::tempdir().unwrap();
+    let scenario = root.path().join("small.toml");
+    std::fs::write(&scenario, SMALL_SCENARIO).unwrap();
+    let out = root.path().join("out");
+    assert_success(&plan(&scenario, &out, 2));
+    let config = skyfront_mission::PlanConfig {
+        population: 40,
+        iterations: 25,
+        seed: 3,
+        threads: Some(1),
+        ..Default::default()
+    };
+    let result = skyfront_mission::plan(&Scenario::from_path(&scenario).unwrap(), &config, |_| {
+        std::ops::ControlFlow::Continue(())
+    })
+    .unwrap();
+    let files = skyfront_mission::output_files(&result).unwrap();
+    assert_eq!(files.len(), 9);
+    for file in files {
+        let written = std::fs::read(out.join(&file.name)).unwrap();
+        assert!(written == file.bytes, "{} differs", file.name);
+    }
+}
+
 fn assert_clean_failure(output: &Output, expected: &str) {
     assert!(!output.status.success());
     let stderr = String::from_utf8_lossy(&output.stderr);
