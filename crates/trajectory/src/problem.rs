@@ -32,11 +32,11 @@
 
 use std::cell::RefCell;
 
-use nalgebra::Point3;
+use nalgebra::{Point2, Point3};
 use serde::Serialize;
 use skyfront_geometry::{
     ClearanceMethod, Cube, Cylinder, Equipartition, HeightGrid, HeightLookup, PointSource, Threat,
-    ThreatShape,
+    ThreatKind, ThreatShape,
 };
 use skyfront_moo::{Bounds, Problem};
 use skyfront_uncertain::{
@@ -278,20 +278,13 @@ impl TrajectoryProblem {
         };
         let threats = &scenario.threats;
         let mut terms = Vec::with_capacity(threats.len());
-        for (j, t) in threats.thunderstorms.iter().enumerate() {
-            let field = format!("threats.thunderstorms[{j}].radius");
-            terms.push(term(&field, Transformed::new(t.radius.clone(), linear))?);
-        }
-        for (j, t) in threats.clouds.iter().enumerate() {
-            let field = format!("threats.clouds[{j}].side");
-            terms.push(term(&field, Transformed::new(t.side.clone(), linear))?);
-        }
-        for (j, t) in threats.radars.iter().enumerate() {
-            let field = format!("threats.radars[{j}].radius");
-            terms.push(term(
-                &field,
-                Transformed::new(t.radius.clone(), radar_transform),
-            )?);
+        for t in threats.iter() {
+            let transform = match t.kind {
+                ThreatKind::PointSource => radar_transform,
+                ThreatKind::Cylinder | ThreatKind::Cube => linear,
+            };
+            let field = t.field(t.size_key());
+            terms.push(term(&field, Transformed::new(t.size.clone(), transform))?);
         }
         let threat = sum("threats", terms)?;
 
@@ -825,39 +818,13 @@ fn chance_bounds(scenario: &Scenario) -> Result<Vec<ChanceBound>> {
         }
         Ok(())
     };
-    let mut index = 0;
-    for (j, t) in threats.thunderstorms.iter().enumerate() {
-        let shape = Cylinder::new(t.centre)?.into();
-        add(
-            index,
-            format!("threats.thunderstorms[{j}].radius"),
-            shape,
-            &t.radius,
-            t.belief,
-        )?;
-        index += 1;
-    }
-    for (j, t) in threats.clouds.iter().enumerate() {
-        let shape = Cube::new(t.centre)?.into();
-        add(
-            index,
-            format!("threats.clouds[{j}].side"),
-            shape,
-            &t.side,
-            t.belief,
-        )?;
-        index += 1;
-    }
-    for (j, t) in threats.radars.iter().enumerate() {
-        let shape = PointSource::new(t.centre)?.into();
-        add(
-            index,
-            format!("threats.radars[{j}].radius"),
-            shape,
-            &t.radius,
-            t.belief,
-        )?;
-        index += 1;
+    for (index, t) in threats.iter().enumerate() {
+        let shape: Threat = match t.kind {
+            ThreatKind::Cylinder => Cylinder::new(Point2::new(t.centre.x, t.centre.y))?.into(),
+            ThreatKind::Cube => Cube::new(t.centre)?.into(),
+            ThreatKind::PointSource => PointSource::new(t.centre)?.into(),
+        };
+        add(index, t.field(t.size_key()), shape, t.size, t.belief)?;
     }
     Ok(bounds)
 }

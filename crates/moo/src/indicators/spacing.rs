@@ -92,7 +92,7 @@ pub fn spread<P: AsRef<[f64]>, Q: AsRef<[f64]>>(front: &[P], reference: &[Q]) ->
     if front.len() < 2 {
         return Err(too_few("front", front.len()));
     }
-    let lexicographic = |a: &&[f64], b: &&[f64]| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1]));
+    let lexicographic = |a: &&[f64], b: &&[f64]| crate::sorting::lexicographic(a, b);
     let mut sorted: Vec<&[f64]> = front.iter().map(AsRef::as_ref).collect();
     sorted.sort_by(lexicographic);
     let first_extreme = reference
