@@ -92,6 +92,7 @@
 //! run time.
 
 pub mod algorithm;
+pub mod algorithm_kind;
 pub mod archive;
 pub mod bbcmopso;
 pub mod checkpoint;
@@ -114,6 +115,7 @@ pub mod sorting;
 pub mod stats;
 
 pub use algorithm::{AskTell, Batch, Budget, Optimizer, StepOutcome};
+pub use algorithm_kind::AlgorithmKind;
 pub use archive::NonDominatedArchive;
 pub use checkpoint::ProblemShape;
 #[cfg(feature = "serde")]

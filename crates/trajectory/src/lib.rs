@@ -73,4 +73,4 @@ pub use objective::{
     CriteriaMoments, Criterion, Objective, ObjectiveModel, ObjectiveSet, Statistic,
 };
 pub use problem::{Evaluation, TrajectoryProblem};
-pub use scenario::Scenario;
+pub use scenario::{GeographicOrigin, PlanTable, Scenario};

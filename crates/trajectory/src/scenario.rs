@@ -15,10 +15,11 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Point2, Point3};
 use serde::{Deserialize, Serialize};
 use skyfront_geometry::{
-    CellSampling, Crs, GridSpec, HeightLookup, LengthUnit, NoDataPolicy, PeakTerrain,
+    CellSampling, Crs, GridSpec, HeightLookup, LengthUnit, NoDataPolicy, PeakTerrain, ThreatKind,
 };
 use skyfront_uncertain::{Distribution, Exponential, Linear, Normal, UncertaintyDistribution};
 
+use crate::decision::ChoiceRule;
 use crate::error::{Result, TrajectoryError};
 use crate::georef::{SpaceExtent, space_extent_of};
 use crate::objective::ObjectiveSet;
@@ -80,6 +81,10 @@ pub struct Scenario {
     pub objectives: ObjectiveSet,
     /// Chance constraints on the threats, beyond the paper (off by default).
     pub chance_constraints: ChanceConstraints,
+    /// What `skyfront plan` (and `skyfront-mission`) does with the solved scenario: the
+    /// geographic anchor of the map and the decision rules. Absent from a file: empty.
+    #[serde(skip_serializing_if = "PlanTable::is_empty")]
+    pub plan: PlanTable,
     /// The directory that relative terrain paths start from (the scenario file's directory
     /// when read with [`Scenario::from_path`]; the working directory otherwise).
     #[serde(skip)]
@@ -90,6 +95,73 @@ impl Default for Scenario {
     /// The paper's scenario, [`Scenario::paper`].
     fn default() -> Self {
         Self::paper()
+    }
+}
+
+/// The `[plan]` table of a scenario file: how its solutions are placed on the Earth and chosen
+/// (docs/plan.md).
+///
+/// ```toml
+/// [plan]
+/// geographic_origin = { latitude = 47.37, longitude = 8.54, altitude = 400.0 }
+///
+/// [[plan.choices]]
+/// rule = "knee"
+/// label = "knee"
+/// ```
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlanTable {
+    /// WGS84 position of the planar origin; enables WGS84 GeoJSON and QGroundControl missions.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub geographic_origin: Option<GeographicOrigin>,
+    /// Decision rules replacing the paper's six ([`crate::decision::paper_choices`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub choices: Option<Vec<ChoiceRule>>,
+}
+
+impl PlanTable {
+    /// Whether the table sets nothing (then it is left out of written files).
+    pub fn is_empty(&self) -> bool {
+        self.geographic_origin.is_none() && self.choices.is_none()
+    }
+}
+
+/// A geographic anchor of the planar coordinates: the WGS84 position of the planar point
+/// `(0, 0)` and the altitude above mean sea level of the planar height 0.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeographicOrigin {
+    /// WGS84 latitude of the planar point (0, 0), degrees, strictly inside (-89, 89).
+    pub latitude: f64,
+    /// WGS84 longitude of the planar point (0, 0), degrees, in [-180, 180].
+    pub longitude: f64,
+    /// Altitude above mean sea level of the planar height 0, metres.
+    pub altitude: f64,
+}
+
+impl GeographicOrigin {
+    /// Checks that the origin can anchor a map: finite, latitude strictly inside (-89, 89)
+    /// degrees (the east-west scale blows up at the poles), longitude in [-180, 180].
+    ///
+    /// # Errors
+    /// [`TrajectoryError::InvalidField`] naming `plan.geographic_origin.<field>`.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.latitude.is_finite() && self.latitude.abs() < 89.0) {
+            return Err(invalid(
+                "plan.geographic_origin.latitude",
+                self.latitude,
+                "must lie strictly between -89 and 89 degrees",
+            ));
+        }
+        if !(self.longitude.is_finite() && self.longitude.abs() <= 180.0) {
+            return Err(invalid(
+                "plan.geographic_origin.longitude",
+                self.longitude,
+                "must lie in [-180, 180] degrees",
+            ));
+        }
+        finite_field("plan.geographic_origin.altitude", self.altitude)
     }
 }
 
@@ -420,6 +492,103 @@ impl Threats {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
+
+    /// Every threat, whatever its kind, in the order thunderstorms, clouds, radars (the order
+    /// of the threat coefficients `A_j`).
+    ///
+    /// ```
+    /// use skyfront_trajectory::scenario::Threats;
+    /// let names: Vec<String> = Threats::paper().iter().map(|t| t.field("k")).collect();
+    /// assert_eq!(names[0], "threats.thunderstorms[0].k");
+    /// assert_eq!(names[5], "threats.radars[1].k");
+    /// ```
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = ThreatEntry<'_>> + '_ {
+        let storms = self
+            .thunderstorms
+            .iter()
+            .enumerate()
+            .map(|(index, t)| ThreatEntry {
+                kind: ThreatKind::Cylinder,
+                index,
+                name: &t.name,
+                centre: Point3::new(t.centre.x, t.centre.y, 0.0),
+                size: &t.radius,
+                k: t.k,
+                belief: t.belief,
+            });
+        let clouds = self
+            .clouds
+            .iter()
+            .enumerate()
+            .map(|(index, t)| ThreatEntry {
+                kind: ThreatKind::Cube,
+                index,
+                name: &t.name,
+                centre: t.centre,
+                size: &t.side,
+                k: t.k,
+                belief: t.belief,
+            });
+        let radars = self
+            .radars
+            .iter()
+            .enumerate()
+            .map(|(index, t)| ThreatEntry {
+                kind: ThreatKind::PointSource,
+                index,
+                name: &t.name,
+                centre: t.centre,
+                size: &t.radius,
+                k: t.k,
+                belief: t.belief,
+            });
+        let all: Vec<ThreatEntry<'_>> = storms.chain(clouds).chain(radars).collect();
+        all.into_iter()
+    }
+}
+
+/// One threat of a scenario seen through [`Threats::iter`], whatever its kind.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThreatEntry<'a> {
+    /// The shape: [`ThreatKind::Cylinder`] for a thunderstorm, [`ThreatKind::Cube`] for a
+    /// cloud, [`ThreatKind::PointSource`] for a radar.
+    pub kind: ThreatKind,
+    /// Its index in its own list (`threats.clouds[index]`).
+    pub index: usize,
+    /// Its name (may be empty).
+    pub name: &'a str,
+    /// Its centre; a thunderstorm's axis at height 0.
+    pub centre: Point3<f64>,
+    /// The uncertain size: a thunderstorm's or radar's radius, a cloud's side.
+    pub size: &'a Distribution,
+    /// The threat parameter `K`.
+    pub k: f64,
+    /// The threat's own chance-constraint belief degree, if any.
+    pub belief: Option<f64>,
+}
+
+impl ThreatEntry<'_> {
+    /// The key of its list in a scenario file: `thunderstorms`, `clouds` or `radars`.
+    pub fn list_key(&self) -> &'static str {
+        match self.kind {
+            ThreatKind::Cylinder => "thunderstorms",
+            ThreatKind::Cube => "clouds",
+            ThreatKind::PointSource => "radars",
+        }
+    }
+
+    /// The key of its uncertain size: `side` for a cloud, `radius` otherwise.
+    pub fn size_key(&self) -> &'static str {
+        match self.kind {
+            ThreatKind::Cube => "side",
+            ThreatKind::Cylinder | ThreatKind::PointSource => "radius",
+        }
+    }
+
+    /// The path of one of its fields in a scenario file, e.g. `threats.radars[1].radius`.
+    pub fn field(&self, key: &str) -> String {
+        format!("threats.{}[{}].{key}", self.list_key(), self.index)
+    }
 }
 
 /// Chance constraints on the threats (beyond the paper; off by default).
@@ -589,6 +758,7 @@ impl Scenario {
             readings: Readings::default(),
             objectives: ObjectiveSet::default(),
             chance_constraints: ChanceConstraints::default(),
+            plan: PlanTable::default(),
             base_dir: None,
         }
     }
@@ -781,7 +951,26 @@ impl Scenario {
         }
         self.validate_distributions()?;
         self.validate_threats()?;
-        self.objectives.validate()
+        self.objectives.validate()?;
+        self.validate_plan()
+    }
+
+    /// The `[plan]` table: a usable geographic origin, valid choices with distinct labels.
+    fn validate_plan(&self) -> Result<()> {
+        if let Some(origin) = &self.plan.geographic_origin {
+            origin.validate()?;
+        }
+        let rules = self.plan.choices.as_deref().unwrap_or_default();
+        for (k, rule) in rules.iter().enumerate() {
+            rule.validate()?;
+            if rules[..k].iter().any(|r| r.label() == rule.label()) {
+                return Err(TrajectoryError::InvalidChoice {
+                    label: rule.label().to_owned(),
+                    reason: "plan.choices has two rules with this label".to_owned(),
+                });
+            }
+        }
+        Ok(())
     }
 
     fn validate_uav(&self) -> Result<()> {
@@ -867,14 +1056,8 @@ impl Scenario {
         for (field, distribution) in fields {
             check_moments(field, distribution)?;
         }
-        for (j, t) in self.threats.thunderstorms.iter().enumerate() {
-            check_moments(&format!("threats.thunderstorms[{j}].radius"), &t.radius)?;
-        }
-        for (j, t) in self.threats.clouds.iter().enumerate() {
-            check_moments(&format!("threats.clouds[{j}].side"), &t.side)?;
-        }
-        for (j, t) in self.threats.radars.iter().enumerate() {
-            check_moments(&format!("threats.radars[{j}].radius"), &t.radius)?;
+        for threat in self.threats.iter() {
+            check_moments(&threat.field(threat.size_key()), threat.size)?;
         }
         if self.readings.radius == RadiusForm::Literal
             && self.readings.radar_term == RadarTerm::RatioFourthPower
@@ -899,29 +1082,10 @@ impl Scenario {
             }
         };
         check_belief("chance_constraints.belief", self.chance_constraints.belief)?;
-        for (j, t) in self.threats.thunderstorms.iter().enumerate() {
-            check_belief(&format!("threats.thunderstorms[{j}].belief"), t.belief)?;
-        }
-        for (j, t) in self.threats.clouds.iter().enumerate() {
-            check_belief(&format!("threats.clouds[{j}].belief"), t.belief)?;
-        }
-        for (j, t) in self.threats.radars.iter().enumerate() {
-            check_belief(&format!("threats.radars[{j}].belief"), t.belief)?;
-        }
-        for (j, t) in self.threats.thunderstorms.iter().enumerate() {
-            check_k(format!("threats.thunderstorms[{j}].k"), t.k)?;
-            check_point(
-                &format!("threats.thunderstorms[{j}].centre"),
-                t.centre.iter(),
-            )?;
-        }
-        for (j, t) in self.threats.clouds.iter().enumerate() {
-            check_k(format!("threats.clouds[{j}].k"), t.k)?;
-            check_point(&format!("threats.clouds[{j}].centre"), t.centre.iter())?;
-        }
-        for (j, t) in self.threats.radars.iter().enumerate() {
-            check_k(format!("threats.radars[{j}].k"), t.k)?;
-            check_point(&format!("threats.radars[{j}].centre"), t.centre.iter())?;
+        for threat in self.threats.iter() {
+            check_belief(&threat.field("belief"), threat.belief)?;
+            check_k(threat.field("k"), threat.k)?;
+            check_point(&threat.field("centre"), threat.centre.iter())?;
         }
         Ok(())
     }
@@ -993,5 +1157,119 @@ fn invalid_text(field: &str, reason: &str) -> TrajectoryError {
     TrajectoryError::InvalidOption {
         field: field.to_owned(),
         reason: reason.to_owned(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::objective::Objective;
+
+    const WITH_PLAN: &str = "nodes = 7\n[plan]\n\
+        geographic_origin = { latitude = 47.0, longitude = 8.0, altitude = 400.0 }\n\
+        [[plan.choices]]\nrule = \"knee\"\nlabel = \"k\"\n\
+        [[plan.choices]]\nrule = \"bounded\"\nlabel = \"b\"\nminimise = \"e_f3\"\n\
+        bounds = [{ objective = \"E_f1\", maximum = 900.0 }]\n";
+
+    #[test]
+    fn the_plan_table_is_a_typed_part_of_the_scenario() {
+        let scenario = Scenario::from_toml_str(WITH_PLAN).unwrap();
+        assert_eq!(scenario.nodes, 7);
+        let origin = scenario.plan.geographic_origin.unwrap();
+        assert_eq!((origin.latitude, origin.altitude), (47.0, 400.0));
+        let choices = scenario.plan.choices.as_ref().unwrap();
+        assert_eq!(choices[0].label(), "k");
+        // The old lowercase key is still read.
+        assert!(matches!(
+            &choices[1],
+            ChoiceRule::Bounded {
+                minimise: Objective::ExpectedThreat,
+                ..
+            }
+        ));
+        assert!(scenario.validate().is_ok());
+        // Written back (TOML and JSON) and read again, it is the same scenario.
+        let toml = scenario.to_toml_string().unwrap();
+        assert_eq!(Scenario::from_toml_str(&toml).unwrap(), scenario);
+        let json = scenario.to_json_string().unwrap();
+        assert_eq!(Scenario::from_json_str(&json).unwrap(), scenario);
+    }
+
+    #[test]
+    fn an_empty_plan_table_is_left_out_of_written_files() {
+        assert!(!Scenario::paper().to_toml_string().unwrap().contains("plan"));
+        assert!(Scenario::paper().plan.is_empty());
+    }
+
+    #[test]
+    fn unknown_plan_keys_are_parse_errors() {
+        let error = Scenario::from_toml_str("[plan]\nunknown = 1\n").unwrap_err();
+        assert!(error.to_string().contains("unknown"), "{error}");
+    }
+
+    #[test]
+    fn a_bad_origin_names_its_field() {
+        let mut scenario = Scenario::paper();
+        scenario.plan.geographic_origin = Some(GeographicOrigin {
+            latitude: 95.0,
+            longitude: 8.0,
+            altitude: 0.0,
+        });
+        match scenario.validate() {
+            Err(TrajectoryError::InvalidField { field, .. }) => {
+                assert_eq!(field, "plan.geographic_origin.latitude");
+            }
+            other => panic!("expected InvalidField, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn bad_or_duplicate_choices_are_invalid_choices() {
+        let mut scenario = Scenario::paper();
+        let knee = ChoiceRule::Knee { label: "k".into() };
+        scenario.plan.choices = Some(vec![knee.clone(), knee]);
+        assert!(matches!(
+            scenario.validate(),
+            Err(TrajectoryError::InvalidChoice { label, .. }) if label == "k"
+        ));
+        scenario.plan.choices = Some(vec![ChoiceRule::Weighted {
+            label: "w".into(),
+            weights: [0.0; 6],
+        }]);
+        assert!(matches!(
+            scenario.validate(),
+            Err(TrajectoryError::InvalidChoice { label, .. }) if label == "w"
+        ));
+    }
+
+    #[test]
+    fn the_threats_iterator_visits_every_threat_in_coefficient_order() {
+        let threats = Threats::paper();
+        let entries: Vec<ThreatEntry<'_>> = threats.iter().collect();
+        assert_eq!(entries.len(), threats.len());
+        let kinds: Vec<ThreatKind> = entries.iter().map(|t| t.kind).collect();
+        use ThreatKind::{Cube, Cylinder, PointSource};
+        assert_eq!(
+            kinds,
+            [Cylinder, Cylinder, Cube, Cube, PointSource, PointSource]
+        );
+        assert_eq!(
+            entries[2].field(entries[2].size_key()),
+            "threats.clouds[0].side"
+        );
+        assert_eq!(entries[1].centre, Point3::new(69.85, 76.07, 0.0));
+        assert_eq!((entries[5].name, entries[5].k), ("radar II", 1.12));
+    }
+
+    #[test]
+    fn a_bad_threat_names_its_own_field() {
+        let mut scenario = Scenario::paper();
+        scenario.threats.radars[1].k = -1.0;
+        match scenario.validate() {
+            Err(TrajectoryError::InvalidField { field, .. }) => {
+                assert_eq!(field, "threats.radars[1].k");
+            }
+            other => panic!("expected InvalidField, got {other:?}"),
+        }
     }
 }
