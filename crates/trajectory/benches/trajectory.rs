@@ -39,6 +39,62 @@ fn problem(nodes: usize, copies: usize) -> TrajectoryProblem {
     TrajectoryProblem::new(scenario).unwrap()
 }
 
+/// The paper scenario with `count` threats spread over the space by a fixed seed, a third of
+/// each kind, radii and sides near the paper's (Table 3): the scenario of issue 15's build
+/// times (500 to 4,000 threats).
+fn many_threats(count: usize) -> Scenario {
+    use rand::Rng;
+    use skyfront_uncertain::{Linear, Normal};
+    let mut scenario = Scenario::paper();
+    let storm = scenario.threats.thunderstorms[0].clone();
+    let cloud = scenario.threats.clouds[0].clone();
+    let radar = scenario.threats.radars[0].clone();
+    scenario.threats.thunderstorms.clear();
+    scenario.threats.clouds.clear();
+    scenario.threats.radars.clear();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(15);
+    for j in 0..count {
+        let (x, y) = (rng.random_range(5.0..95.0), rng.random_range(5.0..95.0));
+        let e = rng.random_range(3.0..8.0);
+        let sigma = rng.random_range(0.8..2.5);
+        match j % 3 {
+            0 => {
+                let mut t = storm.clone();
+                t.name = format!("storm {j}");
+                t.centre = nalgebra::Point2::new(x, y);
+                t.radius = Normal::new(e, sigma).unwrap().into();
+                scenario.threats.thunderstorms.push(t);
+            }
+            1 => {
+                let mut t = cloud.clone();
+                t.name = format!("cloud {j}");
+                t.centre = nalgebra::Point3::new(x, y, rng.random_range(4.0..7.0));
+                t.side = Linear::new(e, e + 2.0 * sigma).unwrap().into();
+                scenario.threats.clouds.push(t);
+            }
+            _ => {
+                let mut t = radar.clone();
+                t.name = format!("radar {j}");
+                t.centre = nalgebra::Point3::new(x, y, rng.random_range(5.0..9.0));
+                t.radius = Normal::new(e, sigma).unwrap().into();
+                scenario.threats.radars.push(t);
+            }
+        }
+    }
+    scenario
+}
+
+/// The problem build (validation, terrain, Gram matrices) with 1,000 threats.
+fn build(c: &mut Criterion) {
+    let mut group = c.benchmark_group("build");
+    group.sample_size(10);
+    let scenario = many_threats(1000);
+    group.bench_function("threats1000", |b| {
+        b.iter(|| black_box(TrajectoryProblem::new(scenario.clone()).unwrap()))
+    });
+    group.finish();
+}
+
 fn positions(problem: &TrajectoryProblem) -> Vec<Vec<f64>> {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
     initial_population(problem, 32, &InitialiserParams::default(), &mut rng)
@@ -124,5 +180,5 @@ fn paper_solve(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, evaluate, report, paper_solve);
+criterion_group!(benches, evaluate, report, build, paper_solve);
 criterion_main!(benches);

@@ -71,15 +71,58 @@ where
     cuts.sort_by(f64::total_cmp);
     cuts.dedup_by(|next, previous| *next - *previous < BREAKPOINT_RESOLUTION);
     if cuts.is_empty() {
-        return integrate_piece(&mut f, Piece::Whole);
+        return integrate_piece(&mut f, Piece::Whole).map(|piece| piece.estimate);
     }
     let mut total = 0.0;
+    let mut scale = 0.0;
+    let mut unsettled: Option<(f64, f64, Error)> = None;
     let mut lower = 0.0;
     for upper in cuts.iter().copied().chain(core::iter::once(1.0)) {
-        total += integrate_piece(&mut f, Piece::Between { lower, upper })?;
+        match integrate_piece(&mut f, Piece::Between { lower, upper }) {
+            Ok(piece) => {
+                total += piece.estimate;
+                scale += piece.scale;
+            }
+            // A piece whose refinement does not settle relative to its own size may still be
+            // negligible for the whole integral (the clamped side of `max(x, 0)^p`, zero up to
+            // rounding next to its breakpoint): judged below, once every piece is known.
+            Err(Error::QuadratureNotConverged {
+                estimate,
+                change,
+                tail,
+                evaluations,
+            }) => {
+                total += estimate;
+                scale += estimate.abs();
+                let error = Error::QuadratureNotConverged {
+                    estimate,
+                    change,
+                    tail,
+                    evaluations,
+                };
+                let (changes, tails, _) = unsettled.get_or_insert((0.0, 0.0, error));
+                *changes += change;
+                *tails = tails.max(tail);
+            }
+            Err(error) => return Err(error),
+        }
         lower = upper;
     }
-    Ok(total)
+    match unsettled {
+        Some((change, tail, _))
+            if change <= RELATIVE_TOLERANCE * scale && tail <= TAIL_TOLERANCE * scale =>
+        {
+            Ok(total)
+        }
+        Some((_, _, error)) => Err(error),
+        None => Ok(total),
+    }
+}
+
+/// A settled piece: its estimate and the integral of `|f|` over it.
+struct PieceValue {
+    estimate: f64,
+    scale: f64,
 }
 
 #[derive(Clone, Copy)]
@@ -116,7 +159,7 @@ impl Piece {
     }
 }
 
-fn integrate_piece<F>(f: &mut F, piece: Piece) -> Result<f64>
+fn integrate_piece<F>(f: &mut F, piece: Piece) -> Result<PieceValue>
 where
     F: FnMut(BeliefLevel) -> f64,
 {
@@ -173,7 +216,7 @@ where
             if tail > TAIL_TOLERANCE * scale {
                 break;
             }
-            return Ok(estimate);
+            return Ok(PieceValue { estimate, scale });
         }
     }
     Err(Error::QuadratureNotConverged {
@@ -278,6 +321,33 @@ mod tests {
     fn polynomial_on_pieces() {
         let value = integrate(|l| l.alpha().powi(3), &[0.2, 0.7, 0.7, 2.0, -1.0]).unwrap();
         assert!((value - 0.25).abs() < 1e-15, "{value}");
+    }
+
+    #[test]
+    fn a_negligible_unsettled_piece_does_not_fail_the_integral() {
+        // E[max(x, 0)^4] for Liu's normal x = e + k t (t the log-odds, k = sigma sqrt(3) / pi)
+        // with the clamp at u = -e / k: E[x^4] minus k^4 integral_(t < u) (u - t)^4 d alpha,
+        // i.e. e^4 + 6 e^2 sigma^2 + 4.2 sigma^4 - 24 k^4 sum_(i >= 1) (-1)^(i+1) z^i / i^4,
+        // z = exp(u) (a Fermi-Dirac integral). Its clamped piece is zero up to rounding next
+        // to the breakpoint, which once failed the whole integral.
+        let (e, sigma) = (7.971_438_954_614_976, 2.362_181_338_276_091);
+        let k = sigma * 3f64.sqrt() / core::f64::consts::PI;
+        let z = (-e / k).exp();
+        let polylog: f64 = (1..40)
+            .map(|i| (-1f64).powi(i + 1) * z.powi(i) / f64::from(i).powi(4))
+            .sum();
+        let exact = e.powi(4) + 6.0 * e * e * sigma * sigma + 4.2 * sigma.powi(4)
+            - 24.0 * k.powi(4) * polylog;
+        let cut = 1.0 / (1.0 + (e / k).exp());
+        let value = integrate(
+            |l| {
+                let x = e + k * l.log_odds();
+                if x <= 0.0 { 0.0 } else { x.powi(4) }
+            },
+            &[cut],
+        )
+        .unwrap();
+        assert!((value / exact - 1.0).abs() < 1e-12, "{value} vs {exact}");
     }
 
     #[test]
