@@ -64,6 +64,18 @@ impl BeliefLevel {
         }
     }
 
+    /// The level of log-odds `log_odds` from `logistic(log_odds)` and `logistic(-log_odds)`
+    /// already at hand (the quadrature's cached nodes): the same numbers as
+    /// [`BeliefLevel::from_log_odds`] without recomputing them.
+    #[inline]
+    pub(crate) fn from_logistic_parts(alpha: f64, complement: f64, log_odds: f64) -> Self {
+        Self {
+            alpha,
+            complement,
+            log_odds,
+        }
+    }
+
     /// A level from `alpha` and `1 - alpha` computed separately (both must be > 0 and sum
     /// to 1 up to rounding); used by the quadrature on sub-intervals.
     #[inline]

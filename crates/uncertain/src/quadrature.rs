@@ -29,6 +29,8 @@
 //!   split there and each piece gets its own tanh-sinh rule, which keeps the exponential
 //!   convergence.
 
+use std::sync::OnceLock;
+
 use crate::distribution::UncertaintyDistribution;
 use crate::error::{Error, Result};
 use crate::level::{BeliefLevel, logistic};
@@ -131,17 +133,71 @@ enum Piece {
     Between { lower: f64, upper: f64 },
 }
 
-impl Piece {
-    /// The level and the weight `d alpha / d u` at the node `u`.
-    #[inline]
-    fn node(self, u: f64) -> (BeliefLevel, f64) {
+/// The substitution at one node `u`: the log-odds `t = pi sinh u`, `d t / d u = pi cosh u`
+/// and `logistic(t)`, `logistic(-t)`. These do not depend on the integrand or the piece, so
+/// they are computed once per process ([`level_nodes`]): the integrals of a problem build
+/// then cost no `sinh`, `cosh` or `exp` at all, with bit-identical results.
+#[derive(Clone, Copy)]
+struct RawNode {
+    log_odds: f64,
+    jacobian: f64,
+    s: f64,
+    s_complement: f64,
+}
+
+impl RawNode {
+    fn at(u: f64) -> Self {
         let t = core::f64::consts::PI * u.sinh();
-        let jacobian = core::f64::consts::PI * u.cosh();
-        let s = logistic(t);
-        let s_complement = logistic(-t);
+        Self {
+            log_odds: t,
+            jacobian: core::f64::consts::PI * u.cosh(),
+            s: logistic(t),
+            s_complement: logistic(-t),
+        }
+    }
+}
+
+/// The nodes new at refinement `level`, in the order the rule adds them: level 0 at
+/// `u = -floor(max_u)..=floor(max_u)`, level `l >= 1` at the odd multiples `u, -u` of `2^-l`.
+fn level_nodes(level: usize) -> &'static [RawNode] {
+    static LEVELS: [OnceLock<Vec<RawNode>>; MAX_LEVEL + 1] =
+        [const { OnceLock::new() }; MAX_LEVEL + 1];
+    LEVELS[level.min(MAX_LEVEL)].get_or_init(|| {
+        let max_u = (MAX_LOG_ODDS / core::f64::consts::PI).asinh();
+        let mut nodes = Vec::new();
+        if level == 0 {
+            let outer = max_u.floor();
+            let mut k = -outer;
+            while k <= outer {
+                nodes.push(RawNode::at(k));
+                k += 1.0;
+            }
+        } else {
+            let step = 0.5f64.powi(level as i32);
+            let mut u = step;
+            while u <= max_u {
+                nodes.push(RawNode::at(u));
+                nodes.push(RawNode::at(-u));
+                u += 2.0 * step;
+            }
+        }
+        nodes
+    })
+}
+
+impl Piece {
+    /// The level and the weight `d alpha / d u` at a node.
+    #[inline]
+    fn node(self, node: &RawNode) -> (BeliefLevel, f64) {
+        let RawNode {
+            log_odds: t,
+            jacobian,
+            s,
+            s_complement,
+        } = *node;
         match self {
             Piece::Whole => (
-                BeliefLevel::from_log_odds_unchecked(t),
+                BeliefLevel::from_logistic_parts(s, s_complement, t),
                 jacobian * s * s_complement,
             ),
             Piece::Between { lower, upper } => {
@@ -163,10 +219,9 @@ fn integrate_piece<F>(f: &mut F, piece: Piece) -> Result<PieceValue>
 where
     F: FnMut(BeliefLevel) -> f64,
 {
-    let max_u = (MAX_LOG_ODDS / core::f64::consts::PI).asinh();
     let mut evaluations = 0usize;
-    let mut eval = |u: f64, evaluations: &mut usize| -> Result<(f64, f64)> {
-        let (level, weight) = piece.node(u);
+    let mut eval = |node: &RawNode, evaluations: &mut usize| -> Result<(f64, f64)> {
+        let (level, weight) = piece.node(node);
         let value = f(level);
         *evaluations += 1;
         if !value.is_finite() {
@@ -179,34 +234,30 @@ where
         Ok((weighted, weighted.abs()))
     };
 
-    // Level 0: step 1, nodes 0, +-1, ..., +-floor(max_u).
-    let outer = max_u.floor();
+    // Level 0: step 1, nodes 0, +-1, ..., +-floor(max_u); the outermost two give the tail.
     let mut sum = 0.0;
     let mut abs_sum = 0.0;
     let mut tail = 0.0f64;
-    let mut k = -outer;
-    while k <= outer {
-        let (w, a) = eval(k, &mut evaluations)?;
+    let first = level_nodes(0);
+    for (index, node) in first.iter().enumerate() {
+        let (w, a) = eval(node, &mut evaluations)?;
         sum += w;
         abs_sum += a;
-        if k.abs() == outer {
+        if index == 0 || index + 1 == first.len() {
             tail = tail.max(a);
         }
-        k += 1.0;
     }
     let mut step = 1.0;
     let mut estimate = sum;
     let mut change = f64::INFINITY;
     for level in 1..=MAX_LEVEL {
         step *= 0.5;
-        // New nodes: odd multiples of the new step.
-        let mut u = step;
-        while u <= max_u {
-            let (w_plus, a_plus) = eval(u, &mut evaluations)?;
-            let (w_minus, a_minus) = eval(-u, &mut evaluations)?;
+        // New nodes: odd multiples of the new step, in pairs u, -u.
+        for pair in level_nodes(level).chunks_exact(2) {
+            let (w_plus, a_plus) = eval(&pair[0], &mut evaluations)?;
+            let (w_minus, a_minus) = eval(&pair[1], &mut evaluations)?;
             sum += w_plus + w_minus;
             abs_sum += a_plus + a_minus;
-            u += 2.0 * step;
         }
         let next = sum * step;
         change = (next - estimate).abs();
