@@ -167,23 +167,27 @@ impl PeakTerrain {
     }
 
     /// Cell values for a validated terrain and spec.
+    ///
+    /// Every sample point lies on a lattice of columns `x_a` and rows `y_b`, and every factor
+    /// of [`PeakTerrain::height_at`] but the peaks' `exp` depends on one coordinate only: the
+    /// base's `sin` and `cos` and each peak's `u^2`, `v^2` are computed once per column or
+    /// row ([`SeparableSurface`]), leaving one `exp` per peak and point. The numbers are the
+    /// same operations on the same operands as `height_at`, so the grid is bit-identical
+    /// (tested).
     fn cell_values(&self, spec: &GridSpec, sampling: CellSampling) -> Vec<f64> {
         let (columns, rows) = (spec.columns, spec.rows);
-        let half_x = 0.5 * spec.cell_size_x;
-        let half_y = 0.5 * spec.cell_size_y;
-        let lattice_point = |a: usize, b: usize| {
-            Point2::new(
-                spec.origin.x + a as f64 * half_x,
-                spec.origin.y + b as f64 * half_y,
-            )
-        };
         match sampling {
             CellSampling::Centre => {
+                let surface = SeparableSurface::new(
+                    self,
+                    (0..columns).map(|c| spec.cell_centre(c, 0).x),
+                    (0..rows).map(|r| spec.cell_centre(0, r).y),
+                );
                 let mut heights = Vec::with_capacity(columns * rows);
+                let mut line = Vec::with_capacity(columns);
                 for row in 0..rows {
-                    for column in 0..columns {
-                        heights.push(self.height_at(spec.cell_centre(column, row)));
-                    }
+                    surface.row_into(row, &mut line);
+                    heights.extend_from_slice(&line);
                 }
                 heights
             }
@@ -191,16 +195,23 @@ impl PeakTerrain {
                 // The half-cell lattice, shared between neighbouring cells, computed row by row
                 // (three lattice rows per cell row, reusing the top one).
                 let width = 2 * columns + 1;
-                let lattice_row = |b: usize| {
-                    (0..width)
-                        .map(|a| self.height_at(lattice_point(a, b)))
-                        .collect::<Vec<_>>()
-                };
+                let half_x = 0.5 * spec.cell_size_x;
+                let half_y = 0.5 * spec.cell_size_y;
+                let surface = SeparableSurface::new(
+                    self,
+                    (0..width).map(|a| spec.origin.x + a as f64 * half_x),
+                    (0..2 * rows + 1).map(|b| spec.origin.y + b as f64 * half_y),
+                );
                 let mut heights = vec![f64::NEG_INFINITY; columns * rows];
-                let mut bottom = lattice_row(0);
+                let (mut bottom, mut middle, mut top) = (
+                    Vec::with_capacity(width),
+                    Vec::with_capacity(width),
+                    Vec::with_capacity(width),
+                );
+                surface.row_into(0, &mut bottom);
                 for row in 0..rows {
-                    let middle = lattice_row(2 * row + 1);
-                    let top = lattice_row(2 * row + 2);
+                    surface.row_into(2 * row + 1, &mut middle);
+                    surface.row_into(2 * row + 2, &mut top);
                     for column in 0..columns {
                         let a = 2 * column;
                         let mut high = f64::NEG_INFINITY;
@@ -209,7 +220,7 @@ impl PeakTerrain {
                         }
                         heights[row * columns + column] = high;
                     }
-                    bottom = top;
+                    core::mem::swap(&mut bottom, &mut top);
                 }
                 // A summit inside a cell is its local maximum (up to the base and other peaks).
                 for peak in self.peaks.iter().filter(|p| p.height > 0.0) {
@@ -223,6 +234,71 @@ impl PeakTerrain {
                 heights
             }
         }
+    }
+}
+
+/// [`PeakTerrain::height_at`] on a lattice `x_a` x `y_b`, with the factors that depend on one
+/// coordinate precomputed: the base's `sin(2 pi x / wavelength)` per column and
+/// `cos(2 pi y / wavelength)` per row, each peak's `u^2` per column and `v^2` per row.
+struct SeparableSurface<'a> {
+    terrain: &'a PeakTerrain,
+    sin_x: Vec<f64>,
+    cos_y: Vec<f64>,
+    /// `u^2` of peak `p` at column `a`: `[p * columns + a]`.
+    u_squared: Vec<f64>,
+    /// `v^2` of peak `p` at row `b`: `[p * rows + b]`.
+    v_squared: Vec<f64>,
+}
+
+impl<'a> SeparableSurface<'a> {
+    fn new(
+        terrain: &'a PeakTerrain,
+        xs: impl ExactSizeIterator<Item = f64> + Clone,
+        ys: impl ExactSizeIterator<Item = f64> + Clone,
+    ) -> Self {
+        let wavelength = terrain.base_wavelength;
+        let sin_x = xs.clone().map(|x| (TAU * x / wavelength).sin()).collect();
+        let cos_y = ys.clone().map(|y| (TAU * y / wavelength).cos()).collect();
+        let mut u_squared = Vec::with_capacity(terrain.peaks.len() * xs.len());
+        let mut v_squared = Vec::with_capacity(terrain.peaks.len() * ys.len());
+        for peak in &terrain.peaks {
+            u_squared.extend(xs.clone().map(|x| {
+                let u = (x - peak.centre.x) / peak.spread_x;
+                u * u
+            }));
+            v_squared.extend(ys.clone().map(|y| {
+                let v = (y - peak.centre.y) / peak.spread_y;
+                v * v
+            }));
+        }
+        Self {
+            terrain,
+            sin_x,
+            cos_y,
+            u_squared,
+            v_squared,
+        }
+    }
+
+    /// The heights of row `b` at every column, into `line` (cleared first).
+    fn row_into(&self, b: usize, line: &mut Vec<f64>) {
+        let terrain = self.terrain;
+        let (columns, rows) = (self.sin_x.len(), self.cos_y.len());
+        let cos_y = self.cos_y[b];
+        line.clear();
+        line.extend(self.sin_x.iter().enumerate().map(|(a, &sin_x)| {
+            let base = terrain.base_level
+                + 0.5 * terrain.base_amplitude * (1.0 + sin_x * cos_y);
+            base + terrain
+                .peaks
+                .iter()
+                .enumerate()
+                .map(|(p, peak)| {
+                    let (uu, vv) = (self.u_squared[p * columns + a], self.v_squared[p * rows + b]);
+                    peak.height * (-0.5 * (uu + vv)).exp()
+                })
+                .sum::<f64>()
+        }));
     }
 }
 
@@ -402,5 +478,64 @@ fn non_negative(name: &'static str, value: f64) -> Result<()> {
             value,
             expected: "finite and non-negative",
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    /// The rasterised cells against `height_at` point by point, to the last bit.
+    #[test]
+    fn separable_rasterisation_is_bit_identical_to_height_at() {
+        let mut terrain = PeakTerrain::paper();
+        terrain.base_level = -0.3;
+        terrain.peaks.push(GaussianPeak {
+            centre: Point2::new(13.3, 71.9),
+            height: -0.7,
+            spread_x: 2.5,
+            spread_y: 11.0,
+        });
+        let spec = GridSpec {
+            columns: 37,
+            rows: 23,
+            origin: Point2::new(-3.1, 4.7),
+            cell_size_x: 2.9,
+            cell_size_y: 4.3,
+            ..GridSpec::default()
+        };
+        let centre = terrain.cell_values(&spec, CellSampling::Centre);
+        let maximum = terrain.cell_values(&spec, CellSampling::Maximum);
+        let (hx, hy) = (0.5 * spec.cell_size_x, 0.5 * spec.cell_size_y);
+        for row in 0..spec.rows {
+            for column in 0..spec.columns {
+                let index = row * spec.columns + column;
+                let expected = terrain.height_at(spec.cell_centre(column, row));
+                assert_eq!(centre[index].to_bits(), expected.to_bits(), "{column} {row}");
+                let mut high = f64::NEG_INFINITY;
+                for b in 2 * row..=2 * row + 2 {
+                    for a in 2 * column..=2 * column + 2 {
+                        let point = Point2::new(
+                            spec.origin.x + a as f64 * hx,
+                            spec.origin.y + b as f64 * hy,
+                        );
+                        high = high.max(terrain.height_at(point));
+                    }
+                }
+                let summit = terrain
+                    .peaks
+                    .iter()
+                    .filter(|p| p.height > 0.0)
+                    .filter(|p| {
+                        let u = (p.centre.x - spec.origin.x) / spec.cell_size_x;
+                        let v = (p.centre.y - spec.origin.y) / spec.cell_size_y;
+                        u >= 0.0 && v >= 0.0 && u as usize == column && v as usize == row
+                    })
+                    .map(|p| terrain.height_at(p.centre))
+                    .fold(high, f64::max);
+                assert_eq!(maximum[index].to_bits(), summit.to_bits(), "{column} {row}");
+            }
+        }
     }
 }
