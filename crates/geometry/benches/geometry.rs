@@ -1,5 +1,6 @@
 //! Criterion benches: height lookups, exact clearance of a 15-node trajectory on a
-//! 1000 x 1000 grid, and distances from 80 sample points to the paper's 6 threats.
+//! 1000 x 1000 grid, distances from 80 sample points to the paper's 6 threats, and the
+//! paper's default terrain (500 x 500 cells, each the maximum of 9 samples of 6 peaks).
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use std::hint::black_box;
@@ -139,5 +140,17 @@ fn threat_distances(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, lookups, clearance, threat_distances);
+/// What `HeightGrid::paper_default` does once per process.
+fn paper_terrain(c: &mut Criterion) {
+    let mut group = c.benchmark_group("terrain");
+    group.sample_size(10);
+    let terrain = skyfront_geometry::PeakTerrain::paper();
+    let spec = GridSpec::default();
+    group.bench_function("paper_default_500x500_maximum", |b| {
+        b.iter(|| black_box(terrain.rasterize(&spec, CellSampling::Maximum).unwrap()))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, lookups, clearance, threat_distances, paper_terrain);
 criterion_main!(benches);
