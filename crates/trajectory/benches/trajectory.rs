@@ -12,77 +12,11 @@ use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use skyfront_moo::bbcmopso::{BbCmopso, BbCmopsoParams};
 use skyfront_moo::{Evaluation, Problem, Termination, run};
+use skyfront_trajectory::TrajectoryProblem;
 use skyfront_trajectory::init::{InitialiserParams, initial_population};
-use skyfront_trajectory::{Scenario, TrajectoryProblem};
 
-/// The paper scenario with `nodes` nodes and the threat list repeated `copies` times (shifted
-/// so that the copies are distinct threats).
-fn problem(nodes: usize, copies: usize) -> TrajectoryProblem {
-    let mut scenario = Scenario::paper();
-    scenario.nodes = nodes;
-    let paper = scenario.threats.clone();
-    for copy in 1..copies {
-        let shift = 3.0 * copy as f64;
-        for mut t in paper.thunderstorms.clone() {
-            t.centre.x += shift;
-            scenario.threats.thunderstorms.push(t);
-        }
-        for mut t in paper.clouds.clone() {
-            t.centre.x += shift;
-            scenario.threats.clouds.push(t);
-        }
-        for mut t in paper.radars.clone() {
-            t.centre.x += shift;
-            scenario.threats.radars.push(t);
-        }
-    }
-    TrajectoryProblem::new(scenario).unwrap()
-}
-
-/// The paper scenario with `count` threats spread over the space by a fixed seed, a third of
-/// each kind, radii and sides near the paper's (Table 3): the scenario of issue 15's build
-/// times (500 to 4,000 threats).
-fn many_threats(count: usize) -> Scenario {
-    use rand::Rng;
-    use skyfront_uncertain::{Linear, Normal};
-    let mut scenario = Scenario::paper();
-    let storm = scenario.threats.thunderstorms[0].clone();
-    let cloud = scenario.threats.clouds[0].clone();
-    let radar = scenario.threats.radars[0].clone();
-    scenario.threats.thunderstorms.clear();
-    scenario.threats.clouds.clear();
-    scenario.threats.radars.clear();
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(15);
-    for j in 0..count {
-        let (x, y) = (rng.random_range(5.0..95.0), rng.random_range(5.0..95.0));
-        let e = rng.random_range(3.0..8.0);
-        let sigma = rng.random_range(0.8..2.5);
-        match j % 3 {
-            0 => {
-                let mut t = storm.clone();
-                t.name = format!("storm {j}");
-                t.centre = nalgebra::Point2::new(x, y);
-                t.radius = Normal::new(e, sigma).unwrap().into();
-                scenario.threats.thunderstorms.push(t);
-            }
-            1 => {
-                let mut t = cloud.clone();
-                t.name = format!("cloud {j}");
-                t.centre = nalgebra::Point3::new(x, y, rng.random_range(4.0..7.0));
-                t.side = Linear::new(e, e + 2.0 * sigma).unwrap().into();
-                scenario.threats.clouds.push(t);
-            }
-            _ => {
-                let mut t = radar.clone();
-                t.name = format!("radar {j}");
-                t.centre = nalgebra::Point3::new(x, y, rng.random_range(5.0..9.0));
-                t.radius = Normal::new(e, sigma).unwrap().into();
-                scenario.threats.radars.push(t);
-            }
-        }
-    }
-    scenario
-}
+mod common;
+use common::{ScalarFloor, many_threats, positions, problem};
 
 /// The problem build (validation, terrain, Gram matrices) with 1,000 threats.
 fn build(c: &mut Criterion) {
@@ -93,13 +27,6 @@ fn build(c: &mut Criterion) {
         b.iter(|| black_box(TrajectoryProblem::new(scenario.clone()).unwrap()))
     });
     group.finish();
-}
-
-fn positions(problem: &TrajectoryProblem) -> Vec<Vec<f64>> {
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
-    initial_population(problem, 32, &InitialiserParams::default(), &mut rng)
-        .unwrap()
-        .positions
 }
 
 fn evaluate(c: &mut Criterion) {
@@ -119,6 +46,83 @@ fn evaluate(c: &mut Criterion) {
             });
         });
     }
+    group.finish();
+}
+
+/// The library's evaluation next to its scalar floor, and one swarm batch of M = 500 (the
+/// serial batch evaluation BB-CMOPSO runs once per iteration).
+fn floor_and_batch(c: &mut Criterion) {
+    use skyfront_moo::{Population, evaluate_population};
+    let problem = problem(15, 1);
+    let floor = ScalarFloor::new(&problem);
+    let xs = positions(&problem);
+    // The floor computes the library's numbers; its constraint slots (segment length, turning,
+    // climb, altitude, total length, approach) are these library families.
+    let families = [1usize, 2, 3, 4, 0, 5];
+    for x in &xs {
+        let mut f = vec![0.0; 6];
+        let mut g = vec![0.0; 6];
+        problem.evaluate(x, &mut f, &mut g).unwrap();
+        let mut out = [0.0; 12];
+        floor.evaluate(x, &mut out);
+        for (i, (a, b)) in f.iter().zip(&out[..6]).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-12 * a.abs().max(1.0),
+                "objective {i}: {a} vs {b}"
+            );
+        }
+        for (&family, value) in families.iter().zip(&out[6..]) {
+            let expected = g[family];
+            assert!(
+                (expected - value).abs() <= 1e-12 * expected.abs().max(1.0),
+                "constraint {family}: {expected} vs {value}"
+            );
+        }
+    }
+    let mut group = c.benchmark_group("evaluation_floor");
+    let mut f = vec![0.0; 6];
+    let mut g = vec![0.0; 6];
+    group.bench_function("library_n15_threats6", |b| {
+        let mut i = 0;
+        b.iter(|| {
+            i = (i + 1) % xs.len();
+            problem.evaluate(black_box(&xs[i]), &mut f, &mut g).unwrap();
+            black_box((&f, &g));
+        });
+    });
+    group.bench_function("scalar_floor_n15_threats6", |b| {
+        let mut i = 0;
+        let mut out = [0.0; 12];
+        b.iter(|| {
+            i = (i + 1) % xs.len();
+            floor.evaluate(black_box(&xs[i]), &mut out);
+            black_box(&out);
+        });
+    });
+    group.finish();
+
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
+    let swarm = initial_population(&problem, 500, &InitialiserParams::default(), &mut rng)
+        .unwrap()
+        .positions;
+    let mut population = Population::new(problem.num_variables(), 6, 6);
+    for x in &swarm {
+        population.push(x, &[0.0; 6], &[0.0; 6], 0.0).unwrap();
+    }
+    let mut group = c.benchmark_group("swarm_batch");
+    group.sample_size(20);
+    group.bench_function("m500_serial", |b| {
+        b.iter(|| {
+            evaluate_population(
+                &problem,
+                &mut population,
+                0,
+                skyfront_moo::Evaluation::Serial,
+            )
+            .unwrap();
+            black_box(&population);
+        });
+    });
     group.finish();
 }
 
@@ -180,5 +184,12 @@ fn paper_solve(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, evaluate, report, build, paper_solve);
+criterion_group!(
+    benches,
+    evaluate,
+    floor_and_batch,
+    report,
+    build,
+    paper_solve
+);
 criterion_main!(benches);
