@@ -169,6 +169,10 @@ impl ConstraintReport {
 /// Where the evaluation puts constraint values: an aggregate for optimisers, a full report
 /// for users. Generic so that the optimiser's path compiles to plain arithmetic.
 pub(crate) trait ConstraintSink {
+    /// Whether the sink keeps every value. When not ([`FamilyAggregate`]), only the values
+    /// that change its result need be pushed: the violated ones and a family's largest.
+    const KEEPS_EVERY_VALUE: bool = true;
+
     /// Records value `g` of `family` at `segment`.
     fn push(&mut self, family: ConstraintFamily, segment: usize, value: f64);
 
@@ -214,6 +218,10 @@ impl FamilyAggregate {
 }
 
 impl ConstraintSink for FamilyAggregate {
+    /// A value `g <= 0` below the family's largest changes neither the sum of violations
+    /// (it adds `+0`) nor the largest value.
+    const KEEPS_EVERY_VALUE: bool = false;
+
     #[inline(always)]
     fn push(&mut self, family: ConstraintFamily, _segment: usize, value: f64) {
         let f = family.index();

@@ -157,6 +157,82 @@ struct Scratch {
 
 thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+    static SAMPLES: RefCell<SamplePoints> = RefCell::new(SamplePoints::default());
+}
+
+/// The threat sample points of one path, as three coordinate arrays (structure of arrays):
+/// the inner equipartition points `P_{i,k}`, segment by segment.
+#[derive(Default)]
+struct SamplePoints {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+    /// One threat's terms at every point.
+    terms: Vec<f64>,
+    /// The turns at the intermediate nodes, for an aggregate sink.
+    turns: Vec<Turn>,
+}
+
+/// The turn between two horizontal projections: `|cross|`, `dot` and the cosine of the
+/// turning angle (1 for a zero-length projection, no turn).
+#[derive(Debug, Clone, Copy)]
+struct Turn {
+    cross: f64,
+    dot: f64,
+    cosine: f64,
+}
+
+impl Turn {
+    #[inline]
+    fn new(ax: f64, ay: f64, bx: f64, by: f64) -> Self {
+        let cross = ax * by - ay * bx;
+        let dot = ax * bx + ay * by;
+        let norm = (cross * cross + dot * dot).sqrt();
+        let cosine = if cross == 0.0 && dot == 0.0 {
+            1.0
+        } else if norm > 1e-150 && norm < 1e150 {
+            dot / norm
+        } else {
+            // Squares near underflow or overflow: no reliable cosine, so always decisive.
+            f64::NAN
+        };
+        Self { cross, dot, cosine }
+    }
+
+    /// [`turning_angle`] of the two projections, from the same cross and dot products.
+    #[inline]
+    fn angle(&self) -> f64 {
+        if self.cross == 0.0 && self.dot == 0.0 {
+            0.0
+        } else {
+            self.cross.abs().atan2(self.dot)
+        }
+    }
+}
+
+impl SamplePoints {
+    /// Empty, with room for `points` points.
+    fn reset(&mut self, points: usize) {
+        for axis in [&mut self.x, &mut self.y, &mut self.z] {
+            axis.clear();
+            axis.reserve(points);
+        }
+        self.turns.clear();
+    }
+
+    /// Appends the inner points of segment `from -> to`.
+    #[inline]
+    fn push_segment(&mut self, from: &Point3<f64>, to: &Point3<f64>, weights: &[(f64, f64)]) {
+        for &(w_from, w_to) in weights {
+            // P_{i,k} = (k P_{i-1} + (n - k) P_i) / n with the weights k / n, (n - k) / n
+            // precomputed: skyfront-geometry's `Equipartition::points` divides by n at every
+            // point (three divisions per point, 80 points per trajectory), the weights only
+            // multiply. The points differ from the iterator's by rounding only (tested).
+            self.x.push(w_from * from.x + w_to * to.x);
+            self.y.push(w_from * from.y + w_to * to.y);
+            self.z.push(w_from * from.z + w_to * to.z);
+        }
+    }
 }
 
 impl TrajectoryProblem {
@@ -602,6 +678,30 @@ impl TrajectoryProblem {
         threats: bool,
         sink: &mut S,
     ) -> Result<PathSums> {
+        SAMPLES.with(|cell| match cell.try_borrow_mut() {
+            Ok(mut samples) => {
+                self.visit_path_with(path, coefficients, threats, sink, &mut samples)
+            }
+            // Re-entrant use on one thread (not expected): a fresh buffer.
+            Err(_) => self.visit_path_with(
+                path,
+                coefficients,
+                threats,
+                sink,
+                &mut SamplePoints::default(),
+            ),
+        })
+    }
+
+    fn visit_path_with<S: ConstraintSink>(
+        &self,
+        path: &[Point3<f64>],
+        coefficients: &mut [f64],
+        threats: bool,
+        sink: &mut S,
+        samples: &mut SamplePoints,
+    ) -> Result<PathSums> {
+        samples.reset(path.len().saturating_sub(1) * self.point_weights.len());
         let limits = &self.limits;
         let mut length = 0.0;
         let mut altitude = 0.0;
@@ -625,11 +725,15 @@ impl TrajectoryProblem {
                 limits.min_segment_length - segment_length,
             );
             if let Some((px, py)) = previous_projection {
-                sink.push(
-                    ConstraintFamily::MaxTurningAngle,
-                    segment - 1,
-                    turning_angle(px, py, dx, dy) - limits.max_turning_angle,
-                );
+                if S::KEEPS_EVERY_VALUE {
+                    sink.push(
+                        ConstraintFamily::MaxTurningAngle,
+                        segment - 1,
+                        turning_angle(px, py, dx, dy) - limits.max_turning_angle,
+                    );
+                } else {
+                    samples.turns.push(Turn::new(px, py, dx, dy));
+                }
             }
             previous_projection = Some((dx, dy));
             sink.push(
@@ -657,7 +761,7 @@ impl TrajectoryProblem {
                 limits.min_altitude - minimum,
             );
             if threats {
-                self.accumulate_threats(from, to, coefficients);
+                samples.push_segment(from, to, &self.point_weights);
             }
             for bound in &self.chance {
                 let d_min = self
@@ -668,6 +772,12 @@ impl TrajectoryProblem {
                     .fold(f64::INFINITY, f64::min);
                 sink.push_threat(segment, bound.threat, bound.required - d_min);
             }
+        }
+        if threats {
+            self.accumulate_threats(samples, coefficients);
+        }
+        if !S::KEEPS_EVERY_VALUE {
+            self.push_decisive_turns(&samples.turns, sink);
         }
         sink.push(ConstraintFamily::MaxLength, 0, length - limits.max_length);
         let last = path.len() - 1;
@@ -681,38 +791,92 @@ impl TrajectoryProblem {
         Ok(PathSums { length, altitude })
     }
 
-    /// Adds one segment's contribution `K_j (1/n) sum_k w_j(d)` to every threat coefficient
-    /// (`K_j / n` and the cloud divisor are folded into the stored factors).
+    /// The turning-angle values that decide an aggregate sink's result, in segment order:
+    /// every turn that may exceed the limit and every turn that may be the largest. The others
+    /// (`g < 0` and below the largest) would change nothing, and their `atan2` is skipped.
+    /// Which turns those are is decided on `cos theta = dot / sqrt(cross^2 + dot^2)`, which
+    /// needs no transcendental, with a margin of `1e-12` far above its rounding (a few ulp),
+    /// so the decisive turns are always among the pushed ones and the aggregate is
+    /// bit-identical to pushing them all (tested).
+    fn push_decisive_turns<S: ConstraintSink>(&self, turns: &[Turn], sink: &mut S) {
+        const MARGIN: f64 = 1e-12;
+        let limits = &self.limits;
+        let smallest_cosine = turns.iter().map(|t| t.cosine).fold(f64::INFINITY, f64::min);
+        let limit_cosine = self.limits.max_turning_angle.cos();
+        for (index, turn) in turns.iter().enumerate() {
+            // `!(a > b)` also takes NaN as decisive.
+            let may_violate = !(turn.cosine > limit_cosine + MARGIN);
+            let may_be_largest = !(turn.cosine > smallest_cosine + MARGIN);
+            if may_violate || may_be_largest {
+                sink.push(
+                    ConstraintFamily::MaxTurningAngle,
+                    index + 1,
+                    turn.angle() - limits.max_turning_angle,
+                );
+            }
+        }
+    }
+
+    /// Adds `K_j (1/n) sum_k w_j(d)` over every sample point of the path to every threat
+    /// coefficient (`K_j / n` and the cloud divisor are folded into the stored factors).
+    ///
+    /// One pass per threat over all sample points (structure of arrays), rather than one pass
+    /// per point over all threats: each `A_j` still receives its terms in the same order
+    /// (segment by segment, point by point), so the sums are bit-identical to the point-major
+    /// loop (tested against it), while the distances of one threat to all points form one
+    /// branch-free loop.
+    ///
+    /// Each threat's terms are first computed into a buffer (a map without dependencies, which
+    /// the compiler vectorises), then added in order.
     #[inline]
-    fn accumulate_threats(&self, from: &Point3<f64>, to: &Point3<f64>, coefficients: &mut [f64]) {
+    fn accumulate_threats(&self, samples: &mut SamplePoints, coefficients: &mut [f64]) {
         let floor = self.distance_floor;
         let floor_squared = floor * floor;
         let (storms, rest) = coefficients.split_at_mut(self.cylinders.len());
         let (clouds, radars) = rest.split_at_mut(self.cubes.len());
-        for &(w_from, w_to) in &self.point_weights {
-            // P_{i,k} = (k P_{i-1} + (n - k) P_i) / n with the weights k / n, (n - k) / n
-            // precomputed: skyfront-geometry's `Equipartition::points` divides by n at every
-            // point (three divisions per point, 80 points per trajectory), the weights only
-            // multiply. The points differ from the iterator's by rounding only (tested).
-            let point = Point3::new(
-                w_from * from.x + w_to * to.x,
-                w_from * from.y + w_to * to.y,
-                w_from * from.z + w_to * to.z,
-            );
-            for (a, (shape, factor)) in storms.iter_mut().zip(&self.cylinders) {
-                *a += factor / shape.distance_to(&point).max(floor);
+        let SamplePoints {
+            x: xs,
+            y: ys,
+            z: zs,
+            terms,
+            ..
+        } = samples;
+        let (xs, ys, zs) = (&xs[..], &ys[..], &zs[..]);
+        terms.resize(xs.len(), 0.0);
+        let add_in_order = |a: &mut f64, terms: &[f64]| *a = terms.iter().fold(*a, |s, t| s + t);
+        for (a, (shape, factor)) in storms.iter_mut().zip(&self.cylinders) {
+            let axis = shape.axis();
+            for ((t, &x), &y) in terms.iter_mut().zip(xs).zip(ys) {
+                // `Cylinder::distance_to`: sqrt(dx^2 + dy^2).
+                let (dx, dy) = (x - axis.x, y - axis.y);
+                *t = factor / (dx * dx + dy * dy).sqrt().max(floor);
             }
-            for (a, (shape, factor)) in clouds.iter_mut().zip(&self.cubes) {
-                *a += factor / shape.distance_to(&point).max(floor);
+            add_in_order(a, terms);
+        }
+        for (a, (shape, factor)) in clouds.iter_mut().zip(&self.cubes) {
+            let centre = shape.centre();
+            for (((t, &x), &y), &z) in terms.iter_mut().zip(xs).zip(ys).zip(zs) {
+                // `Cube::distance_to`: the largest coordinate offset.
+                let d = (x - centre.x)
+                    .abs()
+                    .max((y - centre.y).abs())
+                    .max((z - centre.z).abs());
+                *t = factor / d.max(floor);
             }
-            for (a, (shape, factor)) in radars.iter_mut().zip(&self.radars) {
-                // 1 / max(d, floor)^4 from the squared distance d^2 of
-                // `PointSource::distance_to` rather than the distance itself: d^4 = (d^2)^2
-                // needs no square root at all, which the geometry's distance cannot avoid.
-                // Both radar terms divide by d^4; they differ in g_j (see `with_encoding`).
-                let d2 = (point - shape.centre()).norm_squared().max(floor_squared);
-                *a += factor / (d2 * d2);
+            add_in_order(a, terms);
+        }
+        for (a, (shape, factor)) in radars.iter_mut().zip(&self.radars) {
+            let centre = shape.centre();
+            for (((t, &x), &y), &z) in terms.iter_mut().zip(xs).zip(ys).zip(zs) {
+                // 1 / max(d, floor)^4 from the squared distance d^2 (`norm_squared`, summed
+                // x, y, z) rather than the distance: d^4 = (d^2)^2 needs no square root at
+                // all. Both radar terms divide by d^4; they differ in g_j (see
+                // `with_encoding`).
+                let (dx, dy, dz) = (x - centre.x, y - centre.y, z - centre.z);
+                let d2 = (dx * dx + dy * dy + dz * dz).max(floor_squared);
+                *t = factor / (d2 * d2);
             }
+            add_in_order(a, terms);
         }
     }
 
@@ -860,4 +1024,122 @@ fn chance_bounds(scenario: &Scenario) -> Result<Vec<ChanceBound>> {
         index += 1;
     }
     Ok(bounds)
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    /// The point-major loop the threat pass replaced: for every sample point, every threat.
+    fn point_major_coefficients(problem: &TrajectoryProblem, path: &[Point3<f64>]) -> Vec<f64> {
+        let floor = problem.distance_floor;
+        let mut coefficients = vec![0.0; problem.threat.len()];
+        let (storms, rest) = coefficients.split_at_mut(problem.cylinders.len());
+        let (clouds, radars) = rest.split_at_mut(problem.cubes.len());
+        for pair in path.windows(2) {
+            let (from, to) = (&pair[0], &pair[1]);
+            for &(w_from, w_to) in &problem.point_weights {
+                let point = Point3::new(
+                    w_from * from.x + w_to * to.x,
+                    w_from * from.y + w_to * to.y,
+                    w_from * from.z + w_to * to.z,
+                );
+                for (a, (shape, factor)) in storms.iter_mut().zip(&problem.cylinders) {
+                    *a += factor / shape.distance_to(&point).max(floor);
+                }
+                for (a, (shape, factor)) in clouds.iter_mut().zip(&problem.cubes) {
+                    *a += factor / shape.distance_to(&point).max(floor);
+                }
+                for (a, (shape, factor)) in radars.iter_mut().zip(&problem.radars) {
+                    let d2 = (point - shape.centre()).norm_squared().max(floor * floor);
+                    *a += factor / (d2 * d2);
+                }
+            }
+        }
+        coefficients
+    }
+
+    /// Forwards every value to a [`FamilyAggregate`]: the aggregate as it was before the
+    /// decisive-turn shortcut.
+    struct EveryValue(FamilyAggregate);
+
+    impl ConstraintSink for EveryValue {
+        fn push(&mut self, family: ConstraintFamily, segment: usize, value: f64) {
+            self.0.push(family, segment, value);
+        }
+    }
+
+    fn random_paths(problem: &TrajectoryProblem, count: usize) -> Vec<Vec<Point3<f64>>> {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (start, target) = (problem.scenario().start, problem.scenario().target);
+        (0..count)
+            .map(|trial| {
+                let nodes = problem.num_nodes();
+                let mut path = vec![start];
+                for i in 0..nodes {
+                    let point = match trial % 4 {
+                        // Anywhere: sharp turns and violations.
+                        0 | 1 => Point3::new(100.0 * next(), 100.0 * next(), 8.0 * next()),
+                        // Near the diagonal: gentle turns, all satisfied, several close to the
+                        // largest.
+                        2 => {
+                            let s = (i + 1) as f64 / (nodes + 1) as f64;
+                            Point3::new(100.0 * s + next(), 100.0 * s + next(), 3.0)
+                        }
+                        // Straight with repeated nodes: zero-length projections and equal
+                        // angles.
+                        _ => {
+                            let s = ((i / 2) + 1) as f64 / (nodes + 1) as f64;
+                            Point3::new(100.0 * s, 100.0 * s, 3.0)
+                        }
+                    };
+                    path.push(point);
+                }
+                if trial % 10 == 0 {
+                    path[1] = Point3::new(65.13, 22.19, 1.0);
+                }
+                path.push(target);
+                path
+            })
+            .collect()
+    }
+
+    #[test]
+    fn decisive_turns_give_the_aggregate_of_every_value() {
+        let problem = TrajectoryProblem::new(Scenario::paper()).unwrap();
+        let mut coefficients = vec![0.0; problem.threat.len()];
+        for (trial, path) in random_paths(&problem, 400).iter().enumerate() {
+            let mut shortcut = FamilyAggregate::default();
+            problem
+                .visit_path(path, &mut coefficients, true, &mut shortcut)
+                .unwrap();
+            let mut every = EveryValue(FamilyAggregate::default());
+            problem
+                .visit_path(path, &mut coefficients, true, &mut every)
+                .unwrap();
+            let (a, b) = (shortcut.values(), every.0.values());
+            for (x, y) in a.iter().zip(&b) {
+                assert_eq!(x.to_bits(), y.to_bits(), "trial {trial}: {a:?} vs {b:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn threat_pass_is_bit_identical_to_the_point_major_loop() {
+        let problem = TrajectoryProblem::new(Scenario::paper()).unwrap();
+        for (trial, path) in random_paths(&problem, 200).iter().enumerate() {
+            let evaluation = problem.evaluate_path(path).unwrap();
+            let reference = point_major_coefficients(&problem, path);
+            for (a, b) in evaluation.threat_coefficients.iter().zip(&reference) {
+                assert_eq!(a.to_bits(), b.to_bits(), "trial {trial}: {a} vs {b}");
+            }
+        }
+    }
 }
