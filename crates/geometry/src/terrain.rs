@@ -287,14 +287,16 @@ impl<'a> SeparableSurface<'a> {
         let cos_y = self.cos_y[b];
         line.clear();
         line.extend(self.sin_x.iter().enumerate().map(|(a, &sin_x)| {
-            let base = terrain.base_level
-                + 0.5 * terrain.base_amplitude * (1.0 + sin_x * cos_y);
+            let base = terrain.base_level + 0.5 * terrain.base_amplitude * (1.0 + sin_x * cos_y);
             base + terrain
                 .peaks
                 .iter()
                 .enumerate()
                 .map(|(p, peak)| {
-                    let (uu, vv) = (self.u_squared[p * columns + a], self.v_squared[p * rows + b]);
+                    let (uu, vv) = (
+                        self.u_squared[p * columns + a],
+                        self.v_squared[p * rows + b],
+                    );
                     peak.height * (-0.5 * (uu + vv)).exp()
                 })
                 .sum::<f64>()
@@ -512,7 +514,11 @@ mod tests {
             for column in 0..spec.columns {
                 let index = row * spec.columns + column;
                 let expected = terrain.height_at(spec.cell_centre(column, row));
-                assert_eq!(centre[index].to_bits(), expected.to_bits(), "{column} {row}");
+                assert_eq!(
+                    centre[index].to_bits(),
+                    expected.to_bits(),
+                    "{column} {row}"
+                );
                 let mut high = f64::NEG_INFINITY;
                 for b in 2 * row..=2 * row + 2 {
                     for a in 2 * column..=2 * column + 2 {

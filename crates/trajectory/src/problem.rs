@@ -804,9 +804,10 @@ impl TrajectoryProblem {
         let smallest_cosine = turns.iter().map(|t| t.cosine).fold(f64::INFINITY, f64::min);
         let limit_cosine = self.limits.max_turning_angle.cos();
         for (index, turn) in turns.iter().enumerate() {
-            // `!(a > b)` also takes NaN as decisive.
-            let may_violate = !(turn.cosine > limit_cosine + MARGIN);
-            let may_be_largest = !(turn.cosine > smallest_cosine + MARGIN);
+            // A NaN cosine (no reliable one) is always decisive.
+            let within = |bound: f64| turn.cosine.is_nan() || turn.cosine <= bound + MARGIN;
+            let may_violate = within(limit_cosine);
+            let may_be_largest = within(smallest_cosine);
             if may_violate || may_be_largest {
                 sink.push(
                     ConstraintFamily::MaxTurningAngle,

@@ -498,8 +498,13 @@ fn moment_gram(terms: &[Transformed], means: &[f64], variances: &[f64]) -> Resul
         vec![[None; 2 * MAX_POLYNOMIAL_POWER + 1]; n];
     for (j, term) in terms.iter().enumerate() {
         let breaks = term.smoothness_breaks();
-        for r in 1..=alpha_degree {
-            alpha_moments[j][r] = centred_moment(
+        for (r, moment) in alpha_moments[j]
+            .iter_mut()
+            .enumerate()
+            .take(alpha_degree + 1)
+            .skip(1)
+        {
+            *moment = centred_moment(
                 term,
                 means[j],
                 &breaks,
@@ -516,11 +521,20 @@ fn moment_gram(terms: &[Transformed], means: &[f64], variances: &[f64]) -> Resul
         } = shapes[j]
         {
             let lower = logistic(threshold);
-            for i in power..=power + max_power {
-                tail_moments[j][i] = quadrature::integrate(
+            for (i, moment) in tail_moments[j]
+                .iter_mut()
+                .enumerate()
+                .take(power + max_power + 1)
+                .skip(power)
+            {
+                *moment = quadrature::integrate(
                     |level| {
                         let above = level.log_odds() - threshold;
-                        if above > 0.0 { above.powi(i as i32) } else { 0.0 }
+                        if above > 0.0 {
+                            above.powi(i as i32)
+                        } else {
+                            0.0
+                        }
                     },
                     &[lower],
                 )
@@ -542,7 +556,9 @@ fn moment_gram(terms: &[Transformed], means: &[f64], variances: &[f64]) -> Resul
                     } => (1..=degree)
                         .map(|r| alpha_moments[other][r].map(|m| coefficients[r] * m))
                         .sum::<Option<f64>>(),
-                    TermShape::LogOddsLinear { slope } => log_odds_moments[other].map(|m| slope * m),
+                    TermShape::LogOddsLinear { slope } => {
+                        log_odds_moments[other].map(|m| slope * m)
+                    }
                     _ => None,
                 };
                 by_polynomial(j, k)
@@ -570,9 +586,8 @@ fn moment_gram(terms: &[Transformed], means: &[f64], variances: &[f64]) -> Resul
                             let mut binomial = 1.0;
                             let mut raw = 0.0;
                             for r in 0..=p {
-                                raw += binomial
-                                    * d.powi((p - r) as i32)
-                                    * tail_moments[high][r + q]?;
+                                raw +=
+                                    binomial * d.powi((p - r) as i32) * tail_moments[high][r + q]?;
                                 binomial = binomial * (p - r) as f64 / (r + 1) as f64;
                             }
                             let raw = c_j * c_k * raw;
@@ -730,13 +745,17 @@ mod tests {
                 match i % 12 {
                     0 => Transformed::clamped_power(Normal::new(e, s).unwrap(), 1.0).unwrap(),
                     1 => Transformed::clamped_power(Normal::new(e, s).unwrap(), 4.0).unwrap(),
-                    2 => Transformed::clamped_power(Linear::new(a.abs(), a.abs() + s).unwrap(), 1.0)
-                        .unwrap(),
+                    2 => {
+                        Transformed::clamped_power(Linear::new(a.abs(), a.abs() + s).unwrap(), 1.0)
+                            .unwrap()
+                    }
                     3 => Transformed::identity(Normal::new(-e, s).unwrap()),
                     4 => Transformed::identity(Linear::new(a, a + 2.0 * s).unwrap()),
                     5 => Transformed::clamped_power(Normal::new(e - 1.5, s).unwrap(), 2.0).unwrap(),
-                    6 => Transformed::clamped_power(Linear::new(a.abs(), a.abs() + s).unwrap(), 3.0)
-                        .unwrap(),
+                    6 => {
+                        Transformed::clamped_power(Linear::new(a.abs(), a.abs() + s).unwrap(), 3.0)
+                            .unwrap()
+                    }
                     7 => Transformed::identity(Exponential::new(1.0 / s).unwrap()),
                     8 => Transformed::clamped_power(Linear::new(-s, a.abs() + 1.0).unwrap(), 1.0)
                         .unwrap(),
@@ -750,7 +769,14 @@ mod tests {
     }
 
     fn moments_of(terms: &[Transformed]) -> (Vec<f64>, Vec<f64>) {
-        let means = terms.iter().map(|t| t.expected_value().map_err(|e| format!("{t:?}: {e}")).unwrap()).collect();
+        let means = terms
+            .iter()
+            .map(|t| {
+                t.expected_value()
+                    .map_err(|e| format!("{t:?}: {e}"))
+                    .unwrap()
+            })
+            .collect();
         let variances = terms.iter().map(|t| t.variance().unwrap()).collect();
         (means, variances)
     }
@@ -788,8 +814,7 @@ mod tests {
         let terms: Vec<Transformed> = (0..40)
             .map(|i| {
                 let sigma = 0.5 + 0.01 * i as f64;
-                Transformed::clamped_power(Normal::new(40.0 * sigma, sigma).unwrap(), 1.0)
-                    .unwrap()
+                Transformed::clamped_power(Normal::new(40.0 * sigma, sigma).unwrap(), 1.0).unwrap()
             })
             .collect();
         let sum = MonotoneSum::new(terms.clone()).unwrap();
@@ -797,7 +822,10 @@ mod tests {
             for k in 0..terms.len() {
                 let exact = (0.5 + 0.01 * j as f64) * (0.5 + 0.01 * k as f64);
                 let entry = sum.gram_entry(j, k).unwrap();
-                assert!((entry / exact - 1.0).abs() < 1e-9, "{j} {k}: {entry} vs {exact}");
+                assert!(
+                    (entry / exact - 1.0).abs() < 1e-9,
+                    "{j} {k}: {entry} vs {exact}"
+                );
             }
         }
     }
