@@ -322,3 +322,39 @@ fn every_size_of_normal_sum_gives_the_sum_of_sigmas() {
         }
     }
 }
+
+/// A threat-like term: a clamped normal radius (power 1 or 4) or a linear side.
+fn threat_term(kind: u8, e: f64, sigma: f64) -> Transformed {
+    match kind % 3 {
+        0 => Transformed::clamped_power(Normal::new(e, sigma).unwrap(), 1.0).unwrap(),
+        1 => Transformed::clamped_power(Linear::new(e, e + 2.0 * sigma).unwrap(), 1.0).unwrap(),
+        _ => Transformed::clamped_power(Normal::new(e, sigma).unwrap(), 4.0).unwrap(),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+
+    /// Above 32 terms the Gram matrix comes from per-term moments; every sampled entry agrees
+    /// with the direct pairwise quadrature to 1e-11 of `sqrt(G_jj G_kk)`.
+    #[test]
+    fn large_sums_match_pairwise_quadrature(
+        parameters in proptest::collection::vec((0u8..3, 1.5..9.0f64, 0.3..3.0f64), 33..48),
+        pairs in proptest::collection::vec((0usize..1000, 0usize..1000), 6),
+    ) {
+        let terms: Vec<Transformed> =
+            parameters.iter().map(|&(kind, e, sigma)| threat_term(kind, e, sigma)).collect();
+        let sum = MonotoneSum::new(terms.clone()).unwrap();
+        let n = terms.len();
+        for (j, k) in pairs {
+            let (j, k) = (j % n, k % n);
+            let entry = sum.gram_entry(j, k).unwrap();
+            let reference = numeric_gram_entry(&terms[j], &terms[k]).unwrap().max(0.0);
+            let scale = (sum.gram_entry(j, j).unwrap() * sum.gram_entry(k, k).unwrap()).sqrt();
+            prop_assert!(
+                (entry - reference).abs() <= 1e-11 * scale,
+                "G[{j}][{k}] = {entry} vs {reference} ({:?}, {:?})", terms[j], terms[k]
+            );
+        }
+    }
+}
