@@ -4,10 +4,10 @@
 //! (altitude cost) and f3 the threat degree. A deterministic model minimises some of their
 //! expected values `E f_i` and standard deviations `sigma f_i`:
 //!
-//! - [`ObjectiveSet::ESigma`] (the default): Model 2 of the paper, the six objectives
+//! - [`ObjectiveModel::ESigma`] (the default): Model 2 of the paper, the six objectives
 //!   `E f1, sigma f1, E f2, sigma f2, E f3, sigma f3` in this order (the order of Table 4 and of
 //!   the weights of Figure 7);
-//! - [`ObjectiveSet::ExpectedValue`]: the expected-value model, `E f1, E f2, E f3`;
+//! - [`ObjectiveModel::ExpectedValue`]: the expected-value model, `E f1, E f2, E f3`;
 //! - [`ObjectiveSet::Custom`]: any non-empty list of distinct objectives, in the order given.
 
 use serde::{Deserialize, Serialize};
