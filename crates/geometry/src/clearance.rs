@@ -288,6 +288,61 @@ impl HeightGrid {
         Ok(lowest.finish(start, end))
     }
 
+    /// The heights under the `parts + 1` sample points of [`HeightGrid::sampled_clearance`]
+    /// into `heights` (cleared first). They depend on the segment's ground projection only, so
+    /// a caller that checks the same projection at several altitudes (the feasible
+    /// initialiser's repairs) looks them up once and passes them to
+    /// [`HeightGrid::sampled_clearance_from_heights`].
+    ///
+    /// # Errors
+    /// As [`HeightGrid::sampled_clearance`].
+    pub fn sampled_heights(
+        &self,
+        start: &Point3<f64>,
+        end: &Point3<f64>,
+        parts: usize,
+        lookup: HeightLookup,
+        heights: &mut Vec<f64>,
+    ) -> Result<()> {
+        if parts == 0 {
+            return Err(Error::InvalidParts { parts, minimum: 1 });
+        }
+        check_point(start)?;
+        check_point(end)?;
+        heights.clear();
+        for i in 0..=parts {
+            let point = lerp(start, end, i as f64 / parts as f64);
+            heights.push(self.height_at(point.x, point.y, lookup)?);
+        }
+        Ok(())
+    }
+
+    /// [`HeightGrid::sampled_clearance`] of `start -> end` from the heights under its sample
+    /// points ([`HeightGrid::sampled_heights`] of a segment with the same ground projection):
+    /// the same result, bit for bit, without the lookups.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParts`] for fewer than two heights, [`Error::NonFinitePoint`].
+    pub fn sampled_clearance_from_heights(
+        start: &Point3<f64>,
+        end: &Point3<f64>,
+        heights: &[f64],
+    ) -> Result<SegmentClearance> {
+        let parts = heights.len().saturating_sub(1);
+        if parts == 0 {
+            return Err(Error::InvalidParts { parts, minimum: 1 });
+        }
+        check_point(start)?;
+        check_point(end)?;
+        let mut lowest = Lowest::new();
+        for (i, &height) in heights.iter().enumerate() {
+            let t = i as f64 / parts as f64;
+            let point = lerp(start, end, t);
+            lowest.offer(point.z - height, t, height);
+        }
+        Ok(lowest.finish(start, end))
+    }
+
     /// The exact clearance: the minimum of `altitude - height` over the whole segment.
     ///
     /// The segment's ground projection is walked cell by cell (Amanatides-Woo). With

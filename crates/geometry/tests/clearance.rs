@@ -350,3 +350,38 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    /// The heights of one ground projection, reused at other altitudes, give the sampled
+    /// clearance bit for bit.
+    #[test]
+    fn sampled_clearance_from_heights_is_the_sampled_clearance(
+        x0 in 0.0..100.0f64, y0 in 0.0..100.0f64, x1 in 0.0..100.0f64, y1 in 0.0..100.0f64,
+        z0 in -1.0..5.0f64, z1 in -1.0..5.0f64, parts in 1usize..20,
+    ) {
+        let grid = HeightGrid::paper_default();
+        let (start, end) = (Point3::new(x0, y0, z0), Point3::new(x1, y1, z1));
+        let mut heights = Vec::new();
+        grid.sampled_heights(
+            &Point3::new(x0, y0, 0.0), &Point3::new(x1, y1, 0.0), parts, HeightLookup::Cell, &mut heights,
+        ).unwrap();
+        prop_assert_eq!(heights.len(), parts + 1);
+        let reused = HeightGrid::sampled_clearance_from_heights(&start, &end, &heights).unwrap();
+        let direct = grid.sampled_clearance(&start, &end, parts, HeightLookup::Cell).unwrap();
+        prop_assert_eq!(reused.minimum.to_bits(), direct.minimum.to_bits());
+        prop_assert_eq!(reused.parameter.to_bits(), direct.parameter.to_bits());
+        prop_assert_eq!(reused, direct);
+    }
+}
+
+#[test]
+fn sampled_clearance_from_too_few_heights_is_an_error() {
+    let p = Point3::new(1.0, 1.0, 1.0);
+    assert!(matches!(
+        HeightGrid::sampled_clearance_from_heights(&p, &p, &[0.5]),
+        Err(skyfront_geometry::Error::InvalidParts {
+            parts: 0,
+            minimum: 1
+        })
+    ));
+}

@@ -23,6 +23,7 @@
 use nalgebra::Point3;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
+use skyfront_geometry::{ClearanceMethod, HeightGrid};
 use skyfront_moo::Problem;
 
 use crate::error::{Result, TrajectoryError};
@@ -247,14 +248,37 @@ fn lift<R: Rng + ?Sized>(
     let terrain = problem.terrain();
     let method = problem.clearance_method();
     let lookup = problem.lookup();
-    // Highest terrain under each segment (its clearance at altitude 0, negated).
+    // Highest terrain under each segment (its clearance at altitude 0, negated). With the
+    // sampled check the heights under each segment's samples are kept: the repairs below
+    // only change altitudes, so they reuse them (the same clearances without the lookups).
+    let sampled_parts = match method {
+        ClearanceMethod::Sampled { parts } => Some(parts),
+        ClearanceMethod::Exact => None,
+    };
+    let mut samples: Vec<f64> = Vec::new();
+    let mut heights: Vec<f64> = Vec::new();
     let mut required = vec![0.0; n];
     for (i, pair) in path.windows(2).enumerate() {
         let ground = |p: &Point3<f64>| Point3::new(p.x, p.y, 0.0);
-        let clearance =
-            terrain.segment_clearance(&ground(&pair[0]), &ground(&pair[1]), method, lookup)?;
+        let (from, to) = (ground(&pair[0]), ground(&pair[1]));
+        let clearance = match sampled_parts {
+            Some(parts) => {
+                terrain.sampled_heights(&from, &to, parts, lookup, &mut samples)?;
+                heights.extend_from_slice(&samples);
+                HeightGrid::sampled_clearance_from_heights(&from, &to, &samples)?
+            }
+            None => terrain.segment_clearance(&from, &to, method, lookup)?,
+        };
         required[i] = -clearance.minimum + h_min;
     }
+    let segment_clearance = |i: usize, path: &[Point3<f64>]| match sampled_parts {
+        Some(parts) => HeightGrid::sampled_clearance_from_heights(
+            &path[i],
+            &path[i + 1],
+            &heights[i * (parts + 1)..(i + 1) * (parts + 1)],
+        ),
+        None => terrain.segment_clearance(&path[i], &path[i + 1], method, lookup),
+    };
     let [low, high] = params.altitude_margin;
     for i in 1..n {
         let margin = low + (high - low) * rng.random::<f64>();
@@ -264,7 +288,7 @@ fn lift<R: Rng + ?Sized>(
     for _ in 0..8 {
         let mut changed = false;
         for i in 0..n {
-            let clearance = terrain.segment_clearance(&path[i], &path[i + 1], method, lookup)?;
+            let clearance = segment_clearance(i, path)?;
             let shortfall = h_min - clearance.minimum;
             if shortfall <= 0.0 {
                 continue;
