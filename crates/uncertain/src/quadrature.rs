@@ -29,6 +29,8 @@
 //!   split there and each piece gets its own tanh-sinh rule, which keeps the exponential
 //!   convergence.
 
+use std::sync::OnceLock;
+
 use crate::distribution::UncertaintyDistribution;
 use crate::error::{Error, Result};
 use crate::level::{BeliefLevel, logistic};
@@ -71,15 +73,58 @@ where
     cuts.sort_by(f64::total_cmp);
     cuts.dedup_by(|next, previous| *next - *previous < BREAKPOINT_RESOLUTION);
     if cuts.is_empty() {
-        return integrate_piece(&mut f, Piece::Whole);
+        return integrate_piece(&mut f, Piece::Whole).map(|piece| piece.estimate);
     }
     let mut total = 0.0;
+    let mut scale = 0.0;
+    let mut unsettled: Option<(f64, f64, Error)> = None;
     let mut lower = 0.0;
     for upper in cuts.iter().copied().chain(core::iter::once(1.0)) {
-        total += integrate_piece(&mut f, Piece::Between { lower, upper })?;
+        match integrate_piece(&mut f, Piece::Between { lower, upper }) {
+            Ok(piece) => {
+                total += piece.estimate;
+                scale += piece.scale;
+            }
+            // A piece whose refinement does not settle relative to its own size may still be
+            // negligible for the whole integral (the clamped side of `max(x, 0)^p`, zero up to
+            // rounding next to its breakpoint): judged below, once every piece is known.
+            Err(Error::QuadratureNotConverged {
+                estimate,
+                change,
+                tail,
+                evaluations,
+            }) => {
+                total += estimate;
+                scale += estimate.abs();
+                let error = Error::QuadratureNotConverged {
+                    estimate,
+                    change,
+                    tail,
+                    evaluations,
+                };
+                let (changes, tails, _) = unsettled.get_or_insert((0.0, 0.0, error));
+                *changes += change;
+                *tails = tails.max(tail);
+            }
+            Err(error) => return Err(error),
+        }
         lower = upper;
     }
-    Ok(total)
+    match unsettled {
+        Some((change, tail, _))
+            if change <= RELATIVE_TOLERANCE * scale && tail <= TAIL_TOLERANCE * scale =>
+        {
+            Ok(total)
+        }
+        Some((_, _, error)) => Err(error),
+        None => Ok(total),
+    }
+}
+
+/// A settled piece: its estimate and the integral of `|f|` over it.
+struct PieceValue {
+    estimate: f64,
+    scale: f64,
 }
 
 #[derive(Clone, Copy)]
@@ -88,17 +133,71 @@ enum Piece {
     Between { lower: f64, upper: f64 },
 }
 
-impl Piece {
-    /// The level and the weight `d alpha / d u` at the node `u`.
-    #[inline]
-    fn node(self, u: f64) -> (BeliefLevel, f64) {
+/// The substitution at one node `u`: the log-odds `t = pi sinh u`, `d t / d u = pi cosh u`
+/// and `logistic(t)`, `logistic(-t)`. These do not depend on the integrand or the piece, so
+/// they are computed once per process ([`level_nodes`]): the integrals of a problem build
+/// then cost no `sinh`, `cosh` or `exp` at all, with bit-identical results.
+#[derive(Clone, Copy)]
+struct RawNode {
+    log_odds: f64,
+    jacobian: f64,
+    s: f64,
+    s_complement: f64,
+}
+
+impl RawNode {
+    fn at(u: f64) -> Self {
         let t = core::f64::consts::PI * u.sinh();
-        let jacobian = core::f64::consts::PI * u.cosh();
-        let s = logistic(t);
-        let s_complement = logistic(-t);
+        Self {
+            log_odds: t,
+            jacobian: core::f64::consts::PI * u.cosh(),
+            s: logistic(t),
+            s_complement: logistic(-t),
+        }
+    }
+}
+
+/// The nodes new at refinement `level`, in the order the rule adds them: level 0 at
+/// `u = -floor(max_u)..=floor(max_u)`, level `l >= 1` at the odd multiples `u, -u` of `2^-l`.
+fn level_nodes(level: usize) -> &'static [RawNode] {
+    static LEVELS: [OnceLock<Vec<RawNode>>; MAX_LEVEL + 1] =
+        [const { OnceLock::new() }; MAX_LEVEL + 1];
+    LEVELS[level.min(MAX_LEVEL)].get_or_init(|| {
+        let max_u = (MAX_LOG_ODDS / core::f64::consts::PI).asinh();
+        let mut nodes = Vec::new();
+        if level == 0 {
+            let outer = max_u.floor();
+            let mut k = -outer;
+            while k <= outer {
+                nodes.push(RawNode::at(k));
+                k += 1.0;
+            }
+        } else {
+            let step = 0.5f64.powi(level as i32);
+            let mut u = step;
+            while u <= max_u {
+                nodes.push(RawNode::at(u));
+                nodes.push(RawNode::at(-u));
+                u += 2.0 * step;
+            }
+        }
+        nodes
+    })
+}
+
+impl Piece {
+    /// The level and the weight `d alpha / d u` at a node.
+    #[inline]
+    fn node(self, node: &RawNode) -> (BeliefLevel, f64) {
+        let RawNode {
+            log_odds: t,
+            jacobian,
+            s,
+            s_complement,
+        } = *node;
         match self {
             Piece::Whole => (
-                BeliefLevel::from_log_odds_unchecked(t),
+                BeliefLevel::from_logistic_parts(s, s_complement, t),
                 jacobian * s * s_complement,
             ),
             Piece::Between { lower, upper } => {
@@ -116,14 +215,13 @@ impl Piece {
     }
 }
 
-fn integrate_piece<F>(f: &mut F, piece: Piece) -> Result<f64>
+fn integrate_piece<F>(f: &mut F, piece: Piece) -> Result<PieceValue>
 where
     F: FnMut(BeliefLevel) -> f64,
 {
-    let max_u = (MAX_LOG_ODDS / core::f64::consts::PI).asinh();
     let mut evaluations = 0usize;
-    let mut eval = |u: f64, evaluations: &mut usize| -> Result<(f64, f64)> {
-        let (level, weight) = piece.node(u);
+    let mut eval = |node: &RawNode, evaluations: &mut usize| -> Result<(f64, f64)> {
+        let (level, weight) = piece.node(node);
         let value = f(level);
         *evaluations += 1;
         if !value.is_finite() {
@@ -136,34 +234,30 @@ where
         Ok((weighted, weighted.abs()))
     };
 
-    // Level 0: step 1, nodes 0, +-1, ..., +-floor(max_u).
-    let outer = max_u.floor();
+    // Level 0: step 1, nodes 0, +-1, ..., +-floor(max_u); the outermost two give the tail.
     let mut sum = 0.0;
     let mut abs_sum = 0.0;
     let mut tail = 0.0f64;
-    let mut k = -outer;
-    while k <= outer {
-        let (w, a) = eval(k, &mut evaluations)?;
+    let first = level_nodes(0);
+    for (index, node) in first.iter().enumerate() {
+        let (w, a) = eval(node, &mut evaluations)?;
         sum += w;
         abs_sum += a;
-        if k.abs() == outer {
+        if index == 0 || index + 1 == first.len() {
             tail = tail.max(a);
         }
-        k += 1.0;
     }
     let mut step = 1.0;
     let mut estimate = sum;
     let mut change = f64::INFINITY;
     for level in 1..=MAX_LEVEL {
         step *= 0.5;
-        // New nodes: odd multiples of the new step.
-        let mut u = step;
-        while u <= max_u {
-            let (w_plus, a_plus) = eval(u, &mut evaluations)?;
-            let (w_minus, a_minus) = eval(-u, &mut evaluations)?;
+        // New nodes: odd multiples of the new step, in pairs u, -u.
+        for pair in level_nodes(level).chunks_exact(2) {
+            let (w_plus, a_plus) = eval(&pair[0], &mut evaluations)?;
+            let (w_minus, a_minus) = eval(&pair[1], &mut evaluations)?;
             sum += w_plus + w_minus;
             abs_sum += a_plus + a_minus;
-            u += 2.0 * step;
         }
         let next = sum * step;
         change = (next - estimate).abs();
@@ -173,7 +267,7 @@ where
             if tail > TAIL_TOLERANCE * scale {
                 break;
             }
-            return Ok(estimate);
+            return Ok(PieceValue { estimate, scale });
         }
     }
     Err(Error::QuadratureNotConverged {
@@ -278,6 +372,33 @@ mod tests {
     fn polynomial_on_pieces() {
         let value = integrate(|l| l.alpha().powi(3), &[0.2, 0.7, 0.7, 2.0, -1.0]).unwrap();
         assert!((value - 0.25).abs() < 1e-15, "{value}");
+    }
+
+    #[test]
+    fn a_negligible_unsettled_piece_does_not_fail_the_integral() {
+        // E[max(x, 0)^4] for Liu's normal x = e + k t (t the log-odds, k = sigma sqrt(3) / pi)
+        // with the clamp at u = -e / k: E[x^4] minus k^4 integral_(t < u) (u - t)^4 d alpha,
+        // i.e. e^4 + 6 e^2 sigma^2 + 4.2 sigma^4 - 24 k^4 sum_(i >= 1) (-1)^(i+1) z^i / i^4,
+        // z = exp(u) (a Fermi-Dirac integral). Its clamped piece is zero up to rounding next
+        // to the breakpoint, which once failed the whole integral.
+        let (e, sigma) = (7.971_438_954_614_976, 2.362_181_338_276_091);
+        let k = sigma * 3f64.sqrt() / core::f64::consts::PI;
+        let z = (-e / k).exp();
+        let polylog: f64 = (1..40)
+            .map(|i| (-1f64).powi(i + 1) * z.powi(i) / f64::from(i).powi(4))
+            .sum();
+        let exact = e.powi(4) + 6.0 * e * e * sigma * sigma + 4.2 * sigma.powi(4)
+            - 24.0 * k.powi(4) * polylog;
+        let cut = 1.0 / (1.0 + (e / k).exp());
+        let value = integrate(
+            |l| {
+                let x = e + k * l.log_odds();
+                if x <= 0.0 { 0.0 } else { x.powi(4) }
+            },
+            &[cut],
+        )
+        .unwrap();
+        assert!((value / exact - 1.0).abs() < 1e-12, "{value} vs {exact}");
     }
 
     #[test]
