@@ -16,8 +16,8 @@ use std::time::Instant;
 
 use anyhow::Context;
 use skyfront_mission::{
-    AlgorithmKind, ChoiceRule, DEFAULT_ITERATIONS, DEFAULT_POPULATION, PlanConfig, StagedDir,
-    output_files,
+    AlgorithmKind, Checkpointing, ChoiceRule, DEFAULT_CHECKPOINT_EVERY, DEFAULT_ITERATIONS,
+    DEFAULT_POPULATION, PlanConfig, StagedDir, output_files,
 };
 use skyfront_trajectory::Scenario;
 
@@ -56,6 +56,18 @@ pub struct Args {
     /// Also choose the knee point of the front.
     #[arg(long)]
     knee: bool,
+    /// Write a checkpoint of the run to FILE (atomically: a crash or kill leaves the previous
+    /// one intact) every `--checkpoint-every` iterations and after the last.
+    #[arg(long, value_name = "FILE")]
+    checkpoint: Option<PathBuf>,
+    /// Iterations between two checkpoints.
+    #[arg(long, value_name = "K", default_value_t = DEFAULT_CHECKPOINT_EVERY)]
+    checkpoint_every: usize,
+    /// Continue the run checkpointed in FILE (give the same scenario and run options); the
+    /// files written are those of the uninterrupted run. Checkpoints go on to FILE, or to
+    /// `--checkpoint` if given.
+    #[arg(long, value_name = "FILE")]
+    resume: Option<PathBuf>,
 }
 
 /// The command line's decision rules (labels `w1`.., `b1`.., `knee`); `None` when it gives
@@ -117,17 +129,31 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .validate()
             .with_context(|| format!("scenario file {}", path.display()))?;
     }
+    let checkpoints = args
+        .checkpoint
+        .as_ref()
+        .or(args.resume.as_ref())
+        .map(|path| Checkpointing::new(path, args.checkpoint_every))
+        .transpose()?;
     // Fail on an unwritable DIR before spending the optimiser's time.
     let mut staging = StagedDir::create(&args.out)?;
     let bar = progress_bar(args.iterations);
-    let result = skyfront_mission::plan(&scenario, &config, |p| {
+    let observer = |p: &skyfront_moo::Progress| {
         bar.set_position(p.generation as u64);
         bar.set_message(format!(
             "{} evaluations, feasible archive {}",
             p.evaluations, p.archive_len
         ));
         ControlFlow::Continue(())
-    });
+    };
+    let result = match &args.resume {
+        None => {
+            skyfront_mission::plan_checkpointed(&scenario, &config, checkpoints.as_ref(), observer)
+        }
+        Some(from) => {
+            skyfront_mission::resume_plan(&scenario, &config, from, checkpoints.as_ref(), observer)
+        }
+    };
     bar.finish_and_clear();
     let result = result?;
     let outputs = output_files(&result)?;

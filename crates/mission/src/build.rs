@@ -317,15 +317,59 @@ pub fn spread_indices(len: usize, count: usize) -> Vec<usize> {
 /// Reference point of the history's hypervolume, in objectives normalised to the final front.
 pub const HYPERVOLUME_REFERENCE: f64 = 1.1;
 
+/// The objectives of the feasible front recorded after one generation, for the hypervolume
+/// history (the plan keeps only the generations whose hypervolume it computes).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RecordedFront {
+    /// Position in the history: 0 for the initial population, `k` after iteration `k`.
+    pub index: usize,
+    /// One objective vector per member of the front, in the front's order.
+    pub objectives: Vec<Vec<f64>>,
+}
+
+impl RecordedFront {
+    /// The objectives of `front`, recorded at `index`.
+    pub fn of(index: usize, front: &Population) -> Self {
+        Self {
+            index,
+            objectives: (0..front.len())
+                .map(|i| front.objectives(i).to_vec())
+                .collect(),
+        }
+    }
+}
+
 /// The hypervolume of each recorded archive, in the problem's objectives normalised by the
 /// final front's ideal and nadir points, against [`HYPERVOLUME_REFERENCE`] in every objective,
 /// as a fraction of the reference box `[0, 1.1]^m` so that every value lies in `[0, 1]`
 /// (docs/plan.md). `None` for an empty archive and for archives skipped to keep within
 /// `max_computed` exact computations (evenly spaced, the first and last always computed).
+///
+/// # Errors
+/// The hypervolume's errors (objectives of another dimension than the final front's).
 pub fn hypervolume_history(
     archives: &[Population],
     final_front: &Population,
     max_computed: usize,
+) -> Result<Vec<Option<f64>>> {
+    let recorded: Vec<RecordedFront> = spread_indices(archives.len(), max_computed.max(2))
+        .into_iter()
+        .map(|k| RecordedFront::of(k, &archives[k]))
+        .collect();
+    recorded_hypervolumes(&recorded, archives.len(), final_front)
+}
+
+/// [`hypervolume_history`] of the fronts recorded at some positions of a history of `len`
+/// generations: `None` at the positions not recorded (and for empty fronts), each recorded
+/// front normalised by `final_front` as there. A front recorded twice at one position counts
+/// once (the last), positions beyond `len` are ignored.
+///
+/// # Errors
+/// As [`hypervolume_history`].
+pub fn recorded_hypervolumes(
+    recorded: &[RecordedFront],
+    len: usize,
+    final_front: &Population,
 ) -> Result<Vec<Option<f64>>> {
     let m = final_front.num_objectives();
     let mut ideal = vec![f64::INFINITY; m];
@@ -343,27 +387,35 @@ pub fn hypervolume_history(
         .collect();
     let reference = vec![HYPERVOLUME_REFERENCE; m];
     let box_volume = HYPERVOLUME_REFERENCE.powi(i32::try_from(m).unwrap_or(i32::MAX));
-    let mut computed = vec![false; archives.len()];
-    for k in spread_indices(archives.len(), max_computed.max(2)) {
-        computed[k] = true;
+    let mut at: Vec<Option<&RecordedFront>> = vec![None; len];
+    for front in recorded {
+        if let Some(slot) = at.get_mut(front.index) {
+            *slot = Some(front);
+        }
     }
     // Each archive's hypervolume is independent and pure: computed in parallel, collected in
     // order, so the values do not depend on the thread count.
     use rayon::prelude::*;
-    archives
-        .par_iter()
-        .zip(computed)
-        .map(|(archive, compute)| {
-            if !compute || archive.is_empty() || final_front.is_empty() {
+    at.par_iter()
+        .map(|front| {
+            let Some(front) = front else {
+                return Ok(None);
+            };
+            if front.objectives.is_empty() || final_front.is_empty() {
                 return Ok(None);
             }
-            let points: Vec<Vec<f64>> = (0..archive.len())
-                .map(|i| {
-                    archive
-                        .objectives(i)
-                        .iter()
+            let points: Vec<Vec<f64>> = front
+                .objectives
+                .iter()
+                .map(|row| {
+                    // A row of another dimension keeps its length, for the hypervolume's
+                    // dimension error.
+                    row.iter()
                         .enumerate()
-                        .map(|(k, v)| (v - ideal[k]) / scale[k])
+                        .map(|(k, v)| match (ideal.get(k), scale.get(k)) {
+                            (Some(lo), Some(s)) => (v - lo) / s,
+                            _ => *v,
+                        })
                         .collect()
                 })
                 .collect();

@@ -99,6 +99,15 @@ pub enum MissionError {
         /// The reason plotters gives.
         message: String,
     },
+    /// A plan checkpoint cannot be resumed: not one, truncated or corrupted, of another format
+    /// version, or of another plan (scenario, algorithm, population, iterations or seed).
+    #[error("checkpoint {}: {reason}", path.display())]
+    Checkpoint {
+        /// The checkpoint file.
+        path: PathBuf,
+        /// Why it is refused, e.g. "written by a plan with algorithm nsga2, this one is bb-cmopso".
+        reason: String,
+    },
     /// A scenario, decision rule or `[plan]` table error of skyfront-trajectory.
     #[error(transparent)]
     Trajectory(#[from] skyfront_trajectory::TrajectoryError),

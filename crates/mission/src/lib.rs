@@ -16,6 +16,8 @@
 //!   `plan.geographic_origin`), [`write_qgroundcontrol_plan`]; with the default `plot`
 //!   feature the pictures [`plot::write_map_svg`], [`plot::write_front_svg`],
 //!   [`plot::write_profile_svg`], [`plot::write_convergence_svg`].
+//! - [`plan_checkpointed`] and [`resume_plan`]: the same run writing a checkpoint every K
+//!   iterations ([`Checkpointing`]) and continued from one, with bit-identical results.
 //! - [`write_output_dir`]: the whole output folder, atomically (staged beside it, then
 //!   renamed; nothing half-written is left behind on error); [`output_files`] the same files
 //!   in memory.
@@ -65,7 +67,10 @@ pub use files::{
     write_trajectories_geojson,
 };
 pub use output::{OutputFile, StagedDir, output_files, write_output_dir};
-pub use plan::{HYPERVOLUME_CHECKPOINTS, plan};
+pub use plan::{
+    Checkpointing, DEFAULT_CHECKPOINT_EVERY, HYPERVOLUME_CHECKPOINTS, PLAN_CHECKPOINT_MAGIC,
+    PLAN_CHECKPOINT_VERSION, plan, plan_checkpointed, resume_plan,
+};
 pub use result::{
     AltitudeProfile, ConvergenceRecord, MapData, OBJECTIVE_NAMES, ParetoTrajectory, PlanResult,
     ProfileSample, RunSettings, ThreatFootprint, ThreatKind, objective_keys,

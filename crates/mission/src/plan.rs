@@ -1,87 +1,268 @@
-//! [`plan`]: the whole `skyfront plan` pipeline as one call.
+//! [`plan`], [`plan_checkpointed`] and [`resume_plan`]: the whole `skyfront plan` pipeline
+//! as one call, optionally checkpointed and resumed.
 
 use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
+use serde::{Deserialize, Serialize};
 use skyfront_moo::bbcmopso::{BbCmopso, BbCmopsoParams};
 use skyfront_moo::{
-    AlgorithmKind, Budget, Evaluation, Nsga2, Nsga2Params, Optimizer, Population, Problem,
-    Progress, RunResult, RunStatus, StepOutcome, Termination, run_with_observer,
+    AlgorithmKind, Checkpointable, Evaluation, MooError, Nsga2, Nsga2Params, Observer, Optimizer,
+    Progress, Run, RunResult, RunStatus, RunView, SourceError, Termination, write_bytes_atomically,
 };
 use skyfront_trajectory::init::{InitialiserParams, initial_population};
 use skyfront_trajectory::{Scenario, TrajectoryProblem};
 
-use crate::build;
+use crate::build::{self, RecordedFront};
 use crate::config::PlanConfig;
 use crate::error::{MissionError, Result};
 use crate::result::{PlanResult, RunSettings};
 
+type Rng = Xoshiro256PlusPlus;
+
 /// At most this many archives of the history get their (exact) hypervolume computed.
 pub const HYPERVOLUME_CHECKPOINTS: usize = 200;
 
-/// An optimiser that records its feasible archive after `init` and every `step`, for the
-/// convergence history (the runner's observer sees only counts).
-#[derive(Debug)]
-struct Recording<O> {
-    inner: O,
-    archives: Vec<Population>,
+/// Iterations between two checkpoints when none is given (`skyfront plan --checkpoint`).
+pub const DEFAULT_CHECKPOINT_EVERY: usize = 50;
+
+/// The first word of a plan checkpoint file.
+pub const PLAN_CHECKPOINT_MAGIC: &str = "skyfront-plan-checkpoint";
+
+/// The plan checkpoint format version this build writes and reads.
+pub const PLAN_CHECKPOINT_VERSION: u32 = 1;
+
+/// Where and how often a plan writes its checkpoint (one file, replaced atomically: written
+/// beside it, then renamed, so that a crash or `kill -9` leaves the previous one intact).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Checkpointing {
+    /// The checkpoint file.
+    pub path: PathBuf,
+    /// Written after iterations `every`, `2 every`, ..., after the last one, and when the
+    /// observer stops the run.
+    pub every: usize,
 }
 
-impl<O> Recording<O> {
-    fn record<P: Problem + ?Sized, R: Rng + ?Sized>(&mut self)
-    where
-        O: Optimizer<P, R>,
-    {
-        self.archives.push(self.inner.feasible_front());
+impl Checkpointing {
+    /// Checkpoints to `path` every `every` iterations.
+    ///
+    /// # Errors
+    /// [`MissionError::InvalidConfig`] (`checkpoint_every`) when `every` is 0.
+    pub fn new(path: impl Into<PathBuf>, every: usize) -> Result<Self> {
+        if every == 0 {
+            return Err(MissionError::InvalidConfig {
+                field: "checkpoint_every",
+                reason: "must be at least 1".into(),
+            });
+        }
+        Ok(Self {
+            path: path.into(),
+            every,
+        })
     }
 }
 
-impl<P, R, O> Optimizer<P, R> for Recording<O>
+/// What a checkpoint's optimisation depends on: it resumes only a plan of the same.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Identity {
+    algorithm: AlgorithmKind,
+    population: usize,
+    iterations: usize,
+    seed: u64,
+    /// The scenario without its `[plan]` table (choices and origin do not enter the run).
+    scenario: serde_json::Value,
+}
+
+impl Identity {
+    fn of(scenario: &Scenario, config: &PlanConfig) -> Result<Self> {
+        let mut recorded = scenario.clone();
+        recorded.plan = Default::default();
+        Ok(Self {
+            algorithm: config.algorithm,
+            population: config.population,
+            iterations: config.iterations,
+            seed: config.seed,
+            scenario: serde_json::to_value(&recorded)?,
+        })
+    }
+
+    /// Why a checkpoint of `self` cannot resume the plan `here`, if it cannot.
+    fn difference(&self, here: &Identity) -> Option<String> {
+        let differs = |what: &str, there: String, here: String| {
+            Some(format!(
+                "written by a plan with {what} {there}, this one has {here}"
+            ))
+        };
+        if self.algorithm != here.algorithm {
+            return differs(
+                "algorithm",
+                self.algorithm.to_string(),
+                here.algorithm.to_string(),
+            );
+        }
+        if self.population != here.population {
+            return differs(
+                "population",
+                self.population.to_string(),
+                here.population.to_string(),
+            );
+        }
+        if self.iterations != here.iterations {
+            return differs(
+                "iterations",
+                self.iterations.to_string(),
+                here.iterations.to_string(),
+            );
+        }
+        if self.seed != here.seed {
+            return differs("seed", self.seed.to_string(), here.seed.to_string());
+        }
+        if self.scenario != here.scenario {
+            return Some("written by a plan of another scenario".to_string());
+        }
+        None
+    }
+}
+
+/// The convergence history: every generation's counters, and the feasible front's objectives
+/// at the generations whose hypervolume is computed (no archive copied otherwise).
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+struct History {
+    progress: Vec<Progress>,
+    fronts: Vec<RecordedFront>,
+}
+
+#[derive(Serialize)]
+struct BodyRef<'a> {
+    identity: &'a Identity,
+    history: &'a History,
+}
+
+#[derive(Deserialize)]
+struct Body {
+    identity: Identity,
+    history: History,
+}
+
+/// FNV-1a, 64 bits (accidental corruption, not tampering).
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |hash, &b| {
+        (hash ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// A plan checkpoint: a header line `skyfront-plan-checkpoint 1 <body bytes> <FNV-1a 64>`,
+/// the plan's JSON body (identity and history), then the optimiser's skyfront-moo checkpoint.
+fn encode(identity: &Identity, history: &History, run: &[u8]) -> Result<Vec<u8>> {
+    let body = serde_json::to_vec(&BodyRef { identity, history })?;
+    let mut bytes = format!(
+        "{PLAN_CHECKPOINT_MAGIC} {PLAN_CHECKPOINT_VERSION} {} {:016x}\n",
+        body.len(),
+        fnv1a64(&body)
+    )
+    .into_bytes();
+    bytes.reserve(body.len() + run.len());
+    bytes.extend_from_slice(&body);
+    bytes.extend_from_slice(run);
+    Ok(bytes)
+}
+
+/// The plan body and the optimiser's checkpoint bytes of a plan checkpoint.
+fn decode(bytes: &[u8]) -> std::result::Result<(Body, &[u8]), String> {
+    let newline = bytes
+        .iter()
+        .take(256)
+        .position(|&b| b == b'\n')
+        .ok_or("not a skyfront plan checkpoint (no header line)")?;
+    let line = std::str::from_utf8(&bytes[..newline])
+        .map_err(|_| "not a skyfront plan checkpoint (header is not text)")?;
+    let fields: Vec<&str> = line.split(' ').collect();
+    if fields.first() != Some(&PLAN_CHECKPOINT_MAGIC) {
+        return Err("not a skyfront plan checkpoint (no magic word)".into());
+    }
+    let version: u32 = fields
+        .get(1)
+        .and_then(|v| v.parse().ok())
+        .ok_or("header has no format version")?;
+    if version != PLAN_CHECKPOINT_VERSION {
+        return Err(format!(
+            "format version {version}, this build reads version {PLAN_CHECKPOINT_VERSION}"
+        ));
+    }
+    let [_, _, len, checksum] = fields[..] else {
+        return Err(format!("header has {} fields, expected 4", fields.len()));
+    };
+    let len: usize = len
+        .parse()
+        .map_err(|_| format!("header body length {len:?} is not a number"))?;
+    let checksum = u64::from_str_radix(checksum, 16)
+        .map_err(|_| format!("header checksum {checksum:?} is not hexadecimal"))?;
+    let rest = &bytes[newline + 1..];
+    if rest.len() < len {
+        return Err(format!("truncated: {} of {len} body bytes", rest.len()));
+    }
+    let (body, run) = rest.split_at(len);
+    let actual = fnv1a64(body);
+    if actual != checksum {
+        return Err(format!(
+            "corrupted: checksum {actual:016x}, header says {checksum:016x}"
+        ));
+    }
+    let body: Body = serde_json::from_slice(body).map_err(|e| format!("malformed body: {e}"))?;
+    Ok((body, run))
+}
+
+/// The plan's observer: the caller's closure, the history, and the checkpoints.
+struct PlanObserver<'a, F> {
+    user: F,
+    history: History,
+    /// Whether the front after generation `k + 1` is recorded (its hypervolume computed).
+    keep: Vec<bool>,
+    checkpoints: Option<&'a Checkpointing>,
+    identity: &'a Identity,
+}
+
+impl<O, F> Observer<O, Rng> for PlanObserver<'_, F>
 where
-    P: Problem + ?Sized,
-    R: Rng + ?Sized,
-    O: Optimizer<P, R>,
+    O: Optimizer<TrajectoryProblem, Rng> + Checkpointable,
+    F: FnMut(&Progress) -> ControlFlow<()>,
 {
-    fn name(&self) -> &str {
-        self.inner.name()
-    }
-    fn init(&mut self, problem: &P, rng: &mut R, budget: &Budget) -> skyfront_moo::Result<()> {
-        self.inner.init(problem, rng, budget)?;
-        self.archives.clear();
-        self.record::<P, R>();
-        Ok(())
-    }
-    fn step(
-        &mut self,
-        problem: &P,
-        rng: &mut R,
-        budget: &Budget,
-    ) -> skyfront_moo::Result<StepOutcome> {
-        let outcome = self.inner.step(problem, rng, budget)?;
-        self.record::<P, R>();
-        Ok(outcome)
-    }
-    fn population(&self) -> &Population {
-        self.inner.population()
-    }
-    fn evaluations(&self) -> usize {
-        self.inner.evaluations()
-    }
-    fn feasible_front(&self) -> Population {
-        self.inner.feasible_front()
-    }
-    fn archive_len(&self) -> usize {
-        self.inner.archive_len()
+    fn observe(&mut self, run: &RunView<'_, O, Rng>) -> skyfront_moo::Result<ControlFlow<()>> {
+        let progress = *run.progress();
+        let flow = (self.user)(&progress);
+        let index = progress.generation.saturating_sub(1);
+        let last = run.is_last() || flow.is_break();
+        if last || self.keep.get(index).copied().unwrap_or(false) {
+            self.history
+                .fronts
+                .push(RecordedFront::of(index, &run.optimizer().feasible_front()));
+        }
+        self.history.progress.push(progress);
+        if let Some(checkpoints) = self.checkpoints
+            && (last || (index > 0 && index.is_multiple_of(checkpoints.every)))
+        {
+            let bytes = encode(self.identity, &self.history, &run.checkpoint()?).map_err(|e| {
+                MooError::InvalidCheckpoint {
+                    reason: format!("cannot serialise the plan's history: {e}"),
+                }
+            })?;
+            write_bytes_atomically(&checkpoints.path, &bytes).map_err(|e| MooError::Io {
+                action: "write",
+                path: checkpoints.path.clone(),
+                source: SourceError::new(e),
+            })?;
+        }
+        Ok(flow)
     }
 }
 
 /// A finished optimisation.
 struct Solved {
     result: RunResult,
-    archives: Vec<Population>,
-    progress: Vec<Progress>,
+    history: History,
 }
 
 /// The initial population of either optimiser. The paper starts its particles in the feasible
@@ -96,36 +277,40 @@ fn feasible_start(
 }
 
 fn solve<O, F>(
-    optimizer: O,
+    mut run: Run<O, Rng>,
     problem: &TrajectoryProblem,
-    rng: &mut Xoshiro256PlusPlus,
-    iterations: usize,
-    observer: &mut F,
-) -> Result<Solved>
+    observer: &mut PlanObserver<'_, F>,
+) -> Result<RunResult>
 where
-    O: Optimizer<TrajectoryProblem, Xoshiro256PlusPlus>,
+    O: Optimizer<TrajectoryProblem, Rng> + Checkpointable,
     F: FnMut(&Progress) -> ControlFlow<()>,
 {
-    let mut recording = Recording {
-        inner: optimizer,
-        archives: Vec::new(),
-    };
-    let mut progress = Vec::new();
-    let result = run_with_observer(
-        &mut recording,
-        problem,
-        rng,
-        &Termination::Generations(iterations + 1),
-        |p| {
-            progress.push(*p);
-            observer(p)
+    Ok(run.solve(problem, observer)?)
+}
+
+/// How a plan starts: afresh, or from a checkpoint's optimiser state.
+enum Start<'a> {
+    Fresh,
+    Resumed { path: &'a Path, run: &'a [u8] },
+}
+
+/// A resumed run's checkpoint error, as one [`MissionError::Checkpoint`].
+fn checkpoint_error(path: &Path, error: MooError) -> MissionError {
+    match error {
+        MooError::InvalidCheckpoint { reason } => MissionError::Checkpoint {
+            path: path.to_owned(),
+            reason,
         },
-    )?;
-    Ok(Solved {
-        result,
-        archives: recording.archives,
-        progress,
-    })
+        other => MissionError::Moo(other),
+    }
+}
+
+fn resumed<O: Checkpointable>(
+    path: &Path,
+    bytes: &[u8],
+    problem: &TrajectoryProblem,
+) -> Result<Run<O, Rng>> {
+    Run::<O, Rng>::resume(bytes, problem).map_err(|e| checkpoint_error(path, e))
 }
 
 /// Plans `scenario`: runs the optimiser of `config` from the feasible start, sorts the feasible
@@ -144,13 +329,98 @@ where
 /// [`MissionError::InvalidConfig`] (from [`PlanConfig::validate`]);
 /// [`MissionError::Trajectory`] for an invalid scenario or `[plan]` table;
 /// [`MissionError::NoFeasibleTrajectory`] when the run finds none; the optimiser's errors.
-pub fn plan<F>(scenario: &Scenario, config: &PlanConfig, mut observer: F) -> Result<PlanResult>
+pub fn plan<F>(scenario: &Scenario, config: &PlanConfig, observer: F) -> Result<PlanResult>
+where
+    F: FnMut(&Progress) -> ControlFlow<()> + Send,
+{
+    plan_checkpointed(scenario, config, None, observer)
+}
+
+/// [`plan`], writing a checkpoint as `checkpoints` asks (none when `None`): the optimiser's
+/// whole state (a skyfront-moo checkpoint) with the plan's history so far and what the run
+/// depends on (scenario, algorithm, population, iterations, seed). A run the observer stops is
+/// checkpointed at that iteration, so that [`resume_plan`] continues it. The format is
+/// described in `docs/plan.md`.
+///
+/// # Errors
+/// As [`plan`]; [`MissionError::Moo`] when a checkpoint cannot be written.
+pub fn plan_checkpointed<F>(
+    scenario: &Scenario,
+    config: &PlanConfig,
+    checkpoints: Option<&Checkpointing>,
+    observer: F,
+) -> Result<PlanResult>
+where
+    F: FnMut(&Progress) -> ControlFlow<()> + Send,
+{
+    run_plan(
+        scenario,
+        config,
+        checkpoints,
+        Start::Fresh,
+        History::default(),
+        observer,
+    )
+}
+
+/// Continues the plan checkpointed in the file `from` (by [`plan_checkpointed`]) to its end:
+/// the result, and every file written from it, is bit for bit that of the uninterrupted
+/// [`plan`] with the same `scenario` and `config` (the feasible initialiser is not run again;
+/// the optimiser, its generator and the history come from the file). `config.threads` and the
+/// decision rules may differ from the checkpointed run's; `observer` sees the remaining
+/// generations. Checkpoints go on to `checkpoints` if given (it may be `from` itself).
+///
+/// # Errors
+/// [`MissionError::Checkpoint`] for a file that is not a plan checkpoint, is truncated or
+/// corrupted, of another format version, or of another plan (scenario, algorithm,
+/// population, iterations or seed); [`MissionError::File`] when it cannot be read; as
+/// [`plan_checkpointed`].
+pub fn resume_plan<F>(
+    scenario: &Scenario,
+    config: &PlanConfig,
+    from: &Path,
+    checkpoints: Option<&Checkpointing>,
+    observer: F,
+) -> Result<PlanResult>
 where
     F: FnMut(&Progress) -> ControlFlow<()> + Send,
 {
     config.validate()?;
+    let bytes = std::fs::read(from).map_err(|source| MissionError::File {
+        action: "read",
+        path: from.to_owned(),
+        source,
+    })?;
+    let refused = |reason: String| MissionError::Checkpoint {
+        path: from.to_owned(),
+        reason,
+    };
+    let (body, run) = decode(&bytes).map_err(refused)?;
+    if let Some(reason) = body.identity.difference(&Identity::of(scenario, config)?) {
+        return Err(refused(reason));
+    }
+    let start = Start::Resumed { path: from, run };
+    run_plan(scenario, config, checkpoints, start, body.history, observer)
+}
+
+fn run_plan<F>(
+    scenario: &Scenario,
+    config: &PlanConfig,
+    checkpoints: Option<&Checkpointing>,
+    start: Start<'_>,
+    history: History,
+    user: F,
+) -> Result<PlanResult>
+where
+    F: FnMut(&Progress) -> ControlFlow<()> + Send,
+{
+    config.validate()?;
+    if let Some(c) = checkpoints {
+        Checkpointing::new(c.path.clone(), c.every)?;
+    }
     let rules = config.rules_for(scenario);
     let problem = TrajectoryProblem::new(scenario.clone())?;
+    let identity = Identity::of(scenario, config)?;
     let threads = config.resolved_threads();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -160,44 +430,71 @@ where
             message: e.to_string(),
         })?;
     let started = Instant::now();
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.seed);
     let population = config.population;
-    let solved = pool.install(|| match config.algorithm {
-        AlgorithmKind::BbCmopso => {
-            let params = BbCmopsoParams {
-                swarm_size: population,
-                feasible_capacity: population,
-                infeasible_capacity: population,
-                evaluation: Evaluation::Parallel,
-                ..BbCmopsoParams::default()
-            };
-            let mut optimizer = BbCmopso::new(params)?;
-            optimizer.initial_positions = feasible_start(&problem, population, &mut rng)?;
-            solve(
-                optimizer,
+    // The fronts whose hypervolume the history computes: evenly spread, ends included.
+    let generations = config.iterations.saturating_add(1);
+    let mut keep = vec![false; generations];
+    for k in build::spread_indices(generations, HYPERVOLUME_CHECKPOINTS.max(2)) {
+        keep[k] = true;
+    }
+    let mut observer = PlanObserver {
+        user,
+        history,
+        keep,
+        checkpoints,
+        identity: &identity,
+    };
+    let termination = Termination::Iterations(config.iterations);
+    let result = pool.install(|| -> Result<RunResult> {
+        match (config.algorithm, &start) {
+            (AlgorithmKind::BbCmopso, Start::Fresh) => {
+                let params = BbCmopsoParams {
+                    swarm_size: population,
+                    feasible_capacity: population,
+                    infeasible_capacity: population,
+                    evaluation: Evaluation::Parallel,
+                    ..BbCmopsoParams::default()
+                };
+                let mut optimizer = BbCmopso::new(params)?;
+                let mut rng = Rng::seed_from_u64(config.seed);
+                optimizer.initial_positions = feasible_start(&problem, population, &mut rng)?;
+                solve(
+                    Run::new(optimizer, rng, termination)?,
+                    &problem,
+                    &mut observer,
+                )
+            }
+            (AlgorithmKind::Nsga2, Start::Fresh) => {
+                let params = Nsga2Params {
+                    population_size: population,
+                    evaluation: Evaluation::Parallel,
+                    ..Nsga2Params::default()
+                };
+                let mut optimizer = Nsga2::new(params)?;
+                let mut rng = Rng::seed_from_u64(config.seed);
+                optimizer.initial_positions = feasible_start(&problem, population, &mut rng)?;
+                solve(
+                    Run::new(optimizer, rng, termination)?,
+                    &problem,
+                    &mut observer,
+                )
+            }
+            (AlgorithmKind::BbCmopso, Start::Resumed { path, run }) => solve(
+                resumed::<BbCmopso>(path, run, &problem)?,
                 &problem,
-                &mut rng,
-                config.iterations,
                 &mut observer,
-            )
-        }
-        AlgorithmKind::Nsga2 => {
-            let params = Nsga2Params {
-                population_size: population,
-                evaluation: Evaluation::Parallel,
-                ..Nsga2Params::default()
-            };
-            let mut optimizer = Nsga2::new(params)?;
-            optimizer.initial_positions = feasible_start(&problem, population, &mut rng)?;
-            solve(
-                optimizer,
+            ),
+            (AlgorithmKind::Nsga2, Start::Resumed { path, run }) => solve(
+                resumed::<Nsga2>(path, run, &problem)?,
                 &problem,
-                &mut rng,
-                config.iterations,
                 &mut observer,
-            )
+            ),
         }
     })?;
+    let solved = Solved {
+        result,
+        history: observer.history,
+    };
     let optimisation_time = started.elapsed();
     if solved.result.status != RunStatus::Feasible {
         return Err(MissionError::NoFeasibleTrajectory {
@@ -206,14 +503,19 @@ where
         });
     }
     let front = build::pareto_trajectories(&problem, &solved.result.front)?;
-    let hypervolumes = pool.install(|| {
-        build::hypervolume_history(
-            &solved.archives,
-            &solved.result.front,
-            HYPERVOLUME_CHECKPOINTS,
-        )
-    })?;
-    let convergence = build::convergence(&solved.progress, &hypervolumes);
+    let progress = &solved.history.progress;
+    // The planned fronts and the last one (a stopped and resumed run recorded one more at the
+    // iteration where it stopped: not used, so that its history is the uninterrupted one's).
+    let final_index = progress.len().saturating_sub(1);
+    let fronts: Vec<RecordedFront> = solved
+        .history
+        .fronts
+        .into_iter()
+        .filter(|f| f.index == final_index || observer.keep.get(f.index).copied() == Some(true))
+        .collect();
+    let hypervolumes = pool
+        .install(|| build::recorded_hypervolumes(&fronts, progress.len(), &solved.result.front))?;
+    let convergence = build::convergence(progress, &hypervolumes);
     let settings = RunSettings {
         algorithm: config.algorithm,
         population,
