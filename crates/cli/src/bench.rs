@@ -38,7 +38,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use skyfront_moo::bbcmopso::{AngleSpace, BbCmopso, BbCmopsoParams, InitialSwarm};
 use skyfront_moo::indicators::{
     crowding_truncation, generational_distance_paper, inverted_generational_distance,
@@ -149,11 +149,17 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Record every finished run in FILE (rewritten atomically, at most twice a second and at
+    /// the end), and skip the runs FILE already holds: a killed benchmark run again with the
+    /// same options and FILE resumes where it stopped, with the report of an uninterrupted
+    /// one. A FILE of other options is refused.
+    #[arg(long, value_name = "FILE")]
+    pub checkpoint: Option<PathBuf>,
 }
 
 /// The indicators of one run (`None` when the run found no feasible solution, or the indicator
 /// is undefined, as SP for a single point).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Indicators {
     /// GD of Definition 18.
     pub gd: Option<f64>,
@@ -166,7 +172,7 @@ pub struct Indicators {
 }
 
 /// One run's record.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RunRecord {
     /// Problem name.
     pub problem: String,
@@ -551,6 +557,124 @@ fn one_job(
     })
 }
 
+/// The first line of a benchmark checkpoint.
+const BENCH_CHECKPOINT_FORMAT: &str = "skyfront-bench-checkpoint 1";
+
+/// A benchmark checkpoint's contents: the options it is of, and the finished runs by job.
+#[derive(Serialize, Deserialize)]
+struct JournalFile {
+    /// The options that decide the runs (everything but threads, output and progress).
+    settings: String,
+    /// Jobs in the benchmark.
+    jobs: usize,
+    /// Finished runs: (job index, record).
+    records: Vec<(usize, RunRecord)>,
+}
+
+/// The finished runs of a checkpointed benchmark, written to its file atomically.
+struct Journal {
+    path: PathBuf,
+    settings: String,
+    jobs: usize,
+    records: std::collections::BTreeMap<usize, RunRecord>,
+    written: Option<Instant>,
+    unwritten: bool,
+}
+
+impl Journal {
+    /// The options that decide the runs, as text.
+    fn settings(args: &Args) -> String {
+        let mut args = args.clone();
+        args.threads = 0;
+        args.out = None;
+        args.quiet = false;
+        args.checkpoint = None;
+        format!("{args:?}")
+    }
+
+    /// The journal of `path`: the runs it holds when it exists (of the same options), none
+    /// otherwise.
+    fn open(path: &Path, args: &Args, jobs: usize) -> Result<Self> {
+        let settings = Self::settings(args);
+        let mut journal = Self {
+            path: path.to_owned(),
+            settings,
+            jobs,
+            records: Default::default(),
+            written: None,
+            unwritten: false,
+        };
+        let text = match std::fs::read_to_string(path) {
+            Ok(text) => text,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(journal),
+            Err(e) => return Err(e).with_context(|| format!("checkpoint {}", path.display())),
+        };
+        let refused = |reason: String| anyhow::anyhow!("checkpoint {}: {reason}", path.display());
+        let body = text
+            .strip_prefix(BENCH_CHECKPOINT_FORMAT)
+            .and_then(|rest| rest.strip_prefix('\n'))
+            .ok_or_else(|| {
+                refused(format!(
+                    "not a benchmark checkpoint (no {BENCH_CHECKPOINT_FORMAT:?} line)"
+                ))
+            })?;
+        let file: JournalFile =
+            serde_json::from_str(body).map_err(|e| refused(format!("malformed: {e}")))?;
+        if file.settings != journal.settings || file.jobs != jobs {
+            return Err(refused(
+                "written by a benchmark with other options (problems, algorithms, runs, \
+                 evaluations, sizes or seed); give the same options or another file"
+                    .to_string(),
+            ));
+        }
+        for (index, record) in file.records {
+            if index >= jobs {
+                return Err(refused(format!("run {index} of {jobs}")));
+            }
+            journal.records.insert(index, record);
+        }
+        Ok(journal)
+    }
+
+    /// Records a finished run; rewrites the file if the last write is half a second old.
+    fn record(&mut self, index: usize, record: &RunRecord) -> Result<()> {
+        self.records.insert(index, record.clone());
+        self.unwritten = true;
+        if self
+            .written
+            .is_none_or(|t| t.elapsed() >= std::time::Duration::from_millis(500))
+        {
+            self.write()?;
+        }
+        Ok(())
+    }
+
+    /// Rewrites the file atomically (write beside it, then rename) if anything is new.
+    fn write(&mut self) -> Result<()> {
+        if !self.unwritten {
+            return Ok(());
+        }
+        #[derive(Serialize)]
+        struct FileRef<'a> {
+            settings: &'a str,
+            jobs: usize,
+            records: Vec<(usize, &'a RunRecord)>,
+        }
+        let file = FileRef {
+            settings: &self.settings,
+            jobs: self.jobs,
+            records: self.records.iter().map(|(&k, r)| (k, r)).collect(),
+        };
+        let mut bytes = format!("{BENCH_CHECKPOINT_FORMAT}\n").into_bytes();
+        serde_json::to_writer(&mut bytes, &file)?;
+        skyfront_moo::write_bytes_atomically(&self.path, &bytes)
+            .with_context(|| format!("cannot write checkpoint {}", self.path.display()))?;
+        self.written = Some(Instant::now());
+        self.unwritten = false;
+        Ok(())
+    }
+}
+
 /// Summaries of every indicator and algorithm, and the rank-sum tests of every pair, for one
 /// problem; `values(algorithm, indicator)` gives the sample, `feasible(algorithm)` the count
 /// of feasible runs.
@@ -689,14 +813,47 @@ pub fn compute(args: &Args, progress: &ProgressBar) -> Result<Report> {
         }
     }
     progress.set_length(jobs.len() as u64);
+    let journal = match &args.checkpoint {
+        None => None,
+        Some(path) => Some(std::sync::Mutex::new(Journal::open(
+            path,
+            args,
+            jobs.len(),
+        )?)),
+    };
     let execute = || -> Result<Vec<(Option<usize>, RunRecord)>> {
-        jobs.par_iter()
-            .map(|&(p, algorithm, sizes, run, k)| {
-                let record = one_job(args, &prepared[p], algorithm, sizes, run);
+        let records: Result<Vec<_>> = jobs
+            .par_iter()
+            .enumerate()
+            .map(|(index, &(p, algorithm, sizes, run, k))| {
+                let done = journal
+                    .as_ref()
+                    .and_then(|j| j.lock().ok().and_then(|j| j.records.get(&index).cloned()));
+                let record = match done {
+                    Some(record) => record,
+                    None => {
+                        let record = one_job(args, &prepared[p], algorithm, sizes, run)?;
+                        if let Some(journal) = &journal {
+                            journal
+                                .lock()
+                                .map_err(|_| anyhow::anyhow!("a benchmark thread panicked"))?
+                                .record(index, &record)?;
+                        }
+                        record
+                    }
+                };
                 progress.inc(1);
-                record.map(|r| (k, r))
+                Ok((k, record))
             })
-            .collect()
+            .collect();
+        // Whatever happened, the finished runs are on disk.
+        if let Some(journal) = &journal {
+            journal
+                .lock()
+                .map_err(|_| anyhow::anyhow!("a benchmark thread panicked"))?
+                .write()?;
+        }
+        records
     };
     let all_records = if args.threads == 0 {
         execute()?

@@ -202,3 +202,113 @@ fn unwritable_output_is_a_clear_error() {
     ]);
     assert_one_line_error(&output, "cannot create output directory");
 }
+
+/// A tiny benchmark: 2 runs of 400 evaluations on BNH, both algorithms, one set size.
+fn tiny(out: &Path, checkpoint: Option<&Path>, runs: &str) -> Output {
+    let mut args = vec![
+        "--runs",
+        runs,
+        "--evaluations",
+        "400",
+        "--population",
+        "20",
+        "--reserve",
+        "30",
+        "--set-sizes",
+        "10",
+        "--problems",
+        "bnh",
+        "--reference-points",
+        "200",
+        "--threads",
+        "2",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    if let Some(path) = checkpoint {
+        args.extend(["--checkpoint", path.to_str().unwrap()]);
+    }
+    bench(&args)
+}
+
+/// What a benchmark reports: its table on stdout and its two data files.
+fn report(output: &Output, out: &Path) -> (String, String, String) {
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    (
+        String::from_utf8(output.stdout.clone()).unwrap(),
+        std::fs::read_to_string(out.join("results.json")).unwrap(),
+        std::fs::read_to_string(out.join("runs.csv")).unwrap(),
+    )
+}
+
+#[test]
+fn a_checkpointed_benchmark_resumes_with_the_uninterrupted_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let plain = dir.path().join("plain");
+    let uninterrupted = report(&tiny(&plain, None, "2"), &plain);
+    let checkpoint = dir.path().join("bench.checkpoint");
+    let first = dir.path().join("first");
+    assert_eq!(
+        report(&tiny(&first, Some(&checkpoint), "2"), &first),
+        uninterrupted
+    );
+    // 8 runs: 2 algorithms x 2 runs, for the main runs and set size 10.
+    let text = std::fs::read_to_string(&checkpoint).unwrap();
+    let (line, body) = text.split_once('\n').unwrap();
+    assert_eq!(line, "skyfront-bench-checkpoint 1");
+    let mut file: serde_json::Value = serde_json::from_str(body).unwrap();
+    assert_eq!(file["records"].as_array().unwrap().len(), 8);
+
+    // A benchmark killed after 3 runs (0, 5 and 6) left them: the resumed one runs the 5
+    // others and reports as the uninterrupted one.
+    let records = file["records"].as_array().unwrap().clone();
+    let kept: Vec<serde_json::Value> = records
+        .iter()
+        .filter(|r| [0, 5, 6].contains(&r[0].as_u64().unwrap()))
+        .cloned()
+        .collect();
+    file["records"] = serde_json::Value::Array(kept);
+    let write = |file: &serde_json::Value| {
+        std::fs::write(&checkpoint, format!("{line}\n{file}")).unwrap();
+    };
+    write(&file);
+    let resumed = dir.path().join("resumed");
+    assert_eq!(
+        report(&tiny(&resumed, Some(&checkpoint), "2"), &resumed),
+        uninterrupted
+    );
+    let full: serde_json::Value = serde_json::from_str(
+        std::fs::read_to_string(&checkpoint)
+            .unwrap()
+            .split_once('\n')
+            .unwrap()
+            .1,
+    )
+    .unwrap();
+    assert_eq!(full["records"].as_array().unwrap().len(), 8);
+
+    // Recorded runs are taken from the file, not run again: a planted value shows up.
+    let mut planted = full.clone();
+    planted["records"][0][1]["igd"] = serde_json::json!(123.5);
+    write(&planted);
+    let again = dir.path().join("again");
+    let (_, json, _) = report(&tiny(&again, Some(&checkpoint), "2"), &again);
+    assert!(json.contains("123.5"));
+
+    // A checkpoint of other options, or not one, is refused by name.
+    let other = dir.path().join("other");
+    let output = tiny(&other, Some(&checkpoint), "3");
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("bench.checkpoint"), "{stderr}");
+    assert!(stderr.contains("other options"), "{stderr}");
+    std::fs::write(&checkpoint, "{}").unwrap();
+    let output = tiny(&other, Some(&checkpoint), "2");
+    assert!(!output.status.success());
+    assert!(String::from_utf8_lossy(&output.stderr).contains("not a benchmark checkpoint"));
+}

@@ -352,3 +352,110 @@ fn bad_input_is_one_clear_line_and_leaves_nothing() {
         ]
     );
 }
+
+/// The files of a plan folder, by name.
+fn folder(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (
+                e.file_name().into_string().unwrap(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+/// `skyfront plan` of the small scenario with the small run's settings and `extra` options.
+fn plan_with(run: &Run, out: &Path, extra: &[&std::ffi::OsStr]) -> Command {
+    let mut command = skyfront();
+    command
+        .args([
+            "plan",
+            "--population",
+            "40",
+            "--iterations",
+            "25",
+            "--seed",
+            "3",
+        ])
+        .args(["--threads", "2"])
+        .arg("--scenario")
+        .arg(&run.scenario)
+        .arg("--out")
+        .arg(out)
+        .args(extra);
+    command
+}
+
+/// Killed (`kill -9`) once its first checkpoint exists, then resumed: the files of the
+/// uninterrupted run. (If the run finishes before the kill, its final checkpoint resumes to
+/// the same files.)
+#[test]
+fn a_killed_plan_resumes_to_the_files_of_the_uninterrupted_run() {
+    let whole = small_run(2);
+    let root = tempfile::tempdir().unwrap();
+    let checkpoint = root.path().join("plan.checkpoint");
+    let out = root.path().join("out");
+    let mut child = plan_with(
+        &whole,
+        &out,
+        &[
+            "--checkpoint".as_ref(),
+            checkpoint.as_os_str(),
+            "--checkpoint-every".as_ref(),
+            "2".as_ref(),
+        ],
+    )
+    .stdout(std::process::Stdio::null())
+    .stderr(std::process::Stdio::null())
+    .spawn()
+    .unwrap();
+    while !checkpoint.exists() && child.try_wait().unwrap().is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap_or(());
+    child.wait().unwrap();
+    assert!(checkpoint.exists());
+    let output = plan_with(&whole, &out, &["--resume".as_ref(), checkpoint.as_os_str()])
+        .output()
+        .unwrap();
+    assert_success(&output);
+    assert!(
+        folder(&out) == folder(&whole.out),
+        "the resumed files differ"
+    );
+
+    // A checkpoint of another plan is one clear error.
+    let output = skyfront()
+        .args([
+            "plan",
+            "--population",
+            "40",
+            "--iterations",
+            "25",
+            "--seed",
+            "4",
+        ])
+        .arg("--scenario")
+        .arg(&whole.scenario)
+        .arg("--out")
+        .arg(root.path().join("other"))
+        .arg("--resume")
+        .arg(&checkpoint)
+        .output()
+        .unwrap();
+    assert_clean_failure(&output, "written by a plan with seed 3, this one has 4");
+    assert!(!root.path().join("other").exists());
+    let output = skyfront()
+        .args(["plan", "--checkpoint-every", "0", "--checkpoint"])
+        .arg(&checkpoint)
+        .arg("--out")
+        .arg(root.path().join("other"))
+        .output()
+        .unwrap();
+    assert_clean_failure(&output, "checkpoint_every");
+}
