@@ -1,7 +1,7 @@
 //! A plan stopped after k iterations and resumed from its checkpoint writes the files of the
 //! uninterrupted plan, byte for byte, for both optimisers; checkpoints of another plan, and
 //! damaged ones, are refused with one clear error.
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use std::ops::ControlFlow;
 use std::path::Path;
