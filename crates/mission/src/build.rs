@@ -295,6 +295,7 @@ pub fn result(
         profiles,
         convergence,
         geographic_origin: scenario.plan.geographic_origin,
+        georeference: problem.georeference().cloned(),
         threads: 1,
         optimisation_time: std::time::Duration::ZERO,
     })

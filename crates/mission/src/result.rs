@@ -9,7 +9,7 @@ use std::time::Duration;
 use serde::Serialize;
 use skyfront_moo::AlgorithmKind;
 pub use skyfront_trajectory::GeographicOrigin;
-use skyfront_trajectory::Objective;
+use skyfront_trajectory::{Georeference, Objective};
 pub use skyfront_trajectory::decision::ChoiceOutcome;
 use skyfront_trajectory::decision::ChoiceRule;
 
@@ -48,6 +48,9 @@ pub struct PlanResult {
     pub convergence: Vec<ConvergenceRecord>,
     /// Where the planar coordinates sit on the Earth, when the scenario says.
     pub geographic_origin: Option<GeographicOrigin>,
+    /// How the planning frame maps to WGS84 and to the scenario's own coordinates, for a
+    /// scenario with a `crs` (then every point of this result is in the planning frame).
+    pub georeference: Option<Georeference>,
     /// Worker threads of the run (results do not depend on it; written to no file).
     pub threads: usize,
     /// Wall time of the optimisation, initial population included (written to no file).

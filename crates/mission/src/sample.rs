@@ -203,6 +203,7 @@ pub(crate) fn sample_result(front_size: usize, geographic: bool) -> PlanResult {
             longitude: 8.0,
             altitude: 400.0,
         }),
+        georeference: None,
         threads: 1,
         optimisation_time: std::time::Duration::ZERO,
     };
