@@ -53,8 +53,11 @@ pub enum MissionError {
         /// The first trajectory's.
         expected: usize,
     },
-    /// A QGroundControl mission needs the `[plan]` table's `geographic_origin`.
-    #[error("a qgroundcontrol mission needs plan.geographic_origin in the scenario")]
+    /// A file in WGS84 (GeoJSON, a QGroundControl mission) needs the scenario placed on the
+    /// Earth: a `crs` or the `[plan]` table's `geographic_origin`.
+    #[error(
+        "a wgs84 output (geojson, qgroundcontrol mission) needs a crs or plan.geographic_origin in the scenario"
+    )]
     NoGeographicOrigin,
     /// A trajectory index beyond the front.
     #[error("trajectory {index} is not on the front of {len} trajectories")]

@@ -7,9 +7,10 @@
 use std::io::Write;
 
 use serde_json::{Map, Value, json};
+use skyfront_geometry::Point3;
 
 use crate::error::{MissionError, Result};
-use crate::geo::to_wgs84;
+use crate::geo::Placement;
 use crate::result::{OBJECTIVE_NAMES, PlanResult, ThreatFootprint, objective_keys};
 
 /// Version of the layout of `front.json` (bumped when a field changes meaning or name): 2 since
@@ -24,12 +25,34 @@ fn write_json(value: &Value, mut writer: impl Write) -> Result<()> {
     Ok(())
 }
 
-/// `front.csv`: a header, then one row per Pareto trajectory: `index`, the six objectives, one
-/// 0/1 column per choice (`chosen_<label>`), then the waypoints as `x0, y0, h0, x1, ...`
-/// (scenario unit).
+/// The waypoints of a trajectory in the scenario's own coordinates: as planned for a planar
+/// scenario, mapped back from the planning frame into the scenario's `crs` (longitude and
+/// latitude in degrees, or projected metres; heights unchanged) for a georeferenced one, at
+/// full precision, so that `skyfront eval` maps them into the same frame again.
 ///
 /// # Errors
-/// [`MissionError::RaggedTrajectories`], the writer's errors.
+/// Projection errors (not expected inside the planning space).
+pub fn scenario_waypoints(report: &PlanResult, waypoints: &[[f64; 3]]) -> Result<Vec<[f64; 3]>> {
+    let Some(georeference) = &report.georeference else {
+        return Ok(waypoints.to_vec());
+    };
+    waypoints
+        .iter()
+        .map(|&[x, y, h]| {
+            let p = georeference.to_scenario(&Point3::new(x, y, h))?;
+            Ok([p.x, p.y, p.z])
+        })
+        .collect()
+}
+
+/// `front.csv`: a header, then one row per Pareto trajectory: `index`, the six objectives, one
+/// 0/1 column per choice (`chosen_<label>`), then the waypoints as `x0, y0, h0, x1, ...` in
+/// the scenario's own coordinates ([`scenario_waypoints`]: its unit, or for a scenario with a
+/// `crs` its longitude/latitude or projected metres with heights in its unit). Numbers are
+/// written in Rust's shortest round-trip form, so a row read back is the same `f64`s.
+///
+/// # Errors
+/// [`MissionError::RaggedTrajectories`], projection errors, the writer's errors.
 pub fn write_front_csv(report: &PlanResult, writer: impl Write) -> Result<()> {
     let waypoint_count = report.front.first().map_or(0, |t| t.waypoints.len());
     let mut writer = csv::Writer::from_writer(writer);
@@ -58,7 +81,7 @@ pub fn write_front_csv(report: &PlanResult, writer: impl Write) -> Result<()> {
                 .iter()
                 .map(|c| if c.index == Some(index) { "1" } else { "0" }.to_string()),
         );
-        for point in &trajectory.waypoints {
+        for point in scenario_waypoints(report, &trajectory.waypoints)? {
             row.extend(point.iter().map(|v| v.to_string()));
         }
         writer.write_record(&row)?;
@@ -79,24 +102,50 @@ fn objectives_object(objectives: &[f64; 6]) -> Value {
 /// reproduce the run), the choices and the convergence history. No timings, so that the same
 /// seed gives the same bytes.
 ///
+/// Each trajectory's `waypoints` are in the scenario's own coordinates, as in `front.csv`
+/// (`crs` names them; `null` for a planar scenario). For a scenario with a `crs`, `scenario`
+/// is the planar problem the optimiser solved (the planning frame, its resampled terrain
+/// inline), `planning_frame` gives that frame's centre, and each trajectory also carries its
+/// `planning_waypoints`.
+///
 /// # Errors
-/// The writer's errors.
+/// Projection errors, the writer's errors.
 pub fn write_front_json(report: &PlanResult, writer: impl Write) -> Result<()> {
     let labels = report.chosen_labels();
-    let trajectories: Vec<Value> = report
+    let trajectories = report
         .front
         .iter()
         .zip(&labels)
         .enumerate()
         .map(|(index, (trajectory, chosen))| {
-            json!({
+            let mut entry = json!({
                 "index": index,
                 "objectives": objectives_object(&trajectory.objectives),
                 "chosen": chosen,
-                "waypoints": trajectory.waypoints,
-            })
+                "waypoints": scenario_waypoints(report, &trajectory.waypoints)?,
+            });
+            if report.georeference.is_some() {
+                entry["planning_waypoints"] = json!(trajectory.waypoints);
+            }
+            Ok(entry)
         })
-        .collect();
+        .collect::<Result<Vec<Value>>>()?;
+    let (crs, planning_frame) = match &report.georeference {
+        Some(g) => {
+            let centre = g.frame().centre();
+            (
+                json!(g.crs().to_string()),
+                json!({
+                    "projection": "transverse mercator on WGS84, scale 1 on the central meridian",
+                    "centre_longitude": centre.x,
+                    "centre_latitude": centre.y,
+                    "length_unit": report.map.unit_label,
+                    "max_scale_error": g.max_scale_error(),
+                }),
+            )
+        }
+        None => (Value::Null, Value::Null),
+    };
     let document = json!({
         "format": "skyfront-plan-front",
         "format_version": FRONT_JSON_FORMAT_VERSION,
@@ -107,6 +156,8 @@ pub fn write_front_json(report: &PlanResult, writer: impl Write) -> Result<()> {
         "objective_names": OBJECTIVE_NAMES,
         "objective_keys": objective_keys(),
         "length_unit": report.map.unit_label,
+        "crs": crs,
+        "planning_frame": planning_frame,
         "geographic_origin": report.geographic_origin,
         "choice_rules": report.choice_rules,
         "choices": report.choices,
@@ -147,34 +198,60 @@ pub fn footprint_outline(threat: &ThreatFootprint, half_extent: f64) -> Vec<[f64
     ring
 }
 
-/// `trajectories.geojson`: a FeatureCollection with one LineString per Pareto trajectory
-/// (properties: index, the six objectives, `chosen` labels), Points for start and target, and
-/// one Polygon per threat and belief degree. Coordinates are `[longitude, latitude, metres above
-/// mean sea level]` when the scenario has a geographic origin, otherwise planar
-/// `[x, y, h]` in the scenario unit (the collection then says so in its `coordinate_system`
-/// member).
+/// Each trajectory of the front with its properties (index, the six objectives, `chosen`
+/// labels), in the order of the files.
+fn trajectory_properties(report: &PlanResult) -> Vec<(Map<String, Value>, &[[f64; 3]])> {
+    let labels = report.chosen_labels();
+    report
+        .front
+        .iter()
+        .zip(labels)
+        .enumerate()
+        .map(|(index, (trajectory, chosen))| {
+            let mut properties = Map::new();
+            properties.insert("kind".into(), json!("pareto_trajectory"));
+            properties.insert("index".into(), json!(index));
+            for (key, value) in objective_keys().iter().zip(&trajectory.objectives) {
+                properties.insert((*key).to_string(), json!(value));
+            }
+            properties.insert("chosen".into(), json!(chosen));
+            (properties, trajectory.waypoints.as_slice())
+        })
+        .collect()
+}
+
+/// The properties of one threat extent.
+fn threat_properties(threat: &ThreatFootprint, belief: f64, half_extent: f64) -> Value {
+    json!({
+        "kind": "threat_extent",
+        "threat": threat.name,
+        "threat_kind": threat.kind,
+        "belief_degree": belief,
+        "half_extent": half_extent,
+    })
+}
+
+/// `trajectories.geojson`: an RFC 7946 FeatureCollection in WGS84, `[longitude, latitude,
+/// altitude in metres]`, with no `crs` member: one LineString per Pareto trajectory
+/// (properties: `kind`, `index`, the six objectives, `chosen` labels), Points for start and
+/// target, and one Polygon per threat and belief degree (its footprint outline, drawn in the
+/// planning frame and mapped vertex by vertex). The scenario must be placed on the Earth
+/// ([`Placement::of`]): a `crs`, or a `[plan] geographic_origin`. Altitudes are the
+/// scenario's heights in metres: above the DEM's vertical datum for a `crs` scenario, above
+/// mean sea level from the origin's altitude for a geographic origin.
 ///
 /// # Errors
-/// The writer's errors.
+/// [`MissionError::NoGeographicOrigin`] for a planar scenario with neither (write
+/// [`write_trajectories_planar_json`] instead); projection errors; the writer's errors.
 pub fn write_trajectories_geojson(report: &PlanResult, writer: impl Write) -> Result<()> {
-    let origin = report.geographic_origin;
-    let position = |point: [f64; 3]| -> Value {
-        match &origin {
-            Some(origin) => json!(to_wgs84(origin, point, report.map.metres_per_unit)),
-            None => json!(point),
-        }
-    };
-    let labels = report.chosen_labels();
+    let placement = Placement::of(report)?.ok_or(MissionError::NoGeographicOrigin)?;
+    let position = |point: [f64; 3]| -> Result<Value> { Ok(json!(placement.to_wgs84(point)?)) };
     let mut features = Vec::new();
-    for (index, (trajectory, chosen)) in report.front.iter().zip(&labels).enumerate() {
-        let mut properties = Map::new();
-        properties.insert("kind".into(), json!("pareto_trajectory"));
-        properties.insert("index".into(), json!(index));
-        for (key, value) in objective_keys().iter().zip(&trajectory.objectives) {
-            properties.insert((*key).to_string(), json!(value));
-        }
-        properties.insert("chosen".into(), json!(chosen));
-        let coordinates: Vec<Value> = trajectory.waypoints.iter().map(|p| position(*p)).collect();
+    for (properties, waypoints) in trajectory_properties(report) {
+        let coordinates = waypoints
+            .iter()
+            .map(|p| position(*p))
+            .collect::<Result<Vec<_>>>()?;
         features.push(json!({
             "type": "Feature",
             "geometry": {"type": "LineString", "coordinates": coordinates},
@@ -184,59 +261,87 @@ pub fn write_trajectories_geojson(report: &PlanResult, writer: impl Write) -> Re
     for (name, point) in [("start", report.map.start), ("target", report.map.target)] {
         features.push(json!({
             "type": "Feature",
-            "geometry": {"type": "Point", "coordinates": position(point)},
+            "geometry": {"type": "Point", "coordinates": position(point)?},
             "properties": {"kind": name},
         }));
     }
     for threat in &report.map.threats {
         for &(belief, half_extent) in &threat.extents {
-            let ring: Vec<Value> = footprint_outline(threat, half_extent)
+            // Polygons are 2-D footprints: longitude and latitude only.
+            let ring = footprint_outline(threat, half_extent)
                 .into_iter()
                 .map(|[x, y]| {
-                    let p = position([x, y, threat.centre[2]]);
-                    // Polygons are 2-D footprints: drop the height.
-                    match p {
-                        Value::Array(mut values) => {
-                            values.truncate(2);
-                            Value::Array(values)
-                        }
-                        other => other,
-                    }
+                    let [longitude, latitude, _] =
+                        placement.to_wgs84([x, y, threat.centre[2]])?;
+                    Ok(json!([longitude, latitude]))
                 })
-                .collect();
+                .collect::<Result<Vec<_>>>()?;
             features.push(json!({
                 "type": "Feature",
                 "geometry": {"type": "Polygon", "coordinates": [ring]},
-                "properties": {
-                    "kind": "threat_extent",
-                    "threat": threat.name,
-                    "threat_kind": threat.kind,
-                    "belief_degree": belief,
-                    "half_extent": half_extent,
-                },
+                "properties": threat_properties(threat, belief, half_extent),
             }));
         }
     }
-    let mut collection = Map::new();
-    collection.insert("type".into(), json!("FeatureCollection"));
-    if origin.is_none() {
-        collection.insert(
-            "coordinate_system".into(),
-            json!(format!(
-                "planar: x east, y north, h up, all in {}; not WGS84",
-                report.map.unit_label
-            )),
-        );
+    write_json(
+        &json!({"type": "FeatureCollection", "features": features}),
+        writer,
+    )
+}
+
+/// Version of the layout of `trajectories.planar.json`.
+pub const PLANAR_JSON_FORMAT_VERSION: u32 = 1;
+
+/// `trajectories.planar.json`, written instead of `trajectories.geojson` for a planar scenario
+/// with no place on the Earth (no `crs`, no `[plan] geographic_origin`): the same lines and
+/// outlines in the scenario's planar `[x, y, h]`. It is deliberately not GeoJSON (no `type`
+/// members), so that no GIS reads kilometres as degrees:
+/// `{"format": "skyfront-planar-trajectories", "format_version", "coordinate_system",
+/// "length_unit", "trajectories": [{"properties", "waypoints"}], "start", "target",
+/// "threat_extents": [{"properties", "outline"}]}`.
+///
+/// # Errors
+/// The writer's errors.
+pub fn write_trajectories_planar_json(report: &PlanResult, writer: impl Write) -> Result<()> {
+    let trajectories: Vec<Value> = trajectory_properties(report)
+        .into_iter()
+        .map(|(properties, waypoints)| json!({"properties": properties, "waypoints": waypoints}))
+        .collect();
+    let mut threat_extents = Vec::new();
+    for threat in &report.map.threats {
+        for &(belief, half_extent) in &threat.extents {
+            threat_extents.push(json!({
+                "properties": threat_properties(threat, belief, half_extent),
+                "outline": footprint_outline(threat, half_extent),
+            }));
+        }
     }
-    collection.insert("features".into(), Value::Array(features));
-    write_json(&Value::Object(collection), writer)
+    let document = json!({
+        "format": "skyfront-planar-trajectories",
+        "format_version": PLANAR_JSON_FORMAT_VERSION,
+        "coordinate_system": format!(
+            "planar: x east, y north, h up, all in {}; not on the Earth (give the scenario a crs \
+             or plan.geographic_origin for trajectories.geojson)",
+            report.map.unit_label
+        ),
+        "length_unit": report.map.unit_label,
+        "trajectories": trajectories,
+        "start": report.map.start,
+        "target": report.map.target,
+        "threat_extents": threat_extents,
+    });
+    write_json(&document, writer)
 }
 
 /// MAVLink `MAV_CMD_NAV_WAYPOINT`.
 const MAV_CMD_NAV_WAYPOINT: u32 = 16;
 /// MAVLink `MAV_FRAME_GLOBAL`: altitude above mean sea level.
 const MAV_FRAME_GLOBAL: u32 = 0;
-/// QGroundControl's altitude mode "absolute" (AMSL), matching `MAV_FRAME_GLOBAL`.
+/// QGroundControl's altitude mode "absolute" (AMSL), matching `MAV_FRAME_GLOBAL`: the value of
+/// `AltitudeModeAbsolute` in QGroundControl's `AltMode` enum (`QGroundControlQmlGlobal.h`:
+/// 0 mixed, 1 relative = `MAV_FRAME_GLOBAL_RELATIVE_ALT`, 2 absolute = `MAV_FRAME_GLOBAL`,
+/// 3 calculated above terrain, 4 terrain frame), used by `AltitudeMode` and
+/// `globalPlanAltitudeMode` in `.plan` files.
 const QGC_ALTITUDE_MODE_ABSOLUTE: u32 = 2;
 /// MAVLink `MAV_TYPE_FIXED_WING`.
 const MAV_TYPE_FIXED_WING: u32 = 1;
@@ -244,22 +349,23 @@ const MAV_TYPE_FIXED_WING: u32 = 1;
 const MAV_AUTOPILOT_GENERIC: u32 = 0;
 
 /// A QGroundControl `.plan` mission flying trajectory `index` of the front: one waypoint item
-/// (`MAV_CMD_NAV_WAYPOINT`, frame `MAV_FRAME_GLOBAL`, altitudes above mean sea level) per node,
-/// start and target included; the planned home position is the start. Take-off and landing are
-/// left to the operator.
+/// (`MAV_CMD_NAV_WAYPOINT`, frame `MAV_FRAME_GLOBAL`, `AltitudeMode` absolute, altitudes in
+/// metres above mean sea level) per node, start and target included; latitude and longitude
+/// from [`Placement::to_wgs84`]; the planned home position is the start. Absolute altitudes
+/// because the plan's heights are above the DEM's datum (mean sea level for SRTM, Copernicus
+/// and national grids) or above the origin's AMSL altitude, never above the take-off point.
+/// Take-off and landing are left to the operator.
 ///
 /// # Errors
-/// [`MissionError::NoGeographicOrigin`] without the scenario's `plan.geographic_origin`,
+/// [`MissionError::NoGeographicOrigin`] for a scenario with neither a `crs` nor a
+/// `plan.geographic_origin`,
 /// [`MissionError::TrajectoryOutOfRange`], the writer's errors.
 pub fn write_qgroundcontrol_plan(
     report: &PlanResult,
     index: usize,
     writer: impl Write,
 ) -> Result<()> {
-    let origin = report
-        .geographic_origin
-        .as_ref()
-        .ok_or(MissionError::NoGeographicOrigin)?;
+    let placement = Placement::of(report)?.ok_or(MissionError::NoGeographicOrigin)?;
     let trajectory = report
         .front
         .get(index)
@@ -267,14 +373,13 @@ pub fn write_qgroundcontrol_plan(
             index,
             len: report.front.len(),
         })?;
-    let items: Vec<Value> = trajectory
+    let items = trajectory
         .waypoints
         .iter()
         .enumerate()
         .map(|(k, point)| {
-            let [longitude, latitude, altitude] =
-                to_wgs84(origin, *point, report.map.metres_per_unit);
-            json!({
+            let [longitude, latitude, altitude] = placement.to_wgs84(*point)?;
+            Ok(json!({
                 "AMSLAltAboveTerrain": null,
                 "Altitude": altitude,
                 "AltitudeMode": QGC_ALTITUDE_MODE_ABSOLUTE,
@@ -284,11 +389,10 @@ pub fn write_qgroundcontrol_plan(
                 "frame": MAV_FRAME_GLOBAL,
                 "params": [0, 0, 0, null, latitude, longitude, altitude],
                 "type": "SimpleItem",
-            })
+            }))
         })
-        .collect();
-    let [home_longitude, home_latitude, home_altitude] =
-        to_wgs84(origin, report.map.start, report.map.metres_per_unit);
+        .collect::<Result<Vec<Value>>>()?;
+    let [home_longitude, home_latitude, home_altitude] = placement.to_wgs84(report.map.start)?;
     let plan = json!({
         "fileType": "Plan",
         "geoFence": {"circles": [], "polygons": [], "version": 2},

@@ -1,56 +1,121 @@
-//! From the scenario's planar kilometres to WGS84 latitude and longitude.
+//! Where the points of a plan sit on the Earth: WGS84 longitude, latitude and altitude for the
+//! GeoJSON and the QGroundControl missions.
 //!
-//! The paper plans on a flat 100 x 100 km square. When a scenario gives a geographic origin
-//! (the WGS84 position of the planar point (0, 0)), the planar coordinates are read as
-//! distances on the WGS84 ellipsoid: `y` is the distance north along the meridian of the
-//! origin, `x` the distance east along the parallel of the point itself. So
+//! Two ways place a scenario on the globe ([`Placement::of`]):
 //!
-//! - latitude  = lat0 + y / M(lat0),
-//! - longitude = lon0 + x / (N(lat) cos(lat)),
+//! - A scenario with a `crs` (`docs/scenario.md`, "Real places") is planned in a local
+//!   transverse Mercator frame; its [`Georeference`] maps each planning-frame point back to
+//!   WGS84. Altitudes are the scenario's heights (above the DEM's vertical datum, for SRTM,
+//!   Copernicus and national grids mean sea level) converted to metres.
+//! - A planar scenario with `[plan] geographic_origin` (the older way, still supported) is read
+//!   in the same kind of frame: a transverse Mercator projection on the WGS84 ellipsoid
+//!   centred on the origin (the WGS84 position of the planar point (0, 0)), x east and y north
+//!   in the scenario's unit; heights are metres above the origin's altitude (AMSL). The
+//!   projection is conformal and exact on the central meridian; lengths in the plane are true
+//!   to `x^2 / (2 R^2)` (1.2e-4 at 100 km east or west of the origin, the paper's square from
+//!   an origin at its south-west corner).
 //!
-//! with M and N the meridian and prime-vertical radii of curvature of WGS84. Taking the cosine
-//! at the point's own latitude (not the origin's) keeps east distances exact at every latitude;
-//! M is taken at the origin, which over one degree of latitude (111 km) errs by less than 0.03 %.
-//! Heights: the planar height 0 is the origin's altitude above mean sea level.
+//! A planar scenario with neither has no place on the Earth: no GeoJSON and no mission file
+//! is written for it ([`crate::output_files`]).
 
-use skyfront_trajectory::GeographicOrigin;
+use skyfront_geometry::{LengthUnit, LocalFrame, Point3};
+use skyfront_trajectory::{Georeference, GeographicOrigin};
 
-/// WGS84 semi-major axis (m).
-const WGS84_SEMI_MAJOR_AXIS: f64 = 6_378_137.0;
-/// WGS84 flattening.
-const WGS84_FLATTENING: f64 = 1.0 / 298.257_223_563;
+use crate::error::Result;
+use crate::result::PlanResult;
 
-fn eccentricity_squared() -> f64 {
-    WGS84_FLATTENING * (2.0 - WGS84_FLATTENING)
+/// How the planning-frame points of a result map to WGS84.
+#[derive(Debug, Clone)]
+pub enum Placement<'a> {
+    /// A scenario with a `crs`.
+    Georeferenced {
+        /// The georeference of the planning frame.
+        georeference: &'a Georeference,
+        /// Metres in one unit of the scenario.
+        metres_per_unit: f64,
+    },
+    /// A planar scenario with a `[plan] geographic_origin`.
+    Origin {
+        /// The transverse Mercator frame centred on the origin, in metres.
+        frame: LocalFrame,
+        /// Altitude above mean sea level of the planar height 0, metres.
+        altitude: f64,
+        /// Metres in one unit of the scenario.
+        metres_per_unit: f64,
+    },
 }
 
-/// Meridian radius of curvature M at `latitude` (radians), metres.
-fn meridian_radius(latitude: f64) -> f64 {
-    let e2 = eccentricity_squared();
-    let s = latitude.sin();
-    WGS84_SEMI_MAJOR_AXIS * (1.0 - e2) / (1.0 - e2 * s * s).powf(1.5)
+impl<'a> Placement<'a> {
+    /// The placement of a result: its georeference, else its geographic origin, else `None`.
+    ///
+    /// # Errors
+    /// [`crate::MissionError::Geometry`] for an origin the projection cannot centre on (not
+    /// expected after the scenario's validation).
+    pub fn of(result: &'a PlanResult) -> Result<Option<Self>> {
+        let metres_per_unit = result.map.metres_per_unit;
+        if let Some(georeference) = &result.georeference {
+            return Ok(Some(Placement::Georeferenced {
+                georeference,
+                metres_per_unit,
+            }));
+        }
+        result
+            .geographic_origin
+            .as_ref()
+            .map(|origin| Placement::origin(origin, metres_per_unit))
+            .transpose()
+    }
+
+    /// The placement of a planar scenario anchored at `origin`.
+    ///
+    /// # Errors
+    /// As [`Placement::of`].
+    pub fn origin(origin: &GeographicOrigin, metres_per_unit: f64) -> Result<Self> {
+        Ok(Placement::Origin {
+            frame: LocalFrame::new(origin.longitude, origin.latitude, LengthUnit::Metre)?,
+            altitude: origin.altitude,
+            metres_per_unit,
+        })
+    }
+
+    /// A planning-frame point (x, y, h in the scenario's unit) as (longitude, latitude in
+    /// degrees, altitude in metres).
+    ///
+    /// # Errors
+    /// The projection's errors (a non-finite point).
+    pub fn to_wgs84(&self, [x, y, h]: [f64; 3]) -> Result<[f64; 3]> {
+        match self {
+            Placement::Georeferenced {
+                georeference,
+                metres_per_unit,
+            } => {
+                let g = georeference.to_wgs84(&Point3::new(x, y, h))?;
+                Ok([g.x, g.y, g.z * metres_per_unit])
+            }
+            Placement::Origin {
+                frame,
+                altitude,
+                metres_per_unit,
+            } => {
+                let g = frame.to_wgs84(x * metres_per_unit, y * metres_per_unit)?;
+                Ok([g.x, g.y, altitude + h * metres_per_unit])
+            }
+        }
+    }
 }
 
-/// Prime-vertical radius of curvature N at `latitude` (radians), metres.
-fn prime_vertical_radius(latitude: f64) -> f64 {
-    let e2 = eccentricity_squared();
-    let s = latitude.sin();
-    WGS84_SEMI_MAJOR_AXIS / (1.0 - e2 * s * s).sqrt()
-}
-
-/// A planar point (x, y, h in a unit of `metres_per_unit` metres, 1000 for km) as (longitude,
-/// latitude in degrees, altitude above mean sea level in metres).
-pub fn to_wgs84(origin: &GeographicOrigin, point: [f64; 3], metres_per_unit: f64) -> [f64; 3] {
-    let [x, y, h] = point.map(|v| v * metres_per_unit);
-    let latitude0 = origin.latitude.to_radians();
-    let latitude = latitude0 + y / meridian_radius(latitude0);
-    let longitude =
-        origin.longitude.to_radians() + x / (prime_vertical_radius(latitude) * latitude.cos());
-    [
-        longitude.to_degrees(),
-        latitude.to_degrees(),
-        origin.altitude + h,
-    ]
+/// A planar point (x, y, h in a unit of `metres_per_unit` metres, 1000 for km) of a scenario
+/// anchored at `origin` as (longitude, latitude in degrees, altitude above mean sea level in
+/// metres): [`Placement::origin`] then [`Placement::to_wgs84`].
+///
+/// # Errors
+/// As [`Placement::to_wgs84`].
+pub fn to_wgs84(
+    origin: &GeographicOrigin,
+    point: [f64; 3],
+    metres_per_unit: f64,
+) -> Result<[f64; 3]> {
+    Placement::origin(origin, metres_per_unit)?.to_wgs84(point)
 }
 
 #[cfg(test)]
@@ -67,28 +132,37 @@ mod tests {
 
     #[test]
     fn one_degree_of_latitude_at_the_equator_is_110_574_km() {
-        // Published length of one degree of latitude on WGS84 at the equator: 110.574 km.
-        let [_, latitude, _] = to_wgs84(&origin(0.0, 0.0), [0.0, 110.574, 0.0], 1000.0);
+        // Published length of one degree of latitude on WGS84 at the equator: 110.574 km
+        // (on the central meridian the projection's northing is the meridian arc).
+        let [_, latitude, _] = to_wgs84(&origin(0.0, 0.0), [0.0, 110.574, 0.0], 1000.0).unwrap();
         assert!((latitude - 1.0).abs() < 1e-4, "{latitude}");
     }
 
     #[test]
-    fn one_degree_of_longitude_at_45_degrees_is_78_847_km() {
-        // Published length of one degree of longitude on WGS84 at 45 degrees: 78.847 km.
-        let [longitude, latitude, _] = to_wgs84(&origin(45.0, 10.0), [78.847, 0.0, 0.0], 1000.0);
-        assert!((longitude - 11.0).abs() < 1e-4, "{longitude}");
-        assert!((latitude - 45.0).abs() < 1e-12);
+    fn a_point_east_of_the_origin_matches_pyproj() {
+        // pyproj 3 (PROJ), "+proj=tmerc +lat_0=45 +lon_0=10 +k_0=1 +ellps=WGS84", inverse of
+        // (78847 m, 0 m): 10.999925862125613, 44.99562239824516 (pyproj 3.7, PROJ 9). One
+        // degree of longitude along the parallel at 45 degrees is 78.847 km; the projection's
+        // x axis leaves the parallel, hence 4.4e-3 degrees (487 m) south of it.
+        let [longitude, latitude, _] =
+            to_wgs84(&origin(45.0, 10.0), [78.847, 0.0, 0.0], 1000.0).unwrap();
+        assert!((longitude - PYPROJ_EAST[0]).abs() < 1e-9, "{longitude}");
+        assert!((latitude - PYPROJ_EAST[1]).abs() < 1e-9, "{latitude}");
     }
+
+    /// The pyproj value of [`a_point_east_of_the_origin_matches_pyproj`].
+    const PYPROJ_EAST: [f64; 2] = [10.999_925_862_125_613, 44.995_622_398_245_16];
 
     #[test]
     fn heights_become_metres_above_the_origin_altitude() {
-        let [.., altitude] = to_wgs84(&origin(30.0, 0.0), [5.0, 5.0, 0.5], 1000.0);
+        let [.., altitude] = to_wgs84(&origin(30.0, 0.0), [5.0, 5.0, 0.5], 1000.0).unwrap();
         assert!((altitude - 600.0).abs() < 1e-9);
     }
 
     #[test]
     fn the_origin_maps_to_itself() {
-        let [longitude, latitude, _] = to_wgs84(&origin(-33.9, 151.2), [0.0, 0.0, 0.0], 1000.0);
+        let [longitude, latitude, _] =
+            to_wgs84(&origin(-33.9, 151.2), [0.0, 0.0, 0.0], 1000.0).unwrap();
         assert!((longitude - 151.2).abs() < 1e-12 && (latitude + 33.9).abs() < 1e-12);
     }
 

@@ -12,8 +12,9 @@
 //!   trajectories with their six E-sigma objectives, the choices and their outcomes, the
 //!   altitude profiles of the chosen trajectories, the map data and the convergence history.
 //! - Writers, each usable on its own, into any [`std::io::Write`]: [`write_front_csv`],
-//!   [`write_front_json`], [`write_trajectories_geojson`] (WGS84 when the scenario has a
-//!   `plan.geographic_origin`), [`write_qgroundcontrol_plan`]; with the default `plot`
+//!   [`write_front_json`], [`write_trajectories_geojson`] (WGS84, for a scenario with a `crs`
+//!   or a `plan.geographic_origin`; [`write_trajectories_planar_json`] otherwise),
+//!   [`write_qgroundcontrol_plan`]; with the default `plot`
 //!   feature the pictures [`plot::write_map_svg`], [`plot::write_front_svg`],
 //!   [`plot::write_profile_svg`], [`plot::write_convergence_svg`].
 //! - [`write_output_dir`]: the whole output folder, atomically (staged beside it, then
@@ -61,9 +62,11 @@ mod sample;
 pub use config::{DEFAULT_ITERATIONS, DEFAULT_POPULATION, PlanConfig};
 pub use error::{MissionError, Result};
 pub use files::{
-    FRONT_JSON_FORMAT_VERSION, write_front_csv, write_front_json, write_qgroundcontrol_plan,
-    write_trajectories_geojson,
+    FRONT_JSON_FORMAT_VERSION, PLANAR_JSON_FORMAT_VERSION, scenario_waypoints, write_front_csv,
+    write_front_json, write_qgroundcontrol_plan, write_trajectories_geojson,
+    write_trajectories_planar_json,
 };
+pub use geo::Placement;
 pub use output::{OutputFile, StagedDir, output_files, write_output_dir};
 pub use plan::{HYPERVOLUME_CHECKPOINTS, plan};
 pub use result::{

@@ -35,9 +35,11 @@ fn render(
 }
 
 /// Every file of a plan, in the order `skyfront plan` writes them: `front.csv`, `front.json`,
-/// `trajectories.geojson`, the four pictures (with the `plot` feature: `map.svg`, `front.svg`,
-/// `profile.svg`, `convergence.svg`), then `mission_<label>.plan` for each choice that picked a
-/// trajectory when the scenario has a geographic origin.
+/// `trajectories.geojson` (WGS84) for a scenario placed on the Earth (a `crs` or a
+/// `[plan] geographic_origin`), else `trajectories.planar.json` (planar, deliberately not
+/// GeoJSON), the four pictures (with the `plot` feature: `map.svg`, `front.svg`,
+/// `profile.svg`, `convergence.svg`), then for a placed scenario `mission_<label>.plan` for
+/// each choice that picked a trajectory.
 ///
 /// # Errors
 /// The writers' errors.
@@ -45,10 +47,17 @@ pub fn output_files(result: &PlanResult) -> Result<Vec<OutputFile>> {
     let mut outputs = vec![
         render("front.csv", |w| files::write_front_csv(result, w))?,
         render("front.json", |w| files::write_front_json(result, w))?,
+    ];
+    let placed = result.georeference.is_some() || result.geographic_origin.is_some();
+    outputs.push(if placed {
         render("trajectories.geojson", |w| {
             files::write_trajectories_geojson(result, w)
-        })?,
-    ];
+        })?
+    } else {
+        render("trajectories.planar.json", |w| {
+            files::write_trajectories_planar_json(result, w)
+        })?
+    });
     #[cfg(feature = "plot")]
     outputs.extend([
         render("map.svg", |w| crate::plot::write_map_svg(result, w))?,
@@ -58,7 +67,7 @@ pub fn output_files(result: &PlanResult) -> Result<Vec<OutputFile>> {
             crate::plot::write_convergence_svg(result, w)
         })?,
     ]);
-    if result.geographic_origin.is_some() {
+    if placed {
         for choice in &result.choices {
             if let Some(index) = choice.index {
                 outputs.push(render(format!("mission_{}.plan", choice.label), |w| {

@@ -1,11 +1,15 @@
 //! `map.svg`: the plan view of a run.
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::{FONT, choice_colour, finite_min_max, terrain_colour, tick_label};
+use skyfront_geometry::Point3;
+use skyfront_trajectory::Georeference;
+
 use crate::files::footprint_outline;
 use crate::result::{MapData, PlanResult, ThreatKind};
 
@@ -140,16 +144,29 @@ fn draw_map(
         .x_label_area_size(48)
         .y_label_area_size(58)
         .build_cartesian_2d(x0..x1, y0..y1)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc(format!("x ({}, east)", map.unit_label))
-        .y_desc(format!("y ({}, north)", map.unit_label))
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.0}"))
+    let graticule = match &report.georeference {
+        Some(georeference) => Graticule::new(georeference, map.x_range, map.y_range),
+        None => None,
+    };
+    let mut mesh = chart.configure_mesh();
+    mesh.disable_mesh()
         .label_style((FONT, 14))
-        .axis_desc_style((FONT, 16))
-        .draw()?;
+        .axis_desc_style((FONT, 16));
+    match &graticule {
+        // The planning frame's own ticks would mislead: the axes carry the graticule's
+        // labels (drawn below) in the scenario's coordinates.
+        Some(graticule) => {
+            let (x_desc, y_desc) = graticule.axis_names();
+            mesh.x_labels(0).y_labels(0).x_desc(x_desc).y_desc(y_desc);
+        }
+        None => {
+            mesh.x_desc(format!("x ({}, east)", map.unit_label))
+                .y_desc(format!("y ({}, north)", map.unit_label))
+                .x_label_formatter(&|v| format!("{v:.0}"))
+                .y_label_formatter(&|v| format!("{v:.0}"));
+        }
+    }
+    mesh.draw()?;
 
     // Terrain: shaded relief, one rectangle per run of equal colours in a row.
     let grid = reduced_grid(&map.heights, MAX_DRAWN_CELLS);
@@ -185,6 +202,10 @@ fn draw_map(
                 start = end;
             }
         }
+    }
+
+    if let Some(graticule) = &graticule {
+        graticule.draw(area, &mut chart)?;
     }
 
     // Threats: nested extents, the widest (belief 0.9) first so the narrower ones sit on top.
@@ -295,6 +316,191 @@ fn draw_map(
         )))?;
     }
     Ok(())
+}
+
+/// Lines of constant scenario coordinate (meridians and parallels for a geographic `crs`,
+/// easting and northing lines for a projected one) across the planning frame, for the axes of
+/// a georeferenced map: the picture stays in the conformal planning frame (shapes and
+/// distances true), and the graticule says where it is.
+struct Graticule<'a> {
+    georeference: &'a Georeference,
+    /// Values of x (longitude or easting) at which a line is drawn, with the step.
+    xs: (Vec<f64>, f64),
+    /// Values of y (latitude or northing), with the step.
+    ys: (Vec<f64>, f64),
+    /// The scenario-coordinate box the frame's rectangle spans: `[x_min, x_max, y_min, y_max]`.
+    span: [f64; 4],
+    frame_x: (f64, f64),
+    frame_y: (f64, f64),
+}
+
+/// Samples along each graticule line.
+const GRATICULE_SAMPLES: usize = 96;
+
+/// A round step (1, 2 or 5 times a power of ten) giving about `target` intervals over `range`.
+fn nice_step(range: f64, target: f64) -> f64 {
+    let raw = range / target;
+    let power = 10f64.powf(raw.log10().floor());
+    let mantissa = raw / power;
+    let nice = if mantissa < 1.5 {
+        1.0
+    } else if mantissa < 3.5 {
+        2.0
+    } else if mantissa < 7.5 {
+        5.0
+    } else {
+        10.0
+    };
+    nice * power
+}
+
+/// The multiples of `step` in `[low, high]`.
+fn multiples(low: f64, high: f64, step: f64) -> Vec<f64> {
+    let first = (low / step).ceil() as i64;
+    let last = (high / step).floor() as i64;
+    (first..=last).map(|k| k as f64 * step).collect()
+}
+
+impl<'a> Graticule<'a> {
+    fn new(georeference: &'a Georeference, frame_x: (f64, f64), frame_y: (f64, f64)) -> Option<Self> {
+        let mut span = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+        for k in 0..=GRATICULE_SAMPLES {
+            let s = k as f64 / GRATICULE_SAMPLES as f64;
+            let x = frame_x.0 + s * (frame_x.1 - frame_x.0);
+            let y = frame_y.0 + s * (frame_y.1 - frame_y.0);
+            for (px, py) in [(x, frame_y.0), (x, frame_y.1), (frame_x.0, y), (frame_x.1, y)] {
+                let p = georeference.to_scenario(&Point3::new(px, py, 0.0)).ok()?;
+                span[0] = span[0].min(p.x);
+                span[1] = span[1].max(p.x);
+                span[2] = span[2].min(p.y);
+                span[3] = span[3].max(p.y);
+            }
+        }
+        if !(span[1] > span[0] && span[3] > span[2]) {
+            return None;
+        }
+        let x_step = nice_step(span[1] - span[0], 5.0);
+        let y_step = nice_step(span[3] - span[2], 5.0);
+        Some(Self {
+            georeference,
+            xs: (multiples(span[0], span[1], x_step), x_step),
+            ys: (multiples(span[2], span[3], y_step), y_step),
+            span,
+            frame_x,
+            frame_y,
+        })
+    }
+
+    fn geographic(&self) -> bool {
+        self.georeference.crs().is_geographic()
+    }
+
+    fn axis_names(&self) -> (String, String) {
+        let crs = self.georeference.crs();
+        if self.geographic() {
+            (
+                format!("longitude (degrees east, {crs})"),
+                format!("latitude (degrees north, {crs})"),
+            )
+        } else {
+            (
+                format!("easting (m, {crs})"),
+                format!("northing (m, {crs})"),
+            )
+        }
+    }
+
+    fn label(&self, value: f64, step: f64) -> String {
+        let decimals = (-step.log10().floor()).max(0.0) as usize;
+        if self.geographic() {
+            format!("{value:.decimals$}\u{b0}")
+        } else {
+            format!("{value:.decimals$}")
+        }
+    }
+
+    /// The planning-frame points of one line, split where it leaves the frame's rectangle.
+    fn line(&self, along_x: bool, value: f64) -> Vec<Vec<(f64, f64)>> {
+        let (low, high) = if along_x {
+            (self.span[2], self.span[3])
+        } else {
+            (self.span[0], self.span[1])
+        };
+        let inside = |(x, y): (f64, f64)| {
+            (self.frame_x.0..=self.frame_x.1).contains(&x)
+                && (self.frame_y.0..=self.frame_y.1).contains(&y)
+        };
+        let mut runs = vec![Vec::new()];
+        for k in 0..=GRATICULE_SAMPLES {
+            let t = low + (high - low) * k as f64 / GRATICULE_SAMPLES as f64;
+            let (sx, sy) = if along_x { (value, t) } else { (t, value) };
+            let point = self
+                .georeference
+                .to_local(&Point3::new(sx, sy, 0.0))
+                .ok()
+                .map(|p| (p.x, p.y))
+                .filter(|&p| inside(p));
+            match point {
+                Some(p) => runs.last_mut().into_iter().for_each(|run| run.push(p)),
+                None if runs.last().is_some_and(|run| !run.is_empty()) => runs.push(Vec::new()),
+                None => {}
+            }
+        }
+        runs.retain(|run| run.len() > 1);
+        runs
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    ) -> crate::error::Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let style = WHITE.mix(0.7).stroke_width(1);
+        let base = area.get_base_pixel();
+        let font = (FONT, 13).into_font().color(&BLACK);
+        for (along_x, (values, step)) in [(true, &self.xs), (false, &self.ys)] {
+            for &value in values {
+                let runs = self.line(along_x, value);
+                for run in &runs {
+                    chart.draw_series(std::iter::once(PathElement::new(run.clone(), style)))?;
+                }
+                // Label where the line meets the bottom (meridians) or left (parallels) edge.
+                let Some(&(x, y)) = runs.first().and_then(|run| run.first()) else {
+                    continue;
+                };
+                // Only lines that reach that edge get a label there.
+                let near = |offset: f64, size: f64| offset <= 0.05 * size;
+                let at_edge = if along_x {
+                    near(y - self.frame_y.0, self.frame_y.1 - self.frame_y.0)
+                } else {
+                    near(x - self.frame_x.0, self.frame_x.1 - self.frame_x.0)
+                };
+                if !at_edge {
+                    continue;
+                }
+                let (px, py) = if along_x {
+                    chart.backend_coord(&(x, self.frame_y.0))
+                } else {
+                    chart.backend_coord(&(self.frame_x.0, y))
+                };
+                let (px, py) = (px - base.0, py - base.1);
+                let (position, anchor) = if along_x {
+                    ((px, py + 6), Pos::new(HPos::Center, VPos::Top))
+                } else {
+                    ((px - 6, py), Pos::new(HPos::Right, VPos::Center))
+                };
+                area.draw(&Text::new(
+                    self.label(value, *step),
+                    position,
+                    font.clone().pos(anchor),
+                ))?;
+            }
+        }
+        Ok(())
+    }
 }
 
 fn draw_colour_bar(
