@@ -2,7 +2,12 @@
 //! print the model's verdict as JSON.
 //!
 //! The trajectory is a CSV file with the header `x,y,h` and one row per point, from the start
-//! to the target inclusive, in the scenario's unit. The output is one JSON object:
+//! to the target inclusive, or a `front.csv` of `skyfront plan` with `--index K` (the row
+//! whose `index` is K, its columns `x0,y0,h0,x1,...`). Points are in the scenario's own
+//! coordinates: its unit, or for a scenario with a `crs` longitude/latitude (or projected
+//! metres) with heights in its unit, mapped into the planning frame before evaluation, so a
+//! row of `front.csv` gives back the objectives `skyfront plan` wrote. The output is one JSON
+//! object:
 //!
 //! ```json
 //! {
@@ -29,9 +34,13 @@ pub struct Args {
     /// The scenario file (.toml or .json).
     #[arg(long)]
     pub scenario: PathBuf,
-    /// The trajectory: CSV with header `x,y,h`, one row per point from start to target.
+    /// The trajectory: CSV with header `x,y,h`, one row per point from start to target, in the
+    /// scenario's coordinates; or a `front.csv` of `skyfront plan` with `--index`.
     #[arg(long)]
     pub trajectory: PathBuf,
+    /// With a `front.csv` as the trajectory: the `index` of the row to evaluate.
+    #[arg(long, value_name = "K")]
+    pub index: Option<usize>,
 }
 
 /// Runs the subcommand.
@@ -39,7 +48,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let scenario = Scenario::from_path(&args.scenario)
         .with_context(|| format!("reading the scenario {}", args.scenario.display()))?;
     let problem = TrajectoryProblem::new(scenario).context("building the problem")?;
-    let path = read_trajectory(&args.trajectory)?;
+    let mut path = read_trajectory(&args.trajectory, args.index)?;
+    if let Some(georeference) = problem.georeference() {
+        for (k, point) in path.iter_mut().enumerate() {
+            *point = georeference.to_local(point).with_context(|| {
+                format!(
+                    "{}: point {k} ({}, {}) is not a valid {} coordinate",
+                    args.trajectory.display(),
+                    point.x,
+                    point.y,
+                    georeference.crs()
+                )
+            })?;
+        }
+    }
     let evaluation = problem
         .evaluate_path(&path)
         .with_context(|| format!("evaluating {}", args.trajectory.display()))?;
@@ -57,38 +79,33 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Reads a trajectory CSV with the header `x,y,h`.
-fn read_trajectory(path: &Path) -> anyhow::Result<Vec<Point3<f64>>> {
+/// Reads a trajectory CSV: the header `x,y,h` (without `index`), or a `front.csv` (header
+/// starting with `index`) and the row `index`.
+fn read_trajectory(path: &Path, index: Option<usize>) -> anyhow::Result<Vec<Point3<f64>>> {
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_path(path)
         .with_context(|| format!("reading the trajectory {}", path.display()))?;
-    let header = reader
+    let header: Vec<String> = reader
         .headers()
         .with_context(|| format!("reading the header of {}", path.display()))?
-        .clone();
-    if header.iter().collect::<Vec<_>>() != ["x", "y", "h"] {
-        bail!(
-            "{}: the header must be x,y,h, found {}",
+        .iter()
+        .map(str::to_owned)
+        .collect();
+    let is_front = header.first().is_some_and(|h| h == "index");
+    let points = match (is_front, index) {
+        (true, Some(index)) => read_front_row(path, &mut reader, &header, index)?,
+        (true, None) => bail!(
+            "{} is a front.csv: give --index K to choose its row",
+            path.display()
+        ),
+        (false, Some(_)) => bail!(
+            "{}: --index needs a front.csv (header starting with index), found {}",
             path.display(),
-            header.iter().collect::<Vec<_>>().join(",")
-        );
-    }
-    let mut points = Vec::new();
-    for (index, record) in reader.records().enumerate() {
-        let row = index + 2; // 1-based, after the header
-        let record = record.with_context(|| format!("{}: row {row}", path.display()))?;
-        let value = |column: usize, name: &str| -> anyhow::Result<f64> {
-            let text = record.get(column).unwrap_or_default();
-            text.parse::<f64>().with_context(|| {
-                format!(
-                    "{}: row {row}, column {name}: {text:?} is not a number",
-                    path.display()
-                )
-            })
-        };
-        points.push(Point3::new(value(0, "x")?, value(1, "y")?, value(2, "h")?));
-    }
+            header.join(",")
+        ),
+        (false, None) => read_points(path, &mut reader, &header)?,
+    };
     if points.len() < 2 {
         bail!(
             "{}: a trajectory needs at least 2 points (start and target), found {}",
@@ -97,4 +114,79 @@ fn read_trajectory(path: &Path) -> anyhow::Result<Vec<Point3<f64>>> {
         );
     }
     Ok(points)
+}
+
+/// `text` of `column` parsed as a number, errors naming the file, row and column.
+fn number(path: &Path, row: usize, name: &str, text: Option<&str>) -> anyhow::Result<f64> {
+    let text = text.unwrap_or_default();
+    text.parse::<f64>().with_context(|| {
+        format!(
+            "{}: row {row}, column {name}: {text:?} is not a number",
+            path.display()
+        )
+    })
+}
+
+/// The rows of an `x,y,h` file.
+fn read_points(
+    path: &Path,
+    reader: &mut csv::Reader<std::fs::File>,
+    header: &[String],
+) -> anyhow::Result<Vec<Point3<f64>>> {
+    if header != ["x", "y", "h"] {
+        bail!(
+            "{}: the header must be x,y,h (or a front.csv with --index), found {}",
+            path.display(),
+            header.join(",")
+        );
+    }
+    let mut points = Vec::new();
+    for (index, record) in reader.records().enumerate() {
+        let row = index + 2; // 1-based, after the header
+        let record = record.with_context(|| format!("{}: row {row}", path.display()))?;
+        let value = |column: usize, name: &str| number(path, row, name, record.get(column));
+        points.push(Point3::new(value(0, "x")?, value(1, "y")?, value(2, "h")?));
+    }
+    Ok(points)
+}
+
+/// The waypoints `x0,y0,h0,x1,...` of the `front.csv` row whose `index` is `wanted`.
+fn read_front_row(
+    path: &Path,
+    reader: &mut csv::Reader<std::fs::File>,
+    header: &[String],
+    wanted: usize,
+) -> anyhow::Result<Vec<Point3<f64>>> {
+    let column = |name: &str| header.iter().position(|h| h == name);
+    let mut columns = Vec::new();
+    while let (Some(x), Some(y), Some(h)) = (
+        column(&format!("x{}", columns.len())),
+        column(&format!("y{}", columns.len())),
+        column(&format!("h{}", columns.len())),
+    ) {
+        columns.push([x, y, h]);
+    }
+    let mut rows = 0;
+    for (k, record) in reader.records().enumerate() {
+        let row = k + 2;
+        let record = record.with_context(|| format!("{}: row {row}", path.display()))?;
+        rows += 1;
+        if number(path, row, "index", record.get(0))? != wanted as f64 {
+            continue;
+        }
+        return columns
+            .iter()
+            .enumerate()
+            .map(|(point, [x, y, h])| {
+                let value = |c: usize, axis: &str| {
+                    number(path, row, &format!("{axis}{point}"), record.get(c))
+                };
+                Ok(Point3::new(value(*x, "x")?, value(*y, "y")?, value(*h, "h")?))
+            })
+            .collect();
+    }
+    bail!(
+        "{}: no row with index {wanted} (the file has {rows} rows)",
+        path.display()
+    )
 }

@@ -177,3 +177,102 @@ fn eval_reports_bad_input_without_panicking() {
     assert!(!output.status.success());
     assert!(String::from_utf8_lossy(&output.stderr).contains("nodes"));
 }
+
+/// Plans `scenario` with the library (small run), writes its front.csv into `dir`, then feeds
+/// every row back to `skyfront eval --index`: the objectives must be the ones front.csv holds.
+fn front_rows_evaluate_back(scenario_path: &std::path::Path, dir: &std::path::Path) -> usize {
+    let scenario = skyfront_trajectory::Scenario::from_path(scenario_path).unwrap();
+    let config = skyfront_mission::PlanConfig {
+        population: 24,
+        iterations: 8,
+        seed: 3,
+        ..skyfront_mission::PlanConfig::default()
+    };
+    let result =
+        skyfront_mission::plan(&scenario, &config, |_| std::ops::ControlFlow::Continue(())).unwrap();
+    let front = dir.join("front.csv");
+    let mut bytes = Vec::new();
+    skyfront_mission::write_front_csv(&result, &mut bytes).unwrap();
+    std::fs::write(&front, &bytes).unwrap();
+    let mut reader = csv::Reader::from_reader(bytes.as_slice());
+    let header = reader.headers().unwrap().clone();
+    let mut rows = 0;
+    for record in reader.records() {
+        let record = record.unwrap();
+        let output = skyfront(&[
+            "eval",
+            "--scenario",
+            scenario_path.to_str().unwrap(),
+            "--trajectory",
+            front.to_str().unwrap(),
+            "--index",
+            &record[0],
+        ]);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+        assert_eq!(json["feasible"], true);
+        for key in ["E_f1", "sigma_f1", "E_f2", "sigma_f2", "E_f3", "sigma_f3"] {
+            let column = header.iter().position(|h| h == key).unwrap();
+            let stored: f64 = record[column].parse().unwrap();
+            let again = json["objectives"][key].as_f64().unwrap();
+            assert!(
+                (stored - again).abs() <= 1e-9 * stored.abs().max(1.0),
+                "row {} {key}: front.csv {stored}, eval {again}",
+                &record[0]
+            );
+        }
+        rows += 1;
+    }
+    rows
+}
+
+#[test]
+fn a_front_csv_row_of_a_geographic_plan_evaluates_to_its_objectives() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../mission/tests/fixtures/jacksboro.toml");
+    assert!(front_rows_evaluate_back(&scenario, dir.path()) > 0);
+}
+
+#[test]
+fn a_front_csv_row_of_a_planar_plan_evaluates_to_its_objectives() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut paper = skyfront_trajectory::Scenario::paper();
+    paper.nodes = 5;
+    let scenario = dir.path().join("paper.toml");
+    std::fs::write(&scenario, paper.to_toml_string().unwrap()).unwrap();
+    assert!(front_rows_evaluate_back(&scenario, dir.path()) > 0);
+}
+
+#[test]
+fn a_front_csv_needs_an_index_and_the_index_must_exist() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("paper.toml");
+    std::fs::write(
+        &scenario,
+        skyfront_trajectory::Scenario::paper().to_toml_string().unwrap(),
+    )
+    .unwrap();
+    let front = dir.path().join("front.csv");
+    std::fs::write(&front, "index,E_f1,x0,y0,h0,x1,y1,h1\n0,1.0,0,0,0.5,100,100,0.5\n").unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "eval",
+            "--scenario",
+            scenario.to_str().unwrap(),
+            "--trajectory",
+            front.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let output = skyfront(&args);
+        assert!(!output.status.success());
+        String::from_utf8_lossy(&output.stderr).into_owned()
+    };
+    assert!(run(&[]).contains("give --index"), "{}", run(&[]));
+    let missing = run(&["--index", "4"]);
+    assert!(missing.contains("no row with index 4"), "{missing}");
+}
