@@ -181,7 +181,11 @@ fn read_front_row(
                 let value = |c: usize, axis: &str| {
                     number(path, row, &format!("{axis}{point}"), record.get(c))
                 };
-                Ok(Point3::new(value(*x, "x")?, value(*y, "y")?, value(*h, "h")?))
+                Ok(Point3::new(
+                    value(*x, "x")?,
+                    value(*y, "y")?,
+                    value(*h, "h")?,
+                ))
             })
             .collect();
     }

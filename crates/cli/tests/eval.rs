@@ -189,7 +189,8 @@ fn front_rows_evaluate_back(scenario_path: &std::path::Path, dir: &std::path::Pa
         ..skyfront_mission::PlanConfig::default()
     };
     let result =
-        skyfront_mission::plan(&scenario, &config, |_| std::ops::ControlFlow::Continue(())).unwrap();
+        skyfront_mission::plan(&scenario, &config, |_| std::ops::ControlFlow::Continue(()))
+            .unwrap();
     let front = dir.join("front.csv");
     let mut bytes = Vec::new();
     skyfront_mission::write_front_csv(&result, &mut bytes).unwrap();
@@ -254,11 +255,17 @@ fn a_front_csv_needs_an_index_and_the_index_must_exist() {
     let scenario = dir.path().join("paper.toml");
     std::fs::write(
         &scenario,
-        skyfront_trajectory::Scenario::paper().to_toml_string().unwrap(),
+        skyfront_trajectory::Scenario::paper()
+            .to_toml_string()
+            .unwrap(),
     )
     .unwrap();
     let front = dir.path().join("front.csv");
-    std::fs::write(&front, "index,E_f1,x0,y0,h0,x1,y1,h1\n0,1.0,0,0,0.5,100,100,0.5\n").unwrap();
+    std::fs::write(
+        &front,
+        "index,E_f1,x0,y0,h0,x1,y1,h1\n0,1.0,0,0,0.5,100,100,0.5\n",
+    )
+    .unwrap();
     let run = |extra: &[&str]| {
         let mut args = vec![
             "eval",

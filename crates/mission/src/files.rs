@@ -13,9 +13,11 @@ use crate::error::{MissionError, Result};
 use crate::geo::Placement;
 use crate::result::{OBJECTIVE_NAMES, PlanResult, ThreatFootprint, objective_keys};
 
-/// Version of the layout of `front.json` (bumped when a field changes meaning or name): 2 since
-/// the objective keys are spelled `E_f1` (1 wrote `e_f1`).
-pub const FRONT_JSON_FORMAT_VERSION: u32 = 2;
+/// Version of the layout of `front.json` (bumped when a field changes meaning or name): 3 since
+/// the waypoints of a `crs` scenario are in its own coordinates (with `crs`, `planning_frame`
+/// and `planning_waypoints`; 2 wrote them in the planning frame), 2 since the objective keys
+/// are spelled `E_f1` (1 wrote `e_f1`).
+pub const FRONT_JSON_FORMAT_VERSION: u32 = 3;
 
 /// `value` as pretty JSON and a final newline.
 fn write_json(value: &Value, mut writer: impl Write) -> Result<()> {
@@ -198,9 +200,12 @@ pub fn footprint_outline(threat: &ThreatFootprint, half_extent: f64) -> Vec<[f64
     ring
 }
 
+/// A trajectory's properties and its planning-frame waypoints.
+type PropertiedLine<'a> = (Map<String, Value>, &'a [[f64; 3]]);
+
 /// Each trajectory of the front with its properties (index, the six objectives, `chosen`
 /// labels), in the order of the files.
-fn trajectory_properties(report: &PlanResult) -> Vec<(Map<String, Value>, &[[f64; 3]])> {
+fn trajectory_properties(report: &PlanResult) -> Vec<PropertiedLine<'_>> {
     let labels = report.chosen_labels();
     report
         .front
@@ -271,8 +276,7 @@ pub fn write_trajectories_geojson(report: &PlanResult, writer: impl Write) -> Re
             let ring = footprint_outline(threat, half_extent)
                 .into_iter()
                 .map(|[x, y]| {
-                    let [longitude, latitude, _] =
-                        placement.to_wgs84([x, y, threat.centre[2]])?;
+                    let [longitude, latitude, _] = placement.to_wgs84([x, y, threat.centre[2]])?;
                     Ok(json!([longitude, latitude]))
                 })
                 .collect::<Result<Vec<_>>>()?;
@@ -411,4 +415,102 @@ pub fn write_qgroundcontrol_plan(
         "version": 1,
     });
     write_json(&plan, writer)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sample::sample_result;
+
+    fn json_of(write: impl FnOnce(&mut Vec<u8>) -> Result<()>) -> Value {
+        let mut bytes = Vec::new();
+        write(&mut bytes).unwrap();
+        serde_json::from_slice(&bytes).unwrap()
+    }
+
+    /// Every `type` member anywhere in a JSON document.
+    fn type_members(value: &Value) -> usize {
+        match value {
+            Value::Object(map) => {
+                usize::from(map.contains_key("type"))
+                    + map.values().map(type_members).sum::<usize>()
+            }
+            Value::Array(items) => items.iter().map(type_members).sum(),
+            _ => 0,
+        }
+    }
+
+    #[test]
+    fn a_planar_scenario_without_a_reference_gets_no_geojson() {
+        let report = sample_result(10, false);
+        let error = write_trajectories_geojson(&report, Vec::new()).unwrap_err();
+        assert!(matches!(error, MissionError::NoGeographicOrigin), "{error}");
+        let error = write_qgroundcontrol_plan(&report, 0, Vec::new()).unwrap_err();
+        assert!(matches!(error, MissionError::NoGeographicOrigin), "{error}");
+    }
+
+    #[test]
+    fn the_planar_file_holds_the_lines_but_nothing_a_gis_reads_as_geojson() {
+        let report = sample_result(10, false);
+        let planar = json_of(|w| write_trajectories_planar_json(&report, w));
+        assert_eq!(type_members(&planar), 0);
+        assert_eq!(planar["format"], "skyfront-planar-trajectories");
+        let trajectories = planar["trajectories"].as_array().unwrap();
+        assert_eq!(trajectories.len(), report.front.len());
+        assert_eq!(
+            trajectories[3]["waypoints"][1][0].as_f64().unwrap(),
+            report.front[3].waypoints[1][0]
+        );
+        let extents = planar["threat_extents"].as_array().unwrap();
+        assert_eq!(extents.len(), report.map.threats.len() * 3);
+    }
+
+    #[test]
+    fn a_geographic_origin_gives_rfc_7946_wgs84_without_a_crs_member() {
+        let report = sample_result(10, true);
+        let geojson = json_of(|w| write_trajectories_geojson(&report, w));
+        let members: Vec<&String> = geojson.as_object().unwrap().keys().collect();
+        assert_eq!(members, ["features", "type"]);
+        let features = geojson["features"].as_array().unwrap();
+        // Start (0, 0, 0.5 km) is the origin (47 N, 8 E) at 400 m + 500 m.
+        let start = features
+            .iter()
+            .find(|f| f["properties"]["kind"] == "start")
+            .unwrap();
+        let position = start["geometry"]["coordinates"].as_array().unwrap();
+        assert!((position[0].as_f64().unwrap() - 8.0).abs() < 1e-12);
+        assert!((position[1].as_f64().unwrap() - 47.0).abs() < 1e-12);
+        assert!((position[2].as_f64().unwrap() - 900.0).abs() < 1e-9);
+        // Target (100, 100) km north-east: about 1.31 degrees east, 0.9 north.
+        let target = features
+            .iter()
+            .find(|f| f["properties"]["kind"] == "target")
+            .unwrap();
+        let [longitude, latitude] =
+            [0, 1].map(|k| target["geometry"]["coordinates"][k].as_f64().unwrap());
+        assert!((9.2..9.5).contains(&longitude) && (47.8..48.0).contains(&latitude));
+        // Polygons are closed 2-D rings.
+        for polygon in features
+            .iter()
+            .filter(|f| f["geometry"]["type"] == "Polygon")
+        {
+            let ring = polygon["geometry"]["coordinates"][0].as_array().unwrap();
+            assert!(ring.iter().all(|p| p.as_array().unwrap().len() == 2));
+            assert_eq!(ring.first(), ring.last());
+        }
+    }
+
+    #[test]
+    fn a_planar_front_csv_keeps_the_planned_coordinates_bit_for_bit() {
+        let report = sample_result(4, false);
+        let mut bytes = Vec::new();
+        write_front_csv(&report, &mut bytes).unwrap();
+        let mut reader = csv::Reader::from_reader(bytes.as_slice());
+        let header = reader.headers().unwrap().clone();
+        let x1 = header.iter().position(|h| h == "x1").unwrap();
+        for (record, trajectory) in reader.records().zip(&report.front) {
+            let value: f64 = record.unwrap()[x1].parse().unwrap();
+            assert_eq!(value.to_bits(), trajectory.waypoints[1][0].to_bits());
+        }
+    }
 }

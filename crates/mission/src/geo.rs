@@ -19,7 +19,7 @@
 //! is written for it ([`crate::output_files`]).
 
 use skyfront_geometry::{LengthUnit, LocalFrame, Point3};
-use skyfront_trajectory::{Georeference, GeographicOrigin};
+use skyfront_trajectory::{GeographicOrigin, Georeference};
 
 use crate::error::Result;
 use crate::result::PlanResult;
@@ -37,7 +37,7 @@ pub enum Placement<'a> {
     /// A planar scenario with a `[plan] geographic_origin`.
     Origin {
         /// The transverse Mercator frame centred on the origin, in metres.
-        frame: LocalFrame,
+        frame: Box<LocalFrame>,
         /// Altitude above mean sea level of the planar height 0, metres.
         altitude: f64,
         /// Metres in one unit of the scenario.
@@ -72,7 +72,11 @@ impl<'a> Placement<'a> {
     /// As [`Placement::of`].
     pub fn origin(origin: &GeographicOrigin, metres_per_unit: f64) -> Result<Self> {
         Ok(Placement::Origin {
-            frame: LocalFrame::new(origin.longitude, origin.latitude, LengthUnit::Metre)?,
+            frame: Box::new(LocalFrame::new(
+                origin.longitude,
+                origin.latitude,
+                LengthUnit::Metre,
+            )?),
             altitude: origin.altitude,
             metres_per_unit,
         })

@@ -280,10 +280,13 @@ mod tests {
     }
 
     #[test]
-    fn without_a_geographic_origin_no_mission_is_written() {
+    fn without_a_geographic_origin_no_mission_and_no_geojson_is_written() {
         let result = crate::sample::sample_result(10, false);
         let files = output_files(&result).unwrap();
         assert!(files.iter().all(|f| !f.name.ends_with(".plan")));
+        let names: Vec<&str> = files.iter().map(|f| f.name.as_str()).collect();
+        assert!(names.contains(&"trajectories.planar.json"), "{names:?}");
+        assert!(!names.iter().any(|n| n.ends_with(".geojson")), "{names:?}");
     }
 
     #[test]

@@ -9,9 +9,9 @@ use std::time::Duration;
 use serde::Serialize;
 use skyfront_moo::AlgorithmKind;
 pub use skyfront_trajectory::GeographicOrigin;
-use skyfront_trajectory::{Georeference, Objective};
 pub use skyfront_trajectory::decision::ChoiceOutcome;
 use skyfront_trajectory::decision::ChoiceRule;
+use skyfront_trajectory::{Georeference, Objective};
 
 /// The six objectives of the E-sigma model, in the order of the paper's Table 4 and of the
 /// weights of its Figure 7.

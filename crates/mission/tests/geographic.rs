@@ -70,8 +70,7 @@ fn a_geographic_plan_writes_wgs84_files_above_the_real_dem() {
     let mut vertices = 0;
     for line in &lines {
         for position in line["geometry"]["coordinates"].as_array().unwrap() {
-            let [longitude, latitude, altitude] =
-                [0, 1, 2].map(|k| position[k].as_f64().unwrap());
+            let [longitude, latitude, altitude] = [0, 1, 2].map(|k| position[k].as_f64().unwrap());
             assert!(LONGITUDES.contains(&longitude) && LATITUDES.contains(&latitude));
             let ground = dem
                 .grid()
@@ -136,8 +135,15 @@ fn front_csv_and_front_json_are_in_the_scenarios_longitude_latitude() {
         let value = |name: &str| record[column(name)].parse::<f64>().unwrap();
         let path: Vec<Point3<f64>> = (0..=7)
             .map(|k| {
-                let p = Point3::new(value(&format!("x{k}")), value(&format!("y{k}")), value(&format!("h{k}")));
-                assert!(LONGITUDES.contains(&p.x) && LATITUDES.contains(&p.y), "{p:?}");
+                let p = Point3::new(
+                    value(&format!("x{k}")),
+                    value(&format!("y{k}")),
+                    value(&format!("h{k}")),
+                );
+                assert!(
+                    LONGITUDES.contains(&p.x) && LATITUDES.contains(&p.y),
+                    "{p:?}"
+                );
                 georeference.to_local(&p).unwrap()
             })
             .collect();
@@ -170,11 +176,21 @@ fn front_csv_and_front_json_are_in_the_scenarios_longitude_latitude() {
 #[test]
 fn the_map_of_a_geographic_plan_has_longitude_latitude_axes() {
     let (_, _, files) = planned();
-    let svg = String::from_utf8(files.iter().find(|f| f.name == "map.svg").unwrap().bytes.clone())
-        .unwrap();
+    let svg = String::from_utf8(
+        files
+            .iter()
+            .find(|f| f.name == "map.svg")
+            .unwrap()
+            .bytes
+            .clone(),
+    )
+    .unwrap();
     assert!(svg.contains("longitude (degrees east, EPSG:4326)"));
     assert!(svg.contains("latitude (degrees north, EPSG:4326)"));
     // Graticule labels: meridians every 0.05 degrees across the 0.31-degree space.
-    assert!(svg.contains("-84.30\u{b0}") && svg.contains("36.60\u{b0}"), "labels");
+    assert!(
+        svg.contains("-84.30\u{b0}") && svg.contains("36.60\u{b0}"),
+        "labels"
+    );
     assert!(!svg.contains(">x (km, east)<"));
 }

@@ -362,13 +362,27 @@ fn multiples(low: f64, high: f64, step: f64) -> Vec<f64> {
 }
 
 impl<'a> Graticule<'a> {
-    fn new(georeference: &'a Georeference, frame_x: (f64, f64), frame_y: (f64, f64)) -> Option<Self> {
-        let mut span = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+    fn new(
+        georeference: &'a Georeference,
+        frame_x: (f64, f64),
+        frame_y: (f64, f64),
+    ) -> Option<Self> {
+        let mut span = [
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
         for k in 0..=GRATICULE_SAMPLES {
             let s = k as f64 / GRATICULE_SAMPLES as f64;
             let x = frame_x.0 + s * (frame_x.1 - frame_x.0);
             let y = frame_y.0 + s * (frame_y.1 - frame_y.0);
-            for (px, py) in [(x, frame_y.0), (x, frame_y.1), (frame_x.0, y), (frame_x.1, y)] {
+            for (px, py) in [
+                (x, frame_y.0),
+                (x, frame_y.1),
+                (frame_x.0, y),
+                (frame_x.1, y),
+            ] {
                 let p = georeference.to_scenario(&Point3::new(px, py, 0.0)).ok()?;
                 span[0] = span[0].min(p.x);
                 span[1] = span[1].max(p.x);
