@@ -194,3 +194,66 @@ fn the_map_of_a_geographic_plan_has_longitude_latitude_axes() {
     );
     assert!(!svg.contains(">x (km, east)<"));
 }
+
+/// A scenario in UTM metres (zone 33 N) over the synthetic UTM fixture of skyfront-geometry.
+#[test]
+fn a_utm_plan_writes_utm_metres_in_front_csv_and_wgs84_in_the_geojson() {
+    let scenario = Scenario::from_toml_str(&format!(
+        r#"
+crs = "EPSG:32633"
+start = [500100.0, 4098700.0, 1.7]
+target = [501800.0, 4099900.0, 1.7]
+nodes = 2
+[uav]
+min_segment_length = 0.1
+[threats]
+[terrain]
+source = "file"
+path = "{}"
+crs = "EPSG:32633"
+"#,
+        fixture("../geometry/tests/fixtures/dem_int16_strips.tif").display()
+    ))
+    .unwrap();
+    let config = PlanConfig {
+        population: 20,
+        iterations: 5,
+        seed: 2,
+        ..PlanConfig::default()
+    };
+    let result = plan(&scenario, &config, |_| ControlFlow::Continue(())).unwrap();
+    let files = output_files(&result).unwrap();
+    let csv = files.iter().find(|f| f.name == "front.csv").unwrap();
+    let mut reader = csv::Reader::from_reader(csv.bytes.as_slice());
+    let header = reader.headers().unwrap().clone();
+    let x0 = header.iter().position(|h| h == "x0").unwrap();
+    let record = reader.records().next().unwrap().unwrap();
+    let (x, y): (f64, f64) = (record[x0].parse().unwrap(), record[x0 + 1].parse().unwrap());
+    assert!((x - 500_100.0).abs() < 1e-6 && (y - 4_098_700.0).abs() < 1e-6);
+    // UTM 33 N: easting 500 km is the central meridian 15 E; northing 4098.7 km is about 37 N.
+    let geojson = json_of(&files, "trajectories.geojson");
+    let start = geojson["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["properties"]["kind"] == "start")
+        .unwrap();
+    let [longitude, latitude] =
+        [0, 1].map(|k| start["geometry"]["coordinates"][k].as_f64().unwrap());
+    assert!((longitude - 15.0).abs() < 0.01 && (36.9..37.1).contains(&latitude));
+    #[cfg(feature = "plot")]
+    {
+        let svg = String::from_utf8(
+            files
+                .iter()
+                .find(|f| f.name == "map.svg")
+                .unwrap()
+                .bytes
+                .clone(),
+        )
+        .unwrap();
+        assert!(
+            svg.contains("easting (m, EPSG:32633)") && svg.contains("northing (m, EPSG:32633)")
+        );
+    }
+}

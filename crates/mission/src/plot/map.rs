@@ -142,7 +142,12 @@ fn draw_map(
         )
         .margin(12)
         .x_label_area_size(48)
-        .y_label_area_size(58)
+        // Room for seven-digit northings when the graticule is in projected metres.
+        .y_label_area_size(if report.georeference.is_some() {
+            84
+        } else {
+            58
+        })
         .build_cartesian_2d(x0..x1, y0..y1)?;
     let graticule = match &report.georeference {
         Some(georeference) => Graticule::new(georeference, map.x_range, map.y_range),
@@ -302,9 +307,9 @@ fn draw_map(
         chart.draw_series(std::iter::once(Circle::new(p, 8, BLACK.stroke_width(2))))?;
         chart.draw_series(std::iter::once(Circle::new(p, 3, BLACK.filled())))?;
         let (dy, anchor, v) = if is_start {
-            (2.5, HPos::Left, VPos::Bottom)
+            (0.025 * (y1 - y0), HPos::Left, VPos::Bottom)
         } else {
-            (-2.5, HPos::Right, VPos::Top)
+            (-0.025 * (y1 - y0), HPos::Right, VPos::Top)
         };
         chart.draw_series(std::iter::once(Text::new(
             name,
