@@ -1455,7 +1455,7 @@ pub fn run(args: Args) -> Result<()> {
     };
     let report = compute(&args, &progress)?;
     progress.finish_and_clear();
-    print!("{}", markdown(&report));
+    crate::stdout::print(&markdown(&report))?;
     if let Some(dir) = &args.out {
         write_outputs(&report, dir)?;
         eprintln!(

@@ -63,11 +63,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let info =
         dem_info(&args.file, unit, crs).with_context(|| format!("dem {}", args.file.display()))?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&info)?);
+        crate::stdout::print(&format!("{}\n", serde_json::to_string_pretty(&info)?))
     } else {
-        print!("{}", text(&args.file, &info, unit));
+        crate::stdout::print(&text(&args.file, &info, unit))
     }
-    Ok(())
 }
 
 fn text(file: &std::path::Path, info: &DemInfo, unit: LengthUnit) -> String {

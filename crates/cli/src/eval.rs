@@ -53,8 +53,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "feasible": evaluation.feasible,
         "length": evaluation.length,
     });
-    println!("{}", serde_json::to_string_pretty(&output)?);
-    Ok(())
+    crate::stdout::print(&format!("{}\n", serde_json::to_string_pretty(&output)?))
 }
 
 /// Reads a trajectory CSV with the header `x,y,h`.

@@ -6,11 +6,13 @@
 use clap::{Parser, Subcommand};
 
 mod bench;
+mod checks;
 mod dem;
 mod eval;
 mod optimize;
 mod plan;
 mod scenario;
+mod stdout;
 
 /// Multi-objective UAV trajectory planning under uncertainty.
 #[derive(Debug, Parser)]
@@ -48,6 +50,9 @@ fn main() -> std::process::ExitCode {
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
+        // The reader closed the pipe (`skyfront eval ... | head -1`): end quietly, as Unix
+        // tools do.
+        Err(error) if stdout::is_broken_pipe(&error) => std::process::ExitCode::SUCCESS,
         Err(error) => {
             eprintln!("error: {}", one_line(&error));
             std::process::ExitCode::FAILURE

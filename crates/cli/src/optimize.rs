@@ -1,8 +1,7 @@
 //! `skyfront optimize`: run an optimiser on a named test problem and write the feasible
 //! non-dominated set as CSV (`f1,f2,...,x1,x2,...`, one row per solution).
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Context;
@@ -104,32 +103,37 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     termination.validate()?;
     let mut optimizer = build_optimizer(&args)?;
-    // Open the output before the run so that an unwritable path fails at once.
-    let file = File::create(&args.output)
-        .with_context(|| format!("cannot create {}", args.output.display()))?;
+    // Fail on an unwritable output before the run; the file itself is written to a
+    // temporary sibling and renamed, so an existing file survives a crash or a kill.
+    crate::checks::writable_file(&args.output)?;
     let mut rng = CliRng::seed_from_u64(args.seed);
     let result = skyfront_moo::run(&mut *optimizer, problem, &mut rng, &termination)?;
-    write_csv(BufWriter::new(file), &result.front)
+    let mut bytes = Vec::new();
+    write_csv(&mut bytes, &result.front)?;
+    skyfront_moo::write_bytes_atomically(&args.output, &bytes)
         .with_context(|| format!("cannot write {}", args.output.display()))?;
-    println!("algorithm: {}", result.algorithm);
-    println!("problem: {}", args.problem);
-    println!("evaluations: {}", result.evaluations);
-    println!("generations: {}", result.generations);
-    println!("wall time: {:.3} ms", result.elapsed.as_secs_f64() * 1e3);
-    match result.status {
-        RunStatus::Feasible => println!(
-            "front: {} feasible non-dominated solutions written to {}",
+    let mut report = format!(
+        "algorithm: {}\nproblem: {}\nevaluations: {}\ngenerations: {}\nwall time: {:.3} ms\n",
+        result.algorithm,
+        args.problem,
+        result.evaluations,
+        result.generations,
+        result.elapsed.as_secs_f64() * 1e3
+    );
+    report += &match result.status {
+        RunStatus::Feasible => format!(
+            "front: {} feasible non-dominated solutions written to {}\n",
             result.front.len(),
             args.output.display()
         ),
-        _ => println!(
-            "front: no feasible solution found; the {} least-violating solutions (violation {}) written to {}",
+        _ => format!(
+            "front: no feasible solution found; the {} least-violating solutions (violation {}) written to {}\n",
             result.front.len(),
             result.front.min_violation().unwrap_or(f64::NAN),
             args.output.display()
         ),
-    }
-    Ok(())
+    };
+    crate::stdout::print(&report)
 }
 
 /// Writes `front` as CSV: header `f1,...,fm,x1,...,xn`, one row per solution.

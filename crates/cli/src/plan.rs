@@ -136,17 +136,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     staging.commit()?;
     let names: Vec<&str> = outputs.iter().map(|file| file.name.as_str()).collect();
-    print!(
-        "{}",
-        summary::summary(
-            &result,
-            summary::Timings {
-                optimisation: result.optimisation_time,
-                total: started.elapsed(),
-            },
-            &args.out,
-            &names
-        )
-    );
-    Ok(())
+    crate::stdout::print(&summary::summary(
+        &result,
+        summary::Timings {
+            optimisation: result.optimisation_time,
+            total: started.elapsed(),
+        },
+        &args.out,
+        &names,
+    ))
 }

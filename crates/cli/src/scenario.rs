@@ -37,9 +37,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Format::Toml => scenario.to_toml_string()?,
         Format::Json => scenario.to_json_string()?,
     };
-    print!("{text}");
-    if !text.ends_with('\n') {
-        println!();
-    }
-    Ok(())
+    let newline = if text.ends_with('\n') { "" } else { "\n" };
+    crate::stdout::print(&format!("{text}{newline}"))
 }

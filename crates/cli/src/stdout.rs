@@ -1,0 +1,57 @@
+//! Standard output that reports its failures instead of panicking: `println!` panics on a
+//! full disk (`> /dev/full`) and on a closed pipe (`| head -1`).
+//!
+//! Every command prints through [`print`]; `main` turns a closed pipe into a quiet, successful
+//! exit (the reader chose to stop reading, as `head` does) and any other write error into the
+//! usual one-line error.
+
+use std::io::{self, Write};
+
+use anyhow::Context as _;
+
+/// Writes `text` to standard output and flushes it.
+///
+/// # Errors
+/// The write or flush error (a full disk, a closed pipe), as "cannot write to standard output".
+pub fn print(text: &str) -> anyhow::Result<()> {
+    write_to(&mut io::stdout().lock(), text).context("cannot write to standard output")
+}
+
+/// Writes `text` to `out` and flushes it.
+fn write_to(out: &mut impl Write, text: &str) -> io::Result<()> {
+    out.write_all(text.as_bytes())?;
+    out.flush()
+}
+
+/// Whether `error` comes from a closed pipe (`EPIPE`) anywhere in its chain.
+pub fn is_broken_pipe(error: &anyhow::Error) -> bool {
+    error.chain().any(|cause| {
+        cause
+            .downcast_ref::<io::Error>()
+            .is_some_and(|e| e.kind() == io::ErrorKind::BrokenPipe)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Closed;
+
+    impl Write for Closed {
+        fn write(&mut self, _: &[u8]) -> io::Result<usize> {
+            Err(io::ErrorKind::BrokenPipe.into())
+        }
+        fn flush(&mut self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_closed_pipe_is_recognised_through_the_context() {
+        let error = anyhow::Error::from(write_to(&mut Closed, "x").unwrap_err())
+            .context("cannot write to standard output");
+        assert!(is_broken_pipe(&error));
+        assert!(!is_broken_pipe(&anyhow::anyhow!("other")));
+    }
+}
