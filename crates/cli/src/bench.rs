@@ -367,6 +367,13 @@ pub struct Report {
 }
 
 fn check_args(args: &Args) -> Result<()> {
+    crate::checks::bench_sizes(
+        args.runs,
+        args.population,
+        args.reserve,
+        args.reference_points,
+    )?;
+    crate::checks::bench_sizes_more(args.evaluations, args.initial_samples, args.threads)?;
     if args.evaluations == 0 {
         bail!("--evaluations must be at least 1");
     }

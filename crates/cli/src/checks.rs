@@ -69,6 +69,96 @@ fn probe(folder: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The largest `--population` (and BB-CMOPSO `--reserve`) of any command (docs/limits.md).
+pub const MAX_POPULATION: usize = 1_000_000;
+/// The largest `--iterations`, `--generations` and `--runs`.
+pub const MAX_ITERATIONS: usize = 100_000_000;
+/// The largest `--evaluations` budget.
+pub const MAX_EVALUATIONS: usize = 10_000_000_000;
+/// The largest `--reference-points` of `skyfront bench`.
+pub const MAX_REFERENCE_POINTS: usize = 1_000_000;
+/// `--threads` may be at most this many times the machine's cores.
+pub const THREADS_PER_CORE: usize = 4;
+
+/// Checks that a count option lies within its limit (before anything of that size is
+/// allocated): `--population 18446744073709551615` is refused as too large, never wraps.
+///
+/// # Errors
+/// "--NAME = VALUE exceeds the limit of LIMIT (docs/limits.md)".
+pub fn at_most(option: &str, value: usize, limit: usize) -> anyhow::Result<()> {
+    if value > limit {
+        bail!("{option} = {value} exceeds the limit of {limit} (docs/limits.md)");
+    }
+    Ok(())
+}
+
+/// Checks `--threads` against the machine: at most [`THREADS_PER_CORE`] per core.
+///
+/// # Errors
+/// When `threads` exceeds the limit.
+pub fn threads(threads: usize) -> anyhow::Result<()> {
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    at_most("--threads", threads, cores.saturating_mul(THREADS_PER_CORE))
+}
+
+/// The checks of `skyfront plan` before the run: population, iterations and threads within
+/// their limits, and the scenario's memory estimate with this population under
+/// [`skyfront_trajectory::MEMORY_CEILING`].
+///
+/// # Errors
+/// The first check that fails.
+pub fn plan_sizes(
+    scenario: &skyfront_trajectory::Scenario,
+    population: usize,
+    iterations: usize,
+    threads: Option<usize>,
+) -> anyhow::Result<()> {
+    at_most("--population", population, MAX_POPULATION)?;
+    at_most("--iterations", iterations, MAX_ITERATIONS)?;
+    if let Some(count) = threads {
+        self::threads(count)?;
+    }
+    let estimate = scenario.memory_estimate(population);
+    if estimate > skyfront_trajectory::MEMORY_CEILING {
+        bail!(
+            "the run is estimated to need {estimate} bytes, above the ceiling of {} \
+             (docs/limits.md): use a smaller --population or scenario",
+            skyfront_trajectory::MEMORY_CEILING
+        );
+    }
+    Ok(())
+}
+
+/// The size checks of `skyfront bench` before any run.
+///
+/// # Errors
+/// The first option past its limit.
+pub fn bench_sizes(
+    runs: usize,
+    population: usize,
+    reserve: usize,
+    reference_points: usize,
+) -> anyhow::Result<()> {
+    at_most("--runs", runs, MAX_ITERATIONS)?;
+    at_most("--population", population, MAX_POPULATION)?;
+    at_most("--reserve", reserve, MAX_POPULATION)?;
+    at_most("--reference-points", reference_points, MAX_REFERENCE_POINTS)
+}
+
+/// The remaining size checks of `skyfront bench` (`--threads 0` means all cores).
+///
+/// # Errors
+/// The first option past its limit.
+pub fn bench_sizes_more(
+    evaluations: usize,
+    initial_samples: usize,
+    threads: usize,
+) -> anyhow::Result<()> {
+    at_most("--evaluations", evaluations, MAX_EVALUATIONS)?;
+    at_most("--initial-samples", initial_samples, MAX_POPULATION * 100)?;
+    self::threads(threads)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -84,5 +174,22 @@ mod tests {
         writable_file(&root.path().join("ok.csv")).unwrap();
         // The probe leaves nothing behind.
         assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn counts_past_their_limit_are_refused_with_the_limit() {
+        let error = at_most("--population", usize::MAX, MAX_POPULATION).unwrap_err();
+        assert!(
+            error.to_string().contains("exceeds the limit of 1000000"),
+            "{error}"
+        );
+        at_most("--population", MAX_POPULATION, MAX_POPULATION).unwrap();
+        assert!(threads(usize::MAX).is_err());
+        threads(1).unwrap();
+        let paper = skyfront_trajectory::Scenario::paper();
+        plan_sizes(&paper, 100, 100, Some(1)).unwrap();
+        assert!(plan_sizes(&paper, MAX_POPULATION, 100, None).is_ok());
+        assert!(plan_sizes(&paper, usize::MAX, 100, None).is_err());
+        assert!(plan_sizes(&paper, 100, usize::MAX, None).is_err());
     }
 }

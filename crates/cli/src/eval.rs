@@ -43,6 +43,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let evaluation = problem
         .evaluate_path(&path)
         .with_context(|| format!("evaluating {}", args.trajectory.display()))?;
+    // A non-finite objective is an overflow, never a verdict to print as success.
+    if let Some(o) = Objective::E_SIGMA
+        .iter()
+        .find(|o| !o.value(&evaluation.moments).is_finite())
+    {
+        bail!(
+            "evaluating {}: objective {} is not finite (an overflow: check the scenario's \
+             distributions, threats' k and the terrain heights)",
+            args.trajectory.display(),
+            o.key()
+        );
+    }
     let objectives: serde_json::Map<String, serde_json::Value> = Objective::E_SIGMA
         .iter()
         .map(|o| (o.key().to_owned(), o.value(&evaluation.moments).into()))
@@ -56,12 +68,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     crate::stdout::print(&format!("{}\n", serde_json::to_string_pretty(&output)?))
 }
 
+/// The largest trajectory file read (16 MiB: far more than `MAX_NODES` rows).
+const MAX_TRAJECTORY_FILE_BYTES: u64 = 16 << 20;
+
 /// Reads a trajectory CSV with the header `x,y,h`.
 fn read_trajectory(path: &Path) -> anyhow::Result<Vec<Point3<f64>>> {
+    // A device (`/dev/zero`) or a huge file is refused before it is read.
+    let bytes = skyfront_geometry::read_regular_file(path, MAX_TRAJECTORY_FILE_BYTES)
+        .context("reading the trajectory")?;
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
-        .from_path(path)
-        .with_context(|| format!("reading the trajectory {}", path.display()))?;
+        .from_reader(bytes.as_slice());
     let header = reader
         .headers()
         .with_context(|| format!("reading the header of {}", path.display()))?

@@ -95,6 +95,19 @@ fn build_optimizer(args: &Args) -> anyhow::Result<BoxedOptimizer> {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    use crate::checks::{MAX_EVALUATIONS, MAX_ITERATIONS, MAX_POPULATION, at_most};
+    at_most("--population", args.population, MAX_POPULATION)?;
+    at_most("--reserve", args.reserve.unwrap_or(0), MAX_POPULATION)?;
+    at_most(
+        "--generations",
+        args.generations.unwrap_or(0),
+        MAX_ITERATIONS,
+    )?;
+    at_most(
+        "--evaluations",
+        args.evaluations.unwrap_or(0),
+        MAX_EVALUATIONS,
+    )?;
     let problem = problems::by_name(&args.problem)?;
     let problem: &dyn Problem = &*problem;
     let termination = match args.evaluations {

@@ -117,6 +117,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .validate()
             .with_context(|| format!("scenario file {}", path.display()))?;
     }
+    crate::checks::plan_sizes(&scenario, args.population, args.iterations, args.threads)?;
     // Fail on an unwritable DIR before spending the optimiser's time.
     let mut staging = StagedDir::create(&args.out)?;
     let bar = progress_bar(args.iterations);

@@ -192,3 +192,192 @@ fn defect_2_optimize_refuses_a_directory_as_output_before_the_run() {
     ]);
     assert_error(&output, &["is a directory"]);
 }
+
+// ---- 3: overflowing moments and terms are refused, never printed as success ------------------
+
+#[test]
+fn defect_3_eval_refuses_overflowing_moments_naming_the_field() {
+    let cases = [
+        (
+            "[fuel.per_length]\ntype = \"linear\"\na = 1.0\nb = 1e200\n",
+            "fuel.per_length",
+        ),
+        (
+            "[concealment.per_mean_height]\ntype = \"exponential\"\nlambda = 1e-300\n",
+            "concealment.per_mean_height",
+        ),
+        (
+            "[[threats.radars]]\ncentre = [50.0, 50.0, 0.0]\nk = 1e308\n\
+             radius = { type = \"normal\", e = 1.0, sigma = 0.1 }\n",
+            "threats.radars[0].k",
+        ),
+    ];
+    for (extra, field) in cases {
+        let (_dir, scenario, trajectory) = scenario_dir(extra);
+        let output = eval(&scenario, &trajectory).output().unwrap();
+        assert_error(&output, &[field]);
+        assert!(output.stdout.is_empty());
+    }
+}
+
+#[test]
+fn defect_3_a_dem_cell_of_1e308_is_not_a_success() {
+    let dir = tempfile::tempdir().unwrap();
+    let dem = dir.path().join("d.asc");
+    let mut text = String::from("ncols 10\nnrows 10\nxllcorner 0\nyllcorner 0\ncellsize 10\n");
+    for row in 0..10 {
+        let line: Vec<&str> = (0..10)
+            .map(|c| if row == 0 && c == 0 { "1e308" } else { "0" })
+            .collect();
+        text += &line.join(" ");
+        text += "\n";
+    }
+    std::fs::write(&dem, text).unwrap();
+    let (_keep, scenario, trajectory) = scenario_dir(&format!(
+        "[terrain]\nsource = \"file\"\npath = \"{}\"\nunit = \"kilometre\"\nlookup = \"bilinear\"\n",
+        dem.display()
+    ));
+    let output = eval(&scenario, &trajectory).output().unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(!output.status.success(), "{stdout}");
+    assert!(!stdout.contains("null"), "{stdout}");
+}
+
+// ---- 4: sizes past their documented limits ----------------------------------------------------
+
+#[test]
+fn defect_4_huge_sizes_are_one_line_errors_naming_the_field() {
+    let (dir, _, trajectory) = scenario_dir("");
+    let cases = [
+        (
+            "nodes = 9223372036854775807\n[uav]\nmin_segment_length = 0.0\n",
+            "nodes",
+        ),
+        (
+            "[sampling]\nthreat_points_per_segment = 1000000000\n",
+            "sampling.threat_points_per_segment",
+        ),
+        (
+            "[sampling]\nterrain_checks_per_segment = 1000000000\n",
+            "sampling.terrain_checks_per_segment",
+        ),
+    ];
+    let paper = skyfront_trajectory::Scenario::paper()
+        .to_toml_string()
+        .unwrap();
+    let huge_grid = paper
+        .replace("columns = 500", "columns = 1000000")
+        .replace("rows = 500", "rows = 1000000");
+    assert_ne!(huge_grid, paper);
+    let cases = cases
+        .into_iter()
+        .map(|(text, field)| (text.to_owned(), field))
+        .chain([(huge_grid, "memory")]);
+    for (text, field) in cases {
+        let scenario = dir.path().join("big.toml");
+        std::fs::write(&scenario, text).unwrap();
+        let output = eval(&scenario, &trajectory).output().unwrap();
+        assert_error(&output, &[field, "limit"]);
+        let output = small_plan(&dir.path().join("out"))
+            .arg("--scenario")
+            .arg(&scenario)
+            .output()
+            .unwrap();
+        assert_error(&output, &[field, "limit"]);
+    }
+}
+
+#[test]
+fn defect_4_huge_command_line_counts_are_refused_before_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let max = u64::MAX.to_string();
+    let out = dir.path().join("out");
+    let plan = |option: &str, value: &str| {
+        skyfront()
+            .args(["plan", option, value, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    assert_error(&plan("--population", &max), &["--population", "limit"]);
+    assert_error(&plan("--iterations", &max), &["--iterations", "limit"]);
+    assert_error(&plan("--threads", "100000"), &["--threads", "limit"]);
+    assert!(!out.exists());
+    let csv = dir.path().join("f.csv");
+    let output = run(&[
+        "optimize",
+        "--problem",
+        "bnh",
+        "--population",
+        &max,
+        "--output",
+        csv.to_str().unwrap(),
+    ]);
+    assert_error(&output, &["--population", "limit"]);
+    for (option, value) in [("--runs", max.as_str()), ("--reference-points", "1000000000")] {
+        let output = run(&["bench", option, value, "--quiet"]);
+        assert_error(&output, &[option, "limit"]);
+    }
+}
+
+// ---- 6: arrays of exact lengths -------------------------------------------------------------
+
+#[test]
+fn defect_6_extra_array_elements_are_errors_saying_expected_and_found() {
+    for (extra, needle) in [
+        (
+            "[uav]\napproach_angle = [0.5, 1.5, 99.0]\n",
+            "expected 2 numbers [low, high], found 3",
+        ),
+        (
+            "[space]\nx = [0.0, 100.0, -5.0]\n",
+            "expected 2 numbers [low, high], found 3",
+        ),
+        (
+            "start = [0.0, 0.0, 0.5, 7.0]\n",
+            "expected 3 numbers [x, y, h], found 4",
+        ),
+    ] {
+        // The scenario's first line is `nodes = 4`, so the array is at line 2 or 3.
+        let (_dir, scenario, trajectory) = scenario_dir(extra);
+        let output = eval(&scenario, &trajectory).output().unwrap();
+        assert_error(&output, &[needle]);
+    }
+}
+
+// ---- 10: non-regular and huge files ------------------------------------------------------------
+
+#[test]
+fn defect_10_devices_and_symlinks_to_them_are_refused_before_reading() {
+    let (dir, scenario, trajectory) = scenario_dir("");
+    let link = dir.path().join("zero.toml");
+    std::os::unix::fs::symlink("/dev/zero", &link).unwrap();
+    let output = small_plan(&dir.path().join("out"))
+        .arg("--scenario")
+        .arg(&link)
+        .output()
+        .unwrap();
+    assert_error(&output, &["not a regular file"]);
+    let output = eval(&scenario, Path::new("/dev/zero")).output().unwrap();
+    assert_error(&output, &["/dev/zero", "not a regular file"]);
+    let output = eval(&link, &trajectory).output().unwrap();
+    assert_error(&output, &["not a regular file"]);
+    let output = run(&["dem", "info", "/dev/zero"]);
+    assert_eq!(output.status.code(), Some(1));
+}
+
+#[test]
+fn defect_10_a_scenario_file_past_its_limit_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("big.toml");
+    let file = std::fs::File::create(&scenario).unwrap();
+    // A sparse file: no disk used.
+    file.set_len(skyfront_trajectory::MAX_SCENARIO_FILE_BYTES + 1)
+        .unwrap();
+    let output = small_plan(&dir.path().join("out"))
+        .arg("--scenario")
+        .arg(&scenario)
+        .output()
+        .unwrap();
+    assert_error(&output, &["larger than the limit"]);
+}

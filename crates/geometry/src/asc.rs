@@ -220,10 +220,7 @@ impl HeightGrid {
     /// [`Error::Io`] naming the path, and as [`HeightGrid::from_asc_str`].
     pub fn load_asc(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Self> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|source| Error::Io {
-            path: Some(path.to_owned()),
-            source,
-        })?;
+        let bytes = crate::source::read_regular_file(path, crate::source::MAX_DEM_FILE_BYTES)?;
         Self::from_asc_str(&String::from_utf8_lossy(&bytes), options)
     }
 

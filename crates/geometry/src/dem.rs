@@ -181,10 +181,11 @@ impl Dem {
                 let prj = sidecar(path);
                 let file_crs = match &prj {
                     Some(prj) => {
-                        let text = std::fs::read_to_string(prj).map_err(|source| Error::Io {
-                            path: Some(prj.clone()),
-                            source,
-                        })?;
+                        let bytes = crate::source::read_regular_file(
+                            prj,
+                            crate::source::MAX_SIDECAR_BYTES,
+                        )?;
+                        let text = String::from_utf8_lossy(&bytes);
                         Some(Crs::from_wkt(&text).map_err(|e| Error::InFile {
                             path: prj.clone(),
                             source: Box::new(e),
@@ -195,10 +196,8 @@ impl Dem {
                 (grid, file_crs, prj.unwrap_or_else(|| path.to_owned()))
             }
             Some("tif" | "tiff") => {
-                let file = std::fs::File::open(path).map_err(|source| Error::Io {
-                    path: Some(path.to_owned()),
-                    source,
-                })?;
+                let file =
+                    crate::source::open_regular_file(path, crate::source::MAX_DEM_FILE_BYTES)?;
                 let (grid, info) =
                     HeightGrid::read_geotiff_with_info(std::io::BufReader::new(file), options)
                         .map_err(|e| Error::InFile {

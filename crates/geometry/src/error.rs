@@ -34,8 +34,12 @@ pub enum Error {
         /// Requested number of rows.
         rows: usize,
     },
-    /// The number of cells does not fit in memory addressing.
-    #[error("grid too large: {columns} columns x {rows} rows")]
+    /// The number of cells exceeds [`MAX_GRID_CELLS`](crate::MAX_GRID_CELLS) (or an axis
+    /// exceeds 2^31 cells): refused before any height is allocated or decoded.
+    #[error(
+        "grid too large: {columns} columns x {rows} rows (at most {} cells, docs/limits.md)",
+        crate::MAX_GRID_CELLS
+    )]
     GridTooLarge {
         /// Requested number of columns.
         columns: usize,
@@ -159,7 +163,7 @@ pub enum Error {
         found: usize,
     },
     /// A parameter is out of its domain.
-    #[error("invalid parameter {name} = {value}: {expected}")]
+    #[error("invalid parameter {name} = {}: {expected}", short(*value))]
     InvalidParameter {
         /// Name of the parameter (the struct field).
         name: &'static str,
@@ -281,6 +285,15 @@ pub enum Error {
         /// What needed it.
         what: String,
     },
+    /// A file that is not a regular file (a device, a FIFO, a directory) or is larger than
+    /// its limit (docs/limits.md): refused before it is read.
+    #[error("{}: {reason}", path.display())]
+    InputFile {
+        /// The file.
+        path: PathBuf,
+        /// Why it is refused.
+        reason: String,
+    },
     /// A DEM file of an unknown type.
     #[error("unknown dem format {}: expected .asc, .tif or .tiff", path.display())]
     UnknownDemFormat {
@@ -334,6 +347,16 @@ pub enum AscHeaderProblem {
         /// The value as written (truncated to 32 characters).
         value: String,
     },
+}
+
+/// A number in short form for messages (`1e308`, not its 309 digits).
+fn short(value: f64) -> String {
+    let magnitude = value.abs();
+    if value.is_finite() && magnitude != 0.0 && !(1e-4..1e9).contains(&magnitude) {
+        format!("{value:e}")
+    } else {
+        format!("{value}")
+    }
 }
 
 /// Shorthand for results of this crate.

@@ -9,7 +9,6 @@
 //! `ProjectedCSTypeGeoKey` codes that [`Crs::from_epsg`] knows, or a user-defined geographic
 //! CRS on the WGS84 datum; anything else is [`Error::UnsupportedCrs`] naming it.
 
-use std::fs::File;
 use std::io::{BufReader, Read, Seek};
 use std::path::Path;
 
@@ -101,10 +100,7 @@ impl HeightGrid {
     /// [`Error::Io`] naming the path, and as [`HeightGrid::read_geotiff`].
     pub fn load_geotiff(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Self> {
         let path = path.as_ref();
-        let file = File::open(path).map_err(|source| Error::Io {
-            path: Some(path.to_owned()),
-            source,
-        })?;
+        let file = crate::source::open_regular_file(path, crate::source::MAX_DEM_FILE_BYTES)?;
         Self::read_geotiff(BufReader::new(file), options)
     }
 
@@ -119,6 +115,14 @@ impl HeightGrid {
         let mut decoder = Decoder::new(reader).map_err(tiff_error)?;
         let (width, height) = decoder.dimensions().map_err(tiff_error)?;
         let (columns, rows) = (width as usize, height as usize);
+        // The decoded size is checked before anything is decoded: a small deflated file can
+        // hold a huge raster.
+        if columns
+            .checked_mul(rows)
+            .is_none_or(|n| n > crate::MAX_GRID_CELLS)
+        {
+            return Err(Error::GridTooLarge { columns, rows });
+        }
         match decoder.colortype().map_err(tiff_error)? {
             ColorType::Gray(_) => {}
             other => {

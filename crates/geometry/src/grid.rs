@@ -124,6 +124,11 @@ pub enum NoDataPolicy {
     FillMaximum,
 }
 
+/// The most cells a grid may have: 10^8 (a 10,000 x 10,000 DEM, 800 MB of heights). Checked
+/// by [`GridSpec::validate`] before any height is allocated, generated or decoded
+/// (docs/limits.md).
+pub const MAX_GRID_CELLS: usize = 100_000_000;
+
 /// The geometry of a grid: size, origin, cell sizes and unit.
 ///
 /// Cell `(column, row)` covers `[x0 + column dx, x0 + (column + 1) dx) x
@@ -200,9 +205,7 @@ impl GridSpec {
             return Err(Error::EmptyGrid { columns, rows });
         }
         // Indices go through f64; 2^31 cells per axis is far beyond any DEM.
-        let too_large = columns
-            .checked_mul(rows)
-            .is_none_or(|n| n > isize::MAX as usize / 8)
+        let too_large = columns.checked_mul(rows).is_none_or(|n| n > MAX_GRID_CELLS)
             || columns > (1 << 31)
             || rows > (1 << 31);
         if too_large {

@@ -78,10 +78,13 @@ pub use error::{AscHeaderProblem, Axis, Error, Result};
 pub use frame::LocalFrame;
 pub use geotiff::GeoTiffInfo;
 pub use grid::{
-    GridSpec, HeightGrid, HeightLookup, HeightStats, LengthUnit, NoDataPolicy, OutsidePolicy,
+    GridSpec, HeightGrid, HeightLookup, HeightStats, LengthUnit, MAX_GRID_CELLS, NoDataPolicy,
+    OutsidePolicy,
 };
-pub use source::ReadOptions;
-pub use terrain::{CellSampling, GaussianPeak, PeakTerrain, RandomTerrainParams};
+pub use source::{
+    MAX_DEM_FILE_BYTES, MAX_SIDECAR_BYTES, ReadOptions, open_regular_file, read_regular_file,
+};
+pub use terrain::{CellSampling, GaussianPeak, MAX_PEAK_COUNT, PeakTerrain, RandomTerrainParams};
 pub use threat::{
     Cube, Cylinder, Equipartition, EquipartitionPoints, PointSource, Threat, ThreatKind,
     ThreatShape,

@@ -296,6 +296,9 @@ impl Default for RandomTerrainParams {
     }
 }
 
+/// The most peaks a random terrain may draw (docs/limits.md).
+pub const MAX_PEAK_COUNT: usize = 1000;
+
 impl RandomTerrainParams {
     /// Check every field.
     ///
@@ -303,6 +306,13 @@ impl RandomTerrainParams {
     /// [`Error::InvalidParameter`] naming the field, and [`GridSpec::validate`]'s errors.
     pub fn validate(&self) -> Result<()> {
         self.grid.validate()?;
+        if self.peak_count > MAX_PEAK_COUNT {
+            return Err(Error::InvalidParameter {
+                name: "peak_count",
+                value: self.peak_count as f64,
+                expected: "at most 1000 (MAX_PEAK_COUNT, docs/limits.md)",
+            });
+        }
         finite("peak_height_min", self.peak_height_min)?;
         finite("peak_height_max", self.peak_height_max)?;
         if self.peak_height_max < self.peak_height_min {

@@ -2,6 +2,17 @@
 
 use std::path::PathBuf;
 
+/// A number in short form for messages: `1e308` rather than its 309 digits; plain decimals
+/// for ordinary magnitudes.
+pub(crate) fn short(value: f64) -> String {
+    let magnitude = value.abs();
+    if value.is_finite() && magnitude != 0.0 && !(1e-4..1e9).contains(&magnitude) {
+        format!("{value:e}")
+    } else {
+        format!("{value}")
+    }
+}
+
 /// Everything that can go wrong in skyfront-trajectory.
 ///
 /// Scenario errors name the offending field with its path in the scenario file (for example
@@ -27,7 +38,7 @@ pub enum TrajectoryError {
         reason: String,
     },
     /// A numeric field of a scenario or a parameter struct is out of its domain.
-    #[error("invalid {field} = {value}: {reason}")]
+    #[error("invalid {field} = {}: {reason}", short(*value))]
     InvalidField {
         /// The field's path in the scenario, e.g. `uav.min_segment_length`.
         field: String,
@@ -55,6 +66,19 @@ pub enum TrajectoryError {
         /// The least accepted value.
         minimum: usize,
     },
+    /// A size of the scenario (a count, or a product of counts) exceeds its documented limit
+    /// (docs/limits.md); checked before anything of that size is allocated.
+    #[error("{field} = {value} exceeds the limit of {limit}{reason}")]
+    TooLarge {
+        /// The field's path (or the product, e.g. `nodes x sampling.terrain_checks_per_segment`).
+        field: String,
+        /// The rejected value (saturated at `u64::MAX`).
+        value: u64,
+        /// The largest accepted value.
+        limit: u64,
+        /// Extra words after the limit (empty, or starting with `: `).
+        reason: String,
+    },
     /// A distribution of the scenario is rejected by skyfront-uncertain (for example a
     /// negative sigma or `a >= b`).
     #[error("invalid distribution {field}: {source}")]
@@ -75,7 +99,12 @@ pub enum TrajectoryError {
         reason: String,
     },
     /// The start or target point lies outside the planning space.
-    #[error("{field} = ({x}, {y}, {h}) lies outside the planning space")]
+    #[error(
+        "{field} = ({}, {}, {}) lies outside the planning space",
+        short(*x),
+        short(*y),
+        short(*h)
+    )]
     PointOutsideSpace {
         /// `start` or `target`.
         field: &'static str,

@@ -73,4 +73,8 @@ pub use objective::{
     CriteriaMoments, Criterion, Objective, ObjectiveModel, ObjectiveSet, Statistic,
 };
 pub use problem::{Evaluation, TrajectoryProblem};
-pub use scenario::{GeographicOrigin, PlanTable, Scenario};
+pub use scenario::{
+    GeographicOrigin, MAX_NODES, MAX_POINTS_PER_EVALUATION, MAX_SCENARIO_FILE_BYTES,
+    MAX_TERRAIN_CHECKS_PER_SEGMENT, MAX_THREAT_POINTS_PER_SEGMENT, MAX_THREATS, MEMORY_CEILING,
+    PlanTable, Scenario,
+};

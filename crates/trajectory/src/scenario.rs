@@ -24,6 +24,22 @@ use crate::error::{Result, TrajectoryError};
 use crate::georef::{SpaceExtent, space_extent_of};
 use crate::objective::ObjectiveSet;
 
+/// The most intermediate nodes a trajectory may have (`nodes`; docs/limits.md).
+pub const MAX_NODES: usize = 10_000;
+/// The most inner points per segment of the threat degree (`sampling.threat_points_per_segment`).
+pub const MAX_THREAT_POINTS_PER_SEGMENT: usize = 10_000;
+/// The most altitude checks per segment (`sampling.terrain_checks_per_segment`).
+pub const MAX_TERRAIN_CHECKS_PER_SEGMENT: usize = 10_000;
+/// The most threats of all kinds together.
+pub const MAX_THREATS: usize = 10_000;
+/// The most sampled points of one trajectory evaluation, `(nodes + 1) x (threat points +
+/// terrain checks)`: bounds the work and the buffers of one evaluation.
+pub const MAX_POINTS_PER_EVALUATION: usize = 10_000_000;
+/// The largest scenario file read (64 MiB; an inline grid of a few million cells fits).
+pub const MAX_SCENARIO_FILE_BYTES: u64 = 64 << 20;
+/// The memory a run may be estimated to need ([`Scenario::memory_estimate`]): 4 GiB.
+pub const MEMORY_CEILING: u64 = 4 << 30;
+
 /// One planning problem: everything the UMOTP of Section 3 needs.
 ///
 /// ```
@@ -58,8 +74,10 @@ pub struct Scenario {
     /// The terrain and its height lookup.
     pub terrain: TerrainSource,
     /// The start point `P_0 = (x, y, h)`.
+    #[serde(deserialize_with = "exact::point3")]
     pub start: Point3<f64>,
     /// The target point `P_{N+1} = (x, y, h)`.
+    #[serde(deserialize_with = "exact::point3")]
     pub target: Point3<f64>,
     /// The UAV's manoeuvrability limits (Table 2).
     pub uav: UavLimits,
@@ -170,11 +188,14 @@ impl GeographicOrigin {
 #[serde(default, deny_unknown_fields)]
 pub struct PlanningSpace {
     /// `[x_min, x_max]`.
+    #[serde(deserialize_with = "exact::pair")]
     pub x: [f64; 2],
     /// `[y_min, y_max]`.
+    #[serde(deserialize_with = "exact::pair")]
     pub y: [f64; 2],
     /// `[h_min, h_max]`, absolute altitudes. The lower end must be `>= 0`: the concealment
     /// coefficient `sum_i H_i` must be non-negative for Theorem 1 to hold.
+    #[serde(deserialize_with = "exact::pair")]
     pub h: [f64; 2],
 }
 
@@ -304,6 +325,7 @@ pub struct UavLimits {
     /// `h_min`, the minimum flight altitude above the terrain (50 m = 0.05 km).
     pub min_altitude: f64,
     /// `[phi_min, phi_max]`, the window of the target approach angle ([pi / 6, pi / 2]).
+    #[serde(deserialize_with = "exact::pair")]
     pub approach_angle: [f64; 2],
 }
 
@@ -375,6 +397,7 @@ pub struct ThunderstormThreat {
     #[serde(default)]
     pub name: String,
     /// The axis `(x_th, y_th)`.
+    #[serde(deserialize_with = "exact::point2")]
     pub centre: Point2<f64>,
     /// `xi_th`, the uncertain radius.
     pub radius: Distribution,
@@ -395,6 +418,7 @@ pub struct CloudThreat {
     #[serde(default)]
     pub name: String,
     /// The centre `(x_cl, y_cl, h_cl)`.
+    #[serde(deserialize_with = "exact::point3")]
     pub centre: Point3<f64>,
     /// `xi_cl`, the uncertain side length.
     pub side: Distribution,
@@ -415,6 +439,7 @@ pub struct RadarThreat {
     #[serde(default)]
     pub name: String,
     /// The position `(x_rd, y_rd, h_rd)`.
+    #[serde(deserialize_with = "exact::point3")]
     pub centre: Point3<f64>,
     /// `xi_rd`, the uncertain radius.
     pub radius: Distribution,
@@ -817,9 +842,11 @@ impl Scenario {
                 });
             }
         };
-        let text = std::fs::read_to_string(path).map_err(|source| TrajectoryError::Io {
-            path: path.to_owned(),
-            source,
+        // A device (`/dev/zero`), a FIFO or a huge file is refused before it is read.
+        let bytes = skyfront_geometry::read_regular_file(path, MAX_SCENARIO_FILE_BYTES)?;
+        let text = String::from_utf8(bytes).map_err(|e| TrajectoryError::Parse {
+            format: "utf-8",
+            message: format!("{}: the file is not UTF-8 text ({e})", path.display()),
         })?;
         let mut scenario = parse(&text)?;
         scenario.base_dir = Some(
@@ -926,6 +953,7 @@ impl Scenario {
                 minimum: 1,
             });
         }
+        self.validate_sizes()?;
         self.validate_uav()?;
         if self.sampling.threat_points_per_segment == 0 {
             return Err(TrajectoryError::InvalidCount {
@@ -949,10 +977,98 @@ impl Scenario {
                 "must be finite and > 0",
             ));
         }
-        self.validate_distributions()?;
         self.validate_threats()?;
+        self.validate_distributions()?;
         self.objectives.validate()?;
         self.validate_plan()
+    }
+
+    /// The sizes of docs/limits.md, checked before anything of that size is allocated.
+    fn validate_sizes(&self) -> Result<()> {
+        let too_large = |field: &str, value: usize, limit: usize| {
+            if value > limit {
+                Err(TrajectoryError::TooLarge {
+                    field: field.to_owned(),
+                    value: value as u64,
+                    limit: limit as u64,
+                    reason: String::new(),
+                })
+            } else {
+                Ok(())
+            }
+        };
+        let sampling = &self.sampling;
+        too_large("nodes", self.nodes, MAX_NODES)?;
+        too_large(
+            "sampling.threat_points_per_segment",
+            sampling.threat_points_per_segment,
+            MAX_THREAT_POINTS_PER_SEGMENT,
+        )?;
+        too_large(
+            "sampling.terrain_checks_per_segment",
+            sampling.terrain_checks_per_segment,
+            MAX_TERRAIN_CHECKS_PER_SEGMENT,
+        )?;
+        too_large("the number of threats", self.threats.len(), MAX_THREATS)?;
+        // Each factor is bounded above, so the product cannot overflow.
+        let points = (self.nodes + 1)
+            * (sampling.threat_points_per_segment + sampling.terrain_checks_per_segment);
+        too_large(
+            "(nodes + 1) x (threat points + terrain checks per segment)",
+            points,
+            MAX_POINTS_PER_EVALUATION,
+        )?;
+        let estimate = self.memory_estimate(1);
+        if estimate > MEMORY_CEILING {
+            return Err(TrajectoryError::TooLarge {
+                field: "the estimated memory (bytes)".to_owned(),
+                value: estimate,
+                limit: MEMORY_CEILING,
+                reason: ": use a smaller grid, fewer threats or fewer nodes".to_owned(),
+            });
+        }
+        Ok(())
+    }
+
+    /// An upper estimate of the memory (bytes) a run on this scenario needs with `population`
+    /// solutions alive: the terrain grid (heights and the generator's lattice), the threat
+    /// terms (including a threats x threats matrix of the uncertain sum), one evaluation's
+    /// buffers per thread, and each solution's variables, objectives and constraints four
+    /// times over (population, offspring, archives). Saturating: never overflows. A DEM file's
+    /// size is known once it is read; its grid is checked against
+    /// [`skyfront_geometry::MAX_GRID_CELLS`] before it is decoded.
+    pub fn memory_estimate(&self, population: usize) -> u64 {
+        let n = |v: usize| v as u64;
+        let grid_cells = match &self.terrain {
+            TerrainSource::Peaks { grid, .. } => n(grid.columns).saturating_mul(n(grid.rows)),
+            TerrainSource::Random { params, .. } => {
+                n(params.grid.columns).saturating_mul(n(params.grid.rows))
+            }
+            TerrainSource::Inline { heights, .. } => n(heights.len()),
+            TerrainSource::File { .. } => 0,
+        };
+        // Heights, plus the half-cell lattice rows and a copy while the grid is built.
+        let terrain = grid_cells.saturating_mul(8 * 3);
+        let threats = n(self.threats.len());
+        let threat_terms = threats.saturating_mul(threats).saturating_mul(8);
+        let segments = n(self.nodes).saturating_add(1);
+        let sampling = &self.sampling;
+        let per_evaluation = segments
+            .saturating_mul(
+                n(sampling.threat_points_per_segment)
+                    .saturating_add(n(sampling.terrain_checks_per_segment))
+                    .saturating_add(threats)
+                    .saturating_add(8),
+            )
+            .saturating_mul(8);
+        let per_solution = segments
+            .saturating_mul(3 + 6 + 6)
+            .saturating_mul(8)
+            .saturating_mul(4);
+        terrain
+            .saturating_add(threat_terms)
+            .saturating_add(per_evaluation.saturating_mul(64))
+            .saturating_add(per_solution.saturating_mul(n(population)))
     }
 
     /// The `[plan]` table: a usable geographic origin, valid choices with distinct labels.
@@ -1041,23 +1157,58 @@ impl Scenario {
         Ok(())
     }
 
-    /// Every distribution must have a finite expected value and variance; the extra fuel's
-    /// lognormal of Section 6 is named in the error.
+    /// Every distribution must have a finite expected value and variance, and every
+    /// objective term a finite value (bounded with the largest coefficient the scenario
+    /// allows); the extra fuel's lognormal of Section 6 is named in the error.
     fn validate_distributions(&self) -> Result<()> {
+        let segments = (self.nodes + 1) as f64;
+        let top = self.space.h[1].abs();
         let fields = [
-            ("fuel.per_length", &self.fuel.per_length),
-            ("fuel.extra", &self.fuel.extra),
-            ("concealment.per_altitude", &self.concealment.per_altitude),
+            (
+                "fuel.per_length",
+                &self.fuel.per_length,
+                self.uav.max_length,
+            ),
+            ("fuel.extra", &self.fuel.extra, 1.0),
+            (
+                "concealment.per_altitude",
+                &self.concealment.per_altitude,
+                segments * top,
+            ),
             (
                 "concealment.per_mean_height",
                 &self.concealment.per_mean_height,
+                top,
             ),
         ];
-        for (field, distribution) in fields {
-            check_moments(field, distribution)?;
+        for (field, distribution, coefficient) in fields {
+            check_term(field, distribution, coefficient, 1)?;
         }
+        let floor = self.readings.distance_floor;
         for threat in self.threats.iter() {
-            check_moments(&threat.field(threat.size_key()), threat.size)?;
+            // A threat coefficient is at most K (N + 1) / floor (cylinders, cubes) or
+            // K (N + 1) / floor^4 (radars); the radar's xi^4 reading raises the size too.
+            let (distance_power, size_power) = match threat.kind {
+                ThreatKind::PointSource => match self.readings.radar_term {
+                    RadarTerm::RatioFourthPower => (4, 4),
+                    RadarTerm::RadiusOverFourthPower => (4, 1),
+                },
+                ThreatKind::Cylinder | ThreatKind::Cube => (1, 1),
+            };
+            let coefficient = threat.k * segments / floor.powi(distance_power);
+            if !(coefficient.is_finite() && coefficient * coefficient <= TERM_SQUARE_LIMIT) {
+                return Err(invalid(
+                    &threat.field("k"),
+                    threat.k,
+                    "the threat term K (nodes + 1) / distance_floor^p overflows: use a smaller K",
+                ));
+            }
+            check_term(
+                &threat.field(threat.size_key()),
+                threat.size,
+                coefficient,
+                size_power,
+            )?;
         }
         if self.readings.radius == RadiusForm::Literal
             && self.readings.radar_term == RadarTerm::RatioFourthPower
@@ -1110,12 +1261,51 @@ fn check_point<'a>(field: &str, mut coordinates: impl Iterator<Item = &'a f64>) 
     }
 }
 
-fn check_moments(field: &str, distribution: &Distribution) -> Result<()> {
+/// The largest square of an objective term's scale: far enough below `f64::MAX` that a sum of
+/// [`MAX_THREATS`] such terms (and their variances) stays finite.
+const TERM_SQUARE_LIMIT: f64 = f64::MAX / 1e5;
+
+/// The moments of `distribution` must exist and be finite, and the largest objective term it
+/// can give, `coefficient x (|E| + sqrt(V))^power`, must have a finite square (its variance)
+/// with room for the sum: otherwise the objectives overflow to infinity or NaN.
+fn check_term(
+    field: &str,
+    distribution: &Distribution,
+    coefficient: f64,
+    power: i32,
+) -> Result<()> {
+    let (e, v) = check_moments(field, distribution)?;
+    let scale = coefficient * (e.abs() + v.sqrt()).powi(power);
+    if scale.is_finite() && scale * scale <= TERM_SQUARE_LIMIT {
+        Ok(())
+    } else {
+        Err(TrajectoryError::UnsupportedDistribution {
+            field: field.to_owned(),
+            reason: format!(
+                "its objective term overflows (E = {}, V = {}, largest coefficient {}): use \
+                 smaller values or another unit",
+                crate::error::short(e),
+                crate::error::short(v),
+                crate::error::short(coefficient)
+            ),
+        })
+    }
+}
+
+fn check_moments(field: &str, distribution: &Distribution) -> Result<(f64, f64)> {
     let moments = distribution
         .expected_value()
-        .and_then(|_| distribution.variance());
+        .and_then(|e| Ok((e, distribution.variance()?)));
     match moments {
-        Ok(_) => Ok(()),
+        Ok((e, v)) if e.is_finite() && v.is_finite() => Ok((e, v)),
+        Ok((e, v)) => Err(TrajectoryError::UnsupportedDistribution {
+            field: field.to_owned(),
+            reason: format!(
+                "its moments overflow (E = {}, V = {}): use smaller values or another unit",
+                crate::error::short(e),
+                crate::error::short(v)
+            ),
+        }),
         Err(source @ skyfront_uncertain::Error::InfiniteMoment { .. }) => {
             Err(TrajectoryError::UnsupportedDistribution {
                 field: field.to_owned(),
@@ -1134,6 +1324,46 @@ fn check_moments(field: &str, distribution: &Distribution) -> Result<()> {
             field: field.to_owned(),
             source,
         }),
+    }
+}
+
+/// Arrays of an exact length: serde's fixed-size arrays ignore extra elements in TOML, and
+/// nalgebra's points report the wrong expected length.
+mod exact {
+    use nalgebra::{Point2, Point3};
+    use serde::Deserialize;
+    use serde::de::{Deserializer, Error};
+
+    fn numbers<'de, D: Deserializer<'de>, const N: usize>(
+        deserializer: D,
+        what: &str,
+    ) -> Result<[f64; N], D::Error> {
+        let values = Vec::<f64>::deserialize(deserializer)?;
+        <[f64; N]>::try_from(values.as_slice()).map_err(|_| {
+            D::Error::custom(format!(
+                "expected {N} numbers {what}, found {}",
+                values.len()
+            ))
+        })
+    }
+
+    /// `[low, high]`.
+    pub(super) fn pair<'de, D: Deserializer<'de>>(deserializer: D) -> Result<[f64; 2], D::Error> {
+        numbers::<D, 2>(deserializer, "[low, high]")
+    }
+
+    /// `[x, y]`.
+    pub(super) fn point2<'de, D: Deserializer<'de>>(
+        deserializer: D,
+    ) -> Result<Point2<f64>, D::Error> {
+        numbers::<D, 2>(deserializer, "[x, y]").map(Point2::from)
+    }
+
+    /// `[x, y, h]`.
+    pub(super) fn point3<'de, D: Deserializer<'de>>(
+        deserializer: D,
+    ) -> Result<Point3<f64>, D::Error> {
+        numbers::<D, 3>(deserializer, "[x, y, h]").map(Point3::from)
     }
 }
 
@@ -1271,5 +1501,126 @@ mod tests {
             }
             other => panic!("expected InvalidField, got {other:?}"),
         }
+    }
+
+    // Issue 15, defect 3: moments and objective terms that overflow are named at validation.
+    #[test]
+    fn overflowing_moments_and_terms_name_their_field() {
+        let cases = [
+            (
+                "[fuel.per_length]\ntype = \"linear\"\na = 1.0\nb = 1e200\n",
+                "fuel.per_length",
+            ),
+            (
+                "[fuel.extra]\ntype = \"normal\"\ne = 1.0\nsigma = 1e200\n",
+                "fuel.extra",
+            ),
+            (
+                "[concealment.per_mean_height]\ntype = \"exponential\"\nlambda = 1e-300\n",
+                "concealment.per_mean_height",
+            ),
+        ];
+        for (text, field) in cases {
+            let error = Scenario::from_toml_str(text)
+                .unwrap()
+                .validate()
+                .unwrap_err();
+            match &error {
+                TrajectoryError::UnsupportedDistribution { field: f, .. } => assert_eq!(f, field),
+                other => panic!("{field}: expected UnsupportedDistribution, got {other:?}"),
+            }
+            assert!(!error.to_string().contains("00000000"), "{error}");
+        }
+        let mut scenario = Scenario::paper();
+        scenario.threats.radars[0].k = 1e308;
+        match scenario.validate() {
+            Err(TrajectoryError::InvalidField { field, .. }) => {
+                assert_eq!(field, "threats.radars[0].k");
+            }
+            other => panic!("expected InvalidField, got {other:?}"),
+        }
+        // Short numbers in the message, not 309 digits.
+        let text = scenario.validate().unwrap_err().to_string();
+        assert!(text.contains("1e308"), "{text}");
+    }
+
+    // Issue 15, defect 4: sizes beyond their documented limits are refused before allocation.
+    #[test]
+    fn sizes_past_their_limits_are_too_large() {
+        let cases = [
+            (
+                "nodes = 9223372036854775807\n[uav]\nmin_segment_length = 0.0\n",
+                "nodes",
+            ),
+            (
+                "[sampling]\nthreat_points_per_segment = 1000000000\n",
+                "sampling.threat_points_per_segment",
+            ),
+            (
+                "[sampling]\nterrain_checks_per_segment = 9223372036854775807\n",
+                "sampling.terrain_checks_per_segment",
+            ),
+            (
+                "nodes = 5000\n[uav]\nmin_segment_length = 0.0\n[sampling]\nterrain_checks_per_segment = 5000\n",
+                "(nodes + 1)",
+            ),
+        ];
+        for (text, field) in cases {
+            match Scenario::from_toml_str(text).unwrap().validate() {
+                Err(TrajectoryError::TooLarge { field: f, .. }) => {
+                    assert!(f.starts_with(field), "{f}")
+                }
+                other => panic!("{field}: expected TooLarge, got {other:?}"),
+            }
+        }
+        let json = r#"{"sampling": {"terrain_checks_per_segment": 18446744073709551615}}"#;
+        assert!(matches!(
+            Scenario::from_json_str(json).unwrap().validate(),
+            Err(TrajectoryError::TooLarge { .. })
+        ));
+        let mut scenario = Scenario::paper();
+        if let TerrainSource::Peaks { grid, .. } = &mut scenario.terrain {
+            (grid.columns, grid.rows) = (1_000_000, 1_000_000);
+        }
+        assert!(scenario.memory_estimate(1) > MEMORY_CEILING);
+        assert!(matches!(
+            scenario.validate(),
+            Err(TrajectoryError::TooLarge { .. })
+        ));
+        assert!(Scenario::paper().memory_estimate(100) < MEMORY_CEILING / 16);
+    }
+
+    // Issue 15, defect 6: arrays have exact lengths, and the message says both.
+    #[test]
+    fn arrays_of_the_wrong_length_are_parse_errors() {
+        let cases = [
+            (
+                "[uav]\napproach_angle = [0.5, 1.5, 99.0]\n",
+                "expected 2 numbers [low, high], found 3",
+            ),
+            (
+                "[space]\nx = [0.0, 100.0, -5.0]\n",
+                "expected 2 numbers [low, high], found 3",
+            ),
+            (
+                "start = [0.0, 0.0, 0.5, 1.0]\n",
+                "expected 3 numbers [x, y, h], found 4",
+            ),
+            (
+                "target = [100.0, 100.0]\n",
+                "expected 3 numbers [x, y, h], found 2",
+            ),
+        ];
+        for (text, needle) in cases {
+            let error = Scenario::from_toml_str(text).unwrap_err().to_string();
+            assert!(error.contains(needle), "{text}: {error}");
+        }
+        let json = r#"{"threats": {"thunderstorms": [{"centre": [1.0, 2.0, 3.0], "k": 1.0,
+            "radius": {"type": "normal", "e": 1.0, "sigma": 1.0}}]}}"#;
+        let error = Scenario::from_json_str(json).unwrap_err().to_string();
+        assert!(
+            error.contains("expected 2 numbers [x, y], found 3"),
+            "{error}"
+        );
     }
 }
