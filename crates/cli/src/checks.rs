@@ -188,7 +188,9 @@ mod tests {
         threads(1).unwrap();
         let paper = skyfront_trajectory::Scenario::paper();
         plan_sizes(&paper, 100, 100, Some(1)).unwrap();
-        assert!(plan_sizes(&paper, MAX_POPULATION, 100, None).is_ok());
+        plan_sizes(&paper, 100_000, 100, None).unwrap();
+        // A million solutions of the paper scenario pass the count limit but not the memory one.
+        assert!(plan_sizes(&paper, MAX_POPULATION, 100, None).is_err());
         assert!(plan_sizes(&paper, usize::MAX, 100, None).is_err());
         assert!(plan_sizes(&paper, 100, usize::MAX, None).is_err());
     }

@@ -61,20 +61,43 @@ fn main() -> std::process::ExitCode {
 }
 
 /// An error as one line: the chain joined by ": " (as `{:#}` does), with the source snippets
-/// some parsers add (TOML's `  |` lines) left out and the remaining lines joined.
+/// some parsers add (TOML's `  |` lines) left out, the remaining lines joined, a cause that
+/// repeats the text before it left out (`i/o error on f: No such file (os error 2)` is not
+/// followed by `No such file (os error 2)` again), and control characters escaped (a scenario
+/// name cannot drive the terminal).
 fn one_line(error: &anyhow::Error) -> String {
-    let text = format!("{error:#}");
     let is_snippet = |line: &str| {
         let rest = line
             .trim_start()
             .trim_start_matches(|c: char| c.is_ascii_digit());
         rest.trim_start().starts_with('|')
     };
-    text.lines()
-        .filter(|line| !line.trim().is_empty() && !is_snippet(line))
-        .map(str::trim)
-        .collect::<Vec<_>>()
+    let mut parts: Vec<String> = Vec::new();
+    for cause in error.chain() {
+        let text = cause
+            .to_string()
+            .lines()
+            .filter(|line| !line.trim().is_empty() && !is_snippet(line))
+            .map(str::trim)
+            .collect::<Vec<_>>()
+            .join(": ");
+        if text.is_empty() || parts.last().is_some_and(|last| last.ends_with(&text)) {
+            continue;
+        }
+        parts.push(text);
+    }
+    parts
         .join(": ")
+        .chars()
+        .flat_map(|c| {
+            let escaped: Vec<char> = if c.is_control() {
+                c.escape_default().collect()
+            } else {
+                vec![c]
+            };
+            escaped
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -93,5 +116,21 @@ mod tests {
         );
         assert!(line.contains("unclosed array"), "{line}");
         assert!(!line.contains("nodes = [1,"), "{line}");
+    }
+
+    #[test]
+    fn repeated_causes_are_left_out_and_control_characters_escaped() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "no such file");
+        let error = anyhow::Error::from(skyfront_geometry::Error::Io {
+            path: Some("f".into()),
+            source: io,
+        })
+        .context("scenario file f");
+        assert_eq!(
+            one_line(&error),
+            "scenario file f: i/o error on f: no such file"
+        );
+        let error = anyhow::anyhow!("name \u{1b}[31mred");
+        assert_eq!(one_line(&error), "name \\u{1b}[31mred");
     }
 }

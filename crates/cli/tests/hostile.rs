@@ -227,6 +227,7 @@ fn defect_3_a_dem_cell_of_1e308_is_not_a_success() {
     let mut text = String::from("ncols 10\nnrows 10\nxllcorner 0\nyllcorner 0\ncellsize 10\n");
     for row in 0..10 {
         let line: Vec<&str> = (0..10)
+            // The north-west cell, away from the diagonal the trajectory flies.
             .map(|c| if row == 0 && c == 0 { "1e308" } else { "0" })
             .collect();
         text += &line.join(" ");
@@ -239,8 +240,8 @@ fn defect_3_a_dem_cell_of_1e308_is_not_a_success() {
     ));
     let output = eval(&scenario, &trajectory).output().unwrap();
     let stdout = String::from_utf8_lossy(&output.stdout);
-    assert!(!output.status.success(), "{stdout}");
     assert!(!stdout.contains("null"), "{stdout}");
+    assert_error(&output, &["_f2", "not finite"]);
 }
 
 // ---- 4: sizes past their documented limits ----------------------------------------------------
@@ -314,10 +315,28 @@ fn defect_4_huge_command_line_counts_are_refused_before_the_run() {
         csv.to_str().unwrap(),
     ]);
     assert_error(&output, &["--population", "limit"]);
-    for (option, value) in [("--runs", max.as_str()), ("--reference-points", "1000000000")] {
+    for (option, value) in [
+        ("--runs", max.as_str()),
+        ("--reference-points", "1000000000"),
+    ] {
         let output = run(&["bench", option, value, "--quiet"]);
         assert_error(&output, &[option, "limit"]);
     }
+}
+
+// ---- 11: error text --------------------------------------------------------------------------
+
+#[test]
+fn defect_11_a_missing_file_is_named_once_and_numbers_are_short() {
+    let output = run(&["plan", "--scenario", "/no/such/s.toml", "--out", "/tmp/x"]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(stderr.matches("os error 2").count(), 1, "{stderr}");
+    let (_dir, scenario, trajectory) =
+        scenario_dir("[uav]\nmax_length = 1e300\nmin_altitude = 1e300\n");
+    let output = eval(&scenario, &trajectory).output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!stderr.contains("000000000"), "{stderr}");
+    assert!(stderr.contains("1e300"), "{stderr}");
 }
 
 // ---- 6: arrays of exact lengths -------------------------------------------------------------

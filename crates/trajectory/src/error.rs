@@ -116,7 +116,12 @@ pub enum TrajectoryError {
         h: f64,
     },
     /// The start or target point lies below the terrain plus the minimum flight altitude.
-    #[error("{field} altitude {altitude} is below the terrain {terrain} plus h_min {min_altitude}")]
+    #[error(
+        "{field} altitude {} is below the terrain {} plus h_min {}",
+        short(*altitude),
+        short(*terrain),
+        short(*min_altitude)
+    )]
     EndpointBelowTerrain {
         /// `start` or `target`.
         field: &'static str,
@@ -130,7 +135,9 @@ pub enum TrajectoryError {
     /// `L_max` is below the straight-line distance from start to target: no trajectory is
     /// feasible.
     #[error(
-        "uav.max_length = {max_length} is below the straight-line distance {straight_line} from start to target"
+        "uav.max_length = {} is below the straight-line distance {} from start to target",
+        short(*max_length),
+        short(*straight_line)
     )]
     MaxLengthTooShort {
         /// `L_max`.
