@@ -1144,8 +1144,7 @@ pub fn markdown(report: &Report) -> String {
 }
 
 fn write_csv(report: &Report, path: &Path) -> Result<()> {
-    let mut writer =
-        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let mut writer = csv::Writer::from_writer(Vec::new());
     writer.write_record([
         "problem",
         "algorithm",
@@ -1175,10 +1174,11 @@ fn write_csv(report: &Report, path: &Path) -> Result<()> {
             cell(r.indicators.hv),
         ])?;
     }
-    writer
-        .flush()
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(())
+    let bytes = writer
+        .into_inner()
+        .map_err(|e| anyhow::anyhow!("{}", e.error()))?;
+    skyfront_moo::write_bytes_atomically(path, &bytes)
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// The run of median IGD of `algorithm` on `problem` (the lower middle for an even count).
@@ -1419,7 +1419,7 @@ fn write_outputs(report: &Report, dir: &Path) -> Result<()> {
     write_csv(report, &dir.join("runs.csv"))?;
     let json_path = dir.join("results.json");
     let json = serde_json::to_string_pretty(report)?;
-    std::fs::write(&json_path, json)
+    skyfront_moo::write_bytes_atomically(&json_path, json.as_bytes())
         .with_context(|| format!("cannot write {}", json_path.display()))?;
     for problem in &report.problems {
         let reference = problems::by_name(problem)?.reference_front(report.reference_points)?;
@@ -1448,6 +1448,9 @@ fn write_outputs(report: &Report, dir: &Path) -> Result<()> {
 /// Bad options, unknown problems, failing runs, or unwritable output files.
 pub fn run(args: Args) -> Result<()> {
     check_args(&args)?;
+    if let Some(dir) = &args.out {
+        crate::checks::output_folder(dir)?;
+    }
     let start = Instant::now();
     let progress = if args.quiet {
         ProgressBar::hidden()

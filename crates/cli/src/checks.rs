@@ -23,7 +23,7 @@ pub fn writable_file(path: &Path) -> anyhow::Result<()> {
         bail!("{} is not a file path", path.display());
     };
     if path.is_dir() {
-        bail!("{} is a directory, not a file", path.display());
+        bail!("cannot create {}: it is a directory, not a file", path.display());
     }
     if let Ok(metadata) = std::fs::metadata(path) {
         if !metadata.is_file() {
@@ -41,12 +41,34 @@ pub fn writable_file(path: &Path) -> anyhow::Result<()> {
     let folder = folder_of(path);
     if !folder.is_dir() {
         bail!(
-            "{}: the folder {} does not exist",
+            "cannot create {}: the folder {} does not exist",
             path.display(),
             folder.display()
         );
     }
-    probe(&folder).with_context(|| format!("{} cannot be written", path.display()))
+    probe(&folder).with_context(|| format!("cannot create {}", path.display()))
+}
+
+/// Checks that `dir` can be an output folder: not a file, and the folder (or, when it does
+/// not exist yet, its nearest existing ancestor) accepts new files.
+///
+/// # Errors
+/// A one-line message naming `dir` and the reason.
+pub fn output_folder(dir: &Path) -> anyhow::Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        bail!(
+            "cannot create output directory {}: it names a file, not a folder",
+            dir.display()
+        );
+    }
+    let mut existing = dir.to_path_buf();
+    while !existing.exists() {
+        existing = folder_of(&existing);
+    }
+    if !existing.is_dir() {
+        bail!("{}: {} is not a folder", dir.display(), existing.display());
+    }
+    probe(&existing).with_context(|| format!("{} cannot be written", dir.display()))
 }
 
 /// The folder holding `path` (`.` for a bare name).
@@ -174,6 +196,20 @@ mod tests {
         writable_file(&root.path().join("ok.csv")).unwrap();
         // The probe leaves nothing behind.
         assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn an_output_folder_naming_a_file_or_a_read_only_place_is_refused() {
+        let root = tempfile::tempdir().unwrap();
+        let file = root.path().join("f");
+        std::fs::write(&file, b"x").unwrap();
+        let error = output_folder(&file).unwrap_err().to_string();
+        assert!(error.contains("names a file"), "{error}");
+        assert!(output_folder(&file.join("below")).is_err());
+        output_folder(&root.path().join("new/deeper")).unwrap();
+        if Path::new("/proc/self").exists() {
+            assert!(output_folder(Path::new("/proc/out")).is_err());
+        }
     }
 
     #[test]

@@ -97,9 +97,16 @@ pub struct StagedDir {
 }
 
 impl StagedDir {
-    /// Prepares a staging directory for `destination` (`.NAME.skyfront-staging-PID` beside
-    /// it), checking early that it can be written (so that a bad DIR fails before the
-    /// optimiser runs).
+    /// Prepares a staging directory for `destination`, checking early that the files can be
+    /// moved into place (so that a bad DIR fails before the optimiser runs):
+    ///
+    /// - a missing DIR is staged beside it, as `.NAME.skyfront-staging-PID` (NAME cut to 100
+    ///   bytes, so a long valid name stays within the 255-byte limit of file names), and
+    ///   appears by one rename on commit;
+    /// - an existing DIR is staged inside it, as `.skyfront-staging-PID`: on the same file
+    ///   system whatever is mounted there, and a read-only DIR (or `/proc`) fails here.
+    ///
+    /// Staging directories left by dead processes (a `kill -9`, a power cut) are removed.
     ///
     /// # Errors
     /// [`MissionError::OutputDirectory`] when `destination` is a file or cannot be written.
@@ -111,17 +118,23 @@ impl StagedDir {
         if destination.exists() && !destination.is_dir() {
             return Err(refuse("exists and is not a directory".into()));
         }
-        let name = destination
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "out".to_string());
-        let parent = match destination.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
+        let staging = if destination.is_dir() {
+            remove_stale_staging(destination);
+            destination.join(format!(".skyfront-staging-{}", std::process::id()))
+        } else {
+            let name = destination
+                .file_name()
+                .map(|n| cut(&n.to_string_lossy(), 100))
+                .unwrap_or_else(|| "out".to_string());
+            let parent = match destination.parent() {
+                Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+                _ => PathBuf::from("."),
+            };
+            std::fs::create_dir_all(&parent)
+                .map_err(|e| refuse(format!("cannot create {}: {e}", parent.display())))?;
+            remove_stale_staging(&parent);
+            parent.join(format!(".{name}.skyfront-staging-{}", std::process::id()))
         };
-        std::fs::create_dir_all(&parent)
-            .map_err(|e| refuse(format!("cannot create {}: {e}", parent.display())))?;
-        let staging = parent.join(format!(".{name}.skyfront-staging-{}", std::process::id()));
         if staging.exists() {
             std::fs::remove_dir_all(&staging).map_err(|e| {
                 refuse(format!(
@@ -175,16 +188,16 @@ impl StagedDir {
             self.committed = true;
             return Ok(());
         }
-        // Check the destination accepts files before moving the first one, so that the common
-        // failures (read-only DIR) leave it untouched.
-        if std::fs::metadata(&self.destination)
-            .map(|m| m.permissions().readonly())
-            .unwrap_or(false)
-        {
-            return Err(MissionError::OutputDirectory {
-                path: self.destination.clone(),
-                reason: "is read-only".into(),
-            });
+        // Every name must be free for a file before the first one moves, so that a folder
+        // in the way leaves DIR untouched.
+        for name in &self.names {
+            let to = self.destination.join(name);
+            if std::fs::symlink_metadata(&to).is_ok_and(|m| m.is_dir()) {
+                return Err(MissionError::OutputDirectory {
+                    path: self.destination.clone(),
+                    reason: format!("{name} is a directory there; the file cannot replace it"),
+                });
+            }
         }
         for name in &self.names {
             let from = self.staging.join(name);
@@ -198,6 +211,40 @@ impl StagedDir {
         std::fs::remove_dir(&self.staging).ok();
         self.committed = true;
         Ok(())
+    }
+}
+
+/// `text` cut to at most `bytes` bytes at a character boundary.
+fn cut(text: &str, bytes: usize) -> String {
+    let mut end = text.len().min(bytes);
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    text[..end].to_string()
+}
+
+/// Removes the staging directories in `folder` of processes that no longer run (found by
+/// `/proc/PID`; where there is no `/proc`, nothing is removed).
+fn remove_stale_staging(folder: &Path) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(folder) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let name = name.to_string_lossy();
+        let Some((_, pid)) = name.rsplit_once(".skyfront-staging-") else {
+            continue;
+        };
+        let Ok(pid) = pid.parse::<u32>() else {
+            continue;
+        };
+        let alive = Path::new(&format!("/proc/{pid}")).exists();
+        if !alive && name.starts_with('.') && entry.file_type().is_ok_and(|t| t.is_dir()) {
+            std::fs::remove_dir_all(entry.path()).ok();
+        }
     }
 }
 
@@ -275,6 +322,54 @@ mod tests {
         let result = crate::sample::sample_result(10, false);
         let files = output_files(&result).unwrap();
         assert!(files.iter().all(|f| !f.name.ends_with(".plan")));
+    }
+
+    // Issue 15, defect 1: a folder in the way of one file leaves DIR untouched.
+    #[test]
+    fn a_folder_in_the_way_fails_before_any_file_moves() {
+        let root = tempfile::tempdir().unwrap();
+        std::fs::write(root.path().join("a.txt"), b"old").unwrap();
+        std::fs::create_dir(root.path().join("b.txt")).unwrap();
+        let mut staging = StagedDir::create(root.path()).unwrap();
+        staging.write("a.txt", b"new").unwrap();
+        staging.write("b.txt", b"new").unwrap();
+        let error = staging.commit().unwrap_err().to_string();
+        assert!(error.contains("b.txt is a directory"), "{error}");
+        assert_eq!(std::fs::read(root.path().join("a.txt")).unwrap(), b"old");
+        let mut names: Vec<_> = std::fs::read_dir(root.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["a.txt", "b.txt"]);
+    }
+
+    // Issue 15, defect 1: staging folders of dead processes are removed on the next run.
+    #[test]
+    fn stale_staging_of_dead_processes_is_removed() {
+        let root = tempfile::tempdir().unwrap();
+        // PIDs above the kernel's pid_max (4194304 at most) never run.
+        let stale = root.path().join(".run.skyfront-staging-4294967");
+        std::fs::create_dir(&stale).unwrap();
+        std::fs::write(stale.join("front.csv"), b"half").unwrap();
+        let staging = StagedDir::create(&root.path().join("run")).unwrap();
+        drop(staging);
+        assert!(!stale.exists());
+    }
+
+    // Issue 15, defect 8: a valid 240-character folder name is accepted (the staging name is
+    // cut), and a read-only existing folder fails when the staging is created, before a run.
+    #[test]
+    fn long_names_work_and_read_only_folders_fail_early() {
+        let root = tempfile::tempdir().unwrap();
+        let long = root.path().join("d".repeat(240));
+        let mut staging = StagedDir::create(&long).unwrap();
+        staging.write("a.txt", b"x").unwrap();
+        staging.commit().unwrap();
+        assert!(long.join("a.txt").exists());
+        if Path::new("/proc/self").exists() {
+            assert!(StagedDir::create(Path::new("/proc")).is_err());
+        }
     }
 
     #[test]
