@@ -23,12 +23,16 @@ pub fn writable_file(path: &Path) -> anyhow::Result<()> {
         bail!("{} is not a file path", path.display());
     };
     if path.is_dir() {
-        bail!("cannot create {}: it is a directory, not a file", path.display());
+        bail!(
+            "cannot create {}: it is a directory, not a file",
+            path.display()
+        );
     }
-    if let Ok(metadata) = std::fs::metadata(path) {
-        if !metadata.is_file() {
-            bail!("{} exists and is not a regular file", path.display());
-        }
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file()) {
+        bail!(
+            "cannot create {}: it exists and is not a regular file",
+            path.display()
+        );
     }
     if name.len() + TEMPORARY_EXTRA > NAME_MAX {
         bail!(
