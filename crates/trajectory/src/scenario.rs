@@ -843,7 +843,15 @@ impl Scenario {
             }
         };
         // A device (`/dev/zero`), a FIFO or a huge file is refused before it is read.
-        let bytes = skyfront_geometry::read_regular_file(path, MAX_SCENARIO_FILE_BYTES)?;
+        let bytes = skyfront_geometry::read_regular_file(path, MAX_SCENARIO_FILE_BYTES).map_err(
+            |error| match error {
+                skyfront_geometry::Error::Io { source, .. } => TrajectoryError::Io {
+                    path: path.to_owned(),
+                    source,
+                },
+                other => TrajectoryError::Geometry(other),
+            },
+        )?;
         let text = String::from_utf8(bytes).map_err(|e| TrajectoryError::Parse {
             format: "utf-8",
             message: format!("{}: the file is not UTF-8 text ({e})", path.display()),
