@@ -1,10 +1,11 @@
 //! The whole output folder of a plan, written so that an error leaves nothing half-written.
 //!
 //! [`output_files`] renders every file of a result in memory, by name; [`StagedDir`] stages
-//! them in a directory next to DIR (same file system, so the final moves are renames). On
-//! [`StagedDir::commit`] a missing DIR is created by renaming the staging directory; an
-//! existing DIR receives each file by an atomic rename (files of the same name are replaced,
-//! other files are left alone). On error, or if the staging is dropped without a commit, the
+//! them in a directory next to a missing DIR, or inside an existing one (same file system
+//! either way, so the final moves are renames; docs/limits.md). On [`StagedDir::commit`] a
+//! missing DIR is created by renaming the staging directory; an existing DIR receives each
+//! file by an atomic rename once no name is taken by a folder (files of the same name are
+//! replaced, other files are left alone). On error, or if the staging is dropped without a commit, the
 //! staging directory is removed and DIR is untouched. [`write_output_dir`] does all of it.
 
 use std::path::{Path, PathBuf};
