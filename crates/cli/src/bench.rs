@@ -373,6 +373,13 @@ pub struct Report {
 }
 
 fn check_args(args: &Args) -> Result<()> {
+    crate::checks::bench_sizes(
+        args.runs,
+        args.population,
+        args.reserve,
+        args.reference_points,
+    )?;
+    crate::checks::bench_sizes_more(args.evaluations, args.initial_samples, args.threads)?;
     if args.evaluations == 0 {
         bail!("--evaluations must be at least 1");
     }
@@ -1294,8 +1301,7 @@ pub fn markdown(report: &Report) -> String {
 }
 
 fn write_csv(report: &Report, path: &Path) -> Result<()> {
-    let mut writer =
-        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let mut writer = csv::Writer::from_writer(Vec::new());
     writer.write_record([
         "problem",
         "algorithm",
@@ -1325,10 +1331,11 @@ fn write_csv(report: &Report, path: &Path) -> Result<()> {
             cell(r.indicators.hv),
         ])?;
     }
-    writer
-        .flush()
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(())
+    let bytes = writer
+        .into_inner()
+        .map_err(|e| anyhow::anyhow!("{}", e.error()))?;
+    skyfront_moo::write_bytes_atomically(path, &bytes)
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// The run of median IGD of `algorithm` on `problem` (the lower middle for an even count).
@@ -1569,7 +1576,7 @@ fn write_outputs(report: &Report, dir: &Path) -> Result<()> {
     write_csv(report, &dir.join("runs.csv"))?;
     let json_path = dir.join("results.json");
     let json = serde_json::to_string_pretty(report)?;
-    std::fs::write(&json_path, json)
+    skyfront_moo::write_bytes_atomically(&json_path, json.as_bytes())
         .with_context(|| format!("cannot write {}", json_path.display()))?;
     for problem in &report.problems {
         let reference = problems::by_name(problem)?.reference_front(report.reference_points)?;
@@ -1598,6 +1605,9 @@ fn write_outputs(report: &Report, dir: &Path) -> Result<()> {
 /// Bad options, unknown problems, failing runs, or unwritable output files.
 pub fn run(args: Args) -> Result<()> {
     check_args(&args)?;
+    if let Some(dir) = &args.out {
+        crate::checks::output_folder(dir)?;
+    }
     let start = Instant::now();
     let progress = if args.quiet {
         ProgressBar::hidden()
@@ -1612,7 +1622,7 @@ pub fn run(args: Args) -> Result<()> {
     };
     let report = compute(&args, &progress)?;
     progress.finish_and_clear();
-    print!("{}", markdown(&report));
+    crate::stdout::print(&markdown(&report))?;
     if let Some(dir) = &args.out {
         write_outputs(&report, dir)?;
         eprintln!(

@@ -65,6 +65,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let evaluation = problem
         .evaluate_path(&path)
         .with_context(|| format!("evaluating {}", args.trajectory.display()))?;
+    // A non-finite objective is an overflow, never a verdict to print as success.
+    if let Some(o) = Objective::E_SIGMA
+        .iter()
+        .find(|o| !o.value(&evaluation.moments).is_finite())
+    {
+        bail!(
+            "evaluating {}: objective {} is not finite (an overflow: check the scenario's \
+             distributions, threats' k and the terrain heights)",
+            args.trajectory.display(),
+            o.key()
+        );
+    }
     let objectives: serde_json::Map<String, serde_json::Value> = Objective::E_SIGMA
         .iter()
         .map(|o| (o.key().to_owned(), o.value(&evaluation.moments).into()))
@@ -75,17 +87,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "feasible": evaluation.feasible,
         "length": evaluation.length,
     });
-    println!("{}", serde_json::to_string_pretty(&output)?);
-    Ok(())
+    crate::stdout::print(&format!("{}\n", serde_json::to_string_pretty(&output)?))
 }
+
+/// The largest trajectory file read (16 MiB: far more than `MAX_NODES` rows).
+const MAX_TRAJECTORY_FILE_BYTES: u64 = 16 << 20;
 
 /// Reads a trajectory CSV: the header `x,y,h` (without `index`), or a `front.csv` (header
 /// starting with `index`) and the row `index`.
 fn read_trajectory(path: &Path, index: Option<usize>) -> anyhow::Result<Vec<Point3<f64>>> {
+    // A device (`/dev/zero`) or a huge file is refused before it is read.
+    let bytes = skyfront_geometry::read_regular_file(path, MAX_TRAJECTORY_FILE_BYTES)
+        .context("reading the trajectory")?;
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
-        .from_path(path)
-        .with_context(|| format!("reading the trajectory {}", path.display()))?;
+        .from_reader(bytes.as_slice());
     let header: Vec<String> = reader
         .headers()
         .with_context(|| format!("reading the header of {}", path.display()))?
@@ -130,7 +146,7 @@ fn number(path: &Path, row: usize, name: &str, text: Option<&str>) -> anyhow::Re
 /// The rows of an `x,y,h` file.
 fn read_points(
     path: &Path,
-    reader: &mut csv::Reader<std::fs::File>,
+    reader: &mut csv::Reader<&[u8]>,
     header: &[String],
 ) -> anyhow::Result<Vec<Point3<f64>>> {
     if header != ["x", "y", "h"] {
@@ -153,7 +169,7 @@ fn read_points(
 /// The waypoints `x0,y0,h0,x1,...` of the `front.csv` row whose `index` is `wanted`.
 fn read_front_row(
     path: &Path,
-    reader: &mut csv::Reader<std::fs::File>,
+    reader: &mut csv::Reader<&[u8]>,
     header: &[String],
     wanted: usize,
 ) -> anyhow::Result<Vec<Point3<f64>>> {

@@ -129,6 +129,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .validate()
             .with_context(|| format!("scenario file {}", path.display()))?;
     }
+    crate::checks::plan_sizes(&scenario, args.population, args.iterations, args.threads)?;
     let checkpoints = args
         .checkpoint
         .as_ref()
@@ -162,17 +163,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     staging.commit()?;
     let names: Vec<&str> = outputs.iter().map(|file| file.name.as_str()).collect();
-    print!(
-        "{}",
-        summary::summary(
-            &result,
-            summary::Timings {
-                optimisation: result.optimisation_time,
-                total: started.elapsed(),
-            },
-            &args.out,
-            &names
-        )
-    );
-    Ok(())
+    crate::stdout::print(&summary::summary(
+        &result,
+        summary::Timings {
+            optimisation: result.optimisation_time,
+            total: started.elapsed(),
+        },
+        &args.out,
+        &names,
+    ))
 }

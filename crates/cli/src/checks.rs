@@ -1,0 +1,237 @@
+//! Checks of output paths made before a long run, so that a path that cannot be written fails
+//! at once rather than after the optimisation.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context as _, bail};
+
+/// The longest file name most file systems accept (bytes).
+const NAME_MAX: usize = 255;
+
+/// The extra characters of the temporary name [`skyfront_moo::write_atomically`] uses beside
+/// the file (`.NAME.PID.N.tmp`, PID and N below 20 digits each).
+const TEMPORARY_EXTRA: usize = 1 + 1 + 20 + 1 + 20 + 4;
+
+/// Checks that `path` can be written as one file by a temporary sibling and a rename: it is
+/// not a directory, its folder exists and accepts a new file, its name (and the temporary
+/// name) fit the file system's limit.
+///
+/// # Errors
+/// A one-line message naming `path` and the reason.
+pub fn writable_file(path: &Path) -> anyhow::Result<()> {
+    let Some(name) = path.file_name() else {
+        bail!("{} is not a file path", path.display());
+    };
+    if path.is_dir() {
+        bail!(
+            "cannot create {}: it is a directory, not a file",
+            path.display()
+        );
+    }
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file()) {
+        bail!(
+            "cannot create {}: it exists and is not a regular file",
+            path.display()
+        );
+    }
+    if name.len() + TEMPORARY_EXTRA > NAME_MAX {
+        bail!(
+            "{}: the file name is too long ({} bytes; at most {} here)",
+            path.display(),
+            name.len(),
+            NAME_MAX - TEMPORARY_EXTRA
+        );
+    }
+    let folder = folder_of(path);
+    if !folder.is_dir() {
+        bail!(
+            "cannot create {}: the folder {} does not exist",
+            path.display(),
+            folder.display()
+        );
+    }
+    probe(&folder).with_context(|| format!("cannot create {}", path.display()))
+}
+
+/// Checks that `dir` can be an output folder: not a file, and the folder (or, when it does
+/// not exist yet, its nearest existing ancestor) accepts new files.
+///
+/// # Errors
+/// A one-line message naming `dir` and the reason.
+pub fn output_folder(dir: &Path) -> anyhow::Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        bail!(
+            "cannot create output directory {}: it names a file, not a folder",
+            dir.display()
+        );
+    }
+    let mut existing = dir.to_path_buf();
+    while !existing.exists() {
+        existing = folder_of(&existing);
+    }
+    if !existing.is_dir() {
+        bail!("{}: {} is not a folder", dir.display(), existing.display());
+    }
+    probe(&existing).with_context(|| format!("{} cannot be written", dir.display()))
+}
+
+/// The folder holding `path` (`.` for a bare name).
+fn folder_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// Creates and removes a probe file in `folder`.
+fn probe(folder: &Path) -> anyhow::Result<()> {
+    let probe = folder.join(format!(".skyfront-probe-{}", std::process::id()));
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+        .map_err(|e| anyhow::anyhow!("the folder {} refuses new files ({e})", folder.display()))?;
+    std::fs::remove_file(&probe).ok();
+    Ok(())
+}
+
+/// The largest `--population` (and BB-CMOPSO `--reserve`) of any command (docs/limits.md).
+pub const MAX_POPULATION: usize = 1_000_000;
+/// The largest `--iterations`, `--generations` and `--runs`.
+pub const MAX_ITERATIONS: usize = 100_000_000;
+/// The largest `--evaluations` budget.
+pub const MAX_EVALUATIONS: usize = 10_000_000_000;
+/// The largest `--reference-points` of `skyfront bench`.
+pub const MAX_REFERENCE_POINTS: usize = 1_000_000;
+/// `--threads` may be at most this many times the machine's cores.
+pub const THREADS_PER_CORE: usize = 4;
+
+/// Checks that a count option lies within its limit (before anything of that size is
+/// allocated): `--population 18446744073709551615` is refused as too large, never wraps.
+///
+/// # Errors
+/// "--NAME = VALUE exceeds the limit of LIMIT (docs/limits.md)".
+pub fn at_most(option: &str, value: usize, limit: usize) -> anyhow::Result<()> {
+    if value > limit {
+        bail!("{option} = {value} exceeds the limit of {limit} (docs/limits.md)");
+    }
+    Ok(())
+}
+
+/// Checks `--threads` against the machine: at most [`THREADS_PER_CORE`] per core.
+///
+/// # Errors
+/// When `threads` exceeds the limit.
+pub fn threads(threads: usize) -> anyhow::Result<()> {
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    at_most("--threads", threads, cores.saturating_mul(THREADS_PER_CORE))
+}
+
+/// The checks of `skyfront plan` before the run: population, iterations and threads within
+/// their limits, and the scenario's memory estimate with this population under
+/// [`skyfront_trajectory::MEMORY_CEILING`].
+///
+/// # Errors
+/// The first check that fails.
+pub fn plan_sizes(
+    scenario: &skyfront_trajectory::Scenario,
+    population: usize,
+    iterations: usize,
+    threads: Option<usize>,
+) -> anyhow::Result<()> {
+    at_most("--population", population, MAX_POPULATION)?;
+    at_most("--iterations", iterations, MAX_ITERATIONS)?;
+    if let Some(count) = threads {
+        self::threads(count)?;
+    }
+    let estimate = scenario.memory_estimate(population);
+    if estimate > skyfront_trajectory::MEMORY_CEILING {
+        bail!(
+            "the run is estimated to need {estimate} bytes, above the ceiling of {} \
+             (docs/limits.md): use a smaller --population or scenario",
+            skyfront_trajectory::MEMORY_CEILING
+        );
+    }
+    Ok(())
+}
+
+/// The size checks of `skyfront bench` before any run.
+///
+/// # Errors
+/// The first option past its limit.
+pub fn bench_sizes(
+    runs: usize,
+    population: usize,
+    reserve: usize,
+    reference_points: usize,
+) -> anyhow::Result<()> {
+    at_most("--runs", runs, MAX_ITERATIONS)?;
+    at_most("--population", population, MAX_POPULATION)?;
+    at_most("--reserve", reserve, MAX_POPULATION)?;
+    at_most("--reference-points", reference_points, MAX_REFERENCE_POINTS)
+}
+
+/// The remaining size checks of `skyfront bench` (`--threads 0` means all cores).
+///
+/// # Errors
+/// The first option past its limit.
+pub fn bench_sizes_more(
+    evaluations: usize,
+    initial_samples: usize,
+    threads: usize,
+) -> anyhow::Result<()> {
+    at_most("--evaluations", evaluations, MAX_EVALUATIONS)?;
+    at_most("--initial-samples", initial_samples, MAX_POPULATION * 100)?;
+    self::threads(threads)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_directory_a_missing_folder_and_a_long_name_are_refused() {
+        let root = tempfile::tempdir().unwrap();
+        assert!(writable_file(root.path()).is_err());
+        assert!(writable_file(&root.path().join("no/such.csv")).is_err());
+        let long = "a".repeat(NAME_MAX - TEMPORARY_EXTRA + 1);
+        let error = writable_file(&root.path().join(long)).unwrap_err();
+        assert!(error.to_string().contains("too long"), "{error}");
+        writable_file(&root.path().join("ok.csv")).unwrap();
+        // The probe leaves nothing behind.
+        assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn an_output_folder_naming_a_file_or_a_read_only_place_is_refused() {
+        let root = tempfile::tempdir().unwrap();
+        let file = root.path().join("f");
+        std::fs::write(&file, b"x").unwrap();
+        let error = output_folder(&file).unwrap_err().to_string();
+        assert!(error.contains("names a file"), "{error}");
+        assert!(output_folder(&file.join("below")).is_err());
+        output_folder(&root.path().join("new/deeper")).unwrap();
+        if Path::new("/proc/self").exists() {
+            assert!(output_folder(Path::new("/proc/out")).is_err());
+        }
+    }
+
+    #[test]
+    fn counts_past_their_limit_are_refused_with_the_limit() {
+        let error = at_most("--population", usize::MAX, MAX_POPULATION).unwrap_err();
+        assert!(
+            error.to_string().contains("exceeds the limit of 1000000"),
+            "{error}"
+        );
+        at_most("--population", MAX_POPULATION, MAX_POPULATION).unwrap();
+        assert!(threads(usize::MAX).is_err());
+        threads(1).unwrap();
+        let paper = skyfront_trajectory::Scenario::paper();
+        plan_sizes(&paper, 100, 100, Some(1)).unwrap();
+        plan_sizes(&paper, 100_000, 100, None).unwrap();
+        // A million solutions of the paper scenario pass the count limit but not the memory one.
+        assert!(plan_sizes(&paper, MAX_POPULATION, 100, None).is_err());
+        assert!(plan_sizes(&paper, usize::MAX, 100, None).is_err());
+        assert!(plan_sizes(&paper, 100, usize::MAX, None).is_err());
+    }
+}

@@ -1,0 +1,402 @@
+//! Regression tests of issue 15 ("nothing lost, nothing crashes"): the CLI against hostile or
+//! careless input and faults. Each test names the defect it pins.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn skyfront() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_skyfront"))
+}
+
+fn run(args: &[&str]) -> Output {
+    skyfront().args(args).output().unwrap()
+}
+
+/// A one-line error (exit 1, no panic) whose text contains every needle.
+fn assert_error(output: &Output, needles: &[&str]) {
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "stderr: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    for needle in needles {
+        assert!(stderr.contains(needle), "{needle:?} not in {stderr}");
+    }
+}
+
+/// A folder with a small scenario file (`s.toml`, `nodes = 4` plus `extra`) and a straight
+/// trajectory for it (`t.csv`).
+fn scenario_dir(extra: &str) -> (tempfile::TempDir, PathBuf, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("s.toml");
+    std::fs::write(&scenario, format!("nodes = 4\n{extra}")).unwrap();
+    let trajectory = dir.path().join("t.csv");
+    let mut text = String::from("x,y,h\n");
+    for i in 0..=5 {
+        let t = f64::from(i) / 5.0;
+        let h = if i == 0 || i == 5 { 0.5 } else { 3.0 };
+        text.push_str(&format!("{},{},{h}\n", 100.0 * t, 100.0 * t));
+    }
+    std::fs::write(&trajectory, text).unwrap();
+    (dir, scenario, trajectory)
+}
+
+fn eval(scenario: &Path, trajectory: &Path) -> Command {
+    let mut command = skyfront();
+    command
+        .arg("eval")
+        .arg("--scenario")
+        .arg(scenario)
+        .arg("--trajectory")
+        .arg(trajectory);
+    command
+}
+
+fn small_plan(out: &Path) -> Command {
+    let mut command = skyfront();
+    command
+        .args(["plan", "--population", "8", "--iterations", "2", "--out"])
+        .arg(out);
+    command
+}
+
+// ---- 5: standard output to a full disk or a closed pipe -------------------------------------
+
+fn to_dev_full(mut command: Command) -> Output {
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    command.stdout(Stdio::from(full)).output().unwrap()
+}
+
+#[test]
+fn defect_5_a_full_disk_on_stdout_is_an_error_in_every_command() {
+    let (dir, scenario, trajectory) = scenario_dir("");
+    let mut commands = vec![];
+    let mut c = skyfront();
+    c.args(["scenario", "paper"]);
+    commands.push(c);
+    commands.push(eval(&scenario, &trajectory));
+    let mut c = skyfront();
+    c.args(["optimize", "--problem", "bnh", "--generations", "2"])
+        .arg("--output")
+        .arg(dir.path().join("f.csv"));
+    commands.push(c);
+    commands.push(small_plan(&dir.path().join("out")));
+    let mut c = skyfront();
+    c.args([
+        "bench",
+        "--runs",
+        "1",
+        "--evaluations",
+        "100",
+        "--population",
+        "10",
+        "--problems",
+        "bnh",
+        "--set-sizes",
+        "10",
+        "--reference-points",
+        "10",
+        "--quiet",
+    ]);
+    commands.push(c);
+    let mut c = skyfront();
+    c.args(["dem", "info"]).arg(write_asc(dir.path()));
+    commands.push(c);
+    for command in commands {
+        let name = format!("{:?}", command.get_args().next().unwrap());
+        let output = to_dev_full(command);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(1), "{name}: {stderr}");
+        assert!(
+            stderr.contains("cannot write to standard output"),
+            "{name}: {stderr}"
+        );
+        assert!(!stderr.contains("panicked"), "{name}: {stderr}");
+    }
+}
+
+fn write_asc(dir: &Path) -> PathBuf {
+    let path = dir.join("d.asc");
+    std::fs::write(
+        &path,
+        "ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 10\n1 2\n3 4\n",
+    )
+    .unwrap();
+    path
+}
+
+#[test]
+fn defect_5_a_closed_pipe_ends_quietly() {
+    let (_dir, scenario, trajectory) = scenario_dir("");
+    for mut command in [
+        {
+            let mut c = skyfront();
+            c.args(["scenario", "paper"]);
+            c
+        },
+        eval(&scenario, &trajectory),
+    ] {
+        let mut child = command
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Close the reading end at once, as `| head -0` would.
+        drop(child.stdout.take());
+        let output = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(output.status.success(), "{stderr}");
+        assert!(stderr.is_empty(), "{stderr}");
+    }
+}
+
+// ---- 2: files written by a temporary file and a rename --------------------------------------
+
+#[test]
+fn defect_2_a_killed_optimize_leaves_the_previous_output_intact() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = dir.path().join("f.csv");
+    std::fs::write(&output, "previous\n").unwrap();
+    let mut child = skyfront()
+        .args([
+            "optimize",
+            "--problem",
+            "zdt1",
+            "--generations",
+            "100000000",
+        ])
+        .arg("--output")
+        .arg(&output)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(std::fs::read_to_string(&output).unwrap(), "previous\n");
+}
+
+#[test]
+fn defect_2_optimize_refuses_a_directory_as_output_before_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = run(&[
+        "optimize",
+        "--problem",
+        "bnh",
+        "--output",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert_error(&output, &["is a directory"]);
+}
+
+// ---- 3: overflowing moments and terms are refused, never printed as success ------------------
+
+#[test]
+fn defect_3_eval_refuses_overflowing_moments_naming_the_field() {
+    let cases = [
+        (
+            "[fuel.per_length]\ntype = \"linear\"\na = 1.0\nb = 1e200\n",
+            "fuel.per_length",
+        ),
+        (
+            "[concealment.per_mean_height]\ntype = \"exponential\"\nlambda = 1e-300\n",
+            "concealment.per_mean_height",
+        ),
+        (
+            "[[threats.radars]]\ncentre = [50.0, 50.0, 0.0]\nk = 1e308\n\
+             radius = { type = \"normal\", e = 1.0, sigma = 0.1 }\n",
+            "threats.radars[0].k",
+        ),
+    ];
+    for (extra, field) in cases {
+        let (_dir, scenario, trajectory) = scenario_dir(extra);
+        let output = eval(&scenario, &trajectory).output().unwrap();
+        assert_error(&output, &[field]);
+        assert!(output.stdout.is_empty());
+    }
+}
+
+#[test]
+fn defect_3_a_dem_cell_of_1e308_is_not_a_success() {
+    let dir = tempfile::tempdir().unwrap();
+    let dem = dir.path().join("d.asc");
+    let mut text = String::from("ncols 10\nnrows 10\nxllcorner 0\nyllcorner 0\ncellsize 10\n");
+    for row in 0..10 {
+        let line: Vec<&str> = (0..10)
+            // The north-west cell, away from the diagonal the trajectory flies.
+            .map(|c| if row == 0 && c == 0 { "1e308" } else { "0" })
+            .collect();
+        text += &line.join(" ");
+        text += "\n";
+    }
+    std::fs::write(&dem, text).unwrap();
+    let (_keep, scenario, trajectory) = scenario_dir(&format!(
+        "[terrain]\nsource = \"file\"\npath = \"{}\"\nunit = \"kilometre\"\nlookup = \"bilinear\"\n",
+        dem.display()
+    ));
+    let output = eval(&scenario, &trajectory).output().unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(!stdout.contains("null"), "{stdout}");
+    assert_error(&output, &["_f2", "not finite"]);
+}
+
+// ---- 4: sizes past their documented limits ----------------------------------------------------
+
+#[test]
+fn defect_4_huge_sizes_are_one_line_errors_naming_the_field() {
+    let (dir, _, trajectory) = scenario_dir("");
+    let cases = [
+        (
+            "nodes = 9223372036854775807\n[uav]\nmin_segment_length = 0.0\n",
+            "nodes",
+        ),
+        (
+            "[sampling]\nthreat_points_per_segment = 1000000000\n",
+            "sampling.threat_points_per_segment",
+        ),
+        (
+            "[sampling]\nterrain_checks_per_segment = 1000000000\n",
+            "sampling.terrain_checks_per_segment",
+        ),
+    ];
+    let paper = skyfront_trajectory::Scenario::paper()
+        .to_toml_string()
+        .unwrap();
+    let huge_grid = paper
+        .replace("columns = 500", "columns = 1000000")
+        .replace("rows = 500", "rows = 1000000");
+    assert_ne!(huge_grid, paper);
+    let cases = cases
+        .into_iter()
+        .map(|(text, field)| (text.to_owned(), field))
+        .chain([(huge_grid, "memory")]);
+    for (text, field) in cases {
+        let scenario = dir.path().join("big.toml");
+        std::fs::write(&scenario, text).unwrap();
+        let output = eval(&scenario, &trajectory).output().unwrap();
+        assert_error(&output, &[field, "limit"]);
+        let output = small_plan(&dir.path().join("out"))
+            .arg("--scenario")
+            .arg(&scenario)
+            .output()
+            .unwrap();
+        assert_error(&output, &[field, "limit"]);
+    }
+}
+
+#[test]
+fn defect_4_huge_command_line_counts_are_refused_before_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let max = u64::MAX.to_string();
+    let out = dir.path().join("out");
+    let plan = |option: &str, value: &str| {
+        skyfront()
+            .args(["plan", option, value, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    assert_error(&plan("--population", &max), &["--population", "limit"]);
+    assert_error(&plan("--iterations", &max), &["--iterations", "limit"]);
+    assert_error(&plan("--threads", "100000"), &["--threads", "limit"]);
+    assert!(!out.exists());
+    let csv = dir.path().join("f.csv");
+    let output = run(&[
+        "optimize",
+        "--problem",
+        "bnh",
+        "--population",
+        &max,
+        "--output",
+        csv.to_str().unwrap(),
+    ]);
+    assert_error(&output, &["--population", "limit"]);
+    for (option, value) in [
+        ("--runs", max.as_str()),
+        ("--reference-points", "1000000000"),
+    ] {
+        let output = run(&["bench", option, value, "--quiet"]);
+        assert_error(&output, &[option, "limit"]);
+    }
+}
+
+// ---- 11: error text --------------------------------------------------------------------------
+
+#[test]
+fn defect_11_a_missing_file_is_named_once_and_numbers_are_short() {
+    let output = run(&["plan", "--scenario", "/no/such/s.toml", "--out", "/tmp/x"]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(stderr.matches("os error 2").count(), 1, "{stderr}");
+    let (_dir, scenario, trajectory) =
+        scenario_dir("[uav]\nmax_length = 1e300\nmin_altitude = 1e300\n");
+    let output = eval(&scenario, &trajectory).output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!stderr.contains("000000000"), "{stderr}");
+    assert!(stderr.contains("1e300"), "{stderr}");
+}
+
+// ---- 6: arrays of exact lengths -------------------------------------------------------------
+
+#[test]
+fn defect_6_extra_array_elements_are_errors_saying_expected_and_found() {
+    for (extra, needle) in [
+        (
+            "[uav]\napproach_angle = [0.5, 1.5, 99.0]\n",
+            "expected 2 numbers [low, high], found 3",
+        ),
+        (
+            "[space]\nx = [0.0, 100.0, -5.0]\n",
+            "expected 2 numbers [low, high], found 3",
+        ),
+        (
+            "start = [0.0, 0.0, 0.5, 7.0]\n",
+            "expected 3 numbers [x, y, h], found 4",
+        ),
+    ] {
+        // The scenario's first line is `nodes = 4`, so the array is at line 2 or 3.
+        let (_dir, scenario, trajectory) = scenario_dir(extra);
+        let output = eval(&scenario, &trajectory).output().unwrap();
+        assert_error(&output, &[needle]);
+    }
+}
+
+// ---- 10: non-regular and huge files ------------------------------------------------------------
+
+#[test]
+fn defect_10_devices_and_symlinks_to_them_are_refused_before_reading() {
+    let (dir, scenario, trajectory) = scenario_dir("");
+    let link = dir.path().join("zero.toml");
+    std::os::unix::fs::symlink("/dev/zero", &link).unwrap();
+    let output = small_plan(&dir.path().join("out"))
+        .arg("--scenario")
+        .arg(&link)
+        .output()
+        .unwrap();
+    assert_error(&output, &["not a regular file"]);
+    let output = eval(&scenario, Path::new("/dev/zero")).output().unwrap();
+    assert_error(&output, &["/dev/zero", "not a regular file"]);
+    let output = eval(&link, &trajectory).output().unwrap();
+    assert_error(&output, &["not a regular file"]);
+    let output = run(&["dem", "info", "/dev/zero"]);
+    assert_eq!(output.status.code(), Some(1));
+}
+
+#[test]
+fn defect_10_a_scenario_file_past_its_limit_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("big.toml");
+    let file = std::fs::File::create(&scenario).unwrap();
+    // A sparse file: no disk used.
+    file.set_len(skyfront_trajectory::MAX_SCENARIO_FILE_BYTES + 1)
+        .unwrap();
+    let output = small_plan(&dir.path().join("out"))
+        .arg("--scenario")
+        .arg(&scenario)
+        .output()
+        .unwrap();
+    assert_error(&output, &["larger than the limit"]);
+}
