@@ -1,0 +1,434 @@
+//! `minimize` and `Optimizer`: BB-CMOPSO or NSGA-II on a built-in or pymoo-shaped problem.
+
+use pyo3::prelude::*;
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use skyfront_moo::bbcmopso::{BbCmopso, BbCmopsoParams};
+use skyfront_moo::{
+    AlgorithmKind, MooError, Nsga2, Nsga2Params, Problem, Run, RunResult, RunStatus, StopReason,
+    Termination,
+};
+
+use crate::problem::{self, Shape, Source};
+use crate::{convert, error};
+
+/// The generator of every run, as `skyfront optimize` seeds it.
+type Rng = Xoshiro256PlusPlus;
+
+/// The options shared by `minimize` and `Optimizer`, checked once.
+#[derive(Debug, Clone)]
+struct Settings {
+    algorithm: AlgorithmKind,
+    population: usize,
+    reserve: Option<usize>,
+    termination: Termination,
+    seed: u64,
+}
+
+impl Settings {
+    /// Checks the Python arguments: `skyfront optimize`'s rules and defaults.
+    fn new(
+        algorithm: &str,
+        population: usize,
+        reserve: Option<usize>,
+        evaluations: Option<usize>,
+        generations: Option<usize>,
+        seed: u64,
+    ) -> PyResult<Self> {
+        let algorithm = AlgorithmKind::ALL
+            .into_iter()
+            .find(|a| a.name() == algorithm)
+            .ok_or_else(|| {
+                error::value(format!(
+                    "algorithm: unknown optimiser {algorithm:?}, expected \"bb-cmopso\" or \"nsga2\""
+                ))
+            })?;
+        if reserve.is_some() && algorithm != AlgorithmKind::BbCmopso {
+            return Err(error::value(
+                "reserve: applies to bb-cmopso only (NSGA-II has no reserve sets)",
+            ));
+        }
+        let termination = match (evaluations, generations) {
+            (Some(_), Some(_)) => {
+                return Err(error::value(
+                    "evaluations, generations: give one budget, not both",
+                ));
+            }
+            (Some(e), None) => Termination::Evaluations(e),
+            (None, g) => Termination::Generations(g.unwrap_or(250)),
+        };
+        termination.validate().map_err(error::moo)?;
+        Ok(Self {
+            algorithm,
+            population,
+            reserve,
+            termination,
+            seed,
+        })
+    }
+
+    /// A fresh run, built as `skyfront optimize` builds it.
+    fn run(&self) -> Result<AnyRun, MooError> {
+        let rng = Rng::seed_from_u64(self.seed);
+        let termination = self.termination.clone();
+        Ok(match self.algorithm {
+            AlgorithmKind::Nsga2 => AnyRun::Nsga2(Run::new(
+                Nsga2::new(Nsga2Params {
+                    population_size: self.population,
+                    ..Nsga2Params::default()
+                })?,
+                rng,
+                termination,
+            )?),
+            AlgorithmKind::BbCmopso => {
+                let paper = BbCmopsoParams::paper_table1();
+                let reserve = self.reserve.unwrap_or(paper.feasible_capacity);
+                AnyRun::BbCmopso(Run::new(
+                    BbCmopso::new(BbCmopsoParams {
+                        swarm_size: self.population,
+                        feasible_capacity: reserve,
+                        infeasible_capacity: reserve,
+                        ..paper
+                    })?,
+                    rng,
+                    termination,
+                )?)
+            }
+        })
+    }
+}
+
+/// A run of either optimiser.
+#[derive(Debug)]
+enum AnyRun {
+    Nsga2(Run<Nsga2, Rng>),
+    BbCmopso(Run<BbCmopso, Rng>),
+}
+
+impl AnyRun {
+    /// The next batch, copied (row-major, with its number of rows), or `None` once finished.
+    fn ask<P: Problem + ?Sized>(
+        &mut self,
+        problem: &P,
+    ) -> Result<Option<(Vec<f64>, usize)>, MooError> {
+        let batch = match self {
+            AnyRun::Nsga2(run) => run.ask(problem)?,
+            AnyRun::BbCmopso(run) => run.ask(problem)?,
+        };
+        Ok(batch.map(|b| (b.as_flat().to_vec(), b.len())))
+    }
+
+    /// Tells the pending batch's values.
+    fn tell<P: Problem + ?Sized>(
+        &mut self,
+        problem: &P,
+        f: &[f64],
+        g: &[f64],
+    ) -> Result<(), MooError> {
+        match self {
+            AnyRun::Nsga2(run) => run.tell(problem, f, g).map(drop),
+            AnyRun::BbCmopso(run) => run.tell(problem, f, g).map(drop),
+        }
+    }
+
+    /// Runs to the end with the optimiser's own evaluation.
+    fn solve<P: Problem + ?Sized>(&mut self, problem: &P) -> Result<RunResult, MooError> {
+        match self {
+            AnyRun::Nsga2(run) => run.solve(problem, &mut ()),
+            AnyRun::BbCmopso(run) => run.solve(problem, &mut ()),
+        }
+    }
+
+    /// The result so far.
+    fn result<P: Problem + ?Sized>(&self, problem: &P) -> Result<RunResult, MooError> {
+        match self {
+            AnyRun::Nsga2(run) => run.result(problem),
+            AnyRun::BbCmopso(run) => run.result(problem),
+        }
+    }
+
+    /// Whether the run has stopped.
+    fn stopped(&self) -> bool {
+        match self {
+            AnyRun::Nsga2(run) => run.stop_reason().is_some(),
+            AnyRun::BbCmopso(run) => run.stop_reason().is_some(),
+        }
+    }
+}
+
+/// The name of a stop reason, as the result files write it.
+fn stop_name(reason: StopReason) -> &'static str {
+    match reason {
+        StopReason::Generations => "generations",
+        StopReason::Evaluations => "evaluations",
+        StopReason::WallTime => "wall_time",
+        StopReason::Observer => "observer",
+        StopReason::Optimizer => "optimizer",
+        _ => "caller",
+    }
+}
+
+/// The outcome of a run: the front as NumPy arrays and the run's counters.
+#[pyclass(module = "skyfront", frozen, get_all)]
+#[derive(Debug)]
+pub(crate) struct OptimizeResult {
+    /// Decision vectors of the front, ``(n, n_var)``.
+    #[pyo3(name = "X")]
+    x: Py<PyAny>,
+    /// Objectives of the front, ``(n, n_obj)``.
+    #[pyo3(name = "F")]
+    f: Py<PyAny>,
+    /// Inequality constraint values of the front, ``(n, n_ieq_constr)`` (``g <= 0`` holds).
+    #[pyo3(name = "G")]
+    g: Py<PyAny>,
+    /// Total constraint violation of each member of the front, ``(n,)``.
+    #[pyo3(name = "CV")]
+    cv: Py<PyAny>,
+    /// Whether the front is feasible (otherwise it holds the least-violating solutions).
+    feasible: bool,
+    /// The optimiser's name.
+    algorithm: String,
+    /// Evaluations used, the initial population included.
+    evaluations: usize,
+    /// Generations completed, the initial population being the first.
+    generations: usize,
+    /// Why the run stopped.
+    stop_reason: &'static str,
+    /// Wall time of the run in seconds.
+    elapsed: f64,
+}
+
+impl OptimizeResult {
+    fn new(py: Python<'_>, result: &RunResult) -> PyResult<Self> {
+        let front = &result.front;
+        let n = front.len();
+        Ok(Self {
+            x: convert::matrix(py, front.all_variables().to_vec(), n, front.num_variables())?
+                .unbind(),
+            f: convert::matrix(
+                py,
+                front.all_objectives().to_vec(),
+                n,
+                front.num_objectives(),
+            )?
+            .unbind(),
+            g: convert::matrix(
+                py,
+                front.all_constraints().to_vec(),
+                n,
+                front.num_constraints(),
+            )?
+            .unbind(),
+            cv: convert::vector(py, front.violations().to_vec()).unbind(),
+            feasible: result.status == RunStatus::Feasible,
+            algorithm: result.algorithm.clone(),
+            evaluations: result.evaluations,
+            generations: result.generations,
+            stop_reason: stop_name(result.stop_reason),
+            elapsed: result.elapsed.as_secs_f64(),
+        })
+    }
+}
+
+#[pymethods]
+impl OptimizeResult {
+    fn __repr__(&self) -> String {
+        format!(
+            "OptimizeResult(algorithm={:?}, feasible={}, evaluations={}, generations={}, stop_reason={:?})",
+            self.algorithm,
+            if self.feasible { "True" } else { "False" },
+            self.evaluations,
+            self.generations,
+            self.stop_reason
+        )
+    }
+}
+
+/// Runs ``algorithm`` on ``problem`` and returns the front (see ``skyfront.minimize``).
+#[pyfunction]
+#[pyo3(signature = (problem, algorithm = "bb-cmopso", *, population = 100, reserve = None,
+                    evaluations = None, generations = None, seed = 1))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn minimize(
+    py: Python<'_>,
+    problem: &Bound<'_, PyAny>,
+    algorithm: &str,
+    population: usize,
+    reserve: Option<usize>,
+    evaluations: Option<usize>,
+    generations: Option<usize>,
+    seed: u64,
+) -> PyResult<OptimizeResult> {
+    let settings = Settings::new(
+        algorithm,
+        population,
+        reserve,
+        evaluations,
+        generations,
+        seed,
+    )?;
+    let source = Source::from_object(problem)?;
+    let mut run = settings.run().map_err(error::moo)?;
+    let result = match &source {
+        Source::Builtin(builtin) => py.detach(|| run.solve(&**builtin)).map_err(error::moo)?,
+        Source::Python { shape, object } => {
+            while let Some((x, rows)) = run.ask(shape).map_err(error::moo)? {
+                let (f, g) = problem::evaluate_python(py, object, shape, x, rows)?;
+                run.tell(shape, &f, &g).map_err(error::moo)?;
+            }
+            run.result(shape).map_err(error::moo)?
+        }
+    };
+    OptimizeResult::new(py, &result)
+}
+
+/// An ask/tell drive of BB-CMOPSO or NSGA-II (see ``skyfront.Optimizer``).
+#[pyclass(module = "skyfront")]
+#[derive(Debug)]
+pub(crate) struct Optimizer {
+    settings: Settings,
+    source: Source,
+    shape: Shape,
+    run: AnyRun,
+    /// Rows of the pending batch.
+    pending: Option<usize>,
+}
+
+impl Optimizer {
+    fn tell_values(&mut self, f: &[f64], g: &[f64]) -> Result<(), MooError> {
+        match &self.source {
+            Source::Builtin(builtin) => self.run.tell(&**builtin, f, g),
+            Source::Python { .. } => self.run.tell(&self.shape, f, g),
+        }
+    }
+}
+
+#[pymethods]
+impl Optimizer {
+    #[new]
+    #[pyo3(signature = (algorithm = "bb-cmopso", *, problem, population = 100, reserve = None,
+                        evaluations = None, generations = None, seed = 1))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        algorithm: &str,
+        problem: &Bound<'_, PyAny>,
+        population: usize,
+        reserve: Option<usize>,
+        evaluations: Option<usize>,
+        generations: Option<usize>,
+        seed: u64,
+    ) -> PyResult<Self> {
+        let settings = Settings::new(
+            algorithm,
+            population,
+            reserve,
+            evaluations,
+            generations,
+            seed,
+        )?;
+        let source = Source::from_object(problem)?;
+        let shape = source.shape();
+        let run = settings.run().map_err(error::moo)?;
+        Ok(Self {
+            settings,
+            source,
+            shape,
+            run,
+            pending: None,
+        })
+    }
+
+    /// The next batch to evaluate, ``(n, n_var)``; the same batch again until it is told;
+    /// ``None`` once the run has finished.
+    fn ask<'py>(&mut self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let batch = match &self.source {
+            Source::Builtin(builtin) => self.run.ask(&**builtin),
+            Source::Python { .. } => self.run.ask(&self.shape),
+        }
+        .map_err(error::moo)?;
+        match batch {
+            None => {
+                self.pending = None;
+                Ok(None)
+            }
+            Some((x, rows)) => {
+                self.pending = Some(rows);
+                Ok(Some(convert::matrix(
+                    py,
+                    x,
+                    rows,
+                    self.shape.bounds().len(),
+                )?))
+            }
+        }
+    }
+
+    /// The values of the batch ``ask`` returned, rows in the order asked: ``F`` is
+    /// ``(n, n_obj)``, ``G`` ``(n, n_ieq_constr)`` (required when the problem has inequality
+    /// constraints).
+    #[pyo3(signature = (F, G = None))]
+    #[allow(non_snake_case)]
+    fn tell(&mut self, F: &Bound<'_, PyAny>, G: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let rows = self.pending.ok_or_else(|| {
+            error::moo(MooError::NothingAsked {
+                algorithm: "optimizer",
+            })
+        })?;
+        let f = convert::to_matrix(F, rows, self.shape.num_objectives(), "F")?;
+        let constraints = self.shape.num_inequality_constraints();
+        let g = match (G, constraints) {
+            (Some(g), _) if !g.is_none() => convert::to_matrix(g, rows, constraints, "G")?,
+            (_, 0) => Vec::new(),
+            _ => {
+                return Err(error::value(format!(
+                    "G: required, the problem has {constraints} inequality constraints"
+                )));
+            }
+        };
+        self.tell_values(&f, &g).map_err(error::moo)?;
+        self.pending = None;
+        Ok(())
+    }
+
+    /// Whether the run has finished (``ask`` would return ``None``).
+    fn finished(&self) -> bool {
+        self.pending.is_none() && self.run.stopped()
+    }
+
+    /// The result so far (the final one once ``finished()``).
+    fn result(&self, py: Python<'_>) -> PyResult<OptimizeResult> {
+        let result = match &self.source {
+            Source::Builtin(builtin) => self.run.result(&**builtin),
+            Source::Python { .. } => self.run.result(&self.shape),
+        }
+        .map_err(error::moo)?;
+        OptimizeResult::new(py, &result)
+    }
+
+    /// Number of decision variables.
+    #[getter]
+    fn n_var(&self) -> usize {
+        self.shape.num_variables()
+    }
+
+    /// Number of objectives.
+    #[getter]
+    fn n_obj(&self) -> usize {
+        self.shape.num_objectives()
+    }
+
+    /// Number of inequality constraints.
+    #[getter]
+    fn n_ieq_constr(&self) -> usize {
+        self.shape.num_inequality_constraints()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Optimizer({:?}, population={}, seed={})",
+            self.settings.algorithm.name(),
+            self.settings.population,
+            self.settings.seed
+        )
+    }
+}

@@ -1,0 +1,26 @@
+"""skyfront: constrained multi-objective optimisation (BB-CMOPSO, NSGA-II) in Rust.
+
+``minimize`` runs an optimiser on a built-in test problem (by name, evaluated in Rust with the
+GIL released) or on any object shaped like a pymoo ``Problem`` (``n_var``, ``n_obj``,
+``n_ieq_constr``, ``xl``, ``xu`` and a vectorised ``_evaluate(X, out)``). ``Optimizer`` is the
+same run driven by ask and tell, for evaluations done elsewhere (a Dask cluster, a
+simulator). The same seed gives the same front as the Rust API and ``skyfront optimize``.
+"""
+
+from ._skyfront import (
+    OptimizeResult,
+    Optimizer,
+    Problem,
+    __version__,
+    minimize,
+    problem_names,
+)
+
+__all__ = [
+    "OptimizeResult",
+    "Optimizer",
+    "Problem",
+    "__version__",
+    "minimize",
+    "problem_names",
+]
