@@ -35,7 +35,9 @@ pub(crate) fn to_matrix(
     let array = numpy
         .call_method1("asarray", (object, "float64"))
         .map_err(|e| error::value(format!("{what}: not an array of numbers ({e})")))?;
-    let array = numpy.call_method1("ascontiguousarray", (array,))?;
+    // C order and aligned: an array unpickled from a Dask worker's buffers may be neither.
+    let requirements = pyo3::types::PyList::new(object.py(), ["C", "A"])?;
+    let array = numpy.call_method1("require", (array, "float64", requirements))?;
     let array: PyReadonlyArrayDyn<'_, f64> = array.extract()?;
     let shape = array.shape().to_vec();
     let fits = match shape.as_slice() {

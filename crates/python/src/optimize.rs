@@ -244,7 +244,21 @@ impl OptimizeResult {
     }
 }
 
-/// Runs ``algorithm`` on ``problem`` and returns the front (see ``skyfront.minimize``).
+/// Runs BB-CMOPSO (the paper's Table 1 parameters) or NSGA-II on ``problem`` and returns
+/// the front as NumPy arrays (an ``OptimizeResult``).
+///
+/// ``problem``: a built-in name (``skyfront.problem_names()``) or ``skyfront.Problem``,
+/// evaluated in Rust with the GIL released; or any object shaped like a pymoo ``Problem``
+/// (``n_var``, ``n_obj``, ``n_ieq_constr``, ``xl``, ``xu``, ``_evaluate(X, out)`` filling
+/// ``out["F"]`` and ``out["G"]``), called once per generation with the whole batch.
+/// ``algorithm``: ``"bb-cmopso"`` or ``"nsga2"``. ``population``: population or swarm size.
+/// ``reserve``: BB-CMOPSO's reserve set capacity (default 500). One budget: ``evaluations``
+/// or ``generations`` (default 250 generations, the initial population being the first).
+/// ``seed``: the Xoshiro256++ seed; the same seed gives the same front as the Rust API and
+/// ``skyfront optimize``.
+///
+/// Raises ``ValueError`` for bad arguments or values (with the Rust message) and whatever
+/// the problem's ``_evaluate`` raises.
 #[pyfunction]
 #[pyo3(signature = (problem, algorithm = "bb-cmopso", *, population = 100, reserve = None,
                     evaluations = None, generations = None, seed = 1))]
@@ -282,7 +296,11 @@ pub(crate) fn minimize(
     OptimizeResult::new(py, &result)
 }
 
-/// An ask/tell drive of BB-CMOPSO or NSGA-II (see ``skyfront.Optimizer``).
+/// The run of ``minimize`` driven by ask and tell: ``ask()`` returns the next batch
+/// (``(n, n_var)``), the caller evaluates it anywhere (a Dask cluster, a simulator) and
+/// ``tell(F, G)`` hands the values back in the order asked. Every random draw happens in
+/// ``ask``, so the same seed gives the front of ``minimize``, however the batches are
+/// evaluated. Arguments as ``minimize``; ``problem`` gives only the dimensions and bounds.
 #[pyclass(module = "skyfront")]
 #[derive(Debug)]
 pub(crate) struct Optimizer {
