@@ -4,10 +4,11 @@
 GIL released) or on any object shaped like a pymoo ``Problem`` (``n_var``, ``n_obj``,
 ``n_ieq_constr``, ``xl``, ``xu`` and a vectorised ``_evaluate(X, out)``). ``Optimizer`` is the
 same run driven by ask and tell, for evaluations done elsewhere (a Dask cluster, a
-simulator). The same seed gives the same front as the Rust API and ``skyfront optimize``.
+simulator). ``Distribution`` gives the uncertainty distributions of Liu's theory. The same seed gives the same front as the Rust API and ``skyfront optimize``.
 """
 
 from ._skyfront import (
+    Distribution,
     OptimizeResult,
     Optimizer,
     Problem,
@@ -17,6 +18,7 @@ from ._skyfront import (
 )
 
 __all__ = [
+    "Distribution",
     "OptimizeResult",
     "Optimizer",
     "Problem",

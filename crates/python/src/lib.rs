@@ -7,6 +7,7 @@ mod convert;
 mod error;
 mod optimize;
 mod problem;
+mod uncertain;
 
 use pyo3::prelude::*;
 
@@ -18,6 +19,7 @@ fn _skyfront(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<optimize::Optimizer>()?;
     m.add_class::<optimize::OptimizeResult>()?;
     m.add_class::<problem::BuiltinProblem>()?;
+    m.add_class::<uncertain::Distribution>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

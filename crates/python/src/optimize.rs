@@ -98,8 +98,9 @@ impl Settings {
     }
 }
 
-/// A run of either optimiser.
+/// A run of either optimiser (one per Python object, so the size difference does not matter).
 #[derive(Debug)]
+#[allow(clippy::large_enum_variant)]
 enum AnyRun {
     Nsga2(Run<Nsga2, Rng>),
     BbCmopso(Run<BbCmopso, Rng>),

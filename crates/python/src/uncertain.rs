@@ -1,0 +1,117 @@
+//! The uncertainty crate's distributions: Liu's uncertain variables of each family, with
+//! their distribution, inverse, moments and chance measures.
+
+use pyo3::prelude::*;
+use skyfront_uncertain as uncertain;
+use uncertain::{
+    Constant, Empirical, Exponential, Linear, Lognormal, Normal, UncertaintyDistribution, Zigzag,
+};
+
+use crate::error;
+
+/// An uncertain variable's error as a `ValueError` with the Rust message.
+fn err(e: uncertain::Error) -> PyErr {
+    error::value(e.to_string())
+}
+
+/// An uncertainty distribution of one of the families of Liu's uncertainty theory (linear,
+/// zigzag, normal, lognormal, exponential, empirical, constant). Build one with the static
+/// constructors (``Distribution.normal(e, sigma)``, ...); a bad parameter is a ``ValueError``.
+#[pyclass(module = "skyfront", frozen)]
+#[derive(Debug, Clone)]
+pub(crate) struct Distribution(uncertain::Distribution);
+
+#[pymethods]
+impl Distribution {
+    /// Linear ``L(a, b)``: ``Phi`` rises linearly from 0 at ``a`` to 1 at ``b``.
+    #[staticmethod]
+    fn linear(a: f64, b: f64) -> PyResult<Self> {
+        Ok(Self(Linear::new(a, b).map_err(err)?.into()))
+    }
+
+    /// Zigzag ``Z(a, b, c)``: linear from 0 at ``a`` to 0.5 at ``b``, then to 1 at ``c``.
+    #[staticmethod]
+    fn zigzag(a: f64, b: f64, c: f64) -> PyResult<Self> {
+        Ok(Self(Zigzag::new(a, b, c).map_err(err)?.into()))
+    }
+
+    /// Liu's normal ``N(e, sigma)``: ``Phi(x) = 1 / (1 + exp(pi (e - x) / (sqrt(3) sigma)))``.
+    #[staticmethod]
+    fn normal(e: f64, sigma: f64) -> PyResult<Self> {
+        Ok(Self(Normal::new(e, sigma).map_err(err)?.into()))
+    }
+
+    /// Lognormal ``LOGN(e, sigma)``: ``ln xi`` is ``N(e, sigma)``.
+    #[staticmethod]
+    fn lognormal(e: f64, sigma: f64) -> PyResult<Self> {
+        Ok(Self(Lognormal::new(e, sigma).map_err(err)?.into()))
+    }
+
+    /// Exponential ``E(lambda)``.
+    #[staticmethod]
+    fn exponential(lam: f64) -> PyResult<Self> {
+        Ok(Self(Exponential::new(lam).map_err(err)?.into()))
+    }
+
+    /// Liu's empirical distribution through the expert points ``[(x, alpha), ...]``.
+    #[staticmethod]
+    fn empirical(points: Vec<(f64, f64)>) -> PyResult<Self> {
+        Ok(Self(Empirical::new(points).map_err(err)?.into()))
+    }
+
+    /// The constant ``value``.
+    #[staticmethod]
+    fn constant(value: f64) -> PyResult<Self> {
+        Ok(Self(Constant::new(value).map_err(err)?.into()))
+    }
+
+    /// The family's name (``"normal"``, ``"linear"``, ...).
+    #[getter]
+    fn family(&self) -> &'static str {
+        self.0.family()
+    }
+
+    /// ``Phi(x) = M{xi <= x}``.
+    fn cdf(&self, x: f64) -> f64 {
+        self.0.cdf(x)
+    }
+
+    /// The inverse distribution ``Phi^-1(alpha)``; ``ValueError`` unless ``0 < alpha < 1``.
+    fn inverse(&self, alpha: f64) -> PyResult<f64> {
+        self.0.inverse(alpha).map_err(err)
+    }
+
+    /// Liu's expected value ``E[xi]`` (closed form where the family has one).
+    fn expected_value(&self) -> PyResult<f64> {
+        self.0.expected_value().map_err(err)
+    }
+
+    /// The variance ``V[xi]``.
+    fn variance(&self) -> PyResult<f64> {
+        self.0.variance().map_err(err)
+    }
+
+    /// The standard deviation.
+    fn std_dev(&self) -> PyResult<f64> {
+        self.0.std_dev().map_err(err)
+    }
+
+    /// The chance ``M{xi <= x}``.
+    fn chance_at_most(&self, x: f64) -> f64 {
+        self.0.chance_at_most(x)
+    }
+
+    /// The chance ``M{xi < x}``.
+    fn chance_less_than(&self, x: f64) -> f64 {
+        self.0.chance_less_than(x)
+    }
+
+    /// The chance ``M{xi >= x}``.
+    fn chance_at_least(&self, x: f64) -> f64 {
+        self.0.chance_at_least(x)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("skyfront.{:?}", self.0)
+    }
+}
