@@ -46,7 +46,8 @@ def test_zigzag_expected_value():
     ],
 )
 def test_inverse_inverts_the_distribution(d):
-    for alpha in [0.1, 0.3, 0.5, 0.8, 0.95]:
+    # Inside the empirical points' levels (0.1 to 0.9): outside them Phi jumps (atoms).
+    for alpha in [0.15, 0.3, 0.5, 0.8, 0.85]:
         assert d.cdf(d.inverse(alpha)) == pytest.approx(alpha, abs=1e-9)
 
 
