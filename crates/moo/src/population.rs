@@ -28,7 +28,7 @@ pub struct Population {
 }
 
 /// Serialised by reference (a checkpoint of large archives copies nothing), in the field
-/// order of [`RawPopulation`].
+/// order of `RawPopulation` (the private deserialisation form).
 #[cfg(feature = "serde")]
 impl serde::Serialize for Population {
     fn serialize<S: serde::Serializer>(
