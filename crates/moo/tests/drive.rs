@@ -663,3 +663,33 @@ fn a_missing_checkpoint_file_is_an_io_error_naming_it() {
         })
     ));
 }
+
+/// BB-CMOPSO's rejection-sampled feasible start evaluates the problem itself: `run` takes it
+/// (every sample counted), ask/tell refuses it with a typed error naming the parameter.
+#[test]
+fn the_feasible_start_runs_under_run_and_is_refused_by_ask_tell() {
+    use skyfront_moo::bbcmopso::InitialSwarm;
+    let osy = Osy::new().unwrap();
+    let feasible = || {
+        BbCmopso::new(BbCmopsoParams {
+            swarm_size: 40,
+            feasible_capacity: 40,
+            infeasible_capacity: 40,
+            initial_swarm: InitialSwarm::Feasible { max_samples: 5000 },
+            ..BbCmopsoParams::default()
+        })
+        .unwrap()
+    };
+    let termination = Termination::Evaluations(20_000);
+    let result = by_run(feasible(), &osy, 5, &termination);
+    assert!(result.evaluations <= 20_000);
+    assert!(result.evaluations > 40, "the samples are counted");
+    let mut run = Run::new(feasible(), Rng::seed_from_u64(5), termination).unwrap();
+    match run.ask(&osy) {
+        Err(MooError::InvalidParameter { name, .. }) => assert_eq!(name, "initial_swarm"),
+        other => panic!(
+            "expected a typed refusal, got {:?}",
+            other.map(|b| b.is_some())
+        ),
+    }
+}
