@@ -40,6 +40,8 @@ enum Command {
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
+    #[cfg(unix)]
+    remove_staging_on_signals();
     let result = match cli.command {
         Command::Optimize(args) => optimize::run(args),
         Command::Bench(args) => bench::run(args),
@@ -58,6 +60,30 @@ fn main() -> std::process::ExitCode {
             std::process::ExitCode::FAILURE
         }
     }
+}
+
+/// On SIGINT, SIGTERM or SIGHUP, removes the staging folders of the output folders being
+/// written (`skyfront_mission::output::remove_staged_dirs`, which first lets a swap under way
+/// finish, so the output folder is whole, old or new) and then ends as the signal would have
+/// (the shell sees 128 + the signal's number). Without a handler thread (it cannot be
+/// started), the signals keep their default action and a stale staging folder is removed by
+/// the next run instead.
+#[cfg(unix)]
+fn remove_staging_on_signals() {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
+        return;
+    };
+    let spawned = std::thread::Builder::new()
+        .name("signals".into())
+        .spawn(move || {
+            if let Some(signal) = signals.forever().next() {
+                skyfront_mission::output::remove_staged_dirs();
+                let _ = signal_hook::low_level::emulate_default_handler(signal);
+                std::process::exit(128 + signal);
+            }
+        });
+    drop(spawned);
 }
 
 /// An error as one line: the chain joined by ": " (as `{:#}` does), with the source snippets

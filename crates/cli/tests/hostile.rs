@@ -400,3 +400,201 @@ fn defect_10_a_scenario_file_past_its_limit_is_refused() {
         .unwrap();
     assert_error(&output, &["larger than the limit"]);
 }
+
+// ---- 1: the output folder changes as one unit --------------------------------------------------
+
+/// The entries of `dir`, sorted, with their bytes.
+fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut entries: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            let bytes = std::fs::read(e.path()).unwrap_or_default();
+            (e.file_name().into_string().unwrap(), bytes)
+        })
+        .collect();
+    entries.sort();
+    entries
+}
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    names
+}
+
+fn tiny_plan(out: &Path, seed: u64) -> Command {
+    let mut command = skyfront();
+    command
+        .args(["plan", "--population", "12", "--iterations", "2", "--seed"])
+        .arg(seed.to_string())
+        .arg("--out")
+        .arg(out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null());
+    command
+}
+
+#[test]
+fn defect_1_a_folder_in_the_way_fails_before_the_run_and_changes_nothing() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("P");
+    assert!(tiny_plan(&out, 1).status().unwrap().success());
+    let before = contents(&out);
+    std::fs::remove_file(out.join("profile.svg")).unwrap();
+    std::fs::create_dir(out.join("profile.svg")).unwrap();
+    std::fs::write(out.join("profile.svg").join("keep"), "mine").unwrap();
+    let output = small_plan(&out).output().unwrap();
+    assert_error(&output, &["P", "holds profile.svg (a folder or link)"]);
+    // Refused before the run: nothing was computed, and nothing changed.
+    assert!(output.stdout.is_empty());
+    let after = contents(&out);
+    assert_eq!(after.len(), before.len());
+    for ((name, bytes), (old_name, old_bytes)) in after.iter().zip(&before) {
+        assert_eq!(name, old_name);
+        if name != "profile.svg" {
+            assert!(bytes == old_bytes, "{name} changed");
+        }
+    }
+    assert_eq!(
+        std::fs::read_to_string(out.join("profile.svg").join("keep")).unwrap(),
+        "mine"
+    );
+    assert_eq!(names(root.path()), ["P"]);
+}
+
+#[test]
+fn defect_1_a_users_file_in_the_output_folder_is_never_deleted() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("P");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let output = small_plan(&out).output().unwrap();
+    assert_error(&output, &["holds notes.txt, not written by skyfront"]);
+    assert_eq!(names(&out), ["notes.txt"]);
+    // An empty folder, and a folder of a previous run, are replaced.
+    std::fs::remove_file(out.join("notes.txt")).unwrap();
+    assert!(tiny_plan(&out, 1).status().unwrap().success());
+    let first = contents(&out);
+    assert!(tiny_plan(&out, 2).status().unwrap().success());
+    assert!(contents(&out) != first, "the second seed wrote other files");
+    assert_eq!(names(root.path()), ["P"]);
+}
+
+#[test]
+fn defect_1_kill_9_at_any_moment_leaves_the_whole_old_or_the_whole_new_folder() {
+    let root = tempfile::tempdir().unwrap();
+    // The two complete sets the folder may hold.
+    let sets: Vec<Vec<(String, Vec<u8>)>> = [1, 2]
+        .iter()
+        .map(|&seed| {
+            let reference = root.path().join(format!("reference-{seed}"));
+            assert!(tiny_plan(&reference, seed).status().unwrap().success());
+            contents(&reference)
+        })
+        .collect();
+    assert!(sets[0] != sets[1]);
+    let out = root.path().join("P");
+    assert!(tiny_plan(&out, 1).status().unwrap().success());
+    // A small deterministic generator for the kill moments.
+    let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let (mut killed_in_commit, mut finished) = (0, 0);
+    for round in 0..40 {
+        let held = usize::from(contents(&out) == sets[1]);
+        let seed = 2 - held as u64; // write the other set
+        let mut child = tiny_plan(&out, seed).spawn().unwrap();
+        if round % 2 == 0 {
+            // A random moment of the whole run (it takes some hundred milliseconds).
+            std::thread::sleep(std::time::Duration::from_micros(next() % 600_000));
+        } else {
+            // Once the staged folder is complete (its manifest is written just before the
+            // swap), a few microseconds on: inside the commit.
+            let staging = root
+                .path()
+                .join(format!(".P.skyfront-staging-{}", child.id()));
+            let manifest = staging.join(".skyfront-output");
+            while !manifest.exists() && child.try_wait().unwrap().is_none() {
+                std::hint::spin_loop();
+            }
+            let spin = next() % 2_000;
+            let start = std::time::Instant::now();
+            while start.elapsed().as_micros() < u128::from(spin) {
+                std::hint::spin_loop();
+            }
+            killed_in_commit += 1;
+        }
+        if child.try_wait().unwrap().is_some() {
+            finished += 1;
+        }
+        child.kill().unwrap_or(());
+        child.wait().unwrap();
+        let now = contents(&out);
+        assert!(
+            now == sets[0] || now == sets[1],
+            "round {round}: a mixed folder: {:?}",
+            now.iter().map(|(n, _)| n).collect::<Vec<_>>()
+        );
+    }
+    assert!(killed_in_commit > 0 && finished < 40);
+    // The staging folders of the killed runs are removed by the next run.
+    assert!(tiny_plan(&out, 1).status().unwrap().success());
+    assert_eq!(names(root.path()), ["P", "reference-1", "reference-2"]);
+}
+
+#[test]
+fn defect_1_sigint_and_sigterm_remove_the_staging_folder() {
+    use std::os::unix::process::ExitStatusExt as _;
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("P");
+    assert!(tiny_plan(&out, 1).status().unwrap().success());
+    let before = contents(&out);
+    for (signal, number) in [("INT", 2), ("TERM", 15), ("HUP", 1)] {
+        let mut child = skyfront()
+            .args(["plan", "--population", "12", "--iterations", "100000000"])
+            .arg("--out")
+            .arg(&out)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let staging = root
+            .path()
+            .join(format!(".P.skyfront-staging-{}", child.id()));
+        while !staging.exists() && child.try_wait().unwrap().is_none() {
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+        // Into the optimisation.
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        let sent = Command::new("kill")
+            .args(["-s", signal])
+            .arg(child.id().to_string())
+            .status()
+            .unwrap();
+        assert!(sent.success());
+        let status = child.wait().unwrap();
+        assert_eq!(status.signal(), Some(number), "{signal}: {status:?}");
+        assert_eq!(names(root.path()), ["P"], "{signal}");
+        assert!(contents(&out) == before, "{signal}: the output changed");
+    }
+}
+
+#[test]
+fn defect_1_a_stale_staging_folder_of_a_dead_process_is_removed() {
+    let root = tempfile::tempdir().unwrap();
+    // PIDs above the kernel's largest pid_max (4194304) never run.
+    let stale = root.path().join(".P.skyfront-staging-4294967");
+    std::fs::create_dir(&stale).unwrap();
+    std::fs::write(stale.join("front.csv"), "half").unwrap();
+    let out = root.path().join("P");
+    assert!(tiny_plan(&out, 1).status().unwrap().success());
+    assert_eq!(names(root.path()), ["P"]);
+}

@@ -86,6 +86,10 @@ pub enum MissionError {
         #[source]
         source: std::io::Error,
     },
+    /// The program is ending on a signal: [`crate::output::remove_staged_dirs`] removed the
+    /// staging folders, and no output folder is created or replaced any more.
+    #[error("interrupted: the output folder was left as it was")]
+    Interrupted,
     /// Writing to a caller's writer failed.
     #[error("write failed: {0}")]
     Write(#[from] std::io::Error),

@@ -1,14 +1,31 @@
-//! The whole output folder of a plan, written so that an error leaves nothing half-written.
+//! The whole output folder of a run, replaced as one unit.
 //!
-//! [`output_files`] renders every file of a result in memory, by name; [`StagedDir`] stages
-//! them in a directory next to a missing DIR, or inside an existing one (same file system
-//! either way, so the final moves are renames; docs/limits.md). On [`StagedDir::commit`] a
-//! missing DIR is created by renaming the staging directory; an existing DIR receives each
-//! file by an atomic rename once no name is taken by a folder (files of the same name are
-//! replaced, other files are left alone). On error, or if the staging is dropped without a commit, the
-//! staging directory is removed and DIR is untouched. [`write_output_dir`] does all of it.
+//! [`output_files`] renders every file of a result in memory, by name; [`StagedDir`] writes
+//! them into a complete new folder staged beside the destination DIR
+//! (`.NAME.skyfront-staging-PID`, in DIR's parent folder, so on DIR's file system) and, on
+//! [`StagedDir::commit`], puts it in DIR's place by renames: a missing DIR appears by one
+//! rename; an existing DIR is swapped with the staged folder by one
+//! `renameat2(RENAME_EXCHANGE)` on Linux (`renameatx_np(RENAME_SWAP)` on macOS), so at every
+//! instant DIR is either the whole previous output or the whole new one, and the previous
+//! output (now at the staging path) is then removed. Where the swap is not available (another
+//! system, or a file system without it) the previous DIR is first renamed aside
+//! (`.NAME.skyfront-old-PID`), the new one renamed in, and the old one removed: DIR is then
+//! missing for the instant between the two renames, and a run killed there leaves the
+//! previous output whole beside it, which the next run in that place puts back.
+//!
+//! A folder is replaced as a whole, so a file in DIR that skyfront did not write would be
+//! lost: an existing DIR must hold only the files of a previous run (those listed in its
+//! [`MANIFEST_NAME`] file, or, for a folder of a skyfront version before the manifest, the
+//! names `skyfront plan` writes), else [`StagedDir::create`] refuses it before the run, and
+//! [`StagedDir::commit`] checks again before the swap. On error, or if the staging is dropped
+//! without a commit, the staging folder is removed and DIR is untouched. Staging folders of
+//! processes that no longer run (a `kill -9`, a power cut) are removed by the next
+//! [`StagedDir::create`] in that place; a program that handles signals calls
+//! [`remove_staged_dirs`] before it exits (the library installs no handler).
+//! [`write_output_dir`] does all of it for a plan.
 
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard, PoisonError};
 
 use crate::error::{MissionError, Result};
 use crate::files;
@@ -80,7 +97,7 @@ pub fn output_files(result: &PlanResult) -> Result<Vec<OutputFile>> {
     Ok(outputs)
 }
 
-/// Writes every file of [`output_files`] into `dir` atomically (see the module docs) and
+/// Writes every file of [`output_files`] into `dir` as one unit (see the module docs) and
 /// returns their names in order. To check DIR before a long run, create the [`StagedDir`]
 /// first and write into it afterwards, as `skyfront plan` does.
 ///
@@ -97,131 +114,578 @@ pub fn write_output_dir(result: &PlanResult, dir: &Path) -> Result<Vec<String>> 
     Ok(outputs.into_iter().map(|f| f.name).collect())
 }
 
-/// A staging directory for the files of one run.
+/// The file, in every folder a [`StagedDir`] commits, that lists the names of the files
+/// skyfront wrote there (one a line after a comment line): the next run replaces a folder
+/// whose files are all listed, and refuses one holding anything else.
+pub const MANIFEST_NAME: &str = ".skyfront-output";
+
+/// The first line of a manifest.
+const MANIFEST_HEADER: &str = "# skyfront output folder: the next run replaces it as a whole; it refuses to if the folder holds files not listed here";
+
+/// The largest manifest read (a folder with a larger one is not recognised as skyfront's).
+const MAX_MANIFEST_BYTES: u64 = 1 << 20;
+
+/// The longest part of the destination's name kept in the staging folder's name, so that any
+/// valid name (up to 255 bytes) leaves room for the suffix.
+const MAX_NAME_IN_STAGING: usize = 100;
+
+const STAGING_MARKER: &str = ".skyfront-staging-";
+const ASIDE_MARKER: &str = ".skyfront-old-";
+
+/// The names `skyfront plan` wrote before folders carried a [`MANIFEST_NAME`]: a folder of an
+/// earlier version holding only these is still recognised as skyfront's.
+fn is_legacy_output_name(name: &str) -> bool {
+    const NAMES: [&str; 8] = [
+        "front.csv",
+        "front.json",
+        "trajectories.geojson",
+        "trajectories.planar.json",
+        "map.svg",
+        "front.svg",
+        "profile.svg",
+        "convergence.svg",
+    ];
+    NAMES.contains(&name) || (name.starts_with("mission_") && name.ends_with(".plan"))
+}
+
+/// The staging folders of this process not yet committed, and whether
+/// [`remove_staged_dirs`] has closed the registry.
+#[derive(Debug)]
+struct Registry {
+    staging: Vec<PathBuf>,
+    closed: bool,
+}
+
+static REGISTRY: Mutex<Registry> = Mutex::new(Registry {
+    staging: Vec::new(),
+    closed: false,
+});
+
+fn registry() -> MutexGuard<'static, Registry> {
+    // A panic elsewhere while the lock was held leaves a list that is still valid.
+    REGISTRY.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// Removes the staging folder of every [`StagedDir`] of this process that is not committed,
+/// and makes every later [`StagedDir::create`] and [`StagedDir::commit`] fail with
+/// [`MissionError::Interrupted`]. For a program's signal handling (SIGINT, SIGTERM): call it
+/// from the thread that receives the signal, then end the process. A commit under way is
+/// finished first (the registry's lock is held through the swap), so the destination is
+/// always the whole previous output or the whole new one.
+///
+/// Returns the number of staging folders removed.
+pub fn remove_staged_dirs() -> usize {
+    registry().close()
+}
+
+impl Registry {
+    /// Closes the registry and removes its staging folders; returns how many.
+    fn close(&mut self) -> usize {
+        self.closed = true;
+        let staging = std::mem::take(&mut self.staging);
+        for path in &staging {
+            std::fs::remove_dir_all(path).ok();
+        }
+        staging.len()
+    }
+}
+
+/// A complete new output folder, staged beside its destination until [`StagedDir::commit`]
+/// puts it in place as one unit (see the module docs).
 #[derive(Debug)]
 pub struct StagedDir {
     staging: PathBuf,
+    /// The destination, symbolic links resolved.
     destination: PathBuf,
+    /// As the caller gave it, for messages.
+    shown: PathBuf,
     names: Vec<String>,
     committed: bool,
 }
 
 impl StagedDir {
-    /// Prepares a staging directory for `destination`, checking early that the files can be
-    /// moved into place (so that a bad DIR fails before the optimiser runs):
+    /// Prepares a staging folder for `destination`, checking early everything that can be
+    /// checked, so that a bad DIR fails before the optimiser runs:
     ///
-    /// - a missing DIR is staged beside it, as `.NAME.skyfront-staging-PID` (NAME cut to 100
-    ///   bytes, so a long valid name stays within the 255-byte limit of file names), and
-    ///   appears by one rename on commit;
-    /// - an existing DIR is staged inside it, as `.skyfront-staging-PID`: on the same file
-    ///   system whatever is mounted there, and a read-only DIR (or `/proc`) fails here.
+    /// - DIR, if it exists, is a folder (a symbolic link to one is followed: the folder it
+    ///   points to is replaced), on the same file system as its parent folder (not a mount
+    ///   point), writable, and holds only the files of a previous skyfront run (see
+    ///   [`MANIFEST_NAME`]): a user's file, or a folder where skyfront writes a file, is
+    ///   refused, naming it;
+    /// - a missing DIR's parent folders are created;
+    /// - the staging folder `.NAME.skyfront-staging-PID` is created beside DIR (NAME cut to
+    ///   100 bytes, so that a long valid name stays within the 255-byte limit of file names),
+    ///   which fails for a read-only parent.
     ///
-    /// Staging directories left by dead processes (a `kill -9`, a power cut) are removed.
+    /// Staging folders of dead processes beside DIR are removed first, and a previous output
+    /// left aside by a run killed in the middle of a fallback swap is put back.
     ///
     /// # Errors
-    /// [`MissionError::OutputDirectory`] when `destination` is a file or cannot be written.
+    /// [`MissionError::OutputDirectory`] saying what is wrong with `destination`;
+    /// [`MissionError::Interrupted`] after [`remove_staged_dirs`].
     pub fn create(destination: &Path) -> Result<Self> {
         let refuse = |reason: String| MissionError::OutputDirectory {
             path: destination.to_path_buf(),
             reason,
         };
-        if destination.exists() && !destination.is_dir() {
-            return Err(refuse("exists and is not a directory".into()));
-        }
-        let staging = if destination.is_dir() {
-            remove_stale_staging(destination);
-            destination.join(format!(".skyfront-staging-{}", std::process::id()))
-        } else {
-            let name = destination
-                .file_name()
-                .map(|n| cut(&n.to_string_lossy(), 100))
-                .unwrap_or_else(|| "out".to_string());
-            let parent = match destination.parent() {
-                Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-                _ => PathBuf::from("."),
-            };
-            std::fs::create_dir_all(&parent)
-                .map_err(|e| refuse(format!("cannot create {}: {e}", parent.display())))?;
-            remove_stale_staging(&parent);
-            parent.join(format!(".{name}.skyfront-staging-{}", std::process::id()))
+        let resolved = match std::fs::symlink_metadata(destination) {
+            Ok(meta) if meta.file_type().is_symlink() || meta.is_dir() => {
+                std::fs::canonicalize(destination)
+                    .map_err(|e| refuse(format!("cannot be resolved: {}", plain_io(&e))))?
+            }
+            Ok(_) => return Err(refuse("exists and is not a directory".into())),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => destination.to_path_buf(),
+            Err(e) => return Err(refuse(format!("cannot be inspected: {}", plain_io(&e)))),
         };
-        if staging.exists() {
+        let Some(name) = resolved
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+        else {
+            return Err(refuse(
+                "names no folder that can be replaced (give a folder's name)".into(),
+            ));
+        };
+        let parent = match resolved.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        std::fs::create_dir_all(&parent).map_err(|e| {
+            refuse(format!(
+                "its folder {} cannot be created: {}",
+                parent.display(),
+                plain_io(&e)
+            ))
+        })?;
+        let short = cut(&name, MAX_NAME_IN_STAGING);
+        remove_stale(&parent, &short, &resolved);
+        match std::fs::metadata(&resolved) {
+            Ok(meta) if meta.is_dir() => {
+                if !same_file_system(&resolved, &parent) {
+                    return Err(refuse(
+                        "is a mount point (on another file system than its parent folder), so it cannot be replaced as a whole: give a folder inside it".into(),
+                    ));
+                }
+                if !writable(&resolved) {
+                    return Err(refuse(
+                        "is read-only: its previous files could not be removed".into(),
+                    ));
+                }
+                check_skyfront_folder(&resolved).map_err(refuse)?;
+            }
+            Ok(_) => return Err(refuse("exists and is not a directory".into())),
+            Err(_) => {}
+        }
+        let staging = parent.join(format!(".{short}{STAGING_MARKER}{}", std::process::id()));
+        let mut registry = registry();
+        if registry.closed {
+            return Err(MissionError::Interrupted);
+        }
+        if registry.staging.contains(&staging) {
+            return Err(refuse("is already being written by this process".into()));
+        }
+        if std::fs::symlink_metadata(&staging).is_ok() {
+            // Left by an earlier process with this PID, which therefore no longer runs.
             std::fs::remove_dir_all(&staging).map_err(|e| {
                 refuse(format!(
-                    "cannot remove stale staging directory {}: {e}",
-                    staging.display()
+                    "cannot remove the stale staging folder {}: {}",
+                    staging.display(),
+                    plain_io(&e)
                 ))
             })?;
         }
         std::fs::create_dir(&staging).map_err(|e| {
             refuse(format!(
-                "cannot be written (creating {} failed: {e})",
-                staging.display()
+                "cannot be written (creating {} failed: {})",
+                staging.display(),
+                plain_io(&e)
             ))
         })?;
+        registry.staging.push(staging.clone());
         Ok(Self {
             staging,
-            destination: destination.to_path_buf(),
+            destination: resolved,
+            shown: destination.to_path_buf(),
             names: Vec::new(),
             committed: false,
         })
     }
 
-    /// Writes one file into the staging directory.
+    /// The staging folder (beside the destination, removed on drop without a commit).
+    pub fn staging_path(&self) -> &Path {
+        &self.staging
+    }
+
+    /// Writes one file into the staging folder and syncs it to disk.
     ///
     /// # Errors
-    /// [`MissionError::File`].
+    /// [`MissionError::OutputDirectory`] for a name that is not a plain file name (empty,
+    /// `.`, `..`, with a `/`, a NUL or a line break, longer than 255 bytes, the manifest's, or
+    /// written before); [`MissionError::File`] when the write fails.
     pub fn write(&mut self, name: &str, bytes: &[u8]) -> Result<()> {
-        let path = self.staging.join(name);
-        std::fs::write(&path, bytes).map_err(|source| MissionError::File {
-            action: "write",
-            path: path.clone(),
-            source,
-        })?;
+        if let Some(reason) = bad_name(name) {
+            return Err(MissionError::OutputDirectory {
+                path: self.shown.clone(),
+                reason: format!("cannot hold a file named {}: {reason}", escape(name)),
+            });
+        }
+        if self.names.iter().any(|n| n == name) {
+            return Err(MissionError::OutputDirectory {
+                path: self.shown.clone(),
+                reason: format!("file {} is written twice", escape(name)),
+            });
+        }
+        write_synced(&self.staging.join(name), bytes)?;
         self.names.push(name.to_string());
         Ok(())
     }
 
-    /// Moves the staged files into the destination.
+    /// Puts the staged folder in the destination's place as one unit (see the module docs),
+    /// after checking again that an existing destination holds only a previous run's files.
     ///
     /// # Errors
-    /// [`MissionError::OutputDirectory`] for a read-only destination, [`MissionError::File`].
-    pub fn commit(mut self) -> Result<()> {
-        if !self.destination.exists() {
-            std::fs::rename(&self.staging, &self.destination).map_err(|source| {
-                MissionError::File {
-                    action: "create output directory",
-                    path: self.destination.clone(),
-                    source,
-                }
-            })?;
-            self.committed = true;
-            return Ok(());
-        }
-        // Every name must be free for a file before the first one moves, so that a folder
-        // in the way leaves DIR untouched.
+    /// [`MissionError::OutputDirectory`] when the destination changed during the run (a
+    /// foreign file appeared, it became a file); [`MissionError::File`] when a rename fails;
+    /// [`MissionError::Interrupted`] after [`remove_staged_dirs`]. The destination is then as
+    /// it was.
+    pub fn commit(self) -> Result<()> {
+        self.commit_with(exchange)
+    }
+
+    /// [`StagedDir::commit`] with the given folder swap (tests pass one that cannot swap, to
+    /// take the fallback).
+    fn commit_with(mut self, exchange: fn(&Path, &Path) -> std::io::Result<bool>) -> Result<()> {
+        let mut manifest = String::from(MANIFEST_HEADER);
         for name in &self.names {
-            let to = self.destination.join(name);
-            if std::fs::symlink_metadata(&to).is_ok_and(|m| m.is_dir()) {
-                return Err(MissionError::OutputDirectory {
-                    path: self.destination.clone(),
-                    reason: format!("{name} is a directory there; the file cannot replace it"),
-                });
-            }
+            manifest.push('\n');
+            manifest.push_str(name);
         }
-        for name in &self.names {
-            let from = self.staging.join(name);
-            let to = self.destination.join(name);
-            std::fs::rename(&from, &to).map_err(|source| MissionError::File {
-                action: "move into place",
-                path: to.clone(),
-                source,
-            })?;
+        manifest.push('\n');
+        write_synced(&self.staging.join(MANIFEST_NAME), manifest.as_bytes())?;
+        sync_dir(&self.staging);
+        let mut registry = registry();
+        if registry.closed {
+            return Err(MissionError::Interrupted);
         }
-        std::fs::remove_dir(&self.staging).ok();
+        self.swap(exchange)?;
+        registry.staging.retain(|p| *p != self.staging);
         self.committed = true;
         Ok(())
     }
+
+    /// The renames of [`StagedDir::commit`], under the registry's lock.
+    fn swap(&self, exchange: fn(&Path, &Path) -> std::io::Result<bool>) -> Result<()> {
+        let refuse = |reason: String| MissionError::OutputDirectory {
+            path: self.shown.clone(),
+            reason,
+        };
+        let failed = |action: &'static str| {
+            move |source: std::io::Error| MissionError::File {
+                action,
+                path: self.shown.clone(),
+                source,
+            }
+        };
+        let parent = self
+            .staging
+            .parent()
+            .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+        match std::fs::symlink_metadata(&self.destination) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                rename_no_replace(&self.staging, &self.destination)
+                    .map_err(failed("create the output folder"))?;
+            }
+            Err(e) => return Err(failed("inspect the output folder")(e)),
+            Ok(meta) if meta.is_dir() => {
+                check_skyfront_folder(&self.destination).map_err(refuse)?;
+                // The new folder takes the old one's permissions.
+                std::fs::set_permissions(&self.staging, meta.permissions()).ok();
+                if exchange(&self.staging, &self.destination)
+                    .map_err(failed("swap in the new output folder"))?
+                {
+                    // The previous output is now at the staging path.
+                    std::fs::remove_dir_all(&self.staging).ok();
+                } else {
+                    let aside = parent.join(aside_name(&self.destination));
+                    std::fs::rename(&self.destination, &aside)
+                        .map_err(failed("move the previous output aside"))?;
+                    if let Err(e) = std::fs::rename(&self.staging, &self.destination) {
+                        std::fs::rename(&aside, &self.destination).ok();
+                        return Err(failed("move the new output into place")(e));
+                    }
+                    std::fs::remove_dir_all(&aside).ok();
+                }
+            }
+            Ok(_) => return Err(refuse("is no longer a directory".into())),
+        }
+        sync_dir(&parent);
+        Ok(())
+    }
+}
+
+impl Drop for StagedDir {
+    fn drop(&mut self) {
+        if !self.committed {
+            let mut registry = registry();
+            if let Some(k) = registry.staging.iter().position(|p| *p == self.staging) {
+                registry.staging.swap_remove(k);
+                std::fs::remove_dir_all(&self.staging).ok();
+            }
+        }
+    }
+}
+
+/// Why `name` cannot be a file of an output folder, if it cannot.
+fn bad_name(name: &str) -> Option<&'static str> {
+    if name.is_empty() || name == "." || name == ".." {
+        Some("not a file name")
+    } else if name.contains(['/', '\\', '\0', '\n', '\r']) {
+        Some("a file name has no slash, NUL or line break")
+    } else if name.len() > 255 {
+        Some("longer than 255 bytes")
+    } else if name == MANIFEST_NAME {
+        Some("the name of the manifest")
+    } else {
+        None
+    }
+}
+
+/// The name of the folder a fallback swap moves the previous output to.
+fn aside_name(destination: &Path) -> String {
+    let name = destination
+        .file_name()
+        .map(|n| cut(&n.to_string_lossy(), MAX_NAME_IN_STAGING))
+        .unwrap_or_default();
+    format!(".{name}{ASIDE_MARKER}{}", std::process::id())
+}
+
+/// Whether `dir` holds only the files of a previous run: `Err` says what else it holds.
+fn check_skyfront_folder(dir: &Path) -> std::result::Result<(), String> {
+    let entries =
+        std::fs::read_dir(dir).map_err(|e| format!("cannot be read: {}", plain_io(&e)))?;
+    let manifest = read_manifest(dir);
+    let mut foreign = Vec::new();
+    for entry in entries {
+        let entry = entry.map_err(|e| format!("cannot be read: {}", plain_io(&e)))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name == MANIFEST_NAME || (name.starts_with(STAGING_MARKER)) {
+            // The manifest; a staging folder of an earlier version, staged inside.
+            continue;
+        }
+        let is_file = entry.file_type().is_ok_and(|t| t.is_file());
+        let listed = match &manifest {
+            Some(names) => names.contains(&name),
+            None => is_legacy_output_name(&name),
+        };
+        if !is_file {
+            foreign.push(format!("{} (a folder or link)", escape(&name)));
+        } else if !listed {
+            foreign.push(escape(&name));
+        }
+    }
+    if foreign.is_empty() {
+        return Ok(());
+    }
+    foreign.sort();
+    let them = if foreign.len() == 1 { "it" } else { "them" };
+    let more = foreign.len().saturating_sub(3);
+    foreign.truncate(3);
+    let mut list = foreign.join(", ");
+    if more > 0 {
+        list.push_str(&format!(" and {more} more"));
+    }
+    Err(format!(
+        "holds {list}, not written by skyfront; a run replaces the folder as a whole, so move {them} away or choose another output folder"
+    ))
+}
+
+/// The names listed in `dir`'s manifest; `None` without a readable one.
+fn read_manifest(dir: &Path) -> Option<Vec<String>> {
+    use std::io::Read as _;
+    let path = dir.join(MANIFEST_NAME);
+    if !std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_file()) {
+        return None;
+    }
+    let mut text = String::new();
+    std::fs::File::open(&path)
+        .ok()?
+        .take(MAX_MANIFEST_BYTES)
+        .read_to_string(&mut text)
+        .ok()?;
+    let mut lines = text.lines();
+    if lines.next() != Some(MANIFEST_HEADER) {
+        return None;
+    }
+    Some(lines.map(str::to_string).collect())
+}
+
+/// Removes, in `folder`, the staging folders of processes that no longer run, and puts back
+/// at `destination` (if missing) the previous output that a killed fallback swap of the
+/// destination named `short` left aside; other asides of dead processes are removed.
+fn remove_stale(folder: &Path, short: &str, destination: &Path) {
+    let Ok(entries) = std::fs::read_dir(folder) else {
+        return;
+    };
+    let own_aside = format!(".{short}{ASIDE_MARKER}");
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if !name.starts_with('.') || !entry.file_type().is_ok_and(|t| t.is_dir()) {
+            continue;
+        }
+        let (marker, pid) = if let Some((_, pid)) = name.rsplit_once(STAGING_MARKER) {
+            (STAGING_MARKER, pid)
+        } else if let Some((_, pid)) = name.rsplit_once(ASIDE_MARKER) {
+            (ASIDE_MARKER, pid)
+        } else {
+            continue;
+        };
+        let Ok(pid) = pid.parse::<u32>() else {
+            continue;
+        };
+        if pid == std::process::id() || process_runs(pid) {
+            continue;
+        }
+        if marker == ASIDE_MARKER
+            && name.starts_with(&own_aside)
+            && std::fs::symlink_metadata(destination).is_err()
+            && std::fs::rename(entry.path(), destination).is_ok()
+        {
+            continue;
+        }
+        std::fs::remove_dir_all(entry.path()).ok();
+    }
+}
+
+/// Whether process `pid` runs (`kill(pid, 0)`; a process of another user runs too). Where
+/// this cannot be known, every process is taken to run, so nothing is removed.
+fn process_runs(pid: u32) -> bool {
+    #[cfg(unix)]
+    {
+        let Some(pid) = i32::try_from(pid)
+            .ok()
+            .and_then(rustix::process::Pid::from_raw)
+        else {
+            return false;
+        };
+        !matches!(
+            rustix::process::test_kill_process(pid),
+            Err(rustix::io::Errno::SRCH)
+        )
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = pid;
+        true
+    }
+}
+
+/// Swaps the folders `a` and `b` in one step; `Ok(false)` where the system or file system
+/// cannot.
+fn exchange(a: &Path, b: &Path) -> std::io::Result<bool> {
+    #[cfg(any(target_os = "linux", target_os = "android", target_vendor = "apple"))]
+    {
+        use rustix::fs::{CWD, RenameFlags, renameat_with};
+        use rustix::io::Errno;
+        match renameat_with(CWD, a, CWD, b, RenameFlags::EXCHANGE) {
+            Ok(()) => Ok(true),
+            Err(Errno::INVAL | Errno::NOSYS | Errno::OPNOTSUPP) => Ok(false),
+            Err(e) => Err(e.into()),
+        }
+    }
+    #[cfg(not(any(target_os = "linux", target_os = "android", target_vendor = "apple")))]
+    {
+        let _ = (a, b);
+        Ok(false)
+    }
+}
+
+/// Renames `from` to a missing `to`, refusing (where the system can) to replace a folder that
+/// appeared there meanwhile.
+fn rename_no_replace(from: &Path, to: &Path) -> std::io::Result<()> {
+    #[cfg(any(target_os = "linux", target_os = "android", target_vendor = "apple"))]
+    {
+        use rustix::fs::{CWD, RenameFlags, renameat_with};
+        use rustix::io::Errno;
+        match renameat_with(CWD, from, CWD, to, RenameFlags::NOREPLACE) {
+            Ok(()) => return Ok(()),
+            Err(Errno::INVAL | Errno::NOSYS | Errno::OPNOTSUPP) => {}
+            Err(e) => return Err(e.into()),
+        }
+    }
+    std::fs::rename(from, to)
+}
+
+/// Whether `a` and `b` are on one file system (where this cannot be known: yes).
+fn same_file_system(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt as _;
+        match (std::fs::metadata(a), std::fs::metadata(b)) {
+            (Ok(a), Ok(b)) => a.dev() == b.dev(),
+            _ => true,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (a, b);
+        true
+    }
+}
+
+/// Whether files can be created and removed in `dir` (`access(W_OK)`; elsewhere the
+/// read-only flag).
+fn writable(dir: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        rustix::fs::access(dir, rustix::fs::Access::WRITE_OK).is_ok()
+    }
+    #[cfg(not(unix))]
+    {
+        std::fs::metadata(dir).is_ok_and(|m| !m.permissions().readonly())
+    }
+}
+
+/// Writes `bytes` to a new file at `path` and syncs it to disk.
+fn write_synced(path: &Path, bytes: &[u8]) -> Result<()> {
+    use std::io::Write as _;
+    let failed = |source| MissionError::File {
+        action: "write",
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut file = std::fs::File::create(path).map_err(failed)?;
+    file.write_all(bytes).map_err(failed)?;
+    file.sync_all().map_err(failed)
+}
+
+/// Syncs a folder's entries to disk, where the system allows it (best effort: the renames are
+/// atomic whether or not this succeeds; it makes them survive a power cut).
+fn sync_dir(dir: &Path) {
+    if let Ok(file) = std::fs::File::open(dir) {
+        file.sync_all().ok();
+    }
+}
+
+/// An I/O error's text without Rust's " (os error N)" suffix.
+fn plain_io(error: &std::io::Error) -> String {
+    let text = error.to_string();
+    match text.rfind(" (os error ") {
+        Some(k) => text[..k].to_string(),
+        None => text,
+    }
+}
+
+/// `text` with control characters escaped, for a name shown in a message.
+fn escape(text: &str) -> String {
+    text.chars()
+        .flat_map(|c| {
+            let escaped: Vec<char> = if c.is_control() {
+                c.escape_default().collect()
+            } else {
+                vec![c]
+            };
+            escaped
+        })
+        .collect()
 }
 
 /// `text` cut to at most `bytes` bytes at a character boundary.
@@ -231,39 +695,6 @@ fn cut(text: &str, bytes: usize) -> String {
         end -= 1;
     }
     text[..end].to_string()
-}
-
-/// Removes the staging directories in `folder` of processes that no longer run (found by
-/// `/proc/PID`; where there is no `/proc`, nothing is removed).
-fn remove_stale_staging(folder: &Path) {
-    if !Path::new("/proc/self").exists() {
-        return;
-    }
-    let Ok(entries) = std::fs::read_dir(folder) else {
-        return;
-    };
-    for entry in entries.flatten() {
-        let name = entry.file_name();
-        let name = name.to_string_lossy();
-        let Some((_, pid)) = name.rsplit_once(".skyfront-staging-") else {
-            continue;
-        };
-        let Ok(pid) = pid.parse::<u32>() else {
-            continue;
-        };
-        let alive = Path::new(&format!("/proc/{pid}")).exists();
-        if !alive && name.starts_with('.') && entry.file_type().is_ok_and(|t| t.is_dir()) {
-            std::fs::remove_dir_all(entry.path()).ok();
-        }
-    }
-}
-
-impl Drop for StagedDir {
-    fn drop(&mut self) {
-        if !self.committed {
-            std::fs::remove_dir_all(&self.staging).ok();
-        }
-    }
 }
 
 #[cfg(test)]
@@ -283,19 +714,204 @@ mod tests {
         assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 1);
     }
 
+    /// The entries of `dir`, sorted, with their bytes (folders as `None`).
+    fn listing(dir: &Path) -> Vec<(String, Option<Vec<u8>>)> {
+        let mut entries: Vec<_> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| {
+                let e = e.unwrap();
+                let bytes = std::fs::read(e.path()).ok();
+                (e.file_name().into_string().unwrap(), bytes)
+            })
+            .collect();
+        entries.sort();
+        entries
+    }
+
+    fn commit_files(destination: &Path, files: &[(&str, &[u8])]) -> Result<()> {
+        let mut staging = StagedDir::create(destination)?;
+        for (name, bytes) in files {
+            staging.write(name, bytes)?;
+        }
+        staging.commit()
+    }
+
+    // Issue 15, defect 1: the set changes as one; files of the previous run that the new one
+    // does not write go with it.
     #[test]
-    fn an_existing_directory_gets_its_files_replaced_and_keeps_others() {
+    fn an_existing_output_is_replaced_as_a_whole() {
         let root = tempfile::tempdir().unwrap();
-        std::fs::write(root.path().join("a.txt"), b"old").unwrap();
-        std::fs::write(root.path().join("mine.txt"), b"keep").unwrap();
-        let mut staging = StagedDir::create(root.path()).unwrap();
-        staging.write("a.txt", b"new").unwrap();
-        staging.commit().unwrap();
-        assert_eq!(std::fs::read(root.path().join("a.txt")).unwrap(), b"new");
+        let out = root.path().join("run");
+        commit_files(&out, &[("a.txt", b"old"), ("mission_x.plan", b"old")]).unwrap();
+        let manifest = std::fs::read_to_string(out.join(MANIFEST_NAME)).unwrap();
         assert_eq!(
-            std::fs::read(root.path().join("mine.txt")).unwrap(),
-            b"keep"
+            manifest,
+            format!("{MANIFEST_HEADER}\na.txt\nmission_x.plan\n")
         );
+        commit_files(&out, &[("a.txt", b"new"), ("b.txt", b"new")]).unwrap();
+        let names: Vec<String> = listing(&out).into_iter().map(|(n, _)| n).collect();
+        assert_eq!(names, [MANIFEST_NAME, "a.txt", "b.txt"]);
+        assert_eq!(std::fs::read(out.join("a.txt")).unwrap(), b"new");
+        // Nothing else is left beside it: the previous output is removed.
+        assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 1);
+    }
+
+    // Issue 15, defect 1: a user's file in the output folder is never deleted: the folder is
+    // refused before the run, and again at the commit if the file appeared during the run.
+    #[test]
+    fn a_folder_with_a_foreign_file_is_refused_and_left_as_it_was() {
+        let root = tempfile::tempdir().unwrap();
+        let out = root.path().join("run");
+        std::fs::create_dir(&out).unwrap();
+        std::fs::write(out.join("notes.txt"), b"mine").unwrap();
+        let error = StagedDir::create(&out).unwrap_err().to_string();
+        assert!(
+            error.contains("holds notes.txt, not written by skyfront"),
+            "{error}"
+        );
+        assert_eq!(
+            listing(&out),
+            [("notes.txt".into(), Some(b"mine".to_vec()))]
+        );
+
+        let other = root.path().join("other");
+        commit_files(&other, &[("a.txt", b"old")]).unwrap();
+        let mut staging = StagedDir::create(&other).unwrap();
+        staging.write("a.txt", b"new").unwrap();
+        std::fs::write(other.join("late.txt"), b"mine").unwrap();
+        let error = staging.commit().unwrap_err().to_string();
+        assert!(error.contains("holds late.txt"), "{error}");
+        assert_eq!(std::fs::read(other.join("a.txt")).unwrap(), b"old");
+        assert_eq!(std::fs::read(other.join("late.txt")).unwrap(), b"mine");
+        // The staging folder went with the error.
+        assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 2);
+    }
+
+    // A folder of a skyfront version before the manifest, with the names plan writes, is
+    // still replaced; one with another name is not.
+    #[test]
+    fn a_folder_of_an_earlier_version_is_recognised_by_its_names() {
+        let root = tempfile::tempdir().unwrap();
+        std::fs::write(root.path().join("front.csv"), b"old").unwrap();
+        std::fs::write(root.path().join("mission_7a.plan"), b"old").unwrap();
+        let out = root.path().to_path_buf();
+        let error = |names: &[&str]| {
+            let dir = tempfile::tempdir().unwrap();
+            for name in names {
+                std::fs::write(dir.path().join(name), b"x").unwrap();
+            }
+            StagedDir::create(dir.path()).err().map(|e| e.to_string())
+        };
+        assert_eq!(error(&["front.csv", "mission_7a.plan", "map.svg"]), None);
+        let refused = error(&["front.csv", "front.csv.bak"]).unwrap();
+        assert!(refused.contains("holds front.csv.bak,"), "{refused}");
+        let refused = error(&["a", "b", "c", "d", "e"]).unwrap();
+        assert!(refused.contains("holds a, b, c and 2 more,"), "{refused}");
+        commit_files(&out.join("sub"), &[("x", b"x")]).unwrap();
+    }
+
+    // Issue 15, defect 1 (its reproduction): a folder where a file goes is refused before the
+    // run, naming it, and nothing is changed.
+    #[test]
+    fn a_folder_in_the_way_of_a_file_is_refused_before_the_run() {
+        let root = tempfile::tempdir().unwrap();
+        std::fs::write(root.path().join("front.csv"), b"old").unwrap();
+        std::fs::create_dir(root.path().join("profile.svg")).unwrap();
+        std::fs::write(root.path().join("profile.svg").join("keep"), b"k").unwrap();
+        let error = StagedDir::create(root.path()).unwrap_err().to_string();
+        assert!(
+            error.contains("holds profile.svg (a folder or link)"),
+            "{error}"
+        );
+        assert_eq!(
+            std::fs::read(root.path().join("front.csv")).unwrap(),
+            b"old"
+        );
+        assert!(root.path().join("profile.svg").join("keep").exists());
+    }
+
+    // Where the system cannot swap two folders, the previous output goes aside, the new one
+    // in, and the old one is removed: the same result.
+    #[test]
+    fn the_fallback_swap_gives_the_same_folder() {
+        let root = tempfile::tempdir().unwrap();
+        let out = root.path().join("run");
+        commit_files(&out, &[("a.txt", b"old"), ("old.txt", b"old")]).unwrap();
+        let mut staging = StagedDir::create(&out).unwrap();
+        staging.write("a.txt", b"new").unwrap();
+        staging.commit_with(|_, _| Ok(false)).unwrap();
+        let names: Vec<String> = listing(&out).into_iter().map(|(n, _)| n).collect();
+        assert_eq!(names, [MANIFEST_NAME, "a.txt"]);
+        assert_eq!(std::fs::read(out.join("a.txt")).unwrap(), b"new");
+        assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 1);
+    }
+
+    // A fallback swap killed between its two renames left the previous output aside and no
+    // DIR: the next run puts it back (and then replaces it as usual).
+    #[test]
+    fn a_previous_output_left_aside_by_a_killed_swap_is_put_back() {
+        let root = tempfile::tempdir().unwrap();
+        let aside = root.path().join(".run.skyfront-old-4294967");
+        std::fs::create_dir(&aside).unwrap();
+        std::fs::write(aside.join("front.csv"), b"old").unwrap();
+        let stale_other = root.path().join(".else.skyfront-old-4294967");
+        std::fs::create_dir(&stale_other).unwrap();
+        let out = root.path().join("run");
+        let staging = StagedDir::create(&out).unwrap();
+        assert_eq!(std::fs::read(out.join("front.csv")).unwrap(), b"old");
+        assert!(!aside.exists());
+        assert!(!stale_other.exists());
+        drop(staging);
+        assert_eq!(std::fs::read(out.join("front.csv")).unwrap(), b"old");
+    }
+
+    // The registry behind `remove_staged_dirs` (tested on its own instance: closing the
+    // process's registry would stop the other tests' outputs).
+    #[test]
+    fn closing_the_registry_removes_its_staging_folders() {
+        let root = tempfile::tempdir().unwrap();
+        let staging = root.path().join(".run.skyfront-staging-1");
+        std::fs::create_dir(&staging).unwrap();
+        std::fs::write(staging.join("a.txt"), b"x").unwrap();
+        let mut registry = Registry {
+            staging: vec![staging.clone()],
+            closed: false,
+        };
+        assert_eq!(registry.close(), 1);
+        assert!(registry.closed);
+        assert!(!staging.exists());
+        assert_eq!(registry.close(), 0);
+    }
+
+    #[test]
+    fn names_that_are_not_plain_file_names_are_refused() {
+        let root = tempfile::tempdir().unwrap();
+        let mut staging = StagedDir::create(&root.path().join("run")).unwrap();
+        for name in ["", "..", "a/b", "a\nb", MANIFEST_NAME] {
+            let error = staging.write(name, b"x").unwrap_err().to_string();
+            assert!(error.contains("cannot hold a file named"), "{error}");
+            assert!(!error.contains('\n'), "{error}");
+        }
+        staging.write("a.txt", b"x").unwrap();
+        let error = staging.write("a.txt", b"y").unwrap_err().to_string();
+        assert!(error.contains("a.txt is written twice"), "{error}");
+    }
+
+    #[test]
+    fn a_symbolic_link_to_a_folder_replaces_the_folder_it_points_to() {
+        let root = tempfile::tempdir().unwrap();
+        let real = root.path().join("real");
+        commit_files(&real, &[("a.txt", b"old")]).unwrap();
+        let link = root.path().join("link");
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+        commit_files(&link, &[("a.txt", b"new")]).unwrap();
+        assert!(
+            std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert_eq!(std::fs::read(real.join("a.txt")).unwrap(), b"new");
     }
 
     #[test]
@@ -337,26 +953,6 @@ mod tests {
         assert!(!names.iter().any(|n| n.ends_with(".geojson")), "{names:?}");
     }
 
-    // Issue 15, defect 1: a folder in the way of one file leaves DIR untouched.
-    #[test]
-    fn a_folder_in_the_way_fails_before_any_file_moves() {
-        let root = tempfile::tempdir().unwrap();
-        std::fs::write(root.path().join("a.txt"), b"old").unwrap();
-        std::fs::create_dir(root.path().join("b.txt")).unwrap();
-        let mut staging = StagedDir::create(root.path()).unwrap();
-        staging.write("a.txt", b"new").unwrap();
-        staging.write("b.txt", b"new").unwrap();
-        let error = staging.commit().unwrap_err().to_string();
-        assert!(error.contains("b.txt is a directory"), "{error}");
-        assert_eq!(std::fs::read(root.path().join("a.txt")).unwrap(), b"old");
-        let mut names: Vec<_> = std::fs::read_dir(root.path())
-            .unwrap()
-            .map(|e| e.unwrap().file_name())
-            .collect();
-        names.sort();
-        assert_eq!(names, ["a.txt", "b.txt"]);
-    }
-
     // Issue 15, defect 1: staging folders of dead processes are removed on the next run.
     #[test]
     fn stale_staging_of_dead_processes_is_removed() {
@@ -381,8 +977,21 @@ mod tests {
         staging.commit().unwrap();
         assert!(long.join("a.txt").exists());
         if Path::new("/proc/self").exists() {
-            assert!(StagedDir::create(Path::new("/proc")).is_err());
+            let error = StagedDir::create(Path::new("/proc"))
+                .unwrap_err()
+                .to_string();
+            assert!(error.contains("mount point"), "{error}");
         }
+        let read_only = root.path().join("ro");
+        commit_files(&read_only, &[("a.txt", b"x")]).unwrap();
+        std::fs::set_permissions(
+            &read_only,
+            std::os::unix::fs::PermissionsExt::from_mode(0o555),
+        )
+        .unwrap();
+        // Root writes anywhere; the check is the kernel's access(2).
+        let refused = StagedDir::create(&read_only).is_err();
+        assert_eq!(refused, !writable(&read_only));
     }
 
     #[test]
