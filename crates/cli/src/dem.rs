@@ -60,12 +60,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Unit::Kilometre => LengthUnit::Kilometre,
         Unit::Foot => LengthUnit::Foot,
     };
-    let info =
-        dem_info(&args.file, unit, crs).with_context(|| format!("dem {}", args.file.display()))?;
+    let info = dem_info(&args.file, unit, crs).map_err(|error| {
+        // The readers' errors name the file; others get it in front.
+        let shown = args.file.display().to_string();
+        let error = anyhow::Error::from(error);
+        if format!("{error:#}").contains(&shown) {
+            error
+        } else {
+            error.context(format!("dem file {shown}"))
+        }
+    })?;
     if args.json {
         crate::stdout::print(&format!("{}\n", serde_json::to_string_pretty(&info)?))
     } else {
-        crate::stdout::print(&text(&args.file, &info, unit))
+        crate::stdout::print_for_terminal(&text(&args.file, &info, unit))
     }
 }
 

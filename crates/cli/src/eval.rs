@@ -46,8 +46,9 @@ pub struct Args {
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let scenario = Scenario::from_path(&args.scenario)
-        .with_context(|| format!("reading the scenario {}", args.scenario.display()))?;
-    let problem = TrajectoryProblem::new(scenario).context("building the problem")?;
+        .with_context(|| format!("scenario file {}", args.scenario.display()))?;
+    let problem = TrajectoryProblem::new(scenario)
+        .with_context(|| format!("scenario file {}", args.scenario.display()))?;
     let mut path = read_trajectory(&args.trajectory, args.index)?;
     if let Some(georeference) = problem.georeference() {
         for (k, point) in path.iter_mut().enumerate() {

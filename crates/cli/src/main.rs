@@ -112,18 +112,8 @@ fn one_line(error: &anyhow::Error) -> String {
         }
         parts.push(text);
     }
-    parts
-        .join(": ")
-        .chars()
-        .flat_map(|c| {
-            let escaped: Vec<char> = if c.is_control() {
-                c.escape_default().collect()
-            } else {
-                vec![c]
-            };
-            escaped
-        })
-        .collect()
+    // The parts have no line break left: every control character is escaped.
+    stdout::escape_controls(&parts.join(": "))
 }
 
 #[cfg(test)]

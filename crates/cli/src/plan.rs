@@ -156,14 +156,28 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     };
     bar.finish_and_clear();
-    let result = result?;
+    let result = result.map_err(|error| {
+        // A scenario's errors found while building the problem (its terrain, its start and
+        // target) name the scenario file.
+        let from_scenario = matches!(
+            error,
+            skyfront_mission::MissionError::Trajectory(_)
+                | skyfront_mission::MissionError::Geometry(_)
+        );
+        match &args.scenario {
+            Some(path) if from_scenario => {
+                anyhow::Error::from(error).context(format!("scenario file {}", path.display()))
+            }
+            _ => anyhow::Error::from(error),
+        }
+    })?;
     let outputs = output_files(&result)?;
     for file in &outputs {
         staging.write(&file.name, &file.bytes)?;
     }
     staging.commit()?;
     let names: Vec<&str> = outputs.iter().map(|file| file.name.as_str()).collect();
-    crate::stdout::print(&summary::summary(
+    crate::stdout::print_for_terminal(&summary::summary(
         &result,
         summary::Timings {
             optimisation: result.optimisation_time,

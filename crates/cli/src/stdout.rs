@@ -17,6 +17,29 @@ pub fn print(text: &str) -> anyhow::Result<()> {
     write_to(&mut io::stdout().lock(), text).context("cannot write to standard output")
 }
 
+/// [`print`] of text meant for a terminal, with every control character but the line break
+/// escaped (`\u{1b}` for ESC): a scenario's name or a file name cannot move the cursor,
+/// recolour or retitle the terminal.
+///
+/// # Errors
+/// As [`print`].
+pub fn print_for_terminal(text: &str) -> anyhow::Result<()> {
+    print(&escape_controls(text))
+}
+
+/// `text` with its control characters other than `\n` escaped as Rust does (`\t`, `\u{1b}`).
+pub fn escape_controls(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        if c.is_control() && c != '\n' {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
 /// Writes `text` to `out` and flushes it.
 fn write_to(out: &mut impl Write, text: &str) -> io::Result<()> {
     out.write_all(text.as_bytes())?;
@@ -45,6 +68,14 @@ mod tests {
         fn flush(&mut self) -> io::Result<()> {
             Ok(())
         }
+    }
+
+    #[test]
+    fn control_characters_but_line_breaks_are_escaped() {
+        assert_eq!(
+            escape_controls("a\u{1b}[31mb\tc\nd\u{7}"),
+            "a\\u{1b}[31mb\\tc\nd\\u{7}"
+        );
     }
 
     #[test]

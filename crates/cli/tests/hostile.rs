@@ -598,3 +598,150 @@ fn defect_1_a_stale_staging_folder_of_a_dead_process_is_removed() {
     assert!(tiny_plan(&out, 1).status().unwrap().success());
     assert_eq!(names(root.path()), ["P"]);
 }
+
+// ---- 11: error text, continued -------------------------------------------------------------------
+
+#[test]
+fn defect_11_a_wrong_objectives_value_says_what_is_expected() {
+    for (value, needle) in [
+        (
+            "\"bogus\"",
+            "unknown objective model \"bogus\": expected \"e-sigma\", \"expected-value\" or a list of objectives",
+        ),
+        (
+            "3",
+            "expected \"e-sigma\", \"expected-value\" or a list of objectives",
+        ),
+    ] {
+        let (_dir, scenario, trajectory) = scenario_dir(&format!("objectives = {value}\n"));
+        let output = eval(&scenario, &trajectory).output().unwrap();
+        assert_error(&output, &["s.toml", "line 2", needle]);
+        assert!(!String::from_utf8_lossy(&output.stderr).contains("untagged"));
+    }
+    let (_dir, scenario, trajectory) = scenario_dir("objectives = [\"E_f1\", \"E_f3\"]\n");
+    let output = eval(&scenario, &trajectory).output().unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
+#[test]
+fn defect_11_an_underground_point_is_named_with_its_depth() {
+    let (dir, scenario, _) = scenario_dir("");
+    let trajectory = dir.path().join("under.csv");
+    std::fs::write(
+        &trajectory,
+        "x,y,h\n0,0,0.5\n20,20,3\n40,40,-99.5\n60,60,3\n80,80,3\n100,100,0.5\n",
+    )
+    .unwrap();
+    let output = eval(&scenario, &trajectory).output().unwrap();
+    assert_error(
+        &output,
+        &[
+            "under.csv",
+            "point 2 of the trajectory (x = 40, y = 40) is at altitude -99.5",
+            "below the terrain there",
+        ],
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!stderr.contains("coefficient"), "{stderr}");
+    // Short numbers: the depth and the height to 6 significant digits.
+    let depth = stderr
+        .split("-99.5, ")
+        .nth(1)
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap();
+    assert!(depth.len() <= 8, "{stderr}");
+}
+
+#[test]
+fn defect_11_dem_errors_name_the_dem_and_the_scenario() {
+    let dir = tempfile::tempdir().unwrap();
+    let dem = dir.path().join("bad.asc");
+    std::fs::write(
+        &dem,
+        "ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 10\n1 2\n",
+    )
+    .unwrap();
+    let (_keep, scenario, trajectory) = scenario_dir(&format!(
+        "[terrain]\nsource = \"file\"\npath = \"{}\"\n",
+        dem.display()
+    ));
+    let needles = [
+        "scenario file",
+        "s.toml",
+        "terrain.path",
+        "bad.asc",
+        "too short",
+    ];
+    let output = eval(&scenario, &trajectory).output().unwrap();
+    assert_error(&output, &needles);
+    let output = small_plan(&dir.path().join("out"))
+        .arg("--scenario")
+        .arg(&scenario)
+        .output()
+        .unwrap();
+    assert_error(&output, &needles);
+    // `dem info` names the file once.
+    let output = run(&["dem", "info", dem.to_str().unwrap()]);
+    assert_error(&output, &["bad.asc", "too short"]);
+    assert_eq!(
+        String::from_utf8_lossy(&output.stderr)
+            .matches("bad.asc")
+            .count(),
+        1
+    );
+}
+
+#[test]
+fn defect_11_the_text_of_a_file_that_is_not_a_dem_is_not_echoed() {
+    let dir = tempfile::tempdir().unwrap();
+    let dem = dir.path().join("notes.asc");
+    std::fs::write(&dem, "my-secret-token hunter2\nline two\n").unwrap();
+    let output = run(&["dem", "info", dem.to_str().unwrap()]);
+    assert_error(&output, &["notes.asc", "not an esri ascii grid"]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        !stderr.contains("secret") && !stderr.contains("hunter2"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn defect_11_control_characters_of_a_scenario_name_are_escaped() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("s.toml");
+    let mut text = skyfront_trajectory::Scenario::paper()
+        .to_toml_string()
+        .unwrap();
+    text = text.replacen(
+        "name = \"",
+        "name = \"\\u001b]0;owned\\u0007\\u001b[31mred ",
+        1,
+    );
+    assert!(text.contains("owned"), "the paper's scenario has a name");
+    std::fs::write(&scenario, text).unwrap();
+    let output = small_plan(&dir.path().join("out"))
+        .arg("--scenario")
+        .arg(&scenario)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(
+        !stdout.contains('\u{1b}') && !stdout.contains('\u{7}'),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("\\u{1b}]0;owned\\u{7}\\u{1b}[31mred"),
+        "{stdout}"
+    );
+}

@@ -27,6 +27,20 @@ struct Header {
     nodata: Option<f64>,
 }
 
+/// The header keys this reader knows (lowercase).
+const HEADER_KEYS: [&str; 10] = [
+    "ncols",
+    "nrows",
+    "xllcorner",
+    "xllcenter",
+    "yllcorner",
+    "yllcenter",
+    "cellsize",
+    "dx",
+    "dy",
+    "nodata_value",
+];
+
 fn header_error(line: usize, problem: AscHeaderProblem) -> Error {
     Error::AscHeader { line, problem }
 }
@@ -130,6 +144,7 @@ impl HeightGrid {
         let mut lines = text.lines().enumerate().peekable();
         // Header lines start with a letter; the first line that does not begins the data.
         let mut data_line = 1;
+        let mut keys_read = 0_usize;
         while let Some(&(index, line)) = lines.peek() {
             let mut tokens = line.split_whitespace();
             let Some(key) = tokens.next() else {
@@ -139,6 +154,18 @@ impl HeightGrid {
             // "nan" and "inf" start with a letter but are data (rejected there).
             if !key.starts_with(|c: char| c.is_ascii_alphabetic()) || is_number(key) {
                 break;
+            }
+            if !HEADER_KEYS.contains(&key.to_ascii_lowercase().as_str()) {
+                return Err(if keys_read == 0 {
+                    Error::NotEsriAscii
+                } else {
+                    header_error(
+                        index + 1,
+                        AscHeaderProblem::UnknownKey {
+                            key: truncated(key),
+                        },
+                    )
+                });
             }
             let value = tokens.next();
             let (Some(value), None) = (value, tokens.next()) else {
@@ -150,8 +177,12 @@ impl HeightGrid {
                 ));
             };
             header.set(index + 1, key, value)?;
+            keys_read += 1;
             lines.next();
             data_line = index + 2;
+        }
+        if keys_read == 0 {
+            return Err(Error::NotEsriAscii);
         }
         let spec = header.spec(data_line, options)?;
         let expected = spec.cell_count();
@@ -217,11 +248,15 @@ impl HeightGrid {
     /// Read an ESRI ASCII grid file.
     ///
     /// # Errors
-    /// [`Error::Io`] naming the path, and as [`HeightGrid::from_asc_str`].
+    /// [`Error::Io`] naming the path, and the errors of [`HeightGrid::from_asc_str`] in an
+    /// [`Error::InFile`] naming it.
     pub fn load_asc(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Self> {
         let path = path.as_ref();
         let bytes = crate::source::read_regular_file(path, crate::source::MAX_DEM_FILE_BYTES)?;
-        Self::from_asc_str(&String::from_utf8_lossy(&bytes), options)
+        Self::from_asc_str(&String::from_utf8_lossy(&bytes), options).map_err(|e| Error::InFile {
+            path: path.to_owned(),
+            source: Box::new(e),
+        })
     }
 
     /// The grid as ESRI ASCII text: `xllcorner`/`yllcorner`, `cellsize` when the cell is square
@@ -302,4 +337,42 @@ impl HeightGrid {
 
 fn is_number(token: &str) -> bool {
     token.parse::<f64>().is_ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // Issue 15, defect 11: a file that is no ESRI ASCII grid is named, and its text is not
+    // echoed back (it may be anything: a password file, binary data).
+    #[test]
+    fn a_file_that_is_not_a_grid_is_named_and_not_echoed() {
+        let options = ReadOptions::default();
+        for text in [
+            "secret-token hunter2\nmore\n",
+            "\u{0}\u{1}binary",
+            "",
+            "12 13\n",
+        ] {
+            let error = HeightGrid::from_asc_str(text, &options).unwrap_err();
+            assert!(matches!(error, Error::NotEsriAscii), "{text:?}: {error}");
+        }
+        let path = std::env::temp_dir().join(format!("passwords-{}.asc", std::process::id()));
+        std::fs::write(&path, "root:x:0:0 hunter2\n").unwrap();
+        let error = HeightGrid::load_asc(&path, &options)
+            .unwrap_err()
+            .to_string();
+        std::fs::remove_file(&path).unwrap();
+        assert!(error.contains(".asc: not an esri ascii grid"), "{error}");
+        assert!(
+            !error.contains("root") && !error.contains("hunter2"),
+            "{error}"
+        );
+        // After a header key, an unknown key is named (it is a grid with a typo).
+        let error = HeightGrid::from_asc_str("ncols 2\nnrowz 2\n", &options).unwrap_err();
+        assert!(
+            error.to_string().contains("unknown key \"nrowz\""),
+            "{error}"
+        );
+    }
 }

@@ -187,6 +187,12 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// The file does not start with an ESRI ASCII header key: it is not an ESRI ASCII grid
+    /// (its text is not repeated in the message: it may be anything).
+    #[error(
+        "not an esri ascii grid: it must start with header lines such as \"ncols 100\" and \"nrows 80\""
+    )]
+    NotEsriAscii,
     /// An ESRI ASCII grid header is malformed.
     #[error("malformed esri ascii header at line {line}: {problem}")]
     AscHeader {

@@ -54,6 +54,29 @@ pub struct GeoTiffInfo {
     pub south_up: bool,
 }
 
+/// A TIFF colour type in plain words for messages, e.g. "rgb, 3 bands of 8 bits".
+fn colour_type_words(colour: ColorType) -> String {
+    let kind = match colour {
+        ColorType::Gray(_) => "gray",
+        ColorType::RGB(_) => "rgb",
+        ColorType::Palette(_) => "a palette image",
+        ColorType::GrayA(_) => "gray with alpha",
+        ColorType::RGBA(_) => "rgb with alpha",
+        ColorType::CMYK(_) => "cmyk",
+        ColorType::CMYKA(_) => "cmyk with alpha",
+        ColorType::YCbCr(_) => "ycbcr",
+        ColorType::Lab(_) => "cie lab",
+        ColorType::Multiband { .. } => "multiband",
+        _ => "of an unknown colour type",
+    };
+    let bands = colour.num_samples();
+    let plural = if bands == 1 { "" } else { "s" };
+    format!(
+        "{kind}, {bands} band{plural} of {} bits",
+        colour.bit_depth()
+    )
+}
+
 fn tiff_error(source: tiff::TiffError) -> Error {
     Error::Tiff { source }
 }
@@ -101,7 +124,10 @@ impl HeightGrid {
     pub fn load_geotiff(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Self> {
         let path = path.as_ref();
         let file = crate::source::open_regular_file(path, crate::source::MAX_DEM_FILE_BYTES)?;
-        Self::read_geotiff(BufReader::new(file), options)
+        Self::read_geotiff(BufReader::new(file), options).map_err(|e| Error::InFile {
+            path: path.to_owned(),
+            source: Box::new(e),
+        })
     }
 
     /// [`HeightGrid::read_geotiff`], also returning what the file held.
@@ -127,7 +153,10 @@ impl HeightGrid {
             ColorType::Gray(_) => {}
             other => {
                 return Err(Error::GeoTiffUnsupported {
-                    reason: format!("color type {other:?} (a dem has one gray band)"),
+                    reason: format!(
+                        "the image is {} (a dem has one gray band of heights)",
+                        colour_type_words(other)
+                    ),
                 });
             }
         }
@@ -431,4 +460,34 @@ fn to_f64(image: DecodingResult) -> Result<(&'static str, Vec<f64>)> {
             });
         }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Cursor;
+    use tiff::encoder::{TiffEncoder, colortype};
+
+    // Issue 15, defect 11: a colour type in plain words, never its Debug form.
+    #[test]
+    fn an_rgb_image_is_refused_in_plain_words() {
+        let mut bytes = Cursor::new(Vec::new());
+        TiffEncoder::new(&mut bytes)
+            .unwrap()
+            .write_image::<colortype::RGB8>(1, 1, &[1, 2, 3])
+            .unwrap();
+        let error =
+            HeightGrid::read_geotiff(Cursor::new(bytes.into_inner()), &ReadOptions::default())
+                .unwrap_err()
+                .to_string();
+        assert_eq!(
+            error,
+            "unsupported geotiff: the image is rgb, 3 bands of 8 bits (a dem has one gray band of heights)"
+        );
+        let two_bands = ColorType::Multiband {
+            bit_depth: 8,
+            num_samples: 2,
+        };
+        assert_eq!(colour_type_words(two_bands), "multiband, 2 bands of 8 bits");
+    }
 }

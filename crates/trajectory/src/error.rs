@@ -13,6 +13,13 @@ pub(crate) fn short(value: f64) -> String {
     }
 }
 
+/// [`short`] of `value` rounded to 6 significant digits, for computed numbers (a terrain
+/// height, a depth) where the full precision would only be noise in a message.
+pub(crate) fn rounded(value: f64) -> String {
+    let value = format!("{value:.5e}").parse::<f64>().unwrap_or(value);
+    short(value)
+}
+
 /// Everything that can go wrong in skyfront-trajectory.
 ///
 /// Scenario errors name the offending field with its path in the scenario file (for example
@@ -131,6 +138,27 @@ pub enum TrajectoryError {
         terrain: f64,
         /// The minimum flight altitude `h_min`.
         min_altitude: f64,
+    },
+    /// A point of a trajectory given for evaluation is so far below the terrain that its
+    /// altitudes sum below 0: the concealment objective (its coefficient is that sum,
+    /// Theorem 1) does not exist. The deepest point is named.
+    #[error(
+        "point {index} of the trajectory (x = {}, y = {}) is at altitude {}, {} below the terrain there (height {}); the concealment objective needs altitudes that sum to at least 0",
+        rounded(*x), rounded(*y), rounded(*h), rounded(*depth), rounded(*terrain)
+    )]
+    PointBelowTerrain {
+        /// Its index in the path (0 = the start).
+        index: usize,
+        /// Its x.
+        x: f64,
+        /// Its y.
+        y: f64,
+        /// Its altitude.
+        h: f64,
+        /// The terrain height at (x, y).
+        terrain: f64,
+        /// How far below the terrain it is (`terrain - h`).
+        depth: f64,
     },
     /// `L_max` is below the straight-line distance from start to target: no trajectory is
     /// feasible.
@@ -284,6 +312,13 @@ pub enum TrajectoryError {
     /// An error of skyfront-uncertain outside a scenario field.
     #[error(transparent)]
     Uncertain(#[from] skyfront_uncertain::Error),
+    /// The scenario's DEM (`terrain.path`) cannot be read: the geometry error names the
+    /// file and what is wrong in it.
+    #[error("terrain.path: {error}")]
+    TerrainFile {
+        /// The reader's error (it names the file).
+        error: skyfront_geometry::Error,
+    },
     /// An error of skyfront-geometry (terrain files, lookups).
     #[error(transparent)]
     Geometry(#[from] skyfront_geometry::Error),

@@ -181,7 +181,10 @@ impl CriteriaMoments {
 ///
 /// In a scenario file: `objectives = "e-sigma"`, `objectives = "expected-value"`, or a list
 /// such as `objectives = ["E_f1", "E_f3", "sigma_f3"]`.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+///
+/// Read by hand rather than as a serde untagged enum, so that a wrong value says what was
+/// expected instead of "data did not match any variant of untagged enum".
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 #[serde(untagged)]
 pub enum ObjectiveSet {
     /// A named model (the default: the E-sigma model of Model 2).
@@ -193,6 +196,48 @@ pub enum ObjectiveSet {
 impl Default for ObjectiveSet {
     fn default() -> Self {
         ObjectiveSet::E_SIGMA
+    }
+}
+
+/// What `objectives` accepts, for messages.
+const OBJECTIVE_SET_EXPECTED: &str =
+    "\"e-sigma\", \"expected-value\" or a list of objectives such as [\"E_f1\", \"E_f3\"]";
+
+impl<'de> Deserialize<'de> for ObjectiveSet {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = ObjectiveSet;
+
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(OBJECTIVE_SET_EXPECTED)
+            }
+
+            fn visit_str<E: serde::de::Error>(self, text: &str) -> Result<ObjectiveSet, E> {
+                match text {
+                    "e-sigma" => Ok(ObjectiveSet::E_SIGMA),
+                    "expected-value" => Ok(ObjectiveSet::EXPECTED_VALUE),
+                    _ => Err(E::custom(format!(
+                        "unknown objective model {:?}: expected {OBJECTIVE_SET_EXPECTED}",
+                        text.chars().take(40).collect::<String>()
+                    ))),
+                }
+            }
+
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<ObjectiveSet, A::Error> {
+                let mut list = Vec::new();
+                while let Some(objective) = seq.next_element::<Objective>()? {
+                    list.push(objective);
+                }
+                Ok(ObjectiveSet::Custom(list))
+            }
+        }
+
+        deserializer.deserialize_any(Visitor)
     }
 }
 

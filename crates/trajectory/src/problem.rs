@@ -584,7 +584,8 @@ impl TrajectoryProblem {
     /// # Errors
     /// [`TrajectoryError::DimensionMismatch`] for fewer than 2 points,
     /// [`TrajectoryError::NonFinitePoint`], [`TrajectoryError::EndpointMismatch`]; terrain
-    /// lookup errors for points outside the terrain.
+    /// lookup errors for points outside the terrain; [`TrajectoryError::PointBelowTerrain`]
+    /// when the altitudes sum below 0 (a point deep underground).
     pub fn evaluate_path(&self, path: &[Point3<f64>]) -> Result<Evaluation> {
         if path.len() < 2 {
             return Err(TrajectoryError::DimensionMismatch {
@@ -627,6 +628,9 @@ impl TrajectoryProblem {
         report
             .entries
             .sort_by_key(|e| (e.family.index(), e.segment));
+        if sums.altitude < 0.0 {
+            return Err(self.deepest_point_below_terrain(path));
+        }
         let moments = self.criteria_moments(&sums, &coefficients)?;
         let objectives = self.objectives.iter().map(|o| o.value(&moments)).collect();
         Ok(Evaluation {
@@ -639,6 +643,30 @@ impl TrajectoryProblem {
             altitude_sum: sums.altitude,
             threat_coefficients: coefficients,
         })
+    }
+
+    /// The error for a path whose altitudes sum below 0: its point deepest below the terrain
+    /// (the lowest point if the terrain cannot be read there).
+    fn deepest_point_below_terrain(&self, path: &[Point3<f64>]) -> TrajectoryError {
+        let lookup = self.scenario.terrain.lookup();
+        let mut deepest = (0, f64::NEG_INFINITY, 0.0);
+        for (index, p) in path.iter().enumerate() {
+            let ground = self.terrain.height_at(p.x, p.y, lookup).unwrap_or(0.0);
+            let depth = ground - p.z;
+            if depth > deepest.1 {
+                deepest = (index, depth, ground);
+            }
+        }
+        let (index, depth, terrain) = deepest;
+        let p = path[index];
+        TrajectoryError::PointBelowTerrain {
+            index,
+            x: p.x,
+            y: p.y,
+            h: p.z,
+            terrain,
+            depth,
+        }
     }
 
     /// The objectives and the six aggregated constraint values of a trajectory

@@ -51,7 +51,8 @@ pub fn load_terrain(scenario: &Scenario) -> Result<HeightGrid> {
             if !matches!(extension.as_deref(), Some("asc" | "tif" | "tiff")) {
                 return Err(TrajectoryError::UnknownFormat { path: resolved });
             }
-            let dem = Dem::load(&resolved, &options, *crs)?;
+            let dem = Dem::load(&resolved, &options, *crs)
+                .map_err(|error| TrajectoryError::TerrainFile { error })?;
             if let Some(dem_crs) = dem.crs().filter(|c| c.is_geographic()) {
                 return Err(TrajectoryError::InvalidOption {
                     field: "crs".to_owned(),
