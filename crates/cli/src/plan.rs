@@ -107,6 +107,20 @@ fn progress_bar(iterations: usize) -> indicatif::ProgressBar {
     bar
 }
 
+/// Whether `file` lies in the folder `dir` or below it (symbolic links resolved where the
+/// paths exist).
+fn is_inside(file: &std::path::Path, dir: &std::path::Path) -> bool {
+    let absolute = |path: &std::path::Path| {
+        std::fs::canonicalize(path)
+            .unwrap_or_else(|_| std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf()))
+    };
+    let folder = match file.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => std::path::Path::new("."),
+    };
+    absolute(folder).starts_with(absolute(dir))
+}
+
 /// Runs the subcommand (`main` prints any error as one line naming the problem).
 pub fn run(args: Args) -> anyhow::Result<()> {
     let started = Instant::now();
@@ -138,6 +152,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .transpose()?;
     // Fail on an unwritable DIR before spending the optimiser's time.
     let mut staging = StagedDir::create(&args.out)?;
+    for (option, path) in [
+        ("--checkpoint", &args.checkpoint),
+        ("--resume", &args.resume),
+    ] {
+        if let Some(path) = path
+            && is_inside(path, &args.out)
+        {
+            anyhow::bail!(
+                "{option} {}: the checkpoint cannot be inside --out {} (the output folder is replaced as a whole, which would delete it)",
+                path.display(),
+                args.out.display()
+            );
+        }
+    }
     let bar = progress_bar(args.iterations);
     let observer = |p: &skyfront_moo::Progress| {
         bar.set_position(p.generation as u64);

@@ -507,7 +507,7 @@ fn defect_1_kill_9_at_any_moment_leaves_the_whole_old_or_the_whole_new_folder() 
         state ^= state << 17;
         state
     };
-    let (mut killed_in_commit, mut finished) = (0, 0);
+    let (mut killed_in_commit, mut finished, mut swapped) = (0, 0, 0);
     for round in 0..40 {
         let held = usize::from(contents(&out) == sets[1]);
         let seed = 2 - held as u64; // write the other set
@@ -538,12 +538,16 @@ fn defect_1_kill_9_at_any_moment_leaves_the_whole_old_or_the_whole_new_folder() 
         child.kill().unwrap_or(());
         child.wait().unwrap();
         let now = contents(&out);
+        if now != sets[held] {
+            swapped += 1;
+        }
         assert!(
             now == sets[0] || now == sets[1],
             "round {round}: a mixed folder: {:?}",
             now.iter().map(|(n, _)| n).collect::<Vec<_>>()
         );
     }
+    eprintln!("{killed_in_commit} kills in the commit, {finished} runs finished, {swapped} swaps");
     assert!(killed_in_commit > 0 && finished < 40);
     // The staging folders of the killed runs are removed by the next run.
     assert!(tiny_plan(&out, 1).status().unwrap().success());
@@ -744,4 +748,17 @@ fn defect_11_control_characters_of_a_scenario_name_are_escaped() {
         stdout.contains("\\u{1b}]0;owned\\u{7}\\u{1b}[31mred"),
         "{stdout}"
     );
+}
+
+#[test]
+fn defect_1_a_checkpoint_inside_the_output_folder_is_refused_before_the_run() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("P");
+    let output = small_plan(&out)
+        .arg("--checkpoint")
+        .arg(out.join("plan.checkpoint"))
+        .output()
+        .unwrap();
+    assert_error(&output, &["--checkpoint", "cannot be inside --out"]);
+    assert_eq!(names(root.path()), Vec::<String>::new());
 }

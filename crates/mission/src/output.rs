@@ -201,6 +201,8 @@ pub struct StagedDir {
     shown: PathBuf,
     names: Vec<String>,
     committed: bool,
+    /// Recognises the files of a folder without a manifest.
+    is_previous_output: fn(&str) -> bool,
 }
 
 impl StagedDir {
@@ -224,6 +226,20 @@ impl StagedDir {
     /// [`MissionError::OutputDirectory`] saying what is wrong with `destination`;
     /// [`MissionError::Interrupted`] after [`remove_staged_dirs`].
     pub fn create(destination: &Path) -> Result<Self> {
+        Self::create_recognising(destination, is_legacy_output_name)
+    }
+
+    /// [`StagedDir::create`] for an output other than a plan's: an existing folder without a
+    /// [`MANIFEST_NAME`] (written by a skyfront version before the manifest) is recognised as
+    /// a previous output when `is_previous_output` accepts every file name in it (for a plan,
+    /// [`StagedDir::create`] accepts the names `skyfront plan` writes).
+    ///
+    /// # Errors
+    /// As [`StagedDir::create`].
+    pub fn create_recognising(
+        destination: &Path,
+        is_previous_output: fn(&str) -> bool,
+    ) -> Result<Self> {
         let refuse = |reason: String| MissionError::OutputDirectory {
             path: destination.to_path_buf(),
             reason,
@@ -270,7 +286,7 @@ impl StagedDir {
                         "is read-only: its previous files could not be removed".into(),
                     ));
                 }
-                check_skyfront_folder(&resolved).map_err(refuse)?;
+                check_skyfront_folder(&resolved, is_previous_output).map_err(refuse)?;
             }
             Ok(_) => return Err(refuse("exists and is not a directory".into())),
             Err(_) => {}
@@ -307,6 +323,7 @@ impl StagedDir {
             shown: destination.to_path_buf(),
             names: Vec::new(),
             committed: false,
+            is_previous_output,
         })
     }
 
@@ -396,7 +413,8 @@ impl StagedDir {
             }
             Err(e) => return Err(failed("inspect the output folder")(e)),
             Ok(meta) if meta.is_dir() => {
-                check_skyfront_folder(&self.destination).map_err(refuse)?;
+                check_skyfront_folder(&self.destination, self.is_previous_output)
+                    .map_err(refuse)?;
                 // The new folder takes the old one's permissions.
                 std::fs::set_permissions(&self.staging, meta.permissions()).ok();
                 if exchange(&self.staging, &self.destination)
@@ -459,7 +477,10 @@ fn aside_name(destination: &Path) -> String {
 }
 
 /// Whether `dir` holds only the files of a previous run: `Err` says what else it holds.
-fn check_skyfront_folder(dir: &Path) -> std::result::Result<(), String> {
+fn check_skyfront_folder(
+    dir: &Path,
+    is_previous_output: fn(&str) -> bool,
+) -> std::result::Result<(), String> {
     let entries =
         std::fs::read_dir(dir).map_err(|e| format!("cannot be read: {}", plain_io(&e)))?;
     let manifest = read_manifest(dir);
@@ -474,7 +495,7 @@ fn check_skyfront_folder(dir: &Path) -> std::result::Result<(), String> {
         let is_file = entry.file_type().is_ok_and(|t| t.is_file());
         let listed = match &manifest {
             Some(names) => names.contains(&name),
-            None => is_legacy_output_name(&name),
+            None => is_previous_output(&name),
         };
         if !is_file {
             foreign.push(format!("{} (a folder or link)", escape(&name)));
@@ -808,6 +829,18 @@ mod tests {
         let refused = error(&["a", "b", "c", "d", "e"]).unwrap();
         assert!(refused.contains("holds a, b, c and 2 more,"), "{refused}");
         commit_files(&out.join("sub"), &[("x", b"x")]).unwrap();
+    }
+
+    #[test]
+    fn another_outputs_earlier_names_can_be_recognised() {
+        let root = tempfile::tempdir().unwrap();
+        std::fs::write(root.path().join("runs.csv"), b"old").unwrap();
+        assert!(StagedDir::create(root.path()).is_err());
+        let mut staging =
+            StagedDir::create_recognising(root.path(), |name| name == "runs.csv").unwrap();
+        staging.write("runs.csv", b"new").unwrap();
+        staging.commit().unwrap();
+        assert_eq!(std::fs::read(root.path().join("runs.csv")).unwrap(), b"new");
     }
 
     // Issue 15, defect 1 (its reproduction): a folder where a file goes is refused before the
