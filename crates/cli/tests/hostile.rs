@@ -762,3 +762,13 @@ fn defect_1_a_checkpoint_inside_the_output_folder_is_refused_before_the_run() {
     assert_error(&output, &["--checkpoint", "cannot be inside --out"]);
     assert_eq!(names(root.path()), Vec::<String>::new());
 }
+
+#[test]
+fn defect_11_coordinates_in_messages_are_short() {
+    let (dir, scenario, _) = scenario_dir("");
+    let trajectory = dir.path().join("far.csv");
+    std::fs::write(&trajectory, "x,y,h\n1e300,0,0.5\n20,20,3\n100,100,0.5\n").unwrap();
+    let output = eval(&scenario, &trajectory).output().unwrap();
+    assert_error(&output, &["start point (1e300, 0, 0.5)"]);
+    assert!(!String::from_utf8_lossy(&output.stderr).contains("000000000"));
+}

@@ -47,7 +47,7 @@ pub enum Error {
         rows: usize,
     },
     /// A cell size is zero, negative or not finite.
-    #[error("invalid cell size along {axis}: {value} (must be finite and positive)")]
+    #[error("invalid cell size along {axis}: {} (must be finite and positive)", short(*value))]
     InvalidCellSize {
         /// The axis of the offending size.
         axis: Axis,
@@ -55,7 +55,10 @@ pub enum Error {
         value: f64,
     },
     /// The grid origin is not finite, or the far corner of the extent overflows.
-    #[error("invalid grid extent: origin ({x}, {y}) with far corner ({x_max}, {y_max})")]
+    #[error(
+        "invalid grid extent: origin ({}, {}) with far corner ({}, {})",
+        short(*x), short(*y), short(*x_max), short(*y_max)
+    )]
     InvalidExtent {
         /// Origin x.
         x: f64,
@@ -124,7 +127,8 @@ pub enum Error {
     /// A query point lies outside the grid extent and the policy is
     /// [`OutsidePolicy::Error`](crate::OutsidePolicy::Error).
     #[error(
-        "point ({x}, {y}) lies outside the grid extent [{x_min}, {x_max}] x [{y_min}, {y_max}]"
+        "point ({}, {}) lies outside the grid extent [{}, {}] x [{}, {}]",
+        short(*x), short(*y), short(*x_min), short(*x_max), short(*y_min), short(*y_max)
     )]
     OutsideExtent {
         /// Query x.
@@ -254,8 +258,9 @@ pub enum Error {
     },
     /// A longitude/latitude pair out of range.
     #[error(
-        "longitude/latitude ({longitude}, {latitude}) out of range (latitude in [-90, 90], \
-         longitude in [-360, 360])"
+        "longitude/latitude ({}, {}) out of range (latitude in [-90, 90], \
+         longitude in [-360, 360])",
+        short(*longitude), short(*latitude)
     )]
     GeographicOutOfRange {
         /// Longitude in degrees.
@@ -264,7 +269,7 @@ pub enum Error {
         latitude: f64,
     },
     /// A map projection failed for a point.
-    #[error("cannot project ({x}, {y}): {reason}")]
+    #[error("cannot project ({}, {}): {reason}", short(*x), short(*y))]
     Projection {
         /// Input x (longitude in degrees or easting).
         x: f64,
@@ -371,4 +376,34 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 /// Truncate user text kept in an error so that a corrupt file cannot make huge messages.
 pub(crate) fn truncated(text: &str) -> String {
     text.chars().take(32).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // Issue 15, defect 11: numbers in short form, never 300 digits.
+    #[test]
+    fn huge_numbers_are_shown_short() {
+        let error = Error::InvalidCellSize {
+            axis: Axis::X,
+            value: -1e300,
+        };
+        assert_eq!(
+            error.to_string(),
+            "invalid cell size along x: -1e300 (must be finite and positive)"
+        );
+        let error = Error::OutsideExtent {
+            x: 1e200,
+            y: 0.5,
+            x_min: 0.0,
+            x_max: 10.0,
+            y_min: 0.0,
+            y_max: 10.0,
+        };
+        assert_eq!(
+            error.to_string(),
+            "point (1e200, 0.5) lies outside the grid extent [0, 10] x [0, 10]"
+        );
+    }
 }

@@ -175,7 +175,8 @@ pub enum TrajectoryError {
     },
     /// The terrain grid does not cover the planning space.
     #[error(
-        "the terrain extent [{x_min}, {x_max}] x [{y_min}, {y_max}] does not cover the planning space"
+        "the terrain extent [{}, {}] x [{}, {}] does not cover the planning space",
+        short(*x_min), short(*x_max), short(*y_min), short(*y_max)
     )]
     TerrainDoesNotCoverSpace {
         /// West edge of the terrain.
@@ -234,7 +235,8 @@ pub enum TrajectoryError {
     },
     /// A path's first or last point is not the scenario's start or target.
     #[error(
-        "the path's {which} point ({x}, {y}, {h}) is not the scenario's {which} ({expected_x}, {expected_y}, {expected_h})"
+        "the path's {which} point ({}, {}, {}) is not the scenario's {which} ({}, {}, {})",
+        short(*x), short(*y), short(*h), short(*expected_x), short(*expected_y), short(*expected_h)
     )]
     EndpointMismatch {
         /// `start` or `target`.
@@ -253,7 +255,7 @@ pub enum TrajectoryError {
         expected_h: f64,
     },
     /// A path point is NaN or infinite.
-    #[error("path point {index} = ({x}, {y}, {h}) is not finite")]
+    #[error("path point {index} = ({}, {}, {}) is not finite", short(*x), short(*y), short(*h))]
     NonFinitePoint {
         /// Index of the point (0 = start).
         index: usize,
@@ -326,7 +328,10 @@ pub enum TrajectoryError {
     #[error(transparent)]
     Moo(#[from] skyfront_moo::MooError),
     /// A point of a georeferenced scenario lies outside its DEM.
-    #[error("{field} = ({x}, {y}) lies outside the dem {} (extent {extent})", file.display())]
+    #[error(
+        "{field} = ({}, {}) lies outside the dem {} (extent {extent})",
+        short(*x), short(*y), file.display()
+    )]
     OutsideDem {
         /// The field's path, e.g. `start` or `space` (a corner of it).
         field: String,
