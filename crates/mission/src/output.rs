@@ -488,11 +488,15 @@ fn check_skyfront_folder(
     for entry in entries {
         let entry = entry.map_err(|e| format!("cannot be read: {}", plain_io(&e)))?;
         let name = entry.file_name().to_string_lossy().into_owned();
-        if name == MANIFEST_NAME || (name.starts_with(STAGING_MARKER)) {
-            // The manifest; a staging folder of an earlier version, staged inside.
+        let is_file = entry.file_type().is_ok_and(|t| t.is_file());
+        let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
+        let old_staging = name
+            .strip_prefix(STAGING_MARKER)
+            .is_some_and(|pid| pid.parse::<u32>().is_ok());
+        if (name == MANIFEST_NAME && is_file) || (old_staging && is_dir) {
+            // The manifest; a staging folder of a version that staged inside DIR.
             continue;
         }
-        let is_file = entry.file_type().is_ok_and(|t| t.is_file());
         let listed = match &manifest {
             Some(names) => names.contains(&name),
             None => is_previous_output(&name),
