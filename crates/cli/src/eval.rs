@@ -119,7 +119,7 @@ fn read_trajectory(path: &Path, index: Option<usize>) -> anyhow::Result<Vec<Poin
         (false, Some(_)) => bail!(
             "{}: --index needs a front.csv (header starting with index), found {}",
             path.display(),
-            header.join(",")
+            shown_header(&header)
         ),
         (false, None) => read_points(path, &mut reader, &header)?,
     };
@@ -131,6 +131,27 @@ fn read_trajectory(path: &Path, index: Option<usize>) -> anyhow::Result<Vec<Poin
         );
     }
     Ok(points)
+}
+
+/// A header for a message: echoed when it looks like one (2 to 8 comma-separated names of
+/// letters, digits and `_`, 16 characters at most each, as a mistyped `x,y,z` would be);
+/// otherwise not, since the first line of a file that is no CSV may be anything.
+fn shown_header(header: &[String]) -> String {
+    let is_name = |field: &String| {
+        !field.is_empty()
+            && field.len() <= 16
+            && field.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
+            && field.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+    };
+    if (2..=8).contains(&header.len()) && header.iter().all(is_name) {
+        header.join(",")
+    } else {
+        format!(
+            "a first line that is not a csv header ({} field{})",
+            header.len(),
+            if header.len() == 1 { "" } else { "s" }
+        )
+    }
 }
 
 /// `text` of `column` parsed as a number, errors naming the file, row and column.
@@ -154,7 +175,7 @@ fn read_points(
         bail!(
             "{}: the header must be x,y,h (or a front.csv with --index), found {}",
             path.display(),
-            header.join(",")
+            shown_header(header)
         );
     }
     let mut points = Vec::new();

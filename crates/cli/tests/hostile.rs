@@ -772,3 +772,20 @@ fn defect_11_coordinates_in_messages_are_short() {
     assert_error(&output, &["start point (1e300, 0, 0.5)"]);
     assert!(!String::from_utf8_lossy(&output.stderr).contains("000000000"));
 }
+
+#[test]
+fn defect_11_the_first_line_of_a_file_that_is_not_a_trajectory_is_not_echoed() {
+    let (dir, scenario, _) = scenario_dir("");
+    let trajectory = dir.path().join("passwd.csv");
+    std::fs::write(&trajectory, "root:x:0:0:hunter2\nfoo\n").unwrap();
+    let output = eval(&scenario, &trajectory).output().unwrap();
+    assert_error(
+        &output,
+        &["passwd.csv", "the header must be x,y,h", "not a csv header"],
+    );
+    assert!(!String::from_utf8_lossy(&output.stderr).contains("hunter2"));
+    // A mistyped header is shown, to be corrected.
+    std::fs::write(&trajectory, "x,y,z\n0,0,0.5\n").unwrap();
+    let output = eval(&scenario, &trajectory).output().unwrap();
+    assert_error(&output, &["found x,y,z"]);
+}
