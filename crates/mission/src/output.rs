@@ -935,6 +935,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(unix)]
     fn a_symbolic_link_to_a_folder_replaces_the_folder_it_points_to() {
         let root = tempfile::tempdir().unwrap();
         let real = root.path().join("real");
@@ -1006,6 +1007,7 @@ mod tests {
     // Issue 15, defect 8: a valid 240-character folder name is accepted (the staging name is
     // cut), and a read-only existing folder fails when the staging is created, before a run.
     #[test]
+    #[cfg(unix)]
     fn long_names_work_and_read_only_folders_fail_early() {
         let root = tempfile::tempdir().unwrap();
         let long = root.path().join("d".repeat(240));
