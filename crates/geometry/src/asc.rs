@@ -135,6 +135,7 @@ impl HeightGrid {
     /// Read an ESRI ASCII grid from text.
     ///
     /// # Errors
+    /// [`Error::NotEsriAscii`] for a text that does not start with a header key;
     /// [`Error::AscHeader`] for a malformed header (missing, duplicate, unknown key, bad value),
     /// the [`GridSpec::validate`] errors for its numbers, [`Error::AscShortFile`],
     /// [`Error::AscTooManyValues`], [`Error::AscInvalidValue`], [`Error::NonFiniteHeight`], and

@@ -120,7 +120,8 @@ impl HeightGrid {
     /// Read a GeoTIFF DEM file (see [`HeightGrid::read_geotiff`]).
     ///
     /// # Errors
-    /// [`Error::Io`] naming the path, and as [`HeightGrid::read_geotiff`].
+    /// [`Error::Io`] naming the path, and the errors of [`HeightGrid::read_geotiff`] in an
+    /// [`Error::InFile`] naming it.
     pub fn load_geotiff(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Self> {
         let path = path.as_ref();
         let file = crate::source::open_regular_file(path, crate::source::MAX_DEM_FILE_BYTES)?;
