@@ -400,3 +400,392 @@ fn defect_10_a_scenario_file_past_its_limit_is_refused() {
         .unwrap();
     assert_error(&output, &["larger than the limit"]);
 }
+
+// ---- 1: the output folder changes as one unit --------------------------------------------------
+
+/// The entries of `dir`, sorted, with their bytes.
+fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut entries: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            let bytes = std::fs::read(e.path()).unwrap_or_default();
+            (e.file_name().into_string().unwrap(), bytes)
+        })
+        .collect();
+    entries.sort();
+    entries
+}
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    names
+}
+
+fn tiny_plan(out: &Path, seed: u64) -> Command {
+    let mut command = skyfront();
+    command
+        .args(["plan", "--population", "12", "--iterations", "2", "--seed"])
+        .arg(seed.to_string())
+        .arg("--out")
+        .arg(out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null());
+    command
+}
+
+#[test]
+fn defect_1_a_folder_in_the_way_fails_before_the_run_and_changes_nothing() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("P");
+    assert!(tiny_plan(&out, 1).status().unwrap().success());
+    let before = contents(&out);
+    std::fs::remove_file(out.join("profile.svg")).unwrap();
+    std::fs::create_dir(out.join("profile.svg")).unwrap();
+    std::fs::write(out.join("profile.svg").join("keep"), "mine").unwrap();
+    let output = small_plan(&out).output().unwrap();
+    assert_error(&output, &["P", "holds profile.svg (a folder or link)"]);
+    // Refused before the run: nothing was computed, and nothing changed.
+    assert!(output.stdout.is_empty());
+    let after = contents(&out);
+    assert_eq!(after.len(), before.len());
+    for ((name, bytes), (old_name, old_bytes)) in after.iter().zip(&before) {
+        assert_eq!(name, old_name);
+        if name != "profile.svg" {
+            assert!(bytes == old_bytes, "{name} changed");
+        }
+    }
+    assert_eq!(
+        std::fs::read_to_string(out.join("profile.svg").join("keep")).unwrap(),
+        "mine"
+    );
+    assert_eq!(names(root.path()), ["P"]);
+}
+
+#[test]
+fn defect_1_a_users_file_in_the_output_folder_is_never_deleted() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("P");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let output = small_plan(&out).output().unwrap();
+    assert_error(&output, &["holds notes.txt, not written by skyfront"]);
+    assert_eq!(names(&out), ["notes.txt"]);
+    // An empty folder, and a folder of a previous run, are replaced.
+    std::fs::remove_file(out.join("notes.txt")).unwrap();
+    assert!(tiny_plan(&out, 1).status().unwrap().success());
+    let first = contents(&out);
+    assert!(tiny_plan(&out, 2).status().unwrap().success());
+    assert!(contents(&out) != first, "the second seed wrote other files");
+    assert_eq!(names(root.path()), ["P"]);
+}
+
+#[test]
+fn defect_1_kill_9_at_any_moment_leaves_the_whole_old_or_the_whole_new_folder() {
+    let root = tempfile::tempdir().unwrap();
+    // The two complete sets the folder may hold.
+    let sets: Vec<Vec<(String, Vec<u8>)>> = [1, 2]
+        .iter()
+        .map(|&seed| {
+            let reference = root.path().join(format!("reference-{seed}"));
+            assert!(tiny_plan(&reference, seed).status().unwrap().success());
+            contents(&reference)
+        })
+        .collect();
+    assert!(sets[0] != sets[1]);
+    let out = root.path().join("P");
+    assert!(tiny_plan(&out, 1).status().unwrap().success());
+    // A small deterministic generator for the kill moments.
+    let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let (mut killed_in_commit, mut finished, mut swapped) = (0, 0, 0);
+    for round in 0..40 {
+        let held = usize::from(contents(&out) == sets[1]);
+        let seed = 2 - held as u64; // write the other set
+        let mut child = tiny_plan(&out, seed).spawn().unwrap();
+        if round % 2 == 0 {
+            // A random moment of the whole run (it takes some hundred milliseconds).
+            std::thread::sleep(std::time::Duration::from_micros(next() % 600_000));
+        } else {
+            // Once the staged folder is complete (its manifest is written just before the
+            // swap), a few microseconds on: inside the commit.
+            let staging = root
+                .path()
+                .join(format!(".P.skyfront-staging-{}", child.id()));
+            let manifest = staging.join(".skyfront-output");
+            while !manifest.exists() && child.try_wait().unwrap().is_none() {
+                std::hint::spin_loop();
+            }
+            let spin = next() % 2_000;
+            let start = std::time::Instant::now();
+            while start.elapsed().as_micros() < u128::from(spin) {
+                std::hint::spin_loop();
+            }
+            killed_in_commit += 1;
+        }
+        if child.try_wait().unwrap().is_some() {
+            finished += 1;
+        }
+        child.kill().unwrap_or(());
+        child.wait().unwrap();
+        let now = contents(&out);
+        if now != sets[held] {
+            swapped += 1;
+        }
+        assert!(
+            now == sets[0] || now == sets[1],
+            "round {round}: a mixed folder: {:?}",
+            now.iter().map(|(n, _)| n).collect::<Vec<_>>()
+        );
+    }
+    eprintln!("{killed_in_commit} kills in the commit, {finished} runs finished, {swapped} swaps");
+    assert!(killed_in_commit > 0 && finished < 40);
+    // The staging folders of the killed runs are removed by the next run.
+    assert!(tiny_plan(&out, 1).status().unwrap().success());
+    assert_eq!(names(root.path()), ["P", "reference-1", "reference-2"]);
+}
+
+#[test]
+fn defect_1_sigint_and_sigterm_remove_the_staging_folder() {
+    use std::os::unix::process::ExitStatusExt as _;
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("P");
+    assert!(tiny_plan(&out, 1).status().unwrap().success());
+    let before = contents(&out);
+    for (signal, number) in [("INT", 2), ("TERM", 15), ("HUP", 1)] {
+        let mut child = skyfront()
+            .args(["plan", "--population", "12", "--iterations", "100000000"])
+            .arg("--out")
+            .arg(&out)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let staging = root
+            .path()
+            .join(format!(".P.skyfront-staging-{}", child.id()));
+        while !staging.exists() && child.try_wait().unwrap().is_none() {
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+        // Into the optimisation.
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        let sent = Command::new("kill")
+            .args(["-s", signal])
+            .arg(child.id().to_string())
+            .status()
+            .unwrap();
+        assert!(sent.success());
+        let status = child.wait().unwrap();
+        assert_eq!(status.signal(), Some(number), "{signal}: {status:?}");
+        assert_eq!(names(root.path()), ["P"], "{signal}");
+        assert!(contents(&out) == before, "{signal}: the output changed");
+    }
+}
+
+#[test]
+fn defect_1_a_stale_staging_folder_of_a_dead_process_is_removed() {
+    let root = tempfile::tempdir().unwrap();
+    // PIDs above the kernel's largest pid_max (4194304) never run.
+    let stale = root.path().join(".P.skyfront-staging-4294967");
+    std::fs::create_dir(&stale).unwrap();
+    std::fs::write(stale.join("front.csv"), "half").unwrap();
+    let out = root.path().join("P");
+    assert!(tiny_plan(&out, 1).status().unwrap().success());
+    assert_eq!(names(root.path()), ["P"]);
+}
+
+// ---- 11: error text, continued -------------------------------------------------------------------
+
+#[test]
+fn defect_11_a_wrong_objectives_value_says_what_is_expected() {
+    for (value, needle) in [
+        (
+            "\"bogus\"",
+            "unknown objective model \"bogus\": expected \"e-sigma\", \"expected-value\" or a list of objectives",
+        ),
+        (
+            "3",
+            "expected \"e-sigma\", \"expected-value\" or a list of objectives",
+        ),
+    ] {
+        let (_dir, scenario, trajectory) = scenario_dir(&format!("objectives = {value}\n"));
+        let output = eval(&scenario, &trajectory).output().unwrap();
+        assert_error(&output, &["s.toml", "line 2", needle]);
+        assert!(!String::from_utf8_lossy(&output.stderr).contains("untagged"));
+    }
+    let (_dir, scenario, trajectory) = scenario_dir("objectives = [\"E_f1\", \"E_f3\"]\n");
+    let output = eval(&scenario, &trajectory).output().unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
+#[test]
+fn defect_11_an_underground_point_is_named_with_its_depth() {
+    let (dir, scenario, _) = scenario_dir("");
+    let trajectory = dir.path().join("under.csv");
+    std::fs::write(
+        &trajectory,
+        "x,y,h\n0,0,0.5\n20,20,3\n40,40,-99.5\n60,60,3\n80,80,3\n100,100,0.5\n",
+    )
+    .unwrap();
+    let output = eval(&scenario, &trajectory).output().unwrap();
+    assert_error(
+        &output,
+        &[
+            "under.csv",
+            "point 2 of the trajectory (x = 40, y = 40) is at altitude -99.5",
+            "below the terrain there",
+        ],
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!stderr.contains("coefficient"), "{stderr}");
+    // Short numbers: the depth and the height to 6 significant digits.
+    let depth = stderr
+        .split("-99.5, ")
+        .nth(1)
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap();
+    assert!(depth.len() <= 8, "{stderr}");
+}
+
+#[test]
+fn defect_11_dem_errors_name_the_dem_and_the_scenario() {
+    let dir = tempfile::tempdir().unwrap();
+    let dem = dir.path().join("bad.asc");
+    std::fs::write(
+        &dem,
+        "ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 10\n1 2\n",
+    )
+    .unwrap();
+    let (_keep, scenario, trajectory) = scenario_dir(&format!(
+        "[terrain]\nsource = \"file\"\npath = \"{}\"\n",
+        dem.display()
+    ));
+    let needles = [
+        "scenario file",
+        "s.toml",
+        "terrain.path",
+        "bad.asc",
+        "too short",
+    ];
+    let output = eval(&scenario, &trajectory).output().unwrap();
+    assert_error(&output, &needles);
+    let output = small_plan(&dir.path().join("out"))
+        .arg("--scenario")
+        .arg(&scenario)
+        .output()
+        .unwrap();
+    assert_error(&output, &needles);
+    // `dem info` names the file once.
+    let output = run(&["dem", "info", dem.to_str().unwrap()]);
+    assert_error(&output, &["bad.asc", "too short"]);
+    assert_eq!(
+        String::from_utf8_lossy(&output.stderr)
+            .matches("bad.asc")
+            .count(),
+        1
+    );
+}
+
+#[test]
+fn defect_11_the_text_of_a_file_that_is_not_a_dem_is_not_echoed() {
+    let dir = tempfile::tempdir().unwrap();
+    let dem = dir.path().join("notes.asc");
+    std::fs::write(&dem, "my-secret-token hunter2\nline two\n").unwrap();
+    let output = run(&["dem", "info", dem.to_str().unwrap()]);
+    assert_error(&output, &["notes.asc", "not an esri ascii grid"]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        !stderr.contains("secret") && !stderr.contains("hunter2"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn defect_11_control_characters_of_a_scenario_name_are_escaped() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("s.toml");
+    let mut text = skyfront_trajectory::Scenario::paper()
+        .to_toml_string()
+        .unwrap();
+    text = text.replacen(
+        "name = \"",
+        "name = \"\\u001b]0;owned\\u0007\\u001b[31mred ",
+        1,
+    );
+    assert!(text.contains("owned"), "the paper's scenario has a name");
+    std::fs::write(&scenario, text).unwrap();
+    let output = small_plan(&dir.path().join("out"))
+        .arg("--scenario")
+        .arg(&scenario)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(
+        !stdout.contains('\u{1b}') && !stdout.contains('\u{7}'),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("\\u{1b}]0;owned\\u{7}\\u{1b}[31mred"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn defect_1_a_checkpoint_inside_the_output_folder_is_refused_before_the_run() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("P");
+    let output = small_plan(&out)
+        .arg("--checkpoint")
+        .arg(out.join("plan.checkpoint"))
+        .output()
+        .unwrap();
+    assert_error(&output, &["--checkpoint", "cannot be inside --out"]);
+    assert_eq!(names(root.path()), Vec::<String>::new());
+}
+
+#[test]
+fn defect_11_coordinates_in_messages_are_short() {
+    let (dir, scenario, _) = scenario_dir("");
+    let trajectory = dir.path().join("far.csv");
+    std::fs::write(&trajectory, "x,y,h\n1e300,0,0.5\n20,20,3\n100,100,0.5\n").unwrap();
+    let output = eval(&scenario, &trajectory).output().unwrap();
+    assert_error(&output, &["start point (1e300, 0, 0.5)"]);
+    assert!(!String::from_utf8_lossy(&output.stderr).contains("000000000"));
+}
+
+#[test]
+fn defect_11_the_first_line_of_a_file_that_is_not_a_trajectory_is_not_echoed() {
+    let (dir, scenario, _) = scenario_dir("");
+    let trajectory = dir.path().join("passwd.csv");
+    std::fs::write(&trajectory, "root:x:0:0:hunter2\nfoo\n").unwrap();
+    let output = eval(&scenario, &trajectory).output().unwrap();
+    assert_error(
+        &output,
+        &["passwd.csv", "the header must be x,y,h", "not a csv header"],
+    );
+    assert!(!String::from_utf8_lossy(&output.stderr).contains("hunter2"));
+    // A mistyped header is shown, to be corrected.
+    std::fs::write(&trajectory, "x,y,z\n0,0,0.5\n").unwrap();
+    let output = eval(&scenario, &trajectory).output().unwrap();
+    assert_error(&output, &["found x,y,z"]);
+}

@@ -13,6 +13,13 @@ pub(crate) fn short(value: f64) -> String {
     }
 }
 
+/// [`short`] of `value` rounded to 6 significant digits, for computed numbers (a terrain
+/// height, a depth) where the full precision would only be noise in a message.
+pub(crate) fn rounded(value: f64) -> String {
+    let value = format!("{value:.5e}").parse::<f64>().unwrap_or(value);
+    short(value)
+}
+
 /// Everything that can go wrong in skyfront-trajectory.
 ///
 /// Scenario errors name the offending field with its path in the scenario file (for example
@@ -132,6 +139,27 @@ pub enum TrajectoryError {
         /// The minimum flight altitude `h_min`.
         min_altitude: f64,
     },
+    /// A point of a trajectory given for evaluation is so far below the terrain that its
+    /// altitudes sum below 0: the concealment objective (its coefficient is that sum,
+    /// Theorem 1) does not exist. The deepest point is named.
+    #[error(
+        "point {index} of the trajectory (x = {}, y = {}) is at altitude {}, {} below the terrain there (height {}); the concealment objective needs altitudes that sum to at least 0",
+        rounded(*x), rounded(*y), rounded(*h), rounded(*depth), rounded(*terrain)
+    )]
+    PointBelowTerrain {
+        /// Its index in the path (0 = the start).
+        index: usize,
+        /// Its x.
+        x: f64,
+        /// Its y.
+        y: f64,
+        /// Its altitude.
+        h: f64,
+        /// The terrain height at (x, y).
+        terrain: f64,
+        /// How far below the terrain it is (`terrain - h`).
+        depth: f64,
+    },
     /// `L_max` is below the straight-line distance from start to target: no trajectory is
     /// feasible.
     #[error(
@@ -147,7 +175,8 @@ pub enum TrajectoryError {
     },
     /// The terrain grid does not cover the planning space.
     #[error(
-        "the terrain extent [{x_min}, {x_max}] x [{y_min}, {y_max}] does not cover the planning space"
+        "the terrain extent [{}, {}] x [{}, {}] does not cover the planning space",
+        short(*x_min), short(*x_max), short(*y_min), short(*y_max)
     )]
     TerrainDoesNotCoverSpace {
         /// West edge of the terrain.
@@ -206,7 +235,8 @@ pub enum TrajectoryError {
     },
     /// A path's first or last point is not the scenario's start or target.
     #[error(
-        "the path's {which} point ({x}, {y}, {h}) is not the scenario's {which} ({expected_x}, {expected_y}, {expected_h})"
+        "the path's {which} point ({}, {}, {}) is not the scenario's {which} ({}, {}, {})",
+        short(*x), short(*y), short(*h), short(*expected_x), short(*expected_y), short(*expected_h)
     )]
     EndpointMismatch {
         /// `start` or `target`.
@@ -225,7 +255,7 @@ pub enum TrajectoryError {
         expected_h: f64,
     },
     /// A path point is NaN or infinite.
-    #[error("path point {index} = ({x}, {y}, {h}) is not finite")]
+    #[error("path point {index} = ({}, {}, {}) is not finite", short(*x), short(*y), short(*h))]
     NonFinitePoint {
         /// Index of the point (0 = start).
         index: usize,
@@ -284,6 +314,13 @@ pub enum TrajectoryError {
     /// An error of skyfront-uncertain outside a scenario field.
     #[error(transparent)]
     Uncertain(#[from] skyfront_uncertain::Error),
+    /// The scenario's DEM (`terrain.path`) cannot be read: the geometry error names the
+    /// file and what is wrong in it.
+    #[error("terrain.path: {error}")]
+    TerrainFile {
+        /// The reader's error (it names the file).
+        error: skyfront_geometry::Error,
+    },
     /// An error of skyfront-geometry (terrain files, lookups).
     #[error(transparent)]
     Geometry(#[from] skyfront_geometry::Error),
@@ -291,7 +328,10 @@ pub enum TrajectoryError {
     #[error(transparent)]
     Moo(#[from] skyfront_moo::MooError),
     /// A point of a georeferenced scenario lies outside its DEM.
-    #[error("{field} = ({x}, {y}) lies outside the dem {} (extent {extent})", file.display())]
+    #[error(
+        "{field} = ({}, {}) lies outside the dem {} (extent {extent})",
+        short(*x), short(*y), file.display()
+    )]
     OutsideDem {
         /// The field's path, e.g. `start` or `space` (a corner of it).
         field: String,
