@@ -70,3 +70,37 @@ pub(crate) fn to_vector(object: &Bound<'_, PyAny>, len: usize, what: &str) -> Py
     }
     to_matrix(&array, 1, len, what)
 }
+
+/// The row-major `rows x (a_cols + b_cols)` matrix whose rows are those of `a` (`rows x
+/// a_cols`) followed by those of `b` (`rows x b_cols`).
+pub(crate) fn join_columns(
+    a: &[f64],
+    a_cols: usize,
+    b: &[f64],
+    b_cols: usize,
+    rows: usize,
+) -> Vec<f64> {
+    if b_cols == 0 {
+        return a.to_vec();
+    }
+    let mut joined = Vec::with_capacity(rows * (a_cols + b_cols));
+    for row in 0..rows {
+        joined.extend_from_slice(&a[row * a_cols..(row + 1) * a_cols]);
+        joined.extend_from_slice(&b[row * b_cols..(row + 1) * b_cols]);
+    }
+    joined
+}
+
+/// The first `left` columns and the remaining ones of the row-major matrix `values` with
+/// `cols` columns: the inverse of [`join_columns`].
+pub(crate) fn split_columns(values: &[f64], cols: usize, left: usize) -> (Vec<f64>, Vec<f64>) {
+    if cols == 0 {
+        return (Vec::new(), Vec::new());
+    }
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    for row in values.chunks_exact(cols) {
+        a.extend_from_slice(&row[..left]);
+        b.extend_from_slice(&row[left..]);
+    }
+    (a, b)
+}

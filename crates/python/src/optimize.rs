@@ -15,6 +15,18 @@ use crate::{convert, error};
 /// The generator of every run, as `skyfront optimize` seeds it.
 type Rng = Xoshiro256PlusPlus;
 
+/// The optimiser called `name` (`"bb-cmopso"` or `"nsga2"`).
+pub(crate) fn algorithm_kind(name: &str) -> PyResult<AlgorithmKind> {
+    AlgorithmKind::ALL
+        .into_iter()
+        .find(|a| a.name() == name)
+        .ok_or_else(|| {
+            error::value(format!(
+                "algorithm: unknown optimiser {name:?}, expected \"bb-cmopso\" or \"nsga2\""
+            ))
+        })
+}
+
 /// The options shared by `minimize` and `Optimizer`, checked once.
 #[derive(Debug, Clone)]
 struct Settings {
@@ -35,14 +47,7 @@ impl Settings {
         generations: Option<usize>,
         seed: u64,
     ) -> PyResult<Self> {
-        let algorithm = AlgorithmKind::ALL
-            .into_iter()
-            .find(|a| a.name() == algorithm)
-            .ok_or_else(|| {
-                error::value(format!(
-                    "algorithm: unknown optimiser {algorithm:?}, expected \"bb-cmopso\" or \"nsga2\""
-                ))
-            })?;
+        let algorithm = algorithm_kind(algorithm)?;
         if reserve.is_some() && algorithm != AlgorithmKind::BbCmopso {
             return Err(error::value(
                 "reserve: applies to bb-cmopso only (NSGA-II has no reserve sets)",
@@ -182,6 +187,10 @@ pub(crate) struct OptimizeResult {
     /// Inequality constraint values of the front, ``(n, n_ieq_constr)`` (``g <= 0`` holds).
     #[pyo3(name = "G")]
     g: Py<PyAny>,
+    /// Equality constraint values of the front, ``(n, n_eq_constr)`` (``|h| <= tolerance``
+    /// holds).
+    #[pyo3(name = "H")]
+    h: Py<PyAny>,
     /// Total constraint violation of each member of the front, ``(n,)``.
     #[pyo3(name = "CV")]
     cv: Py<PyAny>,
@@ -200,9 +209,12 @@ pub(crate) struct OptimizeResult {
 }
 
 impl OptimizeResult {
-    fn new(py: Python<'_>, result: &RunResult) -> PyResult<Self> {
+    /// The result of a run of a problem with `inequalities` inequality constraints (its
+    /// constraint columns are the inequalities, then the equalities).
+    fn new(py: Python<'_>, result: &RunResult, inequalities: usize) -> PyResult<Self> {
         let front = &result.front;
-        let n = front.len();
+        let (n, constraints) = (front.len(), front.num_constraints());
+        let (g, h) = convert::split_columns(front.all_constraints(), constraints, inequalities);
         Ok(Self {
             x: convert::matrix(py, front.all_variables().to_vec(), n, front.num_variables())?
                 .unbind(),
@@ -213,13 +225,8 @@ impl OptimizeResult {
                 front.num_objectives(),
             )?
             .unbind(),
-            g: convert::matrix(
-                py,
-                front.all_constraints().to_vec(),
-                n,
-                front.num_constraints(),
-            )?
-            .unbind(),
+            g: convert::matrix(py, g, n, inequalities)?.unbind(),
+            h: convert::matrix(py, h, n, constraints - inequalities)?.unbind(),
             cv: convert::vector(py, front.violations().to_vec()).unbind(),
             feasible: result.status == RunStatus::Feasible,
             algorithm: result.algorithm.clone(),
@@ -274,27 +281,28 @@ pub(crate) fn minimize(
     generations: Option<usize>,
     seed: u64,
 ) -> PyResult<OptimizeResult> {
-    let settings = Settings::new(
+    let mut optimizer = Optimizer::new(
         algorithm,
+        problem,
         population,
         reserve,
         evaluations,
         generations,
         seed,
     )?;
-    let source = Source::from_object(problem)?;
-    let mut run = settings.run().map_err(error::moo)?;
-    let result = match &source {
-        Source::Builtin(builtin) => py.detach(|| run.solve(&**builtin)).map_err(error::moo)?,
+    let result = match &optimizer.source {
+        Source::Native(native) => py
+            .detach(|| optimizer.run.solve(&**native))
+            .map_err(error::moo)?,
         Source::Python { shape, object } => {
-            while let Some((x, rows)) = run.ask(shape).map_err(error::moo)? {
+            while let Some((x, rows)) = optimizer.run.ask(shape).map_err(error::moo)? {
                 let (f, g) = problem::evaluate_python(py, object, shape, x, rows)?;
-                run.tell(shape, &f, &g).map_err(error::moo)?;
+                optimizer.run.tell(shape, &f, &g).map_err(error::moo)?;
             }
-            run.result(shape).map_err(error::moo)?
+            optimizer.run.result(shape).map_err(error::moo)?
         }
     };
-    OptimizeResult::new(py, &result)
+    OptimizeResult::new(py, &result, optimizer.shape.num_inequality_constraints())
 }
 
 /// The run of ``minimize`` driven by ask and tell: ``ask()`` returns the next batch
@@ -311,15 +319,6 @@ pub(crate) struct Optimizer {
     run: AnyRun,
     /// Rows of the pending batch.
     pending: Option<usize>,
-}
-
-impl Optimizer {
-    fn tell_values(&mut self, f: &[f64], g: &[f64]) -> Result<(), MooError> {
-        match &self.source {
-            Source::Builtin(builtin) => self.run.tell(&**builtin, f, g),
-            Source::Python { .. } => self.run.tell(&self.shape, f, g),
-        }
-    }
 }
 
 #[pymethods]
@@ -346,7 +345,7 @@ impl Optimizer {
             seed,
         )?;
         let source = Source::from_object(problem)?;
-        let shape = source.shape();
+        let shape = Shape::of_native(source.problem());
         let run = settings.run().map_err(error::moo)?;
         Ok(Self {
             settings,
@@ -360,11 +359,7 @@ impl Optimizer {
     /// The next batch to evaluate, ``(n, n_var)``; the same batch again until it is told;
     /// ``None`` once the run has finished.
     fn ask<'py>(&mut self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        let batch = match &self.source {
-            Source::Builtin(builtin) => self.run.ask(&**builtin),
-            Source::Python { .. } => self.run.ask(&self.shape),
-        }
-        .map_err(error::moo)?;
+        let batch = self.run.ask(self.source.problem()).map_err(error::moo)?;
         match batch {
             None => {
                 self.pending = None;
@@ -383,28 +378,26 @@ impl Optimizer {
     }
 
     /// The values of the batch ``ask`` returned, rows in the order asked: ``F`` is
-    /// ``(n, n_obj)``, ``G`` ``(n, n_ieq_constr)`` (required when the problem has inequality
-    /// constraints).
-    #[pyo3(signature = (F, G = None))]
+    /// ``(n, n_obj)``, ``G`` ``(n, n_ieq_constr)`` and ``H`` ``(n, n_eq_constr)`` (each
+    /// required when the problem has such constraints).
+    #[pyo3(signature = (F, G = None, H = None))]
     #[allow(non_snake_case)]
-    fn tell(&mut self, F: &Bound<'_, PyAny>, G: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    fn tell(
+        &mut self,
+        F: &Bound<'_, PyAny>,
+        G: Option<&Bound<'_, PyAny>>,
+        H: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
         let rows = self.pending.ok_or_else(|| {
             error::moo(MooError::NothingAsked {
                 algorithm: "optimizer",
             })
         })?;
         let f = convert::to_matrix(F, rows, self.shape.num_objectives(), "F")?;
-        let constraints = self.shape.num_inequality_constraints();
-        let g = match (G, constraints) {
-            (Some(g), _) if !g.is_none() => convert::to_matrix(g, rows, constraints, "G")?,
-            (_, 0) => Vec::new(),
-            _ => {
-                return Err(error::value(format!(
-                    "G: required, the problem has {constraints} inequality constraints"
-                )));
-            }
-        };
-        self.tell_values(&f, &g).map_err(error::moo)?;
+        let constraints = problem::constraint_values(G, H, &self.shape, rows, ["G", "H"])?;
+        self.run
+            .tell(self.source.problem(), &f, &constraints)
+            .map_err(error::moo)?;
         self.pending = None;
         Ok(())
     }
@@ -416,12 +409,8 @@ impl Optimizer {
 
     /// The result so far (the final one once ``finished()``).
     fn result(&self, py: Python<'_>) -> PyResult<OptimizeResult> {
-        let result = match &self.source {
-            Source::Builtin(builtin) => self.run.result(&**builtin),
-            Source::Python { .. } => self.run.result(&self.shape),
-        }
-        .map_err(error::moo)?;
-        OptimizeResult::new(py, &result)
+        let result = self.run.result(self.source.problem()).map_err(error::moo)?;
+        OptimizeResult::new(py, &result, self.shape.num_inequality_constraints())
     }
 
     /// Number of decision variables.
@@ -440,6 +429,12 @@ impl Optimizer {
     #[getter]
     fn n_ieq_constr(&self) -> usize {
         self.shape.num_inequality_constraints()
+    }
+
+    /// Number of equality constraints.
+    #[getter]
+    fn n_eq_constr(&self) -> usize {
+        self.shape.num_equality_constraints()
     }
 
     fn __repr__(&self) -> String {

@@ -1,15 +1,21 @@
 //! Problems from Python: a built-in test problem by name, or any object shaped like a pymoo
 //! `Problem` (`n_var`, `n_obj`, `n_ieq_constr`, `xl`, `xu`, a vectorised `_evaluate(X, out)`).
 
+use std::sync::Arc;
+
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use skyfront_moo::problems::{self, TestProblem};
+use skyfront_moo::problems;
 use skyfront_moo::{Bounds, MooError, Problem};
 
+use crate::uav::PyScenario;
 use crate::{convert, error};
 
-/// A built-in test problem.
-pub(crate) type Builtin = Box<dyn TestProblem + Send + Sync>;
+/// A problem evaluated in Rust: a built-in test problem or a scenario's trajectory problem.
+pub(crate) type Native = Arc<dyn Problem + Send + Sync>;
+
+/// The default tolerance `delta` of an equality constraint `|h(x)| <= delta`: skyfront-moo's.
+const DEFAULT_EQUALITY_TOLERANCE: f64 = 1e-4;
 
 /// The dimensions and box of a problem evaluated in Python: what the optimisers need for ask
 /// and tell. Its own `evaluate` is never called (the caller evaluates) and fails if it is.
@@ -18,6 +24,8 @@ pub(crate) struct Shape {
     bounds: Bounds,
     objectives: usize,
     inequalities: usize,
+    equalities: usize,
+    equality_tolerance: f64,
 }
 
 impl Problem for Shape {
@@ -29,6 +37,12 @@ impl Problem for Shape {
     }
     fn num_inequality_constraints(&self) -> usize {
         self.inequalities
+    }
+    fn num_equality_constraints(&self) -> usize {
+        self.equalities
+    }
+    fn equality_tolerance(&self) -> f64 {
+        self.equality_tolerance
     }
     fn name(&self) -> &str {
         "python problem"
@@ -58,7 +72,8 @@ fn count(object: &Bound<'_, PyAny>, name: &str, default: Option<usize>) -> PyRes
 }
 
 impl Shape {
-    /// The shape of a pymoo-shaped problem object.
+    /// The shape of a pymoo-shaped problem object. Its optional `equality_tolerance`
+    /// attribute sets `delta` (default 1e-4); it is checked by the optimisers.
     pub(crate) fn of_object(object: &Bound<'_, PyAny>) -> PyResult<Self> {
         let variables = count(object, "n_var", None)?;
         let objectives = count(object, "n_obj", None)?;
@@ -66,42 +81,46 @@ impl Shape {
         let legacy = count(object, "n_constr", Some(0))?;
         let inequalities = count(object, "n_ieq_constr", Some(legacy))?;
         let equalities = count(object, "n_eq_constr", Some(0))?;
-        if equalities > 0 {
-            return Err(error::value(format!(
-                "problem.n_eq_constr: equality constraints are not supported from python \
-                 (got {equalities}); write h(x) = 0 as |h(x)| - tolerance <= 0"
-            )));
-        }
+        let equality_tolerance = match object.getattr("equality_tolerance") {
+            Ok(value) if !value.is_none() => value.extract().map_err(|e| {
+                error::value(format!(
+                    "problem.equality_tolerance: expected a number ({e})"
+                ))
+            })?,
+            _ => DEFAULT_EQUALITY_TOLERANCE,
+        };
         if !object.hasattr("_evaluate")? {
             return Err(error::value("problem._evaluate: missing"));
         }
         let lower = convert::to_vector(&object.getattr("xl")?, variables, "problem.xl")?;
         let upper = convert::to_vector(&object.getattr("xu")?, variables, "problem.xu")?;
-        let bounds = Bounds::new(lower, upper).map_err(error::moo)?;
-        if objectives == 0 {
-            return Err(error::moo(MooError::NoObjectives));
-        }
-        Ok(Self {
-            bounds,
+        let shape = Self {
+            bounds: Bounds::new(lower, upper).map_err(error::moo)?,
             objectives,
             inequalities,
-        })
+            equalities,
+            equality_tolerance,
+        };
+        skyfront_moo::validate_problem(&shape).map_err(error::moo)?;
+        Ok(shape)
     }
 
-    /// The shape of a built-in problem.
-    pub(crate) fn of_builtin(problem: &Builtin) -> Self {
+    /// The shape of a problem evaluated in Rust.
+    pub(crate) fn of_native(problem: &dyn Problem) -> Self {
         Self {
             bounds: problem.bounds().clone(),
             objectives: problem.num_objectives(),
-            inequalities: problem.num_constraints(),
+            inequalities: problem.num_inequality_constraints(),
+            equalities: problem.num_equality_constraints(),
+            equality_tolerance: problem.equality_tolerance(),
         }
     }
 }
 
 /// What `minimize` and `Optimizer` take as `problem`.
 pub(crate) enum Source {
-    /// A built-in test problem (evaluated in Rust, the GIL released).
-    Builtin(Builtin),
+    /// A built-in test problem or a `skyfront.Scenario` (evaluated in Rust, the GIL released).
+    Native(Native),
     /// A pymoo-shaped Python object.
     Python {
         /// Its dimensions and box.
@@ -114,25 +133,24 @@ pub(crate) enum Source {
 impl std::fmt::Debug for Source {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Source::Builtin(p) => write!(f, "Builtin({})", p.name()),
+            Source::Native(p) => write!(f, "Native({})", p.name()),
             Source::Python { shape, .. } => write!(f, "Python({shape:?})"),
         }
     }
 }
 
 impl Source {
-    /// A built-in name (`str`), a `skyfront.Problem`, or a pymoo-shaped object.
+    /// A built-in name (`str`), a `skyfront.Problem`, a `skyfront.Scenario`, or a
+    /// pymoo-shaped object.
     pub(crate) fn from_object(object: &Bound<'_, PyAny>) -> PyResult<Self> {
         if let Ok(name) = object.extract::<String>() {
-            return Ok(Source::Builtin(
-                problems::by_name(&name).map_err(error::moo)?,
-            ));
+            return Ok(Source::Native(builtin(&name)?));
         }
         if let Ok(builtin) = object.cast::<BuiltinProblem>() {
-            let name = builtin.borrow().name.clone();
-            return Ok(Source::Builtin(
-                problems::by_name(&name).map_err(error::moo)?,
-            ));
+            return Ok(Source::Native(Arc::clone(&builtin.get().problem)));
+        }
+        if let Ok(scenario) = object.cast::<PyScenario>() {
+            return Ok(Source::Native(scenario.get().problem()));
         }
         Ok(Source::Python {
             shape: Shape::of_object(object)?,
@@ -140,17 +158,25 @@ impl Source {
         })
     }
 
-    /// The dimensions and box.
-    pub(crate) fn shape(&self) -> Shape {
+    /// The problem the optimiser asks and is told about: the native problem, or the Python
+    /// problem's shape.
+    pub(crate) fn problem(&self) -> &(dyn Problem + Send + Sync) {
         match self {
-            Source::Builtin(p) => Shape::of_builtin(p),
-            Source::Python { shape, .. } => shape.clone(),
+            Source::Native(p) => &**p,
+            Source::Python { shape, .. } => shape,
         }
     }
 }
 
+/// The built-in test problem called `name`.
+fn builtin(name: &str) -> PyResult<Native> {
+    let problem: Box<dyn Problem + Send + Sync> = problems::by_name(name).map_err(error::moo)?;
+    Ok(Arc::from(problem))
+}
+
 /// Evaluates the row-major batch `x` (`rows x n_var`) with a pymoo-shaped problem's
-/// `_evaluate(X, out)`: returns `out["F"]` and `out["G"]` flattened row-major.
+/// `_evaluate(X, out)`: returns `out["F"]` and the constraint values of each row, `out["G"]`
+/// then `out["H"]`, flattened row-major.
 pub(crate) fn evaluate_python(
     py: Python<'_>,
     object: &Py<PyAny>,
@@ -165,26 +191,51 @@ pub(crate) fn evaluate_python(
         .get_item("F")?
         .ok_or_else(|| error::value("problem._evaluate: out[\"F\"] was not set"))?;
     let f = convert::to_matrix(&f, rows, shape.objectives, "out[\"F\"]")?;
-    let g = if shape.inequalities == 0 {
-        Vec::new()
-    } else {
-        let g = out.get_item("G")?.ok_or_else(|| {
-            error::value(format!(
-                "problem._evaluate: out[\"G\"] was not set (n_ieq_constr = {})",
-                shape.inequalities
-            ))
-        })?;
-        convert::to_matrix(&g, rows, shape.inequalities, "out[\"G\"]")?
-    };
-    Ok((f, g))
+    let constraints = constraint_values(
+        out.get_item("G")?.as_ref(),
+        out.get_item("H")?.as_ref(),
+        shape,
+        rows,
+        ["out[\"G\"]", "out[\"H\"]"],
+    )?;
+    Ok((f, constraints))
 }
 
-/// Evaluates the row-major batch `x` with a built-in problem, in parallel on rayon's pool when
-/// asked. Errors name the first failing row.
-pub(crate) fn evaluate_builtin(
-    problem: &Builtin,
-    x: &[f64],
-) -> skyfront_moo::Result<(Vec<f64>, Vec<f64>)> {
+/// The constraint buffer of `rows` solutions (per row the inequality values `g` then the
+/// equality values `h`) from the arrays `g` (`rows x n_ieq_constr`) and `h`
+/// (`rows x n_eq_constr`); each is required when its count is not zero. `names` name them in
+/// errors.
+pub(crate) fn constraint_values(
+    g: Option<&Bound<'_, PyAny>>,
+    h: Option<&Bound<'_, PyAny>>,
+    shape: &Shape,
+    rows: usize,
+    names: [&str; 2],
+) -> PyResult<Vec<f64>> {
+    let part =
+        |values: Option<&Bound<'_, PyAny>>, columns: usize, name: &str, what: &str| match values
+            .filter(|v| !v.is_none())
+        {
+            Some(values) => convert::to_matrix(values, rows, columns, name),
+            None if columns == 0 => Ok(Vec::new()),
+            None => Err(error::value(format!(
+                "{name}: required, the problem has {columns} {what} constraints"
+            ))),
+        };
+    let g = part(g, shape.inequalities, names[0], "inequality")?;
+    let h = part(h, shape.equalities, names[1], "equality")?;
+    Ok(convert::join_columns(
+        &g,
+        shape.inequalities,
+        &h,
+        shape.equalities,
+        rows,
+    ))
+}
+
+/// Evaluates the row-major batch `x` with a problem evaluated in Rust. Errors name the first
+/// failing row.
+fn evaluate_rows(problem: &dyn Problem, x: &[f64]) -> skyfront_moo::Result<(Vec<f64>, Vec<f64>)> {
     let (n, m, c) = (
         problem.num_variables(),
         problem.num_objectives(),
@@ -194,13 +245,32 @@ pub(crate) fn evaluate_builtin(
     let (mut f, mut g) = (vec![0.0; rows * m], vec![0.0; rows * c]);
     for (i, row) in x.chunks_exact(n).enumerate() {
         skyfront_moo::evaluate_checked(
-            &**problem,
+            problem,
             row,
             &mut f[i * m..(i + 1) * m],
             &mut g[i * c..(i + 1) * c],
         )?;
     }
     Ok((f, g))
+}
+
+/// Evaluates the rows of `x` (anything `numpy.asarray` takes, `(n, n_var)`, a 1-D array being
+/// one row) with a problem evaluated in Rust, the GIL released: `(F, G)` as arrays.
+pub(crate) fn evaluate_native<'py>(
+    py: Python<'py>,
+    problem: &(dyn Problem + Sync),
+    x: &Bound<'py, PyAny>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let n = problem.num_variables();
+    let rows = batch_rows(x, n, "X")?;
+    let x = convert::to_matrix(x, rows, n, "X")?;
+    let (f, g) = py
+        .detach(|| evaluate_rows(problem, &x))
+        .map_err(error::moo)?;
+    Ok((
+        convert::matrix(py, f, rows, problem.num_objectives())?,
+        convert::matrix(py, g, rows, problem.num_constraints())?,
+    ))
 }
 
 /// The names of the built-in test problems.
@@ -216,7 +286,7 @@ pub(crate) fn problem_names() -> Vec<&'static str> {
 #[pyclass(name = "Problem", module = "skyfront", frozen)]
 pub(crate) struct BuiltinProblem {
     name: String,
-    problem: Builtin,
+    problem: Native,
 }
 
 impl std::fmt::Debug for BuiltinProblem {
@@ -232,7 +302,7 @@ impl BuiltinProblem {
     fn new(name: &str) -> PyResult<Self> {
         Ok(Self {
             name: name.to_owned(),
-            problem: problems::by_name(name).map_err(error::moo)?,
+            problem: builtin(name)?,
         })
     }
 
@@ -257,13 +327,13 @@ impl BuiltinProblem {
     /// Number of inequality constraints ``g(x) <= 0``.
     #[getter]
     fn n_ieq_constr(&self) -> usize {
-        self.problem.num_constraints()
+        self.problem.num_inequality_constraints()
     }
 
-    /// Number of equality constraints (always 0 for the built-in problems exposed here).
+    /// Number of equality constraints (0 for every built-in problem).
     #[getter]
     fn n_eq_constr(&self) -> usize {
-        0
+        self.problem.num_equality_constraints()
     }
 
     /// Lower bounds.
@@ -284,16 +354,7 @@ impl BuiltinProblem {
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        let n = self.problem.num_variables();
-        let rows = batch_rows(x, n)?;
-        let x = convert::to_matrix(x, rows, n, "X")?;
-        let (f, g) = py
-            .detach(|| evaluate_builtin(&self.problem, &x))
-            .map_err(error::moo)?;
-        Ok((
-            convert::matrix(py, f, rows, self.problem.num_objectives())?,
-            convert::matrix(py, g, rows, self.problem.num_constraints())?,
-        ))
+        evaluate_native(py, &*self.problem, x)
     }
 
     /// pymoo's vectorised evaluation: fills ``out["F"]`` and ``out["G"]``.
@@ -321,18 +382,19 @@ impl BuiltinProblem {
     }
 }
 
-/// The number of rows of a batch `X` with `n` columns (a 1-D `X` is one row).
-fn batch_rows(x: &Bound<'_, PyAny>, n: usize) -> PyResult<usize> {
+/// The number of rows of a batch `what` with `n` columns (a 1-D array is one row).
+pub(crate) fn batch_rows(x: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<usize> {
     let shape: Vec<usize> = x
         .py()
         .import("numpy")?
-        .call_method1("shape", (x,))?
-        .extract()?;
+        .call_method1("shape", (x,))
+        .and_then(|shape| shape.extract())
+        .map_err(|e| error::value(format!("{what}: not an array of numbers ({e})")))?;
     match shape.as_slice() {
         [rows, _] => Ok(*rows),
         [_] => Ok(1),
         _ => Err(error::value(format!(
-            "X: expected shape (rows, {n}), got {shape:?}"
+            "{what}: expected shape (rows, {n}), got {shape:?}"
         ))),
     }
 }

@@ -1,0 +1,652 @@
+//! The UAV model from Python: [`PyScenario`] (a scenario loaded as `skyfront-trajectory` reads
+//! it, and one trajectory evaluated as `skyfront eval` reports it), [`plan`]
+//! (`skyfront_mission::plan`) and its [`PyPlanResult`] (the front as NumPy arrays, the choices,
+//! and the output folder of `skyfront plan`). Every computation is a library call; this module
+//! converts arguments and arrays.
+
+use std::ops::ControlFlow;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use skyfront_geometry::Point3;
+use skyfront_mission::{PlanConfig, PlanResult};
+use skyfront_moo::Problem;
+use skyfront_trajectory::decision::ChoiceRule;
+use skyfront_trajectory::{ConstraintFamily, Objective, Scenario, TrajectoryProblem};
+
+use crate::{convert, error, problem};
+
+/// `value` as a Python object, through JSON (`json.loads`), so that a dict built here equals
+/// `json.loads` of the same value printed by the CLI.
+fn json_to_python<'py>(py: Python<'py>, value: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(value).map_err(|e| error::value(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// Points `(x, y, h)` as a row-major `n x 3` array.
+fn points_matrix<'py>(py: Python<'py>, points: &[Point3<f64>]) -> PyResult<Bound<'py, PyAny>> {
+    let values = points.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+    convert::matrix(py, values, points.len(), 3)
+}
+
+/// A trajectory scenario: the planning space, terrain, UAV limits, threats and uncertain
+/// parameters of the paper's model (``docs/scenario.md``), with its problem built (terrain
+/// loaded, scenario validated). Shaped like a pymoo ``Problem`` (``n_var``, ``n_obj``,
+/// ``n_ieq_constr``, ``xl``, ``xu``, ``_evaluate(X, out)``), so ``skyfront.minimize`` runs on it
+/// in Rust with the GIL released.
+#[pyclass(name = "Scenario", module = "skyfront", frozen)]
+pub(crate) struct PyScenario {
+    scenario: Scenario,
+    problem: Arc<TrajectoryProblem>,
+}
+
+impl std::fmt::Debug for PyScenario {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Scenario({:?})", self.scenario.name)
+    }
+}
+
+impl PyScenario {
+    /// Builds the problem of `scenario` (validation, terrain) with the GIL released.
+    fn build(py: Python<'_>, scenario: Scenario) -> PyResult<Self> {
+        let problem = py
+            .detach(|| TrajectoryProblem::new(scenario.clone()))
+            .map_err(error::trajectory)?;
+        Ok(Self {
+            scenario,
+            problem: Arc::new(problem),
+        })
+    }
+
+    /// The problem, for `minimize` and `Optimizer`.
+    pub(crate) fn problem(&self) -> Arc<TrajectoryProblem> {
+        Arc::clone(&self.problem)
+    }
+
+    /// Points in the scenario's own coordinates mapped into the planning frame (unchanged for a
+    /// planar scenario), as `skyfront eval` maps its trajectory file.
+    fn to_planning(&self, mut points: Vec<Point3<f64>>) -> PyResult<Vec<Point3<f64>>> {
+        if let Some(georeference) = self.problem.georeference() {
+            for (k, point) in points.iter_mut().enumerate() {
+                *point = georeference.to_local(point).map_err(|e| {
+                    error::value(format!(
+                        "waypoints: point {k} ({}, {}) is not a valid {} coordinate ({e})",
+                        point.x,
+                        point.y,
+                        georeference.crs()
+                    ))
+                })?;
+            }
+        }
+        Ok(points)
+    }
+
+    /// Planning-frame points in the scenario's own coordinates.
+    fn to_scenario(&self, mut points: Vec<Point3<f64>>) -> PyResult<Vec<Point3<f64>>> {
+        if let Some(georeference) = self.problem.georeference() {
+            for point in &mut points {
+                *point = georeference.to_scenario(point).map_err(error::trajectory)?;
+            }
+        }
+        Ok(points)
+    }
+
+    /// `waypoints` (anything `numpy.asarray` takes, `(n, 3)`) as points.
+    fn points_of(waypoints: &Bound<'_, PyAny>) -> PyResult<Vec<Point3<f64>>> {
+        let rows = problem::batch_rows(waypoints, 3, "waypoints")?;
+        let values = convert::to_matrix(waypoints, rows, 3, "waypoints")?;
+        Ok(values
+            .chunks_exact(3)
+            .map(|p| Point3::new(p[0], p[1], p[2]))
+            .collect())
+    }
+
+    /// A decision vector (exactly `n_var` numbers).
+    fn decision_vector(&self, decision: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+        convert::to_matrix(decision, 1, self.problem.num_variables(), "decision")
+    }
+}
+
+#[pymethods]
+impl PyScenario {
+    /// The paper's scenario (Tables 2 and 3, Section 6, with the project's readings), as
+    /// ``skyfront scenario paper`` prints it and ``skyfront plan`` solves it by default.
+    #[staticmethod]
+    fn paper(py: Python<'_>) -> PyResult<Self> {
+        Self::build(py, Scenario::paper())
+    }
+
+    /// Reads a scenario file, TOML (``.toml``) or JSON (``.json``) by its extension; relative
+    /// terrain paths are relative to the file's folder. ``OSError`` when it cannot be read,
+    /// ``ValueError`` naming the field for a bad scenario.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let scenario = Scenario::from_path(&path).map_err(error::trajectory)?;
+        Self::build(py, scenario)
+    }
+
+    /// A scenario from TOML text (relative terrain paths are relative to the working folder).
+    #[staticmethod]
+    fn from_toml(py: Python<'_>, text: &str) -> PyResult<Self> {
+        Self::build(
+            py,
+            Scenario::from_toml_str(text).map_err(error::trajectory)?,
+        )
+    }
+
+    /// A scenario from JSON text.
+    #[staticmethod]
+    fn from_json(py: Python<'_>, text: &str) -> PyResult<Self> {
+        Self::build(
+            py,
+            Scenario::from_json_str(text).map_err(error::trajectory)?,
+        )
+    }
+
+    /// The scenario as TOML (``Scenario.from_toml`` reads it back).
+    fn to_toml(&self) -> PyResult<String> {
+        self.scenario.to_toml_string().map_err(error::trajectory)
+    }
+
+    /// The scenario as pretty-printed JSON.
+    fn to_json(&self) -> PyResult<String> {
+        self.scenario.to_json_string().map_err(error::trajectory)
+    }
+
+    /// The scenario's name.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.scenario.name
+    }
+
+    /// The length unit of every coordinate and length (``"kilometre"``, ``"metre"``, ``"foot"``).
+    #[getter]
+    fn unit(&self) -> PyResult<String> {
+        let value =
+            serde_json::to_value(self.scenario.unit).map_err(|e| error::value(e.to_string()))?;
+        Ok(value.as_str().unwrap_or_default().to_owned())
+    }
+
+    /// The coordinate reference system of the horizontal coordinates (``"EPSG:4326"``, a UTM
+    /// code), ``None`` for a planar scenario.
+    #[getter]
+    fn crs(&self) -> Option<String> {
+        self.scenario.crs.map(|crs| crs.to_string())
+    }
+
+    /// The number ``N`` of intermediate nodes (a trajectory has ``N + 2`` waypoints).
+    #[getter]
+    fn nodes(&self) -> usize {
+        self.scenario.nodes
+    }
+
+    /// Start point ``(x, y, h)`` in the scenario's coordinates.
+    #[getter]
+    fn start(&self) -> (f64, f64, f64) {
+        let p = self.scenario.start;
+        (p.x, p.y, p.z)
+    }
+
+    /// Target point ``(x, y, h)`` in the scenario's coordinates.
+    #[getter]
+    fn target(&self) -> (f64, f64, f64) {
+        let p = self.scenario.target;
+        (p.x, p.y, p.z)
+    }
+
+    /// Number of decision variables (``3 N``: the nodes' ``x, y, h`` in the planning frame).
+    #[getter]
+    fn n_var(&self) -> usize {
+        self.problem.num_variables()
+    }
+
+    /// Number of objectives of the scenario's objective set.
+    #[getter]
+    fn n_obj(&self) -> usize {
+        self.problem.num_objectives()
+    }
+
+    /// Number of inequality constraints (one aggregated value per constraint family).
+    #[getter]
+    fn n_ieq_constr(&self) -> usize {
+        self.problem.num_inequality_constraints()
+    }
+
+    /// Number of equality constraints (0).
+    #[getter]
+    fn n_eq_constr(&self) -> usize {
+        self.problem.num_equality_constraints()
+    }
+
+    /// Lower bounds of the decision variables.
+    #[getter]
+    fn xl<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        convert::vector(py, self.problem.bounds().lower().to_vec())
+    }
+
+    /// Upper bounds of the decision variables.
+    #[getter]
+    fn xu<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        convert::vector(py, self.problem.bounds().upper().to_vec())
+    }
+
+    /// The keys of the objective set's objectives (``E_f1``, ``sigma_f1``, ...), in the order of
+    /// the columns of ``F`` in ``_evaluate``.
+    #[getter]
+    fn objective_keys(&self) -> Vec<&'static str> {
+        self.problem.objectives().iter().map(|o| o.key()).collect()
+    }
+
+    /// The constraint families (``max_length``, ...), in the order of the columns of ``G``.
+    #[getter]
+    fn constraint_names(&self) -> Vec<&'static str> {
+        ConstraintFamily::ALL[..self.problem.num_inequality_constraints()]
+            .iter()
+            .map(|f| f.name())
+            .collect()
+    }
+
+    /// Evaluates one trajectory, given by its ``decision`` vector (``n_var`` numbers, the
+    /// planning frame) or by its ``waypoints`` (``(n, 3)``, start to target inclusive, in the
+    /// scenario's coordinates, as ``skyfront eval`` reads them); one of the two. Returns the
+    /// dict of ``skyfront eval``'s JSON: ``objectives`` (the six E-sigma values by key),
+    /// ``constraints`` (one entry per constraint and segment), ``feasible``, ``length``.
+    /// ``ValueError`` for a bad trajectory (wrong ends, outside the terrain, not finite).
+    #[pyo3(signature = (decision = None, *, waypoints = None))]
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        decision: Option<&Bound<'py, PyAny>>,
+        waypoints: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let path = match (decision, waypoints) {
+            (Some(x), None) => {
+                let x = self.decision_vector(x)?;
+                self.problem.path_of(&x).map_err(error::trajectory)?
+            }
+            (None, Some(points)) => self.to_planning(Self::points_of(points)?)?,
+            _ => {
+                return Err(error::value(
+                    "decision, waypoints: give one trajectory, as a decision vector or as waypoints",
+                ));
+            }
+        };
+        let evaluation = py
+            .detach(|| self.problem.evaluate_path(&path))
+            .map_err(error::trajectory)?;
+        // A non-finite objective is an overflow, never a verdict (as `skyfront eval`).
+        if let Some(o) = Objective::E_SIGMA
+            .iter()
+            .find(|o| !o.value(&evaluation.moments).is_finite())
+        {
+            return Err(error::value(format!(
+                "objective {} is not finite (an overflow: check the scenario's distributions, \
+                 threats' k and the terrain heights)",
+                o.key()
+            )));
+        }
+        let objectives: serde_json::Map<String, serde_json::Value> = Objective::E_SIGMA
+            .iter()
+            .map(|o| (o.key().to_owned(), o.value(&evaluation.moments).into()))
+            .collect();
+        let report = serde_json::json!({
+            "objectives": objectives,
+            "constraints": evaluation.constraints,
+            "feasible": evaluation.feasible,
+            "length": evaluation.length,
+        });
+        json_to_python(py, &report)
+    }
+
+    /// The waypoints ``(N + 2, 3)`` of a decision vector, start to target, in the scenario's
+    /// coordinates.
+    fn waypoints_of<'py>(
+        &self,
+        py: Python<'py>,
+        decision: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let x = self.decision_vector(decision)?;
+        let path = self.problem.path_of(&x).map_err(error::trajectory)?;
+        points_matrix(py, &self.to_scenario(path)?)
+    }
+
+    /// The decision vector (``n_var``) of ``N + 2`` waypoints in the scenario's coordinates.
+    fn decision_of<'py>(
+        &self,
+        py: Python<'py>,
+        waypoints: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let path = self.to_planning(Self::points_of(waypoints)?)?;
+        let x = self.problem.decision_of(&path).map_err(error::trajectory)?;
+        Ok(convert::vector(py, x))
+    }
+
+    /// pymoo's vectorised evaluation of decision vectors ``X`` (``(n, n_var)``): sets
+    /// ``out["F"]`` (the objective set, ``objective_keys``) and ``out["G"]`` (the aggregated
+    /// constraints, ``constraint_names``), in Rust with the GIL released.
+    #[pyo3(signature = (x, out, *_args, **_kwargs))]
+    fn _evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        out: &Bound<'py, PyDict>,
+        _args: &Bound<'py, pyo3::types::PyTuple>,
+        _kwargs: Option<&Bound<'py, PyDict>>,
+    ) -> PyResult<()> {
+        let (f, g) = problem::evaluate_native(py, &*self.problem, x)?;
+        out.set_item("F", f)?;
+        out.set_item("G", g)?;
+        Ok(())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "skyfront.Scenario(name={:?}, nodes={}, n_obj={})",
+            self.scenario.name,
+            self.scenario.nodes,
+            self.problem.num_objectives()
+        )
+    }
+}
+
+/// Plans ``scenario`` as ``skyfront plan`` does (``skyfront_mission::plan``): the optimiser
+/// from the feasible start, the feasible Pareto front sorted, the decision makers' choices,
+/// the altitude profiles and the convergence history; Rust runs with the GIL released.
+///
+/// ``algorithm``: ``"bb-cmopso"`` (the paper's) or ``"nsga2"``. ``population``: M (the
+/// archives hold as many). ``iterations``: T after the initial population. ``seed``: the
+/// Xoshiro256++ seed; the same seed gives the files of ``skyfront plan --seed``, whatever
+/// ``threads`` (default: all cores). ``choices``: decision rules as the scenario's
+/// ``[[plan.choices]]`` tables (dicts such as ``{"rule": "knee", "label": "knee"}``); default:
+/// the scenario's, else the paper's six.
+///
+/// ``ValueError`` for bad settings, ``RuntimeError`` when no feasible trajectory is found.
+#[pyfunction]
+#[pyo3(signature = (scenario, algorithm = "bb-cmopso", *, population = skyfront_mission::DEFAULT_POPULATION,
+                    iterations = skyfront_mission::DEFAULT_ITERATIONS, seed = 1, threads = None, choices = None))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn plan(
+    py: Python<'_>,
+    scenario: &PyScenario,
+    algorithm: &str,
+    population: usize,
+    iterations: usize,
+    seed: u64,
+    threads: Option<usize>,
+    choices: Option<&Bound<'_, PyAny>>,
+) -> PyResult<PyPlanResult> {
+    let choices = match choices {
+        None => None,
+        Some(rules) => {
+            let text: String = py
+                .import("json")?
+                .call_method1("dumps", (rules,))
+                .map_err(|e| error::value(format!("choices: not a list of rule tables ({e})")))?
+                .extract()?;
+            Some(
+                serde_json::from_str::<Vec<ChoiceRule>>(&text)
+                    .map_err(|e| error::value(format!("choices: {e}")))?,
+            )
+        }
+    };
+    let config = PlanConfig {
+        algorithm: crate::optimize::algorithm_kind(algorithm)?,
+        population,
+        iterations,
+        seed,
+        threads,
+        choices,
+    };
+    config.validate().map_err(error::mission)?;
+    let estimate = scenario.scenario.memory_estimate(population);
+    if estimate > skyfront_trajectory::MEMORY_CEILING {
+        return Err(error::value(format!(
+            "population: the run is estimated to need {estimate} bytes, above the ceiling of {} \
+             (docs/limits.md): use a smaller population or scenario",
+            skyfront_trajectory::MEMORY_CEILING
+        )));
+    }
+    let problem = &*scenario.problem;
+    let (result, x, g) = py
+        .detach(|| {
+            let result =
+                skyfront_mission::plan(&scenario.scenario, &config, |_| ControlFlow::Continue(()))?;
+            let (x, g) = decisions_and_constraints(problem, &result)?;
+            Ok::<_, skyfront_mission::MissionError>((result, x, g))
+        })
+        .map_err(error::mission)?;
+    PyPlanResult::new(py, scenario, result, x, g)
+}
+
+/// The decision vectors and aggregated constraint values of the front, row-major.
+fn decisions_and_constraints(
+    problem: &TrajectoryProblem,
+    result: &PlanResult,
+) -> skyfront_mission::Result<(Vec<f64>, Vec<f64>)> {
+    let (n, m, c) = (
+        problem.num_variables(),
+        problem.num_objectives(),
+        problem.num_inequality_constraints(),
+    );
+    let mut x = vec![0.0; result.front.len() * n];
+    let mut g = vec![0.0; result.front.len() * c];
+    let mut objectives = vec![0.0; m];
+    for (k, trajectory) in result.front.iter().enumerate() {
+        let path: Vec<Point3<f64>> = trajectory
+            .waypoints
+            .iter()
+            .map(|&[x, y, h]| Point3::new(x, y, h))
+            .collect();
+        let row = &mut x[k * n..(k + 1) * n];
+        row.copy_from_slice(&problem.decision_of(&path)?);
+        skyfront_moo::evaluate_checked(problem, row, &mut objectives, &mut g[k * c..(k + 1) * c])?;
+    }
+    Ok((x, g))
+}
+
+/// What ``skyfront.plan`` produced: the feasible Pareto front as NumPy arrays, the choices, the
+/// run's settings and counters; ``write(dir)`` writes the output folder of ``skyfront plan``.
+#[pyclass(name = "PlanResult", module = "skyfront", frozen)]
+pub(crate) struct PyPlanResult {
+    result: PlanResult,
+    x: Py<PyAny>,
+    f: Py<PyAny>,
+    g: Py<PyAny>,
+    waypoints: Py<PyAny>,
+    constraint_names: Vec<&'static str>,
+    choices: Py<PyAny>,
+    convergence: Py<PyAny>,
+}
+
+impl std::fmt::Debug for PyPlanResult {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "PlanResult({:?}, {} trajectories)",
+            self.result.scenario_name,
+            self.result.front.len()
+        )
+    }
+}
+
+impl PyPlanResult {
+    fn new(
+        py: Python<'_>,
+        scenario: &PyScenario,
+        result: PlanResult,
+        x: Vec<f64>,
+        g: Vec<f64>,
+    ) -> PyResult<Self> {
+        let rows = result.front.len();
+        let problem = &scenario.problem;
+        let f = result.front.iter().flat_map(|t| t.objectives).collect();
+        let points = result.front.first().map_or(0, |t| t.waypoints.len());
+        let mut waypoints = Vec::with_capacity(rows * points * 3);
+        for trajectory in &result.front {
+            let own = skyfront_mission::scenario_waypoints(&result, &trajectory.waypoints)
+                .map_err(error::mission)?;
+            waypoints.extend(own.iter().flatten());
+        }
+        let waypoints = convert::vector(py, waypoints)
+            .call_method1("reshape", ((rows, points, 3),))?
+            .unbind();
+        let choices =
+            serde_json::to_value(&result.choices).map_err(|e| error::value(e.to_string()))?;
+        let convergence =
+            serde_json::to_value(&result.convergence).map_err(|e| error::value(e.to_string()))?;
+        Ok(Self {
+            x: convert::matrix(py, x, rows, problem.num_variables())?.unbind(),
+            f: convert::matrix(py, f, rows, 6)?.unbind(),
+            g: convert::matrix(py, g, rows, problem.num_inequality_constraints())?.unbind(),
+            waypoints,
+            constraint_names: ConstraintFamily::ALL[..problem.num_inequality_constraints()]
+                .iter()
+                .map(|f| f.name())
+                .collect(),
+            choices: json_to_python(py, &choices)?.unbind(),
+            convergence: json_to_python(py, &convergence)?.unbind(),
+            result,
+        })
+    }
+}
+
+#[pymethods]
+impl PyPlanResult {
+    /// Decision vectors of the front, ``(n, n_var)`` (planning frame), row ``k`` being the
+    /// trajectory ``index = k`` of ``front.csv``.
+    #[getter(X)]
+    fn x(&self, py: Python<'_>) -> Py<PyAny> {
+        self.x.clone_ref(py)
+    }
+
+    /// The six E-sigma objectives of the front, ``(n, 6)``, columns ``objective_keys`` (those of
+    /// ``front.csv``, whatever the scenario's objective set).
+    #[getter(F)]
+    fn f(&self, py: Python<'_>) -> Py<PyAny> {
+        self.f.clone_ref(py)
+    }
+
+    /// Aggregated constraint values of the front, ``(n, n_ieq_constr)`` (all ``<= 0``: the
+    /// front is feasible), columns ``constraint_names``.
+    #[getter(G)]
+    fn g(&self, py: Python<'_>) -> Py<PyAny> {
+        self.g.clone_ref(py)
+    }
+
+    /// Waypoints of the front, ``(n, N + 2, 3)``, start to target, in the scenario's
+    /// coordinates (as ``front.csv``).
+    #[getter]
+    fn waypoints(&self, py: Python<'_>) -> Py<PyAny> {
+        self.waypoints.clone_ref(py)
+    }
+
+    /// The keys of the columns of ``F``: ``E_f1, sigma_f1, E_f2, sigma_f2, E_f3, sigma_f3``.
+    #[getter]
+    fn objective_keys(&self) -> [&'static str; 6] {
+        skyfront_mission::objective_keys()
+    }
+
+    /// The names of the columns of ``G`` (constraint families).
+    #[getter]
+    fn constraint_names(&self) -> Vec<&'static str> {
+        self.constraint_names.clone()
+    }
+
+    /// The decision makers' choices, in order: dicts with ``label``, ``rule`` (in words),
+    /// ``index`` (the row of the chosen trajectory, ``None`` when no trajectory fits the rule)
+    /// and ``fitness`` (weighted rules).
+    #[getter]
+    fn choices(&self, py: Python<'_>) -> Py<PyAny> {
+        self.choices.clone_ref(py)
+    }
+
+    /// One dict per iteration: ``iteration``, ``evaluations``, ``archive_size``,
+    /// ``hypervolume`` (``None`` while the archive is empty).
+    #[getter]
+    fn convergence(&self, py: Python<'_>) -> Py<PyAny> {
+        self.convergence.clone_ref(py)
+    }
+
+    /// The scenario's name.
+    #[getter]
+    fn scenario_name(&self) -> &str {
+        &self.result.scenario_name
+    }
+
+    /// The optimiser (``"bb-cmopso"`` or ``"nsga2"``).
+    #[getter]
+    fn algorithm(&self) -> &'static str {
+        self.result.settings.algorithm.name()
+    }
+
+    /// Population (swarm) size M.
+    #[getter]
+    fn population(&self) -> usize {
+        self.result.settings.population
+    }
+
+    /// Iterations T after the initial population.
+    #[getter]
+    fn iterations(&self) -> usize {
+        self.result.settings.iterations
+    }
+
+    /// The seed.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.result.settings.seed
+    }
+
+    /// Objective evaluations the run used.
+    #[getter]
+    fn evaluations(&self) -> u64 {
+        self.result.settings.evaluations
+    }
+
+    /// Worker threads of the run (results do not depend on it).
+    #[getter]
+    fn threads(&self) -> usize {
+        self.result.threads
+    }
+
+    /// Wall time of the optimisation in seconds, initial population included.
+    #[getter]
+    fn elapsed(&self) -> f64 {
+        self.result.optimisation_time.as_secs_f64()
+    }
+
+    /// Writes the output folder of ``skyfront plan`` into ``dir`` (created if missing;
+    /// atomically: on error ``dir`` is left as it was) and returns the file names written.
+    fn write(&self, py: Python<'_>, dir: PathBuf) -> PyResult<Vec<String>> {
+        py.detach(|| skyfront_mission::write_output_dir(&self.result, &dir))
+            .map_err(error::mission)
+    }
+
+    /// The files of ``write`` in memory: ``{name: bytes}`` in the order written.
+    fn files<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let files = py
+            .detach(|| skyfront_mission::output_files(&self.result))
+            .map_err(error::mission)?;
+        let dict = PyDict::new(py);
+        for file in files {
+            dict.set_item(file.name, pyo3::types::PyBytes::new(py, &file.bytes))?;
+        }
+        Ok(dict)
+    }
+
+    fn __len__(&self) -> usize {
+        self.result.front.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "PlanResult(scenario={:?}, algorithm={:?}, trajectories={}, evaluations={})",
+            self.result.scenario_name,
+            self.result.settings.algorithm.name(),
+            self.result.front.len(),
+            self.result.settings.evaluations
+        )
+    }
+}
