@@ -1,5 +1,9 @@
 """Shared helpers of the skyfront Python tests."""
 
+import os
+import pathlib
+import subprocess
+
 import numpy as np
 import pytest
 
@@ -44,3 +48,33 @@ def hypervolume_2d(F, reference):
 @pytest.fixture
 def numpy_bnh():
     return NumpyBnh()
+
+
+def find_cli():
+    """The `skyfront` binary: $SKYFRONT_CLI, else the workspace's target directory."""
+    if "SKYFRONT_CLI" in os.environ:
+        return pathlib.Path(os.environ["SKYFRONT_CLI"])
+    root = pathlib.Path(__file__).resolve().parents[2]
+    for profile in ["release", "debug"]:
+        path = root / "target" / profile / "skyfront"
+        if path.exists():
+            return path
+    return None
+
+
+@pytest.fixture
+def cli():
+    """Runs the `skyfront` binary with the given arguments and returns its stdout; skips
+    the test when there is none (fails instead with SKYFRONT_REQUIRE_CLI=1, as in CI)."""
+    binary = find_cli()
+    if binary is None:
+        if os.environ.get("SKYFRONT_REQUIRE_CLI"):
+            pytest.fail("SKYFRONT_REQUIRE_CLI is set but no skyfront binary was found")
+        pytest.skip("no skyfront binary (build it with cargo build -p skyfront-cli)")
+
+    def run(*args):
+        done = subprocess.run([str(binary), *map(str, args)], capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr
+        return done.stdout
+
+    return run

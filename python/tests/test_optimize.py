@@ -1,8 +1,5 @@
 """minimize and Optimizer on built-in and pymoo-shaped problems: same seed, same front."""
 
-import os
-import pathlib
-import subprocess
 import sys
 import threading
 
@@ -124,31 +121,11 @@ def test_pymoo_problem_works_unchanged():
     assert hypervolume_2d(r.F, ref) == pytest.approx(hypervolume_2d(builtin.F, ref), rel=0.01)
 
 
-def find_cli():
-    """The `skyfront` binary: $SKYFRONT_CLI, else the workspace's target directory."""
-    if "SKYFRONT_CLI" in os.environ:
-        return pathlib.Path(os.environ["SKYFRONT_CLI"])
-    root = pathlib.Path(__file__).resolve().parents[2]
-    for profile in ["release", "debug"]:
-        path = root / "target" / profile / "skyfront"
-        if path.exists():
-            return path
-    return None
-
-
 @pytest.mark.parametrize("algorithm", ALGORITHMS)
-def test_same_front_as_the_cli(algorithm, tmp_path):
-    cli = find_cli()
-    if cli is None:
-        if os.environ.get("SKYFRONT_REQUIRE_CLI"):
-            pytest.fail("SKYFRONT_REQUIRE_CLI is set but no skyfront binary was found")
-        pytest.skip("no skyfront binary (build it with cargo build -p skyfront-cli)")
+def test_same_front_as_the_cli(algorithm, tmp_path, cli):
     out = tmp_path / "front.csv"
-    subprocess.run(
-        [str(cli), "optimize", "--problem", "osy", "--algorithm", algorithm,
-         "--population", "60", "--generations", "50", "--seed", "9", "--output", str(out)],
-        check=True, capture_output=True,
-    )
+    cli("optimize", "--problem", "osy", "--algorithm", algorithm, "--population", 60,
+        "--generations", 50, "--seed", 9, "--output", out)
     csv = np.loadtxt(out, delimiter=",", skiprows=1, ndmin=2)
     r = skyfront.minimize("osy", algorithm, population=60, generations=50, seed=9)
     # The CLI writes shortest round-trip decimals: equal bits.

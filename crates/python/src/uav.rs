@@ -319,7 +319,10 @@ impl PyScenario {
         waypoints: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let path = self.to_planning(Self::points_of(waypoints)?)?;
-        let x = self.problem.decision_of(&path).map_err(error::trajectory)?;
+        let x = self
+            .problem
+            .decision_of(&path)
+            .map_err(|e| error::value(format!("waypoints: {e}")))?;
         Ok(convert::vector(py, x))
     }
 
@@ -562,8 +565,9 @@ impl PyPlanResult {
         self.choices.clone_ref(py)
     }
 
-    /// One dict per iteration: ``iteration``, ``evaluations``, ``archive_size``,
-    /// ``hypervolume`` (``None`` while the archive is empty).
+    /// One dict per iteration (iteration 0 is the initial population): ``iteration``,
+    /// ``evaluations``, ``archive_size``, ``hypervolume`` (``None`` while the archive is
+    /// empty).
     #[getter]
     fn convergence(&self, py: Python<'_>) -> Py<PyAny> {
         self.convergence.clone_ref(py)

@@ -1,0 +1,260 @@
+"""The UAV model from Python: Scenario, evaluate (= `skyfront eval`), plan (= `skyfront plan`)."""
+
+import json
+import math
+import sys
+import threading
+
+import numpy as np
+import pytest
+
+import skyfront
+
+KEYS = ["E_f1", "sigma_f1", "E_f2", "sigma_f2", "E_f3", "sigma_f3"]
+RUN = dict(population=30, iterations=10, seed=7)
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return skyfront.Scenario.paper()
+
+
+@pytest.fixture(scope="module")
+def small(paper):
+    """The paper's scenario with 5 nodes: a plan of 30 x 10 takes a fraction of a second."""
+    return skyfront.Scenario.from_toml(paper.to_toml().replace("nodes = 15", "nodes = 5"))
+
+
+@pytest.fixture(scope="module")
+def small_plan(small):
+    return skyfront.plan(small, **RUN)
+
+
+def write_small(small, tmp_path):
+    path = tmp_path / "small.toml"
+    path.write_text(small.to_toml())
+    return path
+
+
+def cli_plan_args(path, out, **run):
+    args = ["plan", "--scenario", path, "--out", out]
+    for key, value in run.items():
+        args += [f"--{key}", value]
+    return args
+
+
+def test_the_paper_scenario_has_its_sizes_and_bounds(paper):
+    assert (paper.name, paper.unit, paper.crs, paper.nodes) == ("paper", "kilometre", None, 15)
+    assert (paper.n_var, paper.n_obj, paper.n_ieq_constr, paper.n_eq_constr) == (45, 6, 6, 0)
+    assert paper.objective_keys == KEYS
+    assert paper.constraint_names[0] == "max_length" and len(paper.constraint_names) == 6
+    assert paper.start == (0.0, 0.0, 0.5) and paper.target == (100.0, 100.0, 0.5)
+    assert paper.xl.shape == paper.xu.shape == (45,) and np.all(paper.xl < paper.xu)
+
+
+def test_a_scenario_reads_back_from_its_toml_and_json_text_and_files(paper, tmp_path):
+    assert skyfront.Scenario.from_toml(paper.to_toml()).to_json() == paper.to_json()
+    assert skyfront.Scenario.from_json(paper.to_json()).to_toml() == paper.to_toml()
+    (tmp_path / "s.toml").write_text(paper.to_toml())
+    (tmp_path / "s.json").write_text(paper.to_json())
+    for name in ["s.toml", "s.json"]:
+        assert skyfront.Scenario.load(tmp_path / name).to_json() == paper.to_json()
+    edited = skyfront.Scenario.from_toml('name = "edited"\nnodes = 30\n[uav]\nmax_length = 250.0')
+    assert (edited.name, edited.nodes, edited.n_var) == ("edited", 30, 90)
+    assert json.loads(edited.to_json())["uav"]["max_length"] == 250.0
+
+
+def test_the_straight_line_is_evaluated_against_hand_computed_values(paper):
+    # Start to target in one segment: length 100 sqrt(2) km, and g of the maximum length is
+    # that length minus L_max (the paper's Table 2 value in the scenario).
+    report = paper.evaluate(waypoints=[paper.start, paper.target])
+    length = 100.0 * math.sqrt(2.0)
+    assert report["length"] == pytest.approx(length, rel=1e-15)
+    max_length = json.loads(paper.to_json())["uav"]["max_length"]
+    (entry,) = [c for c in report["constraints"] if c["name"] == "max_length"]
+    assert entry["value"] == pytest.approx(length - max_length, rel=1e-14)
+    assert entry["violation"] == 0.0
+    assert sorted(report) == ["constraints", "feasible", "length", "objectives"]
+    assert sorted(report["objectives"]) == sorted(KEYS)
+    # A trajectory is feasible exactly when no constraint entry is violated.
+    assert report["feasible"] == all(c["violation"] == 0.0 for c in report["constraints"])
+
+
+def test_decision_vectors_and_waypoints_describe_the_same_trajectory(small, small_plan):
+    x = small_plan.X[3]
+    waypoints = small.waypoints_of(x)
+    assert waypoints.shape == (small.nodes + 2, 3)
+    np.testing.assert_array_equal(waypoints, small_plan.waypoints[3])
+    np.testing.assert_array_equal(small.decision_of(waypoints), x)
+    assert small.evaluate(x) == small.evaluate(waypoints=waypoints)
+
+
+def test_the_front_arrays_are_those_the_model_gives(small, small_plan):
+    r = small_plan
+    n = len(r)
+    assert n > 0 and r.X.shape == (n, small.n_var) and r.F.shape == (n, 6)
+    assert r.G.shape == (n, small.n_ieq_constr) and np.all(r.G <= 0)
+    assert r.waypoints.shape == (n, small.nodes + 2, 3)
+    assert r.objective_keys == KEYS and r.constraint_names == small.constraint_names
+    for k in range(n):
+        report = small.evaluate(r.X[k])
+        assert report["feasible"]
+        assert [report["objectives"][key] for key in KEYS] == list(r.F[k])
+    out = {}
+    small._evaluate(r.X, out)
+    np.testing.assert_array_equal(out["F"], r.F)  # the E-sigma set is the default one
+    np.testing.assert_array_equal(out["G"], r.G)
+    assert (r.algorithm, r.population, r.iterations, r.seed) == ("bb-cmopso", 30, 10, 7)
+    assert r.evaluations == 30 * 11
+    assert [c["iteration"] for c in r.convergence] == list(range(11))  # 0: the initial one
+    assert r.convergence[-1]["evaluations"] == r.evaluations
+    labels = [c["label"] for c in r.choices]
+    assert labels == ["7a", "7b", "7c", "8a", "8b", "8c"]  # the paper's six
+    assert all(c["index"] is None or 0 <= c["index"] < n for c in r.choices)
+
+
+def test_the_same_seed_gives_the_same_front_at_any_thread_count(small, small_plan):
+    for threads in [1, 2]:
+        again = skyfront.plan(small, threads=threads, **RUN)
+        assert again.threads == threads
+        for name in ["X", "F", "G", "waypoints"]:
+            np.testing.assert_array_equal(getattr(again, name), getattr(small_plan, name))
+    other = skyfront.plan(small, population=30, iterations=10, seed=8)
+    assert not np.array_equal(other.F, small_plan.F)
+
+
+@pytest.mark.parametrize(
+    "algorithm, choices, flags",
+    [
+        ("bb-cmopso", None, []),
+        ("nsga2", [{"rule": "knee", "label": "knee"}], ["--knee"]),
+    ],
+)
+def test_plan_writes_the_folder_of_the_cli(small, tmp_path, cli, algorithm, choices, flags):
+    path = write_small(small, tmp_path)
+    cli(*cli_plan_args(path, tmp_path / "cli", algorithm=algorithm, **RUN), *flags)
+    r = skyfront.plan(skyfront.Scenario.load(path), algorithm, choices=choices, **RUN)
+    names = r.write(tmp_path / "py")
+    assert sorted(names) == sorted(p.name for p in (tmp_path / "cli").iterdir())
+    for name in names:
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    assert list(r.files()) == names
+    assert r.files()["front.csv"] == (tmp_path / "cli" / "front.csv").read_bytes()
+    # The CLI's front.csv holds the front's objectives and waypoints, shortest round-trip.
+    header = (tmp_path / "cli" / "front.csv").read_text().splitlines()[0].split(",")
+    csv = np.loadtxt(tmp_path / "cli" / "front.csv", delimiter=",", skiprows=1, ndmin=2)
+    np.testing.assert_array_equal(csv[:, 0], np.arange(len(r)))
+    np.testing.assert_array_equal(csv[:, 1:7], r.F)
+    first = header.index("x0")
+    np.testing.assert_array_equal(csv[:, first:], r.waypoints.reshape(len(r), -1))
+    if choices:
+        assert [c["label"] for c in r.choices] == ["knee"]
+
+
+def test_evaluate_equals_the_cli_report(small, small_plan, tmp_path, cli):
+    path = write_small(small, tmp_path)
+    small_plan.write(tmp_path / "out")
+    for k in [0, len(small_plan) - 1]:
+        from_front = json.loads(
+            cli("eval", "--scenario", path, "--trajectory", tmp_path / "out" / "front.csv",
+                "--index", k)
+        )
+        trajectory = tmp_path / f"t{k}.csv"
+        rows = ["x,y,h"] + [",".join(repr(float(v)) for v in p) for p in small_plan.waypoints[k]]
+        trajectory.write_text("\n".join(rows) + "\n")
+        from_points = json.loads(cli("eval", "--scenario", path, "--trajectory", trajectory))
+        assert small.evaluate(small_plan.X[k]) == from_front
+        assert small.evaluate(waypoints=small_plan.waypoints[k]) == from_points == from_front
+    # An infeasible trajectory too: the straight line of the paper's scenario.
+    line = tmp_path / "line.csv"
+    line.write_text("x,y,h\n0,0,0.5\n100,100,0.5\n")
+    paper = tmp_path / "paper.toml"
+    paper.write_text(skyfront.Scenario.paper().to_toml())
+    report = json.loads(cli("eval", "--scenario", paper, "--trajectory", line))
+    assert not report["feasible"]
+    assert skyfront.Scenario.load(paper).evaluate(waypoints=[[0, 0, 0.5], [100, 100, 0.5]]) == report
+
+
+def test_minimize_runs_the_scenario_in_rust_as_ask_and_tell_with_its_evaluate(small):
+    r = skyfront.minimize(small, "nsga2", population=20, generations=4, seed=2)
+    opt = skyfront.Optimizer("nsga2", problem=small, population=20, generations=4, seed=2)
+    while (X := opt.ask()) is not None:
+        out = {}
+        small._evaluate(X, out)
+        opt.tell(out["F"], out["G"])
+    told = opt.result()
+    for name in ["X", "F", "G", "CV"]:
+        np.testing.assert_array_equal(getattr(r, name), getattr(told, name), err_msg=name)
+    assert r.F.shape[1] == 6 and r.G.shape[1] == 6 and r.H.shape[1] == 0
+
+
+def test_bad_scenarios_and_trajectories_are_value_errors(paper, small, tmp_path):
+    with pytest.raises(ValueError, match="nodez"):
+        skyfront.Scenario.from_toml("nodez = 3")
+    with pytest.raises(ValueError, match="nodes"):
+        skyfront.Scenario.from_toml("nodes = 0")
+    with pytest.raises(OSError, match="missing.toml"):
+        skyfront.Scenario.load(tmp_path / "missing.toml")
+    (tmp_path / "s.yaml").write_text("")
+    with pytest.raises(ValueError, match="s.yaml"):
+        skyfront.Scenario.load(tmp_path / "s.yaml")
+    with pytest.raises(ValueError, match="one trajectory"):
+        paper.evaluate()
+    with pytest.raises(ValueError, match="one trajectory"):
+        paper.evaluate(np.zeros(45), waypoints=[paper.start, paper.target])
+    with pytest.raises(ValueError, match="decision"):
+        paper.evaluate(np.zeros(44))
+    with pytest.raises(ValueError, match="decision"):
+        paper.evaluate(0.0)
+    with pytest.raises(ValueError, match="waypoints"):
+        paper.evaluate(waypoints=np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="target|end"):
+        paper.evaluate(waypoints=[paper.start, (50.0, 50.0, 1.0)])
+    with pytest.raises(ValueError, match="finite"):
+        paper.evaluate(waypoints=[paper.start, (np.nan, 1.0, 1.0), paper.target])
+    with pytest.raises(ValueError, match="waypoints"):
+        paper.decision_of([paper.start, paper.target])
+
+
+def test_bad_plan_settings_are_value_errors_before_the_run(small, tmp_path):
+    with pytest.raises(ValueError, match="population"):
+        skyfront.plan(small, population=0)
+    with pytest.raises(ValueError, match="threads"):
+        skyfront.plan(small, threads=0)
+    with pytest.raises(ValueError, match="algorithm"):
+        skyfront.plan(small, "pso")
+    with pytest.raises(ValueError, match="population"):
+        skyfront.plan(small, population=10**9)
+    with pytest.raises(ValueError, match="choices"):
+        skyfront.plan(small, choices=[{"rule": "knee"}])
+    with pytest.raises(ValueError, match="choices"):
+        skyfront.plan(small, choices=[{"rule": "knee", "label": "a"}] * 2)
+    with pytest.raises(OverflowError):
+        skyfront.plan(small, iterations=-1)
+    r = skyfront.plan(small, population=10, iterations=2, seed=1)
+    (tmp_path / "file").write_text("")
+    with pytest.raises(OSError, match="file"):
+        r.write(tmp_path / "file")
+
+
+def test_the_gil_is_released_while_plan_runs(small):
+    ticks = [0]
+    done = threading.Event()
+
+    def spin():
+        while not done.is_set():
+            ticks[0] += 1
+
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(1e-4)
+    thread = threading.Thread(target=spin)
+    thread.start()
+    try:
+        before = ticks[0]
+        skyfront.plan(small, population=60, iterations=60, seed=1, threads=1)
+        during = ticks[0] - before
+    finally:
+        done.set()
+        thread.join()
+        sys.setswitchinterval(old)
+    assert during > 1000
