@@ -62,10 +62,10 @@ def test_inverted_bounds():
         skyfront.minimize(p)
 
 
-def test_equality_constraints_are_refused():
+def test_equality_constraints_need_out_h():
     p = NumpyBnh()
     p.n_eq_constr = 1
-    with pytest.raises(ValueError, match="n_eq_constr"):
+    with pytest.raises(ValueError, match=r'out\["H"\]'):
         skyfront.minimize(p)
 
 
