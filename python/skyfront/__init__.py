@@ -17,6 +17,7 @@ folder). ``Distribution`` gives the uncertainty distributions of Liu's theory.
 from ._skyfront import (
     Distribution,
     OptimizeResult,
+    NativeProblem,
     Optimizer,
     PlanResult,
     Problem,
@@ -30,6 +31,7 @@ from ._skyfront import (
 __all__ = [
     "Distribution",
     "OptimizeResult",
+    "NativeProblem",
     "Optimizer",
     "PlanResult",
     "Problem",

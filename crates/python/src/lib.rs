@@ -20,6 +20,7 @@ fn _skyfront(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(problem::problem_names, m)?)?;
     m.add_class::<optimize::Optimizer>()?;
     m.add_class::<optimize::OptimizeResult>()?;
+    m.add_class::<problem::NativeProblem>()?;
     m.add_class::<problem::BuiltinProblem>()?;
     m.add_class::<uncertain::Distribution>()?;
     m.add_function(wrap_pyfunction!(uav::plan, m)?)?;

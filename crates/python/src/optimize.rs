@@ -37,41 +37,22 @@ struct Settings {
     seed: u64,
 }
 
-impl Settings {
-    /// Checks the Python arguments: `skyfront optimize`'s rules and defaults.
-    fn new(
-        algorithm: &str,
-        population: usize,
-        reserve: Option<usize>,
-        evaluations: Option<usize>,
-        generations: Option<usize>,
-        seed: u64,
-    ) -> PyResult<Self> {
-        let algorithm = algorithm_kind(algorithm)?;
-        if reserve.is_some() && algorithm != AlgorithmKind::BbCmopso {
+/// The budget of `evaluations` or `generations` (not both; default 250 generations), checked.
+fn termination(evaluations: Option<usize>, generations: Option<usize>) -> PyResult<Termination> {
+    let termination = match (evaluations, generations) {
+        (Some(_), Some(_)) => {
             return Err(error::value(
-                "reserve: applies to bb-cmopso only (NSGA-II has no reserve sets)",
+                "evaluations, generations: give one budget, not both",
             ));
         }
-        let termination = match (evaluations, generations) {
-            (Some(_), Some(_)) => {
-                return Err(error::value(
-                    "evaluations, generations: give one budget, not both",
-                ));
-            }
-            (Some(e), None) => Termination::Evaluations(e),
-            (None, g) => Termination::Generations(g.unwrap_or(250)),
-        };
-        termination.validate().map_err(error::moo)?;
-        Ok(Self {
-            algorithm,
-            population,
-            reserve,
-            termination,
-            seed,
-        })
-    }
+        (Some(e), None) => Termination::Evaluations(e),
+        (None, g) => Termination::Generations(g.unwrap_or(250)),
+    };
+    termination.validate().map_err(error::moo)?;
+    Ok(termination)
+}
 
+impl Settings {
     /// A fresh run, built as `skyfront optimize` builds it.
     fn run(&self) -> Result<AnyRun, MooError> {
         let rng = Rng::seed_from_u64(self.seed);
@@ -336,14 +317,19 @@ impl Optimizer {
         generations: Option<usize>,
         seed: u64,
     ) -> PyResult<Self> {
-        let settings = Settings::new(
-            algorithm,
+        // `skyfront optimize`'s rules and defaults.
+        let settings = Settings {
+            algorithm: algorithm_kind(algorithm)?,
             population,
             reserve,
-            evaluations,
-            generations,
+            termination: termination(evaluations, generations)?,
             seed,
-        )?;
+        };
+        if reserve.is_some() && settings.algorithm != AlgorithmKind::BbCmopso {
+            return Err(error::value(
+                "reserve: applies to bb-cmopso only (NSGA-II has no reserve sets)",
+            ));
+        }
         let source = Source::from_object(problem)?;
         let shape = Shape::of_native(source.problem());
         let run = settings.run().map_err(error::moo)?;

@@ -8,7 +8,6 @@ use pyo3::types::{PyDict, PyTuple};
 use skyfront_moo::problems;
 use skyfront_moo::{Bounds, MooError, Problem};
 
-use crate::uav::PyScenario;
 use crate::{convert, error};
 
 /// A problem evaluated in Rust: a built-in test problem or a scenario's trajectory problem.
@@ -140,17 +139,14 @@ impl std::fmt::Debug for Source {
 }
 
 impl Source {
-    /// A built-in name (`str`), a `skyfront.Problem`, a `skyfront.Scenario`, or a
-    /// pymoo-shaped object.
+    /// A built-in name (`str`), a `skyfront.Problem` or `skyfront.Scenario` (a
+    /// `NativeProblem`), or a pymoo-shaped object.
     pub(crate) fn from_object(object: &Bound<'_, PyAny>) -> PyResult<Self> {
         if let Ok(name) = object.extract::<String>() {
             return Ok(Source::Native(builtin(&name)?));
         }
-        if let Ok(builtin) = object.cast::<BuiltinProblem>() {
-            return Ok(Source::Native(Arc::clone(&builtin.get().problem)));
-        }
-        if let Ok(scenario) = object.cast::<PyScenario>() {
-            return Ok(Source::Native(scenario.get().problem()));
+        if let Ok(native) = object.cast::<NativeProblem>() {
+            return Ok(Source::Native(Arc::clone(&native.get().problem)));
         }
         Ok(Source::Python {
             shape: Shape::of_object(object)?,
@@ -279,39 +275,29 @@ pub(crate) fn problem_names() -> Vec<&'static str> {
     problems::NAMES.to_vec()
 }
 
-/// A built-in test problem, shaped like a pymoo ``Problem`` (``n_var``, ``n_obj``,
-/// ``n_ieq_constr``, ``xl``, ``xu``, ``_evaluate(X, out)``) and picklable, so that its
-/// batches can be evaluated anywhere (a Dask worker, another process). Evaluation runs in Rust
-/// with the GIL released.
-#[pyclass(name = "Problem", module = "skyfront", frozen)]
-pub(crate) struct BuiltinProblem {
-    name: String,
+/// The base of the problems evaluated in Rust (``skyfront.Problem``, ``skyfront.Scenario``):
+/// pymoo ``Problem``'s attributes and vectorised ``_evaluate``, the GIL released while Rust
+/// evaluates. ``minimize`` and ``Optimizer`` run such a problem entirely in Rust.
+#[pyclass(name = "NativeProblem", module = "skyfront", subclass, frozen)]
+pub(crate) struct NativeProblem {
     problem: Native,
 }
 
-impl std::fmt::Debug for BuiltinProblem {
+impl NativeProblem {
+    /// The base of a subclass holding `problem`.
+    pub(crate) fn new(problem: Native) -> Self {
+        Self { problem }
+    }
+}
+
+impl std::fmt::Debug for NativeProblem {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Problem({:?})", self.name)
+        write!(f, "NativeProblem({:?})", self.problem.name())
     }
 }
 
 #[pymethods]
-impl BuiltinProblem {
-    /// The built-in problem called ``name`` (see ``skyfront.problem_names()``).
-    #[new]
-    fn new(name: &str) -> PyResult<Self> {
-        Ok(Self {
-            name: name.to_owned(),
-            problem: builtin(name)?,
-        })
-    }
-
-    /// The problem's name.
-    #[getter]
-    fn name(&self) -> &str {
-        &self.name
-    }
-
+impl NativeProblem {
     /// Number of decision variables.
     #[getter]
     fn n_var(&self) -> usize {
@@ -330,7 +316,7 @@ impl BuiltinProblem {
         self.problem.num_inequality_constraints()
     }
 
-    /// Number of equality constraints (0 for every built-in problem).
+    /// Number of equality constraints (0 for every problem evaluated in Rust here).
     #[getter]
     fn n_eq_constr(&self) -> usize {
         self.problem.num_equality_constraints()
@@ -348,16 +334,8 @@ impl BuiltinProblem {
         convert::vector(py, self.problem.bounds().upper().to_vec())
     }
 
-    /// Evaluates the rows of ``X`` (``n x n_var``): returns ``(F, G)``.
-    fn evaluate<'py>(
-        &self,
-        py: Python<'py>,
-        x: &Bound<'py, PyAny>,
-    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        evaluate_native(py, &*self.problem, x)
-    }
-
-    /// pymoo's vectorised evaluation: fills ``out["F"]`` and ``out["G"]``.
+    /// pymoo's vectorised evaluation of the rows of ``X`` (``(n, n_var)``): sets ``out["F"]``
+    /// and ``out["G"]``.
     #[pyo3(signature = (x, out, *_args, **_kwargs))]
     fn _evaluate<'py>(
         &self,
@@ -367,14 +345,56 @@ impl BuiltinProblem {
         _args: &Bound<'py, PyTuple>,
         _kwargs: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<()> {
-        let (f, g) = self.evaluate(py, x)?;
+        let (f, g) = evaluate_native(py, &*self.problem, x)?;
         out.set_item("F", f)?;
         out.set_item("G", g)?;
         Ok(())
     }
+}
+
+/// A built-in test problem, shaped like a pymoo ``Problem`` (``n_var``, ``n_obj``,
+/// ``n_ieq_constr``, ``xl``, ``xu``, ``_evaluate(X, out)``) and picklable, so that its
+/// batches can be evaluated anywhere (a Dask worker, another process). Evaluation runs in Rust
+/// with the GIL released.
+#[pyclass(name = "Problem", module = "skyfront", extends = NativeProblem, frozen)]
+pub(crate) struct BuiltinProblem {
+    name: String,
+}
+
+impl std::fmt::Debug for BuiltinProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Problem({:?})", self.name)
+    }
+}
+
+#[pymethods]
+impl BuiltinProblem {
+    /// The built-in problem called ``name`` (see ``skyfront.problem_names()``).
+    #[new]
+    fn new(name: &str) -> PyResult<PyClassInitializer<Self>> {
+        Ok(
+            PyClassInitializer::from(NativeProblem::new(builtin(name)?)).add_subclass(Self {
+                name: name.to_owned(),
+            }),
+        )
+    }
+
+    /// The problem's name.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Evaluates the rows of ``X`` (``n x n_var``): returns ``(F, G)``.
+    fn evaluate<'py>(
+        slf: &Bound<'py, Self>,
+        x: &Bound<'py, PyAny>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        evaluate_native(slf.py(), &*slf.as_super().get().problem, x)
+    }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
-        Ok((slf.get_type().into_any(), (slf.borrow().name.clone(),)))
+        Ok((slf.get_type().into_any(), (slf.get().name.clone(),)))
     }
 
     fn __repr__(&self) -> String {

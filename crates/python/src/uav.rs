@@ -16,7 +16,8 @@ use skyfront_moo::Problem;
 use skyfront_trajectory::decision::ChoiceRule;
 use skyfront_trajectory::{ConstraintFamily, Objective, Scenario, TrajectoryProblem};
 
-use crate::{convert, error, problem};
+use crate::problem::{self, Native, NativeProblem};
+use crate::{convert, error};
 
 /// `value` as a Python object, through JSON (`json.loads`), so that a dict built here equals
 /// `json.loads` of the same value printed by the CLI.
@@ -33,10 +34,11 @@ fn points_matrix<'py>(py: Python<'py>, points: &[Point3<f64>]) -> PyResult<Bound
 
 /// A trajectory scenario: the planning space, terrain, UAV limits, threats and uncertain
 /// parameters of the paper's model (``docs/scenario.md``), with its problem built (terrain
-/// loaded, scenario validated). Shaped like a pymoo ``Problem`` (``n_var``, ``n_obj``,
-/// ``n_ieq_constr``, ``xl``, ``xu``, ``_evaluate(X, out)``), so ``skyfront.minimize`` runs on it
-/// in Rust with the GIL released.
-#[pyclass(name = "Scenario", module = "skyfront", frozen)]
+/// loaded, scenario validated). Shaped like a pymoo ``Problem`` (``n_var`` = ``3 N``, the
+/// nodes' ``x, y, h`` in the planning frame; ``n_obj``, the objective set; ``n_ieq_constr``,
+/// one aggregated value per constraint family; ``xl``, ``xu``, ``_evaluate(X, out)``), so that
+/// ``skyfront.minimize`` runs on it in Rust with the GIL released.
+#[pyclass(name = "Scenario", module = "skyfront", extends = NativeProblem, frozen)]
 pub(crate) struct PyScenario {
     scenario: Scenario,
     problem: Arc<TrajectoryProblem>,
@@ -50,19 +52,17 @@ impl std::fmt::Debug for PyScenario {
 
 impl PyScenario {
     /// Builds the problem of `scenario` (validation, terrain) with the GIL released.
-    fn build(py: Python<'_>, scenario: Scenario) -> PyResult<Self> {
+    fn build(py: Python<'_>, scenario: Scenario) -> PyResult<Py<Self>> {
         let problem = py
             .detach(|| TrajectoryProblem::new(scenario.clone()))
             .map_err(error::trajectory)?;
-        Ok(Self {
-            scenario,
-            problem: Arc::new(problem),
-        })
-    }
-
-    /// The problem, for `minimize` and `Optimizer`.
-    pub(crate) fn problem(&self) -> Arc<TrajectoryProblem> {
-        Arc::clone(&self.problem)
+        let problem = Arc::new(problem);
+        let native: Native = Arc::clone(&problem) as Native;
+        Py::new(
+            py,
+            PyClassInitializer::from(NativeProblem::new(native))
+                .add_subclass(Self { scenario, problem }),
+        )
     }
 
     /// Points in the scenario's own coordinates mapped into the planning frame (unchanged for a
@@ -114,7 +114,7 @@ impl PyScenario {
     /// The paper's scenario (Tables 2 and 3, Section 6, with the project's readings), as
     /// ``skyfront scenario paper`` prints it and ``skyfront plan`` solves it by default.
     #[staticmethod]
-    fn paper(py: Python<'_>) -> PyResult<Self> {
+    fn paper(py: Python<'_>) -> PyResult<Py<Self>> {
         Self::build(py, Scenario::paper())
     }
 
@@ -122,14 +122,14 @@ impl PyScenario {
     /// terrain paths are relative to the file's folder. ``OSError`` when it cannot be read,
     /// ``ValueError`` naming the field for a bad scenario.
     #[staticmethod]
-    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Py<Self>> {
         let scenario = Scenario::from_path(&path).map_err(error::trajectory)?;
         Self::build(py, scenario)
     }
 
     /// A scenario from TOML text (relative terrain paths are relative to the working folder).
     #[staticmethod]
-    fn from_toml(py: Python<'_>, text: &str) -> PyResult<Self> {
+    fn from_toml(py: Python<'_>, text: &str) -> PyResult<Py<Self>> {
         Self::build(
             py,
             Scenario::from_toml_str(text).map_err(error::trajectory)?,
@@ -138,7 +138,7 @@ impl PyScenario {
 
     /// A scenario from JSON text.
     #[staticmethod]
-    fn from_json(py: Python<'_>, text: &str) -> PyResult<Self> {
+    fn from_json(py: Python<'_>, text: &str) -> PyResult<Py<Self>> {
         Self::build(
             py,
             Scenario::from_json_str(text).map_err(error::trajectory)?,
@@ -194,42 +194,6 @@ impl PyScenario {
     fn target(&self) -> (f64, f64, f64) {
         let p = self.scenario.target;
         (p.x, p.y, p.z)
-    }
-
-    /// Number of decision variables (``3 N``: the nodes' ``x, y, h`` in the planning frame).
-    #[getter]
-    fn n_var(&self) -> usize {
-        self.problem.num_variables()
-    }
-
-    /// Number of objectives of the scenario's objective set.
-    #[getter]
-    fn n_obj(&self) -> usize {
-        self.problem.num_objectives()
-    }
-
-    /// Number of inequality constraints (one aggregated value per constraint family).
-    #[getter]
-    fn n_ieq_constr(&self) -> usize {
-        self.problem.num_inequality_constraints()
-    }
-
-    /// Number of equality constraints (0).
-    #[getter]
-    fn n_eq_constr(&self) -> usize {
-        self.problem.num_equality_constraints()
-    }
-
-    /// Lower bounds of the decision variables.
-    #[getter]
-    fn xl<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        convert::vector(py, self.problem.bounds().lower().to_vec())
-    }
-
-    /// Upper bounds of the decision variables.
-    #[getter]
-    fn xu<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        convert::vector(py, self.problem.bounds().upper().to_vec())
     }
 
     /// The keys of the objective set's objectives (``E_f1``, ``sigma_f1``, ...), in the order of
@@ -324,24 +288,6 @@ impl PyScenario {
             .decision_of(&path)
             .map_err(|e| error::value(format!("waypoints: {e}")))?;
         Ok(convert::vector(py, x))
-    }
-
-    /// pymoo's vectorised evaluation of decision vectors ``X`` (``(n, n_var)``): sets
-    /// ``out["F"]`` (the objective set, ``objective_keys``) and ``out["G"]`` (the aggregated
-    /// constraints, ``constraint_names``), in Rust with the GIL released.
-    #[pyo3(signature = (x, out, *_args, **_kwargs))]
-    fn _evaluate<'py>(
-        &self,
-        py: Python<'py>,
-        x: &Bound<'py, PyAny>,
-        out: &Bound<'py, PyDict>,
-        _args: &Bound<'py, pyo3::types::PyTuple>,
-        _kwargs: Option<&Bound<'py, PyDict>>,
-    ) -> PyResult<()> {
-        let (f, g) = problem::evaluate_native(py, &*self.problem, x)?;
-        out.set_item("F", f)?;
-        out.set_item("G", g)?;
-        Ok(())
     }
 
     fn __repr__(&self) -> String {
