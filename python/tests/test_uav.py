@@ -2,6 +2,7 @@
 
 import json
 import math
+import pathlib
 import sys
 import threading
 
@@ -258,3 +259,29 @@ def test_the_gil_is_released_while_plan_runs(small):
         thread.join()
         sys.setswitchinterval(old)
     assert during > 1000
+
+
+JACKSBORO = (pathlib.Path(__file__).resolve().parents[2]
+             / "crates" / "mission" / "tests" / "fixtures" / "jacksboro.toml")
+
+
+def test_a_georeferenced_scenario_plans_and_evaluates_as_the_cli(tmp_path, cli):
+    # Longitude/latitude over a real DEM: waypoints are in the scenario's coordinates, decision
+    # vectors in the planning frame, and the files include the WGS84 GeoJSON and missions.
+    scenario = skyfront.Scenario.load(JACKSBORO)
+    assert scenario.crs == "EPSG:4326" and scenario.start == (-84.37, 36.47, 1.4)
+    run = dict(population=20, iterations=5, seed=3)
+    cli(*cli_plan_args(JACKSBORO, tmp_path / "cli", **run))
+    r = skyfront.plan(scenario, **run)
+    names = r.write(tmp_path / "py")
+    assert "trajectories.geojson" in names and any(n.startswith("mission_") for n in names)
+    for name in names:
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    np.testing.assert_allclose(r.waypoints[:, 0, :], [scenario.start] * len(r), rtol=0, atol=1e-9)
+    k = len(r) - 1
+    report = json.loads(cli("eval", "--scenario", JACKSBORO, "--trajectory",
+                            tmp_path / "cli" / "front.csv", "--index", k))
+    assert scenario.evaluate(waypoints=r.waypoints[k]) == report
+    # Through the projection and back: the planned objectives to rounding (not bit for bit).
+    np.testing.assert_allclose([report["objectives"][key] for key in KEYS], r.F[k], rtol=1e-12)
+    np.testing.assert_allclose(scenario.decision_of(r.waypoints[k]), r.X[k], rtol=0, atol=1e-9)
