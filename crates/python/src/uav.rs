@@ -300,6 +300,11 @@ impl PyScenario {
     }
 }
 
+// `skyfront plan`'s defaults, written as literals so that Python's signature shows them.
+const _: () = assert!(
+    skyfront_mission::DEFAULT_POPULATION == 500 && skyfront_mission::DEFAULT_ITERATIONS == 500
+);
+
 /// Plans ``scenario`` as ``skyfront plan`` does (``skyfront_mission::plan``): the optimiser
 /// from the feasible start, the feasible Pareto front sorted, the decision makers' choices,
 /// the altitude profiles and the convergence history; Rust runs with the GIL released.
@@ -313,8 +318,8 @@ impl PyScenario {
 ///
 /// ``ValueError`` for bad settings, ``RuntimeError`` when no feasible trajectory is found.
 #[pyfunction]
-#[pyo3(signature = (scenario, algorithm = "bb-cmopso", *, population = skyfront_mission::DEFAULT_POPULATION,
-                    iterations = skyfront_mission::DEFAULT_ITERATIONS, seed = 1, threads = None, choices = None))]
+#[pyo3(signature = (scenario, algorithm = "bb-cmopso", *, population = 500, iterations = 500,
+                    seed = 1, threads = None, choices = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan(
     py: Python<'_>,
