@@ -3,6 +3,7 @@
 import json
 import math
 import pathlib
+import subprocess
 import sys
 import threading
 
@@ -285,3 +286,28 @@ def test_a_georeferenced_scenario_plans_and_evaluates_as_the_cli(tmp_path, cli):
     # Through the projection and back: the planned objectives to rounding (not bit for bit).
     np.testing.assert_allclose([report["objectives"][key] for key in KEYS], r.F[k], rtol=1e-12)
     np.testing.assert_allclose(scenario.decision_of(r.waypoints[k]), r.X[k], rtol=0, atol=1e-9)
+
+
+def test_the_plan_example_runs():
+    example = pathlib.Path(__file__).resolve().parents[2] / "examples" / "python" / "plan_scenario.py"
+    done = subprocess.run([sys.executable, str(example)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert "Pareto trajectories" in done.stdout and "all satisfied" in done.stdout
+
+
+def test_choices_pick_the_rows_their_rules_describe(small, small_plan):
+    bound = float(np.median(small_plan.F[:, 0]))
+    r = skyfront.plan(small, choices=[
+        {"rule": "weighted", "label": "fuel", "weights": [1, 0, 0, 0, 0, 0]},
+        {"rule": "bounded", "label": "safe", "minimise": "E_f3",
+         "bounds": [{"objective": "E_f1", "maximum": bound}]},
+        {"rule": "bounded", "label": "none", "minimise": "E_f3",
+         "bounds": [{"objective": "E_f1", "maximum": -1.0}]},
+    ], **RUN)
+    np.testing.assert_array_equal(r.F, small_plan.F)  # the rules do not change the run
+    fuel, safe, none = r.choices
+    assert fuel["label"] == "fuel" and fuel["index"] == int(np.argmin(r.F[:, 0]))
+    assert fuel["fitness"] == 0.0  # the least E_f1 normalises to 0
+    within = np.flatnonzero(r.F[:, 0] <= bound)
+    assert safe["index"] == int(within[np.argmin(r.F[within, 4])])
+    assert none["index"] is None
