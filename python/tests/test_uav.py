@@ -1,5 +1,6 @@
 """The UAV model from Python: Scenario, evaluate (= `skyfront eval`), plan (= `skyfront plan`)."""
 
+import _thread
 import json
 import math
 import pathlib
@@ -311,3 +312,23 @@ def test_choices_pick_the_rows_their_rules_describe(small, small_plan):
     within = np.flatnonzero(r.F[:, 0] <= bound)
     assert safe["index"] == int(within[np.argmin(r.F[within, 4])])
     assert none["index"] is None
+
+
+@pytest.mark.parametrize("run", ["plan", "minimize"])
+def test_ctrl_c_stops_a_run_in_rust(small, run):
+    # Runs of minutes, interrupted as Ctrl-C does (SIGINT's handler on the main thread).
+    long = {
+        "plan": lambda: skyfront.plan(small, population=30, iterations=10**6, seed=1, threads=1),
+        "minimize": lambda: skyfront.minimize("dtlz2", "nsga2", population=100,
+                                              generations=10**7, seed=1),
+    }[run]
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            long()
+    finally:
+        timer.cancel()
+    # The next run is unaffected: the same front as before.
+    again = skyfront.plan(small, **RUN)
+    np.testing.assert_array_equal(again.F, skyfront.plan(small, **RUN).F)

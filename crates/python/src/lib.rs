@@ -6,6 +6,7 @@
 
 mod convert;
 mod error;
+mod interrupt;
 mod optimize;
 mod problem;
 mod uav;

@@ -9,6 +9,7 @@ use skyfront_moo::{
     Termination,
 };
 
+use crate::interrupt::{Stop, interruptible};
 use crate::problem::{self, Shape, Source};
 use crate::{convert, error};
 
@@ -118,11 +119,15 @@ impl AnyRun {
         }
     }
 
-    /// Runs to the end with the optimiser's own evaluation.
-    fn solve<P: Problem + ?Sized>(&mut self, problem: &P) -> Result<RunResult, MooError> {
+    /// Runs to the end with the optimiser's own evaluation, or until `stop` is requested.
+    fn solve<P: Problem + ?Sized>(
+        &mut self,
+        problem: &P,
+        mut stop: Stop<'_>,
+    ) -> Result<RunResult, MooError> {
         match self {
-            AnyRun::Nsga2(run) => run.solve(problem, &mut ()),
-            AnyRun::BbCmopso(run) => run.solve(problem, &mut ()),
+            AnyRun::Nsga2(run) => run.solve(problem, &mut stop),
+            AnyRun::BbCmopso(run) => run.solve(problem, &mut stop),
         }
     }
 
@@ -272,9 +277,9 @@ pub(crate) fn minimize(
         seed,
     )?;
     let result = match &optimizer.source {
-        Source::Native(native) => py
-            .detach(|| optimizer.run.solve(&**native))
-            .map_err(error::moo)?,
+        Source::Native(native) => {
+            interruptible(py, |stop| optimizer.run.solve(&**native, stop))?.map_err(error::moo)?
+        }
         Source::Python { shape, object } => {
             while let Some((x, rows)) = optimizer.run.ask(shape).map_err(error::moo)? {
                 let (f, g) = problem::evaluate_python(py, object, shape, x, rows)?;

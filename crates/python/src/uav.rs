@@ -16,6 +16,7 @@ use skyfront_moo::Problem;
 use skyfront_trajectory::decision::ChoiceRule;
 use skyfront_trajectory::{ConstraintFamily, Objective, Scenario, TrajectoryProblem};
 
+use crate::interrupt::interruptible;
 use crate::problem::{self, Native, NativeProblem};
 use crate::{convert, error};
 
@@ -363,14 +364,20 @@ pub(crate) fn plan(
         )));
     }
     let problem = &*scenario.problem;
-    let (result, x, g) = py
-        .detach(|| {
-            let result =
-                skyfront_mission::plan(&scenario.scenario, &config, |_| ControlFlow::Continue(()))?;
-            let (x, g) = decisions_and_constraints(problem, &result)?;
-            Ok::<_, skyfront_mission::MissionError>((result, x, g))
-        })
-        .map_err(error::mission)?;
+    // Ctrl-C stops the run after the current iteration and raises KeyboardInterrupt.
+    let (result, x, g) = interruptible(py, |stop| {
+        let observer = |_: &skyfront_moo::Progress| {
+            if stop.requested() {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        };
+        let result = skyfront_mission::plan(&scenario.scenario, &config, observer)?;
+        let (x, g) = decisions_and_constraints(problem, &result)?;
+        Ok::<_, skyfront_mission::MissionError>((result, x, g))
+    })?
+    .map_err(error::mission)?;
     PyPlanResult::new(py, scenario, result, x, g)
 }
 
