@@ -336,16 +336,17 @@ impl NativeProblem {
 
     /// pymoo's vectorised evaluation of the rows of ``X`` (``(n, n_var)``): sets ``out["F"]``
     /// and ``out["G"]``.
-    #[pyo3(signature = (x, out, *_args, **_kwargs))]
+    #[pyo3(signature = (X, out, *_args, **_kwargs))]
+    #[allow(non_snake_case)]
     fn _evaluate<'py>(
         &self,
         py: Python<'py>,
-        x: &Bound<'py, PyAny>,
+        X: &Bound<'py, PyAny>,
         out: &Bound<'py, PyDict>,
         _args: &Bound<'py, PyTuple>,
         _kwargs: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<()> {
-        let (f, g) = evaluate_native(py, &*self.problem, x)?;
+        let (f, g) = evaluate_native(py, &*self.problem, X)?;
         out.set_item("F", f)?;
         out.set_item("G", g)?;
         Ok(())
@@ -386,11 +387,12 @@ impl BuiltinProblem {
     }
 
     /// Evaluates the rows of ``X`` (``n x n_var``): returns ``(F, G)``.
+    #[allow(non_snake_case)]
     fn evaluate<'py>(
         slf: &Bound<'py, Self>,
-        x: &Bound<'py, PyAny>,
+        X: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        evaluate_native(slf.py(), &*slf.as_super().get().problem, x)
+        evaluate_native(slf.py(), &*slf.as_super().get().problem, X)
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
