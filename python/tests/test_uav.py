@@ -224,6 +224,8 @@ def test_bad_plan_settings_are_value_errors_before_the_run(small, tmp_path):
         skyfront.plan(small, population=0)
     with pytest.raises(ValueError, match="threads"):
         skyfront.plan(small, threads=0)
+    with pytest.raises(ValueError, match="threads: 1000000 exceeds"):
+        skyfront.plan(small, threads=10**6)
     with pytest.raises(ValueError, match="algorithm"):
         skyfront.plan(small, "pso")
     with pytest.raises(ValueError, match="population"):
