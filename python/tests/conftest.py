@@ -3,6 +3,8 @@
 import os
 import pathlib
 import subprocess
+import sys
+import threading
 
 import numpy as np
 import pytest
@@ -78,3 +80,27 @@ def cli():
         return done.stdout
 
     return run
+
+
+def python_ticks_during(run):
+    """How many times a Python thread counted while ``run()`` ran: thousands when ``run``
+    releases the GIL, next to none when it holds it."""
+    ticks = [0]
+    done = threading.Event()
+
+    def spin():
+        while not done.is_set():
+            ticks[0] += 1
+
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(1e-4)
+    thread = threading.Thread(target=spin)
+    thread.start()
+    try:
+        before = ticks[0]
+        run()
+        return ticks[0] - before
+    finally:
+        done.set()
+        thread.join()
+        sys.setswitchinterval(old)

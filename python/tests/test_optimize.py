@@ -1,13 +1,10 @@
 """minimize and Optimizer on built-in and pymoo-shaped problems: same seed, same front."""
 
-import sys
-import threading
-
 import numpy as np
 import pytest
 
 import skyfront
-from conftest import NumpyBnh, hypervolume_2d
+from conftest import NumpyBnh, hypervolume_2d, python_ticks_during
 
 ALGORITHMS = ["bb-cmopso", "nsga2"]
 
@@ -134,23 +131,5 @@ def test_same_front_as_the_cli(algorithm, tmp_path, cli):
 
 
 def test_gil_is_released_for_builtin_problems():
-    ticks = [0]
-    done = threading.Event()
-
-    def spin():
-        while not done.is_set():
-            ticks[0] += 1
-
-    old = sys.getswitchinterval()
-    sys.setswitchinterval(1e-4)
-    thread = threading.Thread(target=spin)
-    thread.start()
-    try:
-        before = ticks[0]
-        skyfront.minimize("dtlz2", "nsga2", population=100, generations=300, seed=1)
-        during = ticks[0] - before
-    finally:
-        done.set()
-        thread.join()
-        sys.setswitchinterval(old)
-    assert during > 1000
+    run = lambda: skyfront.minimize("dtlz2", "nsga2", population=100, generations=300, seed=1)
+    assert python_ticks_during(run) > 1000

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import skyfront
+from conftest import python_ticks_during
 
 KEYS = ["E_f1", "sigma_f1", "E_f2", "sigma_f2", "E_f3", "sigma_f3"]
 RUN = dict(population=30, iterations=10, seed=7)
@@ -243,26 +244,8 @@ def test_bad_plan_settings_are_value_errors_before_the_run(small, tmp_path):
 
 
 def test_the_gil_is_released_while_plan_runs(small):
-    ticks = [0]
-    done = threading.Event()
-
-    def spin():
-        while not done.is_set():
-            ticks[0] += 1
-
-    old = sys.getswitchinterval()
-    sys.setswitchinterval(1e-4)
-    thread = threading.Thread(target=spin)
-    thread.start()
-    try:
-        before = ticks[0]
-        skyfront.plan(small, population=60, iterations=60, seed=1, threads=1)
-        during = ticks[0] - before
-    finally:
-        done.set()
-        thread.join()
-        sys.setswitchinterval(old)
-    assert during > 1000
+    run = lambda: skyfront.plan(small, population=60, iterations=60, seed=1, threads=1)
+    assert python_ticks_during(run) > 1000
 
 
 JACKSBORO = (pathlib.Path(__file__).resolve().parents[2]
