@@ -1,16 +1,10 @@
 """minimize and Optimizer on built-in and pymoo-shaped problems: same seed, same front."""
 
-import os
-import pathlib
-import subprocess
-import sys
-import threading
-
 import numpy as np
 import pytest
 
 import skyfront
-from conftest import NumpyBnh, hypervolume_2d
+from conftest import NumpyBnh, hypervolume_2d, python_ticks_during
 
 ALGORITHMS = ["bb-cmopso", "nsga2"]
 
@@ -124,31 +118,11 @@ def test_pymoo_problem_works_unchanged():
     assert hypervolume_2d(r.F, ref) == pytest.approx(hypervolume_2d(builtin.F, ref), rel=0.01)
 
 
-def find_cli():
-    """The `skyfront` binary: $SKYFRONT_CLI, else the workspace's target directory."""
-    if "SKYFRONT_CLI" in os.environ:
-        return pathlib.Path(os.environ["SKYFRONT_CLI"])
-    root = pathlib.Path(__file__).resolve().parents[2]
-    for profile in ["release", "debug"]:
-        path = root / "target" / profile / "skyfront"
-        if path.exists():
-            return path
-    return None
-
-
 @pytest.mark.parametrize("algorithm", ALGORITHMS)
-def test_same_front_as_the_cli(algorithm, tmp_path):
-    cli = find_cli()
-    if cli is None:
-        if os.environ.get("SKYFRONT_REQUIRE_CLI"):
-            pytest.fail("SKYFRONT_REQUIRE_CLI is set but no skyfront binary was found")
-        pytest.skip("no skyfront binary (build it with cargo build -p skyfront-cli)")
+def test_same_front_as_the_cli(algorithm, tmp_path, cli):
     out = tmp_path / "front.csv"
-    subprocess.run(
-        [str(cli), "optimize", "--problem", "osy", "--algorithm", algorithm,
-         "--population", "60", "--generations", "50", "--seed", "9", "--output", str(out)],
-        check=True, capture_output=True,
-    )
+    cli("optimize", "--problem", "osy", "--algorithm", algorithm, "--population", 60,
+        "--generations", 50, "--seed", 9, "--output", out)
     csv = np.loadtxt(out, delimiter=",", skiprows=1, ndmin=2)
     r = skyfront.minimize("osy", algorithm, population=60, generations=50, seed=9)
     # The CLI writes shortest round-trip decimals: equal bits.
@@ -157,23 +131,5 @@ def test_same_front_as_the_cli(algorithm, tmp_path):
 
 
 def test_gil_is_released_for_builtin_problems():
-    ticks = [0]
-    done = threading.Event()
-
-    def spin():
-        while not done.is_set():
-            ticks[0] += 1
-
-    old = sys.getswitchinterval()
-    sys.setswitchinterval(1e-4)
-    thread = threading.Thread(target=spin)
-    thread.start()
-    try:
-        before = ticks[0]
-        skyfront.minimize("dtlz2", "nsga2", population=100, generations=300, seed=1)
-        during = ticks[0] - before
-    finally:
-        done.set()
-        thread.join()
-        sys.setswitchinterval(old)
-    assert during > 1000
+    run = lambda: skyfront.minimize("dtlz2", "nsga2", population=100, generations=300, seed=1)
+    assert python_ticks_during(run) > 1000
