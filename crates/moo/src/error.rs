@@ -238,6 +238,18 @@ pub enum MooError {
         /// The number given.
         actual: usize,
     },
+    /// A run of a benchmark ([`crate::benchmark`]) failed; the run's error is the source.
+    #[error("{algorithm} on {problem} (run {run}): {source}")]
+    BenchmarkRun {
+        /// The algorithm of the run.
+        algorithm: crate::AlgorithmKind,
+        /// The test problem's name.
+        problem: String,
+        /// The run's index (0-based).
+        run: usize,
+        /// What went wrong.
+        source: Box<MooError>,
+    },
     /// A point given to an indicator has a NaN or infinite coordinate.
     #[error("{what} point {index} has a non-finite coordinate {coordinate} ({value})")]
     NonFinitePoint {

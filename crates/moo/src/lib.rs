@@ -95,6 +95,8 @@ pub mod algorithm;
 pub mod algorithm_kind;
 pub mod archive;
 pub mod bbcmopso;
+#[cfg(feature = "serde")]
+pub mod benchmark;
 pub mod checkpoint;
 pub mod crowding;
 pub mod dominance;
