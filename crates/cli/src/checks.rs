@@ -1,5 +1,6 @@
-//! Checks of output paths made before a long run, so that a path that cannot be written fails
-//! at once rather than after the optimisation.
+//! Checks of the command line made before a long run, so that a path that cannot be written or
+//! a count past its limit fails at once rather than after the optimisation. (The benchmark's
+//! own sizes are checked by its library configuration, `BenchmarkConfig::validate`.)
 
 use std::path::{Path, PathBuf};
 
@@ -53,28 +54,6 @@ pub fn writable_file(path: &Path) -> anyhow::Result<()> {
     probe(&folder).with_context(|| format!("cannot create {}", path.display()))
 }
 
-/// Checks that `dir` can be an output folder: not a file, and the folder (or, when it does
-/// not exist yet, its nearest existing ancestor) accepts new files.
-///
-/// # Errors
-/// A one-line message naming `dir` and the reason.
-pub fn output_folder(dir: &Path) -> anyhow::Result<()> {
-    if dir.exists() && !dir.is_dir() {
-        bail!(
-            "cannot create output directory {}: it names a file, not a folder",
-            dir.display()
-        );
-    }
-    let mut existing = dir.to_path_buf();
-    while !existing.exists() {
-        existing = folder_of(&existing);
-    }
-    if !existing.is_dir() {
-        bail!("{}: {} is not a folder", dir.display(), existing.display());
-    }
-    probe(&existing).with_context(|| format!("{} cannot be written", dir.display()))
-}
-
 /// The folder holding `path` (`.` for a bare name).
 fn folder_of(path: &Path) -> PathBuf {
     match path.parent() {
@@ -95,14 +74,13 @@ fn probe(folder: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The largest `--population` (and BB-CMOPSO `--reserve`) of any command (docs/limits.md).
-pub const MAX_POPULATION: usize = 1_000_000;
+/// The largest `--population` (and BB-CMOPSO `--reserve`) of any command (docs/limits.md):
+/// the benchmark's limit, which [`skyfront_moo::benchmark::BenchmarkConfig::validate`] checks.
+pub const MAX_POPULATION: usize = skyfront_moo::benchmark::MAX_POPULATION;
 /// The largest `--iterations`, `--generations` and `--runs`.
-pub const MAX_ITERATIONS: usize = 100_000_000;
+pub const MAX_ITERATIONS: usize = skyfront_moo::benchmark::MAX_RUNS;
 /// The largest `--evaluations` budget.
-pub const MAX_EVALUATIONS: usize = 10_000_000_000;
-/// The largest `--reference-points` of `skyfront bench`.
-pub const MAX_REFERENCE_POINTS: usize = 1_000_000;
+pub const MAX_EVALUATIONS: usize = skyfront_moo::benchmark::MAX_EVALUATIONS;
 /// `--threads` may be at most this many times the machine's cores.
 pub const THREADS_PER_CORE: usize = 4;
 
@@ -155,36 +133,6 @@ pub fn plan_sizes(
     Ok(())
 }
 
-/// The size checks of `skyfront bench` before any run.
-///
-/// # Errors
-/// The first option past its limit.
-pub fn bench_sizes(
-    runs: usize,
-    population: usize,
-    reserve: usize,
-    reference_points: usize,
-) -> anyhow::Result<()> {
-    at_most("--runs", runs, MAX_ITERATIONS)?;
-    at_most("--population", population, MAX_POPULATION)?;
-    at_most("--reserve", reserve, MAX_POPULATION)?;
-    at_most("--reference-points", reference_points, MAX_REFERENCE_POINTS)
-}
-
-/// The remaining size checks of `skyfront bench` (`--threads 0` means all cores).
-///
-/// # Errors
-/// The first option past its limit.
-pub fn bench_sizes_more(
-    evaluations: usize,
-    initial_samples: usize,
-    threads: usize,
-) -> anyhow::Result<()> {
-    at_most("--evaluations", evaluations, MAX_EVALUATIONS)?;
-    at_most("--initial-samples", initial_samples, MAX_POPULATION * 100)?;
-    self::threads(threads)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -200,20 +148,6 @@ mod tests {
         writable_file(&root.path().join("ok.csv")).unwrap();
         // The probe leaves nothing behind.
         assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 0);
-    }
-
-    #[test]
-    fn an_output_folder_naming_a_file_or_a_read_only_place_is_refused() {
-        let root = tempfile::tempdir().unwrap();
-        let file = root.path().join("f");
-        std::fs::write(&file, b"x").unwrap();
-        let error = output_folder(&file).unwrap_err().to_string();
-        assert!(error.contains("names a file"), "{error}");
-        assert!(output_folder(&file.join("below")).is_err());
-        output_folder(&root.path().join("new/deeper")).unwrap();
-        if Path::new("/proc/self").exists() {
-            assert!(output_folder(Path::new("/proc/out")).is_err());
-        }
     }
 
     #[test]

@@ -175,7 +175,11 @@ fn bad_sizes_are_clear_errors() {
     assert!(!output.status.success());
     assert!(String::from_utf8_lossy(&output.stderr).contains("at least 2"));
     let output = bench(&["--gaussian-probability", "2", "--runs", "1", "--quiet"]);
-    assert_one_line_error(&output, "gaussian_probability");
+    assert_one_line_error(&output, "--gaussian-probability must lie in [0, 1], got 2");
+    let output = bench(&["--set-sizes", "10,10", "--quiet"]);
+    assert_one_line_error(&output, "--set-sizes lists 10 twice");
+    let output = bench(&["--problems", "bnh,bnh", "--quiet"]);
+    assert_one_line_error(&output, "--problems lists \"bnh\" twice");
 }
 
 #[test]
@@ -200,7 +204,7 @@ fn unwritable_output_is_a_clear_error() {
         "--out",
         file.to_str().unwrap(),
     ]);
-    assert_one_line_error(&output, "cannot create output directory");
+    assert_one_line_error(&output, "exists and is not a directory");
 }
 
 /// A tiny benchmark: 2 runs of 400 evaluations on BNH, both algorithms, one set size.
@@ -260,7 +264,7 @@ fn a_checkpointed_benchmark_resumes_with_the_uninterrupted_report() {
     // 8 runs: 2 algorithms x 2 runs, for the main runs and set size 10.
     let text = std::fs::read_to_string(&checkpoint).unwrap();
     let (line, body) = text.split_once('\n').unwrap();
-    assert_eq!(line, "skyfront-bench-checkpoint 1");
+    assert_eq!(line, skyfront_moo::benchmark::JOURNAL_FORMAT);
     let mut file: serde_json::Value = serde_json::from_str(body).unwrap();
     assert_eq!(file["records"].as_array().unwrap().len(), 8);
 
@@ -311,4 +315,50 @@ fn a_checkpointed_benchmark_resumes_with_the_uninterrupted_report() {
     let output = tiny(&other, Some(&checkpoint), "2");
     assert!(!output.status.success());
     assert!(String::from_utf8_lossy(&output.stderr).contains("not a benchmark checkpoint"));
+}
+
+/// The binary is a shell over the library: its stdout and every file are what the library
+/// calls give for the same configuration.
+#[test]
+fn the_outputs_are_the_library_calls() {
+    use skyfront_moo::benchmark::{self, BenchmarkConfig};
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let output = tiny(&out, None, "2");
+    assert!(output.status.success());
+    let config = BenchmarkConfig {
+        problems: vec!["bnh".into()],
+        runs: 2,
+        evaluations: 400,
+        population: 20,
+        reserve: 30,
+        set_sizes: vec![10],
+        reference_points: 200,
+        ..BenchmarkConfig::default()
+    };
+    let report = benchmark::run(&config, &|_| {}).unwrap();
+    assert_eq!(String::from_utf8(output.stdout).unwrap(), report.markdown());
+    let mut csv = Vec::new();
+    report.write_runs_csv(&mut csv).unwrap();
+    assert_eq!(std::fs::read(out.join("runs.csv")).unwrap(), csv);
+    assert_eq!(
+        std::fs::read_to_string(out.join("results.json")).unwrap(),
+        serde_json::to_string_pretty(&report).unwrap()
+    );
+    let front = skyfront_mission::plot::benchmark_front_svg(&report, "bnh").unwrap();
+    assert_eq!(std::fs::read_to_string(out.join("bnh.svg")).ok(), front);
+    let sizes = skyfront_mission::plot::benchmark_set_size_svg(&report, "bnh").unwrap();
+    assert_eq!(
+        std::fs::read_to_string(out.join("bnh-gd-vs-k.svg")).ok(),
+        sizes
+    );
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        ["bnh-gd-vs-k.svg", "bnh.svg", "results.json", "runs.csv"]
+    );
 }

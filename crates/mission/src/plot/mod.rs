@@ -8,16 +8,24 @@
 //! - `profile.svg` ([`profile_svg`]): the altitude profile of each chosen trajectory over the
 //!   terrain under it, with the minimum-clearance line;
 //! - `convergence.svg` ([`convergence_svg`]): feasible archive size and hypervolume against
-//!   the iteration.
+//!   the iteration;
+//! - for a benchmark report ([`skyfront_moo::benchmark`], `skyfront bench`):
+//!   `PROBLEM.svg` ([`benchmark_front_svg`]) and `PROBLEM-gd-vs-k.svg`
+//!   ([`benchmark_set_size_svg`]).
 //!
 //! The SVG backend has no font metrics here (plotters' font features are off), so text sizes
 //! are estimates; layouts keep generous margins for that reason.
 
+mod benchmark;
 mod convergence;
 mod front;
 mod map;
 mod profile;
 
+pub use benchmark::{
+    benchmark_front_svg, benchmark_set_size_svg, write_benchmark_front_svg,
+    write_benchmark_set_size_svg,
+};
 pub use convergence::convergence_svg;
 pub use front::front_svg;
 pub use map::map_svg;
