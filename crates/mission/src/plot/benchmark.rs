@@ -27,7 +27,7 @@ const STYLES: [RGBColor; 2] = [RGBColor(31, 119, 180), RGBColor(214, 39, 40)];
 pub fn benchmark_front_svg(report: &BenchmarkReport, problem: &str) -> Result<Option<String>> {
     let reference =
         skyfront_moo::problems::by_name(problem)?.reference_front(report.reference_points)?;
-    if !reference.first().is_some_and(|p| p.len() == 2) {
+    if reference.first().is_none_or(|p| p.len() != 2) {
         return Ok(None);
     }
     let mut points: Vec<&[f64]> = reference.iter().map(Vec::as_slice).collect();

@@ -792,7 +792,7 @@ fn execute(
     if let Some(journal) = &journal {
         lock(journal).write()?;
     }
-    Ok(assemble(config, &prepared, records?)?)
+    assemble(config, &prepared, records?)
 }
 
 /// The report of the finished runs (in job order).

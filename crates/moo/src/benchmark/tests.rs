@@ -49,7 +49,8 @@ fn the_default_is_table_1() {
 
 #[test]
 fn each_bad_field_is_named() {
-    let cases: [(&str, fn(&mut BenchmarkConfig)); 13] = [
+    type Spoil = fn(&mut BenchmarkConfig);
+    let cases: [(&str, Spoil); 13] = [
         ("runs", |c| c.runs = 0),
         ("runs", |c| c.runs = MAX_RUNS + 1),
         ("evaluations", |c| c.evaluations = 0),
