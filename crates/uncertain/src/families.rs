@@ -9,6 +9,32 @@ use crate::level::{BeliefLevel, logistic};
 /// `sqrt(3) / pi`: the normal's inverse is `e + sigma * SQRT3_OVER_PI * ln(alpha / (1 - alpha))`.
 const SQRT3_OVER_PI: f64 = 0.551_328_895_421_792_1;
 
+/// The checked deserialisation of a family: serde reads its parameters into a private struct
+/// (unknown fields refused) and the family is built by its validating `new`, so that a file
+/// cannot make a distribution `new` would refuse. The first form declares the parameter
+/// struct, the second reuses one (`Lognormal` reads `Normal`'s).
+macro_rules! checked_deserialization {
+    ($family:ident from $parameters:ident { $($field:ident: $kind:ty),+ }) => {
+        #[cfg(feature = "serde")]
+        #[derive(serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct $parameters {
+            $($field: $kind),+
+        }
+
+        checked_deserialization!($family from $parameters($($field),+));
+    };
+    ($family:ident from $parameters:ident($($field:ident),+)) => {
+        #[cfg(feature = "serde")]
+        impl TryFrom<$parameters> for $family {
+            type Error = Error;
+            fn try_from(p: $parameters) -> Result<Self> {
+                Self::new($(p.$field),+)
+            }
+        }
+    };
+}
+
 fn finite(family: &'static str, name: &'static str, value: f64) -> Result<f64> {
     if value.is_finite() {
         Ok(value)
@@ -86,21 +112,7 @@ pub struct Linear {
     b: f64,
 }
 
-#[cfg(feature = "serde")]
-#[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct LinearParameters {
-    a: f64,
-    b: f64,
-}
-
-#[cfg(feature = "serde")]
-impl TryFrom<LinearParameters> for Linear {
-    type Error = Error;
-    fn try_from(p: LinearParameters) -> Result<Self> {
-        Self::new(p.a, p.b)
-    }
-}
+checked_deserialization!(Linear from LinearParameters { a: f64, b: f64 });
 
 impl Linear {
     /// `L(a, b)`; an error unless both are finite and `a < b`.
@@ -160,22 +172,7 @@ pub struct Zigzag {
     c: f64,
 }
 
-#[cfg(feature = "serde")]
-#[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ZigzagParameters {
-    a: f64,
-    b: f64,
-    c: f64,
-}
-
-#[cfg(feature = "serde")]
-impl TryFrom<ZigzagParameters> for Zigzag {
-    type Error = Error;
-    fn try_from(p: ZigzagParameters) -> Result<Self> {
-        Self::new(p.a, p.b, p.c)
-    }
-}
+checked_deserialization!(Zigzag from ZigzagParameters { a: f64, b: f64, c: f64 });
 
 impl Zigzag {
     /// `Z(a, b, c)`; an error unless all are finite and `a < b < c`.
@@ -252,21 +249,7 @@ pub struct Normal {
     sigma: f64,
 }
 
-#[cfg(feature = "serde")]
-#[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct NormalParameters {
-    e: f64,
-    sigma: f64,
-}
-
-#[cfg(feature = "serde")]
-impl TryFrom<NormalParameters> for Normal {
-    type Error = Error;
-    fn try_from(p: NormalParameters) -> Result<Self> {
-        Self::new(p.e, p.sigma)
-    }
-}
+checked_deserialization!(Normal from NormalParameters { e: f64, sigma: f64 });
 
 impl Normal {
     /// `N(e, sigma)`; an error unless `e` is finite and `sigma` finite and > 0.
@@ -317,13 +300,7 @@ pub struct Lognormal {
     sigma: f64,
 }
 
-#[cfg(feature = "serde")]
-impl TryFrom<NormalParameters> for Lognormal {
-    type Error = Error;
-    fn try_from(p: NormalParameters) -> Result<Self> {
-        Self::new(p.e, p.sigma)
-    }
-}
+checked_deserialization!(Lognormal from NormalParameters(e, sigma));
 
 /// Coefficients `c_n` of `y / sin y = sum c_n y^(2n)`, `c_n = 2 (2^(2n-1) - 1) |B_2n| / (2n)!`.
 const Y_OVER_SIN_Y: [f64; 8] = [
@@ -433,20 +410,7 @@ pub struct Exponential {
     lambda: f64,
 }
 
-#[cfg(feature = "serde")]
-#[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ExponentialParameters {
-    lambda: f64,
-}
-
-#[cfg(feature = "serde")]
-impl TryFrom<ExponentialParameters> for Exponential {
-    type Error = Error;
-    fn try_from(p: ExponentialParameters) -> Result<Self> {
-        Self::new(p.lambda)
-    }
-}
+checked_deserialization!(Exponential from ExponentialParameters { lambda: f64 });
 
 impl Exponential {
     /// `E(lambda)`; an error unless `lambda` is finite and > 0.
@@ -503,20 +467,7 @@ pub struct Empirical {
     points: Vec<(f64, f64)>,
 }
 
-#[cfg(feature = "serde")]
-#[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct EmpiricalParameters {
-    points: Vec<(f64, f64)>,
-}
-
-#[cfg(feature = "serde")]
-impl TryFrom<EmpiricalParameters> for Empirical {
-    type Error = Error;
-    fn try_from(p: EmpiricalParameters) -> Result<Self> {
-        Self::new(p.points)
-    }
-}
+checked_deserialization!(Empirical from EmpiricalParameters { points: Vec<(f64, f64)> });
 
 impl Empirical {
     /// From the expert points `(x_i, alpha_i)`; an error unless there are at least two,
@@ -663,20 +614,7 @@ pub struct Constant {
     value: f64,
 }
 
-#[cfg(feature = "serde")]
-#[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ConstantParameters {
-    value: f64,
-}
-
-#[cfg(feature = "serde")]
-impl TryFrom<ConstantParameters> for Constant {
-    type Error = Error;
-    fn try_from(p: ConstantParameters) -> Result<Self> {
-        Self::new(p.value)
-    }
-}
+checked_deserialization!(Constant from ConstantParameters { value: f64 });
 
 impl Constant {
     /// The constant `value`; an error unless it is finite.
