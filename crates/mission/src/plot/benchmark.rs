@@ -48,22 +48,12 @@ pub fn benchmark_front_svg(report: &BenchmarkReport, problem: &str) -> Result<Op
         let pad = 0.05 * (hi - lo).max(1e-9);
         (lo - pad)..(hi + pad)
     };
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (800, 600)).into_drawing_area();
-        root.fill(&WHITE)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                format!(
-                    "{problem}: median-IGD run of each algorithm ({} evaluations)",
-                    report.evaluations
-                ),
-                ("sans-serif", 20),
-            )
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(60)
-            .build_cartesian_2d(range(0), range(1))?;
+    let caption = format!(
+        "{problem}: median-IGD run of each algorithm ({} evaluations)",
+        report.evaluations
+    );
+    picture(&caption, 60, |mut builder| {
+        let mut chart = builder.build_cartesian_2d(range(0), range(1))?;
         chart.configure_mesh().x_desc("f1").y_desc("f2").draw()?;
         // The reference front as a grey polyline, broken where consecutive samples are far
         // apart (a gap of a disconnected front), thinned to about 800 vertices.
@@ -123,15 +113,9 @@ pub fn benchmark_front_svg(report: &BenchmarkReport, problem: &str) -> Result<Op
                     .legend(move |(x, y)| Cross::new((x + 10, y), 4, color.stroke_width(2)));
             }
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()?;
-        root.present()?;
-    }
-    Ok(Some(svg))
+        legend(&mut chart)
+    })
+    .map(Some)
 }
 
 /// Draws `PROBLEM-gd-vs-k.svg` of `problem`: section (c)'s mean GD against k on log-log axes,
@@ -180,25 +164,15 @@ pub fn benchmark_set_size_svg(report: &BenchmarkReport, problem: &str) -> Result
     let (g_low, g_high) = all.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
         (lo.min(p.1), hi.max(p.1))
     });
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (800, 600)).into_drawing_area();
-        root.fill(&WHITE)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                format!(
-                    "{problem}: mean GD (Definition 18) against the set size k ({} runs)",
-                    report.runs
-                ),
-                ("sans-serif", 20),
-            )
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d(
-                ((k_low * 0.8)..(k_high * 1.25)).log_scale(),
-                ((g_low * 0.7)..(g_high * 1.4)).log_scale(),
-            )?;
+    let caption = format!(
+        "{problem}: mean GD (Definition 18) against the set size k ({} runs)",
+        report.runs
+    );
+    picture(&caption, 70, |mut builder| {
+        let mut chart = builder.build_cartesian_2d(
+            ((k_low * 0.8)..(k_high * 1.25)).log_scale(),
+            ((g_low * 0.7)..(g_high * 1.4)).log_scale(),
+        )?;
         chart
             .configure_mesh()
             .x_desc("k (reserve capacity / population)")
@@ -229,15 +203,46 @@ pub fn benchmark_set_size_svg(report: &BenchmarkReport, problem: &str) -> Result
             ))?
             .label("1 / sqrt(k) through the first point")
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], grey.stroke_width(1)));
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()?;
+        legend(&mut chart)
+    })
+    .map(Some)
+}
+
+/// An 800 x 600 SVG picture with `caption` on top: `draw` builds its chart on the builder
+/// (margins set, `y_label_area` pixels for the y labels) and draws into it.
+fn picture(
+    caption: &str,
+    y_label_area: u32,
+    draw: impl FnOnce(ChartBuilder<'_, '_, SVGBackend<'_>>) -> Result<()>,
+) -> Result<String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (800, 600)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let mut builder = ChartBuilder::on(&root);
+        builder
+            .caption(caption, ("sans-serif", 20))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(y_label_area);
+        draw(builder)?;
         root.present()?;
     }
-    Ok(Some(svg))
+    Ok(svg)
+}
+
+/// The legend of a benchmark picture: upper right, on a translucent white box, black border.
+fn legend<'a, CT>(chart: &mut ChartContext<'a, SVGBackend<'a>, CT>) -> Result<()>
+where
+    CT: plotters::coord::CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    Ok(())
 }
 
 /// Writes [`benchmark_front_svg`] to `writer`; returns whether there was a picture to write.
