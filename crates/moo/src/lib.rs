@@ -78,6 +78,16 @@
 //! seed. Errors of a problem's own reach the caller whole, as the source of
 //! [`MooError::Evaluation`].
 //!
+//! ## Benchmarks
+//!
+//! [`benchmark`] (feature `serde`) is the paper's Table 1 comparison as one call:
+//! [`benchmark::run`] takes a [`benchmark::BenchmarkConfig`] (problems, algorithms, runs,
+//! evaluations, swarm and reserve sizes, set sizes, seed) and returns a
+//! [`benchmark::BenchmarkReport`] (every run, summaries, rank-sum tests, the equal-size
+//! comparison, GD against the set size) with its Markdown and CSV forms;
+//! [`benchmark::run_with_journal`] resumes a killed benchmark. `skyfront bench` is a shell
+//! over it.
+//!
 //! ## Determinism and parallelism
 //!
 //! Every stochastic routine takes `&mut R where R: rand::Rng + ?Sized`; all draws happen on the
