@@ -172,6 +172,8 @@ fn option_of(field: &str) -> Option<&'static str> {
         "algorithms" => "--algorithms",
         "gaussian_probability" => "--gaussian-probability",
         "sparse_factor" => "--sparse-factor",
+        // The bound of the feasible initial swarm's rejection sampling.
+        "initial_swarm" => "--initial-samples",
         _ => return None,
     })
 }

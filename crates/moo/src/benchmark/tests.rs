@@ -446,3 +446,48 @@ fn a_failing_run_names_itself() {
     assert_eq!(error.to_string(), "nsga2 on osy (run 4): front is empty");
     assert!(std::error::Error::source(&error).is_some());
 }
+
+/// The tiny benchmark's uninterrupted report and its complete journal file, made once.
+fn complete_journal() -> &'static (BenchmarkReport, String) {
+    static COMPLETE: std::sync::OnceLock<(BenchmarkReport, String)> = std::sync::OnceLock::new();
+    COMPLETE.get_or_init(|| {
+        let path = temporary_file("complete");
+        let _ = std::fs::remove_file(&path);
+        let report = run_with_journal(&tiny(), &path, &|_| {}).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_dir_all(path.parent().unwrap()).unwrap();
+        (report, text)
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(8))]
+    // Whichever jobs a killed benchmark had finished, the resumed one reports as the
+    // uninterrupted one and runs exactly the others.
+    #[test]
+    fn any_finished_subset_resumes_to_the_uninterrupted_report(kept in 0u32..(1 << 12)) {
+        let (uninterrupted, text) = complete_journal();
+        let (line, body) = text.split_once('\n').unwrap();
+        let mut file: serde_json::Value = serde_json::from_str(body).unwrap();
+        let records: Vec<serde_json::Value> = file["records"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|r| kept & (1 << r[0].as_u64().unwrap()) != 0)
+            .cloned()
+            .collect();
+        file["records"] = serde_json::Value::Array(records);
+        let path = temporary_file(&format!("subset-{kept}"));
+        std::fs::write(&path, format!("{line}\n{file}")).unwrap();
+        let ran = AtomicUsize::new(0);
+        let report = run_with_journal(&tiny(), &path, &|job| {
+            if !job.from_journal {
+                ran.fetch_add(1, Ordering::Relaxed);
+            }
+        })
+        .unwrap();
+        std::fs::remove_dir_all(path.parent().unwrap()).unwrap();
+        prop_assert_eq!(&report, uninterrupted);
+        prop_assert_eq!(ran.into_inner(), 12 - kept.count_ones() as usize);
+    }
+}
