@@ -28,12 +28,22 @@ fn planned() -> (Scenario, PlanResult, Vec<OutputFile>) {
     (scenario, result, files)
 }
 
-fn json_of(files: &[OutputFile], name: &str) -> serde_json::Value {
-    let file = files
+/// The output file `name` of `files`.
+fn file_of<'a>(files: &'a [OutputFile], name: &str) -> &'a OutputFile {
+    files
         .iter()
         .find(|f| f.name == name)
-        .unwrap_or_else(|| panic!("{name} is written"));
-    serde_json::from_slice(&file.bytes).unwrap()
+        .unwrap_or_else(|| panic!("{name} is written"))
+}
+
+fn json_of(files: &[OutputFile], name: &str) -> serde_json::Value {
+    serde_json::from_slice(&file_of(files, name).bytes).unwrap()
+}
+
+/// The output file `name` of `files` as text.
+#[cfg(feature = "plot")]
+fn text_of(files: &[OutputFile], name: &str) -> String {
+    String::from_utf8(file_of(files, name).bytes.clone()).unwrap()
 }
 
 /// DEM extent in degrees (README of the fixture).
@@ -123,7 +133,7 @@ fn a_geographic_plan_writes_wgs84_files_above_the_real_dem() {
 #[test]
 fn front_csv_and_front_json_are_in_the_scenarios_longitude_latitude() {
     let (scenario, result, files) = planned();
-    let csv = files.iter().find(|f| f.name == "front.csv").unwrap();
+    let csv = file_of(&files, "front.csv");
     let mut reader = csv::Reader::from_reader(csv.bytes.as_slice());
     let header = reader.headers().unwrap().clone();
     let column = |name: &str| header.iter().position(|h| h == name).unwrap();
@@ -176,15 +186,7 @@ fn front_csv_and_front_json_are_in_the_scenarios_longitude_latitude() {
 #[test]
 fn the_map_of_a_geographic_plan_has_longitude_latitude_axes() {
     let (_, _, files) = planned();
-    let svg = String::from_utf8(
-        files
-            .iter()
-            .find(|f| f.name == "map.svg")
-            .unwrap()
-            .bytes
-            .clone(),
-    )
-    .unwrap();
+    let svg = text_of(&files, "map.svg");
     assert!(svg.contains("longitude (degrees east, EPSG:4326)"));
     assert!(svg.contains("latitude (degrees north, EPSG:4326)"));
     // Graticule labels: meridians every 0.05 degrees across the 0.31-degree space.
@@ -223,7 +225,7 @@ crs = "EPSG:32633"
     };
     let result = plan(&scenario, &config, |_| ControlFlow::Continue(())).unwrap();
     let files = output_files(&result).unwrap();
-    let csv = files.iter().find(|f| f.name == "front.csv").unwrap();
+    let csv = file_of(&files, "front.csv");
     let mut reader = csv::Reader::from_reader(csv.bytes.as_slice());
     let header = reader.headers().unwrap().clone();
     let x0 = header.iter().position(|h| h == "x0").unwrap();
@@ -243,15 +245,7 @@ crs = "EPSG:32633"
     assert!((longitude - 15.0).abs() < 0.01 && (36.9..37.1).contains(&latitude));
     #[cfg(feature = "plot")]
     {
-        let svg = String::from_utf8(
-            files
-                .iter()
-                .find(|f| f.name == "map.svg")
-                .unwrap()
-                .bytes
-                .clone(),
-        )
-        .unwrap();
+        let svg = text_of(&files, "map.svg");
         assert!(
             svg.contains("easting (m, EPSG:32633)") && svg.contains("northing (m, EPSG:32633)")
         );
