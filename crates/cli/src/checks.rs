@@ -133,43 +133,6 @@ pub fn plan_sizes(
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_directory_a_missing_folder_and_a_long_name_are_refused() {
-        let root = tempfile::tempdir().unwrap();
-        assert!(writable_file(root.path()).is_err());
-        assert!(writable_file(&root.path().join("no/such.csv")).is_err());
-        let long = "a".repeat(NAME_MAX - TEMPORARY_EXTRA + 1);
-        let error = writable_file(&root.path().join(long)).unwrap_err();
-        assert!(error.to_string().contains("too long"), "{error}");
-        writable_file(&root.path().join("ok.csv")).unwrap();
-        // The probe leaves nothing behind.
-        assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 0);
-    }
-
-    #[test]
-    fn counts_past_their_limit_are_refused_with_the_limit() {
-        let error = at_most("--population", usize::MAX, MAX_POPULATION).unwrap_err();
-        assert!(
-            error.to_string().contains("exceeds the limit of 1000000"),
-            "{error}"
-        );
-        at_most("--population", MAX_POPULATION, MAX_POPULATION).unwrap();
-        assert!(threads(usize::MAX).is_err());
-        threads(1).unwrap();
-        let paper = skyfront_trajectory::Scenario::paper();
-        plan_sizes(&paper, 100, 100, Some(1)).unwrap();
-        plan_sizes(&paper, 100_000, 100, None).unwrap();
-        // A million solutions of the paper scenario pass the count limit but not the memory one.
-        assert!(plan_sizes(&paper, MAX_POPULATION, 100, None).is_err());
-        assert!(plan_sizes(&paper, usize::MAX, 100, None).is_err());
-        assert!(plan_sizes(&paper, 100, usize::MAX, None).is_err());
-    }
-}
-
 /// Whether `file` lies in the folder `dir` or below it (symbolic links resolved where the
 /// paths exist).
 pub fn is_inside(file: &std::path::Path, dir: &std::path::Path) -> bool {
@@ -205,4 +168,41 @@ pub fn checkpoints_outside(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_directory_a_missing_folder_and_a_long_name_are_refused() {
+        let root = tempfile::tempdir().unwrap();
+        assert!(writable_file(root.path()).is_err());
+        assert!(writable_file(&root.path().join("no/such.csv")).is_err());
+        let long = "a".repeat(NAME_MAX - TEMPORARY_EXTRA + 1);
+        let error = writable_file(&root.path().join(long)).unwrap_err();
+        assert!(error.to_string().contains("too long"), "{error}");
+        writable_file(&root.path().join("ok.csv")).unwrap();
+        // The probe leaves nothing behind.
+        assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn counts_past_their_limit_are_refused_with_the_limit() {
+        let error = at_most("--population", usize::MAX, MAX_POPULATION).unwrap_err();
+        assert!(
+            error.to_string().contains("exceeds the limit of 1000000"),
+            "{error}"
+        );
+        at_most("--population", MAX_POPULATION, MAX_POPULATION).unwrap();
+        assert!(threads(usize::MAX).is_err());
+        threads(1).unwrap();
+        let paper = skyfront_trajectory::Scenario::paper();
+        plan_sizes(&paper, 100, 100, Some(1)).unwrap();
+        plan_sizes(&paper, 100_000, 100, None).unwrap();
+        // A million solutions of the paper scenario pass the count limit but not the memory one.
+        assert!(plan_sizes(&paper, MAX_POPULATION, 100, None).is_err());
+        assert!(plan_sizes(&paper, usize::MAX, 100, None).is_err());
+        assert!(plan_sizes(&paper, 100, usize::MAX, None).is_err());
+    }
 }
