@@ -77,12 +77,12 @@ fn probe(folder: &Path) -> anyhow::Result<()> {
 /// The largest `--population` (and BB-CMOPSO `--reserve`) of any command (docs/limits.md):
 /// the benchmark's limit, which [`skyfront_moo::benchmark::BenchmarkConfig::validate`] checks.
 pub const MAX_POPULATION: usize = skyfront_moo::benchmark::MAX_POPULATION;
+const _: () = assert!(MAX_POPULATION == skyfront_mission::MAX_POPULATION);
 /// The largest `--iterations`, `--generations` and `--runs`.
 pub const MAX_ITERATIONS: usize = skyfront_moo::benchmark::MAX_RUNS;
+const _: () = assert!(MAX_ITERATIONS == skyfront_mission::MAX_ITERATIONS);
 /// The largest `--evaluations` budget.
 pub const MAX_EVALUATIONS: usize = skyfront_moo::benchmark::MAX_EVALUATIONS;
-/// `--threads` may be at most this many times the machine's cores.
-pub const THREADS_PER_CORE: usize = 4;
 
 /// Checks that a count option lies within its limit (before anything of that size is
 /// allocated): `--population 18446744073709551615` is refused as too large, never wraps.
@@ -96,41 +96,23 @@ pub fn at_most(option: &str, value: usize, limit: usize) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Checks `--threads` against the machine: at most [`THREADS_PER_CORE`] per core.
+/// Checks `--threads` against the machine: at most [`skyfront_mission::max_threads`].
 ///
 /// # Errors
 /// When `threads` exceeds the limit.
 pub fn threads(threads: usize) -> anyhow::Result<()> {
-    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
-    at_most("--threads", threads, cores.saturating_mul(THREADS_PER_CORE))
+    at_most("--threads", threads, skyfront_mission::max_threads())
 }
 
-/// The checks of `skyfront plan` before the run: population, iterations and threads within
-/// their limits, and the scenario's memory estimate with this population under
-/// [`skyfront_trajectory::MEMORY_CEILING`].
-///
-/// # Errors
-/// The first check that fails.
-pub fn plan_sizes(
-    scenario: &skyfront_trajectory::Scenario,
-    population: usize,
-    iterations: usize,
-    threads: Option<usize>,
-) -> anyhow::Result<()> {
-    at_most("--population", population, MAX_POPULATION)?;
-    at_most("--iterations", iterations, MAX_ITERATIONS)?;
-    if let Some(count) = threads {
-        self::threads(count)?;
+/// A plan configuration's refusal with the field as its option (`--population ...`), so that
+/// the message names what the user typed.
+pub fn as_option(error: skyfront_mission::MissionError) -> anyhow::Error {
+    match error {
+        skyfront_mission::MissionError::InvalidConfig { field, reason } => {
+            anyhow::anyhow!("--{field} {reason}")
+        }
+        other => other.into(),
     }
-    let estimate = scenario.memory_estimate(population);
-    if estimate > skyfront_trajectory::MEMORY_CEILING {
-        bail!(
-            "the run is estimated to need {estimate} bytes, above the ceiling of {} \
-             (docs/limits.md): use a smaller --population or scenario",
-            skyfront_trajectory::MEMORY_CEILING
-        );
-    }
-    Ok(())
 }
 
 /// Whether `file` lies in the folder `dir` or below it (symbolic links resolved where the
@@ -198,11 +180,26 @@ mod tests {
         assert!(threads(usize::MAX).is_err());
         threads(1).unwrap();
         let paper = skyfront_trajectory::Scenario::paper();
-        plan_sizes(&paper, 100, 100, Some(1)).unwrap();
-        plan_sizes(&paper, 100_000, 100, None).unwrap();
+        let plan = |population, iterations| skyfront_mission::PlanConfig {
+            population,
+            iterations,
+            ..skyfront_mission::PlanConfig::default()
+        };
+        plan(100_000, 100).validate_for(&paper).unwrap();
         // A million solutions of the paper scenario pass the count limit but not the memory one.
-        assert!(plan_sizes(&paper, MAX_POPULATION, 100, None).is_err());
-        assert!(plan_sizes(&paper, usize::MAX, 100, None).is_err());
-        assert!(plan_sizes(&paper, 100, usize::MAX, None).is_err());
+        let error = as_option(plan(MAX_POPULATION, 100).validate_for(&paper).unwrap_err());
+        assert!(
+            error
+                .to_string()
+                .starts_with("--population the run is estimated"),
+            "{error}"
+        );
+        let error = as_option(plan(100, usize::MAX).validate().unwrap_err());
+        assert!(
+            error
+                .to_string()
+                .starts_with("--iterations 18446744073709551615 exceeds"),
+            "{error}"
+        );
     }
 }

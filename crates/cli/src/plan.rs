@@ -123,13 +123,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         threads: args.threads,
         choices: command_line_rules(&args)?,
     };
-    config.validate()?;
+    config.validate().map_err(crate::checks::as_option)?;
     if let Some(path) = &args.scenario {
         scenario
             .validate()
             .with_context(|| format!("scenario file {}", path.display()))?;
     }
-    crate::checks::plan_sizes(&scenario, args.population, args.iterations, args.threads)?;
+    config
+        .validate_for(&scenario)
+        .map_err(crate::checks::as_option)?;
     let checkpoints = args
         .checkpoint
         .as_ref()

@@ -14,6 +14,25 @@ pub const DEFAULT_ITERATIONS: usize = 500;
 /// Particles (population) of the default run: the paper's M = 500.
 pub const DEFAULT_POPULATION: usize = 500;
 
+/// The largest population (swarm) a plan accepts (docs/limits.md), checked before anything of
+/// that size is allocated.
+pub const MAX_POPULATION: usize = 1_000_000;
+
+/// The largest number of iterations a plan accepts (docs/limits.md).
+pub const MAX_ITERATIONS: usize = 100_000_000;
+
+/// A plan may use at most this many worker threads per core of the machine: more only costs
+/// the time of starting them.
+pub const THREADS_PER_CORE: usize = 4;
+
+/// The most worker threads a run may ask for on this machine: [`THREADS_PER_CORE`] times its
+/// cores (`std::thread::available_parallelism`, 1 when unknown).
+pub fn max_threads() -> usize {
+    std::thread::available_parallelism()
+        .map_or(1, usize::from)
+        .saturating_mul(THREADS_PER_CORE)
+}
+
 /// How to plan: the optimiser, its size and length, the seed, the threads and the decision
 /// rules. `Default` is `skyfront plan` with no options: BB-CMOPSO, M = 500, T = 500, seed 1,
 /// all cores, the scenario's choices (else the paper's six).
@@ -54,24 +73,47 @@ impl Default for PlanConfig {
 }
 
 impl PlanConfig {
-    /// Checks every field: population and threads at least 1, every rule valid, labels
-    /// distinct.
+    /// Checks every field: population in `1..=`[`MAX_POPULATION`], iterations at most
+    /// [`MAX_ITERATIONS`], threads in `1..=`[`max_threads`], every rule valid, labels distinct.
     ///
     /// # Errors
     /// [`MissionError::InvalidConfig`] naming the field; [`MissionError::Trajectory`] for a
     /// rule [`ChoiceRule::validate`] refuses.
     pub fn validate(&self) -> Result<()> {
+        let invalid = |field, reason: String| Err(MissionError::InvalidConfig { field, reason });
         if self.population == 0 {
-            return Err(MissionError::InvalidConfig {
-                field: "population",
-                reason: "must be at least 1".into(),
-            });
+            return invalid("population", "must be at least 1".into());
         }
-        if self.threads == Some(0) {
-            return Err(MissionError::InvalidConfig {
-                field: "threads",
-                reason: "must be at least 1".into(),
-            });
+        if self.population > MAX_POPULATION {
+            return invalid(
+                "population",
+                format!(
+                    "{} exceeds the limit of {MAX_POPULATION} (docs/limits.md)",
+                    self.population
+                ),
+            );
+        }
+        if self.iterations > MAX_ITERATIONS {
+            return invalid(
+                "iterations",
+                format!(
+                    "{} exceeds the limit of {MAX_ITERATIONS} (docs/limits.md)",
+                    self.iterations
+                ),
+            );
+        }
+        match self.threads {
+            Some(0) => return invalid("threads", "must be at least 1".into()),
+            Some(threads) if threads > max_threads() => {
+                return invalid(
+                    "threads",
+                    format!(
+                        "{threads} exceeds the limit of {THREADS_PER_CORE} per core ({} here)",
+                        max_threads()
+                    ),
+                );
+            }
+            _ => {}
         }
         let rules = self.choices.as_deref().unwrap_or_default();
         for (k, rule) in rules.iter().enumerate() {
@@ -82,6 +124,29 @@ impl PlanConfig {
                     reason: format!("two rules are labelled {:?}", rule.label()),
                 });
             }
+        }
+        Ok(())
+    }
+
+    /// [`PlanConfig::validate`], and the run's memory for `scenario` with this population
+    /// ([`Scenario::memory_estimate`]) within [`skyfront_trajectory::MEMORY_CEILING`]: what
+    /// [`crate::plan`] checks before it allocates anything.
+    ///
+    /// # Errors
+    /// As [`PlanConfig::validate`]; [`MissionError::InvalidConfig`] for `population` when the
+    /// estimate passes the ceiling.
+    pub fn validate_for(&self, scenario: &Scenario) -> Result<()> {
+        self.validate()?;
+        let estimate = scenario.memory_estimate(self.population);
+        if estimate > skyfront_trajectory::MEMORY_CEILING {
+            return Err(MissionError::InvalidConfig {
+                field: "population",
+                reason: format!(
+                    "the run is estimated to need {estimate} bytes, above the ceiling of {} \
+                     (docs/limits.md): use a smaller population or scenario",
+                    skyfront_trajectory::MEMORY_CEILING
+                ),
+            });
         }
         Ok(())
     }
@@ -116,6 +181,55 @@ mod tests {
         );
         assert!(config.validate().is_ok());
         assert_eq!(config.rules_for(&Scenario::paper()), paper_choices());
+    }
+
+    #[test]
+    fn sizes_past_their_limits_are_refused_by_name_and_the_limits_themselves_pass() {
+        let with = |population, iterations, threads| PlanConfig {
+            population,
+            iterations,
+            threads,
+            ..PlanConfig::default()
+        };
+        let field = |config: PlanConfig| match config.validate() {
+            Err(MissionError::InvalidConfig { field, .. }) => field,
+            other => panic!("expected a refusal, got {other:?}"),
+        };
+        assert_eq!(field(with(usize::MAX, 10, None)), "population");
+        assert_eq!(field(with(MAX_POPULATION + 1, 10, None)), "population");
+        assert_eq!(field(with(10, MAX_ITERATIONS + 1, None)), "iterations");
+        assert_eq!(field(with(10, 10, Some(max_threads() + 1))), "threads");
+        assert!(
+            with(MAX_POPULATION, MAX_ITERATIONS, Some(max_threads()))
+                .validate()
+                .is_ok()
+        );
+        let message = with(usize::MAX, 10, None)
+            .validate()
+            .unwrap_err()
+            .to_string();
+        assert!(
+            message.contains("18446744073709551615 exceeds the limit of 1000000"),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn the_memory_estimate_is_checked_against_the_scenario() {
+        let paper = Scenario::paper();
+        assert!(PlanConfig::default().validate_for(&paper).is_ok());
+        let huge = PlanConfig {
+            population: MAX_POPULATION,
+            ..PlanConfig::default()
+        };
+        assert!(huge.validate().is_ok());
+        let estimate = paper.memory_estimate(MAX_POPULATION);
+        assert!(estimate > skyfront_trajectory::MEMORY_CEILING, "{estimate}");
+        let message = huge.validate_for(&paper).unwrap_err().to_string();
+        assert!(
+            message.contains("population") && message.contains("ceiling"),
+            "{message}"
+        );
     }
 
     #[test]

@@ -61,7 +61,10 @@ pub mod result;
 #[cfg(test)]
 mod sample;
 
-pub use config::{DEFAULT_ITERATIONS, DEFAULT_POPULATION, PlanConfig};
+pub use config::{
+    DEFAULT_ITERATIONS, DEFAULT_POPULATION, MAX_ITERATIONS, MAX_POPULATION, PlanConfig,
+    THREADS_PER_CORE, max_threads,
+};
 pub use error::{MissionError, Result};
 pub use files::{
     FRONT_JSON_FORMAT_VERSION, PLANAR_JSON_FORMAT_VERSION, scenario_waypoints, write_front_csv,

@@ -326,7 +326,7 @@ fn resumed<O: Checkpointable>(
 /// count (all random draws happen on the calling thread; evaluation is pure).
 ///
 /// # Errors
-/// [`MissionError::InvalidConfig`] (from [`PlanConfig::validate`]);
+/// [`MissionError::InvalidConfig`] (from [`PlanConfig::validate_for`]);
 /// [`MissionError::Trajectory`] for an invalid scenario or `[plan]` table;
 /// [`MissionError::NoFeasibleTrajectory`] when the run finds none; the optimiser's errors.
 pub fn plan<F>(scenario: &Scenario, config: &PlanConfig, observer: F) -> Result<PlanResult>
@@ -385,7 +385,7 @@ pub fn resume_plan<F>(
 where
     F: FnMut(&Progress) -> ControlFlow<()> + Send,
 {
-    config.validate()?;
+    config.validate_for(scenario)?;
     let bytes = std::fs::read(from).map_err(|source| MissionError::File {
         action: "read",
         path: from.to_owned(),
@@ -414,7 +414,7 @@ fn run_plan<F>(
 where
     F: FnMut(&Progress) -> ControlFlow<()> + Send,
 {
-    config.validate()?;
+    config.validate_for(scenario)?;
     if let Some(c) = checkpoints {
         Checkpointing::new(c.path.clone(), c.every)?;
     }

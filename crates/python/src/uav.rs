@@ -301,10 +301,6 @@ impl PyScenario {
     }
 }
 
-/// `threads` may be at most this many times the machine's cores (`skyfront plan --threads`'s
-/// limit), so that a typo does not start a million threads.
-const THREADS_PER_CORE: usize = 4;
-
 // `skyfront plan`'s defaults, written as literals so that Python's signature shows them.
 const _: () = assert!(
     skyfront_mission::DEFAULT_POPULATION == 500 && skyfront_mission::DEFAULT_ITERATIONS == 500
@@ -358,24 +354,9 @@ pub(crate) fn plan(
         threads,
         choices,
     };
-    config.validate().map_err(error::mission)?;
-    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
-    if let Some(threads) = threads
-        && threads > cores.saturating_mul(THREADS_PER_CORE)
-    {
-        return Err(error::value(format!(
-            "threads: {threads} exceeds the limit of {THREADS_PER_CORE} per core ({} here)",
-            cores.saturating_mul(THREADS_PER_CORE)
-        )));
-    }
-    let estimate = scenario.scenario.memory_estimate(population);
-    if estimate > skyfront_trajectory::MEMORY_CEILING {
-        return Err(error::value(format!(
-            "population: the run is estimated to need {estimate} bytes, above the ceiling of {} \
-             (docs/limits.md): use a smaller population or scenario",
-            skyfront_trajectory::MEMORY_CEILING
-        )));
-    }
+    config
+        .validate_for(&scenario.scenario)
+        .map_err(error::mission)?;
     let problem = &*scenario.problem;
     // Ctrl-C stops the run after the current iteration and raises KeyboardInterrupt.
     let (result, x, g) = interruptible(py, |stop| {
