@@ -6,7 +6,9 @@
 //! whose `index` is K, its columns `x0,y0,h0,x1,...`). Points are in the scenario's own
 //! coordinates: its unit, or for a scenario with a `crs` longitude/latitude (or projected
 //! metres) with heights in its unit, mapped into the planning frame before evaluation, so a
-//! row of `front.csv` gives back the objectives `skyfront plan` wrote. The output is one JSON
+//! row of `front.csv` gives back the objectives `skyfront plan` wrote (exactly in a planar
+//! scenario; to about 1e-13 relative in a georeferenced one, where the points make a round
+//! trip through the projection). The output is one JSON
 //! object:
 //!
 //! ```json
