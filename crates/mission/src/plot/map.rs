@@ -121,7 +121,7 @@ pub fn map_svg(report: &PlanResult) -> crate::error::Result<String> {
         draw_legend(&legend_area, report)?;
         root.present()?;
     }
-    Ok(svg)
+    Ok(super::xml_safe(svg))
 }
 
 fn draw_map(

@@ -38,6 +38,29 @@ use plotters::style::RGBColor;
 use crate::error::Result;
 use crate::result::PlanResult;
 
+/// `svg` with every character XML 1.0 does not allow in a document (the control characters
+/// but tab, line feed and carriage return; U+FFFE, U+FFFF) written as its Rust escape
+/// (`\u{1b}`), so that a scenario name, label or unit from a file cannot make a picture that
+/// no SVG reader opens (nor drive a terminal that prints it). plotters escapes `<`, `&` and
+/// quotes itself.
+pub(crate) fn xml_safe(svg: String) -> String {
+    let allowed = |c: char| {
+        matches!(c, '\t' | '\n' | '\r') || !(c.is_control() || c == '\u{fffe}' || c == '\u{ffff}')
+    };
+    if svg.chars().all(allowed) {
+        return svg;
+    }
+    svg.chars()
+        .map(|c| {
+            if allowed(c) {
+                c.to_string()
+            } else {
+                c.escape_unicode().to_string()
+            }
+        })
+        .collect()
+}
+
 fn write_svg(svg: &str, mut writer: impl Write) -> Result<()> {
     writer.write_all(svg.as_bytes())?;
     writer.flush()?;
@@ -193,6 +216,32 @@ pub(crate) fn finite_min_max(values: impl IntoIterator<Item = f64>) -> Option<(f
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn text_from_files_cannot_break_the_pictures() {
+        let mut report = crate::sample::sample_result(30, false);
+        report.scenario_name = "evil\u{1b}[31m <b>&\"name\u{7}\u{fffe}".into();
+        for svg in [
+            map_svg(&report).unwrap(),
+            front_svg(&report).unwrap(),
+            profile_svg(&report).unwrap(),
+            convergence_svg(&report).unwrap(),
+        ] {
+            assert!(
+                svg.chars()
+                    .all(|c| matches!(c, '\t' | '\n' | '\r') || !c.is_control()),
+                "a control character reached the SVG"
+            );
+            assert!(!svg.contains('\u{fffe}'));
+            assert!(!svg.contains("<b>"), "markup from the name reached the SVG");
+        }
+        let map = map_svg(&report).unwrap();
+        assert!(
+            map.contains("evil\\u{1b}[31m &lt;b&gt;&amp;"),
+            "the name is not shown escaped"
+        );
+        assert_eq!(xml_safe("plain <svg/>".into()), "plain <svg/>");
+    }
 
     #[test]
     fn terrain_colour_hits_its_stops_and_clamps() {

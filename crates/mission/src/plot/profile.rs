@@ -126,7 +126,7 @@ pub fn profile_svg(report: &PlanResult) -> crate::error::Result<String> {
         }
         root.present()?;
     }
-    Ok(svg)
+    Ok(super::xml_safe(svg))
 }
 
 #[cfg(test)]
