@@ -64,7 +64,9 @@ fn main() -> std::process::ExitCode {
 
 /// On SIGINT, SIGTERM or SIGHUP, removes the staging folders of the output folders being
 /// written (`skyfront_mission::output::remove_staged_dirs`, which first lets a swap under way
-/// finish, so the output folder is whole, old or new) and then ends as the signal would have
+/// finish, so the output folder is whole, old or new) and the temporary files of the single
+/// files being written (`skyfront_moo::remove_temporary_files`: checkpoints, `optimize
+/// --output`), and then ends as the signal would have
 /// (the shell sees 128 + the signal's number). Without a handler thread (it cannot be
 /// started), the signals keep their default action and a stale staging folder is removed by
 /// the next run instead.
@@ -79,6 +81,7 @@ fn remove_staging_on_signals() {
         .spawn(move || {
             if let Some(signal) = signals.forever().next() {
                 skyfront_mission::output::remove_staged_dirs();
+                skyfront_moo::remove_temporary_files();
                 let _ = signal_hook::low_level::emulate_default_handler(signal);
                 std::process::exit(128 + signal);
             }

@@ -4,7 +4,33 @@
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The temporary files of the writes under way, so that [`remove_temporary_files`] (called by
+/// a program's signal handler) can remove them. The lock is also held over each final rename,
+/// so that the clean-up sees a write either before its rename (and removes its temporary) or
+/// after it (the file is whole).
+static TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn temporaries() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    // A panic while the lock was held leaves the list itself valid.
+    TEMPORARIES
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// Removes the temporary files of the [`write_atomically`] calls under way (their targets keep
+/// their previous contents) and returns how many it removed: for a program's SIGINT/SIGTERM
+/// handler, just before it ends (a library installs no handler). A write that had already
+/// renamed its file is complete; a write that is still going on afterwards fails or leaves its
+/// temporary behind, so call this only when the process is about to end.
+pub fn remove_temporary_files() -> usize {
+    let mut list = temporaries();
+    let removed = list.iter().filter(|p| fs::remove_file(p).is_ok()).count();
+    list.clear();
+    removed
+}
 
 /// Writes `path` atomically: `write` fills a temporary file beside it (same directory, so the
 /// same file system), which is flushed and synced to disk, then renamed over `path`, and the
@@ -19,7 +45,19 @@ where
     F: FnOnce(&mut BufWriter<File>) -> io::Result<()>,
 {
     let temporary = temporary_path(path)?;
-    let result = write_and_sync(&temporary, write).and_then(|()| fs::rename(&temporary, path));
+    temporaries().push(temporary.clone());
+    let result = write_and_sync(&temporary, write).and_then(|()| {
+        let list = temporaries();
+        let renamed = fs::rename(&temporary, path);
+        drop(list);
+        renamed
+    });
+    {
+        let mut list = temporaries();
+        if let Some(k) = list.iter().rposition(|p| *p == temporary) {
+            list.swap_remove(k);
+        }
+    }
     if result.is_err() {
         // Best effort: the temporary file may not exist.
         let _ = fs::remove_file(&temporary);

@@ -134,7 +134,7 @@ pub use checkpoint::ProblemShape;
 pub use checkpoint::{CheckpointEvery, CheckpointHeader, Checkpointable};
 pub use error::{MooError, Result, SourceError};
 pub use evaluate::{Evaluation, evaluate_population};
-pub use files::{write_atomically, write_bytes_atomically};
+pub use files::{remove_temporary_files, write_atomically, write_bytes_atomically};
 pub use nsga2::{DuplicateOffspring, Nsga2, Nsga2Params};
 pub use population::{Population, SolutionRef};
 pub use problem::{
