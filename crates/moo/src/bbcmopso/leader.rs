@@ -5,6 +5,14 @@ use rand::Rng;
 
 use crate::dominance::{Dominance, constrained_compare};
 
+use super::angle_search::AngleIndex;
+
+/// From this many members on, two-objective sets are searched through their angle index
+/// ([`AngleIndex`]) rather than scanned; both give the same choice and the same draws, so
+/// this only moves where the time goes (below it, building the index costs more than it
+/// saves).
+const ANGLE_INDEX_MIN_MEMBERS: usize = 48;
+
 /// What the personal-best update of Section 5.1.2 decided.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PersonalBestChoice {
@@ -179,9 +187,11 @@ pub struct AngleCandidates {
     mapped: Vec<f64>,
     inverse_norms: Vec<f64>,
     num_objectives: usize,
+    /// Two objectives and enough members: the members sorted by angle.
+    index: Option<AngleIndex>,
 }
 
-fn inverse_norm(v: &[f64]) -> f64 {
+pub(super) fn inverse_norm(v: &[f64]) -> f64 {
     let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
     if norm > 0.0 { 1.0 / norm } else { 0.0 }
 }
@@ -204,6 +214,25 @@ impl AngleCandidates {
             frame.map_into(point, mapped);
             self.inverse_norms.push(inverse_norm(mapped));
         }
+        if num_objectives == 2 && self.inverse_norms.len() >= ANGLE_INDEX_MIN_MEMBERS {
+            self.index
+                .get_or_insert_with(AngleIndex::default)
+                .build(&self.mapped, &self.inverse_norms);
+        } else {
+            self.index = None;
+        }
+    }
+
+    /// [`Self::closest`] through the angle index, built whatever the number of members (for
+    /// the tests against the scan).
+    #[cfg(test)]
+    fn closest_indexed<R: Rng + ?Sized>(&self, particle: &[f64], rng: &mut R) -> Option<usize> {
+        let mut index = AngleIndex::default();
+        index.build(&self.mapped, &self.inverse_norms);
+        match index.closest(&self.mapped, &self.inverse_norms, particle, rng) {
+            Some(choice) => choice,
+            None => self.closest_scan(particle, self.num_objectives, rng),
+        }
     }
 
     /// Number of members.
@@ -223,6 +252,11 @@ impl AngleCandidates {
         let m = self.num_objectives;
         if m == 0 || self.is_empty() {
             return None;
+        }
+        if let Some(index) = &self.index
+            && let Some(choice) = index.closest(&self.mapped, &self.inverse_norms, particle, rng)
+        {
+            return choice;
         }
         // The same scan for every m; the common sizes get their own copy with m a constant, so
         // the dot product unrolls (this scan is about half of a BB-CMOPSO iteration on BNH,
@@ -485,6 +519,33 @@ mod tests {
         }
     }
 
+    /// Members the index cannot bound (an infinite coordinate, a length beyond 1e75) and a
+    /// particle of length 0 go to the scan, with the same result.
+    #[test]
+    fn angle_index_falls_back_to_the_scan() {
+        let mut flat: Vec<f64> = (0..60)
+            .flat_map(|k| [f64::from(k), 60.0 - f64::from(k)])
+            .collect();
+        for (member, particle) in [
+            ([f64::INFINITY, 1.0], [1.0, 1.0]),
+            ([1e80, 1.0], [1.0, 1.0]),
+            ([1.0, 1.0], [0.0, 0.0]),
+            ([0.0, 0.0], [2.0, 1.0]),
+        ] {
+            flat[20] = member[0];
+            flat[21] = member[1];
+            let mut candidates = AngleCandidates::default();
+            candidates.prepare(&AngleFrame::identity(2), &flat, 2);
+            let mut fast_rng = rng();
+            let mut slow_rng = rng();
+            assert_eq!(
+                candidates.closest(&particle, &mut fast_rng),
+                candidates.closest_scan(&particle, 2, &mut slow_rng)
+            );
+            assert_eq!(fast_rng, slow_rng);
+        }
+    }
+
     #[test]
     fn normalising_frame_maps_to_unit_box() {
         let points = [1.0, -10.0, 3.0, 10.0, 2.0, 0.0];
@@ -528,6 +589,67 @@ mod tests {
             let slow = candidates.closest_scan(&particle, m, &mut slow_rng);
             proptest::prop_assert_eq!(fast, slow);
             proptest::prop_assert_eq!(fast_rng, slow_rng);
+        }
+
+        /// The angle index makes the same choice and the same random draws as the scan
+        /// (integer grids: many exact ties, mirror pairs about the particle, copies, parallel
+        /// vectors of different lengths, zero vectors, negative coordinates).
+        #[test]
+        fn angle_index_is_the_scan_on_grids(
+            particle in (-3i32..4, -3i32..4),
+            members in proptest::collection::vec((-3i32..4, -3i32..4), 1..200),
+            seed in 0u64..1000,
+        ) {
+            let particle = [f64::from(particle.0), f64::from(particle.1)];
+            let flat: Vec<f64> = members
+                .iter()
+                .flat_map(|&(a, b)| [f64::from(a), f64::from(b)])
+                .collect();
+            let mut candidates = AngleCandidates::default();
+            candidates.prepare(&AngleFrame::identity(2), &flat, 2);
+            let mut fast_rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+            let mut slow_rng = fast_rng.clone();
+            let fast = candidates.closest_indexed(&particle, &mut fast_rng);
+            let slow = candidates.closest_scan(&particle, 2, &mut slow_rng);
+            proptest::prop_assert_eq!(fast, slow);
+            proptest::prop_assert_eq!(fast_rng, slow_rng);
+        }
+
+        /// The same on real-valued sets built from a few directions and lengths (so that
+        /// copies, parallel members and near-ties occur) in the normalised frame, and through
+        /// `closest` itself on sets large enough for the index.
+        #[test]
+        fn angle_index_is_the_scan_on_real_values(
+            directions in proptest::collection::vec(-3.2f64..3.2, 1..8),
+            picks in proptest::collection::vec((0usize..8, 0usize..4), 1..300),
+            particle in (-3.2f64..3.2, 0.01f64..100.0),
+            seed in 0u64..1000,
+        ) {
+            let lengths = [1.0, 2.0, 0.1, 1e3];
+            let flat: Vec<f64> = picks
+                .iter()
+                .flat_map(|&(d, l)| {
+                    let angle = directions[d % directions.len()];
+                    [lengths[l] * angle.cos() + 5.0, lengths[l] * angle.sin() - 1.0]
+                })
+                .collect();
+            let point = [particle.1 * particle.0.cos() + 5.0, particle.1 * particle.0.sin() - 1.0];
+            for frame in [AngleFrame::identity(2), AngleFrame::normalising(&flat, 2)] {
+                let mut candidates = AngleCandidates::default();
+                candidates.prepare(&frame, &flat, 2);
+                let mut mapped = [0.0; 2];
+                frame.map_into(&point, &mut mapped);
+                let mut fast_rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+                let mut slow_rng = fast_rng.clone();
+                let mut default_rng = fast_rng.clone();
+                let fast = candidates.closest_indexed(&mapped, &mut fast_rng);
+                let slow = candidates.closest_scan(&mapped, 2, &mut slow_rng);
+                let through_closest = candidates.closest(&mapped, &mut default_rng);
+                proptest::prop_assert_eq!(fast, slow);
+                proptest::prop_assert_eq!(&fast_rng, &slow_rng);
+                proptest::prop_assert_eq!(through_closest, slow);
+                proptest::prop_assert_eq!(&default_rng, &slow_rng);
+            }
         }
 
         #[test]

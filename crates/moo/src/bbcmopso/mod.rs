@@ -58,6 +58,7 @@
 //! # Ok::<(), skyfront_moo::MooError>(())
 //! ```
 
+mod angle_search;
 pub mod leader;
 pub mod motion;
 pub mod params;

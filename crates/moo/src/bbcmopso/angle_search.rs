@@ -1,0 +1,335 @@
+//! A sub-linear form of the leader scan of Definition 16 for two objectives, with the scan's
+//! exact results and random draws.
+//!
+//! The scan ([`super::leader::AngleCandidates::closest`]) walks the members in index order,
+//! keeping the largest cosine so far; a member whose cosine *equals* the running best is a tie
+//! and costs one draw `random_range(0..ties)`. Its random stream therefore depends not only on
+//! the ties of the final best cosine but on every tie of a running best (a record) that a later
+//! member beats. Those "events" (records and ties with the record, in index order) are all the
+//! scan ever acts on, and they can be found without looking at every member:
+//!
+//! - the members' directions are sorted by angle once per iteration (`atan2`), with the angles
+//!   repeated `+ 2 pi` so that an arc of the circle is one range of positions, and a sparse
+//!   table gives the smallest member index over any range;
+//! - with the running best `v` after the event at index `cur`, the next event is the smallest
+//!   index `> cur` among the members whose computed cosine is `>= v`. Every such member lies
+//!   within the angle `acos(v - E)` of the particle, `E` a rigorous bound on the rounding of the
+//!   computed cosine, and every member within `acos(v + E)` has a computed cosine `> v`
+//!   (so an index `> cur`, since no member before `cur` beats `v`). The members of the thin
+//!   band between the two angles get their cosine computed exactly as the scan does; the inner
+//!   arc needs only its smallest index (the sparse table).
+//!
+//! Each event costs a few binary searches and two `acos`; with members in no particular
+//! angular order there are about `ln N` of them (the records of a random sequence). The same
+//! comparisons and the same draws, in the same order, as the scan, hence the same choice and
+//! the same random stream (checked by proptest, ties and copies included). Where a bound would
+//! not hold (non-finite values, lengths outside `[1e-75, 1e75]`, a particle of another length)
+//! or a band is unusually full, the plain scan runs instead (from where the search got to, with
+//! its state: the result is the same either way).
+
+use rand::Rng;
+use std::f64::consts::{PI, TAU};
+
+/// A bound on `|computed cosine - exact cosine|` for vectors whose lengths lie in
+/// [`MIN_NORM_SQUARED`, `MAX_NORM_SQUARED`]: the dot product of two terms has an absolute
+/// error of at most `2 u |a| |b|`, each inverse length a relative error of at most `4 u`, the
+/// two products `2 u`, so about `12 u` with `u = 2^-53`; `2^-44 = 512 u` leaves a wide margin.
+const COSINE_ERROR: f64 = 5.684_341_886_080_802e-14; // 2^-44
+
+/// A bound on the error of a computed angle (`atan2` of the vectors, `acos` of a threshold,
+/// one addition of `2 pi` and the subtraction from the particle's angle), all below `1e-15`.
+const ANGLE_ERROR: f64 = 1e-12;
+
+/// Squared lengths outside this range fall back to the scan: products and sums then neither
+/// overflow nor lose precision to underflow (whose absolute error, at most `1e-308`, is then
+/// negligible against `COSINE_ERROR`).
+const MIN_NORM_SQUARED: f64 = 1e-150;
+const MAX_NORM_SQUARED: f64 = 1e150;
+
+/// A band holding more members than this (many members at the same angle from the particle)
+/// is left to the scan.
+const BAND_LIMIT: usize = 24;
+
+/// The members of one reserve set (two objectives) sorted by angle.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct AngleIndex {
+    /// Whether every member satisfies the bounds (finite, a length in range or exactly a zero
+    /// inverse length); otherwise the scan is used.
+    usable: bool,
+    /// Sorted angles of the members of nonzero length, then the same angles `+ 2 pi`.
+    angles: Vec<f64>,
+    /// The member at each position of `angles`.
+    members: Vec<u32>,
+    /// Sparse table: level `l` (at offset `l * angles.len()`) holds the smallest member index
+    /// over positions `p .. p + 2^l`.
+    smallest: Vec<u32>,
+    /// Members whose inverse length is 0: their cosine is `+-0` to every particle.
+    zero_members: Vec<u32>,
+}
+
+/// The scan's running state after some prefix of the members: the running best member, its
+/// cosine and the number of members tied with it so far.
+#[derive(Debug, Clone, Copy)]
+struct Running {
+    best: usize,
+    cosine: f64,
+    ties: u32,
+}
+
+/// A member's cosine exactly as the scan computes it for two objectives.
+#[inline]
+fn cosine(particle: [f64; 2], particle_inverse_norm: f64, member: &[f64], inverse: f64) -> f64 {
+    let mut dot = -0.0;
+    dot += particle[0] * member[0];
+    dot += particle[1] * member[1];
+    (dot * particle_inverse_norm * inverse).clamp(-1.0, 1.0)
+}
+
+fn norm_in_range(squared: f64) -> bool {
+    (MIN_NORM_SQUARED..=MAX_NORM_SQUARED).contains(&squared)
+}
+
+impl AngleIndex {
+    /// Builds the index of `mapped` (two values per member) with the scan's inverse lengths.
+    pub(crate) fn build(&mut self, mapped: &[f64], inverse_norms: &[f64]) {
+        self.angles.clear();
+        self.members.clear();
+        self.smallest.clear();
+        self.zero_members.clear();
+        self.usable = inverse_norms.len() < u32::MAX as usize;
+        let mut sorted: Vec<(f64, u32)> = Vec::with_capacity(inverse_norms.len());
+        for (j, (member, &inverse)) in mapped.chunks_exact(2).zip(inverse_norms).enumerate() {
+            let (x, y) = (member[0], member[1]);
+            if !(x.is_finite() && y.is_finite()) {
+                self.usable = false;
+                return;
+            }
+            if inverse == 0.0 {
+                self.zero_members.push(j as u32);
+            } else if norm_in_range(x * x + y * y) {
+                sorted.push((y.atan2(x), j as u32));
+            } else {
+                self.usable = false;
+                return;
+            }
+        }
+        sorted.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let k = sorted.len();
+        self.angles.extend(sorted.iter().map(|&(a, _)| a));
+        self.angles.extend(sorted.iter().map(|&(a, _)| a + TAU));
+        self.members.extend(sorted.iter().map(|&(_, j)| j));
+        self.members.extend(sorted.iter().map(|&(_, j)| j));
+        let len = 2 * k;
+        if len == 0 {
+            return;
+        }
+        self.smallest.extend_from_slice(&self.members);
+        let mut width = 1;
+        while 2 * width <= len {
+            let previous = self.smallest.len() - len;
+            for p in 0..len {
+                let value = if p + 2 * width <= len {
+                    self.smallest[previous + p].min(self.smallest[previous + p + width])
+                } else {
+                    u32::MAX
+                };
+                self.smallest.push(value);
+            }
+            width *= 2;
+        }
+    }
+
+    /// Positions of `angles` whose angle lies in `[a, b]` on the circle (`b - a < 2 pi`, `a`
+    /// within `3 pi` of the origin): one range of the doubled array.
+    fn positions(&self, mut a: f64, mut b: f64) -> (usize, usize) {
+        let k = self.angles.len() / 2;
+        if b - a >= TAU {
+            return (0, k);
+        }
+        if a < -PI {
+            a += TAU;
+            b += TAU;
+        } else if a >= PI {
+            a -= TAU;
+            b -= TAU;
+        }
+        let low = self.angles.partition_point(|&x| x < a);
+        let high = self.angles.partition_point(|&x| x <= b);
+        (low, high.max(low))
+    }
+
+    /// The smallest member index over the positions `low..high` (non-empty).
+    fn smallest_in(&self, low: usize, high: usize) -> usize {
+        let len = self.angles.len();
+        let level = (usize::BITS - 1 - (high - low).leading_zeros()) as usize;
+        let a = self.smallest[level * len + low];
+        let b = self.smallest[level * len + high - (1 << level)];
+        a.min(b) as usize
+    }
+
+    /// Definition 16 for `particle` over the members `mapped` / `inverse_norms` (those the
+    /// index was built from): the same choice and the same draws as the scan. `None` when the
+    /// index cannot answer (the caller then scans).
+    pub(crate) fn closest<R: Rng + ?Sized>(
+        &self,
+        mapped: &[f64],
+        inverse_norms: &[f64],
+        particle: &[f64],
+        rng: &mut R,
+    ) -> Option<Option<usize>> {
+        let &[p0, p1] = particle else {
+            return None;
+        };
+        if !self.usable || !(p0.is_finite() && p1.is_finite()) || !norm_in_range(p0 * p0 + p1 * p1)
+        {
+            return None;
+        }
+        if inverse_norms.is_empty() {
+            return Some(None);
+        }
+        let point = [p0, p1];
+        // The scan's inverse length of the particle (the same expression).
+        let particle_inverse_norm = super::leader::inverse_norm(particle);
+        let theta = p1.atan2(p0);
+        let member_cosine = |j: usize| {
+            cosine(
+                point,
+                particle_inverse_norm,
+                &mapped[2 * j..2 * j + 2],
+                inverse_norms[j],
+            )
+        };
+        // Member 0 is always the first record.
+        let mut state = Running {
+            best: 0,
+            cosine: member_cosine(0),
+            ties: 1,
+        };
+        let mut cur = 0;
+        let mut band: Vec<(usize, f64)> = Vec::with_capacity(BAND_LIMIT + 2);
+        let mut strict_first: Option<usize>;
+        'records: loop {
+            let v = state.cosine;
+            // Angles within which computed cosines may reach v, and within which they exceed it.
+            let outer = (v - COSINE_ERROR).max(-1.0).acos() + ANGLE_ERROR;
+            let inner = (v + COSINE_ERROR).min(1.0).acos() - ANGLE_ERROR;
+            band.clear();
+            strict_first = None;
+            let mut ranges = [(0, 0); 2];
+            if inner <= 0.0 {
+                ranges[0] = self.positions(theta - outer, theta + outer);
+            } else {
+                ranges[0] = self.positions(theta - outer, theta - inner);
+                ranges[1] = self.positions(theta + inner, theta + outer);
+                let (low, high) = self.positions(theta - inner, theta + inner);
+                if high > low {
+                    strict_first = Some(self.smallest_in(low, high));
+                }
+            }
+            let band_len: usize = ranges.iter().map(|&(low, high)| high - low).sum();
+            if band_len > BAND_LIMIT {
+                return Some(Some(self.scan_from(
+                    point,
+                    particle_inverse_norm,
+                    mapped,
+                    inverse_norms,
+                    cur + 1,
+                    state,
+                    rng,
+                )));
+            }
+            for &(low, high) in &ranges {
+                for &j in &self.members[low..high] {
+                    let j = j as usize;
+                    if j > cur {
+                        band.push((j, member_cosine(j)));
+                    }
+                }
+            }
+            for &j in &self.zero_members {
+                let j = j as usize;
+                if j > cur {
+                    band.push((j, member_cosine(j)));
+                }
+            }
+            // The events at this running best, in index order, until a record replaces it.
+            loop {
+                let v = state.cosine;
+                let from_band = band
+                    .iter()
+                    .filter(|&&(j, c)| j > cur && c >= v)
+                    .map(|&(j, _)| j)
+                    .min();
+                let next = match (from_band, strict_first) {
+                    (Some(a), Some(b)) => a.min(b),
+                    (a, b) => match a.or(b) {
+                        Some(j) => j,
+                        None => return Some(Some(state.best)),
+                    },
+                };
+                let c = member_cosine(next);
+                if c > v {
+                    state = Running {
+                        best: next,
+                        cosine: c,
+                        ties: 1,
+                    };
+                    cur = next;
+                    continue 'records;
+                } else if c == v {
+                    state.ties += 1;
+                    if rng.random_range(0..state.ties) == 0 {
+                        state.best = next;
+                    }
+                    cur = next;
+                } else {
+                    // Cannot happen within the bounds; the scan settles it if it does.
+                    return Some(Some(self.scan_from(
+                        point,
+                        particle_inverse_norm,
+                        mapped,
+                        inverse_norms,
+                        cur + 1,
+                        state,
+                        rng,
+                    )));
+                }
+            }
+        }
+    }
+
+    /// The scan from member `start` on, given its state after the members before `start`.
+    #[allow(clippy::too_many_arguments)]
+    fn scan_from<R: Rng + ?Sized>(
+        &self,
+        point: [f64; 2],
+        particle_inverse_norm: f64,
+        mapped: &[f64],
+        inverse_norms: &[f64],
+        start: usize,
+        mut state: Running,
+        rng: &mut R,
+    ) -> usize {
+        for (offset, (member, &inverse)) in mapped
+            .chunks_exact(2)
+            .zip(inverse_norms)
+            .skip(start)
+            .enumerate()
+        {
+            let c = cosine(point, particle_inverse_norm, member, inverse);
+            if c > state.cosine {
+                state = Running {
+                    best: start + offset,
+                    cosine: c,
+                    ties: 1,
+                };
+            } else if c == state.cosine {
+                state.ties += 1;
+                if rng.random_range(0..state.ties) == 0 {
+                    state.best = start + offset;
+                }
+            }
+        }
+        state.best
+    }
+}
