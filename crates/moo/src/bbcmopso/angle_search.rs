@@ -28,17 +28,23 @@
 //! its state: the result is the same either way).
 
 use rand::Rng;
+
+use crate::sorting::total_order_key;
 use std::f64::consts::{PI, TAU};
 
 /// A bound on `|computed cosine - exact cosine|` for vectors whose lengths lie in
 /// [`MIN_NORM_SQUARED`, `MAX_NORM_SQUARED`]: the dot product of two terms has an absolute
 /// error of at most `2 u |a| |b|`, each inverse length a relative error of at most `4 u`, the
 /// two products `2 u`, so about `12 u` with `u = 2^-53`; `2^-44 = 512 u` leaves a wide margin.
+#[cfg(test)]
 const COSINE_ERROR: f64 = 5.684_341_886_080_802e-14; // 2^-44
 
-/// A bound on the error of a computed angle (`atan2` of the vectors, `acos` of a threshold,
-/// one addition of `2 pi` and the subtraction from the particle's angle), all below `1e-15`.
-const ANGLE_ERROR: f64 = 1e-12;
+/// A bound on how far the angle of a member whose cosine lies within [`COSINE_ERROR`] of `v`
+/// can be from `acos(v)`, plus the error of the computed angles. For `x < y` in `[-1, 1]`,
+/// `acos(x) - acos(y) <= acos(1 - (y - x)) = 2 asin(sqrt((y - x) / 2)) <= (pi / sqrt 2)
+/// sqrt(y - x)`, which for `y - x = COSINE_ERROR` is `5.3e-7`; the computed angles (`atan2`,
+/// `acos`, one addition of `2 pi`, one subtraction) are each within `1e-15`.
+const ANGLE_MARGIN: f64 = 6e-7;
 
 /// Squared lengths outside this range fall back to the scan: products and sums then neither
 /// overflow nor lose precision to underflow (whose absolute error, at most `1e-308`, is then
@@ -65,6 +71,14 @@ pub(crate) struct AngleIndex {
     smallest: Vec<u32>,
     /// Members whose inverse length is 0: their cosine is `+-0` to every particle.
     zero_members: Vec<u32>,
+    /// Buckets over the first half's angles (`lowest` to its largest, `bucket_scale` buckets
+    /// per radian): the first position of each bucket, a starting point for the searches.
+    bucket_start: Vec<u32>,
+    lowest: f64,
+    highest: f64,
+    bucket_scale: f64,
+    /// Scratch: (angle key, member) while sorting.
+    keyed: Vec<(u64, u32)>,
 }
 
 /// The scan's running state after some prefix of the members: the running best member, its
@@ -96,8 +110,9 @@ impl AngleIndex {
         self.members.clear();
         self.smallest.clear();
         self.zero_members.clear();
+        self.bucket_start.clear();
+        self.keyed.clear();
         self.usable = inverse_norms.len() < u32::MAX as usize;
-        let mut sorted: Vec<(f64, u32)> = Vec::with_capacity(inverse_norms.len());
         for (j, (member, &inverse)) in mapped.chunks_exact(2).zip(inverse_norms).enumerate() {
             let (x, y) = (member[0], member[1]);
             if !(x.is_finite() && y.is_finite()) {
@@ -107,36 +122,81 @@ impl AngleIndex {
             if inverse == 0.0 {
                 self.zero_members.push(j as u32);
             } else if norm_in_range(x * x + y * y) {
-                sorted.push((y.atan2(x), j as u32));
+                self.keyed.push((total_order_key(y.atan2(x)), j as u32));
             } else {
                 self.usable = false;
                 return;
             }
         }
-        sorted.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let k = sorted.len();
-        self.angles.extend(sorted.iter().map(|&(a, _)| a));
-        self.angles.extend(sorted.iter().map(|&(a, _)| a + TAU));
-        self.members.extend(sorted.iter().map(|&(_, j)| j));
-        self.members.extend(sorted.iter().map(|&(_, j)| j));
+        self.keyed.sort_unstable();
+        let k = self.keyed.len();
+        let angle = |key: u64| f64::from_bits(if key >> 63 == 1 { key & !(1 << 63) } else { !key });
+        self.angles.extend(self.keyed.iter().map(|&(key, _)| angle(key)));
+        self.angles.extend(self.keyed.iter().map(|&(key, _)| angle(key) + TAU));
+        self.members.extend(self.keyed.iter().map(|&(_, j)| j));
+        self.members.extend(self.keyed.iter().map(|&(_, j)| j));
         let len = 2 * k;
         if len == 0 {
             return;
         }
-        self.smallest.extend_from_slice(&self.members);
-        let mut width = 1;
-        while 2 * width <= len {
-            let previous = self.smallest.len() - len;
-            for p in 0..len {
-                let value = if p + 2 * width <= len {
-                    self.smallest[previous + p].min(self.smallest[previous + p + width])
-                } else {
-                    u32::MAX
-                };
-                self.smallest.push(value);
+        let levels = (usize::BITS - len.leading_zeros()) as usize;
+        self.smallest.resize(levels * len, u32::MAX);
+        self.smallest[..len].copy_from_slice(&self.members);
+        for level in 1..levels {
+            let width = 1 << (level - 1);
+            let (previous, current) = self.smallest.split_at_mut(level * len);
+            let previous = &previous[(level - 1) * len..];
+            for p in 0..=len - 2 * width {
+                current[p] = previous[p].min(previous[p + width]);
             }
-            width *= 2;
         }
+        self.lowest = self.angles[0];
+        self.highest = self.angles[k - 1];
+        let span = self.highest - self.lowest;
+        self.bucket_scale = if span > 0.0 { k as f64 / span } else { 0.0 };
+        let mut p = 0;
+        for b in 0..k {
+            let start = self.lowest + b as f64 / self.bucket_scale.max(f64::MIN_POSITIVE);
+            while p < k && self.angles[p] < start {
+                p += 1;
+            }
+            self.bucket_start.push(p as u32);
+        }
+    }
+
+    /// A position near the first position of `angles` whose angle is `>= a` (exact after
+    /// the local walk of the callers).
+    fn hint(&self, a: f64) -> usize {
+        let k = self.angles.len() / 2;
+        let first_half = |a: f64| {
+            if a <= self.lowest {
+                0
+            } else if a > self.highest {
+                k
+            } else {
+                let bucket = ((a - self.lowest) * self.bucket_scale) as usize;
+                self.bucket_start[bucket.min(k - 1)] as usize
+            }
+        };
+        if a <= self.highest {
+            first_half(a)
+        } else {
+            k + first_half(a - TAU)
+        }
+    }
+
+    /// Number of positions whose angle is `< a` (`strict`) or `<= a`.
+    fn count_below(&self, a: f64, strict: bool) -> usize {
+        let below = |x: f64| if strict { x < a } else { x <= a };
+        let len = self.angles.len();
+        let mut p = self.hint(a).min(len);
+        while p > 0 && !below(self.angles[p - 1]) {
+            p -= 1;
+        }
+        while p < len && below(self.angles[p]) {
+            p += 1;
+        }
+        p
     }
 
     /// Positions of `angles` whose angle lies in `[a, b]` on the circle (`b - a < 2 pi`, `a`
@@ -153,8 +213,8 @@ impl AngleIndex {
             a -= TAU;
             b -= TAU;
         }
-        let low = self.angles.partition_point(|&x| x < a);
-        let high = self.angles.partition_point(|&x| x <= b);
+        let low = self.count_below(a, true);
+        let high = self.count_below(b, false);
         (low, high.max(low))
     }
 
@@ -209,10 +269,11 @@ impl AngleIndex {
         let mut band: Vec<(usize, f64)> = Vec::with_capacity(BAND_LIMIT + 2);
         let mut strict_first: Option<usize>;
         'records: loop {
-            let v = state.cosine;
-            // Angles within which computed cosines may reach v, and within which they exceed it.
-            let outer = (v - COSINE_ERROR).max(-1.0).acos() + ANGLE_ERROR;
-            let inner = (v + COSINE_ERROR).min(1.0).acos() - ANGLE_ERROR;
+            // Angles within which computed cosines may reach the running best, and within
+            // which they exceed it.
+            let angle = state.cosine.acos();
+            let outer = angle + ANGLE_MARGIN;
+            let inner = angle - ANGLE_MARGIN;
             band.clear();
             strict_first = None;
             let mut ranges = [(0, 0); 2];
@@ -331,5 +392,21 @@ impl AngleIndex {
             }
         }
         state.best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The angle margin covers the cosine error through `(pi / sqrt 2) sqrt(E)`, with room for
+    /// the computed angles' own errors.
+    #[test]
+    fn angle_margin_covers_the_cosine_error() {
+        let bound = PI / 2f64.sqrt() * COSINE_ERROR.sqrt();
+        assert!(ANGLE_MARGIN >= bound + 1e-12, "{bound}");
+        // The bound itself: acos(1 - E) is the largest change of acos over an interval of E.
+        assert!((1.0 - COSINE_ERROR).acos() <= bound);
+        assert!((-1.0 + COSINE_ERROR).acos() >= PI - bound);
     }
 }
