@@ -130,9 +130,17 @@ impl AngleIndex {
         }
         self.keyed.sort_unstable();
         let k = self.keyed.len();
-        let angle = |key: u64| f64::from_bits(if key >> 63 == 1 { key & !(1 << 63) } else { !key });
-        self.angles.extend(self.keyed.iter().map(|&(key, _)| angle(key)));
-        self.angles.extend(self.keyed.iter().map(|&(key, _)| angle(key) + TAU));
+        let angle = |key: u64| {
+            f64::from_bits(if key >> 63 == 1 {
+                key & !(1 << 63)
+            } else {
+                !key
+            })
+        };
+        self.angles
+            .extend(self.keyed.iter().map(|&(key, _)| angle(key)));
+        self.angles
+            .extend(self.keyed.iter().map(|&(key, _)| angle(key) + TAU));
         self.members.extend(self.keyed.iter().map(|&(_, j)| j));
         self.members.extend(self.keyed.iter().map(|&(_, j)| j));
         let len = 2 * k;

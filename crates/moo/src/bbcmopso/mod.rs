@@ -63,6 +63,7 @@ pub mod leader;
 pub mod motion;
 pub mod params;
 pub mod reserve;
+mod reserve_2d;
 pub mod violation;
 
 pub use params::{AngleSpace, BbCmopsoParams, DuplicateObjectives, InitialSwarm, IterationHorizon};

@@ -16,6 +16,7 @@ use crate::population::Population;
 use crate::sorting::{NonDominatedSorting, total_order_key};
 
 use super::params::DuplicateObjectives;
+use super::reserve_2d::{self, FeasibleScratch2d};
 
 /// Scratch buffers shared by the reserve-set updates, so that an iteration allocates little.
 #[derive(Debug, Clone)]
@@ -29,6 +30,7 @@ pub struct ReserveScratch {
     keep: Vec<bool>,
     sorted_front: Vec<[f64; 2]>,
     keyed_pairs: Vec<(u64, u64, usize)>,
+    feasible_2d: FeasibleScratch2d,
 }
 
 impl Default for ReserveScratch {
@@ -43,6 +45,7 @@ impl Default for ReserveScratch {
             keep: Vec::new(),
             sorted_front: Vec::new(),
             keyed_pairs: Vec::new(),
+            feasible_2d: FeasibleScratch2d::default(),
         }
     }
 }
@@ -153,10 +156,41 @@ fn truncate_by_crowding(
 /// reserve set `reserve`: the union's Pareto non-dominated members are kept (copies per
 /// `duplicates`), then, above `capacity`, the most crowded are dropped.
 ///
+/// For two finite objectives the union is not built: the set's sorted order is kept between
+/// updates and merged with the candidates ([`super::reserve_2d`]), with the same result as the
+/// general update (proptest).
+///
 /// # Errors
 /// [`crate::MooError::DimensionMismatch`] when the populations differ in shape,
 /// [`crate::MooError::NonFinite`] for a NaN objective.
 pub fn update_feasible_reserve(
+    reserve: &mut Population,
+    candidates: &Population,
+    rows: &[usize],
+    capacity: usize,
+    duplicates: DuplicateObjectives,
+    scratch: &mut ReserveScratch,
+) -> Result<()> {
+    if !rows.is_empty() {
+        reserve.check_same_shape(candidates)?;
+    }
+    if reserve_2d::applies(reserve, candidates, rows) {
+        reserve_2d::update(
+            reserve,
+            candidates,
+            rows,
+            capacity,
+            duplicates,
+            &mut scratch.feasible_2d,
+        );
+        return Ok(());
+    }
+    update_feasible_reserve_general(reserve, candidates, rows, capacity, duplicates, scratch)
+}
+
+/// [`update_feasible_reserve`] through the union of the set and the candidates, for any
+/// number of objectives (the oracle of the two-objective merge in the tests).
+fn update_feasible_reserve_general(
     reserve: &mut Population,
     candidates: &Population,
     rows: &[usize],
@@ -548,6 +582,118 @@ mod tests {
             let c = [f64::from(candidate.0), f64::from(candidate.1)];
             prop_assert_eq!(dominance_verdict_2d(&c, &sorted), dominance_verdict(&c, &set));
         }
+    }
+
+    /// Bitwise equality of two populations (every buffer).
+    fn same_bits(a: &Population, b: &Population) -> bool {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        a.len() == b.len()
+            && bits(a.all_variables()) == bits(b.all_variables())
+            && bits(a.all_objectives()) == bits(b.all_objectives())
+            && bits(a.all_constraints()) == bits(b.all_constraints())
+            && bits(a.violations()) == bits(b.violations())
+    }
+
+    /// Candidates of one step: objectives from a small grid (-3 standing for -0.0, so that
+    /// signed zeros meet), or the same grid scaled by irrational-looking factors (uneven
+    /// crowding distances); constraint values 0 or -1 (both feasible, so that equal objectives
+    /// with different constraints are not copies).
+    fn step_candidates(step: usize, grid: &[(i32, i32, i32)], real: bool) -> Population {
+        let mut p = Population::new(1, 2, 1);
+        for (i, &(a, b, c)) in grid.iter().enumerate() {
+            let value = |v: i32, scale: f64| {
+                if v == -3 {
+                    -0.0
+                } else if real {
+                    f64::from(v) * scale
+                } else {
+                    f64::from(v)
+                }
+            };
+            let f = [value(a, 0.731), value(b, 1.377)];
+            p.push(&[(100 * step + i) as f64], &f, &[-f64::from(c)], 0.0)
+                .unwrap();
+        }
+        p
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+        /// The two-objective merge gives the general update's set, bit for bit and in the
+        /// same row order, over sequences of updates sharing their scratch (so the kept order
+        /// is reused), with copies, signed zeros, ties in either objective and truncation.
+        #[test]
+        fn two_objective_merge_is_the_general_update(
+            steps in proptest::collection::vec(
+                proptest::collection::vec((-3i32..8, -3i32..8, 0i32..2), 0..40), 1..8),
+            capacity in 1usize..30,
+            keep_copies in proptest::bool::ANY,
+            real in proptest::bool::ANY,
+            subset in proptest::bool::ANY,
+        ) {
+            let duplicates = if keep_copies {
+                DuplicateObjectives::Keep
+            } else {
+                DuplicateObjectives::Discard
+            };
+            let mut fast = Population::new(1, 2, 1);
+            let mut slow = Population::new(1, 2, 1);
+            let mut fast_scratch = ReserveScratch::default();
+            let mut slow_scratch = ReserveScratch::default();
+            for (t, grid) in steps.iter().enumerate() {
+                let candidates = step_candidates(t, grid, real);
+                let rows: Vec<usize> =
+                    (0..candidates.len()).filter(|i| !subset || i % 3 != 1).collect();
+                update_feasible_reserve(
+                    &mut fast, &candidates, &rows, capacity, duplicates, &mut fast_scratch,
+                ).unwrap();
+                update_feasible_reserve_general(
+                    &mut slow, &candidates, &rows, capacity, duplicates, &mut slow_scratch,
+                ).unwrap();
+                prop_assert!(same_bits(&fast, &slow), "step {}: {:?} vs {:?}", t,
+                    objective_rows(&fast), objective_rows(&slow));
+            }
+        }
+    }
+
+    /// A scratch whose kept order belongs to another set is detected and rebuilt.
+    #[test]
+    fn two_objective_merge_rebuilds_a_foreign_order() {
+        let mut scratch = ReserveScratch::default();
+        let mut first = Population::new(1, 2, 1);
+        let line = step_candidates(0, &[(0, 5, 0), (1, 3, 0), (2, 2, 0), (5, 0, 0)], true);
+        update_feasible_reserve(
+            &mut first,
+            &line,
+            &[0, 1, 2, 3],
+            10,
+            DuplicateObjectives::Discard,
+            &mut scratch,
+        )
+        .unwrap();
+        // Another set of the same size, in another order, with the same scratch.
+        let mut other = step_candidates(1, &[(5, 0, 0), (0, 5, 0), (2, 2, 0), (1, 3, 0)], false);
+        let mut expected = other.clone();
+        let candidates = step_candidates(2, &[(1, 1, 0), (4, 0, 1)], false);
+        update_feasible_reserve(
+            &mut other,
+            &candidates,
+            &[0, 1],
+            3,
+            DuplicateObjectives::Discard,
+            &mut scratch,
+        )
+        .unwrap();
+        update_feasible_reserve_general(
+            &mut expected,
+            &candidates,
+            &[0, 1],
+            3,
+            DuplicateObjectives::Discard,
+            &mut ReserveScratch::default(),
+        )
+        .unwrap();
+        assert!(same_bits(&other, &expected), "{:?}", objective_rows(&other));
     }
 
     /// A population of points with 1 variable (the point's index), 2 objectives, 1 constraint.

@@ -1,0 +1,337 @@
+//! The feasible reserve set's update (Section 5.1.3 (1)) for two objectives by merging rather
+//! than re-sorting, with the same result as the general update bit for bit.
+//!
+//! The general update ([`super::reserve::update_feasible_reserve`] on other shapes) copies the
+//! set and the candidates into one population, sorts the union for its first front, sorts it
+//! again for copies by hash, twice more per objective for the crowding distances and once more
+//! to rank them, then copies the kept rows back. Here:
+//!
+//! - the set's order by `(f1, f2, row)` is kept from the previous update (checked in `O(n)`
+//!   before use, rebuilt by a sort when it does not hold), so the union's order is a merge of
+//!   it with the few sorted candidates, and the first front one sweep of it;
+//! - copies (same objectives and constraints) lie in runs of equal objective values of that
+//!   order: the earliest row of each is kept, as the general rule does;
+//! - the crowding distances' orders by `(f_k, position)` come from the front's order (by `f1`
+//!   directly, by `f2` reversed, since a front's `f2` falls as `f1` rises), runs of equal values
+//!   put in position order, and checked, with a sort where the check fails; the accumulation is
+//!   the crate's, term for term; the `capacity` largest are selected, not sorted;
+//! - only objective values are gathered; the rows themselves are compacted in place and the
+//!   kept candidates appended, in the same order as the general update leaves them.
+
+use crate::population::Population;
+use crate::sorting::total_order_key;
+
+use super::params::DuplicateObjectives;
+
+/// Buffers of the two-objective update, kept between iterations (the set's sorted order among
+/// them).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct FeasibleScratch2d {
+    /// Rows of the reserve set sorted by `(f1, f2, row)` in `total_cmp` order, as left by the
+    /// last update (checked before use).
+    order: Vec<u32>,
+    /// `(f1 key, f2 key, merged row)` of the candidates, then of the merged union.
+    keyed: Vec<(u64, u64, u32)>,
+    merged: Vec<(u64, u64, u32)>,
+    /// The union's first front in `(f1, f2, row)` order, then without copies.
+    front: Vec<u32>,
+    /// The kept rows in increasing order, and each merged row's position among them.
+    indices: Vec<u32>,
+    position: Vec<u32>,
+    /// Per-objective orders of the positions, distances, ranking and flags.
+    by_first: Vec<u32>,
+    by_second: Vec<u32>,
+    distances: Vec<f64>,
+    ranking: Vec<(u64, u32)>,
+    keep: Vec<bool>,
+}
+
+/// Whether the 2-objective update applies: two objectives, all finite.
+pub(crate) fn applies(reserve: &Population, candidates: &Population, rows: &[usize]) -> bool {
+    reserve.num_objectives() == 2
+        && reserve.all_objectives().iter().all(|v| v.is_finite())
+        && rows
+            .iter()
+            .all(|&i| candidates.objectives(i).iter().all(|v| v.is_finite()))
+}
+
+fn keys(f: &[f64]) -> (u64, u64) {
+    (total_order_key(f[0]), total_order_key(f[1]))
+}
+
+/// The update; the caller has checked [`applies`] and the shapes.
+pub(crate) fn update(
+    reserve: &mut Population,
+    candidates: &Population,
+    rows: &[usize],
+    capacity: usize,
+    duplicates: DuplicateObjectives,
+    scratch: &mut FeasibleScratch2d,
+) {
+    let n = reserve.len();
+    let total = n + rows.len();
+    let objectives = |r: usize| {
+        if r < n {
+            reserve.objectives(r)
+        } else {
+            candidates.objectives(rows[r - n])
+        }
+    };
+    let constraints = |r: usize| {
+        if r < n {
+            reserve.constraints(r)
+        } else {
+            candidates.constraints(rows[r - n])
+        }
+    };
+
+    // The set's order, checked: strictly increasing (f1, f2, row) triples of rows below n,
+    // n of them, is the sorted order (and a permutation).
+    let valid = scratch.order.len() == n
+        && scratch.order.iter().all(|&r| (r as usize) < n)
+        && scratch.order.windows(2).all(|w| {
+            let (a, b) = (w[0] as usize, w[1] as usize);
+            (keys(objectives(a)), a) < (keys(objectives(b)), b)
+        });
+    if !valid {
+        scratch.keyed.clear();
+        scratch.keyed.extend((0..n).map(|r| {
+            let (a, b) = keys(objectives(r));
+            (a, b, r as u32)
+        }));
+        scratch.keyed.sort_unstable();
+        scratch.order.clear();
+        scratch
+            .order
+            .extend(scratch.keyed.iter().map(|&(_, _, r)| r));
+    }
+    scratch.keyed.clear();
+    scratch.keyed.extend((n..total).map(|r| {
+        let (a, b) = keys(objectives(r));
+        (a, b, r as u32)
+    }));
+    scratch.keyed.sort_unstable();
+    // Merge: the union in (f1, f2, row) order, the order the general update sorts into.
+    scratch.merged.clear();
+    {
+        let mut old = scratch.order.iter().map(|&r| {
+            let (a, b) = keys(objectives(r as usize));
+            (a, b, r)
+        });
+        let mut next_old = old.next();
+        let mut new = scratch.keyed.iter().copied().peekable();
+        loop {
+            match (next_old, new.peek()) {
+                (Some(a), Some(&b)) => {
+                    if a < b {
+                        scratch.merged.push(a);
+                        next_old = old.next();
+                    } else {
+                        scratch.merged.push(b);
+                        new.next();
+                    }
+                }
+                (Some(a), None) => {
+                    scratch.merged.push(a);
+                    next_old = old.next();
+                }
+                (None, Some(&b)) => {
+                    scratch.merged.push(b);
+                    new.next();
+                }
+                (None, None) => break,
+            }
+        }
+    }
+    // The sweep of `first_front_2d`: the tail (last kept) dominates p exactly when
+    // `tail_2 <= p_2` and `tail != p` (values).
+    scratch.front.clear();
+    let mut tail: Option<(f64, f64)> = None;
+    for &(_, _, r) in &scratch.merged {
+        let f = objectives(r as usize);
+        let point = (f[0], f[1]);
+        if !tail.is_some_and(|t| t.1 <= point.1 && t != point) {
+            scratch.front.push(r);
+            tail = Some(point);
+        }
+    }
+    // Copies: equal objective values form runs of the front's order (a value's keys are
+    // adjacent, and equal f1 in a front means equal f2); in each run the earliest row of each
+    // set of equal constraint values stays.
+    if duplicates == DuplicateObjectives::Discard {
+        let front = &mut scratch.front;
+        let mut kept = 0;
+        let mut start = 0;
+        while start < front.len() {
+            let value = objectives(front[start] as usize);
+            let mut end = start + 1;
+            while end < front.len() && objectives(front[end] as usize) == value {
+                end += 1;
+            }
+            if end - start == 1 {
+                front[kept] = front[start];
+                kept += 1;
+            } else {
+                front[start..end].sort_unstable();
+                let run_start = kept;
+                for s in start..end {
+                    let r = front[s];
+                    let copy = front[run_start..kept]
+                        .iter()
+                        .any(|&e| constraints(e as usize) == constraints(r as usize));
+                    if !copy {
+                        front[kept] = r;
+                        kept += 1;
+                    }
+                }
+                // Keep the run in (f1, f2, row) order for the orders below.
+                front[run_start..kept].sort_unstable_by_key(|&r| {
+                    let (a, b) = keys(objectives(r as usize));
+                    (a, b, r)
+                });
+            }
+            start = end;
+        }
+        front.truncate(kept);
+    }
+    scratch.indices.clear();
+    scratch.indices.extend_from_slice(&scratch.front);
+    scratch.indices.sort_unstable();
+    if scratch.indices.len() > capacity {
+        truncate(&objectives, capacity, scratch);
+    }
+
+    // The next order: the front's order restricted to the rows kept, renumbered.
+    scratch.position.clear();
+    scratch.position.resize(total, u32::MAX);
+    for (p, &r) in scratch.indices.iter().enumerate() {
+        scratch.position[r as usize] = p as u32;
+    }
+    scratch.keep.clear();
+    scratch.keep.resize(total, false);
+    for &r in &scratch.indices {
+        scratch.keep[r as usize] = true;
+    }
+    let keep = &scratch.keep;
+    reserve.retain(|r| keep[r]);
+    for &r in &scratch.indices {
+        let r = r as usize;
+        if r >= n {
+            reserve.push_row_of(candidates, rows[r - n]);
+        }
+    }
+    let FeasibleScratch2d {
+        order,
+        front,
+        position,
+        ..
+    } = scratch;
+    order.clear();
+    order.extend(
+        front
+            .iter()
+            .map(|&r| position[r as usize])
+            .filter(|&p| p != u32::MAX),
+    );
+}
+
+/// Keeps in `scratch.indices` (rows in increasing order, their front order in
+/// `scratch.front`) the `capacity` rows of largest crowding distance, ties to the earlier row,
+/// in increasing order: `truncate_by_crowding` of the general update.
+fn truncate<'a>(
+    objectives: &impl Fn(usize) -> &'a [f64],
+    capacity: usize,
+    scratch: &mut FeasibleScratch2d,
+) {
+    let FeasibleScratch2d {
+        front,
+        indices,
+        position,
+        by_first,
+        by_second,
+        distances,
+        ranking,
+        keep,
+        ..
+    } = scratch;
+    let l = indices.len();
+    let total = indices.last().map_or(0, |&r| r as usize + 1);
+    position.clear();
+    position.resize(total, u32::MAX);
+    for (p, &r) in indices.iter().enumerate() {
+        position[r as usize] = p as u32;
+    }
+    let value = |p: u32, k: usize| objectives(indices[p as usize] as usize)[k];
+    let key = |p: u32, k: usize| (total_order_key(value(p, k)), p);
+    // By f1: the front's order; runs of equal f1 keys in position order.
+    by_first.clear();
+    by_first.extend(front.iter().map(|&r| position[r as usize]));
+    sort_runs(by_first, |a, b| key(a, 0).0 == key(b, 0).0, |p| key(p, 0));
+    if !by_first.windows(2).all(|w| key(w[0], 0) < key(w[1], 0)) {
+        by_first.sort_unstable_by_key(|&p| key(p, 0));
+    }
+    // By f2: the front's order reversed; runs of equal f2 values by (key, position).
+    by_second.clear();
+    by_second.extend(front.iter().rev().map(|&r| position[r as usize]));
+    sort_runs(by_second, |a, b| value(a, 1) == value(b, 1), |p| key(p, 1));
+    if !by_second.windows(2).all(|w| key(w[0], 1) < key(w[1], 1)) {
+        by_second.sort_unstable_by_key(|&p| key(p, 1));
+    }
+    // Deb's accumulation as `crowding_distance_with_buffer` does it.
+    distances.clear();
+    distances.resize(l, 0.0);
+    if l <= 2 {
+        distances.fill(f64::INFINITY);
+    } else {
+        for (k, order) in [(0, &*by_first), (1, &*by_second)] {
+            let first = order[0];
+            let last = order[l - 1];
+            distances[first as usize] = f64::INFINITY;
+            distances[last as usize] = f64::INFINITY;
+            let range = value(last, k) - value(first, k);
+            if range <= 0.0 {
+                continue;
+            }
+            for w in order.windows(3) {
+                let (previous, current, next) = (w[0], w[1], w[2]);
+                distances[current as usize] += (value(next, k) - value(previous, k)) / range;
+            }
+        }
+    }
+    // Largest distance first, ties to the earlier position: the `capacity` smallest keys.
+    ranking.clear();
+    ranking.extend(
+        distances
+            .iter()
+            .enumerate()
+            .map(|(p, d)| (!total_order_key(*d), p as u32)),
+    );
+    keep.clear();
+    keep.resize(l, false);
+    if capacity > 0 {
+        ranking.select_nth_unstable(capacity - 1);
+        for &(_, p) in &ranking[..capacity] {
+            keep[p as usize] = true;
+        }
+    }
+    let mut slot = 0;
+    indices.retain(|_| {
+        slot += 1;
+        keep[slot - 1]
+    });
+}
+
+/// Sorts by `key` each maximal run of consecutive entries that `same` joins.
+fn sort_runs<K: Ord>(order: &mut [u32], same: impl Fn(u32, u32) -> bool, key: impl Fn(u32) -> K) {
+    let mut start = 0;
+    while start < order.len() {
+        let mut end = start + 1;
+        while end < order.len() && same(order[end - 1], order[end]) {
+            end += 1;
+        }
+        if end - start > 1 {
+            order[start..end].sort_unstable_by_key(|&p| key(p));
+        }
+        start = end;
+    }
+}
