@@ -487,7 +487,10 @@ pub fn update_infeasible_reserve(
     // search (O(log n) per candidate instead of a scan of the set, which made this update
     // quadratic on OSY with reserve sets of 500).
     let two_objectives = feasible.num_objectives() == 2;
-    if two_objectives {
+    // The feasible set's sorted order is usually the one its own update kept.
+    if two_objectives
+        && !reserve_2d::sorted_objectives(feasible, &scratch.feasible_2d, &mut scratch.sorted_front)
+    {
         sort_front_2d(feasible, &mut scratch.sorted_front);
     }
     for i in 0..merged.len() {
@@ -652,6 +655,21 @@ mod tests {
                 ).unwrap();
                 prop_assert!(same_bits(&fast, &slow), "step {}: {:?} vs {:?}", t,
                     objective_rows(&fast), objective_rows(&slow));
+                // The infeasible update reads the feasible set's kept order (the fast scratch
+                // has it; the other sorts).
+                let infeasible_candidates = points(&objective_rows(&candidates), 1.0);
+                let mut fast_infeasible = Population::new(1, 2, 1);
+                let mut slow_infeasible = Population::new(1, 2, 1);
+                for (set, scratch) in [
+                    (&mut fast_infeasible, &mut fast_scratch),
+                    (&mut slow_infeasible, &mut slow_scratch),
+                ] {
+                    update_infeasible_reserve(
+                        set, &infeasible_candidates, &rows, &fast, capacity, 1.0, duplicates,
+                        scratch,
+                    ).unwrap();
+                }
+                prop_assert!(same_bits(&fast_infeasible, &slow_infeasible));
             }
         }
     }

@@ -30,6 +30,10 @@ pub(crate) struct FeasibleScratch2d {
     /// Rows of the reserve set sorted by `(f1, f2, row)` in `total_cmp` order, as left by the
     /// last update (checked before use).
     order: Vec<u32>,
+    /// The union's objective vectors and their `total_cmp` keys, by merged row (the set's
+    /// rows, then the candidates').
+    values: Vec<[f64; 2]>,
+    keys: Vec<(u64, u64)>,
     /// `(f1 key, f2 key, merged row)` of the candidates, then of the merged union.
     keyed: Vec<(u64, u64, u32)>,
     merged: Vec<(u64, u64, u32)>,
@@ -70,13 +74,6 @@ pub(crate) fn update(
 ) {
     let n = reserve.len();
     let total = n + rows.len();
-    let objectives = |r: usize| {
-        if r < n {
-            reserve.objectives(r)
-        } else {
-            candidates.objectives(rows[r - n])
-        }
-    };
     let constraints = |r: usize| {
         if r < n {
             reserve.constraints(r)
@@ -84,6 +81,21 @@ pub(crate) fn update(
             candidates.constraints(rows[r - n])
         }
     };
+    scratch.values.clear();
+    scratch.values.extend(
+        reserve
+            .all_objectives()
+            .chunks_exact(2)
+            .map(|f| [f[0], f[1]])
+            .chain(rows.iter().map(|&i| {
+                let f = candidates.objectives(i);
+                [f[0], f[1]]
+            })),
+    );
+    scratch.keys.clear();
+    scratch.keys.extend(scratch.values.iter().map(|f| keys(f)));
+    let values = &scratch.values;
+    let all_keys = &scratch.keys;
 
     // The set's order, checked: strictly increasing (f1, f2, row) triples of rows below n,
     // n of them, is the sorted order (and a permutation).
@@ -91,14 +103,13 @@ pub(crate) fn update(
         && scratch.order.iter().all(|&r| (r as usize) < n)
         && scratch.order.windows(2).all(|w| {
             let (a, b) = (w[0] as usize, w[1] as usize);
-            (keys(objectives(a)), a) < (keys(objectives(b)), b)
+            (all_keys[a], a) < (all_keys[b], b)
         });
     if !valid {
         scratch.keyed.clear();
-        scratch.keyed.extend((0..n).map(|r| {
-            let (a, b) = keys(objectives(r));
-            (a, b, r as u32)
-        }));
+        scratch
+            .keyed
+            .extend((0..n).map(|r| (all_keys[r].0, all_keys[r].1, r as u32)));
         scratch.keyed.sort_unstable();
         scratch.order.clear();
         scratch
@@ -106,16 +117,15 @@ pub(crate) fn update(
             .extend(scratch.keyed.iter().map(|&(_, _, r)| r));
     }
     scratch.keyed.clear();
-    scratch.keyed.extend((n..total).map(|r| {
-        let (a, b) = keys(objectives(r));
-        (a, b, r as u32)
-    }));
+    scratch
+        .keyed
+        .extend((n..total).map(|r| (all_keys[r].0, all_keys[r].1, r as u32)));
     scratch.keyed.sort_unstable();
     // Merge: the union in (f1, f2, row) order, the order the general update sorts into.
     scratch.merged.clear();
     {
         let mut old = scratch.order.iter().map(|&r| {
-            let (a, b) = keys(objectives(r as usize));
+            let (a, b) = all_keys[r as usize];
             (a, b, r)
         });
         let mut next_old = old.next();
@@ -148,7 +158,7 @@ pub(crate) fn update(
     scratch.front.clear();
     let mut tail: Option<(f64, f64)> = None;
     for &(_, _, r) in &scratch.merged {
-        let f = objectives(r as usize);
+        let f = values[r as usize];
         let point = (f[0], f[1]);
         if !tail.is_some_and(|t| t.1 <= point.1 && t != point) {
             scratch.front.push(r);
@@ -163,9 +173,9 @@ pub(crate) fn update(
         let mut kept = 0;
         let mut start = 0;
         while start < front.len() {
-            let value = objectives(front[start] as usize);
+            let value = values[front[start] as usize];
             let mut end = start + 1;
-            while end < front.len() && objectives(front[end] as usize) == value {
+            while end < front.len() && values[front[end] as usize] == value {
                 end += 1;
             }
             if end - start == 1 {
@@ -185,20 +195,24 @@ pub(crate) fn update(
                     }
                 }
                 // Keep the run in (f1, f2, row) order for the orders below.
-                front[run_start..kept].sort_unstable_by_key(|&r| {
-                    let (a, b) = keys(objectives(r as usize));
-                    (a, b, r)
-                });
+                front[run_start..kept].sort_unstable_by_key(|&r| (all_keys[r as usize], r));
             }
             start = end;
         }
         front.truncate(kept);
     }
+    // The kept rows in increasing order (a flag per row rather than a sort).
+    scratch.keep.clear();
+    scratch.keep.resize(total, false);
+    for &r in &scratch.front {
+        scratch.keep[r as usize] = true;
+    }
     scratch.indices.clear();
-    scratch.indices.extend_from_slice(&scratch.front);
-    scratch.indices.sort_unstable();
+    scratch
+        .indices
+        .extend((0..total as u32).filter(|&r| scratch.keep[r as usize]));
     if scratch.indices.len() > capacity {
-        truncate(&objectives, capacity, scratch);
+        truncate(capacity, scratch);
     }
 
     // The next order: the front's order restricted to the rows kept, renumbered.
@@ -238,12 +252,10 @@ pub(crate) fn update(
 /// Keeps in `scratch.indices` (rows in increasing order, their front order in
 /// `scratch.front`) the `capacity` rows of largest crowding distance, ties to the earlier row,
 /// in increasing order: `truncate_by_crowding` of the general update.
-fn truncate<'a>(
-    objectives: &impl Fn(usize) -> &'a [f64],
-    capacity: usize,
-    scratch: &mut FeasibleScratch2d,
-) {
+fn truncate(capacity: usize, scratch: &mut FeasibleScratch2d) {
     let FeasibleScratch2d {
+        values,
+        keys,
         front,
         indices,
         position,
@@ -261,8 +273,11 @@ fn truncate<'a>(
     for (p, &r) in indices.iter().enumerate() {
         position[r as usize] = p as u32;
     }
-    let value = |p: u32, k: usize| objectives(indices[p as usize] as usize)[k];
-    let key = |p: u32, k: usize| (total_order_key(value(p, k)), p);
+    let value = |p: u32, k: usize| values[indices[p as usize] as usize][k];
+    let key = |p: u32, k: usize| {
+        let pair = keys[indices[p as usize] as usize];
+        (if k == 0 { pair.0 } else { pair.1 }, p)
+    };
     // By f1: the front's order; runs of equal f1 keys in position order.
     by_first.clear();
     by_first.extend(front.iter().map(|&r| position[r as usize]));
@@ -334,4 +349,32 @@ fn sort_runs<K: Ord>(order: &mut [u32], same: impl Fn(u32, u32) -> bool, key: im
         }
         start = end;
     }
+}
+
+/// Fills `out` with the objective vectors of `set` (two finite objectives) sorted by
+/// `(f1, f2)` in `total_cmp` order, from the order `scratch` kept for it when that order
+/// belongs to `set` (checked); `false` when it does not (nothing written).
+pub(crate) fn sorted_objectives(
+    set: &Population,
+    scratch: &FeasibleScratch2d,
+    out: &mut Vec<[f64; 2]>,
+) -> bool {
+    let n = set.len();
+    let order = &scratch.order;
+    let key = |r: u32| {
+        let f = set.objectives(r as usize);
+        (keys(f), r)
+    };
+    let valid = set.num_objectives() == 2
+        && order.len() == n
+        && order.iter().all(|&r| (r as usize) < n)
+        && order.windows(2).all(|w| key(w[0]) < key(w[1]));
+    if valid {
+        out.clear();
+        out.extend(order.iter().map(|&r| {
+            let f = set.objectives(r as usize);
+            [f[0], f[1]]
+        }));
+    }
+    valid
 }
