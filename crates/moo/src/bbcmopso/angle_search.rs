@@ -52,6 +52,16 @@ const ANGLE_MARGIN: f64 = 6e-7;
 const MIN_NORM_SQUARED: f64 = 1e-150;
 const MAX_NORM_SQUARED: f64 = 1e150;
 
+/// Members scanned before the search takes over.
+const PREFIX: usize = 16;
+
+/// Block size of the range minima.
+const BLOCK: usize = 32;
+
+/// More members of zero length than this (they are checked at every record) are left to the
+/// scan.
+const ZERO_LIMIT: usize = 8;
+
 /// A band holding more members than this (many members at the same angle from the particle)
 /// is left to the scan.
 const BAND_LIMIT: usize = 24;
@@ -66,9 +76,13 @@ pub(crate) struct AngleIndex {
     angles: Vec<f64>,
     /// The member at each position of `angles`.
     members: Vec<u32>,
-    /// Sparse table: level `l` (at offset `l * angles.len()`) holds the smallest member index
-    /// over positions `p .. p + 2^l`.
-    smallest: Vec<u32>,
+    /// Range minima of the member indices over positions, by blocks of [`BLOCK`]: the minimum
+    /// from each position to the end of its block and from its block's start to it, and a
+    /// sparse table over the blocks' minima (level `l` at offset `l * blocks`, the minimum of
+    /// blocks `b .. b + 2^l`).
+    to_block_end: Vec<u32>,
+    from_block_start: Vec<u32>,
+    block_table: Vec<u32>,
     /// Members whose inverse length is 0: their cosine is `+-0` to every particle.
     zero_members: Vec<u32>,
     /// Buckets over the first half's angles (`lowest` to its largest, `bucket_scale` buckets
@@ -108,7 +122,9 @@ impl AngleIndex {
     pub(crate) fn build(&mut self, mapped: &[f64], inverse_norms: &[f64]) {
         self.angles.clear();
         self.members.clear();
-        self.smallest.clear();
+        self.to_block_end.clear();
+        self.from_block_start.clear();
+        self.block_table.clear();
         self.zero_members.clear();
         self.bucket_start.clear();
         self.keyed.clear();
@@ -147,16 +163,38 @@ impl AngleIndex {
         if len == 0 {
             return;
         }
-        let levels = (usize::BITS - len.leading_zeros()) as usize;
-        self.smallest.resize(levels * len, u32::MAX);
-        self.smallest[..len].copy_from_slice(&self.members);
-        for level in 1..levels {
-            let width = 1 << (level - 1);
-            let (previous, current) = self.smallest.split_at_mut(level * len);
-            let previous = &previous[(level - 1) * len..];
-            for p in 0..=len - 2 * width {
-                current[p] = previous[p].min(previous[p + width]);
+        if self.zero_members.len() > ZERO_LIMIT {
+            self.usable = false;
+            return;
+        }
+        for block in self.members.chunks(BLOCK) {
+            let mut running = u32::MAX;
+            self.from_block_start.extend(block.iter().map(|&j| {
+                running = running.min(j);
+                running
+            }));
+            let start = self.to_block_end.len();
+            self.to_block_end.extend_from_slice(block);
+            let tail = &mut self.to_block_end[start..];
+            for p in (0..tail.len().saturating_sub(1)).rev() {
+                tail[p] = tail[p].min(tail[p + 1]);
             }
+        }
+        let blocks = len.div_ceil(BLOCK);
+        self.block_table
+            .extend((0..blocks).map(|b| self.to_block_end[b * BLOCK]));
+        let mut width = 1;
+        while 2 * width <= blocks {
+            let previous = self.block_table.len() - blocks;
+            for b in 0..blocks {
+                let value = if b + 2 * width <= blocks {
+                    self.block_table[previous + b].min(self.block_table[previous + b + width])
+                } else {
+                    u32::MAX
+                };
+                self.block_table.push(value);
+            }
+            width *= 2;
         }
         self.lowest = self.angles[0];
         self.highest = self.angles[k - 1];
@@ -208,31 +246,44 @@ impl AngleIndex {
     }
 
     /// Positions of `angles` whose angle lies in `[a, b]` on the circle (`b - a < 2 pi`, `a`
-    /// within `3 pi` of the origin): one range of the doubled array.
-    fn positions(&self, mut a: f64, mut b: f64) -> (usize, usize) {
-        let k = self.angles.len() / 2;
+    /// within `3 pi` of the origin): one range of the doubled array, and the multiple of
+    /// `2 pi` added to `a` and `b` to find it. `None` for an arc of `2 pi` or more.
+    fn positions(&self, a: f64, b: f64) -> Option<(usize, usize, f64)> {
         if b - a >= TAU {
-            return (0, k);
+            return None;
         }
-        if a < -PI {
-            a += TAU;
-            b += TAU;
+        let shift = if a < -PI {
+            TAU
         } else if a >= PI {
-            a -= TAU;
-            b -= TAU;
-        }
-        let low = self.count_below(a, true);
-        let high = self.count_below(b, false);
-        (low, high.max(low))
+            -TAU
+        } else {
+            0.0
+        };
+        let low = self.count_below(a + shift, true);
+        let high = self.count_below(b + shift, false);
+        Some((low, high.max(low), shift))
     }
 
     /// The smallest member index over the positions `low..high` (non-empty).
     fn smallest_in(&self, low: usize, high: usize) -> usize {
-        let len = self.angles.len();
-        let level = (usize::BITS - 1 - (high - low).leading_zeros()) as usize;
-        let a = self.smallest[level * len + low];
-        let b = self.smallest[level * len + high - (1 << level)];
-        a.min(b) as usize
+        let (first, last) = (low / BLOCK, (high - 1) / BLOCK);
+        if first == last {
+            return self.members[low..high]
+                .iter()
+                .copied()
+                .min()
+                .unwrap_or(u32::MAX) as usize;
+        }
+        let mut smallest = self.to_block_end[low].min(self.from_block_start[high - 1]);
+        if last > first + 1 {
+            let blocks = self.angles.len().div_ceil(BLOCK);
+            let (from, to) = (first + 1, last);
+            let level = (usize::BITS - 1 - (to - from).leading_zeros()) as usize;
+            smallest = smallest
+                .min(self.block_table[level * blocks + from])
+                .min(self.block_table[level * blocks + to - (1 << level)]);
+        }
+        smallest as usize
     }
 
     /// Definition 16 for `particle` over the members `mapped` / `inverse_norms` (those the
@@ -267,14 +318,32 @@ impl AngleIndex {
                 inverse_norms[j],
             )
         };
-        // Member 0 is always the first record.
+        // The first members are scanned (the records of a prefix are many and cheap to scan;
+        // the search takes over with a high running best, so few records are left).
+        let n = inverse_norms.len();
+        let prefix = PREFIX.min(n);
         let mut state = Running {
             best: 0,
             cosine: member_cosine(0),
             ties: 1,
         };
-        let mut cur = 0;
-        let mut band: Vec<(usize, f64)> = Vec::with_capacity(BAND_LIMIT + 2);
+        let mut cur = prefix - 1;
+        if prefix > 1 {
+            state = self.scan_range(
+                point,
+                particle_inverse_norm,
+                mapped,
+                inverse_norms,
+                1..prefix,
+                state,
+                rng,
+            );
+        }
+        if prefix == n {
+            return Some(Some(state.best));
+        }
+        let mut band = [(0usize, 0.0f64); BAND_LIMIT + ZERO_LIMIT];
+        let mut band_len;
         let mut strict_first: Option<usize>;
         'records: loop {
             // Angles within which computed cosines may reach the running best, and within
@@ -282,21 +351,33 @@ impl AngleIndex {
             let angle = state.cosine.acos();
             let outer = angle + ANGLE_MARGIN;
             let inner = angle - ANGLE_MARGIN;
-            band.clear();
             strict_first = None;
-            let mut ranges = [(0, 0); 2];
-            if inner <= 0.0 {
-                ranges[0] = self.positions(theta - outer, theta + outer);
-            } else {
-                ranges[0] = self.positions(theta - outer, theta - inner);
-                ranges[1] = self.positions(theta + inner, theta + outer);
-                let (low, high) = self.positions(theta - inner, theta + inner);
-                if high > low {
-                    strict_first = Some(self.smallest_in(low, high));
+            let Some((low, high, shift)) = self.positions(theta - outer, theta + outer) else {
+                return Some(Some(self.scan_from(
+                    point,
+                    particle_inverse_norm,
+                    mapped,
+                    inverse_norms,
+                    cur + 1,
+                    state,
+                    rng,
+                )));
+            };
+            let mut ranges = [(low, high), (high, high)];
+            if inner > 0.0 {
+                let left = self
+                    .count_below(theta - inner + shift, true)
+                    .clamp(low, high);
+                let right = self
+                    .count_below(theta + inner + shift, false)
+                    .clamp(left, high);
+                ranges = [(low, left), (right, high)];
+                if right > left {
+                    strict_first = Some(self.smallest_in(left, right));
                 }
             }
-            let band_len: usize = ranges.iter().map(|&(low, high)| high - low).sum();
-            if band_len > BAND_LIMIT {
+            let in_band: usize = ranges.iter().map(|&(low, high)| high - low).sum();
+            if in_band > BAND_LIMIT {
                 return Some(Some(self.scan_from(
                     point,
                     particle_inverse_norm,
@@ -307,20 +388,24 @@ impl AngleIndex {
                     rng,
                 )));
             }
+            band_len = 0;
             for &(low, high) in &ranges {
                 for &j in &self.members[low..high] {
                     let j = j as usize;
                     if j > cur {
-                        band.push((j, member_cosine(j)));
+                        band[band_len] = (j, member_cosine(j));
+                        band_len += 1;
                     }
                 }
             }
             for &j in &self.zero_members {
                 let j = j as usize;
                 if j > cur {
-                    band.push((j, member_cosine(j)));
+                    band[band_len] = (j, member_cosine(j));
+                    band_len += 1;
                 }
             }
+            let band = &band[..band_len];
             // The events at this running best, in index order, until a record replaces it.
             loop {
                 let v = state.cosine;
@@ -376,30 +461,55 @@ impl AngleIndex {
         mapped: &[f64],
         inverse_norms: &[f64],
         start: usize,
-        mut state: Running,
+        state: Running,
         rng: &mut R,
     ) -> usize {
-        for (offset, (member, &inverse)) in mapped
-            .chunks_exact(2)
-            .zip(inverse_norms)
-            .skip(start)
-            .enumerate()
-        {
-            let c = cosine(point, particle_inverse_norm, member, inverse);
+        let range = start..inverse_norms.len();
+        self.scan_range(
+            point,
+            particle_inverse_norm,
+            mapped,
+            inverse_norms,
+            range,
+            state,
+            rng,
+        )
+        .best
+    }
+
+    /// The scan over the members `range`, given its state after the members before it.
+    #[allow(clippy::too_many_arguments)]
+    fn scan_range<R: Rng + ?Sized>(
+        &self,
+        point: [f64; 2],
+        particle_inverse_norm: f64,
+        mapped: &[f64],
+        inverse_norms: &[f64],
+        range: std::ops::Range<usize>,
+        mut state: Running,
+        rng: &mut R,
+    ) -> Running {
+        for j in range {
+            let c = cosine(
+                point,
+                particle_inverse_norm,
+                &mapped[2 * j..2 * j + 2],
+                inverse_norms[j],
+            );
             if c > state.cosine {
                 state = Running {
-                    best: start + offset,
+                    best: j,
                     cosine: c,
                     ties: 1,
                 };
             } else if c == state.cosine {
                 state.ties += 1;
                 if rng.random_range(0..state.ties) == 0 {
-                    state.best = start + offset;
+                    state.best = j;
                 }
             }
         }
-        state.best
+        state
     }
 }
 
