@@ -60,11 +60,11 @@ const BLOCK: usize = 32;
 
 /// More members of zero length than this (they are checked at every record) are left to the
 /// scan.
-const ZERO_LIMIT: usize = 8;
+const ZERO_LIMIT: usize = 4;
 
 /// A band holding more members than this (many members at the same angle from the particle)
 /// is left to the scan.
-const BAND_LIMIT: usize = 24;
+const BAND_LIMIT: usize = 8;
 
 /// The members of one reserve set (two objectives) sorted by angle.
 #[derive(Debug, Clone, Default, PartialEq)]

@@ -11,7 +11,7 @@ use super::angle_search::AngleIndex;
 /// ([`AngleIndex`]) rather than scanned; both give the same choice and the same draws, so
 /// this only moves where the time goes (below it, building the index costs more than it
 /// saves).
-const ANGLE_INDEX_MIN_MEMBERS: usize = 48;
+const ANGLE_INDEX_MIN_MEMBERS: usize = 256;
 
 /// What the personal-best update of Section 5.1.2 decided.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
