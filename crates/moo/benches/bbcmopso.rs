@@ -1,7 +1,7 @@
 //! One BB-CMOPSO run and one NSGA-II run on BNH (the usual box and the paper's), population
 //! 100, 25,000 evaluations, seeded: BB-CMOPSO with reserve sets of 100 (`Default`) and of 500
-//! (the paper's Table 1, `BbCmopsoParams::paper_table1`). Targets: BB-CMOPSO within 3 times
-//! NSGA-II's time with reserves of 100, within 4 times with reserves of 500.
+//! (the paper's Table 1, `BbCmopsoParams::paper_table1`). Targets (issue 16): BB-CMOPSO within
+//! 2 times NSGA-II's time with reserves of 100, within 3 times with reserves of 500.
 //!
 //! `cargo bench -p skyfront-moo --bench bbcmopso -- --warm-up-time 1 --measurement-time 3`
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
