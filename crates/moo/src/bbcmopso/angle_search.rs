@@ -9,22 +9,26 @@
 //! scan ever acts on, and they can be found without looking at every member:
 //!
 //! - the members' directions are sorted by angle once per iteration (`atan2`), with the angles
-//!   repeated `+ 2 pi` so that an arc of the circle is one range of positions, and a sparse
-//!   table gives the smallest member index over any range;
+//!   repeated `+ 2 pi` so that an arc of the circle is one range of positions, and range
+//!   minima (per block of 32 positions, and a sparse table over the blocks) give the smallest
+//!   member index over any range;
 //! - with the running best `v` after the event at index `cur`, the next event is the smallest
 //!   index `> cur` among the members whose computed cosine is `>= v`. Every such member lies
 //!   within the angle `acos(v - E)` of the particle, `E` a rigorous bound on the rounding of the
 //!   computed cosine, and every member within `acos(v + E)` has a computed cosine `> v`
 //!   (so an index `> cur`, since no member before `cur` beats `v`). The members of the thin
 //!   band between the two angles get their cosine computed exactly as the scan does; the inner
-//!   arc needs only its smallest index (the sparse table).
+//!   arc needs only its smallest index (the range minima).
 //!
-//! Each event costs a few binary searches and two `acos`; with members in no particular
-//! angular order there are about `ln N` of them (the records of a random sequence). The same
+//! The first `PREFIX` members are scanned (a prefix's many records are cheaper to scan than
+//! to search). Each later event costs four bucketed searches and one `acos`; with members in no
+//! particular angular order there are about `ln(N / PREFIX)` of them (the records of a random
+//! sequence). The same
 //! comparisons and the same draws, in the same order, as the scan, hence the same choice and
 //! the same random stream (checked by proptest, ties and copies included). Where a bound would
-//! not hold (non-finite values, lengths outside `[1e-75, 1e75]`, a particle of another length)
-//! or a band is unusually full, the plain scan runs instead (from where the search got to, with
+//! not hold (non-finite values, lengths outside `[1e-75, 1e75]`, a particle of another length,
+//! more than `ZERO_LIMIT` zero vectors) or a band is unusually full, the plain scan runs
+//! instead (from where the search got to, with
 //! its state: the result is the same either way).
 
 use rand::Rng;
