@@ -303,8 +303,7 @@ impl AngleIndex {
         let &[p0, p1] = particle else {
             return None;
         };
-        if !self.usable || !(p0.is_finite() && p1.is_finite()) || !norm_in_range(p0 * p0 + p1 * p1)
-        {
+        if !(self.usable && p0.is_finite() && p1.is_finite() && norm_in_range(p0 * p0 + p1 * p1)) {
             return None;
         }
         if inverse_norms.is_empty() {
