@@ -248,6 +248,11 @@ impl AngleCandidates {
     /// Definition 16: the index of the member with the smallest angle to `particle` (its
     /// objective vector already mapped to the same frame). Exact ties (equal clamped cosines)
     /// are broken uniformly at random, the draws happening only on ties. `None` for no members.
+    ///
+    /// The result is that of a scan of the members in order (reservoir sampling over the ties
+    /// of the running best). Two-objective sets of 256 members or more are searched through an
+    /// angle index instead, in about `ln N` binary searches, with the scan's choice and random
+    /// draws exactly (see `docs/bbcmopso.md`).
     pub fn closest<R: Rng + ?Sized>(&self, particle: &[f64], rng: &mut R) -> Option<usize> {
         let m = self.num_objectives;
         if m == 0 || self.is_empty() {
