@@ -280,25 +280,38 @@ impl SparseAreaTest {
     pub fn new(feasible: &Population, sparse_factor: f64, scratch: &mut ReserveScratch) -> Self {
         let m = feasible.num_objectives();
         let n = feasible.len();
-        let sorted_columns = (0..m)
-            .map(|k| {
-                let mut column: Vec<f64> = (0..n).map(|i| feasible.objectives(i)[k]).collect();
-                // Values equal under `total_cmp` are bitwise equal: no need for stability.
-                column.sort_unstable_by(f64::total_cmp);
-                column
-            })
-            .collect();
-        scratch.indices.clear();
-        scratch.indices.extend(0..n);
-        scratch.distances.clear();
-        scratch.distances.resize(n, 0.0);
-        crowding_distance_keyed(
-            feasible.all_objectives(),
-            m,
-            &scratch.indices,
-            &mut scratch.distances,
-            &mut scratch.crowding,
-        );
+        // Two objectives: the feasible set's kept order gives both (the same values).
+        let mut pair = [Vec::new(), Vec::new()];
+        let sorted_columns = if m == 2
+            && reserve_2d::crowding_and_columns(
+                feasible,
+                &mut scratch.feasible_2d,
+                &mut pair,
+                &mut scratch.distances,
+            ) {
+            pair.into_iter().collect()
+        } else {
+            let sorted_columns = (0..m)
+                .map(|k| {
+                    let mut column: Vec<f64> = (0..n).map(|i| feasible.objectives(i)[k]).collect();
+                    // Values equal under `total_cmp` are bitwise equal: no need for stability.
+                    column.sort_unstable_by(f64::total_cmp);
+                    column
+                })
+                .collect();
+            scratch.indices.clear();
+            scratch.indices.extend(0..n);
+            scratch.distances.clear();
+            scratch.distances.resize(n, 0.0);
+            crowding_distance_keyed(
+                feasible.all_objectives(),
+                m,
+                &scratch.indices,
+                &mut scratch.distances,
+                &mut scratch.crowding,
+            );
+            sorted_columns
+        };
         let finite: Vec<f64> = scratch
             .distances
             .iter()
@@ -670,6 +683,17 @@ mod tests {
                     ).unwrap();
                 }
                 prop_assert!(same_bits(&fast_infeasible, &slow_infeasible));
+                // The sparse test prepared from the kept order is the sorted one.
+                let kept = SparseAreaTest::new(&fast, 1.0, &mut fast_scratch);
+                let sorted = SparseAreaTest::new(&fast, 1.0, &mut ReserveScratch::default());
+                prop_assert_eq!(
+                    kept.mean_finite_distance().map(f64::to_bits),
+                    sorted.mean_finite_distance().map(f64::to_bits)
+                );
+                let bits = |c: &[Vec<f64>]| -> Vec<Vec<u64>> {
+                    c.iter().map(|v| v.iter().map(|x| x.to_bits()).collect()).collect()
+                };
+                prop_assert_eq!(bits(&kept.sorted_columns), bits(&sorted.sorted_columns));
             }
         }
     }

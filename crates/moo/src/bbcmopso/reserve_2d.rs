@@ -278,41 +278,9 @@ fn truncate(capacity: usize, scratch: &mut FeasibleScratch2d) {
         let pair = keys[indices[p as usize] as usize];
         (if k == 0 { pair.0 } else { pair.1 }, p)
     };
-    // By f1: the front's order; runs of equal f1 keys in position order.
     by_first.clear();
     by_first.extend(front.iter().map(|&r| position[r as usize]));
-    sort_runs(by_first, |a, b| key(a, 0).0 == key(b, 0).0, |p| key(p, 0));
-    if !by_first.windows(2).all(|w| key(w[0], 0) < key(w[1], 0)) {
-        by_first.sort_unstable_by_key(|&p| key(p, 0));
-    }
-    // By f2: the front's order reversed; runs of equal f2 values by (key, position).
-    by_second.clear();
-    by_second.extend(front.iter().rev().map(|&r| position[r as usize]));
-    sort_runs(by_second, |a, b| value(a, 1) == value(b, 1), |p| key(p, 1));
-    if !by_second.windows(2).all(|w| key(w[0], 1) < key(w[1], 1)) {
-        by_second.sort_unstable_by_key(|&p| key(p, 1));
-    }
-    // Deb's accumulation as `crowding_distance_with_buffer` does it.
-    distances.clear();
-    distances.resize(l, 0.0);
-    if l <= 2 {
-        distances.fill(f64::INFINITY);
-    } else {
-        for (k, order) in [(0, &*by_first), (1, &*by_second)] {
-            let first = order[0];
-            let last = order[l - 1];
-            distances[first as usize] = f64::INFINITY;
-            distances[last as usize] = f64::INFINITY;
-            let range = value(last, k) - value(first, k);
-            if range <= 0.0 {
-                continue;
-            }
-            for w in order.windows(3) {
-                let (previous, current, next) = (w[0], w[1], w[2]);
-                distances[current as usize] += (value(next, k) - value(previous, k)) / range;
-            }
-        }
-    }
+    crowding_from_front_order(l, value, key, by_first, by_second, distances);
     // Largest distance first, ties to the earlier position: the `capacity` smallest keys.
     ranking.clear();
     ranking.extend(
@@ -334,6 +302,94 @@ fn truncate(capacity: usize, scratch: &mut FeasibleScratch2d) {
         slot += 1;
         keep[slot - 1]
     });
+}
+
+/// The crowding distances of `l` points (positions `0..l`) of a set whose order by
+/// `(f1, f2, position)` is in `by_first`: `crowding_distance_with_buffer` of the crate term for
+/// term. The orders by `(f_k key, position)` it sorts are taken from that order (by `f1`
+/// directly, by `f2` reversed, which is the order along a non-dominated set), runs of equal
+/// values put in position order, then checked, with a sort where the check fails.
+fn crowding_from_front_order(
+    l: usize,
+    value: impl Fn(u32, usize) -> f64,
+    key: impl Fn(u32, usize) -> (u64, u32),
+    by_first: &mut Vec<u32>,
+    by_second: &mut Vec<u32>,
+    distances: &mut Vec<f64>,
+) {
+    by_second.clear();
+    by_second.extend(by_first.iter().rev());
+    // By f1: runs of equal f1 keys in position order.
+    sort_runs(by_first, |a, b| key(a, 0).0 == key(b, 0).0, |p| key(p, 0));
+    if !by_first.windows(2).all(|w| key(w[0], 0) < key(w[1], 0)) {
+        by_first.sort_unstable_by_key(|&p| key(p, 0));
+    }
+    // By f2: runs of equal f2 values by (key, position).
+    sort_runs(by_second, |a, b| value(a, 1) == value(b, 1), |p| key(p, 1));
+    if !by_second.windows(2).all(|w| key(w[0], 1) < key(w[1], 1)) {
+        by_second.sort_unstable_by_key(|&p| key(p, 1));
+    }
+    distances.clear();
+    distances.resize(l, 0.0);
+    if l <= 2 {
+        distances.fill(f64::INFINITY);
+        return;
+    }
+    for (k, order) in [(0, &*by_first), (1, &*by_second)] {
+        let first = order[0];
+        let last = order[l - 1];
+        distances[first as usize] = f64::INFINITY;
+        distances[last as usize] = f64::INFINITY;
+        let range = value(last, k) - value(first, k);
+        if range <= 0.0 {
+            continue;
+        }
+        for w in order.windows(3) {
+            let (previous, current, next) = (w[0], w[1], w[2]);
+            distances[current as usize] += (value(next, k) - value(previous, k)) / range;
+        }
+    }
+}
+
+/// For the sparse-area test of rule (b): the crowding distances of every row of `set` (two
+/// finite objectives) within it, and its objective columns sorted in `total_cmp` order, from
+/// the order `scratch` kept for `set` (checked); `false` when that order does not belong to
+/// `set` (nothing written). The same values as sorting the columns and
+/// `crowding_distance_keyed` over all rows.
+pub(crate) fn crowding_and_columns(
+    set: &Population,
+    scratch: &mut FeasibleScratch2d,
+    columns: &mut [Vec<f64>; 2],
+    distances: &mut Vec<f64>,
+) -> bool {
+    let mut sorted = Vec::new();
+    if !sorted_objectives(set, scratch, &mut sorted) {
+        return false;
+    }
+    let n = set.len();
+    let value = |p: u32, k: usize| set.objectives(p as usize)[k];
+    let key = |p: u32, k: usize| (total_order_key(value(p, k)), p);
+    for (k, column) in columns.iter_mut().enumerate() {
+        column.clear();
+        if k == 0 {
+            column.extend(sorted.iter().map(|f| f[0]));
+        } else {
+            column.extend(sorted.iter().rev().map(|f| f[1]));
+        }
+        if !column.windows(2).all(|w| w[0].total_cmp(&w[1]).is_le()) {
+            column.sort_unstable_by(f64::total_cmp);
+        }
+    }
+    let FeasibleScratch2d {
+        order,
+        by_first,
+        by_second,
+        ..
+    } = scratch;
+    by_first.clear();
+    by_first.extend_from_slice(order);
+    crowding_from_front_order(n, value, key, by_first, by_second, distances);
+    true
 }
 
 /// Sorts by `key` each maximal run of consecutive entries that `same` joins.
