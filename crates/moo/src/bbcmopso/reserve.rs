@@ -157,7 +157,7 @@ fn truncate_by_crowding(
 /// `duplicates`), then, above `capacity`, the most crowded are dropped.
 ///
 /// For two finite objectives the union is not built: the set's sorted order is kept between
-/// updates and merged with the candidates ([`super::reserve_2d`]), with the same result as the
+/// updates and merged with the candidates (`reserve_2d.rs`), with the same result as the
 /// general update (proptest).
 ///
 /// # Errors
