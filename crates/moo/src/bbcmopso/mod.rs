@@ -58,10 +58,12 @@
 //! # Ok::<(), skyfront_moo::MooError>(())
 //! ```
 
+mod angle_search;
 pub mod leader;
 pub mod motion;
 pub mod params;
 pub mod reserve;
+mod reserve_2d;
 pub mod violation;
 
 pub use params::{AngleSpace, BbCmopsoParams, DuplicateObjectives, InitialSwarm, IterationHorizon};
