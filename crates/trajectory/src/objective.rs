@@ -37,26 +37,50 @@ pub enum Statistic {
 /// One deterministic objective: a statistic of a criterion. Serialised as its key, the one
 /// spelling of every skyfront file: `E_f1`, `sigma_f1`, `E_f2`, `sigma_f2`, `E_f3`, `sigma_f3`
 /// (the lowercase `e_f1`, `e_f2`, `e_f3` of earlier `front.csv` files are still read).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
 pub enum Objective {
     /// `E f1`, expected fuel consumption.
-    #[serde(rename = "E_f1", alias = "e_f1")]
+    #[serde(rename = "E_f1")]
     ExpectedFuel,
     /// `sigma f1`, standard deviation of the fuel consumption.
     #[serde(rename = "sigma_f1")]
     FuelDeviation,
     /// `E f2`, expected concealment cost.
-    #[serde(rename = "E_f2", alias = "e_f2")]
+    #[serde(rename = "E_f2")]
     ExpectedConcealment,
     /// `sigma f2`, standard deviation of the concealment cost.
     #[serde(rename = "sigma_f2")]
     ConcealmentDeviation,
     /// `E f3`, expected threat degree.
-    #[serde(rename = "E_f3", alias = "e_f3")]
+    #[serde(rename = "E_f3")]
     ExpectedThreat,
     /// `sigma f3`, standard deviation of the threat degree.
     #[serde(rename = "sigma_f3")]
     ThreatDeviation,
+}
+
+/// Read from its key (`E_f1`, ...) or the lowercase `e_f1`, `e_f2`, `e_f3` of earlier files;
+/// any other text is refused with the six keys listed (not serde's list with the aliases).
+impl<'de> Deserialize<'de> for Objective {
+    fn deserialize<D: serde::Deserializer<'de>>(
+        deserializer: D,
+    ) -> std::result::Result<Self, D::Error> {
+        let text = std::borrow::Cow::<'de, str>::deserialize(deserializer)?;
+        Objective::E_SIGMA
+            .iter()
+            .copied()
+            .find(|o| {
+                let key = o.key();
+                text == key || (key.starts_with("E_") && text == key.to_ascii_lowercase())
+            })
+            .ok_or_else(|| {
+                let keys: Vec<&str> = Objective::E_SIGMA.iter().map(|o| o.key()).collect();
+                serde::de::Error::custom(format!(
+                    "unknown objective {text:?}, expected one of {}",
+                    keys.join(", ")
+                ))
+            })
+    }
 }
 
 impl Objective {
@@ -296,6 +320,27 @@ impl ObjectiveSet {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn objectives_are_read_from_their_keys_and_the_old_lowercase_ones_only() {
+        for o in Objective::E_SIGMA {
+            let json = serde_json::to_string(&o).unwrap();
+            assert_eq!(json, format!("\"{}\"", o.key()));
+            assert_eq!(serde_json::from_str::<Objective>(&json).unwrap(), o);
+        }
+        let read = |text: &str| serde_json::from_str::<Objective>(&format!("\"{text}\""));
+        assert_eq!(read("e_f2").unwrap(), Objective::ExpectedConcealment);
+        for refused in ["E_f9", "Sigma_f1", "e f1", "", "SIGMA_F3"] {
+            let message = read(refused).unwrap_err().to_string();
+            assert!(
+                message.starts_with(&format!(
+                    "unknown objective {refused:?}, expected one of E_f1, sigma_f1, E_f2, sigma_f2, E_f3, sigma_f3"
+                )),
+                "{message}"
+            );
+        }
+        assert!(serde_json::from_str::<Objective>("3").is_err());
+    }
 
     #[test]
     fn e_sigma_order_is_the_papers() {
