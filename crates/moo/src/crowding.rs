@@ -93,6 +93,8 @@ pub(crate) fn crowding_distance_unchecked(
 pub(crate) struct CrowdingScratch {
     keyed: Vec<(u64, usize)>,
     order: Vec<usize>,
+    /// Position in `members` of each row index (two-objective path).
+    position: Vec<usize>,
 }
 
 /// As [`crowding_distance_unchecked`], sorting integer keys held next to the positions (the
@@ -104,7 +106,7 @@ pub(crate) fn crowding_distance_keyed(
     distances: &mut [f64],
     scratch: &mut CrowdingScratch,
 ) {
-    let CrowdingScratch { keyed, order } = scratch;
+    let CrowdingScratch { keyed, order, .. } = scratch;
     let mut order_buffer = std::mem::take(order);
     crowding_distance_with_buffer(
         objectives,
@@ -126,6 +128,70 @@ pub(crate) fn crowding_distance_keyed(
         },
     );
     *order = order_buffer;
+}
+
+/// As [`crowding_distance_keyed`] for two objectives, given the same members in lexicographic
+/// order (`lexicographic`, from [`crate::sorting::NonDominatedSorting::front_lexicographic`]),
+/// in `O(l)` instead of two sorts: in a front, lexicographic order is the order by `f_1`, and
+/// reversed it is the order by `f_2` (mutually non-dominated points with a smaller `f_1` have a
+/// larger `f_2`). Both orders are finished by an insertion sort on the same keys as the
+/// general path (`(f_k, position)`, `f_k` in [`f64::total_cmp`] order), which leaves a sorted
+/// order untouched and corrects the rare exceptions (equal points, `-0.0` against `0.0`), so
+/// the distances are those of [`crowding_distance_keyed`] bit for bit, for any input.
+pub(crate) fn crowding_distance_two_objectives(
+    objectives: &[f64],
+    members: &[usize],
+    lexicographic: &[usize],
+    distances: &mut [f64],
+    scratch: &mut CrowdingScratch,
+) {
+    debug_assert_eq!(members.len(), lexicographic.len());
+    let CrowdingScratch {
+        keyed,
+        order,
+        position,
+    } = scratch;
+    let needed = members.iter().copied().max().map_or(0, |i| i + 1);
+    if position.len() < needed {
+        position.resize(needed, 0);
+    }
+    for (j, &i) in members.iter().enumerate() {
+        position[i] = j;
+    }
+    let mut order_buffer = std::mem::take(order);
+    crowding_distance_with_buffer(
+        objectives,
+        2,
+        members,
+        distances,
+        &mut order_buffer,
+        |k, out| {
+            keyed.clear();
+            let key = |i: usize| (total_order_key(objectives[2 * i + k]), position[i]);
+            if k == 0 {
+                keyed.extend(lexicographic.iter().map(|&i| key(i)));
+            } else {
+                keyed.extend(lexicographic.iter().rev().map(|&i| key(i)));
+            }
+            insertion_sort(keyed);
+            out.clear();
+            out.extend(keyed.iter().map(|&(_, j)| j));
+        },
+    );
+    *order = order_buffer;
+}
+
+/// Sorts a nearly sorted slice in `O(len + inversions)`.
+fn insertion_sort<T: Ord + Copy>(values: &mut [T]) {
+    for i in 1..values.len() {
+        let current = values[i];
+        let mut j = i;
+        while j > 0 && values[j - 1] > current {
+            values[j] = values[j - 1];
+            j -= 1;
+        }
+        values[j] = current;
+    }
 }
 
 /// The accumulation of Deb's Fig. 4, given a routine that fills `order` with the positions
@@ -209,6 +275,56 @@ mod tests {
             crowding_distance(&[1.0, 2.0], 2, &[0], &mut [], &mut Vec::new()),
             Err(MooError::DimensionMismatch { .. })
         ));
+    }
+
+    fn two_objective_points() -> impl Strategy<Value = Vec<f64>> {
+        // A coarse grid (ties, duplicates, signed zeros) or continuous values.
+        prop_oneof![
+            proptest::collection::vec(
+                prop_oneof![(-3i32..4).prop_map(f64::from), Just(-0.0)],
+                0..120
+            ),
+            proptest::collection::vec(-1.0f64..1.0, 0..400),
+        ]
+        .prop_map(|mut v| {
+            v.truncate(v.len() / 2 * 2);
+            v
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        #[test]
+        fn two_objective_path_equals_the_sorting_path_bit_for_bit(
+            objectives in two_objective_points(),
+            violation_seeds in proptest::collection::vec(0u8..4, 200),
+        ) {
+            use crate::sorting::NonDominatedSorting;
+            let n = objectives.len() / 2;
+            let violations: Vec<f64> = violation_seeds[..n]
+                .iter()
+                .map(|&s| if s < 2 { 0.0 } else { f64::from(s) })
+                .collect();
+            let mut sorting = NonDominatedSorting::new();
+            sorting.sort_constrained(&objectives, 2, &violations).unwrap();
+            let mut scratch = CrowdingScratch::default();
+            for k in 0..sorting.num_fronts() {
+                let front = sorting.front(k);
+                let mut general = vec![0.0; front.len()];
+                crowding_distance_keyed(&objectives, 2, front, &mut general, &mut scratch);
+                let mut fast = vec![0.0; front.len()];
+                crowding_distance_two_objectives(
+                    &objectives,
+                    front,
+                    sorting.front_lexicographic(k),
+                    &mut fast,
+                    &mut scratch,
+                );
+                let bits = |d: &[f64]| d.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                prop_assert_eq!(bits(&fast), bits(&general));
+            }
+        }
     }
 
     proptest! {

@@ -7,7 +7,7 @@
 
 use crate::error::{MooError, Result};
 use crate::population::Population;
-use crate::problem::{Problem, evaluate_checked, total_violation};
+use crate::problem::{Problem, check_finite, evaluate_checked, total_violation};
 
 /// How a batch of solutions is evaluated.
 ///
@@ -27,8 +27,15 @@ pub enum Evaluation {
     Parallel,
 }
 
+/// Rows per rayon task in [`Evaluation::Parallel`]: fixed, so that the batches a problem sees
+/// do not depend on the number of threads (and [`Problem::evaluate_batch`] must give the same
+/// bits however the rows are batched anyway).
+pub const PARALLEL_CHUNK_ROWS: usize = 32;
+
 /// Evaluates rows `start..population.len()` of `population` with `problem`: fills their
-/// objectives, constraint values and total violations from their decision vectors.
+/// objectives, constraint values and total violations from their decision vectors, by
+/// [`Problem::evaluate_batch`] over all the rows (serial) or over chunks of
+/// [`PARALLEL_CHUNK_ROWS`] rows (parallel).
 ///
 /// # Errors
 /// [`MooError::DimensionMismatch`] when the population's shape differs from the problem's, the
@@ -44,58 +51,129 @@ pub fn evaluate_population<P: Problem + ?Sized>(
     if start >= population.len() {
         return Ok(());
     }
-    let num_inequality = problem.num_inequality_constraints();
-    let delta = problem.equality_tolerance();
     let (variables, objectives, constraints, violations, (nv, no, nc)) = population.rows_mut(start);
-    let evaluate_row =
-        |x: &[f64], f: &mut [f64], g: &mut [f64], violation: &mut f64| -> Result<()> {
-            evaluate_checked(problem, x, f, g)?;
-            *violation = total_violation(g, num_inequality, delta);
-            Ok(())
-        };
+    let rows = Rows {
+        variables,
+        objectives,
+        constraints,
+        violations,
+    };
     match mode {
         #[cfg(feature = "parallel")]
         Evaluation::Parallel => {
             use rayon::prelude::*;
+            let chunk = PARALLEL_CHUNK_ROWS;
+            let run = |index: usize, rows: Rows<'_>| {
+                evaluate_rows(problem, rows).map_err(|(row, error)| (index * chunk + row, error))
+            };
             let first_error = if nc == 0 {
-                variables
-                    .par_chunks(nv)
-                    .zip(objectives.par_chunks_mut(no))
-                    .zip(violations.par_iter_mut())
+                rows.variables
+                    .par_chunks(nv * chunk)
+                    .zip(rows.objectives.par_chunks_mut(no * chunk))
+                    .zip(rows.violations.par_chunks_mut(chunk))
                     .enumerate()
-                    .filter_map(|(i, ((x, f), v))| {
-                        evaluate_row(x, f, &mut [], v).err().map(|e| (i, e))
+                    .filter_map(|(index, ((variables, objectives), violations))| {
+                        run(
+                            index,
+                            Rows {
+                                variables,
+                                objectives,
+                                constraints: &mut [],
+                                violations,
+                            },
+                        )
+                        .err()
                     })
-                    .min_by_key(|(i, _)| *i)
+                    .min_by_key(|(row, _)| *row)
             } else {
-                variables
-                    .par_chunks(nv)
-                    .zip(objectives.par_chunks_mut(no))
-                    .zip(constraints.par_chunks_mut(nc))
-                    .zip(violations.par_iter_mut())
+                rows.variables
+                    .par_chunks(nv * chunk)
+                    .zip(rows.objectives.par_chunks_mut(no * chunk))
+                    .zip(rows.constraints.par_chunks_mut(nc * chunk))
+                    .zip(rows.violations.par_chunks_mut(chunk))
                     .enumerate()
-                    .filter_map(|(i, (((x, f), g), v))| {
-                        evaluate_row(x, f, g, v).err().map(|e| (i, e))
-                    })
-                    .min_by_key(|(i, _)| *i)
+                    .filter_map(
+                        |(index, (((variables, objectives), constraints), violations))| {
+                            run(
+                                index,
+                                Rows {
+                                    variables,
+                                    objectives,
+                                    constraints,
+                                    violations,
+                                },
+                            )
+                            .err()
+                        },
+                    )
+                    .min_by_key(|(row, _)| *row)
             };
             match first_error {
                 Some((_, error)) => Err(error),
                 None => Ok(()),
             }
         }
-        _ => {
-            for (i, violation) in violations.iter_mut().enumerate() {
-                evaluate_row(
-                    &variables[i * nv..(i + 1) * nv],
-                    &mut objectives[i * no..(i + 1) * no],
-                    &mut constraints[i * nc..(i + 1) * nc],
-                    violation,
-                )?;
-            }
-            Ok(())
+        _ => evaluate_rows(problem, rows).map_err(|(_, error)| error),
+    }
+}
+
+/// Consecutive rows of a population: decision vectors in, outputs out.
+struct Rows<'a> {
+    variables: &'a [f64],
+    objectives: &'a mut [f64],
+    constraints: &'a mut [f64],
+    violations: &'a mut [f64],
+}
+
+/// One [`Problem::evaluate_batch`] call over `rows`, then the finiteness checks and the total
+/// violations. On an error, the lowest failing row and its error: when the batch itself fails,
+/// the rows are evaluated again one by one (evaluation is pure) to find it.
+fn evaluate_rows<P: Problem + ?Sized>(
+    problem: &P,
+    rows: Rows<'_>,
+) -> std::result::Result<(), (usize, MooError)> {
+    let Rows {
+        variables,
+        objectives,
+        constraints,
+        violations,
+    } = rows;
+    let (nv, no, nc) = (
+        problem.num_variables(),
+        problem.num_objectives(),
+        problem.num_constraints(),
+    );
+    let num_inequality = problem.num_inequality_constraints();
+    let delta = problem.equality_tolerance();
+    let row = |i: usize| {
+        (
+            i * nv..(i + 1) * nv,
+            i * no..(i + 1) * no,
+            i * nc..(i + 1) * nc,
+        )
+    };
+    if problem
+        .evaluate_batch(variables, objectives, constraints)
+        .is_err()
+    {
+        for i in 0..violations.len() {
+            let (x, f, g) = row(i);
+            evaluate_checked(
+                problem,
+                &variables[x],
+                &mut objectives[f],
+                &mut constraints[g],
+            )
+            .map_err(|error| (i, error))?;
         }
     }
+    for (i, violation) in violations.iter_mut().enumerate() {
+        let (_, f, g) = row(i);
+        let (f, g) = (&objectives[f], &constraints[g]);
+        check_finite(f, g).map_err(|error| (i, error))?;
+        *violation = total_violation(g, num_inequality, delta);
+    }
+    Ok(())
 }
 
 fn check_shape<P: Problem + ?Sized>(problem: &P, population: &Population) -> Result<()> {
@@ -216,6 +294,123 @@ mod tests {
         evaluate_population(&toy(), &mut serial, 0, Evaluation::Serial).unwrap();
         evaluate_population(&toy(), &mut parallel, 0, Evaluation::Parallel).unwrap();
         assert_eq!(serial, parallel);
+    }
+
+    /// The toy with its own batch method, which records the batch sizes it was given and
+    /// fails a whole batch holding a row with `x0 > 0.9` (reporting the batch's last row, not
+    /// the lowest).
+    struct Batched {
+        toy: Toy,
+        batches: std::sync::Mutex<Vec<usize>>,
+    }
+    impl Problem for Batched {
+        fn bounds(&self) -> &Bounds {
+            self.toy.bounds()
+        }
+        fn num_objectives(&self) -> usize {
+            2
+        }
+        fn num_inequality_constraints(&self) -> usize {
+            1
+        }
+        fn num_equality_constraints(&self) -> usize {
+            1
+        }
+        fn equality_tolerance(&self) -> f64 {
+            0.1
+        }
+        fn evaluate(&self, x: &[f64], f: &mut [f64], g: &mut [f64]) -> Result<()> {
+            if x[0] > 0.9 {
+                return Err(MooError::evaluation_message(format!("x0 = {}", x[0])));
+            }
+            self.toy.evaluate(x, f, g)
+        }
+        fn evaluate_batch(&self, x: &[f64], f: &mut [f64], g: &mut [f64]) -> Result<()> {
+            let rows = crate::problem::check_batch(self, x, f, g)?;
+            self.batches.lock().unwrap().push(rows);
+            if let Some(bad) = x.chunks(2).rev().find(|x| x[0] > 0.9) {
+                return self.evaluate(bad, &mut [0.0; 2], &mut [0.0; 2]);
+            }
+            for ((x, f), g) in x.chunks(2).zip(f.chunks_mut(2)).zip(g.chunks_mut(2)) {
+                self.toy.evaluate(x, f, g)?;
+            }
+            Ok(())
+        }
+    }
+
+    fn batched() -> Batched {
+        Batched {
+            toy: toy(),
+            batches: std::sync::Mutex::new(Vec::new()),
+        }
+    }
+
+    fn many(rows: usize) -> Vec<[f64; 2]> {
+        (0..rows)
+            .map(|i| [(i as f64 * 0.37).sin().abs() * 0.8, (i as f64 * 0.11).cos()])
+            .collect()
+    }
+
+    #[test]
+    fn serial_evaluation_is_one_batch_and_parallel_fixed_chunks() {
+        let problem = batched();
+        let mut serial = filled(&many(100));
+        evaluate_population(&problem, &mut serial, 10, Evaluation::Serial).unwrap();
+        assert_eq!(*problem.batches.lock().unwrap(), vec![90]);
+        let mut by_rows = filled(&many(100));
+        evaluate_population(&toy(), &mut by_rows, 10, Evaluation::Serial).unwrap();
+        assert_eq!(serial, by_rows);
+        if cfg!(feature = "parallel") {
+            let problem = batched();
+            let mut parallel = filled(&many(100));
+            evaluate_population(&problem, &mut parallel, 10, Evaluation::Parallel).unwrap();
+            let mut sizes = problem.batches.lock().unwrap().clone();
+            sizes.sort_unstable();
+            assert_eq!(sizes, vec![26, 32, 32]);
+            assert_eq!(parallel, by_rows);
+        }
+    }
+
+    #[test]
+    fn a_failed_batch_reports_the_lowest_failing_row_in_both_modes() {
+        let mut xs = many(100);
+        xs[40][0] = 0.95;
+        xs[45][0] = 0.99;
+        xs[90][0] = 0.97;
+        for mode in [Evaluation::Serial, Evaluation::Parallel] {
+            let mut p = filled(&xs);
+            match evaluate_population(&batched(), &mut p, 0, mode) {
+                Err(error @ MooError::Evaluation { .. }) => {
+                    assert_eq!(error.to_string(), "evaluation failed: x0 = 0.95");
+                }
+                other => panic!("expected the row-40 error, got {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn the_default_batch_checks_its_buffers() {
+        let (mut f, mut g) = (vec![0.0; 4], vec![0.0; 4]);
+        assert_eq!(
+            toy().evaluate_batch(&[0.1, 0.2, 0.3], &mut f, &mut g),
+            Err(MooError::DimensionMismatch {
+                what: "batch decision vectors",
+                expected: 2,
+                actual: 3
+            })
+        );
+        assert_eq!(
+            toy().evaluate_batch(&[0.1, 0.2, 0.3, 0.4], &mut f[..3], &mut g),
+            Err(MooError::DimensionMismatch {
+                what: "batch objective buffer",
+                expected: 4,
+                actual: 3
+            })
+        );
+        toy()
+            .evaluate_batch(&[0.1, 0.2, 0.3, 0.4], &mut f, &mut g)
+            .unwrap();
+        assert_eq!(f, [0.30000000000000004, 0.020000000000000004, 0.7, 0.12]);
     }
 
     #[test]

@@ -126,7 +126,8 @@ pub use files::{write_atomically, write_bytes_atomically};
 pub use nsga2::{DuplicateOffspring, Nsga2, Nsga2Params};
 pub use population::{Population, SolutionRef};
 pub use problem::{
-    Bounds, Problem, constraint_violation, evaluate_checked, total_violation, validate_problem,
+    Bounds, Problem, check_batch, constraint_violation, evaluate_checked, total_violation,
+    validate_problem,
 };
 pub use runner::{
     Observer, Progress, ProgressFn, Run, RunResult, RunStatus, RunView, StopReason, Termination,

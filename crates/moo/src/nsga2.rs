@@ -23,13 +23,13 @@ use rand::Rng;
 use crate::algorithm::{
     AskTell, Batch, Budget, Optimizer, StepOutcome, seed_initial_population, store_told,
 };
-use crate::crowding::{CrowdingScratch, crowding_distance_keyed};
+use crate::crowding::{CrowdingScratch, crowding_distance_keyed, crowding_distance_two_objectives};
 use crate::error::{MooError, Result};
 use crate::evaluate::{Evaluation, evaluate_population};
 use crate::operators::{PolynomialMutation, PolynomialMutationParams, Sbx, SbxParams};
 use crate::population::Population;
 use crate::problem::{Problem, validate_problem};
-use crate::sorting::NonDominatedSorting;
+use crate::sorting::{NonDominatedSorting, total_order_key};
 
 /// Redraws of a pair whose child copies a parent before the copy is accepted (pymoo's
 /// `n_max_iterations`).
@@ -143,7 +143,8 @@ pub struct Nsga2 {
     survivor_ranks: Vec<usize>,
     survivor_crowding: Vec<f64>,
     front_crowding: Vec<f64>,
-    front_order: Vec<usize>,
+    /// The cut front's positions keyed by decreasing crowding distance.
+    front_order: Vec<(u64, usize)>,
     crowding_scratch: CrowdingScratch,
     child1: Vec<f64>,
     child2: Vec<f64>,
@@ -328,13 +329,23 @@ impl Nsga2 {
         for (rank, front) in self.sorting.fronts().enumerate() {
             let room = capacity - self.survivors.len();
             self.front_crowding.resize(front.len(), 0.0);
-            crowding_distance_keyed(
-                self.merged.all_objectives(),
-                m,
-                front,
-                &mut self.front_crowding,
-                &mut self.crowding_scratch,
-            );
+            if m == 2 {
+                crowding_distance_two_objectives(
+                    self.merged.all_objectives(),
+                    front,
+                    self.sorting.front_lexicographic(rank),
+                    &mut self.front_crowding,
+                    &mut self.crowding_scratch,
+                );
+            } else {
+                crowding_distance_keyed(
+                    self.merged.all_objectives(),
+                    m,
+                    front,
+                    &mut self.front_crowding,
+                    &mut self.crowding_scratch,
+                );
+            }
             if front.len() <= room {
                 self.survivors.extend_from_slice(front);
                 self.survivor_ranks
@@ -342,13 +353,20 @@ impl Nsga2 {
                 self.survivor_crowding
                     .extend_from_slice(&self.front_crowding);
             } else {
-                // The last front that does not fit: keep its least crowded members.
+                // The last front that does not fit: keep its least crowded members, by
+                // decreasing crowding distance, ties by position (the complement of
+                // `total_order_key` orders as `total_cmp` reversed; integer keys sort several
+                // times faster than comparing floats through the index).
                 self.front_order.clear();
-                self.front_order.extend(0..front.len());
-                let crowding = &self.front_crowding;
-                self.front_order
-                    .sort_unstable_by(|&a, &b| crowding[b].total_cmp(&crowding[a]).then(a.cmp(&b)));
-                for &j in &self.front_order[..room] {
+                self.front_order.extend(
+                    self.front_crowding
+                        .iter()
+                        .enumerate()
+                        .map(|(j, &d)| (!total_order_key(d), j)),
+                );
+                self.front_order.select_nth_unstable(room - 1);
+                self.front_order[..room].sort_unstable();
+                for &(_, j) in &self.front_order[..room] {
                     self.survivors.push(front[j]);
                     self.survivor_ranks.push(rank);
                     self.survivor_crowding.push(self.front_crowding[j]);

@@ -181,6 +181,43 @@ pub trait Problem: Sync {
     /// Whatever the problem reports; [`MooError::Evaluation`] for failures of its own.
     fn evaluate(&self, x: &[f64], objectives: &mut [f64], constraints: &mut [f64]) -> Result<()>;
 
+    /// Evaluates a batch of decision vectors: `variables` holds `n` rows of
+    /// [`Problem::num_variables`] values, and row `i`'s objectives and constraint values go to
+    /// rows `i` of `objectives` and `constraints` (the layout of [`crate::Population`]).
+    ///
+    /// The default calls [`Problem::evaluate`] row after row, stopping at the first error.
+    /// Override it when evaluating many rows at once is cheaper (shared setup, one pass over
+    /// the whole batch). An override must give every row exactly the values `evaluate` gives
+    /// it, bit for bit: the optimisers batch rows differently serially and on rayon
+    /// ([`crate::evaluate_population`]), and their results must not depend on it. Which row's
+    /// error an override reports does not matter: on an error the caller evaluates the rows
+    /// one by one to report the lowest failing row's.
+    ///
+    /// # Errors
+    /// [`MooError::DimensionMismatch`] when the buffers are not `n` rows of the problem's
+    /// widths ([`check_batch`]); otherwise as [`Problem::evaluate`].
+    fn evaluate_batch(
+        &self,
+        variables: &[f64],
+        objectives: &mut [f64],
+        constraints: &mut [f64],
+    ) -> Result<()> {
+        let rows = check_batch(self, variables, objectives, constraints)?;
+        let (nv, no, nc) = (
+            self.num_variables(),
+            self.num_objectives(),
+            self.num_constraints(),
+        );
+        for i in 0..rows {
+            self.evaluate(
+                &variables[i * nv..(i + 1) * nv],
+                &mut objectives[i * no..(i + 1) * no],
+                &mut constraints[i * nc..(i + 1) * nc],
+            )?;
+        }
+        Ok(())
+    }
+
     /// Number of variables (the length of [`Problem::bounds`]).
     fn num_variables(&self) -> usize {
         self.bounds().len()
@@ -190,6 +227,43 @@ pub trait Problem: Sync {
     fn num_constraints(&self) -> usize {
         self.num_inequality_constraints() + self.num_equality_constraints()
     }
+}
+
+/// Checks the buffers of [`Problem::evaluate_batch`]: `variables` is a whole number `n` of
+/// rows of the problem's variables, `objectives` and `constraints` are `n` rows of its
+/// objectives and constraints. Returns `n`.
+///
+/// # Errors
+/// [`MooError::DimensionMismatch`] naming the buffer.
+pub fn check_batch<P: Problem + ?Sized>(
+    problem: &P,
+    variables: &[f64],
+    objectives: &[f64],
+    constraints: &[f64],
+) -> Result<usize> {
+    let (nv, no, nc) = (
+        problem.num_variables(),
+        problem.num_objectives(),
+        problem.num_constraints(),
+    );
+    if nv == 0 {
+        return Err(MooError::NoVariables);
+    }
+    let rows = variables.len() / nv;
+    for (what, expected, actual) in [
+        ("batch decision vectors", rows * nv, variables.len()),
+        ("batch objective buffer", rows * no, objectives.len()),
+        ("batch constraint buffer", rows * nc, constraints.len()),
+    ] {
+        if expected != actual {
+            return Err(MooError::DimensionMismatch {
+                what,
+                expected,
+                actual,
+            });
+        }
+    }
+    Ok(rows)
 }
 
 /// Checks that a problem is usable by an optimiser: at least one variable and one objective,
@@ -270,6 +344,11 @@ pub fn evaluate_checked<P: Problem + ?Sized>(
         constraints.len(),
     )?;
     problem.evaluate(x, objectives, constraints)?;
+    check_finite(objectives, constraints)
+}
+
+/// [`MooError::NonFiniteEvaluation`] for the first NaN or infinite objective, then constraint.
+pub(crate) fn check_finite(objectives: &[f64], constraints: &[f64]) -> Result<()> {
     if let Some((index, &value)) = objectives.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(MooError::NonFiniteEvaluation {
             what: "objective",

@@ -48,6 +48,10 @@ pub struct NonDominatedSorting {
     fronts: Vec<Vec<usize>>,
     keyed: Vec<(u64, u64, usize)>,
     tail_values: Vec<(f64, f64)>,
+    /// Every subset's points in lexicographic order, subsets in rank order.
+    lexicographic: Vec<usize>,
+    /// `lexicographic` grouped by front (stable), delimited by `front_starts`.
+    lexicographic_fronts: Vec<usize>,
 }
 
 impl NonDominatedSorting {
@@ -129,12 +133,22 @@ impl NonDominatedSorting {
         (0..self.num_fronts()).map(move |k| self.front(k))
     }
 
+    /// The points of front `k` in lexicographic order of their objective vectors
+    /// ([`lexicographic`], ties by index): the same set as [`NonDominatedSorting::front`], in
+    /// the order the sweep visited them. With two objectives this is the front sorted by
+    /// `f_1` and, reversed, nearly sorted by `f_2`, which lets the crowding distance skip its
+    /// sorts. Panics if `k >= num_fronts()`.
+    pub fn front_lexicographic(&self, k: usize) -> &[usize] {
+        &self.lexicographic_fronts[self.front_starts[k]..self.front_starts[k + 1]]
+    }
+
     fn reset(&mut self, n: usize) {
         self.ranks.clear();
         self.ranks.resize(n, 0);
         self.order.clear();
         self.front_starts.clear();
         self.work.clear();
+        self.lexicographic.clear();
     }
 
     /// Ranks the points of `subset` among themselves, writing ranks `first_rank..`; returns
@@ -168,8 +182,11 @@ impl NonDominatedSorting {
                 *slot = i;
             }
         } else {
-            subset.sort_unstable_by(|&a, &b| lexicographic(row(a), row(b)));
+            // Ties by index, as the keyed sort: the ranks do not depend on it, the order of
+            // `front_lexicographic` does.
+            subset.sort_unstable_by(|&a, &b| lexicographic(row(a), row(b)).then(a.cmp(&b)));
         }
+        self.lexicographic.extend_from_slice(subset);
         if m <= 2 {
             // Each front's last member has the smallest last objective of its front, and
             // "front k's last member dominates p" is monotone in k, so binary search works.
@@ -238,6 +255,17 @@ impl NonDominatedSorting {
             .extend_from_slice(&self.front_starts[..num_fronts]);
         for (i, &r) in self.ranks.iter().enumerate() {
             self.order[self.tails[r]] = i;
+            self.tails[r] += 1;
+        }
+        // The same counting sort over the sweep's lexicographic order (every point was in
+        // exactly one sorted subset), so each front keeps that order.
+        self.lexicographic_fronts.resize(self.ranks.len(), 0);
+        self.tails.clear();
+        self.tails
+            .extend_from_slice(&self.front_starts[..num_fronts]);
+        for &i in &self.lexicographic {
+            let r = self.ranks[i];
+            self.lexicographic_fronts[self.tails[r]] = i;
             self.tails[r] += 1;
         }
     }
@@ -507,6 +535,24 @@ mod tests {
             sorting.sort_constrained(&objectives, m, &violations).unwrap();
             let naive = naive_constrained_ranks(&objectives, m, &violations).unwrap();
             prop_assert_eq!(sorting.ranks(), naive.as_slice());
+        }
+
+        #[test]
+        fn lexicographic_fronts_are_the_fronts_in_lexicographic_order(
+            (m, objectives) in points(4),
+            seeds in proptest::collection::vec(0u8..5, 60)
+        ) {
+            let n = objectives.len() / m;
+            let violations: Vec<f64> =
+                seeds[..n].iter().map(|&s| if s < 2 { 0.0 } else { f64::from(s) * 0.25 }).collect();
+            let mut sorting = NonDominatedSorting::new();
+            sorting.sort_constrained(&objectives, m, &violations).unwrap();
+            let row = |i: usize| &objectives[i * m..(i + 1) * m];
+            for k in 0..sorting.num_fronts() {
+                let mut expected = sorting.front(k).to_vec();
+                expected.sort_by(|&a, &b| lexicographic(row(a), row(b)).then(a.cmp(&b)));
+                prop_assert_eq!(sorting.front_lexicographic(k), expected.as_slice());
+            }
         }
 
         #[test]
