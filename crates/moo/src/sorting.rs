@@ -46,7 +46,7 @@ pub struct NonDominatedSorting {
     work: Vec<usize>,
     tails: Vec<usize>,
     fronts: Vec<Vec<usize>>,
-    keyed: Vec<(u64, u64, usize)>,
+    keyed: Vec<u128>,
     tail_values: Vec<(f64, f64)>,
     /// Every subset's points in lexicographic order, subsets in rank order.
     lexicographic: Vec<usize>,
@@ -166,20 +166,36 @@ impl NonDominatedSorting {
         let row = |i: usize| &objectives[i * m..(i + 1) * m];
         // Lexicographic order: a point can only be dominated by points before it.
         if m <= 2 {
-            // Sorting integer keys held next to the index is several times faster than
-            // comparing through the index (`total_order_key` orders as `f64::total_cmp`).
+            // Sorting integer keys is several times faster than comparing through the index
+            // (`total_order_key` orders as `f64::total_cmp`). One `u128` per point, the first
+            // objective's key above the index, sorts by (f_1, index); runs of equal f_1 (rare
+            // with continuous objectives: duplicates) are then ordered by (f_2, index), which
+            // gives the lexicographic order with ties by index.
             self.keyed.clear();
-            self.keyed.extend(subset.iter().map(|&i| {
-                let second = if m == 2 { objectives[2 * i + 1] } else { 0.0 };
-                (
-                    total_order_key(objectives[i * m]),
-                    total_order_key(second),
-                    i,
-                )
-            }));
+            self.keyed.extend(
+                subset
+                    .iter()
+                    .map(|&i| (u128::from(total_order_key(objectives[i * m])) << 64) | i as u128),
+            );
             self.keyed.sort_unstable();
-            for (slot, &(_, _, i)) in subset.iter_mut().zip(&self.keyed) {
-                *slot = i;
+            for (slot, &key) in subset.iter_mut().zip(&self.keyed) {
+                *slot = key as u64 as usize;
+            }
+            if m == 2 {
+                let mut start = 0;
+                while start < subset.len() {
+                    let first = self.keyed[start] >> 64;
+                    let mut end = start + 1;
+                    while end < subset.len() && self.keyed[end] >> 64 == first {
+                        end += 1;
+                    }
+                    if end - start > 1 {
+                        subset[start..end].sort_unstable_by_key(|&i| {
+                            (total_order_key(objectives[2 * i + 1]), i)
+                        });
+                    }
+                    start = end;
+                }
             }
         } else {
             // Ties by index, as the keyed sort: the ranks do not depend on it, the order of
