@@ -147,9 +147,7 @@ pub(crate) fn crowding_distance_two_objectives(
 ) {
     debug_assert_eq!(members.len(), lexicographic.len());
     let CrowdingScratch {
-        keyed,
-        order,
-        position,
+        keyed, position, ..
     } = scratch;
     let needed = members.iter().copied().max().map_or(0, |i| i + 1);
     if position.len() < needed {
@@ -158,27 +156,44 @@ pub(crate) fn crowding_distance_two_objectives(
     for (j, &i) in members.iter().enumerate() {
         position[i] = j;
     }
-    let mut order_buffer = std::mem::take(order);
-    crowding_distance_with_buffer(
-        objectives,
-        2,
-        members,
-        distances,
-        &mut order_buffer,
-        |k, out| {
-            keyed.clear();
-            let key = |i: usize| (total_order_key(objectives[2 * i + k]), position[i]);
-            if k == 0 {
-                keyed.extend(lexicographic.iter().map(|&i| key(i)));
-            } else {
-                keyed.extend(lexicographic.iter().rev().map(|&i| key(i)));
-            }
-            insertion_sort(keyed);
-            out.clear();
-            out.extend(keyed.iter().map(|&(_, j)| j));
-        },
-    );
-    *order = order_buffer;
+    let l = members.len();
+    distances.fill(0.0);
+    if l <= 2 {
+        distances.fill(f64::INFINITY);
+        return;
+    }
+    for k in 0..2 {
+        keyed.clear();
+        let key = |i: usize| (total_order_key(objectives[2 * i + k]), position[i]);
+        if k == 0 {
+            keyed.extend(lexicographic.iter().map(|&i| key(i)));
+        } else {
+            keyed.extend(lexicographic.iter().rev().map(|&i| key(i)));
+        }
+        insertion_sort(keyed);
+        // Deb's Fig. 4 as in `crowding_distance_with_buffer`, the same operations in the same
+        // order; the values come back from their keys (the key is a bijection).
+        let value = |t: usize| from_total_order_key(keyed[t].0);
+        distances[keyed[0].1] = f64::INFINITY;
+        distances[keyed[l - 1].1] = f64::INFINITY;
+        let range = value(l - 1) - value(0);
+        if range <= 0.0 {
+            continue;
+        }
+        for t in 1..l - 1 {
+            distances[keyed[t].1] += (value(t + 1) - value(t - 1)) / range;
+        }
+    }
+}
+
+/// The inverse of [`total_order_key`].
+#[inline]
+fn from_total_order_key(key: u64) -> f64 {
+    f64::from_bits(if key >> 63 == 1 {
+        key ^ (1 << 63)
+    } else {
+        !key
+    })
 }
 
 /// Sorts a nearly sorted slice in `O(len + inversions)`.
@@ -253,6 +268,25 @@ mod tests {
         assert!((d[1] - (0.5 + 0.875)).abs() < 1e-15);
         // Point 3 (2, 0.5): f1 neighbours 1 and 4 -> 3/4; f2 neighbours 0 and 1 -> 1/4.
         assert!((d[3] - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn total_order_key_round_trips() {
+        for x in [
+            f64::NEG_INFINITY,
+            -2.5,
+            -0.0,
+            0.0,
+            5e-324,
+            1.0,
+            f64::MAX,
+            f64::INFINITY,
+        ] {
+            assert_eq!(
+                from_total_order_key(total_order_key(x)).to_bits(),
+                x.to_bits()
+            );
+        }
     }
 
     #[test]

@@ -391,12 +391,45 @@ impl Population {
     /// Clears `self` and fills it with the given rows of `source` (same dimensions), reusing
     /// `self`'s buffers.
     pub(crate) fn assign_rows(&mut self, source: &Population, indices: &[usize]) {
-        self.clear();
-        for &i in indices {
-            self.push_row_of(source, i);
+        debug_assert_eq!(
+            (
+                self.num_variables,
+                self.num_objectives,
+                self.num_constraints
+            ),
+            (
+                source.num_variables,
+                source.num_objectives,
+                source.num_constraints
+            )
+        );
+        // Sized once, then copied row by row: a push per row checks the capacity of four
+        // buffers and calls `memcpy` for a few values (NSGA-II's survival, every generation).
+        self.resize(indices.len());
+        copy_rows(
+            &mut self.variables,
+            &source.variables,
+            self.num_variables,
+            indices,
+        );
+        copy_rows(
+            &mut self.objectives,
+            &source.objectives,
+            self.num_objectives,
+            indices,
+        );
+        copy_rows(
+            &mut self.constraints,
+            &source.constraints,
+            self.num_constraints,
+            indices,
+        );
+        for (violation, &i) in self.violations.iter_mut().zip(indices) {
+            *violation = source.violations[i];
         }
     }
 
+    #[inline]
     pub(crate) fn push_row_of(&mut self, other: &Population, i: usize) {
         self.push_unchecked(
             other.variables(i),
@@ -469,6 +502,19 @@ impl Population {
             &mut self.violations[start..],
             (nv, no, nc),
         )
+    }
+}
+
+/// Copies rows `indices` of `source` (rows of `width` values) into consecutive rows of
+/// `destination`.
+fn copy_rows(destination: &mut [f64], source: &[f64], width: usize, indices: &[usize]) {
+    if width == 0 {
+        return;
+    }
+    for (row, &i) in destination.chunks_exact_mut(width).zip(indices) {
+        for (to, from) in row.iter_mut().zip(&source[i * width..(i + 1) * width]) {
+            *to = *from;
+        }
     }
 }
 

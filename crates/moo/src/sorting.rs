@@ -190,9 +190,8 @@ impl NonDominatedSorting {
                         end += 1;
                     }
                     if end - start > 1 {
-                        subset[start..end].sort_unstable_by_key(|&i| {
-                            (total_order_key(objectives[2 * i + 1]), i)
-                        });
+                        subset[start..end]
+                            .sort_unstable_by_key(|&i| (total_order_key(objectives[2 * i + 1]), i));
                     }
                     start = end;
                 }
