@@ -317,22 +317,48 @@ fn insert_step(
 
 /// Keeps the points (rows of `flat`) that no other point weakly dominates, dropping
 /// duplicates. O(N^2 M), after sorting so that a point can only be dominated by earlier ones.
+///
+/// The same points in the same order as the plain filter (`non_dominated_plain` in the tests,
+/// checked by proptest), so WFG's sums are unchanged to the bit; faster because each row's
+/// coordinate sum is computed once rather than at every comparison of the sort, the kept rows
+/// are contiguous, and the kept row that covered the previous candidate is tried first (limit
+/// sets hold long runs of points covered by the same row).
 fn non_dominated(flat: &[f64], dimension: usize) -> Vec<f64> {
-    let mut rows: Vec<&[f64]> = flat.chunks_exact(dimension).collect();
-    rows.sort_by(|a, b| {
-        let sa: f64 = a.iter().sum();
-        let sb: f64 = b.iter().sum();
-        sa.total_cmp(&sb)
-    });
-    let mut kept: Vec<&[f64]> = Vec::with_capacity(rows.len());
-    for row in rows {
+    let n = flat.len() / dimension;
+    let row = |i: usize| &flat[i * dimension..(i + 1) * dimension];
+    let mut order: Vec<(f64, usize)> = (0..n)
+        .map(|i| {
+            let sum: f64 = row(i).iter().sum();
+            (sum, i)
+        })
+        .collect();
+    // Stable, as the plain filter's sort: equal sums keep their input order.
+    order.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut kept: Vec<f64> = Vec::with_capacity(flat.len());
+    let mut last_cover = 0;
+    for &(_, i) in &order {
+        let candidate = row(i);
+        let covers = |k: usize| {
+            kept[k * dimension..(k + 1) * dimension]
+                .iter()
+                .zip(candidate)
+                .all(|(a, b)| a <= b)
+        };
+        let count = kept.len() / dimension;
         // With rows in increasing coordinate sum, a dominator (sum <= ours) comes first.
-        let covered = kept.iter().any(|k| k.iter().zip(row).all(|(a, b)| a <= b));
+        let covered = (last_cover < count && covers(last_cover))
+            || match (0..count).find(|&k| covers(k)) {
+                Some(k) => {
+                    last_cover = k;
+                    true
+                }
+                None => false,
+            };
         if !covered {
-            kept.push(row);
+            kept.extend_from_slice(candidate);
         }
     }
-    kept.concat()
+    kept
 }
 
 /// WFG: `HV(S) = sum_i excl(p_i)`, points sorted by decreasing last objective, where the
@@ -391,6 +417,43 @@ mod tests {
     use proptest::prelude::*;
     use rand::SeedableRng;
     use rand_xoshiro::Xoshiro256PlusPlus;
+
+    /// The filter as first written: sums in the comparator, rows kept by reference.
+    fn non_dominated_plain(flat: &[f64], dimension: usize) -> Vec<f64> {
+        let mut rows: Vec<&[f64]> = flat.chunks_exact(dimension).collect();
+        rows.sort_by(|a, b| {
+            let sa: f64 = a.iter().sum();
+            let sb: f64 = b.iter().sum();
+            sa.total_cmp(&sb)
+        });
+        let mut kept: Vec<&[f64]> = Vec::with_capacity(rows.len());
+        for row in rows {
+            let covered = kept.iter().any(|k| k.iter().zip(row).all(|(a, b)| a <= b));
+            if !covered {
+                kept.push(row);
+            }
+        }
+        kept.concat()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        #[test]
+        fn non_dominated_filter_equals_the_plain_one(
+            dimension in 2usize..7,
+            values in proptest::collection::vec(
+                prop_oneof![(0i32..5).prop_map(f64::from), 0.0f64..1.0],
+                0..400,
+            ),
+        ) {
+            let flat = &values[..values.len() / dimension * dimension];
+            let fast = non_dominated(flat, dimension);
+            let plain = non_dominated_plain(flat, dimension);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            prop_assert_eq!(bits(&fast), bits(&plain));
+        }
+    }
 
     /// Plain WFG down to one objective, with no sweeps: an independent exact method.
     fn plain_wfg(front: &[Vec<f64>], reference: &[f64]) -> f64 {
