@@ -123,7 +123,35 @@ fn floor_and_batch(c: &mut Criterion) {
             black_box(&population);
         });
     });
+    // The same rows through the default `evaluate_batch` (row by row), for the ratio of the
+    // batch override in one run.
+    let rows = RowByRow(&problem);
+    group.bench_function("m500_serial_row_by_row", |b| {
+        b.iter(|| {
+            evaluate_population(&rows, &mut population, 0, skyfront_moo::Evaluation::Serial)
+                .unwrap();
+            black_box(&population);
+        });
+    });
     group.finish();
+}
+
+/// The trajectory problem without its batch method: `Problem::evaluate_batch`'s default.
+struct RowByRow<'a>(&'a TrajectoryProblem);
+
+impl Problem for RowByRow<'_> {
+    fn bounds(&self) -> &skyfront_moo::Bounds {
+        self.0.bounds()
+    }
+    fn num_objectives(&self) -> usize {
+        self.0.num_objectives()
+    }
+    fn num_inequality_constraints(&self) -> usize {
+        self.0.num_inequality_constraints()
+    }
+    fn evaluate(&self, x: &[f64], f: &mut [f64], g: &mut [f64]) -> skyfront_moo::Result<()> {
+        self.0.evaluate(x, f, g)
+    }
 }
 
 fn report(c: &mut Criterion) {

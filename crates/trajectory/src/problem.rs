@@ -158,9 +158,27 @@ struct Scratch {
     coefficients: Vec<f64>,
 }
 
+/// Scratch buffers of one thread's batch evaluation ([`Problem::evaluate_batch`]).
+#[derive(Default)]
+struct BatchScratch {
+    path: Vec<Point3<f64>>,
+    /// The sample points of every path of a block, path after path.
+    samples: SamplePoints,
+    /// Where each path's points start in `samples`, and the end.
+    offsets: Vec<usize>,
+    sums: Vec<PathSums>,
+    /// The threat coefficients of every path of a block, path after path.
+    coefficients: Vec<f64>,
+}
+
+/// Paths per block of a batch: their sample points (about 80 per path, 4 coordinate and term
+/// arrays) stay within the first cache levels.
+const BATCH_BLOCK: usize = 32;
+
 thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
     static SAMPLES: RefCell<SamplePoints> = RefCell::new(SamplePoints::default());
+    static BATCH: RefCell<BatchScratch> = RefCell::new(BatchScratch::default());
 }
 
 /// The threat sample points of one path, as three coordinate arrays (structure of arrays):
@@ -221,6 +239,11 @@ impl SamplePoints {
             axis.reserve(points);
         }
         self.turns.clear();
+    }
+
+    /// Number of points.
+    fn len(&self) -> usize {
+        self.x.len()
     }
 
     /// Appends the inner points of segment `from -> to`.
@@ -762,12 +785,30 @@ impl TrajectoryProblem {
         samples: &mut SamplePoints,
     ) -> Result<PathSums> {
         samples.reset(path.len().saturating_sub(1) * self.point_weights.len());
+        coefficients.iter_mut().for_each(|a| *a = 0.0);
+        let sums = self.visit_segments(path, threats, sink, samples)?;
+        if threats {
+            self.accumulate_threats(samples, &[0, samples.len()], coefficients);
+        }
+        Ok(sums)
+    }
+
+    /// The pass over the segments of [`TrajectoryProblem::visit_path_with`] without the threat
+    /// coefficients: appends the path's sample points to `samples` (when `threats` is set)
+    /// for [`TrajectoryProblem::accumulate_threats`] to use, alone or with other paths'.
+    fn visit_segments<S: ConstraintSink>(
+        &self,
+        path: &[Point3<f64>],
+        threats: bool,
+        sink: &mut S,
+        samples: &mut SamplePoints,
+    ) -> Result<PathSums> {
+        samples.turns.clear();
         let limits = &self.limits;
         let mut length = 0.0;
         let mut altitude = 0.0;
         let mut previous_projection: Option<(f64, f64)> = None;
         let mut start_clearance = path.first().and_then(|p| self.point_clearance(p));
-        coefficients.iter_mut().for_each(|a| *a = 0.0);
         for (i, pair) in path.windows(2).enumerate() {
             let segment = i + 1;
             let (from, to) = (&pair[0], &pair[1]);
@@ -833,9 +874,6 @@ impl TrajectoryProblem {
                 sink.push_threat(segment, bound.threat, bound.required - d_min);
             }
         }
-        if threats {
-            self.accumulate_threats(samples, coefficients);
-        }
         if !S::KEEPS_EVERY_VALUE {
             self.push_decisive_turns(&samples.turns, sink);
         }
@@ -878,23 +916,33 @@ impl TrajectoryProblem {
         }
     }
 
-    /// Adds `K_j (1/n) sum_k w_j(d)` over every sample point of the path to every threat
-    /// coefficient (`K_j / n` and the cloud divisor are folded into the stored factors).
+    /// Adds `K_j (1/n) sum_k w_j(d)` over every sample point of a path to every threat
+    /// coefficient (`K_j / n` and the cloud divisor are folded into the stored factors), for
+    /// one or more paths: path `r`'s points are `offsets[r]..offsets[r + 1]` of `samples`, its
+    /// coefficients row `r` of `coefficients` (one value per threat).
     ///
     /// One pass per threat over all sample points (structure of arrays), rather than one pass
     /// per point over all threats: each `A_j` still receives its terms in the same order
     /// (segment by segment, point by point), so the sums are bit-identical to the point-major
     /// loop (tested against it), while the distances of one threat to all points form one
-    /// branch-free loop.
+    /// branch-free loop, over every path of a batch at once.
     ///
     /// Each threat's terms are first computed into a buffer (a map without dependencies, which
-    /// the compiler vectorises), then added in order.
+    /// the compiler vectorises), then added in order, path by path.
     #[inline]
-    fn accumulate_threats(&self, samples: &mut SamplePoints, coefficients: &mut [f64]) {
+    fn accumulate_threats(
+        &self,
+        samples: &mut SamplePoints,
+        offsets: &[usize],
+        coefficients: &mut [f64],
+    ) {
         let floor = self.distance_floor;
         let floor_squared = floor * floor;
-        let (storms, rest) = coefficients.split_at_mut(self.cylinders.len());
-        let (clouds, radars) = rest.split_at_mut(self.cubes.len());
+        let threats = self.cylinders.len() + self.cubes.len() + self.radars.len();
+        debug_assert_eq!(
+            coefficients.len(),
+            threats * offsets.len().saturating_sub(1)
+        );
         let SamplePoints {
             x: xs,
             y: ys,
@@ -904,17 +952,24 @@ impl TrajectoryProblem {
         } = samples;
         let (xs, ys, zs) = (&xs[..], &ys[..], &zs[..]);
         terms.resize(xs.len(), 0.0);
-        let add_in_order = |a: &mut f64, terms: &[f64]| *a = terms.iter().fold(*a, |s, t| s + t);
-        for (a, (shape, factor)) in storms.iter_mut().zip(&self.cylinders) {
+        let mut add_in_order = |column: usize, terms: &[f64]| {
+            for (row, ends) in offsets.windows(2).enumerate() {
+                let a = &mut coefficients[row * threats + column];
+                *a = terms[ends[0]..ends[1]].iter().fold(*a, |s, t| s + t);
+            }
+        };
+        let mut column = 0;
+        for (shape, factor) in &self.cylinders {
             let axis = shape.axis();
             for ((t, &x), &y) in terms.iter_mut().zip(xs).zip(ys) {
                 // `Cylinder::distance_to`: sqrt(dx^2 + dy^2).
                 let (dx, dy) = (x - axis.x, y - axis.y);
                 *t = factor / (dx * dx + dy * dy).sqrt().max(floor);
             }
-            add_in_order(a, terms);
+            add_in_order(column, terms);
+            column += 1;
         }
-        for (a, (shape, factor)) in clouds.iter_mut().zip(&self.cubes) {
+        for (shape, factor) in &self.cubes {
             let centre = shape.centre();
             for (((t, &x), &y), &z) in terms.iter_mut().zip(xs).zip(ys).zip(zs) {
                 // `Cube::distance_to`: the largest coordinate offset.
@@ -924,9 +979,10 @@ impl TrajectoryProblem {
                     .max((z - centre.z).abs());
                 *t = factor / d.max(floor);
             }
-            add_in_order(a, terms);
+            add_in_order(column, terms);
+            column += 1;
         }
-        for (a, (shape, factor)) in radars.iter_mut().zip(&self.radars) {
+        for (shape, factor) in &self.radars {
             let centre = shape.centre();
             for (((t, &x), &y), &z) in terms.iter_mut().zip(xs).zip(ys).zip(zs) {
                 // 1 / max(d, floor)^4 from the squared distance d^2 (`norm_squared`, summed
@@ -937,8 +993,61 @@ impl TrajectoryProblem {
                 let d2 = (dx * dx + dy * dy + dz * dz).max(floor_squared);
                 *t = factor / (d2 * d2);
             }
-            add_in_order(a, terms);
+            add_in_order(column, terms);
+            column += 1;
         }
+    }
+
+    /// [`Problem::evaluate_batch`] of the rows of one block (at most [`BATCH_BLOCK`]), into
+    /// their rows of `objectives` and `constraints`: each path's segments as in
+    /// [`Problem::evaluate`], then one threat pass over the sample points of all the block's
+    /// paths, then each path's moments. Every value is the one `evaluate` gives (tested).
+    fn evaluate_block(
+        &self,
+        scratch: &mut BatchScratch,
+        variables: &[f64],
+        objectives: &mut [f64],
+        constraints: &mut [f64],
+    ) -> Result<()> {
+        let (nv, no) = (self.num_variables(), self.objectives.len());
+        let families = self.num_inequality_constraints();
+        let rows = variables.len() / nv;
+        let threats = self.threat.len();
+        let BatchScratch {
+            path,
+            samples,
+            offsets,
+            sums,
+            coefficients,
+        } = scratch;
+        path.resize(self.num_nodes() + 2, Point3::origin());
+        samples.reset(rows * (path.len().saturating_sub(1)) * self.point_weights.len());
+        offsets.clear();
+        sums.clear();
+        for (x, g) in variables
+            .chunks_exact(nv)
+            .zip(constraints.chunks_exact_mut(families))
+        {
+            self.encoding.decode(x, path)?;
+            let mut aggregate = FamilyAggregate::default();
+            offsets.push(samples.len());
+            sums.push(self.visit_segments(path, self.needs_threat, &mut aggregate, samples)?);
+            g.copy_from_slice(&aggregate.values()[..families]);
+        }
+        offsets.push(samples.len());
+        coefficients.clear();
+        coefficients.resize(rows * threats, 0.0);
+        if self.needs_threat {
+            self.accumulate_threats(samples, offsets, coefficients);
+        }
+        for (row, (f, path_sums)) in objectives.chunks_exact_mut(no).zip(sums.iter()).enumerate() {
+            let a = &coefficients[row * threats..(row + 1) * threats];
+            let moments = self.criteria_moments(path_sums, a)?;
+            for (slot, objective) in f.iter_mut().zip(&self.objectives) {
+                *slot = objective.value(&moments);
+            }
+        }
+        Ok(())
     }
 
     /// The lowest clearance (altitude minus terrain) of segment `from -> to`, given the
@@ -1023,6 +1132,41 @@ impl Problem for TrajectoryProblem {
                 self.evaluate_with(path, coefficients, objectives, constraints)
             })
             .map_err(Into::into)
+    }
+
+    /// The rows in blocks of 32 paths: each block's threat coefficients by one pass per
+    /// threat over the sample points of all its paths. The same values as
+    /// [`Problem::evaluate`] row by row, bit for bit (tested).
+    fn evaluate_batch(
+        &self,
+        variables: &[f64],
+        objectives: &mut [f64],
+        constraints: &mut [f64],
+    ) -> skyfront_moo::Result<()> {
+        skyfront_moo::check_batch(self, variables, objectives, constraints)?;
+        let (nv, no) = (self.num_variables(), self.objectives.len());
+        let families = self.num_inequality_constraints();
+        BATCH
+            .with(|cell| {
+                let mut owned;
+                let mut guard = cell.try_borrow_mut();
+                let scratch: &mut BatchScratch = match guard.as_deref_mut() {
+                    Ok(scratch) => scratch,
+                    Err(_) => {
+                        owned = BatchScratch::default();
+                        &mut owned
+                    }
+                };
+                for ((x, f), g) in variables
+                    .chunks(BATCH_BLOCK * nv)
+                    .zip(objectives.chunks_mut(BATCH_BLOCK * no))
+                    .zip(constraints.chunks_mut(BATCH_BLOCK * families))
+                {
+                    self.evaluate_block(scratch, x, f, g)?;
+                }
+                Ok(())
+            })
+            .map_err(|error: TrajectoryError| error.into())
     }
 }
 
@@ -1175,6 +1319,99 @@ mod tests {
             for (a, b) in evaluation.threat_coefficients.iter().zip(&reference) {
                 assert_eq!(a.to_bits(), b.to_bits(), "trial {trial}: {a} vs {b}");
             }
+        }
+    }
+
+    /// Per-row [`Problem::evaluate`] and one [`Problem::evaluate_batch`] of the same rows:
+    /// the same outcome, and when every row evaluates, the same bits.
+    fn assert_batch_equals_rows(problem: &TrajectoryProblem, xs: &[Vec<f64>]) {
+        let (no, nc) = (problem.num_objectives(), problem.num_constraints());
+        let mut f = vec![0.0; xs.len() * no];
+        let mut g = vec![0.0; xs.len() * nc];
+        let mut rows_ok = true;
+        for (i, x) in xs.iter().enumerate() {
+            rows_ok &= problem
+                .evaluate(
+                    x,
+                    &mut f[i * no..(i + 1) * no],
+                    &mut g[i * nc..(i + 1) * nc],
+                )
+                .is_ok();
+        }
+        let flat: Vec<f64> = xs.concat();
+        let mut batch_f = vec![0.0; f.len()];
+        let mut batch_g = vec![0.0; g.len()];
+        let batch = problem.evaluate_batch(&flat, &mut batch_f, &mut batch_g);
+        assert_eq!(batch.is_ok(), rows_ok, "{batch:?}");
+        if rows_ok {
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&batch_f), bits(&f));
+            assert_eq!(bits(&batch_g), bits(&g));
+        }
+    }
+
+    #[test]
+    fn batch_evaluation_is_bit_identical_to_row_by_row() {
+        let mut chance = Scenario::paper();
+        chance.chance_constraints.belief = Some(0.9);
+        for scenario in [Scenario::paper(), chance] {
+            let problem = TrajectoryProblem::new(scenario).unwrap();
+            let xs: Vec<Vec<f64>> = random_paths(&problem, 150)
+                .iter()
+                .map(|path| problem.decision_of(path).unwrap())
+                .filter(|x| {
+                    problem
+                        .evaluate(x, &mut [0.0; 6], &mut vec![0.0; problem.num_constraints()])
+                        .is_ok()
+                })
+                .collect();
+            assert!(xs.len() > 100);
+            // One block, a partial block, several blocks.
+            for count in [1, 7, 32, 33, xs.len()] {
+                assert_batch_equals_rows(&problem, &xs[..count]);
+            }
+        }
+    }
+
+    #[test]
+    fn batch_checks_its_buffers() {
+        let problem = TrajectoryProblem::new(Scenario::paper()).unwrap();
+        let n = problem.num_variables();
+        let result = problem.evaluate_batch(&vec![0.5; n + 1], &mut [0.0; 6], &mut [0.0; 6]);
+        assert!(matches!(
+            result,
+            Err(skyfront_moo::MooError::DimensionMismatch {
+                what: "batch decision vectors",
+                ..
+            })
+        ));
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(32))]
+
+        /// Anywhere in the box (many rows leave the terrain or violate constraints).
+        #[test]
+        fn batch_equals_rows_anywhere_in_the_box(
+            fractions in proptest::collection::vec(0.0f64..=1.0, 45..45 * 40),
+        ) {
+            let problem = TrajectoryProblem::new(Scenario::paper()).unwrap();
+            let n = problem.num_variables();
+            let bounds = problem.bounds();
+            let xs: Vec<Vec<f64>> = fractions
+                .chunks_exact(n)
+                .map(|row| {
+                    row.iter()
+                        .enumerate()
+                        .map(|(k, t)| bounds.lower()[k] + t * (bounds.upper()[k] - bounds.lower()[k]))
+                        .collect()
+                })
+                .collect();
+            // Rows one by one too, so that failing rows do not hide the others.
+            for x in &xs {
+                assert_batch_equals_rows(&problem, std::slice::from_ref(x));
+            }
+            assert_batch_equals_rows(&problem, &xs);
         }
     }
 }
