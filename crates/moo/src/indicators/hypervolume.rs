@@ -659,10 +659,13 @@ mod tests {
             let exact = hypervolume(&front, &r).unwrap();
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
             let estimate = hypervolume_monte_carlo(&front, &r, 4000, &mut rng).unwrap();
-            // Five standard errors (plus a floor for a near-degenerate box): fails about once in
-            // 10^6 cases when the estimator is right.
+            // Five standard errors: fails about once in 10^6 cases when the estimator is right.
+            // Plus a floor for a box almost all dominated, where every sample may hit and the
+            // standard error is 0: a fraction `p` of the box (volume <= 1 here) is missed by
+            // all 4000 samples with probability `(1 - p)^4000`, below 10^-6 for `p > 14 / 4000`
+            // (the regression file holds such a case: all hits, 1.3e-6 off).
             prop_assert!(
-                (estimate.value - exact).abs() <= 5.0 * estimate.standard_error + 1e-9,
+                (estimate.value - exact).abs() <= 5.0 * estimate.standard_error + 14.0 / 4000.0,
                 "{:?} vs {}", estimate, exact
             );
         }
