@@ -51,7 +51,9 @@ pub fn evaluate_population<P: Problem + ?Sized>(
     if start >= population.len() {
         return Ok(());
     }
-    let (variables, objectives, constraints, violations, (nv, no, nc)) = population.rows_mut(start);
+    let (variables, objectives, constraints, violations, shape) = population.rows_mut(start);
+    #[cfg(not(feature = "parallel"))]
+    let _ = shape; // The row lengths only cut the parallel chunks.
     let rows = Rows {
         variables,
         objectives,
@@ -62,6 +64,7 @@ pub fn evaluate_population<P: Problem + ?Sized>(
         #[cfg(feature = "parallel")]
         Evaluation::Parallel => {
             use rayon::prelude::*;
+            let (nv, no, nc) = shape;
             let chunk = PARALLEL_CHUNK_ROWS;
             let run = |index: usize, rows: Rows<'_>| {
                 evaluate_rows(problem, rows).map_err(|(row, error)| (index * chunk + row, error))
