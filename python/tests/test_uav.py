@@ -139,8 +139,11 @@ def test_plan_writes_the_folder_of_the_cli(small, tmp_path, cli, algorithm, choi
     cli(*cli_plan_args(path, tmp_path / "cli", algorithm=algorithm, **RUN), *flags)
     r = skyfront.plan(skyfront.Scenario.load(path), algorithm, choices=choices, **RUN)
     names = r.write(tmp_path / "py")
-    assert sorted(names) == sorted(p.name for p in (tmp_path / "cli").iterdir())
-    for name in names:
+    listing = sorted(p.name for p in (tmp_path / "cli").iterdir())
+    # Both folders also hold the manifest of the files skyfront wrote (the staged output folder).
+    assert sorted(p.name for p in (tmp_path / "py").iterdir()) == listing
+    assert sorted([*names, ".skyfront-output"]) == listing
+    for name in listing:
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
     assert list(r.files()) == names
     assert r.files()["front.csv"] == (tmp_path / "cli" / "front.csv").read_bytes()
