@@ -181,6 +181,18 @@ thread_local! {
     static BATCH: RefCell<BatchScratch> = RefCell::new(BatchScratch::default());
 }
 
+/// Runs `f` on this thread's buffer `key`, or on a fresh one when that is already borrowed
+/// (re-entrant use on one thread, not expected).
+fn with_scratch<S: Default + 'static, R>(
+    key: &'static std::thread::LocalKey<RefCell<S>>,
+    f: impl FnOnce(&mut S) -> R,
+) -> R {
+    key.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut scratch) => f(&mut scratch),
+        Err(_) => f(&mut S::default()),
+    })
+}
+
 /// The threat sample points of one path, as three coordinate arrays (structure of arrays):
 /// the inner equipartition points `P_{i,k}`, segment by segment.
 #[derive(Default)]
@@ -704,18 +716,11 @@ impl TrajectoryProblem {
         objectives: &mut [f64],
         constraints: &mut [f64],
     ) -> Result<()> {
-        SCRATCH.with(|cell| match cell.try_borrow_mut() {
-            Ok(mut scratch) => {
-                let coefficients = &mut scratch.coefficients;
-                coefficients.clear();
-                coefficients.resize(self.threat.len(), 0.0);
-                self.evaluate_with(path, coefficients, objectives, constraints)
-            }
-            // Re-entrant use on one thread (not expected): fall back to a fresh buffer.
-            Err(_) => {
-                let mut coefficients = vec![0.0; self.threat.len()];
-                self.evaluate_with(path, &mut coefficients, objectives, constraints)
-            }
+        with_scratch(&SCRATCH, |scratch| {
+            let coefficients = &mut scratch.coefficients;
+            coefficients.clear();
+            coefficients.resize(self.threat.len(), 0.0);
+            self.evaluate_with(path, coefficients, objectives, constraints)
         })
     }
 
@@ -789,18 +794,8 @@ impl TrajectoryProblem {
         threats: bool,
         sink: &mut S,
     ) -> Result<PathSums> {
-        SAMPLES.with(|cell| match cell.try_borrow_mut() {
-            Ok(mut samples) => {
-                self.visit_path_with(path, coefficients, threats, sink, &mut samples)
-            }
-            // Re-entrant use on one thread (not expected): a fresh buffer.
-            Err(_) => self.visit_path_with(
-                path,
-                coefficients,
-                threats,
-                sink,
-                &mut SamplePoints::default(),
-            ),
+        with_scratch(&SAMPLES, |samples| {
+            self.visit_path_with(path, coefficients, threats, sink, samples)
         })
     }
 
@@ -1141,25 +1136,15 @@ impl Problem for TrajectoryProblem {
         objectives: &mut [f64],
         constraints: &mut [f64],
     ) -> skyfront_moo::Result<()> {
-        SCRATCH
-            .with(|cell| {
-                let mut owned;
-                let mut guard = cell.try_borrow_mut();
-                let scratch: &mut Scratch = match guard.as_deref_mut() {
-                    Ok(scratch) => scratch,
-                    Err(_) => {
-                        owned = Scratch::default();
-                        &mut owned
-                    }
-                };
-                scratch.path.resize(self.num_nodes() + 2, Point3::origin());
-                self.encoding.decode(x, &mut scratch.path)?;
-                scratch.coefficients.clear();
-                scratch.coefficients.resize(self.threat.len(), 0.0);
-                let Scratch { path, coefficients } = scratch;
-                self.evaluate_with(path, coefficients, objectives, constraints)
-            })
-            .map_err(Into::into)
+        with_scratch(&SCRATCH, |scratch| {
+            scratch.path.resize(self.num_nodes() + 2, Point3::origin());
+            self.encoding.decode(x, &mut scratch.path)?;
+            scratch.coefficients.clear();
+            scratch.coefficients.resize(self.threat.len(), 0.0);
+            let Scratch { path, coefficients } = scratch;
+            self.evaluate_with(path, coefficients, objectives, constraints)
+        })
+        .map_err(Into::into)
     }
 
     /// The rows in blocks of 32 paths: each block's threat coefficients by one pass per
@@ -1174,27 +1159,17 @@ impl Problem for TrajectoryProblem {
         skyfront_moo::check_batch(self, variables, objectives, constraints)?;
         let (nv, no) = (self.num_variables(), self.objectives.len());
         let families = self.num_inequality_constraints();
-        BATCH
-            .with(|cell| {
-                let mut owned;
-                let mut guard = cell.try_borrow_mut();
-                let scratch: &mut BatchScratch = match guard.as_deref_mut() {
-                    Ok(scratch) => scratch,
-                    Err(_) => {
-                        owned = BatchScratch::default();
-                        &mut owned
-                    }
-                };
-                for ((x, f), g) in variables
-                    .chunks(BATCH_BLOCK * nv)
-                    .zip(objectives.chunks_mut(BATCH_BLOCK * no))
-                    .zip(constraints.chunks_mut(BATCH_BLOCK * families))
-                {
-                    self.evaluate_block(scratch, x, f, g)?;
-                }
-                Ok(())
-            })
-            .map_err(|error: TrajectoryError| error.into())
+        with_scratch(&BATCH, |scratch| {
+            for ((x, f), g) in variables
+                .chunks(BATCH_BLOCK * nv)
+                .zip(objectives.chunks_mut(BATCH_BLOCK * no))
+                .zip(constraints.chunks_mut(BATCH_BLOCK * families))
+            {
+                self.evaluate_block(scratch, x, f, g)?;
+            }
+            Ok(())
+        })
+        .map_err(|error: TrajectoryError| error.into())
     }
 }
 
