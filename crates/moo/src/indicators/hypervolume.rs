@@ -8,6 +8,7 @@
 //! strictly dominate `r` (some `p_m >= r_m`) add nothing and are ignored.
 
 use super::{validate_point, validate_set};
+use crate::sorting::total_order_key;
 use crate::error::{MooError, Result};
 use rand::Rng;
 use std::cmp::Ordering;
@@ -85,7 +86,11 @@ pub fn hypervolume_3d<P: AsRef<[f64]>>(front: &[P], reference_point: &[f64]) -> 
 /// See [`hypervolume`].
 pub fn hypervolume_wfg<P: AsRef<[f64]>>(front: &[P], reference_point: &[f64]) -> Result<f64> {
     let (flat, dimension) = prepare(front, reference_point)?;
-    Ok(wfg(flat, dimension, reference_point, Base::Fast))
+    Ok(match dimension {
+        1 if flat.is_empty() => 0.0,
+        1 => reference_point[0] - flat.iter().copied().fold(f64::INFINITY, f64::min),
+        _ => exact(flat, dimension, reference_point, Base::Fast),
+    })
 }
 
 /// A Monte Carlo estimate of the hypervolume with its standard error.
@@ -206,6 +211,8 @@ fn exact(flat: Vec<f64>, dimension: usize, reference: &[f64], base: Base) -> f64
     match (dimension, base) {
         (2, Base::Fast) => sweep_2d(&flat, reference),
         (3, Base::Fast) => sweep_3d(&flat, reference),
+        (_, Base::Fast) => Wfg::new(dimension).hypervolume(&flat, dimension, reference),
+        #[cfg(test)]
         _ => wfg(flat, dimension, reference, base),
     }
 }
@@ -243,6 +250,21 @@ impl Ord for Key {
     }
 }
 
+/// Fronts up to this size are swept with the staircase in a sorted `Vec` (no allocation per
+/// step, and a memmove of a few steps is cheaper than a tree's rebalancing); larger ones with
+/// the `BTreeMap`, whose O(log N) steps keep the sweep O(N log N). Both give the same bits.
+const STAIRCASE_VEC_LIMIT: usize = 1024;
+
+/// Volume dominated by 3-D points (all strictly better than `reference`): [`Staircase`] or
+/// [`sweep_3d_tree`] by size, the same sums in the same order.
+fn sweep_3d(flat: &[f64], reference: &[f64]) -> f64 {
+    if flat.len() / 3 <= STAIRCASE_VEC_LIMIT {
+        Staircase::default().volume(flat, reference)
+    } else {
+        sweep_3d_tree(flat, reference)
+    }
+}
+
 /// Volume dominated by 3-D points (all strictly better than `reference`).
 ///
 /// Sweeping `f3` upwards, the cross-section at height `z` is the area dominated (within
@@ -250,7 +272,7 @@ impl Ord for Key {
 /// non-dominated staircase is kept in a `BTreeMap` from `f1` to `f2` (increasing `f1`,
 /// decreasing `f2`); inserting a point removes the steps it dominates and adds exactly the area
 /// it uncovers, so each point costs O(log N) amortised.
-fn sweep_3d(flat: &[f64], reference: &[f64]) -> f64 {
+fn sweep_3d_tree(flat: &[f64], reference: &[f64]) -> f64 {
     let mut points: Vec<[f64; 3]> = flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect();
     points.sort_by(|a, b| a[2].total_cmp(&b[2]));
     let (r1, r2, r3) = (reference[0], reference[1], reference[2]);
@@ -317,12 +339,14 @@ fn insert_step(
 
 /// Keeps the points (rows of `flat`) that no other point weakly dominates, dropping
 /// duplicates. O(N^2 M), after sorting so that a point can only be dominated by earlier ones.
+/// Kept as the oracle of [`non_dominated_into`] (tests).
 ///
 /// The same points in the same order as the plain filter (`non_dominated_plain` in the tests,
 /// checked by proptest), so WFG's sums are unchanged to the bit; faster because each row's
 /// coordinate sum is computed once rather than at every comparison of the sort, the kept rows
 /// are contiguous, and the kept row that covered the previous candidate is tried first (limit
 /// sets hold long runs of points covered by the same row).
+#[cfg(test)]
 fn non_dominated(flat: &[f64], dimension: usize) -> Vec<f64> {
     let n = flat.len() / dimension;
     let row = |i: usize| &flat[i * dimension..(i + 1) * dimension];
@@ -366,6 +390,11 @@ fn non_dominated(flat: &[f64], dimension: usize) -> Vec<f64> {
 /// `(r_M - p_iM) * (inclhv(p_i') - HV(nds({max(p_i', p_j') : j > i})))` in the first `M - 1`
 /// objectives (the later points are no worse than `p_i` in objective `M`, so every limit point
 /// shares `p_iM`, and the slab factorises).
+///
+/// The recursion as first written (a new filter and new buffers at every step, the `BTreeMap`
+/// staircase in 3-D), kept as the oracle of [`Wfg`] (tests) and as plain WFG down to one
+/// objective ([`Base::OneDimensional`]).
+#[cfg(test)]
 fn wfg(flat: Vec<f64>, dimension: usize, reference: &[f64], base: Base) -> f64 {
     if flat.is_empty() {
         return 0.0;
@@ -374,8 +403,11 @@ fn wfg(flat: Vec<f64>, dimension: usize, reference: &[f64], base: Base) -> f64 {
         let best = flat.iter().copied().fold(f64::INFINITY, f64::min);
         return reference[0] - best;
     }
-    if base == Base::Fast && dimension <= 3 {
-        return exact(flat, dimension, reference, base);
+    if base == Base::Fast && dimension == 2 {
+        return sweep_2d(&flat, reference);
+    }
+    if base == Base::Fast && dimension == 3 {
+        return sweep_3d_tree(&flat, reference);
     }
     let reduced = dimension - 1;
     let points = non_dominated(&flat, dimension);
@@ -404,6 +436,238 @@ fn wfg(flat: Vec<f64>, dimension: usize, reference: &[f64], base: Base) -> f64 {
                 reduced,
                 &reference[..reduced],
                 base,
+            )
+        };
+        total += height * (inclusive(&p[..reduced]) - limit_volume);
+    }
+    total
+}
+
+/// The staircase of the 3-D sweep in a sorted `Vec`, with the sweep's buffers: the same steps,
+/// the same areas added in the same order as [`sweep_3d_tree`]'s `BTreeMap`.
+#[derive(Debug, Default)]
+struct Staircase {
+    /// Steps `(f1, f2)` in increasing `f1` (by `total_cmp`), decreasing `f2`.
+    steps: Vec<(f64, f64)>,
+    /// The points' order by increasing `f3`, ties in input order: `(key of f3, index)`.
+    order: Vec<u128>,
+}
+
+impl Staircase {
+    /// Volume dominated by the 3-D points of `flat` (all strictly better than `reference`).
+    fn volume(&mut self, flat: &[f64], reference: &[f64]) -> f64 {
+        let n = flat.len() / 3;
+        // Unstable sort of unique integer keys (`total_order_key` orders as `total_cmp`, the
+        // index breaks ties): the order of the tree sweep's stable sort.
+        self.order.clear();
+        self.order.extend(
+            (0..n).map(|i| (u128::from(total_order_key(flat[3 * i + 2])) << 64) | i as u128),
+        );
+        self.order.sort_unstable();
+        self.steps.clear();
+        let (r1, r2, r3) = (reference[0], reference[1], reference[2]);
+        let mut area = 0.0;
+        let mut volume = 0.0;
+        for (k, &key) in self.order.iter().enumerate() {
+            let i = key as u64 as usize;
+            let (x, y, z) = (flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]);
+            area += insert_step_sorted(&mut self.steps, x, y, r1, r2);
+            let next_z = self
+                .order
+                .get(k + 1)
+                .map_or(r3, |&next| flat[3 * (next as u64 as usize) + 2]);
+            volume += area * (next_z - z);
+        }
+        volume
+    }
+}
+
+/// [`insert_step`] on a sorted `Vec`: inserts `(x, y)` and returns the area it adds.
+fn insert_step_sorted(steps: &mut Vec<(f64, f64)>, x: f64, y: f64, r1: f64, r2: f64) -> f64 {
+    // Steps with f1 <= x are `steps[..at_most]`, those with f1 < x are `steps[..below]`.
+    let at_most = steps.partition_point(|s| s.0.total_cmp(&x) != Ordering::Greater);
+    if at_most > 0 && steps[at_most - 1].1 <= y {
+        return 0.0;
+    }
+    let below = steps.partition_point(|s| s.0.total_cmp(&x) == Ordering::Less);
+    let left_level = if below > 0 { steps[below - 1].1 } else { r2 };
+    let mut end = below;
+    let mut right_edge = r1;
+    while end < steps.len() {
+        if steps[end].1 >= y {
+            end += 1;
+        } else {
+            right_edge = steps[end].0;
+            break;
+        }
+    }
+    let mut added = 0.0;
+    let mut from = x;
+    let mut level = left_level;
+    for &(step_x, step_y) in &steps[below..end] {
+        added += (step_x - from) * (level - y);
+        from = step_x;
+        level = step_y;
+    }
+    added += (right_edge - from) * (level - y);
+    steps.splice(below..end, std::iter::once((x, y)));
+    added
+}
+
+/// Keeps the rows of `flat` that no earlier row weakly dominates, rows ordered by increasing
+/// coordinate sum (a stable order: equal sums keep their input order), into `kept`; `keys`
+/// is scratch. Duplicates are dropped (the first is kept).
+///
+/// The same points in the same order as [`non_dominated`] (proptest), without its
+/// allocations: integer keys (the sum's `total_order_key` above the index) sorted unstably
+/// give the stable order of the sums.
+fn non_dominated_into(flat: &[f64], dimension: usize, keys: &mut Vec<u128>, kept: &mut Vec<f64>) {
+    let n = flat.len() / dimension;
+    let row = |i: usize| &flat[i * dimension..(i + 1) * dimension];
+    keys.clear();
+    keys.extend((0..n).map(|i| {
+        let sum: f64 = row(i).iter().sum();
+        (u128::from(total_order_key(sum)) << 64) | i as u128
+    }));
+    keys.sort_unstable();
+    kept.clear();
+    let mut last_cover = 0;
+    for &key in keys.iter() {
+        let candidate = row(key as u64 as usize);
+        let count = kept.len() / dimension;
+        let covers = |k: usize| {
+            kept[k * dimension..(k + 1) * dimension]
+                .iter()
+                .zip(candidate)
+                .all(|(a, b)| a <= b)
+        };
+        // A dominator has a sum <= the candidate's, so it comes first. Whether some kept
+        // row covers the candidate does not depend on the order they are tried in: the kept
+        // row that covered the previous candidate first (limit sets hold long runs of
+        // points covered by the same row).
+        let covered = (last_cover < count && covers(last_cover))
+            || match (0..count).find(|&k| covers(k)) {
+                Some(k) => {
+                    last_cover = k;
+                    true
+                }
+                None => false,
+            };
+        if !covered {
+            kept.extend_from_slice(candidate);
+        }
+    }
+}
+
+/// The exact WFG recursion for four objectives and more, with its buffers reused across the
+/// recursion (one [`WfgLevel`] per dimension, one [`Staircase`] for the 3-D base case).
+///
+/// The same arithmetic in the same order as the recursion as first written (`wfg` in the
+/// tests, compared bit for bit by proptest), so every value is the same number; what changed
+/// is the bookkeeping: no allocation per point, integer sort keys, the staircase in a `Vec`,
+/// and each limit set filtered once (the first version filtered it again on entry to the
+/// recursion, a filter that keeps every row of an already filtered set in its order).
+#[derive(Debug)]
+struct Wfg {
+    levels: Vec<WfgLevel>,
+    staircase: Staircase,
+    /// The filtered input of the top level.
+    points: Vec<f64>,
+    keys: Vec<u128>,
+}
+
+/// The buffers of one dimension of [`Wfg`].
+#[derive(Debug, Default)]
+struct WfgLevel {
+    /// This level's points by decreasing last objective.
+    rows: Vec<f64>,
+    keys: Vec<u128>,
+    /// The limit set of the current point, one dimension down, and its non-dominated rows.
+    limit: Vec<f64>,
+    kept: Vec<f64>,
+}
+
+impl Wfg {
+    fn new(dimension: usize) -> Self {
+        Self {
+            levels: (0..=dimension).map(|_| WfgLevel::default()).collect(),
+            staircase: Staircase::default(),
+            points: Vec::new(),
+            keys: Vec::new(),
+        }
+    }
+
+    /// The hypervolume of the rows of `flat` (each strictly better than `reference`), for
+    /// `dimension >= 4`.
+    fn hypervolume(&mut self, flat: &[f64], dimension: usize, reference: &[f64]) -> f64 {
+        if flat.is_empty() {
+            return 0.0;
+        }
+        non_dominated_into(flat, dimension, &mut self.keys, &mut self.points);
+        let levels = &mut self.levels[..=dimension];
+        wfg_volume(levels, &mut self.staircase, &self.points, dimension, reference)
+    }
+}
+
+/// WFG on mutually non-dominated `points` (in the filter's order) of `dimension` objectives;
+/// `levels` ends with this dimension's buffers.
+fn wfg_volume(
+    levels: &mut [WfgLevel],
+    staircase: &mut Staircase,
+    points: &[f64],
+    dimension: usize,
+    reference: &[f64],
+) -> f64 {
+    if points.is_empty() {
+        return 0.0;
+    }
+    if dimension == 3 {
+        return staircase.volume(points, reference);
+    }
+    let Some((level, lower)) = levels.split_last_mut() else {
+        return 0.0;
+    };
+    let reduced = dimension - 1;
+    let n = points.len() / dimension;
+    // Decreasing last objective, ties in the filter's order (the stable sort of the first
+    // version).
+    level.keys.clear();
+    level.keys.extend((0..n).map(|i| {
+        (u128::from(!total_order_key(points[i * dimension + reduced])) << 64) | i as u128
+    }));
+    level.keys.sort_unstable();
+    level.rows.clear();
+    for &key in &level.keys {
+        let i = key as u64 as usize;
+        level
+            .rows
+            .extend_from_slice(&points[i * dimension..(i + 1) * dimension]);
+    }
+    let inclusive =
+        |p: &[f64]| -> f64 { p.iter().zip(reference).map(|(a, r)| r - a).product::<f64>() };
+    let mut total = 0.0;
+    for i in 0..n {
+        let p = &level.rows[i * dimension..(i + 1) * dimension];
+        let height = reference[reduced] - p[reduced];
+        level.limit.clear();
+        for q in level.rows[(i + 1) * dimension..].chunks_exact(dimension) {
+            level.limit.extend(
+                p[..reduced]
+                    .iter()
+                    .zip(&q[..reduced])
+                    .map(|(a, b)| a.max(*b)),
+            );
+        }
+        let limit_volume = if level.limit.is_empty() {
+            0.0
+        } else {
+            non_dominated_into(&level.limit, reduced, &mut level.keys, &mut level.kept);
+            wfg_volume(
+                lower,
+                staircase,
+                &level.kept,
+                reduced,
+                &reference[..reduced],
             )
         };
         total += height * (inclusive(&p[..reduced]) - limit_volume);
@@ -452,6 +716,130 @@ mod tests {
             let plain = non_dominated_plain(flat, dimension);
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             prop_assert_eq!(bits(&fast), bits(&plain));
+        }
+    }
+
+    /// Coordinates with many ties, signed zeros and repeated rows: the degenerate cases of the
+    /// sorts (equal keys) and of the filter (duplicates, weak dominance).
+    fn coordinate() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            (0i32..4).prop_map(|k| f64::from(k) / 4.0),
+            Just(-0.0),
+            Just(0.0),
+            -1.0f64..1.0,
+        ]
+    }
+
+    fn degenerate_front(dimension: usize, max: usize) -> impl Strategy<Value = Vec<Vec<f64>>> {
+        prop::collection::vec(prop::collection::vec(coordinate(), dimension), 1..max).prop_flat_map(
+            |rows| {
+                // Repeat some rows (duplicates and equal sums).
+                let len = rows.len();
+                (Just(rows), prop::collection::vec(0..len, 0..4)).prop_map(|(mut rows, picks)| {
+                    for k in picks {
+                        rows.push(rows[k].clone());
+                    }
+                    rows
+                })
+            },
+        )
+    }
+
+    /// The first version's result: the oracle recursion with the tree staircase.
+    fn first_version(front: &[Vec<f64>], reference: &[f64]) -> f64 {
+        let (flat, dimension) = prepare(front, reference).unwrap();
+        wfg(flat, dimension, reference, Base::Fast)
+    }
+
+    fn reference_of(dimension: usize, shift: f64) -> Vec<f64> {
+        vec![1.0 + shift; dimension]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(192))]
+
+        #[test]
+        fn non_dominated_into_equals_the_first_filter(
+            dimension in 2usize..7,
+            values in prop::collection::vec(coordinate(), 0..400),
+        ) {
+            let flat = &values[..values.len() / dimension * dimension];
+            let (mut keys, mut kept) = (Vec::new(), vec![7.0]);
+            non_dominated_into(flat, dimension, &mut keys, &mut kept);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            prop_assert_eq!(bits(&kept), bits(&non_dominated(flat, dimension)));
+        }
+
+        #[test]
+        fn vec_staircase_equals_the_tree_bit_for_bit(
+            front in degenerate_front(3, 120),
+            shift in 0.0f64..0.5,
+        ) {
+            let reference = reference_of(3, shift);
+            let (flat, _) = prepare(&front, &reference).unwrap();
+            let tree = sweep_3d_tree(&flat, &reference);
+            let sorted = Staircase::default().volume(&flat, &reference);
+            prop_assert_eq!(tree.to_bits(), sorted.to_bits(), "{} vs {}", tree, sorted);
+        }
+
+        #[test]
+        fn wfg_equals_the_first_version_bit_for_bit(
+            front in (4usize..7).prop_flat_map(|d| degenerate_front(d, 28)),
+            shift in 0.0f64..0.5,
+        ) {
+            let reference = reference_of(front[0].len(), shift);
+            let new = hypervolume(&front, &reference).unwrap();
+            let old = first_version(&front, &reference);
+            prop_assert_eq!(new.to_bits(), old.to_bits(), "{} vs {}", new, old);
+            prop_assert_eq!(hypervolume_wfg(&front, &reference).unwrap().to_bits(), old.to_bits());
+        }
+
+        #[test]
+        fn wfg_equals_the_first_version_on_spread_fronts(
+            front in (4usize..7).prop_flat_map(|d| front_strategy(d, 40)),
+        ) {
+            // Mostly mutually non-dominated points in the unit cube: large limit sets.
+            let reference = reference_of(front[0].len(), 0.1);
+            let new = hypervolume(&front, &reference).unwrap();
+            let old = first_version(&front, &reference);
+            prop_assert_eq!(new.to_bits(), old.to_bits(), "{} vs {}", new, old);
+        }
+    }
+
+    /// The plan's final fronts (`benches/data`, the objectives of `front.json`), normalised as
+    /// the plan's history does: the values the first version gave, to the bit.
+    #[test]
+    fn plan_fronts_keep_their_hypervolume_bits() {
+        let cases = [
+            (
+                include_str!("../../benches/data/plan_front_default.csv"),
+                0x3fe9_407f_aa67_e0f5_u64,
+            ),
+            (
+                include_str!("../../benches/data/plan_front_60.csv"),
+                0x3ff1_c97f_98d0_34da_u64,
+            ),
+        ];
+        for (csv, bits) in cases {
+            let rows: Vec<Vec<f64>> = csv
+                .lines()
+                .skip(1)
+                .map(|line| line.split(',').map(|v| v.parse().unwrap()).collect())
+                .collect();
+            let m = rows[0].len();
+            let lo: Vec<f64> = (0..m)
+                .map(|k| rows.iter().map(|r| r[k]).fold(f64::INFINITY, f64::min))
+                .collect();
+            let hi: Vec<f64> = (0..m)
+                .map(|k| rows.iter().map(|r| r[k]).fold(f64::NEG_INFINITY, f64::max))
+                .collect();
+            let front: Vec<Vec<f64>> = rows
+                .iter()
+                .map(|r| (0..m).map(|k| (r[k] - lo[k]) / (hi[k] - lo[k])).collect())
+                .collect();
+            let reference = vec![1.1; m];
+            assert_eq!(hypervolume(&front, &reference).unwrap().to_bits(), bits);
+            assert_eq!(first_version(&front, &reference).to_bits(), bits);
         }
     }
 
