@@ -73,6 +73,7 @@ pub enum VariableProbability {
 
 impl VariableProbability {
     /// The probability for a problem of `num_variables` variables.
+    #[inline]
     pub fn for_dimension(self, num_variables: usize) -> f64 {
         match self {
             Self::InverseDimension => 1.0 / num_variables.max(1) as f64,
@@ -187,10 +188,39 @@ impl IntegerPower {
     #[inline]
     fn apply(self, x: f64) -> f64 {
         match self.integer {
-            Some(n) => x.powi(n),
+            Some(n) => powi_inline(x, n),
             None => x.powf(self.exponent),
         }
     }
+}
+
+/// `x^n` by the square-and-multiply loop of compiler-builtins' `__powidf2`, which `f64::powi`
+/// calls for an exponent known only at run time: the same products in the same order, so the
+/// same bits (tested against `powi`), without the call.
+#[inline]
+fn powi_inline(x: f64, n: i32) -> f64 {
+    let mut base = x;
+    let mut remaining = n.unsigned_abs();
+    let mut product = 1.0;
+    loop {
+        if remaining & 1 != 0 {
+            product *= base;
+        }
+        remaining >>= 1;
+        if remaining == 0 {
+            break;
+        }
+        base *= base;
+    }
+    if n < 0 { 1.0 / product } else { product }
+}
+
+/// Whether `x` is the bound `bound` itself (the same bits), and not `-0.0`: there polynomial
+/// mutation's step towards the bound is clamped back to the bound whatever its size (for
+/// `-0.0`, `-0.0 + 0.0` would give `+0.0`).
+#[inline]
+fn sits_on(x: f64, bound: f64) -> bool {
+    x.to_bits() == bound.to_bits() && x.to_bits() != (-0.0f64).to_bits()
 }
 
 /// Validated simulated binary crossover.
@@ -370,13 +400,63 @@ impl PolynomialMutation {
                 continue;
             }
             let u = rng.random::<f64>();
+            // On a bound, the step towards it (`v <= 1` makes `v^q <= 1`: `delta_q <= 0` for
+            // the lower bound, `>= 0` for the upper) is clamped back to the bound, so its
+            // `powf` is skipped: the same value (tested against the first version).
             let delta_q = if u <= 0.5 {
                 let d1 = (*value - lower[i]) / range;
                 let v = 2.0 * u + (1.0 - 2.0 * u) * power.apply(1.0 - d1);
+                if v <= 1.0 && sits_on(*value, lower[i]) {
+                    continue;
+                }
                 v.powf(exponent) - 1.0
             } else {
                 let d2 = (upper[i] - *value) / range;
                 let v = 2.0 * (1.0 - u) + 2.0 * (u - 0.5) * power.apply(1.0 - d2);
+                if v <= 1.0 && sits_on(*value, upper[i]) {
+                    continue;
+                }
+                1.0 - v.powf(exponent)
+            };
+            *value = (*value + delta_q * range).clamp(lower[i], upper[i]);
+        }
+    }
+
+    /// The first version of [`PolynomialMutation::mutate_unchecked`] (every `powf`, `powi`
+    /// through the library call), the oracle of the tests.
+    #[cfg(test)]
+    fn mutate_first_version<R: Rng + ?Sized>(&self, bounds: &Bounds, x: &mut [f64], rng: &mut R) {
+        if rng.random::<f64>() >= self.params.probability {
+            return;
+        }
+        let variable_probability = self.params.variable_probability.for_dimension(x.len());
+        let eta = self.params.distribution_index;
+        let exponent = 1.0 / (eta + 1.0);
+        let (lower, upper) = (bounds.lower(), bounds.upper());
+        let power = |x: f64| {
+            let p = eta + 1.0;
+            if p.fract() == 0.0 && p.abs() <= 64.0 {
+                x.powi(std::hint::black_box(p as i32))
+            } else {
+                x.powf(p)
+            }
+        };
+        for (i, value) in x.iter_mut().enumerate() {
+            if rng.random::<f64>() >= variable_probability {
+                continue;
+            }
+            let range = upper[i] - lower[i];
+            if range <= 0.0 {
+                continue;
+            }
+            let u = rng.random::<f64>();
+            let delta_q = if u <= 0.5 {
+                let d1 = (*value - lower[i]) / range;
+                let v = 2.0 * u + (1.0 - 2.0 * u) * power(1.0 - d1);
+                v.powf(exponent) - 1.0
+            } else {
+                let d2 = (upper[i] - *value) / range;
+                let v = 2.0 * (1.0 - u) + 2.0 * (u - 0.5) * power(1.0 - d2);
                 1.0 - v.powf(exponent)
             };
             *value = (*value + delta_q * range).clamp(lower[i], upper[i]);
@@ -537,6 +617,70 @@ mod tests {
         ));
         let pm = PolynomialMutation::new(PolynomialMutationParams::default()).unwrap();
         assert!(pm.mutate(&unit_box(2), &mut [0.0; 3], &mut rng).is_err());
+    }
+
+    #[test]
+    fn inline_powi_is_the_library_powi_bit_for_bit() {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
+        for _ in 0..20_000 {
+            let x: f64 = rng.random::<f64>() * 4.0 - 2.0;
+            let n: i32 = rng.random_range(-70..=70);
+            let library = x.powi(std::hint::black_box(n));
+            assert_eq!(powi_inline(x, n).to_bits(), library.to_bits(), "{x}^{n}");
+        }
+        for x in [0.0, -0.0, 1.0, -1.0, f64::INFINITY, 1e300, 1e-300] {
+            for n in [-3, -1, 0, 1, 2, 16, 21, 64] {
+                let library = x.powi(std::hint::black_box(n));
+                assert_eq!(powi_inline(x, n).to_bits(), library.to_bits(), "{x}^{n}");
+            }
+        }
+    }
+
+    /// Values on and near the bounds (the skipped `powf`), signed zeros, and inside.
+    fn mutation_case() -> impl Strategy<Value = (f64, f64, f64)> {
+        let bound = prop_oneof![Just(0.0), Just(-0.0), Just(-1.5), Just(3.0), -5.0f64..5.0];
+        (bound.clone(), bound, 0usize..5, 0.0f64..1.0).prop_map(|(a, b, pick, t)| {
+            let (lower, upper) = if a <= b { (a, b) } else { (b, a) };
+            let x = match pick {
+                0 => lower,
+                1 => upper,
+                2 => (-0.0f64).clamp(lower, upper),
+                3 => lower + (upper - lower) * 1e-17,
+                _ => lower + (upper - lower) * t,
+            };
+            (lower, upper, x)
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(512))]
+
+        #[test]
+        fn mutation_equals_the_first_version_bit_for_bit(
+            cases in proptest::collection::vec(mutation_case(), 1..4),
+            eta in prop_oneof![Just(20.0), Just(15.0), Just(2.5), 0.0f64..30.0],
+            seed in any::<u64>(),
+        ) {
+            let lower: Vec<f64> = cases.iter().map(|c| c.0).collect();
+            let upper: Vec<f64> = cases.iter().map(|c| c.1).collect();
+            let bounds = Bounds::new(lower, upper).unwrap();
+            let pm = PolynomialMutation::new(PolynomialMutationParams {
+                distribution_index: eta,
+                variable_probability: VariableProbability::Fixed(1.0),
+                ..PolynomialMutationParams::default()
+            }).unwrap();
+            let mut x: Vec<f64> = cases.iter().map(|c| c.2).collect();
+            let mut y = x.clone();
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+            let mut replay = rng.clone();
+            for _ in 0..8 {
+                pm.mutate(&bounds, &mut x, &mut rng).unwrap();
+                pm.mutate_first_version(&bounds, &mut y, &mut replay);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                prop_assert_eq!(bits(&x), bits(&y));
+            }
+            prop_assert_eq!(rng.random::<u64>(), replay.random::<u64>());
+        }
     }
 
     proptest! {

@@ -47,6 +47,7 @@ pub struct NonDominatedSorting {
     tails: Vec<usize>,
     fronts: Vec<Vec<usize>>,
     keyed: Vec<u128>,
+    packed: Vec<u64>,
     tail_values: Vec<(f64, f64)>,
     /// Every subset's points in lexicographic order, subsets in rank order.
     lexicographic: Vec<usize>,
@@ -166,37 +167,14 @@ impl NonDominatedSorting {
         let row = |i: usize| &objectives[i * m..(i + 1) * m];
         // Lexicographic order: a point can only be dominated by points before it.
         if m <= 2 {
-            // Sorting integer keys is several times faster than comparing through the index
-            // (`total_order_key` orders as `f64::total_cmp`). One `u128` per point, the first
-            // objective's key above the index, sorts by (f_1, index); runs of equal f_1 (rare
-            // with continuous objectives: duplicates) are then ordered by (f_2, index), which
-            // gives the lexicographic order with ties by index.
-            self.keyed.clear();
-            self.keyed.extend(
-                subset
-                    .iter()
-                    .map(|&i| (u128::from(total_order_key(objectives[i * m])) << 64) | i as u128),
-            );
-            self.keyed.sort_unstable();
-            for (slot, &key) in subset.iter_mut().zip(&self.keyed) {
-                *slot = key as u64 as usize;
+            let max_index = subset.iter().copied().max().unwrap_or(0) as u64;
+            let index_bits = u64::BITS - max_index.leading_zeros();
+            if index_bits <= 32 {
+                self.sort_lexicographic_packed(objectives, m, subset, index_bits);
+            } else {
+                self.sort_lexicographic_wide(objectives, m, subset);
             }
-            if m == 2 {
-                let mut start = 0;
-                while start < subset.len() {
-                    let first = self.keyed[start] >> 64;
-                    let mut end = start + 1;
-                    while end < subset.len() && self.keyed[end] >> 64 == first {
-                        end += 1;
-                    }
-                    if end - start > 1 {
-                        subset[start..end]
-                            .sort_unstable_by_key(|&i| (total_order_key(objectives[2 * i + 1]), i));
-                    }
-                    start = end;
-                }
-            }
-        } else {
+                } else {
             // Ties by index, as the keyed sort: the ranks do not depend on it, the order of
             // `front_lexicographic` does.
             subset.sort_unstable_by(|&a, &b| lexicographic(row(a), row(b)).then(a.cmp(&b)));
@@ -252,6 +230,77 @@ impl NonDominatedSorting {
         }
     }
 
+    /// Orders `subset` (one or two objectives) lexicographically by `total_order_key`, ties by
+    /// index: one `u64` per point, the first objective's key with its low `index_bits` bits
+    /// replaced by the index. Sorting those orders the points by the key's high bits (then
+    /// index); the runs of equal high bits (points whose first objectives agree to about 44
+    /// bits: duplicates, in practice) are then sorted by the full keys and the index. Integer
+    /// keys sort several times faster than comparing floats through the index, and a `u64`
+    /// faster than a `u128`.
+    fn sort_lexicographic_packed(
+        &mut self,
+        objectives: &[f64],
+        m: usize,
+        subset: &mut [usize],
+        index_bits: u32,
+    ) {
+        let mask = if index_bits == 0 {
+            0
+        } else {
+            u64::MAX >> (u64::BITS - index_bits)
+        };
+        self.packed.clear();
+        self.packed.extend(
+            subset
+                .iter()
+                .map(|&i| (total_order_key(objectives[i * m]) & !mask) | i as u64),
+        );
+        self.packed.sort_unstable();
+        for (slot, &key) in subset.iter_mut().zip(&self.packed) {
+            *slot = (key & mask) as usize;
+        }
+        let mut start = 0;
+        while start < subset.len() {
+            let high = self.packed[start] & !mask;
+            let mut end = start + 1;
+            while end < subset.len() && self.packed[end] & !mask == high {
+                end += 1;
+            }
+            if end - start > 1 {
+                subset[start..end].sort_unstable_by_key(|&i| lexicographic_key(objectives, m, i));
+            }
+            start = end;
+        }
+    }
+
+    /// [`NonDominatedSorting::sort_lexicographic_packed`] for indices beyond 32 bits: one
+    /// `u128` per point, the first objective's key above the index, then the runs of equal
+    /// first objectives by the full key.
+    fn sort_lexicographic_wide(&mut self, objectives: &[f64], m: usize, subset: &mut [usize]) {
+        self.keyed.clear();
+        self.keyed.extend(
+            subset
+                .iter()
+                .map(|&i| (u128::from(total_order_key(objectives[i * m])) << 64) | i as u128),
+        );
+        self.keyed.sort_unstable();
+        for (slot, &key) in subset.iter_mut().zip(&self.keyed) {
+            *slot = key as u64 as usize;
+        }
+        let mut start = 0;
+        while start < subset.len() {
+            let first = self.keyed[start] >> 64;
+            let mut end = start + 1;
+            while end < subset.len() && self.keyed[end] >> 64 == first {
+                end += 1;
+            }
+            if end - start > 1 {
+                subset[start..end].sort_unstable_by_key(|&i| lexicographic_key(objectives, m, i));
+            }
+            start = end;
+        }
+    }
+
     /// Fills `order` and `front_starts` from `ranks` (counting sort, indices increasing within
     /// a front).
     fn group_by_rank(&mut self) {
@@ -284,6 +333,18 @@ impl NonDominatedSorting {
             self.tails[r] += 1;
         }
     }
+}
+
+/// The key of point `i` (one or two objectives) in the lexicographic order by
+/// [`total_order_key`], ties by index.
+#[inline]
+fn lexicographic_key(objectives: &[f64], m: usize, i: usize) -> (u64, u64, usize) {
+    let second = if m == 2 {
+        total_order_key(objectives[2 * i + 1])
+    } else {
+        0
+    };
+    (total_order_key(objectives[i * m]), second, i)
 }
 
 /// A `u64` whose unsigned order is the order of [`f64::total_cmp`] (flip all bits of
@@ -434,6 +495,51 @@ fn naive_ranks(n: usize, dominates: impl Fn(usize, usize) -> bool) -> Result<Vec
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    /// Objective values with ties, signed zeros and neighbours a few ulps apart (which share
+    /// the packed keys' high bits).
+    fn tied_value() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            Just(-0.0),
+            Just(0.0),
+            (0i32..3).prop_map(f64::from),
+            (0u64..6).prop_map(|k| f64::from_bits(1.5f64.to_bits() + k)),
+            (0u64..6).prop_map(|k| f64::from_bits((-2.5f64).to_bits() + (k << 20))),
+            -1e3f64..1e3,
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        #[test]
+        fn packed_lexicographic_order_equals_the_wide_one(
+            m in 1usize..3,
+            values in prop::collection::vec(tied_value(), 0..300),
+            skip in 0usize..4,
+        ) {
+            let objectives = &values[..values.len() / m * m];
+            let n = objectives.len() / m;
+            // Some subsets skip points (as the constrained sort's feasible subset does).
+            let subset: Vec<usize> = (0..n).filter(|i| skip == 0 || i % (skip + 1) != 0).collect();
+            let mut sorting = NonDominatedSorting::new();
+            let max_index = subset.iter().copied().max().unwrap_or(0) as u64;
+            let mut packed = subset.clone();
+            sorting.sort_lexicographic_packed(
+                objectives, m, &mut packed, u64::BITS - max_index.leading_zeros(),
+            );
+            let mut wide = subset.clone();
+            sorting.sort_lexicographic_wide(objectives, m, &mut wide);
+            prop_assert_eq!(&packed, &wide);
+            // And both are the lexicographic order of `total_cmp`, ties by index.
+            let mut plain = subset;
+            plain.sort_by(|&a, &b| {
+                lexicographic(&objectives[a * m..(a + 1) * m], &objectives[b * m..(b + 1) * m])
+                    .then(a.cmp(&b))
+            });
+            prop_assert_eq!(&packed, &plain);
+        }
+    }
 
     #[test]
     fn hand_computed_three_objectives() {
