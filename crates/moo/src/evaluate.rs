@@ -170,6 +170,15 @@ fn evaluate_rows<P: Problem + ?Sized>(
             .map_err(|error| (i, error))?;
         }
     }
+    // One branch-free pass over the whole batch (it vectorises); only a batch with a NaN or an
+    // infinity is checked row by row, for the lowest failing row's error.
+    let finite = |values: &[f64]| values.iter().fold(true, |all, v| all & v.is_finite());
+    if finite(objectives) && finite(constraints) {
+        for (i, violation) in violations.iter_mut().enumerate() {
+            *violation = total_violation(&constraints[row(i).2], num_inequality, delta);
+        }
+        return Ok(());
+    }
     for (i, violation) in violations.iter_mut().enumerate() {
         let (_, f, g) = row(i);
         let (f, g) = (&objectives[f], &constraints[g]);

@@ -156,7 +156,7 @@ fn check_lengths(bounds: &Bounds, slices: &[(&'static str, usize)]) -> Result<()
 
 /// `x^p`, by `powi` when `p` is a small integer (the default distribution indices give 16 and
 /// 21), which is several times faster than `powf` and as accurate.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct IntegerPower {
     exponent: f64,
     integer: Option<i32>,
@@ -227,6 +227,8 @@ fn sits_on(x: f64, bound: f64) -> bool {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sbx {
     params: SbxParams,
+    /// `x^(eta + 1)` and its root, set up once.
+    power: IntegerPower,
 }
 
 impl Sbx {
@@ -236,7 +238,10 @@ impl Sbx {
     /// As [`SbxParams::validate`].
     pub fn new(params: SbxParams) -> Result<Self> {
         params.validate()?;
-        Ok(Self { params })
+        Ok(Self {
+            params,
+            power: IntegerPower::new(params.distribution_index + 1.0),
+        })
     }
 
     /// The parameters.
@@ -294,8 +299,7 @@ impl Sbx {
         if rng.random::<f64>() >= self.params.probability {
             return;
         }
-        let eta = self.params.distribution_index;
-        let power = IntegerPower::new(eta + 1.0);
+        let power = self.power;
         let spread = |beta: f64, u: f64| {
             let alpha = 2.0 - 1.0 / power.apply(beta);
             if u <= 1.0 / alpha {
@@ -338,6 +342,10 @@ impl Sbx {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PolynomialMutation {
     params: PolynomialMutationParams,
+    /// `x^(eta + 1)`, set up once.
+    power: IntegerPower,
+    /// `1 / (eta + 1)`.
+    exponent: f64,
 }
 
 impl PolynomialMutation {
@@ -347,7 +355,12 @@ impl PolynomialMutation {
     /// As [`PolynomialMutationParams::validate`].
     pub fn new(params: PolynomialMutationParams) -> Result<Self> {
         params.validate()?;
-        Ok(Self { params })
+        let eta = params.distribution_index;
+        Ok(Self {
+            params,
+            power: IntegerPower::new(eta + 1.0),
+            exponent: 1.0 / (eta + 1.0),
+        })
     }
 
     /// The parameters.
@@ -387,9 +400,7 @@ impl PolynomialMutation {
             return;
         }
         let variable_probability = self.params.variable_probability.for_dimension(x.len());
-        let eta = self.params.distribution_index;
-        let exponent = 1.0 / (eta + 1.0);
-        let power = IntegerPower::new(eta + 1.0);
+        let (exponent, power) = (self.exponent, self.power);
         let (lower, upper) = (bounds.lower(), bounds.upper());
         for (i, value) in x.iter_mut().enumerate() {
             if rng.random::<f64>() >= variable_probability {
