@@ -143,8 +143,8 @@ pub struct Nsga2 {
     survivor_ranks: Vec<usize>,
     survivor_crowding: Vec<f64>,
     front_crowding: Vec<f64>,
-    /// The cut front's positions keyed by decreasing crowding distance.
-    front_order: Vec<(u64, usize)>,
+    /// The cut front's positions by decreasing crowding distance.
+    front_order: LeastCrowded,
     crowding_scratch: CrowdingScratch,
     child1: Vec<f64>,
     child2: Vec<f64>,
@@ -176,7 +176,7 @@ impl Nsga2 {
             survivor_ranks: Vec::new(),
             survivor_crowding: Vec::new(),
             front_crowding: Vec::new(),
-            front_order: Vec::new(),
+            front_order: LeastCrowded::default(),
             crowding_scratch: CrowdingScratch::default(),
             child1: Vec::new(),
             child2: Vec::new(),
@@ -354,19 +354,9 @@ impl Nsga2 {
                     .extend_from_slice(&self.front_crowding);
             } else {
                 // The last front that does not fit: keep its least crowded members, by
-                // decreasing crowding distance, ties by position (the complement of
-                // `total_order_key` orders as `total_cmp` reversed; integer keys sort several
-                // times faster than comparing floats through the index).
-                self.front_order.clear();
-                self.front_order.extend(
-                    self.front_crowding
-                        .iter()
-                        .enumerate()
-                        .map(|(j, &d)| (!total_order_key(d), j)),
-                );
-                self.front_order.select_nth_unstable(room - 1);
-                self.front_order[..room].sort_unstable();
-                for &(_, j) in &self.front_order[..room] {
+                // decreasing crowding distance, ties by position.
+                self.front_order.select(&self.front_crowding, room);
+                for &j in &self.front_order.positions {
                     self.survivors.push(front[j]);
                     self.survivor_ranks.push(rank);
                     self.survivor_crowding.push(self.front_crowding[j]);
@@ -383,6 +373,86 @@ impl Nsga2 {
             .filter(|&i| self.ranks[i] == 0 && self.population.is_feasible(i))
             .count();
         Ok(())
+    }
+}
+
+/// The `room` members of a front with the largest crowding distances, in decreasing crowding
+/// distance, ties by position: the cut of the last front in survival.
+#[derive(Debug, Clone, Default)]
+struct LeastCrowded {
+    /// The chosen positions, in order.
+    positions: Vec<usize>,
+    packed: Vec<u64>,
+    wide: Vec<(u64, usize)>,
+}
+
+impl LeastCrowded {
+    /// Chooses `room` positions of `crowding` (`0 < room < crowding.len()`).
+    ///
+    /// The order is that of the keys `(!total_order_key(d), position)` (the complement orders
+    /// as `total_cmp` reversed). They are packed into one `u64` each, the key's low bits
+    /// replaced by the position, which orders by the key's high bits, then position: a
+    /// selection and a sort of `u64`s instead of pairs. Runs of equal high bits are then
+    /// sorted by the full keys; when such a run straddles the cut (crowding distances that
+    /// agree to about 56 bits there) the pairs are selected and sorted instead.
+    fn select(&mut self, crowding: &[f64], room: usize) {
+        self.positions.clear();
+        let len = crowding.len();
+        let bits = usize::BITS - (len - 1).leading_zeros();
+        if bits <= 32 && room > 0 && room < len {
+            let mask = u64::MAX >> (u64::BITS - bits.max(1));
+            self.packed.clear();
+            self.packed.extend(
+                crowding
+                    .iter()
+                    .enumerate()
+                    .map(|(j, &d)| (!total_order_key(d) & !mask) | j as u64),
+            );
+            self.packed.select_nth_unstable(room - 1);
+            let boundary = self.packed[room - 1] & !mask;
+            if self.packed[room..].iter().all(|&key| key & !mask != boundary) {
+                let chosen = &mut self.packed[..room];
+                chosen.sort_unstable();
+                self.positions
+                    .extend(chosen.iter().map(|&key| (key & mask) as usize));
+                let key = |j: usize| (!total_order_key(crowding[j]), j);
+                let mut start = 0;
+                while start < room {
+                    let high = chosen[start] & !mask;
+                    let mut end = start + 1;
+                    while end < room && chosen[end] & !mask == high {
+                        end += 1;
+                    }
+                    if end - start > 1 {
+                        self.positions[start..end].sort_unstable_by_key(|&j| key(j));
+                    }
+                    start = end;
+                }
+                return;
+            }
+        }
+        self.select_wide(crowding, room);
+    }
+
+    /// [`LeastCrowded::select`] on `(key, position)` pairs.
+    fn select_wide(&mut self, crowding: &[f64], room: usize) {
+        self.positions.clear();
+        self.wide.clear();
+        self.wide.extend(
+            crowding
+                .iter()
+                .enumerate()
+                .map(|(j, &d)| (!total_order_key(d), j)),
+        );
+        if room == 0 {
+            return;
+        }
+        if room < self.wide.len() {
+            self.wide.select_nth_unstable(room - 1);
+        }
+        let chosen = &mut self.wide[..room.min(crowding.len())];
+        chosen.sort_unstable();
+        self.positions.extend(chosen.iter().map(|&(_, j)| j));
     }
 }
 
@@ -626,6 +696,42 @@ mod snapshot {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Crowding distances with ties (infinities, zeros, repeated values) and neighbours a few
+    /// ulps apart, which share the packed keys' high bits.
+    fn crowding_value() -> impl proptest::strategy::Strategy<Value = f64> {
+        use proptest::prelude::*;
+        prop_oneof![
+            Just(f64::INFINITY),
+            Just(0.0),
+            (0u64..4).prop_map(|k| f64::from_bits(0.75f64.to_bits() + k)),
+            (0i32..3).prop_map(|k| f64::from(k) / 2.0),
+            0.0f64..4.0,
+        ]
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(512))]
+
+        #[test]
+        fn packed_cut_equals_the_pairs(
+            crowding in proptest::collection::vec(crowding_value(), 2..250),
+            room_fraction in 0.0f64..1.0,
+        ) {
+            let room = 1 + ((crowding.len() - 1) as f64 * room_fraction) as usize;
+            let room = room.min(crowding.len() - 1);
+            let mut packed = LeastCrowded::default();
+            packed.select(&crowding, room);
+            let mut wide = LeastCrowded::default();
+            wide.select_wide(&crowding, room);
+            proptest::prop_assert_eq!(&packed.positions, &wide.positions);
+            // The pairs' order, spelled out: decreasing distance, ties by position.
+            let mut plain: Vec<usize> = (0..crowding.len()).collect();
+            plain.sort_by(|&a, &b| crowding[b].total_cmp(&crowding[a]).then(a.cmp(&b)));
+            plain.truncate(room);
+            proptest::prop_assert_eq!(&packed.positions, &plain);
+        }
+    }
     use crate::problem::Bounds;
     use crate::runner::{RunStatus, StopReason, Termination, run, run_with_observer};
     use rand::SeedableRng;
