@@ -27,7 +27,7 @@ use crate::crowding::{CrowdingScratch, crowding_distance_keyed, crowding_distanc
 use crate::error::{MooError, Result};
 use crate::evaluate::{Evaluation, evaluate_population};
 use crate::operators::{PolynomialMutation, PolynomialMutationParams, Sbx, SbxParams};
-use crate::population::Population;
+use crate::population::{Population, copy_row};
 use crate::problem::{Problem, validate_problem};
 use crate::sorting::{NonDominatedSorting, total_order_key};
 
@@ -259,14 +259,10 @@ impl Nsga2 {
                     break;
                 }
             }
-            self.offspring
-                .variables_mut(i)
-                .copy_from_slice(&self.child1);
+            copy_row(self.offspring.variables_mut(i), &self.child1);
             i += 1;
             if i < count {
-                self.offspring
-                    .variables_mut(i)
-                    .copy_from_slice(&self.child2);
+                copy_row(self.offspring.variables_mut(i), &self.child2);
                 i += 1;
             }
         }

@@ -9,6 +9,7 @@
 use rand::Rng;
 
 use crate::error::{MooError, Result};
+use crate::population::copy_row;
 use crate::problem::Bounds;
 
 /// Parents closer than this in a variable are not crossed in it (pymoo's `eps`).
@@ -294,8 +295,8 @@ impl Sbx {
         child2: &mut [f64],
         rng: &mut R,
     ) {
-        child1.copy_from_slice(parent1);
-        child2.copy_from_slice(parent2);
+        copy_row(child1, parent1);
+        copy_row(child2, parent2);
         if rng.random::<f64>() >= self.params.probability {
             return;
         }

@@ -512,15 +512,50 @@ fn copy_rows(destination: &mut [f64], source: &[f64], width: usize, indices: &[u
         return;
     }
     for (row, &i) in destination.chunks_exact_mut(width).zip(indices) {
-        for (to, from) in row.iter_mut().zip(&source[i * width..(i + 1) * width]) {
-            *to = *from;
+        copy_row(row, &source[i * width..(i + 1) * width]);
+    }
+}
+
+/// `destination.copy_from_slice(source)`, with rows of up to four values copied in place
+/// rather than by a call to `memcpy` (which costs more than the copy for a few values: the
+/// operators' children and survival copy rows of two or three values thousands of times per
+/// run). Panics when the lengths differ, as `copy_from_slice`.
+#[inline]
+pub(crate) fn copy_row(destination: &mut [f64], source: &[f64]) {
+    match (destination, source) {
+        ([d0], [s0]) => *d0 = *s0,
+        ([d0, d1], [s0, s1]) => {
+            *d0 = *s0;
+            *d1 = *s1;
         }
+        ([d0, d1, d2], [s0, s1, s2]) => {
+            *d0 = *s0;
+            *d1 = *s1;
+            *d2 = *s2;
+        }
+        ([d0, d1, d2, d3], [s0, s1, s2, s3]) => {
+            *d0 = *s0;
+            *d1 = *s1;
+            *d2 = *s2;
+            *d3 = *s3;
+        }
+        (destination, source) => destination.copy_from_slice(source),
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn copy_row_copies_every_length() {
+        for len in 0..7 {
+            let source: Vec<f64> = (0..len).map(|k| k as f64 - 0.5).collect();
+            let mut destination = vec![f64::NAN; len];
+            copy_row(&mut destination, &source);
+            assert_eq!(destination, source);
+        }
+    }
 
     fn sample() -> Population {
         let mut p = Population::new(2, 2, 1);
