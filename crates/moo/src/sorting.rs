@@ -70,9 +70,9 @@ impl NonDominatedSorting {
         self.reset(n);
         self.work.extend(0..n);
         let mut work = std::mem::take(&mut self.work);
-        self.sort_subset(objectives, num_objectives, &mut work, 0);
+        let num_fronts = self.sort_subset(objectives, num_objectives, &mut work, 0);
         self.work = work;
-        self.group_by_rank();
+        self.group_by_rank(num_fronts);
         Ok(())
     }
 
@@ -109,7 +109,7 @@ impl NonDominatedSorting {
             start = end;
         }
         self.work = work;
-        self.group_by_rank();
+        self.group_by_rank(next_rank);
         Ok(())
     }
 
@@ -302,9 +302,12 @@ impl NonDominatedSorting {
     }
 
     /// Fills `order` and `front_starts` from `ranks` (counting sort, indices increasing within
-    /// a front).
-    fn group_by_rank(&mut self) {
-        let num_fronts = self.ranks.iter().copied().max().map_or(0, |r| r + 1);
+    /// a front), given the number of fronts (the sorts' next free rank).
+    fn group_by_rank(&mut self, num_fronts: usize) {
+        debug_assert_eq!(
+            num_fronts,
+            self.ranks.iter().copied().max().map_or(0, |r| r + 1)
+        );
         self.front_starts.resize(num_fronts + 1, 0);
         for &r in &self.ranks {
             self.front_starts[r + 1] += 1;
@@ -383,7 +386,10 @@ pub(crate) fn check_points(objectives: &[f64], num_objectives: usize) -> Result<
             width: num_objectives,
         });
     }
-    if let Some((index, &value)) = objectives.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+    // A branch-free pass (it vectorises); the search for the first bad value only on a failure.
+    if !objectives.iter().fold(true, |all, v| all & v.is_finite())
+        && let Some((index, &value)) = objectives.iter().enumerate().find(|(_, v)| !v.is_finite())
+    {
         return Err(MooError::NonFinite {
             what: "objective",
             index,
@@ -401,10 +407,9 @@ fn check_violations(violations: &[f64], n: usize) -> Result<()> {
             actual: violations.len(),
         });
     }
-    if let Some((index, &value)) = violations
-        .iter()
-        .enumerate()
-        .find(|(_, v)| v.is_nan() || **v == f64::NEG_INFINITY)
+    let bad = |v: &f64| v.is_nan() || *v == f64::NEG_INFINITY;
+    if violations.iter().fold(false, |any, v| any | bad(v))
+        && let Some((index, &value)) = violations.iter().enumerate().find(|(_, v)| bad(v))
     {
         return Err(MooError::NonFinite {
             what: "violation",
