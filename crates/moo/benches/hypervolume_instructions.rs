@@ -11,7 +11,12 @@
 //! ```
 //! Each run prints the values (and their bits), so a change can be checked for the same
 //! result. Without an argument (as `cargo bench` runs it) it does both.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stdout, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::print_stdout,
+    missing_docs
+)]
 
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -19,7 +24,10 @@ use skyfront_moo::indicators::hypervolume;
 
 const PLAN_FRONTS: [(&str, &str); 2] = [
     ("default plan", include_str!("data/plan_front_default.csv")),
-    ("plan --iterations 60", include_str!("data/plan_front_60.csv")),
+    (
+        "plan --iterations 60",
+        include_str!("data/plan_front_60.csv"),
+    ),
 ];
 
 /// The rows of a CSV file with a header line, normalised to the front's ideal and nadir.

@@ -406,7 +406,10 @@ impl LeastCrowded {
             );
             self.packed.select_nth_unstable(room - 1);
             let boundary = self.packed[room - 1] & !mask;
-            if self.packed[room..].iter().all(|&key| key & !mask != boundary) {
+            if self.packed[room..]
+                .iter()
+                .all(|&key| key & !mask != boundary)
+            {
                 let chosen = &mut self.packed[..room];
                 chosen.sort_unstable();
                 self.positions

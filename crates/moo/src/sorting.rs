@@ -174,7 +174,7 @@ impl NonDominatedSorting {
             } else {
                 self.sort_lexicographic_wide(objectives, m, subset);
             }
-                } else {
+        } else {
             // Ties by index, as the keyed sort: the ranks do not depend on it, the order of
             // `front_lexicographic` does.
             subset.sort_unstable_by(|&a, &b| lexicographic(row(a), row(b)).then(a.cmp(&b)));

@@ -8,8 +8,8 @@
 //! strictly dominate `r` (some `p_m >= r_m`) add nothing and are ignored.
 
 use super::{validate_point, validate_set};
-use crate::sorting::total_order_key;
 use crate::error::{MooError, Result};
+use crate::sorting::total_order_key;
 use rand::Rng;
 use std::cmp::Ordering;
 use std::collections::BTreeMap;
@@ -531,22 +531,53 @@ fn non_dominated_into(flat: &[f64], dimension: usize, keys: &mut Vec<u128>, kept
     }));
     keys.sort_unstable();
     kept.clear();
+    // The width as a constant for WFG's usual dimensions: unrolled comparisons.
+    match dimension {
+        3 => keep_uncovered::<3>(flat, keys, kept),
+        4 => keep_uncovered::<4>(flat, keys, kept),
+        5 => keep_uncovered::<5>(flat, keys, kept),
+        _ => keep_uncovered_any(flat, dimension, keys, kept),
+    }
+}
+
+/// The filter's scan for rows of `D` values: appends to `kept` each row of `flat`, taken in
+/// the order of `keys` (the index in the low 64 bits), that no row kept before weakly
+/// dominates. Whether some kept row covers the candidate does not depend on the order they
+/// are tried in: the kept row that covered the previous candidate first (limit sets hold long
+/// runs of points covered by the same row). A dominator has a sum <= the candidate's, so it
+/// comes first.
+fn keep_uncovered<const D: usize>(flat: &[f64], keys: &[u128], kept: &mut Vec<f64>) {
     let mut last_cover = 0;
-    for &key in keys.iter() {
-        let candidate = row(key as u64 as usize);
+    for &key in keys {
+        let i = key as u64 as usize;
+        let candidate = &flat[i * D..(i + 1) * D];
+        let covers = |k: &[f64]| (0..D).all(|t| k[t] <= candidate[t]);
+        let count = kept.len() / D;
+        let covered = (last_cover < count && covers(&kept[last_cover * D..(last_cover + 1) * D]))
+            || match kept.chunks_exact(D).position(covers) {
+                Some(k) => {
+                    last_cover = k;
+                    true
+                }
+                None => false,
+            };
+        if !covered {
+            kept.extend_from_slice(candidate);
+        }
+    }
+}
+
+/// [`keep_uncovered`] for any width.
+fn keep_uncovered_any(flat: &[f64], dimension: usize, keys: &[u128], kept: &mut Vec<f64>) {
+    let mut last_cover = 0;
+    for &key in keys {
+        let i = key as u64 as usize;
+        let candidate = &flat[i * dimension..(i + 1) * dimension];
+        let covers = |k: &[f64]| k.iter().zip(candidate).all(|(a, b)| a <= b);
         let count = kept.len() / dimension;
-        let covers = |k: usize| {
-            kept[k * dimension..(k + 1) * dimension]
-                .iter()
-                .zip(candidate)
-                .all(|(a, b)| a <= b)
-        };
-        // A dominator has a sum <= the candidate's, so it comes first. Whether some kept
-        // row covers the candidate does not depend on the order they are tried in: the kept
-        // row that covered the previous candidate first (limit sets hold long runs of
-        // points covered by the same row).
-        let covered = (last_cover < count && covers(last_cover))
-            || match (0..count).find(|&k| covers(k)) {
+        let covered = (last_cover < count
+            && covers(&kept[last_cover * dimension..(last_cover + 1) * dimension]))
+            || match kept.chunks_exact(dimension).position(covers) {
                 Some(k) => {
                     last_cover = k;
                     true
@@ -605,7 +636,13 @@ impl Wfg {
         }
         non_dominated_into(flat, dimension, &mut self.keys, &mut self.points);
         let levels = &mut self.levels[..=dimension];
-        wfg_volume(levels, &mut self.staircase, &self.points, dimension, reference)
+        wfg_volume(
+            levels,
+            &mut self.staircase,
+            &self.points,
+            dimension,
+            reference,
+        )
     }
 }
 
@@ -646,29 +683,33 @@ fn wfg_volume(
     let inclusive =
         |p: &[f64]| -> f64 { p.iter().zip(reference).map(|(a, r)| r - a).product::<f64>() };
     let mut total = 0.0;
+    let WfgLevel {
+        rows,
+        keys,
+        limit,
+        kept,
+    } = level;
     for i in 0..n {
-        let p = &level.rows[i * dimension..(i + 1) * dimension];
+        let p = &rows[i * dimension..(i + 1) * dimension];
         let height = reference[reduced] - p[reduced];
-        level.limit.clear();
-        for q in level.rows[(i + 1) * dimension..].chunks_exact(dimension) {
-            level.limit.extend(
-                p[..reduced]
-                    .iter()
-                    .zip(&q[..reduced])
-                    .map(|(a, b)| a.max(*b)),
-            );
+        // The limit set: each later point's `max(p, q)` in the first `reduced` objectives,
+        // written in place (sized once, no capacity check per value).
+        let later = &rows[(i + 1) * dimension..];
+        limit.clear();
+        limit.resize(later.len() / dimension * reduced, 0.0);
+        for (l, q) in limit
+            .chunks_exact_mut(reduced)
+            .zip(later.chunks_exact(dimension))
+        {
+            for ((l, a), b) in l.iter_mut().zip(&p[..reduced]).zip(&q[..reduced]) {
+                *l = a.max(*b);
+            }
         }
-        let limit_volume = if level.limit.is_empty() {
+        let limit_volume = if limit.is_empty() {
             0.0
         } else {
-            non_dominated_into(&level.limit, reduced, &mut level.keys, &mut level.kept);
-            wfg_volume(
-                lower,
-                staircase,
-                &level.kept,
-                reduced,
-                &reference[..reduced],
-            )
+            non_dominated_into(limit, reduced, keys, kept);
+            wfg_volume(lower, staircase, kept, reduced, &reference[..reduced])
         };
         total += height * (inclusive(&p[..reduced]) - limit_volume);
     }
