@@ -173,7 +173,9 @@ impl PeakTerrain {
     /// base's `sin` and `cos` and each peak's `u^2`, `v^2` are computed once per column or
     /// row ([`SeparableSurface`]), leaving one `exp` per peak and point. The numbers are the
     /// same operations on the same operands as `height_at`, so the grid is bit-identical
-    /// (tested).
+    /// (tested). With [`CellSampling::Maximum`], only the lattice points that may be a cell's
+    /// maximum are computed that way ([`LatticeSurface::cell_maxima_selective`]): the same
+    /// cells, bit for bit, with about a fifth of the `exp` calls.
     fn cell_values(&self, spec: &GridSpec, sampling: CellSampling) -> Vec<f64> {
         let (columns, rows) = (spec.columns, spec.rows);
         match sampling {
@@ -192,36 +194,11 @@ impl PeakTerrain {
                 heights
             }
             CellSampling::Maximum => {
-                // The half-cell lattice, shared between neighbouring cells, computed row by row
-                // (three lattice rows per cell row, reusing the top one).
-                let width = 2 * columns + 1;
-                let half_x = 0.5 * spec.cell_size_x;
-                let half_y = 0.5 * spec.cell_size_y;
-                let surface = SeparableSurface::new(
-                    self,
-                    (0..width).map(|a| spec.origin.x + a as f64 * half_x),
-                    (0..2 * rows + 1).map(|b| spec.origin.y + b as f64 * half_y),
-                );
-                let mut heights = vec![f64::NEG_INFINITY; columns * rows];
-                let (mut bottom, mut middle, mut top) = (
-                    Vec::with_capacity(width),
-                    Vec::with_capacity(width),
-                    Vec::with_capacity(width),
-                );
-                surface.row_into(0, &mut bottom);
-                for row in 0..rows {
-                    surface.row_into(2 * row + 1, &mut middle);
-                    surface.row_into(2 * row + 2, &mut top);
-                    for column in 0..columns {
-                        let a = 2 * column;
-                        let mut high = f64::NEG_INFINITY;
-                        for line in [&bottom, &middle, &top] {
-                            high = high.max(line[a]).max(line[a + 1]).max(line[a + 2]);
-                        }
-                        heights[row * columns + column] = high;
-                    }
-                    core::mem::swap(&mut bottom, &mut top);
-                }
+                let lattice = LatticeSurface::new(self, spec);
+                let mut heights = match self.selection_tolerance() {
+                    Some(tolerance) => lattice.cell_maxima_selective(tolerance),
+                    None => lattice.cell_maxima_direct(),
+                };
                 // A summit inside a cell is its local maximum (up to the base and other peaks).
                 for peak in self.peaks.iter().filter(|p| p.height > 0.0) {
                     let u = (peak.centre.x - spec.origin.x) / spec.cell_size_x;
@@ -282,13 +259,25 @@ impl<'a> SeparableSurface<'a> {
 
     /// The heights of row `b` at every column, into `line` (cleared first).
     fn row_into(&self, b: usize, line: &mut Vec<f64>) {
-        let terrain = self.terrain;
-        let (columns, rows) = (self.sin_x.len(), self.cos_y.len());
-        let cos_y = self.cos_y[b];
         line.clear();
-        line.extend(self.sin_x.iter().enumerate().map(|(a, &sin_x)| {
-            let base = terrain.base_level + 0.5 * terrain.base_amplitude * (1.0 + sin_x * cos_y);
-            base + terrain
+        line.extend((0..self.sin_x.len()).map(|a| self.height(a, b)));
+    }
+
+    /// The base surface at lattice point `(a, b)`, as in [`PeakTerrain::height_at`].
+    #[inline]
+    fn base(&self, a: usize, b: usize) -> f64 {
+        let terrain = self.terrain;
+        terrain.base_level + 0.5 * terrain.base_amplitude * (1.0 + self.sin_x[a] * self.cos_y[b])
+    }
+
+    /// [`PeakTerrain::height_at`] at lattice point `(a, b)`: the base plus the peaks' sum, in
+    /// the peaks' order, one `exp` per peak.
+    #[inline]
+    fn height(&self, a: usize, b: usize) -> f64 {
+        let (columns, rows) = (self.sin_x.len(), self.cos_y.len());
+        self.base(a, b)
+            + self
+                .terrain
                 .peaks
                 .iter()
                 .enumerate()
@@ -300,7 +289,198 @@ impl<'a> SeparableSurface<'a> {
                     peak.height * (-0.5 * (uu + vv)).exp()
                 })
                 .sum::<f64>()
-        }));
+    }
+}
+
+impl PeakTerrain {
+    /// The half-width of the interval around [`PeakTerrain::height_at`]'s computed value in
+    /// which the separable estimate of [`LatticeSurface::estimate_row_into`] is sure to lie,
+    /// or `None` when the surface's scale is too large for the bound to be safe from overflow
+    /// (then every lattice point is computed directly).
+    ///
+    /// # Why the bound holds
+    ///
+    /// Write `u = 2^-53` (the unit roundoff), `x = (uu + vv) / 2 >= 0` for one peak at one
+    /// point, with `uu` and `vv` the tabulated squares both computations share, and `H` its
+    /// height. We take libm's `exp` to be within one ulp (glibc documents < 1 ulp; relative
+    /// error `<= 2u`) and count every other operation as one rounding (`<= u` relative, plus
+    /// `2^-1074` absolute near underflow).
+    ///
+    /// - The direct term `H exp(-fl(uu + vv) / 2)`: `fl(uu + vv)` moves `x` by at most `x u`,
+    ///   which moves `exp(-x)` by a factor within `exp(+-x u)`, i.e. by at most
+    ///   `x exp(-x) u (1 + 2^-40) <= u / e * 1.01` absolutely, for `H = 1`; then `exp`'s
+    ///   `2u` and the product's `u`: `|term - H exp(-x)| <= 3.4 |H| u`.
+    /// - The separable term `(H exp(-vv / 2)) exp(-uu / 2)` (the halvings are exact): two
+    ///   `exp` (`2u` each) and two products: `|term - H exp(-x)| <= 6.1 |H| u`.
+    /// - Both sum `n` terms and the base (the base itself is the same computation, the same
+    ///   bits): `n` additions each, every partial sum bounded by `S = |base_level| +
+    ///   base_amplitude + sum |H|` (times `1 + 2^-40`), so `<= 2 n u S (1 + 2^-40)` for the
+    ///   two together.
+    ///
+    /// Together `|estimate - direct| <= (2 n + 9.5) u S (1 + 2^-40)`, plus at most `4 n`
+    /// absolute `2^-1074` near underflow. The tolerance returned is `(2 n + 32) 1.25 u S +
+    /// 2^-1022` (`f64::MIN_POSITIVE`), more than three times that, so that the rounding of the
+    /// selection threshold `M - 2 tolerance` (at most `u |M| <= u S`) and any doubt on `exp`'s
+    /// last bit stay inside it. `S <= 2^1000` keeps every value far from overflow; beyond it,
+    /// `None`.
+    fn selection_tolerance(&self) -> Option<f64> {
+        let scale = self.base_level.abs()
+            + self.base_amplitude
+            + self.peaks.iter().map(|p| p.height.abs()).sum::<f64>();
+        let n = self.peaks.len() as f64;
+        (scale.is_finite() && scale <= 2f64.powi(1000))
+            .then_some((2.0 * n + 32.0) * 1.25 * f64::EPSILON * 0.5 * scale + f64::MIN_POSITIVE)
+    }
+}
+
+/// The half-cell lattice of [`CellSampling::Maximum`]: columns `x_a = x0 + a dx / 2`,
+/// `a = 0..=2 columns`, and rows `y_b = y0 + b dy / 2`, `b = 0..=2 rows`; cell `(c, r)` holds the
+/// maximum of the nine points `a = 2c..=2c+2`, `b = 2r..=2r+2`.
+struct LatticeSurface<'a> {
+    surface: SeparableSurface<'a>,
+    columns: usize,
+    rows: usize,
+    /// `exp(-uu / 2)` of peak `p` at column `a`: `[p * width + a]`.
+    exp_u: Vec<f64>,
+    /// `H exp(-vv / 2)` of peak `p` at row `b`: `[p * height + b]`.
+    height_exp_v: Vec<f64>,
+}
+
+impl<'a> LatticeSurface<'a> {
+    fn new(terrain: &'a PeakTerrain, spec: &GridSpec) -> Self {
+        let (columns, rows) = (spec.columns, spec.rows);
+        let half_x = 0.5 * spec.cell_size_x;
+        let half_y = 0.5 * spec.cell_size_y;
+        let surface = SeparableSurface::new(
+            terrain,
+            (0..2 * columns + 1).map(|a| spec.origin.x + a as f64 * half_x),
+            (0..2 * rows + 1).map(|b| spec.origin.y + b as f64 * half_y),
+        );
+        let exp_u = surface
+            .u_squared
+            .iter()
+            .map(|uu| (-0.5 * uu).exp())
+            .collect();
+        let height_exp_v = surface
+            .v_squared
+            .chunks_exact(2 * rows + 1)
+            .zip(&terrain.peaks)
+            .flat_map(|(vv, peak)| vv.iter().map(move |vv| peak.height * (-0.5 * vv).exp()))
+            .collect();
+        Self {
+            surface,
+            columns,
+            rows,
+            exp_u,
+            height_exp_v,
+        }
+    }
+
+    /// The nine-point maxima of every cell, each lattice point computed by
+    /// [`PeakTerrain::height_at`]'s arithmetic (`SeparableSurface::height`): six `exp` per
+    /// point of the paper terrain. The reference for [`LatticeSurface::cell_maxima_selective`].
+    fn cell_maxima_direct(&self) -> Vec<f64> {
+        let (columns, rows) = (self.columns, self.rows);
+        let width = 2 * columns + 1;
+        let surface = &self.surface;
+        // Computed row by row (three lattice rows per cell row, reusing the top one).
+        let mut heights = vec![f64::NEG_INFINITY; columns * rows];
+        let (mut bottom, mut middle, mut top) = (
+            Vec::with_capacity(width),
+            Vec::with_capacity(width),
+            Vec::with_capacity(width),
+        );
+        surface.row_into(0, &mut bottom);
+        for row in 0..rows {
+            surface.row_into(2 * row + 1, &mut middle);
+            surface.row_into(2 * row + 2, &mut top);
+            for column in 0..columns {
+                let a = 2 * column;
+                let mut high = f64::NEG_INFINITY;
+                for line in [&bottom, &middle, &top] {
+                    high = high.max(line[a]).max(line[a + 1]).max(line[a + 2]);
+                }
+                heights[row * columns + column] = high;
+            }
+            core::mem::swap(&mut bottom, &mut top);
+        }
+        heights
+    }
+
+    /// The same maxima as [`LatticeSurface::cell_maxima_direct`], bit for bit, computing
+    /// directly only the lattice points that may be a cell's maximum.
+    ///
+    /// Every point first gets a cheap estimate from the separable form
+    /// `base + sum_p (H_p exp(-vv_p / 2)) exp(-uu_p / 2)` (the `exp` tabulated per row and per
+    /// column, so no `exp` per point), within `tolerance` of the direct value
+    /// ([`PeakTerrain::selection_tolerance`] proves the bound). In a cell whose largest
+    /// estimate is `M`, a point whose estimate is below `M - 2 tolerance` is below the direct
+    /// value of the point that gave `M`, so it is not the maximum and its direct value is never
+    /// needed; the others (usually one) are computed directly, each once even when it is shared
+    /// by four cells, and folded by `f64::max` in the same order as the direct loop. Dropping
+    /// values strictly below the result from that fold does not change it, even for signed
+    /// zeros: every value equal to the maximum is kept, in order.
+    fn cell_maxima_selective(&self, tolerance: f64) -> Vec<f64> {
+        let (columns, rows) = (self.columns, self.rows);
+        let width = 2 * columns + 1;
+        let mut heights = vec![f64::NEG_INFINITY; columns * rows];
+        // Estimates and direct values (NaN: not computed yet) of three lattice rows.
+        let mut estimates = [vec![0.0; width], vec![0.0; width], vec![0.0; width]];
+        let mut direct = [
+            vec![f64::NAN; width],
+            vec![f64::NAN; width],
+            vec![f64::NAN; width],
+        ];
+        self.estimate_row_into(0, &mut estimates[0]);
+        let threshold_gap = 2.0 * tolerance;
+        for row in 0..rows {
+            for (k, b) in [(1, 2 * row + 1), (2, 2 * row + 2)] {
+                self.estimate_row_into(b, &mut estimates[k]);
+                direct[k].fill(f64::NAN);
+            }
+            let cells = &mut heights[row * columns..(row + 1) * columns];
+            for (column, cell) in cells.iter_mut().enumerate() {
+                let a = 2 * column;
+                let mut largest = f64::NEG_INFINITY;
+                for line in &estimates {
+                    let window = &line[a..a + 3];
+                    largest = largest.max(window[0]).max(window[1]).max(window[2]);
+                }
+                let threshold = largest - threshold_gap;
+                let mut high = f64::NEG_INFINITY;
+                for (k, (line, values)) in estimates.iter().zip(direct.iter_mut()).enumerate() {
+                    let (window, values) = (&line[a..a + 3], &mut values[a..a + 3]);
+                    for (i, (&estimate, value)) in window.iter().zip(values).enumerate() {
+                        if estimate >= threshold {
+                            if value.is_nan() {
+                                *value = self.surface.height(a + i, 2 * row + k);
+                            }
+                            high = high.max(*value);
+                        }
+                    }
+                }
+                *cell = high;
+            }
+            estimates.swap(0, 2);
+            direct.swap(0, 2);
+        }
+        heights
+    }
+
+    /// The separable estimates of lattice row `b` (see
+    /// [`LatticeSurface::cell_maxima_selective`]) into `line`.
+    fn estimate_row_into(&self, b: usize, line: &mut [f64]) {
+        let width = line.len();
+        let lattice_rows = 2 * self.rows + 1;
+        for (a, value) in line.iter_mut().enumerate() {
+            *value = self.surface.base(a, b);
+        }
+        for (p, exp_u) in self.exp_u.chunks_exact(width).enumerate() {
+            let height_exp_v = self.height_exp_v[p * lattice_rows + b];
+            for (value, &e) in line.iter_mut().zip(exp_u) {
+                *value += height_exp_v * e;
+            }
+        }
     }
 }
 
@@ -552,6 +732,218 @@ mod tests {
                     .fold(high, f64::max);
                 assert_eq!(maximum[index].to_bits(), summit.to_bits(), "{column} {row}");
             }
+        }
+    }
+
+    fn assert_same_bits(expected: &[f64], found: &[f64], what: &str) {
+        assert_eq!(expected.len(), found.len());
+        for (index, (e, f)) in expected.iter().zip(found).enumerate() {
+            assert_eq!(e.to_bits(), f.to_bits(), "{what}: cell {index}: {e} vs {f}");
+        }
+    }
+
+    /// The paper's default terrain, every cell: the selective lattice against the direct one.
+    #[test]
+    fn selective_maxima_equal_the_direct_ones_on_the_paper_terrain() {
+        let terrain = PeakTerrain::paper();
+        let spec = GridSpec::default();
+        let lattice = LatticeSurface::new(&terrain, &spec);
+        let tolerance = terrain.selection_tolerance().unwrap();
+        assert_same_bits(
+            &lattice.cell_maxima_direct(),
+            &lattice.cell_maxima_selective(tolerance),
+            "paper",
+        );
+        // And the cached grid is that one, summits included.
+        let grid = HeightGrid::paper_default();
+        let mut direct = lattice.cell_maxima_direct();
+        let summit = PeakTerrain::paper().height_at(Point2::new(22.0, 62.0));
+        direct[310 * 500 + 110] = direct[310 * 500 + 110].max(summit);
+        assert_eq!(
+            grid.heights()[310 * 500 + 110].to_bits(),
+            direct[310 * 500 + 110].to_bits()
+        );
+    }
+
+    /// A flat terrain: all nine points of every cell tie, all are kept.
+    #[test]
+    fn selective_maxima_keep_ties() {
+        for (level, amplitude) in [(0.3, 0.0), (-0.0, 0.0), (0.0, -0.0), (-0.0, -0.0)] {
+            let terrain = PeakTerrain {
+                base_level: level,
+                base_amplitude: amplitude,
+                base_wavelength: 7.0,
+                peaks: vec![GaussianPeak {
+                    centre: Point2::new(3.0, 3.0),
+                    height: 0.0,
+                    spread_x: 1.0,
+                    spread_y: 1.0,
+                }],
+            };
+            let spec = GridSpec {
+                columns: 9,
+                rows: 7,
+                cell_size_x: 1.0,
+                cell_size_y: 1.0,
+                ..GridSpec::default()
+            };
+            let lattice = LatticeSurface::new(&terrain, &spec);
+            let tolerance = terrain.selection_tolerance().unwrap();
+            assert_same_bits(
+                &lattice.cell_maxima_direct(),
+                &lattice.cell_maxima_selective(tolerance),
+                "flat",
+            );
+        }
+    }
+
+    /// Peaks centred on lattice points over a flat base: the points around each centre are
+    /// mathematically equal and differ only by rounding, where an estimate may rank them
+    /// otherwise than the direct values (a selection without the tolerance fails here).
+    #[test]
+    fn selective_maxima_resolve_rounding_ties() {
+        let spec = GridSpec {
+            columns: 12,
+            rows: 12,
+            origin: Point2::new(0.0, 0.0),
+            cell_size_x: 0.3,
+            cell_size_y: 0.7,
+            ..GridSpec::default()
+        };
+        for k in 0..400 {
+            // A summit halfway between lattice points in both directions (the midpoint of
+            // their computed coordinates): four lattice points at the same distance, up to
+            // rounding.
+            let (a, b) = (2 + 2 * (k % 20), 2 + (k / 20));
+            let x = |a: usize| 0.5 * spec.cell_size_x * a as f64;
+            let y = |b: usize| 0.5 * spec.cell_size_y * b as f64;
+            // Moved by a few ulp, so that the four values differ by about an ulp.
+            let nudge = |v: f64| f64::from_bits(v.to_bits() + 1 + (k % 3) as u64);
+            let centre = Point2::new(
+                nudge(0.5 * (x(a) + x(a + 1))),
+                nudge(0.5 * (y(b) + y(b + 1))),
+            );
+            let spread = 0.13 + 0.0173 * k as f64;
+            let terrain = PeakTerrain {
+                base_level: 0.1,
+                base_amplitude: 0.0,
+                base_wavelength: 10.0,
+                peaks: vec![
+                    GaussianPeak {
+                        centre,
+                        height: 1.0 + 0.01 * k as f64,
+                        spread_x: spread,
+                        spread_y: 1.7 * spread,
+                    },
+                    GaussianPeak {
+                        centre,
+                        height: 0.3 + 0.001 * k as f64,
+                        spread_x: 2.3 * spread,
+                        spread_y: 0.9 * spread,
+                    },
+                ],
+            };
+            let lattice = LatticeSurface::new(&terrain, &spec);
+            let tolerance = terrain.selection_tolerance().unwrap();
+            let direct = lattice.cell_maxima_direct();
+            assert_same_bits(&direct, &lattice.cell_maxima_selective(tolerance), "ties");
+        }
+    }
+
+    /// The largest `|estimate - direct|` over the whole lattice, and the tolerance.
+    fn largest_estimate_error(terrain: &PeakTerrain, spec: &GridSpec) -> (f64, f64) {
+        let lattice = LatticeSurface::new(terrain, spec);
+        let (width, height) = (2 * spec.columns + 1, 2 * spec.rows + 1);
+        let mut estimates = vec![0.0; width];
+        let mut largest = 0.0_f64;
+        for b in 0..height {
+            lattice.estimate_row_into(b, &mut estimates);
+            for (a, e) in estimates.iter().enumerate() {
+                largest = largest.max((e - lattice.surface.height(a, b)).abs());
+            }
+        }
+        (largest, terrain.selection_tolerance().unwrap())
+    }
+
+    /// The bound the selection rests on, observed: on the paper's lattice (a million points)
+    /// the estimates differ from the direct values, by far less than the tolerance.
+    #[test]
+    fn estimates_lie_within_the_tolerance() {
+        let (error, tolerance) =
+            largest_estimate_error(&PeakTerrain::paper(), &GridSpec::default());
+        assert!(
+            error > 0.0 && error * 8.0 < tolerance,
+            "{error} {tolerance}"
+        );
+    }
+
+    /// Beyond the scale the bound covers, every point is computed directly.
+    #[test]
+    fn huge_surfaces_have_no_selection_tolerance() {
+        let mut terrain = PeakTerrain::paper();
+        terrain.peaks[0].height = 1e305;
+        assert_eq!(terrain.selection_tolerance(), None);
+        assert!(PeakTerrain::paper().selection_tolerance().unwrap() < 1e-12);
+    }
+
+    fn arbitrary_peak() -> impl proptest::strategy::Strategy<Value = GaussianPeak> {
+        use proptest::prelude::*;
+        (
+            -20.0..120.0f64,
+            -20.0..120.0f64,
+            prop_oneof![Just(0.0), Just(-0.0), -3.0..3.0f64, 1e-20..1e-15f64],
+            prop_oneof![0.05..20.0f64, Just(1e-3)],
+            0.05..20.0f64,
+        )
+            .prop_map(|(x, y, height, spread_x, spread_y)| GaussianPeak {
+                centre: Point2::new(x, y),
+                height,
+                spread_x,
+                spread_y,
+            })
+    }
+
+    proptest::proptest! {
+        /// Any terrain (basins, zero and tiny peaks, signed zeros, flat bases) on any grid:
+        /// the selective maxima are the direct ones, bit for bit.
+        #[test]
+        fn selective_maxima_equal_the_direct_ones(
+            peaks in proptest::collection::vec(arbitrary_peak(), 0..9),
+            base_level in proptest::prop_oneof![
+                proptest::strategy::Just(-0.0),
+                -1.0..1.0f64
+            ],
+            base_amplitude in proptest::prop_oneof![
+                proptest::strategy::Just(0.0),
+                proptest::strategy::Just(-0.0),
+                0.0..0.5f64
+            ],
+            base_wavelength in 0.5..80.0f64,
+            columns in 1usize..40,
+            rows in 1usize..40,
+            cell_size_x in 0.01..10.0f64,
+            cell_size_y in 0.01..10.0f64,
+            origin_x in -30.0..30.0f64,
+            origin_y in -30.0..30.0f64,
+        ) {
+            let terrain = PeakTerrain { base_level, base_amplitude, base_wavelength, peaks };
+            let spec = GridSpec {
+                columns,
+                rows,
+                origin: Point2::new(origin_x, origin_y),
+                cell_size_x,
+                cell_size_y,
+                ..GridSpec::default()
+            };
+            let lattice = LatticeSurface::new(&terrain, &spec);
+            let tolerance = terrain.selection_tolerance().unwrap();
+            let direct = lattice.cell_maxima_direct();
+            let selective = lattice.cell_maxima_selective(tolerance);
+            for (index, (e, f)) in direct.iter().zip(&selective).enumerate() {
+                proptest::prop_assert_eq!(e.to_bits(), f.to_bits(), "cell {}", index);
+            }
+            let (error, tolerance) = largest_estimate_error(&terrain, &spec);
+            proptest::prop_assert!(error <= tolerance, "{} {}", error, tolerance);
         }
     }
 }
