@@ -306,6 +306,11 @@ pub struct HeightGrid {
     y_max: f64,
     inv_dx: f64,
     inv_dy: f64,
+    /// [`cell_index_rounded`]'s `upward_limit` for columns: 0 where one correction is enough,
+    /// else the column count.
+    column_upward_limit: usize,
+    /// The same for rows.
+    row_upward_limit: usize,
 }
 
 impl HeightGrid {
@@ -427,6 +432,8 @@ impl HeightGrid {
             y_max: max.y,
             inv_dx: 1.0 / spec.cell_size_x,
             inv_dy: 1.0 / spec.cell_size_y,
+            column_upward_limit: upward_limit(spec.origin.x, spec.cell_size_x, spec.columns),
+            row_upward_limit: upward_limit(spec.origin.y, spec.cell_size_y, spec.rows),
             spec,
             heights,
             no_data,
@@ -618,7 +625,7 @@ impl HeightGrid {
     /// policy and no `Result`. Equal to [`HeightGrid::height_at`] for every point inside the
     /// extent; for points known to be inside, this is the hot path. A NaN coordinate gives some
     /// height of the grid (unspecified), never a panic.
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn height_clamped(&self, x: f64, y: f64, lookup: HeightLookup) -> f64 {
         match lookup {
@@ -628,7 +635,7 @@ impl HeightGrid {
     }
 
     /// The cell lookup with clamped coordinates (see [`HeightGrid::height_clamped`]).
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn cell_value_clamped(&self, x: f64, y: f64) -> f64 {
         let column = self.column_of(x);
@@ -653,26 +660,30 @@ impl HeightGrid {
     }
 
     /// Column index by the half-open edge rule, clamped to the grid (saturating casts make NaN 0).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn column_of(&self, x: f64) -> usize {
-        cell_index(
+        let (origin, spacing) = (self.spec.origin.x, self.spec.cell_size_x);
+        cell_index_rounded(
             x,
-            self.spec.origin.x,
-            self.spec.cell_size_x,
+            origin,
+            spacing,
             self.inv_dx,
             self.spec.columns,
+            self.column_upward_limit,
         )
     }
 
     /// Row index by the half-open edge rule, clamped to the grid.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn row_of(&self, y: f64) -> usize {
-        cell_index(
+        let (origin, spacing) = (self.spec.origin.y, self.spec.cell_size_y);
+        cell_index_rounded(
             y,
-            self.spec.origin.y,
-            self.spec.cell_size_y,
+            origin,
+            spacing,
             self.inv_dy,
             self.spec.rows,
+            self.row_upward_limit,
         )
     }
 
@@ -722,6 +733,60 @@ pub(crate) fn cell_index(
     if guess > 0 && v < edge(origin, spacing, guess) {
         guess - 1
     } else if guess + 1 < count && v >= edge(origin, spacing, guess + 1) {
+        guess + 1
+    } else {
+        guess
+    }
+}
+
+/// Whether [`cell_index_rounded`] needs only its first correction on this axis: `|origin| /
+/// spacing + count < 2^40` (see there).
+pub(crate) fn rounded_guess_applies(origin: f64, spacing: f64, count: usize) -> bool {
+    (origin.abs() / spacing + count as f64) < (1u64 << 40) as f64
+}
+
+/// [`cell_index_rounded`]'s `upward_limit` for an axis: 0 (no upward correction) where
+/// [`rounded_guess_applies`], else `count`.
+pub(crate) fn upward_limit(origin: f64, spacing: f64, count: usize) -> usize {
+    if rounded_guess_applies(origin, spacing, count) {
+        0
+    } else {
+        count
+    }
+}
+
+/// [`cell_index`] from a rounded first guess, which needs one correction instead of two on an
+/// axis where [`rounded_guess_applies`]; elsewhere the second (upward) correction is made as
+/// well: `upward_limit` is 0 or `count` ([`upward_limit`]), so that choice costs no more than
+/// [`cell_index`]'s own bound test. The same index as [`cell_index`] for every `v`, NaN and infinities included
+/// (tested).
+///
+/// Why one correction is enough: let `i` be the cell with `edge(i) <= v < edge(i + 1)`
+/// (unclamped; [`cell_index`] returns it clamped to `0..count`), `R = |origin| / spacing`,
+/// `u = fl(fl(v - origin) * inv_spacing)`, unit roundoff `2^-53`. Each `edge(k) = fl(origin +
+/// fl(k spacing))` is within `2.02 2^-53 (|origin| + k spacing)` of `origin + k spacing`, and
+/// `u` within three roundings of `(v - origin) / spacing`, so `|u - t| <= 5.1 2^-53 (R +
+/// count)` for some `t` in `[i, i + 1)` while `v` is within the grid's range (beyond it both
+/// functions clamp). With `R + count < 2^40` that error is below `2^-9`, so `trunc(fl(u +
+/// 0.5))` is `i` or `i + 1`: the test `v < edge(guess)` alone corrects it. Outside the range
+/// the clamped guess is `0` below (no correction applies) or `count - 1` above, where `v >=
+/// edge(count) >= edge(count - 1)`; NaN truncates to 0 like [`cell_index`]'s guess. Without
+/// the condition the guess is still within one cell (as [`cell_index`]'s), and the two
+/// corrections find the same cell.
+#[inline(always)]
+pub(crate) fn cell_index_rounded(
+    v: f64,
+    origin: f64,
+    spacing: f64,
+    inv_spacing: f64,
+    count: usize,
+    upward_limit: usize,
+) -> usize {
+    let last = count as i64 - 1;
+    let guess = (((v - origin) * inv_spacing + 0.5) as i64).clamp(0, last) as usize;
+    if guess > 0 && v < edge(origin, spacing, guess) {
+        guess - 1
+    } else if guess + 1 < upward_limit && v >= edge(origin, spacing, guess + 1) {
         guess + 1
     } else {
         guess
@@ -809,5 +874,61 @@ mod tests {
         assert_eq!(node_pair(2.5, 3), (2, 2, 0.0));
         assert_eq!(node_pair(7.0, 1), (0, 0, 0.0));
         assert_eq!(node_pair(f64::NAN, 3).0, 0);
+    }
+
+    proptest::proptest! {
+        /// The rounded guess gives [`cell_index`]'s index everywhere it applies: on edges, an
+        /// ulp either side, inside cells, outside, at infinities and NaN, with awkward spacings
+        /// and far origins.
+        #[test]
+        fn cell_index_rounded_equals_cell_index(
+            origin in proptest::prop_oneof![
+                proptest::strategy::Just(0.0),
+                proptest::strategy::Just(-0.0),
+                -1e4..1e4f64,
+                -1e9..1e9f64
+            ],
+            spacing in proptest::prop_oneof![
+                proptest::strategy::Just(0.2),
+                proptest::strategy::Just(0.1),
+                proptest::strategy::Just(1.0 / 3.0),
+                1e-3..1e3f64
+            ],
+            count in 1usize..600,
+            k in 0usize..700,
+            ulps in -3i64..=3,
+            fraction in 0.0..1.0f64,
+            special in 0usize..8,
+        ) {
+            let inv = 1.0 / spacing;
+            let limit = upward_limit(origin, spacing, count);
+            let on_edge = edge(origin, spacing, k);
+            let nudged = f64::from_bits((on_edge.to_bits() as i64 + ulps) as u64);
+            let inside = origin + (k as f64 + fraction) * spacing;
+            let specials = [
+                f64::NAN,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                -0.0,
+                0.0,
+                1e300,
+                -1e300,
+                edge(origin, spacing, count),
+            ];
+            for v in [on_edge, nudged, inside, specials[special]] {
+                proptest::prop_assert_eq!(
+                    cell_index_rounded(v, origin, spacing, inv, count, limit),
+                    cell_index(v, origin, spacing, inv, count),
+                    "v = {}", v
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn rounded_guess_applies_to_ordinary_grids_only() {
+        assert!(rounded_guess_applies(0.0, 0.2, 500));
+        assert!(rounded_guess_applies(-5e5, 30.0, 10_000));
+        assert!(!rounded_guess_applies(1e12, 1e-3, 10));
     }
 }
