@@ -705,10 +705,12 @@ impl HeightGrid {
 
 /// The position of the `k`-th cell edge along an axis, `origin + k spacing` as computed in
 /// floating point. Both the cell lookup and the exact clearance traversal use this one formula,
-/// so they agree on which side of an edge a point lies.
+/// so they agree on which side of an edge a point lies. `k` goes to `f64` through `i64` (one
+/// instruction on x86-64, where `usize` needs five): the same number, as `k <= 2^31 + 1`
+/// (`GridSpec::validate`).
 #[inline]
 pub(crate) fn edge(origin: f64, spacing: f64, k: usize) -> f64 {
-    origin + k as f64 * spacing
+    origin + k as i64 as f64 * spacing
 }
 
 /// The cell index of coordinate `v` along an axis, clamped to `0..count`: the `i` with
@@ -767,12 +769,14 @@ pub(crate) fn upward_limit(origin: f64, spacing: f64, count: usize) -> usize {
 /// fl(k spacing))` is within `2.02 2^-53 (|origin| + k spacing)` of `origin + k spacing`, and
 /// `u` within three roundings of `(v - origin) / spacing`, so `|u - t| <= 5.1 2^-53 (R +
 /// count)` for some `t` in `[i, i + 1)` while `v` is within the grid's range (beyond it both
-/// functions clamp). With `R + count < 2^40` that error is below `2^-9`, so `trunc(fl(u +
-/// 0.5))` is `i` or `i + 1`: the test `v < edge(guess)` alone corrects it. Outside the range
+/// functions clamp). With `R + count < 2^40` that error is below `2^-9`, so `u` rounded to
+/// the nearest integer is `i` or `i + 1`: the test `v < edge(guess)` alone corrects it.
+/// Outside the range
 /// the clamped guess is `0` below (no correction applies) or `count - 1` above, where `v >=
-/// edge(count) >= edge(count - 1)`; NaN truncates to 0 like [`cell_index`]'s guess. Without
-/// the condition the guess is still within one cell (as [`cell_index`]'s), and the two
-/// corrections find the same cell.
+/// edge(count) >= edge(count - 1)`; NaN selects 0 like [`cell_index`]'s guess. Without
+/// the condition (up to `R + count < 2^50`) the guess is still within one cell, as
+/// [`cell_index`]'s, and the two corrections find the same cell; beyond, cells are narrower
+/// than a quarter ulp of the origin and either index only approximates the edge rule.
 #[inline(always)]
 pub(crate) fn cell_index_rounded(
     v: f64,
@@ -782,8 +786,15 @@ pub(crate) fn cell_index_rounded(
     count: usize,
     upward_limit: usize,
 ) -> usize {
-    let last = count as i64 - 1;
-    let guess = (((v - origin) * inv_spacing + 0.5) as i64).clamp(0, last) as usize;
+    // The guess `u` clamped to `[0, count - 1]` by two float selects (NaN selects 0), then
+    // rounded to the nearest integer by adding 1.5 2^52 (exact for `|u| < 2^51`, and
+    // `count <= 2^31`): cheaper than a saturating cast and an integer clamp.
+    const ROUNDING: f64 = 6_755_399_441_055_744.0; // 1.5 2^52
+    let u = (v - origin) * inv_spacing;
+    let u = if u > 0.0 { u } else { 0.0 };
+    let last = (count - 1) as f64;
+    let u = if u < last { u } else { last };
+    let guess = ((u + ROUNDING).to_bits() - ROUNDING.to_bits()) as usize;
     if guess > 0 && v < edge(origin, spacing, guess) {
         guess - 1
     } else if guess + 1 < upward_limit && v >= edge(origin, spacing, guess + 1) {
