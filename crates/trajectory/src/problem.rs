@@ -151,6 +151,16 @@ struct PathSums {
     altitude: f64,
 }
 
+/// `f64::max` of two numbers that are not NaN, by one comparison (`maxsd`): `f64::max` must
+/// also handle NaN, which costs three more instructions per term in the threat pass. The
+/// threat pass only sees finite points (a path with a non-finite point fails the terrain
+/// check first), so its distances and squares are never NaN, and they are `>= +0`, so no
+/// signed-zero tie arises either: the same value as `f64::max`, bit for bit (tested).
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
+}
+
 /// Scratch buffers of one thread.
 #[derive(Default)]
 struct Scratch {
@@ -261,15 +271,20 @@ impl SamplePoints {
     /// Appends the inner points of segment `from -> to`.
     #[inline]
     fn push_segment(&mut self, from: &Point3<f64>, to: &Point3<f64>, weights: &[(f64, f64)]) {
-        for &(w_from, w_to) in weights {
-            // P_{i,k} = (k P_{i-1} + (n - k) P_i) / n with the weights k / n, (n - k) / n
-            // precomputed: skyfront-geometry's `Equipartition::points` divides by n at every
-            // point (three divisions per point, 80 points per trajectory), the weights only
-            // multiply. The points differ from the iterator's by rounding only (tested).
-            self.x.push(w_from * from.x + w_to * to.x);
-            self.y.push(w_from * from.y + w_to * to.y);
-            self.z.push(w_from * from.z + w_to * to.z);
-        }
+        // P_{i,k} = (k P_{i-1} + (n - k) P_i) / n with the weights k / n, (n - k) / n
+        // precomputed: skyfront-geometry's `Equipartition::points` divides by n at every
+        // point (three divisions per point, 80 points per trajectory), the weights only
+        // multiply. The points differ from the iterator's by rounding only (tested). Each axis
+        // is extended from an iterator of known length: one capacity check per segment, not
+        // one per point.
+        let axis = |a: f64, b: f64| {
+            weights
+                .iter()
+                .map(move |&(w_from, w_to)| w_from * a + w_to * b)
+        };
+        self.x.extend(axis(from.x, to.x));
+        self.y.extend(axis(from.y, to.y));
+        self.z.extend(axis(from.z, to.z));
     }
 }
 
@@ -987,7 +1002,7 @@ impl TrajectoryProblem {
             for ((t, &x), &y) in terms.iter_mut().zip(xs).zip(ys) {
                 // `Cylinder::distance_to`: sqrt(dx^2 + dy^2).
                 let (dx, dy) = (x - axis.x, y - axis.y);
-                *t = factor / (dx * dx + dy * dy).sqrt().max(floor);
+                *t = factor / larger((dx * dx + dy * dy).sqrt(), floor);
             }
             add_in_order(column, terms);
             column += 1;
@@ -996,11 +1011,11 @@ impl TrajectoryProblem {
             let centre = shape.centre();
             for (((t, &x), &y), &z) in terms.iter_mut().zip(xs).zip(ys).zip(zs) {
                 // `Cube::distance_to`: the largest coordinate offset.
-                let d = (x - centre.x)
-                    .abs()
-                    .max((y - centre.y).abs())
-                    .max((z - centre.z).abs());
-                *t = factor / d.max(floor);
+                let d = larger(
+                    larger((x - centre.x).abs(), (y - centre.y).abs()),
+                    (z - centre.z).abs(),
+                );
+                *t = factor / larger(d, floor);
             }
             add_in_order(column, terms);
             column += 1;
@@ -1013,7 +1028,7 @@ impl TrajectoryProblem {
                 // all. Both radar terms divide by d^4; they differ in g_j (see
                 // `with_encoding`).
                 let (dx, dy, dz) = (x - centre.x, y - centre.y, z - centre.z);
-                let d2 = (dx * dx + dy * dy + dz * dz).max(floor_squared);
+                let d2 = larger(dx * dx + dy * dy + dz * dz, floor_squared);
                 *t = factor / (d2 * d2);
             }
             add_in_order(column, terms);
@@ -1310,6 +1325,32 @@ mod tests {
             for (x, y) in a.iter().zip(&b) {
                 assert_eq!(x.to_bits(), y.to_bits(), "trial {trial}: {a:?} vs {b:?}");
             }
+        }
+    }
+
+    fn non_negative() -> impl proptest::strategy::Strategy<Value = f64> {
+        use proptest::prelude::*;
+        prop_oneof![
+            Just(0.0),
+            Just(f64::INFINITY),
+            Just(1e-3),
+            0.0..1e3f64,
+            0.0..f64::MAX
+        ]
+    }
+
+    proptest::proptest! {
+        /// [`larger`] is `f64::max` on the threat pass's values: finite or infinite, `>= +0`
+        /// (distances, their squares and the floor), ties included.
+        #[test]
+        fn larger_is_max_on_non_negative_numbers(
+            a in non_negative(),
+            b in non_negative(),
+        ) {
+            proptest::prop_assert_eq!(larger(a, b).to_bits(), a.max(b).to_bits());
+            proptest::prop_assert_eq!(larger(a, a).to_bits(), a.max(a).to_bits());
+            let zero = (-0.0f64).abs();
+            proptest::prop_assert_eq!(larger(zero, b).to_bits(), zero.max(b).to_bits());
         }
     }
 
