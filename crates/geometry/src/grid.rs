@@ -659,7 +659,7 @@ impl HeightGrid {
         south + fy * (north - south)
     }
 
-    /// Column index by the half-open edge rule, clamped to the grid (saturating casts make NaN 0).
+    /// Column index by the half-open edge rule, clamped to the grid (NaN gives 0).
     #[inline(always)]
     pub(crate) fn column_of(&self, x: f64) -> usize {
         let (origin, spacing) = (self.spec.origin.x, self.spec.cell_size_x);
@@ -760,8 +760,8 @@ pub(crate) fn upward_limit(origin: f64, spacing: f64, count: usize) -> usize {
 /// [`cell_index`] from a rounded first guess, which needs one correction instead of two on an
 /// axis where [`rounded_guess_applies`]; elsewhere the second (upward) correction is made as
 /// well: `upward_limit` is 0 or `count` ([`upward_limit`]), so that choice costs no more than
-/// [`cell_index`]'s own bound test. The same index as [`cell_index`] for every `v`, NaN and infinities included
-/// (tested).
+/// [`cell_index`]'s own bound test. The same index as [`cell_index`] for every `v`, NaN and
+/// infinities included, on every grid with `|origin| / spacing + count < 2^50` (tested).
 ///
 /// Why one correction is enough: let `i` be the cell with `edge(i) <= v < edge(i + 1)`
 /// (unclamped; [`cell_index`] returns it clamped to `0..count`), `R = |origin| / spacing`,
@@ -771,12 +771,12 @@ pub(crate) fn upward_limit(origin: f64, spacing: f64, count: usize) -> usize {
 /// count)` for some `t` in `[i, i + 1)` while `v` is within the grid's range (beyond it both
 /// functions clamp). With `R + count < 2^40` that error is below `2^-9`, so `u` rounded to
 /// the nearest integer is `i` or `i + 1`: the test `v < edge(guess)` alone corrects it.
-/// Outside the range
-/// the clamped guess is `0` below (no correction applies) or `count - 1` above, where `v >=
-/// edge(count) >= edge(count - 1)`; NaN selects 0 like [`cell_index`]'s guess. Without
-/// the condition (up to `R + count < 2^50`) the guess is still within one cell, as
-/// [`cell_index`]'s, and the two corrections find the same cell; beyond, cells are narrower
-/// than a quarter ulp of the origin and either index only approximates the edge rule.
+/// Outside the range the clamped guess is `0` below (no correction applies) or `count - 1`
+/// above, where `v >= edge(count) >= edge(count - 1)`; NaN selects 0 like [`cell_index`]'s
+/// guess. Without the condition (up to `R + count < 2^50`) the guess is still within one
+/// cell, as [`cell_index`]'s, and the two corrections find the same cell; beyond, cells are
+/// narrower than a quarter ulp of the origin and either index only approximates the edge
+/// rule.
 #[inline(always)]
 pub(crate) fn cell_index_rounded(
     v: f64,
