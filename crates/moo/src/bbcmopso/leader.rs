@@ -251,8 +251,9 @@ impl AngleCandidates {
     ///
     /// The result is that of a scan of the members in order (reservoir sampling over the ties
     /// of the running best). Two-objective sets of 256 members or more are searched through an
-    /// angle index instead, in about `ln N` binary searches, with the scan's choice and random
-    /// draws exactly (see `docs/bbcmopso.md`).
+    /// angle index instead (a scanned prefix of about `sqrt(2 N)` members, then only the
+    /// members within the angle its best allows), with the scan's choice and random draws
+    /// exactly (see `docs/bbcmopso.md`).
     pub fn closest<R: Rng + ?Sized>(&self, particle: &[f64], rng: &mut R) -> Option<usize> {
         let m = self.num_objectives;
         if m == 0 || self.is_empty() {
@@ -655,6 +656,48 @@ mod tests {
                 proptest::prop_assert_eq!(through_closest, slow);
                 proptest::prop_assert_eq!(&default_rng, &slow_rng);
             }
+        }
+
+        /// The same on large sets clustered about a few directions (near the pseudo-angle's
+        /// wrap on `+x` and the axes, where the buckets' arcs are split), with copies, zero
+        /// vectors, many exact ties and particles on the members' own directions, through
+        /// `closest`.
+        #[test]
+        fn angle_index_is_the_scan_on_clustered_sets(
+            centres in proptest::collection::vec(
+                proptest::sample::select(vec![0.0, FRAC_PI_2, PI, -FRAC_PI_2, 0.7, -2.5]), 1..4),
+            picks in proptest::collection::vec(
+                (0usize..4, proptest::sample::select(vec![0.0, 1e-9, -1e-9, 3e-7, -8e-7]), 0usize..4),
+                256..700,
+            ),
+            particle in (0usize..4, proptest::sample::select(vec![0.0, 1e-9, 5e-7, -2e-6]), 0.5f64..2.0),
+            zeros in proptest::collection::vec(0usize..700, 0..6),
+            seed in 0u64..1000,
+        ) {
+            let lengths = [1.0, 2.0, 0.5, 1e3];
+            let mut flat: Vec<f64> = picks
+                .iter()
+                .flat_map(|&(c, jitter, l)| {
+                    let angle = centres[c % centres.len()] + jitter;
+                    [lengths[l] * angle.cos(), lengths[l] * angle.sin()]
+                })
+                .collect();
+            for &z in &zeros {
+                let z = z % picks.len();
+                flat[2 * z] = 0.0;
+                flat[2 * z + 1] = 0.0;
+            }
+            let angle = centres[particle.0 % centres.len()] + particle.1;
+            let point = [particle.2 * angle.cos(), particle.2 * angle.sin()];
+            let mut candidates = AngleCandidates::default();
+            candidates.prepare(&AngleFrame::identity(2), &flat, 2);
+            proptest::prop_assert!(candidates.index.is_some());
+            let mut fast_rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+            let mut slow_rng = fast_rng.clone();
+            let fast = candidates.closest(&point, &mut fast_rng);
+            let slow = candidates.closest_scan(&point, 2, &mut slow_rng);
+            proptest::prop_assert_eq!(fast, slow);
+            proptest::prop_assert_eq!(fast_rng, slow_rng);
         }
 
         #[test]
