@@ -9,7 +9,7 @@
 //! computed cosine is at least the running best `v` after those `P` (the running best never
 //! falls, so any other member is below it when it is reached and changes nothing). Hence:
 //!
-//! - the first `P` members are scanned ([`Replay::prefix`], `P` about `sqrt(2 N)`);
+//! - the first `P` members are scanned ([`prefix_len`], `P` about `sqrt(8 N)`, at most 64);
 //! - every member of computed cosine `>= v` lies within the angle `acos(v) + DELTA` of the
 //!   particle (`DELTA` bounds the rounding of the computed cosine, below); the members are
 //!   grouped by *pseudo-angle* (a monotone, algebraic stand-in for the polar angle, no `atan2`)
@@ -61,7 +61,7 @@ pub(super) const MAX_NORM_SQUARED: f64 = 1e150;
 const STACK_WORDS: usize = 16;
 
 /// The largest prefix (see [`prefix_len`]).
-const MAX_PREFIX: usize = 64;
+pub(super) const MAX_PREFIX: usize = 64;
 
 /// The pseudo-angle of `(x, y)` in `[0, 4]`: `0` along `+x`, `1` along `+y`, `2` along `-x`,
 /// `3` along `-y`, increasing counterclockwise and monotone in the polar angle (its derivative
@@ -107,10 +107,12 @@ impl Running {
     }
 }
 
-/// The number of members scanned before a search takes over: about `sqrt(2 N)` (the scanned
-/// members cost one cosine each, the later candidates, about `N / (P + 1)` of them, two).
+/// The number of members scanned before a search takes over: about `sqrt(8 N)` (a scanned
+/// member costs one cosine, computed without branches; a later candidate, about `N / P` of
+/// them when the order of the members is unrelated to their angles, costs several times
+/// that).
 pub(super) fn prefix_len(n: usize) -> usize {
-    (2 * n).isqrt().clamp(16, 64).min(n)
+    (8 * n).isqrt().clamp(16, MAX_PREFIX).min(n)
 }
 
 /// Calls `f` on every member of the bit set `words` in increasing order.
@@ -466,8 +468,9 @@ mod tests {
     #[test]
     fn prefix_grows_as_the_square_root() {
         assert_eq!(prefix_len(5), 5);
-        assert_eq!(prefix_len(100), 16);
-        assert_eq!(prefix_len(500), 31);
+        assert_eq!(prefix_len(20), 16);
+        assert_eq!(prefix_len(100), 28);
+        assert_eq!(prefix_len(500), 63);
         assert_eq!(prefix_len(10_000), 64);
     }
 }

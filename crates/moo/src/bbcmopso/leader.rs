@@ -167,6 +167,11 @@ impl AngleFrame {
         frame
     }
 
+    /// Whether the frame maps every vector to itself (`(v - 0) * 1 = v` for every `v`).
+    fn is_identity(&self) -> bool {
+        self.offset.iter().all(|&o| o == 0.0) && self.inverse_scale.iter().all(|&s| s == 1.0)
+    }
+
     /// Writes the mapped vector of `objectives` into `out`.
     pub fn map_into(&self, objectives: &[f64], out: &mut [f64]) {
         for (k, (o, &v)) in out.iter_mut().zip(objectives).enumerate() {
@@ -206,14 +211,20 @@ impl AngleCandidates {
         if num_objectives == 0 {
             return;
         }
-        self.mapped.resize(objectives.len(), 0.0);
-        for (point, mapped) in objectives
-            .chunks_exact(num_objectives)
-            .zip(self.mapped.chunks_exact_mut(num_objectives))
-        {
-            frame.map_into(point, mapped);
-            self.inverse_norms.push(inverse_norm(mapped));
+        if frame.is_identity() {
+            // `(v - 0) * 1` is `v` itself (signed zeros included): a copy.
+            self.mapped.extend_from_slice(objectives);
+        } else {
+            self.mapped.resize(objectives.len(), 0.0);
+            for (point, mapped) in objectives
+                .chunks_exact(num_objectives)
+                .zip(self.mapped.chunks_exact_mut(num_objectives))
+            {
+                frame.map_into(point, mapped);
+            }
         }
+        self.inverse_norms
+            .extend(self.mapped.chunks_exact(num_objectives).map(inverse_norm));
         if num_objectives == 2 && self.inverse_norms.len() >= ANGLE_INDEX_MIN_MEMBERS {
             self.index
                 .get_or_insert_with(AngleIndex::default)
@@ -550,6 +561,30 @@ mod tests {
             );
             assert_eq!(fast_rng, slow_rng);
         }
+    }
+
+    /// The identity frame maps every value to itself bit for bit (what lets `prepare` copy
+    /// the vectors instead of mapping them), signed zeros, infinities and subnormals included.
+    #[test]
+    fn identity_frame_maps_values_to_their_own_bits() {
+        let values = [
+            0.0,
+            -0.0,
+            1.5,
+            -7.25e300,
+            f64::MIN_POSITIVE / 8.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MAX,
+        ];
+        let frame = AngleFrame::identity(values.len());
+        assert!(frame.is_identity());
+        let mut out = [1.0; 8];
+        frame.map_into(&values, &mut out);
+        for (a, b) in values.iter().zip(out) {
+            assert_eq!(a.to_bits(), b.to_bits());
+        }
+        assert!(!AngleFrame::normalising(&[1.0, 2.0, 3.0, 5.0], 2).is_identity());
     }
 
     #[test]
