@@ -40,7 +40,9 @@ pub(super) const COSINE_ERROR: f64 = 5.684_341_886_080_802e-14; // 2^-44
 /// `>= v - COSINE_ERROR`, so an angle of at most `acos(v - E) <= acos(v) + (pi / sqrt 2)
 /// sqrt(E) = acos(v) + 5.3e-7` to the particle (for `x < y` in `[-1, 1]`, `acos(x) - acos(y)
 /// <= acos(1 - (y - x)) = 2 asin(sqrt((y - x) / 2)) <= (pi / sqrt 2) sqrt(y - x)`); the rest
-/// covers the arc ends' own rounding (each within `1e-15` of its direction).
+/// covers the arc ends' own rounding (each within `1e-15` of its direction). Used through its
+/// cosine and sine.
+#[cfg(test)]
 const DELTA: f64 = 1e-6;
 /// `cos DELTA` and `sin DELTA`, to 17 digits.
 const COS_DELTA: f64 = 0.999_999_999_999_5;

@@ -6,12 +6,17 @@ use rand::Rng;
 use crate::dominance::{Dominance, constrained_compare};
 
 use super::angle_search::AngleIndex;
+use super::cone_search::ConeIndex;
 
 /// From this many members on, two-objective sets are searched through their angle index
 /// ([`AngleIndex`]) rather than scanned; both give the same choice and the same draws, so
 /// this only moves where the time goes (below it, building the index costs more than it
 /// saves).
 const ANGLE_INDEX_MIN_MEMBERS: usize = 256;
+
+/// From this many members on, sets of three or six objectives are searched through their
+/// cone index ([`ConeIndex`]), with the scan's choice and draws.
+const CONE_INDEX_MIN_MEMBERS: usize = 128;
 
 /// What the personal-best update of Section 5.1.2 decided.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -192,8 +197,11 @@ pub struct AngleCandidates {
     mapped: Vec<f64>,
     inverse_norms: Vec<f64>,
     num_objectives: usize,
-    /// Two objectives and enough members: the members sorted by angle.
+    /// Two objectives and enough members: the members grouped by angle.
     index: Option<AngleIndex>,
+    /// Three or six objectives and enough members: the members in cones of nearby
+    /// directions.
+    cones: Option<ConeIndex>,
 }
 
 pub(super) fn inverse_norm(v: &[f64]) -> f64 {
@@ -231,6 +239,32 @@ impl AngleCandidates {
                 .build(&self.mapped, &self.inverse_norms);
         } else {
             self.index = None;
+        }
+        if matches!(num_objectives, 3 | 6) && self.inverse_norms.len() >= CONE_INDEX_MIN_MEMBERS {
+            self.cones.get_or_insert_with(ConeIndex::default).build(
+                &self.mapped,
+                &self.inverse_norms,
+                num_objectives,
+            );
+        } else {
+            self.cones = None;
+        }
+    }
+
+    /// [`Self::closest`] through the cone index, built whatever the number of members (for
+    /// the tests against the scan).
+    #[cfg(test)]
+    fn closest_in_cones<R: Rng + ?Sized>(&self, particle: &[f64], rng: &mut R) -> Option<usize> {
+        let mut index = ConeIndex::default();
+        index.build(&self.mapped, &self.inverse_norms, self.num_objectives);
+        let choice = match self.num_objectives {
+            3 => index.closest::<3, R>(&self.mapped, &self.inverse_norms, particle, rng),
+            6 => index.closest::<6, R>(&self.mapped, &self.inverse_norms, particle, rng),
+            _ => None,
+        };
+        match choice {
+            Some(choice) => choice,
+            None => self.closest_scan(particle, self.num_objectives, rng),
         }
     }
 
@@ -274,6 +308,16 @@ impl AngleCandidates {
             && let Some(choice) = index.closest(&self.mapped, &self.inverse_norms, particle, rng)
         {
             return choice;
+        }
+        if let Some(index) = &self.cones {
+            let choice = match m {
+                3 => index.closest::<3, R>(&self.mapped, &self.inverse_norms, particle, rng),
+                6 => index.closest::<6, R>(&self.mapped, &self.inverse_norms, particle, rng),
+                _ => None,
+            };
+            if let Some(choice) = choice {
+                return choice;
+            }
         }
         // The same scan for every m; the common sizes get their own copy with m a constant, so
         // the dot product unrolls (this scan is about half of a BB-CMOPSO iteration on BNH,
@@ -733,6 +777,92 @@ mod tests {
             let slow = candidates.closest_scan(&point, 2, &mut slow_rng);
             proptest::prop_assert_eq!(fast, slow);
             proptest::prop_assert_eq!(fast_rng, slow_rng);
+        }
+
+        /// The cone index makes the same choice and the same random draws as the scan, for
+        /// three and six objectives: members drawn from a few directions (copies, parallel
+        /// members of other lengths, near-copies one rounding apart), zero vectors, particles
+        /// on the members' own directions and off them, in both frames.
+        #[test]
+        fn cone_index_is_the_scan(
+            m in proptest::sample::select(vec![3usize, 6]),
+            directions in proptest::collection::vec(proptest::collection::vec(-1.0f64..2.0, 6), 1..12),
+            picks in proptest::collection::vec(
+                (0usize..12, proptest::sample::select(vec![1.0, 2.0, 0.5, 1.0 + 1e-15, 1e3])),
+                1..400,
+            ),
+            zeros in proptest::collection::vec(0usize..400, 0..4),
+            particle in (0usize..13, 0.1f64..3.0),
+            seed in 0u64..1000,
+        ) {
+            let mut flat: Vec<f64> = picks
+                .iter()
+                .flat_map(|&(d, l)| {
+                    directions[d % directions.len()][..m].iter().map(move |&x| l * x)
+                })
+                .collect();
+            for &z in &zeros {
+                let z = z % picks.len();
+                flat[z * m..(z + 1) * m].fill(0.0);
+            }
+            let point: Vec<f64> = if particle.0 < directions.len() {
+                directions[particle.0][..m].iter().map(|&x| particle.1 * x).collect()
+            } else {
+                (0..m).map(|k| particle.1 * (k as f64 - 1.5)).collect()
+            };
+            for frame in [AngleFrame::identity(m), AngleFrame::normalising(&flat, m)] {
+                let mut candidates = AngleCandidates::default();
+                candidates.prepare(&frame, &flat, m);
+                let mut mapped = vec![0.0; m];
+                frame.map_into(&point, &mut mapped);
+                let mut fast_rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+                let mut slow_rng = fast_rng.clone();
+                let mut default_rng = fast_rng.clone();
+                let fast = candidates.closest_in_cones(&mapped, &mut fast_rng);
+                let slow = candidates.closest_scan(&mapped, m, &mut slow_rng);
+                let through_closest = candidates.closest(&mapped, &mut default_rng);
+                proptest::prop_assert_eq!(fast, slow);
+                proptest::prop_assert_eq!(&fast_rng, &slow_rng);
+                proptest::prop_assert_eq!(through_closest, slow);
+                proptest::prop_assert_eq!(&default_rng, &slow_rng);
+            }
+        }
+
+        /// The same on members spread over a smooth front (narrow cones that prune) with
+        /// real-valued particles near and off it.
+        #[test]
+        fn cone_index_is_the_scan_on_fronts(
+            m in proptest::sample::select(vec![3usize, 6]),
+            count in 128usize..600,
+            shift in 0.0f64..1.0,
+            particle in proptest::collection::vec(0.0f64..2.0, 6),
+            copies in proptest::collection::vec((0usize..600, 0usize..600), 0..20),
+            seed in 0u64..1000,
+        ) {
+            let mut flat: Vec<f64> = (0..count)
+                .flat_map(|i| {
+                    let t = i as f64 * 0.37 + shift;
+                    (0..m).map(move |k| (t * (0.011 + 0.003 * k as f64) + k as f64).sin() + 1.2)
+                })
+                .collect();
+            for &(a, b) in &copies {
+                let (a, b) = (a % count, b % count);
+                let row: Vec<f64> = flat[a * m..(a + 1) * m].to_vec();
+                flat[b * m..(b + 1) * m].copy_from_slice(&row);
+            }
+            let point = &particle[..m];
+            for frame in [AngleFrame::identity(m), AngleFrame::normalising(&flat, m)] {
+                let mut candidates = AngleCandidates::default();
+                candidates.prepare(&frame, &flat, m);
+                let mut mapped = vec![0.0; m];
+                frame.map_into(point, &mut mapped);
+                let mut fast_rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+                let mut slow_rng = fast_rng.clone();
+                let fast = candidates.closest(&mapped, &mut fast_rng);
+                let slow = candidates.closest_scan(&mapped, m, &mut slow_rng);
+                proptest::prop_assert_eq!(fast, slow);
+                proptest::prop_assert_eq!(&fast_rng, &slow_rng);
+            }
         }
 
         #[test]

@@ -59,6 +59,7 @@
 //! ```
 
 mod angle_search;
+mod cone_search;
 pub mod leader;
 pub mod motion;
 pub mod params;

@@ -1,0 +1,394 @@
+//! The leader scan of Definition 16 for three or six objectives with blocks of members skipped
+//! by a rigorous bound on their cosines, with the scan's exact results and random draws.
+//!
+//! As in [`super::angle_search`]: after the scan of the first `P` members, with running best
+//! `v`, only the members of computed cosine `>= v` can change the scan's state (the running
+//! best never falls), and those are replayed in index order. Here they are found without an
+//! angular order:
+//!
+//! - once per iteration the later members are grouped into blocks of nearby directions (a
+//!   median split of their unit vectors along the coordinate of largest spread, down to blocks
+//!   of [`BLOCK`]); each block keeps a cone: a centre `c` (the sum of its unit vectors) and the
+//!   smallest computed cosine `cos r` of a member to it;
+//! - by the triangle inequality on the sphere, a member's angle to the particle is at least
+//!   `angle(p, c) - r`; with the computed angles `acos(ct)`, `acos(cos r)` and `DELTA` for the
+//!   rounding of both cosines, the exact cosine of every member is at most
+//!   `cos(acos(ct) - acos(cos r) - DELTA)` (or 1 when that angle is not positive), computed
+//!   with square roots only; a block whose bound plus [`MARGIN`] is below `v` holds no member
+//!   of computed cosine `>= v` (ties included), so it is skipped;
+//! - the other blocks' cosines are computed as the scan computes them; those `>= v` are marked
+//!   in a bit set and replayed in index order from the prefix's state.
+//!
+//! The same comparisons and draws in the same order as the scan (proptest against it, with
+//! ties, copies and zero vectors). Non-finite values or lengths outside `[1e-75, 1e75]` leave
+//! the set to the scan; when more than half of the blocks pass the bound, the scan goes on
+//! from the prefix.
+
+use rand::Rng;
+
+use super::angle_search::{
+    COSINE_ERROR, MAX_PREFIX, Running, for_each_marked, norm_in_range, prefix_len, with_marks,
+};
+use super::leader::inverse_norm;
+
+/// Members per block.
+const BLOCK: usize = 8;
+
+/// The angle taken off a block's computed angular distance: each of the two computed cosines
+/// (particle to centre, centre to member) is within [`COSINE_ERROR`] of the exact one, which
+/// moves its `acos` by at most `(pi / sqrt 2) sqrt(COSINE_ERROR) = 5.3e-7` (see
+/// `angle_search`); `2e-6` covers both with room for the bound's own rounding.
+const DELTA: f64 = 2e-6;
+
+/// The margin added to a block's computed bound: the computed cosine exceeds the exact one by
+/// at most [`COSINE_ERROR`]; the bound `ct cos R + st sin R` is within `1e-15` of
+/// `cos(acos(ct) - R)` (a few roundings of values below 1); `1e-12` covers it widely.
+const MARGIN: f64 = COSINE_ERROR + 1e-12;
+
+/// The members of one reserve set (`m >= 3` objectives) in blocks of nearby directions.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct ConeIndex {
+    /// Whether every member satisfies the bounds; otherwise the scan is used.
+    usable: bool,
+    /// Number of objectives, members and scanned prefix.
+    m: usize,
+    len: usize,
+    prefix: usize,
+    /// The members after the prefix of nonzero length in block order, with their mapped
+    /// vectors (`m` each) and inverse lengths in the same order.
+    members: Vec<u32>,
+    vectors: Vec<f64>,
+    inverses: Vec<f64>,
+    /// Per block: the centre (`m` values), its inverse length, and `cos R`, `sin R` for the
+    /// cone's widened angle `R = acos(cos r) + DELTA` (`cos R = -inf` for a block that always
+    /// passes).
+    centres: Vec<f64>,
+    cones: Vec<[f64; 3]>,
+    /// Members after the prefix whose inverse length is 0.
+    zero_members: Vec<u32>,
+    /// Scratch: unit vectors of the blocked members (by member order), and the order.
+    units: Vec<f64>,
+    order: Vec<u32>,
+}
+
+impl ConeIndex {
+    /// Builds the index of `mapped` (`m` values per member) with the scan's inverse lengths.
+    pub(crate) fn build(&mut self, mapped: &[f64], inverse_norms: &[f64], m: usize) {
+        self.members.clear();
+        self.vectors.clear();
+        self.inverses.clear();
+        self.centres.clear();
+        self.cones.clear();
+        self.zero_members.clear();
+        self.units.clear();
+        self.order.clear();
+        let n = inverse_norms.len();
+        self.m = m;
+        self.len = n;
+        self.prefix = prefix_len(n);
+        self.usable = m > 0 && n < u32::MAX as usize && mapped.len() == m * n;
+        if !self.usable {
+            return;
+        }
+        for (j, (member, &inverse)) in mapped.chunks_exact(m).zip(inverse_norms).enumerate() {
+            let squared: f64 = member.iter().map(|x| x * x).sum();
+            let bounded =
+                member.iter().all(|x| x.is_finite()) && (inverse == 0.0 || norm_in_range(squared));
+            if !bounded {
+                self.usable = false;
+                return;
+            }
+            if j < self.prefix {
+                continue;
+            }
+            if inverse == 0.0 {
+                self.zero_members.push(j as u32);
+            } else {
+                self.order.push(j as u32);
+                self.units.extend(member.iter().map(|x| x * inverse));
+            }
+        }
+        // Unit vectors by position in `order` (their rows in `units`), split by medians.
+        let mut rows: Vec<u32> = (0..self.order.len() as u32).collect();
+        let mut keys = Vec::with_capacity(rows.len());
+        split(&mut rows, &self.units, m, &mut keys);
+        let (cos_delta, sin_delta) = (DELTA.cos(), DELTA.sin());
+        let mut centre = vec![0.0; m];
+        for block in rows.chunks(BLOCK) {
+            centre.fill(0.0);
+            for &row in block {
+                let row = row as usize;
+                for (c, &u) in centre.iter_mut().zip(&self.units[row * m..(row + 1) * m]) {
+                    *c += u;
+                }
+            }
+            let squared: f64 = centre.iter().map(|x| x * x).sum();
+            let centre_inverse = inverse_norm(&centre);
+            let mut cos_r = f64::INFINITY;
+            for &row in block {
+                let j = self.order[row as usize] as usize;
+                let member = &mapped[j * m..(j + 1) * m];
+                let mut dot = -0.0;
+                for (&c, &x) in centre.iter().zip(member) {
+                    dot += c * x;
+                }
+                cos_r = cos_r.min((dot * centre_inverse * inverse_norms[j]).clamp(-1.0, 1.0));
+                self.members.push(j as u32);
+                self.vectors.extend_from_slice(member);
+                self.inverses.push(inverse_norms[j]);
+            }
+            let sin_r = ((1.0 - cos_r) * (1.0 + cos_r)).sqrt();
+            let (cos_wide, sin_wide) = (
+                cos_r * cos_delta - sin_r * sin_delta,
+                sin_r * cos_delta + cos_r * sin_delta,
+            );
+            self.centres.extend_from_slice(&centre);
+            // A centre of no length in range, or a cone wider than pi: always scanned.
+            if norm_in_range(squared) && sin_wide >= 0.0 {
+                self.cones.push([centre_inverse, cos_wide, sin_wide]);
+            } else {
+                self.cones.push([centre_inverse, f64::NEG_INFINITY, 0.0]);
+            }
+        }
+    }
+
+    /// Definition 16 for `particle` (`M == m` values) over the members the index was built
+    /// from: the same choice and the same draws as the scan. `None` when the index cannot
+    /// answer (the caller then scans).
+    pub(crate) fn closest<const M: usize, R: Rng + ?Sized>(
+        &self,
+        mapped: &[f64],
+        inverse_norms: &[f64],
+        particle: &[f64],
+        rng: &mut R,
+    ) -> Option<Option<usize>> {
+        let n = inverse_norms.len();
+        if !(self.usable
+            && self.m == M
+            && self.len == n
+            && mapped.len() == M * n
+            && particle.len() >= M)
+        {
+            return None;
+        }
+        let mut point = [0.0; M];
+        point.copy_from_slice(&particle[..M]);
+        let squared: f64 = point.iter().map(|x| x * x).sum();
+        if !(point.iter().all(|x| x.is_finite()) && norm_in_range(squared)) {
+            return None;
+        }
+        if n == 0 {
+            return Some(None);
+        }
+        // The scan's inverse length of the particle and its cosine (the same expressions).
+        let particle_inverse_norm = super::leader::inverse_norm(&point);
+        let cosine = |member: &[f64], inverse: f64| {
+            let mut dot = -0.0;
+            for k in 0..M {
+                dot += point[k] * member[k];
+            }
+            (dot * particle_inverse_norm * inverse).clamp(-1.0, 1.0)
+        };
+        let member_cosine = |j: usize| cosine(&mapped[j * M..(j + 1) * M], inverse_norms[j]);
+        let prefix = self.prefix;
+        let mut cosines = [0.0; MAX_PREFIX];
+        for ((c, member), &inverse) in cosines
+            .iter_mut()
+            .zip(mapped[..M * prefix].chunks_exact(M))
+            .zip(&inverse_norms[..prefix])
+        {
+            *c = cosine(member, inverse);
+        }
+        let mut state = Running {
+            best: 0,
+            cosine: cosines[0],
+            ties: 1,
+        };
+        for (j, &c) in cosines[..prefix].iter().enumerate().skip(1) {
+            state.step(j, c, rng);
+        }
+        if prefix == n {
+            return Some(Some(state.best));
+        }
+        let v = state.cosine;
+        // Blocks that may hold a member of computed cosine >= v.
+        let blocks = self.members.len().div_ceil(BLOCK);
+        let threshold = v - MARGIN;
+        let passes = |b: usize| {
+            let centre = &self.centres[M * b..M * (b + 1)];
+            let [centre_inverse, cos_wide, sin_wide] = self.cones[b];
+            let mut dot = -0.0;
+            for k in 0..M {
+                dot += point[k] * centre[k];
+            }
+            let ct = (dot * particle_inverse_norm * centre_inverse).clamp(-1.0, 1.0);
+            if ct >= cos_wide {
+                return true;
+            }
+            // cos(acos(ct) - R), the largest cosine a member of the cone can have.
+            let st = ((1.0 - ct) * (1.0 + ct)).sqrt();
+            ct * cos_wide + st * sin_wide >= threshold
+        };
+        with_marks(blocks, |passing| {
+            let mut count = 0;
+            for b in 0..blocks {
+                if passes(b) {
+                    passing[b / 64] |= 1 << (b % 64);
+                    count += 1;
+                }
+            }
+            if 2 * count > blocks {
+                for j in prefix..n {
+                    state.step(j, member_cosine(j), rng);
+                }
+                return;
+            }
+            with_marks(n, |marks| {
+                for_each_marked(passing, |b| {
+                    let range = b * BLOCK..((b + 1) * BLOCK).min(self.members.len());
+                    for ((&j, member), &inverse) in self.members[range.clone()]
+                        .iter()
+                        .zip(self.vectors[M * range.start..M * range.end].chunks_exact(M))
+                        .zip(&self.inverses[range])
+                    {
+                        if cosine(member, inverse) >= v {
+                            marks[j as usize / 64] |= 1 << (j % 64);
+                        }
+                    }
+                });
+                for &j in &self.zero_members {
+                    if member_cosine(j as usize) >= v {
+                        marks[j as usize / 64] |= 1 << (j % 64);
+                    }
+                }
+                for_each_marked(marks, |j| state.step(j, member_cosine(j), rng));
+            });
+        });
+        Some(Some(state.best))
+    }
+}
+
+/// Orders `rows` (of `units`, `m` values each) so that each run of [`BLOCK`] is a cell of a
+/// median split: the rows are split at their median along the coordinate of largest spread,
+/// recursively (the split point a multiple of `BLOCK`). `keys` is scratch.
+fn split(rows: &mut [u32], units: &[f64], m: usize, keys: &mut Vec<(f64, u32)>) {
+    if rows.len() <= BLOCK {
+        return;
+    }
+    let mut low = [f64::INFINITY; 8];
+    let mut high = [f64::NEG_INFINITY; 8];
+    let m_kept = m.min(8);
+    for &row in rows.iter() {
+        let unit = &units[row as usize * m..row as usize * m + m_kept];
+        for ((l, h), &u) in low.iter_mut().zip(high.iter_mut()).zip(unit) {
+            if u < *l {
+                *l = u;
+            }
+            if u > *h {
+                *h = u;
+            }
+        }
+    }
+    let mut widest = 0;
+    for k in 1..m_kept {
+        if high[k] - low[k] > high[widest] - low[widest] {
+            widest = k;
+        }
+    }
+    keys.clear();
+    keys.extend(
+        rows.iter()
+            .map(|&row| (units[row as usize * m + widest], row)),
+    );
+    let half = (rows.len() / 2).div_ceil(BLOCK) * BLOCK;
+    keys.select_nth_unstable_by(half, |a, b| a.0.total_cmp(&b.0));
+    for (row, &(_, key_row)) in rows.iter_mut().zip(keys.iter()) {
+        *row = key_row;
+    }
+    let (left, right) = rows.split_at_mut(half);
+    split(left, units, m, keys);
+    split(right, units, m, keys);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The split leaves a permutation whose blocks are cells: along some coordinate, the
+    /// members of the two halves of every split are separated.
+    #[test]
+    fn split_is_a_permutation_into_blocks() {
+        let m = 3;
+        let units: Vec<f64> = (0..100)
+            .flat_map(|i| {
+                let t = f64::from(i) * 0.37;
+                [t.cos(), t.sin(), (0.1 * t).cos()]
+            })
+            .collect();
+        let mut rows: Vec<u32> = (0..100).collect();
+        split(&mut rows, &units, m, &mut Vec::new());
+        let mut sorted = rows.clone();
+        sorted.sort_unstable();
+        assert_eq!(sorted, (0..100).collect::<Vec<u32>>());
+        // The first split is at 56 (half of 100 rounded up to a multiple of 8).
+        let (left, right) = rows.split_at(56);
+        let separated = (0..m).any(|k| {
+            let left_max = left
+                .iter()
+                .map(|&r| units[r as usize * m + k])
+                .fold(f64::NEG_INFINITY, f64::max);
+            let right_min = right
+                .iter()
+                .map(|&r| units[r as usize * m + k])
+                .fold(f64::INFINITY, f64::min);
+            left_max <= right_min
+        });
+        assert!(separated);
+    }
+
+    /// The bound of a block is at least every member's computed cosine, for particles all
+    /// around (members on a smooth six-dimensional curve, so the blocks are narrow cones).
+    #[test]
+    fn cone_bound_covers_its_members() {
+        let m = 6;
+        let mut index = ConeIndex::default();
+        let members: Vec<f64> = (0..400)
+            .flat_map(|i| {
+                let t = f64::from(i);
+                (0..6).map(move |k| (t * 0.013 + f64::from(k) * 1.7).sin() + 1.2)
+            })
+            .collect();
+        let inverse: Vec<f64> = members.chunks_exact(m).map(inverse_norm).collect();
+        index.build(&members, &inverse, m);
+        assert!(index.usable);
+        let mut narrow = 0;
+        for p in 0..50 {
+            let particle: Vec<f64> = (0..6)
+                .map(|k| (f64::from(p) * 0.3 + f64::from(k)).cos())
+                .collect();
+            let particle_inverse = inverse_norm(&particle);
+            for (b, block) in index.members.chunks(BLOCK).enumerate() {
+                let centre = &index.centres[m * b..m * (b + 1)];
+                let [centre_inverse, cos_wide, sin_wide] = index.cones[b];
+                if cos_wide > 0.99 {
+                    narrow += 1;
+                }
+                let dot: f64 = (0..m).map(|k| particle[k] * centre[k]).sum();
+                let ct = (dot * particle_inverse * centre_inverse).clamp(-1.0, 1.0);
+                let bound = if ct >= cos_wide {
+                    1.0
+                } else {
+                    ct * cos_wide + ((1.0 - ct) * (1.0 + ct)).sqrt() * sin_wide
+                };
+                for &j in block {
+                    let j = j as usize;
+                    let dot: f64 = (0..m).map(|k| particle[k] * members[j * m + k]).sum();
+                    let c = dot * particle_inverse * inverse[j];
+                    assert!(c <= bound + MARGIN, "{c} > {bound}");
+                }
+            }
+        }
+        // The cones are narrow (the bound prunes).
+        assert!(narrow > 25 * 50, "{narrow}");
+    }
+}
