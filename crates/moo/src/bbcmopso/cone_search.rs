@@ -31,8 +31,8 @@ use super::angle_search::{
 };
 use super::leader::inverse_norm;
 
-/// Members per block.
-const BLOCK: usize = 8;
+/// Members per block (measured on the plan: 8, 16 and 32).
+const BLOCK: usize = 32;
 
 /// The angle taken off a block's computed angular distance: each of the two computed cosines
 /// (particle to centre, centre to member) is within [`COSINE_ERROR`] of the exact one, which
@@ -330,8 +330,8 @@ mod tests {
         let mut sorted = rows.clone();
         sorted.sort_unstable();
         assert_eq!(sorted, (0..100).collect::<Vec<u32>>());
-        // The first split is at 56 (half of 100 rounded up to a multiple of 8).
-        let (left, right) = rows.split_at(56);
+        // The first split is at half of 100 rounded up to a multiple of the block size.
+        let (left, right) = rows.split_at(50usize.div_ceil(BLOCK) * BLOCK);
         let separated = (0..m).any(|k| {
             let left_max = left
                 .iter()
@@ -361,7 +361,7 @@ mod tests {
         let inverse: Vec<f64> = members.chunks_exact(m).map(inverse_norm).collect();
         index.build(&members, &inverse, m);
         assert!(index.usable);
-        let mut narrow = 0;
+        let (mut narrow, mut blocks) = (0, 0);
         for p in 0..50 {
             let particle: Vec<f64> = (0..6)
                 .map(|k| (f64::from(p) * 0.3 + f64::from(k)).cos())
@@ -370,6 +370,7 @@ mod tests {
             for (b, block) in index.members.chunks(BLOCK).enumerate() {
                 let centre = &index.centres[m * b..m * (b + 1)];
                 let [centre_inverse, cos_wide, sin_wide] = index.cones[b];
+                blocks += 1;
                 if cos_wide > 0.99 {
                     narrow += 1;
                 }
@@ -389,6 +390,6 @@ mod tests {
             }
         }
         // The cones are narrow (the bound prunes).
-        assert!(narrow > 25 * 50, "{narrow}");
+        assert!(2 * narrow > blocks, "{narrow} of {blocks}");
     }
 }
