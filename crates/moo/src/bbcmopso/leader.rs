@@ -297,8 +297,10 @@ impl AngleCandidates {
     /// The result is that of a scan of the members in order (reservoir sampling over the ties
     /// of the running best). Two-objective sets of 256 members or more are searched through an
     /// angle index instead (a scanned prefix of about `sqrt(2 N)` members, then only the
-    /// members within the angle its best allows), with the scan's choice and random draws
-    /// exactly (see `docs/bbcmopso.md`).
+    /// members within the angle its best allows), and sets of three or six objectives of 128
+    /// members or more through a cone index (blocks of nearby directions skipped by a bound on
+    /// their cosines), both with the scan's choice and random draws exactly (see
+    /// `docs/bbcmopso.md`).
     pub fn closest<R: Rng + ?Sized>(&self, particle: &[f64], rng: &mut R) -> Option<usize> {
         let m = self.num_objectives;
         if m == 0 || self.is_empty() {
