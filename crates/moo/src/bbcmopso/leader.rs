@@ -6,12 +6,17 @@ use rand::Rng;
 use crate::dominance::{Dominance, constrained_compare};
 
 use super::angle_search::AngleIndex;
+use super::cone_search::ConeIndex;
 
 /// From this many members on, two-objective sets are searched through their angle index
 /// ([`AngleIndex`]) rather than scanned; both give the same choice and the same draws, so
 /// this only moves where the time goes (below it, building the index costs more than it
 /// saves).
 const ANGLE_INDEX_MIN_MEMBERS: usize = 256;
+
+/// From this many members on, sets of three or six objectives are searched through their
+/// cone index ([`ConeIndex`]), with the scan's choice and draws.
+const CONE_INDEX_MIN_MEMBERS: usize = 128;
 
 /// What the personal-best update of Section 5.1.2 decided.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -167,6 +172,11 @@ impl AngleFrame {
         frame
     }
 
+    /// Whether the frame maps every vector to itself (`(v - 0) * 1 = v` for every `v`).
+    fn is_identity(&self) -> bool {
+        self.offset.iter().all(|&o| o == 0.0) && self.inverse_scale.iter().all(|&s| s == 1.0)
+    }
+
     /// Writes the mapped vector of `objectives` into `out`.
     pub fn map_into(&self, objectives: &[f64], out: &mut [f64]) {
         for (k, (o, &v)) in out.iter_mut().zip(objectives).enumerate() {
@@ -187,8 +197,11 @@ pub struct AngleCandidates {
     mapped: Vec<f64>,
     inverse_norms: Vec<f64>,
     num_objectives: usize,
-    /// Two objectives and enough members: the members sorted by angle.
+    /// Two objectives and enough members: the members grouped by angle.
     index: Option<AngleIndex>,
+    /// Three or six objectives and enough members: the members in cones of nearby
+    /// directions.
+    cones: Option<ConeIndex>,
 }
 
 pub(super) fn inverse_norm(v: &[f64]) -> f64 {
@@ -206,20 +219,52 @@ impl AngleCandidates {
         if num_objectives == 0 {
             return;
         }
-        self.mapped.resize(objectives.len(), 0.0);
-        for (point, mapped) in objectives
-            .chunks_exact(num_objectives)
-            .zip(self.mapped.chunks_exact_mut(num_objectives))
-        {
-            frame.map_into(point, mapped);
-            self.inverse_norms.push(inverse_norm(mapped));
+        if frame.is_identity() {
+            // `(v - 0) * 1` is `v` itself (signed zeros included): a copy.
+            self.mapped.extend_from_slice(objectives);
+        } else {
+            self.mapped.resize(objectives.len(), 0.0);
+            for (point, mapped) in objectives
+                .chunks_exact(num_objectives)
+                .zip(self.mapped.chunks_exact_mut(num_objectives))
+            {
+                frame.map_into(point, mapped);
+            }
         }
+        self.inverse_norms
+            .extend(self.mapped.chunks_exact(num_objectives).map(inverse_norm));
         if num_objectives == 2 && self.inverse_norms.len() >= ANGLE_INDEX_MIN_MEMBERS {
             self.index
                 .get_or_insert_with(AngleIndex::default)
                 .build(&self.mapped, &self.inverse_norms);
         } else {
             self.index = None;
+        }
+        if matches!(num_objectives, 3 | 6) && self.inverse_norms.len() >= CONE_INDEX_MIN_MEMBERS {
+            self.cones.get_or_insert_with(ConeIndex::default).build(
+                &self.mapped,
+                &self.inverse_norms,
+                num_objectives,
+            );
+        } else {
+            self.cones = None;
+        }
+    }
+
+    /// [`Self::closest`] through the cone index, built whatever the number of members (for
+    /// the tests against the scan).
+    #[cfg(test)]
+    fn closest_in_cones<R: Rng + ?Sized>(&self, particle: &[f64], rng: &mut R) -> Option<usize> {
+        let mut index = ConeIndex::default();
+        index.build(&self.mapped, &self.inverse_norms, self.num_objectives);
+        let choice = match self.num_objectives {
+            3 => index.closest::<3, R>(&self.mapped, &self.inverse_norms, particle, rng),
+            6 => index.closest::<6, R>(&self.mapped, &self.inverse_norms, particle, rng),
+            _ => None,
+        };
+        match choice {
+            Some(choice) => choice,
+            None => self.closest_scan(particle, self.num_objectives, rng),
         }
     }
 
@@ -251,8 +296,11 @@ impl AngleCandidates {
     ///
     /// The result is that of a scan of the members in order (reservoir sampling over the ties
     /// of the running best). Two-objective sets of 256 members or more are searched through an
-    /// angle index instead, in about `ln N` binary searches, with the scan's choice and random
-    /// draws exactly (see `docs/bbcmopso.md`).
+    /// angle index instead (a scanned prefix of about `sqrt(2 N)` members, then only the
+    /// members within the angle its best allows), and sets of three or six objectives of 128
+    /// members or more through a cone index (blocks of nearby directions skipped by a bound on
+    /// their cosines), both with the scan's choice and random draws exactly (see
+    /// `docs/bbcmopso.md`).
     pub fn closest<R: Rng + ?Sized>(&self, particle: &[f64], rng: &mut R) -> Option<usize> {
         let m = self.num_objectives;
         if m == 0 || self.is_empty() {
@@ -262,6 +310,16 @@ impl AngleCandidates {
             && let Some(choice) = index.closest(&self.mapped, &self.inverse_norms, particle, rng)
         {
             return choice;
+        }
+        if let Some(index) = &self.cones {
+            let choice = match m {
+                3 => index.closest::<3, R>(&self.mapped, &self.inverse_norms, particle, rng),
+                6 => index.closest::<6, R>(&self.mapped, &self.inverse_norms, particle, rng),
+                _ => None,
+            };
+            if let Some(choice) = choice {
+                return choice;
+            }
         }
         // The same scan for every m; the common sizes get their own copy with m a constant, so
         // the dot product unrolls (this scan is about half of a BB-CMOPSO iteration on BNH,
@@ -551,6 +609,30 @@ mod tests {
         }
     }
 
+    /// The identity frame maps every value to itself bit for bit (what lets `prepare` copy
+    /// the vectors instead of mapping them), signed zeros, infinities and subnormals included.
+    #[test]
+    fn identity_frame_maps_values_to_their_own_bits() {
+        let values = [
+            0.0,
+            -0.0,
+            1.5,
+            -7.25e300,
+            f64::MIN_POSITIVE / 8.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MAX,
+        ];
+        let frame = AngleFrame::identity(values.len());
+        assert!(frame.is_identity());
+        let mut out = [1.0; 8];
+        frame.map_into(&values, &mut out);
+        for (a, b) in values.iter().zip(out) {
+            assert_eq!(a.to_bits(), b.to_bits());
+        }
+        assert!(!AngleFrame::normalising(&[1.0, 2.0, 3.0, 5.0], 2).is_identity());
+    }
+
     #[test]
     fn normalising_frame_maps_to_unit_box() {
         let points = [1.0, -10.0, 3.0, 10.0, 2.0, 0.0];
@@ -654,6 +736,134 @@ mod tests {
                 proptest::prop_assert_eq!(&fast_rng, &slow_rng);
                 proptest::prop_assert_eq!(through_closest, slow);
                 proptest::prop_assert_eq!(&default_rng, &slow_rng);
+            }
+        }
+
+        /// The same on large sets clustered about a few directions (near the pseudo-angle's
+        /// wrap on `+x` and the axes, where the buckets' arcs are split), with copies, zero
+        /// vectors, many exact ties and particles on the members' own directions, through
+        /// `closest`.
+        #[test]
+        fn angle_index_is_the_scan_on_clustered_sets(
+            centres in proptest::collection::vec(
+                proptest::sample::select(vec![0.0, FRAC_PI_2, PI, -FRAC_PI_2, 0.7, -2.5]), 1..4),
+            picks in proptest::collection::vec(
+                (0usize..4, proptest::sample::select(vec![0.0, 1e-9, -1e-9, 3e-7, -8e-7]), 0usize..4),
+                256..700,
+            ),
+            particle in (0usize..4, proptest::sample::select(vec![0.0, 1e-9, 5e-7, -2e-6]), 0.5f64..2.0),
+            zeros in proptest::collection::vec(0usize..700, 0..6),
+            seed in 0u64..1000,
+        ) {
+            let lengths = [1.0, 2.0, 0.5, 1e3];
+            let mut flat: Vec<f64> = picks
+                .iter()
+                .flat_map(|&(c, jitter, l)| {
+                    let angle = centres[c % centres.len()] + jitter;
+                    [lengths[l] * angle.cos(), lengths[l] * angle.sin()]
+                })
+                .collect();
+            for &z in &zeros {
+                let z = z % picks.len();
+                flat[2 * z] = 0.0;
+                flat[2 * z + 1] = 0.0;
+            }
+            let angle = centres[particle.0 % centres.len()] + particle.1;
+            let point = [particle.2 * angle.cos(), particle.2 * angle.sin()];
+            let mut candidates = AngleCandidates::default();
+            candidates.prepare(&AngleFrame::identity(2), &flat, 2);
+            proptest::prop_assert!(candidates.index.is_some());
+            let mut fast_rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+            let mut slow_rng = fast_rng.clone();
+            let fast = candidates.closest(&point, &mut fast_rng);
+            let slow = candidates.closest_scan(&point, 2, &mut slow_rng);
+            proptest::prop_assert_eq!(fast, slow);
+            proptest::prop_assert_eq!(fast_rng, slow_rng);
+        }
+
+        /// The cone index makes the same choice and the same random draws as the scan, for
+        /// three and six objectives: members drawn from a few directions (copies, parallel
+        /// members of other lengths, near-copies one rounding apart), zero vectors, particles
+        /// on the members' own directions and off them, in both frames.
+        #[test]
+        fn cone_index_is_the_scan(
+            m in proptest::sample::select(vec![3usize, 6]),
+            directions in proptest::collection::vec(proptest::collection::vec(-1.0f64..2.0, 6), 1..12),
+            picks in proptest::collection::vec(
+                (0usize..12, proptest::sample::select(vec![1.0, 2.0, 0.5, 1.0 + 1e-15, 1e3])),
+                1..400,
+            ),
+            zeros in proptest::collection::vec(0usize..400, 0..4),
+            particle in (0usize..13, 0.1f64..3.0),
+            seed in 0u64..1000,
+        ) {
+            let mut flat: Vec<f64> = picks
+                .iter()
+                .flat_map(|&(d, l)| {
+                    directions[d % directions.len()][..m].iter().map(move |&x| l * x)
+                })
+                .collect();
+            for &z in &zeros {
+                let z = z % picks.len();
+                flat[z * m..(z + 1) * m].fill(0.0);
+            }
+            let point: Vec<f64> = if particle.0 < directions.len() {
+                directions[particle.0][..m].iter().map(|&x| particle.1 * x).collect()
+            } else {
+                (0..m).map(|k| particle.1 * (k as f64 - 1.5)).collect()
+            };
+            for frame in [AngleFrame::identity(m), AngleFrame::normalising(&flat, m)] {
+                let mut candidates = AngleCandidates::default();
+                candidates.prepare(&frame, &flat, m);
+                let mut mapped = vec![0.0; m];
+                frame.map_into(&point, &mut mapped);
+                let mut fast_rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+                let mut slow_rng = fast_rng.clone();
+                let mut default_rng = fast_rng.clone();
+                let fast = candidates.closest_in_cones(&mapped, &mut fast_rng);
+                let slow = candidates.closest_scan(&mapped, m, &mut slow_rng);
+                let through_closest = candidates.closest(&mapped, &mut default_rng);
+                proptest::prop_assert_eq!(fast, slow);
+                proptest::prop_assert_eq!(&fast_rng, &slow_rng);
+                proptest::prop_assert_eq!(through_closest, slow);
+                proptest::prop_assert_eq!(&default_rng, &slow_rng);
+            }
+        }
+
+        /// The same on members spread over a smooth front (narrow cones that prune) with
+        /// real-valued particles near and off it.
+        #[test]
+        fn cone_index_is_the_scan_on_fronts(
+            m in proptest::sample::select(vec![3usize, 6]),
+            count in 128usize..600,
+            shift in 0.0f64..1.0,
+            particle in proptest::collection::vec(0.0f64..2.0, 6),
+            copies in proptest::collection::vec((0usize..600, 0usize..600), 0..20),
+            seed in 0u64..1000,
+        ) {
+            let mut flat: Vec<f64> = (0..count)
+                .flat_map(|i| {
+                    let t = i as f64 * 0.37 + shift;
+                    (0..m).map(move |k| (t * (0.011 + 0.003 * k as f64) + k as f64).sin() + 1.2)
+                })
+                .collect();
+            for &(a, b) in &copies {
+                let (a, b) = (a % count, b % count);
+                let row: Vec<f64> = flat[a * m..(a + 1) * m].to_vec();
+                flat[b * m..(b + 1) * m].copy_from_slice(&row);
+            }
+            let point = &particle[..m];
+            for frame in [AngleFrame::identity(m), AngleFrame::normalising(&flat, m)] {
+                let mut candidates = AngleCandidates::default();
+                candidates.prepare(&frame, &flat, m);
+                let mut mapped = vec![0.0; m];
+                frame.map_into(point, &mut mapped);
+                let mut fast_rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+                let mut slow_rng = fast_rng.clone();
+                let fast = candidates.closest(&mapped, &mut fast_rng);
+                let slow = candidates.closest_scan(&mapped, m, &mut slow_rng);
+                proptest::prop_assert_eq!(fast, slow);
+                proptest::prop_assert_eq!(&fast_rng, &slow_rng);
             }
         }
 
