@@ -18,6 +18,10 @@ use crate::sorting::{NonDominatedSorting, total_order_key};
 use super::params::DuplicateObjectives;
 use super::reserve_2d::{self, FeasibleScratch2d};
 
+mod dominance_index;
+
+use dominance_index::DominanceIndex;
+
 /// Scratch buffers shared by the reserve-set updates, so that an iteration allocates little.
 #[derive(Debug, Clone)]
 pub struct ReserveScratch {
@@ -31,6 +35,7 @@ pub struct ReserveScratch {
     sorted_front: Vec<[f64; 2]>,
     keyed_pairs: Vec<(u64, u64, usize)>,
     feasible_2d: FeasibleScratch2d,
+    dominance: DominanceIndex,
 }
 
 impl Default for ReserveScratch {
@@ -46,6 +51,7 @@ impl Default for ReserveScratch {
             sorted_front: Vec::new(),
             keyed_pairs: Vec::new(),
             feasible_2d: FeasibleScratch2d::default(),
+            dominance: DominanceIndex::default(),
         }
     }
 }
@@ -506,12 +512,17 @@ pub fn update_infeasible_reserve(
     {
         sort_front_2d(feasible, &mut scratch.sorted_front);
     }
+    // Other numbers of objectives: a tree of bounding boxes skips the members that can answer
+    // neither question (the scan's verdicts, tested).
+    if !two_objectives {
+        scratch.dominance.rebuild(feasible);
+    }
     for i in 0..merged.len() {
         let candidate = merged.objectives(i);
         let dominance = if two_objectives {
             dominance_verdict_2d(candidate, &scratch.sorted_front)
         } else {
-            dominance_verdict(candidate, feasible)
+            scratch.dominance.verdict(candidate)
         };
         let verdict = match dominance {
             Some(verdict) => verdict,
