@@ -9,6 +9,7 @@
 //! and retains the `N_a` most sparsely distributed"); ties go to the member that came first
 //! (older members before new candidates), so the result is deterministic.
 
+#[cfg(test)]
 use crate::crowding::{CrowdingScratch, crowding_distance_keyed};
 use crate::dominance::pareto_dominates;
 use crate::error::Result;
@@ -19,8 +20,10 @@ use super::params::DuplicateObjectives;
 use super::reserve_2d::{self, FeasibleScratch2d};
 
 mod dominance_index;
+mod upkeep;
 
 use dominance_index::DominanceIndex;
+use upkeep::UpkeepScratch;
 
 /// Scratch buffers shared by the reserve-set updates, so that an iteration allocates little.
 #[derive(Debug, Clone)]
@@ -29,13 +32,12 @@ pub struct ReserveScratch {
     sorting: NonDominatedSorting,
     indices: Vec<usize>,
     distances: Vec<f64>,
-    crowding: CrowdingScratch,
-    keyed: Vec<(u64, usize)>,
     keep: Vec<bool>,
     sorted_front: Vec<[f64; 2]>,
     keyed_pairs: Vec<(u64, u64, usize)>,
     feasible_2d: FeasibleScratch2d,
     dominance: DominanceIndex,
+    upkeep: UpkeepScratch,
 }
 
 impl Default for ReserveScratch {
@@ -45,13 +47,12 @@ impl Default for ReserveScratch {
             sorting: NonDominatedSorting::new(),
             indices: Vec::new(),
             distances: Vec::new(),
-            crowding: CrowdingScratch::default(),
-            keyed: Vec::new(),
             keep: Vec::new(),
             sorted_front: Vec::new(),
             keyed_pairs: Vec::new(),
             feasible_2d: FeasibleScratch2d::default(),
             dominance: DominanceIndex::default(),
+            upkeep: UpkeepScratch::default(),
         }
     }
 }
@@ -66,9 +67,14 @@ fn is_copy(pa: &Population, a: usize, pb: &Population, b: usize) -> bool {
 /// A 64-bit hash of a row's objective and constraint values, equal for copies (`-0.0` is read
 /// as `0.0`, so values equal under `==` hash alike).
 fn row_hash(set: &Population, i: usize) -> u64 {
-    set.objectives(i)
+    values_hash(set.objectives(i), set.constraints(i))
+}
+
+/// [`row_hash`] of a row given by its objective and constraint values.
+fn values_hash(objectives: &[f64], constraints: &[f64]) -> u64 {
+    objectives
         .iter()
-        .chain(set.constraints(i))
+        .chain(constraints)
         .fold(0x243F_6A88_85A3_08D3, |h: u64, &v| {
             (h ^ (v + 0.0).to_bits())
                 .wrapping_mul(0x9E37_79B9_7F4A_7C15)
@@ -80,7 +86,9 @@ fn row_hash(set: &Population, i: usize) -> u64 {
 /// earlier one ([`is_copy`]). Sorting the rows by (hash, position) puts copies next to each
 /// other with the earliest first; within a run of equal hashes each row is compared with the
 /// run's earlier kept rows (a run holds copies of one row unless two different rows share a
-/// 64-bit hash). `O(k log k)` integer sorting, no allocation once the buffers have grown.
+/// 64-bit hash). `O(k log k)` integer sorting. The oracle of [`upkeep::discard_copies`], which
+/// the updates use (tests).
+#[cfg(test)]
 fn discard_copies(
     set: &Population,
     indices: &mut Vec<usize>,
@@ -122,6 +130,8 @@ fn discard_copies(
 
 /// Keeps in `indices` (rows of `set`, increasing) the `capacity` rows of largest crowding
 /// distance within `indices`, ties to the earlier row, and leaves them in increasing order.
+/// The oracle of [`upkeep::truncate_by_crowding`], which the updates use (tests).
+#[cfg(test)]
 fn truncate_by_crowding(
     set: &Population,
     indices: &mut Vec<usize>,
@@ -223,19 +233,19 @@ fn update_feasible_reserve_general(
     }
     scratch.indices.sort_unstable();
     if duplicates == DuplicateObjectives::Discard {
-        discard_copies(
-            merged,
+        upkeep::discard_copies(
             &mut scratch.indices,
-            &mut scratch.keyed,
-            &mut scratch.keep,
+            |r| row_hash(merged, r),
+            |a, b| is_copy(merged, a, merged, b),
+            &mut scratch.upkeep,
         );
     }
-    truncate_by_crowding(
-        merged,
+    upkeep::truncate_by_crowding(
         &mut scratch.indices,
         capacity,
-        &mut scratch.distances,
-        &mut scratch.crowding,
+        merged.num_objectives(),
+        |r| merged.objectives(r),
+        &mut scratch.upkeep,
     );
     reserve.assign_rows(merged, &scratch.indices);
     Ok(())
@@ -297,24 +307,22 @@ impl SparseAreaTest {
             ) {
             pair.into_iter().collect()
         } else {
-            let sorted_columns = (0..m)
-                .map(|k| {
-                    let mut column: Vec<f64> = (0..n).map(|i| feasible.objectives(i)[k]).collect();
-                    // Values equal under `total_cmp` are bitwise equal: no need for stability.
-                    column.sort_unstable_by(f64::total_cmp);
-                    column
-                })
-                .collect();
-            scratch.indices.clear();
-            scratch.indices.extend(0..n);
-            scratch.distances.clear();
-            scratch.distances.resize(n, 0.0);
-            crowding_distance_keyed(
-                feasible.all_objectives(),
+            // One radix order per objective gives both the sorted column and the crowding
+            // distances' order (the same values as sorting each).
+            let objectives = feasible.all_objectives();
+            let mut sorted_columns = vec![Vec::with_capacity(n); m];
+            let (keys, order, spare) = scratch.upkeep.sort_buffers();
+            upkeep::crowding_distances(
+                objectives,
                 m,
-                &scratch.indices,
+                n,
                 &mut scratch.distances,
-                &mut scratch.crowding,
+                keys,
+                order,
+                spare,
+                |k, order| {
+                    sorted_columns[k].extend(order.iter().map(|&j| objectives[j as usize * m + k]));
+                },
             );
             sorted_columns
         };
@@ -492,11 +500,28 @@ pub fn update_infeasible_reserve(
     duplicates: DuplicateObjectives,
     scratch: &mut ReserveScratch,
 ) -> Result<()> {
-    let mut merged = std::mem::replace(&mut scratch.merged, Population::new(0, 0, 0));
-    merged.clone_from(reserve);
-    for &i in rows {
-        merged.push_from(candidates, i)?;
+    if !rows.is_empty() {
+        reserve.check_same_shape(candidates)?;
     }
+    // The union is not built: row `r` of it is the set's row `r` below `n`, else the
+    // candidates' row `rows[r - n]`; the kept rows are compacted in place at the end.
+    let n = reserve.len();
+    let total = n + rows.len();
+    let set = &*reserve;
+    let objectives = |r: usize| {
+        if r < n {
+            set.objectives(r)
+        } else {
+            candidates.objectives(rows[r - n])
+        }
+    };
+    let constraints = |r: usize| {
+        if r < n {
+            set.constraints(r)
+        } else {
+            candidates.constraints(rows[r - n])
+        }
+    };
     // The sparse-area test costs a crowding computation of the feasible set: it is prepared
     // only when some candidate reaches it (none, in iterations without infeasible points).
     let mut sparse: Option<SparseAreaTest> = None;
@@ -517,8 +542,8 @@ pub fn update_infeasible_reserve(
     if !two_objectives {
         scratch.dominance.rebuild(feasible);
     }
-    for i in 0..merged.len() {
-        let candidate = merged.objectives(i);
+    for r in 0..total {
+        let candidate = objectives(r);
         let dominance = if two_objectives {
             dominance_verdict_2d(candidate, &scratch.sorted_front)
         } else {
@@ -533,27 +558,37 @@ pub fn update_infeasible_reserve(
             }
         };
         if verdict.is_kept() {
-            kept.push(i);
+            kept.push(r);
         }
     }
-    scratch.indices = kept;
     if duplicates == DuplicateObjectives::Discard {
-        discard_copies(
-            &merged,
-            &mut scratch.indices,
-            &mut scratch.keyed,
-            &mut scratch.keep,
+        upkeep::discard_copies(
+            &mut kept,
+            |r| values_hash(objectives(r), constraints(r)),
+            |a, b| objectives(a) == objectives(b) && constraints(a) == constraints(b),
+            &mut scratch.upkeep,
         );
     }
-    truncate_by_crowding(
-        &merged,
-        &mut scratch.indices,
+    upkeep::truncate_by_crowding(
+        &mut kept,
         capacity,
-        &mut scratch.distances,
-        &mut scratch.crowding,
+        set.num_objectives(),
+        objectives,
+        &mut scratch.upkeep,
     );
-    reserve.assign_rows(&merged, &scratch.indices);
-    scratch.merged = merged;
+    // The kept rows in increasing order: the set's, compacted, then the candidates'.
+    scratch.keep.clear();
+    scratch.keep.resize(n, false);
+    let first_candidate = kept.partition_point(|&r| r < n);
+    for &r in &kept[..first_candidate] {
+        scratch.keep[r] = true;
+    }
+    let keep = &scratch.keep;
+    reserve.retain(|r| keep[r]);
+    for &r in &kept[first_candidate..] {
+        reserve.push_row_of(candidates, rows[r - n]);
+    }
+    scratch.indices = kept;
     Ok(())
 }
 
@@ -1049,5 +1084,179 @@ mod tests {
         )
         .unwrap();
         assert_eq!(reserve.len(), 3);
+    }
+
+    /// The sparse-area test as prepared before the radix orders (each column sorted, the
+    /// crowding distances by `crowding_distance_keyed`): the oracle of the general branch.
+    fn sparse_area_test_oracle(feasible: &Population, sparse_factor: f64) -> SparseAreaTest {
+        let m = feasible.num_objectives();
+        let n = feasible.len();
+        let sorted_columns = (0..m)
+            .map(|k| {
+                let mut column: Vec<f64> = (0..n).map(|i| feasible.objectives(i)[k]).collect();
+                column.sort_unstable_by(f64::total_cmp);
+                column
+            })
+            .collect();
+        let members: Vec<usize> = (0..n).collect();
+        let mut distances = vec![0.0; n];
+        crowding_distance_keyed(
+            feasible.all_objectives(),
+            m,
+            &members,
+            &mut distances,
+            &mut CrowdingScratch::default(),
+        );
+        let finite: Vec<f64> = distances
+            .iter()
+            .copied()
+            .filter(|d| d.is_finite())
+            .collect();
+        SparseAreaTest {
+            sorted_columns,
+            mean_finite_distance: (!finite.is_empty())
+                .then(|| finite.iter().sum::<f64>() / finite.len() as f64),
+            threshold_factor: sparse_factor,
+        }
+    }
+
+    /// The infeasible update as it was before the index and the linear-time passes: the
+    /// union copied, every member scanned, copies and truncation by sorting.
+    #[allow(clippy::too_many_arguments)]
+    fn update_infeasible_reserve_oracle(
+        reserve: &mut Population,
+        candidates: &Population,
+        rows: &[usize],
+        feasible: &Population,
+        capacity: usize,
+        sparse_factor: f64,
+        duplicates: DuplicateObjectives,
+    ) {
+        let mut merged = reserve.clone();
+        for &i in rows {
+            merged.push_from(candidates, i).unwrap();
+        }
+        let mut sorted_front = Vec::new();
+        sort_front_2d(feasible, &mut sorted_front);
+        let sparse = sparse_area_test_oracle(feasible, sparse_factor);
+        let mut kept: Vec<usize> = (0..merged.len())
+            .filter(|&i| {
+                let candidate = merged.objectives(i);
+                let dominance = if feasible.num_objectives() == 2 {
+                    dominance_verdict_2d(candidate, &sorted_front)
+                } else {
+                    dominance_verdict(candidate, feasible)
+                };
+                dominance
+                    .unwrap_or_else(|| sparse_verdict(candidate, &sparse))
+                    .is_kept()
+            })
+            .collect();
+        if duplicates == DuplicateObjectives::Discard {
+            discard_copies(&merged, &mut kept, &mut Vec::new(), &mut Vec::new());
+        }
+        truncate_by_crowding(
+            &merged,
+            &mut kept,
+            capacity,
+            &mut Vec::new(),
+            &mut CrowdingScratch::default(),
+        );
+        *reserve = merged.select(&kept);
+    }
+
+    /// Points of `m` objectives and `m` constraint values from grid values (-3 standing for
+    /// -0.0, 8 for +inf; the constraint value 0 or 1, so that equal objectives with different
+    /// constraints are not copies), with the given violation.
+    fn grid_points(m: usize, grid: &[(Vec<i32>, i32)], step: usize, violation: f64) -> Population {
+        let mut p = Population::new(1, m, 1);
+        for (i, (f, g)) in grid.iter().enumerate() {
+            let f: Vec<f64> = f
+                .iter()
+                .map(|&v| match v {
+                    -3 => -0.0,
+                    8 => f64::INFINITY,
+                    v => f64::from(v) * 0.613,
+                })
+                .collect();
+            p.push(&[(1000 * step + i) as f64], &f, &[f64::from(*g)], violation)
+                .unwrap();
+        }
+        p
+    }
+
+    fn grid_steps(
+        m: usize,
+    ) -> impl Strategy<Value = Vec<(Vec<(Vec<i32>, i32)>, Vec<(Vec<i32>, i32)>)>> {
+        let point = move || (proptest::collection::vec(-3i32..9, m), 0i32..2);
+        proptest::collection::vec(
+            (
+                proptest::collection::vec(point(), 0..80),
+                proptest::collection::vec(point(), 0..80),
+            ),
+            1..6,
+        )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(128))]
+        /// Sequences of infeasible updates sharing their scratch give the previous update's
+        /// sets bit for bit, row order included, for 2, 3 and 6 objectives: feasible sets
+        /// (first fronts of grid points, copies included) and candidates with ties, signed
+        /// zeros and infinities; both copy rules; truncation.
+        #[test]
+        fn infeasible_update_is_the_previous_one(
+            (m, steps) in prop_oneof![Just(2usize), Just(3usize), Just(6usize)]
+                .prop_flat_map(|m| (Just(m), grid_steps(m))),
+            capacity in 1usize..60,
+            keep_copies in proptest::bool::ANY,
+            subset in proptest::bool::ANY,
+            sparse_factor in prop_oneof![Just(0.5), Just(1.0), Just(2.0)],
+        ) {
+            let duplicates = if keep_copies {
+                DuplicateObjectives::Keep
+            } else {
+                DuplicateObjectives::Discard
+            };
+            let mut fast = Population::new(1, m, 1);
+            let mut slow = Population::new(1, m, 1);
+            let mut scratch = ReserveScratch::default();
+            for (t, (feasible_grid, candidate_grid)) in steps.iter().enumerate() {
+                let all = grid_points(m, feasible_grid, t, 0.0);
+                // The first front, copies included (infinite values too, which the sorting
+                // refuses).
+                let front: Vec<usize> = (0..all.len())
+                    .filter(|&i| {
+                        !(0..all.len())
+                            .any(|j| pareto_dominates(all.objectives(j), all.objectives(i)))
+                    })
+                    .collect();
+                let feasible = all.select(&front);
+                let candidates = grid_points(m, candidate_grid, t, 1.0);
+                let rows: Vec<usize> =
+                    (0..candidates.len()).filter(|i| !subset || i % 3 != 1).collect();
+                update_infeasible_reserve(
+                    &mut fast, &candidates, &rows, &feasible, capacity, sparse_factor,
+                    duplicates, &mut scratch,
+                ).unwrap();
+                update_infeasible_reserve_oracle(
+                    &mut slow, &candidates, &rows, &feasible, capacity, sparse_factor,
+                    duplicates,
+                );
+                prop_assert!(same_bits(&fast, &slow), "step {}: {} vs {} rows", t, fast.len(),
+                    slow.len());
+                // The prepared sparse-area test is the oracle's.
+                let prepared = SparseAreaTest::new(&feasible, sparse_factor, &mut scratch);
+                let oracle = sparse_area_test_oracle(&feasible, sparse_factor);
+                prop_assert_eq!(
+                    prepared.mean_finite_distance.map(f64::to_bits),
+                    oracle.mean_finite_distance.map(f64::to_bits)
+                );
+                let bits = |c: &[Vec<f64>]| -> Vec<Vec<u64>> {
+                    c.iter().map(|v| v.iter().map(|x| x.to_bits()).collect()).collect()
+                };
+                prop_assert_eq!(bits(&prepared.sorted_columns), bits(&oracle.sorted_columns));
+            }
+        }
     }
 }

@@ -1,0 +1,355 @@
+//! The reserve sets' copy removal and crowding truncation in linear-time passes, with the
+//! results of the sorting versions (kept in the tests as oracles) bit for bit.
+//!
+//! - Copies ([`super::discard_copies`]'s rule: a row that copies an earlier kept row goes) are
+//!   found through an open-addressing table of the rows' 64-bit hashes instead of a sort of
+//!   `(hash, position)` pairs: each row, in increasing order, is compared with the kept rows
+//!   of equal hash before it, as there.
+//! - The crowding distances ([`crate::crowding`]) need, per objective, the members' order by
+//!   `(f_k, position)` in [`f64::total_cmp`] order: a stable least-significant-digit radix
+//!   sort of the `total_order_key`s (eight passes of a byte, a pass skipped when every key
+//!   has the same byte there) started from position order gives exactly that order; the
+//!   accumulation is the crate's, term for term.
+//! - The `capacity` members of largest distance (ties to the earlier) are selected by
+//!   `select_nth_unstable` on the unique `(!key(distance), position)` pairs and flagged, not
+//!   sorted twice.
+
+use crate::sorting::total_order_key;
+
+/// Buffers of the passes, kept between iterations.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct UpkeepScratch {
+    /// The members' objective vectors gathered in member order.
+    objectives: Vec<f64>,
+    keys: Vec<u64>,
+    /// Per objective, the members' positions by `(f_k, position)`; a second buffer for the
+    /// radix passes.
+    order: Vec<u32>,
+    spare: Vec<u32>,
+    distances: Vec<f64>,
+    ranking: Vec<(u64, u32)>,
+    keep: Vec<bool>,
+    /// The copy table (positions, `u32::MAX` for an empty slot) and the members' hashes.
+    table: Vec<u32>,
+    hashes: Vec<u64>,
+}
+
+const EMPTY: u32 = u32::MAX;
+
+impl UpkeepScratch {
+    /// The buffers [`crowding_distances`] sorts in: keys, order, spare order.
+    pub(crate) fn sort_buffers(&mut self) -> (&mut Vec<u64>, &mut Vec<u32>, &mut Vec<u32>) {
+        (&mut self.keys, &mut self.order, &mut self.spare)
+    }
+}
+
+/// Removes from `rows` (in increasing order) every row that copies an earlier kept one:
+/// `hash(r)` must be equal for copies, `is_copy(earlier, later)` decides.
+pub(crate) fn discard_copies(
+    rows: &mut Vec<usize>,
+    hash: impl Fn(usize) -> u64,
+    is_copy: impl Fn(usize, usize) -> bool,
+    scratch: &mut UpkeepScratch,
+) {
+    let UpkeepScratch {
+        table,
+        hashes,
+        keep,
+        ..
+    } = scratch;
+    let slots = (2 * rows.len()).next_power_of_two().max(16);
+    let shift = 64 - slots.trailing_zeros();
+    table.clear();
+    table.resize(slots, EMPTY);
+    hashes.clear();
+    keep.clear();
+    keep.resize(rows.len(), true);
+    for (position, &row) in rows.iter().enumerate() {
+        let h = hash(row);
+        hashes.push(h);
+        // Fibonacci hashing of the (already mixed) hash for the slot; linear probing.
+        let mut slot = (h.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> shift) as usize;
+        loop {
+            let entry = table[slot];
+            if entry == EMPTY {
+                table[slot] = position as u32;
+                break;
+            }
+            let entry = entry as usize;
+            if hashes[entry] == h && is_copy(rows[entry], row) {
+                keep[position] = false;
+                break;
+            }
+            slot = (slot + 1) & (slots - 1);
+        }
+    }
+    let mut position = 0;
+    rows.retain(|_| {
+        position += 1;
+        keep[position - 1]
+    });
+}
+
+/// Keeps in `rows` (in increasing order) the `capacity` rows of largest crowding distance
+/// among `rows` (objective vectors `objectives(r)`, `m` values each), ties to the earlier row,
+/// in increasing order.
+pub(crate) fn truncate_by_crowding<'a>(
+    rows: &mut Vec<usize>,
+    capacity: usize,
+    m: usize,
+    objectives: impl Fn(usize) -> &'a [f64],
+    scratch: &mut UpkeepScratch,
+) {
+    if rows.len() <= capacity {
+        return;
+    }
+    if capacity == 0 {
+        rows.clear();
+        return;
+    }
+    scratch.objectives.clear();
+    for &r in rows.iter() {
+        scratch.objectives.extend_from_slice(&objectives(r)[..m]);
+    }
+    let l = rows.len();
+    let UpkeepScratch {
+        objectives,
+        keys,
+        order,
+        spare,
+        distances,
+        ranking,
+        keep,
+        ..
+    } = scratch;
+    crowding_distances(objectives, m, l, distances, keys, order, spare, |_, _| {});
+    ranking.clear();
+    ranking.extend(
+        distances
+            .iter()
+            .enumerate()
+            .map(|(j, d)| (!total_order_key(*d), j as u32)),
+    );
+    ranking.select_nth_unstable(capacity - 1);
+    keep.clear();
+    keep.resize(l, false);
+    for &(_, j) in &ranking[..capacity] {
+        keep[j as usize] = true;
+    }
+    let mut position = 0;
+    rows.retain(|_| {
+        position += 1;
+        keep[position - 1]
+    });
+}
+
+/// The crowding distances of the `l` points of `objectives` (`m` values each) within them,
+/// into `distances`: `crate::crowding::crowding_distance_keyed` over all of them, bit for bit.
+/// `sorted(k, order)` sees each objective's order by `(f_k, position)` (every objective, even
+/// for `l <= 2`).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn crowding_distances(
+    objectives: &[f64],
+    m: usize,
+    l: usize,
+    distances: &mut Vec<f64>,
+    keys: &mut Vec<u64>,
+    order: &mut Vec<u32>,
+    spare: &mut Vec<u32>,
+    mut sorted: impl FnMut(usize, &[u32]),
+) {
+    distances.clear();
+    distances.resize(l, 0.0);
+    for k in 0..m {
+        let value = |j: u32| objectives[j as usize * m + k];
+        keys.clear();
+        keys.extend((0..l).map(|j| total_order_key(objectives[j * m + k])));
+        radix_order(keys, order, spare);
+        sorted(k, order);
+        if l <= 2 {
+            continue;
+        }
+        let first = order[0];
+        let last = order[l - 1];
+        distances[first as usize] = f64::INFINITY;
+        distances[last as usize] = f64::INFINITY;
+        let range = value(last) - value(first);
+        if range <= 0.0 {
+            continue;
+        }
+        for w in order.windows(3) {
+            let (previous, current, next) = (w[0], w[1], w[2]);
+            distances[current as usize] += (value(next) - value(previous)) / range;
+        }
+    }
+    if l <= 2 {
+        distances.fill(f64::INFINITY);
+    }
+}
+
+/// Fills `order` with the positions `0..keys.len()` sorted by `(keys[p], p)`: a stable radix
+/// sort by bytes, least significant first, from the identity.
+fn radix_order(keys: &[u64], order: &mut Vec<u32>, spare: &mut Vec<u32>) {
+    let l = keys.len();
+    order.clear();
+    order.extend(0..l as u32);
+    let mut counts = [[0u32; 256]; 8];
+    for &key in keys {
+        for (byte, count) in counts.iter_mut().enumerate() {
+            count[((key >> (8 * byte)) & 0xFF) as usize] += 1;
+        }
+    }
+    spare.clear();
+    spare.resize(l, 0);
+    for (byte, count) in counts.iter().enumerate() {
+        // A byte shared by every key leaves the order as it is.
+        if count.iter().any(|&c| c as usize == l) {
+            continue;
+        }
+        let mut offsets = [0u32; 256];
+        let mut total = 0;
+        for (offset, &c) in offsets.iter_mut().zip(count) {
+            *offset = total;
+            total += c;
+        }
+        let shift = 8 * byte;
+        for &p in order.iter() {
+            let digit = ((keys[p as usize] >> shift) & 0xFF) as usize;
+            spare[offsets[digit] as usize] = p;
+            offsets[digit] += 1;
+        }
+        std::mem::swap(order, spare);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::crowding::{CrowdingScratch, crowding_distance_keyed};
+    use crate::population::Population;
+    use proptest::prelude::*;
+
+    /// A coordinate from a small grid, so that ties are frequent: -3 stands for -0.0, 8 and 9
+    /// for -inf and +inf, 10 for NaN.
+    fn coordinate(v: i32) -> f64 {
+        match v {
+            -3 => -0.0,
+            8 => f64::NEG_INFINITY,
+            9 => f64::INFINITY,
+            10 => f64::NAN,
+            _ => f64::from(v) * 0.731,
+        }
+    }
+
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// A population of `m` objectives and one constraint from grid values.
+    fn population(m: usize, values: &[(Vec<i32>, i32)]) -> Population {
+        let mut p = Population::new(1, m, 1);
+        for (i, (f, g)) in values.iter().enumerate() {
+            let f: Vec<f64> = f.iter().map(|&v| coordinate(v)).collect();
+            p.push(&[i as f64], &f, &[coordinate(*g)], 1.0).unwrap();
+        }
+        p
+    }
+
+    fn rows_strategy() -> impl Strategy<Value = (usize, Vec<(Vec<i32>, i32)>)> {
+        (1usize..7).prop_flat_map(|m| {
+            (
+                Just(m),
+                proptest::collection::vec(
+                    (proptest::collection::vec(-3i32..11, m), -3i32..3),
+                    0..300,
+                ),
+            )
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+        /// The radix order is the order of sorting `(key, position)`.
+        #[test]
+        fn radix_order_is_the_sort(keys in proptest::collection::vec(
+            prop_oneof![0u64..4, any::<u64>(), (0u64..4).prop_map(|k| k << 40)], 0..700)) {
+            let mut order = Vec::new();
+            radix_order(&keys, &mut order, &mut Vec::new());
+            let mut expected: Vec<u32> = (0..keys.len() as u32).collect();
+            expected.sort_by_key(|&p| (keys[p as usize], p));
+            prop_assert_eq!(order, expected);
+        }
+
+        /// The crowding distances are the crate's bit for bit (ties, signed zeros,
+        /// infinities, NaN), and each order handed out sorts the objective.
+        #[test]
+        fn crowding_distances_are_the_crates((m, values) in rows_strategy()) {
+            let set = population(m, &values);
+            let l = set.len();
+            let mut distances = Vec::new();
+            let mut orders = Vec::new();
+            crowding_distances(
+                set.all_objectives(), m, l, &mut distances, &mut Vec::new(), &mut Vec::new(),
+                &mut Vec::new(), |_, order| orders.push(order.to_vec()),
+            );
+            let members: Vec<usize> = (0..l).collect();
+            let mut expected = vec![0.0; l];
+            crowding_distance_keyed(
+                set.all_objectives(), m, &members, &mut expected, &mut CrowdingScratch::default(),
+            );
+            prop_assert_eq!(bits(&distances), bits(&expected));
+            prop_assert_eq!(orders.len(), m);
+            for (k, order) in orders.iter().enumerate() {
+                let mut sorted: Vec<u32> = (0..l as u32).collect();
+                sorted.sort_by(|&a, &b| {
+                    set.objectives(a as usize)[k]
+                        .total_cmp(&set.objectives(b as usize)[k])
+                        .then(a.cmp(&b))
+                });
+                prop_assert_eq!(order, &sorted);
+            }
+        }
+
+        /// Copy removal and truncation keep the rows the sorting versions keep, in the same
+        /// order, on a subset of the rows.
+        #[test]
+        fn discard_and_truncate_are_the_sorting_versions(
+            (m, values) in rows_strategy(),
+            capacity in 0usize..120,
+            stride in 1usize..4,
+        ) {
+            let set = population(m, &values);
+            let rows: Vec<usize> = (0..set.len()).step_by(stride).collect();
+            let mut fast = rows.clone();
+            let mut scratch = UpkeepScratch::default();
+            discard_copies(
+                &mut fast,
+                |r| super::super::row_hash(&set, r),
+                |a, b| super::super::is_copy(&set, a, &set, b),
+                &mut scratch,
+            );
+            let mut slow = rows.clone();
+            super::super::discard_copies(&set, &mut slow, &mut Vec::new(), &mut Vec::new());
+            prop_assert_eq!(&fast, &slow);
+            truncate_by_crowding(&mut fast, capacity, m, |r| set.objectives(r), &mut scratch);
+            super::super::truncate_by_crowding(
+                &set, &mut slow, capacity, &mut Vec::new(), &mut CrowdingScratch::default(),
+            );
+            prop_assert_eq!(fast, slow);
+        }
+    }
+
+    /// Rows with one hash but different values are both kept (the table compares values).
+    #[test]
+    fn equal_hashes_of_different_rows_are_not_copies() {
+        let mut rows = vec![0, 1, 2, 3];
+        let values = [1.0, 2.0, 1.0, 2.0];
+        discard_copies(
+            &mut rows,
+            |_| 7,
+            |a, b| values[a] == values[b],
+            &mut UpkeepScratch::default(),
+        );
+        assert_eq!(rows, vec![0, 1]);
+    }
+}
