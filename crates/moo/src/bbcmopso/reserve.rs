@@ -23,7 +23,7 @@ mod dominance_index;
 mod upkeep;
 
 use dominance_index::DominanceIndex;
-use upkeep::UpkeepScratch;
+use upkeep::{CarriedOrders, UpkeepScratch};
 
 /// Scratch buffers shared by the reserve-set updates, so that an iteration allocates little.
 #[derive(Debug, Clone)]
@@ -38,6 +38,8 @@ pub struct ReserveScratch {
     feasible_2d: FeasibleScratch2d,
     dominance: DominanceIndex,
     upkeep: UpkeepScratch,
+    /// The infeasible reserve set's objective orders from its last truncation.
+    infeasible_orders: CarriedOrders,
 }
 
 impl Default for ReserveScratch {
@@ -53,6 +55,7 @@ impl Default for ReserveScratch {
             feasible_2d: FeasibleScratch2d::default(),
             dominance: DominanceIndex::default(),
             upkeep: UpkeepScratch::default(),
+            infeasible_orders: CarriedOrders::default(),
         }
     }
 }
@@ -64,13 +67,14 @@ fn is_copy(pa: &Population, a: usize, pb: &Population, b: usize) -> bool {
     pa.objectives(a) == pb.objectives(b) && pa.constraints(a) == pb.constraints(b)
 }
 
-/// A 64-bit hash of a row's objective and constraint values, equal for copies (`-0.0` is read
-/// as `0.0`, so values equal under `==` hash alike).
+/// [`values_hash`] of a row's objective and constraint values (the sorting oracle's hash).
+#[cfg(test)]
 fn row_hash(set: &Population, i: usize) -> u64 {
     values_hash(set.objectives(i), set.constraints(i))
 }
 
-/// [`row_hash`] of a row given by its objective and constraint values.
+/// A 64-bit hash of the values `objectives` then `constraints` (either may be empty), equal
+/// for equal values (`-0.0` is read as `0.0`, so values equal under `==` hash alike).
 fn values_hash(objectives: &[f64], constraints: &[f64]) -> u64 {
     objectives
         .iter()
@@ -235,7 +239,7 @@ fn update_feasible_reserve_general(
     if duplicates == DuplicateObjectives::Discard {
         upkeep::discard_copies(
             &mut scratch.indices,
-            |r| row_hash(merged, r),
+            |r| values_hash(merged.objectives(r), &[]),
             |a, b| is_copy(merged, a, merged, b),
             &mut scratch.upkeep,
         );
@@ -246,6 +250,7 @@ fn update_feasible_reserve_general(
         merged.num_objectives(),
         |r| merged.objectives(r),
         &mut scratch.upkeep,
+        None,
     );
     reserve.assign_rows(merged, &scratch.indices);
     Ok(())
@@ -564,7 +569,9 @@ pub fn update_infeasible_reserve(
     if duplicates == DuplicateObjectives::Discard {
         upkeep::discard_copies(
             &mut kept,
-            |r| values_hash(objectives(r), constraints(r)),
+            // Copies have equal objectives, so their hashes are equal; the constraint values
+            // are left to the comparison (the same rows go, fewer values hashed).
+            |r| values_hash(objectives(r), &[]),
             |a, b| objectives(a) == objectives(b) && constraints(a) == constraints(b),
             &mut scratch.upkeep,
         );
@@ -575,6 +582,7 @@ pub fn update_infeasible_reserve(
         set.num_objectives(),
         objectives,
         &mut scratch.upkeep,
+        Some((&mut scratch.infeasible_orders, n)),
     );
     // The kept rows in increasing order: the set's, compacted, then the candidates'.
     scratch.keep.clear();

@@ -10,6 +10,10 @@
 //!   sort of the `total_order_key`s (eight passes of a byte, a pass skipped when every key
 //!   has the same byte there) started from position order gives exactly that order; the
 //!   accumulation is the crate's, term for term.
+//! - A set truncated at its last update keeps those orders ([`CarriedOrders`]): at the next
+//!   update its surviving rows keep their relative order, so each objective's order is the
+//!   filtered carried one merged with the sorted new rows (checked in `O(m n)` before use,
+//!   sorted afresh when the check fails).
 //! - The `capacity` members of largest distance (ties to the earlier) are selected by
 //!   `select_nth_unstable` on the unique `(!key(distance), position)` pairs and flagged, not
 //!   sorted twice.
@@ -32,6 +36,38 @@ pub(crate) struct UpkeepScratch {
     /// The copy table (positions, `u32::MAX` for an empty slot) and the members' hashes.
     table: Vec<u32>,
     hashes: Vec<u64>,
+    /// Per objective, the members' order (`m` blocks of `l`), each row's position among the
+    /// members, and the new rows' keyed positions.
+    orders: Vec<u32>,
+    position: Vec<u32>,
+    fresh: Vec<(u64, u32)>,
+}
+
+/// The per-objective orders of a set as its last truncation left it: block `k` of `orders`
+/// holds the set's rows sorted by `(f_k, row)` in `total_cmp` order. Used only after a check
+/// that they sort the set as it is.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct CarriedOrders {
+    num_objectives: usize,
+    len: usize,
+    orders: Vec<u32>,
+}
+
+impl CarriedOrders {
+    /// Whether the orders sort the `len` rows of `objectives(r)` (`m` values each): `m`
+    /// blocks of `len` rows below `len`, each strictly increasing in `(key, row)` (hence a
+    /// permutation, and the only sorted one).
+    fn sorts<'a>(&self, m: usize, len: usize, objectives: &impl Fn(usize) -> &'a [f64]) -> bool {
+        self.num_objectives == m
+            && self.len == len
+            && self.orders.len() == m * len
+            && (len == 0
+                || self.orders.chunks_exact(len).enumerate().all(|(k, order)| {
+                    let key = |r: u32| (total_order_key(objectives(r as usize)[k]), r);
+                    order.iter().all(|&r| (r as usize) < len)
+                        && order.windows(2).all(|w| key(w[0]) < key(w[1]))
+                }))
+    }
 }
 
 const EMPTY: u32 = u32::MAX;
@@ -93,36 +129,98 @@ pub(crate) fn discard_copies(
 /// Keeps in `rows` (in increasing order) the `capacity` rows of largest crowding distance
 /// among `rows` (objective vectors `objectives(r)`, `m` values each), ties to the earlier row,
 /// in increasing order.
+///
+/// With `carried = Some((orders, n))`, the rows below `n` are the `n` rows of a set whose
+/// orders `orders` may hold from its last truncation (checked), and `orders` is left holding
+/// the orders of the kept rows renumbered `0..` (or marked stale when nothing was truncated).
 pub(crate) fn truncate_by_crowding<'a>(
     rows: &mut Vec<usize>,
     capacity: usize,
     m: usize,
     objectives: impl Fn(usize) -> &'a [f64],
     scratch: &mut UpkeepScratch,
+    carried: Option<(&mut CarriedOrders, usize)>,
 ) {
-    if rows.len() <= capacity {
+    if rows.len() <= capacity || capacity == 0 {
+        if let Some((orders, _)) = carried {
+            orders.len = usize::MAX;
+        }
+        if capacity == 0 {
+            rows.clear();
+        }
         return;
-    }
-    if capacity == 0 {
-        rows.clear();
-        return;
-    }
-    scratch.objectives.clear();
-    for &r in rows.iter() {
-        scratch.objectives.extend_from_slice(&objectives(r)[..m]);
     }
     let l = rows.len();
+    let usable = carried
+        .as_ref()
+        .is_some_and(|(orders, n)| orders.sorts(m, *n, &objectives));
     let UpkeepScratch {
-        objectives,
+        objectives: gathered,
         keys,
-        order,
         spare,
         distances,
         ranking,
         keep,
+        orders,
+        position,
+        fresh,
         ..
     } = scratch;
-    crowding_distances(objectives, m, l, distances, keys, order, spare, |_, _| {});
+    gathered.clear();
+    for &r in rows.iter() {
+        gathered.extend_from_slice(&objectives(r)[..m]);
+    }
+    // Each row's position among the members, for the carried orders (rows below n come
+    // first, in row order, so an old row's position orders it before every new one).
+    let n = carried.as_ref().map_or(0, |(_, n)| *n);
+    let first_new = rows.partition_point(|&r| r < n);
+    if usable {
+        position.clear();
+        position.resize(n, u32::MAX);
+        for (p, &r) in rows[..first_new].iter().enumerate() {
+            position[r] = p as u32;
+        }
+    }
+    orders.clear();
+    distances.clear();
+    distances.resize(l, 0.0);
+    for k in 0..m {
+        let key = |p: u32| total_order_key(gathered[p as usize * m + k]);
+        let start = orders.len();
+        match &carried {
+            Some((previous, _)) if usable => {
+                fresh.clear();
+                fresh.extend((first_new..l).map(|p| (key(p as u32), p as u32)));
+                fresh.sort_unstable();
+                let mut new = fresh.iter().peekable();
+                for p in previous.orders[k * n..(k + 1) * n]
+                    .iter()
+                    .map(|&r| position[r as usize])
+                    .filter(|&p| p != u32::MAX)
+                {
+                    let old_key = key(p);
+                    // Equal keys: the old row's position is the smaller.
+                    while let Some(&&(new_key, q)) = new.peek() {
+                        if new_key >= old_key {
+                            break;
+                        }
+                        orders.push(q);
+                        new.next();
+                    }
+                    orders.push(p);
+                }
+                orders.extend(new.map(|&(_, q)| q));
+            }
+            _ => {
+                keys.clear();
+                keys.extend((0..l as u32).map(key));
+                // `position` is free here: the radix sort's second buffer.
+                radix_order(keys, spare, position);
+                orders.extend_from_slice(spare);
+            }
+        }
+        accumulate(gathered, m, k, &orders[start..], distances);
+    }
     ranking.clear();
     ranking.extend(
         distances
@@ -136,11 +234,55 @@ pub(crate) fn truncate_by_crowding<'a>(
     for &(_, j) in &ranking[..capacity] {
         keep[j as usize] = true;
     }
-    let mut position = 0;
+    if let Some((carried, _)) = carried {
+        // The kept members' orders, renumbered by their rank among the kept.
+        position.clear();
+        let mut next = 0;
+        position.extend(keep.iter().map(|&k| {
+            next += u32::from(k);
+            next.wrapping_sub(1)
+        }));
+        carried.num_objectives = m;
+        carried.len = capacity;
+        carried.orders.clear();
+        carried.orders.extend(
+            orders
+                .iter()
+                .filter(|&&p| keep[p as usize])
+                .map(|&p| position[p as usize]),
+        );
+    }
+    let mut slot = 0;
     rows.retain(|_| {
-        position += 1;
-        keep[position - 1]
+        slot += 1;
+        keep[slot - 1]
     });
+}
+
+/// Adds objective `k`'s terms to the crowding distances of the `l = order.len()` points of
+/// `objectives` (`m` values each), given their order by `(f_k, position)`: the two boundary
+/// points become infinite, each interior one adds `(next - previous) / range` unless the
+/// range is zero (`crowding_distance_with_buffer` of the crate, term for term). Nothing for
+/// `l <= 2` (every distance is then infinite).
+fn accumulate(objectives: &[f64], m: usize, k: usize, order: &[u32], distances: &mut [f64]) {
+    let l = order.len();
+    if l <= 2 {
+        return;
+    }
+    let value = |j: u32| objectives[j as usize * m + k];
+    let first = order[0];
+    let last = order[l - 1];
+    distances[first as usize] = f64::INFINITY;
+    distances[last as usize] = f64::INFINITY;
+    let range = value(last) - value(first);
+    if range <= 0.0 {
+        return;
+    }
+    for w in order.windows(3) {
+        let (previous, current, next) = (w[0], w[1], w[2]);
+        // inf + finite stays inf, so boundary points of other objectives stay infinite.
+        distances[current as usize] += (value(next) - value(previous)) / range;
+    }
 }
 
 /// The crowding distances of the `l` points of `objectives` (`m` values each) within them,
@@ -161,26 +303,11 @@ pub(crate) fn crowding_distances(
     distances.clear();
     distances.resize(l, 0.0);
     for k in 0..m {
-        let value = |j: u32| objectives[j as usize * m + k];
         keys.clear();
         keys.extend((0..l).map(|j| total_order_key(objectives[j * m + k])));
         radix_order(keys, order, spare);
         sorted(k, order);
-        if l <= 2 {
-            continue;
-        }
-        let first = order[0];
-        let last = order[l - 1];
-        distances[first as usize] = f64::INFINITY;
-        distances[last as usize] = f64::INFINITY;
-        let range = value(last) - value(first);
-        if range <= 0.0 {
-            continue;
-        }
-        for w in order.windows(3) {
-            let (previous, current, next) = (w[0], w[1], w[2]);
-            distances[current as usize] += (value(next) - value(previous)) / range;
-        }
+        accumulate(objectives, m, k, order, distances);
     }
     if l <= 2 {
         distances.fill(f64::INFINITY);
@@ -331,11 +458,64 @@ mod tests {
             let mut slow = rows.clone();
             super::super::discard_copies(&set, &mut slow, &mut Vec::new(), &mut Vec::new());
             prop_assert_eq!(&fast, &slow);
-            truncate_by_crowding(&mut fast, capacity, m, |r| set.objectives(r), &mut scratch);
+            truncate_by_crowding(&mut fast, capacity, m, |r| set.objectives(r), &mut scratch, None);
             super::super::truncate_by_crowding(
                 &set, &mut slow, capacity, &mut Vec::new(), &mut CrowdingScratch::default(),
             );
             prop_assert_eq!(fast, slow);
+        }
+
+        /// Truncations chained through carried orders (the kept rows, then new ones, as the
+        /// infeasible update does) keep the oracle's rows, also when the carried orders belong
+        /// to another set (`foreign`: detected, sorted afresh) or are stale.
+        #[test]
+        fn carried_orders_give_the_oracles_rows(
+            (m, values) in rows_strategy(),
+            (_, more) in rows_strategy(),
+            capacity in 1usize..80,
+            steps in 1usize..5,
+            foreign in proptest::bool::ANY,
+        ) {
+            let mut scratch = UpkeepScratch::default();
+            let mut carried = CarriedOrders::default();
+            let more: Vec<(Vec<i32>, i32)> = more
+                .into_iter()
+                .map(|(mut f, g)| {
+                    f.resize(m, 1);
+                    (f, g)
+                })
+                .collect();
+            let mut set = population(m, &[]);
+            let pool = population(m, &[values, more].concat());
+            for step in 0..steps {
+                // The union: the set's rows, then a slice of the pool.
+                let n = set.len();
+                let mut union = set.clone();
+                let from = (step * 37) % pool.len().max(1);
+                for i in (from..pool.len()).take(90) {
+                    union.push_from(&pool, i).unwrap();
+                }
+                if foreign && step == 1 {
+                    // Another set of the same size under the carried orders.
+                    union = pool.clone();
+                    union.truncate(n.min(pool.len()));
+                    for i in 0..pool.len().min(40) {
+                        union.push_from(&pool, pool.len() - 1 - i).unwrap();
+                    }
+                }
+                let rows: Vec<usize> = (0..union.len()).filter(|r| r % 5 != 2).collect();
+                let mut fast = rows.clone();
+                truncate_by_crowding(
+                    &mut fast, capacity, m, |r| union.objectives(r), &mut scratch,
+                    Some((&mut carried, n)),
+                );
+                let mut slow = rows;
+                super::super::truncate_by_crowding(
+                    &union, &mut slow, capacity, &mut Vec::new(), &mut CrowdingScratch::default(),
+                );
+                prop_assert_eq!(&fast, &slow, "step {}", step);
+                set = union.select(&fast);
+            }
         }
     }
 
