@@ -12,8 +12,8 @@
 //!   accumulation is the crate's, term for term.
 //! - A set truncated at its last update keeps those orders ([`CarriedOrders`]): at the next
 //!   update its surviving rows keep their relative order, so each objective's order is the
-//!   filtered carried one merged with the sorted new rows (checked in `O(m n)` before use,
-//!   sorted afresh when the check fails).
+//!   filtered carried one merged with the sorted new rows (the filtered order checked in
+//!   `O(n)`, the objective sorted afresh when the check fails).
 //! - The `capacity` members of largest distance (ties to the earlier) are selected by
 //!   `select_nth_unstable` on the unique `(!key(distance), position)` pairs and flagged, not
 //!   sorted twice.
@@ -44,30 +44,13 @@ pub(crate) struct UpkeepScratch {
 }
 
 /// The per-objective orders of a set as its last truncation left it: block `k` of `orders`
-/// holds the set's rows sorted by `(f_k, row)` in `total_cmp` order. Used only after a check
-/// that they sort the set as it is.
+/// holds the set's rows sorted by `(f_k, row)` in `total_cmp` order. An order is used only
+/// where it is checked to sort the rows that remain at the next truncation.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct CarriedOrders {
     num_objectives: usize,
     len: usize,
     orders: Vec<u32>,
-}
-
-impl CarriedOrders {
-    /// Whether the orders sort the `len` rows of `objectives(r)` (`m` values each): `m`
-    /// blocks of `len` rows below `len`, each strictly increasing in `(key, row)` (hence a
-    /// permutation, and the only sorted one).
-    fn sorts<'a>(&self, m: usize, len: usize, objectives: &impl Fn(usize) -> &'a [f64]) -> bool {
-        self.num_objectives == m
-            && self.len == len
-            && self.orders.len() == m * len
-            && (len == 0
-                || self.orders.chunks_exact(len).enumerate().all(|(k, order)| {
-                    let key = |r: u32| (total_order_key(objectives(r as usize)[k]), r);
-                    order.iter().all(|&r| (r as usize) < len)
-                        && order.windows(2).all(|w| key(w[0]) < key(w[1]))
-                }))
-    }
 }
 
 const EMPTY: u32 = u32::MAX;
@@ -151,12 +134,10 @@ pub(crate) fn truncate_by_crowding<'a>(
         return;
     }
     let l = rows.len();
-    let usable = carried
-        .as_ref()
-        .is_some_and(|(orders, n)| orders.sorts(m, *n, &objectives));
     let UpkeepScratch {
         objectives: gathered,
         keys,
+        order,
         spare,
         distances,
         ranking,
@@ -170,11 +151,17 @@ pub(crate) fn truncate_by_crowding<'a>(
     for &r in rows.iter() {
         gathered.extend_from_slice(&objectives(r)[..m]);
     }
-    // Each row's position among the members, for the carried orders (rows below n come
-    // first, in row order, so an old row's position orders it before every new one).
+    // Each old row's position among the members (rows below n come first, in row order, so
+    // an old row's position orders it before every new one).
     let n = carried.as_ref().map_or(0, |(_, n)| *n);
     let first_new = rows.partition_point(|&r| r < n);
-    if usable {
+    let previous = carried
+        .as_ref()
+        .map(|(previous, _)| &**previous)
+        .filter(|previous| {
+            previous.num_objectives == m && previous.len == n && previous.orders.len() == m * n
+        });
+    if previous.is_some() {
         position.clear();
         position.resize(n, u32::MAX);
         for (p, &r) in rows[..first_new].iter().enumerate() {
@@ -185,39 +172,50 @@ pub(crate) fn truncate_by_crowding<'a>(
     distances.clear();
     distances.resize(l, 0.0);
     for k in 0..m {
-        let key = |p: u32| total_order_key(gathered[p as usize * m + k]);
+        keys.clear();
+        keys.extend((0..l).map(|j| total_order_key(gathered[j * m + k])));
         let start = orders.len();
-        match &carried {
-            Some((previous, _)) if usable => {
-                fresh.clear();
-                fresh.extend((first_new..l).map(|p| (key(p as u32), p as u32)));
-                fresh.sort_unstable();
-                let mut new = fresh.iter().peekable();
-                for p in previous.orders[k * n..(k + 1) * n]
-                    .iter()
-                    .map(|&r| position[r as usize])
-                    .filter(|&p| p != u32::MAX)
-                {
-                    let old_key = key(p);
-                    // Equal keys: the old row's position is the smaller.
-                    while let Some(&&(new_key, q)) = new.peek() {
-                        if new_key >= old_key {
-                            break;
+        // The carried order of the old members, used when it sorts them: strictly
+        // increasing in (key, position) and holding each of them (hence a permutation).
+        let carried_order = previous.is_some_and(|previous| {
+            spare.clear();
+            let mut last = None;
+            for &r in &previous.orders[k * n..(k + 1) * n] {
+                match position.get(r as usize) {
+                    None => return false,
+                    Some(&u32::MAX) => {}
+                    Some(&p) => {
+                        let keyed = (keys[p as usize], p);
+                        if last >= Some(keyed) {
+                            return false;
                         }
-                        orders.push(q);
-                        new.next();
+                        last = Some(keyed);
+                        spare.push(p);
                     }
-                    orders.push(p);
                 }
-                orders.extend(new.map(|&(_, q)| q));
             }
-            _ => {
-                keys.clear();
-                keys.extend((0..l as u32).map(key));
-                // `position` is free here: the radix sort's second buffer.
-                radix_order(keys, spare, position);
-                orders.extend_from_slice(spare);
+            spare.len() == first_new
+        });
+        if carried_order {
+            fresh.clear();
+            fresh.extend((first_new..l).map(|p| (keys[p], p as u32)));
+            fresh.sort_unstable();
+            let mut new = fresh.iter().peekable();
+            for &p in spare.iter() {
+                let old = (keys[p as usize], p);
+                while let Some(&&next) = new.peek() {
+                    if next >= old {
+                        break;
+                    }
+                    orders.push(next.1);
+                    new.next();
+                }
+                orders.push(p);
             }
+            orders.extend(new.map(|&(_, q)| q));
+        } else {
+            radix_order(keys, order, spare);
+            orders.extend_from_slice(order);
         }
         accumulate(gathered, m, k, &orders[start..], distances);
     }
