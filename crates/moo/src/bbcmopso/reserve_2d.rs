@@ -367,8 +367,18 @@ pub(crate) fn crowding_and_columns(
         return false;
     }
     let n = set.len();
-    let value = |p: u32, k: usize| set.objectives(p as usize)[k];
-    let key = |p: u32, k: usize| (total_order_key(value(p, k)), p);
+    // The rows' values and keys gathered once (the orders below read them many times).
+    let mut values = std::mem::take(&mut scratch.values);
+    let mut keys = std::mem::take(&mut scratch.keys);
+    values.clear();
+    values.extend(set.all_objectives().chunks_exact(2).map(|f| [f[0], f[1]]));
+    keys.clear();
+    keys.extend(values.iter().map(|f| self::keys(f)));
+    let value = |p: u32, k: usize| values[p as usize][k];
+    let key = |p: u32, k: usize| {
+        let pair = keys[p as usize];
+        (if k == 0 { pair.0 } else { pair.1 }, p)
+    };
     for (k, column) in columns.iter_mut().enumerate() {
         column.clear();
         if k == 0 {
@@ -389,6 +399,8 @@ pub(crate) fn crowding_and_columns(
     by_first.clear();
     by_first.extend_from_slice(order);
     crowding_from_front_order(n, value, key, by_first, by_second, distances);
+    scratch.values = values;
+    scratch.keys = keys;
     true
 }
 

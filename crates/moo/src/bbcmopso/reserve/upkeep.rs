@@ -149,7 +149,8 @@ pub(crate) fn truncate_by_crowding<'a>(
     } = scratch;
     gathered.clear();
     for &r in rows.iter() {
-        gathered.extend_from_slice(&objectives(r)[..m]);
+        // Element by element: a copy call per row costs more than its few values.
+        gathered.extend(objectives(r)[..m].iter().copied());
     }
     // Each old row's position among the members (rows below n come first, in row order, so
     // an old row's position orders it before every new one).
