@@ -1193,9 +1193,11 @@ mod tests {
         p
     }
 
-    fn grid_steps(
-        m: usize,
-    ) -> impl Strategy<Value = Vec<(Vec<(Vec<i32>, i32)>, Vec<(Vec<i32>, i32)>)>> {
+    /// Grid points: objective values and a constraint value.
+    type GridPoints = Vec<(Vec<i32>, i32)>;
+
+    /// Steps of feasible points and infeasible candidates.
+    fn grid_steps(m: usize) -> impl Strategy<Value = Vec<(GridPoints, GridPoints)>> {
         let point = move || (proptest::collection::vec(-3i32..9, m), 0i32..2);
         proptest::collection::vec(
             (

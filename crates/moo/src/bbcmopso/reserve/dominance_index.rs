@@ -143,8 +143,8 @@ impl DominanceIndex {
             let bounds = &self.boxes[node * 2 * m..(node + 1) * 2 * m];
             let (low, high) = bounds.split_at(m);
             // Some member may be dominated by the candidate / may dominate it.
-            let may_dominate = candidate.iter().zip(high).all(|(c, h)| !(c > h));
-            let may_be_dominated = !dominated && candidate.iter().zip(low).all(|(c, l)| !(c < l));
+            let may_dominate = !candidate.iter().zip(high).any(|(c, h)| c > h);
+            let may_be_dominated = !dominated && !candidate.iter().zip(low).any(|(c, l)| c < l);
             if !may_dominate && !may_be_dominated {
                 node = next as usize;
                 continue;
