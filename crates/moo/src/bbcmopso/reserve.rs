@@ -312,11 +312,11 @@ impl SparseAreaTest {
             ) {
             pair.into_iter().collect()
         } else {
-            // One radix order per objective gives both the sorted column and the crowding
+            // One order per objective gives both the sorted column and the crowding
             // distances' order (the same values as sorting each).
             let objectives = feasible.all_objectives();
             let mut sorted_columns = vec![Vec::with_capacity(n); m];
-            let (keys, order, spare) = scratch.upkeep.sort_buffers();
+            let (keys, order, pairs) = scratch.upkeep.sort_buffers();
             upkeep::crowding_distances(
                 objectives,
                 m,
@@ -324,7 +324,7 @@ impl SparseAreaTest {
                 &mut scratch.distances,
                 keys,
                 order,
-                spare,
+                pairs,
                 |k, order| {
                     sorted_columns[k].extend(order.iter().map(|&j| objectives[j as usize * m + k]));
                 },
@@ -1094,7 +1094,7 @@ mod tests {
         assert_eq!(reserve.len(), 3);
     }
 
-    /// The sparse-area test as prepared before the radix orders (each column sorted, the
+    /// The sparse-area test as prepared before the shared orders (each column sorted, the
     /// crowding distances by `crowding_distance_keyed`): the oracle of the general branch.
     fn sparse_area_test_oracle(feasible: &Population, sparse_factor: f64) -> SparseAreaTest {
         let m = feasible.num_objectives();

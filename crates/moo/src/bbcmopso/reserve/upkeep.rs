@@ -6,10 +6,9 @@
 //!   `(hash, position)` pairs: each row, in increasing order, is compared with the kept rows
 //!   of equal hash before it, as there.
 //! - The crowding distances ([`crate::crowding`]) need, per objective, the members' order by
-//!   `(f_k, position)` in [`f64::total_cmp`] order: a stable least-significant-digit radix
-//!   sort of the `total_order_key`s (eight passes of a byte, a pass skipped when every key
-//!   has the same byte there) started from position order gives exactly that order; the
-//!   accumulation is the crate's, term for term.
+//!   `(f_k, position)` in [`f64::total_cmp`] order: the unique `(total_order_key, position)`
+//!   pairs sorted give exactly that order (a byte-wise radix sort was measured slower at 500
+//!   to 1,000 points); the accumulation is the crate's, term for term.
 //! - A set truncated at its last update keeps those orders ([`CarriedOrders`]): at the next
 //!   update its surviving rows keep their relative order, so each objective's order is the
 //!   filtered carried one merged with the sorted new rows (the filtered order checked in
@@ -26,8 +25,8 @@ pub(crate) struct UpkeepScratch {
     /// The members' objective vectors gathered in member order.
     objectives: Vec<f64>,
     keys: Vec<u64>,
-    /// Per objective, the members' positions by `(f_k, position)`; a second buffer for the
-    /// radix passes.
+    /// One objective's order of the members by `(f_k, position)`; the carried order filtered
+    /// to the surviving rows.
     order: Vec<u32>,
     spare: Vec<u32>,
     distances: Vec<f64>,
@@ -56,9 +55,9 @@ pub(crate) struct CarriedOrders {
 const EMPTY: u32 = u32::MAX;
 
 impl UpkeepScratch {
-    /// The buffers [`crowding_distances`] sorts in: keys, order, spare order.
-    pub(crate) fn sort_buffers(&mut self) -> (&mut Vec<u64>, &mut Vec<u32>, &mut Vec<u32>) {
-        (&mut self.keys, &mut self.order, &mut self.spare)
+    /// The buffers [`crowding_distances`] sorts in: keys, order, keyed pairs.
+    pub(crate) fn sort_buffers(&mut self) -> (&mut Vec<u64>, &mut Vec<u32>, &mut Vec<(u64, u32)>) {
+        (&mut self.keys, &mut self.order, &mut self.fresh)
     }
 }
 
@@ -215,7 +214,7 @@ pub(crate) fn truncate_by_crowding<'a>(
             }
             orders.extend(new.map(|&(_, q)| q));
         } else {
-            radix_order(keys, order, spare);
+            sorted_order(keys, order, fresh);
             orders.extend_from_slice(order);
         }
         accumulate(gathered, m, k, &orders[start..], distances);
@@ -296,7 +295,7 @@ pub(crate) fn crowding_distances(
     distances: &mut Vec<f64>,
     keys: &mut Vec<u64>,
     order: &mut Vec<u32>,
-    spare: &mut Vec<u32>,
+    pairs: &mut Vec<(u64, u32)>,
     mut sorted: impl FnMut(usize, &[u32]),
 ) {
     distances.clear();
@@ -304,7 +303,7 @@ pub(crate) fn crowding_distances(
     for k in 0..m {
         keys.clear();
         keys.extend((0..l).map(|j| total_order_key(objectives[j * m + k])));
-        radix_order(keys, order, spare);
+        sorted_order(keys, order, pairs);
         sorted(k, order);
         accumulate(objectives, m, k, order, distances);
     }
@@ -313,39 +312,14 @@ pub(crate) fn crowding_distances(
     }
 }
 
-/// Fills `order` with the positions `0..keys.len()` sorted by `(keys[p], p)`: a stable radix
-/// sort by bytes, least significant first, from the identity.
-fn radix_order(keys: &[u64], order: &mut Vec<u32>, spare: &mut Vec<u32>) {
-    let l = keys.len();
+/// Fills `order` with the positions `0..keys.len()` sorted by `(keys[p], p)` (through the
+/// unique pairs, in `pairs`).
+fn sorted_order(keys: &[u64], order: &mut Vec<u32>, pairs: &mut Vec<(u64, u32)>) {
+    pairs.clear();
+    pairs.extend(keys.iter().enumerate().map(|(p, &key)| (key, p as u32)));
+    pairs.sort_unstable();
     order.clear();
-    order.extend(0..l as u32);
-    let mut counts = [[0u32; 256]; 8];
-    for &key in keys {
-        for (byte, count) in counts.iter_mut().enumerate() {
-            count[((key >> (8 * byte)) & 0xFF) as usize] += 1;
-        }
-    }
-    spare.clear();
-    spare.resize(l, 0);
-    for (byte, count) in counts.iter().enumerate() {
-        // A byte shared by every key leaves the order as it is.
-        if count.iter().any(|&c| c as usize == l) {
-            continue;
-        }
-        let mut offsets = [0u32; 256];
-        let mut total = 0;
-        for (offset, &c) in offsets.iter_mut().zip(count) {
-            *offset = total;
-            total += c;
-        }
-        let shift = 8 * byte;
-        for &p in order.iter() {
-            let digit = ((keys[p as usize] >> shift) & 0xFF) as usize;
-            spare[offsets[digit] as usize] = p;
-            offsets[digit] += 1;
-        }
-        std::mem::swap(order, spare);
-    }
+    order.extend(pairs.iter().map(|&(_, p)| p));
 }
 
 #[cfg(test)]
@@ -395,12 +369,12 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(256))]
-        /// The radix order is the order of sorting `(key, position)`.
+        /// The order is the order of sorting `(key, position)`.
         #[test]
-        fn radix_order_is_the_sort(keys in proptest::collection::vec(
+        fn sorted_order_is_the_sort(keys in proptest::collection::vec(
             prop_oneof![0u64..4, any::<u64>(), (0u64..4).prop_map(|k| k << 40)], 0..700)) {
             let mut order = Vec::new();
-            radix_order(&keys, &mut order, &mut Vec::new());
+            sorted_order(&keys, &mut order, &mut Vec::new());
             let mut expected: Vec<u32> = (0..keys.len() as u32).collect();
             expected.sort_by_key(|&p| (keys[p as usize], p));
             prop_assert_eq!(order, expected);
