@@ -795,13 +795,14 @@ pub(crate) fn cell_index_rounded(
     let last = (count - 1) as f64;
     let u = if u < last { u } else { last };
     let guess = ((u + ROUNDING).to_bits() - ROUNDING.to_bits()) as usize;
-    if guess > 0 && v < edge(origin, spacing, guess) {
-        guess - 1
-    } else if guess + 1 < upward_limit && v >= edge(origin, spacing, guess + 1) {
-        guess + 1
-    } else {
-        guess
-    }
+    // The two corrections as arithmetic, not branches: rounding to nearest makes the downward
+    // one taken for about half of all coordinates, at random, and a mispredicted branch per
+    // lookup cost more than the rest of the lookup (the evaluation's terrain samples were 40 %
+    // of the default plan's time with the branches). They exclude each other (`v < edge(g)` and
+    // `v >= edge(g + 1) >= edge(g)`), so the sum is the `if / else if` of `cell_index`.
+    let down = guess > 0 && v < edge(origin, spacing, guess);
+    let up = guess + 1 < upward_limit && v >= edge(origin, spacing, guess + 1);
+    guess - usize::from(down) + usize::from(up)
 }
 
 /// For bilinear: the two node indices along one axis and the fraction between them, with the
