@@ -214,6 +214,10 @@ struct SamplePoints {
     terms: Vec<f64>,
     /// The turns at the intermediate nodes, for an aggregate sink.
     turns: Vec<Turn>,
+    /// The terrain heights of the sampled altitude check, gathered before the pass over the
+    /// segments ([`TrajectoryProblem::gather_terrain`]): every node, then each segment's inner
+    /// samples.
+    terrain: Vec<f64>,
 }
 
 /// The turn between two horizontal projections: `|cross|`, `dot` and the cosine of the
@@ -846,7 +850,23 @@ impl TrajectoryProblem {
         let mut length = 0.0;
         let mut altitude = 0.0;
         let mut previous_projection: Option<(f64, f64)> = None;
-        let mut start_clearance = path.first().and_then(|p| self.point_clearance(p));
+        let sampled = matches!(self.clearance, ClearanceMethod::Sampled { .. });
+        if sampled {
+            self.gather_terrain(path, &mut samples.terrain);
+        }
+        let inner = self.terrain_parameters.len();
+        // The clearance of node `k`: from the gathered heights for the sampled check (the same
+        // lookup, so the same value), else looked up here.
+        let node_clearance = |k: usize, p: &Point3<f64>, gathered: &[f64]| {
+            if sampled {
+                self.terrain.contains(p.x, p.y).then(|| p.z - gathered[k])
+            } else {
+                self.point_clearance(p)
+            }
+        };
+        let mut start_clearance = path
+            .first()
+            .and_then(|p| node_clearance(0, p, &samples.terrain));
         for (i, pair) in path.windows(2).enumerate() {
             let segment = i + 1;
             let (from, to) = (&pair[0], &pair[1]);
@@ -880,10 +900,12 @@ impl TrajectoryProblem {
                 segment,
                 dh.abs() - limits.tan_climb * horizontal,
             );
-            let end_clearance = self.point_clearance(to);
+            let end_clearance = node_clearance(i + 1, to, &samples.terrain);
             let minimum = match (self.clearance, start_clearance, end_clearance) {
                 (ClearanceMethod::Sampled { parts }, Some(a), Some(b)) => {
-                    self.sampled_segment_clearance(from, to, parts, (a, b))
+                    let first = path.len() + i * inner;
+                    let heights = &samples.terrain[first..first + inner];
+                    self.sampled_segment_clearance(from, to, parts, (a, b), heights)
                 }
                 // The exact check, or a segment leaving the terrain: the grid's own method and
                 // outside policy (an error by default).
@@ -1104,17 +1126,58 @@ impl TrajectoryProblem {
         to: &Point3<f64>,
         parts: usize,
         ends: (f64, f64),
+        heights: &[f64],
     ) -> f64 {
         let _ = parts;
         let mut lowest = ends.0.min(ends.1);
         let step = to - from;
         debug_assert_eq!(self.terrain_parameters.len() + 1, parts);
-        for &t in &self.terrain_parameters {
+        debug_assert_eq!(self.terrain_parameters.len(), heights.len());
+        for (&t, &height) in self.terrain_parameters.iter().zip(heights) {
             let p = from + step * t;
-            let clearance = p.z - self.terrain.height_clamped(p.x, p.y, self.lookup);
+            let clearance = p.z - height;
             lowest = lowest.min(clearance);
         }
         lowest
+    }
+
+    /// The terrain heights the sampled altitude check reads for `path`, into `heights`
+    /// (cleared first): `height_clamped` at every node, then at each segment's inner samples
+    /// `from + (to - from) t`, `t` in `terrain_parameters`, computed as
+    /// [`Self::sampled_segment_clearance`] computes them, so the same values.
+    ///
+    /// Gathered in one tight loop before the pass over the segments rather than inside it: the
+    /// paper's grid (2 MB) does not stay in a core's cache, and the loads, independent of each
+    /// other, then overlap in the processor instead of each waiting between the segments'
+    /// other work (measured in docs/benchmarks.md, "Issue 16: where the targets stand").
+    fn gather_terrain(&self, path: &[Point3<f64>], heights: &mut Vec<f64>) {
+        let inner = self.terrain_parameters.len();
+        heights.clear();
+        heights.resize(path.len() + path.len().saturating_sub(1) * inner, 0.0);
+        let (nodes, samples) = heights.split_at_mut(path.len());
+        match self.lookup {
+            HeightLookup::Cell => {
+                for (height, p) in nodes.iter_mut().zip(path) {
+                    *height = self.terrain.cell_value_clamped(p.x, p.y);
+                }
+            }
+            HeightLookup::Bilinear => {
+                for (height, p) in nodes.iter_mut().zip(path) {
+                    *height = self.terrain.bilinear_clamped(p.x, p.y);
+                }
+            }
+        }
+        if inner == 0 {
+            return;
+        }
+        for (segment, pair) in samples.chunks_exact_mut(inner).zip(path.windows(2)) {
+            let (from, to) = (&pair[0], &pair[1]);
+            let step = to - from;
+            for (height, &t) in segment.iter_mut().zip(&self.terrain_parameters) {
+                let p = from + step * t;
+                *height = self.terrain.height_clamped(p.x, p.y, self.lookup);
+            }
+        }
     }
 
     /// The clearance `h - terrain(x, y)` of one point, `None` outside the terrain extent.
