@@ -91,6 +91,40 @@ pub(super) struct Running {
 }
 
 impl Running {
+    /// The scan's state after its first members, of computed `cosines` (at least one).
+    #[inline(always)]
+    pub(super) fn after_prefix<R: Rng + ?Sized>(cosines: &[f64], rng: &mut R) -> Self {
+        let mut state = Self {
+            best: 0,
+            cosine: cosines[0],
+            ties: 1,
+        };
+        for (j, &c) in cosines.iter().enumerate().skip(1) {
+            state.step(j, c, rng);
+        }
+        state
+    }
+
+    /// The end of a search: marks also the `zero_members` (kept out of the index) whose
+    /// cosine reaches `v`, then replays the scan's steps over every marked member in index
+    /// order, so the choice and the draws are the scan's.
+    #[inline(always)]
+    pub(super) fn replay<R: Rng + ?Sized>(
+        &mut self,
+        marks: &mut [u64],
+        zero_members: &[u32],
+        v: f64,
+        member_cosine: impl Fn(usize) -> f64,
+        rng: &mut R,
+    ) {
+        for &j in zero_members {
+            if member_cosine(j as usize) >= v {
+                marks[j as usize / 64] |= 1 << (j % 64);
+            }
+        }
+        for_each_marked(marks, |j| self.step(j, member_cosine(j), rng));
+    }
+
     /// The scan's step for member `j` of cosine `c`.
     #[inline]
     pub(super) fn step<R: Rng + ?Sized>(&mut self, j: usize, c: f64, rng: &mut R) {
@@ -332,14 +366,7 @@ impl AngleIndex {
         {
             *c = cosine(point, particle_inverse_norm, member, inverse);
         }
-        let mut state = Running {
-            best: 0,
-            cosine: cosines[0],
-            ties: 1,
-        };
-        for (j, &c) in cosines[..prefix].iter().enumerate().skip(1) {
-            state.step(j, c, rng);
-        }
+        let mut state = Running::after_prefix(&cosines[..prefix], rng);
         if prefix == n {
             return Some(Some(state.best));
         }
@@ -388,12 +415,7 @@ impl AngleIndex {
                     }
                 }
             }
-            for &j in &self.zero_members {
-                if member_cosine(j as usize) >= v {
-                    marks[j as usize / 64] |= 1 << (j % 64);
-                }
-            }
-            for_each_marked(marks, |j| state.step(j, member_cosine(j), rng));
+            state.replay(marks, &self.zero_members, v, member_cosine, rng);
         });
         Some(Some(state.best))
     }

@@ -199,14 +199,7 @@ impl ConeIndex {
         {
             *c = cosine(member, inverse);
         }
-        let mut state = Running {
-            best: 0,
-            cosine: cosines[0],
-            ties: 1,
-        };
-        for (j, &c) in cosines[..prefix].iter().enumerate().skip(1) {
-            state.step(j, c, rng);
-        }
+        let mut state = Running::after_prefix(&cosines[..prefix], rng);
         if prefix == n {
             return Some(Some(state.best));
         }
@@ -256,12 +249,7 @@ impl ConeIndex {
                         }
                     }
                 });
-                for &j in &self.zero_members {
-                    if member_cosine(j as usize) >= v {
-                        marks[j as usize / 64] |= 1 << (j % 64);
-                    }
-                }
-                for_each_marked(marks, |j| state.step(j, member_cosine(j), rng));
+                state.replay(marks, &self.zero_members, v, member_cosine, rng);
             });
         });
         Some(Some(state.best))
