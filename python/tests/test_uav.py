@@ -4,6 +4,7 @@ import _thread
 import json
 import math
 import pathlib
+import signal
 import subprocess
 import sys
 import threading
@@ -310,26 +311,18 @@ def test_ctrl_c_stops_a_run_in_rust(small, run):
         "minimize": lambda: skyfront.minimize("dtlz2", "nsga2", population=100,
                                               generations=10**7, seed=1),
     }[run]
-    # Ctrl-C after 0.3 s, then again every 2 s while the call runs: once in CI (a loaded
-    # machine, the whole suite) the run went on for minutes after the first interrupt, which
-    # did not reproduce in isolation; a repeated Ctrl-C keeps such a loss from hanging the
-    # suite (a user would press it again too) while the test still requires the run to stop.
-    done = threading.Event()
-
-    def interrupt():
-        delay = 0.3
-        while not done.wait(delay):
-            _thread.interrupt_main()
-            delay = 2.0
-
-    interrupter = threading.Thread(target=interrupt, daemon=True)
-    interrupter.start()
+    # Python's own SIGINT handler, whatever the process inherited: a process started in the
+    # background by a non-interactive shell inherits SIGINT ignored, Python then installs no
+    # handler, and `interrupt_main` does nothing (the run went on for minutes in such a CI run).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
             long()
     finally:
-        done.set()
-        interrupter.join()
+        timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     # The next run is unaffected: the same front as before.
     again = skyfront.plan(small, **RUN)
     np.testing.assert_array_equal(again.F, skyfront.plan(small, **RUN).F)
