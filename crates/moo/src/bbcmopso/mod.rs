@@ -8,12 +8,18 @@
 //!    ([`violation`], Section 5.1.1);
 //! 2. for each particle in turn: its global leader is drawn from the infeasible reserve set
 //!    with probability `p_sl(t)`, else from the feasible one (Remark 2 for empty sets), as the
-//!    member of smallest objective-space angle (Definition 16, [`leader`]); its personal best
-//!    is updated (Section 5.1.2); its new position comes from Eq. (67) and the time-varying
+//!    member of smallest objective-space angle (Definition 16, [`reference::leader`]); its
+//!    personal best is updated (Section 5.1.2, [`reference::personal_best`]); its new position
+//!    comes from Eq. (67) and the time-varying
 //!    mutation of Algorithm 1, clamped to the box (Remark 3, [`motion`]);
 //! 3. the swarm is evaluated (serially or in parallel, with the same results);
 //! 4. the feasible reserve set takes the new feasible positions, then the infeasible reserve
-//!    set is updated against it with rules (a) and (b) (Section 5.1.3, [`reserve`]).
+//!    set is updated against it with rules (a) and (b) (Section 5.1.3,
+//!    [`reference::reserve`]).
+//!
+//! The rules of Section 5.1 are in [`reference`], written as the paper states them; the
+//! leader choice and the reserve updates run by default through the faster kernels of
+//! [`fast`], which give the same choices, draws and sets bit for bit ([`Kernels`] selects).
 //!
 //! The initial swarm is uniform in the box by default; Step 2's "in the feasible region" is
 //! offered as rejection sampling ([`InitialSwarm::Feasible`], every sample an evaluation).
@@ -58,16 +64,15 @@
 //! # Ok::<(), skyfront_moo::MooError>(())
 //! ```
 
-mod angle_search;
-mod cone_search;
-pub mod leader;
+pub mod fast;
 pub mod motion;
 pub mod params;
-pub mod reserve;
-mod reserve_2d;
+pub mod reference;
 pub mod violation;
 
-pub use params::{AngleSpace, BbCmopsoParams, DuplicateObjectives, InitialSwarm, IterationHorizon};
+pub use params::{
+    AngleSpace, BbCmopsoParams, DuplicateObjectives, InitialSwarm, IterationHorizon, Kernels,
+};
 
 use rand::Rng;
 
@@ -80,12 +85,14 @@ use crate::feasible_start::rejection_sample;
 use crate::population::Population;
 use crate::problem::{Problem, validate_problem};
 
-use leader::{
-    AngleCandidates, AngleFrame, LeaderSource, PersonalBestChoice, choose_leader_source,
-    infeasible_leader_probability, update_personal_best,
-};
+use crate::problem::Bounds;
+use fast::{AngleCandidates, ReserveScratch};
 use motion::{backbone_position, mutation_probability, time_varying_mutation};
-use reserve::{ReserveScratch, update_feasible_reserve, update_infeasible_reserve};
+use reference::leader::{
+    AngleFrame, LeaderSource, choose_leader_source, closest_by_angle, infeasible_leader_probability,
+};
+use reference::personal_best::{PersonalBestChoice, update_personal_best};
+use reference::reserve::{FeasibleRules, InfeasibleRules, NewPositions};
 use violation::ViolationScale;
 
 const NAME: &str = "bb-cmopso";
@@ -137,8 +144,8 @@ struct State {
     infeasible_rows: Vec<usize>,
     /// The reserve sets prepared for the angle of Definition 16, and the swarm's objective
     /// vectors in each set's frame (feasible frame, then infeasible frame).
-    feasible_angles: AngleCandidates,
-    infeasible_angles: AngleCandidates,
+    feasible_angles: LeaderSet,
+    infeasible_angles: LeaderSet,
     mapped_swarm: Vec<f64>,
     /// The chosen global leader's decision vector.
     leader: Vec<f64>,
@@ -196,6 +203,63 @@ impl BbCmopso {
     }
 }
 
+/// One reserve set prepared for the leader choice of Definition 16 by the run's kernels.
+#[derive(Debug, Clone, Default)]
+struct LeaderSet {
+    /// [`Kernels::Reference`]: the members' objective vectors in the angle frame.
+    mapped: Vec<f64>,
+    num_objectives: usize,
+    /// [`Kernels::Fast`]: the same, with the indexes.
+    fast: AngleCandidates,
+}
+
+impl LeaderSet {
+    /// Prepares the members `objectives` (flat, `m` per member) mapped by `frame`.
+    fn prepare(&mut self, kernels: Kernels, frame: &AngleFrame, objectives: &[f64], m: usize) {
+        self.num_objectives = m;
+        self.mapped.clear();
+        match kernels {
+            Kernels::Fast => self.fast.prepare(frame, objectives, m),
+            Kernels::Reference if m > 0 => {
+                self.mapped.resize(objectives.len(), 0.0);
+                for (point, mapped) in objectives
+                    .chunks_exact(m)
+                    .zip(self.mapped.chunks_exact_mut(m))
+                {
+                    frame.map_into(point, mapped);
+                }
+            }
+            Kernels::Reference => {}
+        }
+    }
+
+    /// The member of smallest angle to `particle` (mapped to the same frame), ties at random.
+    fn closest<R: Rng + ?Sized>(
+        &self,
+        kernels: Kernels,
+        particle: &[f64],
+        rng: &mut R,
+    ) -> Option<usize> {
+        match kernels {
+            Kernels::Fast => self.fast.closest(particle, rng),
+            Kernels::Reference => {
+                closest_by_angle(particle, &self.mapped, self.num_objectives, rng)
+            }
+        }
+    }
+}
+
+/// What every particle's move of one iteration shares (Step 6).
+struct MoveContext<'a> {
+    params: &'a BbCmopsoParams,
+    bounds: &'a Bounds,
+    /// `p_sl(t)` and `p_m(t)`.
+    leader_probability: f64,
+    mutation: f64,
+    /// The first particle that moves (the candidates' row 0).
+    first_moving: usize,
+}
+
 /// Copies row `j` of `source` over row `i` of `target` (same shape).
 fn copy_row(target: &mut Population, i: usize, source: &Population, j: usize) {
     target.variables_mut(i).copy_from_slice(source.variables(j));
@@ -251,28 +315,115 @@ impl State {
                 self.infeasible_rows.push(i);
             }
         }
-        update_feasible_reserve(
-            &mut self.feasible,
-            &self.swarm,
-            &self.feasible_rows,
-            params.feasible_capacity,
-            params.duplicates,
-            &mut self.scratch,
-        )?;
-        update_infeasible_reserve(
-            &mut self.infeasible,
-            &self.swarm,
-            &self.infeasible_rows,
-            &self.feasible,
-            params.infeasible_capacity,
-            params.sparse_factor,
-            params.duplicates,
-            &mut self.scratch,
-        )
+        let feasible_new = NewPositions {
+            population: &self.swarm,
+            rows: &self.feasible_rows,
+        };
+        let infeasible_new = NewPositions {
+            population: &self.swarm,
+            rows: &self.infeasible_rows,
+        };
+        let feasible_rules = FeasibleRules {
+            capacity: params.feasible_capacity,
+            duplicates: params.duplicates,
+        };
+        let infeasible_rules = InfeasibleRules {
+            capacity: params.infeasible_capacity,
+            sparse_factor: params.sparse_factor,
+            duplicates: params.duplicates,
+        };
+        match params.kernels {
+            Kernels::Fast => {
+                fast::update_feasible_reserve(
+                    &mut self.feasible,
+                    feasible_new,
+                    &feasible_rules,
+                    &mut self.scratch,
+                )?;
+                fast::update_infeasible_reserve(
+                    &mut self.infeasible,
+                    infeasible_new,
+                    &self.feasible,
+                    &infeasible_rules,
+                    &mut self.scratch,
+                )
+            }
+            Kernels::Reference => {
+                reference::reserve::update_feasible_reserve(
+                    &mut self.feasible,
+                    feasible_new,
+                    &feasible_rules,
+                )?;
+                reference::reserve::update_infeasible_reserve(
+                    &mut self.infeasible,
+                    infeasible_new,
+                    &self.feasible,
+                    &infeasible_rules,
+                )
+            }
+        }
+    }
+
+    /// Step 6 for particle `i`: its global leader, its personal best, and its new position.
+    fn move_particle<R: Rng + ?Sized>(&mut self, i: usize, context: &MoveContext<'_>, rng: &mut R) {
+        let m = self.swarm.num_objectives();
+        let kernels = context.params.kernels;
+        // (1) The global leader (Section 5.1.4).
+        let source = choose_leader_source(
+            context.leader_probability,
+            self.feasible.len(),
+            self.infeasible.len(),
+            rng,
+        );
+        let in_infeasible_frame = self.swarm.len() * m;
+        let chosen = match source {
+            LeaderSource::Feasible => self
+                .feasible_angles
+                .closest(kernels, &self.mapped_swarm[i * m..(i + 1) * m], rng)
+                .map(|j| self.feasible.variables(j)),
+            LeaderSource::Infeasible => {
+                let particle = &self.mapped_swarm
+                    [in_infeasible_frame + i * m..in_infeasible_frame + (i + 1) * m];
+                self.infeasible_angles
+                    .closest(kernels, particle, rng)
+                    .map(|j| self.infeasible.variables(j))
+            }
+            LeaderSource::None => None,
+        };
+        match chosen {
+            Some(x) => self.leader.copy_from_slice(x),
+            None => self
+                .leader
+                .copy_from_slice(self.personal_bests.variables(i)),
+        }
+        // (2) The personal best (Section 5.1.2), by the normalised violation degree.
+        let position_degree = self.scale.degree(self.swarm.constraints(i));
+        let best_degree = self.scale.degree(self.personal_bests.constraints(i));
+        if update_personal_best(
+            self.swarm.objectives(i),
+            position_degree,
+            self.personal_bests.objectives(i),
+            best_degree,
+            rng,
+        ) == PersonalBestChoice::Replace
+        {
+            copy_row(&mut self.personal_bests, i, &self.swarm, i);
+        }
+        // (3) Eq. (67) and (4) Algorithm 1, clamped to the box (Remark 3).
+        let position = self.candidates.variables_mut(i - context.first_moving);
+        backbone_position(
+            self.personal_bests.variables(i),
+            &self.leader,
+            context.params.gaussian_probability,
+            context.bounds,
+            position,
+            rng,
+        );
+        time_varying_mutation(position, context.bounds, context.mutation, rng);
     }
 
     /// Maps the swarm's and the reserve sets' objective vectors into the angle frame.
-    fn map_for_angles(&mut self, space: AngleSpace) {
+    fn map_for_angles(&mut self, space: AngleSpace, kernels: Kernels) {
         let m = self.swarm.num_objectives();
         let frame_for = |set: &Population, swarm: &Population| match space {
             AngleSpace::Raw => AngleFrame::identity(m),
@@ -285,9 +436,13 @@ impl State {
         let feasible_frame = frame_for(&self.feasible, &self.swarm);
         let infeasible_frame = frame_for(&self.infeasible, &self.swarm);
         self.feasible_angles
-            .prepare(&feasible_frame, self.feasible.all_objectives(), m);
-        self.infeasible_angles
-            .prepare(&infeasible_frame, self.infeasible.all_objectives(), m);
+            .prepare(kernels, &feasible_frame, self.feasible.all_objectives(), m);
+        self.infeasible_angles.prepare(
+            kernels,
+            &infeasible_frame,
+            self.infeasible.all_objectives(),
+            m,
+        );
         // The swarm is mapped twice (once per frame) only in the normalised space; with raw
         // angles both frames are the identity.
         let swarm_objectives = self.swarm.all_objectives();
@@ -391,8 +546,8 @@ impl BbCmopso {
             scratch: ReserveScratch::default(),
             feasible_rows: Vec::with_capacity(size),
             infeasible_rows: Vec::with_capacity(size),
-            feasible_angles: AngleCandidates::default(),
-            infeasible_angles: AngleCandidates::default(),
+            feasible_angles: LeaderSet::default(),
+            infeasible_angles: LeaderSet::default(),
             mapped_swarm: Vec::new(),
             leader: vec![0.0; problem.num_variables()],
             candidates: Population::for_problem(problem, size),
@@ -531,7 +686,6 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> AskTell<P, R> for BbCmopso {
         // A partial iteration (a budget smaller than the swarm) moves the last `moving`
         // particles, so that the rows to evaluate are contiguous.
         let first_moving = size - moving;
-        let m = state.swarm.num_objectives();
         let bounds = problem.bounds();
 
         // Section 5.1.1: normalise the violations over the swarm and the personal bests.
@@ -548,64 +702,19 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> AskTell<P, R> for BbCmopso {
             state.horizon,
         );
         let mutation = mutation_probability(params.mutation_chi, t, state.horizon);
-        state.map_for_angles(params.angle_space);
-        let swarm_len_flat = size * m;
+        state.map_for_angles(params.angle_space, params.kernels);
         state.candidates.resize(moving);
-
+        let context = MoveContext {
+            params: &params,
+            bounds,
+            leader_probability,
+            mutation,
+            first_moving,
+        };
         // Step 6, particle by particle; the new positions go to `candidates` until told (no
         // later particle reads an earlier one's new position).
         for i in first_moving..size {
-            // (1) The global leader (Section 5.1.4).
-            let source = choose_leader_source(
-                leader_probability,
-                state.feasible.len(),
-                state.infeasible.len(),
-                rng,
-            );
-            let chosen = match source {
-                LeaderSource::Feasible => state
-                    .feasible_angles
-                    .closest(&state.mapped_swarm[i * m..(i + 1) * m], rng)
-                    .map(|j| state.feasible.variables(j)),
-                LeaderSource::Infeasible => state
-                    .infeasible_angles
-                    .closest(
-                        &state.mapped_swarm[swarm_len_flat + i * m..swarm_len_flat + (i + 1) * m],
-                        rng,
-                    )
-                    .map(|j| state.infeasible.variables(j)),
-                LeaderSource::None => None,
-            };
-            match chosen {
-                Some(x) => state.leader.copy_from_slice(x),
-                None => state
-                    .leader
-                    .copy_from_slice(state.personal_bests.variables(i)),
-            }
-            // (2) The personal best (Section 5.1.2), by the normalised violation degree.
-            let position_degree = state.scale.degree(state.swarm.constraints(i));
-            let best_degree = state.scale.degree(state.personal_bests.constraints(i));
-            if update_personal_best(
-                state.swarm.objectives(i),
-                position_degree,
-                state.personal_bests.objectives(i),
-                best_degree,
-                rng,
-            ) == PersonalBestChoice::Replace
-            {
-                copy_row(&mut state.personal_bests, i, &state.swarm, i);
-            }
-            // (3) Eq. (67) and (4) Algorithm 1, clamped to the box (Remark 3).
-            let position = state.candidates.variables_mut(i - first_moving);
-            backbone_position(
-                state.personal_bests.variables(i),
-                &state.leader,
-                params.gaussian_probability,
-                bounds,
-                position,
-                rng,
-            );
-            time_varying_mutation(position, bounds, mutation, rng);
+            state.move_particle(i, &context, rng);
         }
         state.pending_from = Some(first_moving);
         Ok(moving)
@@ -634,9 +743,9 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> AskTell<P, R> for BbCmopso {
 mod snapshot {
     use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
+    use super::LeaderSet;
     use super::{BbCmopso, BbCmopsoParams, InitialBatch, State};
-    use crate::bbcmopso::leader::AngleCandidates;
-    use crate::bbcmopso::reserve::ReserveScratch;
+    use crate::bbcmopso::fast::ReserveScratch;
     use crate::bbcmopso::violation::ViolationScale;
     use crate::checkpoint::Checkpointable;
     use crate::error::{MooError, Result};
@@ -796,8 +905,8 @@ mod snapshot {
                 scratch: ReserveScratch::default(),
                 feasible_rows: Vec::with_capacity(size),
                 infeasible_rows: Vec::with_capacity(size),
-                feasible_angles: AngleCandidates::default(),
-                infeasible_angles: AngleCandidates::default(),
+                feasible_angles: LeaderSet::default(),
+                infeasible_angles: LeaderSet::default(),
                 mapped_swarm: Vec::new(),
                 leader: vec![0.0; nv],
                 swarm: s.swarm,

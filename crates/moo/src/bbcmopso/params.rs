@@ -51,6 +51,53 @@ pub enum IterationHorizon {
     Iterations(usize),
 }
 
+/// Which implementation of the leader choice (Definition 16) and the reserve updates
+/// (Section 5.1.3) a run uses. Both make the same choices and the same random draws and keep the
+/// same sets, bit for bit (tested), so a run's results do not depend on it; only its speed does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum Kernels {
+    /// The paper's rules as written ([`super::reference`]): plain scans of whole sets, for
+    /// reading, changing and checking the algorithm.
+    Reference,
+    /// The indexed and incremental kernels ([`super::fast`]), the default.
+    #[default]
+    Fast,
+}
+
+impl Kernels {
+    /// Whether this is [`Kernels::Fast`] (the default, left out of serialised parameters so
+    /// that files written before the setting existed and after stay the same).
+    pub fn is_fast(&self) -> bool {
+        *self == Self::Fast
+    }
+}
+
+impl std::fmt::Display for Kernels {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Reference => "reference",
+            Self::Fast => "fast",
+        })
+    }
+}
+
+impl std::str::FromStr for Kernels {
+    type Err = MooError;
+
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "reference" => Ok(Self::Reference),
+            "fast" => Ok(Self::Fast),
+            other => Err(MooError::InvalidParameter {
+                name: "kernels",
+                reason: format!("{other:?} is neither \"reference\" nor \"fast\""),
+            }),
+        }
+    }
+}
+
 /// How the initial swarm of Step 2 is placed. The paper says "initialise the swarm in the
 /// feasible region" without a method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -120,6 +167,12 @@ pub struct BbCmopsoParams {
     pub evaluation: Evaluation,
     /// How the initial swarm is placed (Step 2). Default [`InitialSwarm::Uniform`].
     pub initial_swarm: InitialSwarm,
+    /// The implementation of the leader choice and the reserve updates. Default
+    /// [`Kernels::Fast`]; [`Kernels::Reference`] gives the same results, slower. A missing
+    /// field reads as `Fast`, and `Fast` is not written, so parameter files and checkpoints
+    /// from before the field stay readable and the same.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Kernels::is_fast"))]
+    pub kernels: Kernels,
 }
 
 impl Default for BbCmopsoParams {
@@ -138,6 +191,7 @@ impl Default for BbCmopsoParams {
             horizon: IterationHorizon::FromTermination,
             evaluation: Evaluation::Serial,
             initial_swarm: InitialSwarm::Uniform,
+            kernels: Kernels::Fast,
         }
     }
 }

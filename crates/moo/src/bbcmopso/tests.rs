@@ -325,3 +325,94 @@ fn value_stability_for_a_fixed_seed() {
     assert_eq!(first, [75.80187996396205, 7.3867625867605735]);
     assert_eq!(sum_f1.to_bits(), 4656697836348965835); // 2042.5024792107167
 }
+
+/// Whole runs with both kernels: every output bit for bit (the front, both reserve sets, the
+/// personal bests, the swarm, the counters) and the random stream after the run.
+mod kernels {
+    use super::*;
+    use crate::problems::{Bnh, BnhBox, Dtlz, DtlzKind, Osy};
+
+    fn bits(p: &Population) -> Vec<Vec<u64>> {
+        [
+            p.all_variables(),
+            p.all_objectives(),
+            p.all_constraints(),
+            p.violations(),
+        ]
+        .iter()
+        .map(|v| v.iter().map(|x| x.to_bits()).collect())
+        .collect()
+    }
+
+    /// Runs `problem` with both kernels from the same seed and compares everything; returns the
+    /// size the feasible reserve set reached (so that a test can check an index was used).
+    fn same_runs<P: Problem>(problem: &P, params: BbCmopsoParams, evaluations: usize) -> usize {
+        let mut outputs = Vec::new();
+        for kernels in [Kernels::Fast, Kernels::Reference] {
+            let mut optimizer = BbCmopso::new(BbCmopsoParams { kernels, ..params }).unwrap();
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
+            let result = run(
+                &mut optimizer,
+                problem,
+                &mut rng,
+                &Termination::Evaluations(evaluations),
+            )
+            .unwrap();
+            let sets = [
+                &result.front,
+                optimizer.feasible_reserve().unwrap(),
+                optimizer.infeasible_reserve().unwrap(),
+                optimizer.personal_bests().unwrap(),
+                Optimizer::<P, Xoshiro256PlusPlus>::population(&optimizer),
+            ]
+            .map(bits);
+            outputs.push((sets, result.evaluations, rng));
+        }
+        assert!(outputs[0] == outputs[1], "the kernels differ");
+        outputs[0].0[1][0].len() / problem.num_variables()
+    }
+
+    fn params(swarm_size: usize, reserve: usize) -> BbCmopsoParams {
+        BbCmopsoParams {
+            swarm_size,
+            feasible_capacity: reserve,
+            infeasible_capacity: reserve,
+            ..BbCmopsoParams::default()
+        }
+    }
+
+    /// BNH in the paper's box, reserves of 300: the two-objective merge, the binary-search
+    /// verdicts and, once the feasible set passes 256 members, the angle index.
+    #[test]
+    fn bnh_runs_are_the_same_with_both_kernels() {
+        let bnh = Bnh::new(BnhBox::Paper).unwrap();
+        let reached = same_runs(&bnh, params(100, 300), 100 * 71);
+        assert!(reached >= 256, "feasible set of {reached}");
+        // The normalised frame and kept copies too.
+        let other = BbCmopsoParams {
+            angle_space: AngleSpace::Normalised,
+            duplicates: DuplicateObjectives::Keep,
+            ..params(40, 60)
+        };
+        same_runs(&bnh, other, 40 * 16);
+    }
+
+    /// OSY (six constraints, many infeasible particles): the infeasible set's rules (a) and (b).
+    #[test]
+    fn osy_runs_are_the_same_with_both_kernels() {
+        same_runs(&Osy::new().unwrap(), params(50, 80), 50 * 21);
+    }
+
+    /// DTLZ2 with three objectives, reserves of 150: the general feasible update, the tree of
+    /// bounding boxes and, from 128 members, the cone index.
+    #[test]
+    fn dtlz2_runs_are_the_same_with_both_kernels() {
+        let dtlz2 = Dtlz::new(DtlzKind::Dtlz2, 3, 5).unwrap();
+        let reached = same_runs(&dtlz2, params(100, 150), 100 * 51);
+        assert!(reached >= 128, "feasible set of {reached}");
+        // Six objectives (the plan's number), where the cone index has its other copy.
+        let six = Dtlz::new(DtlzKind::Dtlz2, 6, 5).unwrap();
+        let reached = same_runs(&six, params(100, 150), 100 * 4);
+        assert!(reached >= 128, "feasible set of {reached}");
+    }
+}

@@ -1,7 +1,8 @@
 //! The reserve sets' copy removal and crowding truncation in linear-time passes, with the
-//! results of the sorting versions (kept in the tests as oracles) bit for bit.
+//! results of the reference's plain versions ([`crate::bbcmopso::reference::reserve`]) bit for bit.
 //!
-//! - Copies ([`super::discard_copies`]'s rule: a row that copies an earlier kept row goes) are
+//! - Copies (the rule of [`crate::bbcmopso::reference::reserve::discard_copies`]: a row that copies
+//!   an earlier kept row goes) are
 //!   found through an open-addressing table of the rows' 64-bit hashes instead of a sort of
 //!   `(hash, position)` pairs: each row, in increasing order, is compared with the kept rows
 //!   of equal hash before it, as there.
@@ -325,6 +326,7 @@ fn sorted_order(keys: &[u64], order: &mut Vec<u32>, pairs: &mut Vec<(u64, u32)>)
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bbcmopso::reference::reserve as reference;
     use crate::crowding::{CrowdingScratch, crowding_distance_keyed};
     use crate::population::Population;
     use proptest::prelude::*;
@@ -424,17 +426,15 @@ mod tests {
             let mut scratch = UpkeepScratch::default();
             discard_copies(
                 &mut fast,
-                |r| super::super::row_hash(&set, r),
-                |a, b| super::super::is_copy(&set, a, &set, b),
+                |r| super::super::reserve::row_hash(&set, r),
+                |a, b| reference::is_copy(&set, a, b),
                 &mut scratch,
             );
             let mut slow = rows.clone();
-            super::super::discard_copies(&set, &mut slow, &mut Vec::new(), &mut Vec::new());
+            reference::discard_copies(&set, &mut slow);
             prop_assert_eq!(&fast, &slow);
             truncate_by_crowding(&mut fast, capacity, m, |r| set.objectives(r), &mut scratch, None);
-            super::super::truncate_by_crowding(
-                &set, &mut slow, capacity, &mut Vec::new(), &mut CrowdingScratch::default(),
-            );
+            reference::truncate_by_crowding(&set, &mut slow, capacity);
             prop_assert_eq!(fast, slow);
         }
 
@@ -483,9 +483,7 @@ mod tests {
                     Some((&mut carried, n)),
                 );
                 let mut slow = rows;
-                super::super::truncate_by_crowding(
-                    &union, &mut slow, capacity, &mut Vec::new(), &mut CrowdingScratch::default(),
-                );
+                reference::truncate_by_crowding(&union, &mut slow, capacity);
                 prop_assert_eq!(&fast, &slow, "step {}", step);
                 set = union.select(&fast);
             }

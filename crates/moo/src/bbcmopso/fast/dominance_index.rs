@@ -24,7 +24,7 @@
 use crate::dominance::{Dominance, pareto_compare};
 use crate::population::Population;
 
-use super::InfeasibleVerdict;
+use crate::bbcmopso::reference::reserve::InfeasibleVerdict;
 
 /// The largest number of members in a leaf.
 pub(crate) const LEAF_SIZE: usize = 12;
@@ -196,8 +196,8 @@ fn append_bounds(objectives: &[f64], m: usize, rows: &[u32], out: &mut Vec<f64>)
 
 #[cfg(test)]
 mod tests {
-    use super::super::dominance_verdict;
     use super::*;
+    use crate::bbcmopso::reference::reserve::dominance_verdict;
     use crate::dominance::pareto_dominates;
     use proptest::prelude::*;
 

@@ -1,7 +1,7 @@
 //! The leader scan of Definition 16 for three or six objectives with blocks of members skipped
 //! by a rigorous bound on their cosines, with the scan's exact results and random draws.
 //!
-//! As in [`super::angle_search`]: after the scan of the first `P` members, with running best
+//! As in [`super::angle_index`]: after the scan of the first `P` members, with running best
 //! `v`, only the members of computed cosine `>= v` can change the scan's state (the running
 //! best never falls), and those are replayed in index order. Here they are found without an
 //! angular order:
@@ -26,10 +26,10 @@
 
 use rand::Rng;
 
-use super::angle_search::{
+use super::running_scan::{
     COSINE_ERROR, MAX_PREFIX, Running, for_each_marked, norm_in_range, prefix_len, with_marks,
 };
-use super::leader::inverse_norm;
+use crate::bbcmopso::reference::leader::inverse_norm;
 
 /// Members per block (measured on the plan: 8, 16 and 32).
 const BLOCK: usize = 32;
@@ -181,7 +181,7 @@ impl ConeIndex {
             return Some(None);
         }
         // The scan's inverse length of the particle and its cosine (the same expressions).
-        let particle_inverse_norm = super::leader::inverse_norm(&point);
+        let particle_inverse_norm = inverse_norm(&point);
         let cosine = |member: &[f64], inverse: f64| {
             let mut dot = -0.0;
             for k in 0..M {

@@ -1,7 +1,7 @@
 //! A sub-linear form of the leader scan of Definition 16 for two objectives, with the scan's
 //! exact results and random draws.
 //!
-//! The scan ([`super::leader::AngleCandidates::closest`]) walks the members in index order,
+//! The scan ([`crate::bbcmopso::reference::leader::closest_by_angle`]) walks the members in index order,
 //! keeping the largest cosine so far; a member whose cosine *equals* the running best is a tie
 //! and costs one draw `random_range(0..ties)`. Its random stream therefore depends not only on
 //! the ties of the final best cosine but on every tie of a running best that a later member
@@ -30,11 +30,9 @@
 
 use rand::Rng;
 
-/// A bound on `|computed cosine - exact cosine|` for vectors whose lengths lie in
-/// [`MIN_NORM_SQUARED`, `MAX_NORM_SQUARED`]: the dot product of two terms has an absolute
-/// error of at most `2 u |a| |b|`, each inverse length a relative error of at most `4 u`, the
-/// two products `2 u`, so about `12 u` with `u = 2^-53`; `2^-44 = 512 u` leaves a wide margin.
-pub(super) const COSINE_ERROR: f64 = 5.684_341_886_080_802e-14; // 2^-44
+#[cfg(test)]
+use super::running_scan::COSINE_ERROR;
+use super::running_scan::{MAX_PREFIX, Running, norm_in_range, prefix_len, with_marks};
 
 /// The angle added to `acos(v)`: a member whose computed cosine is `>= v` has an exact cosine
 /// `>= v - COSINE_ERROR`, so an angle of at most `acos(v - E) <= acos(v) + (pi / sqrt 2)
@@ -53,18 +51,6 @@ const SIN_DELTA: f64 = 9.999_999_999_998_333e-7;
 /// of values below 4), far inside it.
 const PSEUDO_MARGIN: f64 = 1e-12;
 
-/// Squared lengths outside this range are left to the scan: products and sums then neither
-/// overflow nor lose precision to underflow (whose absolute error, at most `1e-308`, is then
-/// negligible against `COSINE_ERROR`).
-pub(super) const MIN_NORM_SQUARED: f64 = 1e-150;
-pub(super) const MAX_NORM_SQUARED: f64 = 1e150;
-
-/// Members of a bit set kept on the stack; larger sets use the heap.
-const STACK_WORDS: usize = 16;
-
-/// The largest prefix (see [`prefix_len`]).
-pub(super) const MAX_PREFIX: usize = 64;
-
 /// The pseudo-angle of `(x, y)` in `[0, 4]`: `0` along `+x`, `1` along `+y`, `2` along `-x`,
 /// `3` along `-y`, increasing counterclockwise and monotone in the polar angle (its derivative
 /// lies in `[1/2, 1]` per radian), continuous except for the wrap from 4 to 0 on `+x`. A zero
@@ -81,101 +67,6 @@ pub(super) fn pseudo_angle(x: f64, y: f64) -> f64 {
     }
 }
 
-/// The scan's running state after some prefix of the members: the running best member, its
-/// cosine and the number of members tied with it so far.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Running {
-    pub(super) best: usize,
-    pub(super) cosine: f64,
-    pub(super) ties: u32,
-}
-
-impl Running {
-    /// The scan's state after its first members, of computed `cosines` (at least one).
-    #[inline(always)]
-    pub(super) fn after_prefix<R: Rng + ?Sized>(cosines: &[f64], rng: &mut R) -> Self {
-        let mut state = Self {
-            best: 0,
-            cosine: cosines[0],
-            ties: 1,
-        };
-        for (j, &c) in cosines.iter().enumerate().skip(1) {
-            state.step(j, c, rng);
-        }
-        state
-    }
-
-    /// The end of a search: marks also the `zero_members` (kept out of the index) whose
-    /// cosine reaches `v`, then replays the scan's steps over every marked member in index
-    /// order, so the choice and the draws are the scan's.
-    #[inline(always)]
-    pub(super) fn replay<R: Rng + ?Sized>(
-        &mut self,
-        marks: &mut [u64],
-        zero_members: &[u32],
-        v: f64,
-        member_cosine: impl Fn(usize) -> f64,
-        rng: &mut R,
-    ) {
-        for &j in zero_members {
-            if member_cosine(j as usize) >= v {
-                marks[j as usize / 64] |= 1 << (j % 64);
-            }
-        }
-        for_each_marked(marks, |j| self.step(j, member_cosine(j), rng));
-    }
-
-    /// The scan's step for member `j` of cosine `c`.
-    #[inline]
-    pub(super) fn step<R: Rng + ?Sized>(&mut self, j: usize, c: f64, rng: &mut R) {
-        if c > self.cosine {
-            *self = Self {
-                best: j,
-                cosine: c,
-                ties: 1,
-            };
-        } else if c == self.cosine {
-            self.ties += 1;
-            if rng.random_range(0..self.ties) == 0 {
-                self.best = j;
-            }
-        }
-    }
-}
-
-/// The number of members scanned before a search takes over: about `sqrt(8 N)` (a scanned
-/// member costs one cosine, computed without branches; a later candidate, about `N / P` of
-/// them when the order of the members is unrelated to their angles, costs several times
-/// that).
-pub(super) fn prefix_len(n: usize) -> usize {
-    (8 * n).isqrt().clamp(16, MAX_PREFIX).min(n)
-}
-
-/// Calls `f` on every member of the bit set `words` in increasing order.
-#[inline]
-pub(super) fn for_each_marked(words: &[u64], mut f: impl FnMut(usize)) {
-    for (w, &word) in words.iter().enumerate() {
-        let mut bits = word;
-        while bits != 0 {
-            f(w * 64 + bits.trailing_zeros() as usize);
-            bits &= bits - 1;
-        }
-    }
-}
-
-/// Runs `f` with a zeroed bit set for indices below `n` (on the stack up to
-/// `64 * STACK_WORDS`).
-#[inline]
-pub(super) fn with_marks<T>(n: usize, f: impl FnOnce(&mut [u64]) -> T) -> T {
-    let words = n.div_ceil(64);
-    if words <= STACK_WORDS {
-        let mut stack = [0u64; STACK_WORDS];
-        f(&mut stack[..words])
-    } else {
-        f(&mut vec![0; words])
-    }
-}
-
 /// A member's cosine exactly as the scan computes it for two objectives.
 #[inline]
 fn cosine(particle: [f64; 2], particle_inverse_norm: f64, member: &[f64], inverse: f64) -> f64 {
@@ -183,10 +74,6 @@ fn cosine(particle: [f64; 2], particle_inverse_norm: f64, member: &[f64], invers
     dot += particle[0] * member[0];
     dot += particle[1] * member[1];
     (dot * particle_inverse_norm * inverse).clamp(-1.0, 1.0)
-}
-
-pub(super) fn norm_in_range(squared: f64) -> bool {
-    (MIN_NORM_SQUARED..=MAX_NORM_SQUARED).contains(&squared)
 }
 
 /// The members of one reserve set (two objectives) grouped by pseudo-angle.
@@ -347,7 +234,7 @@ impl AngleIndex {
         }
         let point = [p0, p1];
         // The scan's inverse length of the particle (the same expression).
-        let particle_inverse_norm = super::leader::inverse_norm(particle);
+        let particle_inverse_norm = crate::bbcmopso::reference::leader::inverse_norm(particle);
         let member_cosine = |j: usize| {
             cosine(
                 point,
@@ -467,34 +354,5 @@ mod tests {
             }
             previous = q;
         }
-    }
-
-    /// The bit set replays its members in increasing order, on the stack and on the heap.
-    #[test]
-    fn marks_replay_in_increasing_order() {
-        for n in [1, 64, 65, 500, 1024, 1025, 5000] {
-            let members: Vec<usize> = (0..n).rev().step_by(7).collect();
-            let seen = with_marks(n, |marks| {
-                for &j in &members {
-                    marks[j / 64] |= 1 << (j % 64);
-                    marks[j / 64] |= 1 << (j % 64);
-                }
-                let mut seen = Vec::new();
-                for_each_marked(marks, |j| seen.push(j));
-                seen
-            });
-            let mut expected = members.clone();
-            expected.sort_unstable();
-            assert_eq!(seen, expected, "{n}");
-        }
-    }
-
-    #[test]
-    fn prefix_grows_as_the_square_root() {
-        assert_eq!(prefix_len(5), 5);
-        assert_eq!(prefix_len(20), 16);
-        assert_eq!(prefix_len(100), 28);
-        assert_eq!(prefix_len(500), 63);
-        assert_eq!(prefix_len(10_000), 64);
     }
 }

@@ -1,7 +1,8 @@
 //! The feasible reserve set's update (Section 5.1.3 (1)) for two objectives by merging rather
 //! than re-sorting, with the same result as the general update bit for bit.
 //!
-//! The general update ([`super::reserve::update_feasible_reserve`] on other shapes) copies the
+//! The general update ([`super::reserve::update_feasible_reserve`] on other shapes, and the
+//! reference's [`crate::bbcmopso::reference::reserve::update_feasible_reserve`]) copies the
 //! set and the candidates into one population, sorts the union for its first front, sorts it
 //! again for copies by hash, twice more per objective for the crowding distances and once more
 //! to rank them, then copies the kept rows back. Here:
@@ -21,7 +22,8 @@
 use crate::population::Population;
 use crate::sorting::total_order_key;
 
-use super::params::DuplicateObjectives;
+use crate::bbcmopso::params::DuplicateObjectives;
+use crate::bbcmopso::reference::reserve::{FeasibleRules, NewPositions};
 
 /// Buffers of the two-objective update, kept between iterations (the set's sorted order among
 /// them).
@@ -66,39 +68,63 @@ fn keys(f: &[f64]) -> (u64, u64) {
 /// The update; the caller has checked [`applies`] and the shapes.
 pub(crate) fn update(
     reserve: &mut Population,
-    candidates: &Population,
-    rows: &[usize],
-    capacity: usize,
-    duplicates: DuplicateObjectives,
+    new: NewPositions<'_>,
+    rules: &FeasibleRules,
     scratch: &mut FeasibleScratch2d,
 ) {
     let n = reserve.len();
-    let total = n + rows.len();
-    let constraints = |r: usize| {
-        if r < n {
-            reserve.constraints(r)
-        } else {
-            candidates.constraints(rows[r - n])
-        }
-    };
+    let total = n + new.rows.len();
+    gather_values(reserve, new, scratch);
+    check_or_sort_order(n, scratch);
+    merge_with_new(n, total, scratch);
+    sweep_first_front(scratch);
+    if rules.duplicates == DuplicateObjectives::Discard {
+        let constraints = |r: usize| {
+            if r < n {
+                reserve.constraints(r)
+            } else {
+                new.population.constraints(new.rows[r - n])
+            }
+        };
+        discard_copies_in_runs(scratch, constraints);
+    }
+    // The kept rows in increasing order (a flag per row rather than a sort).
+    scratch.keep.clear();
+    scratch.keep.resize(total, false);
+    for &r in &scratch.front {
+        scratch.keep[r as usize] = true;
+    }
+    scratch.indices.clear();
+    scratch
+        .indices
+        .extend((0..total as u32).filter(|&r| scratch.keep[r as usize]));
+    if scratch.indices.len() > rules.capacity {
+        truncate(rules.capacity, scratch);
+    }
+    compact_and_keep_order(reserve, new, total, scratch);
+}
+
+/// The union's objective vectors (the set's rows, then the new rows) and their keys.
+fn gather_values(reserve: &Population, new: NewPositions<'_>, scratch: &mut FeasibleScratch2d) {
     scratch.values.clear();
     scratch.values.extend(
         reserve
             .all_objectives()
             .chunks_exact(2)
             .map(|f| [f[0], f[1]])
-            .chain(rows.iter().map(|&i| {
-                let f = candidates.objectives(i);
+            .chain(new.rows.iter().map(|&i| {
+                let f = new.population.objectives(i);
                 [f[0], f[1]]
             })),
     );
     scratch.keys.clear();
     scratch.keys.extend(scratch.values.iter().map(|f| keys(f)));
-    let values = &scratch.values;
-    let all_keys = &scratch.keys;
+}
 
-    // The set's order, checked: strictly increasing (f1, f2, row) triples of rows below n,
-    // n of them, is the sorted order (and a permutation).
+/// The set's kept order, checked: strictly increasing `(f1, f2, row)` triples of the `n` rows
+/// below `n` are the sorted order (and a permutation); otherwise it is sorted afresh.
+fn check_or_sort_order(n: usize, scratch: &mut FeasibleScratch2d) {
+    let all_keys = &scratch.keys;
     let valid = scratch.order.len() == n
         && scratch.order.iter().all(|&r| (r as usize) < n)
         && scratch.order.windows(2).all(|w| {
@@ -116,106 +142,124 @@ pub(crate) fn update(
             .order
             .extend(scratch.keyed.iter().map(|&(_, _, r)| r));
     }
+}
+
+/// The union in `(f1, f2, row)` order (the order the general update sorts into): the set's
+/// order merged with the sorted new rows `n..total`.
+fn merge_with_new(n: usize, total: usize, scratch: &mut FeasibleScratch2d) {
+    let all_keys = &scratch.keys;
     scratch.keyed.clear();
     scratch
         .keyed
         .extend((n..total).map(|r| (all_keys[r].0, all_keys[r].1, r as u32)));
     scratch.keyed.sort_unstable();
-    // Merge: the union in (f1, f2, row) order, the order the general update sorts into.
     scratch.merged.clear();
-    {
-        let mut old = scratch.order.iter().map(|&r| {
-            let (a, b) = all_keys[r as usize];
-            (a, b, r)
-        });
-        let mut next_old = old.next();
-        let mut new = scratch.keyed.iter().copied().peekable();
-        loop {
-            match (next_old, new.peek()) {
-                (Some(a), Some(&b)) => {
-                    if a < b {
-                        scratch.merged.push(a);
-                        next_old = old.next();
-                    } else {
-                        scratch.merged.push(b);
-                        new.next();
-                    }
-                }
-                (Some(a), None) => {
-                    scratch.merged.push(a);
-                    next_old = old.next();
-                }
-                (None, Some(&b)) => {
-                    scratch.merged.push(b);
-                    new.next();
-                }
-                (None, None) => break,
-            }
+    let mut old = scratch.order.iter().map(|&r| {
+        let (a, b) = all_keys[r as usize];
+        (a, b, r)
+    });
+    let mut next_old = old.next();
+    let mut new = scratch.keyed.iter().copied().peekable();
+    loop {
+        let take_old = match (next_old, new.peek()) {
+            (Some(a), Some(&b)) => a < b,
+            (Some(_), None) => true,
+            (None, Some(_)) => false,
+            (None, None) => break,
+        };
+        if take_old {
+            scratch.merged.extend(next_old);
+            next_old = old.next();
+        } else {
+            scratch.merged.extend(new.next());
         }
     }
-    // The sweep of `first_front_2d`: the tail (last kept) dominates p exactly when
-    // `tail_2 <= p_2` and `tail != p` (values).
+}
+
+/// The sweep of `first_front_2d` over the merged order: the tail (last kept) dominates `p`
+/// exactly when `tail_2 <= p_2` and `tail != p` (values).
+fn sweep_first_front(scratch: &mut FeasibleScratch2d) {
     scratch.front.clear();
     let mut tail: Option<(f64, f64)> = None;
     for &(_, _, r) in &scratch.merged {
-        let f = values[r as usize];
+        let f = scratch.values[r as usize];
         let point = (f[0], f[1]);
         if !tail.is_some_and(|t| t.1 <= point.1 && t != point) {
             scratch.front.push(r);
             tail = Some(point);
         }
     }
-    // Copies: equal objective values form runs of the front's order (a value's keys are
-    // adjacent, and equal f1 in a front means equal f2); in each run the earliest row of each
-    // set of equal constraint values stays.
-    if duplicates == DuplicateObjectives::Discard {
-        let front = &mut scratch.front;
-        let mut kept = 0;
-        let mut start = 0;
-        while start < front.len() {
-            let value = values[front[start] as usize];
-            let mut end = start + 1;
-            while end < front.len() && values[front[end] as usize] == value {
-                end += 1;
-            }
-            if end - start == 1 {
-                front[kept] = front[start];
-                kept += 1;
-            } else {
-                front[start..end].sort_unstable();
-                let run_start = kept;
-                for s in start..end {
-                    let r = front[s];
-                    let copy = front[run_start..kept]
-                        .iter()
-                        .any(|&e| constraints(e as usize) == constraints(r as usize));
-                    if !copy {
-                        front[kept] = r;
-                        kept += 1;
-                    }
-                }
-                // Keep the run in (f1, f2, row) order for the orders below.
-                front[run_start..kept].sort_unstable_by_key(|&r| (all_keys[r as usize], r));
-            }
-            start = end;
-        }
-        front.truncate(kept);
-    }
-    // The kept rows in increasing order (a flag per row rather than a sort).
-    scratch.keep.clear();
-    scratch.keep.resize(total, false);
-    for &r in &scratch.front {
-        scratch.keep[r as usize] = true;
-    }
-    scratch.indices.clear();
-    scratch
-        .indices
-        .extend((0..total as u32).filter(|&r| scratch.keep[r as usize]));
-    if scratch.indices.len() > capacity {
-        truncate(capacity, scratch);
-    }
+}
 
-    // The next order: the front's order restricted to the rows kept, renumbered.
+/// Copies: equal objective values form runs of the front's order (a value's keys are
+/// adjacent, and equal f1 in a front means equal f2); in each run the earliest row of each set
+/// of equal constraint values stays.
+fn discard_copies_in_runs<'c>(
+    scratch: &mut FeasibleScratch2d,
+    constraints: impl Fn(usize) -> &'c [f64],
+) {
+    let FeasibleScratch2d {
+        values,
+        keys: all_keys,
+        front,
+        ..
+    } = scratch;
+    let mut kept = 0;
+    let mut start = 0;
+    while start < front.len() {
+        let value = values[front[start] as usize];
+        let mut end = start + 1;
+        while end < front.len() && values[front[end] as usize] == value {
+            end += 1;
+        }
+        if end - start == 1 {
+            front[kept] = front[start];
+            kept += 1;
+        } else {
+            let run_start = kept;
+            kept = keep_first_copies(front, start..end, run_start, &constraints);
+            // Keep the run in (f1, f2, row) order for the orders below.
+            front[run_start..kept].sort_unstable_by_key(|&r| (all_keys[r as usize], r));
+        }
+        start = end;
+    }
+    front.truncate(kept);
+}
+
+/// Within one run `front[run]` of equal objective values (sorted here by row), moves to
+/// `front[kept..]` each row whose constraint values no row of the run moved before it has, and
+/// returns the new end (never beyond the run's position, so nothing unread is overwritten).
+fn keep_first_copies<'c>(
+    front: &mut [u32],
+    run: std::ops::Range<usize>,
+    mut kept: usize,
+    constraints: &impl Fn(usize) -> &'c [f64],
+) -> usize {
+    let run_start = kept;
+    front[run.clone()].sort_unstable();
+    for s in run {
+        let r = front[s];
+        let copy = front[run_start..kept]
+            .iter()
+            .any(|&e| constraints(e as usize) == constraints(r as usize));
+        if !copy {
+            front[kept] = r;
+            kept += 1;
+        }
+    }
+    kept
+}
+
+/// Keeps the rows `scratch.indices` (increasing) of the union in `reserve` (the set's rows
+/// compacted in place, the new rows appended) and leaves in `scratch.order` the front's order
+/// restricted to them, renumbered: the next update's set order.
+fn compact_and_keep_order(
+    reserve: &mut Population,
+    new: NewPositions<'_>,
+    total: usize,
+    scratch: &mut FeasibleScratch2d,
+) {
+    let n = reserve.len();
     scratch.position.clear();
     scratch.position.resize(total, u32::MAX);
     for (p, &r) in scratch.indices.iter().enumerate() {
@@ -231,7 +275,7 @@ pub(crate) fn update(
     for &r in &scratch.indices {
         let r = r as usize;
         if r >= n {
-            reserve.push_row_of(candidates, rows[r - n]);
+            reserve.push_row_of(new.population, new.rows[r - n]);
         }
     }
     let FeasibleScratch2d {
@@ -248,7 +292,6 @@ pub(crate) fn update(
             .filter(|&p| p != u32::MAX),
     );
 }
-
 /// Keeps in `scratch.indices` (rows in increasing order, their front order in
 /// `scratch.front`) the `capacity` rows of largest crowding distance, ties to the earlier row,
 /// in increasing order: `truncate_by_crowding` of the general update.

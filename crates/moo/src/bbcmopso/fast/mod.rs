@@ -1,0 +1,40 @@
+//! The optimiser's default kernels ([`super::Kernels::Fast`]): the leader choice of
+//! Definition 16 and the reserve updates of Section 5.1.3 computed faster than the reference
+//! ([`super::reference`]), with the reference's choices, random draws and sets bit for bit.
+//!
+//! Each file holds one structure:
+//!
+//! - [`angle_candidates`]: [`AngleCandidates`], a reserve set prepared once per iteration for
+//!   the leader choice (mapped vectors, inverse lengths, a blocked scan per number of
+//!   objectives), dispatching to the two indexes below;
+//! - [`running_scan`]: the scan's running state and the bit set of members to replay, shared by
+//!   both indexes;
+//! - [`angle_index`]: `AngleIndex`, two-objective members bucketed by pseudo-angle;
+//! - [`cone_index`]: `ConeIndex`, members of three or six objectives in cones of nearby
+//!   directions;
+//! - [`reserve`]: [`ReserveScratch`] and the two reserve updates, with the sparse-area test
+//!   prepared from sorted columns ([`SparseAreaTest`]);
+//! - [`sorted_front_2d`]: the two-objective feasible set kept sorted between iterations;
+//! - [`dominance_index`]: a tree of bounding boxes over the feasible set for rules (a) and (b);
+//! - [`carried_orders`]: copy removal by hash table and truncation from per-objective orders
+//!   carried between iterations.
+//!
+//! `docs/bbcmopso.md` says what each changes against the reference and why the bits stay the
+//! same; every file's tests compare it with the reference on the same inputs and seeds, and
+//! `crates/moo/tests/kernels.rs`-style whole runs compare every output (see
+//! `bbcmopso::tests`).
+
+pub mod angle_candidates;
+mod angle_index;
+mod carried_orders;
+mod cone_index;
+mod dominance_index;
+pub mod reserve;
+mod running_scan;
+mod sorted_front_2d;
+
+pub use angle_candidates::AngleCandidates;
+pub use reserve::{
+    ReserveScratch, SparseAreaTest, insertion_crowding_distance, update_feasible_reserve,
+    update_infeasible_reserve,
+};

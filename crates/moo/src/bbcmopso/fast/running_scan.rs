@@ -1,0 +1,162 @@
+//! The leader scan's running state and the bit set of members to replay: what the angle index
+//! ([`super::angle_index`]) and the cone index ([`super::cone_index`]) share.
+//!
+//! Both indexes scan a prefix of the members as the reference scan does
+//! ([`crate::bbcmopso::reference::leader::closest_by_angle`]), then find the later members whose
+//! computed cosine reaches the running best, mark them, and replay the scan's steps over the
+//! marked members in index order ([`Running`]), so the choice and the random draws are the
+//! reference's.
+
+use rand::Rng;
+
+/// A bound on `|computed cosine - exact cosine|` for vectors whose lengths lie in
+/// [`MIN_NORM_SQUARED`, `MAX_NORM_SQUARED`]: the dot product of two terms has an absolute
+/// error of at most `2 u |a| |b|`, each inverse length a relative error of at most `4 u`, the
+/// two products `2 u`, so about `12 u` with `u = 2^-53`; `2^-44 = 512 u` leaves a wide margin.
+pub(crate) const COSINE_ERROR: f64 = 5.684_341_886_080_802e-14; // 2^-44
+
+/// Squared lengths outside this range are left to the scan: products and sums then neither
+/// overflow nor lose precision to underflow (whose absolute error, at most `1e-308`, is then
+/// negligible against `COSINE_ERROR`).
+pub(crate) const MIN_NORM_SQUARED: f64 = 1e-150;
+pub(crate) const MAX_NORM_SQUARED: f64 = 1e150;
+
+/// Members of a bit set kept on the stack; larger sets use the heap.
+const STACK_WORDS: usize = 16;
+
+/// Whether a squared length lies in the range where the indexes' rounding bounds hold.
+pub(crate) fn norm_in_range(squared: f64) -> bool {
+    (MIN_NORM_SQUARED..=MAX_NORM_SQUARED).contains(&squared)
+}
+
+/// The largest prefix (see [`prefix_len`]).
+pub(crate) const MAX_PREFIX: usize = 64;
+
+/// The scan's running state after some prefix of the members: the running best member, its
+/// cosine and the number of members tied with it so far.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Running {
+    pub(crate) best: usize,
+    pub(crate) cosine: f64,
+    pub(crate) ties: u32,
+}
+
+impl Running {
+    /// The scan's state after its first members, of computed `cosines` (at least one).
+    #[inline(always)]
+    pub(crate) fn after_prefix<R: Rng + ?Sized>(cosines: &[f64], rng: &mut R) -> Self {
+        let mut state = Self {
+            best: 0,
+            cosine: cosines[0],
+            ties: 1,
+        };
+        for (j, &c) in cosines.iter().enumerate().skip(1) {
+            state.step(j, c, rng);
+        }
+        state
+    }
+
+    /// The end of a search: marks also the `zero_members` (kept out of the index) whose
+    /// cosine reaches `v`, then replays the scan's steps over every marked member in index
+    /// order, so the choice and the draws are the scan's.
+    #[inline(always)]
+    pub(crate) fn replay<R: Rng + ?Sized>(
+        &mut self,
+        marks: &mut [u64],
+        zero_members: &[u32],
+        v: f64,
+        member_cosine: impl Fn(usize) -> f64,
+        rng: &mut R,
+    ) {
+        for &j in zero_members {
+            if member_cosine(j as usize) >= v {
+                marks[j as usize / 64] |= 1 << (j % 64);
+            }
+        }
+        for_each_marked(marks, |j| self.step(j, member_cosine(j), rng));
+    }
+
+    /// The scan's step for member `j` of cosine `c`.
+    #[inline]
+    pub(crate) fn step<R: Rng + ?Sized>(&mut self, j: usize, c: f64, rng: &mut R) {
+        if c > self.cosine {
+            *self = Self {
+                best: j,
+                cosine: c,
+                ties: 1,
+            };
+        } else if c == self.cosine {
+            self.ties += 1;
+            if rng.random_range(0..self.ties) == 0 {
+                self.best = j;
+            }
+        }
+    }
+}
+
+/// The number of members scanned before a search takes over: about `sqrt(8 N)` (a scanned
+/// member costs one cosine, computed without branches; a later candidate, about `N / P` of
+/// them when the order of the members is unrelated to their angles, costs several times
+/// that).
+pub(crate) fn prefix_len(n: usize) -> usize {
+    (8 * n).isqrt().clamp(16, MAX_PREFIX).min(n)
+}
+
+/// Calls `f` on every member of the bit set `words` in increasing order.
+#[inline]
+pub(crate) fn for_each_marked(words: &[u64], mut f: impl FnMut(usize)) {
+    for (w, &word) in words.iter().enumerate() {
+        let mut bits = word;
+        while bits != 0 {
+            f(w * 64 + bits.trailing_zeros() as usize);
+            bits &= bits - 1;
+        }
+    }
+}
+
+/// Runs `f` with a zeroed bit set for indices below `n` (on the stack up to
+/// `64 * STACK_WORDS`).
+#[inline]
+pub(crate) fn with_marks<T>(n: usize, f: impl FnOnce(&mut [u64]) -> T) -> T {
+    let words = n.div_ceil(64);
+    if words <= STACK_WORDS {
+        let mut stack = [0u64; STACK_WORDS];
+        f(&mut stack[..words])
+    } else {
+        f(&mut vec![0; words])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The bit set replays its members in increasing order, on the stack and on the heap.
+    #[test]
+    fn marks_replay_in_increasing_order() {
+        for n in [1, 64, 65, 500, 1024, 1025, 5000] {
+            let members: Vec<usize> = (0..n).rev().step_by(7).collect();
+            let seen = with_marks(n, |marks| {
+                for &j in &members {
+                    marks[j / 64] |= 1 << (j % 64);
+                    marks[j / 64] |= 1 << (j % 64);
+                }
+                let mut seen = Vec::new();
+                for_each_marked(marks, |j| seen.push(j));
+                seen
+            });
+            let mut expected = members.clone();
+            expected.sort_unstable();
+            assert_eq!(seen, expected, "{n}");
+        }
+    }
+
+    #[test]
+    fn prefix_grows_as_the_square_root() {
+        assert_eq!(prefix_len(5), 5);
+        assert_eq!(prefix_len(20), 16);
+        assert_eq!(prefix_len(100), 28);
+        assert_eq!(prefix_len(500), 63);
+        assert_eq!(prefix_len(10_000), 64);
+    }
+}
