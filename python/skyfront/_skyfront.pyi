@@ -95,6 +95,7 @@ def minimize(
     evaluations: Optional[int] = None,
     generations: Optional[int] = None,
     seed: int = 1,
+    kernels: Literal["fast", "reference"] = "fast",
 ) -> OptimizeResult:
     """Runs BB-CMOPSO (the paper's Table 1 parameters) or NSGA-II on ``problem``.
 
@@ -104,6 +105,8 @@ def minimize(
     ``reserve``: BB-CMOPSO's reserve set capacity (default 500). One budget: ``evaluations``
     or ``generations`` (default 250 generations, the initial population being the first).
     The same seed gives the same front as the Rust API and ``skyfront optimize``.
+    ``kernels``: BB-CMOPSO's leader choice and reserve updates, ``"fast"`` (default) or
+    ``"reference"`` (the paper's rules as written, slower, the same front bit for bit).
 
     Raises ``ValueError`` for bad arguments or values (the Rust message), and whatever the
     problem's ``_evaluate`` raises.
@@ -124,6 +127,7 @@ class Optimizer:
         evaluations: Optional[int] = None,
         generations: Optional[int] = None,
         seed: int = 1,
+        kernels: Literal["fast", "reference"] = "fast",
     ) -> None: ...
     @property
     def n_var(self) -> int: ...

@@ -133,3 +133,17 @@ def test_same_front_as_the_cli(algorithm, tmp_path, cli):
 def test_gil_is_released_for_builtin_problems():
     run = lambda: skyfront.minimize("dtlz2", "nsga2", population=100, generations=300, seed=1)
     assert python_ticks_during(run) > 1000
+
+
+def test_reference_kernels_give_the_same_front():
+    """BB-CMOPSO's reference kernels (the paper's rules as written) and the fast ones give the
+    same front for a seed, bit for bit; an unknown name is a ValueError."""
+    fronts = [
+        skyfront.minimize("osy", population=40, reserve=60, evaluations=1_200, seed=3, kernels=k)
+        for k in ("fast", "reference")
+    ]
+    assert fronts[0].F.shape[0] > 0
+    assert fronts[0].F.tobytes() == fronts[1].F.tobytes()
+    assert fronts[0].X.tobytes() == fronts[1].X.tobytes()
+    with pytest.raises(ValueError, match="kernels"):
+        skyfront.minimize("bnh", evaluations=200, kernels="slow")

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use skyfront_moo::bbcmopso::{BbCmopso, BbCmopsoParams};
+use skyfront_moo::bbcmopso::{BbCmopso, BbCmopsoParams, Kernels};
 use skyfront_moo::{
     Evaluation, Nsga2, Nsga2Params, Optimizer, Population, Problem, RunStatus, Termination,
     problems,
@@ -60,6 +60,10 @@ pub struct Args {
     /// Serial or parallel evaluation.
     #[arg(long, value_enum, default_value_t = EvaluationMode::Serial)]
     pub evaluation: EvaluationMode,
+    /// BB-CMOPSO only: leader choice and reserve updates, `fast` or `reference` (the paper's
+    /// rules as written; slower, the same output bit for bit).
+    #[arg(long, value_enum, default_value_t = Kernels::Fast)]
+    pub kernels: Kernels,
     /// Output CSV file.
     #[arg(long)]
     pub output: PathBuf,
@@ -88,6 +92,7 @@ fn build_optimizer(args: &Args) -> anyhow::Result<BoxedOptimizer> {
             feasible_capacity: reserve,
             infeasible_capacity: reserve,
             evaluation,
+            kernels: args.kernels,
             ..BbCmopsoParams::paper_table1()
         })?),
     })

@@ -19,6 +19,7 @@ use skyfront_mission::{
     AlgorithmKind, Checkpointing, ChoiceRule, DEFAULT_CHECKPOINT_EVERY, DEFAULT_ITERATIONS,
     DEFAULT_POPULATION, PlanConfig, StagedDir, output_files,
 };
+use skyfront_moo::bbcmopso::Kernels;
 use skyfront_trajectory::Scenario;
 
 /// Options of `skyfront plan`.
@@ -42,6 +43,10 @@ pub struct Args {
     /// Worker threads for evaluation (results do not depend on it); default: all cores.
     #[arg(long, value_name = "K")]
     threads: Option<usize>,
+    /// BB-CMOPSO's leader choice and reserve updates: `fast` or `reference` (the paper's rules
+    /// as written; slower, the same files bit for bit).
+    #[arg(long, value_enum, default_value_t = Kernels::Fast)]
+    kernels: Kernels,
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR", default_value = "out")]
     out: PathBuf,
@@ -122,6 +127,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         seed: args.seed,
         threads: args.threads,
         choices: command_line_rules(&args)?,
+        kernels: args.kernels,
     };
     config.validate().map_err(crate::checks::as_option)?;
     if let Some(path) = &args.scenario {

@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 use skyfront_moo::AlgorithmKind;
+use skyfront_moo::bbcmopso::Kernels;
 use skyfront_trajectory::Scenario;
 use skyfront_trajectory::decision::{ChoiceRule, paper_choices};
 
@@ -57,6 +58,10 @@ pub struct PlanConfig {
     pub threads: Option<usize>,
     /// Decision rules; `None`: the scenario's `[plan]` choices, else the paper's six.
     pub choices: Option<Vec<ChoiceRule>>,
+    /// BB-CMOPSO's kernels (the same results either way; [`Kernels::Reference`] is the
+    /// paper's rules as written, slower). Default fast; not written when fast.
+    #[serde(skip_serializing_if = "Kernels::is_fast")]
+    pub kernels: Kernels,
 }
 
 impl Default for PlanConfig {
@@ -68,6 +73,7 @@ impl Default for PlanConfig {
             seed: 1,
             threads: None,
             choices: None,
+            kernels: Kernels::Fast,
         }
     }
 }

@@ -453,6 +453,7 @@ where
                     feasible_capacity: population,
                     infeasible_capacity: population,
                     evaluation: Evaluation::Parallel,
+                    kernels: config.kernels,
                     ..BbCmopsoParams::default()
                 };
                 let mut optimizer = BbCmopso::new(params)?;

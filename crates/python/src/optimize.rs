@@ -3,7 +3,7 @@
 use pyo3::prelude::*;
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use skyfront_moo::bbcmopso::{BbCmopso, BbCmopsoParams};
+use skyfront_moo::bbcmopso::{BbCmopso, BbCmopsoParams, Kernels};
 use skyfront_moo::{
     AlgorithmKind, MooError, Nsga2, Nsga2Params, Problem, Run, RunResult, RunStatus, StopReason,
     Termination,
@@ -36,6 +36,7 @@ struct Settings {
     reserve: Option<usize>,
     termination: Termination,
     seed: u64,
+    kernels: Kernels,
 }
 
 /// The budget of `evaluations` or `generations` (not both; default 250 generations), checked.
@@ -75,6 +76,7 @@ impl Settings {
                         swarm_size: self.population,
                         feasible_capacity: reserve,
                         infeasible_capacity: reserve,
+                        kernels: self.kernels,
                         ..paper
                     })?,
                     rng,
@@ -249,13 +251,15 @@ impl OptimizeResult {
 /// ``reserve``: BB-CMOPSO's reserve set capacity (default 500). One budget: ``evaluations``
 /// or ``generations`` (default 250 generations, the initial population being the first).
 /// ``seed``: the Xoshiro256++ seed; the same seed gives the same front as the Rust API and
-/// ``skyfront optimize``.
+/// ``skyfront optimize``. ``kernels``: BB-CMOPSO's leader choice and reserve updates,
+/// ``"fast"`` (default) or ``"reference"`` (the paper's rules as written, slower, the same
+/// front bit for bit).
 ///
 /// Raises ``ValueError`` for bad arguments or values (with the Rust message) and whatever
 /// the problem's ``_evaluate`` raises.
 #[pyfunction]
 #[pyo3(signature = (problem, algorithm = "bb-cmopso", *, population = 100, reserve = None,
-                    evaluations = None, generations = None, seed = 1))]
+                    evaluations = None, generations = None, seed = 1, kernels = "fast"))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn minimize(
     py: Python<'_>,
@@ -266,6 +270,7 @@ pub(crate) fn minimize(
     evaluations: Option<usize>,
     generations: Option<usize>,
     seed: u64,
+    kernels: &str,
 ) -> PyResult<OptimizeResult> {
     let mut optimizer = Optimizer::new(
         algorithm,
@@ -275,6 +280,7 @@ pub(crate) fn minimize(
         evaluations,
         generations,
         seed,
+        kernels,
     )?;
     let result = match &optimizer.source {
         Source::Native(native) => {
@@ -311,7 +317,7 @@ pub(crate) struct Optimizer {
 impl Optimizer {
     #[new]
     #[pyo3(signature = (algorithm = "bb-cmopso", *, problem, population = 100, reserve = None,
-                        evaluations = None, generations = None, seed = 1))]
+                        evaluations = None, generations = None, seed = 1, kernels = "fast"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         algorithm: &str,
@@ -321,6 +327,7 @@ impl Optimizer {
         evaluations: Option<usize>,
         generations: Option<usize>,
         seed: u64,
+        kernels: &str,
     ) -> PyResult<Self> {
         // `skyfront optimize`'s rules and defaults.
         let settings = Settings {
@@ -329,6 +336,7 @@ impl Optimizer {
             reserve,
             termination: termination(evaluations, generations)?,
             seed,
+            kernels: kernels.parse().map_err(error::moo)?,
         };
         if reserve.is_some() && settings.algorithm != AlgorithmKind::BbCmopso {
             return Err(error::value(

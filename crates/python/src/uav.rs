@@ -353,6 +353,7 @@ pub(crate) fn plan(
         seed,
         threads,
         choices,
+        kernels: Default::default(),
     };
     config
         .validate_for(&scenario.scenario)

@@ -57,6 +57,7 @@ pub enum IterationHorizon {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Kernels {
     /// The paper's rules as written ([`super::reference`]): plain scans of whole sets, for
     /// reading, changing and checking the algorithm.
@@ -466,5 +467,25 @@ mod tests {
         assert_eq!(partial.swarm_size, 40);
         assert_eq!(partial.mutation_chi, 5.0);
         assert!(serde_json::from_str::<BbCmopsoParams>(r#"{"swarm": 40}"#).is_err());
+        // Kernels: a missing field is Fast, Fast is not written (files from before the field
+        // read the same and are written the same), Reference round-trips.
+        assert_eq!(partial.kernels, Kernels::Fast);
+        assert!(!text.contains("kernels"));
+        let reference = BbCmopsoParams {
+            kernels: Kernels::Reference,
+            ..p
+        };
+        let text = serde_json::to_string(&reference).unwrap();
+        assert!(text.contains(r#""kernels":"reference""#), "{text}");
+        assert_eq!(
+            serde_json::from_str::<BbCmopsoParams>(&text).unwrap(),
+            reference
+        );
+        assert_eq!("reference".parse::<Kernels>().unwrap(), Kernels::Reference);
+        assert_eq!(
+            Kernels::Fast.to_string().parse::<Kernels>().unwrap(),
+            Kernels::Fast
+        );
+        assert!("slow".parse::<Kernels>().is_err());
     }
 }
