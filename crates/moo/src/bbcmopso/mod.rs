@@ -87,7 +87,7 @@ use crate::problem::{Problem, validate_problem};
 
 use crate::problem::Bounds;
 use fast::{AngleCandidates, ReserveScratch};
-use motion::{backbone_position, mutation_probability, time_varying_mutation};
+use motion::{Leaders, backbone_position, mutation_probability, time_varying_mutation};
 use reference::leader::{
     AngleFrame, LeaderSource, choose_leader_source, closest_by_angle, infeasible_leader_probability,
 };
@@ -411,9 +411,12 @@ impl State {
         }
         // (3) Eq. (67) and (4) Algorithm 1, clamped to the box (Remark 3).
         let position = self.candidates.variables_mut(i - context.first_moving);
+        let leaders = Leaders {
+            personal_best: self.personal_bests.variables(i),
+            global: &self.leader,
+        };
         backbone_position(
-            self.personal_bests.variables(i),
-            &self.leader,
+            leaders,
             context.params.gaussian_probability,
             context.bounds,
             position,
@@ -860,69 +863,84 @@ mod snapshot {
             optimizer.initial = Some(initial);
         }
         if let Some(s) = owned.state {
-            let shape =
-                |p: &Population| (p.num_variables(), p.num_objectives(), p.num_constraints());
-            let expected = shape(&s.swarm);
-            for (what, set) in [
-                ("personal bests", &s.personal_bests),
-                ("feasible reserve", &s.feasible),
-                ("infeasible reserve", &s.infeasible),
-                ("candidates", &s.candidates),
-            ] {
-                if shape(set) != expected {
-                    return Err(inconsistent(format!(
-                        "{what} have shape {:?}, the swarm {expected:?}",
-                        shape(set)
-                    )));
-                }
-            }
-            let size = s.swarm.len();
-            if size == 0 || size > owned.params.swarm_size || s.personal_bests.len() != size {
-                return Err(inconsistent(format!(
-                    "{size} particles and {} personal bests for a swarm size of {}",
-                    s.personal_bests.len(),
-                    owned.params.swarm_size
-                )));
-            }
-            match s.pending_from {
-                Some(first) if first + s.candidates.len() != size || s.candidates.is_empty() => {
-                    return Err(inconsistent(format!(
-                        "{} candidates from particle {first} in a swarm of {size}",
-                        s.candidates.len()
-                    )));
-                }
-                _ => {}
-            }
-            let (nv, _, nc) = expected;
-            if s.num_inequality > nc || !s.equality_tolerance.is_finite() {
-                return Err(inconsistent(format!(
-                    "{} inequality constraints of {nc}, equality tolerance {}",
-                    s.num_inequality, s.equality_tolerance
-                )));
-            }
-            optimizer.state = Some(State {
-                scale: ViolationScale::new(nc, s.num_inequality, s.equality_tolerance),
-                scratch: ReserveScratch::default(),
-                feasible_rows: Vec::with_capacity(size),
-                infeasible_rows: Vec::with_capacity(size),
-                feasible_angles: LeaderSet::default(),
-                infeasible_angles: LeaderSet::default(),
-                mapped_swarm: Vec::new(),
-                leader: vec![0.0; nv],
-                swarm: s.swarm,
-                personal_bests: s.personal_bests,
-                feasible: s.feasible,
-                infeasible: s.infeasible,
-                iteration: s.iteration,
-                horizon: s.horizon,
-                evaluations: s.evaluations,
-                pending_from: s.pending_from,
-                candidates: s.candidates,
-                num_inequality: s.num_inequality,
-                equality_tolerance: s.equality_tolerance,
-            });
+            check_state(&s, &owned.params)?;
+            optimizer.state = Some(rebuild_state(s));
         }
         Ok(optimizer)
+    }
+
+    /// The consistency checks of a checkpointed state against the parameters.
+    fn check_state(s: &StateOwned, params: &BbCmopsoParams) -> Result<()> {
+        let inconsistent = |reason: String| MooError::InvalidCheckpoint {
+            reason: format!("bb-cmopso state: {reason}"),
+        };
+        let shape = |p: &Population| (p.num_variables(), p.num_objectives(), p.num_constraints());
+        let expected = shape(&s.swarm);
+        for (what, set) in [
+            ("personal bests", &s.personal_bests),
+            ("feasible reserve", &s.feasible),
+            ("infeasible reserve", &s.infeasible),
+            ("candidates", &s.candidates),
+        ] {
+            if shape(set) != expected {
+                return Err(inconsistent(format!(
+                    "{what} have shape {:?}, the swarm {expected:?}",
+                    shape(set)
+                )));
+            }
+        }
+        let size = s.swarm.len();
+        if size == 0 || size > params.swarm_size || s.personal_bests.len() != size {
+            return Err(inconsistent(format!(
+                "{size} particles and {} personal bests for a swarm size of {}",
+                s.personal_bests.len(),
+                params.swarm_size
+            )));
+        }
+        match s.pending_from {
+            Some(first) if first + s.candidates.len() != size || s.candidates.is_empty() => {
+                return Err(inconsistent(format!(
+                    "{} candidates from particle {first} in a swarm of {size}",
+                    s.candidates.len()
+                )));
+            }
+            _ => {}
+        }
+        let (_, _, nc) = expected;
+        if s.num_inequality > nc || !s.equality_tolerance.is_finite() {
+            return Err(inconsistent(format!(
+                "{} inequality constraints of {nc}, equality tolerance {}",
+                s.num_inequality, s.equality_tolerance
+            )));
+        }
+        Ok(())
+    }
+
+    /// The state of a checked checkpoint, its scratch buffers rebuilt.
+    fn rebuild_state(s: StateOwned) -> State {
+        let size = s.swarm.len();
+        let (nv, nc) = (s.swarm.num_variables(), s.swarm.num_constraints());
+        State {
+            scale: ViolationScale::new(nc, s.num_inequality, s.equality_tolerance),
+            scratch: ReserveScratch::default(),
+            feasible_rows: Vec::with_capacity(size),
+            infeasible_rows: Vec::with_capacity(size),
+            feasible_angles: LeaderSet::default(),
+            infeasible_angles: LeaderSet::default(),
+            mapped_swarm: Vec::new(),
+            leader: vec![0.0; nv],
+            swarm: s.swarm,
+            personal_bests: s.personal_bests,
+            feasible: s.feasible,
+            infeasible: s.infeasible,
+            iteration: s.iteration,
+            horizon: s.horizon,
+            evaluations: s.evaluations,
+            pending_from: s.pending_from,
+            candidates: s.candidates,
+            num_inequality: s.num_inequality,
+            equality_tolerance: s.equality_tolerance,
+        }
     }
 }
 

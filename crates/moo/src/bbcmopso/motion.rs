@@ -23,15 +23,14 @@ use crate::problem::Bounds;
 /// Random draws per dimension, in order: `U(0, 1)`; then, for a Gaussian coordinate, `r3` and
 /// one standard normal.
 pub fn backbone_position<R: Rng + ?Sized>(
-    personal_best: &[f64],
-    global_leader: &[f64],
+    leaders: Leaders<'_>,
     gaussian_probability: f64,
     bounds: &Bounds,
     position: &mut [f64],
     rng: &mut R,
 ) {
     for (j, x) in position.iter_mut().enumerate() {
-        let (xp, xg) = (personal_best[j], global_leader[j]);
+        let (xp, xg) = (leaders.personal_best[j], leaders.global[j]);
         let u: f64 = rng.random();
         *x = if u < gaussian_probability {
             let r3: f64 = rng.random();
@@ -43,6 +42,16 @@ pub fn backbone_position<R: Rng + ?Sized>(
         };
     }
     bounds.clamp(position);
+}
+
+/// The two leaders of Eq. (67): the personal best `xp` and the global leader `xg` (decision
+/// vectors of the particle's dimension).
+#[derive(Debug, Clone, Copy)]
+pub struct Leaders<'a> {
+    /// `xp`.
+    pub personal_best: &'a [f64],
+    /// `xg`.
+    pub global: &'a [f64],
 }
 
 /// The mutation probability `p_m = exp(-chi t / T_max)` of Algorithm 1, with `t / T_max`
@@ -81,6 +90,13 @@ pub fn time_varying_mutation<R: Rng + ?Sized>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn leaders<'a>(personal_best: &'a [f64], global: &'a [f64]) -> Leaders<'a> {
+        Leaders {
+            personal_best,
+            global,
+        }
+    }
     use rand::SeedableRng;
     use rand_xoshiro::Xoshiro256PlusPlus;
 
@@ -98,7 +114,13 @@ mod tests {
         let b = Bounds::uniform(3, -10.0, 10.0).unwrap();
         let mut x = [0.0; 3];
         for _ in 0..100 {
-            backbone_position(&[1.0, 2.0, 3.0], &[1.0, 2.0, 3.0], 0.5, &b, &mut x, &mut r);
+            backbone_position(
+                leaders(&[1.0, 2.0, 3.0], &[1.0, 2.0, 3.0]),
+                0.5,
+                &b,
+                &mut x,
+                &mut r,
+            );
             assert_eq!(x, [1.0, 2.0, 3.0]);
         }
     }
@@ -108,7 +130,7 @@ mod tests {
         let mut r = rng();
         let b = Bounds::uniform(2, -10.0, 10.0).unwrap();
         let mut x = [0.0; 2];
-        backbone_position(&[5.0, 5.0], &[1.0, -1.0], 0.0, &b, &mut x, &mut r);
+        backbone_position(leaders(&[5.0, 5.0], &[1.0, -1.0]), 0.0, &b, &mut x, &mut r);
         assert_eq!(x, [1.0, -1.0]);
     }
 
@@ -122,7 +144,7 @@ mod tests {
         let mut x = [0.0];
         let (mut sum, mut sum_sq) = (0.0, 0.0);
         for _ in 0..n {
-            backbone_position(&[1.0], &[0.0], 1.0, &b, &mut x, &mut r);
+            backbone_position(leaders(&[1.0], &[0.0]), 1.0, &b, &mut x, &mut r);
             sum += x[0];
             sum_sq += x[0] * x[0];
         }
@@ -143,7 +165,7 @@ mod tests {
         let mut x = [0.0];
         let copies = (0..n)
             .filter(|_| {
-                backbone_position(&[1.0], &[0.0], 0.5, &b, &mut x, &mut r);
+                backbone_position(leaders(&[1.0], &[0.0]), 0.5, &b, &mut x, &mut r);
                 x[0] == 0.0
             })
             .count();
@@ -156,7 +178,7 @@ mod tests {
         let b = Bounds::uniform(2, 0.0, 1.0).unwrap();
         let mut x = [0.0; 2];
         for _ in 0..1000 {
-            backbone_position(&[0.0, 1.0], &[1.0, 0.0], 1.0, &b, &mut x, &mut r);
+            backbone_position(leaders(&[0.0, 1.0], &[1.0, 0.0]), 1.0, &b, &mut x, &mut r);
             assert!(b.contains(&x));
         }
     }

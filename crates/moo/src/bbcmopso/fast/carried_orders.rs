@@ -57,8 +57,12 @@ const EMPTY: u32 = u32::MAX;
 
 impl UpkeepScratch {
     /// The buffers [`crowding_distances`] sorts in: keys, order, keyed pairs.
-    pub(crate) fn sort_buffers(&mut self) -> (&mut Vec<u64>, &mut Vec<u32>, &mut Vec<(u64, u32)>) {
-        (&mut self.keys, &mut self.order, &mut self.fresh)
+    pub(crate) fn sort_buffers(&mut self) -> SortBuffers<'_> {
+        SortBuffers {
+            keys: &mut self.keys,
+            order: &mut self.order,
+            pairs: &mut self.fresh,
+        }
     }
 }
 
@@ -284,21 +288,28 @@ fn accumulate(objectives: &[f64], m: usize, k: usize, order: &[u32], distances: 
     }
 }
 
+/// The sort buffers [`crowding_distances`] borrows.
+pub(crate) struct SortBuffers<'a> {
+    keys: &'a mut Vec<u64>,
+    order: &'a mut Vec<u32>,
+    pairs: &'a mut Vec<(u64, u32)>,
+}
+
 /// The crowding distances of the `l` points of `objectives` (`m` values each) within them,
 /// into `distances`: `crate::crowding::crowding_distance_keyed` over all of them, bit for bit.
 /// `sorted(k, order)` sees each objective's order by `(f_k, position)` (every objective, even
 /// for `l <= 2`).
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn crowding_distances(
+pub(crate) fn crowding_distances<F>(
     objectives: &[f64],
     m: usize,
-    l: usize,
     distances: &mut Vec<f64>,
-    keys: &mut Vec<u64>,
-    order: &mut Vec<u32>,
-    pairs: &mut Vec<(u64, u32)>,
-    mut sorted: impl FnMut(usize, &[u32]),
-) {
+    buffers: SortBuffers<'_>,
+    mut sorted: F,
+) where
+    F: FnMut(usize, &[u32]),
+{
+    let SortBuffers { keys, order, pairs } = buffers;
+    let l = objectives.len().checked_div(m).unwrap_or(0);
     distances.clear();
     distances.resize(l, 0.0);
     for k in 0..m {
@@ -391,8 +402,9 @@ mod tests {
             let mut distances = Vec::new();
             let mut orders = Vec::new();
             crowding_distances(
-                set.all_objectives(), m, l, &mut distances, &mut Vec::new(), &mut Vec::new(),
-                &mut Vec::new(), |_, order| orders.push(order.to_vec()),
+                set.all_objectives(), m, &mut distances,
+                SortBuffers { keys: &mut Vec::new(), order: &mut Vec::new(), pairs: &mut Vec::new() },
+                |_, order| orders.push(order.to_vec()),
             );
             let members: Vec<usize> = (0..l).collect();
             let mut expected = vec![0.0; l];

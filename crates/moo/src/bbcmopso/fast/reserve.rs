@@ -216,15 +216,11 @@ impl SparseAreaTest {
             // distances' order (the same values as sorting each).
             let objectives = feasible.all_objectives();
             let mut sorted_columns = vec![Vec::with_capacity(n); m];
-            let (keys, order, pairs) = scratch.upkeep.sort_buffers();
             upkeep::crowding_distances(
                 objectives,
                 m,
-                n,
                 &mut scratch.distances,
-                keys,
-                order,
-                pairs,
+                scratch.upkeep.sort_buffers(),
                 |k, order| {
                     sorted_columns[k].extend(order.iter().map(|&j| objectives[j as usize * m + k]));
                 },

@@ -323,7 +323,16 @@ fn truncate(capacity: usize, scratch: &mut FeasibleScratch2d) {
     };
     by_first.clear();
     by_first.extend(front.iter().map(|&r| position[r as usize]));
-    crowding_from_front_order(l, value, key, by_first, by_second, distances);
+    crowding_from_front_order(
+        l,
+        value,
+        key,
+        FrontOrders {
+            by_first,
+            by_second,
+        },
+        distances,
+    );
     // Largest distance first, ties to the earlier position: the `capacity` smallest keys.
     ranking.clear();
     ranking.extend(
@@ -352,14 +361,24 @@ fn truncate(capacity: usize, scratch: &mut FeasibleScratch2d) {
 /// term. The orders by `(f_k key, position)` it sorts are taken from that order (by `f1`
 /// directly, by `f2` reversed, which is the order along a non-dominated set), runs of equal
 /// values put in position order, then checked, with a sort where the check fails.
+/// The two per-objective orders of the front's positions: by `f1` (filled by the caller in
+/// the front's order) and by `f2` (derived here).
+struct FrontOrders<'a> {
+    by_first: &'a mut Vec<u32>,
+    by_second: &'a mut Vec<u32>,
+}
+
 fn crowding_from_front_order(
     l: usize,
     value: impl Fn(u32, usize) -> f64,
     key: impl Fn(u32, usize) -> (u64, u32),
-    by_first: &mut Vec<u32>,
-    by_second: &mut Vec<u32>,
+    orders: FrontOrders<'_>,
     distances: &mut Vec<f64>,
 ) {
+    let FrontOrders {
+        by_first,
+        by_second,
+    } = orders;
     by_second.clear();
     by_second.extend(by_first.iter().rev());
     // By f1: runs of equal f1 keys in position order.
@@ -441,7 +460,16 @@ pub(crate) fn crowding_and_columns(
     } = scratch;
     by_first.clear();
     by_first.extend_from_slice(order);
-    crowding_from_front_order(n, value, key, by_first, by_second, distances);
+    crowding_from_front_order(
+        n,
+        value,
+        key,
+        FrontOrders {
+            by_first,
+            by_second,
+        },
+        distances,
+    );
     scratch.values = values;
     scratch.keys = keys;
     true
