@@ -206,6 +206,28 @@ impl AngleIndex {
         self.bucket_start[first] as usize..self.bucket_start[last + 1] as usize
     }
 
+    /// The positions of the bucketed members within the arc of half-width `acos(v) + DELTA`
+    /// about the unit direction `(ux, uy)` (three ranges: the arc and its images across the
+    /// pseudo-angle's wrap). The arc's ends are the direction rotated by the cosine and sine of
+    /// that angle, from `cos(acos v) = v` and `sin(acos v) = sqrt((1 - v)(1 + v))`.
+    fn arc_ranges(&self, [ux, uy]: [f64; 2], v: f64) -> [std::ops::Range<usize>; 3] {
+        let sine = ((1.0 - v) * (1.0 + v)).sqrt();
+        let (c, s) = (
+            v * COS_DELTA - sine * SIN_DELTA,
+            sine * COS_DELTA + v * SIN_DELTA,
+        );
+        let start = pseudo_angle(ux * c + uy * s, uy * c - ux * s) - PSEUDO_MARGIN;
+        let mut end = pseudo_angle(ux * c - uy * s, uy * c + ux * s) + PSEUDO_MARGIN;
+        if end < start {
+            end += 4.0;
+        }
+        [
+            self.positions(start, end),
+            self.positions(start - 4.0, end - 4.0),
+            self.positions(start + 4.0, end + 4.0),
+        ]
+    }
+
     /// Definition 16 for `particle` over the members `mapped` / `inverse_norms` (those the
     /// index was built from): the same choice and the same draws as the scan. `None` when the
     /// index cannot answer (the caller then scans).
@@ -267,25 +289,7 @@ impl AngleIndex {
         if v < 0.0 {
             return scan_rest(state, rng);
         }
-        // The arc of half-width acos(v) + DELTA about the particle's direction: its ends are
-        // the direction rotated by cos / sin of that angle, from cos(acos v) = v and
-        // sin(acos v) = sqrt((1 - v)(1 + v)).
-        let sine = ((1.0 - v) * (1.0 + v)).sqrt();
-        let (c, s) = (
-            v * COS_DELTA - sine * SIN_DELTA,
-            sine * COS_DELTA + v * SIN_DELTA,
-        );
-        let (ux, uy) = (p0 * particle_inverse_norm, p1 * particle_inverse_norm);
-        let start = pseudo_angle(ux * c + uy * s, uy * c - ux * s) - PSEUDO_MARGIN;
-        let mut end = pseudo_angle(ux * c - uy * s, uy * c + ux * s) + PSEUDO_MARGIN;
-        if end < start {
-            end += 4.0;
-        }
-        let ranges = [
-            self.positions(start, end),
-            self.positions(start - 4.0, end - 4.0),
-            self.positions(start + 4.0, end + 4.0),
-        ];
+        let ranges = self.arc_ranges([p0 * particle_inverse_norm, p1 * particle_inverse_norm], v);
         let candidates: usize = ranges.iter().map(|r| r.len()).sum();
         if 2 * candidates > n {
             return scan_rest(state, rng);

@@ -120,14 +120,19 @@ pub(crate) fn discard_copies(
 /// With `carried = Some((orders, n))`, the rows below `n` are the `n` rows of a set whose
 /// orders `orders` may hold from its last truncation (checked), and `orders` is left holding
 /// the orders of the kept rows renumbered `0..` (or marked stale when nothing was truncated).
-pub(crate) fn truncate_by_crowding<'a>(
-    rows: &mut Vec<usize>,
+pub(crate) fn truncate_by_crowding<'a, F>(
+    members: Members<'_, F>,
     capacity: usize,
-    m: usize,
-    objectives: impl Fn(usize) -> &'a [f64],
     scratch: &mut UpkeepScratch,
     carried: Option<(&mut CarriedOrders, usize)>,
-) {
+) where
+    F: Fn(usize) -> &'a [f64],
+{
+    let Members {
+        rows,
+        num_objectives: m,
+        objectives,
+    } = members;
     if rows.len() <= capacity || capacity == 0 {
         if let Some((orders, _)) = carried {
             orders.len = usize::MAX;
@@ -138,23 +143,12 @@ pub(crate) fn truncate_by_crowding<'a>(
         return;
     }
     let l = rows.len();
-    let UpkeepScratch {
-        objectives: gathered,
-        keys,
-        order,
-        spare,
-        distances,
-        ranking,
-        keep,
-        orders,
-        position,
-        fresh,
-        ..
-    } = scratch;
-    gathered.clear();
+    scratch.objectives.clear();
     for &r in rows.iter() {
         // Element by element: a copy call per row costs more than its few values.
-        gathered.extend(objectives(r)[..m].iter().copied());
+        scratch
+            .objectives
+            .extend(objectives(r)[..m].iter().copied());
     }
     // Each old row's position among the members (rows below n come first, in row order, so
     // an old row's position orders it before every new one).
@@ -167,63 +161,132 @@ pub(crate) fn truncate_by_crowding<'a>(
             previous.num_objectives == m && previous.len == n && previous.orders.len() == m * n
         });
     if previous.is_some() {
-        position.clear();
-        position.resize(n, u32::MAX);
+        scratch.position.clear();
+        scratch.position.resize(n, u32::MAX);
         for (p, &r) in rows[..first_new].iter().enumerate() {
-            position[r] = p as u32;
+            scratch.position[r] = p as u32;
         }
     }
-    orders.clear();
-    distances.clear();
-    distances.resize(l, 0.0);
+    scratch.orders.clear();
+    scratch.distances.clear();
+    scratch.distances.resize(l, 0.0);
     for k in 0..m {
-        keys.clear();
-        keys.extend((0..l).map(|j| total_order_key(gathered[j * m + k])));
-        let start = orders.len();
-        // The carried order of the old members, used when it sorts them: strictly
-        // increasing in (key, position) and holding each of them (hence a permutation).
-        let carried_order = previous.is_some_and(|previous| {
-            spare.clear();
-            let mut last = None;
-            for &r in &previous.orders[k * n..(k + 1) * n] {
-                match position.get(r as usize) {
-                    None => return false,
-                    Some(&u32::MAX) => {}
-                    Some(&p) => {
-                        let keyed = (keys[p as usize], p);
-                        if last >= Some(keyed) {
-                            return false;
-                        }
-                        last = Some(keyed);
-                        spare.push(p);
-                    }
-                }
-            }
-            spare.len() == first_new
-        });
-        if carried_order {
-            fresh.clear();
-            fresh.extend((first_new..l).map(|p| (keys[p], p as u32)));
-            fresh.sort_unstable();
-            let mut new = fresh.iter().peekable();
-            for &p in spare.iter() {
-                let old = (keys[p as usize], p);
-                while let Some(&&next) = new.peek() {
-                    if next >= old {
-                        break;
-                    }
-                    orders.push(next.1);
-                    new.next();
-                }
-                orders.push(p);
-            }
-            orders.extend(new.map(|&(_, q)| q));
-        } else {
-            sorted_order(keys, order, fresh);
-            orders.extend_from_slice(order);
-        }
-        accumulate(gathered, m, k, &orders[start..], distances);
+        objective_order(scratch, k, m, previous, first_new);
     }
+    flag_largest(scratch, capacity);
+    if let Some((carried, _)) = carried {
+        carry_kept_orders(scratch, carried, m, capacity);
+    }
+    let keep = &scratch.keep;
+    let mut slot = 0;
+    rows.retain(|_| {
+        slot += 1;
+        keep[slot - 1]
+    });
+}
+
+/// The rows a truncation reads: their objective vectors `objectives(r)`, `num_objectives`
+/// values each.
+pub(crate) struct Members<'r, F> {
+    pub(crate) rows: &'r mut Vec<usize>,
+    pub(crate) num_objectives: usize,
+    pub(crate) objectives: F,
+}
+
+/// Appends to `scratch.orders` the members' order by `(f_k, position)` and adds objective
+/// `k`'s terms to `scratch.distances`: from the carried order of the old members merged with
+/// the sorted new ones when the carried order still sorts them, else by a sort.
+fn objective_order(
+    scratch: &mut UpkeepScratch,
+    k: usize,
+    m: usize,
+    previous: Option<&CarriedOrders>,
+    first_new: usize,
+) {
+    let UpkeepScratch {
+        objectives: gathered,
+        keys,
+        order,
+        spare,
+        distances,
+        orders,
+        position,
+        fresh,
+        ..
+    } = scratch;
+    let l = distances.len();
+    keys.clear();
+    keys.extend((0..l).map(|j| total_order_key(gathered[j * m + k])));
+    let start = orders.len();
+    // The carried order of the old members, used when it sorts them: strictly increasing in
+    // (key, position) and holding each of them (hence a permutation).
+    let carried_order = previous.is_some_and(|previous| {
+        let n = previous.len;
+        filter_carried(&previous.orders[k * n..(k + 1) * n], position, keys, spare)
+            && spare.len() == first_new
+    });
+    if carried_order {
+        fresh.clear();
+        fresh.extend((first_new..l).map(|p| (keys[p], p as u32)));
+        fresh.sort_unstable();
+        merge_sorted(spare, keys, fresh, orders);
+    } else {
+        sorted_order(keys, order, fresh);
+        orders.extend_from_slice(order);
+    }
+    accumulate(gathered, m, k, &orders[start..], distances);
+}
+
+/// Filters the carried order `carried` (rows of the set) to the members' positions (`position`
+/// of each old row, `u32::MAX` for one that left) into `spare`; `false` when a row is out of
+/// range or the filtered order is not strictly increasing in `(key, position)`.
+fn filter_carried(carried: &[u32], position: &[u32], keys: &[u64], spare: &mut Vec<u32>) -> bool {
+    spare.clear();
+    let mut last = None;
+    for &r in carried {
+        match position.get(r as usize) {
+            None => return false,
+            Some(&u32::MAX) => {}
+            Some(&p) => {
+                let keyed = (keys[p as usize], p);
+                if last >= Some(keyed) {
+                    return false;
+                }
+                last = Some(keyed);
+                spare.push(p);
+            }
+        }
+    }
+    true
+}
+
+/// Appends to `orders` the merge of the old members' order `old` with the new members'
+/// `(key, position)` pairs `new` (sorted), by `(key, position)`.
+fn merge_sorted(old: &[u32], keys: &[u64], new: &[(u64, u32)], orders: &mut Vec<u32>) {
+    let mut new = new.iter().peekable();
+    for &p in old {
+        let old = (keys[p as usize], p);
+        while let Some(&&next) = new.peek() {
+            if next >= old {
+                break;
+            }
+            orders.push(next.1);
+            new.next();
+        }
+        orders.push(p);
+    }
+    orders.extend(new.map(|&(_, q)| q));
+}
+
+/// Flags in `scratch.keep` the `capacity` members of largest distance, ties to the earlier:
+/// the `capacity` smallest unique `(!key(distance), position)` pairs.
+fn flag_largest(scratch: &mut UpkeepScratch, capacity: usize) {
+    let UpkeepScratch {
+        distances,
+        ranking,
+        keep,
+        ..
+    } = scratch;
     ranking.clear();
     ranking.extend(
         distances
@@ -233,33 +296,40 @@ pub(crate) fn truncate_by_crowding<'a>(
     );
     ranking.select_nth_unstable(capacity - 1);
     keep.clear();
-    keep.resize(l, false);
+    keep.resize(distances.len(), false);
     for &(_, j) in &ranking[..capacity] {
         keep[j as usize] = true;
     }
-    if let Some((carried, _)) = carried {
-        // The kept members' orders, renumbered by their rank among the kept.
-        position.clear();
-        let mut next = 0;
-        position.extend(keep.iter().map(|&k| {
-            next += u32::from(k);
-            next.wrapping_sub(1)
-        }));
-        carried.num_objectives = m;
-        carried.len = capacity;
-        carried.orders.clear();
-        carried.orders.extend(
-            orders
-                .iter()
-                .filter(|&&p| keep[p as usize])
-                .map(|&p| position[p as usize]),
-        );
-    }
-    let mut slot = 0;
-    rows.retain(|_| {
-        slot += 1;
-        keep[slot - 1]
-    });
+}
+
+/// Leaves in `carried` the kept members' orders, renumbered by their rank among the kept.
+fn carry_kept_orders(
+    scratch: &mut UpkeepScratch,
+    carried: &mut CarriedOrders,
+    m: usize,
+    capacity: usize,
+) {
+    let UpkeepScratch {
+        keep,
+        orders,
+        position,
+        ..
+    } = scratch;
+    position.clear();
+    let mut next = 0;
+    position.extend(keep.iter().map(|&k| {
+        next += u32::from(k);
+        next.wrapping_sub(1)
+    }));
+    carried.num_objectives = m;
+    carried.len = capacity;
+    carried.orders.clear();
+    carried.orders.extend(
+        orders
+            .iter()
+            .filter(|&&p| keep[p as usize])
+            .map(|&p| position[p as usize]),
+    );
 }
 
 /// Adds objective `k`'s terms to the crowding distances of the `l = order.len()` points of
@@ -445,7 +515,8 @@ mod tests {
             let mut slow = rows.clone();
             reference::discard_copies(&set, &mut slow);
             prop_assert_eq!(&fast, &slow);
-            truncate_by_crowding(&mut fast, capacity, m, |r| set.objectives(r), &mut scratch, None);
+            let members = Members { rows: &mut fast, num_objectives: m, objectives: |r| set.objectives(r) };
+            truncate_by_crowding(members, capacity, &mut scratch, None);
             reference::truncate_by_crowding(&set, &mut slow, capacity);
             prop_assert_eq!(fast, slow);
         }
@@ -490,10 +561,9 @@ mod tests {
                 }
                 let rows: Vec<usize> = (0..union.len()).filter(|r| r % 5 != 2).collect();
                 let mut fast = rows.clone();
-                truncate_by_crowding(
-                    &mut fast, capacity, m, |r| union.objectives(r), &mut scratch,
-                    Some((&mut carried, n)),
-                );
+                let members =
+                    Members { rows: &mut fast, num_objectives: m, objectives: |r| union.objectives(r) };
+                truncate_by_crowding(members, capacity, &mut scratch, Some((&mut carried, n)));
                 let mut slow = rows;
                 reference::truncate_by_crowding(&union, &mut slow, capacity);
                 prop_assert_eq!(&fast, &slow, "step {}", step);

@@ -152,6 +152,51 @@ impl ConeIndex {
         }
     }
 
+    /// Whether block `b` may hold a member of computed cosine `>= v` for the particle `point`
+    /// of inverse length `particle_inverse_norm` (`threshold` is `v - MARGIN`): the cosine to
+    /// the block's centre, computed as the scan computes cosines, is inside the cone, or
+    /// `cos(acos(ct) - R)`, the largest cosine a member of the cone can have, reaches it.
+    fn block_passes<const M: usize>(
+        &self,
+        b: usize,
+        point: &[f64; M],
+        particle_inverse_norm: f64,
+        threshold: f64,
+    ) -> bool {
+        let centre = &self.centres[M * b..M * (b + 1)];
+        let [centre_inverse, cos_wide, sin_wide] = self.cones[b];
+        let mut dot = -0.0;
+        for k in 0..M {
+            dot += point[k] * centre[k];
+        }
+        let ct = (dot * particle_inverse_norm * centre_inverse).clamp(-1.0, 1.0);
+        if ct >= cos_wide {
+            return true;
+        }
+        let st = ((1.0 - ct) * (1.0 + ct)).sqrt();
+        ct * cos_wide + st * sin_wide >= threshold
+    }
+
+    /// Marks in `marks` the members of block `b` whose `cosine` reaches `v`.
+    fn mark_block<const M: usize>(
+        &self,
+        b: usize,
+        cosine: &impl Fn(&[f64], f64) -> f64,
+        v: f64,
+        marks: &mut [u64],
+    ) {
+        let range = b * BLOCK..((b + 1) * BLOCK).min(self.members.len());
+        for ((&j, member), &inverse) in self.members[range.clone()]
+            .iter()
+            .zip(self.vectors[M * range.start..M * range.end].chunks_exact(M))
+            .zip(&self.inverses[range])
+        {
+            if cosine(member, inverse) >= v {
+                marks[j as usize / 64] |= 1 << (j % 64);
+            }
+        }
+    }
+
     /// Definition 16 for `particle` (`M == m` values) over the members the index was built
     /// from: the same choice and the same draws as the scan. `None` when the index cannot
     /// answer (the caller then scans).
@@ -207,21 +252,7 @@ impl ConeIndex {
         // Blocks that may hold a member of computed cosine >= v.
         let blocks = self.members.len().div_ceil(BLOCK);
         let threshold = v - MARGIN;
-        let passes = |b: usize| {
-            let centre = &self.centres[M * b..M * (b + 1)];
-            let [centre_inverse, cos_wide, sin_wide] = self.cones[b];
-            let mut dot = -0.0;
-            for k in 0..M {
-                dot += point[k] * centre[k];
-            }
-            let ct = (dot * particle_inverse_norm * centre_inverse).clamp(-1.0, 1.0);
-            if ct >= cos_wide {
-                return true;
-            }
-            // cos(acos(ct) - R), the largest cosine a member of the cone can have.
-            let st = ((1.0 - ct) * (1.0 + ct)).sqrt();
-            ct * cos_wide + st * sin_wide >= threshold
-        };
+        let passes = |b: usize| self.block_passes(b, &point, particle_inverse_norm, threshold);
         with_marks(blocks, |passing| {
             let mut count = 0;
             for b in 0..blocks {
@@ -237,18 +268,7 @@ impl ConeIndex {
                 return;
             }
             with_marks(n, |marks| {
-                for_each_marked(passing, |b| {
-                    let range = b * BLOCK..((b + 1) * BLOCK).min(self.members.len());
-                    for ((&j, member), &inverse) in self.members[range.clone()]
-                        .iter()
-                        .zip(self.vectors[M * range.start..M * range.end].chunks_exact(M))
-                        .zip(&self.inverses[range])
-                    {
-                        if cosine(member, inverse) >= v {
-                            marks[j as usize / 64] |= 1 << (j % 64);
-                        }
-                    }
-                });
+                for_each_marked(passing, |b| self.mark_block::<M>(b, &cosine, v, marks));
                 state.replay(marks, &self.zero_members, v, member_cosine, rng);
             });
         });

@@ -26,7 +26,7 @@ use crate::error::Result;
 use crate::population::Population;
 use crate::sorting::{NonDominatedSorting, total_order_key};
 
-use super::carried_orders::{self as upkeep, CarriedOrders, UpkeepScratch};
+use super::carried_orders::{self as upkeep, CarriedOrders, Members, UpkeepScratch};
 use super::dominance_index::DominanceIndex;
 use super::sorted_front_2d::{self as reserve_2d, FeasibleScratch2d};
 
@@ -144,14 +144,12 @@ fn update_feasible_reserve_general(
             &mut scratch.upkeep,
         );
     }
-    upkeep::truncate_by_crowding(
-        &mut scratch.indices,
-        rules.capacity,
-        merged.num_objectives(),
-        |r| merged.objectives(r),
-        &mut scratch.upkeep,
-        None,
-    );
+    let members = Members {
+        rows: &mut scratch.indices,
+        num_objectives: merged.num_objectives(),
+        objectives: |r| merged.objectives(r),
+    };
+    upkeep::truncate_by_crowding(members, rules.capacity, &mut scratch.upkeep, None);
     reserve.assign_rows(merged, &scratch.indices);
     Ok(())
 }
@@ -368,11 +366,14 @@ pub fn update_infeasible_reserve(
         );
     }
     let n = reserve.len();
+    let members = Members {
+        rows: &mut kept,
+        num_objectives: reserve.num_objectives(),
+        objectives: |r| union.objectives(r),
+    };
     upkeep::truncate_by_crowding(
-        &mut kept,
+        members,
         rules.capacity,
-        reserve.num_objectives(),
-        |r| union.objectives(r),
         &mut scratch.upkeep,
         Some((&mut scratch.infeasible_orders, n)),
     );
