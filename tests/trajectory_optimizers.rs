@@ -6,7 +6,7 @@
 
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use skyfront::moo::bbcmopso::{BbCmopso, BbCmopsoParams};
+use skyfront::moo::bbcmopso::{BbCmopso, BbCmopsoParams, Kernels};
 use skyfront::moo::{Nsga2, Nsga2Params, Optimizer, Problem, RunStatus, Termination, run};
 use skyfront::trajectory::decision::{knee_point, weighted_choice};
 use skyfront::trajectory::init::{InitialiserParams, initial_population};
@@ -101,4 +101,53 @@ fn nsga2_from_a_uniform_start_finds_feasible_trajectories() {
     })
     .unwrap();
     solve_and_check(&mut optimizer, &problem, 200);
+}
+
+/// The plan's optimisation (six objectives, the feasible start, reserves as large as the swarm)
+/// at a small budget with both BB-CMOPSO kernels: the same front, reserve sets, personal bests
+/// and generator state, bit for bit (the cone index past 128 members is compared on DTLZ2 with
+/// six objectives in skyfront-moo's own tests; a plan reaches that size only after many
+/// iterations).
+#[test]
+fn bbcmopso_kernels_give_the_same_plan() {
+    let problem = TrajectoryProblem::new(Scenario::paper()).unwrap();
+    let start = feasible_start(&problem, 60, 5);
+    let bits = |p: &skyfront::moo::Population| -> Vec<u64> {
+        p.all_variables()
+            .iter()
+            .chain(p.all_objectives())
+            .chain(p.all_constraints())
+            .map(|x| x.to_bits())
+            .collect()
+    };
+    let mut outputs = Vec::new();
+    for kernels in [Kernels::Fast, Kernels::Reference] {
+        let mut optimizer = BbCmopso::new(BbCmopsoParams {
+            swarm_size: 60,
+            feasible_capacity: 60,
+            infeasible_capacity: 60,
+            kernels,
+            ..BbCmopsoParams::default()
+        })
+        .unwrap();
+        optimizer.initial_positions = start.clone();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+        let result = run(
+            &mut optimizer,
+            &problem,
+            &mut rng,
+            &Termination::Generations(8),
+        )
+        .unwrap();
+        let feasible = optimizer.feasible_reserve().unwrap();
+        assert!(!feasible.is_empty());
+        outputs.push((
+            bits(&result.front),
+            bits(feasible),
+            bits(optimizer.infeasible_reserve().unwrap()),
+            bits(optimizer.personal_bests().unwrap()),
+            rng,
+        ));
+    }
+    assert!(outputs[0] == outputs[1], "the kernels differ on the plan");
 }
