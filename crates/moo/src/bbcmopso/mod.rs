@@ -17,7 +17,7 @@
 //!    set is updated against it with rules (a) and (b) (Section 5.1.3,
 //!    [`reference::reserve`]).
 //!
-//! The rules of Section 5.1 are in [`reference`], written as the paper states them; the
+//! The rules of Section 5.1 are in [`mod@reference`], written as the paper states them; the
 //! leader choice and the reserve updates run by default through the faster kernels of
 //! [`fast`], which give the same choices, draws and sets bit for bit ([`Kernels`] selects).
 //!

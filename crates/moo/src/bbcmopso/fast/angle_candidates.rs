@@ -5,8 +5,8 @@
 //! What it changes against the reference: the members are mapped into the angle frame and their
 //! inverse lengths computed once per iteration instead of once per particle; the common numbers
 //! of objectives (2, 3, 6) are scanned in blocks with the number of objectives a constant (the
-//! same arithmetic, unrolled); large two-objective sets go through the [`AngleIndex`], large
-//! sets of three or six objectives through the [`ConeIndex`]. Every path computes each cosine
+//! same arithmetic, unrolled); large two-objective sets go through the `AngleIndex` (`angle_index.rs`), large
+//! sets of three or six objectives through the `ConeIndex` (`cone_index.rs`). Every path computes each cosine
 //! with the reference's operations in the reference's order and replays the reference's
 //! comparisons and draws, so the choice and the random stream are the reference's.
 
@@ -18,13 +18,13 @@ use super::angle_index::AngleIndex;
 use super::cone_index::ConeIndex;
 
 /// From this many members on, two-objective sets are searched through their angle index
-/// ([`AngleIndex`]) rather than scanned; both give the same choice and the same draws, so
+/// (`AngleIndex` (`angle_index.rs`)) rather than scanned; both give the same choice and the same draws, so
 /// this only moves where the time goes (below it, building the index costs more than it
 /// saves).
 const ANGLE_INDEX_MIN_MEMBERS: usize = 256;
 
 /// From this many members on, sets of three or six objectives are searched through their
-/// cone index ([`ConeIndex`]), with the scan's choice and draws.
+/// cone index (`ConeIndex` (`cone_index.rs`)), with the scan's choice and draws.
 const CONE_INDEX_MIN_MEMBERS: usize = 128;
 
 /// The members of one reserve set prepared for Definition 16: their objective vectors in the

@@ -7,16 +7,16 @@
 //! - [`angle_candidates`]: [`AngleCandidates`], a reserve set prepared once per iteration for
 //!   the leader choice (mapped vectors, inverse lengths, a blocked scan per number of
 //!   objectives), dispatching to the two indexes below;
-//! - [`running_scan`]: the scan's running state and the bit set of members to replay, shared by
+//! - `running_scan.rs`: the scan's running state and the bit set of members to replay, shared by
 //!   both indexes;
-//! - [`angle_index`]: `AngleIndex`, two-objective members bucketed by pseudo-angle;
-//! - [`cone_index`]: `ConeIndex`, members of three or six objectives in cones of nearby
+//! - `angle_index.rs`: `AngleIndex`, two-objective members bucketed by pseudo-angle;
+//! - `cone_index.rs`: `ConeIndex`, members of three or six objectives in cones of nearby
 //!   directions;
 //! - [`reserve`]: [`ReserveScratch`] and the two reserve updates, with the sparse-area test
 //!   prepared from sorted columns ([`SparseAreaTest`]);
-//! - [`sorted_front_2d`]: the two-objective feasible set kept sorted between iterations;
-//! - [`dominance_index`]: a tree of bounding boxes over the feasible set for rules (a) and (b);
-//! - [`carried_orders`]: copy removal by hash table and truncation from per-objective orders
+//! - `sorted_front_2d.rs`: the two-objective feasible set kept sorted between iterations;
+//! - `dominance_index.rs`: a tree of bounding boxes over the feasible set for rules (a) and (b);
+//! - `carried_orders.rs`: copy removal by hash table and truncation from per-objective orders
 //!   carried between iterations.
 //!
 //! `docs/bbcmopso.md` says what each changes against the reference and why the bits stay the

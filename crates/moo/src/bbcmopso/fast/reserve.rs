@@ -5,15 +5,15 @@
 //! What changes against the reference, and why the bits stay:
 //!
 //! - the feasible update of two finite objectives keeps the set sorted between iterations and
-//!   merges it with the sorted candidates ([`super::sorted_front_2d`]); other shapes build the
+//!   merges it with the sorted candidates (`sorted_front_2d.rs`); other shapes build the
 //!   union and find its first front by one sort and sweep (two objectives) or the crate's
 //!   non-dominated sorting: the same rows as the reference's pairwise filter;
 //! - copies are found through a hash table and the truncation's crowding orders are sorted
-//!   integer keys or carried from the last truncation ([`super::carried_orders`]): the same
+//!   integer keys or carried from the last truncation (`carried_orders.rs`): the same
 //!   orders by `(f_k, position)`, the same sums term for term, the same ranking;
 //! - the infeasible update reads the union in place, answers rules (a) and (b)'s dominance
 //!   questions by binary search in the feasible set's order (two objectives) or through a tree
-//!   of bounding boxes ([`super::dominance_index`]), the scan's verdicts, and computes the
+//!   of bounding boxes (`dominance_index.rs`), the scan's verdicts, and computes the
 //!   insertion crowding distance of rule (b) from the feasible set's sorted columns by binary
 //!   search ([`insertion_crowding_distance`]), the distance the reference gets by appending the
 //!   candidate and recomputing, term for term.
@@ -89,7 +89,7 @@ fn values_hash(objectives: &[f64], constraints: &[f64]) -> u64 {
 /// with the same result: the feasible positions `new` enter the feasible reserve set `reserve`.
 ///
 /// For two finite objectives the union is not built: the set's sorted order is kept between
-/// updates and merged with the candidates ([`super::sorted_front_2d`]).
+/// updates and merged with the candidates (`sorted_front_2d.rs`).
 ///
 /// # Errors
 /// [`crate::MooError::DimensionMismatch`] when the populations differ in shape,
