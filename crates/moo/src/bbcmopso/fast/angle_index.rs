@@ -210,6 +210,7 @@ impl AngleIndex {
     /// about the unit direction `(ux, uy)` (three ranges: the arc and its images across the
     /// pseudo-angle's wrap). The arc's ends are the direction rotated by the cosine and sine of
     /// that angle, from `cos(acos v) = v` and `sin(acos v) = sqrt((1 - v)(1 + v))`.
+    #[inline(always)]
     fn arc_ranges(&self, [ux, uy]: [f64; 2], v: f64) -> [std::ops::Range<usize>; 3] {
         let sine = ((1.0 - v) * (1.0 + v)).sqrt();
         let (c, s) = (

@@ -156,6 +156,7 @@ impl ConeIndex {
     /// of inverse length `particle_inverse_norm` (`threshold` is `v - MARGIN`): the cosine to
     /// the block's centre, computed as the scan computes cosines, is inside the cone, or
     /// `cos(acos(ct) - R)`, the largest cosine a member of the cone can have, reaches it.
+    #[inline(always)]
     fn block_passes<const M: usize>(
         &self,
         b: usize,
@@ -178,6 +179,7 @@ impl ConeIndex {
     }
 
     /// Marks in `marks` the members of block `b` whose `cosine` reaches `v`.
+    #[inline(always)]
     fn mark_block<const M: usize>(
         &self,
         b: usize,
