@@ -20,9 +20,11 @@
 //!   carried between iterations.
 //!
 //! `docs/bbcmopso.md` says what each changes against the reference and why the bits stay the
-//! same; every file's tests compare it with the reference on the same inputs and seeds, and
-//! `crates/moo/tests/kernels.rs`-style whole runs compare every output (see
-//! `bbcmopso::tests`).
+//! same; every file's tests compare it with the reference on the same inputs and seeds, the
+//! unit tests `bbcmopso::tests::kernels` run whole optimisations (BNH, OSY, DTLZ2) with both
+//! kernels and compare every output, and the workspace test
+//! `tests/trajectory_optimizers.rs::bbcmopso_kernels_give_the_same_plan` does the same for the
+//! plan's problem.
 
 pub mod angle_candidates;
 mod angle_index;
