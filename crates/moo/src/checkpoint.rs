@@ -121,6 +121,16 @@ impl ProblemShape {
                 describe(other)
             ));
         }
+        for (what, s) in [("the run", self), ("this problem", other)] {
+            if s.lower.len() != s.variables || s.upper.len() != s.variables {
+                return Some(format!(
+                    "{what} has {} variables but bounds of {} and {} values",
+                    s.variables,
+                    s.lower.len(),
+                    s.upper.len()
+                ));
+            }
+        }
         if self.name != other.name {
             return Some(format!(
                 "the run is on problem {:?}, this problem is {:?}",
@@ -171,6 +181,7 @@ mod with_serde {
     use serde::de::DeserializeOwned;
 
     use super::ProblemShape;
+    use crate::algorithm::Optimizer;
     use crate::error::{MooError, Result, SourceError};
     use crate::files::write_bytes_atomically;
     use crate::problem::Problem;
@@ -340,12 +351,31 @@ mod with_serde {
         Ok(bytes)
     }
 
+    /// The bytes of the checkpoint file `path`, refused before any byte is read when it is not
+    /// a regular file (`/dev/zero`, a FIFO, a folder).
     fn read(path: &Path) -> Result<Vec<u8>> {
-        std::fs::read(path).map_err(|e| MooError::Io {
+        use std::io::Read as _;
+        let io = |e| MooError::Io {
             action: "read",
             path: path.to_owned(),
             source: SourceError::new(e),
-        })
+        };
+        let not_regular =
+            || MooError::invalid_checkpoint(format!("{} is not a regular file", path.display()));
+        if !std::fs::metadata(path).map_err(io)?.is_file() {
+            return Err(not_regular());
+        }
+        let file = std::fs::File::open(path).map_err(io)?;
+        let metadata = file.metadata().map_err(io)?;
+        if !metadata.is_file() {
+            return Err(not_regular());
+        }
+        let mut bytes = Vec::new();
+        // At most the size it had when opened.
+        file.take(metadata.len())
+            .read_to_end(&mut bytes)
+            .map_err(io)?;
+        Ok(bytes)
     }
 
     fn save_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
@@ -354,6 +384,42 @@ mod with_serde {
             path: path.to_owned(),
             source: SourceError::new(e),
         })
+    }
+
+    /// Checks the optimiser's population and pending batch read from a checkpoint against the
+    /// problem's shape (each optimiser checks its own state's consistency when it is read).
+    fn check_populations<P, R, O>(optimizer: &O, shape: &ProblemShape) -> Result<()>
+    where
+        P: Problem + ?Sized,
+        R: rand::Rng + ?Sized,
+        O: Optimizer<P, R>,
+    {
+        let population = optimizer.population();
+        let counts = (
+            population.num_variables(),
+            population.num_objectives(),
+            population.num_constraints(),
+        );
+        let expected = (
+            shape.variables,
+            shape.objectives,
+            shape.inequality_constraints + shape.equality_constraints,
+        );
+        if !population.is_empty() && counts != expected {
+            return Err(MooError::invalid_checkpoint(format!(
+                "the population has (variables, objectives, constraints) = {counts:?}, the problem {expected:?}"
+            )));
+        }
+        if let Some(batch) = optimizer.pending_batch()
+            && batch.num_variables() != shape.variables
+        {
+            return Err(MooError::invalid_checkpoint(format!(
+                "the pending batch has {} variables, the problem {}",
+                batch.num_variables(),
+                shape.variables
+            )));
+        }
+        Ok(())
     }
 
     impl<O, R> Run<O, R>
@@ -384,7 +450,10 @@ mod with_serde {
         /// [`MooError::InvalidCheckpoint`] for a file that is not a checkpoint, is truncated or
         /// corrupted, of another format version, algorithm or problem, or holds an
         /// inconsistent state.
-        pub fn resume<P: Problem + ?Sized>(bytes: &[u8], problem: &P) -> Result<Self> {
+        pub fn resume<P: Problem + ?Sized>(bytes: &[u8], problem: &P) -> Result<Self>
+        where
+            O: Optimizer<P, R>,
+        {
             let (header, body) = CheckpointHeader::parse(bytes)?;
             if header.algorithm != O::ALGORITHM {
                 return Err(MooError::invalid_checkpoint(format!(
@@ -420,6 +489,8 @@ mod with_serde {
                     "another problem: {reason}"
                 )));
             }
+            let here = ProblemShape::of(problem);
+            check_populations(&body.optimizer, &here)?;
             let run = body.run;
             run.termination
                 .validate()
@@ -445,7 +516,10 @@ mod with_serde {
         ///
         /// # Errors
         /// [`MooError::Io`], or as [`Run::resume`].
-        pub fn load<P: Problem + ?Sized>(path: &Path, problem: &P) -> Result<Self> {
+        pub fn load<P: Problem + ?Sized>(path: &Path, problem: &P) -> Result<Self>
+        where
+            O: Optimizer<P, R>,
+        {
             Self::resume(&read(path)?, problem)
         }
     }

@@ -470,7 +470,12 @@ impl RunState {
         Ok(RunResult {
             algorithm: optimizer.name().to_owned(),
             status,
-            stop_reason: self.stop_reason.unwrap_or(StopReason::Caller),
+            // A run whose criterion holds after its last tell has stopped, though not asked
+            // again.
+            stop_reason: self
+                .stop_reason
+                .or_else(|| self.reached())
+                .unwrap_or(StopReason::Caller),
             population,
             front,
             evaluations: optimizer.evaluations(),
@@ -622,6 +627,15 @@ impl<O, R: Rng> Run<O, R> {
         self.state.stop_reason
     }
 
+    /// Whether nothing is left to ask: the run has stopped, or a termination criterion holds
+    /// after the last generation told (so that the next [`Run::ask`] returns `None`), as soon
+    /// as the last batch of the budget is told. `false` while a batch is pending. (An
+    /// optimiser that can go no further before its budget is spent is only known to be so by
+    /// the next ask or step.)
+    pub fn finished(&self) -> bool {
+        self.state.stop_reason.is_some() || self.state.reached().is_some()
+    }
+
     /// The optimiser and the random number generator, giving the run up.
     pub fn into_parts(self) -> (O, R) {
         (self.optimizer, self.rng)
@@ -721,7 +735,7 @@ impl<O, R: Rng> Run<O, R> {
         self.state.complete(&self.optimizer)
     }
 
-    /// The result so far: the final one once the run has stopped, else with
+    /// The result so far: the final one once the run has [finished](Run::finished), else with
     /// [`StopReason::Caller`]. `problem` (the run's) only fixes the optimiser's problem type.
     ///
     /// # Errors

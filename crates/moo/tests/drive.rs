@@ -693,3 +693,170 @@ fn the_feasible_start_runs_under_run_and_is_refused_by_ask_tell() {
         ),
     }
 }
+
+/// Issue 26, item 14: `finished()` is true as soon as the last batch of the budget is told
+/// (pymoo's `while not finished(): ask ... tell` loop never sees a `None` batch), false while
+/// a batch is pending, and the result then says why the run stopped.
+#[test]
+fn finished_is_true_after_the_last_tell_of_the_budget() {
+    let bnh = Bnh::new(BnhBox::Standard).unwrap();
+    for termination in [Termination::Evaluations(200), Termination::Iterations(4)] {
+        let optimizer = Nsga2::new(Nsga2Params {
+            population_size: 40,
+            ..Nsga2Params::default()
+        })
+        .unwrap();
+        let mut run = Run::new(optimizer, Rng::seed_from_u64(3), termination.clone()).unwrap();
+        let mut tells = 0;
+        while !run.finished() {
+            let batch: Vec<Vec<f64>> = run
+                .ask(&bnh)
+                .unwrap()
+                .expect("a batch while not finished")
+                .iter()
+                .map(<[f64]>::to_vec)
+                .collect();
+            assert!(!run.finished(), "a batch is pending");
+            let (f, g) = evaluate_batch(&bnh, &batch);
+            run.tell(&bnh, &f, &g).unwrap();
+            tells += 1;
+        }
+        // 200 evaluations of 40, or the initial population and 4 iterations: 5 tells.
+        assert_eq!(tells, 5, "{termination:?}");
+        let expected = match termination {
+            Termination::Evaluations(_) => StopReason::Evaluations,
+            _ => StopReason::Generations,
+        };
+        assert_eq!(run.result(&bnh).unwrap().stop_reason, expected);
+        assert!(run.ask(&bnh).unwrap().is_none());
+        assert!(run.finished());
+        assert_eq!(run.stop_reason(), Some(expected));
+    }
+}
+
+/// FNV-1a 64, as the checkpoint header's checksum.
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |hash, &b| {
+        (hash ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// A checkpoint with its JSON body changed by `edit` and its header re-signed (length and
+/// checksum of the new body).
+fn re_signed(bytes: &[u8], edit: impl FnOnce(&mut serde_json::Value)) -> Vec<u8> {
+    let newline = bytes.iter().position(|&b| b == b'\n').unwrap();
+    let header = std::str::from_utf8(&bytes[..newline]).unwrap();
+    let fields: Vec<&str> = header.split(' ').collect();
+    let mut body: serde_json::Value = serde_json::from_slice(&bytes[newline + 1..]).unwrap();
+    edit(&mut body);
+    let json = serde_json::to_vec(&body).unwrap();
+    let mut out = format!(
+        "{} {} {} {} {:016x}\n",
+        fields[0],
+        fields[1],
+        fields[2],
+        json.len(),
+        fnv1a64(&json)
+    )
+    .into_bytes();
+    out.extend_from_slice(&json);
+    out
+}
+
+/// A serialised population given `width` values of `what` ("variables", "objectives") a row.
+fn reshape(population: &mut serde_json::Value, what: &str, width: usize) {
+    let rows = population["violations"].as_array().unwrap().len();
+    population[format!("num_{what}")] = serde_json::json!(width);
+    population[what] = serde_json::json!(vec![0.5; width * rows]);
+}
+
+/// Issue 26, item 10: a re-signed checkpoint whose lengths disagree with the problem's shape
+/// (a shortened bounds list panicked in `ProblemShape::difference`) is refused, never a panic.
+#[test]
+fn re_signed_checkpoints_of_another_shape_are_refused_without_a_panic() {
+    let bnh = Bnh::new(BnhBox::Standard).unwrap();
+    let mut nsga = Run::new(nsga2(), Rng::seed_from_u64(1), Termination::Iterations(5)).unwrap();
+    nsga.step(&bnh).unwrap();
+    nsga.step(&bnh).unwrap();
+    let nsga_bytes = nsga.checkpoint().unwrap();
+    let mut pso = Run::new(
+        bbcmopso(),
+        Rng::seed_from_u64(1),
+        Termination::Iterations(5),
+    )
+    .unwrap();
+    pso.step(&bnh).unwrap();
+    pso.step(&bnh).unwrap();
+    let pso_bytes = pso.checkpoint().unwrap();
+    // The identity edit is accepted: the re-signing itself is right.
+    assert!(Run::<Nsga2, Rng>::resume(&re_signed(&nsga_bytes, |_| {}), &bnh).is_ok());
+    type Edit = fn(&mut serde_json::Value);
+    let edits: [(&str, Edit, &str); 6] = [
+        (
+            "shortened lower bounds",
+            |b| b["problem"]["lower"] = serde_json::json!([0.0]),
+            "bounds of 1 and 2 values",
+        ),
+        (
+            "shortened upper bounds",
+            |b| b["problem"]["upper"] = serde_json::json!([]),
+            "bounds of 2 and 0 values",
+        ),
+        (
+            "longer bounds",
+            |b| b["problem"]["lower"] = serde_json::json!([0.0, 0.0, 0.0]),
+            "bounds of 3 and 2 values",
+        ),
+        (
+            "a population of three variables",
+            |b| {
+                for key in ["population", "batch"] {
+                    reshape(&mut b["optimizer"][key], "variables", 3);
+                }
+            },
+            "the population has (variables, objectives, constraints) = (3, 2, 2)",
+        ),
+        (
+            "a population of one objective",
+            |b| {
+                for key in ["population", "batch"] {
+                    reshape(&mut b["optimizer"][key], "objectives", 1);
+                }
+            },
+            "the population has (variables, objectives, constraints) = (2, 1, 2)",
+        ),
+        (
+            "a swarm of three variables",
+            |b| {
+                for key in [
+                    "swarm",
+                    "personal_bests",
+                    "feasible",
+                    "infeasible",
+                    "candidates",
+                ] {
+                    reshape(&mut b["optimizer"]["state"][key], "variables", 3);
+                }
+            },
+            "the population has (variables, objectives, constraints) = (3, 2, 2)",
+        ),
+    ];
+    for (what, edit, needle) in edits {
+        let swarm = what.starts_with("a swarm");
+        let bytes = re_signed(if swarm { &pso_bytes } else { &nsga_bytes }, edit);
+        let outcome = std::panic::catch_unwind(|| {
+            if swarm {
+                Run::<BbCmopso, Rng>::resume(&bytes, &bnh).map(drop)
+            } else {
+                Run::<Nsga2, Rng>::resume(&bytes, &bnh).map(drop)
+            }
+        });
+        match outcome {
+            Ok(Err(MooError::InvalidCheckpoint { reason })) => {
+                assert!(reason.contains(needle), "{what}: {reason}");
+            }
+            Ok(other) => panic!("{what}: expected a refusal, got {other:?}"),
+            Err(_) => panic!("{what}: panicked"),
+        }
+    }
+}

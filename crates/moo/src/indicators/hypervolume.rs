@@ -86,11 +86,15 @@ pub fn hypervolume_3d<P: AsRef<[f64]>>(front: &[P], reference_point: &[f64]) -> 
 /// See [`hypervolume`].
 pub fn hypervolume_wfg<P: AsRef<[f64]>>(front: &[P], reference_point: &[f64]) -> Result<f64> {
     let (flat, dimension) = prepare(front, reference_point)?;
-    Ok(match dimension {
-        1 if flat.is_empty() => 0.0,
-        1 => reference_point[0] - flat.iter().copied().fold(f64::INFINITY, f64::min),
-        _ => exact(flat, dimension, reference_point, Base::Fast),
-    })
+    Ok(exact(flat, dimension, reference_point, Base::Fast))
+}
+
+/// The hypervolume of one-objective points (all better than `reference`): `r - min p`.
+fn one_dimensional(flat: &[f64], reference: &[f64]) -> f64 {
+    match flat.iter().copied().reduce(f64::min) {
+        None => 0.0,
+        Some(best) => reference[0] - best,
+    }
 }
 
 /// A Monte Carlo estimate of the hypervolume with its standard error.
@@ -209,6 +213,8 @@ enum Base {
 
 fn exact(flat: Vec<f64>, dimension: usize, reference: &[f64], base: Base) -> f64 {
     match (dimension, base) {
+        // One objective: the length from the best point to the reference (0 for none).
+        (1, _) => one_dimensional(&flat, reference),
         (2, Base::Fast) => sweep_2d(&flat, reference),
         (3, Base::Fast) => sweep_3d(&flat, reference),
         (_, Base::Fast) => Wfg::new(dimension).hypervolume(&flat, dimension, reference),
@@ -965,6 +971,20 @@ mod tests {
             .collect();
         let hv = hypervolume(&front, &[1.0, 1.0]).unwrap();
         assert!(hv < 2.0 / 3.0 && hv > 2.0 / 3.0 - 1e-4, "{hv}");
+    }
+
+    #[test]
+    fn one_objective_is_the_length_from_the_best_point_to_the_reference() {
+        // Issue 26: `hypervolume` of a single-objective front panicked ("chunk size must be
+        // non-zero"). By hand: the best of 3, 1.5 and 7 (7 is not below r = 5) is 1.5.
+        let front = [[3.0], [1.5], [7.0]];
+        assert_eq!(hypervolume(&front, &[5.0]).unwrap(), 3.5);
+        assert_eq!(hypervolume_wfg(&front, &[5.0]).unwrap(), 3.5);
+        assert_eq!(hypervolume(&[[6.0]], &[5.0]).unwrap(), 0.0);
+        assert_eq!(
+            normalized_hypervolume(&[[3.0]], &front, &[5.0]).unwrap(),
+            2.0 / 3.5
+        );
     }
 
     #[test]
