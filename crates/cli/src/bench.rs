@@ -269,15 +269,15 @@ pub fn run(args: Args) -> Result<()> {
             staging.write(&name, &bytes)?;
         }
         staging.commit()?;
-        eprintln!(
-            "wrote runs.csv, results.json and SVG plots (fronts, GD against k) to {}",
+        crate::stdout::eprint(&format!(
+            "wrote runs.csv, results.json and SVG plots (fronts, GD against k) to {}\n",
             dir.display()
-        );
+        ));
     }
-    eprintln!(
-        "{} runs in {:.1} s",
+    crate::stdout::eprint(&format!(
+        "{} runs in {:.1} s\n",
         report.run_records.len() + report.set_size_records.len(),
         start.elapsed().as_secs_f64()
-    );
+    ));
     Ok(())
 }

@@ -152,6 +152,41 @@ pub fn checkpoints_outside(
     Ok(())
 }
 
+/// Whether `a` and `b` name the same existing file (hard and symbolic links resolved).
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt as _;
+        match (std::fs::metadata(a), std::fs::metadata(b)) {
+            (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+            _ => false,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+            (Ok(x), Ok(y)) => x == y,
+            _ => false,
+        }
+    }
+}
+
+/// Refuses a checkpoint path that is the scenario file itself (which the checkpoint would
+/// replace), whatever `--overwrite-checkpoint` says.
+///
+/// # Errors
+/// When `checkpoint` and `scenario` are the same file.
+pub fn not_the_scenario(checkpoint: &Path, scenario: &Path) -> anyhow::Result<()> {
+    if same_file(checkpoint, scenario) {
+        bail!(
+            "checkpoint {}: it is the scenario file --scenario {}, which the checkpoint would replace; give another path",
+            checkpoint.display(),
+            scenario.display()
+        );
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

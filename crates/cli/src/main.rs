@@ -42,6 +42,8 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     #[cfg(unix)]
     remove_staging_on_signals();
+    #[cfg(unix)]
+    fail_writes_past_the_file_size_limit();
     let result = match cli.command {
         Command::Optimize(args) => optimize::run(args),
         Command::Bench(args) => bench::run(args),
@@ -56,10 +58,25 @@ fn main() -> std::process::ExitCode {
         // tools do.
         Err(error) if stdout::is_broken_pipe(&error) => std::process::ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("error: {}", one_line(&error));
+            // A standard error that cannot be written (`2>/dev/full`, a closed pipe) changes
+            // nothing: the exit status still says the command failed.
+            stdout::eprint(&format!("error: {}\n", one_line(&error)));
             std::process::ExitCode::FAILURE
         }
     }
+}
+
+/// Catches SIGXFSZ, so that a write past the file size limit (`ulimit -f`) fails with `EFBIG`
+/// ("File too large") instead of killing the process: the write's error is then reported as
+/// any other, and the temporary file of the write is removed (`write_atomically`). Without
+/// the handler (it cannot be installed) the signal keeps its default action.
+#[cfg(unix)]
+fn fail_writes_past_the_file_size_limit() {
+    let caught = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    drop(signal_hook::flag::register(
+        signal_hook::consts::SIGXFSZ,
+        caught,
+    ));
 }
 
 /// On SIGINT, SIGTERM or SIGHUP, removes the staging folders of the output folders being

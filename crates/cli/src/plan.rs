@@ -57,9 +57,14 @@ pub struct Args {
     #[arg(long)]
     knee: bool,
     /// Write a checkpoint of the run to FILE (atomically: a crash or kill leaves the previous
-    /// one intact) every `--checkpoint-every` iterations and after the last.
+    /// one intact) every `--checkpoint-every` iterations and after the last. An existing FILE
+    /// is replaced only when it is a checkpoint of this plan (see `--overwrite-checkpoint`).
     #[arg(long, value_name = "FILE")]
     checkpoint: Option<PathBuf>,
+    /// Replace the existing checkpoint FILE even when it is not a checkpoint of this plan
+    /// (never a folder, link, FIFO or device, the scenario file or its terrain).
+    #[arg(long)]
+    overwrite_checkpoint: bool,
     /// Iterations between two checkpoints.
     #[arg(long, value_name = "K", default_value_t = DEFAULT_CHECKPOINT_EVERY)]
     checkpoint_every: usize,
@@ -136,8 +141,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .checkpoint
         .as_ref()
         .or(args.resume.as_ref())
-        .map(|path| Checkpointing::new(path, args.checkpoint_every))
+        .map(|path| {
+            Checkpointing::new(path, args.checkpoint_every)
+                .map(|c| c.overwriting(args.overwrite_checkpoint))
+        })
         .transpose()?;
+    if let (Some(scenario), Some(checkpoints)) = (&args.scenario, &checkpoints) {
+        crate::checks::not_the_scenario(&checkpoints.path, scenario)?;
+    }
     // Fail on an unwritable DIR before spending the optimiser's time.
     let mut staging = StagedDir::create(&args.out)?;
     crate::checks::checkpoints_outside(

@@ -27,6 +27,12 @@ pub fn print_for_terminal(text: &str) -> anyhow::Result<()> {
     print(&escape_controls(text))
 }
 
+/// Writes `text` to standard error, ignoring a failure (a full disk, a closed pipe): for
+/// messages about the run, whose loss must not turn a result into a panic or an error.
+pub fn eprint(text: &str) {
+    let _ = write_to(&mut io::stderr().lock(), text);
+}
+
 /// `text` with its control characters other than `\n` escaped as Rust does (`\t`, `\u{1b}`).
 pub fn escape_controls(text: &str) -> String {
     let mut out = String::with_capacity(text.len());

@@ -789,3 +789,263 @@ fn defect_11_the_first_line_of_a_file_that_is_not_a_trajectory_is_not_echoed() {
     let output = eval(&scenario, &trajectory).output().unwrap();
     assert_error(&output, &["found x,y,z"]);
 }
+
+// ---- issue 26: nothing of the user's overwritten, no panic ----------------------------------
+
+/// Waits for `child` at most `seconds`; kills it and fails the test if it is still running
+/// (a read of `/dev/zero` or of a FIFO that never ends).
+fn wait_at_most(mut child: std::process::Child, seconds: u64) -> Output {
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed().as_secs() >= seconds {
+            child.kill().unwrap_or(());
+            child.wait().unwrap();
+            panic!("still running after {seconds} s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
+
+fn tiny_checkpointed_plan(dir: &Path, scenario: &Path, checkpoint: &Path, seed: &str) -> Command {
+    let mut command = small_plan(&dir.join("out"));
+    command
+        .arg("--scenario")
+        .arg(scenario)
+        .args(["--seed", seed])
+        .arg("--checkpoint")
+        .arg(checkpoint);
+    command
+}
+
+#[test]
+fn issue_26_1_checkpoint_replaces_only_a_checkpoint_of_this_plan() {
+    let (dir, scenario, _) = scenario_dir("");
+    let root = dir.path();
+    let scenario_text = std::fs::read(&scenario).unwrap();
+    // The scenario's own file: refused, with or without --overwrite-checkpoint.
+    for overwrite in [false, true] {
+        let mut command = tiny_checkpointed_plan(root, &scenario, &scenario, "1");
+        if overwrite {
+            command.arg("--overwrite-checkpoint");
+        }
+        assert_error(
+            &command.output().unwrap(),
+            &["s.toml", "is the scenario file"],
+        );
+        assert_eq!(std::fs::read(&scenario).unwrap(), scenario_text);
+    }
+    // A text file, a symbolic link, a FIFO, a folder: refused and left as they are.
+    let notes = root.join("notes.txt");
+    std::fs::write(&notes, "mine").unwrap();
+    let output = tiny_checkpointed_plan(root, &scenario, &notes, "1")
+        .output()
+        .unwrap();
+    assert_error(
+        &output,
+        &[
+            "notes.txt",
+            "is not a checkpoint of a plan",
+            "--overwrite-checkpoint",
+        ],
+    );
+    assert_eq!(std::fs::read_to_string(&notes).unwrap(), "mine");
+    let link = root.join("link.ckpt");
+    std::os::unix::fs::symlink(&notes, &link).unwrap();
+    let fifo = root.join("fifo.ckpt");
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let folder = root.join("folder.ckpt");
+    std::fs::create_dir(&folder).unwrap();
+    for (path, needle) in [
+        (&link, "is a symbolic link"),
+        (&fifo, "not a regular file"),
+        (&folder, "not a regular file"),
+    ] {
+        for overwrite in [false, true] {
+            let mut command = tiny_checkpointed_plan(root, &scenario, path, "1");
+            if overwrite {
+                command.arg("--overwrite-checkpoint");
+            }
+            let output = wait_at_most(
+                command
+                    .stdout(Stdio::piped())
+                    .stderr(Stdio::piped())
+                    .spawn()
+                    .unwrap(),
+                60,
+            );
+            assert_error(&output, &[needle]);
+        }
+    }
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    use std::os::unix::fs::FileTypeExt as _;
+    assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+    assert_eq!(std::fs::read_to_string(&notes).unwrap(), "mine");
+    // With --overwrite-checkpoint the text file is replaced.
+    let output = tiny_checkpointed_plan(root, &scenario, &notes, "1")
+        .arg("--overwrite-checkpoint")
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(
+        std::fs::read(&notes)
+            .unwrap()
+            .starts_with(b"skyfront-plan-checkpoint 1 ")
+    );
+    // A checkpoint of this plan is replaced; one of another plan (another seed) is not.
+    let output = tiny_checkpointed_plan(root, &scenario, &notes, "1")
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let before = std::fs::read(&notes).unwrap();
+    let output = tiny_checkpointed_plan(root, &scenario, &notes, "2")
+        .output()
+        .unwrap();
+    assert_error(&output, &["is a checkpoint of another plan", "seed 1"]);
+    assert_eq!(std::fs::read(&notes).unwrap(), before);
+}
+
+#[test]
+fn issue_26_1_the_terrain_file_is_never_a_checkpoint() {
+    let dir = tempfile::tempdir().unwrap();
+    let dem = write_asc(dir.path());
+    let (_keep, scenario, _) = scenario_dir(&format!(
+        "[terrain]\nsource = \"file\"\npath = \"{}\"\n",
+        dem.display()
+    ));
+    let before = std::fs::read(&dem).unwrap();
+    let output = tiny_checkpointed_plan(dir.path(), &scenario, &dem, "1")
+        .arg("--overwrite-checkpoint")
+        .output()
+        .unwrap();
+    assert_error(&output, &["d.asc", "is the scenario's terrain file"]);
+    assert_eq!(std::fs::read(&dem).unwrap(), before);
+}
+
+#[test]
+fn issue_26_7_resume_refuses_devices_fifos_and_overlong_headers_at_once() {
+    let root = tempfile::tempdir().unwrap();
+    let fifo = root.path().join("fifo");
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let huge = root.path().join("huge.ckpt");
+    std::fs::write(
+        &huge,
+        "skyfront-plan-checkpoint 1 999999999999999 0000000000000000\n{}",
+    )
+    .unwrap();
+    for (path, needles) in [
+        (
+            Path::new("/dev/zero"),
+            &["/dev/zero", "not a regular file"][..],
+        ),
+        (&fifo, &["fifo", "not a regular file"][..]),
+        (
+            &huge,
+            &["truncated: the header states 999999999999999 body bytes, the file holds 2"][..],
+        ),
+    ] {
+        let child = small_plan(&root.path().join("out"))
+            .arg("--resume")
+            .arg(path)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        assert_error(&wait_at_most(child, 60), needles);
+    }
+}
+
+#[test]
+fn issue_26_11_a_full_standard_error_exits_with_the_error_code() {
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let status = skyfront()
+        .args(["plan", "--scenario", "/nonexistent.toml"])
+        .stderr(Stdio::from(full))
+        .status()
+        .unwrap();
+    assert_eq!(status.code(), Some(1));
+}
+
+#[test]
+fn issue_26_12_a_checkpoint_past_the_file_size_limit_is_an_error_and_leaves_no_temporary() {
+    let root = tempfile::tempdir().unwrap();
+    let checkpoint = root.path().join("c.ckpt");
+    // 8 blocks (4 or 8 kB): the checkpoint of 12 particles of the paper's scenario is larger.
+    let output = Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -f 8 && exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_skyfront"))
+        .args([
+            "plan",
+            "--population",
+            "12",
+            "--iterations",
+            "2",
+            "--checkpoint",
+        ])
+        .arg(&checkpoint)
+        .arg("--out")
+        .arg(root.path().join("out"))
+        .output()
+        .unwrap();
+    assert_error(&output, &["c.ckpt", "File too large"]);
+    assert_eq!(names(root.path()), Vec::<String>::new());
+}
+
+#[test]
+fn issue_26_2_a_single_objective_plan_works_end_to_end() {
+    let (dir, scenario, _) = scenario_dir("objectives = [\"E_f1\"]\n");
+    let out = dir.path().join("out");
+    let output = small_plan(&out)
+        .arg("--scenario")
+        .arg(&scenario)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    // The history has a hypervolume at every recorded generation, and every choice a
+    // trajectory (the one optimum).
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("front.json")).unwrap()).unwrap();
+    let convergence = json["convergence"].as_array().unwrap();
+    assert_eq!(convergence.len(), 3);
+    for row in convergence {
+        let hv = row["hypervolume"].as_f64().unwrap();
+        assert!(hv.is_finite() && hv > 0.0, "{row}");
+    }
+    let choices = json["choices"].as_array().unwrap();
+    assert_eq!(choices.len(), 6);
+    assert!(choices.iter().all(|c| c["index"].is_u64()), "{choices:?}");
+    for picture in ["map.svg", "front.svg", "profile.svg", "convergence.svg"] {
+        assert!(out.join(picture).exists(), "{picture}");
+    }
+}

@@ -37,6 +37,11 @@ pub const PLAN_CHECKPOINT_VERSION: u32 = 1;
 
 /// Where and how often a plan writes its checkpoint (one file, replaced atomically: written
 /// beside it, then renamed, so that a crash or `kill -9` leaves the previous one intact).
+///
+/// Before the run, an existing `path` is checked: it is replaced only when it is a regular
+/// file holding a checkpoint of the same plan (its header and identity say so), or when
+/// `overwrite` is set; a folder, a symbolic link, a FIFO or a device is never replaced, nor
+/// the scenario's terrain file or its `.prj` ([`MissionError::Checkpoint`]).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Checkpointing {
     /// The checkpoint file.
@@ -44,6 +49,9 @@ pub struct Checkpointing {
     /// Written after iterations `every`, `2 every`, ..., after the last one, and when the
     /// observer stops the run.
     pub every: usize,
+    /// Replace an existing regular file at `path` even when it is not a checkpoint of this
+    /// plan (default `false`: such a file is refused before the run).
+    pub overwrite: bool,
 }
 
 impl Checkpointing {
@@ -61,8 +69,160 @@ impl Checkpointing {
         Ok(Self {
             path: path.into(),
             every,
+            overwrite: false,
         })
     }
+
+    /// The same, replacing an existing regular file at its path whatever it holds
+    /// ([`Checkpointing::overwrite`]).
+    #[must_use]
+    pub fn overwriting(mut self, overwrite: bool) -> Self {
+        self.overwrite = overwrite;
+        self
+    }
+}
+
+/// The longest header line of a checkpoint read (bytes, line break included).
+const MAX_HEADER_LINE: usize = 256;
+
+/// Whether `a` and `b` name the same existing file (hard and symbolic links resolved).
+pub(crate) fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt as _;
+        match (std::fs::metadata(a), std::fs::metadata(b)) {
+            (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+            _ => false,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+            (Ok(x), Ok(y)) => x == y,
+            _ => false,
+        }
+    }
+}
+
+/// The bytes of the plan checkpoint file `path`: refused before any byte is read when it is
+/// not a regular file (`/dev/zero`, a FIFO, a folder), and before its body is read when its
+/// header states more body bytes than the file holds.
+fn read_checkpoint(path: &Path) -> Result<Vec<u8>> {
+    use std::io::{BufRead as _, Read as _};
+    let file_error = |source| MissionError::File {
+        action: "read",
+        path: path.to_owned(),
+        source,
+    };
+    let refused = |reason: String| MissionError::Checkpoint {
+        path: path.to_owned(),
+        reason,
+    };
+    let not_regular =
+        || refused("is not a regular file (a checkpoint is a file written by a plan)".into());
+    if !std::fs::metadata(path).map_err(file_error)?.is_file() {
+        return Err(not_regular());
+    }
+    let file = std::fs::File::open(path).map_err(file_error)?;
+    // The file opened, not the path checked (it may have been replaced in between).
+    let metadata = file.metadata().map_err(file_error)?;
+    if !metadata.is_file() {
+        return Err(not_regular());
+    }
+    let size = metadata.len();
+    let mut reader = std::io::BufReader::new(file);
+    let mut bytes = Vec::with_capacity(MAX_HEADER_LINE);
+    reader
+        .by_ref()
+        .take(MAX_HEADER_LINE as u64)
+        .read_until(b'\n', &mut bytes)
+        .map_err(file_error)?;
+    let header = parse_header(&bytes).map_err(refused)?;
+    let stated = (bytes.len() as u64).saturating_add(header.body_len as u64);
+    if stated > size {
+        return Err(refused(format!(
+            "truncated: the header states {} body bytes, the file holds {}",
+            header.body_len,
+            size.saturating_sub(bytes.len() as u64)
+        )));
+    }
+    // At most the file's size (it cannot grow the read past what it held when opened).
+    reader
+        .take(size - bytes.len() as u64)
+        .read_to_end(&mut bytes)
+        .map_err(file_error)?;
+    Ok(bytes)
+}
+
+/// Checks the checkpoint target of a plan before its run (see [`Checkpointing`]); `resumed`
+/// is the checkpoint the plan resumes, already read and found to be of this plan.
+fn check_target(
+    checkpoints: &Checkpointing,
+    scenario: &Scenario,
+    identity: &Identity,
+    resumed: Option<&Path>,
+) -> Result<()> {
+    let path = &checkpoints.path;
+    let refused = |reason: String| MissionError::Checkpoint {
+        path: path.clone(),
+        reason,
+    };
+    if let skyfront_trajectory::scenario::TerrainSource::File { path: dem, .. } = &scenario.terrain
+    {
+        let dem = scenario.resolve_path(dem);
+        for protected in [dem.clone(), dem.with_extension("prj")] {
+            if same_file(path, &protected) {
+                return Err(refused(format!(
+                    "is the scenario's terrain file {}; give another checkpoint path",
+                    protected.display()
+                )));
+            }
+        }
+    }
+    let metadata = match std::fs::symlink_metadata(path) {
+        Ok(metadata) => metadata,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(source) => {
+            return Err(MissionError::File {
+                action: "inspect",
+                path: path.clone(),
+                source,
+            });
+        }
+    };
+    if metadata.file_type().is_symlink() {
+        return Err(refused(
+            "is a symbolic link, which the checkpoint would replace; give the file it names or another path".into(),
+        ));
+    }
+    if !metadata.is_file() {
+        return Err(refused(
+            "exists and is not a regular file (a folder, a FIFO or a device); give another path"
+                .into(),
+        ));
+    }
+    if checkpoints.overwrite || resumed.is_some_and(|from| same_file(from, path)) {
+        return Ok(());
+    }
+    let not_ours = |why: String| {
+        refused(format!(
+            "exists and {why}; it is not replaced (give another path, or ask to overwrite it: `skyfront plan --overwrite-checkpoint`)"
+        ))
+    };
+    let bytes = read_checkpoint(path).map_err(|e| match e {
+        MissionError::Checkpoint { reason, .. } => {
+            not_ours(format!("is not a checkpoint of a plan ({reason})"))
+        }
+        other => other,
+    })?;
+    let (body, _) = decode(&bytes)
+        .map_err(|reason| not_ours(format!("is not a checkpoint of a plan ({reason})")))?;
+    if let Some(reason) = body.identity.difference(identity) {
+        return Err(not_ours(format!(
+            "is a checkpoint of another plan ({reason})"
+        )));
+    }
+    Ok(())
 }
 
 /// What a checkpoint's optimisation depends on: it resumes only a plan of the same.
@@ -170,11 +330,20 @@ fn encode(identity: &Identity, history: &History, run: &[u8]) -> Result<Vec<u8>>
     Ok(bytes)
 }
 
-/// The plan body and the optimiser's checkpoint bytes of a plan checkpoint.
-fn decode(bytes: &[u8]) -> std::result::Result<(Body, &[u8]), String> {
+/// The header line of a plan checkpoint.
+struct Header {
+    /// Bytes of the header line, its line break included.
+    line_len: usize,
+    /// The plan body's stated length.
+    body_len: usize,
+    checksum: u64,
+}
+
+/// Reads the header line at the start of `bytes`.
+fn parse_header(bytes: &[u8]) -> std::result::Result<Header, String> {
     let newline = bytes
         .iter()
-        .take(256)
+        .take(MAX_HEADER_LINE)
         .position(|&b| b == b'\n')
         .ok_or("not a skyfront plan checkpoint (no header line)")?;
     let line = std::str::from_utf8(&bytes[..newline])
@@ -195,12 +364,26 @@ fn decode(bytes: &[u8]) -> std::result::Result<(Body, &[u8]), String> {
     let [_, _, len, checksum] = fields[..] else {
         return Err(format!("header has {} fields, expected 4", fields.len()));
     };
-    let len: usize = len
+    let body_len: usize = len
         .parse()
         .map_err(|_| format!("header body length {len:?} is not a number"))?;
     let checksum = u64::from_str_radix(checksum, 16)
         .map_err(|_| format!("header checksum {checksum:?} is not hexadecimal"))?;
-    let rest = &bytes[newline + 1..];
+    Ok(Header {
+        line_len: newline + 1,
+        body_len,
+        checksum,
+    })
+}
+
+/// The plan body and the optimiser's checkpoint bytes of a plan checkpoint.
+fn decode(bytes: &[u8]) -> std::result::Result<(Body, &[u8]), String> {
+    let Header {
+        line_len,
+        body_len: len,
+        checksum,
+    } = parse_header(bytes)?;
+    let rest = &bytes[line_len..];
     if rest.len() < len {
         return Err(format!("truncated: {} of {len} body bytes", rest.len()));
     }
@@ -305,7 +488,7 @@ fn checkpoint_error(path: &Path, error: MooError) -> MissionError {
     }
 }
 
-fn resumed<O: Checkpointable>(
+fn resumed<O: Checkpointable + Optimizer<TrajectoryProblem, Rng>>(
     path: &Path,
     bytes: &[u8],
     problem: &TrajectoryProblem,
@@ -386,11 +569,7 @@ where
     F: FnMut(&Progress) -> ControlFlow<()> + Send,
 {
     config.validate_for(scenario)?;
-    let bytes = std::fs::read(from).map_err(|source| MissionError::File {
-        action: "read",
-        path: from.to_owned(),
-        source,
-    })?;
+    let bytes = read_checkpoint(from)?;
     let refused = |reason: String| MissionError::Checkpoint {
         path: from.to_owned(),
         reason,
@@ -415,12 +594,17 @@ where
     F: FnMut(&Progress) -> ControlFlow<()> + Send,
 {
     config.validate_for(scenario)?;
+    let identity = Identity::of(scenario, config)?;
     if let Some(c) = checkpoints {
         Checkpointing::new(c.path.clone(), c.every)?;
+        let resumed = match start {
+            Start::Fresh => None,
+            Start::Resumed { path, .. } => Some(path),
+        };
+        check_target(c, scenario, &identity, resumed)?;
     }
     let rules = config.rules_for(scenario);
     let problem = TrajectoryProblem::new(scenario.clone())?;
-    let identity = Identity::of(scenario, config)?;
     let threads = config.resolved_threads();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
