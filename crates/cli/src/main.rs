@@ -130,10 +130,28 @@ fn one_line(error: &anyhow::Error) -> String {
         if text.is_empty() || parts.last().is_some_and(|last| last.ends_with(&text)) {
             continue;
         }
-        parts.push(text);
+        parts.push(excerpt(text));
     }
     // The parts have no line break left: every control character is escaped.
     stdout::escape_controls(&parts.join(": "))
+}
+
+/// The longest cause of an error printed whole (characters): a longer one (a message that
+/// quotes a whole file) is cut to this many, saying how many were left out.
+const MAX_CAUSE_CHARS: usize = 400;
+
+/// `text`, or its first [`MAX_CAUSE_CHARS`] characters and a note of how many follow.
+fn excerpt(text: String) -> String {
+    let total = text.chars().count();
+    if total <= MAX_CAUSE_CHARS {
+        return text;
+    }
+    let mut cut: String = text.chars().take(MAX_CAUSE_CHARS).collect();
+    cut.push_str(&format!(
+        "... ({} more characters)",
+        total - MAX_CAUSE_CHARS
+    ));
+    cut
 }
 
 #[cfg(test)]
@@ -152,6 +170,15 @@ mod tests {
         );
         assert!(line.contains("unclosed array"), "{line}");
         assert!(!line.contains("nodes = [1,"), "{line}");
+    }
+
+    #[test]
+    fn a_cause_quoting_a_whole_file_is_cut_to_an_excerpt() {
+        let error = anyhow::anyhow!("bad text {}", "x".repeat(1 << 20)).context("dem file d.asc");
+        let line = one_line(&error);
+        assert!(line.len() < 500, "{} bytes", line.len());
+        assert!(line.starts_with("dem file d.asc: bad text xxx"), "{line}");
+        assert!(line.ends_with("... (1048186 more characters)"), "{line}");
     }
 
     #[test]

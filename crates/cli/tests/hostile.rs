@@ -1049,3 +1049,117 @@ fn issue_26_2_a_single_objective_plan_works_end_to_end() {
         assert!(out.join(picture).exists(), "{picture}");
     }
 }
+
+/// A geographic `.asc` DEM (`ncols x nrows` cells of `cell` degrees from `west`, `south`) with
+/// the `.prj` text `prj`, in `dir`.
+fn geographic_asc(
+    dir: &Path,
+    name: &str,
+    corner: (f64, f64),
+    cells: (usize, f64),
+    prj: &str,
+) -> PathBuf {
+    let (west, south) = corner;
+    let (count, cell) = cells;
+    let path = dir.join(format!("{name}.asc"));
+    let mut text = format!(
+        "ncols {count}\nnrows {count}\nxllcorner {west}\nyllcorner {south}\ncellsize {cell}\n"
+    );
+    for _ in 0..count {
+        text += &vec!["100"; count].join(" ");
+        text += "\n";
+    }
+    std::fs::write(&path, text).unwrap();
+    std::fs::write(dir.join(format!("{name}.prj")), prj).unwrap();
+    path
+}
+
+const WGS84_PRJ: &str = r#"GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]]"#;
+
+/// Issue 26, items 4, 5, 6 and 9: placed scenarios that were misread or refused in wrong
+/// words, each now a one-line error saying what holds.
+#[test]
+fn issue_26_placed_scenarios_are_refused_in_the_right_words() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let paris = WGS84_PRJ.replace(
+        r#"PRIMEM["Greenwich",0.0]"#,
+        r#"PRIMEM["Paris",2.33722917]"#,
+    );
+    let grad = WGS84_PRJ.replace(
+        r#"UNIT["Degree",0.0174532925199433]"#,
+        r#"UNIT["Grad",0.01570796326794897]"#,
+    );
+    let huge = format!("{}X", "GEOGCS".repeat(150_000));
+    /// Name, DEM corner and cell (degrees), `.prj`, start and target, needles of the error.
+    type Case<'a> = (&'a str, (f64, f64, f64), &'a str, &'a str, &'a [&'a str]);
+    let cases: [Case<'_>; 5] = [
+        // 4: a DEM from 179 to 181 degrees.
+        (
+            "antimeridian",
+            (179.0, -1.0, 0.1),
+            WGS84_PRJ,
+            "start = [179.5, -0.5, 300.0]\ntarget = [180.5, 0.5, 300.0]\n",
+            &["the dem's extent runs from longitude 179 to 181, across the antimeridian"],
+        ),
+        // 5: a DEM from 88.5 to 89.9 degrees: a space centred at 89.2.
+        (
+            "pole",
+            (10.0, 88.5, 0.07),
+            WGS84_PRJ,
+            "start = [10.1, 88.6, 300.0]\ntarget = [10.9, 89.8, 300.0]\n",
+            &[
+                "latitude 89.2 of the planning space's centre",
+                "is too close to a pole",
+                "within [-89, 89] degrees of latitude",
+            ],
+        ),
+        // 6: another prime meridian, another angular unit.
+        (
+            "paris",
+            (10.0, 45.0, 0.1),
+            &paris,
+            "start = [10.1, 45.1, 300.0]\ntarget = [10.9, 45.9, 300.0]\n",
+            &[
+                "paris.prj",
+                "prime meridian \"Paris\" at 2.33722917 is not greenwich",
+            ],
+        ),
+        (
+            "grad",
+            (10.0, 45.0, 0.1),
+            &grad,
+            "start = [10.1, 45.1, 300.0]\ntarget = [10.9, 45.9, 300.0]\n",
+            &["grad.prj", "angular unit \"Grad\"", "is not the degree"],
+        ),
+        // 9: a 1 MB .prj quoted in a short excerpt.
+        (
+            "huge",
+            (10.0, 45.0, 0.1),
+            &huge,
+            "start = [10.1, 45.1, 300.0]\ntarget = [10.9, 45.9, 300.0]\n",
+            &["huge.prj", "expected [ after GEOGCSGEOGCS"],
+        ),
+    ];
+    for (name, (west, south, cell), prj, points, needles) in cases {
+        let dem = geographic_asc(d, name, (west, south), (20, cell), prj);
+        let scenario = d.join(format!("{name}.toml"));
+        std::fs::write(
+            &scenario,
+            format!(
+                "nodes = 4\ncrs = \"EPSG:4326\"\nunit = \"metre\"\n{points}[space]\nh = [0.0, 3000.0]\n\
+                 [uav]\nmax_length = 1e7\n[terrain]\nsource = \"file\"\npath = \"{}\"\n",
+                dem.display()
+            ),
+        )
+        .unwrap();
+        let output = small_plan(&d.join("out"))
+            .arg("--scenario")
+            .arg(&scenario)
+            .output()
+            .unwrap();
+        assert_error(&output, needles);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(stderr.len() < 1000, "{name}: {} bytes", stderr.len());
+    }
+}

@@ -208,6 +208,9 @@ impl Crs {
             "GEOGCS" | "GEOGCRS" | "GEODCRS" | "GEOGRAPHICCRS" | "GEODETICCRS" => false,
             _ => return Err(unsupported(shown(), "not a geographic or projected crs")),
         };
+        // Before the EPSG code or the name decides: a WKT that names a code but another prime
+        // meridian or unit is refused, never read as the code's Greenwich degrees.
+        check_wkt_units(root, projected).map_err(|reason| unsupported(shown(), reason))?;
         if let Some(code) = root.epsg_authority() {
             return Crs::from_epsg(code).map_err(|_| {
                 unsupported(
@@ -229,6 +232,84 @@ impl Crs {
         };
         found.ok_or_else(|| unsupported(shown(), "no epsg authority and an unknown name"))
     }
+}
+
+/// The keywords of a projected CRS's base geographic CRS (WKT1 and WKT2).
+const BASE_GEOGRAPHIC: [&str; 5] = ["GEOGCS", "BASEGEOGCRS", "BASEGEODCRS", "GEOGCRS", "GEODCRS"];
+
+/// Why a WKT cannot be read as one of the supported CRSs, whose longitudes run from Greenwich
+/// in degrees and whose projected coordinates are metres: a prime meridian other than
+/// Greenwich (`PRIMEM["Paris", 2.337]`), an angular unit other than the degree
+/// (`UNIT["grad", 0.0157]`), or a projected CRS's linear unit other than the metre. The CRS
+/// is refused rather than applied (the DEM would be misplaced by the meridian's offset, or
+/// its coordinates read in the wrong unit).
+fn check_wkt_units(root: &wkt::Node, projected: bool) -> std::result::Result<(), String> {
+    let geographic = if projected {
+        root.children().find(|n| {
+            BASE_GEOGRAPHIC
+                .iter()
+                .any(|k| n.keyword.eq_ignore_ascii_case(k))
+        })
+    } else {
+        Some(root)
+    };
+    if let Some(geographic) = geographic {
+        if let Some(meridian) = geographic
+            .child("PRIMEM")
+            .or_else(|| geographic.child("PRIMEMERIDIAN"))
+        {
+            let name = truncated(meridian.name().unwrap_or_default());
+            match meridian.number(1) {
+                Some(0.0) => {}
+                Some(longitude) => {
+                    return Err(format!(
+                        "prime meridian {name:?} at {longitude} is not greenwich (longitudes from another meridian are not read: give the dem in a crs on greenwich)"
+                    ));
+                }
+                None => return Err(format!("prime meridian {name:?} has no longitude")),
+            }
+        }
+        for unit in units_of(geographic, &["UNIT", "ANGLEUNIT"]) {
+            let name = truncated(unit.name().unwrap_or_default());
+            match unit.number(1) {
+                Some(radians) if (radians / DEGREE_RADIANS - 1.0).abs() < 1e-9 => {}
+                radians => {
+                    return Err(format!(
+                        "angular unit {name:?} ({} rad) is not the degree (only degrees are read)",
+                        radians.map_or_else(|| "no factor".to_owned(), |r| r.to_string())
+                    ));
+                }
+            }
+        }
+    }
+    if projected {
+        for unit in units_of(root, &["UNIT", "LENGTHUNIT"]) {
+            let name = truncated(unit.name().unwrap_or_default());
+            match unit.number(1) {
+                Some(metres) if (metres - 1.0).abs() < 1e-12 => {}
+                metres => {
+                    return Err(format!(
+                        "linear unit {name:?} ({} m) is not the metre (only metres are read)",
+                        metres.map_or_else(|| "no factor".to_owned(), |m| m.to_string())
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One degree in radians, as WKT writes the degree's factor (0.0174532925199433).
+const DEGREE_RADIANS: f64 = std::f64::consts::PI / 180.0;
+
+/// The unit nodes (`keywords`) of a CRS node: its own, and those of its axes (WKT2).
+fn units_of<'a>(node: &'a wkt::Node, keywords: &'a [&str]) -> impl Iterator<Item = &'a wkt::Node> {
+    let is_unit = move |n: &&wkt::Node| keywords.iter().any(|k| n.keyword.eq_ignore_ascii_case(k));
+    node.children().filter(is_unit).chain(
+        node.children()
+            .filter(|n| n.keyword.eq_ignore_ascii_case("AXIS"))
+            .flat_map(move |axis| axis.children().filter(is_unit)),
+    )
 }
 
 /// Lowercase, every run of non-alphanumerics one `_`.
@@ -321,6 +402,25 @@ impl TryFrom<String> for Crs {
 impl From<Crs> for String {
     fn from(crs: Crs) -> String {
         crs.to_string()
+    }
+}
+
+/// Checks that a geographic extent from `west` to `east` (degrees) does not cross the
+/// antimeridian: both within [-180, 180]. A DEM whose extent runs from 179 to 181 degrees, or
+/// a space from 179.9 to 180.1, is refused in these words instead of failing later on a point
+/// that wrapped to -179.9 ("outside the grid extent [179, 181]"). `what` names the extent.
+///
+/// # Errors
+/// [`Error::AcrossAntimeridian`].
+pub fn check_no_antimeridian(what: &str, west: f64, east: f64) -> Result<()> {
+    if (-180.0..=180.0).contains(&west) && (-180.0..=180.0).contains(&east) && west <= east {
+        Ok(())
+    } else {
+        Err(Error::AcrossAntimeridian {
+            what: what.to_owned(),
+            west,
+            east,
+        })
     }
 }
 
@@ -492,7 +592,7 @@ impl CrsTransform {
 
 /// A minimal WKT reader: nested `KEYWORD[arg, ...]` nodes (or parentheses).
 mod wkt {
-    use super::{Result, unsupported};
+    use super::{Result, truncated, unsupported};
 
     /// An argument of a node.
     pub(super) enum Arg {
@@ -522,6 +622,14 @@ mod wkt {
                 Arg::Node(node) => Some(node),
                 _ => None,
             })
+        }
+
+        /// The argument at `index` as a number, if it is one.
+        pub(super) fn number(&self, index: usize) -> Option<f64> {
+            match self.args.get(index) {
+                Some(Arg::Number(text)) => text.trim().parse().ok(),
+                _ => None,
+            }
         }
 
         pub(super) fn child(&self, keyword: &str) -> Option<&Node> {
@@ -596,7 +704,12 @@ mod wkt {
             let close = match self.chars.next() {
                 Some('[') => ']',
                 Some('(') => ')',
-                _ => return Err(unsupported("wkt", format!("expected [ after {keyword}"))),
+                _ => {
+                    return Err(unsupported(
+                        "wkt",
+                        format!("expected [ after {}", truncated(&keyword)),
+                    ));
+                }
             };
             let mut args = Vec::new();
             loop {
@@ -644,7 +757,12 @@ mod wkt {
                         }
                     }
                     Some(_) => return Err(unsupported("wkt", "unexpected character")),
-                    None => return Err(unsupported("wkt", format!("unclosed {keyword}"))),
+                    None => {
+                        return Err(unsupported(
+                            "wkt",
+                            format!("unclosed {}", truncated(&keyword)),
+                        ));
+                    }
                 }
                 self.skip_space();
                 match self.chars.peek() {
@@ -653,7 +771,12 @@ mod wkt {
                     }
                     Some(&c) if c == close => {}
                     Some(_) => return Err(unsupported("wkt", "expected , or a closing bracket")),
-                    None => return Err(unsupported("wkt", format!("unclosed {keyword}"))),
+                    None => {
+                        return Err(unsupported(
+                            "wkt",
+                            format!("unclosed {}", truncated(&keyword)),
+                        ));
+                    }
                 }
             }
             Ok(Node { keyword, args })

@@ -268,6 +268,37 @@ pub enum Error {
         /// Latitude in degrees.
         latitude: f64,
     },
+    /// A local frame centred too close to a pole: its transverse Mercator needs a central
+    /// meridian, so its centre's latitude must lie within [`crate::MAX_FRAME_LATITUDE`] degrees.
+    #[error(
+        "latitude {} of the planning space's centre (longitude {}) is too close to a pole: \
+         the local frame needs a centre within [-{limit}, {limit}] degrees of latitude",
+        short(*latitude), short(*longitude)
+    )]
+    NearPole {
+        /// Longitude of the centre in degrees.
+        longitude: f64,
+        /// Latitude of the centre in degrees.
+        latitude: f64,
+        /// The largest absolute latitude of a centre, [`crate::MAX_FRAME_LATITUDE`].
+        limit: f64,
+    },
+    /// A geographic extent that crosses the antimeridian (longitude 180 degrees), which is
+    /// not planned across (see [`crate::check_no_antimeridian`]).
+    #[error(
+        "{what} runs from longitude {} to {}, across the antimeridian (longitude 180): \
+         planning across it is not supported; keep longitudes within [-180, 180] on one side \
+         (split the dem, or plan on each side)",
+        short(*west), short(*east)
+    )]
+    AcrossAntimeridian {
+        /// What crosses it ("the dem's extent", "the planning space").
+        what: String,
+        /// The western longitude, degrees.
+        west: f64,
+        /// The eastern longitude, degrees.
+        east: f64,
+    },
     /// A map projection failed for a point.
     #[error("cannot project ({}, {}): {reason}", short(*x), short(*y))]
     Projection {

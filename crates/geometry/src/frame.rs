@@ -22,6 +22,9 @@ use crate::grid::LengthUnit;
 /// The mean radius of the Earth used for the distortion estimate, in metres.
 const EARTH_RADIUS: f64 = 6_371_008.8;
 
+/// The largest absolute latitude of a [`LocalFrame`]'s centre, degrees (docs/limits.md).
+pub const MAX_FRAME_LATITUDE: f64 = 89.0;
+
 /// A local transverse Mercator frame centred on a point, in one [`LengthUnit`].
 ///
 /// ```
@@ -52,14 +55,16 @@ impl LocalFrame {
     /// The frame centred on (`longitude`, `latitude`) in degrees, with coordinates in `unit`.
     ///
     /// # Errors
-    /// [`Error::GeographicOutOfRange`] for a centre out of range or within 1 degree of a pole
-    /// (the frame needs a central meridian); [`Error::Projection`] if it cannot be set up.
+    /// [`Error::GeographicOutOfRange`] for a centre out of range; [`Error::NearPole`] for a
+    /// centre within 1 degree of a pole (beyond [`MAX_FRAME_LATITUDE`]: the frame needs a
+    /// central meridian); [`Error::Projection`] if it cannot be set up.
     pub fn new(longitude: f64, latitude: f64, unit: LengthUnit) -> Result<Self> {
         check_geographic(longitude, latitude)?;
-        if latitude.abs() > 89.0 {
-            return Err(Error::GeographicOutOfRange {
+        if latitude.abs() > MAX_FRAME_LATITUDE {
+            return Err(Error::NearPole {
                 longitude,
                 latitude,
+                limit: MAX_FRAME_LATITUDE,
             });
         }
         let projection = proj_of(&format!(

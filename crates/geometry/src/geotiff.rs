@@ -77,6 +77,20 @@ fn colour_type_words(colour: ColorType) -> String {
     )
 }
 
+/// The decoder's limits: a raster of [`crate::MAX_GRID_CELLS`] cells of the widest sample
+/// (8 bytes) decodes, so that the documented cell limit is the one a user meets (the tiff
+/// crate's defaults, 256 MiB, refused an 8193 x 8193 float32 DEM). The file itself is at most
+/// [`crate::source::MAX_DEM_FILE_BYTES`], which bounds one compressed strip or tile; the
+/// tables of strip and tile offsets of the smallest tiles (16 x 16) fit in 64 MiB.
+fn decoder_limits() -> tiff::decoder::Limits {
+    let mut limits = tiff::decoder::Limits::default();
+    limits.decoding_buffer_size = crate::MAX_GRID_CELLS * std::mem::size_of::<f64>();
+    limits.intermediate_buffer_size =
+        usize::try_from(crate::source::MAX_DEM_FILE_BYTES).unwrap_or(usize::MAX);
+    limits.ifd_value_size = 64 << 20;
+    limits
+}
+
 fn tiff_error(source: tiff::TiffError) -> Error {
     Error::Tiff { source }
 }
@@ -97,6 +111,10 @@ const GEOGRAPHIC_TYPE_KEY: u16 = 2048;
 const GEODETIC_DATUM_KEY: u16 = 2050;
 /// `GeogAngularUnitsGeoKey`.
 const ANGULAR_UNITS_KEY: u16 = 2054;
+/// `GeogPrimeMeridianGeoKey`.
+const PRIME_MERIDIAN_KEY: u16 = 2051;
+/// EPSG's code of the Greenwich meridian.
+const GREENWICH: u16 = 8901;
 /// `ProjectedCSTypeGeoKey`.
 const PROJECTED_TYPE_KEY: u16 = 3072;
 /// `ProjLinearUnitsGeoKey`.
@@ -139,7 +157,9 @@ impl HeightGrid {
         reader: R,
         options: &ReadOptions,
     ) -> Result<(Self, GeoTiffInfo)> {
-        let mut decoder = Decoder::new(reader).map_err(tiff_error)?;
+        let mut decoder = Decoder::new(reader)
+            .map_err(tiff_error)?
+            .with_limits(decoder_limits());
         let (width, height) = decoder.dimensions().map_err(tiff_error)?;
         let (columns, rows) = (width as usize, height as usize);
         // The decoded size is checked before anything is decoded: a small deflated file can
@@ -336,6 +356,7 @@ struct GeoKeys {
     angular_units: Option<u16>,
     projected_type: Option<u16>,
     linear_units: Option<u16>,
+    prime_meridian: Option<u16>,
 }
 
 fn read_geokeys<R: Read + Seek>(decoder: &mut Decoder<R>) -> Result<GeoKeys> {
@@ -365,9 +386,22 @@ fn read_geokeys<R: Read + Seek>(decoder: &mut Decoder<R>) -> Result<GeoKeys> {
             ANGULAR_UNITS_KEY => &mut keys.angular_units,
             PROJECTED_TYPE_KEY => &mut keys.projected_type,
             LINEAR_UNITS_KEY => &mut keys.linear_units,
+            PRIME_MERIDIAN_KEY => &mut keys.prime_meridian,
             _ => continue,
         };
-        *slot = Some(key[3]);
+        // A key given twice is read only if both say the same (never by the last one).
+        match *slot {
+            Some(first) if first != key[3] => {
+                return Err(Error::UnsupportedCrs {
+                    crs: format!("geotiff GeoKey {}", key[0]),
+                    reason: format!(
+                        "given twice, as {first} and as {}: the file's crs is ambiguous",
+                        key[3]
+                    ),
+                });
+            }
+            _ => *slot = Some(key[3]),
+        }
     }
     Ok(keys)
 }
@@ -376,6 +410,12 @@ impl GeoKeys {
     /// The CRS the keys describe.
     fn crs(&self) -> Result<Option<Crs>> {
         let shown = |key: &str, code: u16| format!("geotiff {key} {code}");
+        if let Some(meridian) = self.prime_meridian.filter(|&m| m != GREENWICH) {
+            return Err(Error::UnsupportedCrs {
+                crs: shown("GeogPrimeMeridianGeoKey", meridian),
+                reason: "only the greenwich meridian (8901) is read".to_owned(),
+            });
+        }
         let geographic = || -> Result<Crs> {
             if let Some(unit) = self.angular_units.filter(|&u| u != 9102) {
                 return Err(Error::UnsupportedCrs {

@@ -72,10 +72,10 @@ mod terrain;
 mod threat;
 
 pub use clearance::{ClearanceMethod, PathClearance, SegmentClearance};
-pub use crs::{Crs, CrsTransform, Hemisphere, check_geographic};
+pub use crs::{Crs, CrsTransform, Hemisphere, check_geographic, check_no_antimeridian};
 pub use dem::{Dem, DemInfo, Extent, Resampling, dem_info};
 pub use error::{AscHeaderProblem, Axis, Error, Result};
-pub use frame::LocalFrame;
+pub use frame::{LocalFrame, MAX_FRAME_LATITUDE};
 pub use geotiff::GeoTiffInfo;
 pub use grid::{
     GridSpec, HeightGrid, HeightLookup, HeightStats, LengthUnit, MAX_GRID_CELLS, NoDataPolicy,

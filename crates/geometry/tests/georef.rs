@@ -516,3 +516,206 @@ proptest! {
         prop_assert!((lon_back - lon).abs() < 1e-9 && (g.y - lat).abs() < 1e-9, "{g:?}");
     }
 }
+
+// ---- issue 26: no silent misreading of a CRS ----------------------------------------------
+
+/// The reason of an unsupported-CRS error.
+fn unsupported_reason(result: skyfront_geometry::Result<Crs>) -> String {
+    match result {
+        Err(Error::UnsupportedCrs { reason, .. }) => reason,
+        other => panic!("expected an unsupported crs, got {other:?}"),
+    }
+}
+
+#[test]
+fn wkt_of_another_prime_meridian_or_unit_is_refused_not_read_as_greenwich_degrees() {
+    // The NTF (Paris) geographic CRS in grads, as IGN writes it.
+    let paris = r#"GEOGCS["NTF (Paris)",DATUM["Nouvelle_Triangulation_Francaise_Paris",SPHEROID["Clarke 1880 (IGN)",6378249.2,293.4660212936269]],PRIMEM["Paris",2.5969213],UNIT["grad",0.01570796326794897]]"#;
+    let reason = unsupported_reason(Crs::from_wkt(paris));
+    assert!(
+        reason.contains("prime meridian \"Paris\" at 2.5969213 is not greenwich"),
+        "{reason}"
+    );
+    // A WGS 84 name (and even an EPSG code) with Paris or grads is refused as well.
+    let wgs84_paris = r#"GEOGCS["WGS 84",DATUM["WGS_1984",SPHEROID["WGS 84",6378137,298.257223563]],PRIMEM["Paris",2.33722917],UNIT["degree",0.0174532925199433],AUTHORITY["EPSG","4326"]]"#;
+    assert!(unsupported_reason(Crs::from_wkt(wgs84_paris)).contains("not greenwich"));
+    let wgs84_grad = r#"GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Greenwich",0.0],UNIT["Grad",0.01570796326794897]]"#;
+    let reason = unsupported_reason(Crs::from_wkt(wgs84_grad));
+    assert!(reason.contains("angular unit \"Grad\""), "{reason}");
+    assert!(reason.contains("is not the degree"), "{reason}");
+    // WKT2: the angular unit on the axes.
+    let wkt2 = r#"GEOGCRS["WGS 84",DATUM["World Geodetic System 1984",ELLIPSOID["WGS 84",6378137,298.257223563,LENGTHUNIT["metre",1]]],CS[ellipsoidal,2],AXIS["latitude",north,ANGLEUNIT["grad",0.0157079632679]],AXIS["longitude",east,ANGLEUNIT["grad",0.0157079632679]]]"#;
+    assert!(unsupported_reason(Crs::from_wkt(wkt2)).contains("not the degree"));
+    // A projected CRS in US feet, and one whose base CRS is on Paris.
+    let feet = r#"PROJCS["WGS_1984_UTM_Zone_17N",GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]],PROJECTION["Transverse_Mercator"],UNIT["Foot_US",0.3048006096012192]]"#;
+    let reason = unsupported_reason(Crs::from_wkt(feet));
+    assert!(reason.contains("linear unit \"Foot_US\""), "{reason}");
+    let utm_paris = r#"PROJCS["WGS_1984_UTM_Zone_31N",GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Paris",2.33722917],UNIT["Degree",0.0174532925199433]],PROJECTION["Transverse_Mercator"],UNIT["Meter",1.0]]"#;
+    assert!(unsupported_reason(Crs::from_wkt(utm_paris)).contains("not greenwich"));
+}
+
+#[test]
+fn a_geokey_given_twice_is_read_only_when_both_agree() {
+    let scale = Some([0.001, 0.001, 0.0]);
+    let tie = Some([0.0, 0.0, 0.0, -84.4, 36.7, 0.0]);
+    match read(tiff_with(
+        scale,
+        tie,
+        None,
+        &[1024, 2, 2048, 4326, 2048, 4258],
+    )) {
+        Err(Error::UnsupportedCrs { crs, reason }) => {
+            assert_eq!(crs, "geotiff GeoKey 2048");
+            assert!(
+                reason.contains("given twice, as 4326 and as 4258"),
+                "{reason}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    let (_, info) = read(tiff_with(
+        scale,
+        tie,
+        None,
+        &[1024, 2, 2048, 4326, 2048, 4326],
+    ))
+    .unwrap();
+    assert_eq!(info.crs, Some(Crs::WGS84));
+    // A prime meridian other than Greenwich (8903, Paris) is refused; Greenwich is read.
+    match read(tiff_with(
+        scale,
+        tie,
+        None,
+        &[1024, 2, 2048, 4326, 2051, 8903],
+    )) {
+        Err(Error::UnsupportedCrs { crs, .. }) => assert!(crs.contains("GeogPrimeMeridianGeoKey")),
+        other => panic!("{other:?}"),
+    }
+    let (_, info) = read(tiff_with(
+        scale,
+        tie,
+        None,
+        &[1024, 2, 2048, 4326, 2051, 8901],
+    ))
+    .unwrap();
+    assert_eq!(info.crs, Some(Crs::WGS84));
+}
+
+#[test]
+fn an_error_quoting_a_huge_wkt_quotes_a_short_excerpt() {
+    for text in [
+        "X".repeat(1 << 20),
+        format!("GEOGCS[\"a\",{}", "B".repeat(1 << 20)),
+    ] {
+        let message = Crs::from_wkt(&text).unwrap_err().to_string();
+        assert!(
+            message.len() < 200,
+            "{} bytes: {}",
+            message.len(),
+            &message[..200]
+        );
+    }
+}
+
+#[test]
+fn the_pole_message_names_the_frames_real_limit() {
+    let error = LocalFrame::new(10.0, 89.5, LengthUnit::Metre).unwrap_err();
+    assert!(matches!(error, Error::NearPole { .. }), "{error:?}");
+    assert_eq!(
+        error.to_string(),
+        "latitude 89.5 of the planning space's centre (longitude 10) is too close to a pole: \
+         the local frame needs a centre within [-89, 89] degrees of latitude"
+    );
+    assert_eq!(skyfront_geometry::MAX_FRAME_LATITUDE, 89.0);
+    assert!(LocalFrame::new(10.0, -89.0, LengthUnit::Metre).is_ok());
+}
+
+#[test]
+fn extents_across_the_antimeridian_are_refused_in_those_words() {
+    use skyfront_geometry::check_no_antimeridian;
+    check_no_antimeridian("the dem's extent", 179.0, 180.0).unwrap();
+    check_no_antimeridian("the dem's extent", -180.0, 180.0).unwrap();
+    for (west, east) in [(179.0, 181.0), (-181.0, -179.0), (179.9, -179.9)] {
+        let message = check_no_antimeridian("the dem's extent", west, east)
+            .unwrap_err()
+            .to_string();
+        assert!(message.contains("across the antimeridian"), "{message}");
+        assert!(
+            message.starts_with(&format!(
+                "the dem's extent runs from longitude {west} to {east}"
+            )),
+            "{message}"
+        );
+    }
+}
+
+/// The `huge_tiff` of tests/limits.rs as a georeferenced float32 image whose one strip is
+/// 4 bytes long: the declared raster passes the cell limit, its data is missing.
+fn declared_float_tiff(width: u32, height: u32) -> Vec<u8> {
+    // Entries: tag, type, count, value or offset (doubles after the IFD).
+    let doubles_at: u32 = 16 + 2 + 12 * 12 + 4;
+    let entries: [(u16, u16, u32, u32); 12] = [
+        (256, 4, 1, width),
+        (257, 4, 1, height),
+        (258, 3, 1, 32),
+        (259, 3, 1, 1),
+        (262, 3, 1, 1),
+        (273, 4, 1, doubles_at + 9 * 8),
+        (277, 3, 1, 1),
+        (278, 4, 1, height),
+        (279, 4, 1, 4),
+        (339, 3, 1, 3),
+        (33550, 12, 3, doubles_at),
+        (33922, 12, 6, doubles_at + 3 * 8),
+    ];
+    let mut bytes = b"II*\0".to_vec();
+    bytes.extend(16u32.to_le_bytes());
+    bytes.resize(16, 0);
+    bytes.extend((entries.len() as u16).to_le_bytes());
+    for (tag, kind, count, value) in entries {
+        bytes.extend(tag.to_le_bytes());
+        bytes.extend(kind.to_le_bytes());
+        bytes.extend(count.to_le_bytes());
+        if kind == 3 {
+            bytes.extend((value as u16).to_le_bytes());
+            bytes.extend([0, 0]);
+        } else {
+            bytes.extend(value.to_le_bytes());
+        }
+    }
+    bytes.extend(0u32.to_le_bytes());
+    assert_eq!(bytes.len() as u32, doubles_at);
+    for v in [
+        30.0f64,
+        30.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        500_000.0,
+        4_000_000.0,
+        0.0,
+    ] {
+        bytes.extend(v.to_le_bytes());
+    }
+    bytes.extend(1.0f32.to_le_bytes());
+    bytes
+}
+
+#[test]
+fn the_decoder_takes_rasters_up_to_the_documented_cell_limit() {
+    // 8193 x 8193 float32 cells (6.7e7 < 1e8, 268 MB decoded) passed the cell limit and were
+    // refused by the tiff crate's default 256 MiB ("decoder limits exceeded"): now they reach
+    // the decoding of the strip, which is missing here.
+    let bytes = declared_float_tiff(8193, 8193);
+    let error = HeightGrid::read_geotiff(Cursor::new(bytes), &ReadOptions::default()).unwrap_err();
+    let message = error.to_string();
+    assert!(!message.contains("limits"), "{message}");
+    // A small image of the same layout decodes: the file is a valid float32 GeoTIFF.
+    let grid = HeightGrid::read_geotiff(
+        Cursor::new(declared_float_tiff(1, 1)),
+        &ReadOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(grid.cell_height(0, 0), Some(1.0));
+}

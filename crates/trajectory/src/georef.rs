@@ -158,6 +158,30 @@ impl Scenario {
         let scenario_transform = CrsTransform::new(crs)?;
         let dem_transform = CrsTransform::new(dem_crs)?;
         let dem_extent = dem.extent();
+        // Planning across the antimeridian is refused in those words (issue 26).
+        let geometry_error = |source| TrajectoryError::InvalidCoordinate {
+            field: "terrain.path".to_owned(),
+            source,
+        };
+        if dem_crs.is_geographic() {
+            skyfront_geometry::check_no_antimeridian(
+                "the dem's extent",
+                dem_extent.x_min,
+                dem_extent.x_max,
+            )
+            .map_err(geometry_error)?;
+        }
+        if crs.is_geographic() && self.space_extent == SpaceExtent::Given {
+            skyfront_geometry::check_no_antimeridian(
+                "the planning space",
+                self.space.x[0],
+                self.space.x[1],
+            )
+            .map_err(|source| TrajectoryError::InvalidCoordinate {
+                field: "space.x".to_owned(),
+                source,
+            })?;
+        }
         // The region in WGS84, as edge points: the space box or the DEM's extent.
         let (region, region_transform) = match self.space_extent {
             SpaceExtent::Terrain => (dem_extent, &dem_transform),
