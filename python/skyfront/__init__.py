@@ -23,6 +23,7 @@ from ._skyfront import (
     Problem,
     Scenario,
     __version__,
+    _restore,
     minimize,
     plan,
     problem_names,

@@ -327,3 +327,8 @@ def plan(
     ``threads``), the GIL released. ``choices``: decision rules as ``[[plan.choices]]``
     tables, e.g. ``{"rule": "knee", "label": "knee"}``; default the scenario's, else the
     paper's six. ``ValueError`` for bad settings, ``RuntimeError`` if nothing feasible."""
+
+
+def _restore(kind: str, state: object) -> object:
+    """Rebuilds an object pickled by its ``__reduce__`` (``Scenario``, ``Distribution``,
+    ``OptimizeResult``, ``PlanResult``): what ``pickle.loads`` calls."""

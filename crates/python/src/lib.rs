@@ -14,10 +14,39 @@ mod uncertain;
 
 use pyo3::prelude::*;
 
+/// Rebuilds an object pickled by its `__reduce__` (`Scenario`, `Distribution`,
+/// `OptimizeResult`, `PlanResult`) from its kind and state: what `pickle.loads`, and so a Dask
+/// worker, calls. Not meant to be called directly.
+#[pyfunction]
+fn _restore(py: Python<'_>, kind: &str, state: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+    match kind {
+        "Scenario" => Ok(uav::PyScenario::restore(py, state)?.into_any()),
+        "PlanResult" => Ok(Py::new(py, uav::PyPlanResult::restore(py, state)?)?.into_any()),
+        "Distribution" => Ok(Py::new(py, uncertain::Distribution::restore(state)?)?.into_any()),
+        "OptimizeResult" => Ok(Py::new(py, optimize::OptimizeResult::restore(state)?)?.into_any()),
+        other => Err(error::value(format!("cannot restore a {other:?}"))),
+    }
+}
+
+/// What `__reduce__` returns: the restoring callable and its arguments.
+pub(crate) type Reduced<'py> = (Bound<'py, PyAny>, (&'static str, Bound<'py, PyAny>));
+
+/// The `__reduce__` value of an object of `kind` with `state`: `(skyfront._restore, (kind,
+/// state))`.
+pub(crate) fn reduce<'py>(
+    py: Python<'py>,
+    kind: &'static str,
+    state: Bound<'py, PyAny>,
+) -> PyResult<crate::Reduced<'py>> {
+    let restore = py.import("skyfront")?.getattr("_restore")?;
+    Ok((restore, (kind, state)))
+}
+
 /// The module `skyfront._skyfront`.
 #[pymodule]
 fn _skyfront(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(optimize::minimize, m)?)?;
+    m.add_function(wrap_pyfunction!(_restore, m)?)?;
     m.add_function(wrap_pyfunction!(problem::problem_names, m)?)?;
     m.add_class::<optimize::Optimizer>()?;
     m.add_class::<optimize::OptimizeResult>()?;

@@ -139,11 +139,11 @@ impl AnyRun {
         }
     }
 
-    /// Whether the run has stopped.
-    fn stopped(&self) -> bool {
+    /// Whether nothing is left to ask ([`skyfront_moo::Run::finished`]).
+    fn finished(&self) -> bool {
         match self {
-            AnyRun::Nsga2(run) => run.stop_reason().is_some(),
-            AnyRun::BbCmopso(run) => run.stop_reason().is_some(),
+            AnyRun::Nsga2(run) => run.finished(),
+            AnyRun::BbCmopso(run) => run.finished(),
         }
     }
 }
@@ -189,7 +189,7 @@ pub(crate) struct OptimizeResult {
     /// Generations completed, the initial population being the first.
     generations: usize,
     /// Why the run stopped.
-    stop_reason: &'static str,
+    stop_reason: String,
     /// Wall time of the run in seconds.
     elapsed: f64,
 }
@@ -218,14 +218,67 @@ impl OptimizeResult {
             algorithm: result.algorithm.clone(),
             evaluations: result.evaluations,
             generations: result.generations,
-            stop_reason: stop_name(result.stop_reason),
+            stop_reason: stop_name(result.stop_reason).to_owned(),
             elapsed: result.elapsed.as_secs_f64(),
+        })
+    }
+}
+
+impl OptimizeResult {
+    /// The result of a pickled state (the fields in their declared order).
+    pub(crate) fn restore(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        #[allow(clippy::type_complexity)]
+        let (x, f, g, h, cv, feasible, algorithm, evaluations, generations, stop_reason, elapsed): (
+            Py<PyAny>,
+            Py<PyAny>,
+            Py<PyAny>,
+            Py<PyAny>,
+            Py<PyAny>,
+            bool,
+            String,
+            usize,
+            usize,
+            String,
+            f64,
+        ) = state.extract()?;
+        Ok(Self {
+            x,
+            f,
+            g,
+            h,
+            cv,
+            feasible,
+            algorithm,
+            evaluations,
+            generations,
+            stop_reason,
+            elapsed,
         })
     }
 }
 
 #[pymethods]
 impl OptimizeResult {
+    /// Pickling (``pickle``, Dask): the arrays and counters.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::Reduced<'py>> {
+        let state = (
+            self.x.clone_ref(py),
+            self.f.clone_ref(py),
+            self.g.clone_ref(py),
+            self.h.clone_ref(py),
+            self.cv.clone_ref(py),
+            self.feasible,
+            self.algorithm.clone(),
+            self.evaluations,
+            self.generations,
+            self.stop_reason.clone(),
+            self.elapsed,
+        )
+            .into_pyobject(py)?
+            .into_any();
+        crate::reduce(py, "OptimizeResult", state)
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "OptimizeResult(algorithm={:?}, feasible={}, evaluations={}, generations={}, stop_reason={:?})",
@@ -393,9 +446,10 @@ impl Optimizer {
         Ok(())
     }
 
-    /// Whether the run has finished (``ask`` would return ``None``).
+    /// Whether the run has finished: nothing is left to ask (``ask`` would return ``None``),
+    /// true as soon as the last batch of the budget is told.
     fn finished(&self) -> bool {
-        self.pending.is_none() && self.run.stopped()
+        self.pending.is_none() && self.run.finished()
     }
 
     /// The result so far (the final one once ``finished()``).

@@ -66,6 +66,35 @@ impl PyScenario {
         )
     }
 
+    /// The pickled state of `scenario`: its JSON and the folder its relative terrain paths
+    /// start from (made absolute, so that a worker started elsewhere finds the same files).
+    fn state_of(scenario: &Scenario) -> PyResult<(String, Option<PathBuf>)> {
+        let json = scenario.to_json_string().map_err(error::trajectory)?;
+        let base = match &scenario.base_dir {
+            Some(base) => Some(std::path::absolute(base).map_err(|e| {
+                error::value(format!(
+                    "cannot pickle the scenario's folder {}: {e}",
+                    base.display()
+                ))
+            })?),
+            None => std::env::current_dir().ok(),
+        };
+        Ok((json, base))
+    }
+
+    /// The scenario of a pickled state ([`PyScenario::state_of`]).
+    fn scenario_of(state: &Bound<'_, PyAny>) -> PyResult<Scenario> {
+        let (json, base): (String, Option<PathBuf>) = state.extract()?;
+        let mut scenario = Scenario::from_json_str(&json).map_err(error::trajectory)?;
+        scenario.base_dir = base;
+        Ok(scenario)
+    }
+
+    /// The scenario of a pickled state, built again (its terrain read where it was).
+    pub(crate) fn restore(py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<Py<Self>> {
+        Self::build(py, Self::scenario_of(state)?)
+    }
+
     /// Points in the scenario's own coordinates mapped into the planning frame (unchanged for a
     /// planar scenario), as `skyfront eval` maps its trajectory file.
     fn to_planning(&self, mut points: Vec<Point3<f64>>) -> PyResult<Vec<Point3<f64>>> {
@@ -144,6 +173,16 @@ impl PyScenario {
             py,
             Scenario::from_json_str(text).map_err(error::trajectory)?,
         )
+    }
+
+    /// Pickling (``pickle``, Dask): the scenario's JSON and the folder its relative terrain
+    /// paths start from; unpickling builds the problem again (the terrain file must be at
+    /// the same path where it is unpickled).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::Reduced<'py>> {
+        let state = Self::state_of(&self.scenario)?
+            .into_pyobject(py)?
+            .into_any();
+        crate::reduce(py, "Scenario", state)
     }
 
     /// The scenario as TOML (``Scenario.from_toml`` reads it back).
@@ -406,6 +445,8 @@ fn decisions_and_constraints(
 #[pyclass(name = "PlanResult", module = "skyfront", frozen)]
 pub(crate) struct PyPlanResult {
     result: PlanResult,
+    /// The planned scenario (its `[plan]` table included), for pickling.
+    scenario: Scenario,
     x: Py<PyAny>,
     f: Py<PyAny>,
     g: Py<PyAny>,
@@ -434,8 +475,78 @@ impl PyPlanResult {
         x: Vec<f64>,
         g: Vec<f64>,
     ) -> PyResult<Self> {
+        Self::of_problem(py, &scenario.scenario, &scenario.problem, result, x, g)
+    }
+
+    /// The result of a pickled state ([`PyPlanResult::__reduce__`]): the scenario's problem
+    /// built again, the front's waypoints and objectives as they were (bit for bit), and the
+    /// rest of the result (choices, profiles, map) computed from them as the plan did.
+    pub(crate) fn restore(py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        #[allow(clippy::type_complexity)]
+        let (scenario, front, settings, rules, convergence, threads, time): (
+            Bound<'_, PyAny>,
+            Vec<(Vec<[f64; 3]>, [f64; 6])>,
+            (String, usize, usize, u64, usize, u64),
+            String,
+            Vec<(usize, u64, usize, Option<f64>)>,
+            usize,
+            (u64, u32),
+        ) = state.extract()?;
+        let scenario = PyScenario::scenario_of(&scenario)?;
+        let problem = py
+            .detach(|| TrajectoryProblem::new(scenario.clone()))
+            .map_err(error::trajectory)?;
+        let (algorithm, population, iterations, seed, archive_capacity, evaluations) = settings;
+        let settings = skyfront_mission::RunSettings {
+            algorithm: crate::optimize::algorithm_kind(&algorithm)?,
+            population,
+            iterations,
+            seed,
+            archive_capacity,
+            evaluations,
+        };
+        let front = front
+            .into_iter()
+            .map(
+                |(waypoints, objectives)| skyfront_mission::ParetoTrajectory {
+                    waypoints,
+                    objectives,
+                },
+            )
+            .collect();
+        let rules: Vec<ChoiceRule> = serde_json::from_str(&rules)
+            .map_err(|e| error::value(format!("not a pickled PlanResult: {e}")))?;
+        let convergence = convergence
+            .into_iter()
+            .map(|(iteration, evaluations, archive_size, hypervolume)| {
+                skyfront_mission::ConvergenceRecord {
+                    iteration,
+                    evaluations,
+                    archive_size,
+                    hypervolume,
+                }
+            })
+            .collect();
+        let mut result = py
+            .detach(|| {
+                skyfront_mission::build::result(&problem, settings, front, rules, convergence)
+            })
+            .map_err(error::mission)?;
+        result.threads = threads;
+        result.optimisation_time = std::time::Duration::new(time.0, time.1);
+        let (x, g) = decisions_and_constraints(&problem, &result).map_err(error::mission)?;
+        Self::of_problem(py, &scenario, &problem, result, x, g)
+    }
+
+    fn of_problem(
+        py: Python<'_>,
+        scenario: &Scenario,
+        problem: &TrajectoryProblem,
+        result: PlanResult,
+        x: Vec<f64>,
+        g: Vec<f64>,
+    ) -> PyResult<Self> {
         let rows = result.front.len();
-        let problem = &scenario.problem;
         let f = result.front.iter().flat_map(|t| t.objectives).collect();
         let points = result.front.first().map_or(0, |t| t.waypoints.len());
         let mut waypoints = Vec::with_capacity(rows * points * 3);
@@ -463,6 +574,7 @@ impl PyPlanResult {
             choices: json_to_python(py, &choices)?.unbind(),
             convergence: json_to_python(py, &convergence)?.unbind(),
             result,
+            scenario: scenario.clone(),
         })
     }
 }
@@ -594,6 +706,51 @@ impl PyPlanResult {
 
     fn __len__(&self) -> usize {
         self.result.front.len()
+    }
+
+    /// Pickling (``pickle``, Dask): the scenario, the front's waypoints and objectives, the
+    /// settings, rules and history; unpickling builds the scenario's problem again (its
+    /// terrain file must be at the same path) and the choices, profiles and map from them, so
+    /// that ``files()`` gives the same bytes.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::Reduced<'py>> {
+        let r = &self.result;
+        let front: Vec<(Vec<[f64; 3]>, [f64; 6])> = r
+            .front
+            .iter()
+            .map(|t| (t.waypoints.clone(), t.objectives))
+            .collect();
+        let s = &r.settings;
+        let settings = (
+            s.algorithm.name(),
+            s.population,
+            s.iterations,
+            s.seed,
+            s.archive_capacity,
+            s.evaluations,
+        );
+        let rules =
+            serde_json::to_string(&r.choice_rules).map_err(|e| error::value(e.to_string()))?;
+        let convergence: Vec<(usize, u64, usize, Option<f64>)> = r
+            .convergence
+            .iter()
+            .map(|c| (c.iteration, c.evaluations, c.archive_size, c.hypervolume))
+            .collect();
+        let time = (
+            r.optimisation_time.as_secs(),
+            r.optimisation_time.subsec_nanos(),
+        );
+        let state = (
+            PyScenario::state_of(&self.scenario)?,
+            front,
+            settings,
+            rules,
+            convergence,
+            r.threads,
+            time,
+        )
+            .into_pyobject(py)?
+            .into_any();
+        crate::reduce(py, "PlanResult", state)
     }
 
     fn __repr__(&self) -> String {

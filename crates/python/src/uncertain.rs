@@ -21,6 +21,16 @@ fn err(e: uncertain::Error) -> PyErr {
 #[derive(Debug, Clone)]
 pub(crate) struct Distribution(uncertain::Distribution);
 
+impl Distribution {
+    /// The distribution of a pickled state (its JSON).
+    pub(crate) fn restore(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let text: String = state.extract()?;
+        serde_json::from_str(&text)
+            .map(Self)
+            .map_err(|e| error::value(format!("not a pickled Distribution: {e}")))
+    }
+}
+
 #[pymethods]
 impl Distribution {
     /// Linear ``L(a, b)``: ``Phi`` rises linearly from 0 at ``a`` to 1 at ``b``.
@@ -113,5 +123,15 @@ impl Distribution {
 
     fn __repr__(&self) -> String {
         format!("skyfront.{:?}", self.0)
+    }
+
+    /// Pickling (``pickle``, Dask): the family and parameters as JSON, bit for bit.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::Reduced<'py>> {
+        let text = serde_json::to_string(&self.0).map_err(|e| error::value(e.to_string()))?;
+        crate::reduce(py, "Distribution", text.into_pyobject(py)?.into_any())
+    }
+
+    fn __eq__(&self, other: &Self) -> bool {
+        self.0 == other.0
     }
 }
