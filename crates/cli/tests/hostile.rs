@@ -1163,3 +1163,44 @@ fn issue_26_placed_scenarios_are_refused_in_the_right_words() {
         assert!(stderr.len() < 1000, "{name}: {} bytes", stderr.len());
     }
 }
+
+#[test]
+fn issue_26_7_bench_refuses_a_fifo_or_a_link_as_its_checkpoint() {
+    let root = tempfile::tempdir().unwrap();
+    let fifo = root.path().join("fifo");
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let link = root.path().join("link");
+    std::os::unix::fs::symlink("/dev/zero", &link).unwrap();
+    for path in [&fifo, &link] {
+        let child = skyfront()
+            .args([
+                "bench",
+                "--runs",
+                "1",
+                "--evaluations",
+                "100",
+                "--population",
+                "10",
+                "--problems",
+                "bnh",
+                "--set-sizes",
+                "10",
+                "--reference-points",
+                "10",
+                "--quiet",
+                "--checkpoint",
+            ])
+            .arg(path)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        assert_error(&wait_at_most(child, 60), &["is not a regular file"]);
+    }
+}

@@ -60,6 +60,17 @@ impl Journal {
             written: None,
             unwritten: false,
         };
+        // A FIFO, a device or a folder is refused before it is read (a FIFO would block, a
+        // device never end) and before anything replaces it.
+        match std::fs::symlink_metadata(path) {
+            Ok(m) if m.file_type().is_symlink() || !m.is_file() => {
+                return Err(MooError::invalid_checkpoint(format!(
+                    "benchmark journal {}: is not a regular file (a link, a folder, a FIFO or a device); give another file",
+                    path.display()
+                )));
+            }
+            _ => {}
+        }
         let text = match std::fs::read_to_string(path) {
             Ok(text) => text,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(journal),
