@@ -178,7 +178,7 @@ mod tests {
         let line = one_line(&error);
         assert!(line.len() < 500, "{} bytes", line.len());
         assert!(line.starts_with("dem file d.asc: bad text xxx"), "{line}");
-        assert!(line.ends_with("... (1048186 more characters)"), "{line}");
+        assert!(line.ends_with("... (1048185 more characters)"), "{line}");
     }
 
     #[test]

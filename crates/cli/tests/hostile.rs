@@ -862,11 +862,23 @@ fn issue_26_1_checkpoint_replaces_only_a_checkpoint_of_this_plan() {
     );
     let folder = root.join("folder.ckpt");
     std::fs::create_dir(&folder).unwrap();
-    for (path, needle) in [
+    // A device node (a copy of /dev/null's, where mknod is allowed: as root).
+    let device = root.join("null.ckpt");
+    let has_device = Command::new("mknod")
+        .arg(&device)
+        .args(["c", "1", "3"])
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    let mut targets = vec![
         (&link, "is a symbolic link"),
         (&fifo, "not a regular file"),
         (&folder, "not a regular file"),
-    ] {
+    ];
+    if has_device {
+        targets.push((&device, "not a regular file"));
+    }
+    for (path, needle) in targets {
         for overwrite in [false, true] {
             let mut command = tiny_checkpointed_plan(root, &scenario, path, "1");
             if overwrite {
@@ -891,6 +903,14 @@ fn issue_26_1_checkpoint_replaces_only_a_checkpoint_of_this_plan() {
     );
     use std::os::unix::fs::FileTypeExt as _;
     assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+    if has_device {
+        assert!(
+            std::fs::metadata(&device)
+                .unwrap()
+                .file_type()
+                .is_char_device()
+        );
+    }
     assert_eq!(std::fs::read_to_string(&notes).unwrap(), "mine");
     // With --overwrite-checkpoint the text file is replaced.
     let output = tiny_checkpointed_plan(root, &scenario, &notes, "1")
