@@ -42,6 +42,8 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     #[cfg(unix)]
     remove_staging_on_signals();
+    #[cfg(unix)]
+    fail_writes_past_the_file_size_limit();
     let result = match cli.command {
         Command::Optimize(args) => optimize::run(args),
         Command::Bench(args) => bench::run(args),
@@ -56,10 +58,25 @@ fn main() -> std::process::ExitCode {
         // tools do.
         Err(error) if stdout::is_broken_pipe(&error) => std::process::ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("error: {}", one_line(&error));
+            // A standard error that cannot be written (`2>/dev/full`, a closed pipe) changes
+            // nothing: the exit status still says the command failed.
+            stdout::eprint(&format!("error: {}\n", one_line(&error)));
             std::process::ExitCode::FAILURE
         }
     }
+}
+
+/// Catches SIGXFSZ, so that a write past the file size limit (`ulimit -f`) fails with `EFBIG`
+/// ("File too large") instead of killing the process: the write's error is then reported as
+/// any other, and the temporary file of the write is removed (`write_atomically`). Without
+/// the handler (it cannot be installed) the signal keeps its default action.
+#[cfg(unix)]
+fn fail_writes_past_the_file_size_limit() {
+    let caught = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    drop(signal_hook::flag::register(
+        signal_hook::consts::SIGXFSZ,
+        caught,
+    ));
 }
 
 /// On SIGINT, SIGTERM or SIGHUP, removes the staging folders of the output folders being
@@ -113,10 +130,28 @@ fn one_line(error: &anyhow::Error) -> String {
         if text.is_empty() || parts.last().is_some_and(|last| last.ends_with(&text)) {
             continue;
         }
-        parts.push(text);
+        parts.push(excerpt(text));
     }
     // The parts have no line break left: every control character is escaped.
     stdout::escape_controls(&parts.join(": "))
+}
+
+/// The longest cause of an error printed whole (characters): a longer one (a message that
+/// quotes a whole file) is cut to this many, saying how many were left out.
+const MAX_CAUSE_CHARS: usize = 400;
+
+/// `text`, or its first [`MAX_CAUSE_CHARS`] characters and a note of how many follow.
+fn excerpt(text: String) -> String {
+    let total = text.chars().count();
+    if total <= MAX_CAUSE_CHARS {
+        return text;
+    }
+    let mut cut: String = text.chars().take(MAX_CAUSE_CHARS).collect();
+    cut.push_str(&format!(
+        "... ({} more characters)",
+        total - MAX_CAUSE_CHARS
+    ));
+    cut
 }
 
 #[cfg(test)]
@@ -135,6 +170,15 @@ mod tests {
         );
         assert!(line.contains("unclosed array"), "{line}");
         assert!(!line.contains("nodes = [1,"), "{line}");
+    }
+
+    #[test]
+    fn a_cause_quoting_a_whole_file_is_cut_to_an_excerpt() {
+        let error = anyhow::anyhow!("bad text {}", "x".repeat(1 << 20)).context("dem file d.asc");
+        let line = one_line(&error);
+        assert!(line.len() < 500, "{} bytes", line.len());
+        assert!(line.starts_with("dem file d.asc: bad text xxx"), "{line}");
+        assert!(line.ends_with("... (1048185 more characters)"), "{line}");
     }
 
     #[test]
