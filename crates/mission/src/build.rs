@@ -279,6 +279,17 @@ pub fn result(
     let profiles = profiles(problem, &front, &choices)?;
     let mut recorded = scenario.clone();
     recorded.plan = Default::default();
+    let mission = scenario.mission.settings(&scenario.uav, scenario.unit);
+    let placed = problem.georeference().is_some() || scenario.plan.geographic_origin.is_some();
+    let flights = if placed {
+        crate::flight::chosen_flights(
+            &crate::flight::FlightContext::of(problem, &mission),
+            &front,
+            &distinct_chosen(&choices),
+        )?
+    } else {
+        Vec::new()
+    };
     Ok(PlanResult {
         version: env!("CARGO_PKG_VERSION").to_string(),
         scenario_name: if scenario.name.is_empty() {
@@ -296,6 +307,9 @@ pub fn result(
         convergence,
         geographic_origin: scenario.plan.geographic_origin,
         georeference: problem.georeference().cloned(),
+        space: [scenario.space.x, scenario.space.y],
+        mission,
+        flights,
         threads: 1,
         optimisation_time: std::time::Duration::ZERO,
     })

@@ -59,6 +59,15 @@ pub enum MissionError {
         "a wgs84 output (geojson, qgroundcontrol mission) needs a crs or plan.geographic_origin in the scenario"
     )]
     NoGeographicOrigin,
+    /// A chosen trajectory's mission cannot be written: its take-off or landing fails the
+    /// terrain check, or it has no flight.
+    #[error("no mission is written for trajectory {index}: {reason}")]
+    MissionRefused {
+        /// The trajectory's index in the front.
+        index: usize,
+        /// Why.
+        reason: String,
+    },
     /// A trajectory index beyond the front.
     #[error("trajectory {index} is not on the front of {len} trajectories")]
     TrajectoryOutOfRange {

@@ -1,5 +1,5 @@
-//! The data files of a plan: `front.csv`, `front.json`, `trajectories.geojson` and the
-//! QGroundControl missions. Each writer takes a [`PlanResult`] and any [`Write`]r, and can be
+//! The data files of a plan: `front.csv`, `front.json`, `trajectories.geojson` (the mission
+//! files are [`crate::qgc`]'s and [`crate::wpl`]'s). Each writer takes a [`PlanResult`] and any [`Write`]r, and can be
 //! used on its own; [`crate::output`] puts them all on disk atomically. Formats are described
 //! in docs/plan.md. Objectives are keyed `E_f1`, `sigma_f1`, ... everywhere
 //! ([`objective_keys`]).
@@ -167,6 +167,11 @@ pub fn write_front_json(report: &PlanResult, writer: impl Write) -> Result<()> {
         "convergence": report.convergence,
         "scenario": report.scenario,
     });
+    let mut document = document;
+    if !report.flights.is_empty() {
+        document["mission"] = json!(report.mission);
+        document["missions"] = json!(report.flights);
+    }
     write_json(&document, writer)
 }
 
@@ -337,86 +342,6 @@ pub fn write_trajectories_planar_json(report: &PlanResult, writer: impl Write) -
     write_json(&document, writer)
 }
 
-/// MAVLink `MAV_CMD_NAV_WAYPOINT`.
-const MAV_CMD_NAV_WAYPOINT: u32 = 16;
-/// MAVLink `MAV_FRAME_GLOBAL`: altitude above mean sea level.
-const MAV_FRAME_GLOBAL: u32 = 0;
-/// QGroundControl's altitude mode "absolute" (AMSL), matching `MAV_FRAME_GLOBAL`: the value of
-/// `AltitudeModeAbsolute` in QGroundControl's `AltMode` enum (`QGroundControlQmlGlobal.h`:
-/// 0 mixed, 1 relative = `MAV_FRAME_GLOBAL_RELATIVE_ALT`, 2 absolute = `MAV_FRAME_GLOBAL`,
-/// 3 calculated above terrain, 4 terrain frame), used by `AltitudeMode` and
-/// `globalPlanAltitudeMode` in `.plan` files.
-const QGC_ALTITUDE_MODE_ABSOLUTE: u32 = 2;
-/// MAVLink `MAV_TYPE_FIXED_WING`.
-const MAV_TYPE_FIXED_WING: u32 = 1;
-/// MAVLink `MAV_AUTOPILOT_GENERIC`.
-const MAV_AUTOPILOT_GENERIC: u32 = 0;
-
-/// A QGroundControl `.plan` mission flying trajectory `index` of the front: one waypoint item
-/// (`MAV_CMD_NAV_WAYPOINT`, frame `MAV_FRAME_GLOBAL`, `AltitudeMode` absolute, altitudes in
-/// metres above mean sea level) per node, start and target included; latitude and longitude
-/// from [`Placement::to_wgs84`]; the planned home position is the start. Absolute altitudes
-/// because the plan's heights are above the DEM's datum (mean sea level for SRTM, Copernicus
-/// and national grids) or above the origin's AMSL altitude, never above the take-off point.
-/// Take-off and landing are left to the operator.
-///
-/// # Errors
-/// [`MissionError::NoGeographicOrigin`] for a scenario with neither a `crs` nor a
-/// `plan.geographic_origin`,
-/// [`MissionError::TrajectoryOutOfRange`], the writer's errors.
-pub fn write_qgroundcontrol_plan(
-    report: &PlanResult,
-    index: usize,
-    writer: impl Write,
-) -> Result<()> {
-    let placement = Placement::of(report)?.ok_or(MissionError::NoGeographicOrigin)?;
-    let trajectory = report
-        .front
-        .get(index)
-        .ok_or(MissionError::TrajectoryOutOfRange {
-            index,
-            len: report.front.len(),
-        })?;
-    let items = trajectory
-        .waypoints
-        .iter()
-        .enumerate()
-        .map(|(k, point)| {
-            let [longitude, latitude, altitude] = placement.to_wgs84(*point)?;
-            Ok(json!({
-                "AMSLAltAboveTerrain": null,
-                "Altitude": altitude,
-                "AltitudeMode": QGC_ALTITUDE_MODE_ABSOLUTE,
-                "autoContinue": true,
-                "command": MAV_CMD_NAV_WAYPOINT,
-                "doJumpId": k + 1,
-                "frame": MAV_FRAME_GLOBAL,
-                "params": [0, 0, 0, null, latitude, longitude, altitude],
-                "type": "SimpleItem",
-            }))
-        })
-        .collect::<Result<Vec<Value>>>()?;
-    let [home_longitude, home_latitude, home_altitude] = placement.to_wgs84(report.map.start)?;
-    let plan = json!({
-        "fileType": "Plan",
-        "geoFence": {"circles": [], "polygons": [], "version": 2},
-        "groundStation": "QGroundControl",
-        "mission": {
-            "cruiseSpeed": 15,
-            "firmwareType": MAV_AUTOPILOT_GENERIC,
-            "globalPlanAltitudeMode": QGC_ALTITUDE_MODE_ABSOLUTE,
-            "hoverSpeed": 5,
-            "items": items,
-            "plannedHomePosition": [home_latitude, home_longitude, home_altitude],
-            "vehicleType": MAV_TYPE_FIXED_WING,
-            "version": 2,
-        },
-        "rallyPoints": {"points": [], "version": 2},
-        "version": 1,
-    });
-    write_json(&plan, writer)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -445,7 +370,7 @@ mod tests {
         let report = sample_result(10, false);
         let error = write_trajectories_geojson(&report, Vec::new()).unwrap_err();
         assert!(matches!(error, MissionError::NoGeographicOrigin), "{error}");
-        let error = write_qgroundcontrol_plan(&report, 0, Vec::new()).unwrap_err();
+        let error = crate::qgc::write_qgroundcontrol_plan(&report, 0, Vec::new()).unwrap_err();
         assert!(matches!(error, MissionError::NoGeographicOrigin), "{error}");
     }
 

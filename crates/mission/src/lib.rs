@@ -14,7 +14,9 @@
 //! - Writers, each usable on its own, into any [`std::io::Write`]: [`write_front_csv`],
 //!   [`write_front_json`], [`write_trajectories_geojson`] (WGS84, for a scenario with a `crs`
 //!   or a `plan.geographic_origin`; [`write_trajectories_planar_json`] otherwise),
-//!   [`write_qgroundcontrol_plan`]; with the default `plot`
+//!   [`write_qgroundcontrol_plan`] ([`qgc`]: a chosen trajectory's flight, take-off and
+//!   landing included, with its [`Geofence`]) and [`write_qgc_wpl`] (QGC WPL 110); with the
+//!   default `plot`
 //!   feature the pictures [`plot::write_map_svg`], [`plot::write_front_svg`],
 //!   [`plot::write_profile_svg`], [`plot::write_convergence_svg`].
 //! - [`plan_checkpointed`] and [`resume_plan`]: the same run writing a checkpoint every K
@@ -52,14 +54,17 @@ pub mod build;
 pub mod config;
 pub mod error;
 pub mod files;
+pub mod flight;
 pub mod geo;
 pub mod output;
 mod plan;
 #[cfg(feature = "plot")]
 pub mod plot;
+pub mod qgc;
 pub mod result;
 #[cfg(test)]
 mod sample;
+pub mod wpl;
 
 pub use config::{
     DEFAULT_ITERATIONS, DEFAULT_POPULATION, MAX_ITERATIONS, MAX_POPULATION, PlanConfig,
@@ -68,15 +73,16 @@ pub use config::{
 pub use error::{MissionError, Result};
 pub use files::{
     FRONT_JSON_FORMAT_VERSION, PLANAR_JSON_FORMAT_VERSION, scenario_waypoints, write_front_csv,
-    write_front_json, write_qgroundcontrol_plan, write_trajectories_geojson,
-    write_trajectories_planar_json,
+    write_front_json, write_trajectories_geojson, write_trajectories_planar_json,
 };
+pub use flight::{ChosenFlight, FlightOutcome, FlightReport};
 pub use geo::Placement;
 pub use output::{OutputFile, StagedDir, output_files, write_output_dir};
 pub use plan::{
     Checkpointing, DEFAULT_CHECKPOINT_EVERY, HYPERVOLUME_CHECKPOINTS, PLAN_CHECKPOINT_MAGIC,
     PLAN_CHECKPOINT_VERSION, plan, plan_checkpointed, resume_plan,
 };
+pub use qgc::{Geofence, write_qgroundcontrol_plan, write_qgroundcontrol_plan_with_fence};
 pub use result::{
     AltitudeProfile, ConvergenceRecord, MapData, OBJECTIVE_NAMES, ParetoTrajectory, PlanResult,
     ProfileSample, RunSettings, ThreatFootprint, ThreatKind, objective_keys,
@@ -84,3 +90,4 @@ pub use result::{
 pub use skyfront_moo::AlgorithmKind;
 pub use skyfront_trajectory::GeographicOrigin;
 pub use skyfront_trajectory::decision::{ChoiceOutcome, ChoiceRule, paper_choices};
+pub use wpl::write_qgc_wpl;

@@ -56,8 +56,9 @@ fn render(
 /// `trajectories.geojson` (WGS84) for a scenario placed on the Earth (a `crs` or a
 /// `[plan] geographic_origin`), else `trajectories.planar.json` (planar, deliberately not
 /// GeoJSON), the four pictures (with the `plot` feature: `map.svg`, `front.svg`,
-/// `profile.svg`, `convergence.svg`), then for a placed scenario `mission_<label>.plan` for
-/// each choice that picked a trajectory.
+/// `profile.svg`, `convergence.svg`), then for a placed scenario `mission_<label>.plan`
+/// (QGroundControl) and `mission_<label>.waypoints` (QGC WPL 110) for each choice that picked
+/// a trajectory whose flight is not refused ([`crate::flight`]).
 ///
 /// # Errors
 /// The writers' errors.
@@ -87,11 +88,19 @@ pub fn output_files(result: &PlanResult) -> Result<Vec<OutputFile>> {
     ]);
     if placed {
         for choice in &result.choices {
-            if let Some(index) = choice.index {
-                outputs.push(render(format!("mission_{}.plan", choice.label), |w| {
-                    files::write_qgroundcontrol_plan(result, index, w)
-                })?);
+            let Some(index) = choice.index else { continue };
+            // A refused flight (its take-off or landing fails the terrain check) gets no file;
+            // the summary and front.json say why.
+            if crate::qgc::flight_of(result, index).is_err() {
+                continue;
             }
+            outputs.push(render(format!("mission_{}.plan", choice.label), |w| {
+                crate::qgc::write_qgroundcontrol_plan(result, index, w)
+            })?);
+            outputs.push(render(
+                format!("mission_{}.waypoints", choice.label),
+                |w| crate::wpl::write_qgc_wpl(result, index, w),
+            )?);
         }
     }
     Ok(outputs)
@@ -971,7 +980,8 @@ mod tests {
         let names: Vec<&str> = files.iter().map(|f| f.name.as_str()).collect();
         assert!(names.contains(&"mission_7a.plan"));
         assert!(!names.contains(&"mission_8c.plan"), "8c chose nothing");
-        assert_eq!(names.len(), if cfg!(feature = "plot") { 12 } else { 8 });
+        assert!(names.contains(&"mission_7a.waypoints"));
+        assert_eq!(names.len(), if cfg!(feature = "plot") { 17 } else { 13 });
         let root = tempfile::tempdir().unwrap();
         let written = write_output_dir(&result, &root.path().join("run")).unwrap();
         assert_eq!(written, names);

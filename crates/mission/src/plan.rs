@@ -420,6 +420,10 @@ where
     }
     let rules = config.rules_for(scenario);
     let problem = TrajectoryProblem::new(scenario.clone())?;
+    if problem.georeference().is_some() || scenario.plan.geographic_origin.is_some() {
+        // The mission's home and landing point, before the optimiser's time is spent.
+        crate::flight::check_mission(scenario, &problem)?;
+    }
     let identity = Identity::of(scenario, config)?;
     let threads = config.resolved_threads();
     let pool = rayon::ThreadPoolBuilder::new()

@@ -11,7 +11,10 @@ use skyfront_moo::AlgorithmKind;
 pub use skyfront_trajectory::GeographicOrigin;
 pub use skyfront_trajectory::decision::ChoiceOutcome;
 use skyfront_trajectory::decision::ChoiceRule;
+use skyfront_trajectory::flight::MissionSettings;
 use skyfront_trajectory::{Georeference, Objective};
+
+use crate::flight::ChosenFlight;
 
 /// The six objectives of the E-sigma model, in the order of the paper's Table 4 and of the
 /// weights of its Figure 7.
@@ -51,6 +54,14 @@ pub struct PlanResult {
     /// How the planning frame maps to WGS84 and to the scenario's own coordinates, for a
     /// scenario with a `crs` (then every point of this result is in the planning frame).
     pub georeference: Option<Georeference>,
+    /// The planning space's horizontal extent `[[x_min, x_max], [y_min, y_max]]` (planning
+    /// frame, scenario unit): the inclusion geofence of the missions.
+    pub space: [[f64; 2]; 2],
+    /// The scenario's `[mission]` table with its defaults filled in.
+    pub mission: MissionSettings,
+    /// The flight of each distinct chosen trajectory, for a scenario placed on the Earth
+    /// (empty otherwise: no mission is written).
+    pub flights: Vec<ChosenFlight>,
     /// Worker threads of the run (results do not depend on it; written to no file).
     pub threads: usize,
     /// Wall time of the optimisation, initial population included (written to no file).

@@ -204,6 +204,12 @@ pub(crate) fn sample_result(front_size: usize, geographic: bool) -> PlanResult {
             altitude: 400.0,
         }),
         georeference: None,
+        space: [[0.0, 100.0], [0.0, 100.0]],
+        mission: skyfront_trajectory::flight::MissionTable::default().settings(
+            &Default::default(),
+            skyfront_geometry::LengthUnit::Kilometre,
+        ),
+        flights: Vec::new(),
         threads: 1,
         optimisation_time: std::time::Duration::ZERO,
     };
@@ -236,5 +242,35 @@ pub(crate) fn sample_result(front_size: usize, geographic: bool) -> PlanResult {
             }
         })
         .collect();
+    if geographic {
+        let table = skyfront_trajectory::flight::MissionTable::default();
+        let terrain = sample_terrain(&report);
+        let context = crate::flight::FlightContext {
+            table: &table,
+            settings: &report.mission,
+            start: skyfront_geometry::Point3::new(0.0, 0.0, 0.5),
+            terrain: &terrain,
+            lookup: skyfront_geometry::HeightLookup::Cell,
+            min_clearance: 0.05,
+            metres_per_unit: 1000.0,
+        };
+        report.flights =
+            crate::flight::chosen_flights(&context, &report.front, &report.distinct_chosen())
+                .unwrap_or_default();
+    }
     report
+}
+
+/// The sample's terrain as a grid (1 km cells from (0, 0), km).
+pub(crate) fn sample_terrain(report: &PlanResult) -> skyfront_geometry::HeightGrid {
+    let spec = skyfront_geometry::GridSpec {
+        columns: 100,
+        rows: 100,
+        origin: skyfront_geometry::Point2::new(0.0, 0.0),
+        cell_size_x: 1.0,
+        cell_size_y: 1.0,
+        unit: skyfront_geometry::LengthUnit::Kilometre,
+    };
+    let heights = report.map.heights.iter().flatten().copied().collect();
+    skyfront_geometry::HeightGrid::new(spec, heights).unwrap_or_else(|_| unreachable!())
 }

@@ -246,6 +246,14 @@ impl Scenario {
                 });
             }
         }
+        if let Some([x, y]) = local.mission.home {
+            // The mission's home, like start and target, on the DEM and into the frame.
+            let original = Point2::new(x, y);
+            let g = to_wgs84("mission.home", &scenario_transform, original)?;
+            context.check_inside("mission.home", original, g)?;
+            let p = context.local("mission.home", &georeference, &Point3::new(x, y, 0.0))?;
+            local.mission.home = Some([p.x, p.y]);
+        }
         for (j, t) in local.threats.thunderstorms.iter_mut().enumerate() {
             let field = format!("threats.thunderstorms[{j}].centre");
             let p = Point3::new(t.centre.x, t.centre.y, 0.0);

@@ -58,6 +58,7 @@ pub mod constraint;
 pub mod decision;
 pub mod encoding;
 pub mod error;
+pub mod flight;
 pub mod georef;
 pub mod init;
 pub mod objective;

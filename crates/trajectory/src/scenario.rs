@@ -21,6 +21,7 @@ use skyfront_uncertain::{Distribution, Exponential, Linear, Normal, UncertaintyD
 
 use crate::decision::ChoiceRule;
 use crate::error::{Result, TrajectoryError};
+use crate::flight::MissionTable;
 use crate::georef::{SpaceExtent, space_extent_of};
 use crate::objective::ObjectiveSet;
 
@@ -103,6 +104,10 @@ pub struct Scenario {
     /// geographic anchor of the map and the decision rules. Absent from a file: empty.
     #[serde(skip_serializing_if = "PlanTable::is_empty")]
     pub plan: PlanTable,
+    /// The vehicle that flies the solutions and how its missions start and end
+    /// ([`crate::flight::MissionTable`], docs/scenario.md). Absent from a file: the defaults.
+    #[serde(skip_serializing_if = "MissionTable::is_default")]
+    pub mission: MissionTable,
     /// The directory that relative terrain paths start from (the scenario file's directory
     /// when read with [`Scenario::from_path`]; the working directory otherwise).
     #[serde(skip)]
@@ -784,6 +789,7 @@ impl Scenario {
             objectives: ObjectiveSet::default(),
             chance_constraints: ChanceConstraints::default(),
             plan: PlanTable::default(),
+            mission: MissionTable::default(),
             base_dir: None,
         }
     }
@@ -988,6 +994,7 @@ impl Scenario {
         self.validate_threats()?;
         self.validate_distributions()?;
         self.objectives.validate()?;
+        self.mission.validate(&self.uav)?;
         self.validate_plan()
     }
 

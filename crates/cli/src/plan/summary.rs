@@ -6,7 +6,7 @@ use std::path::Path;
 use std::time::Duration;
 
 use skyfront_mission::build::spread_indices;
-use skyfront_mission::{OBJECTIVE_NAMES, PlanResult};
+use skyfront_mission::{FlightOutcome, OBJECTIVE_NAMES, PlanResult};
 
 /// Rows of the Table-4-like table.
 const TABLE_ROWS: usize = 10;
@@ -34,6 +34,46 @@ pub struct Timings {
     pub optimisation: Duration,
     /// The whole command: reading, optimising, post-processing, writing.
     pub total: Duration,
+}
+
+/// The missions of the chosen trajectories: length, flight time at the cruise speed, highest
+/// and lowest altitude above the ground, or why one is refused.
+fn missions(out: &mut String, report: &PlanResult) {
+    if report.flights.is_empty() {
+        return;
+    }
+    let m = &report.mission;
+    let _ = writeln!(
+        out,
+        "Missions ({}, {}, cruise {} m/s):",
+        m.vehicle.label(),
+        m.firmware.label(),
+        m.cruise_speed
+    );
+    for flight in &report.flights {
+        match &flight.outcome {
+            FlightOutcome::Flyable(f) => {
+                let _ = writeln!(
+                    out,
+                    "  {} (#{}): {:.2} km, {:.1} min, {:.0} to {:.0} m above the ground",
+                    flight.label,
+                    flight.index,
+                    f.length_m / 1000.0,
+                    f.flight_time_s / 60.0,
+                    f.lowest_above_ground_m,
+                    f.highest_above_ground_m
+                );
+            }
+            FlightOutcome::Refused { reason } => {
+                let _ = writeln!(
+                    out,
+                    "  {} (#{}): refused, no mission file written: {reason}",
+                    flight.label, flight.index
+                );
+            }
+        }
+    }
+    out.push('\n');
 }
 
 /// The summary text.
@@ -108,6 +148,7 @@ pub fn summary(report: &PlanResult, timings: Timings, out_dir: &Path, files: &[&
         }
     }
     out.push('\n');
+    missions(&mut out, report);
     let _ = writeln!(out, "wrote {}: {}", out_dir.display(), files.join(", "));
     out
 }

@@ -1,0 +1,300 @@
+//! The flights of the chosen trajectories: each chosen trajectory with the take-off and
+//! landing the scenario's `[mission]` table asks for ([`skyfront_trajectory::flight`]), its
+//! unplanned legs checked exactly against the terrain, and the figures the summary and
+//! `front.json` give (length, flight time at the cruise speed, highest and lowest altitude
+//! above the ground). A flight whose take-off or landing fails its check is refused: no
+//! mission file is written for it, and the summary and `front.json` say why.
+
+use serde::Serialize;
+use skyfront_geometry::{CrsTransform, Dem, HeightGrid, HeightLookup, Point3, ReadOptions};
+use skyfront_trajectory::flight::{
+    Flight, FlightItem, LegKind, MissionEnd, MissionSettings, MissionTable, plan_flight,
+    resolve_home,
+};
+use skyfront_trajectory::scenario::TerrainSource;
+use skyfront_trajectory::{Scenario, TrajectoryError, TrajectoryProblem};
+
+use crate::error::Result;
+
+/// A chosen trajectory's flight, or why it is refused.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChosenFlight {
+    /// Index into the front.
+    pub index: usize,
+    /// Labels of the choices that picked it, joined by ", ".
+    pub label: String,
+    /// The flight and its figures, or the refusal.
+    pub outcome: FlightOutcome,
+}
+
+/// A flight that can be written, or a refused one.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "status")]
+pub enum FlightOutcome {
+    /// Every leg clears the terrain: its mission files are written.
+    Flyable(Box<FlightReport>),
+    /// A leg fails its clearance check (or the manoeuvre does not fit): no file is written.
+    Refused {
+        /// Why, in words.
+        reason: String,
+    },
+}
+
+/// A flyable flight and its figures (metres, seconds).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FlightReport {
+    /// The flight (planning frame, scenario unit).
+    #[serde(skip)]
+    pub flight: Flight,
+    /// The ground height under each item with a position (planning frame, scenario unit),
+    /// `None` for the others: the terrain frame's reference.
+    #[serde(skip)]
+    pub item_ground: Vec<Option<f64>>,
+    /// Length of the path flown, home to the end (3-D), metres.
+    pub length_m: f64,
+    /// That length at the cruise speed, seconds.
+    pub flight_time_s: f64,
+    /// Highest altitude above the ground between take-off and landing, metres.
+    pub highest_above_ground_m: f64,
+    /// Lowest altitude above the ground between take-off and landing, metres.
+    pub lowest_above_ground_m: f64,
+}
+
+/// The placement-independent checks of the `[mission]` table that need the terrain, run before
+/// the optimiser so that bad input fails early: home inside the terrain and not below the
+/// ground, home and the landing point not over no-data cells of the DEM. `original` is the
+/// scenario as given (with its DEM file), `problem` its compiled problem.
+///
+/// # Errors
+/// [`TrajectoryError::InvalidOption`] or [`TrajectoryError::InvalidField`] naming the
+/// `mission.*` field; the DEM's errors when it is read again to find its no-data cells.
+pub fn check_mission(original: &Scenario, problem: &TrajectoryProblem) -> Result<()> {
+    let scenario = problem.scenario();
+    let terrain = problem.terrain();
+    let home = resolve_home(
+        &scenario.mission,
+        &scenario.start,
+        terrain,
+        problem.lookup(),
+    )?;
+    let mut points = vec![("mission.home", home)];
+    if scenario.mission.end == MissionEnd::Land {
+        points.push(("mission.end", scenario.target));
+    }
+    for (field, point) in points {
+        if over_no_data(original, problem, &point)? {
+            return Err(TrajectoryError::InvalidOption {
+                field: field.to_owned(),
+                reason: format!(
+                    "the {} at ({}, {}) (planning frame) lies over a no-data cell of the dem: its ground height is not known",
+                    if field == "mission.home" {
+                        "home"
+                    } else {
+                        "landing point"
+                    },
+                    point.x,
+                    point.y
+                ),
+            }
+            .into());
+        }
+    }
+    Ok(())
+}
+
+/// Whether the point (planning frame) lies over a cell that held no data in the DEM. A DEM
+/// read with `no_data = "error"` (the default) has none; otherwise a georeferenced
+/// scenario's DEM is read again, its resampled grid keeping no flags.
+fn over_no_data(
+    original: &Scenario,
+    problem: &TrajectoryProblem,
+    point: &Point3<f64>,
+) -> Result<bool> {
+    let terrain = problem.terrain();
+    let Some(georeference) = problem.georeference() else {
+        return Ok(terrain
+            .cell_of(point.x, point.y)
+            .is_some_and(|(column, row)| terrain.is_no_data(column, row)));
+    };
+    let TerrainSource::File {
+        path,
+        unit,
+        no_data,
+        crs,
+        ..
+    } = &original.terrain
+    else {
+        return Ok(false);
+    };
+    if *no_data == skyfront_geometry::NoDataPolicy::Error {
+        return Ok(false);
+    }
+    let dem = Dem::load(
+        original.resolve_path(path),
+        &ReadOptions::new(*unit, *no_data),
+        *crs,
+    )?;
+    let Some(dem_crs) = dem.crs() else {
+        return Ok(false);
+    };
+    let g = georeference.to_wgs84(point)?;
+    let p = CrsTransform::new(dem_crs)?.from_wgs84(g.x, g.y)?;
+    Ok(dem
+        .grid()
+        .cell_of(p.x, p.y)
+        .is_some_and(|(column, row)| dem.grid().is_no_data(column, row)))
+}
+
+/// What the flights of a plan are built from: the scenario's `[mission]` table (home in the
+/// planning frame), its resolved settings, the start, the terrain and its lookup, the minimum
+/// clearance and the scenario's unit.
+#[derive(Debug, Clone, Copy)]
+pub struct FlightContext<'a> {
+    /// The `[mission]` table (planning frame).
+    pub table: &'a MissionTable,
+    /// Its settings, defaults filled in.
+    pub settings: &'a MissionSettings,
+    /// The start point.
+    pub start: Point3<f64>,
+    /// The terrain (planning frame, scenario unit).
+    pub terrain: &'a HeightGrid,
+    /// The scenario's height lookup.
+    pub lookup: HeightLookup,
+    /// `h_min`, scenario unit.
+    pub min_clearance: f64,
+    /// Metres in one unit of the scenario.
+    pub metres_per_unit: f64,
+}
+
+impl<'a> FlightContext<'a> {
+    /// The context of a compiled problem.
+    #[must_use]
+    pub fn of(problem: &'a TrajectoryProblem, settings: &'a MissionSettings) -> Self {
+        let scenario = problem.scenario();
+        FlightContext {
+            table: &scenario.mission,
+            settings,
+            start: scenario.start,
+            terrain: problem.terrain(),
+            lookup: problem.lookup(),
+            min_clearance: scenario.uav.min_altitude,
+            metres_per_unit: scenario.unit.metres(),
+        }
+    }
+}
+
+/// The flight of each distinct chosen trajectory (`chosen`: index and joined labels), with
+/// its figures or its refusal.
+///
+/// # Errors
+/// [`resolve_home`]'s errors; the terrain's errors.
+pub fn chosen_flights(
+    context: &FlightContext<'_>,
+    front: &[crate::result::ParetoTrajectory],
+    chosen: &[(usize, String)],
+) -> Result<Vec<ChosenFlight>> {
+    let FlightContext {
+        table,
+        settings,
+        start,
+        terrain,
+        lookup,
+        min_clearance,
+        metres_per_unit: metres,
+    } = *context;
+    let home = resolve_home(table, &start, terrain, lookup)?;
+    // The terrain upside down: the exact clearance's minimum over it is minus the highest
+    // altitude above the terrain.
+    let negated = HeightGrid::new(
+        *terrain.spec(),
+        terrain.heights().iter().map(|h| -h).collect(),
+    )?;
+    let mut flights = Vec::with_capacity(chosen.len());
+    for (index, label) in chosen {
+        let Some(trajectory) = front.get(*index) else {
+            continue;
+        };
+        let waypoints: Vec<Point3<f64>> = trajectory
+            .waypoints
+            .iter()
+            .map(|&[x, y, h]| Point3::new(x, y, h))
+            .collect();
+        let outcome = match plan_flight(settings, home, &waypoints, terrain, lookup, min_clearance)
+        {
+            Err(TrajectoryError::InvalidOption { field, reason }) => FlightOutcome::Refused {
+                reason: format!("{field}: {reason}"),
+            },
+            Err(other) => return Err(other.into()),
+            Ok(flight) => match flight.failing_leg() {
+                Some((leg, clearance)) => FlightOutcome::Refused {
+                    reason: format!(
+                        "its {} leg comes {:.1} m short of its terrain clearance at ({}, {}, {}) (planning frame)",
+                        leg_name(leg.kind),
+                        -clearance.margin * metres,
+                        clearance.at.x,
+                        clearance.at.y,
+                        clearance.at.z
+                    ),
+                },
+                None => FlightOutcome::Flyable(Box::new(report(
+                    flight, terrain, &negated, lookup, metres,
+                )?)),
+            },
+        };
+        flights.push(ChosenFlight {
+            index: *index,
+            label: label.clone(),
+            outcome,
+        });
+    }
+    Ok(flights)
+}
+
+fn leg_name(kind: LegKind) -> &'static str {
+    match kind {
+        LegKind::Takeoff => "take-off",
+        LegKind::Transit => "transit",
+        LegKind::Landing => "landing",
+        LegKind::Return => "return or loiter",
+    }
+}
+
+/// The figures of a flyable flight.
+fn report(
+    flight: Flight,
+    terrain: &HeightGrid,
+    negated: &HeightGrid,
+    lookup: HeightLookup,
+    metres: f64,
+) -> Result<FlightReport> {
+    let length_m = flight.length() * metres;
+    let cruise = &flight.path[flight.cruise.clone()];
+    let (mut lowest, mut highest) = (f64::INFINITY, f64::NEG_INFINITY);
+    for pair in cruise.windows(2) {
+        lowest = lowest.min(terrain.exact_clearance(&pair[0], &pair[1], lookup)?.minimum);
+        let flip = |p: &Point3<f64>| Point3::new(p.x, p.y, -p.z);
+        let c = negated.exact_clearance(&flip(&pair[0]), &flip(&pair[1]), lookup)?;
+        highest = highest.max(-c.minimum);
+    }
+    let item_ground = flight
+        .items
+        .iter()
+        .map(|item| match item {
+            FlightItem::Takeoff { at, .. }
+            | FlightItem::Waypoint { at }
+            | FlightItem::Land { at }
+            | FlightItem::Loiter { at, .. } => {
+                skyfront_trajectory::flight::ground_height(terrain, lookup, at.x, at.y).map(Some)
+            }
+            _ => Ok(None),
+        })
+        .collect::<std::result::Result<Vec<_>, _>>()?;
+    Ok(FlightReport {
+        flight_time_s: length_m / flight.settings.cruise_speed,
+        flight,
+        item_ground,
+        length_m,
+        highest_above_ground_m: highest * metres,
+        lowest_above_ground_m: lowest * metres,
+    })
+}
