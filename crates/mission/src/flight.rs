@@ -3,13 +3,15 @@
 //! unplanned legs checked exactly against the terrain, and the figures the summary and
 //! `front.json` give (length, flight time at the cruise speed, highest and lowest altitude
 //! above the ground). A flight whose take-off or landing fails its check is refused: no
-//! mission file is written for it, and the summary and `front.json` say why.
+//! mission file is written for it, and the summary and `front.json` say why. So is a flight
+//! whose planned part, checked exactly between take-off and landing, comes lower above the
+//! terrain than `h_min` (a plan made with the sampled altitude check can).
 
 use serde::Serialize;
 use skyfront_geometry::{CrsTransform, Dem, HeightGrid, HeightLookup, Point3, ReadOptions};
 use skyfront_trajectory::flight::{
-    Flight, FlightItem, LegKind, MissionEnd, MissionSettings, MissionTable, plan_flight,
-    resolve_home,
+    Flight, FlightItem, LEG_ROUNDING, LegKind, MissionEnd, MissionSettings, MissionTable,
+    plan_flight, resolve_home,
 };
 use skyfront_trajectory::scenario::TerrainSource;
 use skyfront_trajectory::{Scenario, TrajectoryError, TrajectoryProblem};
@@ -23,7 +25,9 @@ pub struct ChosenFlight {
     pub index: usize,
     /// Labels of the choices that picked it, joined by ", ".
     pub label: String,
-    /// The flight and its figures, or the refusal.
+    /// The flight and its figures, or the refusal (`status` `flyable` or `refused` in
+    /// `front.json`).
+    #[serde(flatten)]
     pub outcome: FlightOutcome,
 }
 
@@ -236,9 +240,22 @@ pub fn chosen_flights(
                         clearance.at.z
                     ),
                 },
-                None => FlightOutcome::Flyable(Box::new(report(
-                    flight, terrain, &negated, lookup, metres,
-                )?)),
+                None => {
+                    let report = report(flight, terrain, &negated, lookup, metres)?;
+                    let short = min_clearance * metres - report.lowest_above_ground_m;
+                    if short > LEG_ROUNDING * metres {
+                        // The planned part, checked exactly like the legs: a sampled altitude
+                        // check can miss a peak between two samples.
+                        FlightOutcome::Refused {
+                            reason: format!(
+                                "its planned route comes {short:.1} m short of the {:.0} m terrain clearance between the sampled altitude checks (plan with sampling.altitude_check = \"exact\")",
+                                min_clearance * metres
+                            ),
+                        }
+                    } else {
+                        FlightOutcome::Flyable(Box::new(report))
+                    }
+                }
             },
         };
         flights.push(ChosenFlight {

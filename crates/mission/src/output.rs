@@ -992,6 +992,21 @@ mod tests {
     }
 
     #[test]
+    fn a_refused_flight_gets_no_mission_file() {
+        let mut result = crate::sample::sample_result(40, true);
+        let refused = result.flights[0].index;
+        result.flights[0].outcome = crate::flight::FlightOutcome::Refused {
+            reason: "test".into(),
+        };
+        let files = output_files(&result).unwrap();
+        for choice in result.choices.iter().filter(|c| c.index == Some(refused)) {
+            let plan = format!("mission_{}.plan", choice.label);
+            assert!(files.iter().all(|f| f.name != plan), "{plan}");
+        }
+        assert!(files.iter().any(|f| f.name.ends_with(".waypoints")));
+    }
+
+    #[test]
     fn without_a_geographic_origin_no_mission_and_no_geojson_is_written() {
         let result = crate::sample::sample_result(10, false);
         let files = output_files(&result).unwrap();

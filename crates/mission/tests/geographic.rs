@@ -9,6 +9,8 @@ use std::path::PathBuf;
 
 use skyfront_geometry::{Dem, HeightLookup, Point3, ReadOptions};
 use skyfront_mission::{OutputFile, PlanConfig, PlanResult, output_files, plan};
+use skyfront_trajectory::flight::ground_height;
+use skyfront_trajectory::scenario::AltitudeCheck;
 use skyfront_trajectory::{Scenario, TrajectoryProblem};
 
 fn fixture(name: &str) -> PathBuf {
@@ -16,7 +18,9 @@ fn fixture(name: &str) -> PathBuf {
 }
 
 fn planned() -> (Scenario, PlanResult, Vec<OutputFile>) {
-    let scenario = Scenario::from_path(fixture("tests/fixtures/jacksboro.toml")).unwrap();
+    let mut scenario = Scenario::from_path(fixture("tests/fixtures/jacksboro.toml")).unwrap();
+    // Missions are written only for routes that clear the terrain exactly.
+    scenario.sampling.altitude_check = AltitudeCheck::Exact;
     let config = PlanConfig {
         population: 30,
         iterations: 12,
@@ -57,7 +61,7 @@ fn a_geographic_plan_writes_wgs84_files_above_the_real_dem() {
     let names: Vec<&str> = files.iter().map(|f| f.name.as_str()).collect();
     assert!(names.contains(&"trajectories.geojson"), "{names:?}");
     assert!(!names.contains(&"trajectories.planar.json"));
-    assert!(names.iter().any(|n| n.starts_with("mission_")));
+    assert!(names.iter().any(|n| n.starts_with("mission_")), "{names:?}");
 
     // The DEM read on its own, in degrees and metres: the independent ground truth.
     let dem = Dem::load(
@@ -113,20 +117,186 @@ fn a_geographic_plan_writes_wgs84_files_above_the_real_dem() {
         assert!((longitude + 84.27).abs() < 0.2 && (latitude - 36.56).abs() < 0.2);
     }
 
-    // The QGroundControl missions fly the GeoJSON's vertices, altitudes AMSL.
+    // The QGroundControl missions: a take-off first, the planned nodes, a landing last,
+    // altitudes AMSL, home on the ground under the start.
+    let problem = TrajectoryProblem::new(scenario.clone()).unwrap();
+    let start = problem.scenario().start;
+    let ground_km = ground_height(problem.terrain(), problem.lookup(), start.x, start.y).unwrap();
+    let dem_ground = dem
+        .grid()
+        .height_at(-84.37, 36.47, HeightLookup::Cell)
+        .unwrap();
+    let mut written = 0;
     for choice in &result.choices {
         let Some(index) = choice.index else { continue };
-        let mission = json_of(&files, &format!("mission_{}.plan", choice.label));
-        let items = mission["mission"]["items"].as_array().unwrap();
-        let line = lines[index]["geometry"]["coordinates"].as_array().unwrap();
-        assert_eq!(items.len(), line.len());
-        for (item, position) in items.iter().zip(line) {
-            assert_eq!(item["frame"], 0);
-            assert_eq!(item["AltitudeMode"], 2);
-            assert_eq!(item["params"][4], position[1]);
-            assert_eq!(item["params"][5], position[0]);
-            assert_eq!(item["params"][6], position[2]);
+        let name = format!("mission_{}.plan", choice.label);
+        if !files.iter().any(|f| f.name == name) {
+            continue;
         }
+        written += 1;
+        let mission = json_of(&files, &name);
+        let home = mission["mission"]["plannedHomePosition"]
+            .as_array()
+            .unwrap();
+        let home_altitude = home[2].as_f64().unwrap();
+        assert!(
+            (home_altitude - ground_km * 1000.0).abs() < 1e-6,
+            "{home_altitude}"
+        );
+        // The planning grid holds each cell's highest DEM height: never below the DEM.
+        assert!(
+            home_altitude >= dem_ground - 1e-6,
+            "{home_altitude} {dem_ground}"
+        );
+        assert_eq!(mission["mission"]["vehicleType"], 1);
+        assert_eq!(mission["mission"]["firmwareType"], 12);
+        let items = mission["mission"]["items"].as_array().unwrap();
+        let commands: Vec<u64> = items
+            .iter()
+            .map(|i| i["command"].as_u64().unwrap())
+            .collect();
+        assert_eq!(commands[0], 22, "{commands:?}");
+        assert_eq!(commands[1], 178, "{commands:?}");
+        assert_eq!(*commands.last().unwrap(), 17, "{commands:?}");
+        // A fixed wing climbs out towards node 1, flies nodes 1..N and the target.
+        let waypoints = commands.iter().filter(|&&c| c == 16).count();
+        assert_eq!(waypoints, result.front[index].waypoints.len() - 1);
+        let line = lines[index]["geometry"]["coordinates"].as_array().unwrap();
+        assert_eq!(items[2]["params"][4], line[1][1]);
+        assert_eq!(items[2]["params"][6], line[1][2]);
+        let loiter = items.last().unwrap();
+        assert_eq!(loiter["params"][2], 80.0);
+        assert_eq!(loiter["params"][6], line.last().unwrap()[2]);
+        // The planning space as an inclusion fence.
+        let polygon = &mission["geoFence"]["polygons"][0];
+        assert_eq!(polygon["inclusion"], true);
+        assert!(polygon["polygon"].as_array().unwrap().len() >= 4);
+        // The same items in the QGC WPL 110 file, home first.
+        let wpl = String::from_utf8(
+            file_of(&files, &format!("mission_{}.waypoints", choice.label))
+                .bytes
+                .clone(),
+        )
+        .unwrap();
+        let rows: Vec<Vec<&str>> = wpl
+            .lines()
+            .skip(1)
+            .map(|l| l.split('\t').collect())
+            .collect();
+        assert!(wpl.starts_with("QGC WPL 110\n"));
+        assert_eq!(rows.len(), items.len() + 1);
+        assert!(rows.iter().all(|r| r.len() == 12));
+        assert_eq!(rows[0][10].parse::<f64>().unwrap(), home_altitude);
+        for (row, item) in rows[1..].iter().zip(items) {
+            assert_eq!(
+                row[3].parse::<u64>().unwrap(),
+                item["command"].as_u64().unwrap()
+            );
+            if let Some(latitude) = item["params"][4].as_f64() {
+                assert_eq!(row[8].parse::<f64>().unwrap(), latitude);
+            }
+        }
+    }
+    assert!(written > 0, "no mission was written");
+    let front = json_of(&files, "front.json");
+    let missions = front["missions"].as_array().unwrap();
+    assert_eq!(missions.len(), result.distinct_chosen().len());
+    for mission in missions {
+        if mission["status"] == "flyable" {
+            let low = mission["lowest_above_ground_m"].as_f64().unwrap();
+            assert!(low >= scenario.uav.min_altitude * 1000.0 - 1e-6, "{low}");
+            let time = mission["flight_time_s"].as_f64().unwrap();
+            let length = mission["length_m"].as_f64().unwrap();
+            assert!((time * 15.0 - length).abs() < 1e-6 * length);
+        }
+    }
+}
+
+/// The jacksboro fixture with a `[mission]` table.
+fn with_mission(table: &str) -> Scenario {
+    let path = fixture("tests/fixtures/jacksboro.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let text = text.replace("end = \"loiter\"\n", "");
+    let mut scenario = Scenario::from_toml_str(&format!("{text}{table}")).unwrap();
+    scenario.base_dir = path.parent().map(PathBuf::from);
+    scenario.sampling.altitude_check = AltitudeCheck::Exact;
+    scenario
+}
+
+#[test]
+fn a_multirotor_takes_off_vertically_and_returns_to_launch() {
+    let scenario = with_mission(
+        "vehicle = \"multirotor\"\nfirmware = \"ardupilot\"\nend = \"rtl\"\naltitude_frame = \"relative\"\n",
+    );
+    let config = PlanConfig {
+        population: 20,
+        iterations: 4,
+        seed: 3,
+        ..PlanConfig::default()
+    };
+    let result = plan(&scenario, &config, |_| ControlFlow::Continue(())).unwrap();
+    let files = output_files(&result).unwrap();
+    let plan_file = files.iter().find(|f| f.name.ends_with(".plan")).unwrap();
+    let mission: serde_json::Value = serde_json::from_slice(&plan_file.bytes).unwrap();
+    assert_eq!(mission["mission"]["vehicleType"], 2);
+    assert_eq!(mission["mission"]["firmwareType"], 3);
+    assert_eq!(mission["mission"]["hoverSpeed"], 5.0);
+    let items = mission["mission"]["items"].as_array().unwrap();
+    let takeoff = &items[0];
+    assert_eq!(
+        (takeoff["command"].as_u64(), takeoff["frame"].as_u64()),
+        (Some(22), Some(3))
+    );
+    // Relative to home: the start's 1,400 m AMSL less home's ground.
+    let home = mission["mission"]["plannedHomePosition"][2]
+        .as_f64()
+        .unwrap();
+    let climb = takeoff["params"][6].as_f64().unwrap();
+    assert!((climb + home - 1400.0).abs() < 1e-6, "{climb} + {home}");
+    assert_eq!(items.last().unwrap()["command"], 20);
+}
+
+#[test]
+fn a_glide_onto_a_step_of_the_dem_is_refused_and_not_written() {
+    let scenario = with_mission("end = \"land\"\n");
+    let config = PlanConfig {
+        population: 20,
+        iterations: 4,
+        seed: 3,
+        ..PlanConfig::default()
+    };
+    let result = plan(&scenario, &config, |_| ControlFlow::Continue(())).unwrap();
+    let files = output_files(&result).unwrap();
+    assert!(!result.flights.is_empty());
+    for flight in &result.flights {
+        let skyfront_mission::FlightOutcome::Refused { reason } = &flight.outcome else {
+            panic!("{:?}", flight.outcome);
+        };
+        assert!(reason.contains("landing leg comes"), "{reason}");
+    }
+    assert!(files.iter().all(|f| !f.name.starts_with("mission_")));
+    let front = json_of(&files, "front.json");
+    assert_eq!(front["missions"][0]["status"], "refused");
+}
+
+#[test]
+fn bad_mission_tables_fail_before_the_run_naming_the_field() {
+    let config = PlanConfig {
+        population: 10,
+        iterations: 1,
+        ..PlanConfig::default()
+    };
+    for (table, field) in [
+        ("cruise_speed = -3.0\n", "mission.cruise_speed"),
+        ("hover_speed = 4.0\n", "mission.hover_speed"),
+        ("home = [-80.0, 36.5]\n", "mission.home"),
+        ("home_altitude = 0.1\n", "mission.home_altitude"),
+        ("altitude_frame = \"terrain\"\n", "mission.altitude_frame"),
+    ] {
+        let error = plan(&with_mission(table), &config, |_| ControlFlow::Continue(()))
+            .unwrap_err()
+            .to_string();
+        assert!(error.contains(field), "{table}: {error}");
     }
 }
 

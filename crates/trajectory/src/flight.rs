@@ -381,11 +381,16 @@ pub struct LegClearance {
     pub at: Point3<f64>,
 }
 
+/// The rounding allowed in [`LegClearance::clears`], scenario unit: a leg cut at
+/// `ground_end + h_min` over terrain at `ground_end` has exactly `h_min` at the cut, which
+/// the cut point's arithmetic may miss by an ulp.
+pub const LEG_ROUNDING: f64 = 1e-9;
+
 impl LegClearance {
-    /// Whether the leg meets its requirement everywhere.
+    /// Whether the leg meets its requirement everywhere (to [`LEG_ROUNDING`]).
     #[must_use]
     pub fn clears(&self) -> bool {
-        self.margin >= 0.0
+        self.margin >= -LEG_ROUNDING
     }
 }
 
