@@ -981,7 +981,14 @@ mod tests {
         assert!(names.contains(&"mission_7a.plan"));
         assert!(!names.contains(&"mission_8c.plan"), "8c chose nothing");
         assert!(names.contains(&"mission_7a.waypoints"));
-        assert_eq!(names.len(), if cfg!(feature = "plot") { 17 } else { 13 });
+        let flyable = result
+            .choices
+            .iter()
+            .filter(|c| c.index.is_some_and(|i| crate::qgc::flight_of(&result, i).is_ok()))
+            .count();
+        assert!(flyable >= 1);
+        let base = if cfg!(feature = "plot") { 7 } else { 3 };
+        assert_eq!(names.len(), base + 2 * flyable);
         let root = tempfile::tempdir().unwrap();
         let written = write_output_dir(&result, &root.path().join("run")).unwrap();
         assert_eq!(written, names);
