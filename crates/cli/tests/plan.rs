@@ -195,20 +195,46 @@ fn the_files_are_parseable_consistent_and_feasible() {
         }
     }
 
-    // One QGroundControl mission per choice, flying the chosen trajectory's nodes.
+    // A QGroundControl mission and a QGC WPL 110 file per choice whose flight is not
+    // refused: a take-off first, the chosen trajectory's nodes, a landing last.
+    let missions = front["missions"].as_array().unwrap();
     for choice in choices {
         let label = choice["label"].as_str().unwrap();
         let index = choice["index"].as_u64().unwrap() as usize;
-        let mission = read_json(&run.out.join(format!("mission_{label}.plan")));
+        let flight = missions
+            .iter()
+            .find(|m| m["index"].as_u64() == Some(index as u64))
+            .unwrap();
+        let path = run.out.join(format!("mission_{label}.plan"));
+        assert_eq!(path.exists(), flight["status"] == "flyable", "{flight}");
+        assert_eq!(
+            run.out.join(format!("mission_{label}.waypoints")).exists(),
+            path.exists()
+        );
+        if !path.exists() {
+            assert!(
+                flight["reason"].as_str().unwrap().contains("short"),
+                "{flight}"
+            );
+            continue;
+        }
+        let mission = read_json(&path);
         assert_eq!(mission["fileType"], "Plan");
         let items = mission["mission"]["items"].as_array().unwrap();
-        assert_eq!(items.len(), points[index].len());
-        for (item, point) in items.iter().zip(&points[index]) {
-            assert_eq!(item["command"], 16);
+        assert_eq!(items[0]["command"], 22);
+        assert_eq!(items.last().unwrap()["command"], 21);
+        let waypoints: Vec<&serde_json::Value> =
+            items.iter().filter(|i| i["command"] == 16).collect();
+        // Nodes 1..N (the climb-out skips the start), then the glide's entry.
+        for (item, point) in waypoints.iter().zip(&points[index][1..]) {
             let altitude = item["params"][6].as_f64().unwrap();
             assert!((altitude - (400.0 + point[2] * 1000.0)).abs() < 1e-6);
         }
     }
+    assert!(
+        run.stdout
+            .contains("Missions (fixed wing, PX4, cruise 15 m/s)")
+    );
 
     // The pictures are SVG documents, and the summary shows the table and the choices.
     for picture in ["map.svg", "front.svg", "profile.svg", "convergence.svg"] {

@@ -984,7 +984,10 @@ mod tests {
         let flyable = result
             .choices
             .iter()
-            .filter(|c| c.index.is_some_and(|i| crate::qgc::flight_of(&result, i).is_ok()))
+            .filter(|c| {
+                c.index
+                    .is_some_and(|i| crate::qgc::flight_of(&result, i).is_ok())
+            })
             .count();
         assert!(flyable >= 1);
         let base = if cfg!(feature = "plot") { 7 } else { 3 };

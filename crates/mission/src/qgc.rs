@@ -261,7 +261,7 @@ pub struct Geofence {
 
 /// Points per edge of the planning space's fence polygon (its edges are straight in the
 /// planning frame; vertices along them keep the fence on them after projection).
-const FENCE_POINTS_PER_EDGE: usize = 8;
+pub const FENCE_POINTS_PER_EDGE: usize = 8;
 
 impl Geofence {
     /// The planning space of `report` as one inclusion polygon, counter-clockwise, with

@@ -625,7 +625,7 @@ pub fn plan_flight(
             let first = waypoints[1];
             let distance = (start.z - home.z) / tan;
             let available = (first.x - home.x).hypot(first.y - home.y);
-            if !(distance < available) {
+            if distance.is_nan() || distance >= available {
                 return Err(geometry_refusal(
                     "mission.climb_angle",
                     format!(
@@ -680,7 +680,7 @@ pub fn plan_flight(
                 let before = waypoints[waypoints.len() - 2];
                 let distance = (target.z - ground) / tan;
                 let available = (before.x - target.x).hypot(before.y - target.y);
-                if !(distance < available) {
+                if distance.is_nan() || distance >= available {
                     return Err(geometry_refusal(
                         "mission.climb_angle",
                         format!(
