@@ -287,7 +287,12 @@ fn the_command_writes_the_files_of_the_library_call() {
     })
     .unwrap();
     let files = skyfront_mission::output_files(&result).unwrap();
-    assert_eq!(files.len(), 9);
+    // Nine files and, beside each mission, its QGC WPL 110 twin.
+    let waypoints = files
+        .iter()
+        .filter(|f| f.name.ends_with(".waypoints"))
+        .count();
+    assert_eq!(files.len(), 9 + waypoints);
     for file in files {
         let written = std::fs::read(out.join(&file.name)).unwrap();
         assert!(written == file.bytes, "{} differs", file.name);
