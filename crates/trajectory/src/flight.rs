@@ -978,6 +978,27 @@ mod tests {
     }
 
     #[test]
+    fn a_mission_table_round_trips_and_a_default_one_is_left_out() {
+        let text = "[mission]\nvehicle = \"vtol\"\nfirmware = \"ardupilot\"\nhome = [1.0, 2.0]\n\
+                    home_altitude = 0.3\nend = \"loiter\"\nloiter_radius = 0.1\n\
+                    altitude_frame = \"terrain\"\n";
+        let scenario = crate::Scenario::from_toml_str(text).unwrap();
+        assert_eq!(scenario.mission.home, Some([1.0, 2.0]));
+        let again = crate::Scenario::from_toml_str(&scenario.to_toml_string().unwrap()).unwrap();
+        assert_eq!(again.mission, scenario.mission);
+        assert!(scenario.validate().is_ok());
+        let paper = crate::Scenario::paper().to_toml_string().unwrap();
+        assert!(!paper.contains("mission"));
+        let error = crate::Scenario::from_toml_str("[mission]\nhome = [1.0, 2.0, 3.0]\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.contains("expected 2 numbers [x, y], found 3"),
+            "{error}"
+        );
+    }
+
+    #[test]
     fn bad_mission_fields_name_themselves() {
         let uav = UavLimits::default();
         let cases: [(MissionTable, &str); 5] = [
