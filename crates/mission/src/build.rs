@@ -246,6 +246,30 @@ pub fn profiles(
         .collect()
 }
 
+/// The no-go circles of a scenario ([`PlanResult::no_go`]): each thunderstorm with a belief
+/// degree beta (its own, else `chance_constraints.belief`), radius `max(Phi^-1(beta), 0)`.
+///
+/// # Errors
+/// [`MissionError::Uncertain`] when a radius has no inverse at beta.
+pub fn no_go_circles(scenario: &Scenario) -> Result<Vec<(String, [f64; 2], f64)>> {
+    let default = scenario.chance_constraints.belief;
+    scenario
+        .threats
+        .iter()
+        .filter(|t| t.kind == skyfront_geometry::ThreatKind::Cylinder)
+        .filter_map(|t| t.belief.or(default).map(|beta| (t, beta)))
+        .map(|(t, beta)| {
+            let radius = t.size.as_dyn().inverse(beta)?.max(0.0);
+            let name = if t.name.is_empty() {
+                format!("thunderstorm {}", t.index + 1)
+            } else {
+                t.name.to_owned()
+            };
+            Ok((name, [t.centre.x, t.centre.y], radius))
+        })
+        .collect()
+}
+
 /// The convergence records: one per observer call (the initial swarm is iteration 0), with
 /// the hypervolume of each recorded archive.
 pub fn convergence(progress: &[Progress], hypervolumes: &[Option<f64>]) -> Vec<ConvergenceRecord> {
@@ -280,13 +304,17 @@ pub fn result(
     let mut recorded = scenario.clone();
     recorded.plan = Default::default();
     let mission = scenario.mission.settings(&scenario.uav, scenario.unit);
+    let no_go = no_go_circles(scenario)?;
     let placed = problem.georeference().is_some() || scenario.plan.geographic_origin.is_some();
     let flights = if placed {
-        crate::flight::chosen_flights(
-            &crate::flight::FlightContext::of(problem, &mission),
-            &front,
-            &distinct_chosen(&choices),
-        )?
+        crate::flight::refuse_no_go(
+            crate::flight::chosen_flights(
+                &crate::flight::FlightContext::of(problem, &mission),
+                &front,
+                &distinct_chosen(&choices),
+            )?,
+            &no_go,
+        )
     } else {
         Vec::new()
     };
@@ -309,6 +337,7 @@ pub fn result(
         georeference: problem.georeference().cloned(),
         space: [scenario.space.x, scenario.space.y],
         mission,
+        no_go,
         flights,
         threads: 1,
         optimisation_time: std::time::Duration::ZERO,

@@ -267,6 +267,50 @@ pub fn chosen_flights(
     Ok(flights)
 }
 
+/// `flights` with every flyable one whose path flown enters a no-go circle (`name`, centre,
+/// radius; planning frame) refused: its geofence would exclude a part of its own route. The
+/// distance from a circle's centre to each segment's ground track is exact (closed form).
+#[must_use]
+pub fn refuse_no_go(
+    flights: Vec<ChosenFlight>,
+    no_go: &[(String, [f64; 2], f64)],
+) -> Vec<ChosenFlight> {
+    flights
+        .into_iter()
+        .map(|mut chosen| {
+            if let FlightOutcome::Flyable(report) = &chosen.outcome {
+                let entered = no_go.iter().find_map(|(name, [cx, cy], radius)| {
+                    report.flight.path.windows(2).find_map(|pair| {
+                        let d = distance_to_segment([*cx, *cy], &pair[0], &pair[1]);
+                        (d < *radius).then(|| (name.clone(), radius - d))
+                    })
+                });
+                if let Some((name, depth)) = entered {
+                    chosen.outcome = FlightOutcome::Refused {
+                        reason: format!(
+                            "its route enters the no-go circle of {name} by {} (scenario unit) between the chance constraint's sample points",
+                            depth
+                        ),
+                    };
+                }
+            }
+            chosen
+        })
+        .collect()
+}
+
+/// The horizontal distance from `c` to the segment `a`-`b`'s ground track.
+fn distance_to_segment(c: [f64; 2], a: &Point3<f64>, b: &Point3<f64>) -> f64 {
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    let length2 = dx * dx + dy * dy;
+    let t = if length2 > 0.0 {
+        (((c[0] - a.x) * dx + (c[1] - a.y) * dy) / length2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a.x + t * dx - c[0]).hypot(a.y + t * dy - c[1])
+}
+
 fn leg_name(kind: LegKind) -> &'static str {
     match kind {
         LegKind::Takeoff => "take-off",

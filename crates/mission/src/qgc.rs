@@ -265,7 +265,8 @@ pub const FENCE_POINTS_PER_EDGE: usize = 8;
 
 impl Geofence {
     /// The planning space of `report` as one inclusion polygon, counter-clockwise, with
-    /// [`FENCE_POINTS_PER_EDGE`] vertices per edge.
+    /// [`FENCE_POINTS_PER_EDGE`] vertices per edge, and its no-go circles
+    /// ([`PlanResult::no_go`]) as exclusion circles.
     #[must_use]
     pub fn of(report: &PlanResult) -> Self {
         let [[x0, x1], [y0, y1]] = report.space;
@@ -276,12 +277,21 @@ impl Geofence {
         vertices.extend((0..n).map(|k| [x1, lerp(y0, y1, k)]));
         vertices.extend((0..n).map(|k| [lerp(x1, x0, k), y1]));
         vertices.extend((0..n).map(|k| [x0, lerp(y1, y0, k)]));
+        let circles = report
+            .no_go
+            .iter()
+            .map(|(_, centre, radius)| FenceCircle {
+                inclusion: false,
+                centre: *centre,
+                radius: *radius,
+            })
+            .collect();
         Geofence {
             polygons: vec![FencePolygon {
                 inclusion: true,
                 vertices,
             }],
-            circles: Vec::new(),
+            circles,
         }
     }
 

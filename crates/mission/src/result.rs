@@ -59,6 +59,11 @@ pub struct PlanResult {
     pub space: [[f64; 2]; 2],
     /// The scenario's `[mission]` table with its defaults filled in.
     pub mission: MissionSettings,
+    /// The no-go circles: each thunderstorm with a chance-constraint belief degree beta, at
+    /// radius `Phi^-1(beta)` (the route must stay outside it; a storm is a vertical cylinder,
+    /// so the circle holds at every altitude). Name, centre `[x, y]`, radius (planning frame,
+    /// scenario unit). Written as exclusion circles of the missions' geofence.
+    pub no_go: Vec<(String, [f64; 2], f64)>,
     /// The flight of each distinct chosen trajectory, for a scenario placed on the Earth
     /// (empty otherwise: no mission is written).
     pub flights: Vec<ChosenFlight>,

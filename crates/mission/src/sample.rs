@@ -209,6 +209,7 @@ pub(crate) fn sample_result(front_size: usize, geographic: bool) -> PlanResult {
             &Default::default(),
             skyfront_geometry::LengthUnit::Kilometre,
         ),
+        no_go: Vec::new(),
         flights: Vec::new(),
         threads: 1,
         optimisation_time: std::time::Duration::ZERO,

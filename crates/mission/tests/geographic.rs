@@ -280,6 +280,48 @@ fn a_glide_onto_a_step_of_the_dem_is_refused_and_not_written() {
 }
 
 #[test]
+fn a_chance_constrained_storm_is_an_exclusion_circle_the_route_stays_out_of() {
+    let mut scenario = with_mission("end = \"loiter\"\n");
+    scenario.chance_constraints.belief = Some(0.5);
+    let config = PlanConfig {
+        population: 20,
+        iterations: 4,
+        seed: 3,
+        ..PlanConfig::default()
+    };
+    let result = plan(&scenario, &config, |_| ControlFlow::Continue(())).unwrap();
+    // The fixture's storm: N(3, 1) km, so Phi^-1(0.5) = 3 km.
+    assert_eq!(result.no_go.len(), 1);
+    assert!((result.no_go[0].2 - 3.0).abs() < 1e-9);
+    let files = output_files(&result).unwrap();
+    for flight in &result.flights {
+        match &flight.outcome {
+            skyfront_mission::FlightOutcome::Refused { reason } => {
+                assert!(
+                    reason.contains("no-go") || reason.contains("short"),
+                    "{reason}"
+                )
+            }
+            skyfront_mission::FlightOutcome::Flyable(report) => {
+                let [cx, cy] = result.no_go[0].1;
+                for p in &report.flight.path {
+                    assert!((p.x - cx).hypot(p.y - cy) >= 3.0);
+                }
+            }
+        }
+    }
+    if let Some(plan_file) = files.iter().find(|f| f.name.ends_with(".plan")) {
+        let mission: serde_json::Value = serde_json::from_slice(&plan_file.bytes).unwrap();
+        let circle = &mission["geoFence"]["circles"][0];
+        assert_eq!(circle["inclusion"], false);
+        assert!((circle["circle"]["radius"].as_f64().unwrap() - 3000.0).abs() < 1e-6);
+        let centre = circle["circle"]["center"].as_array().unwrap();
+        assert!((centre[0].as_f64().unwrap() - 36.64).abs() < 1e-6);
+        assert!((centre[1].as_f64().unwrap() + 84.18).abs() < 1e-6);
+    }
+}
+
+#[test]
 fn bad_mission_tables_fail_before_the_run_naming_the_field() {
     let config = PlanConfig {
         population: 10,
