@@ -288,8 +288,7 @@ pub fn refuse_no_go(
                 if let Some((name, depth)) = entered {
                     chosen.outcome = FlightOutcome::Refused {
                         reason: format!(
-                            "its route enters the no-go circle of {name} by {} (scenario unit) between the chance constraint's sample points",
-                            depth
+                            "its route enters the no-go circle of {name} by {depth:.4} (scenario unit) between the chance constraint's sample points"
                         ),
                     };
                 }
