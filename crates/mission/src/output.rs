@@ -56,8 +56,9 @@ fn render(
 /// `trajectories.geojson` (WGS84) for a scenario placed on the Earth (a `crs` or a
 /// `[plan] geographic_origin`), else `trajectories.planar.json` (planar, deliberately not
 /// GeoJSON), the four pictures (with the `plot` feature: `map.svg`, `front.svg`,
-/// `profile.svg`, `convergence.svg`), then for a placed scenario `mission_<label>.plan` for
-/// each choice that picked a trajectory.
+/// `profile.svg`, `convergence.svg`), then for a placed scenario `mission_<label>.plan`
+/// (QGroundControl) and `mission_<label>.waypoints` (QGC WPL 110) for each choice that picked
+/// a trajectory whose flight is not refused ([`crate::flight`]).
 ///
 /// # Errors
 /// The writers' errors.
@@ -87,11 +88,19 @@ pub fn output_files(result: &PlanResult) -> Result<Vec<OutputFile>> {
     ]);
     if placed {
         for choice in &result.choices {
-            if let Some(index) = choice.index {
-                outputs.push(render(format!("mission_{}.plan", choice.label), |w| {
-                    files::write_qgroundcontrol_plan(result, index, w)
-                })?);
+            let Some(index) = choice.index else { continue };
+            // A refused flight (its take-off or landing fails the terrain check) gets no file;
+            // the summary and front.json say why.
+            if crate::qgc::flight_of(result, index).is_err() {
+                continue;
             }
+            outputs.push(render(format!("mission_{}.plan", choice.label), |w| {
+                crate::qgc::write_qgroundcontrol_plan(result, index, w)
+            })?);
+            outputs.push(render(
+                format!("mission_{}.waypoints", choice.label),
+                |w| crate::wpl::write_qgc_wpl(result, index, w),
+            )?);
         }
     }
     Ok(outputs)
@@ -971,7 +980,18 @@ mod tests {
         let names: Vec<&str> = files.iter().map(|f| f.name.as_str()).collect();
         assert!(names.contains(&"mission_7a.plan"));
         assert!(!names.contains(&"mission_8c.plan"), "8c chose nothing");
-        assert_eq!(names.len(), if cfg!(feature = "plot") { 12 } else { 8 });
+        assert!(names.contains(&"mission_7a.waypoints"));
+        let flyable = result
+            .choices
+            .iter()
+            .filter(|c| {
+                c.index
+                    .is_some_and(|i| crate::qgc::flight_of(&result, i).is_ok())
+            })
+            .count();
+        assert!(flyable >= 1);
+        let base = if cfg!(feature = "plot") { 7 } else { 3 };
+        assert_eq!(names.len(), base + 2 * flyable);
         let root = tempfile::tempdir().unwrap();
         let written = write_output_dir(&result, &root.path().join("run")).unwrap();
         assert_eq!(written, names);
@@ -979,6 +999,21 @@ mod tests {
         if let Ok(dir) = std::env::var("SKYFRONT_PREVIEW_DIR") {
             write_output_dir(&result, Path::new(&dir)).unwrap();
         }
+    }
+
+    #[test]
+    fn a_refused_flight_gets_no_mission_file() {
+        let mut result = crate::sample::sample_result(40, true);
+        let refused = result.flights[0].index;
+        result.flights[0].outcome = crate::flight::FlightOutcome::Refused {
+            reason: "test".into(),
+        };
+        let files = output_files(&result).unwrap();
+        for choice in result.choices.iter().filter(|c| c.index == Some(refused)) {
+            let plan = format!("mission_{}.plan", choice.label);
+            assert!(files.iter().all(|f| f.name != plan), "{plan}");
+        }
+        assert!(files.iter().any(|f| f.name.ends_with(".waypoints")));
     }
 
     #[test]
