@@ -25,6 +25,9 @@
 //! - Threat shapes ([`Cylinder`], [`Cube`], [`PointSource`], the enum [`Threat`]) with the
 //!   paper's distance measures ([`ThreatShape::distance_to`]) and the equipartition points of a
 //!   segment ([`Equipartition`]).
+//! - No-fly zones ([`Zone`]: a polygon with holes or a circle between a floor and a ceiling)
+//!   with the exact length of a segment inside one ([`Zone::length_inside`]), and many of them
+//!   behind a spatial index ([`Airspace`]).
 //!
 //! Units: one [`LengthUnit`] per grid for x, y and h; the paper's scenario is in km.
 //! Design notes and the documented edge rules: `docs/geometry.md`.
@@ -59,6 +62,7 @@
 //! # Ok::<(), Error>(())
 //! ```
 
+mod airspace;
 mod asc;
 mod clearance;
 mod crs;
@@ -71,6 +75,7 @@ mod source;
 mod terrain;
 mod threat;
 
+pub use airspace::{Airspace, Footprint, Zone, ZoneError};
 pub use clearance::{ClearanceMethod, PathClearance, SegmentClearance};
 pub use crs::{Crs, CrsTransform, Hemisphere, check_geographic};
 pub use dem::{Dem, DemInfo, Extent, Resampling, dem_info};

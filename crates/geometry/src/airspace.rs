@@ -1,0 +1,812 @@
+//! No-fly zones: prisms of airspace that a trajectory must not enter, and the exact length of
+//! a 3-D segment inside them.
+//!
+//! A [`Zone`] is a ground footprint ([`Footprint`]: a polygon with holes, or a circle) between
+//! a lower and an upper limit (heights in the frame's unit; `-inf` and `+inf` for "from the
+//! ground" and "unlimited"). The zone is a closed set: a point on its side, its floor or its
+//! ceiling is inside, so that a path flying along a boundary counts as entering it (the safe
+//! side).
+//!
+//! [`Zone::length_inside`] clips the segment `a + t (b - a)`, `t` in `[0, 1]`, first against
+//! the floor and the ceiling (an interval of `t`), then against the footprint: for a polygon
+//! every crossing of the segment's ground projection with an edge of any ring splits the
+//! interval, and each piece is inside or outside as a whole, decided at its midpoint with
+//! `geo`'s point-in-polygon predicate (boundary included); for a circle the interval is the
+//! root interval of a quadratic. The result is the sum of the inside pieces times the
+//! segment's 3-D length: exact up to rounding, zero when the segment is clear.
+//!
+//! [`Airspace`] holds many zones behind an R*-tree (`rstar`) of their ground bounding boxes,
+//! so that a segment meets only the zones whose boxes its own box overlaps (and whose
+//! vertical range overlaps its own): with 1,000 zones of which a segment touches a few, the
+//! cost is that of the few (docs/benchmarks.md, "Issue 23").
+
+use geo::{BoundingRect, Coord, Intersects, LineString, Polygon, Validation};
+use nalgebra::{Point2, Point3};
+use rstar::primitives::{GeomWithData, Rectangle};
+use rstar::{AABB, RTree};
+
+/// What is wrong with a zone's geometry or limits (the caller adds the file, the feature and
+/// the name).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ZoneError {
+    /// A ring has fewer than four positions (three distinct corners and the closing one).
+    #[error("ring {ring} has {count} positions (a closed ring needs at least 4)")]
+    TooFewPositions {
+        /// The ring: 0 the exterior, `k >= 1` the `k`-th hole.
+        ring: usize,
+        /// Its number of positions.
+        count: usize,
+    },
+    /// A ring's last position differs from its first.
+    #[error("ring {ring} is not closed (its last position differs from its first)")]
+    NotClosed {
+        /// The ring.
+        ring: usize,
+    },
+    /// A coordinate is NaN or infinite.
+    #[error("ring {ring} position {position} is not finite")]
+    NonFinite {
+        /// The ring.
+        ring: usize,
+        /// The position's index in the ring.
+        position: usize,
+    },
+    /// The polygon is not valid in the OGC sense (a self-intersecting ring, a hole outside
+    /// the exterior, rings crossing each other): `geo`'s validation message.
+    #[error("invalid polygon: {reason}")]
+    InvalidPolygon {
+        /// `geo`'s description of the first problem.
+        reason: String,
+    },
+    /// A circle's centre is not finite or its radius is not finite and positive.
+    #[error(
+        "invalid circle: centre ({x}, {y}), radius {radius} (need a finite centre and radius > 0)"
+    )]
+    InvalidCircle {
+        /// Centre x.
+        x: f64,
+        /// Centre y.
+        y: f64,
+        /// The radius.
+        radius: f64,
+    },
+    /// The lower limit is above the upper one, or a limit is NaN (or `+inf` below, `-inf`
+    /// above).
+    #[error("invalid vertical limits: lower {lower} must be <= upper {upper}")]
+    InvalidLimits {
+        /// The lower limit.
+        lower: f64,
+        /// The upper limit.
+        upper: f64,
+    },
+}
+
+/// The ground footprint of a zone, in the planning frame.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Footprint {
+    /// A valid polygon, possibly with holes (a hole is not part of the zone).
+    Polygon(Polygon<f64>),
+    /// A disc.
+    Circle {
+        /// The centre.
+        centre: Point2<f64>,
+        /// The radius, `> 0`.
+        radius: f64,
+    },
+}
+
+/// A no-fly zone: a footprint between two heights (see the module docs).
+///
+/// ```
+/// use nalgebra::{Point2, Point3};
+/// use skyfront_geometry::Zone;
+/// let square = [(0.0, 0.0), (2.0, 0.0), (2.0, 2.0), (0.0, 2.0), (0.0, 0.0)];
+/// let ring: Vec<Point2<f64>> = square.iter().map(|&(x, y)| Point2::new(x, y)).collect();
+/// let zone = Zone::polygon(&ring, &[], 0.0, 1.0)?;
+/// // Level at 0.5, from x = -1 to x = 3 through the middle: 2 of its 4 units are inside.
+/// let inside = zone.length_inside(&Point3::new(-1.0, 1.0, 0.5), &Point3::new(3.0, 1.0, 0.5));
+/// assert!((inside - 2.0).abs() < 1e-12);
+/// // Above the ceiling: clear.
+/// assert_eq!(zone.length_inside(&Point3::new(-1.0, 1.0, 1.5), &Point3::new(3.0, 1.0, 1.5)), 0.0);
+/// # Ok::<(), skyfront_geometry::ZoneError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Zone {
+    footprint: Footprint,
+    lower: f64,
+    upper: f64,
+    /// The ground bounding box `[x_min, y_min, x_max, y_max]`.
+    bounds: [f64; 4],
+}
+
+fn check_limits(lower: f64, upper: f64) -> Result<(), ZoneError> {
+    if lower.is_nan()
+        || upper.is_nan()
+        || lower > upper
+        || lower == f64::INFINITY
+        || upper == f64::NEG_INFINITY
+    {
+        return Err(ZoneError::InvalidLimits { lower, upper });
+    }
+    Ok(())
+}
+
+/// A ring of positions as a `geo` line string, after the checks of [`Zone::polygon`].
+fn checked_ring(ring: usize, points: &[Point2<f64>]) -> Result<LineString<f64>, ZoneError> {
+    if let Some(position) = points
+        .iter()
+        .position(|p| !(p.x.is_finite() && p.y.is_finite()))
+    {
+        return Err(ZoneError::NonFinite { ring, position });
+    }
+    if points.len() < 4 {
+        return Err(ZoneError::TooFewPositions {
+            ring,
+            count: points.len(),
+        });
+    }
+    if points.first() != points.last() {
+        return Err(ZoneError::NotClosed { ring });
+    }
+    Ok(LineString::from(
+        points
+            .iter()
+            .map(|p| Coord { x: p.x, y: p.y })
+            .collect::<Vec<_>>(),
+    ))
+}
+
+impl Zone {
+    /// A polygon zone: `exterior` and each of `holes` a closed ring (first position repeated
+    /// last, at least four positions, as in GeoJSON), between `lower` and `upper`.
+    ///
+    /// # Errors
+    /// [`ZoneError::NonFinite`], [`ZoneError::TooFewPositions`], [`ZoneError::NotClosed`] for
+    /// a bad ring; [`ZoneError::InvalidPolygon`] for a self-intersecting ring or misplaced
+    /// holes (`geo`'s OGC validity check); [`ZoneError::InvalidLimits`].
+    pub fn polygon(
+        exterior: &[Point2<f64>],
+        holes: &[Vec<Point2<f64>>],
+        lower: f64,
+        upper: f64,
+    ) -> Result<Self, ZoneError> {
+        check_limits(lower, upper)?;
+        let outer = checked_ring(0, exterior)?;
+        let inner = holes
+            .iter()
+            .enumerate()
+            .map(|(k, ring)| checked_ring(k + 1, ring))
+            .collect::<Result<Vec<_>, _>>()?;
+        let polygon = Polygon::new(outer, inner);
+        if let Some(problem) = polygon.validation_errors().into_iter().next() {
+            return Err(ZoneError::InvalidPolygon {
+                reason: problem.to_string(),
+            });
+        }
+        let Some(rect) = polygon.bounding_rect() else {
+            return Err(ZoneError::TooFewPositions { ring: 0, count: 0 });
+        };
+        Ok(Self {
+            bounds: [rect.min().x, rect.min().y, rect.max().x, rect.max().y],
+            footprint: Footprint::Polygon(polygon),
+            lower,
+            upper,
+        })
+    }
+
+    /// A circular zone of `radius` around `centre`, between `lower` and `upper`.
+    ///
+    /// # Errors
+    /// [`ZoneError::InvalidCircle`], [`ZoneError::InvalidLimits`].
+    pub fn circle(
+        centre: Point2<f64>,
+        radius: f64,
+        lower: f64,
+        upper: f64,
+    ) -> Result<Self, ZoneError> {
+        check_limits(lower, upper)?;
+        if !(centre.x.is_finite() && centre.y.is_finite() && radius.is_finite() && radius > 0.0) {
+            return Err(ZoneError::InvalidCircle {
+                x: centre.x,
+                y: centre.y,
+                radius,
+            });
+        }
+        Ok(Self {
+            footprint: Footprint::Circle { centre, radius },
+            lower,
+            upper,
+            bounds: [
+                centre.x - radius,
+                centre.y - radius,
+                centre.x + radius,
+                centre.y + radius,
+            ],
+        })
+    }
+
+    /// The footprint.
+    #[must_use]
+    pub fn footprint(&self) -> &Footprint {
+        &self.footprint
+    }
+
+    /// The lower limit (`-inf`: from the ground).
+    #[must_use]
+    pub fn lower(&self) -> f64 {
+        self.lower
+    }
+
+    /// The upper limit (`+inf`: unlimited).
+    #[must_use]
+    pub fn upper(&self) -> f64 {
+        self.upper
+    }
+
+    /// The ground bounding box `[x_min, y_min, x_max, y_max]`.
+    #[must_use]
+    pub fn bounds(&self) -> [f64; 4] {
+        self.bounds
+    }
+
+    /// The same footprint between other limits.
+    ///
+    /// # Errors
+    /// [`ZoneError::InvalidLimits`].
+    pub fn with_limits(&self, lower: f64, upper: f64) -> Result<Self, ZoneError> {
+        check_limits(lower, upper)?;
+        Ok(Self {
+            lower,
+            upper,
+            ..self.clone()
+        })
+    }
+
+    /// Whether the ground point `(x, y)` is in the footprint (boundary included).
+    #[must_use]
+    pub fn footprint_contains(&self, x: f64, y: f64) -> bool {
+        match &self.footprint {
+            Footprint::Polygon(polygon) => polygon.intersects(&Coord { x, y }),
+            Footprint::Circle { centre, radius } => {
+                let (dx, dy) = (x - centre.x, y - centre.y);
+                dx * dx + dy * dy <= radius * radius
+            }
+        }
+    }
+
+    /// Whether `p` is in the zone (boundary included).
+    #[must_use]
+    pub fn contains(&self, p: &Point3<f64>) -> bool {
+        p.z >= self.lower && p.z <= self.upper && self.footprint_contains(p.x, p.y)
+    }
+
+    /// The parameter interval of `a + t (b - a)` between the floor and the ceiling, within
+    /// `[0, 1]`; `None` when empty.
+    fn vertical_interval(&self, a: &Point3<f64>, b: &Point3<f64>) -> Option<(f64, f64)> {
+        let dz = b.z - a.z;
+        if dz == 0.0 {
+            return (a.z >= self.lower && a.z <= self.upper).then_some((0.0, 1.0));
+        }
+        let at = |z: f64| (z - a.z) / dz;
+        let (mut t0, mut t1) = (at(self.lower), at(self.upper));
+        if t0 > t1 {
+            std::mem::swap(&mut t0, &mut t1);
+        }
+        let (t0, t1) = (t0.max(0.0), t1.min(1.0));
+        (t0 <= t1).then_some((t0, t1))
+    }
+
+    /// The length of segment `a -> b` inside the zone (see the module docs): in `[0, |b - a|]`,
+    /// zero when clear.
+    #[must_use]
+    pub fn length_inside(&self, a: &Point3<f64>, b: &Point3<f64>) -> f64 {
+        let Some((t0, t1)) = self.vertical_interval(a, b) else {
+            return 0.0;
+        };
+        let fraction = match &self.footprint {
+            Footprint::Circle { centre, radius } => circle_fraction(a, b, *centre, *radius, t0, t1),
+            Footprint::Polygon(polygon) => polygon_fraction(polygon, a, b, t0, t1),
+        };
+        fraction * (b - a).norm()
+    }
+}
+
+/// The part of `[t0, t1]` where the ground projection of `a + t (b - a)` is in the disc.
+fn circle_fraction(
+    a: &Point3<f64>,
+    b: &Point3<f64>,
+    centre: Point2<f64>,
+    radius: f64,
+    t0: f64,
+    t1: f64,
+) -> f64 {
+    let (rx, ry) = (b.x - a.x, b.y - a.y);
+    let (qx, qy) = (a.x - centre.x, a.y - centre.y);
+    // |q + t r|^2 <= R^2: A t^2 + 2 B t + C <= 0.
+    let big_a = rx * rx + ry * ry;
+    let big_b = rx * qx + ry * qy;
+    let big_c = qx * qx + qy * qy - radius * radius;
+    if big_a == 0.0 {
+        return if big_c <= 0.0 { t1 - t0 } else { 0.0 };
+    }
+    let discriminant = big_b * big_b - big_a * big_c;
+    if discriminant < 0.0 {
+        return 0.0;
+    }
+    let root = discriminant.sqrt();
+    let (low, high) = ((-big_b - root) / big_a, (-big_b + root) / big_a);
+    (high.min(t1) - low.max(t0)).max(0.0)
+}
+
+/// The part of `[t0, t1]` where the ground projection of `a + t (b - a)` is in the polygon:
+/// split at every crossing with a ring edge, each piece classified at its midpoint.
+fn polygon_fraction(
+    polygon: &Polygon<f64>,
+    a: &Point3<f64>,
+    b: &Point3<f64>,
+    t0: f64,
+    t1: f64,
+) -> f64 {
+    let (px, py) = (a.x, a.y);
+    let (rx, ry) = (b.x - a.x, b.y - a.y);
+    let rr = rx * rx + ry * ry;
+    let inside = |t: f64| {
+        polygon.intersects(&Coord {
+            x: px + t * rx,
+            y: py + t * ry,
+        })
+    };
+    if rr == 0.0 {
+        // A vertical segment: one ground point.
+        return if inside(t0) { t1 - t0 } else { 0.0 };
+    }
+    let mut cuts = vec![t0, t1];
+    for ring in std::iter::once(polygon.exterior()).chain(polygon.interiors()) {
+        for edge in ring.lines() {
+            let (qx, qy) = (edge.start.x - px, edge.start.y - py);
+            let (sx, sy) = (edge.end.x - edge.start.x, edge.end.y - edge.start.y);
+            let denominator = rx * sy - ry * sx;
+            let mut push = |t: f64| {
+                if t > t0 && t < t1 {
+                    cuts.push(t);
+                }
+            };
+            if denominator != 0.0 {
+                let t = (qx * sy - qy * sx) / denominator;
+                let u = (qx * ry - qy * rx) / denominator;
+                if (0.0..=1.0).contains(&u) {
+                    push(t);
+                }
+            } else if qx * ry - qy * rx == 0.0 {
+                // Collinear: the edge's ends split the segment where it runs along the edge.
+                push((qx * rx + qy * ry) / rr);
+                push(((qx + sx) * rx + (qy + sy) * ry) / rr);
+            }
+        }
+    }
+    cuts.sort_by(f64::total_cmp);
+    cuts.windows(2)
+        .filter(|w| w[1] > w[0] && inside(0.5 * (w[0] + w[1])))
+        .map(|w| w[1] - w[0])
+        .sum()
+}
+
+type Entry = GeomWithData<Rectangle<[f64; 2]>, usize>;
+
+/// Many zones behind a spatial index of their ground bounding boxes (see the module docs).
+#[derive(Debug, Clone)]
+pub struct Airspace {
+    zones: Vec<Zone>,
+    tree: RTree<Entry>,
+}
+
+impl Default for Airspace {
+    fn default() -> Self {
+        Self::new(Vec::new())
+    }
+}
+
+impl Airspace {
+    /// The airspace of `zones` (bulk-loaded R*-tree).
+    #[must_use]
+    pub fn new(zones: Vec<Zone>) -> Self {
+        let entries = zones
+            .iter()
+            .enumerate()
+            .map(|(index, zone)| {
+                let [x0, y0, x1, y1] = zone.bounds;
+                GeomWithData::new(Rectangle::from_corners([x0, y0], [x1, y1]), index)
+            })
+            .collect();
+        Self {
+            zones,
+            tree: RTree::bulk_load(entries),
+        }
+    }
+
+    /// The zones, in the order given.
+    #[must_use]
+    pub fn zones(&self) -> &[Zone] {
+        &self.zones
+    }
+
+    /// Whether there is no zone.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.zones.is_empty()
+    }
+
+    /// Calls `visit(zone index, length inside)` for every zone whose ground box overlaps the
+    /// segment's and whose vertical range overlaps the segment's (the candidates; the length
+    /// may be 0). Zones not visited are clear of the segment. The order is the index's, not
+    /// the zones' (callers that need an order sort).
+    pub fn segment_lengths(
+        &self,
+        a: &Point3<f64>,
+        b: &Point3<f64>,
+        mut visit: impl FnMut(usize, f64),
+    ) {
+        if self.zones.is_empty() {
+            return;
+        }
+        let envelope =
+            AABB::from_corners([a.x.min(b.x), a.y.min(b.y)], [a.x.max(b.x), a.y.max(b.y)]);
+        let (z_low, z_high) = (a.z.min(b.z), a.z.max(b.z));
+        for entry in self.tree.locate_in_envelope_intersecting(envelope) {
+            let zone = &self.zones[entry.data];
+            if zone.upper < z_low || zone.lower > z_high {
+                continue;
+            }
+            visit(entry.data, zone.length_inside(a, b));
+        }
+    }
+
+    /// The total length of segment `a -> b` inside any zone (overlapping zones count each).
+    #[must_use]
+    pub fn total_length_inside(&self, a: &Point3<f64>, b: &Point3<f64>) -> f64 {
+        let mut total = 0.0;
+        self.segment_lengths(a, b, |_, length| total += length);
+        total
+    }
+
+    /// The first zone (lowest index) that contains `p`, if any.
+    #[must_use]
+    pub fn zone_containing(&self, p: &Point3<f64>) -> Option<usize> {
+        self.tree
+            .locate_all_at_point([p.x, p.y])
+            .map(|entry| entry.data)
+            .filter(|&index| self.zones[index].contains(p))
+            .min()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use proptest::prelude::*;
+
+    fn ring(points: &[(f64, f64)]) -> Vec<Point2<f64>> {
+        points.iter().map(|&(x, y)| Point2::new(x, y)).collect()
+    }
+
+    fn square(lower: f64, upper: f64) -> Zone {
+        let exterior = ring(&[(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 4.0), (0.0, 0.0)]);
+        Zone::polygon(&exterior, &[], lower, upper).unwrap()
+    }
+
+    fn p(x: f64, y: f64, z: f64) -> Point3<f64> {
+        Point3::new(x, y, z)
+    }
+
+    fn close(a: f64, b: f64) {
+        assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+    }
+
+    #[test]
+    fn through_the_side() {
+        let zone = square(0.0, 10.0);
+        // Level at 5, x from -2 to 6 at y = 1: inside for x in [0, 4].
+        close(
+            zone.length_inside(&p(-2.0, 1.0, 5.0), &p(6.0, 1.0, 5.0)),
+            4.0,
+        );
+        // Diagonal from outside to the centre: (-1, -1) -> (2, 2), inside from (0, 0).
+        close(
+            zone.length_inside(&p(-1.0, -1.0, 1.0), &p(2.0, 2.0, 1.0)),
+            2.0 * 2f64.sqrt(),
+        );
+        // Ending inside.
+        close(
+            zone.length_inside(&p(-3.0, 2.0, 1.0), &p(1.0, 2.0, 1.0)),
+            1.0,
+        );
+    }
+
+    #[test]
+    fn through_the_floor_and_the_ceiling() {
+        let zone = square(2.0, 6.0);
+        // Vertical climb at (1, 1) from 0 to 10: inside from 2 to 6.
+        close(
+            zone.length_inside(&p(1.0, 1.0, 0.0), &p(1.0, 1.0, 10.0)),
+            4.0,
+        );
+        // A climb from (1, 1, 0) to (3, 1, 8) (inside the footprint): z = 4 s, inside for
+        // s in [0.5, 1.5] / 2 -> [0.25, 0.75], half of its length sqrt(4 + 64).
+        close(
+            zone.length_inside(&p(1.0, 1.0, 0.0), &p(3.0, 1.0, 8.0)),
+            0.5 * 68f64.sqrt(),
+        );
+        // Through the ceiling and out of the side: (2, 2, 8) -> (6, 2, 4): z = 8 - 4 s <= 6
+        // for s >= 0.5, x = 2 + 4 s <= 4 for s <= 0.5: only the point s = 0.5.
+        close(
+            zone.length_inside(&p(2.0, 2.0, 8.0), &p(6.0, 2.0, 4.0)),
+            0.0,
+        );
+        // (2, 2, 8) -> (3, 2, 4): z <= 6 for s >= 0.5, all in the footprint: half of sqrt(17).
+        close(
+            zone.length_inside(&p(2.0, 2.0, 8.0), &p(3.0, 2.0, 4.0)),
+            0.5 * 17f64.sqrt(),
+        );
+        // Level below the floor and above the ceiling: clear.
+        assert_eq!(
+            zone.length_inside(&p(-1.0, 1.0, 1.0), &p(5.0, 1.0, 1.0)),
+            0.0
+        );
+        assert_eq!(
+            zone.length_inside(&p(-1.0, 1.0, 7.0), &p(5.0, 1.0, 7.0)),
+            0.0
+        );
+    }
+
+    #[test]
+    fn across_a_hole() {
+        let exterior = ring(&[
+            (0.0, 0.0),
+            (10.0, 0.0),
+            (10.0, 10.0),
+            (0.0, 10.0),
+            (0.0, 0.0),
+        ]);
+        let hole = ring(&[(3.0, 3.0), (7.0, 3.0), (7.0, 7.0), (3.0, 7.0), (3.0, 3.0)]);
+        let zone = Zone::polygon(&exterior, &[hole], f64::NEG_INFINITY, f64::INFINITY).unwrap();
+        // x from -1 to 11 at y = 5: inside [0, 3] and [7, 10].
+        close(
+            zone.length_inside(&p(-1.0, 5.0, 0.0), &p(11.0, 5.0, 0.0)),
+            6.0,
+        );
+        // Wholly in the hole: clear.
+        assert_eq!(
+            zone.length_inside(&p(4.0, 4.0, 0.0), &p(6.0, 6.0, 0.0)),
+            0.0
+        );
+        // From the hole out through the ring: x 5 -> 12 at y = 5: inside [7, 10].
+        close(
+            zone.length_inside(&p(5.0, 5.0, 0.0), &p(12.0, 5.0, 0.0)),
+            3.0,
+        );
+    }
+
+    #[test]
+    fn through_a_vertex() {
+        // A diamond with vertices (0, 2), (2, 0), (4, 2), (2, 4).
+        let diamond = ring(&[(2.0, 0.0), (4.0, 2.0), (2.0, 4.0), (0.0, 2.0), (2.0, 0.0)]);
+        let zone = Zone::polygon(&diamond, &[], 0.0, 1.0).unwrap();
+        // Along y = 2 from x = -1 to 5: enters and leaves through the vertices (0, 2), (4, 2).
+        close(
+            zone.length_inside(&p(-1.0, 2.0, 0.5), &p(5.0, 2.0, 0.5)),
+            4.0,
+        );
+        // Touching the vertex (2, 4) only: length 0.
+        close(
+            zone.length_inside(&p(0.0, 4.0, 0.5), &p(4.0, 4.0, 0.5)),
+            0.0,
+        );
+        // Along an edge (closed zone: on the boundary counts), (2, 0) -> (4, 2) extended.
+        close(
+            zone.length_inside(&p(1.0, -1.0, 0.5), &p(5.0, 3.0, 0.5)),
+            2.0 * 2f64.sqrt(),
+        );
+    }
+
+    #[test]
+    fn a_concave_polygon_is_entered_twice() {
+        // A U shape: the segment at y = 3 crosses both arms.
+        let u = ring(&[
+            (0.0, 0.0),
+            (5.0, 0.0),
+            (5.0, 4.0),
+            (4.0, 4.0),
+            (4.0, 1.0),
+            (1.0, 1.0),
+            (1.0, 4.0),
+            (0.0, 4.0),
+            (0.0, 0.0),
+        ]);
+        let zone = Zone::polygon(&u, &[], 0.0, 1.0).unwrap();
+        close(
+            zone.length_inside(&p(-1.0, 3.0, 0.5), &p(6.0, 3.0, 0.5)),
+            2.0,
+        );
+    }
+
+    #[test]
+    fn a_circle() {
+        let zone = Zone::circle(Point2::new(0.0, 0.0), 2.0, 0.0, 1.0).unwrap();
+        // A chord at distance 1 from the centre: 2 sqrt(3).
+        close(
+            zone.length_inside(&p(-5.0, 1.0, 0.5), &p(5.0, 1.0, 0.5)),
+            2.0 * 3f64.sqrt(),
+        );
+        // Tangent: 0; clear: 0; starting at the centre: 2.
+        close(
+            zone.length_inside(&p(-5.0, 2.0, 0.5), &p(5.0, 2.0, 0.5)),
+            0.0,
+        );
+        assert_eq!(
+            zone.length_inside(&p(-5.0, 3.0, 0.5), &p(5.0, 3.0, 0.5)),
+            0.0
+        );
+        close(
+            zone.length_inside(&p(0.0, 0.0, 0.5), &p(5.0, 0.0, 0.5)),
+            2.0,
+        );
+    }
+
+    #[test]
+    fn bad_rings_and_limits_are_typed_errors() {
+        let open = ring(&[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]);
+        assert_eq!(
+            Zone::polygon(&open, &[], 0.0, 1.0),
+            Err(ZoneError::NotClosed { ring: 0 })
+        );
+        let short = ring(&[(0.0, 0.0), (1.0, 0.0), (0.0, 0.0)]);
+        assert_eq!(
+            Zone::polygon(&short, &[], 0.0, 1.0),
+            Err(ZoneError::TooFewPositions { ring: 0, count: 3 })
+        );
+        let bowtie = ring(&[(0.0, 0.0), (2.0, 2.0), (2.0, 0.0), (0.0, 2.0), (0.0, 0.0)]);
+        assert!(matches!(
+            Zone::polygon(&bowtie, &[], 0.0, 1.0),
+            Err(ZoneError::InvalidPolygon { reason }) if reason.contains("self-intersection")
+        ));
+        let nan = ring(&[(0.0, 0.0), (f64::NAN, 0.0), (1.0, 1.0), (0.0, 0.0)]);
+        assert_eq!(
+            Zone::polygon(&nan, &[], 0.0, 1.0),
+            Err(ZoneError::NonFinite {
+                ring: 0,
+                position: 1
+            })
+        );
+        let good = ring(&[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 0.0)]);
+        assert_eq!(
+            Zone::polygon(&good, &[], 2.0, 1.0),
+            Err(ZoneError::InvalidLimits {
+                lower: 2.0,
+                upper: 1.0
+            })
+        );
+        assert!(matches!(
+            Zone::circle(Point2::new(0.0, 0.0), 0.0, 0.0, 1.0),
+            Err(ZoneError::InvalidCircle { .. })
+        ));
+        // A hole outside the exterior.
+        let hole = ring(&[(5.0, 5.0), (6.0, 5.0), (6.0, 6.0), (5.0, 5.0)]);
+        assert!(matches!(
+            Zone::polygon(&good, &[hole], 0.0, 1.0),
+            Err(ZoneError::InvalidPolygon { .. })
+        ));
+    }
+
+    #[test]
+    fn the_index_finds_the_zones_a_segment_touches() {
+        let zones: Vec<Zone> = (0..100)
+            .map(|k| {
+                let (x, y) = ((k % 10) as f64 * 10.0, (k / 10) as f64 * 10.0);
+                Zone::circle(Point2::new(x, y), 1.0, 0.0, 1.0).unwrap()
+            })
+            .collect();
+        let airspace = Airspace::new(zones);
+        // Along y = 0 from x = -5 to 15: through the discs 0 and 1.
+        let mut seen = Vec::new();
+        airspace.segment_lengths(&p(-5.0, 0.0, 0.5), &p(15.0, 0.0, 0.5), |zone, length| {
+            seen.push((zone, length));
+        });
+        seen.sort_by_key(|s| s.0);
+        assert_eq!(seen.len(), 2);
+        assert_eq!((seen[0].0, seen[1].0), (0, 1));
+        close(seen[0].1 + seen[1].1, 4.0);
+        close(
+            airspace.total_length_inside(&p(-5.0, 0.0, 0.5), &p(15.0, 0.0, 0.5)),
+            4.0,
+        );
+        // Above the zones: no candidate at all.
+        let mut count = 0;
+        airspace.segment_lengths(&p(-5.0, 0.0, 2.0), &p(15.0, 0.0, 2.0), |_, _| count += 1);
+        assert_eq!(count, 0);
+        assert_eq!(airspace.zone_containing(&p(10.5, 10.0, 0.5)), Some(11));
+        assert_eq!(airspace.zone_containing(&p(15.0, 15.0, 0.5)), None);
+    }
+
+    /// A star-shaped polygon around `(cx, cy)` (always simple): `radii` at equal angles.
+    fn star(cx: f64, cy: f64, radii: &[f64]) -> Vec<Point2<f64>> {
+        let n = radii.len();
+        let mut points: Vec<Point2<f64>> = radii
+            .iter()
+            .enumerate()
+            .map(|(k, r)| {
+                let angle = std::f64::consts::TAU * k as f64 / n as f64;
+                Point2::new(cx + r * angle.cos(), cy + r * angle.sin())
+            })
+            .collect();
+        points.push(points[0]);
+        points
+    }
+
+    fn dense_estimate(zone: &Zone, a: &Point3<f64>, b: &Point3<f64>, samples: usize) -> f64 {
+        let inside = (0..samples)
+            .filter(|&k| {
+                let t = (k as f64 + 0.5) / samples as f64;
+                zone.contains(&(a + (b - a) * t))
+            })
+            .count();
+        inside as f64 / samples as f64 * (b - a).norm()
+    }
+
+    fn point() -> impl Strategy<Value = Point3<f64>> {
+        (-12.0..12.0f64, -12.0..12.0f64, -1.0..5.0f64).prop_map(|(x, y, z)| Point3::new(x, y, z))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+
+        #[test]
+        fn the_length_inside_is_at_most_the_length_and_matches_dense_sampling(
+            radii in proptest::collection::vec(1.0..8.0f64, 3..12),
+            a in point(),
+            b in point(),
+            lower in -0.5..2.0f64,
+            height in 0.1..3.0f64,
+        ) {
+            let exterior = star(0.5, -0.5, &radii);
+            let zone = Zone::polygon(&exterior, &[], lower, lower + height).unwrap();
+            let length = zone.length_inside(&a, &b);
+            let full = (b - a).norm();
+            prop_assert!(length >= 0.0 && length <= full * (1.0 + 1e-12) + 1e-12);
+            let samples = 20_000;
+            let estimate = dense_estimate(&zone, &a, &b, samples);
+            // Each change between inside and outside costs at most one sample.
+            let changes = (radii.len() + 4) as f64;
+            prop_assert!(
+                (length - estimate).abs() <= full * changes / samples as f64 + 1e-9,
+                "exact {length}, sampled {estimate}"
+            );
+            let circle = Zone::circle(Point2::new(1.0, 2.0), radii[0], lower, lower + height).unwrap();
+            let estimate = dense_estimate(&circle, &a, &b, samples);
+            prop_assert!((circle.length_inside(&a, &b) - estimate).abs() <= full * 6.0 / samples as f64 + 1e-9);
+        }
+
+        #[test]
+        fn a_segment_outside_by_a_margin_has_no_length_inside(
+            radii in proptest::collection::vec(1.0..8.0f64, 3..12),
+            a in point(),
+            b in point(),
+        ) {
+            use geo::{Distance, Euclidean, Line};
+            let exterior = star(0.0, 0.0, &radii);
+            let zone = Zone::polygon(&exterior, &[], 0.0, 3.0).unwrap();
+            let Footprint::Polygon(polygon) = zone.footprint() else { unreachable!() };
+            let line = Line::new(Coord { x: a.x, y: a.y }, Coord { x: b.x, y: b.y });
+            let ground_gap = Euclidean.distance(&line, polygon);
+            let above = a.z.min(b.z) - zone.upper();
+            let below = zone.lower() - a.z.max(b.z);
+            if ground_gap > 1e-6 || above > 1e-6 || below > 1e-6 {
+                prop_assert_eq!(zone.length_inside(&a, &b), 0.0);
+            }
+            // Lifted above the ceiling by a margin: always clear.
+            let lift = nalgebra::Vector3::new(0.0, 0.0, 3.0 + 1e-3 - a.z.min(b.z));
+            prop_assert_eq!(zone.length_inside(&(a + lift), &(b + lift)), 0.0);
+        }
+    }
+}
