@@ -13,6 +13,7 @@
 //! | [`ConstraintFamily::MinAltitude`] | segment | `max_q (terrain(P_q) + h_min - h(P_q))` | km |
 //! | [`ConstraintFamily::ApproachAngle`] | last segment | angular distance outside `[phi_min, phi_max]` | rad |
 //! | [`ConstraintFamily::ThreatChance`] (optional) | threat `j` and segment | `b_j(Phi_j^-1(beta_j)) - d_min` | km |
+//! | [`ConstraintFamily::NoFly`] (with zones) | zone and segment | the segment's length inside the zone | km |
 //!
 //! The turning angle is `atan2(|a_i x a_{i+1}|, a_i . a_{i+1})`, in `[0, pi]`; a segment whose
 //! horizontal projection has zero length counts as no turn (the notes' reading). The altitude
@@ -31,8 +32,16 @@
 //! cylinders and radars, half the side for cubes). Their entries name the threat
 //! ([`ConstraintEntry::threat`]).
 //!
+//! The no-fly values (beyond the paper, with `[airspace]` zones) are the exact length of each
+//! segment inside each zone's prism (skyfront-geometry's `Zone::length_inside`): `0` when the
+//! segment is clear, so the family holds exactly when no segment enters any zone. Only the
+//! zones whose ground box meets the segment's are evaluated and reported (the others are
+//! clear); their entries name the zone ([`ConstraintEntry::zone`], its index in
+//! `TrajectoryProblem::zone_names`).
+//!
 //! For the optimiser the values are aggregated into one value per family (six values, seven
-//! with the chance constraints on), so
+//! with the chance constraints or with zones, eight with both; the chance constraints come
+//! before the no-fly family), so
 //! that the 161 altitude checks of the paper's scenario do not swamp the average violation of
 //! Section 5.1.1: when some constraint of the family is violated the aggregate is the sum of
 //! the family's violations (> 0); otherwise it is the largest `g` of the family (<= 0, the
@@ -60,12 +69,16 @@ pub enum ConstraintFamily {
     /// Beyond the paper, optional: the chance constraints on the threats (see the module
     /// docs), one value per threat with a belief degree and per segment.
     ThreatChance,
+    /// Beyond the paper, with `[airspace]` zones: the length of each segment inside each
+    /// no-fly zone (see the module docs).
+    NoFly,
 }
 
 impl ConstraintFamily {
-    /// Every family in the order of the problem's constraint buffer (the chance constraints
-    /// last: the buffer has seven values when they are on, otherwise the first six).
-    pub const ALL: [ConstraintFamily; 7] = [
+    /// Every family in the order of the problem's constraint buffer: the six of the paper,
+    /// then the chance constraints when they are on, then the no-fly family when the scenario
+    /// has zones.
+    pub const ALL: [ConstraintFamily; 8] = [
         ConstraintFamily::MaxLength,
         ConstraintFamily::MinSegmentLength,
         ConstraintFamily::MaxTurningAngle,
@@ -73,6 +86,7 @@ impl ConstraintFamily {
         ConstraintFamily::MinAltitude,
         ConstraintFamily::ApproachAngle,
         ConstraintFamily::ThreatChance,
+        ConstraintFamily::NoFly,
     ];
 
     /// The six families of Section 3.2.2 of the paper.
@@ -95,10 +109,12 @@ impl ConstraintFamily {
             ConstraintFamily::MinAltitude => "min_altitude",
             ConstraintFamily::ApproachAngle => "approach_angle",
             ConstraintFamily::ThreatChance => "threat_chance",
+            ConstraintFamily::NoFly => "no_fly",
         }
     }
 
-    /// Position of the family in [`ConstraintFamily::ALL`] and in the problem's buffer.
+    /// Position of the family in [`ConstraintFamily::ALL`] (in the problem's buffer the
+    /// no-fly family follows the paper's six directly when the chance constraints are off).
     pub fn index(self) -> usize {
         match self {
             ConstraintFamily::MaxLength => 0,
@@ -108,6 +124,7 @@ impl ConstraintFamily {
             ConstraintFamily::MinAltitude => 4,
             ConstraintFamily::ApproachAngle => 5,
             ConstraintFamily::ThreatChance => 6,
+            ConstraintFamily::NoFly => 7,
         }
     }
 }
@@ -127,6 +144,10 @@ pub struct ConstraintEntry {
     /// (not serialised) for the other families.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub threat: Option<usize>,
+    /// For [`ConstraintFamily::NoFly`], the zone: its index in
+    /// `TrajectoryProblem::zone_names`; absent (not serialised) for the other families.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub zone: Option<usize>,
     /// The value `g` (`<= 0` when satisfied), in km or radians.
     pub value: f64,
     /// The violation `max(0, g)`.
@@ -152,17 +173,27 @@ impl ConstraintReport {
         self.entries.iter().filter(|e| e.violation > 0.0)
     }
 
-    /// The aggregated values, as the problem gives them to an optimiser: six, or seven when
-    /// the report holds chance-constraint entries.
+    /// The aggregated values, as the problem gives them to an optimiser: the paper's six,
+    /// then the chance constraints' when the report holds chance-constraint entries, then the
+    /// no-fly family's when it holds no-fly entries. (A problem with zones gives the no-fly
+    /// value even when no segment came near a zone: [`ConstraintReport::aggregated_for`].)
     pub fn aggregated(&self) -> Vec<f64> {
+        let has = |family| self.entries.iter().any(|e| e.family == family);
+        self.aggregated_for(
+            has(ConstraintFamily::ThreatChance),
+            has(ConstraintFamily::NoFly),
+        )
+    }
+
+    /// The aggregated values with the chance and no-fly families present or not.
+    pub fn aggregated_for(&self, chance: bool, no_fly: bool) -> Vec<f64> {
         let mut aggregate = FamilyAggregate::default();
-        let mut chance = false;
         for entry in &self.entries {
             aggregate.push(entry.family, entry.segment, entry.value);
-            chance |= entry.family == ConstraintFamily::ThreatChance;
         }
-        let count = if chance { 7 } else { 6 };
-        aggregate.values()[..count].to_vec()
+        let mut values = vec![0.0; FamilyAggregate::count(chance, no_fly)];
+        aggregate.write(chance, no_fly, &mut values);
+        values
     }
 }
 
@@ -182,29 +213,60 @@ pub(crate) trait ConstraintSink {
         let _ = threat;
         self.push(ConstraintFamily::ThreatChance, segment, value);
     }
+
+    /// Records the length `value` of `segment` inside no-fly `zone`.
+    #[inline(always)]
+    fn push_zone(&mut self, segment: usize, zone: usize, value: f64) {
+        let _ = zone;
+        self.push(ConstraintFamily::NoFly, segment, value);
+    }
 }
 
 /// The per-family aggregate described in the module docs.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct FamilyAggregate {
-    violation_sum: [f64; 7],
-    largest: [f64; 7],
+    violation_sum: [f64; 8],
+    largest: [f64; 8],
 }
 
 impl Default for FamilyAggregate {
     fn default() -> Self {
         Self {
-            violation_sum: [0.0; 7],
-            largest: [f64::NEG_INFINITY; 7],
+            violation_sum: [0.0; 8],
+            largest: [f64::NEG_INFINITY; 8],
         }
     }
 }
 
 impl FamilyAggregate {
-    /// The seven aggregated values: the sum of violations when positive, otherwise the
+    /// The number of values of a problem's buffer: six, one more with the chance constraints
+    /// on, one more with zones.
+    pub(crate) fn count(chance: bool, no_fly: bool) -> usize {
+        ConstraintFamily::PAPER.len() + usize::from(chance) + usize::from(no_fly)
+    }
+
+    /// The buffer of a problem ([`FamilyAggregate::count`] values): the paper's six, the
+    /// chance constraints' when on, the no-fly family's when on.
+    #[inline]
+    pub(crate) fn write(&self, chance: bool, no_fly: bool, out: &mut [f64]) {
+        let values = self.values();
+        let paper = ConstraintFamily::PAPER.len();
+        out[..paper].copy_from_slice(&values[..paper]);
+        let mut next = paper;
+        if chance {
+            out[next] = values[ConstraintFamily::ThreatChance.index()];
+            next += 1;
+        }
+        if no_fly {
+            out[next] = values[ConstraintFamily::NoFly.index()];
+        }
+    }
+
+    /// The eight aggregated values: the sum of violations when positive, otherwise the
     /// largest value (a family without entries, possible for the turning angle with no
-    /// intermediate node and for the chance constraints when they are off, gives 0).
-    pub(crate) fn values(&self) -> [f64; 7] {
+    /// intermediate node, for the chance constraints when they are off and for the no-fly
+    /// family without zones or far from them, gives 0).
+    pub(crate) fn values(&self) -> [f64; 8] {
         std::array::from_fn(|f| {
             if self.violation_sum[f] > 0.0 {
                 self.violation_sum[f]
@@ -236,6 +298,7 @@ impl ConstraintSink for ConstraintReport {
             family,
             segment,
             threat: None,
+            zone: None,
             value,
             violation: value.max(0.0),
         });
@@ -246,6 +309,18 @@ impl ConstraintSink for ConstraintReport {
             family: ConstraintFamily::ThreatChance,
             segment,
             threat: Some(threat),
+            zone: None,
+            value,
+            violation: value.max(0.0),
+        });
+    }
+
+    fn push_zone(&mut self, segment: usize, zone: usize, value: f64) {
+        self.entries.push(ConstraintEntry {
+            family: ConstraintFamily::NoFly,
+            segment,
+            threat: None,
+            zone: Some(zone),
             value,
             violation: value.max(0.0),
         });

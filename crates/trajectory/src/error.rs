@@ -354,6 +354,20 @@ pub enum TrajectoryError {
         #[source]
         source: skyfront_geometry::Error,
     },
+    /// A no-fly zone of `[airspace]` or of its zone file is wrong (docs/scenario.md,
+    /// "Airspace").
+    #[error("airspace {origin}, feature {feature} ({name:?}): {fault}")]
+    Airspace {
+        /// `scenario` for an inline zone (`airspace.zones[feature]`), else the zone file.
+        origin: String,
+        /// The zone's index in `airspace.zones`, or the feature's in the file.
+        feature: usize,
+        /// The zone's name (empty when it has none).
+        name: String,
+        /// What is wrong.
+        #[source]
+        fault: crate::airspace::AirspaceFault,
+    },
 }
 
 /// Result alias of skyfront-trajectory.

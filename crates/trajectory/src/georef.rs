@@ -259,6 +259,7 @@ impl Scenario {
             let field = format!("threats.radars[{j}].centre");
             t.centre = context.local(&field, &georeference, &t.centre)?;
         }
+        local.airspace = crate::airspace::localize(self, &georeference)?;
         let cell_size = dem.cell_size_metres()? / self.unit.metres();
         let region = Extent {
             x_min: local_space.x[0],

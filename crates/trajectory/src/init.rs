@@ -14,6 +14,13 @@
 //!    climb limit;
 //! 3. the candidate is evaluated and kept if every constraint holds.
 //!
+//! With no-fly zones across the straight line (beyond the paper), half of the candidates
+//! (drawn by a coin) swing around all of them instead: `a_2 = 0` and `a_1` such that
+//! `a_1 sin^2(pi t)` clears every crossed zone's footprint, on a random side, by 5 % of the
+//! start-target distance, over the stretch of the line the zones span, times a random factor
+//! in `[1, 1.5]`. Without zones across the line no extra number is drawn, so the population of
+//! a scenario without them is the same as before.
+//!
 //! When too few candidates are feasible within the attempt budget (a straight line that breaks
 //! the approach window, a length limit too tight for any detour, terrain that no climb-limited
 //! path can clear), the population is filled with the least-violating candidates and
@@ -23,7 +30,7 @@
 use nalgebra::Point3;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
-use skyfront_geometry::{ClearanceMethod, HeightGrid};
+use skyfront_geometry::{ClearanceMethod, Footprint, HeightGrid};
 use skyfront_moo::Problem;
 
 use crate::error::{Result, TrajectoryError};
@@ -155,9 +162,10 @@ pub fn initial_population<R: Rng + ?Sized>(
     let mut objectives = vec![0.0; problem.num_objectives()];
     let mut constraints = vec![0.0; problem.num_constraints()];
     let mut path = vec![Point3::origin(); problem.num_nodes() + 2];
+    let detour = Detour::of(problem);
     while feasible.len() < count && attempts < budget {
         attempts += 1;
-        candidate_path(problem, params, rng, &mut path)?;
+        candidate_path(problem, params, detour.as_ref(), rng, &mut path)?;
         let x = problem.decision_of(&path)?;
         problem.evaluate(&x, &mut objectives, &mut constraints)?;
         let violation: f64 = constraints.iter().map(|g| g.max(0.0)).sum();
@@ -195,6 +203,7 @@ pub fn initial_population<R: Rng + ?Sized>(
 fn candidate_path<R: Rng + ?Sized>(
     problem: &TrajectoryProblem,
     params: &InitialiserParams,
+    detour: Option<&Detour>,
     rng: &mut R,
     path: &mut [Point3<f64>],
 ) -> Result<()> {
@@ -217,8 +226,19 @@ fn candidate_path<R: Rng + ?Sized>(
         space.x[1] - space.x[0]
     };
     let amplitude = params.max_lateral_fraction * reference;
-    let a1 = amplitude * (2.0 * rng.random::<f64>() - 1.0);
-    let a2 = amplitude * (2.0 * rng.random::<f64>() - 1.0);
+    let mut a1 = amplitude * (2.0 * rng.random::<f64>() - 1.0);
+    let mut a2 = amplitude * (2.0 * rng.random::<f64>() - 1.0);
+    if let Some(detour) = detour
+        && rng.random::<bool>()
+    {
+        let side = if rng.random::<bool>() {
+            detour.left
+        } else {
+            detour.right
+        };
+        a1 = side * (1.0 + 0.5 * rng.random::<f64>());
+        a2 = 0.0;
+    }
     path[0] = start;
     path[n] = target;
     for (i, point) in path.iter_mut().enumerate().take(n).skip(1) {
@@ -231,6 +251,70 @@ fn candidate_path<R: Rng + ?Sized>(
         *point = Point3::new(x, y, 0.0);
     }
     lift(problem, params, rng, path)
+}
+
+/// The sideways amplitudes `a_1` (with `a_2 = 0`) that take the perturbed line around every
+/// no-fly zone the straight line crosses, on its left (`+n`) and on its right (see the module
+/// docs).
+#[derive(Debug, Clone, Copy)]
+struct Detour {
+    left: f64,
+    right: f64,
+}
+
+impl Detour {
+    /// `None` without zones across the straight start-target line.
+    fn of(problem: &TrajectoryProblem) -> Option<Self> {
+        let scenario = problem.scenario();
+        let (start, target) = (scenario.start, scenario.target);
+        let (dx, dy) = (target.x - start.x, target.y - start.y);
+        let distance = dx.hypot(dy);
+        if problem.airspace().is_empty() || distance == 0.0 {
+            return None;
+        }
+        let (nx, ny) = (-dy / distance, dx / distance);
+        // Offsets across (o) and parameters along (t) the line of every crossed footprint's
+        // outline (for a circle, its extreme points).
+        let (mut o_min, mut o_max) = (f64::INFINITY, f64::NEG_INFINITY);
+        let (mut t_min, mut t_max) = (f64::INFINITY, f64::NEG_INFINITY);
+        let flat = |p: &Point3<f64>| Point3::new(p.x, p.y, 0.0);
+        for zone in problem.airspace().zones() {
+            let Ok(column) = zone.with_limits(f64::NEG_INFINITY, f64::INFINITY) else {
+                continue;
+            };
+            if column.length_inside(&flat(&start), &flat(&target)) == 0.0 {
+                continue;
+            }
+            let mut add = |x: f64, y: f64, reach: f64| {
+                let (px, py) = (x - start.x, y - start.y);
+                let o = px * nx + py * ny;
+                let t = (px * dx + py * dy) / (distance * distance);
+                o_min = o_min.min(o - reach);
+                o_max = o_max.max(o + reach);
+                t_min = t_min.min(t - reach / distance);
+                t_max = t_max.max(t + reach / distance);
+            };
+            match zone.footprint() {
+                Footprint::Polygon(polygon) => {
+                    for c in polygon.exterior().coords() {
+                        add(c.x, c.y, 0.0);
+                    }
+                }
+                Footprint::Circle { centre, radius } => add(centre.x, centre.y, *radius),
+            }
+        }
+        if o_min > o_max {
+            return None;
+        }
+        let margin = 0.05 * distance;
+        let (t_min, t_max) = (t_min.clamp(0.02, 0.98), t_max.clamp(0.02, 0.98));
+        let lowest = |t: f64| (std::f64::consts::PI * t).sin().powi(2);
+        let weakest = lowest(t_min).min(lowest(t_max));
+        Some(Self {
+            left: (o_max + margin) / weakest,
+            right: (o_min - margin) / weakest,
+        })
+    }
 }
 
 /// Lifts the free nodes of `path` (all but the ends) above the terrain, then removes descents

@@ -54,6 +54,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod airspace;
 pub mod constraint;
 pub mod decision;
 pub mod encoding;

@@ -35,8 +35,8 @@ use std::cell::RefCell;
 use nalgebra::{Point2, Point3};
 use serde::Serialize;
 use skyfront_geometry::{
-    ClearanceMethod, Cube, Cylinder, Equipartition, HeightGrid, HeightLookup, PointSource, Threat,
-    ThreatKind, ThreatShape,
+    Airspace, ClearanceMethod, Cube, Cylinder, Equipartition, HeightGrid, HeightLookup,
+    PointSource, Threat, ThreatKind, ThreatShape,
 };
 use skyfront_moo::{Bounds, Problem};
 use skyfront_uncertain::{
@@ -98,6 +98,12 @@ pub struct TrajectoryProblem {
     name: String,
     /// How the planning frame maps to the scenario file's coordinates (georeferenced only).
     georeference: Option<Georeference>,
+    /// The no-fly zones (`[airspace]`) in the planning frame, behind their index.
+    airspace: Airspace,
+    /// The name of each zone of `airspace`.
+    zone_names: Vec<String>,
+    /// Zones of the scenario wholly outside the planning space, left out.
+    ignored_zones: usize,
 }
 
 /// One chance constraint: the trajectory keeps `d_j >= required` from `shape`.
@@ -417,6 +423,7 @@ impl TrajectoryProblem {
                 });
             }
         }
+        let zones = crate::airspace::compile(&scenario, &terrain)?;
         let [phi_min, phi_max] = uav.approach_angle;
         let limits = Limits {
             max_length: uav.max_length,
@@ -544,7 +551,27 @@ impl TrajectoryProblem {
             name,
             scenario,
             georeference: None,
+            airspace: zones.airspace,
+            zone_names: zones.names,
+            ignored_zones: zones.ignored,
         })
+    }
+
+    /// The no-fly zones in the planning frame (empty without `[airspace]`).
+    pub fn airspace(&self) -> &Airspace {
+        &self.airspace
+    }
+
+    /// The name of each zone of [`TrajectoryProblem::airspace`], in its order (the zone
+    /// index of a [`crate::ConstraintEntry`]).
+    pub fn zone_names(&self) -> &[String] {
+        &self.zone_names
+    }
+
+    /// How many zones of the scenario lie wholly outside the planning space and were left
+    /// out.
+    pub fn ignored_zones(&self) -> usize {
+        self.ignored_zones
     }
 
     /// The scenario this problem was built from (for a georeferenced scenario, the planar
@@ -681,7 +708,7 @@ impl TrajectoryProblem {
         // Family order, then segment order (the pass produces them segment by segment).
         report
             .entries
-            .sort_by_key(|e| (e.family.index(), e.segment));
+            .sort_by_key(|e| (e.family.index(), e.segment, e.zone));
         if sums.altitude < 0.0 {
             return Err(self.deepest_point_below_terrain(path));
         }
@@ -690,7 +717,8 @@ impl TrajectoryProblem {
         Ok(Evaluation {
             moments,
             objectives,
-            aggregated_constraints: report.aggregated(),
+            aggregated_constraints: report
+                .aggregated_for(!self.chance.is_empty(), !self.airspace.is_empty()),
             feasible: report.is_feasible(),
             constraints: report,
             length: sums.length,
@@ -774,7 +802,11 @@ impl TrajectoryProblem {
         }
         let mut aggregate = FamilyAggregate::default();
         let sums = self.visit_path(path, coefficients, self.needs_threat, &mut aggregate)?;
-        constraints.copy_from_slice(&aggregate.values()[..families]);
+        aggregate.write(
+            !self.chance.is_empty(),
+            !self.airspace.is_empty(),
+            constraints,
+        );
         let moments = self.criteria_moments(&sums, coefficients)?;
         for (slot, objective) in objectives.iter_mut().zip(&self.objectives) {
             *slot = objective.value(&moments);
@@ -933,6 +965,10 @@ impl TrajectoryProblem {
                     .fold(f64::INFINITY, f64::min);
                 sink.push_threat(segment, bound.threat, bound.required - d_min);
             }
+            // No-fly zones: the length inside each zone whose box meets the segment's.
+            self.airspace.segment_lengths(from, to, |zone, length| {
+                sink.push_zone(segment, zone, length);
+            });
         }
         if !S::KEEPS_EVERY_VALUE {
             self.push_decisive_turns(&samples.turns, sink);
@@ -1092,7 +1128,7 @@ impl TrajectoryProblem {
             let mut aggregate = FamilyAggregate::default();
             offsets.push(samples.len());
             sums.push(self.visit_segments(path, self.needs_threat, &mut aggregate, samples)?);
-            g.copy_from_slice(&aggregate.values()[..families]);
+            aggregate.write(!self.chance.is_empty(), !self.airspace.is_empty(), g);
         }
         offsets.push(samples.len());
         coefficients.clear();
@@ -1199,9 +1235,10 @@ impl Problem for TrajectoryProblem {
     }
 
     /// The six aggregated constraint families of the paper, plus the chance constraints when
-    /// some threat has a belief degree (see [`crate::constraint`]).
+    /// some threat has a belief degree, plus the no-fly family when the scenario has zones
+    /// (see [`crate::constraint`]).
     fn num_inequality_constraints(&self) -> usize {
-        ConstraintFamily::PAPER.len() + usize::from(!self.chance.is_empty())
+        FamilyAggregate::count(!self.chance.is_empty(), !self.airspace.is_empty())
     }
 
     fn name(&self) -> &str {

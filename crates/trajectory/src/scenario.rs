@@ -103,6 +103,10 @@ pub struct Scenario {
     /// geographic anchor of the map and the decision rules. Absent from a file: empty.
     #[serde(skip_serializing_if = "PlanTable::is_empty")]
     pub plan: PlanTable,
+    /// No-fly zones (`[airspace]`, beyond the paper): the `no_fly` constraint family.
+    /// Absent from a file: none.
+    #[serde(skip_serializing_if = "crate::airspace::AirspaceTable::is_empty")]
+    pub airspace: crate::airspace::AirspaceTable,
     /// The directory that relative terrain paths start from (the scenario file's directory
     /// when read with [`Scenario::from_path`]; the working directory otherwise).
     #[serde(skip)]
@@ -784,6 +788,7 @@ impl Scenario {
             objectives: ObjectiveSet::default(),
             chance_constraints: ChanceConstraints::default(),
             plan: PlanTable::default(),
+            airspace: crate::airspace::AirspaceTable::default(),
             base_dir: None,
         }
     }
