@@ -297,11 +297,48 @@ impl Zone {
         (t0 <= t1).then_some((t0, t1))
     }
 
+    /// `[t0, t1]` narrowed to where the ground projection of `a + t (b - a)` is in the
+    /// zone's (closed) ground bounding box (Liang-Barsky); `None` when it misses the box, and
+    /// so the zone.
+    #[inline]
+    fn box_interval(
+        &self,
+        a: &Point3<f64>,
+        b: &Point3<f64>,
+        (mut t0, mut t1): (f64, f64),
+    ) -> Option<(f64, f64)> {
+        let [x_min, y_min, x_max, y_max] = self.bounds;
+        for (start, step, low, high) in [
+            (a.x, b.x - a.x, x_min, x_max),
+            (a.y, b.y - a.y, y_min, y_max),
+        ] {
+            if step == 0.0 {
+                if start < low || start > high {
+                    return None;
+                }
+                continue;
+            }
+            let (mut enter, mut leave) = ((low - start) / step, (high - start) / step);
+            if enter > leave {
+                std::mem::swap(&mut enter, &mut leave);
+            }
+            t0 = t0.max(enter);
+            t1 = t1.min(leave);
+            if t0 > t1 {
+                return None;
+            }
+        }
+        Some((t0, t1))
+    }
+
     /// The length of segment `a -> b` inside the zone (see the module docs): in `[0, |b - a|]`,
     /// zero when clear.
     #[must_use]
     pub fn length_inside(&self, a: &Point3<f64>, b: &Point3<f64>) -> f64 {
-        let Some((t0, t1)) = self.vertical_interval(a, b) else {
+        let Some((t0, t1)) = self
+            .vertical_interval(a, b)
+            .and_then(|interval| self.box_interval(a, b, interval))
+        else {
             return 0.0;
         };
         let fraction = match &self.footprint {
@@ -361,7 +398,12 @@ fn polygon_fraction(
         // A vertical segment: one ground point.
         return if inside(t0) { t1 - t0 } else { 0.0 };
     }
-    let mut cuts = vec![t0, t1];
+    // The cuts on the stack unless there are many (a long segment across a detailed zone).
+    let mut stack = [0.0f64; 48];
+    let mut heap: Vec<f64> = Vec::new();
+    stack[0] = t0;
+    stack[1] = t1;
+    let mut count = 2;
     for ring in std::iter::once(polygon.exterior()).chain(polygon.interiors()) {
         for edge in ring.lines() {
             let (qx, qy) = (edge.start.x - px, edge.start.y - py);
@@ -369,7 +411,15 @@ fn polygon_fraction(
             let denominator = rx * sy - ry * sx;
             let mut push = |t: f64| {
                 if t > t0 && t < t1 {
-                    cuts.push(t);
+                    if count < stack.len() {
+                        stack[count] = t;
+                    } else {
+                        if heap.is_empty() {
+                            heap.extend_from_slice(&stack);
+                        }
+                        heap.push(t);
+                    }
+                    count += 1;
                 }
             };
             if denominator != 0.0 {
@@ -385,7 +435,12 @@ fn polygon_fraction(
             }
         }
     }
-    cuts.sort_by(f64::total_cmp);
+    let cuts: &mut [f64] = if heap.is_empty() {
+        &mut stack[..count]
+    } else {
+        &mut heap
+    };
+    cuts.sort_unstable_by(f64::total_cmp);
     cuts.windows(2)
         .filter(|w| w[1] > w[0] && inside(0.5 * (w[0] + w[1])))
         .map(|w| w[1] - w[0])
@@ -438,8 +493,8 @@ impl Airspace {
     }
 
     /// Calls `visit(zone index, length inside)` for every zone whose ground box overlaps the
-    /// segment's and whose vertical range overlaps the segment's (the candidates; the length
-    /// may be 0). Zones not visited are clear of the segment. The order is the index's, not
+    /// segment's box and whose vertical range overlaps the segment's (the candidates; the
+    /// length may be 0). Zones not visited are clear of the segment. The order is the index's, not
     /// the zones' (callers that need an order sort).
     pub fn segment_lengths(
         &self,
@@ -453,13 +508,16 @@ impl Airspace {
         let envelope =
             AABB::from_corners([a.x.min(b.x), a.y.min(b.y)], [a.x.max(b.x), a.y.max(b.y)]);
         let (z_low, z_high) = (a.z.min(b.z), a.z.max(b.z));
-        for entry in self.tree.locate_in_envelope_intersecting(envelope) {
-            let zone = &self.zones[entry.data];
-            if zone.upper < z_low || zone.lower > z_high {
-                continue;
-            }
-            visit(entry.data, zone.length_inside(a, b));
-        }
+        // Internal iteration: no iterator state to allocate per query.
+        let _ = self
+            .tree
+            .locate_in_envelope_intersecting_int(envelope, |entry| {
+                let zone = &self.zones[entry.data];
+                if zone.upper >= z_low && zone.lower <= z_high {
+                    visit(entry.data, zone.length_inside(a, b));
+                }
+                std::ops::ControlFlow::<()>::Continue(())
+            });
     }
 
     /// The total length of segment `a -> b` inside any zone (overlapping zones count each).

@@ -91,6 +91,8 @@ pub fn map_data(problem: &TrajectoryProblem) -> Result<MapData> {
         minimum_clearance: scenario.uav.min_altitude,
         unit_label,
         metres_per_unit,
+        zones: crate::airspace::zone_outlines(problem),
+        ignored_zones: problem.ignored_zones(),
     })
 }
 

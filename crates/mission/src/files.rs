@@ -287,6 +287,11 @@ pub fn write_trajectories_geojson(report: &PlanResult, writer: impl Write) -> Re
             }));
         }
     }
+    // No-fly zones (`[airspace]`), marked `kind = "no_fly_zone"`.
+    features.extend(crate::airspace::zone_features(
+        &report.map.zones,
+        &placement,
+    )?);
     write_json(
         &json!({"type": "FeatureCollection", "features": features}),
         writer,
@@ -320,7 +325,7 @@ pub fn write_trajectories_planar_json(report: &PlanResult, writer: impl Write) -
             }));
         }
     }
-    let document = json!({
+    let mut document = json!({
         "format": "skyfront-planar-trajectories",
         "format_version": PLANAR_JSON_FORMAT_VERSION,
         "coordinate_system": format!(
@@ -334,6 +339,12 @@ pub fn write_trajectories_planar_json(report: &PlanResult, writer: impl Write) -
         "target": report.map.target,
         "threat_extents": threat_extents,
     });
+    if !report.map.zones.is_empty() {
+        document["no_fly_zones"] = json!(crate::airspace::planar_zones(
+            &report.map.zones,
+            report.map.metres_per_unit
+        ));
+    }
     write_json(&document, writer)
 }
 
@@ -397,9 +408,11 @@ pub fn write_qgroundcontrol_plan(
         })
         .collect::<Result<Vec<Value>>>()?;
     let [home_longitude, home_latitude, home_altitude] = placement.to_wgs84(report.map.start)?;
+    // The no-fly zones as exclusion fences (crate::airspace).
+    let (circles, polygons) = crate::airspace::geofence_lists(&report.map.zones, &placement)?;
     let plan = json!({
         "fileType": "Plan",
-        "geoFence": {"circles": [], "polygons": [], "version": 2},
+        "geoFence": {"circles": circles, "polygons": polygons, "version": 2},
         "groundStation": "QGroundControl",
         "mission": {
             "cruiseSpeed": 15,

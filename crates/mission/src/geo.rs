@@ -82,6 +82,19 @@ impl<'a> Placement<'a> {
         })
     }
 
+    /// Metres in one unit of the scenario.
+    #[must_use]
+    pub fn metres_per_unit(&self) -> f64 {
+        match self {
+            Placement::Georeferenced {
+                metres_per_unit, ..
+            }
+            | Placement::Origin {
+                metres_per_unit, ..
+            } => *metres_per_unit,
+        }
+    }
+
     /// A planning-frame point (x, y, h in the scenario's unit) as (longitude, latitude in
     /// degrees, altitude in metres).
     ///

@@ -48,6 +48,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod airspace;
 pub mod build;
 pub mod config;
 pub mod error;

@@ -97,6 +97,10 @@ pub struct MapData {
     pub unit_label: String,
     /// Metres in one length unit (1000 for km).
     pub metres_per_unit: f64,
+    /// The no-fly zones inside the planning space (`[airspace]`), in the planning frame.
+    pub zones: Vec<crate::airspace::ZoneOutline>,
+    /// The scenario's zones wholly outside the planning space (left out of the problem).
+    pub ignored_zones: usize,
 }
 
 /// What kind of threat a footprint belongs to (sets its colour and its shape in plan view;

@@ -185,6 +185,8 @@ pub(crate) fn sample_result(front_size: usize, geographic: bool) -> PlanResult {
             minimum_clearance: 0.05,
             unit_label: "km".into(),
             metres_per_unit: 1000.0,
+            zones: Vec::new(),
+            ignored_zones: 0,
         },
         front,
         choice_rules: paper_choices(),

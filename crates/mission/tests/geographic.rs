@@ -251,3 +251,108 @@ crs = "EPSG:32633"
         );
     }
 }
+
+/// Issue 23: the Jacksboro mission with a no-fly polygon from a GeoJSON file across the
+/// straight line from start to target, and an inline circle off it. No trajectory of the
+/// Pareto set enters the polygon, checked without the planner's frame: each planned segment,
+/// mapped to WGS84 and split into 200 pieces, is tested against the file's polygon in
+/// longitude/latitude with `geo`'s point-in-polygon. The zones are in the GeoJSON, the map
+/// and each mission's geofence.
+#[test]
+fn a_zone_across_the_straight_line_is_never_entered_and_is_in_every_output() {
+    use geo::{Contains, Coord, LineString, Polygon};
+    let mut scenario = Scenario::from_path(fixture("tests/fixtures/jacksboro.toml")).unwrap();
+    scenario.airspace.file = Some(fixture("tests/fixtures/jacksboro_zones.geojson"));
+    scenario.airspace.zones = vec![skyfront_trajectory::airspace::ZoneSpec {
+        name: "stadium".to_owned(),
+        circle: Some(skyfront_trajectory::airspace::CircleSpec {
+            centre: [-84.16, 36.52],
+            radius: 1.5,
+        }),
+        ..Default::default()
+    }];
+    let problem = TrajectoryProblem::new(scenario.clone()).unwrap();
+    assert_eq!(problem.zone_names(), ["stadium", "range control"]);
+    // The straight line crosses the polygon.
+    let (start, target) = (problem.scenario().start, problem.scenario().target);
+    assert!(problem.airspace().total_length_inside(&start, &target) > 1.0);
+
+    let config = PlanConfig {
+        population: 30,
+        iterations: 12,
+        seed: 5,
+        ..PlanConfig::default()
+    };
+    let result = plan(&scenario, &config, |_| ControlFlow::Continue(())).unwrap();
+    assert!(!result.front.is_empty());
+
+    let text = std::fs::read_to_string(fixture("tests/fixtures/jacksboro_zones.geojson")).unwrap();
+    let file: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let ring: Vec<Coord<f64>> = file["features"][0]["geometry"]["coordinates"][0]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| Coord {
+            x: p[0].as_f64().unwrap(),
+            y: p[1].as_f64().unwrap(),
+        })
+        .collect();
+    let polygon = Polygon::new(LineString::new(ring), vec![]);
+    let georeference = result.georeference.as_ref().unwrap();
+    for trajectory in &result.front {
+        for pair in trajectory.waypoints.windows(2) {
+            for k in 0..=200 {
+                let t = f64::from(k) / 200.0;
+                let p = Point3::new(
+                    pair[0][0] + t * (pair[1][0] - pair[0][0]),
+                    pair[0][1] + t * (pair[1][1] - pair[0][1]),
+                    0.0,
+                );
+                let g = georeference.to_wgs84(&p).unwrap();
+                assert!(
+                    !polygon.contains(&Coord { x: g.x, y: g.y }),
+                    "a Pareto trajectory enters the zone at ({}, {})",
+                    g.x,
+                    g.y
+                );
+            }
+        }
+        let path: Vec<Point3<f64>> = trajectory
+            .waypoints
+            .iter()
+            .map(|p| Point3::new(p[0], p[1], p[2]))
+            .collect();
+        assert!(problem.evaluate_path(&path).unwrap().feasible);
+    }
+
+    let files = output_files(&result).unwrap();
+    let geojson = json_of(&files, "trajectories.geojson");
+    let zones: Vec<&serde_json::Value> = geojson["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| f["properties"]["kind"] == "no_fly_zone")
+        .collect();
+    assert_eq!(zones.len(), 2);
+    assert_eq!(zones[1]["properties"]["name"], "range control");
+    assert_eq!(zones[0]["properties"]["shape"], "circle");
+    let mission = files
+        .iter()
+        .find(|f| f.name.starts_with("mission_"))
+        .unwrap();
+    let plan_json: serde_json::Value = serde_json::from_slice(&mission.bytes).unwrap();
+    let fence = &plan_json["geoFence"];
+    assert_eq!(fence["polygons"].as_array().unwrap().len(), 1);
+    assert_eq!(fence["circles"].as_array().unwrap().len(), 1);
+    assert_eq!(fence["polygons"][0]["inclusion"], false);
+    assert_eq!(fence["circles"][0]["circle"]["radius"], 1500.0);
+    // [latitude, longitude], the file's first vertex to within the densification.
+    let first = &fence["polygons"][0]["polygon"][0];
+    assert!((first[0].as_f64().unwrap() - 36.55445).abs() < 1e-6);
+    assert!((first[1].as_f64().unwrap() + 84.21881).abs() < 1e-6);
+    #[cfg(feature = "plot")]
+    {
+        let svg = text_of(&files, "map.svg");
+        assert!(svg.contains("range control") && svg.contains("stadium"));
+    }
+}

@@ -2,7 +2,8 @@
 //! objectives and the six aggregated constraints) on the paper scenario's 500 x 500 grid,
 //! for N = 15, 30, 60 nodes and for 6, 12, 24 threats, the full per-constraint report, and a
 //! whole paper-size BB-CMOPSO solve (swarm 500, reserve sets 500, 200 iterations, serial
-//! evaluation) seeded with the feasible initialiser.
+//! evaluation) seeded with the feasible initialiser; and one evaluation and one batch with
+//! 1,000 no-fly zones next to the same without zones (issue 23).
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use std::hint::black_box;
@@ -212,8 +213,82 @@ fn paper_solve(c: &mut Criterion) {
     group.finish();
 }
 
+/// The paper scenario (N = 15) with `count` no-fly zones of radius 0.4 km scattered over the
+/// space (seeded; half octagons, half circles, none within 3 km of the start or the target):
+/// a segment's box meets a few of them.
+fn zoned(count: usize) -> TrajectoryProblem {
+    use rand::Rng;
+    use skyfront_trajectory::airspace::{CircleSpec, ZoneSpec};
+    let mut scenario = skyfront_trajectory::Scenario::paper();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(23);
+    while scenario.airspace.zones.len() < count {
+        let (x, y): (f64, f64) = (rng.random_range(3.0..97.0), rng.random_range(3.0..97.0));
+        let near = |px: f64, py: f64| (x - px).hypot(y - py) < 3.0;
+        if near(0.0, 0.0) || near(100.0, 100.0) {
+            continue;
+        }
+        let k = scenario.airspace.zones.len();
+        let mut zone = ZoneSpec {
+            name: format!("zone {k}"),
+            ..ZoneSpec::default()
+        };
+        if k.is_multiple_of(2) {
+            let mut ring: Vec<[f64; 2]> = (0..8)
+                .map(|v| {
+                    let angle = std::f64::consts::TAU * v as f64 / 8.0;
+                    [x + 0.4 * angle.cos(), y + 0.4 * angle.sin()]
+                })
+                .collect();
+            ring.push(ring[0]);
+            zone.polygon = Some(ring);
+        } else {
+            zone.circle = Some(CircleSpec {
+                centre: [x, y],
+                radius: 0.4,
+            });
+        }
+        scenario.airspace.zones.push(zone);
+    }
+    TrajectoryProblem::new(scenario).unwrap()
+}
+
+/// One evaluation and one serial batch of 500 on the paper scenario without zones and with
+/// 1,000 (issue 23's bound: at most 1.2 times the time without).
+fn airspace(c: &mut Criterion) {
+    let mut group = c.benchmark_group("airspace");
+    let plain = zoned(0);
+    let xs = positions(&plain);
+    let many = zoned(1000);
+    assert_eq!(many.airspace().zones().len(), 1000);
+    let batch: Vec<f64> = (0..500).flat_map(|i| xs[i % xs.len()].clone()).collect();
+    for (label, problem) in [("zones0", &plain), ("zones1000", &many)] {
+        let mut f = vec![0.0; problem.num_objectives()];
+        let mut g = vec![0.0; problem.num_constraints()];
+        group.bench_function(format!("evaluate_n15_{label}"), |b| {
+            let mut i = 0;
+            b.iter(|| {
+                i = (i + 1) % xs.len();
+                problem.evaluate(black_box(&xs[i]), &mut f, &mut g).unwrap();
+                black_box((&f, &g));
+            });
+        });
+        let mut f = vec![0.0; 500 * problem.num_objectives()];
+        let mut g = vec![0.0; 500 * problem.num_constraints()];
+        group.bench_function(format!("batch_m500_{label}"), |b| {
+            b.iter(|| {
+                problem
+                    .evaluate_batch(black_box(&batch), &mut f, &mut g)
+                    .unwrap();
+                black_box((&f, &g));
+            });
+        });
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
+    airspace,
     evaluate,
     floor_and_batch,
     report,

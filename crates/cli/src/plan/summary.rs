@@ -63,6 +63,15 @@ pub fn summary(report: &PlanResult, timings: Timings, out_dir: &Path, files: &[&
     if let Some(last) = report.convergence.last().and_then(|r| r.hypervolume) {
         let _ = writeln!(out, "final hypervolume (normalised) {last:.4}");
     }
+    let map = &report.map;
+    if !map.zones.is_empty() || map.ignored_zones > 0 {
+        let _ = writeln!(
+            out,
+            "no-fly zones: {} in the planning space (no trajectory enters one), {} outside it ignored",
+            map.zones.len(),
+            map.ignored_zones
+        );
+    }
     out.push('\n');
     let shown = spread_indices(report.front.len(), TABLE_ROWS);
     let _ = writeln!(

@@ -25,6 +25,9 @@ const MAX_DRAWN_CELLS: usize = 120;
 /// Vertical exaggeration of the hill shading.
 const SHADING_EXAGGERATION: f64 = 12.0;
 
+/// The colour of no-fly zones on the map.
+pub(crate) const ZONE_COLOUR: RGBColor = RGBColor(200, 20, 60);
+
 /// Colour of a threat kind.
 pub(crate) fn threat_colour(kind: ThreatKind) -> RGBColor {
     match kind {
@@ -249,6 +252,30 @@ fn draw_map(
         chart.draw_series(std::iter::once(Circle::new((cx, cy), 2, colour.filled())))?;
     }
 
+    // No-fly zones: filled in red, outlined; holes outlined dashed (plotters fills no holes).
+    for zone in &map.zones {
+        for (k, ring) in zone.rings().into_iter().enumerate() {
+            let outline: Vec<(f64, f64)> = ring.into_iter().map(|[x, y]| (x, y)).collect();
+            if k == 0 {
+                chart.draw_series(std::iter::once(Polygon::new(
+                    outline.clone(),
+                    ZONE_COLOUR.mix(0.28).filled(),
+                )))?;
+                chart.draw_series(std::iter::once(PathElement::new(
+                    outline,
+                    ZONE_COLOUR.stroke_width(2),
+                )))?;
+            } else {
+                chart.draw_series(std::iter::once(DashedPathElement::new(
+                    outline,
+                    5,
+                    3,
+                    ZONE_COLOUR.stroke_width(1),
+                )))?;
+            }
+        }
+    }
+
     // The Pareto set, faint: fainter the more there are, so a large front stays readable.
     let faint = (2.2 / (report.front.len().max(1) as f64).sqrt()).clamp(0.08, 0.35);
     for trajectory in &report.front {
@@ -295,6 +322,28 @@ fn draw_map(
                 (FONT, 13)
                     .into_font()
                     .color(&colour)
+                    .pos(Pos::new(HPos::Center, VPos::Center)),
+            );
+        chart.draw_series(std::iter::once(label))?;
+    }
+
+    // Zone names above each zone's box.
+    for zone in map.zones.iter().filter(|z| !z.name.is_empty()) {
+        let rings = zone.rings();
+        let (mut x_low, mut x_high, mut y_high) =
+            (f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for [x, y] in rings.first().into_iter().flatten() {
+            (x_low, x_high, y_high) = (x_low.min(*x), x_high.max(*x), y_high.max(*y));
+        }
+        let width = (zone.name.chars().count() as i32 * 7 + 8) / 2;
+        let label = EmptyElement::at((0.5 * (x_low + x_high), y_high + 0.006 * (y1 - y0)))
+            + Rectangle::new([(-width, -18), (width, 0)], WHITE.mix(0.75).filled())
+            + Text::new(
+                zone.name.clone(),
+                (0, -9),
+                (FONT, 13)
+                    .into_font()
+                    .color(&ZONE_COLOUR)
                     .pos(Pos::new(HPos::Center, VPos::Center)),
             );
         chart.draw_series(std::iter::once(label))?;
