@@ -15,15 +15,15 @@
 //! root interval of a quadratic. The result is the sum of the inside pieces times the
 //! segment's 3-D length: exact up to rounding, zero when the segment is clear.
 //!
-//! [`Airspace`] holds many zones behind an R*-tree (`rstar`) of their ground bounding boxes,
-//! so that a segment meets only the zones whose boxes its own box overlaps (and whose
-//! vertical range overlaps its own): with 1,000 zones of which a segment touches a few, the
-//! cost is that of the few (docs/benchmarks.md, "Issue 23").
+//! [`Airspace`] holds many zones behind a uniform grid over their ground bounding boxes (about
+//! four cells per zone; each cell lists the zones whose box meets it): a segment visits only
+//! the cells its ground projection crosses, and meets only the zones listed there whose
+//! vertical range overlaps its own, each once. With 1,000 zones of which a segment touches a
+//! few, the cost is that of the few (docs/benchmarks.md, "Issue 23"). A grid rather than
+//! `rstar`'s R*-tree: the tree's descent cost as much as the rest of an evaluation (measured).
 
 use geo::{BoundingRect, Coord, Intersects, LineString, Polygon, Validation};
 use nalgebra::{Point2, Point3};
-use rstar::primitives::{GeomWithData, Rectangle};
-use rstar::{AABB, RTree};
 
 /// What is wrong with a zone's geometry or limits (the caller adds the file, the feature and
 /// the name).
@@ -447,37 +447,234 @@ fn polygon_fraction(
         .sum()
 }
 
-type Entry = GeomWithData<Rectangle<[f64; 2]>, usize>;
+/// The most (zone, cell) entries of the grid index: the cells grow until it fits.
+const MAX_GRID_ENTRIES: usize = 1 << 22;
 
-/// Many zones behind a spatial index of their ground bounding boxes (see the module docs).
-#[derive(Debug, Clone)]
-pub struct Airspace {
-    zones: Vec<Zone>,
-    tree: RTree<Entry>,
+/// A uniform grid over the zones' ground boxes: each cell lists the zones whose (slightly
+/// widened) box meets it, in compressed rows.
+#[derive(Debug, Clone, Default)]
+struct ZoneGrid {
+    origin: [f64; 2],
+    cell: f64,
+    columns: usize,
+    rows: usize,
+    /// `starts[k]..starts[k + 1]` of `ids` are the zones of cell `k = row * columns + column`.
+    starts: Vec<u32>,
+    ids: Vec<u32>,
+    /// Each zone's cell range `[c0, c1, r0, r1]` (inclusive).
+    ranges: Vec<[usize; 4]>,
 }
 
-impl Default for Airspace {
-    fn default() -> Self {
-        Self::new(Vec::new())
+impl ZoneGrid {
+    fn new(zones: &[Zone]) -> Self {
+        if zones.is_empty() {
+            return Self::default();
+        }
+        let mut b = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for zone in zones {
+            b = [
+                b[0].min(zone.bounds[0]),
+                b[1].min(zone.bounds[1]),
+                b[2].max(zone.bounds[2]),
+                b[3].max(zone.bounds[3]),
+            ];
+        }
+        let (width, height) = (
+            (b[2] - b[0]).max(f64::MIN_POSITIVE),
+            (b[3] - b[1]).max(f64::MIN_POSITIVE),
+        );
+        // Widened so that rounding in the traversal cannot skip a cell a zone meets.
+        let pad = 1e-9 * width.max(height);
+        // About four cells per zone to start with.
+        let mut cell = (width * height / (4.0 * zones.len() as f64))
+            .sqrt()
+            .max(width.max(height) / 4096.0);
+        loop {
+            let columns = ((width / cell).floor() as usize + 1).max(1);
+            let rows = ((height / cell).floor() as usize + 1).max(1);
+            let index =
+                |v: f64, o: f64, n: usize| (((v - o) / cell).floor().max(0.0) as usize).min(n - 1);
+            let ranges: Vec<[usize; 4]> = zones
+                .iter()
+                .map(|z| {
+                    [
+                        index(z.bounds[0] - pad, b[0], columns),
+                        index(z.bounds[2] + pad, b[0], columns),
+                        index(z.bounds[1] - pad, b[1], rows),
+                        index(z.bounds[3] + pad, b[1], rows),
+                    ]
+                })
+                .collect();
+            let entries: usize = ranges
+                .iter()
+                .map(|r| (r[1] - r[0] + 1) * (r[3] - r[2] + 1))
+                .sum();
+            if entries > MAX_GRID_ENTRIES || columns * rows > MAX_GRID_ENTRIES {
+                cell *= 2.0;
+                continue;
+            }
+            let mut counts = vec![0u32; columns * rows + 1];
+            for r in &ranges {
+                for row in r[2]..=r[3] {
+                    for column in r[0]..=r[1] {
+                        counts[row * columns + column + 1] += 1;
+                    }
+                }
+            }
+            for k in 1..counts.len() {
+                counts[k] += counts[k - 1];
+            }
+            let mut fill = counts.clone();
+            let mut ids = vec![0u32; entries];
+            for (id, r) in ranges.iter().enumerate() {
+                for row in r[2]..=r[3] {
+                    for column in r[0]..=r[1] {
+                        let slot = &mut fill[row * columns + column];
+                        ids[*slot as usize] = id as u32;
+                        *slot += 1;
+                    }
+                }
+            }
+            return Self {
+                origin: [b[0], b[1]],
+                cell,
+                columns,
+                rows,
+                starts: counts,
+                ids,
+                ranges,
+            };
+        }
+    }
+
+    /// The zones of cell `(column, row)`.
+    #[inline]
+    fn cell_zones(&self, column: usize, row: usize) -> &[u32] {
+        let k = row * self.columns + column;
+        &self.ids[self.starts[k] as usize..self.starts[k + 1] as usize]
+    }
+
+    /// Calls `visit(zone)` once for every zone listed in a cell the ground projection of
+    /// `a -> b` passes through (a grid traversal, Amanatides and Woo): a zone is visited at
+    /// the first such cell in its range, the cells of a straight line inside a rectangle of
+    /// cells being consecutive.
+    fn for_each_candidate(&self, a: &Point3<f64>, b: &Point3<f64>, mut visit: impl FnMut(usize)) {
+        if self.columns == 0 {
+            return;
+        }
+        let extent = [
+            self.origin[0],
+            self.origin[1],
+            self.origin[0] + self.columns as f64 * self.cell,
+            self.origin[1] + self.rows as f64 * self.cell,
+        ];
+        // The part of the segment over the grid.
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        let (dx, dy) = (b.x - a.x, b.y - a.y);
+        for (start, step, low, high) in [
+            (a.x, dx, extent[0], extent[2]),
+            (a.y, dy, extent[1], extent[3]),
+        ] {
+            if step == 0.0 {
+                if start < low || start > high {
+                    return;
+                }
+                continue;
+            }
+            let (mut enter, mut leave) = ((low - start) / step, (high - start) / step);
+            if enter > leave {
+                std::mem::swap(&mut enter, &mut leave);
+            }
+            t0 = t0.max(enter);
+            t1 = t1.min(leave);
+            if t0 > t1 {
+                return;
+            }
+        }
+        let cell_of =
+            |v: f64, o: f64, n: usize| (((v - o) / self.cell).floor().max(0.0) as usize).min(n - 1);
+        let (x0, y0) = (a.x + t0 * dx, a.y + t0 * dy);
+        let (x1, y1) = (a.x + t1 * dx, a.y + t1 * dy);
+        let (mut column, mut row) = (
+            cell_of(x0, self.origin[0], self.columns),
+            cell_of(y0, self.origin[1], self.rows),
+        );
+        let (end_column, end_row) = (
+            cell_of(x1, self.origin[0], self.columns),
+            cell_of(y1, self.origin[1], self.rows),
+        );
+        let axis = |d: f64, position: f64, origin: f64, index: usize| -> (isize, f64, f64) {
+            if d > 0.0 {
+                let boundary = origin + (index + 1) as f64 * self.cell;
+                (1, (boundary - position) / d, self.cell / d)
+            } else if d < 0.0 {
+                let boundary = origin + index as f64 * self.cell;
+                (-1, (boundary - position) / d, -self.cell / d)
+            } else {
+                (0, f64::INFINITY, f64::INFINITY)
+            }
+        };
+        // Parameters along a -> b of the next x and y cell boundaries (relative to t0's point).
+        let span = t1 - t0;
+        let (step_x, mut next_x, delta_x) = axis(dx * span, x0, self.origin[0], column);
+        let (step_y, mut next_y, delta_y) = axis(dy * span, y0, self.origin[1], row);
+        let mut previous: Option<(usize, usize)> = None;
+        let limit = self.columns + self.rows + 2;
+        for _ in 0..limit {
+            for &id in self.cell_zones(column, row) {
+                let r = &self.ranges[id as usize];
+                let seen = previous
+                    .is_some_and(|(pc, pr)| pc >= r[0] && pc <= r[1] && pr >= r[2] && pr <= r[3]);
+                if !seen {
+                    visit(id as usize);
+                }
+            }
+            if column == end_column && row == end_row {
+                break;
+            }
+            previous = Some((column, row));
+            let step_x_first = next_x < next_y;
+            if step_x_first {
+                if next_x > 1.0 {
+                    break;
+                }
+                next_x += delta_x;
+                match column.checked_add_signed(step_x) {
+                    Some(c) if c < self.columns => column = c,
+                    _ => break,
+                }
+            } else {
+                if next_y > 1.0 {
+                    break;
+                }
+                next_y += delta_y;
+                match row.checked_add_signed(step_y) {
+                    Some(r) if r < self.rows => row = r,
+                    _ => break,
+                }
+            }
+        }
     }
 }
 
+/// Many zones behind a spatial index (see the module docs).
+#[derive(Debug, Clone, Default)]
+pub struct Airspace {
+    zones: Vec<Zone>,
+    grid: ZoneGrid,
+}
+
 impl Airspace {
-    /// The airspace of `zones` (bulk-loaded R*-tree).
+    /// The airspace of `zones`, indexed by a uniform grid over their ground boxes.
     #[must_use]
     pub fn new(zones: Vec<Zone>) -> Self {
-        let entries = zones
-            .iter()
-            .enumerate()
-            .map(|(index, zone)| {
-                let [x0, y0, x1, y1] = zone.bounds;
-                GeomWithData::new(Rectangle::from_corners([x0, y0], [x1, y1]), index)
-            })
-            .collect();
-        Self {
-            zones,
-            tree: RTree::bulk_load(entries),
-        }
+        let grid = ZoneGrid::new(&zones);
+        Self { zones, grid }
     }
 
     /// The zones, in the order given.
@@ -492,10 +689,11 @@ impl Airspace {
         self.zones.is_empty()
     }
 
-    /// Calls `visit(zone index, length inside)` for every zone whose ground box overlaps the
-    /// segment's box and whose vertical range overlaps the segment's (the candidates; the
-    /// length may be 0). Zones not visited are clear of the segment. The order is the index's, not
-    /// the zones' (callers that need an order sort).
+    /// Calls `visit(zone index, length inside)` for every zone listed in a grid cell the
+    /// segment's ground projection crosses and whose vertical range overlaps the segment's
+    /// (the candidates; the length may be 0). Zones not visited are clear of the segment.
+    /// The order is the traversal's, deterministic (callers that need another order sort).
+    #[inline]
     pub fn segment_lengths(
         &self,
         a: &Point3<f64>,
@@ -505,19 +703,13 @@ impl Airspace {
         if self.zones.is_empty() {
             return;
         }
-        let envelope =
-            AABB::from_corners([a.x.min(b.x), a.y.min(b.y)], [a.x.max(b.x), a.y.max(b.y)]);
         let (z_low, z_high) = (a.z.min(b.z), a.z.max(b.z));
-        // Internal iteration: no iterator state to allocate per query.
-        let _ = self
-            .tree
-            .locate_in_envelope_intersecting_int(envelope, |entry| {
-                let zone = &self.zones[entry.data];
-                if zone.upper >= z_low && zone.lower <= z_high {
-                    visit(entry.data, zone.length_inside(a, b));
-                }
-                std::ops::ControlFlow::<()>::Continue(())
-            });
+        self.grid.for_each_candidate(a, b, |id| {
+            let zone = &self.zones[id];
+            if zone.upper >= z_low && zone.lower <= z_high {
+                visit(id, zone.length_inside(a, b));
+            }
+        });
     }
 
     /// The total length of segment `a -> b` inside any zone (overlapping zones count each).
@@ -531,11 +723,13 @@ impl Airspace {
     /// The first zone (lowest index) that contains `p`, if any.
     #[must_use]
     pub fn zone_containing(&self, p: &Point3<f64>) -> Option<usize> {
-        self.tree
-            .locate_all_at_point([p.x, p.y])
-            .map(|entry| entry.data)
-            .filter(|&index| self.zones[index].contains(p))
-            .min()
+        let mut found: Option<usize> = None;
+        self.grid.for_each_candidate(p, p, |id| {
+            if self.zones[id].contains(p) {
+                found = Some(found.map_or(id, |f| f.min(id)));
+            }
+        });
+        found
     }
 }
 
@@ -843,6 +1037,41 @@ mod tests {
             let circle = Zone::circle(Point2::new(1.0, 2.0), radii[0], lower, lower + height).unwrap();
             let estimate = dense_estimate(&circle, &a, &b, samples);
             prop_assert!((circle.length_inside(&a, &b) - estimate).abs() <= full * 6.0 / samples as f64 + 1e-9);
+        }
+
+        #[test]
+        fn the_grid_index_misses_no_zone(
+            centres in proptest::collection::vec((-50.0..50.0f64, -50.0..50.0f64, 0.1..6.0f64), 1..60),
+            a in (-60.0..60.0f64, -60.0..60.0f64, 0.0..2.0f64),
+            b in (-60.0..60.0f64, -60.0..60.0f64, 0.0..2.0f64),
+        ) {
+            let zones: Vec<Zone> = centres
+                .iter()
+                .enumerate()
+                .map(|(k, &(x, y, r))| {
+                    if k % 2 == 0 {
+                        Zone::circle(Point2::new(x, y), r, 0.5, 1.5).unwrap()
+                    } else {
+                        Zone::polygon(&star(x, y, &[r, 0.5 * r, r, 0.7 * r, r]), &[], 0.0, 1.0).unwrap()
+                    }
+                })
+                .collect();
+            let (a, b) = (Point3::new(a.0, a.1, a.2), Point3::new(b.0, b.1, b.2));
+            let brute: Vec<f64> = zones.iter().map(|z| z.length_inside(&a, &b)).collect();
+            let airspace = Airspace::new(zones);
+            let mut seen = vec![0usize; brute.len()];
+            let mut indexed = vec![0.0; brute.len()];
+            airspace.segment_lengths(&a, &b, |zone, length| {
+                seen[zone] += 1;
+                indexed[zone] = length;
+            });
+            prop_assert!(seen.iter().all(|&n| n <= 1), "a zone visited twice: {seen:?}");
+            for (k, (x, y)) in brute.iter().zip(&indexed).enumerate() {
+                prop_assert_eq!(x.to_bits(), y.to_bits(), "zone {}", k);
+            }
+            // Points: the first zone that contains one.
+            let expected = airspace.zones().iter().position(|z| z.contains(&a));
+            prop_assert_eq!(airspace.zone_containing(&a), expected);
         }
 
         #[test]

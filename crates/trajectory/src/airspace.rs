@@ -735,6 +735,14 @@ pub(crate) fn compile(scenario: &Scenario, terrain: &HeightGrid) -> Result<Compi
             AirspaceFault::NeedsCrs,
         ));
     }
+    if table.zones.len() > MAX_ZONES {
+        return Err(fault(
+            "scenario (airspace.zones)",
+            0,
+            "",
+            AirspaceFault::TooLarge(table.zones.len()),
+        ));
+    }
     let space: &PlanningSpace = &scenario.space;
     let mut zones = Vec::new();
     let mut names = Vec::new();
