@@ -490,7 +490,8 @@ impl ZoneGrid {
         );
         // Widened so that rounding in the traversal cannot skip a cell a zone meets.
         let pad = 1e-9 * width.max(height);
-        // About four cells per zone to start with.
+        // About four cells per zone to start with (one per zone measured no faster: fewer
+        // cells to traverse, more boxes to test).
         let mut cell = (width * height / (4.0 * zones.len() as f64))
             .sqrt()
             .max(width.max(height) / 4096.0);
