@@ -186,7 +186,7 @@ fn zone_properties(zone: &ZoneOutline, metres_per_unit: f64) -> Value {
 }
 
 /// One GeoJSON Polygon feature per zone (WGS84 `[longitude, latitude]`, the frame's vertices
-/// mapped one by one; the rings of [`ZoneOutline::rings`]), with [`zone_properties`].
+/// mapped one by one; the rings of [`ZoneOutline::rings`]), with the properties `kind = "no_fly_zone"`, `name`, `lower_m`, `upper_m`, `shape` (and `radius_m` for a circle).
 ///
 /// # Errors
 /// Projection errors of `placement`.

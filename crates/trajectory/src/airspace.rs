@@ -19,7 +19,7 @@
 //!
 //! Inline coordinates are the scenario's (its `crs`, or the planar frame); heights and radii
 //! are in the scenario's `unit`. A zone file's coordinates are WGS84 longitude/latitude and
-//! its heights metres (the keys are in [`read_zone_file`]). The edges of a polygon are
+//! its heights metres (the keys: docs/scenario.md, "Airspace"). The edges of a polygon are
 //! straight in the coordinates they are written in; mapped into the planning frame they bend,
 //! so every edge is split until the mapped midpoint of each piece lies within
 //! [`MAX_BEND_METRES`] of the piece's chord.
