@@ -292,6 +292,11 @@ pub fn write_trajectories_geojson(report: &PlanResult, writer: impl Write) -> Re
             }));
         }
     }
+    // No-fly zones (`[airspace]`), marked `kind = "no_fly_zone"`.
+    features.extend(crate::airspace::zone_features(
+        &report.map.zones,
+        &placement,
+    )?);
     write_json(
         &json!({"type": "FeatureCollection", "features": features}),
         writer,
@@ -325,7 +330,7 @@ pub fn write_trajectories_planar_json(report: &PlanResult, writer: impl Write) -
             }));
         }
     }
-    let document = json!({
+    let mut document = json!({
         "format": "skyfront-planar-trajectories",
         "format_version": PLANAR_JSON_FORMAT_VERSION,
         "coordinate_system": format!(
@@ -339,6 +344,12 @@ pub fn write_trajectories_planar_json(report: &PlanResult, writer: impl Write) -
         "target": report.map.target,
         "threat_extents": threat_extents,
     });
+    if !report.map.zones.is_empty() {
+        document["no_fly_zones"] = json!(crate::airspace::planar_zones(
+            &report.map.zones,
+            report.map.metres_per_unit
+        ));
+    }
     write_json(&document, writer)
 }
 

@@ -266,7 +266,8 @@ pub const FENCE_POINTS_PER_EDGE: usize = 8;
 impl Geofence {
     /// The planning space of `report` as one inclusion polygon, counter-clockwise, with
     /// [`FENCE_POINTS_PER_EDGE`] vertices per edge, and its no-go circles
-    /// ([`PlanResult::no_go`]) as exclusion circles.
+    /// ([`PlanResult::no_go`]) and its no-fly zones ([`crate::airspace::exclude_zones`]) as
+    /// exclusion circles and polygons.
     #[must_use]
     pub fn of(report: &PlanResult) -> Self {
         let [[x0, x1], [y0, y1]] = report.space;
@@ -286,13 +287,15 @@ impl Geofence {
                 radius: *radius,
             })
             .collect();
-        Geofence {
+        let mut fence = Geofence {
             polygons: vec![FencePolygon {
                 inclusion: true,
                 vertices,
             }],
             circles,
-        }
+        };
+        crate::airspace::exclude_zones(&mut fence, &report.map.zones);
+        fence
     }
 
     /// Adds an exclusion polygon (planning frame).

@@ -108,6 +108,10 @@ pub struct Scenario {
     /// ([`crate::flight::MissionTable`], docs/scenario.md). Absent from a file: the defaults.
     #[serde(skip_serializing_if = "MissionTable::is_default")]
     pub mission: MissionTable,
+    /// No-fly zones (`[airspace]`, beyond the paper): the `no_fly` constraint family.
+    /// Absent from a file: none.
+    #[serde(skip_serializing_if = "crate::airspace::AirspaceTable::is_empty")]
+    pub airspace: crate::airspace::AirspaceTable,
     /// The directory that relative terrain paths start from (the scenario file's directory
     /// when read with [`Scenario::from_path`]; the working directory otherwise).
     #[serde(skip)]
@@ -790,6 +794,7 @@ impl Scenario {
             chance_constraints: ChanceConstraints::default(),
             plan: PlanTable::default(),
             mission: MissionTable::default(),
+            airspace: crate::airspace::AirspaceTable::default(),
             base_dir: None,
         }
     }
