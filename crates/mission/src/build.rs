@@ -309,13 +309,17 @@ pub fn result(
     let no_go = no_go_circles(scenario)?;
     let placed = problem.georeference().is_some() || scenario.plan.geographic_origin.is_some();
     let flights = if placed {
-        crate::flight::refuse_no_go(
-            crate::flight::chosen_flights(
-                &crate::flight::FlightContext::of(problem, &mission),
-                &front,
-                &distinct_chosen(&choices),
-            )?,
-            &no_go,
+        crate::flight::refuse_zones(
+            crate::flight::refuse_no_go(
+                crate::flight::chosen_flights(
+                    &crate::flight::FlightContext::of(problem, &mission),
+                    &front,
+                    &distinct_chosen(&choices),
+                )?,
+                &no_go,
+            ),
+            problem.airspace(),
+            problem.zone_names(),
         )
     } else {
         Vec::new()

@@ -298,6 +298,46 @@ pub fn refuse_no_go(
         .collect()
 }
 
+/// `flights` with every flyable one whose path flown (the planned route and the legs the
+/// optimiser did not plan: take-off, landing, return, loiter) enters a no-fly zone refused:
+/// the length of each segment inside each zone's prism is exact
+/// ([`skyfront_geometry::Airspace::segment_lengths`]), and any positive length refuses the
+/// mission. `names` are the zones' names in the airspace's order.
+#[must_use]
+pub fn refuse_zones(
+    flights: Vec<ChosenFlight>,
+    airspace: &skyfront_geometry::Airspace,
+    names: &[String],
+) -> Vec<ChosenFlight> {
+    if airspace.is_empty() {
+        return flights;
+    }
+    flights
+        .into_iter()
+        .map(|mut chosen| {
+            if let FlightOutcome::Flyable(report) = &chosen.outcome {
+                let mut entered: Option<(usize, f64)> = None;
+                for pair in report.flight.path.windows(2) {
+                    airspace.segment_lengths(&pair[0], &pair[1], |zone, length| {
+                        if length > 0.0 && entered.is_none_or(|(_, l)| length > l) {
+                            entered = Some((zone, length));
+                        }
+                    });
+                }
+                if let Some((zone, length)) = entered {
+                    let name = names.get(zone).map_or("", String::as_str);
+                    chosen.outcome = FlightOutcome::Refused {
+                        reason: format!(
+                            "its path flown enters no-fly zone {zone} ({name}) over {length:.4} (scenario unit)"
+                        ),
+                    };
+                }
+            }
+            chosen
+        })
+        .collect()
+}
+
 /// The horizontal distance from `c` to the segment `a`-`b`'s ground track.
 fn distance_to_segment(c: [f64; 2], a: &Point3<f64>, b: &Point3<f64>) -> f64 {
     let (dx, dy) = (b.x - a.x, b.y - a.y);

@@ -571,3 +571,40 @@ fn a_zone_across_the_straight_line_is_never_entered_and_is_in_every_output() {
         assert!(svg.contains("range control") && svg.contains("stadium"));
     }
 }
+
+/// The legs the optimiser did not plan are checked against the no-fly zones too: a
+/// multirotor that returns to launch flies straight from the target back home, across the
+/// zone file's polygon (which lies across the straight line, from the ground up, so the
+/// planned routes go around it); every such mission is refused and none is written.
+#[test]
+fn a_return_to_launch_across_a_no_fly_zone_is_refused_and_not_written() {
+    let mut scenario = with_mission("vehicle = \"multirotor\"\nend = \"rtl\"\n");
+    scenario.airspace.file = Some(fixture("tests/fixtures/jacksboro_zones.geojson"));
+    let problem = TrajectoryProblem::new(scenario.clone()).unwrap();
+    let (start, target) = (problem.scenario().start, problem.scenario().target);
+    let back = Point3::new(start.x, start.y, target.z);
+    assert!(problem.airspace().total_length_inside(&target, &back) > 1.0);
+    let config = PlanConfig {
+        population: 20,
+        iterations: 4,
+        seed: 3,
+        ..PlanConfig::default()
+    };
+    let result = plan(&scenario, &config, |_| ControlFlow::Continue(())).unwrap();
+    assert!(!result.flights.is_empty());
+    for flight in &result.flights {
+        match &flight.outcome {
+            skyfront_mission::flight::FlightOutcome::Refused { reason } => {
+                assert!(reason.contains("no-fly zone"), "{reason}");
+            }
+            skyfront_mission::flight::FlightOutcome::Flyable(_) => {
+                panic!("mission {} flies across the zone", flight.label)
+            }
+        }
+    }
+    let files = output_files(&result).unwrap();
+    assert!(
+        !files.iter().any(|f| f.name.starts_with("mission_")),
+        "a refused mission was written"
+    );
+}
