@@ -643,8 +643,9 @@ pub struct Sampling {
     /// `k`, the number of equal parts of each segment at whose end points the minimum altitude
     /// is checked, segment ends included (10).
     pub terrain_checks_per_segment: usize,
-    /// How the minimum altitude is checked: at the `k + 1` sample points (the paper's) or
-    /// exactly over every terrain cell the segment crosses.
+    /// How the minimum altitude is checked: exactly over every terrain cell the segment
+    /// crosses (the default), or at the `k + 1` sample points (the paper's reading, which
+    /// [`Scenario::paper`] states explicitly).
     pub altitude_check: AltitudeCheck,
 }
 
@@ -652,21 +653,47 @@ pub struct Sampling {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum AltitudeCheck {
-    /// At the end points of `k` equal parts (Section 3.2.2 (5)). The default.
-    #[default]
+    /// At the end points of `k` equal parts (Section 3.2.2 (5)): the paper's reading, fit for
+    /// reproducing its figures but not a safety check (a segment can pass below the terrain
+    /// between two samples). [`Scenario::paper`] uses it.
     Sampled,
     /// Exactly, over every grid cell the segment's ground projection crosses (beyond the
-    /// paper: a sampled check can miss a narrow peak between two samples).
+    /// paper). The default: a sampled check can miss a narrow peak between two samples.
+    #[default]
     Exact,
 }
 
+impl AltitudeCheck {
+    /// The name written in scenario files and run summaries (`"exact"`, `"sampled"`).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            AltitudeCheck::Sampled => "sampled",
+            AltitudeCheck::Exact => "exact",
+        }
+    }
+}
+
 impl Default for Sampling {
-    /// 5 threat points and 10 terrain parts per segment.
+    /// 5 threat points and 10 terrain parts per segment, the exact altitude check.
     fn default() -> Self {
         Self {
             threat_points_per_segment: 5,
             terrain_checks_per_segment: 10,
+            altitude_check: AltitudeCheck::Exact,
+        }
+    }
+}
+
+impl Sampling {
+    /// The paper's sampling: [`Sampling::default`] with the sampled altitude check at the end
+    /// points of 10 equal parts (Section 3.2.2 (5)), so that the paper scenario's figures stay
+    /// the paper's.
+    #[must_use]
+    pub fn paper() -> Self {
+        Self {
             altitude_check: AltitudeCheck::Sampled,
+            ..Self::default()
         }
     }
 }
@@ -762,8 +789,8 @@ impl Scenario {
     /// The paper's scenario: Table 2 (UAV limits), Table 3 and Section 6 (threats, uncertain
     /// parameters), N = 15, with the project's readings of what the paper leaves out
     /// (PAPER-NOTES): start (0, 0, 0.5) and target (100, 100, 0.5) km, our synthetic terrain
-    /// ([`PeakTerrain::paper`]), cell lookup, radar II's radius N(7.54, 2.03), the normal extra
-    /// fuel.
+    /// ([`PeakTerrain::paper`]), cell lookup, the sampled altitude check ([`Sampling::paper`]),
+    /// radar II's radius N(7.54, 2.03), the normal extra fuel.
     pub fn paper() -> Self {
         Self {
             name: "paper".to_owned(),
@@ -779,7 +806,7 @@ impl Scenario {
             fuel: FuelModel::default(),
             concealment: ConcealmentModel::default(),
             threats: Threats::paper(),
-            sampling: Sampling::default(),
+            sampling: Sampling::paper(),
             readings: Readings::default(),
             objectives: ObjectiveSet::default(),
             chance_constraints: ChanceConstraints::default(),

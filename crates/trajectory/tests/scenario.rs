@@ -40,6 +40,25 @@ fn paper_round_trips_through_toml_and_json() {
 }
 
 #[test]
+fn the_altitude_check_is_exact_unless_a_file_says_sampled_as_the_paper_does() {
+    use skyfront_trajectory::scenario::AltitudeCheck;
+    let paper = Scenario::paper();
+    assert_eq!(paper.sampling.altitude_check, AltitudeCheck::Sampled);
+    // The paper scenario's file states it, so a copy of it keeps the paper's reading.
+    let text = paper.to_toml_string().unwrap();
+    assert!(text.contains("altitude_check = \"sampled\""), "{text}");
+    // A file that leaves [sampling] out gets the exact check.
+    let without: String = text
+        .lines()
+        .filter(|line| !line.starts_with("altitude_check"))
+        .map(|line| format!("{line}\n"))
+        .collect();
+    let parsed = Scenario::from_toml_str(&without).unwrap();
+    assert_eq!(parsed.sampling.altitude_check, AltitudeCheck::Exact);
+    assert_eq!(AltitudeCheck::default().name(), "exact");
+}
+
+#[test]
 fn paper_values_are_the_papers() {
     let paper = Scenario::paper();
     assert_eq!(paper.nodes, 15);
