@@ -12,8 +12,8 @@ use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use skyfront_geometry::{
     CellSampling, Cube, Cylinder, Dem, Equipartition, Extent, GridSpec, HeightGrid, HeightLookup,
-    LengthUnit, LocalFrame, Point2, Point3, PointSource, RandomTerrainParams, ReadOptions,
-    Resampling, Threat, ThreatShape,
+    LengthUnit, LocalFrame, MaxPyramid, Point2, Point3, PointSource, RandomTerrainParams,
+    ReadOptions, Resampling, Threat, ThreatShape,
 };
 
 const LOOKUPS: usize = 1024;
@@ -205,6 +205,77 @@ fn resampled_lookups(c: &mut Criterion) {
     group.finish();
 }
 
+/// One segment that clears the terrain, on the paper grid (500 x 500 cells of 0.2 km): the
+/// exact cell walk, the max-pyramid check with h_min = 0.05 km as its floor, and the paper's
+/// 10-part sampled check. 64 segments of 5 to 15 km at 0.3 to 1 km above the terrain's highest
+/// point within them (as the optimiser's clearing segments are), run one after another.
+fn clearing_segment(c: &mut Criterion) {
+    let grid = HeightGrid::paper_default();
+    let pyramid = MaxPyramid::new(&grid, HeightLookup::Cell);
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(21);
+    let segments: Vec<(Point3<f64>, Point3<f64>)> = (0..64)
+        .map(|_| {
+            let (x, y) = (rng.random_range(10.0..90.0), rng.random_range(10.0..90.0));
+            let (length, angle) = (
+                rng.random_range(5.0..15.0),
+                rng.random_range(0.0..std::f64::consts::TAU),
+            );
+            let (x1, y1) = (x + length * f64::cos(angle), y + length * f64::sin(angle));
+            let ground = grid
+                .exact_clearance(
+                    &Point3::new(x, y, 0.0),
+                    &Point3::new(x1, y1, 0.0),
+                    HeightLookup::Cell,
+                )
+                .unwrap()
+                .terrain_height;
+            let (za, zb) = (
+                ground + rng.random_range(0.3..1.0),
+                ground + rng.random_range(0.3..1.0),
+            );
+            (Point3::new(x, y, za), Point3::new(x1, y1, zb))
+        })
+        .collect();
+    let mut group = c.benchmark_group("clearing_segment_paper_grid");
+    group.throughput(Throughput::Elements(segments.len() as u64));
+    group.bench_function("exact_cell_walk", |b| {
+        b.iter(|| {
+            let mut lowest = f64::INFINITY;
+            for (a, z) in &segments {
+                lowest = lowest.min(
+                    grid.exact_clearance(a, z, HeightLookup::Cell)
+                        .unwrap()
+                        .minimum,
+                );
+            }
+            black_box(lowest)
+        })
+    });
+    group.bench_function("exact_pyramid", |b| {
+        b.iter(|| {
+            let mut lowest = f64::INFINITY;
+            for (a, z) in &segments {
+                lowest = lowest.min(grid.exact_clearance_floored(&pyramid, a, z, 0.05).unwrap());
+            }
+            black_box(lowest)
+        })
+    });
+    group.bench_function("sampled_k10", |b| {
+        b.iter(|| {
+            let mut lowest = f64::INFINITY;
+            for (a, z) in &segments {
+                lowest = lowest.min(
+                    grid.sampled_clearance(a, z, 10, HeightLookup::Cell)
+                        .unwrap()
+                        .minimum,
+                );
+            }
+            black_box(lowest)
+        })
+    });
+    group.finish();
+}
+
 /// What `HeightGrid::paper_default` does once per process.
 fn paper_terrain(c: &mut Criterion) {
     let mut group = c.benchmark_group("terrain");
@@ -223,6 +294,7 @@ criterion_group!(
     clearance,
     threat_distances,
     resampled_lookups,
+    clearing_segment,
     paper_terrain
 );
 criterion_main!(benches);

@@ -81,7 +81,7 @@ impl Default for ClearanceMethod {
 
 /// The point of the segment at parameter `t`, by one formula everywhere (exact at both ends).
 #[inline]
-fn lerp(start: &Point3<f64>, end: &Point3<f64>, t: f64) -> Point3<f64> {
+pub(crate) fn lerp(start: &Point3<f64>, end: &Point3<f64>, t: f64) -> Point3<f64> {
     if t >= 1.0 {
         *end
     } else {
@@ -89,7 +89,7 @@ fn lerp(start: &Point3<f64>, end: &Point3<f64>, t: f64) -> Point3<f64> {
     }
 }
 
-fn check_point(point: &Point3<f64>) -> Result<()> {
+pub(crate) fn check_point(point: &Point3<f64>) -> Result<()> {
     if point.iter().all(|c| c.is_finite()) {
         Ok(())
     } else {
@@ -102,14 +102,14 @@ fn check_point(point: &Point3<f64>) -> Result<()> {
 }
 
 /// The running minimum; the first of equal minima wins.
-struct Lowest {
+pub(crate) struct Lowest {
     minimum: f64,
     parameter: f64,
     terrain_height: f64,
 }
 
 impl Lowest {
-    fn new() -> Self {
+    pub(crate) fn new() -> Self {
         Lowest {
             minimum: f64::INFINITY,
             parameter: 0.0,
@@ -117,8 +117,13 @@ impl Lowest {
         }
     }
 
+    /// The lowest clearance offered so far (infinite before any).
+    pub(crate) fn minimum(&self) -> f64 {
+        self.minimum
+    }
+
     #[inline]
-    fn offer(&mut self, clearance: f64, parameter: f64, terrain_height: f64) {
+    pub(crate) fn offer(&mut self, clearance: f64, parameter: f64, terrain_height: f64) {
         if clearance < self.minimum {
             self.minimum = clearance;
             self.parameter = parameter;
@@ -126,7 +131,7 @@ impl Lowest {
         }
     }
 
-    fn finish(self, start: &Point3<f64>, end: &Point3<f64>) -> SegmentClearance {
+    pub(crate) fn finish(self, start: &Point3<f64>, end: &Point3<f64>) -> SegmentClearance {
         SegmentClearance {
             minimum: self.minimum,
             parameter: self.parameter,
@@ -140,11 +145,11 @@ impl Lowest {
 /// `edge(origin, spacing, k)` for `k = 1..count`; the first and last cells extend to infinity
 /// (index clamping), which is what the clamp policy and the outer half cell of bilinear need.
 #[derive(Clone, Copy)]
-struct Lines {
-    origin: f64,
-    spacing: f64,
-    inv_spacing: f64,
-    count: usize,
+pub(crate) struct Lines {
+    pub(crate) origin: f64,
+    pub(crate) spacing: f64,
+    pub(crate) inv_spacing: f64,
+    pub(crate) count: usize,
 }
 
 impl Lines {
@@ -181,7 +186,7 @@ impl Lines {
 /// calling `visit(column, row, t_enter, t_leave)`. A point on a cell edge or corner belongs to
 /// every cell around it (zero-length pieces), so the visited pieces cover the closure of each
 /// cell: the exact check is then never less strict than a lookup by any edge rule.
-fn traverse(
+pub(crate) fn traverse(
     x_lines: &Lines,
     y_lines: &Lines,
     start: &Point3<f64>,
@@ -366,7 +371,26 @@ impl HeightGrid {
         check_point(start)?;
         check_point(end)?;
         let mut lowest = Lowest::new();
-        let span = match self.outside_policy() {
+        if let Some(span) = self.inside_span(start, end, &mut lowest)? {
+            match lookup {
+                HeightLookup::Cell => self.exact_cell(start, end, span, &mut lowest),
+                HeightLookup::Bilinear => self.exact_bilinear(start, end, span, &mut lowest),
+            }
+        }
+        Ok(lowest.finish(start, end))
+    }
+
+    /// The part of the exact check outside the extent, by the grid's [`OutsidePolicy`]: an
+    /// error if an end point is outside ([`OutsidePolicy::Error`]); the pieces outside offered
+    /// at the constant value ([`OutsidePolicy::Value`]). Returns the parameter span whose
+    /// cells are to be walked (all of `[0, 1]` under the clamp policy), if any.
+    pub(crate) fn inside_span(
+        &self,
+        start: &Point3<f64>,
+        end: &Point3<f64>,
+        lowest: &mut Lowest,
+    ) -> Result<Option<(f64, f64)>> {
+        Ok(match self.outside_policy() {
             OutsidePolicy::Error => {
                 for point in [start, end] {
                     if !self.contains(point.x, point.y) {
@@ -392,14 +416,7 @@ impl HeightGrid {
                 }
                 span
             }
-        };
-        if let Some(span) = span {
-            match lookup {
-                HeightLookup::Cell => self.exact_cell(start, end, span, &mut lowest),
-                HeightLookup::Bilinear => self.exact_bilinear(start, end, span, &mut lowest),
-            }
-        }
-        Ok(lowest.finish(start, end))
+        })
     }
 
     /// [`HeightGrid::sampled_clearance`] or [`HeightGrid::exact_clearance`] by `method`.
@@ -443,7 +460,7 @@ impl HeightGrid {
     }
 
     /// The parameter interval of the segment inside the closed extent (Liang-Barsky), if any.
-    fn clip(&self, start: &Point3<f64>, end: &Point3<f64>) -> Option<(f64, f64)> {
+    pub(crate) fn clip(&self, start: &Point3<f64>, end: &Point3<f64>) -> Option<(f64, f64)> {
         let (min, max) = (self.min_corner(), self.max_corner());
         let mut t_in = 0.0_f64;
         let mut t_out = 1.0_f64;
@@ -469,7 +486,7 @@ impl HeightGrid {
         (t_in <= t_out).then_some((t_in, t_out))
     }
 
-    fn exact_cell(
+    pub(crate) fn exact_cell(
         &self,
         start: &Point3<f64>,
         end: &Point3<f64>,
@@ -512,7 +529,7 @@ impl HeightGrid {
         );
     }
 
-    fn exact_bilinear(
+    pub(crate) fn exact_bilinear(
         &self,
         start: &Point3<f64>,
         end: &Point3<f64>,

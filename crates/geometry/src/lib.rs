@@ -67,6 +67,7 @@ mod error;
 mod frame;
 mod geotiff;
 mod grid;
+mod pyramid;
 mod source;
 mod terrain;
 mod threat;
@@ -81,6 +82,7 @@ pub use grid::{
     GridSpec, HeightGrid, HeightLookup, HeightStats, LengthUnit, MAX_GRID_CELLS, NoDataPolicy,
     OutsidePolicy,
 };
+pub use pyramid::MaxPyramid;
 pub use source::{
     MAX_DEM_FILE_BYTES, MAX_SIDECAR_BYTES, ReadOptions, open_regular_file, read_regular_file,
 };

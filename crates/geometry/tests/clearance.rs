@@ -5,8 +5,8 @@
 use approx::assert_relative_eq;
 use proptest::prelude::*;
 use skyfront_geometry::{
-    ClearanceMethod, Error, GridSpec, HeightGrid, HeightLookup, LengthUnit, OutsidePolicy, Point2,
-    Point3,
+    ClearanceMethod, Error, GridSpec, HeightGrid, HeightLookup, LengthUnit, MaxPyramid,
+    OutsidePolicy, Point2, Point3,
 };
 
 const LOOKUPS: [HeightLookup; 2] = [HeightLookup::Cell, HeightLookup::Bilinear];
@@ -384,4 +384,118 @@ fn sampled_clearance_from_too_few_heights_is_an_error() {
             minimum: 1
         })
     ));
+}
+
+/// A grid large enough for several pyramid levels (up to 70 x 70 cells, so 3 levels), with
+/// heights on a coarse lattice so that equal heights and segments along lines occur.
+fn pyramid_grid() -> impl Strategy<Value = HeightGrid> {
+    (
+        1usize..70,
+        1usize..70,
+        0.2f64..2.0,
+        0.2f64..2.0,
+        any::<bool>(),
+    )
+        .prop_flat_map(|(columns, rows, dx, dy, lattice)| {
+            proptest::collection::vec(0.0f64..3.0, columns * rows).prop_map(move |heights| {
+                let heights = if lattice {
+                    heights.iter().map(|h| (h * 2.0).round() / 2.0).collect()
+                } else {
+                    heights
+                };
+                HeightGrid::new(spec(columns, rows, dx, dy), heights).unwrap()
+            })
+        })
+}
+
+/// The pyramid check against the cell walk: the same minimum, bit for bit, wherever it is
+/// below the floor, and at least the floor elsewhere.
+fn assert_floored_is_exact(
+    grid: &HeightGrid,
+    pyramids: &[MaxPyramid; 2],
+    a: &Point3<f64>,
+    b: &Point3<f64>,
+    floor: f64,
+) -> Result<(), TestCaseError> {
+    for (lookup, pyramid) in LOOKUPS.into_iter().zip(pyramids) {
+        let exact = grid.exact_clearance(a, b, lookup).unwrap().minimum;
+        let fast = grid.exact_clearance_floored(pyramid, a, b, floor).unwrap();
+        if exact < floor {
+            prop_assert_eq!(
+                fast.to_bits(),
+                exact.to_bits(),
+                "{:?}: {} vs {}",
+                lookup,
+                fast,
+                exact
+            );
+        } else {
+            prop_assert!(
+                fast >= floor && fast <= exact,
+                "{lookup:?}: {fast} vs {exact}"
+            );
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn the_pyramid_check_is_the_exact_check_below_the_floor(
+        grid in pyramid_grid(),
+        (ua, va, za) in (0.0f64..=1.0, 0.0f64..=1.0, 0.0f64..4.0),
+        (ub, vb, zb) in (0.0f64..=1.0, 0.0f64..=1.0, 0.0f64..4.0),
+        floor in -1.0f64..2.0,
+        snap in any::<bool>(),
+    ) {
+        // Snapped to the cell lattice: segments through corners and along lines.
+        let (ua, va, ub, vb) = if snap {
+            let s = grid.spec();
+            let q = |u: f64, n: usize| (u * n as f64).round() / n as f64;
+            (q(ua, s.columns), q(va, s.rows), q(ub, s.columns), q(vb, s.rows))
+        } else {
+            (ua, va, ub, vb)
+        };
+        let a = point_in(&grid, ua, va, za);
+        let b = point_in(&grid, ub, vb, zb);
+        let pyramids = LOOKUPS.map(|lookup| MaxPyramid::new(&grid, lookup));
+        assert_floored_is_exact(&grid, &pyramids, &a, &b, floor)?;
+        for policy in [OutsidePolicy::Clamp, OutsidePolicy::Value(1.5)] {
+            let grid = grid.clone().with_outside_policy(policy).unwrap();
+            let pyramids = LOOKUPS.map(|lookup| MaxPyramid::new(&grid, lookup));
+            let (c, d) = (point_in(&grid, ua * 1.6 - 0.3, va, za), point_in(&grid, ub, vb * 1.6 - 0.3, zb));
+            assert_floored_is_exact(&grid, &pyramids, &c, &d, floor)?;
+        }
+    }
+
+    #[test]
+    fn the_pyramid_check_is_the_exact_check_on_the_paper_grid(
+        x0 in 0.0..100.0f64, y0 in 0.0..100.0f64, x1 in 0.0..100.0f64, y1 in 0.0..100.0f64,
+        z0 in 0.0..4.0f64, z1 in 0.0..4.0f64,
+    ) {
+        static PAPER: std::sync::OnceLock<(HeightGrid, [MaxPyramid; 2])> = std::sync::OnceLock::new();
+        let (grid, pyramids) = PAPER.get_or_init(|| {
+            let grid = HeightGrid::paper_default();
+            let pyramids = LOOKUPS.map(|lookup| MaxPyramid::new(&grid, lookup));
+            (grid, pyramids)
+        });
+        let (a, b) = (Point3::new(x0, y0, z0), Point3::new(x1, y1, z1));
+        assert_floored_is_exact(grid, pyramids, &a, &b, 0.05)?;
+    }
+}
+
+#[test]
+fn a_pyramid_of_another_grid_is_not_used() {
+    let one = HeightGrid::new(spec(20, 20, 1.0, 1.0), vec![0.0; 400]).unwrap();
+    let mut heights = vec![0.0; 400];
+    heights[210] = 5.0;
+    let other = HeightGrid::new(spec(20, 20, 1.0, 1.0), heights).unwrap();
+    let pyramid = MaxPyramid::new(&one, HeightLookup::Cell);
+    let (a, b) = (Point3::new(0.5, 10.5, 1.0), Point3::new(19.5, 10.5, 1.0));
+    let value = other
+        .exact_clearance_floored(&pyramid, &a, &b, 0.05)
+        .unwrap();
+    assert_eq!(value, -4.0);
 }

@@ -35,8 +35,8 @@ use std::cell::RefCell;
 use nalgebra::{Point2, Point3};
 use serde::Serialize;
 use skyfront_geometry::{
-    ClearanceMethod, Cube, Cylinder, Equipartition, HeightGrid, HeightLookup, PointSource, Threat,
-    ThreatKind, ThreatShape,
+    ClearanceMethod, Cube, Cylinder, Equipartition, HeightGrid, HeightLookup, MaxPyramid,
+    PointSource, Threat, ThreatKind, ThreatShape,
 };
 use skyfront_moo::{Bounds, Problem};
 use skyfront_uncertain::{
@@ -71,6 +71,8 @@ pub struct TrajectoryProblem {
     terrain: HeightGrid,
     lookup: HeightLookup,
     clearance: ClearanceMethod,
+    /// The terrain's max-pyramid for the exact altitude check (`None` for the sampled one).
+    pyramid: Option<MaxPyramid>,
     encoding: Box<dyn Encoding>,
     mean_height: f64,
     limits: Limits,
@@ -509,6 +511,8 @@ impl TrajectoryProblem {
             },
             AltitudeCheck::Exact => ClearanceMethod::Exact,
         };
+        let pyramid =
+            (clearance == ClearanceMethod::Exact).then(|| MaxPyramid::new(&terrain, lookup));
         let chance = chance_bounds(&scenario)?;
         let k = scenario.sampling.terrain_checks_per_segment;
         let terrain_parameters = (1..k).map(|q| q as f64 / k as f64).collect();
@@ -526,6 +530,7 @@ impl TrajectoryProblem {
             terrain,
             lookup,
             clearance,
+            pyramid,
             encoding,
             mean_height,
             limits,
@@ -901,14 +906,21 @@ impl TrajectoryProblem {
                 dh.abs() - limits.tan_climb * horizontal,
             );
             let end_clearance = node_clearance(i + 1, to, &samples.terrain);
+            let pyramid = self.pyramid.as_ref().filter(|_| !S::KEEPS_EVERY_VALUE);
             let minimum = match (self.clearance, start_clearance, end_clearance) {
                 (ClearanceMethod::Sampled { parts }, Some(a), Some(b)) => {
                     let first = path.len() + i * inner;
                     let heights = &samples.terrain[first..first + inner];
                     self.sampled_segment_clearance(from, to, parts, (a, b), heights)
                 }
-                // The exact check, or a segment leaving the terrain: the grid's own method and
-                // outside policy (an error by default).
+                // The exact check where only violations count (an aggregate sink): exact
+                // where the segment is below h_min, a bound >= h_min elsewhere, from the
+                // max-pyramid (skyfront-geometry's `exact_clearance_floored`).
+                (ClearanceMethod::Exact, ..) if let Some(pyramid) = pyramid => self
+                    .terrain
+                    .exact_clearance_floored(pyramid, from, to, limits.min_altitude)?,
+                // The exact check with every value kept, or a segment leaving the terrain: the
+                // grid's own method and outside policy (an error by default).
                 _ => {
                     self.terrain
                         .segment_clearance(from, to, self.clearance, self.lookup)?

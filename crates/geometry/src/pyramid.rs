@@ -1,0 +1,263 @@
+//! A max-pyramid over a height grid, for a cheap exact clearance check.
+//!
+//! Level `l >= 1` holds, for each block of `4^l x 4^l` cells of the base, the maximum of the
+//! base values in it (the last block of a row or column may be partial). The base is the grid's
+//! cells for [`HeightLookup::Cell`], and for [`HeightLookup::Bilinear`] the `(columns + 1) x
+//! (rows + 1)` patches between cell centres, each holding the maximum of its (up to) four
+//! corner heights, which bounds the bilinear surface over the patch (a convex combination of
+//! them).
+//!
+//! [`HeightGrid::exact_clearance_floored`] walks a segment over the coarse blocks first
+//! (the same Amanatides-Woo walk as the exact check, on the block lines): a block whose maximum
+//! lies at least `floor` below the segment's lowest altitude over the block's piece is cleared
+//! as a whole; only the other blocks are walked one level finer, down to the cells, where the
+//! exact check runs unchanged.
+//!
+//! Why the result is the exact check's: block lines are cell lines (`origin + kb (4^l
+//! spacing)` is the same float as `origin + (kb 4^l) spacing`, as scaling by a power of two
+//! commutes with rounding), so the crossing parameters where the walk enters and leaves a block
+//! are the very floats at which the cell walk crosses those lines, and the cell walk restarted
+//! there visits the same cells with the same altitudes. A minimum below `floor` lies in a block
+//! that was walked down, so it is found as the cell walk finds it, bit for bit (tested against
+//! [`HeightGrid::exact_clearance`] by proptest); a cleared block contributes a lower bound of
+//! its clearance that is at least `floor`.
+
+use nalgebra::Point3;
+
+use crate::clearance::{Lines, Lowest, check_point, lerp, traverse};
+use crate::error::Result;
+use crate::grid::{GridSpec, HeightGrid, HeightLookup};
+
+/// Base cells per block side at level 1; each level multiplies by it.
+const BRANCHING: usize = 4;
+
+/// One coarse level: `columns x rows` block maxima, row-major, southern row first.
+#[derive(Debug, Clone, PartialEq)]
+struct Level {
+    /// Base cells per block side (`4^l`).
+    block: usize,
+    columns: usize,
+    rows: usize,
+    maxima: Vec<f64>,
+}
+
+/// The max-pyramid of one grid and one height lookup (see the module docs).
+///
+/// ```
+/// use skyfront_geometry::{HeightGrid, HeightLookup, MaxPyramid, Point3};
+/// let grid = HeightGrid::paper_default();
+/// let pyramid = MaxPyramid::new(&grid, HeightLookup::Cell);
+/// let (a, b) = (Point3::new(0.0, 0.0, 4.0), Point3::new(100.0, 100.0, 4.0));
+/// let floor = 0.05;
+/// let fast = grid.exact_clearance_floored(&pyramid, &a, &b, floor)?;
+/// let exact = grid.exact_clearance(&a, &b, HeightLookup::Cell)?.minimum;
+/// assert!(if exact < floor { fast == exact } else { fast >= floor });
+/// # Ok::<(), skyfront_geometry::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct MaxPyramid {
+    lookup: HeightLookup,
+    /// The grid it was built from, to refuse another one.
+    spec: GridSpec,
+    mean: f64,
+    highest: f64,
+    /// Levels 1, 2, ... up to the one of a single block.
+    levels: Vec<Level>,
+}
+
+impl MaxPyramid {
+    /// The pyramid of `grid` for `lookup`. Costs one pass over the grid and a third of its
+    /// memory.
+    #[must_use]
+    pub fn new(grid: &HeightGrid, lookup: HeightLookup) -> Self {
+        let spec = *grid.spec();
+        let (base_columns, base_rows, base) = match lookup {
+            HeightLookup::Cell => (spec.columns, spec.rows, grid.heights().to_vec()),
+            HeightLookup::Bilinear => {
+                let (columns, rows) = (spec.columns, spec.rows);
+                let heights = grid.heights();
+                let mut patches = Vec::with_capacity((columns + 1) * (rows + 1));
+                for ky in 0..=rows {
+                    let (j0, j1) = (ky.saturating_sub(1).min(rows - 1), ky.min(rows - 1));
+                    for kx in 0..=columns {
+                        let (i0, i1) = (kx.saturating_sub(1).min(columns - 1), kx.min(columns - 1));
+                        let m = heights[j0 * columns + i0]
+                            .max(heights[j0 * columns + i1])
+                            .max(heights[j1 * columns + i0])
+                            .max(heights[j1 * columns + i1]);
+                        patches.push(m);
+                    }
+                }
+                (columns + 1, rows + 1, patches)
+            }
+        };
+        let mut levels: Vec<Level> = Vec::new();
+        let (mut columns, mut rows, mut block) = (base_columns, base_rows, 1);
+        while columns > 1 || rows > 1 {
+            let values = levels
+                .last()
+                .map_or(base.as_slice(), |l| l.maxima.as_slice());
+            let (next_columns, next_rows) = (columns.div_ceil(BRANCHING), rows.div_ceil(BRANCHING));
+            let mut maxima = vec![f64::NEG_INFINITY; next_columns * next_rows];
+            for row in 0..rows {
+                let target = (row / BRANCHING) * next_columns;
+                for (column, &v) in values[row * columns..(row + 1) * columns]
+                    .iter()
+                    .enumerate()
+                {
+                    let slot = &mut maxima[target + column / BRANCHING];
+                    *slot = slot.max(v);
+                }
+            }
+            block *= BRANCHING;
+            (columns, rows) = (next_columns, next_rows);
+            levels.push(Level {
+                block,
+                columns,
+                rows,
+                maxima,
+            });
+        }
+        MaxPyramid {
+            lookup,
+            spec,
+            mean: grid.mean_height(),
+            highest: grid.max_height(),
+            levels,
+        }
+    }
+
+    /// The height lookup it serves.
+    #[must_use]
+    pub fn lookup(&self) -> HeightLookup {
+        self.lookup
+    }
+
+    /// Whether it was built from a grid of this spec and these heights' mean and maximum (a
+    /// cheap guard against a pyramid of another grid).
+    fn fits(&self, grid: &HeightGrid) -> bool {
+        *grid.spec() == self.spec
+            && grid.mean_height().to_bits() == self.mean.to_bits()
+            && grid.max_height().to_bits() == self.highest.to_bits()
+    }
+}
+
+/// The walk's shared state: the segment, the floor, the running minimum.
+struct Walk<'a> {
+    grid: &'a HeightGrid,
+    pyramid: &'a MaxPyramid,
+    start: &'a Point3<f64>,
+    end: &'a Point3<f64>,
+    floor: f64,
+}
+
+impl Walk<'_> {
+    /// The block lines of level `level >= 1`.
+    fn lines(&self, level: usize) -> (Lines, Lines) {
+        let spec = self.grid.spec();
+        let (inv_dx, inv_dy) = self.grid.inv_cell_sizes();
+        let l = &self.pyramid.levels[level - 1];
+        let (block, columns, rows) = (l.block, l.columns, l.rows);
+        let shift = match self.pyramid.lookup {
+            HeightLookup::Cell => 0.0,
+            HeightLookup::Bilinear => 0.5,
+        };
+        // A power of two: the block lines are exactly cell lines (module docs).
+        let scale = block as f64;
+        let line = |origin: f64, size: f64, inv: f64, count: usize| Lines {
+            origin: origin - shift * size,
+            spacing: size * scale,
+            inv_spacing: inv / scale,
+            count,
+        };
+        (
+            line(spec.origin.x, spec.cell_size_x, inv_dx, columns),
+            line(spec.origin.y, spec.cell_size_y, inv_dy, rows),
+        )
+    }
+
+    /// Walks `[ta, tb]` over the blocks of `level`, clearing or refining each.
+    fn level(&self, level: usize, span: (f64, f64), lowest: &mut Lowest) {
+        if level == 0 {
+            match self.pyramid.lookup {
+                HeightLookup::Cell => self.grid.exact_cell(self.start, self.end, span, lowest),
+                HeightLookup::Bilinear => {
+                    self.grid.exact_bilinear(self.start, self.end, span, lowest);
+                }
+            }
+            return;
+        }
+        let (x_lines, y_lines) = self.lines(level);
+        let blocks = &self.pyramid.levels[level - 1];
+        let (start, end) = (self.start, self.end);
+        traverse(
+            &x_lines,
+            &y_lines,
+            start,
+            end,
+            span,
+            &mut |bx, by, ta, tb| {
+                let highest = blocks.maxima[by * blocks.columns + bx];
+                let (za, zb) = (lerp(start, end, ta).z, lerp(start, end, tb).z);
+                let bound = za.min(zb) - highest;
+                if bound >= self.floor {
+                    // The whole piece clears the block's highest terrain by `floor`: its
+                    // clearance is at least `bound`.
+                    let t = if za <= zb { ta } else { tb };
+                    lowest.offer(bound, t, highest);
+                } else {
+                    self.level(level - 1, (ta, tb), lowest);
+                }
+            },
+        );
+    }
+}
+
+impl HeightGrid {
+    /// The exact clearance of a segment where it matters, cheaply: the minimum of `altitude -
+    /// height` over the segment ([`HeightGrid::exact_clearance`]'s `minimum`, bit for bit)
+    /// when it is below `floor`; otherwise a value at least `floor` (a lower bound of that
+    /// minimum). The graded constraint `floor - value` is thus exact where it is positive and
+    /// `<= 0` exactly when the segment clears `floor`. `pyramid` is this grid's
+    /// ([`MaxPyramid::new`]); one of another grid (another spec or heights) is not used, and
+    /// the plain exact check runs instead.
+    ///
+    /// # Errors
+    /// As [`HeightGrid::exact_clearance`].
+    pub fn exact_clearance_floored(
+        &self,
+        pyramid: &MaxPyramid,
+        start: &Point3<f64>,
+        end: &Point3<f64>,
+        floor: f64,
+    ) -> Result<f64> {
+        if !pyramid.fits(self) {
+            return Ok(self.exact_clearance(start, end, pyramid.lookup)?.minimum);
+        }
+        check_point(start)?;
+        check_point(end)?;
+        let mut lowest = Lowest::new();
+        if let Some(span) = self.inside_span(start, end, &mut lowest)? {
+            let walk = Walk {
+                grid: self,
+                pyramid,
+                start,
+                end,
+                floor,
+            };
+            // Start at the level whose blocks are about as long as half the segment's ground
+            // track, so that the first walk crosses a few blocks only.
+            let spec = self.spec();
+            let cells = ((end.x - start.x).abs() / spec.cell_size_x)
+                .max((end.y - start.y).abs() / spec.cell_size_y)
+                * (span.1 - span.0);
+            let top = pyramid.levels.len();
+            let mut level = top.min(1);
+            while level < top && (pyramid.levels[level - 1].block as f64) < 0.5 * cells {
+                level += 1;
+            }
+            walk.level(level, span, &mut lowest);
+        }
+        Ok(lowest.minimum())
+    }
+}
