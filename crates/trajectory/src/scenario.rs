@@ -91,7 +91,9 @@ pub struct Scenario {
     /// The uncertain threats of f3 (Sections 3.2.1 and 3.3.3, Table 3).
     #[serde(default = "Threats::paper")]
     pub threats: Threats,
-    /// Sampling of the segments for the threat degree and the terrain check.
+    /// Sampling of the segments for the threat degree and the terrain check. Absent from a
+    /// file: [`Sampling::default`] (the exact altitude check), not the paper scenario's.
+    #[serde(default)]
     pub sampling: Sampling,
     /// The readings of the paper's formulas where the text is ambiguous (PAPER-NOTES).
     pub readings: Readings,

@@ -55,6 +55,25 @@ fn the_altitude_check_is_exact_unless_a_file_says_sampled_as_the_paper_does() {
         .collect();
     let parsed = Scenario::from_toml_str(&without).unwrap();
     assert_eq!(parsed.sampling.altitude_check, AltitudeCheck::Exact);
+    // So does a file without a [sampling] table (the other fields keep their defaults).
+    let mut in_sampling = false;
+    let without_table: String = text
+        .lines()
+        .filter(|line| {
+            if line.starts_with('[') {
+                in_sampling = *line == "[sampling]";
+            }
+            !in_sampling
+        })
+        .map(|line| format!("{line}\n"))
+        .collect();
+    assert!(!without_table.contains("terrain_checks_per_segment"));
+    let parsed = Scenario::from_toml_str(&without_table).unwrap();
+    assert_eq!(
+        parsed.sampling,
+        skyfront_trajectory::scenario::Sampling::default()
+    );
+    assert_eq!(parsed.sampling.altitude_check, AltitudeCheck::Exact);
     assert_eq!(AltitudeCheck::default().name(), "exact");
 }
 
