@@ -296,6 +296,7 @@ pub fn result(
         convergence,
         geographic_origin: scenario.plan.geographic_origin,
         georeference: problem.georeference().cloned(),
+        verification: None,
         threads: 1,
         optimisation_time: std::time::Duration::ZERO,
     })

@@ -115,6 +115,14 @@ pub enum MissionError {
         /// Why it is refused, e.g. "written by a plan with algorithm nsga2, this one is bb-cmopso".
         reason: String,
     },
+    /// The terrain check of a trajectory before writing ([`crate::verify`]) failed.
+    #[error("verifying trajectory {index} against the terrain: {source}")]
+    Verification {
+        /// The trajectory's index in the front.
+        index: usize,
+        /// What went wrong.
+        source: Box<MissionError>,
+    },
     /// A scenario, decision rule or `[plan]` table error of skyfront-trajectory.
     #[error(transparent)]
     Trajectory(#[from] skyfront_trajectory::TrajectoryError),

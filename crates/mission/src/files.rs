@@ -48,7 +48,9 @@ pub fn scenario_waypoints(report: &PlanResult, waypoints: &[[f64; 3]]) -> Result
 }
 
 /// `front.csv`: a header, then one row per Pareto trajectory: `index`, the six objectives, one
-/// 0/1 column per choice (`chosen_<label>`), then the waypoints as `x0, y0, h0, x1, ...` in
+/// 0/1 column per choice (`chosen_<label>`), `terrain_margin_m` (the smallest height above the
+/// terrain as the user gave it, metres, [`crate::verify`]; empty if not verified), then the
+/// waypoints as `x0, y0, h0, x1, ...` in
 /// the scenario's own coordinates ([`scenario_waypoints`]: its unit, or for a scenario with a
 /// `crs` its longitude/latitude or projected metres with heights in its unit). Numbers are
 /// written in Rust's shortest round-trip form, so a row read back is the same `f64`s.
@@ -61,6 +63,7 @@ pub fn write_front_csv(report: &PlanResult, writer: impl Write) -> Result<()> {
     let mut header: Vec<String> = vec!["index".into()];
     header.extend(objective_keys().iter().map(|k| (*k).to_string()));
     header.extend(report.choices.iter().map(|c| format!("chosen_{}", c.label)));
+    header.push("terrain_margin_m".into());
     for point in 0..waypoint_count {
         for axis in ["x", "y", "h"] {
             header.push(format!("{axis}{point}"));
@@ -82,6 +85,11 @@ pub fn write_front_csv(report: &PlanResult, writer: impl Write) -> Result<()> {
                 .choices
                 .iter()
                 .map(|c| if c.index == Some(index) { "1" } else { "0" }.to_string()),
+        );
+        row.push(
+            report
+                .terrain_margin(index)
+                .map_or_else(String::new, |m| m.to_string()),
         );
         for point in scenario_waypoints(report, &trajectory.waypoints)? {
             row.extend(point.iter().map(|v| v.to_string()));
@@ -124,6 +132,7 @@ pub fn write_front_json(report: &PlanResult, writer: impl Write) -> Result<()> {
                 "index": index,
                 "objectives": objectives_object(&trajectory.objectives),
                 "chosen": chosen,
+                "terrain_margin_m": report.terrain_margin(index),
                 "waypoints": scenario_waypoints(report, &trajectory.waypoints)?,
             });
             if report.georeference.is_some() {
@@ -163,6 +172,12 @@ pub fn write_front_json(report: &PlanResult, writer: impl Write) -> Result<()> {
         "geographic_origin": report.geographic_origin,
         "choice_rules": report.choice_rules,
         "choices": report.choices,
+        "terrain_verification": report.verification.as_ref().map(|v| json!({
+            "altitude_check": v.altitude_check,
+            "reference": v.reference,
+            "step_m": v.step_m,
+            "required_m": v.required_m,
+        })),
         "trajectories": trajectories,
         "convergence": report.convergence,
         "scenario": report.scenario,
@@ -204,7 +219,7 @@ pub fn footprint_outline(threat: &ThreatFootprint, half_extent: f64) -> Vec<[f64
 type PropertiedLine<'a> = (Map<String, Value>, &'a [[f64; 3]]);
 
 /// Each trajectory of the front with its properties (index, the six objectives, `chosen`
-/// labels), in the order of the files.
+/// labels, `terrain_margin_m`), in the order of the files.
 fn trajectory_properties(report: &PlanResult) -> Vec<PropertiedLine<'_>> {
     let labels = report.chosen_labels();
     report
@@ -220,6 +235,10 @@ fn trajectory_properties(report: &PlanResult) -> Vec<PropertiedLine<'_>> {
                 properties.insert((*key).to_string(), json!(value));
             }
             properties.insert("chosen".into(), json!(chosen));
+            properties.insert(
+                "terrain_margin_m".into(),
+                json!(report.terrain_margin(index)),
+            );
             (properties, trajectory.waypoints.as_slice())
         })
         .collect()
@@ -238,7 +257,8 @@ fn threat_properties(threat: &ThreatFootprint, belief: f64, half_extent: f64) ->
 
 /// `trajectories.geojson`: an RFC 7946 FeatureCollection in WGS84, `[longitude, latitude,
 /// altitude in metres]`, with no `crs` member: one LineString per Pareto trajectory
-/// (properties: `kind`, `index`, the six objectives, `chosen` labels), Points for start and
+/// (properties: `kind`, `index`, the six objectives, `chosen` labels, `terrain_margin_m`: the
+/// smallest height above the terrain in metres, [`crate::verify`]), Points for start and
 /// target, and one Polygon per threat and belief degree (its footprint outline, drawn in the
 /// planning frame and mapped vertex by vertex). The scenario must be placed on the Earth
 /// ([`Placement::of`]): a `crs`, or a `[plan] geographic_origin`. Altitudes are the

@@ -23,6 +23,9 @@
 //!   renamed; nothing half-written is left behind on error); [`output_files`] the same files
 //!   in memory.
 //! - [`build`]: the pipeline's steps as functions (footprints, profiles, hypervolume history).
+//! - [`verify`]: every trajectory of a plan checked again, densely, against the terrain as the
+//!   user gave it (the DEM file in its own CRS) before any file is written; a trajectory below
+//!   the scenario's `min_altitude` there gets no mission file.
 //!
 //! Objectives are keyed `E_f1`, `sigma_f1`, `E_f2`, `sigma_f2`, `E_f3`, `sigma_f3` in every
 //! file ([`Objective::key`](skyfront_trajectory::Objective::key)). The formats are described in
@@ -60,6 +63,7 @@ pub mod plot;
 pub mod result;
 #[cfg(test)]
 mod sample;
+pub mod verify;
 
 pub use config::{
     DEFAULT_ITERATIONS, DEFAULT_POPULATION, MAX_ITERATIONS, MAX_POPULATION, PlanConfig,
@@ -84,3 +88,4 @@ pub use result::{
 pub use skyfront_moo::AlgorithmKind;
 pub use skyfront_trajectory::GeographicOrigin;
 pub use skyfront_trajectory::decision::{ChoiceOutcome, ChoiceRule, paper_choices};
+pub use verify::{ReferenceTerrain, TerrainMargin, verify_front};

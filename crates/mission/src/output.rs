@@ -57,7 +57,9 @@ fn render(
 /// `[plan] geographic_origin`), else `trajectories.planar.json` (planar, deliberately not
 /// GeoJSON), the four pictures (with the `plot` feature: `map.svg`, `front.svg`,
 /// `profile.svg`, `convergence.svg`), then for a placed scenario `mission_<label>.plan` for
-/// each choice that picked a trajectory.
+/// each choice that picked a trajectory verified flyable ([`PlanResult::is_flyable`]: at least
+/// `min_altitude` above the terrain everywhere; [`PlanResult::refused_missions`] lists the
+/// others).
 ///
 /// # Errors
 /// The writers' errors.
@@ -86,8 +88,10 @@ pub fn output_files(result: &PlanResult) -> Result<Vec<OutputFile>> {
         })?,
     ]);
     if placed {
+        // A mission only from a trajectory verified against the terrain as the user gave it
+        // (crate::verify): the others are named by `PlanResult::refused_missions`.
         for choice in &result.choices {
-            if let Some(index) = choice.index {
+            if let Some(index) = choice.index.filter(|&i| result.is_flyable(i)) {
                 outputs.push(render(format!("mission_{}.plan", choice.label), |w| {
                     files::write_qgroundcontrol_plan(result, index, w)
                 })?);

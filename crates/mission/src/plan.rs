@@ -525,6 +525,8 @@ where
         evaluations: solved.result.evaluations as u64,
     };
     let mut result = build::result(&problem, settings, front, rules, convergence)?;
+    // Every trajectory checked against the terrain as the user gave it, before any file.
+    result.verification = Some(pool.install(|| crate::verify::verify_front(scenario, &result))?);
     result.threads = threads;
     result.optimisation_time = optimisation_time;
     Ok(result)

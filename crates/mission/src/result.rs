@@ -51,10 +51,45 @@ pub struct PlanResult {
     /// How the planning frame maps to WGS84 and to the scenario's own coordinates, for a
     /// scenario with a `crs` (then every point of this result is in the planning frame).
     pub georeference: Option<Georeference>,
+    /// The independent terrain check of every trajectory of the front ([`crate::verify`]);
+    /// `None` for a result not made by a plan (then no mission file is written).
+    pub verification: Option<TerrainVerification>,
     /// Worker threads of the run (results do not depend on it; written to no file).
     pub threads: usize,
     /// Wall time of the optimisation, initial population included (written to no file).
     pub optimisation_time: Duration,
+}
+
+/// The terrain check of a plan's trajectories ([`crate::verify::verify_front`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TerrainVerification {
+    /// The altitude check the optimiser used: `"exact"` or `"sampled"`.
+    pub altitude_check: String,
+    /// The clearance a mission must keep above the terrain, metres (the scenario's
+    /// `min_altitude`).
+    pub required_m: f64,
+    /// The sampling step along each segment's ground track, metres (a quarter of a DEM cell).
+    pub step_m: f64,
+    /// What was checked, e.g. "the dem dem.tif in EPSG:4326 (403 x 344 cells)".
+    pub reference: String,
+    /// Each trajectory's smallest height above the terrain, metres, in the order of the front.
+    pub margins_m: Vec<f64>,
+}
+
+impl TerrainVerification {
+    /// The margin of trajectory `index`, metres (`None` out of range).
+    #[must_use]
+    pub fn margin(&self, index: usize) -> Option<f64> {
+        self.margins_m.get(index).copied()
+    }
+
+    /// Whether trajectory `index` keeps the required clearance everywhere (within
+    /// [`crate::verify::MARGIN_TOLERANCE_M`]).
+    #[must_use]
+    pub fn passes(&self, index: usize) -> bool {
+        self.margin(index)
+            .is_some_and(|m| m >= self.required_m - crate::verify::MARGIN_TOLERANCE_M)
+    }
 }
 
 /// The settings that, with the scenario, reproduce a run (the thread count is left out on
@@ -209,6 +244,31 @@ impl PlanResult {
             }
         }
         labels
+    }
+
+    /// The margin of trajectory `index` above the terrain, metres, if it was verified.
+    #[must_use]
+    pub fn terrain_margin(&self, index: usize) -> Option<f64> {
+        self.verification.as_ref().and_then(|v| v.margin(index))
+    }
+
+    /// Whether trajectory `index` may be written as a mission: verified, and at least the
+    /// required clearance above the terrain everywhere.
+    #[must_use]
+    pub fn is_flyable(&self, index: usize) -> bool {
+        self.verification.as_ref().is_some_and(|v| v.passes(index))
+    }
+
+    /// The choices whose trajectory gets no mission file because it is not flyable
+    /// ([`PlanResult::is_flyable`]): `(label, index, margin in metres if verified)`.
+    #[must_use]
+    pub fn refused_missions(&self) -> Vec<(&str, usize, Option<f64>)> {
+        self.choices
+            .iter()
+            .filter_map(|c| c.index.map(|i| (c.label.as_str(), i)))
+            .filter(|&(_, i)| !self.is_flyable(i))
+            .map(|(label, i)| (label, i, self.terrain_margin(i)))
+            .collect()
     }
 
     /// The distinct chosen trajectories in order of first choice, with the joined labels

@@ -204,6 +204,7 @@ pub(crate) fn sample_result(front_size: usize, geographic: bool) -> PlanResult {
             altitude: 400.0,
         }),
         georeference: None,
+        verification: None,
         threads: 1,
         optimisation_time: std::time::Duration::ZERO,
     };
@@ -236,5 +237,22 @@ pub(crate) fn sample_result(front_size: usize, geographic: bool) -> PlanResult {
             }
         })
         .collect();
+    // The sample's margins at its vertices, from its own terrain function.
+    report.verification = Some(TerrainVerification {
+        altitude_check: "exact".into(),
+        required_m: 50.0,
+        step_m: 50.0,
+        reference: "the sample's terrain function".into(),
+        margins_m: report
+            .front
+            .iter()
+            .map(|t| {
+                t.waypoints
+                    .iter()
+                    .map(|&[x, y, h]| (h - height(x, y)) * 1000.0)
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect(),
+    });
     report
 }

@@ -94,6 +94,36 @@ fn a_geographic_plan_writes_wgs84_files_above_the_real_dem() {
         }
     }
     assert!(vertices >= 8 * lines.len());
+    // Every trajectory verified against the DEM file in its own CRS before writing: with the
+    // default exact check all keep h_min, each margin is in its GeoJSON properties, and it is
+    // no more than the margin at any vertex (the vertices are among the samples).
+    let verification = result.verification.as_ref().unwrap();
+    assert_eq!(verification.altitude_check, "exact");
+    assert!(
+        verification
+            .reference
+            .contains("jacksboro_dem.asc in EPSG:4326")
+    );
+    for (index, line) in lines.iter().enumerate() {
+        let margin = line["properties"]["terrain_margin_m"].as_f64().unwrap();
+        assert_eq!(Some(margin), result.terrain_margin(index));
+        assert!(
+            margin >= clearance_m - 1e-6,
+            "trajectory {index}: {margin} m"
+        );
+        assert!(result.is_flyable(index));
+        for position in line["geometry"]["coordinates"].as_array().unwrap() {
+            let [longitude, latitude, altitude] = [0, 1, 2].map(|k| position[k].as_f64().unwrap());
+            let ground = dem
+                .grid()
+                .height_at(longitude, latitude, HeightLookup::Cell)
+                .unwrap();
+            assert!(
+                margin <= altitude - ground + 1e-6,
+                "{margin} {altitude} {ground}"
+            );
+        }
+    }
     // Start and target where the scenario file puts them.
     let start = features
         .iter()

@@ -36,6 +36,31 @@ pub struct Timings {
     pub total: Duration,
 }
 
+/// Which altitude check planned, and what the check of every trajectory against the terrain
+/// as the user gave it found.
+fn terrain_lines(out: &mut String, report: &PlanResult) {
+    let Some(v) = &report.verification else {
+        return;
+    };
+    let check = match v.altitude_check.as_str() {
+        "sampled" => "sampled (the paper's k + 1 points a segment; not a safety check)",
+        "exact" => "exact (every terrain cell each segment crosses)",
+        other => other,
+    };
+    let _ = writeln!(out, "altitude check: {check}");
+    let lowest = v.margins_m.iter().copied().fold(f64::INFINITY, f64::min);
+    let below = (0..v.margins_m.len()).filter(|&i| !v.passes(i)).count();
+    let _ = writeln!(
+        out,
+        "terrain verification: {}, every {:.1} m along each segment: smallest margin {lowest:.2} m \
+         (required {:.2} m), {below} of {} trajectories below it",
+        v.reference,
+        v.step_m,
+        v.required_m,
+        v.margins_m.len()
+    );
+}
+
 /// The summary text.
 pub fn summary(report: &PlanResult, timings: Timings, out_dir: &Path, files: &[&str]) -> String {
     let settings = &report.settings;
@@ -63,6 +88,7 @@ pub fn summary(report: &PlanResult, timings: Timings, out_dir: &Path, files: &[&
     if let Some(last) = report.convergence.last().and_then(|r| r.hypervolume) {
         let _ = writeln!(out, "final hypervolume (normalised) {last:.4}");
     }
+    terrain_lines(&mut out, report);
     out.push('\n');
     let shown = spread_indices(report.front.len(), TABLE_ROWS);
     let _ = writeln!(
@@ -92,6 +118,27 @@ pub fn summary(report: &PlanResult, timings: Timings, out_dir: &Path, files: &[&
                 let _ = writeln!(out, "{:<12} none satisfies the bounds", choice.label);
             }
         }
+    }
+    for (index, labels) in report.distinct_chosen() {
+        if let Some(margin) = report.terrain_margin(index) {
+            let _ = writeln!(
+                out,
+                "  {labels}: terrain margin {margin:.2} m (trajectory {index})"
+            );
+        }
+    }
+    for (label, index, margin) in report.refused_missions() {
+        let why = match margin {
+            Some(m) => format!(
+                "it passes {m:.2} m above the terrain, below the required {:.2} m",
+                report.verification.as_ref().map_or(0.0, |v| v.required_m)
+            ),
+            None => "it was not verified against the terrain".to_owned(),
+        };
+        let _ = writeln!(
+            out,
+            "  no mission_{label}.plan: trajectory {index} is not flyable ({why})"
+        );
     }
     for choice in &report.choices {
         match choice.fitness {
@@ -141,5 +188,15 @@ mod tests {
         for label in ["7a", "7b", "7c", "8a", "8b", "8c"] {
             assert!(text.contains(&format!("\n  {label}: ")), "{text}");
         }
+        assert!(
+            text.contains("altitude check: sampled (the paper's"),
+            "{text}"
+        );
+        assert!(
+            text.contains(
+                "terrain verification: the scenario's terrain grid (500 x 500 cells), every 50.0 m"
+            ),
+            "{text}"
+        );
     }
 }
