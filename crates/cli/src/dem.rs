@@ -112,5 +112,16 @@ fn text(file: &std::path::Path, info: &DemInfo, unit: LengthUnit) -> String {
         info.min_height, info.mean_height, info.max_height
     );
     out += &format!("no data     {} cells\n", info.no_data_count);
+    let d = &info.data_extent;
+    out += &format!(
+        "data        x [{}, {}]  y [{}, {}]\n",
+        d.x_min, d.x_max, d.y_min, d.y_max
+    );
+    if let Some(w) = &info.data_wgs84_extent {
+        out += &format!(
+            "data wgs84  lon [{:.6}, {:.6}]  lat [{:.6}, {:.6}]\n",
+            w.x_min, w.x_max, w.y_min, w.y_max
+        );
+    }
     out
 }

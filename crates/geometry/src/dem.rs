@@ -150,6 +150,10 @@ pub struct DemInfo {
     pub max_height: f64,
     /// The number of cells holding no data.
     pub no_data_count: usize,
+    /// The bounding box of the cells holding data, in the file's coordinates.
+    pub data_extent: Extent,
+    /// The same in WGS84 longitude/latitude (degrees).
+    pub data_wgs84_extent: Option<Extent>,
 }
 
 /// Points per edge when an extent is followed through a transform.
@@ -171,6 +175,107 @@ impl Dem {
     /// [`Error::UnsupportedCrs`]; [`Error::CrsMismatch`].
     pub fn load(path: impl AsRef<Path>, options: &ReadOptions, crs: Option<Crs>) -> Result<Self> {
         let path = path.as_ref();
+        match Self::load_file(path, options, crs) {
+            Err(error) if options.no_data == NoDataPolicy::Error && is_no_data(&error) => {
+                Err(Self::no_data_error(path, options, crs).unwrap_or(error))
+            }
+            loaded => loaded,
+        }
+    }
+
+    /// [`Error::NoDataCells`] for a file refused for its no-data cells: read again with them
+    /// filled, to count them and find the data's bounding box (`None` if that fails).
+    fn no_data_error(path: &Path, options: &ReadOptions, crs: Option<Crs>) -> Option<Error> {
+        let filled = ReadOptions {
+            no_data: NoDataPolicy::FillMinimum,
+            ..*options
+        };
+        let dem = Self::load_file(path, &filled, crs).ok()?;
+        let grid = dem.grid();
+        let data = match dem.data_extent() {
+            None => "no cell".to_owned(),
+            Some(e) => {
+                let name = dem
+                    .crs
+                    .map_or_else(|| "the file's coordinates".to_owned(), |c| c.to_string());
+                let mut text = format!(
+                    "x [{}, {}], y [{}, {}] in {name}",
+                    e.x_min, e.x_max, e.y_min, e.y_max
+                );
+                if let Ok(g) = dem.extent_in_wgs84(&e) {
+                    text.push_str(&format!(
+                        " (longitude [{:.6}, {:.6}], latitude [{:.6}, {:.6}] in WGS84)",
+                        g.x_min, g.x_max, g.y_min, g.y_max
+                    ));
+                }
+                text
+            }
+        };
+        Some(Error::NoDataCells {
+            path: path.to_owned(),
+            count: grid.no_data_count(),
+            total: grid.spec().cell_count(),
+            data,
+        })
+    }
+
+    /// The bounding box of the cells holding data, in the DEM's coordinates (`None`: no cell
+    /// holds data).
+    #[must_use]
+    pub fn data_extent(&self) -> Option<Extent> {
+        let grid = &self.grid;
+        let spec = grid.spec();
+        if grid.no_data_count() == 0 {
+            return Some(self.extent());
+        }
+        let (mut c0, mut c1, mut r0, mut r1) = (usize::MAX, 0, usize::MAX, 0);
+        for row in 0..spec.rows {
+            for column in 0..spec.columns {
+                if !grid.is_no_data(column, row) {
+                    c0 = c0.min(column);
+                    c1 = c1.max(column);
+                    r0 = r0.min(row);
+                    r1 = r1.max(row);
+                }
+            }
+        }
+        (c0 != usize::MAX).then(|| Extent {
+            x_min: spec.origin.x + c0 as f64 * spec.cell_size_x,
+            x_max: spec.origin.x + (c1 + 1) as f64 * spec.cell_size_x,
+            y_min: spec.origin.y + r0 as f64 * spec.cell_size_y,
+            y_max: spec.origin.y + (r1 + 1) as f64 * spec.cell_size_y,
+        })
+    }
+
+    /// The WGS84 bounds of an extent in the DEM's coordinates (its edges followed).
+    ///
+    /// # Errors
+    /// [`Error::MissingCrs`]; the transform's errors.
+    pub fn extent_in_wgs84(&self, extent: &Extent) -> Result<Extent> {
+        let crs = self.crs.ok_or_else(|| Error::MissingCrs {
+            what: "wgs84 extent".to_owned(),
+        })?;
+        let transform = CrsTransform::new(crs)?;
+        let mut bounds = Extent {
+            x_min: f64::INFINITY,
+            x_max: f64::NEG_INFINITY,
+            y_min: f64::INFINITY,
+            y_max: f64::NEG_INFINITY,
+        };
+        for edge in extent.edges(EDGE_POINTS) {
+            for p in edge {
+                let q = transform.to_wgs84(p.x, p.y)?;
+                bounds.x_min = bounds.x_min.min(q.x);
+                bounds.x_max = bounds.x_max.max(q.x);
+                bounds.y_min = bounds.y_min.min(q.y);
+                bounds.y_max = bounds.y_max.max(q.y);
+            }
+        }
+        Ok(bounds)
+    }
+
+    /// [`Dem::load`] without the no-data error's details.
+    fn load_file(path: &Path, options: &ReadOptions, crs: Option<Crs>) -> Result<Self> {
         let extension = path
             .extension()
             .and_then(|e| e.to_str())
@@ -254,26 +359,7 @@ impl Dem {
     /// # Errors
     /// [`Error::MissingCrs`]; the transform's errors.
     pub fn wgs84_extent(&self) -> Result<Extent> {
-        let crs = self.crs.ok_or_else(|| Error::MissingCrs {
-            what: "wgs84 extent".to_owned(),
-        })?;
-        let transform = CrsTransform::new(crs)?;
-        let mut bounds = Extent {
-            x_min: f64::INFINITY,
-            x_max: f64::NEG_INFINITY,
-            y_min: f64::INFINITY,
-            y_max: f64::NEG_INFINITY,
-        };
-        for edge in self.extent().edges(EDGE_POINTS) {
-            for p in edge {
-                let q = transform.to_wgs84(p.x, p.y)?;
-                bounds.x_min = bounds.x_min.min(q.x);
-                bounds.x_max = bounds.x_max.max(q.x);
-                bounds.y_min = bounds.y_min.min(q.y);
-                bounds.y_max = bounds.y_max.max(q.y);
-            }
-        }
-        Ok(bounds)
+        self.extent_in_wgs84(&self.extent())
     }
 
     /// The summary of [`DemInfo`]; statistics over the cells holding data.
@@ -324,6 +410,7 @@ impl Dem {
                 [dx, dy]
             }
         };
+        let data = self.data_extent();
         Ok(DemInfo {
             crs: self.crs,
             crs_name: self.crs.map(|c| c.name()),
@@ -341,6 +428,11 @@ impl Dem {
             mean_height: sum / count as f64,
             max_height: max,
             no_data_count: grid.no_data_count(),
+            data_extent: data.unwrap_or_else(|| self.extent()),
+            data_wgs84_extent: match (self.crs, data) {
+                (Some(_), Some(e)) => Some(self.extent_in_wgs84(&e)?),
+                _ => None,
+            },
         })
     }
 
@@ -406,8 +498,8 @@ impl Dem {
             columns,
             rows,
             origin: Point2::new(region.x_min, region.y_min),
-            cell_size_x: width / columns as f64,
-            cell_size_y: height / rows as f64,
+            cell_size_x: covering_size(region.x_min, region.x_max, columns),
+            cell_size_y: covering_size(region.y_min, region.y_max, rows),
             unit: frame.unit(),
         };
         spec.validate()?;
@@ -504,6 +596,33 @@ impl Dem {
             }
         }
         HeightGrid::new(spec, heights)
+    }
+}
+
+/// The cell size of `count` cells from `low` that cover `[low, high]`: `(high - low) / count`,
+/// raised by ulps where `low + count size` (the grid's far edge, [`GridSpec::max_corner`])
+/// would round below `high` (it does for about one width in three). Without this a region
+/// resampled exactly to the planning space could miss its far edge by an ulp, and the problem
+/// refuse the space ("the terrain extent does not cover the planning space"). At most a few
+/// ulps: `(high - low) / count` is within one rounding of the true quotient.
+fn covering_size(low: f64, high: f64, count: usize) -> f64 {
+    let mut size = (high - low) / count as f64;
+    let n = count as f64;
+    for _ in 0..64 {
+        if low + n * size >= high {
+            break;
+        }
+        size = size.next_up();
+    }
+    size
+}
+
+/// Whether a reader's error is the no-data refusal (possibly inside [`Error::InFile`]).
+fn is_no_data(error: &Error) -> bool {
+    match error {
+        Error::NoData { .. } => true,
+        Error::InFile { source, .. } => is_no_data(source),
+        _ => false,
     }
 }
 

@@ -95,6 +95,26 @@ pub enum Error {
         /// Row of the cell (0 = south).
         row: usize,
     },
+    /// A DEM file holds no-data cells and the no-data policy is
+    /// [`NoDataPolicy::Error`](crate::NoDataPolicy::Error): how many, where the data lies, and
+    /// the two ways out.
+    #[error(
+        "{count} of {total} cells of {} hold no data (no_data = \"error\"); the data lies in \
+         {data}: set [terrain] no_data = \"fill_maximum\" (no-data cells count as the highest \
+         terrain) or give a [space] inside the data",
+        path.display()
+    )]
+    NoDataCells {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Cells holding no data.
+        count: usize,
+        /// All cells.
+        total: usize,
+        /// The bounding box of the cells holding data, in the DEM's coordinates (and CRS name),
+        /// and in WGS84 when the CRS is known, as text.
+        data: String,
+    },
     /// Every cell holds no data, so no fill value can be derived from the data.
     #[error("every cell of the grid holds no data")]
     AllNoData,

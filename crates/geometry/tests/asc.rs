@@ -318,3 +318,62 @@ proptest! {
         let _ = HeightGrid::read_asc(&bytes[..], &ReadOptions::default());
     }
 }
+
+/// A DEM clipped to a country: a no-data border around the data. The error says how many
+/// cells, where the data lies (in the DEM's CRS and in WGS84) and the two ways out;
+/// `dem_info` gives the data's bounding box.
+#[test]
+fn a_no_data_border_is_explained() {
+    use skyfront_geometry::{Dem, dem_info};
+    let dir = std::env::temp_dir().join(format!("skyfront-asc-border-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // 6 x 5 cells of 0.01 degrees from (8, 46); data in columns 1..=3, rows 1..=2 (from the
+    // south), the rest -9999.
+    let mut text =
+        "ncols 6\nnrows 5\nxllcorner 8\nyllcorner 46\ncellsize 0.01\nNODATA_value -9999\n"
+            .to_owned();
+    for file_row in 0..5 {
+        let row = 4 - file_row;
+        let line: Vec<&str> = (0..6)
+            .map(|c| {
+                if (1..=3).contains(&c) && (1..=2).contains(&row) {
+                    "500"
+                } else {
+                    "-9999"
+                }
+            })
+            .collect();
+        text.push_str(&line.join(" "));
+        text.push('\n');
+    }
+    let path = dir.join("border.asc");
+    std::fs::write(&path, text).unwrap();
+    std::fs::write(
+        dir.join("border.prj"),
+        r#"GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]]"#,
+    )
+    .unwrap();
+    let error = Dem::load(&path, &ReadOptions::default(), None).unwrap_err();
+    let message = error.to_string();
+    match &error {
+        Error::NoDataCells { count, total, .. } => assert_eq!((*count, *total), (24, 30)),
+        other => panic!("{other:?}"),
+    }
+    for part in [
+        "24 of 30 cells",
+        "x [8.01, 8.04",
+        "in EPSG:4326",
+        "longitude [8.010000, 8.040000], latitude [46.010000, 46.030000] in WGS84",
+        "no_data = \"fill_maximum\"",
+        "a [space] inside the data",
+    ] {
+        assert!(message.contains(part), "{part}: {message}");
+    }
+    let info = dem_info(&path, LengthUnit::Metre, None).unwrap();
+    assert_eq!(info.no_data_count, 24);
+    let d = info.data_extent;
+    assert!((d.x_min - 8.01).abs() < 1e-12 && (d.x_max - 8.04).abs() < 1e-12);
+    assert!((d.y_min - 46.01).abs() < 1e-12 && (d.y_max - 46.03).abs() < 1e-12);
+    assert!(info.data_wgs84_extent.is_some());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -236,6 +236,25 @@ impl Scenario {
             let original = *point;
             let g = to_wgs84(field, &scenario_transform, original.xy())?;
             context.check_inside(field, original.xy(), g)?;
+            // A start or target over a no-data cell has no known ground: refuse it rather than
+            // plan from the fill (issue 21, "Bad input").
+            if dem.grid().no_data_count() > 0
+                && let Ok(on_dem) = dem_transform.from_wgs84(g.x, g.y)
+                && let Some((column, row)) = dem.grid().cell_of(on_dem.x, on_dem.y)
+                && dem.grid().is_no_data(column, row)
+            {
+                return Err(invalid_option(
+                    field,
+                    &format!(
+                        "({}, {}) lies over a no-data cell of the dem {} (column {column}, row \
+                         {row}): no ground height is known there, and the no_data fill would \
+                         invent one; put it over the data",
+                        original.x,
+                        original.y,
+                        file.display()
+                    ),
+                ));
+            }
             *point = context.local(field, &georeference, &original)?;
             if !local_space.contains(point) {
                 return Err(TrajectoryError::PointOutsideSpace {

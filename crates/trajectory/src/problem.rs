@@ -372,7 +372,35 @@ impl TrajectoryProblem {
             georeference,
         } = local;
         scenario.validate()?;
-        let mut problem = Self::build(scenario, encoding, terrain)?;
+        let built = Self::build(scenario, encoding, terrain);
+        let mut problem = match (built, &georeference) {
+            // Name the place in the user's coordinates, not the planning frame's.
+            (
+                Err(TrajectoryError::TerrainDoesNotCoverSpace {
+                    x_min,
+                    x_max,
+                    y_min,
+                    y_max,
+                }),
+                Some(g),
+            ) => {
+                let corner = |x: f64, y: f64| {
+                    g.to_scenario(&Point3::new(x, y, 0.0))
+                        .map_or_else(|_| "?".to_owned(), |p| format!("({}, {})", p.x, p.y))
+                };
+                return Err(TrajectoryError::InvalidOption {
+                    field: "space".to_owned(),
+                    reason: format!(
+                        "the resampled terrain, from {} to {} in {}, does not cover the planning \
+                         space",
+                        corner(x_min, y_min),
+                        corner(x_max, y_max),
+                        g.crs()
+                    ),
+                });
+            }
+            (built, _) => built?,
+        };
         problem.georeference = georeference;
         Ok(problem)
     }

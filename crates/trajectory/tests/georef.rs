@@ -309,3 +309,212 @@ fn a_path_in_file_coordinates_evaluates_back_to_the_same_objectives() {
         assert_eq!(a.feasible, b.feasible);
     }
 }
+
+/// A DEM `.asc` of `columns x rows` cells of `cell` (its CRS's unit) from `(x0, y0)`, gently
+/// varying heights in metres, with a `.prj` of `prj` beside it when given; in `dir`.
+fn write_asc(
+    dir: &std::path::Path,
+    name: &str,
+    (columns, rows): (usize, usize),
+    (x0, y0, cell): (f64, f64, f64),
+    prj: Option<&str>,
+) -> PathBuf {
+    use std::fmt::Write as _;
+    let mut text = format!(
+        "ncols {columns}\nnrows {rows}\nxllcorner {x0:?}\nyllcorner {y0:?}\ncellsize {cell:?}\n"
+    );
+    for r in 0..rows {
+        for c in 0..columns {
+            let _ = write!(text, "{} ", 100 + (c + 2 * r) % 7);
+        }
+        text.push('\n');
+    }
+    let path = dir.join(format!("{name}.asc"));
+    std::fs::write(&path, text).unwrap();
+    if let Some(prj) = prj {
+        std::fs::write(dir.join(format!("{name}.prj")), prj).unwrap();
+    }
+    path
+}
+
+/// A scenario in `crs` over the DEM at `path` (in `dem_crs` when the file does not say), from
+/// 30 % to 70 % of the DEM's WGS84 extent (mapped into `crs`), with `[space] x` and `y` at 20 %
+/// and 80 % when `given`, else left out.
+fn placed_over(path: &std::path::Path, dem_crs: Option<Crs>, crs: Crs, given: bool) -> Scenario {
+    let options = ReadOptions::new(
+        skyfront_geometry::LengthUnit::Metre,
+        skyfront_geometry::NoDataPolicy::FillMinimum,
+    );
+    let dem = Dem::load(path, &options, dem_crs).unwrap();
+    let e = dem.wgs84_extent().unwrap();
+    let to_crs = skyfront_geometry::CrsTransform::new(crs).unwrap();
+    let at = |u: f64, v: f64| {
+        let p = to_crs
+            .from_wgs84(
+                e.x_min + u * (e.x_max - e.x_min),
+                e.y_min + v * (e.y_max - e.y_min),
+            )
+            .unwrap();
+        (p.x, p.y)
+    };
+    let ((sx, sy), (tx, ty)) = (at(0.3, 0.3), at(0.7, 0.7));
+    let space = if given {
+        let ((x0, y0), (x1, y1)) = (at(0.2, 0.2), at(0.8, 0.8));
+        format!("[space]\nx = [{x0:?}, {x1:?}]\ny = [{y0:?}, {y1:?}]\nh = [0.0, 3.0]")
+    } else {
+        "[space]\nh = [0.0, 3.0]".to_owned()
+    };
+    let terrain_crs = dem_crs.map_or_else(String::new, |c| format!("crs = \"{c}\""));
+    Scenario::from_toml_str(&format!(
+        r#"
+crs = "{crs}"
+start = [{sx:?}, {sy:?}, 1.0]
+target = [{tx:?}, {ty:?}, 1.0]
+nodes = 2
+{space}
+[uav]
+min_segment_length = 0.001
+[threats]
+[terrain]
+source = "file"
+path = "{}"
+{terrain_crs}
+"#,
+        path.display()
+    ))
+    .unwrap()
+}
+
+const UTM_33N_PRJ: &str = r#"PROJCS["WGS_1984_UTM_Zone_33N",GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]],PROJECTION["Transverse_Mercator"],PARAMETER["False_Easting",500000.0],PARAMETER["False_Northing",0.0],PARAMETER["Central_Meridian",15.0],PARAMETER["Scale_Factor",0.9996],PARAMETER["Latitude_Of_Origin",0.0],UNIT["Meter",1.0]]"#;
+const WGS84_PRJ: &str = r#"GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]]"#;
+
+/// Issue 26 item 3 and issue 21 item 4: a placed scenario over a DEM of any width, height and
+/// cell size builds its problem, with `[space]` given and left out (the resampled grid covers
+/// the planning space whatever the rounding of its cell size).
+#[test]
+fn every_dem_size_and_kind_plans_with_the_space_given_or_left_out() {
+    let dir = std::env::temp_dir().join(format!("skyfront-georef-sweep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let geographic = Crs::from_epsg(4326).unwrap();
+    let utm = Crs::from_epsg(32633).unwrap();
+    let mercator = Crs::from_epsg(3857).unwrap();
+    let mut cases: Vec<(PathBuf, Option<Crs>, Crs)> = Vec::new();
+    // The reported widths (265, 270, 272, 275 failed; 260, 268, 269, 271 worked) of 100 m
+    // cells, UTM with a .prj, under a longitude/latitude scenario and a UTM one.
+    for columns in [260, 265, 268, 269, 270, 271, 272, 275] {
+        let name = format!("utm{columns}");
+        let path = write_asc(
+            &dir,
+            &name,
+            (columns, 310),
+            (480_000.0, 4_090_000.0, 100.0),
+            Some(UTM_33N_PRJ),
+        );
+        cases.push((path.clone(), None, geographic));
+        cases.push((path, None, utm));
+    }
+    // Small DEMs of 1 arc second (and 3", 30 m, 90 m) cells in every kind: widths and heights
+    // swept, longitude/latitude with a .prj, UTM and Web Mercator named by [terrain] crs.
+    for (k, (columns, rows)) in [(17, 23), (24, 19), (31, 30), (40, 41), (53, 29)]
+        .into_iter()
+        .enumerate()
+    {
+        let arc_second = 1.0 / 3600.0;
+        let cell = [arc_second, 3.0 * arc_second][k % 2];
+        let path = write_asc(
+            &dir,
+            &format!("geo{k}"),
+            (columns, rows),
+            (8.3 + 0.01 * k as f64, 46.7, cell),
+            Some(WGS84_PRJ),
+        );
+        cases.push((path, None, geographic));
+        let path = write_asc(
+            &dir,
+            &format!("utmc{k}"),
+            (columns, rows),
+            (500_000.0 + 7.0 * k as f64, 5_170_000.0, [30.0, 90.0][k % 2]),
+            None,
+        );
+        cases.push((path.clone(), Some(utm), geographic));
+        cases.push((path, Some(utm), utm));
+        let path = write_asc(
+            &dir,
+            &format!("merc{k}"),
+            (columns, rows),
+            (924_000.0, 5_890_000.0 + 3.0 * k as f64, [30.0, 90.0][k % 2]),
+            None,
+        );
+        cases.push((path, Some(mercator), geographic));
+    }
+    for (path, dem_crs, crs) in &cases {
+        for given in [true, false] {
+            let scenario = placed_over(path, *dem_crs, *crs, given);
+            let local = scenario.localize().unwrap_or_else(|e| {
+                panic!("{} in {crs}, space given {given}: {e}", path.display())
+            });
+            let space = local.scenario.space;
+            let (min, max) = (local.terrain.min_corner(), local.terrain.max_corner());
+            assert!(
+                min.x <= space.x[0] && min.y <= space.y[0],
+                "{}",
+                path.display()
+            );
+            assert!(
+                max.x >= space.x[1] && max.y >= space.y[1],
+                "{}",
+                path.display()
+            );
+            TrajectoryProblem::from_local(local).unwrap_or_else(|e| {
+                panic!("{} in {crs}, space given {given}: {e}", path.display())
+            });
+        }
+    }
+    // The project's own fixture with its x and y deleted (the docs' way to plan a whole DEM).
+    let fixture =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../mission/tests/fixtures/jacksboro.toml");
+    let text: String = std::fs::read_to_string(&fixture)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with("x = ") && !l.starts_with("y = "))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let mut whole = Scenario::from_toml_str(&text).unwrap();
+    whole.base_dir = fixture.parent().map(PathBuf::from);
+    assert_eq!(whole.space_extent, SpaceExtent::Terrain);
+    TrajectoryProblem::from_local(whole.localize().unwrap()).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A start over a no-data cell under `no_data = "fill_maximum"` has no known ground: refused,
+/// naming the point in the scenario's coordinates.
+#[test]
+fn a_start_over_no_data_is_refused() {
+    let dir = std::env::temp_dir().join(format!("skyfront-georef-nodata-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = write_asc(&dir, "hole", (40, 40), (8.3, 46.7, 0.001), Some(WGS84_PRJ));
+    // Cell (12, 12) (column, row from the south) holds no data: row 27 of the file.
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    lines.insert(5, "NODATA_value -9999".to_owned());
+    let row = 6 + (39 - 12);
+    let mut cells: Vec<&str> = lines[row].split_whitespace().collect();
+    cells[12] = "-9999";
+    lines[row] = cells.join(" ");
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    let mut scenario = placed_over(&path, None, Crs::from_epsg(4326).unwrap(), false);
+    scenario.start.x = 8.3 + 12.5 * 0.001;
+    scenario.start.y = 46.7 + 12.5 * 0.001;
+    if let skyfront_trajectory::scenario::TerrainSource::File { no_data, .. } =
+        &mut scenario.terrain
+    {
+        *no_data = skyfront_geometry::NoDataPolicy::FillMaximum;
+    }
+    let message = scenario.localize().unwrap_err().to_string();
+    assert!(
+        message.contains("start") && message.contains("no-data cell"),
+        "{message}"
+    );
+    assert!(message.contains("(8.3125, 46.712"), "{message}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
