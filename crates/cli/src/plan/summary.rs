@@ -130,7 +130,7 @@ pub fn summary(report: &PlanResult, timings: Timings, out_dir: &Path, files: &[&
     for (label, index, margin) in report.refused_missions() {
         let why = match margin {
             Some(m) => format!(
-                "it passes {m:.2} m above the terrain, below the required {:.2} m",
+                "its smallest height above the terrain is {m:.2} m, below the required {:.2} m",
                 report.verification.as_ref().map_or(0.0, |v| v.required_m)
             ),
             None => "it was not verified against the terrain".to_owned(),
