@@ -54,7 +54,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut path = read_trajectory(&args.trajectory, args.index)?;
     if let Some(georeference) = problem.georeference() {
         for (k, point) in path.iter_mut().enumerate() {
-            *point = georeference.to_local(point).with_context(|| {
+            *point = georeference.to_local_in_space(point).with_context(|| {
                 format!(
                     "{}: point {k} ({}, {}) is not a valid {} coordinate",
                     args.trajectory.display(),

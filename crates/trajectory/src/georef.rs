@@ -60,6 +60,28 @@ impl Georeference {
         Ok(Point3::new(p.x, p.y, point.z))
     }
 
+    /// [`Georeference::to_local`], with a point that comes back within the round trip's
+    /// rounding (1e-9 of the space's width or height) outside the planning space put on its
+    /// edge: a node planned on the edge and written in the scenario's coordinates (`front.csv`)
+    /// then maps back onto the terrain, not an ulp beyond it.
+    ///
+    /// # Errors
+    /// As [`Georeference::to_local`].
+    pub fn to_local_in_space(&self, point: &Point3<f64>) -> Result<Point3<f64>> {
+        let mut p = self.to_local(point)?;
+        let snap = |v: &mut f64, [low, high]: [f64; 2]| {
+            let slack = 1e-9 * (high - low).abs();
+            if *v < low && *v >= low - slack {
+                *v = low;
+            } else if *v > high && *v <= high + slack {
+                *v = high;
+            }
+        };
+        snap(&mut p.x, self.space.x);
+        snap(&mut p.y, self.space.y);
+        Ok(p)
+    }
+
     /// The WGS84 longitude, latitude (degrees) and altitude of a planning-frame point.
     ///
     /// # Errors
