@@ -114,7 +114,8 @@ fn the_files_are_parseable_consistent_and_feasible() {
     let objective_headers: Vec<&str> = (1..7).map(|i| &headers[i]).collect();
     assert_eq!(objective_headers, OBJECTIVE_KEYS);
     assert_eq!(&headers[7], "chosen_fast");
-    assert_eq!(&headers[9], "x0");
+    assert_eq!(&headers[9], "terrain_margin_m");
+    assert_eq!(&headers[10], "x0");
     let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
     assert_eq!(rows.len(), trajectories.len());
     let close = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * a.abs().max(1.0);
@@ -141,7 +142,7 @@ fn the_files_are_parseable_consistent_and_feasible() {
                 .any(|l| l == &choice["label"]);
             assert_eq!(listed, chosen);
         }
-        let coordinates: Vec<f64> = (9..row.len()).map(|i| row[i].parse().unwrap()).collect();
+        let coordinates: Vec<f64> = (10..row.len()).map(|i| row[i].parse().unwrap()).collect();
         let waypoints: Vec<[f64; 3]> = coordinates.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
         let stored: Vec<[f64; 3]> =
             serde_json::from_value(trajectory["waypoints"].clone()).unwrap();
@@ -191,7 +192,13 @@ fn the_files_are_parseable_consistent_and_feasible() {
         for position in line["geometry"]["coordinates"].as_array().unwrap() {
             let (longitude, latitude) =
                 (position[0].as_f64().unwrap(), position[1].as_f64().unwrap());
-            assert!((8.0..9.4).contains(&longitude) && (47.0..48.0).contains(&latitude));
+            // x = 0 (the origin's meridian) comes back within an ulp either side of 8 E; the
+            // frame's line y = 0 runs south of the parallel 47 N away from the origin (by
+            // 0.0076 degrees at 100 km).
+            assert!(
+                (8.0 - 1e-9..9.4).contains(&longitude) && (46.99..48.0).contains(&latitude),
+                "{longitude} {latitude}"
+            );
         }
     }
 

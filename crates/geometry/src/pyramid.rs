@@ -18,9 +18,11 @@
 //! commutes with rounding), so the crossing parameters where the walk enters and leaves a block
 //! are the very floats at which the cell walk crosses those lines, and the cell walk restarted
 //! there visits the same cells with the same altitudes. A minimum below `floor` lies in a block
-//! that was walked down, so it is found as the cell walk finds it, bit for bit (tested against
-//! [`HeightGrid::exact_clearance`] by proptest); a cleared block contributes a lower bound of
-//! its clearance that is at least `floor`.
+//! that was walked down, so it is found as the cell walk finds it, to rounding: a walk
+//! restarted at a block line can reach a cell's end a few ulps off the uninterrupted walk
+//! (proptest against [`HeightGrid::exact_clearance`]: within 1e-12 relative, bit for bit in
+//! almost every case); a cleared block contributes a lower bound of its clearance that is at
+//! least `floor`.
 
 use nalgebra::Point3;
 
@@ -215,8 +217,8 @@ impl Walk<'_> {
 
 impl HeightGrid {
     /// The exact clearance of a segment where it matters, cheaply: the minimum of `altitude -
-    /// height` over the segment ([`HeightGrid::exact_clearance`]'s `minimum`, bit for bit)
-    /// when it is below `floor`; otherwise a value at least `floor` (a lower bound of that
+    /// height` over the segment ([`HeightGrid::exact_clearance`]'s `minimum` to a few ulps)
+    /// when it is below `floor`; otherwise a value at least `floor` (to rounding; a lower bound of that
     /// minimum). The graded constraint `floor - value` is thus exact where it is positive and
     /// `<= 0` exactly when the segment clears `floor`. `pyramid` is this grid's
     /// ([`MaxPyramid::new`]); one of another grid (another spec or heights) is not used, and
