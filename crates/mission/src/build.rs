@@ -345,6 +345,7 @@ pub fn result(
         mission,
         no_go,
         flights,
+        verification: None,
         threads: 1,
         optimisation_time: std::time::Duration::ZERO,
     })

@@ -58,7 +58,10 @@ fn render(
 /// GeoJSON), the four pictures (with the `plot` feature: `map.svg`, `front.svg`,
 /// `profile.svg`, `convergence.svg`), then for a placed scenario `mission_<label>.plan`
 /// (QGroundControl) and `mission_<label>.waypoints` (QGC WPL 110) for each choice that picked
-/// a trajectory whose flight is not refused ([`crate::flight`]).
+/// a trajectory verified flyable ([`PlanResult::is_flyable`]: at least `min_altitude` above
+/// the terrain as the user gave it, everywhere; [`PlanResult::refused_missions`] lists the
+/// others) whose flight is not refused ([`crate::flight`]: take-off and landing legs, no-go
+/// circles, no-fly zones).
 ///
 /// # Errors
 /// The writers' errors.
@@ -87,11 +90,14 @@ pub fn output_files(result: &PlanResult) -> Result<Vec<OutputFile>> {
         })?,
     ]);
     if placed {
+        // A mission only from a trajectory verified against the terrain as the user gave it
+        // (crate::verify): the others are named by `PlanResult::refused_missions`.
         for choice in &result.choices {
             let Some(index) = choice.index else { continue };
-            // A refused flight (its take-off or landing fails the terrain check) gets no file;
-            // the summary and front.json say why.
-            if crate::qgc::flight_of(result, index).is_err() {
+            // A trajectory below the terrain clearance (crate::verify) or a refused flight (its
+            // take-off or landing fails the terrain check, it enters a no-fly zone) gets no
+            // file; the summary and front.json say why.
+            if !result.is_flyable(index) || crate::qgc::flight_of(result, index).is_err() {
                 continue;
             }
             outputs.push(render(format!("mission_{}.plan", choice.label), |w| {

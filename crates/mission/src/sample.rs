@@ -213,6 +213,7 @@ pub(crate) fn sample_result(front_size: usize, geographic: bool) -> PlanResult {
         ),
         no_go: Vec::new(),
         flights: Vec::new(),
+        verification: None,
         threads: 1,
         optimisation_time: std::time::Duration::ZERO,
     };
@@ -261,6 +262,23 @@ pub(crate) fn sample_result(front_size: usize, geographic: bool) -> PlanResult {
             crate::flight::chosen_flights(&context, &report.front, &report.distinct_chosen())
                 .unwrap_or_default();
     }
+    // The sample's margins at its vertices, from its own terrain function.
+    report.verification = Some(TerrainVerification {
+        altitude_check: "exact".into(),
+        required_m: 50.0,
+        step_m: 50.0,
+        reference: "the sample's terrain function".into(),
+        margins_m: report
+            .front
+            .iter()
+            .map(|t| {
+                t.waypoints
+                    .iter()
+                    .map(|&[x, y, h]| (h - height(x, y)) * 1000.0)
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect(),
+    });
     report
 }
 

@@ -60,6 +60,28 @@ impl Georeference {
         Ok(Point3::new(p.x, p.y, point.z))
     }
 
+    /// [`Georeference::to_local`], with a point that comes back within the round trip's
+    /// rounding (1e-9 of the space's width or height) outside the planning space put on its
+    /// edge: a node planned on the edge and written in the scenario's coordinates (`front.csv`)
+    /// then maps back onto the terrain, not an ulp beyond it.
+    ///
+    /// # Errors
+    /// As [`Georeference::to_local`].
+    pub fn to_local_in_space(&self, point: &Point3<f64>) -> Result<Point3<f64>> {
+        let mut p = self.to_local(point)?;
+        let snap = |v: &mut f64, [low, high]: [f64; 2]| {
+            let slack = 1e-9 * (high - low).abs();
+            if *v < low && *v >= low - slack {
+                *v = low;
+            } else if *v > high && *v <= high + slack {
+                *v = high;
+            }
+        };
+        snap(&mut p.x, self.space.x);
+        snap(&mut p.y, self.space.y);
+        Ok(p)
+    }
+
     /// The WGS84 longitude, latitude (degrees) and altitude of a planning-frame point.
     ///
     /// # Errors
@@ -260,6 +282,25 @@ impl Scenario {
             let original = *point;
             let g = to_wgs84(field, &scenario_transform, original.xy())?;
             context.check_inside(field, original.xy(), g)?;
+            // A start or target over a no-data cell has no known ground: refuse it rather than
+            // plan from the fill (issue 21, "Bad input").
+            if dem.grid().no_data_count() > 0
+                && let Ok(on_dem) = dem_transform.from_wgs84(g.x, g.y)
+                && let Some((column, row)) = dem.grid().cell_of(on_dem.x, on_dem.y)
+                && dem.grid().is_no_data(column, row)
+            {
+                return Err(invalid_option(
+                    field,
+                    &format!(
+                        "({}, {}) lies over a no-data cell of the dem {} (column {column}, row \
+                         {row}): no ground height is known there, and the no_data fill would \
+                         invent one; put it over the data",
+                        original.x,
+                        original.y,
+                        file.display()
+                    ),
+                ));
+            }
             *point = context.local(field, &georeference, &original)?;
             if !local_space.contains(point) {
                 return Err(TrajectoryError::PointOutsideSpace {
