@@ -338,6 +338,28 @@ pub fn refuse_zones(
         .collect()
 }
 
+/// Puts the home of every flyable flight on the ground of `reference` (the DEM as the user
+/// gave it): the altitude of `plannedHomePosition` and of the `.waypoints` home line, and the
+/// reference of a relative altitude frame. Only the written home moves: the take-off leg was
+/// checked from the planning grid's ground, which is at or above the DEM's there (the grid
+/// holds each cell's highest DEM height), so the vehicle climbs from lower ground to the same
+/// checked altitudes.
+///
+/// # Errors
+/// A home outside the reference terrain; projection errors.
+pub fn ground_homes(
+    flights: &mut [ChosenFlight],
+    reference: &crate::verify::ReferenceTerrain,
+) -> Result<()> {
+    for chosen in flights {
+        if let FlightOutcome::Flyable(report) = &mut chosen.outcome {
+            let home = &mut report.flight.home;
+            home.z = reference.ground_at(home.x, home.y)?;
+        }
+    }
+    Ok(())
+}
+
 /// The horizontal distance from `c` to the segment `a`-`b`'s ground track.
 fn distance_to_segment(c: [f64; 2], a: &Point3<f64>, b: &Point3<f64>) -> f64 {
     let (dx, dy) = (b.x - a.x, b.y - a.y);

@@ -185,6 +185,16 @@ impl ReferenceTerrain {
         Ok(self.grid.height_at(sx, sy, self.lookup)? * self.height_metres)
     }
 
+    /// The terrain height under a planning-frame point, in the scenario's unit: the DEM file
+    /// as the user gave it (for a `crs` scenario), read with the scenario's lookup. Home's
+    /// altitude in the missions comes from here ([`crate::flight::ground_homes`]).
+    ///
+    /// # Errors
+    /// A point outside the terrain; projection errors.
+    pub fn ground_at(&self, x: f64, y: f64) -> Result<f64> {
+        Ok(self.height_metres_at(x, y)? / self.metres_per_unit)
+    }
+
     /// The smallest margin of the polyline `points` (planning frame, scenario unit, at least
     /// one point) above the terrain: every segment sampled every [`Self::step_metres`] of its
     /// ground track, both ends included.
@@ -245,6 +255,18 @@ impl ReferenceTerrain {
 /// whose check failed.
 pub fn verify_front(scenario: &Scenario, result: &PlanResult) -> Result<TerrainVerification> {
     let reference = ReferenceTerrain::of_scenario(scenario, result.georeference.as_ref())?;
+    verify_front_with(&reference, scenario, result)
+}
+
+/// [`verify_front`] against a [`ReferenceTerrain`] already read.
+///
+/// # Errors
+/// [`MissionError::Verification`] naming the trajectory whose check failed.
+pub fn verify_front_with(
+    reference: &ReferenceTerrain,
+    scenario: &Scenario,
+    result: &PlanResult,
+) -> Result<TerrainVerification> {
     let margins = result
         .front
         .par_iter()

@@ -169,14 +169,15 @@ fn a_geographic_plan_writes_wgs84_files_above_the_real_dem() {
             .as_array()
             .unwrap();
         let home_altitude = home[2].as_f64().unwrap();
+        // Home on the DEM's own ground under the start (the DEM file, not the resampled
+        // planning grid, which holds each cell's highest DEM height and lies above it here).
         assert!(
-            (home_altitude - ground_km * 1000.0).abs() < 1e-6,
-            "{home_altitude}"
-        );
-        // The planning grid holds each cell's highest DEM height: never below the DEM.
-        assert!(
-            home_altitude >= dem_ground - 1e-6,
+            (home_altitude - dem_ground).abs() < 1e-6,
             "{home_altitude} {dem_ground}"
+        );
+        assert!(
+            ground_km * 1000.0 >= dem_ground - 1e-6,
+            "{ground_km} {dem_ground}"
         );
         assert_eq!(mission["mission"]["vehicleType"], 1);
         assert_eq!(mission["mission"]["firmwareType"], 12);
