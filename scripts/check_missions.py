@@ -60,7 +60,7 @@ def main():
                 failures.append(f"{name}: first command {commands[0]}")
             if commands[-1] != END[(vehicle, end)]:
                 failures.append(f"{name}: last command {commands[-1]}")
-            if not (ground - 1e-6 <= home[2] <= ground + 30.0):
+            if abs(home[2] - ground) > 1e-6:
                 failures.append(f"{name}: home {home[2]} m, DEM cell at the start {ground} m")
             autopilot = "ardupilot" if firmware == "ardupilot" else "px4"
             result = imported.get((autopilot, plan), {}).get("file", {})
