@@ -715,16 +715,7 @@ where
     };
     let mut result = build::result(&problem, settings, front, rules, convergence)?;
     // Every trajectory checked against the terrain as the user gave it, before any file.
-    let reference =
-        crate::verify::ReferenceTerrain::of_scenario(scenario, result.georeference.as_ref())?;
-    result.verification =
-        Some(pool.install(|| crate::verify::verify_front_with(&reference, scenario, &result))?);
-    // Home on the ground of the DEM as given, not of the resampled planning grid (which holds
-    // each cell's highest DEM height: a home above the real ground would fly a relative-frame
-    // mission lower than the route checked).
-    if scenario.mission.home_altitude.is_none() {
-        crate::flight::ground_homes(&mut result.flights, &reference)?;
-    }
+    pool.install(|| crate::verify::verify_and_ground(scenario, &mut result))?;
     result.threads = threads;
     result.optimisation_time = optimisation_time;
     Ok(result)

@@ -258,6 +258,27 @@ pub fn verify_front(scenario: &Scenario, result: &PlanResult) -> Result<TerrainV
     verify_front_with(&reference, scenario, result)
 }
 
+/// The last step of a plan, after [`crate::build::result`]: every trajectory verified
+/// ([`verify_front`], into `result.verification`) and, unless the scenario gives
+/// `mission.home_altitude`, each flyable mission's home put on the ground of the DEM as the
+/// user gave it ([`crate::flight::ground_homes`]); the terrain is read once for both. A
+/// result rebuilt from its parts (an unpickled one, say) goes through here too, so that its
+/// files are the plan's.
+///
+/// # Errors
+/// As [`verify_front`] and [`crate::flight::ground_homes`].
+pub fn verify_and_ground(scenario: &Scenario, result: &mut PlanResult) -> Result<()> {
+    let reference = ReferenceTerrain::of_scenario(scenario, result.georeference.as_ref())?;
+    result.verification = Some(verify_front_with(&reference, scenario, result)?);
+    // Home on the ground of the DEM as given, not of the resampled planning grid (which holds
+    // each cell's highest DEM height: a home above the real ground would fly a relative-frame
+    // mission lower than the route checked).
+    if scenario.mission.home_altitude.is_none() {
+        crate::flight::ground_homes(&mut result.flights, &reference)?;
+    }
+    Ok(())
+}
+
 /// [`verify_front`] against a [`ReferenceTerrain`] already read.
 ///
 /// # Errors

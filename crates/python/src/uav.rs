@@ -530,7 +530,12 @@ impl PyPlanResult {
             .collect();
         let mut result = py
             .detach(|| {
-                skyfront_mission::build::result(&problem, settings, front, rules, convergence)
+                let mut result =
+                    skyfront_mission::build::result(&problem, settings, front, rules, convergence)?;
+                // The plan's last step (terrain verification, homes on the DEM's ground), so
+                // that files() gives the plan's bytes.
+                skyfront_mission::verify::verify_and_ground(&scenario, &mut result)?;
+                Ok::<_, skyfront_mission::MissionError>(result)
             })
             .map_err(error::mission)?;
         result.threads = threads;
