@@ -152,24 +152,8 @@ pub fn checkpoints_outside(
     Ok(())
 }
 
-/// Whether `a` and `b` name the same existing file (hard and symbolic links resolved).
-pub fn same_file(a: &Path, b: &Path) -> bool {
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::MetadataExt as _;
-        match (std::fs::metadata(a), std::fs::metadata(b)) {
-            (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
-            _ => false,
-        }
-    }
-    #[cfg(not(unix))]
-    {
-        match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
-            (Ok(x), Ok(y)) => x == y,
-            _ => false,
-        }
-    }
-}
+/// Whether `a` and `b` name the same existing file (the library's check).
+pub use skyfront_mission::same_file;
 
 /// Refuses a checkpoint path that is the scenario file itself (which the checkpoint would
 /// replace), whatever `--overwrite-checkpoint` says.

@@ -85,7 +85,7 @@ pub use geo::Placement;
 pub use output::{OutputFile, StagedDir, output_files, write_output_dir};
 pub use plan::{
     Checkpointing, DEFAULT_CHECKPOINT_EVERY, HYPERVOLUME_CHECKPOINTS, PLAN_CHECKPOINT_MAGIC,
-    PLAN_CHECKPOINT_VERSION, plan, plan_checkpointed, resume_plan,
+    PLAN_CHECKPOINT_VERSION, plan, plan_checkpointed, resume_plan, same_file,
 };
 pub use qgc::{Geofence, write_qgroundcontrol_plan, write_qgroundcontrol_plan_with_fence};
 pub use result::{

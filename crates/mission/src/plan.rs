@@ -86,7 +86,7 @@ impl Checkpointing {
 const MAX_HEADER_LINE: usize = 256;
 
 /// Whether `a` and `b` name the same existing file (hard and symbolic links resolved).
-pub(crate) fn same_file(a: &Path, b: &Path) -> bool {
+pub fn same_file(a: &Path, b: &Path) -> bool {
     #[cfg(unix)]
     {
         use std::os::unix::fs::MetadataExt as _;
