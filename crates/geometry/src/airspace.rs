@@ -305,30 +305,9 @@ impl Zone {
         &self,
         a: &Point3<f64>,
         b: &Point3<f64>,
-        (mut t0, mut t1): (f64, f64),
+        (t0, t1): (f64, f64),
     ) -> Option<(f64, f64)> {
-        let [x_min, y_min, x_max, y_max] = self.bounds;
-        for (start, step, low, high) in [
-            (a.x, b.x - a.x, x_min, x_max),
-            (a.y, b.y - a.y, y_min, y_max),
-        ] {
-            if step == 0.0 {
-                if start < low || start > high {
-                    return None;
-                }
-                continue;
-            }
-            let (mut enter, mut leave) = ((low - start) / step, (high - start) / step);
-            if enter > leave {
-                std::mem::swap(&mut enter, &mut leave);
-            }
-            t0 = t0.max(enter);
-            t1 = t1.min(leave);
-            if t0 > t1 {
-                return None;
-            }
-        }
-        Some((t0, t1))
+        clip_to_box(a, b, self.bounds, (t0, t1))
     }
 
     /// The length of segment `a -> b` inside the zone (see the module docs): in `[0, |b - a|]`,
@@ -575,28 +554,10 @@ impl ZoneGrid {
             self.origin[1] + self.rows as f64 * self.cell,
         ];
         // The part of the segment over the grid.
-        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        let Some((t0, t1)) = clip_to_box(a, b, extent, (0.0, 1.0)) else {
+            return;
+        };
         let (dx, dy) = (b.x - a.x, b.y - a.y);
-        for (start, step, low, high) in [
-            (a.x, dx, extent[0], extent[2]),
-            (a.y, dy, extent[1], extent[3]),
-        ] {
-            if step == 0.0 {
-                if start < low || start > high {
-                    return;
-                }
-                continue;
-            }
-            let (mut enter, mut leave) = ((low - start) / step, (high - start) / step);
-            if enter > leave {
-                std::mem::swap(&mut enter, &mut leave);
-            }
-            t0 = t0.max(enter);
-            t1 = t1.min(leave);
-            if t0 > t1 {
-                return;
-            }
-        }
         let cell_of =
             |v: f64, o: f64, n: usize| (((v - o) / self.cell).floor().max(0.0) as usize).min(n - 1);
         let (x0, y0) = (a.x + t0 * dx, a.y + t0 * dy);
@@ -732,6 +693,38 @@ impl Airspace {
         });
         found
     }
+}
+
+/// `[t0, t1]` narrowed to where the ground projection of `a + t (b - a)` lies in the closed
+/// box `[x_min, y_min, x_max, y_max]` (Liang-Barsky); `None` when it misses the box.
+#[inline]
+fn clip_to_box(
+    a: &Point3<f64>,
+    b: &Point3<f64>,
+    [x_min, y_min, x_max, y_max]: [f64; 4],
+    (mut t0, mut t1): (f64, f64),
+) -> Option<(f64, f64)> {
+    for (start, step, low, high) in [
+        (a.x, b.x - a.x, x_min, x_max),
+        (a.y, b.y - a.y, y_min, y_max),
+    ] {
+        if step == 0.0 {
+            if start < low || start > high {
+                return None;
+            }
+            continue;
+        }
+        let (mut enter, mut leave) = ((low - start) / step, (high - start) / step);
+        if enter > leave {
+            std::mem::swap(&mut enter, &mut leave);
+        }
+        t0 = t0.max(enter);
+        t1 = t1.min(leave);
+        if t0 > t1 {
+            return None;
+        }
+    }
+    Some((t0, t1))
 }
 
 #[cfg(test)]
