@@ -509,9 +509,9 @@ impl Dem {
             transform.from_wgs84(g.x, g.y)
         };
         let factor = self.grid.unit().factor_to(frame.unit());
-        let mut heights = Vec::with_capacity(spec.cell_count());
-        match method {
+        let heights = match method {
             Resampling::Bilinear => {
+                let mut heights = Vec::with_capacity(spec.cell_count());
                 for row in 0..rows {
                     for column in 0..columns {
                         let c = spec.cell_centre(column, row);
@@ -520,9 +520,11 @@ impl Dem {
                             .push(self.grid.height_at(s.x, s.y, HeightLookup::Bilinear)? * factor);
                     }
                 }
+                heights
             }
             Resampling::Maximum => {
-                // The corner lattice, row by row, each corner transformed once.
+                // The corner lattice, projected by blocks (crate::resample: the error bound,
+                // and why the maximum stays conservative).
                 let corner = |k: usize, n: usize, low: f64, high: f64| {
                     if k == n {
                         high
@@ -530,71 +532,23 @@ impl Dem {
                         low + (high - low) * k as f64 / n as f64
                     }
                 };
-                let mut lattice = Vec::with_capacity((columns + 1) * (rows + 1));
-                for j in 0..=rows {
-                    let y = corner(j, rows, region.y_min, region.y_max);
-                    for i in 0..=columns {
-                        let x = corner(i, columns, region.x_min, region.x_max);
-                        lattice.push(to_source(x, y)?);
-                    }
+                let xs: Vec<f64> = (0..=columns)
+                    .map(|i| corner(i, columns, region.x_min, region.x_max))
+                    .collect();
+                let ys: Vec<f64> = (0..=rows)
+                    .map(|j| corner(j, rows, region.y_min, region.y_max))
+                    .collect();
+                crate::resample::Resampler {
+                    source: &self.grid,
+                    xs: &xs,
+                    ys: &ys,
+                    project: to_source,
+                    factor,
+                    block_cells: crate::resample::BLOCK_CELLS,
                 }
-                let source = self.grid.spec();
-                let (sx0, sy0) = (source.origin.x, source.origin.y);
-                let extent = self.extent();
-                // A corner on the DEM's edge may land a rounding error outside it.
-                let slack_x = 1e-9 * source.cell_size_x;
-                let slack_y = 1e-9 * source.cell_size_y;
-                for row in 0..rows {
-                    for column in 0..columns {
-                        let k = row * (columns + 1) + column;
-                        let quad = [
-                            lattice[k],
-                            lattice[k + 1],
-                            lattice[k + columns + 1],
-                            lattice[k + columns + 2],
-                        ];
-                        let mut low = quad[0];
-                        let mut high = quad[0];
-                        for p in &quad[1..] {
-                            low = Point2::new(low.x.min(p.x), low.y.min(p.y));
-                            high = Point2::new(high.x.max(p.x), high.y.max(p.y));
-                        }
-                        for p in [low, high] {
-                            if p.x < extent.x_min - slack_x
-                                || p.x > extent.x_max + slack_x
-                                || p.y < extent.y_min - slack_y
-                                || p.y > extent.y_max + slack_y
-                                || !(p.x.is_finite() && p.y.is_finite())
-                            {
-                                return Err(Error::OutsideExtent {
-                                    x: p.x,
-                                    y: p.y,
-                                    x_min: extent.x_min,
-                                    x_max: extent.x_max,
-                                    y_min: extent.y_min,
-                                    y_max: extent.y_max,
-                                });
-                            }
-                        }
-                        let index = |v: f64, origin: f64, size: f64, n: usize| {
-                            (((v - origin) / size).floor().max(0.0) as usize).min(n - 1)
-                        };
-                        let c0 = index(low.x, sx0, source.cell_size_x, source.columns);
-                        let c1 = index(high.x, sx0, source.cell_size_x, source.columns);
-                        let r0 = index(low.y, sy0, source.cell_size_y, source.rows);
-                        let r1 = index(high.y, sy0, source.cell_size_y, source.rows);
-                        let mut highest = f64::NEG_INFINITY;
-                        for r in r0..=r1 {
-                            let start = r * source.columns;
-                            for &h in &self.grid.heights()[start + c0..=start + c1] {
-                                highest = highest.max(h);
-                            }
-                        }
-                        heights.push(highest * factor);
-                    }
-                }
+                .maximum_heights()?
             }
-        }
+        };
         HeightGrid::new(spec, heights)
     }
 }

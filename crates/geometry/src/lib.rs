@@ -72,6 +72,7 @@ mod frame;
 mod geotiff;
 mod grid;
 mod pyramid;
+mod resample;
 mod source;
 mod terrain;
 mod threat;

@@ -1,0 +1,663 @@
+//! The maximum resampling of a DEM onto a planning grid, with the corner lattice projected by
+//! blocks (issue 21, item 7).
+//!
+//! A planning cell holds the highest DEM cell that its footprint touches, the footprint being
+//! the cell mapped by `F`: frame -> WGS84 -> the DEM's CRS. Projecting every corner of the
+//! planning grid exactly costs two `proj4rs` transforms per corner (13 million corners for an
+//! SRTM-1 tile), so the corners are projected by blocks of up to [`BLOCK_CELLS`] x
+//! [`BLOCK_CELLS`] cells instead: the block's four corners exactly, every corner inside by
+//! bilinear interpolation between them, and every footprint widened by the interpolation's
+//! error bound, so that the maximum stays conservative.
+//!
+//! # The bound
+//!
+//! For one component `f` of `F` (`u` or `v`) over a block `[x0, x1] x [y0, y1]` of width `W`
+//! and height `H`, the bilinear interpolant `I` of its four corners satisfies, at every point
+//! of the block (not only the lattice corners),
+//!
+//! `|f - I| <= W^2 / 8 sup |f_xx| + H^2 / 8 sup |f_yy|`
+//!
+//! (`I = I_x I_y f`: `f - I_x f` is the linear interpolation error in x, at most
+//! `W^2 / 8 sup |f_xx|`; `I_x (f - I_y f)` is a convex combination of linear interpolation
+//! errors in y; the mixed term `xy` is reproduced exactly). The suprema are measured, not
+//! assumed: `F` is projected exactly on a 5 x 5 check lattice of the block (its corners at
+//! quarters of `W` and `H`), which gives ten second divided differences along x (two per row)
+//! and ten along y; each is `f_xx` (or `f_yy`) at a point of the block, for a cubic `f` at the
+//! middle of its three points. With `M` the largest of their magnitudes and `V` their spread
+//! (largest minus smallest), `sup |f_xx| <= M + V` holds whenever `f_xx` varies linearly over
+//! the block (the linear extrapolation from the check points to the block's edges adds at most
+//! `V / 2`). The bound used is
+//!
+//! `e_f = 2 (W^2 / 8 (M_xx + V_xx) + H^2 / 8 (M_yy + V_yy)) + 1e-6 cell`
+//!
+//! the factor 2 covering a variation of the second derivatives that is not linear, and
+//! `1e-6` of a DEM cell the rounding of the exact transforms (about 1e-14 degrees or 1e-9 m,
+//! a million times less). For the supported projections (transverse Mercator, UTM, Web
+//! Mercator, longitude/latitude) the second derivatives vary over distances of the order of
+//! the Earth's radius times the cosine of the latitude, so over a block of a few kilometres by
+//! a relative 1e-3 or less: the factor 2 is a margin of about a thousand on what the linear
+//! model leaves out. The bound is `O(h^2 / R)` in length: for 64 cells of 25 m at 36.5
+//! degrees north, 1.6 km, it is about 0.04 m, a thousandth of a cell (measured on the
+//! SRTM-1 tile of the report; the unit tests compare it with the largest error over every
+//! lattice corner).
+//!
+//! A block is used only when its bound is at most [`BLOCK_TOLERANCE`] of a DEM cell on both
+//! axes and every interpolated corner lies on the DEM; otherwise it is split in four, down to
+//! single cells, whose corners are projected exactly and not widened: the per-cell method as
+//! before. Near a pole or a projection's edge the blocks shrink; where no block can be used
+//! the result is the per-cell one.
+//!
+//! # Why the result is conservative
+//!
+//! `I` restricted to one cell is bilinear, so it maps the cell into the convex hull, hence
+//! the bounding box, of its four corner values; every point `p` of the cell has
+//! `|F(p) - I(p)| <= e` per axis. The box of the interpolated corners widened by `e` therefore
+//! holds the cell's whole footprint (curved edges included, which the per-cell method's box of
+//! four exact corners does not claim), and in particular the exact corners: a cell is never
+//! lower than with the per-cell method, and equal to it wherever the widened box touches the
+//! same DEM cells (the usual case: `e` is far below a cell).
+
+use nalgebra::Point2;
+
+use crate::dem::Extent;
+use crate::error::{Error, Result};
+use crate::grid::HeightGrid;
+
+/// Cells per side of the largest block whose corners are interpolated.
+pub(crate) const BLOCK_CELLS: usize = 64;
+
+/// The largest interpolation error bound of a block that is used, in DEM cells (per axis).
+pub(crate) const BLOCK_TOLERANCE: f64 = 1.0 / 32.0;
+
+/// The factor on the measured second derivatives (see the module's documentation).
+const CURVATURE_MARGIN: f64 = 2.0;
+
+/// The allowance for the rounding of the exact transforms, in DEM cells.
+const ROUNDING_CELLS: f64 = 1e-6;
+
+/// The exact images of a block's corners and the interpolation's error bound per axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct BlockFit {
+    /// The images of `(x0, y0)`, `(x1, y0)`, `(x0, y1)`, `(x1, y1)`.
+    pub(crate) corners: [Point2<f64>; 4],
+    /// The bound on `|F - I|` over the block, in the DEM's units, for x and y, without the
+    /// rounding allowance.
+    pub(crate) bound: [f64; 2],
+}
+
+/// The fit of the block `[x0, x1] x [y0, y1]`: `project` at the 25 points of the 5 x 5 check
+/// lattice, the corners kept, the bound of the module's documentation computed (without the
+/// rounding allowance, which depends on the DEM's cells).
+///
+/// # Errors
+/// The first error of `project`.
+pub(crate) fn block_fit<F>(project: &mut F, x0: f64, x1: f64, y0: f64, y1: f64) -> Result<BlockFit>
+where
+    F: FnMut(f64, f64) -> Result<Point2<f64>>,
+{
+    let at = |low: f64, high: f64, k: usize| {
+        if k == 4 {
+            high
+        } else {
+            low + (high - low) * k as f64 / 4.0
+        }
+    };
+    let xs: [f64; 5] = std::array::from_fn(|k| at(x0, x1, k));
+    let ys: [f64; 5] = std::array::from_fn(|k| at(y0, y1, k));
+    let mut points = [[Point2::origin(); 5]; 5];
+    for (b, &y) in ys.iter().enumerate() {
+        for (a, &x) in xs.iter().enumerate() {
+            points[b][a] = project(x, y)?;
+        }
+    }
+    // Twice the second divided difference of three points: f'' somewhere between them.
+    let second = |t: [f64; 3], f: [f64; 3]| {
+        let left = (f[1] - f[0]) / (t[1] - t[0]);
+        let right = (f[2] - f[1]) / (t[2] - t[1]);
+        2.0 * (right - left) / (t[2] - t[0])
+    };
+    let mut bound = [0.0; 2];
+    for (axis, slot) in bound.iter_mut().enumerate() {
+        let component = |p: Point2<f64>| if axis == 0 { p.x } else { p.y };
+        let mut along_x = Curvature::default();
+        let mut along_y = Curvature::default();
+        // `line` indexes both a row (along x) and a column (along y) of the lattice.
+        #[allow(clippy::needless_range_loop)]
+        for line in 0..5 {
+            for half in [0, 2] {
+                let t = [xs[half], xs[half + 1], xs[half + 2]];
+                let f = [0, 1, 2].map(|k| component(points[line][half + k]));
+                along_x.add(second(t, f));
+                let t = [ys[half], ys[half + 1], ys[half + 2]];
+                let f = [0, 1, 2].map(|k| component(points[half + k][line]));
+                along_y.add(second(t, f));
+            }
+        }
+        let (width, height) = (x1 - x0, y1 - y0);
+        *slot = CURVATURE_MARGIN
+            * (width * width / 8.0 * along_x.sup() + height * height / 8.0 * along_y.sup());
+    }
+    Ok(BlockFit {
+        corners: [points[0][0], points[0][4], points[4][0], points[4][4]],
+        bound,
+    })
+}
+
+/// The estimates of one second derivative over a block: their largest magnitude and spread.
+#[derive(Debug, Clone, Copy)]
+struct Curvature {
+    low: f64,
+    high: f64,
+    largest: f64,
+}
+
+impl Default for Curvature {
+    fn default() -> Self {
+        Self {
+            low: f64::INFINITY,
+            high: f64::NEG_INFINITY,
+            largest: 0.0,
+        }
+    }
+}
+
+impl Curvature {
+    fn add(&mut self, value: f64) {
+        // NaN (a degenerate transform) makes the bound NaN, and the block is split.
+        if value.is_nan() {
+            self.largest = f64::NAN;
+        }
+        self.low = self.low.min(value);
+        self.high = self.high.max(value);
+        self.largest = self.largest.max(value.abs());
+    }
+
+    /// `M + V`: the supremum of the second derivative over the block under the linear model.
+    fn sup(&self) -> f64 {
+        self.largest + (self.high - self.low)
+    }
+}
+
+/// The resampling of one DEM onto one planning grid by [`Resampler::maximum_heights`].
+pub(crate) struct Resampler<'a, F> {
+    /// The DEM (x and y in its CRS).
+    pub(crate) source: &'a HeightGrid,
+    /// The planning grid's corner abscissas, `columns + 1`.
+    pub(crate) xs: &'a [f64],
+    /// The planning grid's corner ordinates, `rows + 1`.
+    pub(crate) ys: &'a [f64],
+    /// Frame -> the DEM's CRS, exactly.
+    pub(crate) project: F,
+    /// The factor from the DEM's height unit to the planning grid's.
+    pub(crate) factor: f64,
+    /// The largest block side, in cells (1: the per-cell method).
+    pub(crate) block_cells: usize,
+}
+
+/// A block's cell range and the working state of [`Resampler::maximum_heights`].
+struct Work {
+    heights: Vec<f64>,
+    /// Interpolated corners of the current block, row by row.
+    corners: Vec<Point2<f64>>,
+    /// Blocks interpolated and cells projected exactly, for the tests.
+    blocks: usize,
+    exact_cells: usize,
+}
+
+impl<F> Resampler<'_, F>
+where
+    F: FnMut(f64, f64) -> Result<Point2<f64>>,
+{
+    /// Every planning cell's height: the highest DEM cell its footprint touches, times
+    /// `factor`, row-major from the south.
+    ///
+    /// # Errors
+    /// [`Error::OutsideExtent`] (in the DEM's coordinates) for a cell whose exactly projected
+    /// corners reach outside the DEM; the transform's errors.
+    pub(crate) fn maximum_heights(mut self) -> Result<Vec<f64>> {
+        Ok(self.run()?.heights)
+    }
+
+    fn run(&mut self) -> Result<Work> {
+        let (columns, rows) = (self.xs.len() - 1, self.ys.len() - 1);
+        let side = self.block_cells.max(1);
+        let mut work = Work {
+            heights: vec![0.0; columns * rows],
+            corners: Vec::with_capacity((side + 1) * (side + 1)),
+            blocks: 0,
+            exact_cells: 0,
+        };
+        for r0 in (0..rows).step_by(side) {
+            for c0 in (0..columns).step_by(side) {
+                let (c1, r1) = ((c0 + side).min(columns), (r0 + side).min(rows));
+                self.block(&mut work, c0, c1, r0, r1)?;
+            }
+        }
+        Ok(work)
+    }
+
+    /// Cells `c0..c1` x `r0..r1`: interpolated if the bound allows, else split in four.
+    fn block(&mut self, work: &mut Work, c0: usize, c1: usize, r0: usize, r1: usize) -> Result<()> {
+        if c1 - c0 == 1 && r1 - r0 == 1 {
+            return self.exact_cell(work, c0, r0);
+        }
+        if self.interpolate(work, c0, c1, r0, r1) {
+            return Ok(());
+        }
+        let cm = if c1 - c0 > 1 { c0 + (c1 - c0) / 2 } else { c1 };
+        let rm = if r1 - r0 > 1 { r0 + (r1 - r0) / 2 } else { r1 };
+        for (ra, rb) in [(r0, rm), (rm, r1)] {
+            for (ca, cb) in [(c0, cm), (cm, c1)] {
+                if ca < cb && ra < rb {
+                    self.block(work, ca, cb, ra, rb)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The source's extent, and the slack a corner on its edge may round outside it by.
+    fn extent(&self) -> (Extent, [f64; 2]) {
+        let spec = self.source.spec();
+        (
+            Extent::of_grid(self.source),
+            [1e-9 * spec.cell_size_x, 1e-9 * spec.cell_size_y],
+        )
+    }
+
+    /// Fills the block's cells from interpolated corners, widened by the bound; `false` (and
+    /// nothing written) when the block cannot be used: a check point the transform refuses,
+    /// a bound above the tolerance, or a corner off the DEM.
+    fn interpolate(&mut self, work: &mut Work, c0: usize, c1: usize, r0: usize, r1: usize) -> bool {
+        let (x0, x1, y0, y1) = (self.xs[c0], self.xs[c1], self.ys[r0], self.ys[r1]);
+        let Ok(fit) = block_fit(&mut self.project, x0, x1, y0, y1) else {
+            return false;
+        };
+        let spec = self.source.spec();
+        let cell = [spec.cell_size_x, spec.cell_size_y];
+        let bound = [0, 1].map(|k| fit.bound[k] + ROUNDING_CELLS * cell[k]);
+        // `!(a <= b)` refuses a NaN bound too.
+        if !(bound[0] <= BLOCK_TOLERANCE * cell[0] && bound[1] <= BLOCK_TOLERANCE * cell[1]) {
+            return false;
+        }
+        let (extent, slack) = self.extent();
+        let [p00, p10, p01, p11] = fit.corners;
+        let (width, height) = (x1 - x0, y1 - y0);
+        work.corners.clear();
+        for &y in &self.ys[r0..=r1] {
+            let t = (y - y0) / height;
+            let left = p00 + (p01 - p00) * t;
+            let right = p10 + (p11 - p10) * t;
+            for &x in &self.xs[c0..=c1] {
+                let s = (x - x0) / width;
+                let p = left + (right - left) * s;
+                if !inside(&extent, slack, p) {
+                    return false;
+                }
+                work.corners.push(p);
+            }
+        }
+        let stride = c1 - c0 + 1;
+        for row in r0..r1 {
+            for column in c0..c1 {
+                let k = (row - r0) * stride + (column - c0);
+                let quad = [
+                    work.corners[k],
+                    work.corners[k + 1],
+                    work.corners[k + stride],
+                    work.corners[k + stride + 1],
+                ];
+                let (low, high) = bounding_box(&quad);
+                let low = Point2::new(low.x - bound[0], low.y - bound[1]);
+                let high = Point2::new(high.x + bound[0], high.y + bound[1]);
+                let columns = self.xs.len() - 1;
+                work.heights[row * columns + column] = self.highest(low, high) * self.factor;
+            }
+        }
+        work.blocks += 1;
+        true
+    }
+
+    /// One cell from its four corners projected exactly, not widened (the per-cell method).
+    fn exact_cell(&mut self, work: &mut Work, column: usize, row: usize) -> Result<()> {
+        let mut quad = [Point2::origin(); 4];
+        for (k, (i, j)) in [(0, 0), (1, 0), (0, 1), (1, 1)].into_iter().enumerate() {
+            quad[k] = (self.project)(self.xs[column + i], self.ys[row + j])?;
+        }
+        let (low, high) = bounding_box(&quad);
+        let (extent, slack) = self.extent();
+        for p in [low, high] {
+            if !inside(&extent, slack, p) {
+                return Err(Error::OutsideExtent {
+                    x: p.x,
+                    y: p.y,
+                    x_min: extent.x_min,
+                    x_max: extent.x_max,
+                    y_min: extent.y_min,
+                    y_max: extent.y_max,
+                });
+            }
+        }
+        let columns = self.xs.len() - 1;
+        work.heights[row * columns + column] = self.highest(low, high) * self.factor;
+        work.exact_cells += 1;
+        Ok(())
+    }
+
+    /// The highest DEM cell the box `[low, high]` touches (clamped to the DEM).
+    fn highest(&self, low: Point2<f64>, high: Point2<f64>) -> f64 {
+        let source = self.source.spec();
+        let index = |v: f64, origin: f64, size: f64, n: usize| {
+            (((v - origin) / size).floor().max(0.0) as usize).min(n - 1)
+        };
+        let (sx0, sy0) = (source.origin.x, source.origin.y);
+        let c0 = index(low.x, sx0, source.cell_size_x, source.columns);
+        let c1 = index(high.x, sx0, source.cell_size_x, source.columns);
+        let r0 = index(low.y, sy0, source.cell_size_y, source.rows);
+        let r1 = index(high.y, sy0, source.cell_size_y, source.rows);
+        let heights = self.source.heights();
+        let mut highest = f64::NEG_INFINITY;
+        for r in r0..=r1 {
+            let start = r * source.columns;
+            for &h in &heights[start + c0..=start + c1] {
+                highest = highest.max(h);
+            }
+        }
+        highest
+    }
+}
+
+/// The bounding box of four points.
+fn bounding_box(quad: &[Point2<f64>; 4]) -> (Point2<f64>, Point2<f64>) {
+    let mut low = quad[0];
+    let mut high = quad[0];
+    for p in &quad[1..] {
+        low = Point2::new(low.x.min(p.x), low.y.min(p.y));
+        high = Point2::new(high.x.max(p.x), high.y.max(p.y));
+    }
+    (low, high)
+}
+
+/// Whether a finite point lies in the extent widened by `slack`.
+fn inside(extent: &Extent, slack: [f64; 2], p: Point2<f64>) -> bool {
+    p.x >= extent.x_min - slack[0]
+        && p.x <= extent.x_max + slack[0]
+        && p.y >= extent.y_min - slack[1]
+        && p.y <= extent.y_max + slack[1]
+        && p.x.is_finite()
+        && p.y.is_finite()
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use crate::crs::{Crs, CrsTransform};
+    use crate::frame::LocalFrame;
+    use crate::grid::{GridSpec, LengthUnit};
+
+    /// The bound by hand, on the block `[1, 3] x [-1, 2]` (`W = 2`, `H = 3`): `u = x^2` has
+    /// `f_xx = 2` everywhere (`M = 2`, `V = 0`), so `e_u = 2 W^2 / 8 * 2 = 2`; `v = y^3` has
+    /// `f_yy = 6 y`, estimated (a cubic: exactly) at `y = -0.25` and `y = 1.25`, i.e. `-1.5`
+    /// and `7.5` (`M = 7.5`, `V = 9`, `M + V = 16.5 >= sup |f_yy| = 12`), so `e_v = 2 * 9 / 8
+    /// * 16.5 = 37.125`. The true largest errors lie below: `W^2 / 4 = 1` for `u`, and
+    /// `max |y^3 - (3 y + 2)| = 4` (at `y = 1`) for `v`.
+    #[test]
+    fn the_bound_of_a_hand_computed_case() {
+        let mut project = |x: f64, y: f64| Ok(Point2::new(x * x, y * y * y));
+        let fit = block_fit(&mut project, 1.0, 3.0, -1.0, 2.0).unwrap();
+        approx::assert_relative_eq!(fit.bound[0], 2.0, max_relative = 1e-12);
+        approx::assert_relative_eq!(fit.bound[1], 37.125, max_relative = 1e-12);
+        assert_eq!(fit.corners[0], Point2::new(1.0, -1.0));
+        assert_eq!(fit.corners[3], Point2::new(9.0, 8.0));
+        // A bilinear map is interpolated exactly: its bound is rounding only.
+        let mut bilinear = |x: f64, y: f64| Ok(Point2::new(3.0 * x * y - x, 2.0 + y + x * y));
+        let fit = block_fit(&mut bilinear, 0.0, 4.0, 0.0, 4.0).unwrap();
+        assert!(
+            fit.bound[0] < 1e-12 && fit.bound[1] < 1e-12,
+            "{:?}",
+            fit.bound
+        );
+    }
+
+    /// Frame -> WGS84 -> `crs`, as `Dem::resample` does.
+    fn projection(
+        frame: &LocalFrame,
+        crs: Crs,
+    ) -> impl FnMut(f64, f64) -> Result<Point2<f64>> + '_ {
+        let transform = CrsTransform::new(crs).unwrap();
+        move |x, y| {
+            let g = frame.to_wgs84(x, y)?;
+            transform.from_wgs84(g.x, g.y)
+        }
+    }
+
+    /// The largest `|F - I|` per axis over a block's lattice corners and cell centres.
+    fn largest_error(
+        project: &mut impl FnMut(f64, f64) -> Result<Point2<f64>>,
+        fit: &BlockFit,
+        [x0, x1, y0, y1]: [f64; 4],
+        cells: usize,
+    ) -> [f64; 2] {
+        let [p00, p10, p01, p11] = fit.corners;
+        let mut largest = [0.0_f64; 2];
+        for j in 0..=2 * cells {
+            for i in 0..=2 * cells {
+                let (s, t) = (i as f64 / (2 * cells) as f64, j as f64 / (2 * cells) as f64);
+                let exact = project(x0 + s * (x1 - x0), y0 + t * (y1 - y0)).unwrap();
+                let left = p00 + (p01 - p00) * t;
+                let right = p10 + (p11 - p10) * t;
+                let i = left + (right - left) * s;
+                largest[0] = largest[0].max((i.x - exact.x).abs());
+                largest[1] = largest[1].max((i.y - exact.y).abs());
+            }
+        }
+        largest
+    }
+
+    /// The bound against the real transforms: above the largest error over every lattice
+    /// corner and cell centre of a 64-cell block, for each kind of CRS, from the equator to
+    /// 80 degrees, and far below a DEM cell.
+    #[test]
+    fn the_bound_holds_for_the_real_transforms() {
+        let cases = [
+            (Crs::WGS84, 1.0 / 3600.0),
+            (Crs::from_epsg(32632).unwrap(), 30.0),
+            (Crs::WebMercator, 30.0),
+        ];
+        for latitude in [-80.0, -45.0, 0.0, 36.5, 60.0, 80.0] {
+            let longitude = if latitude == 0.0 { 7.5 } else { 9.0 };
+            let frame = LocalFrame::new(longitude, latitude, LengthUnit::Metre).unwrap();
+            for (crs, source_cell) in cases {
+                let mut project = projection(&frame, crs);
+                // Blocks of 64 cells of 25 m, at the centre and 40 km east and north of it.
+                for (x0, y0) in [(0.0, 0.0), (40e3, 0.0), (-40e3, 40e3)] {
+                    let block = [x0, x0 + 1600.0, y0, y0 + 1600.0];
+                    let fit =
+                        block_fit(&mut project, block[0], block[1], block[2], block[3]).unwrap();
+                    let error = largest_error(&mut project, &fit, block, 64);
+                    for axis in 0..2 {
+                        assert!(
+                            error[axis] <= fit.bound[axis] + 1e-6 * source_cell,
+                            "{crs} at {latitude}: {error:?} above {:?}",
+                            fit.bound
+                        );
+                    }
+                    // Well under a cell at 1" or 30 m: the block is used.
+                    let cells = [0, 1].map(|k| fit.bound[k] / source_cell);
+                    // (Web Mercator's y scale grows as 1 / cos: 0.023 cells at 60 degrees.)
+                    let limit = match latitude.abs() {
+                        l if l >= 80.0 => 0.5,
+                        l if l >= 60.0 => BLOCK_TOLERANCE,
+                        _ => 0.01,
+                    };
+                    assert!(
+                        cells[0] < limit && cells[1] < limit,
+                        "{crs} at {latitude}: {cells:?} cells"
+                    );
+                }
+            }
+        }
+    }
+
+    /// A DEM in `crs` around the frame's centre, with pseudo-random heights, covering
+    /// `reach` metres around it.
+    fn dem_around(frame: &LocalFrame, crs: Crs, cell: f64, reach: f64, seed: u64) -> HeightGrid {
+        let transform = CrsTransform::new(crs).unwrap();
+        let mut low = Point2::new(f64::INFINITY, f64::INFINITY);
+        let mut high = Point2::new(f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for (x, y) in [
+            (-1.0, -1.0),
+            (1.0, -1.0),
+            (-1.0, 1.0),
+            (1.0, 1.0),
+            (0.0, 1.0),
+            (0.0, -1.0),
+        ] {
+            let g = frame.to_wgs84(x * reach, y * reach).unwrap();
+            let p = transform.from_wgs84(g.x, g.y).unwrap();
+            low = Point2::new(low.x.min(p.x), low.y.min(p.y));
+            high = Point2::new(high.x.max(p.x), high.y.max(p.y));
+        }
+        let columns = ((high.x - low.x) / cell).ceil() as usize + 4;
+        let rows = ((high.y - low.y) / cell).ceil() as usize + 4;
+        let spec = GridSpec {
+            columns,
+            rows,
+            origin: Point2::new(low.x - 2.0 * cell, low.y - 2.0 * cell),
+            cell_size_x: cell,
+            cell_size_y: cell,
+            unit: LengthUnit::Metre,
+        };
+        let mut state = seed | 1;
+        let heights = (0..columns * rows)
+            .map(|_| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state % 1000) as f64
+            })
+            .collect();
+        HeightGrid::new(spec, heights).unwrap()
+    }
+
+    /// The block resampling of `columns x rows` cells of `size` metres from the frame's
+    /// origin, and the per-cell one, with the work counts of the first.
+    fn both(
+        frame: &LocalFrame,
+        crs: Crs,
+        source: &HeightGrid,
+        (columns, rows, size): (usize, usize, f64),
+        block_cells: usize,
+    ) -> (Work, Vec<f64>) {
+        let xs: Vec<f64> = (0..=columns).map(|i| i as f64 * size).collect();
+        let ys: Vec<f64> = (0..=rows).map(|j| j as f64 * size).collect();
+        let run = |block_cells| {
+            Resampler {
+                source,
+                xs: &xs,
+                ys: &ys,
+                project: projection(frame, crs),
+                factor: 1.0,
+                block_cells,
+            }
+            .run()
+            .unwrap()
+        };
+        (run(block_cells), run(1).heights)
+    }
+
+    /// Whether the exact corners' box of cell `(column, row)`, widened by `margin` DEM cells,
+    /// touches the same DEM cells as the box itself.
+    fn box_is_clear(
+        project: &mut impl FnMut(f64, f64) -> Result<Point2<f64>>,
+        source: &HeightGrid,
+        corners: [[f64; 2]; 2],
+        margin: f64,
+    ) -> bool {
+        let quad = [(0, 0), (1, 0), (0, 1), (1, 1)]
+            .map(|(i, j)| project(corners[0][i], corners[1][j]).unwrap());
+        let (low, high) = bounding_box(&quad);
+        let spec = source.spec();
+        let same = |v: f64, origin: f64, size: f64| {
+            let at = |w: f64| ((w - origin) / size).floor();
+            at(v - margin * size) == at(v) && at(v + margin * size) == at(v)
+        };
+        same(low.x, spec.origin.x, spec.cell_size_x)
+            && same(high.x, spec.origin.x, spec.cell_size_x)
+            && same(low.y, spec.origin.y, spec.cell_size_y)
+            && same(high.y, spec.origin.y, spec.cell_size_y)
+    }
+
+    /// The SRTM-1 case in small: a 1" DEM in longitude/latitude and a 30 m UTM one, 90 x 70
+    /// cells of 25 m. Blocks are used (few cells projected exactly), every cell is at least
+    /// the per-cell value, and equal to it wherever the bound cannot reach another DEM cell.
+    #[test]
+    fn blocks_equal_the_per_cell_method_where_the_bound_is_clear() {
+        let frame = LocalFrame::new(-84.5, 36.5, LengthUnit::Metre).unwrap();
+        for (crs, cell) in [
+            (Crs::WGS84, 1.0 / 3600.0),
+            (Crs::from_epsg(32616).unwrap(), 30.0),
+        ] {
+            let source = dem_around(&frame, crs, cell, 3000.0, 7);
+            let (work, exact) = both(&frame, crs, &source, (90, 70, 25.0), 64);
+            assert_eq!(work.blocks, 4, "{crs}");
+            assert_eq!(work.exact_cells, 0, "{crs}");
+            let mut project = projection(&frame, crs);
+            let mut changed = 0;
+            for row in 0..70 {
+                for column in 0..90 {
+                    let (block, per_cell) =
+                        (work.heights[row * 90 + column], exact[row * 90 + column]);
+                    assert!(block >= per_cell, "{crs} ({column}, {row})");
+                    let corners = [
+                        [column as f64 * 25.0, (column + 1) as f64 * 25.0],
+                        [row as f64 * 25.0, (row + 1) as f64 * 25.0],
+                    ];
+                    if box_is_clear(&mut project, &source, corners, 2.0 * BLOCK_TOLERANCE) {
+                        assert_eq!(
+                            block.to_bits(),
+                            per_cell.to_bits(),
+                            "{crs} ({column}, {row})"
+                        );
+                    } else if block != per_cell {
+                        changed += 1;
+                    }
+                }
+            }
+            // Random heights: a cell whose box is widened onto a new DEM cell is usually
+            // higher; with the bound a thousandth of a cell that is rare.
+            assert!(changed < 90 * 70 / 100, "{crs}: {changed}");
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+        /// Any block size, place and cell size: never below the per-cell method.
+        #[test]
+        fn blocks_are_never_below_the_per_cell_method(
+            latitude in -75.0..75.0f64,
+            longitude in -170.0..170.0f64,
+            kind in 0usize..3,
+            block_cells in 2usize..70,
+            columns in 1usize..50,
+            rows in 1usize..50,
+            size in 5.0..120.0f64,
+            seed in 1u64..u64::MAX,
+        ) {
+            let frame = LocalFrame::new(longitude, latitude, LengthUnit::Metre).unwrap();
+            let zone = ((longitude + 180.0) / 6.0).floor() as u32 + 1;
+            let (crs, cell) = match kind {
+                0 => (Crs::WGS84, 1.0 / 3600.0),
+                1 => (Crs::from_epsg(if latitude >= 0.0 { 32600 } else { 32700 } + zone).unwrap(), 30.0),
+                _ => (Crs::WebMercator, 30.0),
+            };
+            let reach = 1.5 * size * columns.max(rows) as f64 + 100.0;
+            let source = dem_around(&frame, crs, cell, reach, seed);
+            let (work, exact) = both(&frame, crs, &source, (columns, rows, size), block_cells);
+            for (index, (block, per_cell)) in work.heights.iter().zip(&exact).enumerate() {
+                proptest::prop_assert!(block >= per_cell, "cell {}: {} < {}", index, block, per_cell);
+            }
+        }
+    }
+}
