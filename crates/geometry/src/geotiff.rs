@@ -206,18 +206,6 @@ impl HeightGrid {
             None => None,
         };
         let image = decoder.read_image().map_err(tiff_error)?;
-        let (sample_type, values) = to_f64(image)?;
-        let expected = columns.saturating_mul(rows);
-        if values.len() < expected {
-            return Err(Error::GeoTiffUnsupported {
-                reason: format!(
-                    "decoded {} samples for {columns} x {rows} pixels",
-                    values.len()
-                ),
-            });
-        }
-        let is_no_data =
-            |v: f64| v.is_nan() || no_data.is_some_and(|m| v == m || (m.is_nan() && v.is_nan()));
         let spec = GridSpec {
             columns,
             rows,
@@ -234,25 +222,11 @@ impl HeightGrid {
             unit: options.unit,
         };
         spec.validate()?;
-        // Image rows run north to south (unless south-up); the grid's south to north.
-        let mut samples = Vec::with_capacity(expected);
-        let mut no_data_count = 0;
-        let order: Box<dyn Iterator<Item = usize>> = if south_up {
-            Box::new(0..rows)
-        } else {
-            Box::new((0..rows).rev())
-        };
-        for image_row in order {
-            for &value in &values[image_row * columns..(image_row + 1) * columns] {
-                if is_no_data(value) {
-                    no_data_count += 1;
-                    samples.push(None);
-                } else {
-                    samples.push(Some(value));
-                }
-            }
-        }
-        let grid = HeightGrid::from_samples(spec, samples, options.no_data)?;
+        // The decoded samples go straight into the grid's heights (rows flipped, no-data as
+        // NaN): one f64 copy of the raster, never a second one or a Vec<Option<f64>>.
+        let (sample_type, heights, no_data_count) =
+            to_grid_heights(image, columns, rows, south_up, no_data)?;
+        let grid = HeightGrid::from_nan_samples(spec, heights, options.no_data)?;
         let info = GeoTiffInfo {
             columns,
             rows,
@@ -481,26 +455,72 @@ impl GeoKeys {
     }
 }
 
-fn to_f64(image: DecodingResult) -> Result<(&'static str, Vec<f64>)> {
-    fn widen<T: Copy + Into<f64>>(values: Vec<T>) -> Vec<f64> {
-        values.into_iter().map(Into::into).collect()
+/// The heights of a decoded image in the grid's order (rows south to north, unless the image
+/// is south-up already), each sample widened to f64 once; no-data samples (NaN, or equal to
+/// the `GDAL_NODATA` marker) become NaN. Returns the sample type's name and the no-data
+/// count.
+fn to_grid_heights(
+    image: DecodingResult,
+    columns: usize,
+    rows: usize,
+    south_up: bool,
+    no_data: Option<f64>,
+) -> Result<(&'static str, Vec<f64>, usize)> {
+    fn convert<T: Copy>(
+        values: &[T],
+        columns: usize,
+        rows: usize,
+        south_up: bool,
+        no_data: Option<f64>,
+        widen: impl Fn(T) -> f64,
+    ) -> Result<(Vec<f64>, usize)> {
+        let expected = columns.saturating_mul(rows);
+        if values.len() < expected {
+            return Err(Error::GeoTiffUnsupported {
+                reason: format!(
+                    "decoded {} samples for {columns} x {rows} pixels",
+                    values.len()
+                ),
+            });
+        }
+        let mut heights = Vec::with_capacity(expected);
+        let mut no_data_count = 0;
+        for grid_row in 0..rows {
+            let image_row = if south_up {
+                grid_row
+            } else {
+                rows - 1 - grid_row
+            };
+            for &sample in &values[image_row * columns..(image_row + 1) * columns] {
+                let value = widen(sample);
+                if value.is_nan() || no_data == Some(value) {
+                    no_data_count += 1;
+                    heights.push(f64::NAN);
+                } else {
+                    heights.push(value);
+                }
+            }
+        }
+        Ok((heights, no_data_count))
     }
-    Ok(match image {
-        DecodingResult::I16(v) => ("i16", widen(v)),
-        DecodingResult::F32(v) => ("f32", widen(v)),
-        DecodingResult::U8(v) => ("u8", widen(v)),
-        DecodingResult::I8(v) => ("i8", widen(v)),
-        DecodingResult::U16(v) => ("u16", widen(v)),
-        DecodingResult::U32(v) => ("u32", widen(v)),
-        DecodingResult::I32(v) => ("i32", widen(v)),
-        DecodingResult::F64(v) => ("f64", v),
-        DecodingResult::F16(v) => ("f16", v.into_iter().map(|h| h.to_f64()).collect()),
+    let (c, r, s, n) = (columns, rows, south_up, no_data);
+    let (name, (heights, count)) = match image {
+        DecodingResult::I16(v) => ("i16", convert(&v, c, r, s, n, f64::from)?),
+        DecodingResult::F32(v) => ("f32", convert(&v, c, r, s, n, f64::from)?),
+        DecodingResult::U8(v) => ("u8", convert(&v, c, r, s, n, f64::from)?),
+        DecodingResult::I8(v) => ("i8", convert(&v, c, r, s, n, f64::from)?),
+        DecodingResult::U16(v) => ("u16", convert(&v, c, r, s, n, f64::from)?),
+        DecodingResult::U32(v) => ("u32", convert(&v, c, r, s, n, f64::from)?),
+        DecodingResult::I32(v) => ("i32", convert(&v, c, r, s, n, f64::from)?),
+        DecodingResult::F64(v) => ("f64", convert(&v, c, r, s, n, |x| x)?),
+        DecodingResult::F16(v) => ("f16", convert(&v, c, r, s, n, |h| h.to_f64())?),
         DecodingResult::U64(_) | DecodingResult::I64(_) => {
             return Err(Error::GeoTiffUnsupported {
                 reason: "64-bit integer samples".to_owned(),
             });
         }
-    })
+    };
+    Ok((name, heights, count))
 }
 
 #[cfg(test)]

@@ -397,6 +397,70 @@ impl HeightGrid {
         Ok(Self::assemble(spec, heights, mask, missing))
     }
 
+    /// [`HeightGrid::from_samples`] with no-data cells marked NaN in place (a reader's
+    /// raster, converted once, without a second full copy): NaN is no data, an infinity is
+    /// [`Error::NonFiniteHeight`]. The same checks in the same order, the same grid.
+    ///
+    /// # Errors
+    /// As [`HeightGrid::from_samples`].
+    pub(crate) fn from_nan_samples(
+        spec: GridSpec,
+        mut heights: Vec<f64>,
+        policy: NoDataPolicy,
+    ) -> Result<Self> {
+        spec.validate()?;
+        check_count(&spec, heights.len())?;
+        let columns = spec.columns;
+        let mut low = f64::INFINITY;
+        let mut high = f64::NEG_INFINITY;
+        let mut missing = 0usize;
+        for (index, &value) in heights.iter().enumerate() {
+            if value.is_nan() {
+                if policy == NoDataPolicy::Error {
+                    return Err(Error::NoData {
+                        column: index % columns,
+                        row: index / columns,
+                    });
+                }
+                missing += 1;
+            } else if value.is_infinite() {
+                return Err(Error::NonFiniteHeight {
+                    column: index % columns,
+                    row: index / columns,
+                    value,
+                });
+            } else {
+                low = low.min(value);
+                high = high.max(value);
+            }
+        }
+        let fill = match policy {
+            NoDataPolicy::Error => 0.0, // unreachable with missing > 0; unused otherwise
+            NoDataPolicy::Fill(value) if !value.is_finite() => {
+                return Err(Error::NonFiniteValue {
+                    what: "no-data fill",
+                    value,
+                });
+            }
+            NoDataPolicy::Fill(value) => value,
+            NoDataPolicy::FillMinimum | NoDataPolicy::FillMaximum if missing == heights.len() => {
+                return Err(Error::AllNoData);
+            }
+            NoDataPolicy::FillMinimum => low,
+            NoDataPolicy::FillMaximum => high,
+        };
+        if missing == 0 {
+            return Ok(Self::assemble(spec, heights, Vec::new(), 0));
+        }
+        let mask = heights.iter().map(|h| h.is_nan()).collect();
+        for h in &mut heights {
+            if h.is_nan() {
+                *h = fill;
+            }
+        }
+        Ok(Self::assemble(spec, heights, mask, missing))
+    }
+
     /// A grid whose cell values are `height(centre)` at every cell centre.
     ///
     /// # Errors

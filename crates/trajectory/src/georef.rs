@@ -351,6 +351,9 @@ impl Scenario {
                 path: file.clone(),
                 source: Box::new(source),
             })?;
+        // The DEM is not needed any more: free it before the grid's inline copy is made, so
+        // that the two full rasters are never held with it (issue 21, item 7).
+        drop(dem);
         local.terrain = TerrainSource::Inline {
             lookup: *lookup,
             grid: *terrain.spec(),
