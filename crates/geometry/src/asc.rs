@@ -193,8 +193,9 @@ impl HeightGrid {
             Some(marker) => v == marker,
             None => false,
         };
-        // The file's length, not its header, bounds the allocation.
-        let mut samples: Vec<Option<f64>> = Vec::with_capacity(expected.min(text.len() / 2 + 1));
+        // The file's length, not its header, bounds the allocation. No-data is NaN here (a NaN
+        // value is no-data or refused below), so the heights are the grid's own vector.
+        let mut samples: Vec<f64> = Vec::with_capacity(expected.min(text.len() / 2 + 1));
         for (index, line) in lines {
             for token in line.split_whitespace() {
                 if samples.len() == expected {
@@ -206,9 +207,9 @@ impl HeightGrid {
                     text: truncated(token),
                 })?;
                 if is_nodata(value) {
-                    samples.push(None);
+                    samples.push(f64::NAN);
                 } else if value.is_finite() {
-                    samples.push(Some(value));
+                    samples.push(value);
                 } else {
                     let file_index = samples.len();
                     return Err(Error::NonFiniteHeight {
@@ -225,13 +226,13 @@ impl HeightGrid {
                 found: samples.len(),
             });
         }
-        // File rows run north to south; the grid's run south to north.
+        // File rows run north to south; the grid's run south to north: swapped in place.
         let columns = spec.columns;
-        let mut flipped = Vec::with_capacity(expected);
-        for file_row in (0..spec.rows).rev() {
-            flipped.extend_from_slice(&samples[file_row * columns..(file_row + 1) * columns]);
+        for row in 0..spec.rows / 2 {
+            let (south, north) = samples.split_at_mut((spec.rows - 1 - row) * columns);
+            south[row * columns..(row + 1) * columns].swap_with_slice(&mut north[..columns]);
         }
-        HeightGrid::from_samples(spec, flipped, options.no_data)
+        HeightGrid::from_nan_samples(spec, samples, options.no_data)
     }
 
     /// Read an ESRI ASCII grid from a reader (bytes that are not UTF-8 become invalid values).
