@@ -261,11 +261,12 @@ struct MoveContext<'a> {
 }
 
 /// Copies row `j` of `source` over row `i` of `target` (same shape).
+/// (Short rows are copied in place rather than by `memcpy` calls: `population::copy_row`.)
 fn copy_row(target: &mut Population, i: usize, source: &Population, j: usize) {
-    target.variables_mut(i).copy_from_slice(source.variables(j));
+    crate::population::copy_row(target.variables_mut(i), source.variables(j));
     let (_, objectives, constraints, violations, (_, no, nc)) = target.rows_mut(i);
-    objectives[..no].copy_from_slice(source.objectives(j));
-    constraints[..nc].copy_from_slice(source.constraints(j));
+    crate::population::copy_row(&mut objectives[..no], source.objectives(j));
+    crate::population::copy_row(&mut constraints[..nc], source.constraints(j));
     violations[0] = source.violation(j);
 }
 

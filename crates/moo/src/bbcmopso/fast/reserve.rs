@@ -431,6 +431,11 @@ fn judge_union(
     // quadratic on OSY with reserve sets of 500). The feasible set's sorted order is usually
     // the one its own update kept. Other numbers of objectives: a tree of bounding boxes skips
     // the members that can answer neither question (the scan's verdicts, tested).
+    // An empty union (most iterations on problems with few infeasible positions, BNH among
+    // them) asks no question, so the feasible set is not prepared for it.
+    if union.len() == 0 {
+        return;
+    }
     let two_objectives = feasible.num_objectives() == 2;
     if two_objectives {
         if !reserve_2d::sorted_objectives(feasible, &scratch.feasible_2d, &mut scratch.sorted_front)

@@ -381,15 +381,23 @@ fn crowding_from_front_order(
     } = orders;
     by_second.clear();
     by_second.extend(by_first.iter().rev());
-    // By f1: runs of equal f1 keys in position order.
-    sort_runs(by_first, |a, b| key(a, 0).0 == key(b, 0).0, |p| key(p, 0));
-    if !by_first.windows(2).all(|w| key(w[0], 0) < key(w[1], 0)) {
-        by_first.sort_unstable_by_key(|&p| key(p, 0));
+    // Each order is checked first and repaired only when the check fails: the `(key,
+    // position)` pairs are distinct, so a strictly increasing order is the sorted one. By f1
+    // the front's order usually is (equal f1 in a front means equal values, kept in row
+    // order, and positions follow rows); by f2 the reversed order fails only on runs of equal
+    // f2 (copies, or `-0.0` beside `+0.0`), put in order by (key, position).
+    let sorted = |order: &[u32], k: usize| order.windows(2).all(|w| key(w[0], k) < key(w[1], k));
+    if !sorted(by_first, 0) {
+        sort_runs(by_first, |a, b| key(a, 0).0 == key(b, 0).0, |p| key(p, 0));
+        if !sorted(by_first, 0) {
+            by_first.sort_unstable_by_key(|&p| key(p, 0));
+        }
     }
-    // By f2: runs of equal f2 values by (key, position).
-    sort_runs(by_second, |a, b| value(a, 1) == value(b, 1), |p| key(p, 1));
-    if !by_second.windows(2).all(|w| key(w[0], 1) < key(w[1], 1)) {
-        by_second.sort_unstable_by_key(|&p| key(p, 1));
+    if !sorted(by_second, 1) {
+        sort_runs(by_second, |a, b| value(a, 1) == value(b, 1), |p| key(p, 1));
+        if !sorted(by_second, 1) {
+            by_second.sort_unstable_by_key(|&p| key(p, 1));
+        }
     }
     distances.clear();
     distances.resize(l, 0.0);
