@@ -450,9 +450,10 @@ impl Population {
         for i in 0..self.len {
             if keep(i) {
                 if kept != i {
-                    move_row_down(&mut self.variables, nv, i, kept);
-                    move_row_down(&mut self.objectives, no, i, kept);
-                    move_row_down(&mut self.constraints, nc, i, kept);
+                    self.variables.copy_within(i * nv..(i + 1) * nv, kept * nv);
+                    self.objectives.copy_within(i * no..(i + 1) * no, kept * no);
+                    self.constraints
+                        .copy_within(i * nc..(i + 1) * nc, kept * nc);
                     self.violations[kept] = self.violations[i];
                 }
                 kept += 1;
@@ -513,15 +514,6 @@ fn copy_rows(destination: &mut [f64], source: &[f64], width: usize, indices: &[u
     for (row, &i) in destination.chunks_exact_mut(width).zip(indices) {
         copy_row(row, &source[i * width..(i + 1) * width]);
     }
-}
-
-/// Copies row `from` of `values` (rows of `width` values) over row `to < from`: what
-/// `copy_within` does, with short rows copied by [`copy_row`] rather than a `memmove` call
-/// (the rows do not overlap, `to < from`).
-#[inline]
-fn move_row_down(values: &mut [f64], width: usize, from: usize, to: usize) {
-    let (head, tail) = values.split_at_mut(from * width);
-    copy_row(&mut head[to * width..(to + 1) * width], &tail[..width]);
 }
 
 /// `destination.copy_from_slice(source)`, with rows of up to four values copied in place

@@ -261,12 +261,11 @@ struct MoveContext<'a> {
 }
 
 /// Copies row `j` of `source` over row `i` of `target` (same shape).
-/// (Short rows are copied in place rather than by `memcpy` calls: `population::copy_row`.)
 fn copy_row(target: &mut Population, i: usize, source: &Population, j: usize) {
-    crate::population::copy_row(target.variables_mut(i), source.variables(j));
+    target.variables_mut(i).copy_from_slice(source.variables(j));
     let (_, objectives, constraints, violations, (_, no, nc)) = target.rows_mut(i);
-    crate::population::copy_row(&mut objectives[..no], source.objectives(j));
-    crate::population::copy_row(&mut constraints[..nc], source.constraints(j));
+    objectives[..no].copy_from_slice(source.objectives(j));
+    constraints[..nc].copy_from_slice(source.constraints(j));
     violations[0] = source.violation(j);
 }
 
