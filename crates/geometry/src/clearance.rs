@@ -393,7 +393,7 @@ impl HeightGrid {
         Ok(match self.outside_policy() {
             OutsidePolicy::Error => {
                 for point in [start, end] {
-                    if !self.contains(point.x, point.y) {
+                    if !self.contains_within_rounding(point.x, point.y) {
                         return Err(self.outside_error(point.x, point.y));
                     }
                 }

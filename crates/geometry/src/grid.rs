@@ -549,6 +549,25 @@ impl HeightGrid {
         x >= self.spec.origin.x && x <= self.x_max && y >= self.spec.origin.y && y <= self.y_max
     }
 
+    /// [`HeightGrid::contains`] with the edges widened by [`EDGE_ROUNDING`] of the extent's
+    /// size on each axis: a point that lies on an edge but came back through a coordinate
+    /// round trip (a file's longitude and latitude mapped into the planning frame) a few ulps
+    /// outside still counts as on the edge, and takes the edge cell's height. The outside
+    /// policy [`OutsidePolicy::Error`] refuses only points beyond this band.
+    #[must_use]
+    pub fn contains_within_rounding(&self, x: f64, y: f64) -> bool {
+        let tolerance =
+            |low: f64, high: f64| EDGE_ROUNDING * (high - low).max(low.abs()).max(high.abs());
+        let (tx, ty) = (
+            tolerance(self.spec.origin.x, self.x_max),
+            tolerance(self.spec.origin.y, self.y_max),
+        );
+        x >= self.spec.origin.x - tx
+            && x <= self.x_max + tx
+            && y >= self.spec.origin.y - ty
+            && y <= self.y_max + ty
+    }
+
     /// All heights, row-major with the southern row first (`heights()[row * columns + column]`).
     #[must_use]
     pub fn heights(&self) -> &[f64] {
@@ -670,6 +689,9 @@ impl HeightGrid {
             return Err(Error::NonFiniteCoordinate { x, y });
         }
         match self.outside {
+            OutsidePolicy::Error if self.contains_within_rounding(x, y) => {
+                Ok(self.height_clamped(x, y, lookup))
+            }
             OutsidePolicy::Error => Err(self.outside_error(x, y)),
             OutsidePolicy::Clamp => Ok(self.height_clamped(x, y, lookup)),
             OutsidePolicy::Value(value) => Ok(value),
@@ -766,6 +788,14 @@ impl HeightGrid {
         (self.inv_dx, self.inv_dy)
     }
 }
+
+/// The relative width of the band outside a grid's extent that [`HeightGrid::height_at`] and
+/// the exact clearance check still treat as on the edge under [`OutsidePolicy::Error`]:
+/// `1e-9` of the extent's size (or of its largest coordinate), 30 µm on a 30 km grid in
+/// kilometres. Far below any DEM's accuracy; it exists so that a trajectory written on the
+/// planning space's edge and read back from its longitudes and latitudes is not refused for a
+/// rounding error of the projection (about `1e-13` km).
+pub const EDGE_ROUNDING: f64 = 1e-9;
 
 /// The position of the `k`-th cell edge along an axis, `origin + k spacing` as computed in
 /// floating point. Both the cell lookup and the exact clearance traversal use this one formula,

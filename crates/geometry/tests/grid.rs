@@ -202,6 +202,35 @@ fn outside_error_policy_is_the_default() {
 }
 
 #[test]
+fn a_point_a_rounding_error_outside_the_edge_counts_as_on_it() {
+    // x in [1, 3], y in [2, 2.75]: the band is 1e-9 of the largest coordinate, 3e-9 in x and
+    // 2.75e-9 in y. A point 1e-12 west of the west edge (a longitude round trip's error) takes
+    // the edge cell; 1e-8 west is outside, under the error policy, in the lookup and in the
+    // exact clearance check alike.
+    let grid = indexed();
+    assert_eq!(
+        grid.height_at(1.0 - 1e-12, 2.1, HeightLookup::Cell)
+            .unwrap(),
+        0.0
+    );
+    assert_eq!(
+        grid.height_at(3.0 + 1e-12, 2.75 + 1e-12, HeightLookup::Cell)
+            .unwrap(),
+        23.0
+    );
+    assert!(grid.height_at(1.0 - 1e-8, 2.1, HeightLookup::Cell).is_err());
+    assert!(
+        grid.height_at(2.0, 2.75 + 1e-8, HeightLookup::Cell)
+            .is_err()
+    );
+    let at = |x: f64, y: f64| nalgebra::Point3::new(x, y, 100.0);
+    let near = grid.exact_clearance(&at(1.0 - 1e-12, 2.1), &at(2.9, 2.6), HeightLookup::Cell);
+    assert!(near.is_ok(), "{near:?}");
+    let far = grid.exact_clearance(&at(1.0 - 1e-8, 2.1), &at(2.9, 2.6), HeightLookup::Cell);
+    assert!(matches!(far, Err(Error::OutsideExtent { .. })), "{far:?}");
+}
+
+#[test]
 fn outside_clamp_policy_uses_the_nearest_extent_point() {
     let grid = indexed().with_outside_policy(OutsidePolicy::Clamp).unwrap();
     assert_eq!(grid.height_at(-5.0, 2.1, HeightLookup::Cell).unwrap(), 0.0);
