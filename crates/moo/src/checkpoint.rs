@@ -299,6 +299,9 @@ mod with_serde {
         last: Option<Progress>,
         elapsed: Duration,
         stop_reason: Option<StopReason>,
+        /// The tolerance rule's state (absent in checkpoints without the rule).
+        #[serde(default)]
+        tolerance: crate::tolerance::ToleranceTracker,
     }
 
     #[derive(serde::Serialize)]
@@ -334,6 +337,7 @@ mod with_serde {
                 last: state.last,
                 elapsed: state.elapsed_before + state.session_start.elapsed(),
                 stop_reason: state.stop_reason,
+                tolerance: state.tolerance.clone(),
             },
             rng,
             optimizer,
@@ -508,6 +512,7 @@ mod with_serde {
                     shape: Some(body.problem),
                     // A checkpoint before the first generation holds the asked initial batch.
                     initial_asked: run.generation == 0,
+                    tolerance: run.tolerance,
                 },
             })
         }

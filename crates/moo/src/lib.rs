@@ -125,6 +125,7 @@ pub mod problems;
 pub mod runner;
 pub mod sorting;
 pub mod stats;
+pub mod tolerance;
 
 pub use algorithm::{AskTell, Batch, Budget, Optimizer, StepOutcome};
 pub use algorithm_kind::AlgorithmKind;
@@ -145,3 +146,4 @@ pub use runner::{
     Observer, Progress, ProgressFn, Run, RunResult, RunStatus, RunView, StopReason, Termination,
     run, run_observed, run_with_observer,
 };
+pub use tolerance::{Tolerance, ToleranceTracker};

@@ -23,6 +23,7 @@ use crate::error::{MooError, Result};
 use crate::population::Population;
 use crate::problem::{Problem, validate_problem};
 use crate::sorting::NonDominatedSorting;
+use crate::tolerance::{Tolerance, ToleranceTracker};
 
 /// When a run stops. Criteria combine with [`Termination::AnyOf`] (the first that holds stops
 /// the run).
@@ -41,12 +42,16 @@ pub enum Termination {
     Evaluations(usize),
     /// Stop at the end of the first generation that ends after this wall time.
     WallTime(Duration),
+    /// Stop once the front has stopped moving: pymoo's objective-space tolerance
+    /// ([`crate::tolerance`] states the rule).
+    Tolerance(Tolerance),
     /// Stop when any of the criteria holds.
     AnyOf(Vec<Termination>),
 }
 
 impl Termination {
-    /// Checks the criterion: counts and durations must be positive, `AnyOf` non-empty.
+    /// Checks the criterion: counts and durations must be positive, `AnyOf` non-empty with
+    /// at most one tolerance rule, the tolerance rule valid.
     ///
     /// # Errors
     /// [`MooError::InvalidParameter`] naming the criterion.
@@ -64,8 +69,27 @@ impl Termination {
             Self::AnyOf(list) if list.is_empty() => {
                 invalid("any_of", "needs at least one criterion")
             }
+            Self::AnyOf(list)
+                if list
+                    .iter()
+                    .filter(|t| t.tolerance().is_some())
+                    .nth(1)
+                    .is_some() =>
+            {
+                invalid("any_of", "at most one tolerance criterion")
+            }
             Self::AnyOf(list) => list.iter().try_for_each(Self::validate),
+            Self::Tolerance(rule) => rule.validate(),
             _ => Ok(()),
+        }
+    }
+
+    /// The tolerance rule it holds, if any.
+    pub fn tolerance(&self) -> Option<&Tolerance> {
+        match self {
+            Self::Tolerance(rule) => Some(rule),
+            Self::AnyOf(list) => list.iter().find_map(Self::tolerance),
+            _ => None,
         }
     }
 
@@ -129,6 +153,8 @@ pub enum StopReason {
     Evaluations,
     /// The wall-time limit passed.
     WallTime,
+    /// The front stopped moving ([`Termination::Tolerance`]).
+    Tolerance,
     /// The observer returned `ControlFlow::Break`.
     Observer,
     /// The optimiser reported [`StepOutcome::Finished`], or a step used no evaluation.
@@ -325,6 +351,12 @@ impl<'a, O: ?Sized, R: ?Sized> RunView<'a, O, R> {
         &self.state.termination
     }
 
+    /// The tolerance rule's state ([`Termination::Tolerance`]; empty without one): the last
+    /// movement of the front and the calm generations so far.
+    pub fn tolerance(&self) -> &'a ToleranceTracker {
+        &self.state.tolerance
+    }
+
     /// Whether a termination criterion holds: the run stops after this observer call.
     pub fn is_last(&self) -> bool {
         self.state.reached().is_some()
@@ -354,6 +386,8 @@ pub(crate) struct RunState {
     /// Whether this run asked the initial population (so that its first generation tells
     /// that batch instead of calling `init`, which would draw a new one).
     pub(crate) initial_asked: bool,
+    /// The tolerance rule's state (unused without one).
+    pub(crate) tolerance: ToleranceTracker,
 }
 
 impl RunState {
@@ -368,6 +402,7 @@ impl RunState {
             stop_reason: None,
             shape: None,
             initial_asked: false,
+            tolerance: ToleranceTracker::default(),
         })
     }
 
@@ -399,6 +434,8 @@ impl RunState {
             Some(StopReason::Evaluations)
         } else if t.max_wall_time().is_some_and(|w| progress.elapsed >= w) {
             Some(StopReason::WallTime)
+        } else if t.tolerance().is_some_and(|r| self.tolerance.reached(r)) {
+            Some(StopReason::Tolerance)
         } else {
             None
         }
@@ -438,6 +475,11 @@ impl RunState {
             return Err(MooError::BudgetExceeded { allowed, used });
         }
         self.generation += 1;
+        if let Some(rule) = self.termination.tolerance() {
+            let front = optimizer.feasible_front();
+            self.tolerance
+                .update(rule, front.all_objectives(), front.num_objectives());
+        }
         let population = optimizer.population();
         let progress = Progress {
             generation: self.generation,
