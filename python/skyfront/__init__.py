@@ -14,6 +14,7 @@ does and returns the front as arrays (``PlanResult``, whose ``write`` gives the 
 folder). ``Distribution`` gives the uncertainty distributions of Liu's theory.
 """
 
+from ._state import Population, State
 from ._skyfront import (
     Distribution,
     OptimizeResult,
@@ -24,6 +25,7 @@ from ._skyfront import (
     Scenario,
     __version__,
     _restore,
+    default_options,
     minimize,
     plan,
     problem_names,
@@ -37,7 +39,10 @@ __all__ = [
     "PlanResult",
     "Problem",
     "Scenario",
+    "Population",
+    "State",
     "__version__",
+    "default_options",
     "minimize",
     "plan",
     "problem_names",

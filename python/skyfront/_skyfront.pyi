@@ -1,7 +1,7 @@
 """Typed stubs of the native module ``skyfront._skyfront`` (re-exported by ``skyfront``)."""
 
 import os
-from typing import Any, Literal, Mapping, Optional, Protocol, Sequence, TypedDict, Union
+from typing import Any, Callable, Literal, Mapping, Optional, Protocol, Sequence, TypedDict, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -61,9 +61,9 @@ class Problem(NativeProblem):
     def evaluate(self, X: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
         """``(F, G)`` of the rows of ``X`` (``(n, n_var)``)."""
 
-class OptimizeResult:
-    """The front of a run (feasible non-dominated set, or the least-violating solutions when
-    nothing was feasible) and the run's counters."""
+class Population:
+    """Solutions as float64 arrays, one row each (``skyfront._state.Population``, a plain
+    Python object): ``get("F")``, ``get("X", "F")`` as pymoo's ``Population.get``."""
 
     X: FloatArray
     """Decision vectors, ``(n, n_var)``."""
@@ -74,61 +74,188 @@ class OptimizeResult:
     H: FloatArray
     """Equality constraint values, ``(n, n_eq_constr)``."""
     CV: FloatArray
+    """Total constraint violation, ``(n,)``."""
+    feas: npt.NDArray[np.bool_]
+    """``CV <= 0``, ``(n,)``."""
+    def get(self, *names: str) -> Any: ...
+    def __len__(self) -> int: ...
+
+class State:
+    """A run after one generation (a copy), as ``callback`` and ``save_history`` see it."""
+
+    n_gen: int
+    """Generations completed (the initial population is 1)."""
+    n_eval: int
+    """Evaluations used."""
+    elapsed: float
+    algorithm: str
+    pop: Population
+    """The current population (NSGA-II's parents, BB-CMOPSO's swarm)."""
+    opt: Population
+    """The feasible non-dominated set found so far (empty while nothing is feasible)."""
+    n_front: int
+    n_feasible: int
+    """Feasible members of ``pop``."""
+    cv_min: Optional[float]
+    """Smallest total violation in ``pop``."""
+    delta: Optional[float]
+    """The tolerance rule's last movement of the front (``None`` without the rule)."""
+    sets: dict[str, Any]
+    """BB-CMOPSO: ``feasible_reserve``, ``infeasible_reserve``, ``personal_bests``
+    (``Population``); NSGA-II: ``rank``, ``crowding`` (arrays over ``pop``)."""
+    @property
+    def front(self) -> Population: ...
+    @property
+    def evaluator(self) -> Any:
+        """pymoo's ``algorithm.evaluator``: ``n_eval``."""
+
+AlgorithmName = Union[Algorithm, str]
+"""An optimiser's name, case and punctuation ignored: "nsga2", "NSGA2", "nsga-ii", "bb-cmopso",
+"BB-CMOPSO"."""
+
+Seconds = Union[float, str]
+"""A wall time: seconds, or "hh:mm:ss" ("mm:ss", "ss")."""
+
+ToleranceRule = Union[bool, float, Mapping[str, float]]
+"""``True`` (pymoo's default: tol 0.005, period 50, skip 5), a ``tol``, or a dict with any of
+``tol``, ``period``, ``skip`` (docs/python.md states the rule)."""
+
+Callback = Callable[[State], Any]
+
+class OptimizeResult:
+    """The front of a run (feasible non-dominated set, or the least-violating solutions when
+    nothing was feasible), the final population and the run's counters."""
+
+    X: FloatArray
+    """Decision vectors of the front, ``(n, n_var)``."""
+    F: FloatArray
+    """Objectives, ``(n, n_obj)``."""
+    G: FloatArray
+    """Inequality constraint values, ``(n, n_ieq_constr)``."""
+    H: FloatArray
+    """Equality constraint values, ``(n, n_eq_constr)``."""
+    CV: FloatArray
     """Total constraint violation of each solution, ``(n,)``."""
+    opt: Population
+    """The front as a ``Population`` (pymoo's ``res.opt``)."""
+    pop: Population
+    """The final population (pymoo's ``res.pop``)."""
+    @property
+    def pop_X(self) -> FloatArray: ...
+    @property
+    def pop_F(self) -> FloatArray: ...
+    @property
+    def pop_G(self) -> FloatArray: ...
     feasible: bool
     """Whether the front is feasible."""
+    @property
+    def success(self) -> bool:
+        """pymoo-style: whether a feasible solution was found (``feasible``)."""
     algorithm: str
     evaluations: int
     """Evaluations used, the initial population included."""
     generations: int
     """Generations completed, the initial population being the first."""
-    stop_reason: Literal["generations", "evaluations", "wall_time", "observer", "optimizer", "caller"]
+    stop_reason: Literal[
+        "generations", "evaluations", "wall_time", "tolerance", "observer", "optimizer", "caller"
+    ]
+    message: str
+    """A sentence saying why the run stopped."""
     elapsed: float
     """Wall time of the run in seconds."""
+    @property
+    def exec_time(self) -> float:
+        """pymoo's name of ``elapsed``."""
+    seed: Optional[int]
+    """The seed (drawn for ``seed=None``); ``None`` for a run resumed from a checkpoint."""
+    history: Optional[list[State]]
+    """One ``State`` per generation with ``save_history=True``."""
 
 def minimize(
-    problem: ProblemLike,
-    algorithm: Algorithm = "bb-cmopso",
+    problem: Union[ProblemLike, Callable[..., Any]],
+    algorithm: Optional[AlgorithmName] = None,
     *,
-    population: int = 100,
+    population: Optional[int] = None,
     reserve: Optional[int] = None,
-    evaluations: Optional[int] = None,
     generations: Optional[int] = None,
-    seed: int = 1,
+    evaluations: Optional[int] = None,
+    time: Optional[Seconds] = None,
+    tolerance: Optional[ToleranceRule] = None,
+    termination: Optional[Union[tuple[str, Any], list[tuple[str, Any]]]] = None,
+    seed: Optional[int] = 1,
     kernels: Literal["fast", "reference"] = "fast",
+    options: Optional[Mapping[str, Any]] = None,
+    X0: Optional[npt.ArrayLike] = None,
+    callback: Optional[Callback] = None,
+    save_history: bool = False,
+    verbose: bool = False,
+    checkpoint: Optional[Union[str, os.PathLike[str]]] = None,
+    checkpoint_every: Optional[int] = None,
+    resume: Optional[Union[str, os.PathLike[str]]] = None,
+    xl: Optional[npt.ArrayLike] = None,
+    xu: Optional[npt.ArrayLike] = None,
+    n_var: Optional[int] = None,
+    vectorized: bool = False,
 ) -> OptimizeResult:
-    """Runs BB-CMOPSO (the paper's Table 1 parameters) or NSGA-II on ``problem``.
+    """Runs BB-CMOPSO (default; the paper's Table 1 parameters) or NSGA-II on ``problem``.
 
     ``problem``: a built-in name, a ``skyfront.Problem`` or ``skyfront.Scenario`` (run in
-    Rust), or a pymoo-shaped object (called once per generation with the whole batch;
-    inequality and equality constraints). ``population``: population or swarm size.
-    ``reserve``: BB-CMOPSO's reserve set capacity (default 500). One budget: ``evaluations``
-    or ``generations`` (default 250 generations, the initial population being the first).
-    The same seed gives the same front as the Rust API and ``skyfront optimize``.
-    ``kernels``: BB-CMOPSO's leader choice and reserve updates, ``"fast"`` (default) or
-    ``"reference"`` (the paper's rules as written, slower, the same front bit for bit).
+    Rust, the GIL released), a pymoo ``Problem`` (called once per generation with the whole
+    batch), a pymoo ``ElementwiseProblem`` (called once per row: slower), or a callable
+    ``f(x) -> F | (F, G) | (F, G, H)`` with its box ``xl``, ``xu`` (once per row, or once
+    per batch with ``vectorized=True``; called once more at the box's centre to learn the
+    sizes). ``population``: population or swarm size (default 100). ``reserve``:
+    BB-CMOPSO's reserve set capacity (default 500).
 
-    Raises ``ValueError`` for bad arguments or values (the Rust message), and whatever the
-    problem's ``_evaluate`` raises.
+    Termination: any of ``generations``, ``evaluations``, ``time`` (seconds or
+    ``"hh:mm:ss"``), ``tolerance`` and pymoo's ``termination=("n_gen", 40)`` tuples; the
+    first reached stops the run; 250 generations when none is given.
+
+    ``seed``: the Xoshiro256++ seed (default 1; ``None`` draws one, reported in
+    ``result.seed``); the same seed gives the same front as the Rust API and ``skyfront
+    optimize``. ``options``: any field of the Rust parameter struct
+    (``skyfront.default_options(algorithm)`` lists them). ``X0``: the initial population's
+    first rows. ``callback(state)`` after every generation (returning ``False`` stops the
+    run); ``save_history``: ``result.history``; ``verbose``: a line per generation.
+    ``checkpoint``: a file written every ``checkpoint_every`` generations (default 1) and at
+    the end; ``resume``: go on with the run such a file holds (its settings and budget).
+
+    Raises ``ValueError`` (``TypeError`` for a wrong type) naming the bad argument, and
+    whatever the problem or the callback raises.
     """
+
+def default_options(algorithm: AlgorithmName) -> dict[str, Any]:
+    """The parameters of ``algorithm`` with their defaults: the keys ``options`` takes."""
 
 class Optimizer:
     """The run of ``minimize`` driven by ask and tell: ``ask()`` the next batch, evaluate it
     anywhere, ``tell(F, G)`` its values in the order asked. Same seed, same front as
-    ``minimize``, however the batches are evaluated."""
+    ``minimize``, however the batches are evaluated. Pickles at any point, and the copy goes
+    on to the same bits (in another process too)."""
 
     def __init__(
         self,
-        algorithm: Algorithm = "bb-cmopso",
+        algorithm: Optional[AlgorithmName] = None,
         *,
-        problem: ProblemLike,
-        population: int = 100,
+        problem: Union[ProblemLike, Callable[..., Any]],
+        population: Optional[int] = None,
         reserve: Optional[int] = None,
-        evaluations: Optional[int] = None,
         generations: Optional[int] = None,
-        seed: int = 1,
+        evaluations: Optional[int] = None,
+        time: Optional[Seconds] = None,
+        tolerance: Optional[ToleranceRule] = None,
+        termination: Optional[Union[tuple[str, Any], list[tuple[str, Any]]]] = None,
+        seed: Optional[int] = 1,
         kernels: Literal["fast", "reference"] = "fast",
+        options: Optional[Mapping[str, Any]] = None,
+        X0: Optional[npt.ArrayLike] = None,
+        xl: Optional[npt.ArrayLike] = None,
+        xu: Optional[npt.ArrayLike] = None,
+        n_var: Optional[int] = None,
+        vectorized: bool = False,
     ) -> None: ...
+    @property
+    def seed(self) -> int: ...
     @property
     def n_var(self) -> int: ...
     @property
@@ -335,4 +462,4 @@ def plan(
 
 def _restore(kind: str, state: object) -> object:
     """Rebuilds an object pickled by its ``__reduce__`` (``Scenario``, ``Distribution``,
-    ``OptimizeResult``, ``PlanResult``): what ``pickle.loads`` calls."""
+    ``OptimizeResult``, ``PlanResult``, ``Optimizer``): what ``pickle.loads`` calls."""

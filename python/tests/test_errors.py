@@ -22,9 +22,11 @@ def test_reserve_is_for_bb_cmopso_only():
         skyfront.minimize("bnh", "nsga2", reserve=50)
 
 
-def test_one_budget_only():
-    with pytest.raises(ValueError, match="evaluations, generations"):
-        skyfront.minimize("bnh", evaluations=100, generations=10)
+def test_budgets_combine_and_the_first_reached_stops():
+    r = skyfront.minimize("bnh", population=20, evaluations=100, generations=10)
+    assert (r.evaluations, r.generations, r.stop_reason) == (100, 5, "evaluations")
+    r = skyfront.minimize("bnh", population=20, evaluations=1000, generations=10)
+    assert (r.evaluations, r.generations, r.stop_reason) == (200, 10, "generations")
 
 
 @pytest.mark.parametrize("kwargs", [{"population": 0}, {"generations": 0}, {"reserve": 0}])
@@ -33,9 +35,58 @@ def test_invalid_parameters(kwargs):
         skyfront.minimize("bnh", **kwargs)
 
 
-def test_negative_population_is_an_overflow_error():
-    with pytest.raises(OverflowError):
-        skyfront.minimize("bnh", population=-1)
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        ({"population": -5}, "population"),
+        ({"population": 1}, "population"),
+        ({"generations": -1}, "generations"),
+        ({"evaluations": 0}, "evaluations"),
+        ({"reserve": -3}, "reserve"),
+        ({"seed": -1}, "seed"),
+        ({"time": -2}, "time"),
+        ({"time": "1:xx"}, "time"),
+        ({"tolerance": -0.1}, "tolerance"),
+        ({"tolerance": {"period": 0}}, "tolerance"),
+        ({"tolerance": {"eps": 1}}, "tolerance"),
+        ({"termination": ("n_iter", 3)}, "termination"),
+        ({"kernels": "quick"}, "kernels"),
+        ({"options": {"crossover": {"eta": 3}}}, "options"),
+        ({"options": {"mutation_chi": -1.0}}, "mutation_chi"),
+        ({"options": {"swarm_size": 10}}, "population="),
+        ({"X0": np.full((2, 2), 99.0)}, "X0"),
+        ({"X0": np.zeros((2, 3))}, "X0"),
+        ({"algorithm": "cma-es"}, "algorithm"),
+        ({"checkpoint_every": 2}, "checkpoint_every"),
+        ({"xl": 0.0}, "xl"),
+    ],
+)
+def test_every_bad_argument_names_itself(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        skyfront.minimize("bnh", **kwargs)
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        ({"population": 2.5}, "population"),
+        ({"population": True}, "population"),
+        ({"seed": "one"}, "seed"),
+        ({"time": [1]}, "time"),
+        ({"callback": 3}, "callback"),
+        ({"options": [1, 2]}, "options"),
+    ],
+)
+def test_a_wrong_type_is_a_type_error_naming_the_argument(kwargs, name):
+    with pytest.raises(TypeError, match=name):
+        skyfront.minimize("bnh", **kwargs)
+
+
+def test_nsga2_options_are_checked():
+    with pytest.raises(ValueError, match="crossover"):
+        skyfront.minimize("bnh", "nsga2", options={"crossover": {"probability": 2.0}})
+    with pytest.raises(ValueError, match="kernels"):
+        skyfront.minimize("bnh", "nsga2", kernels="reference")
 
 
 def test_missing_attribute_names_it():

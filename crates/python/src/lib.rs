@@ -7,7 +7,9 @@
 mod convert;
 mod error;
 mod interrupt;
+mod observe;
 mod optimize;
+mod options;
 mod problem;
 mod uav;
 mod uncertain;
@@ -15,7 +17,7 @@ mod uncertain;
 use pyo3::prelude::*;
 
 /// Rebuilds an object pickled by its `__reduce__` (`Scenario`, `Distribution`,
-/// `OptimizeResult`, `PlanResult`) from its kind and state: what `pickle.loads`, and so a Dask
+/// `OptimizeResult`, `PlanResult`, `Optimizer`) from its kind and state: what `pickle.loads`, and so a Dask
 /// worker, calls. Not meant to be called directly.
 #[pyfunction]
 fn _restore(py: Python<'_>, kind: &str, state: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
@@ -24,6 +26,7 @@ fn _restore(py: Python<'_>, kind: &str, state: &Bound<'_, PyAny>) -> PyResult<Py
         "PlanResult" => Ok(Py::new(py, uav::PyPlanResult::restore(py, state)?)?.into_any()),
         "Distribution" => Ok(Py::new(py, uncertain::Distribution::restore(state)?)?.into_any()),
         "OptimizeResult" => Ok(Py::new(py, optimize::OptimizeResult::restore(state)?)?.into_any()),
+        "Optimizer" => Ok(Py::new(py, optimize::Optimizer::restore(py, state)?)?.into_any()),
         other => Err(error::value(format!("cannot restore a {other:?}"))),
     }
 }
@@ -47,6 +50,7 @@ pub(crate) fn reduce<'py>(
 fn _skyfront(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(optimize::minimize, m)?)?;
     m.add_function(wrap_pyfunction!(_restore, m)?)?;
+    m.add_function(wrap_pyfunction!(optimize::default_options, m)?)?;
     m.add_function(wrap_pyfunction!(problem::problem_names, m)?)?;
     m.add_class::<optimize::Optimizer>()?;
     m.add_class::<optimize::OptimizeResult>()?;

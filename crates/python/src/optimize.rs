@@ -1,87 +1,65 @@
-//! `minimize` and `Optimizer`: BB-CMOPSO or NSGA-II on a built-in or pymoo-shaped problem.
+//! `minimize` and `Optimizer`: BB-CMOPSO or NSGA-II on a built-in or Python problem.
+
+use std::path::PathBuf;
 
 use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyList};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
+use serde_json::Value;
 use skyfront_moo::bbcmopso::{BbCmopso, BbCmopsoParams, Kernels};
 use skyfront_moo::{
-    AlgorithmKind, MooError, Nsga2, Nsga2Params, Problem, Run, RunResult, RunStatus, StopReason,
-    Termination,
+    AlgorithmKind, CheckpointEvery, CheckpointHeader, MooError, Nsga2, Nsga2Params, Observer,
+    Problem, Run, RunResult, RunStatus, StopReason, Termination,
 };
 
-use crate::interrupt::{Stop, interruptible};
-use crate::problem::{self, Shape, Source};
+use crate::interrupt::interruptible;
+use crate::observe::{PyObserver, population};
+use crate::options::{self, Arg, Budgets};
+use crate::problem::{self, CallableArgs, PythonProblem, Shape, Source};
 use crate::{convert, error};
 
 /// The generator of every run, as `skyfront optimize` seeds it.
-type Rng = Xoshiro256PlusPlus;
+pub(crate) type Rng = Xoshiro256PlusPlus;
 
-/// The optimiser called `name` (`"bb-cmopso"` or `"nsga2"`).
+/// The optimiser called `name` (`"bb-cmopso"` or `"nsga2"`, case and punctuation ignored).
 pub(crate) fn algorithm_kind(name: &str) -> PyResult<AlgorithmKind> {
-    AlgorithmKind::ALL
-        .into_iter()
-        .find(|a| a.name() == name)
-        .ok_or_else(|| {
-            error::value(format!(
-                "algorithm: unknown optimiser {name:?}, expected \"bb-cmopso\" or \"nsga2\""
-            ))
-        })
+    Python::attach(|py| options::algorithm_kind(&pyo3::types::PyString::new(py, name).into_any()))
 }
 
-/// The options shared by `minimize` and `Optimizer`, checked once.
-#[derive(Debug, Clone)]
+/// The settings of a run, checked once: what builds its optimiser (and what an `Optimizer`
+/// pickles besides its state).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct Settings {
     algorithm: AlgorithmKind,
-    population: usize,
-    reserve: Option<usize>,
+    /// The parameter struct's serde form (`Nsga2Params` or `BbCmopsoParams`).
+    params: Value,
+    /// The initial population's first rows (`X0`).
+    initial: Vec<Vec<f64>>,
     termination: Termination,
     seed: u64,
-    kernels: Kernels,
-}
-
-/// The budget of `evaluations` or `generations` (not both; default 250 generations), checked.
-fn termination(evaluations: Option<usize>, generations: Option<usize>) -> PyResult<Termination> {
-    let termination = match (evaluations, generations) {
-        (Some(_), Some(_)) => {
-            return Err(error::value(
-                "evaluations, generations: give one budget, not both",
-            ));
-        }
-        (Some(e), None) => Termination::Evaluations(e),
-        (None, g) => Termination::Generations(g.unwrap_or(250)),
-    };
-    termination.validate().map_err(error::moo)?;
-    Ok(termination)
 }
 
 impl Settings {
     /// A fresh run, built as `skyfront optimize` builds it.
-    fn run(&self) -> Result<AnyRun, MooError> {
+    fn run(&self) -> PyResult<AnyRun> {
         let rng = Rng::seed_from_u64(self.seed);
         let termination = self.termination.clone();
+        let bad = |e: serde_json::Error| error::value(format!("options: {e}"));
         Ok(match self.algorithm {
-            AlgorithmKind::Nsga2 => AnyRun::Nsga2(Run::new(
-                Nsga2::new(Nsga2Params {
-                    population_size: self.population,
-                    ..Nsga2Params::default()
-                })?,
-                rng,
-                termination,
-            )?),
+            AlgorithmKind::Nsga2 => {
+                let params: Nsga2Params =
+                    serde_json::from_value(self.params.clone()).map_err(bad)?;
+                let mut optimizer = Nsga2::new(params).map_err(error::moo)?;
+                optimizer.initial_positions = self.initial.clone();
+                AnyRun::Nsga2(Run::new(optimizer, rng, termination).map_err(error::moo)?)
+            }
             AlgorithmKind::BbCmopso => {
-                let paper = BbCmopsoParams::paper_table1();
-                let reserve = self.reserve.unwrap_or(paper.feasible_capacity);
-                AnyRun::BbCmopso(Run::new(
-                    BbCmopso::new(BbCmopsoParams {
-                        swarm_size: self.population,
-                        feasible_capacity: reserve,
-                        infeasible_capacity: reserve,
-                        kernels: self.kernels,
-                        ..paper
-                    })?,
-                    rng,
-                    termination,
-                )?)
+                let params: BbCmopsoParams =
+                    serde_json::from_value(self.params.clone()).map_err(bad)?;
+                let mut optimizer = BbCmopso::new(params).map_err(error::moo)?;
+                optimizer.initial_positions = self.initial.clone();
+                AnyRun::BbCmopso(Run::new(optimizer, rng, termination).map_err(error::moo)?)
             }
         })
     }
@@ -121,15 +99,16 @@ impl AnyRun {
         }
     }
 
-    /// Runs to the end with the optimiser's own evaluation, or until `stop` is requested.
-    fn solve<P: Problem + ?Sized>(
-        &mut self,
-        problem: &P,
-        mut stop: Stop<'_>,
-    ) -> Result<RunResult, MooError> {
+    /// Runs to the end with the optimiser's own evaluation, `observer` called after every
+    /// generation.
+    fn solve<P, B>(&mut self, problem: &P, observer: &mut B) -> Result<RunResult, MooError>
+    where
+        P: Problem + ?Sized,
+        B: Observer<Nsga2, Rng> + Observer<BbCmopso, Rng>,
+    {
         match self {
-            AnyRun::Nsga2(run) => run.solve(problem, &mut stop),
-            AnyRun::BbCmopso(run) => run.solve(problem, &mut stop),
+            AnyRun::Nsga2(run) => run.solve(problem, observer),
+            AnyRun::BbCmopso(run) => run.solve(problem, observer),
         }
     }
 
@@ -148,6 +127,26 @@ impl AnyRun {
             AnyRun::BbCmopso(run) => run.finished(),
         }
     }
+
+    /// The run's state as checkpoint bytes (`None` before the first ask).
+    fn checkpoint(&self) -> Option<Vec<u8>> {
+        match self {
+            AnyRun::Nsga2(run) => run.checkpoint().ok(),
+            AnyRun::BbCmopso(run) => run.checkpoint().ok(),
+        }
+    }
+
+    /// The run of `algorithm` the checkpoint `bytes` holds, on `problem`.
+    fn resume<P: Problem + ?Sized>(
+        algorithm: AlgorithmKind,
+        bytes: &[u8],
+        problem: &P,
+    ) -> Result<Self, MooError> {
+        Ok(match algorithm {
+            AlgorithmKind::Nsga2 => AnyRun::Nsga2(Run::resume(bytes, problem)?),
+            AlgorithmKind::BbCmopso => AnyRun::BbCmopso(Run::resume(bytes, problem)?),
+        })
+    }
 }
 
 /// The name of a stop reason, as the result files write it.
@@ -156,13 +155,35 @@ fn stop_name(reason: StopReason) -> &'static str {
         StopReason::Generations => "generations",
         StopReason::Evaluations => "evaluations",
         StopReason::WallTime => "wall_time",
+        StopReason::Tolerance => "tolerance",
         StopReason::Observer => "observer",
         StopReason::Optimizer => "optimizer",
         _ => "caller",
     }
 }
 
-/// The outcome of a run: the front as NumPy arrays and the run's counters.
+/// A sentence saying why a run stopped (`OptimizeResult.message`).
+fn stop_message(reason: StopReason, feasible: bool) -> String {
+    let why = match reason {
+        StopReason::Generations => "the generation limit was reached",
+        StopReason::Evaluations => "the evaluation budget was used",
+        StopReason::WallTime => "the time limit passed",
+        StopReason::Tolerance => "the front stopped moving (tolerance)",
+        StopReason::Observer => "the callback or an interrupt stopped the run",
+        StopReason::Optimizer => "the optimiser could go no further",
+        _ => "the result was asked before the run finished",
+    };
+    if feasible {
+        format!("Stopped: {why}.")
+    } else {
+        format!(
+            "Stopped: {why}; no feasible solution found (the front holds the least-violating ones)."
+        )
+    }
+}
+
+/// The outcome of a run: the front and the final population as NumPy arrays, the run's
+/// counters, pymoo's field names where they mean the same.
 #[pyclass(module = "skyfront", frozen, get_all)]
 #[derive(Debug)]
 pub(crate) struct OptimizeResult {
@@ -175,13 +196,16 @@ pub(crate) struct OptimizeResult {
     /// Inequality constraint values of the front, ``(n, n_ieq_constr)`` (``g <= 0`` holds).
     #[pyo3(name = "G")]
     g: Py<PyAny>,
-    /// Equality constraint values of the front, ``(n, n_eq_constr)`` (``|h| <= tolerance``
-    /// holds).
+    /// Equality constraint values of the front, ``(n, n_eq_constr)``.
     #[pyo3(name = "H")]
     h: Py<PyAny>,
     /// Total constraint violation of each member of the front, ``(n,)``.
     #[pyo3(name = "CV")]
     cv: Py<PyAny>,
+    /// The front as a ``skyfront.Population`` (pymoo's ``res.opt``).
+    opt: Py<PyAny>,
+    /// The final population (``skyfront.Population``; pymoo's ``res.pop``).
+    pop: Py<PyAny>,
     /// Whether the front is feasible (otherwise it holds the least-violating solutions).
     feasible: bool,
     /// The optimiser's name.
@@ -194,87 +218,141 @@ pub(crate) struct OptimizeResult {
     stop_reason: String,
     /// Wall time of the run in seconds.
     elapsed: f64,
+    /// A sentence saying why the run stopped.
+    message: String,
+    /// The seed (drawn when ``seed=None``); ``None`` for a run resumed from a checkpoint.
+    seed: Option<u64>,
+    /// One ``skyfront.State`` per generation with ``save_history=True``, else ``None``.
+    history: Option<Py<PyAny>>,
 }
 
 impl OptimizeResult {
     /// The result of a run of a problem with `inequalities` inequality constraints (its
     /// constraint columns are the inequalities, then the equalities).
-    fn new(py: Python<'_>, result: &RunResult, inequalities: usize) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        result: &RunResult,
+        inequalities: usize,
+        seed: Option<u64>,
+        history: Option<Py<PyList>>,
+    ) -> PyResult<Self> {
         let front = &result.front;
-        let (n, constraints) = (front.len(), front.num_constraints());
-        let (g, h) = convert::split_columns(front.all_constraints(), constraints, inequalities);
+        let opt = population(py, front, inequalities)?;
+        let pop = population(py, &result.population, inequalities)?;
+        let field = |name: &str| -> PyResult<Py<PyAny>> { Ok(opt.getattr(name)?.unbind()) };
+        let feasible = result.status == RunStatus::Feasible;
         Ok(Self {
-            x: convert::matrix(py, front.all_variables().to_vec(), n, front.num_variables())?
-                .unbind(),
-            f: convert::matrix(
-                py,
-                front.all_objectives().to_vec(),
-                n,
-                front.num_objectives(),
-            )?
-            .unbind(),
-            g: convert::matrix(py, g, n, inequalities)?.unbind(),
-            h: convert::matrix(py, h, n, constraints - inequalities)?.unbind(),
-            cv: convert::vector(py, front.violations().to_vec()).unbind(),
-            feasible: result.status == RunStatus::Feasible,
+            x: field("X")?,
+            f: field("F")?,
+            g: field("G")?,
+            h: field("H")?,
+            cv: field("CV")?,
+            opt: opt.unbind(),
+            pop: pop.unbind(),
+            feasible,
             algorithm: result.algorithm.clone(),
             evaluations: result.evaluations,
             generations: result.generations,
             stop_reason: stop_name(result.stop_reason).to_owned(),
             elapsed: result.elapsed.as_secs_f64(),
+            message: stop_message(result.stop_reason, feasible),
+            seed,
+            history: history.map(|h| h.into_any()),
         })
     }
-}
 
-impl OptimizeResult {
     /// The result of a pickled state (the fields in their declared order).
     pub(crate) fn restore(state: &Bound<'_, PyAny>) -> PyResult<Self> {
         #[allow(clippy::type_complexity)]
-        let (x, f, g, h, cv, feasible, algorithm, evaluations, generations, stop_reason, elapsed): (
-            Py<PyAny>,
-            Py<PyAny>,
-            Py<PyAny>,
+        let (arrays, opt, pop, feasible, algorithm, counters, stop_reason, message, seed, history): (
+            (Py<PyAny>, Py<PyAny>, Py<PyAny>, Py<PyAny>, Py<PyAny>),
             Py<PyAny>,
             Py<PyAny>,
             bool,
             String,
-            usize,
-            usize,
+            (usize, usize, f64),
             String,
-            f64,
+            String,
+            Option<u64>,
+            Option<Py<PyAny>>,
         ) = state.extract()?;
+        let (x, f, g, h, cv) = arrays;
+        let (evaluations, generations, elapsed) = counters;
         Ok(Self {
             x,
             f,
             g,
             h,
             cv,
+            opt,
+            pop,
             feasible,
             algorithm,
             evaluations,
             generations,
             stop_reason,
             elapsed,
+            message,
+            seed,
+            history,
         })
     }
 }
 
 #[pymethods]
 impl OptimizeResult {
+    /// The final population's decision vectors (``pop.X``).
+    #[getter]
+    #[allow(non_snake_case)]
+    fn pop_X<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.pop.bind(py).getattr("X")
+    }
+
+    /// The final population's objectives (``pop.F``).
+    #[getter]
+    #[allow(non_snake_case)]
+    fn pop_F<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.pop.bind(py).getattr("F")
+    }
+
+    /// The final population's inequality constraint values (``pop.G``).
+    #[getter]
+    #[allow(non_snake_case)]
+    fn pop_G<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.pop.bind(py).getattr("G")
+    }
+
+    /// pymoo's name of ``elapsed``: the run's wall time in seconds.
+    #[getter]
+    fn exec_time(&self) -> f64 {
+        self.elapsed
+    }
+
+    /// Whether the run found a feasible solution (``feasible``).
+    #[getter]
+    fn success(&self) -> bool {
+        self.feasible
+    }
+
     /// Pickling (``pickle``, Dask): the arrays and counters.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::Reduced<'py>> {
         let state = (
-            self.x.clone_ref(py),
-            self.f.clone_ref(py),
-            self.g.clone_ref(py),
-            self.h.clone_ref(py),
-            self.cv.clone_ref(py),
+            (
+                self.x.clone_ref(py),
+                self.f.clone_ref(py),
+                self.g.clone_ref(py),
+                self.h.clone_ref(py),
+                self.cv.clone_ref(py),
+            ),
+            self.opt.clone_ref(py),
+            self.pop.clone_ref(py),
             self.feasible,
             self.algorithm.clone(),
-            self.evaluations,
-            self.generations,
+            (self.evaluations, self.generations, self.elapsed),
             self.stop_reason.clone(),
-            self.elapsed,
+            self.message.clone(),
+            self.seed,
+            self.history.as_ref().map(|h| h.clone_ref(py)),
         )
             .into_pyobject(py)?
             .into_any();
@@ -283,71 +361,262 @@ impl OptimizeResult {
 
     fn __repr__(&self) -> String {
         format!(
-            "OptimizeResult(algorithm={:?}, feasible={}, evaluations={}, generations={}, stop_reason={:?})",
+            "OptimizeResult(algorithm={:?}, feasible={}, evaluations={}, generations={}, stop_reason={:?}, seed={})",
             self.algorithm,
             if self.feasible { "True" } else { "False" },
             self.evaluations,
             self.generations,
-            self.stop_reason
+            self.stop_reason,
+            self.seed
+                .map_or_else(|| "None".to_owned(), |s| s.to_string())
         )
     }
 }
 
+/// The arguments shared by `minimize` and `Optimizer`.
+struct Arguments<'a, 'py> {
+    algorithm: Option<&'a Bound<'py, PyAny>>,
+    population: Option<&'a Bound<'py, PyAny>>,
+    reserve: Option<&'a Bound<'py, PyAny>>,
+    budgets: Budgets<'a, 'py>,
+    seed: &'a Arg,
+    kernels: &'a str,
+    options: Option<&'a Bound<'py, PyAny>>,
+    x0: Option<&'a Bound<'py, PyAny>>,
+    callable: CallableArgs<'a, 'py>,
+}
+
+/// The problem and the settings the arguments give, checked (each error names its argument).
+fn build(
+    py: Python<'_>,
+    problem: &Bound<'_, PyAny>,
+    a: &Arguments<'_, '_>,
+) -> PyResult<(Settings, Source, Shape)> {
+    let algorithm = match a.algorithm.filter(|n| !n.is_none()) {
+        Some(name) => options::algorithm_kind(name)?,
+        None => AlgorithmKind::BbCmopso,
+    };
+    let population = options::size(a.population, "population", 2)?.unwrap_or(100);
+    let reserve = options::size(a.reserve, "reserve", 1)?;
+    let kernels: Kernels = a
+        .kernels
+        .parse()
+        .map_err(|e: MooError| error::value(format!("kernels: {e}")))?;
+    let termination = options::termination(&a.budgets)?;
+    let seed = options::seed(py, a.seed)?;
+    let params = options::params(algorithm, population, reserve, kernels, a.options)?;
+    let source = Source::from_object(problem, &a.callable)?;
+    let shape = Shape::of_native(source.problem());
+    if matches!(source, Source::Python { .. })
+        && params.get("evaluation").and_then(Value::as_str) == Some("parallel")
+    {
+        return Err(error::value(
+            "options[\"evaluation\"]: \"parallel\" is for problems evaluated in Rust (a Python \
+             problem is called once per batch, the GIL held)",
+        ));
+    }
+    let initial = match a.x0.filter(|x| !x.is_none()) {
+        None => Vec::new(),
+        Some(x0) => initial_population(x0, &shape, population)?,
+    };
+    let settings = Settings {
+        algorithm,
+        params,
+        initial,
+        termination,
+        seed,
+    };
+    // Builds the optimiser once, so that every parameter error is raised here.
+    settings.run()?;
+    Ok((settings, source, shape))
+}
+
+/// The rows of `X0`: at most `population` rows of `n_var` values, finite and in the box.
+fn initial_population(
+    x0: &Bound<'_, PyAny>,
+    shape: &Shape,
+    population: usize,
+) -> PyResult<Vec<Vec<f64>>> {
+    let n = shape.num_variables();
+    let rows = problem::batch_rows(x0, n, "X0")?;
+    if rows > population {
+        return Err(error::value(format!(
+            "X0: {rows} rows for a population of {population}"
+        )));
+    }
+    let values = convert::to_matrix(x0, rows, n, "X0")?;
+    let rows: Vec<Vec<f64>> = values.chunks_exact(n.max(1)).map(<[f64]>::to_vec).collect();
+    if let Some(i) = rows.iter().position(|x| !shape.bounds().contains(x)) {
+        return Err(error::value(format!(
+            "X0: row {i} is not finite or lies outside the box [xl, xu]"
+        )));
+    }
+    Ok(rows)
+}
+
 /// Runs BB-CMOPSO (the paper's Table 1 parameters) or NSGA-II on ``problem`` and returns
-/// the front as NumPy arrays (an ``OptimizeResult``).
-///
-/// ``problem``: a built-in name (``skyfront.problem_names()``) or ``skyfront.Problem``,
-/// evaluated in Rust with the GIL released; or any object shaped like a pymoo ``Problem``
-/// (``n_var``, ``n_obj``, ``n_ieq_constr``, ``xl``, ``xu``, ``_evaluate(X, out)`` filling
-/// ``out["F"]`` and ``out["G"]``), called once per generation with the whole batch.
-/// ``algorithm``: ``"bb-cmopso"`` or ``"nsga2"``. ``population``: population or swarm size.
-/// ``reserve``: BB-CMOPSO's reserve set capacity (default 500). One budget: ``evaluations``
-/// or ``generations`` (default 250 generations, the initial population being the first).
-/// ``seed``: the Xoshiro256++ seed; the same seed gives the same front as the Rust API and
-/// ``skyfront optimize``. ``kernels``: BB-CMOPSO's leader choice and reserve updates,
-/// ``"fast"`` (default) or ``"reference"`` (the paper's rules as written, slower, the same
-/// front bit for bit).
-///
-/// Raises ``ValueError`` for bad arguments or values (with the Rust message) and whatever
-/// the problem's ``_evaluate`` raises.
+/// the front and the final population as NumPy arrays (an ``OptimizeResult``). See
+/// docs/python.md and the stubs for every argument.
 #[pyfunction]
-#[pyo3(signature = (problem, algorithm = "bb-cmopso", *, population = 100, reserve = None,
-                    evaluations = None, generations = None, seed = 1, kernels = "fast"))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (problem, algorithm = None, *, population = None, reserve = None,
+                    generations = None, evaluations = None, time = None, tolerance = None,
+                    termination = None, seed = Arg::Absent, kernels = "fast", options = None,
+                    X0 = None, callback = None, save_history = false, verbose = false,
+                    checkpoint = None, checkpoint_every = None, resume = None, xl = None,
+                    xu = None, n_var = None, vectorized = false))]
+#[allow(clippy::too_many_arguments, non_snake_case)]
 pub(crate) fn minimize(
     py: Python<'_>,
     problem: &Bound<'_, PyAny>,
-    algorithm: &str,
-    population: usize,
-    reserve: Option<usize>,
-    evaluations: Option<usize>,
-    generations: Option<usize>,
-    seed: u64,
+    algorithm: Option<&Bound<'_, PyAny>>,
+    population: Option<&Bound<'_, PyAny>>,
+    reserve: Option<&Bound<'_, PyAny>>,
+    generations: Option<&Bound<'_, PyAny>>,
+    evaluations: Option<&Bound<'_, PyAny>>,
+    time: Option<&Bound<'_, PyAny>>,
+    tolerance: Option<&Bound<'_, PyAny>>,
+    termination: Option<&Bound<'_, PyAny>>,
+    seed: Arg,
     kernels: &str,
+    options: Option<&Bound<'_, PyAny>>,
+    X0: Option<&Bound<'_, PyAny>>,
+    callback: Option<&Bound<'_, PyAny>>,
+    save_history: bool,
+    verbose: bool,
+    checkpoint: Option<PathBuf>,
+    checkpoint_every: Option<&Bound<'_, PyAny>>,
+    resume: Option<PathBuf>,
+    xl: Option<&Bound<'_, PyAny>>,
+    xu: Option<&Bound<'_, PyAny>>,
+    n_var: Option<&Bound<'_, PyAny>>,
+    vectorized: bool,
 ) -> PyResult<OptimizeResult> {
-    let mut optimizer = Optimizer::new(
-        algorithm,
-        problem,
-        population,
-        reserve,
-        evaluations,
-        generations,
-        seed,
-        kernels,
-    )?;
-    let result = match &optimizer.source {
-        Source::Native(native) => {
-            interruptible(py, |stop| optimizer.run.solve(&**native, stop))?.map_err(error::moo)?
+    let callback = callback.filter(|c| !c.is_none());
+    if let Some(c) = callback
+        && !c.is_callable()
+    {
+        return Err(pyo3::exceptions::PyTypeError::new_err(
+            "callback: expected a callable (a function of the state, or a pymoo Callback)",
+        ));
+    }
+    let every = options::size(checkpoint_every, "checkpoint_every", 1)?;
+    if every.is_some() && checkpoint.is_none() {
+        return Err(error::value("checkpoint_every: needs checkpoint="));
+    }
+    let callable = CallableArgs {
+        xl,
+        xu,
+        n_var: options::size(n_var, "n_var", 1)?,
+        vectorized,
+    };
+    let (mut run, source, shape, seed) = match &resume {
+        None => {
+            let arguments = Arguments {
+                algorithm,
+                population,
+                reserve,
+                budgets: Budgets {
+                    generations,
+                    evaluations,
+                    time,
+                    tolerance,
+                    termination,
+                },
+                seed: &seed,
+                kernels,
+                options,
+                x0: X0,
+                callable,
+            };
+            let (settings, source, shape) = build(py, problem, &arguments)?;
+            (settings.run()?, source, shape, Some(settings.seed))
         }
-        Source::Python { shape, object } => {
-            while let Some((x, rows)) = optimizer.run.ask(shape).map_err(error::moo)? {
-                let (f, g) = problem::evaluate_python(py, object, shape, x, rows)?;
-                optimizer.run.tell(shape, &f, &g).map_err(error::moo)?;
+        Some(path) => {
+            let given = [
+                ("population", population.is_some()),
+                ("reserve", reserve.is_some()),
+                ("generations", generations.is_some()),
+                ("evaluations", evaluations.is_some()),
+                ("time", time.is_some()),
+                ("tolerance", tolerance.is_some()),
+                ("termination", termination.is_some()),
+                ("seed", !matches!(seed, Arg::Absent)),
+                ("kernels", kernels != "fast"),
+                ("options", options.is_some()),
+                ("X0", X0.is_some()),
+            ];
+            if let Some((name, _)) = given.iter().find(|(_, g)| *g) {
+                return Err(error::value(format!(
+                    "{name}: a resumed run keeps the settings, budget and generator state of \
+                     its checkpoint; give only the problem (and callback, verbose, \
+                     save_history, checkpoint)"
+                )));
             }
-            optimizer.run.result(shape).map_err(error::moo)?
+            let header =
+                CheckpointHeader::read(path).map_err(|e| error::value(format!("resume: {e}")))?;
+            let kind = AlgorithmKind::ALL
+                .into_iter()
+                .find(|k| k.name() == header.algorithm)
+                .ok_or_else(|| {
+                    error::value(format!("resume: unknown algorithm {:?}", header.algorithm))
+                })?;
+            if let Some(name) = algorithm.filter(|n| !n.is_none())
+                && options::algorithm_kind(name)? != kind
+            {
+                return Err(error::value(format!(
+                    "algorithm: the checkpoint is of {}",
+                    kind.name()
+                )));
+            }
+            let source = Source::from_object(problem, &callable)?;
+            let shape = Shape::of_native(source.problem());
+            let bytes = std::fs::read(path)
+                .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("resume: {e}")))?;
+            let run = AnyRun::resume(kind, &bytes, source.problem())
+                .map_err(|e| error::value(format!("resume: {e}")))?;
+            (run, source, shape, None)
         }
     };
-    OptimizeResult::new(py, &result, optimizer.shape.num_inequality_constraints())
+    let checkpoint = match checkpoint {
+        None => None,
+        Some(path) => Some(CheckpointEvery::new(path, every.unwrap_or(1)).map_err(error::moo)?),
+    };
+    let mut observer = PyObserver::new(
+        py,
+        callback.map(|c| c.clone().unbind()),
+        save_history,
+        verbose,
+        checkpoint,
+        shape.num_inequalities(),
+    );
+    let result = match &source {
+        Source::Native(native) => {
+            interruptible(py, |stop| run.solve(&**native, &mut (stop, &mut observer)))?
+        }
+        Source::Python {
+            shape,
+            object,
+            kind,
+        } => {
+            let python = PythonProblem::new(shape, object, *kind);
+            let result = run.solve(&python, &mut observer);
+            if let Some(e) = python.take_error() {
+                return Err(e);
+            }
+            result
+        }
+    };
+    if let Some(e) = observer.take_error() {
+        return Err(e);
+    }
+    let result = result.map_err(error::moo)?;
+    OptimizeResult::new(
+        py,
+        &result,
+        shape.num_inequalities(),
+        seed,
+        observer.history(py),
+    )
 }
 
 /// The run of ``minimize`` driven by ask and tell: ``ask()`` returns the next batch
@@ -355,10 +624,16 @@ pub(crate) fn minimize(
 /// ``tell(F, G)`` hands the values back in the order asked. Every random draw happens in
 /// ``ask``, so the same seed gives the front of ``minimize``, however the batches are
 /// evaluated. Arguments as ``minimize``; ``problem`` gives only the dimensions and bounds.
+/// It pickles at any point (between ``ask`` and ``tell`` too) and the copy goes on to the
+/// same bits, in this process or another.
 #[pyclass(module = "skyfront")]
 #[derive(Debug)]
 pub(crate) struct Optimizer {
     settings: Settings,
+    /// The `problem` argument, kept for pickling.
+    problem: Py<PyAny>,
+    /// The box of a callable problem (`xl`, `xu`) and whether it is vectorised.
+    callable: Option<(Vec<f64>, Vec<f64>, bool)>,
     source: Source,
     shape: Shape,
     run: AnyRun,
@@ -369,38 +644,71 @@ pub(crate) struct Optimizer {
 #[pymethods]
 impl Optimizer {
     #[new]
-    #[pyo3(signature = (algorithm = "bb-cmopso", *, problem, population = 100, reserve = None,
-                        evaluations = None, generations = None, seed = 1, kernels = "fast"))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (algorithm = None, *, problem, population = None, reserve = None,
+                        generations = None, evaluations = None, time = None, tolerance = None,
+                        termination = None, seed = Arg::Absent, kernels = "fast",
+                        options = None, X0 = None, xl = None, xu = None, n_var = None,
+                        vectorized = false))]
+    #[allow(clippy::too_many_arguments, non_snake_case)]
     fn new(
-        algorithm: &str,
+        py: Python<'_>,
+        algorithm: Option<&Bound<'_, PyAny>>,
         problem: &Bound<'_, PyAny>,
-        population: usize,
-        reserve: Option<usize>,
-        evaluations: Option<usize>,
-        generations: Option<usize>,
-        seed: u64,
+        population: Option<&Bound<'_, PyAny>>,
+        reserve: Option<&Bound<'_, PyAny>>,
+        generations: Option<&Bound<'_, PyAny>>,
+        evaluations: Option<&Bound<'_, PyAny>>,
+        time: Option<&Bound<'_, PyAny>>,
+        tolerance: Option<&Bound<'_, PyAny>>,
+        termination: Option<&Bound<'_, PyAny>>,
+        seed: Arg,
         kernels: &str,
+        options: Option<&Bound<'_, PyAny>>,
+        X0: Option<&Bound<'_, PyAny>>,
+        xl: Option<&Bound<'_, PyAny>>,
+        xu: Option<&Bound<'_, PyAny>>,
+        n_var: Option<&Bound<'_, PyAny>>,
+        vectorized: bool,
     ) -> PyResult<Self> {
-        // `skyfront optimize`'s rules and defaults.
-        let settings = Settings {
-            algorithm: algorithm_kind(algorithm)?,
+        let arguments = Arguments {
+            algorithm,
             population,
             reserve,
-            termination: termination(evaluations, generations)?,
-            seed,
-            kernels: kernels.parse().map_err(error::moo)?,
+            budgets: Budgets {
+                generations,
+                evaluations,
+                time,
+                tolerance,
+                termination,
+            },
+            seed: &seed,
+            kernels,
+            options,
+            x0: X0,
+            callable: CallableArgs {
+                xl,
+                xu,
+                n_var: options::size(n_var, "n_var", 1)?,
+                vectorized,
+            },
         };
-        if reserve.is_some() && settings.algorithm != AlgorithmKind::BbCmopso {
-            return Err(error::value(
-                "reserve: applies to bb-cmopso only (NSGA-II has no reserve sets)",
-            ));
-        }
-        let source = Source::from_object(problem)?;
-        let shape = Shape::of_native(source.problem());
-        let run = settings.run().map_err(error::moo)?;
+        let (settings, source, shape) = build(py, problem, &arguments)?;
+        let run = settings.run()?;
+        let callable = match &source {
+            Source::Python {
+                kind: problem::Kind::Function | problem::Kind::VectorisedFunction,
+                ..
+            } => Some((
+                shape.bounds().lower().to_vec(),
+                shape.bounds().upper().to_vec(),
+                vectorized,
+            )),
+            _ => None,
+        };
         Ok(Self {
             settings,
+            problem: problem.clone().unbind(),
+            callable,
             source,
             shape,
             run,
@@ -463,7 +771,19 @@ impl Optimizer {
     /// The result so far (the final one once ``finished()``).
     fn result(&self, py: Python<'_>) -> PyResult<OptimizeResult> {
         let result = self.run.result(self.source.problem()).map_err(error::moo)?;
-        OptimizeResult::new(py, &result, self.shape.num_inequality_constraints())
+        OptimizeResult::new(
+            py,
+            &result,
+            self.shape.num_inequality_constraints(),
+            Some(self.settings.seed),
+            None,
+        )
+    }
+
+    /// The seed (drawn when ``seed=None``).
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.settings.seed
     }
 
     /// Number of decision variables.
@@ -490,12 +810,91 @@ impl Optimizer {
         self.shape.num_equality_constraints()
     }
 
+    /// Pickling: the problem argument, the settings (JSON), the run's checkpoint (the
+    /// skyfront-moo format) and the pending batch's size. The problem must pickle (a built-in
+    /// name, `skyfront.Problem`, `Scenario`, or a Python object pickle can handle).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::Reduced<'py>> {
+        let settings = serde_json::to_string(&self.settings)
+            .map_err(|e| error::value(format!("cannot pickle the settings: {e}")))?;
+        let checkpoint = self.run.checkpoint().map(|b| PyBytes::new(py, &b));
+        let state = (
+            self.problem.clone_ref(py),
+            settings,
+            checkpoint,
+            self.pending,
+            self.callable.clone(),
+        )
+            .into_pyobject(py)?
+            .into_any();
+        crate::reduce(py, "Optimizer", state)
+    }
+
     fn __repr__(&self) -> String {
         format!(
-            "Optimizer({:?}, population={}, seed={})",
+            "Optimizer({:?}, seed={})",
             self.settings.algorithm.name(),
-            self.settings.population,
             self.settings.seed
         )
     }
+}
+
+impl Optimizer {
+    /// The optimiser of a pickled state.
+    pub(crate) fn restore(py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        #[allow(clippy::type_complexity)]
+        let (problem, settings, checkpoint, pending, callable): (
+            Py<PyAny>,
+            String,
+            Option<Vec<u8>>,
+            Option<usize>,
+            Option<(Vec<f64>, Vec<f64>, bool)>,
+        ) = state.extract()?;
+        let settings: Settings = serde_json::from_str(&settings)
+            .map_err(|e| error::value(format!("cannot unpickle the settings: {e}")))?;
+        let bound = problem.bind(py);
+        let (xl, xu, vectorized) = match &callable {
+            Some((l, u, v)) => (
+                Some(convert::vector(py, l.clone())),
+                Some(convert::vector(py, u.clone())),
+                *v,
+            ),
+            None => (None, None, false),
+        };
+        let source = Source::from_object(
+            bound,
+            &CallableArgs {
+                xl: xl.as_ref(),
+                xu: xu.as_ref(),
+                n_var: None,
+                vectorized,
+            },
+        )?;
+        let shape = Shape::of_native(source.problem());
+        let run = match &checkpoint {
+            Some(bytes) => {
+                AnyRun::resume(settings.algorithm, bytes, source.problem()).map_err(error::moo)?
+            }
+            None => settings.run()?,
+        };
+        Ok(Self {
+            settings,
+            problem,
+            callable,
+            source,
+            shape,
+            run,
+            pending,
+        })
+    }
+}
+
+/// The default parameters of ``algorithm`` (the keys ``options`` takes), as a dict.
+#[pyfunction]
+pub(crate) fn default_options<'py>(
+    py: Python<'py>,
+    algorithm: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let kind = options::algorithm_kind(algorithm)?;
+    let text = options::default_options(kind)?;
+    py.import("json")?.call_method1("loads", (text,))
 }

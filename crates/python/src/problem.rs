@@ -104,6 +104,77 @@ impl Shape {
         Ok(shape)
     }
 
+    /// The shape of a callable: the box from `xl` and `xu`, the numbers of objectives and
+    /// constraints from one call at the centre of the box.
+    pub(crate) fn of_callable(
+        object: &Bound<'_, PyAny>,
+        args: &CallableArgs<'_, '_>,
+        kind: Kind,
+    ) -> PyResult<Self> {
+        let (Some(xl), Some(xu)) = (args.xl, args.xu) else {
+            return Err(error::value(
+                "xl, xu: required with a plain callable problem (its box)",
+            ));
+        };
+        let numpy = object.py().import("numpy")?;
+        let length = |b: &Bound<'_, PyAny>| -> PyResult<Option<usize>> {
+            let ndim: usize = numpy.call_method1("ndim", (b,))?.extract()?;
+            Ok(if ndim == 0 {
+                None
+            } else {
+                Some(numpy.call_method1("size", (b,))?.extract()?)
+            })
+        };
+        let variables = match (args.n_var, length(xl)?, length(xu)?) {
+            (Some(n), _, _) => n,
+            (None, Some(n), _) | (None, None, Some(n)) => n,
+            (None, None, None) => {
+                return Err(error::value(
+                    "n_var: required when xl and xu are both scalars",
+                ));
+            }
+        };
+        let lower = convert::to_vector(xl, variables, "xl")?;
+        let upper = convert::to_vector(xu, variables, "xu")?;
+        let bounds = Bounds::new(lower, upper).map_err(error::moo)?;
+        let centre: Vec<f64> = bounds
+            .lower()
+            .iter()
+            .zip(bounds.upper())
+            .map(|(l, u)| 0.5 * (l + u))
+            .collect();
+        let py = object.py();
+        let x = if kind == Kind::VectorisedFunction {
+            convert::matrix(py, centre, 1, variables)?
+        } else {
+            convert::vector(py, centre)
+        };
+        let parts = call_function(object, &x)?;
+        let columns = |v: Option<&Bound<'_, PyAny>>| -> PyResult<usize> {
+            match v.filter(|v| !v.is_none()) {
+                None => Ok(0),
+                Some(v) => {
+                    let size: usize = numpy.call_method1("size", (v,))?.extract()?;
+                    Ok(size)
+                }
+            }
+        };
+        let shape = Self {
+            bounds,
+            objectives: columns(Some(&parts[0]))?,
+            inequalities: columns(parts.get(1))?,
+            equalities: columns(parts.get(2))?,
+            equality_tolerance: DEFAULT_EQUALITY_TOLERANCE,
+        };
+        skyfront_moo::validate_problem(&shape).map_err(error::moo)?;
+        Ok(shape)
+    }
+
+    /// The number of inequality constraints.
+    pub(crate) fn num_inequalities(&self) -> usize {
+        self.inequalities
+    }
+
     /// The shape of a problem evaluated in Rust.
     pub(crate) fn of_native(problem: &dyn Problem) -> Self {
         Self {
@@ -116,41 +187,104 @@ impl Shape {
     }
 }
 
+/// How a Python problem is called.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Kind {
+    /// pymoo's `Problem`: `_evaluate(X, out)` once per batch.
+    Vectorised,
+    /// pymoo's `ElementwiseProblem` (`elementwise = True`): `_evaluate(x, out)` once per row.
+    Elementwise,
+    /// A plain callable `f(x) -> F` or `(F, G)` (or `(F, G, H)`), once per row.
+    Function,
+    /// A plain callable called once per batch, `f(X) -> F` or `(F, G)` (`vectorized=True`).
+    VectorisedFunction,
+}
+
 /// What `minimize` and `Optimizer` take as `problem`.
 pub(crate) enum Source {
     /// A built-in test problem or a `skyfront.Scenario` (evaluated in Rust, the GIL released).
     Native(Native),
-    /// A pymoo-shaped Python object.
+    /// A pymoo-shaped Python object or a callable.
     Python {
         /// Its dimensions and box.
         shape: Shape,
         /// The object.
         object: Py<PyAny>,
+        /// How it is called.
+        kind: Kind,
     },
+}
+
+/// The arguments that describe a callable problem: its box and whether it takes batches.
+#[derive(Debug, Default, Clone, Copy)]
+pub(crate) struct CallableArgs<'a, 'py> {
+    /// Lower bounds (an array, or a scalar repeated `n_var` times).
+    pub(crate) xl: Option<&'a Bound<'py, PyAny>>,
+    /// Upper bounds.
+    pub(crate) xu: Option<&'a Bound<'py, PyAny>>,
+    /// Number of variables (needed when both bounds are scalars).
+    pub(crate) n_var: Option<usize>,
+    /// Whether the callable takes the whole batch.
+    pub(crate) vectorized: bool,
 }
 
 impl std::fmt::Debug for Source {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Source::Native(p) => write!(f, "Native({})", p.name()),
-            Source::Python { shape, .. } => write!(f, "Python({shape:?})"),
+            Source::Python { shape, kind, .. } => write!(f, "Python({kind:?}, {shape:?})"),
         }
     }
 }
 
 impl Source {
     /// A built-in name (`str`), a `skyfront.Problem` or `skyfront.Scenario` (a
-    /// `NativeProblem`), or a pymoo-shaped object.
-    pub(crate) fn from_object(object: &Bound<'_, PyAny>) -> PyResult<Self> {
+    /// `NativeProblem`), a pymoo-shaped object (`ElementwiseProblem` included), or a callable
+    /// with the box in `callable`.
+    pub(crate) fn from_object(
+        object: &Bound<'_, PyAny>,
+        callable: &CallableArgs<'_, '_>,
+    ) -> PyResult<Self> {
+        let native = object.is_instance_of::<pyo3::types::PyString>()
+            || object.cast::<NativeProblem>().is_ok();
+        let pymoo_shaped = object.hasattr("_evaluate")? || object.hasattr("n_var")?;
+        let function = !native && !pymoo_shaped && object.is_callable();
+        if !function && (callable.xl.is_some() || callable.xu.is_some() || callable.n_var.is_some())
+        {
+            return Err(error::value(
+                "xl, xu, n_var: for a plain callable only (a problem object has its own)",
+            ));
+        }
         if let Ok(name) = object.extract::<String>() {
             return Ok(Source::Native(builtin(&name)?));
         }
         if let Ok(native) = object.cast::<NativeProblem>() {
             return Ok(Source::Native(Arc::clone(&native.get().problem)));
         }
+        if function {
+            let kind = if callable.vectorized {
+                Kind::VectorisedFunction
+            } else {
+                Kind::Function
+            };
+            return Ok(Source::Python {
+                shape: Shape::of_callable(object, callable, kind)?,
+                object: object.clone().unbind(),
+                kind,
+            });
+        }
+        let elementwise = match object.getattr("elementwise") {
+            Ok(flag) => flag.is_truthy()?,
+            Err(_) => false,
+        };
         Ok(Source::Python {
             shape: Shape::of_object(object)?,
             object: object.clone().unbind(),
+            kind: if elementwise {
+                Kind::Elementwise
+            } else {
+                Kind::Vectorised
+            },
         })
     }
 
@@ -170,10 +304,95 @@ fn builtin(name: &str) -> PyResult<Native> {
     Ok(Arc::from(problem))
 }
 
-/// Evaluates the row-major batch `x` (`rows x n_var`) with a pymoo-shaped problem's
-/// `_evaluate(X, out)`: returns `out["F"]` and the constraint values of each row, `out["G"]`
-/// then `out["H"]`, flattened row-major.
+/// What a callable returned: `F`, or a tuple `(F, G)` or `(F, G, H)`.
+fn call_function<'py>(
+    object: &Bound<'py, PyAny>,
+    x: &Bound<'py, PyAny>,
+) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    let value = object.call1((x,))?;
+    if let Ok(tuple) = value.cast::<PyTuple>() {
+        if tuple.is_empty() || tuple.len() > 3 {
+            return Err(error::value(format!(
+                "problem: returned a tuple of {} values, expected F, (F, G) or (F, G, H)",
+                tuple.len()
+            )));
+        }
+        return Ok(tuple.iter().collect());
+    }
+    Ok(vec![value])
+}
+
+/// Evaluates the row-major batch `x` (`rows x n_var`) with a Python problem of kind `kind`:
+/// returns the objectives and the constraint values of each row (the inequalities, then the
+/// equalities), flattened row-major.
 pub(crate) fn evaluate_python(
+    py: Python<'_>,
+    object: &Py<PyAny>,
+    shape: &Shape,
+    kind: Kind,
+    x: Vec<f64>,
+    rows: usize,
+) -> PyResult<(Vec<f64>, Vec<f64>)> {
+    let n = shape.bounds.len();
+    match kind {
+        Kind::Vectorised => evaluate_vectorised(py, object, shape, x, rows),
+        Kind::VectorisedFunction => {
+            let x = convert::matrix(py, x, rows, n)?;
+            let parts = call_function(object.bind(py), &x)?;
+            let f = convert::to_matrix(&parts[0], rows, shape.objectives, "problem's F")?;
+            let constraints = constraint_values(
+                parts.get(1),
+                parts.get(2),
+                shape,
+                rows,
+                ["problem's G", "problem's H"],
+            )?;
+            Ok((f, constraints))
+        }
+        Kind::Elementwise | Kind::Function => {
+            let (mut f, mut constraints) = (Vec::new(), Vec::new());
+            for row in x.chunks_exact(n.max(1)) {
+                let x = convert::vector(py, row.to_vec());
+                let (fi, gi, hi, names) = if kind == Kind::Elementwise {
+                    let out = PyDict::new(py);
+                    object.bind(py).call_method1("_evaluate", (x, &out))?;
+                    let fi = out
+                        .get_item("F")?
+                        .ok_or_else(|| error::value("problem._evaluate: out[\"F\"] was not set"))?;
+                    (
+                        fi,
+                        out.get_item("G")?,
+                        out.get_item("H")?,
+                        ["out[\"F\"]", "out[\"G\"]", "out[\"H\"]"],
+                    )
+                } else {
+                    let mut parts = call_function(object.bind(py), &x)?.into_iter();
+                    let fi = parts
+                        .next()
+                        .ok_or_else(|| error::value("problem: returned nothing"))?;
+                    (
+                        fi,
+                        parts.next(),
+                        parts.next(),
+                        ["problem's F", "problem's G", "problem's H"],
+                    )
+                };
+                f.extend(convert::to_matrix(&fi, 1, shape.objectives, names[0])?);
+                constraints.extend(constraint_values(
+                    gi.as_ref(),
+                    hi.as_ref(),
+                    shape,
+                    1,
+                    [names[1], names[2]],
+                )?);
+            }
+            Ok((f, constraints))
+        }
+    }
+}
+
+/// [`evaluate_python`] of a pymoo `Problem`: `_evaluate(X, out)` once for the batch.
+fn evaluate_vectorised(
     py: Python<'_>,
     object: &Py<PyAny>,
     shape: &Shape,
@@ -418,5 +637,102 @@ pub(crate) fn batch_rows(x: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult
         _ => Err(error::value(format!(
             "{what}: expected shape (rows, {n}), got {shape:?}"
         ))),
+    }
+}
+
+/// A Python problem as a [`Problem`] the optimisers evaluate themselves (so that `minimize`
+/// runs it through `Run::solve` and its observer): each batch is one Python call (a row per
+/// call for the elementwise kinds), the GIL attached. The first Python exception is kept
+/// (`take_error`) and every later evaluation fails at once, so that the run stops and the
+/// exception is raised as it was.
+pub(crate) struct PythonProblem<'a> {
+    shape: &'a Shape,
+    object: &'a Py<PyAny>,
+    kind: Kind,
+    error: std::sync::Mutex<Option<PyErr>>,
+}
+
+impl std::fmt::Debug for PythonProblem<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "PythonProblem({:?})", self.kind)
+    }
+}
+
+impl<'a> PythonProblem<'a> {
+    /// The problem `object` of `shape`, called as `kind`.
+    pub(crate) fn new(shape: &'a Shape, object: &'a Py<PyAny>, kind: Kind) -> Self {
+        Self {
+            shape,
+            object,
+            kind,
+            error: std::sync::Mutex::new(None),
+        }
+    }
+
+    /// The exception an evaluation raised, if any.
+    pub(crate) fn take_error(&self) -> Option<PyErr> {
+        self.error.lock().ok().and_then(|mut e| e.take())
+    }
+
+    fn failed(&self) -> bool {
+        self.error.lock().map(|e| e.is_some()).unwrap_or(true)
+    }
+}
+
+impl Problem for PythonProblem<'_> {
+    fn bounds(&self) -> &Bounds {
+        &self.shape.bounds
+    }
+    fn num_objectives(&self) -> usize {
+        self.shape.objectives
+    }
+    fn num_inequality_constraints(&self) -> usize {
+        self.shape.inequalities
+    }
+    fn num_equality_constraints(&self) -> usize {
+        self.shape.equalities
+    }
+    fn equality_tolerance(&self) -> f64 {
+        self.shape.equality_tolerance
+    }
+    fn name(&self) -> &str {
+        self.shape.name()
+    }
+    fn evaluate(&self, x: &[f64], f: &mut [f64], g: &mut [f64]) -> skyfront_moo::Result<()> {
+        self.evaluate_batch(x, f, g)
+    }
+    fn evaluate_batch(
+        &self,
+        variables: &[f64],
+        objectives: &mut [f64],
+        constraints: &mut [f64],
+    ) -> skyfront_moo::Result<()> {
+        let rows = skyfront_moo::check_batch(self, variables, objectives, constraints)?;
+        if self.failed() {
+            return Err(MooError::evaluation_message("the python problem raised"));
+        }
+        let values = Python::attach(|py| {
+            evaluate_python(
+                py,
+                self.object,
+                self.shape,
+                self.kind,
+                variables.to_vec(),
+                rows,
+            )
+        });
+        match values {
+            Ok((f, g)) => {
+                objectives.copy_from_slice(&f);
+                constraints.copy_from_slice(&g);
+                Ok(())
+            }
+            Err(e) => {
+                if let Ok(mut slot) = self.error.lock() {
+                    slot.get_or_insert(e);
+                }
+                Err(MooError::evaluation_message("the python problem raised"))
+            }
+        }
     }
 }

@@ -1,0 +1,237 @@
+//! Watching a run from Python: `callback=`, `save_history=` and `verbose=` of `minimize`, and
+//! `checkpoint=`, all one [`skyfront_moo::Observer`] ([`PyObserver`]), the observer of the
+//! Rust API, called after the initial population and after every generation.
+
+use std::ops::ControlFlow;
+
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use skyfront_moo::bbcmopso::BbCmopso;
+use skyfront_moo::{CheckpointEvery, MooError, Nsga2, Observer, Optimizer, Population, RunView};
+
+use crate::convert;
+use crate::problem::Shape;
+
+/// What the Python side of an observer reads from an optimiser: its population, its front and
+/// its own sets.
+pub(crate) trait Sets {
+    /// The optimiser's name.
+    const NAME: &'static str;
+    /// The current population.
+    fn current(&self) -> &Population;
+    /// The feasible non-dominated set found so far.
+    fn front(&self) -> Population;
+    /// The optimiser's own sets, as a dict of `Population` objects and arrays.
+    fn sets<'py>(&self, py: Python<'py>, inequalities: usize) -> PyResult<Bound<'py, PyDict>>;
+}
+
+impl Sets for Nsga2 {
+    const NAME: &'static str = "nsga2";
+    fn current(&self) -> &Population {
+        Optimizer::<Shape, crate::optimize::Rng>::population(self)
+    }
+    fn front(&self) -> Population {
+        Optimizer::<Shape, crate::optimize::Rng>::feasible_front(self)
+    }
+    fn sets<'py>(&self, py: Python<'py>, _: usize) -> PyResult<Bound<'py, PyDict>> {
+        let dict = PyDict::new(py);
+        let ranks: Vec<f64> = self.ranks().iter().map(|&r| r as f64).collect();
+        dict.set_item("rank", convert::vector(py, ranks))?;
+        dict.set_item(
+            "crowding",
+            convert::vector(py, self.crowding_distances().to_vec()),
+        )?;
+        Ok(dict)
+    }
+}
+
+impl Sets for BbCmopso {
+    const NAME: &'static str = "bb-cmopso";
+    fn current(&self) -> &Population {
+        Optimizer::<Shape, crate::optimize::Rng>::population(self)
+    }
+    fn front(&self) -> Population {
+        Optimizer::<Shape, crate::optimize::Rng>::feasible_front(self)
+    }
+    fn sets<'py>(&self, py: Python<'py>, inequalities: usize) -> PyResult<Bound<'py, PyDict>> {
+        let dict = PyDict::new(py);
+        for (name, set) in [
+            ("feasible_reserve", self.feasible_reserve()),
+            ("infeasible_reserve", self.infeasible_reserve()),
+            ("personal_bests", self.personal_bests()),
+        ] {
+            if let Some(set) = set {
+                dict.set_item(name, population(py, set, inequalities)?)?;
+            }
+        }
+        Ok(dict)
+    }
+}
+
+/// `population` as a `skyfront.Population` (its constraint columns are the `inequalities`,
+/// then the equalities).
+pub(crate) fn population<'py>(
+    py: Python<'py>,
+    population: &Population,
+    inequalities: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (n, constraints) = (population.len(), population.num_constraints());
+    let inequalities = inequalities.min(constraints);
+    let (g, h) = convert::split_columns(population.all_constraints(), constraints, inequalities);
+    let class = py.import("skyfront._state")?.getattr("Population")?;
+    class.call1((
+        convert::matrix(
+            py,
+            population.all_variables().to_vec(),
+            n,
+            population.num_variables(),
+        )?,
+        convert::matrix(
+            py,
+            population.all_objectives().to_vec(),
+            n,
+            population.num_objectives(),
+        )?,
+        convert::matrix(py, g, n, inequalities)?,
+        convert::matrix(py, h, n, constraints - inequalities)?,
+        convert::vector(py, population.violations().to_vec()),
+    ))
+}
+
+/// A `skyfront.State` of the run `view` shows.
+fn state<'py, O: Sets, R>(
+    py: Python<'py>,
+    view: &RunView<'_, O, R>,
+    inequalities: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let optimizer = view.optimizer();
+    let progress = view.progress();
+    let front = optimizer.front();
+    let class = py.import("skyfront._state")?.getattr("State")?;
+    class.call1((
+        progress.generation,
+        progress.evaluations,
+        progress.elapsed.as_secs_f64(),
+        O::NAME,
+        population(py, optimizer.current(), inequalities)?,
+        population(py, &front, inequalities)?,
+        front.len(),
+        progress.feasible_count,
+        progress.min_violation,
+        view.tolerance().last_delta(),
+        optimizer.sets(py, inequalities)?,
+    ))
+}
+
+/// The observer of `minimize`: the callback, the history, the progress table, the checkpoint
+/// file. Python is called with the GIL attached (the run may be on a helper thread); the first
+/// exception stops the run and is kept for the caller to raise ([`PyObserver::take_error`]).
+#[derive(Debug)]
+pub(crate) struct PyObserver {
+    callback: Option<Py<PyAny>>,
+    history: Option<Py<PyList>>,
+    verbose: bool,
+    checkpoint: Option<CheckpointEvery>,
+    inequalities: usize,
+    error: Option<PyErr>,
+}
+
+impl PyObserver {
+    /// An observer calling `callback` (if any), recording the history when `history`, printing
+    /// a line per generation when `verbose`, checkpointing with `checkpoint`.
+    pub(crate) fn new(
+        py: Python<'_>,
+        callback: Option<Py<PyAny>>,
+        history: bool,
+        verbose: bool,
+        checkpoint: Option<CheckpointEvery>,
+        inequalities: usize,
+    ) -> Self {
+        Self {
+            callback,
+            history: history.then(|| PyList::empty(py).unbind()),
+            verbose,
+            checkpoint,
+            inequalities,
+            error: None,
+        }
+    }
+
+    /// The exception the callback raised, if any.
+    pub(crate) fn take_error(&mut self) -> Option<PyErr> {
+        self.error.take()
+    }
+
+    /// The history recorded (`None` without `save_history`).
+    pub(crate) fn history(&self, py: Python<'_>) -> Option<Py<PyList>> {
+        self.history.as_ref().map(|h| h.clone_ref(py))
+    }
+
+    fn python<O: Sets, R>(&self, py: Python<'_>, view: &RunView<'_, O, R>) -> PyResult<bool> {
+        let progress = view.progress();
+        if self.verbose {
+            let print = py.import("builtins")?.getattr("print")?;
+            if progress.generation == 1 {
+                let rule = "=".repeat(78);
+                print.call1((rule.clone(),))?;
+                print.call1((format!(
+                    "{:>6} | {:>8} | {:>7} | {:>6} | {:>13} | {:>13} | {:>8}",
+                    "n_gen", "n_eval", "n_front", "n_feas", "cv_min", "delta", "time"
+                ),))?;
+                print.call1((rule,))?;
+            }
+            let cv = progress
+                .min_violation
+                .map_or_else(|| "-".to_owned(), |v| format!("{v:.6E}"));
+            let delta = view
+                .tolerance()
+                .last_delta()
+                .map_or_else(|| "-".to_owned(), |v| format!("{v:.6E}"));
+            print.call1((format!(
+                "{:>6} | {:>8} | {:>7} | {:>6} | {:>13} | {:>13} | {:>7.3}s",
+                progress.generation,
+                progress.evaluations,
+                progress.archive_len,
+                progress.feasible_count,
+                cv,
+                delta,
+                progress.elapsed.as_secs_f64()
+            ),))?;
+        }
+        if self.callback.is_none() && self.history.is_none() {
+            return Ok(false);
+        }
+        let snapshot = state(py, view, self.inequalities)?;
+        if let Some(history) = &self.history {
+            history.bind(py).append(&snapshot)?;
+        }
+        let mut stop = false;
+        if let Some(callback) = &self.callback {
+            // A pymoo `Callback` is callable (its `__call__` runs `notify`); returning False
+            // stops the run (anything else, None included, goes on).
+            let returned = callback.bind(py).call1((snapshot,))?;
+            stop = returned.is_instance_of::<pyo3::types::PyBool>() && !returned.is_truthy()?;
+        }
+        Ok(stop)
+    }
+}
+
+impl<O: Sets + skyfront_moo::Checkpointable, R: serde::Serialize> Observer<O, R> for PyObserver {
+    fn observe(&mut self, view: &RunView<'_, O, R>) -> skyfront_moo::Result<ControlFlow<()>> {
+        if let Some(checkpoint) = &mut self.checkpoint {
+            // A checkpoint observer never stops the run.
+            let _ = checkpoint.observe(view)?;
+        }
+        if !self.verbose && self.callback.is_none() && self.history.is_none() {
+            return Ok(ControlFlow::Continue(()));
+        }
+        match Python::attach(|py| self.python(py, view)) {
+            Ok(false) => Ok(ControlFlow::Continue(())),
+            Ok(true) => Ok(ControlFlow::Break(())),
+            Err(e) => {
+                self.error = Some(e);
+                Err(MooError::evaluation_message("the callback raised"))
+            }
+        }
+    }
+}

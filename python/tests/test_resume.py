@@ -1,0 +1,117 @@
+"""Optimizer pickles mid-run and resumes to the same bits; minimize's checkpoint= and resume=;
+both across processes."""
+
+import pickle
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import skyfront
+
+ALGORITHMS = ["bb-cmopso", "nsga2"]
+ARRAYS = ["X", "F", "G", "CV", "pop_X", "pop_F", "pop_G"]
+
+
+def assert_same(a, b):
+    for name in ARRAYS:
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    assert (a.evaluations, a.generations, a.stop_reason) == (
+        b.evaluations, b.generations, b.stop_reason)
+
+
+def drive(opt, evaluate, batches=None):
+    done = 0
+    while (batches is None or done < batches) and (X := opt.ask()) is not None:
+        opt.tell(*evaluate(X))
+        done += 1
+    return opt
+
+
+def in_subprocess(code, tmp_path):
+    """Runs ``code`` in a fresh interpreter (with the tests' folder importable)."""
+    script = tmp_path / "child.py"
+    script.write_text(textwrap.dedent(code))
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                          cwd=str(tmp_path))
+    assert done.returncode == 0, done.stderr
+
+
+@pytest.mark.parametrize("algorithm", ALGORITHMS)
+def test_optimizer_pickles_mid_run_and_between_ask_and_tell(algorithm):
+    problem = skyfront.Problem("osy")
+    kwargs = dict(problem="osy", population=20, generations=12, seed=8)
+    whole = drive(skyfront.Optimizer(algorithm, **kwargs), problem.evaluate).result()
+
+    fresh = pickle.loads(pickle.dumps(skyfront.Optimizer(algorithm, **kwargs)))
+    assert_same(whole, drive(fresh, problem.evaluate).result())
+
+    opt = drive(skyfront.Optimizer(algorithm, **kwargs), problem.evaluate, batches=5)
+    copy = pickle.loads(pickle.dumps(opt))
+    assert_same(whole, drive(copy, problem.evaluate).result())
+
+    # Between ask and tell: the copy asks the same pending batch again.
+    opt = drive(skyfront.Optimizer(algorithm, **kwargs), problem.evaluate, batches=3)
+    X = opt.ask()
+    copy = pickle.loads(pickle.dumps(opt))
+    np.testing.assert_array_equal(copy.ask(), X)
+    assert_same(whole, drive(copy, problem.evaluate).result())
+
+
+@pytest.mark.parametrize("algorithm", ALGORITHMS)
+def test_optimizer_resumes_in_another_process(algorithm, tmp_path):
+    problem = skyfront.Problem("bnh")
+    kwargs = dict(problem="bnh", population=16, generations=10, seed=3,
+                  tolerance={"tol": 1e-9, "period": 50})
+    whole = drive(skyfront.Optimizer(algorithm, **kwargs), problem.evaluate).result()
+    opt = drive(skyfront.Optimizer(algorithm, **kwargs), problem.evaluate, batches=4)
+    (tmp_path / "opt.pickle").write_bytes(pickle.dumps(opt))
+    in_subprocess("""
+        import pickle, numpy as np, skyfront
+        opt = pickle.loads(open("opt.pickle", "rb").read())
+        problem = skyfront.Problem("bnh")
+        while (X := opt.ask()) is not None:
+            opt.tell(*problem.evaluate(X))
+        r = opt.result()
+        np.savez("out.npz", **{n: getattr(r, n) for n in %r},
+                 counters=np.array([r.evaluations, r.generations]))
+    """ % ARRAYS, tmp_path)
+    out = np.load(tmp_path / "out.npz")
+    for name in ARRAYS:
+        np.testing.assert_array_equal(out[name], getattr(whole, name), err_msg=name)
+    assert list(out["counters"]) == [whole.evaluations, whole.generations]
+
+
+@pytest.mark.parametrize("algorithm", ALGORITHMS)
+def test_minimize_checkpoint_and_resume_across_processes(algorithm, tmp_path):
+    kwargs = dict(population=16, generations=12, seed=6)
+    whole = skyfront.minimize("osy", algorithm, **kwargs)
+    path = tmp_path / "run.ckpt"
+    # A first process stops after 5 generations (its callback breaks), checkpointing each.
+    in_subprocess(f"""
+        import skyfront
+        r = skyfront.minimize("osy", {algorithm!r}, population=16, generations=12, seed=6,
+                              checkpoint="run.ckpt", callback=lambda s: s.n_gen < 5)
+        assert r.generations == 5, r.generations
+    """, tmp_path)
+    assert path.exists()
+    resumed = skyfront.minimize("osy", resume=path)
+    assert resumed.seed is None
+    for name in ARRAYS:
+        np.testing.assert_array_equal(getattr(resumed, name), getattr(whole, name), err_msg=name)
+    assert (resumed.evaluations, resumed.generations) == (whole.evaluations, whole.generations)
+
+
+def test_resume_refuses_new_settings_and_another_problem(tmp_path):
+    path = tmp_path / "run.ckpt"
+    skyfront.minimize("bnh", "nsga2", population=10, generations=3, checkpoint=path)
+    with pytest.raises(ValueError, match="generations"):
+        skyfront.minimize("bnh", resume=path, generations=10)
+    with pytest.raises(ValueError, match="algorithm"):
+        skyfront.minimize("bnh", "bb-cmopso", resume=path)
+    with pytest.raises(ValueError, match="resume"):
+        skyfront.minimize("osy", resume=path)
+    r = skyfront.minimize("bnh", "NSGA2", resume=path)
+    assert r.generations == 3
