@@ -259,3 +259,22 @@ def test_osy_through_pymoo_gives_pymoos_constraints():
     np.testing.assert_allclose(G_bnh / np.array([25.0, 7.7]),
                                bnh_pymoo.evaluate(X, return_values_of=["G"]), rtol=1e-12,
                                atol=1e-12)
+
+
+def test_the_pymoo_tutorial_example_runs_on_skyfront():
+    """examples/python/pymoo_tutorial.py: pymoo's NSGA-II tutorial (ElementwiseProblem, a
+    Callback recording the front, seed=None, a time termination) with only the import and
+    the call changed."""
+    pytest.importorskip("pymoo")
+    import pathlib
+    import subprocess
+    import sys
+
+    script = pathlib.Path(__file__).resolve().parents[2] / "examples" / "python" / "pymoo_tutorial.py"
+    done = subprocess.run([sys.executable, str(script), "--time", "0.3"], capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    lines = dict(line.split(":", 1) for line in done.stdout.splitlines())
+    assert int(lines["generations recorded"]) >= 1
+    assert lines["X shape"].strip().endswith(", 2)")
+    assert float(lines["exec_time"].split()[0]) >= 0.3

@@ -299,8 +299,12 @@ mod with_serde {
         last: Option<Progress>,
         elapsed: Duration,
         stop_reason: Option<StopReason>,
-        /// The tolerance rule's state (absent in checkpoints without the rule).
-        #[serde(default)]
+        /// The tolerance rule's state (not written without the rule, so that those
+        /// checkpoints stay as they were).
+        #[serde(
+            default,
+            skip_serializing_if = "crate::tolerance::ToleranceTracker::is_unused"
+        )]
         tolerance: crate::tolerance::ToleranceTracker,
     }
 

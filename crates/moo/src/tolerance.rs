@@ -187,6 +187,11 @@ impl ToleranceTracker {
         self.changes += 1;
     }
 
+    /// Whether nothing was recorded (a run without the rule).
+    pub fn is_unused(&self) -> bool {
+        *self == Self::default()
+    }
+
     /// Consecutive calm generations so far.
     pub fn calm(&self) -> usize {
         self.calm
