@@ -59,6 +59,7 @@ def test_invalid_parameters(kwargs):
         ({"algorithm": "cma-es"}, "algorithm"),
         ({"checkpoint_every": 2}, "checkpoint_every"),
         ({"xl": 0.0}, "xl"),
+        ({"time": 1.0}, "horizon"),
     ],
 )
 def test_every_bad_argument_names_itself(kwargs, name):

@@ -415,6 +415,17 @@ fn build(
              problem is called once per batch, the GIL held)",
         ));
     }
+    if algorithm == AlgorithmKind::BbCmopso
+        && params.get("horizon").and_then(Value::as_str) == Some("from_termination")
+        && termination.max_generations().is_none()
+        && termination.max_evaluations().is_none()
+    {
+        return Err(error::value(
+            "options[\"horizon\"]: BB-CMOPSO's schedules need T_max, which a time or \
+             tolerance termination alone does not give: add generations= or evaluations=, or \
+             give options={\"horizon\": {\"iterations\": N}}",
+        ));
+    }
     let initial = match a.x0.filter(|x| !x.is_none()) {
         None => Vec::new(),
         Some(x0) => initial_population(x0, &shape, population)?,
