@@ -18,9 +18,8 @@ pub fn run(config: &PlanConfig, out: &Path) -> anyhow::Result<PlanResult> {
     let result = plan(&Scenario::paper(), config, |progress| {
         if progress.generation % 100 == 1 {
             println!(
-                "iteration {:>4}: feasible archive {}",
-                progress.generation - 1,
-                progress.archive_len
+                "generation {:>4}: front {}",
+                progress.generation, progress.archive_len
             );
         }
         ControlFlow::Continue(())

@@ -7,6 +7,9 @@
 #[path = "../examples/paper_scenario.rs"]
 mod paper_scenario;
 
+#[path = "../examples/plan_own_stop.rs"]
+mod plan_own_stop;
+
 use std::ops::ControlFlow;
 
 use skyfront::mission::{MissionError, PlanConfig, plan, write_output_dir};
@@ -15,7 +18,7 @@ use skyfront::trajectory::Scenario;
 fn small() -> PlanConfig {
     PlanConfig {
         population: 40,
-        iterations: 15,
+        generations: 16,
         seed: 3,
         threads: Some(2),
         ..PlanConfig::default()
@@ -43,6 +46,43 @@ fn the_example_writes_the_files_of_skyfront_plan() {
     let csv = std::fs::read_to_string(example.join("front.csv")).unwrap();
     assert!(csv.starts_with("index,E_f1,sigma_f1,E_f2,sigma_f2,E_f3,sigma_f3,chosen_7a,"));
     assert_eq!(csv.lines().count(), result.front.len() + 1);
+}
+
+/// `examples/plan_own_stop.rs`: its own stopping rule (an evaluation budget or a time) and its
+/// own observer (a plateau of the front's best E f1) plan a small scenario; the evaluation
+/// budget holds exactly, the reserve sets are half the swarm, and the plateau rule, when it
+/// fires, stops the run at the generation it names.
+#[test]
+fn the_example_plans_with_its_own_stopping_rule_and_observer() {
+    let mut scenario = Scenario::paper();
+    scenario.nodes = 4;
+    let root = tempfile::tempdir().unwrap();
+    let (result, stopped_at) =
+        plan_own_stop::run(scenario.clone(), 20, 20 * 40, &root.path().join("a")).unwrap();
+    let settings = &result.settings;
+    assert_eq!(settings.reserve.map(|r| r.feasible), Some(10));
+    match stopped_at {
+        Some(g) => {
+            assert_eq!(settings.generations, g);
+            assert!(g > 25, "the window is 25 generations: {g}");
+        }
+        None => assert_eq!(settings.evaluations, 800),
+    }
+    assert!(settings.evaluations <= 800);
+    assert!(root.path().join("a/front.json").exists());
+    // A plateau that never fires leaves the budget to stop the run.
+    let mut never = plan_own_stop::Plateau::new(25, -1.0);
+    let result = skyfront::mission::Planner::new(scenario)
+        .population(20)
+        .stop(skyfront::moo::Termination::Evaluations(300))
+        .threads(1)
+        .observer(|view: &skyfront::mission::PlanView<'_>| {
+            skyfront::mission::PlanObserver::observe(&mut never, view)
+        })
+        .run()
+        .unwrap();
+    assert_eq!(result.settings.evaluations, 300);
+    assert_eq!(never.stopped_at, None);
 }
 
 #[test]

@@ -4,7 +4,7 @@
     python examples/python/plan_scenario.py                 # the paper's scenario, 5 nodes
     python examples/python/plan_scenario.py my.toml out/    # a scenario file, its folder
 
-The run is ``skyfront_mission::plan`` (BB-CMOPSO from a feasible start, the paper's six
+The run is ``skyfront_mission::Planner`` (BB-CMOPSO from a feasible start, the paper's six
 choices): the same seed writes the same files as ``skyfront plan --seed``. Each trajectory of
 the front is then evaluated again as ``skyfront eval`` would report it.
 """
@@ -26,7 +26,7 @@ def main():
     out = sys.argv[2] if len(sys.argv) > 2 else None
     print(f"{scenario!r}: {scenario.n_var} variables, objectives {scenario.objective_keys}")
 
-    result = skyfront.plan(scenario, population=100, iterations=100, seed=1)
+    result = skyfront.plan(scenario, population=100, generations=101, seed=1)
     print(f"{len(result)} Pareto trajectories in {result.elapsed:.2f} s "
           f"({result.evaluations} evaluations, {result.threads} threads)")
 

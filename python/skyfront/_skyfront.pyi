@@ -212,9 +212,11 @@ class Choice(TypedDict):
     """Normalised weighted fitness (weighted rules)."""
 
 class ConvergenceRecord(TypedDict):
-    iteration: int
+    generation: int
+    """1 for the initial population."""
     evaluations: int
-    archive_size: int
+    front_size: int
+    """The feasible non-dominated trajectories found so far."""
     hypervolume: Optional[float]
 
 class Scenario(NativeProblem):
@@ -293,7 +295,7 @@ class PlanResult:
     def choices(self) -> list[Choice]: ...
     @property
     def convergence(self) -> list[ConvergenceRecord]:
-        """One record per iteration, iteration 0 being the initial population."""
+        """One record per generation, generation 1 being the initial population."""
     @property
     def scenario_name(self) -> str: ...
     @property
@@ -301,7 +303,11 @@ class PlanResult:
     @property
     def population(self) -> int: ...
     @property
-    def iterations(self) -> int: ...
+    def generations(self) -> int:
+        """Generations the run completed (the initial population is generation 1)."""
+    @property
+    def iterations(self) -> int:
+        """Deprecated (``DeprecationWarning``): ``generations - 1``."""
     @property
     def seed(self) -> int: ...
     @property
@@ -322,15 +328,24 @@ def plan(
     algorithm: Algorithm = "bb-cmopso",
     *,
     population: int = 500,
-    iterations: int = 500,
+    generations: Optional[int] = None,
+    evaluations: Optional[int] = None,
+    time: Union[float, str, None] = None,
     seed: int = 1,
     threads: Optional[int] = None,
     choices: Optional[Sequence[Mapping[str, Any]]] = None,
+    reserve: Optional[int] = None,
+    iterations: Optional[int] = None,
 ) -> PlanResult:
     """Plans ``scenario`` as ``skyfront plan`` does (same seed, same files, whatever
-    ``threads``), the GIL released. ``choices``: decision rules as ``[[plan.choices]]``
-    tables, e.g. ``{"rule": "knee", "label": "knee"}``; default the scenario's, else the
-    paper's six. ``ValueError`` for bad settings, ``RuntimeError`` if nothing feasible."""
+    ``threads``), the GIL released. Stopping rules, the first that holds stopping the run:
+    ``generations`` (the initial population is generation 1; 501 when none is given),
+    ``evaluations``, ``time`` (seconds, or ``"hh:mm:ss"``); ``iterations=T`` is the
+    deprecated spelling of ``generations=T + 1`` (``DeprecationWarning``). ``reserve``:
+    BB-CMOPSO's reserve capacity (default: the population). ``choices``: decision rules as
+    ``[[plan.choices]]`` tables, e.g. ``{"rule": "knee", "label": "knee"}``; default the
+    scenario's, else the paper's six. ``ValueError`` for bad settings, ``RuntimeError`` if
+    nothing feasible."""
 
 
 def _restore(kind: str, state: object) -> object:

@@ -12,7 +12,7 @@ import skyfront
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 
-SMALL = dict(population=20, iterations=5, seed=3)
+SMALL = dict(population=20, generations=6, seed=3)
 
 
 @pytest.fixture(scope="module")

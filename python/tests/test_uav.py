@@ -16,7 +16,7 @@ import skyfront
 from conftest import python_ticks_during
 
 KEYS = ["E_f1", "sigma_f1", "E_f2", "sigma_f2", "E_f3", "sigma_f3"]
-RUN = dict(population=30, iterations=10, seed=7)
+RUN = dict(population=30, generations=11, seed=7)
 
 
 @pytest.fixture(scope="module")
@@ -109,9 +109,10 @@ def test_the_front_arrays_are_those_the_model_gives(small, small_plan):
     small._evaluate(r.X, out)
     np.testing.assert_array_equal(out["F"], r.F)  # the E-sigma set is the default one
     np.testing.assert_array_equal(out["G"], r.G)
-    assert (r.algorithm, r.population, r.iterations, r.seed) == ("bb-cmopso", 30, 10, 7)
+    assert (r.algorithm, r.population, r.generations, r.seed) == ("bb-cmopso", 30, 11, 7)
     assert r.evaluations == 30 * 11
-    assert [c["iteration"] for c in r.convergence] == list(range(11))  # 0: the initial one
+    assert [c["generation"] for c in r.convergence] == list(range(1, 12))  # 1: the initial one
+    assert all(c["front_size"] >= 0 for c in r.convergence)
     assert r.convergence[-1]["evaluations"] == r.evaluations
     labels = [c["label"] for c in r.choices]
     assert labels == ["7a", "7b", "7c", "8a", "8b", "8c"]  # the paper's six
@@ -124,7 +125,7 @@ def test_the_same_seed_gives_the_same_front_at_any_thread_count(small, small_pla
         assert again.threads == threads
         for name in ["X", "F", "G", "waypoints"]:
             np.testing.assert_array_equal(getattr(again, name), getattr(small_plan, name))
-    other = skyfront.plan(small, population=30, iterations=10, seed=8)
+    other = skyfront.plan(small, population=30, generations=11, seed=8)
     assert not np.array_equal(other.F, small_plan.F)
 
 
@@ -240,15 +241,36 @@ def test_bad_plan_settings_are_value_errors_before_the_run(small, tmp_path):
     with pytest.raises(ValueError, match="choices"):
         skyfront.plan(small, choices=[{"rule": "knee", "label": "a"}] * 2)
     with pytest.raises(OverflowError):
-        skyfront.plan(small, iterations=-1)
-    r = skyfront.plan(small, population=10, iterations=2, seed=1)
+        skyfront.plan(small, generations=-1)
+    with pytest.raises(ValueError, match="generations or iterations"):
+        skyfront.plan(small, generations=3, iterations=2)
+    with pytest.raises(ValueError, match="time"):
+        skyfront.plan(small, time="soon")
+    r = skyfront.plan(small, population=10, generations=3, seed=1)
     (tmp_path / "file").write_text("")
     with pytest.raises(OSError, match="file"):
         r.write(tmp_path / "file")
 
 
+def test_iterations_is_the_deprecated_spelling_of_generations_and_other_rules_stop(small, small_plan):
+    with pytest.warns(DeprecationWarning, match="generations"):
+        old = skyfront.plan(small, population=30, iterations=10, seed=7)
+    np.testing.assert_array_equal(old.F, small_plan.F)
+    assert old.generations == 11
+    with pytest.warns(DeprecationWarning):
+        assert old.iterations == 10
+    # An evaluation budget, and a time limit with it (whichever comes first; the budget here).
+    r = skyfront.plan(small, population=10, evaluations=45, time="01:00:00", seed=1)
+    assert r.evaluations == 45 and r.generations == 5
+    r = skyfront.plan(small, population=10, generations=2, time=3600.0, seed=1)
+    assert r.generations == 2
+    # BB-CMOPSO's reserve sets may be smaller than the swarm.
+    r = skyfront.plan(small, population=20, reserve=8, generations=3, seed=1)
+    assert len(r) <= 8
+
+
 def test_the_gil_is_released_while_plan_runs(small):
-    run = lambda: skyfront.plan(small, population=60, iterations=60, seed=1, threads=1)
+    run = lambda: skyfront.plan(small, population=60, generations=61, seed=1, threads=1)
     assert python_ticks_during(run) > 1000
 
 
@@ -261,7 +283,7 @@ def test_a_georeferenced_scenario_plans_and_evaluates_as_the_cli(tmp_path, cli):
     # vectors in the planning frame, and the files include the WGS84 GeoJSON and missions.
     scenario = skyfront.Scenario.load(JACKSBORO)
     assert scenario.crs == "EPSG:4326" and scenario.start == (-84.37, 36.47, 1.4)
-    run = dict(population=20, iterations=5, seed=3)
+    run = dict(population=20, generations=6, seed=3)
     cli(*cli_plan_args(JACKSBORO, tmp_path / "cli", **run))
     r = skyfront.plan(scenario, **run)
     names = r.write(tmp_path / "py")
@@ -307,7 +329,7 @@ def test_choices_pick_the_rows_their_rules_describe(small, small_plan):
 def test_ctrl_c_stops_a_run_in_rust(small, run):
     # Runs of minutes, interrupted as Ctrl-C does (SIGINT's handler on the main thread).
     long = {
-        "plan": lambda: skyfront.plan(small, population=30, iterations=10**6, seed=1, threads=1),
+        "plan": lambda: skyfront.plan(small, population=30, generations=10**6, seed=1, threads=1),
         "minimize": lambda: skyfront.minimize("dtlz2", "nsga2", population=100,
                                               generations=10**7, seed=1),
     }[run]

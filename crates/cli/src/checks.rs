@@ -80,7 +80,7 @@ pub const MAX_POPULATION: usize = skyfront_moo::benchmark::MAX_POPULATION;
 const _: () = assert!(MAX_POPULATION == skyfront_mission::MAX_POPULATION);
 /// The largest `--iterations`, `--generations` and `--runs`.
 pub const MAX_ITERATIONS: usize = skyfront_moo::benchmark::MAX_RUNS;
-const _: () = assert!(MAX_ITERATIONS == skyfront_mission::MAX_ITERATIONS);
+const _: () = assert!(MAX_ITERATIONS == skyfront_mission::MAX_GENERATIONS);
 /// The largest `--evaluations` budget.
 pub const MAX_EVALUATIONS: usize = skyfront_moo::benchmark::MAX_EVALUATIONS;
 
@@ -199,9 +199,9 @@ mod tests {
         assert!(threads(usize::MAX).is_err());
         threads(1).unwrap();
         let paper = skyfront_trajectory::Scenario::paper();
-        let plan = |population, iterations| skyfront_mission::PlanConfig {
+        let plan = |population, generations| skyfront_mission::PlanConfig {
             population,
-            iterations,
+            generations,
             ..skyfront_mission::PlanConfig::default()
         };
         plan(100_000, 100).validate_for(&paper).unwrap();
@@ -217,7 +217,7 @@ mod tests {
         assert!(
             error
                 .to_string()
-                .starts_with("--iterations 18446744073709551615 exceeds"),
+                .starts_with("--generations 18446744073709551615 exceeds"),
             "{error}"
         );
     }

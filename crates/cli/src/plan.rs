@@ -3,10 +3,11 @@
 //!
 //! With no options it solves the paper's scenario (`Scenario::paper()`, N = 15 nodes) with
 //! BB-CMOPSO at the paper's settings (M = 500 particles, reserve sets of 500) for
-//! [`DEFAULT_ITERATIONS`] iterations, makes the paper's six choices (Figures 7 and 8) and
-//! writes everything to `out/`. The work is skyfront-mission's ([`skyfront_mission::plan`],
-//! [`skyfront_mission::output_files`]); this module parses the options, shows progress and
-//! places the files.
+//! [`skyfront_mission::DEFAULT_GENERATIONS`] generations (500 iterations after the initial swarm), makes the
+//! paper's six choices (Figures 7 and 8) and writes everything to `out/`. The work is
+//! skyfront-mission's ([`skyfront_mission::Planner`], [`skyfront_mission::output_files`]);
+//! this module turns the options into the planner's settings, shows progress and places the
+//! files.
 
 mod summary;
 
@@ -16,37 +17,57 @@ use std::time::Instant;
 
 use anyhow::Context;
 use skyfront_mission::{
-    AlgorithmKind, Checkpointing, ChoiceRule, DEFAULT_CHECKPOINT_EVERY, DEFAULT_ITERATIONS,
-    DEFAULT_POPULATION, PlanConfig, StagedDir, output_files,
+    AlgorithmKind, ChoiceRule, DEFAULT_CHECKPOINT_EVERY, MAX_GENERATIONS, MissionError, PlanView,
+    Planner, StagedDir, output_files,
 };
+use skyfront_moo::Termination;
 use skyfront_moo::bbcmopso::Kernels;
 use skyfront_trajectory::Scenario;
 
-/// Options of `skyfront plan`.
+/// Options of `skyfront plan`. The run's options (scenario, algorithm, population, reserve,
+/// kernels, stopping rule, seed) are taken from the checkpoint with `--resume`; one given
+/// then must agree with it.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Scenario file (.toml or .json, see docs/scenario.md); default: the paper's scenario.
     #[arg(long, value_name = "FILE")]
     scenario: Option<PathBuf>,
-    /// Optimiser.
-    #[arg(long, value_enum, default_value_t = AlgorithmKind::BbCmopso)]
-    algorithm: AlgorithmKind,
-    /// Population (swarm) size M; the archive holds as many trajectories.
-    #[arg(long, value_name = "M", default_value_t = DEFAULT_POPULATION)]
-    population: usize,
-    /// Iterations T after the initial population.
-    #[arg(long, value_name = "T", default_value_t = DEFAULT_ITERATIONS)]
-    iterations: usize,
-    /// Seed of the random number generator (same seed, same files).
-    #[arg(long, value_name = "S", default_value_t = 1)]
-    seed: u64,
+    /// Optimiser [default: bb-cmopso].
+    #[arg(long, value_enum)]
+    algorithm: Option<AlgorithmKind>,
+    /// Population (swarm) size M [default: 500]; BB-CMOPSO's reserve sets hold as many
+    /// trajectories unless `--reserve` says otherwise.
+    #[arg(long, value_name = "M")]
+    population: Option<usize>,
+    /// Capacity of each of BB-CMOPSO's reserve sets (feasible and infeasible)
+    /// [default: the population].
+    #[arg(long, value_name = "N")]
+    reserve: Option<usize>,
+    /// Stop after G generations, the initial population being generation 1 [default: 501,
+    /// when no other stopping rule is given].
+    #[arg(long, value_name = "G", conflicts_with = "iterations")]
+    generations: Option<usize>,
+    /// Stop after T iterations after the initial population (the paper's T_max): T + 1
+    /// generations. The older spelling of `--generations`.
+    #[arg(long, value_name = "T")]
+    iterations: Option<usize>,
+    /// Stop once E evaluations are used (the last generation may be partial).
+    #[arg(long, value_name = "E")]
+    evaluations: Option<usize>,
+    /// Stop at the end of the first generation past this wall time: seconds (90) or hh:mm:ss
+    /// (00:01:30). The files then depend on the machine's speed.
+    #[arg(long, value_name = "TIME")]
+    time: Option<String>,
+    /// Seed of the random number generator (same seed, same files) [default: 1].
+    #[arg(long, value_name = "S")]
+    seed: Option<u64>,
     /// Worker threads for evaluation (results do not depend on it); default: all cores.
     #[arg(long, value_name = "K")]
     threads: Option<usize>,
     /// BB-CMOPSO's leader choice and reserve updates: `fast` or `reference` (the paper's rules
-    /// as written; slower, the same files bit for bit).
-    #[arg(long, value_enum, default_value_t = Kernels::Fast)]
-    kernels: Kernels,
+    /// as written; slower, the same files bit for bit) [default: fast].
+    #[arg(long, value_enum)]
+    kernels: Option<Kernels>,
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR", default_value = "out")]
     out: PathBuf,
@@ -62,7 +83,7 @@ pub struct Args {
     #[arg(long)]
     knee: bool,
     /// Write a checkpoint of the run to FILE (atomically: a crash or kill leaves the previous
-    /// one intact) every `--checkpoint-every` iterations and after the last. An existing FILE
+    /// one intact) every `--checkpoint-every` generations and after the last. An existing FILE
     /// is replaced only when it is a checkpoint of this plan (see `--overwrite-checkpoint`).
     #[arg(long, value_name = "FILE")]
     checkpoint: Option<PathBuf>,
@@ -70,12 +91,12 @@ pub struct Args {
     /// (never a folder, link, FIFO or device, the scenario file or its terrain).
     #[arg(long)]
     overwrite_checkpoint: bool,
-    /// Iterations between two checkpoints.
-    #[arg(long, value_name = "K", default_value_t = DEFAULT_CHECKPOINT_EVERY)]
-    checkpoint_every: usize,
-    /// Continue the run checkpointed in FILE (give the same scenario and run options); the
-    /// files written are those of the uninterrupted run. Checkpoints go on to FILE, or to
-    /// `--checkpoint` if given.
+    /// Generations between two checkpoints [default: 50, or the resumed checkpoint's].
+    #[arg(long, value_name = "K")]
+    checkpoint_every: Option<usize>,
+    /// Continue the run checkpointed in FILE with the settings it records (no other option
+    /// is needed; one given must agree); the files written are those of the uninterrupted
+    /// run. Checkpoints go on to FILE, or to `--checkpoint` if given.
     #[arg(long, value_name = "FILE")]
     resume: Option<PathBuf>,
 }
@@ -104,14 +125,129 @@ fn command_line_rules(args: &Args) -> anyhow::Result<Option<Vec<ChoiceRule>>> {
     Ok((!rules.is_empty()).then_some(rules))
 }
 
-fn progress_bar(iterations: usize) -> indicatif::ProgressBar {
+/// The stopping rule the options give (`None`: the default, or the resumed checkpoint's):
+/// each of `--generations` (or `--iterations`), `--evaluations` and `--time`, the first that
+/// holds stopping the run.
+fn stop_rule(args: &Args) -> anyhow::Result<Option<Termination>> {
+    use crate::checks::{MAX_EVALUATIONS, at_most};
+    let mut rules = Vec::new();
+    if let Some(g) = args.generations {
+        at_most("--generations", g, MAX_GENERATIONS)?;
+        rules.push(Termination::Generations(g));
+    }
+    if let Some(t) = args.iterations {
+        at_most("--iterations", t, MAX_GENERATIONS - 1)?;
+        rules.push(Termination::Generations(t + 1));
+    }
+    if let Some(e) = args.evaluations {
+        at_most("--evaluations", e, MAX_EVALUATIONS)?;
+        rules.push(Termination::Evaluations(e));
+    }
+    if let Some(text) = &args.time {
+        let time = skyfront_mission::parse_time(text).map_err(|e| match e {
+            MissionError::InvalidConfig { reason, .. } => anyhow::anyhow!("--time {reason}"),
+            other => other.into(),
+        })?;
+        rules.push(Termination::WallTime(time));
+    }
+    Ok(match rules.len() {
+        0 => None,
+        1 => rules.pop(),
+        _ => Some(Termination::AnyOf(rules)),
+    })
+}
+
+/// The options of the stopping rule given, as typed (for errors).
+fn stop_options(args: &Args) -> String {
+    let mut given = Vec::new();
+    if let Some(g) = args.generations {
+        given.push(format!("--generations {g}"));
+    }
+    if let Some(t) = args.iterations {
+        given.push(format!("--iterations {t}"));
+    }
+    if let Some(e) = args.evaluations {
+        given.push(format!("--evaluations {e}"));
+    }
+    if let Some(t) = &args.time {
+        given.push(format!("--time {t}"));
+    }
+    if given.is_empty() {
+        "--generations".to_owned()
+    } else {
+        given.join(" ")
+    }
+}
+
+/// A planner's refusal in the options' words: the setting as its option (`--population ...`,
+/// `--checkpoint-every ...`), and for a resumed plan the option that disagrees with the
+/// checkpoint, with both values.
+fn as_options(args: &Args, error: MissionError) -> anyhow::Error {
+    match error {
+        MissionError::InvalidConfig {
+            field: "stop",
+            reason,
+        } => anyhow::anyhow!("{}: {reason}", stop_options(args)),
+        MissionError::InvalidConfig {
+            field: "checkpoint_every",
+            reason,
+        } => anyhow::anyhow!("--checkpoint-every {reason}"),
+        MissionError::ResumeConflict {
+            path,
+            setting,
+            checkpoint,
+            given,
+        } => {
+            let option = match setting {
+                "scenario" => "--scenario".to_owned(),
+                "algorithm" => "--algorithm".to_owned(),
+                "population" => "--population".to_owned(),
+                "reserve" => "--reserve".to_owned(),
+                "kernels" => "--kernels".to_owned(),
+                "seed" => "--seed".to_owned(),
+                "stopping rule" => stop_options(args),
+                other => other.to_owned(),
+            };
+            let what = if setting == "scenario" {
+                "another scenario (its [plan] table aside)".to_owned()
+            } else {
+                format!("{setting} {checkpoint}, this one has {given}")
+            };
+            anyhow::anyhow!(
+                "{option}: --resume {} was written by a plan with {what}; leave the option out (a resumed plan takes every setting from its checkpoint) or give the checkpoint's",
+                path.display()
+            )
+        }
+        other => crate::checks::as_option(other),
+    }
+}
+
+/// A planner's error for the command line: a scenario's errors (its checks, its terrain, its
+/// start and target) name the scenario file, the others the options ([`as_options`]).
+fn failure(args: &Args, error: MissionError) -> anyhow::Error {
+    let from_scenario = matches!(
+        error,
+        MissionError::Trajectory(_) | MissionError::Geometry(_)
+    );
+    match &args.scenario {
+        Some(path) if from_scenario => {
+            anyhow::Error::from(error).context(format!("scenario file {}", path.display()))
+        }
+        _ => as_options(args, error),
+    }
+}
+
+fn progress_bar(generations: Option<usize>) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::with_draw_target(
-        Some(iterations as u64 + 1),
+        generations.map(|g| g as u64),
         indicatif::ProgressDrawTarget::stderr(),
     );
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "{spinner} [{elapsed_precise}] {bar:30} iteration {pos}/{len}  {msg}  ETA {eta}",
-    ) {
+    let template = if generations.is_some() {
+        "{spinner} [{elapsed_precise}] {bar:30} generation {pos}/{len}  {msg}  ETA {eta}"
+    } else {
+        "{spinner} [{elapsed_precise}] generation {pos}  {msg}"
+    };
+    if let Ok(style) = indicatif::ProgressStyle::with_template(template) {
         bar.set_style(style);
     }
     bar
@@ -121,39 +257,61 @@ fn progress_bar(iterations: usize) -> indicatif::ProgressBar {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let started = Instant::now();
     let scenario = match &args.scenario {
-        None => Scenario::paper(),
-        Some(path) => Scenario::from_path(path)
-            .with_context(|| format!("scenario file {}", path.display()))?,
+        None => None,
+        Some(path) => Some(
+            Scenario::from_path(path)
+                .with_context(|| format!("scenario file {}", path.display()))?,
+        ),
     };
-    let config = PlanConfig {
-        algorithm: args.algorithm,
-        population: args.population,
-        iterations: args.iterations,
-        seed: args.seed,
-        threads: args.threads,
-        choices: command_line_rules(&args)?,
-        kernels: args.kernels,
+    let mut planner = match &args.resume {
+        None => Planner::new(scenario.clone().unwrap_or_else(Scenario::paper)),
+        Some(from) => {
+            let planner = Planner::resume(from)?;
+            match &scenario {
+                Some(scenario) => planner.scenario(scenario.clone()),
+                None => planner,
+            }
+        }
     };
-    config.validate().map_err(crate::checks::as_option)?;
-    if let Some(path) = &args.scenario {
-        scenario
-            .validate()
-            .with_context(|| format!("scenario file {}", path.display()))?;
+    if let Some(kind) = args.algorithm {
+        planner = planner.algorithm_kind(kind);
     }
-    config
-        .validate_for(&scenario)
-        .map_err(crate::checks::as_option)?;
-    let checkpoints = args
-        .checkpoint
-        .as_ref()
-        .or(args.resume.as_ref())
-        .map(|path| {
-            Checkpointing::new(path, args.checkpoint_every)
-                .map(|c| c.overwriting(args.overwrite_checkpoint))
-        })
-        .transpose()?;
-    if let (Some(scenario), Some(checkpoints)) = (&args.scenario, &checkpoints) {
-        crate::checks::not_the_scenario(&checkpoints.path, scenario)?;
+    if let Some(population) = args.population {
+        crate::checks::at_most("--population", population, crate::checks::MAX_POPULATION)?;
+        planner = planner.population(population);
+    }
+    if let Some(reserve) = args.reserve {
+        crate::checks::at_most("--reserve", reserve, crate::checks::MAX_POPULATION)?;
+        planner = planner.reserve(reserve);
+    }
+    if let Some(kernels) = args.kernels {
+        planner = planner.kernels(kernels);
+    }
+    if let Some(stop) = stop_rule(&args)? {
+        planner = planner.stop(stop);
+    }
+    if let Some(seed) = args.seed {
+        planner = planner.seed(seed);
+    }
+    if let Some(threads) = args.threads {
+        planner = planner.threads(threads);
+    }
+    if let Some(rules) = command_line_rules(&args)? {
+        planner = planner.choices(rules);
+    }
+    if let Some(path) = &args.checkpoint {
+        planner = planner.checkpoint_to(path);
+        if args.resume.is_none() {
+            planner = planner.checkpoint_every(DEFAULT_CHECKPOINT_EVERY);
+        }
+    }
+    if let Some(every) = args.checkpoint_every {
+        planner = planner.checkpoint_every(every);
+    }
+    planner = planner.overwrite_checkpoint(args.overwrite_checkpoint);
+    let settings = planner.validate().map_err(|e| failure(&args, e))?;
+    if let (Some(scenario), Some(checkpoint)) = (&args.scenario, &settings.checkpoint) {
+        crate::checks::not_the_scenario(&checkpoint.path, scenario)?;
     }
     // Fail on an unwritable DIR before spending the optimiser's time.
     let mut staging = StagedDir::create(&args.out)?;
@@ -164,39 +322,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ],
         &args.out,
     )?;
-    let bar = progress_bar(args.iterations);
-    let observer = |p: &skyfront_moo::Progress| {
+    let bar = progress_bar(settings.max_generations());
+    let observer = |view: &PlanView<'_>| {
+        let p = view.progress();
         bar.set_position(p.generation as u64);
         bar.set_message(format!(
-            "{} evaluations, feasible archive {}",
+            "{} evaluations, front {}",
             p.evaluations, p.archive_len
         ));
         ControlFlow::Continue(())
     };
-    let result = match &args.resume {
-        None => {
-            skyfront_mission::plan_checkpointed(&scenario, &config, checkpoints.as_ref(), observer)
-        }
-        Some(from) => {
-            skyfront_mission::resume_plan(&scenario, &config, from, checkpoints.as_ref(), observer)
-        }
-    };
+    let result = planner.observer(observer).run();
     bar.finish_and_clear();
-    let result = result.map_err(|error| {
-        // A scenario's errors found while building the problem (its terrain, its start and
-        // target) name the scenario file.
-        let from_scenario = matches!(
-            error,
-            skyfront_mission::MissionError::Trajectory(_)
-                | skyfront_mission::MissionError::Geometry(_)
-        );
-        match &args.scenario {
-            Some(path) if from_scenario => {
-                anyhow::Error::from(error).context(format!("scenario file {}", path.display()))
-            }
-            _ => anyhow::Error::from(error),
-        }
-    })?;
+    let result = result.map_err(|error| failure(&args, error))?;
     let outputs = output_files(&result)?;
     for file in &outputs {
         staging.write(&file.name, &file.bytes)?;

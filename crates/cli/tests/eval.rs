@@ -184,7 +184,7 @@ fn front_rows_evaluate_back(scenario_path: &std::path::Path, dir: &std::path::Pa
     let scenario = skyfront_trajectory::Scenario::from_path(scenario_path).unwrap();
     let config = skyfront_mission::PlanConfig {
         population: 24,
-        iterations: 8,
+        generations: 9,
         seed: 3,
         ..skyfront_mission::PlanConfig::default()
     };

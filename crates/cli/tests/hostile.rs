@@ -563,7 +563,7 @@ fn defect_1_sigint_and_sigterm_remove_the_staging_folder() {
     let before = contents(&out);
     for (signal, number) in [("INT", 2), ("TERM", 15), ("HUP", 1)] {
         let mut child = skyfront()
-            .args(["plan", "--population", "12", "--iterations", "100000000"])
+            .args(["plan", "--population", "12", "--generations", "100000000"])
             .arg("--out")
             .arg(&out)
             .stdout(Stdio::null())
@@ -925,7 +925,7 @@ fn issue_26_1_checkpoint_replaces_only_a_checkpoint_of_this_plan() {
     assert!(
         std::fs::read(&notes)
             .unwrap()
-            .starts_with(b"skyfront-plan-checkpoint 1 ")
+            .starts_with(b"skyfront-plan-checkpoint 2 ")
     );
     // A checkpoint of this plan is replaced; one of another plan (another seed) is not.
     let output = tiny_checkpointed_plan(root, &scenario, &notes, "1")

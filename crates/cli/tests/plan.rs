@@ -284,7 +284,7 @@ fn the_command_writes_the_files_of_the_library_call() {
     assert_success(&plan(&scenario, &out, 2));
     let config = skyfront_mission::PlanConfig {
         population: 40,
-        iterations: 25,
+        generations: 26,
         seed: 3,
         threads: Some(1),
         ..Default::default()
@@ -495,5 +495,115 @@ fn a_killed_plan_resumes_to_the_files_of_the_uninterrupted_run() {
         .arg(root.path().join("other"))
         .output()
         .unwrap();
-    assert_clean_failure(&output, "checkpoint_every");
+    assert_clean_failure(&output, "--checkpoint-every must be at least 1");
+}
+
+/// The issue-25 case (smaller, to keep the test fast): a plan started with a population, a
+/// budget and a seed that are not the defaults, killed, and resumed with `--resume FILE --out
+/// DIR` alone, writes the files of the uninterrupted run (before, the resumed run took the
+/// defaults and was refused: "written by a plan with population 300, this one has 500"). An
+/// option given on resume must agree with the checkpoint.
+#[test]
+fn a_plan_resumes_from_its_checkpoint_alone() {
+    let root = tempfile::tempdir().unwrap();
+    let scenario = root.path().join("small.toml");
+    std::fs::write(&scenario, SMALL_SCENARIO).unwrap();
+    let settings = [
+        "--population",
+        "30",
+        "--iterations",
+        "40",
+        "--seed",
+        "7",
+        "--threads",
+        "2",
+    ];
+    let start = |out: &Path| {
+        let mut command = skyfront();
+        command
+            .arg("plan")
+            .args(settings)
+            .arg("--scenario")
+            .arg(&scenario)
+            .arg("--out")
+            .arg(out);
+        command
+    };
+    let whole = root.path().join("whole");
+    let output = start(&whole).output().unwrap();
+    assert_success(&output);
+    let stdout = String::from_utf8(output.stdout).unwrap();
+    assert!(
+        stdout.contains("with M = 30, 41 generations, seed 7"),
+        "{stdout}"
+    );
+    let checkpoint = root.path().join("plan.checkpoint");
+    let mut child = start(&root.path().join("killed"))
+        .arg("--checkpoint")
+        .arg(&checkpoint)
+        .args(["--checkpoint-every", "4"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    while !checkpoint.exists() && child.try_wait().unwrap().is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap_or(());
+    child.wait().unwrap();
+    assert!(checkpoint.exists());
+    let resumed = root.path().join("resumed");
+    let output = skyfront()
+        .args(["plan", "--resume"])
+        .arg(&checkpoint)
+        .arg("--out")
+        .arg(&resumed)
+        .output()
+        .unwrap();
+    assert_success(&output);
+    assert!(
+        folder(&resumed) == folder(&whole),
+        "the resumed files differ"
+    );
+    // Options that agree with the checkpoint are accepted (`--iterations 40` is
+    // `--generations 41`); one that does not is refused, naming it and both values.
+    let agreed = root.path().join("agreed");
+    let output = skyfront()
+        .args(["plan", "--generations", "41", "--seed", "7", "--resume"])
+        .arg(&checkpoint)
+        .arg("--out")
+        .arg(&agreed)
+        .output()
+        .unwrap();
+    assert_success(&output);
+    assert!(
+        folder(&agreed) == folder(&whole),
+        "the resumed files differ"
+    );
+    let refused = root.path().join("refused");
+    for (option, value, expected) in [
+        ("--population", "500", "population 30, this one has 500"),
+        (
+            "--iterations",
+            "30",
+            "stopping rule 41 generations, this one has 31 generations",
+        ),
+        (
+            "--algorithm",
+            "nsga2",
+            "algorithm bb-cmopso, this one has nsga2",
+        ),
+    ] {
+        let output = skyfront()
+            .args(["plan", option, value, "--resume"])
+            .arg(&checkpoint)
+            .arg("--out")
+            .arg(&refused)
+            .output()
+            .unwrap();
+        assert_clean_failure(&output, expected);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(stderr.contains(option), "{stderr}");
+        assert!(!refused.exists());
+    }
 }

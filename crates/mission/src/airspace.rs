@@ -16,7 +16,6 @@ use skyfront_trajectory::TrajectoryProblem;
 
 use crate::error::Result;
 use crate::geo::Placement;
-use crate::qgc::Geofence;
 
 /// Vertices of the polygon that stands for a circular zone where a polygon is needed (the
 /// GeoJSON and the map).
@@ -115,23 +114,6 @@ pub fn zone_outlines(problem: &TrajectoryProblem) -> Vec<ZoneOutline> {
         .collect()
 }
 
-/// Adds each zone to `fence` as a QGroundControl exclusion fence: a polygon's exterior ring
-/// (its vertices without the closing one: QGroundControl closes it) with
-/// [`Geofence::exclude_polygon`], a circle with [`Geofence::exclude_circle`]. QGroundControl
-/// fences are two-dimensional and have no holes, so a fence covers its zone's holes and
-/// ignores its vertical limits (docs/scenario.md, "Airspace"): it is the stricter of the two.
-pub fn exclude_zones(fence: &mut Geofence, zones: &[ZoneOutline]) {
-    for zone in zones {
-        match &zone.shape {
-            ZoneShape::Polygon { exterior, .. } => {
-                let open = &exterior[..exterior.len().saturating_sub(1)];
-                fence.exclude_polygon(open.to_vec());
-            }
-            ZoneShape::Circle { centre, radius } => fence.exclude_circle(*centre, *radius),
-        }
-    }
-}
-
 /// The properties of a zone's feature: `kind = "no_fly_zone"`, `name`, `lower_m` and
 /// `upper_m` (metres above the terrain's datum, `null` when unbounded) and `shape`
 /// (`polygon` or `circle`, with `radius_m` for a circle drawn as its polygon).
@@ -196,41 +178,6 @@ pub fn planar_zones(zones: &[ZoneOutline], metres_per_unit: f64) -> Vec<Value> {
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
-
-    #[test]
-    fn polygons_and_circles_become_qgroundcontrol_exclusion_fences() {
-        let square = ZoneOutline {
-            name: "square".into(),
-            shape: ZoneShape::Polygon {
-                exterior: vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.0, 0.0]],
-                holes: vec![],
-            },
-            lower: None,
-            upper: Some(0.12),
-        };
-        let disc = ZoneOutline {
-            name: "disc".into(),
-            shape: ZoneShape::Circle {
-                centre: [0.0, 0.0],
-                radius: 0.5,
-            },
-            lower: None,
-            upper: None,
-        };
-        let mut fence = Geofence::default();
-        exclude_zones(&mut fence, &[square, disc]);
-        assert_eq!((fence.circles.len(), fence.polygons.len()), (1, 1));
-        let polygon = &fence.polygons[0];
-        assert!(!polygon.inclusion);
-        assert_eq!(
-            polygon.vertices,
-            vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
-            "the open ring"
-        );
-        let circle = &fence.circles[0];
-        assert!(!circle.inclusion);
-        assert_eq!((circle.centre, circle.radius), ([0.0, 0.0], 0.5));
-    }
 
     #[test]
     fn a_circle_is_drawn_as_a_polygon_that_contains_it() {

@@ -7,6 +7,7 @@ use skyfront_trajectory::decision::{ChoiceOutcome, ChoiceRule};
 use skyfront_trajectory::{Scenario, TrajectoryProblem};
 
 use crate::error::{MissionError, Result};
+pub use crate::result::distinct_chosen;
 use crate::result::{
     AltitudeProfile, ConvergenceRecord, MapData, ParetoTrajectory, PlanResult, ProfileSample,
     RunSettings, ThreatFootprint, ThreatKind,
@@ -177,23 +178,6 @@ pub fn choices(rules: &[ChoiceRule], front: &[ParetoTrajectory]) -> Result<Vec<C
         .collect()
 }
 
-/// The distinct chosen trajectories in order of first choice, each with the labels of the
-/// choices that picked it joined by ", " (e.g. `(12, "7a, 8b")`).
-pub fn distinct_chosen(choices: &[ChoiceOutcome]) -> Vec<(usize, String)> {
-    let mut distinct: Vec<(usize, String)> = Vec::new();
-    for choice in choices {
-        let Some(index) = choice.index else { continue };
-        match distinct.iter_mut().find(|(i, _)| *i == index) {
-            Some((_, label)) => {
-                label.push_str(", ");
-                label.push_str(&choice.label);
-            }
-            None => distinct.push((index, choice.label.clone())),
-        }
-    }
-    distinct
-}
-
 /// The altitude profile of a trajectory: samples along each segment with the terrain height
 /// read by the scenario's lookup.
 ///
@@ -272,16 +256,16 @@ pub fn no_go_circles(scenario: &Scenario) -> Result<Vec<(String, [f64; 2], f64)>
         .collect()
 }
 
-/// The convergence records: one per observer call (the initial swarm is iteration 0), with
-/// the hypervolume of each recorded archive.
+/// The convergence records: one per observer call (the initial population is generation 1),
+/// with the hypervolume of each recorded front.
 pub fn convergence(progress: &[Progress], hypervolumes: &[Option<f64>]) -> Vec<ConvergenceRecord> {
     progress
         .iter()
         .enumerate()
         .map(|(k, p)| ConvergenceRecord {
-            iteration: p.generation.saturating_sub(1),
+            generation: p.generation,
             evaluations: p.evaluations as u64,
-            archive_size: p.archive_len,
+            front_size: p.archive_len,
             hypervolume: hypervolumes.get(k).copied().flatten(),
         })
         .collect()
@@ -372,7 +356,8 @@ pub const HYPERVOLUME_REFERENCE: f64 = 1.1;
 /// history (the plan keeps only the generations whose hypervolume it computes).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RecordedFront {
-    /// Position in the history: 0 for the initial population, `k` after iteration `k`.
+    /// Position in the history: 0 for the initial population (generation 1), `k` for
+    /// generation `k + 1`.
     pub index: usize,
     /// One objective vector per member of the front, in the front's order.
     pub objectives: Vec<Vec<f64>>,

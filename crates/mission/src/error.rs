@@ -11,7 +11,8 @@ use skyfront_moo::AlgorithmKind;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum MissionError {
-    /// A field of a [`crate::PlanConfig`] is out of its domain.
+    /// A setting of a [`crate::Planner`] or a field of a [`crate::PlanConfig`] is out of its
+    /// domain, or does not fit the others (e.g. `reserve` with NSGA-II).
     #[error("invalid plan configuration {field}: {reason}")]
     InvalidConfig {
         /// The field, e.g. `population`.
@@ -21,13 +22,13 @@ pub enum MissionError {
     },
     /// The optimiser ended without a feasible trajectory.
     #[error(
-        "no feasible trajectory found in {iterations} iterations of {algorithm} (try more iterations or a larger population)"
+        "no feasible trajectory found in {generations} generations of {algorithm} (try more generations or a larger population)"
     )]
     NoFeasibleTrajectory {
         /// The optimiser.
         algorithm: AlgorithmKind,
-        /// Its iterations.
-        iterations: usize,
+        /// The generations it ran (the initial population is generation 1).
+        generations: usize,
     },
     /// A member of the final front is infeasible when re-evaluated (a bug, never user input).
     #[error("internal error: pareto member {member} is infeasible when re-evaluated")]
@@ -116,13 +117,28 @@ pub enum MissionError {
         message: String,
     },
     /// A plan checkpoint cannot be resumed: not one, truncated or corrupted, of another format
-    /// version, or of another plan (scenario, algorithm, population, iterations or seed).
+    /// version, or (format 1) of another plan.
     #[error("checkpoint {}: {reason}", path.display())]
     Checkpoint {
         /// The checkpoint file.
         path: PathBuf,
         /// Why it is refused, e.g. "written by a plan with algorithm nsga2, this one is bb-cmopso".
         reason: String,
+    },
+    /// A setting given to a resumed plan ([`crate::Planner::resume`]) differs from the one the
+    /// checkpoint was written with (a resumed plan takes every setting from its checkpoint;
+    /// one given must agree).
+    #[error("checkpoint {}: written by a plan with {setting} {checkpoint}, this one has {given}", path.display())]
+    ResumeConflict {
+        /// The checkpoint file.
+        path: PathBuf,
+        /// The setting: `scenario`, `algorithm`, `population`, `reserve`, `kernels`,
+        /// `algorithm parameters`, `stop` or `seed`.
+        setting: &'static str,
+        /// Its value in the checkpoint.
+        checkpoint: String,
+        /// The value given.
+        given: String,
     },
     /// The terrain check of a trajectory before writing ([`crate::verify`]) failed.
     #[error("verifying trajectory {index} against the terrain: {source}")]

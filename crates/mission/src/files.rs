@@ -13,11 +13,14 @@ use crate::error::{MissionError, Result};
 use crate::geo::Placement;
 use crate::result::{OBJECTIVE_NAMES, PlanResult, ThreatFootprint, objective_keys};
 
-/// Version of the layout of `front.json` (bumped when a field changes meaning or name): 3 since
+/// Version of the layout of `front.json` (bumped when a field changes meaning or name): 4 since
+/// the budget is counted in generations (`settings.generations`, `settings.stop`,
+/// `settings.reserve`, the convergence records' `generation` and `front_size`; 3 wrote
+/// `iterations`, `archive_capacity`, `iteration` and `archive_size`), 3 since
 /// the waypoints of a `crs` scenario are in its own coordinates (with `crs`, `planning_frame`
 /// and `planning_waypoints`; 2 wrote them in the planning frame), 2 since the objective keys
 /// are spelled `E_f1` (1 wrote `e_f1`).
-pub const FRONT_JSON_FORMAT_VERSION: u32 = 3;
+pub const FRONT_JSON_FORMAT_VERSION: u32 = 4;
 
 /// `value` as pretty JSON and a final newline.
 fn write_json(value: &Value, mut writer: impl Write) -> Result<()> {

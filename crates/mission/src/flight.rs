@@ -7,7 +7,6 @@
 //! whose planned part, checked exactly between take-off and landing, comes lower above the
 //! terrain than `h_min` (a plan made with the sampled altitude check can).
 
-use serde::Serialize;
 use skyfront_geometry::{CrsTransform, Dem, HeightGrid, HeightLookup, Point3, ReadOptions};
 use skyfront_trajectory::flight::{
     Flight, FlightItem, LEG_ROUNDING, LegKind, MissionEnd, MissionSettings, MissionTable,
@@ -18,51 +17,7 @@ use skyfront_trajectory::{Scenario, TrajectoryError, TrajectoryProblem};
 
 use crate::error::Result;
 
-/// A chosen trajectory's flight, or why it is refused.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ChosenFlight {
-    /// Index into the front.
-    pub index: usize,
-    /// Labels of the choices that picked it, joined by ", ".
-    pub label: String,
-    /// The flight and its figures, or the refusal (`status` `flyable` or `refused` in
-    /// `front.json`).
-    #[serde(flatten)]
-    pub outcome: FlightOutcome,
-}
-
-/// A flight that can be written, or a refused one.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case", tag = "status")]
-pub enum FlightOutcome {
-    /// Every leg clears the terrain: its mission files are written.
-    Flyable(Box<FlightReport>),
-    /// A leg fails its clearance check (or the manoeuvre does not fit): no file is written.
-    Refused {
-        /// Why, in words.
-        reason: String,
-    },
-}
-
-/// A flyable flight and its figures (metres, seconds).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct FlightReport {
-    /// The flight (planning frame, scenario unit).
-    #[serde(skip)]
-    pub flight: Flight,
-    /// The ground height under each item with a position (planning frame, scenario unit),
-    /// `None` for the others: the terrain frame's reference.
-    #[serde(skip)]
-    pub item_ground: Vec<Option<f64>>,
-    /// Length of the path flown, home to the end (3-D), metres.
-    pub length_m: f64,
-    /// That length at the cruise speed, seconds.
-    pub flight_time_s: f64,
-    /// Highest altitude above the ground between take-off and landing, metres.
-    pub highest_above_ground_m: f64,
-    /// Lowest altitude above the ground between take-off and landing, metres.
-    pub lowest_above_ground_m: f64,
-}
+pub use crate::result::{ChosenFlight, FlightOutcome, FlightReport};
 
 /// The placement-independent checks of the `[mission]` table that need the terrain, run before
 /// the optimiser so that bad input fails early: home inside the terrain and not below the
@@ -349,12 +304,12 @@ pub fn refuse_zones(
 /// A home outside the reference terrain; projection errors.
 pub fn ground_homes(
     flights: &mut [ChosenFlight],
-    reference: &crate::verify::ReferenceTerrain,
+    mut ground_at: impl FnMut(f64, f64) -> Result<f64>,
 ) -> Result<()> {
     for chosen in flights {
         if let FlightOutcome::Flyable(report) = &mut chosen.outcome {
             let home = &mut report.flight.home;
-            home.z = reference.ground_at(home.x, home.y)?;
+            home.z = ground_at(home.x, home.y)?;
         }
     }
     Ok(())

@@ -6,11 +6,18 @@
 //! paper's Figures 7 and 8, or the scenario's `[plan]` choices, or your own
 //! [`ChoiceRule`]s), and write every file a mission planner needs.
 //!
-//! - [`PlanConfig`]: the settings, a plain validated struct (`Default` = `skyfront plan` with
-//!   no options).
-//! - [`plan`]: `plan(&scenario, &config, observer) -> PlanResult`, the sorted Pareto
-//!   trajectories with their six E-sigma objectives, the choices and their outcomes, the
-//!   altitude profiles of the chosen trajectories, the map data and the convergence history.
+//! - [`Planner`]: the plan configured step by step and run once: `Planner::new(scenario)`
+//!   with `.algorithm(..)` (an [`Algorithm`] with every parameter of BB-CMOPSO or NSGA-II),
+//!   `.population(..)`, `.reserve(..)`, `.stop(..)` (skyfront-moo's `Termination`:
+//!   generations, iterations, evaluations, wall time, any of several), `.observer(..)` (a
+//!   [`PlanObserver`], which may stop the run), `.checkpoint(path, every)`, `.threads(..)`,
+//!   `.seed(..)`, `.kernels(..)`, `.choices(..)`, then `.run()`; `Planner::resume(path)` takes
+//!   every setting from a checkpoint and continues it, with bit-identical results.
+//! - [`plan`]: the one-call form, `plan(&scenario, &config, observer) -> PlanResult` with the
+//!   short settings [`PlanConfig`] (`Default` = `skyfront plan` with no options): the sorted
+//!   Pareto trajectories with their six E-sigma objectives, the choices and their outcomes,
+//!   the altitude profiles of the chosen trajectories, the map data and the convergence
+//!   history.
 //! - Writers, each usable on its own, into any [`std::io::Write`]: [`write_front_csv`],
 //!   [`write_front_json`], [`write_trajectories_geojson`] (WGS84, for a scenario with a `crs`
 //!   or a `plan.geographic_origin`; [`write_trajectories_planar_json`] otherwise),
@@ -19,8 +26,6 @@
 //!   default `plot`
 //!   feature the pictures [`plot::write_map_svg`], [`plot::write_front_svg`],
 //!   [`plot::write_profile_svg`], [`plot::write_convergence_svg`].
-//! - [`plan_checkpointed`] and [`resume_plan`]: the same run writing a checkpoint every K
-//!   iterations ([`Checkpointing`]) and continued from one, with bit-identical results.
 //! - [`write_output_dir`]: the whole output folder, atomically (staged beside it, then
 //!   renamed; nothing half-written is left behind on error); [`output_files`] the same files
 //!   in memory.
@@ -41,7 +46,7 @@
 //! // A small run of the paper's scenario with 5 nodes.
 //! let mut scenario = Scenario::paper();
 //! scenario.nodes = 5;
-//! let config = PlanConfig { population: 30, iterations: 10, seed: 7, ..PlanConfig::default() };
+//! let config = PlanConfig { population: 30, generations: 11, seed: 7, ..PlanConfig::default() };
 //! let result = plan(&scenario, &config, |_| ControlFlow::Continue(()))?;
 //! assert!(!result.front.is_empty());
 //! assert_eq!(result.choices[3].label, "8a"); // the paper's six choices
@@ -55,13 +60,14 @@
 
 pub mod airspace;
 pub mod build;
+pub mod checkpoint;
 pub mod config;
 pub mod error;
 pub mod files;
 pub mod flight;
 pub mod geo;
 pub mod output;
-mod plan;
+pub mod planner;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod qgc;
@@ -71,9 +77,12 @@ mod sample;
 pub mod verify;
 pub mod wpl;
 
+pub use checkpoint::{
+    Checkpointing, PLAN_CHECKPOINT_MAGIC, PLAN_CHECKPOINT_VERSION, describe_stop, same_file,
+};
 pub use config::{
-    DEFAULT_ITERATIONS, DEFAULT_POPULATION, MAX_ITERATIONS, MAX_POPULATION, PlanConfig,
-    THREADS_PER_CORE, max_threads,
+    Algorithm, DEFAULT_CHECKPOINT_EVERY, DEFAULT_GENERATIONS, DEFAULT_POPULATION, MAX_GENERATIONS,
+    MAX_POPULATION, PlanConfig, THREADS_PER_CORE, max_threads, parse_time,
 };
 pub use error::{MissionError, Result};
 pub use files::{
@@ -83,14 +92,11 @@ pub use files::{
 pub use flight::{ChosenFlight, FlightOutcome, FlightReport};
 pub use geo::Placement;
 pub use output::{OutputFile, StagedDir, output_files, write_output_dir};
-pub use plan::{
-    Checkpointing, DEFAULT_CHECKPOINT_EVERY, HYPERVOLUME_CHECKPOINTS, PLAN_CHECKPOINT_MAGIC,
-    PLAN_CHECKPOINT_VERSION, plan, plan_checkpointed, resume_plan, same_file,
-};
+pub use planner::{HYPERVOLUME_CHECKPOINTS, PlanObserver, PlanSettings, PlanView, Planner, plan};
 pub use qgc::{Geofence, write_qgroundcontrol_plan, write_qgroundcontrol_plan_with_fence};
 pub use result::{
     AltitudeProfile, ConvergenceRecord, MapData, OBJECTIVE_NAMES, ParetoTrajectory, PlanResult,
-    ProfileSample, RunSettings, ThreatFootprint, ThreatKind, objective_keys,
+    ProfileSample, ReserveCapacity, RunSettings, ThreatFootprint, ThreatKind, objective_keys,
 };
 pub use skyfront_moo::AlgorithmKind;
 pub use skyfront_trajectory::GeographicOrigin;

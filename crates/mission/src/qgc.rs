@@ -21,6 +21,7 @@ use skyfront_trajectory::flight::{
     AltitudeFrame, Firmware, FlightItem, MissionSettings, VehicleKind,
 };
 
+use crate::airspace::{ZoneOutline, ZoneShape};
 use crate::error::{MissionError, Result};
 use crate::flight::{FlightOutcome, FlightReport};
 use crate::geo::Placement;
@@ -248,6 +249,23 @@ pub struct FenceCircle {
     pub radius: f64,
 }
 
+/// Adds each zone to `fence` as a QGroundControl exclusion fence: a polygon's exterior ring
+/// (its vertices without the closing one: QGroundControl closes it) with
+/// [`Geofence::exclude_polygon`], a circle with [`Geofence::exclude_circle`]. QGroundControl
+/// fences are two-dimensional and have no holes, so a fence covers its zone's holes and
+/// ignores its vertical limits (docs/scenario.md, "Airspace"): it is the stricter of the two.
+pub fn exclude_zones(fence: &mut Geofence, zones: &[ZoneOutline]) {
+    for zone in zones {
+        match &zone.shape {
+            ZoneShape::Polygon { exterior, .. } => {
+                let open = &exterior[..exterior.len().saturating_sub(1)];
+                fence.exclude_polygon(open.to_vec());
+            }
+            ZoneShape::Circle { centre, radius } => fence.exclude_circle(*centre, *radius),
+        }
+    }
+}
+
 /// The geofence of a `.plan`: polygons and circles in the planning frame. [`Geofence::of`] is
 /// the planning space as one inclusion polygon; add exclusion zones (no-fly zones) with
 /// [`Geofence::exclude_polygon`] and [`Geofence::exclude_circle`] before writing.
@@ -266,7 +284,7 @@ pub const FENCE_POINTS_PER_EDGE: usize = 8;
 impl Geofence {
     /// The planning space of `report` as one inclusion polygon, counter-clockwise, with
     /// [`FENCE_POINTS_PER_EDGE`] vertices per edge, and its no-go circles
-    /// ([`PlanResult::no_go`]) and its no-fly zones ([`crate::airspace::exclude_zones`]) as
+    /// ([`PlanResult::no_go`]) and its no-fly zones ([`exclude_zones`]) as
     /// exclusion circles and polygons.
     #[must_use]
     pub fn of(report: &PlanResult) -> Self {
@@ -294,7 +312,7 @@ impl Geofence {
             }],
             circles,
         };
-        crate::airspace::exclude_zones(&mut fence, &report.map.zones);
+        exclude_zones(&mut fence, &report.map.zones);
         fence
     }
 
@@ -452,4 +470,45 @@ pub fn write_qgroundcontrol_plan_with_fence(
     writer.write_all(b"\n")?;
     writer.flush()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    #[test]
+    fn polygons_and_circles_become_qgroundcontrol_exclusion_fences() {
+        let square = ZoneOutline {
+            name: "square".into(),
+            shape: ZoneShape::Polygon {
+                exterior: vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.0, 0.0]],
+                holes: vec![],
+            },
+            lower: None,
+            upper: Some(0.12),
+        };
+        let disc = ZoneOutline {
+            name: "disc".into(),
+            shape: ZoneShape::Circle {
+                centre: [0.0, 0.0],
+                radius: 0.5,
+            },
+            lower: None,
+            upper: None,
+        };
+        let mut fence = Geofence::default();
+        exclude_zones(&mut fence, &[square, disc]);
+        assert_eq!((fence.circles.len(), fence.polygons.len()), (1, 1));
+        let polygon = &fence.polygons[0];
+        assert!(!polygon.inclusion);
+        assert_eq!(
+            polygon.vertices,
+            vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
+            "the open ring"
+        );
+        let circle = &fence.circles[0];
+        assert!(!circle.inclusion);
+        assert_eq!((circle.centre, circle.radius), ([0.0, 0.0], 0.5));
+    }
 }

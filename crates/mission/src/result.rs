@@ -7,14 +7,14 @@
 use std::time::Duration;
 
 use serde::Serialize;
-use skyfront_moo::AlgorithmKind;
+use skyfront_moo::{AlgorithmKind, Termination};
 pub use skyfront_trajectory::GeographicOrigin;
 pub use skyfront_trajectory::decision::ChoiceOutcome;
 use skyfront_trajectory::decision::ChoiceRule;
 use skyfront_trajectory::flight::MissionSettings;
 use skyfront_trajectory::{Georeference, Objective};
 
-use crate::flight::ChosenFlight;
+use skyfront_trajectory::flight::Flight;
 
 /// The six objectives of the E-sigma model, in the order of the paper's Table 4 and of the
 /// weights of its Figure 7.
@@ -47,7 +47,7 @@ pub struct PlanResult {
     pub choices: Vec<ChoiceOutcome>,
     /// Altitude profiles of the chosen trajectories, one per distinct chosen trajectory.
     pub profiles: Vec<AltitudeProfile>,
-    /// One record per iteration of the optimiser.
+    /// One record per generation of the optimiser.
     pub convergence: Vec<ConvergenceRecord>,
     /// Where the planar coordinates sit on the Earth, when the scenario says.
     pub geographic_origin: Option<GeographicOrigin>,
@@ -76,6 +76,12 @@ pub struct PlanResult {
     pub optimisation_time: Duration,
 }
 
+/// A rounding allowance, metres: a margin at most this far below `min_altitude` still passes
+/// ([`crate::verify`]). The optimiser's exact check and the verifier's samples compute the same
+/// altitudes by different roundings (a few ulps of kilometres, below 1e-9 m); a micrometre is
+/// far above that and far below anything that matters to a vehicle.
+pub const MARGIN_TOLERANCE_M: f64 = 1e-6;
+
 /// The terrain check of a plan's trajectories ([`crate::verify::verify_front`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TerrainVerification {
@@ -100,30 +106,47 @@ impl TerrainVerification {
     }
 
     /// Whether trajectory `index` keeps the required clearance everywhere (within
-    /// [`crate::verify::MARGIN_TOLERANCE_M`]).
+    /// [`MARGIN_TOLERANCE_M`]).
     #[must_use]
     pub fn passes(&self, index: usize) -> bool {
         self.margin(index)
-            .is_some_and(|m| m >= self.required_m - crate::verify::MARGIN_TOLERANCE_M)
+            .is_some_and(|m| m >= self.required_m - MARGIN_TOLERANCE_M)
     }
 }
 
 /// The settings that, with the scenario, reproduce a run (the thread count is left out on
-/// purpose: results do not depend on it).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// purpose: results do not depend on it). Written as `front.json`'s `settings`.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct RunSettings {
     /// The optimiser (written as `bb-cmopso`, `nsga2`).
     pub algorithm: AlgorithmKind,
     /// Population (swarm) size M.
     pub population: usize,
-    /// Number of iterations T.
-    pub iterations: usize,
+    /// Generations the run completed, the initial population being generation 1.
+    pub generations: usize,
+    /// The stopping rule (skyfront-moo's [`Termination`], e.g. `{"generations": 501}`).
+    pub stop: Termination,
     /// Seed of the random number generator.
     pub seed: u64,
-    /// Capacity of the archive(s).
-    pub archive_capacity: usize,
+    /// BB-CMOPSO's reserve capacities (`{"feasible": .., "infeasible": ..}`); not written for
+    /// NSGA-II, which has none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reserve: Option<ReserveCapacity>,
     /// Objective evaluations the run used.
     pub evaluations: u64,
+    /// The optimiser's parameters when they are not the plan's for this population
+    /// ([`crate::Algorithm::bb_cmopso`], [`crate::Algorithm::nsga2`]); not written otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parameters: Option<serde_json::Value>,
+}
+
+/// The capacities of BB-CMOPSO's feasible and infeasible reserve sets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
+pub struct ReserveCapacity {
+    /// Capacity of the feasible reserve set (the paper's M_a).
+    pub feasible: usize,
+    /// Capacity of the infeasible reserve set.
+    pub infeasible: usize,
 }
 
 /// The map: terrain heights on a regular grid, threats, start and target (scenario unit).
@@ -238,17 +261,17 @@ pub struct ProfileSample {
     pub terrain: f64,
 }
 
-/// The state of the run after one iteration.
+/// The state of the run after one generation.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ConvergenceRecord {
-    /// Iteration number (1-based).
-    pub iteration: usize,
+    /// Generation number (1 for the initial population).
+    pub generation: usize,
     /// Objective evaluations so far.
     pub evaluations: u64,
-    /// Size of the feasible archive.
-    pub archive_size: usize,
-    /// Hypervolume of the feasible archive (normalised objectives, see docs/plan.md); `None`
-    /// while the archive is empty.
+    /// Size of the front (the feasible non-dominated set found so far).
+    pub front_size: usize,
+    /// Hypervolume of the front (normalised objectives, see docs/plan.md); `None` while it is
+    /// empty, and at the generations whose hypervolume is not computed.
     pub hypervolume: Option<f64>,
 }
 
@@ -292,8 +315,71 @@ impl PlanResult {
     }
 
     /// The distinct chosen trajectories in order of first choice, with the joined labels
-    /// ([`crate::build::distinct_chosen`]).
+    /// ([`distinct_chosen`]).
     pub fn distinct_chosen(&self) -> Vec<(usize, String)> {
-        crate::build::distinct_chosen(&self.choices)
+        distinct_chosen(&self.choices)
     }
+}
+
+/// The distinct chosen trajectories in order of first choice, each with the labels of the
+/// choices that picked it joined by ", " (e.g. `(12, "7a, 8b")`).
+pub fn distinct_chosen(choices: &[ChoiceOutcome]) -> Vec<(usize, String)> {
+    let mut distinct: Vec<(usize, String)> = Vec::new();
+    for choice in choices {
+        let Some(index) = choice.index else { continue };
+        match distinct.iter_mut().find(|(i, _)| *i == index) {
+            Some((_, label)) => {
+                label.push_str(", ");
+                label.push_str(&choice.label);
+            }
+            None => distinct.push((index, choice.label.clone())),
+        }
+    }
+    distinct
+}
+
+/// A chosen trajectory's flight, or why it is refused.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChosenFlight {
+    /// Index into the front.
+    pub index: usize,
+    /// Labels of the choices that picked it, joined by ", ".
+    pub label: String,
+    /// The flight and its figures, or the refusal (`status` `flyable` or `refused` in
+    /// `front.json`).
+    #[serde(flatten)]
+    pub outcome: FlightOutcome,
+}
+
+/// A flight that can be written, or a refused one.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "status")]
+pub enum FlightOutcome {
+    /// Every leg clears the terrain: its mission files are written.
+    Flyable(Box<FlightReport>),
+    /// A leg fails its clearance check (or the manoeuvre does not fit): no file is written.
+    Refused {
+        /// Why, in words.
+        reason: String,
+    },
+}
+
+/// A flyable flight and its figures (metres, seconds).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FlightReport {
+    /// The flight (planning frame, scenario unit).
+    #[serde(skip)]
+    pub flight: Flight,
+    /// The ground height under each item with a position (planning frame, scenario unit),
+    /// `None` for the others: the terrain frame's reference.
+    #[serde(skip)]
+    pub item_ground: Vec<Option<f64>>,
+    /// Length of the path flown, home to the end (3-D), metres.
+    pub length_m: f64,
+    /// That length at the cruise speed, seconds.
+    pub flight_time_s: f64,
+    /// Highest altitude above the ground between take-off and landing, metres.
+    pub highest_above_ground_m: f64,
+    /// Lowest altitude above the ground between take-off and landing, metres.
+    pub lowest_above_ground_m: f64,
 }

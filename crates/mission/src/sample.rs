@@ -170,10 +170,15 @@ pub(crate) fn sample_result(front_size: usize, geographic: bool) -> PlanResult {
         settings: RunSettings {
             algorithm: skyfront_moo::AlgorithmKind::BbCmopso,
             population: 500,
-            iterations: 60,
+            generations: 61,
+            stop: skyfront_moo::Termination::Generations(61),
             seed: 7,
-            archive_capacity: 500,
+            reserve: Some(crate::result::ReserveCapacity {
+                feasible: 500,
+                infeasible: 500,
+            }),
             evaluations: 30_500,
+            parameters: None,
         },
         map: MapData {
             heights,
@@ -192,12 +197,13 @@ pub(crate) fn sample_result(front_size: usize, geographic: bool) -> PlanResult {
         choice_rules: paper_choices(),
         choices,
         profiles: Vec::new(),
-        convergence: (1..=60)
-            .map(|iteration| ConvergenceRecord {
-                iteration,
-                evaluations: 500 * (iteration as u64 + 1),
-                archive_size: (iteration * 12).min(500),
-                hypervolume: (iteration > 3).then(|| 1.0 - (-(iteration as f64) / 15.0).exp()),
+        convergence: (2..=61)
+            .map(|generation| ConvergenceRecord {
+                generation,
+                evaluations: 500 * generation as u64,
+                front_size: ((generation - 1) * 12).min(500),
+                hypervolume: (generation > 4)
+                    .then(|| 1.0 - (-((generation - 1) as f64) / 15.0).exp()),
             })
             .collect(),
         geographic_origin: geographic.then_some(GeographicOrigin {

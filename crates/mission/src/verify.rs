@@ -27,11 +27,9 @@ use skyfront_trajectory::{Georeference, Scenario};
 use crate::error::{MissionError, Result};
 use crate::result::{PlanResult, TerrainVerification};
 
-/// A rounding allowance, metres: a margin at most this far below `min_altitude` still passes.
-/// The optimiser's exact check and the samples here compute the same altitudes by different
-/// roundings (a few ulps of kilometres, below 1e-9 m); a micrometre is far above that and far
-/// below anything that matters to a vehicle.
-pub const MARGIN_TOLERANCE_M: f64 = 1e-6;
+/// A rounding allowance, metres: a margin at most this far below `min_altitude` still passes
+/// (defined with the result it judges, [`crate::result::MARGIN_TOLERANCE_M`]).
+pub use crate::result::MARGIN_TOLERANCE_M;
 
 /// Samples per DEM cell along a segment's ground track (a quarter of a cell apart).
 pub const SAMPLES_PER_CELL: f64 = 4.0;
@@ -274,7 +272,7 @@ pub fn verify_and_ground(scenario: &Scenario, result: &mut PlanResult) -> Result
     // each cell's highest DEM height: a home above the real ground would fly a relative-frame
     // mission lower than the route checked).
     if scenario.mission.home_altitude.is_none() {
-        crate::flight::ground_homes(&mut result.flights, &reference)?;
+        crate::flight::ground_homes(&mut result.flights, |x, y| reference.ground_at(x, y))?;
     }
     Ok(())
 }
@@ -390,7 +388,7 @@ mod tests {
     fn a_trajectory_below_min_altitude_gets_no_mission_file() {
         let config = PlanConfig {
             population: 20,
-            iterations: 5,
+            generations: 6,
             seed: 3,
             threads: Some(1),
             ..PlanConfig::default()

@@ -23,7 +23,7 @@ fn planned() -> (Scenario, PlanResult, Vec<OutputFile>) {
     scenario.sampling.altitude_check = AltitudeCheck::Exact;
     let config = PlanConfig {
         population: 30,
-        iterations: 12,
+        generations: 13,
         seed: 5,
         ..PlanConfig::default()
     };
@@ -261,7 +261,7 @@ fn a_multirotor_takes_off_vertically_and_returns_to_launch() {
     );
     let config = PlanConfig {
         population: 20,
-        iterations: 4,
+        generations: 5,
         seed: 3,
         ..PlanConfig::default()
     };
@@ -292,7 +292,7 @@ fn a_glide_onto_a_step_of_the_dem_is_refused_and_not_written() {
     let scenario = with_mission("end = \"land\"\n");
     let config = PlanConfig {
         population: 20,
-        iterations: 4,
+        generations: 5,
         seed: 3,
         ..PlanConfig::default()
     };
@@ -316,7 +316,7 @@ fn a_chance_constrained_storm_is_an_exclusion_circle_the_route_stays_out_of() {
     scenario.chance_constraints.belief = Some(0.5);
     let config = PlanConfig {
         population: 20,
-        iterations: 4,
+        generations: 5,
         seed: 3,
         ..PlanConfig::default()
     };
@@ -356,7 +356,7 @@ fn a_chance_constrained_storm_is_an_exclusion_circle_the_route_stays_out_of() {
 fn bad_mission_tables_fail_before_the_run_naming_the_field() {
     let config = PlanConfig {
         population: 10,
-        iterations: 1,
+        generations: 2,
         ..PlanConfig::default()
     };
     for (table, field) in [
@@ -462,7 +462,7 @@ crs = "EPSG:32633"
     .unwrap();
     let config = PlanConfig {
         population: 20,
-        iterations: 5,
+        generations: 6,
         seed: 2,
         ..PlanConfig::default()
     };
@@ -522,7 +522,7 @@ fn a_zone_across_the_straight_line_is_never_entered_and_is_in_every_output() {
 
     let config = PlanConfig {
         population: 30,
-        iterations: 12,
+        generations: 13,
         seed: 5,
         ..PlanConfig::default()
     };
@@ -617,7 +617,7 @@ fn a_return_to_launch_across_a_no_fly_zone_is_refused_and_not_written() {
     assert!(problem.airspace().total_length_inside(&target, &back) > 1.0);
     let config = PlanConfig {
         population: 20,
-        iterations: 4,
+        generations: 5,
         seed: 3,
         ..PlanConfig::default()
     };

@@ -11,8 +11,9 @@ use std::sync::Arc;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use skyfront_geometry::Point3;
-use skyfront_mission::{PlanConfig, PlanResult};
+use skyfront_mission::{PlanResult, PlanView, Planner};
 use skyfront_moo::Problem;
+use skyfront_moo::Termination;
 use skyfront_trajectory::decision::ChoiceRule;
 use skyfront_trajectory::{ConstraintFamily, Objective, Scenario, TrajectoryProblem};
 
@@ -342,34 +343,102 @@ impl PyScenario {
 
 // `skyfront plan`'s defaults, written as literals so that Python's signature shows them.
 const _: () = assert!(
-    skyfront_mission::DEFAULT_POPULATION == 500 && skyfront_mission::DEFAULT_ITERATIONS == 500
+    skyfront_mission::DEFAULT_POPULATION == 500 && skyfront_mission::DEFAULT_GENERATIONS == 501
 );
 
-/// Plans ``scenario`` as ``skyfront plan`` does (``skyfront_mission::plan``): the optimiser
+/// The stopping rule of Python's ``plan``: ``generations`` (or the deprecated ``iterations``),
+/// ``evaluations`` and ``time`` (seconds, or a string such as ``"00:01:30"``), the first that
+/// holds stopping the run; none given: 501 generations.
+fn stop_rule(
+    py: Python<'_>,
+    generations: Option<usize>,
+    iterations: Option<usize>,
+    evaluations: Option<usize>,
+    time: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Termination> {
+    let mut rules = Vec::new();
+    match (generations, iterations) {
+        (Some(_), Some(_)) => {
+            return Err(error::value(
+                "give generations or iterations, not both (iterations=T is generations=T + 1)",
+            ));
+        }
+        (Some(g), None) => rules.push(Termination::Generations(g)),
+        (None, Some(t)) => {
+            PyErr::warn(
+                py,
+                &py.get_type::<pyo3::exceptions::PyDeprecationWarning>(),
+                c"plan(iterations=T) is deprecated: use generations=T + 1 (the initial population is generation 1)",
+                2,
+            )?;
+            let generations = t
+                .checked_add(1)
+                .ok_or_else(|| error::value("iterations: too large"))?;
+            rules.push(Termination::Generations(generations));
+        }
+        (None, None) => {}
+    }
+    if let Some(e) = evaluations {
+        rules.push(Termination::Evaluations(e));
+    }
+    if let Some(time) = time {
+        let duration = if let Ok(text) = time.extract::<String>() {
+            skyfront_mission::parse_time(&text).map_err(error::mission)?
+        } else {
+            let seconds: f64 = time
+                .extract()
+                .map_err(|_| error::value("time: seconds (a number) or \"hh:mm:ss\""))?;
+            if !(seconds.is_finite() && seconds > 0.0) {
+                return Err(error::value(format!(
+                    "time: must be a positive number of seconds, got {seconds}"
+                )));
+            }
+            std::time::Duration::try_from_secs_f64(seconds)
+                .map_err(|e| error::value(format!("time: {e}")))?
+        };
+        rules.push(Termination::WallTime(duration));
+    }
+    Ok(match rules.len() {
+        0 => Termination::Generations(skyfront_mission::DEFAULT_GENERATIONS),
+        1 => rules.remove(0),
+        _ => Termination::AnyOf(rules),
+    })
+}
+
+/// Plans ``scenario`` as ``skyfront plan`` does (``skyfront_mission::Planner``): the optimiser
 /// from the feasible start, the feasible Pareto front sorted, the decision makers' choices,
 /// the altitude profiles and the convergence history; Rust runs with the GIL released.
 ///
-/// ``algorithm``: ``"bb-cmopso"`` (the paper's) or ``"nsga2"``. ``population``: M (the
-/// archives hold as many). ``iterations``: T after the initial population. ``seed``: the
-/// Xoshiro256++ seed; the same seed gives the files of ``skyfront plan --seed``, whatever
-/// ``threads`` (default: all cores). ``choices``: decision rules as the scenario's
-/// ``[[plan.choices]]`` tables (dicts such as ``{"rule": "knee", "label": "knee"}``); default:
-/// the scenario's, else the paper's six.
+/// ``algorithm``: ``"bb-cmopso"`` (the paper's) or ``"nsga2"``. ``population``: M.
+/// ``reserve``: the capacity of each of BB-CMOPSO's reserve sets (default: the population).
+/// Stopping rules, the first that holds stopping the run: ``generations`` (the initial
+/// population is generation 1; default 501 when no rule is given), ``evaluations``, ``time``
+/// (seconds, or ``"hh:mm:ss"``); ``iterations=T`` (T after the initial population) is the
+/// deprecated spelling of ``generations=T + 1``. ``seed``: the Xoshiro256++ seed; the same
+/// seed gives the files of ``skyfront plan --seed``, whatever ``threads`` (default: all
+/// cores). ``choices``: decision rules as the scenario's ``[[plan.choices]]`` tables (dicts
+/// such as ``{"rule": "knee", "label": "knee"}``); default: the scenario's, else the paper's
+/// six.
 ///
 /// ``ValueError`` for bad settings, ``RuntimeError`` when no feasible trajectory is found.
 #[pyfunction]
-#[pyo3(signature = (scenario, algorithm = "bb-cmopso", *, population = 500, iterations = 500,
-                    seed = 1, threads = None, choices = None))]
+#[pyo3(signature = (scenario, algorithm = "bb-cmopso", *, population = 500, generations = None,
+                    evaluations = None, time = None, seed = 1, threads = None, choices = None,
+                    reserve = None, iterations = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan(
     py: Python<'_>,
     scenario: &PyScenario,
     algorithm: &str,
     population: usize,
-    iterations: usize,
+    generations: Option<usize>,
+    evaluations: Option<usize>,
+    time: Option<&Bound<'_, PyAny>>,
     seed: u64,
     threads: Option<usize>,
     choices: Option<&Bound<'_, PyAny>>,
+    reserve: Option<usize>,
+    iterations: Option<usize>,
 ) -> PyResult<PyPlanResult> {
     let choices = match choices {
         None => None,
@@ -385,29 +454,33 @@ pub(crate) fn plan(
             )
         }
     };
-    let config = PlanConfig {
-        algorithm: crate::optimize::algorithm_kind(algorithm)?,
-        population,
-        iterations,
-        seed,
-        threads,
-        choices,
-        kernels: Default::default(),
-    };
-    config
-        .validate_for(&scenario.scenario)
-        .map_err(error::mission)?;
+    let stop = stop_rule(py, generations, iterations, evaluations, time)?;
+    let mut planner = Planner::new(scenario.scenario.clone())
+        .algorithm_kind(crate::optimize::algorithm_kind(algorithm)?)
+        .population(population)
+        .stop(stop)
+        .seed(seed);
+    if let Some(reserve) = reserve {
+        planner = planner.reserve(reserve);
+    }
+    if let Some(threads) = threads {
+        planner = planner.threads(threads);
+    }
+    if let Some(choices) = choices {
+        planner = planner.choices(choices);
+    }
+    planner.validate().map_err(error::mission)?;
     let problem = &*scenario.problem;
-    // Ctrl-C stops the run after the current iteration and raises KeyboardInterrupt.
+    // Ctrl-C stops the run after the current generation and raises KeyboardInterrupt.
     let (result, x, g) = interruptible(py, |stop| {
-        let observer = |_: &skyfront_moo::Progress| {
+        let observer = |_: &PlanView<'_>| {
             if stop.requested() {
                 ControlFlow::Break(())
             } else {
                 ControlFlow::Continue(())
             }
         };
-        let result = skyfront_mission::plan(&scenario.scenario, &config, observer)?;
+        let result = planner.observer(observer).run()?;
         let (x, g) = decisions_and_constraints(problem, &result)?;
         Ok::<_, skyfront_mission::MissionError>((result, x, g))
     })?
@@ -487,7 +560,7 @@ impl PyPlanResult {
         let (scenario, front, settings, rules, convergence, threads, time): (
             Bound<'_, PyAny>,
             Vec<(Vec<[f64; 3]>, [f64; 6])>,
-            (String, usize, usize, u64, usize, u64),
+            Bound<'_, PyAny>,
             String,
             Vec<(usize, u64, usize, Option<f64>)>,
             usize,
@@ -497,14 +570,42 @@ impl PyPlanResult {
         let problem = py
             .detach(|| TrajectoryProblem::new(scenario.clone()))
             .map_err(error::trajectory)?;
-        let (algorithm, population, iterations, seed, archive_capacity, evaluations) = settings;
-        let settings = skyfront_mission::RunSettings {
-            algorithm: crate::optimize::algorithm_kind(&algorithm)?,
-            population,
-            iterations,
-            seed,
-            archive_capacity,
-            evaluations,
+        // The settings as JSON; a state pickled before generations (a tuple with T
+        // iterations and one archive capacity, records counted from iteration 0) still reads.
+        let (settings, first) = match settings.extract::<String>() {
+            Ok(json) => (
+                serde_json::from_str::<skyfront_mission::RunSettings>(&json)
+                    .map_err(|e| error::value(format!("not a pickled PlanResult: {e}")))?,
+                0,
+            ),
+            Err(_) => {
+                let (algorithm, population, iterations, seed, capacity, evaluations): (
+                    String,
+                    usize,
+                    usize,
+                    u64,
+                    usize,
+                    u64,
+                ) = settings.extract()?;
+                let algorithm = crate::optimize::algorithm_kind(&algorithm)?;
+                let generations = iterations.saturating_add(1);
+                let settings = skyfront_mission::RunSettings {
+                    algorithm,
+                    population,
+                    generations,
+                    stop: Termination::Generations(generations),
+                    seed,
+                    reserve: (algorithm == skyfront_moo::AlgorithmKind::BbCmopso).then_some(
+                        skyfront_mission::ReserveCapacity {
+                            feasible: capacity,
+                            infeasible: capacity,
+                        },
+                    ),
+                    evaluations,
+                    parameters: None,
+                };
+                (settings, 1)
+            }
         };
         let front = front
             .into_iter()
@@ -519,11 +620,11 @@ impl PyPlanResult {
             .map_err(|e| error::value(format!("not a pickled PlanResult: {e}")))?;
         let convergence = convergence
             .into_iter()
-            .map(|(iteration, evaluations, archive_size, hypervolume)| {
+            .map(|(generation, evaluations, front_size, hypervolume)| {
                 skyfront_mission::ConvergenceRecord {
-                    iteration,
+                    generation: generation + first,
                     evaluations,
-                    archive_size,
+                    front_size,
                     hypervolume,
                 }
             })
@@ -635,9 +736,10 @@ impl PyPlanResult {
         self.choices.clone_ref(py)
     }
 
-    /// One dict per iteration (iteration 0 is the initial population): ``iteration``,
-    /// ``evaluations``, ``archive_size``, ``hypervolume`` (``None`` while the archive is
-    /// empty).
+    /// One dict per generation (generation 1 is the initial population): ``generation``,
+    /// ``evaluations``, ``front_size`` (the feasible non-dominated trajectories found so far),
+    /// ``hypervolume`` (``None`` while the front is empty, and at generations whose
+    /// hypervolume is not computed).
     #[getter]
     fn convergence(&self, py: Python<'_>) -> Py<PyAny> {
         self.convergence.clone_ref(py)
@@ -661,10 +763,22 @@ impl PyPlanResult {
         self.result.settings.population
     }
 
-    /// Iterations T after the initial population.
+    /// Generations the run completed (the initial population is generation 1).
     #[getter]
-    fn iterations(&self) -> usize {
-        self.result.settings.iterations
+    fn generations(&self) -> usize {
+        self.result.settings.generations
+    }
+
+    /// Deprecated: iterations after the initial population, ``generations - 1``.
+    #[getter]
+    fn iterations(&self, py: Python<'_>) -> PyResult<usize> {
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyDeprecationWarning>(),
+            c"PlanResult.iterations is deprecated: use generations (iterations + 1)",
+            2,
+        )?;
+        Ok(self.result.settings.generations.saturating_sub(1))
     }
 
     /// The seed.
@@ -725,21 +839,14 @@ impl PyPlanResult {
             .iter()
             .map(|t| (t.waypoints.clone(), t.objectives))
             .collect();
-        let s = &r.settings;
-        let settings = (
-            s.algorithm.name(),
-            s.population,
-            s.iterations,
-            s.seed,
-            s.archive_capacity,
-            s.evaluations,
-        );
+        let settings =
+            serde_json::to_string(&r.settings).map_err(|e| error::value(e.to_string()))?;
         let rules =
             serde_json::to_string(&r.choice_rules).map_err(|e| error::value(e.to_string()))?;
         let convergence: Vec<(usize, u64, usize, Option<f64>)> = r
             .convergence
             .iter()
-            .map(|c| (c.iteration, c.evaluations, c.archive_size, c.hypervolume))
+            .map(|c| (c.generation, c.evaluations, c.front_size, c.hypervolume))
             .collect();
         let time = (
             r.optimisation_time.as_secs(),

@@ -106,13 +106,25 @@ pub fn summary(report: &PlanResult, timings: Timings, out_dir: &Path, files: &[&
     let settings = &report.settings;
     let threads = report.threads;
     let mut out = String::new();
+    // The reserve sets are named only when they are not the population's size (the paper's
+    // M_a = M, the default).
+    let reserve = match settings.reserve {
+        Some(r) if r.feasible == r.infeasible && r.feasible != settings.population => {
+            format!(", reserve sets of {}", r.feasible)
+        }
+        Some(r) if r.feasible != r.infeasible => format!(
+            ", reserve sets of {} (feasible) and {} (infeasible)",
+            r.feasible, r.infeasible
+        ),
+        _ => String::new(),
+    };
     let _ = writeln!(
         out,
-        "skyfront plan: scenario \"{}\", {} with M = {}, {} iterations, seed {}, {} thread{}",
+        "skyfront plan: scenario \"{}\", {} with M = {}{reserve}, {} generations, seed {}, {} thread{}",
         report.scenario_name,
         settings.algorithm,
         settings.population,
-        settings.iterations,
+        settings.generations,
         settings.seed,
         threads,
         if threads == 1 { "" } else { "s" }
@@ -219,7 +231,7 @@ mod tests {
         scenario.nodes = 4;
         let config = skyfront_mission::PlanConfig {
             population: 40,
-            iterations: 20,
+            generations: 21,
             threads: Some(2),
             ..Default::default()
         };

@@ -7,8 +7,8 @@
 //!   E f1 against E f3;
 //! - `profile.svg` ([`profile_svg`]): the altitude profile of each chosen trajectory over the
 //!   terrain under it, with the minimum-clearance line;
-//! - `convergence.svg` ([`convergence_svg`]): feasible archive size and hypervolume against
-//!   the iteration;
+//! - `convergence.svg` ([`convergence_svg`]): the front's size and hypervolume against the
+//!   generation;
 //! - for a benchmark report ([`skyfront_moo::benchmark`], `skyfront bench`):
 //!   `PROBLEM.svg` ([`benchmark_front_svg`]) and `PROBLEM-gd-vs-k.svg`
 //!   ([`benchmark_set_size_svg`]).
