@@ -449,9 +449,9 @@ impl<'a> Planner<'a> {
 
     /// The settings resolved and checked, once, as [`Planner::run`] checks them: the
     /// population in `1..=`[`crate::MAX_POPULATION`], the algorithm's parameters
-    /// (skyfront-moo's checks), the stopping rule (positive counts, at most [`MAX_GENERATIONS`] generations, and for
-    /// BB-CMOPSO a generation or evaluation limit to derive `T_max` from unless its horizon
-    /// is fixed), threads, decision rules, the scenario ([`Scenario::validate`]) and the
+    /// (skyfront-moo's checks), the stopping rule (positive counts, at most
+    /// [`crate::MAX_GENERATIONS`] generations, and for BB-CMOPSO a generation or evaluation
+    /// limit to derive `T_max` from unless its horizon is fixed), threads, decision rules, the scenario ([`Scenario::validate`]) and the
     /// run's memory for it (within [`skyfront_trajectory::MEMORY_CEILING`]), the checkpoint
     /// interval, and for a resumed plan each given setting against the checkpoint's.
     ///
