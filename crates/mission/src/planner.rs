@@ -799,7 +799,7 @@ fn checkpoint_error(path: &Path, error: MooError) -> MissionError {
 
 /// The run of `O` afresh (`optimizer` given its feasible start) or from the checkpoint's bytes.
 fn solve<O: PlanOptimizer>(
-    fresh: impl FnOnce() -> Result<O>,
+    fresh: impl FnOnce() -> Result<(O, Rng)>,
     settings: &PlanSettings,
     resumed: Option<(&Path, &[u8])>,
     problem: &TrajectoryProblem,
@@ -809,11 +809,11 @@ fn solve<O: PlanOptimizer>(
         Some((path, bytes)) => {
             Run::<O, Rng>::resume(bytes, problem).map_err(|e| checkpoint_error(path, e))?
         }
-        None => Run::new(
-            fresh()?,
-            Rng::seed_from_u64(settings.seed),
-            settings.stop.clone(),
-        )?,
+        None => {
+            // The generator that drew the feasible start goes on into the run.
+            let (optimizer, rng) = fresh()?;
+            Run::new(optimizer, rng, settings.stop.clone())?
+        }
     };
     Ok(run.solve(problem, watch)?)
 }
@@ -868,7 +868,7 @@ fn execute<'a>(
                     let mut optimizer = BbCmopso::new(*params)?;
                     let mut rng = Rng::seed_from_u64(settings.seed);
                     optimizer.initial_positions = feasible_start(&problem, population, &mut rng)?;
-                    Ok(optimizer)
+                    Ok((optimizer, rng))
                 },
                 &settings,
                 from,
@@ -880,7 +880,7 @@ fn execute<'a>(
                     let mut optimizer = Nsga2::new(*params)?;
                     let mut rng = Rng::seed_from_u64(settings.seed);
                     optimizer.initial_positions = feasible_start(&problem, population, &mut rng)?;
-                    Ok(optimizer)
+                    Ok((optimizer, rng))
                 },
                 &settings,
                 from,
