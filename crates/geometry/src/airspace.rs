@@ -624,11 +624,91 @@ impl ZoneGrid {
     }
 }
 
+/// A zone's ground box and vertical limits, flat (48 bytes), for the rejects of
+/// [`Airspace::segment_entries`] without touching the zone's geometry.
+#[derive(Debug, Clone, Copy, Default)]
+struct ZoneBox {
+    x_min: f64,
+    y_min: f64,
+    x_max: f64,
+    y_max: f64,
+    lower: f64,
+    upper: f64,
+}
+
+/// A segment's ground box (widened by a rounding margin), the line through its ground
+/// projection and its altitude range: a zone whose vertical band misses the altitude range,
+/// or whose ground box is separated from the segment by more than the margin (on the x or y
+/// axis or on the line's normal: the separating-axis test of a segment and a box), is clear
+/// of it. The margin, `1e-9` times the coordinates' magnitude (plus `1e-9`), is far above the
+/// rounding of the exact clip (a few ulp), so a rejected zone is one that
+/// [`Zone::length_inside`] gives no length for (tested against it).
+#[derive(Debug, Clone, Copy)]
+struct SegmentReject {
+    z_low: f64,
+    z_high: f64,
+    x: [f64; 2],
+    y: [f64; 2],
+    /// The line's normal `(-dy, dx)` and `n . a`.
+    normal: [f64; 2],
+    offset: f64,
+    /// The margin times `|n|_1`, for the normal axis.
+    normal_margin: f64,
+}
+
+impl SegmentReject {
+    #[inline]
+    fn new(a: &Point3<f64>, b: &Point3<f64>) -> Self {
+        let scale = a.x.abs().max(a.y.abs()).max(b.x.abs()).max(b.y.abs());
+        let margin = 1e-9 * (1.0 + scale);
+        let normal = [a.y - b.y, b.x - a.x];
+        Self {
+            z_low: a.z.min(b.z),
+            z_high: a.z.max(b.z),
+            x: [a.x.min(b.x) - margin, a.x.max(b.x) + margin],
+            y: [a.y.min(b.y) - margin, a.y.max(b.y) + margin],
+            normal,
+            offset: normal[0] * a.x + normal[1] * a.y,
+            normal_margin: margin * (normal[0].abs() + normal[1].abs()),
+        }
+    }
+
+    /// Whether the zone of `zone_box` is certainly clear of the segment.
+    #[inline]
+    fn misses(&self, zone_box: &ZoneBox) -> bool {
+        // The vertical test of `Airspace::segment_lengths`, unchanged.
+        if !(zone_box.upper >= self.z_low && zone_box.lower <= self.z_high) {
+            return true;
+        }
+        if zone_box.x_max < self.x[0]
+            || zone_box.x_min > self.x[1]
+            || zone_box.y_max < self.y[0]
+            || zone_box.y_min > self.y[1]
+        {
+            return true;
+        }
+        // The box's centre against the line, beyond the box's reach along the normal.
+        let (cx, cy) = (
+            0.5 * (zone_box.x_min + zone_box.x_max),
+            0.5 * (zone_box.y_min + zone_box.y_max),
+        );
+        let (hx, hy) = (
+            0.5 * (zone_box.x_max - zone_box.x_min),
+            0.5 * (zone_box.y_max - zone_box.y_min),
+        );
+        let distance = self.normal[0] * cx + self.normal[1] * cy - self.offset;
+        let reach = self.normal[0].abs() * hx + self.normal[1].abs() * hy;
+        distance.abs() > reach + self.normal_margin + 1e-9 * (distance.abs() + reach)
+    }
+}
+
 /// Many zones behind a spatial index (see the module docs).
 #[derive(Debug, Clone, Default)]
 pub struct Airspace {
     zones: Vec<Zone>,
     grid: ZoneGrid,
+    /// Each zone's box and limits, in the order of `zones`.
+    boxes: Vec<ZoneBox>,
 }
 
 impl Airspace {
@@ -636,7 +716,21 @@ impl Airspace {
     #[must_use]
     pub fn new(zones: Vec<Zone>) -> Self {
         let grid = ZoneGrid::new(&zones);
-        Self { zones, grid }
+        let boxes = zones
+            .iter()
+            .map(|zone| {
+                let [x_min, y_min, x_max, y_max] = zone.bounds;
+                ZoneBox {
+                    x_min,
+                    y_min,
+                    x_max,
+                    y_max,
+                    lower: zone.lower,
+                    upper: zone.upper,
+                }
+            })
+            .collect();
+        Self { zones, grid, boxes }
     }
 
     /// The zones, in the order given.
@@ -670,6 +764,35 @@ impl Airspace {
             let zone = &self.zones[id];
             if zone.upper >= z_low && zone.lower <= z_high {
                 visit(id, zone.length_inside(a, b));
+            }
+        });
+    }
+
+    /// Calls `visit(zone index, length inside)` for every zone that segment `a -> b` enters
+    /// (a length `> 0`): the visits of [`Airspace::segment_lengths`] with a positive length,
+    /// in its order and with its lengths, bit for bit (tested). The candidates whose vertical
+    /// band misses the segment's altitudes, or whose ground box the segment clearly misses,
+    /// are rejected on a flat copy of the boxes before any clipping. For callers that need
+    /// the violations only (an optimiser's aggregate); a report listing every candidate uses
+    /// `segment_lengths`.
+    #[inline]
+    pub fn segment_entries(
+        &self,
+        a: &Point3<f64>,
+        b: &Point3<f64>,
+        mut visit: impl FnMut(usize, f64),
+    ) {
+        if self.zones.is_empty() {
+            return;
+        }
+        let reject = SegmentReject::new(a, b);
+        self.grid.for_each_candidate(a, b, |id| {
+            if reject.misses(&self.boxes[id]) {
+                return;
+            }
+            let length = self.zones[id].length_inside(a, b);
+            if length > 0.0 {
+                visit(id, length);
             }
         });
     }
@@ -1066,6 +1189,51 @@ mod tests {
             // Points: the first zone that contains one.
             let expected = airspace.zones().iter().position(|z| z.contains(&a));
             prop_assert_eq!(airspace.zone_containing(&a), expected);
+        }
+
+        #[test]
+        fn the_entries_are_the_candidates_with_a_length(
+            centres in proptest::collection::vec((-50.0..50.0f64, -50.0..50.0f64, 0.1..6.0f64), 1..60),
+            a in (-60.0..60.0f64, -60.0..60.0f64, 0.0..2.0f64),
+            b in (-60.0..60.0f64, -60.0..60.0f64, 0.0..2.0f64),
+            snap in 0usize..6,
+            corner in 0usize..4,
+        ) {
+            let zones: Vec<Zone> = centres
+                .iter()
+                .enumerate()
+                .map(|(k, &(x, y, r))| {
+                    if k % 2 == 0 {
+                        Zone::circle(Point2::new(x, y), r, 0.5, 1.5).unwrap()
+                    } else {
+                        Zone::polygon(&star(x, y, &[r, 0.5 * r, r, 0.7 * r, r]), &[], 0.0, 1.0).unwrap()
+                    }
+                })
+                .collect();
+            let (mut a, mut b) = (Point3::new(a.0, a.1, a.2), Point3::new(b.0, b.1, b.2));
+            // Near-misses and grazes: an end on a corner of the first zone's box, along its
+            // side, or level through a corner.
+            let [x0, y0, x1, y1] = zones[0].bounds();
+            let corners = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)];
+            let (cx, cy) = corners[corner];
+            match snap {
+                1 => (a.x, a.y) = (cx, cy),
+                2 => (a.x, a.y, b.x, b.y) = (cx, cy, corners[(corner + 1) % 4].0, corners[(corner + 1) % 4].1),
+                3 => (a.x, b.x) = (cx, cx),
+                4 => (a.y, b.y) = (cy, cy),
+                5 => (b.x, b.y) = (2.0 * cx - a.x, 2.0 * cy - a.y),
+                _ => {}
+            }
+            let airspace = Airspace::new(zones);
+            let mut expected = Vec::new();
+            airspace.segment_lengths(&a, &b, |zone, length| {
+                if length > 0.0 {
+                    expected.push((zone, length.to_bits()));
+                }
+            });
+            let mut entries = Vec::new();
+            airspace.segment_entries(&a, &b, |zone, length| entries.push((zone, length.to_bits())));
+            prop_assert_eq!(entries, expected);
         }
 
         #[test]

@@ -24,7 +24,7 @@ use skyfront_trajectory::TrajectoryProblem;
 use skyfront_trajectory::init::{InitialiserParams, initial_population};
 
 mod common;
-use common::{ScalarFloor, many_threats, positions, problem};
+use common::{ScalarFloor, ZoneLayout, many_threats, planned_positions, positions, problem, zoned};
 
 fn main() {
     // `cargo bench` passes `--bench`; only the two positional arguments count.
@@ -39,6 +39,10 @@ fn main() {
         std::process::exit(2);
     };
     let repetitions: usize = repetitions.parse().expect("repetitions: a whole number");
+    if let Some(case) = workload.strip_prefix("airspace:") {
+        airspace(case, repetitions);
+        return;
+    }
     match workload.as_str() {
         "evaluate" | "floor" | "batch" | "init500" => {
             let problem = problem(15, 1);
@@ -114,5 +118,127 @@ fn main() {
             eprintln!("unknown workload {other}");
             std::process::exit(2);
         }
+    }
+}
+
+/// `airspace:<layout>:<paths>:<zones|none>:<evaluate|batch|stats>`: the airspace bench's
+/// cases (`trajectory.rs`, `airspace`). `layout` is `octagons` or `real` (1,000 zones,
+/// `common::ZoneLayout`), `paths` the decision vectors evaluated: `free` (the feasible
+/// initialiser of the scenario without zones, straight-ish lines across the zones) or
+/// `aware` (the initialiser of the scenario with the zones, the paths a plan starts from) or
+/// `planned` (`common::planned_positions`: the swarm of a plan with the zones after 30
+/// generations).
+/// `none` evaluates the same vectors on the scenario without zones. `lengths` and `entries`
+/// run the zone part of one path alone (its segments through `Airspace::segment_lengths` or
+/// `Airspace::segment_entries`). `stats` prints, per
+/// path, the segments' grid candidates, bounding-box hits and zones entered.
+fn airspace(case: &str, repetitions: usize) {
+    let parts: Vec<&str> = case.split(':').collect();
+    let [layout, paths, with, what] = parts[..] else {
+        eprintln!(
+            "airspace:<octagons|real>:<free|aware|planned>:<zones|none>:<evaluate|batch|stats>"
+        );
+        std::process::exit(2);
+    };
+    let layout = match layout {
+        "octagons" => ZoneLayout::Octagons,
+        "real" => ZoneLayout::Real,
+        other => panic!("unknown layout {other}"),
+    };
+    let plain = zoned(0, layout);
+    let many = zoned(1000, layout);
+    let xs = match paths {
+        "free" => positions(&plain),
+        "aware" => positions(&many),
+        "planned" => planned_positions(&many),
+        other => panic!("unknown path set {other}"),
+    };
+    let problem = match with {
+        "zones" => &many,
+        "none" => &plain,
+        other => panic!("unknown zone choice {other}"),
+    };
+    let mut f = vec![0.0; problem.num_objectives()];
+    let mut g = vec![0.0; problem.num_constraints()];
+    match what {
+        "evaluate" => {
+            for r in 0..repetitions {
+                problem
+                    .evaluate(black_box(&xs[r % xs.len()]), &mut f, &mut g)
+                    .unwrap();
+                black_box((&f, &g));
+            }
+        }
+        "batch" => {
+            let batch: Vec<f64> = (0..500).flat_map(|i| xs[i % xs.len()].clone()).collect();
+            let mut f = vec![0.0; 500 * problem.num_objectives()];
+            let mut g = vec![0.0; 500 * problem.num_constraints()];
+            for _ in 0..repetitions {
+                problem
+                    .evaluate_batch(black_box(&batch), &mut f, &mut g)
+                    .unwrap();
+                black_box((&f, &g));
+            }
+        }
+        // The zone part alone, per path: `Airspace::segment_lengths` (every candidate, as a
+        // report and, before `segment_entries`, the optimiser's evaluation used) or
+        // `Airspace::segment_entries` (the zones entered, the evaluation's).
+        "lengths" | "entries" => {
+            let airspace = many.airspace();
+            let paths: Vec<_> = xs.iter().map(|x| many.path_of(x).unwrap()).collect();
+            for r in 0..repetitions {
+                let path = &paths[r % paths.len()];
+                let mut total = 0.0;
+                for pair in path.windows(2) {
+                    let (a, b) = (black_box(&pair[0]), black_box(&pair[1]));
+                    if what == "lengths" {
+                        airspace.segment_lengths(a, b, |_, length| total += length);
+                    } else {
+                        airspace.segment_entries(a, b, |_, length| total += length);
+                    }
+                }
+                black_box(total);
+            }
+        }
+        "stats" => {
+            let airspace = many.airspace();
+            let (mut candidates, mut boxes, mut entered, mut segments) = (0, 0, 0, 0);
+            let mut entered_paths = Vec::new();
+            for x in &xs {
+                let path = many.path_of(x).unwrap();
+                let mut on_path = std::collections::BTreeSet::new();
+                for pair in path.windows(2) {
+                    segments += 1;
+                    let (a, b) = (&pair[0], &pair[1]);
+                    airspace.segment_lengths(a, b, |zone, length| {
+                        candidates += 1;
+                        let [x0, y0, x1, y1] = airspace.zones()[zone].bounds();
+                        let (lo_x, hi_x) = (a.x.min(b.x), a.x.max(b.x));
+                        let (lo_y, hi_y) = (a.y.min(b.y), a.y.max(b.y));
+                        if lo_x <= x1 && hi_x >= x0 && lo_y <= y1 && hi_y >= y0 {
+                            boxes += 1;
+                        }
+                        if length > 0.0 {
+                            entered += 1;
+                            on_path.insert(zone);
+                        }
+                    });
+                }
+                entered_paths.push(on_path.len());
+            }
+            let n = xs.len() as f64;
+            let s = segments as f64;
+            eprintln!(
+                "{case}: {} paths, {:.1} segments per path; per segment: {:.2} grid candidates, \
+                 {:.2} segment-box overlaps, {:.2} zones entered; zones entered per path: {:?}",
+                xs.len(),
+                s / n,
+                candidates as f64 / s,
+                boxes as f64 / s,
+                entered as f64 / s,
+                entered_paths
+            );
+        }
+        other => panic!("unknown measure {other}"),
     }
 }

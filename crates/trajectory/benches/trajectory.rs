@@ -17,7 +17,7 @@ use skyfront_trajectory::TrajectoryProblem;
 use skyfront_trajectory::init::{InitialiserParams, initial_population};
 
 mod common;
-use common::{ScalarFloor, many_threats, positions, problem};
+use common::{ScalarFloor, ZoneLayout, many_threats, planned_positions, positions, problem, zoned};
 
 /// The problem build (validation, terrain, Gram matrices) with 1,000 threats.
 fn build(c: &mut Criterion) {
@@ -213,75 +213,50 @@ fn paper_solve(c: &mut Criterion) {
     group.finish();
 }
 
-/// The paper scenario (N = 15) with `count` no-fly zones of radius 0.4 km scattered over the
-/// space (seeded; half octagons, half circles, none within 3 km of the start or the target):
-/// a segment's box meets a few of them.
-fn zoned(count: usize) -> TrajectoryProblem {
-    use rand::Rng;
-    use skyfront_trajectory::airspace::{CircleSpec, ZoneSpec};
-    let mut scenario = skyfront_trajectory::Scenario::paper();
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(23);
-    while scenario.airspace.zones.len() < count {
-        let (x, y): (f64, f64) = (rng.random_range(3.0..97.0), rng.random_range(3.0..97.0));
-        let near = |px: f64, py: f64| (x - px).hypot(y - py) < 3.0;
-        if near(0.0, 0.0) || near(100.0, 100.0) {
-            continue;
-        }
-        let k = scenario.airspace.zones.len();
-        let mut zone = ZoneSpec {
-            name: format!("zone {k}"),
-            ..ZoneSpec::default()
-        };
-        if k.is_multiple_of(2) {
-            let mut ring: Vec<[f64; 2]> = (0..8)
-                .map(|v| {
-                    let angle = std::f64::consts::TAU * v as f64 / 8.0;
-                    [x + 0.4 * angle.cos(), y + 0.4 * angle.sin()]
-                })
-                .collect();
-            ring.push(ring[0]);
-            zone.polygon = Some(ring);
-        } else {
-            zone.circle = Some(CircleSpec {
-                centre: [x, y],
-                radius: 0.4,
-            });
-        }
-        scenario.airspace.zones.push(zone);
-    }
-    TrajectoryProblem::new(scenario).unwrap()
-}
-
-/// One evaluation and one serial batch of 500 on the paper scenario without zones and with
-/// 1,000 (issue 23's bound: at most 1.2 times the time without).
+/// One evaluation and one serial batch of 500 with 1,000 no-fly zones next to the same
+/// decision vectors on the scenario without zones (issue 23's bound: at most 1.2 times the
+/// time without), for three cases (`common::ZoneLayout`, `instructions.rs`'s `airspace`):
+/// `octagons_free` (the first bench: zones of radius 0.4 km, the zone-free initialiser's
+/// paths), `real_free` (zones of real airspace's sizes, the zone-free initialiser's paths,
+/// straight-ish lines across the zone field: a path crossing many) and `real_planned` (the
+/// same zones, the swarm of a plan with them after 30 generations, `common::planned_positions`).
 fn airspace(c: &mut Criterion) {
     let mut group = c.benchmark_group("airspace");
-    let plain = zoned(0);
-    let xs = positions(&plain);
-    let many = zoned(1000);
-    assert_eq!(many.airspace().zones().len(), 1000);
-    let batch: Vec<f64> = (0..500).flat_map(|i| xs[i % xs.len()].clone()).collect();
-    for (label, problem) in [("zones0", &plain), ("zones1000", &many)] {
-        let mut f = vec![0.0; problem.num_objectives()];
-        let mut g = vec![0.0; problem.num_constraints()];
-        group.bench_function(format!("evaluate_n15_{label}"), |b| {
-            let mut i = 0;
-            b.iter(|| {
-                i = (i + 1) % xs.len();
-                problem.evaluate(black_box(&xs[i]), &mut f, &mut g).unwrap();
-                black_box((&f, &g));
+    for (label, layout, paths) in [
+        ("octagons_free", ZoneLayout::Octagons, "free"),
+        ("real_free", ZoneLayout::Real, "free"),
+        ("real_planned", ZoneLayout::Real, "planned"),
+    ] {
+        let plain = zoned(0, layout);
+        let many = zoned(1000, layout);
+        assert_eq!(many.airspace().zones().len(), 1000);
+        let xs = match paths {
+            "free" => positions(&plain),
+            _ => planned_positions(&many),
+        };
+        let batch: Vec<f64> = (0..500).flat_map(|i| xs[i % xs.len()].clone()).collect();
+        for (zones, problem) in [("zones0", &plain), ("zones1000", &many)] {
+            let mut f = vec![0.0; problem.num_objectives()];
+            let mut g = vec![0.0; problem.num_constraints()];
+            group.bench_function(format!("evaluate_n15_{label}_{zones}"), |b| {
+                let mut i = 0;
+                b.iter(|| {
+                    i = (i + 1) % xs.len();
+                    problem.evaluate(black_box(&xs[i]), &mut f, &mut g).unwrap();
+                    black_box((&f, &g));
+                });
             });
-        });
-        let mut f = vec![0.0; 500 * problem.num_objectives()];
-        let mut g = vec![0.0; 500 * problem.num_constraints()];
-        group.bench_function(format!("batch_m500_{label}"), |b| {
-            b.iter(|| {
-                problem
-                    .evaluate_batch(black_box(&batch), &mut f, &mut g)
-                    .unwrap();
-                black_box((&f, &g));
+            let mut f = vec![0.0; 500 * problem.num_objectives()];
+            let mut g = vec![0.0; 500 * problem.num_constraints()];
+            group.bench_function(format!("batch_m500_{label}_{zones}"), |b| {
+                b.iter(|| {
+                    problem
+                        .evaluate_batch(black_box(&batch), &mut f, &mut g)
+                        .unwrap();
+                    black_box((&f, &g));
+                });
             });
-        });
+        }
     }
     group.finish();
 }

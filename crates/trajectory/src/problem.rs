@@ -1005,10 +1005,18 @@ impl TrajectoryProblem {
                     .fold(f64::INFINITY, f64::min);
                 sink.push_threat(segment, bound.threat, bound.required - d_min);
             }
-            // No-fly zones: the length inside each zone whose box meets the segment's.
-            self.airspace.segment_lengths(from, to, |zone, length| {
-                sink.push_zone(segment, zone, length);
-            });
+            // No-fly zones: the length inside each candidate zone of the index for a report,
+            // only the zones entered (length > 0) for an aggregate, which a zero changes not
+            // (its value is the sum of the lengths, or 0 when none).
+            if S::KEEPS_EVERY_VALUE {
+                self.airspace.segment_lengths(from, to, |zone, length| {
+                    sink.push_zone(segment, zone, length);
+                });
+            } else {
+                self.airspace.segment_entries(from, to, |zone, length| {
+                    sink.push_zone(segment, zone, length);
+                });
+            }
         }
         if !S::KEEPS_EVERY_VALUE {
             self.push_decisive_turns(&samples.turns, sink);

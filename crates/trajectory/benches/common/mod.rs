@@ -359,3 +359,129 @@ impl ScalarFloor {
         }
     }
 }
+
+/// The no-fly zone layouts of the airspace benches (issue 23).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ZoneLayout {
+    /// The first bench's layout (kept for comparison with its figures): `count` zones of
+    /// radius 0.4 km, half regular octagons and half circles, uniform over the space outside
+    /// 3 km of the start and the target, from the ground up, unlimited.
+    Octagons,
+    /// Sizes of real airspace: of `count` zones, 0.5 % aerodrome zones (32-gons of radius
+    /// 3 to 5 km), 29.5 % irregular polygons (8 to 24 vertices, mean radius log-uniform in
+    /// 0.5 to 2 km: reserves, industrial sites, towns) and 70 % circles (radius log-uniform in
+    /// 0.1 to 0.5 km: hospitals, prisons, plants, events), uniform over the space outside
+    /// 5 km of the start and the target (the aerodromes' discs within the space), from the
+    /// ground up, unlimited. About 17 % of the ground is covered.
+    Real,
+}
+
+/// The paper scenario (N = 15) with `count` no-fly zones in `layout` (seeded).
+pub fn zoned(count: usize, layout: ZoneLayout) -> TrajectoryProblem {
+    use rand::Rng;
+    use skyfront_trajectory::airspace::{CircleSpec, ZoneSpec};
+    let mut scenario = Scenario::paper();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(23);
+    let polygon = |x: f64, y: f64, radii: &[f64]| {
+        let n = radii.len();
+        let mut ring: Vec<[f64; 2]> = radii
+            .iter()
+            .enumerate()
+            .map(|(v, r)| {
+                let angle = std::f64::consts::TAU * v as f64 / n as f64;
+                [x + r * angle.cos(), y + r * angle.sin()]
+            })
+            .collect();
+        ring.push(ring[0]);
+        ring
+    };
+    while scenario.airspace.zones.len() < count {
+        let k = scenario.airspace.zones.len();
+        let mut zone = ZoneSpec {
+            name: format!("zone {k}"),
+            ..ZoneSpec::default()
+        };
+        match layout {
+            ZoneLayout::Octagons => {
+                let (x, y): (f64, f64) = (rng.random_range(3.0..97.0), rng.random_range(3.0..97.0));
+                let near = |px: f64, py: f64| (x - px).hypot(y - py) < 3.0;
+                if near(0.0, 0.0) || near(100.0, 100.0) {
+                    continue;
+                }
+                if k.is_multiple_of(2) {
+                    zone.polygon = Some(polygon(x, y, &[0.4; 8]));
+                } else {
+                    zone.circle = Some(CircleSpec {
+                        centre: [x, y],
+                        radius: 0.4,
+                    });
+                }
+            }
+            ZoneLayout::Real => {
+                let class: f64 = rng.random_range(0.0..1.0);
+                let log_uniform = |rng: &mut Xoshiro256PlusPlus, low: f64, high: f64| {
+                    (rng.random_range(low.ln()..high.ln())).exp()
+                };
+                let reach = if class < 0.005 { 5.0 } else { 0.0 };
+                let (x, y): (f64, f64) = (
+                    rng.random_range(reach..100.0 - reach),
+                    rng.random_range(reach..100.0 - reach),
+                );
+                let near = |px: f64, py: f64| (x - px).hypot(y - py) < 5.0 + reach;
+                if near(0.0, 0.0) || near(100.0, 100.0) {
+                    continue;
+                }
+                if class < 0.005 {
+                    let r = rng.random_range(3.0..5.0);
+                    zone.polygon = Some(polygon(x, y, &[r; 32]));
+                } else if class < 0.3 {
+                    let mean = log_uniform(&mut rng, 0.5, 2.0);
+                    let vertices = rng.random_range(8..=24);
+                    let radii: Vec<f64> = (0..vertices)
+                        .map(|_| mean * rng.random_range(0.6..1.4))
+                        .collect();
+                    zone.polygon = Some(polygon(x, y, &radii));
+                } else {
+                    zone.circle = Some(CircleSpec {
+                        centre: [x, y],
+                        radius: log_uniform(&mut rng, 0.1, 0.5),
+                    });
+                }
+            }
+        }
+        scenario.airspace.zones.push(zone);
+    }
+    TrajectoryProblem::new(scenario).unwrap()
+}
+
+/// 32 paths of a plan under way on `problem`: the first 32 particles of BB-CMOPSO's swarm
+/// (100 particles, reserve sets of 100, serial) after 30 generations from the feasible
+/// initialiser's population (seed 1). On a scenario with zones most of them go around the
+/// zones (the optimiser's own population, not chosen by the bench).
+pub fn planned_positions(problem: &TrajectoryProblem) -> Vec<Vec<f64>> {
+    use skyfront_moo::bbcmopso::{BbCmopso, BbCmopsoParams};
+    use skyfront_moo::{Evaluation, Termination, run};
+    let params = BbCmopsoParams {
+        swarm_size: 100,
+        feasible_capacity: 100,
+        infeasible_capacity: 100,
+        evaluation: Evaluation::Serial,
+        ..BbCmopsoParams::default()
+    };
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+    let initial = initial_population(problem, 100, &InitialiserParams::default(), &mut rng)
+        .unwrap()
+        .positions;
+    let mut optimizer = BbCmopso::new(params).unwrap();
+    optimizer.initial_positions = initial;
+    let result = run(
+        &mut optimizer,
+        problem,
+        &mut rng,
+        &Termination::Generations(30),
+    )
+    .unwrap();
+    (0..32)
+        .map(|i| result.population.variables(i).to_vec())
+        .collect()
+}
