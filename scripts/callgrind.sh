@@ -7,7 +7,9 @@
 # Workloads (crates/trajectory/benches/instructions.rs): evaluate (one evaluation of the paper
 # scenario), floor (the same arithmetic as plain scalar Rust), batch (one serial swarm batch of
 # M = 500), build1000 (the problem build with 1,000 threats), terrain (the paper's default
-# terrain), init500 (the feasible initialiser, 500 positions). Default: evaluate floor batch.
+# terrain), init500 (the feasible initialiser, 500 positions), and the airspace cases of issue 23,
+# airspace:<octagons|real>:<free|aware|planned>:<zones|none>:<evaluate|batch|lengths|entries>
+# (instructions.rs, `airspace`). Default: evaluate floor batch.
 #
 # Each workload runs at r and 2r repetitions; the difference divided by r is the count of one
 # repetition without the setup. Needs valgrind; builds the driver with the bench profile.
@@ -31,6 +33,8 @@ repetitions() {
         evaluate | floor) echo 2000 ;;
         batch) echo 4 ;;
         build1000 | terrain | init500) echo 1 ;;
+        airspace:*:batch) echo 1 ;;
+        airspace:*) echo 400 ;;
         *) echo "unknown workload $1" >&2; exit 2 ;;
     esac
 }
