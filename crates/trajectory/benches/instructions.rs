@@ -143,7 +143,7 @@ fn airspace(case: &str, repetitions: usize) {
     let layout = match layout {
         "octagons" => ZoneLayout::Octagons,
         "real" => ZoneLayout::Real,
-        other => panic!("unknown layout {other}"),
+        other => unknown("layout", other),
     };
     let plain = zoned(0, layout);
     let many = zoned(1000, layout);
@@ -151,12 +151,12 @@ fn airspace(case: &str, repetitions: usize) {
         "free" => positions(&plain),
         "aware" => positions(&many),
         "planned" => planned_positions(&many),
-        other => panic!("unknown path set {other}"),
+        other => unknown("path set", other),
     };
     let problem = match with {
         "zones" => &many,
         "none" => &plain,
-        other => panic!("unknown zone choice {other}"),
+        other => unknown("zone choice", other),
     };
     let mut f = vec![0.0; problem.num_objectives()];
     let mut g = vec![0.0; problem.num_constraints()];
@@ -239,6 +239,12 @@ fn airspace(case: &str, repetitions: usize) {
                 entered_paths
             );
         }
-        other => panic!("unknown measure {other}"),
+        other => unknown("measure", other),
     }
+}
+
+/// Exits with a usage error for an unknown part of an `airspace:` workload.
+fn unknown(what: &str, value: &str) -> ! {
+    eprintln!("unknown {what} {value}");
+    std::process::exit(2);
 }
