@@ -10,8 +10,7 @@ use skyfront_moo::Problem;
 use skyfront_trajectory::{ConstraintFamily, Scenario, TrajectoryError, TrajectoryProblem};
 use skyfront_uncertain::{Distribution, Linear, Normal};
 
-mod common;
-use common::flat_scenario;
+use crate::common::flat_scenario;
 
 /// The cloud's side in these tests: L(50, 70), wide enough that its boundary lies near the path.
 fn cloud_side() -> Distribution {

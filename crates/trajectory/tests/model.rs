@@ -28,7 +28,7 @@ fn linear(a: f64, b: f64) -> Distribution {
     Linear::new(a, b).unwrap().into()
 }
 
-mod common;
+use crate::common;
 
 /// The shared flat fixture (tests/common) with the paper's thunderstorm I radius and cloud I side.
 fn flat_scenario() -> Scenario {
