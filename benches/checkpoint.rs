@@ -16,7 +16,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use skyfront::moo::bbcmopso::{BbCmopso, BbCmopsoParams};
-use skyfront::moo::{Evaluation, Problem, Run, Termination};
+use skyfront::moo::{EvaluationMode, Problem, Run, Termination};
 use skyfront::trajectory::init::{InitialiserParams, initial_population};
 use skyfront::trajectory::{Scenario, TrajectoryProblem};
 
@@ -33,7 +33,7 @@ fn default_plan_run() -> (Run<BbCmopso, Xoshiro256PlusPlus>, TrajectoryProblem) 
         swarm_size: PARTICLES,
         feasible_capacity: PARTICLES,
         infeasible_capacity: PARTICLES,
-        evaluation: Evaluation::Parallel,
+        evaluation: EvaluationMode::Parallel,
         ..BbCmopsoParams::default()
     })
     .unwrap();

@@ -78,7 +78,7 @@ fn main() -> anyhow::Result<()> {
             run.save(&checkpoint)?;
             println!(
                 "generation {:3}: {:6} evaluations, feasible reserve {:3}, checkpoint written",
-                progress.generation, progress.evaluations, progress.archive_len
+                progress.generation, progress.evaluations, progress.front_len
             );
         }
     }

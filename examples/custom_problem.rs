@@ -64,7 +64,7 @@ fn main() -> Result<(), MooError> {
                     progress.generation,
                     progress.evaluations,
                     progress.feasible_count,
-                    progress.archive_len
+                    progress.front_len
                 );
             }
             ControlFlow::Continue(())

@@ -20,7 +20,7 @@ pub fn run(config: &PlanConfig, out: &Path) -> anyhow::Result<PlanResult> {
             println!(
                 "iteration {:>4}: feasible archive {}",
                 progress.generation - 1,
-                progress.archive_len
+                progress.front_len
             );
         }
         ControlFlow::Continue(())

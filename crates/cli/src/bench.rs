@@ -13,30 +13,9 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use skyfront_mission::StagedDir;
-use skyfront_moo::MooError;
-use skyfront_moo::bbcmopso::{AngleSpace, InitialSwarm};
+use skyfront_moo::bbcmopso::{AngleSpace, InitialSwarmKind};
 use skyfront_moo::benchmark::{self, BenchmarkConfig, BenchmarkReport};
-
-/// The algorithms `skyfront bench` can compare: the workspace's one optimiser enum.
-pub use skyfront_moo::AlgorithmKind as Algorithm;
-
-/// Frame of BB-CMOPSO's leader angle (Definition 16).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum AngleArg {
-    /// Raw objective vectors (the paper).
-    Raw,
-    /// Objectives normalised by the swarm's and reserve set's ideal point and ranges.
-    Normalised,
-}
-
-/// BB-CMOPSO's initial swarm.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum InitialArg {
-    /// Uniform in the box.
-    Uniform,
-    /// Feasible, by rejection sampling.
-    Feasible,
-}
+use skyfront_moo::{AlgorithmKind, MooError};
 
 /// One entry of `--set-sizes`: a size, or `none`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -73,7 +52,7 @@ pub struct Args {
     pub problems: Vec<String>,
     /// Algorithms, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "bb-cmopso,nsga2")]
-    pub algorithms: Vec<Algorithm>,
+    pub algorithms: Vec<AlgorithmKind>,
     /// Population (NSGA-II) and swarm size (BB-CMOPSO).
     #[arg(long, default_value_t = 100)]
     pub population: usize,
@@ -82,8 +61,8 @@ pub struct Args {
     pub reserve: usize,
     /// BB-CMOPSO's initial swarm (Step 2): uniform in the box, or feasible by rejection
     /// sampling (every sample an evaluation, at most `--initial-samples`).
-    #[arg(long, value_enum, default_value_t = InitialArg::Uniform)]
-    pub initial_swarm: InitialArg,
+    #[arg(long, value_enum, default_value_t = InitialSwarmKind::Uniform)]
+    pub initial_swarm: InitialSwarmKind,
     /// BB-CMOPSO: the probability of a Gaussian coordinate in Eq. (67) (the paper's 0.5).
     #[arg(long, default_value_t = 0.5)]
     pub gaussian_probability: f64,
@@ -104,8 +83,8 @@ pub struct Args {
     #[arg(long, default_value_t = 10_000)]
     pub reference_points: usize,
     /// BB-CMOPSO's leader-angle frame.
-    #[arg(long, value_enum, default_value_t = AngleArg::Raw)]
-    pub angle_space: AngleArg,
+    #[arg(long, value_enum, default_value_t = AngleSpace::Raw)]
+    pub angle_space: AngleSpace,
     /// Worker threads (0: all cores). Results do not depend on it.
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
@@ -133,18 +112,10 @@ impl Args {
             evaluations: self.evaluations,
             population: self.population,
             reserve: self.reserve,
-            initial_swarm: match self.initial_swarm {
-                InitialArg::Uniform => InitialSwarm::Uniform,
-                InitialArg::Feasible => InitialSwarm::Feasible {
-                    max_samples: self.initial_samples,
-                },
-            },
+            initial_swarm: self.initial_swarm.with_max_samples(self.initial_samples),
             gaussian_probability: self.gaussian_probability,
             sparse_factor: self.sparse_factor,
-            angle_space: match self.angle_space {
-                AngleArg::Raw => AngleSpace::Raw,
-                AngleArg::Normalised => AngleSpace::Normalised,
-            },
+            angle_space: self.angle_space,
             set_sizes: self
                 .set_sizes
                 .iter()

@@ -9,8 +9,8 @@ use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use skyfront_moo::bbcmopso::{BbCmopso, BbCmopsoParams, Kernels};
 use skyfront_moo::{
-    Evaluation, Nsga2, Nsga2Params, Optimizer, Population, Problem, RunStatus, Termination,
-    problems,
+    AlgorithmKind, EvaluationMode, Nsga2, Nsga2Params, Optimizer, Population, Problem, RunStatus,
+    Termination, problems,
 };
 
 /// The random number generator of every `skyfront optimize` run.
@@ -18,18 +18,6 @@ type CliRng = Xoshiro256PlusPlus;
 
 /// An optimiser chosen at run time.
 type BoxedOptimizer = Box<dyn Optimizer<dyn Problem, CliRng>>;
-
-/// The optimisers `--algorithm` accepts: the workspace's one optimiser enum.
-use skyfront_moo::AlgorithmKind as AlgorithmName;
-
-/// How offspring batches are evaluated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum EvaluationMode {
-    /// On the calling thread (fastest for the cheap test problems).
-    Serial,
-    /// On rayon's thread pool (same results).
-    Parallel,
-}
 
 /// Options of `skyfront optimize`.
 #[derive(Debug, clap::Args)]
@@ -39,8 +27,8 @@ pub struct Args {
     #[arg(long)]
     pub problem: String,
     /// Optimiser.
-    #[arg(long, value_enum, default_value_t = AlgorithmName::Nsga2)]
-    pub algorithm: AlgorithmName,
+    #[arg(long, value_enum, default_value_t = AlgorithmKind::Nsga2)]
+    pub algorithm: AlgorithmKind,
     /// Population size (BB-CMOPSO: the swarm size).
     #[arg(long, default_value_t = 100)]
     pub population: usize,
@@ -71,23 +59,20 @@ pub struct Args {
 
 /// Builds the chosen optimiser.
 fn build_optimizer(args: &Args) -> anyhow::Result<BoxedOptimizer> {
-    let evaluation = match args.evaluation {
-        EvaluationMode::Serial => Evaluation::Serial,
-        EvaluationMode::Parallel => Evaluation::Parallel,
-    };
-    if args.reserve.is_some() && args.algorithm != AlgorithmName::BbCmopso {
+    let evaluation = args.evaluation;
+    if args.reserve.is_some() && args.algorithm != AlgorithmKind::BbCmopso {
         anyhow::bail!("--reserve applies to bb-cmopso only (NSGA-II has no reserve sets)");
     }
     let reserve = args
         .reserve
         .unwrap_or(BbCmopsoParams::paper_table1().feasible_capacity);
     Ok(match args.algorithm {
-        AlgorithmName::Nsga2 => Box::new(Nsga2::new(Nsga2Params {
+        AlgorithmKind::Nsga2 => Box::new(Nsga2::new(Nsga2Params {
             population_size: args.population,
             evaluation,
             ..Nsga2Params::default()
         })?),
-        AlgorithmName::BbCmopso => Box::new(BbCmopso::new(BbCmopsoParams {
+        AlgorithmKind::BbCmopso => Box::new(BbCmopso::new(BbCmopsoParams {
             swarm_size: args.population,
             feasible_capacity: reserve,
             infeasible_capacity: reserve,

@@ -169,7 +169,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bar.set_position(p.generation as u64);
         bar.set_message(format!(
             "{} evaluations, feasible archive {}",
-            p.evaluations, p.archive_len
+            p.evaluations, p.front_len
         ));
         ControlFlow::Continue(())
     };

@@ -223,3 +223,50 @@ fn bad_input_fails_cleanly() {
         "cannot create",
     );
 }
+
+/// The subcommands listed under "Commands:" in a help text (without `help`).
+fn subcommands(help: &str) -> Vec<String> {
+    help.lines()
+        .skip_while(|line| line.trim() != "Commands:")
+        .skip(1)
+        .take_while(|line| line.starts_with("  "))
+        .filter_map(|line| line.split_whitespace().next())
+        .filter(|name| *name != "help")
+        .map(str::to_owned)
+        .collect()
+}
+
+/// Every command's help, short (`-h`) and long (`--help`), reads as plain text: no rustdoc
+/// link (`` [`crate::bbcmopso::BbCmopso`] ``) leaks from a doc comment into it.
+#[test]
+fn no_help_shows_a_rustdoc_link() {
+    let mut pending = vec![Vec::<String>::new()];
+    let mut seen = Vec::new();
+    while let Some(path) = pending.pop() {
+        for flag in ["-h", "--help"] {
+            let mut args: Vec<&str> = path.iter().map(String::as_str).collect();
+            args.push(flag);
+            let output = skyfront(&args);
+            assert!(output.status.success(), "{args:?}: {output:?}");
+            let help = String::from_utf8(output.stdout).unwrap();
+            assert!(!help.contains("[`"), "skyfront {}:\n{help}", args.join(" "));
+            if flag == "--help" {
+                for name in subcommands(&help) {
+                    let mut child = path.clone();
+                    child.push(name);
+                    pending.push(child);
+                }
+            }
+        }
+        seen.push(path.join(" "));
+    }
+    // The walk reached every command (and `dem info` below `dem`).
+    for command in [
+        "optimize", "bench", "plan", "eval", "scenario", "dem", "dem info",
+    ] {
+        assert!(
+            seen.iter().any(|s| s == command),
+            "{command} not in {seen:?}"
+        );
+    }
+}

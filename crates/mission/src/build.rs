@@ -281,7 +281,7 @@ pub fn convergence(progress: &[Progress], hypervolumes: &[Option<f64>]) -> Vec<C
         .map(|(k, p)| ConvergenceRecord {
             iteration: p.generation.saturating_sub(1),
             evaluations: p.evaluations as u64,
-            archive_size: p.archive_len,
+            archive_size: p.front_len,
             hypervolume: hypervolumes.get(k).copied().flatten(),
         })
         .collect()

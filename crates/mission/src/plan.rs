@@ -10,8 +10,9 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 use skyfront_moo::bbcmopso::{BbCmopso, BbCmopsoParams};
 use skyfront_moo::{
-    AlgorithmKind, Checkpointable, Evaluation, MooError, Nsga2, Nsga2Params, Observer, Optimizer,
-    Progress, Run, RunResult, RunStatus, RunView, SourceError, Termination, write_bytes_atomically,
+    AlgorithmKind, Checkpointable, EvaluationMode, MooError, Nsga2, Nsga2Params, Observer,
+    Optimizer, Progress, Run, RunResult, RunStatus, RunView, SourceError, Termination,
+    write_bytes_atomically,
 };
 use skyfront_trajectory::init::{InitialiserParams, initial_population};
 use skyfront_trajectory::{Scenario, TrajectoryProblem};
@@ -640,7 +641,7 @@ where
                     swarm_size: population,
                     feasible_capacity: population,
                     infeasible_capacity: population,
-                    evaluation: Evaluation::Parallel,
+                    evaluation: EvaluationMode::Parallel,
                     kernels: config.kernels,
                     ..BbCmopsoParams::default()
                 };
@@ -656,7 +657,7 @@ where
             (AlgorithmKind::Nsga2, Start::Fresh) => {
                 let params = Nsga2Params {
                     population_size: population,
-                    evaluation: Evaluation::Parallel,
+                    evaluation: EvaluationMode::Parallel,
                     ..Nsga2Params::default()
                 };
                 let mut optimizer = Nsga2::new(params)?;

@@ -92,15 +92,15 @@ pub trait Optimizer<P: Problem + ?Sized, R: Rng + ?Sized> {
     /// Evaluations used since `init`, the initial population included.
     fn evaluations(&self) -> usize;
 
-    /// The feasible non-dominated solutions found: the optimiser's archive, or the feasible
-    /// first front of its population for an algorithm without one. Empty when nothing
-    /// feasible has been found.
+    /// The feasible non-dominated solutions found, the optimiser's front: a set it keeps
+    /// (BB-CMOPSO: its feasible reserve set), or the feasible first front of its population for
+    /// an algorithm without one. Empty when nothing feasible has been found.
     fn feasible_front(&self) -> Population;
 
     /// The size of the feasible non-dominated set, cheaply (reported to observers every
     /// generation; an algorithm may count here duplicate objective vectors that
     /// [`Optimizer::feasible_front`] removes).
-    fn archive_len(&self) -> usize;
+    fn front_len(&self) -> usize;
 
     /// The batch of candidates drawn by [`AskTell::ask_initial`] or [`AskTell::ask`] and not
     /// yet told, if any. [`Optimizer::step`] evaluates a pending batch instead of drawing a
@@ -168,7 +168,7 @@ impl<'a> Batch<'a> {
 /// pattern of pymoo, Optuna and Nevergrad).
 ///
 /// A generation is `ask` (draws the batch; every random draw happens here), the caller's
-/// evaluation, then `tell` (takes the values, updates the population and archives; no random
+/// evaluation, then `tell` (takes the values, updates the population and reserve sets; no random
 /// draw). Asking again before telling returns the same pending batch and draws nothing. The
 /// evaluation budget is counted as in [`Optimizer`]: one evaluation per candidate told.
 /// [`crate::Run`] adds termination, counters and checkpoints on top.

@@ -4,7 +4,7 @@
 /// Which optimiser to run: one name per optimiser, the same everywhere (`bb-cmopso`, `nsga2`).
 ///
 /// With the `serde` feature it is written as its [`name`](AlgorithmKind::name); with the
-/// `clap` feature it is a `clap::ValueEnum` of the same names.
+/// `clap` feature it is a `clap::ValueEnum` of the same names (its help in plain text).
 ///
 /// ```
 /// use skyfront_moo::AlgorithmKind;
@@ -21,10 +21,19 @@
 pub enum AlgorithmKind {
     /// The paper's BB-CMOPSO (Section 5): [`crate::bbcmopso::BbCmopso`].
     #[default]
-    #[cfg_attr(feature = "clap", value(name = "bb-cmopso"))]
+    #[cfg_attr(
+        feature = "clap",
+        value(name = "bb-cmopso", help = "The paper's BB-CMOPSO (Section 5)")
+    )]
     BbCmopso,
     /// NSGA-II (Deb et al. 2002) with Deb's constrained dominance: [`crate::Nsga2`].
-    #[cfg_attr(feature = "clap", value(name = "nsga2"))]
+    #[cfg_attr(
+        feature = "clap",
+        value(
+            name = "nsga2",
+            help = "NSGA-II (Deb et al. 2002) with Deb's constrained dominance"
+        )
+    )]
     Nsga2,
 }
 

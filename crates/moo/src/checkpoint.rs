@@ -1,5 +1,5 @@
-//! Checkpoints: the whole state of a [`Run`](crate::Run) (optimiser, archives, schedules, random number
-//! generator, counters) in one file, so that a run stopped after `k` generations and resumed
+//! Checkpoints: the whole state of a [`Run`](crate::Run) (optimiser, reserve sets, schedules,
+//! random number generator, counters) in one file, so that a run stopped after `k` generations and resumed
 //! gives the bit-identical result of an uninterrupted run.
 //!
 //! ## Format (version 1)
@@ -57,116 +57,9 @@
 //! # Ok::<(), skyfront_moo::MooError>(())
 //! ```
 
-use crate::error::{MooError, Result};
-use crate::problem::Problem;
-
-/// The dimensions and box of a problem, recorded by a run so that it cannot continue on (or
-/// resume with) another problem.
-#[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct ProblemShape {
-    /// [`Problem::name`].
-    pub name: String,
-    /// Number of decision variables.
-    pub variables: usize,
-    /// Number of objectives.
-    pub objectives: usize,
-    /// Number of inequality constraints.
-    pub inequality_constraints: usize,
-    /// Number of equality constraints.
-    pub equality_constraints: usize,
-    /// The equality tolerance `delta`.
-    pub equality_tolerance: f64,
-    /// Lower corner of the box.
-    pub lower: Vec<f64>,
-    /// Upper corner of the box.
-    pub upper: Vec<f64>,
-}
-
-impl ProblemShape {
-    /// The shape of `problem`.
-    pub fn of<P: Problem + ?Sized>(problem: &P) -> Self {
-        Self {
-            name: problem.name().to_owned(),
-            variables: problem.num_variables(),
-            objectives: problem.num_objectives(),
-            inequality_constraints: problem.num_inequality_constraints(),
-            equality_constraints: problem.num_equality_constraints(),
-            equality_tolerance: problem.equality_tolerance(),
-            lower: problem.bounds().lower().to_vec(),
-            upper: problem.bounds().upper().to_vec(),
-        }
-    }
-
-    /// How `other` differs from this shape (`None` when they are the same, bit for bit).
-    pub fn difference(&self, other: &ProblemShape) -> Option<String> {
-        let counts = |s: &ProblemShape| {
-            (
-                s.variables,
-                s.objectives,
-                s.inequality_constraints,
-                s.equality_constraints,
-            )
-        };
-        if counts(self) != counts(other) {
-            let describe = |s: &ProblemShape| {
-                format!(
-                    "{} variables, {} objectives, {} inequality and {} equality constraints",
-                    s.variables, s.objectives, s.inequality_constraints, s.equality_constraints
-                )
-            };
-            return Some(format!(
-                "the run is on a problem with {}, this problem has {}",
-                describe(self),
-                describe(other)
-            ));
-        }
-        for (what, s) in [("the run", self), ("this problem", other)] {
-            if s.lower.len() != s.variables || s.upper.len() != s.variables {
-                return Some(format!(
-                    "{what} has {} variables but bounds of {} and {} values",
-                    s.variables,
-                    s.lower.len(),
-                    s.upper.len()
-                ));
-            }
-        }
-        if self.name != other.name {
-            return Some(format!(
-                "the run is on problem {:?}, this problem is {:?}",
-                self.name, other.name
-            ));
-        }
-        if self.equality_tolerance.to_bits() != other.equality_tolerance.to_bits() {
-            return Some(format!(
-                "the run has equality tolerance {}, this problem {}",
-                self.equality_tolerance, other.equality_tolerance
-            ));
-        }
-        let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
-        if let Some(i) = (0..self.variables).find(|&i| {
-            !same(&self.lower[i..=i], &other.lower[i..=i])
-                || !same(&self.upper[i..=i], &other.upper[i..=i])
-        }) {
-            return Some(format!(
-                "variable {i} of the run has bounds [{}, {}], of this problem [{}, {}]",
-                self.lower[i], self.upper[i], other.lower[i], other.upper[i]
-            ));
-        }
-        None
-    }
-
-    /// Checks that `problem` has this shape.
-    ///
-    /// # Errors
-    /// [`MooError::ProblemMismatch`] saying what differs.
-    pub fn check<P: Problem + ?Sized>(&self, problem: &P) -> Result<()> {
-        match self.difference(&Self::of(problem)) {
-            None => Ok(()),
-            Some(reason) => Err(MooError::ProblemMismatch { reason }),
-        }
-    }
-}
+// The problem's shape is the problem module's; it is re-exported here, where it was defined
+// before (the run records it and the checkpoint writes it).
+pub use crate::problem::ProblemShape;
 
 #[cfg(feature = "serde")]
 pub use with_serde::*;
@@ -175,7 +68,6 @@ pub use with_serde::*;
 mod with_serde {
     use std::ops::ControlFlow;
     use std::path::{Path, PathBuf};
-    use std::time::{Duration, Instant};
 
     use serde::Serialize;
     use serde::de::DeserializeOwned;
@@ -185,7 +77,7 @@ mod with_serde {
     use crate::error::{MooError, Result, SourceError};
     use crate::files::write_bytes_atomically;
     use crate::problem::Problem;
-    use crate::runner::{Observer, Progress, Run, RunState, RunView, StopReason, Termination};
+    use crate::runner::{Observer, Run, RunCounters, RunState, RunView};
 
     /// The first word of every checkpoint.
     pub const MAGIC: &str = "skyfront-moo-checkpoint";
@@ -291,20 +183,10 @@ mod with_serde {
         hash
     }
 
-    /// The run's counters as written in a checkpoint.
-    #[derive(serde::Serialize, serde::Deserialize)]
-    struct Counters {
-        termination: Termination,
-        generation: usize,
-        last: Option<Progress>,
-        elapsed: Duration,
-        stop_reason: Option<StopReason>,
-    }
-
     #[derive(serde::Serialize)]
     struct BodyRef<'a, O: ?Sized, R: ?Sized> {
         problem: &'a ProblemShape,
-        run: Counters,
+        run: RunCounters,
         rng: &'a R,
         optimizer: &'a O,
     }
@@ -313,7 +195,7 @@ mod with_serde {
     #[serde(bound(deserialize = "O: DeserializeOwned, R: DeserializeOwned"))]
     struct Body<O, R> {
         problem: ProblemShape,
-        run: Counters,
+        run: RunCounters,
         rng: R,
         optimizer: O,
     }
@@ -323,18 +205,12 @@ mod with_serde {
         O: Checkpointable,
         R: Serialize + ?Sized,
     {
-        let problem = state.shape.as_ref().ok_or_else(|| {
+        let problem = state.shape().ok_or_else(|| {
             MooError::invalid_checkpoint("nothing to checkpoint before the first ask or step")
         })?;
         let body = BodyRef {
             problem,
-            run: Counters {
-                termination: state.termination.clone(),
-                generation: state.generation,
-                last: state.last,
-                elapsed: state.elapsed_before + state.session_start.elapsed(),
-                stop_reason: state.stop_reason,
-            },
+            run: state.counters(),
             rng,
             optimizer,
         };
@@ -491,24 +367,12 @@ mod with_serde {
             }
             let here = ProblemShape::of(problem);
             check_populations(&body.optimizer, &here)?;
-            let run = body.run;
-            run.termination
-                .validate()
+            let state = RunState::restore(body.run, body.problem)
                 .map_err(|e| MooError::invalid_checkpoint(format!("termination: {e}")))?;
             Ok(Self {
                 optimizer: body.optimizer,
                 rng: body.rng,
-                state: RunState {
-                    termination: run.termination,
-                    generation: run.generation,
-                    last: run.last,
-                    elapsed_before: run.elapsed,
-                    session_start: Instant::now(),
-                    stop_reason: run.stop_reason,
-                    shape: Some(body.problem),
-                    // A checkpoint before the first generation holds the asked initial batch.
-                    initial_asked: run.generation == 0,
-                },
+                state,
             })
         }
 

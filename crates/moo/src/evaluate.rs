@@ -13,21 +13,30 @@ use crate::problem::{Problem, check_finite, evaluate_checked, total_violation};
 ///
 /// Cheap analytic problems (the test problems of [`crate::problems`]) are fastest serially: a
 /// population of a hundred evaluates in microseconds, less than the cost of waking threads.
-/// Choose [`Evaluation::Parallel`] for expensive problems.
+/// Choose [`EvaluationMode::Parallel`] for expensive problems.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[non_exhaustive]
-pub enum Evaluation {
+pub enum EvaluationMode {
     /// One row after the other on the calling thread.
     #[default]
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "On the calling thread (fastest for cheap problems)")
+    )]
     Serial,
     /// Rows spread over rayon's global thread pool (feature `parallel`; without it this falls
     /// back to serial evaluation, with the same results).
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "On rayon's thread pool (the same results at any thread count)")
+    )]
     Parallel,
 }
 
-/// Rows per rayon task in [`Evaluation::Parallel`]: fixed, so that the batches a problem sees
+/// Rows per rayon task in [`EvaluationMode::Parallel`]: fixed, so that the batches a problem sees
 /// do not depend on the number of threads (and [`Problem::evaluate_batch`] must give the same
 /// bits however the rows are batched anyway).
 pub const PARALLEL_CHUNK_ROWS: usize = 32;
@@ -45,7 +54,7 @@ pub fn evaluate_population<P: Problem + ?Sized>(
     problem: &P,
     population: &mut Population,
     start: usize,
-    mode: Evaluation,
+    mode: EvaluationMode,
 ) -> Result<()> {
     check_shape(problem, population)?;
     if start >= population.len() {
@@ -62,7 +71,7 @@ pub fn evaluate_population<P: Problem + ?Sized>(
     };
     match mode {
         #[cfg(feature = "parallel")]
-        Evaluation::Parallel => {
+        EvaluationMode::Parallel => {
             use rayon::prelude::*;
             let (nv, no, nc) = shape;
             let chunk = PARALLEL_CHUNK_ROWS;
@@ -265,7 +274,7 @@ mod tests {
     #[test]
     fn fills_objectives_constraints_and_violation() {
         let mut p = filled(&[[0.25, 0.25], [1.0, 1.0]]);
-        evaluate_population(&toy(), &mut p, 0, Evaluation::Serial).unwrap();
+        evaluate_population(&toy(), &mut p, 0, EvaluationMode::Serial).unwrap();
         assert_eq!(p.objectives(0), &[0.5, 0.0625]);
         assert_eq!(p.violation(0), 0.0);
         // g = 0.5 violated by 0.5; |h| = 0.75 exceeds delta 0.1 by 0.65.
@@ -275,14 +284,14 @@ mod tests {
     #[test]
     fn start_skips_rows_already_evaluated() {
         let mut p = filled(&[[0.25, 0.25], [1.0, 1.0]]);
-        evaluate_population(&toy(), &mut p, 1, Evaluation::Serial).unwrap();
+        evaluate_population(&toy(), &mut p, 1, EvaluationMode::Serial).unwrap();
         assert_eq!(p.objectives(0), &[0.0, 0.0]);
         assert_eq!(p.objectives(1), &[2.0, 1.0]);
     }
 
     #[test]
     fn nan_is_reported_at_the_lowest_row_in_both_modes() {
-        for mode in [Evaluation::Serial, Evaluation::Parallel] {
+        for mode in [EvaluationMode::Serial, EvaluationMode::Parallel] {
             let mut p = filled(&[[0.1, 0.1], [-0.5, 0.2], [-0.7, 0.3]]);
             let error = evaluate_population(&toy(), &mut p, 0, mode).unwrap_err();
             assert!(matches!(
@@ -303,8 +312,8 @@ mod tests {
             .collect();
         let mut serial = filled(&xs);
         let mut parallel = filled(&xs);
-        evaluate_population(&toy(), &mut serial, 0, Evaluation::Serial).unwrap();
-        evaluate_population(&toy(), &mut parallel, 0, Evaluation::Parallel).unwrap();
+        evaluate_population(&toy(), &mut serial, 0, EvaluationMode::Serial).unwrap();
+        evaluate_population(&toy(), &mut parallel, 0, EvaluationMode::Parallel).unwrap();
         assert_eq!(serial, parallel);
     }
 
@@ -367,15 +376,15 @@ mod tests {
     fn serial_evaluation_is_one_batch_and_parallel_fixed_chunks() {
         let problem = batched();
         let mut serial = filled(&many(100));
-        evaluate_population(&problem, &mut serial, 10, Evaluation::Serial).unwrap();
+        evaluate_population(&problem, &mut serial, 10, EvaluationMode::Serial).unwrap();
         assert_eq!(*problem.batches.lock().unwrap(), vec![90]);
         let mut by_rows = filled(&many(100));
-        evaluate_population(&toy(), &mut by_rows, 10, Evaluation::Serial).unwrap();
+        evaluate_population(&toy(), &mut by_rows, 10, EvaluationMode::Serial).unwrap();
         assert_eq!(serial, by_rows);
         if cfg!(feature = "parallel") {
             let problem = batched();
             let mut parallel = filled(&many(100));
-            evaluate_population(&problem, &mut parallel, 10, Evaluation::Parallel).unwrap();
+            evaluate_population(&problem, &mut parallel, 10, EvaluationMode::Parallel).unwrap();
             let mut sizes = problem.batches.lock().unwrap().clone();
             sizes.sort_unstable();
             assert_eq!(sizes, vec![26, 32, 32]);
@@ -389,7 +398,7 @@ mod tests {
         xs[40][0] = 0.95;
         xs[45][0] = 0.99;
         xs[90][0] = 0.97;
-        for mode in [Evaluation::Serial, Evaluation::Parallel] {
+        for mode in [EvaluationMode::Serial, EvaluationMode::Parallel] {
             let mut p = filled(&xs);
             match evaluate_population(&batched(), &mut p, 0, mode) {
                 Err(error @ MooError::Evaluation { .. }) => {
@@ -430,7 +439,7 @@ mod tests {
         let mut p = Population::new(3, 2, 2);
         p.resize(1);
         assert!(matches!(
-            evaluate_population(&toy(), &mut p, 0, Evaluation::Serial),
+            evaluate_population(&toy(), &mut p, 0, EvaluationMode::Serial),
             Err(MooError::DimensionMismatch {
                 expected: 2,
                 actual: 3,

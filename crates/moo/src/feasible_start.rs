@@ -12,7 +12,7 @@ use rand::Rng;
 
 use crate::algorithm::seed_initial_population;
 use crate::error::{MooError, Result};
-use crate::evaluate::{Evaluation, evaluate_population};
+use crate::evaluate::{EvaluationMode, evaluate_population};
 use crate::population::Population;
 use crate::problem::Problem;
 
@@ -45,7 +45,7 @@ pub fn rejection_sample<P: Problem + ?Sized, R: Rng + ?Sized>(
     problem: &P,
     positions: &[Vec<f64>],
     max_samples: usize,
-    evaluation: Evaluation,
+    evaluation: EvaluationMode,
     population: &mut Population,
     rng: &mut R,
 ) -> Result<FeasibleStart> {
@@ -131,7 +131,7 @@ mod tests {
             problem.as_ref(),
             &[],
             max_samples,
-            Evaluation::Serial,
+            EvaluationMode::Serial,
             &mut population,
             &mut rng,
         )
@@ -169,7 +169,7 @@ mod tests {
             .unwrap();
             (population, start)
         };
-        assert_eq!(run(Evaluation::Serial), run(Evaluation::Parallel));
+        assert_eq!(run(EvaluationMode::Serial), run(EvaluationMode::Parallel));
     }
 
     #[test]
@@ -199,7 +199,7 @@ mod tests {
             problem.as_ref(),
             &[],
             9,
-            Evaluation::Serial,
+            EvaluationMode::Serial,
             &mut population,
             &mut rng,
         )
@@ -224,7 +224,7 @@ mod tests {
             problem.as_ref(),
             &positions,
             1_000,
-            Evaluation::Serial,
+            EvaluationMode::Serial,
             &mut population,
             &mut rng,
         )
@@ -233,52 +233,5 @@ mod tests {
         assert_eq!(population.variables(1), &[2.0, 2.0]);
         assert_eq!(population.feasible_count(), 5);
         assert!(start.samples >= 5);
-    }
-
-    #[test]
-    fn bb_cmopso_starts_feasible_and_counts_the_samples_in_its_budget() {
-        use crate::algorithm::{Budget, Optimizer};
-        use crate::bbcmopso::{BbCmopso, BbCmopsoParams, InitialSwarm};
-        let problem = problems::by_name("bnh-paper").unwrap();
-        let params = BbCmopsoParams {
-            swarm_size: 40,
-            initial_swarm: InitialSwarm::FEASIBLE,
-            ..BbCmopsoParams::default()
-        };
-        let mut optimizer = BbCmopso::new(params).unwrap();
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(4);
-        let budget = Budget {
-            max_evaluations: 10_000,
-            run_evaluations: Some(10_000),
-            run_generations: None,
-        };
-        Optimizer::<dyn crate::problems::TestProblem, _>::init(
-            &mut optimizer,
-            problem.as_ref(),
-            &mut rng,
-            &budget,
-        )
-        .unwrap();
-        let swarm = Optimizer::<dyn crate::problems::TestProblem, Xoshiro256PlusPlus>::population(
-            &optimizer,
-        );
-        assert_eq!(swarm.feasible_count(), 40);
-        let used = Optimizer::<dyn crate::problems::TestProblem, Xoshiro256PlusPlus>::evaluations(
-            &optimizer,
-        );
-        assert!(used > 400, "{used}");
-        // T_max comes from what the sampling left: floor((10,000 - used) / 40).
-        assert_eq!(optimizer.schedule(), Some((0, (10_000 - used) / 40)));
-        // A whole run still spends exactly its budget.
-        let mut optimizer = BbCmopso::new(params).unwrap();
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(4);
-        let result = crate::run(
-            &mut optimizer,
-            problem.as_ref(),
-            &mut rng,
-            &crate::Termination::Evaluations(10_000),
-        )
-        .unwrap();
-        assert_eq!(result.evaluations, 10_000);
     }
 }

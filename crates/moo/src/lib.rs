@@ -2,7 +2,7 @@
 //!
 //! A generic constrained multi-objective optimiser: a [`Problem`] trait, fast building blocks
 //! (flat [`Population`] storage, Pareto and Deb's constrained dominance, non-dominated sorting,
-//! crowding distance, an unbounded non-dominated archive), NSGA-II ([`Nsga2`]) and the
+//! crowding distance, an unbounded non-dominated front), NSGA-II ([`Nsga2`]) and the
 //! paper's BB-CMOPSO ([`bbcmopso`]), test problems with analytic reference fronts
 //! ([`problems`]) and quality indicators ([`indicators`]).
 //!
@@ -92,7 +92,7 @@
 //!
 //! Every stochastic routine takes `&mut R where R: rand::Rng + ?Sized`; all draws happen on the
 //! calling thread. Batch evaluation ([`evaluate_population`]) runs on rayon when
-//! [`Evaluation::Parallel`] is chosen (feature `parallel`, on by default) and gives
+//! [`EvaluationMode::Parallel`] is chosen (feature `parallel`, on by default) and gives
 //! bit-identical results at any thread count.
 //!
 //! ## Writing an optimiser
@@ -103,7 +103,6 @@
 
 pub mod algorithm;
 pub mod algorithm_kind;
-pub mod archive;
 pub mod bbcmopso;
 #[cfg(feature = "serde")]
 pub mod benchmark;
@@ -116,6 +115,7 @@ pub mod feasible_start;
 pub mod files;
 #[cfg(feature = "serde")]
 mod floats;
+pub mod front;
 pub mod indicators;
 pub mod nsga2;
 pub mod operators;
@@ -128,13 +128,13 @@ pub mod stats;
 
 pub use algorithm::{AskTell, Batch, Budget, Optimizer, StepOutcome};
 pub use algorithm_kind::AlgorithmKind;
-pub use archive::NonDominatedArchive;
 pub use checkpoint::ProblemShape;
 #[cfg(feature = "serde")]
 pub use checkpoint::{CheckpointEvery, CheckpointHeader, Checkpointable};
 pub use error::{MooError, Result, SourceError};
-pub use evaluate::{Evaluation, evaluate_population};
+pub use evaluate::{EvaluationMode, evaluate_population};
 pub use files::{remove_temporary_files, write_atomically, write_bytes_atomically};
+pub use front::NonDominatedFront;
 pub use nsga2::{DuplicateOffspring, Nsga2, Nsga2Params};
 pub use population::{Population, SolutionRef};
 pub use problem::{

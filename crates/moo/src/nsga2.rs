@@ -25,7 +25,7 @@ use crate::algorithm::{
 };
 use crate::crowding::{CrowdingScratch, crowding_distance_keyed, crowding_distance_two_objectives};
 use crate::error::{MooError, Result};
-use crate::evaluate::{Evaluation, evaluate_population};
+use crate::evaluate::{EvaluationMode, evaluate_population};
 use crate::operators::{PolynomialMutation, PolynomialMutationParams, Sbx, SbxParams};
 use crate::population::{Population, copy_row};
 use crate::problem::{Problem, validate_problem};
@@ -47,7 +47,7 @@ pub struct Nsga2Params {
     /// Polynomial mutation.
     pub mutation: PolynomialMutationParams,
     /// Serial or parallel evaluation of each generation's offspring.
-    pub evaluation: Evaluation,
+    pub evaluation: EvaluationMode,
     /// What to do with a child identical to one of its parents. Default
     /// [`DuplicateOffspring::Redraw`].
     pub duplicates: DuplicateOffspring,
@@ -79,7 +79,7 @@ impl Default for Nsga2Params {
             population_size: 100,
             crossover: SbxParams::default(),
             mutation: PolynomialMutationParams::default(),
-            evaluation: Evaluation::default(),
+            evaluation: EvaluationMode::default(),
             duplicates: DuplicateOffspring::default(),
         }
     }
@@ -503,7 +503,7 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for Nsga2 {
         self.population.select(&members)
     }
 
-    fn archive_len(&self) -> usize {
+    fn front_len(&self) -> usize {
         self.feasible_front_len
     }
 
@@ -910,7 +910,7 @@ mod tests {
         let parallel = run_bnh(
             3,
             Nsga2Params {
-                evaluation: Evaluation::Parallel,
+                evaluation: EvaluationMode::Parallel,
                 ..Nsga2Params::default()
             },
             Termination::Generations(30),
@@ -931,7 +931,7 @@ mod tests {
             &Termination::Generations(100),
             |p| {
                 seen.push((p.generation, p.evaluations));
-                assert!(p.archive_len <= p.feasible_count);
+                assert!(p.front_len <= p.feasible_count);
                 if p.generation == 3 {
                     ControlFlow::Break(())
                 } else {

@@ -27,7 +27,7 @@ pub struct Population {
     violations: Vec<f64>,
 }
 
-/// Serialised by reference (a checkpoint of large archives copies nothing), in the field
+/// Serialised by reference (a checkpoint of large sets copies nothing), in the field
 /// order of `RawPopulation` (the private deserialisation form).
 #[cfg(feature = "serde")]
 impl serde::Serialize for Population {

@@ -366,6 +366,114 @@ pub(crate) fn check_finite(objectives: &[f64], constraints: &[f64]) -> Result<()
     Ok(())
 }
 
+/// The dimensions and box of a problem, recorded by a run so that it cannot continue on (or
+/// resume with) another problem.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ProblemShape {
+    /// [`Problem::name`].
+    pub name: String,
+    /// Number of decision variables.
+    pub variables: usize,
+    /// Number of objectives.
+    pub objectives: usize,
+    /// Number of inequality constraints.
+    pub inequality_constraints: usize,
+    /// Number of equality constraints.
+    pub equality_constraints: usize,
+    /// The equality tolerance `delta`.
+    pub equality_tolerance: f64,
+    /// Lower corner of the box.
+    pub lower: Vec<f64>,
+    /// Upper corner of the box.
+    pub upper: Vec<f64>,
+}
+
+impl ProblemShape {
+    /// The shape of `problem`.
+    pub fn of<P: Problem + ?Sized>(problem: &P) -> Self {
+        Self {
+            name: problem.name().to_owned(),
+            variables: problem.num_variables(),
+            objectives: problem.num_objectives(),
+            inequality_constraints: problem.num_inequality_constraints(),
+            equality_constraints: problem.num_equality_constraints(),
+            equality_tolerance: problem.equality_tolerance(),
+            lower: problem.bounds().lower().to_vec(),
+            upper: problem.bounds().upper().to_vec(),
+        }
+    }
+
+    /// How `other` differs from this shape (`None` when they are the same, bit for bit).
+    pub fn difference(&self, other: &ProblemShape) -> Option<String> {
+        let counts = |s: &ProblemShape| {
+            (
+                s.variables,
+                s.objectives,
+                s.inequality_constraints,
+                s.equality_constraints,
+            )
+        };
+        if counts(self) != counts(other) {
+            let describe = |s: &ProblemShape| {
+                format!(
+                    "{} variables, {} objectives, {} inequality and {} equality constraints",
+                    s.variables, s.objectives, s.inequality_constraints, s.equality_constraints
+                )
+            };
+            return Some(format!(
+                "the run is on a problem with {}, this problem has {}",
+                describe(self),
+                describe(other)
+            ));
+        }
+        for (what, s) in [("the run", self), ("this problem", other)] {
+            if s.lower.len() != s.variables || s.upper.len() != s.variables {
+                return Some(format!(
+                    "{what} has {} variables but bounds of {} and {} values",
+                    s.variables,
+                    s.lower.len(),
+                    s.upper.len()
+                ));
+            }
+        }
+        if self.name != other.name {
+            return Some(format!(
+                "the run is on problem {:?}, this problem is {:?}",
+                self.name, other.name
+            ));
+        }
+        if self.equality_tolerance.to_bits() != other.equality_tolerance.to_bits() {
+            return Some(format!(
+                "the run has equality tolerance {}, this problem {}",
+                self.equality_tolerance, other.equality_tolerance
+            ));
+        }
+        let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+        if let Some(i) = (0..self.variables).find(|&i| {
+            !same(&self.lower[i..=i], &other.lower[i..=i])
+                || !same(&self.upper[i..=i], &other.upper[i..=i])
+        }) {
+            return Some(format!(
+                "variable {i} of the run has bounds [{}, {}], of this problem [{}, {}]",
+                self.lower[i], self.upper[i], other.lower[i], other.upper[i]
+            ));
+        }
+        None
+    }
+
+    /// Checks that `problem` has this shape.
+    ///
+    /// # Errors
+    /// [`MooError::ProblemMismatch`] saying what differs.
+    pub fn check<P: Problem + ?Sized>(&self, problem: &P) -> Result<()> {
+        match self.difference(&Self::of(problem)) {
+            None => Ok(()),
+            Some(reason) => Err(MooError::ProblemMismatch { reason }),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -18,10 +18,9 @@ use std::time::{Duration, Instant};
 use rand::Rng;
 
 use crate::algorithm::{AskTell, Batch, Budget, Optimizer, StepOutcome};
-use crate::checkpoint::ProblemShape;
 use crate::error::{MooError, Result};
 use crate::population::Population;
-use crate::problem::{Problem, validate_problem};
+use crate::problem::{Problem, ProblemShape, validate_problem};
 use crate::sorting::NonDominatedSorting;
 
 /// When a run stops. Criteria combine with [`Termination::AnyOf`] (the first that holds stops
@@ -108,8 +107,11 @@ pub struct Progress {
     pub evaluations: usize,
     /// Feasible members of the current population.
     pub feasible_count: usize,
-    /// Size of the optimiser's feasible non-dominated set ([`Optimizer::archive_len`]).
-    pub archive_len: usize,
+    /// Size of the optimiser's front, its feasible non-dominated set
+    /// ([`Optimizer::front_len`]). Checkpoints written before the name `front` (issue 25)
+    /// call it `archive_len`; they still read.
+    #[cfg_attr(feature = "serde", serde(alias = "archive_len"))]
+    pub front_len: usize,
     /// Smallest total violation in the current population (`None` if it is empty).
     #[cfg_attr(feature = "serde", serde(with = "crate::floats::option"))]
     pub min_violation: Option<f64>,
@@ -305,7 +307,7 @@ pub struct RunView<'a, O: ?Sized, R: ?Sized> {
 }
 
 impl<'a, O: ?Sized, R: ?Sized> RunView<'a, O, R> {
-    /// The optimiser (its population, archives and schedules through its own accessors).
+    /// The optimiser (its population, reserve sets and schedules through its own accessors).
     pub fn optimizer(&self) -> &'a O {
         self.optimizer
     }
@@ -337,23 +339,37 @@ impl<'a, O: ?Sized, R: ?Sized> RunView<'a, O, R> {
 }
 
 /// The counters of a run between generations: everything the runner keeps besides the
-/// optimiser and the random number generator.
+/// optimiser and the random number generator. The runner owns it: a checkpoint writes its
+/// [`RunCounters`] and its problem's shape, and restores it from them.
 #[derive(Debug, Clone)]
 pub(crate) struct RunState {
-    pub(crate) termination: Termination,
+    termination: Termination,
     /// Generations completed (0 before the initial population).
-    pub(crate) generation: usize,
+    generation: usize,
     /// The counters after the last generation.
-    pub(crate) last: Option<Progress>,
+    last: Option<Progress>,
     /// Wall time of the sessions before a resume.
-    pub(crate) elapsed_before: Duration,
-    pub(crate) session_start: Instant,
-    pub(crate) stop_reason: Option<StopReason>,
+    elapsed_before: Duration,
+    session_start: Instant,
+    stop_reason: Option<StopReason>,
     /// The problem the run started on.
-    pub(crate) shape: Option<ProblemShape>,
+    shape: Option<ProblemShape>,
     /// Whether this run asked the initial population (so that its first generation tells
     /// that batch instead of calling `init`, which would draw a new one).
-    pub(crate) initial_asked: bool,
+    initial_asked: bool,
+}
+
+/// A run's counters as a checkpoint records them (its `run` section, in this field order):
+/// the termination, generations completed, the last [`Progress`], the wall time so far and the
+/// stop reason.
+#[cfg(feature = "serde")]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub(crate) struct RunCounters {
+    termination: Termination,
+    generation: usize,
+    last: Option<Progress>,
+    elapsed: Duration,
+    stop_reason: Option<StopReason>,
 }
 
 impl RunState {
@@ -368,6 +384,45 @@ impl RunState {
             stop_reason: None,
             shape: None,
             initial_asked: false,
+        })
+    }
+
+    /// The problem the run started on (`None` before the first ask or step).
+    #[cfg(feature = "serde")]
+    pub(crate) fn shape(&self) -> Option<&ProblemShape> {
+        self.shape.as_ref()
+    }
+
+    /// The counters a checkpoint records now.
+    #[cfg(feature = "serde")]
+    pub(crate) fn counters(&self) -> RunCounters {
+        RunCounters {
+            termination: self.termination.clone(),
+            generation: self.generation,
+            last: self.last,
+            elapsed: self.elapsed(),
+            stop_reason: self.stop_reason,
+        }
+    }
+
+    /// The state of a run resumed from a checkpoint's counters on a problem of `shape`; its
+    /// wall time goes on from the time recorded.
+    ///
+    /// # Errors
+    /// [`MooError::InvalidParameter`] for an invalid termination.
+    #[cfg(feature = "serde")]
+    pub(crate) fn restore(counters: RunCounters, shape: ProblemShape) -> Result<Self> {
+        counters.termination.validate()?;
+        Ok(Self {
+            termination: counters.termination,
+            generation: counters.generation,
+            last: counters.last,
+            elapsed_before: counters.elapsed,
+            session_start: Instant::now(),
+            stop_reason: counters.stop_reason,
+            shape: Some(shape),
+            // A checkpoint before the first generation holds the asked initial batch.
+            initial_asked: counters.generation == 0,
         })
     }
 
@@ -443,7 +498,7 @@ impl RunState {
             generation: self.generation,
             evaluations: used,
             feasible_count: population.feasible_count(),
-            archive_len: optimizer.archive_len(),
+            front_len: optimizer.front_len(),
             min_violation: population.min_violation(),
             elapsed: self.elapsed(),
         };

@@ -366,7 +366,7 @@ struct ReserveSizes(Vec<(usize, usize)>);
 impl<R: ?Sized> Observer<BbCmopso, R> for ReserveSizes {
     fn observe(&mut self, run: &RunView<'_, BbCmopso, R>) -> Result<ControlFlow<()>> {
         let reserve = run.optimizer().feasible_reserve().map_or(0, |r| r.len());
-        assert_eq!(reserve, run.progress().archive_len);
+        assert_eq!(reserve, run.progress().front_len);
         self.0.push((run.progress().generation, reserve));
         Ok(if run.progress().generation == 4 {
             ControlFlow::Break(())
@@ -732,6 +732,33 @@ fn finished_is_true_after_the_last_tell_of_the_budget() {
         assert!(run.finished());
         assert_eq!(run.stop_reason(), Some(expected));
     }
+}
+
+/// Issue 25: `Progress::archive_len` became `front_len`; a checkpoint written before, whose
+/// last progress says `archive_len`, still resumes, to the run the new spelling resumes to.
+#[test]
+fn a_checkpoint_with_the_old_archive_len_field_resumes() {
+    let bnh = Bnh::new(BnhBox::Standard).unwrap();
+    let mut run = Run::new(nsga2(), Rng::seed_from_u64(3), Termination::Iterations(6)).unwrap();
+    run.step(&bnh).unwrap();
+    run.step(&bnh).unwrap();
+    let bytes = run.checkpoint().unwrap();
+    let text = String::from_utf8_lossy(&bytes).into_owned();
+    assert!(text.contains("\"front_len\":"), "{text}");
+    assert!(!text.contains("archive_len"), "{text}");
+    let old = re_signed(&bytes, |body| {
+        let last = body["run"]["last"].as_object_mut().unwrap();
+        let value = last.remove("front_len").unwrap();
+        last.insert("archive_len".to_owned(), value);
+    });
+    assert!(String::from_utf8_lossy(&old).contains("\"archive_len\":"));
+    let mut resumed_old = Run::<Nsga2, Rng>::resume(&old, &bnh).unwrap();
+    let mut resumed_new = Run::<Nsga2, Rng>::resume(&bytes, &bnh).unwrap();
+    assert_eq!(resumed_old.progress(), resumed_new.progress());
+    let old_result = resumed_old.solve(&bnh, &mut ()).unwrap();
+    let new_result = resumed_new.solve(&bnh, &mut ()).unwrap();
+    assert_eq!(old_result.front, new_result.front);
+    assert_eq!(old_result.population, new_result.population);
 }
 
 /// FNV-1a 64, as the checkpoint header's checksum.

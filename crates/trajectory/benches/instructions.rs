@@ -19,7 +19,7 @@ use std::hint::black_box;
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use skyfront_geometry::{CellSampling, GridSpec, PeakTerrain};
-use skyfront_moo::{Evaluation, Population, Problem, evaluate_population};
+use skyfront_moo::{EvaluationMode, Population, Problem, evaluate_population};
 use skyfront_trajectory::TrajectoryProblem;
 use skyfront_trajectory::init::{InitialiserParams, initial_population};
 
@@ -73,7 +73,7 @@ fn main() {
                         population.push(x, &[0.0; 6], &[0.0; 6], 0.0).unwrap();
                     }
                     for _ in 0..repetitions {
-                        evaluate_population(&problem, &mut population, 0, Evaluation::Serial)
+                        evaluate_population(&problem, &mut population, 0, EvaluationMode::Serial)
                             .unwrap();
                         black_box(&population);
                     }

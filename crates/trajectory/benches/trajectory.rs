@@ -12,7 +12,7 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use skyfront_moo::bbcmopso::{BbCmopso, BbCmopsoParams};
-use skyfront_moo::{Evaluation, Problem, Termination, run};
+use skyfront_moo::{EvaluationMode, Problem, Termination, run};
 use skyfront_trajectory::TrajectoryProblem;
 use skyfront_trajectory::init::{InitialiserParams, initial_population};
 
@@ -118,7 +118,7 @@ fn floor_and_batch(c: &mut Criterion) {
                 &problem,
                 &mut population,
                 0,
-                skyfront_moo::Evaluation::Serial,
+                skyfront_moo::EvaluationMode::Serial,
             )
             .unwrap();
             black_box(&population);
@@ -129,8 +129,13 @@ fn floor_and_batch(c: &mut Criterion) {
     let rows = RowByRow(&problem);
     group.bench_function("m500_serial_row_by_row", |b| {
         b.iter(|| {
-            evaluate_population(&rows, &mut population, 0, skyfront_moo::Evaluation::Serial)
-                .unwrap();
+            evaluate_population(
+                &rows,
+                &mut population,
+                0,
+                skyfront_moo::EvaluationMode::Serial,
+            )
+            .unwrap();
             black_box(&population);
         });
     });
@@ -177,7 +182,7 @@ fn paper_solve(c: &mut Criterion) {
         swarm_size: 500,
         feasible_capacity: 500,
         infeasible_capacity: 500,
-        evaluation: Evaluation::Serial,
+        evaluation: EvaluationMode::Serial,
         ..BbCmopsoParams::default()
     };
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(2);

@@ -30,7 +30,7 @@
 //!
 //! Every random draw happens on the calling thread in a fixed order (particle by particle:
 //! leader source, angle ties, personal-best coin, Eq. (67) per dimension, mutation), so a run
-//! is a pure function of the seed whatever [`crate::Evaluation`] mode is chosen.
+//! is a pure function of the seed whatever [`crate::EvaluationMode`] mode is chosen.
 //!
 //! ```
 //! use rand::SeedableRng;
@@ -71,7 +71,8 @@ pub mod reference;
 pub mod violation;
 
 pub use params::{
-    AngleSpace, BbCmopsoParams, DuplicateObjectives, InitialSwarm, IterationHorizon, Kernels,
+    AngleSpace, BbCmopsoParams, DuplicateObjectives, InitialSwarm, InitialSwarmKind,
+    IterationHorizon, Kernels,
 };
 
 use rand::Rng;
@@ -625,7 +626,7 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for BbCmopso {
         }
     }
 
-    fn archive_len(&self) -> usize {
+    fn front_len(&self) -> usize {
         self.state.as_ref().map_or(0, |s| s.feasible.len())
     }
 

@@ -1,20 +1,28 @@
 //! [`BbCmopsoParams`]: the parameters of BB-CMOPSO with the paper's values as defaults.
 
 use crate::error::{MooError, Result};
-use crate::evaluate::Evaluation;
+use crate::evaluate::EvaluationMode;
 
 /// In which frame the angle of Definition 16 is measured.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum AngleSpace {
     /// The raw objective vectors `f(x)`, as Definition 16 writes it (the default).
     #[default]
+    #[cfg_attr(feature = "clap", value(help = "Raw objective vectors (the paper)"))]
     Raw,
     /// Objective vectors translated by the ideal point and divided by the range of each
     /// objective, both taken over the swarm and the reserve set the leader is chosen from. Not
     /// in the paper: an option for problems whose objectives differ in scale or sign (OSY's f1
     /// is negative), where raw angles measure little.
+    #[cfg_attr(
+        feature = "clap",
+        value(
+            help = "Objectives normalised by the swarm's and reserve set's ideal point and ranges"
+        )
+    )]
     Normalised,
 }
 
@@ -61,9 +69,20 @@ pub enum IterationHorizon {
 pub enum Kernels {
     /// The paper's rules as written ([`super::reference`]): plain scans of whole sets, for
     /// reading, changing and checking the algorithm.
+    #[cfg_attr(
+        feature = "clap",
+        value(
+            help = "The paper's rules as written: plain scans of whole sets, for reading, \
+                      changing and checking the algorithm"
+        )
+    )]
     Reference,
     /// The indexed and incremental kernels ([`super::fast`]), the default.
     #[default]
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "The indexed and incremental kernels, the default")
+    )]
     Fast,
 }
 
@@ -119,6 +138,41 @@ pub enum InitialSwarm {
     },
 }
 
+/// Which kind of initial swarm ([`InitialSwarm`] without its bound): `uniform` or `feasible`,
+/// as a report names it and as command-line tools take it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum InitialSwarmKind {
+    /// Uniform in the box.
+    Uniform,
+    /// Feasible, by rejection sampling.
+    Feasible,
+}
+
+impl InitialSwarmKind {
+    /// The initial swarm of this kind, rejection sampling bounded by `max_samples`.
+    pub fn with_max_samples(self, max_samples: usize) -> InitialSwarm {
+        match self {
+            Self::Uniform => InitialSwarm::Uniform,
+            Self::Feasible => InitialSwarm::Feasible { max_samples },
+        }
+    }
+}
+
+impl From<InitialSwarm> for InitialSwarmKind {
+    fn from(initial: InitialSwarm) -> Self {
+        match initial {
+            InitialSwarm::Uniform => Self::Uniform,
+            InitialSwarm::Feasible { .. } => Self::Feasible,
+        }
+    }
+}
+
 impl InitialSwarm {
     /// Rejection sampling with a bound of 5,000 samples (a fifth of Table 1's 25,000
     /// evaluations: BNH in the paper's box needs about 2,600 for 100 feasible particles, OSY
@@ -163,9 +217,9 @@ pub struct BbCmopsoParams {
     pub duplicates: DuplicateObjectives,
     /// How `T_max` is found. Default [`IterationHorizon::FromTermination`].
     pub horizon: IterationHorizon,
-    /// How each swarm is evaluated. Default [`Evaluation::Serial`] (the test problems cost
+    /// How each swarm is evaluated. Default [`EvaluationMode::Serial`] (the test problems cost
     /// less than waking threads); results are bit-identical either way.
-    pub evaluation: Evaluation,
+    pub evaluation: EvaluationMode,
     /// How the initial swarm is placed (Step 2). Default [`InitialSwarm::Uniform`].
     pub initial_swarm: InitialSwarm,
     /// The implementation of the leader choice and the reserve updates. Default
@@ -190,7 +244,7 @@ impl Default for BbCmopsoParams {
             angle_space: AngleSpace::Raw,
             duplicates: DuplicateObjectives::Discard,
             horizon: IterationHorizon::FromTermination,
-            evaluation: Evaluation::Serial,
+            evaluation: EvaluationMode::Serial,
             initial_swarm: InitialSwarm::Uniform,
             kernels: Kernels::Fast,
         }

@@ -3,7 +3,7 @@
 
 use super::*;
 use crate::dominance::pareto_dominates;
-use crate::evaluate::Evaluation;
+use crate::evaluate::EvaluationMode;
 use crate::problem::Bounds;
 use crate::runner::{Termination, run};
 use rand::SeedableRng;
@@ -216,7 +216,7 @@ fn same_seed_same_bits_and_different_seed_differs() {
 fn parallel_evaluation_is_bit_identical_at_any_thread_count() {
     let serial = run_bnh(small_params(), 21, 3_000);
     let parallel_params = BbCmopsoParams {
-        evaluation: Evaluation::Parallel,
+        evaluation: EvaluationMode::Parallel,
         ..small_params()
     };
     for threads in [1, 3, 8] {
@@ -324,6 +324,50 @@ fn value_stability_for_a_fixed_seed() {
     assert_eq!(result.front.len(), 40);
     assert_eq!(first, [75.80187996396205, 7.3867625867605735]);
     assert_eq!(sum_f1.to_bits(), 4656697836348965835); // 2042.5024792107167
+}
+
+/// (Moved from feasible_start.rs: the feasible start as BB-CMOPSO uses it.)
+#[test]
+fn bb_cmopso_starts_feasible_and_counts_the_samples_in_its_budget() {
+    let problem = crate::problems::by_name("bnh-paper").unwrap();
+    let params = BbCmopsoParams {
+        swarm_size: 40,
+        initial_swarm: InitialSwarm::FEASIBLE,
+        ..BbCmopsoParams::default()
+    };
+    let mut optimizer = BbCmopso::new(params).unwrap();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(4);
+    let budget = Budget {
+        max_evaluations: 10_000,
+        run_evaluations: Some(10_000),
+        run_generations: None,
+    };
+    Optimizer::<dyn crate::problems::TestProblem, _>::init(
+        &mut optimizer,
+        problem.as_ref(),
+        &mut rng,
+        &budget,
+    )
+    .unwrap();
+    let swarm =
+        Optimizer::<dyn crate::problems::TestProblem, Xoshiro256PlusPlus>::population(&optimizer);
+    assert_eq!(swarm.feasible_count(), 40);
+    let used =
+        Optimizer::<dyn crate::problems::TestProblem, Xoshiro256PlusPlus>::evaluations(&optimizer);
+    assert!(used > 400, "{used}");
+    // T_max comes from what the sampling left: floor((10,000 - used) / 40).
+    assert_eq!(optimizer.schedule(), Some((0, (10_000 - used) / 40)));
+    // A whole run still spends exactly its budget.
+    let mut optimizer = BbCmopso::new(params).unwrap();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(4);
+    let result = crate::run(
+        &mut optimizer,
+        problem.as_ref(),
+        &mut rng,
+        &crate::Termination::Evaluations(10_000),
+    )
+    .unwrap();
+    assert_eq!(result.evaluations, 10_000);
 }
 
 /// Whole runs with both kernels: every output bit for bit (the front, both reserve sets, the

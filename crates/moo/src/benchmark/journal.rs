@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 
-use super::{BenchmarkConfig, RunRecord};
+use super::records::{BenchmarkConfig, RunRecord};
 use crate::error::{MooError, Result, SourceError};
 
 /// The first line of a benchmark journal (version 2: the settings are the configuration as

@@ -4,9 +4,10 @@
 use std::fmt::Write as _;
 use std::io;
 
-use super::{BenchmarkReport, Indicator, InitialSwarmKind, SummaryRecord, TestRecord};
+use super::records::{BenchmarkReport, Indicator, SummaryRecord, TestRecord};
 use crate::algorithm_kind::AlgorithmKind;
 use crate::bbcmopso::AngleSpace;
+use crate::bbcmopso::InitialSwarmKind;
 use crate::stats::Summary;
 
 /// A statistic as the report prints it: 5 decimals, scientific notation below 1e-3 and from

@@ -1,6 +1,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use super::*;
+use crate::bbcmopso::InitialSwarm;
 use proptest::prelude::*;
 
 /// 3 runs of 400 evaluations on BNH with a population of 20, reserves of 30, set size 10.

@@ -1,6 +1,6 @@
 //! Distance-based indicators: GD (the paper's and pymoo's), IGD, GD+ and IGD+.
 
-use super::validate_pair;
+use super::validate::validate_pair;
 use crate::error::Result;
 
 /// Squared Euclidean distance.

@@ -7,7 +7,7 @@
 //! dominates the reference point `r`: the union of the boxes `[p, r]`. Points that do not
 //! strictly dominate `r` (some `p_m >= r_m`) add nothing and are ignored.
 
-use super::{validate_point, validate_set};
+use super::validate::{validate_point, validate_set};
 use crate::error::{MooError, Result};
 use crate::sorting::total_order_key;
 use rand::Rng;

@@ -1,6 +1,6 @@
 //! Distribution indicators: the paper's spacing (Schott) and the spread Delta (Deb; Zhou).
 
-use super::{validate_pair, validate_set};
+use super::validate::{validate_pair, validate_set};
 use crate::error::{MooError, Result};
 
 fn euclidean(a: &[f64], b: &[f64]) -> f64 {

@@ -1,7 +1,7 @@
 //! Cutting a set to a given size before it is measured, so that sets of different sizes can be
 //! compared at equal size (GD of Definition 18 divides by `k`, which favours large sets).
 
-use super::validate_set;
+use super::validate::validate_set;
 use crate::crowding::crowding_distance_unchecked;
 use crate::error::Result;
 

@@ -1,7 +1,7 @@
 //! BNH (Binh and Korn, 1997), Section 5.3.1 of the paper ("test function 2").
 
 use super::sampling::{Piece, SampledFront, sample_front_2d};
-use super::{TestProblem, check_buffers};
+use super::test_problem::{TestProblem, check_buffers};
 use crate::error::Result;
 use crate::problem::{Bounds, Problem};
 

@@ -1,7 +1,7 @@
 //! The classic two-variable constrained problems SRN, TNK and CONSTR (Deb, 2001).
 
 use super::sampling::{Piece, SampledFront, nudge, sample_front_2d};
-use super::{TestProblem, check_buffers};
+use super::test_problem::{TestProblem, check_buffers};
 use crate::error::Result;
 use crate::problem::{Bounds, Problem};
 use std::f64::consts::{FRAC_PI_2, PI};

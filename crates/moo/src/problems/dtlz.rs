@@ -2,7 +2,7 @@
 //! defines them.
 
 use super::sampling::{lattice_divisions_for, simplex_lattice};
-use super::{TestProblem, check_buffers, evaluate_all};
+use super::test_problem::{TestProblem, check_buffers, evaluate_all};
 use crate::error::{MooError, Result};
 use crate::problem::{Bounds, Problem};
 use std::f64::consts::{FRAC_PI_2, PI};

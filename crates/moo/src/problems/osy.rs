@@ -1,7 +1,7 @@
 //! OSY (Osyczka and Kundu, 1995), Section 5.3.1 of the paper ("test function 1").
 
 use super::sampling::{Piece, SampledFront, nudge, sample_front_2d};
-use super::{TestProblem, check_buffers};
+use super::test_problem::{TestProblem, check_buffers};
 use crate::error::Result;
 use crate::problem::{Bounds, Problem};
 

@@ -1,6 +1,6 @@
 //! Checks shared by the tests of the test problems.
 
-use super::TestProblem;
+use super::test_problem::TestProblem;
 use crate::problem::total_violation;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;

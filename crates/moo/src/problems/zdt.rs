@@ -1,7 +1,7 @@
 //! The unconstrained ZDT problems (Zitzler, Deb and Thiele, 2000) as pymoo defines them.
 
 use super::sampling::{Piece, SampledFront, sample_front_2d};
-use super::{TestProblem, check_buffers};
+use super::test_problem::{TestProblem, check_buffers};
 use crate::error::{MooError, Result};
 use crate::problem::{Bounds, Problem};
 use std::f64::consts::PI;

@@ -66,6 +66,25 @@ impl UpkeepScratch {
     }
 }
 
+/// [`values_hash`] of a row's objective and constraint values (for the tests).
+#[cfg(test)]
+fn row_hash(set: &crate::population::Population, i: usize) -> u64 {
+    values_hash(set.objectives(i), set.constraints(i))
+}
+
+/// A 64-bit hash of the values `objectives` then `constraints` (either may be empty), equal
+/// for equal values (`-0.0` is read as `0.0`, so values equal under `==` hash alike).
+pub(crate) fn values_hash(objectives: &[f64], constraints: &[f64]) -> u64 {
+    objectives
+        .iter()
+        .chain(constraints)
+        .fold(0x243F_6A88_85A3_08D3, |h: u64, &v| {
+            (h ^ (v + 0.0).to_bits())
+                .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                .rotate_left(29)
+        })
+}
+
 /// Removes from `rows` (in increasing order) every row that copies an earlier kept one:
 /// `hash(r)` must be equal for copies, `is_copy(earlier, later)` decides.
 pub(crate) fn discard_copies(
@@ -508,7 +527,7 @@ mod tests {
             let mut scratch = UpkeepScratch::default();
             discard_copies(
                 &mut fast,
-                |r| super::super::reserve::row_hash(&set, r),
+                |r| super::row_hash(&set, r),
                 |a, b| reference::is_copy(&set, a, b),
                 &mut scratch,
             );

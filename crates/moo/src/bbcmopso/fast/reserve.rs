@@ -65,25 +65,6 @@ impl Default for ReserveScratch {
     }
 }
 
-/// [`values_hash`] of a row's objective and constraint values (for the tests).
-#[cfg(test)]
-pub(super) fn row_hash(set: &Population, i: usize) -> u64 {
-    values_hash(set.objectives(i), set.constraints(i))
-}
-
-/// A 64-bit hash of the values `objectives` then `constraints` (either may be empty), equal
-/// for equal values (`-0.0` is read as `0.0`, so values equal under `==` hash alike).
-fn values_hash(objectives: &[f64], constraints: &[f64]) -> u64 {
-    objectives
-        .iter()
-        .chain(constraints)
-        .fold(0x243F_6A88_85A3_08D3, |h: u64, &v| {
-            (h ^ (v + 0.0).to_bits())
-                .wrapping_mul(0x9E37_79B9_7F4A_7C15)
-                .rotate_left(29)
-        })
-}
-
 /// Section 5.1.3 (1), the reference's
 /// [`update_feasible_reserve`](crate::bbcmopso::reference::reserve::update_feasible_reserve)
 /// with the same result: the feasible positions `new` enter the feasible reserve set `reserve`.
@@ -139,7 +120,7 @@ fn update_feasible_reserve_general(
     if rules.duplicates == DuplicateObjectives::Discard {
         upkeep::discard_copies(
             &mut scratch.indices,
-            |r| values_hash(merged.objectives(r), &[]),
+            |r| upkeep::values_hash(merged.objectives(r), &[]),
             |a, b| is_copy(merged, a, b),
             &mut scratch.upkeep,
         );
@@ -357,7 +338,7 @@ pub fn update_infeasible_reserve(
             &mut kept,
             // Copies have equal objectives, so their hashes are equal; the constraint values
             // are left to the comparison (the same rows go, fewer values hashed).
-            |r| values_hash(union.objectives(r), &[]),
+            |r| upkeep::values_hash(union.objectives(r), &[]),
             |a, b| {
                 union.objectives(a) == union.objectives(b)
                     && union.constraints(a) == union.constraints(b)

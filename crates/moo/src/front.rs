@@ -1,8 +1,9 @@
-//! [`NonDominatedArchive`]: an unbounded archive of mutually non-dominated solutions.
+//! [`NonDominatedFront`]: an unbounded set of mutually non-dominated solutions (the name
+//! `front` is the glossary's, docs/architecture.md; it was called an archive before issue 25).
 //!
-//! The archive compares solutions by Deb's constrained dominance
+//! The front compares solutions by Deb's constrained dominance
 //! ([`crate::dominance::constrained_compare`]): among feasible solutions this is Pareto
-//! dominance, so an archive fed feasible solutions holds their Pareto set; while no feasible
+//! dominance, so a front fed feasible solutions holds their Pareto set; while no feasible
 //! solution has been seen it holds the least-violating ones, and the first feasible solution
 //! evicts every infeasible member. Insertion costs `O(len * num_objectives)`.
 
@@ -17,26 +18,26 @@ use crate::population::Population;
 /// removed.
 ///
 /// ```
-/// use skyfront_moo::archive::NonDominatedArchive;
+/// use skyfront_moo::front::NonDominatedFront;
 ///
-/// let mut archive = NonDominatedArchive::new(1, 2, 0);
-/// assert!(archive.insert(&[0.0], &[1.0, 3.0], &[], 0.0)?);
-/// assert!(archive.insert(&[1.0], &[3.0, 1.0], &[], 0.0)?);
-/// assert!(!archive.insert(&[2.0], &[3.0, 3.0], &[], 0.0)?); // dominated
-/// assert!(archive.insert(&[3.0], &[0.5, 0.5], &[], 0.0)?); // dominates both
-/// assert_eq!(archive.len(), 1);
+/// let mut front = NonDominatedFront::new(1, 2, 0);
+/// assert!(front.insert(&[0.0], &[1.0, 3.0], &[], 0.0)?);
+/// assert!(front.insert(&[1.0], &[3.0, 1.0], &[], 0.0)?);
+/// assert!(!front.insert(&[2.0], &[3.0, 3.0], &[], 0.0)?); // dominated
+/// assert!(front.insert(&[3.0], &[0.5, 0.5], &[], 0.0)?); // dominates both
+/// assert_eq!(front.len(), 1);
 /// # Ok::<(), skyfront_moo::MooError>(())
 /// ```
 #[derive(Debug, Clone)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct NonDominatedArchive {
+pub struct NonDominatedFront {
     members: Population,
     #[cfg_attr(feature = "serde", serde(skip))]
     keep: Vec<bool>,
 }
 
-impl NonDominatedArchive {
-    /// An empty archive for solutions of the given dimensions.
+impl NonDominatedFront {
+    /// An empty front for solutions of the given dimensions.
     pub fn new(num_variables: usize, num_objectives: usize, num_constraints: usize) -> Self {
         Self {
             members: Population::new(num_variables, num_objectives, num_constraints),
@@ -44,7 +45,7 @@ impl NonDominatedArchive {
         }
     }
 
-    /// An empty archive shaped for `problem`.
+    /// An empty front shaped for `problem`.
     pub fn for_problem<P: crate::Problem + ?Sized>(problem: &P) -> Self {
         Self {
             members: Population::for_problem(problem, 0),
@@ -52,7 +53,7 @@ impl NonDominatedArchive {
         }
     }
 
-    /// Offers a solution; returns whether it entered the archive.
+    /// Offers a solution; returns whether it entered the front.
     ///
     /// # Errors
     /// [`crate::MooError::DimensionMismatch`] when a slice has the wrong length.
@@ -138,7 +139,7 @@ impl NonDominatedArchive {
         &self.members
     }
 
-    /// Consumes the archive, returning its members.
+    /// Consumes the front, returning its members.
     pub fn into_population(self) -> Population {
         self.members
     }
@@ -148,7 +149,7 @@ impl NonDominatedArchive {
         self.members.len()
     }
 
-    /// Whether the archive is empty.
+    /// Whether the front is empty.
     pub fn is_empty(&self) -> bool {
         self.members.is_empty()
     }
@@ -168,32 +169,28 @@ mod tests {
 
     #[test]
     fn feasible_evicts_infeasible() {
-        let mut archive = NonDominatedArchive::new(1, 2, 1);
-        assert!(archive.insert(&[0.0], &[0.0, 0.0], &[2.0], 2.0).unwrap());
-        assert!(archive.insert(&[1.0], &[0.0, 0.0], &[1.0], 1.0).unwrap());
-        assert_eq!(archive.len(), 1);
-        assert!(archive.insert(&[2.0], &[9.0, 9.0], &[-1.0], 0.0).unwrap());
-        assert_eq!(archive.len(), 1);
-        assert_eq!(archive.members().variables(0), &[2.0]);
+        let mut front = NonDominatedFront::new(1, 2, 1);
+        assert!(front.insert(&[0.0], &[0.0, 0.0], &[2.0], 2.0).unwrap());
+        assert!(front.insert(&[1.0], &[0.0, 0.0], &[1.0], 1.0).unwrap());
+        assert_eq!(front.len(), 1);
+        assert!(front.insert(&[2.0], &[9.0, 9.0], &[-1.0], 0.0).unwrap());
+        assert_eq!(front.len(), 1);
+        assert_eq!(front.members().variables(0), &[2.0]);
     }
 
     #[test]
     fn duplicates_are_rejected() {
-        let mut archive = NonDominatedArchive::new(1, 2, 0);
-        assert!(archive.insert(&[0.0], &[1.0, 1.0], &[], 0.0).unwrap());
-        assert!(!archive.insert(&[5.0], &[1.0, 1.0], &[], 0.0).unwrap());
-        assert_eq!(archive.len(), 1);
+        let mut front = NonDominatedFront::new(1, 2, 0);
+        assert!(front.insert(&[0.0], &[1.0, 1.0], &[], 0.0).unwrap());
+        assert!(!front.insert(&[5.0], &[1.0, 1.0], &[], 0.0).unwrap());
+        assert_eq!(front.len(), 1);
     }
 
     #[test]
     fn wrong_shape_is_rejected() {
-        let mut archive = NonDominatedArchive::new(1, 2, 0);
-        assert!(archive.insert(&[0.0, 1.0], &[1.0, 1.0], &[], 0.0).is_err());
-        assert!(
-            archive
-                .insert_population(&Population::new(1, 3, 0))
-                .is_err()
-        );
+        let mut front = NonDominatedFront::new(1, 2, 0);
+        assert!(front.insert(&[0.0, 1.0], &[1.0, 1.0], &[], 0.0).is_err());
+        assert!(front.insert_population(&Population::new(1, 3, 0)).is_err());
     }
 
     proptest! {
@@ -203,17 +200,17 @@ mod tests {
         fn archive_holds_the_first_front_of_everything_offered(
             points in proptest::collection::vec(((0i32..8), (0i32..8), (0u8..4)), 0..80)
         ) {
-            let mut archive = NonDominatedArchive::new(1, 2, 0);
+            let mut front = NonDominatedFront::new(1, 2, 0);
             let mut objectives = Vec::new();
             let mut violations = Vec::new();
             for (i, &(a, b, c)) in points.iter().enumerate() {
                 let f = [f64::from(a), f64::from(b)];
                 let v = if c < 2 { 0.0 } else { f64::from(c) };
-                archive.insert(&[i as f64], &f, &[], v).unwrap();
+                front.insert(&[i as f64], &f, &[], v).unwrap();
                 objectives.extend_from_slice(&f);
                 violations.push(v);
             }
-            let members = archive.members();
+            let members = front.members();
             // Members are mutually non-dominated.
             for i in 0..members.len() {
                 for j in 0..members.len() {
