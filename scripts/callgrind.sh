@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Instruction counts of skyfront's hot paths under valgrind's callgrind: stable numbers to judge
-# a change by, where times on a shared machine are not (docs/benchmarks.md, "Evaluation speed").
+# a change by, where times on a shared machine are not (docs/benchmarks.md, "How to measure").
 #
 #   scripts/callgrind.sh [workload ...]
 #

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Whether two skyfront binaries write the same files, byte for byte: the check that a speed-up
-# changed no result for a seed (docs/benchmarks.md, issue 16).
+# changed no result for a seed (docs/benchmarks.md, "How to measure").
 #
 #   scripts/same-outputs.sh REFERENCE_BINARY NEW_BINARY
 #
