@@ -538,7 +538,8 @@ fn kill_9_during_checkpoint_writes_leaves_a_valid_checkpoint() {
         let mut child = std::process::Command::new(std::env::current_exe().unwrap())
             .args([
                 "--exact",
-                "kill_9_during_checkpoint_writes_leaves_a_valid_checkpoint",
+                // Its path in the crate's one test binary (tests/main.rs).
+                "drive::kill_9_during_checkpoint_writes_leaves_a_valid_checkpoint",
                 "--nocapture",
             ])
             .env("SKYFRONT_KILL_CHILD", &path)
