@@ -19,7 +19,7 @@ pub fn run(config: &PlanConfig, out: &Path) -> anyhow::Result<PlanResult> {
         if progress.generation % 100 == 1 {
             println!(
                 "generation {:>4}: front {}",
-                progress.generation, progress.archive_len
+                progress.generation, progress.front_len
             );
         }
         ControlFlow::Continue(())

@@ -265,7 +265,7 @@ pub fn convergence(progress: &[Progress], hypervolumes: &[Option<f64>]) -> Vec<C
         .map(|(k, p)| ConvergenceRecord {
             generation: p.generation,
             evaluations: p.evaluations as u64,
-            front_size: p.archive_len,
+            front_size: p.front_len,
             hypervolume: hypervolumes.get(k).copied().flatten(),
         })
         .collect()

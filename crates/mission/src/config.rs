@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 use skyfront_moo::bbcmopso::{BbCmopsoParams, Kernels};
-use skyfront_moo::{AlgorithmKind, Evaluation, Nsga2Params};
+use skyfront_moo::{AlgorithmKind, EvaluationMode, Nsga2Params};
 use skyfront_trajectory::Scenario;
 use skyfront_trajectory::decision::{ChoiceRule, paper_choices};
 
@@ -302,7 +302,7 @@ impl Algorithm {
             swarm_size: population,
             feasible_capacity: population,
             infeasible_capacity: population,
-            evaluation: Evaluation::Parallel,
+            evaluation: EvaluationMode::Parallel,
             ..BbCmopsoParams::default()
         })
     }
@@ -313,7 +313,7 @@ impl Algorithm {
     pub fn nsga2(population: usize) -> Self {
         Self::Nsga2(Nsga2Params {
             population_size: population,
-            evaluation: Evaluation::Parallel,
+            evaluation: EvaluationMode::Parallel,
             ..Nsga2Params::default()
         })
     }

@@ -191,7 +191,7 @@ impl PyObserver {
                 "{:>6} | {:>8} | {:>7} | {:>6} | {:>13} | {:>13} | {:>7.3}s",
                 progress.generation,
                 progress.evaluations,
-                progress.archive_len,
+                progress.front_len,
                 progress.feasible_count,
                 cv,
                 delta,

@@ -460,12 +460,12 @@ pub fn zoned(count: usize, layout: ZoneLayout) -> TrajectoryProblem {
 /// zones (the optimiser's own population, not chosen by the bench).
 pub fn planned_positions(problem: &TrajectoryProblem) -> Vec<Vec<f64>> {
     use skyfront_moo::bbcmopso::{BbCmopso, BbCmopsoParams};
-    use skyfront_moo::{Evaluation, Termination, run};
+    use skyfront_moo::{EvaluationMode, Termination, run};
     let params = BbCmopsoParams {
         swarm_size: 100,
         feasible_capacity: 100,
         infeasible_capacity: 100,
-        evaluation: Evaluation::Serial,
+        evaluation: EvaluationMode::Serial,
         ..BbCmopsoParams::default()
     };
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
