@@ -236,9 +236,11 @@ fn walk(
     // Each pass moves one index one step towards its bound: the loop ends after at most
     // count_x + count_y passes; the guard only protects against a logic error.
     let mut guard = x_lines.count + y_lines.count + 4;
+    // The next crossing of each axis, recomputed only when that axis steps (the same floats
+    // as recomputing both every pass: one division per cell instead of two).
+    let mut tx = x_lines.next_crossing(ix, start.x, dx);
+    let mut ty = y_lines.next_crossing(iy, start.y, dy);
     loop {
-        let tx = x_lines.next_crossing(ix, start.x, dx);
-        let ty = y_lines.next_crossing(iy, start.y, dy);
         let crossing = tx.min(ty);
         if crossing > t1 || guard == 0 {
             visit(ix, iy, t, t1);
@@ -254,10 +256,14 @@ fn walk(
             visit(ix, step(iy, dy), t, t);
             ix = step(ix, dx);
             iy = step(iy, dy);
+            tx = x_lines.next_crossing(ix, start.x, dx);
+            ty = y_lines.next_crossing(iy, start.y, dy);
         } else if tx < ty {
             ix = step(ix, dx);
+            tx = x_lines.next_crossing(ix, start.x, dx);
         } else {
             iy = step(iy, dy);
+            ty = y_lines.next_crossing(iy, start.y, dy);
         }
     }
 }
@@ -658,5 +664,90 @@ impl Patch {
     #[inline]
     fn height(&self, fx: f64, fy: f64) -> f64 {
         self.c0 + self.c1 * fx + self.c2 * fy + self.c3 * fx * fy
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use super::*;
+
+    /// The walk as it was: both next crossings recomputed on every pass. The reference the
+    /// walk that recomputes only the stepped axis must equal visit for visit, bit for bit.
+    fn recomputing_walk(
+        x_lines: &Lines,
+        y_lines: &Lines,
+        start: &Point3<f64>,
+        (dx, dy): (f64, f64),
+        (mut ix, mut iy): (usize, usize),
+        (t0, t1): (f64, f64),
+        visit: &mut impl FnMut(usize, usize, f64, f64),
+    ) {
+        let step = |index: usize, d: f64| if d > 0.0 { index + 1 } else { index - 1 };
+        let mut t = t0;
+        let mut guard = x_lines.count + y_lines.count + 4;
+        loop {
+            let tx = x_lines.next_crossing(ix, start.x, dx);
+            let ty = y_lines.next_crossing(iy, start.y, dy);
+            let crossing = tx.min(ty);
+            if crossing > t1 || guard == 0 {
+                visit(ix, iy, t, t1);
+                return;
+            }
+            let crossing = crossing.max(t);
+            visit(ix, iy, t, crossing);
+            t = crossing;
+            guard -= 1;
+            if tx == ty {
+                visit(step(ix, dx), iy, t, t);
+                visit(ix, step(iy, dy), t, t);
+                ix = step(ix, dx);
+                iy = step(iy, dy);
+            } else if tx < ty {
+                ix = step(ix, dx);
+            } else {
+                iy = step(iy, dy);
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(500))]
+
+        #[test]
+        fn the_walk_visits_what_the_recomputing_walk_visits(
+            (columns, rows) in (1usize..40, 1usize..40),
+            (size_x, size_y) in (0.1f64..3.0, 0.1f64..3.0),
+            (ua, va, ub, vb) in (-0.2f64..1.2, -0.2f64..1.2, -0.2f64..1.2, -0.2f64..1.2),
+            snap in any::<bool>(),
+            (t0, t1) in (0.0f64..0.5, 0.5f64..=1.0),
+        ) {
+            let lines = |count: usize, size: f64| Lines {
+                origin: -3.0,
+                spacing: size,
+                inv_spacing: 1.0 / size,
+                count,
+            };
+            let (x_lines, y_lines) = (lines(columns, size_x), lines(rows, size_y));
+            // Snapped to the lattice: through corners and along lines.
+            let coordinate = |u: f64, l: &Lines| {
+                let u = if snap { (u * l.count as f64).round() / l.count as f64 } else { u };
+                l.origin + u * l.count as f64 * l.spacing
+            };
+            let start = Point3::new(coordinate(ua, &x_lines), coordinate(va, &y_lines), 1.0);
+            let end = Point3::new(coordinate(ub, &x_lines), coordinate(vb, &y_lines), 2.0);
+            let (dx, dy) = (end.x - start.x, end.y - start.y);
+            let first = lerp(&start, &end, t0);
+            let (ix, iy) = (x_lines.index(first.x), y_lines.index(first.y));
+            let (mut new, mut old) = (Vec::new(), Vec::new());
+            walk(&x_lines, &y_lines, &start, (dx, dy), (ix, iy), (t0, t1), &mut |i, j, a, b| {
+                new.push((i, j, a.to_bits(), b.to_bits()));
+            });
+            recomputing_walk(&x_lines, &y_lines, &start, (dx, dy), (ix, iy), (t0, t1), &mut |i, j, a, b| {
+                old.push((i, j, a.to_bits(), b.to_bits()));
+            });
+            prop_assert_eq!(new, old);
+        }
     }
 }

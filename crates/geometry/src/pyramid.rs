@@ -179,6 +179,14 @@ impl Walk<'_> {
     }
 
     /// Walks `[ta, tb]` over the blocks of `level`, clearing or refining each.
+    ///
+    /// A block is walked one level finer only when its bound may lower the result: when it is
+    /// below both `floor` and the running minimum. A value below `floor` comes from a cell
+    /// (a cleared block offers at least `floor`), and the cells of a block are at least its
+    /// bound (the altitude is monotone in `t`, to rounding too, and no cell is above the
+    /// block's maximum), so a block whose bound is not below the running minimum holds no
+    /// lower value: skipping it changes the result in no bit. The blocks to refine are taken
+    /// lowest bound first, so that a low minimum found early skips the others.
     fn level(&self, level: usize, span: (f64, f64), lowest: &mut Lowest) {
         if level == 0 {
             match self.pyramid.lookup {
@@ -192,6 +200,10 @@ impl Walk<'_> {
         let (x_lines, y_lines) = self.lines(level);
         let blocks = &self.pyramid.levels[level - 1];
         let (start, end) = (self.start, self.end);
+        // The pieces to refine, `(bound, ta, tb)`; a piece beyond the array's room is refined
+        // at once (the order changes no bit of the result, only how much is skipped).
+        let mut pending = [(0.0, 0.0, 0.0); PENDING];
+        let mut count = 0;
         traverse(
             &x_lines,
             &y_lines,
@@ -207,13 +219,34 @@ impl Walk<'_> {
                     // clearance is at least `bound`.
                     let t = if za <= zb { ta } else { tb };
                     lowest.offer(bound, t, highest);
-                } else {
+                } else if count < PENDING {
+                    pending[count] = (bound, ta, tb);
+                    count += 1;
+                } else if bound < lowest.minimum() {
                     self.level(level - 1, (ta, tb), lowest);
                 }
             },
         );
+        let pending = &mut pending[..count];
+        // Insertion sort by bound: a handful of pieces.
+        for i in 1..pending.len() {
+            let mut j = i;
+            while j > 0 && pending[j].0 < pending[j - 1].0 {
+                pending.swap(j, j - 1);
+                j -= 1;
+            }
+        }
+        for &(bound, ta, tb) in pending.iter() {
+            if bound < lowest.minimum() {
+                self.level(level - 1, (ta, tb), lowest);
+            }
+        }
     }
 }
+
+/// Room for the pieces of one level walk waiting to be refined: a walk inside one block of
+/// the level above crosses at most seven blocks (and touches a few more at corners).
+const PENDING: usize = 16;
 
 impl HeightGrid {
     /// The exact clearance of a segment where it matters, cheaply: the minimum of `altitude -
@@ -261,5 +294,150 @@ impl HeightGrid {
             walk.level(level, span, &mut lowest);
         }
         Ok(lowest.minimum())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use proptest::prelude::*;
+
+    use super::*;
+    use crate::grid::{GridSpec, LengthUnit, OutsidePolicy};
+    use nalgebra::Point2;
+
+    /// The walk before the skipping and the ordering: every block whose bound is below the
+    /// floor walked down, in the order of the segment. The reference the pruned walk must
+    /// equal bit for bit.
+    fn unpruned(walk: &Walk<'_>, level: usize, span: (f64, f64), lowest: &mut Lowest) {
+        if level == 0 {
+            match walk.pyramid.lookup {
+                HeightLookup::Cell => walk.grid.exact_cell(walk.start, walk.end, span, lowest),
+                HeightLookup::Bilinear => {
+                    walk.grid.exact_bilinear(walk.start, walk.end, span, lowest);
+                }
+            }
+            return;
+        }
+        let (x_lines, y_lines) = walk.lines(level);
+        let blocks = &walk.pyramid.levels[level - 1];
+        let (start, end) = (walk.start, walk.end);
+        traverse(
+            &x_lines,
+            &y_lines,
+            start,
+            end,
+            span,
+            &mut |bx, by, ta, tb| {
+                let highest = blocks.maxima[by * blocks.columns + bx];
+                let (za, zb) = (lerp(start, end, ta).z, lerp(start, end, tb).z);
+                let bound = za.min(zb) - highest;
+                if bound >= walk.floor {
+                    lowest.offer(bound, if za <= zb { ta } else { tb }, highest);
+                } else {
+                    unpruned(walk, level - 1, (ta, tb), lowest);
+                }
+            },
+        );
+    }
+
+    /// Both walks from every start level (the pruned one from the level the public check
+    /// picks is among them).
+    fn both(
+        grid: &HeightGrid,
+        pyramid: &MaxPyramid,
+        start: &Point3<f64>,
+        end: &Point3<f64>,
+        floor: f64,
+    ) -> Vec<(f64, f64)> {
+        let walk = Walk {
+            grid,
+            pyramid,
+            start,
+            end,
+            floor,
+        };
+        let mut out = Vec::new();
+        let mut lowest = Lowest::new();
+        let Some(span) = grid.inside_span(start, end, &mut lowest).unwrap() else {
+            return out;
+        };
+        for level in 1..=pyramid.levels.len() {
+            let (mut pruned, mut reference) = (Lowest::new(), Lowest::new());
+            walk.level(level, span, &mut pruned);
+            unpruned(&walk, level, span, &mut reference);
+            out.push((pruned.minimum(), reference.minimum()));
+        }
+        out
+    }
+
+    fn grid() -> impl Strategy<Value = HeightGrid> {
+        (1usize..70, 1usize..70, 0.2f64..2.0, any::<bool>()).prop_flat_map(
+            |(columns, rows, size, lattice)| {
+                proptest::collection::vec(0.0f64..3.0, columns * rows).prop_map(move |heights| {
+                    let heights = if lattice {
+                        heights.iter().map(|h| (h * 2.0).round() / 2.0).collect()
+                    } else {
+                        heights
+                    };
+                    let spec = GridSpec {
+                        columns,
+                        rows,
+                        origin: Point2::new(-1.0, 2.0),
+                        cell_size_x: size,
+                        cell_size_y: 0.75 * size,
+                        unit: LengthUnit::Kilometre,
+                    };
+                    HeightGrid::new(spec, heights)
+                        .unwrap()
+                        .with_outside_policy(OutsidePolicy::Clamp)
+                        .unwrap()
+                })
+            },
+        )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+
+        /// Skipping the blocks that cannot lower the running minimum, and refining the lowest
+        /// bound first, changes no bit of the result: for cell heights the same float as the
+        /// walk that refines every block below the floor; for bilinear patches the same to
+        /// 1e-12 relative (a patch's computed height may exceed its corners' maximum by an
+        /// ulp).
+        #[test]
+        fn skipping_blocks_changes_no_bit(
+            grid in grid(),
+            (ua, va, za) in (-0.2f64..=1.2, -0.2f64..=1.2, 0.0f64..4.0),
+            (ub, vb, zb) in (-0.2f64..=1.2, -0.2f64..=1.2, 0.0f64..4.0),
+            floor in -1.0f64..2.0,
+            snap in any::<bool>(),
+        ) {
+            let spec = *grid.spec();
+            let (min, max) = (grid.min_corner(), grid.max_corner());
+            let at = |u: f64, v: f64, z: f64| {
+                let (u, v) = if snap {
+                    let q = |u: f64, n: usize| (u * n as f64).round() / n as f64;
+                    (q(u, spec.columns), q(v, spec.rows))
+                } else {
+                    (u, v)
+                };
+                Point3::new(min.x + u * (max.x - min.x), min.y + v * (max.y - min.y), z)
+            };
+            let (a, b) = (at(ua, va, za), at(ub, vb, zb));
+            for lookup in [HeightLookup::Cell, HeightLookup::Bilinear] {
+                let pyramid = MaxPyramid::new(&grid, lookup);
+                for (pruned, reference) in both(&grid, &pyramid, &a, &b, floor) {
+                    match lookup {
+                        HeightLookup::Cell => prop_assert_eq!(pruned.to_bits(), reference.to_bits()),
+                        HeightLookup::Bilinear => prop_assert!(
+                            (pruned - reference).abs() <= 1e-12 * reference.abs().max(1.0),
+                            "{pruned} vs {reference}"
+                        ),
+                    }
+                }
+            }
+        }
     }
 }
