@@ -206,18 +206,27 @@ pub(crate) fn traverse(
     if dy > 0.0 && y_lines.on_lower_line(iy, first.y) {
         iy -= 1;
     }
-    // A segment running along a line touches the cells on both sides of it.
-    let x_alternatives = [
-        Some(ix),
-        (dx == 0.0 && x_lines.on_lower_line(ix, first.x)).then(|| ix - 1),
-    ];
-    let y_alternatives = [
-        Some(iy),
-        (dy == 0.0 && y_lines.on_lower_line(iy, first.y)).then(|| iy - 1),
-    ];
-    for ix in x_alternatives.into_iter().flatten() {
-        for iy in y_alternatives.into_iter().flatten() {
-            walk(x_lines, y_lines, start, (dx, dy), (ix, iy), (t0, t1), visit);
+    // A segment running along a line touches the cells on both sides of it: walked in the
+    // order (ix, iy), (ix, iy - 1), (ix - 1, iy), (ix - 1, iy - 1), as far as they exist.
+    let along_x = dx == 0.0 && x_lines.on_lower_line(ix, first.x);
+    let along_y = dy == 0.0 && y_lines.on_lower_line(iy, first.y);
+    let span = (t0, t1);
+    walk(x_lines, y_lines, start, (dx, dy), (ix, iy), span, visit);
+    if along_y {
+        walk(x_lines, y_lines, start, (dx, dy), (ix, iy - 1), span, visit);
+    }
+    if along_x {
+        walk(x_lines, y_lines, start, (dx, dy), (ix - 1, iy), span, visit);
+        if along_y {
+            walk(
+                x_lines,
+                y_lines,
+                start,
+                (dx, dy),
+                (ix - 1, iy - 1),
+                span,
+                visit,
+            );
         }
     }
 }
@@ -712,8 +721,79 @@ mod tests {
         }
     }
 
+    /// The traversal as it was: the walks of the cells beside a line chosen by iterators
+    /// over options, each with the recomputing walk.
+    fn former_traverse(
+        x_lines: &Lines,
+        y_lines: &Lines,
+        start: &Point3<f64>,
+        end: &Point3<f64>,
+        (t0, t1): (f64, f64),
+        visit: &mut impl FnMut(usize, usize, f64, f64),
+    ) {
+        let dx = end.x - start.x;
+        let dy = end.y - start.y;
+        let first = lerp(start, end, t0);
+        let mut ix = x_lines.index(first.x);
+        let mut iy = y_lines.index(first.y);
+        if dx > 0.0 && x_lines.on_lower_line(ix, first.x) {
+            ix -= 1;
+        }
+        if dy > 0.0 && y_lines.on_lower_line(iy, first.y) {
+            iy -= 1;
+        }
+        let x_alternatives = [
+            Some(ix),
+            (dx == 0.0 && x_lines.on_lower_line(ix, first.x)).then(|| ix - 1),
+        ];
+        let y_alternatives = [
+            Some(iy),
+            (dy == 0.0 && y_lines.on_lower_line(iy, first.y)).then(|| iy - 1),
+        ];
+        for ix in x_alternatives.into_iter().flatten() {
+            for iy in y_alternatives.into_iter().flatten() {
+                recomputing_walk(x_lines, y_lines, start, (dx, dy), (ix, iy), (t0, t1), visit);
+            }
+        }
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(500))]
+
+        /// The traversal visits what the former one visited, in the same order, bit for bit
+        /// (segments snapped to the lattice run along lines and through corners).
+        #[test]
+        fn the_traversal_visits_what_the_former_one_visited(
+            (columns, rows) in (1usize..40, 1usize..40),
+            (size_x, size_y) in (0.1f64..3.0, 0.1f64..3.0),
+            (ua, va, ub, vb) in (-0.2f64..1.2, -0.2f64..1.2, -0.2f64..1.2, -0.2f64..1.2),
+            (snap, vertical, horizontal) in (any::<bool>(), any::<bool>(), any::<bool>()),
+            (t0, t1) in (0.0f64..0.5, 0.5f64..=1.0),
+        ) {
+            let lines = |count: usize, size: f64| Lines {
+                origin: -3.0,
+                spacing: size,
+                inv_spacing: 1.0 / size,
+                count,
+            };
+            let (x_lines, y_lines) = (lines(columns, size_x), lines(rows, size_y));
+            let coordinate = |u: f64, l: &Lines| {
+                let u = if snap { (u * l.count as f64).round() / l.count as f64 } else { u };
+                l.origin + u * l.count as f64 * l.spacing
+            };
+            let ub = if vertical { ua } else { ub };
+            let vb = if horizontal { va } else { vb };
+            let start = Point3::new(coordinate(ua, &x_lines), coordinate(va, &y_lines), 1.0);
+            let end = Point3::new(coordinate(ub, &x_lines), coordinate(vb, &y_lines), 0.5);
+            let (mut new, mut old) = (Vec::new(), Vec::new());
+            traverse(&x_lines, &y_lines, &start, &end, (t0, t1), &mut |i, j, a, b| {
+                new.push((i, j, a.to_bits(), b.to_bits()));
+            });
+            former_traverse(&x_lines, &y_lines, &start, &end, (t0, t1), &mut |i, j, a, b| {
+                old.push((i, j, a.to_bits(), b.to_bits()));
+            });
+            prop_assert_eq!(new, old);
+        }
 
         #[test]
         fn the_walk_visits_what_the_recomputing_walk_visits(
