@@ -92,5 +92,46 @@ fn writers(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, whole_plan, writers);
+/// The altitude check's cost on the whole plan (issue 21): the paper's scenario as it is
+/// (`altitude_check = "sampled"`) against the same with `"exact"`, and the real-DEM fixture
+/// `crates/mission/tests/fixtures/jacksboro.toml` (exact by default) against the same with
+/// `"sampled"`; one thread, M = 100 for 20 iterations (2,100 evaluations) to keep a sample short.
+/// The ratio exact / sampled of each pair is the figure.
+///
+/// ```text
+/// cargo bench --bench plan -- altitude_check
+/// ```
+fn altitude_check(c: &mut Criterion) {
+    use skyfront::trajectory::scenario::AltitudeCheck;
+    let config = PlanConfig {
+        threads: Some(1),
+        population: 100,
+        iterations: 20,
+        ..PlanConfig::default()
+    };
+    let jacksboro = Scenario::from_path(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("crates/mission/tests/fixtures/jacksboro.toml"),
+    )
+    .unwrap();
+    let mut group = c.benchmark_group("altitude_check");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(20))
+        .warm_up_time(Duration::from_secs(2));
+    for (name, base) in [("paper", Scenario::paper()), ("jacksboro", jacksboro)] {
+        for check in [AltitudeCheck::Sampled, AltitudeCheck::Exact] {
+            let mut scenario = base.clone();
+            scenario.sampling.altitude_check = check;
+            group.bench_function(format!("{name}_{}", check.name()), |b| {
+                b.iter(|| {
+                    plan(black_box(&scenario), &config, |_| ControlFlow::Continue(())).unwrap()
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, whole_plan, writers, altitude_check);
 criterion_main!(benches);
