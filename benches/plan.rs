@@ -95,7 +95,7 @@ fn writers(c: &mut Criterion) {
 /// The altitude check's cost on the whole plan (issue 21): the paper's scenario as it is
 /// (`altitude_check = "sampled"`) against the same with `"exact"`, and the real-DEM fixture
 /// `crates/mission/tests/fixtures/jacksboro.toml` (exact by default) against the same with
-/// `"sampled"`; one thread, M = 100 for 20 iterations (2,100 evaluations) to keep a sample short.
+/// `"sampled"`; one thread, M = 100 for 21 generations (2,100 evaluations) to keep a sample short.
 /// The ratio exact / sampled of each pair is the figure.
 ///
 /// ```text
@@ -106,7 +106,7 @@ fn altitude_check(c: &mut Criterion) {
     let config = PlanConfig {
         threads: Some(1),
         population: 100,
-        iterations: 20,
+        generations: 21,
         ..PlanConfig::default()
     };
     let jacksboro = Scenario::from_path(
