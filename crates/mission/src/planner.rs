@@ -170,7 +170,7 @@ struct Given {
 ///     .threads(1)
 ///     .observer(|view: &PlanView<'_>| {
 ///         // stop once the front holds 15 trajectories
-///         if view.progress().archive_len >= 15 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+///         if view.progress().front_len >= 15 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
 ///     })
 ///     .run()?;
 /// assert!(result.settings.evaluations <= 300);
