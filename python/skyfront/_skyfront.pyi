@@ -109,7 +109,7 @@ class State:
     def evaluator(self) -> Any:
         """pymoo's ``algorithm.evaluator``: ``n_eval``."""
 
-AlgorithmName = Union[Algorithm, str]
+AlgorithmLike = Union[Algorithm, str]
 """An optimiser's name, case and punctuation ignored: "nsga2", "NSGA2", "nsga-ii", "bb-cmopso",
 "BB-CMOPSO"."""
 
@@ -173,7 +173,7 @@ class OptimizeResult:
 
 def minimize(
     problem: Union[ProblemLike, Callable[..., Any]],
-    algorithm: Optional[AlgorithmName] = None,
+    algorithm: Optional[AlgorithmLike] = None,
     *,
     population: Optional[int] = None,
     reserve: Optional[int] = None,
@@ -224,7 +224,7 @@ def minimize(
     whatever the problem or the callback raises.
     """
 
-def default_options(algorithm: AlgorithmName) -> dict[str, Any]:
+def default_options(algorithm: AlgorithmLike) -> dict[str, Any]:
     """The parameters of ``algorithm`` with their defaults: the keys ``options`` takes."""
 
 class Optimizer:
@@ -235,7 +235,7 @@ class Optimizer:
 
     def __init__(
         self,
-        algorithm: Optional[AlgorithmName] = None,
+        algorithm: Optional[AlgorithmLike] = None,
         *,
         problem: Union[ProblemLike, Callable[..., Any]],
         population: Optional[int] = None,

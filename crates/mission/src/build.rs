@@ -375,24 +375,24 @@ impl RecordedFront {
     }
 }
 
-/// The hypervolume of each recorded archive, in the problem's objectives normalised by the
+/// The hypervolume of each recorded front, in the problem's objectives normalised by the
 /// final front's ideal and nadir points, against [`HYPERVOLUME_REFERENCE`] in every objective,
 /// as a fraction of the reference box `[0, 1.1]^m` so that every value lies in `[0, 1]`
-/// (docs/plan.md). `None` for an empty archive and for archives skipped to keep within
+/// (docs/plan.md). `None` for an empty front and for fronts skipped to keep within
 /// `max_computed` exact computations (evenly spaced, the first and last always computed).
 ///
 /// # Errors
 /// The hypervolume's errors (objectives of another dimension than the final front's).
 pub fn hypervolume_history(
-    archives: &[Population],
+    fronts: &[Population],
     final_front: &Population,
     max_computed: usize,
 ) -> Result<Vec<Option<f64>>> {
-    let recorded: Vec<RecordedFront> = spread_indices(archives.len(), max_computed.max(2))
+    let recorded: Vec<RecordedFront> = spread_indices(fronts.len(), max_computed.max(2))
         .into_iter()
-        .map(|k| RecordedFront::of(k, &archives[k]))
+        .map(|k| RecordedFront::of(k, &fronts[k]))
         .collect();
-    recorded_hypervolumes(&recorded, archives.len(), final_front)
+    recorded_hypervolumes(&recorded, fronts.len(), final_front)
 }
 
 /// [`hypervolume_history`] of the fronts recorded at some positions of a history of `len`
@@ -429,7 +429,7 @@ pub fn recorded_hypervolumes(
             *slot = Some(front);
         }
     }
-    // Each archive's hypervolume is independent and pure: computed in parallel, collected in
+    // Each front's hypervolume is independent and pure: computed in parallel, collected in
     // order, so the values do not depend on the thread count.
     use rayon::prelude::*;
     at.par_iter()
@@ -479,7 +479,7 @@ mod tests {
         // Final front (0, 2), (2, 0): ideal (0, 0), nadir (2, 2), so the points normalise to
         // (0, 1), (1, 0) and the reference is (1.1, 1.1): 1.1 * 0.1 * 2 - 0.1 * 0.1 = 0.21.
         let last = population(&[[0.0, 2.0], [2.0, 0.0]]);
-        // An earlier archive with only (2, 2) normalises to (1, 1): 0.1 * 0.1 = 0.01.
+        // An earlier front with only (2, 2) normalises to (1, 1): 0.1 * 0.1 = 0.01.
         let first = population(&[[2.0, 2.0]]);
         let empty = population(&[]);
         let history = hypervolume_history(&[empty, first, last.clone()], &last, 10).unwrap();
@@ -519,8 +519,8 @@ mod tests {
     #[test]
     fn the_history_computes_at_most_the_asked_number_plus_ends() {
         let last = population(&[[0.0, 2.0], [2.0, 0.0]]);
-        let archives = vec![last.clone(); 50];
-        let history = hypervolume_history(&archives, &last, 5).unwrap();
+        let fronts = vec![last.clone(); 50];
+        let history = hypervolume_history(&fronts, &last, 5).unwrap();
         assert_eq!(history.iter().filter(|h| h.is_some()).count(), 5);
         assert!(history[0].is_some() && history[49].is_some());
     }

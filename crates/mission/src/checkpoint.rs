@@ -394,7 +394,7 @@ impl From<IdentityV1> for Recorded {
 }
 
 /// The convergence history: every generation's counters, and the feasible front's objectives
-/// at the generations whose hypervolume is computed (no archive copied otherwise).
+/// at the generations whose hypervolume is computed (no front copied otherwise).
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub(crate) struct History {
     pub progress: Vec<Progress>,

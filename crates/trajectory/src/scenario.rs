@@ -1083,7 +1083,7 @@ impl Scenario {
     /// solutions alive: the terrain grid (heights and the generator's lattice), the threat
     /// terms (including a threats x threats matrix of the uncertain sum), one evaluation's
     /// buffers per thread, and each solution's variables, objectives and constraints four
-    /// times over (population, offspring, archives). Saturating: never overflows. A DEM file's
+    /// times over (population, offspring, reserves). Saturating: never overflows. A DEM file's
     /// size is known once it is read; its grid is checked against
     /// [`skyfront_geometry::MAX_GRID_CELLS`] before it is decoded.
     pub fn memory_estimate(&self, population: usize) -> u64 {
