@@ -85,8 +85,8 @@ pub use error::{AscHeaderProblem, Axis, Error, Result};
 pub use frame::{LocalFrame, MAX_FRAME_LATITUDE};
 pub use geotiff::GeoTiffInfo;
 pub use grid::{
-    GridSpec, HeightGrid, HeightLookup, HeightStats, LengthUnit, MAX_GRID_CELLS, NoDataPolicy,
-    OutsidePolicy,
+    EDGE_ROUNDING, GridSpec, HeightGrid, HeightLookup, HeightStats, LengthUnit, MAX_GRID_CELLS,
+    NoDataPolicy, OutsidePolicy,
 };
 pub use pyramid::MaxPyramid;
 pub use source::{

@@ -27,8 +27,8 @@
 //!
 //! Reading checks, in order: the magic word, the format version, the algorithm, the body's
 //! length (a truncated file) and checksum (a corrupted one), the JSON, the problem. Each
-//! failure is one [`MooError::InvalidCheckpoint`] saying what was found and what was
-//! expected. Files are written atomically ([`crate::write_atomically`]): a crash or `kill -9`
+//! failure is one [`MooError::InvalidCheckpoint`](crate::MooError::InvalidCheckpoint)
+//! saying what was found and what was expected. Files are written atomically ([`crate::write_atomically`]): a crash or `kill -9`
 //! during a write leaves the previous checkpoint intact.
 //!
 //! ```

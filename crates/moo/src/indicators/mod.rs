@@ -2,9 +2,9 @@
 //!
 //! Every indicator is a plain function over point containers (`&[P]` with `P: AsRef<[f64]>`,
 //! so `Vec<Vec<f64>>`, `&[[f64; 2]]` and slices of slices all work) and returns a `Result`:
-//! an empty set is [`MooError::Empty`], points of different dimensions are
-//! [`MooError::DimensionMismatch`], and a NaN or infinite coordinate is
-//! [`MooError::NonFinitePoint`].
+//! an empty set is [`MooError::Empty`](crate::MooError::Empty), points of different
+//! dimensions are [`MooError::DimensionMismatch`](crate::MooError::DimensionMismatch), and a
+//! NaN or infinite coordinate is [`MooError::NonFinitePoint`](crate::MooError::NonFinitePoint).
 //!
 //! | indicator | function | definition |
 //! |---|---|---|
