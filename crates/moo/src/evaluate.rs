@@ -129,6 +129,96 @@ pub fn evaluate_population<P: Problem + ?Sized>(
     }
 }
 
+/// [`evaluate_population`] of every row of `population`, whose decision vectors `fill` writes
+/// first: `fill(i, x)` writes row `i`'s decision vector, on the calling thread, in row order.
+/// In [`EvaluationMode::Parallel`] each chunk of [`PARALLEL_CHUNK_ROWS`] rows goes to rayon's
+/// pool as soon as it is filled, so that the evaluations overlap the filling of the later rows
+/// (an optimiser's serial moves, whose random draws must stay in order); serially, every row is
+/// filled and then evaluated. The batches the problem sees, the values and the error are
+/// [`evaluate_population`]'s (the lowest failing row's error), and every row is filled even
+/// when an evaluation fails.
+///
+/// # Errors
+/// As [`evaluate_population`].
+pub fn fill_and_evaluate<P, F>(
+    problem: &P,
+    population: &mut Population,
+    mode: EvaluationMode,
+    mut fill: F,
+) -> Result<()>
+where
+    P: Problem + ?Sized,
+    F: FnMut(usize, &mut [f64]),
+{
+    match mode {
+        #[cfg(feature = "parallel")]
+        EvaluationMode::Parallel if check_shape(problem, population).is_ok() => {
+            fill_and_evaluate_parallel(problem, population, fill)
+        }
+        _ => {
+            for i in 0..population.len() {
+                fill(i, population.variables_mut(i));
+            }
+            evaluate_population(problem, population, 0, mode)
+        }
+    }
+}
+
+/// [`fill_and_evaluate`] in [`EvaluationMode::Parallel`], the shapes checked: the chunks of
+/// [`evaluate_population`], each spawned on the pool once `fill` has written it.
+#[cfg(feature = "parallel")]
+fn fill_and_evaluate_parallel<P, F>(
+    problem: &P,
+    population: &mut Population,
+    mut fill: F,
+) -> Result<()>
+where
+    P: Problem + ?Sized,
+    F: FnMut(usize, &mut [f64]),
+{
+    let len = population.len();
+    let chunk = PARALLEL_CHUNK_ROWS;
+    let (mut variables, mut objectives, mut constraints, mut violations, (nv, no, nc)) =
+        population.all_rows_mut();
+    // One slot per chunk for its lowest failing row, so that the error reported is the lowest
+    // row's whatever order the chunks ran in.
+    let mut failures: Vec<Option<(usize, MooError)>> =
+        (0..len.div_ceil(chunk)).map(|_| None).collect();
+    rayon::in_place_scope(|scope| {
+        for (index, failure) in failures.iter_mut().enumerate() {
+            let first = index * chunk;
+            let rows = chunk.min(len - first);
+            let (x, rest) = std::mem::take(&mut variables).split_at_mut(rows * nv);
+            variables = rest;
+            let (f, rest) = std::mem::take(&mut objectives).split_at_mut(rows * no);
+            objectives = rest;
+            let (g, rest) = std::mem::take(&mut constraints).split_at_mut(rows * nc);
+            constraints = rest;
+            let (v, rest) = std::mem::take(&mut violations).split_at_mut(rows);
+            violations = rest;
+            for k in 0..rows {
+                fill(first + k, &mut x[k * nv..(k + 1) * nv]);
+            }
+            let x: &[f64] = x;
+            scope.spawn(move |_| {
+                let rows = Rows {
+                    variables: x,
+                    objectives: f,
+                    constraints: g,
+                    violations: v,
+                };
+                *failure = evaluate_rows(problem, rows)
+                    .err()
+                    .map(|(row, error)| (first + row, error));
+            });
+        }
+    });
+    match failures.into_iter().flatten().next() {
+        Some((_, error)) => Err(error),
+        None => Ok(()),
+    }
+}
+
 /// Consecutive rows of a population: decision vectors in, outputs out.
 struct Rows<'a> {
     variables: &'a [f64],
@@ -406,6 +496,50 @@ mod tests {
                 }
                 other => panic!("expected the row-40 error, got {other:?}"),
             }
+        }
+    }
+
+    /// Filling the rows while the earlier chunks are evaluated gives the values, the batches
+    /// and the lowest row's error of filling everything and then evaluating, in both modes
+    /// (a chunk that fails and one that does not, a last chunk shorter than the others).
+    #[test]
+    fn fill_and_evaluate_is_fill_then_evaluate() {
+        let xs = many(101);
+        for mode in [EvaluationMode::Serial, EvaluationMode::Parallel] {
+            let mut expected = filled(&xs);
+            let plain = batched();
+            evaluate_population(&plain, &mut expected, 0, mode).unwrap();
+            let mut overlapped = filled(&vec![[0.0; 2]; 101]);
+            let problem = batched();
+            let mut order = Vec::new();
+            fill_and_evaluate(&problem, &mut overlapped, mode, |i, x| {
+                order.push(i);
+                x.copy_from_slice(&xs[i]);
+            })
+            .unwrap();
+            assert_eq!(overlapped, expected);
+            assert_eq!(order, (0..101).collect::<Vec<_>>());
+            let mut sizes = problem.batches.lock().unwrap().clone();
+            let mut plain_sizes = plain.batches.lock().unwrap().clone();
+            sizes.sort_unstable();
+            plain_sizes.sort_unstable();
+            assert_eq!(sizes, plain_sizes);
+
+            let mut bad = xs.clone();
+            bad[70][0] = 0.97;
+            bad[40][0] = 0.95;
+            let mut p = filled(&vec![[0.0; 2]; 101]);
+            let mut filled_rows = 0;
+            match fill_and_evaluate(&batched(), &mut p, mode, |i, x| {
+                filled_rows += 1;
+                x.copy_from_slice(&bad[i]);
+            }) {
+                Err(error @ MooError::Evaluation { .. }) => {
+                    assert_eq!(error.to_string(), "evaluation failed: x0 = 0.95");
+                }
+                other => panic!("expected the row-40 error, got {other:?}"),
+            }
+            assert_eq!(filled_rows, 101);
         }
     }
 

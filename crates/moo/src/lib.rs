@@ -133,7 +133,7 @@ pub use checkpoint::ProblemShape;
 #[cfg(feature = "serde")]
 pub use checkpoint::{CheckpointEvery, CheckpointHeader, Checkpointable};
 pub use error::{MooError, Result, SourceError};
-pub use evaluate::{EvaluationMode, evaluate_population};
+pub use evaluate::{EvaluationMode, evaluate_population, fill_and_evaluate};
 pub use files::{remove_temporary_files, write_atomically, write_bytes_atomically};
 pub use front::NonDominatedFront;
 pub use nsga2::{DuplicateOffspring, Nsga2, Nsga2Params};

@@ -120,6 +120,15 @@ pub(crate) type RowsMut<'a> = (
     (usize, usize, usize),
 );
 
+/// Mutable views of every row (see `Population::all_rows_mut`).
+pub(crate) type AllRowsMut<'a> = (
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+    (usize, usize, usize),
+);
+
 /// A borrowed view of one row of a [`Population`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolutionRef<'a> {
@@ -501,6 +510,23 @@ impl Population {
             &mut self.constraints[start * nc..],
             &mut self.violations[start..],
             (nv, no, nc),
+        )
+    }
+
+    /// All the rows, for the evaluation that overlaps their filling: mutable decision
+    /// vectors, objectives, constraint values and violations, and the three row widths.
+    pub(crate) fn all_rows_mut(&mut self) -> AllRowsMut<'_> {
+        let shape = (
+            self.num_variables,
+            self.num_objectives,
+            self.num_constraints,
+        );
+        (
+            &mut self.variables,
+            &mut self.objectives,
+            &mut self.constraints,
+            &mut self.violations,
+            shape,
         )
     }
 }

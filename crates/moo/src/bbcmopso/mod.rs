@@ -81,7 +81,7 @@ use crate::algorithm::{
     AskTell, Batch, Budget, Optimizer, StepOutcome, seed_initial_population, store_told,
 };
 use crate::error::{MooError, Result};
-use crate::evaluate::evaluate_population;
+use crate::evaluate::{evaluate_population, fill_and_evaluate};
 use crate::feasible_start::rejection_sample;
 use crate::population::Population;
 use crate::problem::{Problem, validate_problem};
@@ -257,8 +257,6 @@ struct MoveContext<'a> {
     /// `p_sl(t)` and `p_m(t)`.
     leader_probability: f64,
     mutation: f64,
-    /// The first particle that moves (the candidates' row 0).
-    first_moving: usize,
 }
 
 /// Copies row `j` of `source` over row `i` of `target` (same shape).
@@ -365,8 +363,15 @@ impl State {
         }
     }
 
-    /// Step 6 for particle `i`: its global leader, its personal best, and its new position.
-    fn move_particle<R: Rng + ?Sized>(&mut self, i: usize, context: &MoveContext<'_>, rng: &mut R) {
+    /// Step 6 for particle `i`: its global leader, its personal best, and its new position
+    /// (written to `position`).
+    fn move_particle<R: Rng + ?Sized>(
+        &mut self,
+        i: usize,
+        context: &MoveContext<'_>,
+        position: &mut [f64],
+        rng: &mut R,
+    ) {
         let m = self.swarm.num_objectives();
         let kernels = context.params.kernels;
         // (1) The global leader (Section 5.1.4).
@@ -411,7 +416,6 @@ impl State {
             copy_row(&mut self.personal_bests, i, &self.swarm, i);
         }
         // (3) Eq. (67) and (4) Algorithm 1, clamped to the box (Remark 3).
-        let position = self.candidates.variables_mut(i - context.first_moving);
         let leaders = Leaders {
             personal_best: self.personal_bests.variables(i),
             global: &self.leader,
@@ -566,6 +570,82 @@ impl BbCmopso {
     }
 }
 
+impl BbCmopso {
+    /// Step 6 for every moving particle (the body of [`AskTell::ask`]); with `evaluate`, the
+    /// new positions are also evaluated (by [`fill_and_evaluate`], overlapping the moves).
+    fn move_swarm<P: Problem + ?Sized, R: Rng + ?Sized>(
+        &mut self,
+        problem: &P,
+        rng: &mut R,
+        budget: &Budget,
+        evaluate: bool,
+    ) -> Result<usize> {
+        if let Some(initial) = &self.initial {
+            return Ok(initial.swarm.len());
+        }
+        let params = self.params;
+        let state = self
+            .state
+            .as_mut()
+            .ok_or(MooError::NotInitialized { algorithm: NAME })?;
+        if state.pending_from.is_some() {
+            return Ok(state.candidates.len());
+        }
+        state.check_problem(problem)?;
+        let size = state.swarm.len();
+        let moving = size.min(budget.max_evaluations);
+        if moving == 0 {
+            return Ok(0);
+        }
+        // A partial iteration (a budget smaller than the swarm) moves the last `moving`
+        // particles, so that the rows to evaluate are contiguous.
+        let first_moving = size - moving;
+        let bounds = problem.bounds();
+
+        // Section 5.1.1: normalise the violations over the swarm and the personal bests.
+        state.scale.clear();
+        for i in 0..size {
+            state.scale.include(state.swarm.constraints(i));
+            state.scale.include(state.personal_bests.constraints(i));
+        }
+        let t = state.iteration;
+        let leader_probability = infeasible_leader_probability(
+            params.infeasible_leader_start,
+            params.infeasible_leader_decrease,
+            t,
+            state.horizon,
+        );
+        let mutation = mutation_probability(params.mutation_chi, t, state.horizon);
+        state.map_for_angles(params.angle_space, params.kernels);
+        state.candidates.resize(moving);
+        let context = MoveContext {
+            params: &params,
+            bounds,
+            leader_probability,
+            mutation,
+        };
+        // Step 6, particle by particle; the new positions go to `candidates` until told (no
+        // later particle reads an earlier one's new position). With `evaluate`, each chunk of
+        // new positions is evaluated on the pool while the next particles move (evaluation is
+        // pure and every draw stays on this thread, in order: the same bits).
+        let mut candidates = std::mem::replace(&mut state.candidates, Population::new(0, 0, 0));
+        let mut move_into = |k: usize, position: &mut [f64]| {
+            state.move_particle(first_moving + k, &context, position, rng);
+        };
+        let evaluated = if evaluate {
+            fill_and_evaluate(problem, &mut candidates, params.evaluation, move_into)
+        } else {
+            for k in 0..moving {
+                move_into(k, candidates.variables_mut(k));
+            }
+            Ok(())
+        };
+        state.candidates = candidates;
+        state.pending_from = Some(first_moving);
+        evaluated.map(|()| moving)
+    }
+}
+
 impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for BbCmopso {
     fn name(&self) -> &str {
         NAME
@@ -593,7 +673,9 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for BbCmopso {
             .state
             .as_ref()
             .is_some_and(|s| s.pending_from.is_some());
-        if !pending && self.ask(problem, rng, budget)? == 0 {
+        // The moves and their evaluation overlap (`move_swarm`); a batch asked and not told
+        // (a checkpoint) is evaluated here.
+        if !pending && self.move_swarm(problem, rng, budget, true)? == 0 {
             return Ok(StepOutcome::Finished);
         }
         let params = self.params;
@@ -602,7 +684,9 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> Optimizer<P, R> for BbCmopso {
             .as_mut()
             .ok_or(MooError::NotInitialized { algorithm: NAME })?;
         state.check_problem(problem)?;
-        evaluate_population(problem, &mut state.candidates, 0, params.evaluation)?;
+        if pending {
+            evaluate_population(problem, &mut state.candidates, 0, params.evaluation)?;
+        }
         state.absorb_moved(&params)?;
         Ok(StepOutcome::Continue)
     }
@@ -670,58 +754,7 @@ impl<P: Problem + ?Sized, R: Rng + ?Sized> AskTell<P, R> for BbCmopso {
     }
 
     fn ask(&mut self, problem: &P, rng: &mut R, budget: &Budget) -> Result<usize> {
-        if let Some(initial) = &self.initial {
-            return Ok(initial.swarm.len());
-        }
-        let params = self.params;
-        let state = self
-            .state
-            .as_mut()
-            .ok_or(MooError::NotInitialized { algorithm: NAME })?;
-        if state.pending_from.is_some() {
-            return Ok(state.candidates.len());
-        }
-        state.check_problem(problem)?;
-        let size = state.swarm.len();
-        let moving = size.min(budget.max_evaluations);
-        if moving == 0 {
-            return Ok(0);
-        }
-        // A partial iteration (a budget smaller than the swarm) moves the last `moving`
-        // particles, so that the rows to evaluate are contiguous.
-        let first_moving = size - moving;
-        let bounds = problem.bounds();
-
-        // Section 5.1.1: normalise the violations over the swarm and the personal bests.
-        state.scale.clear();
-        for i in 0..size {
-            state.scale.include(state.swarm.constraints(i));
-            state.scale.include(state.personal_bests.constraints(i));
-        }
-        let t = state.iteration;
-        let leader_probability = infeasible_leader_probability(
-            params.infeasible_leader_start,
-            params.infeasible_leader_decrease,
-            t,
-            state.horizon,
-        );
-        let mutation = mutation_probability(params.mutation_chi, t, state.horizon);
-        state.map_for_angles(params.angle_space, params.kernels);
-        state.candidates.resize(moving);
-        let context = MoveContext {
-            params: &params,
-            bounds,
-            leader_probability,
-            mutation,
-            first_moving,
-        };
-        // Step 6, particle by particle; the new positions go to `candidates` until told (no
-        // later particle reads an earlier one's new position).
-        for i in first_moving..size {
-            state.move_particle(i, &context, rng);
-        }
-        state.pending_from = Some(first_moving);
-        Ok(moving)
+        self.move_swarm(problem, rng, budget, false)
     }
 
     fn tell(&mut self, problem: &P, objectives: &[f64], constraints: &[f64]) -> Result<()> {
