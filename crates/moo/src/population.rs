@@ -121,6 +121,7 @@ pub(crate) type RowsMut<'a> = (
 );
 
 /// Mutable views of every row (see `Population::all_rows_mut`).
+#[cfg(feature = "parallel")]
 pub(crate) type AllRowsMut<'a> = (
     &'a mut [f64],
     &'a mut [f64],
@@ -515,6 +516,7 @@ impl Population {
 
     /// All the rows, for the evaluation that overlaps their filling: mutable decision
     /// vectors, objectives, constraint values and violations, and the three row widths.
+    #[cfg(feature = "parallel")]
     pub(crate) fn all_rows_mut(&mut self) -> AllRowsMut<'_> {
         let shape = (
             self.num_variables,
