@@ -81,7 +81,7 @@ use crate::algorithm::{
     AskTell, Batch, Budget, Optimizer, StepOutcome, seed_initial_population, store_told,
 };
 use crate::error::{MooError, Result};
-use crate::evaluate::{evaluate_population, fill_and_evaluate};
+use crate::evaluate::{EvaluationMode, evaluate_population, fill_and_evaluate};
 use crate::feasible_start::rejection_sample;
 use crate::population::Population;
 use crate::problem::{Problem, validate_problem};
@@ -430,8 +430,10 @@ impl State {
         time_varying_mutation(position, context.bounds, context.mutation, rng);
     }
 
-    /// Maps the swarm's and the reserve sets' objective vectors into the angle frame.
-    fn map_for_angles(&mut self, space: AngleSpace, kernels: Kernels) {
+    /// Maps the swarm's and the reserve sets' objective vectors into the angle frame; with
+    /// `parallel` (a run whose evaluations go to rayon's pool), the two reserve sets are
+    /// prepared side by side on the pool (each preparation is pure: the same sets).
+    fn map_for_angles(&mut self, space: AngleSpace, kernels: Kernels, parallel: bool) {
         let m = self.swarm.num_objectives();
         let frame_for = |set: &Population, swarm: &Population| match space {
             AngleSpace::Raw => AngleFrame::identity(m),
@@ -443,14 +445,27 @@ impl State {
         };
         let feasible_frame = frame_for(&self.feasible, &self.swarm);
         let infeasible_frame = frame_for(&self.infeasible, &self.swarm);
-        self.feasible_angles
-            .prepare(kernels, &feasible_frame, self.feasible.all_objectives(), m);
-        self.infeasible_angles.prepare(
-            kernels,
-            &infeasible_frame,
-            self.infeasible.all_objectives(),
-            m,
-        );
+        let (feasible, infeasible) = (&self.feasible, &self.infeasible);
+        let (feasible_angles, infeasible_angles) =
+            (&mut self.feasible_angles, &mut self.infeasible_angles);
+        let mut prepare_feasible =
+            || feasible_angles.prepare(kernels, &feasible_frame, feasible.all_objectives(), m);
+        let mut prepare_infeasible = || {
+            infeasible_angles.prepare(kernels, &infeasible_frame, infeasible.all_objectives(), m);
+        };
+        #[cfg(feature = "parallel")]
+        if parallel {
+            rayon::join(prepare_feasible, prepare_infeasible);
+        } else {
+            prepare_feasible();
+            prepare_infeasible();
+        }
+        #[cfg(not(feature = "parallel"))]
+        {
+            let _ = parallel;
+            prepare_feasible();
+            prepare_infeasible();
+        }
         // The swarm is mapped twice (once per frame) only in the normalised space; with raw
         // angles both frames are the identity.
         let swarm_objectives = self.swarm.all_objectives();
@@ -616,7 +631,11 @@ impl BbCmopso {
             state.horizon,
         );
         let mutation = mutation_probability(params.mutation_chi, t, state.horizon);
-        state.map_for_angles(params.angle_space, params.kernels);
+        state.map_for_angles(
+            params.angle_space,
+            params.kernels,
+            params.evaluation == EvaluationMode::Parallel,
+        );
         state.candidates.resize(moving);
         let context = MoveContext {
             params: &params,
