@@ -230,6 +230,68 @@ fn parallel_evaluation_is_bit_identical_at_any_thread_count() {
     }
 }
 
+/// Six objectives, a swarm of five evaluation chunks and reserve sets large enough for the cone
+/// index: `step`'s moves overlapped with their evaluation on the pool (and the reserve sets
+/// prepared side by side) give the serial run's bits at any thread count, and so does ask/tell
+/// with the batch evaluated by the caller.
+#[cfg(feature = "parallel")]
+#[test]
+fn overlapped_moves_and_evaluations_are_the_serial_run() {
+    use crate::problems::{Dtlz, DtlzKind};
+    let problem = Dtlz::new(DtlzKind::Dtlz2, 6, 5).unwrap();
+    let params = BbCmopsoParams {
+        swarm_size: 150,
+        feasible_capacity: 150,
+        infeasible_capacity: 150,
+        ..BbCmopsoParams::default()
+    };
+    let solve = |params: BbCmopsoParams| {
+        let mut optimizer = BbCmopso::new(params).unwrap();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
+        let result = run(
+            &mut optimizer,
+            &problem,
+            &mut rng,
+            &Termination::Evaluations(1_500),
+        )
+        .unwrap();
+        (result.front, result.population, rng)
+    };
+    let serial = solve(params);
+    assert!(serial.0.len() >= 128, "the cone index is not used");
+    let parallel = BbCmopsoParams {
+        evaluation: EvaluationMode::Parallel,
+        ..params
+    };
+    for threads in [1, 2, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        assert_eq!(
+            pool.install(|| solve(parallel)),
+            serial,
+            "{threads} threads"
+        );
+    }
+    let mut asked = crate::Run::new(
+        BbCmopso::new(parallel).unwrap(),
+        Xoshiro256PlusPlus::seed_from_u64(5),
+        Termination::Evaluations(1_500),
+    )
+    .unwrap();
+    while let Some(batch) = asked.ask(&problem).unwrap() {
+        let rows: Vec<Vec<f64>> = batch.iter().map(<[f64]>::to_vec).collect();
+        let mut f = vec![0.0; rows.len() * 6];
+        for (x, f) in rows.iter().zip(f.chunks_exact_mut(6)) {
+            problem.evaluate(x, f, &mut []).unwrap();
+        }
+        asked.tell(&problem, &f, &[]).unwrap();
+    }
+    let result = asked.result(&problem).unwrap();
+    assert_eq!((result.front, result.population), (serial.0, serial.1));
+}
+
 #[test]
 fn normalised_angles_and_kept_copies_also_run() {
     for params in [
