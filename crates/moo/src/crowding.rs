@@ -162,6 +162,10 @@ pub(crate) fn crowding_distance_two_objectives(
         distances.fill(f64::INFINITY);
         return;
     }
+    if strictly_monotone(objectives, lexicographic) {
+        accumulate_monotone(objectives, lexicographic, position, distances);
+        return;
+    }
     for k in 0..2 {
         keyed.clear();
         let key = |i: usize| (total_order_key(objectives[2 * i + k]), position[i]);
@@ -182,6 +186,52 @@ pub(crate) fn crowding_distance_two_objectives(
         }
         for t in 1..l - 1 {
             distances[keyed[t].1] += (value(t + 1) - value(t - 1)) / range;
+        }
+    }
+}
+
+/// Whether the points, in the given order, have strictly increasing `f_1` and strictly
+/// decreasing `f_2` (`<` on the values, which for finite values implies the same strict order
+/// of their [`total_order_key`]s): then each order by `(f_k, position)` is that order or its
+/// reverse, with no tie for the position to break. The usual case in a front; equal points
+/// and a `-0.0` beside a `0.0` are the exceptions, left to the keyed path. One branch-free
+/// pass.
+fn strictly_monotone(objectives: &[f64], lexicographic: &[usize]) -> bool {
+    lexicographic.windows(2).fold(true, |all, pair| {
+        let (a, b) = (2 * pair[0], 2 * pair[1]);
+        all & (objectives[a] < objectives[b]) & (objectives[a + 1] > objectives[b + 1])
+    })
+}
+
+/// Deb's Fig. 4 over a front [`strictly_monotone`] accepted, read straight from the
+/// objectives: the order by `f_1` is `lexicographic`, the order by `f_2` its reverse, and the
+/// operations are those of the keyed path in the same order (each point's `f_1` term, then
+/// its `f_2` term), so the same bits.
+fn accumulate_monotone(
+    objectives: &[f64],
+    lexicographic: &[usize],
+    position: &[usize],
+    distances: &mut [f64],
+) {
+    let l = lexicographic.len();
+    for k in 0..2 {
+        // The t-th point in the order by f_k.
+        let point = |t: usize| {
+            if k == 0 {
+                lexicographic[t]
+            } else {
+                lexicographic[l - 1 - t]
+            }
+        };
+        let value = |t: usize| objectives[2 * point(t) + k];
+        distances[position[point(0)]] = f64::INFINITY;
+        distances[position[point(l - 1)]] = f64::INFINITY;
+        let range = value(l - 1) - value(0);
+        if range <= 0.0 {
+            continue;
+        }
+        for t in 1..l - 1 {
+            distances[position[point(t)]] += (value(t + 1) - value(t - 1)) / range;
         }
     }
 }
@@ -287,6 +337,25 @@ mod tests {
                 x.to_bits()
             );
         }
+    }
+
+    #[test]
+    fn monotone_fronts_take_the_direct_path_and_ties_do_not() {
+        // (0, 3), (1, 2), (2, 0) in lexicographic order: strictly monotone.
+        let objectives = [0.0, 3.0, 1.0, 2.0, 2.0, 0.0, 2.0, 0.0, 1.0, -0.0, 1.0, 0.0];
+        assert!(strictly_monotone(&objectives, &[0, 1, 2]));
+        // A duplicate (points 2 and 3), and -0.0 beside 0.0 in f_2 (points 4 and 5).
+        assert!(!strictly_monotone(&objectives, &[0, 1, 2, 3]));
+        assert!(!strictly_monotone(&objectives, &[4, 5]));
+        // Hand-computed on the direct path: point 1 gets (2 - 0)/2 + (3 - 0)/3 = 2.
+        let mut distances = [0.0; 3];
+        two_objectives(&objectives, &[0, 1, 2], &[0, 1, 2], &mut distances);
+        assert_eq!(distances, [f64::INFINITY, 2.0, f64::INFINITY]);
+    }
+
+    fn two_objectives(objectives: &[f64], members: &[usize], lex: &[usize], out: &mut [f64]) {
+        let mut scratch = CrowdingScratch::default();
+        crowding_distance_two_objectives(objectives, members, lex, out, &mut scratch);
     }
 
     #[test]

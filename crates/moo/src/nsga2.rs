@@ -414,6 +414,12 @@ impl LeastCrowded {
                 chosen.sort_unstable();
                 self.positions
                     .extend(chosen.iter().map(|&key| (key & mask) as usize));
+                if !chosen
+                    .windows(2)
+                    .fold(false, |any, pair| any | ((pair[0] ^ pair[1]) & !mask == 0))
+                {
+                    return;
+                }
                 let key = |j: usize| (!total_order_key(crowding[j]), j);
                 let mut start = 0;
                 while start < room {

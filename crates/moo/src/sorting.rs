@@ -259,6 +259,14 @@ impl NonDominatedSorting {
         for (slot, &key) in subset.iter_mut().zip(&self.packed) {
             *slot = (key & mask) as usize;
         }
+        // One branch-free pass decides whether any run of equal high bits exists at all.
+        if !self
+            .packed
+            .windows(2)
+            .fold(false, |any, pair| any | ((pair[0] ^ pair[1]) & !mask == 0))
+        {
+            return;
+        }
         let mut start = 0;
         while start < subset.len() {
             let high = self.packed[start] & !mask;
