@@ -95,6 +95,8 @@ pub(crate) struct CrowdingScratch {
     order: Vec<usize>,
     /// Position in `members` of each row index (two-objective path).
     position: Vec<usize>,
+    /// The front's objective pairs in lexicographic order (two-objective path).
+    pairs: Vec<(f64, f64)>,
 }
 
 /// As [`crowding_distance_unchecked`], sorting integer keys held next to the positions (the
@@ -147,7 +149,10 @@ pub(crate) fn crowding_distance_two_objectives(
 ) {
     debug_assert_eq!(members.len(), lexicographic.len());
     let CrowdingScratch {
-        keyed, position, ..
+        keyed,
+        position,
+        pairs,
+        ..
     } = scratch;
     let needed = members.iter().copied().max().map_or(0, |i| i + 1);
     if position.len() < needed {
@@ -162,8 +167,8 @@ pub(crate) fn crowding_distance_two_objectives(
         distances.fill(f64::INFINITY);
         return;
     }
-    if strictly_monotone(objectives, lexicographic) {
-        accumulate_monotone(objectives, lexicographic, position, distances);
+    if gather_strictly_monotone(objectives, lexicographic, pairs) {
+        accumulate_monotone(pairs, lexicographic, position, distances);
         return;
     }
     for k in 0..2 {
@@ -190,49 +195,57 @@ pub(crate) fn crowding_distance_two_objectives(
     }
 }
 
-/// Whether the points, in the given order, have strictly increasing `f_1` and strictly
-/// decreasing `f_2` (`<` on the values, which for finite values implies the same strict order
-/// of their [`total_order_key`]s): then each order by `(f_k, position)` is that order or its
-/// reverse, with no tie for the position to break. The usual case in a front; equal points
-/// and a `-0.0` beside a `0.0` are the exceptions, left to the keyed path. One branch-free
-/// pass.
-fn strictly_monotone(objectives: &[f64], lexicographic: &[usize]) -> bool {
-    lexicographic.windows(2).fold(true, |all, pair| {
-        let (a, b) = (2 * pair[0], 2 * pair[1]);
-        all & (objectives[a] < objectives[b]) & (objectives[a + 1] > objectives[b + 1])
-    })
+/// Gathers the points' objective pairs in the given order into `pairs` and tells whether
+/// they have strictly increasing `f_1` and strictly decreasing `f_2` (`<` on the values,
+/// which for finite values implies the same strict order of their [`total_order_key`]s):
+/// then each order by `(f_k, position)` is that order or its reverse, with no tie for the
+/// position to break. The usual case in a front; equal points and a `-0.0` beside a `0.0`
+/// are the exceptions, left to the keyed path.
+fn gather_strictly_monotone(
+    objectives: &[f64],
+    lexicographic: &[usize],
+    pairs: &mut Vec<(f64, f64)>,
+) -> bool {
+    pairs.clear();
+    pairs.extend(
+        lexicographic
+            .iter()
+            .map(|&i| (objectives[2 * i], objectives[2 * i + 1])),
+    );
+    pairs
+        .windows(2)
+        .fold(true, |all, w| all & (w[0].0 < w[1].0) & (w[0].1 > w[1].1))
 }
 
-/// Deb's Fig. 4 over a front [`strictly_monotone`] accepted, read straight from the
-/// objectives: the order by `f_1` is `lexicographic`, the order by `f_2` its reverse, and the
-/// operations are those of the keyed path in the same order (each point's `f_1` term, then
-/// its `f_2` term), so the same bits.
+/// Deb's Fig. 4 over a front [`gather_strictly_monotone`] accepted (`pairs` in lexicographic
+/// order): the order by `f_1` is the lexicographic order and the order by `f_2` its reverse,
+/// so both objectives' terms of a point come from its neighbours in `pairs`. The operations
+/// are those of the keyed path, in the same order: the `f_2` neighbours' difference is the
+/// keyed path's `value(t + 1) - value(t - 1)` in the reversed order, each point's distance
+/// starts at `0.0`, then adds its `f_1` term, then its `f_2` term; so the same bits.
 fn accumulate_monotone(
-    objectives: &[f64],
+    pairs: &[(f64, f64)],
     lexicographic: &[usize],
     position: &[usize],
     distances: &mut [f64],
 ) {
-    let l = lexicographic.len();
-    for k in 0..2 {
-        // The t-th point in the order by f_k.
-        let point = |t: usize| {
-            if k == 0 {
-                lexicographic[t]
-            } else {
-                lexicographic[l - 1 - t]
-            }
-        };
-        let value = |t: usize| objectives[2 * point(t) + k];
-        distances[position[point(0)]] = f64::INFINITY;
-        distances[position[point(l - 1)]] = f64::INFINITY;
-        let range = value(l - 1) - value(0);
-        if range <= 0.0 {
-            continue;
+    let l = pairs.len();
+    let range_1 = pairs[l - 1].0 - pairs[0].0;
+    let range_2 = pairs[0].1 - pairs[l - 1].1;
+    // The keyed path skips a range `<= 0.0`; the values are finite, so that is `!(> 0.0)`.
+    let (use_1, use_2) = (range_1 > 0.0, range_2 > 0.0);
+    distances[position[lexicographic[0]]] = f64::INFINITY;
+    distances[position[lexicographic[l - 1]]] = f64::INFINITY;
+    for t in 1..l - 1 {
+        let (before, after) = (pairs[t - 1], pairs[t + 1]);
+        let mut distance = 0.0;
+        if use_1 {
+            distance += (after.0 - before.0) / range_1;
         }
-        for t in 1..l - 1 {
-            distances[position[point(t)]] += (value(t + 1) - value(t - 1)) / range;
+        if use_2 {
+            distance += (before.1 - after.1) / range_2;
         }
+        distances[position[lexicographic[t]]] = distance;
     }
 }
 
@@ -343,10 +356,12 @@ mod tests {
     fn monotone_fronts_take_the_direct_path_and_ties_do_not() {
         // (0, 3), (1, 2), (2, 0) in lexicographic order: strictly monotone.
         let objectives = [0.0, 3.0, 1.0, 2.0, 2.0, 0.0, 2.0, 0.0, 1.0, -0.0, 1.0, 0.0];
-        assert!(strictly_monotone(&objectives, &[0, 1, 2]));
+        let monotone =
+            |order: &[usize]| gather_strictly_monotone(&objectives, order, &mut Vec::new());
+        assert!(monotone(&[0, 1, 2]));
         // A duplicate (points 2 and 3), and -0.0 beside 0.0 in f_2 (points 4 and 5).
-        assert!(!strictly_monotone(&objectives, &[0, 1, 2, 3]));
-        assert!(!strictly_monotone(&objectives, &[4, 5]));
+        assert!(!monotone(&[0, 1, 2, 3]));
+        assert!(!monotone(&[4, 5]));
         // Hand-computed on the direct path: point 1 gets (2 - 0)/2 + (3 - 0)/3 = 2.
         let mut distances = [0.0; 3];
         two_objectives(&objectives, &[0, 1, 2], &[0, 1, 2], &mut distances);

@@ -200,6 +200,21 @@ impl IntegerPower {
 /// same bits (tested against `powi`), without the call.
 #[inline]
 fn powi_inline(x: f64, n: i32) -> f64 {
+    // The default distribution indices' exponents (SBX 15 + 1, mutation 20 + 1) unrolled:
+    // the loop's squarings and products, in its order (its first product, `1.0 * x`, is `x`).
+    match n {
+        16 => {
+            let x4 = (x * x) * (x * x);
+            let x8 = x4 * x4;
+            return x8 * x8;
+        }
+        21 => {
+            let x4 = (x * x) * (x * x);
+            let x8 = x4 * x4;
+            return (x * x4) * (x8 * x8);
+        }
+        _ => {}
+    }
     let mut base = x;
     let mut remaining = n.unsigned_abs();
     let mut product = 1.0;
@@ -640,7 +655,25 @@ mod tests {
             let library = x.powi(std::hint::black_box(n));
             assert_eq!(powi_inline(x, n).to_bits(), library.to_bits(), "{x}^{n}");
         }
-        for x in [0.0, -0.0, 1.0, -1.0, f64::INFINITY, 1e300, 1e-300] {
+        // The unrolled exponents, on many values.
+        for _ in 0..20_000 {
+            let x: f64 = rng.random::<f64>() * 4.0 - 2.0;
+            for n in [16, 21] {
+                let library = x.powi(std::hint::black_box(n));
+                assert_eq!(powi_inline(x, n).to_bits(), library.to_bits(), "{x}^{n}");
+            }
+        }
+        for x in [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1e300,
+            1e-300,
+            1.0 - 1e-16,
+        ] {
             for n in [-3, -1, 0, 1, 2, 16, 21, 64] {
                 let library = x.powi(std::hint::black_box(n));
                 assert_eq!(powi_inline(x, n).to_bits(), library.to_bits(), "{x}^{n}");
