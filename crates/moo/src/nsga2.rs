@@ -236,10 +236,11 @@ impl Nsga2 {
             loop {
                 let a = self.tournament(rng);
                 let b = self.tournament(rng);
+                let (pa, pb) = (self.population.variables(a), self.population.variables(b));
                 self.crossover.crossover_unchecked(
                     bounds,
-                    self.population.variables(a),
-                    self.population.variables(b),
+                    pa,
+                    pb,
                     &mut self.child1,
                     &mut self.child2,
                     rng,
@@ -249,7 +250,6 @@ impl Nsga2 {
                 self.mutation
                     .mutate_unchecked(bounds, &mut self.child2, rng);
                 attempts += 1;
-                let (pa, pb) = (self.population.variables(a), self.population.variables(b));
                 let is_copy = |child: &[f64]| child == pa || child == pb;
                 let copies = is_copy(&self.child1) || (i + 1 < count && is_copy(&self.child2));
                 if self.params.duplicates == DuplicateOffspring::Keep

@@ -191,9 +191,14 @@ impl NonDominatedSorting {
                     objectives[p * m],
                     if m == 2 { objectives[p * m + 1] } else { 0.0 },
                 );
-                let k = self
-                    .tail_values
-                    .partition_point(|&tail| tail.1 <= point.1 && tail != point);
+                let dominates = |tail: &(f64, f64)| tail.1 <= point.1 && *tail != point;
+                // Most points join the first front: one test before the binary search.
+                let k = match self.tail_values.first() {
+                    Some(first) if dominates(first) => {
+                        1 + self.tail_values[1..].partition_point(dominates)
+                    }
+                    _ => 0,
+                };
                 if k == self.tail_values.len() {
                     self.tail_values.push(point);
                 } else {
