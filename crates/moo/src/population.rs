@@ -450,10 +450,9 @@ impl Population {
         for i in 0..self.len {
             if keep(i) {
                 if kept != i {
-                    self.variables.copy_within(i * nv..(i + 1) * nv, kept * nv);
-                    self.objectives.copy_within(i * no..(i + 1) * no, kept * no);
-                    self.constraints
-                        .copy_within(i * nc..(i + 1) * nc, kept * nc);
+                    move_row_back(&mut self.variables, nv, i, kept);
+                    move_row_back(&mut self.objectives, no, i, kept);
+                    move_row_back(&mut self.constraints, nc, i, kept);
                     self.violations[kept] = self.violations[i];
                 }
                 kept += 1;
@@ -541,6 +540,15 @@ pub(crate) fn copy_row(destination: &mut [f64], source: &[f64]) {
         }
         (destination, source) => destination.copy_from_slice(source),
     }
+}
+
+/// Copies row `from` of a flat buffer of rows of `width` values onto the earlier row `to`
+/// (`to < from`, so the rows do not overlap) by [`copy_row`], not a `memmove` call per row.
+#[inline]
+fn move_row_back(values: &mut [f64], width: usize, from: usize, to: usize) {
+    debug_assert!(to < from);
+    let (head, tail) = values.split_at_mut(from * width);
+    copy_row(&mut head[to * width..(to + 1) * width], &tail[..width]);
 }
 
 #[cfg(test)]
@@ -633,6 +641,28 @@ mod tests {
         assert_eq!(p.variables(0), &[5.0, 6.0]);
         assert_eq!(p.variables(1), &[5.0, 6.0]);
         assert_eq!(p.violations(), &[0.0, 0.0]);
+    }
+
+    #[test]
+    fn retain_keeps_every_column_as_select_does() {
+        // Rows of widths 0 to 6 (the short copies and the slice copy), distinct values.
+        for (nv, no, nc) in [(1, 2, 0), (3, 1, 4), (6, 5, 2)] {
+            let mut p = Population::new(nv, no, nc);
+            for i in 0..9 {
+                let row = |w: usize, base: f64| -> Vec<f64> {
+                    (0..w).map(|t| base + (10 * i + t) as f64).collect()
+                };
+                let g = row(nc, 0.5);
+                let violation = g.iter().map(|v| v.max(0.0)).sum();
+                p.push(&row(nv, 0.0), &row(no, 0.25), &g, violation)
+                    .unwrap();
+            }
+            let keep = |i: usize| i % 3 != 1 && i != 0;
+            let kept: Vec<usize> = (0..9).filter(|&i| keep(i)).collect();
+            let expected = p.select(&kept);
+            p.retain(keep);
+            assert_eq!(p, expected, "widths {nv}, {no}, {nc}");
+        }
     }
 
     #[cfg(feature = "serde")]

@@ -261,12 +261,14 @@ struct MoveContext<'a> {
     first_moving: usize,
 }
 
-/// Copies row `j` of `source` over row `i` of `target` (same shape).
+/// Copies row `j` of `source` over row `i` of `target` (same shape), value by value for short
+/// rows (`population::copy_row`: no `memcpy` call per slice).
 fn copy_row(target: &mut Population, i: usize, source: &Population, j: usize) {
-    target.variables_mut(i).copy_from_slice(source.variables(j));
+    use crate::population::copy_row as copy_values;
+    copy_values(target.variables_mut(i), source.variables(j));
     let (_, objectives, constraints, violations, (_, no, nc)) = target.rows_mut(i);
-    objectives[..no].copy_from_slice(source.objectives(j));
-    constraints[..nc].copy_from_slice(source.constraints(j));
+    copy_values(&mut objectives[..no], source.objectives(j));
+    copy_values(&mut constraints[..nc], source.constraints(j));
     violations[0] = source.violation(j);
 }
 
