@@ -450,9 +450,10 @@ impl Population {
         for i in 0..self.len {
             if keep(i) {
                 if kept != i {
-                    move_row_back(&mut self.variables, nv, i, kept);
-                    move_row_back(&mut self.objectives, no, i, kept);
-                    move_row_back(&mut self.constraints, nc, i, kept);
+                    self.variables.copy_within(i * nv..(i + 1) * nv, kept * nv);
+                    self.objectives.copy_within(i * no..(i + 1) * no, kept * no);
+                    self.constraints
+                        .copy_within(i * nc..(i + 1) * nc, kept * nc);
                     self.violations[kept] = self.violations[i];
                 }
                 kept += 1;
@@ -540,15 +541,6 @@ pub(crate) fn copy_row(destination: &mut [f64], source: &[f64]) {
         }
         (destination, source) => destination.copy_from_slice(source),
     }
-}
-
-/// Copies row `from` of a flat buffer of rows of `width` values onto the earlier row `to`
-/// (`to < from`, so the rows do not overlap) by [`copy_row`], not a `memmove` call per row.
-#[inline]
-fn move_row_back(values: &mut [f64], width: usize, from: usize, to: usize) {
-    debug_assert!(to < from);
-    let (head, tail) = values.split_at_mut(from * width);
-    copy_row(&mut head[to * width..(to + 1) * width], &tail[..width]);
 }
 
 #[cfg(test)]
@@ -645,7 +637,7 @@ mod tests {
 
     #[test]
     fn retain_keeps_every_column_as_select_does() {
-        // Rows of widths 0 to 6 (the short copies and the slice copy), distinct values.
+        // Rows of widths 0 to 6, distinct values.
         for (nv, no, nc) in [(1, 2, 0), (3, 1, 4), (6, 5, 2)] {
             let mut p = Population::new(nv, no, nc);
             for i in 0..9 {

@@ -261,14 +261,12 @@ struct MoveContext<'a> {
     first_moving: usize,
 }
 
-/// Copies row `j` of `source` over row `i` of `target` (same shape), value by value for short
-/// rows (`population::copy_row`: no `memcpy` call per slice).
+/// Copies row `j` of `source` over row `i` of `target` (same shape).
 fn copy_row(target: &mut Population, i: usize, source: &Population, j: usize) {
-    use crate::population::copy_row as copy_values;
-    copy_values(target.variables_mut(i), source.variables(j));
+    target.variables_mut(i).copy_from_slice(source.variables(j));
     let (_, objectives, constraints, violations, (_, no, nc)) = target.rows_mut(i);
-    copy_values(&mut objectives[..no], source.objectives(j));
-    copy_values(&mut constraints[..nc], source.constraints(j));
+    objectives[..no].copy_from_slice(source.objectives(j));
+    constraints[..nc].copy_from_slice(source.constraints(j));
     violations[0] = source.violation(j);
 }
 
