@@ -663,6 +663,28 @@ mod tests {
         assert_eq!(p.violations(), &[0.0, 0.0]);
     }
 
+    #[test]
+    fn retain_keeps_every_column_as_select_does() {
+        // Rows of widths 0 to 6, distinct values.
+        for (nv, no, nc) in [(1, 2, 0), (3, 1, 4), (6, 5, 2)] {
+            let mut p = Population::new(nv, no, nc);
+            for i in 0..9 {
+                let row = |w: usize, base: f64| -> Vec<f64> {
+                    (0..w).map(|t| base + (10 * i + t) as f64).collect()
+                };
+                let g = row(nc, 0.5);
+                let violation = g.iter().map(|v| v.max(0.0)).sum();
+                p.push(&row(nv, 0.0), &row(no, 0.25), &g, violation)
+                    .unwrap();
+            }
+            let keep = |i: usize| i % 3 != 1 && i != 0;
+            let kept: Vec<usize> = (0..9).filter(|&i| keep(i)).collect();
+            let expected = p.select(&kept);
+            p.retain(keep);
+            assert_eq!(p, expected, "widths {nv}, {no}, {nc}");
+        }
+    }
+
     #[cfg(feature = "serde")]
     #[test]
     fn serde_round_trip_and_validation() {
