@@ -3,7 +3,6 @@
 
 use super::*;
 use crate::dominance::pareto_dominates;
-use crate::evaluate::EvaluationMode;
 use crate::problem::Bounds;
 use crate::runner::{Termination, run};
 use rand::SeedableRng;
