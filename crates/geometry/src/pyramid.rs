@@ -1,6 +1,6 @@
 //! A max-pyramid over a height grid, for a cheap exact clearance check.
 //!
-//! Level `l >= 1` holds, for each block of `4^l x 4^l` cells of the base, the maximum of the
+//! Level `l >= 1` holds, for each block of `8^l x 8^l` cells of the base, the maximum of the
 //! base values in it (the last block of a row or column may be partial). The base is the grid's
 //! cells for [`HeightLookup::Cell`], and for [`HeightLookup::Bilinear`] the `(columns + 1) x
 //! (rows + 1)` patches between cell centres, each holding the maximum of its (up to) four
@@ -13,8 +13,8 @@
 //! as a whole; only the other blocks are walked one level finer, down to the cells, where the
 //! exact check runs unchanged.
 //!
-//! Why the result is the exact check's: block lines are cell lines (`origin + kb (4^l
-//! spacing)` is the same float as `origin + (kb 4^l) spacing`, as scaling by a power of two
+//! Why the result is the exact check's: block lines are cell lines (`origin + kb (8^l
+//! spacing)` is the same float as `origin + (kb 8^l) spacing`, as scaling by a power of two
 //! commutes with rounding), so the crossing parameters where the walk enters and leaves a block
 //! are the very floats at which the cell walk crosses those lines, and the cell walk restarted
 //! there visits the same cells with the same altitudes. A minimum below `floor` lies in a block
@@ -30,13 +30,18 @@ use crate::clearance::{Lines, Lowest, check_point, lerp, traverse};
 use crate::error::Result;
 use crate::grid::{GridSpec, HeightGrid, HeightLookup};
 
-/// Base cells per block side at level 1; each level multiplies by it.
-const BRANCHING: usize = 4;
+/// Base cells per block side at level 1; each level multiplies by it. A power of two (the
+/// module docs' argument needs it). Eight rather than four: a block walked down costs a new
+/// traversal (its setup outweighs a few cell steps), and with 8 x 8 blocks the violating and
+/// tight segments of a plan need about half as many; on the segment checks of the paper plan
+/// at M = 500 (issue 21) the check costs 26 % fewer instructions than with 4 x 4 blocks, 16 x 16
+/// blocks are no better (more cells walked on segments that clear by a small margin).
+const BRANCHING: usize = 8;
 
 /// One coarse level: `columns x rows` block maxima, row-major, southern row first.
 #[derive(Debug, Clone, PartialEq)]
 struct Level {
-    /// Base cells per block side (`4^l`).
+    /// Base cells per block side (`8^l`).
     block: usize,
     columns: usize,
     rows: usize,
@@ -68,7 +73,7 @@ pub struct MaxPyramid {
 }
 
 impl MaxPyramid {
-    /// The pyramid of `grid` for `lookup`. Costs one pass over the grid and a third of its
+    /// The pyramid of `grid` for `lookup`. Costs one pass over the grid and a 63rd of its
     /// memory.
     #[must_use]
     pub fn new(grid: &HeightGrid, lookup: HeightLookup) -> Self {
@@ -245,7 +250,7 @@ impl Walk<'_> {
 }
 
 /// Room for the pieces of one level walk waiting to be refined: a walk inside one block of
-/// the level above crosses at most seven blocks (and touches a few more at corners).
+/// the level above crosses at most fifteen blocks (and touches a few more at corners).
 const PENDING: usize = 16;
 
 impl HeightGrid {
