@@ -183,6 +183,28 @@ impl Dem {
         }
     }
 
+    /// The content digest of a DEM file as [`Dem::load`] reads it: the FNV-1a 64 hash of its
+    /// bytes followed by those of its `.prj` sidecar if it has one (an `.asc`), written
+    /// `"fnv1a64:"` and 16 lowercase hexadecimal digits. A scenario whose terrain was resampled
+    /// from the file records it, so that a changed file is refused rather than silently
+    /// planned over (two different files share a digest with a chance of about 2^-64).
+    ///
+    /// # Errors
+    /// As [`crate::read_regular_file`] for the file and the sidecar.
+    pub fn digest(path: impl AsRef<Path>) -> Result<String> {
+        let path = path.as_ref();
+        let mut hash = crate::source::Fnv1a64::default();
+        hash.file(path, crate::source::MAX_DEM_FILE_BYTES)?;
+        let is_asc = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| e.eq_ignore_ascii_case("asc"));
+        if is_asc && let Some(prj) = sidecar(path) {
+            hash.file(&prj, crate::source::MAX_SIDECAR_BYTES)?;
+        }
+        Ok(format!("fnv1a64:{:016x}", hash.finish()))
+    }
+
     /// [`Error::NoDataCells`] for a file refused for its no-data cells: read again with them
     /// filled, to count them and find the data's bounding box (`None` if that fails).
     fn no_data_error(path: &Path, options: &ReadOptions, crs: Option<Crs>) -> Option<Error> {
@@ -390,26 +412,7 @@ impl Dem {
         if count == 0 {
             return Err(Error::AllNoData);
         }
-        let cell_size_metres = match self.crs {
-            None => {
-                let m = grid.unit().metres();
-                [spec.cell_size_x * m, spec.cell_size_y * m]
-            }
-            Some(crs) => {
-                let centre = self.extent().centre();
-                let transform = CrsTransform::new(crs)?;
-                let c = transform.to_wgs84(centre.x, centre.y)?;
-                let frame = LocalFrame::new(c.x, c.y, LengthUnit::Metre)?;
-                let local = |x: f64, y: f64| -> Result<Point2<f64>> {
-                    let g = transform.to_wgs84(x, y)?;
-                    frame.from_wgs84(g.x, g.y)
-                };
-                let (hx, hy) = (0.5 * spec.cell_size_x, 0.5 * spec.cell_size_y);
-                let dx = (local(centre.x + hx, centre.y)? - local(centre.x - hx, centre.y)?).norm();
-                let dy = (local(centre.x, centre.y + hy)? - local(centre.x, centre.y - hy)?).norm();
-                [dx, dy]
-            }
-        };
+        let cell_size_metres = self.cell_sizes_metres()?;
         let data = self.data_extent();
         Ok(DemInfo {
             crs: self.crs,
@@ -442,8 +445,39 @@ impl Dem {
     /// # Errors
     /// As [`Dem::info`].
     pub fn cell_size_metres(&self) -> Result<f64> {
-        let info = self.info()?;
-        Ok(info.cell_size_metres[0].min(info.cell_size_metres[1]))
+        // Only the cell size: not the statistics of every cell, which [`Dem::info`] computes
+        // (a pass over a whole SRTM-1 tile, 3% of the time to load and resample it). A grid
+        // of no data at all is refused as `info` refuses it.
+        if self.grid.no_data_count() == self.grid.columns() * self.grid.rows() {
+            return Err(Error::AllNoData);
+        }
+        let [x, y] = self.cell_sizes_metres()?;
+        Ok(x.min(y))
+    }
+
+    /// The cell size in metres (x, y) at the grid's centre ([`DemInfo::cell_size_metres`]).
+    fn cell_sizes_metres(&self) -> Result<[f64; 2]> {
+        let (grid, spec) = (&self.grid, self.grid.spec());
+        Ok(match self.crs {
+            None => {
+                let m = grid.unit().metres();
+                [spec.cell_size_x * m, spec.cell_size_y * m]
+            }
+            Some(crs) => {
+                let centre = self.extent().centre();
+                let transform = CrsTransform::new(crs)?;
+                let c = transform.to_wgs84(centre.x, centre.y)?;
+                let frame = LocalFrame::new(c.x, c.y, LengthUnit::Metre)?;
+                let local = |x: f64, y: f64| -> Result<Point2<f64>> {
+                    let g = transform.to_wgs84(x, y)?;
+                    frame.from_wgs84(g.x, g.y)
+                };
+                let (hx, hy) = (0.5 * spec.cell_size_x, 0.5 * spec.cell_size_y);
+                let dx = (local(centre.x + hx, centre.y)? - local(centre.x - hx, centre.y)?).norm();
+                let dy = (local(centre.x, centre.y + hy)? - local(centre.x, centre.y - hy)?).norm();
+                [dx, dy]
+            }
+        })
     }
 
     /// Resamples the DEM once onto a regular grid of `frame` covering `region` (frame

@@ -197,8 +197,9 @@ pub(crate) struct Resampler<'a, F> {
 /// A block's cell range and the working state of [`Resampler::maximum_heights`].
 struct Work {
     heights: Vec<f64>,
-    /// Interpolated corners of the current block, row by row.
-    corners: Vec<Point2<f64>>,
+    /// The DEM cell ranges the current block's interpolated corners reach once widened by
+    /// the bound, row by row: `[column of x - e, column of x + e, row of y - e, row of y + e]`.
+    corners: Vec<[usize; 4]>,
     /// Blocks interpolated and cells projected exactly, for the tests.
     blocks: usize,
     exact_cells: usize,
@@ -283,6 +284,15 @@ where
         let (extent, slack) = self.extent();
         let [p00, p10, p01, p11] = fit.corners;
         let (width, height) = (x1 - x0, y1 - y0);
+        // A cell's widened box is `[min x - e, max x + e] x [min y - e, max y + e]` over its
+        // four corners, and its DEM cell range is the index of each end. Subtracting `e`,
+        // dividing and the index are monotone, so the index of the minimum is the minimum of
+        // the corners' indices: each corner's four indices are computed once (not once per
+        // cell that shares it), and the cells' ranges, hence their heights, are bit for bit
+        // those of the box.
+        let source = self.source.spec();
+        let along_x = AxisIndex::new(source.origin.x, source.cell_size_x, source.columns);
+        let along_y = AxisIndex::new(source.origin.y, source.cell_size_y, source.rows);
         work.corners.clear();
         for &y in &self.ys[r0..=r1] {
             let t = (y - y0) / height;
@@ -294,24 +304,33 @@ where
                 if !inside(&extent, slack, p) {
                     return false;
                 }
-                work.corners.push(p);
+                work.corners.push([
+                    along_x.of(p.x - bound[0]),
+                    along_x.of(p.x + bound[0]),
+                    along_y.of(p.y - bound[1]),
+                    along_y.of(p.y + bound[1]),
+                ]);
             }
         }
         let stride = c1 - c0 + 1;
+        let columns = self.xs.len() - 1;
         for row in r0..r1 {
-            for column in c0..c1 {
-                let k = (row - r0) * stride + (column - c0);
-                let quad = [
+            let first = (row - r0) * stride;
+            let out = &mut work.heights[row * columns + c0..row * columns + c1];
+            for (k, slot) in (first..first + (c1 - c0)).zip(out) {
+                let [a, b, c, d] = [
                     work.corners[k],
                     work.corners[k + 1],
                     work.corners[k + stride],
                     work.corners[k + stride + 1],
                 ];
-                let (low, high) = bounding_box(&quad);
-                let low = Point2::new(low.x - bound[0], low.y - bound[1]);
-                let high = Point2::new(high.x + bound[0], high.y + bound[1]);
-                let columns = self.xs.len() - 1;
-                work.heights[row * columns + column] = self.highest(low, high) * self.factor;
+                let range = [
+                    a[0].min(b[0]).min(c[0]).min(d[0]),
+                    a[1].max(b[1]).max(c[1]).max(d[1]),
+                    a[2].min(b[2]).min(c[2]).min(d[2]),
+                    a[3].max(b[3]).max(c[3]).max(d[3]),
+                ];
+                *slot = self.highest_in(range) * self.factor;
             }
         }
         work.blocks += 1;
@@ -347,24 +366,104 @@ where
     /// The highest DEM cell the box `[low, high]` touches (clamped to the DEM).
     fn highest(&self, low: Point2<f64>, high: Point2<f64>) -> f64 {
         let source = self.source.spec();
-        let index = |v: f64, origin: f64, size: f64, n: usize| {
-            (((v - origin) / size).floor().max(0.0) as usize).min(n - 1)
-        };
         let (sx0, sy0) = (source.origin.x, source.origin.y);
-        let c0 = index(low.x, sx0, source.cell_size_x, source.columns);
-        let c1 = index(high.x, sx0, source.cell_size_x, source.columns);
-        let r0 = index(low.y, sy0, source.cell_size_y, source.rows);
-        let r1 = index(high.y, sy0, source.cell_size_y, source.rows);
+        self.highest_in([
+            cell_index(low.x, sx0, source.cell_size_x, source.columns),
+            cell_index(high.x, sx0, source.cell_size_x, source.columns),
+            cell_index(low.y, sy0, source.cell_size_y, source.rows),
+            cell_index(high.y, sy0, source.cell_size_y, source.rows),
+        ])
+    }
+
+    /// The highest DEM cell of columns `c0..=c1` and rows `r0..=r1`.
+    fn highest_in(&self, [c0, c1, r0, r1]: [usize; 4]) -> f64 {
+        let spec = self.source.spec();
+        let (columns, rows) = (spec.columns, spec.rows);
         let heights = self.source.heights();
         let mut highest = f64::NEG_INFINITY;
+        if c1 - c0 < WINDOW && r1 - r0 < WINDOW {
+            // The usual footprint (a planning cell is about a DEM cell: 1 to 3 cells a side),
+            // read as a fixed 3 x 3 window whose cells beyond the range count as -inf: no
+            // loop whose length changes from cell to cell (a mispredicted branch each time).
+            // The range's cells are taken in the same order as below, and `max` with -inf
+            // changes nothing, so the result is the same.
+            for dr in 0..WINDOW {
+                let start = (r0 + dr).min(rows - 1) * columns;
+                let row_in = dr <= r1 - r0;
+                for dc in 0..WINDOW {
+                    let h = heights[start + (c0 + dc).min(columns - 1)];
+                    highest = highest.max(if row_in && dc <= c1 - c0 {
+                        h
+                    } else {
+                        f64::NEG_INFINITY
+                    });
+                }
+            }
+            return highest;
+        }
         for r in r0..=r1 {
-            let start = r * source.columns;
+            let start = r * columns;
             for &h in &heights[start + c0..=start + c1] {
                 highest = highest.max(h);
             }
         }
         highest
     }
+}
+
+/// The side of the fixed window of [`Resampler::highest_in`], in DEM cells.
+const WINDOW: usize = 3;
+
+/// [`cell_index`] along one axis of the DEM, by a multiplication with the inverse cell size
+/// instead of a division (a division per corner and side was a tenth of the resampling's
+/// time), with the same result: the product is within `3.4e-16 q` of the quotient `q` the
+/// division rounds to (two roundings of at most 2^-53 each, the inverse's and the
+/// product's), below `1e-9` for `q < 1e6`, so their floors differ only when the product lies
+/// within `1e-9` of an integer; there, and outside `[0, 1e6)`, the division decides.
+#[derive(Debug, Clone, Copy)]
+struct AxisIndex {
+    origin: f64,
+    size: f64,
+    inverse: f64,
+    count: usize,
+}
+
+impl AxisIndex {
+    /// The largest quotient taken by the product.
+    const FAST_LIMIT: f64 = 1e6;
+    /// The distance from an integer within which the division decides.
+    const NEAR_INTEGER: f64 = 1e-9;
+
+    fn new(origin: f64, size: f64, count: usize) -> Self {
+        Self {
+            origin,
+            size,
+            inverse: 1.0 / size,
+            count,
+        }
+    }
+
+    /// `cell_index(v, origin, size, count)`.
+    fn of(&self, v: f64) -> usize {
+        let q = (v - self.origin) * self.inverse;
+        if (0.0..Self::FAST_LIMIT).contains(&q) {
+            let k = q as u32;
+            let fraction = q - f64::from(k);
+            if fraction > Self::NEAR_INTEGER && fraction < 1.0 - Self::NEAR_INTEGER {
+                return (k as usize).min(self.count - 1);
+            }
+        }
+        cell_index(v, self.origin, self.size, self.count)
+    }
+}
+
+/// The DEM cell (column or row) of the coordinate `v`, clamped to `0..n`: the floor of
+/// `(v - origin) / size`. The float-to-integer cast truncates, which is the floor for the
+/// non-negative quotients, and saturates the negative ones (and NaN) to 0, which the clamp
+/// to the grid gives with the floor too; so no `floor` call (a libm call on the baseline
+/// x86-64 target, a sixth of the resampling's time).
+fn cell_index(v: f64, origin: f64, size: f64, n: usize) -> usize {
+    (((v - origin) / size).max(0.0) as usize).min(n - 1)
 }
 
 /// The bounding box of four points.
@@ -418,6 +517,48 @@ mod tests {
             "{:?}",
             fit.bound
         );
+    }
+
+    /// The product with the inverse gives the division's index everywhere: on and beside
+    /// every cell edge (where the two can round to different sides), at random points, below,
+    /// beyond and outside the fast range, NaN and the infinities, for cell sizes that are
+    /// and are not powers of two.
+    #[test]
+    fn the_axis_index_is_the_division_s() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut random = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (origin, size, count) in [
+            (-84.5, 1.0 / 3600.0, 3601),
+            (480_000.0, 30.0, 4000),
+            (0.0, 0.1, 10),
+            (-12.25, 0.7, 2_000_000),
+        ] {
+            let axis = AxisIndex::new(origin, size, count);
+            let mut values = vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY, origin - 1.0];
+            for k in (0..count.min(5000)).chain([count - 1, count, count + 1, 1_500_000]) {
+                let edge = origin + k as f64 * size;
+                let mut v = edge;
+                values.push(edge);
+                for _ in 0..3 {
+                    v = v.next_up();
+                    values.push(v);
+                }
+                let mut v = edge;
+                for _ in 0..3 {
+                    v = v.next_down();
+                    values.push(v);
+                }
+                values.push(origin + (k as f64 + random()) * size);
+            }
+            for v in values {
+                assert_eq!(axis.of(v), cell_index(v, origin, size, count), "{v} {size}");
+            }
+        }
     }
 
     /// Frame -> WGS84 -> `crs`, as `Dem::resample` does.

@@ -98,3 +98,82 @@ pub fn read_regular_file(path: &Path, limit: u64) -> Result<Vec<u8>> {
     }
     Ok(bytes)
 }
+
+/// The FNV-1a 64 hash (Fowler, Noll, Vo; offset basis `0xcbf29ce484222325`, prime
+/// `0x100000001b3`) of a stream of bytes: [`crate::Dem::digest`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Fnv1a64(u64);
+
+impl Default for Fnv1a64 {
+    fn default() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv1a64 {
+    /// Hashes `bytes` on.
+    pub(crate) fn update(&mut self, bytes: &[u8]) {
+        let mut hash = self.0;
+        for &byte in bytes {
+            hash ^= u64::from(byte);
+            hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        self.0 = hash;
+    }
+
+    /// Hashes on the bytes of a file checked by [`open_regular_file`], read in blocks.
+    pub(crate) fn file(&mut self, path: &Path, limit: u64) -> Result<()> {
+        let file = open_regular_file(path, limit)?;
+        let mut reader = file.take(limit.saturating_add(1));
+        let mut buffer = vec![0u8; 1 << 16];
+        let mut total = 0u64;
+        loop {
+            let read = match reader.read(&mut buffer) {
+                Ok(0) => break,
+                Ok(read) => read,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(source) => {
+                    return Err(Error::Io {
+                        path: Some(path.to_owned()),
+                        source,
+                    });
+                }
+            };
+            total += read as u64;
+            self.update(&buffer[..read]);
+        }
+        if total > limit {
+            return Err(too_large(path, limit, total));
+        }
+        Ok(())
+    }
+
+    /// The hash of the bytes so far.
+    pub(crate) fn finish(self) -> u64 {
+        self.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    /// The published FNV-1a 64 test vectors (the empty string, "a", "foobar").
+    #[test]
+    fn fnv1a64_gives_the_reference_values() {
+        let of = |bytes: &[u8]| {
+            let mut hash = Fnv1a64::default();
+            hash.update(bytes);
+            hash.finish()
+        };
+        assert_eq!(of(b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(of(b"a"), 0xaf63_dc4c_8601_ec8c);
+        assert_eq!(of(b"foobar"), 0x8594_4171_f739_67e8);
+        // In pieces, the same.
+        let mut hash = Fnv1a64::default();
+        hash.update(b"foo");
+        hash.update(b"bar");
+        assert_eq!(hash.finish(), of(b"foobar"));
+    }
+}

@@ -719,3 +719,21 @@ fn the_decoder_takes_rasters_up_to_the_documented_cell_limit() {
     .unwrap();
     assert_eq!(grid.cell_height(0, 0), Some(1.0));
 }
+
+/// `Dem::digest` against FNV-1a 64 computed independently (Python, byte by byte, in
+/// crates/geometry/tests/fixtures): the `.asc` followed by its `.prj`, a GeoTIFF alone; a
+/// missing file is an error naming it.
+#[test]
+fn dem_digests_are_fnv1a64_of_the_file_and_its_sidecar() {
+    assert_eq!(
+        Dem::digest(fixture("jacksboro_dem.asc")).unwrap(),
+        "fnv1a64:9a3062db33cf3ac8"
+    );
+    assert_eq!(
+        Dem::digest(fixture("dem_int16_strips.tif")).unwrap(),
+        "fnv1a64:703d441f13771a60"
+    );
+    let missing = fixture("no_such_dem.tif");
+    let message = Dem::digest(&missing).unwrap_err().to_string();
+    assert!(message.contains("no_such_dem.tif"), "{message}");
+}
