@@ -321,6 +321,19 @@ pub enum TrajectoryError {
         /// The reader's error (it names the file).
         error: skyfront_geometry::Error,
     },
+    /// A resampled terrain's DEM file (`terrain.source = "resampled"`) is not the one the
+    /// scenario was resampled from: its content or the grid it resamples to differs.
+    #[error(
+        "terrain.path: the dem {} is not the one this scenario was resampled from: {what}; \
+         plan the georeferenced scenario again over the dem as it is now",
+        path.display()
+    )]
+    TerrainChanged {
+        /// The DEM file, resolved.
+        path: PathBuf,
+        /// What differs, e.g. the recorded and the found digest.
+        what: String,
+    },
     /// An error of skyfront-geometry (terrain files, lookups).
     #[error(transparent)]
     Geometry(#[from] skyfront_geometry::Error),

@@ -117,8 +117,9 @@ impl Georeference {
 #[derive(Debug, Clone)]
 pub struct LocalScenario {
     /// The planar scenario in the planning frame: no `crs`, every coordinate in `unit`, and
-    /// for a georeferenced one the resampled terrain inline (so that the scenario alone gives
-    /// the same problem).
+    /// for a georeferenced one the terrain as [`TerrainSource::Resampled`] (a reference to the
+    /// DEM file with its digest and the resampling, so that the scenario and the file give
+    /// the same problem; not a copy of every height).
     pub scenario: Scenario,
     /// The terrain in the planning frame, in `unit`.
     pub terrain: HeightGrid,
@@ -167,6 +168,10 @@ impl Scenario {
             ));
         };
         let file = self.resolve_path(path);
+        // The file's digest, for the planar scenario's reference to it (read before the DEM:
+        // a file changed in between is then refused by whoever loads the reference).
+        let digest = Dem::digest(&file)?;
+        let given_crs = *dem_crs;
         let dem = Dem::load(&file, &ReadOptions::new(*dem_unit, *no_data), *dem_crs)?;
         let Some(dem_crs) = dem.crs() else {
             return Err(invalid_option(
@@ -333,31 +338,23 @@ impl Scenario {
             t.centre = context.local(&field, &georeference, &t.centre)?;
         }
         local.airspace = crate::airspace::localize(self, &georeference)?;
-        let cell_size = dem.cell_size_metres()? / self.unit.metres();
-        let region = Extent {
-            x_min: local_space.x[0],
-            x_max: local_space.x[1],
-            y_min: local_space.y[0],
-            y_max: local_space.y[1],
-        };
-        let terrain = dem
-            .resample(
-                &georeference.frame,
-                &region,
-                cell_size,
-                Resampling::for_lookup(*lookup),
-            )
-            .map_err(|source| skyfront_geometry::Error::InFile {
-                path: file.clone(),
-                source: Box::new(source),
-            })?;
-        // The DEM is not needed any more: free it before the grid's inline copy is made, so
-        // that the two full rasters are never held with it (issue 21, item 7).
+        let resampling = Resampling::for_lookup(*lookup);
+        let terrain = resample(&dem, &file, &georeference.frame, &local_space, resampling)?;
+        // The DEM is not needed any more: free it before the problem is built (issue 21,
+        // item 7). The planar scenario names the terrain by reference, not by a copy of its
+        // heights (a second full raster, and a 16-million-cell grid in front.json).
         drop(dem);
-        local.terrain = TerrainSource::Inline {
+        let centre = georeference.frame.centre();
+        local.terrain = TerrainSource::Resampled {
             lookup: *lookup,
+            path: path.clone(),
+            unit: *dem_unit,
+            no_data: *no_data,
+            crs: given_crs,
+            digest,
+            frame_centre: [centre.x, centre.y],
+            resampling,
             grid: *terrain.spec(),
-            heights: terrain.heights().to_vec(),
         };
         local.validate()?;
         Ok(LocalScenario {
@@ -366,6 +363,94 @@ impl Scenario {
             georeference: Some(georeference),
         })
     }
+}
+
+/// `dem` resampled into `frame` over the planning space's horizontal extent, at the DEM's
+/// own cell size (its smaller side at its centre, in the frame's unit).
+fn resample(
+    dem: &Dem,
+    file: &Path,
+    frame: &LocalFrame,
+    space: &PlanningSpace,
+    method: Resampling,
+) -> Result<HeightGrid> {
+    let in_file = |source| skyfront_geometry::Error::InFile {
+        path: file.to_path_buf(),
+        source: Box::new(source),
+    };
+    let cell_size = dem.cell_size_metres().map_err(in_file)? / frame.unit().metres();
+    let region = Extent {
+        x_min: space.x[0],
+        x_max: space.x[1],
+        y_min: space.y[0],
+        y_max: space.y[1],
+    };
+    Ok(dem
+        .resample(frame, &region, cell_size, method)
+        .map_err(in_file)?)
+}
+
+/// The terrain of a scenario whose terrain is [`TerrainSource::Resampled`]: the DEM read
+/// again, refused if its digest changed, resampled as [`Scenario::localize`] did, and
+/// refused if the grid differs from the recorded one.
+///
+/// # Errors
+/// [`TrajectoryError::TerrainChanged`]; the DEM's errors.
+pub(crate) fn load_resampled(scenario: &Scenario) -> Result<HeightGrid> {
+    let TerrainSource::Resampled {
+        path,
+        unit,
+        no_data,
+        crs,
+        digest,
+        frame_centre,
+        resampling,
+        grid,
+        ..
+    } = &scenario.terrain
+    else {
+        return Err(invalid_option("terrain.source", "not a resampled terrain"));
+    };
+    let file = scenario.resolve_path(path);
+    let changed = |what: String| TrajectoryError::TerrainChanged {
+        path: file.clone(),
+        what,
+    };
+    let found = Dem::digest(&file).map_err(|error| TrajectoryError::TerrainFile { error })?;
+    if found != *digest {
+        return Err(changed(format!(
+            "its digest is {found}, the scenario records {digest}"
+        )));
+    }
+    let dem = Dem::load(&file, &ReadOptions::new(*unit, *no_data), *crs)
+        .map_err(|error| TrajectoryError::TerrainFile { error })?;
+    let frame =
+        LocalFrame::new(frame_centre[0], frame_centre[1], scenario.unit).map_err(|source| {
+            TrajectoryError::InvalidCoordinate {
+                field: "terrain.frame_centre".to_owned(),
+                source,
+            }
+        })?;
+    let terrain = resample(&dem, &file, &frame, &scenario.space, *resampling)?;
+    if terrain.spec() != grid {
+        return Err(changed(format!(
+            "it resamples to {} x {} cells of {} x {} from ({}, {}), the scenario records {} x \
+             {} cells of {} x {} from ({}, {})",
+            terrain.spec().columns,
+            terrain.spec().rows,
+            terrain.spec().cell_size_x,
+            terrain.spec().cell_size_y,
+            terrain.spec().origin.x,
+            terrain.spec().origin.y,
+            grid.columns,
+            grid.rows,
+            grid.cell_size_x,
+            grid.cell_size_y,
+            grid.origin.x,
+            grid.origin.y,
+        )));
+    }
+    Ok(terrain)
 }
 
 /// What the point checks of [`Scenario::localize`] need.

@@ -15,7 +15,8 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Point2, Point3};
 use serde::{Deserialize, Serialize};
 use skyfront_geometry::{
-    CellSampling, Crs, GridSpec, HeightLookup, LengthUnit, NoDataPolicy, PeakTerrain, ThreatKind,
+    CellSampling, Crs, GridSpec, HeightLookup, LengthUnit, NoDataPolicy, PeakTerrain, Resampling,
+    ThreatKind,
 };
 use skyfront_uncertain::{Distribution, Exponential, Linear, Normal, UncertaintyDistribution};
 
@@ -231,7 +232,8 @@ impl PlanningSpace {
 
 /// Where the terrain comes from, and how heights are read from it.
 ///
-/// In a file, a table with a `source` key: `"peaks"`, `"random"`, `"file"` or `"inline"`.
+/// In a file, a table with a `source` key: `"peaks"`, `"random"`, `"file"`, `"inline"` or
+/// `"resampled"` (written by [`Scenario::localize`], not by hand).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "source", rename_all = "snake_case", deny_unknown_fields)]
 pub enum TerrainSource {
@@ -279,6 +281,39 @@ pub enum TerrainSource {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         crs: Option<Crs>,
     },
+    /// A DEM file resampled into a planning frame, by reference: the terrain of the planar
+    /// scenario that [`Scenario::localize`] makes of a georeferenced one (so that the scenario
+    /// names its terrain without carrying a copy of every height). Loading it reads the file
+    /// again, refuses it if its [`skyfront_geometry::Dem::digest`] differs from `digest`,
+    /// resamples it into the frame centred on `frame_centre` over the scenario's `[space] x`
+    /// and `y` at the DEM's own cell size, as `localize` did, and refuses a grid other than
+    /// `grid`; the same file gives the same heights, bit for bit.
+    Resampled {
+        /// The height lookup.
+        #[serde(default)]
+        lookup: HeightLookup,
+        /// The DEM file, as the georeferenced scenario gives it (relative to the scenario
+        /// file's directory).
+        path: PathBuf,
+        /// The unit of the file's coordinates and heights.
+        #[serde(default = "metre")]
+        unit: LengthUnit,
+        /// What was done with no-data cells.
+        #[serde(default)]
+        no_data: NoDataPolicy,
+        /// The file's CRS as the georeferenced scenario gives it (`terrain.crs`), if it does.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        crs: Option<Crs>,
+        /// The file's content digest when it was resampled ([`skyfront_geometry::Dem::digest`]).
+        digest: String,
+        /// The WGS84 longitude and latitude (degrees) of the planning frame's centre: the
+        /// transverse Mercator frame the DEM is resampled into, in the scenario's unit.
+        frame_centre: [f64; 2],
+        /// How a planning cell's height is taken from the DEM.
+        resampling: Resampling,
+        /// The resampled grid's geometry (checked when the file is resampled again).
+        grid: GridSpec,
+    },
     /// A grid given in the scenario itself.
     Inline {
         /// The height lookup.
@@ -315,6 +350,7 @@ impl TerrainSource {
             TerrainSource::Peaks { lookup, .. }
             | TerrainSource::Random { lookup, .. }
             | TerrainSource::File { lookup, .. }
+            | TerrainSource::Resampled { lookup, .. }
             | TerrainSource::Inline { lookup, .. } => *lookup,
         }
     }
@@ -1094,6 +1130,7 @@ impl Scenario {
                 n(params.grid.columns).saturating_mul(n(params.grid.rows))
             }
             TerrainSource::Inline { heights, .. } => n(heights.len()),
+            TerrainSource::Resampled { grid, .. } => n(grid.columns).saturating_mul(n(grid.rows)),
             TerrainSource::File { .. } => 0,
         };
         // Heights, plus the half-cell lattice rows and a copy while the grid is built.

@@ -35,6 +35,7 @@ pub fn load_terrain(scenario: &Scenario) -> Result<HeightGrid> {
         }
         TerrainSource::Random { params, seed, .. } => params.generate_seeded(*seed)?,
         TerrainSource::Inline { grid, heights, .. } => HeightGrid::new(*grid, heights.clone())?,
+        TerrainSource::Resampled { .. } => crate::georef::load_resampled(scenario)?,
         TerrainSource::File {
             path,
             unit,

@@ -518,3 +518,80 @@ fn a_start_over_no_data_is_refused() {
     assert!(message.contains("(8.3125, 46.712"), "{message}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue 21 item 7: the planar scenario of a georeferenced one names its terrain by reference
+/// (the DEM's path as given, its digest and the resampling), not by a copy of every height;
+/// written out and read back (JSON, TOML) it rebuilds the same grid bit for bit from the file;
+/// a DEM whose bytes or `.prj` changed since, or a space that no longer resamples to the
+/// recorded grid, is refused.
+#[test]
+fn the_planar_scenario_refers_to_the_dem_and_refuses_a_changed_one() {
+    use skyfront_trajectory::scenario::TerrainSource;
+    let dir = std::env::temp_dir().join(format!("skyfront-georef-digest-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = write_asc(&dir, "small", (40, 30), (8.3, 46.7, 0.001), Some(WGS84_PRJ));
+    let scenario = placed_over(&path, None, Crs::from_epsg(4326).unwrap(), false);
+    let local = scenario.localize().unwrap();
+    let TerrainSource::Resampled {
+        path: recorded,
+        digest,
+        grid,
+        ..
+    } = &local.scenario.terrain
+    else {
+        panic!("{:?}", local.scenario.terrain)
+    };
+    assert_eq!(recorded, &path);
+    assert_eq!(*digest, Dem::digest(&path).unwrap());
+    assert!(
+        digest.starts_with("fnv1a64:") && digest.len() == 24,
+        "{digest}"
+    );
+    assert_eq!(grid, local.terrain.spec());
+    let json = local.scenario.to_json_string().unwrap();
+    // A few kB, whatever the grid's size (here 1,200 DEM cells resampled).
+    assert!(json.len() < 8_000, "{}", json.len());
+    let bits = |heights: &[f64]| heights.iter().map(|h| h.to_bits()).collect::<Vec<_>>();
+    let from_json = Scenario::from_json_str(&json).unwrap();
+    let from_toml = Scenario::from_toml_str(&local.scenario.to_toml_string().unwrap()).unwrap();
+    for again in [&from_json, &from_toml] {
+        assert_eq!(again.terrain, local.scenario.terrain);
+        let rebuilt = TrajectoryProblem::new(again.clone()).unwrap();
+        assert_eq!(
+            bits(rebuilt.terrain().heights()),
+            bits(local.terrain.heights())
+        );
+    }
+    // The space changed after resampling: another grid, refused.
+    let mut wider = from_json.clone();
+    wider.space.x[1] -= 0.25 * grid.cell_size_x;
+    match TrajectoryProblem::new(wider) {
+        Err(TrajectoryError::TerrainChanged { what, .. }) => {
+            assert!(what.contains("resamples to"), "{what}");
+        }
+        other => panic!("{:?}", other.err()),
+    }
+    // One height changed: refused by its digest, naming both.
+    let text = std::fs::read_to_string(&path).unwrap();
+    let header_end = text.match_indices('\n').nth(4).unwrap().0 + 1;
+    let (header, body) = text.split_at(header_end);
+    assert!(body.starts_with("100 "));
+    std::fs::write(&path, format!("{header}101 {}", &body[4..])).unwrap();
+    let refused = |scenario: &Scenario| match TrajectoryProblem::new(scenario.clone()) {
+        Err(e @ TrajectoryError::TerrainChanged { .. }) => e.to_string(),
+        other => panic!("{:?}", other.err()),
+    };
+    let message = refused(&from_json);
+    assert!(
+        message.contains(digest.as_str())
+            && message.contains(&Dem::digest(&path).unwrap())
+            && message.contains("small.asc"),
+        "{message}"
+    );
+    // Put back, it is accepted again; a .prj rewritten (the same CRS, other bytes) is not.
+    std::fs::write(&path, &text).unwrap();
+    TrajectoryProblem::new(from_json.clone()).unwrap();
+    std::fs::write(dir.join("small.prj"), format!("{WGS84_PRJ}\n")).unwrap();
+    refused(&from_json);
+    let _ = std::fs::remove_dir_all(&dir);
+}
