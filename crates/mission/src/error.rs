@@ -116,6 +116,12 @@ pub enum MissionError {
         /// The reason plotters gives.
         message: String,
     },
+    /// A `front.json` that [`crate::read_front_scenario`] cannot read.
+    #[error("front.json: {reason}")]
+    FrontJson {
+        /// Why.
+        reason: String,
+    },
     /// A plan checkpoint cannot be resumed: not one, truncated or corrupted, of another format
     /// version, or (format 1) of another plan.
     #[error("checkpoint {}: {reason}", path.display())]

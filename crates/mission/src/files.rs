@@ -6,6 +6,7 @@
 
 use std::io::Write;
 
+use serde::Deserialize;
 use serde_json::{Map, Value, json};
 use skyfront_geometry::Point3;
 
@@ -13,14 +14,16 @@ use crate::error::{MissionError, Result};
 use crate::geo::Placement;
 use crate::result::{OBJECTIVE_NAMES, PlanResult, ThreatFootprint, objective_keys};
 
-/// Version of the layout of `front.json` (bumped when a field changes meaning or name): 4 since
+/// Version of the layout of `front.json` (bumped when a field changes meaning or name): 5 since
+/// a `crs` scenario's `scenario` names its resampled terrain by reference (`terrain.source =
+/// "resampled"`: the DEM's path, digest and resampling; 4 wrote every height inline), 4 since
 /// the budget is counted in generations (`settings.generations`, `settings.stop`,
 /// `settings.reserve`, the convergence records' `generation` and `front_size`; 3 wrote
 /// `iterations`, `archive_capacity`, `iteration` and `archive_size`), 3 since
 /// the waypoints of a `crs` scenario are in its own coordinates (with `crs`, `planning_frame`
 /// and `planning_waypoints`; 2 wrote them in the planning frame), 2 since the objective keys
 /// are spelled `E_f1` (1 wrote `e_f1`).
-pub const FRONT_JSON_FORMAT_VERSION: u32 = 4;
+pub const FRONT_JSON_FORMAT_VERSION: u32 = 5;
 
 /// `value` as pretty JSON and a final newline.
 fn write_json(value: &Value, mut writer: impl Write) -> Result<()> {
@@ -117,9 +120,10 @@ fn objectives_object(objectives: &[f64; 6]) -> Value {
 ///
 /// Each trajectory's `waypoints` are in the scenario's own coordinates, as in `front.csv`
 /// (`crs` names them; `null` for a planar scenario). For a scenario with a `crs`, `scenario`
-/// is the planar problem the optimiser solved (the planning frame, its resampled terrain
-/// inline), `planning_frame` gives that frame's centre, and each trajectory also carries its
-/// `planning_waypoints`.
+/// is the planar problem the optimiser solved (the planning frame, its terrain the DEM by
+/// reference: `source = "resampled"`, its path, digest and resampling), `planning_frame`
+/// gives that frame's centre, and each trajectory also carries its `planning_waypoints`.
+/// [`read_front_scenario`] reads the scenario back.
 ///
 /// # Errors
 /// Projection errors, the writer's errors.
@@ -191,6 +195,54 @@ pub fn write_front_json(report: &PlanResult, writer: impl Write) -> Result<()> {
         document["missions"] = json!(report.flights);
     }
     write_json(&document, writer)
+}
+
+/// The oldest `front.json` layout whose `scenario` [`read_front_scenario`] reads.
+pub const OLDEST_FRONT_JSON_FORMAT_VERSION: u32 = 1;
+
+/// The scenario of a `front.json` (parsed), of any format version from
+/// [`OLDEST_FRONT_JSON_FORMAT_VERSION`] to [`FRONT_JSON_FORMAT_VERSION`]: the problem the
+/// optimiser solved, which [`skyfront_trajectory::TrajectoryProblem::new`] builds again. For a
+/// `crs` scenario of format 5 its terrain refers to the DEM file (`terrain.path`, relative to
+/// the directory of the scenario file that was planned): set
+/// [`Scenario::base_dir`](skyfront_trajectory::Scenario::base_dir) to that directory; a DEM
+/// whose content changed since is then refused
+/// ([`skyfront_trajectory::TrajectoryError::TerrainChanged`]). Formats 1 to 4 carry the
+/// heights inline and need no file.
+///
+/// # Errors
+/// [`MissionError::FrontJson`] for a document that is not a `front.json`, of an unknown
+/// format version, or whose scenario does not read.
+pub fn read_front_scenario(document: &Value) -> Result<skyfront_trajectory::Scenario> {
+    let refused = |reason: String| MissionError::FrontJson { reason };
+    if document.get("format").and_then(Value::as_str) != Some("skyfront-plan-front") {
+        return Err(refused(
+            "not a front.json of skyfront plan (its format is not \"skyfront-plan-front\")"
+                .to_owned(),
+        ));
+    }
+    let version = document.get("format_version").and_then(Value::as_u64);
+    match version {
+        Some(v)
+            if (u64::from(OLDEST_FRONT_JSON_FORMAT_VERSION)
+                ..=u64::from(FRONT_JSON_FORMAT_VERSION))
+                .contains(&v) => {}
+        _ => {
+            return Err(refused(format!(
+                "format version {} is not one this version reads ({} to {})",
+                document
+                    .get("format_version")
+                    .map_or_else(|| "(none)".to_owned(), Value::to_string),
+                OLDEST_FRONT_JSON_FORMAT_VERSION,
+                FRONT_JSON_FORMAT_VERSION
+            )));
+        }
+    }
+    let scenario = document
+        .get("scenario")
+        .ok_or_else(|| refused("it has no scenario".to_owned()))?;
+    skyfront_trajectory::Scenario::deserialize(scenario)
+        .map_err(|e| refused(format!("its scenario does not read: {e}")))
 }
 
 /// Number of vertices of a disc's outline in the GeoJSON threat polygons.

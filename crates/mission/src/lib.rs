@@ -19,7 +19,7 @@
 //!   the altitude profiles of the chosen trajectories, the map data and the convergence
 //!   history.
 //! - Writers, each usable on its own, into any [`std::io::Write`]: [`write_front_csv`],
-//!   [`write_front_json`], [`write_trajectories_geojson`] (WGS84, for a scenario with a `crs`
+//!   [`write_front_json`] (read back with [`read_front_scenario`]), [`write_trajectories_geojson`] (WGS84, for a scenario with a `crs`
 //!   or a `plan.geographic_origin`; [`write_trajectories_planar_json`] otherwise),
 //!   [`write_qgroundcontrol_plan`] ([`qgc`]: a chosen trajectory's flight, take-off and
 //!   landing included, with its [`Geofence`]) and [`write_qgc_wpl`] (QGC WPL 110); with the
@@ -86,8 +86,9 @@ pub use config::{
 };
 pub use error::{MissionError, Result};
 pub use files::{
-    FRONT_JSON_FORMAT_VERSION, PLANAR_JSON_FORMAT_VERSION, scenario_waypoints, write_front_csv,
-    write_front_json, write_trajectories_geojson, write_trajectories_planar_json,
+    FRONT_JSON_FORMAT_VERSION, OLDEST_FRONT_JSON_FORMAT_VERSION, PLANAR_JSON_FORMAT_VERSION,
+    read_front_scenario, scenario_waypoints, write_front_csv, write_front_json,
+    write_trajectories_geojson, write_trajectories_planar_json,
 };
 pub use flight::{ChosenFlight, FlightOutcome, FlightReport};
 pub use geo::Placement;

@@ -8,7 +8,9 @@ use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 use skyfront_geometry::{Dem, HeightLookup, Point3, ReadOptions};
-use skyfront_mission::{OutputFile, PlanConfig, PlanResult, output_files, plan};
+use skyfront_mission::{
+    OutputFile, PlanConfig, PlanResult, output_files, plan, read_front_scenario,
+};
 use skyfront_trajectory::flight::ground_height;
 use skyfront_trajectory::scenario::AltitudeCheck;
 use skyfront_trajectory::{Scenario, TrajectoryProblem};
@@ -376,6 +378,7 @@ fn bad_mission_tables_fail_before_the_run_naming_the_field() {
 #[test]
 fn front_csv_and_front_json_are_in_the_scenarios_longitude_latitude() {
     let (scenario, result, files) = planned();
+    let base_dir = scenario.base_dir.clone();
     let csv = file_of(&files, "front.csv");
     let mut reader = csv::Reader::from_reader(csv.bytes.as_slice());
     let header = reader.headers().unwrap().clone();
@@ -423,6 +426,54 @@ fn front_csv_and_front_json_are_in_the_scenarios_longitude_latitude() {
         first["planning_waypoints"][0][0].as_f64().unwrap(),
         result.front[0].waypoints[0][0]
     );
+
+    // Format 5: the scenario the optimiser solved names the DEM by reference (its path as
+    // given, digest, resampling), no height inline, and reads back into the same problem.
+    assert_eq!(front["format_version"], 5);
+    let terrain = &front["scenario"]["terrain"];
+    assert_eq!(terrain["source"], "resampled");
+    assert!(terrain.get("heights").is_none());
+    assert!(terrain["digest"].as_str().unwrap().starts_with("fnv1a64:"));
+    let planning: Vec<Point3<f64>> = first["planning_waypoints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            Point3::new(
+                p[0].as_f64().unwrap(),
+                p[1].as_f64().unwrap(),
+                p[2].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    let same_objectives = |problem: &TrajectoryProblem| {
+        let again = problem.evaluate_path(&planning).unwrap().moments.e_sigma();
+        for (value, stored) in again.iter().zip(&result.front[0].objectives) {
+            assert!((value - stored).abs() <= 1e-12 * stored.abs().max(1.0));
+        }
+    };
+    let mut stored = read_front_scenario(&front).unwrap();
+    stored.base_dir.clone_from(&base_dir);
+    let rebuilt = TrajectoryProblem::new(stored).unwrap();
+    same_objectives(&rebuilt);
+    // Format 4 carried the heights inline: still read, and the same problem without the DEM.
+    let mut old = front.clone();
+    old["format_version"] = 4.into();
+    old["scenario"]["terrain"] = serde_json::json!({
+        "source": "inline",
+        "lookup": terrain["lookup"],
+        "grid": rebuilt.terrain().spec(),
+        "heights": rebuilt.terrain().heights(),
+    });
+    same_objectives(&TrajectoryProblem::new(read_front_scenario(&old).unwrap()).unwrap());
+    // Not a front.json, or a format this version does not know: refused, saying which.
+    let mut newer = front.clone();
+    newer["format_version"] = 6.into();
+    let message = read_front_scenario(&newer).unwrap_err().to_string();
+    assert!(message.contains("format version 6"), "{message}");
+    let mut other = front.clone();
+    other["format"] = "skyfront-planar-trajectories".into();
+    assert!(read_front_scenario(&other).is_err());
 }
 
 #[cfg(feature = "plot")]
