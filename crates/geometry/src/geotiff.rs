@@ -21,7 +21,7 @@ use tiff::tags::Tag;
 
 use crate::crs::Crs;
 use crate::error::{Error, Result};
-use crate::grid::{GridSpec, HeightGrid};
+use crate::grid::{GridSpec, HeightGrid, NanScan};
 use crate::source::ReadOptions;
 
 /// What a GeoTIFF file held, besides its heights.
@@ -224,9 +224,9 @@ impl HeightGrid {
         spec.validate()?;
         // The decoded samples go straight into the grid's heights (rows flipped, no-data as
         // NaN): one f64 copy of the raster, never a second one or a Vec<Option<f64>>.
-        let (sample_type, heights, no_data_count) =
+        let (sample_type, heights, no_data_count, scan) =
             to_grid_heights(image, columns, rows, south_up, no_data)?;
-        let grid = HeightGrid::from_nan_samples(spec, heights, options.no_data)?;
+        let grid = HeightGrid::from_scanned_nan_samples(spec, heights, options.no_data, &scan)?;
         let info = GeoTiffInfo {
             columns,
             rows,
@@ -457,15 +457,15 @@ impl GeoKeys {
 
 /// The heights of a decoded image in the grid's order (rows south to north, unless the image
 /// is south-up already), each sample widened to f64 once; no-data samples (NaN, or equal to
-/// the `GDAL_NODATA` marker) become NaN. Returns the sample type's name and the no-data
-/// count.
+/// the `GDAL_NODATA` marker) become NaN. Returns the sample type's name, the no-data
+/// count and the heights' [`NanScan`] (made in the same pass).
 fn to_grid_heights(
     image: DecodingResult,
     columns: usize,
     rows: usize,
     south_up: bool,
     no_data: Option<f64>,
-) -> Result<(&'static str, Vec<f64>, usize)> {
+) -> Result<(&'static str, Vec<f64>, usize, NanScan)> {
     fn convert<T: Copy>(
         values: &[T],
         columns: usize,
@@ -473,7 +473,7 @@ fn to_grid_heights(
         south_up: bool,
         no_data: Option<f64>,
         widen: impl Fn(T) -> f64,
-    ) -> Result<(Vec<f64>, usize)> {
+    ) -> Result<(Vec<f64>, usize, NanScan)> {
         let expected = columns.saturating_mul(rows);
         if values.len() < expected {
             return Err(Error::GeoTiffUnsupported {
@@ -485,6 +485,7 @@ fn to_grid_heights(
         }
         let mut heights = Vec::with_capacity(expected);
         let mut no_data_count = 0;
+        let mut scan = NanScan::default();
         for grid_row in 0..rows {
             let image_row = if south_up {
                 grid_row
@@ -493,18 +494,20 @@ fn to_grid_heights(
             };
             for &sample in &values[image_row * columns..(image_row + 1) * columns] {
                 let value = widen(sample);
-                if value.is_nan() || no_data == Some(value) {
+                let value = if value.is_nan() || no_data == Some(value) {
                     no_data_count += 1;
-                    heights.push(f64::NAN);
+                    f64::NAN
                 } else {
-                    heights.push(value);
-                }
+                    value
+                };
+                scan.add(heights.len(), value);
+                heights.push(value);
             }
         }
-        Ok((heights, no_data_count))
+        Ok((heights, no_data_count, scan))
     }
     let (c, r, s, n) = (columns, rows, south_up, no_data);
-    let (name, (heights, count)) = match image {
+    let (name, (heights, count, scan)) = match image {
         DecodingResult::I16(v) => ("i16", convert(&v, c, r, s, n, f64::from)?),
         DecodingResult::F32(v) => ("f32", convert(&v, c, r, s, n, f64::from)?),
         DecodingResult::U8(v) => ("u8", convert(&v, c, r, s, n, f64::from)?),
@@ -520,7 +523,7 @@ fn to_grid_heights(
             });
         }
     };
-    Ok((name, heights, count))
+    Ok((name, heights, count, scan))
 }
 
 #[cfg(test)]

@@ -405,35 +405,47 @@ impl HeightGrid {
     /// As [`HeightGrid::from_samples`].
     pub(crate) fn from_nan_samples(
         spec: GridSpec,
+        heights: Vec<f64>,
+        policy: NoDataPolicy,
+    ) -> Result<Self> {
+        let scan = NanScan::of(&heights);
+        Self::from_scanned_nan_samples(spec, heights, policy, &scan)
+    }
+
+    /// [`HeightGrid::from_nan_samples`] with the samples' [`NanScan`] made by the reader as
+    /// it wrote them (one pass over the raster instead of two).
+    ///
+    /// # Errors
+    /// As [`HeightGrid::from_samples`].
+    pub(crate) fn from_scanned_nan_samples(
+        spec: GridSpec,
         mut heights: Vec<f64>,
         policy: NoDataPolicy,
+        scan: &NanScan,
     ) -> Result<Self> {
         spec.validate()?;
         check_count(&spec, heights.len())?;
         let columns = spec.columns;
-        let mut low = f64::INFINITY;
-        let mut high = f64::NEG_INFINITY;
-        let mut missing = 0usize;
-        for (index, &value) in heights.iter().enumerate() {
-            if value.is_nan() {
-                if policy == NoDataPolicy::Error {
-                    return Err(Error::NoData {
-                        column: index % columns,
-                        row: index / columns,
-                    });
-                }
-                missing += 1;
-            } else if value.is_infinite() {
+        // The first refused sample in row-major order: a NaN under the error policy, or an
+        // infinity (the order the checks of `from_samples` meet them in).
+        let first_nan = scan.first_nan.filter(|_| policy == NoDataPolicy::Error);
+        match (first_nan, scan.first_infinite) {
+            (Some(nan), infinite) if infinite.is_none_or(|i| nan < i) => {
+                return Err(Error::NoData {
+                    column: nan % columns,
+                    row: nan / columns,
+                });
+            }
+            (_, Some(index)) => {
                 return Err(Error::NonFiniteHeight {
                     column: index % columns,
                     row: index / columns,
-                    value,
+                    value: heights[index],
                 });
-            } else {
-                low = low.min(value);
-                high = high.max(value);
             }
+            _ => {}
         }
+        let (low, high, missing) = (scan.low, scan.high, scan.missing);
         let fill = match policy {
             NoDataPolicy::Error => 0.0, // unreachable with missing > 0; unused otherwise
             NoDataPolicy::Fill(value) if !value.is_finite() => {
@@ -920,6 +932,55 @@ fn check_count(spec: &GridSpec, found: usize) -> Result<()> {
     }
 }
 
+/// What [`HeightGrid::from_scanned_nan_samples`] needs to know of a raster whose no-data
+/// samples are NaN: the first NaN and the first infinity (row-major indices), the number of
+/// NaNs, and the lowest and highest finite sample.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct NanScan {
+    pub(crate) first_nan: Option<usize>,
+    pub(crate) first_infinite: Option<usize>,
+    pub(crate) missing: usize,
+    pub(crate) low: f64,
+    pub(crate) high: f64,
+}
+
+impl Default for NanScan {
+    fn default() -> Self {
+        Self {
+            first_nan: None,
+            first_infinite: None,
+            missing: 0,
+            low: f64::INFINITY,
+            high: f64::NEG_INFINITY,
+        }
+    }
+}
+
+impl NanScan {
+    /// The scan of `heights`.
+    pub(crate) fn of(heights: &[f64]) -> Self {
+        let mut scan = Self::default();
+        for (index, &value) in heights.iter().enumerate() {
+            scan.add(index, value);
+        }
+        scan
+    }
+
+    /// Takes the sample `value` at row-major `index` (indices in increasing order).
+    #[inline]
+    pub(crate) fn add(&mut self, index: usize, value: f64) {
+        if value.is_finite() {
+            self.low = self.low.min(value);
+            self.high = self.high.max(value);
+        } else if value.is_nan() {
+            self.missing += 1;
+            self.first_nan.get_or_insert(index);
+        } else {
+            self.first_infinite.get_or_insert(index);
+        }
+    }
+}
+
 fn compute_stats(heights: &[f64]) -> HeightStats {
     let mut min = f64::INFINITY;
     let mut max = f64::NEG_INFINITY;
@@ -945,6 +1006,53 @@ fn compute_stats(heights: &[f64]) -> HeightStats {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The NaN-marked path (a reader's one scan) gives what the `Option` path gives, error
+    /// and grid alike, for every policy and every order of no-data, infinite and finite
+    /// samples.
+    #[test]
+    #[allow(clippy::panic)]
+    fn nan_samples_read_as_the_option_samples() {
+        let spec = GridSpec {
+            columns: 3,
+            rows: 2,
+            origin: Point2::new(0.0, 0.0),
+            cell_size_x: 1.0,
+            cell_size_y: 1.0,
+            unit: LengthUnit::Metre,
+        };
+        let (nan, inf) = (f64::NAN, f64::INFINITY);
+        let cases: [[f64; 6]; 7] = [
+            [1.0, 2.0, -0.5, 4.0, 3.0, 2.5],
+            [1.0, nan, 2.0, 7.0, nan, 0.0],
+            [nan, 1.0, inf, 2.0, 3.0, 4.0],
+            [1.0, -inf, nan, 2.0, 3.0, 4.0],
+            [nan; 6],
+            [5.0, 6.0, 7.0, nan, nan, 1.0],
+            [2.0, 2.0, 2.0, 2.0, 2.0, -inf],
+        ];
+        let policies = [
+            NoDataPolicy::Error,
+            NoDataPolicy::Fill(9.0),
+            NoDataPolicy::FillMinimum,
+            NoDataPolicy::FillMaximum,
+            NoDataPolicy::Fill(f64::NAN),
+        ];
+        for case in cases {
+            for policy in policies {
+                let samples = case.iter().map(|v| (!v.is_nan()).then_some(*v)).collect();
+                let expected = HeightGrid::from_samples(spec, samples, policy);
+                let got = HeightGrid::from_nan_samples(spec, case.to_vec(), policy);
+                match (expected, got) {
+                    (Ok(a), Ok(b)) => assert_eq!(a, b, "{case:?} {policy:?}"),
+                    (Err(a), Err(b)) => {
+                        assert_eq!(a.to_string(), b.to_string(), "{case:?} {policy:?}");
+                    }
+                    (a, b) => panic!("{case:?} {policy:?}: {a:?} against {b:?}"),
+                }
+            }
+        }
+    }
 
     #[test]
     fn cell_index_clamps_and_maps_nan_to_zero() {

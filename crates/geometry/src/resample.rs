@@ -376,31 +376,29 @@ where
     }
 
     /// The highest DEM cell of columns `c0..=c1` and rows `r0..=r1`.
+    #[inline]
     fn highest_in(&self, [c0, c1, r0, r1]: [usize; 4]) -> f64 {
-        let spec = self.source.spec();
-        let (columns, rows) = (spec.columns, spec.rows);
+        let columns = self.source.spec().columns;
         let heights = self.source.heights();
-        let mut highest = f64::NEG_INFINITY;
         if c1 - c0 < WINDOW && r1 - r0 < WINDOW {
             // The usual footprint (a planning cell is about a DEM cell: 1 to 3 cells a side),
-            // read as a fixed 3 x 3 window whose cells beyond the range count as -inf: no
-            // loop whose length changes from cell to cell (a mispredicted branch each time).
-            // The range's cells are taken in the same order as below, and `max` with -inf
-            // changes nothing, so the result is the same.
-            for dr in 0..WINDOW {
-                let start = (r0 + dr).min(rows - 1) * columns;
-                let row_in = dr <= r1 - r0;
-                for dc in 0..WINDOW {
-                    let h = heights[start + (c0 + dc).min(columns - 1)];
-                    highest = highest.max(if row_in && dc <= c1 - c0 {
-                        h
-                    } else {
-                        f64::NEG_INFINITY
-                    });
+            // read as a fixed 3 x 3 window: no loop whose length changes from cell to cell (a
+            // mispredicted branch each time). A range narrower than 3 repeats its last column
+            // or row, which the maximum ignores. The heights are finite (a grid holds no NaN),
+            // so `higher` is the maximum; of +0 and -0 it may keep either, the same height.
+            let middle = |low: usize, high: usize| (low + 1).min(high);
+            let starts = [r0, middle(r0, r1), r1].map(|r| r * columns);
+            let offsets = [c0, middle(c0, c1), c1];
+            let mut highest = f64::NEG_INFINITY;
+            for start in starts {
+                let row = &heights[start..start + columns];
+                for offset in offsets {
+                    highest = higher(highest, row[offset]);
                 }
             }
             return highest;
         }
+        let mut highest = f64::NEG_INFINITY;
         for r in r0..=r1 {
             let start = r * columns;
             for &h in &heights[start + c0..=start + c1] {
@@ -409,6 +407,12 @@ where
         }
         highest
     }
+}
+
+/// The larger of two finite heights, as one comparison (`f64::max` also handles NaN).
+#[inline]
+fn higher(a: f64, b: f64) -> f64 {
+    if b > a { b } else { a }
 }
 
 /// The side of the fixed window of [`Resampler::highest_in`], in DEM cells.
