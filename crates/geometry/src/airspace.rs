@@ -118,6 +118,41 @@ pub struct Zone {
     upper: f64,
     /// The ground bounding box `[x_min, y_min, x_max, y_max]`.
     bounds: [f64; 4],
+    /// A polygon's rings as flat vertex arrays for the clip's kernel (empty for a circle).
+    rings: FlatRings,
+}
+
+/// A polygon's rings as one flat array of vertices (each ring closed, its first vertex
+/// repeated last, the exterior first), built once: the exact clip walks it without `geo`'s
+/// iterators (see [`polygon_fraction`]).
+#[derive(Debug, Clone, PartialEq, Default)]
+struct FlatRings {
+    /// Every ring's positions, one ring after the other.
+    vertices: Vec<[f64; 2]>,
+    /// `ends[k]` is one past the last vertex of ring `k`.
+    ends: Vec<usize>,
+    /// `1 +` the largest coordinate magnitude of the footprint, for the kernel's margins.
+    scale: f64,
+}
+
+impl FlatRings {
+    fn new(polygon: &Polygon<f64>) -> Self {
+        let mut vertices = Vec::new();
+        let mut ends = Vec::new();
+        for ring in std::iter::once(polygon.exterior()).chain(polygon.interiors()) {
+            vertices.extend(ring.coords().map(|c| [c.x, c.y]));
+            ends.push(vertices.len());
+        }
+        let scale = 1.0
+            + vertices
+                .iter()
+                .fold(0.0f64, |m, v| m.max(v[0].abs()).max(v[1].abs()));
+        Self {
+            vertices,
+            ends,
+            scale,
+        }
+    }
 }
 
 fn check_limits(lower: f64, upper: f64) -> Result<(), ZoneError> {
@@ -189,6 +224,7 @@ impl Zone {
         };
         Ok(Self {
             bounds: [rect.min().x, rect.min().y, rect.max().x, rect.max().y],
+            rings: FlatRings::new(&polygon),
             footprint: Footprint::Polygon(polygon),
             lower,
             upper,
@@ -217,6 +253,7 @@ impl Zone {
             footprint: Footprint::Circle { centre, radius },
             lower,
             upper,
+            rings: FlatRings::default(),
             bounds: [
                 centre.x - radius,
                 centre.y - radius,
@@ -322,7 +359,10 @@ impl Zone {
         };
         let fraction = match &self.footprint {
             Footprint::Circle { centre, radius } => circle_fraction(a, b, *centre, *radius, t0, t1),
-            Footprint::Polygon(polygon) => polygon_fraction(polygon, a, b, t0, t1),
+            Footprint::Polygon(polygon) => {
+                polygon_fraction_flat(&self.rings, polygon, a, b, t0, t1)
+                    .unwrap_or_else(|| polygon_fraction(polygon, a, b, t0, t1))
+            }
         };
         fraction * (b - a).norm()
     }
@@ -353,6 +393,117 @@ fn circle_fraction(
     let root = discriminant.sqrt();
     let (low, high) = ((-big_b - root) / big_a, (-big_b + root) / big_a);
     (high.min(t1) - low.max(t0)).max(0.0)
+}
+
+/// The most cuts the flat kernel keeps on its stack (more: the general clip).
+const FLAT_CUTS: usize = 30;
+
+/// [`polygon_fraction`] in one pass over the flat rings, with at most a rare point-in-polygon
+/// test: the same cuts (the same arithmetic on the same numbers) and the same sum, each piece
+/// classified by the parity of the crossings of the segment's line before its midpoint (the
+/// line far out is outside the bounded polygon) instead of `geo`'s test there, except a piece
+/// no wider than twice a margin of `1e-6` times the coordinates' scale (in length along the
+/// line; a crossing at the very end of the interval), which gets `geo`'s test as before.
+/// `None` when the parity could disagree with that test, and the caller runs
+/// [`polygon_fraction`]: a vertex within `1e-8` times the scale of the line (vertices on the
+/// segment, a segment along an edge), a vertical segment, or more than [`FLAT_CUTS`] cuts.
+///
+/// Why the margins make it exact: every vertex off the line by more than the side margin
+/// means that an edge is crossed exactly when its ends' sides differ, and then the old
+/// clip's `u` is in `[0, 1]` with room far above its rounding (and outside it otherwise),
+/// so the cuts are those of [`polygon_fraction`], bit for bit. The crossings' parameters
+/// are off by at most about `1e-8` of the scale (the side margin bounds the crossing
+/// angle), far below the piece margin, so a wide piece's midpoint has the same crossings
+/// before it as the exact line point, and lies farther from the boundary than its rounding:
+/// its side is the parity's.
+fn polygon_fraction_flat(
+    rings: &FlatRings,
+    polygon: &Polygon<f64>,
+    a: &Point3<f64>,
+    b: &Point3<f64>,
+    t0: f64,
+    t1: f64,
+) -> Option<f64> {
+    let (px, py) = (a.x, a.y);
+    let (rx, ry) = (b.x - a.x, b.y - a.y);
+    let reach = rx.abs().max(ry.abs());
+    if reach == 0.0 {
+        return None;
+    }
+    let scale = rings
+        .scale
+        .max(1.0 + px.abs().max(py.abs()).max(b.x.abs()).max(b.y.abs()));
+    let side_margin = 1e-8 * scale * (rx.abs() + ry.abs());
+    let mut cuts = [0.0f64; FLAT_CUTS + 2];
+    cuts[0] = t0;
+    let mut count = 1;
+    // Crossings of the line at or before `t0`: with the cuts before a piece, their parity is
+    // its side.
+    let mut before = 0usize;
+    let mut start = 0;
+    for &end in &rings.ends {
+        let ring = rings.vertices.get(start..end)?;
+        start = end;
+        let (first, rest) = ring.split_first()?;
+        let (mut qx, mut qy) = (first[0] - px, first[1] - py);
+        let mut side = qx * ry - qy * rx;
+        if side.abs() <= side_margin {
+            return None;
+        }
+        let mut previous = first;
+        for vertex in rest {
+            let (nx, ny) = (vertex[0] - px, vertex[1] - py);
+            let next_side = nx * ry - ny * rx;
+            if next_side.abs() <= side_margin {
+                return None;
+            }
+            if (side < 0.0) != (next_side < 0.0) {
+                // The old clip's arithmetic and test, to the bit.
+                let (sx, sy) = (vertex[0] - previous[0], vertex[1] - previous[1]);
+                let denominator = rx * sy - ry * sx;
+                let t = (qx * sy - qy * sx) / denominator;
+                if t > t0 && t < t1 {
+                    if count > FLAT_CUTS {
+                        return None;
+                    }
+                    // Insertion into the sorted cuts (a few; `cuts[0] = t0 < t` stops it).
+                    let mut k = count;
+                    while cuts[k - 1] > t {
+                        cuts[k] = cuts[k - 1];
+                        k -= 1;
+                    }
+                    cuts[k] = t;
+                    count += 1;
+                } else if t <= t0 {
+                    before += 1;
+                }
+            }
+            (qx, qy, side, previous) = (nx, ny, next_side, vertex);
+        }
+    }
+    cuts[count] = t1;
+    let cuts = &cuts[..=count];
+    let narrow = 2e-6 * scale / reach;
+    let mut inside = before % 2 == 1;
+    Some(
+        cuts.windows(2)
+            .filter(|w| {
+                let parity = inside;
+                inside = !inside;
+                w[1] > w[0]
+                    && if w[1] - w[0] > narrow {
+                        parity
+                    } else {
+                        let t = 0.5 * (w[0] + w[1]);
+                        polygon.intersects(&Coord {
+                            x: px + t * rx,
+                            y: py + t * ry,
+                        })
+                    }
+            })
+            .map(|w| w[1] - w[0])
+            .sum(),
+    )
 }
 
 /// The part of `[t0, t1]` where the ground projection of `a + t (b - a)` is in the polygon:
@@ -426,6 +577,15 @@ fn polygon_fraction(
         .sum()
 }
 
+/// The cell of coordinate `v` on an axis from `origin` with cells of `cell`, clamped to
+/// `0..n`: `floor((v - origin) / cell)`, where the float-to-integer cast, which truncates and
+/// saturates (negative and NaN to 0), gives the floor for the non-negative quotients that
+/// matter and 0 for the others, without a rounding call.
+#[inline]
+fn cell_index(v: f64, origin: f64, cell: f64, n: usize) -> usize {
+    (((v - origin) / cell) as usize).min(n - 1)
+}
+
 /// The most (zone, cell) entries of the grid index: the cells grow until it fits.
 const MAX_GRID_ENTRIES: usize = 1 << 22;
 
@@ -477,8 +637,7 @@ impl ZoneGrid {
         loop {
             let columns = ((width / cell).floor() as usize + 1).max(1);
             let rows = ((height / cell).floor() as usize + 1).max(1);
-            let index =
-                |v: f64, o: f64, n: usize| (((v - o) / cell).floor().max(0.0) as usize).min(n - 1);
+            let index = |v: f64, o: f64, n: usize| cell_index(v, o, cell, n);
             let ranges: Vec<[usize; 4]> = zones
                 .iter()
                 .map(|z| {
@@ -558,8 +717,7 @@ impl ZoneGrid {
             return;
         };
         let (dx, dy) = (b.x - a.x, b.y - a.y);
-        let cell_of =
-            |v: f64, o: f64, n: usize| (((v - o) / self.cell).floor().max(0.0) as usize).min(n - 1);
+        let cell_of = |v: f64, o: f64, n: usize| cell_index(v, o, self.cell, n);
         let (x0, y0) = (a.x + t0 * dx, a.y + t0 * dy);
         let (x1, y1) = (a.x + t1 * dx, a.y + t1 * dy);
         let (mut column, mut row) = (
@@ -1256,6 +1414,121 @@ mod tests {
             // Lifted above the ceiling by a margin: always clear.
             let lift = nalgebra::Vector3::new(0.0, 0.0, 3.0 + 1e-3 - a.z.min(b.z));
             prop_assert_eq!(zone.length_inside(&(a + lift), &(b + lift)), 0.0);
+        }
+
+        /// The flat kernel against the general clip (`geo`'s point-in-polygon test once a
+        /// piece): the same bits whenever it answers, on stars with holes between a floor and
+        /// a ceiling, with segments snapped to vertices, along edges and starting inside
+        /// (that it answers at all: the unit test below).
+        #[test]
+        fn the_flat_kernel_is_the_general_clip_to_the_bit(
+            radii in proptest::collection::vec(1.0..8.0f64, 3..16),
+            hole_radii in proptest::collection::vec(0.1..0.45f64, 3..9),
+            holed in any::<bool>(),
+            a in point(),
+            b in point(),
+            lower in -0.5..2.0f64,
+            height in 0.1..3.0f64,
+            snap in 0usize..7,
+            vertex in 0usize..16,
+        ) {
+            let (cx, cy) = (0.5, -0.5);
+            let exterior = star(cx, cy, &radii);
+            let smallest = radii.iter().copied().fold(f64::INFINITY, f64::min);
+            let hole_radii: Vec<f64> = hole_radii.iter().map(|r| r * smallest).collect();
+            let holes = if holed { vec![star(cx, cy, &hole_radii)] } else { Vec::new() };
+            let zone = Zone::polygon(&exterior, &holes, lower, lower + height).unwrap();
+            let (mut a, mut b) = (a, b);
+            let v = exterior[vertex % (exterior.len() - 1)];
+            let w = exterior[(vertex + 1) % (exterior.len() - 1)];
+            match snap {
+                // An end on a vertex, through a vertex, along an edge, along an edge and
+                // beyond, from the centre (inside, or in the hole).
+                1 => (a.x, a.y) = (v.x, v.y),
+                2 => (b.x, b.y) = (2.0 * v.x - a.x, 2.0 * v.y - a.y),
+                3 => (a.x, a.y, b.x, b.y) = (v.x, v.y, w.x, w.y),
+                4 => (a.x, a.y, b.x, b.y) = (2.0 * v.x - w.x, 2.0 * v.y - w.y, 2.0 * w.x - v.x, 2.0 * w.y - v.y),
+                5 => (a.x, a.y) = (cx, cy),
+                _ => {}
+            }
+            let Footprint::Polygon(polygon) = zone.footprint() else { unreachable!() };
+            let interval = zone.vertical_interval(&a, &b).and_then(|i| zone.box_interval(&a, &b, i));
+            if let Some((t0, t1)) = interval {
+                let general = polygon_fraction(polygon, &a, &b, t0, t1);
+                if let Some(flat) = polygon_fraction_flat(&zone.rings, polygon, &a, &b, t0, t1) {
+                    prop_assert_eq!(flat.to_bits(), general.to_bits(), "flat {} general {}", flat, general);
+                }
+                prop_assert_eq!(
+                    zone.length_inside(&a, &b).to_bits(),
+                    (general * (b - a).norm()).to_bits()
+                );
+            } else {
+                prop_assert_eq!(zone.length_inside(&a, &b), 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn the_flat_kernel_answers_for_a_generic_segment_and_declines_degenerate_ones() {
+        let zone = square(0.0, 10.0);
+        let Footprint::Polygon(polygon) = zone.footprint() else {
+            unreachable!()
+        };
+        let (a, b) = (p(-2.0, 1.0, 5.0), p(6.0, 1.3, 5.0));
+        let (t0, t1) = zone
+            .vertical_interval(&a, &b)
+            .and_then(|i| zone.box_interval(&a, &b, i))
+            .unwrap();
+        let flat = polygon_fraction_flat(&zone.rings, polygon, &a, &b, t0, t1).unwrap();
+        // x from -2 to 6: inside for x in [0, 4], half of the segment.
+        close(flat, 0.5);
+        // Starting inside: the crossing at x = 0 lies before t0 = 0 (parity one).
+        let (a, b) = (p(1.0, 1.0, 5.0), p(6.0, 1.0, 5.0));
+        close(
+            polygon_fraction_flat(&zone.rings, polygon, &a, &b, 0.0, 1.0).unwrap(),
+            0.6,
+        );
+        // Through the vertex (4, 4) and along the edge y = 0: the general clip decides.
+        let (a, b) = (p(2.0, 2.0, 5.0), p(6.0, 6.0, 5.0));
+        assert!(polygon_fraction_flat(&zone.rings, polygon, &a, &b, 0.0, 1.0).is_none());
+        let (a, b) = (p(-1.0, 0.0, 5.0), p(5.0, 0.0, 5.0));
+        assert!(polygon_fraction_flat(&zone.rings, polygon, &a, &b, 0.0, 1.0).is_none());
+        close(zone.length_inside(&a, &b), 4.0);
+        // On a star, the kernel answers for nearly every segment of a pseudo-random sweep.
+        let radii = [3.0, 5.0, 2.5, 6.0, 4.0, 3.5, 5.5];
+        let zone = Zone::polygon(&star(0.0, 0.0, &radii), &[], 0.0, 10.0).unwrap();
+        let Footprint::Polygon(polygon) = zone.footprint() else {
+            unreachable!()
+        };
+        let value = |k: usize| 8.0 * (k as f64 * 12.9898).sin();
+        let answered = (0..400)
+            .filter(|&k| {
+                let (a, b) = (
+                    p(value(4 * k), value(4 * k + 1), 5.0),
+                    p(value(4 * k + 2), value(4 * k + 3), 5.0),
+                );
+                polygon_fraction_flat(&zone.rings, polygon, &a, &b, 0.0, 1.0).is_some()
+            })
+            .count();
+        assert!(answered >= 390, "{answered} of 400");
+    }
+
+    #[test]
+    fn the_cell_index_is_the_clamped_floor() {
+        for v in [
+            -3.5,
+            -0.0,
+            0.0,
+            0.2,
+            0.99,
+            1.0,
+            7.3,
+            1e300,
+            f64::NAN,
+            f64::INFINITY,
+        ] {
+            let expected = (((v - 0.5) / 0.25f64).floor().max(0.0) as usize).min(9);
+            assert_eq!(cell_index(v, 0.5, 0.25, 10), expected, "{v}");
         }
     }
 }
