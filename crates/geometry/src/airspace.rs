@@ -597,12 +597,30 @@ struct ZoneGrid {
     cell: f64,
     columns: usize,
     rows: usize,
-    /// `starts[k]..starts[k + 1]` of `ids` are the zones of cell `k = row * columns + column`.
+    /// The grid's extent `[x_min, y_min, x_max, y_max]`.
+    extent: [f64; 4],
+    /// `starts[k]..starts[k + 1]` of `entries` are the zones of cell `k = row * columns +
+    /// column`.
     starts: Vec<u32>,
-    ids: Vec<u32>,
-    /// Each zone's cell range `[c0, c1, r0, r1]` (inclusive).
-    ranges: Vec<[usize; 4]>,
+    entries: Vec<CellEntry>,
 }
+
+/// A zone listed in a cell, with which of the cell's four neighbours its cell range covers
+/// too: a traversal that comes from such a neighbour has met the zone already.
+#[derive(Debug, Clone, Copy, Default)]
+struct CellEntry {
+    /// The zone.
+    id: u32,
+    /// [`FROM_LEFT`] (the cell at `column - 1` is in the zone's range), [`FROM_RIGHT`]
+    /// (`column + 1`), [`FROM_BELOW`] (`row - 1`), [`FROM_ABOVE`] (`row + 1`).
+    neighbours: u32,
+}
+
+/// The neighbour bits of a [`CellEntry`].
+const FROM_LEFT: u32 = 1;
+const FROM_RIGHT: u32 = 2;
+const FROM_BELOW: u32 = 4;
+const FROM_ABOVE: u32 = 8;
 
 impl ZoneGrid {
     fn new(zones: &[Zone]) -> Self {
@@ -669,12 +687,20 @@ impl ZoneGrid {
                 counts[k] += counts[k - 1];
             }
             let mut fill = counts.clone();
-            let mut ids = vec![0u32; entries];
+            let mut list = vec![CellEntry::default(); entries];
             for (id, r) in ranges.iter().enumerate() {
                 for row in r[2]..=r[3] {
                     for column in r[0]..=r[1] {
                         let slot = &mut fill[row * columns + column];
-                        ids[*slot as usize] = id as u32;
+                        let bit = |covered: bool, bit: u32| if covered { bit } else { 0 };
+                        let neighbours = bit(column > r[0], FROM_LEFT)
+                            | bit(column < r[1], FROM_RIGHT)
+                            | bit(row > r[2], FROM_BELOW)
+                            | bit(row < r[3], FROM_ABOVE);
+                        list[*slot as usize] = CellEntry {
+                            id: id as u32,
+                            neighbours,
+                        };
                         *slot += 1;
                     }
                 }
@@ -684,18 +710,24 @@ impl ZoneGrid {
                 cell,
                 columns,
                 rows,
+                extent: [
+                    b[0],
+                    b[1],
+                    b[0] + columns as f64 * cell,
+                    b[1] + rows as f64 * cell,
+                ],
                 starts: counts,
-                ids,
-                ranges,
+                entries: list,
             };
         }
     }
 
     /// The zones of cell `(column, row)`.
     #[inline]
-    fn cell_zones(&self, column: usize, row: usize) -> &[u32] {
+    fn cell_zones(&self, column: usize, row: usize) -> &[CellEntry] {
         let k = row * self.columns + column;
-        &self.ids[self.starts[k] as usize..self.starts[k + 1] as usize]
+        let (start, end) = (self.starts[k] as usize, self.starts[k + 1] as usize);
+        self.entries.get(start..end).unwrap_or_default()
     }
 
     /// Calls `visit(zone)` once for every zone listed in a cell the ground projection of
@@ -706,14 +738,8 @@ impl ZoneGrid {
         if self.columns == 0 {
             return;
         }
-        let extent = [
-            self.origin[0],
-            self.origin[1],
-            self.origin[0] + self.columns as f64 * self.cell,
-            self.origin[1] + self.rows as f64 * self.cell,
-        ];
         // The part of the segment over the grid.
-        let Some((t0, t1)) = clip_to_box(a, b, extent, (0.0, 1.0)) else {
+        let Some((t0, t1)) = clip_to_box(a, b, self.extent, (0.0, 1.0)) else {
             return;
         };
         let (dx, dy) = (b.x - a.x, b.y - a.y);
@@ -743,21 +769,23 @@ impl ZoneGrid {
         let span = t1 - t0;
         let (step_x, mut next_x, delta_x) = axis(dx * span, x0, self.origin[0], column);
         let (step_y, mut next_y, delta_y) = axis(dy * span, y0, self.origin[1], row);
-        let mut previous: Option<(usize, usize)> = None;
+        // The neighbour the traversal came from (none at the first cell): a zone whose range
+        // covers it has been visited there (its cells in a straight line are consecutive).
+        let mut came_from = 0u32;
+        let (from_x, from_y) = (
+            if step_x > 0 { FROM_LEFT } else { FROM_RIGHT },
+            if step_y > 0 { FROM_BELOW } else { FROM_ABOVE },
+        );
         let limit = self.columns + self.rows + 2;
         for _ in 0..limit {
-            for &id in self.cell_zones(column, row) {
-                let r = &self.ranges[id as usize];
-                let seen = previous
-                    .is_some_and(|(pc, pr)| pc >= r[0] && pc <= r[1] && pr >= r[2] && pr <= r[3]);
-                if !seen {
-                    visit(id as usize);
+            for entry in self.cell_zones(column, row) {
+                if entry.neighbours & came_from == 0 {
+                    visit(entry.id as usize);
                 }
             }
             if column == end_column && row == end_row {
                 break;
             }
-            previous = Some((column, row));
             let step_x_first = next_x < next_y;
             if step_x_first {
                 if next_x > 1.0 {
@@ -768,6 +796,7 @@ impl ZoneGrid {
                     Some(c) if c < self.columns => column = c,
                     _ => break,
                 }
+                came_from = from_x;
             } else {
                 if next_y > 1.0 {
                     break;
@@ -777,6 +806,7 @@ impl ZoneGrid {
                     Some(r) if r < self.rows => row = r,
                     _ => break,
                 }
+                came_from = from_y;
             }
         }
     }
