@@ -579,11 +579,15 @@ fn polygon_fraction(
 
 /// The cell of coordinate `v` on an axis from `origin` with cells of `cell`, clamped to
 /// `0..n`: `floor((v - origin) / cell)`, where the float-to-integer cast, which truncates and
-/// saturates (negative and NaN to 0), gives the floor for the non-negative quotients that
-/// matter and 0 for the others, without a rounding call.
+/// saturates (NaN to 0), gives the floor for the non-negative quotients that matter and a
+/// value clamped to 0 for the others, without a rounding call (and to a signed integer, one
+/// machine conversion where an unsigned one takes several).
 #[inline]
 fn cell_index(v: f64, origin: f64, cell: f64, n: usize) -> usize {
-    (((v - origin) / cell) as usize).min(n - 1)
+    (((v - origin) / cell) as i64)
+        .max(0)
+        .unsigned_abs()
+        .min(n as u64 - 1) as usize
 }
 
 /// The most (zone, cell) entries of the grid index: the cells grow until it fits.
@@ -722,14 +726,6 @@ impl ZoneGrid {
         }
     }
 
-    /// The zones of cell `(column, row)`.
-    #[inline]
-    fn cell_zones(&self, column: usize, row: usize) -> &[CellEntry] {
-        let k = row * self.columns + column;
-        let (start, end) = (self.starts[k] as usize, self.starts[k + 1] as usize);
-        self.entries.get(start..end).unwrap_or_default()
-    }
-
     /// Calls `visit(zone)` once for every zone listed in a cell the ground projection of
     /// `a -> b` passes through (a grid traversal, Amanatides and Woo): a zone is visited at
     /// the first such cell in its range, the cells of a straight line inside a rectangle of
@@ -776,36 +772,51 @@ impl ZoneGrid {
             if step_x > 0 { FROM_LEFT } else { FROM_RIGHT },
             if step_y > 0 { FROM_BELOW } else { FROM_ABOVE },
         );
+        // The cell as one index into `starts`, stepped with the column and the row (a step off
+        // the grid wraps the unsigned index past the bound and ends the traversal).
+        let columns = self.columns;
+        let mut cell = row * columns + column;
+        let end = end_row * columns + end_column;
+        let row_step = step_y * columns as isize;
         let limit = self.columns + self.rows + 2;
         for _ in 0..limit {
-            for entry in self.cell_zones(column, row) {
+            let (Some(&start), Some(&stop)) = (self.starts.get(cell), self.starts.get(cell + 1))
+            else {
+                break;
+            };
+            for entry in self
+                .entries
+                .get(start as usize..stop as usize)
+                .unwrap_or_default()
+            {
                 if entry.neighbours & came_from == 0 {
                     visit(entry.id as usize);
                 }
             }
-            if column == end_column && row == end_row {
+            if cell == end {
                 break;
             }
-            let step_x_first = next_x < next_y;
-            if step_x_first {
+            if next_x < next_y {
                 if next_x > 1.0 {
                     break;
                 }
                 next_x += delta_x;
-                match column.checked_add_signed(step_x) {
-                    Some(c) if c < self.columns => column = c,
-                    _ => break,
+                column = column.wrapping_add_signed(step_x);
+                if column >= columns {
+                    break;
                 }
+                cell = cell.wrapping_add_signed(step_x);
                 came_from = from_x;
             } else {
                 if next_y > 1.0 {
                     break;
                 }
                 next_y += delta_y;
-                match row.checked_add_signed(step_y) {
-                    Some(r) if r < self.rows => row = r,
-                    _ => break,
+                row = row.wrapping_add_signed(step_y);
+                if row >= self.rows {
+                    break;
                 }
+                cell = cell.wrapping_add_signed(row_step);
                 came_from = from_y;
             }
         }
