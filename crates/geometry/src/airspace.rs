@@ -13,13 +13,16 @@
 //! interval, and each piece is inside or outside as a whole, decided at its midpoint with
 //! `geo`'s point-in-polygon predicate (boundary included); for a circle the interval is the
 //! root interval of a quadratic. The result is the sum of the inside pieces times the
-//! segment's 3-D length: exact up to rounding, zero when the segment is clear.
+//! segment's 3-D length: exact up to rounding, zero when the segment is clear. A polygon's
+//! clip runs first as a kernel over flat rings that gives the same bits with the pieces'
+//! sides from crossing parity instead of the predicate, and hands the rare degenerate
+//! segment (a vertex on its line) to the general clip (`polygon_fraction_flat`).
 //!
 //! [`Airspace`] holds many zones behind a uniform grid over their ground bounding boxes (about
 //! four cells per zone; each cell lists the zones whose box meets it): a segment visits only
 //! the cells its ground projection crosses, and meets only the zones listed there whose
 //! vertical range overlaps its own, each once. With 1,000 zones of which a segment touches a
-//! few, the cost is that of the few (docs/benchmarks.md, "Issue 23"). A grid rather than
+//! few, the cost is mostly that of the few (docs/benchmarks.md, "No-fly zones"). A grid rather than
 //! `rstar`'s R*-tree: the tree's descent cost as much as the rest of an evaluation (measured).
 
 use geo::{BoundingRect, Coord, Intersects, LineString, Polygon, Validation};
