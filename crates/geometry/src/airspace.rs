@@ -13,13 +13,16 @@
 //! interval, and each piece is inside or outside as a whole, decided at its midpoint with
 //! `geo`'s point-in-polygon predicate (boundary included); for a circle the interval is the
 //! root interval of a quadratic. The result is the sum of the inside pieces times the
-//! segment's 3-D length: exact up to rounding, zero when the segment is clear.
+//! segment's 3-D length: exact up to rounding, zero when the segment is clear. A polygon's
+//! clip runs first as a kernel over flat rings that gives the same bits with the pieces'
+//! sides from crossing parity instead of the predicate, and hands the rare degenerate
+//! segment (a vertex on its line) to the general clip (`polygon_fraction_flat`).
 //!
 //! [`Airspace`] holds many zones behind a uniform grid over their ground bounding boxes (about
 //! four cells per zone; each cell lists the zones whose box meets it): a segment visits only
 //! the cells its ground projection crosses, and meets only the zones listed there whose
 //! vertical range overlaps its own, each once. With 1,000 zones of which a segment touches a
-//! few, the cost is that of the few (docs/benchmarks.md, "Issue 23"). A grid rather than
+//! few, the cost is mostly that of the few (docs/benchmarks.md, "No-fly zones"). A grid rather than
 //! `rstar`'s R*-tree: the tree's descent cost as much as the rest of an evaluation (measured).
 
 use geo::{BoundingRect, Coord, Intersects, LineString, Polygon, Validation};
@@ -118,6 +121,41 @@ pub struct Zone {
     upper: f64,
     /// The ground bounding box `[x_min, y_min, x_max, y_max]`.
     bounds: [f64; 4],
+    /// A polygon's rings as flat vertex arrays for the clip's kernel (empty for a circle).
+    rings: FlatRings,
+}
+
+/// A polygon's rings as one flat array of vertices (each ring closed, its first vertex
+/// repeated last, the exterior first), built once: the exact clip walks it without `geo`'s
+/// iterators (see [`polygon_fraction`]).
+#[derive(Debug, Clone, PartialEq, Default)]
+struct FlatRings {
+    /// Every ring's positions, one ring after the other.
+    vertices: Vec<[f64; 2]>,
+    /// `ends[k]` is one past the last vertex of ring `k`.
+    ends: Vec<usize>,
+    /// `1 +` the largest coordinate magnitude of the footprint, for the kernel's margins.
+    scale: f64,
+}
+
+impl FlatRings {
+    fn new(polygon: &Polygon<f64>) -> Self {
+        let mut vertices = Vec::new();
+        let mut ends = Vec::new();
+        for ring in std::iter::once(polygon.exterior()).chain(polygon.interiors()) {
+            vertices.extend(ring.coords().map(|c| [c.x, c.y]));
+            ends.push(vertices.len());
+        }
+        let scale = 1.0
+            + vertices
+                .iter()
+                .fold(0.0f64, |m, v| m.max(v[0].abs()).max(v[1].abs()));
+        Self {
+            vertices,
+            ends,
+            scale,
+        }
+    }
 }
 
 fn check_limits(lower: f64, upper: f64) -> Result<(), ZoneError> {
@@ -189,6 +227,7 @@ impl Zone {
         };
         Ok(Self {
             bounds: [rect.min().x, rect.min().y, rect.max().x, rect.max().y],
+            rings: FlatRings::new(&polygon),
             footprint: Footprint::Polygon(polygon),
             lower,
             upper,
@@ -217,6 +256,7 @@ impl Zone {
             footprint: Footprint::Circle { centre, radius },
             lower,
             upper,
+            rings: FlatRings::default(),
             bounds: [
                 centre.x - radius,
                 centre.y - radius,
@@ -322,7 +362,10 @@ impl Zone {
         };
         let fraction = match &self.footprint {
             Footprint::Circle { centre, radius } => circle_fraction(a, b, *centre, *radius, t0, t1),
-            Footprint::Polygon(polygon) => polygon_fraction(polygon, a, b, t0, t1),
+            Footprint::Polygon(polygon) => {
+                polygon_fraction_flat(&self.rings, polygon, a, b, t0, t1)
+                    .unwrap_or_else(|| polygon_fraction(polygon, a, b, t0, t1))
+            }
         };
         fraction * (b - a).norm()
     }
@@ -353,6 +396,117 @@ fn circle_fraction(
     let root = discriminant.sqrt();
     let (low, high) = ((-big_b - root) / big_a, (-big_b + root) / big_a);
     (high.min(t1) - low.max(t0)).max(0.0)
+}
+
+/// The most cuts the flat kernel keeps on its stack (more: the general clip).
+const FLAT_CUTS: usize = 30;
+
+/// [`polygon_fraction`] in one pass over the flat rings, with at most a rare point-in-polygon
+/// test: the same cuts (the same arithmetic on the same numbers) and the same sum, each piece
+/// classified by the parity of the crossings of the segment's line before its midpoint (the
+/// line far out is outside the bounded polygon) instead of `geo`'s test there, except a piece
+/// no wider than twice a margin of `1e-6` times the coordinates' scale (in length along the
+/// line; a crossing at the very end of the interval), which gets `geo`'s test as before.
+/// `None` when the parity could disagree with that test, and the caller runs
+/// [`polygon_fraction`]: a vertex within `1e-8` times the scale of the line (vertices on the
+/// segment, a segment along an edge), a vertical segment, or more than [`FLAT_CUTS`] cuts.
+///
+/// Why the margins make it exact: every vertex off the line by more than the side margin
+/// means that an edge is crossed exactly when its ends' sides differ, and then the old
+/// clip's `u` is in `[0, 1]` with room far above its rounding (and outside it otherwise),
+/// so the cuts are those of [`polygon_fraction`], bit for bit. The crossings' parameters
+/// are off by at most about `1e-8` of the scale (the side margin bounds the crossing
+/// angle), far below the piece margin, so a wide piece's midpoint has the same crossings
+/// before it as the exact line point, and lies farther from the boundary than its rounding:
+/// its side is the parity's.
+fn polygon_fraction_flat(
+    rings: &FlatRings,
+    polygon: &Polygon<f64>,
+    a: &Point3<f64>,
+    b: &Point3<f64>,
+    t0: f64,
+    t1: f64,
+) -> Option<f64> {
+    let (px, py) = (a.x, a.y);
+    let (rx, ry) = (b.x - a.x, b.y - a.y);
+    let reach = rx.abs().max(ry.abs());
+    if reach == 0.0 {
+        return None;
+    }
+    let scale = rings
+        .scale
+        .max(1.0 + px.abs().max(py.abs()).max(b.x.abs()).max(b.y.abs()));
+    let side_margin = 1e-8 * scale * (rx.abs() + ry.abs());
+    let mut cuts = [0.0f64; FLAT_CUTS + 2];
+    cuts[0] = t0;
+    let mut count = 1;
+    // Crossings of the line at or before `t0`: with the cuts before a piece, their parity is
+    // its side.
+    let mut before = 0usize;
+    let mut start = 0;
+    for &end in &rings.ends {
+        let ring = rings.vertices.get(start..end)?;
+        start = end;
+        let (first, rest) = ring.split_first()?;
+        let (mut qx, mut qy) = (first[0] - px, first[1] - py);
+        let mut side = qx * ry - qy * rx;
+        if side.abs() <= side_margin {
+            return None;
+        }
+        let mut previous = first;
+        for vertex in rest {
+            let (nx, ny) = (vertex[0] - px, vertex[1] - py);
+            let next_side = nx * ry - ny * rx;
+            if next_side.abs() <= side_margin {
+                return None;
+            }
+            if (side < 0.0) != (next_side < 0.0) {
+                // The old clip's arithmetic and test, to the bit.
+                let (sx, sy) = (vertex[0] - previous[0], vertex[1] - previous[1]);
+                let denominator = rx * sy - ry * sx;
+                let t = (qx * sy - qy * sx) / denominator;
+                if t > t0 && t < t1 {
+                    if count > FLAT_CUTS {
+                        return None;
+                    }
+                    // Insertion into the sorted cuts (a few; `cuts[0] = t0 < t` stops it).
+                    let mut k = count;
+                    while cuts[k - 1] > t {
+                        cuts[k] = cuts[k - 1];
+                        k -= 1;
+                    }
+                    cuts[k] = t;
+                    count += 1;
+                } else if t <= t0 {
+                    before += 1;
+                }
+            }
+            (qx, qy, side, previous) = (nx, ny, next_side, vertex);
+        }
+    }
+    cuts[count] = t1;
+    let cuts = &cuts[..=count];
+    let narrow = 2e-6 * scale / reach;
+    let mut inside = before % 2 == 1;
+    Some(
+        cuts.windows(2)
+            .filter(|w| {
+                let parity = inside;
+                inside = !inside;
+                w[1] > w[0]
+                    && if w[1] - w[0] > narrow {
+                        parity
+                    } else {
+                        let t = 0.5 * (w[0] + w[1]);
+                        polygon.intersects(&Coord {
+                            x: px + t * rx,
+                            y: py + t * ry,
+                        })
+                    }
+            })
+            .map(|w| w[1] - w[0])
+            .sum(),
+    )
 }
 
 /// The part of `[t0, t1]` where the ground projection of `a + t (b - a)` is in the polygon:
@@ -426,6 +580,19 @@ fn polygon_fraction(
         .sum()
 }
 
+/// The cell of coordinate `v` on an axis from `origin` with cells of `cell`, clamped to
+/// `0..n`: `floor((v - origin) / cell)`, where the float-to-integer cast, which truncates and
+/// saturates (NaN to 0), gives the floor for the non-negative quotients that matter and a
+/// value clamped to 0 for the others, without a rounding call (and to a signed integer, one
+/// machine conversion where an unsigned one takes several).
+#[inline]
+fn cell_index(v: f64, origin: f64, cell: f64, n: usize) -> usize {
+    (((v - origin) / cell) as i64)
+        .max(0)
+        .unsigned_abs()
+        .min(n as u64 - 1) as usize
+}
+
 /// The most (zone, cell) entries of the grid index: the cells grow until it fits.
 const MAX_GRID_ENTRIES: usize = 1 << 22;
 
@@ -437,12 +604,30 @@ struct ZoneGrid {
     cell: f64,
     columns: usize,
     rows: usize,
-    /// `starts[k]..starts[k + 1]` of `ids` are the zones of cell `k = row * columns + column`.
+    /// The grid's extent `[x_min, y_min, x_max, y_max]`.
+    extent: [f64; 4],
+    /// `starts[k]..starts[k + 1]` of `entries` are the zones of cell `k = row * columns +
+    /// column`.
     starts: Vec<u32>,
-    ids: Vec<u32>,
-    /// Each zone's cell range `[c0, c1, r0, r1]` (inclusive).
-    ranges: Vec<[usize; 4]>,
+    entries: Vec<CellEntry>,
 }
+
+/// A zone listed in a cell, with which of the cell's four neighbours its cell range covers
+/// too: a traversal that comes from such a neighbour has met the zone already.
+#[derive(Debug, Clone, Copy, Default)]
+struct CellEntry {
+    /// The zone.
+    id: u32,
+    /// [`FROM_LEFT`] (the cell at `column - 1` is in the zone's range), [`FROM_RIGHT`]
+    /// (`column + 1`), [`FROM_BELOW`] (`row - 1`), [`FROM_ABOVE`] (`row + 1`).
+    neighbours: u32,
+}
+
+/// The neighbour bits of a [`CellEntry`].
+const FROM_LEFT: u32 = 1;
+const FROM_RIGHT: u32 = 2;
+const FROM_BELOW: u32 = 4;
+const FROM_ABOVE: u32 = 8;
 
 impl ZoneGrid {
     fn new(zones: &[Zone]) -> Self {
@@ -477,8 +662,7 @@ impl ZoneGrid {
         loop {
             let columns = ((width / cell).floor() as usize + 1).max(1);
             let rows = ((height / cell).floor() as usize + 1).max(1);
-            let index =
-                |v: f64, o: f64, n: usize| (((v - o) / cell).floor().max(0.0) as usize).min(n - 1);
+            let index = |v: f64, o: f64, n: usize| cell_index(v, o, cell, n);
             let ranges: Vec<[usize; 4]> = zones
                 .iter()
                 .map(|z| {
@@ -510,12 +694,20 @@ impl ZoneGrid {
                 counts[k] += counts[k - 1];
             }
             let mut fill = counts.clone();
-            let mut ids = vec![0u32; entries];
+            let mut list = vec![CellEntry::default(); entries];
             for (id, r) in ranges.iter().enumerate() {
                 for row in r[2]..=r[3] {
                     for column in r[0]..=r[1] {
                         let slot = &mut fill[row * columns + column];
-                        ids[*slot as usize] = id as u32;
+                        let bit = |covered: bool, bit: u32| if covered { bit } else { 0 };
+                        let neighbours = bit(column > r[0], FROM_LEFT)
+                            | bit(column < r[1], FROM_RIGHT)
+                            | bit(row > r[2], FROM_BELOW)
+                            | bit(row < r[3], FROM_ABOVE);
+                        list[*slot as usize] = CellEntry {
+                            id: id as u32,
+                            neighbours,
+                        };
                         *slot += 1;
                     }
                 }
@@ -525,18 +717,16 @@ impl ZoneGrid {
                 cell,
                 columns,
                 rows,
+                extent: [
+                    b[0],
+                    b[1],
+                    b[0] + columns as f64 * cell,
+                    b[1] + rows as f64 * cell,
+                ],
                 starts: counts,
-                ids,
-                ranges,
+                entries: list,
             };
         }
-    }
-
-    /// The zones of cell `(column, row)`.
-    #[inline]
-    fn cell_zones(&self, column: usize, row: usize) -> &[u32] {
-        let k = row * self.columns + column;
-        &self.ids[self.starts[k] as usize..self.starts[k + 1] as usize]
     }
 
     /// Calls `visit(zone)` once for every zone listed in a cell the ground projection of
@@ -547,19 +737,12 @@ impl ZoneGrid {
         if self.columns == 0 {
             return;
         }
-        let extent = [
-            self.origin[0],
-            self.origin[1],
-            self.origin[0] + self.columns as f64 * self.cell,
-            self.origin[1] + self.rows as f64 * self.cell,
-        ];
         // The part of the segment over the grid.
-        let Some((t0, t1)) = clip_to_box(a, b, extent, (0.0, 1.0)) else {
+        let Some((t0, t1)) = clip_to_box(a, b, self.extent, (0.0, 1.0)) else {
             return;
         };
         let (dx, dy) = (b.x - a.x, b.y - a.y);
-        let cell_of =
-            |v: f64, o: f64, n: usize| (((v - o) / self.cell).floor().max(0.0) as usize).min(n - 1);
+        let cell_of = |v: f64, o: f64, n: usize| cell_index(v, o, self.cell, n);
         let (x0, y0) = (a.x + t0 * dx, a.y + t0 * dy);
         let (x1, y1) = (a.x + t1 * dx, a.y + t1 * dy);
         let (mut column, mut row) = (
@@ -585,40 +768,59 @@ impl ZoneGrid {
         let span = t1 - t0;
         let (step_x, mut next_x, delta_x) = axis(dx * span, x0, self.origin[0], column);
         let (step_y, mut next_y, delta_y) = axis(dy * span, y0, self.origin[1], row);
-        let mut previous: Option<(usize, usize)> = None;
+        // The neighbour the traversal came from (none at the first cell): a zone whose range
+        // covers it has been visited there (its cells in a straight line are consecutive).
+        let mut came_from = 0u32;
+        let (from_x, from_y) = (
+            if step_x > 0 { FROM_LEFT } else { FROM_RIGHT },
+            if step_y > 0 { FROM_BELOW } else { FROM_ABOVE },
+        );
+        // The cell as one index into `starts`, stepped with the column and the row (a step off
+        // the grid wraps the unsigned index past the bound and ends the traversal).
+        let columns = self.columns;
+        let mut cell = row * columns + column;
+        let end = end_row * columns + end_column;
+        let row_step = step_y * columns as isize;
         let limit = self.columns + self.rows + 2;
         for _ in 0..limit {
-            for &id in self.cell_zones(column, row) {
-                let r = &self.ranges[id as usize];
-                let seen = previous
-                    .is_some_and(|(pc, pr)| pc >= r[0] && pc <= r[1] && pr >= r[2] && pr <= r[3]);
-                if !seen {
-                    visit(id as usize);
+            let (Some(&start), Some(&stop)) = (self.starts.get(cell), self.starts.get(cell + 1))
+            else {
+                break;
+            };
+            for entry in self
+                .entries
+                .get(start as usize..stop as usize)
+                .unwrap_or_default()
+            {
+                if entry.neighbours & came_from == 0 {
+                    visit(entry.id as usize);
                 }
             }
-            if column == end_column && row == end_row {
+            if cell == end {
                 break;
             }
-            previous = Some((column, row));
-            let step_x_first = next_x < next_y;
-            if step_x_first {
+            if next_x < next_y {
                 if next_x > 1.0 {
                     break;
                 }
                 next_x += delta_x;
-                match column.checked_add_signed(step_x) {
-                    Some(c) if c < self.columns => column = c,
-                    _ => break,
+                column = column.wrapping_add_signed(step_x);
+                if column >= columns {
+                    break;
                 }
+                cell = cell.wrapping_add_signed(step_x);
+                came_from = from_x;
             } else {
                 if next_y > 1.0 {
                     break;
                 }
                 next_y += delta_y;
-                match row.checked_add_signed(step_y) {
-                    Some(r) if r < self.rows => row = r,
-                    _ => break,
+                row = row.wrapping_add_signed(step_y);
+                if row >= self.rows {
+                    break;
                 }
+                cell = cell.wrapping_add_signed(row_step);
+                came_from = from_y;
             }
         }
     }
@@ -1256,6 +1458,121 @@ mod tests {
             // Lifted above the ceiling by a margin: always clear.
             let lift = nalgebra::Vector3::new(0.0, 0.0, 3.0 + 1e-3 - a.z.min(b.z));
             prop_assert_eq!(zone.length_inside(&(a + lift), &(b + lift)), 0.0);
+        }
+
+        /// The flat kernel against the general clip (`geo`'s point-in-polygon test once a
+        /// piece): the same bits whenever it answers, on stars with holes between a floor and
+        /// a ceiling, with segments snapped to vertices, along edges and starting inside
+        /// (that it answers at all: the unit test below).
+        #[test]
+        fn the_flat_kernel_is_the_general_clip_to_the_bit(
+            radii in proptest::collection::vec(1.0..8.0f64, 3..16),
+            hole_radii in proptest::collection::vec(0.1..0.45f64, 3..9),
+            holed in any::<bool>(),
+            a in point(),
+            b in point(),
+            lower in -0.5..2.0f64,
+            height in 0.1..3.0f64,
+            snap in 0usize..7,
+            vertex in 0usize..16,
+        ) {
+            let (cx, cy) = (0.5, -0.5);
+            let exterior = star(cx, cy, &radii);
+            let smallest = radii.iter().copied().fold(f64::INFINITY, f64::min);
+            let hole_radii: Vec<f64> = hole_radii.iter().map(|r| r * smallest).collect();
+            let holes = if holed { vec![star(cx, cy, &hole_radii)] } else { Vec::new() };
+            let zone = Zone::polygon(&exterior, &holes, lower, lower + height).unwrap();
+            let (mut a, mut b) = (a, b);
+            let v = exterior[vertex % (exterior.len() - 1)];
+            let w = exterior[(vertex + 1) % (exterior.len() - 1)];
+            match snap {
+                // An end on a vertex, through a vertex, along an edge, along an edge and
+                // beyond, from the centre (inside, or in the hole).
+                1 => (a.x, a.y) = (v.x, v.y),
+                2 => (b.x, b.y) = (2.0 * v.x - a.x, 2.0 * v.y - a.y),
+                3 => (a.x, a.y, b.x, b.y) = (v.x, v.y, w.x, w.y),
+                4 => (a.x, a.y, b.x, b.y) = (2.0 * v.x - w.x, 2.0 * v.y - w.y, 2.0 * w.x - v.x, 2.0 * w.y - v.y),
+                5 => (a.x, a.y) = (cx, cy),
+                _ => {}
+            }
+            let Footprint::Polygon(polygon) = zone.footprint() else { unreachable!() };
+            let interval = zone.vertical_interval(&a, &b).and_then(|i| zone.box_interval(&a, &b, i));
+            if let Some((t0, t1)) = interval {
+                let general = polygon_fraction(polygon, &a, &b, t0, t1);
+                if let Some(flat) = polygon_fraction_flat(&zone.rings, polygon, &a, &b, t0, t1) {
+                    prop_assert_eq!(flat.to_bits(), general.to_bits(), "flat {} general {}", flat, general);
+                }
+                prop_assert_eq!(
+                    zone.length_inside(&a, &b).to_bits(),
+                    (general * (b - a).norm()).to_bits()
+                );
+            } else {
+                prop_assert_eq!(zone.length_inside(&a, &b), 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn the_flat_kernel_answers_for_a_generic_segment_and_declines_degenerate_ones() {
+        let zone = square(0.0, 10.0);
+        let Footprint::Polygon(polygon) = zone.footprint() else {
+            unreachable!()
+        };
+        let (a, b) = (p(-2.0, 1.0, 5.0), p(6.0, 1.3, 5.0));
+        let (t0, t1) = zone
+            .vertical_interval(&a, &b)
+            .and_then(|i| zone.box_interval(&a, &b, i))
+            .unwrap();
+        let flat = polygon_fraction_flat(&zone.rings, polygon, &a, &b, t0, t1).unwrap();
+        // x from -2 to 6: inside for x in [0, 4], half of the segment.
+        close(flat, 0.5);
+        // Starting inside: the crossing at x = 0 lies before t0 = 0 (parity one).
+        let (a, b) = (p(1.0, 1.0, 5.0), p(6.0, 1.0, 5.0));
+        close(
+            polygon_fraction_flat(&zone.rings, polygon, &a, &b, 0.0, 1.0).unwrap(),
+            0.6,
+        );
+        // Through the vertex (4, 4) and along the edge y = 0: the general clip decides.
+        let (a, b) = (p(2.0, 2.0, 5.0), p(6.0, 6.0, 5.0));
+        assert!(polygon_fraction_flat(&zone.rings, polygon, &a, &b, 0.0, 1.0).is_none());
+        let (a, b) = (p(-1.0, 0.0, 5.0), p(5.0, 0.0, 5.0));
+        assert!(polygon_fraction_flat(&zone.rings, polygon, &a, &b, 0.0, 1.0).is_none());
+        close(zone.length_inside(&a, &b), 4.0);
+        // On a star, the kernel answers for nearly every segment of a pseudo-random sweep.
+        let radii = [3.0, 5.0, 2.5, 6.0, 4.0, 3.5, 5.5];
+        let zone = Zone::polygon(&star(0.0, 0.0, &radii), &[], 0.0, 10.0).unwrap();
+        let Footprint::Polygon(polygon) = zone.footprint() else {
+            unreachable!()
+        };
+        let value = |k: usize| 8.0 * (k as f64 * 12.9898).sin();
+        let answered = (0..400)
+            .filter(|&k| {
+                let (a, b) = (
+                    p(value(4 * k), value(4 * k + 1), 5.0),
+                    p(value(4 * k + 2), value(4 * k + 3), 5.0),
+                );
+                polygon_fraction_flat(&zone.rings, polygon, &a, &b, 0.0, 1.0).is_some()
+            })
+            .count();
+        assert!(answered >= 390, "{answered} of 400");
+    }
+
+    #[test]
+    fn the_cell_index_is_the_clamped_floor() {
+        for v in [
+            -3.5,
+            -0.0,
+            0.0,
+            0.2,
+            0.99,
+            1.0,
+            7.3,
+            1e300,
+            f64::NAN,
+            f64::INFINITY,
+        ] {
+            let expected = (((v - 0.5) / 0.25f64).floor().max(0.0) as usize).min(9);
+            assert_eq!(cell_index(v, 0.5, 0.25, 10), expected, "{v}");
         }
     }
 }
