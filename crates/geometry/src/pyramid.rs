@@ -24,6 +24,8 @@
 //! almost every case); a cleared block contributes a lower bound of its clearance that is at
 //! least `floor`.
 
+use std::borrow::Cow;
+
 use nalgebra::Point3;
 
 use crate::clearance::{Lines, Lowest, check_point, lerp, traverse};
@@ -78,8 +80,10 @@ impl MaxPyramid {
     #[must_use]
     pub fn new(grid: &HeightGrid, lookup: HeightLookup) -> Self {
         let spec = *grid.spec();
-        let (base_columns, base_rows, base) = match lookup {
-            HeightLookup::Cell => (spec.columns, spec.rows, grid.heights().to_vec()),
+        // The cells themselves are level 0 of a cell-lookup pyramid: borrowed, not copied (a
+        // copy of a whole-DEM planning grid is over 100 MB of fresh pages).
+        let (base_columns, base_rows, base): (usize, usize, Cow<'_, [f64]>) = match lookup {
+            HeightLookup::Cell => (spec.columns, spec.rows, Cow::Borrowed(grid.heights())),
             HeightLookup::Bilinear => {
                 let (columns, rows) = (spec.columns, spec.rows);
                 let heights = grid.heights();
@@ -95,15 +99,13 @@ impl MaxPyramid {
                         patches.push(m);
                     }
                 }
-                (columns + 1, rows + 1, patches)
+                (columns + 1, rows + 1, Cow::Owned(patches))
             }
         };
         let mut levels: Vec<Level> = Vec::new();
         let (mut columns, mut rows, mut block) = (base_columns, base_rows, 1);
         while columns > 1 || rows > 1 {
-            let values = levels
-                .last()
-                .map_or(base.as_slice(), |l| l.maxima.as_slice());
+            let values = levels.last().map_or(base.as_ref(), |l| l.maxima.as_slice());
             let (next_columns, next_rows) = (columns.div_ceil(BRANCHING), rows.div_ceil(BRANCHING));
             let mut maxima = vec![f64::NEG_INFINITY; next_columns * next_rows];
             for row in 0..rows {
