@@ -373,21 +373,7 @@ impl HeightGrid {
                 }
             }
         }
-        let fill = match policy {
-            NoDataPolicy::Error => 0.0, // unreachable with missing > 0; unused otherwise
-            NoDataPolicy::Fill(value) if !value.is_finite() => {
-                return Err(Error::NonFiniteValue {
-                    what: "no-data fill",
-                    value,
-                });
-            }
-            NoDataPolicy::Fill(value) => value,
-            NoDataPolicy::FillMinimum | NoDataPolicy::FillMaximum if missing == samples.len() => {
-                return Err(Error::AllNoData);
-            }
-            NoDataPolicy::FillMinimum => low,
-            NoDataPolicy::FillMaximum => high,
-        };
+        let fill = fill_value(policy, low, high, missing, samples.len())?;
         let mask = if missing > 0 {
             samples.iter().map(Option::is_none).collect()
         } else {
@@ -446,21 +432,7 @@ impl HeightGrid {
             _ => {}
         }
         let (low, high, missing) = (scan.low, scan.high, scan.missing);
-        let fill = match policy {
-            NoDataPolicy::Error => 0.0, // unreachable with missing > 0; unused otherwise
-            NoDataPolicy::Fill(value) if !value.is_finite() => {
-                return Err(Error::NonFiniteValue {
-                    what: "no-data fill",
-                    value,
-                });
-            }
-            NoDataPolicy::Fill(value) => value,
-            NoDataPolicy::FillMinimum | NoDataPolicy::FillMaximum if missing == heights.len() => {
-                return Err(Error::AllNoData);
-            }
-            NoDataPolicy::FillMinimum => low,
-            NoDataPolicy::FillMaximum => high,
-        };
+        let fill = fill_value(policy, low, high, missing, heights.len())?;
         if missing == 0 {
             return Ok(Self::assemble(spec, heights, Vec::new(), 0));
         }
@@ -979,6 +951,34 @@ impl NanScan {
             self.first_infinite.get_or_insert(index);
         }
     }
+}
+
+/// The height a no-data cell gets under `policy`, given the lowest and highest known heights
+/// and `missing` no-data cells of `total`: the fill value, or an error for a non-finite fill or
+/// a grid with no data to take a minimum or maximum from. Under [`NoDataPolicy::Error`] the
+/// value is unused (the caller refuses any no-data cell first).
+fn fill_value(
+    policy: NoDataPolicy,
+    low: f64,
+    high: f64,
+    missing: usize,
+    total: usize,
+) -> Result<f64> {
+    Ok(match policy {
+        NoDataPolicy::Error => 0.0,
+        NoDataPolicy::Fill(value) if !value.is_finite() => {
+            return Err(Error::NonFiniteValue {
+                what: "no-data fill",
+                value,
+            });
+        }
+        NoDataPolicy::Fill(value) => value,
+        NoDataPolicy::FillMinimum | NoDataPolicy::FillMaximum if missing == total => {
+            return Err(Error::AllNoData);
+        }
+        NoDataPolicy::FillMinimum => low,
+        NoDataPolicy::FillMaximum => high,
+    })
 }
 
 fn compute_stats(heights: &[f64]) -> HeightStats {
