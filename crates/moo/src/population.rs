@@ -150,6 +150,29 @@ impl SolutionRef<'_> {
     }
 }
 
+/// Copies row `from` of a row-major block of rows of `width` values over row `to` (`to <
+/// from`): by a fixed-size copy for the narrow rows of the test problems (a `memmove` call per
+/// row costs more than the copy there), `copy_within` otherwise.
+#[inline]
+fn move_row(data: &mut [f64], width: usize, from: usize, to: usize) {
+    match width {
+        0 => {}
+        1 => data[to] = data[from],
+        2 => move_fixed::<2>(data, from, to),
+        3 => move_fixed::<3>(data, from, to),
+        4 => move_fixed::<4>(data, from, to),
+        _ => data.copy_within(from * width..(from + 1) * width, to * width),
+    }
+}
+
+/// [`move_row`] for rows of `W` values.
+#[inline(always)]
+fn move_fixed<const W: usize>(data: &mut [f64], from: usize, to: usize) {
+    let mut row = [0.0; W];
+    row.copy_from_slice(&data[from * W..(from + 1) * W]);
+    data[to * W..(to + 1) * W].copy_from_slice(&row);
+}
+
 impl Population {
     /// An empty population for problems of the given dimensions.
     pub fn new(num_variables: usize, num_objectives: usize, num_constraints: usize) -> Self {
@@ -460,10 +483,9 @@ impl Population {
         for i in 0..self.len {
             if keep(i) {
                 if kept != i {
-                    self.variables.copy_within(i * nv..(i + 1) * nv, kept * nv);
-                    self.objectives.copy_within(i * no..(i + 1) * no, kept * no);
-                    self.constraints
-                        .copy_within(i * nc..(i + 1) * nc, kept * nc);
+                    move_row(&mut self.variables, nv, i, kept);
+                    move_row(&mut self.objectives, no, i, kept);
+                    move_row(&mut self.constraints, nc, i, kept);
                     self.violations[kept] = self.violations[i];
                 }
                 kept += 1;

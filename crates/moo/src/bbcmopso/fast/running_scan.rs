@@ -32,6 +32,10 @@ pub(crate) fn norm_in_range(squared: f64) -> bool {
 /// The largest prefix (see [`prefix_len`]).
 pub(crate) const MAX_PREFIX: usize = 64;
 
+/// The cosines of the prefix are stepped through in blocks of this many
+/// ([`Running::after_prefix`]).
+const PREFIX_BLOCK: usize = 8;
+
 /// The scan's running state after some prefix of the members: the running best member, its
 /// cosine and the number of members tied with it so far.
 #[derive(Debug, Clone, Copy)]
@@ -43,6 +47,11 @@ pub(crate) struct Running {
 
 impl Running {
     /// The scan's state after its first members, of computed `cosines` (at least one).
+    ///
+    /// Taken a block of [`PREFIX_BLOCK`] cosines at a time: a block none of whose cosines
+    /// reaches the running best (`c >= best` fails for each, NaN included) changes nothing in
+    /// the scan, neither the state nor the draws, so its steps are skipped after one
+    /// comparison per cosine without branches.
     #[inline(always)]
     pub(crate) fn after_prefix<R: Rng + ?Sized>(cosines: &[f64], rng: &mut R) -> Self {
         let mut state = Self {
@@ -50,8 +59,14 @@ impl Running {
             cosine: cosines[0],
             ties: 1,
         };
-        for (j, &c) in cosines.iter().enumerate().skip(1) {
-            state.step(j, c, rng);
+        for (b, block) in cosines[1..].chunks(PREFIX_BLOCK).enumerate() {
+            let best = state.cosine;
+            if !block.iter().fold(false, |any, &c| any | (c >= best)) {
+                continue;
+            }
+            for (i, &c) in block.iter().enumerate() {
+                state.step(1 + b * PREFIX_BLOCK + i, c, rng);
+            }
         }
         state
     }
@@ -148,6 +163,40 @@ mod tests {
             let mut expected = members.clone();
             expected.sort_unstable();
             assert_eq!(seen, expected, "{n}");
+        }
+    }
+
+    /// The prefix's state taken by blocks is the plain steps' state, with the same draws,
+    /// on cosines with ties, signed zeros and NaN.
+    #[test]
+    fn prefix_by_blocks_is_the_plain_scan() {
+        use rand::SeedableRng;
+        use rand_xoshiro::Xoshiro256PlusPlus;
+        let palette = [0.5, 0.25, 0.25, -0.0, 0.0, f64::NAN, 0.75, 0.5, 0.75, -1.0];
+        let mut source = Xoshiro256PlusPlus::seed_from_u64(7);
+        for len in 1..=MAX_PREFIX {
+            for _ in 0..20 {
+                let cosines: Vec<f64> = (0..len)
+                    .map(|_| palette[source.random_range(0..palette.len())])
+                    .collect();
+                let (mut a, mut b) = (
+                    Xoshiro256PlusPlus::seed_from_u64(len as u64),
+                    Xoshiro256PlusPlus::seed_from_u64(len as u64),
+                );
+                let blocks = Running::after_prefix(&cosines, &mut a);
+                let mut plain = Running {
+                    best: 0,
+                    cosine: cosines[0],
+                    ties: 1,
+                };
+                for (j, &c) in cosines.iter().enumerate().skip(1) {
+                    plain.step(j, c, &mut b);
+                }
+                assert_eq!(blocks.best, plain.best, "{cosines:?}");
+                assert_eq!(blocks.ties, plain.ties, "{cosines:?}");
+                assert_eq!(blocks.cosine.to_bits(), plain.cosine.to_bits());
+                assert_eq!(a.random::<u64>(), b.random::<u64>(), "{cosines:?}");
+            }
         }
     }
 

@@ -36,11 +36,13 @@ pub(crate) struct FeasibleScratch2d {
     /// rows, then the candidates').
     values: Vec<[f64; 2]>,
     keys: Vec<(u64, u64)>,
-    /// `(f1 key, f2 key, merged row)` of the candidates, then of the merged union.
+    /// `(f1 key, f2 key, merged row)` of the candidates (or of the set, when its order is
+    /// rebuilt).
     keyed: Vec<(u64, u64, u32)>,
-    merged: Vec<(u64, u64, u32)>,
-    /// The union's first front in `(f1, f2, row)` order, then without copies.
+    /// The union's first front in `(f1, f2, row)` order, then without copies; the positions
+    /// in it whose values equal those of the entry before (where copies are).
     front: Vec<u32>,
+    equal_to_previous: Vec<u32>,
     /// The kept rows in increasing order, and each merged row's position among them.
     indices: Vec<u32>,
     position: Vec<u32>,
@@ -76,9 +78,9 @@ pub(crate) fn update(
     let total = n + new.rows.len();
     gather_values(reserve, new, scratch);
     check_or_sort_order(n, scratch);
-    merge_with_new(n, total, scratch);
-    sweep_first_front(scratch);
-    if rules.duplicates == DuplicateObjectives::Discard {
+    merge_and_sweep(n, total, scratch);
+    // Without two equal neighbours in the front there is no run of copies to thin.
+    if rules.duplicates == DuplicateObjectives::Discard && !scratch.equal_to_previous.is_empty() {
         let constraints = |r: usize| {
             if r < n {
                 reserve.constraints(r)
@@ -144,85 +146,96 @@ fn check_or_sort_order(n: usize, scratch: &mut FeasibleScratch2d) {
     }
 }
 
-/// The union in `(f1, f2, row)` order (the order the general update sorts into): the set's
-/// order merged with the sorted new rows `n..total`.
-fn merge_with_new(n: usize, total: usize, scratch: &mut FeasibleScratch2d) {
-    let all_keys = &scratch.keys;
-    scratch.keyed.clear();
-    scratch
-        .keyed
-        .extend((n..total).map(|r| (all_keys[r].0, all_keys[r].1, r as u32)));
-    scratch.keyed.sort_unstable();
-    scratch.merged.clear();
-    let mut old = scratch.order.iter().map(|&r| {
-        let (a, b) = all_keys[r as usize];
-        (a, b, r)
-    });
-    let mut next_old = old.next();
-    let mut new = scratch.keyed.iter().copied().peekable();
-    loop {
-        let take_old = match (next_old, new.peek()) {
-            (Some(a), Some(&b)) => a < b,
-            (Some(_), None) => true,
-            (None, Some(_)) => false,
-            (None, None) => break,
-        };
-        if take_old {
-            scratch.merged.extend(next_old);
-            next_old = old.next();
+/// The union's first front in `(f1, f2, row)` order (the order the general update sorts
+/// into), left in `scratch.front`: the set's order merged with the sorted new rows `n..total`,
+/// and in the same pass the sweep of `first_front_2d` over that order (the tail, last kept,
+/// dominates `p` exactly when `tail_2 <= p_2` and `tail != p`, values). Notes in
+/// `scratch.equal_to_previous` the front's positions whose values equal the entry's before
+/// (the only places copies can be).
+fn merge_and_sweep(n: usize, total: usize, scratch: &mut FeasibleScratch2d) {
+    let FeasibleScratch2d {
+        order,
+        values,
+        keys,
+        keyed,
+        front,
+        equal_to_previous,
+        ..
+    } = scratch;
+    keyed.clear();
+    keyed.extend((n..total).map(|r| (keys[r].0, keys[r].1, r as u32)));
+    keyed.sort_unstable();
+    front.clear();
+    equal_to_previous.clear();
+    let mut tail: Option<[f64; 2]> = None;
+    let mut visit = |r: u32| {
+        let point = values[r as usize];
+        match tail {
+            Some(t) if t[1] <= point[1] && t != point => {}
+            _ => {
+                if tail == Some(point) {
+                    equal_to_previous.push(front.len() as u32);
+                }
+                front.push(r);
+                tail = Some(point);
+            }
+        }
+    };
+    let (mut i, mut j) = (0, 0);
+    while i < order.len() && j < keyed.len() {
+        let r = order[i];
+        let (a, b) = keys[r as usize];
+        if (a, b, r) < keyed[j] {
+            visit(r);
+            i += 1;
         } else {
-            scratch.merged.extend(new.next());
+            visit(keyed[j].2);
+            j += 1;
         }
     }
-}
-
-/// The sweep of `first_front_2d` over the merged order: the tail (last kept) dominates `p`
-/// exactly when `tail_2 <= p_2` and `tail != p` (values).
-fn sweep_first_front(scratch: &mut FeasibleScratch2d) {
-    scratch.front.clear();
-    let mut tail: Option<(f64, f64)> = None;
-    for &(_, _, r) in &scratch.merged {
-        let f = scratch.values[r as usize];
-        let point = (f[0], f[1]);
-        if !tail.is_some_and(|t| t.1 <= point.1 && t != point) {
-            scratch.front.push(r);
-            tail = Some(point);
-        }
+    for &r in &order[i..] {
+        visit(r);
+    }
+    for &(_, _, r) in &keyed[j..] {
+        visit(r);
     }
 }
 
 /// Copies: equal objective values form runs of the front's order (a value's keys are
-/// adjacent, and equal f1 in a front means equal f2); in each run the earliest row of each set
-/// of equal constraint values stays.
+/// adjacent, and equal f1 in a front means equal f2), found through
+/// `scratch.equal_to_previous`; in each run the earliest row of each set of equal constraint
+/// values stays. The entries between runs are moved down as blocks.
 fn discard_copies_in_runs<'c>(
     scratch: &mut FeasibleScratch2d,
     constraints: impl Fn(usize) -> &'c [f64],
 ) {
     let FeasibleScratch2d {
-        values,
         keys: all_keys,
         front,
+        equal_to_previous: marks,
         ..
     } = scratch;
-    let mut kept = 0;
-    let mut start = 0;
-    while start < front.len() {
-        let value = values[front[start] as usize];
-        let mut end = start + 1;
-        while end < front.len() && values[front[end] as usize] == value {
+    let (mut kept, mut read, mut m) = (0, 0, 0);
+    while m < marks.len() {
+        // The run: from the entry before the first mark to the last of consecutive marks.
+        let start = marks[m] as usize - 1;
+        let mut end = marks[m] as usize + 1;
+        m += 1;
+        while m < marks.len() && marks[m] as usize == end {
             end += 1;
+            m += 1;
         }
-        if end - start == 1 {
-            front[kept] = front[start];
-            kept += 1;
-        } else {
-            let run_start = kept;
-            kept = keep_first_copies(front, start..end, run_start, &constraints);
-            // Keep the run in (f1, f2, row) order for the orders below.
-            front[run_start..kept].sort_unstable_by_key(|&r| (all_keys[r as usize], r));
-        }
-        start = end;
+        front.copy_within(read..start, kept);
+        kept += start - read;
+        let run_start = kept;
+        kept = keep_first_copies(front, start..end, run_start, &constraints);
+        // Keep the run in (f1, f2, row) order for the orders below.
+        front[run_start..kept].sort_unstable_by_key(|&r| (all_keys[r as usize], r));
+        read = end;
     }
+    let len = front.len();
+    front.copy_within(read..len, kept);
+    kept += len - read;
     front.truncate(kept);
 }
 
@@ -316,31 +329,41 @@ fn truncate(capacity: usize, scratch: &mut FeasibleScratch2d) {
     for (p, &r) in indices.iter().enumerate() {
         position[r as usize] = p as u32;
     }
-    let value = |p: u32, k: usize| values[indices[p as usize] as usize][k];
-    let key = |p: u32, k: usize| {
-        let pair = keys[indices[p as usize] as usize];
-        (if k == 0 { pair.0 } else { pair.1 }, p)
-    };
-    by_first.clear();
-    by_first.extend(front.iter().map(|&r| position[r as usize]));
-    crowding_from_front_order(
-        l,
-        value,
-        key,
-        FrontOrders {
-            by_first,
-            by_second,
-        },
-        distances,
-    );
-    // Largest distance first, ties to the earlier position: the `capacity` smallest keys.
     ranking.clear();
-    ranking.extend(
-        distances
-            .iter()
-            .enumerate()
-            .map(|(p, d)| (!total_order_key(*d), p as u32)),
-    );
+    if crowding_along_strict_front(front, values, keys, distances) {
+        // `distances` is in the front's order here: the same distances, ranked by position.
+        ranking.extend(
+            front
+                .iter()
+                .zip(distances.iter())
+                .map(|(&r, d)| (!total_order_key(*d), position[r as usize])),
+        );
+    } else {
+        let value = |p: u32, k: usize| values[indices[p as usize] as usize][k];
+        let key = |p: u32, k: usize| {
+            let pair = keys[indices[p as usize] as usize];
+            (if k == 0 { pair.0 } else { pair.1 }, p)
+        };
+        by_first.clear();
+        by_first.extend(front.iter().map(|&r| position[r as usize]));
+        crowding_from_front_order(
+            l,
+            value,
+            key,
+            FrontOrders {
+                by_first,
+                by_second,
+            },
+            distances,
+        );
+        ranking.extend(
+            distances
+                .iter()
+                .enumerate()
+                .map(|(p, d)| (!total_order_key(*d), p as u32)),
+        );
+    }
+    // Largest distance first, ties to the earlier position: the `capacity` smallest keys.
     keep.clear();
     keep.resize(l, false);
     if capacity > 0 {
@@ -356,11 +379,53 @@ fn truncate(capacity: usize, scratch: &mut FeasibleScratch2d) {
     });
 }
 
-/// The crowding distances of `l` points (positions `0..l`) of a set whose order by
-/// `(f1, f2, position)` is in `by_first`: `crowding_distance_with_buffer` of the crate term for
-/// term. The orders by `(f_k key, position)` it sorts are taken from that order (by `f1`
-/// directly, by `f2` reversed, which is the order along a non-dominated set), runs of equal
-/// values put in position order, then checked, with a sort where the check fails.
+/// The crowding distances of the front's entries in the front's order, in one pass, when the
+/// front's `f1` keys strictly rise and its `f2` keys strictly fall along it (the usual case:
+/// no copies, no signed zeros side by side); `false` otherwise (nothing meaningful written).
+///
+/// Then the order by `(f1 key, position)` is the front's order and the order by `(f2 key,
+/// position)` its reverse, whatever the positions, so [`crowding_from_front_order`] visits
+/// the same neighbours: the ends are infinite, and an inner entry `s` gets `0.0`, plus
+/// `(f1[s + 1] - f1[s - 1]) / range_1`, plus `(f2[s - 1] - f2[s + 1]) / range_2` (each only
+/// when its range is positive), the same terms added in the same order.
+fn crowding_along_strict_front(
+    front: &[u32],
+    values: &[[f64; 2]],
+    keys: &[(u64, u64)],
+    distances: &mut Vec<f64>,
+) -> bool {
+    let l = front.len();
+    if l <= 2 {
+        return false;
+    }
+    let strict = front.windows(2).all(|w| {
+        let (a, b) = (keys[w[0] as usize], keys[w[1] as usize]);
+        a.0 < b.0 && a.1 > b.1
+    });
+    if !strict {
+        return false;
+    }
+    let point = |s: usize| values[front[s] as usize];
+    let (first, last) = (point(0), point(l - 1));
+    let range_1 = last[0] - first[0];
+    let range_2 = first[1] - last[1];
+    distances.clear();
+    distances.push(f64::INFINITY);
+    for w in front.windows(3) {
+        let (previous, next) = (values[w[0] as usize], values[w[2] as usize]);
+        let mut d = 0.0;
+        if range_1 > 0.0 {
+            d += (next[0] - previous[0]) / range_1;
+        }
+        if range_2 > 0.0 {
+            d += (previous[1] - next[1]) / range_2;
+        }
+        distances.push(d);
+    }
+    distances.push(f64::INFINITY);
+    true
+}
+
 /// The two per-objective orders of the front's positions: by `f1` (filled by the caller in
 /// the front's order) and by `f2` (derived here).
 struct FrontOrders<'a> {
@@ -368,6 +433,11 @@ struct FrontOrders<'a> {
     by_second: &'a mut Vec<u32>,
 }
 
+/// The crowding distances of `l` points (positions `0..l`) of a set whose order by
+/// `(f1, f2, position)` is in `by_first`: `crowding_distance_with_buffer` of the crate term for
+/// term. The orders by `(f_k key, position)` it sorts are taken from that order (by `f1`
+/// directly, by `f2` reversed, which is the order along a non-dominated set), runs of equal
+/// values put in position order, then checked, with a sort where the check fails.
 fn crowding_from_front_order(
     l: usize,
     value: impl Fn(u32, usize) -> f64,
@@ -524,4 +594,101 @@ pub(crate) fn sorted_objectives(
         }));
     }
     valid
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The general path's distances of `front` (rows `0..l` in the front's order, positions
+    /// equal to rows), read in the front's order.
+    fn general_distances(front: &[u32], values: &[[f64; 2]], keys: &[(u64, u64)]) -> Vec<f64> {
+        let mut by_first = front.to_vec();
+        let mut by_second = Vec::new();
+        let mut distances = Vec::new();
+        crowding_from_front_order(
+            front.len(),
+            |p, k| values[p as usize][k],
+            |p, k| {
+                let pair = keys[p as usize];
+                (if k == 0 { pair.0 } else { pair.1 }, p)
+            },
+            FrontOrders {
+                by_first: &mut by_first,
+                by_second: &mut by_second,
+            },
+            &mut distances,
+        );
+        front.iter().map(|&r| distances[r as usize]).collect()
+    }
+
+    /// A hand-computed front: (0, 4), (1, 2), (3, 1), (4, 0); ranges 4 and 4.
+    #[test]
+    fn strict_front_distances_by_hand() {
+        let values = [[3.0, 1.0], [0.0, 4.0], [4.0, 0.0], [1.0, 2.0]];
+        let keys: Vec<_> = values.iter().map(|f| self::keys(f)).collect();
+        let front = [1, 3, 0, 2];
+        let mut distances = Vec::new();
+        assert!(crowding_along_strict_front(
+            &front,
+            &values,
+            &keys,
+            &mut distances
+        ));
+        // (1, 2): (3 - 0) / 4 + (4 - 1) / 4; (3, 1): (4 - 1) / 4 + (2 - 0) / 4.
+        assert_eq!(distances, [f64::INFINITY, 1.5, 1.25, f64::INFINITY]);
+        // Equal f1 keys are not strict: the general path takes over.
+        let values = [[0.0, 4.0], [0.0, 4.0], [1.0, 0.0]];
+        let keys: Vec<_> = values.iter().map(|f| self::keys(f)).collect();
+        assert!(!crowding_along_strict_front(
+            &[0, 1, 2],
+            &values,
+            &keys,
+            &mut distances
+        ));
+        assert!(!crowding_along_strict_front(
+            &[0, 2],
+            &values,
+            &keys,
+            &mut distances
+        ));
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+        /// On strict fronts (signed zeros side by side included) the one-pass distances are
+        /// the general path's, bit for bit, whatever the rows' order.
+        #[test]
+        fn strict_front_distances_are_the_general_ones(
+            first in proptest::collection::btree_set(-20i32..20, 3..40),
+            second in proptest::collection::btree_set(-20i32..20, 3..40),
+            scale in prop_oneof![Just(1.0), Just(0.731), Just(1e-3)],
+            negative_zero in proptest::bool::ANY,
+            seed in 0u64..1000,
+        ) {
+            let l = first.len().min(second.len());
+            let value = |v: i32| if v == 0 && negative_zero { -0.0 } else { f64::from(v) * scale };
+            let f1: Vec<f64> = first.iter().take(l).map(|&v| value(v)).collect();
+            let f2: Vec<f64> = second.iter().take(l).rev().map(|&v| value(v)).collect();
+            // Rows in a shuffled order: front[s] is the row of the front's s-th point.
+            let mut front: Vec<u32> = (0..l as u32).collect();
+            let mut state = seed;
+            for i in (1..l).rev() {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                front.swap(i, (state >> 33) as usize % (i + 1));
+            }
+            let mut values = vec![[0.0; 2]; l];
+            for (s, &r) in front.iter().enumerate() {
+                values[r as usize] = [f1[s], f2[s]];
+            }
+            let keys: Vec<_> = values.iter().map(|f| self::keys(f)).collect();
+            let mut distances = Vec::new();
+            let strict = crowding_along_strict_front(&front, &values, &keys, &mut distances);
+            // -0.0 and +0.0 have distinct keys; with the scale they never meet in one column.
+            prop_assert!(strict);
+            let bits = |d: &[f64]| d.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            prop_assert_eq!(bits(&distances), bits(&general_distances(&front, &values, &keys)));
+        }
+    }
 }
