@@ -150,29 +150,6 @@ impl SolutionRef<'_> {
     }
 }
 
-/// Copies row `from` of a row-major block of rows of `width` values over row `to` (`to <
-/// from`): by a fixed-size copy for the narrow rows of the test problems (a `memmove` call per
-/// row costs more than the copy there), `copy_within` otherwise.
-#[inline]
-fn move_row(data: &mut [f64], width: usize, from: usize, to: usize) {
-    match width {
-        0 => {}
-        1 => data[to] = data[from],
-        2 => move_fixed::<2>(data, from, to),
-        3 => move_fixed::<3>(data, from, to),
-        4 => move_fixed::<4>(data, from, to),
-        _ => data.copy_within(from * width..(from + 1) * width, to * width),
-    }
-}
-
-/// [`move_row`] for rows of `W` values.
-#[inline(always)]
-fn move_fixed<const W: usize>(data: &mut [f64], from: usize, to: usize) {
-    let mut row = [0.0; W];
-    row.copy_from_slice(&data[from * W..(from + 1) * W]);
-    data[to * W..(to + 1) * W].copy_from_slice(&row);
-}
-
 impl Population {
     /// An empty population for problems of the given dimensions.
     pub fn new(num_variables: usize, num_objectives: usize, num_constraints: usize) -> Self {
@@ -474,24 +451,38 @@ impl Population {
 
     /// Keeps the rows for which `keep(i)` is true, in order, compacting in place.
     pub fn retain(&mut self, mut keep: impl FnMut(usize) -> bool) {
-        let (nv, no, nc) = (
-            self.num_variables,
-            self.num_objectives,
-            self.num_constraints,
-        );
+        // Each run of kept rows moves down as one block (`keep` is asked once per row, in
+        // order, as before).
         let mut kept = 0;
-        for i in 0..self.len {
-            if keep(i) {
-                if kept != i {
-                    move_row(&mut self.variables, nv, i, kept);
-                    move_row(&mut self.objectives, no, i, kept);
-                    move_row(&mut self.constraints, nc, i, kept);
-                    self.violations[kept] = self.violations[i];
-                }
-                kept += 1;
+        let mut i = 0;
+        while i < self.len {
+            if !keep(i) {
+                i += 1;
+                continue;
             }
+            let start = i;
+            i += 1;
+            while i < self.len && keep(i) {
+                i += 1;
+            }
+            if kept != start {
+                self.move_rows(start..i, kept);
+            }
+            kept += i - start;
         }
         self.truncate(kept);
+    }
+
+    /// Copies the rows `rows` over the rows from `to` on (`to < rows.start`).
+    fn move_rows(&mut self, rows: std::ops::Range<usize>, to: usize) {
+        for (data, width) in [
+            (&mut self.variables, self.num_variables),
+            (&mut self.objectives, self.num_objectives),
+            (&mut self.constraints, self.num_constraints),
+            (&mut self.violations, 1),
+        ] {
+            data.copy_within(rows.start * width..rows.end * width, to * width);
+        }
     }
 
     pub(crate) fn check_same_shape(&self, other: &Population) -> Result<()> {

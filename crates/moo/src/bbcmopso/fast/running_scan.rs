@@ -59,14 +59,20 @@ impl Running {
             cosine: cosines[0],
             ties: 1,
         };
-        for (b, block) in cosines[1..].chunks(PREFIX_BLOCK).enumerate() {
+        let blocks = cosines[1..].chunks_exact(PREFIX_BLOCK);
+        let rest = blocks.remainder();
+        let mut j = 1;
+        for block in blocks {
             let best = state.cosine;
-            if !block.iter().fold(false, |any, &c| any | (c >= best)) {
-                continue;
+            if block.iter().fold(false, |any, &c| any | (c >= best)) {
+                for (i, &c) in block.iter().enumerate() {
+                    state.step(j + i, c, rng);
+                }
             }
-            for (i, &c) in block.iter().enumerate() {
-                state.step(1 + b * PREFIX_BLOCK + i, c, rng);
-            }
+            j += PREFIX_BLOCK;
+        }
+        for (i, &c) in rest.iter().enumerate() {
+            state.step(j + i, c, rng);
         }
         state
     }
