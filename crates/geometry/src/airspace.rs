@@ -783,17 +783,20 @@ impl ZoneGrid {
         let row_step = step_y * columns as isize;
         let limit = self.columns + self.rows + 2;
         for _ in 0..limit {
-            let (Some(&start), Some(&stop)) = (self.starts.get(cell), self.starts.get(cell + 1))
-            else {
+            // The cell's start and stop in one bounds check; an empty cell (most) reads no
+            // entry.
+            let Some(&[start, stop]) = self.starts.get(cell..cell + 2) else {
                 break;
             };
-            for entry in self
-                .entries
-                .get(start as usize..stop as usize)
-                .unwrap_or_default()
-            {
-                if entry.neighbours & came_from == 0 {
-                    visit(entry.id as usize);
+            if stop > start {
+                for entry in self
+                    .entries
+                    .get(start as usize..stop as usize)
+                    .unwrap_or_default()
+                {
+                    if entry.neighbours & came_from == 0 {
+                        visit(entry.id as usize);
+                    }
                 }
             }
             if cell == end {
@@ -1021,35 +1024,43 @@ impl Airspace {
 }
 
 /// `[t0, t1]` narrowed to where the ground projection of `a + t (b - a)` lies in the closed
-/// box `[x_min, y_min, x_max, y_max]` (Liang-Barsky); `None` when it misses the box.
+/// box `[x_min, y_min, x_max, y_max]` (Liang-Barsky); `None` when it misses the box. The two
+/// axes are written out (`clip_to_slab`): the arithmetic of the former loop over an array of
+/// them, the same operations in the same order, about 35 instructions a call fewer (it runs
+/// for every segment and every clip; callgrind).
 #[inline]
 fn clip_to_box(
     a: &Point3<f64>,
     b: &Point3<f64>,
     [x_min, y_min, x_max, y_max]: [f64; 4],
-    (mut t0, mut t1): (f64, f64),
+    interval: (f64, f64),
 ) -> Option<(f64, f64)> {
-    for (start, step, low, high) in [
-        (a.x, b.x - a.x, x_min, x_max),
-        (a.y, b.y - a.y, y_min, y_max),
-    ] {
-        if step == 0.0 {
-            if start < low || start > high {
-                return None;
-            }
-            continue;
-        }
-        let (mut enter, mut leave) = ((low - start) / step, (high - start) / step);
-        if enter > leave {
-            std::mem::swap(&mut enter, &mut leave);
-        }
-        t0 = t0.max(enter);
-        t1 = t1.min(leave);
-        if t0 > t1 {
-            return None;
-        }
+    let interval = clip_to_slab(a.x, b.x - a.x, x_min, x_max, interval)?;
+    clip_to_slab(a.y, b.y - a.y, y_min, y_max, interval)
+}
+
+/// `[t0, t1]` narrowed to where `start + t step` is in `[low, high]`; `None` when empty.
+#[inline]
+fn clip_to_slab(
+    start: f64,
+    step: f64,
+    low: f64,
+    high: f64,
+    (t0, t1): (f64, f64),
+) -> Option<(f64, f64)> {
+    if step == 0.0 {
+        return if start < low || start > high {
+            None
+        } else {
+            Some((t0, t1))
+        };
     }
-    Some((t0, t1))
+    let (mut enter, mut leave) = ((low - start) / step, (high - start) / step);
+    if enter > leave {
+        std::mem::swap(&mut enter, &mut leave);
+    }
+    let (t0, t1) = (t0.max(enter), t1.min(leave));
+    if t0 > t1 { None } else { Some((t0, t1)) }
 }
 
 #[cfg(test)]
