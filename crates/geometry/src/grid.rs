@@ -708,9 +708,17 @@ impl HeightGrid {
     #[inline(always)]
     #[must_use]
     pub fn cell_value_clamped(&self, x: f64, y: f64) -> f64 {
-        let column = self.column_of(x);
-        let row = self.row_of(y);
-        self.heights[row * self.spec.columns + column]
+        self.heights[self.cell_index_clamped(x, y)]
+    }
+
+    /// Where [`HeightGrid::cell_value_clamped`] reads: the index into
+    /// [`HeightGrid::heights`] of the cell holding `(x, y)`, the coordinates clamped to the
+    /// extent (always a valid index). Lets a caller compute many indices first and read the
+    /// heights after, in a loop of loads alone, so that cache misses overlap.
+    #[inline(always)]
+    #[must_use]
+    pub fn cell_index_clamped(&self, x: f64, y: f64) -> usize {
+        self.row_of(y) * self.spec.columns + self.column_of(x)
     }
 
     /// The bilinear lookup with clamped coordinates (see [`HeightGrid::height_clamped`]).
@@ -1078,6 +1086,44 @@ mod tests {
         assert_eq!(cell_index(edge_3, 0.0, 0.3, inv, 10), 3);
         let below = f64::from_bits(edge_3.to_bits() - 1);
         assert_eq!(cell_index(below, 0.0, 0.3, inv, 10), 2);
+    }
+
+    /// The index of the clamped cell lookup: the cell `cell_of` finds inside the extent (the
+    /// edge rule, eastern and northern edges included), the nearest edge cell outside, and
+    /// always the cell whose value `cell_value_clamped` gives.
+    #[test]
+    fn cell_index_clamped_is_the_looked_up_cell() {
+        let spec = GridSpec {
+            columns: 4,
+            rows: 3,
+            origin: Point2::new(-1.0, 2.0),
+            cell_size_x: 0.5,
+            cell_size_y: 0.25,
+            unit: LengthUnit::Metre,
+        };
+        let grid = HeightGrid::from_fn(spec, |p| 10.0 * p.x + p.y).unwrap();
+        // (x, y, column, row), by hand: columns start at -1, -0.5, 0, 0.5; rows at 2, 2.25, 2.5.
+        let cases = [
+            (-1.0, 2.0, 0, 0),
+            (-0.5, 2.0, 1, 0),
+            (-0.51, 2.26, 0, 1),
+            (0.99, 2.74, 3, 2),
+            (1.0, 2.75, 3, 2),
+            (-7.0, 2.3, 0, 1),
+            (0.2, 9.0, 2, 2),
+            (5.0, -5.0, 3, 0),
+        ];
+        for (x, y, column, row) in cases {
+            let index = grid.cell_index_clamped(x, y);
+            assert_eq!(index, row * 4 + column, "({x}, {y})");
+            assert_eq!(
+                grid.heights()[index].to_bits(),
+                grid.cell_value_clamped(x, y).to_bits()
+            );
+            if grid.contains(x, y) {
+                assert_eq!(grid.cell_of(x, y), Some((column, row)), "({x}, {y})");
+            }
+        }
     }
 
     #[test]

@@ -226,6 +226,9 @@ struct SamplePoints {
     /// segments ([`TrajectoryProblem::gather_terrain`]): every node, then each segment's inner
     /// samples.
     terrain: Vec<f64>,
+    /// Where in the grid's heights each value of `terrain` is read (the cell lookup): the
+    /// indices are computed first, then read in a loop of loads alone.
+    cells: Vec<usize>,
 }
 
 /// The turn between two horizontal projections: `|cross|`, `dot` and the cosine of the
@@ -917,7 +920,7 @@ impl TrajectoryProblem {
         let mut previous_projection: Option<(f64, f64)> = None;
         let sampled = matches!(self.clearance, ClearanceMethod::Sampled { .. });
         if sampled {
-            self.gather_terrain(path, &mut samples.terrain);
+            self.gather_terrain(path, &mut samples.terrain, &mut samples.cells);
         }
         let inner = self.terrain_parameters.len();
         // The clearance of node `k`: from the gathered heights for the sampled check (the same
@@ -1233,23 +1236,37 @@ impl TrajectoryProblem {
     /// Gathered in one tight loop before the pass over the segments rather than inside it: the
     /// paper's grid (2 MB) does not stay in a core's cache, and the loads, independent of each
     /// other, then overlap in the processor instead of each waiting between the segments'
-    /// other work (measured in docs/benchmarks.md, "Issue 16: where the targets stand").
-    fn gather_terrain(&self, path: &[Point3<f64>], heights: &mut Vec<f64>) {
-        let inner = self.terrain_parameters.len();
-        heights.clear();
-        heights.resize(path.len() + path.len().saturating_sub(1) * inner, 0.0);
-        let (nodes, samples) = heights.split_at_mut(path.len());
+    /// other work (measured in docs/benchmarks.md, "Issue 16: where the targets stand"). For
+    /// the cell lookup the indices are computed first ([`Self::terrain_cells`]) and read after.
+    fn gather_terrain(&self, path: &[Point3<f64>], heights: &mut Vec<f64>, cells: &mut Vec<usize>) {
         match self.lookup {
             HeightLookup::Cell => {
-                for (height, p) in nodes.iter_mut().zip(path) {
-                    *height = self.terrain.cell_value_clamped(p.x, p.y);
+                self.terrain_cells(path, cells);
+                let grid = self.terrain.heights();
+                heights.clear();
+                heights.resize(cells.len(), 0.0);
+                for (height, &cell) in heights.iter_mut().zip(cells.iter()) {
+                    *height = grid[cell];
                 }
             }
-            HeightLookup::Bilinear => {
-                for (height, p) in nodes.iter_mut().zip(path) {
-                    *height = self.terrain.bilinear_clamped(p.x, p.y);
-                }
-            }
+            HeightLookup::Bilinear => self.gather_bilinear(path, heights),
+        }
+    }
+
+    /// The grid indices of [`Self::gather_terrain`]'s cell lookups, in its order: every node,
+    /// then each segment's inner samples.
+    ///
+    /// Computed apart from the loads: a lookup's index is about 50 instructions of arithmetic,
+    /// and with the loads among them only a few of the paper grid's cache misses (2 MB, larger
+    /// than a core's L2) were in flight at once; the loop of loads alone keeps all of one
+    /// path's in flight (perf: most of `gather_terrain`'s time was the load's wait).
+    fn terrain_cells(&self, path: &[Point3<f64>], cells: &mut Vec<usize>) {
+        let inner = self.terrain_parameters.len();
+        cells.clear();
+        cells.resize(path.len() + path.len().saturating_sub(1) * inner, 0);
+        let (nodes, samples) = cells.split_at_mut(path.len());
+        for (cell, p) in nodes.iter_mut().zip(path) {
+            *cell = self.terrain.cell_index_clamped(p.x, p.y);
         }
         if inner == 0 {
             return;
@@ -1257,11 +1274,30 @@ impl TrajectoryProblem {
         for (segment, pair) in samples.chunks_exact_mut(inner).zip(path.windows(2)) {
             let (from, to) = (&pair[0], &pair[1]);
             let step = to - from;
-            for (height, &t) in segment.iter_mut().zip(&self.terrain_parameters) {
+            for (cell, &t) in segment.iter_mut().zip(&self.terrain_parameters) {
                 let p = from + step * t;
-                *height = self.terrain.height_clamped(p.x, p.y, self.lookup);
+                *cell = self.terrain.cell_index_clamped(p.x, p.y);
             }
         }
+    }
+
+    /// [`Self::gather_terrain`] for the bilinear lookup.
+    fn gather_bilinear(&self, path: &[Point3<f64>], heights: &mut Vec<f64>) {
+        let inner = self.terrain_parameters.len();
+        heights.clear();
+        heights.extend(path.iter().map(|p| self.terrain.bilinear_clamped(p.x, p.y)));
+        for pair in path.windows(2) {
+            let (from, to) = (&pair[0], &pair[1]);
+            let step = to - from;
+            heights.extend(self.terrain_parameters.iter().map(|&t| {
+                let p = from + step * t;
+                self.terrain.bilinear_clamped(p.x, p.y)
+            }));
+        }
+        debug_assert_eq!(
+            heights.len(),
+            path.len() + path.len().saturating_sub(1) * inner
+        );
     }
 
     /// The clearance `h - terrain(x, y)` of one point, `None` outside the terrain extent.
