@@ -169,6 +169,65 @@ fn larger(a: f64, b: f64) -> f64 {
     if a > b { a } else { b }
 }
 
+/// Rows added side by side by [`add_rows_in_order`].
+const INTERLEAVED_ROWS: usize = 8;
+
+/// Adds each path's terms to its threat coefficient, in order: path `r`'s terms are
+/// `terms[offsets[r]..offsets[r + 1]]`, its coefficient `coefficients[r * threats + column]`.
+///
+/// One path's sum is a chain of dependent additions (64 terms on the paper scenario, each
+/// waiting for the one before); the paths of a batch are independent, so [`INTERLEAVED_ROWS`]
+/// paths with the same number of terms (every path of a problem has) are summed side by side,
+/// each in its own order: the same additions in the same order per path, so the same sums bit
+/// for bit, with the chains' latencies overlapping (perf on the plan at one thread, a loaded
+/// machine: `accumulate_threats` 0.21 s -> 0.19 s of CPU, within the noise of one run).
+#[inline]
+fn add_rows_in_order(
+    terms: &[f64],
+    offsets: &[usize],
+    coefficients: &mut [f64],
+    threats: usize,
+    column: usize,
+) {
+    let rows = offsets.len().saturating_sub(1);
+    let add_one = |row: usize, coefficients: &mut [f64]| {
+        let a = &mut coefficients[row * threats + column];
+        *a = terms[offsets[row]..offsets[row + 1]]
+            .iter()
+            .fold(*a, |s, t| s + t);
+    };
+    let mut row = 0;
+    while row + INTERLEAVED_ROWS <= rows {
+        let starts: [usize; INTERLEAVED_ROWS] = std::array::from_fn(|q| offsets[row + q]);
+        let len = offsets[row + 1] - offsets[row];
+        let same_length = (1..INTERLEAVED_ROWS).all(|q| offsets[row + q + 1] - starts[q] == len);
+        if same_length && starts[INTERLEAVED_ROWS - 1] + len <= terms.len() {
+            let mut sums: [f64; INTERLEAVED_ROWS] =
+                std::array::from_fn(|q| coefficients[(row + q) * threats + column]);
+            let columns: [&[f64]; INTERLEAVED_ROWS] =
+                std::array::from_fn(|q| &terms[starts[q]..starts[q] + len]);
+            // Term `k` of every row, then term `k + 1`: `k` indexes eight slices at once.
+            #[allow(clippy::needless_range_loop)]
+            for k in 0..len {
+                for q in 0..INTERLEAVED_ROWS {
+                    sums[q] += columns[q][k];
+                }
+            }
+            for (q, sum) in sums.into_iter().enumerate() {
+                coefficients[(row + q) * threats + column] = sum;
+            }
+        } else {
+            for q in 0..INTERLEAVED_ROWS {
+                add_one(row + q, coefficients);
+            }
+        }
+        row += INTERLEAVED_ROWS;
+    }
+    for rest in row..rows {
+        add_one(rest, coefficients);
+    }
+}
+
 /// Scratch buffers of one thread.
 #[derive(Default)]
 struct Scratch {
@@ -1100,10 +1159,7 @@ impl TrajectoryProblem {
         let (xs, ys, zs) = (&xs[..], &ys[..], &zs[..]);
         terms.resize(xs.len(), 0.0);
         let mut add_in_order = |column: usize, terms: &[f64]| {
-            for (row, ends) in offsets.windows(2).enumerate() {
-                let a = &mut coefficients[row * threats + column];
-                *a = terms[ends[0]..ends[1]].iter().fold(*a, |s, t| s + t);
-            }
+            add_rows_in_order(terms, offsets, coefficients, threats, column)
         };
         let mut column = 0;
         for (shape, factor) in &self.cylinders {
@@ -1598,6 +1654,41 @@ mod tests {
             for count in [1, 7, 32, 33, xs.len()] {
                 assert_batch_equals_rows(&problem, &xs[..count]);
             }
+        }
+    }
+
+    /// The interleaved sums are each row's own fold in order, bit for bit, for rows of equal
+    /// and of unequal lengths, whole groups of eight and a remainder; terms of very different
+    /// sizes make any change of order show.
+    #[test]
+    fn rows_are_added_in_their_own_order() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
+        for lengths in [
+            vec![5; 19],
+            [vec![4; 9], vec![6], vec![4; 8]].concat(),
+            vec![0; 8],
+        ] {
+            let mut offsets = vec![0];
+            for len in &lengths {
+                offsets.push(offsets.last().unwrap() + len);
+            }
+            let terms: Vec<f64> = (0..*offsets.last().unwrap())
+                .map(|_| rng.random::<f64>() * 10f64.powi(rng.random_range(-12..12)))
+                .collect();
+            let (threats, column) = (3, 1);
+            let start: Vec<f64> = (0..lengths.len() * threats)
+                .map(|i| i as f64 * 0.1)
+                .collect();
+            let mut expected = start.clone();
+            for (row, ends) in offsets.windows(2).enumerate() {
+                let a = &mut expected[row * threats + column];
+                *a = terms[ends[0]..ends[1]].iter().fold(*a, |s, t| s + t);
+            }
+            let mut got = start;
+            add_rows_in_order(&terms, &offsets, &mut got, threats, column);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&got), bits(&expected), "{lengths:?}");
         }
     }
 
