@@ -198,8 +198,11 @@ pub(crate) struct Resampler<'a, F> {
 struct Work {
     heights: Vec<f64>,
     /// The DEM cell ranges the current block's interpolated corners reach once widened by
-    /// the bound, row by row: `[column of x - e, column of x + e, row of y - e, row of y + e]`.
-    corners: Vec<[usize; 4]>,
+    /// the bound (`[column of x - e, column of x + e, row of y - e, row of y + e]`), merged
+    /// for each two neighbouring corners of a row, row by row.
+    spans: Vec<[usize; 4]>,
+    /// The current block's column fractions `(x - x0) / W`, `c0..=c1`.
+    fractions: Vec<f64>,
     /// Blocks interpolated and cells projected exactly, for the tests.
     blocks: usize,
     exact_cells: usize,
@@ -224,7 +227,8 @@ where
         let side = self.block_cells.max(1);
         let mut work = Work {
             heights: vec![0.0; columns * rows],
-            corners: Vec::with_capacity((side + 1) * (side + 1)),
+            spans: Vec::with_capacity(side * (side + 1)),
+            fractions: Vec::with_capacity(side + 1),
             blocks: 0,
             exact_cells: 0,
         };
@@ -293,44 +297,49 @@ where
         let source = self.source.spec();
         let along_x = AxisIndex::new(source.origin.x, source.cell_size_x, source.columns);
         let along_y = AxisIndex::new(source.origin.y, source.cell_size_y, source.rows);
-        work.corners.clear();
+        let spread = [along_x.spread(bound[0]), along_y.spread(bound[1])];
+        // A column's fraction `s` is the same in every row of the block: one division per
+        // column, not per corner (the same quotient, so the same corners bit for bit).
+        work.fractions.clear();
+        work.fractions
+            .extend(self.xs[c0..=c1].iter().map(|&x| (x - x0) / width));
+        // Every interpolated corner is on the DEM when the four exact ones are, by more than
+        // the interpolation's rounding: then the per-corner test is skipped (it would pass).
+        let check_each = !fit.corners.iter().all(|&p| well_inside(&extent, p));
+        // The ranges of neighbouring corners of a row merged (the minimum of the low ends,
+        // the maximum of the high ones): `spans[j * (stride - 1) + i]` for corners `i` and
+        // `i + 1` of row `j`, shared by the cells below and above them. Merging is
+        // associative, so a cell's range (its span of the row below merged with that of the
+        // row above) is the merge of its four corners, bit for bit.
+        work.spans.clear();
         for &y in &self.ys[r0..=r1] {
             let t = (y - y0) / height;
             let left = p00 + (p01 - p00) * t;
             let right = p10 + (p11 - p10) * t;
-            for &x in &self.xs[c0..=c1] {
-                let s = (x - x0) / width;
+            let mut previous = None;
+            for &s in &work.fractions {
                 let p = left + (right - left) * s;
-                if !inside(&extent, slack, p) {
+                if check_each && !inside(&extent, slack, p) {
                     return false;
                 }
-                work.corners.push([
-                    along_x.of(p.x - bound[0]),
-                    along_x.of(p.x + bound[0]),
-                    along_y.of(p.y - bound[1]),
-                    along_y.of(p.y + bound[1]),
-                ]);
+                let (x_low, x_high) = along_x.pair(p.x, bound[0], spread[0]);
+                let (y_low, y_high) = along_y.pair(p.y, bound[1], spread[1]);
+                let corner = [x_low, x_high, y_low, y_high];
+                if let Some(before) = previous {
+                    work.spans.push(merge(before, corner));
+                }
+                previous = Some(corner);
             }
         }
-        let stride = c1 - c0 + 1;
+        let stride = c1 - c0;
         let columns = self.xs.len() - 1;
         for row in r0..r1 {
             let first = (row - r0) * stride;
+            let below = &work.spans[first..first + stride];
+            let above = &work.spans[first + stride..first + 2 * stride];
             let out = &mut work.heights[row * columns + c0..row * columns + c1];
-            for (k, slot) in (first..first + (c1 - c0)).zip(out) {
-                let [a, b, c, d] = [
-                    work.corners[k],
-                    work.corners[k + 1],
-                    work.corners[k + stride],
-                    work.corners[k + stride + 1],
-                ];
-                let range = [
-                    a[0].min(b[0]).min(c[0]).min(d[0]),
-                    a[1].max(b[1]).max(c[1]).max(d[1]),
-                    a[2].min(b[2]).min(c[2]).min(d[2]),
-                    a[3].max(b[3]).max(c[3]).max(d[3]),
-                ];
-                *slot = self.highest_in(range) * self.factor;
+            for ((slot, &low), &high) in out.iter_mut().zip(below).zip(above) {
+                *slot = self.highest_in(merge(low, high)) * self.factor;
             }
         }
         work.blocks += 1;
@@ -376,7 +385,7 @@ where
     }
 
     /// The highest DEM cell of columns `c0..=c1` and rows `r0..=r1`.
-    #[inline]
+    #[inline(always)]
     fn highest_in(&self, [c0, c1, r0, r1]: [usize; 4]) -> f64 {
         let columns = self.source.spec().columns;
         let heights = self.source.heights();
@@ -430,6 +439,9 @@ struct AxisIndex {
     size: f64,
     inverse: f64,
     count: usize,
+    /// Whether `|v| / size` stays below [`AxisIndex::PAIR_LIMIT`] wherever
+    /// [`AxisIndex::pair`] takes its shortcut.
+    paired: bool,
 }
 
 impl AxisIndex {
@@ -439,12 +451,59 @@ impl AxisIndex {
     const NEAR_INTEGER: f64 = 1e-9;
 
     fn new(origin: f64, size: f64, count: usize) -> Self {
+        let inverse = 1.0 / size;
         Self {
             origin,
             size,
-            inverse: 1.0 / size,
+            inverse,
             count,
+            // `|v| / size <= |origin| / size + q`, and the shortcut takes `q < FAST_LIMIT` only.
+            paired: (origin * inverse).abs() < Self::PAIR_LIMIT - Self::FAST_LIMIT,
         }
+    }
+
+    /// The largest `|v| / size` for which [`AxisIndex::pair`] takes its shortcut.
+    const PAIR_LIMIT: f64 = 1e8;
+    /// The distance from a cell edge, in cells, beyond which [`AxisIndex::pair`] takes its
+    /// shortcut: far above its rounding (below `1.2e-8` cells, see there) plus the
+    /// [`AxisIndex::NEAR_INTEGER`] of [`AxisIndex::of`].
+    const PAIR_MARGIN: f64 = 1e-7;
+
+    /// The width `e / size` of [`AxisIndex::pair`]'s interval `v +- e`, in cells, for a
+    /// non-negative finite `e` (a NaN or infinite `e` gives a spread that never takes the
+    /// shortcut, and so does an axis whose coordinates are too large for it).
+    fn spread(&self, e: f64) -> f64 {
+        if self.paired {
+            e * self.inverse
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// `(self.of(v - e), self.of(v + e))`, bit for bit, for `e >= 0` and `spread =
+    /// self.spread(e)`, with one quotient instead of two where both ends lie in the cell of
+    /// `v`. The quotient `q = (v - origin) / size` as [`AxisIndex::of`] forms it has the
+    /// fraction `f`; the quotients `of` forms for `v - e` and `v + e` differ from `q - spread`
+    /// and `q + spread` by at most `2^-53 (|v| / size + spread + 4 q + 2)` (the roundings of
+    /// `v -+ e`, of the subtraction of the origin, of the product, of `q` and of `spread`;
+    /// the inverse's rounding is common to all three), under `1.2e-8` cells for `q < 1e6`
+    /// and `|v| / size < 1e8`. So where `f - spread` and `f + spread` lie more than
+    /// [`AxisIndex::PAIR_MARGIN`] inside `(0, 1)`, both of `of`'s quotients lie more than
+    /// its `NEAR_INTEGER` inside the cell `floor(q)`, and `of` returns that cell for both.
+    /// Anywhere else (near an edge, far out, NaN) the two `of` calls decide.
+    #[inline]
+    fn pair(&self, v: f64, e: f64, spread: f64) -> (usize, usize) {
+        let q = (v - self.origin) * self.inverse;
+        if (0.0..Self::FAST_LIMIT).contains(&q) {
+            let k = q as u32;
+            let fraction = q - f64::from(k);
+            if fraction - spread > Self::PAIR_MARGIN && fraction + spread < 1.0 - Self::PAIR_MARGIN
+            {
+                let cell = (k as usize).min(self.count - 1);
+                return (cell, cell);
+            }
+        }
+        (self.of(v - e), self.of(v + e))
     }
 
     /// `cell_index(v, origin, size, count)`.
@@ -479,6 +538,34 @@ fn bounding_box(quad: &[Point2<f64>; 4]) -> (Point2<f64>, Point2<f64>) {
         high = Point2::new(high.x.max(p.x), high.y.max(p.y));
     }
     (low, high)
+}
+
+/// The DEM cell range of two ranges: the lower of the low ends, the higher of the high ones.
+#[inline(always)]
+fn merge(a: [usize; 4], b: [usize; 4]) -> [usize; 4] {
+    [
+        a[0].min(b[0]),
+        a[1].max(b[1]),
+        a[2].min(b[2]),
+        a[3].max(b[3]),
+    ]
+}
+
+/// Whether `p` lies in the extent by more than `64 M` ulps of one (`M` the largest magnitude of
+/// the extent's bounds on each axis): then so does, within the extent itself, every bilinear
+/// interpolation of four such points at fractions in `[0, 1]`, as [`Resampler::interpolate`]
+/// forms them (`left + (right - left) s` of two such sums along y): each of the three sums
+/// rounds to within `5 M 2^-53` of the exact convex combination, under `8 M` ulps in all.
+fn well_inside(extent: &Extent, p: Point2<f64>) -> bool {
+    let margin = |low: f64, high: f64| 64.0 * low.abs().max(high.abs()) * f64::EPSILON;
+    let (mx, my) = (
+        margin(extent.x_min, extent.x_max),
+        margin(extent.y_min, extent.y_max),
+    );
+    p.x >= extent.x_min + mx
+        && p.x <= extent.x_max - mx
+        && p.y >= extent.y_min + my
+        && p.y <= extent.y_max - my
 }
 
 /// Whether a finite point lies in the extent widened by `slack`.
@@ -561,6 +648,157 @@ mod tests {
             }
             for v in values {
                 assert_eq!(axis.of(v), cell_index(v, origin, size, count), "{v} {size}");
+            }
+        }
+    }
+
+    /// The pair of indices is the two indices of the ends, `v - e` and `v + e`, for every
+    /// spread a block may use and beyond: on, beside and a spread away from every cell edge
+    /// (where the shortcut must give way), at random points, outside the grid and the fast
+    /// range, for zero, tiny, large, NaN and infinite `e`, at the magnitudes of SRTM-1
+    /// degrees and UTM metres.
+    #[test]
+    fn the_index_pair_is_the_two_indices_of_the_ends() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut random = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut shortcuts = 0;
+        for (origin, size, count) in [
+            (-85.000_138_888_889, 1.0 / 3600.0, 3601),
+            (480_000.0, 30.0, 4000),
+            (3_950_000.0, 30.0, 4500),
+            (0.0, 0.1, 10),
+            (-12.25, 0.7, 2_000_000),
+            // Coordinates too large for the shortcut: the two indices always.
+            (5e9, 1.0, 1000),
+        ] {
+            let axis = AxisIndex::new(origin, size, count);
+            assert_eq!(axis.paired, origin.abs() < 1e8, "{origin}");
+            let mut es = vec![
+                0.0,
+                1e-9 * size,
+                1e-3 * size,
+                BLOCK_TOLERANCE * size,
+                0.7 * size,
+            ];
+            es.extend([3.0 * size, f64::NAN, f64::INFINITY]);
+            for e in es {
+                let spread = axis.spread(e);
+                let mut values = vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY, origin - 1.0];
+                for k in (0..count.min(3000)).chain([count - 1, count, count + 1, 1_500_000]) {
+                    let edge = origin + k as f64 * size;
+                    for at in [edge, edge - e, edge + e] {
+                        let (mut up, mut down) = (at, at);
+                        values.push(at);
+                        for _ in 0..3 {
+                            up = up.next_up();
+                            down = down.next_down();
+                            values.extend([up, down]);
+                        }
+                        for offset in [1e-7, 2e-7, 1e-6] {
+                            values.extend([at + offset * size, at - offset * size]);
+                        }
+                    }
+                    values.push(origin + (k as f64 + random()) * size);
+                }
+                for v in values {
+                    let pair = axis.pair(v, e, spread);
+                    assert_eq!(pair, (axis.of(v - e), axis.of(v + e)), "{v} {e} {size}");
+                    if pair.0 == pair.1 {
+                        shortcuts += 1;
+                    }
+                }
+            }
+        }
+        // (Not a test of the shortcut's use, which the results cannot show, but of cases
+        // where both ends share a cell: most of them.)
+        assert!(shortcuts > 100_000, "{shortcuts}");
+    }
+
+    /// Bilinear interpolations of four points that are [`well_inside`] an extent stay inside
+    /// it, for extents of degrees and of UTM metres and corners placed on the margin itself;
+    /// a point on the extent's edge is not well inside.
+    #[test]
+    fn interpolations_of_corners_well_inside_stay_inside() {
+        let mut state = 0x853c_49e6_748f_ea9b_u64;
+        let mut random = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for extent in [
+            Extent {
+                x_min: -180.0,
+                x_max: -179.0,
+                y_min: 89.0,
+                y_max: 90.0,
+            },
+            Extent {
+                x_min: 166_021.443_1,
+                x_max: 833_978.556_9,
+                y_min: 9_000_000.0,
+                y_max: 9_999_999.9,
+            },
+            Extent {
+                x_min: -1e-3,
+                x_max: 1e-3,
+                y_min: 0.0,
+                y_max: 1.0,
+            },
+        ] {
+            assert!(!well_inside(
+                &extent,
+                Point2::new(extent.x_min, extent.y_min)
+            ));
+            // The smallest coordinates well inside, and random ones.
+            let lowest = |low: f64, high: f64, up: bool| {
+                let margin = 64.0 * low.abs().max(high.abs()) * f64::EPSILON;
+                let mut v = if up { low + margin } else { high - margin };
+                while !(v >= low + margin && v <= high - margin) {
+                    v = if up { v.next_up() } else { v.next_down() };
+                }
+                v
+            };
+            let xs = [
+                lowest(extent.x_min, extent.x_max, true),
+                lowest(extent.x_min, extent.x_max, false),
+            ];
+            let ys = [
+                lowest(extent.y_min, extent.y_max, true),
+                lowest(extent.y_min, extent.y_max, false),
+            ];
+            for _ in 0..20_000 {
+                let pick = |edge: [f64; 2], r: f64, low: f64, high: f64| {
+                    if r < 0.4 {
+                        edge[0]
+                    } else if r < 0.8 {
+                        edge[1]
+                    } else {
+                        low + (high - low) * (r - 0.8) * 5.0
+                    }
+                };
+                let corners: [Point2<f64>; 4] = std::array::from_fn(|_| {
+                    let (a, b) = (random(), random());
+                    Point2::new(
+                        pick(xs, a, extent.x_min, extent.x_max),
+                        pick(ys, b, extent.y_min, extent.y_max),
+                    )
+                });
+                if !corners.iter().all(|&p| well_inside(&extent, p)) {
+                    continue;
+                }
+                let [p00, p10, p01, p11] = corners;
+                for (s, t) in [(0.0, 0.0), (1.0, 1.0), (random(), random()), (0.5, 1.0)] {
+                    let left = p00 + (p01 - p00) * t;
+                    let right = p10 + (p11 - p10) * t;
+                    let p = left + (right - left) * s;
+                    assert!(inside(&extent, [0.0, 0.0], p), "{p} {extent:?}");
+                }
             }
         }
     }
