@@ -1,5 +1,7 @@
 //! The terrain height grid (the paper's matrix Q, Section 3.1.1) and its lookups.
 
+use std::sync::OnceLock;
+
 use nalgebra::Point2;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
@@ -291,7 +293,7 @@ pub struct HeightStats {
 /// Built only through validated constructors, so every height is finite, the grid is not empty
 /// and the cell sizes are positive. Cells that held no data in the source were filled according
 /// to a [`NoDataPolicy`]; [`HeightGrid::is_no_data`] still tells them apart.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct HeightGrid {
     spec: GridSpec,
     /// Row-major, row 0 south, `heights[row * columns + column]`.
@@ -300,7 +302,10 @@ pub struct HeightGrid {
     no_data: Vec<bool>,
     no_data_count: usize,
     outside: OutsidePolicy,
-    stats: HeightStats,
+    /// Min, max and mean, computed on first use: a DEM read to be resampled never needs them
+    /// (a pass over the 13 million cells of an SRTM-1 tile, about 4% of the time to load and
+    /// resample it), and a function of `heights` alone, so not compared by `==`.
+    stats: OnceLock<HeightStats>,
     // Precomputed for the hot lookups.
     x_max: f64,
     y_max: f64,
@@ -473,7 +478,6 @@ impl HeightGrid {
         no_data: Vec<bool>,
         no_data_count: usize,
     ) -> Self {
-        let stats = compute_stats(&heights);
         let max = spec.max_corner();
         HeightGrid {
             x_max: max.x,
@@ -487,7 +491,7 @@ impl HeightGrid {
             no_data,
             no_data_count,
             outside: OutsidePolicy::Error,
-            stats,
+            stats: OnceLock::new(),
         }
     }
 
@@ -616,29 +620,29 @@ impl HeightGrid {
         Ok(self)
     }
 
-    /// Min, max and mean of the cell heights (computed once at construction).
+    /// Min, max and mean of the cell heights (computed once, on first use).
     #[must_use]
     pub fn stats(&self) -> HeightStats {
-        self.stats
+        *self.stats.get_or_init(|| compute_stats(&self.heights))
     }
 
     /// The mean cell height: the paper's h_avg, "the average height of the planning space"
     /// (Section 3.3.2). Filled no-data cells count with their fill value.
     #[must_use]
     pub fn mean_height(&self) -> f64 {
-        self.stats.mean
+        self.stats().mean
     }
 
     /// The highest cell height.
     #[must_use]
     pub fn max_height(&self) -> f64 {
-        self.stats.max
+        self.stats().max
     }
 
     /// The lowest cell height.
     #[must_use]
     pub fn min_height(&self) -> f64 {
-        self.stats.min
+        self.stats().min
     }
 
     /// The same terrain in another unit: origin, cell sizes and heights scaled.
@@ -904,6 +908,24 @@ fn check_count(spec: &GridSpec, found: usize) -> Result<()> {
     }
 }
 
+/// Every field but the statistics' cache, which is a function of the heights (computed or not,
+/// the same grid).
+impl PartialEq for HeightGrid {
+    fn eq(&self, other: &Self) -> bool {
+        self.spec == other.spec
+            && self.heights == other.heights
+            && self.no_data == other.no_data
+            && self.no_data_count == other.no_data_count
+            && self.outside == other.outside
+            && self.x_max == other.x_max
+            && self.y_max == other.y_max
+            && self.inv_dx == other.inv_dx
+            && self.inv_dy == other.inv_dy
+            && self.column_upward_limit == other.column_upward_limit
+            && self.row_upward_limit == other.row_upward_limit
+    }
+}
+
 /// What [`HeightGrid::from_scanned_nan_samples`] needs to know of a raster whose no-data
 /// samples are NaN: the first NaN and the first infinity (row-major indices), the number of
 /// NaNs, and the lowest and highest finite sample.
@@ -938,17 +960,19 @@ impl NanScan {
         scan
     }
 
-    /// Takes the sample `value` at row-major `index` (indices in increasing order).
+    /// Takes the sample `value` at row-major `index` (in any order: a reader may place a
+    /// raster's rows north to south, or tile by tile; the firsts are the lowest indices).
     #[inline]
     pub(crate) fn add(&mut self, index: usize, value: f64) {
+        let lowest = |first: Option<usize>| Some(first.map_or(index, |f| f.min(index)));
         if value.is_finite() {
             self.low = self.low.min(value);
             self.high = self.high.max(value);
         } else if value.is_nan() {
             self.missing += 1;
-            self.first_nan.get_or_insert(index);
+            self.first_nan = lowest(self.first_nan);
         } else {
-            self.first_infinite.get_or_insert(index);
+            self.first_infinite = lowest(self.first_infinite);
         }
     }
 }
@@ -1006,6 +1030,33 @@ fn compute_stats(heights: &[f64]) -> HeightStats {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The statistics are computed on first use, once, to the hand-computed values, and a
+    /// grid whose statistics were asked for equals (and clones to) one whose were not.
+    #[test]
+    fn statistics_come_on_first_use_and_do_not_change_equality() {
+        let spec = GridSpec {
+            columns: 2,
+            rows: 2,
+            ..GridSpec::default()
+        };
+        let grid = HeightGrid::new(spec, vec![1.0, 4.0, -2.0, 5.0]).unwrap();
+        let fresh = grid.clone();
+        assert!(grid.stats.get().is_none());
+        assert_eq!(
+            grid.stats(),
+            HeightStats {
+                min: -2.0,
+                max: 5.0,
+                mean: 2.0
+            }
+        );
+        assert!(grid.stats.get().is_some() && fresh.stats.get().is_none());
+        assert_eq!(grid, fresh);
+        assert_eq!(grid.clone().stats.get(), grid.stats.get());
+        let other = HeightGrid::new(spec, vec![1.0, 4.0, -2.0, 6.0]).unwrap();
+        assert_ne!(grid, other);
+    }
 
     /// The NaN-marked path (a reader's one scan) gives what the `Option` path gives, error
     /// and grid alike, for every policy and every order of no-data, infinite and finite
