@@ -205,7 +205,6 @@ impl HeightGrid {
             }
             None => None,
         };
-        let image = decoder.read_image().map_err(tiff_error)?;
         let spec = GridSpec {
             columns,
             rows,
@@ -222,10 +221,11 @@ impl HeightGrid {
             unit: options.unit,
         };
         spec.validate()?;
-        // The decoded samples go straight into the grid's heights (rows flipped, no-data as
-        // NaN): one f64 copy of the raster, never a second one or a Vec<Option<f64>>.
+        // The samples go chunk by chunk (strip or tile) straight into the grid's heights (rows
+        // flipped, no-data as NaN): one f64 copy of the raster, never the decoded image whole
+        // (26 MB of fresh pages for an int16 SRTM-1 tile) nor a Vec<Option<f64>>.
         let (sample_type, heights, no_data_count, scan) =
-            to_grid_heights(image, columns, rows, south_up, no_data)?;
+            read_grid_heights(&mut decoder, columns, rows, south_up, no_data)?;
         let grid = HeightGrid::from_scanned_nan_samples(spec, heights, options.no_data, &scan)?;
         let info = GeoTiffInfo {
             columns,
@@ -455,10 +455,167 @@ impl GeoKeys {
     }
 }
 
+/// The heights of the image, decoded one chunk (strip or tile) at a time into one reused
+/// buffer and placed in the grid's order (rows south to north, unless the image is south-up
+/// already), each sample widened to f64 once; no-data samples (NaN, or equal to the
+/// `GDAL_NODATA` marker) become NaN. Returns the sample type's name, the no-data count and
+/// the heights' [`NanScan`] (made in the same pass): all as `to_grid_heights` gives them
+/// from the whole decoded image.
+fn read_grid_heights<R: Read + Seek>(
+    decoder: &mut Decoder<R>,
+    columns: usize,
+    rows: usize,
+    south_up: bool,
+    no_data: Option<f64>,
+) -> Result<(&'static str, Vec<f64>, usize, NanScan)> {
+    let (chunk_width, chunk_height) = decoder.chunk_dimensions();
+    let (chunk_width, chunk_height) = (chunk_width as usize, chunk_height as usize);
+    if chunk_width == 0 || chunk_height == 0 {
+        return Err(Error::GeoTiffUnsupported {
+            reason: format!("chunks of {chunk_width} x {chunk_height} pixels"),
+        });
+    }
+    // The decoder's row stride is in bytes.
+    let sample_bytes = match decoder.colortype().map_err(tiff_error)? {
+        ColorType::Gray(bits @ (8 | 16 | 32 | 64)) => usize::from(bits / 8),
+        other => {
+            return Err(Error::GeoTiffUnsupported {
+                reason: format!(
+                    "the image is {} (a dem's samples are of 8, 16, 32 or 64 bits)",
+                    colour_type_words(other)
+                ),
+            });
+        }
+    };
+    let across = columns.div_ceil(chunk_width);
+    let chunks = across * rows.div_ceil(chunk_height);
+    let stored = match decoder.get_chunk_type() {
+        tiff::decoder::ChunkType::Strip => decoder.strip_count(),
+        tiff::decoder::ChunkType::Tile => decoder.tile_count(),
+    }
+    .map_err(tiff_error)? as usize;
+    if stored < chunks {
+        return Err(Error::GeoTiffUnsupported {
+            reason: format!("{stored} chunks for the {chunks} of {columns} x {rows} pixels"),
+        });
+    }
+    let mut heights = vec![0.0; columns * rows];
+    let mut no_data_count = 0;
+    let mut scan = NanScan::default();
+    let mut buffer = DecodingResult::U8(Vec::new());
+    let mut name = "";
+    for chunk in 0..chunks {
+        let index = u32::try_from(chunk).map_err(|_| Error::GridTooLarge { columns, rows })?;
+        let (x0, y0) = (
+            (chunk % across) * chunk_width,
+            (chunk / across) * chunk_height,
+        );
+        // The chunk's data without its padding, clipped to the image; a tile's rows are
+        // decoded whole (a stride of the tile's width), padding included.
+        let (width, height) = (chunk_width.min(columns - x0), chunk_height.min(rows - y0));
+        decoder
+            .read_chunk_to_buffer(&mut buffer, index, chunk_width * sample_bytes)
+            .map_err(tiff_error)?;
+        let place = Placement {
+            columns,
+            rows,
+            south_up,
+            no_data,
+            x0,
+            y0,
+            width,
+            height,
+            stride: chunk_width,
+        };
+        let (c, n, s) = (&mut no_data_count, &mut heights, &mut scan);
+        name = match &buffer {
+            DecodingResult::I16(v) => place.put("i16", v, n, c, s, f64::from)?,
+            DecodingResult::F32(v) => place.put("f32", v, n, c, s, f64::from)?,
+            DecodingResult::U8(v) => place.put("u8", v, n, c, s, f64::from)?,
+            DecodingResult::I8(v) => place.put("i8", v, n, c, s, f64::from)?,
+            DecodingResult::U16(v) => place.put("u16", v, n, c, s, f64::from)?,
+            DecodingResult::U32(v) => place.put("u32", v, n, c, s, f64::from)?,
+            DecodingResult::I32(v) => place.put("i32", v, n, c, s, f64::from)?,
+            DecodingResult::F64(v) => place.put("f64", v, n, c, s, |x| x)?,
+            DecodingResult::F16(v) => place.put("f16", v, n, c, s, |h| h.to_f64())?,
+            DecodingResult::U64(_) | DecodingResult::I64(_) => {
+                return Err(Error::GeoTiffUnsupported {
+                    reason: "64-bit integer samples".to_owned(),
+                });
+            }
+        };
+    }
+    Ok((name, heights, no_data_count, scan))
+}
+
+/// Where one decoded chunk goes in the grid: its pixels `x0..x0 + width` of image rows
+/// `y0..y0 + height`, decoded in rows of `stride` samples.
+#[derive(Debug, Clone, Copy)]
+struct Placement {
+    columns: usize,
+    rows: usize,
+    south_up: bool,
+    no_data: Option<f64>,
+    x0: usize,
+    y0: usize,
+    width: usize,
+    height: usize,
+    stride: usize,
+}
+
+impl Placement {
+    /// Writes the chunk's samples (the first `width` of each row of `stride`) into
+    /// `heights`, counting and scanning them; returns `name`.
+    #[allow(clippy::too_many_arguments)]
+    fn put<T: Copy>(
+        &self,
+        name: &'static str,
+        values: &[T],
+        heights: &mut [f64],
+        no_data_count: &mut usize,
+        scan: &mut NanScan,
+        widen: impl Fn(T) -> f64,
+    ) -> Result<&'static str> {
+        if values.len() < self.stride * (self.height - 1) + self.width {
+            return Err(Error::GeoTiffUnsupported {
+                reason: format!(
+                    "decoded {} samples for a chunk of {} x {} pixels",
+                    values.len(),
+                    self.width,
+                    self.height
+                ),
+            });
+        }
+        for (k, line) in values.chunks(self.stride).take(self.height).enumerate() {
+            let image_row = self.y0 + k;
+            let grid_row = if self.south_up {
+                image_row
+            } else {
+                self.rows - 1 - image_row
+            };
+            let start = grid_row * self.columns + self.x0;
+            let out = &mut heights[start..start + self.width];
+            for (index, (slot, &sample)) in (start..).zip(out.iter_mut().zip(&line[..self.width])) {
+                let value = widen(sample);
+                let value = if value.is_nan() || self.no_data == Some(value) {
+                    *no_data_count += 1;
+                    f64::NAN
+                } else {
+                    value
+                };
+                scan.add(index, value);
+                *slot = value;
+            }
+        }
+        Ok(name)
+    }
+}
+
 /// The heights of a decoded image in the grid's order (rows south to north, unless the image
 /// is south-up already), each sample widened to f64 once; no-data samples (NaN, or equal to
 /// the `GDAL_NODATA` marker) become NaN. Returns the sample type's name, the no-data
 /// count and the heights' [`NanScan`] (made in the same pass).
+#[cfg(test)]
 fn to_grid_heights(
     image: DecodingResult,
     columns: usize,
@@ -531,6 +688,75 @@ mod tests {
     use super::*;
     use std::io::Cursor;
     use tiff::encoder::{TiffEncoder, colortype};
+
+    /// The chunk-wise reader against the whole image's conversion, bit for bit: the heights
+    /// (NaN where no data), the no-data count, the scan and the sample type, for the committed
+    /// strip (int16) and tile (float32, with no-data and edge tiles) fixtures and for strips of
+    /// several rows whose last one is short, north-up and south-up, with NaN and a marker.
+    #[test]
+    fn chunks_read_as_the_whole_image() {
+        let read_both = |bytes: &[u8], south_up: bool, no_data: Option<f64>| {
+            let open = || Decoder::new(Cursor::new(bytes)).unwrap();
+            let mut decoder = open();
+            let (w, h) = decoder.dimensions().unwrap();
+            let (columns, rows) = (w as usize, h as usize);
+            let image = decoder.read_image().unwrap();
+            let whole = to_grid_heights(image, columns, rows, south_up, no_data).unwrap();
+            let chunked = read_grid_heights(&mut open(), columns, rows, south_up, no_data).unwrap();
+            assert_eq!(whole.0, chunked.0);
+            let bits = |v: &[f64]| v.iter().map(|h| h.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&whole.1), bits(&chunked.1));
+            assert_eq!(whole.2, chunked.2);
+            let scan = |s: &NanScan| {
+                (
+                    s.first_nan,
+                    s.first_infinite,
+                    s.missing,
+                    s.low.to_bits(),
+                    s.high.to_bits(),
+                )
+            };
+            assert_eq!(scan(&whole.3), scan(&chunked.3));
+            whole.2
+        };
+        let fixtures = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/");
+        for (name, marker) in [
+            ("dem_int16_strips.tif", None),
+            ("dem_float32_tiles.tif", Some(-9999.0)),
+        ] {
+            let bytes = std::fs::read(format!("{fixtures}{name}")).unwrap();
+            for south_up in [false, true] {
+                read_both(&bytes, south_up, marker);
+            }
+        }
+        // 7 x 11 pixels in strips of 4 rows (the last of 3), NaN and -1 as no data.
+        let (columns, rows) = (7u32, 11u32);
+        let samples: Vec<f32> = (0..columns * rows)
+            .map(|k| match k {
+                5 | 40 => f32::NAN,
+                17 | 76 => -1.0,
+                _ => k as f32 * 0.5 + 3.0,
+            })
+            .collect();
+        let mut bytes = Cursor::new(Vec::new());
+        let mut encoder = TiffEncoder::new(&mut bytes).unwrap();
+        let mut image = encoder
+            .new_image::<colortype::Gray32Float>(columns, rows)
+            .unwrap();
+        image.rows_per_strip(4).unwrap();
+        image.write_data(&samples).unwrap();
+        let bytes = bytes.into_inner();
+        assert_eq!(
+            Decoder::new(Cursor::new(&bytes))
+                .unwrap()
+                .strip_count()
+                .unwrap(),
+            3
+        );
+        for south_up in [false, true] {
+            assert_eq!(read_both(&bytes, south_up, Some(-1.0)), 4);
+        }
+    }
 
     // Issue 15, defect 11: a colour type in plain words, never its Debug form.
     #[test]
