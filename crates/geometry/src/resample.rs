@@ -389,6 +389,12 @@ where
     fn highest_in(&self, [c0, c1, r0, r1]: [usize; 4]) -> f64 {
         let columns = self.source.spec().columns;
         let heights = self.source.heights();
+        if c1 - c0 < 2 && r1 - r0 < 2 {
+            // The most usual footprint, 2 x 2 cells at most: the first-seen maximum of the
+            // same cells in the same order as the 3 x 3 window below, so the same bits.
+            let (low, high) = (&heights[r0 * columns..], &heights[r1 * columns..]);
+            return higher(higher(higher(low[c0], low[c1]), high[c0]), high[c1]);
+        }
         if c1 - c0 < WINDOW && r1 - r0 < WINDOW {
             // The usual footprint (a planning cell is about a DEM cell: 1 to 3 cells a side),
             // read as a fixed 3 x 3 window: no loop whose length changes from cell to cell (a
@@ -493,12 +499,20 @@ impl AxisIndex {
     /// Anywhere else (near an edge, far out, NaN) the two `of` calls decide.
     #[inline]
     fn pair(&self, v: f64, e: f64, spread: f64) -> (usize, usize) {
+        /// `2^52`: `q + ROUNDER` is `q` rounded to an integer `n` for `0 <= q < 2^52`, which
+        /// the low bits of its representation hold (no float-to-integer conversion).
+        const ROUNDER: f64 = 4_503_599_627_370_496.0;
         let q = (v - self.origin) * self.inverse;
         if (0.0..Self::FAST_LIMIT).contains(&q) {
-            let k = q as u32;
-            let fraction = q - f64::from(k);
+            let big = q + ROUNDER;
+            let n = big.to_bits() - ROUNDER.to_bits();
+            // `q - n`, exact (within half a unit of `q`'s scale), in `[-0.5, 0.5]`; `n = 0`
+            // gives `d = q >= 0`, so `n - 1` never wraps.
+            let d = q - (big - ROUNDER);
+            let (k, fraction) = if d < 0.0 { (n - 1, d + 1.0) } else { (n, d) };
             if fraction - spread > Self::PAIR_MARGIN && fraction + spread < 1.0 - Self::PAIR_MARGIN
             {
+                // `k < FAST_LIMIT`: it fits.
                 let cell = (k as usize).min(self.count - 1);
                 return (cell, cell);
             }
@@ -801,6 +815,64 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The footprint maximum is the first highest cell in row-major order, bit for bit (the
+    /// sign of a zero included) for footprints of up to 3 x 3 cells, and the highest height
+    /// for larger ones: every range of up to 5 x 5 cells of a grid of small integers, many
+    /// equal, with zeros of both signs.
+    #[test]
+    fn the_footprint_maximum_is_the_first_highest_cell() {
+        let (columns, rows) = (9, 7);
+        let heights: Vec<f64> = (0..columns * rows)
+            .map(|k| match (k * 7) % 5 {
+                0 => 0.0,
+                1 => -0.0,
+                2 => -1.0,
+                _ => ((k * 13) % 4) as f64 - 2.0,
+            })
+            .collect();
+        let spec = GridSpec {
+            columns,
+            rows,
+            origin: Point2::origin(),
+            cell_size_x: 1.0,
+            cell_size_y: 1.0,
+            unit: LengthUnit::Metre,
+        };
+        let source = HeightGrid::new(spec, heights.clone()).unwrap();
+        let (xs, ys) = ([0.0, 1.0], [0.0, 1.0]);
+        let resampler = Resampler {
+            source: &source,
+            xs: &xs,
+            ys: &ys,
+            project: |x: f64, y: f64| Ok(Point2::new(x, y)),
+            factor: 1.0,
+            block_cells: 1,
+        };
+        let mut small = 0;
+        for (c0, r0) in (0..columns).flat_map(|c| (0..rows).map(move |r| (c, r))) {
+            for (c1, r1) in
+                (c0..columns.min(c0 + 5)).flat_map(|c| (r0..rows.min(r0 + 5)).map(move |r| (c, r)))
+            {
+                let mut first = f64::NEG_INFINITY;
+                for r in r0..=r1 {
+                    for c in c0..=c1 {
+                        if heights[r * columns + c] > first {
+                            first = heights[r * columns + c];
+                        }
+                    }
+                }
+                let found = resampler.highest_in([c0, c1, r0, r1]);
+                if c1 - c0 < WINDOW && r1 - r0 < WINDOW {
+                    assert_eq!(found.to_bits(), first.to_bits(), "{c0}..{c1} x {r0}..{r1}");
+                    small += 1;
+                } else {
+                    assert_eq!(found, first, "{c0}..{c1} x {r0}..{r1}");
+                }
+            }
+        }
+        assert!(small > 300, "{small}");
     }
 
     /// Frame -> WGS84 -> `crs`, as `Dem::resample` does.
