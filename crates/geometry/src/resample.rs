@@ -389,12 +389,6 @@ where
     fn highest_in(&self, [c0, c1, r0, r1]: [usize; 4]) -> f64 {
         let columns = self.source.spec().columns;
         let heights = self.source.heights();
-        if c1 - c0 < 2 && r1 - r0 < 2 {
-            // The most usual footprint, 2 x 2 cells at most: the first-seen maximum of the
-            // same cells in the same order as the 3 x 3 window below, so the same bits.
-            let (low, high) = (&heights[r0 * columns..], &heights[r1 * columns..]);
-            return higher(higher(higher(low[c0], low[c1]), high[c0]), high[c1]);
-        }
         if c1 - c0 < WINDOW && r1 - r0 < WINDOW {
             // The usual footprint (a planning cell is about a DEM cell: 1 to 3 cells a side),
             // read as a fixed 3 x 3 window: no loop whose length changes from cell to cell (a
@@ -499,20 +493,12 @@ impl AxisIndex {
     /// Anywhere else (near an edge, far out, NaN) the two `of` calls decide.
     #[inline]
     fn pair(&self, v: f64, e: f64, spread: f64) -> (usize, usize) {
-        /// `2^52`: `q + ROUNDER` is `q` rounded to an integer `n` for `0 <= q < 2^52`, which
-        /// the low bits of its representation hold (no float-to-integer conversion).
-        const ROUNDER: f64 = 4_503_599_627_370_496.0;
         let q = (v - self.origin) * self.inverse;
         if (0.0..Self::FAST_LIMIT).contains(&q) {
-            let big = q + ROUNDER;
-            let n = big.to_bits() - ROUNDER.to_bits();
-            // `q - n`, exact (within half a unit of `q`'s scale), in `[-0.5, 0.5]`; `n = 0`
-            // gives `d = q >= 0`, so `n - 1` never wraps.
-            let d = q - (big - ROUNDER);
-            let (k, fraction) = if d < 0.0 { (n - 1, d + 1.0) } else { (n, d) };
+            let k = q as u32;
+            let fraction = q - f64::from(k);
             if fraction - spread > Self::PAIR_MARGIN && fraction + spread < 1.0 - Self::PAIR_MARGIN
             {
-                // `k < FAST_LIMIT`: it fits.
                 let cell = (k as usize).min(self.count - 1);
                 return (cell, cell);
             }
