@@ -610,19 +610,23 @@ mod tests {
         );
     }
 
+    /// A seeded xorshift stream of uniform draws in [0, 1) for the index tests.
+    fn uniform_draws(mut state: u64) -> impl FnMut() -> f64 {
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     /// The product with the inverse gives the division's index everywhere: on and beside
     /// every cell edge (where the two can round to different sides), at random points, below,
     /// beyond and outside the fast range, NaN and the infinities, for cell sizes that are
     /// and are not powers of two.
     #[test]
     fn the_axis_index_is_the_division_s() {
-        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut random = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut random = uniform_draws(0x9e37_79b9_7f4a_7c15_u64);
         for (origin, size, count) in [
             (-84.5, 1.0 / 3600.0, 3601),
             (480_000.0, 30.0, 4000),
@@ -659,13 +663,7 @@ mod tests {
     /// degrees and UTM metres.
     #[test]
     fn the_index_pair_is_the_two_indices_of_the_ends() {
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        let mut random = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut random = uniform_draws(0x2545_f491_4f6c_dd1d_u64);
         let mut shortcuts = 0;
         for (origin, size, count) in [
             (-85.000_138_888_889, 1.0 / 3600.0, 3601),
