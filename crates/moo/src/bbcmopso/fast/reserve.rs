@@ -575,14 +575,20 @@ mod tests {
             };
             let mut fast = Population::new(1, 2, 1);
             let mut slow = Population::new(1, 2, 1);
+            let mut merged = Population::new(1, 2, 1);
             let mut fast_scratch = ReserveScratch::default();
             let mut slow_scratch = ReserveScratch::default();
+            let mut merged_scratch = ReserveScratch::default();
             for (t, grid) in steps.iter().enumerate() {
                 let candidates = step_candidates(t, grid, real);
                 let rows: Vec<usize> =
                     (0..candidates.len()).filter(|i| !subset || i % 3 != 1).collect();
                 let rules = FeasibleRules { capacity, duplicates };
                 both_feasible(&mut fast, new(&candidates, &rows), &rules, &mut fast_scratch);
+                // The merge from the kept order, without the incremental update's state.
+                merged_scratch.feasible_2d.forget_last_update();
+                both_feasible(&mut merged, new(&candidates, &rows), &rules, &mut merged_scratch);
+                prop_assert!(same_bits(&merged, &fast), "step {}", t);
                 // The general path (other shapes) on the same steps.
                 update_feasible_reserve_general(
                     &mut slow, new(&candidates, &rows), &rules, &mut slow_scratch,

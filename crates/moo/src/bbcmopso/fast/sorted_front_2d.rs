@@ -52,6 +52,26 @@ pub(crate) struct FeasibleScratch2d {
     distances: Vec<f64>,
     ranking: Vec<(u64, u32)>,
     keep: Vec<bool>,
+    /// What the last update left, for the next one to start from (see [`incremental`]): the
+    /// set's objective values row by row (to recognise the set), its values in `order`, and
+    /// whether two neighbours of that order have equal values.
+    snapshot: Vec<f64>,
+    sorted_values: Vec<[f64; 2]>,
+    equal_neighbours: bool,
+    /// The incremental update's front values (parallel to `front`), one run of copies, and
+    /// the entries a truncation drops.
+    front_values: Vec<[f64; 2]>,
+    run: Vec<(u32, [f64; 2])>,
+    dropped: Vec<(u64, u32, u32)>,
+}
+
+impl FeasibleScratch2d {
+    /// Drops the state the incremental update starts from (the next update merges from the
+    /// kept order), for the tests of the merge.
+    #[cfg(test)]
+    pub(crate) fn forget_last_update(&mut self) {
+        self.snapshot.clear();
+    }
 }
 
 /// Whether the 2-objective update applies: two objectives, all finite.
@@ -74,6 +94,10 @@ pub(crate) fn update(
     rules: &FeasibleRules,
     scratch: &mut FeasibleScratch2d,
 ) {
+    if incremental::holds(reserve, scratch) {
+        incremental::update(reserve, new, rules, scratch);
+        return;
+    }
     let n = reserve.len();
     let total = n + new.rows.len();
     gather_values(reserve, new, scratch);
@@ -304,6 +328,7 @@ fn compact_and_keep_order(
             .map(|&r| position[r as usize])
             .filter(|&p| p != u32::MAX),
     );
+    incremental::remember(reserve, scratch);
 }
 /// Keeps in `scratch.indices` (rows in increasing order, their front order in
 /// `scratch.front`) the `capacity` rows of largest crowding distance, ties to the earlier row,
@@ -594,6 +619,456 @@ pub(crate) fn sorted_objectives(
         }));
     }
     valid
+}
+
+/// The update started from what the last one left, when the set is the one it left (its
+/// objective values bit for bit; the order and the values in it then still hold): the same
+/// rows, row order and kept order as the merge above, with work proportional to the
+/// candidates and to the rows that change, plus a few light passes over the set.
+///
+/// Why it gives the merge's result:
+///
+/// - the set is then a first front, so along its order `f1` does not fall and `f2` does not
+///   rise (two neighbours `a`, `b` have `a_2 > b_2` or equal values, else `a` would dominate
+///   `b`). A candidate is dominated by a member exactly when the last member of `f1 <= c_1`
+///   has `f2 <= c_2` and other values (one binary search); a dominated candidate is outside
+///   the union's front and dominates nothing of it, so only the others (the survivors) enter
+///   the merge;
+/// - the merge's sweep over the members between two survivors drops a prefix of them (those
+///   the tail dominates) and keeps the rest, since a kept member is never dominated by the
+///   member before it: the members are copied as blocks;
+/// - the positions whose values equal the entry before are the sweep's (the tail's) marks, and
+///   copies are thinned in those runs as above; the crowding distances along a strict front are
+///   the same terms, and the rows dropped are the `capacity`-th largest and below of the same
+///   keys (a position's order among the kept rows is its row's order).
+mod incremental {
+    use super::*;
+
+    /// Whether the set is the one the last update left.
+    pub(super) fn holds(reserve: &Population, scratch: &FeasibleScratch2d) -> bool {
+        let n = reserve.len();
+        scratch.order.len() == n
+            && scratch.sorted_values.len() == n
+            && scratch.snapshot.len() == 2 * n
+            && reserve
+                .all_objectives()
+                .iter()
+                .zip(&scratch.snapshot)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+    }
+
+    /// Records the set as left (its order already in `scratch.order`).
+    pub(super) fn remember(reserve: &Population, scratch: &mut FeasibleScratch2d) {
+        scratch.sorted_values.clear();
+        scratch.sorted_values.extend(scratch.order.iter().map(|&r| {
+            let f = reserve.objectives(r as usize);
+            [f[0], f[1]]
+        }));
+        finish(reserve, scratch);
+    }
+
+    /// The snapshot of the set and whether two neighbours of its order have equal values.
+    fn finish(reserve: &Population, scratch: &mut FeasibleScratch2d) {
+        scratch.snapshot.clear();
+        scratch.snapshot.extend_from_slice(reserve.all_objectives());
+        scratch.equal_neighbours = scratch.sorted_values.windows(2).any(|w| w[0] == w[1]);
+    }
+
+    fn key_pair(f: [f64; 2]) -> (u64, u64) {
+        (total_order_key(f[0]), total_order_key(f[1]))
+    }
+
+    /// The update; [`holds`] has been checked.
+    pub(super) fn update(
+        reserve: &mut Population,
+        new: NewPositions<'_>,
+        rules: &FeasibleRules,
+        scratch: &mut FeasibleScratch2d,
+    ) {
+        let n = reserve.len();
+        survivors(n, new, scratch);
+        sweep(n, new, scratch);
+        if rules.duplicates == DuplicateObjectives::Discard && !scratch.equal_to_previous.is_empty()
+        {
+            let constraints = |r: usize| {
+                if r < n {
+                    reserve.constraints(r)
+                } else {
+                    new.population.constraints(new.rows[r - n])
+                }
+            };
+            thin_copies(scratch, constraints);
+        }
+        if scratch.front.len() > rules.capacity {
+            truncate_front(reserve, new, rules.capacity, scratch);
+        }
+        compact(reserve, new, scratch);
+    }
+
+    /// The candidates no member dominates, as `(f1 key, f2 key, merged row)` in order.
+    fn survivors(n: usize, new: NewPositions<'_>, scratch: &mut FeasibleScratch2d) {
+        let FeasibleScratch2d {
+            sorted_values,
+            keyed,
+            ..
+        } = scratch;
+        keyed.clear();
+        for (k, &i) in new.rows.iter().enumerate() {
+            let f = new.population.objectives(i);
+            let c = [f[0], f[1]];
+            let p = sorted_values.partition_point(|v| v[0] <= c[0]);
+            if p > 0 {
+                let t = sorted_values[p - 1];
+                if t[1] <= c[1] && t != c {
+                    continue;
+                }
+            }
+            let (a, b) = key_pair(c);
+            keyed.push((a, b, (n + k) as u32));
+        }
+        keyed.sort_unstable();
+    }
+
+    /// The merge's sweep over the set's order and the survivors, into `front` (rows) and
+    /// `front_values`, with the marks of equal neighbours in `equal_to_previous`.
+    fn sweep(n: usize, new: NewPositions<'_>, scratch: &mut FeasibleScratch2d) {
+        let FeasibleScratch2d {
+            order,
+            sorted_values,
+            keyed,
+            front,
+            front_values,
+            equal_to_previous: marks,
+            equal_neighbours,
+            ..
+        } = scratch;
+        front.clear();
+        front_values.clear();
+        marks.clear();
+        let mut out = Swept {
+            tail: None,
+            front,
+            front_values,
+            marks,
+        };
+        let mut members = Members {
+            order,
+            values: sorted_values,
+            equal_neighbours: *equal_neighbours,
+            next: 0,
+        };
+        for &(a, b, r) in keyed.iter() {
+            let end = members.next
+                + members.values[members.next..].partition_point(|&v| key_pair(v) <= (a, b));
+            members.copy_until(end, &mut out);
+            let f = new.population.objectives(new.rows[r as usize - n]);
+            let c = [f[0], f[1]];
+            match out.tail {
+                Some(t) if t[1] <= c[1] && t != c => {}
+                _ => {
+                    if out.tail == Some(c) {
+                        out.marks.push(out.front.len() as u32);
+                    }
+                    out.front.push(r);
+                    out.front_values.push(c);
+                    out.tail = Some(c);
+                }
+            }
+        }
+        members.copy_until(order.len(), &mut out);
+    }
+
+    /// What the sweep has kept so far: the tail (the last kept values), the front's rows and
+    /// values, and the marks of equal neighbours.
+    struct Swept<'a> {
+        tail: Option<[f64; 2]>,
+        front: &'a mut Vec<u32>,
+        front_values: &'a mut Vec<[f64; 2]>,
+        marks: &'a mut Vec<u32>,
+    }
+
+    /// The set's order being swept.
+    struct Members<'a> {
+        order: &'a [u32],
+        values: &'a [[f64; 2]],
+        equal_neighbours: bool,
+        next: usize,
+    }
+
+    impl Members<'_> {
+        /// The sweep over the members `next..end`: the prefix the tail dominates is dropped,
+        /// the rest kept as a block.
+        fn copy_until(&mut self, end: usize, out: &mut Swept<'_>) {
+            let mut s = self.next;
+            self.next = end;
+            if let Some(t) = out.tail {
+                while s < end && t[1] <= self.values[s][1] && t != self.values[s] {
+                    s += 1;
+                }
+            }
+            if s == end {
+                return;
+            }
+            if out.tail == Some(self.values[s]) {
+                out.marks.push(out.front.len() as u32);
+            }
+            if self.equal_neighbours {
+                let base = out.front.len();
+                out.marks.extend(
+                    (s + 1..end)
+                        .filter(|&u| self.values[u] == self.values[u - 1])
+                        .map(|u| (base + u - s) as u32),
+                );
+            }
+            out.front.extend_from_slice(&self.order[s..end]);
+            out.front_values.extend_from_slice(&self.values[s..end]);
+            out.tail = Some(self.values[end - 1]);
+        }
+    }
+
+    /// [`discard_copies_in_runs`] on the front's rows and values together.
+    fn thin_copies<'c>(scratch: &mut FeasibleScratch2d, constraints: impl Fn(usize) -> &'c [f64]) {
+        let FeasibleScratch2d {
+            front,
+            front_values,
+            equal_to_previous: marks,
+            run,
+            ..
+        } = scratch;
+        let (mut kept, mut read, mut m) = (0, 0, 0);
+        while m < marks.len() {
+            let start = marks[m] as usize - 1;
+            let mut end = marks[m] as usize + 1;
+            m += 1;
+            while m < marks.len() && marks[m] as usize == end {
+                end += 1;
+                m += 1;
+            }
+            front.copy_within(read..start, kept);
+            front_values.copy_within(read..start, kept);
+            kept += start - read;
+            run.clear();
+            run.extend(
+                front[start..end]
+                    .iter()
+                    .copied()
+                    .zip(front_values[start..end].iter().copied()),
+            );
+            run.sort_unstable_by_key(|&(r, _)| r);
+            let run_start = kept;
+            for &(r, value) in run.iter() {
+                let copy = front[run_start..kept]
+                    .iter()
+                    .any(|&e| constraints(e as usize) == constraints(r as usize));
+                if !copy {
+                    front[kept] = r;
+                    front_values[kept] = value;
+                    kept += 1;
+                }
+            }
+            sort_run_by_keys(
+                &mut front[run_start..kept],
+                &mut front_values[run_start..kept],
+                run,
+            );
+            read = end;
+        }
+        let len = front.len();
+        front.copy_within(read..len, kept);
+        front_values.copy_within(read..len, kept);
+        kept += len - read;
+        front.truncate(kept);
+        front_values.truncate(kept);
+    }
+
+    /// Puts a thinned run in `(f1, f2, row)` order (rows and values together).
+    fn sort_run_by_keys(rows: &mut [u32], values: &mut [[f64; 2]], run: &mut Vec<(u32, [f64; 2])>) {
+        run.clear();
+        run.extend(rows.iter().copied().zip(values.iter().copied()));
+        run.sort_unstable_by_key(|&(r, v)| (key_pair(v), r));
+        for ((row, value), &(r, v)) in rows.iter_mut().zip(values.iter_mut()).zip(run.iter()) {
+            *row = r;
+            *value = v;
+        }
+    }
+
+    /// Drops from the front all but the `capacity` entries of largest crowding distance, ties
+    /// to the earlier row ([`super::truncate`]'s choice).
+    fn truncate_front(
+        reserve: &Population,
+        new: NewPositions<'_>,
+        capacity: usize,
+        scratch: &mut FeasibleScratch2d,
+    ) {
+        if !distances_along_strict_front(&scratch.front_values, &mut scratch.distances) {
+            truncate_through_rows(reserve, new, capacity, scratch);
+            return;
+        }
+        let FeasibleScratch2d {
+            front,
+            front_values,
+            distances,
+            dropped,
+            ..
+        } = scratch;
+        let l = front.len();
+        let excess = l - capacity;
+        // The `excess` largest keys `(!distance key, row)` (the smallest distances, ties to
+        // the later row), with their positions.
+        dropped.clear();
+        let keys = distances
+            .iter()
+            .zip(front.iter())
+            .enumerate()
+            .map(|(s, (d, &r))| (!total_order_key(*d), r, s as u32));
+        if excess <= 32 {
+            for entry in keys {
+                if dropped.len() < excess {
+                    let at = dropped.partition_point(|&e| e < entry);
+                    dropped.insert(at, entry);
+                } else if entry > dropped[0] {
+                    let at = dropped.partition_point(|&e| e < entry);
+                    dropped.copy_within(1..at, 0);
+                    dropped[at - 1] = entry;
+                }
+            }
+        } else {
+            dropped.extend(keys);
+            dropped.select_nth_unstable(capacity);
+            dropped.drain(..capacity);
+        }
+        dropped.sort_unstable_by_key(|&(_, _, s)| s);
+        let (mut kept, mut read) = (0, 0);
+        for &(_, _, s) in dropped.iter() {
+            let s = s as usize;
+            front.copy_within(read..s, kept);
+            front_values.copy_within(read..s, kept);
+            kept += s - read;
+            read = s + 1;
+        }
+        front.copy_within(read..l, kept);
+        front_values.copy_within(read..l, kept);
+        kept += l - read;
+        front.truncate(kept);
+        front_values.truncate(kept);
+    }
+
+    /// [`crowding_along_strict_front`] on the front's values in its order.
+    fn distances_along_strict_front(values: &[[f64; 2]], distances: &mut Vec<f64>) -> bool {
+        let l = values.len();
+        if l <= 2 {
+            return false;
+        }
+        let strict = values.windows(2).all(|w| {
+            let (a, b) = (key_pair(w[0]), key_pair(w[1]));
+            a.0 < b.0 && a.1 > b.1
+        });
+        if !strict {
+            return false;
+        }
+        let (first, last) = (values[0], values[l - 1]);
+        let range_1 = last[0] - first[0];
+        let range_2 = first[1] - last[1];
+        distances.clear();
+        distances.push(f64::INFINITY);
+        for w in values.windows(3) {
+            let (previous, next) = (w[0], w[2]);
+            let mut d = 0.0;
+            if range_1 > 0.0 {
+                d += (next[0] - previous[0]) / range_1;
+            }
+            if range_2 > 0.0 {
+                d += (previous[1] - next[1]) / range_2;
+            }
+            distances.push(d);
+        }
+        distances.push(f64::INFINITY);
+        true
+    }
+
+    /// The truncation of a front that is not strict, through the merge's buffers (every
+    /// merged row's values and keys, the kept rows in increasing order).
+    fn truncate_through_rows(
+        reserve: &Population,
+        new: NewPositions<'_>,
+        capacity: usize,
+        scratch: &mut FeasibleScratch2d,
+    ) {
+        let total = reserve.len() + new.rows.len();
+        gather_values(reserve, new, scratch);
+        scratch.keep.clear();
+        scratch.keep.resize(total, false);
+        for &r in &scratch.front {
+            scratch.keep[r as usize] = true;
+        }
+        scratch.indices.clear();
+        scratch
+            .indices
+            .extend((0..total as u32).filter(|&r| scratch.keep[r as usize]));
+        super::truncate(capacity, scratch);
+        let FeasibleScratch2d {
+            front,
+            front_values,
+            indices,
+            keep,
+            ..
+        } = scratch;
+        keep.clear();
+        keep.resize(total, false);
+        for &r in indices.iter() {
+            keep[r as usize] = true;
+        }
+        let mut slot = 0;
+        front_values.retain(|_| {
+            slot += 1;
+            keep[front[slot - 1] as usize]
+        });
+        front.retain(|&r| keep[r as usize]);
+    }
+
+    /// Keeps the front's rows in `reserve` (the set's rows compacted in place, the kept new
+    /// rows appended in row order) and records the next update's state.
+    fn compact(reserve: &mut Population, new: NewPositions<'_>, scratch: &mut FeasibleScratch2d) {
+        let n = reserve.len();
+        let FeasibleScratch2d {
+            order,
+            front,
+            front_values,
+            sorted_values,
+            indices,
+            position,
+            keep,
+            ..
+        } = scratch;
+        keep.clear();
+        keep.resize(n, false);
+        indices.clear();
+        for &r in front.iter() {
+            if (r as usize) < n {
+                keep[r as usize] = true;
+            } else {
+                indices.push(r);
+            }
+        }
+        indices.sort_unstable();
+        reserve.retain(|r| keep[r]);
+        position.clear();
+        position.resize(n + new.rows.len(), u32::MAX);
+        let mut next = 0;
+        for (p, &k) in position.iter_mut().zip(keep.iter()) {
+            *p = next;
+            next += u32::from(k);
+        }
+        for &r in indices.iter() {
+            reserve.push_row_of(new.population, new.rows[r as usize - n]);
+            position[r as usize] = next;
+            next += 1;
+        }
+        order.clear();
+        order.extend(front.iter().map(|&r| position[r as usize]));
+        std::mem::swap(sorted_values, front_values);
+        finish(reserve, scratch);
+    }
 }
 
 #[cfg(test)]
