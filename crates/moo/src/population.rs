@@ -439,6 +439,68 @@ impl Population {
         }
     }
 
+    /// Copies row `j` of `source` (same dimensions) over row `i` of `self`, every buffer.
+    pub(crate) fn copy_row_from(&mut self, i: usize, source: &Population, j: usize) {
+        self.debug_assert_same_shape(source);
+        for (data, from, width) in [
+            (&mut self.variables, &source.variables, self.num_variables),
+            (
+                &mut self.objectives,
+                &source.objectives,
+                self.num_objectives,
+            ),
+            (
+                &mut self.constraints,
+                &source.constraints,
+                self.num_constraints,
+            ),
+        ] {
+            copy_row(
+                &mut data[i * width..(i + 1) * width],
+                &from[j * width..(j + 1) * width],
+            );
+        }
+        self.violations[i] = source.violations[j];
+    }
+
+    /// Copies every row of `source` (same dimensions) over the rows of `self` from `start`
+    /// on, every buffer in one copy.
+    pub(crate) fn copy_rows_from(&mut self, start: usize, source: &Population) {
+        self.debug_assert_same_shape(source);
+        let n = source.len;
+        for (data, from, width) in [
+            (&mut self.variables, &source.variables, self.num_variables),
+            (
+                &mut self.objectives,
+                &source.objectives,
+                self.num_objectives,
+            ),
+            (
+                &mut self.constraints,
+                &source.constraints,
+                self.num_constraints,
+            ),
+            (&mut self.violations, &source.violations, 1),
+        ] {
+            data[start * width..(start + n) * width].copy_from_slice(&from[..n * width]);
+        }
+    }
+
+    fn debug_assert_same_shape(&self, source: &Population) {
+        debug_assert_eq!(
+            (
+                self.num_variables,
+                self.num_objectives,
+                self.num_constraints
+            ),
+            (
+                source.num_variables,
+                source.num_objectives,
+                source.num_constraints
+            )
+        );
+    }
+
     #[inline]
     pub(crate) fn push_row_of(&mut self, other: &Population, i: usize) {
         self.push_unchecked(

@@ -261,11 +261,7 @@ struct MoveContext<'a> {
 
 /// Copies row `j` of `source` over row `i` of `target` (same shape).
 fn copy_row(target: &mut Population, i: usize, source: &Population, j: usize) {
-    target.variables_mut(i).copy_from_slice(source.variables(j));
-    let (_, objectives, constraints, violations, (_, no, nc)) = target.rows_mut(i);
-    objectives[..no].copy_from_slice(source.objectives(j));
-    constraints[..nc].copy_from_slice(source.constraints(j));
-    violations[0] = source.violation(j);
+    target.copy_row_from(i, source, j);
 }
 
 impl State {
@@ -293,9 +289,7 @@ impl State {
             .pending_from
             .ok_or(MooError::NothingAsked { algorithm: NAME })?;
         let moving = self.candidates.len();
-        for k in 0..moving {
-            copy_row(&mut self.swarm, first_moving + k, &self.candidates, k);
-        }
+        self.swarm.copy_rows_from(first_moving, &self.candidates);
         self.evaluations += moving;
         self.iteration += 1;
         self.pending_from = None;

@@ -621,6 +621,37 @@ mod tests {
         }
     }
 
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// The same on long fronts (points near the line `f1 + f2 = 64`, most of them
+        /// non-dominated), so that truncations drop few or many entries of strict fronts.
+        #[test]
+        fn two_objective_merge_truncates_long_fronts(
+            steps in proptest::collection::vec(
+                proptest::collection::vec((0i32..64, 0i32..4, 0i32..2), 0..100), 1..6),
+            capacity in 1usize..70,
+        ) {
+            let mut fast = Population::new(1, 2, 1);
+            let mut slow = Population::new(1, 2, 1);
+            let mut fast_scratch = ReserveScratch::default();
+            let mut slow_scratch = ReserveScratch::default();
+            let rules = FeasibleRules { capacity, duplicates: DuplicateObjectives::Discard };
+            for (t, grid) in steps.iter().enumerate() {
+                let mut candidates = Population::new(1, 2, 1);
+                for (i, &(a, b, c)) in grid.iter().enumerate() {
+                    let f = [f64::from(a) * 0.731, f64::from(64 - a) + 0.25 * f64::from(b)];
+                    candidates.push(&[(100 * t + i) as f64], &f, &[-f64::from(c)], 0.0).unwrap();
+                }
+                let rows: Vec<usize> = (0..candidates.len()).collect();
+                both_feasible(&mut fast, new(&candidates, &rows), &rules, &mut fast_scratch);
+                update_feasible_reserve_general(
+                    &mut slow, new(&candidates, &rows), &rules, &mut slow_scratch,
+                ).unwrap();
+                prop_assert!(same_bits(&fast, &slow), "step {}", t);
+            }
+        }
+    }
+
     /// A scratch whose kept order belongs to another set is detected and rebuilt.
     #[test]
     fn two_objective_merge_rebuilds_a_foreign_order() {

@@ -527,6 +527,14 @@ pub(crate) fn crowding_and_columns(
     columns: &mut [Vec<f64>; 2],
     distances: &mut Vec<f64>,
 ) -> bool {
+    if set.num_objectives() == 2
+        && incremental::holds(set, scratch)
+        && incremental::distances_by_row(scratch, distances)
+    {
+        // The set the last update left, a strict front: its kept values give both.
+        fill_columns(&scratch.sorted_values, columns);
+        return true;
+    }
     let mut sorted = Vec::new();
     if !sorted_objectives(set, scratch, &mut sorted) {
         return false;
@@ -544,17 +552,7 @@ pub(crate) fn crowding_and_columns(
         let pair = keys[p as usize];
         (if k == 0 { pair.0 } else { pair.1 }, p)
     };
-    for (k, column) in columns.iter_mut().enumerate() {
-        column.clear();
-        if k == 0 {
-            column.extend(sorted.iter().map(|f| f[0]));
-        } else {
-            column.extend(sorted.iter().rev().map(|f| f[1]));
-        }
-        if !column.windows(2).all(|w| w[0].total_cmp(&w[1]).is_le()) {
-            column.sort_unstable_by(f64::total_cmp);
-        }
-    }
+    fill_columns(&sorted, columns);
     let FeasibleScratch2d {
         order,
         by_first,
@@ -576,6 +574,23 @@ pub(crate) fn crowding_and_columns(
     scratch.values = values;
     scratch.keys = keys;
     true
+}
+
+/// The objective columns of a set sorted in `total_cmp` order, from its values sorted by
+/// `(f1, f2)`: `f1` in that order, `f2` in the reverse one (a front's), each checked and
+/// sorted where the check fails.
+fn fill_columns(sorted: &[[f64; 2]], columns: &mut [Vec<f64>; 2]) {
+    for (k, column) in columns.iter_mut().enumerate() {
+        column.clear();
+        if k == 0 {
+            column.extend(sorted.iter().map(|f| f[0]));
+        } else {
+            column.extend(sorted.iter().rev().map(|f| f[1]));
+        }
+        if !column.windows(2).all(|w| w[0].total_cmp(&w[1]).is_le()) {
+            column.sort_unstable_by(f64::total_cmp);
+        }
+    }
 }
 
 /// Sorts by `key` each maximal run of consecutive entries that `same` joins.
@@ -601,6 +616,12 @@ pub(crate) fn sorted_objectives(
     scratch: &FeasibleScratch2d,
     out: &mut Vec<[f64; 2]>,
 ) -> bool {
+    if set.num_objectives() == 2 && incremental::holds(set, scratch) {
+        // The set the last update left: its values in order are kept.
+        out.clear();
+        out.extend_from_slice(&scratch.sorted_values);
+        return true;
+    }
     let n = set.len();
     let order = &scratch.order;
     let key = |r: u32| {
@@ -654,7 +675,7 @@ mod incremental {
                 .all_objectives()
                 .iter()
                 .zip(&scratch.snapshot)
-                .all(|(a, b)| a.to_bits() == b.to_bits())
+                .fold(true, |same, (a, b)| same & (a.to_bits() == b.to_bits()))
     }
 
     /// Records the set as left (its order already in `scratch.order`).
@@ -758,11 +779,19 @@ mod incremental {
             next: 0,
         };
         for &(a, b, r) in keyed.iter() {
-            let end = members.next
-                + members.values[members.next..].partition_point(|&v| key_pair(v) <= (a, b));
-            members.copy_until(end, &mut out);
             let f = new.population.objectives(new.rows[r as usize - n]);
             let c = [f[0], f[1]];
+            // The members before the survivor in `(f1, f2, row)` order (the survivor's row is
+            // above every member's): a smaller `f1` value has a smaller key; equal values
+            // compare by keys (signed zeros).
+            let mut end = members.next;
+            while end < members.values.len() && {
+                let v = members.values[end];
+                v[0] < c[0] || (v[0] == c[0] && key_pair(v) <= (a, b))
+            } {
+                end += 1;
+            }
+            members.copy_until(end, &mut out);
             match out.tail {
                 Some(t) if t[1] <= c[1] && t != c => {}
                 _ => {
@@ -866,11 +895,13 @@ mod incremental {
                     kept += 1;
                 }
             }
-            sort_run_by_keys(
-                &mut front[run_start..kept],
-                &mut front_values[run_start..kept],
-                run,
-            );
+            if kept - run_start > 1 {
+                sort_run_by_keys(
+                    &mut front[run_start..kept],
+                    &mut front_values[run_start..kept],
+                    run,
+                );
+            }
             read = end;
         }
         let len = front.len();
@@ -953,17 +984,40 @@ mod incremental {
         front_values.truncate(kept);
     }
 
+    /// The crowding distances of the set's rows (by row) when its kept order is a strict
+    /// front (`false` otherwise, nothing meaningful written): then the orders by `(f_k key,
+    /// row)` are that order and its reverse, and [`crowding_from_front_order`]'s terms are
+    /// those of [`distances_along_strict_front`].
+    pub(super) fn distances_by_row(
+        scratch: &mut FeasibleScratch2d,
+        distances: &mut Vec<f64>,
+    ) -> bool {
+        if !distances_along_strict_front(&scratch.sorted_values, &mut scratch.distances) {
+            return false;
+        }
+        distances.clear();
+        distances.resize(scratch.order.len(), 0.0);
+        for (&r, &d) in scratch.order.iter().zip(&scratch.distances) {
+            distances[r as usize] = d;
+        }
+        true
+    }
+
     /// [`crowding_along_strict_front`] on the front's values in its order.
     fn distances_along_strict_front(values: &[[f64; 2]], distances: &mut Vec<f64>) -> bool {
         let l = values.len();
         if l <= 2 {
             return false;
         }
-        let strict = values.windows(2).all(|w| {
-            let (a, b) = (key_pair(w[0]), key_pair(w[1]));
-            a.0 < b.0 && a.1 > b.1
-        });
-        if !strict {
+        // Strictly rising `f1` and falling `f2` keys; for finite values `<` is the keys'
+        // order, so only values that compare equal need their keys.
+        let strict = |a: [f64; 2], b: [f64; 2]| {
+            (a[0] < b[0] && a[1] > b[1]) || {
+                let (a, b) = (key_pair(a), key_pair(b));
+                a.0 < b.0 && a.1 > b.1
+            }
+        };
+        if !strict(values[0], values[1]) {
             return false;
         }
         let (first, last) = (values[0], values[l - 1]);
@@ -972,6 +1026,9 @@ mod incremental {
         distances.clear();
         distances.push(f64::INFINITY);
         for w in values.windows(3) {
+            if !strict(w[1], w[2]) {
+                return false;
+            }
             let (previous, next) = (w[0], w[2]);
             let mut d = 0.0;
             if range_1 > 0.0 {
