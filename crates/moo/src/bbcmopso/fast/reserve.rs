@@ -624,11 +624,12 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
         /// The same on long fronts (points near the line `f1 + f2 = 64`, most of them
-        /// non-dominated), so that truncations drop few or many entries of strict fronts.
+        /// non-dominated, copies discarded), so that truncations drop few or many entries of
+        /// strict fronts.
         #[test]
         fn two_objective_merge_truncates_long_fronts(
             steps in proptest::collection::vec(
-                proptest::collection::vec((0i32..64, 0i32..4, 0i32..2), 0..100), 1..6),
+                proptest::collection::vec((0i32..64, 0i32..4), 0..100), 1..6),
             capacity in 1usize..70,
         ) {
             let mut fast = Population::new(1, 2, 1);
@@ -638,9 +639,10 @@ mod tests {
             let rules = FeasibleRules { capacity, duplicates: DuplicateObjectives::Discard };
             for (t, grid) in steps.iter().enumerate() {
                 let mut candidates = Population::new(1, 2, 1);
-                for (i, &(a, b, c)) in grid.iter().enumerate() {
+                // Equal objective values are copies (one constraint value): strict fronts.
+                for (i, &(a, b)) in grid.iter().enumerate() {
                     let f = [f64::from(a) * 0.731, f64::from(64 - a) + 0.25 * f64::from(b)];
-                    candidates.push(&[(100 * t + i) as f64], &f, &[-f64::from(c)], 0.0).unwrap();
+                    candidates.push(&[(100 * t + i) as f64], &f, &[0.0], 0.0).unwrap();
                 }
                 let rows: Vec<usize> = (0..candidates.len()).collect();
                 both_feasible(&mut fast, new(&candidates, &rows), &rules, &mut fast_scratch);

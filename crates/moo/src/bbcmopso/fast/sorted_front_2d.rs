@@ -63,6 +63,7 @@ pub(crate) struct FeasibleScratch2d {
     front_values: Vec<[f64; 2]>,
     run: Vec<(u32, [f64; 2])>,
     dropped: Vec<(u64, u32, u32)>,
+    rank_keys: Vec<u64>,
 }
 
 impl FeasibleScratch2d {
@@ -940,6 +941,7 @@ mod incremental {
             front_values,
             distances,
             dropped,
+            rank_keys,
             ..
         } = scratch;
         let l = front.len();
@@ -964,11 +966,11 @@ mod incremental {
                 }
             }
         } else {
-            dropped.extend(keys);
-            dropped.select_nth_unstable(capacity);
-            dropped.drain(..capacity);
+            drop_beyond_threshold(distances, front, capacity, rank_keys, dropped);
         }
-        dropped.sort_unstable_by_key(|&(_, _, s)| s);
+        if !dropped.windows(2).all(|w| w[0].2 < w[1].2) {
+            dropped.sort_unstable_by_key(|&(_, _, s)| s);
+        }
         let (mut kept, mut read) = (0, 0);
         for &(_, _, s) in dropped.iter() {
             let s = s as usize;
@@ -1001,6 +1003,41 @@ mod incremental {
             distances[r as usize] = d;
         }
         true
+    }
+
+    /// The entries beyond the `capacity` smallest keys `(!distance key, row)` into `dropped`
+    /// (their positions third), for many of them: the key `t` at rank `capacity` of the
+    /// distance keys alone is selected; keys below it are kept, keys above it dropped, and of
+    /// the keys equal to it the earliest rows fill what the capacity leaves.
+    fn drop_beyond_threshold(
+        distances: &[f64],
+        front: &[u32],
+        capacity: usize,
+        rank_keys: &mut Vec<u64>,
+        dropped: &mut Vec<(u64, u32, u32)>,
+    ) {
+        rank_keys.clear();
+        rank_keys.extend(distances.iter().map(|d| !total_order_key(*d)));
+        let threshold = *rank_keys.select_nth_unstable(capacity).1;
+        let mut below = 0;
+        let mut ties = Vec::new();
+        for (s, (d, &r)) in distances.iter().zip(front).enumerate() {
+            let key = !total_order_key(*d);
+            if key < threshold {
+                below += 1;
+            } else if key > threshold {
+                dropped.push((key, r, s as u32));
+            } else {
+                ties.push((r, s as u32));
+            }
+        }
+        // Of the ties, the first `capacity - below` rows stay.
+        ties.sort_unstable();
+        dropped.extend(
+            ties[capacity - below..]
+                .iter()
+                .map(|&(r, s)| (threshold, r, s)),
+        );
     }
 
     /// [`crowding_along_strict_front`] on the front's values in its order.
