@@ -293,8 +293,8 @@ impl Nsga2 {
     /// Binary tournament on the crowded-comparison operator (Deb 2002, Section III-C).
     fn tournament<R: Rng + ?Sized>(&self, rng: &mut R) -> usize {
         let n = self.population.len();
-        let a = rng.random_range(0..n);
-        let b = rng.random_range(0..n);
+        let a = uniform_index(rng, n);
+        let b = uniform_index(rng, n);
         match self.ranks[a].cmp(&self.ranks[b]) {
             std::cmp::Ordering::Less => a,
             std::cmp::Ordering::Greater => b,
@@ -370,6 +370,27 @@ impl Nsga2 {
             .count();
         Ok(())
     }
+}
+
+/// `rng.random_range(0..n)` for `n >= 1`, the same draws and the same value: rand 0.9 samples
+/// a `usize` range below `u32::MAX` as a `u32` range, by Canon's biased method (its default,
+/// without the `unbiased` feature): the high word of `u * n` for one `u32` draw `u`, plus one
+/// when a second draw's high word carries the low word past `2^32` (drawn only when the low
+/// word exceeds `2^32 - n`). Written out here because the library's call, with its range
+/// checks, cost NSGA-II's tournaments about 50 instructions a draw (tested against
+/// `random_range` on many ranges and seeds).
+#[inline]
+fn uniform_index<R: Rng + ?Sized>(rng: &mut R, n: usize) -> usize {
+    let Ok(range) = u32::try_from(n) else {
+        return rng.random_range(0..n);
+    };
+    let product = u64::from(rng.next_u32()) * u64::from(range);
+    let (mut high, low) = ((product >> 32) as u32, product as u32);
+    if low > range.wrapping_neg() {
+        let carry = (u64::from(rng.next_u32()) * u64::from(range)) >> 32;
+        high += u32::from(low.checked_add(carry as u32).is_none());
+    }
+    high as usize
 }
 
 /// The `room` members of a front with the largest crowding distances, in decreasing crowding
@@ -737,6 +758,42 @@ mod tests {
             proptest::prop_assert_eq!(&packed.positions, &plain);
         }
     }
+    #[test]
+    fn uniform_index_is_random_range() {
+        use rand::RngCore;
+        let ranges = [
+            1usize,
+            2,
+            3,
+            7,
+            100,
+            101,
+            200,
+            1000,
+            65_537,
+            3 << 30,
+            u32::MAX as usize,
+        ];
+        for seed in 0..20u64 {
+            for &n in &ranges {
+                let mut mine = Xoshiro256PlusPlus::seed_from_u64(seed);
+                let mut theirs = mine.clone();
+                for _ in 0..2_000 {
+                    let value = uniform_index(&mut mine, n);
+                    assert!(value < n);
+                    assert_eq!(value, theirs.random_range(0..n), "seed {seed}, n {n}");
+                }
+                // The same number of draws.
+                assert_eq!(mine.next_u64(), theirs.next_u64());
+            }
+        }
+        // Beyond `u32`, rand's own call.
+        let n = (u32::MAX as usize) + 3;
+        let mut mine = Xoshiro256PlusPlus::seed_from_u64(9);
+        let mut theirs = mine.clone();
+        assert_eq!(uniform_index(&mut mine, n), theirs.random_range(0..n));
+    }
+
     use crate::problem::Bounds;
     use crate::runner::{RunStatus, StopReason, Termination, run, run_with_observer};
     use rand::SeedableRng;
