@@ -316,14 +316,7 @@ impl Sbx {
             return;
         }
         let power = self.power;
-        let spread = |beta: f64, u: f64| {
-            let alpha = 2.0 - 1.0 / power.apply(beta);
-            if u <= 1.0 / alpha {
-                power.root(u * alpha)
-            } else {
-                power.root(1.0 / (2.0 - u * alpha))
-            }
-        };
+        let spread = |beta: f64, u: f64| sbx_spread(power, beta, u);
         let (lower, upper) = (bounds.lower(), bounds.upper());
         for i in 0..parent1.len() {
             // One draw per variable decides whether it is recombined (pymoo draws the whole
@@ -351,6 +344,18 @@ impl Sbx {
             child1[i] = v1.clamp(lower[i], upper[i]);
             child2[i] = v2.clamp(lower[i], upper[i]);
         }
+    }
+}
+
+/// SBX's spread factor `beta_q` for the spread `beta` towards a bound and the draw `u`
+/// (inlined into its two calls a pair: the closure it was did not inline).
+#[inline(always)]
+fn sbx_spread(power: IntegerPower, beta: f64, u: f64) -> f64 {
+    let alpha = 2.0 - 1.0 / power.apply(beta);
+    if u <= 1.0 / alpha {
+        power.root(u * alpha)
+    } else {
+        power.root(1.0 / (2.0 - u * alpha))
     }
 }
 

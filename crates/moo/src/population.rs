@@ -211,31 +211,37 @@ impl Population {
     }
 
     /// Decision vector of row `i`. Panics if `i >= len` (an index the caller controls).
+    #[inline]
     pub fn variables(&self, i: usize) -> &[f64] {
         &self.variables[i * self.num_variables..(i + 1) * self.num_variables]
     }
 
     /// Mutable decision vector of row `i` (for operators writing offspring in place).
+    #[inline]
     pub fn variables_mut(&mut self, i: usize) -> &mut [f64] {
         &mut self.variables[i * self.num_variables..(i + 1) * self.num_variables]
     }
 
     /// Objective vector of row `i`.
+    #[inline]
     pub fn objectives(&self, i: usize) -> &[f64] {
         &self.objectives[i * self.num_objectives..(i + 1) * self.num_objectives]
     }
 
     /// Constraint values of row `i`.
+    #[inline]
     pub fn constraints(&self, i: usize) -> &[f64] {
         &self.constraints[i * self.num_constraints..(i + 1) * self.num_constraints]
     }
 
     /// Total violation of row `i`.
+    #[inline]
     pub fn violation(&self, i: usize) -> f64 {
         self.violations[i]
     }
 
     /// Whether row `i` is feasible (total violation zero).
+    #[inline]
     pub fn is_feasible(&self, i: usize) -> bool {
         self.violations[i] <= 0.0
     }
