@@ -175,6 +175,8 @@ impl IntegerPower {
     #[inline]
     fn root(self, x: f64) -> f64 {
         match self.integer {
+            // SBX's default, 16, unrolled: the same four roots.
+            Some(16) => x.sqrt().sqrt().sqrt().sqrt(),
             Some(n) if n > 0 && (n as u32).is_power_of_two() => {
                 let mut r = x;
                 for _ in 0..n.trailing_zeros() {
@@ -411,6 +413,7 @@ impl PolynomialMutation {
         Ok(())
     }
 
+    #[inline]
     pub(crate) fn mutate_unchecked<R: Rng + ?Sized>(
         &self,
         bounds: &Bounds,
