@@ -413,7 +413,7 @@ impl PolynomialMutation {
         Ok(())
     }
 
-    #[inline]
+    #[inline(always)]
     pub(crate) fn mutate_unchecked<R: Rng + ?Sized>(
         &self,
         bounds: &Bounds,
