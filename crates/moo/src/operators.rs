@@ -303,6 +303,7 @@ impl Sbx {
         Ok(())
     }
 
+    #[inline(always)]
     pub(crate) fn crossover_unchecked<R: Rng + ?Sized>(
         &self,
         bounds: &Bounds,
