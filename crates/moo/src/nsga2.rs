@@ -291,6 +291,7 @@ impl Nsga2 {
     }
 
     /// Binary tournament on the crowded-comparison operator (Deb 2002, Section III-C).
+    #[inline(always)]
     fn tournament<R: Rng + ?Sized>(&self, rng: &mut R) -> usize {
         let n = self.population.len();
         let a = uniform_index(rng, n);
