@@ -436,10 +436,16 @@ impl LeastCrowded {
                 chosen.sort_unstable();
                 self.positions
                     .extend(chosen.iter().map(|&key| (key & mask) as usize));
-                if !chosen
-                    .windows(2)
-                    .fold(false, |any, pair| any | ((pair[0] ^ pair[1]) & !mask == 0))
-                {
+                // Keys that share their high bits are in position order already; they need
+                // the full keys only when their distances differ (equal distances, such as
+                // a front's two infinite ends, tie by position, as they stand).
+                let position = |key: u64| (key & mask) as usize;
+                let misordered = |pair: &[u64]| {
+                    (pair[0] ^ pair[1]) & !mask == 0
+                        && crowding[position(pair[0])].to_bits()
+                            != crowding[position(pair[1])].to_bits()
+                };
+                if !chosen.windows(2).any(misordered) {
                     return;
                 }
                 let key = |j: usize| (!total_order_key(crowding[j]), j);
