@@ -333,6 +333,8 @@ impl State {
         };
         match params.kernels {
             Kernels::Fast => {
+                // A run on the pool may judge the infeasible candidates there.
+                self.scratch.parallel = params.evaluation == EvaluationMode::Parallel;
                 fast::update_feasible_reserve(
                     &mut self.feasible,
                     feasible_new,

@@ -291,6 +291,75 @@ fn overlapped_moves_and_evaluations_are_the_serial_run() {
     assert_eq!((result.front, result.population), (serial.0, serial.1));
 }
 
+/// Six-objective DTLZ2 with one inequality constraint `0.5 - x0 - x1 <= 0` (about an eighth
+/// of the box infeasible): infeasible reserve sets large enough for the pooled verdicts.
+#[cfg(feature = "parallel")]
+struct CappedDtlz(crate::problems::Dtlz);
+
+#[cfg(feature = "parallel")]
+impl Problem for CappedDtlz {
+    fn bounds(&self) -> &Bounds {
+        self.0.bounds()
+    }
+    fn num_objectives(&self) -> usize {
+        self.0.num_objectives()
+    }
+    fn num_inequality_constraints(&self) -> usize {
+        1
+    }
+    fn evaluate(&self, x: &[f64], f: &mut [f64], g: &mut [f64]) -> Result<()> {
+        self.0.evaluate(x, f, &mut [])?;
+        g[0] = 0.5 - x[0] - x[1];
+        Ok(())
+    }
+}
+
+/// The infeasible reserve update's dominance verdicts computed on the pool (six objectives,
+/// unions above `VERDICT_ROWS`) give the serial run's reserve sets, front and swarm at any
+/// thread count.
+#[cfg(feature = "parallel")]
+#[test]
+fn pooled_infeasible_verdicts_are_the_serial_run() {
+    use crate::problems::{Dtlz, DtlzKind};
+    let problem = CappedDtlz(Dtlz::new(DtlzKind::Dtlz2, 6, 5).unwrap());
+    let params = BbCmopsoParams {
+        swarm_size: 150,
+        feasible_capacity: 150,
+        infeasible_capacity: 150,
+        ..BbCmopsoParams::default()
+    };
+    let solve = |params: BbCmopsoParams| {
+        let mut optimizer = BbCmopso::new(params).unwrap();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(9);
+        let result = run(
+            &mut optimizer,
+            &problem,
+            &mut rng,
+            &Termination::Evaluations(1_500),
+        )
+        .unwrap();
+        let infeasible = optimizer.infeasible_reserve().unwrap().clone();
+        (result.front, result.population, infeasible, rng)
+    };
+    let serial = solve(params);
+    assert!(serial.2.len() > 64, "the infeasible unions stay small");
+    let parallel = BbCmopsoParams {
+        evaluation: EvaluationMode::Parallel,
+        ..params
+    };
+    for threads in [1, 2, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        assert_eq!(
+            pool.install(|| solve(parallel)),
+            serial,
+            "{threads} threads"
+        );
+    }
+}
+
 #[test]
 fn normalised_angles_and_kept_copies_also_run() {
     for params in [

@@ -45,6 +45,11 @@ pub struct ReserveScratch {
     upkeep: UpkeepScratch,
     /// The infeasible reserve set's objective orders from its last truncation.
     infeasible_orders: CarriedOrders,
+    /// Whether the dominance verdicts of the infeasible update may be computed on rayon's
+    /// pool (set by the optimiser for a run whose evaluations go there).
+    pub(crate) parallel: bool,
+    /// The verdicts computed on the pool, by row of the union.
+    verdicts: Vec<Option<InfeasibleVerdict>>,
 }
 
 impl Default for ReserveScratch {
@@ -61,6 +66,8 @@ impl Default for ReserveScratch {
             dominance: DominanceIndex::default(),
             upkeep: UpkeepScratch::default(),
             infeasible_orders: CarriedOrders::default(),
+            parallel: false,
+            verdicts: Vec::new(),
         }
     }
 }
@@ -426,9 +433,12 @@ fn judge_union(
     } else {
         scratch.dominance.rebuild(feasible);
     }
+    let pooled = !two_objectives && parallel_verdicts(union, scratch);
     for r in 0..union.len() {
         let candidate = union.objectives(r);
-        let dominance = if two_objectives {
+        let dominance = if pooled {
+            scratch.verdicts[r]
+        } else if two_objectives {
             dominance_verdict_2d(candidate, &scratch.sorted_front)
         } else {
             scratch.dominance.verdict(candidate)
@@ -442,6 +452,33 @@ fn judge_union(
             kept.push(r);
         }
     }
+}
+
+/// The union's rows per task of [`parallel_verdicts`].
+#[cfg(feature = "parallel")]
+const VERDICT_ROWS: usize = 64;
+
+/// The dominance verdicts of every row of the union against the indexed feasible set
+/// (`scratch.dominance`), computed on rayon's pool into `scratch.verdicts` when the run allows
+/// it (`scratch.parallel`) and the pool has more than one thread; `false` when they were not
+/// (then the caller asks the index row by row). Each verdict is a pure function of its row and
+/// the set, and the caller takes them in row order: the same decisions at any thread count.
+fn parallel_verdicts(union: &UnionView<'_>, scratch: &mut ReserveScratch) -> bool {
+    #[cfg(feature = "parallel")]
+    if scratch.parallel && union.len() > VERDICT_ROWS && rayon::current_num_threads() > 1 {
+        use rayon::prelude::*;
+        let dominance = &scratch.dominance;
+        scratch.verdicts.clear();
+        scratch.verdicts.par_extend(
+            (0..union.len())
+                .into_par_iter()
+                .with_min_len(VERDICT_ROWS)
+                .map(|r| dominance.verdict(union.objectives(r))),
+        );
+        return true;
+    }
+    let _ = (union, scratch);
+    false
 }
 
 /// Keeps in `reserve` the union's rows `kept` (increasing): the set's own rows compacted in
