@@ -66,29 +66,75 @@ fn render(
 /// # Errors
 /// The writers' errors.
 pub fn output_files(result: &PlanResult) -> Result<Vec<OutputFile>> {
-    let mut outputs = vec![
-        render("front.csv", |w| files::write_front_csv(result, w))?,
-        render("front.json", |w| files::write_front_json(result, w))?,
-    ];
-    let placed = result.georeference.is_some() || result.geographic_origin.is_some();
-    outputs.push(if placed {
-        render("trajectories.geojson", |w| {
-            files::write_trajectories_geojson(result, w)
-        })?
-    } else {
-        render("trajectories.planar.json", |w| {
-            files::write_trajectories_planar_json(result, w)
-        })?
-    });
     #[cfg(feature = "plot")]
-    outputs.extend([
+    {
+        let ((head, missions), pictures) = if result.threads > 1 {
+            // The pictures (about 60 % of the rendering) on a second thread while this one
+            // writes the other files: each file is a pure function of the result, and they are
+            // taken (errors included) in the serial order.
+            std::thread::scope(|scope| {
+                let pictures = scope.spawn(|| pictures(result));
+                let files = data_files(result);
+                let pictures = pictures
+                    .join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+                (files, pictures)
+            })
+        } else {
+            (data_files(result), pictures(result))
+        };
+        let mut outputs = head?;
+        outputs.extend(pictures?);
+        outputs.extend(missions?);
+        Ok(outputs)
+    }
+    #[cfg(not(feature = "plot"))]
+    {
+        let (head, missions) = data_files(result);
+        let mut outputs = head?;
+        outputs.extend(missions?);
+        Ok(outputs)
+    }
+}
+
+/// The files of [`output_files`] other than the pictures: the front and the trajectories, then
+/// the mission files.
+fn data_files(result: &PlanResult) -> (Result<Vec<OutputFile>>, Result<Vec<OutputFile>>) {
+    let placed = result.georeference.is_some() || result.geographic_origin.is_some();
+    let head = || -> Result<Vec<OutputFile>> {
+        Ok(vec![
+            render("front.csv", |w| files::write_front_csv(result, w))?,
+            render("front.json", |w| files::write_front_json(result, w))?,
+            if placed {
+                render("trajectories.geojson", |w| {
+                    files::write_trajectories_geojson(result, w)
+                })?
+            } else {
+                render("trajectories.planar.json", |w| {
+                    files::write_trajectories_planar_json(result, w)
+                })?
+            },
+        ])
+    };
+    (head(), mission_files(result, placed))
+}
+
+/// The four pictures of [`output_files`], in its order.
+#[cfg(feature = "plot")]
+fn pictures(result: &PlanResult) -> Result<[OutputFile; 4]> {
+    Ok([
         render("map.svg", |w| crate::plot::write_map_svg(result, w))?,
         render("front.svg", |w| crate::plot::write_front_svg(result, w))?,
         render("profile.svg", |w| crate::plot::write_profile_svg(result, w))?,
         render("convergence.svg", |w| {
             crate::plot::write_convergence_svg(result, w)
         })?,
-    ]);
+    ])
+}
+
+/// The mission files of [`output_files`] (none unless `placed`), in its order.
+fn mission_files(result: &PlanResult, placed: bool) -> Result<Vec<OutputFile>> {
+    let mut outputs = Vec::new();
     if placed {
         // A mission only from a trajectory verified against the terrain as the user gave it
         // (crate::verify): the others are named by `PlanResult::refused_missions`.
@@ -1004,6 +1050,20 @@ mod tests {
         // `$SKYFRONT_PREVIEW_DIR`, when set, receives the files for a person to look at.
         if let Ok(dir) = std::env::var("SKYFRONT_PREVIEW_DIR") {
             write_output_dir(&result, Path::new(&dir)).unwrap();
+        }
+    }
+
+    /// With more than one thread the pictures are rendered on a second thread: the same
+    /// files, bytes and order as on one.
+    #[test]
+    fn the_files_do_not_depend_on_the_threads() {
+        for placed in [true, false] {
+            let mut result = crate::sample::sample_result(40, placed);
+            result.threads = 1;
+            let one = output_files(&result).unwrap();
+            result.threads = 2;
+            assert_eq!(output_files(&result).unwrap(), one, "placed: {placed}");
+            assert!(one.len() >= if cfg!(feature = "plot") { 7 } else { 3 });
         }
     }
 
