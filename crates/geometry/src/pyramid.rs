@@ -30,7 +30,7 @@ use nalgebra::Point3;
 
 use crate::clearance::{Lines, Lowest, check_point, lerp, traverse};
 use crate::error::Result;
-use crate::grid::{GridSpec, HeightGrid, HeightLookup};
+use crate::grid::{GridSpec, HeightGrid, HeightLookup, OutsidePolicy, cell_index, edge};
 
 /// Base cells per block side at level 1; each level multiplies by it. A power of two (the
 /// module docs' argument needs it). Eight rather than four: a block walked down costs a new
@@ -279,7 +279,20 @@ impl HeightGrid {
         check_point(start)?;
         check_point(end)?;
         let mut lowest = Lowest::new();
-        if let Some(span) = self.inside_span(start, end, &mut lowest)? {
+        let span = self.inside_span(start, end, &mut lowest)?;
+        let inside = || {
+            matches!(self.outside_policy(), OutsidePolicy::Error)
+                || (self.contains_within_rounding(start.x, start.y)
+                    && self.contains_within_rounding(end.x, end.y))
+        };
+        if pyramid.lookup == HeightLookup::Cell
+            && span == Some((0.0, 1.0))
+            && !pyramid.levels.is_empty()
+            && inside()
+        {
+            return Ok(self.cell_floored(pyramid, start, end, floor));
+        }
+        if let Some(span) = span {
             let walk = Walk {
                 grid: self,
                 pyramid,
@@ -301,6 +314,457 @@ impl HeightGrid {
             walk.level(level, span, &mut lowest);
         }
         Ok(lowest.minimum())
+    }
+}
+
+/// One axis of a segment's walk over a lattice of cells (`cells_per_index == 1`) or of the
+/// pyramid's blocks (`8^l`): the crossing parameters of its lines, by the plain walk's own
+/// formula (`(edge(k) - a) / d`, [`Lines`]), so that a block line's crossing is the very float
+/// at which the plain walk crosses that cell line. The first and last index extend to
+/// infinity (index clamping, as in the plain walk).
+#[derive(Clone, Copy)]
+struct Track {
+    /// The segment's start coordinate and its change along the axis.
+    a: f64,
+    d: f64,
+    /// The cell lattice: `edge(origin, spacing, k)` is cell line `k`.
+    origin: f64,
+    spacing: f64,
+    inv_spacing: f64,
+    cells: usize,
+    /// Cells per index of this lattice and the count of indices.
+    per_index: usize,
+    count: usize,
+}
+
+impl Track {
+    fn new(a: f64, d: f64, origin: f64, spacing: f64, inv_spacing: f64, cells: usize) -> Self {
+        Track {
+            a,
+            d,
+            origin,
+            spacing,
+            inv_spacing,
+            cells,
+            per_index: 1,
+            count: cells,
+        }
+    }
+
+    /// The same axis over blocks of `per_index` cells.
+    fn coarse(self, per_index: usize, count: usize) -> Self {
+        Track {
+            per_index,
+            count,
+            ..self
+        }
+    }
+
+    /// The parameter at which the segment leaves index `i` in its direction of travel
+    /// (infinite at the lattice's far end and on an axis the segment does not move along):
+    /// the plain walk's `Lines::next_crossing` of the same line, bit for bit.
+    #[inline(always)]
+    fn exit(&self, i: usize) -> f64 {
+        if self.d > 0.0 && i + 1 < self.count {
+            (edge(self.origin, self.spacing, (i + 1) * self.per_index) - self.a) / self.d
+        } else if self.d < 0.0 && i >= 1 {
+            (edge(self.origin, self.spacing, i * self.per_index) - self.a) / self.d
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// The next index in the direction of travel (only called on a moving axis, before its
+    /// far end).
+    #[inline(always)]
+    fn next(&self, i: usize) -> usize {
+        if self.d > 0.0 { i + 1 } else { i - 1 }
+    }
+
+    /// The cell holding coordinate `v` by the lattice's edge rule.
+    #[inline(always)]
+    fn cell(&self, v: f64) -> usize {
+        cell_index(v, self.origin, self.spacing, self.inv_spacing, self.cells)
+    }
+
+    /// The indices of this lattice that hold the segment's start: on a moving axis the first
+    /// one it leaves at `t >= 0` (the cell below when it starts on a line and moves up, as the
+    /// plain walk starts); on a fixed axis every one whose closed extent holds it (two on a
+    /// line).
+    fn starts(&self) -> ([usize; 2], usize) {
+        let cell = self.cell(self.a);
+        let on_line = cell >= 1 && self.a == edge(self.origin, self.spacing, cell);
+        let index = |cell: usize| cell / self.per_index;
+        if self.d > 0.0 && on_line {
+            ([index(cell - 1), 0], 1)
+        } else if self.d == 0.0 && on_line && index(cell - 1) != index(cell) {
+            ([index(cell), index(cell - 1)], 2)
+        } else {
+            // Off a line, or both cells beside it in one block.
+            ([index(cell), 0], 1)
+        }
+    }
+
+    /// The previous index in the direction of travel.
+    #[inline(always)]
+    fn previous(&self, i: usize) -> usize {
+        if self.d > 0.0 { i - 1 } else { i + 1 }
+    }
+
+    /// The far end of the lattice in the direction of travel.
+    fn far_end(&self) -> usize {
+        if self.d < 0.0 { 0 } else { self.count - 1 }
+    }
+
+    /// On a moving axis, the first cell of `first ..= last` (in the direction of travel) that
+    /// the segment leaves at or after `t` (so the one that holds the point at `t`, the plain
+    /// walk's cell there), and its exit; `guess` (the cell of the point at `t`, off by one at
+    /// most through rounding) saves most of the search.
+    #[inline(always)]
+    fn first_leaving(&self, (first, last): (usize, usize), t: f64, guess: f64) -> (usize, f64) {
+        let mut i = self.cell(guess).clamp(first.min(last), first.max(last));
+        let mut exit = self.exit(i);
+        while exit < t && i != last {
+            i = self.next(i);
+            exit = self.exit(i);
+        }
+        while i != first {
+            let before = self.previous(i);
+            let before_exit = self.exit(before);
+            if before_exit < t {
+                break;
+            }
+            (i, exit) = (before, before_exit);
+        }
+        (i, exit)
+    }
+
+    /// The cells of block `block` (of `per_block` cells) in the direction of travel: first
+    /// and last.
+    #[inline(always)]
+    fn block_cells(&self, block: usize, per_block: usize) -> (usize, usize) {
+        let low = block * per_block;
+        let high = (low + per_block).min(self.cells) - 1;
+        if self.d < 0.0 {
+            (high, low)
+        } else {
+            (low, high)
+        }
+    }
+}
+
+/// The walk over the indices `(i, j)` of a lattice whose closed extent the segment's ground
+/// track meets for `t` in `[t, 1]`, from `(i, j)` (whose extents hold the point at `t`, with
+/// exits `xh`, `yh`) to the segment's end or until it leaves the indices `..= stop` (in the
+/// direction of travel): `visit(i, j, t_enter, t_leave)` with the plain walk's pieces (a
+/// corner touches the two indices beside the diagonal with a zero-length piece).
+#[inline(always)]
+fn walk_lattice(
+    (x, y): (&Track, &Track),
+    (mut i, mut j): (usize, usize),
+    (mut xh, mut yh): (f64, f64),
+    (x_stop, y_stop): (usize, usize),
+    mut t: f64,
+    visit: &mut impl FnMut(usize, usize, f64, f64),
+) {
+    loop {
+        let crossing = xh.min(yh);
+        if crossing > 1.0 {
+            visit(i, j, t, 1.0);
+            return;
+        }
+        visit(i, j, t, crossing);
+        if xh < yh {
+            if i == x_stop {
+                return;
+            }
+            i = x.next(i);
+            xh = x.exit(i);
+        } else if yh < xh {
+            if j == y_stop {
+                return;
+            }
+            j = y.next(j);
+            yh = y.exit(j);
+        } else {
+            // Through a corner: the two indices beside the diagonal touch it too.
+            let (more_x, more_y) = (i != x_stop, j != y_stop);
+            if more_x {
+                visit(x.next(i), j, crossing, crossing);
+            }
+            if more_y {
+                visit(i, y.next(j), crossing, crossing);
+            }
+            if !(more_x && more_y) {
+                return;
+            }
+            i = x.next(i);
+            j = y.next(j);
+            xh = x.exit(i);
+            yh = y.exit(j);
+        }
+        t = crossing;
+    }
+}
+
+/// A block of level 1 waiting to be walked down: its bound, where the segment enters it, its
+/// indices.
+#[derive(Clone, Copy, Default)]
+struct Waiting {
+    bound: f64,
+    enter: f64,
+    column: usize,
+    row: usize,
+}
+
+/// Room for the blocks of one segment waiting to be walked down; further ones are walked down
+/// at once (the order changes no bit of the result, only how much is skipped).
+const WAITING: usize = 24;
+
+/// The segment and the grid of [`HeightGrid::cell_floored`], shared by its walks.
+struct CellCheck<'a> {
+    x: Track,
+    y: Track,
+    start_z: f64,
+    end_z: f64,
+    rise: f64,
+    heights: &'a [f64],
+    columns: usize,
+}
+
+impl<'a> CellCheck<'a> {
+    fn new(grid: &'a HeightGrid, start: &Point3<f64>, end: &Point3<f64>) -> Self {
+        let spec = grid.spec();
+        let (inv_dx, inv_dy) = grid.inv_cell_sizes();
+        CellCheck {
+            x: Track::new(
+                start.x,
+                end.x - start.x,
+                spec.origin.x,
+                spec.cell_size_x,
+                inv_dx,
+                spec.columns,
+            ),
+            y: Track::new(
+                start.y,
+                end.y - start.y,
+                spec.origin.y,
+                spec.cell_size_y,
+                inv_dy,
+                spec.rows,
+            ),
+            start_z: start.z,
+            end_z: end.z,
+            rise: end.z - start.z,
+            heights: grid.heights(),
+            columns: spec.columns,
+        }
+    }
+
+    /// Visits the blocks of `level` the segment crosses: `visit(column, row, t_enter,
+    /// t_leave)`, the pieces of the plain walk over the block lines (which are cell lines).
+    #[inline(always)]
+    fn blocks(&self, level: &Level, visit: &mut impl FnMut(usize, usize, f64, f64)) {
+        let bx = self.x.coarse(level.block, level.columns);
+        let by = self.y.coarse(level.block, level.rows);
+        let (x_starts, nx) = bx.starts();
+        let (y_starts, ny) = by.starts();
+        for &i in &x_starts[..nx] {
+            for &j in &y_starts[..ny] {
+                walk_lattice(
+                    (&bx, &by),
+                    (i, j),
+                    (bx.exit(i), by.exit(j)),
+                    (bx.far_end(), by.far_end()),
+                    0.0,
+                    visit,
+                );
+            }
+        }
+    }
+}
+
+impl CellCheck<'_> {
+    /// The plain walk's altitude at parameter `t` ([`lerp`]'s `z`, bit for bit).
+    #[inline(always)]
+    fn altitude(&self, t: f64) -> f64 {
+        if t >= 1.0 {
+            self.end_z
+        } else {
+            self.start_z + self.rise * t
+        }
+    }
+
+    /// The lowest altitude over the piece `[ta, tb]` of `[0, 1]`, to below rounding: the
+    /// altitude is monotone in `t` on `[0, 1)`, and [`lerp`] gives the end point itself at
+    /// `t = 1` (which may lie an ulp off `start + rise`).
+    #[inline(always)]
+    fn lowest_altitude(&self, ta: f64, tb: f64) -> f64 {
+        let t = if self.rise >= 0.0 { ta } else { tb };
+        let low = self.start_z + self.rise * t;
+        if tb >= 1.0 { low.min(self.end_z) } else { low }
+    }
+
+    /// The exact minimum of `altitude - height` over the cells of level-1 block `(bx, by)`
+    /// (of `per_block` cells a side) that the segment crosses, entering it at `enter`: the
+    /// plain cell walk's values of those cells, bit for bit.
+    fn block_minimum(&self, block: (usize, usize), per_block: usize, enter: f64) -> f64 {
+        let mut lowest = f64::INFINITY;
+        let rising = self.rise >= 0.0;
+        self.block_cells(block, per_block, enter, &mut |i, j, ta, tb| {
+            let height = self.heights[j * self.columns + i];
+            // The plain walk's value of the cell: the altitude is linear in t and the height
+            // constant, so the lowest is at the piece's lower end.
+            let value = self.altitude(if rising { ta } else { tb }) - height;
+            lowest = lowest.min(value);
+        });
+        lowest
+    }
+
+    /// Visits the cells of level-1 block `(bx, by)` that the segment crosses, entering it at
+    /// `enter`, with the plain cell walk's pieces: `visit(column, row, t_enter, t_leave)`.
+    #[inline(always)]
+    fn block_cells(
+        &self,
+        (bx, by): (usize, usize),
+        per_block: usize,
+        enter: f64,
+        visit: &mut impl FnMut(usize, usize, f64, f64),
+    ) {
+        let (x, y) = (&self.x, &self.y);
+        let x_cells = x.block_cells(bx, per_block);
+        let y_cells = y.block_cells(by, per_block);
+        // The cells that hold the point at `enter`: on a moving axis the first one left at or
+        // after it, on a fixed axis the (one or two) cells of the block holding the line.
+        let starts = |track: &Track, (first, last): (usize, usize)| {
+            let mut out = [(0, f64::INFINITY); 2];
+            if track.d == 0.0 {
+                let (cells, count) = track.starts();
+                let (low, high) = (first.min(last), first.max(last));
+                let mut n = 0;
+                for &cell in &cells[..count] {
+                    if (low..=high).contains(&cell) {
+                        out[n] = (cell, f64::INFINITY);
+                        n += 1;
+                    }
+                }
+                (out, n)
+            } else {
+                let guess = track.a + track.d * enter;
+                out[0] = track.first_leaving((first, last), enter, guess);
+                (out, 1)
+            }
+        };
+        let (x_starts, nx) = starts(x, x_cells);
+        let (y_starts, ny) = starts(y, y_cells);
+        for &(i, xh) in &x_starts[..nx] {
+            for &(j, yh) in &y_starts[..ny] {
+                walk_lattice(
+                    (x, y),
+                    (i, j),
+                    (xh, yh),
+                    (x_cells.1, y_cells.1),
+                    enter,
+                    visit,
+                );
+            }
+        }
+    }
+}
+
+impl HeightGrid {
+    /// [`HeightGrid::exact_clearance_floored`] for the cell lookup, a segment inside the
+    /// extent (both ends) and a pyramid of at least one level (see there and the module docs).
+    fn cell_floored(
+        &self,
+        pyramid: &MaxPyramid,
+        start: &Point3<f64>,
+        end: &Point3<f64>,
+        floor: f64,
+    ) -> f64 {
+        let check = CellCheck::new(self, start, end);
+        let (x, y) = (&check.x, &check.y);
+        // (a) The whole segment against the highest terrain of the at most 2 x 2 blocks of
+        // the finest level that hold every cell it may touch (one cell beyond the end points'
+        // cells each way covers a line touched through rounding).
+        let lowest = check.lowest_altitude(0.0, 1.0);
+        let span = |track: &Track, a: f64, b: f64| {
+            let (ca, cb) = (track.cell(a), track.cell(b));
+            (
+                ca.min(cb).saturating_sub(1),
+                (ca.max(cb) + 1).min(track.cells - 1),
+            )
+        };
+        let (x_low, x_high) = span(x, start.x, end.x);
+        let (y_low, y_high) = span(y, start.y, end.y);
+        for level in &pyramid.levels {
+            let b = level.block;
+            let (bx0, bx1, by0, by1) = (x_low / b, x_high / b, y_low / b, y_high / b);
+            if bx1 - bx0 <= 1 && by1 - by0 <= 1 {
+                let m = &level.maxima;
+                let c = level.columns;
+                let highest = m[by0 * c + bx0]
+                    .max(m[by0 * c + bx1])
+                    .max(m[by1 * c + bx0])
+                    .max(m[by1 * c + bx1]);
+                let bound = lowest - highest;
+                if bound >= floor {
+                    return bound;
+                }
+                break;
+            }
+        }
+        // (b) The blocks of level 1 along the segment, each with the bound `lowest altitude
+        // over its piece - its highest terrain` (at most the value of any cell of it the
+        // segment crosses): those at or above the floor are cleared at once.
+        let level = &pyramid.levels[0];
+        let per_block = level.block;
+        let mut waiting = [Waiting::default(); WAITING];
+        let mut count = 0;
+        let mut cleared = f64::INFINITY;
+        let mut best = f64::INFINITY;
+        check.blocks(level, &mut |i, j, ta, tb| {
+            let bound = check.lowest_altitude(ta, tb) - level.maxima[j * level.columns + i];
+            if bound >= floor {
+                cleared = cleared.min(bound);
+            } else if count < WAITING {
+                waiting[count] = Waiting {
+                    bound,
+                    enter: ta,
+                    column: i,
+                    row: j,
+                };
+                count += 1;
+            } else if bound < best {
+                best = best.min(check.block_minimum((i, j), per_block, ta));
+            }
+        });
+        // (c) The blocks below the floor, lowest bound first, walked down cell by cell until
+        // the next bound is not below the lowest value found: no cell of it or of the blocks
+        // after it can lower that value.
+        let waiting = &mut waiting[..count];
+        for k in 1..waiting.len() {
+            let mut m = k;
+            while m > 0 && waiting[m].bound < waiting[m - 1].bound {
+                waiting.swap(m, m - 1);
+                m -= 1;
+            }
+        }
+        for block in waiting.iter() {
+            if block.bound >= best {
+                break;
+            }
+            let indices = (block.column, block.row);
+            best = best.min(check.block_minimum(indices, per_block, block.enter));
+        }
+        // Below the floor: the exact minimum (every block left has a bound at least that
+        // high). Otherwise the segment clears, and the least of what was proved is a bound
+        // of its clearance at least `floor`.
+        if best < floor {
+            best
+        } else {
+            best.min(cleared)
+        }
     }
 }
 
@@ -403,6 +867,132 @@ mod tests {
                 })
             },
         )
+    }
+
+    /// The bits of a piece's parameter, `-0` read as `0`: where the two walks take the larger
+    /// of `0` and `-0` in another order, the altitude `start + rise t` there is the same float
+    /// either way (`start + 0 == start + -0` unless `start` is `-0`, and then the clearance
+    /// is a signed zero, whose `floor - value` is the same).
+    fn bits(t: f64) -> u64 {
+        (t + 0.0).to_bits()
+    }
+
+    /// The plain cell walk's pieces `(column, row, t_enter, t_leave)` of a segment inside the
+    /// extent, as a sorted set of bits.
+    fn plain_pieces(
+        grid: &HeightGrid,
+        a: &Point3<f64>,
+        b: &Point3<f64>,
+    ) -> Vec<(usize, usize, u64, u64)> {
+        let spec = grid.spec();
+        let (inv_dx, inv_dy) = grid.inv_cell_sizes();
+        let x_lines = Lines {
+            origin: spec.origin.x,
+            spacing: spec.cell_size_x,
+            inv_spacing: inv_dx,
+            count: spec.columns,
+        };
+        let y_lines = Lines {
+            origin: spec.origin.y,
+            spacing: spec.cell_size_y,
+            inv_spacing: inv_dy,
+            count: spec.rows,
+        };
+        let mut out = Vec::new();
+        traverse(&x_lines, &y_lines, a, b, (0.0, 1.0), &mut |i, j, ta, tb| {
+            out.push((i, j, bits(ta), bits(tb)));
+        });
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
+    /// The cell check's pieces: every block of level 1 it crosses, walked down cell by cell.
+    fn block_pieces(
+        grid: &HeightGrid,
+        pyramid: &MaxPyramid,
+        a: &Point3<f64>,
+        b: &Point3<f64>,
+    ) -> Vec<(usize, usize, u64, u64)> {
+        let check = CellCheck::new(grid, a, b);
+        let level = &pyramid.levels[0];
+        let mut blocks = Vec::new();
+        check.blocks(level, &mut |i, j, ta, _| blocks.push((i, j, ta)));
+        let mut out = Vec::new();
+        for (i, j, ta) in blocks {
+            check.block_cells((i, j), level.block, ta, &mut |i, j, ta, tb| {
+                out.push((i, j, bits(ta), bits(tb)));
+            });
+        }
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
+    /// A segment inside `grid`'s extent from unit coordinates: snapped to the cell lattice
+    /// (along lines, through corners), vertical, horizontal or of zero length when asked.
+    fn segment(
+        grid: &HeightGrid,
+        (ua, va, za): (f64, f64, f64),
+        (ub, vb, zb): (f64, f64, f64),
+        (snap, vertical, horizontal): (bool, bool, bool),
+    ) -> (Point3<f64>, Point3<f64>) {
+        let spec = *grid.spec();
+        let (min, max) = (grid.min_corner(), grid.max_corner());
+        let at = |u: f64, v: f64, z: f64| {
+            let (u, v) = if snap {
+                let q = |u: f64, n: usize| (u * n as f64).round() / n as f64;
+                (q(u, spec.columns), q(v, spec.rows))
+            } else {
+                (u, v)
+            };
+            Point3::new(min.x + u * (max.x - min.x), min.y + v * (max.y - min.y), z)
+        };
+        let ub = if vertical { ua } else { ub };
+        let vb = if horizontal { va } else { vb };
+        (at(ua, va, za), at(ub, vb, zb))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+
+        /// The cell check walks the very cells of the plain walk, with the same pieces bit
+        /// for bit: the blocks of level 1 along the segment, each walked down from where the
+        /// segment enters it (along lines, through corners, vertical, of zero length).
+        #[test]
+        fn the_cell_check_walks_the_plain_walks_pieces(
+            grid in grid(),
+            a in (0.0f64..=1.0, 0.0f64..=1.0, 0.0f64..4.0),
+            b in (0.0f64..=1.0, 0.0f64..=1.0, 0.0f64..4.0),
+            shape in (any::<bool>(), any::<bool>(), any::<bool>()),
+        ) {
+            let pyramid = MaxPyramid::new(&grid, HeightLookup::Cell);
+            prop_assume!(!pyramid.levels.is_empty());
+            let (a, b) = segment(&grid, a, b, shape);
+            prop_assert_eq!(block_pieces(&grid, &pyramid, &a, &b), plain_pieces(&grid, &a, &b));
+        }
+
+        /// Below the floor the cell check is the plain cell walk's minimum bit for bit (so
+        /// the graded constraint `floor - value` is where it is positive); at or above it, it
+        /// is a bound it proved: at least the floor and at most the plain walk's minimum.
+        #[test]
+        fn the_cell_check_is_the_plain_walk_below_the_floor(
+            grid in grid(),
+            a in (0.0f64..=1.0, 0.0f64..=1.0, 0.0f64..4.0),
+            b in (0.0f64..=1.0, 0.0f64..=1.0, 0.0f64..4.0),
+            shape in (any::<bool>(), any::<bool>(), any::<bool>()),
+            floor in -1.0f64..2.0,
+        ) {
+            let pyramid = MaxPyramid::new(&grid, HeightLookup::Cell);
+            let (a, b) = segment(&grid, a, b, shape);
+            let plain = grid.exact_clearance(&a, &b, HeightLookup::Cell).unwrap().minimum;
+            let fast = grid.exact_clearance_floored(&pyramid, &a, &b, floor).unwrap();
+            if plain < floor {
+                prop_assert_eq!((floor - fast).to_bits(), (floor - plain).to_bits(), "{} vs {}", fast, plain);
+            } else {
+                prop_assert!(fast >= floor && fast <= plain, "{fast} vs {plain}, floor {floor}");
+            }
+        }
     }
 
     proptest! {
