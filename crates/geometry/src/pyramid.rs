@@ -335,6 +335,12 @@ struct Track {
     /// Cells per index of this lattice and the count of indices.
     per_index: usize,
     count: usize,
+    /// The lattice's far end in the direction of travel, where the exit is infinite.
+    far: usize,
+    /// The step to the next index (`1`, or `-1` wrapping) and the offset of an index's exit
+    /// line (`1` up, `0` down).
+    step: usize,
+    offset: usize,
 }
 
 impl Track {
@@ -348,6 +354,9 @@ impl Track {
             cells,
             per_index: 1,
             count: cells,
+            far: if d < 0.0 { 0 } else { cells - 1 },
+            step: if d < 0.0 { usize::MAX } else { 1 },
+            offset: usize::from(d > 0.0),
         }
     }
 
@@ -356,21 +365,36 @@ impl Track {
         Track {
             per_index,
             count,
+            far: if self.d < 0.0 { 0 } else { count - 1 },
             ..self
         }
     }
 
-    /// The parameter at which the segment leaves index `i` in its direction of travel
-    /// (infinite at the lattice's far end and on an axis the segment does not move along):
-    /// the plain walk's `Lines::next_crossing` of the same line, bit for bit.
+    /// On a moving axis, the parameter at which the segment leaves index `i` in its
+    /// direction of travel (infinite at the lattice's far end): the plain walk's
+    /// `Lines::next_crossing` of the same line, bit for bit. (A fixed axis never leaves an
+    /// index: its callers take infinity without asking.)
     #[inline(always)]
     fn exit(&self, i: usize) -> f64 {
-        if self.d > 0.0 && i + 1 < self.count {
-            (edge(self.origin, self.spacing, (i + 1) * self.per_index) - self.a) / self.d
-        } else if self.d < 0.0 && i >= 1 {
-            (edge(self.origin, self.spacing, i * self.per_index) - self.a) / self.d
-        } else {
+        if i == self.far {
             f64::INFINITY
+        } else {
+            (edge(
+                self.origin,
+                self.spacing,
+                (i + self.offset) * self.per_index,
+            ) - self.a)
+                / self.d
+        }
+    }
+
+    /// The exit of index `i` on any axis: infinite on a fixed one.
+    #[inline(always)]
+    fn exit_or_never(&self, i: usize) -> f64 {
+        if self.d == 0.0 {
+            f64::INFINITY
+        } else {
+            self.exit(i)
         }
     }
 
@@ -378,7 +402,7 @@ impl Track {
     /// far end).
     #[inline(always)]
     fn next(&self, i: usize) -> usize {
-        if self.d > 0.0 { i + 1 } else { i - 1 }
+        i.wrapping_add(self.step)
     }
 
     /// The cell holding coordinate `v` by the lattice's edge rule.
@@ -408,21 +432,16 @@ impl Track {
     /// The previous index in the direction of travel.
     #[inline(always)]
     fn previous(&self, i: usize) -> usize {
-        if self.d > 0.0 { i - 1 } else { i + 1 }
+        i.wrapping_sub(self.step)
     }
 
-    /// The far end of the lattice in the direction of travel.
-    fn far_end(&self) -> usize {
-        if self.d < 0.0 { 0 } else { self.count - 1 }
-    }
-
-    /// On a moving axis, the first cell of `first ..= last` (in the direction of travel) that
-    /// the segment leaves at or after `t` (so the one that holds the point at `t`, the plain
-    /// walk's cell there), and its exit; `guess` (the cell of the point at `t`, off by one at
-    /// most through rounding) saves most of the search.
+    /// On a moving axis, the first index of `first ..= last` (in the direction of travel)
+    /// that the segment leaves at or after `t` (so the one that holds the point at `t`, the
+    /// plain walk's there), and its exit; `guess` (the coordinate of the point at `t`, whose
+    /// index is off by one at most through rounding) saves most of the search.
     #[inline(always)]
     fn first_leaving(&self, (first, last): (usize, usize), t: f64, guess: f64) -> (usize, f64) {
-        let mut i = self.cell(guess).clamp(first.min(last), first.max(last));
+        let mut i = (self.cell(guess) / self.per_index).clamp(first.min(last), first.max(last));
         let mut exit = self.exit(i);
         while exit < t && i != last {
             i = self.next(i);
@@ -439,12 +458,12 @@ impl Track {
         (i, exit)
     }
 
-    /// The cells of block `block` (of `per_block` cells) in the direction of travel: first
-    /// and last.
+    /// The indices of this lattice inside index `parent` of the next coarser one, in the
+    /// direction of travel: first and last.
     #[inline(always)]
-    fn block_cells(&self, block: usize, per_block: usize) -> (usize, usize) {
-        let low = block * per_block;
-        let high = (low + per_block).min(self.cells) - 1;
+    fn children(&self, parent: usize) -> (usize, usize) {
+        let low = parent * BRANCHING;
+        let high = (low + BRANCHING).min(self.count) - 1;
         if self.d < 0.0 {
             (high, low)
         } else {
@@ -456,8 +475,10 @@ impl Track {
 /// The walk over the indices `(i, j)` of a lattice whose closed extent the segment's ground
 /// track meets for `t` in `[t, 1]`, from `(i, j)` (whose extents hold the point at `t`, with
 /// exits `xh`, `yh`) to the segment's end or until it leaves the indices `..= stop` (in the
-/// direction of travel): `visit(i, j, t_enter, t_leave)` with the plain walk's pieces (a
-/// corner touches the two indices beside the diagonal with a zero-length piece).
+/// direction of travel): `visit(i, j, t_enter, t_leave, entered)` with the plain walk's
+/// pieces (a corner touches the two indices beside the diagonal with a zero-length piece),
+/// `entered` saying across which of the index's lines the segment came in ([`ACROSS_X`],
+/// [`ACROSS_Y`], both, or neither for the first index).
 #[inline(always)]
 fn walk_lattice(
     (x, y): (&Track, &Track),
@@ -465,35 +486,38 @@ fn walk_lattice(
     (mut xh, mut yh): (f64, f64),
     (x_stop, y_stop): (usize, usize),
     mut t: f64,
-    visit: &mut impl FnMut(usize, usize, f64, f64),
+    visit: &mut impl FnMut(usize, usize, f64, f64, u8),
 ) {
+    let mut entered = 0;
     loop {
         let crossing = xh.min(yh);
         if crossing > 1.0 {
-            visit(i, j, t, 1.0);
+            visit(i, j, t, 1.0, entered);
             return;
         }
-        visit(i, j, t, crossing);
+        visit(i, j, t, crossing, entered);
         if xh < yh {
             if i == x_stop {
                 return;
             }
             i = x.next(i);
             xh = x.exit(i);
+            entered = ACROSS_X;
         } else if yh < xh {
             if j == y_stop {
                 return;
             }
             j = y.next(j);
             yh = y.exit(j);
+            entered = ACROSS_Y;
         } else {
             // Through a corner: the two indices beside the diagonal touch it too.
             let (more_x, more_y) = (i != x_stop, j != y_stop);
             if more_x {
-                visit(x.next(i), j, crossing, crossing);
+                visit(x.next(i), j, crossing, crossing, ACROSS_X);
             }
             if more_y {
-                visit(i, y.next(j), crossing, crossing);
+                visit(i, y.next(j), crossing, crossing, ACROSS_Y);
             }
             if !(more_x && more_y) {
                 return;
@@ -502,24 +526,40 @@ fn walk_lattice(
             j = y.next(j);
             xh = x.exit(i);
             yh = y.exit(j);
+            entered = ACROSS_X | ACROSS_Y;
         }
         t = crossing;
     }
 }
 
-/// A block of level 1 waiting to be walked down: its bound, where the segment enters it, its
-/// indices.
+/// [`walk_lattice`]'s `entered`: across the line of the x axis (a column line) into the index.
+const ACROSS_X: u8 = 1;
+/// [`walk_lattice`]'s `entered`: across a row line.
+const ACROSS_Y: u8 = 2;
+
+/// A block waiting to be walked down: its bound, where the segment enters it, its indices.
 #[derive(Clone, Copy, Default)]
 struct Waiting {
     bound: f64,
     enter: f64,
     column: usize,
     row: usize,
+    entered: u8,
 }
 
-/// Room for the blocks of one segment waiting to be walked down; further ones are walked down
-/// at once (the order changes no bit of the result, only how much is skipped).
-const WAITING: usize = 24;
+/// The running state of one segment's search: the lowest cell value found, the lowest bound
+/// of a block cleared, the stack of waiting blocks (each walk's after its parent's).
+struct Search<'w> {
+    best: f64,
+    cleared: f64,
+    waiting: &'w mut Vec<Waiting>,
+}
+
+thread_local! {
+    /// The waiting blocks' stack, kept between segments (no allocation, no zeroing, per
+    /// segment).
+    static WAITING: std::cell::RefCell<Vec<Waiting>> = const { std::cell::RefCell::new(Vec::new()) };
+}
 
 /// The segment and the grid of [`HeightGrid::cell_floored`], shared by its walks.
 struct CellCheck<'a> {
@@ -560,28 +600,6 @@ impl<'a> CellCheck<'a> {
             columns: spec.columns,
         }
     }
-
-    /// Visits the blocks of `level` the segment crosses: `visit(column, row, t_enter,
-    /// t_leave)`, the pieces of the plain walk over the block lines (which are cell lines).
-    #[inline(always)]
-    fn blocks(&self, level: &Level, visit: &mut impl FnMut(usize, usize, f64, f64)) {
-        let bx = self.x.coarse(level.block, level.columns);
-        let by = self.y.coarse(level.block, level.rows);
-        let (x_starts, nx) = bx.starts();
-        let (y_starts, ny) = by.starts();
-        for &i in &x_starts[..nx] {
-            for &j in &y_starts[..ny] {
-                walk_lattice(
-                    (&bx, &by),
-                    (i, j),
-                    (bx.exit(i), by.exit(j)),
-                    (bx.far_end(), by.far_end()),
-                    0.0,
-                    visit,
-                );
-            }
-        }
-    }
 }
 
 impl CellCheck<'_> {
@@ -606,12 +624,12 @@ impl CellCheck<'_> {
     }
 
     /// The exact minimum of `altitude - height` over the cells of level-1 block `(bx, by)`
-    /// (of `per_block` cells a side) that the segment crosses, entering it at `enter`: the
-    /// plain cell walk's values of those cells, bit for bit.
-    fn block_minimum(&self, block: (usize, usize), per_block: usize, enter: f64) -> f64 {
+    /// that the segment crosses, entering it at `enter`: the plain cell walk's values of
+    /// those cells, bit for bit.
+    fn block_minimum(&self, block: (usize, usize, u8), enter: f64) -> f64 {
         let mut lowest = f64::INFINITY;
         let rising = self.rise >= 0.0;
-        self.block_cells(block, per_block, enter, &mut |i, j, ta, tb| {
+        self.block_cells(block, enter, &mut |i, j, ta, tb, _| {
             let height = self.heights[j * self.columns + i];
             // The plain walk's value of the cell: the altitude is linear in t and the height
             // constant, so the lowest is at the piece's lower end.
@@ -626,48 +644,166 @@ impl CellCheck<'_> {
     #[inline(always)]
     fn block_cells(
         &self,
-        (bx, by): (usize, usize),
-        per_block: usize,
+        parent: (usize, usize, u8),
         enter: f64,
-        visit: &mut impl FnMut(usize, usize, f64, f64),
+        visit: &mut impl FnMut(usize, usize, f64, f64, u8),
     ) {
-        let (x, y) = (&self.x, &self.y);
-        let x_cells = x.block_cells(bx, per_block);
-        let y_cells = y.block_cells(by, per_block);
-        // The cells that hold the point at `enter`: on a moving axis the first one left at or
-        // after it, on a fixed axis the (one or two) cells of the block holding the line.
-        let starts = |track: &Track, (first, last): (usize, usize)| {
-            let mut out = [(0, f64::INFINITY); 2];
-            if track.d == 0.0 {
-                let (cells, count) = track.starts();
-                let (low, high) = (first.min(last), first.max(last));
-                let mut n = 0;
-                for &cell in &cells[..count] {
-                    if (low..=high).contains(&cell) {
-                        out[n] = (cell, f64::INFINITY);
-                        n += 1;
-                    }
-                }
-                (out, n)
+        children((&self.x, &self.y), parent, enter, visit);
+    }
+
+    /// The blocks of `level` along the segment (inside block `parent` of the next coarser
+    /// level, entered at the given parameter, or over the whole grid), each with its bound
+    /// `lowest altitude over its piece - its highest terrain` (at most the value of any cell
+    /// of it the segment crosses): those at or above the floor are cleared, the others walked
+    /// down, lowest bound first, until the next bound is not below the lowest value found
+    /// (no cell of it or of the blocks after it can lower that value).
+    fn descend(
+        &self,
+        pyramid: &MaxPyramid,
+        floor: f64,
+        search: &mut Search<'_>,
+        level: usize,
+        parent: Option<(usize, usize, f64, u8)>,
+    ) {
+        let blocks = &pyramid.levels[level - 1];
+        let x = self.x.coarse(blocks.block, blocks.columns);
+        let y = self.y.coarse(blocks.block, blocks.rows);
+        let base = search.waiting.len();
+        let mut visit = |i: usize, j: usize, ta: f64, tb: f64, entered: u8| {
+            let bound = self.lowest_altitude(ta, tb) - blocks.maxima[j * blocks.columns + i];
+            if bound >= floor {
+                search.cleared = search.cleared.min(bound);
             } else {
-                let guess = track.a + track.d * enter;
-                out[0] = track.first_leaving((first, last), enter, guess);
-                (out, 1)
+                search.waiting.push(Waiting {
+                    bound,
+                    enter: ta,
+                    column: i,
+                    row: j,
+                    entered,
+                });
             }
         };
-        let (x_starts, nx) = starts(x, x_cells);
-        let (y_starts, ny) = starts(y, y_cells);
-        for &(i, xh) in &x_starts[..nx] {
-            for &(j, yh) in &y_starts[..ny] {
-                walk_lattice(
-                    (x, y),
-                    (i, j),
-                    (xh, yh),
-                    (x_cells.1, y_cells.1),
-                    enter,
-                    visit,
-                );
+        match parent {
+            Some((pi, pj, enter, entered)) => {
+                children((&x, &y), (pi, pj, entered), enter, &mut visit);
             }
+            None => whole((&x, &y), &mut visit),
+        }
+        let end = search.waiting.len();
+        let waiting = &mut search.waiting[base..end];
+        // Insertion sort by bound: a handful of blocks.
+        for k in 1..waiting.len() {
+            let mut m = k;
+            while m > 0 && waiting[m].bound < waiting[m - 1].bound {
+                waiting.swap(m, m - 1);
+                m -= 1;
+            }
+        }
+        for k in base..end {
+            let block = search.waiting[k];
+            if block.bound >= search.best {
+                break;
+            }
+            self.refine(
+                pyramid,
+                floor,
+                search,
+                level,
+                (block.column, block.row, block.enter, block.entered),
+            );
+        }
+        search.waiting.truncate(base);
+    }
+
+    /// Walks block `(i, j)` of `level`, entered at `enter`, one level down.
+    fn refine(
+        &self,
+        pyramid: &MaxPyramid,
+        floor: f64,
+        search: &mut Search<'_>,
+        level: usize,
+        (i, j, enter, entered): (usize, usize, f64, u8),
+    ) {
+        if level == 1 {
+            search.best = search.best.min(self.block_minimum((i, j, entered), enter));
+        } else {
+            self.descend(
+                pyramid,
+                floor,
+                search,
+                level - 1,
+                Some((i, j, enter, entered)),
+            );
+        }
+    }
+}
+
+/// The walk over the whole lattice of `x` and `y` from the segment's start.
+#[inline(always)]
+fn whole((x, y): (&Track, &Track), visit: &mut impl FnMut(usize, usize, f64, f64, u8)) {
+    let (x_starts, nx) = x.starts();
+    let (y_starts, ny) = y.starts();
+    for &i in &x_starts[..nx] {
+        for &j in &y_starts[..ny] {
+            walk_lattice(
+                (x, y),
+                (i, j),
+                (x.exit_or_never(i), y.exit_or_never(j)),
+                (x.far, y.far),
+                0.0,
+                visit,
+            );
+        }
+    }
+}
+
+/// The walk over the indices of `x` and `y` inside index `parent` of the next coarser
+/// lattice, which the segment enters at `enter`.
+#[inline(always)]
+fn children(
+    (x, y): (&Track, &Track),
+    (pi, pj, entered): (usize, usize, u8),
+    enter: f64,
+    visit: &mut impl FnMut(usize, usize, f64, f64, u8),
+) {
+    let (x_range, y_range) = (x.children(pi), y.children(pj));
+    // The indices that hold the point at `enter`: on a moving axis the first one left at or
+    // after it (the first of the parent's when the segment came in across that axis's line),
+    // on a fixed axis the (one or two) indices of the parent holding the line.
+    let starts = |track: &Track, (first, last): (usize, usize), across: bool| {
+        let mut out = [(0, f64::INFINITY); 2];
+        if across {
+            out[0] = (first, track.exit(first));
+            (out, 1)
+        } else if track.d == 0.0 {
+            let (indices, count) = track.starts();
+            let (low, high) = (first.min(last), first.max(last));
+            let mut n = 0;
+            for &index in &indices[..count] {
+                if (low..=high).contains(&index) {
+                    out[n] = (index, f64::INFINITY);
+                    n += 1;
+                }
+            }
+            (out, n)
+        } else {
+            let guess = track.a + track.d * enter;
+            out[0] = track.first_leaving((first, last), enter, guess);
+            (out, 1)
+        }
+    };
+    let (x_starts, nx) = starts(x, x_range, entered & ACROSS_X != 0);
+    let (y_starts, ny) = starts(y, y_range, entered & ACROSS_Y != 0);
+    for &(i, xh) in &x_starts[..nx] {
+        for &(j, yh) in &y_starts[..ny] {
+            walk_lattice(
+                (x, y),
+                (i, j),
+                (xh, yh),
+                (x_range.1, y_range.1),
+                enter,
+                visit,
+            );
         }
     }
 }
@@ -686,18 +822,22 @@ impl HeightGrid {
         let (x, y) = (&check.x, &check.y);
         // (a) The whole segment against the highest terrain of the at most 2 x 2 blocks of
         // the finest level that hold every cell it may touch (one cell beyond the end points'
-        // cells each way covers a line touched through rounding).
+        // cells each way covers a line touched through rounding, one more the guess).
         let lowest = check.lowest_altitude(0.0, 1.0);
         let span = |track: &Track, a: f64, b: f64| {
-            let (ca, cb) = (track.cell(a), track.cell(b));
+            // The reciprocal's guess is within one cell of the edge rule's cell.
+            let last = track.cells as i64 - 1;
+            let guess = |v: f64| ((v - track.origin) * track.inv_spacing) as i64;
+            let (ga, gb) = (guess(a), guess(b));
             (
-                ca.min(cb).saturating_sub(1),
-                (ca.max(cb) + 1).min(track.cells - 1),
+                (ga.min(gb) - 2).clamp(0, last) as usize,
+                (ga.max(gb) + 2).clamp(0, last) as usize,
             )
         };
         let (x_low, x_high) = span(x, start.x, end.x);
         let (y_low, y_high) = span(y, start.y, end.y);
-        for level in &pyramid.levels {
+        let mut fitting = pyramid.levels.len();
+        for (k, level) in pyramid.levels.iter().enumerate() {
             let b = level.block;
             let (bx0, bx1, by0, by1) = (x_low / b, x_high / b, y_low / b, y_high / b);
             if bx1 - bx0 <= 1 && by1 - by0 <= 1 {
@@ -711,52 +851,24 @@ impl HeightGrid {
                 if bound >= floor {
                     return bound;
                 }
+                fitting = k + 1;
                 break;
             }
         }
-        // (b) The blocks of level 1 along the segment, each with the bound `lowest altitude
-        // over its piece - its highest terrain` (at most the value of any cell of it the
-        // segment crosses): those at or above the floor are cleared at once.
-        let level = &pyramid.levels[0];
-        let per_block = level.block;
-        let mut waiting = [Waiting::default(); WAITING];
-        let mut count = 0;
-        let mut cleared = f64::INFINITY;
-        let mut best = f64::INFINITY;
-        check.blocks(level, &mut |i, j, ta, tb| {
-            let bound = check.lowest_altitude(ta, tb) - level.maxima[j * level.columns + i];
-            if bound >= floor {
-                cleared = cleared.min(bound);
-            } else if count < WAITING {
-                waiting[count] = Waiting {
-                    bound,
-                    enter: ta,
-                    column: i,
-                    row: j,
-                };
-                count += 1;
-            } else if bound < best {
-                best = best.min(check.block_minimum((i, j), per_block, ta));
-            }
+        // (b) Down the levels from the one below that, block by block.
+        // One level below the one that failed (starting at that one, or two below, costs more
+        // on the paper plan's segments).
+        let top = fitting.saturating_sub(1).max(1);
+        let (best, cleared) = WAITING.with_borrow_mut(|waiting| {
+            waiting.clear();
+            let mut search = Search {
+                best: f64::INFINITY,
+                cleared: f64::INFINITY,
+                waiting,
+            };
+            check.descend(pyramid, floor, &mut search, top, None);
+            (search.best, search.cleared)
         });
-        // (c) The blocks below the floor, lowest bound first, walked down cell by cell until
-        // the next bound is not below the lowest value found: no cell of it or of the blocks
-        // after it can lower that value.
-        let waiting = &mut waiting[..count];
-        for k in 1..waiting.len() {
-            let mut m = k;
-            while m > 0 && waiting[m].bound < waiting[m - 1].bound {
-                waiting.swap(m, m - 1);
-                m -= 1;
-            }
-        }
-        for block in waiting.iter() {
-            if block.bound >= best {
-                break;
-            }
-            let indices = (block.column, block.row);
-            best = best.min(check.block_minimum(indices, per_block, block.enter));
-        }
         // Below the floor: the exact minimum (every block left has a bound at least that
         // high). Otherwise the segment clears, and the least of what was proved is a bound
         // of its clearance at least `floor`.
@@ -917,10 +1029,53 @@ mod tests {
         let check = CellCheck::new(grid, a, b);
         let level = &pyramid.levels[0];
         let mut blocks = Vec::new();
-        check.blocks(level, &mut |i, j, ta, _| blocks.push((i, j, ta)));
+        let x = check.x.coarse(level.block, level.columns);
+        let y = check.y.coarse(level.block, level.rows);
+        whole((&x, &y), &mut |i, j, ta, _, e| blocks.push((i, j, ta, e)));
         let mut out = Vec::new();
-        for (i, j, ta) in blocks {
-            check.block_cells((i, j), level.block, ta, &mut |i, j, ta, tb| {
+        for (i, j, ta, e) in blocks {
+            check.block_cells((i, j, e), ta, &mut |i, j, ta, tb, _| {
+                out.push((i, j, bits(ta), bits(tb)));
+            });
+        }
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
+    /// The pieces of the walks from every level down: the whole grid at `top`, each block
+    /// walked down through every level to the cells.
+    fn descended_pieces(
+        grid: &HeightGrid,
+        pyramid: &MaxPyramid,
+        a: &Point3<f64>,
+        b: &Point3<f64>,
+        top: usize,
+    ) -> Vec<(usize, usize, u64, u64)> {
+        let check = CellCheck::new(grid, a, b);
+        let tracks = |level: usize| {
+            let l = &pyramid.levels[level - 1];
+            (
+                check.x.coarse(l.block, l.columns),
+                check.y.coarse(l.block, l.rows),
+            )
+        };
+        let (x, y) = tracks(top);
+        let mut blocks = Vec::new();
+        whole((&x, &y), &mut |i, j, ta, _, e| blocks.push((i, j, ta, e)));
+        for level in (1..top).rev() {
+            let (x, y) = tracks(level);
+            let mut finer = Vec::new();
+            for &(i, j, ta, e) in &blocks {
+                children((&x, &y), (i, j, e), ta, &mut |i, j, ta, _, e| {
+                    finer.push((i, j, ta, e));
+                });
+            }
+            blocks = finer;
+        }
+        let mut out = Vec::new();
+        for (i, j, ta, e) in blocks {
+            check.block_cells((i, j, e), ta, &mut |i, j, ta, tb, _| {
                 out.push((i, j, bits(ta), bits(tb)));
             });
         }
@@ -969,7 +1124,11 @@ mod tests {
             let pyramid = MaxPyramid::new(&grid, HeightLookup::Cell);
             prop_assume!(!pyramid.levels.is_empty());
             let (a, b) = segment(&grid, a, b, shape);
-            prop_assert_eq!(block_pieces(&grid, &pyramid, &a, &b), plain_pieces(&grid, &a, &b));
+            let plain = plain_pieces(&grid, &a, &b);
+            prop_assert_eq!(&block_pieces(&grid, &pyramid, &a, &b), &plain);
+            for top in 2..=pyramid.levels.len() {
+                prop_assert_eq!(&descended_pieces(&grid, &pyramid, &a, &b, top), &plain, "from level {}", top);
+            }
         }
 
         /// Below the floor the cell check is the plain cell walk's minimum bit for bit (so
