@@ -408,8 +408,9 @@ fn pyramid_grid() -> impl Strategy<Value = HeightGrid> {
         })
 }
 
-/// The pyramid check against the cell walk: the same minimum (to 1e-12 relative, a few ulps)
-/// wherever it is below the floor, and at least the floor elsewhere.
+/// The pyramid check against the cell walk: the same minimum wherever it is below the floor
+/// (bit for bit for the cell lookup, to 1e-12 relative for bilinear patches), and elsewhere a
+/// bound the check proved: at least the floor, at most the walk's minimum.
 fn assert_floored_is_exact(
     grid: &HeightGrid,
     pyramids: &[MaxPyramid; 2],
@@ -420,10 +421,23 @@ fn assert_floored_is_exact(
     for (lookup, pyramid) in LOOKUPS.into_iter().zip(pyramids) {
         let exact = grid.exact_clearance(a, b, lookup).unwrap().minimum;
         let fast = grid.exact_clearance_floored(pyramid, a, b, floor).unwrap();
-        // The same minimum to rounding: a walk restarted at a block line can reach a cell's
-        // end a few ulps off the uninterrupted walk.
-        let tolerance = 1e-12 * exact.abs().max(1.0);
-        if exact < floor {
+        // The same minimum to rounding: the bilinear walk restarted at a block line can reach
+        // a cell's end a few ulps off the uninterrupted walk; the cell check walks the plain
+        // walk's own pieces.
+        let tolerance = match lookup {
+            HeightLookup::Cell => 0.0,
+            HeightLookup::Bilinear => 1e-12 * exact.abs().max(1.0),
+        };
+        if exact < floor && lookup == HeightLookup::Cell {
+            prop_assert_eq!(
+                (floor - fast).to_bits(),
+                (floor - exact).to_bits(),
+                "{:?}: {} vs {}",
+                lookup,
+                fast,
+                exact
+            );
+        } else if exact < floor {
             prop_assert!(
                 (fast - exact).abs() <= tolerance,
                 "{lookup:?}: {fast} vs {exact}"
