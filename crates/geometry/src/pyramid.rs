@@ -7,22 +7,30 @@
 //! corner heights, which bounds the bilinear surface over the patch (a convex combination of
 //! them).
 //!
-//! [`HeightGrid::exact_clearance_floored`] walks a segment over the coarse blocks first
-//! (the same Amanatides-Woo walk as the exact check, on the block lines): a block whose maximum
-//! lies at least `floor` below the segment's lowest altitude over the block's piece is cleared
-//! as a whole; only the other blocks are walked one level finer, down to the cells, where the
-//! exact check runs unchanged.
+//! [`HeightGrid::exact_clearance_floored`] returns the exact minimum of `altitude - height`
+//! where it is below `floor`, and otherwise a bound it proved (at least `floor`, at most the
+//! minimum; not the exact margin).
 //!
-//! Why the result is the exact check's: block lines are cell lines (`origin + kb (8^l
-//! spacing)` is the same float as `origin + (kb 8^l) spacing`, as scaling by a power of two
-//! commutes with rounding), so the crossing parameters where the walk enters and leaves a block
-//! are the very floats at which the cell walk crosses those lines, and the cell walk restarted
-//! there visits the same cells with the same altitudes. A minimum below `floor` lies in a block
-//! that was walked down, so it is found as the cell walk finds it, to rounding: a walk
-//! restarted at a block line can reach a cell's end a few ulps off the uninterrupted walk
-//! (proptest against [`HeightGrid::exact_clearance`]: within 1e-12 relative, bit for bit in
-//! almost every case); a cleared block contributes a lower bound of its clearance that is at
-//! least `floor`.
+//! For the cell lookup (both ends inside the extent) it compares the segment's lowest altitude
+//! with the highest terrain of the at most 2 x 2 blocks of the finest level that hold it; if
+//! that fails, it walks the blocks of the next finer level along the segment, clears those whose
+//! maximum lies at least `floor` below the segment's lowest altitude over the block's piece, and
+//! walks the others one level down inside the block, lowest bound first, down to the cells,
+//! skipping every block whose bound is not below the lowest cell value found. Every walk is one
+//! stepped-axis walk ([`walk_lattice`]) whose crossing parameters are the plain cell walk's own
+//! floats: block lines are cell lines (line `kb` of level `l` is cell line `kb 8^l`, the same
+//! `edge`), and a cell's piece is the intersection of its column's and its row's parameter
+//! intervals with `[0, 1]`, so a block walked down from where the segment enters it visits the
+//! plain walk's very cells with its very pieces (proptests: the pieces as a set, bit for bit),
+//! and a minimum below `floor` is the plain walk's bit for bit.
+//!
+//! For bilinear patches (and ends outside the extent) the former walk runs: the same clearing
+//! and lowest-bound-first order, with the exact check restarted at each block walked down to
+//! the cells. Block lines being cell lines, it enters and leaves blocks at the plain walk's
+//! crossing parameters; a minimum below `floor` is found as the plain walk finds it, to
+//! rounding: a walk restarted at a block line can reach a cell's end a few ulps off the
+//! uninterrupted walk (proptest against [`HeightGrid::exact_clearance`]: within 1e-12
+//! relative, bit for bit in almost every case).
 
 use std::borrow::Cow;
 
@@ -257,10 +265,11 @@ const PENDING: usize = 16;
 
 impl HeightGrid {
     /// The exact clearance of a segment where it matters, cheaply: the minimum of `altitude -
-    /// height` over the segment ([`HeightGrid::exact_clearance`]'s `minimum` to a few ulps)
-    /// when it is below `floor`; otherwise a value at least `floor` (to rounding; a lower bound of that
-    /// minimum). The graded constraint `floor - value` is thus exact where it is positive and
-    /// `<= 0` exactly when the segment clears `floor`. `pyramid` is this grid's
+    /// height` over the segment when it is below `floor` ([`HeightGrid::exact_clearance`]'s
+    /// `minimum`: bit for bit for [`HeightLookup::Cell`] with both ends inside the extent, to a
+    /// few ulps otherwise); elsewhere a bound the check proved, not the exact margin: at least
+    /// `floor` and at most that minimum. The graded constraint `floor - value` is thus exact
+    /// where it is positive and `<= 0` exactly when the segment clears `floor`. `pyramid` is this grid's
     /// ([`MaxPyramid::new`]); one of another grid (another spec or heights) is not used, and
     /// the plain exact check runs instead.
     ///
