@@ -7,22 +7,30 @@
 //! corner heights, which bounds the bilinear surface over the patch (a convex combination of
 //! them).
 //!
-//! [`HeightGrid::exact_clearance_floored`] walks a segment over the coarse blocks first
-//! (the same Amanatides-Woo walk as the exact check, on the block lines): a block whose maximum
-//! lies at least `floor` below the segment's lowest altitude over the block's piece is cleared
-//! as a whole; only the other blocks are walked one level finer, down to the cells, where the
-//! exact check runs unchanged.
+//! [`HeightGrid::exact_clearance_floored`] returns the exact minimum of `altitude - height`
+//! where it is below `floor`, and otherwise a bound it proved (at least `floor`, at most the
+//! minimum; not the exact margin).
 //!
-//! Why the result is the exact check's: block lines are cell lines (`origin + kb (8^l
-//! spacing)` is the same float as `origin + (kb 8^l) spacing`, as scaling by a power of two
-//! commutes with rounding), so the crossing parameters where the walk enters and leaves a block
-//! are the very floats at which the cell walk crosses those lines, and the cell walk restarted
-//! there visits the same cells with the same altitudes. A minimum below `floor` lies in a block
-//! that was walked down, so it is found as the cell walk finds it, to rounding: a walk
-//! restarted at a block line can reach a cell's end a few ulps off the uninterrupted walk
-//! (proptest against [`HeightGrid::exact_clearance`]: within 1e-12 relative, bit for bit in
-//! almost every case); a cleared block contributes a lower bound of its clearance that is at
-//! least `floor`.
+//! For the cell lookup (both ends inside the extent) it compares the segment's lowest altitude
+//! with the highest terrain of the at most 2 x 2 blocks of the finest level that hold it; if
+//! that fails, it walks the blocks of the next finer level along the segment, clears those whose
+//! maximum lies at least `floor` below the segment's lowest altitude over the block's piece, and
+//! walks the others one level down inside the block, lowest bound first, down to the cells,
+//! skipping every block whose bound is not below the lowest cell value found. Every walk is one
+//! stepped-axis walk ([`walk_lattice`]) whose crossing parameters are the plain cell walk's own
+//! floats: block lines are cell lines (line `kb` of level `l` is cell line `kb 8^l`, the same
+//! `edge`), and a cell's piece is the intersection of its column's and its row's parameter
+//! intervals with `[0, 1]`, so a block walked down from where the segment enters it visits the
+//! plain walk's very cells with its very pieces (proptests: the pieces as a set, bit for bit),
+//! and a minimum below `floor` is the plain walk's bit for bit.
+//!
+//! For bilinear patches (and ends outside the extent) the former walk runs: the same clearing
+//! and lowest-bound-first order, with the exact check restarted at each block walked down to
+//! the cells. Block lines being cell lines, it enters and leaves blocks at the plain walk's
+//! crossing parameters; a minimum below `floor` is found as the plain walk finds it, to
+//! rounding: a walk restarted at a block line can reach a cell's end a few ulps off the
+//! uninterrupted walk (proptest against [`HeightGrid::exact_clearance`]: within 1e-12
+//! relative, bit for bit in almost every case).
 
 use std::borrow::Cow;
 
@@ -30,7 +38,7 @@ use nalgebra::Point3;
 
 use crate::clearance::{Lines, Lowest, check_point, lerp, traverse};
 use crate::error::Result;
-use crate::grid::{GridSpec, HeightGrid, HeightLookup};
+use crate::grid::{GridSpec, HeightGrid, HeightLookup, OutsidePolicy, cell_index, edge};
 
 /// Base cells per block side at level 1; each level multiplies by it. A power of two (the
 /// module docs' argument needs it). Eight rather than four: a block walked down costs a new
@@ -257,10 +265,11 @@ const PENDING: usize = 16;
 
 impl HeightGrid {
     /// The exact clearance of a segment where it matters, cheaply: the minimum of `altitude -
-    /// height` over the segment ([`HeightGrid::exact_clearance`]'s `minimum` to a few ulps)
-    /// when it is below `floor`; otherwise a value at least `floor` (to rounding; a lower bound of that
-    /// minimum). The graded constraint `floor - value` is thus exact where it is positive and
-    /// `<= 0` exactly when the segment clears `floor`. `pyramid` is this grid's
+    /// height` over the segment when it is below `floor` ([`HeightGrid::exact_clearance`]'s
+    /// `minimum`: bit for bit for [`HeightLookup::Cell`] with both ends inside the extent, to a
+    /// few ulps otherwise); elsewhere a bound the check proved, not the exact margin: at least
+    /// `floor` and at most that minimum. The graded constraint `floor - value` is thus exact
+    /// where it is positive and `<= 0` exactly when the segment clears `floor`. `pyramid` is this grid's
     /// ([`MaxPyramid::new`]); one of another grid (another spec or heights) is not used, and
     /// the plain exact check runs instead.
     ///
@@ -279,7 +288,20 @@ impl HeightGrid {
         check_point(start)?;
         check_point(end)?;
         let mut lowest = Lowest::new();
-        if let Some(span) = self.inside_span(start, end, &mut lowest)? {
+        let span = self.inside_span(start, end, &mut lowest)?;
+        let inside = || {
+            matches!(self.outside_policy(), OutsidePolicy::Error)
+                || (self.contains_within_rounding(start.x, start.y)
+                    && self.contains_within_rounding(end.x, end.y))
+        };
+        if pyramid.lookup == HeightLookup::Cell
+            && span == Some((0.0, 1.0))
+            && !pyramid.levels.is_empty()
+            && inside()
+        {
+            return Ok(self.cell_floored(pyramid, start, end, floor));
+        }
+        if let Some(span) = span {
             let walk = Walk {
                 grid: self,
                 pyramid,
@@ -301,6 +323,569 @@ impl HeightGrid {
             walk.level(level, span, &mut lowest);
         }
         Ok(lowest.minimum())
+    }
+}
+
+/// One axis of a segment's walk over a lattice of cells (`cells_per_index == 1`) or of the
+/// pyramid's blocks (`8^l`): the crossing parameters of its lines, by the plain walk's own
+/// formula (`(edge(k) - a) / d`, [`Lines`]), so that a block line's crossing is the very float
+/// at which the plain walk crosses that cell line. The first and last index extend to
+/// infinity (index clamping, as in the plain walk).
+#[derive(Clone, Copy)]
+struct Track {
+    /// The segment's start coordinate and its change along the axis.
+    a: f64,
+    d: f64,
+    /// The cell lattice: `edge(origin, spacing, k)` is cell line `k`.
+    origin: f64,
+    spacing: f64,
+    inv_spacing: f64,
+    cells: usize,
+    /// Cells per index of this lattice and the count of indices.
+    per_index: usize,
+    count: usize,
+    /// The lattice's far end in the direction of travel, where the exit is infinite.
+    far: usize,
+    /// The step to the next index (`1`, or `-1` wrapping) and the offset of an index's exit
+    /// line (`1` up, `0` down).
+    step: usize,
+    offset: usize,
+}
+
+impl Track {
+    fn new(a: f64, d: f64, origin: f64, spacing: f64, inv_spacing: f64, cells: usize) -> Self {
+        Track {
+            a,
+            d,
+            origin,
+            spacing,
+            inv_spacing,
+            cells,
+            per_index: 1,
+            count: cells,
+            far: if d < 0.0 { 0 } else { cells - 1 },
+            step: if d < 0.0 { usize::MAX } else { 1 },
+            offset: usize::from(d > 0.0),
+        }
+    }
+
+    /// The same axis over blocks of `per_index` cells.
+    fn coarse(self, per_index: usize, count: usize) -> Self {
+        Track {
+            per_index,
+            count,
+            far: if self.d < 0.0 { 0 } else { count - 1 },
+            ..self
+        }
+    }
+
+    /// On a moving axis, the parameter at which the segment leaves index `i` in its
+    /// direction of travel (infinite at the lattice's far end): the plain walk's
+    /// `Lines::next_crossing` of the same line, bit for bit. (A fixed axis never leaves an
+    /// index: its callers take infinity without asking.)
+    #[inline(always)]
+    fn exit(&self, i: usize) -> f64 {
+        if i == self.far {
+            f64::INFINITY
+        } else {
+            (edge(
+                self.origin,
+                self.spacing,
+                (i + self.offset) * self.per_index,
+            ) - self.a)
+                / self.d
+        }
+    }
+
+    /// The exit of index `i` on any axis: infinite on a fixed one.
+    #[inline(always)]
+    fn exit_or_never(&self, i: usize) -> f64 {
+        if self.d == 0.0 {
+            f64::INFINITY
+        } else {
+            self.exit(i)
+        }
+    }
+
+    /// The next index in the direction of travel (only called on a moving axis, before its
+    /// far end).
+    #[inline(always)]
+    fn next(&self, i: usize) -> usize {
+        i.wrapping_add(self.step)
+    }
+
+    /// The cell holding coordinate `v` by the lattice's edge rule.
+    #[inline(always)]
+    fn cell(&self, v: f64) -> usize {
+        cell_index(v, self.origin, self.spacing, self.inv_spacing, self.cells)
+    }
+
+    /// The indices of this lattice that hold the segment's start: on a moving axis the first
+    /// one it leaves at `t >= 0` (the cell below when it starts on a line and moves up, as the
+    /// plain walk starts); on a fixed axis every one whose closed extent holds it (two on a
+    /// line).
+    fn starts(&self) -> ([usize; 2], usize) {
+        let cell = self.cell(self.a);
+        let on_line = cell >= 1 && self.a == edge(self.origin, self.spacing, cell);
+        let index = |cell: usize| cell / self.per_index;
+        if self.d > 0.0 && on_line {
+            ([index(cell - 1), 0], 1)
+        } else if self.d == 0.0 && on_line && index(cell - 1) != index(cell) {
+            ([index(cell), index(cell - 1)], 2)
+        } else {
+            // Off a line, or both cells beside it in one block.
+            ([index(cell), 0], 1)
+        }
+    }
+
+    /// The previous index in the direction of travel.
+    #[inline(always)]
+    fn previous(&self, i: usize) -> usize {
+        i.wrapping_sub(self.step)
+    }
+
+    /// On a moving axis, the first index of `first ..= last` (in the direction of travel)
+    /// that the segment leaves at or after `t` (so the one that holds the point at `t`, the
+    /// plain walk's there), and its exit; `guess` (the coordinate of the point at `t`, whose
+    /// index is off by one at most through rounding) saves most of the search.
+    #[inline(always)]
+    fn first_leaving(&self, (first, last): (usize, usize), t: f64, guess: f64) -> (usize, f64) {
+        let mut i = (self.cell(guess) / self.per_index).clamp(first.min(last), first.max(last));
+        let mut exit = self.exit(i);
+        while exit < t && i != last {
+            i = self.next(i);
+            exit = self.exit(i);
+        }
+        while i != first {
+            let before = self.previous(i);
+            let before_exit = self.exit(before);
+            if before_exit < t {
+                break;
+            }
+            (i, exit) = (before, before_exit);
+        }
+        (i, exit)
+    }
+
+    /// The indices of this lattice inside index `parent` of the next coarser one, in the
+    /// direction of travel: first and last.
+    #[inline(always)]
+    fn children(&self, parent: usize) -> (usize, usize) {
+        let low = parent * BRANCHING;
+        let high = (low + BRANCHING).min(self.count) - 1;
+        if self.d < 0.0 {
+            (high, low)
+        } else {
+            (low, high)
+        }
+    }
+}
+
+/// The walk over the indices `(i, j)` of a lattice whose closed extent the segment's ground
+/// track meets for `t` in `[t, 1]`, from `(i, j)` (whose extents hold the point at `t`, with
+/// exits `xh`, `yh`) to the segment's end or until it leaves the indices `..= stop` (in the
+/// direction of travel): `visit(i, j, t_enter, t_leave, entered)` with the plain walk's
+/// pieces (a corner touches the two indices beside the diagonal with a zero-length piece),
+/// `entered` saying across which of the index's lines the segment came in ([`ACROSS_X`],
+/// [`ACROSS_Y`], both, or neither for the first index).
+#[inline(always)]
+fn walk_lattice(
+    (x, y): (&Track, &Track),
+    (mut i, mut j): (usize, usize),
+    (mut xh, mut yh): (f64, f64),
+    (x_stop, y_stop): (usize, usize),
+    mut t: f64,
+    visit: &mut impl FnMut(usize, usize, f64, f64, u8),
+) {
+    let mut entered = 0;
+    loop {
+        let crossing = xh.min(yh);
+        if crossing > 1.0 {
+            visit(i, j, t, 1.0, entered);
+            return;
+        }
+        visit(i, j, t, crossing, entered);
+        if xh < yh {
+            if i == x_stop {
+                return;
+            }
+            i = x.next(i);
+            xh = x.exit(i);
+            entered = ACROSS_X;
+        } else if yh < xh {
+            if j == y_stop {
+                return;
+            }
+            j = y.next(j);
+            yh = y.exit(j);
+            entered = ACROSS_Y;
+        } else {
+            // Through a corner: the two indices beside the diagonal touch it too.
+            let (more_x, more_y) = (i != x_stop, j != y_stop);
+            if more_x {
+                visit(x.next(i), j, crossing, crossing, ACROSS_X);
+            }
+            if more_y {
+                visit(i, y.next(j), crossing, crossing, ACROSS_Y);
+            }
+            if !(more_x && more_y) {
+                return;
+            }
+            i = x.next(i);
+            j = y.next(j);
+            xh = x.exit(i);
+            yh = y.exit(j);
+            entered = ACROSS_X | ACROSS_Y;
+        }
+        t = crossing;
+    }
+}
+
+/// [`walk_lattice`]'s `entered`: across the line of the x axis (a column line) into the index.
+const ACROSS_X: u8 = 1;
+/// [`walk_lattice`]'s `entered`: across a row line.
+const ACROSS_Y: u8 = 2;
+
+/// A block waiting to be walked down: its bound, where the segment enters it, its indices.
+#[derive(Clone, Copy, Default)]
+struct Waiting {
+    bound: f64,
+    enter: f64,
+    column: usize,
+    row: usize,
+    entered: u8,
+}
+
+/// The running state of one segment's search: the lowest cell value found, the lowest bound
+/// of a block cleared, the stack of waiting blocks (each walk's after its parent's).
+struct Search<'w> {
+    best: f64,
+    cleared: f64,
+    waiting: &'w mut Vec<Waiting>,
+}
+
+thread_local! {
+    /// The waiting blocks' stack, kept between segments (no allocation, no zeroing, per
+    /// segment).
+    static WAITING: std::cell::RefCell<Vec<Waiting>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// The segment and the grid of [`HeightGrid::cell_floored`], shared by its walks.
+struct CellCheck<'a> {
+    x: Track,
+    y: Track,
+    start_z: f64,
+    end_z: f64,
+    rise: f64,
+    heights: &'a [f64],
+    columns: usize,
+}
+
+impl<'a> CellCheck<'a> {
+    fn new(grid: &'a HeightGrid, start: &Point3<f64>, end: &Point3<f64>) -> Self {
+        let spec = grid.spec();
+        let (inv_dx, inv_dy) = grid.inv_cell_sizes();
+        CellCheck {
+            x: Track::new(
+                start.x,
+                end.x - start.x,
+                spec.origin.x,
+                spec.cell_size_x,
+                inv_dx,
+                spec.columns,
+            ),
+            y: Track::new(
+                start.y,
+                end.y - start.y,
+                spec.origin.y,
+                spec.cell_size_y,
+                inv_dy,
+                spec.rows,
+            ),
+            start_z: start.z,
+            end_z: end.z,
+            rise: end.z - start.z,
+            heights: grid.heights(),
+            columns: spec.columns,
+        }
+    }
+}
+
+impl CellCheck<'_> {
+    /// The plain walk's altitude at parameter `t` ([`lerp`]'s `z`, bit for bit).
+    #[inline(always)]
+    fn altitude(&self, t: f64) -> f64 {
+        if t >= 1.0 {
+            self.end_z
+        } else {
+            self.start_z + self.rise * t
+        }
+    }
+
+    /// The lowest altitude over the piece `[ta, tb]` of `[0, 1]`, to below rounding: the
+    /// altitude is monotone in `t` on `[0, 1)`, and [`lerp`] gives the end point itself at
+    /// `t = 1` (which may lie an ulp off `start + rise`).
+    #[inline(always)]
+    fn lowest_altitude(&self, ta: f64, tb: f64) -> f64 {
+        let t = if self.rise >= 0.0 { ta } else { tb };
+        let low = self.start_z + self.rise * t;
+        if tb >= 1.0 { low.min(self.end_z) } else { low }
+    }
+
+    /// The exact minimum of `altitude - height` over the cells of level-1 block `(bx, by)`
+    /// that the segment crosses, entering it at `enter`: the plain cell walk's values of
+    /// those cells, bit for bit.
+    fn block_minimum(&self, block: (usize, usize, u8), enter: f64) -> f64 {
+        let mut lowest = f64::INFINITY;
+        let rising = self.rise >= 0.0;
+        self.block_cells(block, enter, &mut |i, j, ta, tb, _| {
+            let height = self.heights[j * self.columns + i];
+            // The plain walk's value of the cell: the altitude is linear in t and the height
+            // constant, so the lowest is at the piece's lower end.
+            let value = self.altitude(if rising { ta } else { tb }) - height;
+            lowest = lowest.min(value);
+        });
+        lowest
+    }
+
+    /// Visits the cells of level-1 block `(bx, by)` that the segment crosses, entering it at
+    /// `enter`, with the plain cell walk's pieces: `visit(column, row, t_enter, t_leave)`.
+    #[inline(always)]
+    fn block_cells(
+        &self,
+        parent: (usize, usize, u8),
+        enter: f64,
+        visit: &mut impl FnMut(usize, usize, f64, f64, u8),
+    ) {
+        children((&self.x, &self.y), parent, enter, visit);
+    }
+
+    /// The blocks of `level` along the segment (inside block `parent` of the next coarser
+    /// level, entered at the given parameter, or over the whole grid), each with its bound
+    /// `lowest altitude over its piece - its highest terrain` (at most the value of any cell
+    /// of it the segment crosses): those at or above the floor are cleared, the others walked
+    /// down, lowest bound first, until the next bound is not below the lowest value found
+    /// (no cell of it or of the blocks after it can lower that value).
+    fn descend(
+        &self,
+        pyramid: &MaxPyramid,
+        floor: f64,
+        search: &mut Search<'_>,
+        level: usize,
+        parent: Option<(usize, usize, f64, u8)>,
+    ) {
+        let blocks = &pyramid.levels[level - 1];
+        let x = self.x.coarse(blocks.block, blocks.columns);
+        let y = self.y.coarse(blocks.block, blocks.rows);
+        let base = search.waiting.len();
+        let mut visit = |i: usize, j: usize, ta: f64, tb: f64, entered: u8| {
+            let bound = self.lowest_altitude(ta, tb) - blocks.maxima[j * blocks.columns + i];
+            if bound >= floor {
+                search.cleared = search.cleared.min(bound);
+            } else {
+                search.waiting.push(Waiting {
+                    bound,
+                    enter: ta,
+                    column: i,
+                    row: j,
+                    entered,
+                });
+            }
+        };
+        match parent {
+            Some((pi, pj, enter, entered)) => {
+                children((&x, &y), (pi, pj, entered), enter, &mut visit);
+            }
+            None => whole((&x, &y), &mut visit),
+        }
+        let end = search.waiting.len();
+        let waiting = &mut search.waiting[base..end];
+        // Insertion sort by bound: a handful of blocks.
+        for k in 1..waiting.len() {
+            let mut m = k;
+            while m > 0 && waiting[m].bound < waiting[m - 1].bound {
+                waiting.swap(m, m - 1);
+                m -= 1;
+            }
+        }
+        for k in base..end {
+            let block = search.waiting[k];
+            if block.bound >= search.best {
+                break;
+            }
+            self.refine(
+                pyramid,
+                floor,
+                search,
+                level,
+                (block.column, block.row, block.enter, block.entered),
+            );
+        }
+        search.waiting.truncate(base);
+    }
+
+    /// Walks block `(i, j)` of `level`, entered at `enter`, one level down.
+    fn refine(
+        &self,
+        pyramid: &MaxPyramid,
+        floor: f64,
+        search: &mut Search<'_>,
+        level: usize,
+        (i, j, enter, entered): (usize, usize, f64, u8),
+    ) {
+        if level == 1 {
+            search.best = search.best.min(self.block_minimum((i, j, entered), enter));
+        } else {
+            self.descend(
+                pyramid,
+                floor,
+                search,
+                level - 1,
+                Some((i, j, enter, entered)),
+            );
+        }
+    }
+}
+
+/// The walk over the whole lattice of `x` and `y` from the segment's start.
+#[inline(always)]
+fn whole((x, y): (&Track, &Track), visit: &mut impl FnMut(usize, usize, f64, f64, u8)) {
+    let (x_starts, nx) = x.starts();
+    let (y_starts, ny) = y.starts();
+    for &i in &x_starts[..nx] {
+        for &j in &y_starts[..ny] {
+            walk_lattice(
+                (x, y),
+                (i, j),
+                (x.exit_or_never(i), y.exit_or_never(j)),
+                (x.far, y.far),
+                0.0,
+                visit,
+            );
+        }
+    }
+}
+
+/// The walk over the indices of `x` and `y` inside index `parent` of the next coarser
+/// lattice, which the segment enters at `enter`.
+#[inline(always)]
+fn children(
+    (x, y): (&Track, &Track),
+    (pi, pj, entered): (usize, usize, u8),
+    enter: f64,
+    visit: &mut impl FnMut(usize, usize, f64, f64, u8),
+) {
+    let (x_range, y_range) = (x.children(pi), y.children(pj));
+    // The indices that hold the point at `enter`: on a moving axis the first one left at or
+    // after it (the first of the parent's when the segment came in across that axis's line),
+    // on a fixed axis the (one or two) indices of the parent holding the line.
+    let starts = |track: &Track, (first, last): (usize, usize), across: bool| {
+        let mut out = [(0, f64::INFINITY); 2];
+        if across {
+            out[0] = (first, track.exit(first));
+            (out, 1)
+        } else if track.d == 0.0 {
+            let (indices, count) = track.starts();
+            let (low, high) = (first.min(last), first.max(last));
+            let mut n = 0;
+            for &index in &indices[..count] {
+                if (low..=high).contains(&index) {
+                    out[n] = (index, f64::INFINITY);
+                    n += 1;
+                }
+            }
+            (out, n)
+        } else {
+            let guess = track.a + track.d * enter;
+            out[0] = track.first_leaving((first, last), enter, guess);
+            (out, 1)
+        }
+    };
+    let (x_starts, nx) = starts(x, x_range, entered & ACROSS_X != 0);
+    let (y_starts, ny) = starts(y, y_range, entered & ACROSS_Y != 0);
+    for &(i, xh) in &x_starts[..nx] {
+        for &(j, yh) in &y_starts[..ny] {
+            walk_lattice(
+                (x, y),
+                (i, j),
+                (xh, yh),
+                (x_range.1, y_range.1),
+                enter,
+                visit,
+            );
+        }
+    }
+}
+
+impl HeightGrid {
+    /// [`HeightGrid::exact_clearance_floored`] for the cell lookup, a segment inside the
+    /// extent (both ends) and a pyramid of at least one level (see there and the module docs).
+    fn cell_floored(
+        &self,
+        pyramid: &MaxPyramid,
+        start: &Point3<f64>,
+        end: &Point3<f64>,
+        floor: f64,
+    ) -> f64 {
+        let check = CellCheck::new(self, start, end);
+        let (x, y) = (&check.x, &check.y);
+        // (a) The whole segment against the highest terrain of the at most 2 x 2 blocks of
+        // the finest level that hold every cell it may touch (one cell beyond the end points'
+        // cells each way covers a line touched through rounding, one more the guess).
+        let lowest = check.lowest_altitude(0.0, 1.0);
+        let span = |track: &Track, a: f64, b: f64| {
+            // The reciprocal's guess is within one cell of the edge rule's cell.
+            let last = track.cells as i64 - 1;
+            let guess = |v: f64| ((v - track.origin) * track.inv_spacing) as i64;
+            let (ga, gb) = (guess(a), guess(b));
+            (
+                (ga.min(gb) - 2).clamp(0, last) as usize,
+                (ga.max(gb) + 2).clamp(0, last) as usize,
+            )
+        };
+        let (x_low, x_high) = span(x, start.x, end.x);
+        let (y_low, y_high) = span(y, start.y, end.y);
+        let mut fitting = pyramid.levels.len();
+        for (k, level) in pyramid.levels.iter().enumerate() {
+            let b = level.block;
+            let (bx0, bx1, by0, by1) = (x_low / b, x_high / b, y_low / b, y_high / b);
+            if bx1 - bx0 <= 1 && by1 - by0 <= 1 {
+                let m = &level.maxima;
+                let c = level.columns;
+                let highest = m[by0 * c + bx0]
+                    .max(m[by0 * c + bx1])
+                    .max(m[by1 * c + bx0])
+                    .max(m[by1 * c + bx1]);
+                let bound = lowest - highest;
+                if bound >= floor {
+                    return bound;
+                }
+                fitting = k + 1;
+                break;
+            }
+        }
+        // (b) Down the levels from the one below that, block by block.
+        // One level below the one that failed (starting at that one, or two below, costs more
+        // on the paper plan's segments).
+        let top = fitting.saturating_sub(1).max(1);
+        let (best, cleared) = WAITING.with_borrow_mut(|waiting| {
+            waiting.clear();
+            let mut search = Search {
+                best: f64::INFINITY,
+                cleared: f64::INFINITY,
+                waiting,
+            };
+            check.descend(pyramid, floor, &mut search, top, None);
+            (search.best, search.cleared)
+        });
+        // Below the floor: the exact minimum (every block left has a bound at least that
+        // high). Otherwise the segment clears, and the least of what was proved is a bound
+        // of its clearance at least `floor`.
+        if best < floor {
+            best
+        } else {
+            best.min(cleared)
+        }
     }
 }
 
@@ -403,6 +988,179 @@ mod tests {
                 })
             },
         )
+    }
+
+    /// The bits of a piece's parameter, `-0` read as `0`: where the two walks take the larger
+    /// of `0` and `-0` in another order, the altitude `start + rise t` there is the same float
+    /// either way (`start + 0 == start + -0` unless `start` is `-0`, and then the clearance
+    /// is a signed zero, whose `floor - value` is the same).
+    fn bits(t: f64) -> u64 {
+        (t + 0.0).to_bits()
+    }
+
+    /// The plain cell walk's pieces `(column, row, t_enter, t_leave)` of a segment inside the
+    /// extent, as a sorted set of bits.
+    fn plain_pieces(
+        grid: &HeightGrid,
+        a: &Point3<f64>,
+        b: &Point3<f64>,
+    ) -> Vec<(usize, usize, u64, u64)> {
+        let spec = grid.spec();
+        let (inv_dx, inv_dy) = grid.inv_cell_sizes();
+        let x_lines = Lines {
+            origin: spec.origin.x,
+            spacing: spec.cell_size_x,
+            inv_spacing: inv_dx,
+            count: spec.columns,
+        };
+        let y_lines = Lines {
+            origin: spec.origin.y,
+            spacing: spec.cell_size_y,
+            inv_spacing: inv_dy,
+            count: spec.rows,
+        };
+        let mut out = Vec::new();
+        traverse(&x_lines, &y_lines, a, b, (0.0, 1.0), &mut |i, j, ta, tb| {
+            out.push((i, j, bits(ta), bits(tb)));
+        });
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
+    /// The cell check's pieces: every block of level 1 it crosses, walked down cell by cell.
+    fn block_pieces(
+        grid: &HeightGrid,
+        pyramid: &MaxPyramid,
+        a: &Point3<f64>,
+        b: &Point3<f64>,
+    ) -> Vec<(usize, usize, u64, u64)> {
+        let check = CellCheck::new(grid, a, b);
+        let level = &pyramid.levels[0];
+        let mut blocks = Vec::new();
+        let x = check.x.coarse(level.block, level.columns);
+        let y = check.y.coarse(level.block, level.rows);
+        whole((&x, &y), &mut |i, j, ta, _, e| blocks.push((i, j, ta, e)));
+        let mut out = Vec::new();
+        for (i, j, ta, e) in blocks {
+            check.block_cells((i, j, e), ta, &mut |i, j, ta, tb, _| {
+                out.push((i, j, bits(ta), bits(tb)));
+            });
+        }
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
+    /// The pieces of the walks from every level down: the whole grid at `top`, each block
+    /// walked down through every level to the cells.
+    fn descended_pieces(
+        grid: &HeightGrid,
+        pyramid: &MaxPyramid,
+        a: &Point3<f64>,
+        b: &Point3<f64>,
+        top: usize,
+    ) -> Vec<(usize, usize, u64, u64)> {
+        let check = CellCheck::new(grid, a, b);
+        let tracks = |level: usize| {
+            let l = &pyramid.levels[level - 1];
+            (
+                check.x.coarse(l.block, l.columns),
+                check.y.coarse(l.block, l.rows),
+            )
+        };
+        let (x, y) = tracks(top);
+        let mut blocks = Vec::new();
+        whole((&x, &y), &mut |i, j, ta, _, e| blocks.push((i, j, ta, e)));
+        for level in (1..top).rev() {
+            let (x, y) = tracks(level);
+            let mut finer = Vec::new();
+            for &(i, j, ta, e) in &blocks {
+                children((&x, &y), (i, j, e), ta, &mut |i, j, ta, _, e| {
+                    finer.push((i, j, ta, e));
+                });
+            }
+            blocks = finer;
+        }
+        let mut out = Vec::new();
+        for (i, j, ta, e) in blocks {
+            check.block_cells((i, j, e), ta, &mut |i, j, ta, tb, _| {
+                out.push((i, j, bits(ta), bits(tb)));
+            });
+        }
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
+    /// A segment inside `grid`'s extent from unit coordinates: snapped to the cell lattice
+    /// (along lines, through corners), vertical, horizontal or of zero length when asked.
+    fn segment(
+        grid: &HeightGrid,
+        (ua, va, za): (f64, f64, f64),
+        (ub, vb, zb): (f64, f64, f64),
+        (snap, vertical, horizontal): (bool, bool, bool),
+    ) -> (Point3<f64>, Point3<f64>) {
+        let spec = *grid.spec();
+        let (min, max) = (grid.min_corner(), grid.max_corner());
+        let at = |u: f64, v: f64, z: f64| {
+            let (u, v) = if snap {
+                let q = |u: f64, n: usize| (u * n as f64).round() / n as f64;
+                (q(u, spec.columns), q(v, spec.rows))
+            } else {
+                (u, v)
+            };
+            Point3::new(min.x + u * (max.x - min.x), min.y + v * (max.y - min.y), z)
+        };
+        let ub = if vertical { ua } else { ub };
+        let vb = if horizontal { va } else { vb };
+        (at(ua, va, za), at(ub, vb, zb))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+
+        /// The cell check walks the very cells of the plain walk, with the same pieces bit
+        /// for bit: the blocks of level 1 along the segment, each walked down from where the
+        /// segment enters it (along lines, through corners, vertical, of zero length).
+        #[test]
+        fn the_cell_check_walks_the_plain_walks_pieces(
+            grid in grid(),
+            a in (0.0f64..=1.0, 0.0f64..=1.0, 0.0f64..4.0),
+            b in (0.0f64..=1.0, 0.0f64..=1.0, 0.0f64..4.0),
+            shape in (any::<bool>(), any::<bool>(), any::<bool>()),
+        ) {
+            let pyramid = MaxPyramid::new(&grid, HeightLookup::Cell);
+            prop_assume!(!pyramid.levels.is_empty());
+            let (a, b) = segment(&grid, a, b, shape);
+            let plain = plain_pieces(&grid, &a, &b);
+            prop_assert_eq!(&block_pieces(&grid, &pyramid, &a, &b), &plain);
+            for top in 2..=pyramid.levels.len() {
+                prop_assert_eq!(&descended_pieces(&grid, &pyramid, &a, &b, top), &plain, "from level {}", top);
+            }
+        }
+
+        /// Below the floor the cell check is the plain cell walk's minimum bit for bit (so
+        /// the graded constraint `floor - value` is where it is positive); at or above it, it
+        /// is a bound it proved: at least the floor and at most the plain walk's minimum.
+        #[test]
+        fn the_cell_check_is_the_plain_walk_below_the_floor(
+            grid in grid(),
+            a in (0.0f64..=1.0, 0.0f64..=1.0, 0.0f64..4.0),
+            b in (0.0f64..=1.0, 0.0f64..=1.0, 0.0f64..4.0),
+            shape in (any::<bool>(), any::<bool>(), any::<bool>()),
+            floor in -1.0f64..2.0,
+        ) {
+            let pyramid = MaxPyramid::new(&grid, HeightLookup::Cell);
+            let (a, b) = segment(&grid, a, b, shape);
+            let plain = grid.exact_clearance(&a, &b, HeightLookup::Cell).unwrap().minimum;
+            let fast = grid.exact_clearance_floored(&pyramid, &a, &b, floor).unwrap();
+            if plain < floor {
+                prop_assert_eq!((floor - fast).to_bits(), (floor - plain).to_bits(), "{} vs {}", fast, plain);
+            } else {
+                prop_assert!(fast >= floor && fast <= plain, "{fast} vs {plain}, floor {floor}");
+            }
+        }
     }
 
     proptest! {
