@@ -28,6 +28,12 @@
 use geo::{BoundingRect, Coord, Intersects, LineString, Polygon, Validation};
 use nalgebra::{Point2, Point3};
 
+mod convex;
+mod index;
+
+use convex::ConvexRing;
+use index::{Candidates, Segment, ZoneIndex};
+
 /// What is wrong with a zone's geometry or limits (the caller adds the file, the feature and
 /// the name).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -123,6 +129,10 @@ pub struct Zone {
     bounds: [f64; 4],
     /// A polygon's rings as flat vertex arrays for the clip's kernel (empty for a circle).
     rings: FlatRings,
+    /// A convex polygon without holes: its edges for the one-pass clip (`convex.rs`).
+    convex: Option<ConvexRing>,
+    /// The radius of the disc around the ground box's centre that holds the footprint.
+    reach: f64,
 }
 
 /// A polygon's rings as one flat array of vertices (each ring closed, its first vertex
@@ -225,8 +235,18 @@ impl Zone {
         let Some(rect) = polygon.bounding_rect() else {
             return Err(ZoneError::TooFewPositions { ring: 0, count: 0 });
         };
+        let bounds = [rect.min().x, rect.min().y, rect.max().x, rect.max().y];
+        let (cx, cy) = (0.5 * (bounds[0] + bounds[2]), 0.5 * (bounds[1] + bounds[3]));
+        // The footprint lies in the hull of the exterior's vertices, so in the disc that
+        // holds them.
+        let reach = polygon
+            .exterior()
+            .coords()
+            .fold(0.0f64, |m, c| m.max((c.x - cx).hypot(c.y - cy)));
         Ok(Self {
-            bounds: [rect.min().x, rect.min().y, rect.max().x, rect.max().y],
+            bounds,
+            reach,
+            convex: ConvexRing::of(&polygon),
             rings: FlatRings::new(&polygon),
             footprint: Footprint::Polygon(polygon),
             lower,
@@ -257,6 +277,8 @@ impl Zone {
             lower,
             upper,
             rings: FlatRings::default(),
+            convex: None,
+            reach: radius,
             bounds: [
                 centre.x - radius,
                 centre.y - radius,
@@ -288,6 +310,12 @@ impl Zone {
     #[must_use]
     pub fn bounds(&self) -> [f64; 4] {
         self.bounds
+    }
+
+    /// The radius of a disc around the ground box's centre that holds the footprint (the
+    /// index's bound).
+    fn reach(&self) -> f64 {
+        self.reach
     }
 
     /// The same footprint between other limits.
@@ -354,6 +382,13 @@ impl Zone {
     /// zero when clear.
     #[must_use]
     pub fn length_inside(&self, a: &Point3<f64>, b: &Point3<f64>) -> f64 {
+        if let Some(convex) = &self.convex {
+            // The box clip is one of the half-plane clips' consequences: not needed.
+            let Some((t0, t1)) = self.vertical_interval(a, b) else {
+                return 0.0;
+            };
+            return convex.fraction(a, b, t0, t1) * (b - a).norm();
+        }
         let Some((t0, t1)) = self
             .vertical_interval(a, b)
             .and_then(|interval| self.box_interval(a, b, interval))
@@ -509,8 +544,12 @@ fn polygon_fraction_flat(
     )
 }
 
+/// How far outside `[0, 1]` an edge parameter of [`polygon_fraction`] still cuts.
+const EDGE_MARGIN: f64 = 1e-10;
+
 /// The part of `[t0, t1]` where the ground projection of `a + t (b - a)` is in the polygon:
-/// split at every crossing with a ring edge, each piece classified at its midpoint.
+/// split at every crossing with a ring edge (and a hair beyond its ends), each piece
+/// classified at its midpoint.
 fn polygon_fraction(
     polygon: &Polygon<f64>,
     a: &Point3<f64>,
@@ -558,7 +597,13 @@ fn polygon_fraction(
             if denominator != 0.0 {
                 let t = (qx * sy - qy * sx) / denominator;
                 let u = (qx * ry - qy * rx) / denominator;
-                if (0.0..=1.0).contains(&u) {
+                // Where the line passes through a vertex, the rounding may put both edges'
+                // `u` a hair outside `[0, 1]` and lose the crossing (a piece of both sides,
+                // judged whole at its midpoint: found by the convex kernel's proptest). A
+                // cut where there is no crossing splits a piece into two of the same side,
+                // harmless, so the test is widened (and stays far inside the flat kernel's
+                // margins, so its bits are unchanged).
+                if (-EDGE_MARGIN..=1.0 + EDGE_MARGIN).contains(&u) {
                     push(t);
                 }
             } else if qx * ry - qy * rx == 0.0 {
@@ -580,362 +625,19 @@ fn polygon_fraction(
         .sum()
 }
 
-/// The cell of coordinate `v` on an axis from `origin` with cells of `cell`, clamped to
-/// `0..n`: `floor((v - origin) / cell)`, where the float-to-integer cast, which truncates and
-/// saturates (NaN to 0), gives the floor for the non-negative quotients that matter and a
-/// value clamped to 0 for the others, without a rounding call (and to a signed integer, one
-/// machine conversion where an unsigned one takes several).
-#[inline]
-fn cell_index(v: f64, origin: f64, cell: f64, n: usize) -> usize {
-    (((v - origin) / cell) as i64)
-        .max(0)
-        .unsigned_abs()
-        .min(n as u64 - 1) as usize
-}
-
-/// The most (zone, cell) entries of the grid index: the cells grow until it fits.
-const MAX_GRID_ENTRIES: usize = 1 << 22;
-
-/// A uniform grid over the zones' ground boxes: each cell lists the zones whose (slightly
-/// widened) box meets it, in compressed rows.
-#[derive(Debug, Clone, Default)]
-struct ZoneGrid {
-    origin: [f64; 2],
-    cell: f64,
-    columns: usize,
-    rows: usize,
-    /// The grid's extent `[x_min, y_min, x_max, y_max]`.
-    extent: [f64; 4],
-    /// `starts[k]..starts[k + 1]` of `entries` are the zones of cell `k = row * columns +
-    /// column`.
-    starts: Vec<u32>,
-    entries: Vec<CellEntry>,
-}
-
-/// A zone listed in a cell, with which of the cell's four neighbours its cell range covers
-/// too: a traversal that comes from such a neighbour has met the zone already.
-#[derive(Debug, Clone, Copy, Default)]
-struct CellEntry {
-    /// The zone.
-    id: u32,
-    /// [`FROM_LEFT`] (the cell at `column - 1` is in the zone's range), [`FROM_RIGHT`]
-    /// (`column + 1`), [`FROM_BELOW`] (`row - 1`), [`FROM_ABOVE`] (`row + 1`).
-    neighbours: u32,
-}
-
-/// The neighbour bits of a [`CellEntry`].
-const FROM_LEFT: u32 = 1;
-const FROM_RIGHT: u32 = 2;
-const FROM_BELOW: u32 = 4;
-const FROM_ABOVE: u32 = 8;
-
-impl ZoneGrid {
-    fn new(zones: &[Zone]) -> Self {
-        if zones.is_empty() {
-            return Self::default();
-        }
-        let mut b = [
-            f64::INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-        ];
-        for zone in zones {
-            b = [
-                b[0].min(zone.bounds[0]),
-                b[1].min(zone.bounds[1]),
-                b[2].max(zone.bounds[2]),
-                b[3].max(zone.bounds[3]),
-            ];
-        }
-        let (width, height) = (
-            (b[2] - b[0]).max(f64::MIN_POSITIVE),
-            (b[3] - b[1]).max(f64::MIN_POSITIVE),
-        );
-        // Widened so that rounding in the traversal cannot skip a cell a zone meets.
-        let pad = 1e-9 * width.max(height);
-        // About four cells per zone to start with (one per zone measured no faster: fewer
-        // cells to traverse, more boxes to test).
-        let mut cell = (width * height / (4.0 * zones.len() as f64))
-            .sqrt()
-            .max(width.max(height) / 4096.0);
-        loop {
-            let columns = ((width / cell).floor() as usize + 1).max(1);
-            let rows = ((height / cell).floor() as usize + 1).max(1);
-            let index = |v: f64, o: f64, n: usize| cell_index(v, o, cell, n);
-            let ranges: Vec<[usize; 4]> = zones
-                .iter()
-                .map(|z| {
-                    [
-                        index(z.bounds[0] - pad, b[0], columns),
-                        index(z.bounds[2] + pad, b[0], columns),
-                        index(z.bounds[1] - pad, b[1], rows),
-                        index(z.bounds[3] + pad, b[1], rows),
-                    ]
-                })
-                .collect();
-            let entries: usize = ranges
-                .iter()
-                .map(|r| (r[1] - r[0] + 1) * (r[3] - r[2] + 1))
-                .sum();
-            if entries > MAX_GRID_ENTRIES || columns * rows > MAX_GRID_ENTRIES {
-                cell *= 2.0;
-                continue;
-            }
-            let mut counts = vec![0u32; columns * rows + 1];
-            for r in &ranges {
-                for row in r[2]..=r[3] {
-                    for column in r[0]..=r[1] {
-                        counts[row * columns + column + 1] += 1;
-                    }
-                }
-            }
-            for k in 1..counts.len() {
-                counts[k] += counts[k - 1];
-            }
-            let mut fill = counts.clone();
-            let mut list = vec![CellEntry::default(); entries];
-            for (id, r) in ranges.iter().enumerate() {
-                for row in r[2]..=r[3] {
-                    for column in r[0]..=r[1] {
-                        let slot = &mut fill[row * columns + column];
-                        let bit = |covered: bool, bit: u32| if covered { bit } else { 0 };
-                        let neighbours = bit(column > r[0], FROM_LEFT)
-                            | bit(column < r[1], FROM_RIGHT)
-                            | bit(row > r[2], FROM_BELOW)
-                            | bit(row < r[3], FROM_ABOVE);
-                        list[*slot as usize] = CellEntry {
-                            id: id as u32,
-                            neighbours,
-                        };
-                        *slot += 1;
-                    }
-                }
-            }
-            return Self {
-                origin: [b[0], b[1]],
-                cell,
-                columns,
-                rows,
-                extent: [
-                    b[0],
-                    b[1],
-                    b[0] + columns as f64 * cell,
-                    b[1] + rows as f64 * cell,
-                ],
-                starts: counts,
-                entries: list,
-            };
-        }
-    }
-
-    /// Calls `visit(zone)` once for every zone listed in a cell the ground projection of
-    /// `a -> b` passes through (a grid traversal, Amanatides and Woo): a zone is visited at
-    /// the first such cell in its range, the cells of a straight line inside a rectangle of
-    /// cells being consecutive.
-    fn for_each_candidate(&self, a: &Point3<f64>, b: &Point3<f64>, mut visit: impl FnMut(usize)) {
-        if self.columns == 0 {
-            return;
-        }
-        // The part of the segment over the grid.
-        let Some((t0, t1)) = clip_to_box(a, b, self.extent, (0.0, 1.0)) else {
-            return;
-        };
-        let (dx, dy) = (b.x - a.x, b.y - a.y);
-        let cell_of = |v: f64, o: f64, n: usize| cell_index(v, o, self.cell, n);
-        let (x0, y0) = (a.x + t0 * dx, a.y + t0 * dy);
-        let (x1, y1) = (a.x + t1 * dx, a.y + t1 * dy);
-        let (mut column, mut row) = (
-            cell_of(x0, self.origin[0], self.columns),
-            cell_of(y0, self.origin[1], self.rows),
-        );
-        let (end_column, end_row) = (
-            cell_of(x1, self.origin[0], self.columns),
-            cell_of(y1, self.origin[1], self.rows),
-        );
-        let axis = |d: f64, position: f64, origin: f64, index: usize| -> (isize, f64, f64) {
-            if d > 0.0 {
-                let boundary = origin + (index + 1) as f64 * self.cell;
-                (1, (boundary - position) / d, self.cell / d)
-            } else if d < 0.0 {
-                let boundary = origin + index as f64 * self.cell;
-                (-1, (boundary - position) / d, -self.cell / d)
-            } else {
-                (0, f64::INFINITY, f64::INFINITY)
-            }
-        };
-        // Parameters along a -> b of the next x and y cell boundaries (relative to t0's point).
-        let span = t1 - t0;
-        let (step_x, mut next_x, delta_x) = axis(dx * span, x0, self.origin[0], column);
-        let (step_y, mut next_y, delta_y) = axis(dy * span, y0, self.origin[1], row);
-        // The neighbour the traversal came from (none at the first cell): a zone whose range
-        // covers it has been visited there (its cells in a straight line are consecutive).
-        let mut came_from = 0u32;
-        let (from_x, from_y) = (
-            if step_x > 0 { FROM_LEFT } else { FROM_RIGHT },
-            if step_y > 0 { FROM_BELOW } else { FROM_ABOVE },
-        );
-        // The cell as one index into `starts`, stepped with the column and the row (a step off
-        // the grid wraps the unsigned index past the bound and ends the traversal).
-        let columns = self.columns;
-        let mut cell = row * columns + column;
-        let end = end_row * columns + end_column;
-        let row_step = step_y * columns as isize;
-        let limit = self.columns + self.rows + 2;
-        for _ in 0..limit {
-            // The cell's start and stop in one bounds check; an empty cell (most) reads no
-            // entry.
-            let Some(&[start, stop]) = self.starts.get(cell..cell + 2) else {
-                break;
-            };
-            if stop > start {
-                for entry in self
-                    .entries
-                    .get(start as usize..stop as usize)
-                    .unwrap_or_default()
-                {
-                    if entry.neighbours & came_from == 0 {
-                        visit(entry.id as usize);
-                    }
-                }
-            }
-            if cell == end {
-                break;
-            }
-            if next_x < next_y {
-                if next_x > 1.0 {
-                    break;
-                }
-                next_x += delta_x;
-                column = column.wrapping_add_signed(step_x);
-                if column >= columns {
-                    break;
-                }
-                cell = cell.wrapping_add_signed(step_x);
-                came_from = from_x;
-            } else {
-                if next_y > 1.0 {
-                    break;
-                }
-                next_y += delta_y;
-                row = row.wrapping_add_signed(step_y);
-                if row >= self.rows {
-                    break;
-                }
-                cell = cell.wrapping_add_signed(row_step);
-                came_from = from_y;
-            }
-        }
-    }
-}
-
-/// A zone's ground box and vertical limits, flat (48 bytes), for the rejects of
-/// [`Airspace::segment_entries`] without touching the zone's geometry.
-#[derive(Debug, Clone, Copy, Default)]
-struct ZoneBox {
-    x_min: f64,
-    y_min: f64,
-    x_max: f64,
-    y_max: f64,
-    lower: f64,
-    upper: f64,
-}
-
-/// A segment's ground box (widened by a rounding margin), the line through its ground
-/// projection and its altitude range: a zone whose vertical band misses the altitude range,
-/// or whose ground box is separated from the segment by more than the margin (on the x or y
-/// axis or on the line's normal: the separating-axis test of a segment and a box), is clear
-/// of it. The margin, `1e-9` times the coordinates' magnitude (plus `1e-9`), is far above the
-/// rounding of the exact clip (a few ulp), so a rejected zone is one that
-/// [`Zone::length_inside`] gives no length for (tested against it).
-#[derive(Debug, Clone, Copy)]
-struct SegmentReject {
-    z_low: f64,
-    z_high: f64,
-    x: [f64; 2],
-    y: [f64; 2],
-    /// The line's normal `(-dy, dx)` and `n . a`.
-    normal: [f64; 2],
-    offset: f64,
-    /// The margin times `|n|_1`, for the normal axis.
-    normal_margin: f64,
-}
-
-impl SegmentReject {
-    #[inline]
-    fn new(a: &Point3<f64>, b: &Point3<f64>) -> Self {
-        let scale = a.x.abs().max(a.y.abs()).max(b.x.abs()).max(b.y.abs());
-        let margin = 1e-9 * (1.0 + scale);
-        let normal = [a.y - b.y, b.x - a.x];
-        Self {
-            z_low: a.z.min(b.z),
-            z_high: a.z.max(b.z),
-            x: [a.x.min(b.x) - margin, a.x.max(b.x) + margin],
-            y: [a.y.min(b.y) - margin, a.y.max(b.y) + margin],
-            normal,
-            offset: normal[0] * a.x + normal[1] * a.y,
-            normal_margin: margin * (normal[0].abs() + normal[1].abs()),
-        }
-    }
-
-    /// Whether the zone of `zone_box` is certainly clear of the segment.
-    #[inline]
-    fn misses(&self, zone_box: &ZoneBox) -> bool {
-        // The vertical test of `Airspace::segment_lengths`, unchanged.
-        if !(zone_box.upper >= self.z_low && zone_box.lower <= self.z_high) {
-            return true;
-        }
-        if zone_box.x_max < self.x[0]
-            || zone_box.x_min > self.x[1]
-            || zone_box.y_max < self.y[0]
-            || zone_box.y_min > self.y[1]
-        {
-            return true;
-        }
-        // The box's centre against the line, beyond the box's reach along the normal.
-        let (cx, cy) = (
-            0.5 * (zone_box.x_min + zone_box.x_max),
-            0.5 * (zone_box.y_min + zone_box.y_max),
-        );
-        let (hx, hy) = (
-            0.5 * (zone_box.x_max - zone_box.x_min),
-            0.5 * (zone_box.y_max - zone_box.y_min),
-        );
-        let distance = self.normal[0] * cx + self.normal[1] * cy - self.offset;
-        let reach = self.normal[0].abs() * hx + self.normal[1].abs() * hy;
-        distance.abs() > reach + self.normal_margin + 1e-9 * (distance.abs() + reach)
-    }
-}
-
 /// Many zones behind a spatial index (see the module docs).
 #[derive(Debug, Clone, Default)]
 pub struct Airspace {
     zones: Vec<Zone>,
-    grid: ZoneGrid,
-    /// Each zone's box and limits, in the order of `zones`.
-    boxes: Vec<ZoneBox>,
+    index: ZoneIndex,
 }
 
 impl Airspace {
-    /// The airspace of `zones`, indexed by a uniform grid over their ground boxes.
+    /// The airspace of `zones`, indexed by loose grids over their bounding discs.
     #[must_use]
     pub fn new(zones: Vec<Zone>) -> Self {
-        let grid = ZoneGrid::new(&zones);
-        let boxes = zones
-            .iter()
-            .map(|zone| {
-                let [x_min, y_min, x_max, y_max] = zone.bounds;
-                ZoneBox {
-                    x_min,
-                    y_min,
-                    x_max,
-                    y_max,
-                    lower: zone.lower,
-                    upper: zone.upper,
-                }
-            })
-            .collect();
-        Self { zones, grid, boxes }
+        let index = ZoneIndex::new(&zones);
+        Self { zones, index }
     }
 
     /// The zones, in the order given.
@@ -950,11 +652,13 @@ impl Airspace {
         self.zones.is_empty()
     }
 
-    /// Calls `visit(zone index, length inside)` for every zone listed in a grid cell the
-    /// segment's ground projection crosses and whose vertical range overlaps the segment's
-    /// (the candidates; the length may be 0). Zones not visited are clear of the segment.
-    /// The order is the traversal's, deterministic (callers that need another order sort).
-    #[inline]
+    /// Calls `visit(zone index, length inside)`, in ascending zone order, for every zone
+    /// whose vertical range meets the segment's altitudes and whose ground box meets the
+    /// segment's ground box (both closed, the boxes to a rounding margin of `1e-9` times the
+    /// coordinates' magnitude): the zones near the segment, whatever the index, with their
+    /// lengths (`0` for a zone the segment passes by). Zones not visited are clear of it. For
+    /// reports; an optimiser's evaluation, which needs the violations only, uses
+    /// [`Airspace::segment_entries`].
     pub fn segment_lengths(
         &self,
         a: &Point3<f64>,
@@ -964,22 +668,34 @@ impl Airspace {
         if self.zones.is_empty() {
             return;
         }
+        let segment = Segment::new(a, b);
         let (z_low, z_high) = (a.z.min(b.z), a.z.max(b.z));
-        self.grid.for_each_candidate(a, b, |id| {
-            let zone = &self.zones[id];
-            if zone.upper >= z_low && zone.lower <= z_high {
-                visit(id, zone.length_inside(a, b));
+        let m = segment.margin;
+        let (x_low, x_high) = (a.x.min(b.x) - m, a.x.max(b.x) + m);
+        let (y_low, y_high) = (a.y.min(b.y) - m, a.y.max(b.y) + m);
+        let mut found = Candidates::new();
+        self.index.near_box(&segment, &mut found);
+        for &id in found.sorted() {
+            let zone = &self.zones[id as usize];
+            let [x0, y0, x1, y1] = zone.bounds;
+            if zone.upper >= z_low
+                && zone.lower <= z_high
+                && x1 >= x_low
+                && x0 <= x_high
+                && y1 >= y_low
+                && y0 <= y_high
+            {
+                visit(id as usize, zone.length_inside(a, b));
             }
-        });
+        }
     }
 
-    /// Calls `visit(zone index, length inside)` for every zone that segment `a -> b` enters
-    /// (a length `> 0`): the visits of [`Airspace::segment_lengths`] with a positive length,
-    /// in its order and with its lengths, bit for bit (tested). The candidates whose vertical
-    /// band misses the segment's altitudes, or whose ground box the segment clearly misses,
-    /// are rejected on a flat copy of the boxes before any clipping. For callers that need
-    /// the violations only (an optimiser's aggregate); a report listing every candidate uses
-    /// `segment_lengths`.
+    /// Calls `visit(zone index, length inside)`, in ascending zone order, for every zone
+    /// that segment `a -> b` enters (a length `> 0`): the visits of
+    /// [`Airspace::segment_lengths`] with a positive length, with its lengths, bit for bit
+    /// (tested). The zones of the index near the segment whose vertical band misses its
+    /// altitudes, or whose bounding disc misses the rectangle around it, are rejected before
+    /// any clip.
     #[inline]
     pub fn segment_entries(
         &self,
@@ -990,36 +706,35 @@ impl Airspace {
         if self.zones.is_empty() {
             return;
         }
-        let reject = SegmentReject::new(a, b);
-        self.grid.for_each_candidate(a, b, |id| {
-            if reject.misses(&self.boxes[id]) {
-                return;
-            }
-            let length = self.zones[id].length_inside(a, b);
+        let mut found = Candidates::new();
+        self.index.near_segment(&Segment::new(a, b), &mut found);
+        for &id in found.sorted() {
+            let length = self.zones[id as usize].length_inside(a, b);
             if length > 0.0 {
-                visit(id, length);
+                visit(id as usize, length);
             }
-        });
+        }
     }
 
-    /// The total length of segment `a -> b` inside any zone (overlapping zones count each).
+    /// The total length of segment `a -> b` inside any zone (overlapping zones count each),
+    /// summed in zone order.
     #[must_use]
     pub fn total_length_inside(&self, a: &Point3<f64>, b: &Point3<f64>) -> f64 {
         let mut total = 0.0;
-        self.segment_lengths(a, b, |_, length| total += length);
+        self.segment_entries(a, b, |_, length| total += length);
         total
     }
 
     /// The first zone (lowest index) that contains `p`, if any.
     #[must_use]
     pub fn zone_containing(&self, p: &Point3<f64>) -> Option<usize> {
-        let mut found: Option<usize> = None;
-        self.grid.for_each_candidate(p, p, |id| {
-            if self.zones[id].contains(p) {
-                found = Some(found.map_or(id, |f| f.min(id)));
-            }
-        });
+        let mut found = Candidates::new();
+        self.index.near_box(&Segment::new(p, p), &mut found);
         found
+            .sorted()
+            .iter()
+            .map(|&id| id as usize)
+            .find(|&id| self.zones[id].contains(p))
     }
 }
 
@@ -1513,12 +1228,116 @@ mod tests {
                 if let Some(flat) = polygon_fraction_flat(&zone.rings, polygon, &a, &b, t0, t1) {
                     prop_assert_eq!(flat.to_bits(), general.to_bits(), "flat {} general {}", flat, general);
                 }
-                prop_assert_eq!(
-                    zone.length_inside(&a, &b).to_bits(),
-                    (general * (b - a).norm()).to_bits()
-                );
-            } else {
+                // A convex star (a triangle, or a lucky draw) has its own kernel: the next
+                // test.
+                if zone.convex.is_none() {
+                    prop_assert_eq!(
+                        zone.length_inside(&a, &b).to_bits(),
+                        (general * (b - a).norm()).to_bits()
+                    );
+                }
+            } else if zone.convex.is_none() {
                 prop_assert_eq!(zone.length_inside(&a, &b), 0.0);
+            }
+        }
+
+        /// The convex kernel against the general clip and dense sampling, on random convex
+        /// polygons (vertices at sorted random angles on an ellipse, some edges split by a
+        /// straight vertex) between a floor and a ceiling, with segments snapped to a vertex,
+        /// through a vertex, along an edge, along an edge and beyond, from the centroid. A
+        /// generic segment (no vertex within `1e-3` of its line) gets the general clip's
+        /// length to `1e-12` of its own; every segment, generic or not, a length between the
+        /// general clip's on the polygon shrunk and grown by `1e-9` about its centroid (where
+        /// the rounding decides whether a segment along an edge is on it, either answer is
+        /// right).
+        #[test]
+        fn the_convex_kernel_is_the_general_clip_to_a_tolerance(
+            angles in proptest::collection::vec(0.0..1.0f64, 3..14),
+            (rx, ry) in (1.0..8.0f64, 1.0..8.0f64),
+            split in proptest::collection::vec(any::<bool>(), 14),
+            a in point(),
+            b in point(),
+            lower in -0.5..2.0f64,
+            height in 0.1..3.0f64,
+            snap in 0usize..7,
+            vertex in 0usize..32,
+        ) {
+            let (cx, cy) = (0.5, -0.5);
+            let mut turns: Vec<f64> = angles.iter().map(|u| std::f64::consts::TAU * u).collect();
+            turns.sort_by(f64::total_cmp);
+            turns.dedup_by(|x, y| *x - *y < 1e-3);
+            prop_assume!(turns.len() >= 3 && turns[0] + std::f64::consts::TAU - turns[turns.len() - 1] >= 1e-3);
+            let corners: Vec<Point2<f64>> = turns
+                .iter()
+                .map(|t| Point2::new(cx + rx * t.cos(), cy + ry * t.sin()))
+                .collect();
+            let mut exterior = Vec::new();
+            for (k, &c) in corners.iter().enumerate() {
+                exterior.push(c);
+                if split[k] {
+                    // The edge's midpoint, rounded: straight or a hair off either way.
+                    let next = corners[(k + 1) % corners.len()];
+                    exterior.push(Point2::from((c.coords + next.coords) * 0.5));
+                }
+            }
+            // The vertices' centroid, inside: the centre of the scalings below.
+            let inner = exterior.iter().fold(nalgebra::Vector2::zeros(), |s, q| s + q.coords)
+                / exterior.len() as f64;
+            let (cx, cy) = (inner.x, inner.y);
+            exterior.push(exterior[0]);
+            let Ok(zone) = Zone::polygon(&exterior, &[], lower, lower + height) else {
+                return Err(TestCaseError::reject("invalid"));
+            };
+            let (mut a, mut b) = (a, b);
+            let n = exterior.len() - 1;
+            let (v, w) = (exterior[vertex % n], exterior[(vertex + 1) % n]);
+            match snap {
+                1 => (a.x, a.y) = (v.x, v.y),
+                2 => (b.x, b.y) = (2.0 * v.x - a.x, 2.0 * v.y - a.y),
+                3 => (a.x, a.y, b.x, b.y) = (v.x, v.y, w.x, w.y),
+                4 => (a.x, a.y, b.x, b.y) = (2.0 * v.x - w.x, 2.0 * v.y - w.y, 2.0 * w.x - v.x, 2.0 * w.y - v.y),
+                5 => (a.x, a.y) = (cx, cy),
+                _ => {}
+            }
+            let full = (b - a).norm();
+            let length = zone.length_inside(&a, &b);
+            prop_assert!(length >= 0.0 && length <= full * (1.0 + 1e-12));
+            // The general clip on the same prism, and on the prism shrunk and grown.
+            let general_on = |factor: f64| {
+                let ring: Vec<Point2<f64>> = exterior
+                    .iter()
+                    .map(|q| Point2::new(cx + factor * (q.x - cx), cy + factor * (q.y - cy)))
+                    .collect();
+                let scaled = Zone::polygon(&ring, &[], lower, lower + height).unwrap();
+                let Footprint::Polygon(polygon) = scaled.footprint() else { unreachable!() };
+                scaled
+                    .vertical_interval(&a, &b)
+                    .and_then(|i| scaled.box_interval(&a, &b, i))
+                    .map_or(0.0, |(t0, t1)| polygon_fraction(polygon, &a, &b, t0, t1) * full)
+            };
+            let tolerance = 1e-12 * full;
+            let (shrunk, grown) = (general_on(1.0 - 1e-9), general_on(1.0 + 1e-9));
+            prop_assert!(
+                shrunk - tolerance <= length && length <= grown + tolerance,
+                "convex {length} outside [{shrunk}, {grown}]"
+            );
+            let (rx_, ry_) = (b.x - a.x, b.y - a.y);
+            let scale = 1.0 + a.x.abs().max(a.y.abs()).max(b.x.abs()).max(b.y.abs()).max(9.0);
+            let generic = rx_.hypot(ry_) > 0.0
+                && exterior.iter().all(|q| {
+                    ((q.x - a.x) * ry_ - (q.y - a.y) * rx_).abs() > 1e-3 * scale * rx_.hypot(ry_)
+                });
+            if generic {
+                let general = general_on(1.0);
+                prop_assert!(
+                    (length - general).abs() <= tolerance,
+                    "convex {length} general {general}"
+                );
+            }
+            if snap == 0 {
+                let samples = 20_000;
+                let estimate = dense_estimate(&zone, &a, &b, samples);
+                prop_assert!((length - estimate).abs() <= full * 4.0 / samples as f64 + 1e-9);
             }
         }
     }
@@ -1566,24 +1385,5 @@ mod tests {
             })
             .count();
         assert!(answered >= 390, "{answered} of 400");
-    }
-
-    #[test]
-    fn the_cell_index_is_the_clamped_floor() {
-        for v in [
-            -3.5,
-            -0.0,
-            0.0,
-            0.2,
-            0.99,
-            1.0,
-            7.3,
-            1e300,
-            f64::NAN,
-            f64::INFINITY,
-        ] {
-            let expected = (((v - 0.5) / 0.25f64).floor().max(0.0) as usize).min(9);
-            assert_eq!(cell_index(v, 0.5, 0.25, 10), expected, "{v}");
-        }
     }
 }
