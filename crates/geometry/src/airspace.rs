@@ -18,12 +18,17 @@
 //! sides from crossing parity instead of the predicate, and hands the rare degenerate
 //! segment (a vertex on its line) to the general clip (`polygon_fraction_flat`).
 //!
-//! [`Airspace`] holds many zones behind a uniform grid over their ground bounding boxes (about
-//! four cells per zone; each cell lists the zones whose box meets it): a segment visits only
-//! the cells its ground projection crosses, and meets only the zones listed there whose
-//! vertical range overlaps its own, each once. With 1,000 zones of which a segment touches a
-//! few, the cost is mostly that of the few (docs/benchmarks.md, "No-fly zones"). A grid rather than
-//! `rstar`'s R*-tree: the tree's descent cost as much as the rest of an evaluation (measured).
+//! A convex polygon without holes is clipped instead by one Cyrus-Beck pass over its edges
+//! (`convex.rs`; equal to the general clip up to rounding, proptested).
+//!
+//! [`Airspace`] holds many zones behind loose uniform grids over their bounding discs, one per
+//! size class (`index.rs`): a segment visits, column by column, the one run of zone records
+//! whose centres may lie within reach of it, each zone once, and rejects on a flat record
+//! those whose vertical band or disc misses it before any clip. Whatever the index, the zones
+//! a query returns and their lengths are handed on in zone order, so sums of them do not
+//! depend on it. With 1,000 zones of which a segment touches a few, the cost is mostly that of
+//! the few (docs/benchmarks.md, "No-fly zones"). Grids rather than `rstar`'s R*-tree: the
+//! tree's descent cost as much as the rest of an evaluation (measured).
 
 use geo::{BoundingRect, Coord, Intersects, LineString, Polygon, Validation};
 use nalgebra::{Point2, Point3};

@@ -130,8 +130,8 @@ fn main() {
 /// generations).
 /// `none` evaluates the same vectors on the scenario without zones. `lengths` and `entries`
 /// run the zone part of one path alone (its segments through `Airspace::segment_lengths` or
-/// `Airspace::segment_entries`). `stats` prints, per
-/// path, the segments' grid candidates, bounding-box hits and zones entered.
+/// `Airspace::segment_entries`). `stats` prints, per path, the zones reported near the
+/// segments (`Airspace::segment_lengths`), bounding-box hits and zones entered.
 fn airspace(case: &str, repetitions: usize) {
     let parts: Vec<&str> = case.split(':').collect();
     let [layout, paths, with, what] = parts[..] else {
@@ -229,7 +229,7 @@ fn airspace(case: &str, repetitions: usize) {
             let n = xs.len() as f64;
             let s = segments as f64;
             eprintln!(
-                "{case}: {} paths, {:.1} segments per path; per segment: {:.2} grid candidates, \
+                "{case}: {} paths, {:.1} segments per path; per segment: {:.2} reported (box near the segment's box), \
                  {:.2} segment-box overlaps, {:.2} zones entered; zones entered per path: {:?}",
                 xs.len(),
                 s / n,
