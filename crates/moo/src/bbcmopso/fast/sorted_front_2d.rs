@@ -226,6 +226,25 @@ fn merge_and_sweep(n: usize, total: usize, scratch: &mut FeasibleScratch2d) {
     }
 }
 
+/// The runs of copies that `marks` (the ascending positions equal to their predecessor,
+/// `FeasibleScratch2d::equal_to_previous`) describe, as `start..end` pairs of positions: from
+/// the entry before a run's first mark to its last consecutive mark.
+#[inline]
+fn mark_runs(marks: &[u32]) -> impl Iterator<Item = (usize, usize)> + '_ {
+    let mut m = 0;
+    std::iter::from_fn(move || {
+        let &first = marks.get(m)?;
+        let start = first as usize - 1;
+        let mut end = first as usize + 1;
+        m += 1;
+        while m < marks.len() && marks[m] as usize == end {
+            end += 1;
+            m += 1;
+        }
+        Some((start, end))
+    })
+}
+
 /// Copies: equal objective values form runs of the front's order (a value's keys are
 /// adjacent, and equal f1 in a front means equal f2), found through
 /// `scratch.equal_to_previous`; in each run the earliest row of each set of equal constraint
@@ -240,16 +259,8 @@ fn discard_copies_in_runs<'c>(
         equal_to_previous: marks,
         ..
     } = scratch;
-    let (mut kept, mut read, mut m) = (0, 0, 0);
-    while m < marks.len() {
-        // The run: from the entry before the first mark to the last of consecutive marks.
-        let start = marks[m] as usize - 1;
-        let mut end = marks[m] as usize + 1;
-        m += 1;
-        while m < marks.len() && marks[m] as usize == end {
-            end += 1;
-            m += 1;
-        }
+    let (mut kept, mut read) = (0, 0);
+    for (start, end) in mark_runs(marks) {
         front.copy_within(read..start, kept);
         kept += start - read;
         let run_start = kept;
@@ -865,15 +876,8 @@ mod incremental {
             run,
             ..
         } = scratch;
-        let (mut kept, mut read, mut m) = (0, 0, 0);
-        while m < marks.len() {
-            let start = marks[m] as usize - 1;
-            let mut end = marks[m] as usize + 1;
-            m += 1;
-            while m < marks.len() && marks[m] as usize == end {
-                end += 1;
-                m += 1;
-            }
+        let (mut kept, mut read) = (0, 0);
+        for (start, end) in mark_runs(marks) {
             front.copy_within(read..start, kept);
             front_values.copy_within(read..start, kept);
             kept += start - read;
