@@ -501,6 +501,26 @@ impl HeightGrid {
         (t_in <= t_out).then_some((t_in, t_out))
     }
 
+    /// The grid's cell lines along x and y: line `k` on the lower edge of cell `k`.
+    pub(crate) fn cell_lines(&self) -> (Lines, Lines) {
+        let spec = self.spec();
+        let (inv_dx, inv_dy) = self.inv_cell_sizes();
+        (
+            Lines {
+                origin: spec.origin.x,
+                spacing: spec.cell_size_x,
+                inv_spacing: inv_dx,
+                count: spec.columns,
+            },
+            Lines {
+                origin: spec.origin.y,
+                spacing: spec.cell_size_y,
+                inv_spacing: inv_dy,
+                count: spec.rows,
+            },
+        )
+    }
+
     pub(crate) fn exact_cell(
         &self,
         start: &Point3<f64>,
@@ -508,22 +528,9 @@ impl HeightGrid {
         span: (f64, f64),
         lowest: &mut Lowest,
     ) {
-        let (inv_dx, inv_dy) = self.inv_cell_sizes();
-        let spec = self.spec();
-        let x_lines = Lines {
-            origin: spec.origin.x,
-            spacing: spec.cell_size_x,
-            inv_spacing: inv_dx,
-            count: spec.columns,
-        };
-        let y_lines = Lines {
-            origin: spec.origin.y,
-            spacing: spec.cell_size_y,
-            inv_spacing: inv_dy,
-            count: spec.rows,
-        };
+        let (x_lines, y_lines) = self.cell_lines();
         let heights = self.heights();
-        let columns = spec.columns;
+        let columns = self.spec().columns;
         let dz = end.z - start.z;
         traverse(
             &x_lines,

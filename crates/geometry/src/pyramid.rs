@@ -1005,20 +1005,7 @@ mod tests {
         a: &Point3<f64>,
         b: &Point3<f64>,
     ) -> Vec<(usize, usize, u64, u64)> {
-        let spec = grid.spec();
-        let (inv_dx, inv_dy) = grid.inv_cell_sizes();
-        let x_lines = Lines {
-            origin: spec.origin.x,
-            spacing: spec.cell_size_x,
-            inv_spacing: inv_dx,
-            count: spec.columns,
-        };
-        let y_lines = Lines {
-            origin: spec.origin.y,
-            spacing: spec.cell_size_y,
-            inv_spacing: inv_dy,
-            count: spec.rows,
-        };
+        let (x_lines, y_lines) = grid.cell_lines();
         let mut out = Vec::new();
         traverse(&x_lines, &y_lines, a, b, (0.0, 1.0), &mut |i, j, ta, tb| {
             out.push((i, j, bits(ta), bits(tb)));

@@ -245,6 +245,20 @@ fn mark_runs(marks: &[u32]) -> impl Iterator<Item = (usize, usize)> + '_ {
     })
 }
 
+/// The crowding distance of a strict front's inner entry between `previous` and `next`: the
+/// two objectives' gaps over their ranges, in objective order, a zero range left out.
+#[inline(always)]
+fn strict_distance(previous: [f64; 2], next: [f64; 2], range_1: f64, range_2: f64) -> f64 {
+    let mut d = 0.0;
+    if range_1 > 0.0 {
+        d += (next[0] - previous[0]) / range_1;
+    }
+    if range_2 > 0.0 {
+        d += (previous[1] - next[1]) / range_2;
+    }
+    d
+}
+
 /// Copies: equal objective values form runs of the front's order (a value's keys are
 /// adjacent, and equal f1 in a front means equal f2), found through
 /// `scratch.equal_to_previous`; in each run the earliest row of each set of equal constraint
@@ -450,14 +464,7 @@ fn crowding_along_strict_front(
     distances.push(f64::INFINITY);
     for w in front.windows(3) {
         let (previous, next) = (values[w[0] as usize], values[w[2] as usize]);
-        let mut d = 0.0;
-        if range_1 > 0.0 {
-            d += (next[0] - previous[0]) / range_1;
-        }
-        if range_2 > 0.0 {
-            d += (previous[1] - next[1]) / range_2;
-        }
-        distances.push(d);
+        distances.push(strict_distance(previous, next, range_1, range_2));
     }
     distances.push(f64::INFINITY);
     true
@@ -1070,15 +1077,7 @@ mod incremental {
             if !strict(w[1], w[2]) {
                 return false;
             }
-            let (previous, next) = (w[0], w[2]);
-            let mut d = 0.0;
-            if range_1 > 0.0 {
-                d += (next[0] - previous[0]) / range_1;
-            }
-            if range_2 > 0.0 {
-                d += (previous[1] - next[1]) / range_2;
-            }
-            distances.push(d);
+            distances.push(strict_distance(w[0], w[2], range_1, range_2));
         }
         distances.push(f64::INFINITY);
         true
