@@ -18,6 +18,8 @@
 //! duplicates against the whole population, and breaks ties in the crowding cut at random
 //! (here by index).
 
+use std::hint::select_unpredictable;
+
 use rand::Rng;
 
 use crate::algorithm::{
@@ -250,8 +252,17 @@ impl Nsga2 {
                 self.mutation
                     .mutate_unchecked(bounds, &mut self.child2, rng);
                 attempts += 1;
-                let is_copy = |child: &[f64]| child == pa || child == pb;
-                let copies = is_copy(&self.child1) || (i + 1 < count && is_copy(&self.child2));
+                // Both children against both parents in one pass without early exits
+                // (whether a variable was changed is a coin flip, which no predictor guesses).
+                let (mut c1a, mut c1b, mut c2a, mut c2b) = (true, true, true, true);
+                for (((&x1, &x2), &y1), &y2) in self.child1.iter().zip(&self.child2).zip(pa).zip(pb)
+                {
+                    c1a &= x1 == y1;
+                    c1b &= x1 == y2;
+                    c2a &= x2 == y1;
+                    c2b &= x2 == y2;
+                }
+                let copies = (c1a | c1b) | ((i + 1 < count) & (c2a | c2b));
                 if self.params.duplicates == DuplicateOffspring::Keep
                     || !copies
                     || attempts >= MAX_REDRAWS
@@ -296,21 +307,19 @@ impl Nsga2 {
         let n = self.population.len();
         let a = uniform_index(rng, n);
         let b = uniform_index(rng, n);
-        match self.ranks[a].cmp(&self.ranks[b]) {
-            std::cmp::Ordering::Less => a,
-            std::cmp::Ordering::Greater => b,
-            std::cmp::Ordering::Equal => {
-                if self.crowding[a] > self.crowding[b] {
-                    a
-                } else if self.crowding[b] > self.crowding[a] {
-                    b
-                } else if rng.random::<bool>() {
-                    a
-                } else {
-                    b
-                }
-            }
+        let (rank_a, rank_b) = (self.ranks[a], self.ranks[b]);
+        let (crowding_a, crowding_b) = (self.crowding[a], self.crowding[b]);
+        // The crowded comparison without branches on its outcome (random pairs: no predictor
+        // guesses it); only a full tie (rare: equal ranks and distances) branches, to its coin.
+        let a_wins = (rank_a < rank_b) | ((rank_a == rank_b) & (crowding_a > crowding_b));
+        // Neither distance greater (equal, or unordered if one were NaN), as the `else`
+        // of the comparisons this replaces; the negations of `>` say exactly that.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        let tie = (rank_a == rank_b) & !(crowding_a > crowding_b) & !(crowding_b > crowding_a);
+        if tie {
+            return if rng.random::<bool>() { a } else { b };
         }
+        select_unpredictable(a_wins, a, b)
     }
 
     /// (mu + lambda) survival of `merged` into `population`, keeping at most `N` rows and

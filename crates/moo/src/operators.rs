@@ -6,6 +6,8 @@
 //! operator ([`Sbx`], [`PolynomialMutation`]) is built from them once and then applied without
 //! re-checking.
 
+use std::hint::select_unpredictable;
+
 use rand::Rng;
 
 use crate::error::{MooError, Result};
@@ -339,11 +341,16 @@ impl Sbx {
             let beta_upper = 1.0 + 2.0 * (upper[i] - y2) / delta;
             let c2 = 0.5 * ((y1 + y2) + spread(beta_upper, u) * delta);
             // The child of the smaller parent gets c1, then pymoo's exchange rule: swap when
-            // (draw < swap_probability) XOR (parent1 > parent2).
-            let (mut v1, mut v2) = if p1 < p2 { (c1, c2) } else { (c2, c1) };
-            if (rng.random::<f64>() < self.params.swap_probability) != (p1 > p2) {
-                std::mem::swap(&mut v1, &mut v2);
-            }
+            // (draw < swap_probability) XOR (parent1 > parent2). The parents differ here
+            // (finite, in the box, further apart than `SBX_MIN_DISTANCE`), so the first swap happens
+            // exactly when `parent1 > parent2` and the two cancel: the first child gets c2
+            // exactly when the draw is below `swap_probability`. A select, not a branch (the
+            // draw is a fair coin by default, which no predictor guesses).
+            let exchange = rng.random::<f64>() < self.params.swap_probability;
+            let (v1, v2) = (
+                select_unpredictable(exchange, c2, c1),
+                select_unpredictable(exchange, c1, c2),
+            );
             child1[i] = v1.clamp(lower[i], upper[i]);
             child2[i] = v2.clamp(lower[i], upper[i]);
         }
@@ -355,11 +362,10 @@ impl Sbx {
 #[inline(always)]
 fn sbx_spread(power: IntegerPower, beta: f64, u: f64) -> f64 {
     let alpha = 2.0 - 1.0 / power.apply(beta);
-    if u <= 1.0 / alpha {
-        power.root(u * alpha)
-    } else {
-        power.root(1.0 / (2.0 - u * alpha))
-    }
+    // Both arguments computed, one root taken: a select instead of a branch on `u`.
+    let inner = u * alpha;
+    let outer = 1.0 / (2.0 - inner);
+    power.root(select_unpredictable(u <= 1.0 / alpha, inner, outer))
 }
 
 /// Validated polynomial mutation.

@@ -462,11 +462,34 @@ impl ProblemShape {
         None
     }
 
+    /// Whether `problem` has exactly this shape ([`ProblemShape::difference`] would find
+    /// nothing), read from the problem without building its shape: the runner checks the
+    /// problem every generation, and the copies of its name and bounds were three allocations.
+    fn is_shape_of<P: Problem + ?Sized>(&self, problem: &P) -> bool {
+        let bounds = problem.bounds();
+        let same = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        self.variables == problem.num_variables()
+            && self.objectives == problem.num_objectives()
+            && self.inequality_constraints == problem.num_inequality_constraints()
+            && self.equality_constraints == problem.num_equality_constraints()
+            && self.lower.len() == self.variables
+            && self.upper.len() == self.variables
+            && self.name == problem.name()
+            && self.equality_tolerance.to_bits() == problem.equality_tolerance().to_bits()
+            && same(&self.lower, bounds.lower())
+            && same(&self.upper, bounds.upper())
+    }
+
     /// Checks that `problem` has this shape.
     ///
     /// # Errors
     /// [`MooError::ProblemMismatch`] saying what differs.
     pub fn check<P: Problem + ?Sized>(&self, problem: &P) -> Result<()> {
+        if self.is_shape_of(problem) {
+            return Ok(());
+        }
         match self.difference(&Self::of(problem)) {
             None => Ok(()),
             Some(reason) => Err(MooError::ProblemMismatch { reason }),
