@@ -252,17 +252,8 @@ impl Nsga2 {
                 self.mutation
                     .mutate_unchecked(bounds, &mut self.child2, rng);
                 attempts += 1;
-                // Both children against both parents in one pass without early exits
-                // (whether a variable was changed is a coin flip, which no predictor guesses).
-                let (mut c1a, mut c1b, mut c2a, mut c2b) = (true, true, true, true);
-                for (((&x1, &x2), &y1), &y2) in self.child1.iter().zip(&self.child2).zip(pa).zip(pb)
-                {
-                    c1a &= x1 == y1;
-                    c1b &= x1 == y2;
-                    c2a &= x2 == y1;
-                    c2b &= x2 == y2;
-                }
-                let copies = (c1a | c1b) | ((i + 1 < count) & (c2a | c2b));
+                let is_copy = |child: &[f64]| child == pa || child == pb;
+                let copies = is_copy(&self.child1) || (i + 1 < count && is_copy(&self.child2));
                 if self.params.duplicates == DuplicateOffspring::Keep
                     || !copies
                     || attempts >= MAX_REDRAWS
