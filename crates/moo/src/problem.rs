@@ -575,6 +575,82 @@ mod tests {
         ));
     }
 
+    /// A problem whose every part of the shape can be changed.
+    struct Shaped {
+        bounds: Bounds,
+        name: &'static str,
+        objectives: usize,
+        tolerance: f64,
+    }
+    impl Problem for Shaped {
+        fn bounds(&self) -> &Bounds {
+            &self.bounds
+        }
+        fn num_objectives(&self) -> usize {
+            self.objectives
+        }
+        fn equality_tolerance(&self) -> f64 {
+            self.tolerance
+        }
+        fn name(&self) -> &str {
+            self.name
+        }
+        fn evaluate(&self, _: &[f64], f: &mut [f64], _: &mut [f64]) -> Result<()> {
+            f.fill(0.0);
+            Ok(())
+        }
+    }
+
+    /// `check`'s comparison without a built shape says "the same" exactly when `difference`
+    /// finds nothing: the same problem passes, and each changed part (a bound's sign of zero
+    /// included, which only the bits tell) is refused with `difference`'s reason.
+    #[test]
+    fn check_agrees_with_difference() {
+        let base = || Shaped {
+            bounds: Bounds::new(vec![0.0, -1.0], vec![1.0, 2.0]).unwrap(),
+            name: "shaped",
+            objectives: 2,
+            tolerance: 1e-4,
+        };
+        let shape = ProblemShape::of(&base());
+        assert!(shape.is_shape_of(&base()));
+        assert_eq!(shape.check(&base()), Ok(()));
+        let changed = [
+            Shaped {
+                bounds: Bounds::new(vec![-0.0, -1.0], vec![1.0, 2.0]).unwrap(),
+                ..base()
+            },
+            Shaped {
+                bounds: Bounds::new(vec![0.0, -1.0], vec![1.0, 2.5]).unwrap(),
+                ..base()
+            },
+            Shaped {
+                bounds: Bounds::new(vec![0.0], vec![1.0]).unwrap(),
+                ..base()
+            },
+            Shaped {
+                name: "other",
+                ..base()
+            },
+            Shaped {
+                objectives: 3,
+                ..base()
+            },
+            Shaped {
+                tolerance: 1e-3,
+                ..base()
+            },
+        ];
+        for problem in &changed {
+            assert!(!shape.is_shape_of(problem));
+            let reason = shape.difference(&ProblemShape::of(problem)).unwrap();
+            assert_eq!(
+                shape.check(problem),
+                Err(MooError::ProblemMismatch { reason })
+            );
+        }
+    }
+
     #[test]
     fn wrong_buffer_length_is_reported() {
         let p = Nan(Bounds::uniform(1, 0.0, 1.0).unwrap());
