@@ -15,6 +15,8 @@
 //! - [`reserve`]: [`ReserveScratch`] and the two reserve updates, with the sparse-area test
 //!   prepared from sorted columns ([`SparseAreaTest`]);
 //! - `sorted_front_2d.rs`: the two-objective feasible set kept sorted between iterations;
+//! - `first_front.rs`: the first front of the general feasible update's union, the rows of a
+//!   set it left last not tested against each other;
 //! - `dominance_index.rs`: a tree of bounding boxes over the feasible set for rules (a) and (b);
 //! - `carried_orders.rs`: copy removal by hash table and truncation from per-objective orders
 //!   carried between iterations.
@@ -31,6 +33,7 @@ mod angle_index;
 mod carried_orders;
 mod cone_index;
 mod dominance_index;
+mod first_front;
 pub mod reserve;
 mod running_scan;
 mod sorted_front_2d;

@@ -24,17 +24,18 @@ use crate::bbcmopso::reference::reserve::{
 };
 use crate::error::Result;
 use crate::population::Population;
-use crate::sorting::{NonDominatedSorting, total_order_key};
+use crate::sorting::{check_points, total_order_key};
 
 use super::carried_orders::{self as upkeep, CarriedOrders, Members, UpkeepScratch};
 use super::dominance_index::DominanceIndex;
+use super::first_front::FirstFront;
 use super::sorted_front_2d::{self as reserve_2d, FeasibleScratch2d};
 
 /// Scratch buffers shared by the reserve-set updates, so that an iteration allocates little.
 #[derive(Debug, Clone)]
 pub struct ReserveScratch {
     merged: Population,
-    sorting: NonDominatedSorting,
+    first_front: FirstFront,
     indices: Vec<usize>,
     distances: Vec<f64>,
     keep: Vec<bool>,
@@ -56,7 +57,7 @@ impl Default for ReserveScratch {
     fn default() -> Self {
         Self {
             merged: Population::new(0, 0, 0),
-            sorting: NonDominatedSorting::new(),
+            first_front: FirstFront::default(),
             indices: Vec::new(),
             distances: Vec::new(),
             keep: Vec::new(),
@@ -116,12 +117,14 @@ fn update_feasible_reserve_general(
         // Only the first front is needed: one sort and a sweep for two objectives.
         first_front_2d(merged, &mut scratch.indices, &mut scratch.keyed_pairs);
     } else {
-        scratch
-            .sorting
-            .sort(merged.all_objectives(), merged.num_objectives())?;
-        if scratch.sorting.num_fronts() > 0 {
-            scratch.indices.extend_from_slice(scratch.sorting.front(0));
-        }
+        // Front 0 of the non-dominated sorting, without ranking the rest (`first_front.rs`).
+        check_points(merged.all_objectives(), merged.num_objectives())?;
+        scratch.first_front.find(
+            merged.all_objectives(),
+            merged.num_objectives(),
+            reserve.len(),
+            &mut scratch.indices,
+        );
     }
     scratch.indices.sort_unstable();
     if rules.duplicates == DuplicateObjectives::Discard {
@@ -139,6 +142,9 @@ fn update_feasible_reserve_general(
     };
     upkeep::truncate_by_crowding(members, rules.capacity, &mut scratch.upkeep, None);
     reserve.assign_rows(merged, &scratch.indices);
+    scratch
+        .first_front
+        .remember(reserve.all_objectives(), reserve.num_objectives());
     Ok(())
 }
 
@@ -252,7 +258,7 @@ impl SparseAreaTest {
 /// Appends to `front` the rows of the 2-objective population `set` (finite objectives) that
 /// no other row Pareto-dominates (copies included), in no particular order: the rows sorted by
 /// (`f1`, `f2`) in `f64::total_cmp` order and swept once against the last row kept, as
-/// [`NonDominatedSorting`] finds its first front (the same set, tested), without ranking the
+/// [`NonDominatedSorting`](crate::sorting::NonDominatedSorting) finds its first front (the same set, tested), without ranking the
 /// other fronts. `O(n log n)`.
 fn first_front_2d(set: &Population, front: &mut Vec<usize>, keyed: &mut Vec<(u64, u64, usize)>) {
     keyed.clear();
@@ -508,6 +514,7 @@ mod tests {
     use crate::bbcmopso::reference::reserve as reference;
     use crate::crowding::crowding_distances;
     use crate::dominance::pareto_dominates;
+    use crate::sorting::NonDominatedSorting;
     use proptest::prelude::*;
 
     proptest! {
@@ -1171,6 +1178,50 @@ mod tests {
                     c.iter().map(|v| v.iter().map(|x| x.to_bits()).collect()).collect()
                 };
                 prop_assert_eq!(bits(&prepared.sorted_columns), columns);
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(96))]
+        /// Sequences of general feasible updates (3 and 6 objectives) sharing their scratch,
+        /// so that the first front skips the tests among the rows of the set it left, give the
+        /// reference's sets bit for bit, row order included: grid points with ties, copies,
+        /// large values; both copy rules; truncation. A set edited between two updates (one
+        /// member worsened, so that another dominates it) is not taken for the one left.
+        #[test]
+        fn general_feasible_update_is_the_references(
+            (m, steps) in prop_oneof![Just(3usize), Just(6usize)]
+                .prop_flat_map(|m| (Just(m), grid_steps(m))),
+            capacity in 1usize..60,
+            keep_copies in proptest::bool::ANY,
+            edit in proptest::bool::ANY,
+        ) {
+            let duplicates = if keep_copies {
+                DuplicateObjectives::Keep
+            } else {
+                DuplicateObjectives::Discard
+            };
+            let rules = FeasibleRules { capacity, duplicates };
+            let mut fast = Population::new(1, m, 1);
+            let mut scratch = ReserveScratch::default();
+            for (t, (grid, _)) in steps.iter().enumerate() {
+                if edit && fast.len() >= 2 {
+                    // A copy of row 0 made worse in its first objective, in row 1's place.
+                    let mut worse = fast.objectives(0).to_vec();
+                    worse[0] += 1.0;
+                    let mut edited = Population::new(1, m, 1);
+                    for i in 0..fast.len() {
+                        let f = if i == 1 { &worse[..] } else { fast.objectives(i) };
+                        edited
+                            .push(fast.variables(i), f, fast.constraints(i), 0.0)
+                            .unwrap();
+                    }
+                    fast = edited;
+                }
+                let candidates = grid_points(m, grid, t, 0.0);
+                let rows: Vec<usize> = (0..candidates.len()).collect();
+                both_feasible(&mut fast, new(&candidates, &rows), &rules, &mut scratch);
             }
         }
     }
