@@ -429,12 +429,17 @@ pub fn recorded_hypervolumes(
             *slot = Some(front);
         }
     }
+    // A front equal, bit for bit, to the last recorded one before it has its value: computed
+    // once (late in a run the reserve often stands still between records).
+    let source = copies_of_previous(&at);
     // Each front's hypervolume is independent and pure: computed in parallel, collected in
     // order, so the values do not depend on the thread count.
     use rayon::prelude::*;
-    at.par_iter()
-        .map(|front| {
-            let Some(front) = front else {
+    let computed: Vec<Option<f64>> = at
+        .par_iter()
+        .zip(&source)
+        .map(|(front, source)| {
+            let Some(front) = front.filter(|_| source.is_none()) else {
                 return Ok(None);
             };
             if front.objectives.is_empty() || final_front.is_empty() {
@@ -459,7 +464,36 @@ pub fn recorded_hypervolumes(
                 skyfront_moo::indicators::hypervolume(&points, &reference)? / box_volume,
             ))
         })
-        .collect()
+        .collect::<Result<_>>()?;
+    Ok(computed
+        .iter()
+        .zip(&source)
+        .map(|(value, source)| source.map_or(*value, |k| computed[k]))
+        .collect())
+}
+
+/// For each recorded front, the position of the first of a run of equal fronts it ends
+/// (`None` for a front unlike the last recorded one before it, and where nothing is
+/// recorded): equal means the same rows, values equal bit for bit.
+fn copies_of_previous(at: &[Option<&RecordedFront>]) -> Vec<Option<usize>> {
+    let bits = |front: &RecordedFront| -> Vec<Vec<u64>> {
+        front
+            .objectives
+            .iter()
+            .map(|row| row.iter().map(|v| v.to_bits()).collect())
+            .collect()
+    };
+    let mut source = vec![None; at.len()];
+    let mut last: Option<(usize, Vec<Vec<u64>>)> = None;
+    for (k, front) in at.iter().enumerate() {
+        let Some(front) = front else { continue };
+        let values = bits(front);
+        match &last {
+            Some((first, previous)) if *previous == values => source[k] = Some(*first),
+            _ => last = Some((k, values)),
+        }
+    }
+    source
 }
 
 #[cfg(test)]
@@ -487,6 +521,43 @@ mod tests {
         // 0.01 and 0.21 of the box [0, 1.1]^2, whose area is 1.21.
         assert!((history[1].unwrap() - 0.01 / 1.21).abs() < 1e-12);
         assert!((history[2].unwrap() - 0.21 / 1.21).abs() < 1e-12);
+    }
+
+    /// Runs of equal fronts (and a front equal to one before an unequal one) get, bit for
+    /// bit, the values each front gets alone; the runs are found as stated.
+    #[test]
+    fn equal_recorded_fronts_get_the_values_computed_alone() {
+        let last = population(&[[0.0, 2.0], [1.0, 0.5], [2.0, 0.0]]);
+        let a = population(&[[2.0, 2.0], [0.3, 1.7]]);
+        let b = population(&[[1.5, 1.0]]);
+        let history = [
+            a.clone(),
+            a.clone(),
+            b.clone(),
+            a.clone(),
+            a,
+            b,
+            last.clone(),
+        ];
+        let recorded: Vec<RecordedFront> = history
+            .iter()
+            .enumerate()
+            .map(|(k, f)| RecordedFront::of(k, f))
+            .collect();
+        let values = recorded_hypervolumes(&recorded, history.len(), &last).unwrap();
+        for (k, front) in history.iter().enumerate() {
+            let alone = recorded_hypervolumes(&[RecordedFront::of(0, front)], 1, &last).unwrap()[0];
+            assert_eq!(
+                values[k].map(f64::to_bits),
+                alone.map(f64::to_bits),
+                "front {k}"
+            );
+        }
+        let at: Vec<Option<&RecordedFront>> = recorded.iter().map(Some).collect();
+        assert_eq!(
+            copies_of_previous(&at),
+            vec![None, Some(0), None, None, Some(3), None, None]
+        );
     }
 
     #[test]

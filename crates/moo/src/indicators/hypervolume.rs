@@ -521,41 +521,108 @@ fn insert_step_sorted(steps: &mut Vec<(f64, f64)>, x: f64, y: f64, r1: f64, r2: 
 }
 
 /// Keeps the rows of `flat` that no earlier row weakly dominates, rows ordered by increasing
-/// coordinate sum (a stable order: equal sums keep their input order), into `kept`; `keys`
+/// coordinate sum (a stable order: equal sums keep their input order), into `kept`; `order`
 /// is scratch. Duplicates are dropped (the first is kept).
 ///
 /// The same points in the same order as [`non_dominated`] (proptest), without its
-/// allocations: integer keys (the sum's `total_order_key` above the index) sorted unstably
-/// give the stable order of the sums.
-fn non_dominated_into(flat: &[f64], dimension: usize, keys: &mut Vec<u128>, kept: &mut Vec<f64>) {
-    let n = flat.len() / dimension;
-    let row = |i: usize| &flat[i * dimension..(i + 1) * dimension];
-    keys.clear();
-    keys.extend((0..n).map(|i| {
-        let sum: f64 = row(i).iter().sum();
-        (u128::from(total_order_key(sum)) << 64) | i as u128
-    }));
-    keys.sort_unstable();
-    kept.clear();
-    // The width as a constant for WFG's usual dimensions: unrolled comparisons.
+/// allocations: the sums' integer keys (`total_order_key`) ordered with the index breaking
+/// ties give the stable order of the sums ([`SumOrder`]).
+fn non_dominated_into(flat: &[f64], dimension: usize, order: &mut SumOrder, kept: &mut Vec<f64>) {
+    order.sums.clear();
+    // The width as a constant for WFG's usual dimensions: unrolled sums and comparisons.
     match dimension {
-        3 => keep_uncovered::<3>(flat, keys, kept),
-        4 => keep_uncovered::<4>(flat, keys, kept),
-        5 => keep_uncovered::<5>(flat, keys, kept),
-        _ => keep_uncovered_any(flat, dimension, keys, kept),
+        3 => sum_keys::<3>(flat, &mut order.sums),
+        4 => sum_keys::<4>(flat, &mut order.sums),
+        5 => sum_keys::<5>(flat, &mut order.sums),
+        _ => order.sums.extend(
+            flat.chunks_exact(dimension)
+                .map(|row| total_order_key(row.iter().sum())),
+        ),
+    }
+    order.sort();
+    kept.clear();
+    let rows = &order.order;
+    match dimension {
+        3 => keep_uncovered::<3>(flat, rows, kept),
+        4 => keep_uncovered::<4>(flat, rows, kept),
+        5 => keep_uncovered::<5>(flat, rows, kept),
+        _ => keep_uncovered_any(flat, dimension, rows, kept),
+    }
+}
+
+/// Appends each row's coordinate-sum key (rows of `D` values) to `sums`.
+fn sum_keys<const D: usize>(flat: &[f64], sums: &mut Vec<u64>) {
+    sums.extend(
+        flat.chunks_exact(D)
+            .map(|row| total_order_key(row.iter().sum())),
+    );
+}
+
+/// The rows of a filter's input in increasing order of their coordinate sums, ties by index.
+#[derive(Debug, Default)]
+struct SumOrder {
+    /// Each row's sum as a [`total_order_key`].
+    sums: Vec<u64>,
+    /// The sums' keys with their low bits replaced by the row's index.
+    packed: Vec<u64>,
+    /// The rows in order.
+    order: Vec<usize>,
+}
+
+impl SumOrder {
+    /// Fills `order` from `sums`: one `u64` a row, the sum's key above the index in the low
+    /// bits, sorted (a `u64` sorts faster than a `u128` of key and index); the runs of equal
+    /// high bits (sums equal to about 55 bits) are then ordered by the whole key and the
+    /// index. The order of sorting `(key, index)` pairs.
+    fn sort(&mut self) {
+        let n = self.sums.len();
+        let index_bits = usize::BITS - n.saturating_sub(1).leading_zeros();
+        self.order.clear();
+        if index_bits > 32 {
+            self.order.extend(0..n);
+            let sums = &self.sums;
+            self.order.sort_unstable_by_key(|&i| (sums[i], i));
+            return;
+        }
+        let mask = if index_bits == 0 {
+            0
+        } else {
+            u64::MAX >> (u64::BITS - index_bits)
+        };
+        self.packed.clear();
+        self.packed.extend(
+            self.sums
+                .iter()
+                .enumerate()
+                .map(|(i, &key)| (key & !mask) | i as u64),
+        );
+        self.packed.sort_unstable();
+        self.order
+            .extend(self.packed.iter().map(|&key| (key & mask) as usize));
+        let mut start = 0;
+        while start < n {
+            let high = self.packed[start] & !mask;
+            let mut end = start + 1;
+            while end < n && self.packed[end] & !mask == high {
+                end += 1;
+            }
+            if end - start > 1 {
+                let sums = &self.sums;
+                self.order[start..end].sort_unstable_by_key(|&i| (sums[i], i));
+            }
+            start = end;
+        }
     }
 }
 
 /// The filter's scan for rows of `D` values: appends to `kept` each row of `flat`, taken in
-/// the order of `keys` (the index in the low 64 bits), that no row kept before weakly
-/// dominates. Whether some kept row covers the candidate does not depend on the order they
-/// are tried in: the kept row that covered the previous candidate first (limit sets hold long
-/// runs of points covered by the same row). A dominator has a sum <= the candidate's, so it
-/// comes first.
-fn keep_uncovered<const D: usize>(flat: &[f64], keys: &[u128], kept: &mut Vec<f64>) {
+/// the order `rows`, that no row kept before weakly dominates. Whether some kept row covers
+/// the candidate does not depend on the order they are tried in: the kept row that covered
+/// the previous candidate first (limit sets hold long runs of points covered by the same
+/// row). A dominator has a sum <= the candidate's, so it comes first.
+fn keep_uncovered<const D: usize>(flat: &[f64], rows: &[usize], kept: &mut Vec<f64>) {
     let mut last_cover = 0;
-    for &key in keys {
-        let i = key as u64 as usize;
+    for &i in rows {
         let candidate = &flat[i * D..(i + 1) * D];
         let covers = |k: &[f64]| (0..D).all(|t| k[t] <= candidate[t]);
         let count = kept.len() / D;
@@ -574,10 +641,9 @@ fn keep_uncovered<const D: usize>(flat: &[f64], keys: &[u128], kept: &mut Vec<f6
 }
 
 /// [`keep_uncovered`] for any width.
-fn keep_uncovered_any(flat: &[f64], dimension: usize, keys: &[u128], kept: &mut Vec<f64>) {
+fn keep_uncovered_any(flat: &[f64], dimension: usize, rows: &[usize], kept: &mut Vec<f64>) {
     let mut last_cover = 0;
-    for &key in keys {
-        let i = key as u64 as usize;
+    for &i in rows {
         let candidate = &flat[i * dimension..(i + 1) * dimension];
         let covers = |k: &[f64]| k.iter().zip(candidate).all(|(a, b)| a <= b);
         let count = kept.len() / dimension;
@@ -610,7 +676,7 @@ struct Wfg {
     staircase: Staircase,
     /// The filtered input of the top level.
     points: Vec<f64>,
-    keys: Vec<u128>,
+    filter: SumOrder,
 }
 
 /// The buffers of one dimension of [`Wfg`].
@@ -619,8 +685,10 @@ struct WfgLevel {
     /// This level's points by decreasing last objective.
     rows: Vec<f64>,
     keys: Vec<u128>,
-    /// The limit set of the current point, one dimension down, and its non-dominated rows.
+    /// The limit set of the current point, one dimension down, its filter's order and its
+    /// non-dominated rows.
     limit: Vec<f64>,
+    filter: SumOrder,
     kept: Vec<f64>,
 }
 
@@ -630,7 +698,7 @@ impl Wfg {
             levels: (0..=dimension).map(|_| WfgLevel::default()).collect(),
             staircase: Staircase::default(),
             points: Vec::new(),
-            keys: Vec::new(),
+            filter: SumOrder::default(),
         }
     }
 
@@ -640,7 +708,7 @@ impl Wfg {
         if flat.is_empty() {
             return 0.0;
         }
-        non_dominated_into(flat, dimension, &mut self.keys, &mut self.points);
+        non_dominated_into(flat, dimension, &mut self.filter, &mut self.points);
         let levels = &mut self.levels[..=dimension];
         wfg_volume(
             levels,
@@ -691,9 +759,10 @@ fn wfg_volume(
     let mut total = 0.0;
     let WfgLevel {
         rows,
-        keys,
         limit,
+        filter,
         kept,
+        ..
     } = level;
     for i in 0..n {
         let p = &rows[i * dimension..(i + 1) * dimension];
@@ -714,7 +783,7 @@ fn wfg_volume(
         let limit_volume = if limit.is_empty() {
             0.0
         } else {
-            non_dominated_into(limit, reduced, keys, kept);
+            non_dominated_into(limit, reduced, filter, kept);
             wfg_volume(lower, staircase, kept, reduced, &reference[..reduced])
         };
         total += height * (inclusive(&p[..reduced]) - limit_volume);
@@ -811,10 +880,26 @@ mod tests {
             values in prop::collection::vec(coordinate(), 0..400),
         ) {
             let flat = &values[..values.len() / dimension * dimension];
-            let (mut keys, mut kept) = (Vec::new(), vec![7.0]);
-            non_dominated_into(flat, dimension, &mut keys, &mut kept);
+            let (mut order, mut kept) = (SumOrder::default(), vec![7.0]);
+            non_dominated_into(flat, dimension, &mut order, &mut kept);
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             prop_assert_eq!(bits(&kept), bits(&non_dominated(flat, dimension)));
+        }
+
+        /// The packed sort's order is the sort of `(key, index)` pairs, with keys that differ
+        /// only in the bits the index replaces (and copies).
+        #[test]
+        fn sum_order_is_the_sort_of_key_index_pairs(
+            offsets in prop::collection::vec((0u64..4, 0u64..600), 0..700),
+        ) {
+            let mut order = SumOrder {
+                sums: offsets.iter().map(|&(high, low)| (high << 40) + low).collect(),
+                ..SumOrder::default()
+            };
+            order.sort();
+            let mut plain: Vec<usize> = (0..order.sums.len()).collect();
+            plain.sort_by_key(|&i| (order.sums[i], i));
+            prop_assert_eq!(&order.order, &plain);
         }
 
         #[test]
