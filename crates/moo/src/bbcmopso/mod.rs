@@ -93,7 +93,7 @@ use reference::leader::{
     AngleFrame, LeaderSource, choose_leader_source, closest_by_angle, infeasible_leader_probability,
 };
 use reference::personal_best::{PersonalBestChoice, update_personal_best};
-use reference::reserve::{FeasibleRules, InfeasibleRules, NewPositions};
+use reference::reserve::{ConstraintLayout, FeasibleRules, InfeasibleRules, NewPositions};
 use violation::ViolationScale;
 
 const NAME: &str = "bb-cmopso";
@@ -156,10 +156,8 @@ struct State {
     /// The first moved particle while a batch is pending.
     pending_from: Option<usize>,
     /// The problem's number of inequality constraints and equality tolerance (for the
-    /// violation scale of Section 5.1.1, rebuilt from a checkpoint).
-    #[cfg_attr(not(feature = "serde"), allow(dead_code))]
+    /// violation scale of Section 5.1.1, rebuilt from a checkpoint, and the copy test).
     num_inequality: usize,
-    #[cfg_attr(not(feature = "serde"), allow(dead_code))]
     equality_tolerance: f64,
 }
 
@@ -324,6 +322,10 @@ impl State {
             capacity: params.infeasible_capacity,
             sparse_factor: params.sparse_factor,
             duplicates: params.duplicates,
+            constraints: ConstraintLayout {
+                num_inequality: self.num_inequality,
+                equality_tolerance: self.equality_tolerance,
+            },
         };
         match params.kernels {
             Kernels::Fast => {

@@ -66,10 +66,10 @@ impl UpkeepScratch {
     }
 }
 
-/// [`values_hash`] of a row's objective and constraint values (for the tests).
+/// [`values_hash`] of a row's objective values, equal for copies (for the tests).
 #[cfg(test)]
 fn row_hash(set: &crate::population::Population, i: usize) -> u64 {
-    values_hash(set.objectives(i), set.constraints(i))
+    values_hash(set.objectives(i), &[])
 }
 
 /// A 64-bit hash of the values `objectives` then `constraints` (either may be empty), equal
@@ -447,6 +447,13 @@ mod tests {
         v.iter().map(|x| x.to_bits()).collect()
     }
 
+    /// One inequality constraint: its negative grid values are all violation 0, so rows that
+    /// differ only there are copies.
+    const LAYOUT: reference::ConstraintLayout = reference::ConstraintLayout {
+        num_inequality: 1,
+        equality_tolerance: 0.0,
+    };
+
     /// A population of `m` objectives and one constraint from grid values.
     fn population(m: usize, values: &[(Vec<i32>, i32)]) -> Population {
         let mut p = Population::new(1, m, 1);
@@ -528,11 +535,11 @@ mod tests {
             discard_copies(
                 &mut fast,
                 |r| super::row_hash(&set, r),
-                |a, b| reference::is_copy(&set, a, b),
+                |a, b| reference::is_copy(&set, a, b, &LAYOUT),
                 &mut scratch,
             );
             let mut slow = rows.clone();
-            reference::discard_copies(&set, &mut slow);
+            reference::discard_copies(&mut slow, |a, b| reference::is_copy(&set, a, b, &LAYOUT));
             prop_assert_eq!(&fast, &slow);
             let members = Members { rows: &mut fast, num_objectives: m, objectives: |r| set.objectives(r) };
             truncate_by_crowding(members, capacity, &mut scratch, None);

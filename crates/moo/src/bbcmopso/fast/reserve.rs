@@ -20,7 +20,8 @@
 
 use crate::bbcmopso::params::DuplicateObjectives;
 use crate::bbcmopso::reference::reserve::{
-    FeasibleRules, InfeasibleRules, InfeasibleVerdict, NewPositions, is_copy,
+    ConstraintLayout, FeasibleRules, InfeasibleRules, InfeasibleVerdict, NewPositions,
+    same_objectives,
 };
 use crate::error::Result;
 use crate::population::Population;
@@ -128,7 +129,8 @@ fn update_feasible_reserve_general(
         upkeep::discard_copies(
             &mut scratch.indices,
             |r| upkeep::values_hash(merged.objectives(r), &[]),
-            |a, b| is_copy(merged, a, b),
+            // Feasible rows: the copy test reads the objectives alone.
+            |a, b| same_objectives(merged, a, b),
             &mut scratch.upkeep,
         );
     }
@@ -343,13 +345,10 @@ pub fn update_infeasible_reserve(
     if rules.duplicates == DuplicateObjectives::Discard {
         upkeep::discard_copies(
             &mut kept,
-            // Copies have equal objectives, so their hashes are equal; the constraint values
-            // are left to the comparison (the same rows go, fewer values hashed).
+            // Copies have equal objectives, so their hashes are equal; the violations are left
+            // to the comparison (the same rows go, fewer values hashed).
             |r| upkeep::values_hash(union.objectives(r), &[]),
-            |a, b| {
-                union.objectives(a) == union.objectives(b)
-                    && union.constraints(a) == union.constraints(b)
-            },
+            |a, b| union.is_copy(a, b, &rules.constraints),
             &mut scratch.upkeep,
         );
     }
@@ -399,6 +398,18 @@ impl<'a> UnionView<'a> {
         } else {
             self.new.population.constraints(self.new.rows[r - n])
         }
+    }
+
+    /// The reference's [`is_copy`](crate::bbcmopso::reference::reserve::is_copy) on rows of
+    /// the union: the same objectives and the same violation of every constraint.
+    fn is_copy(&self, a: usize, b: usize, layout: &ConstraintLayout) -> bool {
+        self.objectives(a) == self.objectives(b)
+            && self
+                .constraints(a)
+                .iter()
+                .zip(self.constraints(b))
+                .enumerate()
+                .all(|(j, (&ca, &cb))| layout.violation(j, ca) == layout.violation(j, cb))
     }
 }
 
@@ -510,6 +521,12 @@ mod tests {
     use crate::dominance::pareto_dominates;
     use proptest::prelude::*;
 
+    /// The tests' points have one inequality constraint.
+    const LAYOUT: ConstraintLayout = ConstraintLayout {
+        num_inequality: 1,
+        equality_tolerance: 0.0,
+    };
+
     proptest! {
         /// The sweep finds the first front of the non-dominated sorting, copies and ties
         /// included (small integer coordinates, with -0.0 among them).
@@ -571,7 +588,7 @@ mod tests {
     /// Candidates of one step: objectives from a small grid (-3 standing for a second 0, so
     /// that copies are frequent), or the same grid scaled by irrational-looking factors (uneven
     /// crowding distances); constraint values 0 or -1 (both feasible, so that equal objectives
-    /// with different constraints are not copies).
+    /// with different constraint values are copies all the same).
     fn step_candidates(step: usize, grid: &[(i32, i32, i32)], real: bool) -> Population {
         let mut p = Population::new(1, 2, 1);
         for (i, &(a, b, c)) in grid.iter().enumerate() {
@@ -635,7 +652,7 @@ mod tests {
                 // The infeasible update reads the feasible set's kept order (the fast scratch
                 // has it; a fresh one sorts); both are the reference's.
                 let infeasible_candidates = points(&objective_rows(&candidates), 1.0);
-                let rules = InfeasibleRules { capacity, sparse_factor: 1.0, duplicates };
+                let rules = InfeasibleRules { capacity, sparse_factor: 1.0, duplicates, constraints: LAYOUT };
                 for scratch in [&mut fast_scratch, &mut ReserveScratch::default()] {
                     let mut infeasible = Population::new(1, 2, 1);
                     both_infeasible(
@@ -1036,6 +1053,7 @@ mod tests {
                 capacity: 10,
                 sparse_factor: 1.0,
                 duplicates: DuplicateObjectives::Discard,
+                constraints: LAYOUT,
             },
             &mut scratch,
         );
@@ -1052,6 +1070,7 @@ mod tests {
                 capacity: 1,
                 sparse_factor: 1.0,
                 duplicates: DuplicateObjectives::Discard,
+                constraints: LAYOUT,
             },
             &mut scratch,
         );
@@ -1072,15 +1091,17 @@ mod tests {
                 capacity: 10,
                 sparse_factor: 1.0,
                 duplicates: DuplicateObjectives::Discard,
+                constraints: LAYOUT,
             },
             &mut scratch,
         );
         assert_eq!(reserve.len(), 3);
     }
 
-    /// Points of `m` objectives and `m` constraint values from grid values (-3 standing for 0,
-    /// 8 for 1e300; the constraint value 0 or 1, so that equal objectives with different
-    /// constraints are not copies), with the given violation. Finite and without `-0.0`: the
+    /// Points of `m` objectives and one constraint value from grid values (-3 standing for 0,
+    /// 8 for 1e300; the constraint value -1, 0 or 1 of one inequality ([`LAYOUT`]), so that
+    /// equal objectives with violations 0 and 1 are not copies and with -1 and 0 are), with the
+    /// given violation. Finite and without `-0.0`: the
     /// domain on which the fast kernels are the reference's (the optimiser's evaluations are
     /// finite; see `docs/bbcmopso.md` on signed zeros).
     fn grid_points(m: usize, grid: &[(Vec<i32>, i32)], step: usize, violation: f64) -> Population {
@@ -1105,7 +1126,7 @@ mod tests {
 
     /// Steps of feasible points and infeasible candidates.
     fn grid_steps(m: usize) -> impl Strategy<Value = Vec<(GridPoints, GridPoints)>> {
-        let point = move || (proptest::collection::vec(-3i32..9, m), 0i32..2);
+        let point = move || (proptest::collection::vec(-3i32..9, m), -1i32..2);
         proptest::collection::vec(
             (
                 proptest::collection::vec(point(), 0..80),
@@ -1151,7 +1172,7 @@ mod tests {
                 let candidates = grid_points(m, candidate_grid, t, 1.0);
                 let rows: Vec<usize> =
                     (0..candidates.len()).filter(|i| !subset || i % 3 != 1).collect();
-                let rules = InfeasibleRules { capacity, sparse_factor, duplicates };
+                let rules = InfeasibleRules { capacity, sparse_factor, duplicates, constraints: LAYOUT };
                 both_infeasible(&mut fast, new(&candidates, &rows), &feasible, &rules, &mut scratch);
                 // The prepared sparse-area test: the reference's mean, each column sorted.
                 let prepared = SparseAreaTest::new(&feasible, sparse_factor, &mut scratch);

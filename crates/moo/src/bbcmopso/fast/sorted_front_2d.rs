@@ -10,8 +10,9 @@
 //! - the set's order by `(f1, f2, row)` is kept from the previous update (checked in `O(n)`
 //!   before use, rebuilt by a sort when it does not hold), so the union's order is a merge of
 //!   it with the few sorted candidates, and the first front one sweep of it;
-//! - copies (same objectives and constraints) lie in runs of equal objective values of that
-//!   order: the earliest row of each is kept, as the general rule does;
+//! - copies (on a feasible set, the same objectives: every violation is 0) lie in runs of equal
+//!   objective values of that order: the earliest row of each run is kept, as the general rule
+//!   does;
 //! - the crowding distances' orders by `(f_k, position)` come from the front's order (by `f1`
 //!   directly, by `f2` reversed, since a front's `f2` falls as `f1` rises), runs of equal values
 //!   put in position order, and checked, with a sort where the check fails; the accumulation is
@@ -58,10 +59,9 @@ pub(crate) struct FeasibleScratch2d {
     snapshot: Vec<f64>,
     sorted_values: Vec<[f64; 2]>,
     equal_neighbours: bool,
-    /// The incremental update's front values (parallel to `front`), one run of copies, and
-    /// the entries a truncation drops.
+    /// The incremental update's front values (parallel to `front`) and the entries a
+    /// truncation drops.
     front_values: Vec<[f64; 2]>,
-    run: Vec<(u32, [f64; 2])>,
     dropped: Vec<(u64, u32, u32)>,
     rank_keys: Vec<u64>,
 }
@@ -106,14 +106,7 @@ pub(crate) fn update(
     merge_and_sweep(n, total, scratch);
     // Without two equal neighbours in the front there is no run of copies to thin.
     if rules.duplicates == DuplicateObjectives::Discard && !scratch.equal_to_previous.is_empty() {
-        let constraints = |r: usize| {
-            if r < n {
-                reserve.constraints(r)
-            } else {
-                new.population.constraints(new.rows[r - n])
-            }
-        };
-        discard_copies_in_runs(scratch, constraints);
+        discard_copies_in_runs(scratch);
     }
     // The kept rows in increasing order (a flag per row rather than a sort).
     scratch.keep.clear();
@@ -261,14 +254,11 @@ fn strict_distance(previous: [f64; 2], next: [f64; 2], range_1: f64, range_2: f6
 
 /// Copies: equal objective values form runs of the front's order (a value's keys are
 /// adjacent, and equal f1 in a front means equal f2), found through
-/// `scratch.equal_to_previous`; in each run the earliest row of each set of equal constraint
-/// values stays. The entries between runs are moved down as blocks.
-fn discard_copies_in_runs<'c>(
-    scratch: &mut FeasibleScratch2d,
-    constraints: impl Fn(usize) -> &'c [f64],
-) {
+/// `scratch.equal_to_previous`; the rows are feasible, so every entry of a run copies the
+/// others (the reference's `same_objectives`) and the run's earliest row alone stays. The
+/// entries between runs are moved down as blocks.
+fn discard_copies_in_runs(scratch: &mut FeasibleScratch2d) {
     let FeasibleScratch2d {
-        keys: all_keys,
         front,
         equal_to_previous: marks,
         ..
@@ -277,10 +267,8 @@ fn discard_copies_in_runs<'c>(
     for (start, end) in mark_runs(marks) {
         front.copy_within(read..start, kept);
         kept += start - read;
-        let run_start = kept;
-        kept = keep_first_copies(front, start..end, run_start, &constraints);
-        // Keep the run in (f1, f2, row) order for the orders below.
-        front[run_start..kept].sort_unstable_by_key(|&r| (all_keys[r as usize], r));
+        front[kept] = earliest(&front[start..end]);
+        kept += 1;
         read = end;
     }
     let len = front.len();
@@ -289,28 +277,11 @@ fn discard_copies_in_runs<'c>(
     front.truncate(kept);
 }
 
-/// Within one run `front[run]` of equal objective values (sorted here by row), moves to
-/// `front[kept..]` each row whose constraint values no row of the run moved before it has, and
-/// returns the new end (never beyond the run's position, so nothing unread is overwritten).
-fn keep_first_copies<'c>(
-    front: &mut [u32],
-    run: std::ops::Range<usize>,
-    mut kept: usize,
-    constraints: &impl Fn(usize) -> &'c [f64],
-) -> usize {
-    let run_start = kept;
-    front[run.clone()].sort_unstable();
-    for s in run {
-        let r = front[s];
-        let copy = front[run_start..kept]
-            .iter()
-            .any(|&e| constraints(e as usize) == constraints(r as usize));
-        if !copy {
-            front[kept] = r;
-            kept += 1;
-        }
-    }
-    kept
+/// The smallest row of a run of copies (its position in the run when ties are impossible:
+/// the rows are distinct).
+#[inline]
+fn earliest(run: &[u32]) -> u32 {
+    run.iter().copied().min().unwrap_or(u32::MAX)
 }
 
 /// Keeps the rows `scratch.indices` (increasing) of the union in `reserve` (the set's rows
@@ -730,14 +701,7 @@ mod incremental {
         sweep(n, new, scratch);
         if rules.duplicates == DuplicateObjectives::Discard && !scratch.equal_to_previous.is_empty()
         {
-            let constraints = |r: usize| {
-                if r < n {
-                    reserve.constraints(r)
-                } else {
-                    new.population.constraints(new.rows[r - n])
-                }
-            };
-            thin_copies(scratch, constraints);
+            thin_copies(scratch);
         }
         if scratch.front.len() > rules.capacity {
             truncate_front(reserve, new, rules.capacity, scratch);
@@ -875,12 +839,11 @@ mod incremental {
     }
 
     /// [`discard_copies_in_runs`] on the front's rows and values together.
-    fn thin_copies<'c>(scratch: &mut FeasibleScratch2d, constraints: impl Fn(usize) -> &'c [f64]) {
+    fn thin_copies(scratch: &mut FeasibleScratch2d) {
         let FeasibleScratch2d {
             front,
             front_values,
             equal_to_previous: marks,
-            run,
             ..
         } = scratch;
         let (mut kept, mut read) = (0, 0);
@@ -888,32 +851,10 @@ mod incremental {
             front.copy_within(read..start, kept);
             front_values.copy_within(read..start, kept);
             kept += start - read;
-            run.clear();
-            run.extend(
-                front[start..end]
-                    .iter()
-                    .copied()
-                    .zip(front_values[start..end].iter().copied()),
-            );
-            run.sort_unstable_by_key(|&(r, _)| r);
-            let run_start = kept;
-            for &(r, value) in run.iter() {
-                let copy = front[run_start..kept]
-                    .iter()
-                    .any(|&e| constraints(e as usize) == constraints(r as usize));
-                if !copy {
-                    front[kept] = r;
-                    front_values[kept] = value;
-                    kept += 1;
-                }
-            }
-            if kept - run_start > 1 {
-                sort_run_by_keys(
-                    &mut front[run_start..kept],
-                    &mut front_values[run_start..kept],
-                    run,
-                );
-            }
+            let first = (start..end).min_by_key(|&s| front[s]).unwrap_or(start);
+            front[kept] = front[first];
+            front_values[kept] = front_values[first];
+            kept += 1;
             read = end;
         }
         let len = front.len();
@@ -922,17 +863,6 @@ mod incremental {
         kept += len - read;
         front.truncate(kept);
         front_values.truncate(kept);
-    }
-
-    /// Puts a thinned run in `(f1, f2, row)` order (rows and values together).
-    fn sort_run_by_keys(rows: &mut [u32], values: &mut [[f64; 2]], run: &mut Vec<(u32, [f64; 2])>) {
-        run.clear();
-        run.extend(rows.iter().copied().zip(values.iter().copied()));
-        run.sort_unstable_by_key(|&(r, v)| (key_pair(v), r));
-        for ((row, value), &(r, v)) in rows.iter_mut().zip(values.iter_mut()).zip(run.iter()) {
-            *row = r;
-            *value = v;
-        }
     }
 
     /// Drops from the front all but the `capacity` entries of largest crowding distance, ties

@@ -17,6 +17,7 @@ use crate::crowding::crowding_distance_unchecked;
 use crate::dominance::pareto_dominates;
 use crate::error::{MooError, Result};
 use crate::population::Population;
+use crate::problem::constraint_violation;
 
 use crate::bbcmopso::params::DuplicateObjectives;
 
@@ -48,6 +49,27 @@ pub struct InfeasibleRules {
     pub sparse_factor: f64,
     /// Whether copies are discarded.
     pub duplicates: DuplicateObjectives,
+    /// How the raw constraint values read as violations (for the copy test, [`is_copy`]).
+    pub constraints: ConstraintLayout,
+}
+
+/// How a solution's raw constraint values read as the violations `dc_j` of Section 5.1.1: the
+/// first `num_inequality` are inequalities `g_j <= 0` (`dc_j = max(g_j, 0)`), the rest
+/// equalities `h_j = 0` within `equality_tolerance` (`dc_j = max(|h_j| - delta, 0)`), as
+/// [`crate::problem::constraint_violation`] reads them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConstraintLayout {
+    /// The number of inequality constraints (they come first).
+    pub num_inequality: usize,
+    /// The equalities' tolerance `delta`.
+    pub equality_tolerance: f64,
+}
+
+impl ConstraintLayout {
+    /// The violation `dc_j` of constraint `j` at raw value `value`.
+    pub fn violation(&self, j: usize, value: f64) -> f64 {
+        constraint_violation(j, value, self.num_inequality, self.equality_tolerance)
+    }
 }
 
 /// Section 5.1.3 (1): the feasible reserve set `reserve` takes the feasible positions `new`.
@@ -78,7 +100,8 @@ pub fn update_feasible_reserve(
     }
     let mut kept = non_dominated_rows(&union);
     if rules.duplicates == DuplicateObjectives::Discard {
-        discard_copies(&union, &mut kept);
+        // Every row is feasible (every violation 0), so [`is_copy`] reads the objectives alone.
+        discard_copies(&mut kept, |a, b| same_objectives(&union, a, b));
     }
     truncate_by_crowding(&union, &mut kept, rules.capacity);
     *reserve = union.select(&kept);
@@ -106,7 +129,7 @@ pub fn update_infeasible_reserve(
         .filter(|&r| judge_infeasible_candidate(union.objectives(r), feasible, threshold).is_kept())
         .collect();
     if rules.duplicates == DuplicateObjectives::Discard {
-        discard_copies(&union, &mut kept);
+        discard_copies(&mut kept, |a, b| is_copy(&union, a, b, &rules.constraints));
     }
     truncate_by_crowding(&union, &mut kept, rules.capacity);
     *reserve = union.select(&kept);
@@ -137,20 +160,36 @@ pub fn non_dominated_rows(set: &Population) -> Vec<usize> {
         .collect()
 }
 
-/// Whether rows `a` and `b` of `set` are copies: the same objective vector and, so that two
-/// infeasible points with equal objectives but different violations both count, the same
-/// constraint values (compared with `==`, so `-0.0` equals `0.0`). Our reading: the paper calls
-/// the reserves sets and does not discuss copies.
-pub fn is_copy(set: &Population, a: usize, b: usize) -> bool {
-    set.objectives(a) == set.objectives(b) && set.constraints(a) == set.constraints(b)
+/// Whether rows `a` and `b` of `set` are copies: points the algorithm cannot tell apart, with
+/// the same objective vector and the same violation `dc_j` of every constraint (`layout`, as
+/// Section 5.1.1 reads them; compared with `==`, so `-0.0` equals `0.0`). Two infeasible points
+/// with equal objectives but different violations both count; two points that differ only in
+/// how far they satisfy a constraint (its negative values, which no rule reads) are copies. Our
+/// reading: the paper calls the reserves sets and does not discuss copies. On a feasible set
+/// (every violation 0) this is [`same_objectives`].
+pub fn is_copy(set: &Population, a: usize, b: usize, layout: &ConstraintLayout) -> bool {
+    same_objectives(set, a, b)
+        && set
+            .constraints(a)
+            .iter()
+            .zip(set.constraints(b))
+            .enumerate()
+            .all(|(j, (&ca, &cb))| layout.violation(j, ca) == layout.violation(j, cb))
 }
 
-/// Removes from `rows` (rows of `set`, in the order they came) every row that copies an earlier
-/// row still in `rows` ([`is_copy`]): the first of each group of copies stays.
-pub fn discard_copies(set: &Population, rows: &mut Vec<usize>) {
+/// Whether rows `a` and `b` of `set` have the same objective vector (compared with `==`): the
+/// copy test [`is_copy`] between feasible rows.
+pub fn same_objectives(set: &Population, a: usize, b: usize) -> bool {
+    set.objectives(a) == set.objectives(b)
+}
+
+/// Removes from `rows` (in the order they came) every row that copies an earlier row still in
+/// `rows` (`is_copy(earlier, later)`: [`is_copy`], or [`same_objectives`] on a feasible set):
+/// the first of each group of copies stays.
+pub fn discard_copies(rows: &mut Vec<usize>, is_copy: impl Fn(usize, usize) -> bool) {
     let mut kept: Vec<usize> = Vec::with_capacity(rows.len());
     for &r in rows.iter() {
-        if !kept.iter().any(|&k| is_copy(set, k, r)) {
+        if !kept.iter().any(|&k| is_copy(k, r)) {
             kept.push(r);
         }
     }
@@ -276,5 +315,53 @@ pub fn judge_infeasible_candidate(
         InfeasibleVerdict::SparseAndNotDominated
     } else {
         InfeasibleVerdict::Crowded
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rows of two objectives and constraints `(g, h)`: one inequality, then one equality with
+    /// tolerance 0.5.
+    fn set(rows: &[([f64; 2], [f64; 2])]) -> Population {
+        let mut p = Population::new(1, 2, 2);
+        for (i, (f, c)) in rows.iter().enumerate() {
+            p.push(&[i as f64], f, c, 1.0).unwrap();
+        }
+        p
+    }
+
+    const LAYOUT: ConstraintLayout = ConstraintLayout {
+        num_inequality: 1,
+        equality_tolerance: 0.5,
+    };
+
+    /// Copies are points of the same objectives and violations: `g` of -3 and -1 both violate
+    /// by 0, `h` of 0.2 and -0.4 both lie within the tolerance (violation 0), `h` of 0.75 and
+    /// -0.75 both violate by 0.25; `g` of 1 and 2, or `h` of 0.75 and 1, differ.
+    #[test]
+    fn copies_have_the_same_objectives_and_violations() {
+        let p = set(&[
+            ([1.0, 2.0], [-3.0, 0.2]),
+            ([1.0, 2.0], [-1.0, -0.4]),
+            ([1.0, 2.0], [0.0, 0.0]),
+            ([1.0, 2.0], [1.0, 0.75]),
+            ([1.0, 2.0], [1.0, -0.75]),
+            ([1.0, 2.0], [2.0, 0.75]),
+            ([1.0, 2.0], [1.0, 1.0]),
+            ([1.0, 3.0], [-3.0, 0.2]),
+        ]);
+        assert!(is_copy(&p, 0, 1, &LAYOUT));
+        assert!(is_copy(&p, 0, 2, &LAYOUT));
+        assert!(is_copy(&p, 3, 4, &LAYOUT));
+        assert!(!is_copy(&p, 3, 5, &LAYOUT));
+        assert!(!is_copy(&p, 3, 6, &LAYOUT));
+        assert!(!is_copy(&p, 0, 3, &LAYOUT));
+        assert!(!is_copy(&p, 0, 7, &LAYOUT));
+        assert!(same_objectives(&p, 0, 6));
+        let mut rows: Vec<usize> = (0..p.len()).collect();
+        discard_copies(&mut rows, |a, b| is_copy(&p, a, b, &LAYOUT));
+        assert_eq!(rows, vec![0, 3, 5, 6, 7]);
     }
 }
