@@ -5,34 +5,36 @@
 //! keeping the largest cosine so far; a member whose cosine *equals* the running best is a tie
 //! and costs one draw `random_range(0..ties)`. Its random stream therefore depends not only on
 //! the ties of the final best cosine but on every tie of a running best that a later member
-//! beats. What the scan does after its first `P` members depends only on the members whose
-//! computed cosine is at least the running best `v` after those `P` (the running best never
-//! falls, so any other member is below it when it is reached and changes nothing). Hence:
+//! beats. What the scan does from some member on depends only on the later members whose
+//! computed cosine is at least the running best `v` there (the running best never falls, so
+//! any other member is below it when it is reached and changes nothing). Hence:
 //!
-//! - the first `P` members are scanned ([`prefix_len`], `P` about `sqrt(8 N)`, at most 64);
-//! - every member of computed cosine `>= v` lies within the angle `acos(v) + DELTA` of the
-//!   particle (`DELTA` bounds the rounding of the computed cosine, below); the members are
-//!   grouped by *pseudo-angle* (a monotone, algebraic stand-in for the polar angle, no `atan2`)
-//!   into buckets once per iteration (a counting sort, `O(N)`), and the arc's two ends are the
+//! - the first `P = 8` members are scanned ([`PREFIX`]); the others are split by index into
+//!   blocks of 64 ([`BLOCK`]), taken in index order;
+//! - with `v` the running best when a block is reached, every member of computed cosine `>= v`
+//!   lies within the angle `acos(v) + DELTA` of the particle (`DELTA` bounds the rounding of
+//!   the computed cosine, below); each block's members are grouped by *pseudo-angle* (a
+//!   monotone, algebraic stand-in for the polar angle, no `atan2`) into buckets once per
+//!   iteration (one counting sort for all blocks, `O(N)`), and the arc's two ends are the
 //!   particle's direction rotated by `+-(acos(v) + DELTA)`, computed with one square root from
-//!   `v` (no `acos`), so the candidates are a few ranges of buckets;
-//! - the candidates' cosines are computed as the scan computes them, those `>= v` (after the
-//!   prefix) are marked in a bit set, and the scan is replayed over the marked members in
-//!   index order, from the prefix's state.
+//!   `v` (no `acos`), so the block's candidates are a few ranges of its buckets;
+//! - the candidates' cosines are computed as the scan computes them, those `>= v` are marked in
+//!   the block's bit set word, and the scan's steps are replayed over the marked members in
+//!   index order. The running best rises from block to block, so the arc narrows: on BNH at
+//!   reserves of 500 about 11 candidates a call instead of the 72 one arc of the prefix's
+//!   best held (the arc is recomputed only when the best changed).
 //!
 //! The same comparisons and the same draws, in the same order, as the scan, hence the same
 //! choice and the same random stream (checked by proptest against the scan, ties, copies,
 //! zero vectors and the wrap of the pseudo-angle included). Where a bound would not hold
 //! (non-finite values, lengths outside `[1e-75, 1e75]`, a particle of another length) the
-//! caller scans; where the prefix's best is below 0 or the arc holds more than half of the
-//! members, the scan goes on from the prefix with its state (the result is the same either
-//! way).
+//! caller scans; a block reached with a running best below 0 is scanned whole (the same steps).
 
 use rand::Rng;
 
 #[cfg(test)]
 use super::running_scan::COSINE_ERROR;
-use super::running_scan::{MAX_PREFIX, Running, norm_in_range, prefix_len, with_marks};
+use super::running_scan::{MAX_PREFIX, Running, norm_in_range};
 
 /// The angle added to `acos(v)`: a member whose computed cosine is `>= v` has an exact cosine
 /// `>= v - COSINE_ERROR`, so an angle of at most `acos(v - E) <= acos(v) + (pi / sqrt 2)
@@ -76,32 +78,44 @@ fn cosine(particle: [f64; 2], particle_inverse_norm: f64, member: &[f64], invers
     (dot * particle_inverse_norm * inverse).clamp(-1.0, 1.0)
 }
 
-/// The members of one reserve set (two objectives) grouped by pseudo-angle.
+/// The members scanned first: fewer than the cone index's `prefix_len` (about `sqrt(8 N)`),
+/// since the blocks narrow the arc as the running best rises (8 measured best on BNH at
+/// reserves of 500 against 16 and 63).
+const PREFIX: usize = 8;
+/// The members after the prefix are split by index into blocks of this many (one bit set word
+/// per block).
+const BLOCK: usize = 64;
+/// The buckets of pseudo-angle per block (the same bounds in every block).
+const BUCKETS: usize = 64;
+
+/// The members of one reserve set (two objectives) after the prefix, in blocks of [`BLOCK`] by
+/// index, each block grouped by pseudo-angle.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub(crate) struct AngleIndex {
     /// Whether every member satisfies the bounds (finite, a length in range or exactly a zero
     /// inverse length); otherwise the scan is used.
     usable: bool,
-    /// Number of members, and the number scanned first ([`prefix_len`]).
+    /// Number of members, and the number scanned first ([`PREFIX`] at most).
     len: usize,
     prefix: usize,
-    /// The members after the prefix of nonzero length by bucket of pseudo-angle (index order
-    /// within a bucket), with their mapped vectors and inverse lengths in the same order, and
-    /// the first position of each bucket (one more entry at the end).
+    /// The members after the prefix of nonzero length by block, then by bucket of pseudo-angle
+    /// (index order within a bucket), with their mapped vectors and inverse lengths in the
+    /// same order, and the first position of each block's buckets (block `b`'s bucket `k` at
+    /// `b * BUCKETS + k`; one more entry at the end).
     members: Vec<u32>,
     vectors: Vec<[f64; 2]>,
     inverses: Vec<f64>,
     bucket_start: Vec<u32>,
-    /// Members after the prefix whose inverse length is 0: their cosine is `+-0` to every
-    /// particle.
-    zero_members: Vec<u32>,
+    /// Per block, its members whose inverse length is 0 (bit `j - block start`): their cosine
+    /// is `+-0` to every particle.
+    zero_members: Vec<u64>,
     /// The bucketed members' pseudo-angles lie in `[lowest, highest]`, split into buckets of
     /// `1 / bucket_scale`.
     lowest: f64,
     highest: f64,
     bucket_scale: f64,
-    /// Scratch: each bucketed member's pseudo-angle, then its bucket; the next free position
-    /// of each bucket.
+    /// Scratch: each member's pseudo-angle after the prefix, then its slot `block * BUCKETS +
+    /// bucket` (`u32::MAX` for a zero member); the next free position of each slot.
     pseudo: Vec<f64>,
     bucket_of: Vec<u32>,
     next: Vec<u32>,
@@ -119,11 +133,13 @@ impl AngleIndex {
         self.bucket_of.clear();
         let n = inverse_norms.len();
         self.len = n;
-        self.prefix = prefix_len(n);
+        self.prefix = PREFIX.min(n);
         self.usable = n < u32::MAX as usize && mapped.len() == 2 * n;
         if !self.usable {
             return;
         }
+        let blocks = (n - self.prefix).div_ceil(BLOCK);
+        self.zero_members.resize(blocks, 0);
         let (mut lowest, mut highest) = (f64::INFINITY, f64::NEG_INFINITY);
         for (j, (member, &inverse)) in mapped.chunks_exact(2).zip(inverse_norms).enumerate() {
             let (x, y) = (member[0], member[1]);
@@ -137,7 +153,8 @@ impl AngleIndex {
                 continue;
             }
             if inverse == 0.0 {
-                self.zero_members.push(j as u32);
+                let offset = j - self.prefix;
+                self.zero_members[offset / BLOCK] |= 1 << (offset % BLOCK);
                 self.pseudo.push(f64::NAN);
             } else {
                 let q = pseudo_angle(x, y);
@@ -146,42 +163,43 @@ impl AngleIndex {
                 self.pseudo.push(q);
             }
         }
-        let k = self.pseudo.len() - self.zero_members.len();
         self.lowest = lowest;
         self.highest = highest;
         let span = highest - lowest;
-        self.bucket_scale = if k > 0 && span > 0.0 {
-            k as f64 / span
+        self.bucket_scale = if span > 0.0 {
+            BUCKETS as f64 / span
         } else {
             0.0
         };
-        let buckets = k.max(1);
-        self.bucket_start.resize(buckets + 1, 0);
-        for &q in &self.pseudo {
+        let slots = blocks * BUCKETS;
+        self.bucket_start.resize(slots + 1, 0);
+        let mut k = 0;
+        for (offset, &q) in self.pseudo.iter().enumerate() {
             // NaN (a zero member) compares false and is marked with u32::MAX.
             if q >= lowest {
-                let b = self.bucket(q);
-                self.bucket_of.push(b as u32);
-                self.bucket_start[b + 1] += 1;
+                let slot = (offset / BLOCK) * BUCKETS + self.bucket(q);
+                self.bucket_of.push(slot as u32);
+                self.bucket_start[slot + 1] += 1;
+                k += 1;
             } else {
                 self.bucket_of.push(u32::MAX);
             }
         }
-        for b in 0..buckets {
-            self.bucket_start[b + 1] += self.bucket_start[b];
+        for slot in 0..slots {
+            self.bucket_start[slot + 1] += self.bucket_start[slot];
         }
         // A counting sort, stable: index order within a bucket.
         self.members.resize(k, 0);
         self.vectors.resize(k, [0.0; 2]);
         self.inverses.resize(k, 0.0);
         self.next.clear();
-        self.next.extend_from_slice(&self.bucket_start[..buckets]);
-        for (offset, &b) in self.bucket_of.iter().enumerate() {
-            if b != u32::MAX {
+        self.next.extend_from_slice(&self.bucket_start[..slots]);
+        for (offset, &slot) in self.bucket_of.iter().enumerate() {
+            if slot != u32::MAX {
                 let j = self.prefix + offset;
-                let slot = &mut self.next[b as usize];
-                let position = *slot as usize;
-                *slot += 1;
+                let next = &mut self.next[slot as usize];
+                let position = *next as usize;
+                *next += 1;
                 self.members[position] = j as u32;
                 self.vectors[position] = [mapped[2 * j], mapped[2 * j + 1]];
                 self.inverses[position] = inverse_norms[j];
@@ -189,29 +207,19 @@ impl AngleIndex {
         }
     }
 
-    /// The bucket of pseudo-angle `q` (`q >= lowest`); monotone in `q`.
+    /// The bucket of pseudo-angle `q` (`q >= lowest`) within a block; monotone in `q`.
     #[inline]
     fn bucket(&self, q: f64) -> usize {
-        let last = self.bucket_start.len().saturating_sub(2);
-        (((q - self.lowest) * self.bucket_scale) as usize).min(last)
+        (((q - self.lowest) * self.bucket_scale) as usize).min(BUCKETS - 1)
     }
 
-    /// The positions of `members` whose bucket meets `[low, high]` in pseudo-angle.
-    fn positions(&self, low: f64, high: f64) -> std::ops::Range<usize> {
-        if self.members.is_empty() || high < self.lowest || low > self.highest {
-            return 0..0;
-        }
-        let first = self.bucket(low.max(self.lowest));
-        let last = self.bucket(high.min(self.highest));
-        self.bucket_start[first] as usize..self.bucket_start[last + 1] as usize
-    }
-
-    /// The positions of the bucketed members within the arc of half-width `acos(v) + DELTA`
-    /// about the unit direction `(ux, uy)` (three ranges: the arc and its images across the
-    /// pseudo-angle's wrap). The arc's ends are the direction rotated by the cosine and sine of
-    /// that angle, from `cos(acos v) = v` and `sin(acos v) = sqrt((1 - v)(1 + v))`.
+    /// The buckets (first and last, in every block) that meet the arc of half-width
+    /// `acos(v) + DELTA` about the unit direction `(ux, uy)` (`v >= 0`), in at most three
+    /// pieces (the arc and its images across the pseudo-angle's wrap); returns the number of
+    /// pieces written. The arc's ends are the direction rotated by the cosine and sine of that
+    /// angle, from `cos(acos v) = v` and `sin(acos v) = sqrt((1 - v)(1 + v))`.
     #[inline(always)]
-    fn arc_ranges(&self, [ux, uy]: [f64; 2], v: f64) -> [std::ops::Range<usize>; 3] {
+    fn arc_buckets(&self, [ux, uy]: [f64; 2], v: f64, pieces: &mut [(usize, usize); 3]) -> usize {
         let sine = ((1.0 - v) * (1.0 + v)).sqrt();
         let (c, s) = (
             v * COS_DELTA - sine * SIN_DELTA,
@@ -222,16 +230,30 @@ impl AngleIndex {
         if end < start {
             end += 4.0;
         }
-        [
-            self.positions(start, end),
-            self.positions(start - 4.0, end - 4.0),
-            self.positions(start + 4.0, end + 4.0),
-        ]
+        let mut count = 0;
+        for shift in [0.0, -4.0, 4.0] {
+            let (low, high) = (start + shift, end + shift);
+            if high >= self.lowest && low <= self.highest {
+                pieces[count] = (
+                    self.bucket(low.max(self.lowest)),
+                    self.bucket(high.min(self.highest)),
+                );
+                count += 1;
+            }
+        }
+        count
     }
 
     /// Definition 16 for `particle` over the members `mapped` / `inverse_norms` (those the
     /// index was built from): the same choice and the same draws as the scan. `None` when the
     /// index cannot answer (the caller then scans).
+    ///
+    /// After the prefix, block by block in index order: with `v` the running best when the
+    /// block is reached, the block's members of computed cosine `>= v` lie in the arc of `v`
+    /// (its buckets), those are marked and the scan's steps replayed over them in index order
+    /// (any other member is below the running best when the scan reaches it and changes
+    /// nothing); as the running best rises the arc narrows. A block is scanned whole when `v <
+    /// 0` or its arc holds many members.
     pub(crate) fn closest<R: Rng + ?Sized>(
         &self,
         mapped: &[f64],
@@ -277,38 +299,57 @@ impl AngleIndex {
             *c = cosine(point, particle_inverse_norm, member, inverse);
         }
         let mut state = Running::after_prefix(&cosines[..prefix], rng);
-        if prefix == n {
-            return Some(Some(state.best));
-        }
-        let v = state.cosine;
-        let scan_rest = |mut state: Running, rng: &mut R| {
-            for j in prefix..n {
-                state.step(j, member_cosine(j), rng);
+        let direction = [p0 * particle_inverse_norm, p1 * particle_inverse_norm];
+        let (mut arc_of, mut pieces, mut count) = (f64::NAN, [(0, 0); 3], 0);
+        let mut block_cosines = [0.0; BLOCK];
+        for (block, &zeros) in self.zero_members.iter().enumerate() {
+            let start = prefix + block * BLOCK;
+            let end = (start + BLOCK).min(n);
+            let v = state.cosine;
+            if v < 0.0 {
+                for j in start..end {
+                    state.step(j, member_cosine(j), rng);
+                }
+                continue;
             }
-            Some(Some(state.best))
-        };
-        if v < 0.0 {
-            return scan_rest(state, rng);
-        }
-        let ranges = self.arc_ranges([p0 * particle_inverse_norm, p1 * particle_inverse_norm], v);
-        let candidates: usize = ranges.iter().map(|r| r.len()).sum();
-        if 2 * candidates > n {
-            return scan_rest(state, rng);
-        }
-        with_marks(n, |marks| {
-            for range in ranges {
+            if v != arc_of {
+                count = self.arc_buckets(direction, v, &mut pieces);
+                arc_of = v;
+            }
+            let base = block * BUCKETS;
+            let mut marks = 0u64;
+            for &(first, last) in &pieces[..count] {
+                let range = self.bucket_start[base + first] as usize
+                    ..self.bucket_start[base + last + 1] as usize;
                 for ((&j, member), &inverse) in self.members[range.clone()]
                     .iter()
                     .zip(&self.vectors[range.clone()])
                     .zip(&self.inverses[range])
                 {
-                    if cosine(point, particle_inverse_norm, member, inverse) >= v {
-                        marks[j as usize / 64] |= 1 << (j % 64);
+                    let c = cosine(point, particle_inverse_norm, member, inverse);
+                    if c >= v {
+                        let offset = j as usize - start;
+                        marks |= 1 << offset;
+                        block_cosines[offset] = c;
                     }
                 }
             }
-            state.replay(marks, &self.zero_members, v, member_cosine, rng);
-        });
+            let mut bits = zeros;
+            while bits != 0 {
+                let offset = bits.trailing_zeros() as usize;
+                let c = member_cosine(start + offset);
+                if c >= v {
+                    marks |= 1 << offset;
+                    block_cosines[offset] = c;
+                }
+                bits &= bits - 1;
+            }
+            while marks != 0 {
+                let offset = marks.trailing_zeros() as usize;
+                state.step(start + offset, block_cosines[offset], rng);
+                marks &= marks - 1;
+            }
+        }
         Some(Some(state.best))
     }
 }
