@@ -419,7 +419,15 @@ mod tests {
         for choice in &result.choices {
             if let Some(index) = choice.index {
                 let written = names.contains(&format!("mission_{}.plan", choice.label));
-                assert_eq!(written, result.is_flyable(index), "{}", choice.label);
+                // A verified trajectory whose flight is refused (take-off or landing) gets
+                // no file either.
+                let flies = crate::qgc::flight_of(&result, index).is_ok();
+                assert_eq!(
+                    written,
+                    result.is_flyable(index) && flies,
+                    "{}",
+                    choice.label
+                );
             }
         }
         // The same plan with the exact check: every trajectory clears the wall by h_min.
