@@ -1,43 +1,42 @@
-//! The spatial index of [`super::Airspace`]: loose uniform grids over the zones' bounding
-//! discs (docs/geometry.md, "No-fly zones").
+//! The spatial index of [`super::Airspace`]: one uniform grid in which every zone is listed
+//! in each cell its ground box meets (docs/geometry.md, "No-fly zones").
 //!
-//! Every zone is listed exactly once, in the cell of its bounding disc's centre, in the grid
-//! of its size class (the zones' reaches, the discs' radii, in classes a factor of
-//! [`CLASS_RATIO`] apart: a grid's query widens the segment by its largest reach, so small
-//! zones are not searched for as far as the aerodromes are). A query visits, column by
-//! column, the cells whose centres may lie within the reach of the segment: in a column, the
-//! rows between the segment's lowest and highest point over the column's x range widened by
-//! the reach. The cells are laid out column after column, so those rows are one contiguous
-//! run of zone records: no per-cell work, no zone met twice, nothing to deduplicate. Each
-//! record carries the zone's disc and vertical band, and a zone whose band misses the
-//! segment's altitudes or whose disc misses the rectangle around the segment (the ground
-//! segment widened by the reach across and along it) is rejected there, before any clip.
+//! The grid is stored twice, row by row and column by column, so that the cells a segment
+//! crosses in one row (or one column) are one contiguous run of zone records. A query walks
+//! the lines (rows or columns) across the segment's smaller extent: in each, the cells
+//! between the segment's lowest and highest coordinate along the line over the line's band,
+//! one run, with no per-cell work. A zone listed in several cells the segment crosses is met
+//! several times; [`Candidates`] keeps it once. Each record carries the zone's bounding disc
+//! and vertical band, and a zone whose band misses the segment's altitudes or whose disc
+//! misses the rectangle around the segment (the ground segment widened by the disc's radius
+//! across and along it) is rejected there, before any clip. One grid for every size (the
+//! former grid per size class paid its setup once a class and searched each class as far
+//! as its largest zone reaches).
 //!
-//! Every comparison is widened by a margin of `1e-9` times the coordinates' magnitude (plus
-//! `1e-9`, plus `1e-9` of the largest reach), far above the rounding of the cell arithmetic
-//! and of the exact clip (a few ulp): a zone the index does not return is one whose clip gives
-//! no length (tested against every zone). The candidates come in the index's order;
-//! [`Candidates::sorted`] puts them in zone order.
+//! Every comparison is widened by a margin of `1e-9` times the coordinates' magnitude (the
+//! segment's and the grid's, plus `1e-9`), far above the rounding of the cell arithmetic and
+//! of the exact clip (a few ulp): a zone the index does not return is one whose clip gives no
+//! length (tested against every zone). The band of a line is widened by the margin before
+//! the segment's coordinate along it is taken, so a segment nearly parallel to the lines (an
+//! ill-conditioned crossing) only widens its run. [`Candidates::sorted`] hands the zones out
+//! in zone order.
 
 use nalgebra::Point3;
 
 use super::Zone;
 
-/// Zones whose reaches differ by more than this factor go into different grids.
-const CLASS_RATIO: f64 = 4.0;
+/// The mean number of zone records a cell holds that the cell size is chosen for: the cost of
+/// a query is about `c_line lines + c_record records`, and wider cells mean fewer lines and
+/// more records a cell (the records a cell holds grow as `(w + s) (h + s)` for a zone of box
+/// `w x h` and cells `s` wide). Measured on the bench layouts (docs/benchmarks.md).
+const RECORDS_PER_CELL: f64 = 1.0;
 
-/// The most cells of a level per zone (the cells grow until it holds).
+/// The most cells per zone (the cells grow until it holds).
 const CELLS_PER_ZONE: f64 = 16.0;
 
-/// The cell width as a multiple of `1 / sqrt(density)`, the zones' mean spacing: the cost of a
-/// query is about `c_column L / s + c_zone rho L (s (1 + 1 / ROW_SPLIT) + 2 R)` for a diagonal
-/// segment of length `L` (columns crossed, zones in the visited cells), smallest near
-/// `s = sqrt(c_column / (c_zone rho (1 + 1 / ROW_SPLIT)))`.
-const CELL_SPACING: f64 = 0.9;
-
-/// A cell's width over its height: a column's rows follow the segment's line more closely,
-/// at no cost (they are one run of records).
-const ROW_SPLIT: f64 = 4.0;
+/// The most records per zone (the cells grow until it holds: a few zones far larger than
+/// the others would otherwise be listed in very many cells).
+const RECORDS_PER_ZONE: f64 = 64.0;
 
 /// A zone as the index tests it: its bounding disc and its vertical band.
 #[derive(Debug, Clone, Copy, Default)]
@@ -62,196 +61,255 @@ fn cell_index(v: f64, n: usize) -> usize {
     (v as i64).max(0).unsigned_abs().min(n as u64 - 1) as usize
 }
 
-/// `round(v)` (to nearest, ties to even) for `v` in `[-0.5, 2^51)`, as an index (`-0.5` gives
-/// 0): adding `1.5 2^52` leaves the rounded integer in the low bits of the sum's mantissa,
-/// three instructions where a saturating float-to-integer cast takes more than ten (run per
-/// column of every query).
-#[inline]
-fn nearest(v: f64) -> usize {
-    const SHIFT: f64 = 6_755_399_441_055_744.0; // 1.5 * 2^52
-    ((v + SHIFT).to_bits().wrapping_sub(SHIFT.to_bits())) as usize
-}
-
-/// One loose grid: the zones of one size class by the cell of their centre, column-major.
+/// One storage order of the grid: `starts[k]..starts[k + 1]` of `probes` are the zones of
+/// cell `k = line * run + position` (rows: `line` the row, `position` the column).
 #[derive(Debug, Clone, Default)]
-struct Level {
-    origin: [f64; 2],
-    /// `1 /` the cell's width and height.
-    inverse: [f64; 2],
-    columns: usize,
-    rows: usize,
-    /// `rows - 1`.
-    last_row: f64,
-    /// The largest reach of the level's zones.
-    reach: f64,
-    /// Whether a zone of the level has a floor or a ceiling (otherwise the vertical test is
-    /// skipped).
-    banded: bool,
-    /// `starts[k]..starts[k + 1]` of `probes` are the zones of cell `k = column * rows +
-    /// row`.
+struct Lines {
+    /// The number of lines and of cells a line.
+    lines: usize,
+    run: usize,
     starts: Vec<u32>,
     probes: Vec<Probe>,
 }
 
-impl Level {
-    /// The grid of `ids` (the zones of one class, in ascending order).
-    fn new(zones: &[Zone], ids: &[usize]) -> Self {
-        let probes: Vec<Probe> = ids
-            .iter()
-            .map(|&id| {
-                let zone = &zones[id];
-                let [x_min, y_min, x_max, y_max] = zone.bounds();
-                Probe {
-                    x: 0.5 * (x_min + x_max),
-                    y: 0.5 * (y_min + y_max),
-                    reach: zone.reach(),
-                    lower: zone.lower(),
-                    upper: zone.upper(),
-                    id: u32::try_from(id).unwrap_or(u32::MAX),
-                }
-            })
-            .collect();
-        let reach = probes.iter().fold(0.0f64, |m, p| m.max(p.reach));
-        let banded = probes
-            .iter()
-            .any(|p| p.lower.is_finite() || p.upper.is_finite());
-        let (mut x0, mut y0, mut x1, mut y1) = (
-            f64::INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-        );
-        for probe in &probes {
-            (x0, y0) = (x0.min(probe.x), y0.min(probe.y));
-            (x1, y1) = (x1.max(probe.x), y1.max(probe.y));
-        }
-        let (width, height) = (x1 - x0, y1 - y0);
-        // The area the centres spread over, at least one reach square per zone (centres in
-        // a line, or one zone).
-        let n = probes.len() as f64;
-        let area = (width * height)
-            .max(n * reach * reach)
-            .max(f64::MIN_POSITIVE);
-        let mut cell = (CELL_SPACING * (area / n).sqrt()).max(f64::MIN_POSITIVE);
-        let (columns, rows) = loop {
-            let columns = (width / cell).floor() + 1.0;
-            let rows = (height * ROW_SPLIT / cell).floor() + 1.0;
-            if columns * rows <= CELLS_PER_ZONE * n + ROW_SPLIT {
-                break (columns as usize, rows as usize);
+impl Lines {
+    /// The lines of `cells` (each `(line, first position, last position, probe)`: the zone is
+    /// in the cells `first..=last` of `line`), the probes of a cell in the order given.
+    fn new(lines: usize, run: usize, cells: &[(usize, usize, usize, Probe)]) -> Self {
+        let mut starts = vec![0u32; lines * run + 1];
+        for &(line, first, last, _) in cells {
+            for position in first..=last {
+                starts[line * run + position + 1] += 1;
             }
-            cell *= 1.25;
-        };
-        let inverse = [1.0 / cell, ROW_SPLIT / cell];
-        let cell_of = |p: &Probe| {
-            cell_index((p.x - x0) * inverse[0], columns) * rows
-                + cell_index((p.y - y0) * inverse[1], rows)
-        };
-        let mut starts = vec![0u32; columns * rows + 1];
-        for probe in &probes {
-            starts[cell_of(probe) + 1] += 1;
         }
         for k in 1..starts.len() {
             starts[k] += starts[k - 1];
         }
         let mut fill = starts.clone();
-        let mut sorted = vec![Probe::default(); probes.len()];
-        for probe in &probes {
-            let slot = &mut fill[cell_of(probe)];
-            sorted[*slot as usize] = *probe;
-            *slot += 1;
+        let total = starts.last().copied().unwrap_or(0) as usize;
+        let mut probes = vec![Probe::default(); total];
+        for &(line, first, last, probe) in cells {
+            for position in first..=last {
+                let slot = &mut fill[line * run + position];
+                probes[*slot as usize] = probe;
+                *slot += 1;
+            }
+        }
+        Self {
+            lines,
+            run,
+            starts,
+            probes,
+        }
+    }
+}
+
+/// The grid of every zone (see the module docs).
+#[derive(Debug, Clone, Default)]
+pub(super) struct ZoneIndex {
+    /// The lower corner of the grid and `1 /` the cell's width.
+    origin: [f64; 2],
+    cell: f64,
+    inverse: f64,
+    /// The grid's ground box `[x_min, y_min, x_max, y_max]`: every zone's box is inside.
+    extent: [f64; 4],
+    /// `1e-9 (1 +` the largest coordinate magnitude of the grid`)`: the margin's floor.
+    grid_margin: f64,
+    /// `1e-9` times the largest reach, added to the disc test's margin.
+    reach_margin: f64,
+    /// Whether a zone has a floor or a ceiling (otherwise the vertical test is skipped).
+    banded: bool,
+    /// Row by row (a line is a row, a run its columns) and column by column.
+    rows: Lines,
+    columns: Lines,
+}
+
+impl ZoneIndex {
+    /// The index of `zones`.
+    pub(super) fn new(zones: &[Zone]) -> Self {
+        if zones.is_empty() {
+            return Self::default();
+        }
+        let boxes: Vec<[f64; 4]> = zones.iter().map(Zone::bounds).collect();
+        let mut extent = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for b in &boxes {
+            extent = [
+                extent[0].min(b[0]),
+                extent[1].min(b[1]),
+                extent[2].max(b[2]),
+                extent[3].max(b[3]),
+            ];
+        }
+        let grid_margin = 1e-9 * (1.0 + extent.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+        let [x0, y0, x1, y1] = [
+            extent[0] - grid_margin,
+            extent[1] - grid_margin,
+            extent[2] + grid_margin,
+            extent[3] + grid_margin,
+        ];
+        let (width, height) = (x1 - x0, y1 - y0);
+        let n = zones.len() as f64;
+        // The cell size of RECORDS_PER_CELL records a cell (bisection: the mean grows with
+        // the size), then grown until the cells and the records are few enough.
+        let records = |s: f64| {
+            boxes
+                .iter()
+                .map(|b| (b[2] - b[0] + s) * (b[3] - b[1] + s))
+                .sum::<f64>()
+                / ((width + s) * (height + s))
+        };
+        let (mut low, mut high) = (width.max(height) * 1e-6, width.max(height));
+        if records(high) <= RECORDS_PER_CELL {
+            low = high;
+        } else if records(low) >= RECORDS_PER_CELL {
+            high = low;
+        }
+        for _ in 0..60 {
+            let middle = 0.5 * (low + high);
+            if records(middle) < RECORDS_PER_CELL {
+                low = middle;
+            } else {
+                high = middle;
+            }
+        }
+        let mut cell = high.max(f64::MIN_POSITIVE);
+        let count = |s: f64| ((width / s).floor() + 1.0, (height / s).floor() + 1.0);
+        loop {
+            let (columns, rows) = count(cell);
+            let listed: f64 = boxes
+                .iter()
+                .map(|b| ((b[2] - b[0]) / cell + 2.0) * ((b[3] - b[1]) / cell + 2.0))
+                .sum();
+            if columns * rows <= CELLS_PER_ZONE * n + 16.0 && listed <= RECORDS_PER_ZONE * n {
+                break;
+            }
+            cell *= 1.25;
+        }
+        let (columns, rows) = count(cell);
+        let (columns, rows) = (columns as usize, rows as usize);
+        let inverse = 1.0 / cell;
+        let reach = zones.iter().fold(0.0f64, |m, z| m.max(z.reach()));
+        let banded = zones
+            .iter()
+            .any(|z| z.lower().is_finite() || z.upper().is_finite());
+        // Each zone's cells: its box widened by the margin, in zone order.
+        let mut by_row = Vec::new();
+        let mut by_column = Vec::new();
+        for (id, (zone, b)) in zones.iter().zip(&boxes).enumerate() {
+            let probe = Probe {
+                x: 0.5 * (b[0] + b[2]),
+                y: 0.5 * (b[1] + b[3]),
+                reach: zone.reach(),
+                lower: zone.lower(),
+                upper: zone.upper(),
+                id: u32::try_from(id).unwrap_or(u32::MAX),
+            };
+            let margin = 1e-9 * (1.0 + b.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+            let c0 = cell_index((b[0] - margin - x0) * inverse, columns);
+            let c1 = cell_index((b[2] + margin - x0) * inverse, columns);
+            let r0 = cell_index((b[1] - margin - y0) * inverse, rows);
+            let r1 = cell_index((b[3] + margin - y0) * inverse, rows);
+            for row in r0..=r1 {
+                by_row.push((row, c0, c1, probe));
+            }
+            for column in c0..=c1 {
+                by_column.push((column, r0, r1, probe));
+            }
         }
         Self {
             origin: [x0, y0],
+            cell,
             inverse,
-            columns,
-            rows,
-            last_row: (rows - 1) as f64,
-            reach,
+            extent: [x0, y0, x1, y1],
+            grid_margin,
+            reach_margin: 1e-9 * reach,
             banded,
-            starts,
-            probes: sorted,
+            rows: Lines::new(rows, columns, &by_row),
+            columns: Lines::new(columns, rows, &by_column),
         }
     }
 
-    /// Pushes onto `found` every zone of the level whose centre may lie within its reach of
-    /// the ground segment of `segment` (or of its box, `boxed`) and, unless `boxed`, that
-    /// the segment's rejects keep.
+    /// Pushes onto `found` every zone whose bounding disc may meet the ground projection of
+    /// the segment, whose vertical band meets its altitudes and whose disc its rejects keep
+    /// (each zone once; every zone with a length inside is among them).
     #[inline]
-    fn collect(&self, segment: &Segment, boxed: bool, found: &mut Candidates) {
-        let margin = segment.margin + 1e-9 * self.reach;
-        let [inverse_x, inverse_y] = self.inverse;
-        // In cell units from the origin, x increasing along the segment.
-        let [ox, oy] = self.origin;
-        let (widen_x, widen_y) = (
-            (self.reach + margin) * inverse_x,
-            (self.reach + margin) * inverse_y,
-        );
-        let (gx0, gx1) = ((segment.x0 - ox) * inverse_x, (segment.x1 - ox) * inverse_x);
-        let (gy0, gy1) = ((segment.y0 - oy) * inverse_y, (segment.y1 - oy) * inverse_y);
-        let (y_min, y_max) = if gy0 < gy1 { (gy0, gy1) } else { (gy1, gy0) };
-        // The rows of column `c`: the segment's y over the x of the column's centres widened
-        // by the reach, `[c - widen_x, c + 1 + widen_x]`, within the segment's own y range (a
-        // vertical segment or the box: all of it), widened by the reach, within the grid.
-        // Each bound is the line at an x offset from the segment's end, `origin + (c -
-        // shift) slope`: a rounding of the offset only moves the x it is taken at (by far
-        // less than the margin in `widen_x`), and the product's rounding is relative to a
-        // value within the segment's rise wherever the bound is not clamped, so a steep
-        // segment's large slope adds no error.
-        let floor = (y_min - widen_y).max(0.0);
-        let ceiling = (y_max + widen_y).min(self.last_row);
-        if floor > ceiling {
-            // Above or below every row.
+    pub(super) fn near_segment(&self, segment: &Segment, found: &mut Candidates) {
+        self.query(segment, false, found);
+    }
+
+    /// Pushes onto `found` every zone whose ground box may meet the segment's ground box and
+    /// whose vertical band meets its altitudes (each zone once).
+    #[inline]
+    pub(super) fn near_box(&self, segment: &Segment, found: &mut Candidates) {
+        self.query(segment, true, found);
+    }
+
+    /// The query of [`ZoneIndex::near_segment`] (the segment's cells and the disc test) or,
+    /// `boxed`, of [`ZoneIndex::near_box`] (every cell of the segment's box, no disc test).
+    #[inline]
+    fn query(&self, segment: &Segment, boxed: bool, found: &mut Candidates) {
+        let margin = segment.margin.max(self.grid_margin);
+        let [ex0, ey0, ex1, ey1] = self.extent;
+        let [x_low, y_low, x_high, y_high] = segment.bounds;
+        if x_high + margin < ex0
+            || x_low - margin > ex1
+            || y_high + margin < ey0
+            || y_low - margin > ey1
+        {
             return;
         }
-        let slope = segment.slope * (inverse_y / inverse_x);
-        let (low_origin, low_shift, high_origin, high_shift, slope) = if boxed || !slope.is_finite()
-        {
-            (floor, 0.0, ceiling, 0.0, 0.0)
-        } else if slope >= 0.0 {
+        // Lines across the smaller extent: rows for a segment wider than high.
+        let [ox, oy] = self.origin;
+        let (lines, u, v) = if segment.dy.abs() <= segment.dx.abs() {
             (
-                gy0 - widen_y,
-                gx0 + widen_x,
-                gy0 + widen_y,
-                gx0 - 1.0 - widen_x,
-                slope,
+                &self.rows,
+                (ox, segment.ax, segment.dx, x_low, x_high),
+                (oy, segment.ay, segment.dy, y_low, y_high),
             )
         } else {
             (
-                gy0 - widen_y,
-                gx0 - 1.0 - widen_x,
-                gy0 + widen_y,
-                gx0 + widen_x,
-                slope,
+                &self.columns,
+                (oy, segment.ay, segment.dy, y_low, y_high),
+                (ox, segment.ax, segment.dx, x_low, x_high),
             )
         };
-        let first = cell_index(gx0 - widen_x, self.columns);
-        let last = cell_index(gx1 + widen_x, self.columns);
-        let rows = self.rows;
-        let mut c = first as f64;
-        for column in first..=last {
-            let mut low = low_origin + (c - low_shift) * slope;
-            if low < floor {
-                low = floor;
-            }
-            let mut high = high_origin + (c - high_shift) * slope;
-            if high > ceiling {
-                high = ceiling;
-            }
-            c += 1.0;
-            if low > high {
-                continue;
-            }
-            // Rows `round(low - 1/2)` (the floor, or one below it: at least 0 since `low >=
-            // 0`) to `round(high)` (the floor, or one above it: at most `rows - 1`, an
-            // integer, since `high <= rows - 1`).
-            let base = column * rows;
-            let (Some(&start), Some(&stop)) = (
-                self.starts.get(base + nearest(low - 0.5)),
-                self.starts.get(base + nearest(high) + 1),
-            ) else {
+        let (ou, au, du, u_low, u_high) = u;
+        let (ov, av, dv, v_low, v_high) = v;
+        let inverse = self.inverse;
+        let first = cell_index((v_low - margin - ov) * inverse, lines.lines);
+        let last = cell_index((v_high + margin - ov) * inverse, lines.lines);
+        // `u` per unit `v` along the segment; each line's run is where the segment is over
+        // the line's band widened by the margin, within the segment's own `u` range (a
+        // single line, the box, or a segment along the lines: all of it).
+        let slope = du / dv;
+        let whole = boxed || first == last || !slope.is_finite();
+        let (band_low, band_high) = (ov - av - margin, ov - av + self.cell + margin);
+        let test_margin = margin + self.reach_margin;
+        let mut offset = first as f64 * self.cell;
+        for line in first..=last {
+            let (low, high) = if whole {
+                (u_low, u_high)
+            } else {
+                let p = au + (band_low + offset) * slope;
+                let q = au + (band_high + offset) * slope;
+                offset += self.cell;
+                let (p, q) = if p < q { (p, q) } else { (q, p) };
+                (p.max(u_low), q.min(u_high))
+            };
+            let begin = cell_index((low - margin - ou) * inverse, lines.run);
+            let end = cell_index((high + margin - ou) * inverse, lines.run);
+            let base = line * lines.run;
+            let (Some(&start), Some(&stop)) =
+                (lines.starts.get(base + begin), lines.starts.get(base + end + 1))
+            else {
                 continue;
             };
-            let Some(probes) = self.probes.get(start as usize..stop as usize) else {
+            let Some(probes) = lines.probes.get(start as usize..stop as usize) else {
                 continue;
             };
             if boxed {
@@ -264,14 +322,14 @@ impl Level {
                 for probe in probes {
                     if probe.upper >= segment.z_low
                         && probe.lower <= segment.z_high
-                        && !segment.misses(probe, margin)
+                        && !segment.misses(probe, test_margin)
                     {
                         found.push(probe.id);
                     }
                 }
             } else {
                 for probe in probes {
-                    if !segment.misses(probe, margin) {
+                    if !segment.misses(probe, test_margin) {
                         found.push(probe.id);
                     }
                 }
@@ -280,24 +338,21 @@ impl Level {
     }
 }
 
-/// A segment (or a point) as the levels query it: its ground part with x increasing, its
-/// direction and its altitudes.
+/// A segment (or a point) as the index queries it: its ground start, direction, box and
+/// length, and its altitudes.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Segment {
-    /// The ground ends, ordered by x: `(x0, y0)` has the smaller x.
-    x0: f64,
-    y0: f64,
-    x1: f64,
-    y1: f64,
-    /// `dy / dx`; NaN for a vertical segment or a point (`dx = 0`).
-    slope: f64,
-    /// From `a`: the ground start, the unit ground direction (`(1, 0)` for a vertical
-    /// segment) and the ground length.
+    /// The ground start and the ground step to the end.
     ax: f64,
     ay: f64,
+    dx: f64,
+    dy: f64,
+    /// The unit ground direction (`(1, 0)` for a vertical segment) and the ground length.
     nx: f64,
     ny: f64,
     length: f64,
+    /// The ground box `[x_min, y_min, x_max, y_max]`.
+    bounds: [f64; 4],
     z_low: f64,
     z_high: f64,
     /// The rounding margin: `1e-9 (1 + the largest coordinate magnitude)`.
@@ -316,23 +371,17 @@ impl Segment {
         } else {
             (1.0, 0.0)
         };
-        let slope = dy / dx;
-        let ((x0, y0), (x1, y1)) = if dx >= 0.0 {
-            ((a.x, a.y), (b.x, b.y))
-        } else {
-            ((b.x, b.y), (a.x, a.y))
-        };
+        let (x_low, x_high) = if dx >= 0.0 { (a.x, b.x) } else { (b.x, a.x) };
+        let (y_low, y_high) = if dy >= 0.0 { (a.y, b.y) } else { (b.y, a.y) };
         Self {
-            x0,
-            y0,
-            x1,
-            y1,
-            slope: if slope.is_finite() { slope } else { f64::NAN },
             ax: a.x,
             ay: a.y,
+            dx,
+            dy,
             nx,
             ny,
             length,
+            bounds: [x_low, y_low, x_high, y_high],
             z_low: a.z.min(b.z),
             z_high: a.z.max(b.z),
             margin: 1e-9 * (1.0 + scale),
@@ -355,9 +404,10 @@ impl Segment {
     }
 }
 
-/// The zones found for one segment: on the stack up to [`STACKED`] (a segment near more
-/// spills to a vector), handed out sorted by zone index so that whatever depends on them,
-/// the order of a sum included, does not depend on the index.
+/// The zones found for one segment, each once, in ascending order: on the stack up to
+/// [`STACKED`] (a segment near more spills to a vector, sorted and deduplicated when handed
+/// out), so that whatever depends on them, the order of a sum included, does not depend on
+/// the index.
 pub(super) struct Candidates {
     stack: [u32; STACKED],
     count: usize,
@@ -377,89 +427,41 @@ impl Candidates {
         }
     }
 
+    /// Adds `id` unless it is there already (an insertion into the sorted few on the stack,
+    /// from the top: a zone met again is usually among the last).
     #[inline]
     fn push(&mut self, id: u32) {
-        if let Some(slot) = self.stack.get_mut(self.count) {
-            *slot = id;
-        } else {
-            if self.spill.is_empty() {
-                self.spill.extend_from_slice(&self.stack);
-            }
+        if !self.spill.is_empty() {
             self.spill.push(id);
+            return;
         }
-        self.count += 1;
+        let count = self.count;
+        let mut k = count;
+        while k > 0 && self.stack[k - 1] > id {
+            k -= 1;
+        }
+        if k > 0 && self.stack[k - 1] == id {
+            return;
+        }
+        if count == STACKED {
+            self.spill.extend_from_slice(&self.stack);
+            self.spill.push(id);
+            return;
+        }
+        self.stack.copy_within(k..count, k + 1);
+        self.stack[k] = id;
+        self.count = count + 1;
     }
 
-    /// The candidates in ascending order (an insertion sort of the few on the stack).
+    /// The candidates in ascending order, each once.
     #[inline]
     pub(super) fn sorted(&mut self) -> &[u32] {
-        if self.count > STACKED {
+        if !self.spill.is_empty() {
             self.spill.sort_unstable();
+            self.spill.dedup();
             return &self.spill;
         }
-        let ids = &mut self.stack[..self.count];
-        for k in 1..ids.len() {
-            let id = ids[k];
-            let mut j = k;
-            while j > 0 && ids[j - 1] > id {
-                ids[j] = ids[j - 1];
-                j -= 1;
-            }
-            ids[j] = id;
-        }
-        ids
-    }
-}
-
-/// The loose grids of every size class (see the module docs).
-#[derive(Debug, Clone, Default)]
-pub(super) struct ZoneIndex {
-    levels: Vec<Level>,
-}
-
-impl ZoneIndex {
-    /// The index of `zones`.
-    pub(super) fn new(zones: &[Zone]) -> Self {
-        let mut order: Vec<usize> = (0..zones.len()).collect();
-        order.sort_by(|&i, &j| {
-            zones[i]
-                .reach()
-                .total_cmp(&zones[j].reach())
-                .then(i.cmp(&j))
-        });
-        let mut levels = Vec::new();
-        let mut rest = &order[..];
-        while let Some(&smallest) = rest.first() {
-            let bound = zones[smallest].reach() * CLASS_RATIO;
-            let count = rest
-                .iter()
-                .position(|&id| zones[id].reach() > bound)
-                .unwrap_or(rest.len());
-            let mut ids = rest[..count].to_vec();
-            ids.sort_unstable();
-            levels.push(Level::new(zones, &ids));
-            rest = &rest[count..];
-        }
-        Self { levels }
-    }
-
-    /// Pushes onto `found` every zone whose bounding disc may meet the ground projection of
-    /// the segment, whose vertical band meets its altitudes and whose disc its rejects keep
-    /// (each zone once; every zone with a length inside is among them).
-    #[inline]
-    pub(super) fn near_segment(&self, segment: &Segment, found: &mut Candidates) {
-        for level in &self.levels {
-            level.collect(segment, false, found);
-        }
-    }
-
-    /// Pushes onto `found` every zone whose ground box may meet the segment's ground box and
-    /// whose vertical band meets its altitudes (each zone once).
-    #[inline]
-    pub(super) fn near_box(&self, segment: &Segment, found: &mut Candidates) {
-        for level in &self.levels {
-            level.collect(segment, true, found);
-        }
+        &self.stack[..self.count]
     }
 }
 
@@ -487,15 +489,25 @@ mod tests {
     }
 
     #[test]
-    fn candidates_come_sorted_on_the_stack_and_spilled() {
+    fn candidates_come_sorted_and_once_on_the_stack_and_spilled() {
         for count in [0, 1, 3, STACKED, STACKED + 1, 3 * STACKED] {
             let mut found = Candidates::new();
             let ids: Vec<u32> = (0..count as u32).map(|k| (k * 7919) % 101).collect();
+            // Each id met three times: at once, after the next one, and at the end.
+            for (k, &id) in ids.iter().enumerate() {
+                found.push(id);
+                found.push(id);
+                if k > 0 {
+                    found.push(ids[k - 1]);
+                }
+            }
             for &id in &ids {
                 found.push(id);
             }
             let mut expected = ids.clone();
             expected.sort_unstable();
+            expected.dedup();
+            assert_eq!(expected.len(), count);
             assert_eq!(found.sorted(), &expected[..], "{count}");
         }
     }
