@@ -29,7 +29,7 @@ use super::Zone;
 /// a query is about `c_line lines + c_record records`, and wider cells mean fewer lines and
 /// more records a cell (the records a cell holds grow as `(w + s) (h + s)` for a zone of box
 /// `w x h` and cells `s` wide). Measured on the bench layouts (docs/benchmarks.md).
-const RECORDS_PER_CELL: f64 = 1.0;
+fn records_per_cell() -> f64 { std::env::var("Z23_E").ok().and_then(|v| v.parse().ok()).unwrap_or(1.0) } // TUNING
 
 /// The most cells per zone (the cells grow until it holds).
 const CELLS_PER_ZONE: f64 = 16.0;
@@ -50,6 +50,19 @@ struct Probe {
     upper: f64,
     /// The zone's index.
     id: u32,
+    /// The position of this record's cell in its line, and of the zone's first cell there:
+    /// a run of cells from `begin` holds the zone once in the cell `max(first, begin)`, and
+    /// its other records are skipped before any test.
+    cell: u32,
+    first: u32,
+}
+
+impl Probe {
+    /// Whether this record is the zone's first in a run of cells from `begin`.
+    #[inline]
+    fn first_from(&self, begin: u32) -> bool {
+        self.first.max(begin) == self.cell
+    }
 }
 
 /// The cell of grid coordinate `v` (in cells from the grid's origin) clamped to `0..n`: the
@@ -62,9 +75,18 @@ fn cell_index(v: f64, n: usize) -> usize {
 }
 
 /// One storage order of the grid: `starts[k]..starts[k + 1]` of `probes` are the zones of
-/// cell `k = line * run + position` (rows: `line` the row, `position` the column).
+/// cell `k = line * run + position`. A line is a band `height` wide across `v` (rows: `v` is
+/// y), cut along `u` into cells [`run_split()`] times narrower.
 #[derive(Debug, Clone, Default)]
 struct Lines {
+    /// The lower corner in `(u, v)`.
+    origin_u: f64,
+    origin_v: f64,
+    /// `1 /` a cell's size along `u` and across (`v`).
+    inverse_u: f64,
+    inverse_v: f64,
+    /// A line's width across (`v`).
+    height: f64,
     /// The number of lines and of cells a line.
     lines: usize,
     run: usize,
@@ -73,11 +95,28 @@ struct Lines {
 }
 
 impl Lines {
-    /// The lines of `cells` (each `(line, first position, last position, probe)`: the zone is
-    /// in the cells `first..=last` of `line`), the probes of a cell in the order given.
-    fn new(lines: usize, run: usize, cells: &[(usize, usize, usize, Probe)]) -> Self {
+    /// The lines over the box `[u0, v0, u1, v1]` with lines `height` wide, of `boxes` (each
+    /// `[u_min, v_min, u_max, v_max]`, with its probe, in zone order: a cell's probes in
+    /// that order).
+    fn new(area: [f64; 4], height: f64, boxes: &[([f64; 4], Probe)]) -> Self {
+        let [u0, v0, u1, v1] = area;
+        let width = height / run_split();
+        let run = ((u1 - u0) / width).floor() as usize + 1;
+        let lines = ((v1 - v0) / height).floor() as usize + 1;
+        let (inverse_u, inverse_v) = (1.0 / width, 1.0 / height);
+        let cells: Vec<(usize, usize, usize, Probe)> = boxes
+            .iter()
+            .flat_map(|&(b, probe)| {
+                let margin = 1e-9 * (1.0 + b.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+                let first = cell_index((b[0] - margin - u0) * inverse_u, run);
+                let last = cell_index((b[2] + margin - u0) * inverse_u, run);
+                let low = cell_index((b[1] - margin - v0) * inverse_v, lines);
+                let high = cell_index((b[3] + margin - v0) * inverse_v, lines);
+                (low..=high).map(move |line| (line, first, last, probe))
+            })
+            .collect();
         let mut starts = vec![0u32; lines * run + 1];
-        for &(line, first, last, _) in cells {
+        for &(line, first, last, _) in &cells {
             for position in first..=last {
                 starts[line * run + position + 1] += 1;
             }
@@ -88,14 +127,23 @@ impl Lines {
         let mut fill = starts.clone();
         let total = starts.last().copied().unwrap_or(0) as usize;
         let mut probes = vec![Probe::default(); total];
-        for &(line, first, last, probe) in cells {
+        for &(line, first, last, probe) in &cells {
             for position in first..=last {
                 let slot = &mut fill[line * run + position];
-                probes[*slot as usize] = probe;
+                probes[*slot as usize] = Probe {
+                    cell: u32::try_from(position).unwrap_or(u32::MAX),
+                    first: u32::try_from(first).unwrap_or(u32::MAX),
+                    ..probe
+                };
                 *slot += 1;
             }
         }
         Self {
+            origin_u: u0,
+            origin_v: v0,
+            inverse_u,
+            inverse_v,
+            height,
             lines,
             run,
             starts,
@@ -107,10 +155,6 @@ impl Lines {
 /// The grid of every zone (see the module docs).
 #[derive(Debug, Clone, Default)]
 pub(super) struct ZoneIndex {
-    /// The lower corner of the grid and `1 /` the cell's width.
-    origin: [f64; 2],
-    cell: f64,
-    inverse: f64,
     /// The grid's ground box `[x_min, y_min, x_max, y_max]`: every zone's box is inside.
     extent: [f64; 4],
     /// `1e-9 (1 +` the largest coordinate magnitude of the grid`)`: the margin's floor.
@@ -119,10 +163,15 @@ pub(super) struct ZoneIndex {
     reach_margin: f64,
     /// Whether a zone has a floor or a ceiling (otherwise the vertical test is skipped).
     banded: bool,
-    /// Row by row (a line is a row, a run its columns) and column by column.
+    /// Row by row (a line is a row, `u = x`, `v = y`) and column by column (`u = y`,
+    /// `v = x`).
     rows: Lines,
     columns: Lines,
 }
+
+/// How many times narrower a cell is along its line than the line is wide: a line's run
+/// follows the segment closely at no cost (it is one run of records).
+fn run_split() -> f64 { std::env::var("Z23_S").ok().and_then(|v| v.parse().ok()).unwrap_or(4.0) } // TUNING
 
 impl ZoneIndex {
     /// The index of `zones`.
@@ -154,7 +203,7 @@ impl ZoneIndex {
         ];
         let (width, height) = (x1 - x0, y1 - y0);
         let n = zones.len() as f64;
-        // The cell size of RECORDS_PER_CELL records a cell (bisection: the mean grows with
+        // The cell size of records_per_cell() records a cell (bisection: the mean grows with
         // the size), then grown until the cells and the records are few enough.
         let records = |s: f64| {
             boxes
@@ -164,73 +213,64 @@ impl ZoneIndex {
                 / ((width + s) * (height + s))
         };
         let (mut low, mut high) = (width.max(height) * 1e-6, width.max(height));
-        if records(high) <= RECORDS_PER_CELL {
+        if records(high) <= records_per_cell() {
             low = high;
-        } else if records(low) >= RECORDS_PER_CELL {
+        } else if records(low) >= records_per_cell() {
             high = low;
         }
         for _ in 0..60 {
             let middle = 0.5 * (low + high);
-            if records(middle) < RECORDS_PER_CELL {
+            if records(middle) < records_per_cell() {
                 low = middle;
             } else {
                 high = middle;
             }
         }
         let mut cell = high.max(f64::MIN_POSITIVE);
-        let count = |s: f64| ((width / s).floor() + 1.0, (height / s).floor() + 1.0);
         loop {
-            let (columns, rows) = count(cell);
+            let cells = ((width / cell).floor() + 1.0) * ((height * run_split() / cell).floor() + 1.0);
             let listed: f64 = boxes
                 .iter()
-                .map(|b| ((b[2] - b[0]) / cell + 2.0) * ((b[3] - b[1]) / cell + 2.0))
+                .map(|b| ((b[2] - b[0]) * run_split() / cell + 2.0) * ((b[3] - b[1]) / cell + 2.0))
                 .sum();
-            if columns * rows <= CELLS_PER_ZONE * n + 16.0 && listed <= RECORDS_PER_ZONE * n {
+            if cells <= CELLS_PER_ZONE * n + 16.0 && listed <= RECORDS_PER_ZONE * n {
                 break;
             }
             cell *= 1.25;
         }
-        let (columns, rows) = count(cell);
-        let (columns, rows) = (columns as usize, rows as usize);
-        let inverse = 1.0 / cell;
         let reach = zones.iter().fold(0.0f64, |m, z| m.max(z.reach()));
         let banded = zones
             .iter()
             .any(|z| z.lower().is_finite() || z.upper().is_finite());
-        // Each zone's cells: its box widened by the margin, in zone order.
-        let mut by_row = Vec::new();
-        let mut by_column = Vec::new();
-        for (id, (zone, b)) in zones.iter().zip(&boxes).enumerate() {
-            let probe = Probe {
-                x: 0.5 * (b[0] + b[2]),
-                y: 0.5 * (b[1] + b[3]),
-                reach: zone.reach(),
-                lower: zone.lower(),
-                upper: zone.upper(),
-                id: u32::try_from(id).unwrap_or(u32::MAX),
-            };
-            let margin = 1e-9 * (1.0 + b.iter().fold(0.0f64, |m, v| m.max(v.abs())));
-            let c0 = cell_index((b[0] - margin - x0) * inverse, columns);
-            let c1 = cell_index((b[2] + margin - x0) * inverse, columns);
-            let r0 = cell_index((b[1] - margin - y0) * inverse, rows);
-            let r1 = cell_index((b[3] + margin - y0) * inverse, rows);
-            for row in r0..=r1 {
-                by_row.push((row, c0, c1, probe));
-            }
-            for column in c0..=c1 {
-                by_column.push((column, r0, r1, probe));
-            }
-        }
+        let probes: Vec<([f64; 4], Probe)> = zones
+            .iter()
+            .zip(&boxes)
+            .enumerate()
+            .map(|(id, (zone, &b))| {
+                let probe = Probe {
+                    x: 0.5 * (b[0] + b[2]),
+                    y: 0.5 * (b[1] + b[3]),
+                    reach: zone.reach(),
+                    lower: zone.lower(),
+                    upper: zone.upper(),
+                    id: u32::try_from(id).unwrap_or(u32::MAX),
+                    cell: 0,
+                    first: 0,
+                };
+                (b, probe)
+            })
+            .collect();
+        let transposed: Vec<([f64; 4], Probe)> = probes
+            .iter()
+            .map(|&(b, probe)| ([b[1], b[0], b[3], b[2]], probe))
+            .collect();
         Self {
-            origin: [x0, y0],
-            cell,
-            inverse,
             extent: [x0, y0, x1, y1],
             grid_margin,
             reach_margin: 1e-9 * reach,
             banded,
-            rows: Lines::new(rows, columns, &by_row),
-            columns: Lines::new(columns, rows, &by_column),
+            rows: Lines::new([x0, y0, x1, y1], cell, &probes),
+            columns: Lines::new([y0, x0, y1, x1], cell, &transposed),
         }
     }
 
@@ -264,45 +304,46 @@ impl ZoneIndex {
             return;
         }
         // Lines across the smaller extent: rows for a segment wider than high.
-        let [ox, oy] = self.origin;
         let (lines, u, v) = if segment.dy.abs() <= segment.dx.abs() {
             (
                 &self.rows,
-                (ox, segment.ax, segment.dx, x_low, x_high),
-                (oy, segment.ay, segment.dy, y_low, y_high),
+                (segment.ax, segment.dx, x_low, x_high),
+                (segment.ay, segment.dy, y_low, y_high),
             )
         } else {
             (
                 &self.columns,
-                (oy, segment.ay, segment.dy, y_low, y_high),
-                (ox, segment.ax, segment.dx, x_low, x_high),
+                (segment.ay, segment.dy, y_low, y_high),
+                (segment.ax, segment.dx, x_low, x_high),
             )
         };
-        let (ou, au, du, u_low, u_high) = u;
-        let (ov, av, dv, v_low, v_high) = v;
-        let inverse = self.inverse;
-        let first = cell_index((v_low - margin - ov) * inverse, lines.lines);
-        let last = cell_index((v_high + margin - ov) * inverse, lines.lines);
+        let (au, du, u_low, u_high) = u;
+        let (av, dv, v_low, v_high) = v;
+        let (ou, ov) = (lines.origin_u, lines.origin_v);
+        let (inverse_u, inverse_v) = (lines.inverse_u, lines.inverse_v);
+        let first = cell_index((v_low - margin - ov) * inverse_v, lines.lines);
+        let last = cell_index((v_high + margin - ov) * inverse_v, lines.lines);
         // `u` per unit `v` along the segment; each line's run is where the segment is over
         // the line's band widened by the margin, within the segment's own `u` range (a
         // single line, the box, or a segment along the lines: all of it).
         let slope = du / dv;
         let whole = boxed || first == last || !slope.is_finite();
-        let (band_low, band_high) = (ov - av - margin, ov - av + self.cell + margin);
+        let height = lines.height;
+        let (band_low, band_high) = (ov - av - margin, ov - av + height + margin);
         let test_margin = margin + self.reach_margin;
-        let mut offset = first as f64 * self.cell;
+        let mut offset = first as f64 * height;
         for line in first..=last {
             let (low, high) = if whole {
                 (u_low, u_high)
             } else {
                 let p = au + (band_low + offset) * slope;
                 let q = au + (band_high + offset) * slope;
-                offset += self.cell;
+                offset += height;
                 let (p, q) = if p < q { (p, q) } else { (q, p) };
                 (p.max(u_low), q.min(u_high))
             };
-            let begin = cell_index((low - margin - ou) * inverse, lines.run);
-            let end = cell_index((high + margin - ou) * inverse, lines.run);
+            let begin = cell_index((low - margin - ou) * inverse_u, lines.run);
+            let end = cell_index((high + margin - ou) * inverse_u, lines.run);
             let base = line * lines.run;
             let (Some(&start), Some(&stop)) =
                 (lines.starts.get(base + begin), lines.starts.get(base + end + 1))
@@ -312,15 +353,21 @@ impl ZoneIndex {
             let Some(probes) = lines.probes.get(start as usize..stop as usize) else {
                 continue;
             };
+            // `begin < run`, which a `u32` holds (so do the records' positions).
+            let begin = begin as u32;
             if boxed {
                 for probe in probes {
-                    if probe.upper >= segment.z_low && probe.lower <= segment.z_high {
+                    if probe.first_from(begin)
+                        && probe.upper >= segment.z_low
+                        && probe.lower <= segment.z_high
+                    {
                         found.push(probe.id);
                     }
                 }
             } else if self.banded {
                 for probe in probes {
-                    if probe.upper >= segment.z_low
+                    if probe.first_from(begin)
+                        && probe.upper >= segment.z_low
                         && probe.lower <= segment.z_high
                         && !segment.misses(probe, test_margin)
                     {
@@ -329,7 +376,7 @@ impl ZoneIndex {
                 }
             } else {
                 for probe in probes {
-                    if !segment.misses(probe, test_margin) {
+                    if probe.first_from(begin) && !segment.misses(probe, test_margin) {
                         found.push(probe.id);
                     }
                 }
