@@ -35,6 +35,7 @@ use nalgebra::{Point2, Point3};
 
 mod convex;
 mod index;
+mod loose;
 
 use convex::ConvexRing;
 use index::{Candidates, Segment, ZoneIndex};
@@ -1094,11 +1095,22 @@ mod tests {
             centres in proptest::collection::vec((-50.0..50.0f64, -50.0..50.0f64, 0.1..6.0f64), 1..60),
             a in (-60.0..60.0f64, -60.0..60.0f64, 0.0..2.0f64),
             b in (-60.0..60.0f64, -60.0..60.0f64, 0.0..2.0f64),
+            one_size in any::<bool>(),
+            along in 0usize..3,
         ) {
+            // Zones of one size class (the loose grid) or of many (the listed grid), and
+            // segments along the grids' lines (level or upright) as well as across them.
+            let mut b = b;
+            match along {
+                1 => b.1 = a.1,
+                2 => b.0 = a.0,
+                _ => {}
+            }
             let zones: Vec<Zone> = centres
                 .iter()
                 .enumerate()
                 .map(|(k, &(x, y, r))| {
+                    let r = if one_size { 1.0 + r / 6.0 } else { r };
                     if k % 2 == 0 {
                         Zone::circle(Point2::new(x, y), r, 0.5, 1.5).unwrap()
                     } else {

@@ -24,12 +24,13 @@
 use nalgebra::Point3;
 
 use super::Zone;
+use super::loose::{CLASS_RATIO, LooseGrid};
 
 /// The mean number of zone records a cell holds that the cell size is chosen for: the cost of
 /// a query is about `c_line lines + c_record records`, and wider cells mean fewer lines and
 /// more records a cell (the records a cell holds grow as `(w + s) (h + s)` for a zone of box
 /// `w x h` and cells `s` wide). Measured on the bench layouts (docs/benchmarks.md).
-fn records_per_cell() -> f64 { std::env::var("Z23_E").ok().and_then(|v| v.parse().ok()).unwrap_or(1.0) } // TUNING
+const RECORDS_PER_CELL: f64 = 2.0;
 
 /// The most cells per zone (the cells grow until it holds).
 const CELLS_PER_ZONE: f64 = 16.0;
@@ -70,13 +71,13 @@ impl Probe {
 /// non-negative values that matter and a value clamped to 0 for the others (to a signed
 /// integer: one machine conversion where an unsigned one takes several).
 #[inline]
-fn cell_index(v: f64, n: usize) -> usize {
+pub(super) fn cell_index(v: f64, n: usize) -> usize {
     (v as i64).max(0).unsigned_abs().min(n as u64 - 1) as usize
 }
 
 /// One storage order of the grid: `starts[k]..starts[k + 1]` of `probes` are the zones of
 /// cell `k = line * run + position`. A line is a band `height` wide across `v` (rows: `v` is
-/// y), cut along `u` into cells [`run_split()`] times narrower.
+/// y), cut along `u` into cells [`RUN_SPLIT`] times narrower.
 #[derive(Debug, Clone, Default)]
 struct Lines {
     /// The lower corner in `(u, v)`.
@@ -100,7 +101,7 @@ impl Lines {
     /// that order).
     fn new(area: [f64; 4], height: f64, boxes: &[([f64; 4], Probe)]) -> Self {
         let [u0, v0, u1, v1] = area;
-        let width = height / run_split();
+        let width = height / RUN_SPLIT;
         let run = ((u1 - u0) / width).floor() as usize + 1;
         let lines = ((v1 - v0) / height).floor() as usize + 1;
         let (inverse_u, inverse_v) = (1.0 / width, 1.0 / height);
@@ -152,9 +153,9 @@ impl Lines {
     }
 }
 
-/// The grid of every zone (see the module docs).
+/// The grid listing every zone in each cell its box meets (see the module docs).
 #[derive(Debug, Clone, Default)]
-pub(super) struct ZoneIndex {
+pub(super) struct ListedGrid {
     /// The grid's ground box `[x_min, y_min, x_max, y_max]`: every zone's box is inside.
     extent: [f64; 4],
     /// `1e-9 (1 +` the largest coordinate magnitude of the grid`)`: the margin's floor.
@@ -171,14 +172,64 @@ pub(super) struct ZoneIndex {
 
 /// How many times narrower a cell is along its line than the line is wide: a line's run
 /// follows the segment closely at no cost (it is one run of records).
-fn run_split() -> f64 { std::env::var("Z23_S").ok().and_then(|v| v.parse().ok()).unwrap_or(4.0) } // TUNING
+const RUN_SPLIT: f64 = 4.0;
+
+/// The index of an airspace: a loose grid when the zones are of one size class, the listed
+/// grid otherwise (see the module docs).
+#[derive(Debug, Clone, Default)]
+pub(super) enum ZoneIndex {
+    /// No zone.
+    #[default]
+    Empty,
+    /// Zones whose reaches are within [`CLASS_RATIO`] of each other.
+    Loose(LooseGrid),
+    /// Zones of many sizes.
+    Listed(ListedGrid),
+}
 
 impl ZoneIndex {
     /// The index of `zones`.
     pub(super) fn new(zones: &[Zone]) -> Self {
+        let (smallest, largest) = zones.iter().fold((f64::INFINITY, 0.0f64), |(s, l), z| {
+            (s.min(z.reach()), l.max(z.reach()))
+        });
         if zones.is_empty() {
-            return Self::default();
+            Self::Empty
+        } else if largest <= smallest * CLASS_RATIO {
+            let ids: Vec<usize> = (0..zones.len()).collect();
+            Self::Loose(LooseGrid::new(zones, &ids))
+        } else {
+            Self::Listed(ListedGrid::new(zones))
         }
+    }
+
+    /// Pushes onto `found` every zone whose bounding disc may meet the ground projection of
+    /// the segment, whose vertical band meets its altitudes and whose disc its rejects keep
+    /// (each zone once; every zone with a length inside is among them).
+    #[inline]
+    pub(super) fn near_segment(&self, segment: &Segment, found: &mut Candidates) {
+        match self {
+            Self::Empty => {}
+            Self::Loose(grid) => grid.collect(segment, false, found),
+            Self::Listed(grid) => grid.query(segment, false, found),
+        }
+    }
+
+    /// Pushes onto `found` every zone whose ground box may meet the segment's ground box and
+    /// whose vertical band meets its altitudes (each zone once).
+    #[inline]
+    pub(super) fn near_box(&self, segment: &Segment, found: &mut Candidates) {
+        match self {
+            Self::Empty => {}
+            Self::Loose(grid) => grid.collect(segment, true, found),
+            Self::Listed(grid) => grid.query(segment, true, found),
+        }
+    }
+}
+
+impl ListedGrid {
+    /// The grid of `zones` (at least one).
+    fn new(zones: &[Zone]) -> Self {
         let boxes: Vec<[f64; 4]> = zones.iter().map(Zone::bounds).collect();
         let mut extent = [
             f64::INFINITY,
@@ -203,7 +254,7 @@ impl ZoneIndex {
         ];
         let (width, height) = (x1 - x0, y1 - y0);
         let n = zones.len() as f64;
-        // The cell size of records_per_cell() records a cell (bisection: the mean grows with
+        // The cell size of RECORDS_PER_CELL records a cell (bisection: the mean grows with
         // the size), then grown until the cells and the records are few enough.
         let records = |s: f64| {
             boxes
@@ -213,14 +264,14 @@ impl ZoneIndex {
                 / ((width + s) * (height + s))
         };
         let (mut low, mut high) = (width.max(height) * 1e-6, width.max(height));
-        if records(high) <= records_per_cell() {
+        if records(high) <= RECORDS_PER_CELL {
             low = high;
-        } else if records(low) >= records_per_cell() {
+        } else if records(low) >= RECORDS_PER_CELL {
             high = low;
         }
         for _ in 0..60 {
             let middle = 0.5 * (low + high);
-            if records(middle) < records_per_cell() {
+            if records(middle) < RECORDS_PER_CELL {
                 low = middle;
             } else {
                 high = middle;
@@ -228,10 +279,11 @@ impl ZoneIndex {
         }
         let mut cell = high.max(f64::MIN_POSITIVE);
         loop {
-            let cells = ((width / cell).floor() + 1.0) * ((height * run_split() / cell).floor() + 1.0);
+            let cells =
+                ((width / cell).floor() + 1.0) * ((height * RUN_SPLIT / cell).floor() + 1.0);
             let listed: f64 = boxes
                 .iter()
-                .map(|b| ((b[2] - b[0]) * run_split() / cell + 2.0) * ((b[3] - b[1]) / cell + 2.0))
+                .map(|b| ((b[2] - b[0]) * RUN_SPLIT / cell + 2.0) * ((b[3] - b[1]) / cell + 2.0))
                 .sum();
             if cells <= CELLS_PER_ZONE * n + 16.0 && listed <= RECORDS_PER_ZONE * n {
                 break;
@@ -272,21 +324,6 @@ impl ZoneIndex {
             rows: Lines::new([x0, y0, x1, y1], cell, &probes),
             columns: Lines::new([y0, x0, y1, x1], cell, &transposed),
         }
-    }
-
-    /// Pushes onto `found` every zone whose bounding disc may meet the ground projection of
-    /// the segment, whose vertical band meets its altitudes and whose disc its rejects keep
-    /// (each zone once; every zone with a length inside is among them).
-    #[inline]
-    pub(super) fn near_segment(&self, segment: &Segment, found: &mut Candidates) {
-        self.query(segment, false, found);
-    }
-
-    /// Pushes onto `found` every zone whose ground box may meet the segment's ground box and
-    /// whose vertical band meets its altitudes (each zone once).
-    #[inline]
-    pub(super) fn near_box(&self, segment: &Segment, found: &mut Candidates) {
-        self.query(segment, true, found);
     }
 
     /// The query of [`ZoneIndex::near_segment`] (the segment's cells and the disc test) or,
@@ -345,9 +382,10 @@ impl ZoneIndex {
             let begin = cell_index((low - margin - ou) * inverse_u, lines.run);
             let end = cell_index((high + margin - ou) * inverse_u, lines.run);
             let base = line * lines.run;
-            let (Some(&start), Some(&stop)) =
-                (lines.starts.get(base + begin), lines.starts.get(base + end + 1))
-            else {
+            let (Some(&start), Some(&stop)) = (
+                lines.starts.get(base + begin),
+                lines.starts.get(base + end + 1),
+            ) else {
                 continue;
             };
             let Some(probes) = lines.probes.get(start as usize..stop as usize) else {
@@ -369,14 +407,16 @@ impl ZoneIndex {
                     if probe.first_from(begin)
                         && probe.upper >= segment.z_low
                         && probe.lower <= segment.z_high
-                        && !segment.misses(probe, test_margin)
+                        && !segment.misses(probe.x, probe.y, probe.reach, test_margin)
                     {
                         found.push(probe.id);
                     }
                 }
             } else {
                 for probe in probes {
-                    if probe.first_from(begin) && !segment.misses(probe, test_margin) {
+                    if probe.first_from(begin)
+                        && !segment.misses(probe.x, probe.y, probe.reach, test_margin)
+                    {
                         found.push(probe.id);
                     }
                 }
@@ -399,9 +439,11 @@ pub(super) struct Segment {
     ny: f64,
     length: f64,
     /// The ground box `[x_min, y_min, x_max, y_max]`.
-    bounds: [f64; 4],
-    z_low: f64,
-    z_high: f64,
+    pub(super) bounds: [f64; 4],
+    /// The y of the end of smaller x, and of the other end.
+    pub(super) x_ordered_y: [f64; 2],
+    pub(super) z_low: f64,
+    pub(super) z_high: f64,
     /// The rounding margin: `1e-9 (1 + the largest coordinate magnitude)`.
     pub(super) margin: f64,
 }
@@ -418,7 +460,11 @@ impl Segment {
         } else {
             (1.0, 0.0)
         };
-        let (x_low, x_high) = if dx >= 0.0 { (a.x, b.x) } else { (b.x, a.x) };
+        let (x_low, x_high, x_ordered_y) = if dx >= 0.0 {
+            (a.x, b.x, [a.y, b.y])
+        } else {
+            (b.x, a.x, [b.y, a.y])
+        };
         let (y_low, y_high) = if dy >= 0.0 { (a.y, b.y) } else { (b.y, a.y) };
         Self {
             ax: a.x,
@@ -429,19 +475,27 @@ impl Segment {
             ny,
             length,
             bounds: [x_low, y_low, x_high, y_high],
+            x_ordered_y,
             z_low: a.z.min(b.z),
             z_high: a.z.max(b.z),
             margin: 1e-9 * (1.0 + scale),
         }
     }
 
-    /// Whether the zone of `probe` is certainly clear of the segment on the ground: its disc
-    /// is farther than its reach (plus `margin`) from the segment's line, or beyond an end
-    /// along it.
+    /// `dy / dx`; NaN for a vertical segment or a point (`dx = 0`).
     #[inline]
-    fn misses(&self, probe: &Probe, margin: f64) -> bool {
-        let (wx, wy) = (probe.x - self.ax, probe.y - self.ay);
-        let reach = probe.reach + margin;
+    pub(super) fn slope(&self) -> f64 {
+        let slope = self.dy / self.dx;
+        if slope.is_finite() { slope } else { f64::NAN }
+    }
+
+    /// Whether a zone whose footprint lies in the disc of radius `reach` around `(x, y)` is
+    /// certainly clear of the segment on the ground: the disc is farther than its reach (plus
+    /// `margin`) from the segment's line, or beyond an end along it.
+    #[inline]
+    pub(super) fn misses(&self, x: f64, y: f64, reach: f64, margin: f64) -> bool {
+        let (wx, wy) = (x - self.ax, y - self.ay);
+        let reach = reach + margin;
         let across = wx * self.ny - wy * self.nx;
         if across.abs() > reach {
             return true;
@@ -474,6 +528,20 @@ impl Candidates {
         }
     }
 
+    /// Adds `id`, which is not there yet (the loose grid meets each zone once).
+    #[inline]
+    pub(super) fn push_new(&mut self, id: u32) {
+        if let Some(slot) = self.stack.get_mut(self.count) {
+            *slot = id;
+            self.count += 1;
+        } else {
+            if self.spill.is_empty() {
+                self.spill.extend_from_slice(&self.stack);
+            }
+            self.spill.push(id);
+        }
+    }
+
     /// Adds `id` unless it is there already (an insertion into the sorted few on the stack,
     /// from the top: a zone met again is usually among the last).
     #[inline]
@@ -500,7 +568,8 @@ impl Candidates {
         self.count = count + 1;
     }
 
-    /// The candidates in ascending order, each once.
+    /// The candidates in ascending order, each once (an insertion sort of the few on the
+    /// stack: those of [`Candidates::push`] are in order already).
     #[inline]
     pub(super) fn sorted(&mut self) -> &[u32] {
         if !self.spill.is_empty() {
@@ -508,7 +577,17 @@ impl Candidates {
             self.spill.dedup();
             return &self.spill;
         }
-        &self.stack[..self.count]
+        let ids = &mut self.stack[..self.count];
+        for k in 1..ids.len() {
+            let id = ids[k];
+            let mut j = k;
+            while j > 0 && ids[j - 1] > id {
+                ids[j] = ids[j - 1];
+                j -= 1;
+            }
+            ids[j] = id;
+        }
+        ids
     }
 }
 
@@ -556,6 +635,11 @@ mod tests {
             expected.dedup();
             assert_eq!(expected.len(), count);
             assert_eq!(found.sorted(), &expected[..], "{count}");
+            let mut fresh = Candidates::new();
+            for &id in &ids {
+                fresh.push_new(id);
+            }
+            assert_eq!(fresh.sorted(), &expected[..], "{count}");
         }
     }
 }
