@@ -357,7 +357,13 @@ impl Zone {
 
     /// The parameter interval of `a + t (b - a)` between the floor and the ceiling, within
     /// `[0, 1]`; `None` when empty.
+    #[inline]
     fn vertical_interval(&self, a: &Point3<f64>, b: &Point3<f64>) -> Option<(f64, f64)> {
+        if self.lower == f64::NEG_INFINITY && self.upper == f64::INFINITY {
+            // From the ground up, unlimited: what the general case gives, `[0, 1]` (its
+            // parameters are infinite, or NaN for a NaN altitude, and clamp to it).
+            return Some((0.0, 1.0));
+        }
         let dz = b.z - a.z;
         if dz == 0.0 {
             return (a.z >= self.lower && a.z <= self.upper).then_some((0.0, 1.0));

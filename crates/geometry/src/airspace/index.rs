@@ -563,7 +563,12 @@ impl Candidates {
             self.spill.push(id);
             return;
         }
-        self.stack.copy_within(k..count, k + 1);
+        // Shifted by hand: `copy_within` calls `memmove` for the usual zero or one id.
+        let mut j = count;
+        while j > k {
+            self.stack[j] = self.stack[j - 1];
+            j -= 1;
+        }
         self.stack[k] = id;
         self.count = count + 1;
     }
