@@ -21,14 +21,15 @@
 //! A convex polygon without holes is clipped instead by one Cyrus-Beck pass over its edges
 //! (`convex.rs`; equal to the general clip up to rounding, proptested).
 //!
-//! [`Airspace`] holds many zones behind loose uniform grids over their bounding discs, one per
-//! size class (`index.rs`): a segment visits, column by column, the one run of zone records
-//! whose centres may lie within reach of it, each zone once, and rejects on a flat record
-//! those whose vertical band or disc misses it before any clip. Whatever the index, the zones
-//! a query returns and their lengths are handed on in zone order, so sums of them do not
-//! depend on it. With 1,000 zones of which a segment touches a few, the cost is mostly that of
-//! the few (docs/benchmarks.md, "No-fly zones"). Grids rather than `rstar`'s R*-tree: the
-//! tree's descent cost as much as the rest of an evaluation (measured).
+//! [`Airspace`] holds many zones behind a uniform grid (`index.rs`): for zones of one size a
+//! loose grid listing each zone once by its bounding disc's centre (`loose.rs`), for zones of
+//! many sizes a grid listing each zone in every cell its box meets. A segment visits a few
+//! contiguous runs of zone records and rejects on a flat record those whose vertical band or
+//! disc misses it before any clip. Whatever the index, the zones a query returns and their
+//! lengths are handed on in zone order, so sums of them do not depend on it. With 1,000 zones
+//! of which a segment touches a few, the cost is mostly that of the few (docs/benchmarks.md,
+//! "No-fly zones"). Grids rather than `rstar`'s R*-tree: the tree's descent cost as much as
+//! the rest of an evaluation (measured).
 
 use geo::{BoundingRect, Coord, Intersects, LineString, Polygon, Validation};
 use nalgebra::{Point2, Point3};
@@ -645,7 +646,7 @@ pub struct Airspace {
 }
 
 impl Airspace {
-    /// The airspace of `zones`, indexed by loose grids over their bounding discs.
+    /// The airspace of `zones`, indexed by a uniform grid (see the module docs).
     #[must_use]
     pub fn new(zones: Vec<Zone>) -> Self {
         let index = ZoneIndex::new(&zones);

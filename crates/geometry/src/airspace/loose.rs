@@ -1,21 +1,21 @@
-//! The loose grid of [`super::ZoneIndex`] for zones of one size class (their bounding
+//! The loose grid of the zone index (`index.rs`) for zones of one size class (their bounding
 //! discs' radii within a factor of [`CLASS_RATIO`]): every zone is listed exactly once, in the
 //! cell of its bounding disc's centre. A query visits, column by column, the cells whose
 //! centres may lie within the largest reach of the segment: in a column, the rows between
 //! the segment's lowest and highest point over the column's x range widened by the reach.
 //! The cells are laid out column after column, so those rows are one contiguous run of zone
-//! records: no per-cell work, no zone met twice. The rejects and margins are those of the
-//! parent module. For zones of one size this searches fewer records than a grid listing each
+//! records: no per-cell work, no zone met twice. The rejects and margins are those of
+//! `index.rs`. For zones of one size this searches fewer records than a grid listing each
 //! zone in every cell it meets (measured: docs/benchmarks.md, "No-fly zones"); for zones of
 //! many sizes it would search every segment as far as the largest zone reaches.
 
 use super::index::{Candidates, Segment, cell_index};
 use crate::airspace::Zone;
 
-/// Zones whose reaches differ by more than this factor go into different grids.
+/// Zones whose reaches differ by more than this factor are not put into one loose grid.
 pub(super) const CLASS_RATIO: f64 = 4.0;
 
-/// The most cells of a level per zone (the cells grow until it holds).
+/// The most cells of the grid per zone (the cells grow until it holds).
 const CELLS_PER_ZONE: f64 = 16.0;
 
 /// The cell width as a multiple of `1 / sqrt(density)`, the zones' mean spacing: the cost of a
@@ -30,7 +30,7 @@ const ROW_SPLIT: f64 = 4.0;
 
 /// A zone as the index tests it: its bounding disc and its vertical band.
 #[derive(Debug, Clone, Copy, Default)]
-pub(super) struct Probe {
+struct Probe {
     /// The disc's centre (the ground box's centre).
     x: f64,
     y: f64,
@@ -62,9 +62,9 @@ pub(super) struct LooseGrid {
     rows: usize,
     /// `rows - 1`.
     last_row: f64,
-    /// The largest reach of the level's zones.
+    /// The largest reach of the zones.
     reach: f64,
-    /// Whether a zone of the level has a floor or a ceiling (otherwise the vertical test is
+    /// Whether a zone has a floor or a ceiling (otherwise the vertical test is
     /// skipped).
     banded: bool,
     /// `starts[k]..starts[k + 1]` of `probes` are the zones of cell `k = column * rows +
@@ -153,7 +153,7 @@ impl LooseGrid {
         }
     }
 
-    /// Pushes onto `found` every zone of the level whose centre may lie within its reach of
+    /// Pushes onto `found` every zone of the grid whose centre may lie within its reach of
     /// the ground segment of `segment` (or of its box, `boxed`) and, unless `boxed`, that
     /// the segment's rejects keep.
     #[inline]
