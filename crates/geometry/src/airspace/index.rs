@@ -328,7 +328,10 @@ impl ListedGrid {
 
     /// The query of [`ZoneIndex::near_segment`] (the segment's cells and the disc test) or,
     /// `boxed`, of [`ZoneIndex::near_box`] (every cell of the segment's box, no disc test).
-    #[inline]
+    // Not inlined: a caller's loop that inlines the zone-free path's one test (an evaluation
+    // without zones) keeps its registers (measured: 268 instructions an evaluation more
+    // with this body inlined).
+    #[inline(never)]
     fn query(&self, segment: &Segment, boxed: bool, found: &mut Candidates) {
         let margin = segment.margin.max(self.grid_margin);
         let [ex0, ey0, ex1, ey1] = self.extent;
