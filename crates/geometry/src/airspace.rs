@@ -815,6 +815,38 @@ mod tests {
     }
 
     #[test]
+    fn the_top_rows_zones_are_found_from_north_of_their_centres() {
+        // Two zones of one size (the loose grid): the grid's rows end at the northern
+        // centre, so a point or a segment north of it within its reach lies past the last
+        // row. The index once returned nothing there (a proptest found the point case).
+        let zones = vec![
+            Zone::circle(Point2::new(0.0, 0.0), 1.0, 0.0, 1.0).unwrap(),
+            Zone::circle(Point2::new(0.0, 10.0), 1.0, 0.0, 1.0).unwrap(),
+        ];
+        let airspace = Airspace::new(zones);
+        assert_eq!(airspace.zone_containing(&p(0.0, 10.9, 0.5)), Some(1));
+        assert_eq!(airspace.zone_containing(&p(0.0, 11.1, 0.5)), None);
+        let mut entered = Vec::new();
+        airspace.segment_lengths(&p(-5.0, 10.9, 0.5), &p(5.0, 10.9, 0.5), |zone, length| {
+            entered.push((zone, length));
+        });
+        assert_eq!(entered.len(), 1, "{entered:?}");
+        assert_eq!(entered[0].0, 1);
+        close(entered[0].1, 2.0 * (1.0f64 - 0.81).sqrt());
+        // A steep segment whose northern end is over the zone's northern edge.
+        let mut entered = Vec::new();
+        airspace.segment_lengths(&p(0.3, 10.5, 0.5), &p(0.4, 30.0, 0.5), |zone, length| {
+            entered.push((zone, length));
+        });
+        assert!(
+            entered
+                .iter()
+                .any(|&(zone, length)| zone == 1 && length > 0.0),
+            "{entered:?}"
+        );
+    }
+
+    #[test]
     fn through_the_side() {
         let zone = square(0.0, 10.0);
         // Level at 5, x from -2 to 6 at y = 1: inside for x in [0, 4].

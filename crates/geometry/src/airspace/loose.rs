@@ -183,12 +183,17 @@ impl LooseGrid {
         // less than the margin in `widen_x`), and the product's rounding is relative to a
         // value within the segment's rise wherever the bound is not clamped, so a steep
         // segment's large slope adds no error.
-        let floor = (y_min - widen_y).max(0.0);
-        let ceiling = (y_max + widen_y).min(self.last_row);
-        if floor > ceiling {
+        //
+        // Row `r` holds the centres at `[r, r + 1)` in cell units, and the top row's reach
+        // past `last_row`: the bounds are clamped to `[0, last_row]` only after the test for
+        // a segment wholly above or below every centre (clamping the ceiling first lost the
+        // top row's zones for a segment or a point north of `last_row` within their reach).
+        let (floor, ceiling) = (y_min - widen_y, y_max + widen_y);
+        if floor >= self.last_row + 1.0 || ceiling < 0.0 {
             // Above or below every row.
             return;
         }
+        let (floor, ceiling) = (floor.clamp(0.0, self.last_row), ceiling.min(self.last_row));
         let slope = segment.slope() * (inverse_y / inverse_x);
         let (low_origin, low_shift, high_origin, high_shift, slope) = if boxed || !slope.is_finite()
         {
@@ -216,8 +221,15 @@ impl LooseGrid {
         let mut c = first as f64;
         for column in first..=last {
             let mut low = low_origin + (c - low_shift) * slope;
+            if low >= self.last_row + 1.0 {
+                // The line's rows lie above the top row's centres.
+                c += 1.0;
+                continue;
+            }
             if low < floor {
                 low = floor;
+            } else if low > self.last_row {
+                low = self.last_row;
             }
             let mut high = high_origin + (c - high_shift) * slope;
             if high > ceiling {
