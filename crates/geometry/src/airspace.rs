@@ -21,20 +21,22 @@
 //! A convex polygon without holes is clipped instead by one Cyrus-Beck pass over its edges
 //! (`convex.rs`; equal to the general clip up to rounding, proptested).
 //!
-//! [`Airspace`] holds many zones behind loose uniform grids over their bounding discs, one per
-//! size class (`index.rs`): a segment visits, column by column, the one run of zone records
-//! whose centres may lie within reach of it, each zone once, and rejects on a flat record
-//! those whose vertical band or disc misses it before any clip. Whatever the index, the zones
-//! a query returns and their lengths are handed on in zone order, so sums of them do not
-//! depend on it. With 1,000 zones of which a segment touches a few, the cost is mostly that of
-//! the few (docs/benchmarks.md, "No-fly zones"). Grids rather than `rstar`'s R*-tree: the
-//! tree's descent cost as much as the rest of an evaluation (measured).
+//! [`Airspace`] holds many zones behind a uniform grid (`index.rs`): for zones of one size a
+//! loose grid listing each zone once by its bounding disc's centre (`loose.rs`), for zones of
+//! many sizes a grid listing each zone in every cell its box meets. A segment visits a few
+//! contiguous runs of zone records and rejects on a flat record those whose vertical band or
+//! disc misses it before any clip. Whatever the index, the zones a query returns and their
+//! lengths are handed on in zone order, so sums of them do not depend on it. With 1,000 zones
+//! of which a segment touches a few, the cost is mostly that of the few (docs/benchmarks.md,
+//! "No-fly zones"). Grids rather than `rstar`'s R*-tree: the tree's descent cost as much as
+//! the rest of an evaluation (measured).
 
 use geo::{BoundingRect, Coord, Intersects, LineString, Polygon, Validation};
 use nalgebra::{Point2, Point3};
 
 mod convex;
 mod index;
+mod loose;
 
 use convex::ConvexRing;
 use index::{Candidates, Segment, ZoneIndex};
@@ -356,7 +358,13 @@ impl Zone {
 
     /// The parameter interval of `a + t (b - a)` between the floor and the ceiling, within
     /// `[0, 1]`; `None` when empty.
+    #[inline]
     fn vertical_interval(&self, a: &Point3<f64>, b: &Point3<f64>) -> Option<(f64, f64)> {
+        if self.lower == f64::NEG_INFINITY && self.upper == f64::INFINITY {
+            // From the ground up, unlimited: what the general case gives, `[0, 1]` (its
+            // parameters are infinite, or NaN for a NaN altitude, and clamp to it).
+            return Some((0.0, 1.0));
+        }
         let dz = b.z - a.z;
         if dz == 0.0 {
             return (a.z >= self.lower && a.z <= self.upper).then_some((0.0, 1.0));
@@ -638,7 +646,7 @@ pub struct Airspace {
 }
 
 impl Airspace {
-    /// The airspace of `zones`, indexed by loose grids over their bounding discs.
+    /// The airspace of `zones`, indexed by a uniform grid (see the module docs).
     #[must_use]
     pub fn new(zones: Vec<Zone>) -> Self {
         let index = ZoneIndex::new(&zones);
@@ -804,6 +812,38 @@ mod tests {
 
     fn close(a: f64, b: f64) {
         assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+    }
+
+    #[test]
+    fn the_top_rows_zones_are_found_from_north_of_their_centres() {
+        // Two zones of one size (the loose grid): the grid's rows end at the northern
+        // centre, so a point or a segment north of it within its reach lies past the last
+        // row. The index once returned nothing there (a proptest found the point case).
+        let zones = vec![
+            Zone::circle(Point2::new(0.0, 0.0), 1.0, 0.0, 1.0).unwrap(),
+            Zone::circle(Point2::new(0.0, 10.0), 1.0, 0.0, 1.0).unwrap(),
+        ];
+        let airspace = Airspace::new(zones);
+        assert_eq!(airspace.zone_containing(&p(0.0, 10.9, 0.5)), Some(1));
+        assert_eq!(airspace.zone_containing(&p(0.0, 11.1, 0.5)), None);
+        let mut entered = Vec::new();
+        airspace.segment_lengths(&p(-5.0, 10.9, 0.5), &p(5.0, 10.9, 0.5), |zone, length| {
+            entered.push((zone, length));
+        });
+        assert_eq!(entered.len(), 1, "{entered:?}");
+        assert_eq!(entered[0].0, 1);
+        close(entered[0].1, 2.0 * (1.0f64 - 0.81).sqrt());
+        // A steep segment whose northern end is over the zone's northern edge.
+        let mut entered = Vec::new();
+        airspace.segment_lengths(&p(0.3, 10.5, 0.5), &p(0.4, 30.0, 0.5), |zone, length| {
+            entered.push((zone, length));
+        });
+        assert!(
+            entered
+                .iter()
+                .any(|&(zone, length)| zone == 1 && length > 0.0),
+            "{entered:?}"
+        );
     }
 
     #[test]
@@ -1094,11 +1134,22 @@ mod tests {
             centres in proptest::collection::vec((-50.0..50.0f64, -50.0..50.0f64, 0.1..6.0f64), 1..60),
             a in (-60.0..60.0f64, -60.0..60.0f64, 0.0..2.0f64),
             b in (-60.0..60.0f64, -60.0..60.0f64, 0.0..2.0f64),
+            one_size in any::<bool>(),
+            along in 0usize..3,
         ) {
+            // Zones of one size class (the loose grid) or of many (the listed grid), and
+            // segments along the grids' lines (level or upright) as well as across them.
+            let mut b = b;
+            match along {
+                1 => b.1 = a.1,
+                2 => b.0 = a.0,
+                _ => {}
+            }
             let zones: Vec<Zone> = centres
                 .iter()
                 .enumerate()
                 .map(|(k, &(x, y, r))| {
+                    let r = if one_size { 1.0 + r / 6.0 } else { r };
                     if k % 2 == 0 {
                         Zone::circle(Point2::new(x, y), r, 0.5, 1.5).unwrap()
                     } else {
