@@ -13,16 +13,16 @@
 //!
 //! For the cell lookup (both ends inside the extent) it compares the segment's lowest altitude
 //! with the highest terrain of the at most 2 x 2 blocks of the finest level that hold it; if
-//! that fails, it walks the blocks of the next finer level along the segment, clears those whose
-//! maximum lies at least `floor` below the segment's lowest altitude over the block's piece, and
-//! walks the others one level down inside the block, lowest bound first, down to the cells,
-//! skipping every block whose bound is not below the lowest cell value found. Every walk is one
-//! stepped-axis walk ([`walk_lattice`]) whose crossing parameters are the plain cell walk's own
-//! floats: block lines are cell lines (line `kb` of level `l` is cell line `kb 8^l`, the same
-//! `edge`), and a cell's piece is the intersection of its column's and its row's parameter
-//! intervals with `[0, 1]`, so a block walked down from where the segment enters it visits the
-//! plain walk's very cells with its very pieces (proptests: the pieces as a set, bit for bit),
-//! and a minimum below `floor` is the plain walk's bit for bit.
+//! that fails, one walk over the blocks of level 1 (8 x 8 cells) along the whole segment
+//! clears those whose maximum lies at least `floor` below the segment's lowest altitude over
+//! the block's piece and keeps the others waiting; the waiting block of the lowest bound is
+//! walked cell by cell first, then the others in the order of the segment, each only if its
+//! bound is below the lowest cell value found. Every walk is a stepped-axis walk whose
+//! crossing parameters are the plain cell walk's own floats: block lines are cell lines
+//! (line `kb` of level 1 is cell line `8 kb`, the same `edge`), and a block walked cell by cell
+//! from where the segment enters it visits the plain walk's very cells with its very pieces
+//! (proptests: the pieces as a set, bit for bit), so a minimum below `floor` is the plain
+//! walk's bit for bit.
 //!
 //! For bilinear patches (and ends outside the extent) the former walk runs: the same clearing
 //! and lowest-bound-first order, with the exact check restarted at each block walked down to
@@ -282,6 +282,19 @@ impl HeightGrid {
         end: &Point3<f64>,
         floor: f64,
     ) -> Result<f64> {
+        // The common case first: the cell lookup and both ends finite and inside the closed
+        // extent, where every outside policy walks the whole segment (`inside_span` is
+        // `(0, 1)` and offers nothing).
+        if pyramid.lookup == HeightLookup::Cell
+            && !pyramid.levels.is_empty()
+            && self.contains(start.x, start.y)
+            && self.contains(end.x, end.y)
+            && start.z.is_finite()
+            && end.z.is_finite()
+            && pyramid.fits(self)
+        {
+            return Ok(self.cell_floored(pyramid, start, end, floor));
+        }
         if !pyramid.fits(self) {
             return Ok(self.exact_clearance(start, end, pyramid.lookup)?.minimum);
         }
@@ -326,13 +339,13 @@ impl HeightGrid {
     }
 }
 
-/// One axis of a segment's walk over a lattice of cells (`cells_per_index == 1`) or of the
-/// pyramid's blocks (`8^l`): the crossing parameters of its lines, by the plain walk's own
-/// formula (`(edge(k) - a) / d`, [`Lines`]), so that a block line's crossing is the very float
-/// at which the plain walk crosses that cell line. The first and last index extend to
-/// infinity (index clamping, as in the plain walk).
+/// One axis of a segment, for the walks of [`HeightGrid::cell_floored`]: the crossing
+/// parameters of its cell lines by the plain walk's own formula (`(edge(k) - a) / d`,
+/// [`Lines`]), so that the crossing of block line `kb` of level 1 is the very float at which
+/// the plain walk crosses cell line `8 kb` (block lines are cell lines). The first and last
+/// index of a lattice extend to infinity (index clamping, as in the plain walk).
 #[derive(Clone, Copy)]
-struct Track {
+struct Axis {
     /// The segment's start coordinate and its change along the axis.
     a: f64,
     d: f64,
@@ -341,213 +354,182 @@ struct Track {
     spacing: f64,
     inv_spacing: f64,
     cells: usize,
-    /// Cells per index of this lattice and the count of indices.
-    per_index: usize,
-    count: usize,
-    /// The lattice's far end in the direction of travel, where the exit is infinite.
-    far: usize,
-    /// The step to the next index (`1`, or `-1` wrapping) and the offset of an index's exit
-    /// line (`1` up, `0` down).
+    /// The step to the next index in the direction of travel (`1`, or `-1` wrapping).
     step: usize,
+    /// The offset of an index's exit line (`1` up, `0` down or fixed).
     offset: usize,
+    /// The exit line's change from one cell to the next in the direction of travel.
+    sign: f64,
+    /// The cells that hold the segment's start (one or two, [`Axis::start_cells`]).
+    starts: ([usize; 2], usize),
 }
 
-impl Track {
+impl Axis {
     fn new(a: f64, d: f64, origin: f64, spacing: f64, inv_spacing: f64, cells: usize) -> Self {
-        Track {
+        let mut axis = Axis {
             a,
             d,
             origin,
             spacing,
             inv_spacing,
             cells,
-            per_index: 1,
-            count: cells,
-            far: if d < 0.0 { 0 } else { cells - 1 },
             step: if d < 0.0 { usize::MAX } else { 1 },
             offset: usize::from(d > 0.0),
-        }
+            sign: if d < 0.0 { -1.0 } else { 1.0 },
+            starts: ([0, 0], 1),
+        };
+        axis.starts = axis.start_cells();
+        axis
     }
 
-    /// The same axis over blocks of `per_index` cells.
-    fn coarse(self, per_index: usize, count: usize) -> Self {
-        Track {
-            per_index,
-            count,
-            far: if self.d < 0.0 { 0 } else { count - 1 },
-            ..self
-        }
-    }
-
-    /// On a moving axis, the parameter at which the segment leaves index `i` in its
-    /// direction of travel (infinite at the lattice's far end): the plain walk's
-    /// `Lines::next_crossing` of the same line, bit for bit. (A fixed axis never leaves an
-    /// index: its callers take infinity without asking.)
+    /// The far end, in the direction of travel, of a lattice of `count` indices: where the
+    /// exit is infinite.
     #[inline(always)]
-    fn exit(&self, i: usize) -> f64 {
-        if i == self.far {
+    fn far(&self, count: usize) -> usize {
+        if self.d < 0.0 { 0 } else { count - 1 }
+    }
+
+    /// The parameter at which the segment crosses cell line `line` (an exact integer float,
+    /// so `origin + line * spacing` is [`edge`]): the plain walk's `Lines::next_crossing` of
+    /// that line, bit for bit.
+    #[inline(always)]
+    fn crossing(&self, line: f64) -> f64 {
+        (self.origin + line * self.spacing - self.a) / self.d
+    }
+
+    /// The walk's place in index `index` of the lattice of blocks of `1 << shift` cells
+    /// (`far` its far end): the exit line and the exit (infinite at the far end, or on a
+    /// fixed axis).
+    #[inline(always)]
+    fn cursor(&self, index: usize, shift: u32, far: usize) -> Cursor {
+        let line = ((index + self.offset) << shift) as i64 as f64;
+        let exit = if self.d == 0.0 || index == far {
             f64::INFINITY
         } else {
-            (edge(
-                self.origin,
-                self.spacing,
-                (i + self.offset) * self.per_index,
-            ) - self.a)
-                / self.d
-        }
+            self.crossing(line)
+        };
+        Cursor { index, line, exit }
     }
 
-    /// The exit of index `i` on any axis: infinite on a fixed one.
-    #[inline(always)]
-    fn exit_or_never(&self, i: usize) -> f64 {
-        if self.d == 0.0 {
-            f64::INFINITY
-        } else {
-            self.exit(i)
-        }
-    }
-
-    /// The next index in the direction of travel (only called on a moving axis, before its
-    /// far end).
-    #[inline(always)]
-    fn next(&self, i: usize) -> usize {
-        i.wrapping_add(self.step)
-    }
-
-    /// The cell holding coordinate `v` by the lattice's edge rule.
+    /// The cell holding coordinate `v` by the edge rule.
     #[inline(always)]
     fn cell(&self, v: f64) -> usize {
         cell_index(v, self.origin, self.spacing, self.inv_spacing, self.cells)
     }
 
-    /// The indices of this lattice that hold the segment's start: on a moving axis the first
-    /// one it leaves at `t >= 0` (the cell below when it starts on a line and moves up, as the
-    /// plain walk starts); on a fixed axis every one whose closed extent holds it (two on a
-    /// line).
-    fn starts(&self) -> ([usize; 2], usize) {
+    /// The cells that hold the segment's start: on a moving axis the first one it leaves at
+    /// `t >= 0` (the cell below when it starts on a line and moves up, as the plain walk
+    /// starts); on a fixed axis every one whose closed extent holds it (two on a line).
+    fn start_cells(&self) -> ([usize; 2], usize) {
         let cell = self.cell(self.a);
         let on_line = cell >= 1 && self.a == edge(self.origin, self.spacing, cell);
-        let index = |cell: usize| cell / self.per_index;
         if self.d > 0.0 && on_line {
-            ([index(cell - 1), 0], 1)
-        } else if self.d == 0.0 && on_line && index(cell - 1) != index(cell) {
-            ([index(cell), index(cell - 1)], 2)
+            ([cell - 1, 0], 1)
+        } else if self.d == 0.0 && on_line {
+            ([cell, cell - 1], 2)
         } else {
-            // Off a line, or both cells beside it in one block.
-            ([index(cell), 0], 1)
+            ([cell, 0], 1)
         }
     }
 
-    /// The previous index in the direction of travel.
+    /// The blocks of `1 << shift` cells that hold the segment's start (two only on a fixed
+    /// axis along a block line).
     #[inline(always)]
-    fn previous(&self, i: usize) -> usize {
-        i.wrapping_sub(self.step)
+    fn start_blocks(&self, shift: u32) -> ([usize; 2], usize) {
+        let ([first, second], count) = self.starts;
+        if count == 2 && first >> shift != second >> shift {
+            ([first >> shift, second >> shift], 2)
+        } else {
+            ([first >> shift, 0], 1)
+        }
     }
 
-    /// On a moving axis, the first index of `first ..= last` (in the direction of travel)
-    /// that the segment leaves at or after `t` (so the one that holds the point at `t`, the
-    /// plain walk's there), and its exit; `guess` (the coordinate of the point at `t`, whose
-    /// index is off by one at most through rounding) saves most of the search.
+    /// The cells of block `block` of level 1 (of `1 << SHIFT` cells), in the direction of
+    /// travel: first and last.
     #[inline(always)]
-    fn first_leaving(&self, (first, last): (usize, usize), t: f64, guess: f64) -> (usize, f64) {
-        let mut i = (self.cell(guess) / self.per_index).clamp(first.min(last), first.max(last));
-        let mut exit = self.exit(i);
-        while exit < t && i != last {
-            i = self.next(i);
-            exit = self.exit(i);
-        }
-        while i != first {
-            let before = self.previous(i);
-            let before_exit = self.exit(before);
-            if before_exit < t {
-                break;
-            }
-            (i, exit) = (before, before_exit);
-        }
-        (i, exit)
-    }
-
-    /// The indices of this lattice inside index `parent` of the next coarser one, in the
-    /// direction of travel: first and last.
-    #[inline(always)]
-    fn children(&self, parent: usize) -> (usize, usize) {
-        let low = parent * BRANCHING;
-        let high = (low + BRANCHING).min(self.count) - 1;
+    fn children(&self, block: usize) -> (usize, usize) {
+        let low = block << SHIFT;
+        let high = (low + BRANCHING).min(self.cells) - 1;
         if self.d < 0.0 {
             (high, low)
         } else {
             (low, high)
         }
     }
-}
 
-/// The walk over the indices `(i, j)` of a lattice whose closed extent the segment's ground
-/// track meets for `t` in `[t, 1]`, from `(i, j)` (whose extents hold the point at `t`, with
-/// exits `xh`, `yh`) to the segment's end or until it leaves the indices `..= stop` (in the
-/// direction of travel): `visit(i, j, t_enter, t_leave, entered)` with the plain walk's
-/// pieces (a corner touches the two indices beside the diagonal with a zero-length piece),
-/// `entered` saying across which of the index's lines the segment came in ([`ACROSS_X`],
-/// [`ACROSS_Y`], both, or neither for the first index).
-#[inline(always)]
-fn walk_lattice(
-    (x, y): (&Track, &Track),
-    (mut i, mut j): (usize, usize),
-    (mut xh, mut yh): (f64, f64),
-    (x_stop, y_stop): (usize, usize),
-    mut t: f64,
-    visit: &mut impl FnMut(usize, usize, f64, f64, u8),
-) {
-    let mut entered = 0;
-    loop {
-        let crossing = xh.min(yh);
-        if crossing > 1.0 {
-            visit(i, j, t, 1.0, entered);
-            return;
-        }
-        visit(i, j, t, crossing, entered);
-        if xh < yh {
-            if i == x_stop {
-                return;
+    /// The cells of one axis that hold the point at `enter` inside a block's cells `(first,
+    /// last)`: on a moving axis the first one left at or after it (the block's first when
+    /// the segment came in across this axis's line), on a fixed axis the (one or two) cells
+    /// of the block holding the segment.
+    #[inline(always)]
+    fn child_starts(
+        &self,
+        (first, last): (usize, usize),
+        across: bool,
+        enter: f64,
+    ) -> ([Cursor; 2], usize) {
+        let far = self.far(self.cells);
+        let never = |index| Cursor {
+            index,
+            line: 0.0,
+            exit: f64::INFINITY,
+        };
+        if across {
+            ([self.cursor(first, 0, far), never(0)], 1)
+        } else if self.d == 0.0 {
+            let (low, high) = (first.min(last), first.max(last));
+            let (cells, count) = self.starts;
+            let mut out = [never(0); 2];
+            let mut n = 0;
+            for &cell in &cells[..count] {
+                if (low..=high).contains(&cell) {
+                    out[n] = never(cell);
+                    n += 1;
+                }
             }
-            i = x.next(i);
-            xh = x.exit(i);
-            entered = ACROSS_X;
-        } else if yh < xh {
-            if j == y_stop {
-                return;
-            }
-            j = y.next(j);
-            yh = y.exit(j);
-            entered = ACROSS_Y;
+            (out, n)
         } else {
-            // Through a corner: the two indices beside the diagonal touch it too.
-            let (more_x, more_y) = (i != x_stop, j != y_stop);
-            if more_x {
-                visit(x.next(i), j, crossing, crossing, ACROSS_X);
+            // The first cell of `first ..= last` the segment leaves at or after `enter`: the
+            // cell of the point there (whose index the coordinate gives to within one cell
+            // through rounding), moved on while it is left before `enter`, back while the
+            // one before is not.
+            let guess = self
+                .cell(self.a + self.d * enter)
+                .clamp(first.min(last), first.max(last));
+            let mut cursor = self.cursor(guess, 0, far);
+            while cursor.exit < enter && cursor.index != last {
+                cursor = self.cursor(cursor.index.wrapping_add(self.step), 0, far);
             }
-            if more_y {
-                visit(i, y.next(j), crossing, crossing, ACROSS_Y);
+            while cursor.index != first {
+                let before = self.cursor(cursor.index.wrapping_sub(self.step), 0, far);
+                if before.exit < enter {
+                    break;
+                }
+                cursor = before;
             }
-            if !(more_x && more_y) {
-                return;
-            }
-            i = x.next(i);
-            j = y.next(j);
-            xh = x.exit(i);
-            yh = y.exit(j);
-            entered = ACROSS_X | ACROSS_Y;
+            ([cursor, never(0)], 1)
         }
-        t = crossing;
     }
 }
 
-/// [`walk_lattice`]'s `entered`: across the line of the x axis (a column line) into the index.
+/// Where a walk is on one axis: the index, the cell line of its exit in the direction of
+/// travel (an exact integer float) and the parameter of that exit.
+#[derive(Clone, Copy)]
+struct Cursor {
+    index: usize,
+    line: f64,
+    exit: f64,
+}
+
+/// [`Waiting::entered`]: across the line of the x axis (a column line) into the block.
 const ACROSS_X: u8 = 1;
-/// [`walk_lattice`]'s `entered`: across a row line.
+/// [`Waiting::entered`]: across a row line.
 const ACROSS_Y: u8 = 2;
 
-/// A block waiting to be walked down: its bound, where the segment enters it, its indices.
-#[derive(Clone, Copy, Default)]
+/// A block of level 1 that may hold a value below the floor: its bound, where the segment
+/// enters it, its indices, and across which of its lines the segment came in ([`ACROSS_X`],
+/// [`ACROSS_Y`], both at a corner, neither for the first block).
+#[derive(Clone, Copy, Debug)]
 struct Waiting {
     bound: f64,
     enter: f64,
@@ -556,24 +538,24 @@ struct Waiting {
     entered: u8,
 }
 
-/// The running state of one segment's search: the lowest cell value found, the lowest bound
-/// of a block cleared, the stack of waiting blocks (each walk's after its parent's).
-struct Search<'w> {
-    best: f64,
-    cleared: f64,
-    waiting: &'w mut Vec<Waiting>,
+/// What the walks of [`HeightGrid::cell_floored`] show a test: every block of level 1 and
+/// every cell piece they visit. The check itself passes `()`, which sees nothing (and costs
+/// nothing).
+trait Probe {
+    /// A block of level 1 and its piece `[ta, tb]`.
+    #[inline(always)]
+    fn block(&mut self, _column: usize, _row: usize, _ta: f64, _tb: f64) {}
+    /// A cell and its piece `[ta, tb]`.
+    #[inline(always)]
+    fn cell(&mut self, _column: usize, _row: usize, _ta: f64, _tb: f64) {}
 }
 
-thread_local! {
-    /// The waiting blocks' stack, kept between segments (no allocation, no zeroing, per
-    /// segment).
-    static WAITING: std::cell::RefCell<Vec<Waiting>> = const { std::cell::RefCell::new(Vec::new()) };
-}
+impl Probe for () {}
 
 /// The segment and the grid of [`HeightGrid::cell_floored`], shared by its walks.
 struct CellCheck<'a> {
-    x: Track,
-    y: Track,
+    x: Axis,
+    y: Axis,
     start_z: f64,
     end_z: f64,
     rise: f64,
@@ -586,7 +568,7 @@ impl<'a> CellCheck<'a> {
         let spec = grid.spec();
         let (inv_dx, inv_dy) = grid.inv_cell_sizes();
         CellCheck {
-            x: Track::new(
+            x: Axis::new(
                 start.x,
                 end.x - start.x,
                 spec.origin.x,
@@ -594,7 +576,7 @@ impl<'a> CellCheck<'a> {
                 inv_dx,
                 spec.columns,
             ),
-            y: Track::new(
+            y: Axis::new(
                 start.y,
                 end.y - start.y,
                 spec.origin.y,
@@ -611,6 +593,19 @@ impl<'a> CellCheck<'a> {
     }
 }
 
+/// The lesser of two values, `a` when they are equal or `b` is NaN: one `minsd` (`f64::min`
+/// takes half a dozen instructions for its NaN rule, in the walks' inner loops).
+#[inline(always)]
+fn least(a: f64, b: f64) -> f64 {
+    if b < a { b } else { a }
+}
+
+thread_local! {
+    /// The waiting blocks of one segment, kept between segments (no allocation, no zeroing,
+    /// per segment).
+    static WAITING: std::cell::RefCell<Vec<Waiting>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 impl CellCheck<'_> {
     /// The plain walk's altitude at parameter `t` ([`lerp`]'s `z`, bit for bit).
     #[inline(always)]
@@ -622,68 +617,158 @@ impl CellCheck<'_> {
         }
     }
 
-    /// The lowest altitude over the piece `[ta, tb]` of `[0, 1]`, to below rounding: the
-    /// altitude is monotone in `t` on `[0, 1)`, and [`lerp`] gives the end point itself at
-    /// `t = 1` (which may lie an ulp off `start + rise`).
+    /// (a) The whole segment against the highest terrain of the at most 2 x 2 blocks of the
+    /// finest level that hold every cell it may touch (one cell beyond the end points' cells
+    /// each way covers a line touched through rounding, one more the guess): the bound if it
+    /// clears the floor.
     #[inline(always)]
-    fn lowest_altitude(&self, ta: f64, tb: f64) -> f64 {
-        let t = if self.rise >= 0.0 { ta } else { tb };
-        let low = self.start_z + self.rise * t;
-        if tb >= 1.0 { low.min(self.end_z) } else { low }
+    fn quick(&self, pyramid: &MaxPyramid, end: &Point3<f64>, floor: f64) -> Option<f64> {
+        // The lowest altitude of the segment, to below rounding: `start + rise t` is monotone
+        // in `t`, so its least is at `t = 0` or `t = 1`, and [`lerp`] gives `end` at `t = 1`.
+        let lowest = least(least(self.start_z, self.end_z), self.start_z + self.rise);
+        let span = |axis: &Axis, b: f64| {
+            // The reciprocal's guess is within one cell of the edge rule's cell.
+            let last = axis.cells as i64 - 1;
+            let guess = |v: f64| ((v - axis.origin) * axis.inv_spacing) as i64;
+            let (ga, gb) = (guess(axis.a), guess(b));
+            (
+                (ga.min(gb) - 2).clamp(0, last) as usize,
+                (ga.max(gb) + 2).clamp(0, last) as usize,
+            )
+        };
+        let (x_low, x_high) = span(&self.x, end.x);
+        let (y_low, y_high) = span(&self.y, end.y);
+        for (k, level) in pyramid.levels.iter().enumerate() {
+            // Blocks of `8^(k + 1)` cells: a shift, not a division.
+            let shift = SHIFT * (k as u32 + 1);
+            let (bx0, bx1) = (x_low >> shift, x_high >> shift);
+            let (by0, by1) = (y_low >> shift, y_high >> shift);
+            if bx1 - bx0 <= 1 && by1 - by0 <= 1 {
+                let m = &level.maxima;
+                let c = level.columns;
+                let highest = m[by0 * c + bx0]
+                    .max(m[by0 * c + bx1])
+                    .max(m[by1 * c + bx0])
+                    .max(m[by1 * c + bx1]);
+                let bound = lowest - highest;
+                return (bound >= floor).then_some(bound);
+            }
+        }
+        None
     }
 
-    /// The exact minimum of `altitude - height` over the cells of level-1 block `(bx, by)`
-    /// that the segment crosses, entering it at `enter`: the plain cell walk's values of
-    /// those cells, bit for bit.
-    fn block_minimum(&self, block: (usize, usize, u8), enter: f64) -> f64 {
-        let mut lowest = f64::INFINITY;
-        let rising = self.rise >= 0.0;
-        self.block_cells(block, enter, &mut |i, j, ta, tb, _| {
-            let height = self.heights[j * self.columns + i];
-            // The plain walk's value of the cell: the altitude is linear in t and the height
-            // constant, so the lowest is at the piece's lower end.
-            let value = self.altitude(if rising { ta } else { tb }) - height;
-            lowest = lowest.min(value);
-        });
-        lowest
-    }
-
-    /// Visits the cells of level-1 block `(bx, by)` that the segment crosses, entering it at
-    /// `enter`, with the plain cell walk's pieces: `visit(column, row, t_enter, t_leave)`.
-    #[inline(always)]
-    fn block_cells(
-        &self,
-        parent: (usize, usize, u8),
-        enter: f64,
-        visit: &mut impl FnMut(usize, usize, f64, f64, u8),
-    ) {
-        children((&self.x, &self.y), parent, enter, visit);
-    }
-
-    /// The blocks of `level` along the segment (inside block `parent` of the next coarser
-    /// level, entered at the given parameter, or over the whole grid), each with its bound
-    /// `lowest altitude over its piece - its highest terrain` (at most the value of any cell
-    /// of it the segment crosses): those at or above the floor are cleared, the others walked
-    /// down, lowest bound first, until the next bound is not below the lowest value found
-    /// (no cell of it or of the blocks after it can lower that value).
-    fn descend(
+    /// Steps (b) and (c) of [`HeightGrid::cell_floored`]; `RISING`: `rise >= 0`, where the
+    /// lowest altitude over a piece is at its start (else at its end).
+    fn floored<const RISING: bool>(
         &self,
         pyramid: &MaxPyramid,
         floor: f64,
-        search: &mut Search<'_>,
-        level: usize,
-        parent: Option<(usize, usize, f64, u8)>,
-    ) {
-        let blocks = &pyramid.levels[level - 1];
-        let x = self.x.coarse(blocks.block, blocks.columns);
-        let y = self.y.coarse(blocks.block, blocks.rows);
-        let base = search.waiting.len();
-        let mut visit = |i: usize, j: usize, ta: f64, tb: f64, entered: u8| {
-            let bound = self.lowest_altitude(ta, tb) - blocks.maxima[j * blocks.columns + i];
-            if bound >= floor {
-                search.cleared = search.cleared.min(bound);
+        probe: &mut impl Probe,
+    ) -> f64 {
+        let blocks = &pyramid.levels[0];
+        WAITING.with_borrow_mut(|waiting| {
+            waiting.clear();
+            let mut cleared = f64::INFINITY;
+            let (x_starts, nx) = self.x.start_blocks(SHIFT);
+            let (y_starts, ny) = self.y.start_blocks(SHIFT);
+            for &i in &x_starts[..nx] {
+                for &j in &y_starts[..ny] {
+                    cleared = least(
+                        cleared,
+                        self.walk_blocks::<RISING>(blocks, (i, j), floor, waiting, probe),
+                    );
+                }
+            }
+            self.walk_waiting::<RISING>(waiting, cleared, floor, probe)
+        })
+    }
+
+    /// Step (c): the waiting blocks walked cell by cell, the lowest bound first, then the
+    /// others in the order of the segment, each only if its bound is below the lowest cell
+    /// value found (no cell of it can lower that value). Below the floor that lowest value
+    /// is the exact minimum (every block left has a bound at least that high); otherwise the
+    /// segment clears, and the least of what was proved (`cleared` the lowest bound of a
+    /// block cleared) is a bound of its clearance at least `floor`.
+    fn walk_waiting<const RISING: bool>(
+        &self,
+        waiting: &[Waiting],
+        cleared: f64,
+        floor: f64,
+        probe: &mut impl Probe,
+    ) -> f64 {
+        let mut best = f64::INFINITY;
+        let mut first = 0;
+        for k in 1..waiting.len() {
+            if waiting[k].bound < waiting[first].bound {
+                first = k;
+            }
+        }
+        if let Some(w) = waiting.get(first) {
+            best = self.block_minimum::<RISING>(w, probe);
+            for (k, w) in waiting.iter().enumerate() {
+                // A NaN bound (an overflowing altitude) is walked, not skipped.
+                if (w.bound < best || w.bound.is_nan()) && k != first {
+                    best = least(best, self.block_minimum::<RISING>(w, probe));
+                }
+            }
+        }
+        if best < floor {
+            best
+        } else {
+            least(best, cleared)
+        }
+    }
+
+    /// The walk over the blocks of level 1 from the segment's start (in block `(i, j)`) to
+    /// its end, the plain walk's pieces (a corner touches the two blocks beside the diagonal
+    /// with a zero-length piece): each block's bound (the lowest altitude over its piece, to
+    /// below rounding, minus its highest terrain; at most the value of any cell of it the
+    /// segment crosses) either clears the floor or the block waits. Returns the lowest bound
+    /// of a block cleared. Written out with every value in a local: the check's inner loop
+    /// (about 23 blocks a segment on the paper plan).
+    #[inline(always)]
+    fn walk_blocks<const RISING: bool>(
+        &self,
+        blocks: &Level,
+        (mut i, mut j): (usize, usize),
+        floor: f64,
+        waiting: &mut Vec<Waiting>,
+        probe: &mut impl Probe,
+    ) -> f64 {
+        let (x, y) = (&self.x, &self.y);
+        let (x_far, y_far) = (x.far(blocks.columns), y.far(blocks.rows));
+        let Cursor {
+            line: mut x_line,
+            exit: mut x_exit,
+            ..
+        } = x.cursor(i, SHIFT, x_far);
+        let Cursor {
+            line: mut y_line,
+            exit: mut y_exit,
+            ..
+        } = y.cursor(j, SHIFT, y_far);
+        let maxima = blocks.maxima.as_slice();
+        let columns = blocks.columns;
+        let (z0, rise, z1) = (self.start_z, self.rise, self.end_z);
+        let (x_step, y_step) = (x.step, y.step);
+        let (x_line_step, y_line_step) = (x.sign * BRANCHING as f64, y.sign * BRANCHING as f64);
+        let mut cleared = f64::INFINITY;
+        let mut t = 0.0;
+        let mut entered = 0;
+        let mut offer = |i: usize, j: usize, ta: f64, tb: f64, entered: u8, cleared: &mut f64| {
+            probe.block(i, j, ta, tb);
+            let low = if RISING {
+                // The end altitude is the highest: the minimum with it only matters at `t = 1`.
+                least(z0 + rise * ta, z1)
             } else {
-                search.waiting.push(Waiting {
+                let low = z0 + rise * tb;
+                if tb >= 1.0 { least(low, z1) } else { low }
+            };
+            let bound = low - maxima[j * columns + i];
+            if bound >= floor {
+                *cleared = least(*cleared, bound);
+            } else {
+                waiting.push(Waiting {
                     bound,
                     enter: ta,
                     column: i,
@@ -692,128 +777,185 @@ impl CellCheck<'_> {
                 });
             }
         };
-        match parent {
-            Some((pi, pj, enter, entered)) => {
-                children((&x, &y), (pi, pj, entered), enter, &mut visit);
-            }
-            None => whole((&x, &y), &mut visit),
-        }
-        let end = search.waiting.len();
-        let waiting = &mut search.waiting[base..end];
-        // Insertion sort by bound: a handful of blocks.
-        for k in 1..waiting.len() {
-            let mut m = k;
-            while m > 0 && waiting[m].bound < waiting[m - 1].bound {
-                waiting.swap(m, m - 1);
-                m -= 1;
-            }
-        }
-        for k in base..end {
-            let block = search.waiting[k];
-            if block.bound >= search.best {
-                break;
-            }
-            self.refine(
-                pyramid,
-                floor,
-                search,
-                level,
-                (block.column, block.row, block.enter, block.entered),
-            );
-        }
-        search.waiting.truncate(base);
-    }
-
-    /// Walks block `(i, j)` of `level`, entered at `enter`, one level down.
-    fn refine(
-        &self,
-        pyramid: &MaxPyramid,
-        floor: f64,
-        search: &mut Search<'_>,
-        level: usize,
-        (i, j, enter, entered): (usize, usize, f64, u8),
-    ) {
-        if level == 1 {
-            search.best = search.best.min(self.block_minimum((i, j, entered), enter));
-        } else {
-            self.descend(
-                pyramid,
-                floor,
-                search,
-                level - 1,
-                Some((i, j, enter, entered)),
-            );
-        }
-    }
-}
-
-/// The walk over the whole lattice of `x` and `y` from the segment's start.
-#[inline(always)]
-fn whole((x, y): (&Track, &Track), visit: &mut impl FnMut(usize, usize, f64, f64, u8)) {
-    let (x_starts, nx) = x.starts();
-    let (y_starts, ny) = y.starts();
-    for &i in &x_starts[..nx] {
-        for &j in &y_starts[..ny] {
-            walk_lattice(
-                (x, y),
-                (i, j),
-                (x.exit_or_never(i), y.exit_or_never(j)),
-                (x.far, y.far),
-                0.0,
-                visit,
-            );
-        }
-    }
-}
-
-/// The walk over the indices of `x` and `y` inside index `parent` of the next coarser
-/// lattice, which the segment enters at `enter`.
-#[inline(always)]
-fn children(
-    (x, y): (&Track, &Track),
-    (pi, pj, entered): (usize, usize, u8),
-    enter: f64,
-    visit: &mut impl FnMut(usize, usize, f64, f64, u8),
-) {
-    let (x_range, y_range) = (x.children(pi), y.children(pj));
-    // The indices that hold the point at `enter`: on a moving axis the first one left at or
-    // after it (the first of the parent's when the segment came in across that axis's line),
-    // on a fixed axis the (one or two) indices of the parent holding the line.
-    let starts = |track: &Track, (first, last): (usize, usize), across: bool| {
-        let mut out = [(0, f64::INFINITY); 2];
-        if across {
-            out[0] = (first, track.exit(first));
-            (out, 1)
-        } else if track.d == 0.0 {
-            let (indices, count) = track.starts();
-            let (low, high) = (first.min(last), first.max(last));
-            let mut n = 0;
-            for &index in &indices[..count] {
-                if (low..=high).contains(&index) {
-                    out[n] = (index, f64::INFINITY);
-                    n += 1;
+        loop {
+            if x_exit < y_exit {
+                if x_exit > 1.0 {
+                    break;
                 }
+                offer(i, j, t, x_exit, entered, &mut cleared);
+                t = x_exit;
+                // A finite exit is never at the lattice's far end: no stop to test.
+                i = i.wrapping_add(x_step);
+                x_line += x_line_step;
+                x_exit = if i == x_far {
+                    f64::INFINITY
+                } else {
+                    x.crossing(x_line)
+                };
+                entered = ACROSS_X;
+            } else if y_exit < x_exit {
+                if y_exit > 1.0 {
+                    break;
+                }
+                offer(i, j, t, y_exit, entered, &mut cleared);
+                t = y_exit;
+                j = j.wrapping_add(y_step);
+                y_line += y_line_step;
+                y_exit = if j == y_far {
+                    f64::INFINITY
+                } else {
+                    y.crossing(y_line)
+                };
+                entered = ACROSS_Y;
+            } else {
+                let crossing = x_exit;
+                // Both infinite, or both beyond the end (exits are never NaN).
+                if crossing > 1.0 {
+                    break;
+                }
+                offer(i, j, t, crossing, entered, &mut cleared);
+                // Through a corner: the two blocks beside the diagonal touch it too.
+                let (next_i, next_j) = (i.wrapping_add(x_step), j.wrapping_add(y_step));
+                offer(next_i, j, crossing, crossing, ACROSS_X, &mut cleared);
+                offer(i, next_j, crossing, crossing, ACROSS_Y, &mut cleared);
+                (i, j) = (next_i, next_j);
+                x_line += x_line_step;
+                y_line += y_line_step;
+                x_exit = if i == x_far {
+                    f64::INFINITY
+                } else {
+                    x.crossing(x_line)
+                };
+                y_exit = if j == y_far {
+                    f64::INFINITY
+                } else {
+                    y.crossing(y_line)
+                };
+                entered = ACROSS_X | ACROSS_Y;
+                t = crossing;
             }
-            (out, n)
-        } else {
-            let guess = track.a + track.d * enter;
-            out[0] = track.first_leaving((first, last), enter, guess);
-            (out, 1)
         }
-    };
-    let (x_starts, nx) = starts(x, x_range, entered & ACROSS_X != 0);
-    let (y_starts, ny) = starts(y, y_range, entered & ACROSS_Y != 0);
-    for &(i, xh) in &x_starts[..nx] {
-        for &(j, yh) in &y_starts[..ny] {
-            walk_lattice(
-                (x, y),
-                (i, j),
-                (xh, yh),
-                (x_range.1, y_range.1),
-                enter,
-                visit,
-            );
+        // The last piece, to the segment's end.
+        offer(i, j, t, 1.0, entered, &mut cleared);
+        cleared
+    }
+
+    /// The exact minimum of `altitude - height` over the cells of waiting block `w` that the
+    /// segment crosses, from where it enters the block: the plain cell walk's values of those
+    /// cells, bit for bit.
+    fn block_minimum<const RISING: bool>(&self, w: &Waiting, probe: &mut impl Probe) -> f64 {
+        let (x_range, y_range) = (self.x.children(w.column), self.y.children(w.row));
+        let (x_starts, nx) = self
+            .x
+            .child_starts(x_range, w.entered & ACROSS_X != 0, w.enter);
+        let (y_starts, ny) = self
+            .y
+            .child_starts(y_range, w.entered & ACROSS_Y != 0, w.enter);
+        let mut lowest = f64::INFINITY;
+        for &cx in &x_starts[..nx] {
+            for &cy in &y_starts[..ny] {
+                lowest = least(
+                    lowest,
+                    self.walk_cells::<RISING>((cx, cy), (x_range.1, y_range.1), w.enter, probe),
+                );
+            }
         }
+        lowest
+    }
+
+    /// The plain cell walk from `(cx, cy)` at `t` until the segment's end or until it leaves
+    /// the cells `..= stop` (in the direction of travel): the least value of the cells it
+    /// crosses, each the altitude at its piece's lower end ([`lerp`]'s `z`: the altitude is
+    /// linear in `t` and the height constant) minus its height, bit for bit.
+    #[inline(always)]
+    fn walk_cells<const RISING: bool>(
+        &self,
+        (cx, cy): (Cursor, Cursor),
+        (x_stop, y_stop): (usize, usize),
+        mut t: f64,
+        probe: &mut impl Probe,
+    ) -> f64 {
+        let (x, y) = (&self.x, &self.y);
+        let (x_far, y_far) = (x.far(x.cells), y.far(y.cells));
+        let (mut i, mut x_line, mut x_exit) = (cx.index, cx.line, cx.exit);
+        let (mut j, mut y_line, mut y_exit) = (cy.index, cy.line, cy.exit);
+        let (x_step, y_step, x_sign, y_sign) = (x.step, y.step, x.sign, y.sign);
+        let (heights, columns) = (self.heights, self.columns);
+        let mut lowest = f64::INFINITY;
+        let mut value = |i: usize, j: usize, ta: f64, tb: f64| {
+            probe.cell(i, j, ta, tb);
+            let v = self.altitude(if RISING { ta } else { tb }) - heights[j * columns + i];
+            lowest = least(lowest, v);
+        };
+        loop {
+            if x_exit < y_exit {
+                if x_exit > 1.0 {
+                    break;
+                }
+                value(i, j, t, x_exit);
+                if i == x_stop {
+                    return lowest;
+                }
+                t = x_exit;
+                i = i.wrapping_add(x_step);
+                x_line += x_sign;
+                x_exit = if i == x_far {
+                    f64::INFINITY
+                } else {
+                    x.crossing(x_line)
+                };
+            } else if y_exit < x_exit {
+                if y_exit > 1.0 {
+                    break;
+                }
+                value(i, j, t, y_exit);
+                if j == y_stop {
+                    return lowest;
+                }
+                t = y_exit;
+                j = j.wrapping_add(y_step);
+                y_line += y_sign;
+                y_exit = if j == y_far {
+                    f64::INFINITY
+                } else {
+                    y.crossing(y_line)
+                };
+            } else {
+                let crossing = x_exit;
+                if crossing > 1.0 {
+                    break;
+                }
+                value(i, j, t, crossing);
+                // Through a corner: the two cells beside the diagonal touch it too.
+                let (more_x, more_y) = (i != x_stop, j != y_stop);
+                let (next_i, next_j) = (i.wrapping_add(x_step), j.wrapping_add(y_step));
+                if more_x {
+                    value(next_i, j, crossing, crossing);
+                }
+                if more_y {
+                    value(i, next_j, crossing, crossing);
+                }
+                if !(more_x && more_y) {
+                    return lowest;
+                }
+                (i, j) = (next_i, next_j);
+                x_line += x_sign;
+                y_line += y_sign;
+                x_exit = if i == x_far {
+                    f64::INFINITY
+                } else {
+                    x.crossing(x_line)
+                };
+                y_exit = if j == y_far {
+                    f64::INFINITY
+                } else {
+                    y.crossing(y_line)
+                };
+                t = crossing;
+            }
+        }
+        value(i, j, t, 1.0);
+        lowest
     }
 }
 
@@ -828,66 +970,21 @@ impl HeightGrid {
         floor: f64,
     ) -> f64 {
         let check = CellCheck::new(self, start, end);
-        let (x, y) = (&check.x, &check.y);
-        // (a) The whole segment against the highest terrain of the at most 2 x 2 blocks of
-        // the finest level that hold every cell it may touch (one cell beyond the end points'
-        // cells each way covers a line touched through rounding, one more the guess).
-        let lowest = check.lowest_altitude(0.0, 1.0);
-        let span = |track: &Track, a: f64, b: f64| {
-            // The reciprocal's guess is within one cell of the edge rule's cell.
-            let last = track.cells as i64 - 1;
-            let guess = |v: f64| ((v - track.origin) * track.inv_spacing) as i64;
-            let (ga, gb) = (guess(a), guess(b));
-            (
-                (ga.min(gb) - 2).clamp(0, last) as usize,
-                (ga.max(gb) + 2).clamp(0, last) as usize,
-            )
-        };
-        let (x_low, x_high) = span(x, start.x, end.x);
-        let (y_low, y_high) = span(y, start.y, end.y);
-        let mut fitting = pyramid.levels.len();
-        for (k, level) in pyramid.levels.iter().enumerate() {
-            let b = level.block;
-            let (bx0, bx1, by0, by1) = (x_low / b, x_high / b, y_low / b, y_high / b);
-            if bx1 - bx0 <= 1 && by1 - by0 <= 1 {
-                let m = &level.maxima;
-                let c = level.columns;
-                let highest = m[by0 * c + bx0]
-                    .max(m[by0 * c + bx1])
-                    .max(m[by1 * c + bx0])
-                    .max(m[by1 * c + bx1]);
-                let bound = lowest - highest;
-                if bound >= floor {
-                    return bound;
-                }
-                fitting = k + 1;
-                break;
-            }
+        if let Some(bound) = check.quick(pyramid, end, floor) {
+            return bound;
         }
-        // (b) Down the levels from the one below that, block by block.
-        // One level below the one that failed (starting at that one, or two below, costs more
-        // on the paper plan's segments).
-        let top = fitting.saturating_sub(1).max(1);
-        let (best, cleared) = WAITING.with_borrow_mut(|waiting| {
-            waiting.clear();
-            let mut search = Search {
-                best: f64::INFINITY,
-                cleared: f64::INFINITY,
-                waiting,
-            };
-            check.descend(pyramid, floor, &mut search, top, None);
-            (search.best, search.cleared)
-        });
-        // Below the floor: the exact minimum (every block left has a bound at least that
-        // high). Otherwise the segment clears, and the least of what was proved is a bound
-        // of its clearance at least `floor`.
-        if best < floor {
-            best
+        // (b) The blocks of level 1 along the whole segment, (c) those that may hold a value
+        // below the floor walked cell by cell.
+        if check.rise >= 0.0 {
+            check.floored::<true>(pyramid, floor, &mut ())
         } else {
-            best.min(cleared)
+            check.floored::<false>(pyramid, floor, &mut ())
         }
     }
 }
+
+/// `log2(BRANCHING)`.
+const SHIFT: u32 = BRANCHING.trailing_zeros();
 
 #[cfg(test)]
 mod tests {
@@ -1015,7 +1112,17 @@ mod tests {
         out
     }
 
-    /// The cell check's pieces: every block of level 1 it crosses, walked down cell by cell.
+    /// Records the cell pieces the check's walks visit.
+    struct Cells(Vec<(usize, usize, u64, u64)>);
+
+    impl Probe for Cells {
+        fn cell(&mut self, column: usize, row: usize, ta: f64, tb: f64) {
+            self.0.push((column, row, bits(ta), bits(tb)));
+        }
+    }
+
+    /// The cell check's pieces: every block of level 1 it crosses (an infinite floor keeps
+    /// them all waiting), each walked down cell by cell.
     fn block_pieces(
         grid: &HeightGrid,
         pyramid: &MaxPyramid,
@@ -1024,57 +1131,27 @@ mod tests {
     ) -> Vec<(usize, usize, u64, u64)> {
         let check = CellCheck::new(grid, a, b);
         let level = &pyramid.levels[0];
-        let mut blocks = Vec::new();
-        let x = check.x.coarse(level.block, level.columns);
-        let y = check.y.coarse(level.block, level.rows);
-        whole((&x, &y), &mut |i, j, ta, _, e| blocks.push((i, j, ta, e)));
-        let mut out = Vec::new();
-        for (i, j, ta, e) in blocks {
-            check.block_cells((i, j, e), ta, &mut |i, j, ta, tb, _| {
-                out.push((i, j, bits(ta), bits(tb)));
-            });
-        }
-        out.sort_unstable();
-        out.dedup();
-        out
-    }
-
-    /// The pieces of the walks from every level down: the whole grid at `top`, each block
-    /// walked down through every level to the cells.
-    fn descended_pieces(
-        grid: &HeightGrid,
-        pyramid: &MaxPyramid,
-        a: &Point3<f64>,
-        b: &Point3<f64>,
-        top: usize,
-    ) -> Vec<(usize, usize, u64, u64)> {
-        let check = CellCheck::new(grid, a, b);
-        let tracks = |level: usize| {
-            let l = &pyramid.levels[level - 1];
-            (
-                check.x.coarse(l.block, l.columns),
-                check.y.coarse(l.block, l.rows),
-            )
-        };
-        let (x, y) = tracks(top);
-        let mut blocks = Vec::new();
-        whole((&x, &y), &mut |i, j, ta, _, e| blocks.push((i, j, ta, e)));
-        for level in (1..top).rev() {
-            let (x, y) = tracks(level);
-            let mut finer = Vec::new();
-            for &(i, j, ta, e) in &blocks {
-                children((&x, &y), (i, j, e), ta, &mut |i, j, ta, _, e| {
-                    finer.push((i, j, ta, e));
-                });
+        let mut waiting = Vec::new();
+        let (x_starts, nx) = check.x.start_blocks(SHIFT);
+        let (y_starts, ny) = check.y.start_blocks(SHIFT);
+        for &i in &x_starts[..nx] {
+            for &j in &y_starts[..ny] {
+                if check.rise >= 0.0 {
+                    check.walk_blocks::<true>(level, (i, j), f64::INFINITY, &mut waiting, &mut ());
+                } else {
+                    check.walk_blocks::<false>(level, (i, j), f64::INFINITY, &mut waiting, &mut ());
+                }
             }
-            blocks = finer;
         }
-        let mut out = Vec::new();
-        for (i, j, ta, e) in blocks {
-            check.block_cells((i, j, e), ta, &mut |i, j, ta, tb, _| {
-                out.push((i, j, bits(ta), bits(tb)));
-            });
+        let mut cells = Cells(Vec::new());
+        for w in &waiting {
+            if check.rise >= 0.0 {
+                check.block_minimum::<true>(w, &mut cells);
+            } else {
+                check.block_minimum::<false>(w, &mut cells);
+            }
         }
+        let mut out = cells.0;
         out.sort_unstable();
         out.dedup();
         out
@@ -1122,9 +1199,6 @@ mod tests {
             let (a, b) = segment(&grid, a, b, shape);
             let plain = plain_pieces(&grid, &a, &b);
             prop_assert_eq!(&block_pieces(&grid, &pyramid, &a, &b), &plain);
-            for top in 2..=pyramid.levels.len() {
-                prop_assert_eq!(&descended_pieces(&grid, &pyramid, &a, &b, top), &plain, "from level {}", top);
-            }
         }
 
         /// Below the floor the cell check is the plain cell walk's minimum bit for bit (so
