@@ -685,10 +685,6 @@ mod incremental {
         scratch.equal_neighbours = scratch.sorted_values.windows(2).any(|w| w[0] == w[1]);
     }
 
-    fn key_pair(f: [f64; 2]) -> (u64, u64) {
-        (total_order_key(f[0]), total_order_key(f[1]))
-    }
-
     /// The update; [`holds`] has been checked.
     pub(super) fn update(
         reserve: &mut Population,
@@ -727,7 +723,7 @@ mod incremental {
                     continue;
                 }
             }
-            let (a, b) = key_pair(c);
+            let (a, b) = keys(&c);
             keyed.push((a, b, (n + k) as u32));
         }
         keyed.sort_unstable();
@@ -770,7 +766,7 @@ mod incremental {
             let mut end = members.next;
             while end < members.values.len() && {
                 let v = members.values[end];
-                v[0] < c[0] || (v[0] == c[0] && key_pair(v) <= (a, b))
+                v[0] < c[0] || (v[0] == c[0] && keys(&v) <= (a, b))
             } {
                 end += 1;
             }
@@ -991,7 +987,7 @@ mod incremental {
         // order, so only values that compare equal need their keys.
         let strict = |a: [f64; 2], b: [f64; 2]| {
             (a[0] < b[0] && a[1] > b[1]) || {
-                let (a, b) = (key_pair(a), key_pair(b));
+                let (a, b) = (keys(&a), keys(&b));
                 a.0 < b.0 && a.1 > b.1
             }
         };
