@@ -10,31 +10,32 @@
 //! any other member is below it when it is reached and changes nothing). Hence:
 //!
 //! - the first `P = 8` members are scanned ([`PREFIX`]); the others are split by index into
-//!   blocks of 64 ([`BLOCK`]), taken in index order;
-//! - with `v` the running best when a block is reached, every member of computed cosine `>= v`
+//!   words of 64 ([`WORD`]), taken in index order;
+//! - with `v` the running best when a word is reached, every member of computed cosine `>= v`
 //!   lies within the angle `acos(v) + DELTA` of the particle (`DELTA` bounds the rounding of
-//!   the computed cosine, below); each block's members are grouped by *pseudo-angle* (a
-//!   monotone, algebraic stand-in for the polar angle, no `atan2`) into buckets once per
-//!   iteration (one counting sort for all blocks, `O(N)`), and the arc's two ends are the
-//!   particle's direction rotated by `+-(acos(v) + DELTA)`, computed with one square root from
-//!   `v` (no `acos`), so the block's candidates are a few ranges of its buckets;
-//! - the candidates' cosines are computed as the scan computes them, those `>= v` are marked in
-//!   the block's bit set word, and the scan's steps are replayed over the marked members in
-//!   index order. The running best rises from block to block, so the arc narrows: on BNH at
-//!   reserves of 500 about 11 candidates a call instead of the 72 one arc of the prefix's
-//!   best held (the arc is recomputed only when the best changed).
+//!   the computed cosine, below); the members are grouped by *pseudo-angle* (a monotone,
+//!   algebraic stand-in for the polar angle, no `atan2`) into [`BUCKETS`] buckets once per
+//!   iteration, each bucket a bit mask per word (`O(N)`, no sort and no copy of the members),
+//!   and the arc's two ends are the particle's direction rotated by `+-(acos(v) + DELTA)`,
+//!   computed with one square root from `v` (no `acos`), so the word's candidates are the
+//!   union of a few ranges of its bucket masks;
+//! - the scan's steps are taken over the candidates in index order (the bits of that union,
+//!   lowest first), their cosines computed as the scan computes them. The running best rises
+//!   from word to word, so the arc narrows (it is recomputed only when the best changed): on
+//!   BNH at reserves of 500 about 19 candidates a call with 64 buckets (the former index's
+//!   granularity), fewer with 128.
 //!
 //! The same comparisons and the same draws, in the same order, as the scan, hence the same
 //! choice and the same random stream (checked by proptest against the scan, ties, copies,
 //! zero vectors and the wrap of the pseudo-angle included). Where a bound would not hold
 //! (non-finite values, lengths outside `[1e-75, 1e75]`, a particle of another length) the
-//! caller scans; a block reached with a running best below 0 is scanned whole (the same steps).
+//! caller scans; a word reached with a running best below 0 is scanned whole (the same steps).
 
 use rand::Rng;
 
 #[cfg(test)]
 use super::running_scan::COSINE_ERROR;
-use super::running_scan::{MAX_PREFIX, Running, norm_in_range};
+use super::running_scan::{Running, norm_in_range};
 
 /// The angle added to `acos(v)`: a member whose computed cosine is `>= v` has an exact cosine
 /// `>= v - COSINE_ERROR`, so an angle of at most `acos(v - E) <= acos(v) + (pi / sqrt 2)
@@ -79,17 +80,20 @@ fn cosine(particle: [f64; 2], particle_inverse_norm: f64, member: &[f64], invers
 }
 
 /// The members scanned first: fewer than the cone index's `prefix_len` (about `sqrt(8 N)`),
-/// since the blocks narrow the arc as the running best rises (8 measured best on BNH at
+/// since the words narrow the arc as the running best rises (8 measured best on BNH at
 /// reserves of 500 against 16 and 63).
 const PREFIX: usize = 8;
-/// The members after the prefix are split by index into blocks of this many (one bit set word
-/// per block).
-const BLOCK: usize = 64;
-/// The buckets of pseudo-angle per block (the same bounds in every block).
-const BUCKETS: usize = 64;
+/// The members after the prefix are split by index into words of this many (one bit per
+/// member).
+const WORD: usize = 64;
+/// The buckets of pseudo-angle (the same bounds in every word; 128 measured best on BNH at
+/// reserves of 500 against 64 and 256).
+const BUCKETS: usize = 128;
+/// Per word: one mask per bucket, then the mask of its zero members.
+const STRIDE: usize = BUCKETS + 1;
 
-/// The members of one reserve set (two objectives) after the prefix, in blocks of [`BLOCK`] by
-/// index, each block grouped by pseudo-angle.
+/// The members of one reserve set (two objectives) after the prefix, in words of [`WORD`] by
+/// index, each word's members grouped by pseudo-angle as bit masks.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub(crate) struct AngleIndex {
     /// Whether every member satisfies the bounds (finite, a length in range or exactly a zero
@@ -98,39 +102,24 @@ pub(crate) struct AngleIndex {
     /// Number of members, and the number scanned first ([`PREFIX`] at most).
     len: usize,
     prefix: usize,
-    /// The members after the prefix of nonzero length by block, then by bucket of pseudo-angle
-    /// (index order within a bucket), with their mapped vectors and inverse lengths in the
-    /// same order, and the first position of each block's buckets (block `b`'s bucket `k` at
-    /// `b * BUCKETS + k`; one more entry at the end).
-    members: Vec<u32>,
-    vectors: Vec<[f64; 2]>,
-    inverses: Vec<f64>,
-    bucket_start: Vec<u32>,
-    /// Per block, its members whose inverse length is 0 (bit `j - block start`): their cosine
-    /// is `+-0` to every particle.
-    zero_members: Vec<u64>,
+    /// Word `w`'s members (bit `j - prefix - 64 w`) of bucket `k` at `w * STRIDE + k`, and
+    /// those whose inverse length is 0 (their cosine is `+-0` to every particle, they have no
+    /// direction) at `w * STRIDE + BUCKETS`.
+    masks: Vec<u64>,
     /// The bucketed members' pseudo-angles lie in `[lowest, highest]`, split into buckets of
     /// `1 / bucket_scale`.
     lowest: f64,
     highest: f64,
     bucket_scale: f64,
-    /// Scratch: each member's pseudo-angle after the prefix, then its slot `block * BUCKETS +
-    /// bucket` (`u32::MAX` for a zero member); the next free position of each slot.
+    /// Scratch: each member's pseudo-angle after the prefix (NaN for a zero member).
     pseudo: Vec<f64>,
-    bucket_of: Vec<u32>,
-    next: Vec<u32>,
 }
 
 impl AngleIndex {
     /// Builds the index of `mapped` (two values per member) with the scan's inverse lengths.
     pub(crate) fn build(&mut self, mapped: &[f64], inverse_norms: &[f64]) {
-        self.members.clear();
-        self.vectors.clear();
-        self.inverses.clear();
-        self.bucket_start.clear();
-        self.zero_members.clear();
+        self.masks.clear();
         self.pseudo.clear();
-        self.bucket_of.clear();
         let n = inverse_norms.len();
         self.len = n;
         self.prefix = PREFIX.min(n);
@@ -138,8 +127,6 @@ impl AngleIndex {
         if !self.usable {
             return;
         }
-        let blocks = (n - self.prefix).div_ceil(BLOCK);
-        self.zero_members.resize(blocks, 0);
         let (mut lowest, mut highest) = (f64::INFINITY, f64::NEG_INFINITY);
         for (j, (member, &inverse)) in mapped.chunks_exact(2).zip(inverse_norms).enumerate() {
             let (x, y) = (member[0], member[1]);
@@ -153,8 +140,6 @@ impl AngleIndex {
                 continue;
             }
             if inverse == 0.0 {
-                let offset = j - self.prefix;
-                self.zero_members[offset / BLOCK] |= 1 << (offset % BLOCK);
                 self.pseudo.push(f64::NAN);
             } else {
                 let q = pseudo_angle(x, y);
@@ -171,49 +156,22 @@ impl AngleIndex {
         } else {
             0.0
         };
-        let slots = blocks * BUCKETS;
-        self.bucket_start.resize(slots + 1, 0);
-        let mut k = 0;
+        let words = (n - self.prefix).div_ceil(WORD);
+        self.masks.resize(words * STRIDE, 0);
         for (offset, &q) in self.pseudo.iter().enumerate() {
-            // NaN (a zero member) compares false and is marked with u32::MAX.
-            if q >= lowest {
-                let slot = (offset / BLOCK) * BUCKETS + self.bucket(q);
-                self.bucket_of.push(slot as u32);
-                self.bucket_start[slot + 1] += 1;
-                k += 1;
-            } else {
-                self.bucket_of.push(u32::MAX);
-            }
-        }
-        for slot in 0..slots {
-            self.bucket_start[slot + 1] += self.bucket_start[slot];
-        }
-        // A counting sort, stable: index order within a bucket.
-        self.members.resize(k, 0);
-        self.vectors.resize(k, [0.0; 2]);
-        self.inverses.resize(k, 0.0);
-        self.next.clear();
-        self.next.extend_from_slice(&self.bucket_start[..slots]);
-        for (offset, &slot) in self.bucket_of.iter().enumerate() {
-            if slot != u32::MAX {
-                let j = self.prefix + offset;
-                let next = &mut self.next[slot as usize];
-                let position = *next as usize;
-                *next += 1;
-                self.members[position] = j as u32;
-                self.vectors[position] = [mapped[2 * j], mapped[2 * j + 1]];
-                self.inverses[position] = inverse_norms[j];
-            }
+            // NaN (a zero member) compares false.
+            let k = if q >= lowest { self.bucket(q) } else { BUCKETS };
+            self.masks[(offset / WORD) * STRIDE + k] |= 1 << (offset % WORD);
         }
     }
 
-    /// The bucket of pseudo-angle `q` (`q >= lowest`) within a block; monotone in `q`.
+    /// The bucket of pseudo-angle `q` (`q >= lowest`); monotone in `q`.
     #[inline]
     fn bucket(&self, q: f64) -> usize {
         (((q - self.lowest) * self.bucket_scale) as usize).min(BUCKETS - 1)
     }
 
-    /// The buckets (first and last, in every block) that meet the arc of half-width
+    /// The buckets (first and last, in every word) that meet the arc of half-width
     /// `acos(v) + DELTA` about the unit direction `(ux, uy)` (`v >= 0`), in at most three
     /// pieces (the arc and its images across the pseudo-angle's wrap); returns the number of
     /// pieces written. The arc's ends are the direction rotated by the cosine and sine of that
@@ -248,12 +206,13 @@ impl AngleIndex {
     /// index was built from): the same choice and the same draws as the scan. `None` when the
     /// index cannot answer (the caller then scans).
     ///
-    /// After the prefix, block by block in index order: with `v` the running best when the
-    /// block is reached, the block's members of computed cosine `>= v` lie in the arc of `v`
-    /// (its buckets), those are marked and the scan's steps replayed over them in index order
-    /// (any other member is below the running best when the scan reaches it and changes
-    /// nothing); as the running best rises the arc narrows. A block is scanned whole when `v <
-    /// 0` or its arc holds many members.
+    /// After the prefix, word by word in index order: with `v` the running best when the
+    /// word is reached, the word's members of computed cosine `>= v` lie in the arc of `v`
+    /// (its buckets), so the union of those buckets' masks (and of the zero members) holds
+    /// every member of the word that can change the scan's state; the scan's steps are taken
+    /// over them in index order (any other member is below the running best when the scan
+    /// reaches it and changes nothing); as the running best rises the arc narrows. A word is
+    /// scanned whole when `v < 0`.
     pub(crate) fn closest<R: Rng + ?Sized>(
         &self,
         mapped: &[f64],
@@ -290,7 +249,7 @@ impl AngleIndex {
         };
         // The prefix: its cosines first (a loop without branches), then the scan's steps.
         let prefix = self.prefix;
-        let mut cosines = [0.0; MAX_PREFIX];
+        let mut cosines = [0.0; PREFIX];
         for ((c, member), &inverse) in cosines
             .iter_mut()
             .zip(mapped[..2 * prefix].chunks_exact(2))
@@ -301,13 +260,11 @@ impl AngleIndex {
         let mut state = Running::after_prefix(&cosines[..prefix], rng);
         let direction = [p0 * particle_inverse_norm, p1 * particle_inverse_norm];
         let (mut arc_of, mut pieces, mut count) = (f64::NAN, [(0, 0); 3], 0);
-        let mut block_cosines = [0.0; BLOCK];
-        for (block, &zeros) in self.zero_members.iter().enumerate() {
-            let start = prefix + block * BLOCK;
-            let end = (start + BLOCK).min(n);
+        for (word, masks) in self.masks.chunks_exact(STRIDE).enumerate() {
+            let start = prefix + word * WORD;
             let v = state.cosine;
             if v < 0.0 {
-                for j in start..end {
+                for j in start..(start + WORD).min(n) {
                     state.step(j, member_cosine(j), rng);
                 }
                 continue;
@@ -316,38 +273,16 @@ impl AngleIndex {
                 count = self.arc_buckets(direction, v, &mut pieces);
                 arc_of = v;
             }
-            let base = block * BUCKETS;
-            let mut marks = 0u64;
+            let mut bits = masks[BUCKETS];
             for &(first, last) in &pieces[..count] {
-                let range = self.bucket_start[base + first] as usize
-                    ..self.bucket_start[base + last + 1] as usize;
-                for ((&j, member), &inverse) in self.members[range.clone()]
+                bits = masks[first..=last]
                     .iter()
-                    .zip(&self.vectors[range.clone()])
-                    .zip(&self.inverses[range])
-                {
-                    let c = cosine(point, particle_inverse_norm, member, inverse);
-                    if c >= v {
-                        let offset = j as usize - start;
-                        marks |= 1 << offset;
-                        block_cosines[offset] = c;
-                    }
-                }
+                    .fold(bits, |bits, &mask| bits | mask);
             }
-            let mut bits = zeros;
             while bits != 0 {
-                let offset = bits.trailing_zeros() as usize;
-                let c = member_cosine(start + offset);
-                if c >= v {
-                    marks |= 1 << offset;
-                    block_cosines[offset] = c;
-                }
+                let j = start + bits.trailing_zeros() as usize;
+                state.step(j, member_cosine(j), rng);
                 bits &= bits - 1;
-            }
-            while marks != 0 {
-                let offset = marks.trailing_zeros() as usize;
-                state.step(start + offset, block_cosines[offset], rng);
-                marks &= marks - 1;
             }
         }
         Some(Some(state.best))
