@@ -14,16 +14,16 @@
 //! - with `v` the running best when a word is reached, every member of computed cosine `>= v`
 //!   lies within the angle `acos(v) + DELTA` of the particle (`DELTA` bounds the rounding of
 //!   the computed cosine, below); the members are grouped by *pseudo-angle* (a monotone,
-//!   algebraic stand-in for the polar angle, no `atan2`) into [`BUCKETS`] buckets once per
-//!   iteration, each bucket a bit mask per word (`O(N)`, no sort and no copy of the members),
-//!   and the arc's two ends are the particle's direction rotated by `+-(acos(v) + DELTA)`,
+//!   algebraic stand-in for the polar angle, no `atan2`) into fixed buckets of `[0, 4]` (128 a
+//!   quarter turn) once per iteration, each bucket a bit mask per word (one pass, `O(N)`: no
+//!   sort, no copy of the members, and only the bits set at the last build are cleared), and
+//!   the arc's two ends are the particle's direction rotated by `+-(acos(v) + DELTA)`,
 //!   computed with one square root from `v` (no `acos`), so the word's candidates are the
 //!   union of a few ranges of its bucket masks;
 //! - the scan's steps are taken over the candidates in index order (the bits of that union,
 //!   lowest first), their cosines computed as the scan computes them. The running best rises
 //!   from word to word, so the arc narrows (it is recomputed only when the best changed): on
-//!   BNH at reserves of 500 about 19 candidates a call with 64 buckets (the former index's
-//!   granularity), fewer with 128.
+//!   BNH at reserves of 500 about 13 candidates a call.
 //!
 //! The same comparisons and the same draws, in the same order, as the scan, hence the same
 //! choice and the same random stream (checked by proptest against the scan, ties, copies,
@@ -86,11 +86,19 @@ const PREFIX: usize = 8;
 /// The members after the prefix are split by index into words of this many (one bit per
 /// member).
 const WORD: usize = 64;
-/// The buckets of pseudo-angle (the same bounds in every word; 128 measured best on BNH at
-/// reserves of 500 against 64 and 256).
-const BUCKETS: usize = 128;
+/// The buckets of pseudo-angle per quarter turn (the same bounds in every word and every
+/// iteration; 128 measured best on BNH at reserves of 500 against 64 and 256).
+const BUCKETS_PER_QUADRANT: usize = 128;
+/// The buckets of the whole pseudo-angle range `[0, 4]`.
+const BUCKETS: usize = 4 * BUCKETS_PER_QUADRANT;
 /// Per word: one mask per bucket, then the mask of its zero members.
 const STRIDE: usize = BUCKETS + 1;
+
+/// The bucket of pseudo-angle `q` in `[0, 4]`; monotone in `q`.
+#[inline]
+fn bucket(q: f64) -> usize {
+    ((q * BUCKETS_PER_QUADRANT as f64) as usize).min(BUCKETS - 1)
+}
 
 /// The members of one reserve set (two objectives) after the prefix, in words of [`WORD`] by
 /// index, each word's members grouped by pseudo-angle as bit masks.
@@ -102,32 +110,37 @@ pub(crate) struct AngleIndex {
     /// Number of members, and the number scanned first ([`PREFIX`] at most).
     len: usize,
     prefix: usize,
+    /// Number of words after the prefix.
+    words: usize,
     /// Word `w`'s members (bit `j - prefix - 64 w`) of bucket `k` at `w * STRIDE + k`, and
     /// those whose inverse length is 0 (their cosine is `+-0` to every particle, they have no
-    /// direction) at `w * STRIDE + BUCKETS`.
+    /// direction) at `w * STRIDE + BUCKETS` (`words * STRIDE` entries used; a longer table is
+    /// kept from a larger set, its other entries 0).
     masks: Vec<u64>,
-    /// The bucketed members' pseudo-angles lie in `[lowest, highest]`, split into buckets of
-    /// `1 / bucket_scale`.
-    lowest: f64,
-    highest: f64,
-    bucket_scale: f64,
-    /// Scratch: each member's pseudo-angle after the prefix (NaN for a zero member).
-    pseudo: Vec<f64>,
+    /// The entry each member's bit was set in (cleared at the next build instead of the whole
+    /// table).
+    slots: Vec<u32>,
 }
 
 impl AngleIndex {
     /// Builds the index of `mapped` (two values per member) with the scan's inverse lengths.
     pub(crate) fn build(&mut self, mapped: &[f64], inverse_norms: &[f64]) {
-        self.masks.clear();
-        self.pseudo.clear();
+        for &slot in &self.slots {
+            self.masks[slot as usize] = 0;
+        }
+        self.slots.clear();
         let n = inverse_norms.len();
         self.len = n;
         self.prefix = PREFIX.min(n);
-        self.usable = n < u32::MAX as usize && mapped.len() == 2 * n;
+        self.words = 0;
+        self.usable = n < u32::MAX as usize / STRIDE && mapped.len() == 2 * n;
         if !self.usable {
             return;
         }
-        let (mut lowest, mut highest) = (f64::INFINITY, f64::NEG_INFINITY);
+        self.words = (n - self.prefix).div_ceil(WORD);
+        if self.masks.len() < self.words * STRIDE {
+            self.masks.resize(self.words * STRIDE, 0);
+        }
         for (j, (member, &inverse)) in mapped.chunks_exact(2).zip(inverse_norms).enumerate() {
             let (x, y) = (member[0], member[1]);
             let bounded =
@@ -139,36 +152,16 @@ impl AngleIndex {
             if j < self.prefix {
                 continue;
             }
-            if inverse == 0.0 {
-                self.pseudo.push(f64::NAN);
+            let k = if inverse == 0.0 {
+                BUCKETS
             } else {
-                let q = pseudo_angle(x, y);
-                lowest = lowest.min(q);
-                highest = highest.max(q);
-                self.pseudo.push(q);
-            }
+                bucket(pseudo_angle(x, y))
+            };
+            let offset = j - self.prefix;
+            let slot = (offset / WORD) * STRIDE + k;
+            self.masks[slot] |= 1 << (offset % WORD);
+            self.slots.push(slot as u32);
         }
-        self.lowest = lowest;
-        self.highest = highest;
-        let span = highest - lowest;
-        self.bucket_scale = if span > 0.0 {
-            BUCKETS as f64 / span
-        } else {
-            0.0
-        };
-        let words = (n - self.prefix).div_ceil(WORD);
-        self.masks.resize(words * STRIDE, 0);
-        for (offset, &q) in self.pseudo.iter().enumerate() {
-            // NaN (a zero member) compares false.
-            let k = if q >= lowest { self.bucket(q) } else { BUCKETS };
-            self.masks[(offset / WORD) * STRIDE + k] |= 1 << (offset % WORD);
-        }
-    }
-
-    /// The bucket of pseudo-angle `q` (`q >= lowest`); monotone in `q`.
-    #[inline]
-    fn bucket(&self, q: f64) -> usize {
-        (((q - self.lowest) * self.bucket_scale) as usize).min(BUCKETS - 1)
     }
 
     /// The buckets (first and last, in every word) that meet the arc of half-width
@@ -177,7 +170,7 @@ impl AngleIndex {
     /// pieces written. The arc's ends are the direction rotated by the cosine and sine of that
     /// angle, from `cos(acos v) = v` and `sin(acos v) = sqrt((1 - v)(1 + v))`.
     #[inline(always)]
-    fn arc_buckets(&self, [ux, uy]: [f64; 2], v: f64, pieces: &mut [(usize, usize); 3]) -> usize {
+    fn arc_buckets([ux, uy]: [f64; 2], v: f64, pieces: &mut [(usize, usize); 3]) -> usize {
         let sine = ((1.0 - v) * (1.0 + v)).sqrt();
         let (c, s) = (
             v * COS_DELTA - sine * SIN_DELTA,
@@ -188,16 +181,18 @@ impl AngleIndex {
         if end < start {
             end += 4.0;
         }
-        let mut count = 0;
-        for shift in [0.0, -4.0, 4.0] {
-            let (low, high) = (start + shift, end + shift);
-            if high >= self.lowest && low <= self.highest {
-                pieces[count] = (
-                    self.bucket(low.max(self.lowest)),
-                    self.bucket(high.min(self.highest)),
-                );
-                count += 1;
-            }
+        // The members' pseudo-angles lie in [0, 4]: the arc itself, then its part beyond 4
+        // (`end` up to about 6) and its part below 0 (`start` down to `-PSEUDO_MARGIN`) taken
+        // across the wrap.
+        pieces[0] = (bucket(start.max(0.0)), bucket(end.min(4.0)));
+        let mut count = 1;
+        if end >= 4.0 {
+            pieces[count] = (0, bucket(end - 4.0));
+            count += 1;
+        }
+        if start <= 0.0 {
+            pieces[count] = (bucket(start + 4.0), BUCKETS - 1);
+            count += 1;
         }
         count
     }
@@ -260,7 +255,10 @@ impl AngleIndex {
         let mut state = Running::after_prefix(&cosines[..prefix], rng);
         let direction = [p0 * particle_inverse_norm, p1 * particle_inverse_norm];
         let (mut arc_of, mut pieces, mut count) = (f64::NAN, [(0, 0); 3], 0);
-        for (word, masks) in self.masks.chunks_exact(STRIDE).enumerate() {
+        for (word, masks) in self.masks[..self.words * STRIDE]
+            .chunks_exact(STRIDE)
+            .enumerate()
+        {
             let start = prefix + word * WORD;
             let v = state.cosine;
             if v < 0.0 {
@@ -270,7 +268,7 @@ impl AngleIndex {
                 continue;
             }
             if v != arc_of {
-                count = self.arc_buckets(direction, v, &mut pieces);
+                count = Self::arc_buckets(direction, v, &mut pieces);
                 arc_of = v;
             }
             let mut bits = masks[BUCKETS];
@@ -305,6 +303,54 @@ mod tests {
         assert!((-1.0 + COSINE_ERROR).acos() >= PI - bound);
         assert_eq!(COS_DELTA, DELTA.cos());
         assert_eq!(SIN_DELTA, DELTA.sin());
+    }
+
+    /// An index rebuilt in place (a larger set, then smaller ones of other directions, zero
+    /// members included) answers as a fresh one and as the scan: the bits of the former build
+    /// are cleared, the unused part of its table is not read.
+    #[test]
+    fn rebuilt_index_is_a_fresh_index() {
+        use crate::bbcmopso::reference::leader::{closest_by_angle, inverse_norm};
+        use rand::SeedableRng;
+        use rand_xoshiro::Xoshiro256PlusPlus;
+        let set = |n: usize, turn: f64| -> Vec<f64> {
+            (0..n)
+                .flat_map(|k| {
+                    let angle = turn + 2.7 * k as f64;
+                    let length = if k % 37 == 5 {
+                        0.0
+                    } else {
+                        1.0 + (k % 3) as f64
+                    };
+                    [length * angle.cos(), length * angle.sin()]
+                })
+                .collect()
+        };
+        let mut reused = AngleIndex::default();
+        for (n, turn) in [(700, 0.0), (300, 1.0), (90, 2.0), (500, 3.0), (260, 0.5)] {
+            let mapped = set(n, turn);
+            let inverses: Vec<f64> = mapped.chunks_exact(2).map(inverse_norm).collect();
+            reused.build(&mapped, &inverses);
+            let mut fresh = AngleIndex::default();
+            fresh.build(&mapped, &inverses);
+            for p in 0u32..40 {
+                let angle = 0.157 * f64::from(p);
+                let particle = [angle.cos(), angle.sin()];
+                let mut a = Xoshiro256PlusPlus::seed_from_u64(p.into());
+                let (mut b, mut c) = (a.clone(), a.clone());
+                let scan = closest_by_angle(&particle, &mapped, 2, &mut c);
+                assert_eq!(
+                    reused.closest(&mapped, &inverses, &particle, &mut a),
+                    Some(scan)
+                );
+                assert_eq!(
+                    fresh.closest(&mapped, &inverses, &particle, &mut b),
+                    Some(scan)
+                );
+                assert_eq!(a, c);
+                assert_eq!(b, c);
+            }
+        }
     }
 
     /// The pseudo-angle at the axes and diagonals, and its order against `atan2` around the
