@@ -94,10 +94,17 @@ const BUCKETS: usize = 4 * BUCKETS_PER_QUADRANT;
 /// Per word: one mask per bucket, then the mask of its zero members.
 const STRIDE: usize = BUCKETS + 1;
 
-/// The bucket of pseudo-angle `q` in `[0, 4]`; monotone in `q`.
+/// `2^52`: the sum of it and a value `t` in `[0, 1024)` is `2^52 + round(t)` (ties to even),
+/// `round(t)` in its low mantissa bits.
+const ROUND_TO_INTEGER: f64 = 4_503_599_627_370_496.0;
+
+/// The bucket of pseudo-angle `q` in `[0, 4]`: `q * 128` rounded to the nearest integer (by
+/// [`ROUND_TO_INTEGER`], cheaper than a saturating conversion), at most the last bucket;
+/// monotone in `q`, which is all the arcs need.
 #[inline]
 fn bucket(q: f64) -> usize {
-    ((q * BUCKETS_PER_QUADRANT as f64) as usize).min(BUCKETS - 1)
+    let sum = q * BUCKETS_PER_QUADRANT as f64 + ROUND_TO_INTEGER;
+    ((sum.to_bits() & 0x3ff) as usize).min(BUCKETS - 1)
 }
 
 /// The members of one reserve set (two objectives) after the prefix, in words of [`WORD`] by
@@ -350,6 +357,29 @@ mod tests {
                 assert_eq!(a, c);
                 assert_eq!(b, c);
             }
+        }
+    }
+
+    /// The buckets cover `[0, 4]` in order: 0 at 0, the last at 4, `q * 128` rounded in
+    /// between, never decreasing.
+    #[test]
+    fn buckets_are_monotone_over_the_pseudo_angle_range() {
+        assert_eq!(bucket(0.0), 0);
+        assert_eq!(bucket(4.0), BUCKETS - 1);
+        assert_eq!(bucket(1.0), 128);
+        assert_eq!(bucket(0.3 / 128.0), 0);
+        assert_eq!(bucket(0.7 / 128.0), 1);
+        assert_eq!(bucket(3.999), BUCKETS - 1);
+        let mut previous = 0;
+        for k in 0..=400_000 {
+            let q = 4.0 * f64::from(k) / 400_000.0;
+            let b = bucket(q);
+            assert!(b >= previous && b < BUCKETS, "{q}: {b} after {previous}");
+            assert!(
+                (b as f64 - q * 128.0).abs() <= 0.5 || b == BUCKETS - 1,
+                "{q}: {b}"
+            );
+            previous = b;
         }
     }
 

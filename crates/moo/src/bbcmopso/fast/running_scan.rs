@@ -25,6 +25,7 @@ pub(crate) const MAX_NORM_SQUARED: f64 = 1e150;
 const STACK_WORDS: usize = 16;
 
 /// Whether a squared length lies in the range where the indexes' rounding bounds hold.
+#[inline]
 pub(crate) fn norm_in_range(squared: f64) -> bool {
     (MIN_NORM_SQUARED..=MAX_NORM_SQUARED).contains(&squared)
 }

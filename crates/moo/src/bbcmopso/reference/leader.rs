@@ -133,6 +133,7 @@ impl AngleFrame {
 
 /// `1 / |v|`, or 0 for a zero vector (so that its cosine to everything is 0, the angle
 /// `pi / 2` of [`objective_angle`]).
+#[inline]
 pub fn inverse_norm(v: &[f64]) -> f64 {
     let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
     if norm > 0.0 { 1.0 / norm } else { 0.0 }
