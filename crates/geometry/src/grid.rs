@@ -729,6 +729,62 @@ impl HeightGrid {
         self.row_of(y) * self.spec.columns + self.column_of(x)
     }
 
+    /// [`HeightGrid::cell_index_clamped`] of many points: `cells[k]` is the index of
+    /// `(xs[k], ys[k])`, the same index for every point, NaN, infinite and outside points
+    /// included (tested). The three slices are paired up to the shortest.
+    ///
+    /// Written for the loop vectoriser: the rounded guess and its corrections are computed as
+    /// floats with no branch (the index `k` and `k + 1` are exact as floats, so each edge is
+    /// [`edge`]'s number and each test [`cell_index_rounded`]'s), and the row-major index as
+    /// `row * columns + column` in floats too, exact while the grid has fewer than `2^51`
+    /// cells (else the point-by-point lookup). Two points at a time with SSE2: about a third
+    /// of the point-by-point lookup's instructions (the default plan's terrain gather).
+    pub fn cell_indices_clamped(&self, xs: &[f64], ys: &[f64], cells: &mut [usize]) {
+        let columns = self.spec.columns;
+        let small = self
+            .spec
+            .rows
+            .checked_mul(columns)
+            .is_some_and(|count| count < 1 << 51);
+        let points = cells.iter_mut().zip(xs.iter().zip(ys));
+        if !small {
+            for (cell, (&x, &y)) in points {
+                *cell = self.cell_index_clamped(x, y);
+            }
+            return;
+        }
+        let column = AxisLookup::new(
+            self.spec.origin.x,
+            self.spec.cell_size_x,
+            self.inv_dx,
+            columns,
+            self.column_upward_limit,
+        );
+        let row = AxisLookup::new(
+            self.spec.origin.y,
+            self.spec.cell_size_y,
+            self.inv_dy,
+            self.spec.rows,
+            self.row_upward_limit,
+        );
+        let columns = columns as f64;
+        // The upward correction only where an axis needs it, decided once for the loop.
+        match (column.upward, row.upward) {
+            (false, false) => {
+                for (cell, (&x, &y)) in points {
+                    let index = row.index::<false>(y) * columns + column.index::<false>(x);
+                    *cell = float_to_index(index);
+                }
+            }
+            _ => {
+                for (cell, (&x, &y)) in points {
+                    let index = row.index::<true>(y) * columns + column.index::<true>(x);
+                    *cell = float_to_index(index);
+                }
+            }
+        }
+    }
+
     /// The bilinear lookup with clamped coordinates (see [`HeightGrid::height_clamped`]).
     #[inline]
     #[must_use]
@@ -897,6 +953,64 @@ pub(crate) fn cell_index_rounded(
     let down = guess > 0 && v < edge(origin, spacing, guess);
     let up = guess + 1 < upward_limit && v >= edge(origin, spacing, guess + 1);
     guess - usize::from(down) + usize::from(up)
+}
+
+/// 1.5 2^52: `u + ROUNDING` rounds `u` to the nearest integer for `|u| < 2^51` (ties to
+/// even), and `(u + ROUNDING) - ROUNDING` is that integer as a float, exactly.
+const ROUNDING: f64 = 6_755_399_441_055_744.0;
+
+/// An integer-valued float in `[0, 2^51)` as an index, by the bits of `v + ROUNDING`.
+#[inline(always)]
+fn float_to_index(v: f64) -> usize {
+    ((v + ROUNDING).to_bits() - ROUNDING.to_bits()) as usize
+}
+
+/// One axis of [`HeightGrid::cell_indices_clamped`]: [`cell_index_rounded`] in floats.
+#[derive(Clone, Copy)]
+struct AxisLookup {
+    origin: f64,
+    spacing: f64,
+    inv_spacing: f64,
+    /// `count - 1`.
+    last: f64,
+    /// `upward_limit` as a float (exact: at most `2^31`).
+    upward_limit: f64,
+    /// Whether the upward correction can apply at all (`upward_limit > 0`).
+    upward: bool,
+}
+
+impl AxisLookup {
+    fn new(origin: f64, spacing: f64, inv_spacing: f64, count: usize, upward_limit: usize) -> Self {
+        Self {
+            origin,
+            spacing,
+            inv_spacing,
+            last: (count - 1) as f64,
+            upward_limit: upward_limit as f64,
+            upward: upward_limit > 0,
+        }
+    }
+
+    /// [`cell_index_rounded`]'s index of `v`, as a float: the same guess (the clamp by the
+    /// same two selects, the same rounding), the same edges (`k as f64` is the guess itself,
+    /// `(k + 1) as f64` the guess plus one, both exact), the same tests, with `&` instead of
+    /// `&&` so that nothing branches. `UP`: whether to make the upward correction (an axis
+    /// whose `upward_limit` is 0 never makes it).
+    #[inline(always)]
+    fn index<const UP: bool>(&self, v: f64) -> f64 {
+        let u = (v - self.origin) * self.inv_spacing;
+        let u = if u > 0.0 { u } else { 0.0 };
+        let u = if u < self.last { u } else { self.last };
+        let guess = (u + ROUNDING) - ROUNDING;
+        let down = (guess > 0.0) & (v < self.origin + guess * self.spacing);
+        let mut index = guess - if down { 1.0 } else { 0.0 };
+        if UP {
+            let next = guess + 1.0;
+            let up = (next < self.upward_limit) & (v >= self.origin + next * self.spacing);
+            index += if up { 1.0 } else { 0.0 };
+        }
+        index
+    }
 }
 
 /// For bilinear: the two node indices along one axis and the fraction between them, with the
@@ -1238,6 +1352,88 @@ mod tests {
                 );
             }
         }
+    }
+
+    proptest::proptest! {
+        /// The batch lookup gives `cell_index_clamped`'s index for every point: on edges, an
+        /// ulp either side, inside cells, outside, at infinities and NaN, on grids where one
+        /// correction is enough and on far-origin grids that need the upward one too.
+        #[test]
+        fn cell_indices_clamped_equals_cell_index_clamped(
+            far in proptest::bool::ANY,
+            origin_x in -1e4..1e4f64,
+            origin_y in -1e4..1e4f64,
+            spacing_x in proptest::prop_oneof![
+                proptest::strategy::Just(0.2),
+                proptest::strategy::Just(1.0 / 3.0),
+                1e-3..1e3f64
+            ],
+            spacing_y in 1e-3..1e3f64,
+            columns in 1usize..40,
+            rows in 1usize..40,
+            picks in proptest::collection::vec((0usize..45, 0usize..45, -3i64..=3, 0.0..1.0f64, 0usize..12), 1..40),
+        ) {
+            // A far origin (about 4e12 with cells of 1e-4, narrower than its ulp) makes `upward_limit` the count.
+            let (origin_x, spacing_x) = if far { (4e12 + 1e8 * origin_x, 1e-4) } else { (origin_x, spacing_x) };
+            let spec = GridSpec {
+                columns,
+                rows,
+                origin: Point2::new(origin_x, origin_y),
+                cell_size_x: spacing_x,
+                cell_size_y: spacing_y,
+                unit: LengthUnit::Metre,
+            };
+            let grid = HeightGrid::from_fn(spec, |p| p.x - p.y).unwrap();
+            proptest::prop_assert_eq!(grid.column_upward_limit > 0, far);
+            let coordinate = |origin: f64, spacing: f64, k: usize, ulps: i64, fraction: f64, special: usize| {
+                let on_edge = edge(origin, spacing, k);
+                match special {
+                    0 => f64::NAN,
+                    1 => f64::INFINITY,
+                    2 => f64::NEG_INFINITY,
+                    3 => -1e300,
+                    4 => origin + (k as f64 + fraction) * spacing,
+                    5 | 6 => on_edge,
+                    _ => f64::from_bits((on_edge.to_bits() as i64 + ulps) as u64),
+                }
+            };
+            let (mut xs, mut ys) = (Vec::new(), Vec::new());
+            for &(i, j, ulps, fraction, special) in &picks {
+                xs.push(coordinate(origin_x, spacing_x, i, ulps, fraction, special));
+                ys.push(coordinate(origin_y, spacing_y, j, -ulps, 1.0 - fraction, (special + 5) % 12));
+            }
+            let mut cells = vec![usize::MAX; xs.len()];
+            grid.cell_indices_clamped(&xs, &ys, &mut cells);
+            for ((&x, &y), &cell) in xs.iter().zip(&ys).zip(&cells) {
+                proptest::prop_assert_eq!(cell, grid.cell_index_clamped(x, y), "({}, {})", x, y);
+            }
+        }
+    }
+
+    #[test]
+    fn cell_indices_clamped_by_hand() {
+        // The grid of `cell_index_clamped_is_the_looked_up_cell`: columns start at -1, -0.5, 0,
+        // 0.5; rows at 2, 2.25, 2.5.
+        let spec = GridSpec {
+            columns: 4,
+            rows: 3,
+            origin: Point2::new(-1.0, 2.0),
+            cell_size_x: 0.5,
+            cell_size_y: 0.25,
+            unit: LengthUnit::Metre,
+        };
+        let grid = HeightGrid::from_fn(spec, |p| p.x + p.y).unwrap();
+        let xs = [-1.0, -0.5, -0.51, 0.99, 1.0, -7.0, 0.2, 5.0, f64::NAN];
+        let ys = [2.0, 2.0, 2.26, 2.74, 2.75, 2.3, 9.0, -5.0, 2.6];
+        let expected = [0, 1, 4, 11, 11, 4, 10, 3, 8];
+        let mut cells = [0; 9];
+        // A longer output than input: only the pairs are written.
+        let mut longer = [usize::MAX; 10];
+        grid.cell_indices_clamped(&xs, &ys, &mut cells);
+        grid.cell_indices_clamped(&xs, &ys, &mut longer);
+        assert_eq!(cells, expected);
+        assert_eq!(longer[..9], expected);
+        assert_eq!(longer[9], usize::MAX);
     }
 
     #[test]

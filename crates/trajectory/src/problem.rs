@@ -285,8 +285,17 @@ struct SamplePoints {
     /// segments ([`TrajectoryProblem::gather_terrain`]): every node, then each segment's inner
     /// samples.
     terrain: Vec<f64>,
-    /// Where in the grid's heights each value of `terrain` is read (the cell lookup): the
-    /// indices are computed first, then read in a loop of loads alone.
+    /// Where in the grid's heights each value of `terrain` is read (the cell lookup).
+    cells: TerrainPoints,
+}
+
+/// The points of the sampled altitude check's cell lookups and the grid index of each
+/// ([`TrajectoryProblem::terrain_cells`]): the coordinates first, then the indices of all of
+/// them in one call, then the heights in a loop of loads alone.
+#[derive(Default)]
+struct TerrainPoints {
+    x: Vec<f64>,
+    y: Vec<f64>,
     cells: Vec<usize>,
 }
 
@@ -342,23 +351,36 @@ impl SamplePoints {
         self.x.len()
     }
 
-    /// Appends the inner points of segment `from -> to`.
+    /// Appends the inner points of every segment of `path`, segment by segment.
     #[inline]
-    fn push_segment(&mut self, from: &Point3<f64>, to: &Point3<f64>, weights: &[(f64, f64)]) {
+    fn push_path(&mut self, path: &[Point3<f64>], weights: &[(f64, f64)]) {
         // P_{i,k} = (k P_{i-1} + (n - k) P_i) / n with the weights k / n, (n - k) / n
         // precomputed: skyfront-geometry's `Equipartition::points` divides by n at every
         // point (three divisions per point, 80 points per trajectory), the weights only
         // multiply. The points differ from the iterator's by rounding only (tested). Each axis
-        // is extended from an iterator of known length: one capacity check per segment, not
-        // one per point.
-        let axis = |a: f64, b: f64| {
-            weights
-                .iter()
-                .map(move |&(w_from, w_to)| w_from * a + w_to * b)
-        };
-        self.x.extend(axis(from.x, to.x));
-        self.y.extend(axis(from.y, to.y));
-        self.z.extend(axis(from.z, to.z));
+        // grows once for the whole path, then is written segment by segment in place (one
+        // capacity check per path, not one per segment).
+        let n = weights.len();
+        if n == 0 {
+            return;
+        }
+        let start = self.x.len();
+        let end = start + path.len().saturating_sub(1) * n;
+        for axis in [&mut self.x, &mut self.y, &mut self.z] {
+            axis.resize(end, 0.0);
+        }
+        let points = self.x[start..]
+            .chunks_exact_mut(n)
+            .zip(self.y[start..].chunks_exact_mut(n))
+            .zip(self.z[start..].chunks_exact_mut(n));
+        for (((xs, ys), zs), pair) in points.zip(path.windows(2)) {
+            let (from, to) = (&pair[0], &pair[1]);
+            for (((x, y), z), &(w_from, w_to)) in xs.iter_mut().zip(ys).zip(zs).zip(weights) {
+                *x = w_from * from.x + w_to * to.x;
+                *y = w_from * from.y + w_to * to.y;
+                *z = w_from * from.z + w_to * to.z;
+            }
+        }
     }
 }
 
@@ -1055,9 +1077,6 @@ impl TrajectoryProblem {
                 segment,
                 limits.min_altitude - minimum,
             );
-            if threats {
-                samples.push_segment(from, to, &self.point_weights);
-            }
             for bound in &self.chance {
                 let d_min = self
                     .parts
@@ -1079,6 +1098,9 @@ impl TrajectoryProblem {
                     sink.push_zone(segment, zone, length);
                 });
             }
+        }
+        if threats {
+            samples.push_path(path, &self.point_weights);
         }
         if !S::KEEPS_EVERY_VALUE {
             self.push_decisive_turns(&samples.turns, sink);
@@ -1294,16 +1316,18 @@ impl TrajectoryProblem {
     /// other, then overlap in the processor instead of each waiting between the segments'
     /// other work (measured in docs/benchmarks.md, "Issue 16: where the targets stand"). For
     /// the cell lookup the indices are computed first ([`Self::terrain_cells`]) and read after.
-    fn gather_terrain(&self, path: &[Point3<f64>], heights: &mut Vec<f64>, cells: &mut Vec<usize>) {
+    fn gather_terrain(
+        &self,
+        path: &[Point3<f64>],
+        heights: &mut Vec<f64>,
+        points: &mut TerrainPoints,
+    ) {
         match self.lookup {
             HeightLookup::Cell => {
-                self.terrain_cells(path, cells);
+                self.terrain_cells(path, points);
                 let grid = self.terrain.heights();
                 heights.clear();
-                heights.resize(cells.len(), 0.0);
-                for (height, &cell) in heights.iter_mut().zip(cells.iter()) {
-                    *height = grid[cell];
-                }
+                heights.extend(points.cells.iter().map(|&cell| grid[cell]));
             }
             HeightLookup::Bilinear => self.gather_bilinear(path, heights),
         }
@@ -1312,29 +1336,43 @@ impl TrajectoryProblem {
     /// The grid indices of [`Self::gather_terrain`]'s cell lookups, in its order: every node,
     /// then each segment's inner samples.
     ///
-    /// Computed apart from the loads: a lookup's index is about 50 instructions of arithmetic,
-    /// and with the loads among them only a few of the paper grid's cache misses (2 MB, larger
-    /// than a core's L2) were in flight at once; the loop of loads alone keeps all of one
-    /// path's in flight (perf: most of `gather_terrain`'s time was the load's wait).
-    fn terrain_cells(&self, path: &[Point3<f64>], cells: &mut Vec<usize>) {
+    /// Computed apart from the loads: with the index arithmetic among them only a few of the
+    /// paper grid's cache misses (2 MB, larger than a core's L2) were in flight at once; the
+    /// loop of loads alone keeps all of one path's in flight (perf: most of `gather_terrain`'s
+    /// time was the load's wait). The points' coordinates are written out first and their
+    /// indices computed by one call of the grid's batch lookup, two points at a time
+    /// (`HeightGrid::cell_indices_clamped`: the same indices as `cell_index_clamped`).
+    fn terrain_cells(&self, path: &[Point3<f64>], points: &mut TerrainPoints) {
+        let TerrainPoints { x, y, cells } = points;
         let inner = self.terrain_parameters.len();
-        cells.clear();
-        cells.resize(path.len() + path.len().saturating_sub(1) * inner, 0);
-        let (nodes, samples) = cells.split_at_mut(path.len());
-        for (cell, p) in nodes.iter_mut().zip(path) {
-            *cell = self.terrain.cell_index_clamped(p.x, p.y);
+        let count = path.len() + path.len().saturating_sub(1) * inner;
+        x.resize(count, 0.0);
+        y.resize(count, 0.0);
+        let (node_x, sample_x) = x.split_at_mut(path.len());
+        let (node_y, sample_y) = y.split_at_mut(path.len());
+        for ((x, y), p) in node_x.iter_mut().zip(node_y.iter_mut()).zip(path) {
+            (*x, *y) = (p.x, p.y);
         }
-        if inner == 0 {
-            return;
-        }
-        for (segment, pair) in samples.chunks_exact_mut(inner).zip(path.windows(2)) {
-            let (from, to) = (&pair[0], &pair[1]);
-            let step = to - from;
-            for (cell, &t) in segment.iter_mut().zip(&self.terrain_parameters) {
-                let p = from + step * t;
-                *cell = self.terrain.cell_index_clamped(p.x, p.y);
+        if inner > 0 {
+            let samples = sample_x
+                .chunks_exact_mut(inner)
+                .zip(sample_y.chunks_exact_mut(inner));
+            for ((xs, ys), pair) in samples.zip(path.windows(2)) {
+                // `from + (to - from) t` axis by axis: the numbers `from + step * t` gives.
+                let (from, to) = (&pair[0], &pair[1]);
+                let (step_x, step_y) = (to.x - from.x, to.y - from.y);
+                for ((x, y), &t) in xs
+                    .iter_mut()
+                    .zip(ys.iter_mut())
+                    .zip(&self.terrain_parameters)
+                {
+                    *x = from.x + step_x * t;
+                    *y = from.y + step_y * t;
+                }
             }
         }
+        cells.resize(count, 0);
+        self.terrain.cell_indices_clamped(x, y, cells);
     }
 
     /// [`Self::gather_terrain`] for the bilinear lookup.
