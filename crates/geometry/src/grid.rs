@@ -735,7 +735,7 @@ impl HeightGrid {
     ///
     /// Written for the loop vectoriser: the rounded guess and its corrections are computed as
     /// floats with no branch (the index `k` and `k + 1` are exact as floats, so each edge is
-    /// [`edge`]'s number and each test [`cell_index_rounded`]'s), and the row-major index as
+    /// `edge`'s number and each test `cell_index_rounded`'s), and the row-major index as
     /// `row * columns + column` in floats too, exact while the grid has fewer than `2^51`
     /// cells (else the point-by-point lookup). Two points at a time with SSE2: about a third
     /// of the point-by-point lookup's instructions (the default plan's terrain gather).
