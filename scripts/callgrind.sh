@@ -8,7 +8,7 @@
 # scenario), floor (the same arithmetic as plain scalar Rust), batch (one serial swarm batch of
 # M = 500), build1000 (the problem build with 1,000 threats), terrain (the paper's default
 # terrain), init500 (the feasible initialiser, 500 positions), and the airspace cases of issue 23,
-# airspace:<octagons|real>:<free|aware|planned>:<zones|none>:<evaluate|batch|lengths|entries>
+# airspace:<octagons|real>:<free|aware|planned>:<zones|none>:<evaluate|batch|lengths|entries|paths>
 # (instructions.rs, `airspace`). Default: evaluate floor batch.
 #
 # Each workload runs at r and 2r repetitions; the difference divided by r is the count of one

@@ -39,7 +39,7 @@ mod index;
 mod loose;
 
 use convex::ConvexRing;
-use index::{Candidates, Segment, ZoneIndex};
+use index::{Candidates, Entered, Segment, ZoneIndex};
 
 /// What is wrong with a zone's geometry or limits (the caller adds the file, the feature and
 /// the name).
@@ -395,12 +395,18 @@ impl Zone {
     /// zero when clear.
     #[must_use]
     pub fn length_inside(&self, a: &Point3<f64>, b: &Point3<f64>) -> f64 {
+        self.length_inside_of(a, b, (b - a).norm())
+    }
+
+    /// [`Zone::length_inside`] of a segment whose length `length = |b - a|` is known.
+    #[inline]
+    fn length_inside_of(&self, a: &Point3<f64>, b: &Point3<f64>, length: f64) -> f64 {
         if let Some(convex) = &self.convex {
             // The box clip is one of the half-plane clips' consequences: not needed.
             let Some((t0, t1)) = self.vertical_interval(a, b) else {
                 return 0.0;
             };
-            return convex.fraction(a, b, t0, t1) * (b - a).norm();
+            return convex.fraction(a, b, t0, t1) * length;
         }
         let Some((t0, t1)) = self
             .vertical_interval(a, b)
@@ -415,7 +421,7 @@ impl Zone {
                     .unwrap_or_else(|| polygon_fraction(polygon, a, b, t0, t1))
             }
         };
-        fraction * (b - a).norm()
+        fraction * length
     }
 }
 
@@ -719,13 +725,52 @@ impl Airspace {
         if self.zones.is_empty() {
             return;
         }
-        let mut found = Candidates::new();
-        self.index.near_segment(&Segment::new(a, b), &mut found);
-        for &id in found.sorted() {
-            let length = self.zones[id as usize].length_inside(a, b);
-            if length > 0.0 {
-                visit(id as usize, length);
+        // Each candidate is clipped as the index finds it, the segment's length taken once
+        // (the same bits as `length_inside`'s own), and the few it enters are handed out in
+        // zone order.
+        let length = (b - a).norm();
+        let mut entered = Entered::new();
+        self.index.each_near(&Segment::new(a, b), |id| {
+            if let Some(zone) = self.zones.get(id as usize) {
+                let inside = zone.length_inside_of(a, b, length);
+                if inside > 0.0 {
+                    entered.push(id, inside);
+                }
             }
+        });
+        entered.drain_sorted(|id, inside| visit(id as usize, inside));
+    }
+
+    /// Calls `visit(segment, zone index, length inside)` for every segment `path[k - 1] ->
+    /// path[k]` (`segment = k`, from 1) and every zone it enters: segment by segment in
+    /// path order, each segment's zones in ascending order, the calls and lengths of
+    /// [`Airspace::segment_entries`] on each segment, bit for bit (tested). One call a path:
+    /// the setup is paid once and the loop over the segments keeps its own registers (an
+    /// evaluation's segment loop holds many values of its own).
+    #[inline]
+    pub fn path_entries(&self, path: &[Point3<f64>], mut visit: impl FnMut(usize, usize, f64)) {
+        if self.zones.is_empty() {
+            return;
+        }
+        self.path_entries_of(path, &mut visit);
+    }
+
+    /// [`Airspace::path_entries`] for a non-empty airspace (not inlined: see there).
+    #[inline(never)]
+    fn path_entries_of<V: FnMut(usize, usize, f64)>(&self, path: &[Point3<f64>], visit: &mut V) {
+        let mut entered = Entered::new();
+        for (k, pair) in path.windows(2).enumerate() {
+            let (a, b) = (&pair[0], &pair[1]);
+            let length = (b - a).norm();
+            self.index.each_near(&Segment::new(a, b), |id| {
+                if let Some(zone) = self.zones.get(id as usize) {
+                    let inside = zone.length_inside_of(a, b, length);
+                    if inside > 0.0 {
+                        entered.push(id, inside);
+                    }
+                }
+            });
+            entered.drain_sorted(|id, inside| visit(k + 1, id as usize, inside));
         }
     }
 
@@ -1042,6 +1087,31 @@ mod tests {
     }
 
     #[test]
+    fn a_path_through_many_zones_gets_them_in_zone_order() {
+        // 30 zones of one size along a line, numbered out of the grid's order, crossed by a
+        // path's second segment (more than the entered-zone buffer holds on its stack), and a
+        // first segment clear of them all.
+        let zones: Vec<Zone> = (0..30)
+            .map(|k| {
+                let x = f64::from((k * 7) % 30) * 1.5;
+                Zone::circle(Point2::new(x, 0.0), 1.0, f64::NEG_INFINITY, f64::INFINITY).unwrap()
+            })
+            .collect();
+        let airspace = Airspace::new(zones);
+        let path = [p(-5.0, 10.0, 1.0), p(-5.0, 0.5, 1.0), p(50.0, 0.5, 1.0)];
+        let mut entries = Vec::new();
+        airspace.path_entries(&path, |segment, zone, length| {
+            entries.push((segment, zone, length))
+        });
+        assert_eq!(entries.len(), 30);
+        for (k, &(segment, zone, length)) in entries.iter().enumerate() {
+            assert_eq!((segment, zone), (2, k));
+            // Each chord 0.5 off the centre: 2 sqrt(1 - 0.25).
+            close(length, 2.0 * 0.75f64.sqrt());
+        }
+    }
+
+    #[test]
     fn the_index_finds_the_zones_a_segment_touches() {
         let zones: Vec<Zone> = (0..100)
             .map(|k| {
@@ -1218,6 +1288,55 @@ mod tests {
             let mut entries = Vec::new();
             airspace.segment_entries(&a, &b, |zone, length| entries.push((zone, length.to_bits())));
             prop_assert_eq!(entries, expected);
+        }
+
+        #[test]
+        fn the_path_entries_are_each_segments_entries(
+            centres in proptest::collection::vec((-50.0..50.0f64, -50.0..50.0f64, 0.1..6.0f64), 1..80),
+            nodes in proptest::collection::vec((-60.0..60.0f64, -60.0..60.0f64, 0.0..2.0f64), 2..8),
+            one_size in any::<bool>(),
+            unbanded in any::<bool>(),
+        ) {
+            // Both grids, zones with and without limits, and every zone the brute force way:
+            // the entered zones of each segment, in segment and zone order, to the bit.
+            let zones: Vec<Zone> = centres
+                .iter()
+                .enumerate()
+                .map(|(k, &(x, y, r))| {
+                    let r = if one_size { 1.0 + r / 6.0 } else { r };
+                    let (lower, upper) = if unbanded {
+                        (f64::NEG_INFINITY, f64::INFINITY)
+                    } else {
+                        (0.5, 1.5)
+                    };
+                    if k % 2 == 0 {
+                        Zone::circle(Point2::new(x, y), r, lower, upper).unwrap()
+                    } else {
+                        Zone::polygon(&star(x, y, &[r, 0.5 * r, r, 0.7 * r, r]), &[], lower, upper).unwrap()
+                    }
+                })
+                .collect();
+            let path: Vec<Point3<f64>> = nodes.iter().map(|&(x, y, z)| Point3::new(x, y, z)).collect();
+            let airspace = Airspace::new(zones);
+            let mut expected = Vec::new();
+            let mut brute = Vec::new();
+            for (k, pair) in path.windows(2).enumerate() {
+                airspace.segment_entries(&pair[0], &pair[1], |zone, length| {
+                    expected.push((k + 1, zone, length.to_bits()));
+                });
+                for (zone, z) in airspace.zones().iter().enumerate() {
+                    let length = z.length_inside(&pair[0], &pair[1]);
+                    if length > 0.0 {
+                        brute.push((k + 1, zone, length.to_bits()));
+                    }
+                }
+            }
+            let mut entries = Vec::new();
+            airspace.path_entries(&path, |segment, zone, length| {
+                entries.push((segment, zone, length.to_bits()));
+            });
+            prop_assert_eq!(&entries, &expected);
+            prop_assert_eq!(&entries, &brute);
         }
 
         #[test]

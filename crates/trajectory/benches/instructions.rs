@@ -130,7 +130,8 @@ fn main() {
 /// generations).
 /// `none` evaluates the same vectors on the scenario without zones. `lengths` and `entries`
 /// run the zone part of one path alone (its segments through `Airspace::segment_lengths` or
-/// `Airspace::segment_entries`). `stats` prints, per path, the zones reported near the
+/// `Airspace::segment_entries`), `paths` through `Airspace::path_entries` (one call a path,
+/// as the evaluation does). `stats` prints, per path, the zones reported near the
 /// segments (`Airspace::segment_lengths`), bounding-box hits and zones entered.
 fn airspace(case: &str, repetitions: usize) {
     let parts: Vec<&str> = case.split(':').collect();
@@ -183,6 +184,18 @@ fn airspace(case: &str, repetitions: usize) {
         // The zone part alone, per path: `Airspace::segment_lengths` (every candidate, as a
         // report and, before `segment_entries`, the optimiser's evaluation used) or
         // `Airspace::segment_entries` (the zones entered, the evaluation's).
+        // The same through `Airspace::path_entries`, one call a path (the evaluation's).
+        "paths" => {
+            let airspace = many.airspace();
+            let paths: Vec<_> = xs.iter().map(|x| many.path_of(x).unwrap()).collect();
+            for r in 0..repetitions {
+                let mut total = 0.0;
+                airspace.path_entries(black_box(&paths[r % paths.len()]), |_, _, length| {
+                    total += length
+                });
+                black_box(total);
+            }
+        }
         "lengths" | "entries" => {
             let airspace = many.airspace();
             let paths: Vec<_> = xs.iter().map(|x| many.path_of(x).unwrap()).collect();

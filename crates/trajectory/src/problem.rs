@@ -1067,20 +1067,22 @@ impl TrajectoryProblem {
                     .fold(f64::INFINITY, f64::min);
                 sink.push_threat(segment, bound.threat, bound.required - d_min);
             }
-            // No-fly zones: the length inside each candidate zone of the index for a report,
-            // only the zones entered (length > 0) for an aggregate, which a zero changes not
-            // (its value is the sum of the lengths, or 0 when none).
+            // No-fly zones: the length inside each candidate zone of the index for a report;
+            // for an aggregate, after this loop.
             if S::KEEPS_EVERY_VALUE {
                 self.airspace.segment_lengths(from, to, |zone, length| {
-                    sink.push_zone(segment, zone, length);
-                });
-            } else {
-                self.airspace.segment_entries(from, to, |zone, length| {
                     sink.push_zone(segment, zone, length);
                 });
             }
         }
         if !S::KEEPS_EVERY_VALUE {
+            // Only the zones entered (length > 0), which a zero changes not (the family's
+            // value is the sum of the lengths, or 0 when none), in one call for the path:
+            // the same values in the same order within the family as a call a segment
+            // (an aggregate's families are independent).
+            self.airspace.path_entries(path, |segment, zone, length| {
+                sink.push_zone(segment, zone, length);
+            });
             self.push_decisive_turns(&samples.turns, sink);
         }
         sink.push(ConstraintFamily::MaxLength, 0, length - limits.max_length);

@@ -203,15 +203,22 @@ impl ZoneIndex {
         }
     }
 
-    /// Pushes onto `found` every zone whose bounding disc may meet the ground projection of
-    /// the segment, whose vertical band meets its altitudes and whose disc its rejects keep
-    /// (each zone once; every zone with a length inside is among them).
+    /// Calls `enter(zone index)` for every zone whose bounding disc may meet the ground
+    /// projection of the segment, whose vertical band meets its altitudes and whose disc its
+    /// rejects keep, each zone once, in no particular order (every zone with a length inside
+    /// is among them).
     #[inline]
-    pub(super) fn near_segment(&self, segment: &Segment, found: &mut Candidates) {
+    pub(super) fn each_near(&self, segment: &Segment, mut enter: impl FnMut(u32)) {
         match self {
             Self::Empty => {}
-            Self::Loose(grid) => grid.collect(segment, false, found),
-            Self::Listed(grid) => grid.query(segment, false, found),
+            Self::Loose(grid) => grid.each_near(segment, enter),
+            Self::Listed(grid) => {
+                let mut found = Candidates::new();
+                grid.query(segment, false, &mut found);
+                for &id in found.sorted() {
+                    enter(id);
+                }
+            }
         }
     }
 
@@ -221,7 +228,7 @@ impl ZoneIndex {
     pub(super) fn near_box(&self, segment: &Segment, found: &mut Candidates) {
         match self {
             Self::Empty => {}
-            Self::Loose(grid) => grid.collect(segment, true, found),
+            Self::Loose(grid) => grid.collect_box(segment, found),
             Self::Listed(grid) => grid.query(segment, true, found),
         }
     }
@@ -596,6 +603,81 @@ impl Candidates {
             ids[j] = id;
         }
         ids
+    }
+}
+
+/// The zones a segment enters, with their lengths inside, gathered in any order and handed
+/// out in ascending zone order (so that a sum over them does not depend on the index): on the
+/// stack up to [`ENTERED`], then in a vector. (Two arrays, not one of pairs: they are zeroed
+/// for every segment, and a pair's padding makes that element by element.)
+pub(super) struct Entered {
+    ids: [u32; ENTERED],
+    lengths: [f64; ENTERED],
+    count: usize,
+    spill: Vec<(u32, f64)>,
+}
+
+/// The most entered zones kept on the stack.
+const ENTERED: usize = 8;
+
+impl Entered {
+    #[inline]
+    pub(super) fn new() -> Self {
+        Self {
+            ids: [0; ENTERED],
+            lengths: [0.0; ENTERED],
+            count: 0,
+            spill: Vec::new(),
+        }
+    }
+
+    /// Adds zone `id` with its length `inside` (each zone at most once).
+    #[inline]
+    pub(super) fn push(&mut self, id: u32, inside: f64) {
+        let count = self.count;
+        if let (Some(slot), Some(length)) = (self.ids.get_mut(count), self.lengths.get_mut(count)) {
+            *slot = id;
+            *length = inside;
+            self.count = count + 1;
+        } else {
+            if self.spill.is_empty() {
+                self.spill
+                    .extend(self.ids.iter().copied().zip(self.lengths.iter().copied()));
+            }
+            self.spill.push((id, inside));
+        }
+    }
+
+    /// Calls `visit(id, length)` for every zone in ascending order (an insertion sort of the
+    /// few on the stack) and empties the buffer.
+    #[inline]
+    pub(super) fn drain_sorted(&mut self, mut visit: impl FnMut(u32, f64)) {
+        if !self.spill.is_empty() {
+            self.spill.sort_unstable_by_key(|&(id, _)| id);
+            for &(id, length) in &self.spill {
+                visit(id, length);
+            }
+            self.spill.clear();
+            self.count = 0;
+            return;
+        }
+        let count = self.count.min(ENTERED);
+        let (ids, lengths) = (&mut self.ids[..count], &mut self.lengths[..count]);
+        for k in 1..count {
+            let (id, length) = (ids[k], lengths[k]);
+            let mut j = k;
+            while j > 0 && ids[j - 1] > id {
+                ids[j] = ids[j - 1];
+                lengths[j] = lengths[j - 1];
+                j -= 1;
+            }
+            ids[j] = id;
+            lengths[j] = length;
+        }
+        for (&id, &length) in ids.iter().zip(lengths.iter()) {
+            visit(id, length);
+        }
+        self.count = 0;
     }
 }
 

@@ -154,10 +154,45 @@ impl LooseGrid {
     }
 
     /// Pushes onto `found` every zone of the grid whose centre may lie within its reach of
-    /// the ground segment of `segment` (or of its box, `boxed`) and, unless `boxed`, that
-    /// the segment's rejects keep.
+    /// the ground box of `segment` and whose band meets the segment's altitudes.
     #[inline]
-    pub(super) fn collect(&self, segment: &Segment, boxed: bool, found: &mut Candidates) {
+    pub(super) fn collect_box(&self, segment: &Segment, found: &mut Candidates) {
+        self.scan(segment, true, |probe| {
+            if probe.upper >= segment.z_low && probe.lower <= segment.z_high {
+                found.push_new(probe.id);
+            }
+        });
+    }
+
+    /// Calls `enter(zone index)` for every zone of the grid whose centre may lie within its
+    /// reach of the ground segment of `segment` and that the segment's rejects keep, in the
+    /// grid's order, each once: the caller clips them at once, with no candidate list
+    /// between.
+    #[inline]
+    pub(super) fn each_near(&self, segment: &Segment, mut enter: impl FnMut(u32)) {
+        let margin = segment.margin + 1e-9 * self.reach;
+        // One loop, the band skipped by a flag (a second loop for the banded grids measured
+        // 1.5 % more instructions a path on the octagons).
+        self.scan(segment, false, |probe| {
+            if self.keeps(segment, probe, margin) {
+                enter(probe.id);
+            }
+        });
+    }
+
+    /// Whether `probe` passes the segment's rejects: its band meets the segment's altitudes
+    /// (skipped when no zone has a floor or a ceiling) and its disc is not certainly clear.
+    #[inline]
+    fn keeps(&self, segment: &Segment, probe: &Probe, margin: f64) -> bool {
+        (!self.banded || (probe.upper >= segment.z_low && probe.lower <= segment.z_high))
+            && !segment.misses(probe.x, probe.y, probe.reach, margin)
+    }
+
+    /// Calls `each` for every zone record of the cells whose centres may lie within the
+    /// largest reach of the ground segment of `segment` (or of its box, `boxed`), each
+    /// record once, column by column.
+    #[inline]
+    fn scan(&self, segment: &Segment, boxed: bool, mut each: impl FnMut(&Probe)) {
         let margin = segment.margin + 1e-9 * self.reach;
         let [inverse_x, inverse_y] = self.inverse;
         // In cell units from the origin, x increasing along the segment.
@@ -189,11 +224,12 @@ impl LooseGrid {
         // a segment wholly above or below every centre (clamping the ceiling first lost the
         // top row's zones for a segment or a point north of `last_row` within their reach).
         let (floor, ceiling) = (y_min - widen_y, y_max + widen_y);
-        if floor >= self.last_row + 1.0 || ceiling < 0.0 {
+        let (last_row, past) = (self.last_row, self.last_row + 1.0);
+        if floor >= past || ceiling < 0.0 {
             // Above or below every row.
             return;
         }
-        let (floor, ceiling) = (floor.clamp(0.0, self.last_row), ceiling.min(self.last_row));
+        let (floor, ceiling) = (floor.clamp(0.0, last_row), ceiling.min(last_row));
         let slope = segment.slope() * (inverse_y / inverse_x);
         let (low_origin, low_shift, high_origin, high_shift, slope) = if boxed || !slope.is_finite()
         {
@@ -218,61 +254,47 @@ impl LooseGrid {
         let first = cell_index(gx0 - widen_x, self.columns);
         let last = cell_index(gx1 + widen_x, self.columns);
         let rows = self.rows;
+        let starts = &self.starts[..];
         let mut c = first as f64;
-        for column in first..=last {
+        let mut base = first * rows;
+        // `last < columns`: no overflow (and an exclusive range is the cheaper loop).
+        for _ in first..last + 1 {
             let mut low = low_origin + (c - low_shift) * slope;
-            if low >= self.last_row + 1.0 {
-                // The line's rows lie above the top row's centres.
-                c += 1.0;
+            let mut high = high_origin + (c - high_shift) * slope;
+            c += 1.0;
+            let column = base;
+            base += rows;
+            // A line's rows above the top row's centres (`low >= past`), then `low` in
+            // `[floor, last_row]` and `high` at most `ceiling`; an empty range of rows.
+            // (Compares, not `f64::max`/`min`, whose NaN handling costs instructions.)
+            if low >= past {
                 continue;
             }
             if low < floor {
                 low = floor;
-            } else if low > self.last_row {
-                low = self.last_row;
+            } else if low > last_row {
+                low = last_row;
             }
-            let mut high = high_origin + (c - high_shift) * slope;
             if high > ceiling {
                 high = ceiling;
             }
-            c += 1.0;
             if low > high {
                 continue;
             }
             // Rows `round(low - 1/2)` (the floor, or one below it: at least 0 since `low >=
             // 0`) to `round(high)` (the floor, or one above it: at most `rows - 1`, an
             // integer, since `high <= rows - 1`).
-            let base = column * rows;
             let (Some(&start), Some(&stop)) = (
-                self.starts.get(base + nearest(low - 0.5)),
-                self.starts.get(base + nearest(high) + 1),
+                starts.get(column + nearest(low - 0.5)),
+                starts.get(column + nearest(high) + 1),
             ) else {
                 continue;
             };
             let Some(probes) = self.probes.get(start as usize..stop as usize) else {
                 continue;
             };
-            if boxed {
-                for probe in probes {
-                    if probe.upper >= segment.z_low && probe.lower <= segment.z_high {
-                        found.push_new(probe.id);
-                    }
-                }
-            } else if self.banded {
-                for probe in probes {
-                    if probe.upper >= segment.z_low
-                        && probe.lower <= segment.z_high
-                        && !segment.misses(probe.x, probe.y, probe.reach, margin)
-                    {
-                        found.push_new(probe.id);
-                    }
-                }
-            } else {
-                for probe in probes {
-                    if !segment.misses(probe.x, probe.y, probe.reach, margin) {
-                        found.push_new(probe.id);
-                    }
-                }
+            for probe in probes {
+                each(probe);
             }
         }
     }
