@@ -677,7 +677,7 @@ impl Airspace {
     /// coordinates' magnitude): the zones near the segment, whatever the index, with their
     /// lengths (`0` for a zone the segment passes by). Zones not visited are clear of it. For
     /// reports; an optimiser's evaluation, which needs the violations only, uses
-    /// [`Airspace::segment_entries`].
+    /// [`Airspace::segment_entries`] or, for a whole path, [`Airspace::path_entries`].
     pub fn segment_lengths(
         &self,
         a: &Point3<f64>,
