@@ -16,7 +16,14 @@
 //! differences from pymoo's NSGA-II, which otherwise has the same defaults: pymoo compares
 //! feasible tournament pairs by dominance instead of rank (Deb 2002 uses rank), checks
 //! duplicates against the whole population, and breaks ties in the crowding cut at random
-//! (here by index).
+//! (here by position in the front's lexicographic order of objective vectors).
+//!
+//! The population's rows are in the order of the last sort
+//! ([`NonDominatedSorting::lexicographic_order`]: feasible members by their objective
+//! vectors, then infeasible members by violation), not front by front; tournaments draw rows
+//! uniformly, so the order is no part of the algorithm, and it lets the next sort merge the
+//! parents' sorted keys with the offspring's instead of sorting all `2N` (issue 24n; the
+//! runs' bits changed once with it, `docs/moo.md`).
 
 use std::hint::select_unpredictable;
 
@@ -36,6 +43,9 @@ use crate::sorting::{NonDominatedSorting, total_order_key};
 /// Redraws of a pair whose child copies a parent before the copy is accepted (pymoo's
 /// `n_max_iterations`).
 const MAX_REDRAWS: usize = 100;
+
+/// The rank of a row of `R_t` that does not survive.
+const NOT_KEPT: usize = usize::MAX;
 
 /// Parameters of NSGA-II. Defaults are Deb 2002's algorithm with pymoo's operator settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -144,8 +154,12 @@ pub struct Nsga2 {
     survivors: Vec<usize>,
     survivor_ranks: Vec<usize>,
     survivor_crowding: Vec<f64>,
+    /// Per row of `merged`: the rank of a survivor, [`NOT_KEPT`] for the others.
+    kept_rank: Vec<usize>,
+    /// Per row of `merged`: a survivor's crowding distance.
+    kept_crowding: Vec<f64>,
     front_crowding: Vec<f64>,
-    /// The cut front's positions by decreasing crowding distance.
+    /// The cut front's kept positions.
     front_order: LeastCrowded,
     crowding_scratch: CrowdingScratch,
     child1: Vec<f64>,
@@ -177,6 +191,8 @@ impl Nsga2 {
             survivors: Vec::new(),
             survivor_ranks: Vec::new(),
             survivor_crowding: Vec::new(),
+            kept_rank: Vec::new(),
+            kept_crowding: Vec::new(),
             front_crowding: Vec::new(),
             front_order: LeastCrowded::default(),
             crowding_scratch: CrowdingScratch::default(),
@@ -315,22 +331,36 @@ impl Nsga2 {
 
     /// (mu + lambda) survival of `merged` into `population`, keeping at most `N` rows and
     /// recording their ranks and crowding distances.
+    ///
+    /// Each front is taken in its lexicographic order (the sweep's), its crowding distances
+    /// computed in that order (ties by that position), and the survivors are written in the
+    /// sort's [`NonDominatedSorting::lexicographic_order`], not front by front: the row order
+    /// does not matter to the algorithm (tournaments draw rows uniformly), and the next
+    /// generation's feasible parents then reach the sort as one sorted run, which it merges
+    /// with the sorted offspring instead of sorting all `2N` keys.
     fn survive(&mut self) -> Result<()> {
         let capacity = self.params.population_size;
         let m = self.merged.num_objectives();
-        self.sorting
-            .sort_constrained(self.merged.all_objectives(), m, self.merged.violations())?;
-        self.survivors.clear();
-        self.survivor_ranks.clear();
-        self.survivor_crowding.clear();
-        for (rank, front) in self.sorting.fronts().enumerate() {
-            let room = capacity - self.survivors.len();
+        let n = self.merged.len();
+        self.sorting.sort_constrained_lexicographic(
+            self.merged.all_objectives(),
+            m,
+            self.merged.violations(),
+        )?;
+        // Rank and crowding distance of each kept row of `merged`; `NOT_KEPT` for the others.
+        self.kept_rank.clear();
+        self.kept_rank.resize(n, NOT_KEPT);
+        self.kept_crowding.resize(n, 0.0);
+        let mut taken = 0;
+        for rank in 0..self.sorting.num_fronts() {
+            let front = self.sorting.front_lexicographic(rank);
+            let room = capacity - taken;
             self.front_crowding.resize(front.len(), 0.0);
             if m == 2 {
                 crowding_distance_two_objectives(
                     self.merged.all_objectives(),
                     front,
-                    self.sorting.front_lexicographic(rank),
+                    front,
                     &mut self.front_crowding,
                     &mut self.crowding_scratch,
                 );
@@ -344,25 +374,43 @@ impl Nsga2 {
                 );
             }
             if front.len() <= room {
-                self.survivors.extend_from_slice(front);
-                self.survivor_ranks
-                    .extend(std::iter::repeat_n(rank, front.len()));
-                self.survivor_crowding
-                    .extend_from_slice(&self.front_crowding);
+                for (&i, &d) in front.iter().zip(&self.front_crowding) {
+                    self.kept_rank[i] = rank;
+                    self.kept_crowding[i] = d;
+                }
+                taken += front.len();
             } else {
-                // The last front that does not fit: keep its least crowded members, by
-                // decreasing crowding distance, ties by position.
+                // The last front that does not fit: keep its `room` least crowded members
+                // (largest crowding distances; ties by position in the front's order).
                 self.front_order.select(&self.front_crowding, room);
                 for &j in &self.front_order.positions {
-                    self.survivors.push(front[j]);
-                    self.survivor_ranks.push(rank);
-                    self.survivor_crowding.push(self.front_crowding[j]);
+                    self.kept_rank[front[j]] = rank;
+                    self.kept_crowding[front[j]] = self.front_crowding[j];
                 }
+                taken += room;
             }
-            if self.survivors.len() == capacity {
+            if taken == capacity {
                 break;
             }
         }
+        // The kept rows in the sort's order, without a branch on whether a row is kept (about
+        // half of them are, in no pattern a predictor follows): each row is written at the
+        // cursor, which moves on only for a kept row.
+        self.survivors.resize(n, 0);
+        self.survivor_ranks.resize(n, 0);
+        self.survivor_crowding.resize(n, 0.0);
+        let mut count = 0;
+        for &i in self.sorting.lexicographic_order() {
+            let rank = self.kept_rank[i];
+            self.survivors[count] = i;
+            self.survivor_ranks[count] = rank;
+            self.survivor_crowding[count] = self.kept_crowding[i];
+            count += usize::from(rank != NOT_KEPT);
+        }
+        debug_assert_eq!(count, taken);
+        self.survivors.truncate(count);
+        self.survivor_ranks.truncate(count);
+        self.survivor_crowding.truncate(count);
         self.population.assign_rows(&self.merged, &self.survivors);
         std::mem::swap(&mut self.ranks, &mut self.survivor_ranks);
         std::mem::swap(&mut self.crowding, &mut self.survivor_crowding);
@@ -394,25 +442,27 @@ fn uniform_index<R: Rng + ?Sized>(rng: &mut R, n: usize) -> usize {
     high as usize
 }
 
-/// The `room` members of a front with the largest crowding distances, in decreasing crowding
-/// distance, ties by position: the cut of the last front in survival.
+/// The `room` members of a front with the largest crowding distances, ties by position: the
+/// cut of the last front in survival. Only the set is chosen (survival writes the survivors
+/// in the sort's order, not by distance).
 #[derive(Debug, Clone, Default)]
 struct LeastCrowded {
-    /// The chosen positions, in order.
+    /// The chosen positions, in no particular order.
     positions: Vec<usize>,
     packed: Vec<u64>,
     wide: Vec<(u64, usize)>,
 }
 
 impl LeastCrowded {
-    /// Chooses `room` positions of `crowding` (`0 < room < crowding.len()`).
+    /// Chooses `room` positions of `crowding` (`0 < room < crowding.len()`): the `room`
+    /// smallest keys `(!total_order_key(d), position)` (the complement orders as `total_cmp`
+    /// reversed).
     ///
-    /// The order is that of the keys `(!total_order_key(d), position)` (the complement orders
-    /// as `total_cmp` reversed). They are packed into one `u64` each, the key's low bits
-    /// replaced by the position, which orders by the key's high bits, then position: a
-    /// selection and a sort of `u64`s instead of pairs. Runs of equal high bits are then
-    /// sorted by the full keys; when such a run straddles the cut (crowding distances that
-    /// agree to about 56 bits there) the pairs are selected and sorted instead.
+    /// The keys are packed into one `u64` each, the key's low bits replaced by the position,
+    /// which orders by the key's high bits, then position: a selection of `u64`s instead of
+    /// pairs. It chooses the set of the full keys unless a run of equal high bits straddles
+    /// the cut (crowding distances that agree to about 56 bits there); then the pairs are
+    /// selected instead.
     fn select(&mut self, crowding: &[f64], room: usize) {
         self.positions.clear();
         let len = crowding.len();
@@ -432,35 +482,8 @@ impl LeastCrowded {
                 .iter()
                 .all(|&key| key & !mask != boundary)
             {
-                let chosen = &mut self.packed[..room];
-                chosen.sort_unstable();
                 self.positions
-                    .extend(chosen.iter().map(|&key| (key & mask) as usize));
-                // Keys that share their high bits are in position order already; they need
-                // the full keys only when their distances differ (equal distances, such as
-                // a front's two infinite ends, tie by position, as they stand).
-                let position = |key: u64| (key & mask) as usize;
-                let misordered = |pair: &[u64]| {
-                    (pair[0] ^ pair[1]) & !mask == 0
-                        && crowding[position(pair[0])].to_bits()
-                            != crowding[position(pair[1])].to_bits()
-                };
-                if !chosen.windows(2).any(misordered) {
-                    return;
-                }
-                let key = |j: usize| (!total_order_key(crowding[j]), j);
-                let mut start = 0;
-                while start < room {
-                    let high = chosen[start] & !mask;
-                    let mut end = start + 1;
-                    while end < room && chosen[end] & !mask == high {
-                        end += 1;
-                    }
-                    if end - start > 1 {
-                        self.positions[start..end].sort_unstable_by_key(|&j| key(j));
-                    }
-                    start = end;
-                }
+                    .extend(self.packed[..room].iter().map(|&key| (key & mask) as usize));
                 return;
             }
         }
@@ -483,8 +506,7 @@ impl LeastCrowded {
         if room < self.wide.len() {
             self.wide.select_nth_unstable(room - 1);
         }
-        let chosen = &mut self.wide[..room.min(crowding.len())];
-        chosen.sort_unstable();
+        let chosen = &self.wide[..room.min(crowding.len())];
         self.positions.extend(chosen.iter().map(|&(_, j)| j));
     }
 }
@@ -755,13 +777,17 @@ mod tests {
             let room = room.min(crowding.len() - 1);
             let mut packed = LeastCrowded::default();
             packed.select(&crowding, room);
+            packed.positions.sort_unstable();
             let mut wide = LeastCrowded::default();
             wide.select_wide(&crowding, room);
+            wide.positions.sort_unstable();
             proptest::prop_assert_eq!(&packed.positions, &wide.positions);
-            // The pairs' order, spelled out: decreasing distance, ties by position.
+            // The pairs' order, spelled out: decreasing distance, ties by position; the
+            // first `room` of it, as a set.
             let mut plain: Vec<usize> = (0..crowding.len()).collect();
             plain.sort_by(|&a, &b| crowding[b].total_cmp(&crowding[a]).then(a.cmp(&b)));
             plain.truncate(room);
+            plain.sort_unstable();
             proptest::prop_assert_eq!(&packed.positions, &plain);
         }
     }
@@ -1126,9 +1152,11 @@ mod tests {
         let result = run_bnh(42, Nsga2Params::default(), Termination::Generations(20));
         let first = result.population.get(0);
         let sum: f64 = result.population.all_objectives().iter().sum();
-        assert_eq!(first.variables, &[4.871116927045463, 2.999626917654277]);
-        assert_eq!(first.objectives, &[130.90216704825974, 4.018103315067533]);
-        assert_eq!(sum, 6732.463929737792);
+        // Issue 24n changed these once (the survivors in the sort's lexicographic order, ties
+        // by position in it; `docs/moo.md`): the first row is now the smallest `f_1`.
+        assert_eq!(first.variables, &[0.01568787812895822, 0.11797790946287179]);
+        assert_eq!(first.objectives, &[0.05665958656567448, 48.67750702072312]);
+        assert_eq!(sum, 6532.881617342262);
         assert_eq!(result.front.len(), 100);
     }
 }

@@ -48,11 +48,16 @@ pub struct NonDominatedSorting {
     fronts: Vec<Vec<usize>>,
     keyed: Vec<u128>,
     packed: Vec<u64>,
+    /// The merge's output in [`sort_keys`].
+    merge: Vec<u64>,
     tail_values: Vec<(f64, f64)>,
     /// Every subset's points in lexicographic order, subsets in rank order.
     lexicographic: Vec<usize>,
     /// `lexicographic` grouped by front (stable), delimited by `front_starts`.
     lexicographic_fronts: Vec<usize>,
+    /// Whether `order` holds the fronts of the last sort (not after
+    /// `sort_constrained_lexicographic`).
+    index_order: bool,
 }
 
 impl NonDominatedSorting {
@@ -72,7 +77,7 @@ impl NonDominatedSorting {
         let mut work = std::mem::take(&mut self.work);
         let num_fronts = self.sort_subset(objectives, num_objectives, &mut work, 0);
         self.work = work;
-        self.group_by_rank(num_fronts);
+        self.group_by_rank(num_fronts, true);
         Ok(())
     }
 
@@ -87,6 +92,29 @@ impl NonDominatedSorting {
         objectives: &[f64],
         num_objectives: usize,
         violations: &[f64],
+    ) -> Result<()> {
+        self.sort_constrained_grouped(objectives, num_objectives, violations, true)
+    }
+
+    /// [`NonDominatedSorting::sort_constrained`] for NSGA-II's survival, which reads the
+    /// fronts only in lexicographic order ([`NonDominatedSorting::front_lexicographic`],
+    /// [`NonDominatedSorting::lexicographic_order`]): the fronts in index order are not
+    /// grouped, and [`NonDominatedSorting::front`] panics until the next full sort.
+    pub(crate) fn sort_constrained_lexicographic(
+        &mut self,
+        objectives: &[f64],
+        num_objectives: usize,
+        violations: &[f64],
+    ) -> Result<()> {
+        self.sort_constrained_grouped(objectives, num_objectives, violations, false)
+    }
+
+    fn sort_constrained_grouped(
+        &mut self,
+        objectives: &[f64],
+        num_objectives: usize,
+        violations: &[f64],
+        index_order: bool,
     ) -> Result<()> {
         let n = check_points(objectives, num_objectives)?;
         check_violations(violations, n)?;
@@ -109,7 +137,7 @@ impl NonDominatedSorting {
             start = end;
         }
         self.work = work;
-        self.group_by_rank(next_rank);
+        self.group_by_rank(next_rank, index_order);
         Ok(())
     }
 
@@ -124,8 +152,13 @@ impl NonDominatedSorting {
     }
 
     /// Indices of the points of front `k`, in increasing order. Panics if
-    /// `k >= num_fronts()`.
+    /// `k >= num_fronts()` (and after the crate's lexicographic-only sort, which NSGA-II's
+    /// survival uses and which does not group them).
     pub fn front(&self, k: usize) -> &[usize] {
+        assert!(
+            self.index_order,
+            "the fronts in index order are not grouped after a lexicographic-only sort"
+        );
         &self.order[self.front_starts[k]..self.front_starts[k + 1]]
     }
 
@@ -141,6 +174,16 @@ impl NonDominatedSorting {
     /// sorts. Panics if `k >= num_fronts()`.
     pub fn front_lexicographic(&self, k: usize) -> &[usize] {
         &self.lexicographic_fronts[self.front_starts[k]..self.front_starts[k + 1]]
+    }
+
+    /// Every point in the order the sorts visited them: for [`NonDominatedSorting::sort`] the
+    /// lexicographic order of the objective vectors ([`lexicographic`], ties by index); for
+    /// [`NonDominatedSorting::sort_constrained`] the feasible points in that order, then the
+    /// infeasible points by increasing violation, those of equal violation in lexicographic
+    /// order. NSGA-II writes its survivors in this order, so that the next generation's
+    /// parents come to the sort as one sorted run.
+    pub fn lexicographic_order(&self) -> &[usize] {
+        &self.lexicographic
     }
 
     fn reset(&mut self, n: usize) {
@@ -260,7 +303,7 @@ impl NonDominatedSorting {
                 .iter()
                 .map(|&i| (total_order_key(objectives[i * m]) & !mask) | i as u64),
         );
-        self.packed.sort_unstable();
+        sort_keys(&mut self.packed, &mut self.merge);
         for (slot, &key) in subset.iter_mut().zip(&self.packed) {
             *slot = (key & mask) as usize;
         }
@@ -314,9 +357,10 @@ impl NonDominatedSorting {
         }
     }
 
-    /// Fills `order` and `front_starts` from `ranks` (counting sort, indices increasing within
-    /// a front), given the number of fronts (the sorts' next free rank).
-    fn group_by_rank(&mut self, num_fronts: usize) {
+    /// Fills `front_starts` and `lexicographic_fronts` from `ranks`, and `order` (counting
+    /// sort, indices increasing within a front) when `index_order`, given the number of
+    /// fronts (the sorts' next free rank).
+    fn group_by_rank(&mut self, num_fronts: usize, index_order: bool) {
         debug_assert_eq!(
             num_fronts,
             self.ranks.iter().copied().max().map_or(0, |r| r + 1)
@@ -328,14 +372,17 @@ impl NonDominatedSorting {
         for k in 0..num_fronts {
             self.front_starts[k + 1] += self.front_starts[k];
         }
-        self.order.resize(self.ranks.len(), 0);
-        // Use `tails` as the running insertion cursor of each front.
-        self.tails.clear();
-        self.tails
-            .extend_from_slice(&self.front_starts[..num_fronts]);
-        for (i, &r) in self.ranks.iter().enumerate() {
-            self.order[self.tails[r]] = i;
-            self.tails[r] += 1;
+        self.index_order = index_order;
+        if index_order {
+            self.order.resize(self.ranks.len(), 0);
+            // Use `tails` as the running insertion cursor of each front.
+            self.tails.clear();
+            self.tails
+                .extend_from_slice(&self.front_starts[..num_fronts]);
+            for (i, &r) in self.ranks.iter().enumerate() {
+                self.order[self.tails[r]] = i;
+                self.tails[r] += 1;
+            }
         }
         // The same counting sort over the sweep's lexicographic order (every point was in
         // exactly one sorted subset), so each front keeps that order.
@@ -350,6 +397,44 @@ impl NonDominatedSorting {
         }
     }
 }
+
+/// Sorts distinct keys. A sorted leading run (NSGA-II's parents, which survival writes in
+/// lexicographic order, come before the offspring) is kept as it is: only the rest is sorted,
+/// then the two runs are merged (branch-free) through `merge`. Distinct keys have one sorted
+/// order, so the result is that of `sort_unstable` whatever the path.
+fn sort_keys(keys: &mut Vec<u64>, merge: &mut Vec<u64>) {
+    let run = 1 + keys.windows(2).take_while(|pair| pair[0] < pair[1]).count();
+    if run >= keys.len() {
+        return;
+    }
+    // Below a quarter a sorted run saves less than the merge costs.
+    if run < MIN_MERGED_RUN || run * 4 < keys.len() {
+        keys.sort_unstable();
+        return;
+    }
+    keys[run..].sort_unstable();
+    merge.clear();
+    merge.resize(keys.len(), 0);
+    let (left, right) = keys.split_at(run);
+    let (mut i, mut j) = (0, 0);
+    for slot in merge.iter_mut() {
+        if i == left.len() || j == right.len() {
+            break;
+        }
+        let (a, b) = (left[i], right[j]);
+        let take_left = a < b;
+        *slot = std::hint::select_unpredictable(take_left, a, b);
+        i += usize::from(take_left);
+        j += usize::from(!take_left);
+    }
+    let done = i + j;
+    merge[done..done + left.len() - i].copy_from_slice(&left[i..]);
+    merge[done + left.len() - i..].copy_from_slice(&right[j..]);
+    std::mem::swap(keys, merge);
+}
+
+/// The shortest sorted leading run [`sort_keys`] merges instead of sorting everything.
+const MIN_MERGED_RUN: usize = 16;
 
 /// The key of point `i` (one or two objectives) in the lexicographic order by
 /// [`total_order_key`], ties by index.
@@ -557,6 +642,45 @@ mod tests {
             });
             prop_assert_eq!(&packed, &plain);
         }
+
+        /// The merge of a sorted leading run (NSGA-II's parents) with the sorted rest gives
+        /// the sort of all keys, for runs from none to all of them, around the thresholds.
+        #[test]
+        fn sort_keys_with_a_sorted_run_equals_sort_unstable(
+            keys in prop::collection::btree_set(any::<u64>(), 0..260),
+            run_fraction in 0.0f64..=1.0,
+            seed in any::<u64>(),
+        ) {
+            // Distinct keys in a random order, then a sorted leading run of them.
+            let mut keys: Vec<u64> = keys.into_iter().collect();
+            let mut state = seed | 1;
+            for i in (1..keys.len()).rev() {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                keys.swap(i, (state % (i as u64 + 1)) as usize);
+            }
+            let run = (keys.len() as f64 * run_fraction) as usize;
+            keys[..run].sort_unstable();
+            let mut expected = keys.clone();
+            expected.sort_unstable();
+            let mut merge = Vec::new();
+            sort_keys(&mut keys, &mut merge);
+            prop_assert_eq!(&keys, &expected);
+        }
+    }
+
+    #[test]
+    fn sort_keys_merges_a_long_run_by_hand() {
+        // 20 sorted even keys, then 10 odd ones in reverse: the merge path.
+        let mut keys: Vec<u64> = (0..20).map(|k| 2 * k).collect();
+        keys.extend((0..10).rev().map(|k| 4 * k + 1));
+        let mut expected = keys.clone();
+        expected.sort_unstable();
+        let mut merge = Vec::new();
+        sort_keys(&mut keys, &mut merge);
+        assert_eq!(keys, expected);
+        assert_eq!(merge.len(), 30, "the merge buffer was used");
     }
 
     #[test]

@@ -1,9 +1,13 @@
 //! Whole NSGA-II runs pinned bit for bit: a digest of every variable, objective, violation,
 //! rank and crowding distance of the final population, for problems with two objectives
 //! (the sweep and the sort-free crowding path), constraints (infeasible levels) and three
-//! objectives (ENS-SS and the general crowding). The digests were taken before the survival
-//! was rewritten for speed (issue 16); a change of any bit anywhere in 250 generations changes
-//! them. Update them only for a deliberate, documented change of the algorithm.
+//! objectives (ENS-SS and the general crowding). The digests were first taken before the
+//! survival was rewritten for speed (issue 16) and held through every speed-up since; issue
+//! 24n changed them once, on purpose: survival writes the survivors in the sort's
+//! lexicographic order instead of front by front (the next sort merges the parents' sorted
+//! keys), and crowding ties and the cut's ties go by position in that order instead of by
+//! index (`docs/moo.md`). A change of any bit anywhere in 250 generations changes them.
+//! Update them only for a deliberate, documented change of the algorithm.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stdout)]
 
 use rand::SeedableRng;
@@ -51,20 +55,20 @@ fn run_digest(name: &str, seed: u64, generations: usize) -> u64 {
 
 #[test]
 fn bnh_run_is_pinned() {
-    assert_eq!(run_digest("bnh", 7, 250), 0xa27e_9ec9_cb99_19e6);
+    assert_eq!(run_digest("bnh", 7, 250), 0x9b1e_84c7_e2b3_d420);
 }
 
 #[test]
 fn osy_run_is_pinned() {
-    assert_eq!(run_digest("osy", 7, 250), 0xe085_d165_f815_7973);
+    assert_eq!(run_digest("osy", 7, 250), 0x662f_53b5_ac34_a500);
 }
 
 #[test]
 fn zdt1_run_is_pinned() {
-    assert_eq!(run_digest("zdt1", 7, 250), 0x7ca7_2691_6432_3308);
+    assert_eq!(run_digest("zdt1", 7, 250), 0xdadc_4708_678f_0aaa);
 }
 
 #[test]
 fn dtlz2_run_is_pinned() {
-    assert_eq!(run_digest("dtlz2", 7, 100), 0x4557_7deb_970a_21f4);
+    assert_eq!(run_digest("dtlz2", 7, 100), 0x5351_2a62_e69b_feff);
 }
