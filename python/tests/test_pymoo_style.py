@@ -197,7 +197,14 @@ def test_x0_seeds_the_initial_population(algorithm):
     X0 = np.array([[1.0, 1.0], [2.5, 0.5], [4.0, 2.0]])
     r = skyfront.minimize("bnh", algorithm, population=10, generations=1, X0=X0,
                           save_history=True)
-    np.testing.assert_array_equal(r.history[0].pop.X[:3], X0)
+    pop = r.history[0].pop.X
+    if algorithm == "nsga2":
+        # NSGA-II's survival writes its population in the sort's lexicographic order of the
+        # objectives, not in the order asked: look the seeded points up by value.
+        for x in X0:
+            assert (pop == x).all(axis=1).any(), x
+    else:
+        np.testing.assert_array_equal(pop[:3], X0)
 
 
 @pytest.mark.parametrize("algorithm", ALGORITHMS)

@@ -22,8 +22,8 @@
 //! ([`NonDominatedSorting::lexicographic_order`]: feasible members by their objective
 //! vectors, then infeasible members by violation), not front by front; tournaments draw rows
 //! uniformly, so the order is no part of the algorithm, and it lets the next sort merge the
-//! parents' sorted keys with the offspring's instead of sorting all `2N` (issue 24n; the
-//! runs' bits changed once with it, `docs/moo.md`).
+//! parents' sorted keys with the offspring's instead of sorting all `2N` (issue 24's eighth
+//! round; the runs' bits changed once with it, `docs/moo.md`).
 
 use std::hint::select_unpredictable;
 
@@ -1152,8 +1152,9 @@ mod tests {
         let result = run_bnh(42, Nsga2Params::default(), Termination::Generations(20));
         let first = result.population.get(0);
         let sum: f64 = result.population.all_objectives().iter().sum();
-        // Issue 24n changed these once (the survivors in the sort's lexicographic order, ties
-        // by position in it; `docs/moo.md`): the first row is now the smallest `f_1`.
+        // Issue 24's eighth round changed these once (the survivors in the sort's
+        // lexicographic order, ties by position in it; `docs/moo.md`): the first row is now
+        // the smallest `f_1`.
         assert_eq!(first.variables, &[0.01568787812895822, 0.11797790946287179]);
         assert_eq!(first.objectives, &[0.05665958656567448, 48.67750702072312]);
         assert_eq!(sum, 6532.881617342262);

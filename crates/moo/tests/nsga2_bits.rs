@@ -3,7 +3,7 @@
 //! (the sweep and the sort-free crowding path), constraints (infeasible levels) and three
 //! objectives (ENS-SS and the general crowding). The digests were first taken before the
 //! survival was rewritten for speed (issue 16) and held through every speed-up since; issue
-//! 24n changed them once, on purpose: survival writes the survivors in the sort's
+//! 24's eighth round changed them once, on purpose: survival writes the survivors in the sort's
 //! lexicographic order instead of front by front (the next sort merges the parents' sorted
 //! keys), and crowding ties and the cut's ties go by position in that order instead of by
 //! index (`docs/moo.md`). A change of any bit anywhere in 250 generations changes them.
