@@ -154,6 +154,15 @@ pub(crate) fn crowding_distance_two_objectives(
         pairs,
         ..
     } = scratch;
+    // NSGA-II's survival gives the front in lexicographic order as the members: the usual
+    // front's distances are then written in place, without the map of positions.
+    if std::ptr::eq(members, lexicographic) && members.len() > 2 {
+        distances.fill(0.0);
+        if gather_strictly_monotone(objectives, lexicographic, pairs) {
+            accumulate_monotone_in_order(pairs, distances);
+            return;
+        }
+    }
     let needed = members.iter().copied().max().map_or(0, |i| i + 1);
     if position.len() < needed {
         position.resize(needed, 0);
@@ -246,6 +255,28 @@ fn accumulate_monotone(
             distance += (before.1 - after.1) / range_2;
         }
         distances[position[lexicographic[t]]] = distance;
+    }
+}
+
+/// [`accumulate_monotone`] when the members are the front in lexicographic order: the same
+/// operations in the same order, each distance written at its own position.
+fn accumulate_monotone_in_order(pairs: &[(f64, f64)], distances: &mut [f64]) {
+    let l = pairs.len();
+    let range_1 = pairs[l - 1].0 - pairs[0].0;
+    let range_2 = pairs[0].1 - pairs[l - 1].1;
+    let (use_1, use_2) = (range_1 > 0.0, range_2 > 0.0);
+    distances[0] = f64::INFINITY;
+    distances[l - 1] = f64::INFINITY;
+    for (distance, neighbours) in distances[1..l - 1].iter_mut().zip(pairs.windows(3)) {
+        let (before, after) = (neighbours[0], neighbours[2]);
+        let mut value = 0.0;
+        if use_1 {
+            value += (after.0 - before.0) / range_1;
+        }
+        if use_2 {
+            value += (before.1 - after.1) / range_2;
+        }
+        *distance = value;
     }
 }
 
@@ -440,6 +471,14 @@ mod tests {
                     &mut scratch,
                 );
                 let bits = |d: &[f64]| d.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                prop_assert_eq!(bits(&fast), bits(&general));
+                // NSGA-II's call: the members are the front in lexicographic order, the same
+                // slice (the in-place path).
+                let lex = sorting.front_lexicographic(k);
+                let mut general = vec![0.0; lex.len()];
+                crowding_distance_keyed(&objectives, 2, lex, &mut general, &mut scratch);
+                let mut fast = vec![0.0; lex.len()];
+                crowding_distance_two_objectives(&objectives, lex, lex, &mut fast, &mut scratch);
                 prop_assert_eq!(bits(&fast), bits(&general));
             }
         }
