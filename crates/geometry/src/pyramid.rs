@@ -1224,6 +1224,127 @@ mod tests {
         }
     }
 
+    /// A fraction `numerator / denominator` with a positive denominator, for the oracle below.
+    #[derive(Clone, Copy)]
+    struct Ratio(i128, i128);
+
+    impl Ratio {
+        fn new(numerator: i128, denominator: i128) -> Self {
+            if denominator < 0 {
+                Ratio(-numerator, -denominator)
+            } else {
+                Ratio(numerator, denominator)
+            }
+        }
+
+        fn less(self, other: Ratio) -> bool {
+            self.0 * other.1 < other.0 * self.1
+        }
+
+        fn value(self) -> f64 {
+            self.0 as f64 / self.1 as f64
+        }
+    }
+
+    /// An independent oracle of the exact check on a lattice where every coordinate is an
+    /// integer count of `1 / 64` cell (cell sizes powers of two, the origin an integer): every
+    /// cell whose closed square meets the closed ground track, found by exact rational
+    /// clipping (no walk), and for each the lowest altitude over the parameters where the
+    /// track is in it (`z` is linear in `t`: an end of that interval), minus its height. The
+    /// first and last cell of each axis extend to infinity (the clamp policy). Returns the cells
+    /// and the minimum.
+    fn oracle(
+        grid: &HeightGrid,
+        (ax, ay, za): (i64, i64, f64),
+        (bx, by, zb): (i64, i64, f64),
+    ) -> (Vec<(usize, usize)>, f64) {
+        let spec = *grid.spec();
+        let (dx, dy) = (i128::from(bx - ax), i128::from(by - ay));
+        // The parameters where one axis's coordinate is in `[low, high]` (`None`: unbounded).
+        let interval = |a: i64, d: i128, low: Option<i128>, high: Option<i128>| {
+            let (mut lo, mut hi) = (Ratio(0, 1), Ratio(1, 1));
+            let a = i128::from(a);
+            if d == 0 {
+                let inside = low.is_none_or(|l| l <= a) && high.is_none_or(|h| a <= h);
+                return inside.then_some((lo, hi));
+            }
+            for (bound, is_low) in [(low, true), (high, false)] {
+                if let Some(b) = bound {
+                    let t = Ratio::new(b - a, d);
+                    // Entering across the bound when moving towards the inside.
+                    if (d > 0) == is_low {
+                        if lo.less(t) {
+                            lo = t;
+                        }
+                    } else if t.less(hi) {
+                        hi = t;
+                    }
+                }
+            }
+            (!hi.less(lo)).then_some((lo, hi))
+        };
+        let rise = zb - za;
+        let mut cells = Vec::new();
+        let mut minimum = f64::INFINITY;
+        for j in 0..spec.rows {
+            let y_low = (j > 0).then_some(64 * j as i128);
+            let y_high = (j + 1 < spec.rows).then_some(64 * (j as i128 + 1));
+            let Some((ylo, yhi)) = interval(ay, dy, y_low, y_high) else {
+                continue;
+            };
+            for i in 0..spec.columns {
+                let x_low = (i > 0).then_some(64 * i as i128);
+                let x_high = (i + 1 < spec.columns).then_some(64 * (i as i128 + 1));
+                let Some((xlo, xhi)) = interval(ax, dx, x_low, x_high) else {
+                    continue;
+                };
+                let lo = if xlo.less(ylo) { ylo } else { xlo };
+                let hi = if xhi.less(yhi) { xhi } else { yhi };
+                if hi.less(lo) {
+                    continue;
+                }
+                cells.push((i, j));
+                let t = if rise >= 0.0 { lo } else { hi };
+                let z = if t.0 == t.1 {
+                    zb
+                } else {
+                    za + rise * t.value()
+                };
+                minimum = minimum.min(z - grid.heights()[j * spec.columns + i]);
+            }
+        }
+        (cells, minimum)
+    }
+
+    /// A grid on the oracle's lattice: the origin at integer coordinates, square cells of a
+    /// power of two.
+    fn lattice_grid() -> impl Strategy<Value = HeightGrid> {
+        (1usize..40, 1usize..40, -2i32..=1, any::<bool>()).prop_flat_map(
+            |(columns, rows, power, lattice)| {
+                proptest::collection::vec(0.0f64..3.0, columns * rows).prop_map(move |heights| {
+                    let heights = if lattice {
+                        heights.iter().map(|h| (h * 2.0).round() / 2.0).collect()
+                    } else {
+                        heights
+                    };
+                    let size = 2f64.powi(power);
+                    let spec = GridSpec {
+                        columns,
+                        rows,
+                        origin: Point2::new(-3.0, 5.0),
+                        cell_size_x: size,
+                        cell_size_y: size,
+                        unit: LengthUnit::Kilometre,
+                    };
+                    HeightGrid::new(spec, heights)
+                        .unwrap()
+                        .with_outside_policy(OutsidePolicy::Clamp)
+                        .unwrap()
+                })
+            },
+        )
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(200))]
 
@@ -1263,6 +1384,67 @@ mod tests {
                         ),
                     }
                 }
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(400))]
+
+        /// Against the independent oracle (exact rational clipping of every cell's closed
+        /// square, no walk): the plain walk crosses exactly the oracle's cells (along lines,
+        /// through corners, vertical, of zero length, ends on the extent's edge or beyond it);
+        /// the plain walk's minimum is the oracle's to 1e-12 (the crossing parameters are
+        /// rounded divisions); and the fast check never calls clear a segment that the oracle
+        /// finds below the floor by more than that tolerance, and is the oracle's value, to the
+        /// same tolerance, wherever it reports a violation.
+        #[test]
+        fn the_checks_agree_with_an_independent_oracle(
+            grid in lattice_grid(),
+            a in (-8i64..=72, -8i64..=72, 0.0f64..4.0),
+            b in (-8i64..=72, -8i64..=72, 0.0f64..4.0),
+            snap in (0usize..4, any::<bool>(), any::<bool>()),
+            floor in -1.0f64..2.0,
+        ) {
+            let spec = *grid.spec();
+            // Ends as counts of 1/64 cell over a range a little wider than the grid; snapped
+            // to cell lines or half cells when asked, with a vertical or horizontal track.
+            let scale = |u: i64, n: usize| u * n as i64;
+            let quantum = [1, 8, 32, 64][snap.0];
+            let q = |u: i64| (u / quantum) * quantum;
+            let (ax, ay) = (q(scale(a.0, spec.columns)), q(scale(a.1, spec.rows)));
+            let (mut bx, mut by) = (q(scale(b.0, spec.columns)), q(scale(b.1, spec.rows)));
+            if snap.1 {
+                bx = ax;
+            }
+            if snap.2 {
+                by = ay;
+            }
+            let size = spec.cell_size_x;
+            let point = |x: i64, y: i64, z: f64| Point3::new(
+                spec.origin.x + x as f64 * size / 64.0,
+                spec.origin.y + y as f64 * size / 64.0,
+                z,
+            );
+            let (pa, pb) = (point(ax, ay, a.2), point(bx, by, b.2));
+            let (cells, expected) = oracle(&grid, (ax, ay, a.2), (bx, by, b.2));
+            let mut walked: Vec<(usize, usize)> = plain_pieces(&grid, &pa, &pb)
+                .into_iter()
+                .map(|(i, j, _, _)| (i, j))
+                .collect();
+            walked.dedup();
+            let mut cells = cells;
+            cells.sort_unstable();
+            prop_assert_eq!(&walked, &cells);
+            let tolerance = 1e-12 * expected.abs().max(1.0);
+            let plain = grid.exact_clearance(&pa, &pb, HeightLookup::Cell).unwrap().minimum;
+            prop_assert!((plain - expected).abs() <= tolerance, "plain {plain} oracle {expected}");
+            let pyramid = MaxPyramid::new(&grid, HeightLookup::Cell);
+            let fast = grid.exact_clearance_floored(&pyramid, &pa, &pb, floor).unwrap();
+            if fast >= floor {
+                prop_assert!(expected >= floor - tolerance, "clear {fast}, oracle {expected}, floor {floor}");
+            } else {
+                prop_assert!((fast - expected).abs() <= tolerance, "fast {fast} oracle {expected}");
             }
         }
     }
