@@ -153,9 +153,12 @@ impl MaxPyramid {
     /// Whether it was built from a grid of this spec and these heights' mean and maximum (a
     /// cheap guard against a pyramid of another grid).
     fn fits(&self, grid: &HeightGrid) -> bool {
+        // One read of the grid's cached statistics (two reads cost one `OnceLock` look-up
+        // each, on every segment).
+        let stats = grid.stats();
         *grid.spec() == self.spec
-            && grid.mean_height().to_bits() == self.mean.to_bits()
-            && grid.max_height().to_bits() == self.highest.to_bits()
+            && stats.mean.to_bits() == self.mean.to_bits()
+            && stats.max.to_bits() == self.highest.to_bits()
     }
 }
 
@@ -600,6 +603,55 @@ fn least(a: f64, b: f64) -> f64 {
     if b < a { b } else { a }
 }
 
+/// (a) The whole segment against the highest terrain of the at most 2 x 2 blocks of the
+/// finest level that hold every cell it may touch (one cell beyond the end points' cells each
+/// way covers a line touched through rounding, one more the guess): the bound if it clears the
+/// floor. Needs nothing of the walks' setup, so it runs before it (about a quarter of a plan's
+/// segments clear here).
+#[inline(always)]
+fn quick(
+    grid: &HeightGrid,
+    pyramid: &MaxPyramid,
+    start: &Point3<f64>,
+    end: &Point3<f64>,
+    floor: f64,
+) -> Option<f64> {
+    // The lowest altitude of the segment, to below rounding: `start + rise t` is monotone in
+    // `t`, so its least is at `t = 0` or `t = 1`, and [`lerp`] gives `end` at `t = 1`.
+    let lowest = least(least(start.z, end.z), start.z + (end.z - start.z));
+    let spec = grid.spec();
+    let (inv_dx, inv_dy) = grid.inv_cell_sizes();
+    let span = |a: f64, b: f64, origin: f64, inv_spacing: f64, cells: usize| {
+        // The reciprocal's guess is within one cell of the edge rule's cell.
+        let last = cells as i64 - 1;
+        let guess = |v: f64| ((v - origin) * inv_spacing) as i64;
+        let (ga, gb) = (guess(a), guess(b));
+        (
+            (ga.min(gb) - 2).clamp(0, last) as usize,
+            (ga.max(gb) + 2).clamp(0, last) as usize,
+        )
+    };
+    let (x_low, x_high) = span(start.x, end.x, spec.origin.x, inv_dx, spec.columns);
+    let (y_low, y_high) = span(start.y, end.y, spec.origin.y, inv_dy, spec.rows);
+    for (k, level) in pyramid.levels.iter().enumerate() {
+        // Blocks of `8^(k + 1)` cells: a shift, not a division.
+        let shift = SHIFT * (k as u32 + 1);
+        let (bx0, bx1) = (x_low >> shift, x_high >> shift);
+        let (by0, by1) = (y_low >> shift, y_high >> shift);
+        if bx1 - bx0 <= 1 && by1 - by0 <= 1 {
+            let m = &level.maxima;
+            let c = level.columns;
+            let highest = m[by0 * c + bx0]
+                .max(m[by0 * c + bx1])
+                .max(m[by1 * c + bx0])
+                .max(m[by1 * c + bx1]);
+            let bound = lowest - highest;
+            return (bound >= floor).then_some(bound);
+        }
+    }
+    None
+}
+
 thread_local! {
     /// The waiting blocks of one segment, kept between segments (no allocation, no zeroing,
     /// per segment).
@@ -615,46 +667,6 @@ impl CellCheck<'_> {
         } else {
             self.start_z + self.rise * t
         }
-    }
-
-    /// (a) The whole segment against the highest terrain of the at most 2 x 2 blocks of the
-    /// finest level that hold every cell it may touch (one cell beyond the end points' cells
-    /// each way covers a line touched through rounding, one more the guess): the bound if it
-    /// clears the floor.
-    #[inline(always)]
-    fn quick(&self, pyramid: &MaxPyramid, end: &Point3<f64>, floor: f64) -> Option<f64> {
-        // The lowest altitude of the segment, to below rounding: `start + rise t` is monotone
-        // in `t`, so its least is at `t = 0` or `t = 1`, and [`lerp`] gives `end` at `t = 1`.
-        let lowest = least(least(self.start_z, self.end_z), self.start_z + self.rise);
-        let span = |axis: &Axis, b: f64| {
-            // The reciprocal's guess is within one cell of the edge rule's cell.
-            let last = axis.cells as i64 - 1;
-            let guess = |v: f64| ((v - axis.origin) * axis.inv_spacing) as i64;
-            let (ga, gb) = (guess(axis.a), guess(b));
-            (
-                (ga.min(gb) - 2).clamp(0, last) as usize,
-                (ga.max(gb) + 2).clamp(0, last) as usize,
-            )
-        };
-        let (x_low, x_high) = span(&self.x, end.x);
-        let (y_low, y_high) = span(&self.y, end.y);
-        for (k, level) in pyramid.levels.iter().enumerate() {
-            // Blocks of `8^(k + 1)` cells: a shift, not a division.
-            let shift = SHIFT * (k as u32 + 1);
-            let (bx0, bx1) = (x_low >> shift, x_high >> shift);
-            let (by0, by1) = (y_low >> shift, y_high >> shift);
-            if bx1 - bx0 <= 1 && by1 - by0 <= 1 {
-                let m = &level.maxima;
-                let c = level.columns;
-                let highest = m[by0 * c + bx0]
-                    .max(m[by0 * c + bx1])
-                    .max(m[by1 * c + bx0])
-                    .max(m[by1 * c + bx1]);
-                let bound = lowest - highest;
-                return (bound >= floor).then_some(bound);
-            }
-        }
-        None
     }
 
     /// Steps (b) and (c) of [`HeightGrid::cell_floored`]; `RISING`: `rise >= 0`, where the
@@ -969,10 +981,10 @@ impl HeightGrid {
         end: &Point3<f64>,
         floor: f64,
     ) -> f64 {
-        let check = CellCheck::new(self, start, end);
-        if let Some(bound) = check.quick(pyramid, end, floor) {
+        if let Some(bound) = quick(self, pyramid, start, end, floor) {
             return bound;
         }
+        let check = CellCheck::new(self, start, end);
         // (b) The blocks of level 1 along the whole segment, (c) those that may hold a value
         // below the floor walked cell by cell.
         if check.rise >= 0.0 {
