@@ -762,6 +762,7 @@ impl CellCheck<'_> {
         let maxima = blocks.maxima.as_slice();
         let columns = blocks.columns;
         let (z0, rise, z1) = (self.start_z, self.rise, self.end_z);
+        let z_one = least(z0 + rise, z1);
         let (x_step, y_step) = (x.step, y.step);
         let (x_line_step, y_line_step) = (x.sign * BRANCHING as f64, y.sign * BRANCHING as f64);
         let mut cleared = f64::INFINITY;
@@ -772,9 +773,12 @@ impl CellCheck<'_> {
             let low = if RISING {
                 // The end altitude is the highest: the minimum with it only matters at `t = 1`.
                 least(z0 + rise * ta, z1)
+            } else if tb >= 1.0 {
+                // `tb` is at most 1 (a piece ends at an exit not beyond 1, or at 1): this is
+                // `least(z0 + rise * tb, z1)` at `tb = 1`, computed once.
+                z_one
             } else {
-                let low = z0 + rise * tb;
-                if tb >= 1.0 { least(low, z1) } else { low }
+                z0 + rise * tb
             };
             let bound = low - maxima[j * columns + i];
             if bound >= floor {
@@ -863,6 +867,16 @@ impl CellCheck<'_> {
         let (y_starts, ny) = self
             .y
             .child_starts(y_range, w.entered & ACROSS_Y != 0, w.enter);
+        // One start on each axis but for a fixed axis along a cell line: the common case
+        // without the loops.
+        if nx == 1 && ny == 1 {
+            return self.walk_cells::<RISING>(
+                (x_starts[0], y_starts[0]),
+                (x_range.1, y_range.1),
+                w.enter,
+                probe,
+            );
+        }
         let mut lowest = f64::INFINITY;
         for &cx in &x_starts[..nx] {
             for &cy in &y_starts[..ny] {
