@@ -153,9 +153,12 @@ impl MaxPyramid {
     /// Whether it was built from a grid of this spec and these heights' mean and maximum (a
     /// cheap guard against a pyramid of another grid).
     fn fits(&self, grid: &HeightGrid) -> bool {
+        // One read of the grid's cached statistics (two reads cost one `OnceLock` look-up
+        // each, on every segment).
+        let stats = grid.stats();
         *grid.spec() == self.spec
-            && grid.mean_height().to_bits() == self.mean.to_bits()
-            && grid.max_height().to_bits() == self.highest.to_bits()
+            && stats.mean.to_bits() == self.mean.to_bits()
+            && stats.max.to_bits() == self.highest.to_bits()
     }
 }
 
@@ -600,6 +603,55 @@ fn least(a: f64, b: f64) -> f64 {
     if b < a { b } else { a }
 }
 
+/// (a) The whole segment against the highest terrain of the at most 2 x 2 blocks of the
+/// finest level that hold every cell it may touch (one cell beyond the end points' cells each
+/// way covers a line touched through rounding, one more the guess): the bound if it clears the
+/// floor. Needs nothing of the walks' setup, so it runs before it (about a quarter of a plan's
+/// segments clear here).
+#[inline(always)]
+fn quick(
+    grid: &HeightGrid,
+    pyramid: &MaxPyramid,
+    start: &Point3<f64>,
+    end: &Point3<f64>,
+    floor: f64,
+) -> Option<f64> {
+    // The lowest altitude of the segment, to below rounding: `start + rise t` is monotone in
+    // `t`, so its least is at `t = 0` or `t = 1`, and [`lerp`] gives `end` at `t = 1`.
+    let lowest = least(least(start.z, end.z), start.z + (end.z - start.z));
+    let spec = grid.spec();
+    let (inv_dx, inv_dy) = grid.inv_cell_sizes();
+    let span = |a: f64, b: f64, origin: f64, inv_spacing: f64, cells: usize| {
+        // The reciprocal's guess is within one cell of the edge rule's cell.
+        let last = cells as i64 - 1;
+        let guess = |v: f64| ((v - origin) * inv_spacing) as i64;
+        let (ga, gb) = (guess(a), guess(b));
+        (
+            (ga.min(gb) - 2).clamp(0, last) as usize,
+            (ga.max(gb) + 2).clamp(0, last) as usize,
+        )
+    };
+    let (x_low, x_high) = span(start.x, end.x, spec.origin.x, inv_dx, spec.columns);
+    let (y_low, y_high) = span(start.y, end.y, spec.origin.y, inv_dy, spec.rows);
+    for (k, level) in pyramid.levels.iter().enumerate() {
+        // Blocks of `8^(k + 1)` cells: a shift, not a division.
+        let shift = SHIFT * (k as u32 + 1);
+        let (bx0, bx1) = (x_low >> shift, x_high >> shift);
+        let (by0, by1) = (y_low >> shift, y_high >> shift);
+        if bx1 - bx0 <= 1 && by1 - by0 <= 1 {
+            let m = &level.maxima;
+            let c = level.columns;
+            let highest = m[by0 * c + bx0]
+                .max(m[by0 * c + bx1])
+                .max(m[by1 * c + bx0])
+                .max(m[by1 * c + bx1]);
+            let bound = lowest - highest;
+            return (bound >= floor).then_some(bound);
+        }
+    }
+    None
+}
+
 thread_local! {
     /// The waiting blocks of one segment, kept between segments (no allocation, no zeroing,
     /// per segment).
@@ -615,46 +667,6 @@ impl CellCheck<'_> {
         } else {
             self.start_z + self.rise * t
         }
-    }
-
-    /// (a) The whole segment against the highest terrain of the at most 2 x 2 blocks of the
-    /// finest level that hold every cell it may touch (one cell beyond the end points' cells
-    /// each way covers a line touched through rounding, one more the guess): the bound if it
-    /// clears the floor.
-    #[inline(always)]
-    fn quick(&self, pyramid: &MaxPyramid, end: &Point3<f64>, floor: f64) -> Option<f64> {
-        // The lowest altitude of the segment, to below rounding: `start + rise t` is monotone
-        // in `t`, so its least is at `t = 0` or `t = 1`, and [`lerp`] gives `end` at `t = 1`.
-        let lowest = least(least(self.start_z, self.end_z), self.start_z + self.rise);
-        let span = |axis: &Axis, b: f64| {
-            // The reciprocal's guess is within one cell of the edge rule's cell.
-            let last = axis.cells as i64 - 1;
-            let guess = |v: f64| ((v - axis.origin) * axis.inv_spacing) as i64;
-            let (ga, gb) = (guess(axis.a), guess(b));
-            (
-                (ga.min(gb) - 2).clamp(0, last) as usize,
-                (ga.max(gb) + 2).clamp(0, last) as usize,
-            )
-        };
-        let (x_low, x_high) = span(&self.x, end.x);
-        let (y_low, y_high) = span(&self.y, end.y);
-        for (k, level) in pyramid.levels.iter().enumerate() {
-            // Blocks of `8^(k + 1)` cells: a shift, not a division.
-            let shift = SHIFT * (k as u32 + 1);
-            let (bx0, bx1) = (x_low >> shift, x_high >> shift);
-            let (by0, by1) = (y_low >> shift, y_high >> shift);
-            if bx1 - bx0 <= 1 && by1 - by0 <= 1 {
-                let m = &level.maxima;
-                let c = level.columns;
-                let highest = m[by0 * c + bx0]
-                    .max(m[by0 * c + bx1])
-                    .max(m[by1 * c + bx0])
-                    .max(m[by1 * c + bx1]);
-                let bound = lowest - highest;
-                return (bound >= floor).then_some(bound);
-            }
-        }
-        None
     }
 
     /// Steps (b) and (c) of [`HeightGrid::cell_floored`]; `RISING`: `rise >= 0`, where the
@@ -750,6 +762,7 @@ impl CellCheck<'_> {
         let maxima = blocks.maxima.as_slice();
         let columns = blocks.columns;
         let (z0, rise, z1) = (self.start_z, self.rise, self.end_z);
+        let z_one = least(z0 + rise, z1);
         let (x_step, y_step) = (x.step, y.step);
         let (x_line_step, y_line_step) = (x.sign * BRANCHING as f64, y.sign * BRANCHING as f64);
         let mut cleared = f64::INFINITY;
@@ -760,9 +773,12 @@ impl CellCheck<'_> {
             let low = if RISING {
                 // The end altitude is the highest: the minimum with it only matters at `t = 1`.
                 least(z0 + rise * ta, z1)
+            } else if tb >= 1.0 {
+                // `tb` is at most 1 (a piece ends at an exit not beyond 1, or at 1): this is
+                // `least(z0 + rise * tb, z1)` at `tb = 1`, computed once.
+                z_one
             } else {
-                let low = z0 + rise * tb;
-                if tb >= 1.0 { least(low, z1) } else { low }
+                z0 + rise * tb
             };
             let bound = low - maxima[j * columns + i];
             if bound >= floor {
@@ -851,6 +867,16 @@ impl CellCheck<'_> {
         let (y_starts, ny) = self
             .y
             .child_starts(y_range, w.entered & ACROSS_Y != 0, w.enter);
+        // One start on each axis but for a fixed axis along a cell line: the common case
+        // without the loops.
+        if nx == 1 && ny == 1 {
+            return self.walk_cells::<RISING>(
+                (x_starts[0], y_starts[0]),
+                (x_range.1, y_range.1),
+                w.enter,
+                probe,
+            );
+        }
         let mut lowest = f64::INFINITY;
         for &cx in &x_starts[..nx] {
             for &cy in &y_starts[..ny] {
@@ -969,10 +995,10 @@ impl HeightGrid {
         end: &Point3<f64>,
         floor: f64,
     ) -> f64 {
-        let check = CellCheck::new(self, start, end);
-        if let Some(bound) = check.quick(pyramid, end, floor) {
+        if let Some(bound) = quick(self, pyramid, start, end, floor) {
             return bound;
         }
+        let check = CellCheck::new(self, start, end);
         // (b) The blocks of level 1 along the whole segment, (c) those that may hold a value
         // below the floor walked cell by cell.
         if check.rise >= 0.0 {
@@ -1224,6 +1250,127 @@ mod tests {
         }
     }
 
+    /// A fraction `numerator / denominator` with a positive denominator, for the oracle below.
+    #[derive(Clone, Copy)]
+    struct Ratio(i128, i128);
+
+    impl Ratio {
+        fn new(numerator: i128, denominator: i128) -> Self {
+            if denominator < 0 {
+                Ratio(-numerator, -denominator)
+            } else {
+                Ratio(numerator, denominator)
+            }
+        }
+
+        fn less(self, other: Ratio) -> bool {
+            self.0 * other.1 < other.0 * self.1
+        }
+
+        fn value(self) -> f64 {
+            self.0 as f64 / self.1 as f64
+        }
+    }
+
+    /// An independent oracle of the exact check on a lattice where every coordinate is an
+    /// integer count of `1 / 64` cell (cell sizes powers of two, the origin an integer): every
+    /// cell whose closed square meets the closed ground track, found by exact rational
+    /// clipping (no walk), and for each the lowest altitude over the parameters where the
+    /// track is in it (`z` is linear in `t`: an end of that interval), minus its height. The
+    /// first and last cell of each axis extend to infinity (the clamp policy). Returns the cells
+    /// and the minimum.
+    fn oracle(
+        grid: &HeightGrid,
+        (ax, ay, za): (i64, i64, f64),
+        (bx, by, zb): (i64, i64, f64),
+    ) -> (Vec<(usize, usize)>, f64) {
+        let spec = *grid.spec();
+        let (dx, dy) = (i128::from(bx - ax), i128::from(by - ay));
+        // The parameters where one axis's coordinate is in `[low, high]` (`None`: unbounded).
+        let interval = |a: i64, d: i128, low: Option<i128>, high: Option<i128>| {
+            let (mut lo, mut hi) = (Ratio(0, 1), Ratio(1, 1));
+            let a = i128::from(a);
+            if d == 0 {
+                let inside = low.is_none_or(|l| l <= a) && high.is_none_or(|h| a <= h);
+                return inside.then_some((lo, hi));
+            }
+            for (bound, is_low) in [(low, true), (high, false)] {
+                if let Some(b) = bound {
+                    let t = Ratio::new(b - a, d);
+                    // Entering across the bound when moving towards the inside.
+                    if (d > 0) == is_low {
+                        if lo.less(t) {
+                            lo = t;
+                        }
+                    } else if t.less(hi) {
+                        hi = t;
+                    }
+                }
+            }
+            (!hi.less(lo)).then_some((lo, hi))
+        };
+        let rise = zb - za;
+        let mut cells = Vec::new();
+        let mut minimum = f64::INFINITY;
+        for j in 0..spec.rows {
+            let y_low = (j > 0).then_some(64 * j as i128);
+            let y_high = (j + 1 < spec.rows).then_some(64 * (j as i128 + 1));
+            let Some((ylo, yhi)) = interval(ay, dy, y_low, y_high) else {
+                continue;
+            };
+            for i in 0..spec.columns {
+                let x_low = (i > 0).then_some(64 * i as i128);
+                let x_high = (i + 1 < spec.columns).then_some(64 * (i as i128 + 1));
+                let Some((xlo, xhi)) = interval(ax, dx, x_low, x_high) else {
+                    continue;
+                };
+                let lo = if xlo.less(ylo) { ylo } else { xlo };
+                let hi = if xhi.less(yhi) { xhi } else { yhi };
+                if hi.less(lo) {
+                    continue;
+                }
+                cells.push((i, j));
+                let t = if rise >= 0.0 { lo } else { hi };
+                let z = if t.0 == t.1 {
+                    zb
+                } else {
+                    za + rise * t.value()
+                };
+                minimum = minimum.min(z - grid.heights()[j * spec.columns + i]);
+            }
+        }
+        (cells, minimum)
+    }
+
+    /// A grid on the oracle's lattice: the origin at integer coordinates, square cells of a
+    /// power of two.
+    fn lattice_grid() -> impl Strategy<Value = HeightGrid> {
+        (1usize..40, 1usize..40, -2i32..=1, any::<bool>()).prop_flat_map(
+            |(columns, rows, power, lattice)| {
+                proptest::collection::vec(0.0f64..3.0, columns * rows).prop_map(move |heights| {
+                    let heights = if lattice {
+                        heights.iter().map(|h| (h * 2.0).round() / 2.0).collect()
+                    } else {
+                        heights
+                    };
+                    let size = 2f64.powi(power);
+                    let spec = GridSpec {
+                        columns,
+                        rows,
+                        origin: Point2::new(-3.0, 5.0),
+                        cell_size_x: size,
+                        cell_size_y: size,
+                        unit: LengthUnit::Kilometre,
+                    };
+                    HeightGrid::new(spec, heights)
+                        .unwrap()
+                        .with_outside_policy(OutsidePolicy::Clamp)
+                        .unwrap()
+                })
+            },
+        )
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(200))]
 
@@ -1263,6 +1410,67 @@ mod tests {
                         ),
                     }
                 }
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(400))]
+
+        /// Against the independent oracle (exact rational clipping of every cell's closed
+        /// square, no walk): the plain walk crosses exactly the oracle's cells (along lines,
+        /// through corners, vertical, of zero length, ends on the extent's edge or beyond it);
+        /// the plain walk's minimum is the oracle's to 1e-12 (the crossing parameters are
+        /// rounded divisions); and the fast check never calls clear a segment that the oracle
+        /// finds below the floor by more than that tolerance, and is the oracle's value, to the
+        /// same tolerance, wherever it reports a violation.
+        #[test]
+        fn the_checks_agree_with_an_independent_oracle(
+            grid in lattice_grid(),
+            a in (-8i64..=72, -8i64..=72, 0.0f64..4.0),
+            b in (-8i64..=72, -8i64..=72, 0.0f64..4.0),
+            snap in (0usize..4, any::<bool>(), any::<bool>()),
+            floor in -1.0f64..2.0,
+        ) {
+            let spec = *grid.spec();
+            // Ends as counts of 1/64 cell over a range a little wider than the grid; snapped
+            // to cell lines or half cells when asked, with a vertical or horizontal track.
+            let scale = |u: i64, n: usize| u * n as i64;
+            let quantum = [1, 8, 32, 64][snap.0];
+            let q = |u: i64| (u / quantum) * quantum;
+            let (ax, ay) = (q(scale(a.0, spec.columns)), q(scale(a.1, spec.rows)));
+            let (mut bx, mut by) = (q(scale(b.0, spec.columns)), q(scale(b.1, spec.rows)));
+            if snap.1 {
+                bx = ax;
+            }
+            if snap.2 {
+                by = ay;
+            }
+            let size = spec.cell_size_x;
+            let point = |x: i64, y: i64, z: f64| Point3::new(
+                spec.origin.x + x as f64 * size / 64.0,
+                spec.origin.y + y as f64 * size / 64.0,
+                z,
+            );
+            let (pa, pb) = (point(ax, ay, a.2), point(bx, by, b.2));
+            let (cells, expected) = oracle(&grid, (ax, ay, a.2), (bx, by, b.2));
+            let mut walked: Vec<(usize, usize)> = plain_pieces(&grid, &pa, &pb)
+                .into_iter()
+                .map(|(i, j, _, _)| (i, j))
+                .collect();
+            walked.dedup();
+            let mut cells = cells;
+            cells.sort_unstable();
+            prop_assert_eq!(&walked, &cells);
+            let tolerance = 1e-12 * expected.abs().max(1.0);
+            let plain = grid.exact_clearance(&pa, &pb, HeightLookup::Cell).unwrap().minimum;
+            prop_assert!((plain - expected).abs() <= tolerance, "plain {plain} oracle {expected}");
+            let pyramid = MaxPyramid::new(&grid, HeightLookup::Cell);
+            let fast = grid.exact_clearance_floored(&pyramid, &pa, &pb, floor).unwrap();
+            if fast >= floor {
+                prop_assert!(expected >= floor - tolerance, "clear {fast}, oracle {expected}, floor {floor}");
+            } else {
+                prop_assert!((fast - expected).abs() <= tolerance, "fast {fast} oracle {expected}");
             }
         }
     }
