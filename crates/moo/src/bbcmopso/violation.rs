@@ -48,7 +48,20 @@ impl ViolationScale {
 
     /// Raises the maxima to include one solution's constraint values (inequalities first,
     /// then equalities, as [`crate::Problem::evaluate`] writes them).
+    #[inline]
     pub fn include(&mut self, constraints: &[f64]) {
+        // Two constraints (BNH, the common case): the same comparisons without the loop.
+        if let ([max_0, max_1], [c_0, c_1, ..]) = (self.maxima.as_mut_slice(), constraints) {
+            let violation_0 = constraint_violation(0, *c_0, self.num_inequality, self.tolerance);
+            if violation_0 > *max_0 {
+                *max_0 = violation_0;
+            }
+            let violation_1 = constraint_violation(1, *c_1, self.num_inequality, self.tolerance);
+            if violation_1 > *max_1 {
+                *max_1 = violation_1;
+            }
+            return;
+        }
         for (j, (max, &value)) in self.maxima.iter_mut().zip(constraints).enumerate() {
             let violation = constraint_violation(j, value, self.num_inequality, self.tolerance);
             if violation > *max {
@@ -69,27 +82,39 @@ impl ViolationScale {
     /// The solution should belong to the set the maxima were taken over, so that every ratio
     /// lies in `[0, 1]`; a positive violation of a constraint whose maximum is 0 counts as 1
     /// (the largest ratio) rather than infinity.
+    #[inline]
     pub fn degree(&self, constraints: &[f64]) -> f64 {
         if self.maxima.is_empty() {
             return 0.0;
+        }
+        // Two constraints (BNH, the common case): the same two ratios summed in the same order
+        // (the iterator's sum starts from -0.0, and `-0.0 + r` is `r`), without the loop.
+        if let (&[max_0, max_1], &[c_0, c_1, ..]) = (self.maxima.as_slice(), constraints) {
+            let sum = -0.0 + self.ratio(0, c_0, max_0) + self.ratio(1, c_1, max_1);
+            return sum / 2.0;
         }
         let sum: f64 = self
             .maxima
             .iter()
             .zip(constraints)
             .enumerate()
-            .map(|(j, (&max, &value))| {
-                let violation = constraint_violation(j, value, self.num_inequality, self.tolerance);
-                if violation <= 0.0 {
-                    0.0
-                } else if max > 0.0 {
-                    violation / max
-                } else {
-                    1.0
-                }
-            })
+            .map(|(j, (&max, &value))| self.ratio(j, value, max))
             .sum();
         sum / self.maxima.len() as f64
+    }
+
+    /// Constraint `j`'s term of [`Self::degree`]: `dc_j / dc_max_j` for the value `value`,
+    /// 0 when it is satisfied and 1 when no member of the set violates it.
+    #[inline]
+    fn ratio(&self, j: usize, value: f64, max: f64) -> f64 {
+        let violation = constraint_violation(j, value, self.num_inequality, self.tolerance);
+        if violation <= 0.0 {
+            0.0
+        } else if max > 0.0 {
+            violation / max
+        } else {
+            1.0
+        }
     }
 }
 
@@ -156,6 +181,35 @@ mod tests {
 
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(128))]
+        /// The two-constraint path (its own code) against the definition written out: the
+        /// maxima of the violations and the mean of the ratios, bit for bit.
+        #[test]
+        fn two_constraints_match_the_definition(
+            rows in proptest::collection::vec(proptest::collection::vec(-2.0f64..2.0, 2), 1..10),
+            num_inequality in 0usize..=2,
+            other in proptest::collection::vec(-3.0f64..3.0, 2),
+        ) {
+            let delta = 0.1;
+            let mut s = ViolationScale::new(2, num_inequality, delta);
+            let violation = |j: usize, c: f64| constraint_violation(j, c, num_inequality, delta);
+            let mut maxima = [0.0f64; 2];
+            for r in &rows {
+                s.include(r);
+                for j in 0..2 {
+                    maxima[j] = maxima[j].max(violation(j, r[j]));
+                }
+            }
+            proptest::prop_assert_eq!(s.maxima(), &maxima[..]);
+            for r in rows.iter().chain([&other]) {
+                let ratio = |j: usize| {
+                    let v = violation(j, r[j]);
+                    if v <= 0.0 { 0.0 } else if maxima[j] > 0.0 { v / maxima[j] } else { 1.0 }
+                };
+                let expected = (ratio(0) + ratio(1)) / 2.0;
+                proptest::prop_assert_eq!(s.degree(r).to_bits(), expected.to_bits());
+            }
+        }
+
         #[test]
         fn degree_lies_in_unit_interval_and_is_zero_iff_feasible(
             rows in proptest::collection::vec(proptest::collection::vec(-2.0f64..2.0, 3), 1..10)
