@@ -68,8 +68,15 @@ impl AngleCandidates {
                 frame.map_into(point, mapped);
             }
         }
-        self.inverse_norms
-            .extend(self.mapped.chunks_exact(num_objectives).map(inverse_norm));
+        if num_objectives == 2 {
+            // The same expression with the length a constant (the sum unrolled): the same bits.
+            let (pairs, _) = self.mapped.as_chunks::<2>();
+            self.inverse_norms
+                .extend(pairs.iter().map(|pair| inverse_norm(pair)));
+        } else {
+            self.inverse_norms
+                .extend(self.mapped.chunks_exact(num_objectives).map(inverse_norm));
+        }
         if num_objectives == 2 && self.inverse_norms.len() >= ANGLE_INDEX_MIN_MEMBERS {
             self.index
                 .get_or_insert_with(AngleIndex::default)

@@ -107,6 +107,13 @@ fn bucket(q: f64) -> usize {
     ((sum.to_bits() & 0x3ff) as usize).min(BUCKETS - 1)
 }
 
+/// Whether a member satisfies the index's bounds: finite, and a length in range or exactly a
+/// zero inverse length.
+#[inline]
+fn bounded([x, y]: [f64; 2], inverse: f64) -> bool {
+    x.is_finite() && y.is_finite() && (inverse == 0.0 || norm_in_range(x * x + y * y))
+}
+
 /// The members of one reserve set (two objectives) after the prefix, in words of [`WORD`] by
 /// index, each word's members grouped by pseudo-angle as bit masks.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -148,23 +155,28 @@ impl AngleIndex {
         if self.masks.len() < self.words * STRIDE {
             self.masks.resize(self.words * STRIDE, 0);
         }
-        for (j, (member, &inverse)) in mapped.chunks_exact(2).zip(inverse_norms).enumerate() {
-            let (x, y) = (member[0], member[1]);
-            let bounded =
-                x.is_finite() && y.is_finite() && (inverse == 0.0 || norm_in_range(x * x + y * y));
-            if !bounded {
+        let (members, _) = mapped.as_chunks::<2>();
+        let (prefix_members, rest) = members.split_at(self.prefix);
+        let (prefix_inverses, rest_inverses) = inverse_norms.split_at(self.prefix);
+        if !prefix_members
+            .iter()
+            .zip(prefix_inverses)
+            .all(|(&member, &inverse)| bounded(member, inverse))
+        {
+            self.usable = false;
+            return;
+        }
+        self.slots.reserve(rest.len());
+        for (offset, (&[x, y], &inverse)) in rest.iter().zip(rest_inverses).enumerate() {
+            if !bounded([x, y], inverse) {
                 self.usable = false;
                 return;
-            }
-            if j < self.prefix {
-                continue;
             }
             let k = if inverse == 0.0 {
                 BUCKETS
             } else {
                 bucket(pseudo_angle(x, y))
             };
-            let offset = j - self.prefix;
             let slot = (offset / WORD) * STRIDE + k;
             self.masks[slot] |= 1 << (offset % WORD);
             self.slots.push(slot as u32);
