@@ -467,7 +467,15 @@ impl State {
         // The swarm is mapped twice (once per frame) only in the normalised space; with raw
         // angles both frames are the identity.
         let swarm_objectives = self.swarm.all_objectives();
-        self.mapped_swarm.clear();
+        if matches!(space, AngleSpace::Raw) {
+            // Both frames are the identity, whose map `(v - 0) * 1` is `v` itself (signed zeros
+            // included): two copies.
+            self.mapped_swarm.clear();
+            self.mapped_swarm.extend_from_slice(swarm_objectives);
+            self.mapped_swarm.extend_from_slice(swarm_objectives);
+            return;
+        }
+        // Every element is written below: resized, not cleared.
         self.mapped_swarm.resize(2 * swarm_objectives.len(), 0.0);
         let (in_feasible, in_infeasible) = self.mapped_swarm.split_at_mut(swarm_objectives.len());
         for ((point, a), b) in swarm_objectives
