@@ -446,6 +446,8 @@ impl Population {
     }
 
     /// Copies row `j` of `source` (same dimensions) over row `i` of `self`, every buffer.
+    /// Inlined into BB-CMOPSO's moves, its only caller (generic, compiled in the caller's crate).
+    #[inline]
     pub(crate) fn copy_row_from(&mut self, i: usize, source: &Population, j: usize) {
         self.debug_assert_same_shape(source);
         for (data, from, width) in [

@@ -258,6 +258,7 @@ struct MoveContext<'a> {
 }
 
 /// Copies row `j` of `source` over row `i` of `target` (same shape).
+#[inline]
 fn copy_row(target: &mut Population, i: usize, source: &Population, j: usize) {
     target.copy_row_from(i, source, j);
 }
@@ -394,11 +395,10 @@ impl State {
             }
             LeaderSource::None => None,
         };
+        // The population's small-row copy (no `memcpy` call for a few variables).
         match chosen {
-            Some(x) => self.leader.copy_from_slice(x),
-            None => self
-                .leader
-                .copy_from_slice(self.personal_bests.variables(i)),
+            Some(x) => crate::population::copy_row(&mut self.leader, x),
+            None => crate::population::copy_row(&mut self.leader, self.personal_bests.variables(i)),
         }
         // (2) The personal best (Section 5.1.2), by the normalised violation degree.
         let position_degree = self.scale.degree(self.swarm.constraints(i));
