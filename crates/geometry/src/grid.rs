@@ -1257,19 +1257,25 @@ mod tests {
         assert_eq!(cell_index(below, 0.0, 0.3, inv, 10), 2);
     }
 
-    /// The index of the clamped cell lookup: the cell `cell_of` finds inside the extent (the
-    /// edge rule, eastern and northern edges included), the nearest edge cell outside, and
-    /// always the cell whose value `cell_value_clamped` gives.
-    #[test]
-    fn cell_index_clamped_is_the_looked_up_cell() {
-        let spec = GridSpec {
+    /// A 4 x 3 grid of 0.5 x 0.25 cells: columns start at -1, -0.5, 0, 0.5; rows at 2, 2.25,
+    /// 2.5 (the hand-computed lookup cases below).
+    fn four_by_three_spec() -> GridSpec {
+        GridSpec {
             columns: 4,
             rows: 3,
             origin: Point2::new(-1.0, 2.0),
             cell_size_x: 0.5,
             cell_size_y: 0.25,
             unit: LengthUnit::Metre,
-        };
+        }
+    }
+
+    /// The index of the clamped cell lookup: the cell `cell_of` finds inside the extent (the
+    /// edge rule, eastern and northern edges included), the nearest edge cell outside, and
+    /// always the cell whose value `cell_value_clamped` gives.
+    #[test]
+    fn cell_index_clamped_is_the_looked_up_cell() {
+        let spec = four_by_three_spec();
         let grid = HeightGrid::from_fn(spec, |p| 10.0 * p.x + p.y).unwrap();
         // (x, y, column, row), by hand: columns start at -1, -0.5, 0, 0.5; rows at 2, 2.25, 2.5.
         let cases = [
@@ -1414,14 +1420,7 @@ mod tests {
     fn cell_indices_clamped_by_hand() {
         // The grid of `cell_index_clamped_is_the_looked_up_cell`: columns start at -1, -0.5, 0,
         // 0.5; rows at 2, 2.25, 2.5.
-        let spec = GridSpec {
-            columns: 4,
-            rows: 3,
-            origin: Point2::new(-1.0, 2.0),
-            cell_size_x: 0.5,
-            cell_size_y: 0.25,
-            unit: LengthUnit::Metre,
-        };
+        let spec = four_by_three_spec();
         let grid = HeightGrid::from_fn(spec, |p| p.x + p.y).unwrap();
         let xs = [-1.0, -0.5, -0.51, 0.99, 1.0, -7.0, 0.2, 5.0, f64::NAN];
         let ys = [2.0, 2.0, 2.26, 2.74, 2.75, 2.3, 9.0, -5.0, 2.6];
