@@ -15,7 +15,13 @@
 //! with the highest terrain of the at most 2 x 2 blocks of the finest level that hold it; if
 //! that fails, one walk over the blocks of level 1 (8 x 8 cells) along the whole segment
 //! clears those whose maximum lies at least `floor` below the segment's lowest altitude over
-//! the block's piece and keeps the others waiting; the waiting block of the lowest bound is
+//! the block's piece and keeps the others waiting. That walk runs under a walk over the blocks
+//! of level 2 (64 x 64 cells): a block of level 2 whose own bound clears the floor clears the
+//! blocks of level 1 in it (none of them could wait), and the walk over level 1 jumps to the
+//! next block of level 2 it must walk down (one axis's state is that block's line, the other
+//! axis's found from the point there and checked against the crossing parameters), so the
+//! blocks kept waiting are exactly those of the walk over level 1 alone (proptests, bit for
+//! bit: bounds, entries, lines of entry); the waiting block of the lowest bound is
 //! walked cell by cell first, then the others in the order of the segment, each only if its
 //! bound is below the lowest cell value found. Every walk is a stepped-axis walk whose
 //! crossing parameters are the plain cell walk's own floats: block lines are cell lines
@@ -678,6 +684,10 @@ impl CellCheck<'_> {
         probe: &mut impl Probe,
     ) -> f64 {
         let blocks = &pyramid.levels[0];
+        let ((_, nx), (_, ny)) = (self.x.start_blocks(SHIFT), self.y.start_blocks(SHIFT));
+        if pyramid.levels.len() >= 2 && nx == 1 && ny == 1 {
+            return self.floored_levels::<RISING>(pyramid, floor, probe);
+        }
         WAITING.with_borrow_mut(|waiting| {
             waiting.clear();
             let mut cleared = f64::INFINITY;
@@ -854,6 +864,318 @@ impl CellCheck<'_> {
         // The last piece, to the segment's end.
         offer(i, j, t, 1.0, entered, &mut cleared);
         cleared
+    }
+
+    /// Steps (b) and (c) over two levels: the blocks of level 2 (64 x 64 cells) along the
+    /// segment, each cleared by its own bound or walked down over its blocks of level 1 with
+    /// the very walk of [`CellCheck::walk_blocks`], in one pass that never restarts a block
+    /// it walks on into the next (see [`CellCheck::walk_levels`]).
+    fn floored_levels<const RISING: bool>(
+        &self,
+        pyramid: &MaxPyramid,
+        floor: f64,
+        probe: &mut impl Probe,
+    ) -> f64 {
+        WAITING.with_borrow_mut(|waiting| {
+            waiting.clear();
+            let cleared = self.walk_levels::<RISING>(pyramid, floor, waiting, probe);
+            self.walk_waiting::<RISING>(waiting, cleared, floor, probe)
+        })
+    }
+
+    /// The cursor of one axis at level 1 where the walk enters block `block` of level 2 at
+    /// `t` after a block of level 2 it did not walk down: the block's first child when the
+    /// segment came in across this axis's line, the start block on a fixed axis, else the
+    /// first child of `block` the segment leaves after `t` (the state the walk over level 1
+    /// would have there) and whether the one before it is left at `t` exactly (a corner of
+    /// level 1 on a line of level 2).
+    #[inline(always)]
+    fn reseed(
+        axis: &Axis,
+        block: usize,
+        children: usize,
+        across: bool,
+        start: usize,
+        t: f64,
+    ) -> (Cursor, Option<usize>) {
+        let far = axis.far(children);
+        let low = block << SHIFT;
+        let high = (low + BRANCHING).min(children) - 1;
+        let (first, last) = if axis.d < 0.0 {
+            (high, low)
+        } else {
+            (low, high)
+        };
+        if across {
+            return (axis.cursor(first, SHIFT, far), None);
+        }
+        if axis.d == 0.0 {
+            return (axis.cursor(start, SHIFT, far), None);
+        }
+        let guess = (axis.cell(axis.a + axis.d * t) >> SHIFT).clamp(low, high);
+        let mut cursor = axis.cursor(guess, SHIFT, far);
+        while cursor.exit <= t && cursor.index != last {
+            cursor = axis.cursor(cursor.index.wrapping_add(axis.step), SHIFT, far);
+        }
+        while cursor.index != first {
+            let before = axis.cursor(cursor.index.wrapping_sub(axis.step), SHIFT, far);
+            if before.exit < t {
+                break;
+            }
+            if before.exit == t {
+                return (cursor, Some(before.index));
+            }
+            cursor = before;
+        }
+        (cursor, None)
+    }
+
+    /// [`CellCheck::walk_blocks`] under a walk over the blocks of level 2: a block of level
+    /// 2 whose bound (the lowest altitude over its piece, to below rounding, minus its
+    /// highest terrain) clears the floor clears every block of level 1 in it (each of their
+    /// bounds is at least as high: a sub-piece, a lower maximum), and is not walked down;
+    /// the others are walked over level 1 from where the segment enters them, with the
+    /// state the walk of [`CellCheck::walk_blocks`] has there (carried on from the block
+    /// before when that one was walked down too, else found again by [`CellCheck::reseed`]),
+    /// so that the blocks of level 1 offered there are that walk's, with their pieces, bit
+    /// for bit (block lines of level 2 are lines of level 1, crossed at the same floats).
+    /// The blocks waiting are thus those of [`CellCheck::walk_blocks`], in the same order.
+    /// Needs one start block on each axis of level 1 and a pyramid of two levels at least.
+    #[inline(always)]
+    fn walk_levels<const RISING: bool>(
+        &self,
+        pyramid: &MaxPyramid,
+        floor: f64,
+        waiting: &mut Vec<Waiting>,
+        probe: &mut impl Probe,
+    ) -> f64 {
+        let (blocks, outer) = (&pyramid.levels[0], &pyramid.levels[1]);
+        let (x, y) = (&self.x, &self.y);
+        let (x_far, y_far) = (x.far(blocks.columns), y.far(blocks.rows));
+        let (x_far2, y_far2) = (x.far(outer.columns), y.far(outer.rows));
+        let ([i0, _], _) = x.start_blocks(SHIFT);
+        let ([j0, _], _) = y.start_blocks(SHIFT);
+        let (mut i, mut j) = (i0, j0);
+        let Cursor {
+            line: mut x_line,
+            exit: mut x_exit,
+            ..
+        } = x.cursor(i, SHIFT, x_far);
+        let Cursor {
+            line: mut y_line,
+            exit: mut y_exit,
+            ..
+        } = y.cursor(j, SHIFT, y_far);
+        let (mut bi, mut bj) = (i0 >> SHIFT, j0 >> SHIFT);
+        let Cursor {
+            line: mut x_line2,
+            exit: mut x_exit2,
+            ..
+        } = x.cursor(bi, 2 * SHIFT, x_far2);
+        let Cursor {
+            line: mut y_line2,
+            exit: mut y_exit2,
+            ..
+        } = y.cursor(bj, 2 * SHIFT, y_far2);
+        let maxima = blocks.maxima.as_slice();
+        let (maxima2, columns, columns2) = (outer.maxima.as_slice(), blocks.columns, outer.columns);
+        let (z0, rise, z1) = (self.start_z, self.rise, self.end_z);
+        let z_one = least(z0 + rise, z1);
+        let (x_step, y_step) = (x.step, y.step);
+        let (x_line_step, y_line_step) = (x.sign * BRANCHING as f64, y.sign * BRANCHING as f64);
+        let (x_line_step2, y_line_step2) = (
+            x_line_step * BRANCHING as f64,
+            y_line_step * BRANCHING as f64,
+        );
+        // The lowest altitude over `[ta, tb]`, to below rounding (as in `walk_blocks`).
+        let low = |ta: f64, tb: f64| {
+            if RISING {
+                least(z0 + rise * ta, z1)
+            } else if tb >= 1.0 {
+                z_one
+            } else {
+                z0 + rise * tb
+            }
+        };
+        let mut cleared = f64::INFINITY;
+        let mut offer = |i: usize, j: usize, ta: f64, tb: f64, entered: u8, cleared: &mut f64| {
+            probe.block(i, j, ta, tb);
+            let bound = low(ta, tb) - maxima[j * columns + i];
+            if bound >= floor {
+                *cleared = least(*cleared, bound);
+            } else {
+                waiting.push(Waiting {
+                    bound,
+                    enter: ta,
+                    column: i,
+                    row: j,
+                    entered,
+                });
+            }
+        };
+        let mut t = 0.0;
+        let mut entered = 0;
+        // Across which lines of level 2 the segment entered the block of level 2.
+        let mut entered2 = 0;
+        // Whether the walk over level 1 stands where the walk over level 2 does.
+        let mut current = true;
+        loop {
+            let exit2 = least(x_exit2, y_exit2);
+            let bound = low(t, if exit2 > 1.0 { 1.0 } else { exit2 }) - maxima2[bj * columns2 + bi];
+            // A NaN bound (an overflowing altitude) is walked down, not cleared.
+            let walked = bound < floor || bound.is_nan();
+            if walked {
+                if !current {
+                    entered = entered2;
+                    let (cx, x_before) =
+                        Self::reseed(x, bi, blocks.columns, entered2 & ACROSS_X != 0, i0, t);
+                    let (cy, y_before) =
+                        Self::reseed(y, bj, blocks.rows, entered2 & ACROSS_Y != 0, j0, t);
+                    (i, x_line, x_exit) = (cx.index, cx.line, cx.exit);
+                    (j, y_line, y_exit) = (cy.index, cy.line, cy.exit);
+                    // A corner of level 1 on the line of level 2 just crossed: the block
+                    // beside the diagonal in this block of level 2 touches it (the other one
+                    // lies in the block cleared).
+                    // (The walk over level 1 stood in block `(before, j_old)` or `(i_old,
+                    // before)` and stepped both axes.)
+                    if let Some(before) = x_before {
+                        offer(before, j, t, t, ACROSS_Y, &mut cleared);
+                        entered |= ACROSS_X;
+                    }
+                    if let Some(before) = y_before {
+                        offer(i, before, t, t, ACROSS_X, &mut cleared);
+                        entered |= ACROSS_Y;
+                    }
+                }
+                // The walk of `walk_blocks` until it leaves this block of level 2.
+                loop {
+                    if x_exit < y_exit {
+                        if x_exit > 1.0 {
+                            offer(i, j, t, 1.0, entered, &mut cleared);
+                            return cleared;
+                        }
+                        offer(i, j, t, x_exit, entered, &mut cleared);
+                        t = x_exit;
+                        i = i.wrapping_add(x_step);
+                        x_line += x_line_step;
+                        x_exit = if i == x_far {
+                            f64::INFINITY
+                        } else {
+                            x.crossing(x_line)
+                        };
+                        entered = ACROSS_X;
+                    } else if y_exit < x_exit {
+                        if y_exit > 1.0 {
+                            offer(i, j, t, 1.0, entered, &mut cleared);
+                            return cleared;
+                        }
+                        offer(i, j, t, y_exit, entered, &mut cleared);
+                        t = y_exit;
+                        j = j.wrapping_add(y_step);
+                        y_line += y_line_step;
+                        y_exit = if j == y_far {
+                            f64::INFINITY
+                        } else {
+                            y.crossing(y_line)
+                        };
+                        entered = ACROSS_Y;
+                    } else {
+                        let crossing = x_exit;
+                        if crossing > 1.0 {
+                            offer(i, j, t, 1.0, entered, &mut cleared);
+                            return cleared;
+                        }
+                        offer(i, j, t, crossing, entered, &mut cleared);
+                        let (next_i, next_j) = (i.wrapping_add(x_step), j.wrapping_add(y_step));
+                        offer(next_i, j, crossing, crossing, ACROSS_X, &mut cleared);
+                        offer(i, next_j, crossing, crossing, ACROSS_Y, &mut cleared);
+                        (i, j) = (next_i, next_j);
+                        x_line += x_line_step;
+                        y_line += y_line_step;
+                        x_exit = if i == x_far {
+                            f64::INFINITY
+                        } else {
+                            x.crossing(x_line)
+                        };
+                        y_exit = if j == y_far {
+                            f64::INFINITY
+                        } else {
+                            y.crossing(y_line)
+                        };
+                        entered = ACROSS_X | ACROSS_Y;
+                        t = crossing;
+                    }
+                    // Lines of level 2 are lines of level 1, crossed at the same float.
+                    if t >= exit2 {
+                        break;
+                    }
+                }
+                current = true;
+            } else {
+                cleared = least(cleared, bound);
+                if exit2 > 1.0 {
+                    return cleared;
+                }
+                current = false;
+            }
+            // On to the next block of level 2.
+            if x_exit2 < y_exit2 {
+                bi = bi.wrapping_add(x_step);
+                x_line2 += x_line_step2;
+                x_exit2 = if bi == x_far2 {
+                    f64::INFINITY
+                } else {
+                    x.crossing(x_line2)
+                };
+                entered2 = ACROSS_X;
+            } else if y_exit2 < x_exit2 {
+                bj = bj.wrapping_add(y_step);
+                y_line2 += y_line_step2;
+                y_exit2 = if bj == y_far2 {
+                    f64::INFINITY
+                } else {
+                    y.crossing(y_line2)
+                };
+                entered2 = ACROSS_Y;
+            } else {
+                // Through a corner of level 2: after a block not walked down, the blocks of
+                // level 1 beside the diagonal (in the two blocks of level 2 beside it) touch
+                // it, as the walk over level 1 offers them.
+                let (next_bi, next_bj) = (bi.wrapping_add(x_step), bj.wrapping_add(y_step));
+                if !walked {
+                    let child = |axis: &Axis, block: usize, cells: usize, last: bool| {
+                        let low = block << SHIFT;
+                        let high = (low + BRANCHING).min(cells) - 1;
+                        if (axis.d < 0.0) == last { low } else { high }
+                    };
+                    let (first_i, last_i) = (
+                        child(x, next_bi, blocks.columns, false),
+                        child(x, bi, blocks.columns, true),
+                    );
+                    let (first_j, last_j) = (
+                        child(y, next_bj, blocks.rows, false),
+                        child(y, bj, blocks.rows, true),
+                    );
+                    offer(first_i, last_j, exit2, exit2, ACROSS_X, &mut cleared);
+                    offer(last_i, first_j, exit2, exit2, ACROSS_Y, &mut cleared);
+                }
+                (bi, bj) = (next_bi, next_bj);
+                x_line2 += x_line_step2;
+                y_line2 += y_line_step2;
+                x_exit2 = if bi == x_far2 {
+                    f64::INFINITY
+                } else {
+                    x.crossing(x_line2)
+                };
+                y_exit2 = if bj == y_far2 {
+                    f64::INFINITY
+                } else {
+                    y.crossing(y_line2)
+                };
+                entered2 = ACROSS_X | ACROSS_Y;
+            }
+            t = exit2;
+        }
     }
 
     /// The exact minimum of `altitude - height` over the cells of waiting block `w` that the
@@ -1473,5 +1795,222 @@ mod tests {
                 prop_assert!((fast - expected).abs() <= tolerance, "fast {fast} oracle {expected}");
             }
         }
+    }
+
+    /// A grid of up to 5 x 5 blocks of level 2 (up to 320 x 320 cells) whose blocks of
+    /// level 2 have their own height scales (some near zero, so that segments clear them),
+    /// on the oracle's lattice (integer origin, square cells of a power of two), with
+    /// heights from a cheap hash (a vector of 40,000 drawn heights makes slow cases).
+    fn wide_grid() -> impl Strategy<Value = HeightGrid> {
+        (
+            prop_oneof![1usize..=64, 65usize..=320],
+            prop_oneof![1usize..=64, 65usize..=320],
+            -2i32..=1,
+            proptest::collection::vec(prop_oneof![Just(0.0f64), 0.0f64..3.0], 25),
+            any::<u64>(),
+            any::<bool>(),
+        )
+            .prop_map(|(columns, rows, power, scales, seed, lattice)| {
+                let mut heights = Vec::with_capacity(columns * rows);
+                for row in 0..rows {
+                    for column in 0..columns {
+                        let mut h = seed ^ ((row as u64) << 32 | column as u64);
+                        h = h.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+                        h ^= h >> 29;
+                        h = h.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+                        h ^= h >> 32;
+                        let noise = (h >> 11) as f64 / (1u64 << 53) as f64;
+                        let scale = scales[(row >> 6).min(4) * 5 + (column >> 6).min(4)];
+                        let v = scale * noise;
+                        heights.push(if lattice { (v * 2.0).round() / 2.0 } else { v });
+                    }
+                }
+                let size = 2f64.powi(power);
+                let spec = GridSpec {
+                    columns,
+                    rows,
+                    origin: Point2::new(-3.0, 5.0),
+                    cell_size_x: size,
+                    cell_size_y: size,
+                    unit: LengthUnit::Kilometre,
+                };
+                HeightGrid::new(spec, heights)
+                    .unwrap()
+                    .with_outside_policy(OutsidePolicy::Clamp)
+                    .unwrap()
+            })
+    }
+
+    /// A segment inside a [`wide_grid`] from ends in 1/64 cell, snapped to cell lines, lines
+    /// of level 1 or lines of level 2 when asked (so that it runs along them and through
+    /// their corners), vertical or horizontal when asked.
+    fn wide_segment(
+        grid: &HeightGrid,
+        (a, b): ((u64, u64, f64), (u64, u64, f64)),
+        (quantum, vertical, horizontal): (usize, bool, bool),
+    ) -> (Point3<f64>, Point3<f64>) {
+        let spec = *grid.spec();
+        let quantum = [1, 64, 512, 4096][quantum];
+        let q = |u: u64, n: usize| {
+            let u = u % (n as u64 * 64 + 1);
+            (u / quantum) * quantum
+        };
+        let (ax, ay) = (q(a.0, spec.columns), q(a.1, spec.rows));
+        let bx = if vertical { ax } else { q(b.0, spec.columns) };
+        let by = if horizontal { ay } else { q(b.1, spec.rows) };
+        let size = spec.cell_size_x;
+        let point = |x: u64, y: u64, z: f64| {
+            Point3::new(
+                spec.origin.x + x as f64 * size / 64.0,
+                spec.origin.y + y as f64 * size / 64.0,
+                z,
+            )
+        };
+        (point(ax, ay, a.2), point(bx, by, b.2))
+    }
+
+    /// The waiting blocks of a walk, as a sorted list of bits.
+    fn waiting_bits(waiting: &[Waiting]) -> Vec<(usize, usize, u64, u64, u8)> {
+        let mut out: Vec<_> = waiting
+            .iter()
+            .map(|w| (w.column, w.row, w.bound.to_bits(), bits(w.enter), w.entered))
+            .collect();
+        out.sort_unstable();
+        out
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(500))]
+
+        /// The walk over two levels keeps waiting exactly the blocks of level 1 that the walk
+        /// over level 1 alone keeps waiting, with the same bounds, entries and lines of entry
+        /// bit for bit (an infinite floor keeps every block waiting, so that every block of
+        /// level 2 is walked down, after a jump when the floor is met by the one before), and
+        /// proves a bound at least the floor for what it clears; the whole check is the plain
+        /// walk's minimum bit for bit below the floor, a bound in `[floor, minimum]` above.
+        #[test]
+        fn the_walk_over_two_levels_keeps_the_same_blocks_waiting(
+            grid in wide_grid(),
+            ends in ((any::<u64>(), any::<u64>(), 1.0f64..4.0), (any::<u64>(), any::<u64>(), 1.0f64..4.0)),
+            shape in (0usize..4, proptest::bool::weighted(0.15), proptest::bool::weighted(0.15)),
+            floor in prop_oneof![Just(f64::INFINITY), -1.0f64..2.0],
+        ) {
+            let pyramid = MaxPyramid::new(&grid, HeightLookup::Cell);
+            prop_assume!(pyramid.levels.len() >= 2);
+            let (a, b) = wide_segment(&grid, ends, shape);
+            let check = CellCheck::new(&grid, &a, &b);
+            let ((_, nx), (_, ny)) = (check.x.start_blocks(SHIFT), check.y.start_blocks(SHIFT));
+            if nx == 1 && ny == 1 {
+                let (mut one, mut two) = (Vec::new(), Vec::new());
+                let cleared = if check.rise >= 0.0 {
+                    let level = &pyramid.levels[0];
+                    let (i, j) = (check.x.starts.0[0] >> SHIFT, check.y.starts.0[0] >> SHIFT);
+                    check.walk_blocks::<true>(level, (i, j), floor, &mut one, &mut ());
+                    check.walk_levels::<true>(&pyramid, floor, &mut two, &mut ())
+                } else {
+                    let level = &pyramid.levels[0];
+                    let (i, j) = (check.x.starts.0[0] >> SHIFT, check.y.starts.0[0] >> SHIFT);
+                    check.walk_blocks::<false>(level, (i, j), floor, &mut one, &mut ());
+                    check.walk_levels::<false>(&pyramid, floor, &mut two, &mut ())
+                };
+                prop_assert_eq!(waiting_bits(&two), waiting_bits(&one));
+                prop_assert!(cleared >= floor, "cleared {cleared} below floor {floor}");
+            }
+            if floor.is_finite() {
+                let plain = grid.exact_clearance(&a, &b, HeightLookup::Cell).unwrap().minimum;
+                let fast = grid.exact_clearance_floored(&pyramid, &a, &b, floor).unwrap();
+                if plain < floor {
+                    prop_assert_eq!((floor - fast).to_bits(), (floor - plain).to_bits(), "{} vs {}", fast, plain);
+                } else {
+                    prop_assert!(fast >= floor && fast <= plain, "{fast} vs {plain}, floor {floor}");
+                }
+            }
+        }
+    }
+
+    /// The walk over two levels against the walk over level 1 on a checkerboard of blocks
+    /// of level 2 (flat ground and high ground), for every pair of ends on a lattice of
+    /// lines of level 1: segments along lines of both levels, through corners of level 2,
+    /// and through corners of level 1 on a line of level 2, where the walk jumps back in
+    /// after a block it cleared.
+    #[test]
+    fn the_walk_over_two_levels_keeps_the_same_blocks_through_corners() {
+        let (columns, rows) = (200, 136);
+        let mut heights = Vec::with_capacity(columns * rows);
+        for row in 0..rows {
+            for column in 0..columns {
+                let high = ((row >> 6) + (column >> 6)) % 2 == 1;
+                let wiggle = ((row * 7 + column * 13) % 5) as f64 * 0.1;
+                heights.push(if high { 1.5 + wiggle } else { 0.0 });
+            }
+        }
+        let spec = GridSpec {
+            columns,
+            rows,
+            origin: Point2::new(-3.0, 5.0),
+            cell_size_x: 0.5,
+            cell_size_y: 0.5,
+            unit: LengthUnit::Kilometre,
+        };
+        let grid = HeightGrid::new(spec, heights).unwrap();
+        let pyramid = MaxPyramid::new(&grid, HeightLookup::Cell);
+        let lattice = [0usize, 3, 8, 16, 56, 64, 72, 128, 136];
+        let points: Vec<(usize, usize)> = lattice
+            .iter()
+            .flat_map(|&u| lattice.iter().map(move |&v| (u, v)))
+            .filter(|&(u, v)| u <= columns && v <= rows)
+            .collect();
+        let at = |(u, v): (usize, usize), z: f64| {
+            Point3::new(
+                spec.origin.x + u as f64 * 0.5,
+                spec.origin.y + v as f64 * 0.5,
+                z,
+            )
+        };
+        let (mut compared, mut violating) = (0, 0);
+        for &p in &points {
+            for &q in &points {
+                for (za, zb) in [(1.2, 1.2), (2.4, 0.9)] {
+                    let (a, b) = (at(p, za), at(q, zb));
+                    for floor in [0.5, f64::INFINITY] {
+                        let check = CellCheck::new(&grid, &a, &b);
+                        let ((_, nx), (_, ny)) =
+                            (check.x.start_blocks(SHIFT), check.y.start_blocks(SHIFT));
+                        if nx == 1 && ny == 1 {
+                            let (mut one, mut two) = (Vec::new(), Vec::new());
+                            let level = &pyramid.levels[0];
+                            let (i, j) =
+                                (check.x.starts.0[0] >> SHIFT, check.y.starts.0[0] >> SHIFT);
+                            let cleared = if check.rise >= 0.0 {
+                                check.walk_blocks::<true>(level, (i, j), floor, &mut one, &mut ());
+                                check.walk_levels::<true>(&pyramid, floor, &mut two, &mut ())
+                            } else {
+                                check.walk_blocks::<false>(level, (i, j), floor, &mut one, &mut ());
+                                check.walk_levels::<false>(&pyramid, floor, &mut two, &mut ())
+                            };
+                            assert_eq!(waiting_bits(&two), waiting_bits(&one), "{a} {b} {floor}");
+                            assert!(cleared >= floor, "{a} {b} {floor}");
+                            compared += 1;
+                        }
+                        if floor.is_finite() {
+                            let plain = grid
+                                .exact_clearance(&a, &b, HeightLookup::Cell)
+                                .unwrap()
+                                .minimum;
+                            let fast = grid
+                                .exact_clearance_floored(&pyramid, &a, &b, floor)
+                                .unwrap();
+                            if plain < floor {
+                                violating += 1;
+                                assert_eq!((floor - fast).to_bits(), (floor - plain).to_bits());
+                            } else {
+                                assert!(fast >= floor && fast <= plain, "{a} {b}");
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(compared > 1000 && violating > 100, "{compared} {violating}");
     }
 }
