@@ -408,6 +408,15 @@ impl Zone {
             };
             return convex.fraction(a, b, t0, t1) * length;
         }
+        if let Footprint::Circle { centre, radius } = &self.footprint {
+            // The disc lies in its box: the box clip only narrows the interval to where the
+            // roots are anyway (it moved the result by rounding only; not done since issue
+            // 23's ninth round).
+            let Some((t0, t1)) = self.vertical_interval(a, b) else {
+                return 0.0;
+            };
+            return circle_fraction(a, b, *centre, *radius, t0, t1) * length;
+        }
         let Some((t0, t1)) = self
             .vertical_interval(a, b)
             .and_then(|interval| self.box_interval(a, b, interval))

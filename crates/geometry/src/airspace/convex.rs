@@ -11,11 +11,13 @@ use geo::algorithm::kernels::{Kernel, Orientation, RobustKernel};
 use geo::{Coord, Polygon};
 use nalgebra::Point3;
 
-/// A convex ring, counter-clockwise, one record per edge: the edge's start vertex and its
-/// vector to the next vertex, `[vx, vy, ex, ey]` (the inside is on the left of every edge).
+/// A convex ring, counter-clockwise, one record per edge: the edge's outward normal (not
+/// unit) and offset, `[nx, ny, c]`, so that `nx x + ny y - c` is `> 0` strictly outside the
+/// edge's line and `<= 0` on its inner side (the inside is on the left of every edge). For an
+/// edge from `v` along `e`, `n = (e_y, -e_x)` and `c = n . v`.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub(super) struct ConvexRing {
-    edges: Vec<[f64; 4]>,
+    edges: Vec<[f64; 3]>,
 }
 
 impl ConvexRing {
@@ -59,38 +61,46 @@ impl ConvexRing {
         let edges = (0..n)
             .map(|k| {
                 let (v, w) = (vertices[k], vertices[(k + 1) % n]);
-                [v.x, v.y, w.x - v.x, w.y - v.y]
+                let (nx, ny) = (w.y - v.y, v.x - w.x);
+                [nx, ny, nx * v.x + ny * v.y]
             })
             .collect();
         Some(Self { edges })
     }
 
     /// The part of `[t0, t1]` where the ground projection of `a + t (b - a)` is in the closed
-    /// polygon: the point is on the inner side of edge `(v, e)` (or on it) when
-    /// `cross(e, a - v) + t cross(e, b - a) >= 0`, a lower bound on `t` where the segment
-    /// enters that half-plane, an upper bound where it leaves it, and all or nothing when it
-    /// runs parallel to the edge. The result is `max(0, hi - lo)` of the narrowed interval.
-    /// The arithmetic is relative to each edge's start (no large offsets): the crossing
-    /// parameters carry the rounding of a few products, as the general clip's.
+    /// polygon: for each edge, the signed offsets `s_a`, `s_b` of the segment's ends from its
+    /// line (`n . p - c`, `> 0` outside); both outside: nothing; both inside (or on it): no
+    /// bound; else the segment crosses the line at `t = s_a / (s_a - s_b)`, a lower bound on
+    /// `t` where it enters the inner side (`s_a > 0`), an upper bound where it leaves it. The
+    /// pass stops as soon as the bounds cross. The result is `max(0, hi - lo)` of the narrowed
+    /// interval. Two products and two additions an end and an edge, a division only for an
+    /// edge the segment crosses (the former kernel, relative to each edge's start with a
+    /// division an edge, differed in the last bits: tested against the general clip to a
+    /// tolerance).
     #[inline]
     pub(super) fn fraction(&self, a: &Point3<f64>, b: &Point3<f64>, t0: f64, t1: f64) -> f64 {
-        let (dx, dy) = (b.x - a.x, b.y - a.y);
         let (mut low, mut high) = (t0, t1);
-        for &[vx, vy, ex, ey] in &self.edges {
-            // `-cross(e, a - v)`: `<= 0` where `a` is on the inner side.
-            let outside = ey * (a.x - vx) - ex * (a.y - vy);
-            let rate = ex * dy - ey * dx;
-            if rate > 0.0 {
-                let t = outside / rate;
+        for &[nx, ny, c] in &self.edges {
+            let from = nx * a.x + ny * a.y - c;
+            let to = nx * b.x + ny * b.y - c;
+            if from > 0.0 {
+                if to > 0.0 {
+                    return 0.0;
+                }
+                let t = from / (from - to);
                 if t > low {
                     low = t;
                 }
-            } else if rate < 0.0 {
-                let t = outside / rate;
+            } else if to > 0.0 {
+                let t = from / (from - to);
                 if t < high {
                     high = t;
                 }
-            } else if outside > 0.0 {
+            } else {
+                continue;
+            }
+            if low >= high {
                 return 0.0;
             }
         }
