@@ -500,6 +500,16 @@ fn polygon_fraction_flat(
         .scale
         .max(1.0 + px.abs().max(py.abs()).max(b.x.abs()).max(b.y.abs()));
     let side_margin = 1e-8 * scale * (rx.abs() + ry.abs());
+    // A vertex's side of the line, `cross(v - a, r)`, as `cross(v, r) - cross(a, r)`: two
+    // products and two subtractions a vertex. Its rounding (a few ulp of `|v| |r|`) is far
+    // below the side margin (`1e-8` of `scale |r|`, `scale >= |v|`), so every side beyond the
+    // margin has the sign of the exact value, as the former relative form's had: the same
+    // crossings, and the crossings' parameters keep the relative arithmetic, to the bit.
+    let offset = px * ry - py * rx;
+    if !(side_margin > 0.0 && offset.is_finite()) {
+        return None;
+    }
+    let side_of = |v: &[f64; 2]| v[0] * ry - v[1] * rx - offset;
     let mut cuts = [0.0f64; FLAT_CUTS + 2];
     cuts[0] = t0;
     let mut count = 1;
@@ -511,20 +521,20 @@ fn polygon_fraction_flat(
         let ring = rings.vertices.get(start..end)?;
         start = end;
         let (first, rest) = ring.split_first()?;
-        let (mut qx, mut qy) = (first[0] - px, first[1] - py);
-        let mut side = qx * ry - qy * rx;
+        let mut side = side_of(first);
         if side.abs() <= side_margin {
             return None;
         }
         let mut previous = first;
         for vertex in rest {
-            let (nx, ny) = (vertex[0] - px, vertex[1] - py);
-            let next_side = nx * ry - ny * rx;
+            let next_side = side_of(vertex);
             if next_side.abs() <= side_margin {
                 return None;
             }
-            if (side < 0.0) != (next_side < 0.0) {
+            // Both beyond the margin (non-zero, not NaN): the sign bits are the sides.
+            if side.is_sign_negative() != next_side.is_sign_negative() {
                 // The old clip's arithmetic and test, to the bit.
+                let (qx, qy) = (previous[0] - px, previous[1] - py);
                 let (sx, sy) = (vertex[0] - previous[0], vertex[1] - previous[1]);
                 let denominator = rx * sy - ry * sx;
                 let t = (qx * sy - qy * sx) / denominator;
@@ -544,7 +554,7 @@ fn polygon_fraction_flat(
                     before += 1;
                 }
             }
-            (qx, qy, side, previous) = (nx, ny, next_side, vertex);
+            (side, previous) = (next_side, vertex);
         }
     }
     cuts[count] = t1;
