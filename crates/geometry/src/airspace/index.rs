@@ -553,8 +553,9 @@ impl Candidates {
     }
 
     /// Adds `id` unless it is there already (an insertion into the sorted few on the stack,
-    /// from the top: a zone met again is usually among the last).
-    #[inline]
+    /// from the top: a zone met again is usually among the last). Always inlined: as a call
+    /// from the listed grid's record loop it cost about 38 instructions a push.
+    #[inline(always)]
     fn push(&mut self, id: u32) {
         if !self.spill.is_empty() {
             self.spill.push(id);
