@@ -1192,6 +1192,47 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(200))]
 
+        /// A circle's clip (since issue 23's ninth round without the box clip first) against
+        /// the former box-then-disc clip to `1e-12` of the segment's length, and against dense
+        /// sampling; segments through the centre, tangent and along a diameter among them.
+        #[test]
+        fn the_circle_clip_is_the_box_clipped_one_to_a_tolerance(
+            (cx, cy) in (-3.0..3.0f64, -3.0..3.0f64),
+            radius in 0.1..6.0f64,
+            a in point(),
+            b in point(),
+            lower in -0.5..2.0f64,
+            height in 0.1..3.0f64,
+            limited in any::<bool>(),
+            snap in 0usize..4,
+        ) {
+            let (lower, upper) = if limited { (lower, lower + height) } else { (f64::NEG_INFINITY, f64::INFINITY) };
+            let zone = Zone::circle(Point2::new(cx, cy), radius, lower, upper).unwrap();
+            let (mut a, mut b) = (a, b);
+            match snap {
+                // Through the centre; tangent at the top (y = cy + radius, level); a diameter.
+                1 => (b.x, b.y) = (2.0 * cx - a.x, 2.0 * cy - a.y),
+                2 => (a.y, b.y) = (cy + radius, cy + radius),
+                3 => (a.x, a.y, b.x, b.y) = (cx - radius, cy, cx + radius, cy),
+                _ => {}
+            }
+            let full = (b - a).norm();
+            let length = zone.length_inside(&a, &b);
+            prop_assert!(length >= 0.0 && length <= full * (1.0 + 1e-12));
+            let boxed = zone
+                .vertical_interval(&a, &b)
+                .and_then(|i| zone.box_interval(&a, &b, i))
+                .map_or(0.0, |(t0, t1)| {
+                    circle_fraction(&a, &b, Point2::new(cx, cy), radius, t0, t1) * full
+                });
+            prop_assert!((length - boxed).abs() <= 1e-12 * full, "disc {length} boxed {boxed}");
+            if snap == 0 {
+                let samples = 20_000;
+                let estimate = dense_estimate(&zone, &a, &b, samples);
+                prop_assert!((length - estimate).abs() <= full * 4.0 / samples as f64 + 1e-9);
+            }
+        }
+
         #[test]
         fn the_length_inside_is_at_most_the_length_and_matches_dense_sampling(
             radii in proptest::collection::vec(1.0..8.0f64, 3..12),
