@@ -408,6 +408,15 @@ impl Zone {
             };
             return convex.fraction(a, b, t0, t1) * length;
         }
+        if let Footprint::Circle { centre, radius } = &self.footprint {
+            // The disc lies in its box: the box clip only narrows the interval to where the
+            // roots are anyway (it moved the result by rounding only; not done since issue
+            // 23's ninth round).
+            let Some((t0, t1)) = self.vertical_interval(a, b) else {
+                return 0.0;
+            };
+            return circle_fraction(a, b, *centre, *radius, t0, t1) * length;
+        }
         let Some((t0, t1)) = self
             .vertical_interval(a, b)
             .and_then(|interval| self.box_interval(a, b, interval))
@@ -491,6 +500,16 @@ fn polygon_fraction_flat(
         .scale
         .max(1.0 + px.abs().max(py.abs()).max(b.x.abs()).max(b.y.abs()));
     let side_margin = 1e-8 * scale * (rx.abs() + ry.abs());
+    // A vertex's side of the line, `cross(v - a, r)`, as `cross(v, r) - cross(a, r)`: two
+    // products and two subtractions a vertex. Its rounding (a few ulp of `|v| |r|`) is far
+    // below the side margin (`1e-8` of `scale |r|`, `scale >= |v|`), so every side beyond the
+    // margin has the sign of the exact value, as the former relative form's had: the same
+    // crossings, and the crossings' parameters keep the relative arithmetic, to the bit.
+    let offset = px * ry - py * rx;
+    if !(side_margin > 0.0 && offset.is_finite()) {
+        return None;
+    }
+    let side_of = |v: &[f64; 2]| v[0] * ry - v[1] * rx - offset;
     let mut cuts = [0.0f64; FLAT_CUTS + 2];
     cuts[0] = t0;
     let mut count = 1;
@@ -502,20 +521,20 @@ fn polygon_fraction_flat(
         let ring = rings.vertices.get(start..end)?;
         start = end;
         let (first, rest) = ring.split_first()?;
-        let (mut qx, mut qy) = (first[0] - px, first[1] - py);
-        let mut side = qx * ry - qy * rx;
+        let mut side = side_of(first);
         if side.abs() <= side_margin {
             return None;
         }
         let mut previous = first;
         for vertex in rest {
-            let (nx, ny) = (vertex[0] - px, vertex[1] - py);
-            let next_side = nx * ry - ny * rx;
+            let next_side = side_of(vertex);
             if next_side.abs() <= side_margin {
                 return None;
             }
-            if (side < 0.0) != (next_side < 0.0) {
+            // Both beyond the margin (non-zero, not NaN): the sign bits are the sides.
+            if side.is_sign_negative() != next_side.is_sign_negative() {
                 // The old clip's arithmetic and test, to the bit.
+                let (qx, qy) = (previous[0] - px, previous[1] - py);
                 let (sx, sy) = (vertex[0] - previous[0], vertex[1] - previous[1]);
                 let denominator = rx * sy - ry * sx;
                 let t = (qx * sy - qy * sx) / denominator;
@@ -535,7 +554,7 @@ fn polygon_fraction_flat(
                     before += 1;
                 }
             }
-            (qx, qy, side, previous) = (nx, ny, next_side, vertex);
+            (side, previous) = (next_side, vertex);
         }
     }
     cuts[count] = t1;
@@ -1172,6 +1191,47 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(200))]
+
+        /// A circle's clip (since issue 23's ninth round without the box clip first) against
+        /// the former box-then-disc clip to `1e-12` of the segment's length, and against dense
+        /// sampling; segments through the centre, tangent and along a diameter among them.
+        #[test]
+        fn the_circle_clip_is_the_box_clipped_one_to_a_tolerance(
+            (cx, cy) in (-3.0..3.0f64, -3.0..3.0f64),
+            radius in 0.1..6.0f64,
+            a in point(),
+            b in point(),
+            lower in -0.5..2.0f64,
+            height in 0.1..3.0f64,
+            limited in any::<bool>(),
+            snap in 0usize..4,
+        ) {
+            let (lower, upper) = if limited { (lower, lower + height) } else { (f64::NEG_INFINITY, f64::INFINITY) };
+            let zone = Zone::circle(Point2::new(cx, cy), radius, lower, upper).unwrap();
+            let (mut a, mut b) = (a, b);
+            match snap {
+                // Through the centre; tangent at the top (y = cy + radius, level); a diameter.
+                1 => (b.x, b.y) = (2.0 * cx - a.x, 2.0 * cy - a.y),
+                2 => (a.y, b.y) = (cy + radius, cy + radius),
+                3 => (a.x, a.y, b.x, b.y) = (cx - radius, cy, cx + radius, cy),
+                _ => {}
+            }
+            let full = (b - a).norm();
+            let length = zone.length_inside(&a, &b);
+            prop_assert!(length >= 0.0 && length <= full * (1.0 + 1e-12));
+            let boxed = zone
+                .vertical_interval(&a, &b)
+                .and_then(|i| zone.box_interval(&a, &b, i))
+                .map_or(0.0, |(t0, t1)| {
+                    circle_fraction(&a, &b, Point2::new(cx, cy), radius, t0, t1) * full
+                });
+            prop_assert!((length - boxed).abs() <= 1e-12 * full, "disc {length} boxed {boxed}");
+            if snap == 0 {
+                let samples = 20_000;
+                let estimate = dense_estimate(&zone, &a, &b, samples);
+                prop_assert!((length - estimate).abs() <= full * 4.0 / samples as f64 + 1e-9);
+            }
+        }
 
         #[test]
         fn the_length_inside_is_at_most_the_length_and_matches_dense_sampling(
