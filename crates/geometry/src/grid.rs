@@ -738,8 +738,34 @@ impl HeightGrid {
     /// `edge`'s number and each test `cell_index_rounded`'s), and the row-major index as
     /// `row * columns + column` in floats too, exact while the grid has fewer than `2^51`
     /// cells (else the point-by-point lookup). Two points at a time with SSE2: about a third
-    /// of the point-by-point lookup's instructions (the default plan's terrain gather).
+    /// of the point-by-point lookup's instructions (the default plan's terrain gather); four
+    /// at a time where the processor has AVX2, chosen at run time (`pulp::Arch`): the same
+    /// selects, comparisons and correctly rounded operations, so the same indices.
     pub fn cell_indices_clamped(&self, xs: &[f64], ys: &[f64], cells: &mut [usize]) {
+        struct Lookup<'a> {
+            grid: &'a HeightGrid,
+            xs: &'a [f64],
+            ys: &'a [f64],
+            cells: &'a mut [usize],
+        }
+        impl pulp::WithSimd for Lookup<'_> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _: S) {
+                self.grid.cell_indices_in(self.xs, self.ys, self.cells);
+            }
+        }
+        pulp::Arch::new().dispatch(Lookup {
+            grid: self,
+            xs,
+            ys,
+            cells,
+        });
+    }
+
+    /// [`HeightGrid::cell_indices_clamped`]'s body, inlined into each of its versions.
+    #[inline(always)]
+    fn cell_indices_in(&self, xs: &[f64], ys: &[f64], cells: &mut [usize]) {
         let columns = self.spec.columns;
         let small = self
             .spec
