@@ -181,7 +181,7 @@ const INTERLEAVED_ROWS: usize = 8;
 /// each in its own order: the same additions in the same order per path, so the same sums bit
 /// for bit, with the chains' latencies overlapping (perf on the plan at one thread, a loaded
 /// machine: `accumulate_threats` 0.21 s -> 0.19 s of CPU, within the noise of one run).
-#[inline]
+#[inline(always)]
 fn add_rows_in_order(
     terms: &[f64],
     offsets: &[usize],
@@ -226,6 +226,22 @@ fn add_rows_in_order(
     for rest in row..rows {
         add_one(rest, coefficients);
     }
+}
+
+/// Runs `f` compiled for the widest vector instructions the processor has: AVX2 (x86-64-v3)
+/// where present, the target's baseline (SSE2 on x86-64) otherwise, chosen at run time
+/// (`pulp::Arch`; the processor is asked once, the answer cached). For the evaluation's loops
+/// over sample points (structure of arrays), which the compiler vectorises: four numbers per
+/// instruction instead of two.
+///
+/// The same bits on every processor: `f`'s code must be `#[inline(always)]` down to its
+/// loops, which hold only additions, subtractions, multiplications, divisions, square roots,
+/// absolute values, comparisons and selects, each correctly rounded IEEE 754 in both
+/// instruction sets. Rust never fuses a multiplication and an addition into an FMA on its
+/// own (no floating-point contraction), so the FMA that x86-64-v3 also has is never used.
+#[inline(always)]
+fn wide<Op: pulp::WithSimd>(op: Op) -> Op::Output {
+    pulp::Arch::new().dispatch(op)
 }
 
 /// Scratch buffers of one thread.
@@ -352,7 +368,7 @@ impl SamplePoints {
     }
 
     /// Appends the inner points of every segment of `path`, segment by segment.
-    #[inline]
+    #[inline(always)]
     fn push_path(&mut self, path: &[Point3<f64>], weights: &[(f64, f64)]) {
         // P_{i,k} = (k P_{i-1} + (n - k) P_i) / n with the weights k / n, (n - k) / n
         // precomputed: skyfront-geometry's `Equipartition::points` divides by n at every
@@ -987,6 +1003,8 @@ impl TrajectoryProblem {
     /// The pass over the segments of [`TrajectoryProblem::visit_path_with`] without the threat
     /// coefficients: appends the path's sample points to `samples` (when `threats` is set)
     /// for [`TrajectoryProblem::accumulate_threats`] to use, alone or with other paths'.
+    /// Inlined into [`Self::evaluate_block`]'s vector versions.
+    #[inline(always)]
     fn visit_segments<S: ConstraintSink>(
         &self,
         path: &[Point3<f64>],
@@ -1159,8 +1177,46 @@ impl TrajectoryProblem {
     ///
     /// Each threat's terms are first computed into a buffer (a map without dependencies, which
     /// the compiler vectorises), then added in order, path by path.
-    #[inline]
+    ///
+    /// Compiled twice, for the processor's widest vectors where it has AVX2 and for the
+    /// baseline otherwise ([`wide`]): the same operations on the same numbers, so the same
+    /// bits either way.
     fn accumulate_threats(
+        &self,
+        samples: &mut SamplePoints,
+        offsets: &[usize],
+        coefficients: &mut [f64],
+    ) {
+        struct Pass<'a> {
+            problem: &'a TrajectoryProblem,
+            samples: &'a mut SamplePoints,
+            offsets: &'a [usize],
+            coefficients: &'a mut [f64],
+        }
+        impl pulp::WithSimd for Pass<'_> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _: S) {
+                let Pass {
+                    problem,
+                    samples,
+                    offsets,
+                    coefficients,
+                } = self;
+                problem.accumulate_threats_in(samples, offsets, coefficients);
+            }
+        }
+        wide(Pass {
+            problem: self,
+            samples,
+            offsets,
+            coefficients,
+        });
+    }
+
+    /// [`Self::accumulate_threats`]' body, inlined into each of [`wide`]'s versions.
+    #[inline(always)]
+    fn accumulate_threats_in(
         &self,
         samples: &mut SamplePoints,
         offsets: &[usize],
@@ -1229,7 +1285,51 @@ impl TrajectoryProblem {
     /// their rows of `objectives` and `constraints`: each path's segments as in
     /// [`Problem::evaluate`], then one threat pass over the sample points of all the block's
     /// paths, then each path's moments. Every value is the one `evaluate` gives (tested).
+    ///
+    /// Compiled for the processor's widest vectors ([`wide`]), the pass over the segments and
+    /// the threat pass inlined into it: the loops over sample points four numbers at a time
+    /// with AVX2, and the rest in the three-operand encoding, which needs fewer register
+    /// copies; the same bits.
     fn evaluate_block(
+        &self,
+        scratch: &mut BatchScratch,
+        variables: &[f64],
+        objectives: &mut [f64],
+        constraints: &mut [f64],
+    ) -> Result<()> {
+        struct Block<'a> {
+            problem: &'a TrajectoryProblem,
+            scratch: &'a mut BatchScratch,
+            variables: &'a [f64],
+            objectives: &'a mut [f64],
+            constraints: &'a mut [f64],
+        }
+        impl pulp::WithSimd for Block<'_> {
+            type Output = Result<()>;
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _: S) -> Result<()> {
+                let Block {
+                    problem,
+                    scratch,
+                    variables,
+                    objectives,
+                    constraints,
+                } = self;
+                problem.evaluate_block_in(scratch, variables, objectives, constraints)
+            }
+        }
+        wide(Block {
+            problem: self,
+            scratch,
+            variables,
+            objectives,
+            constraints,
+        })
+    }
+
+    /// [`Self::evaluate_block`]'s body, inlined into each of [`wide`]'s versions.
+    #[inline(always)]
+    fn evaluate_block_in(
         &self,
         scratch: &mut BatchScratch,
         variables: &[f64],
@@ -1265,7 +1365,7 @@ impl TrajectoryProblem {
         coefficients.clear();
         coefficients.resize(rows * threats, 0.0);
         if self.needs_threat {
-            self.accumulate_threats(samples, offsets, coefficients);
+            self.accumulate_threats_in(samples, offsets, coefficients);
         }
         for (row, (f, path_sums)) in objectives.chunks_exact_mut(no).zip(sums.iter()).enumerate() {
             let a = &coefficients[row * threats..(row + 1) * threats];
@@ -1286,7 +1386,7 @@ impl TrajectoryProblem {
     /// both ends up again), the inner points use the grid's clamped lookup without a
     /// `Result` or extent check (both ends are inside the extent, hence the whole segment),
     /// and it does not track where the minimum occurs.
-    #[inline]
+    #[inline(always)]
     fn sampled_segment_clearance(
         &self,
         from: &Point3<f64>,
@@ -1318,6 +1418,7 @@ impl TrajectoryProblem {
     /// other, then overlap in the processor instead of each waiting between the segments'
     /// other work (measured in docs/benchmarks.md, "Issue 16: where the targets stand"). For
     /// the cell lookup the indices are computed first ([`Self::terrain_cells`]) and read after.
+    #[inline(always)]
     fn gather_terrain(
         &self,
         path: &[Point3<f64>],
@@ -1344,6 +1445,7 @@ impl TrajectoryProblem {
     /// time was the load's wait). The points' coordinates are written out first and their
     /// indices computed by one call of the grid's batch lookup, two points at a time
     /// (`HeightGrid::cell_indices_clamped`: the same indices as `cell_index_clamped`).
+    #[inline(always)]
     fn terrain_cells(&self, path: &[Point3<f64>], points: &mut TerrainPoints) {
         let TerrainPoints { x, y, cells } = points;
         let inner = self.terrain_parameters.len();
