@@ -228,6 +228,27 @@ fn add_rows_in_order(
     }
 }
 
+/// The inner points of the sampled altitude check in the paper's setting (`k = 10` parts a
+/// segment, `sampling.terrain_checks_per_segment`).
+const PAPER_INNER: usize = 9;
+
+/// The terrain sample points `from + (to - from) t` of one segment, axis by axis: the numbers
+/// `from + step * t` gives ([`TrajectoryProblem::terrain_cells`]).
+#[inline(always)]
+fn segment_samples(
+    xs: &mut [f64],
+    ys: &mut [f64],
+    from: &Point3<f64>,
+    to: &Point3<f64>,
+    parameters: &[f64],
+) {
+    let (step_x, step_y) = (to.x - from.x, to.y - from.y);
+    for ((x, y), &t) in xs.iter_mut().zip(ys.iter_mut()).zip(parameters) {
+        *x = from.x + step_x * t;
+        *y = from.y + step_y * t;
+    }
+}
+
 /// Runs `f` compiled for the widest vector instructions the processor has: AVX2 (x86-64-v3)
 /// where present, the target's baseline (SSE2 on x86-64) otherwise, chosen at run time
 /// (`pulp::Arch`; the processor is asked once, the answer cached). For the evaluation's loops
@@ -243,6 +264,10 @@ fn add_rows_in_order(
 fn wide<Op: pulp::WithSimd>(op: Op) -> Op::Output {
     pulp::Arch::new().dispatch(op)
 }
+
+/// The threat sample points of a segment in the paper's setting (`n = 5`,
+/// `sampling.threat_points_per_segment`).
+const PAPER_POINTS: usize = 5;
 
 /// Scratch buffers of one thread.
 #[derive(Default)]
@@ -384,6 +409,27 @@ impl SamplePoints {
         let end = start + path.len().saturating_sub(1) * n;
         for axis in [&mut self.x, &mut self.y, &mut self.z] {
             axis.resize(end, 0.0);
+        }
+        // The paper's five points a segment with the count known to the compiler, which then
+        // writes them in whole vectors; the same numbers.
+        if let Ok(weights) = <&[(f64, f64); PAPER_POINTS]>::try_from(weights) {
+            let (w_from, w_to): ([f64; PAPER_POINTS], [f64; PAPER_POINTS]) = (
+                std::array::from_fn(|k| weights[k].0),
+                std::array::from_fn(|k| weights[k].1),
+            );
+            let (xs, _) = self.x[start..].as_chunks_mut::<PAPER_POINTS>();
+            let (ys, _) = self.y[start..].as_chunks_mut::<PAPER_POINTS>();
+            let (zs, _) = self.z[start..].as_chunks_mut::<PAPER_POINTS>();
+            let points = xs.iter_mut().zip(ys.iter_mut()).zip(zs.iter_mut());
+            for (((xs, ys), zs), pair) in points.zip(path.windows(2)) {
+                let (from, to) = (&pair[0], &pair[1]);
+                for k in 0..PAPER_POINTS {
+                    xs[k] = w_from[k] * from.x + w_to[k] * to.x;
+                    ys[k] = w_from[k] * from.y + w_to[k] * to.y;
+                    zs[k] = w_from[k] * from.z + w_to[k] * to.z;
+                }
+            }
+            return;
         }
         let points = self.x[start..]
             .chunks_exact_mut(n)
@@ -1457,22 +1503,20 @@ impl TrajectoryProblem {
         for ((x, y), p) in node_x.iter_mut().zip(node_y.iter_mut()).zip(path) {
             (*x, *y) = (p.x, p.y);
         }
-        if inner > 0 {
+        // The paper's ten parts (nine inner points) with the count known to the compiler,
+        // which then writes each segment's points in whole vectors; the same numbers.
+        if let Ok(parameters) = <&[f64; PAPER_INNER]>::try_from(&self.terrain_parameters[..]) {
+            let (xs, _) = sample_x.as_chunks_mut::<PAPER_INNER>();
+            let (ys, _) = sample_y.as_chunks_mut::<PAPER_INNER>();
+            for ((xs, ys), pair) in xs.iter_mut().zip(ys.iter_mut()).zip(path.windows(2)) {
+                segment_samples(xs, ys, &pair[0], &pair[1], parameters);
+            }
+        } else if inner > 0 {
             let samples = sample_x
                 .chunks_exact_mut(inner)
                 .zip(sample_y.chunks_exact_mut(inner));
             for ((xs, ys), pair) in samples.zip(path.windows(2)) {
-                // `from + (to - from) t` axis by axis: the numbers `from + step * t` gives.
-                let (from, to) = (&pair[0], &pair[1]);
-                let (step_x, step_y) = (to.x - from.x, to.y - from.y);
-                for ((x, y), &t) in xs
-                    .iter_mut()
-                    .zip(ys.iter_mut())
-                    .zip(&self.terrain_parameters)
-                {
-                    *x = from.x + step_x * t;
-                    *y = from.y + step_y * t;
-                }
+                segment_samples(xs, ys, &pair[0], &pair[1], &self.terrain_parameters);
             }
         }
         cells.resize(count, 0);
@@ -1746,6 +1790,47 @@ mod tests {
                 assert_eq!(a.to_bits(), b.to_bits(), "trial {trial}: {a} vs {b}");
             }
         }
+    }
+
+    /// Sample counts other than the paper's (which have loops of their own, with the count
+    /// known to the compiler): the threat terms as the point-major loop gives them, the
+    /// sampled check as skyfront-geometry's `sampled_clearance`, the batch as the rows.
+    #[test]
+    fn other_sample_counts_give_the_reference_values() {
+        let mut scenario = Scenario::paper();
+        scenario.sampling.threat_points_per_segment = 3;
+        scenario.sampling.terrain_checks_per_segment = 7;
+        let problem = TrajectoryProblem::new(scenario).unwrap();
+        let paths = random_paths(&problem, 60);
+        let mut xs = Vec::new();
+        for path in &paths {
+            let evaluation = problem.evaluate_path(path).unwrap();
+            let reference = point_major_coefficients(&problem, path);
+            for (a, b) in evaluation.threat_coefficients.iter().zip(&reference) {
+                assert_eq!(a.to_bits(), b.to_bits());
+            }
+            for (i, pair) in path.windows(2).enumerate() {
+                let Ok(sampled) =
+                    problem
+                        .terrain()
+                        .sampled_clearance(&pair[0], &pair[1], 7, HeightLookup::Cell)
+                else {
+                    continue;
+                };
+                let entry = evaluation
+                    .constraints
+                    .entries
+                    .iter()
+                    .find(|c| c.family == ConstraintFamily::MinAltitude && c.segment == i + 1)
+                    .unwrap();
+                assert_eq!(
+                    entry.value.to_bits(),
+                    (problem.limits.min_altitude - sampled.minimum).to_bits()
+                );
+            }
+            xs.push(problem.decision_of(path).unwrap());
+        }
+        assert_batch_equals_rows(&problem, &xs);
     }
 
     /// Per-row [`Problem::evaluate`] and one [`Problem::evaluate_batch`] of the same rows:
