@@ -249,17 +249,21 @@ fn segment_samples(
     }
 }
 
-/// Runs `f` compiled for the widest vector instructions the processor has: AVX2 (x86-64-v3)
+/// Runs `op` compiled for the widest vector instructions the processor has: AVX2 (x86-64-v3)
 /// where present, the target's baseline (SSE2 on x86-64) otherwise, chosen at run time
 /// (`pulp::Arch`; the processor is asked once, the answer cached). For the evaluation's loops
 /// over sample points (structure of arrays), which the compiler vectorises: four numbers per
 /// instruction instead of two.
 ///
-/// The same bits on every processor: `f`'s code must be `#[inline(always)]` down to its
-/// loops, which hold only additions, subtractions, multiplications, divisions, square roots,
-/// absolute values, comparisons and selects, each correctly rounded IEEE 754 in both
-/// instruction sets. Rust never fuses a multiplication and an addition into an FMA on its
-/// own (no floating-point contraction), so the FMA that x86-64-v3 also has is never used.
+/// The same bits on every processor: `op`'s code must be `#[inline(always)]` down to its
+/// loops (what is not inlined runs as compiled for the baseline), which hold only additions,
+/// subtractions, multiplications, divisions, square roots, absolute values, comparisons,
+/// selects and `f64::min` / `max` (lowered by the same rule in both sets), each correctly
+/// rounded IEEE 754 in both instruction sets; `atan2` and the rest of libm are the same
+/// calls. Rust never fuses a multiplication and an addition into an FMA on its own (no
+/// floating-point contraction), so the FMA that x86-64-v3 also has is never used. Tested:
+/// the batch (this version on an AVX2 machine) against the rows (the baseline's pass over
+/// the segments), bit for bit.
 #[inline(always)]
 fn wide<Op: pulp::WithSimd>(op: Op) -> Op::Output {
     pulp::Arch::new().dispatch(op)
