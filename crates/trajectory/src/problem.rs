@@ -181,7 +181,7 @@ const INTERLEAVED_ROWS: usize = 8;
 /// each in its own order: the same additions in the same order per path, so the same sums bit
 /// for bit, with the chains' latencies overlapping (perf on the plan at one thread, a loaded
 /// machine: `accumulate_threats` 0.21 s -> 0.19 s of CPU, within the noise of one run).
-#[inline]
+#[inline(always)]
 fn add_rows_in_order(
     terms: &[f64],
     offsets: &[usize],
@@ -227,6 +227,51 @@ fn add_rows_in_order(
         add_one(rest, coefficients);
     }
 }
+
+/// The inner points of the sampled altitude check in the paper's setting (`k = 10` parts a
+/// segment, `sampling.terrain_checks_per_segment`).
+const PAPER_INNER: usize = 9;
+
+/// The terrain sample points `from + (to - from) t` of one segment, axis by axis: the numbers
+/// `from + step * t` gives ([`TrajectoryProblem::terrain_cells`]).
+#[inline(always)]
+fn segment_samples(
+    xs: &mut [f64],
+    ys: &mut [f64],
+    from: &Point3<f64>,
+    to: &Point3<f64>,
+    parameters: &[f64],
+) {
+    let (step_x, step_y) = (to.x - from.x, to.y - from.y);
+    for ((x, y), &t) in xs.iter_mut().zip(ys.iter_mut()).zip(parameters) {
+        *x = from.x + step_x * t;
+        *y = from.y + step_y * t;
+    }
+}
+
+/// Runs `op` compiled for the widest vector instructions the processor has: AVX2 (x86-64-v3)
+/// where present, the target's baseline (SSE2 on x86-64) otherwise, chosen at run time
+/// (`pulp::Arch`; the processor is asked once, the answer cached). For the evaluation's loops
+/// over sample points (structure of arrays), which the compiler vectorises: four numbers per
+/// instruction instead of two.
+///
+/// The same bits on every processor: `op`'s code must be `#[inline(always)]` down to its
+/// loops (what is not inlined runs as compiled for the baseline), which hold only additions,
+/// subtractions, multiplications, divisions, square roots, absolute values, comparisons,
+/// selects and `f64::min` / `max` (lowered by the same rule in both sets), each correctly
+/// rounded IEEE 754 in both instruction sets; `atan2` and the rest of libm are the same
+/// calls. Rust never fuses a multiplication and an addition into an FMA on its own (no
+/// floating-point contraction), so the FMA that x86-64-v3 also has is never used. Tested:
+/// the batch (this version on an AVX2 machine) against the rows (the baseline's pass over
+/// the segments), bit for bit.
+#[inline(always)]
+fn wide<Op: pulp::WithSimd>(op: Op) -> Op::Output {
+    pulp::Arch::new().dispatch(op)
+}
+
+/// The threat sample points of a segment in the paper's setting (`n = 5`,
+/// `sampling.threat_points_per_segment`).
+const PAPER_POINTS: usize = 5;
 
 /// Scratch buffers of one thread.
 #[derive(Default)]
@@ -352,7 +397,7 @@ impl SamplePoints {
     }
 
     /// Appends the inner points of every segment of `path`, segment by segment.
-    #[inline]
+    #[inline(always)]
     fn push_path(&mut self, path: &[Point3<f64>], weights: &[(f64, f64)]) {
         // P_{i,k} = (k P_{i-1} + (n - k) P_i) / n with the weights k / n, (n - k) / n
         // precomputed: skyfront-geometry's `Equipartition::points` divides by n at every
@@ -368,6 +413,27 @@ impl SamplePoints {
         let end = start + path.len().saturating_sub(1) * n;
         for axis in [&mut self.x, &mut self.y, &mut self.z] {
             axis.resize(end, 0.0);
+        }
+        // The paper's five points a segment with the count known to the compiler, which then
+        // writes them in whole vectors; the same numbers.
+        if let Ok(weights) = <&[(f64, f64); PAPER_POINTS]>::try_from(weights) {
+            let (w_from, w_to): ([f64; PAPER_POINTS], [f64; PAPER_POINTS]) = (
+                std::array::from_fn(|k| weights[k].0),
+                std::array::from_fn(|k| weights[k].1),
+            );
+            let (xs, _) = self.x[start..].as_chunks_mut::<PAPER_POINTS>();
+            let (ys, _) = self.y[start..].as_chunks_mut::<PAPER_POINTS>();
+            let (zs, _) = self.z[start..].as_chunks_mut::<PAPER_POINTS>();
+            let points = xs.iter_mut().zip(ys.iter_mut()).zip(zs.iter_mut());
+            for (((xs, ys), zs), pair) in points.zip(path.windows(2)) {
+                let (from, to) = (&pair[0], &pair[1]);
+                for k in 0..PAPER_POINTS {
+                    xs[k] = w_from[k] * from.x + w_to[k] * to.x;
+                    ys[k] = w_from[k] * from.y + w_to[k] * to.y;
+                    zs[k] = w_from[k] * from.z + w_to[k] * to.z;
+                }
+            }
+            return;
         }
         let points = self.x[start..]
             .chunks_exact_mut(n)
@@ -987,6 +1053,8 @@ impl TrajectoryProblem {
     /// The pass over the segments of [`TrajectoryProblem::visit_path_with`] without the threat
     /// coefficients: appends the path's sample points to `samples` (when `threats` is set)
     /// for [`TrajectoryProblem::accumulate_threats`] to use, alone or with other paths'.
+    /// Inlined into [`Self::evaluate_block`]'s vector versions.
+    #[inline(always)]
     fn visit_segments<S: ConstraintSink>(
         &self,
         path: &[Point3<f64>],
@@ -1159,8 +1227,46 @@ impl TrajectoryProblem {
     ///
     /// Each threat's terms are first computed into a buffer (a map without dependencies, which
     /// the compiler vectorises), then added in order, path by path.
-    #[inline]
+    ///
+    /// Compiled twice, for the processor's widest vectors where it has AVX2 and for the
+    /// baseline otherwise ([`wide`]): the same operations on the same numbers, so the same
+    /// bits either way.
     fn accumulate_threats(
+        &self,
+        samples: &mut SamplePoints,
+        offsets: &[usize],
+        coefficients: &mut [f64],
+    ) {
+        struct Pass<'a> {
+            problem: &'a TrajectoryProblem,
+            samples: &'a mut SamplePoints,
+            offsets: &'a [usize],
+            coefficients: &'a mut [f64],
+        }
+        impl pulp::WithSimd for Pass<'_> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _: S) {
+                let Pass {
+                    problem,
+                    samples,
+                    offsets,
+                    coefficients,
+                } = self;
+                problem.accumulate_threats_in(samples, offsets, coefficients);
+            }
+        }
+        wide(Pass {
+            problem: self,
+            samples,
+            offsets,
+            coefficients,
+        });
+    }
+
+    /// [`Self::accumulate_threats`]' body, inlined into each of [`wide`]'s versions.
+    #[inline(always)]
+    fn accumulate_threats_in(
         &self,
         samples: &mut SamplePoints,
         offsets: &[usize],
@@ -1229,7 +1335,51 @@ impl TrajectoryProblem {
     /// their rows of `objectives` and `constraints`: each path's segments as in
     /// [`Problem::evaluate`], then one threat pass over the sample points of all the block's
     /// paths, then each path's moments. Every value is the one `evaluate` gives (tested).
+    ///
+    /// Compiled for the processor's widest vectors ([`wide`]), the pass over the segments and
+    /// the threat pass inlined into it: the loops over sample points four numbers at a time
+    /// with AVX2, and the rest in the three-operand encoding, which needs fewer register
+    /// copies; the same bits.
     fn evaluate_block(
+        &self,
+        scratch: &mut BatchScratch,
+        variables: &[f64],
+        objectives: &mut [f64],
+        constraints: &mut [f64],
+    ) -> Result<()> {
+        struct Block<'a> {
+            problem: &'a TrajectoryProblem,
+            scratch: &'a mut BatchScratch,
+            variables: &'a [f64],
+            objectives: &'a mut [f64],
+            constraints: &'a mut [f64],
+        }
+        impl pulp::WithSimd for Block<'_> {
+            type Output = Result<()>;
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _: S) -> Result<()> {
+                let Block {
+                    problem,
+                    scratch,
+                    variables,
+                    objectives,
+                    constraints,
+                } = self;
+                problem.evaluate_block_in(scratch, variables, objectives, constraints)
+            }
+        }
+        wide(Block {
+            problem: self,
+            scratch,
+            variables,
+            objectives,
+            constraints,
+        })
+    }
+
+    /// [`Self::evaluate_block`]'s body, inlined into each of [`wide`]'s versions.
+    #[inline(always)]
+    fn evaluate_block_in(
         &self,
         scratch: &mut BatchScratch,
         variables: &[f64],
@@ -1265,7 +1415,7 @@ impl TrajectoryProblem {
         coefficients.clear();
         coefficients.resize(rows * threats, 0.0);
         if self.needs_threat {
-            self.accumulate_threats(samples, offsets, coefficients);
+            self.accumulate_threats_in(samples, offsets, coefficients);
         }
         for (row, (f, path_sums)) in objectives.chunks_exact_mut(no).zip(sums.iter()).enumerate() {
             let a = &coefficients[row * threats..(row + 1) * threats];
@@ -1286,7 +1436,7 @@ impl TrajectoryProblem {
     /// both ends up again), the inner points use the grid's clamped lookup without a
     /// `Result` or extent check (both ends are inside the extent, hence the whole segment),
     /// and it does not track where the minimum occurs.
-    #[inline]
+    #[inline(always)]
     fn sampled_segment_clearance(
         &self,
         from: &Point3<f64>,
@@ -1318,6 +1468,7 @@ impl TrajectoryProblem {
     /// other, then overlap in the processor instead of each waiting between the segments'
     /// other work (measured in docs/benchmarks.md, "Issue 16: where the targets stand"). For
     /// the cell lookup the indices are computed first ([`Self::terrain_cells`]) and read after.
+    #[inline(always)]
     fn gather_terrain(
         &self,
         path: &[Point3<f64>],
@@ -1344,6 +1495,7 @@ impl TrajectoryProblem {
     /// time was the load's wait). The points' coordinates are written out first and their
     /// indices computed by one call of the grid's batch lookup, two points at a time
     /// (`HeightGrid::cell_indices_clamped`: the same indices as `cell_index_clamped`).
+    #[inline(always)]
     fn terrain_cells(&self, path: &[Point3<f64>], points: &mut TerrainPoints) {
         let TerrainPoints { x, y, cells } = points;
         let inner = self.terrain_parameters.len();
@@ -1355,22 +1507,20 @@ impl TrajectoryProblem {
         for ((x, y), p) in node_x.iter_mut().zip(node_y.iter_mut()).zip(path) {
             (*x, *y) = (p.x, p.y);
         }
-        if inner > 0 {
+        // The paper's ten parts (nine inner points) with the count known to the compiler,
+        // which then writes each segment's points in whole vectors; the same numbers.
+        if let Ok(parameters) = <&[f64; PAPER_INNER]>::try_from(&self.terrain_parameters[..]) {
+            let (xs, _) = sample_x.as_chunks_mut::<PAPER_INNER>();
+            let (ys, _) = sample_y.as_chunks_mut::<PAPER_INNER>();
+            for ((xs, ys), pair) in xs.iter_mut().zip(ys.iter_mut()).zip(path.windows(2)) {
+                segment_samples(xs, ys, &pair[0], &pair[1], parameters);
+            }
+        } else if inner > 0 {
             let samples = sample_x
                 .chunks_exact_mut(inner)
                 .zip(sample_y.chunks_exact_mut(inner));
             for ((xs, ys), pair) in samples.zip(path.windows(2)) {
-                // `from + (to - from) t` axis by axis: the numbers `from + step * t` gives.
-                let (from, to) = (&pair[0], &pair[1]);
-                let (step_x, step_y) = (to.x - from.x, to.y - from.y);
-                for ((x, y), &t) in xs
-                    .iter_mut()
-                    .zip(ys.iter_mut())
-                    .zip(&self.terrain_parameters)
-                {
-                    *x = from.x + step_x * t;
-                    *y = from.y + step_y * t;
-                }
+                segment_samples(xs, ys, &pair[0], &pair[1], &self.terrain_parameters);
             }
         }
         cells.resize(count, 0);
@@ -1644,6 +1794,47 @@ mod tests {
                 assert_eq!(a.to_bits(), b.to_bits(), "trial {trial}: {a} vs {b}");
             }
         }
+    }
+
+    /// Sample counts other than the paper's (which have loops of their own, with the count
+    /// known to the compiler): the threat terms as the point-major loop gives them, the
+    /// sampled check as skyfront-geometry's `sampled_clearance`, the batch as the rows.
+    #[test]
+    fn other_sample_counts_give_the_reference_values() {
+        let mut scenario = Scenario::paper();
+        scenario.sampling.threat_points_per_segment = 3;
+        scenario.sampling.terrain_checks_per_segment = 7;
+        let problem = TrajectoryProblem::new(scenario).unwrap();
+        let paths = random_paths(&problem, 60);
+        let mut xs = Vec::new();
+        for path in &paths {
+            let evaluation = problem.evaluate_path(path).unwrap();
+            let reference = point_major_coefficients(&problem, path);
+            for (a, b) in evaluation.threat_coefficients.iter().zip(&reference) {
+                assert_eq!(a.to_bits(), b.to_bits());
+            }
+            for (i, pair) in path.windows(2).enumerate() {
+                let Ok(sampled) =
+                    problem
+                        .terrain()
+                        .sampled_clearance(&pair[0], &pair[1], 7, HeightLookup::Cell)
+                else {
+                    continue;
+                };
+                let entry = evaluation
+                    .constraints
+                    .entries
+                    .iter()
+                    .find(|c| c.family == ConstraintFamily::MinAltitude && c.segment == i + 1)
+                    .unwrap();
+                assert_eq!(
+                    entry.value.to_bits(),
+                    (problem.limits.min_altitude - sampled.minimum).to_bits()
+                );
+            }
+            xs.push(problem.decision_of(path).unwrap());
+        }
+        assert_batch_equals_rows(&problem, &xs);
     }
 
     /// Per-row [`Problem::evaluate`] and one [`Problem::evaluate_batch`] of the same rows:
