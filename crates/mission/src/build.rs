@@ -432,39 +432,44 @@ pub fn recorded_hypervolumes(
     // A front equal, bit for bit, to the last recorded one before it has its value: computed
     // once (late in a run the reserve often stands still between records).
     let source = copies_of_previous(&at);
-    // Each front's hypervolume is independent and pure: computed in parallel, collected in
-    // order, so the values do not depend on the thread count.
-    use rayon::prelude::*;
-    let computed: Vec<Option<f64>> = at
-        .par_iter()
-        .zip(&source)
-        .map(|(front, source)| {
-            let Some(front) = front.filter(|_| source.is_none()) else {
-                return Ok(None);
-            };
-            if front.objectives.is_empty() || final_front.is_empty() {
-                return Ok(None);
-            }
-            let points: Vec<Vec<f64>> = front
-                .objectives
-                .iter()
-                .map(|row| {
-                    // A row of another dimension keeps its length, for the hypervolume's
-                    // dimension error.
-                    row.iter()
-                        .enumerate()
-                        .map(|(k, v)| match (ideal.get(k), scale.get(k)) {
-                            (Some(lo), Some(s)) => (v - lo) / s,
-                            _ => *v,
-                        })
-                        .collect()
-                })
-                .collect();
-            Ok(Some(
-                skyfront_moo::indicators::hypervolume(&points, &reference)? / box_volume,
-            ))
-        })
-        .collect::<Result<_>>()?;
+    // The fronts to compute, in the order of the run: each normalised by the final front.
+    let normalise = |front: &RecordedFront| -> Vec<Vec<f64>> {
+        front
+            .objectives
+            .iter()
+            .map(|row| {
+                // A row of another dimension keeps its length, for the hypervolume's
+                // dimension error.
+                row.iter()
+                    .enumerate()
+                    .map(|(k, v)| match (ideal.get(k), scale.get(k)) {
+                        (Some(lo), Some(s)) => (v - lo) / s,
+                        _ => *v,
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let mut positions = Vec::new();
+    let mut points = Vec::new();
+    for (k, (front, source)) in at.iter().zip(&source).enumerate() {
+        let Some(front) = front.filter(|_| source.is_none()) else {
+            continue;
+        };
+        if front.objectives.is_empty() || final_front.is_empty() {
+            continue;
+        }
+        positions.push(k);
+        points.push(normalise(front));
+    }
+    // Consecutive fronts share most of their points: each value from the one before, exactly
+    // up to rounding, with the changes computed in parallel (the same values at any thread
+    // count; `hypervolume_sequence`).
+    let values = skyfront_moo::indicators::hypervolume_sequence(&points, &reference)?;
+    let mut computed: Vec<Option<f64>> = vec![None; len];
+    for (k, value) in positions.into_iter().zip(values) {
+        computed[k] = Some(value / box_volume);
+    }
     Ok(computed
         .iter()
         .zip(&source)

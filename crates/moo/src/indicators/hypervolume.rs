@@ -16,7 +16,10 @@ use std::collections::BTreeMap;
 
 /// Validates a front and its reference point; returns the points strictly better than the
 /// reference point in every objective, as a flat row-major buffer, and the dimension.
-fn prepare<P: AsRef<[f64]>>(front: &[P], reference_point: &[f64]) -> Result<(Vec<f64>, usize)> {
+pub(super) fn prepare<P: AsRef<[f64]>>(
+    front: &[P],
+    reference_point: &[f64],
+) -> Result<(Vec<f64>, usize)> {
     let dimension = validate_set("front", front, None)?;
     validate_point("reference point", 0, reference_point, dimension)?;
     let mut flat = Vec::with_capacity(front.len() * dimension);
@@ -209,6 +212,12 @@ enum Base {
     Fast,
     #[cfg(test)]
     OneDimensional,
+}
+
+/// The exact hypervolume of the rows of `flat` (each strictly better than `reference`) by the
+/// fastest method for their dimension, as [`hypervolume`] computes it after its checks.
+pub(super) fn exact_volume(flat: Vec<f64>, dimension: usize, reference: &[f64]) -> f64 {
+    exact(flat, dimension, reference, Base::Fast)
 }
 
 fn exact(flat: Vec<f64>, dimension: usize, reference: &[f64], base: Base) -> f64 {

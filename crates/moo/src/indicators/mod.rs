@@ -14,7 +14,7 @@
 //! | GD+ / IGD+ | [`generational_distance_plus`], [`inverted_generational_distance_plus`] | Ishibuchi et al. (2015), as pymoo |
 //! | SP | [`spacing`] | Definition 17 (Schott), Manhattan nearest neighbours, `k - 1` |
 //! | Delta | [`spread`], [`generalized_spread`] | Deb et al. (2002); Zhou et al. (2006) |
-//! | HV | [`hypervolume`] and friends | exact (2-D sweep, 3-D sweep, WFG), Monte Carlo |
+//! | HV | [`hypervolume`] and friends | exact (2-D sweep, 3-D sweep, WFG), Monte Carlo; [`hypervolume_sequence`] for a run's fronts, each from the one before |
 //!
 //! [`crowding_truncation`] cuts a set to a given size first, for comparisons at equal size.
 //!
@@ -34,6 +34,7 @@
 
 mod distance;
 mod hypervolume;
+mod hypervolume_sequence;
 mod spacing;
 mod truncation;
 mod validate;
@@ -46,6 +47,7 @@ pub use hypervolume::{
     HypervolumeEstimate, hypervolume, hypervolume_2d, hypervolume_3d, hypervolume_monte_carlo,
     hypervolume_wfg, normalized_hypervolume,
 };
+pub use hypervolume_sequence::hypervolume_sequence;
 pub use spacing::{generalized_spread, spacing, spread};
 pub use truncation::crowding_truncation;
 
