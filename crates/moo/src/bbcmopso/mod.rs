@@ -147,6 +147,9 @@ struct State {
     /// vectors in each set's frame (feasible frame, then infeasible frame).
     feasible_angles: LeaderSet,
     infeasible_angles: LeaderSet,
+    /// The frame `feasible_angles` was prepared in when the reserve update prepared it beside
+    /// the infeasible set's update (`None`: `map_for_angles` prepares it).
+    feasible_frame: Option<AngleFrame>,
     mapped_swarm: Vec<f64>,
     /// The chosen global leader's decision vector.
     leader: Vec<f64>,
@@ -257,6 +260,53 @@ struct MoveContext<'a> {
     mutation: f64,
 }
 
+/// The frame of Definition 16's angle for the leaders of `set`: the identity for raw angles,
+/// else normalised over the swarm and the set.
+fn angle_frame(space: AngleSpace, set: &Population, swarm: &Population) -> AngleFrame {
+    let m = swarm.num_objectives();
+    match space {
+        AngleSpace::Raw => AngleFrame::identity(m),
+        AngleSpace::Normalised => {
+            let mut points = swarm.all_objectives().to_vec();
+            points.extend_from_slice(set.all_objectives());
+            AngleFrame::normalising(&points, m)
+        }
+    }
+}
+
+/// Whether the fast reserve update prepares the next feasible leader set beside the
+/// infeasible set's update: a run on the pool (more than one thread) with more than two
+/// objectives (with two, both are too short to share).
+fn prepares_beside(params: &BbCmopsoParams, m: usize) -> bool {
+    #[cfg(feature = "parallel")]
+    {
+        params.evaluation == EvaluationMode::Parallel && m > 2 && rayon::current_num_threads() > 1
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        let _ = (params, m);
+        false
+    }
+}
+
+/// `rayon::join` with the `parallel` feature, else both calls in order (the same results).
+fn join<A, B, RA, RB>(a: A, b: B) -> (RA, RB)
+where
+    A: FnOnce() -> RA + Send,
+    B: FnOnce() -> RB + Send,
+    RA: Send,
+    RB: Send,
+{
+    #[cfg(feature = "parallel")]
+    {
+        rayon::join(a, b)
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        (a(), b())
+    }
+}
+
 /// Copies row `j` of `source` over row `i` of `target` (same shape).
 #[inline]
 fn copy_row(target: &mut Population, i: usize, source: &Population, j: usize) {
@@ -298,6 +348,8 @@ impl State {
     /// Step 4: sorts the rows `start..` of the swarm into feasible and infeasible and updates
     /// both reserve sets.
     fn update_reserves(&mut self, params: &BbCmopsoParams, start: usize) -> Result<()> {
+        // A leader set prepared for the sets before this update is stale.
+        self.feasible_frame = None;
         self.feasible_rows.clear();
         self.infeasible_rows.clear();
         for i in start..self.swarm.len() {
@@ -307,14 +359,6 @@ impl State {
                 self.infeasible_rows.push(i);
             }
         }
-        let feasible_new = NewPositions {
-            population: &self.swarm,
-            rows: &self.feasible_rows,
-        };
-        let infeasible_new = NewPositions {
-            population: &self.swarm,
-            rows: &self.infeasible_rows,
-        };
         let feasible_rules = FeasibleRules {
             capacity: params.feasible_capacity,
             duplicates: params.duplicates,
@@ -328,38 +372,82 @@ impl State {
                 equality_tolerance: self.equality_tolerance,
             },
         };
+        let rules = (&feasible_rules, &infeasible_rules);
         match params.kernels {
-            Kernels::Fast => {
-                // A run on the pool may judge the infeasible candidates there.
-                self.scratch.parallel = params.evaluation == EvaluationMode::Parallel;
-                fast::update_feasible_reserve(
-                    &mut self.feasible,
-                    feasible_new,
-                    &feasible_rules,
-                    &mut self.scratch,
-                )?;
-                fast::update_infeasible_reserve(
-                    &mut self.infeasible,
-                    infeasible_new,
-                    &self.feasible,
-                    &infeasible_rules,
-                    &mut self.scratch,
-                )
-            }
+            Kernels::Fast => self.update_reserves_fast(params, rules),
             Kernels::Reference => {
                 reference::reserve::update_feasible_reserve(
                     &mut self.feasible,
-                    feasible_new,
+                    NewPositions {
+                        population: &self.swarm,
+                        rows: &self.feasible_rows,
+                    },
                     &feasible_rules,
                 )?;
                 reference::reserve::update_infeasible_reserve(
                     &mut self.infeasible,
-                    infeasible_new,
+                    NewPositions {
+                        population: &self.swarm,
+                        rows: &self.infeasible_rows,
+                    },
                     &self.feasible,
                     &infeasible_rules,
                 )
             }
         }
+    }
+
+    /// Step 4 by the fast kernels; on the pool, the next feasible leader set is prepared
+    /// beside the infeasible set's update.
+    fn update_reserves_fast(
+        &mut self,
+        params: &BbCmopsoParams,
+        (feasible_rules, infeasible_rules): (&FeasibleRules, &InfeasibleRules),
+    ) -> Result<()> {
+        // A run on the pool may judge the infeasible candidates there.
+        self.scratch.parallel = params.evaluation == EvaluationMode::Parallel;
+        let feasible_new = NewPositions {
+            population: &self.swarm,
+            rows: &self.feasible_rows,
+        };
+        let infeasible_new = NewPositions {
+            population: &self.swarm,
+            rows: &self.infeasible_rows,
+        };
+        fast::update_feasible_reserve(
+            &mut self.feasible,
+            feasible_new,
+            feasible_rules,
+            &mut self.scratch,
+        )?;
+        let mut update_infeasible = |scratch: &mut ReserveScratch| {
+            fast::update_infeasible_reserve(
+                &mut self.infeasible,
+                infeasible_new,
+                &self.feasible,
+                infeasible_rules,
+                scratch,
+            )
+        };
+        if !prepares_beside(params, self.swarm.num_objectives()) {
+            return update_infeasible(&mut self.scratch);
+        }
+        // The next iteration's feasible leader set depends only on the feasible set and the
+        // swarm, both final here: prepared on the pool while the infeasible set is updated
+        // (the same preparation `map_for_angles` would make).
+        let (scratch, angles) = (&mut self.scratch, &mut self.feasible_angles);
+        let (feasible, swarm) = (&self.feasible, &self.swarm);
+        let (updated, frame) = join(
+            || update_infeasible(scratch),
+            || {
+                let m = swarm.num_objectives();
+                let frame = angle_frame(params.angle_space, feasible, swarm);
+                angles.prepare(Kernels::Fast, &frame, feasible.all_objectives(), m);
+                frame
+            },
+        );
+        self.feasible_frame = Some(frame);
+        updated
     }
 
     /// Step 6 for particle `i`: its global leader, its personal best, and its new position
@@ -433,37 +521,29 @@ impl State {
     /// prepared side by side on the pool (each preparation is pure: the same sets).
     fn map_for_angles(&mut self, space: AngleSpace, kernels: Kernels, parallel: bool) {
         let m = self.swarm.num_objectives();
-        let frame_for = |set: &Population, swarm: &Population| match space {
-            AngleSpace::Raw => AngleFrame::identity(m),
-            AngleSpace::Normalised => {
-                let mut points = swarm.all_objectives().to_vec();
-                points.extend_from_slice(set.all_objectives());
-                AngleFrame::normalising(&points, m)
-            }
-        };
-        let feasible_frame = frame_for(&self.feasible, &self.swarm);
-        let infeasible_frame = frame_for(&self.infeasible, &self.swarm);
+        let infeasible_frame = angle_frame(space, &self.infeasible, &self.swarm);
         let (feasible, infeasible) = (&self.feasible, &self.infeasible);
         let (feasible_angles, infeasible_angles) =
             (&mut self.feasible_angles, &mut self.infeasible_angles);
-        let mut prepare_feasible =
-            || feasible_angles.prepare(kernels, &feasible_frame, feasible.all_objectives(), m);
         let mut prepare_infeasible = || {
             infeasible_angles.prepare(kernels, &infeasible_frame, infeasible.all_objectives(), m);
         };
-        #[cfg(feature = "parallel")]
-        if parallel {
-            rayon::join(prepare_feasible, prepare_infeasible);
+        // Prepared by the reserve update for the same sets, or here.
+        let feasible_frame = if let Some(frame) = self.feasible_frame.take() {
+            prepare_infeasible();
+            frame
         } else {
-            prepare_feasible();
-            prepare_infeasible();
-        }
-        #[cfg(not(feature = "parallel"))]
-        {
-            let _ = parallel;
-            prepare_feasible();
-            prepare_infeasible();
-        }
+            let frame = angle_frame(space, feasible, &self.swarm);
+            let mut prepare_feasible =
+                || feasible_angles.prepare(kernels, &frame, feasible.all_objectives(), m);
+            if parallel {
+                join(prepare_feasible, prepare_infeasible);
+            } else {
+                prepare_feasible();
+                prepare_infeasible();
+            }
+            frame
+        };
         // The swarm is mapped twice (once per frame) only in the normalised space; with raw
         // angles both frames are the identity.
         let swarm_objectives = self.swarm.all_objectives();
@@ -577,6 +657,7 @@ impl BbCmopso {
             infeasible_rows: Vec::with_capacity(size),
             feasible_angles: LeaderSet::default(),
             infeasible_angles: LeaderSet::default(),
+            feasible_frame: None,
             mapped_swarm: Vec::new(),
             leader: vec![0.0; problem.num_variables()],
             candidates: Population::for_problem(problem, size),
@@ -986,6 +1067,7 @@ mod snapshot {
             infeasible_rows: Vec::with_capacity(size),
             feasible_angles: LeaderSet::default(),
             infeasible_angles: LeaderSet::default(),
+            feasible_frame: None,
             mapped_swarm: Vec::new(),
             leader: vec![0.0; nv],
             swarm: s.swarm,

@@ -236,12 +236,22 @@ fn parallel_evaluation_is_bit_identical_at_any_thread_count() {
 #[cfg(feature = "parallel")]
 #[test]
 fn overlapped_moves_and_evaluations_are_the_serial_run() {
+    // The normalised angle frame depends on the sets: a leader set prepared beside the
+    // infeasible update for stale sets would show there.
+    for angle_space in [AngleSpace::Raw, AngleSpace::Normalised] {
+        overlapped_run_is_the_serial_run(angle_space);
+    }
+}
+
+#[cfg(feature = "parallel")]
+fn overlapped_run_is_the_serial_run(angle_space: AngleSpace) {
     use crate::problems::{Dtlz, DtlzKind};
     let problem = Dtlz::new(DtlzKind::Dtlz2, 6, 5).unwrap();
     let params = BbCmopsoParams {
         swarm_size: 150,
         feasible_capacity: 150,
         infeasible_capacity: 150,
+        angle_space,
         ..BbCmopsoParams::default()
     };
     let solve = |params: BbCmopsoParams| {
