@@ -15,7 +15,7 @@
 //! arithmetic on the same points, so a value differs from [`hypervolume`](super::hypervolume)
 //! of the same front only by rounding (tested to 1e-12 relative); to keep that rounding from
 //! adding up, a value is computed directly when more than a quarter of the points changed, and
-//! at least every [`CHAIN`] values.
+//! after [`CHAIN`] values in a row from changes.
 
 use super::hypervolume::{exact_volume, prepare};
 use crate::error::Result;
