@@ -45,6 +45,8 @@ pub struct NonDominatedSorting {
     front_starts: Vec<usize>,
     work: Vec<usize>,
     tails: Vec<usize>,
+    /// The infeasible indices of a constrained sort (its feasible ones are in `work`).
+    infeasible: Vec<usize>,
     fronts: Vec<Vec<usize>>,
     keyed: Vec<u128>,
     packed: Vec<u64>,
@@ -120,10 +122,24 @@ impl NonDominatedSorting {
         check_violations(violations, n)?;
         self.reset(n);
         let mut work = std::mem::take(&mut self.work);
-        work.extend((0..n).filter(|&i| violations[i] <= 0.0));
+        let mut infeasible = std::mem::take(&mut self.infeasible);
+        // Feasible and infeasible indices (each increasing) in one pass without a branch on
+        // feasibility: every index is written at both cursors, and only its own moves on.
+        work.resize(n, 0);
+        infeasible.resize(n, 0);
+        let (mut feasible_count, mut infeasible_count) = (0, 0);
+        for (i, &violation) in violations.iter().enumerate() {
+            let feasible = violation <= 0.0;
+            work[feasible_count] = i;
+            infeasible[infeasible_count] = i;
+            feasible_count += usize::from(feasible);
+            infeasible_count += usize::from(!feasible);
+        }
+        work.truncate(feasible_count);
+        infeasible.truncate(infeasible_count);
         let mut next_rank = self.sort_subset(objectives, num_objectives, &mut work, 0);
-        work.clear();
-        work.extend((0..n).filter(|&i| violations[i] > 0.0));
+        std::mem::swap(&mut work, &mut infeasible);
+        self.infeasible = infeasible;
         work.sort_unstable_by(|&a, &b| violations[a].total_cmp(&violations[b]).then(a.cmp(&b)));
         let mut start = 0;
         while start < work.len() {
@@ -229,11 +245,14 @@ impl NonDominatedSorting {
             // The tails' objective pairs are kept in `tail_values`; with lexicographic order
             // `tail <= p`, "tail dominates p" is `tail_2 <= p_2` and `tail != p`.
             self.tail_values.clear();
+            let (pairs, _) = objectives.as_chunks::<2>();
             for &p in subset.iter() {
-                let point = (
-                    objectives[p * m],
-                    if m == 2 { objectives[p * m + 1] } else { 0.0 },
-                );
+                let point = if m == 2 {
+                    let [first, second] = pairs[p];
+                    (first, second)
+                } else {
+                    (objectives[p], 0.0)
+                };
                 let dominates = |tail: &(f64, f64)| tail.1 <= point.1 && *tail != point;
                 // Most points join the first front: one test before the binary search.
                 let k = match self.tail_values.first() {
@@ -398,10 +417,11 @@ impl NonDominatedSorting {
     }
 }
 
-/// Sorts distinct keys. A sorted leading run (NSGA-II's parents, which survival writes in
-/// lexicographic order, come before the offspring) is kept as it is: only the rest is sorted,
-/// then the two runs are merged (branch-free) through `merge`. Distinct keys have one sorted
-/// order, so the result is that of `sort_unstable` whatever the path.
+/// Sorts distinct keys below `u64::MAX` (the packed keys of finite values). A sorted leading
+/// run (NSGA-II's parents, which survival writes in lexicographic order, come before the
+/// offspring) is kept as it is: only the rest is sorted, then the two runs are merged
+/// (branch-free) in place, the leading run copied to `merge` first. Distinct keys have one
+/// sorted order, so the result is that of `sort_unstable` whatever the path.
 fn sort_keys(keys: &mut Vec<u64>, merge: &mut Vec<u64>) {
     let run = 1 + keys.windows(2).take_while(|pair| pair[0] < pair[1]).count();
     if run >= keys.len() {
@@ -413,24 +433,25 @@ fn sort_keys(keys: &mut Vec<u64>, merge: &mut Vec<u64>) {
         return;
     }
     keys[run..].sort_unstable();
+    debug_assert!(keys.iter().all(|&key| key < u64::MAX));
+    // Each run ends in a sentinel `u64::MAX`, above every key, so neither is read past its
+    // end and the loop needs no test of which run is exhausted. The output position
+    // `i + j - run` never passes the right run's cursor `j`, so no key is overwritten before
+    // it is read.
+    let len = keys.len();
     merge.clear();
-    merge.resize(keys.len(), 0);
-    let (left, right) = keys.split_at(run);
-    let (mut i, mut j) = (0, 0);
-    for slot in merge.iter_mut() {
-        if i == left.len() || j == right.len() {
-            break;
-        }
-        let (a, b) = (left[i], right[j]);
+    merge.extend_from_slice(&keys[..run]);
+    merge.push(u64::MAX);
+    keys.push(u64::MAX);
+    let (mut i, mut j) = (0, run);
+    for out in 0..len {
+        let (a, b) = (merge[i], keys[j]);
         let take_left = a < b;
-        *slot = std::hint::select_unpredictable(take_left, a, b);
+        keys[out] = std::hint::select_unpredictable(take_left, a, b);
         i += usize::from(take_left);
         j += usize::from(!take_left);
     }
-    let done = i + j;
-    merge[done..done + left.len() - i].copy_from_slice(&left[i..]);
-    merge[done + left.len() - i..].copy_from_slice(&right[j..]);
-    std::mem::swap(keys, merge);
+    keys.pop();
 }
 
 /// The shortest sorted leading run [`sort_keys`] merges instead of sorting everything.
@@ -644,10 +665,11 @@ mod tests {
         }
 
         /// The merge of a sorted leading run (NSGA-II's parents) with the sorted rest gives
-        /// the sort of all keys, for runs from none to all of them, around the thresholds.
+        /// the sort of all keys (below `u64::MAX`, as packed keys of finite values are), for
+        /// runs from none to all of them, around the thresholds.
         #[test]
         fn sort_keys_with_a_sorted_run_equals_sort_unstable(
-            keys in prop::collection::btree_set(any::<u64>(), 0..260),
+            keys in prop::collection::btree_set(0..u64::MAX, 0..260),
             run_fraction in 0.0f64..=1.0,
             seed in any::<u64>(),
         ) {
@@ -680,7 +702,8 @@ mod tests {
         let mut merge = Vec::new();
         sort_keys(&mut keys, &mut merge);
         assert_eq!(keys, expected);
-        assert_eq!(merge.len(), 30, "the merge buffer was used");
+        // The merge path copies the leading run and its sentinel.
+        assert_eq!(merge.len(), 21, "the merge buffer was used");
     }
 
     #[test]
