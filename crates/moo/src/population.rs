@@ -619,11 +619,28 @@ impl Population {
 /// Copies rows `indices` of `source` (rows of `width` values) into consecutive rows of
 /// `destination`.
 fn copy_rows(destination: &mut [f64], source: &[f64], width: usize, indices: &[usize]) {
-    if width == 0 {
-        return;
+    // One loop per usual width, each row copied as an array (no test of its length per row).
+    match width {
+        0 => {}
+        1 => copy_rows_of::<1>(destination, source, indices),
+        2 => copy_rows_of::<2>(destination, source, indices),
+        3 => copy_rows_of::<3>(destination, source, indices),
+        4 => copy_rows_of::<4>(destination, source, indices),
+        _ => {
+            for (row, &i) in destination.chunks_exact_mut(width).zip(indices) {
+                row.copy_from_slice(&source[i * width..(i + 1) * width]);
+            }
+        }
     }
-    for (row, &i) in destination.chunks_exact_mut(width).zip(indices) {
-        copy_row(row, &source[i * width..(i + 1) * width]);
+}
+
+/// [`copy_rows`] for rows of `W` values.
+#[inline]
+fn copy_rows_of<const W: usize>(destination: &mut [f64], source: &[f64], indices: &[usize]) {
+    let (rows, _) = destination.as_chunks_mut::<W>();
+    let (from, _) = source.as_chunks::<W>();
+    for (row, &i) in rows.iter_mut().zip(indices) {
+        *row = from[i];
     }
 }
 
