@@ -37,7 +37,7 @@ use crate::error::{MooError, Result};
 use crate::evaluate::{EvaluationMode, evaluate_population};
 use crate::operators::{PolynomialMutation, PolynomialMutationParams, Sbx, SbxParams};
 use crate::population::{Population, copy_row};
-use crate::problem::{Problem, validate_problem};
+use crate::problem::{Bounds, Problem, validate_problem};
 use crate::sorting::{NonDominatedSorting, total_order_key};
 
 /// Redraws of a pair whose child copies a parent before the copy is accepted (pymoo's
@@ -240,6 +240,10 @@ impl Nsga2 {
     }
 
     /// Mating and variation: writes `count` offspring decision vectors into `offspring`.
+    ///
+    /// The loop is compiled once per width up to 8 variables, with the width a constant: the operators' loops over the variables, the rows' copies and the copy test
+    /// then have a known length (no test of it per call). The same operations in the same
+    /// order at every width, so the same bits.
     fn draw_offspring<P: Problem + ?Sized, R: Rng + ?Sized>(
         &mut self,
         problem: &P,
@@ -248,28 +252,52 @@ impl Nsga2 {
     ) {
         let bounds = problem.bounds();
         self.offspring.resize(count);
+        match self.population.num_variables() {
+            1 => self.draw_offspring_rows(bounds, count, rng, 1),
+            2 => self.draw_offspring_rows(bounds, count, rng, 2),
+            3 => self.draw_offspring_rows(bounds, count, rng, 3),
+            4 => self.draw_offspring_rows(bounds, count, rng, 4),
+            5 => self.draw_offspring_rows(bounds, count, rng, 5),
+            6 => self.draw_offspring_rows(bounds, count, rng, 6),
+            7 => self.draw_offspring_rows(bounds, count, rng, 7),
+            8 => self.draw_offspring_rows(bounds, count, rng, 8),
+            width => self.draw_offspring_rows(bounds, count, rng, width),
+        }
+    }
+
+    /// [`Nsga2::draw_offspring`] for decision vectors of `width` values (the problem's
+    /// variables), inlined into each of its calls.
+    #[inline(always)]
+    fn draw_offspring_rows<R: Rng + ?Sized>(
+        &mut self,
+        bounds: &Bounds,
+        count: usize,
+        rng: &mut R,
+        width: usize,
+    ) {
+        let (mut child1, mut child2) = (
+            std::mem::take(&mut self.child1),
+            std::mem::take(&mut self.child2),
+        );
+        let (c1, c2) = (&mut child1[..width], &mut child2[..width]);
+        let parents = self.population.all_variables();
         let mut i = 0;
         while i < count {
             let mut attempts = 0;
             loop {
                 let a = self.tournament(rng);
                 let b = self.tournament(rng);
-                let (pa, pb) = (self.population.variables(a), self.population.variables(b));
-                self.crossover.crossover_unchecked(
-                    bounds,
-                    pa,
-                    pb,
-                    &mut self.child1,
-                    &mut self.child2,
-                    rng,
+                let (pa, pb) = (
+                    &parents[a * width..][..width],
+                    &parents[b * width..][..width],
                 );
-                self.mutation
-                    .mutate_unchecked(bounds, &mut self.child1, rng);
-                self.mutation
-                    .mutate_unchecked(bounds, &mut self.child2, rng);
+                self.crossover
+                    .crossover_unchecked(bounds, pa, pb, c1, c2, rng);
+                self.mutation.mutate_unchecked(bounds, c1, rng);
+                self.mutation.mutate_unchecked(bounds, c2, rng);
                 attempts += 1;
                 let is_copy = |child: &[f64]| child == pa || child == pb;
-                let copies = is_copy(&self.child1) || (i + 1 < count && is_copy(&self.child2));
+                let copies = is_copy(c1) || (i + 1 < count && is_copy(c2));
                 if self.params.duplicates == DuplicateOffspring::Keep
                     || !copies
                     || attempts >= MAX_REDRAWS
@@ -277,13 +305,14 @@ impl Nsga2 {
                     break;
                 }
             }
-            copy_row(self.offspring.variables_mut(i), &self.child1);
+            copy_row(&mut self.offspring.variables_mut(i)[..width], c1);
             i += 1;
             if i < count {
-                copy_row(self.offspring.variables_mut(i), &self.child2);
+                copy_row(&mut self.offspring.variables_mut(i)[..width], c2);
                 i += 1;
             }
         }
+        (self.child1, self.child2) = (child1, child2);
     }
 
     /// Takes the evaluated batch in `offspring`: the initial population, or `Q_t` merged with
