@@ -280,6 +280,7 @@ impl Nsga2 {
             std::mem::take(&mut self.child2),
         );
         let (c1, c2) = (&mut child1[..width], &mut child2[..width]);
+        let limits = (&bounds.lower()[..width], &bounds.upper()[..width]);
         let parents = self.population.all_variables();
         let mut i = 0;
         while i < count {
@@ -292,9 +293,9 @@ impl Nsga2 {
                     &parents[b * width..][..width],
                 );
                 self.crossover
-                    .crossover_unchecked(bounds, pa, pb, c1, c2, rng);
-                self.mutation.mutate_unchecked(bounds, c1, rng);
-                self.mutation.mutate_unchecked(bounds, c2, rng);
+                    .crossover_unchecked(limits, pa, pb, c1, c2, rng);
+                self.mutation.mutate_unchecked(limits, c1, rng);
+                self.mutation.mutate_unchecked(limits, c2, rng);
                 attempts += 1;
                 let is_copy = |child: &[f64]| child == pa || child == pb;
                 let copies = is_copy(c1) || (i + 1 < count && is_copy(c2));

@@ -301,14 +301,17 @@ impl Sbx {
                 ("second child", child2.len()),
             ],
         )?;
-        self.crossover_unchecked(bounds, parent1, parent2, child1, child2, rng);
+        let limits = (bounds.lower(), bounds.upper());
+        self.crossover_unchecked(limits, parent1, parent2, child1, child2, rng);
         Ok(())
     }
 
+    /// [`Sbx::crossover`] without the length checks, given the bounds as `(lower, upper)`
+    /// (NSGA-II passes them cut to the decision vectors' constant width).
     #[inline(always)]
     pub(crate) fn crossover_unchecked<R: Rng + ?Sized>(
         &self,
-        bounds: &Bounds,
+        (lower, upper): (&[f64], &[f64]),
         parent1: &[f64],
         parent2: &[f64],
         child1: &mut [f64],
@@ -322,7 +325,6 @@ impl Sbx {
         }
         let power = self.power;
         let spread = |beta: f64, u: f64| sbx_spread(power, beta, u);
-        let (lower, upper) = (bounds.lower(), bounds.upper());
         for i in 0..parent1.len() {
             // One draw per variable decides whether it is recombined (pymoo draws the whole
             // mask first; the distribution is the same).
@@ -416,14 +418,16 @@ impl PolynomialMutation {
         rng: &mut R,
     ) -> Result<()> {
         check_lengths(bounds, &[("decision vector", x.len())])?;
-        self.mutate_unchecked(bounds, x, rng);
+        self.mutate_unchecked((bounds.lower(), bounds.upper()), x, rng);
         Ok(())
     }
 
+    /// [`PolynomialMutation::mutate`] without the length check, given the bounds as
+    /// `(lower, upper)`.
     #[inline(always)]
     pub(crate) fn mutate_unchecked<R: Rng + ?Sized>(
         &self,
-        bounds: &Bounds,
+        (lower, upper): (&[f64], &[f64]),
         x: &mut [f64],
         rng: &mut R,
     ) {
@@ -432,7 +436,6 @@ impl PolynomialMutation {
         }
         let variable_probability = self.params.variable_probability.for_dimension(x.len());
         let (exponent, power) = (self.exponent, self.power);
-        let (lower, upper) = (bounds.lower(), bounds.upper());
         for (i, value) in x.iter_mut().enumerate() {
             if rng.random::<f64>() >= variable_probability {
                 continue;
