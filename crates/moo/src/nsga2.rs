@@ -426,15 +426,20 @@ impl Nsga2 {
         // The kept rows in the sort's order, without a branch on whether a row is kept (about
         // half of them are, in no pattern a predictor follows): each row is written at the
         // cursor, which moves on only for a kept row.
+        // Every buffer cut to `n`, so one test of the cursor covers the three writes.
         self.survivors.resize(n, 0);
         self.survivor_ranks.resize(n, 0);
         self.survivor_crowding.resize(n, 0.0);
+        let (kept_rank, kept_crowding) = (&self.kept_rank[..n], &self.kept_crowding[..n]);
+        let survivors = &mut self.survivors[..n];
+        let survivor_ranks = &mut self.survivor_ranks[..n];
+        let survivor_crowding = &mut self.survivor_crowding[..n];
         let mut count = 0;
         for &i in self.sorting.lexicographic_order() {
-            let rank = self.kept_rank[i];
-            self.survivors[count] = i;
-            self.survivor_ranks[count] = rank;
-            self.survivor_crowding[count] = self.kept_crowding[i];
+            let rank = kept_rank[i];
+            survivors[count] = i;
+            survivor_ranks[count] = rank;
+            survivor_crowding[count] = kept_crowding[i];
             count += usize::from(rank != NOT_KEPT);
         }
         debug_assert_eq!(count, taken);
@@ -444,8 +449,12 @@ impl Nsga2 {
         self.population.assign_rows(&self.merged, &self.survivors);
         std::mem::swap(&mut self.ranks, &mut self.survivor_ranks);
         std::mem::swap(&mut self.crowding, &mut self.survivor_crowding);
-        self.feasible_front_len = (0..self.population.len())
-            .filter(|&i| self.ranks[i] == 0 && self.population.is_feasible(i))
+        // `Population::is_feasible` of each row, read along the ranks.
+        self.feasible_front_len = self
+            .ranks
+            .iter()
+            .zip(self.population.violations())
+            .filter(|&(&rank, &violation)| (rank == 0) & (violation <= 0.0))
             .count();
         Ok(())
     }
