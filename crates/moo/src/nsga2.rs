@@ -165,6 +165,10 @@ pub struct Nsga2 {
     child1: Vec<f64>,
     child2: Vec<f64>,
     feasible_front_len: usize,
+    /// Tests only: draw offspring through the loop of a width unknown to the compiler, the
+    /// oracle of the constant-width loops.
+    #[cfg(test)]
+    opaque_width: bool,
 }
 
 impl Nsga2 {
@@ -199,6 +203,8 @@ impl Nsga2 {
             child1: Vec::new(),
             child2: Vec::new(),
             feasible_front_len: 0,
+            #[cfg(test)]
+            opaque_width: false,
         })
     }
 
@@ -252,6 +258,11 @@ impl Nsga2 {
     ) {
         let bounds = problem.bounds();
         self.offspring.resize(count);
+        #[cfg(test)]
+        if self.opaque_width {
+            let width = std::hint::black_box(self.population.num_variables());
+            return self.draw_offspring_rows(bounds, count, rng, width);
+        }
         match self.population.num_variables() {
             1 => self.draw_offspring_rows(bounds, count, rng, 1),
             2 => self.draw_offspring_rows(bounds, count, rng, 2),
@@ -891,6 +902,63 @@ mod tests {
             g[0] = (x[0] - 5.0).powi(2) + x[1] * x[1] - 25.0;
             g[1] = 7.7 - (x[0] - 8.0).powi(2) - (x[1] + 3.0).powi(2);
             Ok(())
+        }
+    }
+
+    /// Two objectives and one constraint over `width` variables, one of them fixed
+    /// (`lower == upper`) from three variables on.
+    struct Widths(Bounds);
+    impl Problem for Widths {
+        fn bounds(&self) -> &Bounds {
+            &self.0
+        }
+        fn num_objectives(&self) -> usize {
+            2
+        }
+        fn num_inequality_constraints(&self) -> usize {
+            1
+        }
+        fn evaluate(&self, x: &[f64], f: &mut [f64], g: &mut [f64]) -> Result<()> {
+            let rest: f64 = x[1..].iter().map(|v| v * v).sum();
+            f[0] = x[0];
+            f[1] = 1.0 + rest - x[0].sqrt();
+            g[0] = 0.2 - x[0] - rest;
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn constant_width_loops_give_the_bits_of_the_opaque_width_loop() {
+        for width in 1..=10 {
+            let lower = vec![0.0; width];
+            let mut upper: Vec<f64> = (0..width).map(|k| 1.0 + k as f64).collect();
+            if width >= 3 {
+                upper[2] = 0.0;
+            }
+            let problem = Widths(Bounds::new(lower, upper).unwrap());
+            let finish = |opaque_width: bool| {
+                let mut optimizer = Nsga2::new(Nsga2Params {
+                    population_size: 20,
+                    ..Nsga2Params::default()
+                })
+                .unwrap();
+                optimizer.opaque_width = opaque_width;
+                let mut rng = Xoshiro256PlusPlus::seed_from_u64(width as u64);
+                run(
+                    &mut optimizer,
+                    &problem,
+                    &mut rng,
+                    &Termination::Generations(15),
+                )
+                .unwrap();
+                let bits = |values: &[f64]| values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                (
+                    bits(optimizer.population.all_variables()),
+                    bits(optimizer.population.all_objectives()),
+                    optimizer.ranks.clone(),
+                )
+            };
+            assert_eq!(finish(false), finish(true), "{width} variables");
         }
     }
 
