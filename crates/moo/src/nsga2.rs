@@ -37,7 +37,7 @@ use crate::error::{MooError, Result};
 use crate::evaluate::{EvaluationMode, evaluate_population};
 use crate::operators::{PolynomialMutation, PolynomialMutationParams, Sbx, SbxParams};
 use crate::population::{Population, copy_row};
-use crate::problem::{Problem, validate_problem};
+use crate::problem::{Bounds, Problem, validate_problem};
 use crate::sorting::{NonDominatedSorting, total_order_key};
 
 /// Redraws of a pair whose child copies a parent before the copy is accepted (pymoo's
@@ -165,6 +165,10 @@ pub struct Nsga2 {
     child1: Vec<f64>,
     child2: Vec<f64>,
     feasible_front_len: usize,
+    /// Tests only: draw offspring through the loop of a width unknown to the compiler, the
+    /// oracle of the constant-width loops.
+    #[cfg(test)]
+    opaque_width: bool,
 }
 
 impl Nsga2 {
@@ -199,6 +203,8 @@ impl Nsga2 {
             child1: Vec::new(),
             child2: Vec::new(),
             feasible_front_len: 0,
+            #[cfg(test)]
+            opaque_width: false,
         })
     }
 
@@ -240,6 +246,10 @@ impl Nsga2 {
     }
 
     /// Mating and variation: writes `count` offspring decision vectors into `offspring`.
+    ///
+    /// The loop is compiled once per width up to 8 variables, with the width a constant: the operators' loops over the variables, the rows' copies and the copy test
+    /// then have a known length (no test of it per call). The same operations in the same
+    /// order at every width, so the same bits.
     fn draw_offspring<P: Problem + ?Sized, R: Rng + ?Sized>(
         &mut self,
         problem: &P,
@@ -248,28 +258,58 @@ impl Nsga2 {
     ) {
         let bounds = problem.bounds();
         self.offspring.resize(count);
+        #[cfg(test)]
+        if self.opaque_width {
+            let width = std::hint::black_box(self.population.num_variables());
+            return self.draw_offspring_rows(bounds, count, rng, width);
+        }
+        match self.population.num_variables() {
+            1 => self.draw_offspring_rows(bounds, count, rng, 1),
+            2 => self.draw_offspring_rows(bounds, count, rng, 2),
+            3 => self.draw_offspring_rows(bounds, count, rng, 3),
+            4 => self.draw_offspring_rows(bounds, count, rng, 4),
+            5 => self.draw_offspring_rows(bounds, count, rng, 5),
+            6 => self.draw_offspring_rows(bounds, count, rng, 6),
+            7 => self.draw_offspring_rows(bounds, count, rng, 7),
+            8 => self.draw_offspring_rows(bounds, count, rng, 8),
+            width => self.draw_offspring_rows(bounds, count, rng, width),
+        }
+    }
+
+    /// [`Nsga2::draw_offspring`] for decision vectors of `width` values (the problem's
+    /// variables), inlined into each of its calls.
+    #[inline(always)]
+    fn draw_offspring_rows<R: Rng + ?Sized>(
+        &mut self,
+        bounds: &Bounds,
+        count: usize,
+        rng: &mut R,
+        width: usize,
+    ) {
+        let (mut child1, mut child2) = (
+            std::mem::take(&mut self.child1),
+            std::mem::take(&mut self.child2),
+        );
+        let (c1, c2) = (&mut child1[..width], &mut child2[..width]);
+        let limits = (&bounds.lower()[..width], &bounds.upper()[..width]);
+        let parents = self.population.all_variables();
         let mut i = 0;
         while i < count {
             let mut attempts = 0;
             loop {
                 let a = self.tournament(rng);
                 let b = self.tournament(rng);
-                let (pa, pb) = (self.population.variables(a), self.population.variables(b));
-                self.crossover.crossover_unchecked(
-                    bounds,
-                    pa,
-                    pb,
-                    &mut self.child1,
-                    &mut self.child2,
-                    rng,
+                let (pa, pb) = (
+                    &parents[a * width..][..width],
+                    &parents[b * width..][..width],
                 );
-                self.mutation
-                    .mutate_unchecked(bounds, &mut self.child1, rng);
-                self.mutation
-                    .mutate_unchecked(bounds, &mut self.child2, rng);
+                self.crossover
+                    .crossover_unchecked(limits, pa, pb, c1, c2, rng);
+                self.mutation.mutate_unchecked(limits, c1, rng);
+                self.mutation.mutate_unchecked(limits, c2, rng);
                 attempts += 1;
                 let is_copy = |child: &[f64]| child == pa || child == pb;
-                let copies = is_copy(&self.child1) || (i + 1 < count && is_copy(&self.child2));
+                let copies = is_copy(c1) || (i + 1 < count && is_copy(c2));
                 if self.params.duplicates == DuplicateOffspring::Keep
                     || !copies
                     || attempts >= MAX_REDRAWS
@@ -277,13 +317,14 @@ impl Nsga2 {
                     break;
                 }
             }
-            copy_row(self.offspring.variables_mut(i), &self.child1);
+            copy_row(&mut self.offspring.variables_mut(i)[..width], c1);
             i += 1;
             if i < count {
-                copy_row(self.offspring.variables_mut(i), &self.child2);
+                copy_row(&mut self.offspring.variables_mut(i)[..width], c2);
                 i += 1;
             }
         }
+        (self.child1, self.child2) = (child1, child2);
     }
 
     /// Takes the evaluated batch in `offspring`: the initial population, or `Q_t` merged with
@@ -396,15 +437,20 @@ impl Nsga2 {
         // The kept rows in the sort's order, without a branch on whether a row is kept (about
         // half of them are, in no pattern a predictor follows): each row is written at the
         // cursor, which moves on only for a kept row.
+        // Every buffer cut to `n`, so one test of the cursor covers the three writes.
         self.survivors.resize(n, 0);
         self.survivor_ranks.resize(n, 0);
         self.survivor_crowding.resize(n, 0.0);
+        let (kept_rank, kept_crowding) = (&self.kept_rank[..n], &self.kept_crowding[..n]);
+        let survivors = &mut self.survivors[..n];
+        let survivor_ranks = &mut self.survivor_ranks[..n];
+        let survivor_crowding = &mut self.survivor_crowding[..n];
         let mut count = 0;
         for &i in self.sorting.lexicographic_order() {
-            let rank = self.kept_rank[i];
-            self.survivors[count] = i;
-            self.survivor_ranks[count] = rank;
-            self.survivor_crowding[count] = self.kept_crowding[i];
+            let rank = kept_rank[i];
+            survivors[count] = i;
+            survivor_ranks[count] = rank;
+            survivor_crowding[count] = kept_crowding[i];
             count += usize::from(rank != NOT_KEPT);
         }
         debug_assert_eq!(count, taken);
@@ -414,8 +460,12 @@ impl Nsga2 {
         self.population.assign_rows(&self.merged, &self.survivors);
         std::mem::swap(&mut self.ranks, &mut self.survivor_ranks);
         std::mem::swap(&mut self.crowding, &mut self.survivor_crowding);
-        self.feasible_front_len = (0..self.population.len())
-            .filter(|&i| self.ranks[i] == 0 && self.population.is_feasible(i))
+        // `Population::is_feasible` of each row, read along the ranks.
+        self.feasible_front_len = self
+            .ranks
+            .iter()
+            .zip(self.population.violations())
+            .filter(|&(&rank, &violation)| (rank == 0) & (violation <= 0.0))
             .count();
         Ok(())
     }
@@ -852,6 +902,63 @@ mod tests {
             g[0] = (x[0] - 5.0).powi(2) + x[1] * x[1] - 25.0;
             g[1] = 7.7 - (x[0] - 8.0).powi(2) - (x[1] + 3.0).powi(2);
             Ok(())
+        }
+    }
+
+    /// Two objectives and one constraint over `width` variables, one of them fixed
+    /// (`lower == upper`) from three variables on.
+    struct Widths(Bounds);
+    impl Problem for Widths {
+        fn bounds(&self) -> &Bounds {
+            &self.0
+        }
+        fn num_objectives(&self) -> usize {
+            2
+        }
+        fn num_inequality_constraints(&self) -> usize {
+            1
+        }
+        fn evaluate(&self, x: &[f64], f: &mut [f64], g: &mut [f64]) -> Result<()> {
+            let rest: f64 = x[1..].iter().map(|v| v * v).sum();
+            f[0] = x[0];
+            f[1] = 1.0 + rest - x[0].sqrt();
+            g[0] = 0.2 - x[0] - rest;
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn constant_width_loops_give_the_bits_of_the_opaque_width_loop() {
+        for width in 1..=10 {
+            let lower = vec![0.0; width];
+            let mut upper: Vec<f64> = (0..width).map(|k| 1.0 + k as f64).collect();
+            if width >= 3 {
+                upper[2] = 0.0;
+            }
+            let problem = Widths(Bounds::new(lower, upper).unwrap());
+            let finish = |opaque_width: bool| {
+                let mut optimizer = Nsga2::new(Nsga2Params {
+                    population_size: 20,
+                    ..Nsga2Params::default()
+                })
+                .unwrap();
+                optimizer.opaque_width = opaque_width;
+                let mut rng = Xoshiro256PlusPlus::seed_from_u64(width as u64);
+                run(
+                    &mut optimizer,
+                    &problem,
+                    &mut rng,
+                    &Termination::Generations(15),
+                )
+                .unwrap();
+                let bits = |values: &[f64]| values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                (
+                    bits(optimizer.population.all_variables()),
+                    bits(optimizer.population.all_objectives()),
+                    optimizer.ranks.clone(),
+                )
+            };
+            assert_eq!(finish(false), finish(true), "{width} variables");
         }
     }
 
