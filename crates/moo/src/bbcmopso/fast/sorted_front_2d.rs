@@ -655,7 +655,8 @@ pub(crate) fn sorted_objectives(
 mod incremental {
     use super::*;
 
-    /// Whether the set is the one the last update left.
+    /// Whether the set is the one the last update left (bit for bit: the bits' differences
+    /// are or-ed together, a loop without branches the compiler vectorises).
     pub(super) fn holds(reserve: &Population, scratch: &FeasibleScratch2d) -> bool {
         let n = reserve.len();
         scratch.order.len() == n
@@ -665,7 +666,8 @@ mod incremental {
                 .all_objectives()
                 .iter()
                 .zip(&scratch.snapshot)
-                .fold(true, |same, (a, b)| same & (a.to_bits() == b.to_bits()))
+                .fold(0, |differ, (a, b)| differ | (a.to_bits() ^ b.to_bits()))
+                == 0
     }
 
     /// Records the set as left (its order already in `scratch.order`).
