@@ -999,15 +999,16 @@ mod incremental {
         let (first, last) = (values[0], values[l - 1]);
         let range_1 = last[0] - first[0];
         let range_2 = first[1] - last[1];
+        // The buffer is sized once (the ends' infinite distances in place) and the inner
+        // distances written over it, rather than pushed one by one.
         distances.clear();
-        distances.push(f64::INFINITY);
-        for w in values.windows(3) {
+        distances.resize(l, f64::INFINITY);
+        for (d, w) in distances[1..l - 1].iter_mut().zip(values.windows(3)) {
             if !strict(w[1], w[2]) {
                 return false;
             }
-            distances.push(strict_distance(w[0], w[2], range_1, range_2));
+            *d = strict_distance(w[0], w[2], range_1, range_2);
         }
-        distances.push(f64::INFINITY);
         true
     }
 
