@@ -655,7 +655,8 @@ pub(crate) fn sorted_objectives(
 mod incremental {
     use super::*;
 
-    /// Whether the set is the one the last update left.
+    /// Whether the set is the one the last update left (bit for bit: the bits' differences
+    /// are or-ed together, a loop without branches the compiler vectorises).
     pub(super) fn holds(reserve: &Population, scratch: &FeasibleScratch2d) -> bool {
         let n = reserve.len();
         scratch.order.len() == n
@@ -665,7 +666,8 @@ mod incremental {
                 .all_objectives()
                 .iter()
                 .zip(&scratch.snapshot)
-                .fold(true, |same, (a, b)| same & (a.to_bits() == b.to_bits()))
+                .fold(0, |differ, (a, b)| differ | (a.to_bits() ^ b.to_bits()))
+                == 0
     }
 
     /// Records the set as left (its order already in `scratch.order`).
@@ -997,15 +999,16 @@ mod incremental {
         let (first, last) = (values[0], values[l - 1]);
         let range_1 = last[0] - first[0];
         let range_2 = first[1] - last[1];
+        // The buffer is sized once (the ends' infinite distances in place) and the inner
+        // distances written over it, rather than pushed one by one.
         distances.clear();
-        distances.push(f64::INFINITY);
-        for w in values.windows(3) {
+        distances.resize(l, f64::INFINITY);
+        for (d, w) in distances[1..l - 1].iter_mut().zip(values.windows(3)) {
             if !strict(w[1], w[2]) {
                 return false;
             }
-            distances.push(strict_distance(w[0], w[2], range_1, range_2));
+            *d = strict_distance(w[0], w[2], range_1, range_2);
         }
-        distances.push(f64::INFINITY);
         true
     }
 
