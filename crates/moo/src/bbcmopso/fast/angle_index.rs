@@ -114,6 +114,17 @@ fn bounded([x, y]: [f64; 2], inverse: f64) -> bool {
     x.is_finite() && y.is_finite() && (inverse == 0.0 || norm_in_range(x * x + y * y))
 }
 
+/// [`bounded`] from the squared length `x * x + y * y` alone: a squared length in range is
+/// finite, so are `x` and `y`; a squared length of exactly 0 comes only from finite `x` and `y`
+/// (an infinite or NaN coordinate gives `inf` or NaN). Never true where [`bounded`] is false
+/// (it may be false where [`bounded`] is true, for a zero inverse length beside a non-zero
+/// squared length, which [`crate::bbcmopso::reference::leader::inverse_norm`] gives only for an
+/// overflowing one: the caller then scans, with the same result); two fewer tests a member.
+#[inline]
+fn bounded_by_length(squared: f64, inverse: f64) -> bool {
+    norm_in_range(squared) || (squared == 0.0 && inverse == 0.0)
+}
+
 /// The members of one reserve set (two objectives) after the prefix, in words of [`WORD`] by
 /// index, each word's members grouped by pseudo-angle as bit masks.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -168,7 +179,7 @@ impl AngleIndex {
         }
         self.slots.reserve(rest.len());
         for (offset, (&[x, y], &inverse)) in rest.iter().zip(rest_inverses).enumerate() {
-            if !bounded([x, y], inverse) {
+            if !bounded_by_length(x * x + y * y, inverse) {
                 self.usable = false;
                 return;
             }
@@ -253,14 +264,12 @@ impl AngleIndex {
         let point = [p0, p1];
         // The scan's inverse length of the particle (the same expression).
         let particle_inverse_norm = crate::bbcmopso::reference::leader::inverse_norm(particle);
-        let member_cosine = |j: usize| {
-            cosine(
-                point,
-                particle_inverse_norm,
-                &mapped[2 * j..2 * j + 2],
-                inverse_norms[j],
-            )
-        };
+        // The members as pairs, of the inverse lengths' length (checked above): one bounds
+        // check a candidate instead of a slice's two.
+        let (members, _) = mapped.as_chunks::<2>();
+        let members = &members[..n];
+        let member_cosine =
+            |j: usize| cosine(point, particle_inverse_norm, &members[j], inverse_norms[j]);
         // The prefix: its cosines first (a loop without branches), then the scan's steps.
         let prefix = self.prefix;
         let mut cosines = [0.0; PREFIX];
