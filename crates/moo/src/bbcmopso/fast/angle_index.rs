@@ -178,19 +178,23 @@ impl AngleIndex {
             return;
         }
         self.slots.reserve(rest.len());
-        for (offset, (&[x, y], &inverse)) in rest.iter().zip(rest_inverses).enumerate() {
-            if !bounded_by_length(x * x + y * y, inverse) {
-                self.usable = false;
-                return;
+        // Word by word, its table a fixed-size array: the bucket needs no bounds check.
+        let (tables, _) = self.masks.as_chunks_mut::<STRIDE>();
+        let words = rest.chunks(WORD).zip(rest_inverses.chunks(WORD));
+        for (word, ((members, inverses), table)) in words.zip(tables).enumerate() {
+            for (bit, (&[x, y], &inverse)) in members.iter().zip(inverses).enumerate() {
+                if !bounded_by_length(x * x + y * y, inverse) {
+                    self.usable = false;
+                    return;
+                }
+                let k = if inverse == 0.0 {
+                    BUCKETS
+                } else {
+                    bucket(pseudo_angle(x, y))
+                };
+                table[k] |= 1 << bit;
+                self.slots.push((word * STRIDE + k) as u32);
             }
-            let k = if inverse == 0.0 {
-                BUCKETS
-            } else {
-                bucket(pseudo_angle(x, y))
-            };
-            let slot = (offset / WORD) * STRIDE + k;
-            self.masks[slot] |= 1 << (offset % WORD);
-            self.slots.push(slot as u32);
         }
     }
 
