@@ -253,20 +253,21 @@ impl AngleIndex {
             return None;
         };
         let n = inverse_norms.len();
-        // A squared length in range is finite, so are `p0` and `p1`.
-        let squared = p0 * p0 + p1 * p1;
-        if !(self.usable && self.len == n && mapped.len() == 2 * n && norm_in_range(squared)) {
+        if !(self.usable
+            && self.len == n
+            && mapped.len() == 2 * n
+            && p0.is_finite()
+            && p1.is_finite()
+            && norm_in_range(p0 * p0 + p1 * p1))
+        {
             return None;
         }
         if n == 0 {
             return Some(None);
         }
         let point = [p0, p1];
-        // The scan's inverse length of the particle
-        // (`crate::bbcmopso::reference::leader::inverse_norm`), from the same sum (the
-        // iterator's sum starts from -0.0, and `-0.0 + p0 * p0` is `p0 * p0`), whose square
-        // root is positive in range: the same bits.
-        let particle_inverse_norm = 1.0 / squared.sqrt();
+        // The scan's inverse length of the particle (the same expression).
+        let particle_inverse_norm = crate::bbcmopso::reference::leader::inverse_norm(particle);
         // The members as pairs, of the inverse lengths' length (checked above): one bounds
         // check a candidate instead of a slice's two.
         let (members, _) = mapped.as_chunks::<2>();
