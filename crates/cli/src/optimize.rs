@@ -141,21 +141,24 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
 /// Writes `front` as CSV: header `f1,...,fm,x1,...,xn`, one row per solution.
 fn write_csv<W: Write>(writer: W, front: &Population) -> anyhow::Result<()> {
+    use std::fmt::Write as _;
     let mut csv = csv::Writer::from_writer(writer);
     let header: Vec<String> = (1..=front.num_objectives())
         .map(|k| format!("f{k}"))
         .chain((1..=front.num_variables()).map(|k| format!("x{k}")))
         .collect();
     csv.write_record(&header)?;
+    // One buffer for every field (the rows of a reserve of 500 cost a `String` per value
+    // otherwise), each field written as `write_record` writes it, then the record ended.
+    let mut field = String::new();
     for solution in front.iter() {
-        // `{:?}` prints the shortest representation that reads back to the same f64.
-        let row: Vec<String> = solution
-            .objectives
-            .iter()
-            .chain(solution.variables)
-            .map(|v| format!("{v:?}"))
-            .collect();
-        csv.write_record(&row)?;
+        for v in solution.objectives.iter().chain(solution.variables) {
+            field.clear();
+            // `{:?}` prints the shortest representation that reads back to the same f64.
+            write!(field, "{v:?}")?;
+            csv.write_field(&field)?;
+        }
+        csv.write_record(None::<&[u8]>)?;
     }
     csv.flush()?;
     Ok(())

@@ -406,6 +406,17 @@ impl Axis {
         (self.origin + line * self.spacing - self.a) / self.d
     }
 
+    /// The exit of index `index` across cell line `line` ([`Axis::crossing`]), infinite at
+    /// the lattice's far end `far`.
+    #[inline(always)]
+    fn exit_at(&self, index: usize, far: usize, line: f64) -> f64 {
+        if index == far {
+            f64::INFINITY
+        } else {
+            self.crossing(line)
+        }
+    }
+
     /// The walk's place in index `index` of the lattice of blocks of `1 << shift` cells
     /// (`far` its far end): the exit line and the exit (infinite at the far end, or on a
     /// fixed axis).
@@ -528,6 +539,115 @@ struct Cursor {
     index: usize,
     line: f64,
     exit: f64,
+}
+
+/// Where the walk over the blocks of level 1 stands ([`BlockWalk::step`]): the block, each
+/// axis's exit line and exit, the parameter where the segment entered the block and across
+/// which of its lines ([`Waiting::entered`]); with the lattice's far ends and the steps of
+/// index and line in the direction of travel.
+#[derive(Clone, Copy)]
+struct BlockWalk {
+    i: usize,
+    j: usize,
+    x_line: f64,
+    x_exit: f64,
+    y_line: f64,
+    y_exit: f64,
+    t: f64,
+    entered: u8,
+    x_far: usize,
+    y_far: usize,
+    x_line_step: f64,
+    y_line_step: f64,
+}
+
+impl BlockWalk {
+    /// The walk over `blocks` (level 1) standing in block `(i, j)` at `t = 0`.
+    #[inline(always)]
+    fn new(x: &Axis, y: &Axis, blocks: &Level, (i, j): (usize, usize)) -> Self {
+        let (x_far, y_far) = (x.far(blocks.columns), y.far(blocks.rows));
+        let cx = x.cursor(i, SHIFT, x_far);
+        let cy = y.cursor(j, SHIFT, y_far);
+        BlockWalk {
+            i,
+            j,
+            x_line: cx.line,
+            x_exit: cx.exit,
+            y_line: cy.line,
+            y_exit: cy.exit,
+            t: 0.0,
+            entered: 0,
+            x_far,
+            y_far,
+            x_line_step: x.sign * BRANCHING as f64,
+            y_line_step: y.sign * BRANCHING as f64,
+        }
+    }
+
+    /// Stands at the cursors `cx`, `cy` (level 1) at `t`, entered across `entered`.
+    #[inline(always)]
+    fn seat(&mut self, cx: Cursor, cy: Cursor, t: f64, entered: u8) {
+        (self.i, self.x_line, self.x_exit) = (cx.index, cx.line, cx.exit);
+        (self.j, self.y_line, self.y_exit) = (cy.index, cy.line, cy.exit);
+        self.t = t;
+        self.entered = entered;
+    }
+
+    /// One step of the plain walk's order over level 1: when the segment leaves the present
+    /// block at or before `t = 1`, offers its piece up to that exit (through a corner also
+    /// the two blocks beside the diagonal, with a zero-length piece) and moves into the next
+    /// block; else offers nothing (the present block's piece to `t = 1` is the caller's) and
+    /// returns false. `offer(column, row, ta, tb, entered)`.
+    #[inline(always)]
+    fn step(
+        &mut self,
+        x: &Axis,
+        y: &Axis,
+        offer: &mut impl FnMut(usize, usize, f64, f64, u8),
+    ) -> bool {
+        let (i, j, t) = (self.i, self.j, self.t);
+        if self.x_exit < self.y_exit {
+            if self.x_exit > 1.0 {
+                return false;
+            }
+            offer(i, j, t, self.x_exit, self.entered);
+            self.t = self.x_exit;
+            // A finite exit is never at the lattice's far end: no stop to test.
+            self.i = i.wrapping_add(x.step);
+            self.x_line += self.x_line_step;
+            self.x_exit = x.exit_at(self.i, self.x_far, self.x_line);
+            self.entered = ACROSS_X;
+        } else if self.y_exit < self.x_exit {
+            if self.y_exit > 1.0 {
+                return false;
+            }
+            offer(i, j, t, self.y_exit, self.entered);
+            self.t = self.y_exit;
+            self.j = j.wrapping_add(y.step);
+            self.y_line += self.y_line_step;
+            self.y_exit = y.exit_at(self.j, self.y_far, self.y_line);
+            self.entered = ACROSS_Y;
+        } else {
+            let crossing = self.x_exit;
+            // Both infinite, or both beyond the end (exits are never NaN).
+            if crossing > 1.0 {
+                return false;
+            }
+            offer(i, j, t, crossing, self.entered);
+            // Through a corner: the two blocks beside the diagonal touch it too.
+            let (next_i, next_j) = (i.wrapping_add(x.step), j.wrapping_add(y.step));
+            offer(next_i, j, crossing, crossing, ACROSS_X);
+            offer(i, next_j, crossing, crossing, ACROSS_Y);
+            (self.i, self.j) = (next_i, next_j);
+            self.x_line += self.x_line_step;
+            self.y_line += self.y_line_step;
+            self.x_exit = x.exit_at(next_i, self.x_far, self.x_line);
+            self.y_exit = y.exit_at(next_j, self.y_far, self.y_line);
+            self.entered = ACROSS_X | ACROSS_Y;
+            self.t = crossing;
+        }
+        true
+    }
 }
 
 /// [`Waiting::entered`]: across the line of the x axis (a column line) into the block.
@@ -752,32 +872,17 @@ impl CellCheck<'_> {
     fn walk_blocks<const RISING: bool>(
         &self,
         blocks: &Level,
-        (mut i, mut j): (usize, usize),
+        (i, j): (usize, usize),
         floor: f64,
         waiting: &mut Vec<Waiting>,
         probe: &mut impl Probe,
     ) -> f64 {
-        let (x, y) = (&self.x, &self.y);
-        let (x_far, y_far) = (x.far(blocks.columns), y.far(blocks.rows));
-        let Cursor {
-            line: mut x_line,
-            exit: mut x_exit,
-            ..
-        } = x.cursor(i, SHIFT, x_far);
-        let Cursor {
-            line: mut y_line,
-            exit: mut y_exit,
-            ..
-        } = y.cursor(j, SHIFT, y_far);
+        let mut walk = BlockWalk::new(&self.x, &self.y, blocks, (i, j));
         let maxima = blocks.maxima.as_slice();
         let columns = blocks.columns;
         let (z0, rise, z1) = (self.start_z, self.rise, self.end_z);
         let z_one = least(z0 + rise, z1);
-        let (x_step, y_step) = (x.step, y.step);
-        let (x_line_step, y_line_step) = (x.sign * BRANCHING as f64, y.sign * BRANCHING as f64);
         let mut cleared = f64::INFINITY;
-        let mut t = 0.0;
-        let mut entered = 0;
         let mut offer = |i: usize, j: usize, ta: f64, tb: f64, entered: u8, cleared: &mut f64| {
             probe.block(i, j, ta, tb);
             let low = if RISING {
@@ -803,66 +908,11 @@ impl CellCheck<'_> {
                 });
             }
         };
-        loop {
-            if x_exit < y_exit {
-                if x_exit > 1.0 {
-                    break;
-                }
-                offer(i, j, t, x_exit, entered, &mut cleared);
-                t = x_exit;
-                // A finite exit is never at the lattice's far end: no stop to test.
-                i = i.wrapping_add(x_step);
-                x_line += x_line_step;
-                x_exit = if i == x_far {
-                    f64::INFINITY
-                } else {
-                    x.crossing(x_line)
-                };
-                entered = ACROSS_X;
-            } else if y_exit < x_exit {
-                if y_exit > 1.0 {
-                    break;
-                }
-                offer(i, j, t, y_exit, entered, &mut cleared);
-                t = y_exit;
-                j = j.wrapping_add(y_step);
-                y_line += y_line_step;
-                y_exit = if j == y_far {
-                    f64::INFINITY
-                } else {
-                    y.crossing(y_line)
-                };
-                entered = ACROSS_Y;
-            } else {
-                let crossing = x_exit;
-                // Both infinite, or both beyond the end (exits are never NaN).
-                if crossing > 1.0 {
-                    break;
-                }
-                offer(i, j, t, crossing, entered, &mut cleared);
-                // Through a corner: the two blocks beside the diagonal touch it too.
-                let (next_i, next_j) = (i.wrapping_add(x_step), j.wrapping_add(y_step));
-                offer(next_i, j, crossing, crossing, ACROSS_X, &mut cleared);
-                offer(i, next_j, crossing, crossing, ACROSS_Y, &mut cleared);
-                (i, j) = (next_i, next_j);
-                x_line += x_line_step;
-                y_line += y_line_step;
-                x_exit = if i == x_far {
-                    f64::INFINITY
-                } else {
-                    x.crossing(x_line)
-                };
-                y_exit = if j == y_far {
-                    f64::INFINITY
-                } else {
-                    y.crossing(y_line)
-                };
-                entered = ACROSS_X | ACROSS_Y;
-                t = crossing;
-            }
-        }
+        while walk.step(&self.x, &self.y, &mut |i, j, ta, tb, entered| {
+            offer(i, j, ta, tb, entered, &mut cleared);
+        }) {}
         // The last piece, to the segment's end.
-        offer(i, j, t, 1.0, entered, &mut cleared);
+        offer(walk.i, walk.j, walk.t, 1.0, walk.entered, &mut cleared);
         cleared
     }
 
@@ -951,21 +1001,10 @@ impl CellCheck<'_> {
     ) -> f64 {
         let (blocks, outer) = (&pyramid.levels[0], &pyramid.levels[1]);
         let (x, y) = (&self.x, &self.y);
-        let (x_far, y_far) = (x.far(blocks.columns), y.far(blocks.rows));
         let (x_far2, y_far2) = (x.far(outer.columns), y.far(outer.rows));
         let ([i0, _], _) = x.start_blocks(SHIFT);
         let ([j0, _], _) = y.start_blocks(SHIFT);
-        let (mut i, mut j) = (i0, j0);
-        let Cursor {
-            line: mut x_line,
-            exit: mut x_exit,
-            ..
-        } = x.cursor(i, SHIFT, x_far);
-        let Cursor {
-            line: mut y_line,
-            exit: mut y_exit,
-            ..
-        } = y.cursor(j, SHIFT, y_far);
+        let mut walk = BlockWalk::new(x, y, blocks, (i0, j0));
         let (mut bi, mut bj) = (i0 >> SHIFT, j0 >> SHIFT);
         let Cursor {
             line: mut x_line2,
@@ -982,10 +1021,9 @@ impl CellCheck<'_> {
         let (z0, rise, z1) = (self.start_z, self.rise, self.end_z);
         let z_one = least(z0 + rise, z1);
         let (x_step, y_step) = (x.step, y.step);
-        let (x_line_step, y_line_step) = (x.sign * BRANCHING as f64, y.sign * BRANCHING as f64);
         let (x_line_step2, y_line_step2) = (
-            x_line_step * BRANCHING as f64,
-            y_line_step * BRANCHING as f64,
+            walk.x_line_step * BRANCHING as f64,
+            walk.y_line_step * BRANCHING as f64,
         );
         // The lowest altitude over `[ta, tb]`, to below rounding (as in `walk_blocks`).
         let low = |ta: f64, tb: f64| {
@@ -1014,7 +1052,6 @@ impl CellCheck<'_> {
             }
         };
         let mut t = 0.0;
-        let mut entered = 0;
         // Across which lines of level 2 the segment entered the block of level 2.
         let mut entered2 = 0;
         // Whether the walk over level 1 stands where the walk over level 2 does.
@@ -1026,87 +1063,36 @@ impl CellCheck<'_> {
             let walked = bound < floor || bound.is_nan();
             if walked {
                 if !current {
-                    entered = entered2;
                     let (cx, x_before) =
                         Self::reseed(x, bi, blocks.columns, entered2 & ACROSS_X != 0, i0, t);
                     let (cy, y_before) =
                         Self::reseed(y, bj, blocks.rows, entered2 & ACROSS_Y != 0, j0, t);
-                    (i, x_line, x_exit) = (cx.index, cx.line, cx.exit);
-                    (j, y_line, y_exit) = (cy.index, cy.line, cy.exit);
+                    walk.seat(cx, cy, t, entered2);
                     // A corner of level 1 on the line of level 2 just crossed: the block
                     // beside the diagonal in this block of level 2 touches it (the other one
                     // lies in the block cleared).
                     // (The walk over level 1 stood in block `(before, j_old)` or `(i_old,
                     // before)` and stepped both axes.)
                     if let Some(before) = x_before {
-                        offer(before, j, t, t, ACROSS_Y, &mut cleared);
-                        entered |= ACROSS_X;
+                        offer(before, walk.j, t, t, ACROSS_Y, &mut cleared);
+                        walk.entered |= ACROSS_X;
                     }
                     if let Some(before) = y_before {
-                        offer(i, before, t, t, ACROSS_X, &mut cleared);
-                        entered |= ACROSS_Y;
+                        offer(walk.i, before, t, t, ACROSS_X, &mut cleared);
+                        walk.entered |= ACROSS_Y;
                     }
                 }
                 // The walk of `walk_blocks` until it leaves this block of level 2.
                 loop {
-                    if x_exit < y_exit {
-                        if x_exit > 1.0 {
-                            offer(i, j, t, 1.0, entered, &mut cleared);
-                            return cleared;
-                        }
-                        offer(i, j, t, x_exit, entered, &mut cleared);
-                        t = x_exit;
-                        i = i.wrapping_add(x_step);
-                        x_line += x_line_step;
-                        x_exit = if i == x_far {
-                            f64::INFINITY
-                        } else {
-                            x.crossing(x_line)
-                        };
-                        entered = ACROSS_X;
-                    } else if y_exit < x_exit {
-                        if y_exit > 1.0 {
-                            offer(i, j, t, 1.0, entered, &mut cleared);
-                            return cleared;
-                        }
-                        offer(i, j, t, y_exit, entered, &mut cleared);
-                        t = y_exit;
-                        j = j.wrapping_add(y_step);
-                        y_line += y_line_step;
-                        y_exit = if j == y_far {
-                            f64::INFINITY
-                        } else {
-                            y.crossing(y_line)
-                        };
-                        entered = ACROSS_Y;
-                    } else {
-                        let crossing = x_exit;
-                        if crossing > 1.0 {
-                            offer(i, j, t, 1.0, entered, &mut cleared);
-                            return cleared;
-                        }
-                        offer(i, j, t, crossing, entered, &mut cleared);
-                        let (next_i, next_j) = (i.wrapping_add(x_step), j.wrapping_add(y_step));
-                        offer(next_i, j, crossing, crossing, ACROSS_X, &mut cleared);
-                        offer(i, next_j, crossing, crossing, ACROSS_Y, &mut cleared);
-                        (i, j) = (next_i, next_j);
-                        x_line += x_line_step;
-                        y_line += y_line_step;
-                        x_exit = if i == x_far {
-                            f64::INFINITY
-                        } else {
-                            x.crossing(x_line)
-                        };
-                        y_exit = if j == y_far {
-                            f64::INFINITY
-                        } else {
-                            y.crossing(y_line)
-                        };
-                        entered = ACROSS_X | ACROSS_Y;
-                        t = crossing;
+                    let more = walk.step(x, y, &mut |i, j, ta, tb, entered| {
+                        offer(i, j, ta, tb, entered, &mut cleared);
+                    });
+                    if !more {
+                        offer(walk.i, walk.j, walk.t, 1.0, walk.entered, &mut cleared);
+                        return cleared;
                     }
                     // Lines of level 2 are lines of level 1, crossed at the same float.
-                    if t >= exit2 {
+                    if walk.t >= exit2 {
                         break;
                     }
                 }
@@ -1122,20 +1108,12 @@ impl CellCheck<'_> {
             if x_exit2 < y_exit2 {
                 bi = bi.wrapping_add(x_step);
                 x_line2 += x_line_step2;
-                x_exit2 = if bi == x_far2 {
-                    f64::INFINITY
-                } else {
-                    x.crossing(x_line2)
-                };
+                x_exit2 = x.exit_at(bi, x_far2, x_line2);
                 entered2 = ACROSS_X;
             } else if y_exit2 < x_exit2 {
                 bj = bj.wrapping_add(y_step);
                 y_line2 += y_line_step2;
-                y_exit2 = if bj == y_far2 {
-                    f64::INFINITY
-                } else {
-                    y.crossing(y_line2)
-                };
+                y_exit2 = y.exit_at(bj, y_far2, y_line2);
                 entered2 = ACROSS_Y;
             } else {
                 // Through a corner of level 2: after a block not walked down, the blocks of
@@ -1162,16 +1140,8 @@ impl CellCheck<'_> {
                 (bi, bj) = (next_bi, next_bj);
                 x_line2 += x_line_step2;
                 y_line2 += y_line_step2;
-                x_exit2 = if bi == x_far2 {
-                    f64::INFINITY
-                } else {
-                    x.crossing(x_line2)
-                };
-                y_exit2 = if bj == y_far2 {
-                    f64::INFINITY
-                } else {
-                    y.crossing(y_line2)
-                };
+                x_exit2 = x.exit_at(bi, x_far2, x_line2);
+                y_exit2 = y.exit_at(bj, y_far2, y_line2);
                 entered2 = ACROSS_X | ACROSS_Y;
             }
             t = exit2;
@@ -1247,11 +1217,7 @@ impl CellCheck<'_> {
                 t = x_exit;
                 i = i.wrapping_add(x_step);
                 x_line += x_sign;
-                x_exit = if i == x_far {
-                    f64::INFINITY
-                } else {
-                    x.crossing(x_line)
-                };
+                x_exit = x.exit_at(i, x_far, x_line);
             } else if y_exit < x_exit {
                 if y_exit > 1.0 {
                     break;
@@ -1263,11 +1229,7 @@ impl CellCheck<'_> {
                 t = y_exit;
                 j = j.wrapping_add(y_step);
                 y_line += y_sign;
-                y_exit = if j == y_far {
-                    f64::INFINITY
-                } else {
-                    y.crossing(y_line)
-                };
+                y_exit = y.exit_at(j, y_far, y_line);
             } else {
                 let crossing = x_exit;
                 if crossing > 1.0 {
@@ -1289,16 +1251,8 @@ impl CellCheck<'_> {
                 (i, j) = (next_i, next_j);
                 x_line += x_sign;
                 y_line += y_sign;
-                x_exit = if i == x_far {
-                    f64::INFINITY
-                } else {
-                    x.crossing(x_line)
-                };
-                y_exit = if j == y_far {
-                    f64::INFINITY
-                } else {
-                    y.crossing(y_line)
-                };
+                x_exit = x.exit_at(i, x_far, x_line);
+                y_exit = y.exit_at(j, y_far, y_line);
                 t = crossing;
             }
         }
@@ -1664,6 +1618,29 @@ mod tests {
         (cells, minimum)
     }
 
+    /// `columns x rows` cells of `heights` on the oracle's lattice: the origin at (-3, 5),
+    /// square cells of side `2^power`, clamped outside.
+    fn oracle_lattice_grid(
+        columns: usize,
+        rows: usize,
+        power: i32,
+        heights: Vec<f64>,
+    ) -> HeightGrid {
+        let size = 2f64.powi(power);
+        let spec = GridSpec {
+            columns,
+            rows,
+            origin: Point2::new(-3.0, 5.0),
+            cell_size_x: size,
+            cell_size_y: size,
+            unit: LengthUnit::Kilometre,
+        };
+        HeightGrid::new(spec, heights)
+            .unwrap()
+            .with_outside_policy(OutsidePolicy::Clamp)
+            .unwrap()
+    }
+
     /// A grid on the oracle's lattice: the origin at integer coordinates, square cells of a
     /// power of two.
     fn lattice_grid() -> impl Strategy<Value = HeightGrid> {
@@ -1675,19 +1652,7 @@ mod tests {
                     } else {
                         heights
                     };
-                    let size = 2f64.powi(power);
-                    let spec = GridSpec {
-                        columns,
-                        rows,
-                        origin: Point2::new(-3.0, 5.0),
-                        cell_size_x: size,
-                        cell_size_y: size,
-                        unit: LengthUnit::Kilometre,
-                    };
-                    HeightGrid::new(spec, heights)
-                        .unwrap()
-                        .with_outside_policy(OutsidePolicy::Clamp)
-                        .unwrap()
+                    oracle_lattice_grid(columns, rows, power, heights)
                 })
             },
         )
@@ -1825,19 +1790,7 @@ mod tests {
                         heights.push(if lattice { (v * 2.0).round() / 2.0 } else { v });
                     }
                 }
-                let size = 2f64.powi(power);
-                let spec = GridSpec {
-                    columns,
-                    rows,
-                    origin: Point2::new(-3.0, 5.0),
-                    cell_size_x: size,
-                    cell_size_y: size,
-                    unit: LengthUnit::Kilometre,
-                };
-                HeightGrid::new(spec, heights)
-                    .unwrap()
-                    .with_outside_policy(OutsidePolicy::Clamp)
-                    .unwrap()
+                oracle_lattice_grid(columns, rows, power, heights)
             })
     }
 

@@ -333,6 +333,11 @@ impl PeakTerrain {
     }
 }
 
+/// Cell rows per band of [`LatticeSurface::cell_maxima_selective`]: 20 bands on the paper's
+/// 500 rows, enough for the pool to share out; each band costs one lattice row of estimates
+/// more, and its first row's direct values are computed again (about 1 % more work).
+const SELECTIVE_BAND_ROWS: usize = 25;
+
 /// The half-cell lattice of [`CellSampling::Maximum`]: columns `x_a = x0 + a dx / 2`,
 /// `a = 0..=2 columns`, and rows `y_b = y0 + b dy / 2`, `b = 0..=2 rows`; cell `(c, r)` holds the
 /// maximum of the nine points `a = 2c..=2c+2`, `b = 2r..=2r+2`.
@@ -421,9 +426,34 @@ impl<'a> LatticeSurface<'a> {
     /// values strictly below the result from that fold does not change it, even for signed
     /// zeros: every value equal to the maximum is kept, in order.
     fn cell_maxima_selective(&self, tolerance: f64) -> Vec<f64> {
-        let (columns, rows) = (self.columns, self.rows);
+        let columns = self.columns;
+        let mut heights = vec![f64::NEG_INFINITY; columns * self.rows];
+        if columns == 0 {
+            return heights;
+        }
+        // Bands of cell rows, each computed alone from its own first lattice row (a band's
+        // cells depend only on the lattice points, whose estimates and direct values are the
+        // same numbers whichever band computes them), in parallel where the `parallel`
+        // feature is on: the same cells, bit for bit, at any thread count (tested).
+        let band = SELECTIVE_BAND_ROWS * columns;
+        let fill = |(index, cells): (usize, &mut [f64])| {
+            self.selective_rows_into(tolerance, index * SELECTIVE_BAND_ROWS, cells);
+        };
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            heights.par_chunks_mut(band).enumerate().for_each(fill);
+        }
+        #[cfg(not(feature = "parallel"))]
+        heights.chunks_mut(band).enumerate().for_each(fill);
+        heights
+    }
+
+    /// [`LatticeSurface::cell_maxima_selective`] for the cell rows `first..` that `heights`
+    /// holds (whole rows of `columns` cells), starting from lattice row `2 first`.
+    fn selective_rows_into(&self, tolerance: f64, first: usize, heights: &mut [f64]) {
+        let columns = self.columns;
         let width = 2 * columns + 1;
-        let mut heights = vec![f64::NEG_INFINITY; columns * rows];
         // Estimates and direct values (NaN: not computed yet) of three lattice rows.
         let mut estimates = [vec![0.0; width], vec![0.0; width], vec![0.0; width]];
         let mut direct = [
@@ -431,14 +461,14 @@ impl<'a> LatticeSurface<'a> {
             vec![f64::NAN; width],
             vec![f64::NAN; width],
         ];
-        self.estimate_row_into(0, &mut estimates[0]);
+        self.estimate_row_into(2 * first, &mut estimates[0]);
         let threshold_gap = 2.0 * tolerance;
-        for row in 0..rows {
+        for (offset, cells) in heights.chunks_exact_mut(columns).enumerate() {
+            let row = first + offset;
             for (k, b) in [(1, 2 * row + 1), (2, 2 * row + 2)] {
                 self.estimate_row_into(b, &mut estimates[k]);
                 direct[k].fill(f64::NAN);
             }
-            let cells = &mut heights[row * columns..(row + 1) * columns];
             for (column, cell) in cells.iter_mut().enumerate() {
                 let a = 2 * column;
                 let mut largest = f64::NEG_INFINITY;
@@ -464,7 +494,6 @@ impl<'a> LatticeSurface<'a> {
             estimates.swap(0, 2);
             direct.swap(0, 2);
         }
-        heights
     }
 
     /// The separable estimates of lattice row `b` (see
@@ -488,16 +517,22 @@ impl HeightGrid {
     /// The default terrain of the paper's scenario: [`PeakTerrain::paper`] on
     /// [`GridSpec::default`] (100 km x 100 km from (0, 0), 500 x 500 cells of 0.2 km, km), each
     /// cell holding the highest terrain in it ([`CellSampling::Maximum`]). Built once per
-    /// process and cloned.
+    /// process (on rayon's pool with the `parallel` feature: call it inside the pool that
+    /// should do the work) and cloned.
     #[must_use]
     pub fn paper_default() -> HeightGrid {
         static PAPER: OnceLock<HeightGrid> = OnceLock::new();
+        if let Some(grid) = PAPER.get() {
+            return grid.clone();
+        }
+        // Rasterised outside the lock: the bands run on rayon's pool, and a pool thread
+        // waiting for them may run another job that asks for this terrain too, which inside
+        // `get_or_init` would wait on itself. Two first callers may then both rasterise it:
+        // the same grid, bit for bit, and the first one stored is kept.
+        let spec = GridSpec::default();
+        let heights = PeakTerrain::paper().cell_values(&spec, CellSampling::Maximum);
         PAPER
-            .get_or_init(|| {
-                let spec = GridSpec::default();
-                let heights = PeakTerrain::paper().cell_values(&spec, CellSampling::Maximum);
-                HeightGrid::from_trusted(spec, heights)
-            })
+            .get_or_init(|| HeightGrid::from_trusted(spec, heights))
             .clone()
     }
 }
@@ -763,6 +798,33 @@ mod tests {
             grid.heights()[310 * 500 + 110].to_bits(),
             direct[310 * 500 + 110].to_bits()
         );
+    }
+
+    /// The bands of the selective maxima give the same cells on one thread and on three, and
+    /// the direct lattice's: 61 rows, three bands and a short one.
+    #[cfg(feature = "parallel")]
+    #[test]
+    fn selective_maxima_are_the_same_at_any_thread_count() {
+        let terrain = PeakTerrain::paper();
+        let spec = GridSpec {
+            columns: 23,
+            rows: 3 * SELECTIVE_BAND_ROWS - 14,
+            cell_size_x: 0.7,
+            cell_size_y: 1.3,
+            ..GridSpec::default()
+        };
+        let lattice = LatticeSurface::new(&terrain, &spec);
+        let tolerance = terrain.selection_tolerance().unwrap();
+        let on = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| lattice.cell_maxima_selective(tolerance))
+        };
+        let direct = lattice.cell_maxima_direct();
+        assert_same_bits(&direct, &on(1), "one thread");
+        assert_same_bits(&direct, &on(3), "three threads");
     }
 
     /// A flat terrain: all nine points of every cell tie, all are kept.

@@ -839,11 +839,6 @@ fn execute<'a>(
         check_target(c, scenario, &recorded, from.map(|(path, _)| path))?;
     }
     let rules = settings.rules();
-    let problem = TrajectoryProblem::new(scenario.clone())?;
-    if problem.georeference().is_some() || scenario.plan.geographic_origin.is_some() {
-        // The mission's home and landing point, before the optimiser's time is spent.
-        crate::flight::check_mission(scenario, &problem)?;
-    }
     let threads = settings.threads;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -852,6 +847,12 @@ fn execute<'a>(
             threads,
             message: e.to_string(),
         })?;
+    // Built on the run's pool: the paper terrain's rasterisation shares its threads.
+    let problem = pool.install(|| TrajectoryProblem::new(scenario.clone()))?;
+    if problem.georeference().is_some() || scenario.plan.geographic_origin.is_some() {
+        // The mission's home and landing point, before the optimiser's time is spent.
+        crate::flight::check_mission(scenario, &problem)?;
+    }
     let started = Instant::now();
     let population = settings.algorithm.population();
     let mut watch = Watch {

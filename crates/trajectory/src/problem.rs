@@ -169,18 +169,126 @@ fn larger(a: f64, b: f64) -> f64 {
     if a > b { a } else { b }
 }
 
-/// Rows added side by side by [`add_rows_in_order`].
-const INTERLEAVED_ROWS: usize = 8;
+/// A thunderstorm's term `factor / max(d, floor)` at `(x, y)`, `d` its
+/// `Cylinder::distance_to` (`sqrt(dx^2 + dy^2)` from the axis).
+#[inline(always)]
+fn cylinder_term(x: f64, y: f64, axis: Point2<f64>, factor: f64, floor: f64) -> f64 {
+    let (dx, dy) = (x - axis.x, y - axis.y);
+    factor / larger((dx * dx + dy * dy).sqrt(), floor)
+}
+
+/// A cloud's term `factor / max(d, floor)` at `(x, y, z)`, `d` its `Cube::distance_to` (the
+/// largest coordinate offset from the centre).
+#[inline(always)]
+fn cube_term(x: f64, y: f64, z: f64, centre: Point3<f64>, factor: f64, floor: f64) -> f64 {
+    let d = larger(
+        larger((x - centre.x).abs(), (y - centre.y).abs()),
+        (z - centre.z).abs(),
+    );
+    factor / larger(d, floor)
+}
+
+/// A radar's term `factor / max(d, floor)^4` at `(x, y, z)`, from the squared distance
+/// `d^2` (`norm_squared`, summed x, y, z) rather than the distance: `d^4 = (d^2)^2` needs no
+/// square root at all. Both radar terms divide by `d^4`; they differ in `g_j` (see
+/// `with_encoding`).
+#[inline(always)]
+fn radar_term(x: f64, y: f64, z: f64, centre: Point3<f64>, factor: f64, floor_squared: f64) -> f64 {
+    let (dx, dy, dz) = (x - centre.x, y - centre.y, z - centre.z);
+    let d2 = larger(dx * dx + dy * dy + dz * dz, floor_squared);
+    factor / (d2 * d2)
+}
+
+/// Paths of a batch block whose threat points lie side by side ([`LanePoints`]): AVX2's
+/// four numbers.
+const LANES: usize = 4;
+
+/// The threat sample points of a batch block in lanes: the paths in groups of [`LANES`], and
+/// in a group point `k` of path `q` at `(g points + k) LANES + q` of each axis. Point `k` of
+/// the group's paths is then one vector, and so is its term for one threat. The paths' nodes
+/// are kept in lanes too (node `i` of path `q` at `i LANES + q`), so that a group's points are
+/// computed four paths at a time. Lanes of a missing last path hold the numbers an earlier
+/// block left there (or zeros): finite, and their sums are never stored.
+#[derive(Default)]
+struct LanePoints {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+    /// The nodes of the group being filled, in lanes, an axis each.
+    nodes: [Vec<f64>; 3],
+    /// Points a path.
+    points: usize,
+}
+
+impl LanePoints {
+    /// Room for `rows` paths of `nodes` nodes and `points` points each (not cleared: every
+    /// lane of a written path is overwritten).
+    fn reset(&mut self, rows: usize, nodes: usize, points: usize) {
+        let len = rows.div_ceil(LANES) * LANES * points;
+        for axis in [&mut self.x, &mut self.y, &mut self.z] {
+            if axis.len() < len {
+                axis.resize(len, 0.0);
+            }
+        }
+        for axis in &mut self.nodes {
+            if axis.len() != nodes * LANES {
+                axis.clear();
+                axis.resize(nodes * LANES, 0.0);
+            }
+        }
+        self.points = points;
+    }
+
+    /// Stores the nodes of `path`, row `row` of the block, in its lane.
+    #[inline(always)]
+    fn write_nodes(&mut self, row: usize, path: &[Point3<f64>]) {
+        let q = row % LANES;
+        let [xs, ys, zs] = &mut self.nodes;
+        let (xs, _) = xs.as_chunks_mut::<LANES>();
+        let (ys, _) = ys.as_chunks_mut::<LANES>();
+        let (zs, _) = zs.as_chunks_mut::<LANES>();
+        for (((x, y), z), p) in xs
+            .iter_mut()
+            .zip(ys.iter_mut())
+            .zip(zs.iter_mut())
+            .zip(path)
+        {
+            (x[q], y[q], z[q]) = (p.x, p.y, p.z);
+        }
+    }
+
+    /// The inner points of every segment of the stored nodes, into group `g`'s lanes: the
+    /// numbers [`SamplePoints::push_path`] gives, `w_from * from + w_to * to`, four paths an
+    /// operation.
+    #[inline(always)]
+    fn fill_group(&mut self, g: usize, weights: &[(f64, f64)]) {
+        let n = weights.len();
+        let group = self.points * LANES;
+        let range = g * group..(g + 1) * group;
+        if n == 0 {
+            return;
+        }
+        let axes = [&mut self.x, &mut self.y, &mut self.z];
+        for (axis, nodes) in axes.into_iter().zip(&self.nodes) {
+            let (nodes, _) = nodes.as_chunks::<LANES>();
+            let (out, _) = axis[range.clone()].as_chunks_mut::<LANES>();
+            for (out, pair) in out.chunks_exact_mut(n).zip(nodes.windows(2)) {
+                let (from, to) = (pair[0], pair[1]);
+                for (point, &(w_from, w_to)) in out.iter_mut().zip(weights) {
+                    *point = std::array::from_fn(|q| w_from * from[q] + w_to * to[q]);
+                }
+            }
+        }
+    }
+}
 
 /// Adds each path's terms to its threat coefficient, in order: path `r`'s terms are
 /// `terms[offsets[r]..offsets[r + 1]]`, its coefficient `coefficients[r * threats + column]`.
 ///
-/// One path's sum is a chain of dependent additions (64 terms on the paper scenario, each
-/// waiting for the one before); the paths of a batch are independent, so [`INTERLEAVED_ROWS`]
-/// paths with the same number of terms (every path of a problem has) are summed side by side,
-/// each in its own order: the same additions in the same order per path, so the same sums bit
-/// for bit, with the chains' latencies overlapping (perf on the plan at one thread, a loaded
-/// machine: `accumulate_threats` 0.21 s -> 0.19 s of CPU, within the noise of one run).
+/// Only the single-path evaluation calls it (one row); a batch sums its paths in vector lanes
+/// instead ([`TrajectoryProblem::accumulate_threats_in_lanes`]), each path in the same order
+/// as here, so both give the same bits. (Until issue 24's tenth round this also summed eight
+/// batch rows side by side; the lanes replaced that.)
 #[inline(always)]
 fn add_rows_in_order(
     terms: &[f64],
@@ -189,42 +297,9 @@ fn add_rows_in_order(
     threats: usize,
     column: usize,
 ) {
-    let rows = offsets.len().saturating_sub(1);
-    let add_one = |row: usize, coefficients: &mut [f64]| {
+    for (row, ends) in offsets.windows(2).enumerate() {
         let a = &mut coefficients[row * threats + column];
-        *a = terms[offsets[row]..offsets[row + 1]]
-            .iter()
-            .fold(*a, |s, t| s + t);
-    };
-    let mut row = 0;
-    while row + INTERLEAVED_ROWS <= rows {
-        let starts: [usize; INTERLEAVED_ROWS] = std::array::from_fn(|q| offsets[row + q]);
-        let len = offsets[row + 1] - offsets[row];
-        let same_length = (1..INTERLEAVED_ROWS).all(|q| offsets[row + q + 1] - starts[q] == len);
-        if same_length && starts[INTERLEAVED_ROWS - 1] + len <= terms.len() {
-            let mut sums: [f64; INTERLEAVED_ROWS] =
-                std::array::from_fn(|q| coefficients[(row + q) * threats + column]);
-            let columns: [&[f64]; INTERLEAVED_ROWS] =
-                std::array::from_fn(|q| &terms[starts[q]..starts[q] + len]);
-            // Term `k` of every row, then term `k + 1`: `k` indexes eight slices at once.
-            #[allow(clippy::needless_range_loop)]
-            for k in 0..len {
-                for q in 0..INTERLEAVED_ROWS {
-                    sums[q] += columns[q][k];
-                }
-            }
-            for (q, sum) in sums.into_iter().enumerate() {
-                coefficients[(row + q) * threats + column] = sum;
-            }
-        } else {
-            for q in 0..INTERLEAVED_ROWS {
-                add_one(row + q, coefficients);
-            }
-        }
-        row += INTERLEAVED_ROWS;
-    }
-    for rest in row..rows {
-        add_one(rest, coefficients);
+        *a = terms[ends[0]..ends[1]].iter().fold(*a, |s, t| s + t);
     }
 }
 
@@ -284,13 +359,14 @@ struct Scratch {
 #[derive(Default)]
 struct BatchScratch {
     path: Vec<Point3<f64>>,
-    /// The sample points of every path of a block, path after path.
+    /// The pass over the segments' buffers (the turns, the terrain); its threat points are
+    /// not used: those of a block go into `lanes`.
     samples: SamplePoints,
-    /// Where each path's points start in `samples`, and the end.
-    offsets: Vec<usize>,
     sums: Vec<PathSums>,
     /// The threat coefficients of every path of a block, path after path.
     coefficients: Vec<f64>,
+    /// The threat sample points of every path of a block, in lanes.
+    lanes: LanePoints,
 }
 
 /// Paths per block of a batch: their sample points (about 80 per path, 4 coordinate and term
@@ -1072,18 +1148,9 @@ impl TrajectoryProblem {
             self.gather_terrain(path, &mut samples.terrain, &mut samples.cells);
         }
         let inner = self.terrain_parameters.len();
-        // The clearance of node `k`: from the gathered heights for the sampled check (the same
-        // lookup, so the same value), else looked up here.
-        let node_clearance = |k: usize, p: &Point3<f64>, gathered: &[f64]| {
-            if sampled {
-                self.terrain.contains(p.x, p.y).then(|| p.z - gathered[k])
-            } else {
-                self.point_clearance(p)
-            }
-        };
         let mut start_clearance = path
             .first()
-            .and_then(|p| node_clearance(0, p, &samples.terrain));
+            .and_then(|p| self.node_clearance(sampled, 0, p, &samples.terrain));
         for (i, pair) in path.windows(2).enumerate() {
             let segment = i + 1;
             let (from, to) = (&pair[0], &pair[1]);
@@ -1117,7 +1184,7 @@ impl TrajectoryProblem {
                 segment,
                 dh.abs() - limits.tan_climb * horizontal,
             );
-            let end_clearance = node_clearance(i + 1, to, &samples.terrain);
+            let end_clearance = self.node_clearance(sampled, i + 1, to, &samples.terrain);
             let pyramid = self.pyramid.as_ref().filter(|_| !S::KEEPS_EVERY_VALUE);
             let minimum = match (self.clearance, start_clearance, end_clearance) {
                 (ClearanceMethod::Sampled { parts }, Some(a), Some(b)) => {
@@ -1185,6 +1252,25 @@ impl TrajectoryProblem {
             approach_angle_value(phi, limits.approach_centre, limits.approach_half_width),
         );
         Ok(PathSums { length, altitude })
+    }
+
+    /// The clearance of node `k` of a path, `p`: from the gathered heights for the sampled
+    /// check (the same lookup, so the same value), else looked up here; `None` outside the
+    /// terrain. A method rather than a closure, so that it is inlined into the segment loop
+    /// (the closure was called once a segment, 4.0 M calls in the default plan).
+    #[inline(always)]
+    fn node_clearance(
+        &self,
+        sampled: bool,
+        k: usize,
+        p: &Point3<f64>,
+        gathered: &[f64],
+    ) -> Option<f64> {
+        if sampled {
+            self.terrain.contains(p.x, p.y).then(|| p.z - gathered[k])
+        } else {
+            self.point_clearance(p)
+        }
     }
 
     /// The turning-angle values that decide an aggregate sink's result, in segment order:
@@ -1295,9 +1381,7 @@ impl TrajectoryProblem {
         for (shape, factor) in &self.cylinders {
             let axis = shape.axis();
             for ((t, &x), &y) in terms.iter_mut().zip(xs).zip(ys) {
-                // `Cylinder::distance_to`: sqrt(dx^2 + dy^2).
-                let (dx, dy) = (x - axis.x, y - axis.y);
-                *t = factor / larger((dx * dx + dy * dy).sqrt(), floor);
+                *t = cylinder_term(x, y, axis, *factor, floor);
             }
             add_in_order(column, terms);
             column += 1;
@@ -1305,12 +1389,7 @@ impl TrajectoryProblem {
         for (shape, factor) in &self.cubes {
             let centre = shape.centre();
             for (((t, &x), &y), &z) in terms.iter_mut().zip(xs).zip(ys).zip(zs) {
-                // `Cube::distance_to`: the largest coordinate offset.
-                let d = larger(
-                    larger((x - centre.x).abs(), (y - centre.y).abs()),
-                    (z - centre.z).abs(),
-                );
-                *t = factor / larger(d, floor);
+                *t = cube_term(x, y, z, centre, *factor, floor);
             }
             add_in_order(column, terms);
             column += 1;
@@ -1318,16 +1397,78 @@ impl TrajectoryProblem {
         for (shape, factor) in &self.radars {
             let centre = shape.centre();
             for (((t, &x), &y), &z) in terms.iter_mut().zip(xs).zip(ys).zip(zs) {
-                // 1 / max(d, floor)^4 from the squared distance d^2 (`norm_squared`, summed
-                // x, y, z) rather than the distance: d^4 = (d^2)^2 needs no square root at
-                // all. Both radar terms divide by d^4; they differ in g_j (see
-                // `with_encoding`).
-                let (dx, dy, dz) = (x - centre.x, y - centre.y, z - centre.z);
-                let d2 = larger(dx * dx + dy * dy + dz * dz, floor_squared);
-                *t = factor / (d2 * d2);
+                *t = radar_term(x, y, z, centre, *factor, floor_squared);
             }
             add_in_order(column, terms);
             column += 1;
+        }
+    }
+
+    /// [`Self::accumulate_threats_in`] for a batch block's points in lanes
+    /// ([`LanePoints`]): the same terms (the same functions of the same points), each lane's
+    /// summed in its path's order from 0, so every coefficient is the one the path-major pass
+    /// gives, bit for bit; but the [`LANES`] paths of a group are summed by one vector
+    /// addition a point, with no buffer of terms between the map and the sums.
+    #[inline(always)]
+    fn accumulate_threats_in_lanes(
+        &self,
+        lanes: &LanePoints,
+        rows: usize,
+        coefficients: &mut [f64],
+    ) {
+        let floor = self.distance_floor;
+        let floor_squared = floor * floor;
+        let threats = self.cylinders.len() + self.cubes.len() + self.radars.len();
+        debug_assert_eq!(coefficients.len(), threats * rows);
+        let group = lanes.points * LANES;
+        let (xs, ys, zs) = (&lanes.x[..], &lanes.y[..], &lanes.z[..]);
+        let mut store = |g: usize, column: usize, sums: [f64; LANES]| {
+            for (q, sum) in sums.into_iter().enumerate() {
+                let row = g * LANES + q;
+                if row < rows {
+                    coefficients[row * threats + column] = sum;
+                }
+            }
+        };
+        for g in 0..rows.div_ceil(LANES) {
+            let range = g * group..(g + 1) * group;
+            let (gx, _) = xs[range.clone()].as_chunks::<LANES>();
+            let (gy, _) = ys[range.clone()].as_chunks::<LANES>();
+            let (gz, _) = zs[range].as_chunks::<LANES>();
+            let mut column = 0;
+            for (shape, factor) in &self.cylinders {
+                let axis = shape.axis();
+                let mut sums = [0.0; LANES];
+                for (x, y) in gx.iter().zip(gy) {
+                    for q in 0..LANES {
+                        sums[q] += cylinder_term(x[q], y[q], axis, *factor, floor);
+                    }
+                }
+                store(g, column, sums);
+                column += 1;
+            }
+            for (shape, factor) in &self.cubes {
+                let centre = shape.centre();
+                let mut sums = [0.0; LANES];
+                for ((x, y), z) in gx.iter().zip(gy).zip(gz) {
+                    for q in 0..LANES {
+                        sums[q] += cube_term(x[q], y[q], z[q], centre, *factor, floor);
+                    }
+                }
+                store(g, column, sums);
+                column += 1;
+            }
+            for (shape, factor) in &self.radars {
+                let centre = shape.centre();
+                let mut sums = [0.0; LANES];
+                for ((x, y), z) in gx.iter().zip(gy).zip(gz) {
+                    for q in 0..LANES {
+                        sums[q] += radar_term(x[q], y[q], z[q], centre, *factor, floor_squared);
+                    }
+                }
+                store(g, column, sums);
+                column += 1;
+            }
         }
     }
 
@@ -1393,29 +1534,39 @@ impl TrajectoryProblem {
         let BatchScratch {
             path,
             samples,
-            offsets,
             sums,
             coefficients,
+            lanes,
         } = scratch;
         path.resize(self.num_nodes() + 2, Point3::origin());
-        samples.reset(rows * (path.len().saturating_sub(1)) * self.point_weights.len());
-        offsets.clear();
+        // The threat points go into lanes (`LanePoints`), not into `samples`.
+        samples.reset(0);
+        lanes.reset(
+            if self.needs_threat { rows } else { 0 },
+            path.len(),
+            (path.len() - 1) * self.point_weights.len(),
+        );
         sums.clear();
-        for (x, g) in variables
+        for (row, (x, g)) in variables
             .chunks_exact(nv)
             .zip(constraints.chunks_exact_mut(families))
+            .enumerate()
         {
             self.encoding.decode(x, path)?;
             let mut aggregate = FamilyAggregate::default();
-            offsets.push(samples.len());
-            sums.push(self.visit_segments(path, self.needs_threat, &mut aggregate, samples)?);
+            sums.push(self.visit_segments(path, false, &mut aggregate, samples)?);
+            if self.needs_threat {
+                lanes.write_nodes(row, path);
+                if row % LANES == LANES - 1 || row + 1 == rows {
+                    lanes.fill_group(row / LANES, &self.point_weights);
+                }
+            }
             aggregate.write(!self.chance.is_empty(), !self.airspace.is_empty(), g);
         }
-        offsets.push(samples.len());
         coefficients.clear();
         coefficients.resize(rows * threats, 0.0);
         if self.needs_threat {
-            self.accumulate_threats_in(samples, offsets, coefficients);
+            self.accumulate_threats_in_lanes(lanes, rows, coefficients);
         }
         for (row, (f, path_sums)) in objectives.chunks_exact_mut(no).zip(sums.iter()).enumerate() {
             let a = &coefficients[row * threats..(row + 1) * threats];
@@ -1885,41 +2036,6 @@ mod tests {
             for count in [1, 7, 32, 33, xs.len()] {
                 assert_batch_equals_rows(&problem, &xs[..count]);
             }
-        }
-    }
-
-    /// The interleaved sums are each row's own fold in order, bit for bit, for rows of equal
-    /// and of unequal lengths, whole groups of eight and a remainder; terms of very different
-    /// sizes make any change of order show.
-    #[test]
-    fn rows_are_added_in_their_own_order() {
-        use rand::{Rng, SeedableRng};
-        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
-        for lengths in [
-            vec![5; 19],
-            [vec![4; 9], vec![6], vec![4; 8]].concat(),
-            vec![0; 8],
-        ] {
-            let mut offsets = vec![0];
-            for len in &lengths {
-                offsets.push(offsets.last().unwrap() + len);
-            }
-            let terms: Vec<f64> = (0..*offsets.last().unwrap())
-                .map(|_| rng.random::<f64>() * 10f64.powi(rng.random_range(-12..12)))
-                .collect();
-            let (threats, column) = (3, 1);
-            let start: Vec<f64> = (0..lengths.len() * threats)
-                .map(|i| i as f64 * 0.1)
-                .collect();
-            let mut expected = start.clone();
-            for (row, ends) in offsets.windows(2).enumerate() {
-                let a = &mut expected[row * threats + column];
-                *a = terms[ends[0]..ends[1]].iter().fold(*a, |s, t| s + t);
-            }
-            let mut got = start;
-            add_rows_in_order(&terms, &offsets, &mut got, threats, column);
-            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(&got), bits(&expected), "{lengths:?}");
         }
     }
 
