@@ -520,6 +520,9 @@ impl Population {
     }
 
     /// Keeps the rows for which `keep(i)` is true, in order, compacting in place.
+    // Kept out of line: whether it was inlined into the two-objective reserve update moved
+    // with the codegen units' partitioning (+0.39 M instructions on BB-CMOPSO BNH when it was).
+    #[inline(never)]
     pub fn retain(&mut self, mut keep: impl FnMut(usize) -> bool) {
         // Each run of kept rows moves down as one block (`keep` is asked once per row, in
         // order, as before).

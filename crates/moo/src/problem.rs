@@ -111,6 +111,7 @@ impl Bounds {
     }
 
     /// Clamps every coordinate of `x` into the box (the paper's Remark 3).
+    #[inline]
     pub fn clamp(&self, x: &mut [f64]) {
         for (v, (&l, &u)) in x.iter_mut().zip(self.lower.iter().zip(&self.upper)) {
             *v = v.clamp(l, u);

@@ -324,9 +324,10 @@ impl Problem for CappedDtlz {
     }
 }
 
-/// The infeasible reserve update's dominance verdicts computed on the pool (six objectives,
-/// unions above `VERDICT_ROWS`) give the serial run's reserve sets, front and swarm at any
-/// thread count.
+/// The infeasible reserve update's verdicts computed on the pool (six objectives, unions above
+/// `VERDICT_ROWS`; the sparse-area test prepared beside the dominance index) and its
+/// truncation's objective orders found there give the serial run's reserve sets, front and
+/// swarm at any thread count.
 #[cfg(feature = "parallel")]
 #[test]
 fn pooled_infeasible_verdicts_are_the_serial_run() {
@@ -335,7 +336,7 @@ fn pooled_infeasible_verdicts_are_the_serial_run() {
     let params = BbCmopsoParams {
         swarm_size: 150,
         feasible_capacity: 150,
-        infeasible_capacity: 150,
+        infeasible_capacity: 100,
         ..BbCmopsoParams::default()
     };
     let solve = |params: BbCmopsoParams| {
@@ -352,7 +353,8 @@ fn pooled_infeasible_verdicts_are_the_serial_run() {
         (result.front, result.population, infeasible, rng)
     };
     let serial = solve(params);
-    assert!(serial.2.len() > 64, "the infeasible unions stay small");
+    // At its capacity, the set was truncated (its objective orders found on the pool too).
+    assert_eq!(serial.2.len(), 100, "the infeasible set is never truncated");
     let parallel = BbCmopsoParams {
         evaluation: EvaluationMode::Parallel,
         ..params

@@ -48,6 +48,7 @@ impl ViolationScale {
 
     /// Raises the maxima to include one solution's constraint values (inequalities first,
     /// then equalities, as [`crate::Problem::evaluate`] writes them).
+    #[inline]
     pub fn include(&mut self, constraints: &[f64]) {
         // Two constraints (BNH, the common case): the same comparisons without the loop.
         if let ([max_0, max_1], [c_0, c_1, ..]) = (self.maxima.as_mut_slice(), constraints) {
@@ -81,6 +82,7 @@ impl ViolationScale {
     /// The solution should belong to the set the maxima were taken over, so that every ratio
     /// lies in `[0, 1]`; a positive violation of a constraint whose maximum is 0 counts as 1
     /// (the largest ratio) rather than infinity.
+    #[inline]
     pub fn degree(&self, constraints: &[f64]) -> f64 {
         if self.maxima.is_empty() {
             return 0.0;

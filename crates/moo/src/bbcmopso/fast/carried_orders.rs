@@ -25,11 +25,13 @@ use crate::sorting::total_order_key;
 pub(crate) struct UpkeepScratch {
     /// The members' objective vectors gathered in member order.
     objectives: Vec<f64>,
-    keys: Vec<u64>,
-    /// One objective's order of the members by `(f_k, position)`; the carried order filtered
-    /// to the surviving rows.
-    order: Vec<u32>,
-    spare: Vec<u32>,
+    /// The buffers of one objective's order: one lane, or one per objective when the orders
+    /// are found on rayon's pool ([`UpkeepScratch::parallel`]).
+    lanes: Vec<OrderLane>,
+    /// Whether the truncation may find its objective orders on rayon's pool (more than two
+    /// objectives): each order is a pure function of the members, and the distances are
+    /// accumulated in objective order afterwards, so the bits are the serial ones.
+    pub(crate) parallel: bool,
     distances: Vec<f64>,
     ranking: Vec<(u64, u32)>,
     keep: Vec<bool>,
@@ -40,6 +42,17 @@ pub(crate) struct UpkeepScratch {
     /// members, and the new rows' keyed positions.
     orders: Vec<u32>,
     position: Vec<u32>,
+}
+
+/// The buffers of one objective's order of the members.
+#[derive(Debug, Clone, Default)]
+struct OrderLane {
+    keys: Vec<u64>,
+    /// The order by `(f_k, position)` of a sort.
+    order: Vec<u32>,
+    /// The carried order filtered to the surviving rows.
+    spare: Vec<u32>,
+    /// The new rows' keyed positions, or every member's for a sort.
     fresh: Vec<(u64, u32)>,
 }
 
@@ -58,10 +71,14 @@ const EMPTY: u32 = u32::MAX;
 impl UpkeepScratch {
     /// The buffers [`crowding_distances`] sorts in: keys, order, keyed pairs.
     pub(crate) fn sort_buffers(&mut self) -> SortBuffers<'_> {
+        if self.lanes.is_empty() {
+            self.lanes.push(OrderLane::default());
+        }
+        let lane = &mut self.lanes[0];
         SortBuffers {
-            keys: &mut self.keys,
-            order: &mut self.order,
-            pairs: &mut self.fresh,
+            keys: &mut lane.keys,
+            order: &mut lane.order,
+            pairs: &mut lane.fresh,
         }
     }
 }
@@ -186,11 +203,12 @@ pub(crate) fn truncate_by_crowding<'a, F>(
             scratch.position[r] = p as u32;
         }
     }
-    scratch.orders.clear();
     scratch.distances.clear();
     scratch.distances.resize(l, 0.0);
-    for k in 0..m {
-        objective_order(scratch, k, m, previous, first_new);
+    objective_orders(scratch, previous, m, first_new);
+    // Objective by objective, as the crate's crowding distance adds the terms.
+    for (k, order) in scratch.orders.chunks_exact(l).enumerate() {
+        accumulate(&scratch.objectives, m, k, order, &mut scratch.distances);
     }
     flag_largest(scratch, capacity);
     if let Some((carried, _)) = carried {
@@ -212,48 +230,114 @@ pub(crate) struct Members<'r, F> {
     pub(crate) objectives: F,
 }
 
-/// Appends to `scratch.orders` the members' order by `(f_k, position)` and adds objective
-/// `k`'s terms to `scratch.distances`: from the carried order of the old members merged with
-/// the sorted new ones when the carried order still sorts them, else by a sort.
-fn objective_order(
+/// Fills `scratch.orders` with the members' order by `(f_k, position)` for every objective
+/// `k` (block `k` of `l` positions), on rayon's pool when [`UpkeepScratch::parallel`] allows it
+/// and there are more than two objectives (each order is a pure function of the members).
+fn objective_orders(
     scratch: &mut UpkeepScratch,
-    k: usize,
-    m: usize,
     previous: Option<&CarriedOrders>,
+    m: usize,
     first_new: usize,
 ) {
     let UpkeepScratch {
-        objectives: gathered,
-        keys,
-        order,
-        spare,
+        objectives,
+        lanes,
+        parallel,
         distances,
         orders,
         position,
-        fresh,
         ..
     } = scratch;
     let l = distances.len();
-    keys.clear();
-    keys.extend((0..l).map(|j| total_order_key(gathered[j * m + k])));
-    let start = orders.len();
-    // The carried order of the old members, used when it sorts them: strictly increasing in
-    // (key, position) and holding each of them (hence a permutation).
-    let carried_order = previous.is_some_and(|previous| {
-        let n = previous.len;
-        filter_carried(&previous.orders[k * n..(k + 1) * n], position, keys, spare)
-            && spare.len() == first_new
-    });
-    if carried_order {
-        fresh.clear();
-        fresh.extend((first_new..l).map(|p| (keys[p], p as u32)));
-        fresh.sort_unstable();
-        merge_sorted(spare, keys, fresh, orders);
-    } else {
-        sorted_order(keys, order, fresh);
-        orders.extend_from_slice(order);
+    let members = OrderInputs {
+        gathered: objectives,
+        m,
+        previous,
+        position,
+        first_new,
+    };
+    // Every slot is written below: resized, not cleared (no zeroing but of new slots).
+    orders.resize(m * l, 0);
+    let pooled = *parallel && m > 2 && pool_has_threads();
+    let wanted = if pooled { m } else { 1 };
+    if lanes.len() < wanted {
+        lanes.resize_with(wanted, OrderLane::default);
     }
-    accumulate(gathered, m, k, &orders[start..], distances);
+    #[cfg(feature = "parallel")]
+    if pooled {
+        use rayon::prelude::*;
+        orders
+            .par_chunks_exact_mut(l)
+            .zip(lanes.par_iter_mut())
+            .enumerate()
+            .for_each(|(k, (order, lane))| members.order_into(k, lane, order));
+        return;
+    }
+    for (k, order) in orders.chunks_exact_mut(l).enumerate() {
+        members.order_into(k, &mut lanes[0], order);
+    }
+}
+
+/// Whether rayon's pool has more than one thread (never without the `parallel` feature).
+fn pool_has_threads() -> bool {
+    #[cfg(feature = "parallel")]
+    {
+        rayon::current_num_threads() > 1
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        false
+    }
+}
+
+/// What every objective's order of one truncation reads.
+struct OrderInputs<'a> {
+    /// The members' objective vectors in member order, `m` values each.
+    gathered: &'a [f64],
+    m: usize,
+    /// The set's orders from its last truncation, if any, and each old row's position among
+    /// the members (`u32::MAX` for one that left).
+    previous: Option<&'a CarriedOrders>,
+    position: &'a [u32],
+    /// The members below this position are the set's old rows.
+    first_new: usize,
+}
+
+impl OrderInputs<'_> {
+    /// Writes to `out` (one slot per member) the members' order by `(f_k, position)`: the
+    /// carried order of the old members merged with the sorted new ones when the carried order
+    /// still sorts them, else by a sort.
+    fn order_into(&self, k: usize, lane: &mut OrderLane, out: &mut [u32]) {
+        let OrderLane {
+            keys,
+            order,
+            spare,
+            fresh,
+        } = lane;
+        let (m, l, first_new) = (self.m, out.len(), self.first_new);
+        keys.clear();
+        keys.extend((0..l).map(|j| total_order_key(self.gathered[j * m + k])));
+        // The carried order of the old members, used when it sorts them: strictly increasing
+        // in (key, position) and holding each of them (hence a permutation).
+        let carried_order = self.previous.is_some_and(|previous| {
+            let n = previous.len;
+            filter_carried(
+                &previous.orders[k * n..(k + 1) * n],
+                self.position,
+                keys,
+                spare,
+            ) && spare.len() == first_new
+        });
+        if carried_order {
+            fresh.clear();
+            fresh.extend((first_new..l).map(|p| (keys[p], p as u32)));
+            fresh.sort_unstable();
+            merge_sorted(spare, keys, fresh, out);
+        } else {
+            sorted_order(keys, order, fresh);
+            out.copy_from_slice(order);
+        }
+    }
 }
 
 /// Filters the carried order `carried` (rows of the set) to the members' positions (`position`
@@ -279,22 +363,30 @@ fn filter_carried(carried: &[u32], position: &[u32], keys: &[u64], spare: &mut V
     true
 }
 
-/// Appends to `orders` the merge of the old members' order `old` with the new members'
-/// `(key, position)` pairs `new` (sorted), by `(key, position)`.
-fn merge_sorted(old: &[u32], keys: &[u64], new: &[(u64, u32)], orders: &mut Vec<u32>) {
+/// Writes to `out` (`old.len() + new.len()` slots) the merge of the old members' order `old`
+/// with the new members' `(key, position)` pairs `new` (sorted), by `(key, position)`.
+fn merge_sorted(old: &[u32], keys: &[u64], new: &[(u64, u32)], out: &mut [u32]) {
     let mut new = new.iter().peekable();
+    let mut slots = out.iter_mut();
+    let mut put = |p: u32| {
+        if let Some(slot) = slots.next() {
+            *slot = p;
+        }
+    };
     for &p in old {
         let old = (keys[p as usize], p);
         while let Some(&&next) = new.peek() {
             if next >= old {
                 break;
             }
-            orders.push(next.1);
+            put(next.1);
             new.next();
         }
-        orders.push(p);
+        put(p);
     }
-    orders.extend(new.map(|&(_, q)| q));
+    for &(_, q) in new {
+        put(q);
+    }
 }
 
 /// Flags in `scratch.keep` the `capacity` members of largest distance, ties to the earlier:

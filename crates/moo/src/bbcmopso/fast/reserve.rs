@@ -51,7 +51,8 @@ pub struct ReserveScratch {
     /// pool (set by the optimiser for a run whose evaluations go there).
     pub(crate) parallel: bool,
     /// The verdicts computed on the pool, by row of the union.
-    verdicts: Vec<Option<InfeasibleVerdict>>,
+    #[cfg(feature = "parallel")]
+    verdicts: Vec<InfeasibleVerdict>,
 }
 
 impl Default for ReserveScratch {
@@ -69,6 +70,7 @@ impl Default for ReserveScratch {
             upkeep: UpkeepScratch::default(),
             infeasible_orders: CarriedOrders::default(),
             parallel: false,
+            #[cfg(feature = "parallel")]
             verdicts: Vec::new(),
         }
     }
@@ -142,6 +144,7 @@ fn update_feasible_reserve_general(
         num_objectives: merged.num_objectives(),
         objectives: |r| merged.objectives(r),
     };
+    scratch.upkeep.parallel = scratch.parallel;
     upkeep::truncate_by_crowding(members, rules.capacity, &mut scratch.upkeep, None);
     reserve.assign_rows(merged, &scratch.indices);
     scratch
@@ -193,36 +196,59 @@ pub struct SparseAreaTest {
 impl SparseAreaTest {
     /// Prepares the test for the feasible reserve set `feasible` and the factor `lambda_1`.
     pub fn new(feasible: &Population, sparse_factor: f64, scratch: &mut ReserveScratch) -> Self {
-        let m = feasible.num_objectives();
-        let n = feasible.len();
         // Two objectives: the feasible set's kept order gives both (the same values).
         let mut pair = [Vec::new(), Vec::new()];
-        let sorted_columns = if m == 2
+        if feasible.num_objectives() == 2
             && reserve_2d::crowding_and_columns(
                 feasible,
                 &mut scratch.feasible_2d,
                 &mut pair,
                 &mut scratch.distances,
-            ) {
-            pair.into_iter().collect()
-        } else {
-            // One order per objective gives both the sorted column and the crowding
-            // distances' order (the same values as sorting each).
-            let objectives = feasible.all_objectives();
-            let mut sorted_columns = vec![Vec::with_capacity(n); m];
-            upkeep::crowding_distances(
-                objectives,
-                m,
-                &mut scratch.distances,
-                scratch.upkeep.sort_buffers(),
-                |k, order| {
-                    sorted_columns[k].extend(order.iter().map(|&j| objectives[j as usize * m + k]));
-                },
-            );
-            sorted_columns
-        };
-        let finite: Vec<f64> = scratch
-            .distances
+            )
+        {
+            let sorted_columns = pair.into_iter().collect();
+            return Self::with_distances(sorted_columns, &scratch.distances, sparse_factor);
+        }
+        Self::of_columns(
+            feasible,
+            sparse_factor,
+            &mut scratch.distances,
+            &mut scratch.upkeep,
+        )
+    }
+
+    /// [`SparseAreaTest::new`] through one sort per objective, any number of objectives:
+    /// one order per objective gives both the sorted column and the crowding distances'
+    /// order (the same values as sorting each).
+    fn of_columns(
+        feasible: &Population,
+        sparse_factor: f64,
+        distances: &mut Vec<f64>,
+        upkeep: &mut UpkeepScratch,
+    ) -> Self {
+        let m = feasible.num_objectives();
+        let n = feasible.len();
+        let objectives = feasible.all_objectives();
+        let mut sorted_columns = vec![Vec::with_capacity(n); m];
+        upkeep::crowding_distances(
+            objectives,
+            m,
+            distances,
+            upkeep.sort_buffers(),
+            |k, order| {
+                sorted_columns[k].extend(order.iter().map(|&j| objectives[j as usize * m + k]));
+            },
+        );
+        Self::with_distances(sorted_columns, distances, sparse_factor)
+    }
+
+    /// The test from the set's sorted columns and its members' crowding distances.
+    fn with_distances(
+        sorted_columns: Vec<Vec<f64>>,
+        distances: &[f64],
+        sparse_factor: f64,
+    ) -> Self {
+        let finite: Vec<f64> = distances
             .iter()
             .copied()
             .filter(|d| d.is_finite())
@@ -364,6 +390,7 @@ pub fn update_infeasible_reserve(
         num_objectives: reserve.num_objectives(),
         objectives: |r| union.objectives(r),
     };
+    scratch.upkeep.parallel = scratch.parallel;
     upkeep::truncate_by_crowding(
         members,
         rules.capacity,
@@ -442,6 +469,11 @@ fn judge_union(
         return;
     }
     let two_objectives = feasible.num_objectives() == 2;
+    #[cfg(feature = "parallel")]
+    if !two_objectives && pooled_verdicts(union, scratch) {
+        judge_union_pooled(union, feasible, sparse_factor, scratch, kept);
+        return;
+    }
     if two_objectives {
         if !reserve_2d::sorted_objectives(feasible, &scratch.feasible_2d, &mut scratch.sorted_front)
         {
@@ -450,12 +482,9 @@ fn judge_union(
     } else {
         scratch.dominance.rebuild(feasible);
     }
-    let pooled = !two_objectives && parallel_verdicts(union, scratch);
     for r in 0..union.len() {
         let candidate = union.objectives(r);
-        let dominance = if pooled {
-            scratch.verdicts[r]
-        } else if two_objectives {
+        let dominance = if two_objectives {
             dominance_verdict_2d(candidate, &scratch.sorted_front)
         } else {
             scratch.dominance.verdict(candidate)
@@ -471,31 +500,63 @@ fn judge_union(
     }
 }
 
-/// The union's rows per task of [`parallel_verdicts`].
+/// The union's rows per task of [`judge_union_pooled`].
 #[cfg(feature = "parallel")]
 const VERDICT_ROWS: usize = 64;
 
-/// The dominance verdicts of every row of the union against the indexed feasible set
-/// (`scratch.dominance`), computed on rayon's pool into `scratch.verdicts` when the run allows
-/// it (`scratch.parallel`) and the pool has more than one thread; `false` when they were not
-/// (then the caller asks the index row by row). Each verdict is a pure function of its row and
-/// the set, and the caller takes them in row order: the same decisions at any thread count.
-fn parallel_verdicts(union: &UnionView<'_>, scratch: &mut ReserveScratch) -> bool {
-    #[cfg(feature = "parallel")]
-    if scratch.parallel && union.len() > VERDICT_ROWS && rayon::current_num_threads() > 1 {
-        use rayon::prelude::*;
-        let dominance = &scratch.dominance;
-        scratch.verdicts.clear();
-        scratch.verdicts.par_extend(
-            (0..union.len())
-                .into_par_iter()
-                .with_min_len(VERDICT_ROWS)
-                .map(|r| dominance.verdict(union.objectives(r))),
-        );
-        return true;
-    }
-    let _ = (union, scratch);
-    false
+/// Whether the infeasible update judges its union on rayon's pool ([`judge_union_pooled`]):
+/// the run allows it (`scratch.parallel`), the pool has more than one thread and the union
+/// has more than [`VERDICT_ROWS`] rows.
+#[cfg(feature = "parallel")]
+fn pooled_verdicts(union: &UnionView<'_>, scratch: &ReserveScratch) -> bool {
+    scratch.parallel && union.len() > VERDICT_ROWS && rayon::current_num_threads() > 1
+}
+
+/// [`judge_union`] for more than two objectives on rayon's pool: the feasible set's
+/// dominance index and its sparse-area test are prepared side by side (each depends on the
+/// set alone; the test is prepared even when no row reaches it, which changes nothing), then
+/// every row's verdict is computed there (a pure function of the row and the set) and the
+/// verdicts are taken in row order: the same rows kept at any thread count.
+#[cfg(feature = "parallel")]
+fn judge_union_pooled(
+    union: &UnionView<'_>,
+    feasible: &Population,
+    sparse_factor: f64,
+    scratch: &mut ReserveScratch,
+    kept: &mut Vec<usize>,
+) {
+    use rayon::prelude::*;
+    let ReserveScratch {
+        dominance,
+        distances,
+        upkeep,
+        verdicts,
+        ..
+    } = scratch;
+    let ((), sparse) = rayon::join(
+        || dominance.rebuild(feasible),
+        || SparseAreaTest::of_columns(feasible, sparse_factor, distances, upkeep),
+    );
+    let dominance = &*dominance;
+    verdicts.clear();
+    verdicts.par_extend(
+        (0..union.len())
+            .into_par_iter()
+            .with_min_len(VERDICT_ROWS)
+            .map(|r| {
+                let candidate = union.objectives(r);
+                dominance
+                    .verdict(candidate)
+                    .unwrap_or_else(|| sparse_verdict(candidate, &sparse))
+            }),
+    );
+    kept.extend(
+        verdicts
+            .iter()
+            .enumerate()
+            .filter(|(_, verdict)| verdict.is_kept())
+            .map(|(r, _)| r),
+    );
 }
 
 /// Keeps in `reserve` the union's rows `kept` (increasing): the set's own rows compacted in

@@ -980,7 +980,10 @@ mod incremental {
     }
 
     /// [`crowding_along_strict_front`] on the front's values in its order.
-    fn distances_along_strict_front(values: &[[f64; 2]], distances: &mut Vec<f64>) -> bool {
+    pub(super) fn distances_along_strict_front(
+        values: &[[f64; 2]],
+        distances: &mut Vec<f64>,
+    ) -> bool {
         let l = values.len();
         if l <= 2 {
             return false;
@@ -1003,6 +1006,19 @@ mod incremental {
         // distances written over it, rather than pushed one by one.
         distances.clear();
         distances.resize(l, f64::INFINITY);
+        // The common case, every neighbour strict by its values (one pass without branches):
+        // then `strict` holds for every pair the loop below would test, and the distances are
+        // the same terms without a test per member.
+        let strict_by_values = values.windows(2).fold(true, |all, w| {
+            all & (w[0][0] < w[1][0]) & (w[0][1] > w[1][1])
+        });
+        if strict_by_values && range_1 > 0.0 && range_2 > 0.0 {
+            for (d, w) in distances[1..l - 1].iter_mut().zip(values.windows(3)) {
+                // `strict_distance`'s sum with both terms: `(0 + a) + b`, in that order.
+                *d = 0.0 + (w[2][0] - w[0][0]) / range_1 + (w[0][1] - w[2][1]) / range_2;
+            }
+            return true;
+        }
         for (d, w) in distances[1..l - 1].iter_mut().zip(values.windows(3)) {
             if !strict(w[1], w[2]) {
                 return false;
@@ -1154,6 +1170,23 @@ mod tests {
             &keys,
             &mut distances
         ));
+        // The incremental update's form: by hand, strict only by the keys (-0.0 before 0.0),
+        // and not strict.
+        let mut along = Vec::new();
+        let by_hand = [[0.0, 4.0], [1.0, 2.0], [3.0, 1.0], [4.0, 0.0]];
+        assert!(incremental::distances_along_strict_front(
+            &by_hand, &mut along
+        ));
+        assert_eq!(along, [f64::INFINITY, 1.5, 1.25, f64::INFINITY]);
+        let signed = [[-0.0, 2.0], [0.0, 1.0], [1.0, 0.0]];
+        assert!(incremental::distances_along_strict_front(
+            &signed, &mut along
+        ));
+        // (1 - (-0)) / 1 + (2 - 0) / 2.
+        assert_eq!(along, [f64::INFINITY, 2.0, f64::INFINITY]);
+        assert!(!incremental::distances_along_strict_front(
+            &values, &mut along
+        ));
     }
 
     proptest! {
@@ -1190,6 +1223,11 @@ mod tests {
             prop_assert!(strict);
             let bits = |d: &[f64]| d.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             prop_assert_eq!(bits(&distances), bits(&general_distances(&front, &values, &keys)));
+            // The incremental update's form, on the values in the front's order: the same bits.
+            let in_order: Vec<[f64; 2]> = front.iter().map(|&r| values[r as usize]).collect();
+            let mut along = Vec::new();
+            prop_assert!(incremental::distances_along_strict_front(&in_order, &mut along));
+            prop_assert_eq!(bits(&along), bits(&distances));
         }
     }
 }
