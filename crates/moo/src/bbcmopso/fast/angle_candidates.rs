@@ -97,13 +97,24 @@ impl AngleCandidates {
 
     /// [`Self::closest`] through the cone index, built whatever the number of members (for
     /// the tests against the scan).
+    ///
+    /// With `baseline`, the search compiled for the target's baseline instructions rather
+    /// than the widest the processor has.
     #[cfg(test)]
-    fn closest_in_cones<R: Rng + ?Sized>(&self, particle: &[f64], rng: &mut R) -> Option<usize> {
+    fn closest_in_cones<R: Rng + ?Sized>(
+        &self,
+        particle: &[f64],
+        baseline: bool,
+        rng: &mut R,
+    ) -> Option<usize> {
         let mut index = ConeIndex::default();
         index.build(&self.mapped, &self.inverse_norms, self.num_objectives);
-        let choice = match self.num_objectives {
-            3 => index.closest::<3, R>(&self.mapped, &self.inverse_norms, particle, rng),
-            6 => index.closest::<6, R>(&self.mapped, &self.inverse_norms, particle, rng),
+        let (mapped, inverse_norms) = (&self.mapped, &self.inverse_norms);
+        let choice = match (self.num_objectives, baseline) {
+            (3, false) => index.closest::<3, R>(mapped, inverse_norms, particle, rng),
+            (6, false) => index.closest::<6, R>(mapped, inverse_norms, particle, rng),
+            (3, true) => index.closest_baseline::<3, R>(mapped, inverse_norms, particle, rng),
+            (6, true) => index.closest_baseline::<6, R>(mapped, inverse_norms, particle, rng),
             _ => None,
         };
         match choice {
@@ -457,11 +468,15 @@ mod tests {
                 let mut fast_rng = Xoshiro256PlusPlus::seed_from_u64(seed);
                 let mut slow_rng = fast_rng.clone();
                 let mut default_rng = fast_rng.clone();
-                let fast = candidates.closest_in_cones(&mapped, &mut fast_rng);
+                let mut baseline_rng = fast_rng.clone();
+                let fast = candidates.closest_in_cones(&mapped, false, &mut fast_rng);
+                let baseline = candidates.closest_in_cones(&mapped, true, &mut baseline_rng);
                 let slow = closest_by_angle(&mapped, &candidates.mapped, m, &mut slow_rng);
                 let through_closest = candidates.closest(&mapped, &mut default_rng);
                 proptest::prop_assert_eq!(fast, slow);
                 proptest::prop_assert_eq!(&fast_rng, &slow_rng);
+                proptest::prop_assert_eq!(baseline, slow);
+                proptest::prop_assert_eq!(&baseline_rng, &slow_rng);
                 proptest::prop_assert_eq!(through_closest, slow);
                 proptest::prop_assert_eq!(&default_rng, &slow_rng);
             }

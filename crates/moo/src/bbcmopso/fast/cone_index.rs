@@ -17,22 +17,28 @@
 //!   with square roots only; a block whose bound plus [`MARGIN`] is below `v` holds no member
 //!   of computed cosine `>= v` (ties included), so it is skipped;
 //! - the other blocks' cosines are computed as the scan computes them; those `>= v` are marked
-//!   in a bit set and replayed in index order from the prefix's state.
+//!   in a bit set, kept by member index, and replayed in index order from the prefix's state.
+//!
+//! The members are stored by columns (the prefix's, and each block's), so that the cosines of
+//! four members are computed at once, each with the scan's operations in the scan's order, and
+//! the search is compiled for AVX2 where the processor has it (chosen at run time): the same
+//! bits on every processor.
 //!
 //! The same comparisons and draws in the same order as the scan (proptest against it, with
 //! ties, copies and zero vectors). Non-finite values or lengths outside `[1e-75, 1e75]` leave
-//! the set to the scan; when more than half of the blocks pass the bound, the scan goes on
-//! from the prefix.
+//! the set to the scan.
+
+use std::cell::Cell;
 
 use rand::Rng;
 
-use super::running_scan::{
-    COSINE_ERROR, MAX_PREFIX, Running, for_each_marked, norm_in_range, prefix_len, with_marks,
-};
+use super::running_scan::{COSINE_ERROR, MAX_PREFIX, Marks, Running, norm_in_range, prefix_len};
 use crate::bbcmopso::reference::leader::inverse_norm;
 
 /// Members per block (measured on the plan: 8, 16 and 32).
 const BLOCK: usize = 32;
+// A block's members are marked from a `u64` of bits.
+const _: () = assert!(BLOCK < 64);
 
 /// The angle taken off a block's computed angular distance: each of the two computed cosines
 /// (particle to centre, centre to member) is within [`COSINE_ERROR`] of the exact one, which
@@ -54,11 +60,15 @@ pub(crate) struct ConeIndex {
     m: usize,
     len: usize,
     prefix: usize,
-    /// The members after the prefix of nonzero length in block order, with their mapped
-    /// vectors (`m` each) and inverse lengths in the same order.
+    /// The members after the prefix of nonzero length in block order, and per block their
+    /// mapped vectors by columns (block `b`'s column `k` at `b m + k`: objective `k` of its
+    /// [`BLOCK`] members) and their inverse lengths, a last partial block padded with zeros.
     members: Vec<u32>,
-    vectors: Vec<f64>,
-    inverses: Vec<f64>,
+    lanes: Vec<[f64; BLOCK]>,
+    lane_inverses: Vec<[f64; BLOCK]>,
+    /// The prefix's mapped vectors by columns (`m` of them), then its inverse lengths, padded
+    /// with zeros to [`MAX_PREFIX`].
+    prefix_lanes: Vec<[f64; MAX_PREFIX]>,
     /// Per block: the centre (`m` values), its inverse length, and `cos R`, `sin R` for the
     /// cone's widened angle `R = acos(cos r) + DELTA` (`cos R = -inf` for a block that always
     /// passes).
@@ -75,8 +85,9 @@ impl ConeIndex {
     /// Builds the index of `mapped` (`m` values per member) with the scan's inverse lengths.
     pub(crate) fn build(&mut self, mapped: &[f64], inverse_norms: &[f64], m: usize) {
         self.members.clear();
-        self.vectors.clear();
-        self.inverses.clear();
+        self.lanes.clear();
+        self.lane_inverses.clear();
+        self.prefix_lanes.clear();
         self.centres.clear();
         self.cones.clear();
         self.zero_members.clear();
@@ -108,6 +119,7 @@ impl ConeIndex {
                 self.units.extend(member.iter().map(|x| x * inverse));
             }
         }
+        self.fill_prefix_lanes(mapped, inverse_norms);
         // Unit vectors by position in `order` (their rows in `units`), split by medians.
         let mut rows: Vec<u32> = (0..self.order.len() as u32).collect();
         let mut keys = Vec::with_capacity(rows.len());
@@ -134,9 +146,8 @@ impl ConeIndex {
                 }
                 cos_r = cos_r.min((dot * centre_inverse * inverse_norms[j]).clamp(-1.0, 1.0));
                 self.members.push(j as u32);
-                self.vectors.extend_from_slice(member);
-                self.inverses.push(inverse_norms[j]);
             }
+            self.push_lanes(block, mapped, inverse_norms);
             let sin_r = ((1.0 - cos_r) * (1.0 + cos_r)).sqrt();
             let (cos_wide, sin_wide) = (
                 cos_r * cos_delta - sin_r * sin_delta,
@@ -149,6 +160,43 @@ impl ConeIndex {
             } else {
                 self.cones.push([centre_inverse, f64::NEG_INFINITY, 0.0]);
             }
+        }
+    }
+
+    /// Appends one block's members (`block`: rows of `order`) by columns to `lanes` and
+    /// `lane_inverses`, a partial block padded with zeros.
+    fn push_lanes(&mut self, block: &[u32], mapped: &[f64], inverse_norms: &[f64]) {
+        let m = self.m;
+        let start = self.lanes.len();
+        self.lanes.resize(start + m, [0.0; BLOCK]);
+        let mut inverses = [0.0; BLOCK];
+        for (i, &row) in block.iter().enumerate() {
+            let j = self.order[row as usize] as usize;
+            for (column, &x) in self.lanes[start..]
+                .iter_mut()
+                .zip(&mapped[j * m..(j + 1) * m])
+            {
+                column[i] = x;
+            }
+            inverses[i] = inverse_norms[j];
+        }
+        self.lane_inverses.push(inverses);
+    }
+
+    /// Writes the prefix's members by columns, then their inverse lengths, to
+    /// `prefix_lanes`, padded with zeros to [`MAX_PREFIX`].
+    fn fill_prefix_lanes(&mut self, mapped: &[f64], inverse_norms: &[f64]) {
+        let m = self.m;
+        self.prefix_lanes.resize(m + 1, [0.0; MAX_PREFIX]);
+        for j in 0..self.prefix {
+            for (column, &x) in self
+                .prefix_lanes
+                .iter_mut()
+                .zip(&mapped[j * m..(j + 1) * m])
+            {
+                column[j] = x;
+            }
+            self.prefix_lanes[m][j] = inverse_norms[j];
         }
     }
 
@@ -178,34 +226,97 @@ impl ConeIndex {
         ct * cos_wide + st * sin_wide >= threshold
     }
 
-    /// Marks in `marks` the members of block `b` whose `cosine` reaches `v`.
+    /// Marks in `marks` the members of block `b` whose cosine to `point` (of inverse length
+    /// `particle_inverse_norm`), computed as the scan computes it ([`lane_cosines`]),
+    /// reaches `v`, and writes their cosines to `values` (by member index).
     #[inline(always)]
     fn mark_block<const M: usize>(
         &self,
         b: usize,
-        cosine: &impl Fn(&[f64], f64) -> f64,
+        (point, particle_inverse_norm): (&[f64; M], f64),
         v: f64,
-        marks: &mut [u64],
+        (marks, values): (&mut [u64], &mut [f64]),
     ) {
-        let range = b * BLOCK..((b + 1) * BLOCK).min(self.members.len());
-        for ((&j, member), &inverse) in self.members[range.clone()]
-            .iter()
-            .zip(self.vectors[M * range.start..M * range.end].chunks_exact(M))
-            .zip(&self.inverses[range])
-        {
-            if cosine(member, inverse) >= v {
-                marks[j as usize / 64] |= 1 << (j % 64);
-            }
+        let members = &self.members[b * BLOCK..self.members.len().min((b + 1) * BLOCK)];
+        let cosines = lane_cosines(
+            (point, particle_inverse_norm),
+            &self.lanes[b * M..(b + 1) * M],
+            &self.lane_inverses[b],
+            members.len(),
+        );
+        let mut reached = 0u64;
+        for (i, &c) in cosines.iter().enumerate() {
+            reached |= u64::from(c >= v) << i;
+        }
+        // The padding of a last partial block is not a member.
+        reached &= (1u64 << members.len()) - 1;
+        while reached != 0 {
+            let i = reached.trailing_zeros() as usize;
+            let j = members[i] as usize;
+            marks[j / 64] |= 1 << (j % 64);
+            values[j] = cosines[i];
+            reached &= reached - 1;
         }
     }
 
     /// Definition 16 for `particle` (`M == m` values) over the members the index was built
     /// from: the same choice and the same draws as the scan. `None` when the index cannot
     /// answer (the caller then scans).
+    ///
+    /// Compiled for the widest vector instructions the processor has (AVX2 where present,
+    /// chosen at run time by `pulp::Arch`), so that the cosines of the prefix and of a block,
+    /// computed by columns ([`lane_cosines`]), take four members an instruction: the same
+    /// correctly rounded multiplications and additions in the same order on every processor
+    /// (Rust never fuses them into an FMA), so the same bits.
     pub(crate) fn closest<const M: usize, R: Rng + ?Sized>(
         &self,
         mapped: &[f64],
         inverse_norms: &[f64],
+        particle: &[f64],
+        rng: &mut R,
+    ) -> Option<Option<usize>> {
+        struct Search<'a, const M: usize, R: ?Sized> {
+            index: &'a ConeIndex,
+            mapped: &'a [f64],
+            inverse_norms: &'a [f64],
+            particle: &'a [f64],
+            rng: &'a mut R,
+        }
+        impl<const M: usize, R: Rng + ?Sized> pulp::WithSimd for Search<'_, M, R> {
+            type Output = Option<Option<usize>>;
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _: S) -> Self::Output {
+                let members = (self.mapped, self.inverse_norms);
+                self.index.search::<M, R>(members, self.particle, self.rng)
+            }
+        }
+        pulp::Arch::new().dispatch(Search::<M, R> {
+            index: self,
+            mapped,
+            inverse_norms,
+            particle,
+            rng,
+        })
+    }
+
+    /// [`Self::closest`] compiled for the target's baseline only (no run-time choice), for
+    /// the tests that hold both versions to the scan.
+    #[cfg(test)]
+    pub(crate) fn closest_baseline<const M: usize, R: Rng + ?Sized>(
+        &self,
+        mapped: &[f64],
+        inverse_norms: &[f64],
+        particle: &[f64],
+        rng: &mut R,
+    ) -> Option<Option<usize>> {
+        self.search::<M, R>((mapped, inverse_norms), particle, rng)
+    }
+
+    /// [`Self::closest`]'s body, inlined into each of its versions.
+    #[inline(always)]
+    fn search<const M: usize, R: Rng + ?Sized>(
+        &self,
+        (mapped, inverse_norms): (&[f64], &[f64]),
         particle: &[f64],
         rng: &mut R,
     ) -> Option<Option<usize>> {
@@ -227,55 +338,134 @@ impl ConeIndex {
         if n == 0 {
             return Some(None);
         }
-        // The scan's inverse length of the particle and its cosine (the same expressions).
-        let particle_inverse_norm = inverse_norm(&point);
-        let cosine = |member: &[f64], inverse: f64| {
-            let mut dot = -0.0;
-            for k in 0..M {
-                dot += point[k] * member[k];
-            }
-            (dot * particle_inverse_norm * inverse).clamp(-1.0, 1.0)
-        };
-        let member_cosine = |j: usize| cosine(&mapped[j * M..(j + 1) * M], inverse_norms[j]);
+        // The scan's inverse length of the particle (the same expression).
+        let particle = (&point, inverse_norm(&point));
         let prefix = self.prefix;
-        let mut cosines = [0.0; MAX_PREFIX];
-        for ((c, member), &inverse) in cosines
-            .iter_mut()
-            .zip(mapped[..M * prefix].chunks_exact(M))
-            .zip(&inverse_norms[..prefix])
-        {
-            *c = cosine(member, inverse);
-        }
+        let cosines = lane_cosines(
+            particle,
+            &self.prefix_lanes[..M],
+            &self.prefix_lanes[M],
+            prefix,
+        );
         let mut state = Running::after_prefix(&cosines[..prefix], rng);
-        if prefix == n {
-            return Some(Some(state.best));
+        if prefix < n {
+            self.replay_blocks(particle, (mapped, inverse_norms), &mut state, rng);
         }
-        let v = state.cosine;
-        // Blocks that may hold a member of computed cosine >= v.
-        let blocks = self.members.len().div_ceil(BLOCK);
-        let threshold = v - MARGIN;
-        let passes = |b: usize| self.block_passes(b, &point, particle_inverse_norm, threshold);
-        with_marks(blocks, |passing| {
-            let mut count = 0;
-            for b in 0..blocks {
-                if passes(b) {
-                    passing[b / 64] |= 1 << (b % 64);
-                    count += 1;
-                }
-            }
-            if 2 * count > blocks {
-                for j in prefix..n {
-                    state.step(j, member_cosine(j), rng);
-                }
-                return;
-            }
-            with_marks(n, |marks| {
-                for_each_marked(passing, |b| self.mark_block::<M>(b, &cosine, v, marks));
-                state.replay(marks, &self.zero_members, v, member_cosine, rng);
-            });
-        });
         Some(Some(state.best))
     }
+
+    /// The scan's steps after the prefix that can change its `state`: those of the members of
+    /// computed cosine `>= v` (the prefix's best; the running best never falls below it), in
+    /// index order. They are found in the blocks the bound lets through ([`Self::block_passes`],
+    /// [`Self::mark_block`]) and among the members of no length.
+    #[inline(always)]
+    fn replay_blocks<const M: usize, R: Rng + ?Sized>(
+        &self,
+        particle: (&[f64; M], f64),
+        members: (&[f64], &[f64]),
+        state: &mut Running,
+        rng: &mut R,
+    ) {
+        let v = state.cosine;
+        let blocks = self.members.len().div_ceil(BLOCK);
+        let threshold = v - MARGIN;
+        let mut passing = Marks::new(blocks);
+        for b in 0..blocks {
+            if self.block_passes(b, particle.0, particle.1, threshold) {
+                passing.set(b);
+            }
+        }
+        let mut marks = Marks::new(self.len);
+        let mut values = MARKED_COSINES.take();
+        values.resize(values.len().max(self.len), 0.0);
+        for (w, &word) in passing.words().iter().enumerate() {
+            let mut bits = word;
+            while bits != 0 {
+                let b = w * 64 + bits.trailing_zeros() as usize;
+                self.mark_block(b, particle, v, (marks.words(), &mut values));
+                bits &= bits - 1;
+            }
+        }
+        for &j in &self.zero_members {
+            let j = j as usize;
+            let c = scan_cosine(particle, members, j);
+            if c >= v {
+                marks.set(j);
+                values[j] = c;
+            }
+        }
+        for (w, &word) in marks.words().iter().enumerate() {
+            let mut bits = word;
+            while bits != 0 {
+                let j = w * 64 + bits.trailing_zeros() as usize;
+                state.step(j, values[j], rng);
+                bits &= bits - 1;
+            }
+        }
+        MARKED_COSINES.set(values);
+    }
+}
+
+thread_local! {
+    /// [`ConeIndex::replay_blocks`]' scratch: the cosines of the marked members, by member
+    /// index (only the marked members' entries are read, each written by the same search).
+    static MARKED_COSINES: Cell<Vec<f64>> = const { Cell::new(Vec::new()) };
+}
+
+/// The cosine of member `j` of `mapped` (of inverse lengths `inverse_norms`) to the particle
+/// `point` of inverse length `particle_inverse_norm`, as the scan computes it.
+#[inline(always)]
+fn scan_cosine<const M: usize>(
+    (point, particle_inverse_norm): (&[f64; M], f64),
+    (mapped, inverse_norms): (&[f64], &[f64]),
+    j: usize,
+) -> f64 {
+    let member = &mapped[j * M..(j + 1) * M];
+    let mut dot = -0.0;
+    for k in 0..M {
+        dot += point[k] * member[k];
+    }
+    (dot * particle_inverse_norm * inverse_norms[j]).clamp(-1.0, 1.0)
+}
+
+/// The cosines of the first `count` (rounded up to a multiple of 4) of the `N` members held by
+/// `columns` (`M` columns: objective `k` of member `i` at `columns[k][i]`) of inverse lengths
+/// `inverses` to the particle `point` of inverse length `particle_inverse_norm`, each as the
+/// scan computes it ([`crate::bbcmopso::reference::leader::cosine`] with the inverse lengths
+/// given): the dot product from `-0.0` summed in objective order, times the particle's inverse
+/// length, times the member's, clamped to `[-1, 1]`. A member of no length (inverse 0) has
+/// cosine 0; the values past the computed ones are 0.
+///
+/// Written four members at a time, each in its own accumulator, which the compiler turns into
+/// one vector operation (two with SSE2) with each member's operations in the scan's order.
+#[inline(always)]
+fn lane_cosines<const M: usize, const N: usize>(
+    (point, particle_inverse_norm): (&[f64; M], f64),
+    columns: &[[f64; N]],
+    inverses: &[f64; N],
+    count: usize,
+) -> [f64; N] {
+    let mut cosines = [0.0; N];
+    let (quads, _) = cosines.as_chunks_mut::<4>();
+    for (q, out) in quads.iter_mut().enumerate().take(count.div_ceil(4)) {
+        let at = 4 * q;
+        let mut dots = [-0.0; 4];
+        for (&p, column) in point.iter().zip(columns) {
+            let Some(x) = column[at..].first_chunk::<4>() else {
+                return cosines;
+            };
+            for (dot, &x) in dots.iter_mut().zip(x) {
+                *dot += p * x;
+            }
+        }
+        let Some(inverse) = inverses[at..].first_chunk::<4>() else {
+            return cosines;
+        };
+        for ((o, dot), &inverse) in out.iter_mut().zip(dots).zip(inverse) {
+            *o = (dot * particle_inverse_norm * inverse).clamp(-1.0, 1.0);
+        }
+    }
+    cosines
 }
 
 /// Orders `rows` (of `units`, `m` values each) so that each run of [`BLOCK`] is a cell of a

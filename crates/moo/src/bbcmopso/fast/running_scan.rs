@@ -78,26 +78,6 @@ impl Running {
         state
     }
 
-    /// The end of a search: marks also the `zero_members` (kept out of the index) whose
-    /// cosine reaches `v`, then replays the scan's steps over every marked member in index
-    /// order, so the choice and the draws are the scan's.
-    #[inline(always)]
-    pub(crate) fn replay<R: Rng + ?Sized>(
-        &mut self,
-        marks: &mut [u64],
-        zero_members: &[u32],
-        v: f64,
-        member_cosine: impl Fn(usize) -> f64,
-        rng: &mut R,
-    ) {
-        for &j in zero_members {
-            if member_cosine(j as usize) >= v {
-                marks[j as usize / 64] |= 1 << (j % 64);
-            }
-        }
-        for_each_marked(marks, |j| self.step(j, member_cosine(j), rng));
-    }
-
     /// The scan's step for member `j` of cosine `c`.
     #[inline]
     pub(crate) fn step<R: Rng + ?Sized>(&mut self, j: usize, c: f64, rng: &mut R) {
@@ -124,28 +104,46 @@ pub(crate) fn prefix_len(n: usize) -> usize {
     (8 * n).isqrt().clamp(16, MAX_PREFIX).min(n)
 }
 
-/// Calls `f` on every member of the bit set `words` in increasing order.
-#[inline]
-pub(crate) fn for_each_marked(words: &[u64], mut f: impl FnMut(usize)) {
-    for (w, &word) in words.iter().enumerate() {
-        let mut bits = word;
-        while bits != 0 {
-            f(w * 64 + bits.trailing_zeros() as usize);
-            bits &= bits - 1;
-        }
-    }
+/// A zeroed bit set for indices below `n`, on the stack up to `64 * STACK_WORDS` (a struct
+/// rather than a closure, so that a search compiled for wider vector instructions keeps them
+/// in the code that fills it).
+pub(crate) struct Marks {
+    stack: [u64; STACK_WORDS],
+    heap: Vec<u64>,
+    words: usize,
 }
 
-/// Runs `f` with a zeroed bit set for indices below `n` (on the stack up to
-/// `64 * STACK_WORDS`).
-#[inline]
-pub(crate) fn with_marks<T>(n: usize, f: impl FnOnce(&mut [u64]) -> T) -> T {
-    let words = n.div_ceil(64);
-    if words <= STACK_WORDS {
-        let mut stack = [0u64; STACK_WORDS];
-        f(&mut stack[..words])
-    } else {
-        f(&mut vec![0; words])
+impl Marks {
+    /// The empty set for indices below `n`.
+    #[inline(always)]
+    pub(crate) fn new(n: usize) -> Self {
+        let words = n.div_ceil(64);
+        let heap = if words <= STACK_WORDS {
+            Vec::new()
+        } else {
+            vec![0; words]
+        };
+        Self {
+            stack: [0; STACK_WORDS],
+            heap,
+            words,
+        }
+    }
+
+    /// The set's words.
+    #[inline(always)]
+    pub(crate) fn words(&mut self) -> &mut [u64] {
+        if self.words <= STACK_WORDS {
+            &mut self.stack[..self.words]
+        } else {
+            &mut self.heap
+        }
+    }
+
+    /// Adds `i`.
+    #[inline(always)]
+    pub(crate) fn set(&mut self, i: usize) {
+        self.words()[i / 64] |= 1 << (i % 64);
     }
 }
 
@@ -158,15 +156,19 @@ mod tests {
     fn marks_replay_in_increasing_order() {
         for n in [1, 64, 65, 500, 1024, 1025, 5000] {
             let members: Vec<usize> = (0..n).rev().step_by(7).collect();
-            let seen = with_marks(n, |marks| {
-                for &j in &members {
-                    marks[j / 64] |= 1 << (j % 64);
-                    marks[j / 64] |= 1 << (j % 64);
+            let mut marks = Marks::new(n);
+            for &j in &members {
+                marks.set(j);
+                marks.set(j);
+            }
+            let mut seen = Vec::new();
+            for (w, &word) in marks.words().iter().enumerate() {
+                for bit in 0..64 {
+                    if word >> bit & 1 == 1 {
+                        seen.push(w * 64 + bit);
+                    }
                 }
-                let mut seen = Vec::new();
-                for_each_marked(marks, |j| seen.push(j));
-                seen
-            });
+            }
             let mut expected = members.clone();
             expected.sort_unstable();
             assert_eq!(seen, expected, "{n}");
