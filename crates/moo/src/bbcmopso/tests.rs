@@ -229,8 +229,7 @@ fn parallel_evaluation_is_bit_identical_at_any_thread_count() {
     }
 }
 
-/// Six objectives, a swarm of five evaluation chunks and reserve sets large enough for the cone
-/// index: `step`'s moves overlapped with their evaluation on the pool (and the reserve sets
+/// Six objectives, a swarm of five evaluation chunks and reserve sets of more than 128 members: `step`'s moves overlapped with their evaluation on the pool (and the reserve sets
 /// prepared side by side) give the serial run's bits at any thread count, and so does ask/tell
 /// with the batch evaluated by the caller.
 #[cfg(feature = "parallel")]
@@ -267,7 +266,7 @@ fn overlapped_run_is_the_serial_run(angle_space: AngleSpace) {
         (result.front, result.population, rng)
     };
     let serial = solve(params);
-    assert!(serial.0.len() >= 128, "the cone index is not used");
+    assert!(serial.0.len() >= 128, "a small feasible set");
     let parallel = BbCmopsoParams {
         evaluation: EvaluationMode::Parallel,
         ..params
@@ -590,13 +589,13 @@ mod kernels {
     }
 
     /// DTLZ2 with three objectives, reserves of 150: the general feasible update, the tree of
-    /// bounding boxes and, from 128 members, the cone index.
+    /// bounding boxes and the column scan of the leader search over more than 128 members.
     #[test]
     fn dtlz2_runs_are_the_same_with_both_kernels() {
         let dtlz2 = Dtlz::new(DtlzKind::Dtlz2, 3, 5).unwrap();
         let reached = same_runs(&dtlz2, params(100, 150), 100 * 51);
         assert!(reached >= 128, "feasible set of {reached}");
-        // Six objectives (the plan's number), where the cone index has its other copy.
+        // Six objectives (the plan's number), where the column scan has its other copy.
         let six = Dtlz::new(DtlzKind::Dtlz2, 6, 5).unwrap();
         let reached = same_runs(&six, params(100, 150), 100 * 4);
         assert!(reached >= 128, "feasible set of {reached}");

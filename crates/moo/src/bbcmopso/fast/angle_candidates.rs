@@ -3,29 +3,30 @@
 //! ([`crate::bbcmopso::reference::leader::closest_by_angle`]).
 //!
 //! What it changes against the reference: the members are mapped into the angle frame and their
-//! inverse lengths computed once per iteration instead of once per particle; the common numbers
-//! of objectives (2, 3, 6) are scanned in blocks with the number of objectives a constant (the
-//! same arithmetic, unrolled); large two-objective sets go through the `AngleIndex` (`angle_index.rs`), large
-//! sets of three or six objectives through the `ConeIndex` (`cone_index.rs`). Every path computes each cosine
-//! with the reference's operations in the reference's order and replays the reference's
-//! comparisons and draws, so the choice and the random stream are the reference's.
+//! inverse lengths computed once per iteration instead of once per particle; for the common
+//! numbers of objectives (2, 3, 6) the members are stored by columns and scanned four at a time
+//! with the number of objectives a constant, compiled for AVX2 where the processor has it (the
+//! same arithmetic per member); large two-objective sets go through the `AngleIndex`
+//! (`angle_index.rs`). Every path computes each cosine with the reference's operations in the
+//! reference's order and replays the reference's comparisons and draws, so the choice and the
+//! random stream are the reference's.
+//!
+//! An index of cones of nearby directions for three and six objectives (blocks of 32 members
+//! skipped by a bound on their cosines) was dropped in issue 24's eleventh round: once the
+//! scan took four members an instruction it cost more than the scan at every size measured
+//! (DTLZ2 with three objectives at reserves of 500 and 2,000, the plan at 500 and 2,000).
 
 use rand::Rng;
 
 use crate::bbcmopso::reference::leader::{AngleFrame, closest_by_angle, inverse_norm};
 
 use super::angle_index::AngleIndex;
-use super::cone_index::ConeIndex;
 
 /// From this many members on, two-objective sets are searched through their angle index
 /// (`AngleIndex` (`angle_index.rs`)) rather than scanned; both give the same choice and the same draws, so
 /// this only moves where the time goes (below it, building the index costs more than it
 /// saves).
 const ANGLE_INDEX_MIN_MEMBERS: usize = 256;
-
-/// From this many members on, sets of three or six objectives are searched through their
-/// cone index (`ConeIndex` (`cone_index.rs`)), with the scan's choice and draws.
-const CONE_INDEX_MIN_MEMBERS: usize = 128;
 
 /// The members of one reserve set prepared for Definition 16: their objective vectors in the
 /// frame in use and the inverse of their lengths (0 for a zero vector).
@@ -41,9 +42,11 @@ pub struct AngleCandidates {
     num_objectives: usize,
     /// Two objectives and enough members: the members grouped by angle.
     index: Option<AngleIndex>,
-    /// Three or six objectives and enough members: the members in cones of nearby
-    /// directions.
-    cones: Option<ConeIndex>,
+    /// Two, three or six objectives: the members by columns, four at a time (quad `q`'s
+    /// objective `k` at `q m + k`), and their inverse lengths, a last partial quad padded
+    /// with zeros.
+    quads: Vec<[f64; 4]>,
+    quad_inverses: Vec<[f64; 4]>,
 }
 
 impl AngleCandidates {
@@ -84,42 +87,76 @@ impl AngleCandidates {
         } else {
             self.index = None;
         }
-        if matches!(num_objectives, 3 | 6) && self.inverse_norms.len() >= CONE_INDEX_MIN_MEMBERS {
-            self.cones.get_or_insert_with(ConeIndex::default).build(
-                &self.mapped,
-                &self.inverse_norms,
-                num_objectives,
-            );
-        } else {
-            self.cones = None;
+        self.fill_quads();
+    }
+
+    /// Writes `quads` and `quad_inverses` for two, three or six objectives (the scan's
+    /// columns, [`Self::closest_fixed`]) when no angle index takes the set; empties them
+    /// otherwise.
+    fn fill_quads(&mut self) {
+        let m = self.num_objectives;
+        self.quads.clear();
+        self.quad_inverses.clear();
+        if !matches!(m, 2 | 3 | 6) || self.index.is_some() {
+            return;
+        }
+        let quads = self.inverse_norms.len().div_ceil(4);
+        self.quads.resize(quads * m, [0.0; 4]);
+        self.quad_inverses.resize(quads, [0.0; 4]);
+        for ((columns, inverses), (members, member_inverses)) in self
+            .quads
+            .chunks_exact_mut(m)
+            .zip(self.quad_inverses.iter_mut())
+            .zip(self.mapped.chunks(4 * m).zip(self.inverse_norms.chunks(4)))
+        {
+            for (lane, member) in members.chunks_exact(m).enumerate() {
+                for (column, &x) in columns.iter_mut().zip(member) {
+                    column[lane] = x;
+                }
+            }
+            inverses[..member_inverses.len()].copy_from_slice(member_inverses);
         }
     }
 
-    /// [`Self::closest`] through the cone index, built whatever the number of members (for
-    /// the tests against the scan).
-    ///
-    /// With `baseline`, the search compiled for the target's baseline instructions rather
-    /// than the widest the processor has.
+    /// Whether the columns of [`Self::fill_quads`] hold the members.
+    fn has_quads(&self) -> bool {
+        self.quad_inverses.len() == self.inverse_norms.len().div_ceil(4)
+            && self.quads.len() == self.quad_inverses.len() * self.num_objectives
+    }
+
+    /// A copy of the set without its angle index and with its columns (for the tests of the
+    /// column scan whatever the number of members).
     #[cfg(test)]
-    fn closest_in_cones<R: Rng + ?Sized>(
-        &self,
-        particle: &[f64],
-        baseline: bool,
-        rng: &mut R,
-    ) -> Option<usize> {
-        let mut index = ConeIndex::default();
-        index.build(&self.mapped, &self.inverse_norms, self.num_objectives);
-        let (mapped, inverse_norms) = (&self.mapped, &self.inverse_norms);
-        let choice = match (self.num_objectives, baseline) {
-            (3, false) => index.closest::<3, R>(mapped, inverse_norms, particle, rng),
-            (6, false) => index.closest::<6, R>(mapped, inverse_norms, particle, rng),
-            (3, true) => index.closest_baseline::<3, R>(mapped, inverse_norms, particle, rng),
-            (6, true) => index.closest_baseline::<6, R>(mapped, inverse_norms, particle, rng),
+    fn without_index(&self) -> Self {
+        let mut copy = self.clone();
+        copy.index = None;
+        copy.fill_quads();
+        copy
+    }
+
+    /// [`Self::closest_fixed`] for the prepared number of objectives, the angle index left
+    /// aside (for the tests against the reference scan).
+    #[cfg(test)]
+    fn closest_fixed_any<R: Rng + ?Sized>(&self, particle: &[f64], rng: &mut R) -> Option<usize> {
+        let scanned = self.without_index();
+        match self.num_objectives {
+            2 => scanned.closest_fixed::<2, R>(particle, rng),
+            3 => scanned.closest_fixed::<3, R>(particle, rng),
+            6 => scanned.closest_fixed::<6, R>(particle, rng),
             _ => None,
-        };
-        match choice {
-            Some(choice) => choice,
-            None => self.closest_scan(particle, self.num_objectives, rng),
+        }
+    }
+
+    /// [`Self::closest_fixed`] compiled for the target's baseline alone (no run-time choice of
+    /// instructions), for the tests that hold both versions to the reference scan.
+    #[cfg(test)]
+    fn closest_baseline<R: Rng + ?Sized>(&self, particle: &[f64], rng: &mut R) -> Option<usize> {
+        let scanned = self.without_index();
+        match self.num_objectives {
+            2 => scanned.scan_quads::<2, R>(particle, rng),
+            3 => scanned.scan_quads::<3, R>(particle, rng),
+            6 => scanned.scan_quads::<6, R>(particle, rng),
+            _ => None,
         }
     }
 
@@ -151,10 +188,8 @@ impl AngleCandidates {
     ///
     /// The result is that of a scan of the members in order (reservoir sampling over the ties
     /// of the running best). Two-objective sets of 256 members or more are searched through an
-    /// angle index instead (a scanned prefix of about `sqrt(2 N)` members, then only the
-    /// members within the angle its best allows), and sets of three or six objectives of 128
-    /// members or more through a cone index (blocks of nearby directions skipped by a bound on
-    /// their cosines), both with the scan's choice and random draws exactly (see
+    /// angle index instead (a scanned prefix of 8 members, then only the members within the
+    /// angle its best allows), with the scan's choice and random draws exactly (see
     /// `docs/bbcmopso.md`).
     pub fn closest<R: Rng + ?Sized>(&self, particle: &[f64], rng: &mut R) -> Option<usize> {
         let m = self.num_objectives;
@@ -166,21 +201,11 @@ impl AngleCandidates {
         {
             return choice;
         }
-        if let Some(index) = &self.cones {
-            let choice = match m {
-                3 => index.closest::<3, R>(&self.mapped, &self.inverse_norms, particle, rng),
-                6 => index.closest::<6, R>(&self.mapped, &self.inverse_norms, particle, rng),
-                _ => None,
-            };
-            if let Some(choice) = choice {
-                return choice;
-            }
-        }
-        // The same scan for every m; the common sizes get their own copy with m a constant, so
-        // the dot product unrolls (this scan is about half of a BB-CMOPSO iteration on BNH,
-        // more with reserve sets of 500). The arithmetic is the same in every copy, so the
-        // choice is bit for bit the same.
-        match (m, particle.len() >= m) {
+        // The same scan for every m; the common sizes get their own copy with m a constant and
+        // the members by columns, four at a time (the leader search is about a fifth of the
+        // default plan). The arithmetic is the same in every copy, so the choice is bit for bit
+        // the same.
+        match (m, particle.len() >= m && self.has_quads()) {
             (2, true) => self.closest_fixed::<2, R>(particle, rng),
             (3, true) => self.closest_fixed::<3, R>(particle, rng),
             (6, true) => self.closest_fixed::<6, R>(particle, rng),
@@ -188,60 +213,87 @@ impl AngleCandidates {
         }
     }
 
-    /// [`Self::closest`] for `M` objectives known at compile time: the cosines of a block of
-    /// members are computed first (a loop without branches, which the compiler unrolls and
-    /// vectorises), then the block is scanned for the running maximum. The arithmetic (dot
-    /// product summed in objective order, then `* |a|^-1 * |b|^-1`, clamped) and the order of
-    /// the comparisons and random draws are those of [`Self::closest_scan`], so the choice is
-    /// bit for bit the same.
+    /// [`Self::closest`] for `M` objectives known at compile time: the members' cosines four
+    /// at a time from their columns (`quads`), then, for a quad of which one cosine reaches
+    /// the running best, the scan's steps over its members. The arithmetic (dot product from
+    /// `-0.0` summed in objective order, then `* |a|^-1 * |b|^-1`, clamped) and the order of the
+    /// comparisons and random draws are those of [`Self::closest_scan`] (a quad none of whose
+    /// cosines reaches the running best changes nothing: no larger cosine, no tie, so no
+    /// draw), so the choice is bit for bit the same.
+    ///
+    /// Compiled for the widest vector instructions the processor has (AVX2 where present,
+    /// chosen at run time by `pulp::Arch`): four members an instruction, the same correctly
+    /// rounded operations in the same order on every processor, so the same bits.
     fn closest_fixed<const M: usize, R: Rng + ?Sized>(
         &self,
         particle: &[f64],
         rng: &mut R,
     ) -> Option<usize> {
-        const BLOCK: usize = 64;
+        struct Scan<'a, const M: usize, R: ?Sized> {
+            candidates: &'a AngleCandidates,
+            particle: &'a [f64],
+            rng: &'a mut R,
+        }
+        impl<const M: usize, R: Rng + ?Sized> pulp::WithSimd for Scan<'_, M, R> {
+            type Output = Option<usize>;
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _: S) -> Self::Output {
+                self.candidates.scan_quads::<M, R>(self.particle, self.rng)
+            }
+        }
+        pulp::Arch::new().dispatch(Scan::<M, R> {
+            candidates: self,
+            particle,
+            rng,
+        })
+    }
+
+    /// [`Self::closest_fixed`]'s body, inlined into each of its versions (and compiled for
+    /// the baseline alone in the tests).
+    #[inline(always)]
+    fn scan_quads<const M: usize, R: Rng + ?Sized>(
+        &self,
+        particle: &[f64],
+        rng: &mut R,
+    ) -> Option<usize> {
+        let n = self.inverse_norms.len();
         let particle_inverse_norm = inverse_norm(particle);
         let mut point = [0.0; M];
         point.copy_from_slice(&particle[..M]);
         let mut best: Option<usize> = None;
         let mut best_cosine = f64::NEG_INFINITY;
         let mut ties = 0u32;
-        let mut cosines = [0.0; BLOCK];
-        for (block, (members, inverse_norms)) in self
-            .mapped
-            .chunks(BLOCK * M)
-            .zip(self.inverse_norms.chunks(BLOCK))
-            .enumerate()
-        {
-            for ((cosine, member), &member_inverse_norm) in cosines
-                .iter_mut()
-                .zip(members.chunks_exact(M))
-                .zip(inverse_norms)
-            {
-                let mut dot = -0.0;
-                for k in 0..M {
-                    dot += point[k] * member[k];
+        for q in 0..self.quad_inverses.len() {
+            let columns = &self.quads[q * M..(q + 1) * M];
+            let inverses = &self.quad_inverses[q];
+            let mut cosines = [-0.0; 4];
+            for k in 0..M {
+                let (p, column) = (point[k], &columns[k]);
+                for lane in 0..4 {
+                    cosines[lane] += p * column[lane];
                 }
-                *cosine = (dot * particle_inverse_norm * member_inverse_norm).clamp(-1.0, 1.0);
             }
-            let cosines = &cosines[..inverse_norms.len()];
-            // A block whose largest cosine is below the running best changes nothing (no
-            // larger cosine, no tie, so no draw): skip its scan.
-            let block_max = cosines
-                .iter()
-                .fold(f64::NEG_INFINITY, |a, &b| if b > a { b } else { a });
-            if block_max < best_cosine {
+            for lane in 0..4 {
+                cosines[lane] =
+                    (cosines[lane] * particle_inverse_norm * inverses[lane]).clamp(-1.0, 1.0);
+            }
+            let reached = (cosines[0] >= best_cosine)
+                | (cosines[1] >= best_cosine)
+                | (cosines[2] >= best_cosine)
+                | (cosines[3] >= best_cosine);
+            if !reached {
                 continue;
             }
-            for (offset, &cosine) in cosines.iter().enumerate() {
+            // The padding of a last partial quad is not a member.
+            for (j, &cosine) in (4 * q..n).zip(&cosines) {
                 if cosine > best_cosine {
                     best_cosine = cosine;
-                    best = Some(block * BLOCK + offset);
+                    best = Some(j);
                     ties = 1;
                 } else if cosine == best_cosine {
                     ties += 1;
                     if rng.random_range(0..ties) == 0 {
-                        best = Some(block * BLOCK + offset);
+                        best = Some(j);
                     }
                 }
             }
@@ -429,13 +481,14 @@ mod tests {
             proptest::prop_assert_eq!(fast_rng, slow_rng);
         }
 
-        /// The cone index makes the same choice and the same random draws as the scan, for
-        /// three and six objectives: members drawn from a few directions (copies, parallel
+        /// The column scan, as dispatched and compiled for the baseline alone, makes the same
+        /// choice and the same random draws as the reference scan, for two, three and six
+        /// objectives: members drawn from a few directions (copies, parallel
         /// members of other lengths, near-copies one rounding apart), zero vectors, particles
         /// on the members' own directions and off them, in both frames.
         #[test]
-        fn cone_index_is_the_scan(
-            m in proptest::sample::select(vec![3usize, 6]),
+        fn column_scan_is_the_scan(
+            m in proptest::sample::select(vec![2usize, 3, 6]),
             directions in proptest::collection::vec(proptest::collection::vec(-1.0f64..2.0, 6), 1..12),
             picks in proptest::collection::vec(
                 (0usize..12, proptest::sample::select(vec![1.0, 2.0, 0.5, 1.0 + 1e-15, 1e3])),
@@ -467,25 +520,21 @@ mod tests {
                 frame.map_into(&point, &mut mapped);
                 let mut fast_rng = Xoshiro256PlusPlus::seed_from_u64(seed);
                 let mut slow_rng = fast_rng.clone();
-                let mut default_rng = fast_rng.clone();
                 let mut baseline_rng = fast_rng.clone();
-                let fast = candidates.closest_in_cones(&mapped, false, &mut fast_rng);
-                let baseline = candidates.closest_in_cones(&mapped, true, &mut baseline_rng);
+                let fast = candidates.closest_fixed_any(&mapped, &mut fast_rng);
+                let baseline = candidates.closest_baseline(&mapped, &mut baseline_rng);
                 let slow = closest_by_angle(&mapped, &candidates.mapped, m, &mut slow_rng);
-                let through_closest = candidates.closest(&mapped, &mut default_rng);
                 proptest::prop_assert_eq!(fast, slow);
                 proptest::prop_assert_eq!(&fast_rng, &slow_rng);
                 proptest::prop_assert_eq!(baseline, slow);
                 proptest::prop_assert_eq!(&baseline_rng, &slow_rng);
-                proptest::prop_assert_eq!(through_closest, slow);
-                proptest::prop_assert_eq!(&default_rng, &slow_rng);
             }
         }
 
-        /// The same on members spread over a smooth front (narrow cones that prune) with
-        /// real-valued particles near and off it.
+        /// The same, through [`AngleCandidates::closest`], on members spread over a smooth
+        /// front with real-valued particles near and off it.
         #[test]
-        fn cone_index_is_the_scan_on_fronts(
+        fn column_scan_is_the_scan_on_fronts(
             m in proptest::sample::select(vec![3usize, 6]),
             count in 128usize..600,
             shift in 0.0f64..1.0,

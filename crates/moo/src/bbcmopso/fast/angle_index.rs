@@ -79,7 +79,7 @@ fn cosine(particle: [f64; 2], particle_inverse_norm: f64, member: &[f64], invers
     (dot * particle_inverse_norm * inverse).clamp(-1.0, 1.0)
 }
 
-/// The members scanned first: fewer than the cone index's `prefix_len` (about `sqrt(8 N)`),
+/// The members scanned first: few (the cone index of earlier rounds scanned about `sqrt(8 N)`),
 /// since the words narrow the arc as the running best rises (8 measured best on BNH at
 /// reserves of 500 against 16 and 63).
 const PREFIX: usize = 8;

@@ -5,13 +5,11 @@
 //! Each file holds one structure:
 //!
 //! - [`angle_candidates`]: [`AngleCandidates`], a reserve set prepared once per iteration for
-//!   the leader choice (mapped vectors, inverse lengths, a blocked scan per number of
-//!   objectives), dispatching to the two indexes below;
-//! - `running_scan.rs`: the scan's running state and the bit set of members to replay, shared by
-//!   both indexes;
+//!   the leader choice (mapped vectors, inverse lengths, for 2, 3 and 6 objectives the members
+//!   by columns, scanned four at a time), dispatching large two-objective sets to the index
+//!   below;
+//! - `running_scan.rs`: the scan's running state after a prefix, for the index;
 //! - `angle_index.rs`: `AngleIndex`, two-objective members bucketed by pseudo-angle;
-//! - `cone_index.rs`: `ConeIndex`, members of three or six objectives in cones of nearby
-//!   directions;
 //! - [`reserve`]: [`ReserveScratch`] and the two reserve updates, with the sparse-area test
 //!   prepared from sorted columns ([`SparseAreaTest`]);
 //! - `sorted_front_2d.rs`: the two-objective feasible set kept sorted between iterations;
@@ -31,7 +29,6 @@
 pub mod angle_candidates;
 mod angle_index;
 mod carried_orders;
-mod cone_index;
 mod dominance_index;
 mod first_front;
 pub mod reserve;

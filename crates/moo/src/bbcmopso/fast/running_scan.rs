@@ -1,11 +1,9 @@
-//! The leader scan's running state and the bit set of members to replay: what the angle index
-//! ([`super::angle_index`]) and the cone index ([`super::cone_index`]) share.
+//! The leader scan's running state, for the angle index ([`super::angle_index`]).
 //!
-//! Both indexes scan a prefix of the members as the reference scan does
-//! ([`crate::bbcmopso::reference::leader::closest_by_angle`]), then find the later members whose
-//! computed cosine reaches the running best, mark them, and replay the scan's steps over the
-//! marked members in index order ([`Running`]), so the choice and the random draws are the
-//! reference's.
+//! The index scans a prefix of the members as the reference scan does
+//! ([`crate::bbcmopso::reference::leader::closest_by_angle`]), then finds the later members
+//! whose computed cosine reaches the running best and replays the scan's steps over them in
+//! index order ([`Running`]), so the choice and the random draws are the reference's.
 
 use rand::Rng;
 
@@ -13,6 +11,8 @@ use rand::Rng;
 /// [`MIN_NORM_SQUARED`, `MAX_NORM_SQUARED`]: the dot product of two terms has an absolute
 /// error of at most `2 u |a| |b|`, each inverse length a relative error of at most `4 u`, the
 /// two products `2 u`, so about `12 u` with `u = 2^-53`; `2^-44 = 512 u` leaves a wide margin.
+/// (The angle index's arc margin is derived from it; its tests check the derivation.)
+#[cfg(test)]
 pub(crate) const COSINE_ERROR: f64 = 5.684_341_886_080_802e-14; // 2^-44
 
 /// Squared lengths outside this range are left to the scan: products and sums then neither
@@ -21,17 +21,11 @@ pub(crate) const COSINE_ERROR: f64 = 5.684_341_886_080_802e-14; // 2^-44
 pub(crate) const MIN_NORM_SQUARED: f64 = 1e-150;
 pub(crate) const MAX_NORM_SQUARED: f64 = 1e150;
 
-/// Members of a bit set kept on the stack; larger sets use the heap.
-const STACK_WORDS: usize = 16;
-
-/// Whether a squared length lies in the range where the indexes' rounding bounds hold.
+/// Whether a squared length lies in the range where the index's rounding bounds hold.
 #[inline]
 pub(crate) fn norm_in_range(squared: f64) -> bool {
     (MIN_NORM_SQUARED..=MAX_NORM_SQUARED).contains(&squared)
 }
-
-/// The largest prefix (see [`prefix_len`]).
-pub(crate) const MAX_PREFIX: usize = 64;
 
 /// The cosines of the prefix are stepped through in blocks of this many
 /// ([`Running::after_prefix`]).
@@ -96,84 +90,9 @@ impl Running {
     }
 }
 
-/// The number of members scanned before a search takes over: about `sqrt(8 N)` (a scanned
-/// member costs one cosine, computed without branches; a later candidate, about `N / P` of
-/// them when the order of the members is unrelated to their angles, costs several times
-/// that).
-pub(crate) fn prefix_len(n: usize) -> usize {
-    (8 * n).isqrt().clamp(16, MAX_PREFIX).min(n)
-}
-
-/// A zeroed bit set for indices below `n`, on the stack up to `64 * STACK_WORDS` (a struct
-/// rather than a closure, so that a search compiled for wider vector instructions keeps them
-/// in the code that fills it).
-pub(crate) struct Marks {
-    stack: [u64; STACK_WORDS],
-    heap: Vec<u64>,
-    words: usize,
-}
-
-impl Marks {
-    /// The empty set for indices below `n`.
-    #[inline(always)]
-    pub(crate) fn new(n: usize) -> Self {
-        let words = n.div_ceil(64);
-        let heap = if words <= STACK_WORDS {
-            Vec::new()
-        } else {
-            vec![0; words]
-        };
-        Self {
-            stack: [0; STACK_WORDS],
-            heap,
-            words,
-        }
-    }
-
-    /// The set's words.
-    #[inline(always)]
-    pub(crate) fn words(&mut self) -> &mut [u64] {
-        if self.words <= STACK_WORDS {
-            &mut self.stack[..self.words]
-        } else {
-            &mut self.heap
-        }
-    }
-
-    /// Adds `i`.
-    #[inline(always)]
-    pub(crate) fn set(&mut self, i: usize) {
-        self.words()[i / 64] |= 1 << (i % 64);
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The bit set replays its members in increasing order, on the stack and on the heap.
-    #[test]
-    fn marks_replay_in_increasing_order() {
-        for n in [1, 64, 65, 500, 1024, 1025, 5000] {
-            let members: Vec<usize> = (0..n).rev().step_by(7).collect();
-            let mut marks = Marks::new(n);
-            for &j in &members {
-                marks.set(j);
-                marks.set(j);
-            }
-            let mut seen = Vec::new();
-            for (w, &word) in marks.words().iter().enumerate() {
-                for bit in 0..64 {
-                    if word >> bit & 1 == 1 {
-                        seen.push(w * 64 + bit);
-                    }
-                }
-            }
-            let mut expected = members.clone();
-            expected.sort_unstable();
-            assert_eq!(seen, expected, "{n}");
-        }
-    }
 
     /// The prefix's state taken by blocks is the plain steps' state, with the same draws,
     /// on cosines with ties, signed zeros and NaN.
@@ -183,7 +102,7 @@ mod tests {
         use rand_xoshiro::Xoshiro256PlusPlus;
         let palette = [0.5, 0.25, 0.25, -0.0, 0.0, f64::NAN, 0.75, 0.5, 0.75, -1.0];
         let mut source = Xoshiro256PlusPlus::seed_from_u64(7);
-        for len in 1..=MAX_PREFIX {
+        for len in 1..=64 {
             for _ in 0..20 {
                 let cosines: Vec<f64> = (0..len)
                     .map(|_| palette[source.random_range(0..palette.len())])
@@ -207,14 +126,5 @@ mod tests {
                 assert_eq!(a.random::<u64>(), b.random::<u64>(), "{cosines:?}");
             }
         }
-    }
-
-    #[test]
-    fn prefix_grows_as_the_square_root() {
-        assert_eq!(prefix_len(5), 5);
-        assert_eq!(prefix_len(20), 16);
-        assert_eq!(prefix_len(100), 28);
-        assert_eq!(prefix_len(500), 63);
-        assert_eq!(prefix_len(10_000), 64);
     }
 }
