@@ -567,7 +567,8 @@ mod kernels {
     }
 
     /// BNH in the paper's box, reserves of 300: the two-objective merge, the binary-search
-    /// verdicts and, once the feasible set passes 256 members, the angle index.
+    /// verdicts and the column scan over a feasible set of 256 members or more (whole blocks
+    /// of rising cosines among them).
     #[test]
     fn bnh_runs_are_the_same_with_both_kernels() {
         let bnh = Bnh::new(BnhBox::Paper).unwrap();

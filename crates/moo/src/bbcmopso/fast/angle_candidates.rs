@@ -4,29 +4,25 @@
 //!
 //! What it changes against the reference: the members are mapped into the angle frame and their
 //! inverse lengths computed once per iteration instead of once per particle; for the common
-//! numbers of objectives (2, 3, 6) the members are stored by columns and scanned four at a time
-//! with the number of objectives a constant, compiled for AVX2 where the processor has it (the
-//! same arithmetic per member); large two-objective sets go through the `AngleIndex`
-//! (`angle_index.rs`). Every path computes each cosine with the reference's operations in the
-//! reference's order and replays the reference's comparisons and draws, so the choice and the
-//! random stream are the reference's.
+//! numbers of objectives (2, 3, 6) the members are stored by columns and scanned eight at a
+//! time with the number of objectives a constant, compiled for AVX-512 or AVX2 where the
+//! processor has them (`column_scan.rs`). Every path computes each cosine with the reference's
+//! operations in the reference's order and replays the reference's comparisons and draws
+//! wherever they can change the state, so the choice and the random stream are the
+//! reference's.
 //!
-//! An index of cones of nearby directions for three and six objectives (blocks of 32 members
-//! skipped by a bound on their cosines) was dropped in issue 24's eleventh round: once the
-//! scan took four members an instruction it cost more than the scan at every size measured
-//! (DTLZ2 with three objectives at reserves of 500 and 2,000, the plan at 500 and 2,000).
+//! Two indexes of earlier rounds were dropped in issue 24's eleventh round, once the scan took
+//! several members an instruction: a cone index for three and six objectives (blocks of 32
+//! nearby directions skipped by a bound on their cosines), which cost more instructions than
+//! the scan at every size measured, and a two-objective angle index (members bucketed by
+//! pseudo-angle, from 256 members), which cost fewer instructions than the AVX2 scan but more
+//! time than the AVX-512 scan and about the same as the AVX2 one (`docs/benchmarks.md`).
 
 use rand::Rng;
 
 use crate::bbcmopso::reference::leader::{AngleFrame, closest_by_angle, inverse_norm};
 
-use super::angle_index::AngleIndex;
-
-/// From this many members on, two-objective sets are searched through their angle index
-/// (`AngleIndex` (`angle_index.rs`)) rather than scanned; both give the same choice and the same draws, so
-/// this only moves where the time goes (below it, building the index costs more than it
-/// saves).
-const ANGLE_INDEX_MIN_MEMBERS: usize = 256;
+use super::column_scan::Columns;
 
 /// The members of one reserve set prepared for Definition 16: their objective vectors in the
 /// frame in use and the inverse of their lengths (0 for a zero vector).
@@ -40,13 +36,8 @@ pub struct AngleCandidates {
     mapped: Vec<f64>,
     inverse_norms: Vec<f64>,
     num_objectives: usize,
-    /// Two objectives and enough members: the members grouped by angle.
-    index: Option<AngleIndex>,
-    /// Two, three or six objectives: the members by columns, four at a time (quad `q`'s
-    /// objective `k` at `q m + k`), and their inverse lengths, a last partial quad padded
-    /// with zeros.
-    quads: Vec<[f64; 4]>,
-    quad_inverses: Vec<[f64; 4]>,
+    /// Two, three or six objectives: the members by columns, eight a block.
+    columns: Columns,
 }
 
 impl AngleCandidates {
@@ -80,69 +71,28 @@ impl AngleCandidates {
             self.inverse_norms
                 .extend(self.mapped.chunks_exact(num_objectives).map(inverse_norm));
         }
-        if num_objectives == 2 && self.inverse_norms.len() >= ANGLE_INDEX_MIN_MEMBERS {
-            self.index
-                .get_or_insert_with(AngleIndex::default)
-                .build(&self.mapped, &self.inverse_norms);
-        } else {
-            self.index = None;
-        }
-        self.fill_quads();
+        self.fill_columns();
     }
 
-    /// Writes `quads` and `quad_inverses` for two, three or six objectives (the scan's
-    /// columns, [`Self::closest_fixed`]) when no angle index takes the set; empties them
-    /// otherwise.
-    fn fill_quads(&mut self) {
+    /// Stores the members by columns for two, three or six objectives ([`Self::closest_fixed`]);
+    /// empties the columns otherwise.
+    fn fill_columns(&mut self) {
         let m = self.num_objectives;
-        self.quads.clear();
-        self.quad_inverses.clear();
-        if !matches!(m, 2 | 3 | 6) || self.index.is_some() {
-            return;
-        }
-        let quads = self.inverse_norms.len().div_ceil(4);
-        self.quads.resize(quads * m, [0.0; 4]);
-        self.quad_inverses.resize(quads, [0.0; 4]);
-        for ((columns, inverses), (members, member_inverses)) in self
-            .quads
-            .chunks_exact_mut(m)
-            .zip(self.quad_inverses.iter_mut())
-            .zip(self.mapped.chunks(4 * m).zip(self.inverse_norms.chunks(4)))
-        {
-            for (lane, member) in members.chunks_exact(m).enumerate() {
-                for (column, &x) in columns.iter_mut().zip(member) {
-                    column[lane] = x;
-                }
-            }
-            inverses[..member_inverses.len()].copy_from_slice(member_inverses);
+        if matches!(m, 2 | 3 | 6) {
+            self.columns.fill(&self.mapped, &self.inverse_norms, m);
+        } else {
+            self.columns.clear();
         }
     }
 
-    /// Whether the columns of [`Self::fill_quads`] hold the members.
-    fn has_quads(&self) -> bool {
-        self.quad_inverses.len() == self.inverse_norms.len().div_ceil(4)
-            && self.quads.len() == self.quad_inverses.len() * self.num_objectives
-    }
-
-    /// A copy of the set without its angle index and with its columns (for the tests of the
-    /// column scan whatever the number of members).
-    #[cfg(test)]
-    fn without_index(&self) -> Self {
-        let mut copy = self.clone();
-        copy.index = None;
-        copy.fill_quads();
-        copy
-    }
-
-    /// [`Self::closest_fixed`] for the prepared number of objectives, the angle index left
-    /// aside (for the tests against the reference scan).
+    /// [`Self::closest_fixed`] for the prepared number of objectives (for the tests against the
+    /// reference scan).
     #[cfg(test)]
     fn closest_fixed_any<R: Rng + ?Sized>(&self, particle: &[f64], rng: &mut R) -> Option<usize> {
-        let scanned = self.without_index();
         match self.num_objectives {
-            2 => scanned.closest_fixed::<2, R>(particle, rng),
-            3 => scanned.closest_fixed::<3, R>(particle, rng),
-            6 => scanned.closest_fixed::<6, R>(particle, rng),
+            2 => self.closest_fixed::<2, R>(particle, rng),
+            3 => self.closest_fixed::<3, R>(particle, rng),
+            6 => self.closest_fixed::<6, R>(particle, rng),
             _ => None,
         }
     }
@@ -151,24 +101,11 @@ impl AngleCandidates {
     /// instructions), for the tests that hold both versions to the reference scan.
     #[cfg(test)]
     fn closest_baseline<R: Rng + ?Sized>(&self, particle: &[f64], rng: &mut R) -> Option<usize> {
-        let scanned = self.without_index();
         match self.num_objectives {
-            2 => scanned.scan_quads::<2, R>(particle, rng),
-            3 => scanned.scan_quads::<3, R>(particle, rng),
-            6 => scanned.scan_quads::<6, R>(particle, rng),
+            2 => self.columns.closest_baseline::<2, R>(particle, rng),
+            3 => self.columns.closest_baseline::<3, R>(particle, rng),
+            6 => self.columns.closest_baseline::<6, R>(particle, rng),
             _ => None,
-        }
-    }
-
-    /// [`Self::closest`] through the angle index, built whatever the number of members (for
-    /// the tests against the scan).
-    #[cfg(test)]
-    fn closest_indexed<R: Rng + ?Sized>(&self, particle: &[f64], rng: &mut R) -> Option<usize> {
-        let mut index = AngleIndex::default();
-        index.build(&self.mapped, &self.inverse_norms);
-        match index.closest(&self.mapped, &self.inverse_norms, particle, rng) {
-            Some(choice) => choice,
-            None => self.closest_scan(particle, self.num_objectives, rng),
         }
     }
 
@@ -187,25 +124,18 @@ impl AngleCandidates {
     /// are broken uniformly at random, the draws happening only on ties. `None` for no members.
     ///
     /// The result is that of a scan of the members in order (reservoir sampling over the ties
-    /// of the running best). Two-objective sets of 256 members or more are searched through an
-    /// angle index instead (a scanned prefix of 8 members, then only the members within the
-    /// angle its best allows), with the scan's choice and random draws exactly (see
-    /// `docs/bbcmopso.md`).
+    /// of the running best); for two, three and six objectives the scan goes by columns, eight
+    /// members at a time, with its choice and random draws exactly (see `docs/bbcmopso.md`).
     pub fn closest<R: Rng + ?Sized>(&self, particle: &[f64], rng: &mut R) -> Option<usize> {
         let m = self.num_objectives;
         if m == 0 || self.is_empty() {
             return None;
         }
-        if let Some(index) = &self.index
-            && let Some(choice) = index.closest(&self.mapped, &self.inverse_norms, particle, rng)
-        {
-            return choice;
-        }
         // The same scan for every m; the common sizes get their own copy with m a constant and
-        // the members by columns, four at a time (the leader search is about a fifth of the
-        // default plan). The arithmetic is the same in every copy, so the choice is bit for bit
-        // the same.
-        match (m, particle.len() >= m && self.has_quads()) {
+        // the members by columns, eight at a time (the leader search is about a tenth of the
+        // default plan and half of BB-CMOPSO's time on BNH). The arithmetic is the same in every
+        // copy, so the choice is bit for bit the same.
+        match (m, particle.len() >= m && self.columns.holds(self.len(), m)) {
             (2, true) => self.closest_fixed::<2, R>(particle, rng),
             (3, true) => self.closest_fixed::<3, R>(particle, rng),
             (6, true) => self.closest_fixed::<6, R>(particle, rng),
@@ -213,96 +143,20 @@ impl AngleCandidates {
         }
     }
 
-    /// [`Self::closest`] for `M` objectives known at compile time: the members' cosines four
-    /// at a time from their columns (`quads`), then, for a quad of which one cosine reaches
-    /// the running best, the scan's steps over its members. The arithmetic (dot product from
-    /// `-0.0` summed in objective order, then `* |a|^-1 * |b|^-1`, clamped) and the order of the
-    /// comparisons and random draws are those of [`Self::closest_scan`] (a quad none of whose
-    /// cosines reaches the running best changes nothing: no larger cosine, no tie, so no
-    /// draw), so the choice is bit for bit the same.
-    ///
-    /// Compiled for the widest vector instructions the processor has (AVX2 where present,
-    /// chosen at run time by `pulp::Arch`): four members an instruction, the same correctly
-    /// rounded operations in the same order on every processor, so the same bits.
+    /// [`Self::closest`] for `M` objectives known at compile time, by columns
+    /// (`column_scan.rs`): the members' cosines eight at a time with the reference's
+    /// arithmetic, compiled for AVX-512 or AVX2 where present (chosen at run time), and the
+    /// reference's comparisons and draws wherever they can change the state, so the choice is
+    /// bit for bit the reference's.
     fn closest_fixed<const M: usize, R: Rng + ?Sized>(
         &self,
         particle: &[f64],
         rng: &mut R,
     ) -> Option<usize> {
-        struct Scan<'a, const M: usize, R: ?Sized> {
-            candidates: &'a AngleCandidates,
-            particle: &'a [f64],
-            rng: &'a mut R,
-        }
-        impl<const M: usize, R: Rng + ?Sized> pulp::WithSimd for Scan<'_, M, R> {
-            type Output = Option<usize>;
-            #[inline(always)]
-            fn with_simd<S: pulp::Simd>(self, _: S) -> Self::Output {
-                self.candidates.scan_quads::<M, R>(self.particle, self.rng)
-            }
-        }
-        pulp::Arch::new().dispatch(Scan::<M, R> {
-            candidates: self,
-            particle,
-            rng,
-        })
+        self.columns.closest::<M, R>(particle, rng)
     }
 
-    /// [`Self::closest_fixed`]'s body, inlined into each of its versions (and compiled for
-    /// the baseline alone in the tests).
-    #[inline(always)]
-    fn scan_quads<const M: usize, R: Rng + ?Sized>(
-        &self,
-        particle: &[f64],
-        rng: &mut R,
-    ) -> Option<usize> {
-        let n = self.inverse_norms.len();
-        let particle_inverse_norm = inverse_norm(particle);
-        let mut point = [0.0; M];
-        point.copy_from_slice(&particle[..M]);
-        let mut best: Option<usize> = None;
-        let mut best_cosine = f64::NEG_INFINITY;
-        let mut ties = 0u32;
-        for q in 0..self.quad_inverses.len() {
-            let columns = &self.quads[q * M..(q + 1) * M];
-            let inverses = &self.quad_inverses[q];
-            let mut cosines = [-0.0; 4];
-            for k in 0..M {
-                let (p, column) = (point[k], &columns[k]);
-                for lane in 0..4 {
-                    cosines[lane] += p * column[lane];
-                }
-            }
-            for lane in 0..4 {
-                cosines[lane] =
-                    (cosines[lane] * particle_inverse_norm * inverses[lane]).clamp(-1.0, 1.0);
-            }
-            let reached = (cosines[0] >= best_cosine)
-                | (cosines[1] >= best_cosine)
-                | (cosines[2] >= best_cosine)
-                | (cosines[3] >= best_cosine);
-            if !reached {
-                continue;
-            }
-            // The padding of a last partial quad is not a member.
-            for (j, &cosine) in (4 * q..n).zip(&cosines) {
-                if cosine > best_cosine {
-                    best_cosine = cosine;
-                    best = Some(j);
-                    ties = 1;
-                } else if cosine == best_cosine {
-                    ties += 1;
-                    if rng.random_range(0..ties) == 0 {
-                        best = Some(j);
-                    }
-                }
-            }
-        }
-        best
-    }
-
-    /// The reference scan over the prepared members (other numbers of objectives, and what
-    /// the indexes leave to it).
+    /// The reference scan over the prepared members (other numbers of objectives).
     fn closest_scan<R: Rng + ?Sized>(
         &self,
         particle: &[f64],
@@ -324,10 +178,10 @@ mod tests {
         Xoshiro256PlusPlus::seed_from_u64(7)
     }
 
-    /// Members the index cannot bound (an infinite coordinate, a length beyond 1e75) and a
-    /// particle of length 0 go to the scan, with the same result.
+    /// Members of extreme values (an infinite coordinate, a length beyond 1e75, a zero vector)
+    /// and a particle of length 0 give the reference scan's result.
     #[test]
-    fn angle_index_falls_back_to_the_scan() {
+    fn extreme_members_give_the_scan() {
         let mut flat: Vec<f64> = (0..60)
             .flat_map(|k| [f64::from(k), 60.0 - f64::from(k)])
             .collect();
@@ -378,11 +232,11 @@ mod tests {
             proptest::prop_assert_eq!(fast_rng, slow_rng);
         }
 
-        /// The angle index makes the same choice and the same random draws as the scan
-        /// (integer grids: many exact ties, mirror pairs about the particle, copies, parallel
-        /// vectors of different lengths, zero vectors, negative coordinates).
+        /// The two-objective scan makes the same choice and the same random draws as the
+        /// reference (integer grids: many exact ties, mirror pairs about the particle, copies,
+        /// parallel vectors of different lengths, zero vectors, negative coordinates).
         #[test]
-        fn angle_index_is_the_scan_on_grids(
+        fn two_objective_scan_is_the_reference_on_grids(
             particle in (-3i32..4, -3i32..4),
             members in proptest::collection::vec((-3i32..4, -3i32..4), 1..200),
             seed in 0u64..1000,
@@ -396,7 +250,7 @@ mod tests {
             candidates.prepare(&AngleFrame::identity(2), &flat, 2);
             let mut fast_rng = Xoshiro256PlusPlus::seed_from_u64(seed);
             let mut slow_rng = fast_rng.clone();
-            let fast = candidates.closest_indexed(&particle, &mut fast_rng);
+            let fast = candidates.closest_fixed_any(&particle, &mut fast_rng);
             let slow = closest_by_angle(&particle, &candidates.mapped, 2, &mut slow_rng);
             proptest::prop_assert_eq!(fast, slow);
             proptest::prop_assert_eq!(fast_rng, slow_rng);
@@ -404,9 +258,9 @@ mod tests {
 
         /// The same on real-valued sets built from a few directions and lengths (so that
         /// copies, parallel members and near-ties occur) in the normalised frame, and through
-        /// `closest` itself on sets large enough for the index.
+        /// `closest` itself.
         #[test]
-        fn angle_index_is_the_scan_on_real_values(
+        fn two_objective_scan_is_the_reference_on_real_values(
             directions in proptest::collection::vec(-3.2f64..3.2, 1..8),
             picks in proptest::collection::vec((0usize..8, 0usize..4), 1..300),
             particle in (-3.2f64..3.2, 0.01f64..100.0),
@@ -429,7 +283,7 @@ mod tests {
                 let mut fast_rng = Xoshiro256PlusPlus::seed_from_u64(seed);
                 let mut slow_rng = fast_rng.clone();
                 let mut default_rng = fast_rng.clone();
-                let fast = candidates.closest_indexed(&mapped, &mut fast_rng);
+                let fast = candidates.closest_fixed_any(&mapped, &mut fast_rng);
                 let slow = closest_by_angle(&mapped, &candidates.mapped, 2, &mut slow_rng);
                 let through_closest = candidates.closest(&mapped, &mut default_rng);
                 proptest::prop_assert_eq!(fast, slow);
@@ -439,12 +293,11 @@ mod tests {
             }
         }
 
-        /// The same on large sets clustered about a few directions (near the pseudo-angle's
-        /// wrap on `+x` and the axes, where the buckets' arcs are split), with copies, zero
-        /// vectors, many exact ties and particles on the members' own directions, through
-        /// `closest`.
+        /// The same on large sets clustered about a few directions (about `+x` and the axes),
+        /// with copies, zero vectors, many exact ties and particles on the members' own
+        /// directions, through `closest`.
         #[test]
-        fn angle_index_is_the_scan_on_clustered_sets(
+        fn two_objective_scan_is_the_reference_on_clustered_sets(
             centres in proptest::collection::vec(
                 proptest::sample::select(vec![0.0, FRAC_PI_2, PI, -FRAC_PI_2, 0.7, -2.5]), 1..4),
             picks in proptest::collection::vec(
@@ -472,7 +325,6 @@ mod tests {
             let point = [particle.2 * angle.cos(), particle.2 * angle.sin()];
             let mut candidates = AngleCandidates::default();
             candidates.prepare(&AngleFrame::identity(2), &flat, 2);
-            proptest::prop_assert!(candidates.index.is_some());
             let mut fast_rng = Xoshiro256PlusPlus::seed_from_u64(seed);
             let mut slow_rng = fast_rng.clone();
             let fast = candidates.closest(&point, &mut fast_rng);

@@ -5,11 +5,9 @@
 //! Each file holds one structure:
 //!
 //! - [`angle_candidates`]: [`AngleCandidates`], a reserve set prepared once per iteration for
-//!   the leader choice (mapped vectors, inverse lengths, for 2, 3 and 6 objectives the members
-//!   by columns, scanned four at a time), dispatching large two-objective sets to the index
-//!   below;
-//! - `running_scan.rs`: the scan's running state after a prefix, for the index;
-//! - `angle_index.rs`: `AngleIndex`, two-objective members bucketed by pseudo-angle;
+//!   the leader choice (mapped vectors, inverse lengths);
+//! - `column_scan.rs`: for 2, 3 and 6 objectives the members by columns, scanned eight at a
+//!   time;
 //! - [`reserve`]: [`ReserveScratch`] and the two reserve updates, with the sparse-area test
 //!   prepared from sorted columns ([`SparseAreaTest`]);
 //! - `sorted_front_2d.rs`: the two-objective feasible set kept sorted between iterations;
@@ -27,12 +25,11 @@
 //! plan's problem.
 
 pub mod angle_candidates;
-mod angle_index;
 mod carried_orders;
+mod column_scan;
 mod dominance_index;
 mod first_front;
 pub mod reserve;
-mod running_scan;
 mod sorted_front_2d;
 
 pub use angle_candidates::AngleCandidates;

@@ -1,0 +1,497 @@
+//! The leader scan of Definition 16 over members stored by columns, eight members a block,
+//! with the reference scan's choice and random draws
+//! ([`crate::bbcmopso::reference::leader::closest_by_angle`]).
+//!
+//! What it changes against the reference: a block's eight cosines are computed at once (AVX-512
+//! or AVX2 where the processor has them, chosen at run time through `pulp`; plain code
+//! otherwise), each with the reference's operations in the reference's order (the dot product
+//! summed in objective order, then `* |a|^-1 * |b|^-1`, clamped to `[-1, 1]`: correctly rounded
+//! IEEE operations, never fused, so the same bits on every processor). Then, with `v` the
+//! running best when the block is reached:
+//! - no cosine of the block reaches `v` (`c >= v` fails, NaN included): the scan's steps over
+//!   it change nothing, neither the state nor the draws, and it is passed over;
+//! - exactly one reaches it, above it (no cosine equal to `v`): the scan's steps make that
+//!   member the running best with one tie and draw nothing, which is done directly;
+//! - all eight reach it and rise from member to member, the first above `v`: each step makes
+//!   its member the running best, without a tie, so the last member is the best and nothing is
+//!   drawn (a two-objective reserve is kept in the order of its first objective, so of its
+//!   angle, and its blocks before the particle's direction are such blocks);
+//! - otherwise the scan's own steps are taken over the block's members in order.
+//!
+//! The first two cases are decided from two bit masks of the block's comparisons, so the common
+//! blocks cost no branch per member.
+
+use rand::Rng;
+
+use crate::bbcmopso::reference::leader::inverse_norm;
+
+/// Members a block.
+pub(super) const LANES: usize = 8;
+
+/// One column of a block: an objective (or the inverse lengths) of its eight members.
+type Block = [f64; LANES];
+
+/// A block's cosines and the mask of those that reach (`>=`) the running best, bit `l` for
+/// lane `l`.
+type Verdicts = (Block, u32);
+
+/// The particle of one search: its objective vector and the reference's inverse length of it.
+#[derive(Debug, Clone, Copy)]
+struct Particle<const M: usize> {
+    point: [f64; M],
+    inverse_norm: f64,
+}
+
+impl<const M: usize> Particle<M> {
+    /// The first `M` values of `particle` (at least `M`), and its inverse length as the
+    /// reference computes it.
+    fn new(particle: &[f64]) -> Self {
+        Self {
+            point: std::array::from_fn(|k| particle[k]),
+            inverse_norm: inverse_norm(particle),
+        }
+    }
+}
+
+/// The members of a set by columns: block `b`'s objective `k` at `b m + k`, the inverse lengths
+/// of block `b` at `b`; a last partial block padded with zeros (never taken: the masks leave
+/// the padding out).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(super) struct Columns {
+    blocks: Vec<Block>,
+    inverses: Vec<Block>,
+    len: usize,
+    num_objectives: usize,
+}
+
+impl Columns {
+    /// Empties the columns (a set that is not scanned by columns).
+    pub(super) fn clear(&mut self) {
+        self.blocks.clear();
+        self.inverses.clear();
+        self.len = 0;
+        self.num_objectives = 0;
+    }
+
+    /// Stores `mapped` (`m` values a member) and the members' `inverse_norms` by columns.
+    pub(super) fn fill(&mut self, mapped: &[f64], inverse_norms: &[f64], m: usize) {
+        self.clear();
+        if m == 0 || mapped.len() != inverse_norms.len() * m {
+            return;
+        }
+        let blocks = inverse_norms.len().div_ceil(LANES);
+        self.blocks.resize(blocks * m, [0.0; LANES]);
+        self.inverses.resize(blocks, [0.0; LANES]);
+        for ((columns, inverses), (members, member_inverses)) in self
+            .blocks
+            .chunks_exact_mut(m)
+            .zip(self.inverses.iter_mut())
+            .zip(mapped.chunks(LANES * m).zip(inverse_norms.chunks(LANES)))
+        {
+            for (lane, member) in members.chunks_exact(m).enumerate() {
+                for (column, &x) in columns.iter_mut().zip(member) {
+                    column[lane] = x;
+                }
+            }
+            inverses[..member_inverses.len()].copy_from_slice(member_inverses);
+        }
+        self.len = inverse_norms.len();
+        self.num_objectives = m;
+    }
+
+    /// Whether the columns hold `len` members of `m` objectives.
+    pub(super) fn holds(&self, len: usize, m: usize) -> bool {
+        self.len == len && self.num_objectives == m && self.inverses.len() == len.div_ceil(LANES)
+    }
+
+    /// Definition 16 for `particle` (at least `M` values; the columns hold members of `M`
+    /// objectives), with the widest vector instructions the processor has: the reference
+    /// scan's choice and draws.
+    pub(super) fn closest<const M: usize, R: Rng + ?Sized>(
+        &self,
+        particle: &[f64],
+        rng: &mut R,
+    ) -> Option<usize> {
+        let particle = Particle::<M>::new(particle);
+        #[cfg(target_arch = "x86_64")]
+        {
+            if let Some(simd) = pulp::x86::V4::try_new() {
+                return simd.vectorize(
+                    #[inline(always)]
+                    || {
+                        self.scan::<M, R, _>(
+                            rng,
+                            #[inline(always)]
+                            |columns, inverses, best| {
+                                v4_block(simd, &particle, columns, inverses, best)
+                            },
+                        )
+                    },
+                );
+            }
+            if let Some(simd) = pulp::x86::V3::try_new() {
+                return simd.vectorize(
+                    #[inline(always)]
+                    || {
+                        self.scan::<M, R, _>(
+                            rng,
+                            #[inline(always)]
+                            |columns, inverses, best| {
+                                v3_block(simd, &particle, columns, inverses, best)
+                            },
+                        )
+                    },
+                );
+            }
+        }
+        self.scan_plain(&particle, rng)
+    }
+
+    /// [`Self::closest`] with AVX2 even where AVX-512 is present (for the tests); `None`
+    /// without AVX2.
+    #[cfg(all(test, target_arch = "x86_64"))]
+    fn closest_avx2<const M: usize, R: Rng + ?Sized>(
+        &self,
+        particle: &[f64],
+        rng: &mut R,
+    ) -> Option<Option<usize>> {
+        let particle = Particle::<M>::new(particle);
+        let simd = pulp::x86::V3::try_new()?;
+        Some(simd.vectorize(|| {
+            self.scan::<M, R, _>(
+                rng,
+                #[inline(always)]
+                |columns, inverses, best| v3_block(simd, &particle, columns, inverses, best),
+            )
+        }))
+    }
+
+    /// [`Self::closest`] in plain code (no vector instructions chosen at run time), for the
+    /// tests.
+    #[cfg(test)]
+    pub(super) fn closest_baseline<const M: usize, R: Rng + ?Sized>(
+        &self,
+        particle: &[f64],
+        rng: &mut R,
+    ) -> Option<usize> {
+        self.scan_plain(&Particle::<M>::new(particle), rng)
+    }
+
+    /// The scan with the blocks in plain code: the fallback, and the tests' second version.
+    fn scan_plain<const M: usize, R: Rng + ?Sized>(
+        &self,
+        particle: &Particle<M>,
+        rng: &mut R,
+    ) -> Option<usize> {
+        self.scan::<M, R, _>(rng, |columns, inverses, best| {
+            plain_block(particle, columns, inverses, best)
+        })
+    }
+
+    /// The scan, block by block, `block` giving a block's cosines and the mask of those that
+    /// reach the running best (see the module's documentation for the three cases).
+    #[inline(always)]
+    fn scan<const M: usize, R: Rng + ?Sized, K>(&self, rng: &mut R, mut block: K) -> Option<usize>
+    where
+        K: FnMut(&[Block], &Block, f64) -> (Block, u32),
+    {
+        let n = self.len;
+        let mut state = Running {
+            best: None,
+            cosine: f64::NEG_INFINITY,
+            ties: 0,
+        };
+        if self.blocks.len() != self.inverses.len() * M || self.inverses.len() != n.div_ceil(LANES)
+        {
+            return None;
+        }
+        let full = n / LANES;
+        for b in 0..full {
+            let columns = &self.blocks[b * M..(b + 1) * M];
+            let (cosines, reaching) = block(columns, &self.inverses[b], state.cosine);
+            if reaching != 0 {
+                state.take(LANES * b, &cosines, reaching, rng);
+            }
+        }
+        let rest = n - LANES * full;
+        if rest > 0 {
+            let columns = &self.blocks[full * M..(full + 1) * M];
+            let (cosines, reaching) = block(columns, &self.inverses[full], state.cosine);
+            // The padding of the last block is not a member.
+            let reaching = reaching & ((1 << rest) - 1);
+            if reaching != 0 {
+                state.take(LANES * full, &cosines[..rest], reaching, rng);
+            }
+        }
+        state.best
+    }
+}
+
+/// The mask of a whole block.
+const ALL_LANES: u32 = (1 << LANES) - 1;
+
+/// Whether every cosine of a block lies above the one before it, the first above `best`: then
+/// each of the scan's steps over the block makes its member the running best, without a tie,
+/// so the last one is the best and nothing is drawn (the common block of a two-objective set,
+/// whose members lie in the order of their angle, before the particle's direction).
+#[inline(always)]
+fn rising(block: &Block, best: f64) -> bool {
+    let mut rising = block[0] > best;
+    for pair in block.windows(2) {
+        rising &= pair[1] > pair[0];
+    }
+    rising
+}
+
+/// The scan's running state: the running best member, its cosine and the number of members
+/// tied with it so far.
+#[derive(Debug, Clone, Copy)]
+struct Running {
+    best: Option<usize>,
+    cosine: f64,
+    ties: u32,
+}
+
+impl Running {
+    /// The scan's steps over a block from member `start` of `cosines`, of which the lanes of
+    /// `reaching` (not empty) reach the running best: one lane above it is the new best
+    /// without a draw; otherwise the steps themselves.
+    #[inline(always)]
+    fn take<R: Rng + ?Sized>(&mut self, start: usize, cosines: &[f64], reaching: u32, rng: &mut R) {
+        let lane = reaching.trailing_zeros() as usize;
+        if reaching & (reaching - 1) == 0
+            && let Some(&cosine) = cosines.get(lane)
+            && cosine != self.cosine
+        {
+            *self = Self {
+                best: Some(start + lane),
+                cosine,
+                ties: 1,
+            };
+        } else if reaching == ALL_LANES
+            && let Ok(block) = <&Block>::try_from(cosines)
+            && rising(block, self.cosine)
+        {
+            *self = Self {
+                best: Some(start + LANES - 1),
+                cosine: block[LANES - 1],
+                ties: 1,
+            };
+        } else {
+            self.steps(start, cosines, rng);
+        }
+    }
+
+    /// The reference scan's steps over `cosines`, members `start..`.
+    #[inline(never)]
+    fn steps<R: Rng + ?Sized>(&mut self, start: usize, cosines: &[f64], rng: &mut R) {
+        for (j, &cosine) in (start..).zip(cosines) {
+            if cosine > self.cosine {
+                *self = Self {
+                    best: Some(j),
+                    cosine,
+                    ties: 1,
+                };
+            } else if cosine == self.cosine {
+                self.ties += 1;
+                if rng.random_range(0..self.ties) == 0 {
+                    self.best = Some(j);
+                }
+            }
+        }
+    }
+}
+
+/// A block's cosines and masks in plain code.
+#[inline(always)]
+fn plain_block<const M: usize>(
+    particle: &Particle<M>,
+    columns: &[Block],
+    inverses: &Block,
+    best: f64,
+) -> Verdicts {
+    let mut cosines = [-0.0; LANES];
+    for (&p, column) in particle.point.iter().zip(columns) {
+        for (c, &x) in cosines.iter_mut().zip(column) {
+            *c += p * x;
+        }
+    }
+    let mut reaching = 0;
+    for (lane, (c, &inverse)) in cosines.iter_mut().zip(inverses).enumerate() {
+        *c = (*c * particle.inverse_norm * inverse).clamp(-1.0, 1.0);
+        reaching |= u32::from(*c >= best) << lane;
+    }
+    (cosines, reaching)
+}
+
+/// [`plain_block`] with AVX-512: one vector a column. `-0.0 + x` is `x` (signed zeros
+/// included), so the sum starts from the first product; `max(-1, c)` then `min(1, c)` return
+/// `c` itself when it is NaN or a signed zero (the second operand), as the clamp does.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn v4_block<const M: usize>(
+    simd: pulp::x86::V4,
+    particle: &Particle<M>,
+    columns: &[Block],
+    inverses: &Block,
+    best: f64,
+) -> Verdicts {
+    use std::arch::x86_64::{__m512d, _CMP_GE_OQ};
+    let avx = simd.avx512f;
+    let column = |k: usize| pulp::cast::<Block, __m512d>(columns[k]);
+    let mut dot = avx._mm512_mul_pd(avx._mm512_set1_pd(particle.point[0]), column(0));
+    for (k, &p) in particle.point.iter().enumerate().skip(1) {
+        dot = avx._mm512_add_pd(dot, avx._mm512_mul_pd(avx._mm512_set1_pd(p), column(k)));
+    }
+    let scaled = avx._mm512_mul_pd(dot, avx._mm512_set1_pd(particle.inverse_norm));
+    let cosine = avx._mm512_mul_pd(scaled, pulp::cast::<Block, __m512d>(*inverses));
+    let cosine = avx._mm512_min_pd(
+        avx._mm512_set1_pd(1.0),
+        avx._mm512_max_pd(avx._mm512_set1_pd(-1.0), cosine),
+    );
+    let reaching = avx._mm512_cmp_pd_mask::<_CMP_GE_OQ>(cosine, avx._mm512_set1_pd(best));
+    (pulp::cast::<__m512d, Block>(cosine), u32::from(reaching))
+}
+
+/// [`plain_block`] with AVX2: two vectors a column (lanes 0-3, then 4-7), the same operations
+/// as [`v4_block`].
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn v3_block<const M: usize>(
+    simd: pulp::x86::V3,
+    particle: &Particle<M>,
+    columns: &[Block],
+    inverses: &Block,
+    best: f64,
+) -> Verdicts {
+    use std::arch::x86_64::{__m256d, _CMP_GE_OQ};
+    let avx = simd.avx;
+    let column = |k: usize| pulp::cast::<Block, [__m256d; 2]>(columns[k]);
+    let inverse = pulp::cast::<Block, [__m256d; 2]>(*inverses);
+    let running = avx._mm256_set1_pd(best);
+    let (lower, upper) = (avx._mm256_set1_pd(-1.0), avx._mm256_set1_pd(1.0));
+    let scale = avx._mm256_set1_pd(particle.inverse_norm);
+    let mut out = [avx._mm256_set1_pd(0.0); 2];
+    let mut reaching = 0u32;
+    for half in 0..2 {
+        let mut dot = avx._mm256_mul_pd(avx._mm256_set1_pd(particle.point[0]), column(0)[half]);
+        for (k, &p) in particle.point.iter().enumerate().skip(1) {
+            dot = avx._mm256_add_pd(
+                dot,
+                avx._mm256_mul_pd(avx._mm256_set1_pd(p), column(k)[half]),
+            );
+        }
+        let cosine = avx._mm256_mul_pd(avx._mm256_mul_pd(dot, scale), inverse[half]);
+        let cosine = avx._mm256_min_pd(upper, avx._mm256_max_pd(lower, cosine));
+        let ge = avx._mm256_movemask_pd(avx._mm256_cmp_pd::<_CMP_GE_OQ>(cosine, running));
+        reaching |= (ge as u32) << (4 * half);
+        out[half] = cosine;
+    }
+    (pulp::cast::<[__m256d; 2], Block>(out), reaching)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bbcmopso::reference::leader::closest_by_angle;
+    use rand::SeedableRng;
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    /// Every version (the run-time choice, AVX2 forced, plain code) against the reference scan
+    /// for `M` objectives: the same choice and the same random stream.
+    fn check<const M: usize>(mapped: &[f64], particle: &[f64], seed: u64) {
+        let inverse_norms: Vec<f64> = mapped.chunks_exact(M).map(inverse_norm).collect();
+        let mut columns = Columns::default();
+        columns.fill(mapped, &inverse_norms, M);
+        assert!(columns.holds(inverse_norms.len(), M));
+        let mut reference_rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let expected = closest_by_angle(particle, mapped, M, &mut reference_rng);
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        assert_eq!(
+            columns.closest::<M, _>(particle, &mut rng),
+            expected,
+            "{mapped:?}"
+        );
+        assert_eq!(rng, reference_rng);
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        assert_eq!(
+            columns.closest_baseline::<M, _>(particle, &mut rng),
+            expected
+        );
+        assert_eq!(rng, reference_rng);
+        #[cfg(target_arch = "x86_64")]
+        {
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+            if let Some(choice) = columns.closest_avx2::<M, _>(particle, &mut rng) {
+                assert_eq!(choice, expected);
+                assert_eq!(rng, reference_rng);
+            }
+        }
+    }
+
+    /// Two-objective fronts in the order of their angle (whole blocks of rising cosines up to
+    /// the particle's direction), with copies of members next to themselves (ties inside a
+    /// rising run) and particles along and off the front.
+    #[test]
+    fn rising_blocks_are_the_reference_scan() {
+        let mut source = Xoshiro256PlusPlus::seed_from_u64(5);
+        for len in [8, 9, 16, 40, 100, 257, 500] {
+            for round in 0..30u64 {
+                let mut angles: Vec<f64> = (0..len)
+                    .map(|i| 1.5 * i as f64 / len as f64 + 0.01)
+                    .collect();
+                for _ in 0..round % 4 {
+                    let i = source.random_range(0..len - 1);
+                    angles[i + 1] = angles[i];
+                }
+                let flat: Vec<f64> = angles
+                    .iter()
+                    .flat_map(|&t| [2.0 * t.cos(), t.sin()])
+                    .collect();
+                let t = source.random_range(-0.2..1.8f64);
+                let seed = 1000 * len as u64 + round;
+                check::<2>(&flat, &[t.cos(), 0.5 * t.sin()], seed);
+                let row = source.random_range(0..len);
+                check::<2>(&flat, &flat[2 * row..2 * row + 2], seed);
+            }
+        }
+    }
+
+    /// Sets of 1 to 40 members (partial and whole blocks) drawn from a palette with repeated
+    /// directions (ties within and across blocks), zero vectors, NaN and infinite coordinates,
+    /// and signed zeros.
+    #[test]
+    fn every_version_is_the_reference_scan() {
+        let palette = [
+            [1.0, 0.5],
+            [2.0, 1.0],
+            [0.5, 1.0],
+            [0.0, 0.0],
+            [-0.0, 0.0],
+            [f64::NAN, 1.0],
+            [f64::INFINITY, 1.0],
+            [-1.0, 0.25],
+            [1.0, 0.500_000_000_000_000_1],
+            [3.0, -2.0],
+        ];
+        let mut source = Xoshiro256PlusPlus::seed_from_u64(3);
+        for len in 1..=40 {
+            for round in 0..40u64 {
+                let members: Vec<[f64; 2]> = (0..len)
+                    .map(|_| palette[source.random_range(0..palette.len())])
+                    .collect();
+                let flat2: Vec<f64> = members.iter().flatten().copied().collect();
+                let flat3: Vec<f64> = members.iter().flat_map(|&[x, y]| [x, y, x - y]).collect();
+                let flat6: Vec<f64> = members
+                    .iter()
+                    .flat_map(|&[x, y]| [x, y, 1.0, y, x, 0.5])
+                    .collect();
+                let seed = 100 * len as u64 + round;
+                check::<2>(&flat2, &[1.0, 0.5], seed);
+                check::<2>(&flat2, &[-1.0, 2.0], seed);
+                check::<3>(&flat3, &[1.0, 0.5, 0.5], seed);
+                check::<6>(&flat6, &[1.0, 0.5, 1.0, 0.5, 1.0, 0.5], seed);
+            }
+        }
+    }
+}
