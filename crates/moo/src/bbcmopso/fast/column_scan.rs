@@ -18,8 +18,9 @@
 //!   angle, and its blocks before the particle's direction are such blocks);
 //! - otherwise the scan's own steps are taken over the block's members in order.
 //!
-//! The first two cases are decided from two bit masks of the block's comparisons, so the common
-//! blocks cost no branch per member.
+//! The first case is decided from the mask of the block's comparisons alone, the second from
+//! the mask and one comparison, the third from the mask and seven comparisons without branches,
+//! so the common blocks cost no branch per member.
 
 use rand::Rng;
 
@@ -189,7 +190,7 @@ impl Columns {
     }
 
     /// The scan, block by block, `block` giving a block's cosines and the mask of those that
-    /// reach the running best (see the module's documentation for the three cases).
+    /// reach the running best (see the module's documentation for the four cases).
     #[inline(always)]
     fn scan<const M: usize, R: Rng + ?Sized, K>(&self, rng: &mut R, mut block: K) -> Option<usize>
     where
@@ -254,8 +255,8 @@ struct Running {
 
 impl Running {
     /// The scan's steps over a block from member `start` of `cosines`, of which the lanes of
-    /// `reaching` (not empty) reach the running best: one lane above it is the new best
-    /// without a draw; otherwise the steps themselves.
+    /// `reaching` (not empty) reach the running best: one lane above it, or the last of eight
+    /// rising cosines, is the new best without a draw; otherwise the steps themselves.
     #[inline(always)]
     fn take<R: Rng + ?Sized>(&mut self, start: usize, cosines: &[f64], reaching: u32, rng: &mut R) {
         let lane = reaching.trailing_zeros() as usize;
