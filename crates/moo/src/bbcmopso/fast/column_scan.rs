@@ -346,12 +346,28 @@ fn v4_block<const M: usize>(
     }
     let scaled = avx._mm512_mul_pd(dot, avx._mm512_set1_pd(particle.inverse_norm));
     let cosine = avx._mm512_mul_pd(scaled, pulp::cast::<Block, __m512d>(*inverses));
+    let running = avx._mm512_set1_pd(best);
+    // Above -1 the clamp changes no comparison with the running best ([`clamp_is_moot`]):
+    // a block no member reaches is passed over unclamped.
+    if clamp_is_moot(best) && avx._mm512_cmp_pd_mask::<_CMP_GE_OQ>(cosine, running) == 0 {
+        return (pulp::cast::<__m512d, Block>(cosine), 0);
+    }
     let cosine = avx._mm512_min_pd(
         avx._mm512_set1_pd(1.0),
         avx._mm512_max_pd(avx._mm512_set1_pd(-1.0), cosine),
     );
-    let reaching = avx._mm512_cmp_pd_mask::<_CMP_GE_OQ>(cosine, avx._mm512_set1_pd(best));
+    let reaching = avx._mm512_cmp_pd_mask::<_CMP_GE_OQ>(cosine, running);
     (pulp::cast::<__m512d, Block>(cosine), u32::from(reaching))
+}
+
+/// Whether, with the running best `best`, the clamp of a cosine to `[-1, 1]` changes no
+/// comparison `c >= best`: for `best` in `(-1, 1]` (a clamped cosine above -1), a `c` above 1
+/// reaches it clamped or not, a `c` below -1 reaches it neither way, and a NaN never does. The
+/// vector kernels then compare first and clamp only a block that some member reaches (the
+/// one whose cosines the scan's steps read); the masks, so the scan, are the same.
+#[inline(always)]
+fn clamp_is_moot(best: f64) -> bool {
+    best > -1.0
 }
 
 /// [`plain_block`] with AVX2: two vectors a column (lanes 0-3, then 4-7), the same operations
@@ -373,8 +389,7 @@ fn v3_block<const M: usize>(
     let (lower, upper) = (avx._mm256_set1_pd(-1.0), avx._mm256_set1_pd(1.0));
     let scale = avx._mm256_set1_pd(particle.inverse_norm);
     let mut out = [avx._mm256_set1_pd(0.0); 2];
-    let mut reaching = 0u32;
-    for half in 0..2 {
+    for (half, cosine) in out.iter_mut().enumerate() {
         let mut dot = avx._mm256_mul_pd(avx._mm256_set1_pd(particle.point[0]), column(0)[half]);
         for (k, &p) in particle.point.iter().enumerate().skip(1) {
             dot = avx._mm256_add_pd(
@@ -382,12 +397,20 @@ fn v3_block<const M: usize>(
                 avx._mm256_mul_pd(avx._mm256_set1_pd(p), column(k)[half]),
             );
         }
-        let cosine = avx._mm256_mul_pd(avx._mm256_mul_pd(dot, scale), inverse[half]);
-        let cosine = avx._mm256_min_pd(upper, avx._mm256_max_pd(lower, cosine));
-        let ge = avx._mm256_movemask_pd(avx._mm256_cmp_pd::<_CMP_GE_OQ>(cosine, running));
-        reaching |= (ge as u32) << (4 * half);
-        out[half] = cosine;
+        *cosine = avx._mm256_mul_pd(avx._mm256_mul_pd(dot, scale), inverse[half]);
     }
+    // As in `v4_block`: a block no member reaches is passed over unclamped.
+    let mask = |cosines: &[__m256d; 2]| {
+        let ge = |c| avx._mm256_movemask_pd(avx._mm256_cmp_pd::<_CMP_GE_OQ>(c, running)) as u32;
+        ge(cosines[0]) | ge(cosines[1]) << 4
+    };
+    if clamp_is_moot(best) && mask(&out) == 0 {
+        return (pulp::cast::<[__m256d; 2], Block>(out), 0);
+    }
+    for cosine in &mut out {
+        *cosine = avx._mm256_min_pd(upper, avx._mm256_max_pd(lower, *cosine));
+    }
+    let reaching = mask(&out);
     (pulp::cast::<[__m256d; 2], Block>(out), reaching)
 }
 
@@ -456,6 +479,35 @@ mod tests {
                 check::<2>(&flat, &flat[2 * row..2 * row + 2], seed);
             }
         }
+    }
+
+    /// Members opposite the particle, whose unclamped cosines fall a rounding below -1 or
+    /// land on it: clamped, they tie at -1 across blocks (the running best -1, where the clamp
+    /// does change comparisons), with members just above -1 among them.
+    #[test]
+    fn cosines_clamped_at_minus_one_are_the_reference_scan() {
+        let particle = [1.0, 0.1];
+        let mut source = Xoshiro256PlusPlus::seed_from_u64(11);
+        let unclamped = |m: [f64; 2]| {
+            (particle[0] * m[0] + particle[1] * m[1]) * inverse_norm(&particle) * inverse_norm(&m)
+        };
+        let mut below = 0;
+        for round in 0..200u64 {
+            let len = source.random_range(9..60);
+            let flat: Vec<f64> = (0..len)
+                .flat_map(|_| {
+                    let k = source.random_range(0.1..1e3f64);
+                    let tilt = [0.0, 0.0, 1e-17, -1e-16][source.random_range(0..4)];
+                    [-k, -0.1 * k + tilt * k]
+                })
+                .collect();
+            below += flat
+                .chunks_exact(2)
+                .filter(|m| unclamped([m[0], m[1]]) < -1.0)
+                .count();
+            check::<2>(&flat, &particle, round);
+        }
+        assert!(below > 100, "too few cosines below -1: {below}");
     }
 
     /// Sets of 1 to 40 members (partial and whole blocks) drawn from a palette with repeated
