@@ -14,13 +14,17 @@
 //!   member the running best with one tie and draw nothing, which is done directly;
 //! - all eight reach it and rise from member to member, the first above `v`: each step makes
 //!   its member the running best, without a tie, so the last member is the best and nothing is
-//!   drawn (a two-objective reserve is kept in the order of its first objective, so of its
-//!   angle, and its blocks before the particle's direction are such blocks);
+//!   drawn (the blocks of a set in the order of its angle before the particle's direction; a
+//!   reserve's rows keep the order in which they arrived, so there such blocks are rare);
 //! - otherwise the scan's own steps are taken over the block's members in order.
 //!
 //! The first case is decided from the mask of the block's comparisons alone, the second from
 //! the mask and one comparison, the third from the mask and seven comparisons without branches,
-//! so the common blocks cost no branch per member.
+//! so the common blocks cost no branch per member. The vector kernels compare a block's
+//! cosines with `v` before clamping them and clamp only a block some member reaches: while `v`
+//! lies in `(-1, 1]` (every running best after the first block, in practice) the clamp changes
+//! no comparison (a cosine above 1 reaches `v` either way, one below -1 neither way, a NaN
+//! never), so the masks are the same and the common block costs two instructions fewer.
 
 use rand::Rng;
 
