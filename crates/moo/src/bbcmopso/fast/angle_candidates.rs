@@ -63,14 +63,14 @@ impl AngleCandidates {
             }
         }
         if num_objectives == 2 {
-            // The same expression with the length a constant (the sum unrolled): the same bits.
-            let (pairs, _) = self.mapped.as_chunks::<2>();
-            self.inverse_norms
-                .extend(pairs.iter().map(|pair| inverse_norm(pair)));
-        } else {
-            self.inverse_norms
-                .extend(self.mapped.chunks_exact(num_objectives).map(inverse_norm));
+            // The inverse lengths and the columns in one pass, four members at a time where
+            // the processor has AVX2 (the same bits: `column_scan.rs`).
+            self.columns
+                .fill_pairs(&self.mapped, &mut self.inverse_norms);
+            return;
         }
+        self.inverse_norms
+            .extend(self.mapped.chunks_exact(num_objectives).map(inverse_norm));
         self.fill_columns();
     }
 
@@ -176,6 +176,49 @@ mod tests {
 
     fn rng() -> Xoshiro256PlusPlus {
         Xoshiro256PlusPlus::seed_from_u64(7)
+    }
+
+    /// The two-objective preparation (inverse lengths and columns in one pass, four members at
+    /// a time with AVX2) gives the reference's inverse lengths bit for bit and the columns of
+    /// the general fill, over ordinary, huge, tiny, subnormal, signed-zero, infinite and NaN
+    /// coordinates, for every set size up to 40 (partial groups and blocks).
+    #[test]
+    fn two_objective_preparation_is_the_general_one() {
+        let values = [
+            0.0,
+            -0.0,
+            1.0,
+            -3.5,
+            1e-300,
+            5e-324,
+            1e200,
+            -1e160,
+            0.1,
+            7.0e-155,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            2.0f64.sqrt(),
+        ];
+        let all: Vec<f64> = values
+            .iter()
+            .flat_map(|&x| values.iter().flat_map(move |&y| [x, y]))
+            .collect();
+        for len in (1..=40).chain([all.len() / 2]) {
+            let flat = &all[all.len() - 2 * len..];
+            let mut candidates = AngleCandidates::default();
+            candidates.prepare(&AngleFrame::identity(2), flat, 2);
+            let reference: Vec<f64> = flat.chunks_exact(2).map(inverse_norm).collect();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&candidates.inverse_norms), bits(&reference), "{len}");
+            let mut general = Columns::default();
+            general.fill(flat, &reference, 2);
+            assert_eq!(
+                format!("{:?}", candidates.columns),
+                format!("{general:?}"),
+                "{len}"
+            );
+        }
     }
 
     /// Members of extreme values (an infinite coordinate, a length beyond 1e75, a zero vector)

@@ -104,6 +104,101 @@ impl Columns {
         self.num_objectives = m;
     }
 
+    /// [`Self::fill`] for two objectives, with the members' inverse lengths computed on the
+    /// way into `inverse_norms` ([`inverse_norm`]'s operations: `x * x + y * y`, its root, then
+    /// `1 / root`, or 0 unless the root is above 0), four members at a time with AVX2 where the
+    /// processor has it (correctly rounded IEEE operations: the same bits as the plain code).
+    pub(super) fn fill_pairs(&mut self, mapped: &[f64], inverse_norms: &mut Vec<f64>) {
+        let n = mapped.len() / 2;
+        inverse_norms.clear();
+        inverse_norms.resize(n, 0.0);
+        self.clear();
+        let blocks = n.div_ceil(LANES);
+        self.blocks.resize(blocks * 2, [0.0; LANES]);
+        self.inverses.resize(blocks, [0.0; LANES]);
+        let quads = n / 4;
+        #[cfg(target_arch = "x86_64")]
+        let done = match pulp::x86::V3::try_new() {
+            Some(simd) => {
+                simd.vectorize(
+                    #[inline(always)]
+                    || self.fill_quads_avx2(simd, mapped, inverse_norms, quads),
+                );
+                quads
+            }
+            None => 0,
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let done = 0;
+        for member in 4 * done..n {
+            let (x, y) = (mapped[2 * member], mapped[2 * member + 1]);
+            let root = (x * x + y * y).sqrt();
+            let inverse = if root > 0.0 { 1.0 / root } else { 0.0 };
+            let (block, lane) = (member / LANES, member % LANES);
+            self.blocks[2 * block][lane] = x;
+            self.blocks[2 * block + 1][lane] = y;
+            self.inverses[block][lane] = inverse;
+            inverse_norms[member] = inverse;
+        }
+        self.len = n;
+        self.num_objectives = 2;
+    }
+
+    /// [`Self::fill_pairs`]'s first `quads` groups of four members with AVX2: the squares'
+    /// sums by a horizontal add (`x^2 + y^2`, one correctly rounded addition, as the plain
+    /// code's), the root, the quotient and the choice of 0 by a mask; the coordinates and
+    /// the inverse lengths put in member order by unpacking and one permutation.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn fill_quads_avx2(
+        &mut self,
+        simd: pulp::x86::V3,
+        mapped: &[f64],
+        inverse_norms: &mut [f64],
+        quads: usize,
+    ) {
+        use std::arch::x86_64::{__m256d, _CMP_GT_OQ};
+        let avx = simd.avx;
+        let avx2 = simd.avx2;
+        // `[a0, a2, a1, a3]` from the lane-wise results of the unpacks and the horizontal add.
+        let in_order = |v: __m256d| avx2._mm256_permute4x64_pd::<0b11_01_10_00>(v);
+        let (one, zero) = (avx._mm256_set1_pd(1.0), avx._mm256_setzero_pd());
+        let groups = mapped
+            .chunks_exact(8)
+            .zip(inverse_norms.chunks_exact_mut(4));
+        for (quad, (values, inverses_out)) in groups.take(quads).enumerate() {
+            let (Ok(first), Ok(second)) = (
+                <[f64; 4]>::try_from(&values[..4]),
+                <[f64; 4]>::try_from(&values[4..]),
+            ) else {
+                continue;
+            };
+            let (a, b) = (
+                pulp::cast::<[f64; 4], __m256d>(first),
+                pulp::cast::<[f64; 4], __m256d>(second),
+            );
+            let sums =
+                in_order(avx._mm256_hadd_pd(avx._mm256_mul_pd(a, a), avx._mm256_mul_pd(b, b)));
+            let root = avx._mm256_sqrt_pd(sums);
+            let positive = avx._mm256_cmp_pd::<_CMP_GT_OQ>(root, zero);
+            let inverse = pulp::cast::<__m256d, [f64; 4]>(
+                avx._mm256_and_pd(avx._mm256_div_pd(one, root), positive),
+            );
+            let xs = pulp::cast::<__m256d, [f64; 4]>(in_order(avx._mm256_unpacklo_pd(a, b)));
+            let ys = pulp::cast::<__m256d, [f64; 4]>(in_order(avx._mm256_unpackhi_pd(a, b)));
+            let (block, half) = (quad / 2, 4 * (quad % 2));
+            if let (Some([x_column, y_column]), Some(inverse_column)) = (
+                self.blocks.get_mut(2 * block..2 * block + 2),
+                self.inverses.get_mut(block),
+            ) {
+                x_column[half..half + 4].copy_from_slice(&xs);
+                y_column[half..half + 4].copy_from_slice(&ys);
+                inverse_column[half..half + 4].copy_from_slice(&inverse);
+            }
+            inverses_out.copy_from_slice(&inverse);
+        }
+    }
+
     /// Whether the columns hold `len` members of `m` objectives.
     pub(super) fn holds(&self, len: usize, m: usize) -> bool {
         self.len == len && self.num_objectives == m && self.inverses.len() == len.div_ceil(LANES)
