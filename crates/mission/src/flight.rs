@@ -13,7 +13,7 @@ use skyfront_trajectory::flight::{
     plan_flight, resolve_home,
 };
 use skyfront_trajectory::scenario::TerrainSource;
-use skyfront_trajectory::{Scenario, TrajectoryError, TrajectoryProblem};
+use skyfront_trajectory::{Georeference, Scenario, TrajectoryError, TrajectoryProblem};
 
 use crate::error::Result;
 
@@ -30,12 +30,44 @@ pub use crate::result::{ChosenFlight, FlightOutcome, FlightReport};
 pub fn check_mission(original: &Scenario, problem: &TrajectoryProblem) -> Result<()> {
     let scenario = problem.scenario();
     let terrain = problem.terrain();
-    let home = resolve_home(
-        &scenario.mission,
-        &scenario.start,
-        terrain,
-        problem.lookup(),
-    )?;
+    let home = match (
+        resolve_home(
+            &scenario.mission,
+            &scenario.start,
+            terrain,
+            problem.lookup(),
+        ),
+        problem.georeference(),
+        scenario.mission.home,
+    ) {
+        // Inside the DEM (checked when the scenario was placed) but outside the terrain
+        // resampled for the planning space: said in the scenario's coordinates.
+        (Err(TrajectoryError::InvalidOption { field, .. }), Some(g), Some([x, y]))
+            if field == "mission.home" && !terrain.contains(x, y) =>
+        {
+            let (low, high) = (terrain.min_corner(), terrain.max_corner());
+            let corner = |x: f64, y: f64| {
+                let text = place(Some(g), &Point3::new(x, y, f64::NAN), 1.0);
+                let suffix = format!(" in {}", g.crs());
+                text.strip_suffix(&suffix)
+                    .map_or(text.clone(), str::to_owned)
+            };
+            return Err(TrajectoryError::InvalidOption {
+                field,
+                reason: format!(
+                    "{} lies outside the terrain resampled for the planning space, from {} to \
+                     {} in {}: widen [space] x and y to take it in, or leave them out to plan \
+                     over the whole dem",
+                    place(Some(g), &Point3::new(x, y, f64::NAN), 1.0),
+                    corner(low.x, low.y),
+                    corner(high.x, high.y),
+                    g.crs()
+                ),
+            }
+            .into());
+        }
+        (home, ..) => home?,
+    };
     let mut points = vec![("mission.home", home)];
     if scenario.mission.end == MissionEnd::Land {
         points.push(("mission.end", scenario.target));
@@ -45,14 +77,17 @@ pub fn check_mission(original: &Scenario, problem: &TrajectoryProblem) -> Result
             return Err(TrajectoryError::InvalidOption {
                 field: field.to_owned(),
                 reason: format!(
-                    "the {} at ({}, {}) (planning frame) lies over a no-data cell of the dem: its ground height is not known",
+                    "the {} at {} lies over a no-data cell of the dem: its ground height is not known",
                     if field == "mission.home" {
                         "home"
                     } else {
                         "landing point"
                     },
-                    point.x,
-                    point.y
+                    place(
+                        problem.georeference(),
+                        &Point3::new(point.x, point.y, f64::NAN),
+                        1.0
+                    )
                 ),
             }
             .into());
@@ -123,6 +158,47 @@ pub struct FlightContext<'a> {
     pub min_clearance: f64,
     /// Metres in one unit of the scenario.
     pub metres_per_unit: f64,
+    /// The scenario's place on the Earth when it has a `crs` (`None` for a planar one):
+    /// messages name places in the scenario's own coordinates, not the planning frame's.
+    pub georeference: Option<&'a Georeference>,
+}
+
+/// A planning-frame point as the user wrote it: in the scenario's CRS when it has one (the
+/// CRS named), else the scenario's own planar coordinates (which are the planning frame's);
+/// then its altitude in metres (`metres` in one scenario unit), left out for a NaN `z`.
+/// Longitudes and latitudes get 7 decimals and projected coordinates 2 (about a centimetre
+/// either way), planar ones 6 significant digits.
+fn place(georeference: Option<&Georeference>, point: &Point3<f64>, metres: f64) -> String {
+    let number = |v: f64, decimals: Option<usize>| match decimals {
+        Some(d) => format!("{v:.d$}"),
+        None => format!("{v:.5e}")
+            .parse::<f64>()
+            .map_or_else(|_| v.to_string(), |r| r.to_string()),
+    };
+    let horizontal = match georeference.map(|g| (g, g.to_scenario(point))) {
+        Some((g, Ok(p))) => {
+            // Degrees to 7 decimals, projected metres (or feet) to 2: about a centimetre.
+            let decimals = Some(if g.crs().is_geographic() { 7 } else { 2 });
+            format!(
+                "({}, {}) in {}",
+                number(p.x, decimals),
+                number(p.y, decimals),
+                g.crs()
+            )
+        }
+        // Not expected for a point of the planning space; the frame's numbers, said so.
+        Some((_, Err(_))) => format!(
+            "({}, {}) (planning frame)",
+            number(point.x, None),
+            number(point.y, None)
+        ),
+        None => format!("({}, {})", number(point.x, None), number(point.y, None)),
+    };
+    if point.z.is_nan() {
+        horizontal
+    } else {
+        format!("{horizontal}, altitude {:.1} m", point.z * metres)
+    }
 }
 
 impl<'a> FlightContext<'a> {
@@ -138,6 +214,7 @@ impl<'a> FlightContext<'a> {
             lookup: problem.lookup(),
             min_clearance: scenario.uav.min_altitude,
             metres_per_unit: scenario.unit.metres(),
+            georeference: problem.georeference(),
         }
     }
 }
@@ -160,6 +237,7 @@ pub fn chosen_flights(
         lookup,
         min_clearance,
         metres_per_unit: metres,
+        georeference,
     } = *context;
     let home = resolve_home(table, &start, terrain, lookup)?;
     // The terrain upside down: the exact clearance's minimum over it is minus the highest
@@ -187,12 +265,10 @@ pub fn chosen_flights(
             Ok(flight) => match flight.failing_leg() {
                 Some((leg, clearance)) => FlightOutcome::Refused {
                     reason: format!(
-                        "its {} leg comes {:.1} m short of its terrain clearance at ({}, {}, {}) (planning frame)",
+                        "its {} leg comes {:.1} m short of its terrain clearance at {}",
                         leg_name(leg.kind),
                         -clearance.margin * metres,
-                        clearance.at.x,
-                        clearance.at.y,
-                        clearance.at.z
+                        place(georeference, &clearance.at, metres)
                     ),
                 },
                 None => {

@@ -263,6 +263,7 @@ pub(crate) fn sample_result(front_size: usize, geographic: bool) -> PlanResult {
             lookup: skyfront_geometry::HeightLookup::Cell,
             min_clearance: 0.05,
             metres_per_unit: 1000.0,
+            georeference: None,
         };
         report.flights =
             crate::flight::chosen_flights(&context, &report.front, &report.distinct_chosen())

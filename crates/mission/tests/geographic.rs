@@ -306,6 +306,21 @@ fn a_glide_onto_a_step_of_the_dem_is_refused_and_not_written() {
             panic!("{:?}", flight.outcome);
         };
         assert!(reason.contains("landing leg comes"), "{reason}");
+        // The place in the scenario's longitude and latitude (the glide ends at the target,
+        // -84.12, 36.70), not in the planning frame's kilometres.
+        let place = reason
+            .split(" at (")
+            .nth(1)
+            .and_then(|rest| rest.split(')').next())
+            .unwrap_or_else(|| panic!("{reason}"));
+        let numbers: Vec<f64> = place.split(", ").map(|v| v.parse().unwrap()).collect();
+        assert!(reason.contains(") in EPSG:4326, altitude "), "{reason}");
+        assert!(reason.ends_with(" m"), "{reason}");
+        assert!(
+            (numbers[0] + 84.12).abs() < 0.05 && (numbers[1] - 36.70).abs() < 0.05,
+            "{reason}"
+        );
+        assert!(!reason.contains("planning frame"), "{reason}");
     }
     assert!(files.iter().all(|f| !f.name.starts_with("mission_")));
     let front = json_of(&files, "front.json");
@@ -365,6 +380,8 @@ fn bad_mission_tables_fail_before_the_run_naming_the_field() {
         ("cruise_speed = -3.0\n", "mission.cruise_speed"),
         ("hover_speed = 4.0\n", "mission.hover_speed"),
         ("home = [-80.0, 36.5]\n", "mission.home"),
+        // Inside the DEM, outside the planning space's terrain.
+        ("home = [-84.41, 36.46]\n", "mission.home"),
         ("home_altitude = 0.1\n", "mission.home_altitude"),
         ("altitude_frame = \"terrain\"\n", "mission.altitude_frame"),
     ] {
@@ -372,6 +389,8 @@ fn bad_mission_tables_fail_before_the_run_naming_the_field() {
             .unwrap_err()
             .to_string();
         assert!(error.contains(field), "{table}: {error}");
+        // Places in the scenario's longitude and latitude, never the planning frame's.
+        assert!(!error.contains("planning frame"), "{table}: {error}");
     }
 }
 
@@ -689,4 +708,58 @@ fn a_return_to_launch_across_a_no_fly_zone_is_refused_and_not_written() {
         !files.iter().any(|f| f.name.starts_with("mission_")),
         "a refused mission was written"
     );
+}
+
+/// A `mission.home` over a no-data cell of the DEM (read with `no_data = "fill_maximum"`) has
+/// no known ground: the plan fails before the run, naming the point in the scenario's
+/// longitude and latitude (issue 21 item 5), not in the planning frame's kilometres.
+#[test]
+fn a_home_over_no_data_is_refused_in_the_scenarios_coordinates() {
+    let dir = std::env::temp_dir().join(format!("skyfront-home-nodata-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // The fixture's DEM with a NODATA_value line and a hole of 5 x 5 cells at columns
+    // 40..45, rows 40..45 from the north (xllcorner -84.41375, top 36.73291667, cells of
+    // 1/1200 degree): its centre about (-84.37833, 36.69750).
+    let source = fixture("../geometry/tests/fixtures/jacksboro_dem.asc");
+    let text = std::fs::read_to_string(&source).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    lines.insert(5, "NODATA_value -9999".to_owned());
+    for line in &mut lines[6 + 40..6 + 45] {
+        let mut cells: Vec<String> = line.split_whitespace().map(str::to_owned).collect();
+        for cell in &mut cells[40..45] {
+            *cell = "-9999".to_owned();
+        }
+        *line = cells.join(" ");
+    }
+    std::fs::write(dir.join("holed.asc"), lines.join("\n") + "\n").unwrap();
+    std::fs::copy(
+        fixture("../geometry/tests/fixtures/jacksboro_dem.prj"),
+        dir.join("holed.prj"),
+    )
+    .unwrap();
+    let mut scenario = with_mission("end = \"loiter\"\nhome = [-84.3783, 36.6975]\n");
+    if let skyfront_trajectory::scenario::TerrainSource::File { path, no_data, .. } =
+        &mut scenario.terrain
+    {
+        *path = dir.join("holed.asc");
+        *no_data = skyfront_geometry::NoDataPolicy::FillMaximum;
+    }
+    let config = PlanConfig {
+        population: 10,
+        generations: 2,
+        ..PlanConfig::default()
+    };
+    let error = plan(&scenario, &config, |_| ControlFlow::Continue(()))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.contains("mission.home") && error.contains("no-data cell"),
+        "{error}"
+    );
+    assert!(
+        error.contains("(-84.3783000, 36.6975000) in EPSG:4326"),
+        "{error}"
+    );
+    assert!(!error.contains("planning frame"), "{error}");
+    let _ = std::fs::remove_dir_all(&dir);
 }
