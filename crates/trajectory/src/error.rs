@@ -357,6 +357,26 @@ pub enum TrajectoryError {
         /// The DEM's extent in the scenario's crs, as text.
         extent: String,
     },
+    /// A point of a trajectory given for evaluation (a node, or a point between two) lies
+    /// outside the terrain resampled for a georeferenced scenario's planning space; every
+    /// number in the scenario's crs.
+    #[error(
+        "the trajectory's point ({}, {}) in {crs} lies outside the terrain resampled for the \
+         planning space, from ({}, {}) to ({}, {}) in {crs}",
+        short(*x), short(*y), short(from[0]), short(from[1]), short(to[0]), short(to[1])
+    )]
+    OutsideTerrain {
+        /// x of the point in the scenario's crs.
+        x: f64,
+        /// y of the point.
+        y: f64,
+        /// The scenario's crs.
+        crs: String,
+        /// The terrain's south-west corner (the planning frame's lowest x and y), mapped back.
+        from: [f64; 2],
+        /// Its north-east corner, mapped back.
+        to: [f64; 2],
+    },
     /// A georeferenced coordinate cannot be mapped (latitude out of range, a point the
     /// projection cannot take).
     #[error("invalid {field}: {source}")]

@@ -310,6 +310,47 @@ fn a_path_in_file_coordinates_evaluates_back_to_the_same_objectives() {
     }
 }
 
+/// Issue 21 item 5: the errors of evaluating a path of a georeferenced scenario name its
+/// points in the scenario's longitude and latitude, never in the planning frame's kilometres.
+#[test]
+fn evaluation_errors_name_points_in_the_scenarios_coordinates() {
+    use nalgebra::Point3;
+    let problem = TrajectoryProblem::new(scenario(SPACE, START).unwrap()).unwrap();
+    let g = problem.georeference().unwrap();
+    let local = |x: f64, y: f64, h: f64| g.to_local(&Point3::new(x, y, h)).unwrap();
+    let (start, target) = (local(-84.37, 36.47, 1.4), local(-84.12, 36.70, 1.4));
+    // A node west of the space's terrain.
+    let outside = [start, local(-84.50, 36.55, 1.5), target];
+    match problem.evaluate_path(&outside).unwrap_err() {
+        TrajectoryError::OutsideTerrain {
+            x,
+            y,
+            crs,
+            from,
+            to,
+            ..
+        } => {
+            assert_eq!((x, y), (-84.5, 36.55));
+            assert_eq!(crs, "EPSG:4326");
+            // The frame's rectangle mapped back: its corners near the space's own.
+            assert!((from[0] + 84.40).abs() < 0.01 && (from[1] - 36.45).abs() < 0.01);
+            assert!((to[0] + 84.09).abs() < 0.01 && (to[1] - 36.72).abs() < 0.01);
+        }
+        other => panic!("{other}"),
+    }
+    // A start that is not the scenario's.
+    let moved = [local(-84.37, 36.48, 1.4), target];
+    let message = problem.evaluate_path(&moved).unwrap_err().to_string();
+    assert!(
+        message.contains("(-84.37, 36.48, 1.4) is not the scenario's start (-84.37, 36.47, 1.4)"),
+        "{message}"
+    );
+    // A node deep underground.
+    let buried = [start, local(-84.30, 36.55, -30.5), target];
+    let message = problem.evaluate_path(&buried).unwrap_err().to_string();
+    assert!(message.contains("(x = -84.3, y = 36.55)"), "{message}");
+}
+
 /// A DEM `.asc` of `columns x rows` cells of `cell` (its CRS's unit) from `(x0, y0)`, gently
 /// varying heights in metres, with a `.prj` of `prj` beside it when given; in `dir`.
 fn write_asc(
