@@ -152,6 +152,74 @@ pub fn checkpoints_outside(
     Ok(())
 }
 
+/// The most bytes of an existing `--output` file read to recognise its header.
+const HEADER_BYTES: u64 = 64 << 10;
+
+/// Refuses to replace an existing `--output` file of `skyfront optimize` that is not a front
+/// CSV this command writes (its first line `f1,..,fM,x1,..,xN`), unless `overwrite`: nothing of
+/// the user's is replaced by accident (a scenario, a DEM, another program's CSV). A missing or
+/// empty file passes; a symbolic link is refused whatever `overwrite` says (and
+/// [`writable_file`] refuses what is not a regular file).
+///
+/// # Errors
+/// A one-line message naming `path`, what it holds and the way out.
+pub fn replaceable_front(path: &Path, overwrite: bool) -> anyhow::Result<()> {
+    use std::io::Read as _;
+    if std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
+        bail!(
+            "{} is a symbolic link; it is not replaced (the new file would take the link's \
+             place): give the path of the file itself, or another --output",
+            path.display()
+        );
+    }
+    let Ok(metadata) = std::fs::metadata(path) else {
+        return Ok(());
+    };
+    if overwrite || !metadata.is_file() {
+        return Ok(());
+    }
+    let mut head = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|file| file.take(HEADER_BYTES).read_to_end(&mut head))
+        .with_context(|| format!("cannot read {} to check what it holds", path.display()))?;
+    // An empty file holds nothing to lose.
+    if head.is_empty() {
+        return Ok(());
+    }
+    let first = head.split(|&b| b == b'\n').next().unwrap_or_default();
+    let first = first.strip_suffix(b"\r").unwrap_or(first);
+    if is_front_header(first) {
+        return Ok(());
+    }
+    bail!(
+        "{} exists and is not a front CSV of skyfront optimize (its first line is not \
+         f1,..,fM,x1,..,xN); it is not replaced: choose another --output, or add --overwrite \
+         to replace it",
+        path.display()
+    )
+}
+
+/// Whether `line` is the header [`crate::optimize`] writes: `f1` to `fM` then `x1` to `xN`,
+/// M and N at least 1.
+fn is_front_header(line: &[u8]) -> bool {
+    let Ok(line) = std::str::from_utf8(line) else {
+        return false;
+    };
+    let fields: Vec<&str> = line.split(',').collect();
+    let objectives = fields
+        .iter()
+        .enumerate()
+        .take_while(|(k, f)| **f == format!("f{}", k + 1))
+        .count();
+    let variables = &fields[objectives..];
+    objectives > 0
+        && !variables.is_empty()
+        && variables
+            .iter()
+            .enumerate()
+            .all(|(k, f)| *f == format!("x{}", k + 1))
+}
+
 /// Whether `a` and `b` name the same existing file (the library's check).
 pub use skyfront_mission::same_file;
 
@@ -186,6 +254,43 @@ mod tests {
         writable_file(&root.path().join("ok.csv")).unwrap();
         // The probe leaves nothing behind.
         assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn only_a_front_csv_is_replaced_without_overwrite() {
+        let root = tempfile::tempdir().unwrap();
+        let path = root.path().join("out.csv");
+        // Missing: nothing to keep.
+        replaceable_front(&path, false).unwrap();
+        for front in ["f1,f2,x1,x2\n1,2,3,4\n", "f1,x1\r\n", "f1,f2,f3,x1", ""] {
+            std::fs::write(&path, front).unwrap();
+            replaceable_front(&path, false).unwrap();
+        }
+        for other in [
+            "name = \"paper\"\n",
+            "f1,f2\n",
+            "x1,x2\n",
+            "f1,f3,x1\n",
+            "f1,f2,x1,x3\n",
+            "f1,f2,x1,x2,index\n",
+            "\n",
+            "\u{fffd}f1,x1",
+        ] {
+            std::fs::write(&path, other).unwrap();
+            let error = replaceable_front(&path, false).unwrap_err().to_string();
+            assert!(error.contains("is not replaced"), "{other:?}: {error}");
+            replaceable_front(&path, true).unwrap();
+        }
+        assert!(!is_front_header(&[0xff, b'f', b'1']));
+        // A link is never replaced, even to a front.
+        #[cfg(unix)]
+        {
+            std::fs::write(&path, "f1,x1\n").unwrap();
+            let link = root.path().join("link.csv");
+            std::os::unix::fs::symlink(&path, &link).unwrap();
+            let error = replaceable_front(&link, true).unwrap_err().to_string();
+            assert!(error.contains("symbolic link"), "{error}");
+        }
     }
 
     #[test]

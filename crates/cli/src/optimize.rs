@@ -52,9 +52,13 @@ pub struct Args {
     /// rules as written; slower, the same output bit for bit).
     #[arg(long, value_enum, default_value_t = Kernels::Fast)]
     pub kernels: Kernels,
-    /// Output CSV file.
+    /// Output CSV file. An existing file is replaced only when it is a front CSV of
+    /// `skyfront optimize` (its header `f1,..,fM,x1,..,xN`), or with `--overwrite`.
     #[arg(long)]
     pub output: PathBuf,
+    /// Replace an existing `--output` file even when it is not a front CSV of this command.
+    #[arg(long)]
+    pub overwrite: bool,
 }
 
 /// Builds the chosen optimiser.
@@ -109,6 +113,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     // Fail on an unwritable output before the run; the file itself is written to a
     // temporary sibling and renamed, so an existing file survives a crash or a kill.
     crate::checks::writable_file(&args.output)?;
+    crate::checks::replaceable_front(&args.output, args.overwrite)?;
     let mut rng = CliRng::seed_from_u64(args.seed);
     let result = skyfront_moo::run(&mut *optimizer, problem, &mut rng, &termination)?;
     let mut bytes = Vec::new();

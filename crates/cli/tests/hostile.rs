@@ -159,7 +159,8 @@ fn defect_5_a_closed_pipe_ends_quietly() {
 fn defect_2_a_killed_optimize_leaves_the_previous_output_intact() {
     let dir = tempfile::tempdir().unwrap();
     let output = dir.path().join("f.csv");
-    std::fs::write(&output, "previous\n").unwrap();
+    // A front of an earlier run (so that the run goes ahead and is killed mid-way).
+    std::fs::write(&output, "f1,x1\nprevious\n").unwrap();
     let mut child = skyfront()
         .args([
             "optimize",
@@ -177,7 +178,36 @@ fn defect_2_a_killed_optimize_leaves_the_previous_output_intact() {
     std::thread::sleep(std::time::Duration::from_millis(300));
     child.kill().unwrap();
     child.wait().unwrap();
-    assert_eq!(std::fs::read_to_string(&output).unwrap(), "previous\n");
+    assert_eq!(
+        std::fs::read_to_string(&output).unwrap(),
+        "f1,x1\nprevious\n"
+    );
+}
+
+#[test]
+fn optimize_replaces_only_a_front_csv_unless_told_to() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("mine.toml");
+    std::fs::write(&scenario, "name = \"mine\"\n").unwrap();
+    let args = |extra: &[&str]| {
+        let mut all = vec!["optimize", "--problem", "bnh", "--generations", "2"];
+        all.extend_from_slice(extra);
+        all.extend_from_slice(&["--output", scenario.to_str().unwrap()]);
+        all.into_iter().map(str::to_owned).collect::<Vec<_>>()
+    };
+    let refused = skyfront().args(args(&[])).output().unwrap();
+    assert_error(&refused, &["mine.toml", "not a front CSV", "--overwrite"]);
+    assert_eq!(
+        std::fs::read_to_string(&scenario).unwrap(),
+        "name = \"mine\"\n"
+    );
+    // With --overwrite it is replaced; the front it holds then is replaced without it.
+    for extra in [&["--overwrite"][..], &[]] {
+        let replaced = skyfront().args(args(extra)).output().unwrap();
+        assert!(replaced.status.success(), "{replaced:?}");
+        let text = std::fs::read_to_string(&scenario).unwrap();
+        assert!(text.starts_with("f1,f2,x1,x2\n"), "{text}");
+    }
 }
 
 #[test]
