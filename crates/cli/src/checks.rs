@@ -199,25 +199,9 @@ pub fn replaceable_front(path: &Path, overwrite: bool) -> anyhow::Result<()> {
     )
 }
 
-/// Whether `line` is the header [`crate::optimize`] writes: `f1` to `fM` then `x1` to `xN`,
-/// M and N at least 1.
+/// Whether `line` is a header of [`skyfront_moo::Population::write_csv`] (valid UTF-8).
 fn is_front_header(line: &[u8]) -> bool {
-    let Ok(line) = std::str::from_utf8(line) else {
-        return false;
-    };
-    let fields: Vec<&str> = line.split(',').collect();
-    let objectives = fields
-        .iter()
-        .enumerate()
-        .take_while(|(k, f)| **f == format!("f{}", k + 1))
-        .count();
-    let variables = &fields[objectives..];
-    objectives > 0
-        && !variables.is_empty()
-        && variables
-            .iter()
-            .enumerate()
-            .all(|(k, f)| *f == format!("x{}", k + 1))
+    std::str::from_utf8(line).is_ok_and(skyfront_moo::Population::is_csv_header)
 }
 
 /// Whether `a` and `b` name the same existing file (the library's check).

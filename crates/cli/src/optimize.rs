@@ -1,7 +1,6 @@
 //! `skyfront optimize`: run an optimiser on a named test problem and write the feasible
 //! non-dominated set as CSV (`f1,f2,...,x1,x2,...`, one row per solution).
 
-use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Context;
@@ -9,8 +8,8 @@ use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use skyfront_moo::bbcmopso::{BbCmopso, BbCmopsoParams, Kernels};
 use skyfront_moo::{
-    AlgorithmKind, EvaluationMode, Nsga2, Nsga2Params, Optimizer, Population, Problem, RunStatus,
-    Termination, problems,
+    AlgorithmKind, EvaluationMode, Nsga2, Nsga2Params, Optimizer, Problem, RunStatus, Termination,
+    problems,
 };
 
 /// The random number generator of every `skyfront optimize` run.
@@ -117,7 +116,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut rng = CliRng::seed_from_u64(args.seed);
     let result = skyfront_moo::run(&mut *optimizer, problem, &mut rng, &termination)?;
     let mut bytes = Vec::new();
-    write_csv(&mut bytes, &result.front)?;
+    result.front.write_csv(&mut bytes)?;
     skyfront_moo::write_bytes_atomically(&args.output, &bytes)
         .with_context(|| format!("cannot write {}", args.output.display()))?;
     let mut report = format!(
@@ -142,29 +141,4 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ),
     };
     crate::stdout::print(&report)
-}
-
-/// Writes `front` as CSV: header `f1,...,fm,x1,...,xn`, one row per solution.
-fn write_csv<W: Write>(writer: W, front: &Population) -> anyhow::Result<()> {
-    use std::fmt::Write as _;
-    let mut csv = csv::Writer::from_writer(writer);
-    let header: Vec<String> = (1..=front.num_objectives())
-        .map(|k| format!("f{k}"))
-        .chain((1..=front.num_variables()).map(|k| format!("x{k}")))
-        .collect();
-    csv.write_record(&header)?;
-    // One buffer for every field (the rows of a reserve of 500 cost a `String` per value
-    // otherwise), each field written as `write_record` writes it, then the record ended.
-    let mut field = String::new();
-    for solution in front.iter() {
-        for v in solution.objectives.iter().chain(solution.variables) {
-            field.clear();
-            // `{:?}` prints the shortest representation that reads back to the same f64.
-            write!(field, "{v:?}")?;
-            csv.write_field(&field)?;
-        }
-        csv.write_record(None::<&[u8]>)?;
-    }
-    csv.flush()?;
-    Ok(())
 }

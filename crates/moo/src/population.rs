@@ -292,6 +292,63 @@ impl Population {
         self.violations.iter().copied().reduce(f64::min)
     }
 
+    /// Writes the rows as CSV, as `skyfront optimize --output` does: the header `f1,..,fM,
+    /// x1,..,xN`, then one line a row with its objectives and its decision vector, each value
+    /// in the shortest form that reads back to the same `f64` (Rust's `{:?}`: `0.1`, `1e-7`,
+    /// `inf`, `NaN`); lines end with `\n`. Constraint values and violations are not written.
+    ///
+    /// ```
+    /// use skyfront_moo::Population;
+    /// let mut front = Population::new(2, 2, 0);
+    /// front.push(&[0.5, 1e-7], &[1.0, 0.25], &[], 0.0).unwrap();
+    /// let mut csv = Vec::new();
+    /// front.write_csv(&mut csv).unwrap();
+    /// assert_eq!(csv, b"f1,f2,x1,x2\n1.0,0.25,0.5,1e-7\n");
+    /// assert!(Population::is_csv_header("f1,f2,x1,x2"));
+    /// ```
+    ///
+    /// # Errors
+    /// The writer's.
+    pub fn write_csv<W: std::io::Write>(&self, writer: W) -> std::io::Result<()> {
+        use std::io::Write as _;
+        let mut out = std::io::BufWriter::new(writer);
+        let header: Vec<String> = (1..=self.num_objectives)
+            .map(|k| format!("f{k}"))
+            .chain((1..=self.num_variables).map(|k| format!("x{k}")))
+            .collect();
+        writeln!(out, "{}", header.join(","))?;
+        for row in self.iter() {
+            let mut values = row.objectives.iter().chain(row.variables);
+            if let Some(first) = values.next() {
+                write!(out, "{first:?}")?;
+            }
+            for v in values {
+                write!(out, ",{v:?}")?;
+            }
+            writeln!(out)?;
+        }
+        out.flush()
+    }
+
+    /// Whether `line` (without its line end) is a header [`Population::write_csv`] writes:
+    /// `f1` to `fM` then `x1` to `xN`, `M` and `N` at least 1.
+    #[must_use]
+    pub fn is_csv_header(line: &str) -> bool {
+        let fields: Vec<&str> = line.split(',').collect();
+        let objectives = fields
+            .iter()
+            .enumerate()
+            .take_while(|(k, f)| **f == format!("f{}", k + 1))
+            .count();
+        let variables = &fields[objectives..];
+        objectives > 0
+            && !variables.is_empty()
+            && variables
+                .iter()
+                .enumerate()
+                .all(|(k, f)| *f == format!("x{}", k + 1))
+    }
+
     /// Removes every row, keeping the buffers' capacity.
     pub fn clear(&mut self) {
         self.len = 0;
@@ -693,6 +750,41 @@ mod tests {
         p.push(&[1.0, 2.0], &[3.0, 4.0], &[0.5], 0.5).unwrap();
         p.push(&[5.0, 6.0], &[7.0, 8.0], &[-1.0], 0.0).unwrap();
         p
+    }
+
+    #[test]
+    fn the_csv_has_the_header_then_objectives_and_variables_exactly() {
+        let mut p = sample();
+        p.push(&[f64::NAN, -0.0], &[f64::INFINITY, 0.1 + 0.2], &[1.0], 1.0)
+            .unwrap();
+        let mut csv = Vec::new();
+        p.write_csv(&mut csv).unwrap();
+        let text = String::from_utf8(csv).unwrap();
+        assert_eq!(
+            text,
+            "f1,f2,x1,x2\n3.0,4.0,1.0,2.0\n7.0,8.0,5.0,6.0\ninf,0.30000000000000004,NaN,-0.0\n"
+        );
+        // Every value reads back to the same bits.
+        for (line, row) in text.lines().skip(1).zip(p.iter()) {
+            let read: Vec<f64> = line.split(',').map(|v| v.parse().unwrap()).collect();
+            let written: Vec<f64> = row
+                .objectives
+                .iter()
+                .chain(row.variables)
+                .copied()
+                .collect();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&read), bits(&written));
+        }
+        let mut empty = Vec::new();
+        Population::new(3, 1, 0).write_csv(&mut empty).unwrap();
+        assert_eq!(empty, b"f1,x1,x2,x3\n");
+        assert!(Population::is_csv_header("f1,x1,x2,x3"));
+        for other in [
+            "", "f1", "x1", "f1,f3,x1", "f1,x2", "f1,x1,f2", "f1,x1,", " f1,x1",
+        ] {
+            assert!(!Population::is_csv_header(other), "{other:?}");
+        }
     }
 
     #[test]
