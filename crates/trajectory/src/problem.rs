@@ -604,7 +604,8 @@ impl TrajectoryProblem {
             georeference,
         } = local;
         scenario.validate()?;
-        let built = Self::build(scenario, encoding, terrain);
+        let built = Self::build(scenario, encoding, terrain)
+            .map_err(|error| in_scenario_coordinates(georeference.as_ref(), error));
         let mut problem = match (built, &georeference) {
             // Name the place in the user's coordinates, not the planning frame's.
             (
@@ -930,85 +931,7 @@ impl TrajectoryProblem {
     /// terrain with [`TrajectoryError::OutsideTerrain`].
     pub fn evaluate_path(&self, path: &[Point3<f64>]) -> Result<Evaluation> {
         self.evaluate_local_path(path)
-            .map_err(|error| self.in_scenario_coordinates(error))
-    }
-
-    /// A georeferenced problem's error that names planning-frame points, restated in the
-    /// scenario's coordinates (the user never wrote the frame's kilometres; issue 21 item 5).
-    /// Other errors, and every error of a planar problem, are returned as they are; so is one
-    /// whose point cannot be mapped back (not expected for points the user's own coordinates
-    /// were mapped from).
-    fn in_scenario_coordinates(&self, error: TrajectoryError) -> TrajectoryError {
-        let Some(g) = &self.georeference else {
-            return error;
-        };
-        // Rounded to about 0.1 mm (1e-9 degree, or 1e-4 of a projected unit), so that the
-        // round trip's last bits (-84.36999999999999) are not mistaken for the user's input.
-        let scale = if g.crs().is_geographic() { 1e9 } else { 1e4 };
-        let round = |v: f64| {
-            let r = (v * scale).round() / scale;
-            if r.is_finite() { r } else { v }
-        };
-        let back = |x: f64, y: f64| {
-            g.to_scenario(&Point3::new(x, y, 0.0))
-                .ok()
-                .map(|p| (round(p.x), round(p.y)))
-        };
-        let restated = match &error {
-            TrajectoryError::EndpointMismatch {
-                which,
-                x,
-                y,
-                h,
-                expected_x,
-                expected_y,
-                expected_h,
-            } => back(*x, *y)
-                .zip(back(*expected_x, *expected_y))
-                .map(|((x, y), (ex, ey))| TrajectoryError::EndpointMismatch {
-                    which,
-                    x,
-                    y,
-                    h: *h,
-                    expected_x: ex,
-                    expected_y: ey,
-                    expected_h: *expected_h,
-                }),
-            TrajectoryError::PointBelowTerrain {
-                index,
-                x,
-                y,
-                h,
-                terrain,
-                depth,
-            } => back(*x, *y).map(|(x, y)| TrajectoryError::PointBelowTerrain {
-                index: *index,
-                x,
-                y,
-                h: *h,
-                terrain: *terrain,
-                depth: *depth,
-            }),
-            TrajectoryError::Geometry(skyfront_geometry::Error::OutsideExtent {
-                x,
-                y,
-                x_min,
-                x_max,
-                y_min,
-                y_max,
-            }) => back(*x, *y)
-                .zip(back(*x_min, *y_min))
-                .zip(back(*x_max, *y_max))
-                .map(|(((x, y), low), high)| TrajectoryError::OutsideTerrain {
-                    x,
-                    y,
-                    crs: g.crs().to_string(),
-                    from: [low.0, low.1],
-                    to: [high.0, high.1],
-                }),
-            _ => None,
-        };
-        restated.unwrap_or(error)
+            .map_err(|error| in_scenario_coordinates(self.georeference.as_ref(), error))
     }
 
     /// [`TrajectoryProblem::evaluate_path`] with its errors in the planning frame.
@@ -1888,6 +1811,98 @@ fn chance_bounds(scenario: &Scenario) -> Result<Vec<ChanceBound>> {
         add(index, t.field(t.size_key()), shape, t.size, t.belief)?;
     }
     Ok(bounds)
+}
+
+/// A georeferenced problem's error that names planning-frame points, restated in the
+/// scenario's coordinates (the user never wrote the frame's kilometres; issue 21 item 5).
+/// Other errors, and every error of a planar problem (`georeference` `None`), are returned as
+/// they are; so is one whose point cannot be mapped back (not expected for points the user's
+/// own coordinates were mapped from).
+fn in_scenario_coordinates(
+    georeference: Option<&Georeference>,
+    error: TrajectoryError,
+) -> TrajectoryError {
+    let Some(g) = georeference else {
+        return error;
+    };
+    // Rounded to about 0.1 mm (1e-9 degree, or 1e-4 of a projected unit), so that the
+    // round trip's last bits (-84.36999999999999) are not mistaken for the user's input.
+    let scale = if g.crs().is_geographic() { 1e9 } else { 1e4 };
+    let round = |v: f64| {
+        let r = (v * scale).round() / scale;
+        if r.is_finite() { r } else { v }
+    };
+    let back = |x: f64, y: f64| {
+        g.to_scenario(&Point3::new(x, y, 0.0))
+            .ok()
+            .map(|p| (round(p.x), round(p.y)))
+    };
+    let restated = match &error {
+        TrajectoryError::EndpointMismatch {
+            which,
+            x,
+            y,
+            h,
+            expected_x,
+            expected_y,
+            expected_h,
+        } => back(*x, *y)
+            .zip(back(*expected_x, *expected_y))
+            .map(|((x, y), (ex, ey))| TrajectoryError::EndpointMismatch {
+                which,
+                x,
+                y,
+                h: *h,
+                expected_x: ex,
+                expected_y: ey,
+                expected_h: *expected_h,
+            }),
+        TrajectoryError::PointBelowTerrain {
+            index,
+            x,
+            y,
+            h,
+            terrain,
+            depth,
+        } => back(*x, *y).map(|(x, y)| TrajectoryError::PointBelowTerrain {
+            index: *index,
+            x,
+            y,
+            h: *h,
+            terrain: *terrain,
+            depth: *depth,
+        }),
+        TrajectoryError::Geometry(skyfront_geometry::Error::OutsideExtent {
+            x,
+            y,
+            x_min,
+            x_max,
+            y_min,
+            y_max,
+        }) => back(*x, *y)
+            .zip(back(*x_min, *y_min))
+            .zip(back(*x_max, *y_max))
+            .map(|(((x, y), low), high)| TrajectoryError::OutsideTerrain {
+                x,
+                y,
+                crs: g.crs().to_string(),
+                from: [low.0, low.1],
+                to: [high.0, high.1],
+            }),
+        TrajectoryError::Airspace {
+            origin,
+            feature,
+            name,
+            fault: crate::airspace::AirspaceFault::ContainsEndpoint { which, x, y, h },
+        } => back(*x, *y).map(|(x, y)| TrajectoryError::Airspace {
+            origin: origin.clone(),
+            feature: *feature,
+            name: name.clone(),
+            fault: crate::airspace::AirspaceFault::ContainsEndpoint { which, x, y, h: *h },
+        }),
+        _ => None,
+    };
+    restated.unwrap_or(error)
 }
 
 #[cfg(test)]

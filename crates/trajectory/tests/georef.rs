@@ -351,6 +351,24 @@ fn evaluation_errors_name_points_in_the_scenarios_coordinates() {
     assert!(message.contains("(x = -84.3, y = 36.55)"), "{message}");
 }
 
+/// Issue 21 item 5: a start inside a no-fly zone of a georeferenced scenario is named in the
+/// scenario's longitude and latitude, not in the planning frame's kilometres.
+#[test]
+fn a_start_inside_a_zone_is_named_in_the_scenarios_coordinates() {
+    let text = scenario_text(SPACE, START).replace(
+        "[uav]",
+        "[[airspace.zones]]\nname = \"home zone\"\ncircle = { centre = [-84.37, 36.47], radius = 0.5 }\n\n[uav]",
+    );
+    let message = TrajectoryProblem::new(Scenario::from_toml_str(&text).unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        message.contains("\"home zone\"")
+            && message.contains("the start (-84.37, 36.47, 1.4) is inside the zone"),
+        "{message}"
+    );
+}
+
 /// A DEM `.asc` of `columns x rows` cells of `cell` (its CRS's unit) from `(x0, y0)`, gently
 /// varying heights in metres, with a `.prj` of `prj` beside it when given; in `dir`.
 fn write_asc(
