@@ -6,10 +6,15 @@
 //!   GDA2020, NZGD2000, JGD2011, CGCS2000, SIRGAS 2000);
 //! - UTM zones on WGS84 (EPSG:32601..32660 north, 32701..32760 south) and on ETRS89
 //!   (EPSG:25828..25838);
-//! - Web Mercator (EPSG:3857).
+//! - Web Mercator (EPSG:3857);
+//! - the European and French grids of national DEMs on ETRS89 (taken as WGS84, as for the
+//!   ETRS89 UTM zones): LAEA Europe (EPSG:3035, Copernicus EU-DEM), LCC Europe (EPSG:3034),
+//!   Lambert-93 (EPSG:2154, IGN's RGE ALTI and BD ALTI), and World Mercator on WGS84
+//!   (EPSG:3395).
 //!
-//! UTM goes through `proj4rs` (its exact Poder/Engsager transverse Mercator, PROJ's default);
-//! Web Mercator is its defining closed form on the sphere of radius 6378137 m.
+//! UTM goes through `proj4rs` (its exact Poder/Engsager transverse Mercator, PROJ's default),
+//! so do the other projected grids (its `laea`, `lcc` and `merc`, with PROJ's definitions of
+//! the EPSG codes); Web Mercator is its defining closed form on the sphere of radius 6378137 m.
 
 use std::fmt;
 use std::str::FromStr;
@@ -68,6 +73,76 @@ pub enum Crs {
     },
     /// Web Mercator (EPSG:3857), x and y in metres.
     WebMercator,
+    /// One of the other projected grids of [`PROJECTED`] (LAEA Europe, LCC Europe, Lambert-93,
+    /// World Mercator), x (easting) and y (northing) in metres. Built by [`Crs::from_epsg`]
+    /// (or parsing), which knows the codes.
+    #[non_exhaustive]
+    Projected {
+        /// The EPSG code (3035, 3034, 2154 or 3395).
+        epsg: u32,
+    },
+}
+
+/// A projected grid beyond UTM and Web Mercator ([`PROJECTED`]).
+struct ProjectedGrid {
+    /// The EPSG code.
+    epsg: u32,
+    /// EPSG's name.
+    name: &'static str,
+    /// PROJ's definition, on the code's ellipsoid.
+    definition: &'static str,
+    /// The names of its WKT without an authority, normalised (GDAL's and ESRI's).
+    wkt_names: &'static [&'static str],
+}
+
+/// The projected grids beyond UTM and Web Mercator. ETRS89 and RGF93 are taken as WGS84
+/// (they agree to within about a metre, as for the ETRS89 UTM zones); GRS80 and WGS84 differ
+/// by 0.1 mm in their semi-minor axes.
+const PROJECTED: &[ProjectedGrid] = &[
+    ProjectedGrid {
+        epsg: 3035,
+        name: "ETRS89-extended / LAEA Europe",
+        definition: "+proj=laea +lat_0=52 +lon_0=10 +x_0=4321000 +y_0=3210000 +ellps=GRS80 \
+                     +units=m +no_defs",
+        wkt_names: &[
+            "etrs89_extended_laea_europe",
+            "etrs89_laea_europe",
+            "etrs_1989_laea",
+        ],
+    },
+    ProjectedGrid {
+        epsg: 3034,
+        name: "ETRS89-extended / LCC Europe",
+        definition: "+proj=lcc +lat_0=52 +lon_0=10 +lat_1=35 +lat_2=65 +x_0=4000000 \
+                     +y_0=2800000 +ellps=GRS80 +units=m +no_defs",
+        wkt_names: &[
+            "etrs89_extended_lcc_europe",
+            "etrs89_lcc_europe",
+            "etrs_1989_lcc",
+        ],
+    },
+    ProjectedGrid {
+        epsg: 2154,
+        name: "RGF93 v1 / Lambert-93",
+        definition: "+proj=lcc +lat_0=46.5 +lon_0=3 +lat_1=49 +lat_2=44 +x_0=700000 \
+                     +y_0=6600000 +ellps=GRS80 +units=m +no_defs",
+        wkt_names: &[
+            "rgf93_v1_lambert_93",
+            "rgf93_lambert_93",
+            "rgf_1993_lambert_93",
+        ],
+    },
+    ProjectedGrid {
+        epsg: 3395,
+        name: "WGS 84 / World Mercator",
+        definition: "+proj=merc +lon_0=0 +k=1 +x_0=0 +y_0=0 +ellps=WGS84 +units=m +no_defs",
+        wkt_names: &["wgs_84_world_mercator", "wgs_1984_world_mercator"],
+    },
+];
+
+/// The [`PROJECTED`] grid of an EPSG code.
+fn projected_grid(code: u32) -> Option<&'static ProjectedGrid> {
+    PROJECTED.iter().find(|grid| grid.epsg == code)
 }
 
 /// The geographic CRSs read as WGS84: (EPSG code, name).
@@ -121,10 +196,13 @@ impl Crs {
         }
         match code {
             3857 | 900_913 | 3785 => Ok(Crs::WebMercator),
+            _ if projected_grid(code).is_some() => Ok(Crs::Projected { epsg: code }),
             _ => Err(unsupported(
                 format!("EPSG:{code}"),
                 "supported: geographic EPSG:4326 (and WGS84-equivalent 4258, 7844, 4167, 6668, \
-                 4490, 4674), UTM EPSG:326zz/327zz/258zz, web mercator EPSG:3857",
+                 4490, 4674), UTM EPSG:326zz/327zz/258zz, web mercator EPSG:3857, LAEA Europe \
+                 EPSG:3035, LCC Europe EPSG:3034, Lambert-93 EPSG:2154, world mercator \
+                 EPSG:3395",
             )),
         }
     }
@@ -133,7 +211,7 @@ impl Crs {
     #[must_use]
     pub fn epsg(&self) -> u32 {
         match self {
-            Crs::Geographic { epsg } | Crs::Utm { epsg, .. } => *epsg,
+            Crs::Geographic { epsg } | Crs::Utm { epsg, .. } | Crs::Projected { epsg } => *epsg,
             Crs::WebMercator => 3857,
         }
     }
@@ -169,6 +247,8 @@ impl Crs {
                 format!("{datum} / UTM zone {zone}{letter}")
             }
             Crs::WebMercator => "WGS 84 / Pseudo-Mercator".to_owned(),
+            Crs::Projected { epsg } => projected_grid(*epsg)
+                .map_or_else(|| format!("EPSG:{epsg}"), |grid| grid.name.to_owned()),
         }
     }
 
@@ -340,6 +420,12 @@ fn geographic_of_name(normal: &str) -> Option<Crs> {
 }
 
 fn crs_of_projected_name(normal: &str) -> Option<Crs> {
+    if let Some(grid) = PROJECTED
+        .iter()
+        .find(|grid| grid.wkt_names.contains(&normal))
+    {
+        return Some(Crs::Projected { epsg: grid.epsg });
+    }
     if normal.contains("web_mercator") || normal.contains("pseudo_mercator") {
         return Some(Crs::WebMercator);
     }
@@ -482,7 +568,7 @@ pub(crate) fn run_proj(from: &Proj, to: &Proj, x: f64, y: f64) -> Result<(f64, f
 #[derive(Debug, Clone)]
 pub struct CrsTransform {
     crs: Crs,
-    /// (the CRS's projection, WGS84 longitude/latitude) for UTM.
+    /// (the CRS's projection, WGS84 longitude/latitude) for UTM and the other proj4rs grids.
     utm: Option<(Proj, Proj)>,
 }
 
@@ -506,6 +592,14 @@ impl CrsTransform {
                     ))?,
                     wgs84_proj()?,
                 ))
+            }
+            Crs::Projected { epsg } => {
+                let grid = projected_grid(epsg).ok_or_else(|| Error::Projection {
+                    x: f64::NAN,
+                    y: f64::NAN,
+                    reason: format!("EPSG:{epsg} has no projection definition"),
+                })?;
+                Some((proj_of(grid.definition)?, wgs84_proj()?))
             }
             Crs::Geographic { .. } | Crs::WebMercator => None,
         };
@@ -543,10 +637,10 @@ impl CrsTransform {
                 let (lambda, phi) = run_proj(utm, geographic, x, y)?;
                 Ok(Point2::new(lambda.to_degrees(), phi.to_degrees()))
             }
-            (Crs::Utm { .. }, None) => Err(Error::Projection {
+            (Crs::Utm { .. } | Crs::Projected { .. }, None) => Err(Error::Projection {
                 x,
                 y,
-                reason: "utm transform not set up".to_owned(),
+                reason: "projection not set up".to_owned(),
             }),
         }
     }
@@ -581,10 +675,10 @@ impl CrsTransform {
                 )?;
                 Ok(Point2::new(x, y))
             }
-            (Crs::Utm { .. }, None) => Err(Error::Projection {
+            (Crs::Utm { .. } | Crs::Projected { .. }, None) => Err(Error::Projection {
                 x: longitude,
                 y: latitude,
-                reason: "utm transform not set up".to_owned(),
+                reason: "projection not set up".to_owned(),
             }),
         }
     }

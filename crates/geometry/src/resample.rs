@@ -32,8 +32,9 @@
 //!
 //! the factor 2 covering a variation of the second derivatives that is not linear, and
 //! `1e-6` of a DEM cell the rounding of the exact transforms (about 1e-14 degrees or 1e-9 m,
-//! a million times less). For the supported projections (transverse Mercator, UTM, Web
-//! Mercator, longitude/latitude) the second derivatives vary over distances of the order of
+//! a million times less). For the supported projections (transverse Mercator, UTM, Web and
+//! World Mercator, Lambert azimuthal equal-area, Lambert conformal conic, longitude/latitude)
+//! the second derivatives vary over distances of the order of
 //! the Earth's radius times the cosine of the latitude, so over a block of a few kilometres by
 //! a relative 1e-3 or less: the factor 2 is a margin of about a thousand on what the linear
 //! model leaves out. The bound is `O(h^2 / R)` in length: for 64 cells of 25 m at 36.5
@@ -934,6 +935,32 @@ mod tests {
                         cells[0] < limit && cells[1] < limit,
                         "{crs} at {latitude}: {cells:?} cells"
                     );
+                }
+            }
+        }
+        // The European and French grids where their DEMs lie (25 m cells).
+        for code in [3035, 3034, 2154] {
+            let crs = Crs::from_epsg(code).unwrap();
+            for (longitude, latitude) in [(-5.0, 36.5), (2.35, 48.85), (9.0, 45.0), (25.0, 60.0)] {
+                let frame = LocalFrame::new(longitude, latitude, LengthUnit::Metre).unwrap();
+                let mut project = projection(&frame, crs);
+                for (x0, y0) in [(0.0, 0.0), (40e3, 0.0), (-40e3, 40e3)] {
+                    let block = [x0, x0 + 1600.0, y0, y0 + 1600.0];
+                    let fit =
+                        block_fit(&mut project, block[0], block[1], block[2], block[3]).unwrap();
+                    let error = largest_error(&mut project, &fit, block, 64);
+                    for axis in 0..2 {
+                        assert!(
+                            error[axis] <= fit.bound[axis] + 1e-6 * 25.0,
+                            "{crs} at ({longitude}, {latitude}): {error:?} above {:?}",
+                            fit.bound
+                        );
+                        assert!(
+                            fit.bound[axis] / 25.0 < 0.01,
+                            "{crs} at ({longitude}, {latitude}): {:?}",
+                            fit.bound
+                        );
+                    }
                 }
             }
         }

@@ -162,6 +162,100 @@ fn utm_and_web_mercator_match_pyproj() {
     ));
 }
 
+/// The European and French grids and World Mercator against pyproj 3.7 (PROJ 9),
+/// `Transformer.from_crs(4326, code, always_xy=True)` (PROJ applies no datum shift between
+/// ETRS89 or RGF93 and WGS84 here: its "RGF93 v1 to WGS 84 (1)" is the null transformation).
+#[test]
+fn european_grids_and_world_mercator_match_pyproj() {
+    // (code, name, [(longitude, latitude, x, y); 2])
+    type Case = (u32, &'static str, [(f64, f64, f64, f64); 2]);
+    let cases: [Case; 4] = [
+        (
+            3035,
+            "ETRS89-extended / LAEA Europe",
+            [
+                (2.35, 48.85, 3_760_536.822_902_320_4, 2_888_771.020_950_191),
+                (24.9, 60.2, 5_142_477.848_940_32, 4_208_976.225_700_719),
+            ],
+        ),
+        (
+            3034,
+            "ETRS89-extended / LCC Europe",
+            [
+                (10.0, 52.0, 4_000_000.0, 2_800_000.0),
+                (
+                    2.35,
+                    48.85,
+                    3_458_504.693_855_139_4,
+                    2_489_652.491_541_790_3,
+                ),
+            ],
+        ),
+        (
+            2154,
+            "RGF93 v1 / Lambert-93",
+            [
+                (-1.55, 47.2, 355_732.089_656_044_44, 6_687_666.973_004_261),
+                (7.26, 43.7, 1_043_310.291_397_457_5, 6_298_259.445_601_230_5),
+            ],
+        ),
+        (
+            3395,
+            "WGS 84 / World Mercator",
+            [
+                (2.35, 48.85, 261_600.803_364_192_9, 6_217_256.085_318_084),
+                (-84.2, 36.6, -9_373_101.124_793_636, 4_358_020.003_433_231),
+            ],
+        ),
+    ];
+    for (code, name, points) in cases {
+        let crs: Crs = format!("EPSG:{code}").parse().unwrap();
+        assert_eq!(crs, Crs::from_epsg(code).unwrap());
+        assert_eq!(crs.to_string(), format!("EPSG:{code}"));
+        assert_eq!(crs.name(), name);
+        assert!(!crs.is_geographic());
+        assert_eq!(crs.horizontal_unit(), "metre");
+        let transform = CrsTransform::new(crs).unwrap();
+        for (lon, lat, x, y) in points {
+            let p = transform.from_wgs84(lon, lat).unwrap();
+            assert!(
+                (p.x - x).abs() < 1e-6 && (p.y - y).abs() < 1e-6,
+                "EPSG:{code} ({lon}, {lat}): {p:?} against ({x}, {y})"
+            );
+            let back = transform.to_wgs84(x, y).unwrap();
+            assert!(
+                (back.x - lon).abs() < 1e-10 && (back.y - lat).abs() < 1e-10,
+                "EPSG:{code} back: {back:?} against ({lon}, {lat})"
+            );
+        }
+    }
+    // World Mercator has no pole.
+    let mercator = CrsTransform::new(Crs::from_epsg(3395).unwrap()).unwrap();
+    assert!(mercator.from_wgs84(0.0, 90.0).is_err());
+    // The .prj of each, as GDAL (with an authority) and ESRI (by name) write them.
+    let wkt = [
+        (
+            r#"PROJCS["ETRS89-extended / LAEA Europe",GEOGCS["ETRS89",DATUM["European_Terrestrial_Reference_System_1989",SPHEROID["GRS 1980",6378137,298.257222101]],PRIMEM["Greenwich",0],UNIT["degree",0.0174532925199433]],PROJECTION["Lambert_Azimuthal_Equal_Area"],PARAMETER["latitude_of_center",52],PARAMETER["longitude_of_center",10],PARAMETER["false_easting",4321000],PARAMETER["false_northing",3210000],UNIT["metre",1],AUTHORITY["EPSG","3035"]]"#,
+            3035,
+        ),
+        (
+            r#"PROJCS["ETRS_1989_LAEA",GEOGCS["GCS_ETRS_1989",DATUM["D_ETRS_1989",SPHEROID["GRS_1980",6378137.0,298.257222101]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]],PROJECTION["Lambert_Azimuthal_Equal_Area"],PARAMETER["False_Easting",4321000.0],PARAMETER["False_Northing",3210000.0],PARAMETER["Central_Meridian",10.0],PARAMETER["Latitude_Of_Origin",52.0],UNIT["Meter",1.0]]"#,
+            3035,
+        ),
+        (
+            r#"PROJCS["RGF_1993_Lambert_93",GEOGCS["GCS_RGF_1993",DATUM["D_RGF_1993",SPHEROID["GRS_1980",6378137.0,298.257222101]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]],PROJECTION["Lambert_Conformal_Conic"],PARAMETER["False_Easting",700000.0],PARAMETER["False_Northing",6600000.0],PARAMETER["Central_Meridian",3.0],PARAMETER["Standard_Parallel_1",49.0],PARAMETER["Standard_Parallel_2",44.0],PARAMETER["Latitude_Of_Origin",46.5],UNIT["Meter",1.0]]"#,
+            2154,
+        ),
+        (
+            r#"PROJCS["WGS_1984_World_Mercator",GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]],PROJECTION["Mercator"],UNIT["Meter",1.0]]"#,
+            3395,
+        ),
+    ];
+    for (text, code) in wkt {
+        assert_eq!(Crs::from_wkt(text).unwrap().epsg(), code, "{text}");
+    }
+}
+
 /// The frame's planar lengths against Karney's geodesics (geographiclib-rs): within 1e-4
 /// relative across a 100 km space, and the documented `x^2 / (2 R^2)` growth.
 #[test]

@@ -506,6 +506,24 @@ fn every_dem_size_and_kind_plans_with_the_space_given_or_left_out() {
         );
         cases.push((path, Some(mercator), geographic));
     }
+    // The European and French grids (EU-DEM's LAEA Europe, IGN's Lambert-93), named by
+    // [terrain] crs, under a longitude/latitude scenario and one in the grid's own metres;
+    // 25 m cells about (8.5, 46.5) and (2.35, 48.85).
+    for (code, origin) in [
+        (3035, (4_260_000.0, 2_660_000.0)),
+        (2154, (652_000.0, 6_861_000.0)),
+    ] {
+        let grid = Crs::from_epsg(code).unwrap();
+        let path = write_asc(
+            &dir,
+            &format!("epsg{code}"),
+            (48, 37),
+            (origin.0, origin.1, 25.0),
+            None,
+        );
+        cases.push((path.clone(), Some(grid), geographic));
+        cases.push((path, Some(grid), grid));
+    }
     for (path, dem_crs, crs) in &cases {
         for given in [true, false] {
             let scenario = placed_over(path, *dem_crs, *crs, given);
