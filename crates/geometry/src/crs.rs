@@ -73,7 +73,7 @@ pub enum Crs {
     },
     /// Web Mercator (EPSG:3857), x and y in metres.
     WebMercator,
-    /// One of the other projected grids of [`PROJECTED`] (LAEA Europe, LCC Europe, Lambert-93,
+    /// One of the other projected grids (LAEA Europe, LCC Europe, Lambert-93,
     /// World Mercator), x (easting) and y (northing) in metres. Built by [`Crs::from_epsg`]
     /// (or parsing), which knows the codes.
     #[non_exhaustive]

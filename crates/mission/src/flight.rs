@@ -13,7 +13,9 @@ use skyfront_trajectory::flight::{
     plan_flight, resolve_home,
 };
 use skyfront_trajectory::scenario::TerrainSource;
-use skyfront_trajectory::{Georeference, Scenario, TrajectoryError, TrajectoryProblem};
+use skyfront_trajectory::{
+    Georeference, Scenario, SpaceExtent, TrajectoryError, TrajectoryProblem,
+};
 
 use crate::error::Result;
 
@@ -52,12 +54,20 @@ pub fn check_mission(original: &Scenario, problem: &TrajectoryProblem) -> Result
                 text.strip_suffix(&suffix)
                     .map_or(text.clone(), str::to_owned)
             };
+            // With [space] left out the space is already the largest rectangle of the frame
+            // inside the DEM: the home is in a corner that rectangle trims.
+            let way_out = if original.space_extent == SpaceExtent::Terrain {
+                "move it inside that rectangle (the planning space left out is the largest \
+                 rectangle of the planning frame inside the dem, which trims its corners)"
+            } else {
+                "widen [space] x and y to take it in, or leave them out to plan over the \
+                 whole dem"
+            };
             return Err(TrajectoryError::InvalidOption {
                 field,
                 reason: format!(
                     "{} lies outside the terrain resampled for the planning space, from {} to \
-                     {} in {}: widen [space] x and y to take it in, or leave them out to plan \
-                     over the whole dem",
+                     {} in {}: {way_out}",
                     place(Some(g), &Point3::new(x, y, f64::NAN), 1.0),
                     corner(low.x, low.y),
                     corner(high.x, high.y),

@@ -763,3 +763,27 @@ fn a_home_over_no_data_is_refused_in_the_scenarios_coordinates() {
     assert!(!error.contains("planning frame"), "{error}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A home inside the DEM but in a corner of it that the planning space (left out: the largest
+/// rectangle of the frame inside the DEM) trims: refused in the scenario's coordinates, with
+/// the way out that applies (not "leave [space] out", which the scenario already does).
+#[test]
+fn a_home_in_a_trimmed_corner_of_the_whole_dem_names_the_right_way_out() {
+    let mut scenario = with_mission("end = \"loiter\"\nhome = [-84.413749, 36.446251]\n");
+    scenario.space_extent = skyfront_trajectory::SpaceExtent::Terrain;
+    let config = PlanConfig {
+        population: 10,
+        generations: 2,
+        ..PlanConfig::default()
+    };
+    let error = plan(&scenario, &config, |_| ControlFlow::Continue(()))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.contains("mission.home")
+            && error.contains("(-84.4137490, 36.4462510) in EPSG:4326")
+            && error.contains("move it inside that rectangle"),
+        "{error}"
+    );
+    assert!(!error.contains("leave them out"), "{error}");
+}
