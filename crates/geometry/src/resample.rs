@@ -895,6 +895,35 @@ mod tests {
         largest
     }
 
+    /// The bounds, in source cells per axis, of 64-cell blocks of 25 m at the centre of a
+    /// frame at (`longitude`, `latitude`) and 40 km east and north of it, each checked to be
+    /// above the largest error over every lattice corner and cell centre of its block.
+    fn checked_block_bounds(
+        crs: Crs,
+        longitude: f64,
+        latitude: f64,
+        source_cell: f64,
+    ) -> Vec<[f64; 2]> {
+        let frame = LocalFrame::new(longitude, latitude, LengthUnit::Metre).unwrap();
+        let mut project = projection(&frame, crs);
+        [(0.0, 0.0), (40e3, 0.0), (-40e3, 40e3)]
+            .into_iter()
+            .map(|(x0, y0)| {
+                let block = [x0, x0 + 1600.0, y0, y0 + 1600.0];
+                let fit = block_fit(&mut project, block[0], block[1], block[2], block[3]).unwrap();
+                let error = largest_error(&mut project, &fit, block, 64);
+                for axis in 0..2 {
+                    assert!(
+                        error[axis] <= fit.bound[axis] + 1e-6 * source_cell,
+                        "{crs} at ({longitude}, {latitude}): {error:?} above {:?}",
+                        fit.bound
+                    );
+                }
+                [0, 1].map(|k| fit.bound[k] / source_cell)
+            })
+            .collect()
+    }
+
     /// The bound against the real transforms: above the largest error over every lattice
     /// corner and cell centre of a 64-cell block, for each kind of CRS, from the equator to
     /// 80 degrees, and far below a DEM cell.
@@ -905,32 +934,17 @@ mod tests {
             (Crs::from_epsg(32632).unwrap(), 30.0),
             (Crs::WebMercator, 30.0),
         ];
-        for latitude in [-80.0, -45.0, 0.0, 36.5, 60.0, 80.0] {
+        for latitude in [-80.0_f64, -45.0, 0.0, 36.5, 60.0, 80.0] {
             let longitude = if latitude == 0.0 { 7.5 } else { 9.0 };
-            let frame = LocalFrame::new(longitude, latitude, LengthUnit::Metre).unwrap();
             for (crs, source_cell) in cases {
-                let mut project = projection(&frame, crs);
-                // Blocks of 64 cells of 25 m, at the centre and 40 km east and north of it.
-                for (x0, y0) in [(0.0, 0.0), (40e3, 0.0), (-40e3, 40e3)] {
-                    let block = [x0, x0 + 1600.0, y0, y0 + 1600.0];
-                    let fit =
-                        block_fit(&mut project, block[0], block[1], block[2], block[3]).unwrap();
-                    let error = largest_error(&mut project, &fit, block, 64);
-                    for axis in 0..2 {
-                        assert!(
-                            error[axis] <= fit.bound[axis] + 1e-6 * source_cell,
-                            "{crs} at {latitude}: {error:?} above {:?}",
-                            fit.bound
-                        );
-                    }
-                    // Well under a cell at 1" or 30 m: the block is used.
-                    let cells = [0, 1].map(|k| fit.bound[k] / source_cell);
-                    // (Web Mercator's y scale grows as 1 / cos: 0.023 cells at 60 degrees.)
-                    let limit = match latitude.abs() {
-                        l if l >= 80.0 => 0.5,
-                        l if l >= 60.0 => BLOCK_TOLERANCE,
-                        _ => 0.01,
-                    };
+                // Well under a cell at 1" or 30 m: the block is used.
+                // (Web Mercator's y scale grows as 1 / cos: 0.023 cells at 60 degrees.)
+                let limit = match latitude.abs() {
+                    l if l >= 80.0 => 0.5,
+                    l if l >= 60.0 => BLOCK_TOLERANCE,
+                    _ => 0.01,
+                };
+                for cells in checked_block_bounds(crs, longitude, latitude, source_cell) {
                     assert!(
                         cells[0] < limit && cells[1] < limit,
                         "{crs} at {latitude}: {cells:?} cells"
@@ -942,25 +956,11 @@ mod tests {
         for code in [3035, 3034, 2154] {
             let crs = Crs::from_epsg(code).unwrap();
             for (longitude, latitude) in [(-5.0, 36.5), (2.35, 48.85), (9.0, 45.0), (25.0, 60.0)] {
-                let frame = LocalFrame::new(longitude, latitude, LengthUnit::Metre).unwrap();
-                let mut project = projection(&frame, crs);
-                for (x0, y0) in [(0.0, 0.0), (40e3, 0.0), (-40e3, 40e3)] {
-                    let block = [x0, x0 + 1600.0, y0, y0 + 1600.0];
-                    let fit =
-                        block_fit(&mut project, block[0], block[1], block[2], block[3]).unwrap();
-                    let error = largest_error(&mut project, &fit, block, 64);
-                    for axis in 0..2 {
-                        assert!(
-                            error[axis] <= fit.bound[axis] + 1e-6 * 25.0,
-                            "{crs} at ({longitude}, {latitude}): {error:?} above {:?}",
-                            fit.bound
-                        );
-                        assert!(
-                            fit.bound[axis] / 25.0 < 0.01,
-                            "{crs} at ({longitude}, {latitude}): {:?}",
-                            fit.bound
-                        );
-                    }
+                for cells in checked_block_bounds(crs, longitude, latitude, 25.0) {
+                    assert!(
+                        cells[0] < 0.01 && cells[1] < 0.01,
+                        "{crs} at ({longitude}, {latitude}): {cells:?} cells"
+                    );
                 }
             }
         }

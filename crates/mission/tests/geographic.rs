@@ -369,13 +369,21 @@ fn a_chance_constrained_storm_is_an_exclusion_circle_the_route_stays_out_of() {
     }
 }
 
-#[test]
-fn bad_mission_tables_fail_before_the_run_naming_the_field() {
+/// The error of a small plan of `scenario` that is expected to fail (a mission or zone check
+/// before the run), as text.
+fn early_plan_error(scenario: &Scenario) -> String {
     let config = PlanConfig {
         population: 10,
         generations: 2,
         ..PlanConfig::default()
     };
+    plan(scenario, &config, |_| ControlFlow::Continue(()))
+        .unwrap_err()
+        .to_string()
+}
+
+#[test]
+fn bad_mission_tables_fail_before_the_run_naming_the_field() {
     for (table, field) in [
         ("cruise_speed = -3.0\n", "mission.cruise_speed"),
         ("hover_speed = 4.0\n", "mission.hover_speed"),
@@ -385,9 +393,7 @@ fn bad_mission_tables_fail_before_the_run_naming_the_field() {
         ("home_altitude = 0.1\n", "mission.home_altitude"),
         ("altitude_frame = \"terrain\"\n", "mission.altitude_frame"),
     ] {
-        let error = plan(&with_mission(table), &config, |_| ControlFlow::Continue(()))
-            .unwrap_err()
-            .to_string();
+        let error = early_plan_error(&with_mission(table));
         assert!(error.contains(field), "{table}: {error}");
         // Places in the scenario's longitude and latitude, never the planning frame's.
         assert!(!error.contains("planning frame"), "{table}: {error}");
@@ -744,14 +750,7 @@ fn a_home_over_no_data_is_refused_in_the_scenarios_coordinates() {
         *path = dir.join("holed.asc");
         *no_data = skyfront_geometry::NoDataPolicy::FillMaximum;
     }
-    let config = PlanConfig {
-        population: 10,
-        generations: 2,
-        ..PlanConfig::default()
-    };
-    let error = plan(&scenario, &config, |_| ControlFlow::Continue(()))
-        .unwrap_err()
-        .to_string();
+    let error = early_plan_error(&scenario);
     assert!(
         error.contains("mission.home") && error.contains("no-data cell"),
         "{error}"
@@ -771,14 +770,7 @@ fn a_home_over_no_data_is_refused_in_the_scenarios_coordinates() {
 fn a_home_in_a_trimmed_corner_of_the_whole_dem_names_the_right_way_out() {
     let mut scenario = with_mission("end = \"loiter\"\nhome = [-84.413749, 36.446251]\n");
     scenario.space_extent = skyfront_trajectory::SpaceExtent::Terrain;
-    let config = PlanConfig {
-        population: 10,
-        generations: 2,
-        ..PlanConfig::default()
-    };
-    let error = plan(&scenario, &config, |_| ControlFlow::Continue(()))
-        .unwrap_err()
-        .to_string();
+    let error = early_plan_error(&scenario);
     assert!(
         error.contains("mission.home")
             && error.contains("(-84.4137490, 36.4462510) in EPSG:4326")
