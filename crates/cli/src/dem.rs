@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use skyfront_geometry::{Crs, DemInfo, LengthUnit, dem_info};
+use skyfront_geometry::{Crs, DemInfo, LengthUnit, dem_info, short_number as short};
 
 /// Options of `skyfront dem`.
 #[derive(Debug, clap::Args)]
@@ -77,6 +77,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
 }
 
+/// An ordinary magnitude to three decimals, a huge or tiny one in short form (`1e308`, not its
+/// 309 digits).
+fn three_places(value: f64) -> String {
+    let magnitude = value.abs();
+    if magnitude == 0.0 || (1e-4..1e9).contains(&magnitude) {
+        format!("{value:.3}")
+    } else {
+        short(value)
+    }
+}
+
 fn text(file: &std::path::Path, info: &DemInfo, unit: LengthUnit) -> String {
     let unit = match unit {
         LengthUnit::Kilometre => "km",
@@ -95,7 +106,10 @@ fn text(file: &std::path::Path, info: &DemInfo, unit: LengthUnit) -> String {
     );
     out += &format!(
         "extent      x [{}, {}]  y [{}, {}]\n",
-        e.x_min, e.x_max, e.y_min, e.y_max
+        short(e.x_min),
+        short(e.x_max),
+        short(e.y_min),
+        short(e.y_max)
     );
     if let Some(w) = &info.wgs84_extent {
         out += &format!(
@@ -104,18 +118,26 @@ fn text(file: &std::path::Path, info: &DemInfo, unit: LengthUnit) -> String {
         );
     }
     out += &format!(
-        "cell        {} x {} ({:.3} m x {:.3} m at the centre)\n",
-        info.cell_size[0], info.cell_size[1], info.cell_size_metres[0], info.cell_size_metres[1]
+        "cell        {} x {} ({} m x {} m at the centre)\n",
+        short(info.cell_size[0]),
+        short(info.cell_size[1]),
+        three_places(info.cell_size_metres[0]),
+        three_places(info.cell_size_metres[1])
     );
     out += &format!(
-        "heights     min {} {unit}, mean {:.3} {unit}, max {} {unit}\n",
-        info.min_height, info.mean_height, info.max_height
+        "heights     min {} {unit}, mean {} {unit}, max {} {unit}\n",
+        short(info.min_height),
+        three_places(info.mean_height),
+        short(info.max_height)
     );
     out += &format!("no data     {} cells\n", info.no_data_count);
     let d = &info.data_extent;
     out += &format!(
         "data        x [{}, {}]  y [{}, {}]\n",
-        d.x_min, d.x_max, d.y_min, d.y_max
+        short(d.x_min),
+        short(d.x_max),
+        short(d.y_min),
+        short(d.y_max)
     );
     if let Some(w) = &info.data_wgs84_extent {
         out += &format!(

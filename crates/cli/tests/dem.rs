@@ -59,3 +59,35 @@ fn a_contradicting_or_unknown_crs_is_one_line_error() {
     let error = String::from_utf8(out.stderr).unwrap();
     assert!(error.contains("unsupported crs EPSG:4267"), "{error}");
 }
+
+/// Heights whose sum overflows (two cells of 1e308) get their true mean and short numbers,
+/// never `mean NaN`, a cancelled mean, or 309 digits (QA of 2026-12-25).
+#[test]
+fn huge_heights_have_a_finite_mean_in_short_form() {
+    let dir = tempfile::tempdir().unwrap();
+    let header = "ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 30\nNODATA_value -9999\n";
+    for (rows, line, json) in [
+        (
+            "1e308 -1e308 3\n4 5 6\n",
+            "heights     min -1e308 m, mean 3.000 m, max 1e308 m",
+            3.0,
+        ),
+        (
+            "1e308 1e308 3\n4 5 6\n",
+            "heights     min 3 m, mean 3.333333333333333e307 m, max 1e308 m",
+            1e308 / 3.0,
+        ),
+    ] {
+        let path = dir.path().join("huge.asc");
+        std::fs::write(&path, format!("{header}{rows}")).unwrap();
+        let path = path.to_str().unwrap();
+        let out = skyfront(&["dem", "info", path]);
+        let stdout = String::from_utf8(out.stdout).unwrap();
+        assert!(out.status.success(), "{stdout}");
+        assert!(stdout.contains(line), "{stdout}");
+        let out = skyfront(&["dem", "info", path, "--json"]);
+        let info: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let mean = info["mean_height"].as_f64().unwrap();
+        assert!((mean - json).abs() <= 1e-12 * json.abs(), "{mean}");
+    }
+}

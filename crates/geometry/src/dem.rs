@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::crs::{Crs, CrsTransform};
 use crate::error::{Error, Result};
 use crate::frame::LocalFrame;
-use crate::grid::{GridSpec, HeightGrid, HeightLookup, LengthUnit, NoDataPolicy};
+use crate::grid::{GridSpec, HeightGrid, HeightLookup, LengthUnit, MeanSum, NoDataPolicy};
 use crate::source::ReadOptions;
 
 /// An axis-aligned rectangle `[x_min, x_max] x [y_min, y_max]`.
@@ -391,8 +391,8 @@ impl Dem {
     pub fn info(&self) -> Result<DemInfo> {
         let grid = &self.grid;
         let spec = grid.spec();
-        let (mut min, mut max, mut sum, mut compensation, mut count) =
-            (f64::INFINITY, f64::NEG_INFINITY, 0.0_f64, 0.0_f64, 0usize);
+        let (mut min, mut max, mut count) = (f64::INFINITY, f64::NEG_INFINITY, 0usize);
+        let mut sum = MeanSum::new(spec.columns * spec.rows);
         for row in 0..spec.rows {
             for column in 0..spec.columns {
                 if grid.is_no_data(column, row) {
@@ -401,11 +401,8 @@ impl Dem {
                 let h = grid.heights()[row * spec.columns + column];
                 min = min.min(h);
                 max = max.max(h);
-                // Kahan summation, as the grid's own mean.
-                let term = h - compensation;
-                let next = sum + term;
-                compensation = (next - sum) - term;
-                sum = next;
+                // The grid's own summation, safe from overflow.
+                sum.add(h);
                 count += 1;
             }
         }
@@ -428,7 +425,7 @@ impl Dem {
             cell_size_metres,
             height_unit: grid.unit(),
             min_height: min,
-            mean_height: sum / count as f64,
+            mean_height: sum.mean(min, max),
             max_height: max,
             no_data_count: grid.no_data_count(),
             data_extent: data.unwrap_or_else(|| self.extent()),

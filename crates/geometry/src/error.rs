@@ -47,7 +47,7 @@ pub enum Error {
         rows: usize,
     },
     /// A cell size is zero, negative or not finite.
-    #[error("invalid cell size along {axis}: {} (must be finite and positive)", short(*value))]
+    #[error("invalid cell size along {axis}: {} (must be finite and positive)", short_number(*value))]
     InvalidCellSize {
         /// The axis of the offending size.
         axis: Axis,
@@ -57,7 +57,7 @@ pub enum Error {
     /// The grid origin is not finite, or the far corner of the extent overflows.
     #[error(
         "invalid grid extent: origin ({}, {}) with far corner ({}, {})",
-        short(*x), short(*y), short(*x_max), short(*y_max)
+        short_number(*x), short_number(*y), short_number(*x_max), short_number(*y_max)
     )]
     InvalidExtent {
         /// Origin x.
@@ -148,7 +148,7 @@ pub enum Error {
     /// [`OutsidePolicy::Error`](crate::OutsidePolicy::Error).
     #[error(
         "point ({}, {}) lies outside the grid extent [{}, {}] x [{}, {}]",
-        short(*x), short(*y), short(*x_min), short(*x_max), short(*y_min), short(*y_max)
+        short_number(*x), short_number(*y), short_number(*x_min), short_number(*x_max), short_number(*y_min), short_number(*y_max)
     )]
     OutsideExtent {
         /// Query x.
@@ -187,7 +187,7 @@ pub enum Error {
         found: usize,
     },
     /// A parameter is out of its domain.
-    #[error("invalid parameter {name} = {}: {expected}", short(*value))]
+    #[error("invalid parameter {name} = {}: {expected}", short_number(*value))]
     InvalidParameter {
         /// Name of the parameter (the struct field).
         name: &'static str,
@@ -280,7 +280,7 @@ pub enum Error {
     #[error(
         "longitude/latitude ({}, {}) out of range (latitude in [-90, 90], \
          longitude in [-360, 360])",
-        short(*longitude), short(*latitude)
+        short_number(*longitude), short_number(*latitude)
     )]
     GeographicOutOfRange {
         /// Longitude in degrees.
@@ -293,7 +293,7 @@ pub enum Error {
     #[error(
         "latitude {} of the planning space's centre (longitude {}) is too close to a pole: \
          the local frame needs a centre within [-{limit}, {limit}] degrees of latitude",
-        short(*latitude), short(*longitude)
+        short_number(*latitude), short_number(*longitude)
     )]
     NearPole {
         /// Longitude of the centre in degrees.
@@ -309,7 +309,7 @@ pub enum Error {
         "{what} runs from longitude {} to {}, across the antimeridian (longitude 180): \
          planning across it is not supported; keep longitudes within [-180, 180] on one side \
          (split the dem, or plan on each side)",
-        short(*west), short(*east)
+        short_number(*west), short_number(*east)
     )]
     AcrossAntimeridian {
         /// What crosses it ("the dem's extent", "the planning space").
@@ -320,7 +320,7 @@ pub enum Error {
         east: f64,
     },
     /// A map projection failed for a point.
-    #[error("cannot project ({}, {}): {reason}", short(*x), short(*y))]
+    #[error("cannot project ({}, {}): {reason}", short_number(*x), short_number(*y))]
     Projection {
         /// Input x (longitude in degrees or easting).
         x: f64,
@@ -411,8 +411,17 @@ pub enum AscHeaderProblem {
     },
 }
 
-/// A number in short form for messages (`1e308`, not its 309 digits).
-fn short(value: f64) -> String {
+/// A number in short form for messages and reports: `1e308` rather than its 309 digits,
+/// `1e-300` rather than 300 zeros, plain decimals for magnitudes in `[1e-4, 1e9)` and zero.
+///
+/// ```
+/// use skyfront_geometry::short_number;
+/// assert_eq!(short_number(1e308), "1e308");
+/// assert_eq!(short_number(-2.5e-7), "-2.5e-7");
+/// assert_eq!(short_number(1234.5), "1234.5");
+/// ```
+#[must_use]
+pub fn short_number(value: f64) -> String {
     let magnitude = value.abs();
     if value.is_finite() && magnitude != 0.0 && !(1e-4..1e9).contains(&magnitude) {
         format!("{value:e}")
@@ -435,7 +444,7 @@ mod tests {
 
     // Issue 15, defect 11: numbers in short form, never 300 digits.
     #[test]
-    fn huge_numbers_are_shown_short() {
+    fn huge_numbers_are_shown_short_number() {
         let error = Error::InvalidCellSize {
             axis: Axis::X,
             value: -1e300,

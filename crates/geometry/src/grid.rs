@@ -1160,28 +1160,131 @@ fn fill_value(
 fn compute_stats(heights: &[f64]) -> HeightStats {
     let mut min = f64::INFINITY;
     let mut max = f64::NEG_INFINITY;
-    // Kahan-Babuska (Neumaier) summation: a million cells of similar heights lose no digits.
-    let mut sum = 0.0_f64;
-    let mut compensation = 0.0_f64;
+    let mut sum = MeanSum::new(heights.len());
     for &h in heights {
         min = min.min(h);
         max = max.max(h);
-        let t = sum + h;
-        if sum.abs() >= h.abs() {
-            compensation += (sum - t) + h;
-        } else {
-            compensation += (h - t) + sum;
-        }
-        sum = t;
+        sum.add(h);
     }
-    // Rounding cannot push the mean outside [min, max].
-    let mean = ((sum + compensation) / heights.len().max(1) as f64).clamp(min, max);
-    HeightStats { min, max, mean }
+    HeightStats {
+        min,
+        max,
+        mean: sum.mean(min, max),
+    }
+}
+
+/// The mean of up to `capacity` finite values, without overflow: Kahan-Babuska (Neumaier)
+/// summation (a million cells of similar heights lose no digits) of the values scaled by
+/// `2^-k`, `2^k` the power of two above `capacity`, so that no partial sum can overflow (two
+/// cells of 1e308 sum to 2e308, whose mean is 1e308, not infinity or NaN). Scaling by a power
+/// of two is exact and commutes with every rounding of the sum and the division, so the mean is
+/// the one of the plain sum bit for bit wherever that sum does not overflow and no scaled value
+/// is subnormal (heights below about 1e-299 in magnitude, zero excepted; tested).
+pub(crate) struct MeanSum {
+    sum: f64,
+    compensation: f64,
+    count: usize,
+    /// `2^-k`.
+    scale: f64,
+}
+
+impl MeanSum {
+    /// An empty sum for at most `capacity` values.
+    pub(crate) fn new(capacity: usize) -> Self {
+        // `capacity <= 2^62` on any grid (checked sizes); the exponent stays far from 1023.
+        let k = capacity.max(1).next_power_of_two().trailing_zeros() as i32 + 1;
+        MeanSum {
+            sum: 0.0,
+            compensation: 0.0,
+            count: 0,
+            scale: 2f64.powi(-k),
+        }
+    }
+
+    /// Add one value.
+    #[inline]
+    pub(crate) fn add(&mut self, value: f64) {
+        let h = value * self.scale;
+        let t = self.sum + h;
+        if self.sum.abs() >= h.abs() {
+            self.compensation += (self.sum - t) + h;
+        } else {
+            self.compensation += (h - t) + self.sum;
+        }
+        self.sum = t;
+        self.count += 1;
+    }
+
+    /// The mean of the values added, kept within `[min, max]` (their least and greatest, which
+    /// rounding alone could overstep); NaN when none was added.
+    pub(crate) fn mean(&self, min: f64, max: f64) -> f64 {
+        if self.count == 0 {
+            return f64::NAN;
+        }
+        (((self.sum + self.compensation) / self.count as f64) / self.scale).clamp(min, max)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The plain Neumaier mean, as the statistics were computed before the scaled sum.
+    fn plain_mean(values: &[f64]) -> f64 {
+        let (mut sum, mut compensation) = (0.0_f64, 0.0_f64);
+        for &h in values {
+            let t = sum + h;
+            if sum.abs() >= h.abs() {
+                compensation += (sum - t) + h;
+            } else {
+                compensation += (h - t) + sum;
+            }
+            sum = t;
+        }
+        (sum + compensation) / values.len() as f64
+    }
+
+    /// Heights whose sum overflows have their true mean (hand-computed), never NaN or a
+    /// cancelled `0.5`: the QA cases of `skyfront dem info`.
+    #[test]
+    fn the_mean_of_huge_heights_does_not_overflow() {
+        let spec = GridSpec {
+            columns: 3,
+            rows: 2,
+            ..GridSpec::default()
+        };
+        let mean = |heights: Vec<f64>| HeightGrid::new(spec, heights).unwrap().stats().mean;
+        let both = mean(vec![1e308, 1e308, 3.0, 4.0, 5.0, 6.0]);
+        assert!((both - (1e308 / 3.0)).abs() <= 1e292, "{both}");
+        assert_eq!(mean(vec![1e308, -1e308, 3.0, 4.0, 5.0, 6.0]), 3.0);
+        assert_eq!(mean(vec![f64::MAX; 6]), f64::MAX);
+        assert_eq!(mean(vec![-f64::MAX; 6]), -f64::MAX);
+    }
+
+    proptest::proptest! {
+        /// Where the plain sum does not overflow, the scaled one gives its mean bit for bit
+        /// (the default plan's mean height and every planning grid's are unchanged).
+        #[test]
+        fn the_scaled_mean_is_the_plain_one_bit_for_bit(
+            values in proptest::collection::vec(
+                proptest::prop_oneof![
+                    -1e4f64..1e4,
+                    -1e300f64..1e300,
+                    proptest::strategy::Just(0.0),
+                    -1e-290f64..1e-290,
+                ],
+                1..200,
+            ),
+        ) {
+            let mut sum = MeanSum::new(values.len());
+            for &v in &values {
+                sum.add(v);
+            }
+            let (min, max) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+            let plain = plain_mean(&values).clamp(min, max);
+            proptest::prop_assert_eq!(sum.mean(min, max).to_bits(), plain.to_bits());
+        }
+    }
 
     /// The statistics are computed on first use, once, to the hand-computed values, and a
     /// grid whose statistics were asked for equals (and clones to) one whose were not.

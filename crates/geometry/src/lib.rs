@@ -81,7 +81,7 @@ pub use airspace::{Airspace, Footprint, Zone, ZoneError};
 pub use clearance::{ClearanceMethod, PathClearance, SegmentClearance};
 pub use crs::{Crs, CrsTransform, Hemisphere, check_geographic, check_no_antimeridian};
 pub use dem::{Dem, DemInfo, Extent, Resampling, dem_info};
-pub use error::{AscHeaderProblem, Axis, Error, Result};
+pub use error::{AscHeaderProblem, Axis, Error, Result, short_number};
 pub use frame::{LocalFrame, MAX_FRAME_LATITUDE};
 pub use geotiff::GeoTiffInfo;
 pub use grid::{

@@ -174,7 +174,12 @@ pub fn parse_time(text: &str) -> Result<std::time::Duration> {
     if seconds <= 0.0 {
         return Err(bad("is not positive"));
     }
-    std::time::Duration::try_from_secs_f64(seconds).map_err(|_| bad("is too long"))
+    let time = std::time::Duration::try_from_secs_f64(seconds).map_err(|_| bad("is too long"))?;
+    if time.is_zero() {
+        // Positive, but below the clock's nanosecond (`1e-300`).
+        return Err(bad("is shorter than a nanosecond"));
+    }
+    Ok(time)
 }
 
 fn invalid<T>(field: &'static str, reason: String) -> Result<T> {
@@ -448,6 +453,23 @@ mod tests {
         assert!(
             message.contains("population") && message.contains("ceiling"),
             "{message}"
+        );
+    }
+
+    /// A time that is positive but below the clock's nanosecond says so, not "must be
+    /// positive" from the optimiser (QA of 2026-12-25); a nanosecond itself passes.
+    #[test]
+    fn a_time_below_a_nanosecond_says_so() {
+        match parse_time("1e-300") {
+            Err(MissionError::InvalidConfig { field, reason }) => {
+                assert_eq!(field, "time");
+                assert!(reason.contains("shorter than a nanosecond"), "{reason}");
+            }
+            other => panic!("expected a refusal, got {other:?}"),
+        }
+        assert_eq!(
+            parse_time("1e-9").unwrap(),
+            std::time::Duration::from_nanos(1)
         );
     }
 

@@ -544,11 +544,6 @@ impl<'a> Planner<'a> {
             c.overwrite = overwrite;
         }
 
-        // The checks, in the order of the settings.
-        check_population(algorithm.population())?;
-        algorithm.validate()?;
-        check_stop(&stop, &algorithm)?;
-        check_threads(self.threads)?;
         let settings = PlanSettings {
             scenario,
             algorithm,
@@ -558,15 +553,9 @@ impl<'a> Planner<'a> {
             choices,
             checkpoint,
         };
-        check_choices(&settings.rules())?;
-        // The scenario's own checks, then the run's memory for it.
-        settings.scenario.validate()?;
-        check_memory(&settings.scenario, settings.algorithm.population())?;
-        if let Some(c) = &settings.checkpoint
-            && c.every == 0
-        {
-            return Err(invalid("checkpoint_every", "must be at least 1".into()));
-        }
+        // A resumed plan's given settings against its checkpoint's first: a setting that
+        // disagrees is named as such, not refused for what it lacks alone (`--resume FILE
+        // --time 5` is another stopping rule than the checkpoint's, not a rule without T_max).
         if let Some(resumed) = &self.resumed {
             let here = recorded_of(&settings)?;
             if let Some(Difference {
@@ -582,6 +571,20 @@ impl<'a> Planner<'a> {
                     given: here,
                 });
             }
+        }
+        // The checks, in the order of the settings.
+        check_population(settings.algorithm.population())?;
+        check_algorithm(&settings.algorithm)?;
+        check_stop(&settings.stop, &settings.algorithm)?;
+        check_threads(self.threads)?;
+        check_choices(&settings.rules())?;
+        // The scenario's own checks, then the run's memory for it.
+        settings.scenario.validate()?;
+        check_memory(&settings.scenario, settings.algorithm.population())?;
+        if let Some(c) = &settings.checkpoint
+            && c.every == 0
+        {
+            return Err(invalid("checkpoint_every", "must be at least 1".into()));
         }
         Ok(settings)
     }
@@ -607,6 +610,28 @@ impl<'a> Planner<'a> {
     }
 }
 
+/// The algorithm's own checks, a parameter the planner sets named as the planner's setting
+/// (`population`, `reserve`), not as the optimiser's field (`population_size`,
+/// `feasible_capacity`): the CLI and Python give them as `--population`/`population=` and
+/// `--reserve`/`reserve=`.
+fn check_algorithm(algorithm: &Algorithm) -> Result<()> {
+    use skyfront_moo::MooError::InvalidParameter;
+    algorithm.validate().map_err(|error| match error {
+        MissionError::Moo(InvalidParameter { name, reason }) => match name {
+            "population_size" | "swarm_size" => MissionError::InvalidConfig {
+                field: "population",
+                reason,
+            },
+            "feasible_capacity" | "infeasible_capacity" => MissionError::InvalidConfig {
+                field: "reserve",
+                reason,
+            },
+            _ => MissionError::Moo(InvalidParameter { name, reason }),
+        },
+        other => other,
+    })
+}
+
 /// The stopping rule's checks ([`Planner::validate`]).
 fn check_stop(stop: &Termination, algorithm: &Algorithm) -> Result<()> {
     let invalid = |reason: String| MissionError::InvalidConfig {
@@ -618,6 +643,20 @@ fn check_stop(stop: &Termination, algorithm: &Algorithm) -> Result<()> {
         check_generations(generations)?;
     }
     if let Algorithm::BbCmopso(params) = algorithm {
+        let fixed = matches!(
+            params.horizon,
+            skyfront_moo::bbcmopso::IterationHorizon::Iterations(_)
+        );
+        if !fixed && stop.max_evaluations().is_none() && stop.max_generations().is_none() {
+            // The optimiser's own message names its Rust parameter; a planner's user (the CLI,
+            // Python) needs the way out in the plan's own terms.
+            return Err(invalid(
+                "a wall-time limit alone gives BB-CMOPSO no T_max for its schedules (the paper's \
+                 p_sl(t) and p_m(t), derived from a generation or evaluation limit): add a \
+                 generation or evaluation limit beside it, or plan with NSGA-II"
+                    .to_owned(),
+            ));
+        }
         params
             .iteration_horizon(stop.max_evaluations(), stop.max_generations())
             .map_err(|e| invalid(e.to_string()))?;
@@ -1011,12 +1050,35 @@ mod tests {
             field(paper().stop(Termination::Generations(MAX_GENERATIONS + 1))),
             "generations"
         );
-        // BB-CMOPSO derives T_max from a generation or evaluation limit.
+        // BB-CMOPSO derives T_max from a generation or evaluation limit, and says so.
         assert_eq!(
             field(paper().stop(Termination::WallTime(std::time::Duration::from_secs(1)))),
             "stop"
         );
+        match paper()
+            .stop(Termination::WallTime(std::time::Duration::from_secs(1)))
+            .validate()
+        {
+            Err(MissionError::InvalidConfig { reason, .. }) => {
+                assert!(
+                    reason.contains("add a generation or evaluation limit"),
+                    "{reason}"
+                );
+                assert!(!reason.contains("IterationHorizon"), "{reason}");
+            }
+            other => panic!("expected a refusal, got {other:?}"),
+        }
         assert_eq!(field(paper().threads(0)), "threads");
+        // The optimiser's own checks, named as the planner's settings (QA of 2026-12-25).
+        assert_eq!(field(paper().reserve(0)), "reserve");
+        assert_eq!(
+            field(
+                paper()
+                    .algorithm_kind(skyfront_moo::AlgorithmKind::Nsga2)
+                    .population(1)
+            ),
+            "population"
+        );
         assert_eq!(
             field(
                 paper()

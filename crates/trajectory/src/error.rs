@@ -5,12 +5,7 @@ use std::path::PathBuf;
 /// A number in short form for messages: `1e308` rather than its 309 digits; plain decimals
 /// for ordinary magnitudes.
 pub(crate) fn short(value: f64) -> String {
-    let magnitude = value.abs();
-    if value.is_finite() && magnitude != 0.0 && !(1e-4..1e9).contains(&magnitude) {
-        format!("{value:e}")
-    } else {
-        format!("{value}")
-    }
+    skyfront_geometry::short_number(value)
 }
 
 /// [`short`] of `value` rounded to 6 significant digits, for computed numbers (a terrain

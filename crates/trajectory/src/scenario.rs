@@ -172,7 +172,8 @@ pub struct GeographicOrigin {
 
 impl GeographicOrigin {
     /// Checks that the origin can anchor a map: finite, latitude strictly inside (-89, 89)
-    /// degrees (the east-west scale blows up at the poles), longitude in [-180, 180].
+    /// degrees (the east-west scale blows up at the poles), longitude in [-180, 180], altitude
+    /// in [[`MIN_ORIGIN_ALTITUDE`], [`MAX_ORIGIN_ALTITUDE`]] metres.
     ///
     /// # Errors
     /// [`TrajectoryError::InvalidField`] naming `plan.geographic_origin.<field>`.
@@ -191,9 +192,26 @@ impl GeographicOrigin {
                 "must lie in [-180, 180] degrees",
             ));
         }
-        finite_field("plan.geographic_origin.altitude", self.altitude)
+        // A mission file holds `altitude + planar height` as metres above mean sea level:
+        // 1e308 would be written as such (QA of 2026-12-25). The range runs from below the
+        // lowest dry land (the Dead Sea shore, -430 m) to well above the highest ground.
+        if !(self.altitude.is_finite()
+            && (MIN_ORIGIN_ALTITUDE..=MAX_ORIGIN_ALTITUDE).contains(&self.altitude))
+        {
+            return Err(invalid(
+                "plan.geographic_origin.altitude",
+                self.altitude,
+                "must lie in [-1000, 20000] metres above mean sea level",
+            ));
+        }
+        Ok(())
     }
 }
+
+/// The lowest [`GeographicOrigin::altitude`], metres above mean sea level.
+pub const MIN_ORIGIN_ALTITUDE: f64 = -1_000.0;
+/// The highest [`GeographicOrigin::altitude`], metres above mean sea level.
+pub const MAX_ORIGIN_ALTITUDE: f64 = 20_000.0;
 
 /// The planning space `[x_min, x_max] x [y_min, y_max] x [h_min, h_max]`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -1521,6 +1539,37 @@ mod tests {
     fn unknown_plan_keys_are_parse_errors() {
         let error = Scenario::from_toml_str("[plan]\nunknown = 1\n").unwrap_err();
         assert!(error.to_string().contains("unknown"), "{error}");
+    }
+
+    /// An origin altitude that a mission file would carry as 309 digits, or below any land, is
+    /// refused naming its field; the ends of the range are accepted.
+    #[test]
+    fn an_origin_altitude_out_of_range_names_its_field() {
+        let mut scenario = Scenario::paper();
+        for (altitude, ok) in [
+            (1e308, false),
+            (20_000.5, false),
+            (-1_000.5, false),
+            (f64::NAN, false),
+            (20_000.0, true),
+            (-1_000.0, true),
+            (400.0, true),
+        ] {
+            scenario.plan.geographic_origin = Some(GeographicOrigin {
+                latitude: 47.0,
+                longitude: 8.0,
+                altitude,
+            });
+            match scenario.validate() {
+                Ok(()) => assert!(ok, "{altitude} accepted"),
+                Err(TrajectoryError::InvalidField { field, reason, .. }) => {
+                    assert!(!ok, "{altitude} refused");
+                    assert_eq!(field, "plan.geographic_origin.altitude");
+                    assert!(reason.contains("[-1000, 20000] metres"), "{reason}");
+                }
+                Err(other) => panic!("expected InvalidField, got {other:?}"),
+            }
+        }
     }
 
     #[test]
