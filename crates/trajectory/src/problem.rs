@@ -970,6 +970,28 @@ impl TrajectoryProblem {
                 });
             }
         }
+        // A node off a terrain that refuses outside points is named itself: the checks along
+        // the segments would name the first point sampled off it, between two of the user's
+        // nodes (`(110, 50)` for a node at `(150, 50)`). Inside a rectangle a segment between
+        // two nodes inside stays inside.
+        let grid = &self.terrain;
+        if grid.outside_policy() == skyfront_geometry::OutsidePolicy::Error
+            && let Some(node) = path
+                .iter()
+                .find(|p| !grid.contains_within_rounding(p.x, p.y))
+        {
+            let (low, high) = (grid.spec().origin, grid.max_corner());
+            return Err(TrajectoryError::Geometry(
+                skyfront_geometry::Error::OutsideExtent {
+                    x: node.x,
+                    y: node.y,
+                    x_min: low.x,
+                    x_max: high.x,
+                    y_min: low.y,
+                    y_max: high.y,
+                },
+            ));
+        }
         let mut report = ConstraintReport::default();
         let mut coefficients = vec![0.0; self.threat.len()];
         let sums = self.visit_path(path, &mut coefficients, true, &mut report)?;

@@ -379,3 +379,24 @@ mod kernels {
         }
     }
 }
+
+/// A node off the terrain (whose outside policy is an error) is named itself, not the first
+/// point sampled off it between two nodes (QA of 2026-12-25: a node at (150, 50) was
+/// reported as (110, 50), one at (-0.5, 50) as (-0.05, 5)).
+#[test]
+fn a_node_off_the_terrain_is_named_itself() {
+    let problem = TrajectoryProblem::new(Scenario::paper()).unwrap();
+    let (start, target) = (Point3::new(0.0, 0.0, 0.5), Point3::new(100.0, 100.0, 0.5));
+    for (node, x, y) in [
+        (Point3::new(150.0, 50.0, 2.0), 150.0, 50.0),
+        (Point3::new(-0.5, 50.0, 2.0), -0.5, 50.0),
+    ] {
+        let path = [start, Point3::new(50.0, 50.0, 2.0), node, target];
+        match problem.evaluate_path(&path).unwrap_err() {
+            skyfront_trajectory::TrajectoryError::Geometry(
+                skyfront_geometry::Error::OutsideExtent { x: ex, y: ey, .. },
+            ) => assert_eq!((ex, ey), (x, y)),
+            other => panic!("{other}"),
+        }
+    }
+}
