@@ -88,7 +88,8 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     checkpoint: Option<PathBuf>,
     /// Replace the existing checkpoint FILE even when it is not a checkpoint of this plan
-    /// (never a folder, link, FIFO or device, the scenario file or its terrain).
+    /// (never a folder, link, FIFO or device, the scenario file, or a file the scenario reads:
+    /// its DEM, the DEM's .prj, its zone file).
     #[arg(long)]
     overwrite_checkpoint: bool,
     /// Generations between two checkpoints [default: 50, or the resumed checkpoint's].
@@ -96,7 +97,8 @@ pub struct Args {
     checkpoint_every: Option<usize>,
     /// Continue the run checkpointed in FILE with the settings it records (no other option
     /// is needed; one given must agree); the files written are those of the uninterrupted
-    /// run. Checkpoints go on to FILE, or to `--checkpoint` if given.
+    /// run. The scenario's DEM, .prj and zone file must be those the checkpointed run read
+    /// (their digests are recorded). Checkpoints go on to FILE, or to `--checkpoint` if given.
     #[arg(long, value_name = "FILE")]
     resume: Option<PathBuf>,
 }

@@ -955,7 +955,7 @@ fn issue_26_1_checkpoint_replaces_only_a_checkpoint_of_this_plan() {
     assert!(
         std::fs::read(&notes)
             .unwrap()
-            .starts_with(b"skyfront-plan-checkpoint 2 ")
+            .starts_with(b"skyfront-plan-checkpoint 3 ")
     );
     // A checkpoint of this plan is replaced; one of another plan (another seed) is not.
     let output = tiny_checkpointed_plan(root, &scenario, &notes, "1")
@@ -989,6 +989,150 @@ fn issue_26_1_the_terrain_file_is_never_a_checkpoint() {
         .unwrap();
     assert_error(&output, &["d.asc", "is the scenario's terrain file"]);
     assert_eq!(std::fs::read(&dem).unwrap(), before);
+}
+
+/// The Jacksboro fixture in `dir` with its own DEM, `.prj` and zone file (`jzz.toml`, the QA
+/// scenario: `jacksboro.toml` plus `[airspace] file = "jacksboro_zones.geojson"`).
+fn jacksboro_with_zones(dir: &Path) -> PathBuf {
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let geometry = manifest.join("../geometry/tests/fixtures");
+    let mission = manifest.join("../mission/tests/fixtures");
+    std::fs::copy(geometry.join("jacksboro_dem.asc"), dir.join("dem.asc")).unwrap();
+    std::fs::copy(geometry.join("jacksboro_dem.prj"), dir.join("dem.prj")).unwrap();
+    std::fs::copy(
+        mission.join("jacksboro_zones.geojson"),
+        dir.join("jacksboro_zones.geojson"),
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(mission.join("jacksboro.toml"))
+        .unwrap()
+        .replace(
+            "path = \"../../../geometry/tests/fixtures/jacksboro_dem.asc\"",
+            "path = \"dem.asc\"",
+        );
+    let scenario = dir.join("jzz.toml");
+    std::fs::write(
+        &scenario,
+        text + "\n[airspace]\nfile = \"jacksboro_zones.geojson\"\n",
+    )
+    .unwrap();
+    scenario
+}
+
+fn jacksboro_plan(dir: &Path, scenario: &Path, out: &str) -> Command {
+    let mut command = skyfront();
+    command
+        .args(["plan", "--population", "20", "--iterations", "3"])
+        .args(["--threads", "2", "--scenario"])
+        .arg(scenario)
+        .arg("--out")
+        .arg(dir.join(out));
+    command
+}
+
+/// QA defect 3: `--checkpoint jacksboro_zones.geojson --overwrite-checkpoint` replaced the
+/// scenario's zone file with a checkpoint (the next plan failed: not a GeoJSON file). Every
+/// file the scenario reads is refused, the flag or not, and left as it was.
+#[test]
+fn qa_3_no_input_file_of_the_scenario_is_ever_a_checkpoint() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = jacksboro_with_zones(dir.path());
+    for (name, what) in [
+        ("jacksboro_zones.geojson", "is the scenario's zone file"),
+        ("dem.asc", "is the scenario's terrain file"),
+        ("dem.prj", "is the scenario's terrain file's .prj sidecar"),
+    ] {
+        let path = dir.path().join(name);
+        let before = std::fs::read(&path).unwrap();
+        let output = jacksboro_plan(dir.path(), &scenario, "jo3")
+            .arg("--checkpoint")
+            .arg(&path)
+            .arg("--overwrite-checkpoint")
+            .output()
+            .unwrap();
+        assert_error(&output, &[name, what, "give another checkpoint path"]);
+        assert_eq!(std::fs::read(&path).unwrap(), before, "{name} changed");
+    }
+    assert!(!dir.path().join("jo3").exists());
+    // The scenario still plans.
+    let output = jacksboro_plan(dir.path(), &scenario, "jo3")
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
+/// QA defect 4: a plan resumed after its DEM was raised by 100 planned over the new heights
+/// and wrote other objectives, silently. The checkpoint records the DEM's digest and the
+/// resumed plan refuses the changed DEM in one line naming it and the way out; restored, it
+/// resumes to the uninterrupted run's files.
+#[test]
+fn qa_4_a_resume_over_a_changed_dem_is_refused_naming_the_dem() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = jacksboro_with_zones(dir.path());
+    let checkpoint = dir.path().join("jr.ck");
+    let output = jacksboro_plan(dir.path(), &scenario, "jr")
+        .arg("--checkpoint")
+        .arg(&checkpoint)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let dem = dir.path().join("dem.asc");
+    let original = std::fs::read_to_string(&dem).unwrap();
+    let raised: Vec<String> = original
+        .lines()
+        .map(|line| {
+            if line.starts_with(|c: char| c.is_ascii_alphabetic()) {
+                line.to_owned()
+            } else {
+                line.split_whitespace()
+                    .map(|v| (v.parse::<f64>().unwrap() + 100.0).to_string())
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            }
+        })
+        .collect();
+    std::fs::write(&dem, raised.join("\n") + "\n").unwrap();
+    let resume = |out: &str| {
+        let mut command = skyfront();
+        command
+            .args(["plan", "--resume"])
+            .arg(&checkpoint)
+            .arg("--out")
+            .arg(dir.path().join(out));
+        command.output().unwrap()
+    };
+    let output = resume("jr3");
+    assert_error(
+        &output,
+        &[
+            "jr.ck",
+            "terrain file",
+            "dem.asc",
+            "has changed since the checkpoint was written",
+            "restore it",
+            "start a new plan",
+        ],
+    );
+    assert!(!dir.path().join("jr3").exists());
+    std::fs::write(&dem, original).unwrap();
+    let output = resume("jr3");
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert_eq!(
+        std::fs::read(dir.path().join("jr3/front.csv")).unwrap(),
+        std::fs::read(dir.path().join("jr/front.csv")).unwrap()
+    );
 }
 
 #[test]

@@ -205,6 +205,18 @@ impl Dem {
         Ok(format!("fnv1a64:{:016x}", hash.finish()))
     }
 
+    /// The `.prj` sidecar that [`Dem::load`] and [`Dem::digest`] read with the DEM file `path`:
+    /// for an `.asc`, the file of the same stem with the extension `.prj` or `.PRJ` if one
+    /// exists; `None` otherwise (a GeoTIFF states its CRS in its GeoKeys).
+    pub fn sidecar(path: impl AsRef<Path>) -> Option<PathBuf> {
+        let path = path.as_ref();
+        let is_asc = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| e.eq_ignore_ascii_case("asc"));
+        if is_asc { sidecar(path) } else { None }
+    }
+
     /// [`Error::NoDataCells`] for a file refused for its no-data cells: read again with them
     /// filled, to count them and find the data's bounding box (`None` if that fails).
     fn no_data_error(path: &Path, options: &ReadOptions, crs: Option<Crs>) -> Option<Error> {

@@ -90,7 +90,8 @@ pub use grid::{
 };
 pub use pyramid::MaxPyramid;
 pub use source::{
-    MAX_DEM_FILE_BYTES, MAX_SIDECAR_BYTES, ReadOptions, open_regular_file, read_regular_file,
+    MAX_DEM_FILE_BYTES, MAX_SIDECAR_BYTES, ReadOptions, file_digest, open_regular_file,
+    read_regular_file,
 };
 pub use terrain::{CellSampling, GaussianPeak, MAX_PEAK_COUNT, PeakTerrain, RandomTerrainParams};
 pub use threat::{

@@ -99,6 +99,19 @@ pub fn read_regular_file(path: &Path, limit: u64) -> Result<Vec<u8>> {
     Ok(bytes)
 }
 
+/// The content digest of a file checked by [`open_regular_file`] of at most `limit` bytes:
+/// the FNV-1a 64 hash of its bytes, written `"fnv1a64:"` and 16 lowercase hexadecimal digits
+/// (the form of [`crate::Dem::digest`]). Read in blocks, never whole in memory.
+///
+/// # Errors
+/// As [`open_regular_file`]; [`Error::Io`] when a read fails; [`Error::InputFile`] when the
+/// file grows past `limit` while it is read.
+pub fn file_digest(path: &Path, limit: u64) -> Result<String> {
+    let mut hash = Fnv1a64::default();
+    hash.file(path, limit)?;
+    Ok(format!("fnv1a64:{:016x}", hash.finish()))
+}
+
 /// The FNV-1a 64 hash (Fowler, Noll, Vo; offset basis `0xcbf29ce484222325`, prime
 /// `0x100000001b3`) of a stream of bytes: [`crate::Dem::digest`].
 #[derive(Debug, Clone, Copy)]
@@ -175,5 +188,16 @@ mod tests {
         hash.update(b"foo");
         hash.update(b"bar");
         assert_eq!(hash.finish(), of(b"foobar"));
+    }
+
+    #[test]
+    fn a_file_digest_is_the_hash_of_its_bytes() {
+        let dir = std::env::temp_dir();
+        let path = dir.join(format!("skyfront-digest-{}.geojson", std::process::id()));
+        std::fs::write(&path, b"foobar").unwrap();
+        assert_eq!(file_digest(&path, 100).unwrap(), "fnv1a64:85944171f73967e8");
+        assert!(file_digest(&path, 3).is_err());
+        assert!(file_digest(&dir, 100).is_err());
+        std::fs::remove_file(&path).unwrap();
     }
 }

@@ -12,20 +12,25 @@ use skyfront_trajectory::decision::ChoiceRule;
 use crate::build::RecordedFront;
 use crate::config::{Algorithm, DEFAULT_CHECKPOINT_EVERY};
 use crate::error::{MissionError, Result};
+use crate::inputs::InputDigest;
 
 /// The first word of a plan checkpoint file.
 pub const PLAN_CHECKPOINT_MAGIC: &str = "skyfront-plan-checkpoint";
 
-/// The plan checkpoint format version this build writes; it reads this one and version 1.
-pub const PLAN_CHECKPOINT_VERSION: u32 = 2;
+/// The plan checkpoint format version this build writes; it reads this one and versions 1 and
+/// 2, which record no digest of the scenario's input files: those resume only a scenario that
+/// reads no file (no DEM, no zone file), any other is refused.
+pub const PLAN_CHECKPOINT_VERSION: u32 = 3;
 
 /// Where and how often a plan writes its checkpoint (one file, replaced atomically: written
 /// beside it, then renamed, so that a crash or `kill -9` leaves the previous one intact).
 ///
 /// Before the run, an existing `path` is checked: it is replaced only when it is a regular
 /// file holding a checkpoint of the same plan (its header and identity say so), or when
-/// `overwrite` is set; a folder, a symbolic link, a FIFO or a device is never replaced, nor
-/// the scenario's terrain file or its `.prj` ([`MissionError::Checkpoint`]).
+/// `overwrite` is set; a folder, a symbolic link, a FIFO or a device is never replaced, nor,
+/// even with `overwrite`, a file the scenario reads: its terrain file, the terrain file's
+/// `.prj` sidecar (either spelling, existing or not) and its zone file (`airspace.file`), the
+/// same file or the same name in the same folder ([`MissionError::Checkpoint`]).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Checkpointing {
     /// The checkpoint file.
@@ -151,16 +156,16 @@ pub(crate) fn check_target(
         path: path.clone(),
         reason,
     };
-    if let skyfront_trajectory::scenario::TerrainSource::File { path: dem, .. } = &scenario.terrain
-    {
-        let dem = scenario.resolve_path(dem);
-        for protected in [dem.clone(), dem.with_extension("prj")] {
-            if same_file(path, &protected) {
-                return Err(refused(format!(
-                    "is the scenario's terrain file {}; give another checkpoint path",
-                    protected.display()
-                )));
-            }
+    // Whatever `overwrite` says: the checkpoint would destroy an input of the scenario.
+    for input in crate::inputs::protected(scenario) {
+        if crate::inputs::same_place(path, &input.path) {
+            return Err(refused(format!(
+                "is the scenario's {} {} ({}), which is never replaced by a checkpoint (not \
+                 even when asked to overwrite); give another checkpoint path",
+                input.what(),
+                input.path.display(),
+                input.named_by()
+            )));
         }
     }
     let metadata = match std::fs::symlink_metadata(path) {
@@ -225,6 +230,11 @@ pub(crate) struct Recorded {
     pub scenario: serde_json::Value,
     /// The folder its relative terrain paths start from, made absolute.
     pub base_dir: Option<PathBuf>,
+    /// The digests of the files the scenario read (format 3; `None`: an older format, which
+    /// records none). Not a setting: a plan whose files changed is the same plan, and a
+    /// resumed one refuses them ([`crate::inputs::check`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inputs: Option<Vec<InputDigest>>,
 }
 
 /// A setting in which two plans differ.
@@ -389,6 +399,7 @@ impl From<IdentityV1> for Recorded {
             checkpoint_every: DEFAULT_CHECKPOINT_EVERY,
             scenario: v1.scenario,
             base_dir: None,
+            inputs: None,
         }
     }
 }
@@ -432,7 +443,7 @@ fn fnv1a64(bytes: &[u8]) -> u64 {
     })
 }
 
-/// A plan checkpoint: a header line `skyfront-plan-checkpoint 2 <body bytes> <FNV-1a 64>`,
+/// A plan checkpoint: a header line `skyfront-plan-checkpoint 3 <body bytes> <FNV-1a 64>`,
 /// the plan's JSON body (settings and history), then the optimiser's skyfront-moo checkpoint.
 pub(crate) fn encode(settings: &Recorded, history: &History, run: &[u8]) -> Result<Vec<u8>> {
     let body = serde_json::to_vec(&BodyRef { settings, history })?;
@@ -450,7 +461,7 @@ pub(crate) fn encode(settings: &Recorded, history: &History, run: &[u8]) -> Resu
 
 /// The header line of a plan checkpoint.
 struct Header {
-    /// The format version (1 or 2).
+    /// The format version (1 to [`PLAN_CHECKPOINT_VERSION`]).
     version: u32,
     /// Bytes of the header line, its line break included.
     line_len: usize,
@@ -525,6 +536,12 @@ pub(crate) fn decode(bytes: &[u8]) -> std::result::Result<(Body, &[u8]), String>
         }
     } else {
         let v2: BodyV2 = serde_json::from_slice(body).map_err(malformed)?;
+        if version >= 3 && v2.settings.inputs.is_none() {
+            return Err(
+                "malformed body: settings have no `inputs` (the digests of the scenario's files)"
+                    .into(),
+            );
+        }
         Body {
             settings: v2.settings,
             history: v2.history,

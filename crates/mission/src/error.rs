@@ -131,6 +131,27 @@ pub enum MissionError {
         /// Why it is refused, e.g. "written by a plan with algorithm nsga2, this one is bb-cmopso".
         reason: String,
     },
+    /// A file the scenario of a resumed plan reads (its DEM, the DEM's `.prj` sidecar, its zone
+    /// file) is not the one the checkpointed run read: its digest differs from the one the
+    /// checkpoint records, it has appeared or gone, or it can no longer be read. The resumed
+    /// run would not give the uninterrupted run's results, so it is refused.
+    #[error(
+        "checkpoint {}: the scenario's {what} {} ({field}) {change}; restore it as it was when the checkpoint was written, or start a new plan instead of resuming this one",
+        checkpoint.display(),
+        file.display()
+    )]
+    InputChanged {
+        /// The checkpoint file resumed.
+        checkpoint: PathBuf,
+        /// What the file is: "terrain file", "terrain file's .prj sidecar", "zone file".
+        what: &'static str,
+        /// The scenario field that names it, e.g. `terrain.path`.
+        field: String,
+        /// The file, as the resumed plan resolves it.
+        file: PathBuf,
+        /// What happened to it, e.g. "has changed since the checkpoint was written (...)".
+        change: String,
+    },
     /// A setting given to a resumed plan ([`crate::Planner::resume`]) differs from the one the
     /// checkpoint was written with (a resumed plan takes every setting from its checkpoint;
     /// one given must agree).

@@ -66,6 +66,7 @@ pub mod error;
 pub mod files;
 pub mod flight;
 pub mod geo;
+mod inputs;
 pub mod output;
 pub mod planner;
 #[cfg(feature = "plot")]

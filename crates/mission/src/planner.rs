@@ -27,6 +27,7 @@ use crate::config::{
     check_generations, check_memory, check_population, check_threads, resolved_threads,
 };
 use crate::error::{MissionError, Result};
+use crate::inputs;
 use crate::result::{PlanResult, ReserveCapacity, RunSettings};
 
 type Rng = Xoshiro256PlusPlus;
@@ -288,6 +289,11 @@ impl<'a> Planner<'a> {
     /// A format-1 checkpoint recorded the scenario without its `[plan]` table and no decision
     /// rules: give the scenario again ([`Planner::scenario`]) for its choices and origin.
     ///
+    /// The files the scenario reads (its DEM, the DEM's `.prj`, its zone file) must be those
+    /// the checkpointed run read: the checkpoint records their digests, and
+    /// [`Planner::run`] refuses any that changed ([`MissionError::InputChanged`]). A checkpoint
+    /// of format 1 or 2 records none: it resumes only a scenario that reads no file.
+    ///
     /// # Errors
     /// [`MissionError::File`] when it cannot be read; [`MissionError::Checkpoint`] for a file
     /// that is not a plan checkpoint, is truncated or corrupted, or of an unknown format
@@ -434,7 +440,8 @@ impl<'a> Planner<'a> {
     }
 
     /// Replaces an existing regular file at the checkpoint's path even when it is not a
-    /// checkpoint of this plan ([`Checkpointing::overwrite`]).
+    /// checkpoint of this plan ([`Checkpointing::overwrite`]); never a file the scenario reads
+    /// (the scenario's DEM, its `.prj`, its zone file).
     #[must_use]
     pub fn overwrite_checkpoint(mut self, overwrite: bool) -> Self {
         self.given.overwrite_checkpoint = Some(overwrite);
@@ -597,7 +604,10 @@ impl<'a> Planner<'a> {
     ///
     /// # Errors
     /// As [`Planner::validate`]; [`MissionError::Checkpoint`] for a checkpoint target that is
-    /// not replaced or a checkpoint whose optimiser state does not resume;
+    /// not replaced (a file the scenario reads never is), a checkpoint whose optimiser state
+    /// does not resume, or one of format 1 or 2 for a scenario that reads files;
+    /// [`MissionError::InputChanged`] for a resumed plan whose DEM, `.prj` or zone file is not
+    /// the one the checkpointed run read;
     /// [`MissionError::Trajectory`] for an invalid scenario or `[plan]` table;
     /// [`MissionError::NoFeasibleTrajectory`] when the run finds none; the optimiser's
     /// errors, e.g. a checkpoint that cannot be written.
@@ -643,6 +653,7 @@ fn recorded_of(settings: &PlanSettings) -> Result<Recorded> {
             .map_or(DEFAULT_CHECKPOINT_EVERY, |c| c.every),
         scenario: Recorded::scenario_value(&settings.scenario)?,
         base_dir,
+        inputs: None,
     })
 }
 
@@ -824,7 +835,7 @@ fn execute<'a>(
     users: Vec<Box<dyn PlanObserver + Send + 'a>>,
 ) -> Result<PlanResult> {
     let scenario = &settings.scenario;
-    let recorded = recorded_of(&settings)?;
+    let mut recorded = recorded_of(&settings)?;
     let (history, from) = match &resumed {
         Some(r) => {
             let (body, run) = decode(&r.bytes).map_err(|reason| MissionError::Checkpoint {
@@ -847,8 +858,45 @@ fn execute<'a>(
             threads,
             message: e.to_string(),
         })?;
+    // The files the scenario reads (DEM, .prj, zone file), by digest: recorded in the
+    // checkpoints; a resumed plan refuses files other than those its checkpoint's run read.
+    let resumed_inputs = match &resumed {
+        Some(r) => Some((
+            r.path.as_path(),
+            inputs::recorded(r.recorded.inputs.as_deref(), scenario, &r.path)?,
+        )),
+        None => None,
+    };
+    // Taken before the problem reads the files (a file changed in between is then refused on
+    // resume, rather than planned over); the DEM's comes from the build when it computes one.
+    let before =
+        (settings.checkpoint.is_some() || resumed.is_some()).then(|| inputs::before_load(scenario));
+    if let (Some((path, there)), Some(found)) = (resumed_inputs, &before) {
+        inputs::check_before_load(there, found, scenario, path)?;
+    }
     // Built on the run's pool: the paper terrain's rasterisation shares its threads.
-    let problem = pool.install(|| TrajectoryProblem::new(scenario.clone()))?;
+    let problem = match pool.install(|| TrajectoryProblem::new(scenario.clone())) {
+        Ok(problem) => problem,
+        Err(error) => {
+            // A resumed plan's files that no longer read: say that they changed, if they did.
+            if let Some((path, there)) = resumed_inputs
+                && let Some(changed) = inputs::diagnose(there, scenario, path)
+            {
+                return Err(changed);
+            }
+            return Err(error.into());
+        }
+    };
+    if let Some(before) = before {
+        let mut found = before.map_err(inputs::Unreadable::into_error)?;
+        if let Some(dem) = inputs::from_load(scenario, problem.scenario()) {
+            found.insert(0, dem);
+        }
+        if let Some((path, there)) = resumed_inputs {
+            inputs::check(there, &found, path)?;
+        }
+        recorded.inputs = Some(found);
+    }
     if problem.georeference().is_some() || scenario.plan.geographic_origin.is_some() {
         // The mission's home and landing point, before the optimiser's time is spent.
         crate::flight::check_mission(scenario, &problem)?;

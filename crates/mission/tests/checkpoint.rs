@@ -185,11 +185,12 @@ fn split(bytes: &[u8]) -> (String, serde_json::Value, Vec<u8>) {
 }
 
 /// A checkpoint of format version 1 (identity: algorithm, population, iterations, seed and the
-/// scenario without its `[plan]` table) still resumes, to the same files.
+/// scenario without its `[plan]` table) still resumes, to the same files, and so does one of
+/// format 2 (no digests of input files): the paper's scenario reads no file.
 #[test]
-fn a_format_1_checkpoint_still_resumes() {
+fn a_format_1_or_2_checkpoint_still_resumes() {
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("v2.checkpoint");
+    let path = dir.path().join("v3.checkpoint");
     let whole = files(&planner(AlgorithmKind::BbCmopso).run().unwrap());
     planner(AlgorithmKind::BbCmopso)
         .checkpoint(&path, 4)
@@ -198,9 +199,10 @@ fn a_format_1_checkpoint_still_resumes() {
         .unwrap();
     let (header, body, run) = split(&std::fs::read(&path).unwrap());
     assert!(
-        header.starts_with("skyfront-plan-checkpoint 2 "),
+        header.starts_with("skyfront-plan-checkpoint 3 "),
         "{header}"
     );
+    assert_eq!(body["settings"]["inputs"], serde_json::json!([]));
     let v1 = serde_json::json!({
         "identity": {
             "algorithm": "bb-cmopso",
@@ -223,6 +225,22 @@ fn a_format_1_checkpoint_still_resumes() {
     let old = dir.path().join("v1.checkpoint");
     std::fs::write(&old, bytes).unwrap();
     let resumed = Planner::resume(&old).unwrap().threads(2).run().unwrap();
+    assert_same_files(&files(&resumed), &whole);
+
+    let mut v2 = body.clone();
+    v2["settings"].as_object_mut().unwrap().remove("inputs");
+    let v2 = serde_json::to_vec(&v2).unwrap();
+    let mut bytes = format!(
+        "skyfront-plan-checkpoint 2 {} {:016x}\n",
+        v2.len(),
+        fnv1a64(&v2)
+    )
+    .into_bytes();
+    bytes.extend_from_slice(&v2);
+    bytes.extend_from_slice(&run);
+    let old = dir.path().join("v2.checkpoint");
+    std::fs::write(&old, bytes).unwrap();
+    let resumed = Planner::resume(&old).unwrap().run().unwrap();
     assert_same_files(&files(&resumed), &whole);
 }
 
@@ -309,11 +327,11 @@ fn checkpoints_of_another_plan_or_damaged_are_refused() {
     }
     std::fs::write(&damaged, b"{\"not\": \"a checkpoint\"}\n").unwrap();
     assert!(refusal(&damaged).starts_with("not a skyfront plan checkpoint"));
-    let newer = String::from_utf8_lossy(&bytes).replacen(" 2 ", " 3 ", 1);
+    let newer = String::from_utf8_lossy(&bytes).replacen(" 3 ", " 4 ", 1);
     std::fs::write(&damaged, newer.as_bytes()).unwrap();
     assert_eq!(
         refusal(&damaged),
-        "format version 3, this build reads versions 1 to 2"
+        "format version 4, this build reads versions 1 to 3"
     );
     // A missing file is a file error.
     assert!(matches!(

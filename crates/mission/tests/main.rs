@@ -5,4 +5,5 @@
 //! none is forgotten.
 
 mod checkpoint;
+mod checkpoint_inputs;
 mod geographic;
