@@ -181,12 +181,19 @@ fn output_files(report: &BenchmarkReport) -> Result<Vec<(String, Vec<u8>)>> {
     Ok(files)
 }
 
-/// Whether `name` is one of the files `skyfront bench` writes into `--out` (so that a report
-/// folder of a version before the output manifest is recognised as a previous report).
-fn is_bench_output_name(name: &str) -> bool {
-    name == "runs.csv"
-        || name == "results.json"
-        || (name.ends_with(".svg") && !name.starts_with('.'))
+/// Whether the file `name` at `path`, in a `--out` folder without a manifest (of a version
+/// before it, or copied without it), is recognisably one `skyfront bench` wrote, by its
+/// contents: `runs.csv` whose first line is [`benchmark::RUNS_CSV_HEADER`], `results.json`
+/// that reads whole as a [`BenchmarkReport`], an SVG with skyfront's mark
+/// ([`skyfront_mission::output::is_skyfront_svg`]). Anything else, a user's `logo.svg`
+/// included, is not, and the folder is refused.
+fn is_previous_bench_output(name: &str, path: &std::path::Path) -> bool {
+    use skyfront_mission::output;
+    match name {
+        "runs.csv" => output::first_line(path).is_some_and(|l| l == benchmark::RUNS_CSV_HEADER),
+        "results.json" => output::read_json_document::<BenchmarkReport>(path).is_some(),
+        _ => name.ends_with(".svg") && !name.starts_with('.') && output::is_skyfront_svg(path),
+    }
 }
 
 /// Runs the subcommand.
@@ -201,7 +208,7 @@ pub fn run(args: Args) -> Result<()> {
     let staging = args
         .out
         .as_deref()
-        .map(|dir| StagedDir::create_recognising(dir, is_bench_output_name))
+        .map(|dir| StagedDir::create_recognising(dir, is_previous_bench_output))
         .transpose()?;
     if let Some(dir) = &args.out {
         crate::checks::checkpoints_outside(&[("--checkpoint", &args.checkpoint)], dir)?;

@@ -315,6 +315,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     // Fail on an unwritable DIR before spending the optimiser's time.
     let mut staging = StagedDir::create(&args.out)?;
+    // The run's inputs are never deleted with the folder it replaces, whatever its manifest.
+    if let Some(path) = &args.scenario {
+        staging.protect(path, "the scenario file (--scenario)")?;
+    }
+    for (path, what) in skyfront_mission::output::scenario_inputs(&settings.scenario) {
+        staging.protect(&path, what)?;
+    }
     crate::checks::checkpoints_outside(
         &[
             ("--checkpoint", &args.checkpoint),

@@ -376,11 +376,34 @@ fn a_report_folder_is_replaced_whole_and_an_older_one_is_recognised() {
     let first = report(&tiny(&out, None, "2"), &out);
     // The second run replaces the first one's folder (its manifest lists the files).
     assert_eq!(report(&tiny(&out, None, "2"), &out), first);
-    // A folder written before the manifest existed: recognised by the names bench writes.
+    // A folder without its manifest (copied without it): recognised by the contents bench
+    // writes (runs.csv's header, results.json as a report, the SVGs' mark of skyfront).
+    std::fs::remove_file(out.join(".skyfront-output")).unwrap();
+    assert_eq!(report(&tiny(&out, None, "2"), &out), first);
+    // An SVG without skyfront's mark (a user's, or a version's before the mark) is not.
     std::fs::remove_file(out.join(".skyfront-output")).unwrap();
     std::fs::write(out.join("old-problem.svg"), "<svg/>").unwrap();
+    assert_one_line_error(
+        &tiny(&out, None, "2"),
+        "holds old-problem.svg, not recognised",
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("old-problem.svg")).unwrap(),
+        "<svg/>"
+    );
+    std::fs::remove_file(out.join("old-problem.svg")).unwrap();
+    // Files with bench's names and other contents are not either.
+    for (name, text) in [("runs.csv", "a,b\n"), ("results.json", "{\"runs\": 2}")] {
+        let saved = std::fs::read(out.join(name)).unwrap();
+        std::fs::write(out.join(name), text).unwrap();
+        assert_one_line_error(
+            &tiny(&out, None, "2"),
+            &format!("holds {name}, not recognised"),
+        );
+        assert_eq!(std::fs::read_to_string(out.join(name)).unwrap(), text);
+        std::fs::write(out.join(name), saved).unwrap();
+    }
     assert_eq!(report(&tiny(&out, None, "2"), &out), first);
-    assert!(!out.join("old-problem.svg").exists());
     // A user's own file is never deleted: refused before the runs.
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
     let output = tiny(&out, None, "2");
@@ -388,6 +411,55 @@ fn a_report_folder_is_replaced_whole_and_an_older_one_is_recognised() {
     assert_eq!(
         std::fs::read_to_string(out.join("notes.txt")).unwrap(),
         "mine"
+    );
+}
+
+// QA's defect 1: `bench --out DIR` took a folder without a manifest for an older report when
+// its files were named runs.csv, results.json or *.svg, and deleted a user's SVGs.
+#[test]
+fn a_users_svgs_in_the_output_folder_are_never_deleted() {
+    let dir = tempfile::tempdir().unwrap();
+    let figs = dir.path().join("figs");
+    std::fs::create_dir(&figs).unwrap();
+    std::fs::write(figs.join("logo.svg"), "<svg>my logo</svg>\n").unwrap();
+    std::fs::write(figs.join("thesis-diagram.svg"), "x\n").unwrap();
+    let output = bench(&[
+        "--runs",
+        "2",
+        "--evaluations",
+        "500",
+        "--population",
+        "20",
+        "--reserve",
+        "20",
+        "--set-sizes",
+        "none",
+        "--reference-points",
+        "100",
+        "--problems",
+        "bnh",
+        "--out",
+        figs.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_one_line_error(
+        &output,
+        "holds logo.svg, thesis-diagram.svg, not recognised as written by skyfront",
+    );
+    assert!(String::from_utf8_lossy(&output.stderr).contains("choose another output folder"));
+    let mut names: Vec<String> = std::fs::read_dir(&figs)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["logo.svg", "thesis-diagram.svg"]);
+    assert_eq!(
+        std::fs::read_to_string(figs.join("logo.svg")).unwrap(),
+        "<svg>my logo</svg>\n"
+    );
+    assert_eq!(
+        std::fs::read_to_string(figs.join("thesis-diagram.svg")).unwrap(),
+        "x\n"
     );
 }
 

@@ -503,7 +503,10 @@ fn defect_1_a_users_file_in_the_output_folder_is_never_deleted() {
     std::fs::create_dir(&out).unwrap();
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
     let output = small_plan(&out).output().unwrap();
-    assert_error(&output, &["holds notes.txt, not written by skyfront"]);
+    assert_error(
+        &output,
+        &["holds notes.txt, not recognised as written by skyfront"],
+    );
     assert_eq!(names(&out), ["notes.txt"]);
     // An empty folder, and a folder of a previous run, are replaced.
     std::fs::remove_file(out.join("notes.txt")).unwrap();
@@ -791,6 +794,143 @@ fn defect_1_a_checkpoint_inside_the_output_folder_is_refused_before_the_run() {
         .unwrap();
     assert_error(&output, &["--checkpoint", "cannot be inside --out"]);
     assert_eq!(names(root.path()), Vec::<String>::new());
+}
+
+/// `skyfront plan --scenario SCENARIO --population 12 --iterations 2 --out OUT`, output kept.
+fn plan_of(scenario: &Path, out: &Path) -> Output {
+    skyfront()
+        .args([
+            "plan",
+            "--population",
+            "12",
+            "--iterations",
+            "2",
+            "--scenario",
+        ])
+        .arg(scenario)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+// QA's defect 2: a folder without a manifest whose files carry plan's names was replaced,
+// deleting the scenario being planned (saved as front.json).
+#[test]
+fn outputs_the_scenario_saved_as_front_json_is_never_replaced() {
+    let root = tempfile::tempdir().unwrap();
+    let run1 = root.path().join("run1");
+    std::fs::create_dir(&run1).unwrap();
+    let scenario = run(&["scenario", "paper", "--format", "json"]);
+    assert!(scenario.status.success());
+    std::fs::write(run1.join("front.json"), &scenario.stdout).unwrap();
+    let output = plan_of(&run1.join("front.json"), &run1);
+    assert_error(
+        &output,
+        &[
+            "run1",
+            "holds front.json, not recognised as written by skyfront",
+            "choose another output folder",
+        ],
+    );
+    assert_eq!(
+        contents(&run1),
+        [("front.json".into(), scenario.stdout.clone())]
+    );
+    // The way out: another folder; the scenario still plans.
+    let output = plan_of(&run1.join("front.json"), &root.path().join("run1-out"));
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    // In a folder skyfront wrote (with its manifest), the scenario saved over its front.json
+    // is not replaced either: the run's inputs are never in the folder it replaces.
+    let out = root.path().join("run1-out");
+    std::fs::write(out.join("front.json"), &scenario.stdout).unwrap();
+    let output = plan_of(&out.join("front.json"), &out);
+    assert_error(
+        &output,
+        &["holds front.json, the scenario file (--scenario)"],
+    );
+    assert_eq!(
+        std::fs::read(out.join("front.json")).unwrap(),
+        scenario.stdout
+    );
+}
+
+// QA's defect 2: a user's mission_survey.plan beside a front.csv of theirs, and the front.csv
+// of `skyfront optimize --output results/front.csv`, were deleted by `plan --out`.
+#[test]
+fn outputs_a_users_mission_and_another_front_csv_are_never_deleted() {
+    let root = tempfile::tempdir().unwrap();
+    let survey = root.path().join("survey");
+    std::fs::create_dir(&survey).unwrap();
+    std::fs::write(
+        survey.join("mission_survey.plan"),
+        "{\"fileType\": \"Plan\"}\n",
+    )
+    .unwrap();
+    std::fs::write(survey.join("front.csv"), "a,b\n").unwrap();
+    let before = contents(&survey);
+    let output = small_plan(&survey).output().unwrap();
+    assert_error(
+        &output,
+        &["holds front.csv, mission_survey.plan, not recognised"],
+    );
+    assert_eq!(contents(&survey), before);
+
+    let results = root.path().join("results");
+    std::fs::create_dir(&results).unwrap();
+    let front = results.join("front.csv");
+    let optimized = skyfront()
+        .args([
+            "optimize",
+            "--problem",
+            "bnh",
+            "--generations",
+            "2",
+            "--output",
+        ])
+        .arg(&front)
+        .output()
+        .unwrap();
+    assert!(
+        optimized.status.success(),
+        "{}",
+        String::from_utf8_lossy(&optimized.stderr)
+    );
+    let before = contents(&results);
+    let output = small_plan(&results).output().unwrap();
+    assert_error(&output, &["holds front.csv, not recognised"]);
+    assert_eq!(contents(&results), before);
+}
+
+// A plan's folder copied without its manifest is still recognised by its contents, and
+// replaced; the scenario's DEM is never deleted with a folder, even through a hard link under
+// a name the manifest lists.
+#[test]
+fn outputs_a_copy_without_the_manifest_is_replaced_and_the_dem_is_kept() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("P");
+    assert!(tiny_plan(&out, 1).status().unwrap().success());
+    let first = contents(&out);
+    std::fs::remove_file(out.join(".skyfront-output")).unwrap();
+    assert!(tiny_plan(&out, 1).status().unwrap().success());
+    assert_eq!(contents(&out), first);
+
+    let dem = write_asc(root.path());
+    let (_keep, scenario, _) = scenario_dir(&format!(
+        "[terrain]\nsource = \"file\"\npath = \"{}\"\n",
+        dem.display()
+    ));
+    std::fs::remove_file(out.join("front.csv")).unwrap();
+    std::fs::hard_link(&dem, out.join("front.csv")).unwrap();
+    let heights = std::fs::read(&dem).unwrap();
+    let output = plan_of(&scenario, &out);
+    assert_error(&output, &["holds front.csv, the scenario's DEM file"]);
+    assert_eq!(std::fs::read(&dem).unwrap(), heights);
+    assert_eq!(std::fs::read(out.join("front.csv")).unwrap(), heights);
 }
 
 #[test]

@@ -15,9 +15,10 @@
 //!
 //! A folder is replaced as a whole, so a file in DIR that skyfront did not write would be
 //! lost: an existing DIR must hold only the files of a previous run (those listed in its
-//! [`MANIFEST_NAME`] file, or, for a folder of a skyfront version before the manifest, the
-//! names `skyfront plan` writes), else [`StagedDir::create`] refuses it before the run, and
-//! [`StagedDir::commit`] checks again before the swap. On error, or if the staging is dropped
+//! [`MANIFEST_NAME`] file, or, for a folder without one, files recognised as skyfront's by
+//! their contents, [`is_previous_plan_output`]), else [`StagedDir::create`] refuses it before
+//! the run, and [`StagedDir::commit`] checks again before the swap; the run's inputs
+//! ([`StagedDir::protect`], [`scenario_inputs`]) are never in it. On error, or if the staging is dropped
 //! without a commit, the staging folder is removed and DIR is untouched. Staging folders of
 //! processes that no longer run (a `kill -9`, a power cut) are removed by the next
 //! [`StagedDir::create`] in that place; a program that handles signals calls
@@ -193,20 +194,194 @@ const MAX_NAME_IN_STAGING: usize = 100;
 const STAGING_MARKER: &str = ".skyfront-staging-";
 const ASIDE_MARKER: &str = ".skyfront-old-";
 
-/// The names `skyfront plan` wrote before folders carried a [`MANIFEST_NAME`]: a folder of an
-/// earlier version holding only these is still recognised as skyfront's.
-fn is_legacy_output_name(name: &str) -> bool {
-    const NAMES: [&str; 8] = [
-        "front.csv",
-        "front.json",
-        "trajectories.geojson",
-        "trajectories.planar.json",
-        "map.svg",
-        "front.svg",
-        "profile.svg",
-        "convergence.svg",
-    ];
-    NAMES.contains(&name) || (name.starts_with("mission_") && name.ends_with(".plan"))
+/// The most bytes of a file read to recognise it as a previous output ([`read_json_document`],
+/// [`first_line`]): a larger file is not recognised, so its folder is refused.
+pub const MAX_RECOGNISED_BYTES: u64 = 256 << 20;
+
+/// The comment every SVG picture of skyfront carries on its second line (after the `<svg ...>`
+/// element's opening line), by which [`is_skyfront_svg`] recognises a picture skyfront wrote in
+/// a folder without a [`MANIFEST_NAME`]. Pictures of versions before it carry no mark and are
+/// not recognised.
+pub const SVG_MARK: &str = "<!-- written by skyfront -->";
+
+/// `svg` with [`SVG_MARK`] on its second line, after its first line (the `<svg ...>` opening
+/// element); an `svg` that does not start with `<svg` is returned as it is.
+#[must_use]
+pub fn mark_svg(svg: String) -> String {
+    if !svg.starts_with("<svg") {
+        return svg;
+    }
+    match svg.find('\n') {
+        Some(end) => {
+            let mut marked = String::with_capacity(svg.len() + SVG_MARK.len() + 1);
+            marked.push_str(&svg[..=end]);
+            marked.push_str(SVG_MARK);
+            marked.push('\n');
+            marked.push_str(&svg[end + 1..]);
+            marked
+        }
+        None => svg,
+    }
+}
+
+/// The regular file at `path` (not a link), opened, with its size, if it is at most
+/// [`MAX_RECOGNISED_BYTES`].
+fn open_small(path: &Path) -> Option<std::fs::File> {
+    let meta = std::fs::symlink_metadata(path).ok()?;
+    if !meta.is_file() || meta.len() > MAX_RECOGNISED_BYTES {
+        return None;
+    }
+    std::fs::File::open(path).ok()
+}
+
+/// The first line of the regular file at `path` (its line end removed), if it is valid UTF-8
+/// within 1 MiB.
+#[must_use]
+pub fn first_line(path: &Path) -> Option<String> {
+    use std::io::{BufRead as _, Read as _};
+    const MAX_LINE: u64 = 1 << 20;
+    let mut line = Vec::new();
+    std::io::BufReader::new(open_small(path)?.take(MAX_LINE))
+        .read_until(b'\n', &mut line)
+        .ok()?;
+    if line.last() != Some(&b'\n') && line.len() as u64 >= MAX_LINE {
+        return None;
+    }
+    let line = line.strip_suffix(b"\n").unwrap_or(&line);
+    let line = line.strip_suffix(b"\r").unwrap_or(line);
+    String::from_utf8(line.to_vec()).ok()
+}
+
+/// The regular file at `path` as one whole JSON document of type `T` (at most
+/// [`MAX_RECOGNISED_BYTES`]); `None` when it is not one.
+#[must_use]
+pub fn read_json_document<T: serde::de::DeserializeOwned>(path: &Path) -> Option<T> {
+    serde_json::from_reader(std::io::BufReader::new(open_small(path)?)).ok()
+}
+
+/// Whether the file at `path` is an SVG picture skyfront wrote: it starts with `<svg` and its
+/// second line is [`SVG_MARK`].
+#[must_use]
+pub fn is_skyfront_svg(path: &Path) -> bool {
+    use std::io::Read as _;
+    let mut head = Vec::new();
+    if open_small(path)
+        .and_then(|file| file.take(64 << 10).read_to_end(&mut head).ok())
+        .is_none()
+    {
+        return false;
+    }
+    let mut lines = head.split(|&b| b == b'\n');
+    lines.next().is_some_and(|first| first.starts_with(b"<svg"))
+        && lines.next() == Some(SVG_MARK.as_bytes())
+}
+
+/// Whether `header` is the header line of a plan's `front.csv` ([`files::write_front_csv`]):
+/// `index`, the six objective keys (in either case), any
+/// `chosen_LABEL` columns, an optional `terrain_margin_m`, then `x0,y0,h0`, `x1,y1,h1`, ...
+fn is_front_csv_header(header: &str) -> bool {
+    let fields: Vec<&str> = header.split(',').collect();
+    let keys = crate::result::objective_keys();
+    let Some(rest) = fields.strip_prefix(&["index"]) else {
+        return false;
+    };
+    if rest.len() < keys.len()
+        || !rest
+            .iter()
+            .zip(keys)
+            .all(|(field, key)| field.eq_ignore_ascii_case(key))
+    {
+        return false;
+    }
+    let mut rest = &rest[keys.len()..];
+    while let Some((first, tail)) = rest.split_first() {
+        match first.strip_prefix("chosen_") {
+            Some(label) if !label.is_empty() => rest = tail,
+            _ => break,
+        }
+    }
+    if let Some(tail) = rest.strip_prefix(&["terrain_margin_m"]) {
+        rest = tail;
+    }
+    rest.len() % 3 == 0
+        && rest.chunks(3).enumerate().all(|(point, axes)| {
+            axes.iter()
+                .zip(["x", "y", "h"])
+                .all(|(field, axis)| *field == format!("{axis}{point}"))
+        })
+}
+
+/// The two members by which a skyfront JSON file names its format.
+#[derive(serde::Deserialize)]
+struct FormatHead {
+    format: String,
+    format_version: u32,
+}
+
+/// Whether the GeoJSON at `path` is a plan's `trajectories.geojson`
+/// ([`files::write_trajectories_geojson`]): a FeatureCollection whose every feature's
+/// `properties.kind` is one skyfront writes, with exactly one `start` and one `target`.
+fn is_trajectories_geojson(path: &Path) -> bool {
+    let Some(document) = read_json_document::<serde_json::Value>(path) else {
+        return false;
+    };
+    let Some(features) = document
+        .get("features")
+        .and_then(serde_json::Value::as_array)
+    else {
+        return false;
+    };
+    let kinds: Option<Vec<&str>> = features
+        .iter()
+        .map(|feature| feature.get("properties")?.get("kind")?.as_str())
+        .collect();
+    let Some(kinds) = kinds else {
+        return false;
+    };
+    let count = |kind: &str| kinds.iter().filter(|k| **k == kind).count();
+    document.get("type").and_then(serde_json::Value::as_str) == Some("FeatureCollection")
+        && kinds.iter().all(|kind| {
+            matches!(
+                *kind,
+                "pareto_trajectory" | "start" | "target" | "threat_extent" | "no_fly_zone"
+            )
+        })
+        && count("start") == 1
+        && count("target") == 1
+}
+
+/// Whether the file `name` at `path`, in a folder without a [`MANIFEST_NAME`], is recognisably
+/// one `skyfront plan` wrote, by its contents: `front.csv` with a plan's header, `front.json`
+/// and `trajectories.planar.json` of a format this version knows, `trajectories.geojson` of a
+/// plan's features, the four pictures with [`SVG_MARK`]. Mission files (`mission_*.plan`,
+/// `mission_*.waypoints`) are QGroundControl's formats, which tell nothing of who wrote them,
+/// and skyfront has written them only into folders with a manifest: never recognised.
+pub fn is_previous_plan_output(name: &str, path: &Path) -> bool {
+    let format = |expected: &str, versions: std::ops::RangeInclusive<u32>| {
+        read_json_document::<FormatHead>(path)
+            .is_some_and(|head| head.format == expected && versions.contains(&head.format_version))
+    };
+    match name {
+        "front.csv" => first_line(path).is_some_and(|line| is_front_csv_header(&line)),
+        "front.json" => format(
+            "skyfront-plan-front",
+            files::OLDEST_FRONT_JSON_FORMAT_VERSION..=files::FRONT_JSON_FORMAT_VERSION,
+        ),
+        "trajectories.planar.json" => format(
+            "skyfront-planar-trajectories",
+            1..=files::PLANAR_JSON_FORMAT_VERSION,
+        ),
+        "trajectories.geojson" => is_trajectories_geojson(path),
+        "map.svg" | "front.svg" | "profile.svg" | "convergence.svg" => is_skyfront_svg(path),
+        _ => false,
+    }
+}
+
+/// A file that must outlive a run, named for the messages ([`StagedDir::protect`]).
+#[derive(Debug, Clone)]
+struct Protected {
+    path: PathBuf,
+    what: String,
 }
 
 /// The staging folders of this process not yet committed, and whether
@@ -262,9 +437,16 @@ pub struct StagedDir {
     shown: PathBuf,
     names: Vec<String>,
     committed: bool,
-    /// Recognises the files of a folder without a manifest.
-    is_previous_output: fn(&str) -> bool,
+    /// Recognises the files of a folder without a manifest, by name and contents.
+    is_previous_output: Recogniser,
+    /// Files that must outlive the run ([`StagedDir::protect`]).
+    protected: Vec<Protected>,
 }
+
+/// Tells, from a file's name and path in a folder without a [`MANIFEST_NAME`], whether it is
+/// recognisably a file of a previous output (by its contents: see
+/// [`is_previous_plan_output`]).
+pub type Recogniser = fn(name: &str, path: &Path) -> bool;
 
 impl StagedDir {
     /// Prepares a staging folder for `destination`, checking early everything that can be
@@ -272,9 +454,10 @@ impl StagedDir {
     ///
     /// - DIR, if it exists, is a folder (a symbolic link to one is followed: the folder it
     ///   points to is replaced), on the same file system as its parent folder (not a mount
-    ///   point), writable, and holds only the files of a previous skyfront run (see
-    ///   [`MANIFEST_NAME`]): a user's file, or a folder where skyfront writes a file, is
-    ///   refused, naming it;
+    ///   point), writable, and holds only the files of a previous skyfront run: those its
+    ///   [`MANIFEST_NAME`] lists, or, without one, files [`is_previous_plan_output`]
+    ///   recognises by their contents; a user's file, a folder, or a file that cannot be
+    ///   recognised is refused, naming it;
     /// - a missing DIR's parent folders are created;
     /// - the staging folder `.NAME.skyfront-staging-PID` is created beside DIR (NAME cut to
     ///   100 bytes, so that a long valid name stays within the 255-byte limit of file names),
@@ -287,20 +470,19 @@ impl StagedDir {
     /// [`MissionError::OutputDirectory`] saying what is wrong with `destination`;
     /// [`MissionError::Interrupted`] after [`remove_staged_dirs`].
     pub fn create(destination: &Path) -> Result<Self> {
-        Self::create_recognising(destination, is_legacy_output_name)
+        Self::create_recognising(destination, is_previous_plan_output)
     }
 
     /// [`StagedDir::create`] for an output other than a plan's: an existing folder without a
-    /// [`MANIFEST_NAME`] (written by a skyfront version before the manifest) is recognised as
-    /// a previous output when `is_previous_output` accepts every file name in it (for a plan,
-    /// [`StagedDir::create`] accepts the names `skyfront plan` writes).
+    /// [`MANIFEST_NAME`] (written by a skyfront version before the manifest, or copied without
+    /// it) is recognised as a previous output only when `is_previous_output` accepts every
+    /// file in it, given its name and path; it must recognise a file by its contents, never
+    /// by its name alone (for a plan, [`StagedDir::create`] uses
+    /// [`is_previous_plan_output`]).
     ///
     /// # Errors
     /// As [`StagedDir::create`].
-    pub fn create_recognising(
-        destination: &Path,
-        is_previous_output: fn(&str) -> bool,
-    ) -> Result<Self> {
+    pub fn create_recognising(destination: &Path, is_previous_output: Recogniser) -> Result<Self> {
         let refuse = |reason: String| MissionError::OutputDirectory {
             path: destination.to_path_buf(),
             reason,
@@ -347,7 +529,7 @@ impl StagedDir {
                         "is read-only: its previous files could not be removed".into(),
                     ));
                 }
-                check_skyfront_folder(&resolved, is_previous_output).map_err(refuse)?;
+                check_skyfront_folder(&resolved, is_previous_output, &[]).map_err(refuse)?;
             }
             Ok(_) => return Err(refuse("exists and is not a directory".into())),
             Err(_) => {}
@@ -385,7 +567,32 @@ impl StagedDir {
             names: Vec::new(),
             committed: false,
             is_previous_output,
+            protected: Vec::new(),
         })
+    }
+
+    /// Refuses the destination if `file` is in it, now and again at [`StagedDir::commit`]:
+    /// the destination is replaced as a whole, so an input of the run there (a scenario, its
+    /// DEM, its zone file) would be deleted, whatever the manifest says. `what` names the
+    /// file in the message, e.g. `the scenario file`. A missing `file` is not looked for now
+    /// but is at the commit. Files are compared as files (links resolved, hard links found).
+    ///
+    /// # Errors
+    /// [`MissionError::OutputDirectory`] when the destination holds `file`.
+    pub fn protect(&mut self, file: &Path, what: &str) -> Result<()> {
+        let protected = Protected {
+            path: file.to_path_buf(),
+            what: what.to_string(),
+        };
+        if let Some(reason) = holding_protected(&self.destination, std::slice::from_ref(&protected))
+        {
+            return Err(MissionError::OutputDirectory {
+                path: self.shown.clone(),
+                reason,
+            });
+        }
+        self.protected.push(protected);
+        Ok(())
     }
 
     /// The staging folder (beside the destination, removed on drop without a commit).
@@ -474,7 +681,7 @@ impl StagedDir {
             }
             Err(e) => return Err(failed("inspect the output folder")(e)),
             Ok(meta) if meta.is_dir() => {
-                check_skyfront_folder(&self.destination, self.is_previous_output)
+                check_skyfront_folder(&self.destination, self.is_previous_output, &self.protected)
                     .map_err(refuse)?;
                 // The new folder takes the old one's permissions.
                 std::fs::set_permissions(&self.staging, meta.permissions()).ok();
@@ -537,13 +744,68 @@ fn aside_name(destination: &Path) -> String {
     format!(".{name}{ASIDE_MARKER}{}", std::process::id())
 }
 
-/// Whether `dir` holds only the files of a previous run: `Err` says what else it holds.
+/// The files `scenario` reads, resolved from its folder, each with what it is (for
+/// [`StagedDir::protect`]): its DEM file and the DEM's `.prj` sidecar (`.prj` and `.PRJ`), and
+/// its zone file (`airspace.file`). The scenario file itself is the caller's to add.
+#[must_use]
+pub fn scenario_inputs(scenario: &skyfront_trajectory::Scenario) -> Vec<(PathBuf, &'static str)> {
+    use skyfront_trajectory::scenario::TerrainSource;
+    let mut inputs = Vec::new();
+    if let TerrainSource::File { path, .. } | TerrainSource::Resampled { path, .. } =
+        &scenario.terrain
+    {
+        let dem = scenario.resolve_path(path);
+        inputs.push((dem.with_extension("prj"), "the .prj of the scenario's DEM"));
+        inputs.push((dem.with_extension("PRJ"), "the .prj of the scenario's DEM"));
+        inputs.push((dem, "the scenario's DEM file"));
+    }
+    if let Some(zones) = &scenario.airspace.file {
+        inputs.push((
+            scenario.resolve_path(zones),
+            "the scenario's zone file (airspace.file)",
+        ));
+    }
+    inputs
+}
+
+/// Why `dir` must not be replaced because it holds one of `protected`, if it does.
+fn holding_protected(dir: &Path, protected: &[Protected]) -> Option<String> {
+    if protected.is_empty() {
+        return None;
+    }
+    let entries = std::fs::read_dir(dir).ok()?;
+    for entry in entries.flatten() {
+        if !entry.file_type().is_ok_and(|t| t.is_file()) {
+            // A folder or link is refused as foreign anyway; nothing inside is deleted.
+            continue;
+        }
+        let path = entry.path();
+        if let Some(kept) = protected
+            .iter()
+            .find(|kept| crate::checkpoint::same_file(&path, &kept.path))
+        {
+            return Some(format!(
+                "holds {}, {} of this run, which replacing the folder as a whole would delete; choose another output folder (a new or empty one)",
+                escape(&entry.file_name().to_string_lossy()),
+                kept.what
+            ));
+        }
+    }
+    None
+}
+
+/// Whether `dir` holds only the files of a previous run, and none of `protected`: `Err` says
+/// what else it holds.
 fn check_skyfront_folder(
     dir: &Path,
-    is_previous_output: fn(&str) -> bool,
+    is_previous_output: Recogniser,
+    protected: &[Protected],
 ) -> std::result::Result<(), String> {
     let entries =
         std::fs::read_dir(dir).map_err(|e| format!("cannot be read: {}", plain_io(&e)))?;
+    if let Some(reason) = holding_protected(dir, protected) {
+        return Err(reason);
+    }
     let manifest = read_manifest(dir);
     let mut foreign = Vec::new();
     for entry in entries {
@@ -558,13 +820,15 @@ fn check_skyfront_folder(
             // The manifest; a staging folder of a version that staged inside DIR.
             continue;
         }
-        let listed = match &manifest {
-            Some(names) => names.contains(&name),
-            None => is_previous_output(&name),
-        };
         if !is_file {
             foreign.push(format!("{} (a folder or link)", escape(&name)));
-        } else if !listed {
+            continue;
+        }
+        let listed = match &manifest {
+            Some(names) => names.contains(&name),
+            None => is_previous_output(&name, &entry.path()),
+        };
+        if !listed {
             foreign.push(escape(&name));
         }
     }
@@ -579,8 +843,15 @@ fn check_skyfront_folder(
     if more > 0 {
         list.push_str(&format!(" and {more} more"));
     }
+    let why = if manifest.is_some() {
+        "not written by skyfront".to_string()
+    } else {
+        format!(
+            "not recognised as written by skyfront (the folder has no {MANIFEST_NAME} manifest, and skyfront replaces such a folder only when the contents of every file in it are its own)"
+        )
+    };
     Err(format!(
-        "holds {list}, not written by skyfront; a run replaces the folder as a whole, so move {them} away or choose another output folder"
+        "holds {list}, {why}; a run replaces the folder as a whole, so move {them} away or choose another output folder (a new or empty one)"
     ))
 }
 
@@ -852,7 +1123,7 @@ mod tests {
         std::fs::write(out.join("notes.txt"), b"mine").unwrap();
         let error = StagedDir::create(&out).unwrap_err().to_string();
         assert!(
-            error.contains("holds notes.txt, not written by skyfront"),
+            error.contains("holds notes.txt, not recognised as written by skyfront"),
             "{error}"
         );
         assert_eq!(
@@ -873,39 +1144,157 @@ mod tests {
         assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 2);
     }
 
-    // A folder of a skyfront version before the manifest, with the names plan writes, is
-    // still replaced; one with another name is not.
+    // A folder without a manifest (an earlier version's, or one copied without it) is
+    // replaced only when every file in it is recognisably skyfront's by its contents; a
+    // skyfront name with other contents, or another name, is refused.
     #[test]
-    fn a_folder_of_an_earlier_version_is_recognised_by_its_names() {
-        let root = tempfile::tempdir().unwrap();
-        std::fs::write(root.path().join("front.csv"), b"old").unwrap();
-        std::fs::write(root.path().join("mission_7a.plan"), b"old").unwrap();
-        let out = root.path().to_path_buf();
-        let error = |names: &[&str]| {
+    fn a_folder_without_a_manifest_is_recognised_by_its_contents() {
+        let front_csv = "index,E_f1,sigma_f1,E_f2,sigma_f2,E_f3,sigma_f3,chosen_7a,terrain_margin_m,x0,y0,h0,x1,y1,h1\n1,2\n";
+        let planar = r#"{"format": "skyfront-planar-trajectories", "format_version": 1}"#;
+        let front_json = r#"{"format": "skyfront-plan-front", "format_version": 3, "x": [1]}"#;
+        let svg = format!("<svg width=\"1\">\n{SVG_MARK}\n</svg>\n");
+        let error = |files: &[(&str, &str)]| {
             let dir = tempfile::tempdir().unwrap();
-            for name in names {
-                std::fs::write(dir.path().join(name), b"x").unwrap();
+            for (name, text) in files {
+                std::fs::write(dir.path().join(name), text).unwrap();
             }
             StagedDir::create(dir.path()).err().map(|e| e.to_string())
         };
-        assert_eq!(error(&["front.csv", "mission_7a.plan", "map.svg"]), None);
-        let refused = error(&["front.csv", "front.csv.bak"]).unwrap();
-        assert!(refused.contains("holds front.csv.bak,"), "{refused}");
-        let refused = error(&["a", "b", "c", "d", "e"]).unwrap();
+        assert_eq!(
+            error(&[
+                ("front.csv", front_csv),
+                ("front.json", front_json),
+                ("trajectories.planar.json", planar),
+                ("map.svg", &svg),
+            ]),
+            None
+        );
+        for (name, text) in [
+            ("front.csv", "f1,f2,x1,x2\n1,2,3,4\n"),
+            ("front.csv", "a,b\n"),
+            (
+                "front.csv",
+                "index,E_f1,sigma_f1,E_f2,sigma_f2,E_f3,sigma_f3,x0,y0\n",
+            ),
+            ("front.json", r#"{"name": "paper", "nodes": 5}"#),
+            (
+                "front.json",
+                r#"{"format": "skyfront-plan-front", "format_version": 99}"#,
+            ),
+            (
+                "front.json",
+                r#"{"format": "skyfront-plan-front", "format_version": 3"#,
+            ),
+            (
+                "trajectories.geojson",
+                r#"{"type": "FeatureCollection", "features": []}"#,
+            ),
+            ("map.svg", "<svg>my logo</svg>"),
+            ("mission_7a.plan", r#"{"fileType": "Plan"}"#),
+            ("notes.txt", "mine"),
+        ] {
+            let refused = error(&[("front.csv", front_csv), (name, text)])
+                .unwrap_or_else(|| panic!("{name} {text:?} was adopted"));
+            assert!(
+                refused.contains(&format!(
+                    "holds {name}, not recognised as written by skyfront"
+                )),
+                "{refused}"
+            );
+        }
+        let refused = error(&[("a", ""), ("b", ""), ("c", ""), ("d", ""), ("e", "")]).unwrap();
         assert!(refused.contains("holds a, b, c and 2 more,"), "{refused}");
-        commit_files(&out.join("sub"), &[("x", b"x")]).unwrap();
+        assert!(!refused.contains('\n'), "{refused}");
     }
 
     #[test]
-    fn another_outputs_earlier_names_can_be_recognised() {
+    fn the_csv_header_of_a_plan_is_told_from_others() {
+        for header in [
+            "index,E_f1,sigma_f1,E_f2,sigma_f2,E_f3,sigma_f3",
+            "index,e_f1,SIGMA_F1,e_f2,sigma_f2,e_f3,sigma_f3,chosen_1,x0,y0,h0",
+            "index,E_f1,sigma_f1,E_f2,sigma_f2,E_f3,sigma_f3,terrain_margin_m,x0,y0,h0,x1,y1,h1",
+        ] {
+            assert!(is_front_csv_header(header), "{header}");
+        }
+        for header in [
+            "",
+            "index",
+            "index,E_f1,sigma_f1,E_f2,sigma_f2,E_f3",
+            "index,E_f1,sigma_f1,E_f2,sigma_f2,E_f3,sigma_f3,chosen_,x0,y0,h0",
+            "index,E_f1,sigma_f1,E_f2,sigma_f2,E_f3,sigma_f3,x0,y0,h0,x2,y2,h2",
+            "index,E_f1,sigma_f1,E_f2,sigma_f2,E_f3,sigma_f3,x0,y0,h0,extra",
+        ] {
+            assert!(!is_front_csv_header(header), "{header}");
+        }
+    }
+
+    #[test]
+    fn another_outputs_files_can_be_recognised() {
         let root = tempfile::tempdir().unwrap();
         std::fs::write(root.path().join("runs.csv"), b"old").unwrap();
         assert!(StagedDir::create(root.path()).is_err());
-        let mut staging =
-            StagedDir::create_recognising(root.path(), |name| name == "runs.csv").unwrap();
+        let mut staging = StagedDir::create_recognising(root.path(), |name, path| {
+            name == "runs.csv" && std::fs::read(path).is_ok_and(|b| b == b"old")
+        })
+        .unwrap();
         staging.write("runs.csv", b"new").unwrap();
         staging.commit().unwrap();
         assert_eq!(std::fs::read(root.path().join("runs.csv")).unwrap(), b"new");
+    }
+
+    // An input of the run in the output folder is never deleted, even when the manifest
+    // lists its name (a user wrote a scenario over a previous front.json), and even as a hard
+    // link.
+    #[test]
+    fn a_protected_file_in_the_folder_is_refused_now_and_at_the_commit() {
+        let root = tempfile::tempdir().unwrap();
+        let out = root.path().join("run");
+        commit_files(&out, &[("front.json", b"old"), ("dem.asc", b"old")]).unwrap();
+        std::fs::write(out.join("front.json"), b"the user's scenario").unwrap();
+        let mut staging = StagedDir::create(&out).unwrap();
+        let error = staging
+            .protect(&out.join("front.json"), "the scenario file")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.contains("holds front.json, the scenario file of this run"),
+            "{error}"
+        );
+        // Outside the folder: nothing to protect. A hard link inside is found at the commit.
+        let elsewhere = root.path().join("dem.asc");
+        std::fs::write(&elsewhere, b"heights").unwrap();
+        staging
+            .protect(&elsewhere, "the scenario's DEM file")
+            .unwrap();
+        staging.write("front.json", b"new").unwrap();
+        std::fs::remove_file(out.join("dem.asc")).unwrap();
+        std::fs::hard_link(&elsewhere, out.join("dem.asc")).unwrap();
+        let error = staging.commit().unwrap_err().to_string();
+        assert!(
+            error.contains("holds dem.asc, the scenario's DEM file"),
+            "{error}"
+        );
+        assert_eq!(
+            std::fs::read(out.join("front.json")).unwrap(),
+            b"the user's scenario"
+        );
+        assert_eq!(std::fs::read(out.join("dem.asc")).unwrap(), b"heights");
+    }
+
+    #[test]
+    fn a_mark_goes_on_the_second_line_of_an_svg() {
+        let marked = mark_svg("<svg a=\"1\">\n<rect/>\n</svg>\n".to_string());
+        assert_eq!(
+            marked,
+            format!("<svg a=\"1\">\n{SVG_MARK}\n<rect/>\n</svg>\n")
+        );
+        assert_eq!(mark_svg("plain".to_string()), "plain");
+        let root = tempfile::tempdir().unwrap();
+        let path = root.path().join("a.svg");
+        std::fs::write(&path, &marked).unwrap();
+        assert!(is_skyfront_svg(&path));
+        std::fs::write(&path, "<svg a=\"1\">\n<rect/>\n</svg>\n").unwrap();
+        assert!(!is_skyfront_svg(&path));
     }
 
     // Issue 15, defect 1 (its reproduction): a folder where a file goes is refused before the
@@ -913,7 +1302,8 @@ mod tests {
     #[test]
     fn a_folder_in_the_way_of_a_file_is_refused_before_the_run() {
         let root = tempfile::tempdir().unwrap();
-        std::fs::write(root.path().join("front.csv"), b"old").unwrap();
+        let old = b"index,E_f1,sigma_f1,E_f2,sigma_f2,E_f3,sigma_f3\n";
+        std::fs::write(root.path().join("front.csv"), old).unwrap();
         std::fs::create_dir(root.path().join("profile.svg")).unwrap();
         std::fs::write(root.path().join("profile.svg").join("keep"), b"k").unwrap();
         let error = StagedDir::create(root.path()).unwrap_err().to_string();
@@ -921,10 +1311,7 @@ mod tests {
             error.contains("holds profile.svg (a folder or link)"),
             "{error}"
         );
-        assert_eq!(
-            std::fs::read(root.path().join("front.csv")).unwrap(),
-            b"old"
-        );
+        assert_eq!(std::fs::read(root.path().join("front.csv")).unwrap(), old);
         assert!(root.path().join("profile.svg").join("keep").exists());
     }
 
@@ -952,6 +1339,8 @@ mod tests {
         let aside = root.path().join(".run.skyfront-old-4294967");
         std::fs::create_dir(&aside).unwrap();
         std::fs::write(aside.join("front.csv"), b"old").unwrap();
+        let manifest = format!("{MANIFEST_HEADER}\nfront.csv\n");
+        std::fs::write(aside.join(MANIFEST_NAME), manifest).unwrap();
         let stale_other = root.path().join(".else.skyfront-old-4294967");
         std::fs::create_dir(&stale_other).unwrap();
         let out = root.path().join("run");

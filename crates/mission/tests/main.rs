@@ -6,3 +6,4 @@
 
 mod checkpoint;
 mod geographic;
+mod output;

@@ -228,7 +228,7 @@ fn picture(
         draw(builder)?;
         root.present()?;
     }
-    Ok(super::xml_safe(svg))
+    Ok(crate::output::mark_svg(super::xml_safe(svg)))
 }
 
 /// The legend of a benchmark picture: upper right, on a translucent white box, black border.

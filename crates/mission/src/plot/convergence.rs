@@ -85,7 +85,7 @@ pub fn convergence_svg(report: &PlanResult) -> crate::error::Result<String> {
         ))?;
         root.present()?;
     }
-    Ok(super::xml_safe(svg))
+    Ok(crate::output::mark_svg(super::xml_safe(svg)))
 }
 
 #[cfg(test)]

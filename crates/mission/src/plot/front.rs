@@ -23,7 +23,7 @@ pub fn front_svg(report: &PlanResult) -> crate::error::Result<String> {
         draw_scatter(&right, report)?;
         root.present()?;
     }
-    Ok(super::xml_safe(svg))
+    Ok(crate::output::mark_svg(super::xml_safe(svg)))
 }
 
 /// Per objective, the range over the front (an empty front gives [0, 1]).

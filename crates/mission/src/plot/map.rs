@@ -124,7 +124,7 @@ pub fn map_svg(report: &PlanResult) -> crate::error::Result<String> {
         draw_legend(&legend_area, report)?;
         root.present()?;
     }
-    Ok(super::xml_safe(svg))
+    Ok(crate::output::mark_svg(super::xml_safe(svg)))
 }
 
 fn draw_map(

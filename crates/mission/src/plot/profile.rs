@@ -126,7 +126,7 @@ pub fn profile_svg(report: &PlanResult) -> crate::error::Result<String> {
         }
         root.present()?;
     }
-    Ok(super::xml_safe(svg))
+    Ok(crate::output::mark_svg(super::xml_safe(svg)))
 }
 
 #[cfg(test)]

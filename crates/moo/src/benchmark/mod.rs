@@ -91,7 +91,7 @@ use crate::stats::{RankSumMethod, rank_sum_test, summarize};
 pub use crate::bbcmopso::InitialSwarmKind;
 pub use journal::JOURNAL_FORMAT;
 pub use records::*;
-pub use report::format_statistic;
+pub use report::{RUNS_CSV_HEADER, format_statistic};
 
 /// What an observer of [`run`] is told when a job finishes (on the worker thread that ran it).
 #[derive(Debug)]

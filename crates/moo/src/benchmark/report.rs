@@ -313,17 +313,14 @@ impl BenchmarkReport {
         out
     }
 
-    /// Writes one CSV row per run of section (a) (`problem, algorithm, run, seed, evaluations,
+    /// Writes [`RUNS_CSV_HEADER`], then one CSV row per run of section (a) (`problem, algorithm, run, seed, evaluations,
     /// feasible, front_size, gd, sp, igd, hv`; indicators in Rust's `{:e}` form, empty when
     /// missing) to `writer`.
     ///
     /// # Errors
     /// The writer's errors.
     pub fn write_runs_csv(&self, mut writer: impl io::Write) -> io::Result<()> {
-        writeln!(
-            writer,
-            "problem,algorithm,run,seed,evaluations,feasible,front_size,gd,sp,igd,hv"
-        )?;
+        writeln!(writer, "{RUNS_CSV_HEADER}")?;
         let cell = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:e}"));
         for r in &self.run_records {
             writeln!(
@@ -350,3 +347,8 @@ impl BenchmarkReport {
 pub(super) fn csv_field_for_test(field: &str) -> String {
     csv_field(field)
 }
+
+/// The header line of [`BenchmarkReport::write_runs_csv`] (`runs.csv` of `skyfront bench`),
+/// without its line end.
+pub const RUNS_CSV_HEADER: &str =
+    "problem,algorithm,run,seed,evaluations,feasible,front_size,gd,sp,igd,hv";
