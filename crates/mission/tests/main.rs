@@ -7,3 +7,4 @@
 mod checkpoint;
 mod checkpoint_inputs;
 mod geographic;
+mod output;
