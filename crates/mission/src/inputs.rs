@@ -39,6 +39,17 @@ impl InputFile {
     pub fn named_by(&self) -> String {
         field_words(self.field)
     }
+
+    /// The file as an output folder's refusal names it: "the scenario's DEM file", "the .prj
+    /// of the scenario's DEM", "the scenario's zone file (airspace.file)".
+    pub fn described(&self) -> &'static str {
+        match self.field {
+            TERRAIN => "the scenario's DEM file",
+            SIDECAR => "the .prj of the scenario's DEM",
+            ZONES => "the scenario's zone file (airspace.file)",
+            _ => "a file the scenario reads",
+        }
+    }
 }
 
 /// [`InputFile::what`] of a field.

@@ -749,23 +749,14 @@ fn aside_name(destination: &Path) -> String {
 /// its zone file (`airspace.file`). The scenario file itself is the caller's to add.
 #[must_use]
 pub fn scenario_inputs(scenario: &skyfront_trajectory::Scenario) -> Vec<(PathBuf, &'static str)> {
-    use skyfront_trajectory::scenario::TerrainSource;
-    let mut inputs = Vec::new();
-    if let TerrainSource::File { path, .. } | TerrainSource::Resampled { path, .. } =
-        &scenario.terrain
-    {
-        let dem = scenario.resolve_path(path);
-        inputs.push((dem.with_extension("prj"), "the .prj of the scenario's DEM"));
-        inputs.push((dem.with_extension("PRJ"), "the .prj of the scenario's DEM"));
-        inputs.push((dem, "the scenario's DEM file"));
-    }
-    if let Some(zones) = &scenario.airspace.file {
-        inputs.push((
-            scenario.resolve_path(zones),
-            "the scenario's zone file (airspace.file)",
-        ));
-    }
-    inputs
+    // The same list a checkpoint never replaces ([`crate::inputs::protected`]).
+    crate::inputs::protected(scenario)
+        .into_iter()
+        .map(|file| {
+            let what = file.described();
+            (file.path, what)
+        })
+        .collect()
 }
 
 /// Why `dir` must not be replaced because it holds one of `protected`, if it does.
