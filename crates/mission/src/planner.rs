@@ -345,7 +345,8 @@ impl<'a> Planner<'a> {
     }
 
     /// The capacity of each of BB-CMOPSO's reserve sets (feasible and infeasible), whatever
-    /// the population (NSGA-II has none: refused).
+    /// the population (NSGA-II has none: refused); in `1..=`[`crate::MAX_POPULATION`], checked
+    /// by [`Planner::validate`].
     #[must_use]
     pub fn reserve(mut self, capacity: usize) -> Self {
         self.given.reserve = Some(capacity);
@@ -485,6 +486,18 @@ impl<'a> Planner<'a> {
             }
         }
         if let Some(capacity) = given.reserve {
+            if capacity == 0 {
+                return Err(invalid("reserve", "must be at least 1".into()));
+            }
+            if capacity > crate::MAX_POPULATION {
+                return Err(invalid(
+                    "reserve",
+                    format!(
+                        "{capacity} exceeds the limit of {} (docs/limits.md)",
+                        crate::MAX_POPULATION
+                    ),
+                ));
+            }
             match &mut algorithm {
                 Algorithm::BbCmopso(p) => {
                     p.feasible_capacity = capacity;
@@ -961,6 +974,30 @@ fn scenario_key(scenario: &Scenario) -> serde_json::Value {
 mod tests {
     use super::*;
     use crate::config::MAX_GENERATIONS;
+
+    #[test]
+    fn a_reserve_of_zero_or_past_the_limit_is_refused_by_name() {
+        for capacity in [0, crate::MAX_POPULATION + 1, usize::MAX] {
+            let error = Planner::new(Scenario::paper())
+                .reserve(capacity)
+                .validate()
+                .unwrap_err();
+            assert!(
+                matches!(
+                    &error,
+                    MissionError::InvalidConfig {
+                        field: "reserve",
+                        ..
+                    }
+                ),
+                "{capacity}: {error}"
+            );
+        }
+        Planner::new(Scenario::paper())
+            .reserve(crate::MAX_POPULATION)
+            .validate()
+            .unwrap();
+    }
 
     #[test]
     fn the_doubling_schedule_keeps_at_most_twice_the_budget_and_both_ends() {

@@ -127,11 +127,17 @@ pub mod sorting;
 pub mod stats;
 pub mod tolerance;
 
+/// The largest population (NSGA-II's `population_size`, BB-CMOPSO's `swarm_size`) and
+/// reserve capacity of any optimiser (docs/limits.md): [`Nsga2Params::validate`] and
+/// [`bbcmopso::BbCmopsoParams::validate`] refuse more, before anything of that size is
+/// allocated.
+pub const MAX_POPULATION: usize = 1_000_000;
+
 pub use algorithm::{AskTell, Batch, Budget, Optimizer, StepOutcome};
 pub use algorithm_kind::AlgorithmKind;
 pub use checkpoint::ProblemShape;
 #[cfg(feature = "serde")]
-pub use checkpoint::{CheckpointEvery, CheckpointHeader, Checkpointable};
+pub use checkpoint::{CheckpointEvery, CheckpointHeader, Checkpointable, check_checkpoint_target};
 pub use error::{MooError, Result, SourceError};
 pub use evaluate::{EvaluationMode, evaluate_population, fill_and_evaluate};
 pub use files::{remove_temporary_files, write_atomically, write_bytes_atomically};

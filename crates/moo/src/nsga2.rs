@@ -98,7 +98,8 @@ impl Default for Nsga2Params {
 }
 
 impl Nsga2Params {
-    /// Checks the parameters: a population of at least 2 and valid operators.
+    /// Checks the parameters: a population of 2 to [`crate::MAX_POPULATION`] and valid
+    /// operators.
     ///
     /// # Errors
     /// [`MooError::InvalidParameter`] naming the field.
@@ -107,6 +108,16 @@ impl Nsga2Params {
             return Err(MooError::InvalidParameter {
                 name: "population_size",
                 reason: format!("must be at least 2, got {}", self.population_size),
+            });
+        }
+        if self.population_size > crate::MAX_POPULATION {
+            return Err(MooError::InvalidParameter {
+                name: "population_size",
+                reason: format!(
+                    "{} exceeds the limit of {} (docs/limits.md)",
+                    self.population_size,
+                    crate::MAX_POPULATION
+                ),
             });
         }
         self.crossover.validate()?;
@@ -801,6 +812,23 @@ mod snapshot {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_population_past_the_limit_is_refused_before_any_allocation() {
+        for population in [crate::MAX_POPULATION + 1, 1 << 40, usize::MAX] {
+            let params = Nsga2Params {
+                population_size: population,
+                ..Nsga2Params::default()
+            };
+            let error = Nsga2::new(params).unwrap_err().to_string();
+            assert!(error.contains("exceeds the limit of 1000000"), "{error}");
+        }
+        let params = Nsga2Params {
+            population_size: crate::MAX_POPULATION,
+            ..Nsga2Params::default()
+        };
+        assert_eq!(params.validate(), Ok(()));
+    }
 
     /// Crowding distances with ties (infinities, zeros, repeated values) and neighbours a few
     /// ulps apart, which share the packed keys' high bits.

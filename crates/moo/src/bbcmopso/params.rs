@@ -272,7 +272,8 @@ impl BbCmopsoParams {
     /// Checks every field.
     ///
     /// # Errors
-    /// [`MooError::InvalidParameter`] naming the first bad field: a swarm or capacity below 1,
+    /// [`MooError::InvalidParameter`] naming the first bad field: a swarm or capacity below 1
+    /// or above [`crate::MAX_POPULATION`],
     /// a NaN, infinite or negative `mutation_chi` or `sparse_factor`, probabilities outside
     /// `0 <= p_sl2 < p_sl1 <= 1` or `gaussian_probability` outside `[0, 1]`, a feasible
     /// initial swarm whose `max_samples` is below the swarm size, or
@@ -285,6 +286,15 @@ impl BbCmopsoParams {
         ] {
             if value == 0 {
                 return Err(invalid(name, "must be at least 1, got 0".to_owned()));
+            }
+            if value > crate::MAX_POPULATION {
+                return Err(invalid(
+                    name,
+                    format!(
+                        "{value} exceeds the limit of {} (docs/limits.md)",
+                        crate::MAX_POPULATION
+                    ),
+                ));
             }
         }
         for (name, value) in [
@@ -384,6 +394,41 @@ impl BbCmopsoParams {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_swarm_or_reserve_past_the_limit_is_refused() {
+        let big = crate::MAX_POPULATION + 1;
+        for (field, params) in [
+            (
+                "swarm_size",
+                BbCmopsoParams {
+                    swarm_size: big,
+                    ..BbCmopsoParams::default()
+                },
+            ),
+            (
+                "feasible_capacity",
+                BbCmopsoParams {
+                    feasible_capacity: big,
+                    ..BbCmopsoParams::default()
+                },
+            ),
+            (
+                "infeasible_capacity",
+                BbCmopsoParams {
+                    infeasible_capacity: usize::MAX,
+                    ..BbCmopsoParams::default()
+                },
+            ),
+        ] {
+            let error = params.validate().unwrap_err();
+            assert!(
+                matches!(&error, MooError::InvalidParameter { name, reason }
+                    if *name == field && reason.contains("exceeds the limit")),
+                "{error}"
+            );
+        }
+    }
 
     #[test]
     fn defaults_are_the_papers_and_valid() {

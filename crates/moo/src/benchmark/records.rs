@@ -13,7 +13,7 @@ use crate::stats::Summary;
 /// The largest [`runs`](BenchmarkConfig::runs) (docs/limits.md).
 pub const MAX_RUNS: usize = 100_000_000;
 /// The largest [`population`](BenchmarkConfig::population), reserve capacity and set size.
-pub const MAX_POPULATION: usize = 1_000_000;
+pub const MAX_POPULATION: usize = crate::MAX_POPULATION;
 /// The largest [`evaluations`](BenchmarkConfig::evaluations) budget of one run.
 pub const MAX_EVALUATIONS: usize = 10_000_000_000;
 /// The largest [`reference_points`](BenchmarkConfig::reference_points).
