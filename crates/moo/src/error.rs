@@ -103,6 +103,20 @@ pub enum MooError {
         /// Its upper bound.
         upper: f64,
     },
+    /// A variable's bounds are finite but `upper - lower` is not (it overflows past
+    /// `f64::MAX`): the operators sample and scale by the width, which would give NaN.
+    #[error(
+        "the bounds of variable {index}, [{lower:e}, {upper:e}], are wider than the largest \
+         float (upper - lower overflows); give a box whose width is finite"
+    )]
+    BoundsTooWide {
+        /// Index of the variable.
+        index: usize,
+        /// Its lower bound.
+        lower: f64,
+        /// Its upper bound.
+        upper: f64,
+    },
     /// A buffer or vector has the wrong length for the problem.
     #[error("{what} has length {actual}, expected {expected}")]
     DimensionMismatch {
@@ -153,6 +167,16 @@ pub enum MooError {
     #[error("invalid checkpoint: {reason}")]
     InvalidCheckpoint {
         /// What is wrong, with the values found and expected.
+        reason: String,
+    },
+    /// A checkpoint target refused before the run ([`crate::check_checkpoint_target`]): a
+    /// link, a folder, a FIFO or a device, a protected file, a file that is not a checkpoint
+    /// of the run, or a path whose folder is missing or refuses new files.
+    #[error("checkpoint {path} {reason}")]
+    CheckpointTarget {
+        /// The target.
+        path: std::path::PathBuf,
+        /// Why it is refused, with the way out.
         reason: String,
     },
     /// Reading or writing a file failed.

@@ -51,7 +51,9 @@ impl Bounds {
     ///
     /// # Errors
     /// [`MooError::BoundsLengthMismatch`], [`MooError::NoVariables`], or
-    /// [`MooError::InvalidBound`] for a NaN or infinite value or `lower > upper`.
+    /// [`MooError::InvalidBound`] for a NaN or infinite value or `lower > upper`;
+    /// [`MooError::BoundsTooWide`] for finite bounds whose width `upper - lower` overflows
+    /// (`[-1e308, 1e308]`): the operators scale by it.
     pub fn new(lower: Vec<f64>, upper: Vec<f64>) -> Result<Self> {
         if lower.len() != upper.len() {
             return Err(MooError::BoundsLengthMismatch {
@@ -65,6 +67,13 @@ impl Bounds {
         for (index, (&l, &u)) in lower.iter().zip(&upper).enumerate() {
             if !l.is_finite() || !u.is_finite() || l > u {
                 return Err(MooError::InvalidBound {
+                    index,
+                    lower: l,
+                    upper: u,
+                });
+            }
+            if !(u - l).is_finite() {
+                return Err(MooError::BoundsTooWide {
                     index,
                     lower: l,
                     upper: u,
@@ -512,6 +521,21 @@ mod tests {
                 upper: 1.0
             })
         );
+    }
+
+    #[test]
+    fn bounds_reject_a_width_past_the_largest_float() {
+        assert_eq!(
+            Bounds::new(vec![0.0, -1e308], vec![1.0, 1e308]),
+            Err(MooError::BoundsTooWide {
+                index: 1,
+                lower: -1e308,
+                upper: 1e308
+            })
+        );
+        // The widest finite box is accepted.
+        Bounds::new(vec![-f64::MAX / 2.0], vec![f64::MAX / 2.0]).unwrap();
+        Bounds::new(vec![0.0], vec![f64::MAX]).unwrap();
     }
 
     #[test]
