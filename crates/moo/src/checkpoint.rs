@@ -254,6 +254,134 @@ mod with_serde {
         Ok(bytes)
     }
 
+    /// Checks, before a run, that the checkpoints of a run of `algorithm` on the problem
+    /// called `problem` may be written to `path` (atomically, by a temporary sibling and a
+    /// rename, which would replace whatever `path` is):
+    ///
+    /// - a symbolic link, a folder, a FIFO or a device is never replaced, nor any of the
+    ///   `protected` files (a scenario, its terrain);
+    /// - an existing regular file is replaced only when it is a checkpoint of `algorithm` on
+    ///   `problem` (its header and recorded problem name say so), or when `overwrite` is set;
+    /// - a missing file needs its folder to exist and accept new files.
+    ///
+    /// # Errors
+    /// [`MooError::CheckpointTarget`] naming the path and the reason.
+    pub fn check_checkpoint_target(
+        path: &Path,
+        algorithm: &str,
+        problem: &str,
+        overwrite: bool,
+        protected: &[&Path],
+    ) -> Result<()> {
+        use std::io::Read as _;
+        let refused = |reason: String| MooError::CheckpointTarget {
+            path: path.to_owned(),
+            reason,
+        };
+        if path.file_name().is_none() {
+            return Err(refused("is not a file path".to_owned()));
+        }
+        for &file in protected {
+            if same_file(path, file) {
+                return Err(refused(format!(
+                    "is {}, which a checkpoint would replace; give another path",
+                    file.display()
+                )));
+            }
+        }
+        let metadata = match std::fs::symlink_metadata(path) {
+            Ok(metadata) => metadata,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                let folder = match path.parent() {
+                    Some(p) if !p.as_os_str().is_empty() => p,
+                    _ => Path::new("."),
+                };
+                if !folder.is_dir() {
+                    return Err(refused(format!(
+                        "cannot be created: the folder {} does not exist",
+                        folder.display()
+                    )));
+                }
+                let probe = folder.join(format!(".skyfront-probe-{}", std::process::id()));
+                std::fs::OpenOptions::new()
+                    .write(true)
+                    .create_new(true)
+                    .open(&probe)
+                    .map_err(|e| {
+                        refused(format!(
+                            "cannot be created: the folder {} refuses new files ({e})",
+                            folder.display()
+                        ))
+                    })?;
+                std::fs::remove_file(&probe).ok();
+                return Ok(());
+            }
+            Err(e) => return Err(refused(format!("cannot be inspected ({e})"))),
+        };
+        if metadata.file_type().is_symlink() {
+            return Err(refused(
+                "is a symbolic link, which a checkpoint would replace by a file; give the file \
+                 it names or another path"
+                    .to_owned(),
+            ));
+        }
+        if !metadata.is_file() {
+            return Err(refused(
+                "exists and is not a regular file (a folder, a FIFO or a device); give another \
+                 path"
+                    .to_owned(),
+            ));
+        }
+        if overwrite {
+            return Ok(());
+        }
+        let not_ours = |why: &str| {
+            refused(format!(
+                "exists and {why}; it is not replaced (give another path, or ask to overwrite \
+                 it)"
+            ))
+        };
+        let io = |e: std::io::Error| refused(format!("cannot be read ({e})"));
+        let mut head = Vec::new();
+        std::fs::File::open(path)
+            .map_err(io)?
+            .take(256)
+            .read_to_end(&mut head)
+            .map_err(io)?;
+        let header = match CheckpointHeader::parse(&head) {
+            Ok((header, _)) => header,
+            Err(_) => return Err(not_ours("is not a skyfront-moo checkpoint")),
+        };
+        if header.algorithm != algorithm {
+            return Err(not_ours(&format!(
+                "is a checkpoint of {}, not {algorithm}",
+                header.algorithm
+            )));
+        }
+        let bytes = read(path)?;
+        let recorded = CheckpointHeader::parse(&bytes)
+            .ok()
+            .and_then(|(_, body)| serde_json::from_slice::<serde_json::Value>(body).ok())
+            .and_then(|body| body["problem"]["name"].as_str().map(str::to_owned));
+        match recorded {
+            Some(name) if name == problem => Ok(()),
+            Some(name) => Err(not_ours(&format!(
+                "is a checkpoint of the problem {name:?}, not {problem:?}"
+            ))),
+            None => Err(not_ours(
+                "is not a whole checkpoint (its body does not read)",
+            )),
+        }
+    }
+
+    /// Whether `a` and `b` name the same existing file (links resolved).
+    fn same_file(a: &Path, b: &Path) -> bool {
+        match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => false,
+        }
+    }
+
     fn save_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
         write_bytes_atomically(path, bytes).map_err(|e| MooError::Io {
             action: "write",

@@ -4,6 +4,7 @@
 //! the workspace's `every_test_file_is_declared` (the facade's `tests/main.rs`) checks that
 //! none is forgotten.
 
+mod checkpoint_target;
 mod clean_up;
 mod drive;
 mod nsga2_bits;
