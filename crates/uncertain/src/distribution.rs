@@ -204,11 +204,26 @@ impl UncertaintyDistribution for Distribution {
     fn smoothness_breaks(&self) -> Vec<f64> {
         delegate!(self, d => d.smoothness_breaks())
     }
+    /// The family's expected value; [`crate::Error::NonFiniteValue`] when it overflows `f64`.
     fn expected_value(&self) -> Result<f64> {
-        delegate!(self, d => d.expected_value())
+        finite(
+            "the expected value",
+            delegate!(self, d => d.expected_value())?,
+        )
     }
+    /// The family's variance; [`crate::Error::NonFiniteValue`] when it overflows `f64`
+    /// (`N(0, 1e308)`: `sigma^2` is past the largest float).
     fn variance(&self) -> Result<f64> {
-        delegate!(self, d => d.variance())
+        finite("the variance", delegate!(self, d => d.variance())?)
+    }
+}
+
+/// `value` if finite, else [`crate::Error::NonFiniteValue`] naming `context`.
+fn finite(context: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(crate::Error::NonFiniteValue { context, value })
     }
 }
 
@@ -230,3 +245,46 @@ impl_from!(
     Empirical,
     Constant
 );
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn every_family() -> Vec<Distribution> {
+        vec![
+            Linear::new(1.0, 2.0).unwrap().into(),
+            Zigzag::new(1.0, 2.0, 4.0).unwrap().into(),
+            Normal::new(0.0, 1.0).unwrap().into(),
+            Lognormal::new(0.0, 0.5).unwrap().into(),
+            Exponential::new(0.5).unwrap().into(),
+            Empirical::new(vec![(1.0, 0.1), (2.0, 0.5), (3.0, 0.9)])
+                .unwrap()
+                .into(),
+            Constant::new(2.0).unwrap().into(),
+        ]
+    }
+
+    #[test]
+    fn a_nan_argument_gives_nan_never_a_chance() {
+        for d in every_family() {
+            for value in [
+                d.cdf(f64::NAN),
+                d.chance_at_most(f64::NAN),
+                d.chance_less_than(f64::NAN),
+                d.chance_at_least(f64::NAN),
+            ] {
+                assert!(value.is_nan(), "{d:?}: {value}");
+            }
+        }
+    }
+
+    #[test]
+    fn an_overflowing_variance_is_an_error() {
+        let d: Distribution = Normal::new(0.0, 1e308).unwrap().into();
+        assert!(matches!(
+            d.variance(),
+            Err(crate::Error::NonFiniteValue { value, .. }) if value.is_infinite()
+        ));
+        assert_eq!(d.expected_value(), Ok(0.0));
+    }
+}

@@ -200,7 +200,9 @@ impl Zigzag {
 
 impl UncertaintyDistribution for Zigzag {
     fn cdf(&self, x: f64) -> f64 {
-        if x <= self.a {
+        if x.is_nan() {
+            x
+        } else if x <= self.a {
             0.0
         } else if x <= self.b {
             (x - self.a) / (2.0 * (self.b - self.a))
