@@ -191,6 +191,7 @@ def minimize(
     verbose: bool = False,
     checkpoint: Optional[Union[str, os.PathLike[str]]] = None,
     checkpoint_every: Optional[int] = None,
+    overwrite_checkpoint: bool = False,
     resume: Optional[Union[str, os.PathLike[str]]] = None,
     xl: Optional[npt.ArrayLike] = None,
     xu: Optional[npt.ArrayLike] = None,
@@ -218,7 +219,11 @@ def minimize(
     first rows. ``callback(state)`` after every generation (returning ``False`` stops the
     run); ``save_history``: ``result.history``; ``verbose``: a line per generation.
     ``checkpoint``: a file written every ``checkpoint_every`` generations (default 1) and at
-    the end; ``resume``: go on with the run such a file holds (its settings and budget).
+    the end; an existing file is replaced only when it is a checkpoint of the same algorithm
+    and problem, or with ``overwrite_checkpoint=True`` (never a link, a folder, a FIFO or a
+    device: ``OSError`` before the run). ``resume``: go on with the run such a file holds
+    (its settings and budget). ``population`` and ``reserve``: at most 1,000,000
+    (``skyfront optimize``'s limits).
 
     Raises ``ValueError`` (``TypeError`` for a wrong type) naming the bad argument, and
     whatever the problem or the callback raises.
@@ -301,11 +306,12 @@ class Distribution:
     @property
     def family(self) -> str: ...
     def cdf(self, x: float) -> float:
-        """``Phi(x) = M{xi <= x}``."""
+        """``Phi(x) = M{xi <= x}``; ``ValueError`` for a NaN ``x`` (also the chances)."""
     def inverse(self, alpha: float) -> float:
         """``Phi^-1(alpha)``, ``0 < alpha < 1``."""
     def expected_value(self) -> float: ...
-    def variance(self) -> float: ...
+    def variance(self) -> float:
+        """``V[xi]``; ``ValueError`` when it overflows a float."""
     def std_dev(self) -> float: ...
     def chance_at_most(self, x: float) -> float: ...
     def chance_less_than(self, x: float) -> float: ...
@@ -458,7 +464,7 @@ def plan(
     generations: Optional[int] = None,
     evaluations: Optional[int] = None,
     time: Union[float, str, None] = None,
-    seed: int = 1,
+    seed: Optional[int] = 1,
     threads: Optional[int] = None,
     choices: Optional[Sequence[Mapping[str, Any]]] = None,
     reserve: Optional[int] = None,
@@ -471,8 +477,10 @@ def plan(
     deprecated spelling of ``generations=T + 1`` (``DeprecationWarning``). ``reserve``:
     BB-CMOPSO's reserve capacity (default: the population). ``choices``: decision rules as
     ``[[plan.choices]]`` tables, e.g. ``{"rule": "knee", "label": "knee"}``; default the
-    scenario's, else the paper's six. ``ValueError`` for bad settings, ``RuntimeError`` if
-    nothing feasible."""
+    scenario's, else the paper's six. ``seed``: 1 by default, ``None`` draws one. Every
+    count is checked by name with the command line's limits (``population`` and ``reserve``
+    1 to 1,000,000). ``ValueError`` (``TypeError`` for a wrong type) for bad settings,
+    ``RuntimeError`` if nothing feasible."""
 
 
 def _restore(kind: str, state: object) -> object:

@@ -47,7 +47,7 @@ class Population:
 
 
 class State:
-    """A run after one generation, as a callback, ``save_history`` and ``Optimizer.state()``
+    """A run after one generation, as a callback and ``save_history`` (``result.history``)
     see it (a copy: changing it changes nothing in the run).
 
     ``n_gen`` (generations completed, the initial population being 1), ``n_eval``

@@ -208,9 +208,10 @@ impl PyObserver {
         let mut stop = false;
         if let Some(callback) = &self.callback {
             // A pymoo `Callback` is callable (its `__call__` runs `notify`); returning False
-            // stops the run (anything else, None included, goes on).
+            // (Python's or NumPy's `numpy.False_`) stops the run (anything else, None, 0 and
+            // empty containers included, goes on).
             let returned = callback.bind(py).call1((snapshot,))?;
-            stop = returned.is_instance_of::<pyo3::types::PyBool>() && !returned.is_truthy()?;
+            stop = is_bool(&returned)? && !returned.is_truthy()?;
         }
         Ok(stop)
     }
@@ -234,4 +235,14 @@ impl<O: Sets + skyfront_moo::Checkpointable, R: serde::Serialize> Observer<O, R>
             }
         }
     }
+}
+
+/// Whether `value` is a Python `bool` or a NumPy one (`numpy.bool_`, `numpy.bool`).
+fn is_bool(value: &Bound<'_, PyAny>) -> PyResult<bool> {
+    if value.is_instance_of::<pyo3::types::PyBool>() {
+        return Ok(true);
+    }
+    let name = value.get_type().fully_qualified_name()?;
+    let name: String = name.extract()?;
+    Ok(name == "numpy.bool" || name == "numpy.bool_")
 }

@@ -74,6 +74,15 @@ enum AnyRun {
 }
 
 impl AnyRun {
+    /// The algorithm's name in checkpoint headers.
+    fn algorithm_name(&self) -> &'static str {
+        use skyfront_moo::Checkpointable;
+        match self {
+            AnyRun::Nsga2(_) => <Nsga2 as Checkpointable>::ALGORITHM,
+            AnyRun::BbCmopso(_) => <BbCmopso as Checkpointable>::ALGORITHM,
+        }
+    }
+
     /// The next batch, copied (row-major, with its number of rows), or `None` once finished.
     fn ask<P: Problem + ?Sized>(
         &mut self,
@@ -396,10 +405,13 @@ fn build(
         Some(name) => options::algorithm_kind(name)?,
         None => AlgorithmKind::BbCmopso,
     };
-    let population = options::size(a.population, "population", 2)?.unwrap_or(100);
-    let reserve = options::size(a.reserve, "reserve", 1)?;
+    let population =
+        options::size(a.population, "population", 2, options::MAX_POPULATION)?.unwrap_or(100);
+    let reserve = options::size(a.reserve, "reserve", 1, options::MAX_POPULATION)?;
+    // Case ignored, as in algorithm names.
     let kernels: Kernels = a
         .kernels
+        .to_ascii_lowercase()
         .parse()
         .map_err(|e: MooError| error::value(format!("kernels: {e}")))?;
     let termination = options::termination(&a.budgets)?;
@@ -465,16 +477,31 @@ fn initial_population(
     Ok(rows)
 }
 
-/// Runs BB-CMOPSO (the paper's Table 1 parameters) or NSGA-II on ``problem`` and returns
-/// the front and the final population as NumPy arrays (an ``OptimizeResult``). See
-/// docs/python.md and the stubs for every argument.
+/// Runs BB-CMOPSO (the default; the paper's Table 1 parameters) or NSGA-II
+/// (``algorithm="nsga2"``) on ``problem`` (a built-in name such as ``"bnh"``, a
+/// ``skyfront.Problem`` or ``Scenario``, a pymoo-shaped object, or a callable with ``xl``,
+/// ``xu``) and returns the front and the final population as NumPy arrays (an
+/// ``OptimizeResult``). ``population``: 100 by default, at most 1,000,000. Termination: 250
+/// generations unless ``generations``, ``evaluations``, ``time``, ``tolerance`` or
+/// ``termination`` say otherwise (the first reached stops). ``seed``: 1 by default, ``None``
+/// draws one (``result.seed``). ``checkpoint``: a file written every ``checkpoint_every``
+/// generations; an existing file is replaced only when it is a checkpoint of the same
+/// algorithm and problem, or with ``overwrite_checkpoint=True`` (never a link, a folder or
+/// a device: ``OSError`` before the run). See docs/python.md and the stubs for every
+/// argument.
 #[pyfunction]
 #[pyo3(signature = (problem, algorithm = None, *, population = None, reserve = None,
                     generations = None, evaluations = None, time = None, tolerance = None,
                     termination = None, seed = Arg::Absent, kernels = "fast", options = None,
                     X0 = None, callback = None, save_history = false, verbose = false,
-                    checkpoint = None, checkpoint_every = None, resume = None, xl = None,
-                    xu = None, n_var = None, vectorized = false))]
+                    checkpoint = None, checkpoint_every = None, overwrite_checkpoint = false,
+                    resume = None, xl = None, xu = None, n_var = None, vectorized = false),
+       text_signature = "(problem, algorithm=None, *, population=None, reserve=None, \
+                          generations=None, evaluations=None, time=None, tolerance=None, \
+                          termination=None, seed=1, kernels='fast', options=None, X0=None, \
+                          callback=None, save_history=False, verbose=False, checkpoint=None, \
+                          checkpoint_every=None, overwrite_checkpoint=False, resume=None, \
+                          xl=None, xu=None, n_var=None, vectorized=False)")]
 #[allow(clippy::too_many_arguments, non_snake_case)]
 pub(crate) fn minimize(
     py: Python<'_>,
@@ -496,6 +523,7 @@ pub(crate) fn minimize(
     verbose: bool,
     checkpoint: Option<PathBuf>,
     checkpoint_every: Option<&Bound<'_, PyAny>>,
+    overwrite_checkpoint: bool,
     resume: Option<PathBuf>,
     xl: Option<&Bound<'_, PyAny>>,
     xu: Option<&Bound<'_, PyAny>>,
@@ -510,14 +538,14 @@ pub(crate) fn minimize(
             "callback: expected a callable (a function of the state, or a pymoo Callback)",
         ));
     }
-    let every = options::size(checkpoint_every, "checkpoint_every", 1)?;
+    let every = options::size(checkpoint_every, "checkpoint_every", 1, usize::MAX)?;
     if every.is_some() && checkpoint.is_none() {
         return Err(error::value("checkpoint_every: needs checkpoint="));
     }
     let callable = CallableArgs {
         xl,
         xu,
-        n_var: options::size(n_var, "n_var", 1)?,
+        n_var: options::size(n_var, "n_var", 1, usize::MAX)?,
         vectorized,
     };
     let (mut run, source, shape, seed) = match &resume {
@@ -590,7 +618,35 @@ pub(crate) fn minimize(
     };
     let checkpoint = match checkpoint {
         None => None,
-        Some(path) => Some(CheckpointEvery::new(path, every.unwrap_or(1)).map_err(error::moo)?),
+        Some(path) => {
+            // Checked before the run (docs/limits.md, "Files written"): only a checkpoint of
+            // this algorithm and problem is replaced, or any regular file with
+            // overwrite_checkpoint=True; never a link, a folder, a FIFO, a device or the
+            // scenario's terrain.
+            let protected = problem
+                .cast::<crate::uav::PyScenario>()
+                .map(|s| s.get().protected_files())
+                .unwrap_or_default();
+            let protected: Vec<&std::path::Path> = protected.iter().map(PathBuf::as_path).collect();
+            skyfront_moo::check_checkpoint_target(
+                &path,
+                run.algorithm_name(),
+                source.problem().name(),
+                overwrite_checkpoint,
+                &protected,
+            )
+            .map_err(|e| {
+                pyo3::exceptions::PyOSError::new_err(format!(
+                    "checkpoint: {e}{}",
+                    if overwrite_checkpoint {
+                        ""
+                    } else {
+                        " (overwrite_checkpoint=True replaces a regular file)"
+                    }
+                ))
+            })?;
+            Some(CheckpointEvery::new(path, every.unwrap_or(1)).map_err(error::moo)?)
+        }
     };
     let mut observer = PyObserver::new(
         py,
@@ -699,7 +755,7 @@ impl Optimizer {
             callable: CallableArgs {
                 xl,
                 xu,
-                n_var: options::size(n_var, "n_var", 1)?,
+                n_var: options::size(n_var, "n_var", 1, usize::MAX)?,
                 vectorized,
             },
         };

@@ -32,7 +32,7 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Arg {
 }
 
 /// A `TypeError` naming `name`.
-fn type_error(name: &str, expected: &str, value: &Bound<'_, PyAny>) -> PyErr {
+pub(crate) fn type_error(name: &str, expected: &str, value: &Bound<'_, PyAny>) -> PyErr {
     let type_name = value
         .get_type()
         .name()
@@ -61,22 +61,40 @@ pub(crate) fn integer(value: &Bound<'_, PyAny>, name: &str, min: u64) -> PyResul
     u64::try_from(big).map_err(|_| error::value(format!("{name}: {big} is too large")))
 }
 
-/// [`integer`] as a `usize`, `default` when absent or `None`.
+/// [`integer`] as a `usize` in `min..=max`: past `max`, "NAME: N exceeds the limit of MAX
+/// (docs/limits.md)" (the limits of the command line). `None` is a `TypeError` like any
+/// other non-integer.
+pub(crate) fn count(value: &Bound<'_, PyAny>, name: &str, min: u64, max: usize) -> PyResult<usize> {
+    let n = integer(value, name, min)?;
+    match usize::try_from(n) {
+        Ok(n) if n <= max => Ok(n),
+        _ => Err(error::value(format!(
+            "{name}: {n} exceeds the limit of {max} (docs/limits.md)"
+        ))),
+    }
+}
+
+/// [`count`], `None` when absent or `None`.
 pub(crate) fn size(
     value: Option<&Bound<'_, PyAny>>,
     name: &str,
     min: u64,
+    max: usize,
 ) -> PyResult<Option<usize>> {
-    match value.filter(|v| !v.is_none()) {
-        None => Ok(None),
-        Some(v) => {
-            let n = integer(v, name, min)?;
-            usize::try_from(n)
-                .map(Some)
-                .map_err(|_| error::value(format!("{name}: {n} is too large")))
-        }
-    }
+    value
+        .filter(|v| !v.is_none())
+        .map(|v| count(v, name, min, max))
+        .transpose()
 }
+
+/// The largest population and reserve capacity (`skyfront optimize --population`'s limit).
+pub(crate) const MAX_POPULATION: usize = skyfront_moo::MAX_POPULATION;
+/// The largest number of generations (`--generations`' limit).
+pub(crate) const MAX_GENERATIONS: usize = skyfront_moo::benchmark::MAX_RUNS;
+/// The largest evaluation budget (`--evaluations`' limit).
+pub(crate) const MAX_EVALUATIONS: usize = skyfront_moo::benchmark::MAX_EVALUATIONS;
+const _: () = assert!(MAX_GENERATIONS == skyfront_mission::MAX_GENERATIONS);
+const _: () = assert!(MAX_POPULATION == skyfront_mission::MAX_POPULATION);
 
 /// The seed: 1 when absent, a fresh one (Python's `secrets.randbits(32)`) for `None`.
 /// Returns the seed and whether it was drawn.
@@ -155,7 +173,7 @@ pub(crate) fn wall_time(value: &Bound<'_, PyAny>) -> PyResult<Duration> {
         )));
     }
     Duration::try_from_secs_f64(seconds)
-        .map_err(|e| error::value(format!("time: {seconds} seconds: {e}")))
+        .map_err(|_| error::value(format!("time: {seconds:e} seconds is too long")))
 }
 
 /// The tolerance rule: `True` for pymoo's default, a number for its `tol` with pymoo's
@@ -167,11 +185,13 @@ pub(crate) fn tolerance(value: &Bound<'_, PyAny>) -> PyResult<Option<Tolerance>>
     let mut rule = Tolerance::PYMOO;
     if let Ok(dict) = value.cast::<PyDict>() {
         for (key, item) in dict.iter() {
-            let key: String = key.extract()?;
+            let key: String = key
+                .extract()
+                .map_err(|_| type_error("tolerance", "a dict with string keys", &key))?;
             match key.as_str() {
                 "tol" => rule.tol = number(&item, "tolerance['tol']")?,
-                "period" => rule.period = size(Some(&item), "tolerance['period']", 1)?.unwrap_or(1),
-                "skip" => rule.skip = size(Some(&item), "tolerance['skip']", 0)?.unwrap_or(0),
+                "period" => rule.period = count(&item, "tolerance['period']", 1, usize::MAX)?,
+                "skip" => rule.skip = count(&item, "tolerance['skip']", 0, usize::MAX)?,
                 other => {
                     return Err(error::value(format!(
                         "tolerance[{other:?}]: unknown, expected \"tol\", \"period\" or \"skip\""
@@ -212,10 +232,10 @@ pub(crate) struct Budgets<'a, 'py> {
 /// `("time", "00:01:00")` and a list of them.
 pub(crate) fn termination(b: &Budgets<'_, '_>) -> PyResult<Termination> {
     let mut criteria = Vec::new();
-    if let Some(g) = size(b.generations, "generations", 1)? {
+    if let Some(g) = size(b.generations, "generations", 1, MAX_GENERATIONS)? {
         criteria.push(Termination::Generations(g));
     }
-    if let Some(e) = size(b.evaluations, "evaluations", 1)? {
+    if let Some(e) = size(b.evaluations, "evaluations", 1, MAX_EVALUATIONS)? {
         criteria.push(Termination::Evaluations(e));
     }
     if let Some(t) = b.time.filter(|t| !t.is_none()) {
@@ -262,10 +282,10 @@ fn pymoo_termination(value: &Bound<'_, PyAny>, criteria: &mut Vec<Termination>) 
     let amount = tuple.get_item(1)?;
     criteria.push(match kind.as_str() {
         "n_gen" => {
-            Termination::Generations(size(Some(&amount), "termination n_gen", 1)?.unwrap_or(1))
+            Termination::Generations(count(&amount, "termination n_gen", 1, MAX_GENERATIONS)?)
         }
         "n_eval" | "n_evals" => {
-            Termination::Evaluations(size(Some(&amount), "termination n_eval", 1)?.unwrap_or(1))
+            Termination::Evaluations(count(&amount, "termination n_eval", 1, MAX_EVALUATIONS)?)
         }
         "time" => Termination::WallTime(wall_time(&amount)?),
         _ => return Err(bad()),

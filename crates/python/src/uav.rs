@@ -53,6 +53,17 @@ impl std::fmt::Debug for PyScenario {
 }
 
 impl PyScenario {
+    /// The scenario's terrain file and its `.prj`, which no checkpoint may replace.
+    pub(crate) fn protected_files(&self) -> Vec<std::path::PathBuf> {
+        match &self.scenario.terrain {
+            skyfront_trajectory::scenario::TerrainSource::File { path, .. } => {
+                let dem = self.scenario.resolve_path(path);
+                vec![dem.with_extension("prj"), dem]
+            }
+            _ => Vec::new(),
+        }
+    }
+
     /// Builds the problem of `scenario` (validation, terrain) with the GIL released.
     fn build(py: Python<'_>, scenario: Scenario) -> PyResult<Py<Self>> {
         let problem = py
@@ -128,15 +139,29 @@ impl PyScenario {
     fn points_of(waypoints: &Bound<'_, PyAny>) -> PyResult<Vec<Point3<f64>>> {
         let rows = problem::batch_rows(waypoints, 3, "waypoints")?;
         let values = convert::to_matrix(waypoints, rows, 3, "waypoints")?;
+        if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+            return Err(error::value(format!(
+                "waypoints: point {} has the non-finite coordinate {}",
+                k / 3,
+                values[k]
+            )));
+        }
         Ok(values
             .chunks_exact(3)
             .map(|p| Point3::new(p[0], p[1], p[2]))
             .collect())
     }
 
-    /// A decision vector (exactly `n_var` numbers).
+    /// A decision vector (exactly `n_var` finite numbers).
     fn decision_vector(&self, decision: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
-        convert::to_matrix(decision, 1, self.problem.num_variables(), "decision")
+        let x = convert::to_matrix(decision, 1, self.problem.num_variables(), "decision")?;
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return Err(error::value(format!(
+                "decision: value {i} is {} (give finite numbers)",
+                x[i]
+            )));
+        }
+        Ok(x)
     }
 }
 
@@ -384,17 +409,23 @@ fn stop_rule(
     if let Some(time) = time {
         let duration = if let Ok(text) = time.extract::<String>() {
             skyfront_mission::parse_time(&text).map_err(error::mission)?
+        } else if time.is_instance_of::<pyo3::types::PyBool>() {
+            return Err(crate::options::type_error(
+                "time",
+                "seconds or \"hh:mm:ss\"",
+                time,
+            ));
         } else {
             let seconds: f64 = time
                 .extract()
-                .map_err(|_| error::value("time: seconds (a number) or \"hh:mm:ss\""))?;
+                .map_err(|_| crate::options::type_error("time", "seconds or \"hh:mm:ss\"", time))?;
             if !(seconds.is_finite() && seconds > 0.0) {
                 return Err(error::value(format!(
                     "time: must be a positive number of seconds, got {seconds}"
                 )));
             }
             std::time::Duration::try_from_secs_f64(seconds)
-                .map_err(|e| error::value(format!("time: {e}")))?
+                .map_err(|_| error::value(format!("time: {seconds:e} seconds is too long")))?
         };
         rules.push(Termination::WallTime(duration));
     }
@@ -414,7 +445,8 @@ fn stop_rule(
 /// Stopping rules, the first that holds stopping the run: ``generations`` (the initial
 /// population is generation 1; default 501 when no rule is given), ``evaluations``, ``time``
 /// (seconds, or ``"hh:mm:ss"``); ``iterations=T`` (T after the initial population) is the
-/// deprecated spelling of ``generations=T + 1``. ``seed``: the Xoshiro256++ seed; the same
+/// deprecated spelling of ``generations=T + 1``. ``seed``: the Xoshiro256++ seed (default 1;
+/// ``None`` draws one, as ``minimize`` does); the same
 /// seed gives the files of ``skyfront plan --seed``, whatever ``threads`` (default: all
 /// cores). ``choices``: decision rules as the scenario's ``[[plan.choices]]`` tables (dicts
 /// such as ``{"rule": "knee", "label": "knee"}``); default: the scenario's, else the paper's
@@ -422,24 +454,38 @@ fn stop_rule(
 ///
 /// ``ValueError`` for bad settings, ``RuntimeError`` when no feasible trajectory is found.
 #[pyfunction]
-#[pyo3(signature = (scenario, algorithm = "bb-cmopso", *, population = 500, generations = None,
-                    evaluations = None, time = None, seed = 1, threads = None, choices = None,
-                    reserve = None, iterations = None))]
+#[pyo3(signature = (scenario, algorithm = "bb-cmopso", *, population = None, generations = None,
+                    evaluations = None, time = None, seed = crate::options::Arg::Absent,
+                    threads = None, choices = None, reserve = None, iterations = None),
+       text_signature = "(scenario, algorithm='bb-cmopso', *, population=500, generations=None, \
+                          evaluations=None, time=None, seed=1, threads=None, choices=None, \
+                          reserve=None, iterations=None)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan(
     py: Python<'_>,
     scenario: &PyScenario,
     algorithm: &str,
-    population: usize,
-    generations: Option<usize>,
-    evaluations: Option<usize>,
+    population: Option<&Bound<'_, PyAny>>,
+    generations: Option<&Bound<'_, PyAny>>,
+    evaluations: Option<&Bound<'_, PyAny>>,
     time: Option<&Bound<'_, PyAny>>,
-    seed: u64,
-    threads: Option<usize>,
+    seed: crate::options::Arg,
+    threads: Option<&Bound<'_, PyAny>>,
     choices: Option<&Bound<'_, PyAny>>,
-    reserve: Option<usize>,
-    iterations: Option<usize>,
+    reserve: Option<&Bound<'_, PyAny>>,
+    iterations: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyPlanResult> {
+    use crate::options::{MAX_EVALUATIONS, MAX_GENERATIONS, MAX_POPULATION, size};
+    let population = size(population, "population", 1, MAX_POPULATION)?
+        .unwrap_or(skyfront_mission::DEFAULT_POPULATION);
+    let generations = size(generations, "generations", 1, MAX_GENERATIONS)?;
+    let iterations = size(iterations, "iterations", 1, MAX_GENERATIONS - 1)?;
+    let evaluations = size(evaluations, "evaluations", 1, MAX_EVALUATIONS)?;
+    let threads = size(threads, "threads", 1, skyfront_mission::max_threads())?;
+    let reserve = size(reserve, "reserve", 1, MAX_POPULATION)?;
+    let seed = crate::options::seed(py, &seed)?;
+    let time = time.filter(|t| !t.is_none());
+    let choices = choices.filter(|c| !c.is_none());
     let choices = match choices {
         None => None,
         Some(rules) => {
@@ -640,6 +686,14 @@ impl PyPlanResult {
             })
             .map_err(error::mission)?;
         result.threads = threads;
+        // Duration::new panics when the nanoseconds carry past u64::MAX seconds.
+        if time.1 >= 1_000_000_000 {
+            return Err(error::value(format!(
+                "not a pickled PlanResult: optimisation time has {} nanoseconds (at most \
+                 999999999)",
+                time.1
+            )));
+        }
         result.optimisation_time = std::time::Duration::new(time.0, time.1);
         let (x, g) = decisions_and_constraints(&problem, &result).map_err(error::mission)?;
         Self::of_problem(py, &scenario, &problem, result, x, g)

@@ -9,6 +9,15 @@ use uncertain::{
 
 use crate::error;
 
+/// `x`, refused with a `ValueError` when NaN (a chance of NaN is no chance at all).
+fn point(x: f64) -> PyResult<f64> {
+    if x.is_nan() {
+        Err(error::value("x: is NaN (give a number)"))
+    } else {
+        Ok(x)
+    }
+}
+
 /// An uncertain variable's error as a `ValueError` with the Rust message.
 fn err(e: uncertain::Error) -> PyErr {
     error::value(e.to_string())
@@ -81,9 +90,9 @@ impl Distribution {
         self.0.family()
     }
 
-    /// ``Phi(x) = M{xi <= x}``.
-    fn cdf(&self, x: f64) -> f64 {
-        self.0.cdf(x)
+    /// ``Phi(x) = M{xi <= x}``. ``ValueError`` for a NaN ``x``.
+    fn cdf(&self, x: f64) -> PyResult<f64> {
+        Ok(self.0.cdf(point(x)?))
     }
 
     /// The inverse distribution ``Phi^-1(alpha)``; ``ValueError`` unless ``0 < alpha < 1``.
@@ -96,7 +105,7 @@ impl Distribution {
         self.0.expected_value().map_err(err)
     }
 
-    /// The variance ``V[xi]``.
+    /// The variance ``V[xi]``; ``ValueError`` when it overflows (``normal(0, 1e308)``).
     fn variance(&self) -> PyResult<f64> {
         self.0.variance().map_err(err)
     }
@@ -106,19 +115,19 @@ impl Distribution {
         self.0.std_dev().map_err(err)
     }
 
-    /// The chance ``M{xi <= x}``.
-    fn chance_at_most(&self, x: f64) -> f64 {
-        self.0.chance_at_most(x)
+    /// The chance ``M{xi <= x}``. ``ValueError`` for a NaN ``x``.
+    fn chance_at_most(&self, x: f64) -> PyResult<f64> {
+        Ok(self.0.chance_at_most(point(x)?))
     }
 
-    /// The chance ``M{xi < x}``.
-    fn chance_less_than(&self, x: f64) -> f64 {
-        self.0.chance_less_than(x)
+    /// The chance ``M{xi < x}``. ``ValueError`` for a NaN ``x``.
+    fn chance_less_than(&self, x: f64) -> PyResult<f64> {
+        Ok(self.0.chance_less_than(point(x)?))
     }
 
-    /// The chance ``M{xi >= x}``.
-    fn chance_at_least(&self, x: f64) -> f64 {
-        self.0.chance_at_least(x)
+    /// The chance ``M{xi >= x}``. ``ValueError`` for a NaN ``x``.
+    fn chance_at_least(&self, x: f64) -> PyResult<f64> {
+        Ok(self.0.chance_at_least(point(x)?))
     }
 
     fn __repr__(&self) -> String {
