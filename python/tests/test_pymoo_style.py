@@ -102,7 +102,7 @@ def test_result_has_the_final_population_and_pymoo_names():
 
 @pytest.mark.parametrize("algorithm", ALGORITHMS)
 def test_time_and_tolerance_terminations(algorithm):
-    r = skyfront.minimize("bnh", algorithm, population=20, generations=10**9, time=0.2,
+    r = skyfront.minimize("bnh", algorithm, population=20, generations=10**8, time=0.2,
                           options={"horizon": {"iterations": 100}} if algorithm == "bb-cmopso" else None)
     assert r.stop_reason == "wall_time" and r.elapsed >= 0.2
     # Every finite movement is calm: 1 sets the reference, 2 is skipped, 3-5 are calm.

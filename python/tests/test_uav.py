@@ -240,7 +240,7 @@ def test_bad_plan_settings_are_value_errors_before_the_run(small, tmp_path):
         skyfront.plan(small, choices=[{"rule": "knee"}])
     with pytest.raises(ValueError, match="choices"):
         skyfront.plan(small, choices=[{"rule": "knee", "label": "a"}] * 2)
-    with pytest.raises(OverflowError):
+    with pytest.raises(ValueError, match="generations: must be at least 1"):
         skyfront.plan(small, generations=-1)
     with pytest.raises(ValueError, match="generations or iterations"):
         skyfront.plan(small, generations=3, iterations=2)

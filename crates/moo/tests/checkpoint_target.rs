@@ -1,6 +1,8 @@
 //! `check_checkpoint_target`: what a run may replace with its checkpoints (docs/limits.md,
 //! "Files written").
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 use std::path::{Path, PathBuf};
 
 use rand::SeedableRng;
