@@ -1424,6 +1424,16 @@ fn check_moments(field: &str, distribution: &Distribution) -> Result<(f64, f64)>
                 },
             })
         }
+        // skyfront-uncertain refuses a moment that overflows (`N(1, 1e200)`'s variance).
+        Err(skyfront_uncertain::Error::NonFiniteValue { context, value }) => {
+            Err(TrajectoryError::UnsupportedDistribution {
+                field: field.to_owned(),
+                reason: format!(
+                    "its moments overflow ({context} is {}): use smaller values or another unit",
+                    crate::error::short(value)
+                ),
+            })
+        }
         Err(source) => Err(TrajectoryError::InvalidDistribution {
             field: field.to_owned(),
             source,
