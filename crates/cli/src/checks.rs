@@ -108,6 +108,11 @@ pub fn threads(threads: usize) -> anyhow::Result<()> {
 /// the message names what the user typed.
 pub fn as_option(error: skyfront_mission::MissionError) -> anyhow::Error {
     match error {
+        // The decision rules come from three options; none is called `--choices`.
+        skyfront_mission::MissionError::InvalidConfig {
+            field: "choices",
+            reason,
+        } => anyhow::anyhow!("the decision rules (--weights, --bounded, --knee): {reason}"),
         skyfront_mission::MissionError::InvalidConfig { field, reason } => {
             anyhow::anyhow!("--{field} {reason}")
         }

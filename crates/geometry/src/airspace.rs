@@ -77,7 +77,8 @@ pub enum ZoneError {
     },
     /// A circle's centre is not finite or its radius is not finite and positive.
     #[error(
-        "invalid circle: centre ({x}, {y}), radius {radius} (need a finite centre and radius > 0)"
+        "invalid circle: centre ({}, {}), radius {} (need a finite centre and radius > 0)",
+        crate::short_number(*x), crate::short_number(*y), crate::short_number(*radius)
     )]
     InvalidCircle {
         /// Centre x.

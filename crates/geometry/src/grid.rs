@@ -141,7 +141,9 @@ pub const MAX_GRID_CELLS: usize = 100_000_000;
 #[cfg_attr(
     feature = "serde",
     derive(Serialize, Deserialize),
-    serde(deny_unknown_fields)
+    // A missing field takes the paper scenario's value (docs/scenario.md: every field is
+    // optional), as `Default` gives it.
+    serde(default, deny_unknown_fields)
 )]
 pub struct GridSpec {
     /// Number of columns (cells along x), the paper's n.

@@ -81,7 +81,9 @@ pub enum CellSampling {
 #[cfg_attr(
     feature = "serde",
     derive(Serialize, Deserialize),
-    serde(deny_unknown_fields)
+    // A missing field takes the paper scenario's value (docs/scenario.md: every field is
+    // optional), as `Default` gives it.
+    serde(default, deny_unknown_fields)
 )]
 pub struct PeakTerrain {
     /// Lowest level of the base surface.
@@ -545,7 +547,9 @@ impl HeightGrid {
 #[cfg_attr(
     feature = "serde",
     derive(Serialize, Deserialize),
-    serde(deny_unknown_fields)
+    // A missing field takes the paper scenario's value (docs/scenario.md: every field is
+    // optional), as `Default` gives it.
+    serde(default, deny_unknown_fields)
 )]
 pub struct RandomTerrainParams {
     /// The grid to rasterise on.

@@ -597,9 +597,11 @@ impl<'a> Planner<'a> {
         check_algorithm(&settings.algorithm)?;
         check_stop(&settings.stop, &settings.algorithm)?;
         check_threads(self.threads)?;
-        check_choices(&settings.rules())?;
-        // The scenario's own checks, then the run's memory for it.
+        // The scenario's own checks (its `[plan]` choices named as `plan.choices`), then the
+        // decision rules the run applies (given ones named as `choices`), then the run's
+        // memory for it.
         settings.scenario.validate()?;
+        check_choices(&settings.rules())?;
         check_memory(&settings.scenario, settings.algorithm.population())?;
         if let Some(c) = &settings.checkpoint
             && c.every == 0

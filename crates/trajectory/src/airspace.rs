@@ -133,6 +133,10 @@ pub enum AirspaceFault {
     /// The file cannot be read.
     #[error("cannot read the file: {0}")]
     Io(#[source] std::io::Error),
+    /// The file is not one to read: a folder, a FIFO or a device (`/dev/zero`), or past the
+    /// size limit.
+    #[error("cannot read the file: {0}")]
+    Unreadable(String),
     /// The file is neither GeoJSON nor ED-269 JSON.
     #[error("not a GeoJSON file: {0}")]
     NotGeoJson(String),
@@ -209,6 +213,21 @@ enum FrameShape {
 }
 
 /// Where a zone came from, for errors: the scenario or a file, and the zone's index there.
+impl AirspaceFault {
+    /// Where in the zones it lies, for a message: `, feature 3 ("tower")`, or nothing for a
+    /// fault of the whole file (it cannot be read, is no GeoJSON, holds too many zones).
+    pub(crate) fn place(&self, feature: usize, name: &str) -> String {
+        match self {
+            AirspaceFault::Io(_)
+            | AirspaceFault::Unreadable(_)
+            | AirspaceFault::NotGeoJson(_)
+            | AirspaceFault::NotFeatureCollection(_)
+            | AirspaceFault::TooLarge(_) => String::new(),
+            _ => format!(", feature {feature} ({name:?})"),
+        }
+    }
+}
+
 fn fault(origin: &str, index: usize, name: &str, fault: AirspaceFault) -> TrajectoryError {
     TrajectoryError::Airspace {
         origin: origin.to_owned(),
@@ -560,7 +579,9 @@ fn read_zone_file(path: &Path) -> Result<Vec<FileZone>> {
                 skyfront_geometry::Error::Io { source, .. } => {
                     fault(&origin, 0, "", AirspaceFault::Io(source))
                 }
-                other => TrajectoryError::Geometry(other),
+                // Named as the zone file's, not as a bare path (`/dev/zero: is not a
+                // regular file`).
+                other => fault(&origin, 0, "", AirspaceFault::Unreadable(other.to_string())),
             }
         })?;
     let text = String::from_utf8(bytes).map_err(|e| {
@@ -609,6 +630,7 @@ pub(crate) fn localize(scenario: &Scenario, georeference: &Georeference) -> Resu
                 local.holes = rings;
             }
             (None, Some(circle)) if spec.holes.is_empty() => {
+                check_circle(circle.centre, circle.radius).map_err(here)?;
                 let centre = to_frame(circle.centre).map_err(here)?;
                 local.circle = Some(CircleSpec {
                     centre: [centre.x, centre.y],
@@ -620,6 +642,14 @@ pub(crate) fn localize(scenario: &Scenario, georeference: &Georeference) -> Resu
         zones.push(local);
     }
     if let Some(path) = &table.file {
+        if path.as_os_str().is_empty() {
+            return Err(TrajectoryError::InvalidOption {
+                field: "airspace.file".to_owned(),
+                reason: "is empty: give the zone file (GeoJSON or ED-269 JSON), relative to the \
+                         scenario file's folder or absolute, or leave the key out"
+                    .to_owned(),
+            });
+        }
         let file = scenario.resolve_path(path);
         let origin = file.display().to_string();
         let to_frame = |p: [f64; 2]| {
@@ -658,6 +688,7 @@ pub(crate) fn localize(scenario: &Scenario, georeference: &Georeference) -> Resu
                     spec.holes = mapped;
                 }
                 FileShape::Circle(centre, radius) => {
+                    check_circle(*centre, *radius).map_err(here)?;
                     let c = to_frame(*centre).map_err(here)?;
                     spec.circle = Some(CircleSpec {
                         centre: [c.x, c.y],
@@ -677,6 +708,22 @@ pub(crate) fn localize(scenario: &Scenario, georeference: &Georeference) -> Resu
         ));
     }
     Ok(AirspaceTable { file: None, zones })
+}
+
+/// A circle's centre and radius as the user wrote them, checked before the centre is mapped
+/// into the planning frame: the refusal names the user's numbers, not the frame's kilometres
+/// (QA of 2026-12-25: `centre (4.026409353650131, 1.66549304990648)` for `[-84.2, 36.6]`).
+fn check_circle(centre: [f64; 2], radius: f64) -> std::result::Result<(), AirspaceFault> {
+    if centre.iter().all(|c| c.is_finite()) && radius.is_finite() && radius > 0.0 {
+        Ok(())
+    } else {
+        Err(ZoneError::InvalidCircle {
+            x: centre[0],
+            y: centre[1],
+            radius,
+        }
+        .into())
+    }
 }
 
 /// The zones of a problem: the index, the names, and what was left out.

@@ -384,7 +384,7 @@ pub enum TrajectoryError {
     },
     /// A no-fly zone of `[airspace]` or of its zone file is wrong (docs/scenario.md,
     /// "Airspace").
-    #[error("airspace {origin}, feature {feature} ({name:?}): {fault}")]
+    #[error("airspace {origin}{}: {fault}", fault.place(*feature, name))]
     Airspace {
         /// `scenario` for an inline zone (`airspace.zones[feature]`), else the zone file.
         origin: String,

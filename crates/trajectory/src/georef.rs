@@ -167,12 +167,15 @@ impl Scenario {
                 "a scenario with a crs plans over a georeferenced dem: use source = \"file\"",
             ));
         };
-        let file = self.resolve_path(path);
+        let file = self.dem_file(path)?;
         // The file's digest, for the planar scenario's reference to it (read before the DEM:
-        // a file changed in between is then refused by whoever loads the reference).
-        let digest = Dem::digest(&file)?;
+        // a file changed in between is then refused by whoever loads the reference). Its
+        // errors name the field, as a planar scenario's do.
+        let in_field = |error| TrajectoryError::TerrainFile { error };
+        let digest = Dem::digest(&file).map_err(in_field)?;
         let given_crs = *dem_crs;
-        let dem = Dem::load(&file, &ReadOptions::new(*dem_unit, *no_data), *dem_crs)?;
+        let dem =
+            Dem::load(&file, &ReadOptions::new(*dem_unit, *no_data), *dem_crs).map_err(in_field)?;
         let Some(dem_crs) = dem.crs() else {
             return Err(invalid_option(
                 "terrain.crs",
@@ -411,7 +414,7 @@ pub(crate) fn load_resampled(scenario: &Scenario) -> Result<HeightGrid> {
     else {
         return Err(invalid_option("terrain.source", "not a resampled terrain"));
     };
-    let file = scenario.resolve_path(path);
+    let file = scenario.dem_file(path)?;
     let changed = |what: String| TrajectoryError::TerrainChanged {
         path: file.clone(),
         what,

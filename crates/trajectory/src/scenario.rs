@@ -261,12 +261,15 @@ pub enum TerrainSource {
         /// The height lookup (default: the cell's value, the paper's reading of Q).
         #[serde(default)]
         lookup: HeightLookup,
-        /// The grid the surface is rasterised on.
+        /// The grid the surface is rasterised on (default: the paper's 500 x 500 cells of
+        /// 0.2 km).
+        #[serde(default)]
         grid: GridSpec,
         /// How a cell's value is taken from the surface (default: its highest point).
         #[serde(default)]
         sampling: CellSampling,
-        /// The analytic surface.
+        /// The analytic surface (default: the paper's, [`PeakTerrain::paper`]).
+        #[serde(default)]
         surface: PeakTerrain,
     },
     /// A random multi-peak terrain drawn from a seed.
@@ -274,9 +277,11 @@ pub enum TerrainSource {
         /// The height lookup.
         #[serde(default)]
         lookup: HeightLookup,
-        /// The generator's parameters (grid included).
+        /// The generator's parameters (grid included; default: its `Default`).
+        #[serde(default)]
         params: skyfront_geometry::RandomTerrainParams,
-        /// The seed of the generator (same seed, same terrain).
+        /// The seed of the generator (same seed, same terrain; default 0).
+        #[serde(default)]
         seed: u64,
     },
     /// An ESRI ASCII grid (`.asc`) or a GeoTIFF (`.tif`, `.tiff`) DEM, by path (relative to the
@@ -999,6 +1004,23 @@ impl Scenario {
         }
     }
 
+    /// The DEM file of `terrain.path` resolved ([`Scenario::resolve_path`]), refused when the
+    /// path is empty (which the file system reports as an unnamed "no such file").
+    ///
+    /// # Errors
+    /// [`TrajectoryError::InvalidOption`] naming `terrain.path`.
+    pub(crate) fn dem_file(&self, path: &Path) -> Result<PathBuf> {
+        if path.as_os_str().is_empty() {
+            return Err(TrajectoryError::InvalidOption {
+                field: "terrain.path".to_owned(),
+                reason: "is empty: give the DEM file (.asc, .tif or .tiff), relative to the \
+                         scenario file's folder or absolute"
+                    .to_owned(),
+            });
+        }
+        Ok(self.resolve_path(path))
+    }
+
     /// Checks every field that does not need the terrain (the terrain checks, such as the
     /// start above the ground, happen when a [`crate::TrajectoryProblem`] is built).
     ///
@@ -1537,6 +1559,40 @@ mod tests {
         assert_eq!(Scenario::from_toml_str(&toml).unwrap(), scenario);
         let json = scenario.to_json_string().unwrap();
         assert_eq!(Scenario::from_json_str(&json).unwrap(), scenario);
+    }
+
+    /// Every field is optional inside the terrain tables too (docs/scenario.md): a missing
+    /// grid, surface or grid field takes the paper's value (QA of 2026-12-25: `missing field
+    /// grid`, `missing field unit`).
+    #[test]
+    fn terrain_tables_take_the_papers_values_for_missing_fields() {
+        let alone = Scenario::from_toml_str("[terrain]\nsource = \"peaks\"\n").unwrap();
+        assert_eq!(alone.terrain, TerrainSource::default());
+        let partial = Scenario::from_toml_str(
+            "[terrain]\nsource = \"peaks\"\n[terrain.grid]\ncolumns = 100\nrows = 100\n\
+             cell_size_x = 1.0\ncell_size_y = 1.0\n",
+        )
+        .unwrap();
+        match &partial.terrain {
+            TerrainSource::Peaks { grid, surface, .. } => {
+                assert_eq!((grid.columns, grid.rows, grid.cell_size_x), (100, 100, 1.0));
+                assert_eq!(grid.unit, skyfront_geometry::LengthUnit::Kilometre);
+                assert_eq!((grid.origin.x, grid.origin.y), (0.0, 0.0));
+                assert_eq!(*surface, PeakTerrain::paper());
+            }
+            other => panic!("{other:?}"),
+        }
+        partial.validate().unwrap();
+        let random = Scenario::from_toml_str("[terrain]\nsource = \"random\"\n").unwrap();
+        assert!(matches!(
+            random.terrain,
+            TerrainSource::Random { seed: 0, .. }
+        ));
+        // Unknown keys stay errors.
+        assert!(
+            Scenario::from_toml_str("[terrain]\nsource = \"peaks\"\n[terrain.grid]\ncolums = 1\n")
+                .is_err()
+        );
     }
 
     #[test]

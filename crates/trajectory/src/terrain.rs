@@ -43,7 +43,7 @@ pub fn load_terrain(scenario: &Scenario) -> Result<HeightGrid> {
             crs,
             ..
         } => {
-            let resolved = scenario.resolve_path(path);
+            let resolved = scenario.dem_file(path)?;
             let options = ReadOptions::new(*unit, *no_data);
             let extension = resolved
                 .extension()

@@ -197,11 +197,12 @@ fn crs_mismatches_are_errors() {
         "lookup = \"cell\"",
         "lookup = \"cell\"\ncrs = \"EPSG:32616\"",
     );
+    // Named as the DEM's (`terrain.path: ...`), as a planar scenario's DEM errors are.
     assert!(matches!(
         Scenario::from_toml_str(&text).unwrap().localize(),
-        Err(TrajectoryError::Geometry(
-            skyfront_geometry::Error::CrsMismatch { .. }
-        ))
+        Err(TrajectoryError::TerrainFile {
+            error: skyfront_geometry::Error::CrsMismatch { .. }
+        })
     ));
     // A georeferenced scenario needs a DEM file.
     let mut paper = Scenario::paper();
@@ -365,6 +366,67 @@ fn a_start_inside_a_zone_is_named_in_the_scenarios_coordinates() {
     assert!(
         message.contains("\"home zone\"")
             && message.contains("the start (-84.37, 36.47, 1.4) is inside the zone"),
+        "{message}"
+    );
+}
+
+/// A circle with a bad radius in a georeferenced scenario is refused with the centre and the
+/// radius as written, not the planning frame's kilometres (QA of 2026-12-25).
+#[test]
+fn a_bad_circle_is_named_in_the_scenarios_coordinates() {
+    for radius in ["-1.0", "0.0", "-1e300"] {
+        let text = scenario_text(SPACE, START).replace(
+            "[uav]",
+            &format!(
+                "[[airspace.zones]]\nname = \"bad\"\ncircle = {{ centre = [-84.2, 36.6], radius = {radius} }}\n\n[uav]"
+            ),
+        );
+        let scenario = Scenario::from_toml_str(&text).unwrap();
+        let message = TrajectoryProblem::new(scenario).unwrap_err().to_string();
+        let radius = skyfront_geometry::short_number(radius.parse().unwrap());
+        assert!(
+            message.contains(&format!(
+                "invalid circle: centre (-84.2, 36.6), radius {radius}"
+            )),
+            "{message}"
+        );
+    }
+}
+
+/// The files of a georeferenced scenario that cannot be read name their field (QA of
+/// 2026-12-25): an empty `terrain.path` or `airspace.file` is refused as such (the file
+/// system said "i/o error on : no such file"), a DEM that is no file carries `terrain.path:`
+/// as a planar scenario's does, and a zone file that is no file names the zone file with no
+/// `feature 0 ("")`.
+#[test]
+fn unreadable_files_of_a_georeferenced_scenario_name_their_field() {
+    let dem = dem_path().display().to_string();
+    let error = |text: String| match Scenario::from_toml_str(&text) {
+        Err(e) => e.to_string(),
+        Ok(scenario) => TrajectoryProblem::new(scenario).unwrap_err().to_string(),
+    };
+    let text = scenario_text(SPACE, START);
+    let message = error(text.replace(&dem, ""));
+    assert!(
+        message.contains("invalid terrain.path: is empty"),
+        "{message}"
+    );
+    let message = error(text.replace(&dem, "/dev/zero"));
+    assert!(
+        message.starts_with("terrain.path: /dev/zero: "),
+        "{message}"
+    );
+    let zones =
+        |file: &str| text.replace("[uav]", &format!("[airspace]\nfile = \"{file}\"\n\n[uav]"));
+    let message = error(zones(""));
+    assert!(
+        message.contains("invalid airspace.file: is empty"),
+        "{message}"
+    );
+    let message = error(zones("/dev/zero"));
+    assert!(
+        message.starts_with("airspace /dev/zero: cannot read the file: ")
+            && !message.contains("feature"),
         "{message}"
     );
 }
