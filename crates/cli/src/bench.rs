@@ -134,6 +134,7 @@ impl Args {
 fn option_of(field: &str) -> Option<&'static str> {
     Some(match field {
         "runs" => "--runs",
+        "seed" => "--seed",
         "evaluations" => "--evaluations",
         "population" => "--population",
         "reserve" => "--reserve",
@@ -243,13 +244,18 @@ pub fn run(args: Args) -> Result<()> {
     progress.finish_and_clear();
     crate::stdout::print(&report.markdown())?;
     if let (Some(mut staging), Some(dir)) = (staging, &args.out) {
+        let mut written = Vec::new();
         for (name, bytes) in output_files(&report)? {
             staging.write(&name, &bytes)?;
+            written.push(name);
         }
         staging.commit()?;
+        // The files themselves, as `plan` lists them: with `--set-sizes none` there is no
+        // GD-against-k plot to announce.
         crate::stdout::eprint(&format!(
-            "wrote runs.csv, results.json and SVG plots (fronts, GD against k) to {}\n",
-            dir.display()
+            "wrote {}: {}\n",
+            dir.display(),
+            written.join(", ")
         ));
     }
     crate::stdout::eprint(&format!(

@@ -38,7 +38,8 @@ pub struct InfoArgs {
     /// The CRS when the file does not state it, e.g. `EPSG:4326`.
     #[arg(long)]
     pub crs: Option<String>,
-    /// The unit of the file's heights.
+    /// The unit of the file's heights, and of its coordinates when it has no CRS (a planar
+    /// grid, read as a scenario's `terrain.unit` reads it).
     #[arg(long, value_enum, default_value_t = Unit::Metre)]
     pub unit: Unit,
     /// Print JSON instead of text.

@@ -39,7 +39,10 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(error) => return parse_failure(&error),
+    };
     #[cfg(unix)]
     remove_staging_on_signals();
     #[cfg(unix)]
@@ -62,6 +65,30 @@ fn main() -> std::process::ExitCode {
             // nothing: the exit status still says the command failed.
             stdout::eprint(&format!("error: {}\n", one_line(&error)));
             std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+/// The end of a command line that did not parse into a command: `--help` and `--version`
+/// printed through [`stdout::print`] (clap's own printing ignores a full disk, so `skyfront
+/// --help > /dev/full` exited 0 with nothing written), a usage error as clap formats it, on
+/// standard error with clap's exit code 2.
+fn parse_failure(error: &clap::Error) -> std::process::ExitCode {
+    use clap::error::ErrorKind;
+    match error.kind() {
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
+            match stdout::print(&error.render().to_string()) {
+                Ok(()) => std::process::ExitCode::SUCCESS,
+                Err(error) if stdout::is_broken_pipe(&error) => std::process::ExitCode::SUCCESS,
+                Err(error) => {
+                    stdout::eprint(&format!("error: {}\n", one_line(&error)));
+                    std::process::ExitCode::FAILURE
+                }
+            }
+        }
+        _ => {
+            stdout::eprint(&error.render().to_string());
+            std::process::ExitCode::from(2)
         }
     }
 }

@@ -48,9 +48,9 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = EvaluationMode::Serial)]
     pub evaluation: EvaluationMode,
     /// BB-CMOPSO only: leader choice and reserve updates, `fast` or `reference` (the paper's
-    /// rules as written; slower, the same output bit for bit).
-    #[arg(long, value_enum, default_value_t = Kernels::Fast)]
-    pub kernels: Kernels,
+    /// rules as written; slower, the same output bit for bit) [default: fast].
+    #[arg(long, value_enum)]
+    pub kernels: Option<Kernels>,
     /// Output CSV file. An existing file is replaced only when it is a front CSV of
     /// `skyfront optimize` (its header `f1,..,fM,x1,..,xN`), or with `--overwrite`.
     #[arg(long)]
@@ -66,6 +66,13 @@ fn build_optimizer(args: &Args) -> anyhow::Result<BoxedOptimizer> {
     if args.reserve.is_some() && args.algorithm != AlgorithmKind::BbCmopso {
         anyhow::bail!("--reserve applies to bb-cmopso only (NSGA-II has no reserve sets)");
     }
+    // As `plan` refuses it: NSGA-II has one implementation, so `--kernels reference` would
+    // silently run what the user did not ask for.
+    if args.kernels == Some(Kernels::Reference) && args.algorithm != AlgorithmKind::BbCmopso {
+        anyhow::bail!(
+            "--kernels reference applies to bb-cmopso only (NSGA-II has one implementation)"
+        );
+    }
     let reserve = args
         .reserve
         .unwrap_or(BbCmopsoParams::paper_table1().feasible_capacity);
@@ -80,7 +87,7 @@ fn build_optimizer(args: &Args) -> anyhow::Result<BoxedOptimizer> {
             feasible_capacity: reserve,
             infeasible_capacity: reserve,
             evaluation,
-            kernels: args.kernels,
+            kernels: args.kernels.unwrap_or(Kernels::Fast),
             ..BbCmopsoParams::paper_table1()
         })?),
     })

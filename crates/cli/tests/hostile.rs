@@ -1538,3 +1538,26 @@ fn issue_26_7_bench_refuses_a_fifo_or_a_link_as_its_checkpoint() {
         assert_error(&wait_at_most(child, 60), &["is not a regular file"]);
     }
 }
+
+/// `--help` and `--version` into a full disk fail (exit 1, one line) as every other output
+/// does; clap's own printing ignored the error and exited 0 with nothing written (QA of
+/// 2026-12-25). A usage error keeps clap's exit code 2.
+#[test]
+fn help_into_a_full_disk_fails() {
+    for args in [&["--help"][..], &["plan", "--help"], &["--version"]] {
+        let mut command = skyfront();
+        command.args(args);
+        let output = to_dev_full(command);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("cannot write to standard output"),
+            "{stderr}"
+        );
+    }
+    let output = run(&["--help"]);
+    assert!(output.status.success());
+    assert!(String::from_utf8_lossy(&output.stdout).contains("Usage: skyfront <COMMAND>"));
+    assert_eq!(run(&["--no-such-option"]).status.code(), Some(2));
+    assert_eq!(run(&[]).status.code(), Some(2));
+}

@@ -270,3 +270,36 @@ fn no_help_shows_a_rustdoc_link() {
         );
     }
 }
+
+/// `--kernels reference` with NSGA-II is refused, as `plan` refuses it, not silently run with
+/// NSGA-II's one implementation (QA of 2026-12-25); `--kernels fast` is accepted.
+#[test]
+fn reference_kernels_with_nsga2_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = dir.path().join("front.csv");
+    let run = |kernels: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_skyfront"))
+            .args(["optimize", "--problem", "bnh", "--algorithm", "nsga2"])
+            .args([
+                "--generations",
+                "3",
+                "--population",
+                "10",
+                "--kernels",
+                kernels,
+            ])
+            .arg("--output")
+            .arg(&output)
+            .output()
+            .unwrap()
+    };
+    let refused = run("reference");
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("--kernels reference applies to bb-cmopso only"),
+        "{stderr}"
+    );
+    assert!(!output.exists());
+    assert!(run("fast").status.success());
+}

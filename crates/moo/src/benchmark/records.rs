@@ -50,7 +50,8 @@ pub struct BenchmarkConfig {
     pub angle_space: AngleSpace,
     /// Set sizes k of section (c), in report order; empty skips the section.
     pub set_sizes: Vec<usize>,
-    /// Base seed: run `r` uses `seed + r` (wrapping).
+    /// Base seed: run `r` uses `seed + r` (checked by [`BenchmarkConfig::validate`] not to pass
+    /// `u64::MAX`).
     pub seed: u64,
     /// Points sampled on each analytic reference front.
     pub reference_points: usize,
@@ -115,6 +116,21 @@ impl BenchmarkConfig {
     /// [`MooError::UnknownProblem`] for a problem not in the registry.
     pub fn validate(&self) -> Result<()> {
         within("runs", self.runs, 1, MAX_RUNS)?;
+        // Run `r` is seeded `seed + r`: the last run's seed must not wrap past 2^64 - 1 to 0
+        // (`--seed 18446744073709551615 --runs 2` ran seeds u64::MAX and 0).
+        let last = (self.runs as u64).saturating_sub(1);
+        if self.seed.checked_add(last).is_none() {
+            return Err(invalid(
+                "seed",
+                format!(
+                    "{} with {} runs would seed past 2^64 - 1 (run r is seeded seed + r): use a \
+                     seed of at most {}",
+                    self.seed,
+                    self.runs,
+                    u64::MAX - last
+                ),
+            ));
+        }
         within("evaluations", self.evaluations, 1, MAX_EVALUATIONS)?;
         within("population", self.population, 2, MAX_POPULATION)?;
         within("reserve", self.reserve, 1, MAX_POPULATION)?;

@@ -48,6 +48,25 @@ fn the_default_is_table_1() {
     assert_eq!(config.job_count(), 3 * 2 * 30 * 6);
 }
 
+/// The runs' seeds `seed + r` never wrap past `u64::MAX` (QA of 2026-12-25: `--seed
+/// 18446744073709551615 --runs 2` ran seeds u64::MAX and 0); the largest seed that fits is
+/// accepted.
+#[test]
+fn a_seed_whose_runs_would_wrap_is_refused() {
+    let config = BenchmarkConfig {
+        seed: u64::MAX,
+        runs: 2,
+        ..BenchmarkConfig::default()
+    };
+    assert_eq!(field_of(config.validate().unwrap_err()), "seed");
+    let fits = BenchmarkConfig {
+        seed: u64::MAX - 1,
+        runs: 2,
+        ..BenchmarkConfig::default()
+    };
+    fits.validate().unwrap();
+}
+
 #[test]
 fn each_bad_field_is_named() {
     type Spoil = fn(&mut BenchmarkConfig);
