@@ -164,21 +164,28 @@ fn one_line(error: &anyhow::Error) -> String {
 }
 
 /// The longest cause of an error printed whole (characters): a longer one (a message that
-/// quotes a whole file) is cut to this many, saying how many were left out.
+/// quotes a whole file, a path of thousands of characters) keeps its first
+/// [`MAX_CAUSE_HEAD`] and last [`MAX_CAUSE_TAIL`] characters, saying how many were left out
+/// between them: the end of a message is where it says the way out.
 const MAX_CAUSE_CHARS: usize = 400;
+/// The characters kept from the start of a cut cause.
+const MAX_CAUSE_HEAD: usize = 250;
+/// The characters kept from the end of a cut cause.
+const MAX_CAUSE_TAIL: usize = 150;
 
-/// `text`, or its first [`MAX_CAUSE_CHARS`] characters and a note of how many follow.
+/// `text`, or its first [`MAX_CAUSE_HEAD`] and last [`MAX_CAUSE_TAIL`] characters around a
+/// note of how many were left out.
 fn excerpt(text: String) -> String {
     let total = text.chars().count();
     if total <= MAX_CAUSE_CHARS {
         return text;
     }
-    let mut cut: String = text.chars().take(MAX_CAUSE_CHARS).collect();
-    cut.push_str(&format!(
-        "... ({} more characters)",
-        total - MAX_CAUSE_CHARS
-    ));
-    cut
+    let head: String = text.chars().take(MAX_CAUSE_HEAD).collect();
+    let tail: String = text.chars().skip(total - MAX_CAUSE_TAIL).collect();
+    format!(
+        "{head} ... ({} characters left out) ... {tail}",
+        total - MAX_CAUSE_HEAD - MAX_CAUSE_TAIL
+    )
 }
 
 #[cfg(test)]
@@ -201,11 +208,17 @@ mod tests {
 
     #[test]
     fn a_cause_quoting_a_whole_file_is_cut_to_an_excerpt() {
-        let error = anyhow::anyhow!("bad text {}", "x".repeat(1 << 20)).context("dem file d.asc");
+        let error = anyhow::anyhow!("bad text {}: the way out", "x".repeat(1 << 20))
+            .context("dem file d.asc");
         let line = one_line(&error);
         assert!(line.len() < 500, "{} bytes", line.len());
         assert!(line.starts_with("dem file d.asc: bad text xxx"), "{line}");
-        assert!(line.ends_with("... (1048185 more characters)"), "{line}");
+        // The end, where a message says how to fix it, is kept (QA of 2026-12-25).
+        assert!(
+            line.contains(" ... (1048198 characters left out) ... xxx"),
+            "{line}"
+        );
+        assert!(line.ends_with("xxx: the way out"), "{line}");
     }
 
     #[test]

@@ -1561,3 +1561,28 @@ fn help_into_a_full_disk_fails() {
     assert_eq!(run(&["--no-such-option"]).status.code(), Some(2));
     assert_eq!(run(&[]).status.code(), Some(2));
 }
+
+/// An output file past the file size limit is named as the user will find it
+/// (`out/trajectories.planar.json`), not in the staging folder that the failed run removes
+/// (QA of 2026-12-25); nothing is left behind.
+#[test]
+fn an_output_file_past_the_file_size_limit_is_named_in_the_output_folder() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("out");
+    let output = Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -f 50 && exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_skyfront"))
+        .args(["plan", "--population", "20", "--iterations", "2", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let wanted = format!(
+        "cannot write {}",
+        out.join("trajectories.planar.json").display()
+    );
+    assert_error(&output, &[&wanted, "File too large"]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!stderr.contains("skyfront-staging"), "{stderr}");
+    assert_eq!(names(root.path()), Vec::<String>::new());
+}

@@ -78,7 +78,10 @@ pub enum Error {
         found: usize,
     },
     /// A height is NaN or infinite.
-    #[error("non-finite height {value} at column {column}, row {row}")]
+    #[error(
+        "non-finite height {value} at column {column}, row {row} of the grid (counted from 0 at \
+         the west and the south; a file's first row is its northern one)"
+    )]
     NonFiniteHeight {
         /// Column of the cell (0 = west).
         column: usize,
@@ -88,7 +91,10 @@ pub enum Error {
         value: f64,
     },
     /// A cell holds no data and the no-data policy is [`NoDataPolicy::Error`](crate::NoDataPolicy::Error).
-    #[error("no data at column {column}, row {row} (no-data policy is error)")]
+    #[error(
+        "no data at column {column}, row {row} of the grid (counted from 0 at the west and the \
+         south; no-data policy is error)"
+    )]
     NoData {
         /// Column of the cell (0 = west).
         column: usize,

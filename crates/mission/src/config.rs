@@ -236,11 +236,23 @@ pub(crate) fn check_threads(threads: Option<usize>) -> Result<()> {
 pub(crate) fn check_choices(rules: &[ChoiceRule]) -> Result<()> {
     for (k, rule) in rules.iter().enumerate() {
         rule.validate()?;
-        if rules[..k].iter().any(|r| r.label() == rule.label()) {
-            return invalid(
-                "choices",
-                format!("two rules are labelled {:?}", rule.label()),
-            );
+        // Ignoring case: labels name files (`mission_A.plan`, `mission_a.plan`), one file on
+        // a case-insensitive file system.
+        if let Some(other) = rules[..k]
+            .iter()
+            .find(|r| r.label().eq_ignore_ascii_case(rule.label()))
+        {
+            let reason = if other.label() == rule.label() {
+                format!("two rules are labelled {:?}", rule.label())
+            } else {
+                format!(
+                    "rules labelled {:?} and {:?} would write the same files on a \
+                     case-insensitive file system: labels must differ in more than case",
+                    other.label(),
+                    rule.label()
+                )
+            };
+            return invalid("choices", reason);
         }
     }
     Ok(())

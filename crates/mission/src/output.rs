@@ -619,7 +619,16 @@ impl StagedDir {
                 reason: format!("file {} is written twice", escape(name)),
             });
         }
-        write_synced(&self.staging.join(name), bytes)?;
+        // A failure names the file as the user will find it (`out/map.svg`), not the staging
+        // folder beside it, which is removed with the failed run.
+        write_synced(&self.staging.join(name), bytes).map_err(|error| match error {
+            MissionError::File { action, source, .. } => MissionError::File {
+                action,
+                path: self.shown.join(name),
+                source,
+            },
+            other => other,
+        })?;
         self.names.push(name.to_string());
         Ok(())
     }

@@ -1185,6 +1185,16 @@ mod tests {
         assert_eq!(field(paper().checkpoint("x.ck", 0)), "checkpoint_every");
         let knee = ChoiceRule::Knee { label: "k".into() };
         assert_eq!(field(paper().choices(vec![knee.clone(), knee])), "choices");
+        // Labels that differ in case only would share files on a case-insensitive system.
+        let upper = ChoiceRule::Knee { label: "K".into() };
+        let lower = ChoiceRule::Knee { label: "k".into() };
+        match paper().choices(vec![upper, lower]).validate() {
+            Err(MissionError::InvalidConfig { field, reason }) => {
+                assert_eq!(field, "choices");
+                assert!(reason.contains("differ in more than case"), "{reason}");
+            }
+            other => panic!("expected a refusal, got {other:?}"),
+        }
         // A bad algorithm parameter is skyfront-moo's refusal, naming it.
         let mut algorithm = Algorithm::bb_cmopso(10);
         if let Algorithm::BbCmopso(p) = &mut algorithm {

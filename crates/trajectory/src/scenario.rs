@@ -1205,10 +1205,17 @@ impl Scenario {
         let rules = self.plan.choices.as_deref().unwrap_or_default();
         for (k, rule) in rules.iter().enumerate() {
             rule.validate()?;
-            if rules[..k].iter().any(|r| r.label() == rule.label()) {
+            // Ignoring case: labels name files (`mission_A.plan`, `mission_a.plan`), one file
+            // on a case-insensitive file system.
+            if rules[..k]
+                .iter()
+                .any(|r| r.label().eq_ignore_ascii_case(rule.label()))
+            {
                 return Err(TrajectoryError::InvalidChoice {
                     label: rule.label().to_owned(),
-                    reason: "plan.choices has two rules with this label".to_owned(),
+                    reason: "plan.choices has two rules with this label (labels name files, \
+                             so they differ in more than case)"
+                        .to_owned(),
                 });
             }
         }
