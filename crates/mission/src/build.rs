@@ -99,7 +99,7 @@ pub fn map_data(problem: &TrajectoryProblem) -> Result<MapData> {
 
 /// Each threat's plan-view half-extent at the belief degrees of [`FOOTPRINT_BELIEF_DEGREES`]:
 /// the size `Phi^-1(alpha)` (radius of a storm cylinder or radar sphere, half the side of a
-/// cloud cube, where each threat's term equals K: PAPER-NOTES), floored at 0.
+/// cloud cube, where each threat's term equals K: docs/paper-readings.md), floored at 0.
 ///
 /// # Errors
 /// [`MissionError::Uncertain`] when a size distribution has no inverse at a belief degree.

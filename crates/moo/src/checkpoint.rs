@@ -497,6 +497,26 @@ mod with_serde {
             check_populations(&body.optimizer, &here)?;
             let state = RunState::restore(body.run, body.problem)
                 .map_err(|e| MooError::invalid_checkpoint(format!("termination: {e}")))?;
+            // Counts past the run's own limits cannot come from a run (a crafted or re-signed
+            // body: a generation of u64::MAX overflowed the next generation's count).
+            let evaluations = body.optimizer.evaluations();
+            if let Some(allowed) = state.termination().max_evaluations()
+                && evaluations > allowed
+            {
+                return Err(MooError::invalid_checkpoint(format!(
+                    "{evaluations} evaluations recorded, past the run's limit of {allowed}"
+                )));
+            }
+            let generation = state.generation();
+            let most = state
+                .termination()
+                .max_generations()
+                .unwrap_or(usize::MAX / 2);
+            if generation > most {
+                return Err(MooError::invalid_checkpoint(format!(
+                    "generation {generation} recorded, past the run's limit of {most}"
+                )));
+            }
             Ok(Self {
                 optimizer: body.optimizer,
                 rng: body.rng,

@@ -56,7 +56,9 @@ impl NonDominatedFront {
     /// Offers a solution; returns whether it entered the front.
     ///
     /// # Errors
-    /// [`crate::MooError::DimensionMismatch`] when a slice has the wrong length.
+    /// [`crate::MooError::DimensionMismatch`] when a slice has the wrong length;
+    /// [`crate::MooError::NonFinite`] for a NaN or infinite value;
+    /// [`crate::MooError::InvalidParameter`] for a negative violation.
     pub fn insert(
         &mut self,
         variables: &[f64],
@@ -88,6 +90,24 @@ impl NonDominatedFront {
                     actual,
                 });
             }
+        }
+        // A NaN member is dominated by nothing and equal to nothing: the front would keep
+        // every copy of it (QA of 2026-12-25).
+        for (what, values) in [
+            ("decision vector", variables),
+            ("objective vector", objectives),
+            ("constraint vector", constraints),
+            ("violation", std::slice::from_ref(&violation)),
+        ] {
+            if let Some((index, &value)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(crate::MooError::NonFinite { what, index, value });
+            }
+        }
+        if violation < 0.0 {
+            return Err(crate::MooError::InvalidParameter {
+                name: "violation",
+                reason: format!("{violation} is negative (a total violation is at least 0)"),
+            });
         }
         Ok(self.insert_unchecked(variables, objectives, constraints, violation))
     }
@@ -166,6 +186,32 @@ mod tests {
     use crate::dominance::constrained_dominates;
     use crate::sorting::naive_constrained_ranks;
     use proptest::prelude::*;
+
+    /// NaN or infinite values and a negative violation are refused, so that the front never
+    /// keeps copies of a member that nothing dominates or equals (QA of 2026-12-25).
+    #[test]
+    fn non_finite_values_and_a_negative_violation_are_refused() {
+        let mut front = NonDominatedFront::new(1, 2, 0);
+        for (x, f, v) in [
+            ([0.0], [f64::NAN, 0.0], 0.0),
+            ([f64::INFINITY], [0.0, 0.0], 0.0),
+            ([0.0], [1.0, 0.0], f64::NAN),
+        ] {
+            assert!(matches!(
+                front.insert(&x, &f, &[], v),
+                Err(crate::MooError::NonFinite { .. })
+            ));
+        }
+        assert!(matches!(
+            front.insert(&[0.0], &[1.0, 0.0], &[], -5.0),
+            Err(crate::MooError::InvalidParameter {
+                name: "violation",
+                ..
+            })
+        ));
+        assert!(front.is_empty());
+        assert!(front.insert(&[0.0], &[0.0, 0.0], &[], 0.0).unwrap());
+    }
 
     #[test]
     fn feasible_evicts_infeasible() {

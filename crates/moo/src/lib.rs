@@ -91,7 +91,10 @@
 //! ## Determinism and parallelism
 //!
 //! Every stochastic routine takes `&mut R where R: rand::Rng + ?Sized`; all draws happen on the
-//! calling thread. Batch evaluation ([`evaluate_population`]) runs on rayon when
+//! calling thread. The generators are rand 0.9's: the crate re-exports [`rand`] and
+//! [`rand_xoshiro`] (0.7), so that `skyfront_moo::rand::SeedableRng` and
+//! `skyfront_moo::rand_xoshiro::Xoshiro256PlusPlus` need no dependency of your own (a
+//! `rand = "0.10"` of your own would give generators of another `Rng` trait). Batch evaluation ([`evaluate_population`]) runs on rayon when
 //! [`EvaluationMode::Parallel`] is chosen (feature `parallel`, on by default) and gives
 //! bit-identical results at any thread count.
 //!
@@ -132,6 +135,12 @@ pub mod tolerance;
 /// [`bbcmopso::BbCmopsoParams::validate`] refuse more, before anything of that size is
 /// allocated.
 pub const MAX_POPULATION: usize = 1_000_000;
+
+/// The random number crates of the optimisers' generators (rand 0.9, rand_xoshiro 0.7):
+/// seed a run with them without a dependency of your own on matching versions.
+pub use rand;
+/// See [`rand`].
+pub use rand_xoshiro;
 
 pub use algorithm::{AskTell, Batch, Budget, Optimizer, StepOutcome};
 pub use algorithm_kind::AlgorithmKind;

@@ -50,7 +50,7 @@ const NOT_KEPT: usize = usize::MAX;
 /// Parameters of NSGA-II. Defaults are Deb 2002's algorithm with pymoo's operator settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct Nsga2Params {
     /// Population size `N` (also the number of offspring per generation). Default 100.
     pub population_size: usize,

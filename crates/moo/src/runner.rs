@@ -474,6 +474,16 @@ impl RunState {
         self.elapsed_before + self.session_start.elapsed()
     }
 
+    /// The run's termination criterion.
+    pub(crate) fn termination(&self) -> &Termination {
+        &self.termination
+    }
+
+    /// Generations completed.
+    pub(crate) fn generation(&self) -> usize {
+        self.generation
+    }
+
     fn budget(&self, used: usize) -> Budget {
         let max_evaluations = self.termination.max_evaluations();
         Budget {

@@ -791,6 +791,51 @@ fn re_signed(bytes: &[u8], edit: impl FnOnce(&mut serde_json::Value)) -> Vec<u8>
     out
 }
 
+/// A re-signed checkpoint whose counts lie past the run's own limits (a generation of
+/// u64::MAX, which overflowed the next generation's count; evaluations past the budget, which
+/// resumed as a finished run of 2^64 - 1 evaluations) is refused (QA of 2026-12-25).
+#[test]
+fn re_signed_checkpoints_with_counts_past_their_limits_are_refused() {
+    let bnh = Bnh::new(BnhBox::Standard).unwrap();
+    let mut run = Run::new(nsga2(), Rng::seed_from_u64(1), Termination::Iterations(5)).unwrap();
+    run.step(&bnh).unwrap();
+    let bytes = run.checkpoint().unwrap();
+    let body: serde_json::Value =
+        serde_json::from_slice(&bytes[bytes.iter().position(|&b| b == b'\n').unwrap() + 1..])
+            .unwrap();
+    // Where the counts sit in the body (the test fails loudly if the format moves them).
+    assert!(body["run"]["generation"].is_u64(), "{}", body["run"]);
+    assert!(
+        body["optimizer"]["evaluations"].is_u64(),
+        "{}",
+        body["optimizer"]
+    );
+    let past_generations = re_signed(&bytes, |b| {
+        b["run"]["generation"] = serde_json::json!(u64::MAX);
+    });
+    let error = Run::<Nsga2, Rng>::resume(&past_generations, &bnh).unwrap_err();
+    assert!(
+        error.to_string().contains("past the run's limit"),
+        "{error}"
+    );
+    let mut evaluations = Run::new(
+        nsga2(),
+        Rng::seed_from_u64(1),
+        Termination::Evaluations(1000),
+    )
+    .unwrap();
+    evaluations.step(&bnh).unwrap();
+    let bytes = evaluations.checkpoint().unwrap();
+    let past_budget = re_signed(&bytes, |b| {
+        b["optimizer"]["evaluations"] = serde_json::json!(u64::MAX);
+    });
+    let error = Run::<Nsga2, Rng>::resume(&past_budget, &bnh).unwrap_err();
+    assert!(
+        error.to_string().contains("past the run's limit of 1000"),
+        "{error}"
+    );
+}
+
 /// A serialised population given `width` values of `what` ("variables", "objectives") a row.
 fn reshape(population: &mut serde_json::Value, what: &str, width: usize) {
     let rows = population["violations"].as_array().unwrap().len();

@@ -718,7 +718,7 @@ impl TrajectoryProblem {
                 Transformed::identity(scenario.concealment.per_mean_height.clone()),
             ],
         )?;
-        // g_j of the radius or side: max(x, 0) by default (PAPER-NOTES), x as written with the
+        // g_j of the radius or side: max(x, 0) by default (docs/paper-readings.md), x as written with the
         // literal form; the radar's fourth power sits in g_j for K (xi/d)^4.
         let readings = scenario.readings;
         let linear = match readings.radius {

@@ -97,7 +97,7 @@ pub struct Scenario {
     /// file: [`Sampling::default`] (the exact altitude check), not the paper scenario's.
     #[serde(default)]
     pub sampling: Sampling,
-    /// The readings of the paper's formulas where the text is ambiguous (PAPER-NOTES).
+    /// The readings of the paper's formulas where the text is ambiguous (docs/paper-readings.md).
     pub readings: Readings,
     /// The deterministic model to minimise (default: the six objectives of the E-sigma model).
     pub objectives: ObjectiveSet,
@@ -422,7 +422,7 @@ pub struct FuelModel {
     pub per_length: Distribution,
     /// `xi'_fl`, the extra fuel of other uncertain factors, added once: normal N(12.31, 2.17).
     /// Section 6 calls it lognormal, but LOGN(12.31, 2.17) has an infinite expected value;
-    /// Sections 3.3.1 and 4 use the normal (PAPER-NOTES). A lognormal whose moments are
+    /// Sections 3.3.1 and 4 use the normal (docs/paper-readings.md). A lognormal whose moments are
     /// infinite is rejected.
     pub extra: Distribution,
 }
@@ -539,7 +539,7 @@ pub struct Threats {
 
 impl Threats {
     /// The threats of Table 3 and Section 6, with radar II's mean radius 7.54 of Section 6
-    /// (Table 3 prints 7.45, a digit swap; PAPER-NOTES).
+    /// (Table 3 prints 7.45, a digit swap; docs/paper-readings.md).
     pub fn paper() -> Self {
         let storm = |name: &str, x, y, e, sigma, k| ThunderstormThreat {
             name: name.to_owned(),
@@ -768,7 +768,7 @@ impl Sampling {
     }
 }
 
-/// The fog/cloud threat term (PAPER-NOTES, Section 3.3.3).
+/// The fog/cloud threat term (docs/paper-readings.md, Section 3.3.3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum CloudTerm {
@@ -780,7 +780,7 @@ pub enum CloudTerm {
     Side,
 }
 
-/// The radar threat term (PAPER-NOTES, Section 3.3.3).
+/// The radar threat term (docs/paper-readings.md, Section 3.3.3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum RadarTerm {
@@ -805,7 +805,7 @@ pub enum RadiusForm {
     Literal,
 }
 
-/// The readings of the paper's formulas that have an option, with PAPER-NOTES' defaults.
+/// The readings of the paper's formulas that have an option, with the defaults of docs/paper-readings.md.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Readings {
@@ -821,7 +821,7 @@ pub struct Readings {
 }
 
 impl Default for Readings {
-    /// PAPER-NOTES' defaults.
+    /// the defaults of docs/paper-readings.md.
     fn default() -> Self {
         Self {
             cloud_term: CloudTerm::HalfSide,
@@ -858,7 +858,7 @@ fn paper_exponential(lambda: f64) -> Distribution {
 impl Scenario {
     /// The paper's scenario: Table 2 (UAV limits), Table 3 and Section 6 (threats, uncertain
     /// parameters), N = 15, with the project's readings of what the paper leaves out
-    /// (PAPER-NOTES): start (0, 0, 0.5) and target (100, 100, 0.5) km, our synthetic terrain
+    /// (docs/paper-readings.md): start (0, 0, 0.5) and target (100, 100, 0.5) km, our synthetic terrain
     /// ([`PeakTerrain::paper`]), cell lookup, the sampled altitude check ([`Sampling::paper`]),
     /// radar II's radius N(7.54, 2.03), the normal extra fuel.
     pub fn paper() -> Self {

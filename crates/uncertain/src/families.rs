@@ -61,6 +61,27 @@ fn positive(family: &'static str, name: &'static str, value: f64) -> Result<f64>
     }
 }
 
+/// The numbers a family computes from its parameters (`b - a`, `2 (b - a)`, `a + b`, the
+/// zigzag's `a + 2b + c`) finite: `L(-1e308, 1e308)` was accepted and gave `Phi(0) = 0` (its
+/// width overflows) and an infinite variance.
+fn within_range(
+    family: &'static str,
+    name: &'static str,
+    value: f64,
+    derived: &[f64],
+) -> Result<()> {
+    if derived.iter().all(|d| d.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter {
+            family,
+            name,
+            value,
+            reason: "lies too far from the other parameters: their difference or sum overflows",
+        })
+    }
+}
+
 fn ordered(
     family: &'static str,
     (lower_name, lower): (&'static str, f64),
@@ -115,11 +136,12 @@ pub struct Linear {
 checked_deserialization!(Linear from LinearParameters { a: f64, b: f64 });
 
 impl Linear {
-    /// `L(a, b)`; an error unless both are finite and `a < b`.
+    /// `L(a, b)`; an error unless both are finite, `a < b`, and `b - a` and `a + b` are finite.
     pub fn new(a: f64, b: f64) -> Result<Self> {
         finite("linear", "a", a)?;
         finite("linear", "b", b)?;
         ordered("linear", ("a", a), ("b", b))?;
+        within_range("linear", "b", b, &[b - a, a + b])?;
         Ok(Self { a, b })
     }
     /// The lower end `a`.
@@ -175,13 +197,20 @@ pub struct Zigzag {
 checked_deserialization!(Zigzag from ZigzagParameters { a: f64, b: f64, c: f64 });
 
 impl Zigzag {
-    /// `Z(a, b, c)`; an error unless all are finite and `a < b < c`.
+    /// `Z(a, b, c)`; an error unless all are finite, `a < b < c`, and `2 (b - a)`, `2 (c - b)`
+    /// and `a + 2b + c` are finite.
     pub fn new(a: f64, b: f64, c: f64) -> Result<Self> {
         finite("zigzag", "a", a)?;
         finite("zigzag", "b", b)?;
         finite("zigzag", "c", c)?;
         ordered("zigzag", ("a", a), ("b", b))?;
         ordered("zigzag", ("b", b), ("c", c))?;
+        within_range(
+            "zigzag",
+            "c",
+            c,
+            &[2.0 * (b - a), 2.0 * (c - b), c - a, a + 2.0 * b + c],
+        )?;
         Ok(Self { a, b, c })
     }
     /// `a`, where `Phi` leaves 0.

@@ -84,7 +84,7 @@ impl From<MonotoneSum> for Vec<Transformed> {
 }
 
 /// The Gram entry `G_jk` in closed form, for the pairs of untransformed families where it
-/// is known (PAPER-NOTES, "Uncertainty theory"); `None` otherwise. With `w = b - a`,
+/// is known (docs/paper-readings.md, "Uncertainty theory"); `None` otherwise. With `w = b - a`,
 /// `s` a normal's sigma and `lambda` an exponential's rate:
 /// linear-linear `w1 w2 / 12`; linear-normal `w s sqrt(3) / (2 pi)`; normal-normal
 /// `s1 s2`; normal-exponential `s pi / (2 sqrt(3) lambda)`; linear-exponential

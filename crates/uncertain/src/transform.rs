@@ -10,7 +10,7 @@ use crate::quadrature;
 ///
 /// By Theorem 1 the inverse distribution of `g(xi)` is `g(Phi^-1(alpha))`. A power `x^p`
 /// is not monotone on the reals, so the threat terms of the paper use the clamped form
-/// `max(x, 0)^p` (a radius cannot be negative; see PAPER-NOTES).
+/// `max(x, 0)^p` (a radius cannot be negative; see docs/paper-readings.md).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(

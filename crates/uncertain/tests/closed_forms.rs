@@ -167,3 +167,27 @@ fn lognormal_variance_series_meets_the_direct_formula() {
     let tiny = Lognormal::new(0.0, 1e-6).unwrap();
     assert!((tiny.variance().unwrap() / 1e-12 - 1.0).abs() < 1e-9);
 }
+
+/// Parameters whose difference or sum overflows are refused, not accepted with a `Phi` of 0
+/// everywhere and an infinite variance (QA of 2026-12-25); wide ones that fit are accepted and
+/// keep their closed forms.
+#[test]
+fn parameters_whose_width_overflows_are_refused() {
+    for result in [
+        Linear::new(-1e308, 1e308).map(|_| ()),
+        Linear::new(1e308, 1.7e308).map(|_| ()),
+        Zigzag::new(-1e308, 0.0, 1e308).map(|_| ()),
+        Zigzag::new(-9e307, 0.0, 1.0).map(|_| ()),
+    ] {
+        assert!(
+            matches!(result, Err(Error::InvalidParameter { .. })),
+            "{result:?}"
+        );
+    }
+    let wide = Linear::new(-4e307, 4e307).unwrap();
+    assert_eq!(wide.cdf(0.0), 0.5);
+    // Its variance, (8e307)^2 / 12, overflows: an error through `Distribution`.
+    assert!(Distribution::from(wide).variance().is_err());
+    let zigzag = Zigzag::new(-2e307, 0.0, 2e307).unwrap();
+    assert_eq!(zigzag.cdf(0.0), 0.5);
+}

@@ -14,7 +14,7 @@ use crate::problem::Bounds;
 /// ```
 ///
 /// with `r3 ~ U(0, 1)` drawn afresh for each dimension (the paper writes `r3` inside the
-/// per-dimension formula) and no halving of the mean (PAPER-NOTES: the `2` printed next to the
+/// per-dimension formula) and no halving of the mean (docs/paper-readings.md: the `2` printed next to the
 /// mean in the flattened text belongs to Eq. (66)). `gaussian_probability` is the `0.5`.
 ///
 /// The new position is clamped to `bounds` (Remark 3 states this for the mutation; a Gaussian

@@ -9,7 +9,7 @@
 //! that constraints of different scales weigh the same; a constraint that no member of `S`
 //! violates contributes `0/0 = 0`. Because the maxima change from one iteration to the next,
 //! the raw constraint values are stored with every solution and `cv` is recomputed whenever two
-//! solutions are compared (PAPER-NOTES, "BB-CMOPSO").
+//! solutions are compared (docs/paper-readings.md, "BB-CMOPSO").
 //!
 //! `S` here is the set the optimiser passes in: the current swarm together with the personal
 //! bests it is compared with (a personal best may violate a constraint that no current particle

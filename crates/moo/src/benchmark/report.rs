@@ -30,7 +30,7 @@ pub fn format_statistic(value: Option<f64>) -> String {
 /// Reads one statistic of a summary (the flag says whether larger values are better).
 type Statistic = fn(&Summary, bool) -> Option<f64>;
 
-/// The paper's Table 1 (GD only: its SP rows are a copy of its GD rows, PAPER-NOTES), for the
+/// The paper's Table 1 (GD only: its SP rows are a copy of its GD rows, docs/paper-readings.md), for the
 /// problem the paper ran (`bnh-paper` is BNH in the paper's box) as (best, worst, mean).
 fn paper_gd(problem: &str, algorithm: AlgorithmKind) -> Option<[f64; 3]> {
     match (problem, algorithm) {
