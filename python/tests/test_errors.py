@@ -1,5 +1,7 @@
 """Bad input gives a Python exception with the Rust message, never a crash."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -186,3 +188,92 @@ def test_result_before_any_tell():
 def test_problem_evaluate_checks_the_width():
     with pytest.raises(ValueError, match="expected shape"):
         skyfront.Problem("bnh").evaluate(np.zeros((4, 3)))
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"kernels": None}, "kernels: expected 'fast' or 'reference', got None"),
+        ({"kernels": 3}, "kernels: expected 'fast' or 'reference', got int"),
+        ({"save_history": 1}, "save_history: expected a bool, got int"),
+        ({"verbose": "yes"}, "verbose: expected a bool, got str"),
+        ({"vectorized": None}, "vectorized: expected a bool, got None"),
+        ({"overwrite_checkpoint": 0}, "overwrite_checkpoint: expected a bool, got int"),
+    ],
+)
+def test_a_wrong_flag_or_kernels_type_names_the_argument(kwargs, message):
+    with pytest.raises(TypeError, match=f"^{re.escape(message)}$"):
+        skyfront.minimize("bnh", population=10, generations=2, **kwargs)
+    if "vectorized" in kwargs or "kernels" in kwargs:
+        with pytest.raises(TypeError, match=f"^{re.escape(message)}$"):
+            skyfront.Optimizer(problem="bnh", **kwargs)
+
+
+def test_numpy_bools_are_bools():
+    r = skyfront.minimize("bnh", population=10, generations=2, save_history=np.True_)
+    assert len(r.history) == 2
+
+
+def test_problem_of_a_non_name_is_a_type_error_naming_it():
+    with pytest.raises(TypeError, match="name: expected a built-in problem name"):
+        skyfront.Problem(None)
+
+
+@pytest.mark.parametrize("problem, shown", [(3, "int"), (None, "None")])
+def test_a_problem_of_no_known_kind_says_what_a_problem_is(problem, shown):
+    with pytest.raises(TypeError, match=f"problem: expected a built-in problem name.*got {shown}$"):
+        skyfront.minimize(problem)
+
+
+def test_bounds_of_none_are_named():
+    class NoneBounds:
+        n_var, n_obj, n_ieq_constr = 2, 2, 0
+        xl, xu = None, np.ones(2)
+
+        def _evaluate(self, X, out):
+            out["F"] = X
+
+    with pytest.raises(TypeError, match="problem.xl: expected a number or a sequence of numbers, got None"):
+        skyfront.minimize(NoneBounds(), population=10, generations=2)
+
+
+def test_result_before_any_generation_says_to_ask_first():
+    opt = skyfront.Optimizer("nsga2", problem="bnh", generations=3)
+    with pytest.raises(ValueError, match=r"no generation yet: call ask\(\)"):
+        opt.result()
+
+
+def test_the_optimizer_signature_shows_the_seed_default():
+    import inspect
+
+    params = inspect.signature(skyfront.Optimizer).parameters
+    assert params["seed"].default == 1
+    assert params["kernels"].default == "fast"
+    assert params["vectorized"].default is False
+
+
+def test_verbose_prints_no_negative_zero(capsys):
+    skyfront.minimize("zdt1", population=10, generations=2, verbose=True)
+    out = capsys.readouterr().out
+    assert "-0.000000E0" not in out
+    assert " 0 |" in out
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "Distribution.normal(0.0, 1.0)",
+        "Distribution.linear(-1.5, 2.25)",
+        "Distribution.zigzag(1.0, 2.0, 4.0)",
+        "Distribution.lognormal(1.0, 0.5)",
+        "Distribution.exponential(0.27)",
+        "Distribution.empirical([(1.0, 0.1), (2.0, 0.5), (3.0, 0.9)])",
+        "Distribution.constant(2.0)",
+    ],
+)
+def test_a_distribution_repr_is_its_constructor_call(text):
+    from skyfront import Distribution
+
+    d = eval(text)
+    assert repr(d) == text
+    assert eval(repr(d)) == d

@@ -115,3 +115,82 @@ def test_resume_refuses_new_settings_and_another_problem(tmp_path):
         skyfront.minimize("osy", resume=path)
     r = skyfront.minimize("bnh", "NSGA2", resume=path)
     assert r.generations == 3
+
+
+@pytest.mark.parametrize("algorithm", ALGORITHMS)
+def test_a_callback_interrupt_writes_a_final_checkpoint_that_resumes_to_the_same_bits(
+    algorithm, tmp_path
+):
+    """KeyboardInterrupt after generation 7 with checkpoint_every far off: the file holds
+    generation 7, and resuming it gives the uninterrupted run."""
+    run = dict(population=20, generations=25, seed=5)
+    full = skyfront.minimize("osy", algorithm, **run)
+    path = tmp_path / "int.ck"
+
+    def interrupt(state):
+        if state.n_gen == 7:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        skyfront.minimize("osy", algorithm, checkpoint=str(path), checkpoint_every=10**6,
+                          callback=interrupt, **run)
+    assert path.exists()
+    seen = []
+    resumed = skyfront.minimize("osy", resume=str(path), callback=lambda s: seen.append(s.n_gen))
+    assert seen[0] == 8
+    assert_same(resumed, full)
+
+
+def test_an_interrupt_in_a_python_evaluation_checkpoints_the_last_generation(tmp_path, bnh):
+    """KeyboardInterrupt raised by the problem during generation 9's evaluation: the file holds
+    generation 8 (kept in memory), and resuming it gives the uninterrupted run."""
+    run = dict(population=20, generations=20, seed=3)
+    full = skyfront.minimize(bnh, **run)
+
+    class Interrupted(type(bnh)):
+        def _evaluate(self, X, out, *args, **kwargs):
+            super()._evaluate(X, out)
+            if self.calls == 9:
+                raise KeyboardInterrupt
+
+    path = tmp_path / "py.ck"
+    with pytest.raises(KeyboardInterrupt):
+        skyfront.minimize(Interrupted(), checkpoint=str(path), checkpoint_every=10**6, **run)
+    seen = []
+    resumed = skyfront.minimize(bnh, resume=str(path), callback=lambda s: seen.append(s.n_gen))
+    assert seen[0] == 9
+    assert_same(resumed, full)
+
+
+def test_ctrl_c_on_a_rust_problem_writes_a_final_checkpoint(tmp_path):
+    """A real interrupt (SIGINT's default handler) during a run on a built-in problem: the
+    run stops after its current generation, checkpointed, and resumes to the same bits."""
+    import _thread
+    import signal
+    import threading
+
+    run = dict(algorithm="nsga2", population=40, generations=20000, seed=2)
+    path = tmp_path / "sig.ck"
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    try:
+        timer.start()
+        try:
+            skyfront.minimize("bnh", checkpoint=str(path), checkpoint_every=10**6, **run)
+        except KeyboardInterrupt:
+            pass
+        else:
+            pytest.skip("the run ended before the interrupt")
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, previous)
+    assert path.exists()
+    resumed = skyfront.minimize("bnh", resume=str(path))
+    assert_same(resumed, skyfront.minimize("bnh", **run))
+
+
+def test_a_missing_checkpoint_to_resume_is_a_file_not_found_error(tmp_path):
+    with pytest.raises(FileNotFoundError, match="resume"):
+        skyfront.minimize("bnh", resume=str(tmp_path / "missing.ck"))
+    with pytest.raises(OSError, match="resume"):
+        skyfront.minimize("bnh", resume=str(tmp_path))

@@ -348,3 +348,17 @@ def test_ctrl_c_stops_a_run_in_rust(small, run):
     # The next run is unaffected: the same front as before.
     again = skyfront.plan(small, **RUN)
     np.testing.assert_array_equal(again.F, skyfront.plan(small, **RUN).F)
+
+
+def test_plan_choices_name_a_nan_weight_where_it_is(small):
+    # Converted value by value: the NaN is named by its place, not as a JSON parse error.
+    weights = [float("nan"), 0, 0, 0, 0, 0]
+    with pytest.raises(ValueError, match=r'choices\[0\]\["weights"\]\[0\]: nan is not finite'):
+        skyfront.plan(small, choices=[{"rule": "weighted", "label": "w", "weights": weights}], **RUN)
+
+
+def test_plan_choices_take_numpy_weights(small):
+    rule = {"rule": "weighted", "label": "w", "weights": [1.0] * 6}
+    as_list = skyfront.plan(small, choices=[rule], **RUN)
+    as_array = skyfront.plan(small, choices=[dict(rule, weights=np.ones(6))], **RUN)
+    assert as_array.choices == as_list.choices

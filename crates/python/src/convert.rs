@@ -59,6 +59,12 @@ pub(crate) fn to_matrix(
 
 /// The values of `object` as a vector of `len` floats; a scalar is repeated.
 pub(crate) fn to_vector(object: &Bound<'_, PyAny>, len: usize, what: &str) -> PyResult<Vec<f64>> {
+    // NumPy reads None as NaN: refused by name instead.
+    if object.is_none() {
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "{what}: expected a number or a sequence of numbers, got None"
+        )));
+    }
     let numpy = object.py().import("numpy")?;
     let array = numpy
         .call_method1("asarray", (object, "float64"))

@@ -1,7 +1,9 @@
 //! Rust errors as Python exceptions: the Rust message, a `ValueError` for bad input.
 
 use pyo3::PyErr;
-use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{
+    PyFileNotFoundError, PyOSError, PyPermissionError, PyRuntimeError, PyValueError,
+};
 use skyfront_mission::MissionError;
 use skyfront_moo::MooError;
 use skyfront_trajectory::TrajectoryError;
@@ -56,4 +58,15 @@ pub(crate) fn mission(error: MissionError) -> PyErr {
 /// A `ValueError` with `message`.
 pub(crate) fn value(message: impl Into<String>) -> PyErr {
     PyValueError::new_err(message.into())
+}
+
+/// The `OSError` of a file `path` that argument `name` gives and that could not be read or
+/// written: `FileNotFoundError` for a missing one, `PermissionError` for a refused one.
+pub(crate) fn io(name: &str, path: &std::path::Path, error: &std::io::Error) -> PyErr {
+    let message = format!("{name}: {}: {error}", path.display());
+    match error.kind() {
+        std::io::ErrorKind::NotFound => PyFileNotFoundError::new_err(message),
+        std::io::ErrorKind::PermissionDenied => PyPermissionError::new_err(message),
+        _ => PyOSError::new_err(message),
+    }
 }

@@ -10,6 +10,7 @@ use skyfront_moo::bbcmopso::BbCmopso;
 use skyfront_moo::{CheckpointEvery, MooError, Nsga2, Observer, Optimizer, Population, RunView};
 
 use crate::convert;
+use crate::interrupt::Stop;
 use crate::problem::Shape;
 
 /// What the Python side of an observer reads from an optimiser: its population, its front and
@@ -132,19 +133,29 @@ pub(crate) struct PyObserver {
     history: Option<Py<PyList>>,
     verbose: bool,
     checkpoint: Option<CheckpointEvery>,
+    /// The generation whose checkpoint the file holds (written by this observer).
+    saved: Option<usize>,
+    /// Whether to keep the last generation's checkpoint in memory when the file is older (a
+    /// Python problem: an interrupt raised in its evaluation comes mid-generation, after the
+    /// observer's last look; see [`PyObserver::write_last`]).
+    keep_last: bool,
+    /// That checkpoint, when the file does not hold it.
+    last: Option<Vec<u8>>,
     inequalities: usize,
     error: Option<PyErr>,
 }
 
 impl PyObserver {
     /// An observer calling `callback` (if any), recording the history when `history`, printing
-    /// a line per generation when `verbose`, checkpointing with `checkpoint`.
+    /// a line per generation when `verbose`, checkpointing with `checkpoint` (keeping the
+    /// last generation's checkpoint in memory with `keep_last`, for [`PyObserver::write_last`]).
     pub(crate) fn new(
         py: Python<'_>,
         callback: Option<Py<PyAny>>,
         history: bool,
         verbose: bool,
         checkpoint: Option<CheckpointEvery>,
+        keep_last: bool,
         inequalities: usize,
     ) -> Self {
         Self {
@@ -152,9 +163,42 @@ impl PyObserver {
             history: history.then(|| PyList::empty(py).unbind()),
             verbose,
             checkpoint,
+            saved: None,
+            keep_last,
+            last: None,
             inequalities,
             error: None,
         }
+    }
+
+    /// Writes the checkpoint of the generation `view` shows unless the file holds it already
+    /// (the final checkpoint of an interrupted run).
+    fn save_final<O: skyfront_moo::Checkpointable, R: serde::Serialize>(
+        &mut self,
+        view: &RunView<'_, O, R>,
+    ) -> skyfront_moo::Result<()> {
+        let generation = view.progress().generation;
+        if let Some(checkpoint) = &self.checkpoint
+            && self.saved != Some(generation)
+        {
+            view.save(checkpoint.path())?;
+            self.saved = Some(generation);
+            self.last = None;
+        }
+        Ok(())
+    }
+
+    /// Writes the last completed generation's checkpoint kept in memory, if the file does not
+    /// hold it (a Python problem's run interrupted during an evaluation).
+    ///
+    /// # Errors
+    /// An `OSError` naming `checkpoint` when the file cannot be written.
+    pub(crate) fn write_last(&mut self) -> PyResult<()> {
+        if let (Some(checkpoint), Some(bytes)) = (&self.checkpoint, self.last.take()) {
+            skyfront_moo::write_bytes_atomically(checkpoint.path(), &bytes)
+                .map_err(|e| crate::error::io("checkpoint", checkpoint.path(), &e))?;
+        }
+        Ok(())
     }
 
     /// The exception the callback raised, if any.
@@ -180,9 +224,17 @@ impl PyObserver {
                 ),))?;
                 print.call1((rule,))?;
             }
-            let cv = progress
-                .min_violation
-                .map_or_else(|| "-".to_owned(), |v| format!("{v:.6E}"));
+            // No violation is 0 (not -0.000000E0 for a negative zero).
+            let cv = progress.min_violation.map_or_else(
+                || "-".to_owned(),
+                |v| {
+                    if v == 0.0 {
+                        "0".to_owned()
+                    } else {
+                        format!("{v:.6E}")
+                    }
+                },
+            );
             let delta = view
                 .tolerance()
                 .last_delta()
@@ -220,8 +272,15 @@ impl PyObserver {
 impl<O: Sets + skyfront_moo::Checkpointable, R: serde::Serialize> Observer<O, R> for PyObserver {
     fn observe(&mut self, view: &RunView<'_, O, R>) -> skyfront_moo::Result<ControlFlow<()>> {
         if let Some(checkpoint) = &mut self.checkpoint {
+            let before = checkpoint.written();
             // A checkpoint observer never stops the run.
             let _ = checkpoint.observe(view)?;
+            if checkpoint.written() > before {
+                self.saved = Some(view.progress().generation);
+                self.last = None;
+            } else if self.keep_last {
+                self.last = Some(view.checkpoint()?);
+            }
         }
         if !self.verbose && self.callback.is_none() && self.history.is_none() {
             return Ok(ControlFlow::Continue(()));
@@ -229,11 +288,50 @@ impl<O: Sets + skyfront_moo::Checkpointable, R: serde::Serialize> Observer<O, R>
         match Python::attach(|py| self.python(py, view)) {
             Ok(false) => Ok(ControlFlow::Continue(())),
             Ok(true) => Ok(ControlFlow::Break(())),
-            Err(e) => {
+            Err(mut e) => {
+                // A callback interrupted (Ctrl-C, or KeyboardInterrupt raised): the generation
+                // it saw is complete, and is checkpointed for resume=.
+                if Python::attach(|py| {
+                    e.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py)
+                }) && let Err(io) = self.save_final(view)
+                {
+                    let interrupt = e;
+                    e = Python::attach(|py| {
+                        let io = crate::error::moo(io);
+                        io.set_cause(py, Some(interrupt));
+                        io
+                    });
+                }
                 self.error = Some(e);
                 Err(MooError::evaluation_message("the callback raised"))
             }
         }
+    }
+}
+
+/// [`PyObserver`] under a [`Stop`] flag (a run on a Rust problem that Ctrl-C stops): once the
+/// flag is raised, the run stops after the generation it is in, and that generation is
+/// checkpointed (when `checkpoint=` is given) before `KeyboardInterrupt` is raised, so that
+/// `resume=` goes on from it.
+#[derive(Debug)]
+pub(crate) struct Stopping<'a, 'b> {
+    /// The flag.
+    pub(crate) stop: Stop<'a>,
+    /// The observer of the run.
+    pub(crate) observer: &'b mut PyObserver,
+}
+
+impl<O: Sets + skyfront_moo::Checkpointable, R: serde::Serialize> Observer<O, R>
+    for Stopping<'_, '_>
+{
+    fn observe(&mut self, view: &RunView<'_, O, R>) -> skyfront_moo::Result<ControlFlow<()>> {
+        let flow = self.observer.observe(view)?;
+        // Read once: the generation checkpointed is the one the run stops after.
+        if self.stop.requested() {
+            self.observer.save_final(view)?;
+            return Ok(ControlFlow::Break(()));
+        }
+        Ok(flow)
     }
 }
 

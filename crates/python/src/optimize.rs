@@ -7,14 +7,14 @@ use pyo3::types::{PyBytes, PyList};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde_json::Value;
-use skyfront_moo::bbcmopso::{BbCmopso, BbCmopsoParams, Kernels};
+use skyfront_moo::bbcmopso::{BbCmopso, BbCmopsoParams};
 use skyfront_moo::{
     AlgorithmKind, CheckpointEvery, CheckpointHeader, MooError, Nsga2, Nsga2Params, Observer,
     Problem, Run, RunResult, RunStatus, StopReason, Termination,
 };
 
 use crate::interrupt::interruptible;
-use crate::observe::{PyObserver, population};
+use crate::observe::{PyObserver, Stopping, population};
 use crate::options::{self, Arg, Budgets};
 use crate::problem::{self, CallableArgs, PythonProblem, Shape, Source};
 use crate::{convert, error};
@@ -389,7 +389,7 @@ struct Arguments<'a, 'py> {
     reserve: Option<&'a Bound<'py, PyAny>>,
     budgets: Budgets<'a, 'py>,
     seed: &'a Arg,
-    kernels: &'a str,
+    kernels: &'a Arg,
     options: Option<&'a Bound<'py, PyAny>>,
     x0: Option<&'a Bound<'py, PyAny>>,
     callable: CallableArgs<'a, 'py>,
@@ -409,11 +409,7 @@ fn build(
         options::size(a.population, "population", 2, options::MAX_POPULATION)?.unwrap_or(100);
     let reserve = options::size(a.reserve, "reserve", 1, options::MAX_POPULATION)?;
     // Case ignored, as in algorithm names.
-    let kernels: Kernels = a
-        .kernels
-        .to_ascii_lowercase()
-        .parse()
-        .map_err(|e: MooError| error::value(format!("kernels: {e}")))?;
+    let kernels = options::kernels(py, a.kernels)?;
     let termination = options::termination(&a.budgets)?;
     let seed = options::seed(py, a.seed)?;
     let params = options::params(algorithm, population, reserve, kernels, a.options)?;
@@ -492,10 +488,11 @@ fn initial_population(
 #[pyfunction]
 #[pyo3(signature = (problem, algorithm = None, *, population = None, reserve = None,
                     generations = None, evaluations = None, time = None, tolerance = None,
-                    termination = None, seed = Arg::Absent, kernels = "fast", options = None,
-                    X0 = None, callback = None, save_history = false, verbose = false,
-                    checkpoint = None, checkpoint_every = None, overwrite_checkpoint = false,
-                    resume = None, xl = None, xu = None, n_var = None, vectorized = false),
+                    termination = None, seed = Arg::Absent, kernels = Arg::Absent,
+                    options = None, X0 = None, callback = None, save_history = Arg::Absent,
+                    verbose = Arg::Absent, checkpoint = None, checkpoint_every = None,
+                    overwrite_checkpoint = Arg::Absent, resume = None, xl = None, xu = None,
+                    n_var = None, vectorized = Arg::Absent),
        text_signature = "(problem, algorithm=None, *, population=None, reserve=None, \
                           generations=None, evaluations=None, time=None, tolerance=None, \
                           termination=None, seed=1, kernels='fast', options=None, X0=None, \
@@ -515,21 +512,26 @@ pub(crate) fn minimize(
     tolerance: Option<&Bound<'_, PyAny>>,
     termination: Option<&Bound<'_, PyAny>>,
     seed: Arg,
-    kernels: &str,
+    kernels: Arg,
     options: Option<&Bound<'_, PyAny>>,
     X0: Option<&Bound<'_, PyAny>>,
     callback: Option<&Bound<'_, PyAny>>,
-    save_history: bool,
-    verbose: bool,
+    save_history: Arg,
+    verbose: Arg,
     checkpoint: Option<PathBuf>,
     checkpoint_every: Option<&Bound<'_, PyAny>>,
-    overwrite_checkpoint: bool,
+    overwrite_checkpoint: Arg,
     resume: Option<PathBuf>,
     xl: Option<&Bound<'_, PyAny>>,
     xu: Option<&Bound<'_, PyAny>>,
     n_var: Option<&Bound<'_, PyAny>>,
-    vectorized: bool,
+    vectorized: Arg,
 ) -> PyResult<OptimizeResult> {
+    let save_history = options::flag(py, &save_history, "save_history", false)?;
+    let verbose = options::flag(py, &verbose, "verbose", false)?;
+    let overwrite_checkpoint =
+        options::flag(py, &overwrite_checkpoint, "overwrite_checkpoint", false)?;
+    let vectorized = options::flag(py, &vectorized, "vectorized", false)?;
     let callback = callback.filter(|c| !c.is_none());
     if let Some(c) = callback
         && !c.is_callable()
@@ -562,7 +564,7 @@ pub(crate) fn minimize(
                     termination,
                 },
                 seed: &seed,
-                kernels,
+                kernels: &kernels,
                 options,
                 x0: X0,
                 callable,
@@ -580,7 +582,7 @@ pub(crate) fn minimize(
                 ("tolerance", tolerance.is_some()),
                 ("termination", termination.is_some()),
                 ("seed", !matches!(seed, Arg::Absent)),
-                ("kernels", kernels != "fast"),
+                ("kernels", !matches!(kernels, Arg::Absent)),
                 ("options", options.is_some()),
                 ("X0", X0.is_some()),
             ];
@@ -591,8 +593,9 @@ pub(crate) fn minimize(
                      save_history, checkpoint)"
                 )));
             }
-            let header =
-                CheckpointHeader::read(path).map_err(|e| error::value(format!("resume: {e}")))?;
+            let bytes = std::fs::read(path).map_err(|e| error::io("resume", path, &e))?;
+            let (header, _) = CheckpointHeader::parse(&bytes)
+                .map_err(|e| error::value(format!("resume: {e}")))?;
             let kind = AlgorithmKind::ALL
                 .into_iter()
                 .find(|k| k.name() == header.algorithm)
@@ -609,8 +612,6 @@ pub(crate) fn minimize(
             }
             let source = Source::from_object(problem, &callable)?;
             let shape = Shape::of_native(source.problem());
-            let bytes = std::fs::read(path)
-                .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("resume: {e}")))?;
             let run = AnyRun::resume(kind, &bytes, source.problem())
                 .map_err(|e| error::value(format!("resume: {e}")))?;
             (run, source, shape, None)
@@ -648,18 +649,25 @@ pub(crate) fn minimize(
             Some(CheckpointEvery::new(path, every.unwrap_or(1)).map_err(error::moo)?)
         }
     };
+    let keep_last = checkpoint.is_some() && matches!(source, Source::Python { .. });
     let mut observer = PyObserver::new(
         py,
         callback.map(|c| c.clone().unbind()),
         save_history,
         verbose,
         checkpoint,
+        keep_last,
         shape.num_inequalities(),
     );
     let result = match &source {
-        Source::Native(native) => {
-            interruptible(py, |stop| run.solve(&**native, &mut (stop, &mut observer)))?
-        }
+        // Ctrl-C stops the run after the current generation, checkpointed (`Stopping`).
+        Source::Native(native) => interruptible(py, |stop| {
+            let mut stopping = Stopping {
+                stop,
+                observer: &mut observer,
+            };
+            run.solve(&**native, &mut stopping)
+        })?,
         Source::Python {
             shape,
             object,
@@ -668,6 +676,14 @@ pub(crate) fn minimize(
             let python = PythonProblem::new(shape, object, *kind);
             let result = run.solve(&python, &mut observer);
             if let Some(e) = python.take_error() {
+                // Interrupted during an evaluation: the last completed generation is
+                // checkpointed for resume=.
+                if e.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py)
+                    && let Err(io) = observer.write_last()
+                {
+                    io.set_cause(py, Some(e));
+                    return Err(io);
+                }
                 return Err(e);
             }
             result
@@ -713,9 +729,13 @@ impl Optimizer {
     #[new]
     #[pyo3(signature = (algorithm = None, *, problem, population = None, reserve = None,
                         generations = None, evaluations = None, time = None, tolerance = None,
-                        termination = None, seed = Arg::Absent, kernels = "fast",
+                        termination = None, seed = Arg::Absent, kernels = Arg::Absent,
                         options = None, X0 = None, xl = None, xu = None, n_var = None,
-                        vectorized = false))]
+                        vectorized = Arg::Absent),
+           text_signature = "(algorithm=None, *, problem, population=None, reserve=None, \
+                              generations=None, evaluations=None, time=None, tolerance=None, \
+                              termination=None, seed=1, kernels='fast', options=None, \
+                              X0=None, xl=None, xu=None, n_var=None, vectorized=False)")]
     #[allow(clippy::too_many_arguments, non_snake_case)]
     fn new(
         py: Python<'_>,
@@ -729,14 +749,15 @@ impl Optimizer {
         tolerance: Option<&Bound<'_, PyAny>>,
         termination: Option<&Bound<'_, PyAny>>,
         seed: Arg,
-        kernels: &str,
+        kernels: Arg,
         options: Option<&Bound<'_, PyAny>>,
         X0: Option<&Bound<'_, PyAny>>,
         xl: Option<&Bound<'_, PyAny>>,
         xu: Option<&Bound<'_, PyAny>>,
         n_var: Option<&Bound<'_, PyAny>>,
-        vectorized: bool,
+        vectorized: Arg,
     ) -> PyResult<Self> {
+        let vectorized = options::flag(py, &vectorized, "vectorized", false)?;
         let arguments = Arguments {
             algorithm,
             population,
@@ -749,7 +770,7 @@ impl Optimizer {
                 termination,
             },
             seed: &seed,
-            kernels,
+            kernels: &kernels,
             options,
             x0: X0,
             callable: CallableArgs {
@@ -837,7 +858,16 @@ impl Optimizer {
 
     /// The result so far (the final one once ``finished()``).
     fn result(&self, py: Python<'_>) -> PyResult<OptimizeResult> {
-        let result = self.run.result(self.source.problem()).map_err(error::moo)?;
+        let result = self
+            .run
+            .result(self.source.problem())
+            .map_err(|e| match e {
+                MooError::NotInitialized { .. } => error::value(
+                    "result: no generation yet: call ask(), evaluate the batch and tell() its \
+                 values first",
+                ),
+                e => error::moo(e),
+            })?;
         OptimizeResult::new(
             py,
             &result,

@@ -31,14 +31,55 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Arg {
     }
 }
 
-/// A `TypeError` naming `name`.
+/// A `TypeError` naming `name`: "NAME: expected EXPECTED, got TYPE" (`None` for None).
 pub(crate) fn type_error(name: &str, expected: &str, value: &Bound<'_, PyAny>) -> PyErr {
-    let type_name = value
-        .get_type()
-        .name()
-        .map(|n| n.to_string())
-        .unwrap_or_else(|_| "?".to_owned());
+    let type_name = if value.is_none() {
+        "None".to_owned()
+    } else {
+        value
+            .get_type()
+            .name()
+            .map(|n| n.to_string())
+            .unwrap_or_else(|_| "?".to_owned())
+    };
     PyTypeError::new_err(format!("{name}: expected {expected}, got {type_name}"))
+}
+
+/// A bool argument `name`: Python's `True`/`False` or NumPy's (`numpy.bool_`); anything
+/// else (`1`, `"yes"`, `None`) is a `TypeError` naming it.
+pub(crate) fn boolean(value: &Bound<'_, PyAny>, name: &str) -> PyResult<bool> {
+    if value.is_instance_of::<PyBool>() {
+        return value.extract();
+    }
+    let type_name: String = value.get_type().fully_qualified_name()?.extract()?;
+    if type_name == "numpy.bool" || type_name == "numpy.bool_" {
+        return value.is_truthy();
+    }
+    Err(type_error(name, "a bool", value))
+}
+
+/// [`boolean`], `default` when absent (`None` is a `TypeError` as any other non-bool).
+pub(crate) fn flag(py: Python<'_>, value: &Arg, name: &str, default: bool) -> PyResult<bool> {
+    match value {
+        Arg::Absent => Ok(default),
+        Arg::Given(v) => boolean(v.bind(py), name),
+    }
+}
+
+/// The `kernels` argument: `"fast"` (default, when absent) or `"reference"`, case ignored;
+/// anything but a string (`None` included) is a `TypeError`.
+pub(crate) fn kernels(py: Python<'_>, value: &Arg) -> PyResult<Kernels> {
+    let Arg::Given(value) = value else {
+        return Ok(Kernels::Fast);
+    };
+    let value = value.bind(py);
+    if !value.is_instance_of::<PyString>() {
+        return Err(type_error("kernels", "'fast' or 'reference'", value));
+    }
+    let text: String = value.extract()?;
+    text.to_ascii_lowercase()
+        .parse()
+        .map_err(|e: skyfront_moo::MooError| error::value(format!("kernels: {e}")))
 }
 
 /// A non-negative integer argument `name` (a Python or NumPy integer; not a bool or a float),
@@ -293,8 +334,9 @@ fn pymoo_termination(value: &Bound<'_, PyAny>, criteria: &mut Vec<Termination>) 
     Ok(())
 }
 
-/// A Python value as JSON: dicts (string keys), lists and tuples, bools, integers (NumPy's
-/// too), floats, strings and `None`.
+/// A Python value as JSON: dicts (string keys), lists and tuples, NumPy arrays (as their
+/// `tolist()`), bools, integers (NumPy's too), floats (finite), strings and `None`. Every
+/// error names where the value is (`path[0]["weights"][1]`).
 pub(crate) fn to_json(value: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
     if value.is_none() {
         return Ok(Value::Null);
@@ -322,6 +364,14 @@ pub(crate) fn to_json(value: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
             items.push(to_json(&item?, &format!("{path}[{i}]"))?);
         }
         return Ok(Value::Array(items));
+    }
+    if value
+        .get_type()
+        .fully_qualified_name()?
+        .extract::<String>()?
+        == "numpy.ndarray"
+    {
+        return to_json(&value.call_method0("tolist")?, path);
     }
     if (value.is_instance_of::<PyInt>() || value.hasattr("__index__")?)
         && let Ok(i) = value

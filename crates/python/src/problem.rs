@@ -249,6 +249,15 @@ impl Source {
             || object.cast::<NativeProblem>().is_ok();
         let pymoo_shaped = object.hasattr("_evaluate")? || object.hasattr("n_var")?;
         let function = !native && !pymoo_shaped && object.is_callable();
+        if !native && !pymoo_shaped && !function {
+            return Err(crate::options::type_error(
+                "problem",
+                "a built-in problem name (skyfront.problem_names()), a skyfront.Problem or \
+                 Scenario, a callable (with xl and xu) or an object with n_var, n_obj, xl, xu \
+                 and _evaluate(X, out)",
+                object,
+            ));
+        }
         if !function && (callable.xl.is_some() || callable.xu.is_some() || callable.n_var.is_some())
         {
             return Err(error::value(
@@ -591,7 +600,16 @@ impl std::fmt::Debug for BuiltinProblem {
 impl BuiltinProblem {
     /// The built-in problem called ``name`` (see ``skyfront.problem_names()``).
     #[new]
-    fn new(name: &str) -> PyResult<PyClassInitializer<Self>> {
+    fn new(name: &Bound<'_, PyAny>) -> PyResult<PyClassInitializer<Self>> {
+        if !name.is_instance_of::<pyo3::types::PyString>() {
+            return Err(crate::options::type_error(
+                "name",
+                "a built-in problem name (a str, see skyfront.problem_names())",
+                name,
+            ));
+        }
+        let name: String = name.extract()?;
+        let name = name.as_str();
         Ok(
             PyClassInitializer::from(NativeProblem::new(builtin(name)?)).add_subclass(Self {
                 name: name.to_owned(),

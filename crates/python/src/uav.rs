@@ -488,17 +488,12 @@ pub(crate) fn plan(
     let choices = choices.filter(|c| !c.is_none());
     let choices = match choices {
         None => None,
-        Some(rules) => {
-            let text: String = py
-                .import("json")?
-                .call_method1("dumps", (rules,))
-                .map_err(|e| error::value(format!("choices: not a list of rule tables ({e})")))?
-                .extract()?;
-            Some(
-                serde_json::from_str::<Vec<ChoiceRule>>(&text)
-                    .map_err(|e| error::value(format!("choices: {e}")))?,
-            )
-        }
+        // Converted value by value (not through a JSON text), so that a NaN or a bad value is
+        // named where it is (`choices[0]["weights"][1]: nan is not finite`).
+        Some(rules) => Some(
+            serde_json::from_value::<Vec<ChoiceRule>>(crate::options::to_json(rules, "choices")?)
+                .map_err(|e| error::value(format!("choices: {e}")))?,
+        ),
     };
     let stop = stop_rule(py, generations, iterations, evaluations, time)?;
     let mut planner = Planner::new(scenario.scenario.clone())

@@ -130,8 +130,10 @@ impl Distribution {
         Ok(self.0.chance_at_least(point(x)?))
     }
 
+    /// The constructor call that builds it, e.g. ``Distribution.normal(0.0, 1.0)`` (the
+    /// parameters as shortest round-trip decimals: ``eval`` gives an equal distribution).
     fn __repr__(&self) -> String {
-        format!("skyfront.{:?}", self.0)
+        repr(&self.0)
     }
 
     /// Pickling (``pickle``, Dask): the family and parameters as JSON, bit for bit.
@@ -142,5 +144,61 @@ impl Distribution {
 
     fn __eq__(&self, other: &Self) -> bool {
         self.0 == other.0
+    }
+}
+
+/// `Distribution.FAMILY(PARAMETERS)`, the parameters in the constructor's order, from the
+/// distribution's serde form (`{"type": FAMILY, ...}`).
+fn repr(distribution: &uncertain::Distribution) -> String {
+    let fallback = || format!("<skyfront.Distribution {distribution:?}>");
+    let Ok(serde_json::Value::Object(map)) = serde_json::to_value(distribution) else {
+        return fallback();
+    };
+    let Some(family) = map.get("type").and_then(serde_json::Value::as_str) else {
+        return fallback();
+    };
+    let number = |key: &str| map.get(key).and_then(serde_json::Value::as_f64);
+    let float = |x: f64| {
+        if x.is_finite() {
+            format!("{x:?}")
+        } else if x.is_nan() {
+            "float('nan')".to_owned()
+        } else if x > 0.0 {
+            "float('inf')".to_owned()
+        } else {
+            "float('-inf')".to_owned()
+        }
+    };
+    let keys: &[&str] = match family {
+        "linear" => &["a", "b"],
+        "zigzag" => &["a", "b", "c"],
+        "normal" | "lognormal" => &["e", "sigma"],
+        "exponential" => &["lambda"],
+        "constant" => &["value"],
+        "empirical" => {
+            let points: Option<Vec<String>> = map
+                .get("points")
+                .and_then(serde_json::Value::as_array)
+                .and_then(|points| {
+                    points
+                        .iter()
+                        .map(|p| {
+                            let pair = p.as_array()?;
+                            let (x, alpha) = (pair.first()?.as_f64()?, pair.get(1)?.as_f64()?);
+                            Some(format!("({}, {})", float(x), float(alpha)))
+                        })
+                        .collect()
+                });
+            return match points {
+                Some(points) => format!("Distribution.empirical([{}])", points.join(", ")),
+                None => fallback(),
+            };
+        }
+        _ => return fallback(),
+    };
+    let values: Option<Vec<String>> = keys.iter().map(|k| number(k).map(float)).collect();
+    match values {
+        Some(values) => format!("Distribution.{family}({})", values.join(", ")),
+        None => fallback(),
     }
 }
