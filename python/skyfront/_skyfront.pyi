@@ -219,10 +219,11 @@ def minimize(
     first rows. ``callback(state)`` after every generation (returning ``False`` stops the
     run); ``save_history``: ``result.history``; ``verbose``: a line per generation.
     ``checkpoint``: a file written every ``checkpoint_every`` generations (default 1) and at
-    the end; an existing file is replaced only when it is a checkpoint of the same algorithm
-    and problem, or with ``overwrite_checkpoint=True`` (never a link, a folder, a FIFO or a
-    device: ``OSError`` before the run). ``resume``: go on with the run such a file holds
-    (its settings and budget). ``population`` and ``reserve``: at most 1,000,000
+    the end, and when the run is interrupted (``KeyboardInterrupt``: its last completed
+    generation); an existing file is replaced only when it is a checkpoint of the same
+    algorithm and problem, or with ``overwrite_checkpoint=True`` (never a link, a folder, a
+    FIFO or a device: ``OSError`` before the run). ``resume``: go on with the run such a file
+    holds (its settings and budget; ``FileNotFoundError`` for a missing file). ``population`` and ``reserve``: at most 1,000,000
     (``skyfront optimize``'s limits).
 
     Raises ``ValueError`` (``TypeError`` for a wrong type) naming the bad argument, and

@@ -481,10 +481,10 @@ fn initial_population(
 /// generations unless ``generations``, ``evaluations``, ``time``, ``tolerance`` or
 /// ``termination`` say otherwise (the first reached stops). ``seed``: 1 by default, ``None``
 /// draws one (``result.seed``). ``checkpoint``: a file written every ``checkpoint_every``
-/// generations; an existing file is replaced only when it is a checkpoint of the same
-/// algorithm and problem, or with ``overwrite_checkpoint=True`` (never a link, a folder or
-/// a device: ``OSError`` before the run). See docs/python.md and the stubs for every
-/// argument.
+/// generations and, when the run is interrupted, of its last completed generation; an
+/// existing file is replaced only when it is a checkpoint of the same algorithm and
+/// problem, or with ``overwrite_checkpoint=True`` (never a link, a folder or a device:
+/// ``OSError`` before the run). See docs/python.md and the stubs for every argument.
 #[pyfunction]
 #[pyo3(signature = (problem, algorithm = None, *, population = None, reserve = None,
                     generations = None, evaluations = None, time = None, tolerance = None,
