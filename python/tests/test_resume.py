@@ -141,10 +141,11 @@ def test_a_callback_interrupt_writes_a_final_checkpoint_that_resumes_to_the_same
     assert_same(resumed, full)
 
 
-def test_an_interrupt_in_a_python_evaluation_checkpoints_the_last_generation(tmp_path, bnh):
+def test_an_interrupt_in_a_python_evaluation_checkpoints_the_last_generation(tmp_path, numpy_bnh):
     """KeyboardInterrupt raised by the problem during generation 9's evaluation: the file holds
     generation 8 (kept in memory), and resuming it gives the uninterrupted run."""
     run = dict(population=20, generations=20, seed=3)
+    bnh = numpy_bnh
     full = skyfront.minimize(bnh, **run)
 
     class Interrupted(type(bnh)):
@@ -163,30 +164,38 @@ def test_an_interrupt_in_a_python_evaluation_checkpoints_the_last_generation(tmp
 
 
 def test_ctrl_c_on_a_rust_problem_writes_a_final_checkpoint(tmp_path):
-    """A real interrupt (SIGINT's default handler) during a run on a built-in problem: the
-    run stops after its current generation, checkpointed, and resumes to the same bits."""
+    """A real interrupt (SIGINT's default handler) during a long NSGA-II run on a built-in
+    problem: the run stops after its current generation k, checkpointed; the resumed run's
+    next generation is generation k + 1 of the uninterrupted run, bit for bit (NSGA-II's
+    generations do not depend on the budget)."""
     import _thread
     import signal
     import threading
 
-    run = dict(algorithm="nsga2", population=40, generations=20000, seed=2)
+    run = dict(algorithm="nsga2", population=40, seed=2)
     path = tmp_path / "sig.ck"
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.3, _thread.interrupt_main)
     try:
         timer.start()
-        try:
-            skyfront.minimize("bnh", checkpoint=str(path), checkpoint_every=10**6, **run)
-        except KeyboardInterrupt:
-            pass
-        else:
-            pytest.skip("the run ended before the interrupt")
+        with pytest.raises(KeyboardInterrupt):
+            skyfront.minimize("bnh", generations=10**7, checkpoint=str(path),
+                              checkpoint_every=10**6, **run)
     finally:
         timer.cancel()
         signal.signal(signal.SIGINT, previous)
-    assert path.exists()
-    resumed = skyfront.minimize("bnh", resume=str(path))
-    assert_same(resumed, skyfront.minimize("bnh", **run))
+    seen = []
+
+    def stop(state):
+        seen.append(state.n_gen)
+        return False
+
+    resumed = skyfront.minimize("bnh", resume=str(path), callback=stop)
+    assert seen[0] > 1
+    full = skyfront.minimize("bnh", generations=seen[0], **run)
+    for name in ARRAYS:
+        np.testing.assert_array_equal(getattr(resumed, name), getattr(full, name), err_msg=name)
+    assert (resumed.evaluations, resumed.generations) == (full.evaluations, full.generations)
 
 
 def test_a_missing_checkpoint_to_resume_is_a_file_not_found_error(tmp_path):

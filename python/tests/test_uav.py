@@ -353,7 +353,7 @@ def test_ctrl_c_stops_a_run_in_rust(small, run):
 def test_plan_choices_name_a_nan_weight_where_it_is(small):
     # Converted value by value: the NaN is named by its place, not as a JSON parse error.
     weights = [float("nan"), 0, 0, 0, 0, 0]
-    with pytest.raises(ValueError, match=r'choices\[0\]\["weights"\]\[0\]: nan is not finite'):
+    with pytest.raises(ValueError, match=r'choices\[0\]\["weights"\]\[0\]: NaN is not finite'):
         skyfront.plan(small, choices=[{"rule": "weighted", "label": "w", "weights": weights}], **RUN)
 
 
