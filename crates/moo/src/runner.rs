@@ -474,12 +474,14 @@ impl RunState {
         self.elapsed_before + self.session_start.elapsed()
     }
 
-    /// The run's termination criterion.
+    /// The run's termination criterion (for a checkpoint's checks).
+    #[cfg(feature = "serde")]
     pub(crate) fn termination(&self) -> &Termination {
         &self.termination
     }
 
-    /// Generations completed.
+    /// Generations completed (for a checkpoint's checks).
+    #[cfg(feature = "serde")]
     pub(crate) fn generation(&self) -> usize {
         self.generation
     }
