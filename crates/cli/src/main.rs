@@ -9,6 +9,7 @@ mod bench;
 mod checks;
 mod dem;
 mod eval;
+mod interrupt;
 mod optimize;
 mod plan;
 mod scenario;
@@ -60,6 +61,17 @@ fn main() -> std::process::ExitCode {
         // The reader closed the pipe (`skyfront eval ... | head -1`): end quietly, as Unix
         // tools do.
         Err(error) if stdout::is_broken_pipe(&error) => std::process::ExitCode::SUCCESS,
+        // A checkpointed plan stopped by a signal: said, and the status the signal gives.
+        Err(error) if error.is::<interrupt::Interrupted>() => {
+            stdout::eprint(&format!("{error}\n"));
+            let signal = error
+                .downcast_ref::<interrupt::Interrupted>()
+                .map_or(2, |stop| stop.signal);
+            // Ended by the signal, as without a checkpoint (a shell loop sees the Ctrl-C).
+            #[cfg(unix)]
+            let _ = signal_hook::low_level::emulate_default_handler(signal);
+            std::process::ExitCode::from(u8::try_from(128 + signal).unwrap_or(1))
+        }
         Err(error) => {
             // A standard error that cannot be written (`2>/dev/full`, a closed pipe) changes
             // nothing: the exit status still says the command failed.
@@ -111,7 +123,9 @@ fn fail_writes_past_the_file_size_limit() {
 /// finish, so the output folder is whole, old or new) and the temporary files of the single
 /// files being written (`skyfront_moo::remove_temporary_files`: checkpoints, `optimize
 /// --output`), and then ends as the signal would have
-/// (the shell sees 128 + the signal's number). Without a handler thread (it cannot be
+/// (the shell sees 128 + the signal's number). The first signal during a checkpointed `plan`
+/// only asks it to stop after the generation under way and write its checkpoint
+/// ([`interrupt`]); a second one ends the process so. Without a handler thread (it cannot be
 /// started), the signals keep their default action and a stale staging folder is removed by
 /// the next run instead.
 #[cfg(unix)]
@@ -123,7 +137,13 @@ fn remove_staging_on_signals() {
     let spawned = std::thread::Builder::new()
         .name("signals".into())
         .spawn(move || {
-            if let Some(signal) = signals.forever().next() {
+            for signal in signals.forever() {
+                if interrupt::take(signal) {
+                    stdout::eprint(
+                        "\nstopping after this generation to write its checkpoint (signal again to stop now)\n",
+                    );
+                    continue;
+                }
                 skyfront_mission::output::remove_staged_dirs();
                 skyfront_moo::remove_temporary_files();
                 let _ = signal_hook::low_level::emulate_default_handler(signal);

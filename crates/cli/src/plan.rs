@@ -12,7 +12,8 @@
 mod summary;
 
 use std::ops::ControlFlow;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use anyhow::Context;
@@ -83,7 +84,8 @@ pub struct Args {
     #[arg(long)]
     knee: bool,
     /// Write a checkpoint of the run to FILE (atomically: a crash or kill leaves the previous
-    /// one intact) every `--checkpoint-every` generations and after the last. An existing FILE
+    /// one intact) every `--checkpoint-every` generations and after the last; Ctrl-C stops the
+    /// run after the generation under way and writes its checkpoint. An existing FILE
     /// is replaced only when it is a checkpoint of this plan (see `--overwrite-checkpoint`).
     #[arg(long, value_name = "FILE")]
     checkpoint: Option<PathBuf>,
@@ -239,6 +241,28 @@ fn failure(args: &Args, error: MissionError) -> anyhow::Error {
     }
 }
 
+/// The stop of a checkpointed plan by `signal` after `generation`, whose checkpoint is at
+/// `checkpoint`; the output folder `out` was left as it was.
+fn interrupted(signal: i32, generation: usize, checkpoint: &Path, out: &Path) -> anyhow::Error {
+    let name = match signal {
+        1 => "SIGHUP",
+        2 => "SIGINT",
+        15 => "SIGTERM",
+        _ => "a signal",
+    };
+    crate::interrupt::Interrupted::new(
+        signal,
+        format!(
+            "stopped by {name} after generation {generation}: its checkpoint is {}, and {} was left as it was; continue with `skyfront plan --resume {} --out {}`",
+            checkpoint.display(),
+            out.display(),
+            checkpoint.display(),
+            out.display()
+        ),
+    )
+    .into()
+}
+
 fn progress_bar(generations: Option<usize>) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::with_draw_target(
         generations.map(|g| g as u64),
@@ -332,18 +356,42 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         &args.out,
     )?;
     let bar = progress_bar(settings.max_generations());
+    // A checkpointed run stops on a signal after the generation under way and writes its
+    // checkpoint there (`interrupt`); without a checkpoint a signal ends the process at once.
+    let deferral = settings
+        .checkpoint
+        .as_ref()
+        .map(|c| (crate::interrupt::Deferral::start(), c.path.clone()));
+    let generation = AtomicUsize::new(0);
     let observer = |view: &PlanView<'_>| {
         let p = view.progress();
+        generation.store(p.generation, Ordering::Relaxed);
         bar.set_position(p.generation as u64);
         bar.set_message(format!(
             "{} evaluations, front {}",
             p.evaluations, p.front_len
         ));
-        ControlFlow::Continue(())
+        if deferral.is_some() && crate::interrupt::requested().is_some() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
     };
     let result = planner.observer(observer).run();
     bar.finish_and_clear();
     let result = result.map_err(|error| failure(&args, error))?;
+    if let Some((deferral, checkpoint)) = &deferral
+        && let Some(signal) = deferral.requested()
+    {
+        drop(staging);
+        return Err(interrupted(
+            signal,
+            generation.load(Ordering::Relaxed),
+            checkpoint,
+            &args.out,
+        ));
+    }
+    drop(deferral);
     let outputs = output_files(&result)?;
     for file in &outputs {
         staging.write(&file.name, &file.bytes)?;

@@ -624,6 +624,88 @@ fn defect_1_sigint_and_sigterm_remove_the_staging_folder() {
     }
 }
 
+/// Interrupts a checkpointed, unbounded plan on `out` with SIGINT once its first checkpoint
+/// exists, and returns the generation its message names and its standard error.
+fn interrupt_checkpointed_plan(out: &Path, checkpoint: &Path, resume: bool) -> (usize, String) {
+    use std::os::unix::process::ExitStatusExt as _;
+    let mut command = skyfront();
+    command.arg("plan");
+    if resume {
+        command.arg("--resume").arg(checkpoint);
+    } else {
+        command
+            .args(["--population", "12", "--generations", "100000000"])
+            .args(["--checkpoint-every", "1", "--checkpoint"])
+            .arg(checkpoint);
+    }
+    let before = std::fs::read(checkpoint).ok();
+    let mut child = command
+        .arg("--out")
+        .arg(out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Into the optimisation: a (new) checkpoint has been written.
+    while std::fs::read(checkpoint).ok() == before && child.try_wait().unwrap().is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let sent = Command::new("kill")
+        .args(["-s", "INT"])
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8(output.stderr).unwrap();
+    assert_eq!(output.status.signal(), Some(2), "{stderr}");
+    let said = stderr
+        .lines()
+        .find(|line| line.starts_with("stopped by SIGINT after generation "))
+        .unwrap_or_else(|| panic!("no stop message: {stderr}"));
+    let generation = said["stopped by SIGINT after generation ".len()..]
+        .split(':')
+        .next()
+        .and_then(|g| g.parse().ok())
+        .unwrap_or_else(|| panic!("no generation: {said}"));
+    (generation, stderr)
+}
+
+/// Ctrl-C on a checkpointed plan stops it after the generation under way and writes that
+/// generation's checkpoint: the output folder stays as it was, the message gives the command
+/// that continues, and the continued run goes on from the generation reached.
+#[test]
+fn a_sigint_to_a_checkpointed_plan_writes_its_checkpoint_and_the_run_continues_from_it() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("P");
+    assert!(tiny_plan(&out, 1).status().unwrap().success());
+    let before = contents(&out);
+    let checkpoint = root.path().join("plan.checkpoint");
+    let (first, stderr) = interrupt_checkpointed_plan(&out, &checkpoint, false);
+    assert!(first >= 1, "{stderr}");
+    assert!(
+        stderr.contains(&format!(
+            "was left as it was; continue with `skyfront plan --resume {} --out {}`",
+            checkpoint.display(),
+            out.display()
+        )),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("stopping after this generation to write its checkpoint"),
+        "{stderr}"
+    );
+    assert!(contents(&out) == before, "the output changed");
+    assert_eq!(names(root.path()), ["P", "plan.checkpoint"]);
+    let (second, stderr) = interrupt_checkpointed_plan(&out, &checkpoint, true);
+    assert!(
+        second > first,
+        "resumed at {second}, stopped at {first}: {stderr}"
+    );
+    assert!(contents(&out) == before, "the output changed");
+    assert_eq!(names(root.path()), ["P", "plan.checkpoint"]);
+}
+
 #[test]
 fn defect_1_a_stale_staging_folder_of_a_dead_process_is_removed() {
     let root = tempfile::tempdir().unwrap();

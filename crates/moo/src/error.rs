@@ -274,6 +274,16 @@ pub enum MooError {
         /// What went wrong.
         source: Box<MooError>,
     },
+    /// An indicator's value (or a sum or product on the way to it) is past the largest
+    /// `f64`: the points' coordinates, or their differences, are too large to measure in
+    /// `f64` (scale the objectives first).
+    #[error(
+        "the {indicator} overflows f64: the points' coordinates or their differences are too large (scale the objectives)"
+    )]
+    IndicatorOverflow {
+        /// The indicator, e.g. "hypervolume".
+        indicator: &'static str,
+    },
     /// A point given to an indicator has a NaN or infinite coordinate.
     #[error("{what} point {index} has a non-finite coordinate {coordinate} ({value})")]
     NonFinitePoint {

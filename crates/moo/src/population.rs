@@ -210,43 +210,68 @@ impl Population {
         self.num_constraints
     }
 
-    /// Decision vector of row `i`. Panics if `i >= len` (an index the caller controls).
+    /// Decision vector of row `i`.
+    ///
+    /// # Panics
+    /// If `i >= self.len()` (an index out of range is a bug of the caller, as for a slice),
+    /// unless the rows hold no such values (a width of 0): then the empty slice is returned.
     #[inline]
     pub fn variables(&self, i: usize) -> &[f64] {
         &self.variables[i * self.num_variables..(i + 1) * self.num_variables]
     }
 
     /// Mutable decision vector of row `i` (for operators writing offspring in place).
+    ///
+    /// # Panics
+    /// If `i >= self.len()` (an index out of range is a bug of the caller, as for a slice),
+    /// unless the rows hold no such values (a width of 0): then the empty slice is returned.
     #[inline]
     pub fn variables_mut(&mut self, i: usize) -> &mut [f64] {
         &mut self.variables[i * self.num_variables..(i + 1) * self.num_variables]
     }
 
     /// Objective vector of row `i`.
+    ///
+    /// # Panics
+    /// If `i >= self.len()` (an index out of range is a bug of the caller, as for a slice),
+    /// unless the rows hold no such values (a width of 0): then the empty slice is returned.
     #[inline]
     pub fn objectives(&self, i: usize) -> &[f64] {
         &self.objectives[i * self.num_objectives..(i + 1) * self.num_objectives]
     }
 
     /// Constraint values of row `i`.
+    ///
+    /// # Panics
+    /// If `i >= self.len()` (an index out of range is a bug of the caller, as for a slice),
+    /// unless the rows hold no such values (a width of 0): then the empty slice is returned.
     #[inline]
     pub fn constraints(&self, i: usize) -> &[f64] {
         &self.constraints[i * self.num_constraints..(i + 1) * self.num_constraints]
     }
 
     /// Total violation of row `i`.
+    ///
+    /// # Panics
+    /// If `i >= self.len()` (an index out of range is a bug of the caller, as for a slice).
     #[inline]
     pub fn violation(&self, i: usize) -> f64 {
         self.violations[i]
     }
 
     /// Whether row `i` is feasible (total violation zero).
+    ///
+    /// # Panics
+    /// If `i >= self.len()` (an index out of range is a bug of the caller, as for a slice).
     #[inline]
     pub fn is_feasible(&self, i: usize) -> bool {
         self.violations[i] <= 0.0
     }
 
     /// A borrowed view of row `i`.
+    ///
+    /// # Panics
+    /// If `i >= self.len()` (an index out of range is a bug of the caller, as for a slice).
     pub fn get(&self, i: usize) -> SolutionRef<'_> {
         SolutionRef {
             variables: self.variables(i),
@@ -427,6 +452,9 @@ impl Population {
     ///
     /// # Errors
     /// [`MooError::DimensionMismatch`] when the dimensions differ.
+    ///
+    /// # Panics
+    /// If `i >= other.len()`.
     pub fn push_from(&mut self, other: &Population, i: usize) -> Result<()> {
         self.check_same_shape(other)?;
         self.push_row_of(other, i);
@@ -448,6 +476,9 @@ impl Population {
     }
 
     /// A new population holding the given rows of `self`, in that order.
+    ///
+    /// # Panics
+    /// If an index is `>= self.len()`.
     pub fn select(&self, indices: &[usize]) -> Population {
         let mut out = Population::with_capacity(
             self.num_variables,
@@ -734,6 +765,29 @@ pub(crate) fn copy_row(destination: &mut [f64], source: &[f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The `# Panics` sections: a row past the end panics, also after a truncation, except
+    /// for a width of 0.
+    #[test]
+    fn a_row_past_the_end_panics() {
+        let mut p = sample();
+        p.truncate(1);
+        let accesses: [fn(&Population); 7] = [
+            |p| assert!(p.variables(1).is_empty()),
+            |p| assert!(p.objectives(1).is_empty()),
+            |p| assert!(p.constraints(1).is_empty()),
+            |p| assert!(p.violation(1).is_nan()),
+            |p| assert!(p.is_feasible(1)),
+            |p| assert!(p.get(1).variables.is_empty()),
+            |p| assert!(p.select(&[0, 1]).is_empty()),
+        ];
+        for access in accesses {
+            let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| access(&p)));
+            assert!(result.is_err());
+        }
+        let unconstrained = Population::new(1, 1, 0);
+        assert!(unconstrained.constraints(3).is_empty());
+    }
 
     #[test]
     fn copy_row_copies_every_length() {

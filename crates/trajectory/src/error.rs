@@ -306,6 +306,21 @@ pub enum TrajectoryError {
         /// The bound.
         value: f64,
     },
+    /// A criterion's sum over the trajectory is past what `f64` holds (a path point far
+    /// outside the planning space, e.g. an altitude of 1e300): the trajectory cannot be
+    /// evaluated.
+    #[error(
+        "the trajectory's {criterion} cannot be evaluated: {quantity} is {}, past what f64 holds (a point lies far outside the planning space)",
+        short(*value)
+    )]
+    CriterionOverflow {
+        /// The criterion: "fuel", "concealment" or "threat".
+        criterion: &'static str,
+        /// The sum that overflowed, e.g. "the path's length".
+        quantity: &'static str,
+        /// Its value (infinite or NaN).
+        value: f64,
+    },
     /// An error of skyfront-uncertain outside a scenario field.
     #[error(transparent)]
     Uncertain(#[from] skyfront_uncertain::Error),

@@ -1106,12 +1106,44 @@ impl TrajectoryProblem {
 
     /// Moments of the three criteria from the path sums (fast path of skyfront-uncertain).
     fn criteria_moments(&self, sums: &PathSums, coefficients: &[f64]) -> Result<CriteriaMoments> {
-        let fuel = self.fuel.moments(&[sums.length, 1.0], 0.0)?;
+        // A sum past f64 (a point far outside the space) is named as such, not as the
+        // uncertain sum's "coefficient 0 = inf".
+        let overflow = |criterion, quantity, value: f64| {
+            move |error| {
+                if value.is_finite() {
+                    TrajectoryError::Uncertain(error)
+                } else {
+                    TrajectoryError::CriterionOverflow {
+                        criterion,
+                        quantity,
+                        value,
+                    }
+                }
+            }
+        };
+        let fuel = self
+            .fuel
+            .moments(&[sums.length, 1.0], 0.0)
+            .map_err(overflow("fuel", "the path's length", sums.length))?;
         let concealment = self
             .concealment
-            .moments(&[sums.altitude, self.mean_height], 0.0)?;
+            .moments(&[sums.altitude, self.mean_height], 0.0)
+            .map_err(overflow(
+                "concealment",
+                "the path's altitude term",
+                sums.altitude,
+            ))?;
         let threat = if self.needs_threat || coefficients.iter().any(|&a| a != 0.0) {
-            self.threat.moments(coefficients, 0.0)?
+            self.threat.moments(coefficients, 0.0).map_err(|error| {
+                match coefficients.iter().find(|a| !a.is_finite()) {
+                    Some(&value) => TrajectoryError::CriterionOverflow {
+                        criterion: "threat",
+                        quantity: "a threat's coefficient",
+                        value,
+                    },
+                    None => TrajectoryError::Uncertain(error),
+                }
+            })?
         } else {
             skyfront_uncertain::Moments::default()
         };

@@ -400,3 +400,34 @@ fn a_node_off_the_terrain_is_named_itself() {
         }
     }
 }
+
+/// A path point far outside the space whose sums overflow `f64` is one error naming the
+/// criterion and the sum (QA of 2026-12-25: it was the uncertain sum's "coefficient 0 = inf
+/// must be finite and >= 0"); a point far out whose sums fit is evaluated.
+#[test]
+fn a_path_whose_sums_overflow_names_the_criterion() {
+    let problem = TrajectoryProblem::new(flat_scenario()).unwrap();
+    let mut path = straight_path();
+    let middle = path.len() / 2;
+    path[middle].z = 1e300;
+    let error = problem.evaluate_path(&path).unwrap_err();
+    assert!(
+        matches!(
+            error,
+            skyfront_trajectory::TrajectoryError::CriterionOverflow {
+                criterion: "fuel",
+                ..
+            }
+        ),
+        "{error:?}"
+    );
+    assert_eq!(
+        error.to_string(),
+        "the trajectory's fuel cannot be evaluated: the path's length is inf, past what f64 \
+         holds (a point lies far outside the planning space)"
+    );
+    path[middle].z = 1e10;
+    let evaluation = problem.evaluate_path(&path).unwrap();
+    assert!(evaluation.objectives.iter().all(|v| v.is_finite()));
+    assert!(!evaluation.feasible);
+}

@@ -35,6 +35,16 @@ macro_rules! checked_deserialization {
     };
 }
 
+/// A moment `value` if finite, else [`Error::NonFiniteValue`] naming `context` (a moment
+/// past the largest `f64`, e.g. the variance of `N(0, 1e200)`).
+pub(crate) fn moment(context: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Error::NonFiniteValue { context, value })
+    }
+}
+
 fn finite(family: &'static str, name: &'static str, value: f64) -> Result<f64> {
     if value.is_finite() {
         Ok(value)
@@ -173,11 +183,12 @@ impl UncertaintyDistribution for Linear {
         level.complement() * self.a + level.alpha() * self.b
     }
     fn expected_value(&self) -> Result<f64> {
-        Ok(0.5 * (self.a + self.b))
+        moment("the expected value", 0.5 * (self.a + self.b))
     }
+    /// `(b - a)^2 / 12`; [`Error::NonFiniteValue`] when it overflows `f64`.
     fn variance(&self) -> Result<f64> {
         let w = self.width();
-        Ok(w * w / 12.0)
+        moment("the variance", w * w / 12.0)
     }
 }
 
@@ -255,12 +266,19 @@ impl UncertaintyDistribution for Zigzag {
         vec![0.5]
     }
     fn expected_value(&self) -> Result<f64> {
-        Ok(0.25 * (self.a + 2.0 * self.b + self.c))
+        moment(
+            "the expected value",
+            0.25 * (self.a + 2.0 * self.b + self.c),
+        )
     }
+    /// [`Error::NonFiniteValue`] when it overflows `f64`.
     fn variance(&self) -> Result<f64> {
         let mean = 0.25 * (self.a + 2.0 * self.b + self.c);
-        Ok(linear_piece_second_moment(0.5, self.a, self.b, mean)
-            + linear_piece_second_moment(0.5, self.b, self.c, mean))
+        moment(
+            "the variance",
+            linear_piece_second_moment(0.5, self.a, self.b, mean)
+                + linear_piece_second_moment(0.5, self.b, self.c, mean),
+        )
     }
 }
 
@@ -310,8 +328,9 @@ impl UncertaintyDistribution for Normal {
     fn expected_value(&self) -> Result<f64> {
         Ok(self.e)
     }
+    /// `sigma^2`; [`Error::NonFiniteValue`] when it overflows `f64` (`N(0, 1e200)`).
     fn variance(&self) -> Result<f64> {
-        Ok(self.sigma * self.sigma)
+        moment("the variance", self.sigma * self.sigma)
     }
 }
 
@@ -412,7 +431,7 @@ impl UncertaintyDistribution for Lognormal {
                 limit: 1.0 / SQRT3_OVER_PI,
             });
         }
-        Ok(self.e.exp() * y_over_sin_y(k))
+        moment("the expected value", self.e.exp() * y_over_sin_y(k))
     }
     fn variance(&self) -> Result<f64> {
         let k = self.k();
@@ -425,7 +444,10 @@ impl UncertaintyDistribution for Lognormal {
                 limit: 0.5 / SQRT3_OVER_PI,
             });
         }
-        Ok((2.0 * self.e).exp() * lognormal_variance_factor(k))
+        moment(
+            "the variance",
+            (2.0 * self.e).exp() * lognormal_variance_factor(k),
+        )
     }
 }
 
@@ -476,11 +498,13 @@ impl UncertaintyDistribution for Exponential {
         };
         minus_log_complement / self.lambda
     }
+    /// `1 / lambda`; [`Error::NonFiniteValue`] when it overflows `f64`.
     fn expected_value(&self) -> Result<f64> {
-        Ok(1.0 / self.lambda)
+        moment("the expected value", 1.0 / self.lambda)
     }
+    /// `1 / lambda^2`; [`Error::NonFiniteValue`] when it overflows `f64`.
     fn variance(&self) -> Result<f64> {
-        Ok(1.0 / (self.lambda * self.lambda))
+        moment("the variance", 1.0 / (self.lambda * self.lambda))
     }
 }
 
@@ -617,7 +641,10 @@ impl UncertaintyDistribution for Empirical {
             .windows(2)
             .map(|w| (w[1].1 - w[0].1) * 0.5 * (w[0].0 + w[1].0))
             .sum();
-        Ok(alpha_first * x_first + inner + (1.0 - alpha_last) * x_last)
+        moment(
+            "the expected value",
+            alpha_first * x_first + inner + (1.0 - alpha_last) * x_last,
+        )
     }
     fn variance(&self) -> Result<f64> {
         let mean = self.expected_value()?;
@@ -630,7 +657,10 @@ impl UncertaintyDistribution for Empirical {
             .sum();
         let below = x_first - mean;
         let above = x_last - mean;
-        Ok(alpha_first * below * below + inner + (1.0 - alpha_last) * above * above)
+        moment(
+            "the variance",
+            alpha_first * below * below + inner + (1.0 - alpha_last) * above * above,
+        )
     }
 }
 

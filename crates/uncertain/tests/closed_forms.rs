@@ -191,3 +191,66 @@ fn parameters_whose_width_overflows_are_refused() {
     let zigzag = Zigzag::new(-2e307, 0.0, 2e307).unwrap();
     assert_eq!(zigzag.cdf(0.0), 0.5);
 }
+
+/// A moment past the largest `f64` is an error of every family itself, not `Ok(inf)` (QA of
+/// 2026-12-25: only `Distribution` refused it), and the error names the moment; moments that
+/// fit stay their closed forms.
+#[test]
+fn every_family_refuses_a_moment_that_overflows() {
+    let variance_overflows: Vec<(&str, Result<f64, Error>)> = vec![
+        ("linear", Linear::new(-4e307, 4e307).unwrap().variance()),
+        (
+            "zigzag",
+            Zigzag::new(-2e307, 0.0, 2e307).unwrap().variance(),
+        ),
+        ("normal", Normal::new(0.0, 1e200).unwrap().variance()),
+        ("lognormal", Lognormal::new(400.0, 0.1).unwrap().variance()),
+        ("exponential", Exponential::new(1e-200).unwrap().variance()),
+        (
+            "empirical",
+            Empirical::new(vec![(-1e200, 0.0), (1e200, 1.0)])
+                .unwrap()
+                .variance(),
+        ),
+    ];
+    for (family, result) in variance_overflows {
+        assert!(
+            matches!(
+                result,
+                Err(Error::NonFiniteValue {
+                    context: "the variance",
+                    ..
+                })
+            ),
+            "{family}: {result:?}"
+        );
+    }
+    let mean_overflows: Vec<(&str, Result<f64, Error>)> = vec![
+        (
+            "lognormal",
+            Lognormal::new(800.0, 0.1).unwrap().expected_value(),
+        ),
+        (
+            "exponential",
+            Exponential::new(1e-310).unwrap().expected_value(),
+        ),
+    ];
+    for (family, result) in mean_overflows {
+        assert!(
+            matches!(
+                result,
+                Err(Error::NonFiniteValue {
+                    context: "the expected value",
+                    ..
+                })
+            ),
+            "{family}: {result:?}"
+        );
+    }
+    // Just inside: N(0, 1e154) has the variance 1e308.
+    assert_eq!(Normal::new(0.0, 1e154).unwrap().variance().unwrap(), 1e308);
+    assert_eq!(
+        Exponential::new(1e-150).unwrap().variance().unwrap(),
+        1.0 / (1e-150 * 1e-150)
+    );
+}

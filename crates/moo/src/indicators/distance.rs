@@ -1,6 +1,6 @@
 //! Distance-based indicators: GD (the paper's and pymoo's), IGD, GD+ and IGD+.
 
-use super::validate::validate_pair;
+use super::validate::{finite_value, validate_pair};
 use crate::error::Result;
 
 /// Squared Euclidean distance.
@@ -49,7 +49,7 @@ pub fn generational_distance_paper<P: AsRef<[f64]>, Q: AsRef<[f64]>>(
 ) -> Result<f64> {
     validate_pair(front, reference)?;
     let sum: f64 = nearest(front, reference, squared_distance).sum();
-    Ok(sum.sqrt() / front.len() as f64)
+    finite_value("generational distance", sum.sqrt() / front.len() as f64)
 }
 
 /// pymoo's generational distance: the mean Euclidean distance from each point of `front` to
@@ -65,7 +65,7 @@ pub fn generational_distance<P: AsRef<[f64]>, Q: AsRef<[f64]>>(
     let sum: f64 = nearest(front, reference, squared_distance)
         .map(f64::sqrt)
         .sum();
-    Ok(sum / front.len() as f64)
+    finite_value("generational distance", sum / front.len() as f64)
 }
 
 /// The inverted generational distance (pymoo's IGD): the mean Euclidean distance from each
@@ -81,7 +81,10 @@ pub fn inverted_generational_distance<P: AsRef<[f64]>, Q: AsRef<[f64]>>(
     let sum: f64 = nearest(reference, front, squared_distance)
         .map(f64::sqrt)
         .sum();
-    Ok(sum / reference.len() as f64)
+    finite_value(
+        "inverted generational distance",
+        sum / reference.len() as f64,
+    )
 }
 
 /// GD+ (Ishibuchi et al., 2015; pymoo's `GDPlus`): the mean over the points `a` of `front` of
@@ -98,7 +101,7 @@ pub fn generational_distance_plus<P: AsRef<[f64]>, Q: AsRef<[f64]>>(
     let sum: f64 = nearest(front, reference, squared_plus_distance)
         .map(f64::sqrt)
         .sum();
-    Ok(sum / front.len() as f64)
+    finite_value("generational distance plus", sum / front.len() as f64)
 }
 
 /// IGD+ (Ishibuchi et al., 2015; pymoo's `IGDPlus`): the mean over the points `z` of
@@ -115,7 +118,10 @@ pub fn inverted_generational_distance_plus<P: AsRef<[f64]>, Q: AsRef<[f64]>>(
     let sum: f64 = nearest(reference, front, |z, a| squared_plus_distance(a, z))
         .map(f64::sqrt)
         .sum();
-    Ok(sum / reference.len() as f64)
+    finite_value(
+        "inverted generational distance plus",
+        sum / reference.len() as f64,
+    )
 }
 
 #[cfg(test)]

@@ -7,7 +7,7 @@
 //! dominates the reference point `r`: the union of the boxes `[p, r]`. Points that do not
 //! strictly dominate `r` (some `p_m >= r_m`) add nothing and are ignored.
 
-use super::validate::{validate_point, validate_set};
+use super::validate::{finite_value, validate_point, validate_set};
 use crate::error::{MooError, Result};
 use crate::sorting::total_order_key;
 use rand::Rng;
@@ -53,7 +53,10 @@ fn expect_dimension(actual: usize, expected: usize) -> Result<()> {
 /// points.
 pub fn hypervolume<P: AsRef<[f64]>>(front: &[P], reference_point: &[f64]) -> Result<f64> {
     let (flat, dimension) = prepare(front, reference_point)?;
-    Ok(exact(flat, dimension, reference_point, Base::Fast))
+    finite_value(
+        "hypervolume",
+        exact(flat, dimension, reference_point, Base::Fast),
+    )
 }
 
 /// The exact hypervolume of a two-objective front: sort by `f1` and sweep, O(N log N).
@@ -64,7 +67,7 @@ pub fn hypervolume<P: AsRef<[f64]>>(front: &[P], reference_point: &[f64]) -> Res
 pub fn hypervolume_2d<P: AsRef<[f64]>>(front: &[P], reference_point: &[f64]) -> Result<f64> {
     let (flat, dimension) = prepare(front, reference_point)?;
     expect_dimension(dimension, 2)?;
-    Ok(sweep_2d(&flat, reference_point))
+    finite_value("hypervolume", sweep_2d(&flat, reference_point))
 }
 
 /// The exact hypervolume of a three-objective front by the 3-D sweep (Beume et al., 2009):
@@ -77,7 +80,7 @@ pub fn hypervolume_2d<P: AsRef<[f64]>>(front: &[P], reference_point: &[f64]) -> 
 pub fn hypervolume_3d<P: AsRef<[f64]>>(front: &[P], reference_point: &[f64]) -> Result<f64> {
     let (flat, dimension) = prepare(front, reference_point)?;
     expect_dimension(dimension, 3)?;
-    Ok(sweep_3d(&flat, reference_point))
+    finite_value("hypervolume", sweep_3d(&flat, reference_point))
 }
 
 /// The exact hypervolume by WFG (While, Bradstreet and Barone, 2012) for any number of
@@ -89,7 +92,10 @@ pub fn hypervolume_3d<P: AsRef<[f64]>>(front: &[P], reference_point: &[f64]) -> 
 /// See [`hypervolume`].
 pub fn hypervolume_wfg<P: AsRef<[f64]>>(front: &[P], reference_point: &[f64]) -> Result<f64> {
     let (flat, dimension) = prepare(front, reference_point)?;
-    Ok(exact(flat, dimension, reference_point, Base::Fast))
+    finite_value(
+        "hypervolume",
+        exact(flat, dimension, reference_point, Base::Fast),
+    )
 }
 
 /// The hypervolume of one-objective points (all better than `reference`): `r - min p`.
@@ -150,11 +156,14 @@ where
             *lo = lo.min(v);
         }
     }
-    let volume: f64 = ideal
-        .iter()
-        .zip(reference_point)
-        .map(|(lo, hi)| hi - lo)
-        .product();
+    let volume: f64 = finite_value(
+        "hypervolume (its sampling box)",
+        ideal
+            .iter()
+            .zip(reference_point)
+            .map(|(lo, hi)| hi - lo)
+            .product(),
+    )?;
     let mut sample = vec![0.0; dimension];
     let mut hits = 0usize;
     for _ in 0..samples {

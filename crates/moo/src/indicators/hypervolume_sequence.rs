@@ -18,6 +18,7 @@
 //! after [`CHAIN`] values in a row from changes.
 
 use super::hypervolume::{exact_volume, prepare};
+use super::validate::finite_value;
 use crate::error::Result;
 use std::cmp::Ordering;
 
@@ -93,7 +94,7 @@ where
             (Step::Change(_), Some(before)) => before + value,
             _ => value,
         };
-        values.push(value);
+        values.push(finite_value("hypervolume", value)?);
     }
     Ok(values)
 }

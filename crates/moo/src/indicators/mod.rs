@@ -4,7 +4,10 @@
 //! so `Vec<Vec<f64>>`, `&[[f64; 2]]` and slices of slices all work) and returns a `Result`:
 //! an empty set is [`MooError::Empty`](crate::MooError::Empty), points of different
 //! dimensions are [`MooError::DimensionMismatch`](crate::MooError::DimensionMismatch), and a
-//! NaN or infinite coordinate is [`MooError::NonFinitePoint`](crate::MooError::NonFinitePoint).
+//! NaN or infinite coordinate is [`MooError::NonFinitePoint`](crate::MooError::NonFinitePoint),
+//! and a value past the largest `f64` (coordinates near `f64::MAX`, whose differences, squares
+//! or products overflow) is [`MooError::IndicatorOverflow`](crate::MooError::IndicatorOverflow),
+//! never `Ok(inf)` or NaN.
 //!
 //! | indicator | function | definition |
 //! |---|---|---|
@@ -55,6 +58,73 @@ pub use truncation::crowding_truncation;
 mod tests {
     use super::*;
     use crate::error::MooError;
+
+    /// Finite points whose differences, squares or products overflow give
+    /// `IndicatorOverflow`, not `Ok(inf)` or NaN (QA of 2026-12-25); points just inside
+    /// keep their values.
+    #[test]
+    fn indicators_that_overflow_are_errors() {
+        let far = [[-1e200, 0.0], [1e200, 1.0]];
+        let near = [[1e200, 0.0], [-1e200, 1.0]];
+        let overflow = |result: crate::Result<f64>, name: &str| match result {
+            Err(MooError::IndicatorOverflow { indicator }) => {
+                assert!(indicator.starts_with(name), "{name}: named {indicator}")
+            }
+            other => panic!("{name}: {other:?}"),
+        };
+        // 2e200 apart: the squared distance overflows.
+        let (east, west) = ([[1e200, 0.0]], [[-1e200, 0.0]]);
+        overflow(
+            generational_distance_paper(&east, &west),
+            "generational distance",
+        );
+        overflow(generational_distance(&east, &west), "generational distance");
+        overflow(inverted_generational_distance(&east, &west), "inverted");
+        overflow(
+            generational_distance_plus(&east, &west),
+            "generational distance plus",
+        );
+        overflow(
+            inverted_generational_distance_plus(&east, &west),
+            "inverted generational distance plus",
+        );
+        overflow(
+            spacing(&[[0.0, 0.0], [1e300, 1e300], [-1e300, 0.0]]),
+            "spacing",
+        );
+        overflow(spread(&far, &near), "spread");
+        overflow(generalized_spread(&far, &near), "generalized spread");
+        let corners = [[-1e200, -1e200], [-1e200, 1.0]];
+        overflow(hypervolume(&corners, &[1e200, 1e200]), "hypervolume");
+        overflow(hypervolume_2d(&corners, &[1e200, 1e200]), "hypervolume");
+        overflow(
+            hypervolume_3d(&[[-1e200, -1e200, -1e200]], &[1.0, 1.0, 1.0]),
+            "hypervolume",
+        );
+        overflow(
+            hypervolume_wfg(&[[-1e200, -1e200, -1e200, -1e200]], &[1.0; 4]),
+            "hypervolume",
+        );
+        let mut rng = <rand_xoshiro::Xoshiro256PlusPlus as rand::SeedableRng>::seed_from_u64(1);
+        assert!(matches!(
+            hypervolume_monte_carlo(&corners, &[1e200, 1e200], 10, &mut rng),
+            Err(MooError::IndicatorOverflow { .. })
+        ));
+        assert!(matches!(
+            hypervolume_sequence(&[corners.to_vec()], &[1e200, 1e200]),
+            Err(MooError::IndicatorOverflow { .. })
+        ));
+        // Just inside: a box of 2^500 x 2^500 (exact in f64), a distance of 2^500.
+        let side = 2f64.powi(500);
+        assert_eq!(
+            hypervolume(&[[0.0, 0.0]], &[side, side]),
+            Ok(2f64.powi(1000))
+        );
+        assert_eq!(
+            generational_distance(&[[side, 0.0]], &[[0.0, 0.0]]),
+            Ok(side)
+        );
+    }
 
     #[test]
     fn validation_reports_each_kind_of_bad_input() {

@@ -1,6 +1,6 @@
 //! Distribution indicators: the paper's spacing (Schott) and the spread Delta (Deb; Zhou).
 
-use super::validate::{validate_pair, validate_set};
+use super::validate::{finite_value, validate_pair, validate_set};
 use crate::error::{MooError, Result};
 
 fn euclidean(a: &[f64], b: &[f64]) -> f64 {
@@ -63,7 +63,7 @@ pub fn spacing<P: AsRef<[f64]>>(front: &[P]) -> Result<f64> {
     let k = d.len() as f64;
     let mean = d.iter().sum::<f64>() / k;
     let sum: f64 = d.iter().map(|v| (mean - v).powi(2)).sum();
-    Ok((sum / (k - 1.0)).sqrt())
+    finite_value("spacing", (sum / (k - 1.0)).sqrt())
 }
 
 /// Deb's spread `Delta` for two objectives (Deb, Pratap, Agarwal and Meyarivan, 2002, Eq. 1):
@@ -115,6 +115,8 @@ pub fn spread<P: AsRef<[f64]>, Q: AsRef<[f64]>>(front: &[P], reference: &[Q]) ->
     let d_last = euclidean(last_extreme, sorted[sorted.len() - 1]);
     let numerator = d_first + d_last + gaps.iter().map(|g| (g - mean).abs()).sum::<f64>();
     let denominator = d_first + d_last + gaps.len() as f64 * mean;
+    finite_value("spread", numerator)?;
+    finite_value("spread", denominator)?;
     Ok(if denominator > 0.0 {
         numerator / denominator
     } else {
@@ -159,6 +161,8 @@ pub fn generalized_spread<P: AsRef<[f64]>, Q: AsRef<[f64]>>(
     let mean = d.iter().sum::<f64>() / d.len() as f64;
     let numerator = extremes_distance + d.iter().map(|v| (v - mean).abs()).sum::<f64>();
     let denominator = extremes_distance + d.len() as f64 * mean;
+    finite_value("generalized spread", numerator)?;
+    finite_value("generalized spread", denominator)?;
     Ok(if denominator > 0.0 {
         numerator / denominator
     } else {

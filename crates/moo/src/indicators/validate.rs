@@ -46,6 +46,16 @@ pub(crate) fn validate_point(
     Ok(())
 }
 
+/// `value` when finite, else [`MooError::IndicatorOverflow`] for `indicator`: the points are
+/// finite (checked first), so a non-finite value means a sum, product or square overflowed.
+pub(crate) fn finite_value(indicator: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(MooError::IndicatorOverflow { indicator })
+    }
+}
+
 /// Checks an approximation set and a reference set of the same dimension.
 pub(crate) fn validate_pair<P: AsRef<[f64]>, Q: AsRef<[f64]>>(
     front: &[P],
