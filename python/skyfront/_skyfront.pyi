@@ -452,7 +452,10 @@ class PlanResult:
     def elapsed(self) -> float:
         """Seconds of optimisation, initial population included."""
     def write(self, dir: Union[str, os.PathLike[str]]) -> list[str]:
-        """Writes the output folder of ``skyfront plan`` atomically; returns the file names."""
+        """Writes the output folder of ``skyfront plan`` atomically; returns the file names.
+
+        A folder holding files skyfront did not write, or one of the scenario's inputs (its
+        DEM, the DEM's ``.prj``, its zone file), is refused."""
     def files(self) -> dict[str, bytes]:
         """The files of ``write``, in memory."""
     def __len__(self) -> int: ...

@@ -330,6 +330,7 @@ pub fn result(
         no_go,
         flights,
         verification: None,
+        inputs: crate::output::scenario_inputs(scenario),
         threads: 1,
         optimisation_time: std::time::Duration::ZERO,
     })

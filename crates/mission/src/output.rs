@@ -160,14 +160,19 @@ fn mission_files(result: &PlanResult, placed: bool) -> Result<Vec<OutputFile>> {
 }
 
 /// Writes every file of [`output_files`] into `dir` as one unit (see the module docs) and
-/// returns their names in order. To check DIR before a long run, create the [`StagedDir`]
-/// first and write into it afterwards, as `skyfront plan` does.
+/// returns their names in order. A folder holding one of the scenario's input files
+/// ([`PlanResult::inputs`]) is refused, whatever its manifest says. To check DIR before a long
+/// run, create the [`StagedDir`] first and write into it afterwards, as `skyfront plan` does.
 ///
 /// # Errors
-/// [`MissionError::OutputDirectory`], [`MissionError::File`], the writers' errors; `dir` is
-/// then as it was.
+/// [`MissionError::OutputDirectory`] (also for a folder holding an input of the run),
+/// [`MissionError::File`], the writers' errors; `dir` is then as it was.
 pub fn write_output_dir(result: &PlanResult, dir: &Path) -> Result<Vec<String>> {
     let mut staging = StagedDir::create(dir)?;
+    // The run's inputs are never deleted with the folder it replaces, whatever its manifest.
+    for (path, what) in &result.inputs {
+        staging.protect(path, what)?;
+    }
     let outputs = output_files(result)?;
     for file in &outputs {
         staging.write(&file.name, &file.bytes)?;

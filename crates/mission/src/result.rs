@@ -70,6 +70,10 @@ pub struct PlanResult {
     /// The independent terrain check of every trajectory of the front ([`crate::verify`]);
     /// `None` for a result not made by a plan (then no mission file is written).
     pub verification: Option<TerrainVerification>,
+    /// The files the scenario read, resolved, each with what it is (its DEM, both places of
+    /// the DEM's `.prj` sidecar, its zone file; [`crate::output::scenario_inputs`]):
+    /// [`crate::write_output_dir`] never replaces a folder that holds one. Written to no file.
+    pub inputs: Vec<(std::path::PathBuf, &'static str)>,
     /// Worker threads of the run (results do not depend on it; written to no file).
     pub threads: usize,
     /// Wall time of the optimisation, initial population included (written to no file).

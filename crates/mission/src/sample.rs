@@ -220,6 +220,7 @@ pub(crate) fn sample_result(front_size: usize, geographic: bool) -> PlanResult {
         no_go: Vec::new(),
         flights: Vec::new(),
         verification: None,
+        inputs: Vec::new(),
         threads: 1,
         optimisation_time: std::time::Duration::ZERO,
     };

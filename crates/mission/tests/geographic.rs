@@ -779,3 +779,24 @@ fn a_home_in_a_trimmed_corner_of_the_whole_dem_names_the_right_way_out() {
     );
     assert!(!error.contains("leave them out"), "{error}");
 }
+
+/// A plan over a DEM records the files it read, resolved from the scenario's folder, so that
+/// `write_output_dir` never replaces a folder holding one.
+#[test]
+fn a_plan_records_its_input_files() {
+    let (_, result, _) = planned();
+    let dem = fixture("tests/fixtures/../../../geometry/tests/fixtures/jacksboro_dem.asc");
+    let paths: Vec<&PathBuf> = result.inputs.iter().map(|(path, _)| path).collect();
+    assert!(
+        paths
+            .iter()
+            .any(|p| std::fs::canonicalize(p).ok() == std::fs::canonicalize(&dem).ok()),
+        "{paths:?}"
+    );
+    assert!(
+        paths
+            .iter()
+            .any(|p| p.extension().is_some_and(|e| e == "prj")),
+        "{paths:?}"
+    );
+}

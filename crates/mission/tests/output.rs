@@ -159,3 +159,28 @@ fn the_inputs_of_a_scenario_are_its_dem_prj_and_zone_file() {
     }
     assert!(scenario_inputs(&Scenario::paper()).is_empty());
 }
+
+/// `write_output_dir` (and so Python's `PlanResult.write`) never replaces a folder holding an
+/// input of the run, even one its manifest lists (a zone file saved over a previous run's
+/// `trajectories.geojson`): the same protection as `skyfront plan`'s (QA of 2026-12-25).
+#[test]
+fn write_output_dir_refuses_a_folder_holding_an_input_of_the_run() {
+    let mut result = small_result(false);
+    assert!(result.inputs.is_empty(), "the paper scenario reads no file");
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("run");
+    let written = write_output_dir(&result, &dir).unwrap();
+    assert!(written.iter().any(|name| name == "front.csv"));
+    let before = contents(&dir);
+    result.inputs = vec![(dir.join("front.csv"), "the zone file (airspace.file)")];
+    let error = write_output_dir(&result, &dir).unwrap_err();
+    assert!(
+        matches!(error, MissionError::OutputDirectory { .. }),
+        "{error}"
+    );
+    assert!(
+        error.to_string().contains("the zone file (airspace.file)"),
+        "{error}"
+    );
+    assert_eq!(contents(&dir), before);
+}

@@ -856,6 +856,8 @@ impl PyPlanResult {
 
     /// Writes the output folder of ``skyfront plan`` into ``dir`` (created if missing;
     /// atomically: on error ``dir`` is left as it was) and returns the file names written.
+    /// A folder holding files skyfront did not write, or one of the scenario's inputs (its
+    /// DEM, the DEM's ``.prj``, its zone file), is refused.
     fn write(&self, py: Python<'_>, dir: PathBuf) -> PyResult<Vec<String>> {
         py.detach(|| skyfront_mission::write_output_dir(&self.result, &dir))
             .map_err(error::mission)
