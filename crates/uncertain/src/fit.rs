@@ -11,7 +11,10 @@
 //! exponential), then Levenberg-Marquardt on the true objective, in unconstrained
 //! coordinates (`ln sigma`, `ln lambda`, `ln(b - a)`, ..) so every iterate is a valid
 //! distribution. The Jacobian is by central differences; the damped normal equations are
-//! solved by faer's Cholesky factorisation.
+//! solved by faer's Cholesky factorisation. Data whose largest `|x|` lies below 2^-10 or at
+//! or above 2^40 is fitted in units of a power of two near it (exact, so the fit is that of
+//! the data) and the parameters scaled back: the same relative accuracy at 1e300 or 1e-300,
+//! where the regression's squares would overflow or underflow in `f64`.
 //!
 //! ```
 //! use skyfront_uncertain::fit::{Family, least_squares};
@@ -181,8 +184,62 @@ pub fn least_squares_with(
             found: points.len(),
         });
     }
-    let start = initial_guess(family, points)?;
-    levenberg_marquardt(family, points, start, options)
+    let factor = scale_factor(family, points);
+    if factor == 1.0 {
+        let start = initial_guess(family, points)?;
+        return levenberg_marquardt(family, points, start, options);
+    }
+    // Data far from 1 in magnitude (1e300, 1e-300) is fitted in units of `factor`, a power
+    // of two (so the scaled x are exact), and the parameters scaled back: in f64 the
+    // regression's squares would overflow or underflow, and the iteration's steps (1e-6 of
+    // a parameter, at least 1e-6) would not fit the data's scale.
+    let scaled: Vec<(f64, f64)> = points.iter().map(|&(x, a)| (x / factor, a)).collect();
+    let start = initial_guess(family, &scaled)?;
+    let fit = levenberg_marquardt(family, &scaled, start, options)?;
+    let distribution = scale_back(&fit.distribution, factor)?;
+    let mut residual = vec![0.0; points.len()];
+    Ok(Fit {
+        sum_of_squares: residuals(&distribution, points, &mut residual),
+        distribution,
+        iterations: fit.iterations,
+    })
+}
+
+/// Below this largest `|x|` or at and above [`SCALE_ABOVE`], a location-scale family is fitted
+/// in scaled units ([`scale_factor`]).
+const SCALE_BELOW: f64 = 1.0 / 1024.0;
+
+/// See [`SCALE_BELOW`].
+const SCALE_ABOVE: f64 = 1_099_511_627_776.0; // 2^40
+
+/// The power of two `2^k` with the largest `|x|` of `points` in `[2^k, 2^(k + 1))` when that
+/// `|x|` lies below [`SCALE_BELOW`] or at or above [`SCALE_ABOVE`] (and is not 0), else 1.
+/// Always 1 for the lognormal family, which is fitted in `ln x`.
+fn scale_factor(family: Family, points: &[(f64, f64)]) -> f64 {
+    if family == Family::Lognormal {
+        return 1.0;
+    }
+    let largest = points.iter().map(|p| p.0.abs()).fold(0.0, f64::max);
+    if largest == 0.0 || (SCALE_BELOW..SCALE_ABOVE).contains(&largest) {
+        return 1.0;
+    }
+    // The exponent of `largest` (subnormals included: `log2` is exact enough to round down
+    // to the right integer, and a value one off still scales into [0.5, 4)).
+    let exponent = largest.log2().floor() as i32;
+    2f64.powi(exponent.clamp(-1074, 1023))
+}
+
+/// `distribution`, fitted to x scaled by `1 / factor`, in the units of the data.
+fn scale_back(distribution: &Distribution, factor: f64) -> Result<Distribution> {
+    Ok(match distribution {
+        Distribution::Normal(n) => Normal::new(n.e() * factor, n.sigma() * factor)?.into(),
+        Distribution::Linear(l) => Linear::new(l.a() * factor, l.b() * factor)?.into(),
+        Distribution::Zigzag(z) => {
+            Zigzag::new(z.a() * factor, z.b() * factor, z.c() * factor)?.into()
+        }
+        Distribution::Exponential(e) => Exponential::new(e.lambda() / factor)?.into(),
+        other => other.clone(),
+    })
 }
 
 /// Slope and intercept of the least-squares line `y = intercept + slope x`; `None` when

@@ -144,3 +144,64 @@ fn data_that_cannot_determine_the_parameters() {
         Err(Error::InvalidParameter { .. })
     ));
 }
+
+/// The same recovery with the data scaled to 1e300 and to 1e-300, and to 1e-6 (QA of
+/// 2026-12-25: the regression's squares overflowed or underflowed, and the fits failed with
+/// "fewer distinct x than parameters", "lambda = NaN" or "a = 1e-6 >= b = 1e-6", parameters
+/// the user never gave): fitted in units of a power of two, the parameters scaled back, to
+/// the same relative accuracy.
+#[test]
+fn recovers_every_family_at_any_scale() {
+    for scale in [1e300, 1e-300, 1e-6, 3e15] {
+        let cases: Vec<(Family, Distribution, Vec<f64>)> = vec![
+            (
+                Family::Normal,
+                Normal::new(4.39 * scale, 1.23 * scale).unwrap().into(),
+                vec![1.0, 3.0, 4.0, 5.5, 8.0],
+            ),
+            (
+                Family::Exponential,
+                Exponential::new(0.27 / scale).unwrap().into(),
+                vec![0.5, 2.0, 5.0, 9.0],
+            ),
+            (
+                Family::Linear,
+                Linear::new(4.36 * scale, 7.59 * scale).unwrap().into(),
+                vec![3.0, 4.5, 6.0, 7.0, 9.0],
+            ),
+            (
+                Family::Zigzag,
+                Zigzag::new(1.0 * scale, 2.0 * scale, 4.0 * scale)
+                    .unwrap()
+                    .into(),
+                vec![0.5, 1.2, 1.8, 2.5, 3.0, 3.9, 5.0],
+            ),
+        ];
+        for (family, truth, xs) in cases {
+            let xs: Vec<f64> = xs.iter().map(|x| x * scale).collect();
+            let points = exact_points(&truth, &xs);
+            let fit = least_squares(family, &points)
+                .unwrap_or_else(|e| panic!("{family:?} at {scale:e}: {e}"));
+            assert!(
+                fit.sum_of_squares < 1e-24,
+                "{family:?} at {scale:e}: {}",
+                fit.sum_of_squares
+            );
+            assert_eq!(
+                fit.sum_of_squares,
+                sum_of_squares(&fit.distribution, &points)
+            );
+            let (got, want) = (parameters(&fit.distribution), parameters(&truth));
+            for (g, w) in got.iter().zip(&want) {
+                assert!(
+                    (g - w).abs() < 1e-8 * w.abs(),
+                    "{family:?} at {scale:e}: {got:?} vs {want:?}"
+                );
+            }
+        }
+    }
+    // A normal centred at 0 with points to +-1e300 (the squares of the regression overflowed).
+    let points = [(-1e300, 0.1), (0.0, 0.5), (1e300, 0.9)];
+    let fit = least_squares(Family::Normal, &points).unwrap();
+    assert!(fit.sum_of_squares < 1e-24, "{}", fit.sum_of_squares);
+}
