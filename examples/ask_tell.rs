@@ -88,7 +88,7 @@ fn main() -> anyhow::Result<()> {
         "no feasible trajectory"
     );
     println!(
-        "{} Pareto trajectories after {} evaluations ({} generations, {:?})",
+        "{} Pareto trajectories after {} evaluations ({} generations; {})",
         result.front.len(),
         result.evaluations,
         result.generations,

@@ -165,6 +165,21 @@ pub enum StopReason {
     Caller,
 }
 
+impl std::fmt::Display for StopReason {
+    /// Why the run stopped, as a phrase: `the generation limit was reached`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Generations => "the generation limit was reached",
+            Self::Evaluations => "the evaluation budget was used up",
+            Self::WallTime => "the wall-time limit passed",
+            Self::Tolerance => "the front stopped moving",
+            Self::Observer => "the observer stopped the run",
+            Self::Optimizer => "the optimiser finished",
+            Self::Caller => "the caller took the result",
+        })
+    }
+}
+
 /// Whether the run found a feasible solution.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]

@@ -933,3 +933,27 @@ fn re_signed_checkpoints_of_another_shape_are_refused_without_a_panic() {
         }
     }
 }
+
+/// `StopReason`'s `Display` is a phrase a program can print ("stopped: ..."), one for each
+/// reason.
+#[test]
+fn every_stop_reason_reads_as_a_phrase() {
+    use skyfront_moo::StopReason;
+    let reasons = [
+        StopReason::Generations,
+        StopReason::Evaluations,
+        StopReason::WallTime,
+        StopReason::Tolerance,
+        StopReason::Observer,
+        StopReason::Optimizer,
+        StopReason::Caller,
+    ];
+    let phrases: std::collections::BTreeSet<String> =
+        reasons.iter().map(ToString::to_string).collect();
+    assert_eq!(phrases.len(), reasons.len());
+    assert_eq!(
+        StopReason::Generations.to_string(),
+        "the generation limit was reached"
+    );
+    assert!(phrases.iter().all(|p| p.starts_with("the ")));
+}
