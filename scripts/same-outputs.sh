@@ -7,7 +7,7 @@
 # Runs both on BNH, OSY and DTLZ2 (BB-CMOPSO at reserves of 100 and 500, 25,000 evaluations;
 # NSGA-II, 250 generations), the default plan (2 threads), `plan --iterations 60 --threads 1`
 # and an NSGA-II plan of 100 iterations, then compares every written file with `cmp`. Exits 1
-# on the first run that fails and lists every file that differs. About a minute per binary.
+# on the first run that fails and lists every file that differs. A few seconds per binary.
 set -uo pipefail
 if [ $# -ne 2 ]; then
     echo "usage: $0 REFERENCE_BINARY NEW_BINARY" >&2

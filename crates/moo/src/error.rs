@@ -128,7 +128,10 @@ pub enum MooError {
         actual: usize,
     },
     /// The problem's evaluation returned a NaN objective or constraint value.
-    #[error("evaluation produced a non-finite {what} at index {index} ({value})")]
+    #[error(
+        "evaluation produced a non-finite {what} at index {index} ({value}) for x = {}",
+        decision_vector(x)
+    )]
     NonFiniteEvaluation {
         /// "objective" or "constraint".
         what: &'static str,
@@ -136,6 +139,8 @@ pub enum MooError {
         index: usize,
         /// The value returned.
         value: f64,
+        /// The decision vector evaluated, so that the evaluation can be repeated.
+        x: Vec<f64>,
     },
     /// The user's problem reported a failure of its own; the problem's error is kept as the
     /// source (build it with [`MooError::evaluation`] or [`MooError::evaluation_message`]).
@@ -298,6 +303,18 @@ pub enum MooError {
     },
 }
 
+/// A decision vector for a message: its values in Rust's shortest round-trip form, the first
+/// eight and the count after them when it is longer.
+fn decision_vector(x: &[f64]) -> String {
+    const SHOWN: usize = 8;
+    let values: Vec<String> = x.iter().take(SHOWN).map(|v| format!("{v:?}")).collect();
+    if x.len() > SHOWN {
+        format!("[{}, ... ({} values)]", values.join(", "), x.len())
+    } else {
+        format!("[{}]", values.join(", "))
+    }
+}
+
 impl MooError {
     /// An evaluation failure carrying the problem's own error as its source.
     pub fn evaluation<E: std::error::Error + Send + Sync + 'static>(error: E) -> Self {
@@ -327,6 +344,17 @@ pub type Result<T> = std::result::Result<T, MooError>;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_long_decision_vector_is_cut_after_eight_values() {
+        assert_eq!(decision_vector(&[]), "[]");
+        assert_eq!(decision_vector(&[0.1, -2.0]), "[0.1, -2.0]");
+        let long: Vec<f64> = (0..45).map(f64::from).collect();
+        assert_eq!(
+            decision_vector(&long),
+            "[0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, ... (45 values)]"
+        );
+    }
 
     #[test]
     fn error_is_send_sync_static() {

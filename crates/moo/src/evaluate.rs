@@ -279,9 +279,9 @@ fn evaluate_rows<P: Problem + ?Sized>(
         return Ok(());
     }
     for (i, violation) in violations.iter_mut().enumerate() {
-        let (_, f, g) = row(i);
+        let (x, f, g) = row(i);
         let (f, g) = (&objectives[f], &constraints[g]);
-        check_finite(f, g).map_err(|error| (i, error))?;
+        check_finite(&variables[x], f, g).map_err(|error| (i, error))?;
         *violation = total_violation(g, num_inequality, delta);
     }
     Ok(())
@@ -384,14 +384,23 @@ mod tests {
         for mode in [EvaluationMode::Serial, EvaluationMode::Parallel] {
             let mut p = filled(&[[0.1, 0.1], [-0.5, 0.2], [-0.7, 0.3]]);
             let error = evaluate_population(&toy(), &mut p, 0, mode).unwrap_err();
-            assert!(matches!(
-                error,
-                MooError::NonFiniteEvaluation {
-                    what: "objective",
-                    index: 1,
-                    ..
-                }
-            ));
+            assert!(
+                matches!(
+                    &error,
+                    MooError::NonFiniteEvaluation {
+                        what: "objective",
+                        index: 1,
+                        x,
+                        ..
+                    } if x == &[-0.5, 0.2]
+                ),
+                "{error:?}"
+            );
+            // The message names the decision vector, so that the evaluation can be repeated.
+            assert!(
+                error.to_string().ends_with(" for x = [-0.5, 0.2]"),
+                "{error}"
+            );
         }
     }
 

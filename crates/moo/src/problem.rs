@@ -354,16 +354,18 @@ pub fn evaluate_checked<P: Problem + ?Sized>(
         constraints.len(),
     )?;
     problem.evaluate(x, objectives, constraints)?;
-    check_finite(objectives, constraints)
+    check_finite(x, objectives, constraints)
 }
 
-/// [`MooError::NonFiniteEvaluation`] for the first NaN or infinite objective, then constraint.
-pub(crate) fn check_finite(objectives: &[f64], constraints: &[f64]) -> Result<()> {
+/// [`MooError::NonFiniteEvaluation`] for the first NaN or infinite objective, then constraint,
+/// of the evaluation of `x`.
+pub(crate) fn check_finite(x: &[f64], objectives: &[f64], constraints: &[f64]) -> Result<()> {
     if let Some((index, &value)) = objectives.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(MooError::NonFiniteEvaluation {
             what: "objective",
             index,
             value,
+            x: x.to_vec(),
         });
     }
     if let Some((index, &value)) = constraints.iter().enumerate().find(|(_, v)| !v.is_finite()) {
@@ -371,6 +373,7 @@ pub(crate) fn check_finite(objectives: &[f64], constraints: &[f64]) -> Result<()
             what: "constraint",
             index,
             value,
+            x: x.to_vec(),
         });
     }
     Ok(())
