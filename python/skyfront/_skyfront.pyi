@@ -462,9 +462,9 @@ class PlanResult:
 
 def plan(
     scenario: Scenario,
-    algorithm: Algorithm = "bb-cmopso",
+    algorithm: Optional[Algorithm] = None,
     *,
-    population: int = 500,
+    population: Optional[int] = None,
     generations: Optional[int] = None,
     evaluations: Optional[int] = None,
     time: Union[float, str, None] = None,
@@ -473,6 +473,10 @@ def plan(
     choices: Optional[Sequence[Mapping[str, Any]]] = None,
     reserve: Optional[int] = None,
     iterations: Optional[int] = None,
+    checkpoint: Optional[Union[str, os.PathLike[str]]] = None,
+    checkpoint_every: Optional[int] = None,
+    overwrite_checkpoint: bool = False,
+    resume: Optional[Union[str, os.PathLike[str]]] = None,
 ) -> PlanResult:
     """Plans ``scenario`` as ``skyfront plan`` does (same seed, same files, whatever
     ``threads``), the GIL released. Stopping rules, the first that holds stopping the run:
@@ -483,8 +487,16 @@ def plan(
     ``[[plan.choices]]`` tables, e.g. ``{"rule": "knee", "label": "knee"}``; default the
     scenario's, else the paper's six. ``seed``: 1 by default, ``None`` draws one. Every
     count is checked by name with the command line's limits (``population`` and ``reserve``
-    1 to 1,000,000). ``ValueError`` (``TypeError`` for a wrong type) for bad settings,
-    ``RuntimeError`` if nothing feasible."""
+    1 to 1,000,000). ``algorithm`` is ``"bb-cmopso"`` and ``population`` 500 unless given
+    (or, resuming, the checkpoint's). ``checkpoint``: the run written to this file every
+    ``checkpoint_every`` generations (default 50), after the last, and when Ctrl-C stops it
+    (then ``KeyboardInterrupt`` is raised); an existing file is replaced only when it is a
+    checkpoint of this plan, or with ``overwrite_checkpoint=True``. ``resume``: a checkpoint of
+    ``plan`` or ``skyfront plan --checkpoint`` to continue with the settings it records (give
+    the same ``scenario``; other settings must agree, except ``threads``, ``choices``,
+    ``checkpoint`` and ``checkpoint_every``); the result is the uninterrupted run's, bit for
+    bit. ``ValueError`` (``TypeError`` for a wrong type) for bad settings,
+    ``RuntimeError`` if nothing feasible, ``FileNotFoundError`` for a missing ``resume``."""
 
 
 def _restore(kind: str, state: object) -> object:

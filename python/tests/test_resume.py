@@ -203,3 +203,79 @@ def test_a_missing_checkpoint_to_resume_is_a_file_not_found_error(tmp_path):
         skyfront.minimize("bnh", resume=str(tmp_path / "missing.ck"))
     with pytest.raises(OSError, match="resume"):
         skyfront.minimize("bnh", resume=str(tmp_path))
+
+
+SMALL_PLAN = dict(population=12, generations=3000, seed=7)
+
+
+def small_scenario():
+    paper = skyfront.Scenario.paper()
+    return skyfront.Scenario.from_toml(paper.to_toml().replace("nodes = 15", "nodes = 5"))
+
+
+def test_ctrl_c_checkpoints_a_plan_that_resumes_to_the_uninterrupted_result(tmp_path, cli):
+    """plan(checkpoint=): a real interrupt writes the checkpoint of the generation the run
+    stopped after and raises KeyboardInterrupt; plan(resume=) continues it to the result of
+    the uninterrupted run, bit for bit, and `skyfront plan --resume` of the same file writes
+    the same files."""
+    import _thread
+    import signal
+    import threading
+
+    small = small_scenario()
+    path = tmp_path / "plan.ck"
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    interrupted = False
+    try:
+        timer.start()
+        try:
+            skyfront.plan(small, checkpoint=path, checkpoint_every=10**6, **SMALL_PLAN)
+        except KeyboardInterrupt:
+            interrupted = True
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, previous)
+    if not interrupted:
+        pytest.skip("the plan ended before the interrupt")
+    assert path.exists()
+    full = skyfront.plan(small, **SMALL_PLAN)
+    resumed = skyfront.plan(small, resume=path)
+    for name in ["X", "F", "G", "waypoints"]:
+        np.testing.assert_array_equal(getattr(resumed, name), getattr(full, name), err_msg=name)
+    assert (resumed.generations, resumed.evaluations, resumed.seed) == (
+        full.generations, full.evaluations, full.seed)
+    full.write(tmp_path / "py")
+    cli("plan", "--resume", path, "--out", tmp_path / "cli")
+    names = sorted(p.name for p in (tmp_path / "py").iterdir())
+    assert names == sorted(p.name for p in (tmp_path / "cli").iterdir())
+    for name in names:
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+
+
+def test_plan_checkpoint_and_resume_refuse_what_does_not_fit(tmp_path):
+    small = small_scenario()
+    run = dict(population=12, generations=4, seed=7)
+    path = tmp_path / "plan.ck"
+    done = skyfront.plan(small, checkpoint=path, **run)
+    assert path.exists()
+    # The finished run's checkpoint resumes to the same result with no setting given.
+    again = skyfront.plan(small, resume=path)
+    np.testing.assert_array_equal(again.F, done.F)
+    # A setting that disagrees with the checkpoint is named.
+    with pytest.raises(ValueError, match="population"):
+        skyfront.plan(small, resume=path, population=13)
+    with pytest.raises(ValueError, match="seed"):
+        skyfront.plan(small, resume=path, seed=8)
+    with pytest.raises(FileNotFoundError, match="resume"):
+        skyfront.plan(small, resume=tmp_path / "missing.ck")
+    with pytest.raises(ValueError, match="checkpoint_every: needs checkpoint="):
+        skyfront.plan(small, checkpoint_every=5, **run)
+    # A file that is not a checkpoint of this plan is not replaced without overwrite_checkpoint.
+    notes = tmp_path / "notes.txt"
+    notes.write_text("mine")
+    with pytest.raises((ValueError, OSError), match="notes.txt"):
+        skyfront.plan(small, checkpoint=notes, **run)
+    assert notes.read_text() == "mine"
+    skyfront.plan(small, checkpoint=notes, overwrite_checkpoint=True, **run)
+    assert notes.read_bytes() != b"mine"

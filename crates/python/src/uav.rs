@@ -452,19 +452,32 @@ fn stop_rule(
 /// such as ``{"rule": "knee", "label": "knee"}``); default: the scenario's, else the paper's
 /// six.
 ///
-/// ``ValueError`` for bad settings, ``RuntimeError`` when no feasible trajectory is found.
+/// ``checkpoint``: a file the whole run is written to every ``checkpoint_every`` generations
+/// (default 50), after the last, and when Ctrl-C stops it (then ``KeyboardInterrupt`` is
+/// raised); an existing file is replaced only when it is a checkpoint of this plan, or with
+/// ``overwrite_checkpoint=True``. ``resume``: a checkpoint (of ``plan`` or ``skyfront plan
+/// --checkpoint``) to continue, with the settings it records: give the same ``scenario`` and
+/// no other setting, or only ones that agree (``threads``, ``choices``, ``checkpoint`` and
+/// ``checkpoint_every`` may differ); checkpoints go on to ``resume`` unless ``checkpoint`` is
+/// given. The result of a resumed run is that of the uninterrupted one, bit for bit.
+///
+/// ``ValueError`` for bad settings, ``RuntimeError`` when no feasible trajectory is found,
+/// ``FileNotFoundError`` for a ``resume`` file that does not exist.
 #[pyfunction]
-#[pyo3(signature = (scenario, algorithm = "bb-cmopso", *, population = None, generations = None,
+#[pyo3(signature = (scenario, algorithm = None, *, population = None, generations = None,
                     evaluations = None, time = None, seed = crate::options::Arg::Absent,
-                    threads = None, choices = None, reserve = None, iterations = None),
+                    threads = None, choices = None, reserve = None, iterations = None,
+                    checkpoint = None, checkpoint_every = None,
+                    overwrite_checkpoint = crate::options::Arg::Absent, resume = None),
        text_signature = "(scenario, algorithm='bb-cmopso', *, population=500, generations=None, \
                           evaluations=None, time=None, seed=1, threads=None, choices=None, \
-                          reserve=None, iterations=None)")]
+                          reserve=None, iterations=None, checkpoint=None, \
+                          checkpoint_every=None, overwrite_checkpoint=False, resume=None)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan(
     py: Python<'_>,
     scenario: &PyScenario,
-    algorithm: &str,
+    algorithm: Option<&str>,
     population: Option<&Bound<'_, PyAny>>,
     generations: Option<&Bound<'_, PyAny>>,
     evaluations: Option<&Bound<'_, PyAny>>,
@@ -474,16 +487,31 @@ pub(crate) fn plan(
     choices: Option<&Bound<'_, PyAny>>,
     reserve: Option<&Bound<'_, PyAny>>,
     iterations: Option<&Bound<'_, PyAny>>,
+    checkpoint: Option<PathBuf>,
+    checkpoint_every: Option<&Bound<'_, PyAny>>,
+    overwrite_checkpoint: crate::options::Arg,
+    resume: Option<PathBuf>,
 ) -> PyResult<PyPlanResult> {
     use crate::options::{MAX_EVALUATIONS, MAX_GENERATIONS, MAX_POPULATION, size};
-    let population = size(population, "population", 1, MAX_POPULATION)?
-        .unwrap_or(skyfront_mission::DEFAULT_POPULATION);
+    let population = size(population, "population", 1, MAX_POPULATION)?;
     let generations = size(generations, "generations", 1, MAX_GENERATIONS)?;
     let iterations = size(iterations, "iterations", 1, MAX_GENERATIONS - 1)?;
     let evaluations = size(evaluations, "evaluations", 1, MAX_EVALUATIONS)?;
     let threads = size(threads, "threads", 1, skyfront_mission::max_threads())?;
     let reserve = size(reserve, "reserve", 1, MAX_POPULATION)?;
-    let seed = crate::options::seed(py, &seed)?;
+    // A resumed plan takes the seed of its checkpoint unless one is given.
+    let seed = match (&seed, &resume) {
+        (crate::options::Arg::Absent, Some(_)) => None,
+        _ => Some(crate::options::seed(py, &seed)?),
+    };
+    let checkpoint_every = size(checkpoint_every, "checkpoint_every", 1, usize::MAX)?;
+    if checkpoint_every.is_some() && checkpoint.is_none() && resume.is_none() {
+        return Err(error::value(
+            "checkpoint_every: needs checkpoint= (or resume=, whose file checkpoints go on to)",
+        ));
+    }
+    let overwrite_checkpoint =
+        crate::options::flag(py, &overwrite_checkpoint, "overwrite_checkpoint", false)?;
     let time = time.filter(|t| !t.is_none());
     let choices = choices.filter(|c| !c.is_none());
     let choices = match choices {
@@ -495,12 +523,51 @@ pub(crate) fn plan(
                 .map_err(|e| error::value(format!("choices: {e}")))?,
         ),
     };
+    let any_rule =
+        generations.is_some() || iterations.is_some() || evaluations.is_some() || time.is_some();
     let stop = stop_rule(py, generations, iterations, evaluations, time)?;
-    let mut planner = Planner::new(scenario.scenario.clone())
-        .algorithm_kind(crate::optimize::algorithm_kind(algorithm)?)
-        .population(population)
-        .stop(stop)
-        .seed(seed);
+    // A resumed plan keeps its checkpoint's settings: only those given are set (and must
+    // agree with it); a new plan gets the defaults.
+    let mut planner = match &resume {
+        None => Planner::new(scenario.scenario.clone())
+            .algorithm_kind(crate::optimize::algorithm_kind(
+                algorithm.unwrap_or("bb-cmopso"),
+            )?)
+            .population(population.unwrap_or(skyfront_mission::DEFAULT_POPULATION))
+            .stop(stop),
+        Some(path) => {
+            // Read here for the Python error of a missing or unreadable file.
+            if let Err(e) = std::fs::metadata(path) {
+                return Err(error::io("resume", path, &e));
+            }
+            let mut planner = Planner::resume(path)
+                .map_err(error::mission)?
+                .scenario(scenario.scenario.clone());
+            if let Some(algorithm) = algorithm {
+                planner = planner.algorithm_kind(crate::optimize::algorithm_kind(algorithm)?);
+            }
+            if let Some(population) = population {
+                planner = planner.population(population);
+            }
+            if any_rule {
+                planner = planner.stop(stop);
+            }
+            planner
+        }
+    };
+    if let Some(seed) = seed {
+        planner = planner.seed(seed);
+    }
+    if let Some(path) = &checkpoint {
+        planner = planner.checkpoint_to(path);
+        if resume.is_none() {
+            planner = planner.checkpoint_every(skyfront_mission::DEFAULT_CHECKPOINT_EVERY);
+        }
+    }
+    if let Some(every) = checkpoint_every {
+        planner = planner.checkpoint_every(every);
+    }
+    planner = planner.overwrite_checkpoint(overwrite_checkpoint);
     if let Some(reserve) = reserve {
         planner = planner.reserve(reserve);
     }
