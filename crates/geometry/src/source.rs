@@ -52,6 +52,12 @@ pub const MAX_SIDECAR_BYTES: u64 = 1 << 20;
 /// Opens a file after checking that it is a regular file (symbolic links followed) of at most
 /// `limit` bytes: `/dev/zero`, a FIFO or a directory is refused before any byte is read.
 ///
+/// On Unix the file is opened non-blocking and checked again once open, so a FIFO or device
+/// put in its place between the check and the open is refused too (the open never waits for
+/// a FIFO's writer), and a read of a "regular" file that would wait for data (`/proc/kmsg`)
+/// fails instead of hanging ([`read_regular_file`] names it; regular files on disk ignore the
+/// flag).
+///
 /// # Errors
 /// [`Error::InputFile`] for a non-regular or too large file, [`Error::Io`] naming the path.
 pub fn open_regular_file(path: &Path, limit: u64) -> Result<std::fs::File> {
@@ -59,17 +65,58 @@ pub fn open_regular_file(path: &Path, limit: u64) -> Result<std::fs::File> {
         path: Some(path.to_owned()),
         source,
     };
-    let metadata = std::fs::metadata(path).map_err(io)?;
-    if !metadata.is_file() {
-        return Err(Error::InputFile {
+    let check = |metadata: &std::fs::Metadata| {
+        if !metadata.is_file() {
+            return Err(Error::InputFile {
+                path: path.to_owned(),
+                reason: "is not a regular file".to_owned(),
+            });
+        }
+        if metadata.len() > limit {
+            return Err(too_large(path, limit, metadata.len()));
+        }
+        Ok(())
+    };
+    check(&std::fs::metadata(path).map_err(io)?)?;
+    let file = open_without_waiting(path).map_err(io)?;
+    check(&file.metadata().map_err(io)?)?;
+    Ok(file)
+}
+
+/// `path` opened for reading, non-blocking on Unix.
+#[cfg(unix)]
+fn open_without_waiting(path: &Path) -> std::io::Result<std::fs::File> {
+    use std::os::unix::fs::OpenOptionsExt as _;
+    let flags = rustix::fs::OFlags::NONBLOCK.bits();
+    let flags = i32::try_from(flags).map_err(|_| std::io::Error::other("O_NONBLOCK"))?;
+    std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(flags)
+        .open(path)
+}
+
+/// `path` opened for reading.
+#[cfg(not(unix))]
+fn open_without_waiting(path: &Path) -> std::io::Result<std::fs::File> {
+    std::fs::File::open(path)
+}
+
+/// The error of a failed read of the file `path`: a read that would wait for data (a special
+/// file such as `/proc/kmsg`, opened non-blocking) is said as such.
+fn read_error(path: &Path, source: std::io::Error) -> Error {
+    if source.kind() == std::io::ErrorKind::WouldBlock {
+        Error::InputFile {
             path: path.to_owned(),
-            reason: "is not a regular file".to_owned(),
-        });
+            reason: "cannot be read to its end without waiting for more data (a special file, \
+                     not a file on disk)"
+                .to_owned(),
+        }
+    } else {
+        Error::Io {
+            path: Some(path.to_owned()),
+            source,
+        }
     }
-    if metadata.len() > limit {
-        return Err(too_large(path, limit, metadata.len()));
-    }
-    std::fs::File::open(path).map_err(io)
 }
 
 fn too_large(path: &Path, limit: u64, size: u64) -> Error {
@@ -89,10 +136,7 @@ pub fn read_regular_file(path: &Path, limit: u64) -> Result<Vec<u8>> {
     let mut bytes = Vec::new();
     file.take(limit.saturating_add(1))
         .read_to_end(&mut bytes)
-        .map_err(|source| Error::Io {
-            path: Some(path.to_owned()),
-            source,
-        })?;
+        .map_err(|source| read_error(path, source))?;
     if bytes.len() as u64 > limit {
         return Err(too_large(path, limit, bytes.len() as u64));
     }
@@ -145,12 +189,7 @@ impl Fnv1a64 {
                 Ok(0) => break,
                 Ok(read) => read,
                 Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
-                Err(source) => {
-                    return Err(Error::Io {
-                        path: Some(path.to_owned()),
-                        source,
-                    });
-                }
+                Err(source) => return Err(read_error(path, source)),
             };
             total += read as u64;
             self.update(&buffer[..read]);
@@ -188,6 +227,47 @@ mod tests {
         hash.update(b"foo");
         hash.update(b"bar");
         assert_eq!(hash.finish(), of(b"foobar"));
+    }
+
+    /// The open of a FIFO with no writer returns at once (a blocking open would wait for
+    /// ever), so a FIFO put in place of a checked file is refused by the second check.
+    #[cfg(unix)]
+    #[test]
+    fn a_fifo_is_opened_without_waiting_and_refused() {
+        let path = std::env::temp_dir().join(format!("skyfront-fifo-{}", std::process::id()));
+        let made = std::process::Command::new("mkfifo").arg(&path).status();
+        if !made.is_ok_and(|status| status.success()) {
+            return; // no mkfifo here: nothing to test
+        }
+        let (sender, receiver) = std::sync::mpsc::channel();
+        let opened = path.clone();
+        std::thread::spawn(move || {
+            let file = open_without_waiting(&opened);
+            let regular = file.as_ref().map(|f| f.metadata().unwrap().is_file());
+            sender.send(regular.map_err(|e| e.kind())).unwrap();
+        });
+        let result = receiver.recv_timeout(std::time::Duration::from_secs(10));
+        std::fs::remove_file(&path).unwrap();
+        assert_eq!(
+            result,
+            Ok(Ok(false)),
+            "the open waited, or the FIFO looked regular"
+        );
+    }
+
+    #[test]
+    fn a_read_that_would_wait_is_named() {
+        let error = read_error(
+            Path::new("/proc/kmsg"),
+            std::io::Error::from(std::io::ErrorKind::WouldBlock),
+        );
+        assert_eq!(
+            error.to_string(),
+            "/proc/kmsg: cannot be read to its end without waiting for more data (a special \
+             file, not a file on disk)"
+        );
+        let other = read_error(Path::new("f"), std::io::Error::other("disk"));
+        assert!(matches!(other, Error::Io { .. }));
     }
 
     #[test]
