@@ -91,7 +91,7 @@ pub use grid::{
 pub use pyramid::MaxPyramid;
 pub use source::{
     MAX_DEM_FILE_BYTES, MAX_SIDECAR_BYTES, ReadOptions, file_digest, open_regular_file,
-    read_regular_file,
+    open_without_waiting, read_regular_file,
 };
 pub use terrain::{CellSampling, GaussianPeak, MAX_PEAK_COUNT, PeakTerrain, RandomTerrainParams};
 pub use threat::{

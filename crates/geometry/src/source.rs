@@ -83,9 +83,15 @@ pub fn open_regular_file(path: &Path, limit: u64) -> Result<std::fs::File> {
     Ok(file)
 }
 
-/// `path` opened for reading, non-blocking on Unix.
+/// `path` opened for reading, non-blocking on Unix (`O_NONBLOCK`): the open of a FIFO does not
+/// wait for a writer, and a read that would wait for data fails with
+/// [`std::io::ErrorKind::WouldBlock`]; regular files on disk read as usual. Check the opened
+/// file's metadata before reading it ([`open_regular_file`] does).
+///
+/// # Errors
+/// The open's.
 #[cfg(unix)]
-fn open_without_waiting(path: &Path) -> std::io::Result<std::fs::File> {
+pub fn open_without_waiting(path: &Path) -> std::io::Result<std::fs::File> {
     use std::os::unix::fs::OpenOptionsExt as _;
     let flags = rustix::fs::OFlags::NONBLOCK.bits();
     let flags = i32::try_from(flags).map_err(|_| std::io::Error::other("O_NONBLOCK"))?;
@@ -96,8 +102,11 @@ fn open_without_waiting(path: &Path) -> std::io::Result<std::fs::File> {
 }
 
 /// `path` opened for reading.
+///
+/// # Errors
+/// The open's.
 #[cfg(not(unix))]
-fn open_without_waiting(path: &Path) -> std::io::Result<std::fs::File> {
+pub fn open_without_waiting(path: &Path) -> std::io::Result<std::fs::File> {
     std::fs::File::open(path)
 }
 

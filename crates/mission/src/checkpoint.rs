@@ -112,7 +112,9 @@ pub(crate) fn read_checkpoint(path: &Path) -> Result<Vec<u8>> {
     if !std::fs::metadata(path).map_err(file_error)?.is_file() {
         return Err(not_regular());
     }
-    let file = std::fs::File::open(path).map_err(file_error)?;
+    // Non-blocking: a FIFO swapped in does not hold the open, and a special file whose read
+    // waits for data (`/proc/kmsg` through a link) fails instead of hanging.
+    let file = skyfront_geometry::open_without_waiting(path).map_err(file_error)?;
     // The file opened, not the path checked (it may have been replaced in between).
     let metadata = file.metadata().map_err(file_error)?;
     if !metadata.is_file() {
