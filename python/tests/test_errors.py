@@ -277,3 +277,24 @@ def test_a_distribution_repr_is_its_constructor_call(text):
     d = eval(text)
     assert repr(d) == text
     assert eval(repr(d)) == d
+
+
+def test_a_path_of_the_wrong_type_names_the_argument(tmp_path):
+    expected = "expected a path (str, bytes or os.PathLike), got int"
+    for kwargs in [{"checkpoint": 3}, {"resume": 3}]:
+        (name,) = kwargs
+        with pytest.raises(TypeError, match=f"^{name}: {re.escape(expected)}$"):
+            skyfront.minimize("bnh", population=10, generations=2, **kwargs)
+    paper = skyfront.Scenario.paper()
+    small = skyfront.Scenario.from_toml(paper.to_toml().replace("nodes = 15", "nodes = 5"))
+    for kwargs in [{"checkpoint": 3}, {"resume": 3}]:
+        (name,) = kwargs
+        with pytest.raises(TypeError, match=f"^{name}: {re.escape(expected)}$"):
+            skyfront.plan(small, population=10, generations=2, **kwargs)
+    with pytest.raises(TypeError, match=f"^path: {re.escape(expected)}$"):
+        skyfront.Scenario.load(3)
+    result = skyfront.plan(small, population=10, generations=2)
+    with pytest.raises(TypeError, match=f"^dir: {re.escape(expected)}$"):
+        result.write(3)
+    # Paths of every accepted kind still work.
+    assert result.write(str(tmp_path / "a")) == result.write(tmp_path / "b")

@@ -213,7 +213,9 @@ fn as_options(args: &Args, error: MissionError) -> anyhow::Error {
                 other => other.to_owned(),
             };
             let what = if setting == "scenario" {
-                "another scenario (its [plan] table aside)".to_owned()
+                format!(
+                    "another scenario (its [plan] table aside), {checkpoint}; this one has {given}"
+                )
             } else {
                 format!("{setting} {checkpoint}, this one has {given}")
             };

@@ -607,3 +607,41 @@ fn a_plan_resumes_from_its_checkpoint_alone() {
         assert!(!refused.exists());
     }
 }
+
+/// `--resume` with another scenario says where the two differ, with both values (QA of
+/// 2026-12-25: it said only "another scenario").
+#[test]
+fn a_resume_with_another_scenario_names_the_field_that_differs() {
+    let root = tempfile::tempdir().unwrap();
+    let scenario = root.path().join("small.toml");
+    std::fs::write(&scenario, SMALL_SCENARIO).unwrap();
+    let checkpoint = root.path().join("plan.ck");
+    let output = skyfront()
+        .args(["plan", "--population", "12", "--generations", "2"])
+        .arg("--scenario")
+        .arg(&scenario)
+        .arg("--checkpoint")
+        .arg(&checkpoint)
+        .arg("--out")
+        .arg(root.path().join("out"))
+        .output()
+        .unwrap();
+    assert_success(&output);
+    let other = root.path().join("other.toml");
+    std::fs::write(&other, SMALL_SCENARIO.replace("nodes = 6", "nodes = 7")).unwrap();
+    let output = skyfront()
+        .args(["plan", "--resume"])
+        .arg(&checkpoint)
+        .arg("--scenario")
+        .arg(&other)
+        .arg("--out")
+        .arg(root.path().join("again"))
+        .output()
+        .unwrap();
+    assert_clean_failure(
+        &output,
+        "was written by a plan with another scenario (its [plan] table aside), where nodes = 6; \
+         this one has nodes = 7; leave the option out",
+    );
+    assert!(!root.path().join("again").exists());
+}

@@ -269,6 +269,67 @@ pub(crate) fn run_scenario(scenario: &serde_json::Value) -> serde_json::Value {
     value
 }
 
+/// The first place where two scenario values differ, as a field path (`nodes`,
+/// `threats.radars[0].centre`, `the scenario` for the whole) and the two values, each in
+/// JSON and cut to [`MAX_SHOWN`] characters (`absent` for a missing field).
+fn first_difference(
+    field: &str,
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+) -> (String, String, String) {
+    use serde_json::Value;
+    let join = |key: &str| {
+        if field.is_empty() {
+            key.to_owned()
+        } else {
+            format!("{field}.{key}")
+        }
+    };
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            for key in keys {
+                match (x.get(key), y.get(key)) {
+                    (Some(p), Some(q)) if p == q => {}
+                    (Some(p), Some(q)) => return first_difference(&join(key), p, q),
+                    (p, q) => return (join(key), shown(p), shown(q)),
+                }
+            }
+        }
+        (Value::Array(x), Value::Array(y)) if x.len() == y.len() => {
+            if let Some((k, (p, q))) = x.iter().zip(y).enumerate().find(|(_, (p, q))| p != q) {
+                return first_difference(&format!("{field}[{k}]"), p, q);
+            }
+        }
+        _ => {}
+    }
+    let field = if field.is_empty() {
+        "the scenario".to_owned()
+    } else {
+        field.to_owned()
+    };
+    (field, shown(Some(a)), shown(Some(b)))
+}
+
+/// The most characters of a value [`first_difference`] shows.
+const MAX_SHOWN: usize = 60;
+
+/// A value in JSON, cut to [`MAX_SHOWN`] characters; `absent` for none.
+fn shown(value: Option<&serde_json::Value>) -> String {
+    let Some(value) = value else {
+        return "absent".to_owned();
+    };
+    let text = value.to_string();
+    if text.chars().count() > MAX_SHOWN {
+        let cut: String = text.chars().take(MAX_SHOWN).collect();
+        format!("{cut}...")
+    } else {
+        text
+    }
+}
+
 /// `stop` with iterations counted as generations (`Iterations(k)` is `Generations(k + 1)`).
 pub(crate) fn normalised(stop: &Termination) -> Termination {
     match stop {
@@ -311,8 +372,14 @@ impl Recorded {
                 here,
             })
         };
-        if run_scenario(&self.scenario) != run_scenario(&here.scenario) {
-            return differs("scenario", String::new(), String::new());
+        let (there, mine) = (run_scenario(&self.scenario), run_scenario(&here.scenario));
+        if there != mine {
+            let (field, a, b) = first_difference("", &there, &mine);
+            return differs(
+                "scenario",
+                format!("where {field} = {a}"),
+                format!("{field} = {b}"),
+            );
         }
         agree_algorithm(&self.algorithm, &here.algorithm)
             .or_else(|| {
@@ -550,4 +617,44 @@ pub(crate) fn decode(bytes: &[u8]) -> std::result::Result<(Body, &[u8]), String>
         }
     };
     Ok((body, run))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    /// A resumed plan given another scenario is told where the two differ (QA of 2026-12-25:
+    /// "written by a plan with scenario , this one has ").
+    #[test]
+    fn the_first_difference_of_two_scenarios_is_named_with_both_values() {
+        let a =
+            json!({"name": "paper", "nodes": 5, "threats": {"radars": [{"centre": [1, 2, 0]}]}});
+        let b =
+            json!({"name": "paper", "nodes": 15, "threats": {"radars": [{"centre": [1, 2, 0]}]}});
+        assert_eq!(
+            first_difference("", &a, &b),
+            ("nodes".into(), "5".into(), "15".into())
+        );
+        let c =
+            json!({"name": "paper", "nodes": 5, "threats": {"radars": [{"centre": [1, 3, 0]}]}});
+        assert_eq!(
+            first_difference("", &a, &c),
+            ("threats.radars[0].centre[1]".into(), "2".into(), "3".into())
+        );
+        let d = json!({"name": "paper", "threats": {"radars": [{"centre": [1, 2, 0]}]}});
+        assert_eq!(
+            first_difference("", &a, &d),
+            ("nodes".into(), "5".into(), "absent".into())
+        );
+        let long = json!({"terrain": {"heights": vec![1.0; 100]}});
+        let other = json!({"terrain": {"heights": vec![2.0; 99]}});
+        let (field, there, _) = first_difference("", &long, &other);
+        assert_eq!(field, "terrain.heights");
+        assert!(
+            there.ends_with("...") && there.chars().count() == MAX_SHOWN + 3,
+            "{there}"
+        );
+        assert_eq!(first_difference("", &json!(1), &json!(2)).0, "the scenario");
+    }
 }

@@ -518,15 +518,17 @@ pub(crate) fn minimize(
     callback: Option<&Bound<'_, PyAny>>,
     save_history: Arg,
     verbose: Arg,
-    checkpoint: Option<PathBuf>,
+    checkpoint: Option<&Bound<'_, PyAny>>,
     checkpoint_every: Option<&Bound<'_, PyAny>>,
     overwrite_checkpoint: Arg,
-    resume: Option<PathBuf>,
+    resume: Option<&Bound<'_, PyAny>>,
     xl: Option<&Bound<'_, PyAny>>,
     xu: Option<&Bound<'_, PyAny>>,
     n_var: Option<&Bound<'_, PyAny>>,
     vectorized: Arg,
 ) -> PyResult<OptimizeResult> {
+    let checkpoint = options::optional_path(checkpoint, "checkpoint")?;
+    let resume = options::optional_path(resume, "resume")?;
     let save_history = options::flag(py, &save_history, "save_history", false)?;
     let verbose = options::flag(py, &verbose, "verbose", false)?;
     let overwrite_checkpoint =

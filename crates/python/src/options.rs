@@ -45,6 +45,25 @@ pub(crate) fn type_error(name: &str, expected: &str, value: &Bound<'_, PyAny>) -
     PyTypeError::new_err(format!("{name}: expected {expected}, got {type_name}"))
 }
 
+/// A path argument `name` (`str`, `bytes` or `os.PathLike`); anything else is a `TypeError`
+/// naming it (PyO3's own message does not).
+pub(crate) fn path(value: &Bound<'_, PyAny>, name: &str) -> PyResult<std::path::PathBuf> {
+    value
+        .extract::<std::path::PathBuf>()
+        .map_err(|_| type_error(name, "a path (str, bytes or os.PathLike)", value))
+}
+
+/// An optional path argument `name` ([`path`]); absent or `None`: `None`.
+pub(crate) fn optional_path(
+    value: Option<&Bound<'_, PyAny>>,
+    name: &str,
+) -> PyResult<Option<std::path::PathBuf>> {
+    match value {
+        Some(value) if !value.is_none() => path(value, name).map(Some),
+        _ => Ok(None),
+    }
+}
+
 /// A bool argument `name`: Python's `True`/`False` or NumPy's (`numpy.bool_`); anything
 /// else (`1`, `"yes"`, `None`) is a `TypeError` naming it.
 pub(crate) fn boolean(value: &Bound<'_, PyAny>, name: &str) -> PyResult<bool> {

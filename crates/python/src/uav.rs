@@ -178,7 +178,8 @@ impl PyScenario {
     /// terrain paths are relative to the file's folder. ``OSError`` when it cannot be read,
     /// ``ValueError`` naming the field for a bad scenario.
     #[staticmethod]
-    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Py<Self>> {
+    fn load(py: Python<'_>, path: &Bound<'_, PyAny>) -> PyResult<Py<Self>> {
+        let path = crate::options::path(path, "path")?;
         let scenario = Scenario::from_path(&path).map_err(error::trajectory)?;
         Self::build(py, scenario)
     }
@@ -487,11 +488,13 @@ pub(crate) fn plan(
     choices: Option<&Bound<'_, PyAny>>,
     reserve: Option<&Bound<'_, PyAny>>,
     iterations: Option<&Bound<'_, PyAny>>,
-    checkpoint: Option<PathBuf>,
+    checkpoint: Option<&Bound<'_, PyAny>>,
     checkpoint_every: Option<&Bound<'_, PyAny>>,
     overwrite_checkpoint: crate::options::Arg,
-    resume: Option<PathBuf>,
+    resume: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyPlanResult> {
+    let checkpoint = crate::options::optional_path(checkpoint, "checkpoint")?;
+    let resume = crate::options::optional_path(resume, "resume")?;
     use crate::options::{MAX_EVALUATIONS, MAX_GENERATIONS, MAX_POPULATION, size};
     let population = size(population, "population", 1, MAX_POPULATION)?;
     let generations = size(generations, "generations", 1, MAX_GENERATIONS)?;
@@ -925,7 +928,8 @@ impl PyPlanResult {
     /// atomically: on error ``dir`` is left as it was) and returns the file names written.
     /// A folder holding files skyfront did not write, or one of the scenario's inputs (its
     /// DEM, the DEM's ``.prj``, its zone file), is refused.
-    fn write(&self, py: Python<'_>, dir: PathBuf) -> PyResult<Vec<String>> {
+    fn write(&self, py: Python<'_>, dir: &Bound<'_, PyAny>) -> PyResult<Vec<String>> {
+        let dir = crate::options::path(dir, "dir")?;
         py.detach(|| skyfront_mission::write_output_dir(&self.result, &dir))
             .map_err(error::mission)
     }
