@@ -339,10 +339,7 @@ impl Dem {
                     crate::source::open_regular_file(path, crate::source::MAX_DEM_FILE_BYTES)?;
                 let (grid, info) =
                     HeightGrid::read_geotiff_with_info(std::io::BufReader::new(file), options)
-                        .map_err(|e| Error::InFile {
-                            path: path.to_owned(),
-                            source: Box::new(e),
-                        })?;
+                        .map_err(|e| crate::source::in_geotiff(path, e))?;
                 (grid, info.crs, path.to_owned())
             }
             _ => {

@@ -143,10 +143,8 @@ impl HeightGrid {
     pub fn load_geotiff(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Self> {
         let path = path.as_ref();
         let file = crate::source::open_regular_file(path, crate::source::MAX_DEM_FILE_BYTES)?;
-        Self::read_geotiff(BufReader::new(file), options).map_err(|e| Error::InFile {
-            path: path.to_owned(),
-            source: Box::new(e),
-        })
+        Self::read_geotiff(BufReader::new(file), options)
+            .map_err(|e| crate::source::in_geotiff(path, e))
     }
 
     /// [`HeightGrid::read_geotiff`], also returning what the file held.

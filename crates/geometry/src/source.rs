@@ -83,6 +83,20 @@ pub fn open_regular_file(path: &Path, limit: u64) -> Result<std::fs::File> {
     Ok(file)
 }
 
+/// An error of decoding the GeoTIFF `path`, in an [`Error::InFile`] naming it; a read that
+/// would wait for data is [`read_error`]'s.
+pub(crate) fn in_geotiff(path: &Path, error: Error) -> Error {
+    match error {
+        Error::Tiff {
+            source: tiff::TiffError::IoError(source),
+        } if source.kind() == std::io::ErrorKind::WouldBlock => read_error(path, source),
+        error => Error::InFile {
+            path: path.to_owned(),
+            source: Box::new(error),
+        },
+    }
+}
+
 /// `path` opened for reading, non-blocking on Unix (`O_NONBLOCK`): the open of a FIFO does not
 /// wait for a writer, and a read that would wait for data fails with
 /// [`std::io::ErrorKind::WouldBlock`]; regular files on disk read as usual. Check the opened
@@ -112,7 +126,7 @@ pub fn open_without_waiting(path: &Path) -> std::io::Result<std::fs::File> {
 
 /// The error of a failed read of the file `path`: a read that would wait for data (a special
 /// file such as `/proc/kmsg`, opened non-blocking) is said as such.
-fn read_error(path: &Path, source: std::io::Error) -> Error {
+pub(crate) fn read_error(path: &Path, source: std::io::Error) -> Error {
     if source.kind() == std::io::ErrorKind::WouldBlock {
         Error::InputFile {
             path: path.to_owned(),
@@ -277,6 +291,22 @@ mod tests {
         );
         let other = read_error(Path::new("f"), std::io::Error::other("disk"));
         assert!(matches!(other, Error::Io { .. }));
+        // The GeoTIFF reader's, through tiff's error.
+        let waits = Error::Tiff {
+            source: tiff::TiffError::IoError(std::io::ErrorKind::WouldBlock.into()),
+        };
+        assert_eq!(
+            in_geotiff(Path::new("k.tif"), waits).to_string(),
+            "k.tif: cannot be read to its end without waiting for more data (a special file, \
+             not a file on disk)"
+        );
+        let broken = Error::Tiff {
+            source: tiff::TiffError::IoError(std::io::Error::other("disk")),
+        };
+        assert!(matches!(
+            in_geotiff(Path::new("k.tif"), broken),
+            Error::InFile { .. }
+        ));
     }
 
     #[test]
