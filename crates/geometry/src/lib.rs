@@ -101,3 +101,8 @@ pub use threat::{
 
 /// Re-exported so that callers name the same point types.
 pub use nalgebra::{Point2, Point3};
+
+/// The README's examples, compiled and run as doctests (`cargo test --doc`).
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

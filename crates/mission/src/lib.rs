@@ -105,3 +105,8 @@ pub use skyfront_trajectory::GeographicOrigin;
 pub use skyfront_trajectory::decision::{ChoiceOutcome, ChoiceRule, paper_choices};
 pub use verify::{ReferenceTerrain, TerrainMargin, verify_front};
 pub use wpl::write_qgc_wpl;
+
+/// The README's examples, compiled and run as doctests (`cargo test --doc`).
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -162,3 +162,8 @@ pub use runner::{
     run, run_observed, run_with_observer,
 };
 pub use tolerance::{Tolerance, ToleranceTracker};
+
+/// The README's examples, compiled and run as doctests (`cargo test --doc`).
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

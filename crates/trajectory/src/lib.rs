@@ -80,3 +80,8 @@ pub use scenario::{
     MAX_SCENARIO_FILE_BYTES, MAX_TERRAIN_CHECKS_PER_SEGMENT, MAX_THREAT_POINTS_PER_SEGMENT,
     MAX_THREATS, MEMORY_CEILING, MIN_ORIGIN_ALTITUDE, PlanTable, Scenario,
 };
+
+/// The README's examples, compiled and run as doctests (`cargo test --doc`).
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

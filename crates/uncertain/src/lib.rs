@@ -83,3 +83,8 @@ pub use law::{Argument, MonotoneFunction, Monotonicity};
 pub use level::BeliefLevel;
 pub use sum::{Moments, MonotoneSum, WeightedSum, closed_form_gram_entry};
 pub use transform::{Transform, Transformed};
+
+/// The README's examples, compiled and run as doctests (`cargo test --doc`).
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
